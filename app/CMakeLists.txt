@@ -1,0 +1,6 @@
+add_executable(penrelief
+  main.cc
+  cli.cc
+  report.cc
+  mesh_cmd.cc)
+target_link_libraries(penrelief PRIVATE penrelief::render penrelief::core penrelief_warnings penrelief_sanitizers)

@@ -1,0 +1,36 @@
+// Command-line parsing shared by the subcommands: positional arguments and
+// declared options; anything undeclared is a usage error.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace penrelief {
+
+struct CommandSpec {
+  std::string name;
+  std::string usage;                           // one line, shown with usage errors
+  size_t positional = 0;                       // exact number of positional arguments
+  std::set<std::string> valueOptions;          // e.g. "-o", "--png"
+  std::set<std::string> flagOptions;           // e.g. "--update"
+  std::map<std::string, std::string> aliases;  // e.g. "--output" -> "-o"
+};
+
+struct ParsedArgs {
+  std::vector<std::string> positional;
+  std::map<std::string, std::string> values;
+  std::set<std::string> flags;
+  std::optional<std::string> Value(const std::string& key) const;
+  bool Flag(const std::string& key) const { return flags.count(key) > 0; }
+};
+
+// Parses argv after the subcommand name; throws a usage Error quoting spec.usage.
+ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& args);
+
+// Subcommands: each returns the process exit code.
+int RunMesh(const std::vector<std::string>& args);
+
+}  // namespace penrelief

@@ -1,0 +1,80 @@
+// penrelief mesh: the terrain model alone, as PLY, a shaded preview and stats.
+#include <cstdio>
+
+#include "app/cli.h"
+#include "app/report.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "core/png_io.h"
+#include "core/timer.h"
+#include "render/mesh_metrics.h"
+#include "render/pipeline.h"
+#include "render/ply.h"
+#include "render/raster.h"
+
+namespace penrelief {
+
+int RunMesh(const std::vector<std::string>& argv) {
+  CommandSpec spec{
+      "mesh", "penrelief mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]",
+      1,      {"-o", "--png", "--stats"},
+      {},     {{"--output", "-o"}}};
+  ParsedArgs args = ParseArgs(spec, argv);
+  std::optional<std::string> out = args.Value("-o"), png = args.Value("--png"),
+                             statsPath = args.Value("--stats");
+  if (!out) ThrowUsage("mesh: -o mesh.ply is required; usage: " + spec.usage);
+  // Refuse bad output paths before any work is done.
+  CheckOutputPath(*out, "the mesh");
+  if (png) CheckOutputPath(*png, "the shaded preview");
+  if (statsPath) CheckOutputPath(*statsPath, "the stats");
+
+  Scene scene = LoadScene(args.positional[0]);
+  MeshJob job = BuildMeshJob(scene);
+  PrintWarnings(job.warnings);
+
+  std::vector<std::string> comments = {
+      "penrelief mesh of " + scene.path, "crs " + job.dem.crsName,
+      "units metres east, north, up relative to the origin; z times vertical exaggeration " +
+          FormatNumber(scene.view.verticalExaggeration)};
+  WriteFileAtomic(*out, EncodePly(job.mesh, comments));
+
+  Timer timer;
+  std::optional<DepthRaster> raster;
+  if (png || statsPath) raster = RasterizeDepth(job.mesh, job.camera, 2);
+  double rasterSeconds = timer.Lap();
+  if (png) WriteFileAtomic(*png, EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0)));
+
+  if (statsPath) {
+    TessellationError err;
+    if (job.terrain.surface)
+      err = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+    double errorSeconds = timer.Lap();
+    JsonWriter w;
+    w.BeginObject();
+    w.Key("scene").String(scene.path);
+    WriteTerrainReport(w, job);
+    w.Key("timings_s").BeginObject();
+    WriteStageTimes(w, job.times);
+    w.Key("depth_raster").Number(rasterSeconds, 4);
+    w.Key("measure_error").Number(errorSeconds, 4);
+    w.EndObject();
+    w.Key("tessellation_error_px").BeginObject();
+    w.Key("max").Number(err.maxPx, 4);
+    w.Key("mean").Number(err.meanPx, 4);
+    w.Key("samples").Int(static_cast<int64_t>(err.samples));
+    w.EndObject();
+    size_t covered = CoveredPixels(*raster);
+    w.Key("covered_pixels").Int(static_cast<int64_t>(covered));
+    w.Key("facets_per_covered_pixel")
+        .Number(covered ? static_cast<double>(job.mesh.FacetCount()) / covered : 0.0, 3);
+    WriteWarnings(w, job.warnings);
+    w.EndObject();
+    WriteFileAtomic(*statsPath, w.str());
+  }
+  std::printf("penrelief mesh: %zu vertices, %zu facets in %.3f s -> %s\n", job.mesh.VertexCount(),
+              job.mesh.FacetCount(), job.times.Total(), out->c_str());
+  return 0;
+}
+
+}  // namespace penrelief

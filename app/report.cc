@@ -1,0 +1,78 @@
+#include "app/report.h"
+
+#include <cstdio>
+
+#include "render/mesh_metrics.h"
+
+namespace penrelief {
+
+void PrintWarnings(const std::vector<std::string>& warnings) {
+  for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
+}
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
+  const DemInfo& d = job.dem;
+  w.Key("dem").BeginObject();
+  w.Key("path").String(d.path);
+  w.Key("driver").String(d.driver);
+  w.Key("size_px").BeginArray().Int(d.width).Int(d.height).EndArray();
+  w.Key("source_crs").String(d.sourceCrsName);
+  w.Key("crs").String(d.crsName);
+  w.Key("reprojected").Bool(d.reprojected);
+  w.Key("vertical_unit").String(d.verticalUnit);
+  w.Key("metres_per_unit").Number(d.metresPerUnit, 7);
+  w.Key("z_range_m").BeginArray().Number(d.zMinM, 2).Number(d.zMaxM, 2).EndArray();
+  w.Key("resolution_m").Number(d.resolutionM, 3);
+  w.EndObject();
+
+  const ControlGrid& g = job.terrain.grid;
+  w.Key("control_grid").BeginObject();
+  w.Key("nx").Int(g.nx);
+  w.Key("ny").Int(g.ny);
+  w.Key("spacing_m").Number(g.spacing, 3);
+  w.Key("origin_crs").BeginArray().Number(g.origin.x, 3).Number(g.origin.y, 3).EndArray();
+  w.Key("void_nodes_filled").Int(static_cast<int64_t>(job.terrain.voids.voidNodes));
+  w.Key("void_fraction_in_view").Number(job.terrain.voidFractionInView, 4);
+  w.EndObject();
+
+  const SurfaceMesh& m = job.mesh;
+  const TessellationStats& t = job.tessellation;
+  w.Key("mesh").BeginObject();
+  w.Key("origin_crs").BeginArray().Number(m.originXY.x, 3).Number(m.originXY.y, 3).EndArray();
+  w.Key("vertices").Int(static_cast<int64_t>(m.VertexCount()));
+  w.Key("facets").Int(static_cast<int64_t>(m.FacetCount()));
+  w.Key("edges").Int(static_cast<int64_t>(m.edges.size()));
+  w.Key("patches").Int(t.patches);
+  w.Key("patches_culled").Int(t.patchesCulled);
+  w.Key("patches_capped").Int(t.patchesCapped);
+  w.Key("facets_culled").Int(static_cast<int64_t>(t.facetsCulled));
+  DirectionHistogram hist = EdgeDirectionHistogram(m);
+  w.Key("edge_direction_bins_deg").Int(15);
+  w.Key("edge_directions").BeginArray();
+  for (size_t c : hist) w.Int(static_cast<int64_t>(c));
+  w.EndArray();
+  w.Key("diagonal_balance").Number(DiagonalBalance(m), 4);
+  w.EndObject();
+}
+
+void WriteStageTimes(JsonWriter& w, const StageTimes& times) {
+  w.Key("ingest").Number(times.ingest, 4);
+  w.Key("surface").Number(times.surface, 4);
+  w.Key("tessellation").Number(times.tessellation, 4);
+  w.Key("topology").Number(times.topology, 4);
+  w.Key("total").Number(times.Total(), 4);
+}
+
+void WriteWarnings(JsonWriter& w, const std::vector<std::string>& warnings) {
+  w.Key("warnings").BeginArray();
+  for (const std::string& s : warnings) w.String(s);
+  w.EndArray();
+}
+
+}  // namespace penrelief

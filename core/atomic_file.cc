@@ -1,0 +1,86 @@
+#include "core/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "core/error.h"
+
+namespace penrelief {
+namespace {
+
+std::string FolderOf(const std::string& path) {
+  std::filesystem::path p(path);
+  std::string folder = p.parent_path().string();
+  return folder.empty() ? "." : folder;
+}
+
+}  // namespace
+
+void CheckOutputPath(const std::string& path, std::string_view what) {
+  if (path.empty()) ThrowUsage(std::string(what) + ": empty output path");
+  std::string folder = FolderOf(path);
+  struct stat st {};
+  if (stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+    ThrowUsage(path + ": cannot write " + std::string(what) + ": folder '" + folder +
+               "' does not exist");
+  if (access(folder.c_str(), W_OK) != 0)
+    ThrowUsage(path + ": cannot write " + std::string(what) + ": folder '" + folder +
+               "' is not writable");
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    ThrowUsage(path + ": cannot write " + std::string(what) + ": it is a folder");
+}
+
+void WriteFileAtomic(const std::string& path, std::string_view bytes) {
+  std::string tmpl = path + ".tmp.XXXXXX";
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  int fd = mkstemp(name.data());
+  if (fd < 0) ThrowData(path + ": cannot create temporary file: " + std::strerror(errno));
+  const char* p = bytes.data();
+  size_t left = bytes.size();
+  while (left > 0) {
+    ssize_t n = write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      int err = errno;
+      close(fd);
+      unlink(name.data());
+      ThrowData(path + ": write failed: " + std::strerror(err));
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
+  mode_t mask = umask(0);
+  umask(mask);
+  fchmod(fd, 0666 & ~mask);
+  if (fsync(fd) != 0 || close(fd) != 0) {
+    int err = errno;
+    unlink(name.data());
+    ThrowData(path + ": write failed: " + std::strerror(err));
+  }
+  if (std::rename(name.data(), path.c_str()) != 0) {
+    int err = errno;
+    unlink(name.data());
+    ThrowData(path + ": cannot rename temporary file into place: " + std::strerror(err));
+  }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowData(path + ": cannot read: " + std::strerror(errno));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace penrelief

@@ -1,0 +1,21 @@
+// Output files appear whole or not at all: bytes go to a temporary file in the
+// destination folder, which is then renamed over the destination.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace penrelief {
+
+// Throws a usage Error naming `path` when its folder is missing or not writable,
+// so a run can refuse a bad output path before doing any work.
+void CheckOutputPath(const std::string& path, std::string_view what);
+
+// Writes `bytes` to `path` atomically (temporary file, fsync, rename). Throws a
+// data Error naming the path when the write fails; no partial file is left.
+void WriteFileAtomic(const std::string& path, std::string_view bytes);
+
+// Reads a whole file; throws a data Error naming the path when it cannot.
+std::string ReadFile(const std::string& path);
+
+}  // namespace penrelief

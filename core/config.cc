@@ -1,0 +1,278 @@
+#include "core/config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <utility>
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "core/error.h"
+
+namespace penrelief {
+
+bool Range::Contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (loOpen ? !(v > lo) : !(v >= lo)) return false;
+  if (hiOpen ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+namespace {
+
+std::string FormatNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+const char* TypeName(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date or time";
+  }
+}
+
+}  // namespace
+
+std::string Range::Describe() const {
+  bool hasLo = lo > -1e299, hasHi = hi < 1e299;
+  if (hasLo && hasHi)
+    return std::string("in ") + (loOpen ? "(" : "[") + FormatNumber(lo) + ", " + FormatNumber(hi) +
+           (hiOpen ? ")" : "]");
+  if (hasLo) return std::string(loOpen ? "> " : ">= ") + FormatNumber(lo);
+  if (hasHi) return std::string(hiOpen ? "< " : "<= ") + FormatNumber(hi);
+  return "finite";
+}
+
+struct ConfigFile::Impl {
+  toml::table table;
+  std::set<std::string, std::less<>> asked;
+};
+
+ConfigFile::ConfigFile() : impl_(std::make_unique<Impl>()) {}
+ConfigFile::ConfigFile(ConfigFile&&) noexcept = default;
+ConfigFile& ConfigFile::operator=(ConfigFile&&) noexcept = default;
+ConfigFile::~ConfigFile() = default;
+
+ConfigFile ConfigFile::Load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) ThrowUsage(path + ": no such file");
+    ThrowUsage(path + ": cannot read the file");
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return Parse(ss.str(), path);
+}
+
+ConfigFile ConfigFile::Parse(std::string_view text, const std::string& name) {
+  ConfigFile cfg;
+  cfg.path_ = name;
+  try {
+    cfg.impl_->table = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    ThrowUsage(name + ":" + std::to_string(e.source().begin.line) +
+               ": not valid TOML: " + std::string(e.description()));
+  }
+  return cfg;
+}
+
+std::string ConfigFile::Folder() const {
+  std::string folder = std::filesystem::path(path_).parent_path().string();
+  return folder.empty() ? "." : folder;
+}
+
+bool ConfigFile::Has(std::string_view key) const {
+  return static_cast<bool>(impl_->table.at_path(key));
+}
+
+std::string ConfigFile::Where(std::string_view key) const {
+  auto node = std::as_const(impl_->table).at_path(key);
+  if (!node) return path_;
+  return path_ + ":" + std::to_string(node.node()->source().begin.line);
+}
+
+void ConfigFile::Fail(std::string_view key, const std::string& message) const {
+  ThrowUsage(Where(key) + ": " + std::string(key) + " " + message);
+}
+
+std::optional<double> ConfigFile::Number(std::string_view key, Range range) {
+  impl_->asked.emplace(key);
+  auto node = impl_->table.at_path(key);
+  if (!node) return std::nullopt;
+  double v;
+  if (auto i = node.value_exact<int64_t>()) {
+    v = static_cast<double>(*i);
+  } else if (auto f = node.value_exact<double>()) {
+    v = *f;
+  } else {
+    Fail(key, std::string("must be a number, not ") + TypeName(*node.node()));
+  }
+  if (!range.Contains(v))
+    Fail(key, "= " + FormatNumber(v) + " is out of range: must be " + range.Describe());
+  return v;
+}
+
+double ConfigFile::Number(std::string_view key, double fallback, Range range) {
+  return Number(key, range).value_or(fallback);
+}
+
+double ConfigFile::RequiredNumber(std::string_view key, Range range) {
+  std::optional<double> v = Number(key, range);
+  if (!v) ThrowUsage(path_ + ": missing required key " + std::string(key));
+  return *v;
+}
+
+std::optional<long long> ConfigFile::Integer(std::string_view key, Range range) {
+  impl_->asked.emplace(key);
+  auto node = impl_->table.at_path(key);
+  if (!node) return std::nullopt;
+  auto i = node.value_exact<int64_t>();
+  if (!i) Fail(key, std::string("must be an integer, not ") + TypeName(*node.node()));
+  if (!range.Contains(static_cast<double>(*i)))
+    Fail(key, "= " + std::to_string(*i) + " is out of range: must be " + range.Describe());
+  return *i;
+}
+
+long long ConfigFile::Integer(std::string_view key, long long fallback, Range range) {
+  return Integer(key, range).value_or(fallback);
+}
+
+std::optional<std::string> ConfigFile::String(std::string_view key) {
+  impl_->asked.emplace(key);
+  auto node = impl_->table.at_path(key);
+  if (!node) return std::nullopt;
+  auto s = node.value_exact<std::string>();
+  if (!s) Fail(key, std::string("must be a string, not ") + TypeName(*node.node()));
+  return *s;
+}
+
+std::string ConfigFile::String(std::string_view key, const std::string& fallback) {
+  return String(key).value_or(fallback);
+}
+
+std::string ConfigFile::RequiredString(std::string_view key) {
+  std::optional<std::string> s = String(key);
+  if (!s) ThrowUsage(path_ + ": missing required key " + std::string(key));
+  return *s;
+}
+
+bool ConfigFile::Bool(std::string_view key, bool fallback) {
+  impl_->asked.emplace(key);
+  auto node = impl_->table.at_path(key);
+  if (!node) return fallback;
+  auto b = node.value_exact<bool>();
+  if (!b) Fail(key, std::string("must be true or false, not ") + TypeName(*node.node()));
+  return *b;
+}
+
+std::string ConfigFile::Choice(std::string_view key, const std::string& fallback,
+                               const std::vector<std::string>& choices) {
+  std::optional<std::string> s = String(key);
+  if (!s) return fallback;
+  if (std::find(choices.begin(), choices.end(), *s) == choices.end()) {
+    std::string list;
+    for (const std::string& c : choices) list += (list.empty() ? "\"" : ", \"") + c + "\"";
+    Fail(key, "= \"" + *s + "\" is not one of " + list);
+  }
+  return *s;
+}
+
+std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key, size_t count,
+                                                           Range range) {
+  impl_->asked.emplace(key);
+  auto node = impl_->table.at_path(key);
+  if (!node) return std::nullopt;
+  const toml::array* arr = node.as_array();
+  if (!arr) Fail(key, std::string("must be an array of numbers, not ") + TypeName(*node.node()));
+  if (count != 0 && arr->size() != count)
+    Fail(key,
+         "must hold " + std::to_string(count) + " numbers, not " + std::to_string(arr->size()));
+  std::vector<double> out;
+  for (const toml::node& el : *arr) {
+    double v;
+    if (auto i = el.value_exact<int64_t>()) {
+      v = static_cast<double>(*i);
+    } else if (auto f = el.value_exact<double>()) {
+      v = *f;
+    } else {
+      Fail(key, std::string("must hold numbers only, not ") + TypeName(el));
+    }
+    if (!range.Contains(v))
+      Fail(key, "holds " + FormatNumber(v) + ", out of range: each must be " + range.Describe());
+    out.push_back(v);
+  }
+  return out;
+}
+
+void ConfigFile::RejectUnknownKeys() const {
+  // Walk leaves in file order so the first unknown key reported is the first in the file.
+  struct Leaf {
+    std::string key;
+    int line;
+  };
+  std::vector<Leaf> unknown;
+  auto walk = [&](auto&& self, const toml::table& table, const std::string& prefix) -> void {
+    for (const auto& [k, node] : table) {
+      std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      if (const toml::table* sub = node.as_table()) {
+        self(self, *sub, key);
+      } else if (!impl_->asked.count(key)) {
+        unknown.push_back({key, static_cast<int>(node.source().begin.line)});
+      }
+    }
+  };
+  walk(walk, impl_->table, "");
+  if (unknown.empty()) return;
+  auto first = std::min_element(unknown.begin(), unknown.end(),
+                                [](const Leaf& a, const Leaf& b) { return a.line < b.line; });
+  std::string best;
+  size_t bestDist = 4;
+  for (const std::string& known : impl_->asked) {
+    size_t d = EditDistance(first->key, known);
+    if (d < bestDist) {
+      bestDist = d;
+      best = known;
+    }
+  }
+  std::string msg =
+      path_ + ":" + std::to_string(first->line) + ": unknown key '" + first->key + "'";
+  if (!best.empty()) msg += " (did you mean '" + best + "'?)";
+  ThrowUsage(msg);
+}
+
+}  // namespace penrelief

@@ -1,0 +1,77 @@
+// DEM ingest through GDAL: any raster GDAL reads (GeoTIFF, USGS native DEM,
+// SRTM HGT, ESRI ASCII grid, ...) is opened, placed in a metric CRS, and
+// resampled onto a control grid. This is the I/O edge: errors are thrown as
+// penrelief::Error with the file named; everything after it is pure.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/control_grid.h"
+#include "render/geometry.h"
+
+namespace penrelief {
+
+// Where the elevations come from, as the scene states it.
+struct DemSource {
+  std::string path;
+  std::optional<int> epsg;            // metric CRS to work in; default below
+  std::optional<double> cellSizeM;    // required for rasters without a CRS
+  std::optional<glm::dvec2> originM;  // upper-left corner for rasters without a CRS
+};
+
+// Facts about an opened DEM, in the metric CRS the scene works in.
+struct DemInfo {
+  std::string path;
+  std::string driver;         // GDAL's short driver name
+  int width = 0, height = 0;  // source pixels
+  std::string sourceCrsName;  // empty when the raster has none
+  std::string crsName;        // the metric CRS of the control grid
+  std::string crsWkt;         // empty for a local metric frame
+  int epsg = 0;               // 0 when the CRS has no EPSG code
+  bool reprojected = false;
+  std::string verticalUnit;           // as the file reports it
+  double metresPerUnit = 1.0;         // vertical unit conversion applied
+  double zMinM = 0.0, zMaxM = 0.0;    // elevation range over valid cells, metres
+  double resolutionM = 0.0;           // source pixel size in the metric CRS (geometric mean)
+  std::vector<glm::dvec2> footprint;  // the raster's outline in the metric CRS
+  Box2 footprintBox;
+};
+
+class Dem {
+ public:
+  // Opens and inspects a DEM. Missing, unreadable, damaged or all-void files
+  // are data Errors; contradictory scene settings are usage Errors.
+  static Dem Open(const DemSource& source);
+
+  Dem(Dem&&) noexcept;
+  Dem& operator=(Dem&&) noexcept;
+  ~Dem();
+
+  const DemInfo& info() const;
+
+  // Resamples onto nx x ny nodes at `spacing` metres from the south-west node
+  // `origin` (CRS coordinates): area-averaging when the spacing is coarser than
+  // the source, bilinear otherwise. Nodes without data are NaN; elevations are
+  // true metres. Throws a data Error when the file cannot be read.
+  ControlGrid Resample(glm::dvec2 origin, int nx, int ny, double spacing) const;
+
+  // Elevation in metres at a CRS point, bilinear over source pixels; nullopt
+  // outside the raster or next to a void.
+  std::optional<double> ElevationAt(glm::dvec2 xy) const;
+
+ private:
+  Dem();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The UTM zone number (1-60) for a longitude and latitude, with the Norway and
+// Svalbard exceptions.
+int UtmZone(double lonDeg, double latDeg);
+
+}  // namespace penrelief

@@ -1,0 +1,74 @@
+#include "render/mesh_metrics.h"
+
+#include <cmath>
+
+namespace penrelief {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool InImage(const Camera& cam, const ScreenPoint& s) {
+  return s.depth > cam.nearM() && s.px.x >= 0 && s.px.y >= 0 && s.px.x <= cam.width() &&
+         s.px.y <= cam.height();
+}
+
+double EdgeAngleDeg(const SurfaceMesh& mesh, const MeshEdge& e) {
+  glm::dvec3 d = mesh.positions[e.v[1]] - mesh.positions[e.v[0]];
+  double a = std::atan2(d.y, d.x) * 180.0 / kPi;
+  if (a < 0) a += 180.0;
+  if (a >= 180.0) a -= 180.0;
+  return a;
+}
+
+}  // namespace
+
+TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplineSurface& surface,
+                                           const Camera& camera) {
+  TessellationError err;
+  double sum = 0.0;
+  auto sample = [&](const glm::dvec3& tinPoint, const glm::dvec2& uv) {
+    ScreenPoint a = camera.Project(tinPoint);
+    if (!InImage(camera, a)) return;
+    ScreenPoint b = camera.Project(surface.Position(uv.x, uv.y));
+    if (b.depth <= camera.nearM()) return;
+    double d = glm::length(a.px - b.px);
+    err.maxPx = std::max(err.maxPx, d);
+    sum += d;
+    ++err.samples;
+  };
+  for (const auto& t : mesh.triangles) {
+    glm::dvec3 p = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    glm::dvec2 uv = (mesh.uvs[t[0]] + mesh.uvs[t[1]] + mesh.uvs[t[2]]) / 3.0;
+    sample(p, uv);
+  }
+  for (const MeshEdge& e : mesh.edges) {
+    glm::dvec3 p = 0.5 * (mesh.positions[e.v[0]] + mesh.positions[e.v[1]]);
+    glm::dvec2 uv = 0.5 * (mesh.uvs[e.v[0]] + mesh.uvs[e.v[1]]);
+    sample(p, uv);
+  }
+  err.meanPx = err.samples ? sum / err.samples : 0.0;
+  return err;
+}
+
+DirectionHistogram EdgeDirectionHistogram(const SurfaceMesh& mesh) {
+  DirectionHistogram h{};
+  for (const MeshEdge& e : mesh.edges) {
+    int bin = static_cast<int>(EdgeAngleDeg(mesh, e) / 15.0);
+    h[std::min(bin, 11)]++;
+  }
+  return h;
+}
+
+double DiagonalBalance(const SurfaceMesh& mesh) {
+  size_t ne = 0, nw = 0;
+  for (const MeshEdge& e : mesh.edges) {
+    double a = EdgeAngleDeg(mesh, e);
+    if (a > 5.0 && a < 85.0)
+      ++ne;
+    else if (a > 95.0 && a < 175.0)
+      ++nw;
+  }
+  return ne + nw ? static_cast<double>(ne) / static_cast<double>(ne + nw) : 0.5;
+}
+
+}  // namespace penrelief

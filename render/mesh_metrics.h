@@ -1,0 +1,36 @@
+// Measurements of a tessellation against the exact surface, for stats,
+// benchmarks and tests (not used to build anything).
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include "render/bspline.h"
+#include "render/camera.h"
+#include "render/surface_mesh.h"
+
+namespace penrelief {
+
+// Screen-space deviation between the TIN and the exact surface: at each facet
+// centre and edge midpoint that projects inside the image, the distance in
+// pixels between the projected TIN point and the projected surface point at
+// the interpolated (u, v).
+struct TessellationError {
+  double maxPx = 0.0;
+  double meanPx = 0.0;
+  size_t samples = 0;
+};
+TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplineSurface& surface,
+                                           const Camera& camera);
+
+// Edge directions on the ground plane, folded to [0, 180) degrees from east,
+// in 12 bins of 15 degrees.
+using DirectionHistogram = std::array<size_t, 12>;
+DirectionHistogram EdgeDirectionHistogram(const SurfaceMesh& mesh);
+
+// Diagonal balance: of the edges more than 5 degrees off both grid axes, the
+// share that rises to the north-east (0.5 is unbiased; a co-circular
+// Delaunay tie-break drives it towards 0 or 1).
+double DiagonalBalance(const SurfaceMesh& mesh);
+
+}  // namespace penrelief

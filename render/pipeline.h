@@ -1,0 +1,39 @@
+// The stages from a scene to a mesh, run in order with their timings. Each
+// stage is a pure function elsewhere; this only sequences them.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/camera.h"
+#include "render/dem.h"
+#include "render/scene.h"
+#include "render/surface_mesh.h"
+#include "render/terrain.h"
+#include "render/tessellate.h"
+
+namespace penrelief {
+
+struct StageTimes {
+  double ingest = 0.0;        // open, crop, resample, fill voids
+  double surface = 0.0;       // control net to B-spline surface
+  double tessellation = 0.0;  // planning and sampling the surface
+  double topology = 0.0;      // connecting the samples, culling, adjacency
+  double Total() const { return ingest + surface + tessellation + topology; }
+};
+
+struct MeshJob {
+  DemInfo dem;
+  Camera camera;
+  TerrainModel terrain;
+  SurfaceMesh mesh;  // empty when the view sees no terrain
+  TessellationStats tessellation;
+  StageTimes times;
+  std::vector<std::string> warnings;
+};
+
+// Opens the scene's DEM and builds the terrain model and mesh for its view.
+MeshJob BuildMeshJob(const Scene& scene);
+
+}  // namespace penrelief

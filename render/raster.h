@@ -1,0 +1,44 @@
+// The CPU reference rasterizer: the surface mask of the paper (its depth, as
+// the z-buffer an emissive background-coloured surface leaves) plus the facet
+// seen at each sample. Later GPU back ends must reproduce it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/png_io.h"
+#include "render/camera.h"
+#include "render/surface_mesh.h"
+
+namespace penrelief {
+
+// Samples sit at ((x + 0.5) / supersample, (y + 0.5) / supersample) in pixels.
+struct DepthRaster {
+  int width = 0;  // samples
+  int height = 0;
+  int supersample = 1;        // samples per pixel side
+  BigVector<float> invDepth;  // 1 / depth along the view axis; 0 where no surface (sky)
+  BigVector<uint32_t> facet;  // nearest facet per sample, kNoFacet for sky
+
+  size_t Index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
+};
+
+// Rasterizes every facet of the mesh (both facings, clipped at the near
+// plane) with a watertight top-left fill rule on 1/256-sample fixed point.
+DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample);
+
+// Pixels (not samples) the surface covers at least partly.
+size_t CoveredPixels(const DepthRaster& raster);
+
+// A grey shaded view of the mesh for previews: Lambertian shading of each
+// visible facet under a light (azimuth clockwise from north, altitude in
+// degrees), averaged over the samples of each pixel; sky is white.
+Image ShadeMesh(const SurfaceMesh& mesh, const DepthRaster& raster, double lightAzimuthDeg,
+                double lightAltitudeDeg);
+
+// The unit vector towards a light at an azimuth (clockwise from north) and altitude, degrees.
+glm::dvec3 LightVector(double azimuthDeg, double altitudeDeg);
+
+}  // namespace penrelief

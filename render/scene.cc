@@ -1,0 +1,87 @@
+#include "render/scene.h"
+
+#include <filesystem>
+
+#include "core/config.h"
+#include "core/error.h"
+
+namespace penrelief {
+namespace {
+
+Scene FromConfig(ConfigFile& cfg, const std::string& folder) {
+  Scene s;
+  s.path = cfg.path();
+
+  // [dem]
+  std::string demPath = cfg.RequiredString("dem.path");
+  std::filesystem::path p(demPath);
+  s.dem.path =
+      p.is_absolute() ? demPath : (std::filesystem::path(folder) / p).lexically_normal().string();
+  if (auto epsg = cfg.Integer("dem.epsg", Range::Closed(1024, 999999)))
+    s.dem.epsg = static_cast<int>(*epsg);
+  s.dem.cellSizeM = cfg.Number("dem.cell_size_m", Range::Above(0));
+  if (auto o = cfg.NumberArray("dem.origin_m", 2)) s.dem.originM = glm::dvec2((*o)[0], (*o)[1]);
+
+  // [grid]
+  s.grid.spacingM = cfg.Number("grid.spacing_m", 50.0, Range::Closed(0.01, 1e5));
+  s.grid.marginCells =
+      static_cast<int>(cfg.Integer("grid.margin_cells", 4, Range::Closed(0, 1000)));
+  s.grid.maxVoidFraction = cfg.Number("grid.max_void_fraction", 0.5, Range::Closed(0, 1));
+  if (auto e = cfg.NumberArray("grid.extent", 4)) {
+    const std::vector<double>& v = *e;
+    if (!(v[0] < v[2] && v[1] < v[3]))
+      cfg.Fail("grid.extent", "must be [xmin, ymin, xmax, ymax] with xmin < xmax and ymin < ymax");
+    s.grid.extentCrs = Box2{{v[0], v[1]}, {v[2], v[3]}};
+  }
+
+  // [view]
+  ViewParams& v = s.view;
+  v.eastingM = cfg.RequiredNumber("view.easting_m", Range::Any());
+  v.northingM = cfg.RequiredNumber("view.northing_m", Range::Any());
+  v.elevationM = cfg.RequiredNumber("view.elevation_m", Range::Closed(-1e5, 1e6));
+  v.azimuthDeg = cfg.Number("view.azimuth_deg", 0.0, Range::Closed(-360, 360));
+  v.altitudeDeg = cfg.Number("view.altitude_deg", 0.0, Range::Closed(-90, 90));
+  v.fovDeg = cfg.Number("view.fov_deg", 18.0, Range::Open(0, 180));
+  v.verticalExaggeration =
+      cfg.Number("view.vertical_exaggeration", 1.0, Range{0, 100, true, false});
+  v.widthPx = static_cast<int>(cfg.Integer("view.width_px", 1600, Range::Closed(1, 20000)));
+  v.heightPx = static_cast<int>(cfg.Integer("view.height_px", 1000, Range::Closed(1, 20000)));
+  v.nearM = cfg.Number("view.near_m", 1.0, Range{0, 1e6, true, false});
+  std::optional<double> pw = cfg.Number("view.page_width_mm", Range{0, 1e5, true, false});
+  std::optional<double> ph = cfg.Number("view.page_height_mm", Range{0, 1e5, true, false});
+  if (pw.has_value() != ph.has_value())
+    cfg.Fail(pw ? "view.page_width_mm" : "view.page_height_mm",
+             "needs its partner: give both view.page_width_mm and view.page_height_mm");
+  v.pageWidthMm = pw.value_or(0.0);
+  v.pageHeightMm = ph.value_or(0.0);
+
+  // [tessellation]
+  TessellationParams& t = s.tessellation;
+  t.facetsPerPixel = cfg.Number("tessellation.facets_per_pixel", 1.0, Range{0, 64, true, false});
+  t.maxErrorPx = cfg.Number("tessellation.max_error_px", 0.5, Range{0, 1000, true, false});
+  t.maxEdgePx = cfg.Number("tessellation.max_edge_px", 0.0, Range::Closed(0, 1e4));
+  t.maxSubdivisions =
+      static_cast<int>(cfg.Integer("tessellation.max_subdivisions", 512, Range::Closed(1, 4096)));
+  std::string topo =
+      cfg.Choice("tessellation.topology", "grid", {"grid", "delaunay", "delaunay-jittered"});
+  t.topology = topo == "grid"       ? Topology::Grid
+               : topo == "delaunay" ? Topology::Delaunay
+                                    : Topology::DelaunayJittered;
+
+  cfg.RejectUnknownKeys();
+  return s;
+}
+
+}  // namespace
+
+Scene LoadScene(const std::string& path) {
+  ConfigFile cfg = ConfigFile::Load(path);
+  return FromConfig(cfg, cfg.Folder());
+}
+
+Scene ParseScene(const std::string& text, const std::string& name, const std::string& folder) {
+  ConfigFile cfg = ConfigFile::Parse(text, name);
+  return FromConfig(cfg, folder);
+}
+
+}  // namespace penrelief

@@ -1,0 +1,444 @@
+#include "render/tessellate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "core/timer.h"
+
+namespace penrelief {
+namespace {
+
+constexpr uint32_t kNone = UINT32_MAX;
+// A patch whose 3 x 3 samples all face away from the eye by more than this
+// (cosine of the angle to the eye ray) is hidden behind its own front side;
+// it keeps the error bound but not the facet-size target, so it is coarse.
+constexpr double kBackFacingCos = 0.05;
+constexpr double kBackFacingEdgeFactor = 4.0;
+// The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
+constexpr double kErrorSafety = 0.5;
+
+struct PatchPlan {
+  int nu = 0;  // subdivisions along u; 0 when the patch is culled
+  int nv = 0;
+};
+
+struct Budget {
+  double cellAreaPx;  // target screen area of one sub-cell (two facets)
+  double maxEdgePx;
+  double maxErrorPx;
+  int maxSubdivisions;
+};
+
+// Projection with depth clamped to the near plane, so patches around the eye
+// get large (capped) screen sizes instead of infinities.
+glm::dvec2 ProjectClamped(const Camera& cam, const glm::dvec3& p) {
+  glm::dvec3 d = p - cam.eye();
+  double z = std::max(glm::dot(d, cam.forward()), cam.nearM());
+  return {cam.width() / 2.0 + cam.focalPx() * glm::dot(d, cam.right()) / z,
+          cam.height() / 2.0 - cam.focalPx() * glm::dot(d, cam.up()) / z};
+}
+
+// Subdivision counts for patch (pu, pv): enough sub-cells for the projected
+// area at the target facet size, shaped to the projected aspect, with edges no
+// longer than maxEdgePx, and fine enough that the screen-space curvature
+// (second differences of a 3 x 3 sample) keeps linear interpolation within
+// maxErrorPx. Back-facing patches only need the error bound. Culled (zero counts) when the control
+// hull lies wholly outside one frustum plane: the convex hull property guarantees the patch does
+// too.
+PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
+                    const std::array<Plane, 5>& planes, int pu, int pv, const Budget& budget,
+                    bool* capped) {
+  std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
+  for (const Plane& plane : planes) {
+    bool allOutside = true;
+    for (const glm::dvec3& p : hull)
+      if (plane.Distance(p) >= 0.0) {
+        allOutside = false;
+        break;
+      }
+    if (allOutside) return {};
+  }
+  glm::dvec2 s[3][3];
+  bool backFacing = true;
+  for (int b = 0; b < 3; ++b)
+    for (int a = 0; a < 3; ++a) {
+      SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
+      s[a][b] = ProjectClamped(cam, sp.p);
+      glm::dvec3 toEye = cam.eye() - sp.p;
+      double len = glm::length(toEye);
+      if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
+    }
+
+  double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0;
+  for (int k = 0; k < 3; ++k) {
+    lenU = std::max(lenU, glm::length(s[1][k] - s[0][k]) + glm::length(s[2][k] - s[1][k]));
+    lenV = std::max(lenV, glm::length(s[k][1] - s[k][0]) + glm::length(s[k][2] - s[k][1]));
+    muu = std::max(muu, 4.0 * glm::length(s[0][k] - 2.0 * s[1][k] + s[2][k]));
+    mvv = std::max(mvv, 4.0 * glm::length(s[k][0] - 2.0 * s[k][1] + s[k][2]));
+  }
+  double muv = glm::length(s[2][2] - s[2][0] - s[0][2] + s[0][0]);
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      glm::dvec2 d1 = s[a + 1][b + 1] - s[a][b], d2 = s[a][b + 1] - s[a + 1][b];
+      area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+    }
+
+  double nu = 1.0, nv = 1.0;
+  double cells = area / budget.cellAreaPx;
+  const double maxEdge = backFacing ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
+  if (!backFacing && lenU > 1e-9 && lenV > 1e-9 && cells > 0.0) {
+    double aspect = lenU / lenV;
+    nu = std::sqrt(cells * aspect);
+    nv = std::sqrt(cells / aspect);
+  }
+  nu = std::max({nu, lenU / maxEdge, 1.0});
+  nv = std::max({nv, lenV / maxEdge, 1.0});
+  double hu = 1.0 / nu, hv = 1.0 / nv;
+  double err = (muu * hu * hu + 2.0 * muv * hu * hv + mvv * hv * hv) / 8.0;
+  if (err > budget.maxErrorPx * kErrorSafety) {
+    double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
+    nu *= k;
+    nv *= k;
+  }
+  PatchPlan plan;
+  double cap = budget.maxSubdivisions;
+  if (nu > cap || nv > cap) *capped = true;
+  plan.nu = static_cast<int>(std::ceil(std::min(nu, cap) - 1e-9));
+  plan.nv = static_cast<int>(std::ceil(std::min(nv, cap) - 1e-9));
+  return plan;
+}
+
+// Deterministic hash of an index to [-1, 1).
+double Jitter(uint32_t i, uint32_t salt) {
+  uint64_t x = (static_cast<uint64_t>(i) << 32) ^ salt ^ 0x9e3779b97f4a7c15ull;
+  x ^= x >> 33;
+  x *= 0xff51afd7ed558ccdull;
+  x ^= x >> 33;
+  x *= 0xc4ceb9fe1a85ec53ull;
+  x ^= x >> 33;
+  return static_cast<double>(x >> 11) / static_cast<double>(1ull << 52) - 1.0;
+}
+
+class MeshBuilder {
+ public:
+  MeshBuilder(SurfaceMesh& mesh) : mesh_(mesh) {}
+
+  uint32_t Add(const SurfacePoint& sp, double u, double v) {
+    mesh_.positions.push_back(sp.p);
+    mesh_.normals.push_back(glm::vec3(sp.normal));
+    mesh_.uvs.push_back({u, v});
+    return static_cast<uint32_t>(mesh_.positions.size() - 1);
+  }
+
+  // Emits a facet counter-clockwise in (u, v), which is counter-clockwise in (x, y).
+  void Tri(uint32_t a, uint32_t b, uint32_t c) {
+    glm::dvec2 ab = mesh_.uvs[b] - mesh_.uvs[a], ac = mesh_.uvs[c] - mesh_.uvs[a];
+    if (ab.x * ac.y - ab.y * ac.x < 0) std::swap(b, c);
+    mesh_.triangles.push_back({a, b, c});
+  }
+
+  // Splits the convex quad a b c d (cyclic order) along the diagonal whose two
+  // facets have the smaller angle between their normals; exact ties take the
+  // diagonal given by `parity`, which callers alternate in a checkerboard.
+  void Quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, int parity) {
+    const auto& P = mesh_.positions;
+    auto cosAngle = [&](uint32_t p0, uint32_t p1, uint32_t p2, uint32_t q0, uint32_t q1,
+                        uint32_t q2) {
+      glm::dvec3 n1 = glm::cross(P[p1] - P[p0], P[p2] - P[p0]);
+      glm::dvec3 n2 = glm::cross(P[q1] - P[q0], P[q2] - P[q0]);
+      double l = glm::length(n1) * glm::length(n2);
+      return l > 0 ? glm::dot(n1, n2) / l : 1.0;
+    };
+    double ac = cosAngle(a, b, c, a, c, d);
+    double bd = cosAngle(a, b, d, b, c, d);
+    bool useAC = std::abs(ac - bd) <= 1e-12 ? (parity & 1) == 0 : ac > bd;
+    if (useAC) {
+      Tri(a, b, c);
+      Tri(a, c, d);
+    } else {
+      Tri(a, b, d);
+      Tri(b, c, d);
+    }
+  }
+
+  // Triangulates the strip between a patch edge (outer, E + 1 points at
+  // parameters m / E) and the facing row of interior points (inner, K points
+  // at parameters (k + 1) / n). Where both sides step together the strip is a
+  // quad; elsewhere a fan absorbs the finer side's extra points.
+  void Zip(const std::vector<uint32_t>& outer, const std::vector<uint32_t>& inner, int n,
+           int parity) {
+    const long E = static_cast<long>(outer.size()) - 1;
+    const long K = static_cast<long>(inner.size());
+    long m = 0, k = 0;
+    while (m < E || k < K - 1) {
+      if (m == E) {
+        Tri(outer[m], inner[k + 1], inner[k]);
+        ++k;
+      } else if (k == K - 1) {
+        Tri(outer[m], outer[m + 1], inner[k]);
+        ++m;
+      } else {
+        // Compare (m + 1) / E with (k + 2) / n exactly.
+        long lhs = (m + 1) * n, rhs = (k + 2) * E;
+        if (lhs == rhs) {
+          Quad(outer[m], outer[m + 1], inner[k + 1], inner[k], parity + static_cast<int>(m));
+          ++m;
+          ++k;
+        } else if (lhs < rhs) {
+          Tri(outer[m], outer[m + 1], inner[k]);
+          ++m;
+        } else {
+          Tri(outer[m], inner[k + 1], inner[k]);
+          ++k;
+        }
+      }
+    }
+  }
+
+ private:
+  SurfaceMesh& mesh_;
+};
+
+}  // namespace
+
+SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
+                       const TessellationParams& params, TessellationStats* statsOut) {
+  Timer timer;
+  TessellationStats stats;
+  SurfaceMesh mesh;
+  mesh.originXY = camera.originXY();
+  const int PU = surface.patchesU(), PV = surface.patchesV();
+  stats.patches = PU * PV;
+
+  Budget budget;
+  budget.cellAreaPx = 2.0 / params.facetsPerPixel;
+  budget.maxEdgePx =
+      params.maxEdgePx > 0 ? params.maxEdgePx : 3.0 / std::sqrt(params.facetsPerPixel);
+  budget.maxErrorPx = params.maxErrorPx;
+  budget.maxSubdivisions = params.maxSubdivisions;
+
+  // 1. Plan each patch.
+  const std::array<Plane, 5> planes = camera.FrustumPlanes();
+  std::vector<PatchPlan> plans(static_cast<size_t>(PU) * PV);
+  for (int pv = 0; pv < PV; ++pv)
+    for (int pu = 0; pu < PU; ++pu) {
+      bool capped = false;
+      PatchPlan& plan = plans[static_cast<size_t>(pv) * PU + pu];
+      plan = PlanPatch(surface, camera, planes, pu, pv, budget, &capped);
+      if (plan.nu == 0) ++stats.patchesCulled;
+      if (capped) ++stats.patchesCapped;
+    }
+  auto planAt = [&](int pu, int pv) -> PatchPlan {
+    if (pu < 0 || pv < 0 || pu >= PU || pv >= PV) return {};
+    return plans[static_cast<size_t>(pv) * PU + pu];
+  };
+
+  // 2. Shared edges take the finer neighbour's count, so both sides agree.
+  // uEdge(a, b): from node (a, b) to (a + 1, b); vEdge(a, b): from (a, b) to (a, b + 1).
+  auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
+  auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
+  std::vector<int> uEdgeCount(static_cast<size_t>(PU) * (PV + 1), 0);
+  std::vector<int> vEdgeCount(static_cast<size_t>(PU + 1) * PV, 0);
+  for (int b = 0; b <= PV; ++b)
+    for (int a = 0; a < PU; ++a)
+      uEdgeCount[uEdgeIndex(a, b)] = std::max(planAt(a, b - 1).nu, planAt(a, b).nu);
+  for (int b = 0; b < PV; ++b)
+    for (int a = 0; a <= PU; ++a)
+      vEdgeCount[vEdgeIndex(a, b)] = std::max(planAt(a - 1, b).nv, planAt(a, b).nv);
+
+  // A patch with any subdivided edge needs interior points to zip against.
+  for (int pv = 0; pv < PV; ++pv)
+    for (int pu = 0; pu < PU; ++pu) {
+      PatchPlan& plan = plans[static_cast<size_t>(pv) * PU + pu];
+      if (plan.nu == 0) continue;
+      bool allOne = plan.nu == 1 && plan.nv == 1 && uEdgeCount[uEdgeIndex(pu, pv)] == 1 &&
+                    uEdgeCount[uEdgeIndex(pu, pv + 1)] == 1 &&
+                    vEdgeCount[vEdgeIndex(pu, pv)] == 1 && vEdgeCount[vEdgeIndex(pu + 1, pv)] == 1;
+      if (!allOne) {
+        plan.nu = std::max(plan.nu, 2);
+        plan.nv = std::max(plan.nv, 2);
+      }
+    }
+
+  // 3. Sample the surface: nodes and edge points once each, then patch interiors.
+  size_t estimate = 0;
+  for (const PatchPlan& p : plans)
+    if (p.nu) estimate += static_cast<size_t>(p.nu + 1) * (p.nv + 1);
+  mesh.positions.reserve(estimate);
+  mesh.normals.reserve(estimate);
+  mesh.uvs.reserve(estimate);
+  mesh.triangles.reserve(2 * estimate);
+  std::vector<glm::dvec2> jitterScale;
+  const bool jitter = params.topology == Topology::DelaunayJittered;
+  MeshBuilder builder(mesh);
+  std::vector<uint32_t> nodeId(static_cast<size_t>(PU + 1) * (PV + 1), kNone);
+  std::vector<uint32_t> uEdgeFirst(uEdgeCount.size(), kNone), vEdgeFirst(vEdgeCount.size(), kNone);
+  auto node = [&](int a, int b) {
+    uint32_t& id = nodeId[static_cast<size_t>(b) * (PU + 1) + a];
+    if (id == kNone) id = builder.Add(surface.Evaluate(a, b), a, b);
+    return id;
+  };
+  auto uEdge = [&](int a, int b) {
+    size_t e = uEdgeIndex(a, b);
+    if (uEdgeFirst[e] == kNone) {
+      int n = uEdgeCount[e];
+      uEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
+      for (int k = 1; k < n; ++k) {
+        double u = a + static_cast<double>(k) / n;
+        builder.Add(surface.Evaluate(u, b), u, b);
+      }
+    }
+    return uEdgeFirst[e];
+  };
+  auto vEdge = [&](int a, int b) {
+    size_t e = vEdgeIndex(a, b);
+    if (vEdgeFirst[e] == kNone) {
+      int n = vEdgeCount[e];
+      vEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
+      for (int k = 1; k < n; ++k) {
+        double v = b + static_cast<double>(k) / n;
+        builder.Add(surface.Evaluate(a, v), a, v);
+      }
+    }
+    return vEdgeFirst[e];
+  };
+
+  struct PatchVertices {
+    std::vector<uint32_t> south, north, west, east;
+    uint32_t interiorFirst = 0;
+  };
+  std::vector<PatchVertices> patchVerts(plans.size());
+  std::vector<double> us, vs;
+  std::vector<SurfacePoint> grid;
+  for (int pv = 0; pv < PV; ++pv)
+    for (int pu = 0; pu < PU; ++pu) {
+      const size_t pi = static_cast<size_t>(pv) * PU + pu;
+      const PatchPlan& plan = plans[pi];
+      if (plan.nu == 0) continue;
+      PatchVertices& pvx = patchVerts[pi];
+      auto side = [&](std::vector<uint32_t>& out, uint32_t n0, uint32_t first, int count,
+                      uint32_t n1) {
+        out.clear();
+        out.push_back(n0);
+        for (int k = 1; k < count; ++k) out.push_back(first + static_cast<uint32_t>(k - 1));
+        out.push_back(n1);
+      };
+      uint32_t sw = node(pu, pv), se = node(pu + 1, pv), nw = node(pu, pv + 1),
+               ne = node(pu + 1, pv + 1);
+      side(pvx.south, sw, uEdge(pu, pv), uEdgeCount[uEdgeIndex(pu, pv)], se);
+      side(pvx.north, nw, uEdge(pu, pv + 1), uEdgeCount[uEdgeIndex(pu, pv + 1)], ne);
+      side(pvx.west, sw, vEdge(pu, pv), vEdgeCount[vEdgeIndex(pu, pv)], nw);
+      side(pvx.east, se, vEdge(pu + 1, pv), vEdgeCount[vEdgeIndex(pu + 1, pv)], ne);
+      pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
+      if (plan.nu >= 2 && plan.nv >= 2) {
+        us.resize(plan.nu - 1);
+        vs.resize(plan.nv - 1);
+        for (int k = 1; k < plan.nu; ++k) us[k - 1] = pu + static_cast<double>(k) / plan.nu;
+        for (int l = 1; l < plan.nv; ++l) vs[l - 1] = pv + static_cast<double>(l) / plan.nv;
+        grid.resize(us.size() * vs.size());
+        surface.EvaluateGrid(us, vs, grid);
+        for (size_t l = 0; l < vs.size(); ++l)
+          for (size_t k = 0; k < us.size(); ++k) builder.Add(grid[l * us.size() + k], us[k], vs[l]);
+      }
+      if (jitter) {
+        jitterScale.resize(mesh.positions.size(), glm::dvec2(0.0));
+        for (size_t v = pvx.interiorFirst; v < mesh.positions.size(); ++v)
+          jitterScale[v] = {0.25 / plan.nu, 0.25 / plan.nv};
+      }
+    }
+  stats.verticesSampled = mesh.positions.size();
+  stats.tessellationSeconds = timer.Lap();
+
+  // 4. Connect.
+  if (params.topology == Topology::Grid) {
+    std::vector<uint32_t> row;
+    for (int pv = 0; pv < PV; ++pv)
+      for (int pu = 0; pu < PU; ++pu) {
+        const size_t pi = static_cast<size_t>(pv) * PU + pu;
+        const PatchPlan& plan = plans[pi];
+        if (plan.nu == 0) continue;
+        const PatchVertices& pvx = patchVerts[pi];
+        const int parity = pu + pv;
+        if (plan.nu == 1 && plan.nv == 1) {
+          builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
+          continue;
+        }
+        const int nu = plan.nu, nv = plan.nv;
+        auto inner = [&](int k, int l) {
+          return pvx.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1));
+        };
+        for (int l = 1; l + 1 < nv; ++l)
+          for (int k = 1; k + 1 < nu; ++k)
+            builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
+                         parity + k + l);
+        row.clear();
+        for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
+        builder.Zip(pvx.south, row, nu, parity);
+        row.clear();
+        for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
+        builder.Zip(pvx.north, row, nu, parity + nv);
+        row.clear();
+        for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
+        builder.Zip(pvx.west, row, nv, parity);
+        row.clear();
+        for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
+        builder.Zip(pvx.east, row, nv, parity + nu);
+      }
+  } else {
+    if (jitter) {
+      jitterScale.resize(mesh.positions.size(), glm::dvec2(0.0));
+      for (size_t v = 0; v < mesh.positions.size(); ++v) {
+        if (jitterScale[v].x == 0.0) continue;
+        glm::dvec2 uv =
+            mesh.uvs[v] + jitterScale[v] * glm::dvec2(Jitter(static_cast<uint32_t>(v), 1),
+                                                      Jitter(static_cast<uint32_t>(v), 2));
+        SurfacePoint sp = surface.Evaluate(uv.x, uv.y);
+        mesh.positions[v] = sp.p;
+        mesh.normals[v] = glm::vec3(sp.normal);
+        mesh.uvs[v] = uv;
+      }
+    }
+    BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
+    // Delaunay also bridges the gaps left by culled patches; drop facets wider than a patch.
+    for (const auto& t : tris) {
+      glm::dvec2 lo = glm::min(mesh.uvs[t[0]], glm::min(mesh.uvs[t[1]], mesh.uvs[t[2]]));
+      glm::dvec2 hi = glm::max(mesh.uvs[t[0]], glm::max(mesh.uvs[t[1]], mesh.uvs[t[2]]));
+      if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
+    }
+  }
+
+  // 5. Drop facets wholly outside one frustum plane, then unused vertices.
+  BigVector<uint8_t> outcode(mesh.positions.size(), 0);
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    for (int k = 0; k < 5; ++k)
+      if (planes[k].Distance(mesh.positions[v]) < 0.0) outcode[v] |= static_cast<uint8_t>(1u << k);
+  BigVector<uint32_t> remap(mesh.positions.size(), kNone);
+  size_t kept = 0;
+  for (const auto& t : mesh.triangles) {
+    if (outcode[t[0]] & outcode[t[1]] & outcode[t[2]]) continue;
+    for (uint32_t v : t) remap[v] = 0;
+    mesh.triangles[kept++] = t;
+  }
+  stats.facetsCulled = mesh.triangles.size() - kept;
+  mesh.triangles.resize(kept);
+  uint32_t next = 0;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      mesh.positions[next] = mesh.positions[v];
+      mesh.normals[next] = mesh.normals[v];
+      mesh.uvs[next] = mesh.uvs[v];
+      remap[v] = next++;
+    }
+  mesh.positions.resize(next);
+  mesh.normals.resize(next);
+  mesh.uvs.resize(next);
+  for (auto& t : mesh.triangles)
+    for (uint32_t& v : t) v = remap[v];
+  BuildEdges(mesh);
+  stats.topologySeconds = timer.Lap();
+  if (statsOut) *statsOut = stats;
+  return mesh;
+}
+
+}  // namespace penrelief

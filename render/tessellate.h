@@ -1,0 +1,63 @@
+// View-dependent tessellation of the B-spline surface (Mower 2010: facets of
+// about constant screen size, "approximately 1 facet per pixel", independent
+// of depth). Each knot-span patch gets its own u and v subdivision from its
+// projected size and screen-space curvature; patches outside the frustum or
+// behind the camera are skipped; shared patch edges take the finer side's
+// count and the coarser patch zips its interior to that edge, so the TIN is
+// watertight with no T-junctions.
+#pragma once
+
+#include <cstddef>
+#include <span>
+
+#include "render/bspline.h"
+#include "render/camera.h"
+#include "render/surface_mesh.h"
+
+namespace penrelief {
+
+// How the tessellated vertices are connected into facets.
+enum class Topology {
+  // The tessellation's own connectivity: regular sub-grids per patch, each
+  // quad split along the diagonal that leaves the two facets flattest
+  // (angle between normals, Dyn, Levin and Rippa 1990), ties alternating in
+  // a checkerboard. No co-circular tie-break, so no global diagonal bias.
+  Grid,
+  // The paper's choice: CGAL's 2D Delaunay triangulation of the vertices on
+  // (x, y) (Projection_traits_xy_3). On regular samples every cell is
+  // co-circular and the tie-break picks the same diagonal everywhere.
+  Delaunay,
+  // Delaunay after a small deterministic jitter of the interior vertices in
+  // (u, v), which breaks the co-circular ties.
+  DelaunayJittered,
+};
+
+struct TessellationParams {
+  double facetsPerPixel = 1.0;  // target facets per square pixel of projected surface
+  double maxErrorPx = 0.5;      // target screen-space deviation from the exact surface
+  double maxEdgePx = 0.0;       // longest facet edge on screen; 0 means 3 / sqrt(facetsPerPixel)
+  int maxSubdivisions = 512;    // cap on one patch's subdivisions per side
+  Topology topology = Topology::Grid;
+};
+
+struct TessellationStats {
+  int patches = 0;                   // knot-span patches in the surface
+  int patchesCulled = 0;             // outside the frustum or behind the camera
+  int patchesCapped = 0;             // would have needed more than maxSubdivisions
+  size_t verticesSampled = 0;        // surface evaluations for the mesh
+  size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped
+  double tessellationSeconds = 0.0;  // planning and sampling
+  double topologySeconds = 0.0;      // connecting, culling, edge adjacency
+};
+
+// Tessellates `surface` for `camera`. The mesh holds the facets that may be
+// visible (wholly-outside facets are dropped) with edge adjacency built.
+SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
+                       const TessellationParams& params, TessellationStats* stats = nullptr);
+
+// CGAL 2D Delaunay triangulation of points on their (x, y), facets counter-
+// clockwise. Points with equal (x, y) keep only the first. (delaunay.cc, the
+// one translation unit that includes CGAL.)
+BigVector<std::array<uint32_t, 3>> DelaunayTriangulateXY(std::span<const glm::dvec3> points);
+
+}  // namespace penrelief

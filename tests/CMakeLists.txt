@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+add_library(penrelief_test_util STATIC test_util.cc)
+target_link_libraries(penrelief_test_util PUBLIC penrelief::render GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
+target_compile_definitions(penrelief_test_util PUBLIC
+  PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
+
+add_executable(penrelief_tests
+  bspline_test.cc
+  camera_test.cc
+  config_test.cc
+  dem_test.cc
+  terrain_test.cc
+  tessellate_test.cc)
+target_link_libraries(penrelief_tests PRIVATE penrelief_test_util GTest::gtest_main)
+gtest_discover_tests(penrelief_tests DISCOVERY_MODE PRE_TEST)
+
+# End-to-end: the real penrelief binary on real and damaged inputs.
+add_executable(penrelief_cli_tests cli_test.cc)
+target_link_libraries(penrelief_cli_tests PRIVATE penrelief_test_util GTest::gtest_main)
+add_dependencies(penrelief_cli_tests penrelief)
+gtest_discover_tests(penrelief_cli_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,172 @@
+// The penrelief binary on bad input: one line naming the input and the
+// problem, exit 2 for usage errors and 1 for data errors, no output left.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+using test::RunPenrelief;
+using test::ScratchDir;
+using test::SourcePath;
+
+// Appends rather than concatenating temporaries (GCC 12 warns falsely, PR 105329).
+std::string Quoted(const std::string& s) {
+  std::string q;
+  q += '"';
+  q += s;
+  return q;
+}
+
+std::string ZionScene() {
+  std::ifstream in(SourcePath("scenes/zion.toml"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string s = ss.str();
+  // Scenes written to scratch folders point at the bundled DEM by absolute path.
+  return std::regex_replace(s, std::regex("\"\\.\\./data/"), Quoted(SourcePath("data/")));
+}
+
+std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  size_t p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+
+struct BadCase {
+  const char* name;
+  int exitCode;
+  const char* mustMention;
+  std::function<std::string(const ScratchDir&)> scene;  // returns the scene path
+};
+
+void ExpectCleanFailure(const BadCase& c) {
+  ScratchDir dir;
+  std::string scene = c.scene(dir);
+  std::string out = dir.File("mesh.ply"), png = dir.File("shaded.png");
+  test::RunResult r = RunPenrelief({"mesh", scene, "-o", out, "--png", png});
+  EXPECT_EQ(r.exitCode, c.exitCode) << c.name << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.name << ": " << r.err;
+  EXPECT_NE(r.err.find("penrelief: error: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(c.mustMention), std::string::npos) << c.name << ": " << r.err;
+  EXPECT_FALSE(test::FileExists(out)) << c.name;
+  EXPECT_FALSE(test::FileExists(png)) << c.name;
+  for (const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << "left " << entry.path();
+}
+
+std::string WithDem(const ScratchDir& d, const std::string& demPath,
+                    const std::string& extra = "") {
+  std::string from = Quoted(SourcePath("data/zion_srtm.tif")), to = Quoted(demPath);
+  from += '"';
+  to += '"';
+  to += extra;
+  return d.Write("s.toml", Replace(ZionScene(), from, to));
+}
+
+const BadCase kCases[] = {
+    {"missing scene", 2, "no such file", [](const ScratchDir& d) { return d.File("none.toml"); }},
+    {"missing DEM", 1, "no_such.tif: no such file",
+     [](const ScratchDir& d) { return WithDem(d, SourcePath("data/no_such.tif")); }},
+    {"not a raster", 1, "not a raster",
+     [](const ScratchDir& d) { return WithDem(d, SourcePath("scenes/zion.toml")); }},
+    {"truncated USGS DEM", 1, "SainteHelens_truncated.dem: cannot read elevations",
+     [](const ScratchDir& d) {
+       return WithDem(d, SourcePath("data/derived/SainteHelens_truncated.dem"));
+     }},
+    {"no CRS, no cell size", 1, "dem.cell_size_m",
+     [](const ScratchDir& d) { return WithDem(d, SourcePath("data/exampleDEM.txt")); }},
+    {"viewpoint outside", 1, "outside the DEM",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "330249.0", "530249.0"));
+     }},
+    {"viewpoint below surface", 1, "below the terrain",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "= 2835.0", "= 1000.0"));
+     }},
+    {"field of view 0", 2, "view.fov_deg",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "fov_deg = 18.0", "fov_deg = 0"));
+     }},
+    {"field of view 180", 2, "view.fov_deg",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "fov_deg = 18.0", "fov_deg = 180"));
+     }},
+    {"field of view 200", 2, "(0, 180)",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "fov_deg = 18.0", "fov_deg = 200"));
+     }},
+    {"zero image width", 2, "view.width_px",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "width_px = 1600", "width_px = 0"));
+     }},
+    {"misspelt key", 2, "unknown key 'view.azimth_deg'",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "azimuth_deg = 295.0", "azimth_deg = 295.0"));
+     }},
+    {"unknown section", 2, "unknown key 'colour.ink'",
+     [](const ScratchDir& d) { return d.Write("s.toml", ZionScene() + "\n[colour]\nink = 1\n"); }},
+    {"grid of 3 nodes", 2, "at least 4 x 4",
+     [](const ScratchDir& d) {
+       return d.Write("s.toml", Replace(ZionScene(), "spacing_m = 50.0", "spacing_m = 5000.0"));
+     }},
+};
+
+TEST(CliBadInput, EachCaseFailsCleanly) {
+  for (const BadCase& c : kCases) {
+    SCOPED_TRACE(c.name);
+    ExpectCleanFailure(c);
+  }
+}
+
+TEST(CliBadInput, AllVoidDem) {
+  ScratchDir dir;
+  std::string dem = dir.File("void.tif");
+  test::WriteGeoTiff(dem, 50, 50, -113.3, 37.6, 0.01, 4326, std::vector<float>(2500, -1.0f), -1.0);
+  ExpectCleanFailure({"all void", 1, "void", [&](const ScratchDir& d) { return WithDem(d, dem); }});
+}
+
+TEST(CliBadInput, OutputInAMissingFolderIsRefusedBeforeWork) {
+  test::RunResult r = RunPenrelief({"mesh", "scenes/zion.toml", "-o", "/nonexistent/dir/mesh.ply"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("/nonexistent/dir/mesh.ply"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+}
+
+TEST(CliBadInput, UnknownOptionsAndCommands) {
+  EXPECT_EQ(RunPenrelief({"mesh", "scenes/zion.toml", "-o", "/tmp/x.ply", "--colour"}).exitCode, 2);
+  EXPECT_EQ(RunPenrelief({"mesh", "scenes/zion.toml"}).exitCode, 2);
+  EXPECT_EQ(RunPenrelief({"frobnicate"}).exitCode, 2);
+  EXPECT_EQ(RunPenrelief({}).exitCode, 2);
+  EXPECT_EQ(RunPenrelief({"--help"}).exitCode, 0);
+}
+
+TEST(CliMesh, ZionSceneWritesPlyPreviewAndStats) {
+  ScratchDir dir;
+  std::string scene =
+      dir.Write("s.toml", Replace(Replace(ZionScene(), "width_px = 1600", "width_px = 320"),
+                                  "height_px = 1000", "height_px = 200"));
+  test::RunResult r = RunPenrelief({"mesh", scene, "-o", dir.File("m.ply"), "--png",
+                                    dir.File("m.png"), "--stats", dir.File("s.json")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(test::FileExists(dir.File("m.ply")));
+  EXPECT_TRUE(test::FileExists(dir.File("m.png")));
+  std::ifstream in(dir.File("s.json"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string stats = ss.str();
+  EXPECT_NE(stats.find("\"crs\": \"WGS 84 / UTM zone 12N (EPSG:32612)\""), std::string::npos)
+      << stats;
+  EXPECT_NE(stats.find("\"tessellation_error_px\""), std::string::npos);
+  EXPECT_NE(stats.find("\"topology\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace penrelief

@@ -1,0 +1,74 @@
+// Config files: typed, range-checked access and unknown keys as errors.
+#include <gtest/gtest.h>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "core/json.h"
+
+namespace penrelief {
+namespace {
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Usage);
+    return e.what();
+  }
+  ADD_FAILURE() << "no error";
+  return "";
+}
+
+TEST(Config, ReadsTypedValuesWithRanges) {
+  ConfigFile c = ConfigFile::Parse("[a]\nx = 3\ny = 2.5\nname = \"z\"\nlist = [1, 2]\n", "t.toml");
+  EXPECT_EQ(c.Number("a.x", 0, Range::Closed(0, 10)), 3.0);
+  EXPECT_EQ(c.Number("a.y", 0, Range::Closed(0, 10)), 2.5);
+  EXPECT_EQ(c.Number("a.missing", 7, Range::Any()), 7.0);
+  EXPECT_EQ(c.String("a.name", ""), "z");
+  EXPECT_EQ(c.NumberArray("a.list", 2)->at(1), 2.0);
+  c.RejectUnknownKeys();
+}
+
+TEST(Config, OutOfRangeNamesKeyFileAndLine) {
+  ConfigFile c = ConfigFile::Parse("[view]\n\nfov_deg = 0\n", "s.toml");
+  std::string msg = ErrorOf([&] { c.Number("view.fov_deg", 18, Range::Open(0, 180)); });
+  EXPECT_NE(msg.find("s.toml:3"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("view.fov_deg"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("(0, 180)"), std::string::npos) << msg;
+}
+
+TEST(Config, UnknownKeyIsAnErrorWithASuggestion) {
+  ConfigFile c = ConfigFile::Parse("[view]\nazimuth_deg = 1\nazimth_deg = 2\n", "s.toml");
+  c.Number("view.azimuth_deg", 0, Range::Any());
+  std::string msg = ErrorOf([&] { c.RejectUnknownKeys(); });
+  EXPECT_NE(msg.find("s.toml:3: unknown key 'view.azimth_deg'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("did you mean 'view.azimuth_deg'"), std::string::npos) << msg;
+}
+
+TEST(Config, WrongTypeAndBadSyntaxAreErrors) {
+  ConfigFile c = ConfigFile::Parse("[v]\nw = \"wide\"\n", "s.toml");
+  EXPECT_NE(ErrorOf([&] { c.Integer("v.w", Range::Any()); }).find("must be an integer"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([] { ConfigFile::Parse("[v\nx=1", "bad.toml"); }).find("bad.toml:1: not valid TOML"),
+      std::string::npos);
+  EXPECT_NE(ErrorOf([] { ConfigFile::Load("/nonexistent/scene.toml"); }).find("no such file"),
+            std::string::npos);
+}
+
+TEST(Json, WritesDeterministicFixedPrecision) {
+  JsonWriter w;
+  w.BeginObject()
+      .Key("a")
+      .Number(1.23456, 2)
+      .Key("b")
+      .BeginArray()
+      .Int(1)
+      .Number(-0.0001, 2)
+      .EndArray();
+  w.Key("s").String("q\"x").EndObject();
+  EXPECT_EQ(w.str(), "{\n  \"a\": 1.23,\n  \"b\": [1, 0.00],\n  \"s\": \"q\\\"x\"\n}\n");
+}
+
+}  // namespace
+}  // namespace penrelief

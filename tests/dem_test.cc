@@ -1,0 +1,184 @@
+// DEM ingest through real GDAL on the bundled real DEM files and damaged ones.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.h"
+#include "render/dem.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+using test::SourcePath;
+
+DemSource Source(const std::string& rel) {
+  DemSource s;
+  s.path = SourcePath(rel);
+  return s;
+}
+
+// The kind and message of the Error that `f` throws.
+std::pair<ErrorKind, std::string> ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return {e.kind(), e.what()};
+  }
+  ADD_FAILURE() << "no error thrown";
+  return {ErrorKind::Usage, ""};
+}
+
+TEST(Dem, GeoTiffInDegreesIsReprojectedToItsUtmZone) {
+  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
+  const DemInfo& i = dem.info();
+  EXPECT_EQ(i.driver, "GTiff");
+  EXPECT_TRUE(i.reprojected);
+  EXPECT_EQ(i.epsg, 32612);  // UTM 12N, the zone of the raster's centre (113.05 W)
+  EXPECT_DOUBLE_EQ(i.zMinM, 1024.0);
+  EXPECT_DOUBLE_EQ(i.zMaxM, 2892.0);
+  // The paper's viewpoint is inside; gdallocationinfo gives 1439 m for its cell
+  // (SOURCES.md's 1313 m is for the rounded 37.177 N, 112.913 W, on a steep slope).
+  glm::dvec2 eye(330249, 4116000);
+  EXPECT_TRUE(i.footprintBox.Contains(eye));
+  EXPECT_NEAR(*dem.ElevationAt(eye), 1439.0, 15.0);
+  // The West Temple summit cell: 2379 m at 37.21 N, 113.02 W (320754 E, 4120080 N).
+  EXPECT_NEAR(*dem.ElevationAt({320754, 4120080}), 2379.0, 40.0);
+}
+
+TEST(Dem, EpsgFromTheSceneOverridesTheUtmChoice) {
+  DemSource s = Source("data/zion_srtm.tif");
+  s.epsg = 32611;
+  Dem dem = Dem::Open(s);
+  EXPECT_EQ(dem.info().epsg, 32611);
+  s.epsg = 4326;  // geographic: not metric
+  EXPECT_EQ(ErrorOf([&] { Dem::Open(s); }).first, ErrorKind::Usage);
+}
+
+TEST(Dem, UsgsNativeDemKeepsItsMetricUtm) {
+  Dem dem = Dem::Open(Source("data/SainteHelens.dem"));
+  const DemInfo& i = dem.info();
+  EXPECT_EQ(i.driver, "USGSDEM");
+  EXPECT_FALSE(i.reprojected);
+  EXPECT_NEAR(i.footprintBox.min.x, 557790.0, 20.0);
+  EXPECT_DOUBLE_EQ(i.zMinM, 682.0);
+  EXPECT_DOUBLE_EQ(i.zMaxM, 2543.0);
+  EXPECT_NEAR(i.resolutionM, 30.0, 1e-9);
+  // The corners are voids (nodata -32767) outside the quadrangle's profiles.
+  EXPECT_FALSE(dem.ElevationAt({557820, 5122000}).has_value());
+}
+
+TEST(Dem, UsgsDemInFeetIsConvertedToMetres) {
+  Dem dem = Dem::Open(Source("data/sanfranciscos.dem"));
+  EXPECT_EQ(dem.info().verticalUnit, "ft");
+  EXPECT_DOUBLE_EQ(dem.info().metresPerUnit, 0.3048);
+  EXPECT_NEAR(dem.info().zMaxM, 1314.0 * 0.3048, 1e-9);
+  ControlGrid g = dem.Resample({549000, 4170000}, 5, 5, 30.0);
+  for (double z : g.z) EXPECT_LT(z, 1314.0 * 0.3048 + 1e-6);
+}
+
+TEST(Dem, SrtmHgtOpensAndGoesToUtm32) {
+  Dem dem = Dem::Open(Source("data/N57E011.hgt"));
+  EXPECT_EQ(dem.info().driver, "SRTMHGT");
+  EXPECT_EQ(dem.info().epsg, 32632);
+  EXPECT_DOUBLE_EQ(dem.info().zMinM, -6.0);
+  EXPECT_DOUBLE_EQ(dem.info().zMaxM, 163.0);
+}
+
+TEST(Dem, EsriAsciiGridWithoutCrsNeedsACellSize) {
+  auto [kind, msg] = ErrorOf([] { Dem::Open(Source("data/exampleDEM.txt")); });
+  EXPECT_EQ(kind, ErrorKind::Data);
+  EXPECT_NE(msg.find("exampleDEM.txt"), std::string::npos);
+  EXPECT_NE(msg.find("dem.cell_size_m"), std::string::npos);
+  DemSource s = Source("data/exampleDEM.txt");
+  s.cellSizeM = 91.6667;
+  Dem dem = Dem::Open(s);
+  EXPECT_EQ(dem.info().driver, "AAIGrid");
+  EXPECT_FALSE(dem.info().reprojected);
+  EXPECT_NEAR(dem.info().footprintBox.min.x, 319370.829, 1e-3);  // the file's xllcorner
+  EXPECT_NEAR(dem.info().zMaxM, 2059.5, 0.1);
+  // A cell size is refused for a raster that has a CRS.
+  DemSource bad = Source("data/zion_srtm.tif");
+  bad.cellSizeM = 30;
+  EXPECT_EQ(ErrorOf([&] { Dem::Open(bad); }).first, ErrorKind::Usage);
+}
+
+TEST(Dem, DamagedAndMissingFilesAreDataErrors) {
+  for (const char* rel : {"data/derived/SainteHelens_truncated.dem", "data/no_such.tif",
+                          "scenes/zion.toml", "data"}) {
+    auto [kind, msg] = ErrorOf([&] { Dem::Open(Source(rel)); });
+    EXPECT_EQ(kind, ErrorKind::Data) << rel;
+    EXPECT_NE(msg.find(rel), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+  }
+  EXPECT_NE(ErrorOf([] {
+              Dem::Open(Source("data/derived/SainteHelens_truncated.dem"));
+            }).second.find("truncated or damaged"),
+            std::string::npos);
+}
+
+TEST(Dem, CrlfVariantIsReadOrRefusedCleanly) {
+  // GDAL 3.6 cannot read the CRLF record variant; newer GDAL may. Either way: no crash,
+  // and if it reads, it matches the original.
+  try {
+    Dem dem = Dem::Open(Source("data/derived/SainteHelens_crlf.dem"));
+    EXPECT_DOUBLE_EQ(dem.info().zMaxM, 2543.0);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::Data);
+  }
+}
+
+TEST(Dem, AllVoidRasterIsRefused) {
+  test::ScratchDir dir;
+  std::string p = dir.File("void.tif");
+  test::WriteGeoTiff(p, 10, 10, 500000, 4000000, 30, 32612, std::vector<float>(100, -9999.0f),
+                     -9999.0);
+  auto [kind, msg] = ErrorOf([&] { Dem::Open({p, {}, {}, {}}); });
+  EXPECT_EQ(kind, ErrorKind::Data);
+  EXPECT_NE(msg.find("void"), std::string::npos) << msg;
+}
+
+TEST(Dem, ResampleOfAPlaneLandsOnTheNodes) {
+  // Area-averaging and bilinear both reproduce a plane at the node positions,
+  // which catches any half-pixel shift in the grid placement.
+  test::ScratchDir dir;
+  std::string p = dir.File("plane.tif");
+  auto plane = [](double x, double y) {
+    return 100.0 + 0.01 * (x - 500000) + 0.02 * (y - 4000000);
+  };
+  test::WriteGeoTiffOf(p, 200, 200, 500000, 4006000, 30, 32612, plane);
+  Dem dem = Dem::Open({p, {}, {}, {}});
+  for (double spacing : {50.0, 90.0, 10.0}) {
+    ControlGrid g = dem.Resample({501000, 4001000}, 6, 7, spacing);
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i) {
+        glm::dvec2 xy = g.NodeXY(i, j);
+        // GDAL's area weights are approximate (a few percent of a pixel); a
+        // half-pixel shift would be 15 m here, 0.34 m of elevation.
+        double tol = spacing > 30 ? 0.05 : 1e-3;
+        EXPECT_NEAR(g.at(i, j), plane(xy.x, xy.y), tol) << "spacing " << spacing;
+      }
+  }
+}
+
+TEST(Dem, VerticalUnitsFromTheBandAreHonoured) {
+  test::ScratchDir dir;
+  std::string p = dir.File("feet.tif");
+  test::WriteGeoTiff(p, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1000.0f), {},
+                     "ft");
+  EXPECT_NEAR(Dem::Open({p, {}, {}, {}}).info().zMaxM, 304.8, 1e-9);
+  std::string q = dir.File("furlong.tif");
+  test::WriteGeoTiff(q, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1.0f), {},
+                     "furlong");
+  EXPECT_EQ(ErrorOf([&] { Dem::Open({q, {}, {}, {}}); }).first, ErrorKind::Data);
+}
+
+TEST(Dem, UtmZoneHandlesTheExceptions) {
+  EXPECT_EQ(UtmZone(-113.05, 37.3), 12);
+  EXPECT_EQ(UtmZone(5.0, 60.0), 32);   // south-west Norway
+  EXPECT_EQ(UtmZone(15.0, 78.0), 33);  // Svalbard
+  EXPECT_EQ(UtmZone(180.0, 0.0), 60);
+}
+
+}  // namespace
+}  // namespace penrelief

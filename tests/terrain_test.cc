@@ -1,0 +1,277 @@
+// From DEM to terrain model: grid choice, void filling, viewpoint checks, and
+// the hard cases run through the whole mesh pipeline.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "core/error.h"
+#include "render/mesh_metrics.h"
+#include "render/pipeline.h"
+#include "render/raster.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+ErrorKind KindOf(const std::function<void()>& f, std::string* msg = nullptr) {
+  try {
+    f();
+  } catch (const Error& e) {
+    if (msg) *msg = e.what();
+    return e.kind();
+  }
+  ADD_FAILURE() << "no error thrown";
+  return ErrorKind::Usage;
+}
+
+// A scene over a synthetic DEM: 1 km square at 10 m pixels, UTM 12N, seen from its south edge.
+Scene SyntheticScene(const std::string& demPath) {
+  Scene s;
+  s.dem.path = demPath;
+  s.grid.spacingM = 20.0;
+  s.view.eastingM = 500500;
+  s.view.northingM = 4000050;
+  s.view.elevationM = 500;
+  s.view.azimuthDeg = 0;
+  s.view.altitudeDeg = -30;
+  s.view.fovDeg = 60;
+  s.view.widthPx = 320;
+  s.view.heightPx = 200;
+  return s;
+}
+
+void CheckMeshSane(const MeshJob& job) {
+  const SurfaceMesh& m = job.mesh;
+  ASSERT_GT(m.FacetCount(), 0u);
+  for (size_t v = 0; v < m.VertexCount(); ++v) {
+    ASSERT_TRUE(std::isfinite(m.positions[v].x) && std::isfinite(m.positions[v].y) &&
+                std::isfinite(m.positions[v].z));
+    ASSERT_NEAR(glm::length(glm::dvec3(m.normals[v])), 1.0, 1e-5);
+    ASSERT_GT(m.normals[v].z, 0.0f);
+  }
+  for (const MeshEdge& e : m.edges) ASSERT_NE(e.v[0], e.v[1]);
+}
+
+TEST(VoidFill, MembraneFillReproducesAPlaneInsideAndCountsVoids) {
+  ControlGrid g;
+  g.nx = 30;
+  g.ny = 20;
+  g.spacing = 10;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) g.z.push_back(5.0 + 0.5 * i - 0.25 * j);
+  ControlGrid holed = g;
+  for (int j = 4; j < 15; ++j)
+    for (int i = 6; i < 25; ++i) holed.at(i, j) = NAN;
+  VoidFillReport r = FillVoids(holed);
+  EXPECT_EQ(r.voidNodes, 11u * 19u);
+  for (size_t k = 0; k < g.z.size(); ++k) EXPECT_NEAR(holed.z[k], g.z[k], 1e-5);
+}
+
+TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> z(100, 900);
+  ControlGrid g;
+  g.nx = 41;
+  g.ny = 37;
+  g.spacing = 10;
+  for (int k = 0; k < g.nx * g.ny; ++k) g.z.push_back(z(rng));
+  ControlGrid holed = g;
+  for (int j = 0; j < 12; ++j)
+    for (int i = 0; i < 12 - j; ++i) holed.at(i, j) = NAN;  // a corner, as after reprojection
+  FillVoids(holed);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      EXPECT_GE(holed.at(i, j), 100.0);  // harmonic: no new extrema
+      EXPECT_LE(holed.at(i, j), 900.0);
+      if (!(j < 12 && i < 12 - j)) {
+        EXPECT_EQ(holed.at(i, j), g.at(i, j));
+      }
+    }
+}
+
+TEST(GridSpan, AlignsToTheLatticeAndRefusesTooSmallGrids) {
+  GridParams p;
+  p.spacingM = 50;
+  Box2 dem{{0, 0}, {10000, 10000}};
+  GridSpan s = ChooseGridSpan({{1020, 2010}, {1490, 2600}}, dem, p);
+  EXPECT_EQ(s.origin, glm::dvec2(1000, 2000));
+  EXPECT_EQ(s.nx, 11);
+  EXPECT_EQ(s.ny, 13);
+  // The smallest grid that works is 4 x 4; 3 nodes along a side is refused by name.
+  EXPECT_EQ(ChooseGridSpan({{0, 0}, {150, 150}}, dem, p).nx, 4);
+  std::string msg;
+  EXPECT_EQ(KindOf([&] { ChooseGridSpan({{0, 0}, {100, 400}}, dem, p); }, &msg), ErrorKind::Usage);
+  EXPECT_NE(msg.find("3 x 9 nodes"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("grid.spacing_m"), std::string::npos) << msg;
+}
+
+TEST(Terrain, SmallestControlGridBuildsAMesh) {
+  test::ScratchDir dir;
+  std::string p = dir.File("hill.tif");
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612, [](double x, double y) {
+    return 100 + 0.01 * (x - 500000) + 0.01 * (y - 4000000);
+  });
+  Scene s = SyntheticScene(p);
+  s.grid.spacingM = 150;
+  s.grid.extentCrs = Box2{{500250, 4000350}, {500700, 4000800}};
+  MeshJob job = BuildMeshJob(s);
+  EXPECT_EQ(job.terrain.grid.nx, 4);
+  EXPECT_EQ(job.terrain.grid.ny, 4);
+  CheckMeshSane(job);
+}
+
+TEST(Terrain, ViewpointOutsideTheDemOrBelowTheSurfaceIsRefused) {
+  test::ScratchDir dir;
+  std::string p = dir.File("flat.tif");
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
+                       [](double, double) { return 300.0; });
+  Scene s = SyntheticScene(p);
+  s.view.eastingM = 400000;
+  std::string msg;
+  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_NE(msg.find("outside the DEM"), std::string::npos) << msg;
+  s = SyntheticScene(p);
+  s.view.elevationM = 250;
+  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_NE(msg.find("below the terrain"), std::string::npos) << msg;
+  // With exaggeration 2 the flat is at 600 m, above a 500 m eye.
+  s = SyntheticScene(p);
+  s.view.verticalExaggeration = 2;
+  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }), ErrorKind::Data);
+}
+
+TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
+  test::ScratchDir dir;
+  std::vector<float> v(100 * 100, 300.0f);
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c)
+      if (r < 85) v[r * 100 + c] = -9999.0f;  // the north 85% is void
+  std::string p = dir.File("voids.tif");
+  test::WriteGeoTiff(p, 100, 100, 500000, 4001000, 10, 32612, v, -9999.0);
+  Scene s = SyntheticScene(p);
+  std::string msg;
+  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_NE(msg.find("void"), std::string::npos) << msg;
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c)
+      v[r * 100 + c] = (r > 40 && r < 46 && c > 40 && c < 50) ? -9999.0f : 300.0f;
+  std::string q = dir.File("hole.tif");
+  test::WriteGeoTiff(q, 100, 100, 500000, 4001000, 10, 32612, v, -9999.0);
+  MeshJob job = BuildMeshJob(SyntheticScene(q));
+  EXPECT_GT(job.terrain.voids.voidNodes, 0u);
+  ASSERT_FALSE(job.warnings.empty());
+  EXPECT_NE(job.warnings[0].find("void"), std::string::npos);
+  for (double z : job.terrain.grid.z) EXPECT_NEAR(z, 300.0, 1e-6);
+}
+
+TEST(Terrain, ViewThatSeesNoTerrainGivesAnEmptyMeshAndAWarning) {
+  test::ScratchDir dir;
+  std::string p = dir.File("flat.tif");
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
+                       [](double, double) { return 300.0; });
+  Scene s = SyntheticScene(p);
+  s.view.altitudeDeg = 60;  // into the sky
+  MeshJob job = BuildMeshJob(s);
+  EXPECT_TRUE(job.mesh.Empty());
+  ASSERT_FALSE(job.warnings.empty());
+  EXPECT_NE(job.warnings[0].find("no terrain"), std::string::npos);
+}
+
+// The hard cases of the brief, each through ingest, surface and tessellation.
+class HardCase : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(HardCase, BuildsAWatertightSaneMesh) {
+  test::ScratchDir dir;
+  std::string p = dir.File("case.tif");
+  std::string name = GetParam();
+  std::function<double(double, double)> f;
+  if (name == "constant") f = [](double, double) { return 300.0; };
+  if (name == "spike")
+    f = [](double x, double y) {
+      return (std::abs(x - 500505) < 6 && std::abs(y - 4000505) < 6) ? 900.0 : 300.0;
+    };
+  if (name == "cliff") f = [](double x, double) { return x < 500500 ? 300.0 : 700.0; };
+  if (name == "pit")
+    f = [](double x, double y) {
+      return 300.0 + 1e-4 * ((x - 500500) * (x - 500500) + (y - 4000500) * (y - 4000500));
+    };
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612, f);
+  Scene s = SyntheticScene(p);
+  s.view.elevationM = 1000;
+  MeshJob job = BuildMeshJob(s);
+  CheckMeshSane(job);
+  if (name == "constant") {
+    for (const glm::vec3& n : job.mesh.normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
+  }
+  TessellationError err = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+  EXPECT_LT(err.maxPx, 0.5) << name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Dems, HardCase, ::testing::Values("constant", "spike", "cliff", "pit"));
+
+TEST(Terrain, CameraGrazingTheGroundAtAltitudeZero) {
+  test::ScratchDir dir;
+  std::string p = dir.File("hills.tif");
+  test::WriteGeoTiffOf(p, 200, 200, 500000, 4002000, 10, 32612, [](double x, double y) {
+    return 300.0 + 40.0 * std::sin((x - 500000) / 150.0) * std::cos((y - 4000000) / 210.0);
+  });
+  Scene s = SyntheticScene(p);
+  s.grid.spacingM = 30;
+  s.view.eastingM = 501000;
+  s.view.northingM = 4000400;
+  s.view.fovDeg = 60;
+  // Two metres above the modelled surface under the eye (probed looking down).
+  s.view.elevationM = 600;
+  s.view.altitudeDeg = -30;
+  MeshJob probe = BuildMeshJob(s);
+  ASSERT_GT(probe.terrain.groundUnderEyeM, 200.0);
+  s.view.altitudeDeg = 0;
+  s.view.elevationM = probe.terrain.groundUnderEyeM + 2.0;
+  MeshJob job = BuildMeshJob(s);
+  CheckMeshSane(job);
+  DepthRaster r = RasterizeDepth(job.mesh, job.camera, 1);
+  EXPECT_GT(CoveredPixels(r), 320u * 200u / 4);  // the ground fills the lower image
+}
+
+TEST(Terrain, CameraLookingStraightDown) {
+  test::ScratchDir dir;
+  std::string p = dir.File("hills.tif");
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
+                       [](double x, double y) { return 300.0 + 20.0 * std::sin((x + y) / 80.0); });
+  Scene s = SyntheticScene(p);
+  s.view.northingM = 4000500;
+  s.view.elevationM = 1400;
+  s.view.altitudeDeg = -90;
+  s.view.fovDeg = 40;
+  MeshJob job = BuildMeshJob(s);
+  CheckMeshSane(job);
+  DepthRaster r = RasterizeDepth(job.mesh, job.camera, 1);
+  EXPECT_EQ(CoveredPixels(r), 320u * 200u);
+  double perPixel = static_cast<double>(job.mesh.FacetCount()) / (320.0 * 200.0);
+  EXPECT_GT(perPixel, 0.6);
+  EXPECT_LT(perPixel, 2.0);
+}
+
+TEST(Terrain, UsgsDemInFeetBuildsAMeshInMetres) {
+  Scene s;
+  s.dem.path = test::SourcePath("data/sanfranciscos.dem");
+  s.grid.spacingM = 60;
+  s.view.eastingM = 549600;
+  s.view.northingM = 4165000;
+  s.view.elevationM = 1200;
+  s.view.azimuthDeg = 0;
+  s.view.altitudeDeg = -25;
+  s.view.fovDeg = 50;
+  s.view.widthPx = 320;
+  s.view.heightPx = 200;
+  MeshJob job = BuildMeshJob(s);
+  CheckMeshSane(job);
+  double zmax = 0;
+  for (double z : job.terrain.grid.z) zmax = std::max(zmax, z);
+  EXPECT_LE(zmax, 1314.0 * 0.3048 + 1e-6);  // 400.5 m, not 1314
+  EXPECT_GT(zmax, 200.0);
+}
+
+}  // namespace
+}  // namespace penrelief

@@ -1,0 +1,244 @@
+// View-dependent tessellation: watertight, oriented, about the asked facet
+// size on screen, culled to the view, within the error bound, and unbiased.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "render/mesh_metrics.h"
+#include "render/raster.h"
+#include "render/tessellate.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+auto Hills = [](double x, double y) {
+  return 200.0 + 60.0 * std::sin(x / 300.0) * std::cos(y / 260.0) + 0.05 * x;
+};
+
+ViewParams Oblique() {
+  ViewParams v;
+  v.eastingM = 1500;
+  v.northingM = -800;
+  v.elevationM = 900;
+  v.azimuthDeg = 10;
+  v.altitudeDeg = -25;
+  v.fovDeg = 60;
+  v.widthPx = 400;
+  v.heightPx = 250;
+  return v;
+}
+
+// Boundary edges of a mesh that do not lie on the parameter domain's border.
+size_t InteriorBoundaryEdges(const SurfaceMesh& m, const BSplineSurface& s) {
+  size_t n = 0;
+  auto onBorder = [&](double t, double max) {
+    return std::abs(t) < 1e-12 || std::abs(t - max) < 1e-12;
+  };
+  for (const MeshEdge& e : m.edges) {
+    if (e.f[1] != kNoFacet) continue;
+    glm::dvec2 a = m.uvs[e.v[0]], b = m.uvs[e.v[1]];
+    bool border = (onBorder(a.x, s.uMax()) && onBorder(b.x, s.uMax()) && a.x == b.x) ||
+                  (onBorder(a.y, s.vMax()) && onBorder(b.y, s.vMax()) && a.y == b.y);
+    if (!border) ++n;
+  }
+  return n;
+}
+
+TEST(Tessellate, WholeSurfaceInViewIsAWatertightOrientedDisk) {
+  // Everything in view, with density varying strongly across patches.
+  BSplineSurface s = test::SurfaceOf(40, 30, 50.0, Hills);
+  ViewParams v = Oblique();
+  v.eastingM = 975;
+  v.northingM = -1400;
+  v.elevationM = 2400;
+  v.altitudeDeg = -45;
+  v.fovDeg = 100;
+  Camera cam(v, {0, 0});
+  TessellationStats st;
+  SurfaceMesh m = Tessellate(s, cam, {}, &st);
+  ASSERT_EQ(st.patchesCulled, 0);
+  ASSERT_EQ(st.facetsCulled, 0u);
+  // Euler characteristic of a disk, and no boundary inside the domain: no cracks.
+  long long chi = static_cast<long long>(m.VertexCount()) - static_cast<long long>(m.edges.size()) +
+                  static_cast<long long>(m.FacetCount());
+  EXPECT_EQ(chi, 1);
+  EXPECT_EQ(InteriorBoundaryEdges(m, s), 0u);
+  // Every undirected edge once; facets counter-clockwise seen from above.
+  std::set<std::pair<uint32_t, uint32_t>> seen;
+  for (const MeshEdge& e : m.edges)
+    EXPECT_TRUE(seen.insert({std::min(e.v[0], e.v[1]), std::max(e.v[0], e.v[1])}).second);
+  for (size_t f = 0; f < m.FacetCount(); ++f)
+    EXPECT_GT(FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
+  // Vertices lie on the exact surface at their parameters.
+  for (size_t i = 0; i < m.VertexCount(); i += 97)
+    EXPECT_LT(glm::length(m.positions[i] - s.Position(m.uvs[i].x, m.uvs[i].y)), 1e-9);
+  // Patches of different density do meet: the test would be trivial otherwise.
+  std::set<double> steps;
+  for (const MeshEdge& e : m.edges)
+    steps.insert(std::round(1e6 * std::abs(m.uvs[e.v[1]].x - m.uvs[e.v[0]].x)));
+  EXPECT_GT(steps.size(), 5u);
+}
+
+TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
+  BSplineSurface s =
+      test::SurfaceOf(60, 60, 50.0, [](double x, double y) { return 0.02 * x + 0.01 * y; });
+  ViewParams v = Oblique();
+  v.eastingM = 1500;
+  v.northingM = 1500;
+  v.elevationM = 1500;
+  v.altitudeDeg = -90;
+  v.fovDeg = 40;
+  Camera cam(v, {0, 0});
+  for (double fpp : {0.25, 1.0, 4.0}) {
+    TessellationParams p;
+    p.facetsPerPixel = fpp;
+    SurfaceMesh m = Tessellate(s, cam, p);
+    DepthRaster r = RasterizeDepth(m, cam, 1);
+    double perPixel = static_cast<double>(m.FacetCount()) / static_cast<double>(CoveredPixels(r));
+    EXPECT_GT(perPixel, 0.6 * fpp) << fpp;
+    EXPECT_LT(perPixel, 1.6 * fpp) << fpp;
+  }
+  // An oblique view: ground facets grow with distance, screen facets do not.
+  Camera oblique(Oblique(), {0, 0});
+  SurfaceMesh m = Tessellate(s, oblique, {});
+  double nearArea = 0, farArea = 0;
+  size_t nearN = 0, farN = 0;
+  for (size_t f = 0; f < m.FacetCount(); ++f) {
+    const auto& t = m.triangles[f];
+    glm::dvec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0;
+    double d = oblique.Depth(c);
+    double a = 0.5 * glm::length(FacetCross(m, static_cast<uint32_t>(f)));
+    if (d < 1500) nearArea += a, ++nearN;
+    if (d > 2500) farArea += a, ++farN;
+  }
+  ASSERT_GT(nearN, 0u);
+  ASSERT_GT(farN, 0u);
+  EXPECT_GT(farArea / farN, 2.0 * nearArea / nearN);
+}
+
+TEST(Tessellate, SkipsWhatIsBehindOrBesideTheCamera) {
+  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
+  ViewParams v = Oblique();
+  v.eastingM = 1500;
+  v.northingM = 1500;  // in the middle, looking north and down
+  v.elevationM = 700;
+  v.fovDeg = 40;
+  Camera cam(v, {0, 0});
+  TessellationStats st;
+  SurfaceMesh m = Tessellate(s, cam, {}, &st);
+  EXPECT_GT(st.patchesCulled, st.patches / 2);
+  auto planes = cam.FrustumPlanes();
+  for (const auto& t : m.triangles) {
+    bool allOut = false;
+    for (const Plane& pl : planes) {
+      bool out = true;
+      for (uint32_t vi : t) out &= pl.Distance(m.positions[vi]) < 0;
+      allOut |= out;
+    }
+    EXPECT_FALSE(allOut);
+  }
+  for (const glm::dvec3& p : m.positions) EXPECT_GT(cam.Depth(p), -100.0);
+}
+
+TEST(Tessellate, ScreenErrorStaysWithinTheBound) {
+  BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
+  Camera cam(Oblique(), {0, 0});
+  for (double maxErr : {0.5, 0.2}) {
+    TessellationParams p;
+    p.facetsPerPixel = 0.1;  // coarse, so the error bound is what refines
+    p.maxErrorPx = maxErr;
+    SurfaceMesh m = Tessellate(s, cam, p);
+    TessellationError e = MeasureTessellationError(m, s, cam);
+    EXPECT_GT(e.samples, 1000u);
+    EXPECT_LT(e.maxPx, maxErr) << maxErr;
+  }
+}
+
+TEST(Tessellate, GridTopologyHasNoDiagonalBiasWhereDelaunayHasOne) {
+  // Regular samples are co-circular; Delaunay's tie-break then leans one way.
+  BSplineSurface s =
+      test::SurfaceOf(30, 30, 50.0, [](double x, double y) { return 0.1 * x + 0.05 * y; });
+  ViewParams v = Oblique();
+  v.eastingM = 725;
+  v.northingM = 725;
+  v.elevationM = 1200;
+  v.azimuthDeg = 0;
+  v.altitudeDeg = -90;
+  v.fovDeg = 60;
+  Camera cam(v, {0, 0});
+  TessellationParams p;
+  p.topology = Topology::Grid;
+  SurfaceMesh grid = Tessellate(s, cam, p);
+  p.topology = Topology::Delaunay;
+  SurfaceMesh delaunay = Tessellate(s, cam, p);
+  p.topology = Topology::DelaunayJittered;
+  SurfaceMesh jittered = Tessellate(s, cam, p);
+  EXPECT_NEAR(DiagonalBalance(grid), 0.5, 0.05);
+  EXPECT_NEAR(DiagonalBalance(jittered), 0.5, 0.05);
+  EXPECT_GT(std::abs(DiagonalBalance(delaunay) - 0.5), 0.3);
+  // All three cover the same surface.
+  for (const SurfaceMesh* m : {&grid, &delaunay, &jittered}) {
+    DepthRaster r = RasterizeDepth(*m, cam, 1);
+    EXPECT_EQ(CoveredPixels(r), 400u * 250u);
+  }
+}
+
+TEST(Tessellate, DelaunayTopologyIsAValidTin) {
+  BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
+  Camera cam(Oblique(), {0, 0});
+  TessellationParams p;
+  p.topology = Topology::DelaunayJittered;
+  SurfaceMesh m = Tessellate(s, cam, p);
+  ASSERT_GT(m.FacetCount(), 1000u);
+  for (size_t f = 0; f < m.FacetCount(); ++f)
+    EXPECT_GT(FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
+  for (const MeshEdge& e : m.edges) EXPECT_NE(e.f[0], e.f[1]);
+}
+
+TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
+  // A fan of thin facets around a centre: the fixed-point top-left rule must
+  // leave no sample inside the polygon unwritten.
+  SurfaceMesh m;
+  m.positions.push_back({0, 0, 0});
+  m.normals.push_back({0, 0, 1});
+  m.uvs.push_back({0, 0});
+  const int n = 37;
+  for (int k = 0; k < n; ++k) {
+    double a = 2 * M_PI * k / n;
+    m.positions.push_back({300 * std::cos(a), 300 * std::sin(a), 0});
+    m.normals.push_back({0, 0, 1});
+    m.uvs.push_back({0, 0});
+  }
+  for (int k = 0; k < n; ++k)
+    m.triangles.push_back(
+        {0, static_cast<uint32_t>(1 + k), static_cast<uint32_t>(1 + (k + 1) % n)});
+  BuildEdges(m);
+  ViewParams v;
+  v.elevationM = 1000;
+  v.altitudeDeg = -90;
+  v.fovDeg = 60;
+  v.widthPx = 200;
+  v.heightPx = 200;
+  Camera cam(v, {0, 0});
+  DepthRaster r = RasterizeDepth(m, cam, 2);
+  // Count samples inside the polygon that no facet wrote: there must be none.
+  size_t holes = 0, inside = 0;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      glm::dvec3 d = cam.RayDirection({(x + 0.5) / 2.0, (y + 0.5) / 2.0});
+      glm::dvec3 p = cam.eye() + d * (-cam.eye().z / d.z);
+      if (glm::length(glm::dvec2(p)) < 300 * std::cos(M_PI / n) - 1.0) {
+        ++inside;
+        holes += r.facet[r.Index(x, y)] == kNoFacet;
+        EXPECT_NEAR(1.0 / r.invDepth[r.Index(x, y)], 1000.0, 1e-2);
+      }
+    }
+  EXPECT_GT(inside, 10000u);
+  EXPECT_EQ(holes, 0u);
+}
+
+}  // namespace
+}  // namespace penrelief

@@ -1,0 +1,119 @@
+#include "tests/test_util.h"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+namespace penrelief::test {
+
+std::string SourcePath(const std::string& relative) {
+  return std::string(PENRELIEF_SOURCE_DIR) + "/" + relative;
+}
+
+ScratchDir::ScratchDir() {
+  std::string tmpl = (std::filesystem::temp_directory_path() / "penrelief_test_XXXXXX").string();
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  path_ = mkdtemp(buf.data());
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::string ScratchDir::Write(const std::string& name, const std::string& text) const {
+  std::string p = File(name);
+  std::ofstream(p) << text;
+  return p;
+}
+
+void WriteGeoTiff(const std::string& path, int nx, int ny, double x0, double y0, double cell,
+                  int epsg, const std::vector<float>& values, std::optional<double> nodata,
+                  const std::string& unit) {
+  GDALAllRegister();
+  GDALDriver* drv = GetGDALDriverManager()->GetDriverByName("GTiff");
+  std::unique_ptr<GDALDataset> ds(drv->Create(path.c_str(), nx, ny, 1, GDT_Float32, nullptr));
+  double gt[6] = {x0, cell, 0, y0, 0, -cell};
+  ds->SetGeoTransform(gt);
+  if (epsg) {
+    OGRSpatialReference srs;
+    srs.importFromEPSG(epsg);
+    ds->SetSpatialRef(&srs);
+  }
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  if (nodata) band->SetNoDataValue(*nodata);
+  if (!unit.empty()) band->SetUnitType(unit.c_str());
+  std::vector<float> copy = values;
+  if (band->RasterIO(GF_Write, 0, 0, nx, ny, copy.data(), nx, ny, GDT_Float32, 0, 0) != CE_None)
+    std::abort();
+}
+
+void WriteGeoTiffOf(const std::string& path, int nx, int ny, double x0, double y0, double cell,
+                    int epsg, const std::function<double(double, double)>& f) {
+  std::vector<float> v(static_cast<size_t>(nx) * ny);
+  for (int r = 0; r < ny; ++r)
+    for (int c = 0; c < nx; ++c)
+      v[static_cast<size_t>(r) * nx + c] =
+          static_cast<float>(f(x0 + (c + 0.5) * cell, y0 - (r + 0.5) * cell));
+  WriteGeoTiff(path, nx, ny, x0, y0, cell, epsg, v);
+}
+
+BSplineSurface SurfaceOf(int nx, int ny, double spacing,
+                         const std::function<double(double, double)>& f) {
+  ControlNet net;
+  for (int i = 0; i < nx; ++i) net.xs.push_back(i * spacing);
+  for (int j = 0; j < ny; ++j) net.ys.push_back(j * spacing);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) net.z.push_back(f(net.xs[i], net.ys[j]));
+  return BSplineSurface(net);
+}
+
+RunResult RunPenrelief(const std::vector<std::string>& args) {
+  ScratchDir tmp;
+  std::string outPath = tmp.File("stdout"), errPath = tmp.File("stderr");
+  pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(PENRELIEF_SOURCE_DIR) != 0) _exit(127);
+    FILE* o = freopen(outPath.c_str(), "w", stdout);
+    FILE* e = freopen(errPath.c_str(), "w", stderr);
+    (void)o;
+    (void)e;
+    std::vector<std::string> full = {PENRELIEF_BINARY};
+    full.insert(full.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& s : full) argv.push_back(s.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  RunResult r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  r.out = slurp(outPath);
+  r.err = slurp(errPath);
+  return r;
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0;
+}
+
+}  // namespace penrelief::test

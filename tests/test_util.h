@@ -1,0 +1,61 @@
+// Helpers shared by the tests: bundled data paths, scratch folders, synthetic
+// GeoTIFFs written through real GDAL, and running the real binary.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/bspline.h"
+#include "render/camera.h"
+
+namespace penrelief::test {
+
+// A file under the source tree, e.g. DataPath("data/zion_srtm.tif").
+std::string SourcePath(const std::string& relative);
+
+// A fresh empty folder for one test, removed with the object.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string File(const std::string& name) const { return path_ + "/" + name; }
+  // Writes text to a file in the folder and returns its path.
+  std::string Write(const std::string& name, const std::string& text) const;
+
+ private:
+  std::string path_;
+};
+
+// Writes a single-band Float32 GeoTIFF through GDAL: nx x ny pixels, upper-left
+// corner (x0, y0), square pixels of `cell` metres, CRS by EPSG code (0: none),
+// values row-major from the north row, optional nodata.
+void WriteGeoTiff(const std::string& path, int nx, int ny, double x0, double y0, double cell,
+                  int epsg, const std::vector<float>& values, std::optional<double> nodata = {},
+                  const std::string& unit = "");
+
+// Writes a GeoTIFF of z = f(x, y) sampled at pixel centres.
+void WriteGeoTiffOf(const std::string& path, int nx, int ny, double x0, double y0, double cell,
+                    int epsg, const std::function<double(double, double)>& f);
+
+// A surface over a control grid of z = f(x, y) at the nodes, origin (0, 0).
+BSplineSurface SurfaceOf(int nx, int ny, double spacing,
+                         const std::function<double(double, double)>& f);
+
+struct RunResult {
+  int exitCode = -1;
+  std::string out;
+  std::string err;
+};
+// Runs the penrelief binary with arguments, from the source folder.
+RunResult RunPenrelief(const std::vector<std::string>& args);
+
+bool FileExists(const std::string& path);
+
+}  // namespace penrelief::test
