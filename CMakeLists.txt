@@ -15,9 +15,10 @@ option(PENRELIEF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PENRELIEF_BUILD_BENCH "Build the speed-against-error benchmarks" ON)
 
 # Warnings live in one INTERFACE target that every project target links.
+# -Wno-restrict: GCC 12 reports std::string concatenation falsely at -O3 (GCC PR 105329).
 add_library(penrelief_warnings INTERFACE)
 target_compile_options(penrelief_warnings INTERFACE
-  -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic -Wfloat-conversion
+  -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic -Wfloat-conversion -Wno-restrict
   $<$<BOOL:${PENRELIEF_WERROR}>:-Werror>)
 
 # Sanitizers are applied per target through this INTERFACE target.

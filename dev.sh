@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One entry point on a fresh Debian 12 machine: installs the Debian packages the
 # build needs (only those missing), configures and builds, then runs a job.
-#   ./dev.sh demo    build, then draw the bundled Zion scene into out/
+#   ./dev.sh demo    build, then draw the paper's Figure 13 (bundled Zion DEM) into out/
 #   ./dev.sh test    build, then run the whole test suite
 #   ./dev.sh bench   build, then run the speed-against-error benchmarks into out/bench/
 #   ./dev.sh build   build only
@@ -32,9 +32,7 @@ cmake --build "$build" -j "$(nproc)"
 case "${1:-build}" in
   demo)
     mkdir -p out
-    "$build/app/penrelief" mesh scenes/zion.toml -o out/zion.ply --png out/zion_shaded.png \
-      --stats out/zion_stats.json
-    echo "dev.sh: wrote out/zion.ply, out/zion_shaded.png, out/zion_stats.json" ;;
+    "$build/app/penrelief" demo --out out ;;
   test)
     ctest --test-dir "$build" --output-on-failure -j "$(nproc)" ;;
   bench)

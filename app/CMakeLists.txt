@@ -2,5 +2,7 @@ add_executable(penrelief
   main.cc
   cli.cc
   report.cc
-  mesh_cmd.cc)
+  mesh_cmd.cc
+  render_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::render penrelief::core penrelief_warnings penrelief_sanitizers)
+target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -32,5 +32,17 @@ ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& ar
 
 // Subcommands: each returns the process exit code.
 int RunMesh(const std::vector<std::string>& args);
+int RunRender(const std::vector<std::string>& args);
+int RunDemo(const std::vector<std::string>& args);
+
+// Where `render` writes; everything but the SVG is optional.
+struct RenderOutputs {
+  std::string svg;
+  std::optional<std::string> png;
+  std::optional<std::string> strokes;
+  std::optional<std::string> stats;
+};
+// Renders a scene file to its outputs (used by render and demo).
+int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);
 
 }  // namespace penrelief

@@ -13,8 +13,13 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief COMMAND ...\n"
+    "  render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] [--stats stats.json]\n"
+    "      draw the scene: silhouettes and form lines as SVG, an ink preview, a stroke dump, "
+    "stats\n"
     "  mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]\n"
-    "      build the scene's terrain mesh; write it as PLY, a shaded preview and stats\n";
+    "      build the scene's terrain mesh; write it as PLY, a shaded preview and stats\n"
+    "  demo [--out DIR] [--scene SCENE.toml]\n"
+    "      render the paper's Figure 13 (scenes/fig13.toml) into DIR (default out/)\n";
 
 }  // namespace
 
@@ -28,6 +33,8 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     if (command == "mesh") return penrelief::RunMesh(args);
+    if (command == "render") return penrelief::RunRender(args);
+    if (command == "demo") return penrelief::RunDemo(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const penrelief::Error& e) {

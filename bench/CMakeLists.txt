@@ -1,1 +1,7 @@
-
+add_executable(penrelief_bench
+  bench_main.cc
+  bench_terrain.cc
+  plot.cc
+  table.cc)
+target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::core penrelief_warnings penrelief_sanitizers)
+target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

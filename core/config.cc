@@ -87,7 +87,9 @@ ConfigFile::ConfigFile(ConfigFile&&) noexcept = default;
 ConfigFile& ConfigFile::operator=(ConfigFile&&) noexcept = default;
 ConfigFile::~ConfigFile() = default;
 
-ConfigFile ConfigFile::Load(const std::string& path) {
+namespace {
+
+std::string ReadConfigText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::error_code ec;
@@ -96,24 +98,61 @@ ConfigFile ConfigFile::Load(const std::string& path) {
   }
   std::ostringstream ss;
   ss << in.rdbuf();
-  return Parse(ss.str(), path);
+  return ss.str();
+}
+
+toml::table ParseTable(std::string_view text, const std::string& name) {
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    ThrowUsage(name + ":" + std::to_string(e.source().begin.line) +
+               ": not valid TOML: " + std::string(e.description()));
+  }
+}
+
+// Lays `over` onto `base`: tables merge key by key, anything else replaces.
+void Overlay(toml::table& base, const toml::table& over) {
+  for (const auto& [k, node] : over) {
+    toml::table* sub = base[k].as_table();
+    if (sub && node.is_table()) {
+      Overlay(*sub, *node.as_table());
+    } else {
+      base.insert_or_assign(k, node);
+    }
+  }
+}
+
+toml::table LoadWithBases(const std::string& path, int depth) {
+  toml::table table = ParseTable(ReadConfigText(path), path);
+  auto ext = table["extends"];
+  if (!ext) return table;
+  auto base = ext.value_exact<std::string>();
+  int line = static_cast<int>(ext.node()->source().begin.line);
+  if (!base) ThrowUsage(path + ":" + std::to_string(line) + ": extends must be a file name");
+  if (depth >= 8)
+    ThrowUsage(path + ":" + std::to_string(line) + ": extends nests too deep (a cycle?)");
+  std::filesystem::path p(*base);
+  if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
+  toml::table merged = LoadWithBases(p.lexically_normal().string(), depth + 1);
+  table.erase("extends");
+  Overlay(merged, table);
+  return merged;
+}
+
+}  // namespace
+
+ConfigFile ConfigFile::Load(const std::string& path) {
+  ConfigFile cfg;
+  cfg.path_ = path;
+  cfg.impl_->table = LoadWithBases(path, 0);
+  return cfg;
 }
 
 ConfigFile ConfigFile::Parse(std::string_view text, const std::string& name) {
   ConfigFile cfg;
   cfg.path_ = name;
-  try {
-    cfg.impl_->table = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    ThrowUsage(name + ":" + std::to_string(e.source().begin.line) +
-               ": not valid TOML: " + std::string(e.description()));
-  }
+  cfg.impl_->table = ParseTable(text, name);
   return cfg;
-}
-
-std::string ConfigFile::Folder() const {
-  std::string folder = std::filesystem::path(path_).parent_path().string();
-  return folder.empty() ? "." : folder;
 }
 
 bool ConfigFile::Has(std::string_view key) const {
@@ -123,7 +162,9 @@ bool ConfigFile::Has(std::string_view key) const {
 std::string ConfigFile::Where(std::string_view key) const {
   auto node = std::as_const(impl_->table).at_path(key);
   if (!node) return path_;
-  return path_ + ":" + std::to_string(node.node()->source().begin.line);
+  const toml::source_region& src = node.node()->source();
+  std::string file = src.path ? *src.path : path_;
+  return file + ":" + std::to_string(src.begin.line);
 }
 
 void ConfigFile::Fail(std::string_view key, const std::string& message) const {
@@ -191,6 +232,16 @@ std::string ConfigFile::RequiredString(std::string_view key) {
   return *s;
 }
 
+std::optional<std::string> ConfigFile::Path(std::string_view key) {
+  std::optional<std::string> s = String(key);
+  if (!s) return std::nullopt;
+  std::filesystem::path p(*s);
+  if (p.is_absolute()) return *s;
+  const toml::source_region& src = impl_->table.at_path(key).node()->source();
+  std::string file = src.path ? *src.path : path_;
+  return (std::filesystem::path(file).parent_path() / p).lexically_normal().string();
+}
+
 bool ConfigFile::Bool(std::string_view key, bool fallback) {
   impl_->asked.emplace(key);
   auto node = impl_->table.at_path(key);
@@ -243,6 +294,7 @@ void ConfigFile::RejectUnknownKeys() const {
   // Walk leaves in file order so the first unknown key reported is the first in the file.
   struct Leaf {
     std::string key;
+    std::string file;
     int line;
   };
   std::vector<Leaf> unknown;
@@ -252,14 +304,16 @@ void ConfigFile::RejectUnknownKeys() const {
       if (const toml::table* sub = node.as_table()) {
         self(self, *sub, key);
       } else if (!impl_->asked.count(key)) {
-        unknown.push_back({key, static_cast<int>(node.source().begin.line)});
+        const toml::source_region& src = node.source();
+        unknown.push_back({key, src.path ? *src.path : path_, static_cast<int>(src.begin.line)});
       }
     }
   };
   walk(walk, impl_->table, "");
   if (unknown.empty()) return;
-  auto first = std::min_element(unknown.begin(), unknown.end(),
-                                [](const Leaf& a, const Leaf& b) { return a.line < b.line; });
+  auto first = std::min_element(unknown.begin(), unknown.end(), [](const Leaf& a, const Leaf& b) {
+    return a.file != b.file ? a.file < b.file : a.line < b.line;
+  });
   std::string best;
   size_t bestDist = 4;
   for (const std::string& known : impl_->asked) {

@@ -30,6 +30,8 @@ struct Range {
 class ConfigFile {
  public:
   // Parses a TOML file; a missing file or a syntax error is a usage Error naming it.
+  // A top-level `extends = "base.toml"` (relative to the file) loads that file
+  // first and lays this one over it, key by key.
   static ConfigFile Load(const std::string& path);
   // Parses TOML text; `name` stands for the file in messages.
   static ConfigFile Parse(std::string_view text, const std::string& name);
@@ -39,8 +41,6 @@ class ConfigFile {
   ~ConfigFile();
 
   const std::string& path() const { return path_; }
-  // The folder of the file, for resolving relative paths inside it.
-  std::string Folder() const;
 
   bool Has(std::string_view key) const;
   // A number (integer or float) at a dotted key, checked against `range`.
@@ -52,6 +52,8 @@ class ConfigFile {
   std::optional<std::string> String(std::string_view key);
   std::string String(std::string_view key, const std::string& fallback);
   std::string RequiredString(std::string_view key);
+  // A string naming a file, resolved against the folder of the file that set it.
+  std::optional<std::string> Path(std::string_view key);
   bool Bool(std::string_view key, bool fallback);
   // One of `choices`; anything else is an error listing them.
   std::string Choice(std::string_view key, const std::string& fallback,

@@ -5,6 +5,9 @@ add_library(penrelief_render STATIC
   dem.cc
   mesh_metrics.cc
   pipeline.cc
+  stroke_io.cc
+  strokes.cc
+  visibility.cc
   ply.cc
   raster.cc
   scene.cc

@@ -71,4 +71,33 @@ double DiagonalBalance(const SurfaceMesh& mesh) {
   return ne + nw ? static_cast<double>(ne) / static_cast<double>(ne + nw) : 0.5;
 }
 
+DrainageDirectionError MeasureDrainageDirections(const SurfaceMesh& mesh,
+                                                 const BigVector<uint32_t>& sinks) {
+  DrainageDirectionError r;
+  double sum = 0, sum2 = 0;
+  size_t snapped = 0;
+  for (size_t v = 0; v < sinks.size(); ++v) {
+    if (sinks[v] == UINT32_MAX) continue;
+    glm::dvec3 d = mesh.positions[sinks[v]] - mesh.positions[v];
+    glm::dvec2 down(mesh.normals[v].x,
+                    mesh.normals[v].y);  // downhill is the normal's horizontal part
+    if (glm::length(down) < 1e-9 || glm::length(glm::dvec2(d)) < 1e-12) continue;
+    double a = std::atan2(d.y, d.x), g = std::atan2(down.y, down.x);
+    double diff = std::remainder(a - g, 2 * kPi) * 180.0 / kPi;
+    sum += diff;
+    sum2 += diff * diff;
+    r.maxAbsDeg = std::max(r.maxAbsDeg, std::abs(diff));
+    double deg = a * 180.0 / kPi;
+    double off = std::abs(std::remainder(deg, 45.0));
+    snapped += off < 2.0;
+    ++r.edges;
+  }
+  if (r.edges) {
+    r.meanSignedDeg = sum / static_cast<double>(r.edges);
+    r.rmsDeg = std::sqrt(sum2 / static_cast<double>(r.edges));
+    r.snappedShare = static_cast<double>(snapped) / static_cast<double>(r.edges);
+  }
+  return r;
+}
+
 }  // namespace penrelief

@@ -33,4 +33,18 @@ DirectionHistogram EdgeDirectionHistogram(const SurfaceMesh& mesh);
 // Delaunay tie-break drives it towards 0 or 1).
 double DiagonalBalance(const SurfaceMesh& mesh);
 
+// How drainage edges follow the surface: for each vertex with a sink, the
+// angle on the ground plane from the exact downhill direction (from the exact
+// normal) to the edge, in degrees; and how edge directions cluster on the
+// 45-degree directions of a regular grid.
+struct DrainageDirectionError {
+  size_t edges = 0;
+  double meanSignedDeg = 0.0;  // bias: a skew to one side
+  double rmsDeg = 0.0;
+  double maxAbsDeg = 0.0;
+  double snappedShare = 0.0;  // share within 2 degrees of a multiple of 45 (uniform: 4/45 = 0.089)
+};
+DrainageDirectionError MeasureDrainageDirections(const SurfaceMesh& mesh,
+                                                 const BigVector<uint32_t>& sinks);
+
 }  // namespace penrelief

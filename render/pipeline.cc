@@ -1,6 +1,7 @@
 #include "render/pipeline.h"
 
 #include "core/timer.h"
+#include "render/raster.h"
 
 namespace penrelief {
 
@@ -25,6 +26,43 @@ MeshJob BuildMeshJob(const Scene& scene) {
     job.mesh.originXY = camera.originXY();
   }
   return job;
+}
+
+DrawingJob DrawMesh(MeshJob meshJob, const Scene& scene) {
+  DrawingJob job{std::move(meshJob), {}, {}, {}, {}, {}, {}};
+  job.warnings = job.mesh.warnings;
+  const SurfaceMesh& mesh = job.mesh.mesh;
+  const Camera& camera = job.mesh.camera;
+  job.candidates.pageWidthMm = job.visible.pageWidthMm = camera.pageWidthMm();
+  job.candidates.pageHeightMm = job.visible.pageHeightMm = camera.pageHeightMm();
+  if (mesh.Empty()) return job;
+
+  Timer timer;
+  DepthRaster raster = RasterizeDepth(mesh, camera, scene.mask.supersample);
+  VisibilityMask mask(raster, camera, scene.mask.depthTolerance);
+  job.times.mask = timer.Lap();
+
+  BigVector<glm::dvec3> normals = FacetNormals(mesh);
+  BigVector<uint8_t> facing = FacetFacing(mesh, normals, camera.eye());
+  StrokeSet silhouettes = ExtractSilhouettes(mesh, facing, scene.style);
+  job.times.silhouettes = timer.Lap();
+
+  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  StrokeSet formLines = ExtractFormLines(mesh, adjacency, normals, scene.style, &job.formLines);
+  job.times.formLines = timer.Lap();
+
+  job.candidates.Append(formLines);
+  job.candidates.Append(silhouettes);
+  StrokeSet visible = ClipToVisible(job.candidates, mask, camera, &job.clip);
+  visible.pageWidthMm = camera.pageWidthMm();
+  visible.pageHeightMm = camera.pageHeightMm();
+  job.visible = std::move(visible);
+  job.times.visibility = timer.Lap();
+  return job;
+}
+
+DrawingJob BuildDrawingJob(const Scene& scene) {
+  return DrawMesh(BuildMeshJob(scene), scene);
 }
 
 }  // namespace penrelief

@@ -9,9 +9,11 @@
 #include "render/camera.h"
 #include "render/dem.h"
 #include "render/scene.h"
+#include "render/strokes.h"
 #include "render/surface_mesh.h"
 #include "render/terrain.h"
 #include "render/tessellate.h"
+#include "render/visibility.h"
 
 namespace penrelief {
 
@@ -35,5 +37,29 @@ struct MeshJob {
 
 // Opens the scene's DEM and builds the terrain model and mesh for its view.
 MeshJob BuildMeshJob(const Scene& scene);
+
+struct DrawingTimes {
+  double mask = 0.0;         // depth raster of the surface
+  double silhouettes = 0.0;  // facing, silhouette edges, chaining
+  double formLines = 0.0;    // drainage, widths, chaining
+  double visibility = 0.0;   // clipping against the mask
+  double Total() const { return mask + silhouettes + formLines + visibility; }
+};
+
+struct DrawingJob {
+  MeshJob mesh;
+  StrokeSet candidates;  // every stroke on the surface, world space
+  StrokeSet visible;     // visible pieces with page coordinates
+  FormLineStats formLines;
+  ClipStats clip;
+  DrawingTimes times;
+  std::vector<std::string> warnings;
+};
+
+// The strokes of a built mesh, clipped to what the view sees.
+DrawingJob DrawMesh(MeshJob mesh, const Scene& scene);
+
+// BuildMeshJob then DrawMesh.
+DrawingJob BuildDrawingJob(const Scene& scene);
 
 }  // namespace penrelief

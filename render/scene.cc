@@ -1,22 +1,19 @@
 #include "render/scene.h"
 
-#include <filesystem>
-
 #include "core/config.h"
 #include "core/error.h"
 
 namespace penrelief {
 namespace {
 
-Scene FromConfig(ConfigFile& cfg, const std::string& folder) {
+Scene FromConfig(ConfigFile& cfg) {
   Scene s;
   s.path = cfg.path();
 
   // [dem]
-  std::string demPath = cfg.RequiredString("dem.path");
-  std::filesystem::path p(demPath);
-  s.dem.path =
-      p.is_absolute() ? demPath : (std::filesystem::path(folder) / p).lexically_normal().string();
+  std::optional<std::string> demPath = cfg.Path("dem.path");
+  if (!demPath) ThrowUsage(cfg.path() + ": missing required key dem.path");
+  s.dem.path = *demPath;
   if (auto epsg = cfg.Integer("dem.epsg", Range::Closed(1024, 999999)))
     s.dem.epsg = static_cast<int>(*epsg);
   s.dem.cellSizeM = cfg.Number("dem.cell_size_m", Range::Above(0));
@@ -62,11 +59,32 @@ Scene FromConfig(ConfigFile& cfg, const std::string& folder) {
   t.maxEdgePx = cfg.Number("tessellation.max_edge_px", 0.0, Range::Closed(0, 1e4));
   t.maxSubdivisions =
       static_cast<int>(cfg.Integer("tessellation.max_subdivisions", 512, Range::Closed(1, 4096)));
-  std::string topo =
-      cfg.Choice("tessellation.topology", "grid", {"grid", "delaunay", "delaunay-jittered"});
-  t.topology = topo == "grid"       ? Topology::Grid
-               : topo == "delaunay" ? Topology::Delaunay
-                                    : Topology::DelaunayJittered;
+  std::string topo = cfg.Choice("tessellation.topology", "grid", {"grid", "delaunay"});
+  t.topology = topo == "grid" ? Topology::Grid : Topology::Delaunay;
+  t.jitter = cfg.Number("tessellation.jitter", t.jitter, Range::Closed(0, 0.45));
+
+  // [style]: Table 1 of the paper and the thresholds of the method.
+  StyleParams& st = s.style;
+  st.lightAzimuthDeg =
+      cfg.Number("style.light_azimuth_deg", st.lightAzimuthDeg, Range::Closed(-360, 360));
+  st.lightAltitudeDeg =
+      cfg.Number("style.light_altitude_deg", st.lightAltitudeDeg, Range::Closed(0, 90));
+  st.maxWidthPt = cfg.Number("style.max_width_pt", st.maxWidthPt, Range{0, 100, true, false});
+  st.slopeWeight = cfg.Number("style.slope_weight", st.slopeWeight, Range::Closed(0, 1));
+  st.minWidthPt = cfg.Number("style.min_width_pt", st.minWidthPt, Range::Closed(0, 100));
+  st.silhouetteWidthPt =
+      cfg.Number("style.silhouette_width_pt", st.silhouetteWidthPt, Range{0, 100, true, false});
+  st.minSlope = cfg.Number("style.min_slope", st.minSlope, Range::Closed(0, 1));
+
+  // [mask]
+  s.mask.supersample =
+      static_cast<int>(cfg.Integer("mask.supersample", s.mask.supersample, Range::Closed(1, 8)));
+  s.mask.depthTolerance =
+      cfg.Number("mask.depth_tolerance", s.mask.depthTolerance, Range::Closed(0, 0.5));
+
+  // [output]
+  s.svgWidthStepPt =
+      cfg.Number("output.svg_width_step_pt", s.svgWidthStepPt, Range::Closed(0.01, 10));
 
   cfg.RejectUnknownKeys();
   return s;
@@ -76,12 +94,12 @@ Scene FromConfig(ConfigFile& cfg, const std::string& folder) {
 
 Scene LoadScene(const std::string& path) {
   ConfigFile cfg = ConfigFile::Load(path);
-  return FromConfig(cfg, cfg.Folder());
+  return FromConfig(cfg);
 }
 
-Scene ParseScene(const std::string& text, const std::string& name, const std::string& folder) {
+Scene ParseScene(const std::string& text, const std::string& name) {
   ConfigFile cfg = ConfigFile::Parse(text, name);
-  return FromConfig(cfg, folder);
+  return FromConfig(cfg);
 }
 
 }  // namespace penrelief

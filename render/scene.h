@@ -6,8 +6,10 @@
 
 #include "render/camera.h"
 #include "render/dem.h"
+#include "render/strokes.h"
 #include "render/terrain.h"
 #include "render/tessellate.h"
+#include "render/visibility.h"
 
 namespace penrelief {
 
@@ -17,12 +19,15 @@ struct Scene {
   GridParams grid;
   ViewParams view;
   TessellationParams tessellation;
+  StyleParams style;
+  MaskParams mask;
+  double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
 };
 
 // Loads and validates a scene file.
 Scene LoadScene(const std::string& path);
 
-// Parses scene text; relative paths resolve against `folder`. For tests.
-Scene ParseScene(const std::string& text, const std::string& name, const std::string& folder);
+// Parses scene text; relative paths resolve against the folder of `name`. For tests.
+Scene ParseScene(const std::string& text, const std::string& name);
 
 }  // namespace penrelief

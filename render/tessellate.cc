@@ -28,6 +28,7 @@ struct Budget {
   double maxEdgePx;
   double maxErrorPx;
   int maxSubdivisions;
+  double jitterGrowth;  // how much jitter can stretch a facet edge: 1 + 2 jitter
 };
 
 // Projection with depth clamped to the near plane, so patches around the eye
@@ -94,7 +95,7 @@ PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
   }
   nu = std::max({nu, lenU / maxEdge, 1.0});
   nv = std::max({nv, lenV / maxEdge, 1.0});
-  double hu = 1.0 / nu, hv = 1.0 / nv;
+  double hu = budget.jitterGrowth / nu, hv = budget.jitterGrowth / nv;
   double err = (muu * hu * hu + 2.0 * muv * hu * hv + mvv * hv * hv) / 8.0;
   if (err > budget.maxErrorPx * kErrorSafety) {
     double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
@@ -109,15 +110,25 @@ PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
   return plan;
 }
 
-// Deterministic hash of an index to [-1, 1).
-double Jitter(uint32_t i, uint32_t salt) {
-  uint64_t x = (static_cast<uint64_t>(i) << 32) ^ salt ^ 0x9e3779b97f4a7c15ull;
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdull;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ull;
-  x ^= x >> 33;
-  return static_cast<double>(x >> 11) / static_cast<double>(1ull << 52) - 1.0;
+// Deterministic hash of a key to two values in [-1, 1), for sample jitter.
+glm::dvec2 JitterOf(uint64_t key) {
+  auto mix = [](uint64_t x) {
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdull;
+    x ^= x >> 33;
+    x *= 0xc4ceb9fe1a85ec53ull;
+    x ^= x >> 33;
+    return x;
+  };
+  uint64_t a = mix(key * 0x9e3779b97f4a7c15ull + 1), b = mix(a ^ 0x632be59bd9b4e019ull);
+  auto unit = [](uint64_t x) {
+    return static_cast<double>(x >> 11) / static_cast<double>(1ull << 52) - 1.0;
+  };
+  return {unit(a), unit(b)};
+}
+
+uint64_t JitterKey(uint64_t kind, uint64_t index, uint64_t k, uint64_t l) {
+  return (((kind * 0x100000001b3ull + index) * 0x100000001b3ull + k) * 0x100000001b3ull) + l;
 }
 
 class MeshBuilder {
@@ -150,9 +161,17 @@ class MeshBuilder {
       double l = glm::length(n1) * glm::length(n2);
       return l > 0 ? glm::dot(n1, n2) / l : 1.0;
     };
+    // With jittered samples a quad can be non-convex: then only one diagonal is valid.
+    auto ccw = [&](uint32_t p, uint32_t q, uint32_t r) {
+      glm::dvec2 pq = mesh_.uvs[q] - mesh_.uvs[p], pr = mesh_.uvs[r] - mesh_.uvs[p];
+      return pq.x * pr.y - pq.y * pr.x > 0;
+    };
+    bool acValid = ccw(a, b, c) && ccw(a, c, d), bdValid = ccw(a, b, d) && ccw(b, c, d);
     double ac = cosAngle(a, b, c, a, c, d);
     double bd = cosAngle(a, b, d, b, c, d);
     bool useAC = std::abs(ac - bd) <= 1e-12 ? (parity & 1) == 0 : ac > bd;
+    if (!acValid && bdValid) useAC = false;
+    if (!bdValid && acValid) useAC = true;
     if (useAC) {
       Tri(a, b, c);
       Tri(a, c, d);
@@ -217,6 +236,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       params.maxEdgePx > 0 ? params.maxEdgePx : 3.0 / std::sqrt(params.facetsPerPixel);
   budget.maxErrorPx = params.maxErrorPx;
   budget.maxSubdivisions = params.maxSubdivisions;
+  budget.jitterGrowth = 1.0 + 2.0 * params.jitter;
 
   // 1. Plan each patch.
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
@@ -269,8 +289,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   mesh.normals.reserve(estimate);
   mesh.uvs.reserve(estimate);
   mesh.triangles.reserve(2 * estimate);
-  std::vector<glm::dvec2> jitterScale;
-  const bool jitter = params.topology == Topology::DelaunayJittered;
+  const double jitter = params.jitter;
   MeshBuilder builder(mesh);
   std::vector<uint32_t> nodeId(static_cast<size_t>(PU + 1) * (PV + 1), kNone);
   std::vector<uint32_t> uEdgeFirst(uEdgeCount.size(), kNone), vEdgeFirst(vEdgeCount.size(), kNone);
@@ -279,13 +298,19 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     if (id == kNone) id = builder.Add(surface.Evaluate(a, b), a, b);
     return id;
   };
+  // Edge points may slide along their edge by up to `jitter` of a step.
+  auto edgeParam = [&](uint64_t kind, size_t e, int k, int n) {
+    double j =
+        jitter > 0 ? jitter * JitterOf(JitterKey(kind, e, static_cast<uint64_t>(k), 0)).x : 0.0;
+    return (k + j) / n;
+  };
   auto uEdge = [&](int a, int b) {
     size_t e = uEdgeIndex(a, b);
     if (uEdgeFirst[e] == kNone) {
       int n = uEdgeCount[e];
       uEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
       for (int k = 1; k < n; ++k) {
-        double u = a + static_cast<double>(k) / n;
+        double u = a + edgeParam(1, e, k, n);
         builder.Add(surface.Evaluate(u, b), u, b);
       }
     }
@@ -297,7 +322,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       int n = vEdgeCount[e];
       vEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
       for (int k = 1; k < n; ++k) {
-        double v = b + static_cast<double>(k) / n;
+        double v = b + edgeParam(2, e, k, n);
         builder.Add(surface.Evaluate(a, v), a, v);
       }
     }
@@ -332,19 +357,26 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       side(pvx.east, se, vEdge(pu + 1, pv), vEdgeCount[vEdgeIndex(pu + 1, pv)], ne);
       pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
       if (plan.nu >= 2 && plan.nv >= 2) {
-        us.resize(plan.nu - 1);
-        vs.resize(plan.nv - 1);
-        for (int k = 1; k < plan.nu; ++k) us[k - 1] = pu + static_cast<double>(k) / plan.nu;
-        for (int l = 1; l < plan.nv; ++l) vs[l - 1] = pv + static_cast<double>(l) / plan.nv;
-        grid.resize(us.size() * vs.size());
-        surface.EvaluateGrid(us, vs, grid);
-        for (size_t l = 0; l < vs.size(); ++l)
-          for (size_t k = 0; k < us.size(); ++k) builder.Add(grid[l * us.size() + k], us[k], vs[l]);
-      }
-      if (jitter) {
-        jitterScale.resize(mesh.positions.size(), glm::dvec2(0.0));
-        for (size_t v = pvx.interiorFirst; v < mesh.positions.size(); ++v)
-          jitterScale[v] = {0.25 / plan.nu, 0.25 / plan.nv};
+        if (jitter > 0) {
+          // Jittered interior samples, each evaluated on its own.
+          for (int l = 1; l < plan.nv; ++l)
+            for (int k = 1; k < plan.nu; ++k) {
+              glm::dvec2 j = jitter * JitterOf(JitterKey(3, pi, static_cast<uint64_t>(k),
+                                                         static_cast<uint64_t>(l)));
+              double u = pu + (k + j.x) / plan.nu, v = pv + (l + j.y) / plan.nv;
+              builder.Add(surface.Evaluate(u, v), u, v);
+            }
+        } else {
+          us.resize(plan.nu - 1);
+          vs.resize(plan.nv - 1);
+          for (int k = 1; k < plan.nu; ++k) us[k - 1] = pu + static_cast<double>(k) / plan.nu;
+          for (int l = 1; l < plan.nv; ++l) vs[l - 1] = pv + static_cast<double>(l) / plan.nv;
+          grid.resize(us.size() * vs.size());
+          surface.EvaluateGrid(us, vs, grid);
+          for (size_t l = 0; l < vs.size(); ++l)
+            for (size_t k = 0; k < us.size(); ++k)
+              builder.Add(grid[l * us.size() + k], us[k], vs[l]);
+        }
       }
     }
   stats.verticesSampled = mesh.positions.size();
@@ -386,19 +418,6 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
         builder.Zip(pvx.east, row, nv, parity + nu);
       }
   } else {
-    if (jitter) {
-      jitterScale.resize(mesh.positions.size(), glm::dvec2(0.0));
-      for (size_t v = 0; v < mesh.positions.size(); ++v) {
-        if (jitterScale[v].x == 0.0) continue;
-        glm::dvec2 uv =
-            mesh.uvs[v] + jitterScale[v] * glm::dvec2(Jitter(static_cast<uint32_t>(v), 1),
-                                                      Jitter(static_cast<uint32_t>(v), 2));
-        SurfacePoint sp = surface.Evaluate(uv.x, uv.y);
-        mesh.positions[v] = sp.p;
-        mesh.normals[v] = glm::vec3(sp.normal);
-        mesh.uvs[v] = uv;
-      }
-    }
     BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
     // Delaunay also bridges the gaps left by culled patches; drop facets wider than a patch.
     for (const auto& t : tris) {

@@ -21,15 +21,13 @@ enum class Topology {
   // The tessellation's own connectivity: regular sub-grids per patch, each
   // quad split along the diagonal that leaves the two facets flattest
   // (angle between normals, Dyn, Levin and Rippa 1990), ties alternating in
-  // a checkerboard. No co-circular tie-break, so no global diagonal bias.
+  // a checkerboard. No co-circular tie-break, so no global diagonal bias;
+  // and it is several times faster than Delaunay (see the benchmarks).
   Grid,
   // The paper's choice: CGAL's 2D Delaunay triangulation of the vertices on
-  // (x, y) (Projection_traits_xy_3). On regular samples every cell is
-  // co-circular and the tie-break picks the same diagonal everywhere.
+  // (x, y) (Projection_traits_xy_3). On unjittered regular samples every cell
+  // is co-circular and the tie-break picks the same diagonal everywhere.
   Delaunay,
-  // Delaunay after a small deterministic jitter of the interior vertices in
-  // (u, v), which breaks the co-circular ties.
-  DelaunayJittered,
 };
 
 struct TessellationParams {
@@ -37,6 +35,10 @@ struct TessellationParams {
   double maxErrorPx = 0.5;      // target screen-space deviation from the exact surface
   double maxEdgePx = 0.0;       // longest facet edge on screen; 0 means 3 / sqrt(facetsPerPixel)
   int maxSubdivisions = 512;    // cap on one patch's subdivisions per side
+  // Samples move by up to this fraction of a step (deterministically), so
+  // facet edges point every way rather than along 8 grid directions, which
+  // steepest-descent drainage would otherwise snap to. 0 gives regular grids.
+  double jitter = 0.3;
   Topology topology = Topology::Grid;
 };
 

@@ -170,11 +170,12 @@ TEST(Tessellate, GridTopologyHasNoDiagonalBiasWhereDelaunayHasOne) {
   v.fovDeg = 60;
   Camera cam(v, {0, 0});
   TessellationParams p;
+  p.jitter = 0.0;
   p.topology = Topology::Grid;
   SurfaceMesh grid = Tessellate(s, cam, p);
   p.topology = Topology::Delaunay;
   SurfaceMesh delaunay = Tessellate(s, cam, p);
-  p.topology = Topology::DelaunayJittered;
+  p.jitter = 0.3;
   SurfaceMesh jittered = Tessellate(s, cam, p);
   EXPECT_NEAR(DiagonalBalance(grid), 0.5, 0.05);
   EXPECT_NEAR(DiagonalBalance(jittered), 0.5, 0.05);
@@ -190,7 +191,7 @@ TEST(Tessellate, DelaunayTopologyIsAValidTin) {
   BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
   Camera cam(Oblique(), {0, 0});
   TessellationParams p;
-  p.topology = Topology::DelaunayJittered;
+  p.topology = Topology::Delaunay;
   SurfaceMesh m = Tessellate(s, cam, p);
   ASSERT_GT(m.FacetCount(), 1000u);
   for (size_t f = 0; f < m.FacetCount(); ++f)

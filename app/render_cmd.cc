@@ -1,0 +1,138 @@
+// penrelief render: the drawing (SVG), its preview (PNG), a stroke dump and stats.
+#include <cstdio>
+#include <filesystem>
+
+#include "app/cli.h"
+#include "app/report.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "core/png_io.h"
+#include "core/timer.h"
+#include "render/pipeline.h"
+#include "render/stroke_io.h"
+
+namespace penrelief {
+namespace {
+
+void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
+  std::array<size_t, kStrokeClassCount> count{};
+  std::array<size_t, kStrokeClassCount> points{};
+  for (const StrokeSet::Stroke& s : set.strokes) {
+    ++count[static_cast<int>(s.cls)];
+    points[static_cast<int>(s.cls)] += s.count;
+  }
+  std::array<double, kStrokeClassCount> len = PageLengthMm(set);
+  w.BeginObject();
+  for (StrokeClass c : {StrokeClass::Silhouette, StrokeClass::FormLine}) {
+    int i = static_cast<int>(c);
+    w.Key(StrokeClassName(c)).BeginObject();
+    w.Key("strokes").Int(static_cast<int64_t>(count[i]));
+    w.Key("points").Int(static_cast<int64_t>(points[i]));
+    if (withLength) w.Key("length_mm").Number(len[i], 1);
+    w.EndObject();
+  }
+  w.EndObject();
+}
+
+}  // namespace
+
+int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
+  CheckOutputPath(outs.svg, "the drawing");
+  if (outs.png) CheckOutputPath(*outs.png, "the preview");
+  if (outs.strokes) CheckOutputPath(*outs.strokes, "the stroke dump");
+  if (outs.stats) CheckOutputPath(*outs.stats, "the stats");
+
+  Scene scene = LoadScene(scenePath);
+  DrawingJob job = BuildDrawingJob(scene);
+  PrintWarnings(job.warnings);
+  const Camera& camera = job.mesh.camera;
+
+  Timer timer;
+  SvgParams svg;
+  svg.widthStepPt = scene.svgWidthStepPt;
+  svg.title = "penrelief: " + scene.path;
+  WriteFileAtomic(outs.svg, EncodeSvg(job.visible, svg));
+  double svgSeconds = timer.Lap();
+  if (outs.png) {
+    double pxPerMm = 1.0 / camera.mmPerPx();
+    int w = static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm));
+    int h = static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm));
+    WriteFileAtomic(*outs.png, EncodePng(RasterizeInk(job.visible, w, h, pxPerMm)));
+  }
+  double pngSeconds = timer.Lap();
+  if (outs.strokes) WriteFileAtomic(*outs.strokes, EncodeStrokesJson(job.visible));
+  double jsonSeconds = timer.Lap();
+
+  if (outs.stats) {
+    JsonWriter w;
+    w.BeginObject();
+    w.Key("scene").String(scene.path);
+    WriteTerrainReport(w, job.mesh);
+    w.Key("timings_s").BeginObject();
+    WriteStageTimes(w, job.mesh.times);
+    w.Key("mask").Number(job.times.mask, 4);
+    w.Key("silhouettes").Number(job.times.silhouettes, 4);
+    w.Key("form_lines").Number(job.times.formLines, 4);
+    w.Key("visibility").Number(job.times.visibility, 4);
+    w.Key("svg").Number(svgSeconds, 4);
+    if (outs.png) w.Key("png").Number(pngSeconds, 4);
+    if (outs.strokes) w.Key("stroke_dump").Number(jsonSeconds, 4);
+    w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.times.Total(), 4);
+    w.EndObject();
+    w.Key("page_mm")
+        .BeginArray()
+        .Number(camera.pageWidthMm(), 3)
+        .Number(camera.pageHeightMm(), 3)
+        .EndArray();
+    w.Key("drainage_edges").Int(static_cast<int64_t>(job.formLines.drainageEdges));
+    w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.formLines.drawnEdges));
+    w.Key("visibility_samples").Int(static_cast<int64_t>(job.clip.samples));
+    w.Key("strokes_on_surface");
+    WriteStrokeCounts(w, job.candidates, false);
+    w.Key("strokes_visible");
+    WriteStrokeCounts(w, job.visible, true);
+    WriteWarnings(w, job.warnings);
+    w.EndObject();
+    WriteFileAtomic(*outs.stats, w.str());
+  }
+  size_t pieces = job.visible.strokes.size();
+  std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
+              job.mesh.times.Total() + job.times.Total(), outs.svg.c_str());
+  return 0;
+}
+
+int RunRender(const std::vector<std::string>& argv) {
+  CommandSpec spec{"render",
+                   "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
+                   "[--stats stats.json]",
+                   1,
+                   {"-o", "--png", "--strokes", "--stats"},
+                   {},
+                   {{"--output", "-o"}}};
+  ParsedArgs args = ParseArgs(spec, argv);
+  std::optional<std::string> out = args.Value("-o");
+  if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
+  return RenderScene(args.positional[0],
+                     {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats")});
+}
+
+int RunDemo(const std::vector<std::string>& argv) {
+  CommandSpec spec{
+      "demo", "penrelief demo [--out DIR] [--scene SCENE.toml]", 0, {"--out", "--scene"}, {}, {}};
+  ParsedArgs args = ParseArgs(spec, argv);
+  std::string dir = args.Value("--out").value_or("out");
+  std::string scene =
+      args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
+  std::string stem = dir + "/fig13";
+  if (args.Value("--scene")) {
+    std::string name = std::filesystem::path(scene).stem().string();
+    stem = dir + "/" + name;
+  }
+  int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json"});
+  std::printf("penrelief demo: wrote %s.svg, %s.png and %s_stats.json\n", stem.c_str(),
+              stem.c_str(), stem.c_str());
+  return rc;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,29 @@
+// The benchmarks: each prints its tables and writes them (and plots) under Options::out.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "bench/plot.h"
+#include "bench/table.h"
+
+namespace penrelief::bench {
+
+struct Options {
+  std::string scene = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/zion.toml";
+  int runs = 5;
+  std::string out;  // folder for CSV, Markdown and PNG; empty: print only
+};
+
+// Writes NAME.md and NAME.csv (and prints the Markdown with a heading).
+void Emit(const Options& opt, const std::string& name, const std::string& heading, const Table& t);
+// Writes NAME.png when an output folder is set.
+void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec,
+              const std::vector<Series>& series);
+
+// Terrain model: facets_per_pixel against stage times and screen error.
+void BenchTessellation(const Options& opt);
+// Topology: the tessellation's own connectivity against CGAL Delaunay (plain and jittered).
+void BenchTopology(const Options& opt);
+
+}  // namespace penrelief::bench

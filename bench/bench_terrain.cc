@@ -1,0 +1,124 @@
+// Terrain-model benchmarks: tessellation density and topology on the Zion scene.
+#include <cstdio>
+
+#include "bench/bench.h"
+#include "core/atomic_file.h"
+#include "core/png_io.h"
+#include "render/mesh_metrics.h"
+#include "render/pipeline.h"
+#include "render/raster.h"
+#include "render/strokes.h"
+
+namespace penrelief::bench {
+
+void Emit(const Options& opt, const std::string& name, const std::string& heading, const Table& t) {
+  std::printf("\n## %s\n\n%s", heading.c_str(), t.Markdown().c_str());
+  std::fflush(stdout);
+  if (opt.out.empty()) return;
+  WriteFileAtomic(opt.out + "/" + name + ".md", "## " + heading + "\n\n" + t.Markdown());
+  WriteFileAtomic(opt.out + "/" + name + ".csv", t.Csv());
+}
+
+void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec,
+              const std::vector<Series>& series) {
+  if (opt.out.empty()) return;
+  WriteFileAtomic(opt.out + "/" + name + ".png", EncodePng(PlotChart(spec, series)));
+}
+
+namespace {
+
+struct MeshRun {
+  MeshJob job;
+  std::vector<double> ingest, surface, tessellation, topology, total;
+};
+
+// Runs the mesh pipeline `runs` times and keeps the last job with every run's stage times.
+MeshRun RunMesh(const Scene& scene, int runs) {
+  MeshRun r{BuildMeshJob(scene), {}, {}, {}, {}, {}};
+  for (int k = 0; k < runs; ++k) {
+    if (k > 0) r.job = BuildMeshJob(scene);
+    const StageTimes& t = r.job.times;
+    r.ingest.push_back(t.ingest);
+    r.surface.push_back(t.surface);
+    r.tessellation.push_back(t.tessellation);
+    r.topology.push_back(t.topology);
+    r.total.push_back(t.Total());
+  }
+  return r;
+}
+
+std::string Ms(const std::vector<double>& seconds) {
+  return Fixed(1e3 * Median(seconds), 1);
+}
+
+}  // namespace
+
+void BenchTessellation(const Options& opt) {
+  Scene base = LoadScene(opt.scene);
+  base.view.widthPx = 1600;
+  base.view.heightPx = 1000;
+  Table t({"facets/px", "vertices", "facets", "facets/covered px", "ingest ms", "surface ms",
+           "tessellation ms", "topology ms", "total ms", "max err px", "mean err px"});
+  Series maxErr{"max error", {}, {}}, meanErr{"mean error", {}, {}};
+  for (double fpp : {0.25, 0.5, 1.0, 2.0, 4.0}) {
+    Scene s = base;
+    s.tessellation.facetsPerPixel = fpp;
+    MeshRun r = RunMesh(s, opt.runs);
+    const SurfaceMesh& m = r.job.mesh;
+    TessellationError e = MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
+    size_t covered = CoveredPixels(RasterizeDepth(m, r.job.camera, 1));
+    t.Add({Fixed(fpp, 2), std::to_string(m.VertexCount()), std::to_string(m.FacetCount()),
+           Fixed(static_cast<double>(m.FacetCount()) / static_cast<double>(covered), 2),
+           Ms(r.ingest), Ms(r.surface), Ms(r.tessellation), Ms(r.topology), Ms(r.total),
+           Fixed(e.maxPx, 3), Fixed(e.meanPx, 4)});
+    maxErr.x.push_back(1e3 * Median(r.total));
+    maxErr.y.push_back(e.maxPx);
+    meanErr.x.push_back(1e3 * Median(r.total));
+    meanErr.y.push_back(e.meanPx);
+  }
+  Emit(opt, "tessellation",
+       "Tessellation: facets_per_pixel against time and screen error (" + opt.scene +
+           ", 1600 x 1000, median of " + std::to_string(opt.runs) + ")",
+       t);
+  EmitPlot(opt, "tessellation",
+           {"Zion mesh: screen error against pipeline time",
+            "pipeline time (ms), facets/px 0.25 .. 4", "screen error (px)", false, true},
+           {maxErr, meanErr});
+}
+
+void BenchTopology(const Options& opt) {
+  Scene base = LoadScene(opt.scene);
+  base.view.widthPx = 1600;
+  base.view.heightPx = 1000;
+  Table t({"topology", "jitter", "facets", "tessellation ms", "topology ms", "max err px",
+           "mean err px", "NE share of diagonals", "drainage bias deg", "drainage rms deg",
+           "drainage on 45s", "edge directions, 15 degree bins from east"});
+  struct Variant {
+    const char* name;
+    Topology topology;
+    double jitter;
+  };
+  for (Variant var : {Variant{"grid", Topology::Grid, 0.0}, Variant{"grid", Topology::Grid, 0.3},
+                      Variant{"delaunay", Topology::Delaunay, 0.0},
+                      Variant{"delaunay", Topology::Delaunay, 0.3}}) {
+    Scene s = base;
+    s.tessellation.topology = var.topology;
+    s.tessellation.jitter = var.jitter;
+    MeshRun r = RunMesh(s, opt.runs);
+    const SurfaceMesh& m = r.job.mesh;
+    TessellationError e = MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
+    DrainageDirectionError d =
+        MeasureDrainageDirections(m, DrainageSinks(m, BuildVertexAdjacency(m), s.style.minSlope));
+    DirectionHistogram h = EdgeDirectionHistogram(m);
+    std::string hist;
+    for (size_t c : h) hist += (hist.empty() ? "" : " ") + std::to_string(c);
+    t.Add({var.name, Fixed(var.jitter, 1), std::to_string(m.FacetCount()), Ms(r.tessellation),
+           Ms(r.topology), Fixed(e.maxPx, 3), Fixed(e.meanPx, 4), Fixed(DiagonalBalance(m), 3),
+           Fixed(d.meanSignedDeg, 2), Fixed(d.rmsDeg, 1), Fixed(d.snappedShare, 3), hist});
+  }
+  Emit(opt, "topology",
+       "Topology and sample jitter on the Zion scene (median of " + std::to_string(opt.runs) + ")",
+       t);
+}
+
+}  // namespace penrelief::bench

@@ -1,0 +1,32 @@
+// Writers for visible strokes (page coordinates): SVG for people and
+// plotters' tools, a JSON dump for the toolpath stage, and a software
+// anti-aliased PNG preview that is the same on every machine.
+#pragma once
+
+#include <string>
+
+#include "core/png_io.h"
+#include "render/strokes.h"
+
+namespace penrelief {
+
+struct SvgParams {
+  double widthStepPt =
+      0.25;           // widths are quantized to this step; a polyline is cut where it changes
+  std::string title;  // written as <title>
+};
+
+// SVG in page millimetres (viewBox), one Inkscape layer per stroke class
+// (form lines below, silhouettes above), round caps and joins, one stroke
+// width per polyline piece. Same strokes, same bytes.
+std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params);
+
+// {"page_mm": [w, h], "strokes": [{"class": ..., "points": [[x_mm, y_mm, width_pt], ...]}]}
+std::string EncodeStrokesJson(const StrokeSet& strokes);
+
+// Black ink on white at `pxPerMm`: each segment a capsule with round caps, its
+// width interpolated between its vertices, coverage from the exact distance
+// to the segment (anti-aliased over one pixel), overlapping ink not darker.
+Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm);
+
+}  // namespace penrelief

@@ -1,0 +1,240 @@
+#include "render/strokes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "render/raster.h"
+
+namespace penrelief {
+namespace {
+
+constexpr double kHalfPi = 1.57079632679489661923;
+
+}  // namespace
+
+const char* StrokeClassName(StrokeClass c) {
+  return c == StrokeClass::Silhouette ? "silhouettes" : "form-lines";
+}
+
+void StrokeSet::Add(StrokeClass cls, const std::vector<glm::dvec3>& pts,
+                    const std::vector<float>& widths, const std::vector<glm::dvec2>& pagePts) {
+  Stroke s;
+  s.first = static_cast<uint32_t>(world.size());
+  s.count = static_cast<uint32_t>(pts.size());
+  s.cls = cls;
+  strokes.push_back(s);
+  world.insert(world.end(), pts.begin(), pts.end());
+  widthPt.insert(widthPt.end(), widths.begin(), widths.end());
+  page.insert(page.end(), pagePts.begin(), pagePts.end());
+}
+
+void StrokeSet::Append(const StrokeSet& other) {
+  uint32_t base = static_cast<uint32_t>(world.size());
+  for (Stroke s : other.strokes) {
+    s.first += base;
+    strokes.push_back(s);
+  }
+  world.insert(world.end(), other.world.begin(), other.world.end());
+  widthPt.insert(widthPt.end(), other.widthPt.begin(), other.widthPt.end());
+  page.insert(page.end(), other.page.begin(), other.page.end());
+}
+
+double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StyleParams& style) {
+  double slopeRatio = std::acos(std::clamp(n.z, -1.0, 1.0)) / kHalfPi;
+  double v = std::clamp(glm::dot(n, light), 0.0, 1.0);
+  double slopeC = slopeRatio * style.maxWidthPt * style.slopeWeight;         // equation 2
+  double shadeC = (1.0 - v) * style.maxWidthPt * (1.0 - style.slopeWeight);  // equation 3
+  return slopeC + shadeC;                                                    // equation 4
+}
+
+BigVector<glm::dvec3> FacetNormals(const SurfaceMesh& mesh) {
+  BigVector<glm::dvec3> normals(mesh.FacetCount());
+  for (size_t f = 0; f < normals.size(); ++f) {
+    glm::dvec3 c = FacetCross(mesh, static_cast<uint32_t>(f));
+    double len = glm::length(c);
+    normals[f] = len > 0 ? c / len : glm::dvec3(0, 0, 1);
+  }
+  return normals;
+}
+
+BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::dvec3>& normals,
+                               const glm::dvec3& eye) {
+  BigVector<uint8_t> facing(mesh.FacetCount());
+  for (size_t f = 0; f < facing.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    facing[f] = glm::dot(normals[f], eye - c) > 0.0 ? 1 : 0;
+  }
+  return facing;
+}
+
+StrokeSet ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
+                             const StyleParams& style) {
+  StrokeSet out;
+  // Silhouette edges and, per vertex, the silhouette edges that touch it.
+  std::vector<uint32_t> silEdges;
+  for (size_t e = 0; e < mesh.edges.size(); ++e) {
+    const MeshEdge& me = mesh.edges[e];
+    if (me.f[1] != kNoFacet && facing[me.f[0]] != facing[me.f[1]])
+      silEdges.push_back(static_cast<uint32_t>(e));
+  }
+  if (silEdges.empty()) return out;
+  std::vector<uint32_t> start(mesh.VertexCount() + 1, 0);
+  for (uint32_t e : silEdges) {
+    ++start[mesh.edges[e].v[0] + 1];
+    ++start[mesh.edges[e].v[1] + 1];
+  }
+  for (size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1), incident(start.back());
+  for (uint32_t k = 0; k < silEdges.size(); ++k)
+    for (uint32_t v : mesh.edges[silEdges[k]].v) incident[fill[v]++] = k;
+  auto degree = [&](uint32_t v) { return start[v + 1] - start[v]; };
+
+  std::vector<uint8_t> used(silEdges.size(), 0);
+  const float w = static_cast<float>(style.silhouetteWidthPt);
+  // Walks from vertex `v` away along edge k while the chain continues through degree-2 vertices.
+  auto walk = [&](uint32_t k, uint32_t v, std::vector<uint32_t>& verts) {
+    while (true) {
+      used[k] = 1;
+      const MeshEdge& me = mesh.edges[silEdges[k]];
+      uint32_t next = me.v[0] == v ? me.v[1] : me.v[0];
+      verts.push_back(next);
+      if (degree(next) != 2) return;
+      uint32_t a = incident[start[next]], b = incident[start[next] + 1];
+      uint32_t k2 = a == k ? b : a;
+      if (used[k2]) return;  // closed loop
+      k = k2;
+      v = next;
+    }
+  };
+  std::vector<uint32_t> fwd, back;
+  std::vector<glm::dvec3> pts;
+  for (uint32_t k = 0; k < silEdges.size(); ++k) {
+    if (used[k]) continue;
+    const MeshEdge& me = mesh.edges[silEdges[k]];
+    fwd.assign(1, me.v[0]);
+    walk(k, me.v[0], fwd);
+    // Extend backwards from v[0] when it is a chain interior vertex.
+    back.clear();
+    uint32_t v0 = me.v[0];
+    if (degree(v0) == 2) {
+      uint32_t a = incident[start[v0]], b = incident[start[v0] + 1];
+      uint32_t k2 = a == k ? b : a;
+      if (!used[k2]) {
+        back.push_back(v0);
+        walk(k2, v0, back);
+      }
+    }
+    pts.clear();
+    for (size_t i = back.size(); i-- > 1;) pts.push_back(mesh.positions[back[i]]);
+    for (uint32_t v : fwd) pts.push_back(mesh.positions[v]);
+    out.Add(StrokeClass::Silhouette, pts, std::vector<float>(pts.size(), w));
+  }
+  return out;
+}
+
+BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                                  double minSlope) {
+  BigVector<uint32_t> sink(mesh.VertexCount(), kNoSink);
+  for (size_t v = 0; v < mesh.VertexCount(); ++v) {
+    const glm::dvec3& p = mesh.positions[v];
+    double best = minSlope;
+    for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
+      uint32_t u = adj.neighbours[k];
+      const glm::dvec3& q = mesh.positions[u];
+      double drop = p.z - q.z;
+      if (!(drop > 0.0)) continue;
+      double run = std::hypot(q.x - p.x, q.y - p.y);
+      if (!(run > 0.0)) continue;
+      double slope = drop / run;
+      // Neighbours are in ascending index order, so a strict '>' keeps the lower index on ties.
+      if (slope > best) {
+        best = slope;
+        sink[v] = u;
+      }
+    }
+  }
+  return sink;
+}
+
+StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                           const BigVector<glm::dvec3>& facetNormals, const StyleParams& style,
+                           FormLineStats* statsOut) {
+  FormLineStats stats;
+  const size_t nv = mesh.VertexCount();
+  BigVector<uint32_t> sink = DrainageSinks(mesh, adj, style.minSlope);
+  const glm::dvec3 light = LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
+
+  // Width of each vertex's drainage edge from its parent facet; kept edges only.
+  BigVector<float> width(nv, 0.0f);
+  BigVector<uint8_t> drawn(nv, 0);
+  for (size_t v = 0; v < nv; ++v) {
+    if (sink[v] == kNoSink) continue;
+    ++stats.drainageEdges;
+    uint32_t e = kNoFacet;
+    for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
+      if (adj.neighbours[k] == sink[v]) e = adj.edgeIds[k];
+    const MeshEdge& me = mesh.edges[e];
+    uint32_t parent = me.f[0];
+    if (me.f[1] != kNoFacet) {
+      double s0 = 1.0 - facetNormals[me.f[0]].z, s1 = 1.0 - facetNormals[me.f[1]].z;
+      if (s1 > s0 || (s1 == s0 && me.f[1] < me.f[0])) parent = me.f[1];
+    }
+    double w = FormLineWidth(facetNormals[parent], light, style);
+    if (w >= style.minWidthPt) {
+      width[v] = static_cast<float>(w);
+      drawn[v] = 1;
+      ++stats.drawnEdges;
+    }
+  }
+
+  // Longest drawn chain arriving at each vertex, in flow order (Kahn's
+  // algorithm over the drawn edges; flow strictly descends, so it is a DAG).
+  BigVector<uint32_t> inDegree(nv, 0), upLength(nv, 0), mainParent(nv, kNoSink);
+  for (size_t v = 0; v < nv; ++v)
+    if (drawn[v]) ++inDegree[sink[v]];
+  std::deque<uint32_t> queue;
+  for (size_t v = 0; v < nv; ++v)
+    if (inDegree[v] == 0) queue.push_back(static_cast<uint32_t>(v));
+  while (!queue.empty()) {
+    uint32_t v = queue.front();
+    queue.pop_front();
+    if (!drawn[v]) continue;
+    uint32_t s = sink[v];
+    uint32_t len = upLength[v] + 1;
+    if (len > upLength[s] || (len == upLength[s] && v < mainParent[s])) {
+      upLength[s] = len;
+      mainParent[s] = v;
+    }
+    if (--inDegree[s] == 0) queue.push_back(s);
+  }
+
+  // Chains start where no drawn edge arrives; each continues through a vertex
+  // only if it arrived by that vertex's main parent.
+  StrokeSet out;
+  std::vector<glm::dvec3> pts;
+  std::vector<float> ws;
+  for (size_t v0 = 0; v0 < nv; ++v0) {
+    if (!drawn[v0] || mainParent[v0] != kNoSink) continue;
+    pts.clear();
+    ws.clear();
+    uint32_t v = static_cast<uint32_t>(v0);
+    while (true) {
+      pts.push_back(mesh.positions[v]);
+      ws.push_back(width[v]);
+      uint32_t s = sink[v];
+      if (!drawn[s] || mainParent[s] != v) {
+        pts.push_back(mesh.positions[s]);
+        ws.push_back(width[v]);
+        break;
+      }
+      v = s;
+    }
+    out.Add(StrokeClass::FormLine, pts, ws);
+  }
+  if (statsOut) *statsOut = stats;
+  return out;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,49 @@
+// Clipping strokes to what the viewer sees, against the surface mask (the
+// paper's z-buffer of the emissive surface, Figure 6). The result stays
+// vector: pieces of polylines, cut where visibility changes.
+#pragma once
+
+#include "render/camera.h"
+#include "render/raster.h"
+#include "render/strokes.h"
+
+namespace penrelief {
+
+struct MaskParams {
+  int supersample = 2;           // mask samples per pixel side
+  double depthTolerance = 2e-3;  // relative depth slack, see VisibilityMask
+};
+
+// The depth test strokes are clipped against. A stroke point at depth d is
+// visible when some mask sample within one sample spacing of it (its 3 x 3
+// neighbourhood) holds a surface no nearer than d (1 - depthTolerance), or
+// sky. Points on the visible surface thus pass even though the nearest
+// samples sit up to half a sample away on a sloping surface, and points
+// behind nearer terrain fail except within one sample of its outline.
+class VisibilityMask {
+ public:
+  VisibilityMask(const DepthRaster& raster, const Camera& camera, double depthTolerance);
+  // Visible, and inside the image and in front of the near plane.
+  bool Visible(const glm::dvec3& world) const;
+  int supersample() const { return ss_; }
+
+ private:
+  const Camera& camera_;
+  int width_, height_, ss_;
+  double keep_;                       // 1 - depthTolerance
+  BigVector<float> farthestInvDepth;  // min of 1/depth over each sample's 3 x 3 neighbourhood
+};
+
+struct ClipStats {
+  size_t samples = 0;  // visibility tests made
+};
+
+// Cuts every stroke into its visible pieces (bisecting each change of
+// visibility to 1/32 of a sample step) and fills page coordinates.
+StrokeSet ClipToVisible(const StrokeSet& strokes, const VisibilityMask& mask, const Camera& camera,
+                        ClipStats* stats = nullptr);
+
+// Length of each class's strokes in page millimetres (needs page coordinates).
+std::array<double, kStrokeClassCount> PageLengthMm(const StrokeSet& strokes);
+
+}  // namespace penrelief
