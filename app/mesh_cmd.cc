@@ -41,7 +41,7 @@ int RunMesh(const std::vector<std::string>& argv) {
 
   Timer timer;
   std::optional<DepthRaster> raster;
-  if (png || statsPath) raster = RasterizeDepth(job.mesh, job.camera, 2);
+  if (png || statsPath) raster = RasterizeDepth(job.mesh, job.camera, 2, true);
   double rasterSeconds = timer.Lap();
   if (png) WriteFileAtomic(*png, EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0)));
 

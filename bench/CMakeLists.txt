@@ -1,5 +1,6 @@
 add_executable(penrelief_bench
   bench_main.cc
+  bench_render.cc
   bench_terrain.cc
   plot.cc
   table.cc)

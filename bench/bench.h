@@ -25,5 +25,7 @@ void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec
 void BenchTessellation(const Options& opt);
 // Topology: the tessellation's own connectivity against CGAL Delaunay (plain and jittered).
 void BenchTopology(const Options& opt);
+// Drawing: Figure 13 stage timings, and mask resolution against visibility.
+void BenchRender(const Options& opt);
 
 }  // namespace penrelief::bench

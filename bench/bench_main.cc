@@ -3,6 +3,7 @@
 // Times are medians of --runs runs (the machine is shared and noisy).
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
@@ -17,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology\n";
+    "  NAME: tessellation, topology, render\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -52,9 +53,14 @@ int main(int argc, char** argv) {
   const std::map<std::string, std::function<void(const Options&)>> benches = {
       {"tessellation", BenchTessellation},
       {"topology", BenchTopology},
+      {"render", BenchRender},
   };
   try {
-    if (!opt.out.empty()) penrelief::CheckOutputPath(opt.out + "/x", "benchmark results");
+    if (!opt.out.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(opt.out, ec);
+      penrelief::CheckOutputPath(opt.out + "/x", "benchmark results");
+    }
     for (const auto& [name, run] : benches)
       if (only.empty() || only == name) run(opt);
   } catch (const penrelief::Error& e) {

@@ -1,5 +1,6 @@
 add_library(penrelief_core STATIC
   atomic_file.cc
+  big_vector.cc
   config.cc
   json.cc
   png_io.cc)

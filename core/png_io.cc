@@ -28,6 +28,7 @@ std::string EncodePng(const Image& image) {
   png.width = static_cast<png_uint_32>(image.width);
   png.height = static_cast<png_uint_32>(image.height);
   png.format = FormatFor(image.channels);
+  png.flags = PNG_IMAGE_FLAG_FAST;  // faster zlib settings; still lossless
   png_alloc_size_t size = 0;
   png_int_32 stride = image.width * image.channels;
   if (!png_image_write_to_memory(&png, nullptr, &size, 0, image.pixels.data(), stride, nullptr))

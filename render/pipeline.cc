@@ -38,21 +38,19 @@ DrawingJob DrawMesh(MeshJob meshJob, const Scene& scene) {
   if (mesh.Empty()) return job;
 
   Timer timer;
-  DepthRaster raster = RasterizeDepth(mesh, camera, scene.mask.supersample);
-  VisibilityMask mask(raster, camera, scene.mask.depthTolerance);
+  VisibilityMask mask(RasterizeDepth(mesh, camera, scene.mask.supersample), camera,
+                      scene.mask.depthTolerance);
   job.times.mask = timer.Lap();
 
-  BigVector<glm::dvec3> normals = FacetNormals(mesh);
-  BigVector<uint8_t> facing = FacetFacing(mesh, normals, camera.eye());
-  StrokeSet silhouettes = ExtractSilhouettes(mesh, facing, scene.style);
+  BigVector<glm::vec3> normals = FacetNormals(mesh);
+  {
+    VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+    ExtractFormLines(mesh, adjacency, normals, scene.style, job.candidates, &job.formLines);
+  }
+  job.times.formLines = timer.Lap();
+  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, camera.eye()), scene.style, job.candidates);
   job.times.silhouettes = timer.Lap();
 
-  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
-  StrokeSet formLines = ExtractFormLines(mesh, adjacency, normals, scene.style, &job.formLines);
-  job.times.formLines = timer.Lap();
-
-  job.candidates.Append(formLines);
-  job.candidates.Append(silhouettes);
   StrokeSet visible = ClipToVisible(job.candidates, mask, camera, &job.clip);
   visible.pageWidthMm = camera.pageWidthMm();
   visible.pageHeightMm = camera.pageHeightMm();

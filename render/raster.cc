@@ -13,6 +13,12 @@ struct Vertex2 {
   double x, y;  // sample coordinates
 };
 
+// Round half away from zero to fixed point (inline; std::llround is a library call).
+inline int64_t ToFixed(double v) {
+  double s = v * kSubpixel;
+  return static_cast<int64_t>(s + (s >= 0.0 ? 0.5 : -0.5));
+}
+
 // Affine plane of 1/depth over sample coordinates, from three projected points.
 struct DepthPlane {
   double a = 0, b = 0, c = 0;
@@ -31,14 +37,12 @@ bool MakeDepthPlane(const Vertex2* p, const double* w, DepthPlane* plane) {
 
 class Rasterizer {
  public:
-  explicit Rasterizer(DepthRaster& r) : r_(r) {}
+  explicit Rasterizer(DepthRaster& r) : r_(r), ids_(!r.facet.empty()) {}
 
   // Fills one triangle (sample coordinates, each within the guard band).
   void Triangle(Vertex2 v0, Vertex2 v1, Vertex2 v2, const DepthPlane& plane, uint32_t facet) {
-    int64_t X[3] = {std::llround(v0.x * kSubpixel), std::llround(v1.x * kSubpixel),
-                    std::llround(v2.x * kSubpixel)};
-    int64_t Y[3] = {std::llround(v0.y * kSubpixel), std::llround(v1.y * kSubpixel),
-                    std::llround(v2.y * kSubpixel)};
+    int64_t X[3] = {ToFixed(v0.x), ToFixed(v1.x), ToFixed(v2.x)};
+    int64_t Y[3] = {ToFixed(v0.y), ToFixed(v1.y), ToFixed(v2.y)};
     int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
     if (area == 0) return;
     if (area < 0) {
@@ -80,7 +84,7 @@ class Rasterizer {
           float w = static_cast<float>(plane.At(x + 0.5, sy));
           if (w > r_.invDepth[k]) {
             r_.invDepth[k] = w;
-            r_.facet[k] = facet;
+            if (ids_) r_.facet[k] = facet;
           }
         }
         e0 += A[0] * S;
@@ -91,13 +95,18 @@ class Rasterizer {
   }
 
   // Fills a convex polygon (fan), clipping it to the guard band first if needed.
-  void Polygon(std::vector<Vertex2> poly, const DepthPlane& plane, uint32_t facet) {
+  void Polygon(const Vertex2* poly, size_t n, const DepthPlane& plane, uint32_t facet) {
     bool needsGuard = false;
-    for (const Vertex2& v : poly)
-      if (std::abs(v.x) > kGuardSamples || std::abs(v.y) > kGuardSamples) needsGuard = true;
-    if (needsGuard) poly = ClipToGuard(poly);
-    for (size_t i = 1; i + 1 < poly.size(); ++i)
-      Triangle(poly[0], poly[i], poly[i + 1], plane, facet);
+    for (size_t i = 0; i < n; ++i)
+      if (std::abs(poly[i].x) > kGuardSamples || std::abs(poly[i].y) > kGuardSamples)
+        needsGuard = true;
+    if (needsGuard) {
+      std::vector<Vertex2> clipped = ClipToGuard(std::vector<Vertex2>(poly, poly + n));
+      for (size_t i = 1; i + 1 < clipped.size(); ++i)
+        Triangle(clipped[0], clipped[i], clipped[i + 1], plane, facet);
+      return;
+    }
+    for (size_t i = 1; i + 1 < n; ++i) Triangle(poly[0], poly[i], poly[i + 1], plane, facet);
   }
 
  private:
@@ -124,6 +133,7 @@ class Rasterizer {
   }
 
   DepthRaster& r_;
+  bool ids_;
 };
 
 }  // namespace
@@ -134,64 +144,65 @@ glm::dvec3 LightVector(double azimuthDeg, double altitudeDeg) {
   return {std::sin(az) * std::cos(alt), std::cos(az) * std::cos(alt), std::sin(alt)};
 }
 
-DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample) {
+DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample,
+                           bool withFacetIds) {
   DepthRaster r;
   r.supersample = supersample;
   r.width = camera.width() * supersample;
   r.height = camera.height() * supersample;
   r.invDepth.assign(static_cast<size_t>(r.width) * r.height, 0.0f);
-  r.facet.assign(r.invDepth.size(), kNoFacet);
+  if (withFacetIds) r.facet.assign(r.invDepth.size(), kNoFacet);
   if (mesh.Empty()) return r;
 
   const double near = camera.nearM();
-  BigVector<ScreenPoint> proj(mesh.positions.size());
-  for (size_t v = 0; v < proj.size(); ++v) proj[v] = camera.Project(mesh.positions[v]);
+  const double ss = supersample;
+  // Each vertex projected once: sample coordinates and 1/depth (0 behind the near plane).
+  struct Projected {
+    Vertex2 p;
+    double w;
+  };
+  BigVector<Projected> proj(mesh.positions.size());
+  for (size_t v = 0; v < proj.size(); ++v) {
+    ScreenPoint sp = camera.Project(mesh.positions[v]);
+    proj[v] = {{sp.px.x * ss, sp.px.y * ss}, sp.depth > near ? 1.0 / sp.depth : 0.0};
+  }
 
   Rasterizer raster(r);
-  const double ss = supersample;
-  std::vector<Vertex2> poly;
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     const auto& t = mesh.triangles[f];
-    const ScreenPoint* s[3] = {&proj[t[0]], &proj[t[1]], &proj[t[2]]};
-    int behind = (s[0]->depth <= near) + (s[1]->depth <= near) + (s[2]->depth <= near);
-    if (behind == 3) continue;
+    const Projected &a = proj[t[0]], &b = proj[t[1]], &c = proj[t[2]];
     DepthPlane plane;
-    if (behind == 0) {
-      Vertex2 p[3];
-      double w[3];
-      for (int k = 0; k < 3; ++k) {
-        p[k] = {s[k]->px.x * ss, s[k]->px.y * ss};
-        w[k] = 1.0 / s[k]->depth;
-      }
-      if (std::max({p[0].x, p[1].x, p[2].x}) < 0 || std::max({p[0].y, p[1].y, p[2].y}) < 0 ||
-          std::min({p[0].x, p[1].x, p[2].x}) > r.width ||
-          std::min({p[0].y, p[1].y, p[2].y}) > r.height)
+    if (a.w > 0 && b.w > 0 && c.w > 0) {
+      if ((a.p.x < 0 && b.p.x < 0 && c.p.x < 0) || (a.p.y < 0 && b.p.y < 0 && c.p.y < 0) ||
+          (a.p.x > r.width && b.p.x > r.width && c.p.x > r.width) ||
+          (a.p.y > r.height && b.p.y > r.height && c.p.y > r.height))
         continue;
+      const Vertex2 p[3] = {a.p, b.p, c.p};
+      const double w[3] = {a.w, b.w, c.w};
       if (!MakeDepthPlane(p, w, &plane)) continue;
-      poly.assign(p, p + 3);
-      raster.Polygon(poly, plane, static_cast<uint32_t>(f));
+      raster.Polygon(p, 3, plane, static_cast<uint32_t>(f));
       continue;
     }
+    if (a.w == 0 && b.w == 0 && c.w == 0) continue;
     // Clip against the near plane in world space (Sutherland-Hodgman on one plane).
     std::vector<glm::dvec3> world;
     for (int k = 0; k < 3; ++k) {
-      const glm::dvec3& a = mesh.positions[t[k]];
-      const glm::dvec3& b = mesh.positions[t[(k + 1) % 3]];
-      double da = s[k]->depth - near, db = s[(k + 1) % 3]->depth - near;
-      if (da > 0) world.push_back(a);
-      if ((da > 0) != (db > 0)) world.push_back(a + (b - a) * (da / (da - db)));
+      const glm::dvec3& pa = mesh.positions[t[k]];
+      const glm::dvec3& pb = mesh.positions[t[(k + 1) % 3]];
+      double da = camera.Depth(pa) - near, db = camera.Depth(pb) - near;
+      if (da > 0) world.push_back(pa);
+      if ((da > 0) != (db > 0)) world.push_back(pa + (pb - pa) * (da / (da - db)));
     }
     if (world.size() < 3) continue;
-    poly.clear();
+    std::vector<Vertex2> poly;
     std::vector<double> ws;
     for (const glm::dvec3& p : world) {
       ScreenPoint sp = camera.Project(p);
-      double depth = std::max(sp.depth, near);
       poly.push_back({sp.px.x * ss, sp.px.y * ss});
-      ws.push_back(1.0 / depth);
+      ws.push_back(1.0 / std::max(sp.depth, near));
     }
     if (!MakeDepthPlane(poly.data(), ws.data(), &plane)) continue;
-    raster.Polygon(poly, plane, static_cast<uint32_t>(f));
+    raster.Polygon(poly.data(), poly.size(), plane, static_cast<uint32_t>(f));
   }
   return r;
 }
@@ -204,7 +215,7 @@ size_t CoveredPixels(const DepthRaster& raster) {
       bool any = false;
       for (int dy = 0; dy < ss && !any; ++dy)
         for (int dx = 0; dx < ss && !any; ++dx)
-          any = raster.facet[raster.Index(px * ss + dx, py * ss + dy)] != kNoFacet;
+          any = raster.invDepth[raster.Index(px * ss + dx, py * ss + dy)] > 0.0f;
       covered += any;
     }
   return covered;

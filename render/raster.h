@@ -27,7 +27,9 @@ struct DepthRaster {
 
 // Rasterizes every facet of the mesh (both facings, clipped at the near
 // plane) with a watertight top-left fill rule on 1/256-sample fixed point.
-DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample);
+// Facet ids are kept only when asked for (previews need them; masks do not).
+DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample,
+                           bool withFacetIds = false);
 
 // Pixels (not samples) the surface covers at least partly.
 size_t CoveredPixels(const DepthRaster& raster);
@@ -35,6 +37,7 @@ size_t CoveredPixels(const DepthRaster& raster);
 // A grey shaded view of the mesh for previews: Lambertian shading of each
 // visible facet under a light (azimuth clockwise from north, altitude in
 // degrees), averaged over the samples of each pixel; sky is white.
+// Precondition: the raster has facet ids.
 Image ShadeMesh(const SurfaceMesh& mesh, const DepthRaster& raster, double lightAzimuthDeg,
                 double lightAltitudeDeg);
 

@@ -10,17 +10,37 @@
 namespace penrelief {
 namespace {
 
-// Fixed decimals with trailing zeros (and a bare point) removed; "-0" becomes "0".
+// Fixed decimals with trailing zeros (and a bare point) removed; "-0" becomes
+// "0". Integer arithmetic: this runs once per coordinate of large drawings.
 void AppendNumber(std::string& out, double v, int decimals) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
+  static constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+  const int64_t scale = kScale[std::clamp(decimals, 0, 6)];
+  int64_t q = std::llround(v * static_cast<double>(scale));
+  if (q < 0) {
+    out += '-';
+    q = -q;
   }
-  if (s == "-0") s = "0";
-  out += s;
+  int64_t whole = q / scale, frac = q % scale;
+  char buf[24];
+  int n = 0;
+  do {
+    buf[n++] = static_cast<char>('0' + whole % 10);
+    whole /= 10;
+  } while (whole > 0);
+  while (n > 0) out += buf[--n];
+  if (frac == 0) return;
+  int digits = decimals;
+  while (frac % 10 == 0) {
+    frac /= 10;
+    --digits;
+  }
+  char f[8];
+  for (int k = digits - 1; k >= 0; --k) {
+    f[k] = static_cast<char>('0' + frac % 10);
+    frac /= 10;
+  }
+  out += '.';
+  out.append(f, static_cast<size_t>(digits));
 }
 
 std::string XmlEscape(const std::string& s) {
@@ -135,29 +155,41 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
   const double pxPerPt = kMmPerPt * pxPerMm;
   for (const StrokeSet::Stroke& s : strokes.strokes) {
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
-      glm::dvec2 a = strokes.page[i] * pxPerMm, b = strokes.page[i + 1] * pxPerMm;
-      double ra = 0.5 * strokes.widthPt[i] * pxPerPt, rb = 0.5 * strokes.widthPt[i + 1] * pxPerPt;
-      double rmax = std::max(ra, rb) + 1.0;
-      int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - rmax)));
-      int x1 = std::min(widthPx - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + rmax)));
-      int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - rmax)));
-      int y1 = std::min(heightPx - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + rmax)));
-      glm::dvec2 ab = b - a;
-      double len2 = glm::dot(ab, ab);
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          glm::dvec2 q(x + 0.5, y + 0.5);
-          double t = len2 > 0 ? std::clamp(glm::dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
-          double d = glm::length(q - (a + ab * t));
-          double r = ra + (rb - ra) * t;
-          double c = std::clamp(r - d + 0.5, 0.0, 1.0);
-          float& cell = cover[static_cast<size_t>(y) * widthPx + x];
-          cell = std::max(cell, static_cast<float>(c));
+      const glm::dvec2 a = strokes.page[i] * pxPerMm, b = strokes.page[i + 1] * pxPerMm;
+      const double ra = 0.5 * strokes.widthPt[i] * pxPerPt,
+                   rb = 0.5 * strokes.widthPt[i + 1] * pxPerPt;
+      const double reach = std::max(ra, rb) + 0.5;
+      int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach)));
+      int x1 = std::min(widthPx - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach)));
+      int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach)));
+      int y1 = std::min(heightPx - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
+      if (x0 > x1 || y0 > y1) continue;
+      // Single precision relative to the segment start is ample at pixel scale.
+      const float abx = static_cast<float>(b.x - a.x), aby = static_cast<float>(b.y - a.y);
+      const float len2 = abx * abx + aby * aby, inv = len2 > 0 ? 1.0f / len2 : 0.0f;
+      const float fra = static_cast<float>(ra), dr = static_cast<float>(rb - ra);
+      const float reach2 = static_cast<float>(reach * reach);
+      const float ax = static_cast<float>(a.x), ay = static_cast<float>(a.y);
+      const float tx = abx * inv;  // t advances by this per pixel step in x
+      for (int y = y0; y <= y1; ++y) {
+        float* row = &cover[static_cast<size_t>(y) * widthPx];
+        const float qy = static_cast<float>(y) + 0.5f - ay;
+        float qx = static_cast<float>(x0) + 0.5f - ax;
+        float tRaw = (qx * abx + qy * aby) * inv;
+        for (int x = x0; x <= x1; ++x, qx += 1.0f, tRaw += tx) {
+          const float t = tRaw < 0.0f ? 0.0f : (tRaw > 1.0f ? 1.0f : tRaw);
+          const float dx = qx - abx * t, dy = qy - aby * t;
+          const float d2 = dx * dx + dy * dy;
+          if (d2 >= reach2) continue;
+          float c = fra + dr * t + 0.5f - std::sqrt(d2);
+          c = c > 1.0f ? 1.0f : c;
+          row[x] = c > row[x] ? c : row[x];
         }
+      }
     }
   }
   for (size_t k = 0; k < cover.size(); ++k)
-    img.pixels[k] = static_cast<uint8_t>(std::lround(255.0 * (1.0 - cover[k])));
+    img.pixels[k] = static_cast<uint8_t>(255.0f * (1.0f - cover[k]) + 0.5f);
   return img;
 }
 

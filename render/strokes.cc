@@ -48,30 +48,29 @@ double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StylePa
   return slopeC + shadeC;                                                    // equation 4
 }
 
-BigVector<glm::dvec3> FacetNormals(const SurfaceMesh& mesh) {
-  BigVector<glm::dvec3> normals(mesh.FacetCount());
+BigVector<glm::vec3> FacetNormals(const SurfaceMesh& mesh) {
+  BigVector<glm::vec3> normals(mesh.FacetCount());
   for (size_t f = 0; f < normals.size(); ++f) {
     glm::dvec3 c = FacetCross(mesh, static_cast<uint32_t>(f));
     double len = glm::length(c);
-    normals[f] = len > 0 ? c / len : glm::dvec3(0, 0, 1);
+    normals[f] = glm::vec3(len > 0 ? c / len : glm::dvec3(0, 0, 1));
   }
   return normals;
 }
 
-BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::dvec3>& normals,
+BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::vec3>& normals,
                                const glm::dvec3& eye) {
   BigVector<uint8_t> facing(mesh.FacetCount());
   for (size_t f = 0; f < facing.size(); ++f) {
     const auto& t = mesh.triangles[f];
     glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    facing[f] = glm::dot(normals[f], eye - c) > 0.0 ? 1 : 0;
+    facing[f] = glm::dot(glm::dvec3(normals[f]), eye - c) > 0.0 ? 1 : 0;
   }
   return facing;
 }
 
-StrokeSet ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
-                             const StyleParams& style) {
-  StrokeSet out;
+void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
+                        const StyleParams& style, StrokeSet& out) {
   // Silhouette edges and, per vertex, the silhouette edges that touch it.
   std::vector<uint32_t> silEdges;
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
@@ -79,7 +78,7 @@ StrokeSet ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& 
     if (me.f[1] != kNoFacet && facing[me.f[0]] != facing[me.f[1]])
       silEdges.push_back(static_cast<uint32_t>(e));
   }
-  if (silEdges.empty()) return out;
+  if (silEdges.empty()) return;
   std::vector<uint32_t> start(mesh.VertexCount() + 1, 0);
   for (uint32_t e : silEdges) {
     ++start[mesh.edges[e].v[0] + 1];
@@ -131,36 +130,38 @@ StrokeSet ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& 
     for (uint32_t v : fwd) pts.push_back(mesh.positions[v]);
     out.Add(StrokeClass::Silhouette, pts, std::vector<float>(pts.size(), w));
   }
-  return out;
 }
 
 BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency& adj,
                                   double minSlope) {
   BigVector<uint32_t> sink(mesh.VertexCount(), kNoSink);
+  const double minSlope2 = minSlope * minSlope;
   for (size_t v = 0; v < mesh.VertexCount(); ++v) {
     const glm::dvec3& p = mesh.positions[v];
-    double best = minSlope;
+    // Compare squared slopes (drop > 0, so the order is the same) to avoid a square root.
+    double best = minSlope2;
+    uint32_t bestU = kNoSink;
     for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
       uint32_t u = adj.neighbours[k];
       const glm::dvec3& q = mesh.positions[u];
       double drop = p.z - q.z;
       if (!(drop > 0.0)) continue;
-      double run = std::hypot(q.x - p.x, q.y - p.y);
-      if (!(run > 0.0)) continue;
-      double slope = drop / run;
-      // Neighbours are in ascending index order, so a strict '>' keeps the lower index on ties.
-      if (slope > best) {
-        best = slope;
-        sink[v] = u;
+      double run2 = (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y);
+      if (!(run2 > 0.0)) continue;
+      double slope2 = drop * drop / run2;
+      if (slope2 > best || (slope2 == best && bestU != kNoSink && u < bestU)) {
+        best = slope2;
+        bestU = u;
       }
     }
+    sink[v] = bestU;
   }
   return sink;
 }
 
-StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
-                           const BigVector<glm::dvec3>& facetNormals, const StyleParams& style,
-                           FormLineStats* statsOut) {
+void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                      const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
+                      StrokeSet& out, FormLineStats* statsOut) {
   FormLineStats stats;
   const size_t nv = mesh.VertexCount();
   BigVector<uint32_t> sink = DrainageSinks(mesh, adj, style.minSlope);
@@ -181,7 +182,7 @@ StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
       double s0 = 1.0 - facetNormals[me.f[0]].z, s1 = 1.0 - facetNormals[me.f[1]].z;
       if (s1 > s0 || (s1 == s0 && me.f[1] < me.f[0])) parent = me.f[1];
     }
-    double w = FormLineWidth(facetNormals[parent], light, style);
+    double w = FormLineWidth(glm::dvec3(facetNormals[parent]), light, style);
     if (w >= style.minWidthPt) {
       width[v] = static_cast<float>(w);
       drawn[v] = 1;
@@ -212,7 +213,6 @@ StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
 
   // Chains start where no drawn edge arrives; each continues through a vertex
   // only if it arrived by that vertex's main parent.
-  StrokeSet out;
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
   for (size_t v0 = 0; v0 < nv; ++v0) {
@@ -234,7 +234,6 @@ StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
     out.Add(StrokeClass::FormLine, pts, ws);
   }
   if (statsOut) *statsOut = stats;
-  return out;
 }
 
 }  // namespace penrelief

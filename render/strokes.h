@@ -59,17 +59,18 @@ struct StyleParams {
 double FormLineWidth(const glm::dvec3& unitNormal, const glm::dvec3& light,
                      const StyleParams& style);
 
-// Facet unit normals (counter-clockwise facets point up).
-BigVector<glm::dvec3> FacetNormals(const SurfaceMesh& mesh);
+// Facet unit normals (counter-clockwise facets point up), single precision.
+BigVector<glm::vec3> FacetNormals(const SurfaceMesh& mesh);
 
 // Per facet: 1 when it faces the eye (n . (eye - centroid) > 0), else 0.
-BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::dvec3>& normals,
+BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::vec3>& normals,
                                const glm::dvec3& eye);
 
 // Silhouette edges (facets of differing facing) chained into polylines that
 // break where more or fewer than two silhouette edges meet.
-StrokeSet ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
-                             const StyleParams& style);
+// Appends them to `out`.
+void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
+                        const StyleParams& style, StrokeSet& out);
 
 // The drainage direction map: each vertex's sink is the neighbour with the
 // steepest downhill slope (drop over horizontal distance); ties go to the
@@ -90,8 +91,9 @@ struct FormLineStats {
 // leaving the source runs down that facet. Edges narrower than minWidthPt are
 // dropped. Edges chain along the flow; where flows join, the longest upstream
 // chain continues (ties to the lower vertex index) and the others end there.
-StrokeSet ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adjacency,
-                           const BigVector<glm::dvec3>& facetNormals, const StyleParams& style,
-                           FormLineStats* stats = nullptr);
+// Appends them to `out`.
+void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adjacency,
+                      const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
+                      StrokeSet& out, FormLineStats* stats = nullptr);
 
 }  // namespace penrelief

@@ -7,39 +7,43 @@ namespace penrelief {
 
 void BuildEdges(SurfaceMesh& mesh) {
   const size_t nv = mesh.positions.size();
-  const size_t nh = mesh.triangles.size() * 3;
+  const size_t nf = mesh.triangles.size();
   // Half-edge h = 3 f + k runs from triangles[f][k] to triangles[f][(k + 1) % 3].
-  // Bucket half-edges by their start vertex, then find each twin in the end
-  // vertex's bucket (vertex degrees are small, so this is linear overall).
+  // Bucket half-edges by their start vertex (with their end vertex alongside),
+  // then find each twin in the end vertex's bucket: vertex degrees are small,
+  // so this is linear overall.
+  struct Out {
+    uint32_t to;
+    uint32_t h;
+  };
   BigVector<uint32_t> start(nv + 1, 0);
   for (const auto& t : mesh.triangles)
     for (uint32_t v : t) ++start[v + 1];
   std::partial_sum(start.begin(), start.end(), start.begin());
   BigVector<uint32_t> fill(start.begin(), start.end() - 1);
-  BigVector<uint32_t> bucket(nh);
-  for (size_t h = 0; h < nh; ++h)
-    bucket[fill[mesh.triangles[h / 3][h % 3]]++] = static_cast<uint32_t>(h);
-
-  auto from = [&](size_t h) { return mesh.triangles[h / 3][h % 3]; };
-  auto to = [&](size_t h) { return mesh.triangles[h / 3][(h % 3 + 1) % 3]; };
-
+  BigVector<Out> bucket(nf * 3);
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    for (uint32_t k = 0; k < 3; ++k)
+      bucket[fill[t[k]]++] = {t[k == 2 ? 0 : k + 1], static_cast<uint32_t>(3 * f + k)};
+  }
   mesh.edges.clear();
-  mesh.edges.reserve(nh / 2 + nv);
-  for (size_t h = 0; h < nh; ++h) {
-    uint32_t a = from(h), b = to(h);
-    uint32_t twin = kNoFacet;
-    for (uint32_t k = start[b]; k < start[b + 1]; ++k)
-      if (to(bucket[k]) == a) {
-        twin = bucket[k];
-        break;
-      }
-    if (twin != kNoFacet && twin < h) continue;  // recorded from the twin already
-    MeshEdge e;
-    e.v[0] = a;
-    e.v[1] = b;
-    e.f[0] = static_cast<uint32_t>(h / 3);
-    e.f[1] = twin == kNoFacet ? kNoFacet : twin / 3;
-    mesh.edges.push_back(e);
+  mesh.edges.reserve(nf * 3 / 2 + nv);
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t a = t[k], b = t[k == 2 ? 0 : k + 1];
+      const uint32_t h = static_cast<uint32_t>(3 * f + k);
+      uint32_t twin = kNoFacet;
+      for (uint32_t i = start[b]; i < start[b + 1]; ++i)
+        if (bucket[i].to == a) {
+          twin = bucket[i].h;
+          break;
+        }
+      if (twin != kNoFacet && twin < h) continue;  // recorded from the twin already
+      mesh.edges.push_back(
+          {{a, b}, {static_cast<uint32_t>(f), twin == kNoFacet ? kNoFacet : twin / 3}});
+    }
   }
 }
 
@@ -62,15 +66,6 @@ VertexAdjacency BuildVertexAdjacency(const SurfaceMesh& mesh) {
       adj.neighbours[k] = e.v[1 - s];
       adj.edgeIds[k] = static_cast<uint32_t>(i);
     }
-  }
-  // Ascending neighbour order makes every later tie-break deterministic.
-  for (size_t v = 0; v < nv; ++v) {
-    uint32_t lo = adj.offsets[v], hi = adj.offsets[v + 1];
-    for (uint32_t i = lo + 1; i < hi; ++i)
-      for (uint32_t j = i; j > lo && adj.neighbours[j - 1] > adj.neighbours[j]; --j) {
-        std::swap(adj.neighbours[j - 1], adj.neighbours[j]);
-        std::swap(adj.edgeIds[j - 1], adj.edgeIds[j]);
-      }
   }
   return adj;
 }

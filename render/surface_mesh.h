@@ -47,7 +47,7 @@ inline glm::dvec3 FacetCross(const SurfaceMesh& mesh, uint32_t f) {
 }
 
 // Vertex neighbours in compressed rows: neighbours of v are
-// adjacency[offsets[v] .. offsets[v + 1]), ascending.
+// neighbours[offsets[v] .. offsets[v + 1]), in edge order.
 struct VertexAdjacency {
   BigVector<uint32_t> offsets;
   BigVector<uint32_t> neighbours;

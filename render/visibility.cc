@@ -11,39 +11,45 @@ constexpr int kBisections = 5;
 
 }  // namespace
 
-VisibilityMask::VisibilityMask(const DepthRaster& raster, const Camera& camera,
-                               double depthTolerance)
+VisibilityMask::VisibilityMask(DepthRaster raster, const Camera& camera, double depthTolerance)
     : camera_(camera),
       width_(raster.width),
       height_(raster.height),
       ss_(raster.supersample),
       keep_(1.0 - depthTolerance),
-      farthestInvDepth(raster.invDepth.size()) {
-  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby).
-  BigVector<float> rows(raster.invDepth.size());
-  for (int y = 0; y < height_; ++y)
+      farthestInvDepth(std::move(raster.invDepth)) {
+  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in place.
+  BigVector<float>& d = farthestInvDepth;
+  std::vector<float> row(static_cast<size_t>(width_));
+  for (int y = 0; y < height_; ++y) {
+    float* r = &d[static_cast<size_t>(y) * width_];
+    std::copy(r, r + width_, row.begin());
     for (int x = 0; x < width_; ++x) {
-      float m = raster.invDepth[raster.Index(x, y)];
-      if (x > 0) m = std::min(m, raster.invDepth[raster.Index(x - 1, y)]);
-      if (x + 1 < width_) m = std::min(m, raster.invDepth[raster.Index(x + 1, y)]);
-      rows[raster.Index(x, y)] = m;
+      float m = row[x];
+      if (x > 0) m = std::min(m, row[x - 1]);
+      if (x + 1 < width_) m = std::min(m, row[x + 1]);
+      r[x] = m;
     }
-  for (int y = 0; y < height_; ++y)
+  }
+  std::vector<float> above(static_cast<size_t>(width_)), here(static_cast<size_t>(width_));
+  for (int y = 0; y < height_; ++y) {
+    float* r = &d[static_cast<size_t>(y) * width_];
+    std::copy(r, r + width_, here.begin());
+    const float* below = y + 1 < height_ ? r + width_ : nullptr;
     for (int x = 0; x < width_; ++x) {
-      float m = rows[raster.Index(x, y)];
-      if (y > 0) m = std::min(m, rows[raster.Index(x, y - 1)]);
-      if (y + 1 < height_) m = std::min(m, rows[raster.Index(x, y + 1)]);
-      farthestInvDepth[raster.Index(x, y)] = m;
+      float m = here[x];
+      if (y > 0) m = std::min(m, above[x]);
+      if (below) m = std::min(m, below[x]);
+      r[x] = m;
     }
+    above.swap(here);
+  }
 }
 
 bool VisibilityMask::Visible(const glm::dvec3& world) const {
   ScreenPoint s = camera_.Project(world);
   if (!(s.depth > camera_.nearM())) return false;
-  double sx = s.px.x * ss_, sy = s.px.y * ss_;
-  if (!(sx >= 0 && sy >= 0 && sx < width_ && sy < height_)) return false;
-  float far = farthestInvDepth[static_cast<size_t>(sy) * width_ + static_cast<size_t>(sx)];
-  return 1.0 / s.depth >= far * keep_;
+  return VisibleAt(s.px, 1.0 / s.depth);
 }
 
 StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const Camera& camera,
@@ -72,17 +78,23 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       const glm::dvec3 a = in.world[i], b = in.world[i + 1];
       const float wa = in.widthPt[i], wb = in.widthPt[i + 1];
-      auto at = [&](double t) { return a + (b - a) * t; };
       auto widthAt = [&](double t) { return static_cast<float>(wa + (wb - wa) * t); };
-      auto vis = [&](double t) {
+      ScreenPoint pa = camera.Project(a), pb = camera.Project(b);
+      const bool inFront = pa.depth > camera.nearM() && pb.depth > camera.nearM();
+      // In front of the near plane, walk the segment in screen space, where
+      // 1/depth is affine: screen parameter s is 3D parameter
+      // t = s wb / ((1 - s) wa + s wb). Otherwise sample in 3D.
+      const double ia = inFront ? 1.0 / pa.depth : 0.0, ib = inFront ? 1.0 / pb.depth : 0.0;
+      auto toT = [&](double s) { return inFront ? s * ib / ((1.0 - s) * ia + s * ib) : s; };
+      auto at = [&](double s) { return a + (b - a) * toT(s); };
+      auto vis = [&](double s) {
         ++stats.samples;
-        return mask.Visible(at(t));
+        if (!inFront) return mask.Visible(a + (b - a) * s);
+        return mask.VisibleAt(pa.px + (pb.px - pa.px) * s, ia + (ib - ia) * s);
       };
       // Enough samples that consecutive ones are half a mask sample apart on screen.
-      ScreenPoint pa = camera.Project(a), pb = camera.Project(b);
-      double lenPx = (pa.depth > camera.nearM() && pb.depth > camera.nearM())
-                         ? glm::length(pb.px - pa.px)
-                         : static_cast<double>(camera.width() + camera.height());
+      double lenPx = inFront ? glm::length(pb.px - pa.px)
+                             : static_cast<double>(camera.width() + camera.height());
       int n = std::max(1, static_cast<int>(std::ceil(lenPx * ss / kStepSamples)));
       n = std::min(n, 1 << 16);
       bool prev = vis(0.0);
@@ -99,15 +111,10 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
             double mid = 0.5 * (lo + hi);
             (vis(mid) == prev ? lo : hi) = mid;
           }
-          double tc = prev ? lo : hi;
-          if (prev) {
-            addPoint(at(tc), widthAt(tc));
-            flush(s.cls);
-            open = false;
-          } else {
-            addPoint(at(tc), widthAt(tc));
-            open = true;
-          }
+          double sc = prev ? lo : hi;
+          addPoint(at(sc), widthAt(toT(sc)));
+          if (prev) flush(s.cls);
+          open = !prev;
         }
         prev = cur;
       }

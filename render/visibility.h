@@ -22,9 +22,17 @@ struct MaskParams {
 // behind nearer terrain fail except within one sample of its outline.
 class VisibilityMask {
  public:
-  VisibilityMask(const DepthRaster& raster, const Camera& camera, double depthTolerance);
+  // Takes the raster's depth buffer over (pass a copy to keep it).
+  VisibilityMask(DepthRaster raster, const Camera& camera, double depthTolerance);
   // Visible, and inside the image and in front of the near plane.
   bool Visible(const glm::dvec3& world) const;
+  // The same test for a point already projected: pixel position and 1/depth.
+  bool VisibleAt(glm::dvec2 px, double invDepth) const {
+    double sx = px.x * ss_, sy = px.y * ss_;
+    if (!(sx >= 0 && sy >= 0 && sx < width_ && sy < height_)) return false;
+    float far = farthestInvDepth[static_cast<size_t>(sy) * width_ + static_cast<size_t>(sx)];
+    return invDepth >= far * keep_;
+  }
   int supersample() const { return ss_; }
 
  private:

@@ -224,7 +224,7 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
   v.widthPx = 200;
   v.heightPx = 200;
   Camera cam(v, {0, 0});
-  DepthRaster r = RasterizeDepth(m, cam, 2);
+  DepthRaster r = RasterizeDepth(m, cam, 2, true);
   // Count samples inside the polygon that no facet wrote: there must be none.
   size_t holes = 0, inside = 0;
   for (int y = 0; y < r.height; ++y)
