@@ -52,16 +52,16 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   SvgParams svg;
   svg.widthStepPt = scene.svgWidthStepPt;
   svg.title = "penrelief: " + scene.path;
-  WriteFileAtomic(outs.svg, EncodeSvg(job.visible, svg));
+  WriteFileAtomic(outs.svg, EncodeSvg(job.drawing.visible, svg));
   double svgSeconds = timer.Lap();
   if (outs.png) {
     double pxPerMm = 1.0 / camera.mmPerPx();
     int w = static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm));
     int h = static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm));
-    WriteFileAtomic(*outs.png, EncodePng(RasterizeInk(job.visible, w, h, pxPerMm)));
+    WriteFileAtomic(*outs.png, EncodePng(RasterizeInk(job.drawing.visible, w, h, pxPerMm)));
   }
   double pngSeconds = timer.Lap();
-  if (outs.strokes) WriteFileAtomic(*outs.strokes, EncodeStrokesJson(job.visible));
+  if (outs.strokes) WriteFileAtomic(*outs.strokes, EncodeStrokesJson(job.drawing.visible));
   double jsonSeconds = timer.Lap();
 
   if (outs.stats) {
@@ -71,34 +71,34 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     WriteTerrainReport(w, job.mesh);
     w.Key("timings_s").BeginObject();
     WriteStageTimes(w, job.mesh.times);
-    w.Key("mask").Number(job.times.mask, 4);
-    w.Key("silhouettes").Number(job.times.silhouettes, 4);
-    w.Key("form_lines").Number(job.times.formLines, 4);
-    w.Key("visibility").Number(job.times.visibility, 4);
+    w.Key("mask").Number(job.drawing.times.mask, 4);
+    w.Key("silhouettes").Number(job.drawing.times.silhouettes, 4);
+    w.Key("form_lines").Number(job.drawing.times.formLines, 4);
+    w.Key("visibility").Number(job.drawing.times.visibility, 4);
     w.Key("svg").Number(svgSeconds, 4);
     if (outs.png) w.Key("png").Number(pngSeconds, 4);
     if (outs.strokes) w.Key("stroke_dump").Number(jsonSeconds, 4);
-    w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.times.Total(), 4);
+    w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.drawing.times.Total(), 4);
     w.EndObject();
     w.Key("page_mm")
         .BeginArray()
         .Number(camera.pageWidthMm(), 3)
         .Number(camera.pageHeightMm(), 3)
         .EndArray();
-    w.Key("drainage_edges").Int(static_cast<int64_t>(job.formLines.drainageEdges));
-    w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.formLines.drawnEdges));
-    w.Key("visibility_samples").Int(static_cast<int64_t>(job.clip.samples));
+    w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
+    w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
+    w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
     w.Key("strokes_on_surface");
-    WriteStrokeCounts(w, job.candidates, false);
+    WriteStrokeCounts(w, job.drawing.candidates, false);
     w.Key("strokes_visible");
-    WriteStrokeCounts(w, job.visible, true);
+    WriteStrokeCounts(w, job.drawing.visible, true);
     WriteWarnings(w, job.warnings);
     w.EndObject();
     WriteFileAtomic(*outs.stats, w.str());
   }
-  size_t pieces = job.visible.strokes.size();
+  size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
-              job.mesh.times.Total() + job.times.Total(), outs.svg.c_str());
+              job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());
   return 0;
 }
 

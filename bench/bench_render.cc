@@ -50,10 +50,10 @@ void BenchRender(const Options& opt) {
   for (int k = 0; k < opt.runs; ++k) {
     DrawingJob job = BuildDrawingJob(scene);
     Timer t;
-    std::string svgText = EncodeSvg(job.visible, {});
+    std::string svgText = EncodeSvg(job.drawing.visible, {});
     double svgS = t.Lap();
     const Camera& cam = job.mesh.camera;
-    Image ink = RasterizeInk(job.visible, cam.width(), cam.height(), 1.0 / cam.mmPerPx());
+    Image ink = RasterizeInk(job.drawing.visible, cam.width(), cam.height(), 1.0 / cam.mmPerPx());
     double inkS = t.Lap();
     std::string pngBytes = EncodePng(ink);
     double pngS = inkS + t.Lap();
@@ -62,13 +62,13 @@ void BenchRender(const Options& opt) {
     surface.push_back(job.mesh.times.surface);
     tess.push_back(job.mesh.times.tessellation);
     topo.push_back(job.mesh.times.topology);
-    mask.push_back(job.times.mask);
-    sil.push_back(job.times.silhouettes);
-    form.push_back(job.times.formLines);
-    vis.push_back(job.times.visibility);
+    mask.push_back(job.drawing.times.mask);
+    sil.push_back(job.drawing.times.silhouettes);
+    form.push_back(job.drawing.times.formLines);
+    vis.push_back(job.drawing.times.visibility);
     svg.push_back(svgS);
     png.push_back(pngS);
-    total.push_back(job.mesh.times.Total() + job.times.Total() + svgS + pngS);
+    total.push_back(job.mesh.times.Total() + job.drawing.times.Total() + svgS + pngS);
   }
   Table stages({"stage", "median ms"});
   const std::pair<const char*, std::vector<double>*> rows[] = {{"ingest", &ingest},
@@ -92,10 +92,10 @@ void BenchRender(const Options& opt) {
   const Camera& cam = last.mesh.camera;
   VisibilityMask ref(RasterizeDepth(last.mesh.mesh, cam, 4), cam, scene.mask.depthTolerance);
   double candidateMm = 0.0;
-  for (const StrokeSet::Stroke& s : last.candidates.strokes)
+  for (const StrokeSet::Stroke& s : last.drawing.candidates.strokes)
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
-      ScreenPoint a = cam.Project(last.candidates.world[i]),
-                  b = cam.Project(last.candidates.world[i + 1]);
+      ScreenPoint a = cam.Project(last.drawing.candidates.world[i]),
+                  b = cam.Project(last.drawing.candidates.world[i + 1]);
       if (a.depth > cam.nearM() && b.depth > cam.nearM())
         candidateMm += glm::length(b.px - a.px) * cam.mmPerPx();
     }
@@ -109,12 +109,12 @@ void BenchRender(const Options& opt) {
       Timer timer;
       VisibilityMask m(RasterizeDepth(last.mesh.mesh, cam, ss), cam, scene.mask.depthTolerance);
       maskS.push_back(timer.Lap());
-      visible = ClipToVisible(last.candidates, m, cam);
+      visible = ClipToVisible(last.drawing.candidates, m, cam);
       visS.push_back(timer.Lap());
     }
     VisibilityMask m(RasterizeDepth(last.mesh.mesh, cam, ss), cam, scene.mask.depthTolerance);
     std::array<double, kStrokeClassCount> len = PageLengthMm(visible);
-    double d = ss == 4 ? 0.0 : DifferingLengthMm(last.candidates, m, ref, cam);
+    double d = ss == 4 ? 0.0 : DifferingLengthMm(last.drawing.candidates, m, ref, cam);
     t.Add({std::to_string(ss) + "x", Ms(maskS), Ms(visS), Fixed(len[0] + len[1], 0), Fixed(d, 1),
            Fixed(d / candidateMm, 5)});
     differ.x.push_back(1e3 * (Median(maskS) + Median(visS)));

@@ -18,6 +18,7 @@ MeshJob BuildMeshJob(const Scene& scene) {
     job.mesh = Tessellate(*job.terrain.surface, camera, scene.tessellation, &job.tessellation);
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
+    if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");
     if (job.tessellation.patchesCapped > 0)
       job.warnings.push_back(std::to_string(job.tessellation.patchesCapped) +
                              " patches would need more than tessellation.max_subdivisions "
@@ -28,39 +29,37 @@ MeshJob BuildMeshJob(const Scene& scene) {
   return job;
 }
 
-DrawingJob DrawMesh(MeshJob meshJob, const Scene& scene) {
-  DrawingJob job{std::move(meshJob), {}, {}, {}, {}, {}, {}};
-  job.warnings = job.mesh.warnings;
-  const SurfaceMesh& mesh = job.mesh.mesh;
-  const Camera& camera = job.mesh.camera;
-  job.candidates.pageWidthMm = job.visible.pageWidthMm = camera.pageWidthMm();
-  job.candidates.pageHeightMm = job.visible.pageHeightMm = camera.pageHeightMm();
-  if (mesh.Empty()) return job;
+Drawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                    const MaskParams& maskParams) {
+  Drawing d;
+  d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
+  d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
+  if (mesh.Empty()) return d;
 
   Timer timer;
-  VisibilityMask mask(RasterizeDepth(mesh, camera, scene.mask.supersample), camera,
-                      scene.mask.depthTolerance);
-  job.times.mask = timer.Lap();
+  VisibilityMask mask(RasterizeDepth(mesh, camera, maskParams.supersample), camera,
+                      maskParams.depthTolerance);
+  d.times.mask = timer.Lap();
 
   BigVector<glm::vec3> normals = FacetNormals(mesh);
   {
     VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
-    ExtractFormLines(mesh, adjacency, normals, scene.style, job.candidates, &job.formLines);
+    ExtractFormLines(mesh, adjacency, normals, style, d.candidates, &d.formLines);
   }
-  job.times.formLines = timer.Lap();
-  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, camera.eye()), scene.style, job.candidates);
-  job.times.silhouettes = timer.Lap();
+  d.times.formLines = timer.Lap();
+  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, camera.eye()), style, d.candidates);
+  d.times.silhouettes = timer.Lap();
 
-  StrokeSet visible = ClipToVisible(job.candidates, mask, camera, &job.clip);
-  visible.pageWidthMm = camera.pageWidthMm();
-  visible.pageHeightMm = camera.pageHeightMm();
-  job.visible = std::move(visible);
-  job.times.visibility = timer.Lap();
-  return job;
+  d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
+  d.times.visibility = timer.Lap();
+  return d;
 }
 
 DrawingJob BuildDrawingJob(const Scene& scene) {
-  return DrawMesh(BuildMeshJob(scene), scene);
+  MeshJob mesh = BuildMeshJob(scene);
+  Drawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+  std::vector<std::string> warnings = mesh.warnings;
+  return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }
 
 }  // namespace penrelief

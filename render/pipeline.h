@@ -46,20 +46,26 @@ struct DrawingTimes {
   double Total() const { return mask + silhouettes + formLines + visibility; }
 };
 
-struct DrawingJob {
-  MeshJob mesh;
+// The strokes drawn on one mesh for one camera.
+struct Drawing {
   StrokeSet candidates;  // every stroke on the surface, world space
   StrokeSet visible;     // visible pieces with page coordinates
   FormLineStats formLines;
   ClipStats clip;
   DrawingTimes times;
+};
+
+// Silhouettes and form lines of a mesh, clipped to what the camera sees.
+Drawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                    const MaskParams& mask);
+
+struct DrawingJob {
+  MeshJob mesh;
+  Drawing drawing;
   std::vector<std::string> warnings;
 };
 
-// The strokes of a built mesh, clipped to what the view sees.
-DrawingJob DrawMesh(MeshJob mesh, const Scene& scene);
-
-// BuildMeshJob then DrawMesh.
+// BuildMeshJob then DrawStrokes.
 DrawingJob BuildDrawingJob(const Scene& scene);
 
 }  // namespace penrelief

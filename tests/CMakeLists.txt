@@ -1,6 +1,6 @@
 include(GoogleTest)
 
-add_library(penrelief_test_util STATIC test_util.cc)
+add_library(penrelief_test_util STATIC svg_reader.cc test_util.cc)
 target_link_libraries(penrelief_test_util PUBLIC penrelief::render GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_test_util PUBLIC
   PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -11,6 +11,8 @@ add_executable(penrelief_tests
   camera_test.cc
   config_test.cc
   dem_test.cc
+  golden_test.cc
+  strokes_test.cc
   terrain_test.cc
   tessellate_test.cc)
 target_link_libraries(penrelief_tests PRIVATE penrelief_test_util GTest::gtest_main)

@@ -7,6 +7,8 @@
 #include <regex>
 #include <sstream>
 
+#include "core/atomic_file.h"
+#include "core/png_io.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -124,6 +126,80 @@ TEST(CliBadInput, EachCaseFailsCleanly) {
     SCOPED_TRACE(c.name);
     ExpectCleanFailure(c);
   }
+}
+
+// Style parameters of Table 1 out of range, through the render command.
+TEST(CliBadInput, StyleOutOfRange) {
+  struct StyleCase {
+    const char* line;
+    const char* key;
+  };
+  for (StyleCase c : {StyleCase{"max_width_pt = 0", "style.max_width_pt"},
+                      StyleCase{"max_width_pt = -1", "style.max_width_pt"},
+                      StyleCase{"slope_weight = 1.5", "style.slope_weight"},
+                      StyleCase{"slope_weight = -0.1", "style.slope_weight"},
+                      StyleCase{"light_altitude_deg = 95", "style.light_altitude_deg"},
+                      StyleCase{"light_altitude_deg = -5", "style.light_altitude_deg"}}) {
+    SCOPED_TRACE(c.line);
+    ScratchDir dir;
+    std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") + "\"\n[style]\n" + c.line + "\n");
+    std::string out = dir.File("d.svg");
+    test::RunResult r = RunPenrelief({"render", scene, "-o", out});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find(c.key), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("s.toml:"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(test::FileExists(out));
+  }
+}
+
+TEST(CliRender, OutputInAMissingFolderIsRefused) {
+  test::RunResult r = RunPenrelief({"render", "scenes/fig13.toml", "-o", "/nonexistent/d.svg"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("/nonexistent/d.svg"), std::string::npos) << r.err;
+  ScratchDir dir;
+  r = RunPenrelief({"render", "scenes/fig13.toml", "-o", dir.File("d.svg"), "--png", "/nonexistent/d.png"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_FALSE(test::FileExists(dir.File("d.svg"))) << "no output before every output path is checked";
+}
+
+TEST(CliRender, ViewThatSeesNoTerrainWritesAnEmptyDrawingWithAWarning) {
+  ScratchDir dir;
+  std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
+                                              "\"\n[view]\naltitude_deg = 60.0\n");
+  test::RunResult r = RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no terrain"), std::string::npos) << r.err;
+  std::string svg = penrelief::ReadFile(dir.File("d.svg"));
+  EXPECT_NE(svg.find("inkscape:groupmode=\"layer\""), std::string::npos);
+  EXPECT_EQ(svg.find("<polyline"), std::string::npos);
+  EXPECT_TRUE(test::FileExists(dir.File("d.png")));
+}
+
+TEST(CliRender, Figure13WritesSvgPngStrokesAndStats) {
+  ScratchDir dir;
+  std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
+                                              "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  test::RunResult r = RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"),
+                                    "--strokes", dir.File("s.json"), "--stats", dir.File("st.json")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string stats = penrelief::ReadFile(dir.File("st.json"));
+  for (const char* key : {"\"mask\"", "\"form_lines\"", "\"visibility\"", "\"silhouettes\": {",
+                          "\"length_mm\"", "\"strokes_visible\""})
+    EXPECT_NE(stats.find(key), std::string::npos) << key << " in " << stats;
+  std::string strokes = penrelief::ReadFile(dir.File("s.json"));
+  EXPECT_NE(strokes.find("\"class\": \"form-lines\""), std::string::npos);
+  penrelief::Image png = penrelief::DecodePng(penrelief::ReadFile(dir.File("d.png")), "d.png");
+  EXPECT_EQ(png.width, 320);
+  EXPECT_EQ(png.height, 200);
+}
+
+TEST(CliDemo, WritesFigure13IntoTheOutputFolder) {
+  ScratchDir dir;
+  test::RunResult r = RunPenrelief({"demo", "--out", dir.path()});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json"}) EXPECT_TRUE(test::FileExists(dir.File(f))) << f;
 }
 
 TEST(CliBadInput, AllVoidDem) {

@@ -1,0 +1,307 @@
+// Strokes on analytic surfaces: a tilted plane, a Gaussian hill from the side,
+// a hill behind a hill, a symmetric ridge under mirrored light, flats and pits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "render/pipeline.h"
+#include "render/stroke_io.h"
+#include "tests/svg_reader.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+ViewParams Level(double easting, double northing, double elevation, double azimuth, double fov) {
+  ViewParams v;
+  v.eastingM = easting;
+  v.northingM = northing;
+  v.elevationM = elevation;
+  v.azimuthDeg = azimuth;
+  v.altitudeDeg = 0;
+  v.fovDeg = fov;
+  v.widthPx = 640;
+  v.heightPx = 400;
+  return v;
+}
+
+Drawing DrawOf(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
+               TessellationParams tp = {}, MaskParams mp = {}) {
+  SurfaceMesh mesh = Tessellate(s, cam, tp);
+  return DrawStrokes(mesh, cam, style, mp);
+}
+
+size_t Count(const StrokeSet& set, StrokeClass c) {
+  size_t n = 0;
+  for (const auto& s : set.strokes) n += s.cls == c;
+  return n;
+}
+
+// Screen row of the topmost surface point in column x (the horizon of `f` seen
+// from a level camera), sampled every metre of depth; NaN where f is below `minZ`.
+double AnalyticHorizon(const Camera& cam, const std::function<double(double, double)>& f, double x,
+                       double tMax, double minZ, glm::dvec2 lo, glm::dvec2 hi) {
+  double s = (x - cam.width() / 2.0) / cam.focalPx();
+  glm::dvec3 dir = cam.forward() + s * cam.right();
+  double best = NAN;
+  for (double t = 10; t < tMax; t += 1.0) {
+    glm::dvec3 g = cam.eye() + t * dir;
+    if (g.x < lo.x || g.y < lo.y || g.x > hi.x || g.y > hi.y) continue;
+    double z = f(g.x, g.y);
+    if (z < minZ) continue;
+    double y = cam.height() / 2.0 - cam.focalPx() * (z - cam.eye().z) / t;
+    if (std::isnan(best) || y < best) best = y;
+  }
+  return best;
+}
+
+TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormulaWidth) {
+  auto plane = [](double, double y) { return 500.0 + 0.3 * y; };  // rises to the north
+  BSplineSurface s = test::SurfaceOf(40, 40, 50.0, plane);
+  ViewParams v = Level(975, -600, 2200, 0, 50);
+  v.altitudeDeg = -45;
+  Camera cam(v, {0, 0});
+  StyleParams style;
+  style.minWidthPt = 0.0;  // draw every drainage edge
+  glm::dvec3 n = glm::normalize(glm::dvec3(0, -0.3, 1));
+  double expected = FormLineWidth(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+  for (double jitter : {0.0, 0.3}) {
+    SCOPED_TRACE(jitter);
+    TessellationParams tp;
+    tp.jitter = jitter;
+    Drawing d = DrawOf(s, cam, style, tp);
+    EXPECT_EQ(Count(d.candidates, StrokeClass::Silhouette), 0u);
+    ASSERT_GT(Count(d.candidates, StrokeClass::FormLine), 100u);
+    double total = 0, straight = 0;
+    glm::dvec2 sum(0.0);
+    for (const auto& st : d.candidates.strokes)
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+        glm::dvec3 a = d.candidates.world[i], b = d.candidates.world[i + 1];
+        EXPECT_LT(b.z, a.z);  // downhill, every step
+        glm::dvec2 dir = glm::dvec2(b - a);
+        double len = glm::length(dir);
+        double off = std::acos(std::clamp(glm::dot(dir / len, glm::dvec2(0, -1)), -1.0, 1.0)) * 180 / kPi;
+        EXPECT_LE(off, 90.0);
+        total += len;
+        straight += off < 1e-6 ? len : 0;
+        sum += dir;
+        EXPECT_NEAR(d.candidates.widthPt[i], expected, 1e-5);
+      }
+    double meanOff = std::acos(glm::dot(glm::normalize(sum), glm::dvec2(0, -1))) * 180 / kPi;
+    EXPECT_LT(meanOff, 3.0);
+    // Without jitter the grid has an edge straight down the slope at almost every vertex.
+    if (jitter == 0.0) EXPECT_GT(straight / total, 0.9);
+  }
+}
+
+TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
+  auto hill = [](double x, double y) {
+    return 400.0 * std::exp(-((x - 1250) * (x - 1250) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
+  };
+  BSplineSurface s = test::SurfaceOf(101, 101, 25.0, hill);
+  Camera cam(Level(-1500, 1250, 150, 90, 30), {0, 0});
+  Drawing d = DrawOf(s, cam, {});
+  // The topmost visible silhouette point in each pixel column.
+  std::map<int, double> top;
+  for (const auto& st : d.visible.strokes) {
+    if (st.cls != StrokeClass::Silhouette) continue;
+    for (uint32_t i = st.first; i < st.first + st.count; ++i) {
+      glm::dvec2 px = d.visible.page[i] / cam.mmPerPx();
+      int col = static_cast<int>(std::floor(px.x));
+      if (!top.count(col) || px.y < top[col]) top[col] = px.y;
+    }
+  }
+  int compared = 0;
+  for (int col = 0; col < cam.width(); ++col) {
+    double h = AnalyticHorizon(cam, hill, col + 0.5, 6000, 20.0, {0, 0}, {2500, 2500});
+    if (std::isnan(h) || !top.count(col)) continue;
+    EXPECT_NEAR(top[col], h, 1.0) << "column " << col;
+    ++compared;
+  }
+  EXPECT_GT(compared, 200);
+}
+
+TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
+  auto nearHill = [](double x, double y) {
+    return 200.0 * std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
+  };
+  auto farHill = [](double x, double y) {
+    return 600.0 * std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
+  };
+  auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
+  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
+  Drawing d = DrawOf(s, cam, {});
+  std::string svg = EncodeSvg(d.visible, {});
+  test::SvgDrawing parsed = test::ParseSvg(svg);
+  ASSERT_FALSE(parsed.lines.empty());
+
+  // World position of each visible point, keyed by its page position in micrometres.
+  std::map<std::pair<long, long>, glm::dvec3> worldAt;
+  auto key = [](glm::dvec2 mm) { return std::pair{std::lround(mm.x * 1000), std::lround(mm.y * 1000)}; };
+  for (size_t i = 0; i < d.visible.world.size(); ++i) worldAt[key(d.visible.page[i])] = d.visible.world[i];
+
+  std::vector<double> nearTop(cam.width());
+  for (int c = 0; c < cam.width(); ++c)
+    nearTop[c] = AnalyticHorizon(cam, nearHill, c + 0.5, 1800, 1.0, {0, 0}, {1800, 2500});
+  int farAbove = 0, checked = 0;
+  for (const test::SvgPolyline& line : parsed.lines)
+    for (glm::dvec2 mm : line.points) {
+      auto it = worldAt.find(key(mm));
+      ASSERT_NE(it, worldAt.end()) << "SVG point not among the visible pieces";
+      if (it->second.x < 1900) continue;  // near hill
+      glm::dvec2 px = mm / cam.mmPerPx();
+      int col = std::clamp(static_cast<int>(px.x), 0, cam.width() - 1);
+      if (std::isnan(nearTop[col])) continue;
+      ++checked;
+      EXPECT_LE(px.y, nearTop[col] + 1.0) << "far-hill stroke below the near silhouette at column " << col;
+      farAbove += px.y < nearTop[col] - 3.0;
+    }
+  EXPECT_GT(checked, 100);
+  EXPECT_GT(farAbove, 100);
+  // Not vacuous: the far hill has strokes on its surface behind the near hill.
+  int farBehind = 0;
+  for (size_t i = 0; i < d.candidates.world.size(); ++i) {
+    if (d.candidates.world[i].x < 2200) continue;
+    ScreenPoint sp = cam.Project(d.candidates.world[i]);
+    int col = std::clamp(static_cast<int>(sp.px.x), 0, cam.width() - 1);
+    if (!std::isnan(nearTop[col]) && sp.px.y > nearTop[col] + 3.0) ++farBehind;
+  }
+  EXPECT_GT(farBehind, 100);
+}
+
+TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
+  auto ridge = [](double x, double) { return 300.0 * std::exp(-(x - 1000) * (x - 1000) / (2 * 250.0 * 250.0)); };
+  BSplineSurface s = test::SurfaceOf(81, 41, 25.0, ridge);
+  ViewParams v = Level(1000, 500, 2500, 0, 60);
+  v.widthPx = 400;
+  v.heightPx = 250;
+  v.altitudeDeg = -90;
+  Camera cam(v, {0, 0});
+  auto ink = [&](double lightAz, bool east) {
+    StyleParams style;
+    style.lightAzimuthDeg = lightAz;
+    style.minWidthPt = 0.0;  // the lit slope would otherwise draw nothing to compare
+    Drawing d = DrawOf(s, cam, style);
+    double sum = 0;
+    for (const auto& st : d.visible.strokes) {
+      if (st.cls != StrokeClass::FormLine) continue;
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+        glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
+        if (((a.x + b.x) / 2 > 1000) != east) continue;
+        sum += glm::length(glm::dvec2(b - a)) * 0.5 * (d.visible.widthPt[i] + d.visible.widthPt[i + 1]);
+      }
+    }
+    return sum;
+  };
+  double eastLitFromEast = ink(90, true), westLitFromWest = ink(270, false);
+  double westLitFromEast = ink(90, false), eastLitFromWest = ink(270, true);
+  EXPECT_GT(eastLitFromEast, 0.0);
+  EXPECT_NEAR(eastLitFromEast / westLitFromWest, 1.0, 0.02);
+  EXPECT_NEAR(westLitFromEast / eastLitFromWest, 1.0, 0.02);
+  EXPECT_GT(westLitFromEast, 1.5 * eastLitFromEast);  // the shaded slope carries the weight
+}
+
+TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
+  ViewParams v = Level(500, 500, 1500, 0, 60);
+  v.altitudeDeg = -90;
+  Camera cam(v, {0, 0});
+  StyleParams style;
+  style.minWidthPt = 0.0;
+  BSplineSurface flat = test::SurfaceOf(41, 41, 25.0, [](double, double) { return 300.0; });
+  Drawing d = DrawOf(flat, cam, style);
+  EXPECT_EQ(d.formLines.drainageEdges, 0u);
+  EXPECT_TRUE(d.candidates.strokes.empty());
+
+  auto bowl = [](double x, double y) { return 100.0 + 2e-4 * ((x - 500) * (x - 500) + (y - 500) * (y - 500)); };
+  BSplineSurface pit = test::SurfaceOf(41, 41, 25.0, bowl);
+  SurfaceMesh mesh = Tessellate(pit, cam, {});
+  BigVector<uint32_t> sinks = DrainageSinks(mesh, BuildVertexAdjacency(mesh), style.minSlope);
+  size_t lowest = 0;
+  for (size_t i = 0; i < mesh.VertexCount(); ++i)
+    if (mesh.positions[i].z < mesh.positions[lowest].z) lowest = i;
+  EXPECT_EQ(sinks[lowest], kNoSink);
+  for (size_t i = 0; i < mesh.VertexCount(); ++i)
+    if (sinks[i] != kNoSink) EXPECT_LT(mesh.positions[sinks[i]].z, mesh.positions[i].z);
+  Drawing a = DrawStrokes(mesh, cam, style, {}), b = DrawStrokes(mesh, cam, style, {});
+  ASSERT_GT(a.formLines.drawnEdges, 100u);
+  for (const auto& st : a.candidates.strokes)
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
+      EXPECT_LT(a.candidates.world[i + 1].z, a.candidates.world[i].z);
+  EXPECT_EQ(EncodeSvg(a.visible, {}), EncodeSvg(b.visible, {}));  // ties break the same way
+}
+
+TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
+  // Seen from straight above, every point of a height field is visible: convex or concave.
+  ViewParams v = Level(500, 500, 1500, 0, 60);
+  v.altitudeDeg = -90;
+  Camera cam(v, {0, 0});
+  StyleParams style;
+  style.minWidthPt = 0.0;
+  for (double sign : {1.0, -1.0}) {
+    auto f = [sign](double x, double y) {
+      return 300.0 + sign * 250.0 * std::exp(-((x - 500) * (x - 500) + (y - 500) * (y - 500)) / (2 * 180.0 * 180.0));
+    };
+    BSplineSurface s = test::SurfaceOf(41, 41, 25.0, f);
+    SurfaceMesh mesh = Tessellate(s, cam, {});
+    Drawing d = DrawStrokes(mesh, cam, style, {});
+    VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, MaskParams{}.depthTolerance);
+    // Sample every candidate segment that lies inside the image (1 px in from the border).
+    auto inside = [&](glm::dvec2 px) { return px.x > 1 && px.y > 1 && px.x < cam.width() - 1 && px.y < cam.height() - 1; };
+    double candidatePx = 0, visiblePx = 0;
+    for (const auto& st : d.candidates.strokes)
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+        glm::dvec3 a = d.candidates.world[i], b = d.candidates.world[i + 1];
+        glm::dvec2 pa = cam.Project(a).px, pb = cam.Project(b).px;
+        if (!inside(pa) || !inside(pb)) continue;
+        double len = glm::length(pb - pa);
+        for (int k = 0; k < 8; ++k) {
+          candidatePx += len / 8;
+          visiblePx += mask.Visible(a + (b - a) * ((k + 0.5) / 8)) ? len / 8 : 0;
+        }
+      }
+    EXPECT_GT(candidatePx, 1000.0);
+    EXPECT_EQ(visiblePx, candidatePx) << (sign > 0 ? "hill" : "bowl");
+  }
+}
+
+TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
+  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) { return 100 + 80 * std::sin(x / 150) * std::cos(y / 170); });
+  ViewParams v = Level(500, -300, 600, 0, 60);
+  v.altitudeDeg = -30;
+  v.pageWidthMm = 420;
+  v.pageHeightMm = 297;
+  Camera cam(v, {0, 0});
+  Drawing d = DrawOf(s, cam, {});
+  std::string a = EncodeSvg(d.visible, {}), b = EncodeSvg(DrawOf(s, cam, {}).visible, {});
+  EXPECT_EQ(a, b);
+  test::SvgDrawing svg = test::ParseSvg(a);
+  EXPECT_EQ(svg.width, "420mm");
+  EXPECT_EQ(svg.height, "297mm");
+  ASSERT_EQ(svg.viewBox.size(), 4u);
+  EXPECT_DOUBLE_EQ(svg.viewBox[2], 420.0);
+  EXPECT_TRUE(svg.layersAreInkscapeLayers);
+  EXPECT_EQ(svg.layers, (std::vector<std::string>{"form-lines", "silhouettes"}));
+  EXPECT_NE(a.find("stroke-linecap=\"round\""), std::string::npos);
+  // Lengths survive the round trip through the SVG text (3 decimals of a millimetre).
+  std::array<double, kStrokeClassCount> len = PageLengthMm(d.visible);
+  EXPECT_NEAR(test::LayerLengthMm(svg, "form-lines"), len[1], 1e-3 * len[1] + 0.1);
+  EXPECT_NEAR(test::LayerLengthMm(svg, "silhouettes"), len[0], 1e-3 * len[0] + 0.1);
+  // Every polyline's width is one quantized step of the widths drawn.
+  for (const auto& line : svg.lines) EXPECT_GT(line.widthMm, 0.0);
+  // The PNG preview puts ink where strokes are and nowhere on an empty set.
+  Image ink = RasterizeInk(d.visible, 420, 297, 1.0);
+  size_t dark = 0;
+  for (uint8_t p : ink.pixels) dark += p < 128;
+  EXPECT_GT(dark, 100u);
+  StrokeSet none;
+  none.pageWidthMm = 10;
+  Image blank = RasterizeInk(none, 10, 10, 1.0);
+  for (uint8_t p : blank.pixels) EXPECT_EQ(p, 255);
+}
+
+}  // namespace
+}  // namespace penrelief

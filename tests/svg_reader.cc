@@ -1,0 +1,65 @@
+#include "tests/svg_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+
+namespace penrelief::test {
+namespace {
+
+std::string Attribute(const std::string& tag, const std::string& name) {
+  std::string key = " " + name + "=\"";
+  size_t p = tag.find(key);
+  if (p == std::string::npos) return "";
+  p += key.size();
+  return tag.substr(p, tag.find('"', p) - p);
+}
+
+}  // namespace
+
+SvgDrawing ParseSvg(const std::string& text) {
+  SvgDrawing svg;
+  std::string layer;
+  size_t pos = 0;
+  while ((pos = text.find('<', pos)) != std::string::npos) {
+    size_t end = text.find('>', pos);
+    if (end == std::string::npos) break;
+    std::string tag = text.substr(pos, end - pos + 1);
+    pos = end + 1;
+    if (tag.rfind("<svg ", 0) == 0) {
+      svg.width = Attribute(tag, "width");
+      svg.height = Attribute(tag, "height");
+      std::istringstream vb(Attribute(tag, "viewBox"));
+      double v;
+      while (vb >> v) svg.viewBox.push_back(v);
+    } else if (tag.rfind("<g ", 0) == 0) {
+      layer = Attribute(tag, "inkscape:label");
+      svg.layers.push_back(layer);
+      if (Attribute(tag, "inkscape:groupmode") != "layer") svg.layersAreInkscapeLayers = false;
+    } else if (tag.rfind("<polyline ", 0) == 0) {
+      SvgPolyline line;
+      line.layer = layer;
+      line.widthMm = std::atof(Attribute(tag, "stroke-width").c_str());
+      std::string pts = Attribute(tag, "points");
+      for (char& c : pts)
+        if (c == ',') c = ' ';
+      std::istringstream in(pts);
+      double x, y;
+      while (in >> x >> y) line.points.push_back({x, y});
+      EXPECT_GE(line.points.size(), 2u) << tag.substr(0, 80);
+      svg.lines.push_back(std::move(line));
+    }
+  }
+  return svg;
+}
+
+double LayerLengthMm(const SvgDrawing& svg, const std::string& layer) {
+  double len = 0;
+  for (const SvgPolyline& l : svg.lines)
+    if (l.layer == layer)
+      for (size_t i = 1; i < l.points.size(); ++i) len += glm::length(l.points[i] - l.points[i - 1]);
+  return len;
+}
+
+}  // namespace penrelief::test
