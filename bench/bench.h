@@ -27,5 +27,7 @@ void BenchTessellation(const Options& opt);
 void BenchTopology(const Options& opt);
 // Drawing: Figure 13 stage timings, and mask resolution against visibility.
 void BenchRender(const Options& opt);
+// The paper's Figures 13-17: where each one's line weight goes (and their PNGs).
+void BenchFigures(const Options& opt);
 
 }  // namespace penrelief::bench

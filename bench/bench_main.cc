@@ -18,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology, render\n";
+    "  NAME: tessellation, topology, render, figures\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
       {"tessellation", BenchTessellation},
       {"topology", BenchTopology},
       {"render", BenchRender},
+      {"figures", BenchFigures},
   };
   try {
     if (!opt.out.empty()) {

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "bench/bench.h"
+#include "core/atomic_file.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "render/pipeline.h"
@@ -128,6 +129,67 @@ void BenchRender(const Options& opt) {
            {"Figure 13: visibility error against mask time",
             "mask + visibility time (ms), 1x 2x 4x", "length differing from 4x (mm)", false, true},
            {differ});
+}
+
+void BenchFigures(const Options& opt) {
+  // The paper's Figures 13-17 (Table 1), at 800 x 500 px: which visible
+  // drainage edges are drawn on gentle and steep slopes, and the mean line
+  // weight (drawn width over drainage length) on slopes facing azimuth 250
+  // (Table 1's light for Figures 13-16) and facing 70 (Figure 17's), each
+  // edge classified by its own slope and downhill direction.
+  Table t({"figure", "MW pt", "SW", "light az", "drawn edges", "drawn on gentle (<15 deg)",
+           "drawn on steep (>35 deg)", "weight facing 250 (pt)", "weight facing 70 (pt)",
+           "time ms"});
+  for (int fig = 13; fig <= 17; ++fig) {
+    std::string name = "fig" + std::to_string(fig);
+    Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
+    scene.view.widthPx = 800;
+    scene.view.heightPx = 500;
+    Timer timer;
+    DrawingJob job = BuildDrawingJob(scene);
+    double seconds = timer.Lap();
+    StyleParams all = scene.style;
+    all.minWidthPt = 0.0;
+    Drawing every = DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
+    size_t edges = 0, drawn = 0, gentle = 0, gentleDrawn = 0, steep = 0, steepDrawn = 0;
+    double inkToward = 0, inkAway = 0, lenToward = 0, lenAway = 0;
+    const double kDeg = 180.0 / 3.14159265358979323846;
+    for (const auto& st : every.visible.strokes) {
+      if (st.cls != StrokeClass::FormLine) continue;
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+        glm::dvec3 a = every.visible.world[i], b = every.visible.world[i + 1];
+        double run = glm::length(glm::dvec2(b - a));
+        if (run <= 0) continue;
+        double slope = std::atan2(a.z - b.z, run) * kDeg;
+        double w = 0.5 * (every.visible.widthPt[i] + every.visible.widthPt[i + 1]);
+        bool isDrawn = w >= scene.style.minWidthPt;
+        ++edges;
+        drawn += isDrawn;
+        if (slope < 15) ++gentle, gentleDrawn += isDrawn;
+        if (slope > 35) ++steep, steepDrawn += isDrawn;
+        // Downhill direction, clockwise from north: the slope faces that way.
+        double aspect = std::atan2(b.x - a.x, b.y - a.y) * kDeg;
+        double towards = std::cos((aspect - 250.0) / kDeg);
+        double ink = isDrawn ? w * run : 0.0;
+        (towards > 0 ? inkToward : inkAway) += ink;
+        (towards > 0 ? lenToward : lenAway) += run;
+      }
+    }
+    auto share = [](size_t a, size_t b) {
+      return Fixed(b ? static_cast<double>(a) / static_cast<double>(b) : 0.0, 3);
+    };
+    t.Add({name, Fixed(scene.style.maxWidthPt, 0), Fixed(scene.style.slopeWeight, 1),
+           Fixed(scene.style.lightAzimuthDeg, 0), share(drawn, edges), share(gentleDrawn, gentle),
+           share(steepDrawn, steep), Fixed(lenToward > 0 ? inkToward / lenToward : 0.0, 2),
+           Fixed(lenAway > 0 ? inkAway / lenAway : 0.0, 2), Fixed(1e3 * seconds, 0)});
+    if (!opt.out.empty()) {
+      const Camera& cam = job.mesh.camera;
+      WriteFileAtomic(opt.out + "/" + name + ".png",
+                      EncodePng(RasterizeInk(job.drawing.visible, cam.width(), cam.height(),
+                                             1.0 / cam.mmPerPx())));
+    }
+  }
+  Emit(opt, "figures", "The paper's Figures 13-17 at 800 x 500 px: where the line weight goes", t);
 }
 
 }  // namespace penrelief::bench

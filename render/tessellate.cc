@@ -15,6 +15,16 @@ constexpr uint32_t kNone = UINT32_MAX;
 // it keeps the error bound but not the facet-size target, so it is coarse.
 constexpr double kBackFacingCos = 0.05;
 constexpr double kBackFacingEdgeFactor = 4.0;
+// A quad's diagonal is overruled when its smaller facet has less than this
+// share of the other diagonal's smaller facet.
+constexpr double kSliver = 0.25;
+// A quad bends when its two splits' fold cosines differ by more than this.
+// Measured on Figure 13 (1 - cosine of the fold): 0 (always the flattest
+// split) skews drainage 2.3 degrees and unbalances diagonals to 0.55; never
+// (always the checkerboard) zigzags silhouettes, 26% longer; 1e-5 keeps
+// silhouettes within 1.5% of the flattest-split length with 0.514 balance
+// and a 1.6 degree skew.
+constexpr double kBend = 1e-5;
 // The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
 constexpr double kErrorSafety = 0.5;
 
@@ -142,36 +152,49 @@ class MeshBuilder {
     return static_cast<uint32_t>(mesh_.positions.size() - 1);
   }
 
-  // Emits a facet counter-clockwise in (u, v), which is counter-clockwise in (x, y).
+  // Emits a facet counter-clockwise seen from above.
   void Tri(uint32_t a, uint32_t b, uint32_t c) {
-    glm::dvec2 ab = mesh_.uvs[b] - mesh_.uvs[a], ac = mesh_.uvs[c] - mesh_.uvs[a];
-    if (ab.x * ac.y - ab.y * ac.x < 0) std::swap(b, c);
+    const glm::dvec3 &A = mesh_.positions[a], &B = mesh_.positions[b], &C = mesh_.positions[c];
+    if ((B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x) < 0) std::swap(b, c);
     mesh_.triangles.push_back({a, b, c});
   }
 
-  // Splits the convex quad a b c d (cyclic order) along the diagonal whose two
-  // facets have the smaller angle between their normals; exact ties take the
-  // diagonal given by `parity`, which callers alternate in a checkerboard.
-  void Quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, int parity) {
+  // Cosine of the angle between the normals of facets p and q.
+  double FoldCosine(uint32_t p0, uint32_t p1, uint32_t p2, uint32_t q0, uint32_t q1,
+                    uint32_t q2) const {
     const auto& P = mesh_.positions;
-    auto cosAngle = [&](uint32_t p0, uint32_t p1, uint32_t p2, uint32_t q0, uint32_t q1,
-                        uint32_t q2) {
-      glm::dvec3 n1 = glm::cross(P[p1] - P[p0], P[p2] - P[p0]);
-      glm::dvec3 n2 = glm::cross(P[q1] - P[q0], P[q2] - P[q0]);
-      double l = glm::length(n1) * glm::length(n2);
-      return l > 0 ? glm::dot(n1, n2) / l : 1.0;
+    glm::dvec3 n1 = glm::cross(P[p1] - P[p0], P[p2] - P[p0]);
+    glm::dvec3 n2 = glm::cross(P[q1] - P[q0], P[q2] - P[q0]);
+    double l = glm::length(n1) * glm::length(n2);
+    return l > 0 ? glm::dot(n1, n2) / l : 1.0;
+  }
+
+  // Splits the quad a b c d (cyclic order). Where the surface bends across
+  // it, along the bend: the split whose facets are flattest (Dyn, Levin and
+  // Rippa 1990), which keeps silhouettes and channels straight; elsewhere
+  // along the diagonal given by `parity`, which callers alternate in a
+  // checkerboard, so diagonals lean both ways equally. Jitter can make a quad
+  // non-convex or make a diagonal cut a sliver; then the other one is taken.
+  void Quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, int parity) {
+    // Signed areas on the ground plane; callers pass quads in either winding.
+    auto area = [&](uint32_t p, uint32_t q, uint32_t r) {
+      const glm::dvec3 &P = mesh_.positions[p], &Q = mesh_.positions[q], &R = mesh_.positions[r];
+      return (Q.x - P.x) * (R.y - P.y) - (Q.y - P.y) * (R.x - P.x);
     };
-    // With jittered samples a quad can be non-convex: then only one diagonal is valid.
-    auto ccw = [&](uint32_t p, uint32_t q, uint32_t r) {
-      glm::dvec2 pq = mesh_.uvs[q] - mesh_.uvs[p], pr = mesh_.uvs[r] - mesh_.uvs[p];
-      return pq.x * pr.y - pq.y * pr.x > 0;
-    };
-    bool acValid = ccw(a, b, c) && ccw(a, c, d), bdValid = ccw(a, b, d) && ccw(b, c, d);
-    double ac = cosAngle(a, b, c, a, c, d);
-    double bd = cosAngle(a, b, d, b, c, d);
-    bool useAC = std::abs(ac - bd) <= 1e-12 ? (parity & 1) == 0 : ac > bd;
-    if (!acValid && bdValid) useAC = false;
-    if (!bdValid && acValid) useAC = true;
+    const double winding = area(a, b, c) + area(a, c, d) > 0 ? 1.0 : -1.0;
+    // The smaller facet of a split, or a negative value when a facet folds over.
+    auto smaller = [&](double x, double y) { return std::min(x * winding, y * winding); };
+    const double ac = smaller(area(a, b, c), area(a, c, d));
+    const double bd = smaller(area(a, b, d), area(b, c, d));
+    bool useAC = (parity & 1) == 0;
+    // Where the surface bends across the quad, split along the bend (the
+    // flatter pair of facets); elsewhere keep the checkerboard.
+    const double foldAC = FoldCosine(a, b, c, a, c, d), foldBD = FoldCosine(a, b, d, b, c, d);
+    if (std::abs(foldAC - foldBD) > kBend) useAC = foldAC > foldBD;
+    if (useAC && ac < kSliver * bd)
+      useAC = false;
+    else if (!useAC && bd < kSliver * ac)
+      useAC = true;
     if (useAC) {
       Tri(a, b, c);
       Tri(a, c, d);

@@ -18,11 +18,13 @@ namespace penrelief {
 
 // How the tessellated vertices are connected into facets.
 enum class Topology {
-  // The tessellation's own connectivity: regular sub-grids per patch, each
-  // quad split along the diagonal that leaves the two facets flattest
-  // (angle between normals, Dyn, Levin and Rippa 1990), ties alternating in
-  // a checkerboard. No co-circular tie-break, so no global diagonal bias;
-  // and it is several times faster than Delaunay (see the benchmarks).
+  // The tessellation's own connectivity: sub-grids per patch, their quads
+  // split along the bend where the surface bends and in a checkerboard
+  // elsewhere (see MeshBuilder::Quad). Measured on the Zion scene
+  // (penrelief_bench --only topology) it connects 1.8M facets about ten
+  // times faster than CGAL's Delaunay (0.15 s against 1.3-1.8 s) at the same
+  // screen error, with diagonals near balance where plain Delaunay on
+  // regular samples leans 0.081 of them north-east.
   Grid,
   // The paper's choice: CGAL's 2D Delaunay triangulation of the vertices on
   // (x, y) (Projection_traits_xy_3). On unjittered regular samples every cell

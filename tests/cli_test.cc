@@ -142,7 +142,8 @@ TEST(CliBadInput, StyleOutOfRange) {
                       StyleCase{"light_altitude_deg = -5", "style.light_altitude_deg"}}) {
     SCOPED_TRACE(c.line);
     ScratchDir dir;
-    std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") + "\"\n[style]\n" + c.line + "\n");
+    std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
+                                                "\"\n[style]\n" + c.line + "\n");
     std::string out = dir.File("d.svg");
     test::RunResult r = RunPenrelief({"render", scene, "-o", out});
     EXPECT_EQ(r.exitCode, 2) << r.err;
@@ -158,16 +159,19 @@ TEST(CliRender, OutputInAMissingFolderIsRefused) {
   EXPECT_EQ(r.exitCode, 2);
   EXPECT_NE(r.err.find("/nonexistent/d.svg"), std::string::npos) << r.err;
   ScratchDir dir;
-  r = RunPenrelief({"render", "scenes/fig13.toml", "-o", dir.File("d.svg"), "--png", "/nonexistent/d.png"});
+  r = RunPenrelief(
+      {"render", "scenes/fig13.toml", "-o", dir.File("d.svg"), "--png", "/nonexistent/d.png"});
   EXPECT_EQ(r.exitCode, 2);
-  EXPECT_FALSE(test::FileExists(dir.File("d.svg"))) << "no output before every output path is checked";
+  EXPECT_FALSE(test::FileExists(dir.File("d.svg")))
+      << "no output before every output path is checked";
 }
 
 TEST(CliRender, ViewThatSeesNoTerrainWritesAnEmptyDrawingWithAWarning) {
   ScratchDir dir;
   std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
                                               "\"\n[view]\naltitude_deg = 60.0\n");
-  test::RunResult r = RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")});
+  test::RunResult r =
+      RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no terrain"), std::string::npos) << r.err;
@@ -181,8 +185,9 @@ TEST(CliRender, Figure13WritesSvgPngStrokesAndStats) {
   ScratchDir dir;
   std::string scene = dir.Write("s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
                                               "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
-  test::RunResult r = RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"),
-                                    "--strokes", dir.File("s.json"), "--stats", dir.File("st.json")});
+  test::RunResult r =
+      RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"),
+                    "--strokes", dir.File("s.json"), "--stats", dir.File("st.json")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::string stats = penrelief::ReadFile(dir.File("st.json"));
   for (const char* key : {"\"mask\"", "\"form_lines\"", "\"visibility\"", "\"silhouettes\": {",
@@ -199,7 +204,8 @@ TEST(CliDemo, WritesFigure13IntoTheOutputFolder) {
   ScratchDir dir;
   test::RunResult r = RunPenrelief({"demo", "--out", dir.path()});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json"}) EXPECT_TRUE(test::FileExists(dir.File(f))) << f;
+  for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json"})
+    EXPECT_TRUE(test::FileExists(dir.File(f))) << f;
 }
 
 TEST(CliBadInput, AllVoidDem) {

@@ -19,9 +19,9 @@
 namespace penrelief {
 namespace {
 
-constexpr double kSampleMm = 0.1;        // polylines are compared at points this far apart
-constexpr double kNearMm = 0.25;         // a sample matches when the other drawing passes this close
-constexpr double kMatchedShare = 0.98;   // of samples, each way
+constexpr double kSampleMm = 0.1;       // polylines are compared at points this far apart
+constexpr double kNearMm = 0.25;        // a sample matches when the other drawing passes this close
+constexpr double kMatchedShare = 0.98;  // of samples, each way
 constexpr double kLengthTolerance = 0.02;  // relative, per layer
 
 std::vector<glm::dvec2> Samples(const test::SvgDrawing& svg) {
@@ -73,7 +73,8 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
     WriteFileAtomic(goldenPath, actual);
     GTEST_SKIP() << "golden rewritten: " << goldenPath;
   }
-  ASSERT_TRUE(test::FileExists(goldenPath)) << "missing golden; run with PENRELIEF_UPDATE_GOLDENS=1";
+  ASSERT_TRUE(test::FileExists(goldenPath))
+      << "missing golden; run with PENRELIEF_UPDATE_GOLDENS=1";
   std::string expected = ReadFile(goldenPath);
   if (actual == expected) return;  // same bytes: nothing more to compare
 
@@ -95,8 +96,9 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
     std::filesystem::create_directories(dir);
     WriteFileAtomic(dir + "/fig13_actual.svg", actual);
     const Camera& cam = job.mesh.camera;
-    WriteFileAtomic(dir + "/fig13_actual.png",
-                    EncodePng(RasterizeInk(job.drawing.visible, cam.width(), cam.height(), 1 / cam.mmPerPx())));
+    WriteFileAtomic(
+        dir + "/fig13_actual.png",
+        EncodePng(RasterizeInk(job.drawing.visible, cam.width(), cam.height(), 1 / cam.mmPerPx())));
     ADD_FAILURE() << "report written to " << dir;
   }
 }

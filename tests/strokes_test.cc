@@ -67,7 +67,8 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
   StyleParams style;
   style.minWidthPt = 0.0;  // draw every drainage edge
   glm::dvec3 n = glm::normalize(glm::dvec3(0, -0.3, 1));
-  double expected = FormLineWidth(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+  double expected =
+      FormLineWidth(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
   for (double jitter : {0.0, 0.3}) {
     SCOPED_TRACE(jitter);
     TessellationParams tp;
@@ -83,7 +84,8 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
         EXPECT_LT(b.z, a.z);  // downhill, every step
         glm::dvec2 dir = glm::dvec2(b - a);
         double len = glm::length(dir);
-        double off = std::acos(std::clamp(glm::dot(dir / len, glm::dvec2(0, -1)), -1.0, 1.0)) * 180 / kPi;
+        double off =
+            std::acos(std::clamp(glm::dot(dir / len, glm::dvec2(0, -1)), -1.0, 1.0)) * 180 / kPi;
         EXPECT_LE(off, 90.0);
         total += len;
         straight += off < 1e-6 ? len : 0;
@@ -99,7 +101,8 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
 
 TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
   auto hill = [](double x, double y) {
-    return 400.0 * std::exp(-((x - 1250) * (x - 1250) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
+    return 400.0 *
+           std::exp(-((x - 1250) * (x - 1250) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
   BSplineSurface s = test::SurfaceOf(101, 101, 25.0, hill);
   Camera cam(Level(-1500, 1250, 150, 90, 30), {0, 0});
@@ -126,10 +129,12 @@ TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
 
 TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
   auto nearHill = [](double x, double y) {
-    return 200.0 * std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
+    return 200.0 *
+           std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
   };
   auto farHill = [](double x, double y) {
-    return 600.0 * std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
+    return 600.0 *
+           std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
   BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
@@ -141,8 +146,11 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
 
   // World position of each visible point, keyed by its page position in micrometres.
   std::map<std::pair<long, long>, glm::dvec3> worldAt;
-  auto key = [](glm::dvec2 mm) { return std::pair{std::lround(mm.x * 1000), std::lround(mm.y * 1000)}; };
-  for (size_t i = 0; i < d.visible.world.size(); ++i) worldAt[key(d.visible.page[i])] = d.visible.world[i];
+  auto key = [](glm::dvec2 mm) {
+    return std::pair{std::lround(mm.x * 1000), std::lround(mm.y * 1000)};
+  };
+  for (size_t i = 0; i < d.visible.world.size(); ++i)
+    worldAt[key(d.visible.page[i])] = d.visible.world[i];
 
   std::vector<double> nearTop(cam.width());
   for (int c = 0; c < cam.width(); ++c)
@@ -157,7 +165,8 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
       int col = std::clamp(static_cast<int>(px.x), 0, cam.width() - 1);
       if (std::isnan(nearTop[col])) continue;
       ++checked;
-      EXPECT_LE(px.y, nearTop[col] + 1.0) << "far-hill stroke below the near silhouette at column " << col;
+      EXPECT_LE(px.y, nearTop[col] + 1.0)
+          << "far-hill stroke below the near silhouette at column " << col;
       farAbove += px.y < nearTop[col] - 3.0;
     }
   EXPECT_GT(checked, 100);
@@ -174,7 +183,9 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
 }
 
 TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
-  auto ridge = [](double x, double) { return 300.0 * std::exp(-(x - 1000) * (x - 1000) / (2 * 250.0 * 250.0)); };
+  auto ridge = [](double x, double) {
+    return 300.0 * std::exp(-(x - 1000) * (x - 1000) / (2 * 250.0 * 250.0));
+  };
   BSplineSurface s = test::SurfaceOf(81, 41, 25.0, ridge);
   ViewParams v = Level(1000, 500, 2500, 0, 60);
   v.widthPx = 400;
@@ -192,7 +203,8 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
         glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
         if (((a.x + b.x) / 2 > 1000) != east) continue;
-        sum += glm::length(glm::dvec2(b - a)) * 0.5 * (d.visible.widthPt[i] + d.visible.widthPt[i + 1]);
+        sum += glm::length(glm::dvec2(b - a)) * 0.5 *
+               (d.visible.widthPt[i] + d.visible.widthPt[i + 1]);
       }
     }
     return sum;
@@ -216,7 +228,9 @@ TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
   EXPECT_EQ(d.formLines.drainageEdges, 0u);
   EXPECT_TRUE(d.candidates.strokes.empty());
 
-  auto bowl = [](double x, double y) { return 100.0 + 2e-4 * ((x - 500) * (x - 500) + (y - 500) * (y - 500)); };
+  auto bowl = [](double x, double y) {
+    return 100.0 + 2e-4 * ((x - 500) * (x - 500) + (y - 500) * (y - 500));
+  };
   BSplineSurface pit = test::SurfaceOf(41, 41, 25.0, bowl);
   SurfaceMesh mesh = Tessellate(pit, cam, {});
   BigVector<uint32_t> sinks = DrainageSinks(mesh, BuildVertexAdjacency(mesh), style.minSlope);
@@ -243,14 +257,18 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
   style.minWidthPt = 0.0;
   for (double sign : {1.0, -1.0}) {
     auto f = [sign](double x, double y) {
-      return 300.0 + sign * 250.0 * std::exp(-((x - 500) * (x - 500) + (y - 500) * (y - 500)) / (2 * 180.0 * 180.0));
+      return 300.0 +
+             sign * 250.0 *
+                 std::exp(-((x - 500) * (x - 500) + (y - 500) * (y - 500)) / (2 * 180.0 * 180.0));
     };
     BSplineSurface s = test::SurfaceOf(41, 41, 25.0, f);
     SurfaceMesh mesh = Tessellate(s, cam, {});
     Drawing d = DrawStrokes(mesh, cam, style, {});
     VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, MaskParams{}.depthTolerance);
     // Sample every candidate segment that lies inside the image (1 px in from the border).
-    auto inside = [&](glm::dvec2 px) { return px.x > 1 && px.y > 1 && px.x < cam.width() - 1 && px.y < cam.height() - 1; };
+    auto inside = [&](glm::dvec2 px) {
+      return px.x > 1 && px.y > 1 && px.x < cam.width() - 1 && px.y < cam.height() - 1;
+    };
     double candidatePx = 0, visiblePx = 0;
     for (const auto& st : d.candidates.strokes)
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
@@ -269,7 +287,9 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
 }
 
 TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
-  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) { return 100 + 80 * std::sin(x / 150) * std::cos(y / 170); });
+  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
+    return 100 + 80 * std::sin(x / 150) * std::cos(y / 170);
+  });
   ViewParams v = Level(500, -300, 600, 0, 60);
   v.altitudeDeg = -30;
   v.pageWidthMm = 420;

@@ -58,7 +58,8 @@ double LayerLengthMm(const SvgDrawing& svg, const std::string& layer) {
   double len = 0;
   for (const SvgPolyline& l : svg.lines)
     if (l.layer == layer)
-      for (size_t i = 1; i < l.points.size(); ++i) len += glm::length(l.points[i] - l.points[i - 1]);
+      for (size_t i = 1; i < l.points.size(); ++i)
+        len += glm::length(l.points[i] - l.points[i - 1]);
   return len;
 }
 

@@ -15,7 +15,7 @@ struct SvgPolyline {
 };
 
 struct SvgDrawing {
-  std::string width, height;   // attributes as written, e.g. "564.444mm"
+  std::string width, height;  // attributes as written, e.g. "564.444mm"
   std::vector<double> viewBox;
   std::vector<std::string> layers;
   std::vector<SvgPolyline> lines;

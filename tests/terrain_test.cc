@@ -165,6 +165,36 @@ TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
   for (double z : job.terrain.grid.z) EXPECT_NEAR(z, 300.0, 1e-6);
 }
 
+TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
+  // Luxembourg at 30": 46% of the raster is nodata outside the national border.
+  Scene s;
+  s.dem.path = test::SourcePath("data/lux_elev.tif");
+  s.grid.spacingM = 500;
+  s.view.eastingM = 293500;
+  s.view.northingM = 5521000;
+  s.view.elevationM = 30000;
+  s.view.altitudeDeg = -90;
+  s.view.fovDeg = 70;
+  s.view.widthPx = 320;
+  s.view.heightPx = 200;
+  MeshJob job = BuildMeshJob(s);
+  EXPECT_EQ(job.dem.epsg, 32632);
+  EXPECT_GT(job.terrain.voids.voidNodes, 100u);
+  EXPECT_LT(job.terrain.voidFractionInView, 0.5);
+  ASSERT_FALSE(job.warnings.empty());
+  EXPECT_NE(job.warnings[0].find("filled"), std::string::npos) << job.warnings[0];
+  for (double z : job.terrain.grid.z) {
+    EXPECT_GE(z, 141.0 - 1e-6);  // membrane interpolation makes no new extrema
+    EXPECT_LE(z, 547.0 + 1e-6);
+  }
+  CheckMeshSane(job);
+  // Refused when the visible part is mostly outside the border.
+  s.grid.maxVoidFraction = 0.1;
+  std::string msg;
+  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_NE(msg.find("void"), std::string::npos) << msg;
+}
+
 TEST(Terrain, ViewThatSeesNoTerrainGivesAnEmptyMeshAndAWarning) {
   test::ScratchDir dir;
   std::string p = dir.File("flat.tif");

@@ -187,6 +187,42 @@ TEST(Tessellate, GridTopologyHasNoDiagonalBiasWhereDelaunayHasOne) {
   }
 }
 
+TEST(Tessellate, FacetsTileTheGroundExactlyOnce) {
+  // A valid triangulation of the whole surface covers its ground rectangle
+  // once: facet areas sum to the rectangle's area, and none is clockwise.
+  // Overlapping facets (a jittered quad split along a diagonal outside it, or
+  // a thin facet flipped where x(u) is not linear near the clamped edges) add area.
+  for (auto f :
+       {std::function<double(double, double)>([](double, double y) { return 500.0 + 0.3 * y; }),
+        std::function<double(double, double)>(Hills)}) {
+    BSplineSurface s = test::SurfaceOf(40, 40, 50.0, f);
+    for (double jitter : {0.3, 0.45}) {
+      ViewParams v = Oblique();
+      v.eastingM = 975;
+      v.northingM = -1400;
+      v.elevationM = 2600;
+      v.altitudeDeg = -50;
+      v.fovDeg = 100;
+      Camera cam(v, {0, 0});
+      TessellationParams p;
+      p.jitter = jitter;
+      TessellationStats st;
+      SurfaceMesh m = Tessellate(s, cam, p, &st);
+      ASSERT_EQ(st.patchesCulled, 0);
+      ASSERT_EQ(st.facetsCulled, 0u);
+      double sum = 0;
+      size_t clockwise = 0;
+      for (size_t k = 0; k < m.FacetCount(); ++k) {
+        double z = FacetCross(m, static_cast<uint32_t>(k)).z;
+        sum += 0.5 * std::abs(z);
+        clockwise += z <= 0;
+      }
+      EXPECT_EQ(clockwise, 0u) << "jitter " << jitter;
+      EXPECT_NEAR(sum, 1950.0 * 1950.0, 1e-6 * 1950.0 * 1950.0) << "jitter " << jitter;
+    }
+  }
+}
+
 TEST(Tessellate, DelaunayTopologyIsAValidTin) {
   BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
   Camera cam(Oblique(), {0, 0});
