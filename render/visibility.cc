@@ -82,15 +82,15 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
       ScreenPoint pa = camera.Project(a), pb = camera.Project(b);
       const bool inFront = pa.depth > camera.nearM() && pb.depth > camera.nearM();
       // In front of the near plane, walk the segment in screen space, where
-      // 1/depth is affine: screen parameter s is 3D parameter
-      // t = s wb / ((1 - s) wa + s wb). Otherwise sample in 3D.
+      // 1/depth is affine: screen parameter u is 3D parameter
+      // t = u wb / ((1 - u) wa + u wb). Otherwise sample in 3D.
       const double ia = inFront ? 1.0 / pa.depth : 0.0, ib = inFront ? 1.0 / pb.depth : 0.0;
-      auto toT = [&](double s) { return inFront ? s * ib / ((1.0 - s) * ia + s * ib) : s; };
-      auto at = [&](double s) { return a + (b - a) * toT(s); };
-      auto vis = [&](double s) {
+      auto toT = [&](double u) { return inFront ? u * ib / ((1.0 - u) * ia + u * ib) : u; };
+      auto at = [&](double u) { return a + (b - a) * toT(u); };
+      auto vis = [&](double u) {
         ++stats.samples;
-        if (!inFront) return mask.Visible(a + (b - a) * s);
-        return mask.VisibleAt(pa.px + (pb.px - pa.px) * s, ia + (ib - ia) * s);
+        if (!inFront) return mask.Visible(a + (b - a) * u);
+        return mask.VisibleAt(pa.px + (pb.px - pa.px) * u, ia + (ib - ia) * u);
       };
       // Enough samples that consecutive ones are half a mask sample apart on screen.
       double lenPx = inFront ? glm::length(pb.px - pa.px)

@@ -95,7 +95,9 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
     double meanOff = std::acos(glm::dot(glm::normalize(sum), glm::dvec2(0, -1))) * 180 / kPi;
     EXPECT_LT(meanOff, 3.0);
     // Without jitter the grid has an edge straight down the slope at almost every vertex.
-    if (jitter == 0.0) EXPECT_GT(straight / total, 0.9);
+    if (jitter == 0.0) {
+      EXPECT_GT(straight / total, 0.9);
+    }
   }
 }
 
@@ -238,8 +240,10 @@ TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
   for (size_t i = 0; i < mesh.VertexCount(); ++i)
     if (mesh.positions[i].z < mesh.positions[lowest].z) lowest = i;
   EXPECT_EQ(sinks[lowest], kNoSink);
-  for (size_t i = 0; i < mesh.VertexCount(); ++i)
-    if (sinks[i] != kNoSink) EXPECT_LT(mesh.positions[sinks[i]].z, mesh.positions[i].z);
+  for (size_t i = 0; i < mesh.VertexCount(); ++i) {
+    if (sinks[i] == kNoSink) continue;
+    EXPECT_LT(mesh.positions[sinks[i]].z, mesh.positions[i].z);
+  }
   Drawing a = DrawStrokes(mesh, cam, style, {}), b = DrawStrokes(mesh, cam, style, {});
   ASSERT_GT(a.formLines.drawnEdges, 100u);
   for (const auto& st : a.candidates.strokes)
