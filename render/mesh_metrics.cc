@@ -23,7 +23,13 @@ double EdgeAngleDeg(const SurfaceMesh& mesh, const MeshEdge& e) {
 }  // namespace
 
 TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplineSurface& surface,
-                                           const Camera& camera) {
+                                           const Camera& camera, const DepthRaster* seen) {
+  std::vector<uint8_t> counts;
+  if (seen) {
+    counts.assign(mesh.FacetCount(), 0);
+    for (uint32_t f : seen->facet)
+      if (f != kNoFacet) counts[f] = 1;
+  }
   TessellationError err;
   double sum = 0.0;
   auto sample = [&](const glm::dvec3& tinPoint, const glm::dvec2& uv) {
@@ -36,12 +42,15 @@ TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplin
     sum += d;
     ++err.samples;
   };
-  for (const auto& t : mesh.triangles) {
+  for (size_t f = 0; f < mesh.FacetCount(); ++f) {
+    if (seen && !counts[f]) continue;
+    const auto& t = mesh.triangles[f];
     glm::dvec3 p = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
     glm::dvec2 uv = (mesh.uvs[t[0]] + mesh.uvs[t[1]] + mesh.uvs[t[2]]) / 3.0;
     sample(p, uv);
   }
   for (const MeshEdge& e : mesh.edges) {
+    if (seen && !counts[e.f[0]] && (e.f[1] == kNoFacet || !counts[e.f[1]])) continue;
     glm::dvec3 p = 0.5 * (mesh.positions[e.v[0]] + mesh.positions[e.v[1]]);
     glm::dvec2 uv = 0.5 * (mesh.uvs[e.v[0]] + mesh.uvs[e.v[1]]);
     sample(p, uv);

@@ -7,6 +7,7 @@
 
 #include "render/bspline.h"
 #include "render/camera.h"
+#include "render/raster.h"
 #include "render/surface_mesh.h"
 
 namespace penrelief {
@@ -20,8 +21,9 @@ struct TessellationError {
   double meanPx = 0.0;
   size_t samples = 0;
 };
+// With `seen` (a raster with facet ids), only facets seen in it count.
 TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplineSurface& surface,
-                                           const Camera& camera);
+                                           const Camera& camera, const DepthRaster* seen = nullptr);
 
 // Edge directions on the ground plane, folded to [0, 180) degrees from east,
 // in 12 bins of 15 degrees.

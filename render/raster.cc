@@ -72,25 +72,35 @@ class Rasterizer {
       if (!owns) C[e] -= 1;
     }
     const int64_t px0 = static_cast<int64_t>(x0) * S + H;
+    const int64_t stepX[3] = {A[0] * S, A[1] * S, A[2] * S};
+    const int64_t stepY[3] = {B[0] * S, B[1] * S, B[2] * S};
+    int64_t r0 = A[0] * px0 + B[0] * (static_cast<int64_t>(y0) * S + H) + C[0];
+    int64_t r1 = A[1] * px0 + B[1] * (static_cast<int64_t>(y0) * S + H) + C[1];
+    int64_t r2 = A[2] * px0 + B[2] * (static_cast<int64_t>(y0) * S + H) + C[2];
+    // 1/depth steps by plane.a per sample along a row.
+    double wRow = plane.At(x0 + 0.5, y0 + 0.5);
+    float* depthRow = &r_.invDepth[r_.Index(x0, y0)];
     for (int y = y0; y <= y1; ++y) {
-      const int64_t py = static_cast<int64_t>(y) * S + H;
-      int64_t e0 = A[0] * px0 + B[0] * py + C[0];
-      int64_t e1 = A[1] * px0 + B[1] * py + C[1];
-      int64_t e2 = A[2] * px0 + B[2] * py + C[2];
-      const double sy = y + 0.5;
-      for (int x = x0; x <= x1; ++x) {
+      int64_t e0 = r0, e1 = r1, e2 = r2;
+      double w = wRow;
+      for (int x = 0; x <= x1 - x0; ++x) {
         if ((e0 | e1 | e2) >= 0) {
-          size_t k = r_.Index(x, y);
-          float w = static_cast<float>(plane.At(x + 0.5, sy));
-          if (w > r_.invDepth[k]) {
-            r_.invDepth[k] = w;
-            if (ids_) r_.facet[k] = facet;
+          const float wf = static_cast<float>(w);
+          if (wf > depthRow[x]) {
+            depthRow[x] = wf;
+            if (ids_) r_.facet[r_.Index(x0 + x, y)] = facet;
           }
         }
-        e0 += A[0] * S;
-        e1 += A[1] * S;
-        e2 += A[2] * S;
+        e0 += stepX[0];
+        e1 += stepX[1];
+        e2 += stepX[2];
+        w += plane.a;
       }
+      r0 += stepY[0];
+      r1 += stepY[1];
+      r2 += stepY[2];
+      wRow += plane.b;
+      depthRow += r_.width;
     }
   }
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include "core/timer.h"
+#include "render/raster.h"
 
 namespace penrelief {
 namespace {
@@ -15,6 +17,10 @@ constexpr uint32_t kNone = UINT32_MAX;
 // it keeps the error bound but not the facet-size target, so it is coarse.
 constexpr double kBackFacingCos = 0.05;
 constexpr double kBackFacingEdgeFactor = 4.0;
+// Occlusion: blocks of this many pixels per side (even), and the factor on the
+// control-net bound of how far the surface dips below its sample facets.
+constexpr int kOccluderBlock = 4;
+constexpr double kOccluderSafety = 2.0;
 // A quad's diagonal is overruled when its smaller facet has less than this
 // share of the other diagonal's smaller facet.
 constexpr double kSliver = 0.25;
@@ -50,16 +56,24 @@ glm::dvec2 ProjectClamped(const Camera& cam, const glm::dvec3& p) {
           cam.height() / 2.0 - cam.focalPx() * glm::dot(d, cam.up()) / z};
 }
 
-// Subdivision counts for patch (pu, pv): enough sub-cells for the projected
-// area at the target facet size, shaped to the projected aspect, with edges no
-// longer than maxEdgePx, and fine enough that the screen-space curvature
-// (second differences of a 3 x 3 sample) keeps linear interpolation within
-// maxErrorPx. Back-facing patches only need the error bound. Culled (zero counts) when the control
-// hull lies wholly outside one frustum plane: the convex hull property guarantees the patch does
-// too.
-PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
-                    const std::array<Plane, 5>& planes, int pu, int pv, const Budget& budget,
-                    bool* capped) {
+// What planning needs to know of one patch, from its control hull and a 3 x 3
+// sample of the surface.
+struct PatchMeasure {
+  bool culled = true;   // the control hull lies wholly outside one frustum plane
+  bool coarse = false;  // back-facing or hidden: keep the error bound only
+  double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
+  std::array<glm::dvec3, 9>
+      samples{};      // surface points at (pu + a / 2, pv + b / 2), index b * 3 + a
+  double zBelow = 0;  // the surface lies above the sample facets lowered by this (world m)
+};
+
+// Measures patch (pu, pv): culled when its control hull lies wholly outside one
+// frustum plane (the convex hull property guarantees the patch does too);
+// back-facing when all its samples face away from the eye; and its projected
+// extent, area and screen-space curvature (second differences of the samples).
+PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
+                          const std::array<Plane, 5>& planes, int pu, int pv) {
+  PatchMeasure m;
   std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
   for (const Plane& plane : planes) {
     bool allOutside = true;
@@ -68,45 +82,71 @@ PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
         allOutside = false;
         break;
       }
-    if (allOutside) return {};
+    if (allOutside) return m;
   }
+  m.culled = false;
   glm::dvec2 s[3][3];
   bool backFacing = true;
   for (int b = 0; b < 3; ++b)
     for (int a = 0; a < 3; ++a) {
       SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
+      m.samples[b * 3 + a] = sp.p;
       s[a][b] = ProjectClamped(cam, sp.p);
       glm::dvec3 toEye = cam.eye() - sp.p;
       double len = glm::length(toEye);
       if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
     }
-
-  double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0;
+  m.coarse = backFacing;
   for (int k = 0; k < 3; ++k) {
-    lenU = std::max(lenU, glm::length(s[1][k] - s[0][k]) + glm::length(s[2][k] - s[1][k]));
-    lenV = std::max(lenV, glm::length(s[k][1] - s[k][0]) + glm::length(s[k][2] - s[k][1]));
-    muu = std::max(muu, 4.0 * glm::length(s[0][k] - 2.0 * s[1][k] + s[2][k]));
-    mvv = std::max(mvv, 4.0 * glm::length(s[k][0] - 2.0 * s[k][1] + s[k][2]));
+    m.lenU = std::max(m.lenU, glm::length(s[1][k] - s[0][k]) + glm::length(s[2][k] - s[1][k]));
+    m.lenV = std::max(m.lenV, glm::length(s[k][1] - s[k][0]) + glm::length(s[k][2] - s[k][1]));
+    m.muu = std::max(m.muu, 4.0 * glm::length(s[0][k] - 2.0 * s[1][k] + s[2][k]));
+    m.mvv = std::max(m.mvv, 4.0 * glm::length(s[k][0] - 2.0 * s[k][1] + s[k][2]));
   }
-  double muv = glm::length(s[2][2] - s[2][0] - s[0][2] + s[0][0]);
+  m.muv = glm::length(s[2][2] - s[2][0] - s[0][2] + s[0][0]);
   for (int b = 0; b < 2; ++b)
     for (int a = 0; a < 2; ++a) {
       glm::dvec2 d1 = s[a + 1][b + 1] - s[a][b], d2 = s[a][b + 1] - s[a + 1][b];
-      area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+      m.area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
     }
+  // Second differences of the control heights bound z's second derivatives
+  // (for uniform knots exactly; kOccluderSafety covers the clamped ends), and
+  // with them how far the surface can dip below facets through the samples.
+  double duu = 0, dvv = 0, duv = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 1; c < 3; ++c) {
+      duu = std::max(
+          duu, std::abs(hull[r * 4 + c - 1].z - 2 * hull[r * 4 + c].z + hull[r * 4 + c + 1].z));
+      dvv = std::max(
+          dvv, std::abs(hull[(c - 1) * 4 + r].z - 2 * hull[c * 4 + r].z + hull[(c + 1) * 4 + r].z));
+    }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      duv = std::max(duv, std::abs(hull[(r + 1) * 4 + c + 1].z - hull[(r + 1) * 4 + c].z -
+                                   hull[r * 4 + c + 1].z + hull[r * 4 + c].z));
+  m.zBelow = kOccluderSafety * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv);
+  return m;
+}
 
+// Subdivision counts from a measure: enough sub-cells for the projected area
+// at the target facet size, shaped to the projected aspect, with edges no
+// longer than maxEdgePx, and fine enough that the screen-space curvature keeps
+// linear interpolation within maxErrorPx. Coarse (back-facing or hidden)
+// patches only need the error bound.
+PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* capped) {
+  if (m.culled) return {};
   double nu = 1.0, nv = 1.0;
-  double cells = area / budget.cellAreaPx;
-  const double maxEdge = backFacing ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
-  if (!backFacing && lenU > 1e-9 && lenV > 1e-9 && cells > 0.0) {
-    double aspect = lenU / lenV;
+  double cells = m.area / budget.cellAreaPx;
+  const double maxEdge = m.coarse ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
+  if (!m.coarse && m.lenU > 1e-9 && m.lenV > 1e-9 && cells > 0.0) {
+    double aspect = m.lenU / m.lenV;
     nu = std::sqrt(cells * aspect);
     nv = std::sqrt(cells / aspect);
   }
-  nu = std::max({nu, lenU / maxEdge, 1.0});
-  nv = std::max({nv, lenV / maxEdge, 1.0});
+  nu = std::max({nu, m.lenU / maxEdge, 1.0});
+  nv = std::max({nv, m.lenV / maxEdge, 1.0});
   double hu = budget.jitterGrowth / nu, hv = budget.jitterGrowth / nv;
-  double err = (muu * hu * hu + 2.0 * muv * hu * hv + mvv * hv * hv) / 8.0;
+  double err = (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
   if (err > budget.maxErrorPx * kErrorSafety) {
     double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
     nu *= k;
@@ -118,6 +158,84 @@ PatchPlan PlanPatch(const BSplineSurface& surface, const Camera& cam,
   plan.nu = static_cast<int>(std::ceil(std::min(nu, cap) - 1e-9));
   plan.nv = static_cast<int>(std::ceil(std::min(nv, cap) - 1e-9));
   return plan;
+}
+
+// Marks front-facing patches that nearer terrain hides as coarse. The
+// occluder is every unculled patch's sample facets lowered by its zBelow, so
+// it lies under the true surface and hides nothing the surface does not (a
+// ray from above that passes under it passes under the surface). It is
+// rasterized at half the image resolution and reduced to blocks of 4 x 4
+// pixels holding their farthest sample, empty if any sample misses; a patch is hidden when every
+// block under its control hull's screen box holds an occluder nearer than the hull's nearest point.
+// Returns the number of patches marked.
+int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
+                 const Camera& cam) {
+  SurfaceMesh occluder;
+  for (const PatchMeasure& m : measures) {
+    if (m.culled) continue;
+    uint32_t base = static_cast<uint32_t>(occluder.positions.size());
+    for (const glm::dvec3& p : m.samples)
+      occluder.positions.push_back(p - glm::dvec3(0, 0, m.zBelow));
+    for (uint32_t b = 0; b < 2; ++b)
+      for (uint32_t a = 0; a < 2; ++a) {
+        uint32_t i = base + b * 3 + a;
+        occluder.triangles.push_back({i, i + 1, i + 4});
+        occluder.triangles.push_back({i, i + 4, i + 3});
+      }
+  }
+  // Rasterize at half resolution (the same frustum), one sample per 2 x 2 pixels.
+  ViewParams half = cam.params();
+  half.widthPx = std::max(1, half.widthPx / 2);
+  half.heightPx = std::max(1, half.heightPx / 2);
+  const Camera halfCam(half, cam.originXY());
+  DepthRaster r = RasterizeDepth(occluder, halfCam, 1);
+  const int samplesPerBlock = kOccluderBlock / 2;
+  const double pxToSample = static_cast<double>(half.widthPx) / cam.width();
+  const int bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
+  const int bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
+  std::vector<float> farthest(static_cast<size_t>(bw) * bh, std::numeric_limits<float>::max());
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      float& f = farthest[static_cast<size_t>(y / samplesPerBlock) * bw + x / samplesPerBlock];
+      f = std::min(f, r.invDepth[r.Index(x, y)]);
+    }
+  int marked = 0;
+  for (size_t k = 0; k < measures.size(); ++k) {
+    PatchMeasure& m = measures[k];
+    if (m.culled || m.coarse) continue;
+    std::array<glm::dvec3, 16> hull =
+        surface.PatchHull(static_cast<int>(k % static_cast<size_t>(PU)),
+                          static_cast<int>(k / static_cast<size_t>(PU)));
+    double nearest = std::numeric_limits<double>::infinity();
+    Box2 box;
+    bool usable = true;
+    for (const glm::dvec3& p : hull) {
+      ScreenPoint sp = cam.Project(p);
+      if (!(sp.depth > cam.nearM())) {
+        usable = false;
+        break;
+      }
+      nearest = std::min(nearest, sp.depth);
+      box.Extend(sp.px);
+    }
+    if (!usable) continue;
+    auto block = [&](double px) {
+      return static_cast<int>(std::floor(px * pxToSample)) / samplesPerBlock;
+    };
+    int x0 = std::max(0, block(box.min.x)), y0 = std::max(0, block(box.min.y));
+    int x1 = std::min(bw - 1, block(box.max.x)), y1 = std::min(bh - 1, block(box.max.y));
+    if (x0 > x1 || y0 > y1) continue;
+    const double need = (1.0 + 1e-6) / nearest;  // occluder inverse depth must exceed this
+    bool hidden = true;
+    for (int y = y0; y <= y1 && hidden; ++y)
+      for (int x = x0; x <= x1 && hidden; ++x)
+        hidden = farthest[static_cast<size_t>(y) * bw + x] > need;
+    if (hidden) {
+      m.coarse = true;
+      ++marked;
+    }
+  }
+  return marked;
 }
 
 // Deterministic hash of a key to two values in [-1, 1), for sample jitter.
@@ -261,17 +379,22 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   budget.maxSubdivisions = params.maxSubdivisions;
   budget.jitterGrowth = 1.0 + 2.0 * params.jitter;
 
-  // 1. Plan each patch.
+  // 1. Measure each patch, mark what nearer terrain hides, then plan.
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
-  std::vector<PatchPlan> plans(static_cast<size_t>(PU) * PV);
+  std::vector<PatchMeasure> measures(static_cast<size_t>(PU) * PV);
   for (int pv = 0; pv < PV; ++pv)
-    for (int pu = 0; pu < PU; ++pu) {
-      bool capped = false;
-      PatchPlan& plan = plans[static_cast<size_t>(pv) * PU + pu];
-      plan = PlanPatch(surface, camera, planes, pu, pv, budget, &capped);
-      if (plan.nu == 0) ++stats.patchesCulled;
-      if (capped) ++stats.patchesCapped;
-    }
+    for (int pu = 0; pu < PU; ++pu)
+      measures[static_cast<size_t>(pv) * PU + pu] = MeasurePatch(surface, camera, planes, pu, pv);
+  if (params.occlusionCulling) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera);
+  std::vector<PatchPlan> plans(measures.size());
+  for (size_t k = 0; k < measures.size(); ++k) {
+    bool capped = false;
+    plans[k] = PlanFromMeasure(measures[k], budget, &capped);
+    if (plans[k].nu == 0) ++stats.patchesCulled;
+    if (capped) ++stats.patchesCapped;
+  }
+  measures.clear();
+  measures.shrink_to_fit();
   auto planAt = [&](int pu, int pv) -> PatchPlan {
     if (pu < 0 || pv < 0 || pu >= PU || pv >= PV) return {};
     return plans[static_cast<size_t>(pv) * PU + pu];

@@ -41,6 +41,9 @@ struct TessellationParams {
   // facet edges point every way rather than along 8 grid directions, which
   // steepest-descent drainage would otherwise snap to. 0 gives regular grids.
   double jitter = 0.3;
+  // Patches that nearer terrain hides get only the error bound, like
+  // back-facing ones (see MarkOccluded in tessellate.cc).
+  bool occlusionCulling = true;
   Topology topology = Topology::Grid;
 };
 
@@ -48,6 +51,7 @@ struct TessellationStats {
   int patches = 0;                   // knot-span patches in the surface
   int patchesCulled = 0;             // outside the frustum or behind the camera
   int patchesCapped = 0;             // would have needed more than maxSubdivisions
+  int patchesOccluded = 0;           // front-facing but hidden by nearer terrain, kept coarse
   size_t verticesSampled = 0;        // surface evaluations for the mesh
   size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped
   double tessellationSeconds = 0.0;  // planning and sampling

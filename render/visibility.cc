@@ -6,7 +6,7 @@
 namespace penrelief {
 namespace {
 
-constexpr double kStepSamples = 0.5;  // visibility is tested every half mask sample
+constexpr double kStepSamples = 1.0;  // visibility is tested every mask sample
 constexpr int kBisections = 5;
 
 }  // namespace
@@ -92,7 +92,7 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
         if (!inFront) return mask.Visible(a + (b - a) * u);
         return mask.VisibleAt(pa.px + (pb.px - pa.px) * u, ia + (ib - ia) * u);
       };
-      // Enough samples that consecutive ones are half a mask sample apart on screen.
+      // Enough samples that consecutive ones are one mask sample apart on screen.
       double lenPx = inFront ? glm::length(pb.px - pa.px)
                              : static_cast<double>(camera.width() + camera.height());
       int n = std::max(1, static_cast<int>(std::ceil(lenPx * ss / kStepSamples)));

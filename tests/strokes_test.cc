@@ -290,6 +290,18 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
   }
 }
 
+TEST(Strokes, SvgNumbersAreShortAndRounded) {
+  StrokeSet set;
+  set.pageWidthMm = 100;
+  set.pageHeightMm = 50.25;
+  set.Add(StrokeClass::FormLine, {glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)},
+          {1.0f, 1.0f, 1.0f}, {{12.34, 100.0}, {-0.0004, 0.0005}, {-1.05, 7.1236}});
+  std::string svg = EncodeSvg(set, {});
+  EXPECT_NE(svg.find("viewBox=\"0 0 100 50.25\""), std::string::npos) << svg;
+  EXPECT_NE(svg.find("points=\"12.34,100 0,0.001 -1.05,7.124\""), std::string::npos) << svg;
+  EXPECT_NE(svg.find("stroke-width=\"0.3528\""), std::string::npos) << svg;
+}
+
 TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
   BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
     return 100 + 80 * std::sin(x / 150) * std::cos(y / 170);

@@ -223,6 +223,44 @@ TEST(Tessellate, FacetsTileTheGroundExactlyOnce) {
   }
 }
 
+TEST(Tessellate, OcclusionCoarsensOnlyWhatNearerTerrainHides) {
+  // A low ridge close by hides most of a broad hill behind it.
+  auto f = [](double x, double y) {
+    double ridge = 250.0 * std::exp(-(y - 600) * (y - 600) / (2 * 120.0 * 120.0));
+    double hill = 400.0 * std::exp(-((x - 1000) * (x - 1000) + (y - 1600) * (y - 1600)) /
+                                   (2 * 350.0 * 350.0));
+    return ridge + hill;
+  };
+  BSplineSurface s = test::SurfaceOf(81, 91, 25.0, f);
+  ViewParams v = Oblique();
+  v.eastingM = 1000;
+  v.northingM = -300;
+  v.elevationM = 200;
+  v.azimuthDeg = 0;
+  v.altitudeDeg = 2;
+  v.fovDeg = 50;
+  Camera cam(v, {0, 0});
+  TessellationParams on, off;
+  off.occlusionCulling = false;
+  TessellationStats stOn, stOff;
+  SurfaceMesh a = Tessellate(s, cam, on, &stOn), b = Tessellate(s, cam, off, &stOff);
+  EXPECT_GT(stOn.patchesOccluded, 100);
+  EXPECT_EQ(stOff.patchesOccluded, 0);
+  EXPECT_LT(a.FacetCount(), b.FacetCount() * 8 / 10);
+  // What the camera sees keeps its full density: the same screen error bound
+  // on seen facets, and the same seen area.
+  DepthRaster ra = RasterizeDepth(a, cam, 1, true), rb = RasterizeDepth(b, cam, 1, true);
+  EXPECT_LT(MeasureTessellationError(a, s, cam, &ra).maxPx, on.maxErrorPx);
+  EXPECT_EQ(CoveredPixels(ra), CoveredPixels(rb));
+  size_t seenA = 0, seenB = 0;
+  std::set<uint32_t> facetsA(ra.facet.begin(), ra.facet.end()),
+      facetsB(rb.facet.begin(), rb.facet.end());
+  seenA = facetsA.size();
+  seenB = facetsB.size();
+  EXPECT_NEAR(static_cast<double>(seenA), static_cast<double>(seenB),
+              0.02 * static_cast<double>(seenB));
+}
+
 TEST(Tessellate, DelaunayTopologyIsAValidTin) {
   BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
   Camera cam(Oblique(), {0, 0});
