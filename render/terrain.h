@@ -20,7 +20,7 @@ struct GridParams {
   int marginCells = 4;            // grid cells added around what the view sees
   std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
   double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
-  int maxNodes = 16'000'000;      // refuse grids larger than this
+  int maxNodes = 4'000'000;       // refuse grids larger than this (2000 x 2000 nodes)
 };
 
 // Which nodes of the global lattice (multiples of the spacing in CRS metres)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "core/error.h"
 #include "core/timer.h"
 #include "render/raster.h"
 
@@ -17,6 +18,8 @@ constexpr uint32_t kNone = UINT32_MAX;
 // it keeps the error bound but not the facet-size target, so it is coarse.
 constexpr double kBackFacingCos = 0.05;
 constexpr double kBackFacingEdgeFactor = 4.0;
+// Meshes larger than this are refused (indices are 32-bit; memory ~150 B a vertex).
+constexpr size_t kMaxVertices = 120'000'000;
 // Occlusion: blocks of this many pixels per side (even), and the factor on the
 // control-net bound of how far the surface dips below its sample facets.
 constexpr int kOccluderBlock = 4;
@@ -62,17 +65,30 @@ struct PatchMeasure {
   bool culled = true;   // the control hull lies wholly outside one frustum plane
   bool coarse = false;  // back-facing or hidden: keep the error bound only
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
-  std::array<glm::dvec3, 9>
-      samples{};      // surface points at (pu + a / 2, pv + b / 2), index b * 3 + a
-  double zBelow = 0;  // the surface lies above the sample facets lowered by this (world m)
 };
+
+// The occluder's share of one patch: its 3 x 3 sample facets, lowered so the
+// surface lies above them (see MarkOccluded).
+void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,
+                       SurfaceMesh& occluder) {
+  uint32_t base = static_cast<uint32_t>(occluder.positions.size());
+  for (const glm::dvec3& p : samples) occluder.positions.push_back(p - glm::dvec3(0, 0, zBelow));
+  for (uint32_t b = 0; b < 2; ++b)
+    for (uint32_t a = 0; a < 2; ++a) {
+      uint32_t i = base + b * 3 + a;
+      occluder.triangles.push_back({i, i + 1, i + 4});
+      occluder.triangles.push_back({i, i + 4, i + 3});
+    }
+}
 
 // Measures patch (pu, pv): culled when its control hull lies wholly outside one
 // frustum plane (the convex hull property guarantees the patch does too);
 // back-facing when all its samples face away from the eye; and its projected
 // extent, area and screen-space curvature (second differences of the samples).
+// Appends the patch's occluder facets when `occluder` is given.
 PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
-                          const std::array<Plane, 5>& planes, int pu, int pv) {
+                          const std::array<Plane, 5>& planes, int pu, int pv,
+                          SurfaceMesh* occluder) {
   PatchMeasure m;
   std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
   for (const Plane& plane : planes) {
@@ -86,11 +102,12 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
   }
   m.culled = false;
   glm::dvec2 s[3][3];
+  std::array<glm::dvec3, 9> samples;
   bool backFacing = true;
   for (int b = 0; b < 3; ++b)
     for (int a = 0; a < 3; ++a) {
       SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
-      m.samples[b * 3 + a] = sp.p;
+      samples[b * 3 + a] = sp.p;
       s[a][b] = ProjectClamped(cam, sp.p);
       glm::dvec3 toEye = cam.eye() - sp.p;
       double len = glm::length(toEye);
@@ -124,7 +141,9 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
     for (int c = 0; c < 3; ++c)
       duv = std::max(duv, std::abs(hull[(r + 1) * 4 + c + 1].z - hull[(r + 1) * 4 + c].z -
                                    hull[r * 4 + c + 1].z + hull[r * 4 + c].z));
-  m.zBelow = kOccluderSafety * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv);
+  if (occluder)
+    AddOccluderFacets(samples, kOccluderSafety * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv),
+                      *occluder);
   return m;
 }
 
@@ -169,20 +188,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
 // block under its control hull's screen box holds an occluder nearer than the hull's nearest point.
 // Returns the number of patches marked.
 int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
-                 const Camera& cam) {
-  SurfaceMesh occluder;
-  for (const PatchMeasure& m : measures) {
-    if (m.culled) continue;
-    uint32_t base = static_cast<uint32_t>(occluder.positions.size());
-    for (const glm::dvec3& p : m.samples)
-      occluder.positions.push_back(p - glm::dvec3(0, 0, m.zBelow));
-    for (uint32_t b = 0; b < 2; ++b)
-      for (uint32_t a = 0; a < 2; ++a) {
-        uint32_t i = base + b * 3 + a;
-        occluder.triangles.push_back({i, i + 1, i + 4});
-        occluder.triangles.push_back({i, i + 4, i + 3});
-      }
-  }
+                 const Camera& cam, const SurfaceMesh& occluder) {
   // Rasterize at half resolution (the same frustum), one sample per 2 x 2 pixels.
   ViewParams half = cam.params();
   half.widthPx = std::max(1, half.widthPx / 2);
@@ -190,7 +196,6 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
   const Camera halfCam(half, cam.originXY());
   DepthRaster r = RasterizeDepth(occluder, halfCam, 1);
   const int samplesPerBlock = kOccluderBlock / 2;
-  const double pxToSample = static_cast<double>(half.widthPx) / cam.width();
   const int bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
   const int bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
   std::vector<float> farthest(static_cast<size_t>(bw) * bh, std::numeric_limits<float>::max());
@@ -210,7 +215,7 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
     Box2 box;
     bool usable = true;
     for (const glm::dvec3& p : hull) {
-      ScreenPoint sp = cam.Project(p);
+      ScreenPoint sp = halfCam.Project(p);
       if (!(sp.depth > cam.nearM())) {
         usable = false;
         break;
@@ -218,12 +223,12 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
       nearest = std::min(nearest, sp.depth);
       box.Extend(sp.px);
     }
-    if (!usable) continue;
-    auto block = [&](double px) {
-      return static_cast<int>(std::floor(px * pxToSample)) / samplesPerBlock;
+    if (!usable) continue;  // The blocks under the hull's box, and one more all round for safety.
+    auto block = [&](double sample) {
+      return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / samplesPerBlock;
     };
-    int x0 = std::max(0, block(box.min.x)), y0 = std::max(0, block(box.min.y));
-    int x1 = std::min(bw - 1, block(box.max.x)), y1 = std::min(bh - 1, block(box.max.y));
+    int x0 = std::max(0, block(box.min.x) - 1), y0 = std::max(0, block(box.min.y) - 1);
+    int x1 = std::min(bw - 1, block(box.max.x) + 1), y1 = std::min(bh - 1, block(box.max.y) + 1);
     if (x0 > x1 || y0 > y1) continue;
     const double need = (1.0 + 1e-6) / nearest;  // occluder inverse depth must exceed this
     bool hidden = true;
@@ -270,10 +275,41 @@ class MeshBuilder {
     return static_cast<uint32_t>(mesh_.positions.size() - 1);
   }
 
+  // Moves vertex `id` to a new surface point.
+  void Set(uint32_t id, const SurfacePoint& sp, double u, double v) {
+    mesh_.positions[id] = sp.p;
+    mesh_.normals[id] = glm::vec3(sp.normal);
+    mesh_.uvs[id] = {u, v};
+  }
+
+  // True when the facets from `first` on cover the patch outline (its four
+  // sides, each from its low to its high end) exactly once on the ground:
+  // their areas sum to the outline's, which any overlap exceeds.
+  bool TilesOutline(size_t first, const std::vector<uint32_t>& south,
+                    const std::vector<uint32_t>& east, const std::vector<uint32_t>& north,
+                    const std::vector<uint32_t>& west) const {
+    double facets = 0.0;
+    for (size_t f = first; f < mesh_.triangles.size(); ++f) {
+      const auto& t = mesh_.triangles[f];
+      facets += std::abs(GroundArea(t[0], t[1], t[2]));
+    }
+    // Shoelace over the outline, counter-clockwise: south, east, north back, west back.
+    std::vector<uint32_t> ring(south.begin(), south.end() - 1);
+    ring.insert(ring.end(), east.begin(), east.end() - 1);
+    ring.insert(ring.end(), north.rbegin(), north.rend() - 1);
+    ring.insert(ring.end(), west.rbegin(), west.rend() - 1);
+    double outline = 0.0;
+    for (size_t i = 0; i < ring.size(); ++i) {
+      const glm::dvec3 &a = mesh_.positions[ring[i]],
+                       &b = mesh_.positions[ring[(i + 1) % ring.size()]];
+      outline += a.x * b.y - a.y * b.x;
+    }
+    return std::abs(facets - outline) <= 1e-9 * std::abs(outline);
+  }
+
   // Emits a facet counter-clockwise seen from above.
   void Tri(uint32_t a, uint32_t b, uint32_t c) {
-    const glm::dvec3 &A = mesh_.positions[a], &B = mesh_.positions[b], &C = mesh_.positions[c];
-    if ((B.x - A.x) * (C.y - A.y) - (B.y - A.y) * (C.x - A.x) < 0) std::swap(b, c);
+    if (GroundArea(a, b, c) < 0) std::swap(b, c);
     mesh_.triangles.push_back({a, b, c});
   }
 
@@ -295,10 +331,7 @@ class MeshBuilder {
   // non-convex or make a diagonal cut a sliver; then the other one is taken.
   void Quad(uint32_t a, uint32_t b, uint32_t c, uint32_t d, int parity) {
     // Signed areas on the ground plane; callers pass quads in either winding.
-    auto area = [&](uint32_t p, uint32_t q, uint32_t r) {
-      const glm::dvec3 &P = mesh_.positions[p], &Q = mesh_.positions[q], &R = mesh_.positions[r];
-      return (Q.x - P.x) * (R.y - P.y) - (Q.y - P.y) * (R.x - P.x);
-    };
+    auto area = [&](uint32_t p, uint32_t q, uint32_t r) { return GroundArea(p, q, r); };
     const double winding = area(a, b, c) + area(a, c, d) > 0 ? 1.0 : -1.0;
     // The smaller facet of a split, or a negative value when a facet folds over.
     auto smaller = [&](double x, double y) { return std::min(x * winding, y * winding); };
@@ -322,14 +355,17 @@ class MeshBuilder {
     }
   }
 
-  // Triangulates the strip between a patch edge (outer, E + 1 points at
-  // parameters m / E) and the facing row of interior points (inner, K points
-  // at parameters (k + 1) / n). Where both sides step together the strip is a
-  // quad; elsewhere a fan absorbs the finer side's extra points.
-  void Zip(const std::vector<uint32_t>& outer, const std::vector<uint32_t>& inner, int n,
+  // Triangulates the strip between a patch edge (outer, its points in order)
+  // and the facing row of interior points (inner, in the same direction),
+  // merging the two rows by their actual coordinate along the edge (`axis` 0:
+  // u, 1: v), so every facet keeps its winding even with jittered points.
+  // Where both rows step together (unjittered grids) the strip is a quad;
+  // elsewhere fans absorb the finer side's extra points.
+  void Zip(const std::vector<uint32_t>& outer, const std::vector<uint32_t>& inner, int axis,
            int parity) {
     const long E = static_cast<long>(outer.size()) - 1;
     const long K = static_cast<long>(inner.size());
+    auto along = [&](uint32_t v) { return mesh_.uvs[v][axis]; };
     long m = 0, k = 0;
     while (m < E || k < K - 1) {
       if (m == E) {
@@ -339,13 +375,12 @@ class MeshBuilder {
         Tri(outer[m], outer[m + 1], inner[k]);
         ++m;
       } else {
-        // Compare (m + 1) / E with (k + 2) / n exactly.
-        long lhs = (m + 1) * n, rhs = (k + 2) * E;
-        if (lhs == rhs) {
+        double a = along(outer[m + 1]), b = along(inner[k + 1]);
+        if (std::abs(a - b) <= 1e-12) {
           Quad(outer[m], outer[m + 1], inner[k + 1], inner[k], parity + static_cast<int>(m));
           ++m;
           ++k;
-        } else if (lhs < rhs) {
+        } else if (a < b) {
           Tri(outer[m], outer[m + 1], inner[k]);
           ++m;
         } else {
@@ -354,6 +389,12 @@ class MeshBuilder {
         }
       }
     }
+  }
+
+  // Twice the signed area of triangle a b c on the ground plane.
+  double GroundArea(uint32_t a, uint32_t b, uint32_t c) const {
+    const glm::dvec3 &P = mesh_.positions[a], &Q = mesh_.positions[b], &R = mesh_.positions[c];
+    return (Q.x - P.x) * (R.y - P.y) - (Q.y - P.y) * (R.x - P.x);
   }
 
  private:
@@ -382,10 +423,14 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   // 1. Measure each patch, mark what nearer terrain hides, then plan.
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
   std::vector<PatchMeasure> measures(static_cast<size_t>(PU) * PV);
+  SurfaceMesh occluder;
+  SurfaceMesh* occ = params.occlusionCulling ? &occluder : nullptr;
   for (int pv = 0; pv < PV; ++pv)
     for (int pu = 0; pu < PU; ++pu)
-      measures[static_cast<size_t>(pv) * PU + pu] = MeasurePatch(surface, camera, planes, pu, pv);
-  if (params.occlusionCulling) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera);
+      measures[static_cast<size_t>(pv) * PU + pu] =
+          MeasurePatch(surface, camera, planes, pu, pv, occ);
+  if (occ) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, occluder);
+  occluder = SurfaceMesh();
   std::vector<PatchPlan> plans(measures.size());
   for (size_t k = 0; k < measures.size(); ++k) {
     bool capped = false;
@@ -431,6 +476,10 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   size_t estimate = 0;
   for (const PatchPlan& p : plans)
     if (p.nu) estimate += static_cast<size_t>(p.nu + 1) * (p.nv + 1);
+  if (estimate > kMaxVertices)
+    ThrowUsage("the tessellation would need " + std::to_string(estimate) + " vertices, more than " +
+               std::to_string(kMaxVertices) +
+               "; lower tessellation.facets_per_pixel or max_subdivisions, or the image size");
   mesh.positions.reserve(estimate);
   mesh.normals.reserve(estimate);
   mesh.uvs.reserve(estimate);
@@ -504,12 +553,20 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
       if (plan.nu >= 2 && plan.nv >= 2) {
         if (jitter > 0) {
-          // Jittered interior samples, each evaluated on its own.
+          // Jittered interior samples, each evaluated on its own. The offset is
+          // isotropic on the ground, a share of the shorter step, so rows of
+          // long thin cells do not tilt far enough to fold their zips.
+          const double step = jitter * std::min(1.0 / plan.nu, 1.0 / plan.nv);
           for (int l = 1; l < plan.nv; ++l)
             for (int k = 1; k < plan.nu; ++k) {
-              glm::dvec2 j = jitter * JitterOf(JitterKey(3, pi, static_cast<uint64_t>(k),
-                                                         static_cast<uint64_t>(l)));
-              double u = pu + (k + j.x) / plan.nu, v = pv + (l + j.y) / plan.nv;
+              // The four inner corners stay put: each is shared by two strips
+              // whose facets must stay on their own sides of it.
+              const bool corner = (k == 1 || k == plan.nu - 1) && (l == 1 || l == plan.nv - 1);
+              glm::dvec2 j = corner ? glm::dvec2(0.0)
+                                    : step * JitterOf(JitterKey(3, pi, static_cast<uint64_t>(k),
+                                                                static_cast<uint64_t>(l)));
+              double u = pu + static_cast<double>(k) / plan.nu + j.x;
+              double v = pv + static_cast<double>(l) / plan.nv + j.y;
               builder.Add(surface.Evaluate(u, v), u, v);
             }
         } else {
@@ -546,22 +603,41 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
         auto inner = [&](int k, int l) {
           return pvx.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1));
         };
-        for (int l = 1; l + 1 < nv; ++l)
-          for (int k = 1; k + 1 < nu; ++k)
-            builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
-                         parity + k + l);
-        row.clear();
-        for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
-        builder.Zip(pvx.south, row, nu, parity);
-        row.clear();
-        for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
-        builder.Zip(pvx.north, row, nu, parity + nv);
-        row.clear();
-        for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
-        builder.Zip(pvx.west, row, nv, parity);
-        row.clear();
-        for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
-        builder.Zip(pvx.east, row, nv, parity + nu);
+        auto connect = [&] {
+          for (int l = 1; l + 1 < nv; ++l)
+            for (int k = 1; k + 1 < nu; ++k)
+              builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
+                           parity + k + l);
+          row.clear();
+          for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
+          builder.Zip(pvx.south, row, 0, parity);
+          row.clear();
+          for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
+          builder.Zip(pvx.north, row, 0, parity + nv);
+          row.clear();
+          for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
+          builder.Zip(pvx.west, row, 1, parity);
+          row.clear();
+          for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
+          builder.Zip(pvx.east, row, 1, parity + nu);
+        };
+        const size_t firstFacet = mesh.triangles.size();
+        connect();
+        // Jitter can, rarely, fold a facet over its neighbour in a long thin
+        // strip. The patch's facets must tile its outline exactly once; when
+        // they do not, its interior goes back to the regular grid, which
+        // always tiles (its edges keep their jitter, which only slides along them).
+        if (jitter > 0 &&
+            !builder.TilesOutline(firstFacet, pvx.south, pvx.east, pvx.north, pvx.west)) {
+          mesh.triangles.resize(firstFacet);
+          for (int l = 1; l < nv; ++l)
+            for (int k = 1; k < nu; ++k) {
+              double u = pu + static_cast<double>(k) / nu, v = pv + static_cast<double>(l) / nv;
+              builder.Set(inner(k, l), surface.Evaluate(u, v), u, v);
+            }
+          connect();
+          ++stats.patchesUnjittered;
+        }
       }
   } else {
     BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);

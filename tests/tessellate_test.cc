@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 
 #include "render/mesh_metrics.h"
@@ -259,6 +260,37 @@ TEST(Tessellate, OcclusionCoarsensOnlyWhatNearerTerrainHides) {
   seenB = facetsB.size();
   EXPECT_NEAR(static_cast<double>(seenA), static_cast<double>(seenB),
               0.02 * static_cast<double>(seenB));
+}
+
+TEST(Tessellate, NoFacetsOverlapAcrossRandomViewsAndJitter) {
+  // Overlapping facets leave two same-direction half-edges on one vertex
+  // pair, which adjacency records as two edges. Seeded random views, with the
+  // default jitter and the largest allowed.
+  BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
+  std::mt19937 rng(20261213);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (int trial = 0; trial < 40; ++trial) {
+    ViewParams v;
+    v.eastingM = 100 + 2200 * U(rng);
+    v.northingM = -1500 + 2500 * U(rng);
+    v.elevationM = 350 + 1500 * U(rng);
+    v.azimuthDeg = 360 * U(rng);
+    v.altitudeDeg = -60 * U(rng);
+    v.fovDeg = 20 + 100 * U(rng);
+    v.widthPx = 400;
+    v.heightPx = 250;
+    Camera cam(v, {0, 0});
+    for (double jitter : {0.3, 0.45}) {
+      TessellationParams p;
+      p.jitter = jitter;
+      SurfaceMesh m = Tessellate(s, cam, p);
+      std::set<std::pair<uint32_t, uint32_t>> pairs;
+      size_t repeated = 0;
+      for (const MeshEdge& e : m.edges)
+        repeated += !pairs.insert({std::min(e.v[0], e.v[1]), std::max(e.v[0], e.v[1])}).second;
+      EXPECT_EQ(repeated, 0u) << "trial " << trial << ", jitter " << jitter;
+    }
+  }
 }
 
 TEST(Tessellate, DelaunayTopologyIsAValidTin) {
