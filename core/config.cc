@@ -78,7 +78,15 @@ std::string Range::Describe() const {
 }
 
 struct ConfigFile::Impl {
-  toml::table table;
+  std::vector<toml::table> layers;  // the file first, then what it extends, in order
+
+  // The node at a dotted key in the first layer that has it (nodes keep their
+  // file and line, since layers are never merged into copies).
+  toml::node_view<const toml::node> Find(std::string_view key) const {
+    for (const toml::table& t : layers)
+      if (auto node = t.at_path(key)) return node;
+    return {};
+  }
   std::set<std::string, std::less<>> asked;
 };
 
@@ -110,33 +118,25 @@ toml::table ParseTable(std::string_view text, const std::string& name) {
   }
 }
 
-// Lays `over` onto `base`: tables merge key by key, anything else replaces.
-void Overlay(toml::table& base, const toml::table& over) {
-  for (const auto& [k, node] : over) {
-    toml::table* sub = base[k].as_table();
-    if (sub && node.is_table()) {
-      Overlay(*sub, *node.as_table());
-    } else {
-      base.insert_or_assign(k, node);
-    }
-  }
-}
-
-toml::table LoadWithBases(const std::string& path, int depth) {
+// The file's table followed by those of the files it extends.
+void LoadWithBases(const std::string& path, int depth, std::vector<toml::table>& layers) {
   toml::table table = ParseTable(ReadConfigText(path), path);
   auto ext = table["extends"];
-  if (!ext) return table;
-  auto base = ext.value_exact<std::string>();
-  int line = static_cast<int>(ext.node()->source().begin.line);
-  if (!base) ThrowUsage(path + ":" + std::to_string(line) + ": extends must be a file name");
-  if (depth >= 8)
-    ThrowUsage(path + ":" + std::to_string(line) + ": extends nests too deep (a cycle?)");
+  std::optional<std::string> base;
+  int line = 0;
+  if (ext) {
+    base = ext.value_exact<std::string>();
+    line = static_cast<int>(ext.node()->source().begin.line);
+    if (!base) ThrowUsage(path + ":" + std::to_string(line) + ": extends must be a file name");
+    if (depth >= 8)
+      ThrowUsage(path + ":" + std::to_string(line) + ": extends nests too deep (a cycle?)");
+    table.erase("extends");
+  }
+  layers.push_back(std::move(table));
+  if (!base) return;
   std::filesystem::path p(*base);
   if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
-  toml::table merged = LoadWithBases(p.lexically_normal().string(), depth + 1);
-  table.erase("extends");
-  Overlay(merged, table);
-  return merged;
+  LoadWithBases(p.lexically_normal().string(), depth + 1, layers);
 }
 
 }  // namespace
@@ -144,23 +144,23 @@ toml::table LoadWithBases(const std::string& path, int depth) {
 ConfigFile ConfigFile::Load(const std::string& path) {
   ConfigFile cfg;
   cfg.path_ = path;
-  cfg.impl_->table = LoadWithBases(path, 0);
+  LoadWithBases(path, 0, cfg.impl_->layers);
   return cfg;
 }
 
 ConfigFile ConfigFile::Parse(std::string_view text, const std::string& name) {
   ConfigFile cfg;
   cfg.path_ = name;
-  cfg.impl_->table = ParseTable(text, name);
+  cfg.impl_->layers.push_back(ParseTable(text, name));
   return cfg;
 }
 
 bool ConfigFile::Has(std::string_view key) const {
-  return static_cast<bool>(impl_->table.at_path(key));
+  return static_cast<bool>(impl_->Find(key));
 }
 
 std::string ConfigFile::Where(std::string_view key) const {
-  auto node = std::as_const(impl_->table).at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return path_;
   const toml::source_region& src = node.node()->source();
   std::string file = src.path ? *src.path : path_;
@@ -173,7 +173,7 @@ void ConfigFile::Fail(std::string_view key, const std::string& message) const {
 
 std::optional<double> ConfigFile::Number(std::string_view key, Range range) {
   impl_->asked.emplace(key);
-  auto node = impl_->table.at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   double v;
   if (auto i = node.value_exact<int64_t>()) {
@@ -200,7 +200,7 @@ double ConfigFile::RequiredNumber(std::string_view key, Range range) {
 
 std::optional<long long> ConfigFile::Integer(std::string_view key, Range range) {
   impl_->asked.emplace(key);
-  auto node = impl_->table.at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   auto i = node.value_exact<int64_t>();
   if (!i) Fail(key, std::string("must be an integer, not ") + TypeName(*node.node()));
@@ -215,7 +215,7 @@ long long ConfigFile::Integer(std::string_view key, long long fallback, Range ra
 
 std::optional<std::string> ConfigFile::String(std::string_view key) {
   impl_->asked.emplace(key);
-  auto node = impl_->table.at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   auto s = node.value_exact<std::string>();
   if (!s) Fail(key, std::string("must be a string, not ") + TypeName(*node.node()));
@@ -237,14 +237,14 @@ std::optional<std::string> ConfigFile::Path(std::string_view key) {
   if (!s) return std::nullopt;
   std::filesystem::path p(*s);
   if (p.is_absolute()) return *s;
-  const toml::source_region& src = impl_->table.at_path(key).node()->source();
+  const toml::source_region& src = impl_->Find(key).node()->source();
   std::string file = src.path ? *src.path : path_;
   return (std::filesystem::path(file).parent_path() / p).lexically_normal().string();
 }
 
 bool ConfigFile::Bool(std::string_view key, bool fallback) {
   impl_->asked.emplace(key);
-  auto node = impl_->table.at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return fallback;
   auto b = node.value_exact<bool>();
   if (!b) Fail(key, std::string("must be true or false, not ") + TypeName(*node.node()));
@@ -266,7 +266,7 @@ std::string ConfigFile::Choice(std::string_view key, const std::string& fallback
 std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key, size_t count,
                                                            Range range) {
   impl_->asked.emplace(key);
-  auto node = impl_->table.at_path(key);
+  auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   const toml::array* arr = node.as_array();
   if (!arr) Fail(key, std::string("must be an array of numbers, not ") + TypeName(*node.node()));
@@ -291,40 +291,53 @@ std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key,
 }
 
 void ConfigFile::RejectUnknownKeys() const {
-  // Walk leaves in file order so the first unknown key reported is the first in the file.
+  // Walk leaves in load order and file order, so the first unknown key
+  // reported is the first one a reader of the files meets.
   struct Leaf {
     std::string key;
     std::string file;
     int line;
   };
   std::vector<Leaf> unknown;
+  auto where = [&](const toml::node& node) {
+    const toml::source_region& src = node.source();
+    return std::pair{src.path ? *src.path : path_, static_cast<int>(src.begin.line)};
+  };
   auto walk = [&](auto&& self, const toml::table& table, const std::string& prefix) -> void {
     for (const auto& [k, node] : table) {
+      if (k.str().find('.') != std::string_view::npos) {
+        auto [file, line] = where(node);
+        ThrowUsage(file + ":" + std::to_string(line) + ": key \"" + std::string(k.str()) +
+                   "\" has a dot inside its quotes; write it as a dotted key or a table");
+      }
       std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
       if (const toml::table* sub = node.as_table()) {
         self(self, *sub, key);
       } else if (!impl_->asked.count(key)) {
-        const toml::source_region& src = node.source();
-        unknown.push_back({key, src.path ? *src.path : path_, static_cast<int>(src.begin.line)});
+        auto [file, line] = where(node);
+        unknown.push_back({key, file, line});
       }
     }
   };
-  walk(walk, impl_->table, "");
+  for (const toml::table& layer : impl_->layers) {
+    size_t before = unknown.size();
+    walk(walk, layer, "");
+    std::stable_sort(unknown.begin() + static_cast<long>(before), unknown.end(),
+                     [](const Leaf& a, const Leaf& b) { return a.line < b.line; });
+  }
   if (unknown.empty()) return;
-  auto first = std::min_element(unknown.begin(), unknown.end(), [](const Leaf& a, const Leaf& b) {
-    return a.file != b.file ? a.file < b.file : a.line < b.line;
-  });
+  const Leaf& first = unknown.front();
   std::string best;
   size_t bestDist = 4;
   for (const std::string& known : impl_->asked) {
-    size_t d = EditDistance(first->key, known);
+    size_t d = EditDistance(first.key, known);
     if (d < bestDist) {
       bestDist = d;
       best = known;
     }
   }
   std::string msg =
-      path_ + ":" + std::to_string(first->line) + ": unknown key '" + first->key + "'";
+      first.file + ":" + std::to_string(first.line) + ": unknown key '" + first.key + "'";
   if (!best.empty()) msg += " (did you mean '" + best + "'?)";
   ThrowUsage(msg);
 }

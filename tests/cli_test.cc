@@ -148,7 +148,7 @@ TEST(CliBadInput, StyleOutOfRange) {
     test::RunResult r = RunPenrelief({"render", scene, "-o", out});
     EXPECT_EQ(r.exitCode, 2) << r.err;
     EXPECT_NE(r.err.find(c.key), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("s.toml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("s.toml:3: " + std::string(c.key)), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(test::FileExists(out));
   }

@@ -4,6 +4,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "core/json.h"
+#include "tests/test_util.h"
 
 namespace penrelief {
 namespace {
@@ -54,6 +55,28 @@ TEST(Config, WrongTypeAndBadSyntaxAreErrors) {
       std::string::npos);
   EXPECT_NE(ErrorOf([] { ConfigFile::Load("/nonexistent/scene.toml"); }).find("no such file"),
             std::string::npos);
+}
+
+TEST(Config, ExtendsLaysAFileOverItsBaseAndKeepsEachKeysFileAndLine) {
+  test::ScratchDir dir;
+  std::string base =
+      dir.Write("base.toml",
+                "[view]\nfov_deg = 30\nazimuth_deg = 10\n\n[style]\nslope_weight = 2\ntypo = 1\n");
+  std::string child = dir.Write("child.toml", "extends = \"base.toml\"\n\n[view]\nfov_deg = 181\n");
+  ConfigFile c = ConfigFile::Load(child);
+  // The child's value wins and is reported at the child's line.
+  std::string msg = ErrorOf([&] { c.Number("view.fov_deg", 18, Range::Open(0, 180)); });
+  EXPECT_NE(msg.find(child + ":4: view.fov_deg"), std::string::npos) << msg;
+  // Values the child leaves alone come from the base, with the base's line.
+  EXPECT_EQ(c.Number("view.azimuth_deg", 0, Range::Any()), 10.0);
+  msg = ErrorOf([&] { c.Number("style.slope_weight", 0.4, Range::Closed(0, 1)); });
+  EXPECT_NE(msg.find(base + ":6: style.slope_weight"), std::string::npos) << msg;
+  msg = ErrorOf([&] { c.RejectUnknownKeys(); });
+  EXPECT_NE(msg.find(base + ":7: unknown key 'style.typo'"), std::string::npos) << msg;
+  // A key with a dot inside its quotes is refused rather than silently ignored.
+  ConfigFile q = ConfigFile::Parse("\"view.width_px\" = 10\n", "q.toml");
+  q.Integer("view.width_px", 1600, Range::Any());
+  EXPECT_NE(ErrorOf([&] { q.RejectUnknownKeys(); }).find("q.toml:1"), std::string::npos);
 }
 
 TEST(Json, WritesDeterministicFixedPrecision) {
