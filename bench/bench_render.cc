@@ -161,7 +161,7 @@ void BenchFigures(const Options& opt) {
         double run = glm::length(glm::dvec2(b - a));
         if (run <= 0) continue;
         double slope = std::atan2(a.z - b.z, run) * kDeg;
-        double w = 0.5 * (every.visible.widthPt[i] + every.visible.widthPt[i + 1]);
+        double w = every.visible.widthPt[i];
         bool isDrawn = w >= scene.style.minWidthPt;
         ++edges;
         drawn += isDrawn;

@@ -87,8 +87,7 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
       if (s.cls != cls || s.count < 2) continue;
       // Runs of segments with the same quantized width become one polyline each.
       auto segWidth = [&](uint32_t i) {
-        double w = 0.5 * (strokes.widthPt[i] + strokes.widthPt[i + 1]);
-        return std::max(1.0, std::round(w / step)) * step;
+        return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
       };
       uint32_t i = s.first, end = s.first + s.count - 1;
       while (i < end) {
@@ -152,9 +151,8 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
   for (const StrokeSet::Stroke& s : strokes.strokes) {
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       const glm::dvec2 a = strokes.page[i] * pxPerMm, b = strokes.page[i + 1] * pxPerMm;
-      const double ra = 0.5 * strokes.widthPt[i] * pxPerPt,
-                   rb = 0.5 * strokes.widthPt[i + 1] * pxPerPt;
-      const double reach = std::max(ra, rb) + 0.5;
+      const double radius = 0.5 * strokes.widthPt[i] * pxPerPt;  // the segment's own width
+      const double reach = radius + 0.5;
       int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach)));
       int x1 = std::min(widthPx - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach)));
       int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach)));
@@ -163,7 +161,7 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
       // Single precision relative to the segment start is ample at pixel scale.
       const float abx = static_cast<float>(b.x - a.x), aby = static_cast<float>(b.y - a.y);
       const float len2 = abx * abx + aby * aby, inv = len2 > 0 ? 1.0f / len2 : 0.0f;
-      const float fra = static_cast<float>(ra), dr = static_cast<float>(rb - ra);
+      const float edge = static_cast<float>(reach);
       const float reach2 = static_cast<float>(reach * reach);
       const float ax = static_cast<float>(a.x), ay = static_cast<float>(a.y);
       const float tx = abx * inv;  // t advances by this per pixel step in x
@@ -177,7 +175,7 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
           const float dx = qx - abx * t, dy = qy - aby * t;
           const float d2 = dx * dx + dy * dy;
           if (d2 >= reach2) continue;
-          float c = fra + dr * t + 0.5f - std::sqrt(d2);
+          float c = edge - std::sqrt(d2);
           c = c > 1.0f ? 1.0f : c;
           row[x] = c > row[x] ? c : row[x];
         }

@@ -21,12 +21,13 @@ struct SvgParams {
 // width per polyline piece. Same strokes, same bytes.
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params);
 
-// {"page_mm": [w, h], "strokes": [{"class": ..., "points": [[x_mm, y_mm, width_pt], ...]}]}
+// {"page_mm": [w, h], "strokes": [{"class": ..., "points": [[x_mm, y_mm, width_pt], ...]}]},
+// each width that of the segment starting at its point.
 std::string EncodeStrokesJson(const StrokeSet& strokes);
 
-// Black ink on white at `pxPerMm`: each segment a capsule with round caps, its
-// width interpolated between its vertices, coverage from the exact distance
-// to the segment (anti-aliased over one pixel), overlapping ink not darker.
+// Black ink on white at `pxPerMm`: each segment a capsule with round caps at
+// its own width, coverage from the exact distance to the segment
+// (anti-aliased over one pixel), overlapping ink not darker.
 Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm);
 
 }  // namespace penrelief

@@ -22,7 +22,9 @@ const char* StrokeClassName(StrokeClass c);  // "silhouettes", "form-lines"
 
 // Polylines with a width (points) at each vertex, in world space and, once
 // clipped to what is visible, in page millimetres. Flat arrays: stroke s owns
-// points [first, first + count).
+// points [first, first + count). The width at a vertex is that of the segment
+// starting there (a form line's edge has one width, its parent facet's); a
+// stroke's last vertex repeats its last segment's width.
 struct StrokeSet {
   struct Stroke {
     uint32_t first = 0;

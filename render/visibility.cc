@@ -63,7 +63,10 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
   std::vector<float> ws;
   std::vector<glm::dvec2> page;
   auto flush = [&](StrokeClass cls) {
-    if (pts.size() >= 2) out.Add(cls, pts, ws, page);
+    if (pts.size() >= 2) {
+      ws.back() = ws[ws.size() - 2];  // the last vertex repeats its segment's width
+      out.Add(cls, pts, ws, page);
+    }
     pts.clear();
     ws.clear();
     page.clear();
@@ -78,7 +81,6 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       const glm::dvec3 a = in.world[i], b = in.world[i + 1];
       const float wa = in.widthPt[i], wb = in.widthPt[i + 1];
-      auto widthAt = [&](double t) { return static_cast<float>(wa + (wb - wa) * t); };
       ScreenPoint pa = camera.Project(a), pb = camera.Project(b);
       const bool inFront = pa.depth > camera.nearM() && pb.depth > camera.nearM();
       // In front of the near plane, walk the segment in screen space, where
@@ -98,6 +100,10 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
       int n = std::max(1, static_cast<int>(std::ceil(lenPx * ss / kStepSamples)));
       n = std::min(n, 1 << 16);
       bool prev = vis(0.0);
+      if (!prev && open) {  // the last segment ended visible and this one starts hidden
+        flush(s.cls);
+        open = false;
+      }
       if (prev && !open) {
         addPoint(a, wa);
         open = true;
@@ -112,7 +118,7 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
             (vis(mid) == prev ? lo : hi) = mid;
           }
           double sc = prev ? lo : hi;
-          addPoint(at(sc), widthAt(toT(sc)));
+          addPoint(at(sc), wa);  // a cut keeps its segment's width
           if (prev) flush(s.cls);
           open = !prev;
         }

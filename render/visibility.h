@@ -10,8 +10,11 @@
 namespace penrelief {
 
 struct MaskParams {
-  int supersample = 2;           // mask samples per pixel side
-  double depthTolerance = 2e-3;  // relative depth slack, see VisibilityMask
+  int supersample = 2;  // mask samples per pixel side
+  // Relative depth slack, see VisibilityMask. On Figure 13, tolerances from 0
+  // to 1e-3 change the visible length by 5 mm in 351,519 mm (the 3 x 3
+  // neighbourhood does the work); 5e-3 lets 370 mm of hidden line through.
+  double depthTolerance = 3e-4;
 };
 
 // The depth test strokes are clipped against. A stroke point at depth d is
@@ -36,7 +39,7 @@ class VisibilityMask {
   int supersample() const { return ss_; }
 
  private:
-  const Camera& camera_;
+  Camera camera_;
   int width_, height_, ss_;
   double keep_;                       // 1 - depthTolerance
   BigVector<float> farthestInvDepth;  // min of 1/depth over each sample's 3 x 3 neighbourhood

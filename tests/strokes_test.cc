@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "render/pipeline.h"
 #include "render/stroke_io.h"
@@ -205,8 +206,7 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
         glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
         if (((a.x + b.x) / 2 > 1000) != east) continue;
-        sum += glm::length(glm::dvec2(b - a)) * 0.5 *
-               (d.visible.widthPt[i] + d.visible.widthPt[i + 1]);
+        sum += glm::length(glm::dvec2(b - a)) * d.visible.widthPt[i];
       }
     }
     return sum;
@@ -250,6 +250,61 @@ TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
       EXPECT_LT(a.candidates.world[i + 1].z, a.candidates.world[i].z);
   EXPECT_EQ(EncodeSvg(a.visible, {}), EncodeSvg(b.visible, {}));  // ties break the same way
+}
+
+TEST(Strokes, FormLinesCarryEveryDrawnDrainageEdgeExactlyOnce) {
+  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
+    return 200 + 90 * std::sin(x / 140) * std::cos(y / 160) + 0.1 * x;
+  });
+  ViewParams v = Level(500, -200, 900, 0, 60);
+  v.altitudeDeg = -40;
+  Camera cam(v, {0, 0});
+  for (double minWidth : {0.0, 1.0}) {
+    StyleParams style;
+    style.minWidthPt = minWidth;
+    Drawing d = DrawOf(s, cam, style);
+    std::set<std::pair<uint64_t, uint64_t>> segments;
+    size_t count = 0;
+    auto key = [](const glm::dvec3& p) {
+      return (static_cast<uint64_t>(std::llround(p.x * 1e3)) << 32) ^
+             static_cast<uint64_t>(std::llround(p.y * 1e3));
+    };
+    for (const auto& st : d.candidates.strokes) {
+      if (st.cls != StrokeClass::FormLine) continue;
+      ASSERT_GE(st.count, 2u);
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i, ++count)
+        segments.insert({key(d.candidates.world[i]), key(d.candidates.world[i + 1])});
+    }
+    EXPECT_EQ(count, d.formLines.drawnEdges) << "min width " << minWidth;
+    EXPECT_EQ(segments.size(), count) << "a drainage edge drawn twice";
+    if (minWidth == 0.0) {
+      EXPECT_EQ(d.formLines.drawnEdges, d.formLines.drainageEdges);
+    }
+  }
+}
+
+TEST(Strokes, StrokesCrossingTheNearPlaneAreCutInFrontOfIt) {
+  // Two metres above a slope, looking along it: the nearest facets straddle
+  // the near plane, and so do strokes on them.
+  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double, double y) { return 100 + 0.2 * y; });
+  ViewParams v = Level(500, 300, 100 + 0.2 * 300 + 2, 0, 90);
+  v.altitudeDeg = -30;
+  v.nearM = 5;
+  Camera cam(v, {0, 0});
+  StyleParams style;
+  style.minWidthPt = 0.0;
+  Drawing d = DrawOf(s, cam, style);
+  size_t crossing = 0;
+  for (const auto& st : d.candidates.strokes)
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
+      crossing += (cam.Depth(d.candidates.world[i]) < cam.nearM()) !=
+                  (cam.Depth(d.candidates.world[i + 1]) < cam.nearM());
+  EXPECT_GT(crossing, 0u);
+  ASSERT_FALSE(d.visible.strokes.empty());
+  for (size_t i = 0; i < d.visible.world.size(); ++i) {
+    EXPECT_GE(cam.Depth(d.visible.world[i]), cam.nearM() * (1 - 1e-9));
+    EXPECT_TRUE(std::isfinite(d.visible.page[i].x) && std::isfinite(d.visible.page[i].y));
+  }
 }
 
 TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
@@ -326,8 +381,12 @@ TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
   std::array<double, kStrokeClassCount> len = PageLengthMm(d.visible);
   EXPECT_NEAR(test::LayerLengthMm(svg, "form-lines"), len[1], 1e-3 * len[1] + 0.1);
   EXPECT_NEAR(test::LayerLengthMm(svg, "silhouettes"), len[0], 1e-3 * len[0] + 0.1);
-  // Every polyline's width is one quantized step of the widths drawn.
-  for (const auto& line : svg.lines) EXPECT_GT(line.widthMm, 0.0);
+  // Every polyline's width is a whole number of 0.25 pt steps, at least one.
+  for (const auto& line : svg.lines) {
+    double steps = line.widthMm / (0.25 * kMmPerPt);
+    EXPECT_GE(steps, 0.999);
+    EXPECT_NEAR(steps, std::round(steps), 2e-3) << line.widthMm;
+  }
   // The PNG preview puts ink where strokes are and nowhere on an empty set.
   Image ink = RasterizeInk(d.visible, 420, 297, 1.0);
   size_t dark = 0;
