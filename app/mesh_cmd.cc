@@ -25,9 +25,9 @@ int RunMesh(const std::vector<std::string>& argv) {
                              statsPath = args.Value("--stats");
   if (!out) ThrowUsage("mesh: -o mesh.ply is required; usage: " + spec.usage);
   // Refuse bad output paths before any work is done.
-  CheckOutputPath(*out, "the mesh");
-  if (png) CheckOutputPath(*png, "the shaded preview");
-  if (statsPath) CheckOutputPath(*statsPath, "the stats");
+  CheckOutputPaths({{*out, "the mesh"},
+                    {png.value_or(""), "the shaded preview"},
+                    {statsPath.value_or(""), "the stats"}});
 
   Scene scene = LoadScene(args.positional[0]);
   MeshJob job = BuildMeshJob(scene);
@@ -37,13 +37,16 @@ int RunMesh(const std::vector<std::string>& argv) {
       "penrelief mesh of " + scene.path, "crs " + job.dem.crsName,
       "units metres east, north, up relative to the origin; z times vertical exaggeration " +
           FormatNumber(scene.view.verticalExaggeration)};
-  WriteFileAtomic(*out, EncodePly(job.mesh, comments));
+  // Every output is encoded before any is written, so a failure leaves none behind.
+  std::string ply = EncodePly(job.mesh, comments);
 
   Timer timer;
   std::optional<DepthRaster> raster;
   if (png || statsPath) raster = RasterizeDepth(job.mesh, job.camera, 2, true);
   double rasterSeconds = timer.Lap();
-  if (png) WriteFileAtomic(*png, EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0)));
+  std::string pngBytes;
+  if (png) pngBytes = EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0));
+  std::string stats;
 
   if (statsPath) {
     TessellationError err;
@@ -70,8 +73,11 @@ int RunMesh(const std::vector<std::string>& argv) {
         .Number(covered ? static_cast<double>(job.mesh.FacetCount()) / covered : 0.0, 3);
     WriteWarnings(w, job.warnings);
     w.EndObject();
-    WriteFileAtomic(*statsPath, w.str());
+    stats = w.str();
   }
+  WriteFileAtomic(*out, ply);
+  if (png) WriteFileAtomic(*png, pngBytes);
+  if (statsPath) WriteFileAtomic(*statsPath, stats);
   std::printf("penrelief mesh: %zu vertices, %zu facets in %.3f s -> %s\n", job.mesh.VertexCount(),
               job.mesh.FacetCount(), job.times.Total(), out->c_str());
   return 0;

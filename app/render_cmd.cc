@@ -38,32 +38,35 @@ void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
 }  // namespace
 
 int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
-  CheckOutputPath(outs.svg, "the drawing");
-  if (outs.png) CheckOutputPath(*outs.png, "the preview");
-  if (outs.strokes) CheckOutputPath(*outs.strokes, "the stroke dump");
-  if (outs.stats) CheckOutputPath(*outs.stats, "the stats");
+  CheckOutputPaths({{outs.svg, "the drawing"},
+                    {outs.png.value_or(""), "the preview"},
+                    {outs.strokes.value_or(""), "the stroke dump"},
+                    {outs.stats.value_or(""), "the stats"}});
 
   Scene scene = LoadScene(scenePath);
   DrawingJob job = BuildDrawingJob(scene);
   PrintWarnings(job.warnings);
   const Camera& camera = job.mesh.camera;
 
+  // Every output is encoded before any is written, so a failure (say, out of
+  // memory) leaves none behind.
   Timer timer;
-  SvgParams svg;
-  svg.widthStepPt = scene.svgWidthStepPt;
-  svg.title = "penrelief: " + scene.path;
-  WriteFileAtomic(outs.svg, EncodeSvg(job.drawing.visible, svg));
+  SvgParams svgParams;
+  svgParams.widthStepPt = scene.svgWidthStepPt;
+  svgParams.title = "penrelief: " + scene.path;
+  std::string svg = EncodeSvg(job.drawing.visible, svgParams);
   double svgSeconds = timer.Lap();
+  std::string png;
   if (outs.png) {
-    double pxPerMm = 1.0 / camera.mmPerPx();
-    int w = static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm));
-    int h = static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm));
-    WriteFileAtomic(*outs.png, EncodePng(RasterizeInk(job.drawing.visible, w, h, pxPerMm)));
+    PreviewSize size = PreviewSizeFor(camera);
+    png = EncodePng(RasterizeInk(job.drawing.visible, size.width, size.height, size.pxPerMm));
   }
   double pngSeconds = timer.Lap();
-  if (outs.strokes) WriteFileAtomic(*outs.strokes, EncodeStrokesJson(job.drawing.visible));
+  std::string strokes;
+  if (outs.strokes) strokes = EncodeStrokesJson(job.drawing.visible);
   double jsonSeconds = timer.Lap();
 
+  std::string stats;
   if (outs.stats) {
     JsonWriter w;
     w.BeginObject();
@@ -94,8 +97,12 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     WriteStrokeCounts(w, job.drawing.visible, true);
     WriteWarnings(w, job.warnings);
     w.EndObject();
-    WriteFileAtomic(*outs.stats, w.str());
+    stats = w.str();
   }
+  WriteFileAtomic(outs.svg, svg);
+  if (outs.png) WriteFileAtomic(*outs.png, png);
+  if (outs.strokes) WriteFileAtomic(*outs.strokes, strokes);
+  if (outs.stats) WriteFileAtomic(*outs.stats, stats);
   size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
               job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());

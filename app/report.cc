@@ -1,6 +1,10 @@
 #include "app/report.h"
 
 #include <cstdio>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
 
 #include "render/mesh_metrics.h"
 
@@ -51,6 +55,8 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("patches").Int(t.patches);
   w.Key("patches_culled").Int(t.patchesCulled);
   w.Key("patches_capped").Int(t.patchesCapped);
+  w.Key("patches_occluded").Int(t.patchesOccluded);
+  w.Key("patches_unjittered").Int(t.patchesUnjittered);
   w.Key("facets_culled").Int(static_cast<int64_t>(t.facetsCulled));
   DirectionHistogram hist = EdgeDirectionHistogram(m);
   w.Key("edge_direction_bins_deg").Int(15);
@@ -73,6 +79,30 @@ void WriteWarnings(JsonWriter& w, const std::vector<std::string>& warnings) {
   w.Key("warnings").BeginArray();
   for (const std::string& s : warnings) w.String(s);
   w.EndArray();
+}
+
+void CheckOutputPaths(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  for (size_t i = 0; i < outputs.size(); ++i) {
+    const auto& [path, what] = outputs[i];
+    if (path.empty()) continue;
+    CheckOutputPath(path, what);
+    for (size_t j = 0; j < i; ++j)
+      if (!outputs[j].first.empty() &&
+          std::filesystem::absolute(outputs[j].first).lexically_normal() ==
+              std::filesystem::absolute(path).lexically_normal())
+        ThrowUsage(path + ": named for both " + outputs[j].second + " and " + what);
+  }
+}
+
+PreviewSize PreviewSizeFor(const Camera& camera) {
+  double pxPerMm = 1.0 / camera.mmPerPx();
+  double longest = std::max(camera.pageWidthMm(), camera.pageHeightMm()) * pxPerMm;
+  if (longest > kMaxPreviewSide) pxPerMm *= kMaxPreviewSide / longest;
+  PreviewSize s;
+  s.width = std::max(1, static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm)));
+  s.height = std::max(1, static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm)));
+  s.pxPerMm = pxPerMm;
+  return s;
 }
 
 }  // namespace penrelief

@@ -23,4 +23,17 @@ void WriteStageTimes(JsonWriter& w, const StageTimes& times);
 
 void WriteWarnings(JsonWriter& w, const std::vector<std::string>& warnings);
 
+// Checks each (path, what) output before any work: its folder exists and is
+// writable, and no two outputs share a path. Empty paths are skipped.
+void CheckOutputPaths(const std::vector<std::pair<std::string, std::string>>& outputs);
+
+// The PNG preview of the page: the image's own resolution, scaled down if the
+// page would exceed kMaxPreviewSide pixels on a side.
+struct PreviewSize {
+  int width, height;
+  double pxPerMm;
+};
+constexpr int kMaxPreviewSide = 16384;
+PreviewSize PreviewSizeFor(const Camera& camera);
+
 }  // namespace penrelief

@@ -17,6 +17,16 @@
 namespace penrelief {
 namespace {
 
+// The umask, read once (reading it means setting it, which is process-wide).
+mode_t ProcessUmask() {
+  static const mode_t mask = [] {
+    mode_t m = umask(0);
+    umask(m);
+    return m;
+  }();
+  return mask;
+}
+
 std::string FolderOf(const std::string& path) {
   std::filesystem::path p(path);
   std::string folder = p.parent_path().string();
@@ -60,13 +70,12 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
     left -= static_cast<size_t>(n);
   }
   // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
-  mode_t mask = umask(0);
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
-  if (fsync(fd) != 0 || close(fd) != 0) {
-    int err = errno;
+  fchmod(fd, 0666 & ~ProcessUmask());
+  int synced = fsync(fd), syncErr = errno;
+  if (close(fd) != 0 && synced == 0) synced = -1, syncErr = errno;
+  if (synced != 0) {
     unlink(name.data());
-    ThrowData(path + ": write failed: " + std::strerror(err));
+    ThrowData(path + ": write failed: " + std::strerror(syncErr));
   }
   if (std::rename(name.data(), path.c_str()) != 0) {
     int err = errno;

@@ -38,6 +38,11 @@ class GdalErrorScope {
 
   // The first error GDAL reported, as "GDAL: message", or empty.
   std::string Message() const { return first_.empty() ? std::string() : "GDAL: " + first_; }
+  // Forgets what was reported so far.
+  void Reset() {
+    first_.clear();
+    CPLErrorReset();
+  }
 
  private:
   static void CPL_STDCALL Handler(CPLErr level, CPLErrorNum, const char* msg) {
@@ -47,8 +52,13 @@ class GdalErrorScope {
   std::string first_;
 };
 
+// Registers GDAL's drivers once. GDAL's own messages are silenced for the
+// whole process first: errors reach the user as one line through
+// GdalErrorScope, never as GDAL's extra lines (for example from a broken
+// driver plugin at registration).
 void EnsureGdalRegistered() {
   static const bool registered = [] {
+    CPLSetErrorHandler(CPLQuietErrorHandler);
     GDALAllRegister();
     return true;
   }();
@@ -119,7 +129,9 @@ struct Dem::Impl {
   double scale = 1.0, offset = 0.0;
 
   ~Impl() {
-    if (ds) GDALClose(ds);
+    if (!ds) return;
+    GdalErrorScope quiet;
+    GDALClose(ds);
   }
 
   // Converts raw band values to metres in place (NaN stays NaN).
@@ -290,7 +302,7 @@ Dem Dem::Open(const DemSource& source) {
   // Elevation range: reading it also proves the pixels are readable.
   bool approx = static_cast<double>(info.width) * info.height > kExactStatsPixels;
   double minMax[2] = {0, 0};
-  CPLErrorReset();
+  errors.Reset();
   CPLErr err = GDALComputeRasterMinMax(GDALRasterBand::ToHandle(m.band), approx, minMax);
   std::string why = errors.Message();
   if (err != CE_None || !why.empty()) {
@@ -305,6 +317,7 @@ Dem Dem::Open(const DemSource& source) {
     ThrowData(path + ": has no elevation data: every cell is void (nodata)");
   info.zMinM = std::min(a, b);
   info.zMaxM = std::max(a, b);
+  info.zRangeApproximate = approx;
   return dem;
 }
 

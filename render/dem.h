@@ -37,6 +37,7 @@ struct DemInfo {
   std::string verticalUnit;           // as the file reports it
   double metresPerUnit = 1.0;         // vertical unit conversion applied
   double zMinM = 0.0, zMaxM = 0.0;    // elevation range over valid cells, metres
+  bool zRangeApproximate = false;     // sampled from a large raster (GDAL approximate statistics)
   double resolutionM = 0.0;           // source pixel size in the metric CRS (geometric mean)
   std::vector<glm::dvec2> footprint;  // the raster's outline in the metric CRS
   Box2 footprintBox;

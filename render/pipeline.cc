@@ -59,6 +59,8 @@ DrawingJob BuildDrawingJob(const Scene& scene) {
   MeshJob mesh = BuildMeshJob(scene);
   Drawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   std::vector<std::string> warnings = mesh.warnings;
+  if (scene.style.minWidthPt > scene.style.maxWidthPt)
+    warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }
 

@@ -62,6 +62,7 @@ Scene FromConfig(ConfigFile& cfg) {
   std::string topo = cfg.Choice("tessellation.topology", "grid", {"grid", "delaunay"});
   t.topology = topo == "grid" ? Topology::Grid : Topology::Delaunay;
   t.jitter = cfg.Number("tessellation.jitter", t.jitter, Range::Closed(0, 0.45));
+  t.occlusionCulling = cfg.Bool("tessellation.occlusion_culling", t.occlusionCulling);
 
   // [style]: Table 1 of the paper and the thresholds of the method.
   StyleParams& st = s.style;

@@ -42,12 +42,12 @@ GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const Grid
   if (!(nx >= 4 && ny >= 4)) {
     ThrowUsage("the control grid would be " + std::to_string(std::max(0, static_cast<int>(nx))) +
                " x " + std::to_string(std::max(0, static_cast<int>(ny))) +
-               " nodes at grid.spacing_m = " + Metres(h) +
+               " nodes at grid.spacing_m = " + Number(h) +
                "; at least 4 x 4 are needed (a smaller spacing or a larger extent)");
   }
   if (nx * ny > params.maxNodes)
     ThrowUsage("the control grid would be " + Metres(nx) + " x " + Metres(ny) +
-               " nodes at grid.spacing_m = " + Metres(h) + ", more than " +
+               " nodes at grid.spacing_m = " + Number(h) + ", more than " +
                std::to_string(params.maxNodes) + "; use a larger spacing or set grid.extent");
   span.origin = {x0 * h, y0 * h};
   span.nx = static_cast<int>(nx);
@@ -123,6 +123,21 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
 
   GridSpan span = ChooseGridSpan(cropCrs, info.footprintBox, params);
   model.grid = dem.Resample(span.origin, span.nx, span.ny, params.spacingM);
+  // A large raster's elevation range is sampled; when the grid reaches beyond
+  // it, the view may need more ground: widen the slab and resample once.
+  if (info.zRangeApproximate && !params.extentCrs) {
+    double lo = info.zMinM, hi = info.zMaxM;
+    for (double z : model.grid.z)
+      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
+    if (lo < info.zMinM || hi > info.zMaxM) {
+      model.region = ComputeViewRegion(camera, lo * ve, hi * ve, footprintWorld);
+      double margin = params.marginCells * params.spacingM;
+      Box2 wider{model.region.box.min + origin - margin, model.region.box.max + origin + margin};
+      GridSpan again = ChooseGridSpan(wider, info.footprintBox, params);
+      if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin)
+        model.grid = dem.Resample(again.origin, again.nx, again.ny, params.spacingM);
+    }
+  }
 
   // Voids: refuse a mostly void view, fill the rest.
   size_t inView = 0, voidInView = 0, voidTotal = 0;

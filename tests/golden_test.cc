@@ -36,6 +36,16 @@ std::vector<glm::dvec2> Samples(const test::SvgDrawing& svg) {
 }
 
 // Share of `from` within kNearMm of some point of `to` (grid buckets of kNearMm).
+// Ink per layer: length times stroke width, mm^2 (checks the width grading).
+double LayerInk(const test::SvgDrawing& svg, const std::string& layer) {
+  double ink = 0;
+  for (const auto& line : svg.lines)
+    if (line.layer == layer)
+      for (size_t i = 1; i < line.points.size(); ++i)
+        ink += glm::length(line.points[i] - line.points[i - 1]) * line.widthMm;
+  return ink;
+}
+
 double MatchedShare(const std::vector<glm::dvec2>& from, const std::vector<glm::dvec2>& to) {
   auto cell = [](glm::dvec2 p) {
     return (static_cast<int64_t>(std::floor(p.x / kNearMm)) << 32) ^
@@ -84,6 +94,9 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
     double la = test::LayerLengthMm(a, layer), le = test::LayerLengthMm(e, layer);
     EXPECT_NEAR(la, le, kLengthTolerance * le) << layer << " length, mm";
     ok &= std::abs(la - le) <= kLengthTolerance * le;
+    double ia = LayerInk(a, layer), ie = LayerInk(e, layer);
+    EXPECT_NEAR(ia, ie, kLengthTolerance * ie) << layer << " ink (length x width), mm^2";
+    ok &= std::abs(ia - ie) <= kLengthTolerance * ie;
   }
   std::vector<glm::dvec2> sa = Samples(a), se = Samples(e);
   double ae = MatchedShare(sa, se), ea = MatchedShare(se, sa);
@@ -91,8 +104,9 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
   EXPECT_GE(ea, kMatchedShare) << "share of the golden near the drawing";
   ok &= ae >= kMatchedShare && ea >= kMatchedShare;
   if (!ok) {
-    // Leave the evidence: the drawing, and both rasterized, next to the build.
-    std::string dir = std::filesystem::current_path().string() + "/golden_report";
+    // Leave the evidence next to the test binary (in the build folder).
+    std::string dir =
+        std::filesystem::read_symlink("/proc/self/exe").parent_path().string() + "/golden_report";
     std::filesystem::create_directories(dir);
     WriteFileAtomic(dir + "/fig13_actual.svg", actual);
     const Camera& cam = job.mesh.camera;

@@ -211,7 +211,7 @@ TEST(Terrain, ViewThatSeesNoTerrainGivesAnEmptyMeshAndAWarning) {
 // The hard cases of the brief, each through ingest, surface and tessellation.
 class HardCase : public ::testing::TestWithParam<const char*> {};
 
-TEST_P(HardCase, BuildsAWatertightSaneMesh) {
+TEST_P(HardCase, BuildsAFiniteMeshWithinTheErrorBound) {
   test::ScratchDir dir;
   std::string p = dir.File("case.tif");
   std::string name = GetParam();
