@@ -200,6 +200,31 @@ TEST(CliRender, Figure13WritesSvgPngStrokesAndStats) {
   EXPECT_EQ(png.height, 200);
 }
 
+TEST(CliRender, TinyImagesAndOddPagesStillDraw) {
+  for (const char* view :
+       {"width_px = 1\nheight_px = 1\n",
+        "width_px = 160\nheight_px = 100\npage_width_mm = 2000.0\npage_height_mm = 1.0\n"}) {
+    SCOPED_TRACE(view);
+    ScratchDir dir;
+    std::string scene = dir.Write(
+        "s.toml", "extends = \"" + SourcePath("scenes/fig13.toml") + "\"\n[view]\n" + view);
+    test::RunResult r =
+        RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    penrelief::Image png = penrelief::DecodePng(penrelief::ReadFile(dir.File("d.png")), "d.png");
+    EXPECT_LE(std::max(png.width, png.height), 16384);
+  }
+}
+
+TEST(CliRender, TwoOutputsOnOnePathAreRefused) {
+  ScratchDir dir;
+  test::RunResult r = RunPenrelief(
+      {"render", "scenes/fig13.toml", "-o", dir.File("d.svg"), "--png", dir.File("d.svg")});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find("named for both"), std::string::npos) << r.err;
+  EXPECT_FALSE(test::FileExists(dir.File("d.svg")));
+}
+
 TEST(CliDemo, WritesFigure13IntoTheOutputFolder) {
   ScratchDir dir;
   test::RunResult r = RunPenrelief({"demo", "--out", dir.path()});
