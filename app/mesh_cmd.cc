@@ -57,6 +57,9 @@ int RunMesh(const std::vector<std::string>& argv) {
     w.BeginObject();
     w.Key("scene").String(scene.path);
     WriteTerrainReport(w, job);
+    w.Key("mesh_directions").BeginObject();
+    WriteEdgeDirections(w, job.mesh);
+    w.EndObject();
     w.Key("timings_s").BeginObject();
     WriteStageTimes(w, job.times);
     w.Key("depth_raster").Number(rasterSeconds, 4);

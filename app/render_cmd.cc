@@ -129,6 +129,10 @@ int RunDemo(const std::vector<std::string>& argv) {
       "demo", "penrelief demo [--out DIR] [--scene SCENE.toml]", 0, {"--out", "--scene"}, {}, {}};
   ParsedArgs args = ParseArgs(spec, argv);
   std::string dir = args.Value("--out").value_or("out");
+  // The demo makes its own folder (render does not: a missing folder there is a mistake).
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) ThrowUsage(dir + ": cannot create the demo's output folder: " + ec.message());
   std::string scene =
       args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
   std::string stem = dir + "/fig13";

@@ -58,13 +58,16 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("patches_occluded").Int(t.patchesOccluded);
   w.Key("patches_unjittered").Int(t.patchesUnjittered);
   w.Key("facets_culled").Int(static_cast<int64_t>(t.facetsCulled));
+  w.EndObject();
+}
+
+void WriteEdgeDirections(JsonWriter& w, const SurfaceMesh& m) {
   DirectionHistogram hist = EdgeDirectionHistogram(m);
   w.Key("edge_direction_bins_deg").Int(15);
   w.Key("edge_directions").BeginArray();
   for (size_t c : hist) w.Int(static_cast<int64_t>(c));
   w.EndArray();
   w.Key("diagonal_balance").Number(DiagonalBalance(m), 4);
-  w.EndObject();
 }
 
 void WriteStageTimes(JsonWriter& w, const StageTimes& times) {

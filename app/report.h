@@ -18,6 +18,10 @@ std::string FormatNumber(double v);
 // Writes "dem", "control_grid" and "mesh" members describing a mesh job.
 void WriteTerrainReport(JsonWriter& w, const MeshJob& job);
 
+// Writes the mesh's edge-direction histogram and diagonal balance (a
+// tessellation diagnostic: the mesh stats have it, the drawing's do not).
+void WriteEdgeDirections(JsonWriter& w, const SurfaceMesh& mesh);
+
 // Writes the ingest/surface/tessellation/topology members and their total.
 void WriteStageTimes(JsonWriter& w, const StageTimes& times);
 

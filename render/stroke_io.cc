@@ -60,7 +60,9 @@ std::string XmlEscape(const std::string& s) {
 
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   std::string out;
-  out.reserve(64 + strokes.page.size() * 18);
+  // Room for every point (two coordinates, about 20 bytes) and polyline, so
+  // the text is never copied while it grows.
+  out.reserve(512 + strokes.page.size() * 22 + strokes.strokes.size() * 96);
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<svg xmlns=\"http://www.w3.org/2000/svg\" "

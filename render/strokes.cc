@@ -211,6 +211,13 @@ void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
     if (--inDegree[s] == 0) queue.push_back(s);
   }
 
+  // A chain has one point per drawn edge plus its end: at most twice the edges.
+  size_t chains = 0;
+  for (size_t v = 0; v < nv; ++v) chains += drawn[v] && mainParent[v] == kNoSink;
+  out.world.reserve(out.world.size() + stats.drawnEdges + chains);
+  out.widthPt.reserve(out.widthPt.size() + stats.drawnEdges + chains);
+  out.strokes.reserve(out.strokes.size() + chains);
+
   // Chains start where no drawn edge arrives; each continues through a vertex
   // only if it arrived by that vertex's main parent.
   std::vector<glm::dvec3> pts;

@@ -28,7 +28,7 @@ void BuildEdges(SurfaceMesh& mesh) {
       bucket[fill[t[k]]++] = {t[k == 2 ? 0 : k + 1], static_cast<uint32_t>(3 * f + k)};
   }
   mesh.edges.clear();
-  mesh.edges.reserve(nf * 3 / 2 + nv);
+  mesh.edges.reserve(nf * 3 / 2 + nf / 32 + 64);  // interior edges, and a few on the boundary
   for (size_t f = 0; f < nf; ++f) {
     const auto& t = mesh.triangles[f];
     for (uint32_t k = 0; k < 3; ++k) {

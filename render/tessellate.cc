@@ -480,10 +480,14 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     ThrowUsage("the tessellation would need " + std::to_string(estimate) + " vertices, more than " +
                std::to_string(kMaxVertices) +
                "; lower tessellation.facets_per_pixel or max_subdivisions, or the image size");
-  mesh.positions.reserve(estimate);
-  mesh.normals.reserve(estimate);
-  mesh.uvs.reserve(estimate);
-  mesh.triangles.reserve(2 * estimate);
+  // Vertices on shared edges are counted twice above; a patch has about nu nv
+  // vertices of its own and twice that many facets.
+  size_t own = 0;
+  for (const PatchPlan& p : plans) own += static_cast<size_t>(p.nu) * p.nv;
+  mesh.positions.reserve(own + own / 16);
+  mesh.normals.reserve(own + own / 16);
+  mesh.uvs.reserve(own + own / 16);
+  mesh.triangles.reserve(2 * own + own / 8);
   const double jitter = params.jitter;
   MeshBuilder builder(mesh);
   std::vector<uint32_t> nodeId(static_cast<size_t>(PU + 1) * (PV + 1), kNone);

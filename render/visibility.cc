@@ -56,6 +56,10 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
                         ClipStats* statsOut) {
   ClipStats stats;
   StrokeSet out;
+  // Visible pieces rarely hold more points than the candidates (cuts add a few).
+  out.world.reserve(in.world.size() + in.world.size() / 8);
+  out.page.reserve(in.world.size() + in.world.size() / 8);
+  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
   out.pageWidthMm = camera.pageWidthMm();
   out.pageHeightMm = camera.pageHeightMm();
   const double ss = mask.supersample();

@@ -227,10 +227,10 @@ TEST(CliRender, TwoOutputsOnOnePathAreRefused) {
 
 TEST(CliDemo, WritesFigure13IntoTheOutputFolder) {
   ScratchDir dir;
-  test::RunResult r = RunPenrelief({"demo", "--out", dir.path()});
+  test::RunResult r = RunPenrelief({"demo", "--out", dir.File("new/folder")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json"})
-    EXPECT_TRUE(test::FileExists(dir.File(f))) << f;
+    EXPECT_TRUE(test::FileExists(dir.File(std::string("new/folder/") + f))) << f;
 }
 
 TEST(CliBadInput, AllVoidDem) {
