@@ -29,17 +29,6 @@ void StrokeSet::Add(StrokeClass cls, const std::vector<glm::dvec3>& pts,
   page.insert(page.end(), pagePts.begin(), pagePts.end());
 }
 
-void StrokeSet::Append(const StrokeSet& other) {
-  uint32_t base = static_cast<uint32_t>(world.size());
-  for (Stroke s : other.strokes) {
-    s.first += base;
-    strokes.push_back(s);
-  }
-  world.insert(world.end(), other.world.begin(), other.world.end());
-  widthPt.insert(widthPt.end(), other.widthPt.begin(), other.widthPt.end());
-  page.insert(page.end(), other.page.begin(), other.page.end());
-}
-
 double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StyleParams& style) {
   double slopeRatio = std::acos(std::clamp(n.z, -1.0, 1.0)) / kHalfPi;
   double v = std::clamp(glm::dot(n, light), 0.0, 1.0);

@@ -42,7 +42,6 @@ struct StrokeSet {
   // Appends a stroke from parallel arrays (page may be empty).
   void Add(StrokeClass cls, const std::vector<glm::dvec3>& pts, const std::vector<float>& widths,
            const std::vector<glm::dvec2>& pagePts = {});
-  void Append(const StrokeSet& other);
 };
 
 // Table 1 of the paper, plus the thresholds the method needs.
