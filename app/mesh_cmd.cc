@@ -5,6 +5,7 @@
 #include "app/report.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json.h"
 #include "core/png_io.h"
 #include "core/timer.h"

@@ -58,8 +58,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   double svgSeconds = timer.Lap();
   std::string png;
   if (outs.png) {
-    PreviewSize size = PreviewSizeFor(camera);
-    png = EncodePng(RasterizeInk(job.drawing.visible, size.width, size.height, size.pxPerMm));
+    png = EncodePng(RasterizePreview(job.drawing.visible, camera));
   }
   double pngSeconds = timer.Lap();
   std::string strokes;

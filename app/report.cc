@@ -14,12 +14,6 @@ void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }
 
-std::string FormatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   const DemInfo& d = job.dem;
   w.Key("dem").BeginObject();
@@ -95,17 +89,6 @@ void CheckOutputPaths(const std::vector<std::pair<std::string, std::string>>& ou
               std::filesystem::absolute(path).lexically_normal())
         ThrowUsage(path + ": named for both " + outputs[j].second + " and " + what);
   }
-}
-
-PreviewSize PreviewSizeFor(const Camera& camera) {
-  double pxPerMm = 1.0 / camera.mmPerPx();
-  double longest = std::max(camera.pageWidthMm(), camera.pageHeightMm()) * pxPerMm;
-  if (longest > kMaxPreviewSide) pxPerMm *= kMaxPreviewSide / longest;
-  PreviewSize s;
-  s.width = std::max(1, static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm)));
-  s.height = std::max(1, static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm)));
-  s.pxPerMm = pxPerMm;
-  return s;
 }
 
 }  // namespace penrelief

@@ -12,9 +12,6 @@ namespace penrelief {
 // Prints each warning as one "penrelief: warning: ..." line on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);
 
-// "%g" formatting for messages.
-std::string FormatNumber(double v);
-
 // Writes "dem", "control_grid" and "mesh" members describing a mesh job.
 void WriteTerrainReport(JsonWriter& w, const MeshJob& job);
 
@@ -30,14 +27,5 @@ void WriteWarnings(JsonWriter& w, const std::vector<std::string>& warnings);
 // Checks each (path, what) output before any work: its folder exists and is
 // writable, and no two outputs share a path. Empty paths are skipped.
 void CheckOutputPaths(const std::vector<std::pair<std::string, std::string>>& outputs);
-
-// The PNG preview of the page: the image's own resolution, scaled down if the
-// page would exceed kMaxPreviewSide pixels on a side.
-struct PreviewSize {
-  int width, height;
-  double pxPerMm;
-};
-constexpr int kMaxPreviewSide = 16384;
-PreviewSize PreviewSizeFor(const Camera& camera);
 
 }  // namespace penrelief

@@ -54,7 +54,7 @@ void BenchRender(const Options& opt) {
     std::string svgText = EncodeSvg(job.drawing.visible, {});
     double svgS = t.Lap();
     const Camera& cam = job.mesh.camera;
-    Image ink = RasterizeInk(job.drawing.visible, cam.width(), cam.height(), 1.0 / cam.mmPerPx());
+    Image ink = RasterizePreview(job.drawing.visible, cam);
     double inkS = t.Lap();
     std::string pngBytes = EncodePng(ink);
     double pngS = inkS + t.Lap();
@@ -183,10 +183,8 @@ void BenchFigures(const Options& opt) {
            share(steepDrawn, steep), Fixed(lenToward > 0 ? inkToward / lenToward : 0.0, 2),
            Fixed(lenAway > 0 ? inkAway / lenAway : 0.0, 2), Fixed(1e3 * seconds, 0)});
     if (!opt.out.empty()) {
-      const Camera& cam = job.mesh.camera;
       WriteFileAtomic(opt.out + "/" + name + ".png",
-                      EncodePng(RasterizeInk(job.drawing.visible, cam.width(), cam.height(),
-                                             1.0 / cam.mmPerPx())));
+                      EncodePng(RasterizePreview(job.drawing.visible, job.mesh.camera)));
     }
   }
   Emit(opt, "figures", "The paper's Figures 13-17 at 800 x 500 px: where the line weight goes", t);

@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.h"
+#include "core/format.h"
 
 namespace penrelief {
 
@@ -25,10 +26,11 @@ bool Range::Contains(double v) const {
 
 namespace {
 
-std::string FormatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+// An integer or float node as a double; nullopt for anything else.
+std::optional<double> NumericValue(const toml::node& node) {
+  if (auto i = node.value_exact<int64_t>()) return static_cast<double>(*i);
+  if (auto f = node.value_exact<double>()) return *f;
+  return std::nullopt;
 }
 
 size_t EditDistance(std::string_view a, std::string_view b) {
@@ -175,14 +177,9 @@ std::optional<double> ConfigFile::Number(std::string_view key, Range range) {
   impl_->asked.emplace(key);
   auto node = impl_->Find(key);
   if (!node) return std::nullopt;
-  double v;
-  if (auto i = node.value_exact<int64_t>()) {
-    v = static_cast<double>(*i);
-  } else if (auto f = node.value_exact<double>()) {
-    v = *f;
-  } else {
-    Fail(key, std::string("must be a number, not ") + TypeName(*node.node()));
-  }
+  std::optional<double> n = NumericValue(*node.node());
+  if (!n) Fail(key, std::string("must be a number, not ") + TypeName(*node.node()));
+  double v = *n;
   if (!range.Contains(v))
     Fail(key, "= " + FormatNumber(v) + " is out of range: must be " + range.Describe());
   return v;
@@ -275,14 +272,9 @@ std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key,
          "must hold " + std::to_string(count) + " numbers, not " + std::to_string(arr->size()));
   std::vector<double> out;
   for (const toml::node& el : *arr) {
-    double v;
-    if (auto i = el.value_exact<int64_t>()) {
-      v = static_cast<double>(*i);
-    } else if (auto f = el.value_exact<double>()) {
-      v = *f;
-    } else {
-      Fail(key, std::string("must hold numbers only, not ") + TypeName(el));
-    }
+    std::optional<double> n = NumericValue(el);
+    if (!n) Fail(key, std::string("must hold numbers only, not ") + TypeName(el));
+    double v = *n;
     if (!range.Contains(v))
       Fail(key, "holds " + FormatNumber(v) + ", out of range: each must be " + range.Describe());
     out.push_back(v);

@@ -189,4 +189,20 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
   return img;
 }
 
+PreviewSize PreviewSizeFor(const Camera& camera) {
+  double pxPerMm = 1.0 / camera.mmPerPx();
+  double longest = std::max(camera.pageWidthMm(), camera.pageHeightMm()) * pxPerMm;
+  if (longest > kMaxPreviewSide) pxPerMm *= kMaxPreviewSide / longest;
+  PreviewSize s;
+  s.width = std::max(1, static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm)));
+  s.height = std::max(1, static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm)));
+  s.pxPerMm = pxPerMm;
+  return s;
+}
+
+Image RasterizePreview(const StrokeSet& strokes, const Camera& camera) {
+  PreviewSize size = PreviewSizeFor(camera);
+  return RasterizeInk(strokes, size.width, size.height, size.pxPerMm);
+}
+
 }  // namespace penrelief

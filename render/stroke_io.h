@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/png_io.h"
+#include "render/camera.h"
 #include "render/strokes.h"
 
 namespace penrelief {
@@ -29,5 +30,16 @@ std::string EncodeStrokesJson(const StrokeSet& strokes);
 // its own width, coverage from the exact distance to the segment
 // (anti-aliased over one pixel), overlapping ink not darker.
 Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm);
+
+// The PNG preview of the page: the image's own resolution, scaled down if the
+// page would exceed kMaxPreviewSide pixels on a side.
+struct PreviewSize {
+  int width, height;
+  double pxPerMm;
+};
+constexpr int kMaxPreviewSide = 16384;
+PreviewSize PreviewSizeFor(const Camera& camera);
+// RasterizeInk of the whole page at PreviewSizeFor(camera).
+Image RasterizePreview(const StrokeSet& strokes, const Camera& camera);
 
 }  // namespace penrelief

@@ -121,9 +121,14 @@ void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facin
   }
 }
 
-BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency& adj,
-                                  double minSlope) {
-  BigVector<uint32_t> sink(mesh.VertexCount(), kNoSink);
+namespace {
+
+// For each vertex, the adjacency slot (index into adj.neighbours) of its
+// sink, or kNoSink: the neighbour with the steepest drop over horizontal
+// distance, at least minSlope, ties to the lower vertex index.
+BigVector<uint32_t> SinkSlots(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                              double minSlope) {
+  BigVector<uint32_t> slot(mesh.VertexCount(), kNoSink);
   const double minSlope2 = minSlope * minSlope;
   for (size_t v = 0; v < mesh.VertexCount(); ++v) {
     const glm::dvec3& p = mesh.positions[v];
@@ -141,10 +146,20 @@ BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency
       if (slope2 > best || (slope2 == best && bestU != kNoSink && u < bestU)) {
         best = slope2;
         bestU = u;
+        slot[v] = k;
       }
     }
-    sink[v] = bestU;
   }
+  return slot;
+}
+
+}  // namespace
+
+BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                                  double minSlope) {
+  BigVector<uint32_t> sink = SinkSlots(mesh, adj, minSlope);
+  for (uint32_t& k : sink)
+    if (k != kNoSink) k = adj.neighbours[k];
   return sink;
 }
 
@@ -153,7 +168,14 @@ void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
                       StrokeSet& out, FormLineStats* statsOut) {
   FormLineStats stats;
   const size_t nv = mesh.VertexCount();
-  BigVector<uint32_t> sink = DrainageSinks(mesh, adj, style.minSlope);
+  // Each vertex's sink, and the edge that drains to it, from one scan.
+  BigVector<uint32_t> sink = SinkSlots(mesh, adj, style.minSlope);
+  BigVector<uint32_t> drainEdge(nv, kNoFacet);
+  for (size_t v = 0; v < nv; ++v)
+    if (sink[v] != kNoSink) {
+      drainEdge[v] = adj.edgeIds[sink[v]];
+      sink[v] = adj.neighbours[sink[v]];
+    }
   const glm::dvec3 light = LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
 
   // Width of each vertex's drainage edge from its parent facet; kept edges only.
@@ -162,10 +184,7 @@ void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
   for (size_t v = 0; v < nv; ++v) {
     if (sink[v] == kNoSink) continue;
     ++stats.drainageEdges;
-    uint32_t e = kNoFacet;
-    for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
-      if (adj.neighbours[k] == sink[v]) e = adj.edgeIds[k];
-    const MeshEdge& me = mesh.edges[e];
+    const MeshEdge& me = mesh.edges[drainEdge[v]];
     uint32_t parent = me.f[0];
     if (me.f[1] != kNoFacet) {
       double s0 = 1.0 - facetNormals[me.f[0]].z, s1 = 1.0 - facetNormals[me.f[1]].z;

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/timer.h"
 
 namespace penrelief {
@@ -12,12 +13,6 @@ namespace {
 std::string Metres(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.0f", v);
-  return buf;
-}
-
-std::string Number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
@@ -42,12 +37,12 @@ GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const Grid
   if (!(nx >= 4 && ny >= 4)) {
     ThrowUsage("the control grid would be " + std::to_string(std::max(0, static_cast<int>(nx))) +
                " x " + std::to_string(std::max(0, static_cast<int>(ny))) +
-               " nodes at grid.spacing_m = " + Number(h) +
+               " nodes at grid.spacing_m = " + FormatNumber(h) +
                "; at least 4 x 4 are needed (a smaller spacing or a larger extent)");
   }
   if (nx * ny > params.maxNodes)
     ThrowUsage("the control grid would be " + Metres(nx) + " x " + Metres(ny) +
-               " nodes at grid.spacing_m = " + Number(h) + ", more than " +
+               " nodes at grid.spacing_m = " + FormatNumber(h) + ", more than " +
                std::to_string(params.maxNodes) + "; use a larger spacing or set grid.extent");
   span.origin = {x0 * h, y0 * h};
   span.nx = static_cast<int>(nx);
@@ -103,7 +98,7 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   if (std::optional<double> z = dem.ElevationAt(eyeCrs); z && view.elevationM <= *z * ve)
     ThrowData(info.path + ": the viewpoint elevation " + Metres(view.elevationM) +
               " m is below the terrain surface there (" + Metres(*z * ve) +
-              " m at vertical exaggeration " + Number(ve) + ")");
+              " m at vertical exaggeration " + FormatNumber(ve) + ")");
 
   // What the view can see: the frustum within the DEM's elevation slab.
   Box2 footprintWorld{info.footprintBox.min - origin, info.footprintBox.max - origin};
@@ -182,7 +177,7 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
     if (eye.z <= *ground)
       ThrowData(info.path + ": the viewpoint elevation " + Metres(eye.z) +
                 " m is below the terrain surface there (" + Metres(*ground) +
-                " m at vertical exaggeration " + Number(ve) + ")");
+                " m at vertical exaggeration " + FormatNumber(ve) + ")");
   }
   return model;
 }

@@ -446,7 +446,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   };
 
   // 2. Shared edges take the finer neighbour's count, so both sides agree.
-  // uEdge(a, b): from node (a, b) to (a + 1, b); vEdge(a, b): from (a, b) to (a, b + 1).
+  // u-edge (a, b) runs from node (a, b) to (a + 1, b); v-edge (a, b) from (a, b) to (a, b + 1).
   auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
   auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
   std::vector<int> uEdgeCount(static_cast<size_t>(PU) * (PV + 1), 0);
@@ -497,35 +497,25 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     if (id == kNone) id = builder.Add(surface.Evaluate(a, b), a, b);
     return id;
   };
-  // Edge points may slide along their edge by up to `jitter` of a step.
-  auto edgeParam = [&](uint64_t kind, size_t e, int k, int n) {
-    double j =
-        jitter > 0 ? jitter * JitterOf(JitterKey(kind, e, static_cast<uint64_t>(k), 0)).x : 0.0;
-    return (k + j) / n;
-  };
-  auto uEdge = [&](int a, int b) {
-    size_t e = uEdgeIndex(a, b);
-    if (uEdgeFirst[e] == kNone) {
-      int n = uEdgeCount[e];
-      uEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
+  // The interior points of a patch edge, created once and shared by both
+  // patches: from node (a, b) along u (axis 0) or v (axis 1), `count` steps,
+  // each point sliding along the edge by up to `jitter` of a step.
+  auto edgePoints = [&](int axis, int a, int b) {
+    const size_t e = axis == 0 ? uEdgeIndex(a, b) : vEdgeIndex(a, b);
+    uint32_t& first = (axis == 0 ? uEdgeFirst : vEdgeFirst)[e];
+    if (first == kNone) {
+      const int n = (axis == 0 ? uEdgeCount : vEdgeCount)[e];
+      first = static_cast<uint32_t>(mesh.positions.size());
       for (int k = 1; k < n; ++k) {
-        double u = a + edgeParam(1, e, k, n);
-        builder.Add(surface.Evaluate(u, b), u, b);
+        double j = jitter > 0
+                       ? jitter * JitterOf(JitterKey(axis + 1, e, static_cast<uint64_t>(k), 0)).x
+                       : 0.0;
+        double t = (k + j) / n;
+        double u = axis == 0 ? a + t : a, v = axis == 0 ? b : b + t;
+        builder.Add(surface.Evaluate(u, v), u, v);
       }
     }
-    return uEdgeFirst[e];
-  };
-  auto vEdge = [&](int a, int b) {
-    size_t e = vEdgeIndex(a, b);
-    if (vEdgeFirst[e] == kNone) {
-      int n = vEdgeCount[e];
-      vEdgeFirst[e] = static_cast<uint32_t>(mesh.positions.size());
-      for (int k = 1; k < n; ++k) {
-        double v = b + edgeParam(2, e, k, n);
-        builder.Add(surface.Evaluate(a, v), a, v);
-      }
-    }
-    return vEdgeFirst[e];
+    return first;
   };
 
   struct PatchVertices {
@@ -550,10 +540,10 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       };
       uint32_t sw = node(pu, pv), se = node(pu + 1, pv), nw = node(pu, pv + 1),
                ne = node(pu + 1, pv + 1);
-      side(pvx.south, sw, uEdge(pu, pv), uEdgeCount[uEdgeIndex(pu, pv)], se);
-      side(pvx.north, nw, uEdge(pu, pv + 1), uEdgeCount[uEdgeIndex(pu, pv + 1)], ne);
-      side(pvx.west, sw, vEdge(pu, pv), vEdgeCount[vEdgeIndex(pu, pv)], nw);
-      side(pvx.east, se, vEdge(pu + 1, pv), vEdgeCount[vEdgeIndex(pu + 1, pv)], ne);
+      side(pvx.south, sw, edgePoints(0, pu, pv), uEdgeCount[uEdgeIndex(pu, pv)], se);
+      side(pvx.north, nw, edgePoints(0, pu, pv + 1), uEdgeCount[uEdgeIndex(pu, pv + 1)], ne);
+      side(pvx.west, sw, edgePoints(1, pu, pv), vEdgeCount[vEdgeIndex(pu, pv)], nw);
+      side(pvx.east, se, edgePoints(1, pu + 1, pv), vEdgeCount[vEdgeIndex(pu + 1, pv)], ne);
       pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
       if (plan.nu >= 2 && plan.nv >= 2) {
         if (jitter > 0) {

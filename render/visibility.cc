@@ -77,15 +77,18 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
   };
   for (const StrokeSet::Stroke& s : in.strokes) {
     bool open = false;
-    auto addPoint = [&](const glm::dvec3& p, float w) {
+    auto addPoint = [&](const glm::dvec3& p, glm::dvec2 px, float w) {
       pts.push_back(p);
       ws.push_back(w);
-      page.push_back(camera.PageFromScreen(camera.Project(p).px));
+      page.push_back(camera.PageFromScreen(px));
     };
+    // Each vertex is projected once: a segment's end is the next one's start.
+    ScreenPoint pb = camera.Project(in.world[s.first]);
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       const glm::dvec3 a = in.world[i], b = in.world[i + 1];
       const float wa = in.widthPt[i], wb = in.widthPt[i + 1];
-      ScreenPoint pa = camera.Project(a), pb = camera.Project(b);
+      const ScreenPoint pa = pb;
+      pb = camera.Project(b);
       const bool inFront = pa.depth > camera.nearM() && pb.depth > camera.nearM();
       // In front of the near plane, walk the segment in screen space, where
       // 1/depth is affine: screen parameter u is 3D parameter
@@ -109,7 +112,7 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
         open = false;
       }
       if (prev && !open) {
-        addPoint(a, wa);
+        addPoint(a, pa.px, wa);
         open = true;
       }
       for (int k = 1; k <= n; ++k) {
@@ -122,13 +125,14 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask, const C
             (vis(mid) == prev ? lo : hi) = mid;
           }
           double sc = prev ? lo : hi;
-          addPoint(at(sc), wa);  // a cut keeps its segment's width
+          glm::dvec3 cut = at(sc);
+          addPoint(cut, camera.Project(cut).px, wa);  // a cut keeps its segment's width
           if (prev) flush(s.cls);
           open = !prev;
         }
         prev = cur;
       }
-      if (prev) addPoint(b, wb);
+      if (prev) addPoint(b, pb.px, wb);
     }
     flush(s.cls);
   }

@@ -109,10 +109,8 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
         std::filesystem::read_symlink("/proc/self/exe").parent_path().string() + "/golden_report";
     std::filesystem::create_directories(dir);
     WriteFileAtomic(dir + "/fig13_actual.svg", actual);
-    const Camera& cam = job.mesh.camera;
-    WriteFileAtomic(
-        dir + "/fig13_actual.png",
-        EncodePng(RasterizeInk(job.drawing.visible, cam.width(), cam.height(), 1 / cam.mmPerPx())));
+    WriteFileAtomic(dir + "/fig13_actual.png",
+                    EncodePng(RasterizePreview(job.drawing.visible, job.mesh.camera)));
     ADD_FAILURE() << "report written to " << dir;
   }
 }
