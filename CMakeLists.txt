@@ -41,6 +41,10 @@ set(PENRELIEF_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(core)
 add_subdirectory(render)
+add_subdirectory(firmware_host)
+add_subdirectory(simulator)
+add_subdirectory(toolpath)
+add_subdirectory(drivers)
 add_subdirectory(app)
 
 if(PENRELIEF_BUILD_TESTS)

@@ -1,0 +1,99 @@
+// The virtual pen plotter: the firmware core (firmware_host/) on virtual
+// hardware and a virtual clock, behind a byte link that behaves like the
+// device's serial port. Host code talks to it only through bytes, so the same
+// streaming code drives it and a real plotter.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace penrelief::sim {
+
+// Faults a test can inject (all off by default).
+struct Faults {
+  int64_t dropAfterLines = -1;  // the link goes down after this many lines received
+  int64_t dropAfterBytes = -1;  // ... or this many bytes
+  int64_t errorOnLine = -1;     // answer error:errorCode to this line (1-based) and skip it
+  int errorCode = 20;
+  int64_t alarmOnLine = -1;     // raise ALARM:alarmCode when this line arrives
+  int alarmCode = 1;
+  double replyDelaySeconds = 0.0;  // every reply leaves this much later
+  bool silent = false;             // never answer anything (not even the banner)
+};
+
+// What the virtual machine is: filled from a MachineProfile by the caller.
+struct SimConfig {
+  double stepsPerMm[3] = {80, 80, 400};
+  double maxRateMmMin[3] = {9000, 9000, 1000};
+  double accelMmS2[3] = {1000, 1000, 500};
+  double maxTravelMm[3] = {210, 297, 10};  // soft limits: |position| <= travel
+  double junctionDeviationMm = 0.01;
+  int axisSign[3] = {1, 1, 1};  // -1: the axis works in negative coordinates
+  bool softLimits = true;
+  bool homing = false;
+  bool zPen = false;        // pen down when z <= zPenDownMm, else servo S > 0
+  double zPenDownMm = 0.0;
+  double penMoveSeconds = 0.12;
+  double penWidthMm = 0.3;
+  int baud = 115200;        // 10 bits a byte on the wire; 0: infinitely fast
+  int rxBufferBytes = 128;
+  int plannerBlocks = 16;
+  double canvasPxPerMm = 10.0;
+  double canvasWidthMm = 210, canvasHeightMm = 297;  // machine area, from the origin
+  Faults faults;
+};
+
+// One pen-down polyline as drawn, with the virtual time of each point.
+struct TracePolyline {
+  std::vector<double> x, y, t;  // machine mm, seconds
+};
+
+struct SimReport {
+  double plotSeconds = 0;       // virtual time from the first byte received to idle after the last
+  double penDownMm = 0, penUpMm = 0;
+  int64_t penLifts = 0;
+  int64_t linesReceived = 0, okReplies = 0, errorReplies = 0;
+  int64_t bytesLost = 0;        // arrived while the receive buffer was full
+  double starvationSeconds = 0; // planner empty while a job was under way
+  int64_t alarms = 0;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const SimConfig& config);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Host to device: the bytes enter the virtual wire now and arrive at the
+  // baud rate as virtual time advances. Ignored while the link is down.
+  void HostWrite(const uint8_t* data, size_t n);
+  // Device to host: copies out the bytes that have arrived by now.
+  size_t HostRead(uint8_t* out, size_t max);
+  // Runs the firmware and the machine for `seconds` of virtual time.
+  void Advance(double seconds);
+  double Now() const;
+  // True while the (virtual) cable is plugged in; fault injection pulls it.
+  bool LinkUp() const;
+  // Plugs the cable back in; the device resets as a USB-serial board does on
+  // connect (DTR), so motion stops, the banner is sent, and the paper and
+  // trace are kept.
+  void Reconnect();
+
+  SimReport Report() const;
+  const std::vector<TracePolyline>& Trace() const;
+  // The ink canvas as 8-bit grey (0 = ink), canvasWidthPx x canvasHeightPx,
+  // row 0 at the area's top edge.
+  int CanvasWidthPx() const;
+  int CanvasHeightPx() const;
+  const std::vector<uint8_t>& Canvas() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace penrelief::sim

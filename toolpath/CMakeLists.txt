@@ -1,0 +1,1 @@
+# toolpath: filled in by its owner
