@@ -42,7 +42,10 @@ struct SimConfig {
   int rxBufferBytes = 128;
   int plannerBlocks = 16;
   double canvasPxPerMm = 10.0;
-  double canvasWidthMm = 210, canvasHeightMm = 297;  // machine area, from the origin
+  double canvasWidthMm = 210, canvasHeightMm = 297;  // the machine's drawable area
+  // Where the machine origin sits on the area, so the canvas shows the page
+  // upright: area x = originRight ? W - |x| : |x|, area y = originTop ? |y| : H - |y|.
+  bool originTop = false, originRight = false;
   Faults faults;
 };
 
