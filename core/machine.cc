@@ -31,13 +31,14 @@ MachineProfile LoadMachine(const std::string& path) {
   m.xSign = cfg.Choice("area.x_axis", "positive", {"positive", "negative"}) == "negative" ? -1 : 1;
   m.ySign = cfg.Choice("area.y_axis", "positive", {"positive", "negative"}) == "negative" ? -1 : 1;
 
-  m.penKind = cfg.Choice("pen.kind", "servo", {"servo", "z"}) == "z" ? PenKind::ZAxis
-                                                                      : PenKind::Servo;
+  m.penKind =
+      cfg.Choice("pen.kind", "servo", {"servo", "z"}) == "z" ? PenKind::ZAxis : PenKind::Servo;
   m.penWidthMm = cfg.RequiredNumber("pen.width_mm", Range::Closed(0.01, 10.0));
   if (m.penKind == PenKind::Servo) {
     m.servoDownS = static_cast<int>(cfg.Integer("pen.down_s", 1000, Range::Closed(0, 100000)));
     m.servoUpS = static_cast<int>(cfg.Integer("pen.up_s", 0, Range::Closed(0, 100000)));
-    if (m.servoDownS == m.servoUpS) cfg.Fail("pen.down_s", "equals pen.up_s: the pen would not move");
+    if (m.servoDownS == m.servoUpS)
+      cfg.Fail("pen.down_s", "equals pen.up_s: the pen would not move");
   } else {
     m.zUpMm = cfg.Number("pen.z_up_mm", 5.0, Range::Closed(-100.0, 100.0));
     m.zDownMm = cfg.Number("pen.z_down_mm", 0.0, Range::Closed(-100.0, 100.0));
@@ -49,8 +50,7 @@ MachineProfile LoadMachine(const std::string& path) {
   m.penMoveMs = cfg.Number("pen.move_ms", 100.0, Range::Closed(0.0, 10000.0));
 
   m.drawFeedMmMin = cfg.Number("motion.draw_feed_mm_min", 3000.0, Range::Closed(1.0, 200000.0));
-  m.travelFeedMmMin =
-      cfg.Number("motion.travel_feed_mm_min", 9000.0, Range::Closed(1.0, 200000.0));
+  m.travelFeedMmMin = cfg.Number("motion.travel_feed_mm_min", 9000.0, Range::Closed(1.0, 200000.0));
   m.accelMmS2 = cfg.Number("motion.accel_mm_s2", 1000.0, Range::Closed(1.0, 100000.0));
   m.junctionDeviationMm =
       cfg.Number("motion.junction_deviation_mm", 0.01, Range::Closed(0.0, 10.0));
@@ -61,7 +61,8 @@ MachineProfile LoadMachine(const std::string& path) {
   m.zTravelMm = cfg.Number("motion.z_travel_mm", 10.0, Range::Closed(0.0, 1000.0));
   m.homing = cfg.Bool("motion.homing", false);
   if (m.drawFeedMmMin > m.travelFeedMmMin)
-    cfg.Fail("motion.draw_feed_mm_min", "exceeds motion.travel_feed_mm_min (the machine's maximum rate)");
+    cfg.Fail("motion.draw_feed_mm_min",
+             "exceeds motion.travel_feed_mm_min (the machine's maximum rate)");
   if (m.penKind == PenKind::ZAxis &&
       (std::fabs(m.zUpMm) > m.zTravelMm || std::fabs(m.zDownMm) > m.zTravelMm))
     cfg.Fail("pen.z_up_mm", "is beyond motion.z_travel_mm");

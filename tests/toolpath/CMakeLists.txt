@@ -1,0 +1,3 @@
+add_executable(penrelief_toolpath_tests toolpath_test.cc)
+target_link_libraries(penrelief_toolpath_tests PRIVATE penrelief::toolpath penrelief_test_util GTest::gtest_main)
+gtest_discover_tests(penrelief_toolpath_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,276 @@
+// G-code for GRBL pen plotters, its round trip, the plan as SVG, and the plot
+// time as the firmware's planner would take.
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "firmware_host/estimate.h"
+#include "toolpath/toolpath.h"
+
+namespace penrelief {
+
+namespace {
+
+void AppendF(std::string& out, const char* fmt, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, a);
+  out += buf;
+}
+
+// "X1.234 Y5.678" with fixed decimals; -0.000 prints as 0.000.
+std::string Xy(double x, double y) {
+  char buf[64];
+  if (std::fabs(x) < 5e-4) x = 0;
+  if (std::fabs(y) < 5e-4) y = 0;
+  std::snprintf(buf, sizeof buf, "X%.3f Y%.3f", x, y);
+  return buf;
+}
+
+std::string Seconds(double ms) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "G4 P%.3f", ms / 1000.0);
+  return buf;
+}
+
+void PenUp(const MachineProfile& m, std::string& out) {
+  if (m.penKind == PenKind::ZAxis) {
+    AppendF(out, "G0 Z%.3f\n", m.zUpMm);
+  } else if (m.servoUpS == 0) {
+    out += "M5\n";
+  } else {
+    out += "M3 S" + std::to_string(m.servoUpS) + "\n";
+  }
+  if (m.penUpDwellMs > 0) out += Seconds(m.penUpDwellMs) + "\n";
+}
+
+void PenDown(const MachineProfile& m, std::string& out) {
+  if (m.penKind == PenKind::ZAxis) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "G1 Z%.3f F%.0f\n", m.zDownMm, m.zFeedMmMin);
+    out += buf;
+  } else {
+    out += "M3 S" + std::to_string(m.servoDownS) + "\n";
+  }
+  if (m.penDownDwellMs > 0) out += Seconds(m.penDownDwellMs) + "\n";
+}
+
+// Machine-coordinate bounds of the drawable area.
+void Bounds(const MachineProfile& m, double& x0, double& x1, double& y0, double& y1) {
+  x0 = m.xSign > 0 ? 0.0 : -m.areaWidthMm;
+  x1 = m.xSign > 0 ? m.areaWidthMm : 0.0;
+  y0 = m.ySign > 0 ? 0.0 : -m.areaHeightMm;
+  y1 = m.ySign > 0 ? m.areaHeightMm : 0.0;
+}
+
+}  // namespace
+
+std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
+  double x0, x1, y0, y1;
+  Bounds(m, x0, x1, y0, y1);
+  constexpr double kSlack = 5e-4;  // what rounding to 3 decimals may move a point
+  // Validate everything before the first byte.
+  for (size_t pi = 0; pi < plan.paths.size(); ++pi)
+    for (const glm::dvec2& p : plan.paths[pi].pts) {
+      double mx, my;
+      AreaToMachine(m, p.x, p.y, mx, my);
+      if (!std::isfinite(mx) || !std::isfinite(my) || mx < x0 - kSlack || mx > x1 + kSlack ||
+          my < y0 - kSlack || my > y1 + kSlack)
+        ThrowData("path " + std::to_string(pi + 1) + " reaches X" + FormatNumber(mx) + " Y" +
+                  FormatNumber(my) + ", outside the drawable area X[" + FormatNumber(x0) + ", " +
+                  FormatNumber(x1) + "] Y[" + FormatNumber(y0) + ", " + FormatNumber(y1) +
+                  "] mm of " + m.path);
+    }
+  std::string out;
+  out.reserve(plan.paths.size() * 64 + 256);
+  out += "; penrelief toolpath for " + m.name + "\n";
+  out += "G21 G90\n";
+  PenUp(m, out);
+  char feed[32];
+  std::snprintf(feed, sizeof feed, " F%.0f", m.drawFeedMmMin);
+  for (const PenPath& path : plan.paths) {
+    if (path.pts.empty()) continue;
+    double mx, my;
+    AreaToMachine(m, path.pts[0].x, path.pts[0].y, mx, my);
+    std::string last = Xy(mx, my);
+    out += "G0 " + last + "\n";
+    PenDown(m, out);
+    bool first = true;
+    for (size_t i = 1; i < path.pts.size(); ++i) {
+      AreaToMachine(m, path.pts[i].x, path.pts[i].y, mx, my);
+      std::string xy = Xy(mx, my);
+      if (xy == last) continue;
+      out += "G1 " + xy + (first ? feed : "") + "\n";
+      first = false;
+      last = xy;
+    }
+    PenUp(m, out);
+  }
+  double hx, hy;
+  AreaToMachine(m, plan.homeMm.x, plan.homeMm.y, hx, hy);
+  out += "G0 " + Xy(hx, hy) + "\n";
+  out += "M2\n";
+  return out;
+}
+
+std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
+                                                      const MachineProfile& m) {
+  std::vector<std::vector<glm::dvec2>> out;
+  double x = 0, y = 0, z = m.zUpMm;
+  bool penDown = false, relative = false, inch = false;
+  int motion = 0;
+  size_t pos = 0;
+  std::vector<glm::dvec2> cur;
+  auto flush = [&]() {
+    if (cur.size() >= 2) out.push_back(cur);
+    cur.clear();
+  };
+  auto areaOf = [&](double mx, double my) {
+    double ax, ay;
+    MachineToArea(m, mx, my, ax, ay);
+    return glm::dvec2(ax, ay);
+  };
+  while (pos < gcode.size()) {
+    size_t eol = gcode.find('\n', pos);
+    if (eol == std::string::npos) eol = gcode.size();
+    std::string line = gcode.substr(pos, eol - pos);
+    pos = eol + 1;
+    if (size_t c = line.find(';'); c != std::string::npos) line.resize(c);
+    bool hasX = false, hasY = false, hasZ = false, m3 = false, m5 = false;
+    double nx = 0, ny = 0, nz = 0, s = -1;
+    for (size_t i = 0; i < line.size();) {
+      const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[i])));
+      if (c == '(') {
+        size_t close = line.find(')', i);
+        i = close == std::string::npos ? line.size() : close + 1;
+        continue;
+      }
+      if (!std::isalpha(static_cast<unsigned char>(c))) {
+        ++i;
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(line.c_str() + i + 1, &end);
+      i = static_cast<size_t>(end - line.c_str());
+      if (c == 'G') {
+        const int g = static_cast<int>(std::lround(v));
+        if (g == 0 || g == 1) motion = g;
+        if (g == 90) relative = false;
+        if (g == 91) relative = true;
+        if (g == 20) inch = true;
+        if (g == 21) inch = false;
+      } else if (c == 'M') {
+        const int mm = static_cast<int>(std::lround(v));
+        m3 |= mm == 3;
+        m5 |= mm == 5 || mm == 2 || mm == 30;
+      } else if (c == 'X') {
+        hasX = true, nx = v;
+      } else if (c == 'Y') {
+        hasY = true, ny = v;
+      } else if (c == 'Z') {
+        hasZ = true, nz = v;
+      } else if (c == 'S') {
+        s = v;
+      }
+    }
+    const double unit = inch ? 25.4 : 1.0;
+    const double tx = hasX ? (relative ? x + nx * unit : nx * unit) : x;
+    const double ty = hasY ? (relative ? y + ny * unit : ny * unit) : y;
+    const double tz = hasZ ? (relative ? z + nz * unit : nz * unit) : z;
+    bool down = penDown;
+    if (m.penKind == PenKind::Servo) {
+      if (m5) down = false;
+      if (m3) down = s < 0 ? true : static_cast<int>(std::lround(s)) != m.servoUpS;
+    } else {
+      down = tz <= m.zDownMm + 1e-6;
+    }
+    if (down != penDown) {
+      flush();
+      penDown = down;
+    }
+    if ((hasX || hasY) && (tx != x || ty != y)) {
+      if (penDown && motion == 1) {
+        if (cur.empty()) cur.push_back(areaOf(x, y));
+        cur.push_back(areaOf(tx, ty));
+      } else {
+        flush();
+      }
+    }
+    x = tx, y = ty, z = tz;
+  }
+  flush();
+  return out;
+}
+
+std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool travelLayer) {
+  std::string out;
+  out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out +=
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+      "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"" +
+      FormatNumber(m.areaWidthMm) + "mm\" height=\"" + FormatNumber(m.areaHeightMm) +
+      "mm\" viewBox=\"0 0 " + FormatNumber(m.areaWidthMm) + " " + FormatNumber(m.areaHeightMm) +
+      "\">\n";
+  out += "<title>penrelief plan for " + m.name + "</title>\n";
+  out += "<rect x=\"0\" y=\"0\" width=\"" + FormatNumber(m.areaWidthMm) + "\" height=\"" +
+         FormatNumber(m.areaHeightMm) +
+         "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n";
+  auto pt = [](glm::dvec2 p) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.3f,%.3f", p.x, p.y);
+    return std::string(buf);
+  };
+  out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"pen 1 (" + FormatNumber(m.penWidthMm) +
+         " mm)\" fill=\"none\" stroke=\"black\" stroke-width=\"" + FormatNumber(m.penWidthMm) +
+         "\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
+  for (const PenPath& p : plan.paths) {
+    if (p.pts.size() < 2) continue;
+    out += "<polyline points=\"";
+    for (size_t i = 0; i < p.pts.size(); ++i) out += (i ? " " : "") + pt(p.pts[i]);
+    out += "\"/>\n";
+  }
+  out += "</g>\n";
+  if (travelLayer) {
+    out +=
+        "<g inkscape:groupmode=\"layer\" inkscape:label=\"pen-up moves\" fill=\"none\" "
+        "stroke=\"#d02020\" stroke-width=\"0.1\" stroke-dasharray=\"0.5,0.5\">\n";
+    glm::dvec2 at = plan.homeMm;
+    for (const PenPath& p : plan.paths) {
+      if (p.pts.empty()) continue;
+      out += "<line x1=\"" + FormatNumber(at.x) + "\" y1=\"" + FormatNumber(at.y) + "\" x2=\"" +
+             FormatNumber(p.pts.front().x) + "\" y2=\"" + FormatNumber(p.pts.front().y) + "\"/>\n";
+      at = p.pts.back();
+    }
+    out += "<line x1=\"" + FormatNumber(at.x) + "\" y1=\"" + FormatNumber(at.y) + "\" x2=\"" +
+           FormatNumber(plan.homeMm.x) + "\" y2=\"" + FormatNumber(plan.homeMm.y) + "\"/>\n";
+    out += "</g>\n";
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
+  fw::EstimateSettings s{};
+  s.stepsPerMm[0] = s.stepsPerMm[1] = m.stepsPerMm;
+  s.stepsPerMm[2] = m.zStepsPerMm;
+  s.maxRateMmMin[0] = s.maxRateMmMin[1] = m.travelFeedMmMin;
+  s.maxRateMmMin[2] = m.zMaxRateMmMin;
+  s.accelMmS2[0] = s.accelMmS2[1] = m.accelMmS2;
+  s.accelMmS2[2] = m.zAccelMmS2;
+  s.junctionDeviationMm = m.junctionDeviationMm;
+  s.penMoveSeconds = m.penKind == PenKind::Servo ? m.penMoveMs / 1000.0 : 0.0;
+  s.plannerBlocks = 16;
+  s.zPen = m.penKind == PenKind::ZAxis;
+  s.zPenDownMm = m.zDownMm + 1e-3;
+  s.servoThresholdS = m.servoUpS;
+  fw::EstimateResult r = fw::EstimateProgram(s, gcode.data(), gcode.size());
+  if (r.errorCode != 0)
+    ThrowData("the firmware model refused line " + std::to_string(r.errorLine) +
+              " of the generated G-code (error:" + std::to_string(r.errorCode) + ")");
+  return r.seconds;
+}
+
+}  // namespace penrelief

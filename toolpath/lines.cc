@@ -1,0 +1,286 @@
+// Placement, chaining and simplification of a drawing's lines (the linemerge
+// and linesimplify steps of plotter pipelines such as vpype).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <unordered_map>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "toolpath/toolpath.h"
+
+namespace penrelief {
+
+ToolpathParams ResolveParams(ToolpathParams p, double penWidthMm) {
+  if (p.minLengthMm < 0) p.minLengthMm = penWidthMm / 4;
+  if (p.simplifyToleranceMm < 0) p.simplifyToleranceMm = penWidthMm / 4;
+  return p;
+}
+
+Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& m) {
+  Placement pl;
+  pl.rotationDeg = m.rotationDeg;
+  const bool turned = m.rotationDeg == 90 || m.rotationDeg == 270;
+  const double w = turned ? drawing.pageHeightMm : drawing.pageWidthMm;
+  const double h = turned ? drawing.pageWidthMm : drawing.pageHeightMm;
+  const double availW = m.areaWidthMm - 2 * m.marginMm, availH = m.areaHeightMm - 2 * m.marginMm;
+  if (!(w > 0 && h > 0))
+    ThrowData("the drawing has an empty page (" + FormatNumber(w) + " x " + FormatNumber(h) +
+              " mm)");
+  if (m.fit == PageFit::Fit) {
+    pl.scale = std::min(availW / w, availH / h);
+  } else if (w > availW + 1e-9 || h > availH + 1e-9) {
+    ThrowData("the drawing's page (" + FormatNumber(w) + " x " + FormatNumber(h) +
+              " mm) does not fit the drawable area inside the margins (" + FormatNumber(availW) +
+              " x " + FormatNumber(availH) + " mm) of " + m.path + "; set page.fit = \"fit\"");
+  }
+  pl.offsetMm = {m.marginMm, m.marginMm};
+  if (m.center) pl.offsetMm += glm::dvec2(availW - w * pl.scale, availH - h * pl.scale) * 0.5;
+  return pl;
+}
+
+Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const MachineProfile&) {
+  Drawing out = d;
+  const double W = d.pageWidthMm, H = d.pageHeightMm;
+  for (glm::dvec2& p : out.pts) {
+    glm::dvec2 r = p;
+    switch (pl.rotationDeg) {
+      case 90:
+        r = {H - p.y, p.x};
+        break;
+      case 180:
+        r = {W - p.x, H - p.y};
+        break;
+      case 270:
+        r = {p.y, W - p.x};
+        break;
+      default:
+        break;
+    }
+    p = r * pl.scale + pl.offsetMm;
+  }
+  for (float& w : out.widthMm) w = static_cast<float>(w * pl.scale);
+  const bool turned = pl.rotationDeg == 90 || pl.rotationDeg == 270;
+  out.pageWidthMm = (turned ? H : W) * pl.scale;
+  out.pageHeightMm = (turned ? W : H) * pl.scale;
+  return out;
+}
+
+namespace {
+
+// Endpoint clusters: endpoints within `tol` (transitively) share an id.
+std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, double tol) {
+  std::vector<uint32_t> parent(ends.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  const double cell = std::max(tol, 1e-9);
+  auto key = [&](int64_t cx, int64_t cy) { return (cx * 73856093) ^ (cy * 19349663); };
+  std::unordered_multimap<int64_t, uint32_t> grid;
+  grid.reserve(ends.size());
+  for (uint32_t i = 0; i < ends.size(); ++i) {
+    const int64_t cx = static_cast<int64_t>(std::floor(ends[i].x / cell));
+    const int64_t cy = static_cast<int64_t>(std::floor(ends[i].y / cell));
+    for (int64_t dx = -1; dx <= 1; ++dx)
+      for (int64_t dy = -1; dy <= 1; ++dy) {
+        auto [lo, hi] = grid.equal_range(key(cx + dx, cy + dy));
+        for (auto it = lo; it != hi; ++it)
+          if (glm::distance(ends[it->second], ends[i]) <= tol) parent[find(i)] = find(it->second);
+      }
+    grid.emplace(key(cx, cy), i);
+  }
+  std::vector<uint32_t> id(ends.size());
+  for (uint32_t i = 0; i < ends.size(); ++i) id[i] = find(i);
+  return id;
+}
+
+// Appends line `l` of `src` to the polyline being built, forwards or reversed;
+// widths stay with their segments.
+void AppendLine(const Drawing& src, const Drawing::Line& l, bool reversed,
+                std::vector<glm::dvec2>& pts, std::vector<float>& widths) {
+  const uint32_t n = l.count;
+  for (uint32_t j = 0; j < n; ++j) {
+    const uint32_t k = reversed ? l.first + n - 1 - j : l.first + j;
+    // Reversed, the segment starting at vertex j is the original segment n-2-j.
+    const uint32_t wk = reversed ? l.first + (j + 1 < n ? n - 2 - j : 0) : k;
+    if (j == 0 && !pts.empty()) {
+      if (glm::distance(pts.back(), src.pts[k]) <= 1e-9) {
+        widths.back() = src.widthMm[wk];
+        continue;
+      }
+      widths.back() = src.widthMm[wk];  // the short bridge takes the next segment's width
+    }
+    pts.push_back(src.pts[k]);
+    widths.push_back(src.widthMm[wk]);
+  }
+  if (!widths.empty() && widths.size() >= 2) widths.back() = widths[widths.size() - 2];
+}
+
+}  // namespace
+
+Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* droppedLines) {
+  int64_t dropped = 0;
+  const size_t n = d.lines.size();
+  std::vector<glm::dvec2> ends(2 * n);
+  for (size_t i = 0; i < n; ++i) {
+    ends[2 * i] = d.pts[d.lines[i].first];
+    ends[2 * i + 1] = d.pts[d.lines[i].first + d.lines[i].count - 1];
+  }
+  const std::vector<uint32_t> node = ClusterEndpoints(ends, tol);
+  // Incidence: for each cluster, the line ends that touch it.
+  std::unordered_map<uint32_t, std::vector<uint32_t>> at;
+  at.reserve(2 * n);
+  for (uint32_t e = 0; e < 2 * n; ++e) at[node[e]].push_back(e);
+
+  std::vector<uint8_t> used(n, 0);
+  auto direction = [&](uint32_t line, bool fromStart) {
+    const Drawing::Line& l = d.lines[line];
+    glm::dvec2 a = fromStart ? d.pts[l.first] : d.pts[l.first + l.count - 1];
+    glm::dvec2 b = fromStart ? d.pts[l.first + 1] : d.pts[l.first + l.count - 2];
+    glm::dvec2 v = b - a;
+    double len = glm::length(v);
+    return len > 0 ? v / len : v;
+  };
+  // The unused line end at `cluster` (same layer) that continues `heading` most
+  // straightly; UINT32_MAX when none.
+  auto next = [&](uint32_t cluster, glm::dvec2 heading, uint16_t layer) {
+    uint32_t best = UINT32_MAX;
+    double bestDot = -2;
+    for (uint32_t e : at[cluster]) {
+      const uint32_t line = e / 2;
+      if (used[line] || d.lines[line].layer != layer) continue;
+      double dot = glm::dot(heading, direction(line, e % 2 == 0));
+      if (dot > bestDot) bestDot = dot, best = e;
+    }
+    return best;
+  };
+
+  Drawing out;
+  out.pageWidthMm = d.pageWidthMm;
+  out.pageHeightMm = d.pageHeightMm;
+  out.layers = d.layers;
+  // Start chains at clusters where an odd number of ends meet, so chains run
+  // end to end; then whatever is left (closed loops).
+  std::vector<uint32_t> starts;
+  starts.reserve(2 * n);
+  for (uint32_t e = 0; e < 2 * n; ++e)
+    if (at[node[e]].size() % 2 == 1) starts.push_back(e);
+  for (uint32_t e = 0; e < 2 * n; ++e)
+    if (at[node[e]].size() % 2 == 0) starts.push_back(e);
+
+  std::vector<glm::dvec2> pts;
+  std::vector<float> widths;
+  for (uint32_t startEnd : starts) {
+    const uint32_t first = startEnd / 2;
+    if (used[first]) continue;
+    pts.clear();
+    widths.clear();
+    uint32_t e = startEnd;
+    const uint16_t layer = d.lines[first].layer;
+    while (e != UINT32_MAX) {
+      const uint32_t line = e / 2;
+      const bool reversed = e % 2 == 1;  // entered at its end
+      used[line] = 1;
+      AppendLine(d, d.lines[line], reversed, pts, widths);
+      const uint32_t exitEnd = reversed ? 2 * line : 2 * line + 1;
+      glm::dvec2 heading = -direction(line, exitEnd % 2 == 0);
+      e = next(node[exitEnd], heading, layer);
+    }
+    if (pts.size() < 2) continue;
+    double len = 0;
+    for (size_t i = 0; i + 1 < pts.size(); ++i) len += glm::distance(pts[i], pts[i + 1]);
+    if (len < minLength) {
+      ++dropped;
+      continue;
+    }
+    Drawing::Line l;
+    l.first = static_cast<uint32_t>(out.pts.size());
+    l.count = static_cast<uint32_t>(pts.size());
+    l.layer = layer;
+    out.lines.push_back(l);
+    out.pts.insert(out.pts.end(), pts.begin(), pts.end());
+    out.widthMm.insert(out.widthMm.end(), widths.begin(), widths.end());
+  }
+  if (droppedLines) *droppedLines = dropped;
+  return out;
+}
+
+namespace {
+
+double PointSegmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+  glm::dvec2 ab = b - a;
+  double len2 = glm::dot(ab, ab);
+  double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
+  return glm::distance(p, a + t * ab);
+}
+
+// Marks the vertices Douglas-Peucker keeps in [lo, hi] (both ends kept).
+void DouglasPeucker(const glm::dvec2* p, uint32_t lo, uint32_t hi, double tol,
+                    std::vector<uint8_t>& keep, std::vector<std::pair<uint32_t, uint32_t>>& stack) {
+  stack.clear();
+  stack.emplace_back(lo, hi);
+  while (!stack.empty()) {
+    auto [a, b] = stack.back();
+    stack.pop_back();
+    double worst = -1;
+    uint32_t at = 0;
+    for (uint32_t i = a + 1; i < b; ++i) {
+      double dist = PointSegmentDistance(p[i], p[a], p[b]);
+      if (dist > worst) worst = dist, at = i;
+    }
+    if (worst > tol) {
+      keep[at] = 1;
+      stack.emplace_back(a, at);
+      stack.emplace_back(at, b);
+    }
+  }
+}
+
+}  // namespace
+
+Drawing SimplifyLines(const Drawing& d, double tol, double* maxDeviationMm) {
+  Drawing out;
+  out.pageWidthMm = d.pageWidthMm;
+  out.pageHeightMm = d.pageHeightMm;
+  out.layers = d.layers;
+  out.lines.reserve(d.lines.size());
+  std::vector<uint8_t> keep;
+  std::vector<std::pair<uint32_t, uint32_t>> stack;
+  double worstKept = 0;
+  for (const Drawing::Line& l : d.lines) {
+    const glm::dvec2* p = d.pts.data() + l.first;
+    const float* w = d.widthMm.data() + l.first;
+    keep.assign(l.count, 0);
+    keep[0] = keep[l.count - 1] = 1;
+    // Runs of one width are simplified alone; their ends are where widths change.
+    uint32_t runStart = 0;
+    for (uint32_t i = 1; i < l.count; ++i) {
+      const bool last = i == l.count - 1;
+      if (last || w[i] != w[i - 1]) {
+        keep[i] = 1;
+        DouglasPeucker(p, runStart, i, tol, keep, stack);
+        runStart = i;
+      }
+    }
+    Drawing::Line nl = l;
+    nl.first = static_cast<uint32_t>(out.pts.size());
+    uint32_t prevKept = 0;
+    for (uint32_t i = 0; i < l.count; ++i) {
+      if (!keep[i]) continue;
+      for (uint32_t j = prevKept + 1; j < i; ++j)
+        worstKept = std::max(worstKept, PointSegmentDistance(p[j], p[prevKept], p[i]));
+      out.pts.push_back(p[i]);
+      out.widthMm.push_back(w[i]);
+      prevKept = i;
+    }
+    nl.count = static_cast<uint32_t>(out.pts.size()) - nl.first;
+    out.lines.push_back(nl);
+  }
+  if (maxDeviationMm) *maxDeviationMm = worstKept;
+  return out;
+}
+
+}  // namespace penrelief

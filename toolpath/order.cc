@@ -1,0 +1,382 @@
+// The order pen paths are drawn in: greedy nearest neighbour with reversal,
+// then 2-opt and Or-opt on the pen-up moves (Lin and Kernighan's neighbour
+// lists and don't-look bits, as in Bentley, "Fast algorithms for geometric
+// travelling salesman problems", 1992).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "toolpath/toolpath.h"
+
+namespace penrelief {
+
+double TravelModel::TravelSeconds(double d) const {
+  if (d <= 0) return 0;
+  const double v = travelMmS, a = accelMmS2;
+  if (d <= v * v / a) return 2.0 * std::sqrt(d / a);
+  return d / v + v / a;
+}
+
+TravelModel TravelModel::From(const MachineProfile& m) {
+  TravelModel t;
+  t.travelMmS = m.travelFeedMmMin / 60.0;
+  t.drawMmS = m.drawFeedMmMin / 60.0;
+  t.accelMmS2 = m.accelMmS2;
+  t.liftSeconds = (m.penUpDwellMs + m.penDownDwellMs) / 1000.0 + t.drawMmS / t.accelMmS2;
+  if (m.penKind == PenKind::ZAxis) {
+    const double dz = m.zUpMm - m.zDownMm, v = m.zFeedMmMin / 60.0, a = m.zAccelMmS2;
+    t.liftSeconds += 2 * (dz <= v * v / a ? 2.0 * std::sqrt(dz / a) : dz / v + v / a);
+  }
+  return t;
+}
+
+PlanTotals Totals(const PenPlan& plan) {
+  PlanTotals t;
+  glm::dvec2 at = plan.homeMm;
+  for (const PenPath& p : plan.paths) {
+    if (p.pts.empty()) continue;
+    t.penUpMm += glm::distance(at, p.pts.front());
+    for (size_t i = 0; i + 1 < p.pts.size(); ++i)
+      t.penDownMm += glm::distance(p.pts[i], p.pts[i + 1]);
+    t.points += static_cast<int64_t>(p.pts.size());
+    ++t.penLifts;
+    at = p.pts.back();
+  }
+  t.penUpMm += glm::distance(at, plan.homeMm);
+  return t;
+}
+
+namespace {
+
+// A uniform grid over points for radius and nearest queries.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<glm::dvec2>& pts, double cell) : pts_(pts), cell_(cell) {
+    lo_ = glm::dvec2(std::numeric_limits<double>::max());
+    glm::dvec2 hi(-std::numeric_limits<double>::max());
+    for (const glm::dvec2& p : pts) lo_ = glm::min(lo_, p), hi = glm::max(hi, p);
+    if (pts.empty()) lo_ = hi = glm::dvec2(0.0);
+    nx_ = std::max(1, static_cast<int>((hi.x - lo_.x) / cell_) + 1);
+    ny_ = std::max(1, static_cast<int>((hi.y - lo_.y) / cell_) + 1);
+    start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+    for (const glm::dvec2& p : pts) ++start_[Cell(p) + 1];
+    for (size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
+    items_.resize(pts.size());
+    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (uint32_t i = 0; i < pts.size(); ++i) items_[fill[Cell(pts[i])]++] = i;
+  }
+  // Calls f(index) for points in cells within `rings` of p's cell.
+  template <class F>
+  void Visit(glm::dvec2 p, int rings, F&& f) const {
+    const int cx = CellX(p.x), cy = CellY(p.y);
+    for (int y = std::max(0, cy - rings); y <= std::min(ny_ - 1, cy + rings); ++y)
+      for (int x = std::max(0, cx - rings); x <= std::min(nx_ - 1, cx + rings); ++x) {
+        const size_t c = static_cast<size_t>(y) * nx_ + x;
+        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) f(items_[k]);
+      }
+  }
+  // Calls f(index) for points in the ring of cells exactly `ring` away.
+  template <class F>
+  void VisitRing(glm::dvec2 p, int ring, F&& f) const {
+    const int cx = CellX(p.x), cy = CellY(p.y);
+    for (int y = cy - ring; y <= cy + ring; ++y) {
+      if (y < 0 || y >= ny_) continue;
+      const bool edgeRow = y == cy - ring || y == cy + ring;
+      for (int x = cx - ring; x <= cx + ring; x += edgeRow ? 1 : 2 * ring) {
+        if (x >= 0 && x < nx_) {
+          const size_t c = static_cast<size_t>(y) * nx_ + x;
+          for (uint32_t k = start_[c]; k < start_[c + 1]; ++k) f(items_[k]);
+        }
+        if (ring == 0) break;
+      }
+    }
+  }
+  int MaxRing() const { return std::max(nx_, ny_); }
+  double cell() const { return cell_; }
+  // Distance from p to the nearest point a ring of cells away can hold.
+  double RingReach(int ring) const { return ring <= 0 ? 0.0 : (ring - 1) * cell_; }
+
+ private:
+  int CellX(double x) const {
+    return std::clamp(static_cast<int>((x - lo_.x) / cell_), 0, nx_ - 1);
+  }
+  int CellY(double y) const {
+    return std::clamp(static_cast<int>((y - lo_.y) / cell_), 0, ny_ - 1);
+  }
+  size_t Cell(glm::dvec2 p) const { return static_cast<size_t>(CellY(p.y)) * nx_ + CellX(p.x); }
+  const std::vector<glm::dvec2>& pts_;
+  double cell_;
+  glm::dvec2 lo_;
+  int nx_ = 1, ny_ = 1;
+  std::vector<uint32_t> start_, items_;
+};
+
+double CellFor(const std::vector<glm::dvec2>& pts) {
+  glm::dvec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (const glm::dvec2& p : pts) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  if (pts.empty()) return 1.0;
+  const double area = std::max((hi.x - lo.x) * (hi.y - lo.y), 1e-6);
+  return std::max(1e-3, 2.0 * std::sqrt(area / static_cast<double>(pts.size())));
+}
+
+}  // namespace
+
+PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelModel& model,
+                    const InkCoverage* coverage, double maxJoinMm) {
+  PenPlan plan;
+  plan.homeMm = home;
+  const size_t n = paths.size();
+  std::vector<glm::dvec2> ends(2 * n);
+  for (size_t i = 0; i < n; ++i)
+    ends[2 * i] = paths[i].pts.front(), ends[2 * i + 1] = paths[i].pts.back();
+  const PointGrid grid(ends, CellFor(ends));
+  std::vector<uint8_t> used(n, 0);
+  glm::dvec2 at = home;
+  constexpr int kJoinCandidates = 10;
+  struct Cand {
+    double d;
+    uint32_t end;
+  };
+  std::vector<Cand> near;
+  bool penDown = false;  // whether a path has been drawn that a join could extend
+  for (size_t step = 0; step < n; ++step) {
+    // The nearest free ends: rings of cells until the next ring cannot hold a
+    // closer end than the kJoinCandidates-th found (or the nearest, without joins).
+    near.clear();
+    const size_t want = coverage && penDown ? kJoinCandidates : 1;
+    for (int ring = 0; ring <= grid.MaxRing(); ++ring) {
+      if (near.size() >= want) {
+        std::nth_element(near.begin(), near.begin() + static_cast<long>(want - 1), near.end(),
+                         [](const Cand& a, const Cand& b) { return a.d < b.d; });
+        if (near[want - 1].d <= grid.RingReach(ring)) break;
+      }
+      grid.VisitRing(at, ring, [&](uint32_t e) {
+        if (!used[e / 2]) near.push_back({glm::distance(at, ends[e]), e});
+      });
+    }
+    std::sort(near.begin(), near.end(), [](const Cand& a, const Cand& b) {
+      return a.d < b.d || (a.d == b.d && a.end < b.end);
+    });
+    if (near.size() > want) near.resize(want);
+    uint32_t pick = near.front().end;
+    bool join = false;
+    if (coverage && penDown) {
+      double best = model.liftSeconds + model.TravelSeconds(near.front().d);
+      for (const Cand& c : near) {
+        if (c.d > maxJoinMm) break;
+        const double cost = c.d / model.drawMmS;
+        if (cost < best && coverage->Covers(at, ends[c.end])) {
+          pick = c.end, join = true;
+          break;
+        }
+      }
+    }
+    const uint32_t pi = pick / 2;
+    used[pi] = 1;
+    PenPath& p = paths[pi];
+    if (pick % 2 == 1) std::reverse(p.pts.begin(), p.pts.end());
+    if (join) {
+      PenPath& prev = plan.paths.back();
+      prev.pts.insert(prev.pts.end(), p.pts.begin(), p.pts.end());
+      prev.passes = static_cast<uint16_t>(std::min(65535, prev.passes + p.passes));
+    } else {
+      plan.paths.push_back(std::move(p));
+    }
+    at = plan.paths.back().pts.back();
+    penDown = true;
+  }
+  return plan;
+}
+
+namespace {
+
+// The tour home -> paths -> home as an array of (path, reversed), with the
+// position of each path; node 2p is path p's first point, 2p+1 its last.
+class Tour {
+ public:
+  Tour(const PenPlan& plan) : plan_(plan), n_(plan.paths.size()) {
+    order_.resize(n_);
+    rev_.assign(n_, 0);
+    pos_.resize(n_);
+    for (uint32_t i = 0; i < n_; ++i) order_[i] = i, pos_[i] = i;
+  }
+  size_t size() const { return n_; }
+  // Start and end point of the element at position k; -1 and n are home.
+  glm::dvec2 S(int64_t k) const {
+    if (k < 0 || k >= static_cast<int64_t>(n_)) return plan_.homeMm;
+    const PenPath& p = plan_.paths[order_[k]];
+    return rev_[order_[k]] ? p.pts.back() : p.pts.front();
+  }
+  glm::dvec2 E(int64_t k) const {
+    if (k < 0 || k >= static_cast<int64_t>(n_)) return plan_.homeMm;
+    const PenPath& p = plan_.paths[order_[k]];
+    return rev_[order_[k]] ? p.pts.front() : p.pts.back();
+  }
+  int64_t Pos(uint32_t path) const { return pos_[path]; }
+  // Whether node (2p + e) is currently the end (E) of its path.
+  bool IsEnd(uint32_t node) const { return ((node & 1) != 0) != (rev_[node / 2] != 0); }
+  void Reverse(int64_t i, int64_t j) {  // positions i..j inclusive
+    while (i < j) {
+      std::swap(order_[i], order_[j]);
+      pos_[order_[i]] = static_cast<uint32_t>(i);
+      pos_[order_[j]] = static_cast<uint32_t>(j);
+      rev_[order_[i]] ^= 1;
+      rev_[order_[j]] ^= 1;
+      ++i, --j;
+    }
+    if (i == j) rev_[order_[i]] ^= 1;
+  }
+  // Moves the element at position i to sit just after position j (j != i, i-1), flipped or not.
+  void Move(int64_t i, int64_t j, bool flip) {
+    const uint32_t p = order_[i];
+    if (j > i) {
+      for (int64_t k = i; k < j; ++k)
+        order_[k] = order_[k + 1], pos_[order_[k]] = static_cast<uint32_t>(k);
+      order_[j] = p, pos_[p] = static_cast<uint32_t>(j);
+    } else {
+      for (int64_t k = i; k > j + 1; --k)
+        order_[k] = order_[k - 1], pos_[order_[k]] = static_cast<uint32_t>(k);
+      order_[j + 1] = p, pos_[p] = static_cast<uint32_t>(j + 1);
+    }
+    if (flip) rev_[p] ^= 1;
+  }
+  void Apply(PenPlan& plan) const {
+    std::vector<PenPath> out(n_);
+    for (size_t k = 0; k < n_; ++k) {
+      out[k] = std::move(plan.paths[order_[k]]);
+      if (rev_[order_[k]]) std::reverse(out[k].pts.begin(), out[k].pts.end());
+    }
+    plan.paths = std::move(out);
+  }
+
+ private:
+  const PenPlan& plan_;
+  size_t n_;
+  std::vector<uint32_t> order_, pos_;
+  std::vector<uint8_t> rev_;
+};
+
+}  // namespace
+
+void ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed) {
+  const size_t n = plan.paths.size();
+  if (n < 3) return;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(budgetSeconds);
+  std::vector<glm::dvec2> nodes(2 * n);
+  for (size_t i = 0; i < n; ++i)
+    nodes[2 * i] = plan.paths[i].pts.front(), nodes[2 * i + 1] = plan.paths[i].pts.back();
+  // K nearest other-path endpoints of every node.
+  constexpr int kNeighbours = 8;
+  std::vector<uint32_t> nbr(2 * n * kNeighbours, UINT32_MAX);
+  {
+    const PointGrid grid(nodes, CellFor(nodes));
+    std::vector<std::pair<double, uint32_t>> found;
+    for (uint32_t a = 0; a < 2 * n; ++a) {
+      found.clear();
+      for (int ring = 0; ring <= grid.MaxRing(); ++ring) {
+        if (found.size() >= kNeighbours) {
+          std::nth_element(found.begin(), found.begin() + (kNeighbours - 1), found.end());
+          if (found[kNeighbours - 1].first <= grid.RingReach(ring)) break;
+        }
+        grid.VisitRing(nodes[a], ring, [&](uint32_t b) {
+          if (b / 2 != a / 2) found.emplace_back(glm::distance(nodes[a], nodes[b]), b);
+        });
+      }
+      std::sort(found.begin(), found.end());
+      for (size_t k = 0; k < found.size() && k < kNeighbours; ++k)
+        nbr[a * kNeighbours + k] = found[k].second;
+    }
+  }
+  Tour tour(plan);
+  auto t = [&](glm::dvec2 a, glm::dvec2 b) { return model.TravelSeconds(glm::distance(a, b)); };
+  // Work queue of paths whose surroundings changed (don't-look bits), in a
+  // seeded order so runs are repeatable.
+  std::deque<uint32_t> queue;
+  std::vector<uint8_t> queued(n, 1);
+  {
+    std::vector<uint32_t> ids(n);
+    for (uint32_t i = 0; i < n; ++i) ids[i] = i;
+    uint64_t s = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    for (size_t i = n - 1; i > 0; --i) {
+      s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+      std::swap(ids[i], ids[(s >> 33) % (i + 1)]);
+    }
+    queue.assign(ids.begin(), ids.end());
+  }
+  auto push = [&](uint32_t path) {
+    if (!queued[path]) queued[path] = 1, queue.push_back(path);
+  };
+  int64_t iter = 0;
+  while (!queue.empty()) {
+    if ((++iter & 255) == 0 && std::chrono::steady_clock::now() > deadline) break;
+    const uint32_t p = queue.front();
+    queue.pop_front();
+    queued[p] = 0;
+    bool improved = false;
+    for (int e = 0; e < 2 && !improved; ++e) {
+      const uint32_t x = 2 * p + static_cast<uint32_t>(e);
+      const bool xEnd = tour.IsEnd(x);
+      const int64_t px = tour.Pos(p);
+      for (int k = 0; k < kNeighbours && !improved; ++k) {
+        const uint32_t q = nbr[x * kNeighbours + k];
+        if (q == UINT32_MAX) break;
+        const bool qEnd = tour.IsEnd(q);
+        const int64_t pq = tour.Pos(q / 2);
+        if (xEnd == qEnd) {
+          // 2-opt: the travel edges leaving both ends (E side) or entering both
+          // starts (S side) are swapped for X-Q and their partners' edge.
+          int64_t a, b;  // travel edges (E[a], S[a+1]) and (E[b], S[b+1]), a < b
+          if (xEnd)
+            a = std::min(px, pq), b = std::max(px, pq);
+          else
+            a = std::min(px, pq) - 1, b = std::max(px, pq) - 1;
+          if (a == b) continue;
+          const double delta = t(tour.E(a), tour.S(a + 1)) + t(tour.E(b), tour.S(b + 1)) -
+                               t(tour.E(a), tour.E(b)) - t(tour.S(a + 1), tour.S(b + 1));
+          if (delta > 1e-9) {
+            tour.Reverse(a + 1, b);
+            improved = true;
+          }
+        } else {
+          // Or-opt: move path p next to Q, X facing Q.
+          const int64_t i = px;
+          const double removeGain = t(tour.E(i - 1), tour.S(i)) + t(tour.E(i), tour.S(i + 1)) -
+                                    t(tour.E(i - 1), tour.S(i + 1));
+          // Q is an end: insert after pq with X as p's new start; Q a start: before pq with X as
+          // p's end.
+          const int64_t j = qEnd ? pq : pq - 1;  // insert between j and j+1
+          if (j == i || j == i - 1) continue;
+          const glm::dvec2 other = e == 0 ? plan.paths[p].pts.back() : plan.paths[p].pts.front();
+          const glm::dvec2 xp = nodes[x];
+          const glm::dvec2 in = qEnd ? xp : other, out = qEnd ? other : xp;
+          const double addCost =
+              t(tour.E(j), in) + t(out, tour.S(j + 1)) - t(tour.E(j), tour.S(j + 1));
+          if (removeGain - addCost > 1e-9) {
+            // After the move p's start must be `in`.
+            const bool startIsFirst = in == plan.paths[p].pts.front();
+            tour.Move(i, j, startIsFirst != tour.IsEnd(2 * p + 1));
+            improved = true;
+          }
+        }
+        if (improved) {
+          push(p);
+          push(q / 2);
+        }
+      }
+    }
+    if (improved) {
+      // Neighbours of the changed edges get another look.
+      for (int e = 0; e < 2; ++e)
+        for (int k = 0; k < kNeighbours; ++k) {
+          const uint32_t q = nbr[(2 * p + e) * kNeighbours + k];
+          if (q != UINT32_MAX) push(q / 2);
+        }
+    }
+  }
+  tour.Apply(plan);
+}
+
+}  // namespace penrelief

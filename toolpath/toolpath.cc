@@ -1,0 +1,79 @@
+#include "toolpath/toolpath.h"
+
+#include <algorithm>
+#include <memory>
+
+#include "core/timer.h"
+
+namespace penrelief {
+
+namespace {
+
+OrderStats Measure(const PenPlan& plan, const MachineProfile& m, std::string* gcodeOut) {
+  OrderStats s;
+  s.totals = Totals(plan);
+  std::string gcode = EmitGcode(plan, m);
+  s.plotSeconds = EstimatePlotSeconds(gcode, m);
+  if (gcodeOut) *gcodeOut = std::move(gcode);
+  return s;
+}
+
+glm::dvec2 HomeInArea(const MachineProfile& m) {
+  double ax, ay;
+  MachineToArea(m, 0.0, 0.0, ax, ay);
+  return {ax, ay};
+}
+
+}  // namespace
+
+ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
+                            const ToolpathParams& rawParams, bool withBaselines) {
+  const ToolpathParams params = ResolveParams(rawParams, m.penWidthMm);
+  ToolpathResult r;
+  ToolpathStats& st = r.stats;
+  st.inputLines = static_cast<int64_t>(drawing.lines.size());
+  st.inputSegments = static_cast<int64_t>(drawing.SegmentCount());
+  const glm::dvec2 home = HomeInArea(m);
+  const TravelModel model = TravelModel::From(m);
+
+  Drawing placed;
+  if (drawing.lines.empty()) {
+    placed = drawing;
+  } else {
+    const Placement pl = PlaceOnArea(drawing, m);
+    st.placementScale = pl.scale;
+    placed = ApplyPlacement(drawing, pl, m);
+  }
+  const Drawing chained =
+      ChainLines(placed, params.chainToleranceMm, params.minLengthMm, &st.droppedLines);
+  st.chainedLines = static_cast<int64_t>(chained.lines.size());
+  st.segmentsBeforeSimplify = static_cast<int64_t>(chained.SegmentCount());
+  const Drawing simple =
+      SimplifyLines(chained, params.simplifyToleranceMm, &st.simplifyMaxDeviationMm);
+  st.segmentsAfterSimplify = static_cast<int64_t>(simple.SegmentCount());
+  std::vector<PenPath> paths = SplitIntoPasses(simple, m.penWidthMm, &st.passes);
+
+  if (withBaselines) {
+    // The input as given: its lines in their order, each split into passes.
+    PenPlan inputOrder;
+    inputOrder.homeMm = home;
+    inputOrder.paths = SplitIntoPasses(placed, m.penWidthMm);
+    st.input = Measure(inputOrder, m, nullptr);
+    st.greedy = Measure(OrderGreedy(paths, home, model, nullptr, 0.0), m, nullptr);
+  }
+  Timer timer;
+  std::unique_ptr<InkCoverage> coverage;
+  if (params.inkJoins && !paths.empty())
+    coverage = std::make_unique<InkCoverage>(paths, m.penWidthMm, m.areaWidthMm, m.areaHeightMm,
+                                             params.joinPxPerMm);
+  const size_t pathCount = paths.size();
+  r.plan = OrderGreedy(std::move(paths), home, model, coverage.get(), params.maxJoinMm);
+  st.inkJoins = static_cast<int64_t>(pathCount - r.plan.paths.size());
+  ImproveOrder(r.plan, model, std::max(0.0, params.optimizeSeconds - timer.Seconds()), params.seed);
+  st.optimizeSeconds = timer.Seconds();
+  st.final = Measure(r.plan, m, &r.gcode);
+  st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
+  return r;
+}
+
+}  // namespace penrelief
