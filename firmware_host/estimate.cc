@@ -1,0 +1,101 @@
+#include "firmware_host/estimate.h"
+
+#include <cmath>
+
+#include "firmware_host/firmware.h"
+#include "firmware_host/pen_tracker.h"
+
+namespace penrelief::fw {
+namespace {
+
+// A HAL on a virtual clock that measures the pen's travel and drops output.
+class EstimateHal final : public Hal {
+ public:
+  EstimateHal(bool zPen, double zPenDownMm) : pen(zPen, zPenDownMm) {}
+  double now = 0;
+  PenTracker pen;
+
+  double NowSeconds() override { return now; }
+  void AxesMoved(const double mm[3]) override { pen.MoveTo(mm); }
+  void SetPen(bool down, double) override { pen.SetServo(down); }
+  void SerialWrite(const char*, size_t) override {}
+  bool LoadSettings(Settings*) override { return false; }
+  void StoreSettings(const Settings&) override {}
+};
+
+// Runs the machine to its next event; false when nothing can happen (an
+// alarm, or a line that waits for ever).
+bool Step(Firmware& fw, EstimateHal& hal) {
+  double dt = fw.NextEventIn();
+  if (dt >= Firmware::kNever) return false;
+  hal.now += dt;
+  fw.Tick();
+  fw.Poll();
+  return true;
+}
+
+}  // namespace
+
+EstimateResult EstimateProgram(const EstimateSettings& s, const char* gcode, size_t length) {
+  EstimateResult result;
+  Settings settings;
+  for (int i = 0; i < 3; ++i) {
+    settings.stepsPerMm[i] = s.stepsPerMm[i];
+    settings.maxRateMmMin[i] = s.maxRateMmMin[i];
+    settings.accelMmS2[i] = s.accelMmS2[i];
+  }
+  settings.junctionDeviationMm = s.junctionDeviationMm;
+  settings.penMoveSeconds = s.penMoveSeconds;
+  settings.plannerBlocks = s.plannerBlocks;
+  settings.zPen = s.zPen;
+  settings.zPenDownMm = s.zPenDownMm;
+  settings.servoThresholdS = s.servoThresholdS;
+  settings.softLimits = false;
+  settings.homing = false;
+
+  EstimateHal hal(s.zPen, s.zPenDownMm);
+  Firmware fw;
+  fw.Init(&hal, settings);
+  fw.SetFaults(LineFaults());
+  int64_t errorsBefore = fw.Counters().errorReplies;
+  int64_t alarmsBefore = fw.Counters().alarms;
+  size_t pos = 0;
+  int lineIndex = 0;
+  bool stuck = false;
+  while (pos < length && !stuck) {
+    size_t end = pos;
+    while (end < length && gcode[end] != '\n') ++end;
+    ++lineIndex;
+    while (!fw.Ready()) {
+      if (!Step(fw, hal)) {
+        stuck = true;
+        break;
+      }
+    }
+    if (stuck) break;
+    fw.FeedLine(gcode + pos, end - pos);
+    fw.FeedLine("\n", 1);
+    if (fw.Counters().errorReplies != errorsBefore && result.errorLine == 0) {
+      result.errorLine = lineIndex;
+      result.errorCode = fw.Counters().lastError;
+    }
+    errorsBefore = fw.Counters().errorReplies;
+    pos = end + 1;
+    if (fw.Counters().alarms != alarmsBefore) stuck = true;
+  }
+  while (!stuck && (!fw.Ready() || fw.Working())) {
+    if (!Step(fw, hal)) break;
+  }
+  if (fw.Counters().alarms != alarmsBefore && result.errorCode == 0) {
+    result.errorLine = lineIndex;
+    result.errorCode = -static_cast<int>(Alarm::kSoftLimit);
+  }
+  result.seconds = hal.now;
+  result.penDownMm = hal.pen.DownMm();
+  result.penUpMm = hal.pen.UpMm();
+  result.penLifts = hal.pen.Lifts();
+  result.lines = fw.Counters().linesReceived;
+  return result;
+}
+
+}  // namespace penrelief::fw

@@ -1,0 +1,132 @@
+// The firmware core: GRBL 1.1's serial protocol (protocol.c, serial.c,
+// system.c, report.c) over the parser and the planner, in embedded style: no
+// heap, fixed buffers, no exceptions, status codes. One object is one board.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "firmware_host/gcode.h"
+#include "firmware_host/hal.h"
+#include "firmware_host/motion.h"
+#include "firmware_host/settings.h"
+#include "firmware_host/status.h"
+
+namespace penrelief::fw {
+
+enum class MachineState : uint8_t { kIdle, kRun, kHold, kAlarm, kHome };
+
+// Test-only faults the simulator injects into the line path.
+struct LineFaults {
+  int64_t errorOnLine = -1;  // answer error:errorCode to this line (1-based), skip it
+  uint8_t errorCode = 20;
+  int64_t alarmOnLine = -1;  // raise ALARM:alarmCode when this line arrives
+  uint8_t alarmCode = 1;
+};
+
+struct FirmwareCounters {
+  int64_t linesReceived = 0;  // non-empty lines ended by '\n' or '\r'
+  int64_t okReplies = 0, errorReplies = 0;
+  int64_t bytesLost = 0;  // arrived while the receive buffer was full
+  int64_t alarms = 0;
+  int lastError = 0;  // N of the latest error:N
+};
+
+class Firmware {
+ public:
+  static constexpr int kLineBufferSize = 80;  // GRBL's LINE_BUFFER_SIZE: 79 characters
+  static constexpr int kMaxRxBuffer = 1024;
+  static constexpr double kNever = 1e30;
+
+  // Main loop, once: reads settings through the HAL, prints the banner.
+  // Fails (kSettingDisabled) on a HAL of another version.
+  Status Init(Hal* hal, const Settings& defaults, int rxBufferBytes = 128);
+
+  // Receive interrupt: one byte from the host. ? ! ~ and 0x18 act at once and
+  // take no buffer space; other bytes past the buffer's size are lost.
+  void OnRxByte(uint8_t c);
+  // Main loop: acts on real-time requests, runs the line in progress, then
+  // reads and executes buffered lines until one has to wait. Never blocks.
+  void Poll();
+  // Step timer: integrates motion and timers up to Hal::NowSeconds().
+  void Tick();
+  // Seconds from now to the next thing Tick would finish (a block end, a
+  // dwell or pen move); kNever when nothing runs.
+  double NextEventIn() const;
+
+  // Main loop (host tools): true when no line is waiting to finish, so a
+  // fed line would be acted on at once.
+  bool Ready() const { return stage_ == Stage::kNone && !criticalAlarm_; }
+  // Main loop (host tools): runs the bytes of one line through the receive
+  // path's line assembly without the receive buffer (an infinitely fast link).
+  void FeedLine(const char* line, size_t n);
+  // Any context: raises an alarm as a limit switch or fault would.
+  void RaiseAlarm(Alarm alarm);
+
+  // True while motion, a dwell or a pen move is under way.
+  bool Working() const;
+  MachineState State() const;
+  bool PenDown() const { return penDown_; }
+  const double* Position() const { return motion_.Position(); }
+  double SpeedMmS() const { return motion_.SpeedMmS(); }
+  const FirmwareCounters& Counters() const { return counters_; }
+  const Settings& CurrentSettings() const { return settings_; }
+  void SetFaults(const LineFaults& faults) { faults_ = faults; }
+  int RxBytesUsed() const { return rxCount_; }
+
+ private:
+  enum class Stage : uint8_t {
+    kNone,
+    kSyncPen,
+    kPenWait,
+    kSyncDwell,
+    kDwell,
+    kMove,
+    kSyncEnd,
+    kHoming,
+    kSoftLimit
+  };
+
+  void ProcessChar(uint8_t c);
+  void EndLine();
+  void ExecuteLine();
+  Status ExecuteSystemLine();
+  void ServiceAlarm();
+  void Continue();  // advances the pending line's stages
+  void Finish(Status status);
+  void Reset();
+  void Banner();
+  void ReportStatus();
+  void ReportSettings();
+  void ReportParserState();
+  Status SetSetting(int id, double value);
+  void ApplyPen(bool down);
+  bool InsideTravel(const double target[3]) const;
+  void Write(const char* s);
+  void WriteNumber(double v, int decimals);
+
+  Hal* hal_ = nullptr;
+  Settings settings_;
+  Motion motion_;
+  ModalState modal_;
+  GcodeBlock block_;
+  Stage stage_ = Stage::kNone;
+  double deadline_ = 0;
+  double lastTick_ = 0;
+  bool penDown_ = false;
+  bool alarm_ = false, criticalAlarm_ = false;
+  bool resetRequested_ = false, statusRequested_ = false;
+  bool holdRequested_ = false, resumeRequested_ = false;
+  Alarm pendingAlarm_ = Alarm::kNone;
+
+  uint8_t rx_[kMaxRxBuffer];
+  int rxSize_ = 128, rxHead_ = 0, rxCount_ = 0;
+  char line_[kLineBufferSize];
+  int lineLength_ = 0;
+  bool inParen_ = false, inSemicolon_ = false, overflow_ = false, lineHasBytes_ = false;
+
+  LineFaults faults_;
+  FirmwareCounters counters_;
+};
+
+}  // namespace penrelief::fw

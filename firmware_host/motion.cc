@@ -1,0 +1,282 @@
+#include "firmware_host/motion.h"
+
+#include <cmath>
+
+#include "firmware_host/hal.h"
+
+namespace penrelief::fw {
+namespace {
+
+constexpr double kHuge = 1e30;
+constexpr double kMinJunctionSpeedSqr = 0;  // GRBL's MINIMUM_JUNCTION_SPEED
+
+// GRBL's limit_value_by_axis_maximum: the largest value along `unit` whose
+// per-axis components stay within `max`.
+double LimitByAxes(const double max[3], const double unit[3]) {
+  double limit = kHuge;
+  for (int i = 0; i < 3; ++i)
+    if (unit[i] != 0) limit = std::fmin(limit, std::fabs(max[i] / unit[i]));
+  return limit;
+}
+
+}  // namespace
+
+void Motion::Configure(const Settings& settings, Hal* hal) {
+  settings_ = settings;
+  hal_ = hal;
+  int blocks = settings.plannerBlocks;
+  if (blocks < 2) blocks = 2;
+  if (blocks > kMaxBlocks) blocks = kMaxBlocks;
+  capacity_ = blocks - 1;
+  Stop();
+}
+
+void Motion::Stop() {
+  count_ = 0;
+  done_ = speed_ = 0;
+  hold_ = false;
+  prevNominalSqr_ = 0;
+  for (int i = 0; i < 3; ++i) {
+    planned_[i] = position_[i];
+    prevUnit_[i] = 0;
+  }
+}
+
+void Motion::SetPosition(const double mm[3]) {
+  for (int i = 0; i < 3; ++i) position_[i] = mm[i];
+  Stop();
+}
+
+bool Motion::Push(const double target[3], double feedMmMin, bool rapid) {
+  if (Full()) return false;
+  Block b;
+  double delta[3], lengthSqr = 0;
+  long moved = 0;
+  for (int i = 0; i < 3; ++i) {
+    double spm = settings_.stepsPerMm[i];
+    double fromSteps = std::round(planned_[i] * spm);
+    double toSteps = std::round(target[i] * spm);
+    moved += std::lround(std::fabs(toSteps - fromSteps));
+    b.start[i] = fromSteps / spm;
+    b.target[i] = toSteps / spm;
+    delta[i] = b.target[i] - b.start[i];
+    lengthSqr += delta[i] * delta[i];
+  }
+  if (moved == 0) return true;  // GRBL: a block of zero steps is empty
+  b.mm = std::sqrt(lengthSqr);
+  for (int i = 0; i < 3; ++i) b.unit[i] = delta[i] / b.mm;
+  double maxRate[3];
+  for (int i = 0; i < 3; ++i) maxRate[i] = settings_.maxRateMmMin[i] / 60.0;
+  b.accel = LimitByAxes(settings_.accelMmS2, b.unit);
+  double rapidRate = LimitByAxes(maxRate, b.unit);
+  double rate = rapid ? rapidRate : std::fmin(feedMmMin / 60.0, rapidRate);
+  b.nominalSqr = rate * rate;
+
+  // GRBL's junction deviation: the largest speed at which a circle of
+  // deviation junctionDeviationMm tangent to both lines is taken at the
+  // junction's acceleration.
+  double junctionSqr = 0;
+  if (count_ == 0) {
+    junctionSqr = 0;  // starting from rest
+  } else {
+    double cosTheta = 0;
+    for (int i = 0; i < 3; ++i) cosTheta -= prevUnit_[i] * b.unit[i];
+    if (cosTheta > 0.999999) {
+      junctionSqr = kMinJunctionSpeedSqr;  // a reversal
+    } else if (cosTheta < -0.999999) {
+      junctionSqr = kHuge;  // straight on
+    } else {
+      double ju[3], norm = 0;
+      for (int i = 0; i < 3; ++i) {
+        ju[i] = b.unit[i] - prevUnit_[i];
+        norm += ju[i] * ju[i];
+      }
+      norm = std::sqrt(norm);
+      for (int i = 0; i < 3; ++i) ju[i] /= norm;
+      double junctionAccel = LimitByAxes(settings_.accelMmS2, ju);
+      double sinHalf = std::sqrt(0.5 * (1.0 - cosTheta));
+      junctionSqr = std::fmax(kMinJunctionSpeedSqr, junctionAccel * settings_.junctionDeviationMm *
+                                                        sinHalf / (1.0 - sinHalf));
+    }
+  }
+  b.maxEntrySqr = std::fmin(junctionSqr, std::fmin(b.nominalSqr, prevNominalSqr_));
+  if (count_ == 0) b.maxEntrySqr = 0;
+  b.entrySqr = 0;
+  ring_[(tail_ + count_) % kMaxBlocks] = b;
+  if (count_ == 0) done_ = speed_ = 0;
+  ++count_;
+  for (int i = 0; i < 3; ++i) {
+    planned_[i] = b.target[i];
+    prevUnit_[i] = b.unit[i];
+  }
+  prevNominalSqr_ = b.nominalSqr;
+  Replan();
+  return true;
+}
+
+// GRBL's planner_recalculate, over the whole ring: the newest block ends at
+// rest; the reverse pass lowers entries to what each block can brake from,
+// the forward pass to what the moving block (at its current speed and with
+// its remaining length) can reach.
+void Motion::Replan() {
+  if (count_ < 2) return;
+  Block& last = At(count_ - 1);
+  last.entrySqr = std::fmin(last.maxEntrySqr, 2 * last.accel * last.mm);
+  for (int k = count_ - 2; k >= 1; --k) {
+    Block& b = At(k);
+    b.entrySqr = std::fmin(b.maxEntrySqr, At(k + 1).entrySqr + 2 * b.accel * b.mm);
+  }
+  double prevEntrySqr = speed_ * speed_;
+  double prevLength = At(0).mm - done_;
+  double prevAccel = At(0).accel;
+  for (int k = 1; k < count_; ++k) {
+    Block& b = At(k);
+    b.entrySqr = std::fmin(b.entrySqr, prevEntrySqr + 2 * prevAccel * prevLength);
+    prevEntrySqr = b.entrySqr;
+    prevLength = b.mm;
+    prevAccel = b.accel;
+  }
+}
+
+double Motion::Integrate(const Block& b, double exitSqr, double& done, double& speed,
+                         double dt) const {
+  const double length = b.mm, a = b.accel;
+  double used = 0;
+  enum Phase { kAccel, kCruise, kDecel } phase;
+  if (hold_) {
+    phase = kDecel;
+  } else {
+    double curveSqr = exitSqr + 2 * a * (length - done);
+    double nominal = std::sqrt(b.nominalSqr);
+    if (speed * speed >= curveSqr * (1 - 1e-9)) {
+      phase = kDecel;
+    } else if (speed < nominal * (1 - 1e-12)) {
+      phase = kAccel;
+    } else {
+      phase = kCruise;
+    }
+  }
+  while (used < dt && done < length) {
+    double rest = dt - used;
+    if (phase == kAccel) {
+      double curveSqr = exitSqr + 2 * a * (length - done);
+      double toCurve = (curveSqr - speed * speed) / (4 * a);
+      double toNominal = (b.nominalSqr - speed * speed) / (2 * a);
+      double step = std::fmin(std::fmin(toCurve, toNominal), length - done);
+      if (step < 0) step = 0;
+      double endSpeed = std::sqrt(speed * speed + 2 * a * step);
+      double t = (endSpeed - speed) / a;
+      if (rest >= t) {
+        done += step;
+        speed = endSpeed;
+        used += t;
+        phase = toNominal <= toCurve ? kCruise : kDecel;
+      } else {
+        done += speed * rest + 0.5 * a * rest * rest;
+        speed += a * rest;
+        used = dt;
+      }
+    } else if (phase == kCruise) {
+      if (speed <= 0) return used;
+      double decelAt = length - (speed * speed - exitSqr) / (2 * a);
+      double step = std::fmax(0.0, decelAt - done);
+      double t = step / speed;
+      if (rest >= t) {
+        done += step;
+        used += t;
+        phase = kDecel;
+      } else {
+        done += speed * rest;
+        used = dt;
+      }
+    } else {
+      if (speed <= 0) {
+        speed = 0;
+        return used;  // a hold is complete (or a degenerate stop)
+      }
+      double left = length - done;
+      double endSqr = speed * speed - 2 * a * left;
+      if (endSqr >= 0 || !hold_) {
+        double endSpeed = std::sqrt(std::fmax(0.0, endSqr));
+        double t = (speed - endSpeed) / a;
+        if (rest >= t) {
+          done = length;
+          speed = endSpeed;
+          used += t;
+        } else {
+          done += speed * rest - 0.5 * a * rest * rest;
+          speed -= a * rest;
+          used = dt;
+        }
+      } else {
+        double t = speed / a;  // stops inside this block
+        if (rest >= t) {
+          done += 0.5 * speed * t;
+          speed = 0;
+          used += t;
+          return used;
+        }
+        done += speed * rest - 0.5 * a * rest * rest;
+        speed -= a * rest;
+        used = dt;
+      }
+    }
+  }
+  if (done > length) done = length;
+  return used;
+}
+
+void Motion::Report() {
+  if (count_) {
+    const Block& b = At(0);
+    for (int i = 0; i < 3; ++i) position_[i] = b.start[i] + b.unit[i] * done_;
+  }
+  if (hal_) hal_->AxesMoved(position_);
+}
+
+void Motion::Advance(double seconds) {
+  double left = seconds;
+  bool moved = false;
+  while (left > 0 && count_ > 0) {
+    Block& b = At(0);
+    double used = Integrate(b, ExitSqr(), done_, speed_, left);
+    left -= used;
+    moved = true;
+    if (done_ >= b.mm * (1 - 1e-12) || b.mm - done_ < 1e-9) {
+      for (int i = 0; i < 3; ++i) position_[i] = b.target[i];
+      if (hal_) hal_->AxesMoved(position_);
+      moved = false;
+      tail_ = (tail_ + 1) % kMaxBlocks;
+      --count_;
+      done_ = 0;
+      if (count_ == 0) {
+        speed_ = 0;
+      } else if (!hold_) {
+        speed_ = std::fmin(speed_, std::sqrt(At(0).entrySqr));
+        Replan();
+      }
+    } else if (used <= 0 || (hold_ && speed_ <= 0)) {
+      break;
+    }
+  }
+  if (moved) Report();
+}
+
+double Motion::NextEventIn() const {
+  if (count_ == 0 || (hold_ && speed_ <= 0)) return kHuge;
+  double done = done_, speed = speed_;
+  double t = Integrate(At(0), ExitSqr(), done, speed, kHuge);
+  return t >= kHuge ? kHuge : t;
+}
+
+void Motion::Hold() {
+  hold_ = true;
+}
+
+void Motion::Resume() {
+  if (!hold_) return;
+  hold_ = false;
+  Replan();
+}
+
+}  // namespace penrelief::fw

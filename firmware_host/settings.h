@@ -1,0 +1,29 @@
+// Machine settings: GRBL's $-settings that a pen plotter uses, plus the pen
+// rule. Plain data; the firmware keeps one copy and stores it through the HAL.
+#pragma once
+
+#include <cstdint>
+
+namespace penrelief::fw {
+
+struct Settings {
+  double stepsPerMm[3] = {80, 80, 400};         // $100-$102
+  double maxRateMmMin[3] = {9000, 9000, 1000};  // $110-$112
+  double accelMmS2[3] = {1000, 1000, 500};      // $120-$122 (GRBL stores mm/s^2)
+  double maxTravelMm[3] = {210, 297, 10};       // $130-$132
+  double junctionDeviationMm = 0.01;            // $11
+  int statusMask = 1;                           // $10: 1 MPos, 2 adds Bf (buffer state)
+  bool softLimits = false;                      // $20
+  bool homing = false;                          // $22
+  double homingSeekMmMin = 500;                 // $25
+  int axisSign[3] = {1, 1, 1};  // -1: the axis works in [-travel, 0] (GRBL's $23 homing side)
+  // Pen: a servo pen is down while the spindle is on (M3/M4) with S > servoThresholdS;
+  // a Z pen is down while machine z <= zPenDownMm (M3/M5 then do nothing to it).
+  bool zPen = false;
+  double zPenDownMm = 0.0;
+  double servoThresholdS = 0.0;
+  double penMoveSeconds = 0.12;  // the servo's travel; the core waits it out after M3/M5
+  int plannerBlocks = 16;        // ring size; as in GRBL one slot stays empty (Bf shows 15)
+};
+
+}  // namespace penrelief::fw
