@@ -1,1 +1,12 @@
-# simulator: filled in by its owner
+# The virtual pen plotter: the firmware core on virtual hardware, its outputs,
+# the machine-profile conversion and the pty endpoint.
+add_library(penrelief_simulator STATIC
+  machine_config.cc
+  outputs.cc
+  pty_server.cc
+  simulator.cc)
+add_library(penrelief::simulator ALIAS penrelief_simulator)
+target_include_directories(penrelief_simulator PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(penrelief_simulator
+  PUBLIC penrelief::firmware penrelief::core
+  PRIVATE penrelief_warnings penrelief_sanitizers)

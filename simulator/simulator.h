@@ -18,7 +18,7 @@ struct Faults {
   int64_t dropAfterBytes = -1;  // ... or this many bytes
   int64_t errorOnLine = -1;     // answer error:errorCode to this line (1-based) and skip it
   int errorCode = 20;
-  int64_t alarmOnLine = -1;     // raise ALARM:alarmCode when this line arrives
+  int64_t alarmOnLine = -1;  // raise ALARM:alarmCode when this line arrives
   int alarmCode = 1;
   double replyDelaySeconds = 0.0;  // every reply leaves this much later
   bool silent = false;             // never answer anything (not even the banner)
@@ -34,13 +34,15 @@ struct SimConfig {
   int axisSign[3] = {1, 1, 1};  // -1: the axis works in negative coordinates
   bool softLimits = true;
   bool homing = false;
-  bool zPen = false;        // pen down when z <= zPenDownMm, else servo S > 0
+  bool zPen = false;  // pen down when z <= zPenDownMm, else servo S > 0
   double zPenDownMm = 0.0;
+  double servoThresholdS = 0.0;  // servo pen: down while M3 is on with S above this
   double penMoveSeconds = 0.12;
   double penWidthMm = 0.3;
-  int baud = 115200;        // 10 bits a byte on the wire; 0: infinitely fast
+  int baud = 115200;  // 10 bits a byte on the wire; 0: infinitely fast
   int rxBufferBytes = 128;
   int plannerBlocks = 16;
+  int statusReportMask = 1;  // GRBL $10: 1 MPos; 3 adds |Bf:blocks,bytes free
   double canvasPxPerMm = 10.0;
   double canvasWidthMm = 210, canvasHeightMm = 297;  // the machine's drawable area
   // Where the machine origin sits on the area, so the canvas shows the page
@@ -55,12 +57,12 @@ struct TracePolyline {
 };
 
 struct SimReport {
-  double plotSeconds = 0;       // virtual time from the first byte received to idle after the last
+  double plotSeconds = 0;  // virtual time from the first byte received to idle after the last
   double penDownMm = 0, penUpMm = 0;
   int64_t penLifts = 0;
   int64_t linesReceived = 0, okReplies = 0, errorReplies = 0;
-  int64_t bytesLost = 0;        // arrived while the receive buffer was full
-  double starvationSeconds = 0; // planner empty while a job was under way
+  int64_t bytesLost = 0;         // arrived while the receive buffer was full
+  double starvationSeconds = 0;  // planner empty while a job was under way
   int64_t alarms = 0;
 };
 

@@ -1,0 +1,83 @@
+#include "simulator/outputs.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/json.h"
+
+namespace penrelief::sim {
+
+Image CanvasImage(const Simulator& sim) {
+  Image image(sim.CanvasWidthPx(), sim.CanvasHeightPx(), 1);
+  image.pixels = sim.Canvas();
+  return image;
+}
+
+std::string TraceSvg(const Simulator& sim, const SimConfig& c) {
+  char buf[160];
+  std::string svg;
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%gmm\" height=\"%gmm\" "
+                "viewBox=\"0 0 %g %g\">\n",
+                c.canvasWidthMm, c.canvasHeightMm, c.canvasWidthMm, c.canvasHeightMm);
+  svg += buf;
+  std::snprintf(buf, sizeof buf,
+                "<g fill=\"none\" stroke=\"black\" stroke-width=\"%g\" stroke-linecap=\"round\" "
+                "stroke-linejoin=\"round\">\n",
+                c.penWidthMm);
+  svg += buf;
+  for (const TracePolyline& p : sim.Trace()) {
+    svg += "<polyline points=\"";
+    for (size_t i = 0; i < p.x.size(); ++i) {
+      double ax = c.originRight ? c.canvasWidthMm - std::fabs(p.x[i]) : std::fabs(p.x[i]);
+      double ay = c.originTop ? std::fabs(p.y[i]) : c.canvasHeightMm - std::fabs(p.y[i]);
+      std::snprintf(buf, sizeof buf, "%s%.3f,%.3f", i ? " " : "", ax, ay);
+      svg += buf;
+    }
+    svg += "\"/>\n";
+  }
+  svg += "</g>\n</svg>\n";
+  return svg;
+}
+
+std::string TraceJson(const Simulator& sim) {
+  JsonWriter w;
+  w.BeginObject().Key("units").String("machine mm, seconds").Key("polylines").BeginArray();
+  for (const TracePolyline& p : sim.Trace()) {
+    w.BeginArray();
+    for (size_t i = 0; i < p.x.size(); ++i)
+      w.BeginArray().Number(p.x[i], 4).Number(p.y[i], 4).Number(p.t[i], 4).EndArray();
+    w.EndArray();
+  }
+  w.EndArray().EndObject();
+  return w.str() + "\n";
+}
+
+std::string ReportJson(const SimReport& r) {
+  JsonWriter w;
+  w.BeginObject()
+      .Key("plot_seconds")
+      .Number(r.plotSeconds, 3)
+      .Key("pen_down_mm")
+      .Number(r.penDownMm, 3)
+      .Key("pen_up_mm")
+      .Number(r.penUpMm, 3)
+      .Key("pen_lifts")
+      .Int(r.penLifts)
+      .Key("lines_received")
+      .Int(r.linesReceived)
+      .Key("ok_replies")
+      .Int(r.okReplies)
+      .Key("error_replies")
+      .Int(r.errorReplies)
+      .Key("bytes_lost")
+      .Int(r.bytesLost)
+      .Key("starvation_seconds")
+      .Number(r.starvationSeconds, 3)
+      .Key("alarms")
+      .Int(r.alarms)
+      .EndObject();
+  return w.str() + "\n";
+}
+
+}  // namespace penrelief::sim

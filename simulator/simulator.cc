@@ -1,0 +1,306 @@
+#include "simulator/simulator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <utility>
+
+#include "firmware_host/firmware.h"
+#include "firmware_host/pen_tracker.h"
+
+namespace penrelief::sim {
+namespace {
+
+constexpr double kBitsPerByte = 10;  // start, 8 data, stop
+
+fw::Settings SettingsFrom(const SimConfig& c) {
+  fw::Settings s;
+  for (int i = 0; i < 3; ++i) {
+    s.stepsPerMm[i] = c.stepsPerMm[i];
+    s.maxRateMmMin[i] = c.maxRateMmMin[i];
+    s.accelMmS2[i] = c.accelMmS2[i];
+    s.maxTravelMm[i] = c.maxTravelMm[i];
+    s.axisSign[i] = c.axisSign[i];
+  }
+  s.junctionDeviationMm = c.junctionDeviationMm;
+  s.softLimits = c.softLimits;
+  s.homing = c.homing;
+  s.zPen = c.zPen;
+  s.zPenDownMm = c.zPenDownMm;
+  s.servoThresholdS = c.servoThresholdS;
+  s.penMoveSeconds = c.penMoveSeconds;
+  s.plannerBlocks = c.plannerBlocks;
+  s.statusMask = c.statusReportMask;
+  return s;
+}
+
+}  // namespace
+
+struct Simulator::Impl final : public fw::Hal {
+  explicit Impl(const SimConfig& c)
+      : config(c), pen(c.zPen, c.zPenDownMm), settings(SettingsFrom(c)) {
+    byteSeconds = c.baud > 0 ? kBitsPerByte / c.baud : 0;
+    canvasW = std::max(1, static_cast<int>(std::lround(c.canvasWidthMm * c.canvasPxPerMm)));
+    canvasH = std::max(1, static_cast<int>(std::lround(c.canvasHeightMm * c.canvasPxPerMm)));
+    canvas.assign(static_cast<size_t>(canvasW) * canvasH, 255);
+    Boot();
+  }
+
+  // fw::Hal
+  double NowSeconds() override { return now; }
+  void AxesMoved(const double mm[3]) override {
+    double from[3] = {pen.Last()[0], pen.Last()[1], pen.Last()[2]};
+    bool inked = pen.MoveTo(mm);
+    if (!inked) {
+      open = false;
+      return;
+    }
+    Ink(from, mm);
+    if (!open) {
+      trace.emplace_back();
+      AddPoint(from[0], from[1], lastMoveTime);
+      open = true;
+    }
+    AddPoint(mm[0], mm[1], now);
+    lastMoveTime = now;
+  }
+  void SetPen(bool down, double) override {
+    pen.SetServo(down);
+    if (!down) open = false;
+  }
+  void SerialWrite(const char* data, size_t n) override {
+    if (config.faults.silent || !linkUp) return;
+    for (size_t i = 0; i < n; ++i) {
+      double depart = std::max(now + config.faults.replyDelaySeconds, lastOut);
+      lastOut = depart + byteSeconds;
+      out.emplace_back(lastOut, static_cast<uint8_t>(data[i]));
+    }
+  }
+  bool LoadSettings(fw::Settings* s) override {
+    if (!stored) return false;
+    *s = storedSettings;
+    return true;
+  }
+  void StoreSettings(const fw::Settings& s) override {
+    storedSettings = s;
+    stored = true;
+  }
+
+  void Boot() {
+    const fw::FirmwareCounters& c = firmware.Counters();  // a reboot clears them
+    linesBefore += c.linesReceived;
+    okBefore += c.okReplies;
+    errorsBefore += c.errorReplies;
+    lostBefore += c.bytesLost;
+    alarmsBefore += c.alarms;
+    firmware.Init(this, settings, config.rxBufferBytes);
+    fw::LineFaults f;
+    f.errorOnLine = config.faults.errorOnLine;
+    f.errorCode = static_cast<uint8_t>(config.faults.errorCode);
+    f.alarmOnLine = config.faults.alarmOnLine;
+    f.alarmCode = static_cast<uint8_t>(config.faults.alarmCode);
+    firmware.SetFaults(f);
+    pen.Jump(firmware.Position());
+    open = false;
+  }
+
+  void AddPoint(double x, double y, double t) {
+    TracePolyline& p = trace.back();
+    size_t n = p.x.size();
+    if (n >= 2) {
+      // Collinear points of one straight move collapse into its end.
+      double ax = p.x[n - 1] - p.x[n - 2], ay = p.y[n - 1] - p.y[n - 2];
+      double bx = x - p.x[n - 1], by = y - p.y[n - 1];
+      double cross = ax * by - ay * bx, dot = ax * bx + ay * by;
+      if (std::fabs(cross) <= 1e-12 * (std::hypot(ax, ay) * std::hypot(bx, by) + 1e-30) &&
+          dot >= 0) {
+        p.x[n - 1] = x;
+        p.y[n - 1] = y;
+        p.t[n - 1] = t;
+        return;
+      }
+    }
+    p.x.push_back(x);
+    p.y.push_back(y);
+    p.t.push_back(t);
+  }
+
+  void ToArea(double mx, double my, double& ax, double& ay) const {
+    ax = config.originRight ? config.canvasWidthMm - std::fabs(mx) : std::fabs(mx);
+    ay = config.originTop ? std::fabs(my) : config.canvasHeightMm - std::fabs(my);
+  }
+
+  // Pixels whose centres lie within half the pen's width of the segment.
+  void Ink(const double a[3], const double b[3]) {
+    double ax, ay, bx, by;
+    ToArea(a[0], a[1], ax, ay);
+    ToArea(b[0], b[1], bx, by);
+    double r = config.penWidthMm / 2, ppm = config.canvasPxPerMm;
+    int x0 = std::max(0, static_cast<int>(std::floor((std::min(ax, bx) - r) * ppm)));
+    int x1 = std::min(canvasW - 1, static_cast<int>(std::ceil((std::max(ax, bx) + r) * ppm)));
+    int y0 = std::max(0, static_cast<int>(std::floor((std::min(ay, by) - r) * ppm)));
+    int y1 = std::min(canvasH - 1, static_cast<int>(std::ceil((std::max(ay, by) + r) * ppm)));
+    double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
+    for (int y = y0; y <= y1; ++y) {
+      double py = (y + 0.5) / ppm;
+      for (int x = x0; x <= x1; ++x) {
+        double px = (x + 0.5) / ppm;
+        double t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0;
+        double ex = ax + t * dx - px, ey = ay + t * dy - py;
+        if (ex * ex + ey * ey <= r * r) canvas[static_cast<size_t>(y) * canvasW + x] = 0;
+      }
+    }
+  }
+
+  void LinkDown() {
+    linkUp = false;
+    in.clear();
+    out.clear();
+  }
+
+  // Bytes whose last bit has arrived by now enter the receive buffer.
+  void Deliver() {
+    while (!in.empty() && in.front().first <= now + 1e-12) {
+      uint8_t c = in.front().second;
+      in.pop_front();
+      if (!firstByteSeen) {
+        firstByteSeen = true;
+        firstByteTime = now;
+        lastActivity = now;
+      }
+      firmware.OnRxByte(c);
+      ++bytesDelivered;
+      if (c == '\n') ++newlinesDelivered;
+      const Faults& f = config.faults;
+      if (!dropFired && ((f.dropAfterBytes >= 0 && bytesDelivered >= f.dropAfterBytes) ||
+                         (f.dropAfterLines >= 0 && newlinesDelivered >= f.dropAfterLines))) {
+        dropFired = true;
+        LinkDown();
+      }
+    }
+  }
+
+  void PollFirmware() {
+    int64_t replies = firmware.Counters().okReplies + firmware.Counters().errorReplies;
+    firmware.Poll();
+    if (firmware.Counters().okReplies + firmware.Counters().errorReplies != replies)
+      lastActivity = now;
+    if (firmware.Working() && pendingIdle > 0) {
+      starvation += pendingIdle;
+      pendingIdle = 0;
+    }
+  }
+
+  void Advance(double seconds) {
+    double end = now + std::max(0.0, seconds);
+    for (;;) {
+      Deliver();
+      PollFirmware();
+      if (now >= end) break;
+      double dt = end - now;
+      dt = std::min(dt, firmware.NextEventIn());
+      if (!in.empty()) dt = std::min(dt, std::max(0.0, in.front().first - now));
+      dt = std::min(std::max(dt, 1e-9), end - now);
+      bool working = firmware.Working();
+      now += dt;
+      firmware.Tick();
+      if (working) {
+        lastActivity = now;
+      } else if (firstByteSeen) {
+        pendingIdle += dt;
+      }
+    }
+  }
+
+  SimConfig config;
+  fw::PenTracker pen;
+  fw::Settings settings, storedSettings;
+  bool stored = false;
+  fw::Firmware firmware;
+  double now = 0, byteSeconds = 0;
+  std::deque<std::pair<double, uint8_t>> in, out;
+  double lastIn = 0, lastOut = 0;
+  bool linkUp = true, dropFired = false;
+  int64_t bytesDelivered = 0, newlinesDelivered = 0;
+  bool firstByteSeen = false;
+  double firstByteTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
+  double lastMoveTime = 0;
+  int64_t linesBefore = 0, okBefore = 0, errorsBefore = 0, lostBefore = 0, alarmsBefore = 0;
+  bool open = false;
+  std::vector<TracePolyline> trace;
+  int canvasW = 1, canvasH = 1;
+  std::vector<uint8_t> canvas;
+};
+
+Simulator::Simulator(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
+Simulator::~Simulator() = default;
+
+void Simulator::HostWrite(const uint8_t* data, size_t n) {
+  Impl& s = *impl_;
+  if (!s.linkUp) return;
+  for (size_t i = 0; i < n; ++i) {
+    s.lastIn = std::max(s.now, s.lastIn) + s.byteSeconds;
+    s.in.emplace_back(s.lastIn, data[i]);
+  }
+}
+
+size_t Simulator::HostRead(uint8_t* out, size_t max) {
+  Impl& s = *impl_;
+  size_t n = 0;
+  while (n < max && !s.out.empty() && s.out.front().first <= s.now + 1e-12) {
+    out[n++] = s.out.front().second;
+    s.out.pop_front();
+  }
+  return n;
+}
+
+void Simulator::Advance(double seconds) {
+  impl_->Advance(seconds);
+}
+double Simulator::Now() const {
+  return impl_->now;
+}
+bool Simulator::LinkUp() const {
+  return impl_->linkUp;
+}
+
+void Simulator::Reconnect() {
+  Impl& s = *impl_;
+  s.linkUp = true;
+  s.in.clear();
+  s.out.clear();
+  s.lastIn = s.lastOut = s.now;
+  s.Boot();
+}
+
+SimReport Simulator::Report() const {
+  const Impl& s = *impl_;
+  SimReport r;
+  r.plotSeconds = s.firstByteSeen ? s.lastActivity - s.firstByteTime : 0;
+  r.penDownMm = s.pen.DownMm();
+  r.penUpMm = s.pen.UpMm();
+  r.penLifts = s.pen.Lifts();
+  const fw::FirmwareCounters& c = s.firmware.Counters();
+  r.linesReceived = s.linesBefore + c.linesReceived;
+  r.okReplies = s.okBefore + c.okReplies;
+  r.errorReplies = s.errorsBefore + c.errorReplies;
+  r.bytesLost = s.lostBefore + c.bytesLost;
+  r.alarms = s.alarmsBefore + c.alarms;
+  r.starvationSeconds = s.starvation;
+  return r;
+}
+
+const std::vector<TracePolyline>& Simulator::Trace() const {
+  return impl_->trace;
+}
+int Simulator::CanvasWidthPx() const {
+  return impl_->canvasW;
+}
+int Simulator::CanvasHeightPx() const {
+  return impl_->canvasH;
+}
+const std::vector<uint8_t>& Simulator::Canvas() const {
+  return impl_->canvas;
+}
+
+}  // namespace penrelief::sim
