@@ -6,3 +6,5 @@ add_executable(penrelief
   render_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::render penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_sources(penrelief PRIVATE simulate_cmd.cc)
+target_link_libraries(penrelief PRIVATE penrelief::simulator)

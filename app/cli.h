@@ -34,6 +34,7 @@ ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& ar
 int RunMesh(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunDemo(const std::vector<std::string>& args);
+int RunSimulate(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {

@@ -18,6 +18,9 @@ const char* kUsage =
     "stats\n"
     "  mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]\n"
     "      build the scene's terrain mesh; write it as PLY, a shaded preview and stats\n"
+    "  simulate JOB.gcode [--machine M.toml] [--png ink.png] [--trace t.svg|t.json]\n"
+    "           [--report r.json] [--speed F]    |    simulate --pty [--machine M.toml] ...\n"
+    "      run a job on the virtual GRBL plotter, or serve it on a pty (prints the device path)\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
     "      render the paper's Figure 13 (scenes/fig13.toml) into DIR (default out/)\n";
 
@@ -34,6 +37,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "mesh") return penrelief::RunMesh(args);
     if (command == "render") return penrelief::RunRender(args);
+    if (command == "simulate") return penrelief::RunSimulate(args);
     if (command == "demo") return penrelief::RunDemo(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;

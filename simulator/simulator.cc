@@ -51,6 +51,8 @@ struct Simulator::Impl final : public fw::Hal {
   void AxesMoved(const double mm[3]) override {
     double from[3] = {pen.Last()[0], pen.Last()[1], pen.Last()[2]};
     bool inked = pen.MoveTo(mm);
+    double started = lastMoveTime;
+    lastMoveTime = now;
     if (!inked) {
       open = false;
       return;
@@ -58,14 +60,14 @@ struct Simulator::Impl final : public fw::Hal {
     Ink(from, mm);
     if (!open) {
       trace.emplace_back();
-      AddPoint(from[0], from[1], lastMoveTime);
+      AddPoint(from[0], from[1], started);
       open = true;
     }
     AddPoint(mm[0], mm[1], now);
-    lastMoveTime = now;
   }
   void SetPen(bool down, double) override {
     pen.SetServo(down);
+    lastMoveTime = now;
     if (!down) open = false;
   }
   void SerialWrite(const char* data, size_t n) override {
@@ -112,8 +114,8 @@ struct Simulator::Impl final : public fw::Hal {
       double ax = p.x[n - 1] - p.x[n - 2], ay = p.y[n - 1] - p.y[n - 2];
       double bx = x - p.x[n - 1], by = y - p.y[n - 1];
       double cross = ax * by - ay * bx, dot = ax * bx + ay * by;
-      if (std::fabs(cross) <= 1e-12 * (std::hypot(ax, ay) * std::hypot(bx, by) + 1e-30) &&
-          dot >= 0) {
+      double span = std::hypot(ax + bx, ay + by);
+      if (std::fabs(cross) <= 1e-6 * span && dot >= 0) {  // within 1 nm of one line
         p.x[n - 1] = x;
         p.y[n - 1] = y;
         p.t[n - 1] = t;
