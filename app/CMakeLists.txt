@@ -3,8 +3,9 @@ add_executable(penrelief
   cli.cc
   report.cc
   mesh_cmd.cc
-  render_cmd.cc)
-target_link_libraries(penrelief PRIVATE penrelief::render penrelief::core penrelief_warnings penrelief_sanitizers)
+  render_cmd.cc
+  toolpath_cmd.cc)
+target_link_libraries(penrelief PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_sources(penrelief PRIVATE simulate_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::simulator)

@@ -35,6 +35,7 @@ int RunMesh(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunDemo(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
+int RunToolpath(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {
@@ -42,6 +43,9 @@ struct RenderOutputs {
   std::optional<std::string> png;
   std::optional<std::string> strokes;
   std::optional<std::string> stats;
+  std::optional<std::string> gcode;    // the toolpath for `machine`
+  std::optional<std::string> machine;  // a machine profile (default: DefaultMachinePath())
+  std::optional<std::string> planSvg;  // the toolpath as SVG
 };
 // Renders a scene file to its outputs (used by render and demo).
 int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);

@@ -16,6 +16,9 @@ const char* kUsage =
     "  render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] [--stats stats.json]\n"
     "      draw the scene: silhouettes and form lines as SVG, an ink preview, a stroke dump, "
     "stats\n"
+    "  toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode [--svg plan.svg] "
+    "[--stats stats.json]\n"
+    "      chain, simplify, split into pen passes and order a drawing; write GRBL G-code\n"
     "  mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]\n"
     "      build the scene's terrain mesh; write it as PLY, a shaded preview and stats\n"
     "  simulate JOB.gcode [--machine M.toml] [--png ink.png] [--trace t.svg|t.json]\n"
@@ -37,6 +40,7 @@ int main(int argc, char** argv) {
   try {
     if (command == "mesh") return penrelief::RunMesh(args);
     if (command == "render") return penrelief::RunRender(args);
+    if (command == "toolpath") return penrelief::RunToolpath(args);
     if (command == "simulate") return penrelief::RunSimulate(args);
     if (command == "demo") return penrelief::RunDemo(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);

@@ -1,9 +1,11 @@
 // penrelief render: the drawing (SVG), its preview (PNG), a stroke dump and stats.
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "app/cli.h"
 #include "app/report.h"
+#include "app/toolpath_report.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json.h"
@@ -41,7 +43,12 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   CheckOutputPaths({{outs.svg, "the drawing"},
                     {outs.png.value_or(""), "the preview"},
                     {outs.strokes.value_or(""), "the stroke dump"},
-                    {outs.stats.value_or(""), "the stats"}});
+                    {outs.stats.value_or(""), "the stats"},
+                    {outs.gcode.value_or(""), "the G-code"},
+                    {outs.planSvg.value_or(""), "the plan SVG"}});
+  if (outs.planSvg && !outs.gcode) ThrowUsage("render: --plan needs --gcode");
+  std::optional<MachineProfile> machine;
+  if (outs.gcode) machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
 
   Scene scene = LoadScene(scenePath);
   DrawingJob job = BuildDrawingJob(scene);
@@ -64,6 +71,13 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   std::string strokes;
   if (outs.strokes) strokes = EncodeStrokesJson(job.drawing.visible);
   double jsonSeconds = timer.Lap();
+  std::optional<ToolpathResult> toolpath;
+  std::string planSvg;
+  if (machine) {
+    toolpath = BuildPenPlan(DrawingFromStrokes(job.drawing.visible), *machine, ToolpathParams{});
+    if (outs.planSvg) planSvg = EncodePlanSvg(toolpath->plan, *machine, false);
+  }
+  double toolpathSeconds = timer.Lap();
 
   std::string stats;
   if (outs.stats) {
@@ -80,6 +94,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     w.Key("svg").Number(svgSeconds, 4);
     if (outs.png) w.Key("png").Number(pngSeconds, 4);
     if (outs.strokes) w.Key("stroke_dump").Number(jsonSeconds, 4);
+    if (toolpath) w.Key("toolpath").Number(toolpathSeconds, 4);
     w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.drawing.times.Total(), 4);
     w.EndObject();
     w.Key("page_mm")
@@ -94,6 +109,10 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     WriteStrokeCounts(w, job.drawing.candidates, false);
     w.Key("strokes_visible");
     WriteStrokeCounts(w, job.drawing.visible, true);
+    if (toolpath) {
+      w.Key("toolpath");
+      WriteToolpathStats(w, toolpath->stats, *machine);
+    }
     WriteWarnings(w, job.warnings);
     w.EndObject();
     stats = w.str();
@@ -102,25 +121,32 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   if (outs.png) WriteFileAtomic(*outs.png, png);
   if (outs.strokes) WriteFileAtomic(*outs.strokes, strokes);
   if (outs.stats) WriteFileAtomic(*outs.stats, stats);
+  if (toolpath) WriteFileAtomic(*outs.gcode, toolpath->gcode);
+  if (outs.planSvg) WriteFileAtomic(*outs.planSvg, planSvg);
   size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
               job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());
+  if (toolpath) PrintToolpathSummary(toolpath->stats, *outs.gcode);
   return 0;
 }
 
 int RunRender(const std::vector<std::string>& argv) {
   CommandSpec spec{"render",
                    "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
-                   "[--stats stats.json]",
+                   "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
+                   "[--plan plan.svg]]",
                    1,
-                   {"-o", "--png", "--strokes", "--stats"},
+                   {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan"},
                    {},
                    {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
+  if (args.Value("--machine") && !args.Value("--gcode"))
+    ThrowUsage("render: --machine needs --gcode; usage: " + spec.usage);
   return RenderScene(args.positional[0],
-                     {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats")});
+                     {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats"),
+                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan")});
 }
 
 int RunDemo(const std::vector<std::string>& argv) {
@@ -139,7 +165,8 @@ int RunDemo(const std::vector<std::string>& argv) {
     std::string name = std::filesystem::path(scene).stem().string();
     stem = dir + "/" + name;
   }
-  int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json"});
+  int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
+                               std::nullopt, std::nullopt, std::nullopt});
   std::printf("penrelief demo: wrote %s.svg, %s.png and %s_stats.json\n", stem.c_str(),
               stem.c_str(), stem.c_str());
   return rc;

@@ -18,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology, render, figures\n";
+    "  NAME: tessellation, topology, render, figures, toolpath\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
       {"topology", BenchTopology},
       {"render", BenchRender},
       {"figures", BenchFigures},
+      {"toolpath", BenchToolpath},
   };
   try {
     if (!opt.out.empty()) {

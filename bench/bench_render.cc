@@ -150,7 +150,7 @@ void BenchFigures(const Options& opt) {
     double seconds = timer.Lap();
     StyleParams all = scene.style;
     all.minWidthPt = 0.0;
-    Drawing every = DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
+    StrokeDrawing every = DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
     size_t edges = 0, drawn = 0, gentle = 0, gentleDrawn = 0, steep = 0, steepDrawn = 0;
     double inkToward = 0, inkAway = 0, lenToward = 0, lenAway = 0;
     const double kDeg = 180.0 / 3.14159265358979323846;

@@ -29,9 +29,9 @@ MeshJob BuildMeshJob(const Scene& scene) {
   return job;
 }
 
-Drawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
-                    const MaskParams& maskParams) {
-  Drawing d;
+StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                          const MaskParams& maskParams) {
+  StrokeDrawing d;
   d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
   d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
   if (mesh.Empty()) return d;
@@ -57,7 +57,7 @@ Drawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StylePa
 
 DrawingJob BuildDrawingJob(const Scene& scene) {
   MeshJob mesh = BuildMeshJob(scene);
-  Drawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+  StrokeDrawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   std::vector<std::string> warnings = mesh.warnings;
   if (scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");

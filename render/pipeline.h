@@ -47,7 +47,7 @@ struct DrawingTimes {
 };
 
 // The strokes drawn on one mesh for one camera.
-struct Drawing {
+struct StrokeDrawing {
   StrokeSet candidates;  // every stroke on the surface, world space
   StrokeSet visible;     // visible pieces with page coordinates
   FormLineStats formLines;
@@ -56,12 +56,12 @@ struct Drawing {
 };
 
 // Silhouettes and form lines of a mesh, clipped to what the camera sees.
-Drawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
-                    const MaskParams& mask);
+StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                          const MaskParams& mask);
 
 struct DrawingJob {
   MeshJob mesh;
-  Drawing drawing;
+  StrokeDrawing drawing;
   std::vector<std::string> warnings;
 };
 

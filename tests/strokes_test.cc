@@ -29,8 +29,8 @@ ViewParams Level(double easting, double northing, double elevation, double azimu
   return v;
 }
 
-Drawing DrawOf(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
-               TessellationParams tp = {}, MaskParams mp = {}) {
+StrokeDrawing DrawOf(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
+                     TessellationParams tp = {}, MaskParams mp = {}) {
   SurfaceMesh mesh = Tessellate(s, cam, tp);
   return DrawStrokes(mesh, cam, style, mp);
 }
@@ -74,7 +74,7 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
     SCOPED_TRACE(jitter);
     TessellationParams tp;
     tp.jitter = jitter;
-    Drawing d = DrawOf(s, cam, style, tp);
+    StrokeDrawing d = DrawOf(s, cam, style, tp);
     EXPECT_EQ(Count(d.candidates, StrokeClass::Silhouette), 0u);
     ASSERT_GT(Count(d.candidates, StrokeClass::FormLine), 100u);
     double total = 0, straight = 0;
@@ -109,7 +109,7 @@ TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
   };
   BSplineSurface s = test::SurfaceOf(101, 101, 25.0, hill);
   Camera cam(Level(-1500, 1250, 150, 90, 30), {0, 0});
-  Drawing d = DrawOf(s, cam, {});
+  StrokeDrawing d = DrawOf(s, cam, {});
   // The topmost visible silhouette point in each pixel column.
   std::map<int, double> top;
   for (const auto& st : d.visible.strokes) {
@@ -142,7 +142,7 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
   BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
   Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
-  Drawing d = DrawOf(s, cam, {});
+  StrokeDrawing d = DrawOf(s, cam, {});
   std::string svg = EncodeSvg(d.visible, {});
   test::SvgDrawing parsed = test::ParseSvg(svg);
   ASSERT_FALSE(parsed.lines.empty());
@@ -199,7 +199,7 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
     StyleParams style;
     style.lightAzimuthDeg = lightAz;
     style.minWidthPt = 0.0;  // the lit slope would otherwise draw nothing to compare
-    Drawing d = DrawOf(s, cam, style);
+    StrokeDrawing d = DrawOf(s, cam, style);
     double sum = 0;
     for (const auto& st : d.visible.strokes) {
       if (st.cls != StrokeClass::FormLine) continue;
@@ -226,7 +226,7 @@ TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
   StyleParams style;
   style.minWidthPt = 0.0;
   BSplineSurface flat = test::SurfaceOf(41, 41, 25.0, [](double, double) { return 300.0; });
-  Drawing d = DrawOf(flat, cam, style);
+  StrokeDrawing d = DrawOf(flat, cam, style);
   EXPECT_EQ(d.formLines.drainageEdges, 0u);
   EXPECT_TRUE(d.candidates.strokes.empty());
 
@@ -244,7 +244,7 @@ TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
     if (sinks[i] == kNoSink) continue;
     EXPECT_LT(mesh.positions[sinks[i]].z, mesh.positions[i].z);
   }
-  Drawing a = DrawStrokes(mesh, cam, style, {}), b = DrawStrokes(mesh, cam, style, {});
+  StrokeDrawing a = DrawStrokes(mesh, cam, style, {}), b = DrawStrokes(mesh, cam, style, {});
   ASSERT_GT(a.formLines.drawnEdges, 100u);
   for (const auto& st : a.candidates.strokes)
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
@@ -262,7 +262,7 @@ TEST(Strokes, FormLinesCarryEveryDrawnDrainageEdgeExactlyOnce) {
   for (double minWidth : {0.0, 1.0}) {
     StyleParams style;
     style.minWidthPt = minWidth;
-    Drawing d = DrawOf(s, cam, style);
+    StrokeDrawing d = DrawOf(s, cam, style);
     std::set<std::pair<uint64_t, uint64_t>> segments;
     size_t count = 0;
     auto key = [](const glm::dvec3& p) {
@@ -293,7 +293,7 @@ TEST(Strokes, StrokesCrossingTheNearPlaneAreCutInFrontOfIt) {
   Camera cam(v, {0, 0});
   StyleParams style;
   style.minWidthPt = 0.0;
-  Drawing d = DrawOf(s, cam, style);
+  StrokeDrawing d = DrawOf(s, cam, style);
   size_t crossing = 0;
   for (const auto& st : d.candidates.strokes)
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
@@ -322,7 +322,7 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
     };
     BSplineSurface s = test::SurfaceOf(41, 41, 25.0, f);
     SurfaceMesh mesh = Tessellate(s, cam, {});
-    Drawing d = DrawStrokes(mesh, cam, style, {});
+    StrokeDrawing d = DrawStrokes(mesh, cam, style, {});
     VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, MaskParams{}.depthTolerance);
     // Sample every candidate segment that lies inside the image (1 px in from the border).
     auto inside = [&](glm::dvec2 px) {
@@ -366,7 +366,7 @@ TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
   v.pageWidthMm = 420;
   v.pageHeightMm = 297;
   Camera cam(v, {0, 0});
-  Drawing d = DrawOf(s, cam, {});
+  StrokeDrawing d = DrawOf(s, cam, {});
   std::string a = EncodeSvg(d.visible, {}), b = EncodeSvg(DrawOf(s, cam, {}).visible, {});
   EXPECT_EQ(a, b);
   test::SvgDrawing svg = test::ParseSvg(a);

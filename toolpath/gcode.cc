@@ -21,13 +21,39 @@ void AppendF(std::string& out, const char* fmt, double a) {
   out += buf;
 }
 
-// "X1.234 Y5.678" with fixed decimals; -0.000 prints as 0.000.
+// Appends v with exactly three decimals ("-0.000" prints as "0.000"); the
+// integer path is several times faster than printf on million-line jobs.
+void AppendFixed3(std::string& out, double v) {
+  long long milli = std::llround(v * 1000.0);
+  if (milli < 0) {
+    out += '-';
+    milli = -milli;
+  }
+  char buf[24];
+  int n = 0;
+  const long long whole = milli / 1000;
+  const int frac = static_cast<int>(milli % 1000);
+  long long w = whole;
+  do {
+    buf[n++] = static_cast<char>('0' + w % 10);
+    w /= 10;
+  } while (w > 0);
+  while (n > 0) out += buf[--n];
+  out += '.';
+  out += static_cast<char>('0' + frac / 100);
+  out += static_cast<char>('0' + frac / 10 % 10);
+  out += static_cast<char>('0' + frac % 10);
+}
+
+// "X1.234 Y5.678" with fixed decimals.
 std::string Xy(double x, double y) {
-  char buf[64];
   if (std::fabs(x) < 5e-4) x = 0;
   if (std::fabs(y) < 5e-4) y = 0;
-  std::snprintf(buf, sizeof buf, "X%.3f Y%.3f", x, y);
-  return buf;
+  std::string out = "X";
+  AppendFixed3(out, x);
+  out += " Y";
+  AppendFixed3(out, y);
+  return out;
 }
 
 std::string Seconds(double ms) {
@@ -99,13 +125,17 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
     out += "G0 " + last + "\n";
     PenDown(m, out);
     bool first = true;
+    std::string xy;
     for (size_t i = 1; i < path.pts.size(); ++i) {
       AreaToMachine(m, path.pts[i].x, path.pts[i].y, mx, my);
-      std::string xy = Xy(mx, my);
+      xy = Xy(mx, my);
       if (xy == last) continue;
-      out += "G1 " + xy + (first ? feed : "") + "\n";
+      out += "G1 ";
+      out += xy;
+      if (first) out += feed;
+      out += '\n';
       first = false;
-      last = xy;
+      last.swap(xy);
     }
     PenUp(m, out);
   }

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
-#include <unordered_map>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -69,7 +68,8 @@ Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const MachineProfi
 
 namespace {
 
-// Endpoint clusters: endpoints within `tol` (transitively) share an id.
+// Endpoint clusters: endpoints within `tol` (transitively) share an id. A
+// sorted list of grid cells stands in for a hash map.
 std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, double tol) {
   std::vector<uint32_t> parent(ends.size());
   std::iota(parent.begin(), parent.end(), 0u);
@@ -77,20 +77,32 @@ std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, doub
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  const double cell = std::max(tol, 1e-9);
-  auto key = [&](int64_t cx, int64_t cy) { return (cx * 73856093) ^ (cy * 19349663); };
-  std::unordered_multimap<int64_t, uint32_t> grid;
-  grid.reserve(ends.size());
+  const double cell = std::max(tol, 1e-6);
+  auto cellOf = [&](glm::dvec2 p) {
+    return std::pair<int64_t, int64_t>(static_cast<int64_t>(std::floor(p.x / cell)),
+                                       static_cast<int64_t>(std::floor(p.y / cell)));
+  };
+  auto key = [](int64_t cx, int64_t cy) {
+    return (static_cast<uint64_t>(cx + (1LL << 31)) << 32) |
+           static_cast<uint64_t>(cy + (1LL << 31));
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> sorted(ends.size());
   for (uint32_t i = 0; i < ends.size(); ++i) {
-    const int64_t cx = static_cast<int64_t>(std::floor(ends[i].x / cell));
-    const int64_t cy = static_cast<int64_t>(std::floor(ends[i].y / cell));
+    auto [cx, cy] = cellOf(ends[i]);
+    sorted[i] = {key(cx, cy), i};
+  }
+  std::sort(sorted.begin(), sorted.end());
+  for (uint32_t i = 0; i < ends.size(); ++i) {
+    auto [cx, cy] = cellOf(ends[i]);
     for (int64_t dx = -1; dx <= 1; ++dx)
       for (int64_t dy = -1; dy <= 1; ++dy) {
-        auto [lo, hi] = grid.equal_range(key(cx + dx, cy + dy));
-        for (auto it = lo; it != hi; ++it)
-          if (glm::distance(ends[it->second], ends[i]) <= tol) parent[find(i)] = find(it->second);
+        const uint64_t k = key(cx + dx, cy + dy);
+        auto it =
+            std::lower_bound(sorted.begin(), sorted.end(), std::pair<uint64_t, uint32_t>(k, 0));
+        for (; it != sorted.end() && it->first == k; ++it)
+          if (it->second != i && glm::distance(ends[it->second], ends[i]) <= tol)
+            parent[find(i)] = find(it->second);
       }
-    grid.emplace(key(cx, cy), i);
   }
   std::vector<uint32_t> id(ends.size());
   for (uint32_t i = 0; i < ends.size(); ++i) id[i] = find(i);
@@ -130,10 +142,15 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     ends[2 * i + 1] = d.pts[d.lines[i].first + d.lines[i].count - 1];
   }
   const std::vector<uint32_t> node = ClusterEndpoints(ends, tol);
-  // Incidence: for each cluster, the line ends that touch it.
-  std::unordered_map<uint32_t, std::vector<uint32_t>> at;
-  at.reserve(2 * n);
-  for (uint32_t e = 0; e < 2 * n; ++e) at[node[e]].push_back(e);
+  // Incidence: for each cluster, the line ends that touch it (compressed rows).
+  std::vector<uint32_t> atStart(2 * n + 1, 0), atEnds(2 * n);
+  for (uint32_t e = 0; e < 2 * n; ++e) ++atStart[node[e] + 1];
+  for (size_t i = 1; i < atStart.size(); ++i) atStart[i] += atStart[i - 1];
+  {
+    std::vector<uint32_t> fill(atStart.begin(), atStart.end() - 1);
+    for (uint32_t e = 0; e < 2 * n; ++e) atEnds[fill[node[e]]++] = e;
+  }
+  auto degree = [&](uint32_t cluster) { return atStart[cluster + 1] - atStart[cluster]; };
 
   std::vector<uint8_t> used(n, 0);
   auto direction = [&](uint32_t line, bool fromStart) {
@@ -149,7 +166,8 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
   auto next = [&](uint32_t cluster, glm::dvec2 heading, uint16_t layer) {
     uint32_t best = UINT32_MAX;
     double bestDot = -2;
-    for (uint32_t e : at[cluster]) {
+    for (uint32_t k = atStart[cluster]; k < atStart[cluster + 1]; ++k) {
+      const uint32_t e = atEnds[k];
       const uint32_t line = e / 2;
       if (used[line] || d.lines[line].layer != layer) continue;
       double dot = glm::dot(heading, direction(line, e % 2 == 0));
@@ -167,9 +185,9 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
   std::vector<uint32_t> starts;
   starts.reserve(2 * n);
   for (uint32_t e = 0; e < 2 * n; ++e)
-    if (at[node[e]].size() % 2 == 1) starts.push_back(e);
+    if (degree(node[e]) % 2 == 1) starts.push_back(e);
   for (uint32_t e = 0; e < 2 * n; ++e)
-    if (at[node[e]].size() % 2 == 0) starts.push_back(e);
+    if (degree(node[e]) % 2 == 0) starts.push_back(e);
 
   std::vector<glm::dvec2> pts;
   std::vector<float> widths;

@@ -260,9 +260,9 @@ class Tour {
 
 }  // namespace
 
-void ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed) {
+bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed) {
   const size_t n = plan.paths.size();
-  if (n < 3) return;
+  if (n < 3) return true;
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration<double>(budgetSeconds);
   std::vector<glm::dvec2> nodes(2 * n);
@@ -377,6 +377,7 @@ void ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds,
     }
   }
   tour.Apply(plan);
+  return queue.empty();
 }
 
 }  // namespace penrelief

@@ -31,11 +31,13 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
   const ToolpathParams params = ResolveParams(rawParams, m.penWidthMm);
   ToolpathResult r;
   ToolpathStats& st = r.stats;
+  ToolpathStats::Times& times = st.times;
   st.inputLines = static_cast<int64_t>(drawing.lines.size());
   st.inputSegments = static_cast<int64_t>(drawing.SegmentCount());
   const glm::dvec2 home = HomeInArea(m);
   const TravelModel model = TravelModel::From(m);
 
+  Timer timer;
   Drawing placed;
   if (drawing.lines.empty()) {
     placed = drawing;
@@ -44,14 +46,18 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
     st.placementScale = pl.scale;
     placed = ApplyPlacement(drawing, pl, m);
   }
+  times.place = timer.Lap();
   const Drawing chained =
       ChainLines(placed, params.chainToleranceMm, params.minLengthMm, &st.droppedLines);
   st.chainedLines = static_cast<int64_t>(chained.lines.size());
   st.segmentsBeforeSimplify = static_cast<int64_t>(chained.SegmentCount());
+  times.chain = timer.Lap();
   const Drawing simple =
       SimplifyLines(chained, params.simplifyToleranceMm, &st.simplifyMaxDeviationMm);
   st.segmentsAfterSimplify = static_cast<int64_t>(simple.SegmentCount());
+  times.simplify = timer.Lap();
   std::vector<PenPath> paths = SplitIntoPasses(simple, m.penWidthMm, &st.passes);
+  times.passes = timer.Lap();
 
   if (withBaselines) {
     // The input as given: its lines in their order, each split into passes.
@@ -60,18 +66,27 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
     inputOrder.paths = SplitIntoPasses(placed, m.penWidthMm);
     st.input = Measure(inputOrder, m, nullptr);
     st.greedy = Measure(OrderGreedy(paths, home, model, nullptr, 0.0), m, nullptr);
+    timer.Lap();
   }
-  Timer timer;
   std::unique_ptr<InkCoverage> coverage;
   if (params.inkJoins && !paths.empty())
     coverage = std::make_unique<InkCoverage>(paths, m.penWidthMm, m.areaWidthMm, m.areaHeightMm,
                                              params.joinPxPerMm);
+  times.coverage = timer.Lap();
   const size_t pathCount = paths.size();
   r.plan = OrderGreedy(std::move(paths), home, model, coverage.get(), params.maxJoinMm);
   st.inkJoins = static_cast<int64_t>(pathCount - r.plan.paths.size());
-  ImproveOrder(r.plan, model, std::max(0.0, params.optimizeSeconds - timer.Seconds()), params.seed);
-  st.optimizeSeconds = timer.Seconds();
-  st.final = Measure(r.plan, m, &r.gcode);
+  times.greedy = timer.Lap();
+  st.improveConverged = ImproveOrder(
+      r.plan, model, std::max(0.0, params.optimizeSeconds - times.coverage - times.greedy),
+      params.seed);
+  times.improve = timer.Lap();
+  st.optimizeSeconds = times.coverage + times.greedy + times.improve;
+  st.final.totals = Totals(r.plan);
+  r.gcode = EmitGcode(r.plan, m);
+  times.emit = timer.Lap();
+  st.final.plotSeconds = EstimatePlotSeconds(r.gcode, m);
+  times.estimate = timer.Lap();
   st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
   return r;
 }

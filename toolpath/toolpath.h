@@ -107,8 +107,9 @@ struct PenPlan {
 // path into the previous one pen-down where `coverage` allows (null: never).
 PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelModel& model,
                     const InkCoverage* coverage, double maxJoinMm);
-// Or-opt and 2-opt with reversal over the pen-up moves within a time budget.
-void ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed);
+// Or-opt and 2-opt with reversal over the pen-up moves, to a local optimum or
+// until the time budget runs out (then false: the result depends on the machine's speed).
+bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed);
 
 // Totals of a plan: what the statistics report for each order.
 struct PlanTotals {
@@ -148,10 +149,16 @@ struct ToolpathStats {
   double simplifyMaxDeviationMm = 0;
   int64_t passes = 0;
   int64_t inkJoins = 0;
+  bool improveConverged = true;  // false: the budget stopped Or-opt/2-opt early
   double placementScale = 1.0;
   OrderStats input, greedy, final;
   double optimizeSeconds = 0;  // wall time of ordering (greedy + improvement)
   int64_t gcodeBytes = 0;
+  // Wall time of each step (the baselines' estimates are not counted).
+  struct Times {
+    double place = 0, chain = 0, simplify = 0, passes = 0, coverage = 0, greedy = 0, improve = 0,
+           emit = 0, estimate = 0;
+  } times;
 };
 
 struct ToolpathResult {

@@ -1,0 +1,155 @@
+// penrelief toolpath: a drawing (stroke dump or SVG) to G-code for a machine,
+// with the plan as SVG and its statistics.
+#include <cstdio>
+
+#include "app/cli.h"
+#include "app/report.h"
+#include "app/toolpath_report.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "render/camera.h"
+#include "toolpath/strokes_json.h"
+#include "toolpath/svg_input.h"
+
+namespace penrelief {
+
+Drawing DrawingFromStrokes(const StrokeSet& set) {
+  Drawing d;
+  d.pageWidthMm = set.pageWidthMm;
+  d.pageHeightMm = set.pageHeightMm;
+  for (int c = 0; c < kStrokeClassCount; ++c)
+    d.layers.push_back(StrokeClassName(static_cast<StrokeClass>(c)));
+  if (!set.HasPage()) return d;
+  d.pts.reserve(set.page.size());
+  d.widthMm.reserve(set.page.size());
+  for (const StrokeSet::Stroke& s : set.strokes) {
+    if (s.count < 2) continue;
+    d.lines.push_back({static_cast<uint32_t>(d.pts.size()), s.count, static_cast<uint16_t>(s.cls)});
+    for (uint32_t k = s.first; k < s.first + s.count; ++k) {
+      d.pts.push_back(set.page[k]);
+      d.widthMm.push_back(static_cast<float>(set.widthPt[k] * kMmPerPt));
+    }
+  }
+  return d;
+}
+
+namespace {
+
+void WriteOrder(JsonWriter& w, const char* name, const OrderStats& s) {
+  w.Key(name).BeginObject();
+  w.Key("pen_down_mm").Number(s.totals.penDownMm, 1);
+  w.Key("pen_up_mm").Number(s.totals.penUpMm, 1);
+  w.Key("pen_lifts").Int(s.totals.penLifts);
+  w.Key("plot_time_s").Number(s.plotSeconds, 1);
+  w.EndObject();
+}
+
+}  // namespace
+
+void WriteToolpathStats(JsonWriter& w, const ToolpathStats& s, const MachineProfile& m) {
+  w.BeginObject();
+  w.Key("machine").String(m.path);
+  w.Key("pen_width_mm").Number(m.penWidthMm, 3);
+  w.Key("placement_scale").Number(s.placementScale, 6);
+  w.Key("input_lines").Int(s.inputLines);
+  w.Key("input_segments").Int(s.inputSegments);
+  w.Key("chained_lines").Int(s.chainedLines);
+  w.Key("dropped_short_lines").Int(s.droppedLines);
+  w.Key("segments_before_simplify").Int(s.segmentsBeforeSimplify);
+  w.Key("segments_after_simplify").Int(s.segmentsAfterSimplify);
+  w.Key("simplify_max_deviation_mm").Number(s.simplifyMaxDeviationMm, 4);
+  w.Key("passes").Int(s.passes);
+  w.Key("ink_joins").Int(s.inkJoins);
+  WriteOrder(w, "input_order", s.input);
+  WriteOrder(w, "greedy_order", s.greedy);
+  WriteOrder(w, "final_order", s.final);
+  w.Key("optimize_s").Number(s.optimizeSeconds, 3);
+  w.Key("order_converged").Bool(s.improveConverged);
+  w.Key("gcode_bytes").Int(s.gcodeBytes);
+  w.Key("timings_s").BeginObject();
+  w.Key("place").Number(s.times.place, 4);
+  w.Key("chain").Number(s.times.chain, 4);
+  w.Key("simplify").Number(s.times.simplify, 4);
+  w.Key("passes").Number(s.times.passes, 4);
+  w.Key("ink_coverage").Number(s.times.coverage, 4);
+  w.Key("greedy").Number(s.times.greedy, 4);
+  w.Key("improve").Number(s.times.improve, 4);
+  w.Key("emit").Number(s.times.emit, 4);
+  w.Key("estimate").Number(s.times.estimate, 4);
+  w.EndObject();
+  w.EndObject();
+}
+
+void PrintToolpathSummary(const ToolpathStats& s, const std::string& gcodePath) {
+  if (!s.improveConverged)
+    std::fprintf(stderr,
+                 "penrelief: warning: the order improvement stopped at its time budget; the "
+                 "order may differ between runs (raise --budget for a converged, repeatable "
+                 "order)\n");
+  std::printf(
+      "penrelief toolpath: %lld pen lifts, %.0f mm pen-down, %.0f mm pen-up, about %.1f min "
+      "(greedy order %.1f min) -> %s\n",
+      static_cast<long long>(s.final.totals.penLifts), s.final.totals.penDownMm,
+      s.final.totals.penUpMm, s.final.plotSeconds / 60.0, s.greedy.plotSeconds / 60.0,
+      gcodePath.c_str());
+}
+
+int RunToolpath(const std::vector<std::string>& argv) {
+  CommandSpec spec{"toolpath",
+                   "penrelief toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode "
+                   "[--svg plan.svg] [--travel] [--stats stats.json] [--budget SECONDS] "
+                   "[--no-ink-joins]",
+                   1,
+                   {"-o", "--machine", "--svg", "--stats", "--budget"},
+                   {"--travel", "--no-ink-joins"},
+                   {{"--output", "-o"}}};
+  ParsedArgs args = ParseArgs(spec, argv);
+  std::optional<std::string> out = args.Value("-o");
+  if (!out) ThrowUsage("toolpath: -o out.gcode is required; usage: " + spec.usage);
+  CheckOutputPaths({{*out, "the G-code"},
+                    {args.Value("--svg").value_or(""), "the plan SVG"},
+                    {args.Value("--stats").value_or(""), "the stats"}});
+  const MachineProfile machine =
+      LoadMachine(args.Value("--machine").value_or(DefaultMachinePath()));
+  ToolpathParams params;
+  if (auto b = args.Value("--budget")) {
+    char* end = nullptr;
+    params.optimizeSeconds = std::strtod(b->c_str(), &end);
+    if (end == b->c_str() || *end ||
+        !(params.optimizeSeconds >= 0 && params.optimizeSeconds <= 3600))
+      ThrowUsage("toolpath: --budget " + *b + " is not a number of seconds in [0, 3600]");
+  }
+  params.inkJoins = !args.Flag("--no-ink-joins");
+
+  const std::string& in = args.positional[0];
+  const bool svg = in.size() >= 4 && in.compare(in.size() - 4, 4, ".svg") == 0;
+  Drawing drawing;
+  if (svg) {
+    SvgReadOptions opt;
+    opt.defaultWidthMm = machine.penWidthMm;
+    drawing = ReadSvgDrawing(in, opt);
+  } else {
+    drawing = ReadStrokesJson(in);
+  }
+  ToolpathResult r = BuildPenPlan(drawing, machine, params);
+  std::string planSvg;
+  if (args.Value("--svg")) planSvg = EncodePlanSvg(r.plan, machine, args.Flag("--travel"));
+  std::string stats;
+  if (args.Value("--stats")) {
+    JsonWriter w;
+    w.BeginObject();
+    w.Key("input").String(in);
+    w.Key("toolpath");
+    WriteToolpathStats(w, r.stats, machine);
+    w.EndObject();
+    stats = w.str();
+  }
+  WriteFileAtomic(*out, r.gcode);
+  if (args.Value("--svg")) WriteFileAtomic(*args.Value("--svg"), planSvg);
+  if (args.Value("--stats")) WriteFileAtomic(*args.Value("--stats"), stats);
+  PrintToolpathSummary(r.stats, *out);
+  return 0;
+}
+
+}  // namespace penrelief

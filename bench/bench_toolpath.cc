@@ -1,0 +1,149 @@
+// Toolpath benchmarks: pen-up travel, pen lifts and estimated plot time for
+// the input order, greedy nearest neighbour, the vpype-like baseline
+// (linemerge + linesort) and the final order, with the time ordering took; and
+// what the simplification tolerance does to size and deviation.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "bench/bench.h"
+#include "core/machine.h"
+#include "core/timer.h"
+#include "render/pipeline.h"
+#include "render/stroke_io.h"
+#include "toolpath/strokes_json.h"
+#include "toolpath/toolpath.h"
+
+namespace penrelief::bench {
+namespace {
+
+// Random straight segments (1 to 3 mm) on an A4 page: the classic line-sorting test.
+Drawing RandomSegments(uint64_t seed, int count) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Drawing d;
+  d.pageWidthMm = 190;
+  d.pageHeightMm = 277;
+  d.layers = {"random"};
+  for (int i = 0; i < count; ++i) {
+    glm::dvec2 a(u(rng) * 186 + 2, u(rng) * 273 + 2);
+    double ang = u(rng) * 6.283185307, len = 1 + 2 * u(rng);
+    d.Add(0, {a, a + len * glm::dvec2(std::cos(ang), std::sin(ang))}, 0.3f);
+  }
+  return d;
+}
+
+Drawing Fig13Drawing() {
+  Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
+  DrawingJob job = BuildDrawingJob(scene);
+  // Through the stroke dump, the interface between render and toolpath.
+  return ParseStrokesJson(EncodeStrokesJson(job.drawing.visible), "fig13");
+}
+
+std::string Min(double seconds) {
+  return Fixed(seconds / 60.0, 1);
+}
+
+void OrderTable(const Options& opt, const std::string& name, const Drawing& drawing,
+                const MachineProfile& m, std::vector<Series>& budgetSeries) {
+  const TravelModel model = TravelModel::From(m);
+  std::vector<double> tFinal, tPlain;
+  ToolpathResult final, plain;
+  for (int k = 0; k < opt.runs; ++k) {
+    final = BuildPenPlan(drawing, m, {}, k == 0);
+    tFinal.push_back(final.stats.optimizeSeconds);
+    ToolpathParams noJoins;
+    noJoins.inkJoins = false;
+    plain = BuildPenPlan(drawing, m, noJoins, false);
+    tPlain.push_back(plain.stats.optimizeSeconds);
+  }
+  // The vpype-like baseline: endpoints merged at 0.05 mm, no simplification,
+  // then greedy nearest neighbour with reversal.
+  const Placement pl = PlaceOnArea(drawing, m);
+  const Drawing placed = ApplyPlacement(drawing, pl, m);
+  double x = 0, y = 0;
+  MachineToArea(m, 0, 0, x, y);
+  const glm::dvec2 home(x, y);
+  std::vector<double> tBase;
+  PenPlan base;
+  for (int k = 0; k < opt.runs; ++k) {
+    Timer t;
+    base = OrderGreedy(SplitIntoPasses(ChainLines(placed, 0.05, 0.0), m.penWidthMm), home, model,
+                       nullptr, 0.0);
+    tBase.push_back(t.Seconds());
+  }
+  const PlanTotals bt = Totals(base);
+  const double baseSeconds = EstimatePlotSeconds(EmitGcode(base, m), m);
+
+  Table t({"order", "pen lifts", "pen-up m", "pen-down m", "plot time min", "vs baseline",
+           "ordering s"});
+  auto row = [&](const std::string& label, const OrderStats& s, const std::string& secs) {
+    t.Add({label, std::to_string(s.totals.penLifts), Fixed(s.totals.penUpMm / 1000, 2),
+           Fixed(s.totals.penDownMm / 1000, 2), Min(s.plotSeconds),
+           Fixed(s.plotSeconds / baseSeconds, 3), secs});
+  };
+  row("input order", final.stats.input, "-");
+  row("greedy nearest neighbour", final.stats.greedy, "-");
+  t.Add({"linemerge + linesort (vpype-like)", std::to_string(bt.penLifts),
+         Fixed(bt.penUpMm / 1000, 2), Fixed(bt.penDownMm / 1000, 2), Min(baseSeconds), "1.000",
+         Fixed(Median(tBase), 3)});
+  row("final, no ink joins", plain.stats.final, Fixed(Median(tPlain), 3));
+  row("final", final.stats.final, Fixed(Median(tFinal), 3));
+  Emit(opt, "toolpath_order_" + name,
+       "Toolpath order, " + name + " (" + std::to_string(drawing.SegmentCount()) + " segments, " +
+           m.name + "; ordering s: median of " + std::to_string(opt.runs) +
+           "; pen-up of final vs greedy " +
+           Fixed(final.stats.final.totals.penUpMm / final.stats.greedy.totals.penUpMm, 3) + ")",
+       t);
+
+  // Pen-up travel against the improvement budget (no ink joins, so only the order changes).
+  Series s{name, {}, {}};
+  for (double budget : {0.0, 0.1, 0.3, 1.0, 3.0}) {
+    ToolpathParams p;
+    p.inkJoins = false;
+    p.optimizeSeconds = budget;
+    ToolpathResult r = BuildPenPlan(drawing, m, p, false);
+    s.x.push_back(std::max(budget, 0.03));
+    s.y.push_back(r.stats.final.totals.penUpMm / final.stats.greedy.totals.penUpMm);
+  }
+  budgetSeries.push_back(s);
+}
+
+void SimplifyTable(const Options& opt, const Drawing& drawing, const MachineProfile& m) {
+  Table t({"tolerance mm", "segments", "G-code MB", "max deviation mm", "plot time min",
+           "simplify ms"});
+  for (double tol : {0.0, m.penWidthMm / 8, m.penWidthMm / 4, m.penWidthMm / 2}) {
+    ToolpathParams p;
+    p.simplifyToleranceMm = tol;
+    std::vector<double> secs;
+    ToolpathResult r;
+    for (int k = 0; k < std::max(1, opt.runs / 2); ++k) {
+      r = BuildPenPlan(drawing, m, p, false);
+      secs.push_back(r.stats.times.simplify);
+    }
+    t.Add({Fixed(tol, 4), std::to_string(r.stats.segmentsAfterSimplify),
+           Fixed(r.stats.gcodeBytes / 1e6, 2), Fixed(r.stats.simplifyMaxDeviationMm, 4),
+           Min(r.stats.final.plotSeconds), Fixed(1e3 * Median(secs), 1)});
+  }
+  Emit(opt, "toolpath_simplify", "Simplification, Figure 13 on " + m.name, t);
+}
+
+}  // namespace
+
+void BenchToolpath(const Options& opt) {
+  const MachineProfile m = LoadMachine(DefaultMachinePath());
+  std::vector<Series> budget;
+  const Drawing fig13 = Fig13Drawing();
+  OrderTable(opt, "fig13", fig13, m, budget);
+  OrderTable(opt, "random_10k", RandomSegments(1, 10000), m, budget);
+  OrderTable(opt, "random_100k", RandomSegments(2, 100000), m, budget);
+  SimplifyTable(opt, fig13, m);
+  ChartSpec spec;
+  spec.title = "Pen-up travel against the improvement budget (no ink joins)";
+  spec.xLabel = "Or-opt + 2-opt budget, s (0 plotted at 0.03)";
+  spec.yLabel = "pen-up travel / greedy";
+  spec.logX = true;
+  EmitPlot(opt, "toolpath_budget", spec, budget);
+}
+
+}  // namespace penrelief::bench
