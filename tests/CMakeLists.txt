@@ -24,3 +24,4 @@ target_link_libraries(penrelief_cli_tests PRIVATE penrelief_test_util GTest::gte
 add_dependencies(penrelief_cli_tests penrelief)
 gtest_discover_tests(penrelief_cli_tests DISCOVERY_MODE PRE_TEST)
 add_subdirectory(firmware)
+add_subdirectory(toolpath_svg)
