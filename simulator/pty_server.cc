@@ -34,7 +34,7 @@ bool WriteAll(int fd, const uint8_t* data, size_t n) {
       n -= static_cast<size_t>(w);
     } else if (w < 0 && (errno == EAGAIN || errno == EINTR)) {
       pollfd p{fd, POLLOUT, 0};
-      poll(&p, 1, 10);
+      if (poll(&p, 1, 10) > 0 && (p.revents & (POLLHUP | POLLERR))) return false;
     } else {
       return false;
     }
@@ -60,6 +60,10 @@ bool PtyServer::Open(std::string* error) {
     return false;
   }
   path_ = name;
+  // A fresh master reports no hang-up until a slave has been opened once;
+  // opening and closing it here makes "no client yet" visible as POLLHUP.
+  int slave = open(name, O_RDWR | O_NOCTTY);
+  if (slave >= 0) close(slave);
   termios tio;
   if (tcgetattr(master_, &tio) == 0) {
     cfmakeraw(&tio);
@@ -85,7 +89,15 @@ void PtyServer::Serve(Simulator& sim, double speed, const volatile std::sig_atom
       last = WallSeconds();
       continue;
     }
-    connected = true;
+    if (!connected) {
+      // A client opened the device: the board resets as a USB-serial board
+      // does on DTR, after a bootloader pause that lets the client finish
+      // configuring the port (a flush would otherwise eat the banner).
+      connected = true;
+      SleepSeconds(0.05);
+      sim.Reconnect();
+      last = WallSeconds();
+    }
     if (ready > 0 && (p.revents & POLLIN)) {
       ssize_t n = read(master_, buf, sizeof buf);
       if (n > 0) sim.HostWrite(buf, static_cast<size_t>(n));

@@ -23,7 +23,8 @@ class PtyServer {
   // The slave's path, e.g. /dev/pts/7.
   const std::string& DevicePath() const { return path_; }
   // Serves `sim` until a client that had the device open closes it (EOF) or
-  // *stop becomes non-zero. Virtual time runs at wall time times `speed`;
+  // *stop becomes non-zero; the client's opening resets the board (banner).
+  // Virtual time runs at wall time times `speed`;
   // speed <= 0 runs it as fast as the machine allows while there is work.
   void Serve(Simulator& sim, double speed, const volatile std::sig_atomic_t* stop);
 
