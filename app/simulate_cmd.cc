@@ -133,6 +133,8 @@ int RunSimulate(const std::vector<std::string>& args) {
   }
 
   std::string job = ReadFile(parsed.positional[0]);
+  // A machine with limit switches starts in alarm until homed, as GRBL does.
+  if (machine.homing) job = "$H\n" + job;
   StreamJob(sim, job, config.rxBufferBytes, speed);
   WriteOutputs(sim, config, png, trace, report);
   sim::SimReport r = sim.Report();
