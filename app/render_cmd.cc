@@ -74,7 +74,8 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   std::optional<ToolpathResult> toolpath;
   std::string planSvg;
   if (machine) {
-    toolpath = BuildPenPlan(DrawingFromStrokes(job.drawing.visible), *machine, ToolpathParams{});
+    toolpath = BuildPenPlan(DrawingFromStrokes(job.drawing.visible), *machine, ToolpathParams{},
+                            outs.stats.has_value());
     if (outs.planSvg) planSvg = EncodePlanSvg(toolpath->plan, *machine, false);
   }
   double toolpathSeconds = timer.Lap();

@@ -132,7 +132,7 @@ int RunToolpath(const std::vector<std::string>& argv) {
   } else {
     drawing = ReadStrokesJson(in);
   }
-  ToolpathResult r = BuildPenPlan(drawing, machine, params);
+  ToolpathResult r = BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
   std::string planSvg;
   if (args.Value("--svg")) planSvg = EncodePlanSvg(r.plan, machine, args.Flag("--travel"));
   std::string stats;

@@ -37,8 +37,8 @@ MachineProfile LoadMachine(const std::string& path) {
   if (m.penKind == PenKind::Servo) {
     m.servoDownS = static_cast<int>(cfg.Integer("pen.down_s", 1000, Range::Closed(0, 100000)));
     m.servoUpS = static_cast<int>(cfg.Integer("pen.up_s", 0, Range::Closed(0, 100000)));
-    if (m.servoDownS == m.servoUpS)
-      cfg.Fail("pen.down_s", "equals pen.up_s: the pen would not move");
+    if (m.servoDownS <= m.servoUpS)
+      cfg.Fail("pen.down_s", "must be above pen.up_s (a higher S lowers the pen)");
   } else {
     m.zUpMm = cfg.Number("pen.z_up_mm", 5.0, Range::Closed(-100.0, 100.0));
     m.zDownMm = cfg.Number("pen.z_down_mm", 0.0, Range::Closed(-100.0, 100.0));

@@ -295,7 +295,7 @@ double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
   s.plannerBlocks = 16;
   s.zPen = m.penKind == PenKind::ZAxis;
   s.zPenDownMm = m.zDownMm + 1e-3;
-  s.servoThresholdS = m.servoUpS;
+  s.servoThresholdS = 0.5 * (m.servoUpS + m.servoDownS);
   fw::EstimateResult r = fw::EstimateProgram(s, gcode.data(), gcode.size());
   if (r.errorCode != 0)
     ThrowData("the firmware model refused line " + std::to_string(r.errorLine) +
