@@ -11,7 +11,8 @@ cd "$(dirname "$0")"
 
 packages=(build-essential cmake ninja-build pkg-config
           libgdal-dev libcgal-dev libgmp-dev libmpfr-dev libglm-dev
-          libtomlplusplus-dev libpng-dev libgtest-dev)
+          libtomlplusplus-dev libpng-dev libgtest-dev
+          libserialport-dev libusb-1.0-0-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,1 +1,28 @@
-# drivers: filled in by its owner
+# drivers: the host side of the device link (transports, discovery, GRBL
+# streaming, journal and resume). Uses core and the simulator, never render.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBSERIALPORT REQUIRED IMPORTED_TARGET libserialport)
+pkg_check_modules(LIBUSB REQUIRED IMPORTED_TARGET libusb-1.0)
+
+add_library(penrelief_drivers STATIC
+  backend.cc
+  discovery.cc
+  gcode_job.cc
+  grbl_messages.cc
+  grbl_protocol.cc
+  grbl_streamer.cc
+  journal.cc
+  plot.cc
+  recorder_transport.cc
+  serial_transport.cc
+  termios_transport.cc)
+add_library(penrelief::drivers ALIAS penrelief_drivers)
+target_link_libraries(penrelief_drivers
+  PUBLIC penrelief::core penrelief_warnings penrelief_sanitizers
+  PRIVATE PkgConfig::LIBSERIALPORT PkgConfig::LIBUSB)
+# The in-process simulator backend, once the simulator library exists.
+if(TARGET penrelief_simulator)
+  target_sources(penrelief_drivers PRIVATE sim_transport.cc)
+  target_link_libraries(penrelief_drivers PUBLIC penrelief::simulator)
+  target_compile_definitions(penrelief_drivers PUBLIC PENRELIEF_HAVE_SIMULATOR=1)
+endif()

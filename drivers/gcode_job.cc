@@ -1,0 +1,250 @@
+#include "drivers/gcode_job.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace penrelief {
+namespace {
+
+// GRBL 1.1 keeps 80 characters a line, the newline included.
+constexpr size_t kMaxLineChars = 79;
+
+uint64_t Fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+[[noreturn]] void Bad(const std::string& name, int line, const std::string& why) {
+  ThrowData(name + ":" + std::to_string(line) + ": " + why);
+}
+
+std::string Quote(const std::string& raw) {
+  std::string s = raw.size() > 40 ? raw.substr(0, 40) + "..." : raw;
+  return "'" + s + "'";
+}
+
+struct Word {
+  char letter;
+  double value;
+};
+
+// Removes comments and blanks and upper-cases; checks every byte first.
+std::string Clean(const std::string& raw, const std::string& name, int lineNo) {
+  std::string out;
+  bool inParen = false;
+  for (unsigned char c : raw) {
+    if (c == '\t') c = ' ';
+    if (c < 0x20 || c > 0x7e) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      Bad(name, lineNo, std::string("not G-code: binary byte ") + hex);
+    }
+    if (inParen) {
+      if (c == ')') inParen = false;
+      continue;
+    }
+    if (c == '(') {
+      inParen = true;
+      continue;
+    }
+    if (c == ';') break;
+    if (c == ' ') continue;
+    out.push_back(static_cast<char>(std::toupper(c)));
+  }
+  if (inParen) Bad(name, lineNo, "not G-code: unclosed comment in " + Quote(raw));
+  return out;
+}
+
+std::vector<Word> Words(const std::string& text, const std::string& raw, const std::string& name,
+                        int lineNo) {
+  static const std::string kLetters = "FGIJKLMNPRSTXYZ";
+  std::vector<Word> words;
+  size_t i = 0;
+  while (i < text.size()) {
+    char letter = text[i];
+    if (kLetters.find(letter) == std::string::npos) Bad(name, lineNo, "not G-code: " + Quote(raw));
+    // A decimal number as GRBL reads it: sign, digits, point (no exponent, no hex).
+    size_t j = i + 1;
+    if (j < text.size() && (text[j] == '-' || text[j] == '+')) ++j;
+    size_t digitsFrom = j;
+    bool point = false;
+    while (j < text.size() &&
+           (std::isdigit(static_cast<unsigned char>(text[j])) || (text[j] == '.' && !point))) {
+      point = point || text[j] == '.';
+      ++j;
+    }
+    std::string number = text.substr(i + 1, j - i - 1);
+    if (j == digitsFrom || number == "." || number == "-." || number == "+.")
+      Bad(name, lineNo, "not G-code: " + Quote(raw));
+    double v = std::strtod(number.c_str(), nullptr);
+    words.push_back({letter, v});
+    i = j;
+  }
+  return words;
+}
+
+bool IsPenDownServo(const MachineProfile& m, double s) {
+  return std::fabs(s - m.servoDownS) < std::fabs(s - m.servoUpS);
+}
+
+}  // namespace
+
+std::vector<std::string> PenUpLines(const MachineProfile& m) {
+  std::vector<std::string> out;
+  char buf[64];
+  if (m.penKind == PenKind::ZAxis) {
+    std::snprintf(buf, sizeof buf, "G0Z%.3f", m.zUpMm);
+    out.push_back(buf);
+  } else {
+    if (m.servoUpS == 0) {
+      out.push_back("M5");
+    } else {
+      std::snprintf(buf, sizeof buf, "M3S%d", m.servoUpS);
+      out.push_back(buf);
+    }
+    if (m.penUpDwellMs > 0) {
+      std::snprintf(buf, sizeof buf, "G4P%.3f", m.penUpDwellMs / 1000.0);
+      out.push_back(buf);
+    }
+  }
+  return out;
+}
+
+GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m) {
+  GcodeJob job;
+  job.path = name;
+  job.hash = Fnv1a(text);
+  JobState st;
+  bool spindleOn = false;
+  double spindleS = 0;
+  int lineNo = 0;
+  size_t pos = 0;
+  while (pos < text.size()) {
+    size_t nl = text.find('\n', pos);
+    std::string raw = text.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
+    pos = nl == std::string::npos ? text.size() : nl + 1;
+    ++lineNo;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    std::string clean = Clean(raw, name, lineNo);
+    if (clean.empty() || clean == "%") continue;
+    if (clean.size() > kMaxLineChars)
+      Bad(name, lineNo,
+          "line is " + std::to_string(clean.size()) +
+              " characters without comments and blanks; GRBL takes at most " +
+              std::to_string(kMaxLineChars));
+    JobLine line;
+    line.text = clean;
+    line.fileLine = lineNo;
+    if (clean[0] == '$') {  // system command: passes through, changes nothing we track
+      line.after = st;
+      job.lines.push_back(line);
+      continue;
+    }
+    std::vector<Word> words = Words(clean, raw, name, lineNo);
+    JobState before = st;
+    bool hasAxis = false, dwell = false;
+    double target[3] = {st.x, st.y, st.z};
+    double pWord = 0;
+    bool hasS = false;
+    double sWord = 0;
+    int motionWord = -1;
+    for (const Word& w : words) {
+      switch (w.letter) {
+        case 'G': {
+          int g10 = static_cast<int>(std::lround(w.value * 10));
+          if (g10 == 0 || g10 == 10 || g10 == 20 || g10 == 30)
+            motionWord = g10 / 10;
+          else if (g10 == 40)
+            dwell = true;
+          else if (g10 == 200)
+            st.inches = true;
+          else if (g10 == 210)
+            st.inches = false;
+          else if (g10 == 900)
+            st.relative = false;
+          else if (g10 == 910)
+            st.relative = true;
+          else if (g10 >= 540 && g10 <= 590 && g10 % 10 == 0)
+            st.wcs = g10 / 10;
+          break;
+        }
+        case 'X':
+        case 'Y':
+        case 'Z':
+          hasAxis = true;
+          break;
+        case 'P':
+          pWord = w.value;
+          break;
+        case 'S':
+          hasS = true, sWord = w.value;
+          break;
+        case 'M': {
+          int mm = static_cast<int>(std::lround(w.value));
+          if (mm == 3 || mm == 4) spindleOn = true;
+          if (mm == 5) spindleOn = false;
+          if (mm == 3 || mm == 4 || mm == 5) line.isPen = m.penKind == PenKind::Servo;
+          break;
+        }
+        default:
+          break;
+      }
+    }
+    // Units of this block apply to its axis words and feed.
+    double scale = st.inches ? 25.4 : 1.0;
+    for (const Word& w : words) {
+      int axis = w.letter == 'X' ? 0 : w.letter == 'Y' ? 1 : w.letter == 'Z' ? 2 : -1;
+      if (axis < 0) continue;
+      target[axis] = st.relative ? target[axis] + w.value * scale : w.value * scale;
+    }
+    for (const Word& w : words)
+      if (w.letter == 'F') st.feedMmMin = w.value * scale;
+    if (motionWord >= 0) st.motion = motionWord;
+    if (hasS) spindleS = sWord;
+    if (m.penKind == PenKind::Servo) {
+      if (hasS && spindleOn) line.isPen = true;
+      st.penDown = spindleOn && IsPenDownServo(m, spindleS);
+    }
+    if (hasAxis && !dwell) {
+      double dx = target[0] - st.x, dy = target[1] - st.y, dz = target[2] - st.z;
+      double xy = std::hypot(dx, dy);
+      double len = std::sqrt(xy * xy + dz * dz);
+      line.makesBlock = len > 1e-9 || st.motion >= 2;
+      if (m.penKind == PenKind::ZAxis && std::fabs(dz) > 1e-9) line.isPen = true;
+      st.x = target[0], st.y = target[1], st.z = target[2];
+      if (m.penKind == PenKind::ZAxis) st.penDown = st.z <= 0.5 * (m.zDownMm + m.zUpMm);
+      double feed = st.motion == 0 ? m.travelFeedMmMin : st.feedMmMin;
+      if (feed <= 0) feed = m.drawFeedMmMin;
+      line.seconds = len / feed * 60.0;
+      if (before.penDown && st.penDown && st.motion != 0) line.penDownMm = xy;
+    }
+    if (dwell) line.seconds += pWord;
+    if (line.isPen) {
+      line.seconds += m.penMoveMs / 1000.0;
+      st.penLine = static_cast<int64_t>(job.lines.size());
+    }
+    line.after = st;
+    job.seconds += line.seconds;
+    job.penDownMm += line.penDownMm;
+    job.lines.push_back(line);
+  }
+  if (job.lines.empty()) ThrowData(name + ": no G-code lines in the job");
+  return job;
+}
+
+GcodeJob LoadJob(const std::string& path, const MachineProfile& machine) {
+  return ParseJob(ReadFile(path), path, machine);
+}
+
+JobState StateBefore(const GcodeJob& job, int64_t index) {
+  if (index <= 0 || job.lines.empty()) return JobState{};
+  return job.lines[static_cast<size_t>(index - 1)].after;
+}
+
+}  // namespace penrelief

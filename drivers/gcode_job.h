@@ -1,0 +1,56 @@
+// A plot job: the G-code file validated whole before a byte is sent, each line
+// reduced to what goes on the wire, with the machine state after it (position,
+// modal state, pen) so progress, journal and resume can reason about it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/machine.h"
+
+namespace penrelief {
+
+// Modal state and position after a line, in millimetres (work coordinates).
+struct JobState {
+  double x = 0, y = 0, z = 0;
+  double feedMmMin = 0;
+  int motion = 0;         // 0, 1, 2, 3: the modal G0/G1/G2/G3
+  bool inches = false;    // G20
+  bool relative = false;  // G91
+  int wcs = 54;           // G54..G59
+  bool penDown = false;
+  int64_t penLine = -1;  // index of the last line that moved the pen, -1: none yet
+};
+
+struct JobLine {
+  std::string text;         // as sent: comments and blanks removed, upper case
+  int fileLine = 0;         // 1-based line in the file
+  bool makesBlock = false;  // moves the machine: one planner block (arcs: at least one)
+  bool isPen = false;       // raises or lowers the pen
+  double seconds = 0;       // estimated duration (moves at their feed, dwells)
+  double penDownMm = 0;     // xy length drawn by this line
+  JobState after;
+};
+
+struct GcodeJob {
+  std::string path;
+  std::vector<JobLine> lines;
+  uint64_t hash = 0;  // FNV-1a of the file's bytes
+  double seconds = 0, penDownMm = 0;
+};
+
+// Validates and parses G-code text (`name` for messages): any byte that is
+// not printable ASCII, a line that is not G-code, or a line longer than GRBL
+// takes is a data Error naming the line. Pen state follows `machine`.
+GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& machine);
+// Reads and parses a job file.
+GcodeJob LoadJob(const std::string& path, const MachineProfile& machine);
+
+// The state before line `index` (the state after index - 1, or the start).
+JobState StateBefore(const GcodeJob& job, int64_t index);
+
+// The lines that lift the pen on this machine (servo M5 / M3 S<up>, or Z up).
+std::vector<std::string> PenUpLines(const MachineProfile& machine);
+
+}  // namespace penrelief

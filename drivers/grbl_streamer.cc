@@ -1,0 +1,313 @@
+#include "drivers/grbl_streamer.h"
+
+#include <algorithm>
+#include <deque>
+
+#include "drivers/grbl_messages.h"
+
+namespace penrelief {
+namespace {
+
+constexpr uint8_t kSoftReset = 0x18;
+constexpr uint8_t kSpindleStopOverride = 0x9e;
+
+std::string LineRef(const StreamLine& l) {
+  if (l.jobIndex < 0) return "resume line '" + l.text + "'";
+  return "line " + std::to_string(l.fileLine) + " '" + l.text + "'";
+}
+
+bool IsHeld(const std::string& state) {
+  return state.rfind("Hold:0", 0) == 0 || state == "Idle";
+}
+
+}  // namespace
+
+const char* StopKindName(StopKind kind) {
+  switch (kind) {
+    case StopKind::Finished:
+      return "finished";
+    case StopKind::DeviceError:
+      return "device error";
+    case StopKind::Alarm:
+      return "alarm";
+    case StopKind::Silent:
+      return "no reply";
+    case StopKind::LinkLost:
+      return "link lost";
+    case StopKind::DeviceReset:
+      return "device reset";
+    case StopKind::Aborted:
+      return "aborted";
+  }
+  return "?";
+}
+
+GrblStreamer::GrblStreamer(Transport& link, StreamOptions options)
+    : link_(link), opt_(options), rx_(options.rxBufferBytes) {}
+
+bool GrblStreamer::Due(double t) const {
+  return link_.Now() >= t - 1e-6;
+}
+
+void GrblStreamer::Log(const std::string& s) const {
+  if (log_) log_(s);
+}
+
+bool GrblStreamer::ReadLine(std::string& line, double deadline) {
+  for (;;) {
+    size_t nl = pending_.find('\n');
+    while (nl != std::string::npos) {
+      line = pending_.substr(0, nl);
+      pending_.erase(0, nl + 1);
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (!line.empty()) return true;
+      nl = pending_.find('\n');
+    }
+    uint8_t buf[256];
+    size_t n = link_.Read(buf, sizeof buf, deadline);
+    if (n == 0) return false;
+    lastRx_ = link_.Now();
+    pending_.append(reinterpret_cast<const char*>(buf), n);
+  }
+}
+
+void GrblStreamer::Calibrate(const GrblStatus& st) {
+  if (st.state != "Idle" || st.blocksFree < 0) return;
+  if (plannerCap_ < 0) Log("device planner: " + std::to_string(st.blocksFree) + " blocks free");
+  plannerCap_ = std::max(plannerCap_, st.blocksFree);
+  if (opt_.useReportedBuffer && st.bytesFree > 0 && st.bytesFree != rx_) {
+    Log("device receive buffer: " + std::to_string(st.bytesFree) + " bytes (Bf:)");
+    rx_ = st.bytesFree;
+  }
+}
+
+GrblStatus GrblStreamer::Connect(const std::string& device) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    if (attempt == 1) {
+      Log("no banner from " + device + ": soft reset");
+      link_.Write(&kSoftReset, 1);
+    }
+    double deadline = link_.Now() + opt_.bannerTimeoutS;
+    std::string line;
+    while (ReadLine(line, deadline)) {
+      GrblReply r = ParseReply(line);
+      if (r.kind == ReplyKind::Banner) {
+        Log("banner: " + line);
+        pending_.clear();
+        GrblStatus st = QueryStatus();
+        Calibrate(st);
+        return st;
+      }
+    }
+  }
+  ThrowData(device + ": no GRBL banner after a soft reset (waited " +
+            std::to_string(static_cast<int>(2 * opt_.bannerTimeoutS)) +
+            " s): is it a GRBL plotter at this baud rate?");
+}
+
+GrblStatus GrblStreamer::QueryStatus() {
+  link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+  double deadline = link_.Now() + opt_.replyTimeoutS;
+  std::string line;
+  while (ReadLine(line, deadline)) {
+    GrblReply r = ParseReply(line);
+    if (r.kind == ReplyKind::Status) return r.status;
+  }
+  ThrowData("device does not answer status requests ('?') within " +
+            std::to_string(static_cast<int>(opt_.replyTimeoutS)) + " s");
+}
+
+GrblReply GrblStreamer::Command(const std::string& text) {
+  link_.Write(text + "\n");
+  double deadline = link_.Now() + opt_.replyTimeoutS;
+  const double giveUp = link_.Now() + opt_.commandTimeoutS;
+  std::string line;
+  for (;;) {
+    // Long commands ($H) keep the device busy: status replies show it is alive.
+    double pollAt = link_.Now() + opt_.pollIntervalS;
+    if (!ReadLine(line, std::min(deadline, pollAt))) {
+      if (Due(giveUp))
+        ThrowData("device did not finish '" + text + "' within " +
+                  std::to_string(static_cast<int>(opt_.commandTimeoutS)) + " s");
+      if (Due(deadline))
+        ThrowData("device gave no reply to '" + text + "' within " +
+                  std::to_string(static_cast<int>(opt_.replyTimeoutS)) + " s");
+      link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+      continue;
+    }
+    deadline = lastRx_ + opt_.replyTimeoutS;
+    GrblReply r = ParseReply(line);
+    if (r.kind == ReplyKind::Ok || r.kind == ReplyKind::Error || r.kind == ReplyKind::Alarm)
+      return r;
+  }
+}
+
+StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {
+  log_ = hooks.log;
+  StreamResult r;
+  const int64_t total = static_cast<int64_t>(lines.size());
+  std::deque<int64_t> inFlight;  // byte counts of sent, unanswered lines
+  int64_t bytesInFlight = 0;
+  int64_t next = 0;
+  bool stopping = false;  // an error came: drain the planner, send nothing more
+  int idleReports = 0;
+  r.startTime = link_.Now();
+  lastRx_ = r.startTime;
+  double nextPoll = r.startTime;
+  double stopDeadline = 0;
+
+  auto stopWith = [&](StopKind kind, const std::string& message) {
+    r.stop = kind;
+    r.message = message;
+  };
+  auto lastLineRef = [&]() {
+    return r.acked > 0 ? " after " + LineRef(lines[static_cast<size_t>(r.acked - 1)])
+                       : std::string(" before the first line");
+  };
+  auto updateDone = [&](const GrblStatus& st) {
+    bool plannerEmpty = st.blocksFree >= 0 && plannerCap_ > 0 && st.blocksFree >= plannerCap_;
+    if ((st.state == "Idle" && (st.blocksFree < 0 || plannerEmpty)) || plannerEmpty) {
+      r.done = std::max(r.done, r.acked);
+    } else if (plannerCap_ > 0 && st.blocksFree >= 0) {
+      int inUse = plannerCap_ - st.blocksFree;
+      int64_t k = r.acked;
+      int counted = 0;
+      while (k > r.done && counted < inUse) {
+        --k;
+        if (lines[static_cast<size_t>(k)].makesBlock) ++counted;
+      }
+      r.done = std::max(r.done, k);
+    }
+  };
+  // Handles one reply; returns false when it stops the stream.
+  auto handle = [&](const std::string& text) -> bool {
+    GrblReply rep = ParseReply(text);
+    switch (rep.kind) {
+      case ReplyKind::Ok:
+      case ReplyKind::Error: {
+        if (inFlight.empty()) {
+          Log("reply with no line in flight: " + text);
+          return true;
+        }
+        bytesInFlight -= inFlight.front();
+        inFlight.pop_front();
+        if (rep.kind == ReplyKind::Error && !stopping) {
+          const StreamLine& bad = lines[static_cast<size_t>(r.acked)];
+          r.failedLine = r.acked;
+          r.code = rep.code;
+          r.message = "device refused " + LineRef(bad) + ": error:" + std::to_string(rep.code) +
+                      " (" + GrblErrorMeaning(rep.code) + ")";
+          stopping = true;
+          stopDeadline = link_.Now() + opt_.stopTimeoutS;
+          return true;
+        }
+        if (!stopping) ++r.acked;
+        if (hooks.onProgress) hooks.onProgress(r);
+        return true;
+      }
+      case ReplyKind::Alarm:
+        r.code = rep.code;
+        stopWith(StopKind::Alarm, "device raised ALARM:" + std::to_string(rep.code) + " (" +
+                                      GrblAlarmMeaning(rep.code) + ")" + lastLineRef());
+        return false;
+      case ReplyKind::Status:
+        r.lastStatus = rep.status;
+        r.hasStatus = true;
+        if (rep.status.state.rfind("Alarm", 0) == 0) {
+          stopWith(StopKind::Alarm, "device is in alarm state" + lastLineRef());
+          return false;
+        }
+        idleReports = rep.status.state == "Idle" && inFlight.empty() ? idleReports + 1 : 0;
+        if (inFlight.empty()) Calibrate(rep.status);
+        updateDone(rep.status);
+        if (hooks.onProgress) hooks.onProgress(r);
+        return true;
+      case ReplyKind::Banner:
+        stopWith(StopKind::DeviceReset, "device reset itself" + lastLineRef());
+        return false;
+      default:
+        Log("device: " + text);
+        return true;
+    }
+  };
+  // Sends '?' when due and handles what arrives until `until`; false on a stop.
+  auto pump = [&](double until) -> bool {
+    if (Due(nextPoll)) {
+      link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+      nextPoll = link_.Now() + opt_.pollIntervalS;
+    }
+    std::string text;
+    if (ReadLine(text, std::min({until, nextPoll, lastRx_ + opt_.replyTimeoutS})))
+      return handle(text);
+    if (Due(lastRx_ + opt_.replyTimeoutS)) {
+      stopWith(StopKind::Silent, "device stopped answering (no reply in " +
+                                     std::to_string(static_cast<int>(opt_.replyTimeoutS)) + " s)" +
+                                     lastLineRef());
+      return false;
+    }
+    return true;
+  };
+  // Feed hold, then pen up, then the user's choice; false on abort or a stop.
+  auto holdAndAsk = [&]() -> bool {
+    link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+    Log("feed hold");
+    double deadline = link_.Now() + opt_.stopTimeoutS;
+    while (!(r.hasStatus && IsHeld(r.lastStatus.state) && link_.Now() < deadline)) {
+      if (Due(deadline)) break;
+      if (!pump(link_.Now() + opt_.pollIntervalS)) return false;
+    }
+    link_.Write(&kSpindleStopOverride, 1);  // servo pens: spindle stop lifts the pen
+    Log("pen up (spindle stop override)");
+    bool resume = hooks.askResume && hooks.askResume();
+    if (resume) {
+      link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
+      Log("resumed");
+      return true;
+    }
+    link_.Write(&kSoftReset, 1);
+    std::string text;
+    double until = link_.Now() + opt_.bannerTimeoutS;
+    while (ReadLine(text, until))
+      if (ParseReply(text).kind == ReplyKind::Banner) break;
+    stopWith(StopKind::Aborted, "aborted by the user" + lastLineRef());
+    return false;
+  };
+
+  try {
+    for (;;) {
+      if (hooks.interrupted && hooks.interrupted() && !holdAndAsk()) break;
+      while (!stopping && next < total) {
+        int64_t len = static_cast<int64_t>(lines[static_cast<size_t>(next)].text.size()) + 1;
+        if (opt_.sendAndWait ? !inFlight.empty() : bytesInFlight + len > rx_) break;
+        link_.Write(lines[static_cast<size_t>(next)].text + "\n");
+        inFlight.push_back(len);
+        bytesInFlight += len;
+        r.bytesSent += len;
+        r.maxBytesInFlight = std::max(r.maxBytesInFlight, bytesInFlight);
+        r.sent = ++next;
+      }
+      bool drained = (r.acked == total || stopping) && inFlight.empty();
+      if (drained && r.hasStatus && r.lastStatus.state == "Idle") {
+        bool plannerEmpty =
+            r.lastStatus.blocksFree < 0 ? idleReports >= 2 : r.lastStatus.blocksFree >= plannerCap_;
+        if (plannerEmpty) {
+          r.done = r.acked;
+          if (stopping) r.stop = StopKind::DeviceError;
+          break;
+        }
+      }
+      if (stopping && Due(stopDeadline)) {
+        r.stop = StopKind::DeviceError;
+        break;
+      }
+      if (!pump(link_.Now() + opt_.pollIntervalS)) break;
+    }
+  } catch (const LinkLost& e) {
+    stopWith(StopKind::LinkLost, std::string(e.what()) + lastLineRef());
+  }
+  r.endTime = link_.Now();
+  if (hooks.onProgress) hooks.onProgress(r);
+  return r;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,95 @@
+// Streams G-code lines to a GRBL 1.1 device over any Transport: banner and
+// soft reset, character-counting flow control (or send-and-wait), status
+// polling, and stops on error:N, ALARM:N, silence, link loss and Ctrl-C.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "drivers/grbl_protocol.h"
+#include "drivers/transport.h"
+
+namespace penrelief {
+
+struct StreamOptions {
+  int rxBufferBytes = 128;  // the device's receive buffer; Bf: at idle overrides it
+  bool useReportedBuffer = true;
+  bool sendAndWait = false;        // one line at a time, each waiting for its ok
+  double bannerTimeoutS = 2.5;     // per attempt; a soft reset is the second attempt
+  double replyTimeoutS = 5.0;      // silence while replies are due stops the job
+  double pollIntervalS = 0.2;      // '?' about 5 Hz, on the transport's clock
+  double stopTimeoutS = 30.0;      // draining the planner after an error
+  double commandTimeoutS = 120.0;  // one command ($H homing) while status replies come
+};
+
+struct StreamLine {
+  std::string text;
+  int64_t jobIndex = -1;  // index into the job, -1 for lines the driver adds
+  int fileLine = 0;
+  bool makesBlock = false;
+};
+
+enum class StopKind { Finished, DeviceError, Alarm, Silent, LinkLost, DeviceReset, Aborted };
+
+struct StreamResult {
+  StopKind stop = StopKind::Finished;
+  std::string message;      // one line for the user; empty when finished
+  int64_t sent = 0;         // stream lines written (the device may have run them unanswered)
+  int64_t acked = 0;        // stream lines acknowledged with ok
+  int64_t done = 0;         // stream lines known to have finished moving
+  int64_t failedLine = -1;  // the stream line error:N answered
+  int code = 0;             // N of error:N or ALARM:N
+  bool hasStatus = false;
+  GrblStatus lastStatus;
+  int64_t maxBytesInFlight = 0;
+  int64_t bytesSent = 0;
+  double startTime = 0, endTime = 0;  // transport clock
+};
+
+struct StreamHooks {
+  std::function<void(const StreamResult&)> onProgress;  // after each reply that moved on
+  std::function<bool()> interrupted;                    // polled; true once Ctrl-C was pressed
+  std::function<bool()> askResume;                      // held, pen up: true resumes, false aborts
+  std::function<void(const std::string&)> log;
+};
+
+class GrblStreamer {
+ public:
+  GrblStreamer(Transport& link, StreamOptions options);
+
+  // Waits for GRBL's banner, soft-resetting once if none comes, then reads
+  // the status (and the buffer sizes where Bf: is reported). Throws a data
+  // Error naming `device` when no banner comes.
+  GrblStatus Connect(const std::string& device);
+  // Sends '?' and returns the next status report; throws when none comes.
+  GrblStatus QueryStatus();
+  // Sends one line and returns its ok, error or alarm reply; throws on silence.
+  GrblReply Command(const std::string& line);
+  // Streams `lines` until all are acknowledged and the machine is idle, or a stop.
+  StreamResult Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks);
+
+  int rxBufferBytes() const { return rx_; }
+  int plannerBlocks() const { return plannerCap_; }  // -1 until Bf: is seen at idle
+
+ private:
+  bool ReadLine(std::string& line, double deadline);
+  void Calibrate(const GrblStatus& st);
+  void Log(const std::string& s) const;
+  // True once the link's clock reached t (within rounding of virtual time).
+  bool Due(double t) const;
+
+  Transport& link_;
+  StreamOptions opt_;
+  std::string pending_;
+  double lastRx_ = 0;
+  int rx_;
+  int plannerCap_ = -1;
+  std::function<void(const std::string&)> log_;
+};
+
+// "stops at line 12 'G1X3Y4': error:20 (...)" style text for a stop kind.
+const char* StopKindName(StopKind kind);
+
+}  // namespace penrelief

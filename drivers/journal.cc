@@ -1,0 +1,42 @@
+#include "drivers/journal.h"
+
+#include <sys/stat.h>
+
+#include <cinttypes>
+#include <cstdio>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace penrelief {
+
+std::string JournalPathFor(const std::string& jobPath) {
+  return jobPath + ".journal";
+}
+
+void WriteJournal(const std::string& path, const JournalRecord& r) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "penrelief-journal 1\njob %016" PRIx64 " %" PRId64 "\nacked %" PRId64
+                "\ndone %" PRId64 "\nsent %" PRId64 "\n",
+                r.jobHash, r.jobLines, r.acked, r.done, r.sent);
+  WriteFileAtomic(path, buf);
+}
+
+std::optional<JournalRecord> ReadJournal(const std::string& path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0) return std::nullopt;
+  std::string text = ReadFile(path);
+  JournalRecord r;
+  int version = 0;
+  int n = std::sscanf(text.c_str(),
+                      "penrelief-journal %d job %" SCNx64 " %" SCNd64 " acked %" SCNd64
+                      " done %" SCNd64 " sent %" SCNd64,
+                      &version, &r.jobHash, &r.jobLines, &r.acked, &r.done, &r.sent);
+  if (n != 6 || r.sent < r.acked || r.sent > r.jobLines || version != 1 || r.acked < 0 ||
+      r.done < 0 || r.done > r.acked || r.acked > r.jobLines)
+    ThrowData(path + ": damaged job journal");
+  return r;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,26 @@
+// The job journal beside the job (JOB.gcode.journal): how far the device got,
+// written atomically (temporary file, fsync, rename) so a crash leaves either
+// the old or the new record.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace penrelief {
+
+struct JournalRecord {
+  uint64_t jobHash = 0;
+  int64_t jobLines = 0;
+  int64_t acked = 0;  // job lines the device acknowledged (received into its planner)
+  int64_t done = 0;   // job lines known to have finished moving (done <= acked)
+  int64_t sent = 0;   // job lines written to the link (acked <= sent): the most that may have run
+};
+
+std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal
+
+void WriteJournal(const std::string& path, const JournalRecord& record);
+// The journal at `path`, or nothing when there is none; a damaged one is a data Error.
+std::optional<JournalRecord> ReadJournal(const std::string& path);
+
+}  // namespace penrelief

@@ -1,0 +1,233 @@
+#include "drivers/plot.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "drivers/journal.h"
+
+namespace penrelief {
+namespace {
+
+double WallNow() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Fmt(const char* fmt, double a, double b) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, fmt, a, b);
+  return buf;
+}
+
+// Distance from p to segment a-b in the xy plane, and the parameter of the foot.
+double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
+                       double& t) {
+  double dx = bx - ax, dy = by - ay;
+  double len2 = dx * dx + dy * dy;
+  t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(ax + t * dx - px, ay + t * dy - py);
+}
+
+StreamLine Added(const std::string& text, bool makesBlock) {
+  StreamLine l;
+  l.text = text;
+  l.makesBlock = makesBlock;
+  return l;
+}
+
+}  // namespace
+
+std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from) {
+  std::vector<StreamLine> out;
+  out.reserve(job.lines.size() - static_cast<size_t>(from));
+  for (size_t i = static_cast<size_t>(from); i < job.lines.size(); ++i) {
+    const JobLine& j = job.lines[i];
+    out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock});
+  }
+  return out;
+}
+
+ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done, int64_t sent,
+                      const GrblStatus* status) {
+  ResumePlan plan;
+  plan.from = done;
+  JobState start = StateBefore(job, done);
+  plan.x = start.x, plan.y = start.y;
+  // A stepper position is off the ideal line by under a step.
+  const double tol = std::max(0.02, 1.0 / m.stepsPerMm);
+  if (status && status->hasPosition) {
+    double px = status->mpos[0] - (status->hasWco ? status->wco[0] : 0.0);
+    double py = status->mpos[1] - (status->hasWco ? status->wco[1] : 0.0);
+    // The first line at or after `done` whose segment holds the pen's position.
+    for (int64_t j = done; j < sent; ++j) {
+      const JobLine& line = job.lines[static_cast<size_t>(j)];
+      if (!line.makesBlock) continue;
+      JobState s = StateBefore(job, j);
+      double t = 0;
+      if (SegmentDistance(px, py, s.x, s.y, line.after.x, line.after.y, t) > tol) continue;
+      plan.positionMatched = true;
+      if (std::hypot(line.after.x - px, line.after.y - py) <= tol) {
+        plan.from = j + 1;
+        plan.x = line.after.x, plan.y = line.after.y;
+      } else if (std::hypot(s.x - px, s.y - py) <= tol || s.relative || s.motion >= 2) {
+        plan.from = j;
+        plan.x = s.x, plan.y = s.y;
+      } else {
+        plan.from = j;
+        plan.x = px, plan.y = py;
+        plan.midLine = true;
+      }
+      break;
+    }
+  }
+  JobState st = StateBefore(job, plan.from);
+  for (const std::string& l : PenUpLines(m))
+    plan.preamble.push_back(Added(l, m.penKind == PenKind::ZAxis && l[0] == 'G'));
+  plan.preamble.push_back(Added("G21G90G" + std::to_string(st.wcs), false));
+  plan.preamble.push_back(Added(Fmt("G0X%.3fY%.3f", plan.x, plan.y), true));
+  if (st.penDown && st.penLine >= 0) {
+    plan.preamble.push_back(
+        Added(job.lines[static_cast<size_t>(st.penLine)].text, m.penKind == PenKind::ZAxis));
+    if (m.penDownDwellMs > 0) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "G4P%.3f", m.penDownDwellMs / 1000.0);
+      plan.preamble.push_back(Added(buf, false));
+    }
+  }
+  double feed = st.feedMmMin > 0 ? st.feedMmMin : m.drawFeedMmMin;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "G1X%.3fY%.3fF%.1f", plan.x, plan.y, feed);
+  plan.preamble.push_back(Added(buf, false));
+  if (st.motion == 0) plan.preamble.push_back(Added(Fmt("G0X%.3fY%.3f", plan.x, plan.y), false));
+  if (st.inches) plan.preamble.push_back(Added("G20", false));
+  if (st.relative) plan.preamble.push_back(Added("G91", false));
+  return plan;
+}
+
+PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt) {
+  auto log = [&](const std::string& s) {
+    if (opt.log) opt.log(s);
+  };
+  PlotResult result;
+  const int64_t total = static_cast<int64_t>(job.lines.size());
+
+  JournalRecord journal{job.hash, total, 0, 0};
+  if (opt.resume) {
+    std::optional<JournalRecord> rec =
+        opt.journalPath.empty() ? std::nullopt : ReadJournal(opt.journalPath);
+    if (!rec)
+      ThrowUsage(job.path + ": --resume: no journal " + opt.journalPath + " (nothing to resume)");
+    if (rec->jobHash != job.hash || rec->jobLines != total)
+      ThrowData(job.path + ": the job changed since its journal was written; cannot resume");
+    if (rec->done >= total)
+      ThrowData(job.path + ": --resume: the journal says the job was plotted to the end");
+    journal = *rec;
+  }
+
+  GrblStreamer streamer(link, opt.stream);
+  StreamHooks hooks;
+  hooks.log = opt.log;
+  GrblStatus status = streamer.Connect(opt.device);
+  log("link: " + link.Description());
+  if (status.state.rfind("Alarm", 0) == 0) {
+    std::string unlock = opt.machine.homing ? "$H" : "$X";
+    log("device in alarm: " + unlock);
+    GrblReply r = streamer.Command(unlock);
+    if (r.kind != ReplyKind::Ok)
+      ThrowData(opt.device + ": cannot clear the alarm with " + unlock + ": " + r.text);
+    status = streamer.QueryStatus();
+  }
+  result.rxBufferBytes = streamer.rxBufferBytes();
+  log("receive buffer " + std::to_string(streamer.rxBufferBytes()) + " bytes, " +
+      (opt.stream.sendAndWait ? "send-and-wait" : "character counting"));
+
+  std::vector<StreamLine> lines;
+  int64_t from = 0;
+  if (opt.resume) {
+    result.resume =
+        PlanResume(job, opt.machine, journal.done, std::max(journal.sent, journal.acked), &status);
+    from = result.resume.from;
+    lines = result.resume.preamble;
+    log("resume at line " + std::to_string(job.lines[static_cast<size_t>(from)].fileLine) +
+        Fmt(" from (%.3f, %.3f)", result.resume.x, result.resume.y) +
+        (result.resume.midLine ? ", mid-line" : "") +
+        (result.resume.positionMatched ? "" : " (device position not on the job's path)"));
+  }
+  const int64_t pre = static_cast<int64_t>(lines.size());
+  std::vector<StreamLine> rest = StreamLines(job, from);
+  lines.insert(lines.end(), rest.begin(), rest.end());
+
+  std::vector<double> cumEst(static_cast<size_t>(total) + 1, 0.0), cumPen(cumEst);
+  for (int64_t i = 0; i < total; ++i) {
+    cumEst[static_cast<size_t>(i) + 1] =
+        cumEst[static_cast<size_t>(i)] + job.lines[static_cast<size_t>(i)].seconds;
+    cumPen[static_cast<size_t>(i) + 1] =
+        cumPen[static_cast<size_t>(i)] + job.lines[static_cast<size_t>(i)].penDownMm;
+  }
+  const int64_t ackedFloor = journal.acked, sentFloor = journal.sent;
+  auto jobCounts = [&](const StreamResult& s) {
+    result.jobAcked = std::max(ackedFloor, from + std::max<int64_t>(0, s.acked - pre));
+    result.jobSent =
+        std::max({sentFloor, result.jobAcked, from + std::max<int64_t>(0, s.sent - pre)});
+    result.jobDone = from + std::max<int64_t>(0, s.done - pre);
+    if (s.stop == StopKind::Finished && s.done == static_cast<int64_t>(lines.size()))
+      result.jobAcked = result.jobDone = result.jobSent = total;
+  };
+  auto writeJournal = [&]() {
+    if (opt.journalPath.empty()) return;
+    journal.acked = result.jobAcked;
+    journal.done = std::min(result.jobDone, result.jobAcked);
+    journal.sent = std::max(result.jobSent, result.jobAcked);
+    WriteJournal(opt.journalPath, journal);
+  };
+  if (!opt.journalPath.empty()) {
+    result.jobAcked = std::max(ackedFloor, from);
+    result.jobSent = std::max(sentFloor, result.jobAcked);
+    result.jobDone = from;
+    writeJournal();
+  }
+  double lastJournal = WallNow();
+  double startClock = link.Now();
+  hooks.onProgress = [&](const StreamResult& s) {
+    jobCounts(s);
+    if (!opt.journalPath.empty() && WallNow() - lastJournal >= opt.journalEveryS) {
+      writeJournal();
+      lastJournal = WallNow();
+    }
+    if (!opt.onProgress) return;
+    int64_t ackedJob = from + std::max<int64_t>(0, s.acked - pre);
+    PlotProgress p;
+    p.linesAcked = ackedJob;
+    p.linesTotal = total;
+    double est = cumEst.back();
+    p.fraction = est > 0 ? cumEst[static_cast<size_t>(ackedJob)] / est : 1.0;
+    p.penDownMm = cumPen[static_cast<size_t>(ackedJob)];
+    p.penDownTotalMm = cumPen.back();
+    p.elapsedS = link.Now() - startClock;
+    double estDone = cumEst[static_cast<size_t>(ackedJob)] - cumEst[static_cast<size_t>(from)];
+    double speed = estDone > 5.0 && p.elapsedS > 0 ? p.elapsedS / estDone : 1.0;
+    p.etaS = (est - cumEst[static_cast<size_t>(ackedJob)]) * speed;
+    p.linesPerS = p.elapsedS > 0 ? static_cast<double>(ackedJob - from) / p.elapsedS : 0.0;
+    opt.onProgress(p);
+  };
+  hooks.interrupted = opt.interrupted;
+  hooks.askResume = opt.askResume;
+
+  result.stream = streamer.Stream(lines, hooks);
+  jobCounts(result.stream);
+  if (result.stream.failedLine >= 0)
+    result.failedFileLine = lines[static_cast<size_t>(result.stream.failedLine)].fileLine;
+  writeJournal();
+  if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted) {
+    try {
+      for (const std::string& l : PenUpLines(opt.machine)) streamer.Command(l);
+    } catch (const Error& e) {
+      log(std::string("pen up after the stop failed: ") + e.what());
+    }
+  }
+  return result;
+}
+
+}  // namespace penrelief

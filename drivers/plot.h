@@ -1,0 +1,67 @@
+// A whole plot: connect, unlock, (on --resume) put the machine back where the
+// job left off, stream the job, keep the journal, report progress.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/machine.h"
+#include "drivers/gcode_job.h"
+#include "drivers/grbl_streamer.h"
+
+namespace penrelief {
+
+struct PlotProgress {
+  int64_t linesAcked = 0, linesTotal = 0;  // job lines
+  double fraction = 0;                     // share of the job's estimated time
+  double penDownMm = 0, penDownTotalMm = 0;
+  double elapsedS = 0, etaS = 0, linesPerS = 0;  // transport clock
+};
+
+struct PlotOptions {
+  MachineProfile machine;
+  StreamOptions stream;
+  std::string device = "device";  // names the device in messages
+  bool resume = false;
+  std::string journalPath;     // empty: no journal
+  double journalEveryS = 1.0;  // wall-clock seconds between journal writes
+  std::function<void(const PlotProgress&)> onProgress;
+  std::function<bool()> interrupted;
+  std::function<bool()> askResume;
+  std::function<void(const std::string&)> log;
+};
+
+// Where a resume starts: job line `from`, the pen travelling (up) to x, y first;
+// `midLine` when line `from` was cut part-way and continues from x, y.
+struct ResumePlan {
+  int64_t from = 0;
+  double x = 0, y = 0;
+  bool midLine = false;
+  bool positionMatched = false;  // the device's position located the stop
+  std::vector<StreamLine> preamble;
+};
+
+struct PlotResult {
+  StreamResult stream;
+  ResumePlan resume;
+  int64_t jobAcked = 0, jobDone = 0, jobSent = 0;  // job lines, as the journal records them
+  int failedFileLine = 0;                          // the file line error:N answered, 0: none
+  int rxBufferBytes = 0;
+};
+
+// The resume plan after a stop with job lines [done, sent) possibly executed:
+// the device's position (from `status`, where it has one) picks the line it
+// stopped in; otherwise the plan restarts at `done`.
+ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& machine, int64_t done,
+                      int64_t sent, const GrblStatus* status);
+
+// Job lines as the streamer sends them, from `from` on.
+std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from);
+
+// Runs the plot; a connection or resume problem is an Error, a stop during
+// streaming is in the result (stream.stop != Finished) with the journal written.
+PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& options);
+
+}  // namespace penrelief

@@ -1,0 +1,52 @@
+// The in-process simulator as a Transport on its virtual clock: Read advances
+// the simulator until bytes arrive or the deadline passes.
+#include <algorithm>
+
+#include "drivers/transport.h"
+#include "simulator/simulator.h"
+
+namespace penrelief {
+namespace {
+
+class SimTransport : public Transport {
+ public:
+  SimTransport(sim::Simulator& device, double step) : device_(device), step_(step) {}
+
+  void Write(const uint8_t* data, size_t n) override {
+    CheckUp();
+    device_.HostWrite(data, n);
+  }
+
+  size_t Read(uint8_t* out, size_t max, double deadline) override {
+    for (;;) {
+      CheckUp();
+      size_t n = device_.HostRead(out, max);
+      if (n > 0) return n;
+      double now = device_.Now();
+      if (now >= deadline - 1e-9) return 0;  // rounding: never Advance by nothing
+      device_.Advance(std::min(step_, deadline - now));
+    }
+  }
+
+  void Flush() override {}
+  void Close() override { closed_ = true; }
+  double Now() const override { return device_.Now(); }
+  std::string Description() const override { return "in-process simulator on virtual time"; }
+
+ private:
+  void CheckUp() const {
+    if (closed_) throw LinkLost("simulator: link closed");
+    if (!device_.LinkUp()) throw LinkLost("simulator: link lost (cable pulled)");
+  }
+  sim::Simulator& device_;
+  double step_;
+  bool closed_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Transport> OpenSimulator(sim::Simulator& device, double stepSeconds) {
+  return std::make_unique<SimTransport>(device, stepSeconds);
+}
+
+}  // namespace penrelief

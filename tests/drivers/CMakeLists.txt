@@ -1,0 +1,15 @@
+# Driver tests: transports, discovery, GRBL streaming, journal and resume, on
+# a fake GRBL and the simulator (virtual time), through real ptys, and the
+# penrelief binary's plot and ports commands.
+add_executable(penrelief_drivers_tests
+  drivers_test_util.cc
+  fake_grbl.cc
+  stream_test.cc
+  units_test.cc)
+target_link_libraries(penrelief_drivers_tests PRIVATE
+  penrelief::drivers GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
+target_compile_definitions(penrelief_drivers_tests PRIVATE
+  PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
+add_dependencies(penrelief_drivers_tests penrelief)
+gtest_discover_tests(penrelief_drivers_tests DISCOVERY_MODE PRE_TEST)
