@@ -9,3 +9,5 @@ target_link_libraries(penrelief PRIVATE penrelief::render penrelief::toolpath pe
 target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_sources(penrelief PRIVATE simulate_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::simulator)
+target_sources(penrelief PRIVATE plot_cmd.cc ports_cmd.cc)
+target_link_libraries(penrelief PRIVATE penrelief::drivers)

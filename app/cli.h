@@ -36,6 +36,8 @@ int RunRender(const std::vector<std::string>& args);
 int RunDemo(const std::vector<std::string>& args);
 int RunSimulate(const std::vector<std::string>& args);
 int RunToolpath(const std::vector<std::string>& args);
+int RunPlot(const std::vector<std::string>& args);
+int RunPorts(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {

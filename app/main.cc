@@ -24,6 +24,11 @@ const char* kUsage =
     "  simulate JOB.gcode [--machine M.toml] [--png ink.png] [--trace t.svg|t.json]\n"
     "           [--report r.json] [--speed F]    |    simulate --pty [--machine M.toml] ...\n"
     "      run a job on the virtual GRBL plotter, or serve it on a pty (prints the device path)\n"
+    "  plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] [--report r.json])\n"
+    "       [--machine M.toml] [--resume] [--send-and-wait] [--verbose]\n"
+    "      stream a job to a GRBL plotter (or the simulator); Ctrl-C pauses, --resume continues\n"
+    "  ports\n"
+    "      list serial ports and USB devices, plotter controllers first\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
     "      render the paper's Figure 13 (scenes/fig13.toml) into DIR (default out/)\n";
 
@@ -42,6 +47,8 @@ int main(int argc, char** argv) {
     if (command == "render") return penrelief::RunRender(args);
     if (command == "toolpath") return penrelief::RunToolpath(args);
     if (command == "simulate") return penrelief::RunSimulate(args);
+    if (command == "plot") return penrelief::RunPlot(args);
+    if (command == "ports") return penrelief::RunPorts(args);
     if (command == "demo") return penrelief::RunDemo(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;

@@ -1,6 +1,7 @@
 #include "drivers/grbl_streamer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 
 #include "drivers/grbl_messages.h"
@@ -14,6 +15,13 @@ constexpr uint8_t kSpindleStopOverride = 0x9e;
 std::string LineRef(const StreamLine& l) {
   if (l.jobIndex < 0) return "resume line '" + l.text + "'";
   return "line " + std::to_string(l.fileLine) + " '" + l.text + "'";
+}
+
+double SegmentDistance(double px, double py, const StreamLine& l) {
+  double dx = l.x1 - l.x0, dy = l.y1 - l.y0;
+  double len2 = dx * dx + dy * dy;
+  double t = len2 > 0 ? std::clamp(((px - l.x0) * dx + (py - l.y0) * dy) / len2, 0.0, 1.0) : 0.0;
+  return std::hypot(l.x0 + t * dx - px, l.y0 + t * dy - py);
 }
 
 bool IsHeld(const std::string& state) {
@@ -177,6 +185,16 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         if (lines[static_cast<size_t>(k)].makesBlock) ++counted;
       }
       r.done = std::max(r.done, k);
+    } else if (st.hasPosition) {
+      // No Bf: the first unfinished move is the one the reported position lies on.
+      for (int64_t k = r.done; k < r.acked; ++k) {
+        const StreamLine& l = lines[static_cast<size_t>(k)];
+        if (!l.makesBlock) continue;
+        if (SegmentDistance(st.mpos[0], st.mpos[1], l) <= opt_.positionTolMm) {
+          r.done = k;
+          break;
+        }
+      }
     }
   };
   // Handles one reply; returns false when it stops the stream.

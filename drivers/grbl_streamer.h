@@ -16,12 +16,14 @@ namespace penrelief {
 struct StreamOptions {
   int rxBufferBytes = 128;  // the device's receive buffer; Bf: at idle overrides it
   bool useReportedBuffer = true;
-  bool sendAndWait = false;        // one line at a time, each waiting for its ok
-  double bannerTimeoutS = 2.5;     // per attempt; a soft reset is the second attempt
-  double replyTimeoutS = 5.0;      // silence while replies are due stops the job
-  double pollIntervalS = 0.2;      // '?' about 5 Hz, on the transport's clock
-  double stopTimeoutS = 30.0;      // draining the planner after an error
-  double commandTimeoutS = 120.0;  // one command ($H homing) while status replies come
+  bool sendAndWait = false;     // one line at a time, each waiting for its ok
+  double bannerTimeoutS = 2.5;  // per attempt; a soft reset is the second attempt
+  double replyTimeoutS = 5.0;   // silence while replies are due stops the job
+  double pollIntervalS = 0.2;   // '?' about 5 Hz, on the transport's clock
+  double stopTimeoutS = 30.0;   // draining the planner after an error
+  double commandTimeoutS = 120.0;
+  double positionTolMm = 0.05;  // a reported position lies on a move within this  // one command
+                                // ($H homing) while status replies come
 };
 
 struct StreamLine {
@@ -29,6 +31,7 @@ struct StreamLine {
   int64_t jobIndex = -1;  // index into the job, -1 for lines the driver adds
   int fileLine = 0;
   bool makesBlock = false;
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the move's ends (mm), where makesBlock
 };
 
 enum class StopKind { Finished, DeviceError, Alarm, Silent, LinkLost, DeviceReset, Aborted };

@@ -44,7 +44,9 @@ std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from) {
   out.reserve(job.lines.size() - static_cast<size_t>(from));
   for (size_t i = static_cast<size_t>(from); i < job.lines.size(); ++i) {
     const JobLine& j = job.lines[i];
-    out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock});
+    JobState before = StateBefore(job, static_cast<int64_t>(i));
+    out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock, before.x, before.y,
+                   j.after.x, j.after.y});
   }
   return out;
 }
@@ -87,6 +89,8 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
     plan.preamble.push_back(Added(l, m.penKind == PenKind::ZAxis && l[0] == 'G'));
   plan.preamble.push_back(Added("G21G90G" + std::to_string(st.wcs), false));
   plan.preamble.push_back(Added(Fmt("G0X%.3fY%.3f", plan.x, plan.y), true));
+  plan.preamble.back().x0 = plan.preamble.back().x1 = plan.x;
+  plan.preamble.back().y0 = plan.preamble.back().y1 = plan.y;
   if (st.penDown && st.penLine >= 0) {
     plan.preamble.push_back(
         Added(job.lines[static_cast<size_t>(st.penLine)].text, m.penKind == PenKind::ZAxis));

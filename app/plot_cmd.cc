@@ -1,0 +1,211 @@
+// penrelief plot: streams a G-code job to a GRBL plotter on a serial port or
+// pty, or to the in-process simulator, with progress, Ctrl-C and --resume.
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/cli.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/machine.h"
+#include "core/png_io.h"
+#include "drivers/gcode_job.h"
+#include "drivers/journal.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
+#include "simulator/machine_config.h"
+#include "simulator/outputs.h"
+#include "simulator/simulator.h"
+
+namespace penrelief {
+namespace {
+
+const char* kPlotUsage =
+    "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
+    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose]";
+
+volatile std::sig_atomic_t gInterrupted = 0;
+void OnInterrupt(int) {
+  gInterrupted = 1;
+}
+
+double WallNow() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+std::string Clock(double s) {
+  if (!(s >= 0)) s = 0;
+  long t = static_cast<long>(s + 0.5);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+// One terminal line, redrawn at most 10 times a second.
+class ProgressBar {
+ public:
+  void Show(const PlotProgress& p, bool force = false) {
+    double now = WallNow();
+    if (!force && now - last_ < 0.1) return;
+    last_ = now;
+    const int width = 24;
+    int filled = static_cast<int>(p.fraction * width + 0.5);
+    std::string bar(static_cast<size_t>(filled), '#');
+    bar.resize(width, '.');
+    std::fprintf(stderr,
+                 "\r[%s] %3.0f%%  %lld/%lld lines  pen down %.2f/%.2f m  ETA %s  %.0f lines/s ",
+                 bar.c_str(), 100 * p.fraction, static_cast<long long>(p.linesAcked),
+                 static_cast<long long>(p.linesTotal), p.penDownMm / 1000, p.penDownTotalMm / 1000,
+                 Clock(p.etaS).c_str(), p.linesPerS);
+    std::fflush(stderr);
+    shown_ = true;
+  }
+  void End() {
+    if (shown_) std::fputc('\n', stderr);
+    shown_ = false;
+  }
+
+ private:
+  double last_ = -1;
+  bool shown_ = false;
+};
+
+// Asks on the terminal whether to resume; without one the answer is abort.
+bool AskResume() {
+  FILE* tty = std::fopen("/dev/tty", "r+");
+  if (!tty) return false;
+  std::fputs("\npaused: feed hold, pen up. [r]esume or [a]bort? ", tty);
+  std::fflush(tty);
+  char buf[16] = {0};
+  bool resume = std::fgets(buf, sizeof buf, tty) && (buf[0] == 'r' || buf[0] == 'R');
+  std::fclose(tty);
+  return resume;
+}
+
+int ParseBaud(const std::string& s) {
+  try {
+    size_t used = 0;
+    int b = std::stoi(s, &used);
+    if (used == s.size() && b > 0) return b;
+  } catch (const std::exception&) {
+  }
+  ThrowUsage("plot: --baud needs a positive whole number, not '" + s + "'");
+}
+
+}  // namespace
+
+int RunPlot(const std::vector<std::string>& args) {
+  CommandSpec spec{"plot",
+                   kPlotUsage,
+                   1,
+                   {"--port", "--baud", "--png", "--report", "--machine"},
+                   {"--sim", "--resume", "--send-and-wait", "--verbose"},
+                   {}};
+  ParsedArgs a = ParseArgs(spec, args);
+  const std::string jobPath = a.positional[0];
+  std::optional<std::string> port = a.Value("--port"), png = a.Value("--png"),
+                             report = a.Value("--report");
+  bool sim = a.Flag("--sim"), verbose = a.Flag("--verbose");
+  if (sim == port.has_value())
+    ThrowUsage("plot: give either --port DEVICE or --sim; usage: " + std::string(kPlotUsage));
+  if (!sim && (png || report))
+    ThrowUsage("plot: --png and --report go with --sim; usage: " + std::string(kPlotUsage));
+  if (sim && a.Value("--baud")) ThrowUsage("plot: --baud goes with --port");
+  if (sim && a.Flag("--resume"))
+    ThrowUsage("plot: --resume needs --port: the in-process simulator starts with blank paper");
+  if (png) CheckOutputPath(*png, "the ink image");
+  if (report) CheckOutputPath(*report, "the report");
+
+  MachineProfile machine = LoadMachine(a.Value("--machine").value_or(DefaultMachinePath()));
+  GcodeJob job = LoadJob(jobPath, machine);  // the whole file is checked before a byte is sent
+  auto say = [&](const std::string& s) {
+    if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
+  };
+  say(std::to_string(job.lines.size()) + " lines, estimated " + Clock(job.seconds) + ", pen down " +
+      std::to_string(static_cast<int>(job.penDownMm)) + " mm");
+
+  std::unique_ptr<sim::Simulator> device;
+  std::unique_ptr<Transport> link;
+  sim::SimConfig simConfig;
+  if (sim) {
+    simConfig = sim::ConfigFromMachine(machine);
+    device = std::make_unique<sim::Simulator>(simConfig);
+    link = OpenSimulator(*device);
+  } else {
+    BackendChoice choice = ChooseBackend(*port);
+    say("backend for " + *port + ": " + choice.reason);
+    int baud = a.Value("--baud") ? ParseBaud(*a.Value("--baud")) : machine.baud;
+    link = OpenPort(choice, baud);
+  }
+
+  PlotOptions opt;
+  opt.machine = machine;
+  opt.device = sim ? "simulator" : *port;
+  opt.stream.rxBufferBytes = machine.rxBufferBytes;
+  opt.stream.sendAndWait = a.Flag("--send-and-wait");
+  opt.resume = a.Flag("--resume");
+  if (!sim) opt.journalPath = JournalPathFor(jobPath);
+  if (verbose) opt.log = say;
+  ProgressBar bar;
+  bool tty = isatty(STDERR_FILENO) && !verbose;
+  if (tty) opt.onProgress = [&](const PlotProgress& p) { bar.Show(p); };
+  opt.interrupted = [] { return gInterrupted != 0; };
+  opt.askResume = [&] {
+    gInterrupted = 0;
+    bar.End();
+    return isatty(STDIN_FILENO) && AskResume();
+  };
+  auto previous = std::signal(SIGINT, OnInterrupt);
+  PlotResult r;
+  try {
+    r = PlotJob(*link, job, opt);
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    bar.End();
+    throw;
+  }
+  std::signal(SIGINT, previous);
+  bar.End();
+  link->Close();
+
+  const StreamResult& s = r.stream;
+  double seconds = s.endTime - s.startTime;
+  if (sim) {
+    if (png) WriteFileAtomic(*png, EncodePng(sim::CanvasImage(*device)));
+    if (report) WriteFileAtomic(*report, sim::ReportJson(device->Report()));
+  }
+  if (s.stop == StopKind::Finished) {
+    std::printf(
+        "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "
+        "bytes\n",
+        jobPath.c_str(), static_cast<long long>(job.lines.size()), Clock(seconds).c_str(),
+        sim ? "virtual" : "wall", job.penDownMm,
+        opt.stream.sendAndWait ? "send-and-wait" : "character counting", r.rxBufferBytes);
+    if (sim) {
+      sim::SimReport rep = device->Report();
+      std::printf("simulator: plot %.1f s, starved %.2f s (%.2f%%), %lld bytes lost, %lld errors\n",
+                  rep.plotSeconds, rep.starvationSeconds,
+                  rep.plotSeconds > 0 ? 100 * rep.starvationSeconds / rep.plotSeconds : 0.0,
+                  static_cast<long long>(rep.bytesLost), static_cast<long long>(rep.errorReplies));
+    }
+    return 0;
+  }
+  std::string where = std::to_string(r.jobAcked) + " of " + std::to_string(job.lines.size()) +
+                      " lines acknowledged";
+  std::string how =
+      sim ? "" : "; `penrelief plot " + jobPath + " --port " + *port + " --resume` continues";
+  std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", jobPath.c_str(), s.message.c_str(),
+               where.c_str(), s.stop == StopKind::DeviceError ? "" : how.c_str());
+  return s.stop == StopKind::Aborted ? 130 : static_cast<int>(ErrorKind::Data);
+}
+
+}  // namespace penrelief

@@ -1,0 +1,18 @@
+// penrelief ports: serial ports and USB devices, plotter controllers first.
+#include <cstdio>
+
+#include "app/cli.h"
+#include "drivers/discovery.h"
+
+namespace penrelief {
+
+int RunPorts(const std::vector<std::string>& args) {
+  ParseArgs({"ports", "penrelief ports", 0, {}, {}, {}}, args);
+  PortList list;
+  ListSerialPorts(list);
+  ListUsbDevices(list);
+  std::fputs(FormatPortList(list).c_str(), stdout);
+  return 0;
+}
+
+}  // namespace penrelief
