@@ -2,8 +2,10 @@
 # a fake GRBL and the simulator (virtual time), through real ptys, and the
 # penrelief binary's plot and ports commands.
 add_executable(penrelief_drivers_tests
+  cli_test.cc
   drivers_test_util.cc
   fake_grbl.cc
+  sim_test.cc
   stream_test.cc
   units_test.cc)
 target_link_libraries(penrelief_drivers_tests PRIVATE

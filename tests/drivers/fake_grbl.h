@@ -1,5 +1,6 @@
-// A small GRBL 1.1 look-alike on a virtual clock for driver tests until the
-// real simulator lands: serial timing, 128-byte receive buffer, a planner of
+// A small GRBL 1.1 look-alike on a virtual clock for the streamer's unit
+// tests (the real simulator has its own tests here, sim_test.cc); unlike the
+// simulator's default it reports Bf:. Serial timing, receive buffer, a planner of
 // timed straight blocks, servo pen (M3 S>0 down, M5 up), status with Bf:,
 // faults (error, alarm, silence, link drop) and a pen-down trace.
 #pragma once

@@ -1,4 +1,4 @@
-// Streaming against the fake GRBL on virtual time: flow control, throughput,
+// Streaming against the fake GRBL (Bf: reported) on virtual time: flow control, throughput,
 // error, alarm and silence stops, and seeded link drops with --resume.
 #include <gtest/gtest.h>
 

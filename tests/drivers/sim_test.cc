@@ -1,0 +1,285 @@
+// Against the real simulator: fig13 throughput on virtual time, fig13 through
+// a pty between two penrelief processes, faults, and seeded link drops with
+// --resume compared as ink canvases.
+#include <gtest/gtest.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "core/machine.h"
+#include "core/png_io.h"
+#include "drivers/gcode_job.h"
+#include "drivers/journal.h"
+#include "drivers/plot.h"
+#include "simulator/machine_config.h"
+#include "simulator/simulator.h"
+#include "tests/drivers/drivers_test_util.h"
+
+namespace penrelief {
+namespace {
+
+using testing::RunPenrelief;
+using testing::Scratch;
+
+MachineProfile Servo() {
+  return LoadMachine(DefaultMachinePath());
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// The fig13 job, rendered and toolpathed once per test run by the binary.
+const std::string& Fig13Job() {
+  static Scratch dir;
+  static std::string path = [] {
+    std::string gcode = dir.File("fig13.gcode");
+    testing::RunResult r = RunPenrelief({"render", PENRELIEF_SOURCE_DIR "/scenes/fig13.toml", "-o",
+                                         dir.File("fig13.svg"), "--gcode", gcode});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    return gcode;
+  }();
+  return path;
+}
+
+struct SimRun {
+  PlotResult plot;
+  sim::SimReport report;
+  std::vector<uint8_t> canvas;
+  int width = 0, height = 0;
+};
+
+SimRun PlotOnSim(const GcodeJob& job, const MachineProfile& m, bool sendAndWait) {
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  std::unique_ptr<Transport> link = OpenSimulator(device);
+  PlotOptions opt;
+  opt.machine = m;
+  opt.stream.sendAndWait = sendAndWait;
+  SimRun run;
+  run.plot = PlotJob(*link, job, opt);
+  run.report = device.Report();
+  run.canvas = device.Canvas();
+  run.width = device.CanvasWidthPx(), run.height = device.CanvasHeightPx();
+  return run;
+}
+
+// Inked pixels of `a` with no inked pixel of `b` within one pixel.
+int64_t InkUnmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h) {
+  int64_t n = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (a[static_cast<size_t>(y) * w + x] > 127) continue;
+      bool found = false;
+      for (int dy = -1; dy <= 1 && !found; ++dy)
+        for (int dx = -1; dx <= 1 && !found; ++dx) {
+          int xx = x + dx, yy = y + dy;
+          found =
+              xx >= 0 && yy >= 0 && xx < w && yy < h && b[static_cast<size_t>(yy) * w + xx] <= 127;
+        }
+      if (!found) ++n;
+    }
+  return n;
+}
+
+TEST(SimFig13, StreamingKeepsThePlannerFed) {
+  MachineProfile m = Servo();
+  GcodeJob job = LoadJob(Fig13Job(), m);
+  SimRun cc = PlotOnSim(job, m, false);
+  ASSERT_EQ(cc.plot.stream.stop, StopKind::Finished) << cc.plot.stream.message;
+  EXPECT_EQ(cc.report.linesReceived, static_cast<int64_t>(job.lines.size()));
+  EXPECT_EQ(cc.report.okReplies, static_cast<int64_t>(job.lines.size()));
+  EXPECT_EQ(cc.report.bytesLost, 0);
+  EXPECT_LE(cc.plot.stream.maxBytesInFlight, 128);
+  SimRun sw = PlotOnSim(job, m, true);
+  ASSERT_EQ(sw.plot.stream.stop, StopKind::Finished) << sw.plot.stream.message;
+  std::printf(
+      "fig13 at 115200 baud (%zu lines, plot %.0f s): starvation %.3f s (%.4f%%) with "
+      "character counting, %.3f s (%.4f%%) with send-and-wait\n",
+      job.lines.size(), cc.report.plotSeconds, cc.report.starvationSeconds,
+      100 * cc.report.starvationSeconds / cc.report.plotSeconds, sw.report.starvationSeconds,
+      100 * sw.report.starvationSeconds / sw.report.plotSeconds);
+  EXPECT_LE(cc.report.starvationSeconds, 0.01 * cc.report.plotSeconds);
+  EXPECT_LE(cc.report.starvationSeconds, sw.report.starvationSeconds);
+}
+
+// `penrelief plot --port /dev/pts/N` in one process, `penrelief simulate --pty` in another.
+TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
+  Scratch dir;
+  const std::string& job = Fig13Job();
+  testing::RunResult local = RunPenrelief(
+      {"plot", job, "--sim", "--png", dir.File("local.png"), "--report", dir.File("local.json")});
+  ASSERT_EQ(local.exitCode, 0) << local.err;
+
+  int pipeFd[2];
+  ASSERT_EQ(pipe(pipeFd), 0);
+  pid_t server = fork();
+  if (server == 0) {
+    dup2(pipeFd[1], 1);
+    close(pipeFd[0]);
+    std::string bin = PENRELIEF_BINARY, png = dir.File("pty.png"), rep = dir.File("pty.json");
+    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--png", png.c_str(),
+          "--report", rep.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(pipeFd[1]);
+  std::string device;
+  char c;
+  while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
+  ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
+  testing::RunResult remote = RunPenrelief({"plot", job, "--port", device, "--verbose"});
+  EXPECT_EQ(remote.exitCode, 0) << remote.err;
+  EXPECT_NE(remote.err.find("termios fd"), std::string::npos) << remote.err;
+  int status = 0;
+  waitpid(server, &status, 0);
+  close(pipeFd[0]);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  std::string report = Slurp(dir.File("pty.json"));
+  GcodeJob parsed = LoadJob(job, Servo());
+  std::string lines = std::to_string(parsed.lines.size());
+  EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
+  EXPECT_NE(report.find("\"ok_replies\": " + lines), std::string::npos) << report;
+  EXPECT_NE(report.find("\"bytes_lost\": 0,"), std::string::npos) << report;
+  // Timing over a pty differs from the virtual wire's, so the planner may
+  // join moves differently; the ink must agree within a pixel.
+  Image a = DecodePng(Slurp(dir.File("pty.png")), "pty.png");
+  Image b = DecodePng(Slurp(dir.File("local.png")), "local.png");
+  ASSERT_EQ(a.width, b.width);
+  ASSERT_EQ(a.height, b.height);
+  ASSERT_EQ(a.channels, 1);
+  ASSERT_EQ(b.channels, 1);
+  int64_t extra = InkUnmatched(a.pixels, b.pixels, a.width, a.height);
+  int64_t missing = InkUnmatched(b.pixels, a.pixels, a.width, a.height);
+  int64_t same = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) same += a.pixels[i] == b.pixels[i];
+  std::printf(
+      "fig13 through a pty: %lld of %zu pixels identical to the in-process run; %lld "
+      "inked pixels with no match within 1 px, %lld missing\n",
+      static_cast<long long>(same), a.pixels.size(), static_cast<long long>(extra),
+      static_cast<long long>(missing));
+  EXPECT_EQ(extra, 0);
+  EXPECT_EQ(missing, 0);
+}
+
+TEST(SimFaults, ErrorStopsAtTheRightLine) {
+  MachineProfile m = Servo();
+  GcodeJob job = ParseJob(testing::MakeJob(40, 10), "job.gcode", m);
+  sim::SimConfig config = sim::ConfigFromMachine(m);
+  config.faults.errorOnLine = 61;
+  config.faults.errorCode = 22;
+  sim::Simulator device(config);
+  std::unique_ptr<Transport> link = OpenSimulator(device);
+  PlotOptions opt;
+  opt.machine = m;
+  PlotResult r = PlotJob(*link, job, opt);
+  ASSERT_EQ(r.stream.stop, StopKind::DeviceError) << r.stream.message;
+  EXPECT_EQ(r.failedFileLine, job.lines[60].fileLine);
+  EXPECT_EQ(r.jobAcked, 60);
+  EXPECT_NE(r.stream.message.find("error:22 (feed rate has not yet been set or is undefined)"),
+            std::string::npos)
+      << r.stream.message;
+}
+
+TEST(SimFaults, AlarmStops) {
+  MachineProfile m = Servo();
+  GcodeJob job = ParseJob(testing::MakeJob(41, 10), "job.gcode", m);
+  sim::SimConfig config = sim::ConfigFromMachine(m);
+  config.faults.alarmOnLine = 45;
+  config.faults.alarmCode = 2;
+  sim::Simulator device(config);
+  std::unique_ptr<Transport> link = OpenSimulator(device);
+  PlotOptions opt;
+  opt.machine = m;
+  PlotResult r = PlotJob(*link, job, opt);
+  ASSERT_EQ(r.stream.stop, StopKind::Alarm) << r.stream.message;
+  EXPECT_NE(r.stream.message.find("ALARM:2 (g-code motion target exceeds machine travel"),
+            std::string::npos)
+      << r.stream.message;
+  EXPECT_LT(r.jobAcked, 45);
+}
+
+TEST(SimFaults, SilentDeviceTimesOut) {
+  MachineProfile m = Servo();
+  GcodeJob job = ParseJob(testing::MakeJob(42, 2), "job.gcode", m);
+  sim::SimConfig config = sim::ConfigFromMachine(m);
+  config.faults.silent = true;
+  sim::Simulator device(config);
+  std::unique_ptr<Transport> link = OpenSimulator(device);
+  PlotOptions opt;
+  opt.machine = m;
+  opt.device = "simulator";
+  try {
+    PlotJob(*link, job, opt);
+    FAIL() << "a silent device plotted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("simulator: no GRBL banner after a soft reset"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// At least 20 seeded drops of the link, each then --resume'd on the same
+// (reconnected) device: the canvas equals the uninterrupted run's within a
+// pixel, and the pen-down length equals it (no stroke twice, none skipped).
+TEST(SimResume, SeededLinkDropsThenResume) {
+  MachineProfile m = Servo();
+  Scratch dir;
+  std::string text = testing::MakeJob(77, 30, 25, 1.5);
+  std::string jobPath = dir.Write("job.gcode", text);
+  GcodeJob job = ParseJob(text, jobPath, m);
+  SimRun whole = PlotOnSim(job, m, false);
+  ASSERT_EQ(whole.plot.stream.stop, StopKind::Finished);
+  std::mt19937 rng(1234);
+  const int kCases = 22;
+  int passed = 0, midLine = 0;
+  double worstTwice = 0, worstMissing = 0;
+  for (int c = 0; c < kCases; ++c) {
+    std::remove(JournalPathFor(jobPath).c_str());
+    sim::SimConfig config = sim::ConfigFromMachine(m);
+    config.faults.dropAfterLines =
+        std::uniform_int_distribution<int64_t>(8, static_cast<int64_t>(job.lines.size()) - 3)(rng);
+    sim::Simulator device(config);
+    std::unique_ptr<Transport> link = OpenSimulator(device);
+    PlotOptions opt;
+    opt.machine = m;
+    opt.journalPath = JournalPathFor(jobPath);
+    PlotResult first = PlotJob(*link, job, opt);
+    ASSERT_EQ(first.stream.stop, StopKind::LinkLost)
+        << "case " << c << ": " << first.stream.message;
+    // Half the cases plug the cable back in at once (mid-move), half later.
+    if (c % 2 == 1) device.Advance(std::uniform_real_distribution<double>(0.05, 4.0)(rng));
+    device.Reconnect();
+    opt.resume = true;
+    PlotResult second = PlotJob(*link, job, opt);
+    ASSERT_EQ(second.stream.stop, StopKind::Finished)
+        << "case " << c << ": " << second.stream.message;
+    midLine += second.resume.midLine;
+    int64_t extra = InkUnmatched(device.Canvas(), whole.canvas, whole.width, whole.height);
+    int64_t missing = InkUnmatched(whole.canvas, device.Canvas(), whole.width, whole.height);
+    double twice = device.Report().penDownMm - whole.report.penDownMm;
+    worstTwice = std::max(worstTwice, twice);
+    worstMissing = std::min(worstMissing, twice);
+    EXPECT_EQ(extra, 0) << "case " << c;
+    EXPECT_EQ(missing, 0) << "case " << c;
+    EXPECT_LT(twice, 0.5) << "case " << c << ": pen-down length drawn twice";
+    EXPECT_GT(twice, -0.05) << "case " << c << ": pen-down length skipped";
+    if (extra == 0 && missing == 0 && twice < 0.5 && twice > -0.05) ++passed;
+  }
+  std::printf(
+      "simulator resume: %d of %d seeded link drops give the uninterrupted canvas (%d "
+      "resumed mid-line); pen-down length %+.3f..%+.3f mm against uninterrupted\n",
+      passed, kCases, midLine, worstMissing, worstTwice);
+  EXPECT_EQ(passed, kCases);
+}
+
+}  // namespace
+}  // namespace penrelief
