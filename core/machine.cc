@@ -44,6 +44,9 @@ MachineProfile LoadMachine(const std::string& path) {
     m.zDownMm = cfg.Number("pen.z_down_mm", 0.0, Range::Closed(-100.0, 100.0));
     m.zFeedMmMin = cfg.Number("pen.z_feed_mm_min", 1000.0, Range::Closed(1.0, 100000.0));
     if (m.zUpMm <= m.zDownMm) cfg.Fail("pen.z_up_mm", "must be above pen.z_down_mm");
+    if (m.zUpMm > 0 && m.zDownMm < 0)
+      cfg.Fail("pen.z_down_mm",
+               "is below 0 while pen.z_up_mm is above: the Z axis works on one side of 0");
   }
   m.penUpDwellMs = cfg.Number("pen.up_dwell_ms", 150.0, Range::Closed(0.0, 10000.0));
   m.penDownDwellMs = cfg.Number("pen.down_dwell_ms", 150.0, Range::Closed(0.0, 10000.0));
@@ -69,7 +72,7 @@ MachineProfile LoadMachine(const std::string& path) {
 
   m.baud = static_cast<int>(cfg.Integer("link.baud", 115200, Range::Closed(300, 4000000)));
   m.rxBufferBytes =
-      static_cast<int>(cfg.Integer("link.rx_buffer_bytes", 128, Range::Closed(16, 65536)));
+      static_cast<int>(cfg.Integer("link.rx_buffer_bytes", 128, Range::Closed(16, 1024)));
 
   m.marginMm = cfg.Number("page.margin_mm", 10.0, Range::AtLeast(0.0));
   if (2 * m.marginMm >= std::min(m.areaWidthMm, m.areaHeightMm))

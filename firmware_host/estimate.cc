@@ -88,8 +88,9 @@ EstimateResult EstimateProgram(const EstimateSettings& s, const char* gcode, siz
   }
   if (fw.Counters().alarms != alarmsBefore && result.errorCode == 0) {
     result.errorLine = lineIndex;
-    result.errorCode = -static_cast<int>(Alarm::kSoftLimit);
+    result.errorCode = -fw.Counters().lastAlarm;
   }
+  result.stalled = stuck && result.errorCode == 0;
   result.seconds = hal.now;
   result.penDownMm = hal.pen.DownMm();
   result.penUpMm = hal.pen.UpMm();

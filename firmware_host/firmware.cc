@@ -109,6 +109,7 @@ void Firmware::Reset() {
   if (!motion_.Empty() || stage_ == Stage::kHoming) {
     alarm_ = true;
     ++counters_.alarms;
+    counters_.lastAlarm = 3;
     Write("ALARM:3\r\n");
   }
   motion_.Stop();
@@ -239,6 +240,7 @@ void Firmware::ServiceAlarm() {
   stage_ = Stage::kNone;
   alarm_ = true;
   ++counters_.alarms;
+  counters_.lastAlarm = static_cast<int>(a);
   Write("ALARM:");
   WriteNumber(static_cast<int>(a), 0);
   Write("\r\n");
@@ -511,6 +513,7 @@ Status Firmware::SetSetting(int id, double value) {
     s.softLimits = value != 0;
   } else if (id == 22) {
     s.homing = value != 0;
+    if (!s.homing) s.softLimits = false;  // GRBL: soft limits need homing
   } else if (id == 25) {
     if (value <= 0) return Status::kInvalidStatement;
     s.homingSeekMmMin = value;

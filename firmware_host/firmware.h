@@ -30,6 +30,7 @@ struct FirmwareCounters {
   int64_t bytesLost = 0;  // arrived while the receive buffer was full
   int64_t alarms = 0;
   int lastError = 0;  // N of the latest error:N
+  int lastAlarm = 0;  // N of the latest ALARM:N
 };
 
 class Firmware {

@@ -40,8 +40,12 @@ struct Simulator::Impl final : public fw::Hal {
   explicit Impl(const SimConfig& c)
       : config(c), pen(c.zPen, c.zPenDownMm), settings(SettingsFrom(c)) {
     byteSeconds = c.baud > 0 ? kBitsPerByte / c.baud : 0;
-    canvasW = std::max(1, static_cast<int>(std::lround(c.canvasWidthMm * c.canvasPxPerMm)));
-    canvasH = std::max(1, static_cast<int>(std::lround(c.canvasHeightMm * c.canvasPxPerMm)));
+    // A huge area gets a coarser canvas rather than gigabytes of paper.
+    constexpr double kMaxCanvasPixels = 256e6;
+    const double area = std::max(1.0, c.canvasWidthMm * c.canvasHeightMm);
+    config.canvasPxPerMm = std::min(c.canvasPxPerMm, std::sqrt(kMaxCanvasPixels / area));
+    canvasW = std::max(1, static_cast<int>(std::lround(c.canvasWidthMm * config.canvasPxPerMm)));
+    canvasH = std::max(1, static_cast<int>(std::lround(c.canvasHeightMm * config.canvasPxPerMm)));
     canvas.assign(static_cast<size_t>(canvasW) * canvasH, 255);
     Boot();
   }

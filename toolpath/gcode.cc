@@ -1,5 +1,6 @@
 // G-code for GRBL pen plotters, its round trip, the plan as SVG, and the plot
 // time as the firmware's planner would take.
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -92,7 +93,41 @@ void Bounds(const MachineProfile& m, double& x0, double& x1, double& y0, double&
   y1 = m.ySign > 0 ? m.areaHeightMm : 0.0;
 }
 
+// Text safe inside a G-code comment: printable ASCII without GRBL's real-time
+// characters (?, !, ~), which the firmware acts on even inside comments.
+std::string CommentSafe(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool ok =
+        c >= 0x20 && c < 0x7f && c != '?' && c != '!' && c != '~' && c != '(' && c != ')';
+    out += ok ? c : '_';
+  }
+  return out;
+}
+
+// Text safe inside SVG character data and attributes.
+std::string XmlSafe(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
+}
+
 }  // namespace
+
+double ZPenDownThreshold(const MachineProfile& m) {
+  return m.zDownMm + 0.5 / m.zStepsPerMm + 5e-4;
+}
 
 std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
   double x0, x1, y0, y1;
@@ -110,9 +145,15 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
                   FormatNumber(x1) + "] Y[" + FormatNumber(y0) + ", " + FormatNumber(y1) +
                   "] mm of " + m.path);
     }
+  // Within rounding of the edge is on it: clamp so no printed digit leaves the area.
+  auto machineXy = [&](glm::dvec2 p, double& mx, double& my) {
+    AreaToMachine(m, p.x, p.y, mx, my);
+    mx = std::clamp(mx, x0, x1);
+    my = std::clamp(my, y0, y1);
+  };
   std::string out;
   out.reserve(plan.paths.size() * 64 + 256);
-  out += "; penrelief toolpath for " + m.name + "\n";
+  out += "; penrelief toolpath for " + CommentSafe(m.name) + "\n";
   out += "G21 G90\n";
   PenUp(m, out);
   char feed[32];
@@ -120,14 +161,14 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
   for (const PenPath& path : plan.paths) {
     if (path.pts.empty()) continue;
     double mx, my;
-    AreaToMachine(m, path.pts[0].x, path.pts[0].y, mx, my);
+    machineXy(path.pts[0], mx, my);
     std::string last = Xy(mx, my);
     out += "G0 " + last + "\n";
     PenDown(m, out);
     bool first = true;
     std::string xy;
     for (size_t i = 1; i < path.pts.size(); ++i) {
-      AreaToMachine(m, path.pts[i].x, path.pts[i].y, mx, my);
+      machineXy(path.pts[i], mx, my);
       xy = Xy(mx, my);
       if (xy == last) continue;
       out += "G1 ";
@@ -213,9 +254,9 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
     bool down = penDown;
     if (m.penKind == PenKind::Servo) {
       if (m5) down = false;
-      if (m3) down = s < 0 ? true : static_cast<int>(std::lround(s)) != m.servoUpS;
+      if (m3) down = s < 0 ? true : s > 0.5 * (m.servoUpS + m.servoDownS);
     } else {
-      down = tz <= m.zDownMm + 1e-6;
+      down = tz <= ZPenDownThreshold(m);
     }
     if (down != penDown) {
       flush();
@@ -244,7 +285,7 @@ std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool tra
       FormatNumber(m.areaWidthMm) + "mm\" height=\"" + FormatNumber(m.areaHeightMm) +
       "mm\" viewBox=\"0 0 " + FormatNumber(m.areaWidthMm) + " " + FormatNumber(m.areaHeightMm) +
       "\">\n";
-  out += "<title>penrelief plan for " + m.name + "</title>\n";
+  out += "<title>penrelief plan for " + XmlSafe(m.name) + "</title>\n";
   out += "<rect x=\"0\" y=\"0\" width=\"" + FormatNumber(m.areaWidthMm) + "\" height=\"" +
          FormatNumber(m.areaHeightMm) +
          "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n";
@@ -294,9 +335,12 @@ double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
   s.penMoveSeconds = m.penKind == PenKind::Servo ? m.penMoveMs / 1000.0 : 0.0;
   s.plannerBlocks = 16;
   s.zPen = m.penKind == PenKind::ZAxis;
-  s.zPenDownMm = m.zDownMm + 1e-3;
+  s.zPenDownMm = ZPenDownThreshold(m);
   s.servoThresholdS = 0.5 * (m.servoUpS + m.servoDownS);
   fw::EstimateResult r = fw::EstimateProgram(s, gcode.data(), gcode.size());
+  if (r.stalled)
+    ThrowData("the firmware model stalled at line " + std::to_string(r.errorLine) +
+              " of the generated G-code");
   if (r.errorCode != 0)
     ThrowData("the firmware model refused line " + std::to_string(r.errorLine) +
               " of the generated G-code (error:" + std::to_string(r.errorCode) + ")");

@@ -66,6 +66,28 @@ Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const MachineProfi
   return out;
 }
 
+void CheckPlacedDrawing(const Drawing& d, const MachineProfile& m) {
+  constexpr double kSlack = 4e-4;
+  for (size_t li = 0; li < d.lines.size(); ++li) {
+    const Drawing::Line& l = d.lines[li];
+    for (uint32_t k = l.first; k < l.first + l.count; ++k) {
+      const glm::dvec2 p = d.pts[k];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < -kSlack || p.y < -kSlack ||
+          p.x > m.areaWidthMm + kSlack || p.y > m.areaHeightMm + kSlack)
+        ThrowData("line " + std::to_string(li + 1) + " of the drawing reaches (" +
+                  FormatNumber(p.x) + ", " + FormatNumber(p.y) +
+                  ") mm on the area, outside the drawable area of " + m.path + " (0..." +
+                  FormatNumber(m.areaWidthMm) + " x 0..." + FormatNumber(m.areaHeightMm) +
+                  " mm): the drawing has geometry beyond its page");
+      const double w = d.widthMm[k];
+      if (!std::isfinite(w) || w < 0 || w > kMaxWidthMm)
+        ThrowData("line " + std::to_string(li + 1) + " of the drawing is " + FormatNumber(w) +
+                  " mm wide on the area; widths must be finite and at most " +
+                  FormatNumber(kMaxWidthMm) + " mm");
+    }
+  }
+}
+
 namespace {
 
 // Endpoint clusters: endpoints within `tol` (transitively) share an id. A
@@ -118,12 +140,13 @@ void AppendLine(const Drawing& src, const Drawing::Line& l, bool reversed,
     const uint32_t k = reversed ? l.first + n - 1 - j : l.first + j;
     // Reversed, the segment starting at vertex j is the original segment n-2-j.
     const uint32_t wk = reversed ? l.first + (j + 1 < n ? n - 2 - j : 0) : k;
-    if (j == 0 && !pts.empty()) {
+    if (!pts.empty()) {
+      // A repeated point adds no segment; a bridge between lines takes the next segment's width.
       if (glm::distance(pts.back(), src.pts[k]) <= 1e-9) {
-        widths.back() = src.widthMm[wk];
+        if (j + 1 < n) widths.back() = src.widthMm[wk];
         continue;
       }
-      widths.back() = src.widthMm[wk];  // the short bridge takes the next segment's width
+      if (j == 0) widths.back() = src.widthMm[wk];
     }
     pts.push_back(src.pts[k]);
     widths.push_back(src.widthMm[wk]);
@@ -163,13 +186,16 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
   };
   // The unused line end at `cluster` (same layer) that continues `heading` most
   // straightly; UINT32_MAX when none.
-  auto next = [&](uint32_t cluster, glm::dvec2 heading, uint16_t layer) {
+  auto next = [&](uint32_t exitEnd, glm::dvec2 heading, uint16_t layer) {
     uint32_t best = UINT32_MAX;
     double bestDot = -2;
+    const uint32_t cluster = node[exitEnd];
     for (uint32_t k = atStart[cluster]; k < atStart[cluster + 1]; ++k) {
       const uint32_t e = atEnds[k];
       const uint32_t line = e / 2;
       if (used[line] || d.lines[line].layer != layer) continue;
+      // Clusters are transitive; a join itself never spans more than the tolerance.
+      if (glm::distance(ends[e], ends[exitEnd]) > tol) continue;
       double dot = glm::dot(heading, direction(line, e % 2 == 0));
       if (dot > bestDot) bestDot = dot, best = e;
     }
@@ -205,7 +231,7 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
       AppendLine(d, d.lines[line], reversed, pts, widths);
       const uint32_t exitEnd = reversed ? 2 * line : 2 * line + 1;
       glm::dvec2 heading = -direction(line, exitEnd % 2 == 0);
-      e = next(node[exitEnd], heading, layer);
+      e = next(exitEnd, heading, layer);
     }
     if (pts.size() < 2) continue;
     double len = 0;

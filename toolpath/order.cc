@@ -25,6 +25,7 @@ TravelModel TravelModel::From(const MachineProfile& m) {
   t.drawMmS = m.drawFeedMmMin / 60.0;
   t.accelMmS2 = m.accelMmS2;
   t.liftSeconds = (m.penUpDwellMs + m.penDownDwellMs) / 1000.0 + t.drawMmS / t.accelMmS2;
+  if (m.penKind == PenKind::Servo) t.liftSeconds += 2 * m.penMoveMs / 1000.0;  // firmware waits
   if (m.penKind == PenKind::ZAxis) {
     const double dz = m.zUpMm - m.zDownMm, v = m.zFeedMmMin / 60.0, a = m.zAccelMmS2;
     t.liftSeconds += 2 * (dz <= v * v / a ? 2.0 * std::sqrt(dz / a) : dz / v + v / a);

@@ -9,6 +9,11 @@ namespace penrelief {
 
 namespace {
 
+// The coverage raster's size limit (bytes): big areas get a coarser raster.
+constexpr double kMaxPixels = 64e6;
+// Validated widths keep passes below this; it bounds the loop all the same.
+constexpr int kMaxPasses = 10000;
+
 glm::dvec2 LeftNormal(glm::dvec2 a, glm::dvec2 b) {
   glm::dvec2 v = b - a;
   double len = glm::length(v);
@@ -51,7 +56,7 @@ std::vector<PenPath> SplitIntoPasses(const Drawing& d, double pen, int64_t* pass
     const uint32_t segs = l.count - 1;
     double maxW = 0;
     for (uint32_t i = 0; i < segs; ++i) maxW = std::max(maxW, static_cast<double>(w[i]));
-    const int n = std::max(1, static_cast<int>(std::ceil(maxW / pen - 1e-6)));
+    const int n = std::clamp(static_cast<int>(std::ceil(maxW / pen - 1e-6)), 1, kMaxPasses);
     if (n == 1) {
       out.push_back({{p, p + l.count}, li, l.layer, 1});
       ++passes;
@@ -113,9 +118,10 @@ std::vector<PenPath> SplitIntoPasses(const Drawing& d, double pen, int64_t* pass
 
 InkCoverage::InkCoverage(const std::vector<PenPath>& paths, double pen, double areaW, double areaH,
                          double pxPerMm)
-    : pxPerMm_(pxPerMm),
-      radiusMm_(std::max(0.0, 0.5 * pen - 0.5 / pxPerMm)),
+    : pxPerMm_(std::min(pxPerMm, std::sqrt(kMaxPixels / std::max(1.0, areaW * areaH)))),
+      radiusMm_(std::max(0.0, 0.5 * pen - 0.5 / pxPerMm_)),
       penRadiusMm_(0.5 * pen) {
+  pxPerMm = pxPerMm_;
   w_ = std::max(1, static_cast<int>(std::ceil(areaW * pxPerMm)));
   h_ = std::max(1, static_cast<int>(std::ceil(areaH * pxPerMm)));
   ink_.assign(static_cast<size_t>(w_) * h_, 0);

@@ -46,6 +46,7 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
     st.placementScale = pl.scale;
     placed = ApplyPlacement(drawing, pl, m);
   }
+  CheckPlacedDrawing(placed, m);
   times.place = timer.Lap();
   const Drawing chained =
       ChainLines(placed, params.chainToleranceMm, params.minLengthMm, &st.droppedLines);

@@ -43,6 +43,11 @@ Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& machine);
 Drawing ApplyPlacement(const Drawing& drawing, const Placement& placement,
                        const MachineProfile& machine);
 
+// Every point of a placed drawing lies on the area (within rounding) and every
+// width is finite and at most kMaxWidthMm; else a data Error naming the line.
+constexpr double kMaxWidthMm = 50.0;
+void CheckPlacedDrawing(const Drawing& placed, const MachineProfile& machine);
+
 // Joins lines whose endpoints lie within `tolerance` of each other into long
 // polylines (reversing where needed; longest continuations first), then drops
 // lines shorter than `minLength`. Widths travel with their segments.
@@ -125,6 +130,10 @@ PlanTotals Totals(const PenPlan& plan);
 // against the drawable area first: a plan that would leave it is a data Error
 // naming the point.
 std::string EmitGcode(const PenPlan& plan, const MachineProfile& machine);
+
+// A Z pen counts as down at or below this height: z_down_mm plus what printing
+// to 3 decimals and rounding to whole steps may add.
+double ZPenDownThreshold(const MachineProfile& machine);
 
 // Pen-down polylines of a G-code program in area mm (the round trip of
 // EmitGcode for this machine's pen commands).

@@ -377,6 +377,57 @@ TEST(Gcode, EmptyDrawingOnlyLiftsThePenAndGoesHome) {
   EXPECT_TRUE(PenDownPolylines(r.gcode, m).empty());
 }
 
+TEST(Chain, NeverBridgesFartherThanTheTolerance) {
+  // Ends 0.04 mm apart form one cluster with an end 0.08 mm away; A may join
+  // B (0.04) but never C (0.08), though C continues A straighter.
+  Drawing d;
+  d.pageWidthMm = d.pageHeightMm = 100;
+  d.Add(0, {{40, 50}, {50, 50}}, 0.3f);        // A
+  d.Add(0, {{50.04, 55}, {50.04, 50}}, 0.3f);  // B
+  d.Add(0, {{50.08, 50}, {60, 50}}, 0.3f);     // C
+  Drawing c = ChainLines(d, 0.05, 0.0);
+  for (const Drawing::Line& l : c.lines)
+    for (uint32_t k = l.first; k + 1 < l.first + l.count; ++k)
+      EXPECT_FALSE(glm::distance(c.pts[k], glm::dvec2(50, 50)) < 1e-9 &&
+                   glm::distance(c.pts[k + 1], glm::dvec2(50.08, 50)) < 1e-9);
+  EXPECT_EQ(c.lines.size(), 2u);
+}
+
+TEST(Gcode, MachineNamesCannotInjectRealTimeCommands) {
+  MachineProfile m = TestMachine();
+  m.name = "Plotter! ~ ? (test) \xe2\x80\x93";
+  Drawing d = RandomDrawing(5, 3, 5, 100, 0.3f);
+  ToolpathResult r = BuildPenPlan(d, m, {});
+  const std::string header = r.gcode.substr(0, r.gcode.find('\n'));
+  for (char ch : header) {
+    EXPECT_TRUE(ch >= 0x20 && ch < 0x7f) << header;
+    EXPECT_TRUE(ch != '!' && ch != '~' && ch != '?') << header;
+  }
+  EXPECT_GT(r.stats.final.plotSeconds, 0);
+}
+
+TEST(Gcode, ZPenDownSurvivesRoundingToSteps) {
+  MachineProfile m = LoadMachine(test::SourcePath("machines/grbl_z_a3.toml"));
+  m.zDownMm = 0.07;  // 5.6 steps at 80/mm: the firmware stands at 0.075
+  m.zStepsPerMm = 80;
+  Drawing d = RandomDrawing(6, 4, 5, 100, 0.3f);
+  ToolpathResult r = BuildPenPlan(d, m, {});
+  EXPECT_EQ(PenDownPolylines(r.gcode, m).size(), r.plan.paths.size());
+  EXPECT_GT(r.stats.final.totals.penDownMm, 0);
+}
+
+TEST(Order, GeometryBeyondThePageOrAbsurdWidthsAreRefused) {
+  MachineProfile m = TestMachine();
+  Drawing d;
+  d.pageWidthMm = d.pageHeightMm = 100;
+  d.Add(0, {{10, 10}, {1e12, 10}}, 0.3f);
+  EXPECT_THROW(BuildPenPlan(d, m, {}), Error);
+  Drawing w;
+  w.pageWidthMm = w.pageHeightMm = 100;
+  w.Add(0, {{10, 10}, {20, 10}}, 1e30f);
+  EXPECT_THROW(BuildPenPlan(w, m, {}), Error);
+}
+
 TEST(StrokesJson, ReadsTheRenderersDumpAndRefusesDamage) {
   const std::string json =
       "{\"page_mm\": [100, 50], \"width_unit\": \"pt\", \"strokes\": [\n"
