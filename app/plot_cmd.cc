@@ -157,7 +157,12 @@ int RunPlot(const std::vector<std::string>& args) {
   if (verbose) opt.log = say;
   ProgressBar bar;
   bool tty = isatty(STDERR_FILENO) && !verbose;
-  if (tty) opt.onProgress = [&](const PlotProgress& p) { bar.Show(p); };
+  PlotProgress lastProgress;
+  if (tty)
+    opt.onProgress = [&](const PlotProgress& p) {
+      lastProgress = p;
+      bar.Show(p);
+    };
   opt.interrupted = [] { return gInterrupted != 0; };
   opt.askResume = [&] {
     gInterrupted = 0;
@@ -174,6 +179,13 @@ int RunPlot(const std::vector<std::string>& args) {
     throw;
   }
   std::signal(SIGINT, previous);
+  if (tty && r.stream.stop == StopKind::Finished) {
+    lastProgress.fraction = 1;
+    lastProgress.linesAcked = lastProgress.linesTotal;
+    lastProgress.penDownMm = lastProgress.penDownTotalMm;
+    lastProgress.etaS = 0;
+    bar.Show(lastProgress, true);
+  }
   bar.End();
   link->Close();
 

@@ -1,7 +1,11 @@
 // The penrelief binary's plot and ports commands on bad and good input.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <pty.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <fstream>
 #include <sstream>
@@ -104,6 +108,54 @@ TEST(PlotCli, DryRunRecordsTheStream) {
   std::stringstream ss;
   ss << f.rdbuf();
   EXPECT_EQ(ss.str(), "G21\nG0X1Y2\nM3S1000\nG1X3Y4F3000\nM5\n");
+}
+
+// Ctrl-C mid-plot: feed hold, pen up, and (stdin not a terminal) abort, with
+// the journal written; the simulator serves the pty in real time.
+TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
+  Scratch dir;
+  std::string job = dir.Write("job.gcode", testing::MakeJob(5, 40));
+  int pipeFd[2];
+  ASSERT_EQ(pipe(pipeFd), 0);
+  std::string bin = PENRELIEF_BINARY;
+  pid_t server = fork();
+  if (server == 0) {
+    dup2(pipeFd[1], 1);
+    close(pipeFd[0]);
+    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(pipeFd[1]);
+  std::string device;
+  char c;
+  while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
+  ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
+  std::string err = dir.File("err.txt");
+  pid_t plot = fork();
+  if (plot == 0) {
+    int in = open("/dev/null", O_RDONLY);
+    int e = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    dup2(in, 0), dup2(e, 2), dup2(e, 1);
+    setsid();  // no controlling terminal: the question cannot be asked
+    execl(bin.c_str(), bin.c_str(), "plot", job.c_str(), "--port", device.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  sleep(2);
+  kill(plot, SIGINT);
+  int status = 0;
+  waitpid(plot, &status, 0);
+  waitpid(server, nullptr, 0);
+  close(pipeFd[0]);
+  std::ifstream f(err);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << status << " " << ss.str();
+  EXPECT_NE(ss.str().find(": aborted by the user after line "), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("--resume` continues"), std::string::npos) << ss.str();
+  std::ifstream journal(job + ".journal");
+  EXPECT_TRUE(journal.good());
 }
 
 TEST(PortsCli, ListsOrSaysThereIsNone) {
