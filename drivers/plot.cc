@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "drivers/grbl_messages.h"
 #include "drivers/journal.h"
 
 namespace penrelief {
@@ -135,13 +136,27 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   hooks.log = opt.log;
   GrblStatus status = streamer.Connect(opt.device);
   log("link: " + link.Description());
-  if (status.state.rfind("Alarm", 0) == 0) {
-    std::string unlock = opt.machine.homing ? "$H" : "$X";
-    log("device in alarm: " + unlock);
-    GrblReply r = streamer.Command(unlock);
+  auto command = [&](const std::string& line) {
+    GrblReply r = streamer.Command(line);
     if (r.kind != ReplyKind::Ok)
-      ThrowData(opt.device + ": cannot clear the alarm with " + unlock + ": " + r.text);
+      ThrowData(opt.device + ": '" + line + "' was refused: " + r.text +
+                (r.kind == ReplyKind::Error ? " (" + GrblErrorMeaning(r.code) + ")" : ""));
+  };
+  if (status.state.rfind("Alarm", 0) == 0) {
+    // Unlock, read where the machine stopped, lift the pen, and only then
+    // home: a homing cycle must not drag a lowered pen across the paper, and
+    // the position before homing is what locates the stop for --resume.
+    log("device in alarm: $X");
+    command("$X");
     status = streamer.QueryStatus();
+    if (opt.machine.homing) {
+      for (const std::string& l : PenUpLines(opt.machine)) command(l);
+      const double until = link.Now() + opt.stream.stopTimeoutS;
+      while (streamer.QueryStatus().state != "Idle")  // $H is refused while moving
+        if (link.Now() > until) ThrowData(opt.device + ": the pen did not lift (never idle)");
+      log("homing: $H");
+      command("$H");
+    }
   }
   result.rxBufferBytes = streamer.rxBufferBytes();
   log("receive buffer " + std::to_string(streamer.rxBufferBytes()) + " bytes, " +

@@ -24,6 +24,8 @@ class Scratch {
 // A servo-pen job of `strokes` random polylines of `stepMm` segments inside
 // the A4 area (seeded).
 std::string MakeJob(uint32_t seed, int strokes, int pointsPerStroke = 12, double stepMm = 3.0);
+// The same for a Z-pen machine homed to the top-left (y negative), A3 landscape.
+std::string MakeZJob(uint32_t seed, int strokes, int pointsPerStroke = 12, double stepMm = 3.0);
 
 struct Seg {
   double x0, y0, x1, y1;

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -73,11 +74,14 @@ SimRun PlotOnSim(const GcodeJob& job, const MachineProfile& m, bool sendAndWait)
   return run;
 }
 
-// Inked pixels of `a` with no inked pixel of `b` within one pixel.
-int64_t InkUnmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h) {
+// Inked pixels of `a` with no inked pixel of `b` within one pixel, outside
+// the `skip` x `skip` pixels at the canvas's top-left corner.
+int64_t InkUnmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h,
+                     int skip = 0) {
   int64_t n = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
+      if (x < skip && y < skip) continue;
       if (a[static_cast<size_t>(y) * w + x] > 127) continue;
       bool found = false;
       for (int dy = -1; dy <= 1 && !found; ++dy)
@@ -86,7 +90,9 @@ int64_t InkUnmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& 
           found =
               xx >= 0 && yy >= 0 && xx < w && yy < h && b[static_cast<size_t>(yy) * w + xx] <= 127;
         }
-      if (!found) ++n;
+      if (!found) {
+        ++n;
+      }
     }
   return n;
 }
@@ -230,16 +236,14 @@ TEST(SimFaults, SilentDeviceTimesOut) {
 // At least 20 seeded drops of the link, each then --resume'd on the same
 // (reconnected) device: the canvas equals the uninterrupted run's within a
 // pixel, and the pen-down length equals it (no stroke twice, none skipped).
-TEST(SimResume, SeededLinkDropsThenResume) {
-  MachineProfile m = Servo();
+void SeededDropsThenResume(const MachineProfile& m, const std::string& text, int kCases,
+                           int skipCornerPx = 0) {
   Scratch dir;
-  std::string text = testing::MakeJob(77, 30, 25, 1.5);
   std::string jobPath = dir.Write("job.gcode", text);
   GcodeJob job = ParseJob(text, jobPath, m);
   SimRun whole = PlotOnSim(job, m, false);
   ASSERT_EQ(whole.plot.stream.stop, StopKind::Finished);
   std::mt19937 rng(1234);
-  const int kCases = 22;
   int passed = 0, midLine = 0;
   double worstTwice = 0, worstMissing = 0;
   for (int c = 0; c < kCases; ++c) {
@@ -255,16 +259,26 @@ TEST(SimResume, SeededLinkDropsThenResume) {
     PlotResult first = PlotJob(*link, job, opt);
     ASSERT_EQ(first.stream.stop, StopKind::LinkLost)
         << "case " << c << ": " << first.stream.message;
+    if (std::getenv("PENRELIEF_TEST_LOG"))
+      std::fprintf(stderr, "status %s mpos %.3f %.3f %.3f wco %d done %lld acked %lld sent %lld\n",
+                   first.stream.lastStatus.state.c_str(), first.stream.lastStatus.mpos[0],
+                   first.stream.lastStatus.mpos[1], first.stream.lastStatus.mpos[2],
+                   first.stream.lastStatus.hasWco, (long long)first.jobDone,
+                   (long long)first.jobAcked, (long long)first.jobSent);
     // Half the cases plug the cable back in at once (mid-move), half later.
     if (c % 2 == 1) device.Advance(std::uniform_real_distribution<double>(0.05, 4.0)(rng));
     device.Reconnect();
     opt.resume = true;
+    if (std::getenv("PENRELIEF_TEST_LOG"))
+      opt.log = [](const std::string& l) { std::fprintf(stderr, "driver: %s\n", l.c_str()); };
     PlotResult second = PlotJob(*link, job, opt);
     ASSERT_EQ(second.stream.stop, StopKind::Finished)
         << "case " << c << ": " << second.stream.message;
     midLine += second.resume.midLine;
-    int64_t extra = InkUnmatched(device.Canvas(), whole.canvas, whole.width, whole.height);
-    int64_t missing = InkUnmatched(whole.canvas, device.Canvas(), whole.width, whole.height);
+    int64_t extra =
+        InkUnmatched(device.Canvas(), whole.canvas, whole.width, whole.height, skipCornerPx);
+    int64_t missing =
+        InkUnmatched(whole.canvas, device.Canvas(), whole.width, whole.height, skipCornerPx);
     double twice = device.Report().penDownMm - whole.report.penDownMm;
     worstTwice = std::max(worstTwice, twice);
     worstMissing = std::min(worstMissing, twice);
@@ -275,10 +289,21 @@ TEST(SimResume, SeededLinkDropsThenResume) {
     if (extra == 0 && missing == 0 && twice < 0.5 && twice > -0.05) ++passed;
   }
   std::printf(
-      "simulator resume: %d of %d seeded link drops give the uninterrupted canvas (%d "
+      "simulator resume on %s: %d of %d seeded link drops give the uninterrupted canvas (%d "
       "resumed mid-line); pen-down length %+.3f..%+.3f mm against uninterrupted\n",
-      passed, kCases, midLine, worstMissing, worstTwice);
+      m.name.c_str(), passed, kCases, midLine, worstMissing, worstTwice);
   EXPECT_EQ(passed, kCases);
+}
+
+TEST(SimResume, SeededLinkDropsThenResumeServoPen) {
+  SeededDropsThenResume(Servo(), testing::MakeJob(77, 30, 25, 1.5), 22);
+}
+
+TEST(SimResume, SeededLinkDropsThenResumeZPenWithHoming) {
+  MachineProfile m = LoadMachine(PENRELIEF_SOURCE_DIR "/machines/grbl_z_a3.toml");
+  // The simulator's homing cycle leaves a dot of ink at the home corner (its Z
+  // home is the pen-down height on this profile); each $H adds one there.
+  SeededDropsThenResume(m, testing::MakeZJob(78, 20, 25, 1.5), 12, 10);
 }
 
 }  // namespace
