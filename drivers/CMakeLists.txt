@@ -15,14 +15,9 @@ add_library(penrelief_drivers STATIC
   plot.cc
   recorder_transport.cc
   serial_transport.cc
+  sim_transport.cc
   termios_transport.cc)
 add_library(penrelief::drivers ALIAS penrelief_drivers)
 target_link_libraries(penrelief_drivers
-  PUBLIC penrelief::core penrelief_warnings penrelief_sanitizers
+  PUBLIC penrelief::core penrelief::simulator penrelief_warnings penrelief_sanitizers
   PRIVATE PkgConfig::LIBSERIALPORT PkgConfig::LIBUSB)
-# The in-process simulator backend, once the simulator library exists.
-if(TARGET penrelief_simulator)
-  target_sources(penrelief_drivers PRIVATE sim_transport.cc)
-  target_link_libraries(penrelief_drivers PUBLIC penrelief::simulator)
-  target_compile_definitions(penrelief_drivers PUBLIC PENRELIEF_HAVE_SIMULATOR=1)
-endif()
