@@ -157,7 +157,8 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   std::deque<int64_t> inFlight;  // byte counts of sent, unanswered lines
   int64_t bytesInFlight = 0;
   int64_t next = 0;
-  bool stopping = false;  // an error came: drain the planner, send nothing more
+  bool stopping = false;               // an error came: send nothing more
+  bool holding = false, held = false;  // ... and lines after it were in flight: hold, reset
   int idleReports = 0;
   r.startTime = link_.Now();
   lastRx_ = r.startTime;
@@ -217,6 +218,13 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
                       " (" + GrblErrorMeaning(rep.code) + ")";
           stopping = true;
           stopDeadline = link_.Now() + opt_.stopTimeoutS;
+          if (!inFlight.empty()) {
+            // Lines after the bad one are already in the device's buffer:
+            // hold, then reset, so none of them runs.
+            link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+            holding = true;
+            nextPoll = link_.Now();
+          }
           return true;
         }
         if (!stopping) ++r.acked;
@@ -237,6 +245,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         }
         idleReports = rep.status.state == "Idle" && inFlight.empty() ? idleReports + 1 : 0;
         if (inFlight.empty()) Calibrate(rep.status);
+        if (holding && IsHeld(rep.status.state)) held = true;
         updateDone(rep.status);
         if (hooks.onProgress) hooks.onProgress(r);
         return true;
@@ -313,6 +322,15 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
           if (stopping) r.stop = StopKind::DeviceError;
           break;
         }
+      }
+      if (held) {
+        link_.Write(&kSoftReset, 1);
+        std::string text;
+        double until = link_.Now() + opt_.bannerTimeoutS;
+        while (ReadLine(text, until))
+          if (ParseReply(text).kind == ReplyKind::Banner) break;
+        r.stop = StopKind::DeviceError;
+        break;
       }
       if (stopping && Due(stopDeadline)) {
         r.stop = StopKind::DeviceError;

@@ -241,6 +241,7 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   writeJournal();
   if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted) {
     try {
+      if (streamer.QueryStatus().state.rfind("Alarm", 0) == 0) streamer.Command("$X");
       for (const std::string& l : PenUpLines(opt.machine)) streamer.Command(l);
     } catch (const Error& e) {
       log(std::string("pen up after the stop failed: ") + e.what());

@@ -190,6 +190,12 @@ TEST(SimFaults, ErrorStopsAtTheRightLine) {
   ASSERT_EQ(r.stream.stop, StopKind::DeviceError) << r.stream.message;
   EXPECT_EQ(r.failedFileLine, job.lines[60].fileLine);
   EXPECT_EQ(r.jobAcked, 60);
+  // Nothing after the refused line reached the paper (the lines already in
+  // the device's buffer were held and reset away).
+  double before = 0;
+  for (int i = 0; i < 60; ++i) before += job.lines[static_cast<size_t>(i)].penDownMm;
+  EXPECT_LE(device.Report().penDownMm, before + 0.01);
+  EXPECT_GT(device.Report().linesReceived, 61);
   EXPECT_NE(r.stream.message.find("error:22 (feed rate has not yet been set or is undefined)"),
             std::string::npos)
       << r.stream.message;

@@ -107,7 +107,7 @@ TEST(Stream, ErrorStopsAtTheRightLine) {
   ASSERT_EQ(r.stream.stop, StopKind::DeviceError);
   EXPECT_EQ(r.failedFileLine, job.lines[36].fileLine);
   EXPECT_EQ(r.jobAcked, 36);
-  EXPECT_EQ(r.jobDone, 36);
+  EXPECT_LE(r.jobDone, 36);
   EXPECT_NE(r.stream.message.find("line " + std::to_string(job.lines[36].fileLine) + " '" +
                                   job.lines[36].text +
                                   "': error:33 (the motion command has an "
@@ -118,7 +118,9 @@ TEST(Stream, ErrorStopsAtTheRightLine) {
   ASSERT_TRUE(rec);
   EXPECT_EQ(rec->acked, 36);
   // Nothing after the bad line reached the paper.
-  EXPECT_LT(testing::Length(Segs(device)), job.penDownMm);
+  double before = 0;
+  for (int i = 0; i < 36; ++i) before += job.lines[static_cast<size_t>(i)].penDownMm;
+  EXPECT_LE(testing::Length(Segs(device)), before + 1e-6);
 }
 
 TEST(Stream, AlarmStops) {
