@@ -30,7 +30,8 @@ const char* kUsage =
     "  ports\n"
     "      list serial ports and USB devices, plotter controllers first\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
-    "      render the paper's Figure 13 (scenes/fig13.toml) into DIR (default out/)\n";
+    "      the whole chain into DIR (default out/): render the paper's Figure 13, make its\n"
+    "      toolpath for the default machine, and plot it on the simulator\n";
 
 }  // namespace
 

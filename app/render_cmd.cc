@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json.h"
+#include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "render/pipeline.h"
@@ -166,11 +167,20 @@ int RunDemo(const std::vector<std::string>& argv) {
     std::string name = std::filesystem::path(scene).stem().string();
     stem = dir + "/" + name;
   }
+  // The whole chain: the drawing, its toolpath for the default machine, and
+  // the plot on the simulator, through the same streaming code a real plot uses.
   int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
-                               std::nullopt, std::nullopt, std::nullopt});
-  std::printf("penrelief demo: wrote %s.svg, %s.png and %s_stats.json\n", stem.c_str(),
-              stem.c_str(), stem.c_str());
-  return rc;
+                               stem + ".gcode", std::nullopt, std::nullopt});
+  if (rc != 0) return rc;
+  rc = RunPlot(
+      {stem + ".gcode", "--sim", "--png", stem + "_ink.png", "--report", stem + "_plot.json"});
+  if (rc != 0) return rc;
+  std::printf(
+      "penrelief demo: wrote %s.svg (drawing), %s.png (preview), %s_stats.json, %s.gcode "
+      "(for %s), %s_ink.png and %s_plot.json (the simulator's paper and report)\n",
+      stem.c_str(), stem.c_str(), stem.c_str(), stem.c_str(), DefaultMachinePath().c_str(),
+      stem.c_str(), stem.c_str());
+  return 0;
 }
 
 }  // namespace penrelief

@@ -87,12 +87,17 @@ void PrintToolpathSummary(const ToolpathStats& s, const std::string& gcodePath) 
                  "penrelief: warning: the order improvement stopped at its time budget; the "
                  "order may differ between runs (raise --budget for a converged, repeatable "
                  "order)\n");
+  std::string greedy;
+  if (s.greedy.plotSeconds > 0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, " (greedy order %.1f min)", s.greedy.plotSeconds / 60.0);
+    greedy = buf;
+  }
   std::printf(
-      "penrelief toolpath: %lld pen lifts, %.0f mm pen-down, %.0f mm pen-up, about %.1f min "
-      "(greedy order %.1f min) -> %s\n",
+      "penrelief toolpath: %lld pen lifts, %.0f mm pen-down, %.0f mm pen-up, about %.1f min%s "
+      "-> %s\n",
       static_cast<long long>(s.final.totals.penLifts), s.final.totals.penDownMm,
-      s.final.totals.penUpMm, s.final.plotSeconds / 60.0, s.greedy.plotSeconds / 60.0,
-      gcodePath.c_str());
+      s.final.totals.penUpMm, s.final.plotSeconds / 60.0, greedy.c_str(), gcodePath.c_str());
 }
 
 int RunToolpath(const std::vector<std::string>& argv) {

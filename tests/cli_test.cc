@@ -225,12 +225,18 @@ TEST(CliRender, TwoOutputsOnOnePathAreRefused) {
   EXPECT_FALSE(test::FileExists(dir.File("d.svg")));
 }
 
-TEST(CliDemo, WritesFigure13IntoTheOutputFolder) {
+TEST(CliDemo, RunsTheWholeChainIntoTheOutputFolder) {
   ScratchDir dir;
   test::RunResult r = RunPenrelief({"demo", "--out", dir.File("new/folder")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json"})
+  for (const char* f : {"fig13.svg", "fig13.png", "fig13_stats.json", "fig13.gcode",
+                        "fig13_ink.png", "fig13_plot.json"})
     EXPECT_TRUE(test::FileExists(dir.File(std::string("new/folder/") + f))) << f;
+  // The simulator acknowledged every line and drew what the toolpath planned.
+  std::string report = ReadFile(dir.File("new/folder/fig13_plot.json"));
+  EXPECT_NE(report.find("\"error_replies\": 0"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"bytes_lost\": 0"), std::string::npos) << report;
+  EXPECT_NE(r.out.find("starved"), std::string::npos);
 }
 
 TEST(CliBadInput, AllVoidDem) {
