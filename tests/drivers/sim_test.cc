@@ -45,8 +45,9 @@ const std::string& Fig13Job() {
   static Scratch dir;
   static std::string path = [] {
     std::string gcode = dir.File("fig13.gcode");
-    testing::RunResult r = RunPenrelief({"render", PENRELIEF_SOURCE_DIR "/scenes/fig13.toml", "-o",
-                                         dir.File("fig13.svg"), "--gcode", gcode});
+    testing::RunResult r =
+        RunPenrelief({"render", PENRELIEF_SOURCE_DIR "/scenes/fig13.toml", "-o",
+                      dir.File("fig13.svg"), "--gcode", gcode, "--stats", dir.File("stats.json")});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     return gcode;
   }();
@@ -116,6 +117,16 @@ TEST(SimFig13, StreamingKeepsThePlannerFed) {
       100 * sw.report.starvationSeconds / sw.report.plotSeconds);
   EXPECT_LE(cc.report.starvationSeconds, 0.01 * cc.report.plotSeconds);
   EXPECT_LE(cc.report.starvationSeconds, sw.report.starvationSeconds);
+  // The toolpath stage's own estimate of this job is the simulator's plot time within 1%.
+  const std::string stats = Slurp(Fig13Job().substr(0, Fig13Job().rfind('/')) + "/stats.json");
+  const size_t final = stats.find("\"final_order\"");
+  ASSERT_NE(final, std::string::npos) << stats;
+  const size_t at = stats.find("\"plot_time_s\": ", final);
+  ASSERT_NE(at, std::string::npos);
+  const double estimate = std::atof(stats.c_str() + at + 15);
+  std::printf("fig13: toolpath estimate %.1f s, simulator %.1f s\n", estimate,
+              cc.report.plotSeconds);
+  EXPECT_NEAR(cc.report.plotSeconds, estimate, 0.01 * estimate);
 }
 
 // `penrelief plot --port /dev/pts/N` in one process, `penrelief simulate --pty` in another.
