@@ -49,8 +49,10 @@ void OrderTable(const Options& opt, const std::string& name, const Drawing& draw
   const TravelModel model = TravelModel::From(m);
   std::vector<double> tFinal, tPlain;
   ToolpathResult final, plain;
+  OrderStats input, greedy;
   for (int k = 0; k < opt.runs; ++k) {
     final = BuildPenPlan(drawing, m, {}, k == 0);
+    if (k == 0) input = final.stats.input, greedy = final.stats.greedy;
     tFinal.push_back(final.stats.optimizeSeconds);
     ToolpathParams noJoins;
     noJoins.inkJoins = false;
@@ -82,8 +84,8 @@ void OrderTable(const Options& opt, const std::string& name, const Drawing& draw
            Fixed(s.totals.penDownMm / 1000, 2), Min(s.plotSeconds),
            Fixed(s.plotSeconds / baseSeconds, 3), secs});
   };
-  row("input order", final.stats.input, "-");
-  row("greedy nearest neighbour", final.stats.greedy, "-");
+  row("input order", input, "-");
+  row("greedy nearest neighbour", greedy, "-");
   t.Add({"linemerge + linesort (vpype-like)", std::to_string(bt.penLifts),
          Fixed(bt.penUpMm / 1000, 2), Fixed(bt.penDownMm / 1000, 2), Min(baseSeconds), "1.000",
          Fixed(Median(tBase), 3)});
@@ -93,7 +95,7 @@ void OrderTable(const Options& opt, const std::string& name, const Drawing& draw
        "Toolpath order, " + name + " (" + std::to_string(drawing.SegmentCount()) + " segments, " +
            m.name + "; ordering s: median of " + std::to_string(opt.runs) +
            "; pen-up of final vs greedy " +
-           Fixed(final.stats.final.totals.penUpMm / final.stats.greedy.totals.penUpMm, 3) + ")",
+           Fixed(final.stats.final.totals.penUpMm / greedy.totals.penUpMm, 3) + ")",
        t);
 
   // Pen-up travel against the improvement budget (no ink joins, so only the order changes).
@@ -104,7 +106,7 @@ void OrderTable(const Options& opt, const std::string& name, const Drawing& draw
     p.optimizeSeconds = budget;
     ToolpathResult r = BuildPenPlan(drawing, m, p, false);
     s.x.push_back(std::max(budget, 0.03));
-    s.y.push_back(r.stats.final.totals.penUpMm / final.stats.greedy.totals.penUpMm);
+    s.y.push_back(r.stats.final.totals.penUpMm / greedy.totals.penUpMm);
   }
   budgetSeries.push_back(s);
 }
