@@ -1,4 +1,4 @@
-// Number formatting for messages: the shortest "%g" form (50, 0.01, 1.5e+06).
+// Text formatting shared by the writers: numbers for messages, XML escapes.
 #pragma once
 
 #include <cstdio>
@@ -6,10 +6,29 @@
 
 namespace penrelief {
 
+// The shortest "%g" form (50, 0.01, 1.5e+06), for messages.
 inline std::string FormatNumber(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
+}
+
+// Text safe in XML character data and attribute values.
+inline std::string XmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '&')
+      out += "&amp;";
+    else if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '"')
+      out += "&quot;";
+    else
+      out += c;
+  }
+  return out;
 }
 
 }  // namespace penrelief

@@ -1,5 +1,7 @@
 #include "render/stroke_io.h"
 
+#include "core/format.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -37,23 +39,6 @@ void AppendNumber(std::string& out, double v, int decimals) {
   } while (u > 0);
   if (negative && !(p[0] == '0' && p + 1 == buf + sizeof buf)) *--p = '-';
   out.append(p, static_cast<size_t>(buf + sizeof buf - p));
-}
-
-std::string XmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
 }
 
 }  // namespace

@@ -105,24 +105,6 @@ std::string CommentSafe(const std::string& s) {
   return out;
 }
 
-// Text safe inside SVG character data and attributes.
-std::string XmlSafe(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    if (c == '&')
-      out += "&amp;";
-    else if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '"')
-      out += "&quot;";
-    else
-      out += c;
-  }
-  return out;
-}
-
 }  // namespace
 
 double ZPenDownThreshold(const MachineProfile& m) {
@@ -285,7 +267,7 @@ std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool tra
       FormatNumber(m.areaWidthMm) + "mm\" height=\"" + FormatNumber(m.areaHeightMm) +
       "mm\" viewBox=\"0 0 " + FormatNumber(m.areaWidthMm) + " " + FormatNumber(m.areaHeightMm) +
       "\">\n";
-  out += "<title>penrelief plan for " + XmlSafe(m.name) + "</title>\n";
+  out += "<title>penrelief plan for " + XmlEscape(m.name) + "</title>\n";
   out += "<rect x=\"0\" y=\"0\" width=\"" + FormatNumber(m.areaWidthMm) + "\" height=\"" +
          FormatNumber(m.areaHeightMm) +
          "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n";
