@@ -151,6 +151,34 @@ TEST(Machine, UnknownKeysAndRangesAreErrorsNamingTheKey) {
   EXPECT_THROW(LoadMachine(dir.Write("c.toml", "[area]\nwidth_mm = 200\n")), Error);
 }
 
+TEST(Place, FitCentreAndRotateOntoTheArea) {
+  MachineProfile m = TestMachine();  // 210 x 297, margin 10
+  Drawing d;
+  d.pageWidthMm = 400;
+  d.pageHeightMm = 200;
+  d.Add(0, {{0, 0}, {400, 0}, {400, 200}}, 1.0f);
+  // Upright: the width limits, scale 190 / 400, centred vertically.
+  Placement pl = PlaceOnArea(d, m);
+  EXPECT_NEAR(pl.scale, 190.0 / 400.0, 1e-12);
+  Drawing a = ApplyPlacement(d, pl, m);
+  EXPECT_NEAR(a.pts[0].x, 10, 1e-9);
+  EXPECT_NEAR(a.pts[0].y, (297 - 200 * pl.scale) / 2, 1e-9);
+  EXPECT_NEAR(a.widthMm[0], pl.scale, 1e-6) << "widths scale with the drawing";
+  // Turned 90 degrees clockwise: the page's top-left corner goes to the top right.
+  m.rotationDeg = 90;
+  pl = PlaceOnArea(d, m);
+  EXPECT_NEAR(pl.scale, std::min(190.0 / 200.0, 277.0 / 400.0), 1e-12);
+  Drawing r = ApplyPlacement(d, pl, m);
+  EXPECT_NEAR(r.pts[0].x, 10 + 190 - (190 - 200 * pl.scale) / 2, 1e-9);
+  EXPECT_NEAR(r.pts[0].y, 10 + (277 - 400 * pl.scale) / 2, 1e-9);
+  EXPECT_NEAR(r.pts[1].y - r.pts[0].y, 400 * pl.scale, 1e-9) << "the page's width runs down";
+  // Not centred: the drawing sits at the margins.
+  m.rotationDeg = 0;
+  m.center = false;
+  pl = PlaceOnArea(d, m);
+  EXPECT_NEAR(pl.offsetMm.y, 10, 1e-12);
+}
+
 TEST(Chain, JoinsPiecesSharingEndpointsWithWidthsOnTheirSegments) {
   Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
