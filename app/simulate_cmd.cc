@@ -1,10 +1,8 @@
 // penrelief simulate: a G-code job on the virtual plotter (ink PNG, pen trace,
 // report), or the virtual plotter served on a pty for any serial sender.
-#include <time.h>
-
 #include <csignal>
 #include <cstdio>
-#include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -13,6 +11,9 @@
 #include "core/error.h"
 #include "core/machine.h"
 #include "core/png_io.h"
+#include "drivers/gcode_job.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/pty_server.h"
@@ -29,57 +30,6 @@ void OnSignal(int) {
 const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
     "[--trace trace.svg|trace.json] [--report report.json] [--speed F] | simulate --pty [...]";
-
-void SleepSeconds(double s) {
-  if (s <= 0) return;
-  timespec ts{static_cast<time_t>(s),
-              static_cast<long>((s - static_cast<double>(static_cast<time_t>(s))) * 1e9)};
-  nanosleep(&ts, nullptr);
-}
-
-// GRBL's character-counting stream over the in-process link: at most the
-// receive buffer's size unacknowledged. Stand-in for drivers/' streamer.
-void StreamJob(sim::Simulator& sim, const std::string& job, int rxBytes, double speed) {
-  std::deque<size_t> inFlight;
-  size_t pos = 0, used = 0;
-  std::string pending;
-  uint8_t buf[512];
-  const double step = 0.002;
-  while ((pos < job.size() || !inFlight.empty()) && sim.LinkUp() && !gStop) {
-    while (pos < job.size()) {
-      size_t end = job.find('\n', pos);
-      end = end == std::string::npos ? job.size() : end + 1;
-      std::string line = job.substr(pos, end - pos);
-      if (line.back() != '\n') line += '\n';
-      if (used + line.size() > static_cast<size_t>(rxBytes) && !inFlight.empty()) break;
-      sim.HostWrite(reinterpret_cast<const uint8_t*>(line.data()), line.size());
-      used += line.size();
-      inFlight.push_back(line.size());
-      pos = end;
-    }
-    sim.Advance(step);
-    if (speed > 0) SleepSeconds(step / speed);
-    size_t n;
-    while ((n = sim.HostRead(buf, sizeof buf)) > 0) pending.append(reinterpret_cast<char*>(buf), n);
-    size_t eol;
-    while ((eol = pending.find('\n')) != std::string::npos) {
-      std::string reply = pending.substr(0, eol);
-      pending.erase(0, eol + 1);
-      if (!reply.empty() && reply.back() == '\r') reply.pop_back();
-      if (reply == "ok" || reply.rfind("error:", 0) == 0) {
-        if (reply != "ok") std::fprintf(stderr, "penrelief: simulate: %s\n", reply.c_str());
-        if (!inFlight.empty()) {
-          used -= inFlight.front();
-          inFlight.pop_front();
-        }
-      } else if (reply.rfind("ALARM:", 0) == 0) {
-        std::fprintf(stderr, "penrelief: simulate: %s\n", reply.c_str());
-        return;
-      }
-    }
-  }
-  sim.Advance(1.0);  // the machine settles after the last reply
-}
 
 void WriteOutputs(const sim::Simulator& sim, const sim::SimConfig& config,
                   const std::optional<std::string>& png, const std::optional<std::string>& trace,
@@ -132,10 +82,21 @@ int RunSimulate(const std::vector<std::string>& args) {
     return 0;
   }
 
-  std::string job = ReadFile(parsed.positional[0]);
-  // A machine with limit switches starts in alarm until homed, as GRBL does.
-  if (machine.homing) job = "$H\n" + job;
-  StreamJob(sim, job, config.rxBufferBytes, speed);
+  // The same streaming code a real plot uses, on the simulator's clock (paced
+  // to wall time by --speed); a machine with limit switches is homed first.
+  const std::string& jobPath = parsed.positional[0];
+  GcodeJob job = LoadJob(jobPath, machine);
+  std::unique_ptr<Transport> link = OpenSimulator(sim, 0.0005, speed);
+  PlotOptions opt;
+  opt.machine = machine;
+  opt.device = "simulator";
+  opt.stream.rxBufferBytes = machine.rxBufferBytes;
+  opt.interrupted = [] { return gStop != 0; };
+  PlotResult result = PlotJob(*link, job, opt);
+  link->Close();
+  if (result.stream.stop != StopKind::Finished)
+    std::fprintf(stderr, "penrelief: simulate: %s: %s\n", jobPath.c_str(),
+                 result.stream.message.c_str());
   WriteOutputs(sim, config, png, trace, report);
   sim::SimReport r = sim.Report();
   std::printf(
@@ -144,8 +105,8 @@ int RunSimulate(const std::vector<std::string>& args) {
       r.plotSeconds, r.penDownMm, r.penUpMm, static_cast<long long>(r.penLifts),
       static_cast<long long>(r.linesReceived), static_cast<long long>(r.errorReplies),
       static_cast<long long>(r.bytesLost), r.starvationSeconds);
-  if (gStop) return 130;
-  return r.errorReplies > 0 || r.alarms > 0 || !sim.LinkUp() ? 1 : 0;
+  if (result.stream.stop == StopKind::Aborted) return 130;
+  return result.stream.stop != StopKind::Finished || r.errorReplies > 0 || r.alarms > 0 ? 1 : 0;
 }
 
 }  // namespace penrelief

@@ -53,6 +53,9 @@ const char* StopKindName(StopKind kind) {
 GrblStreamer::GrblStreamer(Transport& link, StreamOptions options)
     : link_(link), opt_(options), rx_(options.rxBufferBytes) {}
 
+// A reply line longer than this is noise, not GRBL: keep only its tail.
+constexpr size_t kMaxPendingBytes = 4096;
+
 bool GrblStreamer::Due(double t) const {
   return link_.Now() >= t - 1e-6;
 }
@@ -71,11 +74,13 @@ bool GrblStreamer::ReadLine(std::string& line, double deadline) {
       if (!line.empty()) return true;
       nl = pending_.find('\n');
     }
+    if (Due(deadline)) return false;  // a chatty device must not keep a wait alive
     uint8_t buf[256];
     size_t n = link_.Read(buf, sizeof buf, deadline);
     if (n == 0) return false;
     lastRx_ = link_.Now();
     pending_.append(reinterpret_cast<const char*>(buf), n);
+    if (pending_.size() > kMaxPendingBytes) pending_.erase(0, pending_.size() - kMaxPendingBytes);
   }
 }
 
@@ -173,12 +178,21 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     return r.acked > 0 ? " after " + LineRef(lines[static_cast<size_t>(r.acked - 1)])
                        : std::string(" before the first line");
   };
+  // `done` must never run ahead of the pen: a resume starts there. GRBL can
+  // be Idle for a moment with acknowledged lines not yet started, and a block
+  // leaves the planner before its motion ends.
+  int64_t sentAtIdle = -1;
   auto updateDone = [&](const GrblStatus& st) {
-    bool plannerEmpty = st.blocksFree >= 0 && plannerCap_ > 0 && st.blocksFree >= plannerCap_;
-    if ((st.state == "Idle" && (st.blocksFree < 0 || plannerEmpty)) || plannerEmpty) {
+    const bool idle = st.state == "Idle";
+    const bool hasBf = st.blocksFree >= 0 && plannerCap_ > 0;
+    const bool settled = idle && r.acked == r.sent && sentAtIdle == r.sent;
+    sentAtIdle = idle ? r.sent : -1;
+    if (hasBf && idle && st.blocksFree >= plannerCap_ && r.acked == r.sent) {
       r.done = std::max(r.done, r.acked);
-    } else if (plannerCap_ > 0 && st.blocksFree >= 0) {
-      int inUse = plannerCap_ - st.blocksFree;
+    } else if (!hasBf && settled) {
+      r.done = std::max(r.done, r.acked);  // two Idle reports with nothing sent between
+    } else if (hasBf) {
+      int inUse = plannerCap_ - st.blocksFree + (idle ? 0 : 1);
       int64_t k = r.acked;
       int counted = 0;
       while (k > r.done && counted < inUse) {
@@ -286,6 +300,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     link_.Write(&kSpindleStopOverride, 1);  // servo pens: spindle stop lifts the pen
     Log("pen up (spindle stop override)");
     bool resume = hooks.askResume && hooks.askResume();
+    lastRx_ = link_.Now();  // the time at the prompt is not the device's silence
     if (resume) {
       link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
       Log("resumed");

@@ -93,8 +93,13 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
   plan.preamble.back().x0 = plan.preamble.back().x1 = plan.x;
   plan.preamble.back().y0 = plan.preamble.back().y1 = plan.y;
   if (st.penDown && st.penLine >= 0) {
-    plan.preamble.push_back(
-        Added(job.lines[static_cast<size_t>(st.penLine)].text, m.penKind == PenKind::ZAxis));
+    // The profile's own pen-down, not the job's line: that may carry XY or be relative.
+    char down[64];
+    if (m.penKind == PenKind::ZAxis)
+      std::snprintf(down, sizeof down, "G1Z%.3fF%.0f", m.zDownMm, m.zFeedMmMin);
+    else
+      std::snprintf(down, sizeof down, "M3S%d", m.servoDownS);
+    plan.preamble.push_back(Added(down, m.penKind == PenKind::ZAxis));
     if (m.penDownDwellMs > 0) {
       char buf[32];
       std::snprintf(buf, sizeof buf, "G4P%.3f", m.penDownDwellMs / 1000.0);
@@ -164,13 +169,30 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
 
   std::vector<StreamLine> lines;
   int64_t from = 0;
+  if (opt.resume && !opt.machine.homing && status.hasPosition) {
+    // A board that reboots when the port opens (DTR) starts at the origin
+    // wherever the pen is. Without homing its position is lost; resuming
+    // would draw the rest offset.
+    const JobState stopAt = StateBefore(job, journal.done);
+    const double wx = status.mpos[0] - (status.hasWco ? status.wco[0] : 0.0);
+    const double wy = status.mpos[1] - (status.hasWco ? status.wco[1] : 0.0);
+    if (std::hypot(wx, wy) < 1e-3 && std::hypot(stopAt.x, stopAt.y) > 1.0)
+      ThrowData(opt.device + ": reports the pen at the origin, but the job stopped near " +
+                Fmt("(%.3f, %.3f) mm", stopAt.x, stopAt.y) +
+                ": the board restarted and lost its position (this machine has no homing). "
+                "Jog the pen there, send " +
+                Fmt("G92 X%.3f Y%.3f", stopAt.x, stopAt.y) + ", then run --resume again");
+  }
   if (opt.resume) {
     result.resume =
         PlanResume(job, opt.machine, journal.done, std::max(journal.sent, journal.acked), &status);
     from = result.resume.from;
     lines = result.resume.preamble;
-    log("resume at line " + std::to_string(job.lines[static_cast<size_t>(from)].fileLine) +
-        Fmt(" from (%.3f, %.3f)", result.resume.x, result.resume.y) +
+    const std::string at =
+        from < static_cast<int64_t>(job.lines.size())
+            ? "line " + std::to_string(job.lines[static_cast<size_t>(from)].fileLine)
+            : std::string("the end of the job");
+    log("resume at " + at + Fmt(" from (%.3f, %.3f)", result.resume.x, result.resume.y) +
         (result.resume.midLine ? ", mid-line" : "") +
         (result.resume.positionMatched ? "" : " (device position not on the job's path)"));
   }

@@ -1,6 +1,8 @@
 // The in-process simulator as a Transport on its virtual clock: Read advances
 // the simulator until bytes arrive or the deadline passes.
 #include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include "drivers/transport.h"
 #include "simulator/simulator.h"
@@ -10,7 +12,8 @@ namespace {
 
 class SimTransport : public Transport {
  public:
-  SimTransport(sim::Simulator& device, double step) : device_(device), step_(step) {}
+  SimTransport(sim::Simulator& device, double step, double factor)
+      : device_(device), step_(step), factor_(factor) {}
 
   void Write(const uint8_t* data, size_t n) override {
     CheckUp();
@@ -24,7 +27,9 @@ class SimTransport : public Transport {
       if (n > 0) return n;
       double now = device_.Now();
       if (now >= deadline - 1e-9) return 0;  // rounding: never Advance by nothing
-      device_.Advance(std::min(step_, deadline - now));
+      const double dt = std::min(step_, deadline - now);
+      device_.Advance(dt);
+      if (factor_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(dt / factor_));
     }
   }
 
@@ -39,14 +44,15 @@ class SimTransport : public Transport {
     if (!device_.LinkUp()) throw LinkLost("simulator: link lost (cable pulled)");
   }
   sim::Simulator& device_;
-  double step_;
+  double step_, factor_;
   bool closed_ = false;
 };
 
 }  // namespace
 
-std::unique_ptr<Transport> OpenSimulator(sim::Simulator& device, double stepSeconds) {
-  return std::make_unique<SimTransport>(device, stepSeconds);
+std::unique_ptr<Transport> OpenSimulator(sim::Simulator& device, double stepSeconds,
+                                         double realTimeFactor) {
+  return std::make_unique<SimTransport>(device, stepSeconds, realTimeFactor);
 }
 
 }  // namespace penrelief
