@@ -94,6 +94,7 @@ void FakeGrbl::Reconnect() {
   lastTxFree_ = now_;
   hold_ = false;
   pen_ = spindleOn_ = false;
+  if (losePositionOnReconnect) x_ = y_ = 0;
   Reply("\r\nGrbl 1.1h ['$' for help]\r\n");
   hadBlock_ = false;
   if (moving) {

@@ -39,6 +39,7 @@ class FakeGrbl {
 
   FakeFaults faults;
   bool reportBf = true;
+  bool losePositionOnReconnect = false;  // a board that reboots on DTR, without homing
   double feedMmS = 50;
   std::vector<Segment> trace;  // pen-down segments drawn
   int64_t linesReceived = 0, bytesLost = 0;

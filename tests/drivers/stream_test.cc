@@ -243,6 +243,32 @@ TEST(Resume, SeededLinkDropsGiveTheUninterruptedDrawing) {
   EXPECT_EQ(passed, kCases);
 }
 
+TEST(Resume, RefusesABoardThatLostItsPosition) {
+  // A board that reboots when the port opens starts at the origin wherever
+  // the pen is; without homing, resuming would draw the rest offset.
+  MachineProfile m = Servo();
+  Scratch dir;
+  std::string jobText = testing::MakeJob(21, 25);
+  std::string jobPath = dir.Write("job.gcode", jobText);
+  GcodeJob job = ParseJob(jobText, jobPath, m);
+  std::string journal = JournalPathFor(jobPath);
+  FakeGrbl device;
+  device.faults.dropAfterLines = static_cast<int64_t>(job.lines.size()) / 2;
+  PlotOptions opt = Options(journal);
+  ASSERT_EQ(Plot(device, job, opt).stream.stop, StopKind::LinkLost);
+  device.faults.dropAfterLines = -1;
+  device.losePositionOnReconnect = true;
+  device.Reconnect();
+  opt.resume = true;
+  try {
+    Plot(device, job, opt);
+    FAIL() << "resumed on a board that lost its position";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("lost its position"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("G92"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   Scratch dir;
   MachineProfile m = Servo();
