@@ -74,7 +74,8 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
       if (std::hypot(line.after.x - px, line.after.y - py) <= tol) {
         plan.from = j + 1;
         plan.x = line.after.x, plan.y = line.after.y;
-      } else if (std::hypot(s.x - px, s.y - py) <= tol || s.relative || s.motion >= 2) {
+      } else if (std::hypot(s.x - px, s.y - py) <= tol || s.relative || line.after.relative ||
+                 line.after.motion >= 2) {  // arcs and relative moves restart whole
         plan.from = j;
         plan.x = s.x, plan.y = s.y;
       } else {

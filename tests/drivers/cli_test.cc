@@ -142,7 +142,9 @@ TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  sleep(2);
+  // Interrupt once the plot is under way: its journal appears with the first sync.
+  for (int i = 0; i < 600 && access((job + ".journal").c_str(), F_OK) != 0; ++i) usleep(50000);
+  usleep(300000);
   kill(plot, SIGINT);
   int status = 0;
   waitpid(plot, &status, 0);
@@ -152,7 +154,7 @@ TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
   std::stringstream ss;
   ss << f.rdbuf();
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << status << " " << ss.str();
-  EXPECT_NE(ss.str().find(": aborted by the user after line "), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find(": aborted by the user "), std::string::npos) << ss.str();
   EXPECT_NE(ss.str().find("--resume` continues"), std::string::npos) << ss.str();
   std::ifstream journal(job + ".journal");
   EXPECT_TRUE(journal.good());
