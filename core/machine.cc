@@ -90,6 +90,14 @@ std::string DefaultMachinePath() {
   return std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml";
 }
 
+double ServoThresholdS(const MachineProfile& m) {
+  return 0.5 * (m.servoUpS + m.servoDownS);
+}
+
+double ZPenDownThresholdMm(const MachineProfile& m) {
+  return m.zDownMm + 0.5 / m.zStepsPerMm + 5e-4;
+}
+
 void AreaToMachine(const MachineProfile& m, double ax, double ay, double& mx, double& my) {
   bool right = m.origin == Corner::BottomRight || m.origin == Corner::TopRight;
   bool bottom = m.origin == Corner::BottomLeft || m.origin == Corner::BottomRight;

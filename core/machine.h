@@ -67,6 +67,12 @@ MachineProfile LoadMachine(const std::string& path);
 // The profile the demo and tests use when none is named.
 std::string DefaultMachinePath();  // machines/grbl_servo_a4.toml in the source tree
 
+// The pen rules the firmware applies to this profile: a servo pen is down at
+// S above the middle of its up and down values; a Z pen at or below z_down_mm
+// plus what printing to 3 decimals and rounding to whole steps may add.
+double ServoThresholdS(const MachineProfile& m);
+double ZPenDownThresholdMm(const MachineProfile& m);
+
 // Machine x, y (mm) of a point given in area coordinates (mm from the area's
 // top-left corner, y down), and back.
 void AreaToMachine(const MachineProfile& m, double ax, double ay, double& mx, double& my);

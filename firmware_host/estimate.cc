@@ -36,20 +36,9 @@ bool Step(Firmware& fw, EstimateHal& hal) {
 
 }  // namespace
 
-EstimateResult EstimateProgram(const EstimateSettings& s, const char* gcode, size_t length) {
+EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t length) {
   EstimateResult result;
-  Settings settings;
-  for (int i = 0; i < 3; ++i) {
-    settings.stepsPerMm[i] = s.stepsPerMm[i];
-    settings.maxRateMmMin[i] = s.maxRateMmMin[i];
-    settings.accelMmS2[i] = s.accelMmS2[i];
-  }
-  settings.junctionDeviationMm = s.junctionDeviationMm;
-  settings.penMoveSeconds = s.penMoveSeconds;
-  settings.plannerBlocks = s.plannerBlocks;
-  settings.zPen = s.zPen;
-  settings.zPenDownMm = s.zPenDownMm;
-  settings.servoThresholdS = s.servoThresholdS;
+  Settings settings = s;
   settings.softLimits = false;
   settings.homing = false;
 

@@ -6,21 +6,9 @@
 
 #include <cstddef>
 
-namespace penrelief::fw {
+#include "firmware_host/settings.h"
 
-struct EstimateSettings {
-  double stepsPerMm[3];
-  double maxRateMmMin[3];
-  double accelMmS2[3];
-  double junctionDeviationMm;
-  double penMoveSeconds;
-  int plannerBlocks;
-  // The pen rule (as Settings): a servo pen is down while M3/M4 is on with
-  // S > servoThresholdS; a Z pen (zPen) while machine z <= zPenDownMm.
-  bool zPen = false;
-  double zPenDownMm = 0.0;
-  double servoThresholdS = 0.0;
-};
+namespace penrelief::fw {
 
 struct EstimateResult {
   double seconds = 0;
@@ -35,6 +23,6 @@ struct EstimateResult {
 // Runs the firmware's own parser, planner and executor over a whole G-code program with an
 // infinitely fast link: the plot time the simulator reports when the planner is never starved.
 // Soft limits are off; the machine starts idle at the origin with the pen up.
-EstimateResult EstimateProgram(const EstimateSettings& s, const char* gcode, size_t length);
+EstimateResult EstimateProgram(const Settings& settings, const char* gcode, size_t length);
 
 }  // namespace penrelief::fw

@@ -20,10 +20,8 @@ SimConfig ConfigFromMachine(const MachineProfile& m) {
   c.homing = m.homing;
   c.softLimits = true;
   c.zPen = m.penKind == PenKind::ZAxis;
-  c.zPenDownMm = m.zDownMm + 0.5 / m.zStepsPerMm + 5e-4;  // what rounding may add
-  // A servo pen is down at S above the middle of its up and down values.
-  c.servoThresholdS = 0.5 * (m.servoUpS + m.servoDownS);
-  if (m.servoDownS <= m.servoUpS) c.servoThresholdS = 0;
+  c.zPenDownMm = ZPenDownThresholdMm(m);
+  c.servoThresholdS = ServoThresholdS(m);
   c.penMoveSeconds = c.zPen ? 0.0 : m.penMoveMs / 1000.0;
   c.penWidthMm = m.penWidthMm;
   c.baud = m.baud;

@@ -13,7 +13,9 @@ namespace {
 
 constexpr double kBitsPerByte = 10;  // start, 8 data, stop
 
-fw::Settings SettingsFrom(const SimConfig& c) {
+}  // namespace
+
+fw::Settings FirmwareSettings(const SimConfig& c) {
   fw::Settings s;
   for (int i = 0; i < 3; ++i) {
     s.stepsPerMm[i] = c.stepsPerMm[i];
@@ -34,11 +36,9 @@ fw::Settings SettingsFrom(const SimConfig& c) {
   return s;
 }
 
-}  // namespace
-
 struct Simulator::Impl final : public fw::Hal {
   explicit Impl(const SimConfig& c)
-      : config(c), pen(c.zPen, c.zPenDownMm), settings(SettingsFrom(c)) {
+      : config(c), pen(c.zPen, c.zPenDownMm), settings(FirmwareSettings(c)) {
     byteSeconds = c.baud > 0 ? kBitsPerByte / c.baud : 0;
     // A huge area gets a coarser canvas rather than gigabytes of paper.
     constexpr double kMaxCanvasPixels = 256e6;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "firmware_host/settings.h"
+
 namespace penrelief::sim {
 
 // Faults a test can inject (all off by default).
@@ -65,6 +67,9 @@ struct SimReport {
   double starvationSeconds = 0;  // planner empty while a job was under way
   int64_t alarms = 0;
 };
+
+// The firmware's settings for this virtual machine (what it boots with).
+fw::Settings FirmwareSettings(const SimConfig& config);
 
 class Simulator {
  public:

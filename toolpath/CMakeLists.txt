@@ -11,4 +11,4 @@ add_library(penrelief::toolpath ALIAS penrelief_toolpath)
 target_include_directories(penrelief_toolpath PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(penrelief_toolpath
   PUBLIC penrelief::core glm::glm penrelief_warnings penrelief_sanitizers
-  PRIVATE penrelief::firmware)
+  PRIVATE penrelief::simulator)

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "firmware_host/estimate.h"
+#include "simulator/machine_config.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief {
@@ -106,10 +107,6 @@ std::string CommentSafe(const std::string& s) {
 }
 
 }  // namespace
-
-double ZPenDownThreshold(const MachineProfile& m) {
-  return m.zDownMm + 0.5 / m.zStepsPerMm + 5e-4;
-}
 
 std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
   double x0, x1, y0, y1;
@@ -236,9 +233,9 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
     bool down = penDown;
     if (m.penKind == PenKind::Servo) {
       if (m5) down = false;
-      if (m3) down = s < 0 ? true : s > 0.5 * (m.servoUpS + m.servoDownS);
+      if (m3) down = s < 0 ? true : s > ServoThresholdS(m);
     } else {
-      down = tz <= ZPenDownThreshold(m);
+      down = tz <= ZPenDownThresholdMm(m);
     }
     if (down != penDown) {
       flush();
@@ -306,20 +303,9 @@ std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool tra
 }
 
 double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
-  fw::EstimateSettings s{};
-  s.stepsPerMm[0] = s.stepsPerMm[1] = m.stepsPerMm;
-  s.stepsPerMm[2] = m.zStepsPerMm;
-  s.maxRateMmMin[0] = s.maxRateMmMin[1] = m.travelFeedMmMin;
-  s.maxRateMmMin[2] = m.zMaxRateMmMin;
-  s.accelMmS2[0] = s.accelMmS2[1] = m.accelMmS2;
-  s.accelMmS2[2] = m.zAccelMmS2;
-  s.junctionDeviationMm = m.junctionDeviationMm;
-  s.penMoveSeconds = m.penKind == PenKind::Servo ? m.penMoveMs / 1000.0 : 0.0;
-  s.plannerBlocks = 16;
-  s.zPen = m.penKind == PenKind::ZAxis;
-  s.zPenDownMm = ZPenDownThreshold(m);
-  s.servoThresholdS = 0.5 * (m.servoUpS + m.servoDownS);
-  fw::EstimateResult r = fw::EstimateProgram(s, gcode.data(), gcode.size());
+  // The very machine the simulator builds from this profile, with an instant link.
+  fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
+                                             gcode.data(), gcode.size());
   if (r.stalled)
     ThrowData("the firmware model stalled at line " + std::to_string(r.errorLine) +
               " of the generated G-code");

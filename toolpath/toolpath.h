@@ -131,10 +131,6 @@ PlanTotals Totals(const PenPlan& plan);
 // naming the point.
 std::string EmitGcode(const PenPlan& plan, const MachineProfile& machine);
 
-// A Z pen counts as down at or below this height: z_down_mm plus what printing
-// to 3 decimals and rounding to whole steps may add.
-double ZPenDownThreshold(const MachineProfile& machine);
-
 // Pen-down polylines of a G-code program in area mm (the round trip of
 // EmitGcode for this machine's pen commands).
 std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,

@@ -71,8 +71,8 @@ class Board {
   Firmware fw;
 };
 
-EstimateSettings DefaultEstimate() {
-  EstimateSettings s{{80, 80, 400}, {9000, 9000, 1000}, {1000, 1000, 500}, 0.01, 0.12, 16};
+Settings DefaultEstimate() {
+  Settings s;  // 80/80/400 steps/mm, 9000/9000/1000 mm/min, 1000/1000/500 mm/s^2, 0.01, 0.12 s, 16
   return s;
 }
 
@@ -270,7 +270,7 @@ TEST(Protocol, PenWaitsForMotionThenItsTravel) {
 }
 
 TEST(Planner, LongMoveMatchesAnalyticTrapezoid) {
-  EstimateSettings s = DefaultEstimate();
+  Settings s = DefaultEstimate();
   const char* job = "G1 X200 F3000\n";
   EstimateResult r = EstimateProgram(s, job, std::strlen(job));
   double v = 50, a = 1000, analytic = 200 / v + v / a;
@@ -317,7 +317,7 @@ TEST(Planner, LookAheadMatchesAcrossPlannerSizes) {
   // Many collinear short segments: a deeper ring reaches a higher speed.
   std::string job = "G1 F9000\n";
   for (int i = 1; i <= 200; ++i) job += "G1 X" + std::to_string(i * 0.5) + "\n";
-  EstimateSettings s = DefaultEstimate();
+  Settings s = DefaultEstimate();
   s.plannerBlocks = 4;
   double shallow = EstimateProgram(s, job.data(), job.size()).seconds;
   s.plannerBlocks = 16;
@@ -343,7 +343,7 @@ TEST(Estimate, CountsPenAndErrors) {
   EXPECT_EQ(r.errorCode, 20);
   // Z pen: down at z <= 0.
   const char* zjob = "G0 Z5\nG0 X10\nG1 Z0 F1000\nG1 X20 F3000\nG1 Z5 F1000\nM2\n";
-  EstimateSettings zs = DefaultEstimate();
+  Settings zs = DefaultEstimate();
   zs.zPen = true;
   EstimateResult z = EstimateProgram(zs, zjob, std::strlen(zjob));
   EXPECT_NEAR(z.penDownMm, 10, 1e-9);

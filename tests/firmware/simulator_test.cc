@@ -72,20 +72,6 @@ std::string Stream(Simulator& sim, const std::string& job, int rx = 128, double 
   return replies + pending;
 }
 
-fw::EstimateSettings EstimateFor(const SimConfig& c) {
-  fw::EstimateSettings s{};
-  for (int i = 0; i < 3; ++i) {
-    s.stepsPerMm[i] = c.stepsPerMm[i];
-    s.maxRateMmMin[i] = c.maxRateMmMin[i];
-    s.accelMmS2[i] = c.accelMmS2[i];
-  }
-  s.junctionDeviationMm = c.junctionDeviationMm;
-  s.penMoveSeconds = c.penMoveSeconds;
-  s.plannerBlocks = c.plannerBlocks;
-  s.servoThresholdS = c.servoThresholdS;
-  return s;
-}
-
 struct Stroke {
   std::vector<double> x, y;
 };
@@ -138,7 +124,7 @@ TEST(Simulator, BannerArrivesAtTheBaudRate) {
 TEST(Simulator, PlotTimeAgreesWithEstimate) {
   SimConfig c;
   std::string job = JobFor(SyntheticStrokes(60, 60, 7));
-  fw::EstimateResult est = fw::EstimateProgram(EstimateFor(c), job.data(), job.size());
+  fw::EstimateResult est = fw::EstimateProgram(FirmwareSettings(c), job.data(), job.size());
   ASSERT_EQ(est.errorCode, 0);
   Simulator sim(c);
   Read(sim);
