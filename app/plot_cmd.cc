@@ -2,7 +2,6 @@
 // pty, or to the in-process simulator, with progress, Ctrl-C and --resume.
 #include <unistd.h>
 
-#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -14,6 +13,7 @@
 #include "core/error.h"
 #include "core/machine.h"
 #include "core/png_io.h"
+#include "core/timer.h"
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
@@ -34,11 +34,6 @@ void OnInterrupt(int) {
   gInterrupted = 1;
 }
 
-double WallNow() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 std::string Clock(double s) {
   if (!(s >= 0)) s = 0;
   long t = static_cast<long>(s + 0.5);
@@ -54,7 +49,7 @@ std::string Clock(double s) {
 class ProgressBar {
  public:
   void Show(const PlotProgress& p, bool force = false) {
-    double now = WallNow();
+    double now = SteadySeconds();
     if (!force && now - last_ < 0.1) return;
     last_ = now;
     const int width = 24;
@@ -191,10 +186,7 @@ int RunPlot(const std::vector<std::string>& args) {
 
   const StreamResult& s = r.stream;
   double seconds = s.endTime - s.startTime;
-  if (sim) {
-    if (png) WriteFileAtomic(*png, EncodePng(sim::CanvasImage(*device)));
-    if (report) WriteFileAtomic(*report, sim::ReportJson(device->Report()));
-  }
+  if (sim) sim::WriteOutputs(*device, simConfig, png, std::nullopt, report);
   if (s.stop == StopKind::Finished) {
     std::printf(
         "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "

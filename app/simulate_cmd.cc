@@ -31,17 +31,6 @@ const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
     "[--trace trace.svg|trace.json] [--report report.json] [--speed F] | simulate --pty [...]";
 
-void WriteOutputs(const sim::Simulator& sim, const sim::SimConfig& config,
-                  const std::optional<std::string>& png, const std::optional<std::string>& trace,
-                  const std::optional<std::string>& report) {
-  if (png) WriteFileAtomic(*png, EncodePng(sim::CanvasImage(sim)));
-  if (trace) {
-    bool json = trace->size() >= 5 && trace->substr(trace->size() - 5) == ".json";
-    WriteFileAtomic(*trace, json ? sim::TraceJson(sim) : sim::TraceSvg(sim, config));
-  }
-  if (report) WriteFileAtomic(*report, sim::ReportJson(sim.Report()));
-}
-
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
@@ -78,7 +67,7 @@ int RunSimulate(const std::vector<std::string>& args) {
     std::printf("%s\n", server.DevicePath().c_str());
     std::fflush(stdout);
     server.Serve(sim, speed, &gStop);
-    WriteOutputs(sim, config, png, trace, report);
+    sim::WriteOutputs(sim, config, png, trace, report);
     return 0;
   }
 
@@ -97,7 +86,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   if (result.stream.stop != StopKind::Finished)
     std::fprintf(stderr, "penrelief: simulate: %s: %s\n", jobPath.c_str(),
                  result.stream.message.c_str());
-  WriteOutputs(sim, config, png, trace, report);
+  sim::WriteOutputs(sim, config, png, trace, report);
   sim::SimReport r = sim.Report();
   std::printf(
       "plot %.1f s, pen down %.1f mm, pen up %.1f mm, %lld lifts, %lld lines, %lld errors, "

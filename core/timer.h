@@ -5,6 +5,11 @@
 
 namespace penrelief {
 
+// Seconds on the monotonic clock, for deadlines and pacing.
+inline double SteadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 class Timer {
  public:
   Timer() : start_(std::chrono::steady_clock::now()) {}

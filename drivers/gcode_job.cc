@@ -1,5 +1,6 @@
 #include "drivers/gcode_job.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -89,10 +90,6 @@ std::vector<Word> Words(const std::string& text, const std::string& raw, const s
   return words;
 }
 
-bool IsPenDownServo(const MachineProfile& m, double s) {
-  return std::fabs(s - m.servoDownS) < std::fabs(s - m.servoUpS);
-}
-
 }  // namespace
 
 std::vector<std::string> PenUpLines(const MachineProfile& m) {
@@ -112,6 +109,21 @@ std::vector<std::string> PenUpLines(const MachineProfile& m) {
       std::snprintf(buf, sizeof buf, "G4P%.3f", m.penUpDwellMs / 1000.0);
       out.push_back(buf);
     }
+  }
+  return out;
+}
+
+std::vector<std::string> PenDownLines(const MachineProfile& m) {
+  std::vector<std::string> out;
+  char buf[64];
+  if (m.penKind == PenKind::ZAxis)
+    std::snprintf(buf, sizeof buf, "G1Z%.3fF%.0f", m.zDownMm, m.zFeedMmMin);
+  else
+    std::snprintf(buf, sizeof buf, "M3S%d", m.servoDownS);
+  out.push_back(buf);
+  if (m.penDownDwellMs > 0) {
+    std::snprintf(buf, sizeof buf, "G4P%.3f", m.penDownDwellMs / 1000.0);
+    out.push_back(buf);
   }
   return out;
 }
@@ -209,7 +221,7 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     if (hasS) spindleS = sWord;
     if (m.penKind == PenKind::Servo) {
       if (hasS && spindleOn) line.isPen = true;
-      st.penDown = spindleOn && IsPenDownServo(m, spindleS);
+      st.penDown = spindleOn && spindleS > ServoThresholdS(m);
     }
     if (hasAxis && !dwell) {
       double dx = target[0] - st.x, dy = target[1] - st.y, dz = target[2] - st.z;
@@ -240,6 +252,15 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
 
 GcodeJob LoadJob(const std::string& path, const MachineProfile& machine) {
   return ParseJob(ReadFile(path), path, machine);
+}
+
+double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
+                       double* t) {
+  const double dx = bx - ax, dy = by - ay;
+  const double len2 = dx * dx + dy * dy;
+  const double u = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0.0;
+  if (t) *t = u;
+  return std::hypot(ax + u * dx - px, ay + u * dy - py);
 }
 
 JobState StateBefore(const GcodeJob& job, int64_t index) {

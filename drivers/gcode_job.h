@@ -50,7 +50,13 @@ GcodeJob LoadJob(const std::string& path, const MachineProfile& machine);
 // The state before line `index` (the state after index - 1, or the start).
 JobState StateBefore(const GcodeJob& job, int64_t index);
 
+// Distance in the xy plane from p to the segment a-b; `t` gets the parameter of the foot.
+double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
+                       double* t = nullptr);
+
 // The lines that lift the pen on this machine (servo M5 / M3 S<up>, or Z up).
 std::vector<std::string> PenUpLines(const MachineProfile& machine);
+// The profile's pen-down command and its dwell.
+std::vector<std::string> PenDownLines(const MachineProfile& machine);
 
 }  // namespace penrelief

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 
+#include "drivers/gcode_job.h"
 #include "drivers/grbl_messages.h"
 
 namespace penrelief {
@@ -17,38 +18,11 @@ std::string LineRef(const StreamLine& l) {
   return "line " + std::to_string(l.fileLine) + " '" + l.text + "'";
 }
 
-double SegmentDistance(double px, double py, const StreamLine& l) {
-  double dx = l.x1 - l.x0, dy = l.y1 - l.y0;
-  double len2 = dx * dx + dy * dy;
-  double t = len2 > 0 ? std::clamp(((px - l.x0) * dx + (py - l.y0) * dy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(l.x0 + t * dx - px, l.y0 + t * dy - py);
-}
-
 bool IsHeld(const std::string& state) {
   return state.rfind("Hold:0", 0) == 0 || state == "Idle";
 }
 
 }  // namespace
-
-const char* StopKindName(StopKind kind) {
-  switch (kind) {
-    case StopKind::Finished:
-      return "finished";
-    case StopKind::DeviceError:
-      return "device error";
-    case StopKind::Alarm:
-      return "alarm";
-    case StopKind::Silent:
-      return "no reply";
-    case StopKind::LinkLost:
-      return "link lost";
-    case StopKind::DeviceReset:
-      return "device reset";
-    case StopKind::Aborted:
-      return "aborted";
-  }
-  return "?";
-}
 
 GrblStreamer::GrblStreamer(Transport& link, StreamOptions options)
     : link_(link), opt_(options), rx_(options.rxBufferBytes) {}
@@ -82,6 +56,14 @@ bool GrblStreamer::ReadLine(std::string& line, double deadline) {
     pending_.append(reinterpret_cast<const char*>(buf), n);
     if (pending_.size() > kMaxPendingBytes) pending_.erase(0, pending_.size() - kMaxPendingBytes);
   }
+}
+
+void GrblStreamer::ResetAndAwaitBanner() {
+  link_.Write(&kSoftReset, 1);
+  std::string text;
+  const double until = link_.Now() + opt_.bannerTimeoutS;
+  while (ReadLine(text, until))
+    if (ParseReply(text).kind == ReplyKind::Banner) break;
 }
 
 void GrblStreamer::Calibrate(const GrblStatus& st) {
@@ -205,7 +187,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
       for (int64_t k = r.done; k < r.acked; ++k) {
         const StreamLine& l = lines[static_cast<size_t>(k)];
         if (!l.makesBlock) continue;
-        if (SegmentDistance(st.mpos[0], st.mpos[1], l) <= opt_.positionTolMm) {
+        if (SegmentDistance(st.mpos[0], st.mpos[1], l.x0, l.y0, l.x1, l.y1) <= opt_.positionTolMm) {
           r.done = k;
           break;
         }
@@ -306,11 +288,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
       Log("resumed");
       return true;
     }
-    link_.Write(&kSoftReset, 1);
-    std::string text;
-    double until = link_.Now() + opt_.bannerTimeoutS;
-    while (ReadLine(text, until))
-      if (ParseReply(text).kind == ReplyKind::Banner) break;
+    ResetAndAwaitBanner();
     stopWith(StopKind::Aborted, "aborted by the user" + lastLineRef());
     return false;
   };
@@ -324,7 +302,6 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         link_.Write(lines[static_cast<size_t>(next)].text + "\n");
         inFlight.push_back(len);
         bytesInFlight += len;
-        r.bytesSent += len;
         r.maxBytesInFlight = std::max(r.maxBytesInFlight, bytesInFlight);
         r.sent = ++next;
       }
@@ -339,11 +316,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         }
       }
       if (held) {
-        link_.Write(&kSoftReset, 1);
-        std::string text;
-        double until = link_.Now() + opt_.bannerTimeoutS;
-        while (ReadLine(text, until))
-          if (ParseReply(text).kind == ReplyKind::Banner) break;
+        ResetAndAwaitBanner();
         r.stop = StopKind::DeviceError;
         break;
       }

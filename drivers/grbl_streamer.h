@@ -47,7 +47,6 @@ struct StreamResult {
   bool hasStatus = false;
   GrblStatus lastStatus;
   int64_t maxBytesInFlight = 0;
-  int64_t bytesSent = 0;
   double startTime = 0, endTime = 0;  // transport clock
 };
 
@@ -74,10 +73,11 @@ class GrblStreamer {
   StreamResult Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks);
 
   int rxBufferBytes() const { return rx_; }
-  int plannerBlocks() const { return plannerCap_; }  // -1 until Bf: is seen at idle
 
  private:
   bool ReadLine(std::string& line, double deadline);
+  // Soft reset (0x18), then reads until GRBL's banner or the banner timeout.
+  void ResetAndAwaitBanner();
   void Calibrate(const GrblStatus& st);
   void Log(const std::string& s) const;
   // True once the link's clock reached t (within rounding of virtual time).
@@ -91,8 +91,5 @@ class GrblStreamer {
   int plannerCap_ = -1;
   std::function<void(const std::string&)> log_;
 };
-
-// "stops at line 12 'G1X3Y4': error:20 (...)" style text for a stop kind.
-const char* StopKindName(StopKind kind);
 
 }  // namespace penrelief

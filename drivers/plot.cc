@@ -1,34 +1,20 @@
 #include "drivers/plot.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 
+#include "core/timer.h"
 #include "drivers/grbl_messages.h"
 #include "drivers/journal.h"
 
 namespace penrelief {
 namespace {
 
-double WallNow() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 std::string Fmt(const char* fmt, double a, double b) {
   char buf[96];
   std::snprintf(buf, sizeof buf, fmt, a, b);
   return buf;
-}
-
-// Distance from p to segment a-b in the xy plane, and the parameter of the foot.
-double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
-                       double& t) {
-  double dx = bx - ax, dy = by - ay;
-  double len2 = dx * dx + dy * dy;
-  t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0.0;
-  return std::hypot(ax + t * dx - px, ay + t * dy - py);
 }
 
 StreamLine Added(const std::string& text, bool makesBlock) {
@@ -68,8 +54,7 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
       const JobLine& line = job.lines[static_cast<size_t>(j)];
       if (!line.makesBlock) continue;
       JobState s = StateBefore(job, j);
-      double t = 0;
-      if (SegmentDistance(px, py, s.x, s.y, line.after.x, line.after.y, t) > tol) continue;
+      if (SegmentDistance(px, py, s.x, s.y, line.after.x, line.after.y) > tol) continue;
       plan.positionMatched = true;
       if (std::hypot(line.after.x - px, line.after.y - py) <= tol) {
         plan.from = j + 1;
@@ -95,17 +80,8 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
   plan.preamble.back().y0 = plan.preamble.back().y1 = plan.y;
   if (st.penDown && st.penLine >= 0) {
     // The profile's own pen-down, not the job's line: that may carry XY or be relative.
-    char down[64];
-    if (m.penKind == PenKind::ZAxis)
-      std::snprintf(down, sizeof down, "G1Z%.3fF%.0f", m.zDownMm, m.zFeedMmMin);
-    else
-      std::snprintf(down, sizeof down, "M3S%d", m.servoDownS);
-    plan.preamble.push_back(Added(down, m.penKind == PenKind::ZAxis));
-    if (m.penDownDwellMs > 0) {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "G4P%.3f", m.penDownDwellMs / 1000.0);
-      plan.preamble.push_back(Added(buf, false));
-    }
+    for (const std::string& l : PenDownLines(m))
+      plan.preamble.push_back(Added(l, m.penKind == PenKind::ZAxis && l.rfind("G1", 0) == 0));
   }
   double feed = st.feedMmMin > 0 ? st.feedMmMin : m.drawFeedMmMin;
   char buf[64];
@@ -230,13 +206,13 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
     result.jobDone = from;
     writeJournal();
   }
-  double lastJournal = WallNow();
+  double lastJournal = SteadySeconds();
   double startClock = link.Now();
   hooks.onProgress = [&](const StreamResult& s) {
     jobCounts(s);
-    if (!opt.journalPath.empty() && WallNow() - lastJournal >= opt.journalEveryS) {
+    if (!opt.journalPath.empty() && SteadySeconds() - lastJournal >= opt.journalEveryS) {
       writeJournal();
-      lastJournal = WallNow();
+      lastJournal = SteadySeconds();
     }
     if (!opt.onProgress) return;
     int64_t ackedJob = from + std::max<int64_t>(0, s.acked - pre);

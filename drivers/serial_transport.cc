@@ -3,17 +3,11 @@
 #include <libserialport.h>
 #include <unistd.h>
 
-#include <chrono>
-
+#include "core/timer.h"
 #include "drivers/transport.h"
 
 namespace penrelief {
 namespace {
-
-double WallNow() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 std::string LastSpError() {
   char* m = sp_last_error_message();
@@ -42,7 +36,7 @@ class SerialTransport : public Transport {
 
   size_t Read(uint8_t* out, size_t max, double deadline) override {
     CheckOpen();
-    double left = deadline - WallNow();
+    double left = deadline - SteadySeconds();
     sp_return r;
     if (left <= 0) {
       r = sp_nonblocking_read(port_, out, max);
@@ -64,7 +58,7 @@ class SerialTransport : public Transport {
     sp_free_port(port_);
     port_ = nullptr;
   }
-  double Now() const override { return WallNow(); }
+  double Now() const override { return SteadySeconds(); }
   std::string Description() const override {
     return "libserialport " + path_ + " at " + std::to_string(baud_) +
            " baud, 8N1, no flow control, DTR/RTS on";

@@ -6,18 +6,13 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <chrono>
 #include <cstring>
 
+#include "core/timer.h"
 #include "drivers/transport.h"
 
 namespace penrelief {
 namespace {
-
-double WallNow() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
 
 speed_t SpeedFor(int baud) {
   switch (baud) {
@@ -70,7 +65,7 @@ class TermiosTransport : public Transport {
   size_t Read(uint8_t* out, size_t max, double deadline) override {
     for (;;) {
       CheckOpen();
-      double left = deadline - WallNow();
+      double left = deadline - SteadySeconds();
       int ms = left <= 0 ? 0 : static_cast<int>(left * 1000.0 + 0.999);
       pollfd p{fd_, POLLIN, 0};
       int r = poll(&p, 1, ms);
@@ -97,7 +92,7 @@ class TermiosTransport : public Transport {
     if (fd_ >= 0) ::close(fd_);
     fd_ = -1;
   }
-  double Now() const override { return WallNow(); }
+  double Now() const override { return SteadySeconds(); }
   std::string Description() const override {
     return "termios " + path_ + " at " + std::to_string(baud_) + " baud, 8N1, raw";
   }

@@ -38,7 +38,6 @@ class PenTracker {
     for (int i = 0; i < 3; ++i) last_[i] = mm[i];
   }
 
-  bool Down() const { return down_; }
   double DownMm() const { return downMm_; }
   double UpMm() const { return upMm_; }
   long long Lifts() const { return lifts_; }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/atomic_file.h"
 #include "core/json.h"
 
 namespace penrelief::sim {
@@ -78,6 +79,17 @@ std::string ReportJson(const SimReport& r) {
       .Int(r.alarms)
       .EndObject();
   return w.str() + "\n";
+}
+
+void WriteOutputs(const Simulator& sim, const SimConfig& config,
+                  const std::optional<std::string>& png, const std::optional<std::string>& trace,
+                  const std::optional<std::string>& report) {
+  if (png) WriteFileAtomic(*png, EncodePng(CanvasImage(sim)));
+  if (trace) {
+    bool json = trace->size() >= 5 && trace->substr(trace->size() - 5) == ".json";
+    WriteFileAtomic(*trace, json ? TraceJson(sim) : TraceSvg(sim, config));
+  }
+  if (report) WriteFileAtomic(*report, ReportJson(sim.Report()));
 }
 
 }  // namespace penrelief::sim

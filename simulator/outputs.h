@@ -3,6 +3,7 @@
 // seconds), and the report as JSON.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/png_io.h"
@@ -14,5 +15,11 @@ Image CanvasImage(const Simulator& sim);
 std::string TraceSvg(const Simulator& sim, const SimConfig& config);
 std::string TraceJson(const Simulator& sim);
 std::string ReportJson(const SimReport& report);
+
+// Writes whichever are asked for: the ink PNG, the trace (JSON when the name
+// ends in .json, else SVG) and the report. Each file appears whole or not at all.
+void WriteOutputs(const Simulator& sim, const SimConfig& config,
+                  const std::optional<std::string>& png, const std::optional<std::string>& trace,
+                  const std::optional<std::string>& report);
 
 }  // namespace penrelief::sim

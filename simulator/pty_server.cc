@@ -10,14 +10,10 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "core/timer.h"
+
 namespace penrelief::sim {
 namespace {
-
-double WallSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
 
 void SleepSeconds(double s) {
   timespec ts{static_cast<time_t>(s),
@@ -77,7 +73,7 @@ bool PtyServer::Open(std::string* error) {
 
 void PtyServer::Serve(Simulator& sim, double speed, const volatile std::sig_atomic_t* stop) {
   bool connected = false;
-  double last = WallSeconds();
+  double last = SteadySeconds();
   uint8_t buf[4096];
   while (!(stop && *stop)) {
     pollfd p{master_, POLLIN, 0};
@@ -86,7 +82,7 @@ void PtyServer::Serve(Simulator& sim, double speed, const volatile std::sig_atom
       // No client has the slave open: before the first one, wait for it.
       if (connected) break;
       SleepSeconds(0.01);
-      last = WallSeconds();
+      last = SteadySeconds();
       continue;
     }
     if (!connected) {
@@ -96,14 +92,14 @@ void PtyServer::Serve(Simulator& sim, double speed, const volatile std::sig_atom
       connected = true;
       SleepSeconds(0.05);
       sim.Reconnect();
-      last = WallSeconds();
+      last = SteadySeconds();
     }
     if (ready > 0 && (p.revents & POLLIN)) {
       ssize_t n = read(master_, buf, sizeof buf);
       if (n > 0) sim.HostWrite(buf, static_cast<size_t>(n));
       if (n < 0 && errno == EIO) break;
     }
-    double now = WallSeconds();
+    double now = SteadySeconds();
     double elapsed = now - last;
     last = now;
     sim.Advance(speed > 0 ? elapsed * speed : 0.05);

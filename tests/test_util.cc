@@ -1,9 +1,12 @@
 #include "tests/test_util.h"
 
+#include <fcntl.h>
+
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -78,12 +81,15 @@ BSplineSurface SurfaceOf(int nx, int ny, double spacing,
   return BSplineSurface(net);
 }
 
-RunResult RunPenrelief(const std::vector<std::string>& args) {
+RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS) {
   ScratchDir tmp;
   std::string outPath = tmp.File("stdout"), errPath = tmp.File("stderr");
   pid_t pid = fork();
   if (pid == 0) {
     if (chdir(PENRELIEF_SOURCE_DIR) != 0) _exit(127);
+    int in = open("/dev/null", O_RDONLY);
+    if (in >= 0) dup2(in, 0);
+    if (timeoutS > 0) alarm(static_cast<unsigned>(std::ceil(timeoutS)));
     FILE* o = freopen(outPath.c_str(), "w", stdout);
     FILE* e = freopen(errPath.c_str(), "w", stderr);
     (void)o;

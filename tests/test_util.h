@@ -53,8 +53,9 @@ struct RunResult {
   std::string out;
   std::string err;
 };
-// Runs the penrelief binary with arguments, from the source folder.
-RunResult RunPenrelief(const std::vector<std::string>& args);
+// Runs the penrelief binary with arguments, from the source folder, stdin
+// from /dev/null; with `timeoutS` > 0 a run that takes longer is killed (SIGALRM).
+RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS = 0);
 
 bool FileExists(const std::string& path);
 

@@ -9,7 +9,7 @@ add_executable(penrelief_drivers_tests
   stream_test.cc
   units_test.cc)
 target_link_libraries(penrelief_drivers_tests PRIVATE
-  penrelief::drivers GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
+  penrelief::drivers penrelief_test_util GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
 target_compile_definitions(penrelief_drivers_tests PRIVATE
   PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")

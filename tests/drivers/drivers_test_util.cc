@@ -1,36 +1,11 @@
 #include "tests/drivers/drivers_test_util.h"
-
-#include <fcntl.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <random>
-#include <sstream>
 
 namespace penrelief::testing {
-
-Scratch::Scratch() {
-  std::string tmpl = (std::filesystem::temp_directory_path() / "penrelief-drv-XXXXXX").string();
-  std::vector<char> buf(tmpl.begin(), tmpl.end());
-  buf.push_back('\0');
-  path_ = mkdtemp(buf.data());
-}
-
-Scratch::~Scratch() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
-}
-
-std::string Scratch::Write(const std::string& name, const std::string& text) const {
-  std::ofstream(File(name), std::ios::binary) << text;
-  return File(name);
-}
 
 std::string MakeJob(uint32_t seed, int strokes, int pointsPerStroke, double stepMm) {
   std::mt19937 rng(seed);
@@ -111,41 +86,6 @@ double Length(const std::vector<Seg>& segs) {
   double l = 0;
   for (const Seg& s : segs) l += std::hypot(s.x1 - s.x0, s.y1 - s.y0);
   return l;
-}
-
-RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS) {
-  std::string outPath =
-      std::filesystem::temp_directory_path() / ("penrelief-out-" + std::to_string(getpid()));
-  std::string errPath = outPath + ".err";
-  pid_t pid = fork();
-  if (pid == 0) {
-    int in = open("/dev/null", O_RDONLY);
-    int out = open(outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    int err = open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    dup2(in, 0), dup2(out, 1), dup2(err, 2);
-    std::vector<char*> argv;
-    std::string bin = PENRELIEF_BINARY;
-    argv.push_back(bin.data());
-    std::vector<std::string> copy = args;
-    for (std::string& a : copy) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    alarm(static_cast<unsigned>(timeoutS));
-    execv(bin.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  auto slurp = [](const std::string& p) {
-    std::ifstream f(p);
-    std::stringstream ss;
-    ss << f.rdbuf();
-    return ss.str();
-  };
-  RunResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(outPath),
-              slurp(errPath)};
-  std::remove(outPath.c_str());
-  std::remove(errPath.c_str());
-  return r;
 }
 
 }  // namespace penrelief::testing

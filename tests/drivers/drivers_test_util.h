@@ -6,20 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "tests/test_util.h"
+
 namespace penrelief::testing {
 
-class Scratch {
- public:
-  Scratch();
-  ~Scratch();
-  Scratch(const Scratch&) = delete;
-  Scratch& operator=(const Scratch&) = delete;
-  std::string File(const std::string& name) const { return path_ + "/" + name; }
-  std::string Write(const std::string& name, const std::string& text) const;
-
- private:
-  std::string path_;
-};
+using Scratch = test::ScratchDir;
 
 // A servo-pen job of `strokes` random polylines of `stepMm` segments inside
 // the A4 area (seeded).
@@ -36,11 +27,10 @@ std::vector<int64_t> Ink(const std::vector<Seg>& segs, double pxPerMm = 10.0);
 int64_t Unmatched(const std::vector<int64_t>& a, const std::vector<int64_t>& b, int tol = 1);
 double Length(const std::vector<Seg>& segs);
 
-struct RunResult {
-  int exitCode;
-  std::string out, err;
-};
-// Runs the penrelief binary with arguments; stdin is /dev/null.
-RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS = 120);
+using test::RunResult;
+// The binary, killed after `timeoutS` (driver tests can hang on a device).
+inline RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS = 120) {
+  return test::RunPenrelief(args, timeoutS);
+}
 
 }  // namespace penrelief::testing

@@ -14,6 +14,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/atomic_file.h"
 #include "core/machine.h"
 #include "core/png_io.h"
 #include "drivers/gcode_job.h"
@@ -31,13 +32,6 @@ using testing::Scratch;
 
 MachineProfile Servo() {
   return LoadMachine(DefaultMachinePath());
-}
-
-std::string Slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
 }
 
 // The fig13 job, rendered and toolpathed once per test run by the binary.
@@ -118,7 +112,7 @@ TEST(SimFig13, StreamingKeepsThePlannerFed) {
   EXPECT_LE(cc.report.starvationSeconds, 0.01 * cc.report.plotSeconds);
   EXPECT_LE(cc.report.starvationSeconds, sw.report.starvationSeconds);
   // The toolpath stage's own estimate of this job is the simulator's plot time within 1%.
-  const std::string stats = Slurp(Fig13Job().substr(0, Fig13Job().rfind('/')) + "/stats.json");
+  const std::string stats = ReadFile(Fig13Job().substr(0, Fig13Job().rfind('/')) + "/stats.json");
   const size_t final = stats.find("\"final_order\"");
   ASSERT_NE(final, std::string::npos) << stats;
   const size_t at = stats.find("\"plot_time_s\": ", final);
@@ -160,7 +154,7 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   waitpid(server, &status, 0);
   close(pipeFd[0]);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  std::string report = Slurp(dir.File("pty.json"));
+  std::string report = ReadFile(dir.File("pty.json"));
   GcodeJob parsed = LoadJob(job, Servo());
   std::string lines = std::to_string(parsed.lines.size());
   EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
@@ -168,8 +162,8 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_NE(report.find("\"bytes_lost\": 0,"), std::string::npos) << report;
   // Timing over a pty differs from the virtual wire's, so the planner may
   // join moves differently; the ink must agree within a pixel.
-  Image a = DecodePng(Slurp(dir.File("pty.png")), "pty.png");
-  Image b = DecodePng(Slurp(dir.File("local.png")), "local.png");
+  Image a = DecodePng(ReadFile(dir.File("pty.png")), "pty.png");
+  Image b = DecodePng(ReadFile(dir.File("local.png")), "local.png");
   ASSERT_EQ(a.width, b.width);
   ASSERT_EQ(a.height, b.height);
   ASSERT_EQ(a.channels, 1);
