@@ -30,8 +30,8 @@ std::string TraceSvg(const Simulator& sim, const SimConfig& c) {
   for (const TracePolyline& p : sim.Trace()) {
     svg += "<polyline points=\"";
     for (size_t i = 0; i < p.x.size(); ++i) {
-      double ax = c.originRight ? c.canvasWidthMm - std::fabs(p.x[i]) : std::fabs(p.x[i]);
-      double ay = c.originTop ? std::fabs(p.y[i]) : c.canvasHeightMm - std::fabs(p.y[i]);
+      double ax, ay;
+      MachineToAreaMm(c, p.x[i], p.y[i], ax, ay);
       std::snprintf(buf, sizeof buf, "%s%.3f,%.3f", i ? " " : "", ax, ay);
       svg += buf;
     }

@@ -15,6 +15,11 @@ constexpr double kBitsPerByte = 10;  // start, 8 data, stop
 
 }  // namespace
 
+void MachineToAreaMm(const SimConfig& c, double mx, double my, double& ax, double& ay) {
+  ax = c.originRight ? c.canvasWidthMm - std::fabs(mx) : std::fabs(mx);
+  ay = c.originTop ? std::fabs(my) : c.canvasHeightMm - std::fabs(my);
+}
+
 fw::Settings FirmwareSettings(const SimConfig& c) {
   fw::Settings s;
   for (int i = 0; i < 3; ++i) {
@@ -131,16 +136,11 @@ struct Simulator::Impl final : public fw::Hal {
     p.t.push_back(t);
   }
 
-  void ToArea(double mx, double my, double& ax, double& ay) const {
-    ax = config.originRight ? config.canvasWidthMm - std::fabs(mx) : std::fabs(mx);
-    ay = config.originTop ? std::fabs(my) : config.canvasHeightMm - std::fabs(my);
-  }
-
   // Pixels whose centres lie within half the pen's width of the segment.
   void Ink(const double a[3], const double b[3]) {
     double ax, ay, bx, by;
-    ToArea(a[0], a[1], ax, ay);
-    ToArea(b[0], b[1], bx, by);
+    MachineToAreaMm(config, a[0], a[1], ax, ay);
+    MachineToAreaMm(config, b[0], b[1], bx, by);
     double r = config.penWidthMm / 2, ppm = config.canvasPxPerMm;
     int x0 = std::max(0, static_cast<int>(std::floor((std::min(ax, bx) - r) * ppm)));
     int x1 = std::min(canvasW - 1, static_cast<int>(std::ceil((std::max(ax, bx) + r) * ppm)));

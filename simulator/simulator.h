@@ -68,6 +68,9 @@ struct SimReport {
   int64_t alarms = 0;
 };
 
+// Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
+void MachineToAreaMm(const SimConfig& config, double mx, double my, double& ax, double& ay);
+
 // The firmware's settings for this virtual machine (what it boots with).
 fw::Settings FirmwareSettings(const SimConfig& config);
 
