@@ -94,6 +94,25 @@ class PointGrid {
       }
     }
   }
+  // The `k` nearest points to p that `keep` accepts, as (distance, index),
+  // nearest first (ties by index): rings of cells until the next ring cannot
+  // hold a nearer one than the k-th found.
+  template <class Keep>
+  void Nearest(glm::dvec2 p, size_t k, Keep&& keep,
+               std::vector<std::pair<double, uint32_t>>& out) const {
+    out.clear();
+    for (int ring = 0; ring <= MaxRing(); ++ring) {
+      if (out.size() >= k) {
+        std::nth_element(out.begin(), out.begin() + static_cast<long>(k - 1), out.end());
+        if (out[k - 1].first <= RingReach(ring)) break;
+      }
+      VisitRing(p, ring, [&](uint32_t i) {
+        if (keep(i)) out.emplace_back(glm::distance(p, pts_[i]), i);
+      });
+    }
+    std::sort(out.begin(), out.end());
+    if (out.size() > k) out.resize(k);
+  }
   int MaxRing() const { return std::max(nx_, ny_); }
   double cell() const { return cell_; }
   // Distance from p to the nearest point a ring of cells away can hold.
@@ -136,40 +155,22 @@ PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelMod
   std::vector<uint8_t> used(n, 0);
   glm::dvec2 at = home;
   constexpr int kJoinCandidates = 10;
-  struct Cand {
-    double d;
-    uint32_t end;
-  };
-  std::vector<Cand> near;
+  std::vector<std::pair<double, uint32_t>> near;
   bool penDown = false;  // whether a path has been drawn that a join could extend
   for (size_t step = 0; step < n; ++step) {
-    // The nearest free ends: rings of cells until the next ring cannot hold a
-    // closer end than the kJoinCandidates-th found (or the nearest, without joins).
-    near.clear();
+    // The nearest free ends (several when a join may be possible).
     const size_t want = coverage && penDown ? kJoinCandidates : 1;
-    for (int ring = 0; ring <= grid.MaxRing(); ++ring) {
-      if (near.size() >= want) {
-        std::nth_element(near.begin(), near.begin() + static_cast<long>(want - 1), near.end(),
-                         [](const Cand& a, const Cand& b) { return a.d < b.d; });
-        if (near[want - 1].d <= grid.RingReach(ring)) break;
-      }
-      grid.VisitRing(at, ring, [&](uint32_t e) {
-        if (!used[e / 2]) near.push_back({glm::distance(at, ends[e]), e});
-      });
-    }
-    std::sort(near.begin(), near.end(), [](const Cand& a, const Cand& b) {
-      return a.d < b.d || (a.d == b.d && a.end < b.end);
-    });
-    if (near.size() > want) near.resize(want);
-    uint32_t pick = near.front().end;
+    grid.Nearest(
+        at, want, [&](uint32_t e) { return !used[e / 2]; }, near);
+    uint32_t pick = near.front().second;
     bool join = false;
     if (coverage && penDown) {
-      double best = model.liftSeconds + model.TravelSeconds(near.front().d);
-      for (const Cand& c : near) {
-        if (c.d > maxJoinMm) break;
-        const double cost = c.d / model.drawMmS;
-        if (cost < best && coverage->Covers(at, ends[c.end])) {
-          pick = c.end, join = true;
+      double best = model.liftSeconds + model.TravelSeconds(near.front().first);
+      for (const auto& [d, e] : near) {
+        if (d > maxJoinMm) break;
+        const double cost = d / model.drawMmS;
+        if (cost < best && coverage->Covers(at, ends[e])) {
+          pick = e, join = true;
           break;
         }
       }
@@ -276,19 +277,9 @@ bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds,
     const PointGrid grid(nodes, CellFor(nodes));
     std::vector<std::pair<double, uint32_t>> found;
     for (uint32_t a = 0; a < 2 * n; ++a) {
-      found.clear();
-      for (int ring = 0; ring <= grid.MaxRing(); ++ring) {
-        if (found.size() >= kNeighbours) {
-          std::nth_element(found.begin(), found.begin() + (kNeighbours - 1), found.end());
-          if (found[kNeighbours - 1].first <= grid.RingReach(ring)) break;
-        }
-        grid.VisitRing(nodes[a], ring, [&](uint32_t b) {
-          if (b / 2 != a / 2) found.emplace_back(glm::distance(nodes[a], nodes[b]), b);
-        });
-      }
-      std::sort(found.begin(), found.end());
-      for (size_t k = 0; k < found.size() && k < kNeighbours; ++k)
-        nbr[a * kNeighbours + k] = found[k].second;
+      grid.Nearest(
+          nodes[a], kNeighbours, [&](uint32_t b) { return b / 2 != a / 2; }, found);
+      for (size_t k = 0; k < found.size(); ++k) nbr[a * kNeighbours + k] = found[k].second;
     }
   }
   Tour tour(plan);
