@@ -12,7 +12,11 @@ cd "$(dirname "$0")"
 packages=(build-essential cmake ninja-build pkg-config
           libgdal-dev libcgal-dev libgmp-dev libmpfr-dev libglm-dev
           libtomlplusplus-dev libpng-dev libgtest-dev
-          libserialport-dev libusb-1.0-0-dev)
+          libserialport-dev libusb-1.0-0-dev
+          libpugixml-dev nlohmann-json3-dev libcli11-dev
+          libglfw3-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libglx-mesa0 libgl1-mesa-dri libimgui-dev
+          xvfb xauth
+          clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
