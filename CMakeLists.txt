@@ -41,6 +41,7 @@ set(PENRELIEF_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 add_subdirectory(core)
 add_subdirectory(render)
+add_subdirectory(gl)
 add_subdirectory(firmware_host)
 add_subdirectory(simulator)
 add_subdirectory(toolpath)
