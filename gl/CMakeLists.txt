@@ -2,10 +2,10 @@
 # context interface (EGL surfaceless headless, GLFW windows), programs from
 # embedded shaders, offscreen framebuffers, timer queries, Dear ImGui.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
-pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET glfw3)
-pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET GLOBAL epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET GLOBAL egl)
+pkg_check_modules(GLFW REQUIRED IMPORTED_TARGET GLOBAL glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET GLOBAL imgui)
 include(embed.cmake)
 
 # Debian ships libimgui.a but its GLFW and OpenGL 3 back ends only as example sources.

@@ -3,6 +3,7 @@ add_library(penrelief_render STATIC
   camera.cc
   delaunay.cc
   dem.cc
+  mask_compare.cc
   mesh_metrics.cc
   pipeline.cc
   stroke_io.cc

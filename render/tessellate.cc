@@ -37,10 +37,7 @@ constexpr double kBend = 1e-5;
 // The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
 constexpr double kErrorSafety = 0.5;
 
-struct PatchPlan {
-  int nu = 0;  // subdivisions along u; 0 when the patch is culled
-  int nv = 0;
-};
+using PatchPlan = PatchSubdivision;
 
 struct Budget {
   double cellAreaPx;  // target screen area of one sub-cell (two facets)
@@ -403,14 +400,13 @@ class MeshBuilder {
 
 }  // namespace
 
-SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
-                       const TessellationParams& params, TessellationStats* statsOut) {
-  Timer timer;
-  TessellationStats stats;
-  SurfaceMesh mesh;
-  mesh.originXY = camera.originXY();
+TessellationPlan PlanTessellation(const BSplineSurface& surface, const Camera& camera,
+                                  const TessellationParams& params, TessellationStats* stats) {
   const int PU = surface.patchesU(), PV = surface.patchesV();
-  stats.patches = PU * PV;
+  TessellationPlan out;
+  out.patchesU = PU;
+  out.patchesV = PV;
+  if (stats) stats->patches = PU * PV;
 
   Budget budget;
   budget.cellAreaPx = 2.0 / params.facetsPerPixel;
@@ -429,14 +425,18 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     for (int pu = 0; pu < PU; ++pu)
       measures[static_cast<size_t>(pv) * PU + pu] =
           MeasurePatch(surface, camera, planes, pu, pv, occ);
-  if (occ) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, occluder);
+  if (occ) {
+    int occluded = MarkOccluded(measures, PU, surface, camera, occluder);
+    if (stats) stats->patchesOccluded = occluded;
+  }
   occluder = SurfaceMesh();
-  std::vector<PatchPlan> plans(measures.size());
+  std::vector<PatchPlan>& plans = out.patches;
+  plans.resize(measures.size());
   for (size_t k = 0; k < measures.size(); ++k) {
     bool capped = false;
     plans[k] = PlanFromMeasure(measures[k], budget, &capped);
-    if (plans[k].nu == 0) ++stats.patchesCulled;
-    if (capped) ++stats.patchesCapped;
+    if (stats && plans[k].nu == 0) ++stats->patchesCulled;
+    if (stats && capped) ++stats->patchesCapped;
   }
   measures.clear();
   measures.shrink_to_fit();
@@ -446,17 +446,31 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   };
 
   // 2. Shared edges take the finer neighbour's count, so both sides agree.
-  // u-edge (a, b) runs from node (a, b) to (a + 1, b); v-edge (a, b) from (a, b) to (a, b + 1).
-  auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
-  auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
-  std::vector<int> uEdgeCount(static_cast<size_t>(PU) * (PV + 1), 0);
-  std::vector<int> vEdgeCount(static_cast<size_t>(PU + 1) * PV, 0);
+  out.uEdgeCount.assign(static_cast<size_t>(PU) * (PV + 1), 0);
+  out.vEdgeCount.assign(static_cast<size_t>(PU + 1) * PV, 0);
   for (int b = 0; b <= PV; ++b)
     for (int a = 0; a < PU; ++a)
-      uEdgeCount[uEdgeIndex(a, b)] = std::max(planAt(a, b - 1).nu, planAt(a, b).nu);
+      out.uEdgeCount[out.UEdge(a, b)] = std::max(planAt(a, b - 1).nu, planAt(a, b).nu);
   for (int b = 0; b < PV; ++b)
     for (int a = 0; a <= PU; ++a)
-      vEdgeCount[vEdgeIndex(a, b)] = std::max(planAt(a - 1, b).nv, planAt(a, b).nv);
+      out.vEdgeCount[out.VEdge(a, b)] = std::max(planAt(a - 1, b).nv, planAt(a, b).nv);
+  return out;
+}
+
+SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
+                       const TessellationParams& params, TessellationStats* statsOut) {
+  Timer timer;
+  TessellationStats stats;
+  SurfaceMesh mesh;
+  mesh.originXY = camera.originXY();
+  const int PU = surface.patchesU(), PV = surface.patchesV();
+  TessellationPlan plan0 = PlanTessellation(surface, camera, params, &stats);
+  std::vector<PatchPlan> plans = std::move(plan0.patches);
+  std::vector<int> uEdgeCount = std::move(plan0.uEdgeCount);
+  std::vector<int> vEdgeCount = std::move(plan0.vEdgeCount);
+  auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
+  auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
+  const std::array<Plane, 5> planes = camera.FrustumPlanes();
 
   // A patch with any subdivided edge needs interior points to zip against.
   for (int pv = 0; pv < PV; ++pv)

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <span>
+#include <vector>
 
 #include "render/bspline.h"
 #include "render/camera.h"
@@ -58,6 +59,30 @@ struct TessellationStats {
   double tessellationSeconds = 0.0;  // planning and sampling
   double topologySeconds = 0.0;      // connecting, culling, edge adjacency
 };
+
+// One patch's subdivisions along u and v; 0 when the patch is culled.
+struct PatchSubdivision {
+  int nu = 0;
+  int nv = 0;
+};
+
+// The planning half of Tessellate: each patch's subdivisions from its
+// projected size, facing, occlusion and screen-space curvature, and each
+// shared edge's count (the finer side's), so a GPU tessellator can follow the
+// same density and error rule. u-edge (a, b) runs from node (a, b) to
+// (a + 1, b); v-edge (a, b) from node (a, b) to (a, b + 1).
+struct TessellationPlan {
+  int patchesU = 0, patchesV = 0;
+  std::vector<PatchSubdivision> patches;  // index pv * patchesU + pu
+  std::vector<int> uEdgeCount;            // index b * patchesU + a
+  std::vector<int> vEdgeCount;            // index b * (patchesU + 1) + a
+  size_t UEdge(int a, int b) const { return static_cast<size_t>(b) * patchesU + a; }
+  size_t VEdge(int a, int b) const { return static_cast<size_t>(b) * (patchesU + 1) + a; }
+};
+// Fills the patch counts of `stats` (patches, culled, capped, occluded) when given.
+TessellationPlan PlanTessellation(const BSplineSurface& surface, const Camera& camera,
+                                  const TessellationParams& params,
+                                  TessellationStats* stats = nullptr);
 
 // Tessellates `surface` for `camera`. The mesh holds the facets that may be
 // visible (wholly-outside facets are dropped) with edge adjacency built.

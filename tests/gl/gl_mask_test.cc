@@ -1,0 +1,186 @@
+// The GPU surface mask against its CPU reference, RasterizeDepth of the
+// tessellated mesh: analytic scenes (a plane, a Gaussian hill, a hill behind a
+// hill) and Figure 13 at a small size, agreeing on at least 99.5% of covered
+// samples in the visibility test's own terms (render/mask_compare.h).
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "render/gl/surface_mask.h"
+#include "render/mask_compare.h"
+#include "render/pipeline.h"
+#include "tests/gl/gl_test_util.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+constexpr double kAgreement = 0.995;
+
+ViewParams Oblique() {
+  ViewParams v;
+  v.eastingM = 1500;
+  v.northingM = -1500;
+  v.elevationM = 1200;
+  v.azimuthDeg = 0;
+  v.altitudeDeg = -25;
+  v.fovDeg = 60;
+  v.widthPx = 320;
+  v.heightPx = 200;
+  return v;
+}
+
+struct Pair {
+  DepthRaster cpu, gpu;
+  MaskAgreement agreement;
+};
+
+Pair Masks(const BSplineSurface& s, const Camera& cam, const TessellationParams& tp, int ss) {
+  Pair p;
+  p.cpu = RasterizeDepth(Tessellate(s, cam, tp), cam, ss);
+  p.gpu = RasterizeDepthGl(s, cam, tp, ss);
+  p.agreement = CompareMasks(p.cpu, p.gpu, MaskParams{}.depthTolerance);
+  return p;
+}
+
+void ExpectAgree(const Pair& p, double minCoveredShare) {
+  const MaskAgreement& a = p.agreement;
+  EXPECT_GE(a.Share(), kAgreement) << "covered " << a.covered << ", agreeing " << a.agreeing
+                                   << ", only CPU " << a.onlyA << ", only GPU " << a.onlyB;
+  EXPECT_GE(static_cast<double>(a.covered) / p.cpu.invDepth.size(), minCoveredShare);
+}
+
+TEST(GlMask, PlaneAgreesWithTheCpuMask) {
+  PENRELIEF_REQUIRE_GL();
+  BSplineSurface s =
+      test::SurfaceOf(60, 60, 50.0, [](double x, double y) { return 100.0 + 0.05 * x + 0.02 * y; });
+  Camera cam(Oblique(), {0, 0});
+  Pair p = Masks(s, cam, {}, 2);
+  ExpectAgree(p, 0.3);
+  // On a plane the two depths agree far closer than the tolerance.
+  double worst = 0;
+  for (size_t i = 0; i < p.cpu.invDepth.size(); ++i)
+    if (p.cpu.invDepth[i] > 0 && p.gpu.invDepth[i] > 0)
+      worst = std::max(worst, std::abs(p.cpu.invDepth[i] / p.gpu.invDepth[i] - 1.0));
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST(GlMask, GaussianHillAgreesWithTheCpuMask) {
+  PENRELIEF_REQUIRE_GL();
+  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
+    double dx = x - 1500, dy = y - 1500;
+    return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
+  });
+  ViewParams v = Oblique();
+  v.altitudeDeg = -15;
+  v.elevationM = 900;
+  Camera cam(v, {0, 0});
+  ExpectAgree(Masks(s, cam, {}, 2), 0.3);
+}
+
+TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
+  PENRELIEF_REQUIRE_GL();
+  // A low hill in front of a high one, on the view axis: the near one hides the far one's foot.
+  BSplineSurface s = test::SurfaceOf(80, 80, 50.0, [](double x, double y) {
+    auto hill = [&](double cx, double cy, double h, double r) {
+      double dx = x - cx, dy = y - cy;
+      return h * std::exp(-(dx * dx + dy * dy) / (2 * r * r));
+    };
+    return hill(2000, 1200, 500, 300) + hill(2000, 2800, 900, 450);
+  });
+  ViewParams v = Oblique();
+  v.eastingM = 2000;
+  v.northingM = -600;
+  v.elevationM = 700;
+  v.altitudeDeg = -8;
+  v.fovDeg = 50;
+  Camera cam(v, {0, 0});
+  Pair p = Masks(s, cam, {}, 2);
+  ExpectAgree(p, 0.2);
+  // The near hill's outline hides the far hill: depth jumps by a fifth between vertical neighbours.
+  size_t jumps = 0;
+  for (int y = 1; y < p.cpu.height; ++y)
+    for (int x = 0; x < p.cpu.width; ++x) {
+      float above = p.cpu.invDepth[p.cpu.Index(x, y - 1)], here = p.cpu.invDepth[p.cpu.Index(x, y)];
+      if (above > 0 && here > 1.2f * above) ++jumps;
+    }
+  EXPECT_GT(jumps, 100u);
+}
+
+TEST(GlMask, Fig13SmallAgreesWithTheCpuMask) {
+  PENRELIEF_REQUIRE_GL();
+  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
+  scene.view.widthPx = 320;
+  scene.view.heightPx = 200;
+  MeshJob job = BuildMeshJob(scene);
+  ASSERT_TRUE(job.terrain.surface);
+  DepthRaster cpu = RasterizeDepth(job.mesh, job.camera, scene.mask.supersample);
+  DepthRaster gpu = RasterizeDepthGl(*job.terrain.surface, job.camera, scene.tessellation,
+                                     scene.mask.supersample);
+  Pair p{std::move(cpu), std::move(gpu), {}};
+  p.agreement = CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
+  ExpectAgree(p, 0.5);
+}
+
+TEST(GlMask, AShiftedViewDisagrees) {
+  PENRELIEF_REQUIRE_GL();
+  // The measure can fail: the same hill seen from 20 m further east is another mask.
+  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
+    double dx = x - 1500, dy = y - 1500;
+    return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
+  });
+  ViewParams v = Oblique();
+  Camera cam(v, {0, 0});
+  v.eastingM += 20;
+  Camera moved(v, {0, 0});
+  DepthRaster cpu = RasterizeDepth(Tessellate(s, cam, {}), cam, 2);
+  DepthRaster gpu = RasterizeDepthGl(s, moved, {}, 2);
+  EXPECT_LT(CompareMasks(cpu, gpu, MaskParams{}.depthTolerance).Share(), 0.9);
+}
+
+TEST(GlPatches, NeighboursShareEdgeLevelsWithinTheGlLimit) {
+  // Pure CPU: the GL patches of a plan meet edge to edge with equal levels.
+  BSplineSurface s = test::SurfaceOf(40, 40, 50.0, [](double x, double y) {
+    return 200.0 + 80.0 * std::sin(x / 200.0) * std::cos(y / 170.0);
+  });
+  ViewParams v = Oblique();
+  v.elevationM = 400;
+  Camera cam(v, {0, 0});
+  TessellationParams tp;
+  tp.facetsPerPixel = 4.0;
+  TessellationPlan plan = PlanTessellation(s, cam, tp);
+  const int maxLevel = 8;
+  std::vector<GlPatch> patches = GlPatchesFromPlan(plan, maxLevel);
+  ASSERT_FALSE(patches.empty());
+  // Each patch's edge, keyed by its parameter-space segment, must have one level.
+  std::map<std::tuple<long, long, long, long>, float> edges;
+  size_t shared = 0, split = 0;
+  auto key = [](double a0, double b0, double a1, double b1) {
+    auto q = [](double t) { return std::lround(t * 1e6); };
+    return std::make_tuple(q(a0), q(b0), q(a1), q(b1));
+  };
+  for (const GlPatch& g : patches) {
+    for (int k = 0; k < 4; ++k) EXPECT_LE(g.outer[k], maxLevel);
+    EXPECT_LE(g.inner.x, maxLevel);
+    EXPECT_LE(g.inner.y, maxLevel);
+    if (g.rect.y - g.rect.x < 1.0f) ++split;
+    double u0 = g.patch.x + g.rect.x, u1 = g.patch.x + g.rect.y;
+    double v0 = g.patch.y + g.rect.z, v1 = g.patch.y + g.rect.w;
+    const std::tuple<long, long, long, long> keys[4] = {key(u0, v0, u0, v1), key(u0, v0, u1, v0),
+                                                        key(u1, v0, u1, v1), key(u0, v1, u1, v1)};
+    for (int k = 0; k < 4; ++k) {
+      auto [it, inserted] = edges.emplace(keys[k], g.outer[k]);
+      if (!inserted) {
+        ++shared;
+        EXPECT_EQ(it->second, g.outer[k]);
+      }
+    }
+  }
+  EXPECT_GT(shared, patches.size());
+  EXPECT_GT(split, 0u);  // the limit forced splits, so the splitting was exercised
+}
+
+}  // namespace
+}  // namespace penrelief
