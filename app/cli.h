@@ -48,6 +48,7 @@ struct RenderOutputs {
   std::optional<std::string> gcode;    // the toolpath for `machine`
   std::optional<std::string> machine;  // a machine profile (default: DefaultMachinePath())
   std::optional<std::string> planSvg;  // the toolpath as SVG
+  std::string backend = "cpu";         // "cpu" or "gl" (the mask and the PNG on the GPU)
 };
 // Renders a scene file to its outputs (used by render and demo).
 int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);

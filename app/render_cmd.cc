@@ -12,6 +12,8 @@
 #include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
+#include "gl/context.h"
+#include "render/gl/pipeline_gl.h"
 #include "render/pipeline.h"
 #include "render/stroke_io.h"
 
@@ -51,8 +53,21 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   std::optional<MachineProfile> machine;
   if (outs.gcode) machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
 
+  const bool gl = outs.backend == "gl";
+  if (!gl && outs.backend != "cpu")
+    ThrowUsage("render: --backend must be cpu or gl, not '" + outs.backend + "'");
   Scene scene = LoadScene(scenePath);
-  DrawingJob job = BuildDrawingJob(scene);
+  // The GL context comes first: without one, nothing is computed or written.
+  std::unique_ptr<gl::Context> context;
+  if (gl) context = gl::CreateHeadless();
+  std::optional<GlDrawing> glDrawing;
+  DrawingJob job = [&] {
+    if (!gl) return BuildDrawingJob(scene);
+    MeshJob mesh = BuildMeshJob(scene);
+    glDrawing = DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask,
+                              outs.png.has_value());
+    return AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
+  }();
   PrintWarnings(job.warnings);
   const Camera& camera = job.mesh.camera;
 
@@ -66,7 +81,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   double svgSeconds = timer.Lap();
   std::string png;
   if (outs.png) {
-    png = EncodePng(RasterizePreview(job.drawing.visible, camera));
+    png = EncodePng(glDrawing ? *glDrawing->ink : RasterizePreview(job.drawing.visible, camera));
   }
   double pngSeconds = timer.Lap();
   std::string strokes;
@@ -86,6 +101,22 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     JsonWriter w;
     w.BeginObject();
     w.Key("scene").String(scene.path);
+    w.Key("backend").String(outs.backend);
+    if (glDrawing) {
+      w.Key("gl_renderer").String(context->Renderer());
+      const GlStageTimes& t = glDrawing->gl;
+      w.Key("gl").BeginObject();
+      w.Key("patches").Int(static_cast<int64_t>(t.glPatches));
+      w.Key("segments").Int(static_cast<int64_t>(t.segments));
+      w.Key("plan_s").Number(t.plan, 4);
+      w.Key("mask_gpu_s").Number(t.maskGpu, 4);
+      w.Key("mask_read_s").Number(t.maskRead, 4);
+      if (outs.png) {
+        w.Key("strokes_gpu_s").Number(t.strokesGpu, 4);
+        w.Key("ink_read_s").Number(t.inkRead, 4);
+      }
+      w.EndObject();
+    }
     WriteTerrainReport(w, job.mesh);
     w.Key("timings_s").BeginObject();
     WriteStageTimes(w, job.mesh.times);
@@ -133,14 +164,15 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
 }
 
 int RunRender(const std::vector<std::string>& argv) {
-  CommandSpec spec{"render",
-                   "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
-                   "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
-                   "[--plan plan.svg]]",
-                   1,
-                   {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan"},
-                   {},
-                   {{"--output", "-o"}}};
+  CommandSpec spec{
+      "render",
+      "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
+      "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
+      "[--plan plan.svg]] [--backend cpu|gl]",
+      1,
+      {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan", "--backend"},
+      {},
+      {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
@@ -148,7 +180,8 @@ int RunRender(const std::vector<std::string>& argv) {
     ThrowUsage("render: --machine needs --gcode; usage: " + spec.usage);
   return RenderScene(args.positional[0],
                      {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats"),
-                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan")});
+                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan"),
+                      args.Value("--backend").value_or("cpu")});
 }
 
 int RunDemo(const std::vector<std::string>& argv) {

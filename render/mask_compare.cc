@@ -51,4 +51,14 @@ MaskAgreement CompareMasks(const DepthRaster& a, const DepthRaster& b, double de
   return m;
 }
 
+double InkIoU(const Image& a, const Image& b, uint8_t threshold) {
+  size_t both = 0, either = 0;
+  for (size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i) {
+    const bool ia = a.pixels[i] < threshold, ib = b.pixels[i] < threshold;
+    both += ia && ib;
+    either += ia || ib;
+  }
+  return either ? static_cast<double>(both) / either : 1.0;
+}
+
 }  // namespace penrelief

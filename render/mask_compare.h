@@ -7,6 +7,7 @@
 
 #include <cstddef>
 
+#include "core/png_io.h"
 #include "render/raster.h"
 
 namespace penrelief {
@@ -21,5 +22,9 @@ struct MaskAgreement {
 
 // Precondition: a and b have the same size.
 MaskAgreement CompareMasks(const DepthRaster& a, const DepthRaster& b, double depthTolerance);
+
+// Intersection over union of the inked pixels (darker than `threshold`) of
+// two grey images of one size; 1 when neither has ink.
+double InkIoU(const Image& a, const Image& b, uint8_t threshold = 128);
 
 }  // namespace penrelief

@@ -31,16 +31,24 @@ MeshJob BuildMeshJob(const Scene& scene) {
 
 StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
                           const MaskParams& maskParams) {
+  if (mesh.Empty()) return DrawStrokes(mesh, camera, style, VisibilityMask({}, camera, 0.0));
+  Timer timer;
+  VisibilityMask mask(RasterizeDepth(mesh, camera, maskParams.supersample), camera,
+                      maskParams.depthTolerance);
+  double maskSeconds = timer.Lap();
+  StrokeDrawing d = DrawStrokes(mesh, camera, style, mask);
+  d.times.mask = maskSeconds;
+  return d;
+}
+
+StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                          const VisibilityMask& mask) {
   StrokeDrawing d;
   d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
   d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
   if (mesh.Empty()) return d;
 
   Timer timer;
-  VisibilityMask mask(RasterizeDepth(mesh, camera, maskParams.supersample), camera,
-                      maskParams.depthTolerance);
-  d.times.mask = timer.Lap();
-
   BigVector<glm::vec3> normals = FacetNormals(mesh);
   {
     VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
@@ -55,13 +63,17 @@ StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const S
   return d;
 }
 
-DrawingJob BuildDrawingJob(const Scene& scene) {
-  MeshJob mesh = BuildMeshJob(scene);
-  StrokeDrawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+DrawingJob AssembleDrawingJob(const Scene& scene, MeshJob mesh, StrokeDrawing drawing) {
   std::vector<std::string> warnings = mesh.warnings;
   if (scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
+}
+
+DrawingJob BuildDrawingJob(const Scene& scene) {
+  MeshJob mesh = BuildMeshJob(scene);
+  StrokeDrawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+  return AssembleDrawingJob(scene, std::move(mesh), std::move(drawing));
 }
 
 }  // namespace penrelief

@@ -65,6 +65,13 @@ struct DrawingJob {
   std::vector<std::string> warnings;
 };
 
+// The same against a mask made elsewhere (say on the GPU); times.mask is left 0.
+StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const StyleParams& style,
+                          const VisibilityMask& mask);
+
+// A drawing job from its parts, with the warnings the scene's style calls for.
+DrawingJob AssembleDrawingJob(const Scene& scene, MeshJob mesh, StrokeDrawing drawing);
+
 // BuildMeshJob then DrawStrokes.
 DrawingJob BuildDrawingJob(const Scene& scene);
 

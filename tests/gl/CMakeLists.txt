@@ -12,6 +12,7 @@ add_executable(penrelief_gl_window_tests gl_window_test.cc)
 target_link_libraries(penrelief_gl_window_tests PRIVATE penrelief::gl GTest::gtest_main penrelief_warnings penrelief_sanitizers)
 add_test(NAME gl_window COMMAND ${PENRELIEF_XVFB_RUN} -a $<TARGET_FILE:penrelief_gl_window_tests>)
 
-add_executable(penrelief_gl_render_tests gl_mask_test.cc)
+add_executable(penrelief_gl_render_tests gl_mask_test.cc gl_render_test.cc)
+add_dependencies(penrelief_gl_render_tests penrelief)
 target_link_libraries(penrelief_gl_render_tests PRIVATE penrelief_gl_test_util penrelief::render_gl penrelief_test_util GTest::gtest_main)
 gtest_discover_tests(penrelief_gl_render_tests DISCOVERY_MODE PRE_TEST)

@@ -1,0 +1,55 @@
+#include "render/gl/pipeline_gl.h"
+
+#include "core/timer.h"
+#include "render/gl/strokes_gl.h"
+#include "render/gl/surface_mask.h"
+#include "render/stroke_io.h"
+
+namespace penrelief {
+
+GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellation,
+                        const StyleParams& style, const MaskParams& maskParams, bool withInk) {
+  GlDrawing out;
+  const Camera& camera = job.camera;
+  if (job.mesh.Empty() || !job.terrain.surface) {
+    out.drawing = DrawStrokes(job.mesh, camera, style, maskParams);
+    if (withInk) out.ink = RasterizePreview(out.drawing.visible, camera);
+    return out;
+  }
+  Timer timer;
+  GlSurface surface(*job.terrain.surface);
+  std::vector<GlPatch> patches = GlPatchesFromPlan(
+      PlanTessellation(*job.terrain.surface, camera, tessellation), surface.maxLevel());
+  out.gl.plan = timer.Lap();
+  const int ss = maskParams.supersample;
+  gl::Framebuffer maskFb(camera.width() * ss, camera.height() * ss,
+                         {.samples = 0, .depth = true, .color = false});
+  GlMaskStats maskStats;
+  surface.DrawDepth(patches, camera, maskFb, &maskStats);
+  out.gl.maskGpu = maskStats.gpuSeconds;
+  out.gl.glPatches = maskStats.glPatches;
+  timer.Lap();
+  VisibilityMask mask(ReadDepthRaster(maskFb, camera, ss), camera, maskParams.depthTolerance);
+  out.gl.maskRead = timer.Lap();
+  out.drawing = DrawStrokes(job.mesh, camera, style, mask);
+  out.drawing.times.mask = out.gl.plan + out.gl.maskGpu + out.gl.maskRead;
+  if (withInk) {
+    PreviewSize size = PreviewSizeFor(camera);
+    InkView view{size.width, size.height, size.pxPerMm, {0.0, 0.0}};
+    GlStrokes strokes;
+    strokes.Upload(GlSegmentsOf(out.drawing.candidates, camera, view));
+    gl::Framebuffer inkFb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+    inkFb.Bind();
+    GlStrokeStats stats;
+    strokes.Draw(view, maskFb.depthTexture(), ss, maskParams.depthTolerance, camera.nearM(), true,
+                 &stats);
+    out.gl.strokesGpu = stats.gpuSeconds;
+    out.gl.segments = stats.segments;
+    timer.Lap();
+    out.ink = InkImageFromCoverage(inkFb);
+    out.gl.inkRead = timer.Lap();
+  }
+  return out;
+}
+
+}  // namespace penrelief

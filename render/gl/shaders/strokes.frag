@@ -1,0 +1,47 @@
+#version 450 core
+// Ink coverage of a width-graded segment, as RasterizeInk computes it
+// (clamp(radius + 0.5 - distance, 0, 1), combined by maximum), where the
+// nearest point of its centre line passes ClipToVisible's test: some mask
+// sample in the 3 x 3 neighbourhood holds a surface no nearer than the point
+// (within the relative depth slack), and the point lies inside the image.
+layout(binding = 0) uniform sampler2D mask;  // near / depth per sample, 0 for sky
+uniform float supersample;
+uniform float keep;                          // 1 - depth tolerance
+uniform float nearM;
+uniform bool depthTest;
+in vec2 q;
+flat in vec4 ends;
+flat in vec4 image;
+flat in vec3 depth;
+out vec4 color;
+
+bool Visible(vec2 px, float invDepth) {
+  vec2 s = px * supersample;
+  ivec2 size = textureSize(mask, 0);
+  if (!(s.x >= 0.0 && s.y >= 0.0 && s.x < float(size.x) && s.y < float(size.y))) return false;
+  // Mask rows run bottom to top in GL; sample row r (y down) is texel row size.y - 1 - r.
+  ivec2 c = ivec2(int(s.x), size.y - 1 - int(s.y));
+  float farthest = 1e30;
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      ivec2 t = c + ivec2(dx, dy);
+      if (t.x < 0 || t.y < 0 || t.x >= size.x || t.y >= size.y) continue;
+      farthest = min(farthest, texelFetch(mask, t, 0).r);
+    }
+  return invDepth * nearM >= farthest * keep;
+}
+
+void main() {
+  vec2 a = ends.xy, b = ends.zw;
+  vec2 ab = b - a;
+  float len2 = dot(ab, ab);
+  float t = len2 > 0.0 ? clamp(dot(q - a, ab) / len2, 0.0, 1.0) : 0.0;
+  float c = clamp(depth.z + 0.5 - length(q - a - ab * t), 0.0, 1.0);
+  if (c <= 0.0) discard;
+  if (depthTest) {
+    // 1/depth is affine along the segment on screen, like its image position.
+    vec2 px = mix(image.xy, image.zw, t);
+    if (!Visible(px, mix(depth.x, depth.y, t))) discard;
+  }
+  color = vec4(c, 0.0, 0.0, 1.0);
+}

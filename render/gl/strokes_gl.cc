@@ -1,0 +1,107 @@
+#include "render/gl/strokes_gl.h"
+
+#include "RenderGlShader.h"
+#include "gl/gpu_timer.h"
+
+namespace penrelief {
+
+std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& camera,
+                                    const InkView& view) {
+  std::vector<GlSegment> out;
+  out.reserve(strokes.world.size());
+  const double pxPerPt = kMmPerPt * view.pxPerMm;
+  auto toOutput = [&](glm::dvec2 px) {
+    return view.offsetPx + camera.PageFromScreen(px) * view.pxPerMm;
+  };
+  for (const StrokeSet::Stroke& s : strokes.strokes) {
+    ScreenPoint pb = camera.Project(strokes.world[s.first]);
+    for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
+      const ScreenPoint pa = pb;
+      pb = camera.Project(strokes.world[i + 1]);
+      if (!(pa.depth > camera.nearM() && pb.depth > camera.nearM())) continue;
+      const glm::dvec2 oa = toOutput(pa.px), ob = toOutput(pb.px);
+      GlSegment g;
+      g.ends = glm::vec4(oa.x, oa.y, ob.x, ob.y);
+      g.image = glm::vec4(pa.px.x, pa.px.y, pb.px.x, pb.px.y);
+      g.depth = glm::vec3(1.0 / pa.depth, 1.0 / pb.depth, 0.5 * strokes.widthPt[i] * pxPerPt);
+      out.push_back(g);
+    }
+  }
+  return out;
+}
+
+GlStrokes::GlStrokes()
+    : program_("strokes", {{GL_VERTEX_SHADER, gl::RenderGlShader("strokes.vert")},
+                           {GL_FRAGMENT_SHADER, gl::RenderGlShader("strokes.frag")}}) {
+  glCreateVertexArrays(1, &vao_);
+  glCreateBuffers(1, &vbo_);
+  glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GlSegment));
+  glVertexArrayBindingDivisor(vao_, 0, 1);
+  const GLint sizes[3] = {4, 4, 3};
+  const GLuint offsets[3] = {offsetof(GlSegment, ends), offsetof(GlSegment, image),
+                             offsetof(GlSegment, depth)};
+  for (GLuint k = 0; k < 3; ++k) {
+    glEnableVertexArrayAttrib(vao_, k);
+    glVertexArrayAttribFormat(vao_, k, sizes[k], GL_FLOAT, GL_FALSE, offsets[k]);
+    glVertexArrayAttribBinding(vao_, k, 0);
+  }
+}
+
+GlStrokes::~GlStrokes() {
+  glDeleteBuffers(1, &vbo_);
+  glDeleteVertexArrays(1, &vao_);
+}
+
+void GlStrokes::Upload(const std::vector<GlSegment>& segments) {
+  const size_t bytes = segments.size() * sizeof(GlSegment);
+  if (bytes > capacity_) {
+    glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), segments.data(), GL_DYNAMIC_DRAW);
+    capacity_ = bytes;
+  } else if (bytes > 0) {
+    glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), segments.data());
+  }
+  count_ = segments.size();
+}
+
+void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
+                     double nearM, bool clear, GlStrokeStats* stats) const {
+  gl::GpuTimer timer;
+  timer.Begin();
+  glViewport(0, 0, view.width, view.height);
+  if (clear) {
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+  }
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_MAX);
+  program_.Use();
+  glUniform2f(program_.Uniform("outputSize"), static_cast<float>(view.width),
+              static_cast<float>(view.height));
+  glUniform1f(program_.Uniform("supersample"), static_cast<float>(supersample));
+  glUniform1f(program_.Uniform("keep"), static_cast<float>(1.0 - depthTolerance));
+  glUniform1f(program_.Uniform("nearM"), static_cast<float>(nearM));
+  glUniform1i(program_.Uniform("depthTest"), maskDepth != 0);
+  if (maskDepth) glBindTextureUnit(0, maskDepth);
+  glBindVertexArray(vao_);
+  if (count_) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(count_));
+  glBindVertexArray(0);
+  glBlendEquation(GL_FUNC_ADD);
+  glDisable(GL_BLEND);
+  timer.End();
+  if (stats) {
+    stats->segments = count_;
+    stats->gpuSeconds = timer.Seconds();
+  }
+}
+
+Image InkImageFromCoverage(const gl::Framebuffer& fb) {
+  std::vector<uint8_t> rgba = fb.ReadPixelsRgba(0, 0, fb.width(), fb.height());
+  Image img(fb.width(), fb.height(), 1, 255);
+  for (size_t k = 0; k < img.pixels.size(); ++k)
+    img.pixels[k] = static_cast<uint8_t>(255 - rgba[k * 4]);
+  return img;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,71 @@
+// Width-graded strokes on the GPU: each segment a screen-space quad, its ink
+// the capsule coverage RasterizeInk computes (round caps and joins,
+// anti-aliased, combined by maximum), kept where the segment's centre line
+// passes ClipToVisible's test against the mask (the 3 x 3 neighbourhood and
+// the relative depth slack). RasterizeInk of ClipToVisible's strokes is its
+// CPU reference.
+#pragma once
+
+#include <vector>
+
+#include <epoxy/gl.h>
+#include <glm/glm.hpp>
+
+#include "core/png_io.h"
+#include "gl/framebuffer.h"
+#include "gl/program.h"
+#include "render/camera.h"
+#include "render/strokes.h"
+
+namespace penrelief {
+
+// Where the strokes land: page millimetres to output pixels.
+struct InkView {
+  int width = 0, height = 0;  // output pixels
+  double pxPerMm = 1.0;
+  glm::dvec2 offsetPx{0.0};  // output pixel of the page's top left corner
+};
+
+// One segment as the GPU draws it (see strokes.vert).
+struct GlSegment {
+  glm::vec4 ends;   // output pixels
+  glm::vec4 image;  // image pixels of the camera
+  glm::vec3 depth;  // 1/depth at each end, radius in output pixels
+};
+
+// Segments of the strokes with both ends in front of the near plane, for a
+// camera and an output view (pure CPU).
+std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& camera,
+                                    const InkView& view);
+
+struct GlStrokeStats {
+  size_t segments = 0;
+  double gpuSeconds = 0.0;  // the draw, from a timer query
+};
+
+// Needs a current OpenGL 4.5 context for its whole life.
+class GlStrokes {
+ public:
+  GlStrokes();
+  ~GlStrokes();
+  GlStrokes(const GlStrokes&) = delete;
+  GlStrokes& operator=(const GlStrokes&) = delete;
+
+  void Upload(const std::vector<GlSegment>& segments);
+  // Draws the uploaded segments' ink coverage (red channel, maximum blend)
+  // into the bound framebuffer of the view's size, cleared first when `clear`.
+  // maskDepth: the mask's depth texture (near / depth, Framebuffer rows) at
+  // `supersample`; 0 draws without the depth test.
+  void Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
+            double nearM, bool clear, GlStrokeStats* stats = nullptr) const;
+
+ private:
+  gl::Program program_;
+  GLuint vao_ = 0, vbo_ = 0;
+  size_t count_ = 0, capacity_ = 0;
+};
+
+// The page as grey ink from a coverage framebuffer (red channel): 255 (1 - c).
+Image InkImageFromCoverage(const gl::Framebuffer& fb);
+
+}  // namespace penrelief

@@ -1,0 +1,119 @@
+// The GL back end of render against the CPU path: stroke quads against
+// RasterizeInk, visible length by layer with the GPU mask, the PNGs' ink IoU,
+// and the command line's --backend gl.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "render/gl/pipeline_gl.h"
+#include "render/gl/strokes_gl.h"
+#include "render/mask_compare.h"
+#include "render/stroke_io.h"
+#include "tests/gl/gl_test_util.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+Scene SmallFig13() {
+  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
+  scene.view.widthPx = 320;
+  scene.view.heightPx = 200;
+  return scene;
+}
+
+TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
+  PENRELIEF_REQUIRE_GL();
+  // Without the depth test the quads must ink exactly what the CPU inks:
+  // round caps and joins, graded widths, anti-aliased edges.
+  Scene scene = SmallFig13();
+  DrawingJob job = BuildDrawingJob(scene);
+  const Camera& cam = job.mesh.camera;
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  GlStrokes strokes;
+  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view));
+  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  fb.Bind();
+  strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true);
+  Image gpu = InkImageFromCoverage(fb);
+  Image cpu = RasterizePreview(job.drawing.visible, cam);
+  ASSERT_EQ(gpu.pixels.size(), cpu.pixels.size());
+  size_t off = 0, inked = 0;
+  for (size_t i = 0; i < cpu.pixels.size(); ++i) {
+    inked += cpu.pixels[i] < 128;
+    off += std::abs(cpu.pixels[i] - gpu.pixels[i]) > 2;
+  }
+  EXPECT_GT(inked, 1000u);
+  EXPECT_LE(off, inked / 1000) << off << " of " << inked << " inked pixels differ by more than 2";
+  EXPECT_GE(InkIoU(cpu, gpu), 0.999);
+}
+
+TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
+  PENRELIEF_REQUIRE_GL();
+  Scene scene = SmallFig13();
+  DrawingJob cpu = BuildDrawingJob(scene);
+  GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+  auto lc = PageLengthMm(cpu.drawing.visible), lg = PageLengthMm(gl.drawing.visible);
+  for (int c = 0; c < kStrokeClassCount; ++c) {
+    ASSERT_GT(lc[c], 0.0);
+    EXPECT_NEAR(lg[c] / lc[c], 1.0, 0.005) << StrokeClassName(static_cast<StrokeClass>(c));
+  }
+  EXPECT_EQ(gl.drawing.candidates.world.size(), cpu.drawing.candidates.world.size());
+  ASSERT_TRUE(gl.ink);
+  Image cpuInk = RasterizePreview(cpu.drawing.visible, cpu.mesh.camera);
+  EXPECT_GE(InkIoU(cpuInk, *gl.ink), 0.97);
+  EXPECT_GT(gl.gl.glPatches, 0u);
+  EXPECT_GT(gl.gl.segments, 0u);
+}
+
+TEST(GlRender, HiddenStrokesAreNotInked) {
+  PENRELIEF_REQUIRE_GL();
+  // Pixels that only hidden strokes would ink (inked by every candidate
+  // without a depth test, not by the CPU's visible strokes) stay blank.
+  Scene scene = SmallFig13();
+  DrawingJob cpu = BuildDrawingJob(scene);
+  GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+  const Camera& cam = cpu.mesh.camera;
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  GlStrokes strokes;
+  strokes.Upload(GlSegmentsOf(cpu.drawing.candidates, cam, view));
+  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  fb.Bind();
+  strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true);
+  Image all = InkImageFromCoverage(fb);
+  Image visible = RasterizePreview(cpu.drawing.visible, cam);
+  size_t hidden = 0, hiddenInked = 0;
+  for (size_t i = 0; i < all.pixels.size(); ++i)
+    if (all.pixels[i] < 128 && visible.pixels[i] == 255) {
+      ++hidden;
+      hiddenInked += gl.ink->pixels[i] < 128;
+    }
+  EXPECT_GT(hidden, 300u);
+  EXPECT_LT(static_cast<double>(hiddenInked), 0.1 * static_cast<double>(hidden));
+}
+
+TEST(GlRender, CommandLineBackendGl) {
+  PENRELIEF_REQUIRE_GL();
+  test::ScratchDir dir;
+  std::string scene = dir.Write("s.toml", "extends = \"" + test::SourcePath("scenes/fig13.toml") +
+                                              "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  test::RunResult r =
+      test::RunPenrelief({"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"),
+                          "--stats", dir.File("s.json"), "--backend", "gl"});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string stats = ReadFile(dir.File("s.json"));
+  EXPECT_NE(stats.find("\"backend\": \"gl\""), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"gl_renderer\""), std::string::npos);
+  EXPECT_NE(stats.find("\"mask_gpu_s\""), std::string::npos);
+  test::RunResult bad =
+      test::RunPenrelief({"render", scene, "-o", dir.File("e.svg"), "--backend", "vulkan"});
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("--backend"), std::string::npos) << bad.err;
+  EXPECT_FALSE(test::FileExists(dir.File("e.svg")));
+}
+
+}  // namespace
+}  // namespace penrelief
