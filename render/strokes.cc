@@ -163,6 +163,29 @@ BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency
   return sink;
 }
 
+uint32_t DrainageParentFacet(const MeshEdge& me, const BigVector<glm::vec3>& facetNormals) {
+  uint32_t parent = me.f[0];
+  if (me.f[1] != kNoFacet) {
+    double s0 = 1.0 - facetNormals[me.f[0]].z, s1 = 1.0 - facetNormals[me.f[1]].z;
+    if (s1 > s0 || (s1 == s0 && me.f[1] < me.f[0])) parent = me.f[1];
+  }
+  return parent;
+}
+
+DrainageEdges ListDrainageEdges(const SurfaceMesh& mesh, const VertexAdjacency& adj,
+                                const BigVector<glm::vec3>& facetNormals, double minSlope) {
+  DrainageEdges out;
+  BigVector<uint32_t> slot = SinkSlots(mesh, adj, minSlope);
+  for (size_t v = 0; v < slot.size(); ++v) {
+    if (slot[v] == kNoSink) continue;
+    out.from.push_back(mesh.positions[v]);
+    out.to.push_back(mesh.positions[adj.neighbours[slot[v]]]);
+    out.normal.push_back(
+        facetNormals[DrainageParentFacet(mesh.edges[adj.edgeIds[slot[v]]], facetNormals)]);
+  }
+  return out;
+}
+
 void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
                       const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
                       StrokeSet& out, FormLineStats* statsOut) {
@@ -184,12 +207,7 @@ void ExtractFormLines(const SurfaceMesh& mesh, const VertexAdjacency& adj,
   for (size_t v = 0; v < nv; ++v) {
     if (sink[v] == kNoSink) continue;
     ++stats.drainageEdges;
-    const MeshEdge& me = mesh.edges[drainEdge[v]];
-    uint32_t parent = me.f[0];
-    if (me.f[1] != kNoFacet) {
-      double s0 = 1.0 - facetNormals[me.f[0]].z, s1 = 1.0 - facetNormals[me.f[1]].z;
-      if (s1 > s0 || (s1 == s0 && me.f[1] < me.f[0])) parent = me.f[1];
-    }
+    const uint32_t parent = DrainageParentFacet(mesh.edges[drainEdge[v]], facetNormals);
     double w = FormLineWidth(glm::dvec3(facetNormals[parent]), light, style);
     if (w >= style.minWidthPt) {
       width[v] = static_cast<float>(w);

@@ -81,6 +81,20 @@ constexpr uint32_t kNoSink = UINT32_MAX;
 BigVector<uint32_t> DrainageSinks(const SurfaceMesh& mesh, const VertexAdjacency& adjacency,
                                   double minSlope);
 
+// The facet a drainage edge's water leaves its source on: the steeper (larger
+// 1 - n.z) of the facets on either side, ties to the lower facet index.
+uint32_t DrainageParentFacet(const MeshEdge& edge, const BigVector<glm::vec3>& facetNormals);
+
+// Every drainage edge (source, sink and its parent facet's normal) before
+// width grading, so widths can be re-evaluated for another style without
+// rebuilding the mesh (equations 2-4 over the kept normals).
+struct DrainageEdges {
+  BigVector<glm::dvec3> from, to;
+  BigVector<glm::vec3> normal;
+};
+DrainageEdges ListDrainageEdges(const SurfaceMesh& mesh, const VertexAdjacency& adjacency,
+                                const BigVector<glm::vec3>& facetNormals, double minSlope);
+
 struct FormLineStats {
   size_t drainageEdges = 0;  // vertices with a sink
   size_t drawnEdges = 0;     // of those, at least minWidthPt wide

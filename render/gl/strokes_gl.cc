@@ -2,6 +2,7 @@
 
 #include "RenderGlShader.h"
 #include "gl/gpu_timer.h"
+#include "render/raster.h"
 
 namespace penrelief {
 
@@ -30,6 +31,28 @@ std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& came
   return out;
 }
 
+std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const StrokeSet& silhouettes,
+                                           const Camera& camera, const InkView& view) {
+  std::vector<GlSegment> out = GlSegmentsOf(silhouettes, camera, view);
+  for (GlSegment& g : out) g.normalKind.w = kSilhouetteWidth;
+  out.reserve(out.size() + edges.from.size());
+  auto toOutput = [&](glm::dvec2 px) {
+    return view.offsetPx + camera.PageFromScreen(px) * view.pxPerMm;
+  };
+  for (size_t i = 0; i < edges.from.size(); ++i) {
+    const ScreenPoint pa = camera.Project(edges.from[i]), pb = camera.Project(edges.to[i]);
+    if (!(pa.depth > camera.nearM() && pb.depth > camera.nearM())) continue;
+    const glm::dvec2 oa = toOutput(pa.px), ob = toOutput(pb.px);
+    GlSegment g;
+    g.ends = glm::vec4(oa.x, oa.y, ob.x, ob.y);
+    g.image = glm::vec4(pa.px.x, pa.px.y, pb.px.x, pb.px.y);
+    g.depth = glm::vec3(1.0 / pa.depth, 1.0 / pb.depth, 0.0);
+    g.normalKind = glm::vec4(edges.normal[i], kFormLineWidth);
+    out.push_back(g);
+  }
+  return out;
+}
+
 GlStrokes::GlStrokes()
     : program_("strokes", {{GL_VERTEX_SHADER, gl::RenderGlShader("strokes.vert")},
                            {GL_FRAGMENT_SHADER, gl::RenderGlShader("strokes.frag")}}) {
@@ -37,10 +60,10 @@ GlStrokes::GlStrokes()
   glCreateBuffers(1, &vbo_);
   glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GlSegment));
   glVertexArrayBindingDivisor(vao_, 0, 1);
-  const GLint sizes[3] = {4, 4, 3};
-  const GLuint offsets[3] = {offsetof(GlSegment, ends), offsetof(GlSegment, image),
-                             offsetof(GlSegment, depth)};
-  for (GLuint k = 0; k < 3; ++k) {
+  const GLint sizes[4] = {4, 4, 3, 4};
+  const GLuint offsets[4] = {offsetof(GlSegment, ends), offsetof(GlSegment, image),
+                             offsetof(GlSegment, depth), offsetof(GlSegment, normalKind)};
+  for (GLuint k = 0; k < 4; ++k) {
     glEnableVertexArrayAttrib(vao_, k);
     glVertexArrayAttribFormat(vao_, k, sizes[k], GL_FLOAT, GL_FALSE, offsets[k]);
     glVertexArrayAttribBinding(vao_, k, 0);
@@ -64,7 +87,7 @@ void GlStrokes::Upload(const std::vector<GlSegment>& segments) {
 }
 
 void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
-                     double nearM, bool clear, GlStrokeStats* stats) const {
+                     double nearM, bool clear, GlStrokeStats* stats, const GlStyle& style) const {
   gl::GpuTimer timer;
   timer.Begin();
   glViewport(0, 0, view.width, view.height);
@@ -84,6 +107,14 @@ void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, dou
   glUniform1f(program_.Uniform("nearM"), static_cast<float>(nearM));
   glUniform1i(program_.Uniform("depthTest"), maskDepth != 0);
   if (maskDepth) glBindTextureUnit(0, maskDepth);
+  const StyleParams& st = style.style;
+  const glm::vec3 light(LightVector(st.lightAzimuthDeg, st.lightAltitudeDeg));
+  glUniform3fv(program_.Uniform("light"), 1, &light.x);
+  glUniform4f(program_.Uniform("styleWidths"), static_cast<float>(st.maxWidthPt),
+              static_cast<float>(st.slopeWeight), static_cast<float>(st.minWidthPt),
+              static_cast<float>(st.silhouetteWidthPt));
+  glUniform1f(program_.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
+  glUniform1f(program_.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
   glBindVertexArray(vao_);
   if (count_) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(count_));
   glBindVertexArray(0);

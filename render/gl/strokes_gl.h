@@ -28,9 +28,19 @@ struct InkView {
 
 // One segment as the GPU draws it (see strokes.vert).
 struct GlSegment {
-  glm::vec4 ends;   // output pixels
-  glm::vec4 image;  // image pixels of the camera
-  glm::vec3 depth;  // 1/depth at each end, radius in output pixels
+  glm::vec4 ends;              // output pixels
+  glm::vec4 image;             // image pixels of the camera
+  glm::vec3 depth;             // 1/depth at each end, radius in output pixels (kFixedWidth)
+  glm::vec4 normalKind{0.0f};  // unit normal of a form line's parent facet, and the kind
+};
+// Segment kinds: the width is the segment's own, a form line's from equations
+// 2-4 over its normal under the drawn style, or the style's silhouette width.
+constexpr float kFixedWidth = 0.0f, kFormLineWidth = 1.0f, kSilhouetteWidth = 2.0f;
+
+// The style the shader grades kFormLineWidth and kSilhouetteWidth segments with.
+struct GlStyle {
+  StyleParams style;
+  double minWidthPt = 0.0;  // no segment drawn narrower (a pen's width), after grading
 };
 
 // Segments of the strokes with both ends in front of the near plane, for a
@@ -42,6 +52,11 @@ struct GlStrokeStats {
   size_t segments = 0;
   double gpuSeconds = 0.0;  // the draw, from a timer query
 };
+
+// Every drainage edge (kFormLineWidth) and silhouette (kSilhouetteWidth) of a
+// mesh, for restyling on the GPU without rebuilding anything (pure CPU).
+std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const StrokeSet& silhouettes,
+                                           const Camera& camera, const InkView& view);
 
 // Needs a current OpenGL 4.5 context for its whole life.
 class GlStrokes {
@@ -57,7 +72,8 @@ class GlStrokes {
   // maskDepth: the mask's depth texture (near / depth, Framebuffer rows) at
   // `supersample`; 0 draws without the depth test.
   void Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
-            double nearM, bool clear, GlStrokeStats* stats = nullptr) const;
+            double nearM, bool clear, GlStrokeStats* stats = nullptr,
+            const GlStyle& style = {}) const;
 
  private:
   gl::Program program_;

@@ -50,6 +50,48 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   EXPECT_GE(InkIoU(cpu, gpu), 0.999);
 }
 
+TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
+  PENRELIEF_REQUIRE_GL();
+  // Widths graded in the vertex shader from the kept normals (equations 2-4)
+  // against the CPU's ExtractFormLines and ExtractSilhouettes for each style.
+  Scene scene = SmallFig13();
+  MeshJob job = BuildMeshJob(scene);
+  const Camera& cam = job.camera;
+  const SurfaceMesh& mesh = job.mesh;
+  BigVector<glm::vec3> normals = FacetNormals(mesh);
+  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  StrokeSet silhouettes;
+  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), scene.style, silhouettes);
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  GlStrokes strokes;
+  strokes.Upload(GlRestyleSegmentsOf(
+      ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope), silhouettes, cam, view));
+  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  StyleParams other = scene.style;
+  other.lightAzimuthDeg = 100;
+  other.lightAltitudeDeg = 30;
+  other.maxWidthPt = 2.0;
+  other.slopeWeight = 0.7;
+  other.minWidthPt = 0.6;
+  other.silhouetteWidthPt = 1.0;
+  for (const StyleParams& style : {scene.style, other}) {
+    fb.Bind();
+    strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true, nullptr, {style, 0.0});
+    Image gpu = InkImageFromCoverage(fb);
+    StrokeSet cpu;
+    ExtractFormLines(mesh, adjacency, normals, style, cpu);
+    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), style, cpu);
+    cpu.page.clear();
+    for (const glm::dvec3& p : cpu.world) cpu.page.push_back(cam.PageFromScreen(cam.Project(p).px));
+    Image ref = RasterizeInk(cpu, size.width, size.height, size.pxPerMm);
+    size_t inked = 0;
+    for (uint8_t p : ref.pixels) inked += p < 128;
+    EXPECT_GT(inked, 1000u);
+    EXPECT_GE(InkIoU(ref, gpu), 0.99) << "light " << style.lightAzimuthDeg;
+  }
+}
+
 TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
   PENRELIEF_REQUIRE_GL();
   Scene scene = SmallFig13();
