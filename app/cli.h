@@ -38,6 +38,7 @@ int RunSimulate(const std::vector<std::string>& args);
 int RunToolpath(const std::vector<std::string>& args);
 int RunPlot(const std::vector<std::string>& args);
 int RunPorts(const std::vector<std::string>& args);
+int RunPreview(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {

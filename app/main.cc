@@ -14,6 +14,7 @@ namespace {
 const char* kUsage =
     "usage: penrelief COMMAND ...\n"
     "  render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] [--stats stats.json]\n"
+    "         [--backend cpu|gl]\n"
     "      draw the scene: silhouettes and form lines as SVG, an ink preview, a stroke dump, "
     "stats\n"
     "  toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode [--svg plan.svg] "
@@ -27,6 +28,9 @@ const char* kUsage =
     "  plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] [--report r.json])\n"
     "       [--machine M.toml] [--resume] [--send-and-wait] [--verbose]\n"
     "      stream a job to a GRBL plotter (or the simulator); Ctrl-C pauses, --resume continues\n"
+    "  preview SCENE.toml [--machine M.toml] [--frames N --screenshot shot.png --stats pv.json]\n"
+    "          [--script events.txt] [--out STEM] [--no-ui]\n"
+    "      the drawing in a window: orbit, pan, zoom, restyle; S saves the view, E exports it\n"
     "  ports\n"
     "      list serial ports and USB devices, plotter controllers first\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
@@ -51,6 +55,7 @@ int main(int argc, char** argv) {
     if (command == "plot") return penrelief::RunPlot(args);
     if (command == "ports") return penrelief::RunPorts(args);
     if (command == "demo") return penrelief::RunDemo(args);
+    if (command == "preview") return penrelief::RunPreview(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const penrelief::Error& e) {

@@ -12,6 +12,7 @@ add_library(penrelief_render STATIC
   ply.cc
   raster.cc
   scene.cc
+  scene_toml.cc
   surface_mesh.cc
   terrain.cc
   tessellate.cc

@@ -24,7 +24,7 @@ std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& came
       GlSegment g;
       g.ends = glm::vec4(oa.x, oa.y, ob.x, ob.y);
       g.image = glm::vec4(pa.px.x, pa.px.y, pb.px.x, pb.px.y);
-      g.depth = glm::vec3(1.0 / pa.depth, 1.0 / pb.depth, 0.5 * strokes.widthPt[i] * pxPerPt);
+      g.depth = glm::vec4(1.0 / pa.depth, 1.0 / pb.depth, 0.5 * strokes.widthPt[i] * pxPerPt, 0.0);
       out.push_back(g);
     }
   }
@@ -46,7 +46,7 @@ std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const Str
     GlSegment g;
     g.ends = glm::vec4(oa.x, oa.y, ob.x, ob.y);
     g.image = glm::vec4(pa.px.x, pa.px.y, pb.px.x, pb.px.y);
-    g.depth = glm::vec3(1.0 / pa.depth, 1.0 / pb.depth, 0.0);
+    g.depth = glm::vec4(1.0 / pa.depth, 1.0 / pb.depth, 0.0, 0.0);
     g.normalKind = glm::vec4(edges.normal[i], kFormLineWidth);
     out.push_back(g);
   }
@@ -56,18 +56,9 @@ std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const Str
 GlStrokes::GlStrokes()
     : program_("strokes", {{GL_VERTEX_SHADER, gl::RenderGlShader("strokes.vert")},
                            {GL_FRAGMENT_SHADER, gl::RenderGlShader("strokes.frag")}}) {
+  static_assert(sizeof(GlSegment) == 64, "GlSegment must match strokes.vert's std430 layout");
   glCreateVertexArrays(1, &vao_);
   glCreateBuffers(1, &vbo_);
-  glVertexArrayVertexBuffer(vao_, 0, vbo_, 0, sizeof(GlSegment));
-  glVertexArrayBindingDivisor(vao_, 0, 1);
-  const GLint sizes[4] = {4, 4, 3, 4};
-  const GLuint offsets[4] = {offsetof(GlSegment, ends), offsetof(GlSegment, image),
-                             offsetof(GlSegment, depth), offsetof(GlSegment, normalKind)};
-  for (GLuint k = 0; k < 4; ++k) {
-    glEnableVertexArrayAttrib(vao_, k);
-    glVertexArrayAttribFormat(vao_, k, sizes[k], GL_FLOAT, GL_FALSE, offsets[k]);
-    glVertexArrayAttribBinding(vao_, k, 0);
-  }
 }
 
 GlStrokes::~GlStrokes() {
@@ -116,7 +107,11 @@ void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, dou
   glUniform1f(program_.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
   glUniform1f(program_.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
   glBindVertexArray(vao_);
-  if (count_) glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(count_));
+  // Vertex pulling, not instancing: llvmpipe runs instances of a few vertices slowly.
+  if (count_) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, vbo_);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * count_));
+  }
   glBindVertexArray(0);
   glBlendEquation(GL_FUNC_ADD);
   glDisable(GL_BLEND);

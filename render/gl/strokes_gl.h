@@ -26,11 +26,12 @@ struct InkView {
   glm::dvec2 offsetPx{0.0};  // output pixel of the page's top left corner
 };
 
-// One segment as the GPU draws it (see strokes.vert).
+// One segment as the GPU draws it (strokes.vert reads them from a storage
+// buffer, std430: four vec4, six vertices each).
 struct GlSegment {
   glm::vec4 ends;              // output pixels
   glm::vec4 image;             // image pixels of the camera
-  glm::vec3 depth;             // 1/depth at each end, radius in output pixels (kFixedWidth)
+  glm::vec4 depth;             // 1/depth at each end, radius in output pixels (kFixedWidth), 0
   glm::vec4 normalKind{0.0f};  // unit normal of a form line's parent facet, and the kind
 };
 // Segment kinds: the width is the segment's own, a form line's from equations

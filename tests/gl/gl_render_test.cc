@@ -9,6 +9,7 @@
 #include "render/gl/pipeline_gl.h"
 #include "render/gl/strokes_gl.h"
 #include "render/mask_compare.h"
+#include "render/scene_toml.h"
 #include "render/stroke_io.h"
 #include "tests/gl/gl_test_util.h"
 #include "tests/test_util.h"
@@ -155,6 +156,42 @@ TEST(GlRender, CommandLineBackendGl) {
   EXPECT_EQ(bad.exitCode, 2);
   EXPECT_NE(bad.err.find("--backend"), std::string::npos) << bad.err;
   EXPECT_FALSE(test::FileExists(dir.File("e.svg")));
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(SceneToml, RoundTripsEveryViewAndStyleNumberExactly) {
+  test::ScratchDir dir;
+  Scene s = LoadScene(test::SourcePath("scenes/plot_a4.toml"));
+  s.view.eastingM = 330249.12345678901;
+  s.view.azimuthDeg = 1.0 / 3.0;
+  s.view.altitudeDeg = -2.0000000000000004;
+  s.style.lightAzimuthDeg = 123.456789;
+  s.style.minSlope = 1e-4;
+  s.tessellation.facetsPerPixel = 0.1 + 0.2;
+  std::string path = dir.Write("saved.toml", SceneToToml(s, s.path));
+  Scene r = LoadScene(path);
+  EXPECT_EQ(r.view.eastingM, s.view.eastingM);
+  EXPECT_EQ(r.view.northingM, s.view.northingM);
+  EXPECT_EQ(r.view.elevationM, s.view.elevationM);
+  EXPECT_EQ(r.view.azimuthDeg, s.view.azimuthDeg);
+  EXPECT_EQ(r.view.altitudeDeg, s.view.altitudeDeg);
+  EXPECT_EQ(r.view.fovDeg, s.view.fovDeg);
+  EXPECT_EQ(r.view.widthPx, s.view.widthPx);
+  EXPECT_EQ(r.view.pageWidthMm, s.view.pageWidthMm);
+  EXPECT_EQ(r.view.pageHeightMm, s.view.pageHeightMm);
+  EXPECT_EQ(r.view.verticalExaggeration, s.view.verticalExaggeration);
+  EXPECT_EQ(r.tessellation.facetsPerPixel, s.tessellation.facetsPerPixel);
+  EXPECT_EQ(r.style.lightAzimuthDeg, s.style.lightAzimuthDeg);
+  EXPECT_EQ(r.style.maxWidthPt, s.style.maxWidthPt);
+  EXPECT_EQ(r.style.minWidthPt, s.style.minWidthPt);
+  EXPECT_EQ(r.style.minSlope, s.style.minSlope);
+  EXPECT_EQ(r.dem.path, s.dem.path);
+  EXPECT_EQ(r.grid.spacingM, s.grid.spacingM);
 }
 
 }  // namespace

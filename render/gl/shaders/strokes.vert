@@ -1,11 +1,14 @@
 #version 450 core
-// One instance per stroke segment: a screen-aligned quad around the segment,
+// Six vertices per stroke segment: a screen-aligned quad around the segment,
 // reaching half its width plus half a pixel beyond it (round caps and joins
 // come from the capsule distance in strokes.frag).
-layout(location = 0) in vec4 inEnds;    // output pixels: (ax, ay, bx, by), y down
-layout(location = 1) in vec4 inImage;   // image pixels of the mask's camera: (ax, ay, bx, by)
-layout(location = 2) in vec3 inDepth;   // (1/depth at a, 1/depth at b, radius in output pixels)
-layout(location = 3) in vec4 inNormalKind;  // parent facet normal, kind (see strokes_gl.h)
+struct Segment {
+  vec4 ends;        // output pixels: (ax, ay, bx, by), y down
+  vec4 image;       // image pixels of the mask's camera: (ax, ay, bx, by)
+  vec4 depth;       // (1/depth at a, 1/depth at b, radius in output pixels, 0)
+  vec4 normalKind;  // parent facet normal, kind (see strokes_gl.h)
+};
+layout(std430, binding = 0) readonly buffer Segments { Segment segments[]; };
 uniform vec2 outputSize;                // output pixels
 uniform vec3 light;                     // unit vector towards the light
 uniform vec4 styleWidths;               // MW, SW, minimum width, silhouette width (pt)
@@ -23,6 +26,8 @@ float FormLineWidth(vec3 n) {
 }
 
 void main() {
+  Segment seg = segments[gl_VertexID / 6];
+  vec4 inEnds = seg.ends, inImage = seg.image, inDepth = seg.depth, inNormalKind = seg.normalKind;
   vec2 a = inEnds.xy, b = inEnds.zw;
   float radius = inDepth.z;
   if (inNormalKind.w == 1.0) {
@@ -42,7 +47,8 @@ void main() {
   float len = length(d);
   vec2 along = len > 0.0 ? d / len : vec2(1.0, 0.0);
   vec2 across = vec2(-along.y, along.x);
-  int k = gl_VertexID;
+  const int kCorner[6] = int[6](0, 1, 2, 2, 1, 3);
+  int k = kCorner[gl_VertexID % 6];
   vec2 corner = (k == 0 || k == 2 ? a - along * reach : b + along * reach) +
                 (k < 2 ? -across : across) * reach;
   q = corner;

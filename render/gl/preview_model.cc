@@ -1,0 +1,92 @@
+#include "render/gl/preview_model.h"
+
+#include "render/stroke_io.h"
+
+namespace penrelief {
+
+PreviewModel::PreviewModel(const Scene& scene)
+    : scene_(scene), job_(BuildMeshJob(scene)), camera_(job_.camera) {
+  mesh_ = job_.mesh;
+  strokes_ = std::make_unique<GlStrokes>();
+  Build(scene_.tessellation);
+}
+
+PreviewModel::~PreviewModel() = default;
+
+void PreviewModel::MoveCoarse(const ViewParams& view) {
+  scene_.view = view;
+  camera_ = Camera(view, job_.camera.originXY());
+  coarse_ = true;
+  TessellationParams coarse = scene_.tessellation;
+  coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, kCoarseFacetsPerPixel);
+  mesh_ = job_.terrain.surface ? Tessellate(*job_.terrain.surface, camera_, coarse) : SurfaceMesh();
+  Build(coarse);
+}
+
+void PreviewModel::Refresh(const Scene& scene) {
+  MeshJob job = BuildMeshJob(scene);
+  scene_ = scene;
+  job_ = std::move(job);
+  camera_ = job_.camera;
+  mesh_ = job_.mesh;
+  coarse_ = false;
+  surface_.reset();
+  Build(scene_.tessellation);
+}
+
+void PreviewModel::Build(const TessellationParams& params) {
+  const int ss = scene_.mask.supersample;
+  if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
+    mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
+                                              gl::FramebufferOptions{0, true, false});
+  PreviewSize size = PreviewSizeFor(camera_);
+  view_ = {size.width, size.height, size.pxPerMm, {0.0, 0.0}};
+  if (!page_ || page_->width() != size.width || page_->height() != size.height)
+    page_ = std::make_unique<gl::Framebuffer>(size.width, size.height,
+                                              gl::FramebufferOptions{0, false, true});
+  normals_ = FacetNormals(mesh_);
+  adjacency_ = BuildVertexAdjacency(mesh_);
+  std::vector<GlSegment> segments;
+  if (!mesh_.Empty()) {
+    StrokeSet silhouettes;
+    ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
+                       silhouettes);
+    segments =
+        GlRestyleSegmentsOf(ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
+                            silhouettes, camera_, view_);
+  }
+  strokes_->Upload(segments);
+  segments_ = segments.size();
+  if (!job_.terrain.surface) {
+    mask_->Bind();
+    glClearDepth(0.0);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    return;
+  }
+  if (!surface_) surface_ = std::make_unique<GlSurface>(*job_.terrain.surface);
+  surface_->DrawDepth(GlPatchesFromPlan(PlanTessellation(*job_.terrain.surface, camera_, params),
+                                        surface_->maxLevel()),
+                      camera_, *mask_);
+}
+
+double PreviewModel::DrawPage() {
+  page_->Bind();
+  GlStrokeStats stats;
+  strokes_->Draw(view_, mask_->depthTexture(), scene_.mask.supersample, scene_.mask.depthTolerance,
+                 camera_.nearM(), true, &stats, GlStyle{scene_.style, penWidthPt_});
+  return stats.gpuSeconds;
+}
+
+StrokeSet PreviewModel::VisibleStrokes() const {
+  StrokeSet candidates;
+  candidates.pageWidthMm = camera_.pageWidthMm();
+  candidates.pageHeightMm = camera_.pageHeightMm();
+  if (mesh_.Empty()) return candidates;
+  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, scene_.mask.supersample), camera_,
+                      scene_.mask.depthTolerance);
+  ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
+  ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style, candidates);
+  return ClipToVisible(candidates, mask, camera_);
+}
+
+}  // namespace penrelief

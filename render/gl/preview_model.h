@@ -1,0 +1,73 @@
+// What the preview window shows, kept between frames: the terrain and its
+// mesh for the current view, every drainage edge with its parent facet's
+// normal, the silhouettes, and on the GPU the control net, the mask and the
+// stroke quads. Moving the camera re-tessellates the kept surface coarsely;
+// Refresh rebuilds the view exactly as `render` does (BuildMeshJob); a new
+// style only changes the shader's uniforms. Needs a current GL context.
+#pragma once
+
+#include <memory>
+#include <optional>
+
+#include "gl/framebuffer.h"
+#include "render/gl/strokes_gl.h"
+#include "render/gl/surface_mask.h"
+#include "render/pipeline.h"
+
+namespace penrelief {
+
+// Facets per pixel while the camera moves (Tessellate's density rule, coarser).
+constexpr double kCoarseFacetsPerPixel = 0.25;
+
+class PreviewModel {
+ public:
+  // Builds the scene's view at full quality. Throws what BuildMeshJob throws.
+  explicit PreviewModel(const Scene& scene);
+  ~PreviewModel();
+
+  const Scene& scene() const { return scene_; }
+  const Camera& camera() const { return camera_; }
+  bool coarse() const { return coarse_; }
+  size_t facets() const { return mesh_.FacetCount(); }
+  size_t segments() const { return segments_; }
+  // The page as drawn: RGBA whose red channel is ink coverage (PreviewSizeFor's size).
+  const gl::Framebuffer& page() const { return *page_; }
+  // The kept surface, in the camera's local frame (for picking an orbit pivot).
+  const BSplineSurface& surface() const { return *job_.terrain.surface; }
+
+  // Moves the camera (ViewParams of the scene's frame) and re-tessellates the
+  // kept surface at kCoarseFacetsPerPixel; the scene's view becomes `view`.
+  void MoveCoarse(const ViewParams& view);
+  // Rebuilds everything for `scene` as render does; on a data Error the model
+  // keeps its previous state and the error propagates.
+  void Refresh(const Scene& scene);
+  // A new style: grades the kept drainage edges anew on the GPU.
+  void Restyle(const StyleParams& style) { scene_.style = style; }
+  // Strokes are drawn no narrower than this (a plotter's pen), points.
+  void SetPenWidthPt(double pt) { penWidthPt_ = pt; }
+
+  // Draws the page into page(); returns the GPU's seconds.
+  double DrawPage();
+  // The visible strokes of the current state, clipped on the CPU against the
+  // GPU's mask read back once (what `render --backend gl` writes as SVG).
+  StrokeSet VisibleStrokes() const;
+
+ private:
+  void Build(const TessellationParams& params);
+
+  Scene scene_;
+  MeshJob job_;
+  Camera camera_;
+  SurfaceMesh mesh_;
+  BigVector<glm::vec3> normals_;
+  VertexAdjacency adjacency_;
+  bool coarse_ = false;
+  double penWidthPt_ = 0.0;
+  size_t segments_ = 0;
+  InkView view_;
+  std::unique_ptr<GlSurface> surface_;
+  std::unique_ptr<gl::Framebuffer> mask_, page_;
+  std::unique_ptr<GlStrokes> strokes_;
+};
+
+}  // namespace penrelief

@@ -1,0 +1,144 @@
+// penrelief preview end to end, under xvfb-run: a scripted session's
+// screenshot against the headless render, a saved scene re-rendering to the
+// same SVG as the session's export, orbit then full-quality refresh, and each
+// bad case as a one-line error with exit 1 and no output.
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include "core/atomic_file.h"
+#include "core/png_io.h"
+#include "render/mask_compare.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+std::string SmallScene(const test::ScratchDir& dir) {
+  return dir.Write("small.toml", "extends = \"" + test::SourcePath("scenes/fig13.toml") +
+                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+}
+
+Image Grey(const Image& rgb) {
+  Image g(rgb.width, rgb.height, 1);
+  for (size_t k = 0; k < g.pixels.size(); ++k) g.pixels[k] = rgb.pixels[k * rgb.channels];
+  return g;
+}
+
+Image ReadPng(const std::string& path) {
+  return DecodePng(ReadFile(path), path);
+}
+
+bool OneLine(const std::string& s) {
+  return !s.empty() && s.find('\n') == s.size() - 1;
+}
+
+TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  test::RunResult p =
+      test::RunPenrelief({"preview", scene, "--frames", "3", "--no-ui", "--screenshot",
+                          dir.File("shot.png"), "--stats", dir.File("pv.json")},
+                         120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  for (const char* backend : {"gl", "cpu"}) {
+    std::string png = dir.File(std::string("render_") + backend + ".png");
+    test::RunResult r = test::RunPenrelief(
+        {"render", scene, "-o", dir.File("r.svg"), "--png", png, "--backend", backend}, 120);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(png);
+    ASSERT_EQ(shot.width, ref.width);
+    ASSERT_EQ(shot.height, ref.height);
+    size_t inked = 0;
+    for (uint8_t v : ref.pixels) inked += v < 128;
+    EXPECT_GT(inked, 1000u);
+    EXPECT_GE(InkIoU(shot, ref), std::string(backend) == "gl" ? 0.99 : 0.97) << backend;
+  }
+  std::string stats = ReadFile(dir.File("pv.json"));
+  EXPECT_NE(stats.find("\"gl_renderer\""), std::string::npos);
+  EXPECT_NE(stats.find("\"idle\""), std::string::npos) << stats;
+}
+
+TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  // Orbit, restyle, then E (which saves the view as STEM.toml and exports STEM.svg).
+  std::string script = dir.Write("events.txt",
+                                 "# a drag, two sliders, export\n"
+                                 "1 drag 100 100 130 115 3\n"
+                                 "6 set light_azimuth 140\n"
+                                 "7 set slope_weight 0.6\n"
+                                 "9 key E\n");
+  test::RunResult p =
+      test::RunPenrelief({"preview", scene, "--frames", "10", "--no-ui", "--script", script,
+                          "--out", dir.File("view"), "--stats", dir.File("pv.json")},
+                         120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  std::string saved = ReadFile(dir.File("view.toml"));
+  EXPECT_NE(saved.find("light_azimuth_deg = 140.0"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("slope_weight = 0.6"), std::string::npos) << saved;
+  EXPECT_EQ(saved.find("azimuth_deg = 295.0"), std::string::npos) << "the drag did not orbit";
+  test::RunResult r =
+      test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg")}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string exported = ReadFile(dir.File("view.svg")), rendered = ReadFile(dir.File("r.svg"));
+  EXPECT_GT(exported.size(), 10000u);
+  EXPECT_EQ(exported, rendered);
+  // The drag ran coarse and the release refreshed to full quality.
+  std::string stats = ReadFile(dir.File("pv.json"));
+  EXPECT_NE(stats.find("\"orbit\""), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"refresh\""), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"restyle\""), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"coarse\": false"), std::string::npos) << stats;
+}
+
+TEST(Preview, NoDisplayIsOneLineExitOneNoOutput) {
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string display = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
+  unsetenv("DISPLAY");
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "2", "--screenshot", dir.File("shot.png")}, 60);
+  if (!display.empty()) setenv("DISPLAY", display.c_str(), 1);
+  EXPECT_EQ(p.exitCode, 1);
+  EXPECT_TRUE(OneLine(p.err)) << p.err;
+  EXPECT_NE(p.err.find("DISPLAY"), std::string::npos) << p.err;
+  EXPECT_FALSE(test::FileExists(dir.File("shot.png")));
+}
+
+TEST(Preview, DriverTooOldIsOneLineExitOneNoOutput) {
+  // Mesa reports OpenGL 3.3 only: both the window and the headless render refuse.
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  setenv("MESA_GL_VERSION_OVERRIDE", "3.3", 1);
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "2", "--screenshot", dir.File("shot.png")}, 60);
+  test::RunResult r = test::RunPenrelief(
+      {"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"), "--backend", "gl"},
+      60);
+  unsetenv("MESA_GL_VERSION_OVERRIDE");
+  for (const test::RunResult* x : {&p, &r}) {
+    EXPECT_EQ(x->exitCode, 1);
+    EXPECT_TRUE(OneLine(x->err)) << x->err;
+    EXPECT_NE(x->err.find("--backend cpu"), std::string::npos) << x->err;
+  }
+  EXPECT_FALSE(test::FileExists(dir.File("shot.png")));
+  EXPECT_FALSE(test::FileExists(dir.File("d.svg")));
+  EXPECT_FALSE(test::FileExists(dir.File("d.png")));
+}
+
+TEST(Preview, BadScriptLineNamesFileAndLine) {
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("bad.txt", "1 key S\n2 twirl 3\n");
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "3", "--script", script, "--stats", dir.File("pv.json")}, 60);
+  EXPECT_EQ(p.exitCode, 2);
+  EXPECT_NE(p.err.find("bad.txt:2"), std::string::npos) << p.err;
+  EXPECT_FALSE(test::FileExists(dir.File("pv.json")));
+}
+
+}  // namespace
+}  // namespace penrelief
