@@ -212,7 +212,9 @@ class PreviewApp {
                                         {GL_FRAGMENT_SHADER, gl::RenderGlShader("page.frag")}});
     glCreateVertexArrays(1, &vao_);
     Timer t;
-    model_ = std::make_unique<PreviewModel>(scene);
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(win, &fw, &fh);
+    model_ = std::make_unique<PreviewModel>(scene, fw, fh);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / kMmPerPt);
     initialSeconds_ = t.Lap();
     pivot_ = PivotDistance(*model_);

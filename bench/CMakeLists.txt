@@ -7,3 +7,5 @@ add_executable(penrelief_bench
   table.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_sources(penrelief_bench PRIVATE bench_gl.cc)
+target_link_libraries(penrelief_bench PRIVATE penrelief::render_gl)

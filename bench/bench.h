@@ -31,5 +31,7 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
+// The GL back end beside the CPU path: agreement per figure, and stage and preview frame times.
+void BenchGl(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -1,11 +1,17 @@
 #include "render/gl/preview_model.h"
 
+#include <algorithm>
+
 #include "render/stroke_io.h"
 
 namespace penrelief {
 
-PreviewModel::PreviewModel(const Scene& scene)
-    : scene_(scene), job_(BuildMeshJob(scene)), camera_(job_.camera) {
+PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
+    : scene_(scene),
+      job_(BuildMeshJob(scene)),
+      camera_(job_.camera),
+      outputW_(outputW),
+      outputH_(outputH) {
   mesh_ = job_.mesh;
   strokes_ = std::make_unique<GlStrokes>();
   Build(scene_.tessellation);
@@ -41,6 +47,14 @@ void PreviewModel::Build(const TessellationParams& params) {
                                               gl::FramebufferOptions{0, true, false});
   PreviewSize size = PreviewSizeFor(camera_);
   view_ = {size.width, size.height, size.pxPerMm, {0.0, 0.0}};
+  if (outputW_ > 0 && outputH_ > 0 && (outputW_ != size.width || outputH_ != size.height)) {
+    // The page fitted to the output and centred on it.
+    const double k = std::min(outputW_ / camera_.pageWidthMm(), outputH_ / camera_.pageHeightMm());
+    view_ = {outputW_, outputH_, k,
+             0.5 * glm::dvec2(outputW_ - k * camera_.pageWidthMm(),
+                              outputH_ - k * camera_.pageHeightMm())};
+    size = {outputW_, outputH_, k};
+  }
   if (!page_ || page_->width() != size.width || page_->height() != size.height)
     page_ = std::make_unique<gl::Framebuffer>(size.width, size.height,
                                               gl::FramebufferOptions{0, false, true});
@@ -71,6 +85,7 @@ void PreviewModel::Build(const TessellationParams& params) {
 
 double PreviewModel::DrawPage() {
   page_->Bind();
+  glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
   strokes_->Draw(view_, mask_->depthTexture(), scene_.mask.supersample, scene_.mask.depthTolerance,
                  camera_.nearM(), true, &stats, GlStyle{scene_.style, penWidthPt_});

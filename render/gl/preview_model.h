@@ -21,8 +21,10 @@ constexpr double kCoarseFacetsPerPixel = 0.25;
 
 class PreviewModel {
  public:
-  // Builds the scene's view at full quality. Throws what BuildMeshJob throws.
-  explicit PreviewModel(const Scene& scene);
+  // Builds the scene's view at full quality, its page fitted to an output of
+  // outputW x outputH pixels (0: PreviewSizeFor's, the PNG's size). Throws
+  // what BuildMeshJob throws.
+  explicit PreviewModel(const Scene& scene, int outputW = 0, int outputH = 0);
   ~PreviewModel();
 
   const Scene& scene() const { return scene_; }
@@ -30,7 +32,7 @@ class PreviewModel {
   bool coarse() const { return coarse_; }
   size_t facets() const { return mesh_.FacetCount(); }
   size_t segments() const { return segments_; }
-  // The page as drawn: RGBA whose red channel is ink coverage (PreviewSizeFor's size).
+  // The page as drawn: RGBA whose red channel is ink coverage (the output's size).
   const gl::Framebuffer& page() const { return *page_; }
   // The kept surface, in the camera's local frame (for picking an orbit pivot).
   const BSplineSurface& surface() const { return *job_.terrain.surface; }
@@ -63,6 +65,7 @@ class PreviewModel {
   VertexAdjacency adjacency_;
   bool coarse_ = false;
   double penWidthPt_ = 0.0;
+  int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;
   InkView view_;
   std::unique_ptr<GlSurface> surface_;

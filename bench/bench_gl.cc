@@ -1,0 +1,126 @@
+// The GL back end beside the CPU path (same scene, same run, medians): the
+// mask's agreement, visible length and PNG IoU on every bundled figure, and
+// the times of the mask, the strokes, a restyle, a coarse orbit frame and the
+// full-quality refresh. Headless (EGL); on this machine that is llvmpipe.
+#include <cstdio>
+
+#include "bench/bench.h"
+#include "core/timer.h"
+#include "gl/context.h"
+#include "render/gl/pipeline_gl.h"
+#include "render/gl/preview_model.h"
+#include "render/gl/surface_mask.h"
+#include "render/mask_compare.h"
+#include "render/stroke_io.h"
+
+namespace penrelief::bench {
+namespace {
+
+std::string Ms(const std::vector<double>& seconds) {
+  return Fixed(1e3 * Median(seconds), 1);
+}
+
+void Agreement(const Options& opt) {
+  Table t({"scene", "mask agreement %", "silhouettes GL/CPU length", "form lines GL/CPU length",
+           "PNG ink IoU"});
+  for (const char* name : {"fig13", "fig14", "fig15", "fig16", "fig17", "plot_a4"}) {
+    Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
+    DrawingJob cpu = BuildDrawingJob(scene);
+    const Camera& cam = cpu.mesh.camera;
+    DepthRaster cpuMask = RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
+    DepthRaster gpuMask = RasterizeDepthGl(*cpu.mesh.terrain.surface, cam, scene.tessellation,
+                                           scene.mask.supersample);
+    MaskAgreement a = CompareMasks(cpuMask, gpuMask, scene.mask.depthTolerance);
+    GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+    auto lc = PageLengthMm(cpu.drawing.visible), lg = PageLengthMm(gl.drawing.visible);
+    Image cpuInk = RasterizePreview(cpu.drawing.visible, cam);
+    t.Add({name, Fixed(100.0 * a.Share(), 3), Fixed(lg[0] / lc[0], 4), Fixed(lg[1] / lc[1], 4),
+           Fixed(InkIoU(cpuInk, *gl.ink), 4)});
+  }
+  Emit(opt, "gl_agreement", "GL against CPU: mask, visible length, PNG (full size)", t);
+}
+
+void Timings(const Options& opt, const std::string& renderer) {
+  Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
+  scene.view.widthPx = 1600;
+  scene.view.heightPx = 1000;
+  DrawingJob cpu = BuildDrawingJob(scene);
+  const Camera& cam = cpu.mesh.camera;
+  std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, cpuOrbit, glOrbit,
+      cpuRefresh, glRefresh;
+  StyleParams other = scene.style;
+  other.lightAzimuthDeg = 120;
+  other.maxWidthPt = 2.5;
+  Scene small = scene;
+  small.view.widthPx = 800;
+  small.view.heightPx = 500;
+  PreviewModel model(scene);
+  PreviewModel smallModel(small);
+  for (int k = 0; k < opt.runs; ++k) {
+    Timer t;
+    DepthRaster d = RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
+    cpuMask.push_back(t.Lap());
+    GlDrawing g = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+    glMask.push_back(g.gl.plan + g.gl.maskGpu + g.gl.maskRead);
+    glInk.push_back(g.gl.strokesGpu + g.gl.inkRead);
+    t.Lap();
+    Image ink = RasterizePreview(cpu.drawing.visible, cam);
+    cpuInk.push_back(t.Lap());
+    // Restyle: the CPU extracts, clips and inks anew; the GL path changes uniforms and draws.
+    const StyleParams& style = k % 2 ? scene.style : other;
+    t.Lap();
+    StrokeDrawing restyled = DrawStrokes(
+        cpu.mesh.mesh, cam, style, VisibilityMask(std::move(d), cam, scene.mask.depthTolerance));
+    Image restyledInk = RasterizePreview(restyled.visible, cam);
+    cpuRestyle.push_back(t.Lap());
+    model.Restyle(style);
+    model.DrawPage();
+    glFinish();
+    glRestyle.push_back(t.Lap());
+    // A coarse orbit frame at 800 x 500: the view turns by half a degree.
+    ViewParams v = small.view;
+    v.azimuthDeg += 0.5 * (k + 1);
+    t.Lap();
+    {
+      Camera c(v, smallModel.camera().originXY());
+      TessellationParams coarse = small.tessellation;
+      coarse.facetsPerPixel = kCoarseFacetsPerPixel;
+      SurfaceMesh m = Tessellate(smallModel.surface(), c, coarse);
+      StrokeDrawing s = DrawStrokes(m, c, small.style, small.mask);
+      Image i = RasterizePreview(s.visible, c);
+    }
+    cpuOrbit.push_back(t.Lap());
+    smallModel.MoveCoarse(v);
+    smallModel.DrawPage();
+    glFinish();
+    glOrbit.push_back(t.Lap());
+    // The full-quality refresh after release, at 1600 x 1000.
+    {
+      DrawingJob j = BuildDrawingJob(scene);
+      Image i = RasterizePreview(j.drawing.visible, j.mesh.camera);
+    }
+    cpuRefresh.push_back(t.Lap());
+    model.Refresh(scene);
+    model.DrawPage();
+    glFinish();
+    glRefresh.push_back(t.Lap());
+  }
+  Table t({"step (fig13)", "CPU median ms", "GL median ms"});
+  t.Add({"mask 1600 x 1000, 2 x 2 samples", Ms(cpuMask), Ms(glMask)});
+  t.Add({"strokes to PNG (CPU: clipped strokes; GL: quads over all candidates)", Ms(cpuInk),
+         Ms(glInk)});
+  t.Add({"restyle 1600 x 1000 (light, MW)", Ms(cpuRestyle), Ms(glRestyle)});
+  t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px", Ms(cpuOrbit), Ms(glOrbit)});
+  t.Add({"full-quality refresh 1600 x 1000", Ms(cpuRefresh), Ms(glRefresh)});
+  Emit(opt, "gl_times", "CPU beside GL, fig13 (headless EGL, renderer: " + renderer + ")", t);
+}
+
+}  // namespace
+
+void BenchGl(const Options& opt) {
+  std::unique_ptr<gl::Context> ctx = gl::CreateHeadless();
+  Agreement(opt);
+  Timings(opt, ctx->Renderer());
+}
+
+}  // namespace penrelief::bench
