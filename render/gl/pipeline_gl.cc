@@ -41,8 +41,9 @@ GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellati
     gl::Framebuffer inkFb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
     inkFb.Bind();
     GlStrokeStats stats;
-    strokes.Draw(view, maskFb.depthTexture(), ss, maskParams.depthTolerance, camera.nearM(), true,
-                 &stats);
+    strokes.SetMask(maskFb);
+    inkFb.Bind();
+    strokes.Draw(view, true, ss, maskParams.depthTolerance, camera.nearM(), true, &stats);
     out.gl.strokesGpu = stats.gpuSeconds;
     out.gl.segments = stats.segments;
     timer.Lap();

@@ -75,20 +75,22 @@ void PreviewModel::Build(const TessellationParams& params) {
     mask_->Bind();
     glClearDepth(0.0);
     glClear(GL_DEPTH_BUFFER_BIT);
+    strokes_->SetMask(*mask_);
     return;
   }
   if (!surface_) surface_ = std::make_unique<GlSurface>(*job_.terrain.surface);
   surface_->DrawDepth(GlPatchesFromPlan(PlanTessellation(*job_.terrain.surface, camera_, params),
                                         surface_->maxLevel()),
                       camera_, *mask_);
+  strokes_->SetMask(*mask_);
 }
 
 double PreviewModel::DrawPage() {
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  strokes_->Draw(view_, mask_->depthTexture(), scene_.mask.supersample, scene_.mask.depthTolerance,
-                 camera_.nearM(), true, &stats, GlStyle{scene_.style, penWidthPt_});
+  strokes_->Draw(view_, true, scene_.mask.supersample, scene_.mask.depthTolerance, camera_.nearM(),
+                 true, &stats, GlStyle{scene_.style, penWidthPt_});
   return stats.gpuSeconds;
 }
 

@@ -1,5 +1,6 @@
 #include "render/gl/strokes_gl.h"
 
+#include "GlLayerShader.h"
 #include "RenderGlShader.h"
 #include "gl/gpu_timer.h"
 #include "render/raster.h"
@@ -55,7 +56,10 @@ std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const Str
 
 GlStrokes::GlStrokes()
     : program_("strokes", {{GL_VERTEX_SHADER, gl::RenderGlShader("strokes.vert")},
-                           {GL_FRAGMENT_SHADER, gl::RenderGlShader("strokes.frag")}}) {
+                           {GL_FRAGMENT_SHADER, gl::RenderGlShader("strokes.frag")}}),
+      farthestProgram_("farthest 3 x 3",
+                       {{GL_VERTEX_SHADER, gl::GlLayerShader("blit.vert")},
+                        {GL_FRAGMENT_SHADER, gl::RenderGlShader("farthest.frag")}}) {
   static_assert(sizeof(GlSegment) == 64, "GlSegment must match strokes.vert's std430 layout");
   glCreateVertexArrays(1, &vao_);
   glCreateBuffers(1, &vbo_);
@@ -77,7 +81,26 @@ void GlStrokes::Upload(const std::vector<GlSegment>& segments) {
   count_ = segments.size();
 }
 
-void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
+void GlStrokes::SetMask(const gl::Framebuffer& mask) {
+  if (!farthest_ || farthest_->width() != mask.width() || farthest_->height() != mask.height())
+    farthest_ = std::make_unique<gl::Framebuffer>(mask.width(), mask.height(),
+                                                  gl::FramebufferOptions{0, true, false});
+  farthest_->Bind();
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_ALWAYS);
+  glDepthMask(GL_TRUE);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  farthestProgram_.Use();
+  glBindTextureUnit(0, mask.depthTexture());
+  glBindVertexArray(vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_DEPTH_TEST);
+}
+
+void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, double depthTolerance,
                      double nearM, bool clear, GlStrokeStats* stats, const GlStyle& style) const {
   gl::GpuTimer timer;
   timer.Begin();
@@ -96,8 +119,9 @@ void GlStrokes::Draw(const InkView& view, GLuint maskDepth, int supersample, dou
   glUniform1f(program_.Uniform("supersample"), static_cast<float>(supersample));
   glUniform1f(program_.Uniform("keep"), static_cast<float>(1.0 - depthTolerance));
   glUniform1f(program_.Uniform("nearM"), static_cast<float>(nearM));
-  glUniform1i(program_.Uniform("depthTest"), maskDepth != 0);
-  if (maskDepth) glBindTextureUnit(0, maskDepth);
+  depthTest = depthTest && farthest_;
+  glUniform1i(program_.Uniform("depthTest"), depthTest);
+  if (depthTest) glBindTextureUnit(0, farthest_->depthTexture());
   const StyleParams& st = style.style;
   const glm::vec3 light(LightVector(st.lightAzimuthDeg, st.lightAltitudeDeg));
   glUniform3fv(program_.Uniform("light"), 1, &light.x);

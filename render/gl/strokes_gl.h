@@ -6,6 +6,7 @@
 // CPU reference.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include <epoxy/gl.h>
@@ -68,16 +69,20 @@ class GlStrokes {
   GlStrokes& operator=(const GlStrokes&) = delete;
 
   void Upload(const std::vector<GlSegment>& segments);
+  // Takes the mask strokes are tested against (its depth, near / depth, at
+  // `supersample`): reduces it to each sample's 3 x 3 farthest, on the GPU.
+  // Call again whenever the mask is redrawn.
+  void SetMask(const gl::Framebuffer& mask);
   // Draws the uploaded segments' ink coverage (red channel, maximum blend)
-  // into the bound framebuffer of the view's size, cleared first when `clear`.
-  // maskDepth: the mask's depth texture (near / depth, Framebuffer rows) at
-  // `supersample`; 0 draws without the depth test.
-  void Draw(const InkView& view, GLuint maskDepth, int supersample, double depthTolerance,
+  // into the bound framebuffer of the view's size, cleared first when `clear`;
+  // with `depthTest`, only where the last SetMask's mask shows them.
+  void Draw(const InkView& view, bool depthTest, int supersample, double depthTolerance,
             double nearM, bool clear, GlStrokeStats* stats = nullptr,
             const GlStyle& style = {}) const;
 
  private:
-  gl::Program program_;
+  gl::Program program_, farthestProgram_;
+  std::unique_ptr<gl::Framebuffer> farthest_;
   GLuint vao_ = 0, vbo_ = 0;
   size_t count_ = 0, capacity_ = 0;
 };

@@ -37,7 +37,7 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view));
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
-  strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true);
+  strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
   Image gpu = InkImageFromCoverage(fb);
   Image cpu = RasterizePreview(job.drawing.visible, cam);
   ASSERT_EQ(gpu.pixels.size(), cpu.pixels.size());
@@ -78,7 +78,7 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   other.silhouetteWidthPt = 1.0;
   for (const StyleParams& style : {scene.style, other}) {
     fb.Bind();
-    strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true, nullptr, {style, 0.0});
+    strokes.Draw(view, false, 1, 0.0, cam.nearM(), true, nullptr, {style, 0.0});
     Image gpu = InkImageFromCoverage(fb);
     StrokeSet cpu;
     ExtractFormLines(mesh, adjacency, normals, style, cpu);
@@ -125,7 +125,7 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
   strokes.Upload(GlSegmentsOf(cpu.drawing.candidates, cam, view));
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
-  strokes.Draw(view, 0, 1, 0.0, cam.nearM(), true);
+  strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
   Image all = InkImageFromCoverage(fb);
   Image visible = RasterizePreview(cpu.drawing.visible, cam);
   size_t hidden = 0, hiddenInked = 0;

@@ -4,7 +4,7 @@
 // nearest point of its centre line passes ClipToVisible's test: some mask
 // sample in the 3 x 3 neighbourhood holds a surface no nearer than the point
 // (within the relative depth slack), and the point lies inside the image.
-layout(binding = 0) uniform sampler2D mask;  // near / depth per sample, 0 for sky
+layout(binding = 0) uniform sampler2D mask;  // farthest near / depth of each 3 x 3 (farthest.frag)
 uniform float supersample;
 uniform float keep;                          // 1 - depth tolerance
 uniform float nearM;
@@ -20,14 +20,7 @@ bool Visible(vec2 px, float invDepth) {
   ivec2 size = textureSize(mask, 0);
   if (!(s.x >= 0.0 && s.y >= 0.0 && s.x < float(size.x) && s.y < float(size.y))) return false;
   // Mask rows run bottom to top in GL; sample row r (y down) is texel row size.y - 1 - r.
-  ivec2 c = ivec2(int(s.x), size.y - 1 - int(s.y));
-  float farthest = 1e30;
-  for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx) {
-      ivec2 t = c + ivec2(dx, dy);
-      if (t.x < 0 || t.y < 0 || t.x >= size.x || t.y >= size.y) continue;
-      farthest = min(farthest, texelFetch(mask, t, 0).r);
-    }
+  float farthest = texelFetch(mask, ivec2(int(s.x), size.y - 1 - int(s.y)), 0).r;
   return invDepth * nearM >= farthest * keep;
 }
 
