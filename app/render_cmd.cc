@@ -64,8 +64,8 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   DrawingJob job = [&] {
     if (!gl) return BuildDrawingJob(scene);
     MeshJob mesh = BuildMeshJob(scene);
-    glDrawing = DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask,
-                              outs.png.has_value());
+    glDrawing =
+        DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask, outs.png.has_value());
     return AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
   }();
   PrintWarnings(job.warnings);
