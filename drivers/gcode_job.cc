@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "firmware_host/gcode.h"
 
 namespace penrelief {
 namespace {
@@ -34,6 +35,46 @@ struct Word {
   char letter;
   double value;
 };
+
+// GRBL's ranges for the words it converts to integers, checked before any
+// conversion: the device answers error:N past them (or wraps silently).
+void CheckRanges(const std::vector<Word>& words, const std::string& raw, const std::string& name,
+                 int lineNo) {
+  bool dwell = false;
+  for (const Word& w : words) dwell = dwell || (w.letter == 'G' && w.value == 4);
+  for (const Word& w : words) {
+    const char* why = nullptr;
+    if ((w.letter == 'G' || w.letter == 'M') && !(w.value <= 255))
+      why = "command number past 255 (GRBL: error:20)";
+    else if (w.letter == 'N' && !(w.value <= 10000000))
+      why = "line number past 10000000 (GRBL: error:27)";
+    else if (w.letter == 'T' && !(w.value <= 255))
+      why = "tool number past 255 (GRBL: error:38)";
+    else if (w.letter == 'L' && !(w.value <= 255))
+      why = "L past 255 (GRBL: error:20)";
+    else if (w.letter == 'P' && dwell && !(w.value <= fw::kMaxDwellSeconds))
+      why = "dwell longer than GRBL's 3276.75 s (error:38)";
+    if (why) Bad(name, lineNo, std::string("out of range: ") + why + " in " + Quote(raw));
+  }
+}
+
+// $N=value: GRBL's setting numbers and integer settings are 8-bit.
+void CheckSystemLine(const std::string& clean, const std::string& raw, const std::string& name,
+                     int lineNo) {
+  size_t eq = clean.find('=');
+  if (clean.size() < 2 || eq == std::string::npos ||
+      !std::isdigit(static_cast<unsigned char>(clean[1])))
+    return;
+  double id = std::strtod(clean.substr(1, eq - 1).c_str(), nullptr);
+  double value = std::strtod(clean.substr(eq + 1).c_str(), nullptr);
+  bool floatSetting =
+      id == 11 || id == 12 || id == 24 || id == 25 || id == 27 || id == 30 || id == 31 || id >= 100;
+  if (!(id <= 255) || (!floatSetting && !(value <= 255)))
+    Bad(name, lineNo,
+        "out of range: GRBL keeps setting numbers and integer settings in 8 bits "
+        "(error:3) in " +
+            Quote(raw));
+}
 
 // Removes comments and blanks and upper-cases; checks every byte first.
 std::string Clean(const std::string& raw, const std::string& name, int lineNo) {
@@ -154,11 +195,13 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     line.text = clean;
     line.fileLine = lineNo;
     if (clean[0] == '$') {  // system command: passes through, changes nothing we track
+      CheckSystemLine(clean, raw, name, lineNo);
       line.after = st;
       job.lines.push_back(line);
       continue;
     }
     std::vector<Word> words = Words(clean, raw, name, lineNo);
+    CheckRanges(words, raw, name, lineNo);
     JobState before = st;
     bool hasAxis = false, dwell = false;
     double target[3] = {st.x, st.y, st.z};

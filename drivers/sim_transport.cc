@@ -1,5 +1,6 @@
 // The in-process simulator as a Transport on its virtual clock: Read advances
-// the simulator until bytes arrive or the deadline passes.
+// the simulator from event to event until a reply line arrives or the deadline
+// passes, so a long dwell or a slow move costs a few steps, not one per tick.
 #include <algorithm>
 #include <chrono>
 #include <thread>
@@ -27,8 +28,10 @@ class SimTransport : public Transport {
       if (n > 0) return n;
       double now = device_.Now();
       if (now >= deadline - 1e-9) return 0;  // rounding: never Advance by nothing
-      const double dt = std::min(step_, deadline - now);
-      device_.Advance(dt);
+      // Paced to wall time, a step is at most step_ of wall time so Ctrl-C stays prompt.
+      double dt = deadline - now;
+      if (factor_ > 0) dt = std::min(dt, step_ * factor_);
+      dt = device_.AdvanceUntilLine(dt);
       if (factor_ > 0) std::this_thread::sleep_for(std::chrono::duration<double>(dt / factor_));
     }
   }

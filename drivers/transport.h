@@ -51,9 +51,9 @@ std::unique_ptr<Transport> OpenSerialPort(const std::string& path, int baud);
 // termios file descriptor: raw mode, 8N1, `baud`.
 std::unique_ptr<Transport> OpenTermios(const std::string& path, int baud);
 // The in-process simulator on virtual time; `device` must outlive the transport.
-// Read advances the simulator's clock in steps of at most `stepSeconds`; with
-// `realTimeFactor` > 0 it also waits that fraction of each step in wall time
-// (1: real time, 0: as fast as possible).
+// Read advances the simulator's clock from event to event until a reply line
+// arrives; with `realTimeFactor` > 0 it paces virtual time to wall time (1: real
+// time, 0: as fast as possible) in waits of at most `stepSeconds` of wall time.
 std::unique_ptr<Transport> OpenSimulator(sim::Simulator& device, double stepSeconds = 0.0005,
                                          double realTimeFactor = 0.0);
 // A dry run: every byte written goes to `path` (written atomically at Close),

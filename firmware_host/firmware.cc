@@ -8,6 +8,9 @@ namespace {
 
 constexpr const char* kBanner = "\r\nGrbl 1.1h ['$' for help]\r\n";
 constexpr const char* kUnlockHint = "[MSG:'$H'|'$X' to unlock]\r\n";
+// GRBL keeps setting numbers and integer settings in 8 bits; larger values are
+// refused (error:3) before any conversion.
+constexpr double kMaxIntegerSetting = 255;
 
 // GRBL settings a pen plotter does not model: printed by $$ with GRBL's
 // defaults, accepted by $N=value and otherwise ignored.
@@ -505,6 +508,7 @@ Status Firmware::SetSetting(int id, double value) {
         return Status::kInvalidStatement;
     }
   } else if (id == 10) {
+    if (value > kMaxIntegerSetting) return Status::kInvalidStatement;
     s.statusMask = static_cast<int>(value);
   } else if (id == 11) {
     s.junctionDeviationMm = value;
@@ -518,9 +522,11 @@ Status Firmware::SetSetting(int id, double value) {
     if (value <= 0) return Status::kInvalidStatement;
     s.homingSeekMmMin = value;
   } else {
-    bool known = false;
-    for (const FixedSetting& f : kFixedSettings) known = known || f.id == id;
-    if (!known) return Status::kInvalidStatement;
+    const FixedSetting* known = nullptr;
+    for (const FixedSetting& f : kFixedSettings)
+      if (f.id == id) known = &f;
+    if (known == nullptr) return Status::kInvalidStatement;
+    if (known->integer && value > kMaxIntegerSetting) return Status::kInvalidStatement;
     if (id == 0 && value < 3) return Status::kSettingStepPulseMin;
   }
   settings_ = s;
@@ -578,7 +584,8 @@ Status Firmware::ExecuteSystemLine() {
   ++pos;
   if (!ReadNumber(l, n, &pos, &value) || pos != n) return Status::kBadNumberFormat;
   if (busy) return Status::kIdleError;
-  if (id != std::trunc(id)) return Status::kInvalidStatement;
+  // GRBL: a setting number past 255 is not a statement it knows.
+  if (id > kMaxIntegerSetting || id != std::trunc(id)) return Status::kInvalidStatement;
   return SetSetting(static_cast<int>(id), value);
 }
 

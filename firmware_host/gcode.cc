@@ -7,6 +7,8 @@ namespace {
 
 constexpr double kMmPerInch = 25.4;
 constexpr double kMaxLineNumber = 10000000;  // GRBL's MAX_LINE_NUMBER
+// GRBL reads G and M numbers into 8 bits: anything larger names no command.
+constexpr double kMaxCommandNumber = 255;
 
 // Modal groups a line may name once each (GRBL's modal_group bits).
 enum Group : uint32_t {
@@ -80,6 +82,7 @@ Status ParseGcodeLine(const char* line, int length, const ModalState& state, Gco
     double value = 0;
     if (!ReadNumber(line, length, &pos, &value)) return Status::kBadNumberFormat;
     if (letter == 'G' || letter == 'M') {
+      if (!(value <= kMaxCommandNumber)) return Status::kGcodeUnsupportedCommand;
       double whole = std::trunc(value);
       bool integer = std::fabs(value - whole) < 1e-6;
       int code = static_cast<int>(whole);
@@ -184,6 +187,7 @@ Status ParseGcodeLine(const char* line, int length, const ModalState& state, Gco
   if (nonModalG92 && motionWord) return Status::kGcodeAxisCommandConflict;
   if (nonModalG92 && !axisWords) return Status::kGcodeNoAxisWords;
   if (nonModalG4 && !(words & kP)) return Status::kGcodeValueWordMissing;
+  if (nonModalG4 && values[2] > kMaxDwellSeconds) return Status::kGcodeMaxValueExceeded;
   if (nonModalG4 && axisWords) return Status::kGcodeAxisCommandConflict;
   if ((words & kP) && !nonModalG4) return Status::kGcodeUnusedWords;
   const double unitScale = units ? kMmPerInch : 1.0;

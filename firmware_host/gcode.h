@@ -22,6 +22,10 @@ struct ModalState {
   double position[3] = {0, 0, 0};  // the last target given to the planner
 };
 
+// The longest dwell GRBL times: delay_sec counts 50 ms ticks in 16 bits, so a
+// longer P would wrap on the device; here it is error:38 (value too large).
+constexpr double kMaxDwellSeconds = 65535 * 0.050;
+
 // What one checked line asks for.
 struct GcodeBlock {
   ModalState next;         // the modal state after the line

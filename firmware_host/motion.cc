@@ -9,6 +9,7 @@ namespace {
 
 constexpr double kHuge = 1e30;
 constexpr double kMinJunctionSpeedSqr = 0;  // GRBL's MINIMUM_JUNCTION_SPEED
+constexpr double kMinFeedMmS = 1.0 / 60;    // GRBL's MINIMUM_FEED_RATE, 1 mm/min
 
 // GRBL's limit_value_by_axis_maximum: the largest value along `unit` whose
 // per-axis components stay within `max`.
@@ -70,6 +71,7 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid) {
   b.accel = LimitByAxes(settings_.accelMmS2, b.unit);
   double rapidRate = LimitByAxes(maxRate, b.unit);
   double rate = rapid ? rapidRate : std::fmin(feedMmMin / 60.0, rapidRate);
+  rate = std::fmax(rate, kMinFeedMmS);
   b.nominalSqr = rate * rate;
 
   // GRBL's junction deviation: the largest speed at which a circle of

@@ -197,16 +197,27 @@ struct Simulator::Impl final : public fw::Hal {
     }
   }
 
-  void Advance(double seconds) {
-    double end = now + std::max(0.0, seconds);
+  // Time until the next reply line ('\n') has fully arrived at the host.
+  double NextLineIn() const {
+    for (const auto& [at, c] : out)
+      if (c == '\n') return std::max(0.0, at - now);
+    return fw::Firmware::kNever;
+  }
+
+  double Advance(double seconds, bool untilLine) {
+    const double start = now, end = now + std::max(0.0, seconds);
     for (;;) {
       Deliver();
       PollFirmware();
       if (now >= end) break;
+      double toLine = untilLine ? NextLineIn() : fw::Firmware::kNever;
+      if (toLine <= 1e-12) break;
       double dt = end - now;
       dt = std::min(dt, firmware.NextEventIn());
+      dt = std::min(dt, toLine);
       if (!in.empty()) dt = std::min(dt, std::max(0.0, in.front().first - now));
       dt = std::min(std::max(dt, 1e-9), end - now);
+      ++clockSteps;
       bool working = firmware.Working();
       now += dt;
       firmware.Tick();
@@ -216,6 +227,7 @@ struct Simulator::Impl final : public fw::Hal {
         pendingIdle += dt;
       }
     }
+    return now - start;
   }
 
   SimConfig config;
@@ -231,6 +243,7 @@ struct Simulator::Impl final : public fw::Hal {
   bool firstByteSeen = false;
   double firstByteTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
   double lastMoveTime = 0;
+  int64_t clockSteps = 0;
   int64_t linesBefore = 0, okBefore = 0, errorsBefore = 0, lostBefore = 0, alarmsBefore = 0;
   bool open = false;
   std::vector<TracePolyline> trace;
@@ -261,7 +274,10 @@ size_t Simulator::HostRead(uint8_t* out, size_t max) {
 }
 
 void Simulator::Advance(double seconds) {
-  impl_->Advance(seconds);
+  impl_->Advance(seconds, false);
+}
+double Simulator::AdvanceUntilLine(double seconds) {
+  return impl_->Advance(seconds, true);
 }
 double Simulator::Now() const {
   return impl_->now;
@@ -293,6 +309,7 @@ SimReport Simulator::Report() const {
   r.bytesLost = s.lostBefore + c.bytesLost;
   r.alarms = s.alarmsBefore + c.alarms;
   r.starvationSeconds = s.starvation;
+  r.clockSteps = s.clockSteps;
   return r;
 }
 

@@ -66,6 +66,7 @@ struct SimReport {
   int64_t bytesLost = 0;         // arrived while the receive buffer was full
   double starvationSeconds = 0;  // planner empty while a job was under way
   int64_t alarms = 0;
+  int64_t clockSteps = 0;  // virtual-clock steps taken (each jumps to the next event)
 };
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
@@ -86,8 +87,12 @@ class Simulator {
   void HostWrite(const uint8_t* data, size_t n);
   // Device to host: copies out the bytes that have arrived by now.
   size_t HostRead(uint8_t* out, size_t max);
-  // Runs the firmware and the machine for `seconds` of virtual time.
+  // Runs the firmware and the machine for `seconds` of virtual time, jumping
+  // from event to event (a byte in, a reply line out, a block end, a dwell's end).
   void Advance(double seconds);
+  // As Advance, but stops as soon as a whole reply line has arrived at the
+  // host; returns the virtual seconds advanced.
+  double AdvanceUntilLine(double seconds);
   double Now() const;
   // True while the (virtual) cable is plugged in; fault injection pulls it.
   bool LinkUp() const;

@@ -5,6 +5,7 @@ add_executable(penrelief_drivers_tests
   cli_test.cc
   drivers_test_util.cc
   fake_grbl.cc
+  numbers_test.cc
   sim_test.cc
   stream_test.cc
   units_test.cc)

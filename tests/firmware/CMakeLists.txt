@@ -2,6 +2,7 @@
 # command end to end.
 add_executable(penrelief_firmware_tests
   firmware_test.cc
+  numbers_test.cc
   simulate_cli_test.cc
   simulator_test.cc)
 target_link_libraries(penrelief_firmware_tests PRIVATE penrelief::firmware penrelief::simulator

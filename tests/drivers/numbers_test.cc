@@ -1,0 +1,61 @@
+// Numbers out of GRBL's ranges are refused by the job parser, naming the line
+// and GRBL's answer; long dwells and slow moves stream through the simulator
+// in a few clock steps per status poll.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "core/error.h"
+#include "core/machine.h"
+#include "drivers/gcode_job.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
+#include "simulator/machine_config.h"
+#include "simulator/simulator.h"
+
+namespace penrelief {
+namespace {
+
+MachineProfile Servo() {
+  return LoadMachine(DefaultMachinePath());
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
+  auto err = [](const std::string& text) { return ErrorOf([&] { ParseJob(text, "j", Servo()); }); };
+  EXPECT_EQ(err("G0X1\nG99999999999\n"),
+            "j:2: out of range: command number past 255 (GRBL: error:20) in 'G99999999999'");
+  EXPECT_NE(err("M99999999999\n").find("j:1: out of range: command number"), std::string::npos);
+  EXPECT_NE(err("N99999999999G0X1\n").find("error:27"), std::string::npos);
+  EXPECT_NE(err("G4P4294967296\n").find("error:38"), std::string::npos);
+  EXPECT_NE(err("$10=99999999999\n").find("j:1: out of range"), std::string::npos);
+  EXPECT_NE(err("$99999999999=1\n").find("(error:3)"), std::string::npos);
+  EXPECT_EQ(err("$110=99999\nG4P3276.75\nG1X1F0.000000001\n"), "");
+}
+
+TEST(JobNumbers, LongDwellAndSlowMoveStreamInFewClockSteps) {
+  MachineProfile m = Servo();
+  GcodeJob job = ParseJob("G21G90\nG4P3000\nG1X1F0.000000001\nG0X0\n", "slow", m);
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  std::unique_ptr<Transport> link = OpenSimulator(device);
+  PlotOptions opt;
+  opt.machine = m;
+  PlotResult r = PlotJob(*link, job, opt);
+  EXPECT_EQ(r.stream.stop, StopKind::Finished) << r.stream.message;
+  sim::SimReport rep = device.Report();
+  EXPECT_GT(rep.plotSeconds, 3060);
+  // The streamer polls '?' five times a second: a few steps per poll, not one
+  // per half millisecond as a fixed-step clock would take (over 6 million).
+  EXPECT_LT(rep.clockSteps, 20 * rep.plotSeconds / 0.2);
+}
+
+}  // namespace
+}  // namespace penrelief
