@@ -8,7 +8,10 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "firmware_host/estimate.h"
 #include "firmware_host/gcode.h"
+#include "simulator/machine_config.h"
+#include "simulator/simulator.h"
 
 namespace penrelief {
 namespace {
@@ -131,6 +134,56 @@ std::vector<Word> Words(const std::string& text, const std::string& raw, const s
   return words;
 }
 
+// Length in the xy plane of a G17 arc from (x0, y0) to (x1, y1), centre by I J
+// or by R as GRBL finds it; the chord when the words do not make an arc.
+double ArcLengthXY(double x0, double y0, double x1, double y1, const std::vector<Word>& words,
+                   double scale, bool clockwise) {
+  bool hasI = false, hasJ = false, hasR = false;
+  double i = 0, j = 0, r = 0;
+  for (const Word& w : words) {
+    if (w.letter == 'I') hasI = true, i = w.value * scale;
+    if (w.letter == 'J') hasJ = true, j = w.value * scale;
+    if (w.letter == 'R') hasR = true, r = w.value * scale;
+  }
+  const double dx = x1 - x0, dy = y1 - y0, chord = std::hypot(dx, dy);
+  if (hasR) {
+    double h = 4 * r * r - dx * dx - dy * dy;
+    if (h < 0 || chord == 0) return chord;
+    double k = -std::sqrt(h) / chord;
+    if (!clockwise) k = -k;
+    if (r < 0) k = -k;
+    i = 0.5 * (dx - dy * k);
+    j = 0.5 * (dy + dx * k);
+  } else if (!hasI && !hasJ) {
+    return chord;
+  }
+  const double radius = std::hypot(i, j);
+  const double r0x = -i, r0y = -j, r1x = dx - i, r1y = dy - j;
+  double angle = std::atan2(r0x * r1y - r0y * r1x, r0x * r1x + r0y * r1y);
+  if (clockwise && angle >= -5e-7) angle -= 2 * M_PI;
+  if (!clockwise && angle <= 5e-7) angle += 2 * M_PI;
+  return std::fabs(angle) * radius;
+}
+
+// The plot's clock: the firmware's own estimate of the lines as sent (one
+// number with toolpath's stats and the simulator), each line's share the time
+// from the previous line's answer to its own.
+void EstimateTimes(GcodeJob& job, const MachineProfile& m) {
+  std::string text;
+  for (const JobLine& l : job.lines) text += l.text + "\n";
+  std::vector<double> done(job.lines.size(), 0.0);
+  fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
+                                             text.data(), text.size(), done.data(), done.size());
+  double prev = 0;
+  for (size_t i = 0; i < job.lines.size(); ++i) {
+    double at = std::max(prev, done[i]);
+    job.lines[i].seconds = at - prev;
+    prev = at;
+  }
+  job.lines.back().seconds += std::max(0.0, r.seconds - prev);
+  job.seconds = std::max(r.seconds, prev);
+}
+
 }  // namespace
 
 std::vector<std::string> PenUpLines(const MachineProfile& m) {
@@ -194,6 +247,28 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     JobLine line;
     line.text = clean;
     line.fileLine = lineNo;
+    if (clean.rfind("$J=", 0) == 0) {  // a jog: moves, changes no modes
+      std::vector<Word> words = Words(clean.substr(3), raw, name, lineNo);
+      CheckRanges(words, raw, name, lineNo);
+      bool relative = st.relative, inches = st.inches;
+      for (const Word& w : words) {
+        if (w.letter == 'G' && w.value == 91) relative = true;
+        if (w.letter == 'G' && w.value == 90) relative = false;
+        if (w.letter == 'G' && w.value == 20) inches = true;
+        if (w.letter == 'G' && w.value == 21) inches = false;
+      }
+      double target[3] = {st.x, st.y, st.z};
+      for (const Word& w : words) {
+        int axis = w.letter == 'X' ? 0 : w.letter == 'Y' ? 1 : w.letter == 'Z' ? 2 : -1;
+        if (axis >= 0)
+          target[axis] = (relative ? target[axis] : 0) + w.value * (inches ? 25.4 : 1.0);
+      }
+      line.makesBlock = true;
+      st.x = target[0], st.y = target[1], st.z = target[2];
+      line.after = st;
+      job.lines.push_back(line);
+      continue;
+    }
     if (clean[0] == '$') {  // system command: passes through, changes nothing we track
       CheckSystemLine(clean, raw, name, lineNo);
       line.after = st;
@@ -205,7 +280,6 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     JobState before = st;
     bool hasAxis = false, dwell = false;
     double target[3] = {st.x, st.y, st.z};
-    double pWord = 0;
     bool hasS = false;
     double sWord = 0;
     int motionWord = -1;
@@ -233,9 +307,6 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
         case 'Y':
         case 'Z':
           hasAxis = true;
-          break;
-        case 'P':
-          pWord = w.value;
           break;
         case 'S':
           hasS = true, sWord = w.value;
@@ -274,22 +345,23 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
       if (m.penKind == PenKind::ZAxis && std::fabs(dz) > 1e-9) line.isPen = true;
       st.x = target[0], st.y = target[1], st.z = target[2];
       if (m.penKind == PenKind::ZAxis) st.penDown = st.z <= 0.5 * (m.zDownMm + m.zUpMm);
-      double feed = st.motion == 0 ? m.travelFeedMmMin : st.feedMmMin;
-      if (feed <= 0) feed = m.drawFeedMmMin;
-      line.seconds = len / feed * 60.0;
-      if (before.penDown && st.penDown && st.motion != 0) line.penDownMm = xy;
+      double drawn = xy;
+      bool plane17 = true;
+      for (const Word& w : words)
+        if (w.letter == 'G' && (w.value == 18 || w.value == 19)) plane17 = false;
+      if ((st.motion == 2 || st.motion == 3) && plane17)
+        drawn = ArcLengthXY(before.x, before.y, st.x, st.y, words, scale, st.motion == 2);
+      if (before.penDown && st.penDown && st.motion != 0) line.penDownMm = drawn;
     }
-    if (dwell) line.seconds += pWord;
     if (line.isPen) {
-      line.seconds += m.penMoveMs / 1000.0;
       st.penLine = static_cast<int64_t>(job.lines.size());
     }
     line.after = st;
-    job.seconds += line.seconds;
     job.penDownMm += line.penDownMm;
     job.lines.push_back(line);
   }
   if (job.lines.empty()) ThrowData(name + ": no G-code lines in the job");
+  EstimateTimes(job, m);
   return job;
 }
 

@@ -28,16 +28,16 @@ struct JobLine {
   int fileLine = 0;         // 1-based line in the file
   bool makesBlock = false;  // moves the machine: one planner block (arcs: at least one)
   bool isPen = false;       // raises or lowers the pen
-  double seconds = 0;       // estimated duration (moves at their feed, dwells)
-  double penDownMm = 0;     // xy length drawn by this line
+  double seconds = 0;  // the firmware estimate's time from the previous line's answer to this one's
+  double penDownMm = 0;  // xy length drawn by this line
   JobState after;
 };
 
 struct GcodeJob {
   std::string path;
   std::vector<JobLine> lines;
-  uint64_t hash = 0;  // FNV-1a of the file's bytes
-  double seconds = 0, penDownMm = 0;
+  uint64_t hash = 0;                  // FNV-1a of the file's bytes
+  double seconds = 0, penDownMm = 0;  // seconds: fw::EstimateProgram of the whole job
 };
 
 // Validates and parses G-code text (`name` for messages): any byte that is

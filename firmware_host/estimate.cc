@@ -36,7 +36,8 @@ bool Step(Firmware& fw, EstimateHal& hal) {
 
 }  // namespace
 
-EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t length) {
+EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t length,
+                               double* lineDone, size_t lineCapacity) {
   EstimateResult result;
   Settings settings = s;
   settings.softLimits = false;
@@ -64,6 +65,12 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     if (stuck) break;
     fw.FeedLine(gcode + pos, end - pos);
     fw.FeedLine("\n", 1);
+    if (lineDone != nullptr && static_cast<size_t>(lineIndex) <= lineCapacity) {
+      // The line is answered once it is planned (or, for a dwell or pen move, done).
+      while (!fw.Ready() && Step(fw, hal)) {
+      }
+      lineDone[lineIndex - 1] = hal.now;
+    }
     if (fw.Counters().errorReplies != errorsBefore && result.errorLine == 0) {
       result.errorLine = lineIndex;
       result.errorCode = fw.Counters().lastError;
@@ -81,6 +88,8 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
   }
   result.stalled = stuck && result.errorCode == 0;
   result.seconds = hal.now;
+  result.dwellSeconds = fw.DwellSeconds();
+  result.stopDelaySeconds = fw.StopDelaySeconds();
   result.penDownMm = hal.pen.DownMm();
   result.penUpMm = hal.pen.UpMm();
   result.penLifts = hal.pen.Lifts();

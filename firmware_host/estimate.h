@@ -12,6 +12,8 @@ namespace penrelief::fw {
 
 struct EstimateResult {
   double seconds = 0;
+  double dwellSeconds = 0;            // of it, in G4 dwells
+  double stopDelaySeconds = 0;        // of it, in GRBL's $1 stop delays (the rest is motion)
   double penDownMm = 0, penUpMm = 0;  // xy distance with the pen down / up
   long long penLifts = 0;             // pen-down to pen-up changes
   long long lines = 0;                // non-empty lines
@@ -23,6 +25,9 @@ struct EstimateResult {
 // Runs the firmware's own parser, planner and executor over a whole G-code program with an
 // infinitely fast link: the plot time the simulator reports when the planner is never starved.
 // Soft limits are off; the machine starts idle at the origin with the pen up.
-EstimateResult EstimateProgram(const Settings& settings, const char* gcode, size_t length);
+// With `lineDone`, entry i (up to `lineCapacity`) gets the time line i+1 was answered: the
+// plot's progress clock, one number with the total.
+EstimateResult EstimateProgram(const Settings& settings, const char* gcode, size_t length,
+                               double* lineDone = nullptr, size_t lineCapacity = 0);
 
 }  // namespace penrelief::fw

@@ -14,7 +14,7 @@
 
 namespace penrelief::fw {
 
-enum class MachineState : uint8_t { kIdle, kRun, kHold, kAlarm, kHome };
+enum class MachineState : uint8_t { kIdle, kRun, kHold, kJog, kAlarm, kHome, kCheck, kSleep };
 
 // Test-only faults the simulator injects into the line path.
 struct LineFaults {
@@ -52,7 +52,7 @@ class Firmware {
   // Step timer: integrates motion and timers up to Hal::NowSeconds().
   void Tick();
   // Seconds from now to the next thing Tick would finish (a block end, a
-  // dwell or pen move); kNever when nothing runs.
+  // dwell, a stop delay); kNever when nothing runs.
   double NextEventIn() const;
 
   // Main loop (host tools): true when no line is waiting to finish, so a
@@ -64,7 +64,7 @@ class Firmware {
   // Any context: raises an alarm as a limit switch or fault would.
   void RaiseAlarm(Alarm alarm);
 
-  // True while motion, a dwell or a pen move is under way.
+  // True while motion, a dwell or a stop delay is under way.
   bool Working() const;
   MachineState State() const;
   bool PenDown() const { return penDown_; }
@@ -74,20 +74,35 @@ class Firmware {
   const Settings& CurrentSettings() const { return settings_; }
   void SetFaults(const LineFaults& faults) { faults_ = faults; }
   int RxBytesUsed() const { return rxCount_; }
+  // Seconds of GRBL's $1 stop delay so far (the estimate's breakdown).
+  double StopDelaySeconds() const { return motion_.StopDelaySeconds(); }
+  // Seconds of G4 dwell so far.
+  double DwellSeconds() const { return dwellTotal_; }
 
  private:
   enum class Stage : uint8_t {
     kNone,
     kSyncPen,
-    kPenWait,
     kSyncDwell,
     kDwell,
-    kMove,
+    kHomeMoves,  // G28/G30: the intermediate point, then the stored one
+    kMove,       // a line, a probe, or the next arc segments
+    kProbeEnd,
+    kSyncFlow,
+    kPaused,  // M0: until cycle start
     kSyncEnd,
     kHoming,
     kSoftLimit
   };
-
+  // mc_arc's segment generator, run as the planner makes room.
+  struct ArcState {
+    double center[2], r[2], offset[2];
+    double thetaPerSegment, linearPerSegment, cosT, sinT;
+    double position[3], target[3];
+    int axis0, axis1, axisLinear;
+    int segments, next, count;
+    double feedMmMin;
+  };
   void ProcessChar(uint8_t c);
   void EndLine();
   void ExecuteLine();
@@ -101,8 +116,17 @@ class Firmware {
   void ReportSettings();
   void ReportParserState();
   Status SetSetting(int id, double value);
+  void ReportNgc();
+  void ReportProbe();
   void ApplyPen(bool down);
   bool InsideTravel(const double target[3]) const;
+  bool PlanLine(const double target[3], double feedMmMin, bool rapid);
+  void StartArc();
+  bool PushArcSegments();
+  void SoftLimitHit();
+  void ApplyOverride(uint8_t c);
+  double SpindleSpeed() const;
+  void WriteAxes(const double v[3]);
   void Write(const char* s);
   void WriteNumber(double v, int decimals);
 
@@ -110,14 +134,30 @@ class Firmware {
   Settings settings_;
   Motion motion_;
   ModalState modal_;
+  CoordData coords_;  // GRBL's EEPROM coordinate data: kept across resets
   GcodeBlock block_;
+  ArcState arc_;
+  int homeStep_ = 0;
+  double probe_[3] = {0, 0, 0};
+  bool checkMode_ = false, sleeping_ = false, jogging_ = false, jogCancel_ = false;
+  bool okOwed_ = false;
+  bool announceSleep_ = false;
+  Settings defaults_;
+  double fixedValues_[16] = {};  // $N=value for the settings a plotter does not use
+  char buildInfo_[kLineBufferSize] =
+      {};  // $I=text  // a soft-limit alarm's line answers ok after the reset
+  int feedOv_ = 100, rapidOv_ = 100, spindleOv_ = 100;
+  int wcoCounter_ = 0, ovCounter_ = 0;
+  double dwellTotal_ = 0;
   Stage stage_ = Stage::kNone;
   double deadline_ = 0;
   double lastTick_ = 0;
   bool penDown_ = false;
   bool alarm_ = false, criticalAlarm_ = false;
   bool resetRequested_ = false, statusRequested_ = false;
-  bool holdRequested_ = false, resumeRequested_ = false;
+  bool holdRequested_ = false, resumeRequested_ = false, jogCancelRequested_ = false;
+  uint8_t overrideRequests_[8] = {};
+  int overrideCount_ = 0;
   Alarm pendingAlarm_ = Alarm::kNone;
 
   uint8_t rx_[kMaxRxBuffer];

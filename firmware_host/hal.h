@@ -22,8 +22,8 @@ class Hal {
   // Step timer: the axes (machine mm) after an integration step and at every
   // block end; a real port turns the change into step pulses.
   virtual void AxesMoved(const double mm[3]) = 0;
-  // Main loop, with motion stopped: the pen actuator (servo) goes down or up;
-  // the core then waits Settings::penMoveSeconds before going on.
+  // Main loop, with motion stopped: the pen actuator (servo) goes down or up.
+  // The core does not wait for its travel (GRBL does not): the job's own G4 does.
   virtual void SetPen(bool down, double spindleS) = 0;
   // Main loop: bytes to the host; must not block (the port buffers them).
   virtual void SerialWrite(const char* data, size_t n) = 0;

@@ -34,6 +34,7 @@ void Motion::Configure(const Settings& settings, Hal* hal) {
 
 void Motion::Stop() {
   count_ = 0;
+  stopDelayLeft_ = 0;
   done_ = speed_ = 0;
   hold_ = false;
   prevNominalSqr_ = 0;
@@ -48,7 +49,35 @@ void Motion::SetPosition(const double mm[3]) {
   Stop();
 }
 
-bool Motion::Push(const double target[3], double feedMmMin, bool rapid) {
+// GRBL's plan_compute_profile_nominal_speed: the override, within the axes'
+// rate, and never under MINIMUM_FEED_RATE.
+double Motion::Nominal(const Block& b) const {
+  double rate = b.programmed;
+  if (b.rapid) {
+    rate *= 0.01 * rapidOverride_;
+  } else {
+    if (!b.noFeedOverride) rate *= 0.01 * feedOverride_;
+    rate = std::fmin(rate, b.rapidRate);
+  }
+  return std::fmax(rate, kMinFeedMmS);
+}
+
+void Motion::SetOverrides(int feedPercent, int rapidPercent) {
+  feedOverride_ = feedPercent;
+  rapidOverride_ = rapidPercent;
+  double prev = 0;
+  for (int k = 0; k < count_; ++k) {
+    Block& b = At(k);
+    double rate = Nominal(b);
+    b.nominalSqr = rate * rate;
+    if (k > 0) b.maxEntrySqr = std::fmin(b.junctionSqr, std::fmin(b.nominalSqr, prev));
+    prev = b.nominalSqr;
+  }
+  if (count_ > 0) prevNominalSqr_ = prev;
+  Replan();
+}
+
+bool Motion::Push(const double target[3], double feedMmMin, bool rapid, bool noFeedOverride) {
   if (Full()) return false;
   Block b;
   double delta[3], lengthSqr = 0;
@@ -70,8 +99,11 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid) {
   for (int i = 0; i < 3; ++i) maxRate[i] = settings_.maxRateMmMin[i] / 60.0;
   b.accel = LimitByAxes(settings_.accelMmS2, b.unit);
   double rapidRate = LimitByAxes(maxRate, b.unit);
-  double rate = rapid ? rapidRate : std::fmin(feedMmMin / 60.0, rapidRate);
-  rate = std::fmax(rate, kMinFeedMmS);
+  b.rapidRate = rapidRate;
+  b.programmed = rapid ? rapidRate : feedMmMin / 60.0;
+  b.rapid = rapid;
+  b.noFeedOverride = noFeedOverride;
+  double rate = Nominal(b);
   b.nominalSqr = rate * rate;
 
   // GRBL's junction deviation: the largest speed at which a circle of
@@ -101,6 +133,7 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid) {
                                                         sinHalf / (1.0 - sinHalf));
     }
   }
+  b.junctionSqr = junctionSqr;
   b.maxEntrySqr = std::fmin(junctionSqr, std::fmin(b.nominalSqr, prevNominalSqr_));
   if (count_ == 0) b.maxEntrySqr = 0;
   b.entrySqr = 0;
@@ -239,7 +272,15 @@ void Motion::Report() {
 void Motion::Advance(double seconds) {
   double left = seconds;
   bool moved = false;
-  while (left > 0 && count_ > 0) {
+  while (left > 0 && (count_ > 0 || stopDelayLeft_ > 0)) {
+    if (stopDelayLeft_ > 0) {  // GRBL's st_go_idle holds everything for $1 ms
+      double used = std::fmin(left, stopDelayLeft_);
+      stopDelayLeft_ -= used;
+      stopDelayTotal_ += used;
+      left -= used;
+      if (stopDelayLeft_ < 1e-9) stopDelayLeft_ = 0;  // clock rounding at hours of virtual time
+      continue;
+    }
     Block& b = At(0);
     double used = Integrate(b, ExitSqr(), done_, speed_, left);
     left -= used;
@@ -253,6 +294,7 @@ void Motion::Advance(double seconds) {
       done_ = 0;
       if (count_ == 0) {
         speed_ = 0;
+        if (settings_.stepIdleDelayMs != 255) stopDelayLeft_ = settings_.stepIdleDelayMs / 1000.0;
       } else if (!hold_) {
         speed_ = std::fmin(speed_, std::sqrt(At(0).entrySqr));
         Replan();
@@ -265,6 +307,7 @@ void Motion::Advance(double seconds) {
 }
 
 double Motion::NextEventIn() const {
+  if (stopDelayLeft_ > 0) return stopDelayLeft_;
   if (count_ == 0 || (hold_ && speed_ <= 0)) return kHuge;
   double done = done_, speed = speed_;
   double t = Integrate(At(0), ExitSqr(), done, speed, kHuge);

@@ -23,7 +23,10 @@ class Motion {
   // Queues a straight move to `target` (machine mm) at `feedMmMin` (G1) or the
   // axes' maximum rate (G0) and replans. False when the ring is full. A move
   // shorter than one step on every axis is dropped, as GRBL drops it.
-  bool Push(const double target[3], double feedMmMin, bool rapid);
+  bool Push(const double target[3], double feedMmMin, bool rapid, bool noFeedOverride = false);
+  // GRBL's feed and rapid overrides (percent): every queued block's nominal
+  // speed is recomputed and the look-ahead replanned.
+  void SetOverrides(int feedPercent, int rapidPercent);
   // Step timer: integrates `seconds` of motion, calling Hal::AxesMoved.
   void Advance(double seconds);
   // Seconds until the moving block ends (a huge number when nothing moves).
@@ -37,7 +40,10 @@ class Motion {
   // Homing and start-up: the axes are at `mm` (nothing queued).
   void SetPosition(const double mm[3]);
 
-  bool Empty() const { return count_ == 0; }
+  // No block left and GRBL's $1 stop delay (st_go_idle) over.
+  bool Empty() const { return count_ == 0 && stopDelayLeft_ <= 0; }
+  // Seconds spent in $1 stop delays so far.
+  double StopDelaySeconds() const { return stopDelayTotal_; }
   bool Full() const { return count_ >= capacity_; }
   bool Holding() const { return hold_; }
   bool HoldComplete() const { return hold_ && (count_ == 0 || speed_ <= 0); }
@@ -53,7 +59,11 @@ class Motion {
     double target[3];
     double unit[3];
     double mm;
-    double accel;        // mm/s^2 along the line, every axis within its limit
+    double accel;       // mm/s^2 along the line, every axis within its limit
+    double programmed;  // mm/s as programmed (rapids: the axes' rate)
+    double rapidRate;   // mm/s, the axes' rate along the line
+    bool rapid, noFeedOverride;
+    double junctionSqr;  // the junction-deviation limit with the previous block
     double nominalSqr;   // (mm/s)^2, the programmed rate within the axes' rates
     double maxEntrySqr;  // junction limit with the previous block
     double entrySqr;     // planned entry speed squared
@@ -62,6 +72,7 @@ class Motion {
   Block& At(int k) { return ring_[(tail_ + k) % kMaxBlocks]; }
   const Block& At(int k) const { return ring_[(tail_ + k) % kMaxBlocks]; }
   void Replan();
+  double Nominal(const Block& b) const;
   double ExitSqr() const { return count_ > 1 ? At(1).entrySqr : 0.0; }
   // Integrates up to `dt` in the moving block; returns the time used.
   double Integrate(const Block& b, double exitSqr, double& done, double& speed, double dt) const;
@@ -79,6 +90,8 @@ class Motion {
   double prevUnit_[3] = {0, 0, 0};
   double prevNominalSqr_ = 0;
   bool hold_ = false;
+  int feedOverride_ = 100, rapidOverride_ = 100;
+  double stopDelayLeft_ = 0, stopDelayTotal_ = 0;
 };
 
 }  // namespace penrelief::fw

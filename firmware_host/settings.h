@@ -12,18 +12,22 @@ struct Settings {
   double accelMmS2[3] = {1000, 1000, 500};      // $120-$122 (GRBL stores mm/s^2)
   double maxTravelMm[3] = {210, 297, 10};       // $130-$132
   double junctionDeviationMm = 0.01;            // $11
-  int statusMask = 1;                           // $10: 1 MPos, 2 adds Bf (buffer state)
-  bool softLimits = false;                      // $20
-  bool homing = false;                          // $22
-  double homingSeekMmMin = 500;                 // $25
-  int axisSign[3] = {1, 1, 1};  // -1: the axis works in [-travel, 0] (GRBL's $23 homing side)
+  double arcToleranceMm = 0.002;                // $12
+  int stepIdleDelayMs =
+      25;                   // $1: GRBL holds everything this long after each full stop (255: never)
+  int statusMask = 1;       // $10: 1 MPos, 2 adds Bf (buffer state)
+  bool softLimits = false;  // $20
+  bool homing = false;      // $22
+  double homingSeekMmMin = 500;  // $25
+  // -1: the axis works in [-$130, 0], GRBL's frame; +1: in [0, $130], GRBL's frame for an axis
+  // homing to its low end ($23 bit set) with HOMING_FORCE_SET_ORIGIN.
+  int axisSign[3] = {1, 1, 1};
   // Pen: a servo pen is down while the spindle is on (M3/M4) with S > servoThresholdS;
   // a Z pen is down while machine z <= zPenDownMm (M3/M5 then do nothing to it).
   bool zPen = false;
   double zPenDownMm = 0.0;
   double servoThresholdS = 0.0;
-  double penMoveSeconds = 0.12;  // the servo's travel; the core waits it out after M3/M5
-  int plannerBlocks = 16;        // ring size; as in GRBL one slot stays empty (Bf shows 15)
+  int plannerBlocks = 16;  // ring size; as in GRBL one slot stays empty (Bf shows 15)
 };
 
 }  // namespace penrelief::fw

@@ -51,6 +51,8 @@ enum class Alarm : uint8_t {
   kHardLimit = 1,
   kSoftLimit = 2,
   kAbortCycle = 3,
+  kProbeFailInitial = 4,
+  kProbeFailContact = 5,
   kHomingFailReset = 6,
   kHomingFailApproach = 9,
 };

@@ -18,11 +18,10 @@ SimConfig ConfigFromMachine(const MachineProfile& m) {
   c.axisSign[2] = (m.zUpMm < 0 || m.zDownMm < 0) ? -1 : 1;
   c.junctionDeviationMm = m.junctionDeviationMm;
   c.homing = m.homing;
-  c.softLimits = true;
+  c.softLimits = m.homing;  // GRBL takes $20=1 only with $22=1
   c.zPen = m.penKind == PenKind::ZAxis;
   c.zPenDownMm = ZPenDownThresholdMm(m);
   c.servoThresholdS = ServoThresholdS(m);
-  c.penMoveSeconds = c.zPen ? 0.0 : m.penMoveMs / 1000.0;
   c.penWidthMm = m.penWidthMm;
   c.baud = m.baud;
   c.rxBufferBytes = m.rxBufferBytes;

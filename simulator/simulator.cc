@@ -35,7 +35,8 @@ fw::Settings FirmwareSettings(const SimConfig& c) {
   s.zPen = c.zPen;
   s.zPenDownMm = c.zPenDownMm;
   s.servoThresholdS = c.servoThresholdS;
-  s.penMoveSeconds = c.penMoveSeconds;
+  s.stepIdleDelayMs = c.stepIdleDelayMs;
+  s.arcToleranceMm = c.arcToleranceMm;
   s.plannerBlocks = c.plannerBlocks;
   s.statusMask = c.statusReportMask;
   return s;

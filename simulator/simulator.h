@@ -33,13 +33,14 @@ struct SimConfig {
   double accelMmS2[3] = {1000, 1000, 500};
   double maxTravelMm[3] = {210, 297, 10};  // soft limits: |position| <= travel
   double junctionDeviationMm = 0.01;
-  int axisSign[3] = {1, 1, 1};  // -1: the axis works in negative coordinates
-  bool softLimits = true;
+  int axisSign[3] = {1, 1, 1};    // -1: the axis works in negative coordinates
+  bool softLimits = false;        // GRBL's $20: only with homing ($22), as GRBL insists
+  int stepIdleDelayMs = 25;       // GRBL's $1 stop delay after every full stop
+  double arcToleranceMm = 0.002;  // GRBL's $12
   bool homing = false;
   bool zPen = false;  // pen down when z <= zPenDownMm, else servo S > 0
   double zPenDownMm = 0.0;
   double servoThresholdS = 0.0;  // servo pen: down while M3 is on with S above this
-  double penMoveSeconds = 0.12;
   double penWidthMm = 0.3;
   int baud = 115200;  // 10 bits a byte on the wire; 0: infinitely fast
   int rxBufferBytes = 128;

@@ -2,6 +2,7 @@
 # a fake GRBL and the simulator (virtual time), through real ptys, and the
 # penrelief binary's plot and ports commands.
 add_executable(penrelief_drivers_tests
+  arcs_test.cc
   cli_test.cc
   drivers_test_util.cc
   fake_grbl.cc

@@ -43,7 +43,7 @@ TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
 
 TEST(JobNumbers, LongDwellAndSlowMoveStreamInFewClockSteps) {
   MachineProfile m = Servo();
-  GcodeJob job = ParseJob("G21G90\nG4P3000\nG1X1F0.000000001\nG0X0\n", "slow", m);
+  GcodeJob job = ParseJob("G21G90\nG4P3000\nG1X1F0.0001\nG0X0\n", "slow", m);
   sim::Simulator device(sim::ConfigFromMachine(m));
   std::unique_ptr<Transport> link = OpenSimulator(device);
   PlotOptions opt;

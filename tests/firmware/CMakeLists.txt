@@ -1,8 +1,11 @@
 # Firmware core, planner, estimate and the virtual plotter; the simulate
 # command end to end.
 add_executable(penrelief_firmware_tests
+  arc_test.cc
+  conformance_test.cc
   firmware_test.cc
   numbers_test.cc
+  pty_sender_test.cc
   simulate_cli_test.cc
   simulator_test.cc)
 target_link_libraries(penrelief_firmware_tests PRIVATE penrelief::firmware penrelief::simulator

@@ -80,10 +80,11 @@ TEST(Protocol, BannerAndStatusReport) {
   Board b;
   EXPECT_EQ(b.Take(), "\r\nGrbl 1.1h ['$' for help]\r\n");
   b.Send("?");
-  EXPECT_EQ(b.Take(), "<Idle|MPos:0.000,0.000,0.000|FS:0,0>\r\n");
+  // GRBL's first report after a reset carries WCO:, the next Ov:.
+  EXPECT_EQ(b.Take(), "<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n");
   b.Send("$10=3\n");
   b.Send("?");
-  EXPECT_EQ(b.Take(), "ok\r\n<Idle|MPos:0.000,0.000,0.000|Bf:15,128|FS:0,0>\r\n");
+  EXPECT_EQ(b.Take(), "ok\r\n<Idle|MPos:0.000,0.000,0.000|Bf:15,128|FS:0,0|Ov:100,100,100>\r\n");
 }
 
 TEST(Protocol, EveryConstructTheToolpathEmits) {
@@ -133,7 +134,7 @@ TEST(Protocol, MalformedLinesAnswerGrblErrorsAndMoveNothing) {
       {"G1 X F100", 2},        // missing value
       {"G1 X1.2.3 F100", 1},   // the number ends at the second '.', which is no letter
       {"1 X10", 1},            // no command letter
-      {"G0 G1 X10", 21},       // two motion words
+      {"G0 G1 X10", 24},       // two motion words: GRBL's axis-command check comes first
       {"G20 G21", 21},
       {"G4 P1 G92 X0", 21},  // two non-modal words
       {"G1 X10", 22},        // no feed rate yet
@@ -208,8 +209,9 @@ TEST(Protocol, SoftResetDuringMotionAlarmsAndLocks) {
 
 TEST(Protocol, SoftLimitRaisesAlarm2) {
   Settings s;
-  s.softLimits = true;
+  s.homing = s.softLimits = true;  // GRBL takes $20=1 only with $22=1
   Board b(s);
+  b.Send("$X\n");
   b.Take();
   b.Send("G0 X300\n");
   b.Run(0.1);
@@ -219,8 +221,9 @@ TEST(Protocol, SoftLimitRaisesAlarm2) {
   EXPECT_EQ(b.Take().rfind("<Alarm", 0), 0u);
   b.Send("G0 X1\n");
   EXPECT_EQ(b.Take(), "");  // nothing but reset and status until reset
+  // The reset ends the alarmed line's wait: GRBL answers its ok, then reboots.
   b.Send("\x18");
-  EXPECT_EQ(b.Take(), "\r\nGrbl 1.1h ['$' for help]\r\n[MSG:'$H'|'$X' to unlock]\r\n");
+  EXPECT_EQ(b.Take(), "ok\r\n\r\nGrbl 1.1h ['$' for help]\r\n[MSG:'$H'|'$X' to unlock]\r\n");
 }
 
 TEST(Protocol, SettingsViewAndChange) {
@@ -258,22 +261,24 @@ TEST(Protocol, HomingOnlyWhereEnabled) {
   EXPECT_EQ(homed.Take(), "ok\r\n");
 }
 
-TEST(Protocol, PenWaitsForMotionThenItsTravel) {
+TEST(Protocol, PenWaitsForMotionNotItsTravel) {
   Board b;
   b.Send("G1 X10 F600\nM3 S1000\n");
   EXPECT_EQ(b.Take(), "\r\nGrbl 1.1h ['$' for help]\r\nok\r\n");
   double t = b.RunToIdle();
   EXPECT_EQ(b.Take(), "ok\r\n");
   EXPECT_TRUE(b.hal.pen);
-  // 10 mm at 10 mm/s from rest to rest, then the servo's 0.12 s.
-  EXPECT_NEAR(t, 1.0 + 10.0 / 1000.0 + 0.12, 1e-9);
+  // 10 mm at 10 mm/s from rest to rest, then GRBL's $1 stop delay (25 ms);
+  // the servo's travel is the job's own G4, as on GRBL.
+  EXPECT_NEAR(t, 1.0 + 10.0 / 1000.0 + 0.025, 1e-9);
 }
 
 TEST(Planner, LongMoveMatchesAnalyticTrapezoid) {
   Settings s = DefaultEstimate();
   const char* job = "G1 X200 F3000\n";
   EstimateResult r = EstimateProgram(s, job, std::strlen(job));
-  double v = 50, a = 1000, analytic = 200 / v + v / a;
+  const double stop = 0.025;  // GRBL's $1 stop delay once the planner runs dry
+  double v = 50, a = 1000, analytic = 200 / v + v / a + stop;
   EXPECT_LT(std::fabs(r.seconds - analytic) / analytic, 1e-3);
   EXPECT_NEAR(r.seconds, analytic, 1e-9);
   // A rapid diagonal: y limits the rate and the acceleration.
@@ -282,12 +287,12 @@ TEST(Planner, LongMoveMatchesAnalyticTrapezoid) {
   const char* rapid = "G0 X100 Y100\n";
   r = EstimateProgram(s, rapid, std::strlen(rapid));
   double len = 100 * std::sqrt(2.0), rate = 20 * std::sqrt(2.0), acc = 200 * std::sqrt(2.0);
-  analytic = len / rate + rate / acc;
+  analytic = len / rate + rate / acc + stop;
   EXPECT_NEAR(r.seconds, analytic, 1e-9);
   // Too short to reach the rate: a triangle.
   const char* shortMove = "G1 X1 F6000\n";
   r = EstimateProgram(DefaultEstimate(), shortMove, std::strlen(shortMove));
-  EXPECT_NEAR(r.seconds, 2 * std::sqrt(1.0 / 1000.0), 1e-9);
+  EXPECT_NEAR(r.seconds, 2 * std::sqrt(1.0 / 1000.0) + stop, 1e-9);
   RecordProperty("trapezoid_seconds", std::to_string(r.seconds));
 }
 

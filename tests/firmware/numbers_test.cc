@@ -59,25 +59,31 @@ TEST(Numbers, DwellPastGrblsCounterIsError38) {
   EXPECT_EQ(Answer("G4P0"), "ok\r\n");
 }
 
+TEST(Numbers, EightSignificantDigitsAsGrblReadsThem) {
+  // read_float keeps 8 digits, leading zeros counted: F0.000000001 is F0.
+  EXPECT_EQ(Answer("G1X1F0.000000001"), "error:22\r\n");
+  EXPECT_EQ(Answer("G1X1F0.0000001"), "ok\r\n");
+}
+
 TEST(Numbers, TinyFeedRunsAtGrblsFloor) {
   // GRBL's MINIMUM_FEED_RATE: 1 mm/min, so 1 mm takes a minute (plus the ramps).
   Settings s;
-  const std::string job = "G1X1F0.000000001\n";
+  const std::string job = "G1X1F0.0001\n";
   EstimateResult r = EstimateProgram(s, job.data(), job.size());
   EXPECT_EQ(r.errorCode, 0);
-  EXPECT_NEAR(r.seconds, 60.0, 0.1);
+  EXPECT_NEAR(r.seconds, 60.0 + 0.025, 0.01);  // and GRBL's $1 stop delay
 }
 
 TEST(Numbers, SimulatorJumpsOverLongDwellsAndSlowMoves) {
   sim::SimConfig c;
   c.softLimits = false;
   sim::Simulator device(c);
-  const std::string job = "G4P3000\nG1X1F0.000000001\nG4P0\n";
+  const std::string job = "G4P3000\nG1X1F0.0001\nG4P0\n";
   device.HostWrite(reinterpret_cast<const uint8_t*>(job.data()), job.size());
   device.Advance(3100);
   sim::SimReport r = device.Report();
   EXPECT_EQ(r.okReplies, 3);
-  EXPECT_NEAR(r.plotSeconds, 3060, 0.5);
+  EXPECT_NEAR(r.plotSeconds, 3060.025, 0.01);
   // Event to event: a handful of steps per byte and block, none per tick.
   EXPECT_LT(r.clockSteps, 400);
 }

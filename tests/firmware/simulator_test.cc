@@ -233,7 +233,7 @@ TEST(Faults, DropAfterLinesAndReconnect) {
   EXPECT_EQ(Read(sim), "\r\nGrbl 1.1h ['$' for help]\r\n");
   Write(sim, "?");
   sim.Advance(0.1);
-  EXPECT_EQ(Read(sim), "<Idle|MPos:5.000,0.000,0.000|FS:0,0>\r\n");
+  EXPECT_EQ(Read(sim), "<Idle|MPos:5.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n");
 }
 
 TEST(Faults, DropAfterBytes) {
@@ -257,7 +257,7 @@ TEST(Faults, ErrorOnLineSkipsIt) {
   EXPECT_EQ(replies, "ok\nerror:33\nok\n");
   Write(sim, "?");
   sim.Advance(0.1);
-  EXPECT_EQ(Read(sim), "<Idle|MPos:0.000,5.000,0.000|FS:0,0>\r\n");
+  EXPECT_EQ(Read(sim), "<Idle|MPos:0.000,5.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n");
 }
 
 TEST(Faults, AlarmOnLine) {
