@@ -90,10 +90,10 @@ int RunSimulate(const std::vector<std::string>& args) {
   sim::SimReport r = sim.Report();
   std::printf(
       "plot %.1f s, pen down %.1f mm, pen up %.1f mm, %lld lifts, %lld lines, %lld errors, "
-      "%lld bytes lost, starved %.2f s\n",
+      "%lld bytes lost, starved %.2f s; of the plot, %.1f s G4 dwell and %.1f s $1 stop delay\n",
       r.plotSeconds, r.penDownMm, r.penUpMm, static_cast<long long>(r.penLifts),
       static_cast<long long>(r.linesReceived), static_cast<long long>(r.errorReplies),
-      static_cast<long long>(r.bytesLost), r.starvationSeconds);
+      static_cast<long long>(r.bytesLost), r.starvationSeconds, r.dwellSeconds, r.stopDelaySeconds);
   if (result.stream.stop == StopKind::Aborted) return 130;
   return result.stream.stop != StopKind::Finished || r.errorReplies > 0 || r.alarms > 0 ? 1 : 0;
 }

@@ -177,7 +177,7 @@ double Motion::Integrate(const Block& b, double exitSqr, double& done, double& s
                          double dt) const {
   const double length = b.mm, a = b.accel;
   double used = 0;
-  enum Phase { kAccel, kCruise, kDecel } phase;
+  enum Phase { kAccel, kCruise, kDecel, kDecelToNominal } phase;
   if (hold_) {
     phase = kDecel;
   } else {
@@ -185,6 +185,8 @@ double Motion::Integrate(const Block& b, double exitSqr, double& done, double& s
     double nominal = std::sqrt(b.nominalSqr);
     if (speed * speed >= curveSqr * (1 - 1e-9)) {
       phase = kDecel;
+    } else if (speed > nominal * (1 + 1e-9)) {
+      phase = kDecelToNominal;  // an override lowered the rate (GRBL's RAMP_DECEL_OVERRIDE)
     } else if (speed < nominal * (1 - 1e-12)) {
       phase = kAccel;
     } else {
@@ -209,6 +211,21 @@ double Motion::Integrate(const Block& b, double exitSqr, double& done, double& s
       } else {
         done += speed * rest + 0.5 * a * rest * rest;
         speed += a * rest;
+        used = dt;
+      }
+    } else if (phase == kDecelToNominal) {
+      double toNominal = (speed * speed - b.nominalSqr) / (2 * a);
+      double step = std::fmax(0.0, std::fmin(toNominal, length - done));
+      double endSpeed = std::sqrt(std::fmax(0.0, speed * speed - 2 * a * step));
+      double t = (speed - endSpeed) / a;
+      if (rest >= t) {
+        done += step;
+        speed = endSpeed;
+        used += t;
+        phase = kCruise;
+      } else {
+        done += speed * rest - 0.5 * a * rest * rest;
+        speed -= a * rest;
         used = dt;
       }
     } else if (phase == kCruise) {

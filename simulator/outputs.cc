@@ -77,6 +77,10 @@ std::string ReportJson(const SimReport& r) {
       .Number(r.starvationSeconds, 3)
       .Key("alarms")
       .Int(r.alarms)
+      .Key("dwell_seconds")
+      .Number(r.dwellSeconds, 3)
+      .Key("stop_delay_seconds")
+      .Number(r.stopDelaySeconds, 3)
       .EndObject();
   return w.str() + "\n";
 }

@@ -311,6 +311,8 @@ SimReport Simulator::Report() const {
   r.alarms = s.alarmsBefore + c.alarms;
   r.starvationSeconds = s.starvation;
   r.clockSteps = s.clockSteps;
+  r.dwellSeconds = s.firmware.DwellSeconds();
+  r.stopDelaySeconds = s.firmware.StopDelaySeconds();
   return r;
 }
 

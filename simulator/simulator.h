@@ -67,7 +67,9 @@ struct SimReport {
   int64_t bytesLost = 0;         // arrived while the receive buffer was full
   double starvationSeconds = 0;  // planner empty while a job was under way
   int64_t alarms = 0;
-  int64_t clockSteps = 0;  // virtual-clock steps taken (each jumps to the next event)
+  int64_t clockSteps = 0;       // virtual-clock steps taken (each jumps to the next event)
+  double dwellSeconds = 0;      // of the plot time, in G4 dwells
+  double stopDelaySeconds = 0;  // of the plot time, in GRBL's $1 stop delays
 };
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.

@@ -5,6 +5,7 @@ add_executable(penrelief_firmware_tests
   conformance_test.cc
   firmware_test.cc
   numbers_test.cc
+  override_test.cc
   pty_sender_test.cc
   simulate_cli_test.cc
   simulator_test.cc)
