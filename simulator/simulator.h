@@ -33,13 +33,14 @@ struct SimConfig {
   double accelMmS2[3] = {1000, 1000, 500};
   double maxTravelMm[3] = {210, 297, 10};  // soft limits: |position| <= travel
   double junctionDeviationMm = 0.01;
-  int axisSign[3] = {1, 1, 1};  // -1: the axis works in negative coordinates
-  bool softLimits = true;
+  int axisSign[3] = {1, 1, 1};    // -1: the axis works in negative coordinates
+  bool softLimits = false;        // GRBL's $20: only with homing ($22), as GRBL insists
+  int stepIdleDelayMs = 25;       // GRBL's $1 stop delay after every full stop
+  double arcToleranceMm = 0.002;  // GRBL's $12
   bool homing = false;
   bool zPen = false;  // pen down when z <= zPenDownMm, else servo S > 0
   double zPenDownMm = 0.0;
   double servoThresholdS = 0.0;  // servo pen: down while M3 is on with S above this
-  double penMoveSeconds = 0.12;
   double penWidthMm = 0.3;
   int baud = 115200;  // 10 bits a byte on the wire; 0: infinitely fast
   int rxBufferBytes = 128;
@@ -66,6 +67,9 @@ struct SimReport {
   int64_t bytesLost = 0;         // arrived while the receive buffer was full
   double starvationSeconds = 0;  // planner empty while a job was under way
   int64_t alarms = 0;
+  int64_t clockSteps = 0;       // virtual-clock steps taken (each jumps to the next event)
+  double dwellSeconds = 0;      // of the plot time, in G4 dwells
+  double stopDelaySeconds = 0;  // of the plot time, in GRBL's $1 stop delays
 };
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
@@ -86,8 +90,12 @@ class Simulator {
   void HostWrite(const uint8_t* data, size_t n);
   // Device to host: copies out the bytes that have arrived by now.
   size_t HostRead(uint8_t* out, size_t max);
-  // Runs the firmware and the machine for `seconds` of virtual time.
+  // Runs the firmware and the machine for `seconds` of virtual time, jumping
+  // from event to event (a byte in, a reply line out, a block end, a dwell's end).
   void Advance(double seconds);
+  // As Advance, but stops as soon as a whole reply line has arrived at the
+  // host; returns the virtual seconds advanced.
+  double AdvanceUntilLine(double seconds);
   double Now() const;
   // True while the (virtual) cable is plugged in; fault injection pulls it.
   bool LinkUp() const;
