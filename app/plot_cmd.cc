@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/cli.h"
+#include "app/window_flags.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/machine.h"
@@ -27,7 +28,8 @@ namespace {
 
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
-    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose]";
+    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose] "
+    "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)]";
 
 volatile std::sig_atomic_t gInterrupted = 0;
 void OnInterrupt(int) {
@@ -105,7 +107,11 @@ int RunPlot(const std::vector<std::string>& args) {
                    {"--port", "--baud", "--png", "--report", "--machine"},
                    {"--sim", "--resume", "--send-and-wait", "--verbose"},
                    {}};
+  spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
+  spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
+  spec.flagOptions.insert("--preview");
   ParsedArgs a = ParseArgs(spec, args);
+  const WindowFlags windowFlags = ReadWindowFlags(a, "plot");
   const std::string jobPath = a.positional[0];
   std::optional<std::string> port = a.Value("--port"), png = a.Value("--png"),
                              report = a.Value("--report");
@@ -117,6 +123,8 @@ int RunPlot(const std::vector<std::string>& args) {
   if (sim && a.Value("--baud")) ThrowUsage("plot: --baud goes with --port");
   if (sim && a.Flag("--resume"))
     ThrowUsage("plot: --resume needs --port: the in-process simulator starts with blank paper");
+  if (windowFlags.preview && sim)
+    ThrowUsage("plot: --preview goes with --port (it previews on the simulator, then plots there)");
   if (png) CheckOutputPath(*png, "the ink image");
   if (report) CheckOutputPath(*report, "the report");
 
@@ -127,6 +135,16 @@ int RunPlot(const std::vector<std::string>& args) {
   };
   say(std::to_string(job.lines.size()) + " lines, estimated " + Clock(job.seconds) + ", pen down " +
       std::to_string(static_cast<int>(job.penDownMm)) + " mm");
+
+  std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, 0.0);
+  if (windowFlags.preview) {
+    if (!PreviewAndAsk(*window, machine, job, *port)) {
+      std::fprintf(stderr, "penrelief: plot: %s was not sent to %s\n", jobPath.c_str(),
+                   port->c_str());
+      return 0;
+    }
+    if (!windowFlags.window) window.reset();
+  }
 
   std::unique_ptr<sim::Simulator> device;
   std::unique_ptr<Transport> link;
@@ -142,6 +160,9 @@ int RunPlot(const std::vector<std::string>& args) {
     link = OpenPort(choice, baud);
   }
 
+  std::unique_ptr<Transport> paced =
+      window && sim ? window->WatchSimulator(*device, *link) : nullptr;
+  if (window && !sim) window->FollowDevice(job);
   PlotOptions opt;
   opt.machine = machine;
   opt.device = sim ? "simulator" : *port;
@@ -166,8 +187,11 @@ int RunPlot(const std::vector<std::string>& args) {
   };
   auto previous = std::signal(SIGINT, OnInterrupt);
   PlotResult r;
+  if (window) window->Hook(opt);
+  Transport& plotLink = paced ? *paced : *link;
   try {
-    r = PlotJob(*link, job, opt);
+    r = window ? window->Run([&] { return PlotJob(plotLink, job, opt); })
+               : PlotJob(plotLink, job, opt);
   } catch (...) {
     std::signal(SIGINT, previous);
     bar.End();

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/cli.h"
+#include "app/window_flags.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/machine.h"
@@ -29,7 +30,8 @@ void OnSignal(int) {
 
 const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
-    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] | simulate --pty [...]";
+    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] [--window "
+    "[--screenshot end.png] [--exit-when-done]] | simulate --pty [...]";
 
 }  // namespace
 
@@ -39,7 +41,12 @@ int RunSimulate(const std::vector<std::string>& args) {
   CommandSpec spec{"simulate",    kSimulateUsage,
                    pty ? 0u : 1u, {"--machine", "--png", "--trace", "--report", "--speed"},
                    {"--pty"},     {}};
+  spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
+  spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
   ParsedArgs parsed = ParseArgs(spec, args);
+  const WindowFlags windowFlags = ReadWindowFlags(parsed, "simulate");
+  if (pty && windowFlags.window)
+    ThrowUsage("simulate: --window goes with a job; a --pty client plots with `plot --window`");
   std::optional<std::string> png = parsed.Value("--png"), trace = parsed.Value("--trace"),
                              report = parsed.Value("--report");
   if (png) CheckOutputPath(*png, "the ink image");
@@ -75,14 +82,19 @@ int RunSimulate(const std::vector<std::string>& args) {
   // to wall time by --speed); a machine with limit switches is homed first.
   const std::string& jobPath = parsed.positional[0];
   GcodeJob job = LoadJob(jobPath, machine);
-  std::unique_ptr<Transport> link = OpenSimulator(sim, 0.0005, speed);
+  std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, speed);
+  std::unique_ptr<Transport> raw = OpenSimulator(sim, 0.0005, window ? 0.0 : speed);
+  std::unique_ptr<Transport> paced = window ? window->WatchSimulator(sim, *raw) : nullptr;
+  Transport& link = paced ? *paced : *raw;
   PlotOptions opt;
   opt.machine = machine;
   opt.device = "simulator";
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.interrupted = [] { return gStop != 0; };
-  PlotResult result = PlotJob(*link, job, opt);
-  link->Close();
+  if (window) window->Hook(opt);
+  PlotResult result =
+      window ? window->Run([&] { return PlotJob(link, job, opt); }) : PlotJob(link, job, opt);
+  link.Close();
   if (result.stream.stop != StopKind::Finished)
     std::fprintf(stderr, "penrelief: simulate: %s: %s\n", jobPath.c_str(),
                  result.stream.message.c_str());

@@ -13,6 +13,9 @@ add_library(penrelief_drivers STATIC
   grbl_streamer.cc
   journal.cc
   plot.cc
+  plot_watch.cc
+  device_follow.cc
+  job_area.cc
   recorder_transport.cc
   serial_transport.cc
   sim_transport.cc

@@ -296,6 +296,10 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   try {
     for (;;) {
       if (hooks.interrupted && hooks.interrupted() && !holdAndAsk()) break;
+      if (const char c = hooks.realtime ? hooks.realtime() : 0) {
+        link_.Write(reinterpret_cast<const uint8_t*>(&c), 1);
+        Log(std::string("real-time ") + c);
+      }
       while (!stopping && next < total) {
         int64_t len = static_cast<int64_t>(lines[static_cast<size_t>(next)].text.size()) + 1;
         if (opt_.sendAndWait ? !inFlight.empty() : bytesInFlight + len > rx_) break;

@@ -54,6 +54,7 @@ struct StreamHooks {
   std::function<void(const StreamResult&)> onProgress;  // after each reply that moved on
   std::function<bool()> interrupted;                    // polled; true once Ctrl-C was pressed
   std::function<bool()> askResume;                      // held, pen up: true resumes, false aborts
+  std::function<char()> realtime;  // polled; a real-time byte to send now ('!', '~'), 0: none
   std::function<void(const std::string&)> log;
 };
 

@@ -228,10 +228,14 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
     double speed = estDone > 5.0 && p.elapsedS > 0 ? p.elapsedS / estDone : 1.0;
     p.etaS = (est - cumEst[static_cast<size_t>(ackedJob)]) * speed;
     p.linesPerS = p.elapsedS > 0 ? static_cast<double>(ackedJob - from) / p.elapsedS : 0.0;
+    p.linesDone = std::min(result.jobDone, total);
+    p.hasStatus = s.hasStatus;
+    p.status = s.lastStatus;
     opt.onProgress(p);
   };
   hooks.interrupted = opt.interrupted;
   hooks.askResume = opt.askResume;
+  hooks.realtime = opt.realtime;
 
   result.stream = streamer.Stream(lines, hooks);
   jobCounts(result.stream);

@@ -18,6 +18,9 @@ struct PlotProgress {
   double fraction = 0;                     // share of the job's estimated time
   double penDownMm = 0, penDownTotalMm = 0;
   double elapsedS = 0, etaS = 0, linesPerS = 0;  // transport clock
+  int64_t linesDone = 0;                         // job lines known to have finished moving
+  bool hasStatus = false;                        // the device's latest '?' report
+  GrblStatus status;
 };
 
 struct PlotOptions {
@@ -30,6 +33,7 @@ struct PlotOptions {
   std::function<void(const PlotProgress&)> onProgress;
   std::function<bool()> interrupted;
   std::function<bool()> askResume;
+  std::function<char()> realtime;  // see StreamHooks
   std::function<void(const std::string&)> log;
 };
 

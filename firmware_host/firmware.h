@@ -74,6 +74,9 @@ class Firmware {
   const Settings& CurrentSettings() const { return settings_; }
   void SetFaults(const LineFaults& faults) { faults_ = faults; }
   int RxBytesUsed() const { return rxCount_; }
+  int PlannerBlocksFree() const { return motion_.BlocksFree(); }
+  // A G4 dwell or a pen move is being waited out.
+  bool Dwelling() const { return stage_ == Stage::kDwell || stage_ == Stage::kPenWait; }
 
  private:
   enum class Stage : uint8_t {

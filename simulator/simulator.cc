@@ -7,6 +7,7 @@
 
 #include "firmware_host/firmware.h"
 #include "firmware_host/pen_tracker.h"
+#include "simulator/ink.h"
 
 namespace penrelief::sim {
 namespace {
@@ -45,12 +46,9 @@ struct Simulator::Impl final : public fw::Hal {
   explicit Impl(const SimConfig& c)
       : config(c), pen(c.zPen, c.zPenDownMm), settings(FirmwareSettings(c)) {
     byteSeconds = c.baud > 0 ? kBitsPerByte / c.baud : 0;
-    // A huge area gets a coarser canvas rather than gigabytes of paper.
-    constexpr double kMaxCanvasPixels = 256e6;
-    const double area = std::max(1.0, c.canvasWidthMm * c.canvasHeightMm);
-    config.canvasPxPerMm = std::min(c.canvasPxPerMm, std::sqrt(kMaxCanvasPixels / area));
-    canvasW = std::max(1, static_cast<int>(std::lround(c.canvasWidthMm * config.canvasPxPerMm)));
-    canvasH = std::max(1, static_cast<int>(std::lround(c.canvasHeightMm * config.canvasPxPerMm)));
+    const CanvasGeometry g = CanvasFor(c);
+    config.canvasPxPerMm = g.pxPerMm;
+    canvasW = g.width, canvasH = g.height;
     canvas.assign(static_cast<size_t>(canvasW) * canvasH, 255);
     Boot();
   }
@@ -60,6 +58,7 @@ struct Simulator::Impl final : public fw::Hal {
   void AxesMoved(const double mm[3]) override {
     double from[3] = {pen.Last()[0], pen.Last()[1], pen.Last()[2]};
     bool inked = pen.MoveTo(mm);
+    if (observer) observer->Moved(from[0], from[1], mm[0], mm[1], inked);
     double started = lastMoveTime;
     lastMoveTime = now;
     if (!inked) {
@@ -76,6 +75,7 @@ struct Simulator::Impl final : public fw::Hal {
   }
   void SetPen(bool down, double) override {
     pen.SetServo(down);
+    if (observer) observer->PenChanged(down);
     lastMoveTime = now;
     if (!down) open = false;
   }
@@ -136,26 +136,12 @@ struct Simulator::Impl final : public fw::Hal {
     p.t.push_back(t);
   }
 
-  // Pixels whose centres lie within half the pen's width of the segment.
   void Ink(const double a[3], const double b[3]) {
     double ax, ay, bx, by;
     MachineToAreaMm(config, a[0], a[1], ax, ay);
     MachineToAreaMm(config, b[0], b[1], bx, by);
-    double r = config.penWidthMm / 2, ppm = config.canvasPxPerMm;
-    int x0 = std::max(0, static_cast<int>(std::floor((std::min(ax, bx) - r) * ppm)));
-    int x1 = std::min(canvasW - 1, static_cast<int>(std::ceil((std::max(ax, bx) + r) * ppm)));
-    int y0 = std::max(0, static_cast<int>(std::floor((std::min(ay, by) - r) * ppm)));
-    int y1 = std::min(canvasH - 1, static_cast<int>(std::ceil((std::max(ay, by) + r) * ppm)));
-    double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
-    for (int y = y0; y <= y1; ++y) {
-      double py = (y + 0.5) / ppm;
-      for (int x = x0; x <= x1; ++x) {
-        double px = (x + 0.5) / ppm;
-        double t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0;
-        double ex = ax + t * dx - px, ey = ay + t * dy - py;
-        if (ex * ex + ey * ey <= r * r) canvas[static_cast<size_t>(y) * canvasW + x] = 0;
-      }
-    }
+    InkSegment(canvas.data(), canvasW, canvasH, config.canvasPxPerMm, config.penWidthMm, ax, ay, bx,
+               by);
   }
 
   void LinkDown() {
@@ -236,6 +222,7 @@ struct Simulator::Impl final : public fw::Hal {
   std::vector<TracePolyline> trace;
   int canvasW = 1, canvasH = 1;
   std::vector<uint8_t> canvas;
+  SimObserver* observer = nullptr;
 };
 
 Simulator::Simulator(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -307,6 +294,40 @@ int Simulator::CanvasHeightPx() const {
 }
 const std::vector<uint8_t>& Simulator::Canvas() const {
   return impl_->canvas;
+}
+
+void Simulator::SetObserver(SimObserver* observer) {
+  impl_->observer = observer;
+}
+
+MachineSample Simulator::Sample() const {
+  const Impl& s = *impl_;
+  MachineSample m;
+  m.t = s.now;
+  for (int i = 0; i < 3; ++i) m.mm[i] = s.pen.Last()[i];
+  m.penDown = s.firmware.PenDown();
+  switch (s.firmware.State()) {
+    case fw::MachineState::kIdle:
+      m.state = "Idle";
+      break;
+    case fw::MachineState::kRun:
+      m.state = "Run";
+      break;
+    case fw::MachineState::kHold:
+      m.state = "Hold";
+      break;
+    case fw::MachineState::kAlarm:
+      m.state = "Alarm";
+      break;
+    case fw::MachineState::kHome:
+      m.state = "Home";
+      break;
+  }
+  m.dwelling = s.firmware.Dwelling();
+  m.plannerBlocks = s.settings.plannerBlocks - 1;  // as GRBL, one slot stays empty
+  m.plannerUsed = m.plannerBlocks - s.firmware.PlannerBlocksFree();
+  m.penLifts = s.pen.Lifts();
+  return m;
 }
 
 }  // namespace penrelief::sim

@@ -74,6 +74,28 @@ void MachineToAreaMm(const SimConfig& config, double mx, double my, double& ax, 
 // The firmware's settings for this virtual machine (what it boots with).
 fw::Settings FirmwareSettings(const SimConfig& config);
 
+// What a viewer sees of the machine as it runs (the simulator window).
+struct MachineSample {
+  double t = 0;              // virtual seconds
+  double mm[3] = {0, 0, 0};  // machine position
+  bool penDown = false, dwelling = false;
+  const char* state = "Idle";  // GRBL's: Idle, Run, Hold, Alarm, Home
+  int plannerUsed = 0, plannerBlocks = 0;
+  int64_t penLifts = 0;
+};
+
+// Receives the machine's moves as the virtual machine makes them; called on
+// the thread that runs Advance, so it must be quick and must not call back.
+class SimObserver {
+ public:
+  virtual ~SimObserver() = default;
+  // The axes moved in a straight line from (x0, y0) to (x1, y1), machine mm,
+  // inking the paper or not.
+  virtual void Moved(double x0, double y0, double x1, double y1, bool inked) = 0;
+  // A servo pen was lowered or lifted.
+  virtual void PenChanged(bool down) = 0;
+};
+
 class Simulator {
  public:
   explicit Simulator(const SimConfig& config);
@@ -103,6 +125,11 @@ class Simulator {
   int CanvasWidthPx() const;
   int CanvasHeightPx() const;
   const std::vector<uint8_t>& Canvas() const;
+
+  // Moves and pen changes go to `observer` (nullptr: none) from now on.
+  void SetObserver(SimObserver* observer);
+  // The machine now: position, pen, GRBL state, planner fill.
+  MachineSample Sample() const;
 
  private:
   struct Impl;

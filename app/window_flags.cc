@@ -1,0 +1,98 @@
+#include "app/window_flags.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "drivers/job_area.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
+#include "simulator/machine_config.h"
+#include "simulator/simulator.h"
+
+namespace penrelief {
+namespace {
+
+// The terminal's answer, read without blocking: 1 yes, 0 no, -1 none yet.
+class TerminalAnswer {
+ public:
+  explicit TerminalAnswer(const std::string& question) {
+    fd_ = open("/dev/tty", O_RDWR | O_NOCTTY | O_NONBLOCK);
+    if (fd_ < 0) return;
+    const std::string q = "\n" + question + " [y/N] ";
+    if (write(fd_, q.data(), q.size()) < 0) {
+      close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~TerminalAnswer() {
+    if (fd_ >= 0) close(fd_);
+  }
+  int Poll() {
+    if (fd_ < 0) return -1;
+    char c;
+    while (read(fd_, &c, 1) == 1) {
+      if (c == '\n' || c == '\r') return line_ == "y" || line_ == "Y" || line_ == "yes" ? 1 : 0;
+      line_ += c;
+    }
+    return -1;
+  }
+
+ private:
+  int fd_ = -1;
+  std::string line_;
+};
+
+}  // namespace
+
+WindowFlags ReadWindowFlags(const ParsedArgs& a, const std::string& command) {
+  WindowFlags f;
+  f.window = a.Flag("--window");
+  f.preview = a.Flag("--preview");
+  f.exitWhenDone = a.Flag("--exit-when-done");
+  f.screenshot = a.Value("--screenshot");
+  if (!f.window && !f.preview && (f.exitWhenDone || f.screenshot))
+    ThrowUsage(command + ": --screenshot and --exit-when-done go with --window");
+  if (f.screenshot) CheckOutputPath(*f.screenshot, "the window's screenshot");
+  return f;
+}
+
+std::unique_ptr<sim::PlotWindow> OpenWindowIfAsked(const WindowFlags& f,
+                                                   const MachineProfile& machine,
+                                                   const GcodeJob& job, double timeFactor) {
+  if (!f.window && !f.preview) return nullptr;
+  CheckJobInArea(job, machine);
+  sim::PlotWindowOptions o;
+  o.title = "penrelief: " + job.path + " on " + machine.name;
+  o.exitWhenDone = f.exitWhenDone;
+  o.screenshot = f.screenshot;
+  o.timeFactor = timeFactor;
+  return std::make_unique<sim::PlotWindow>(machine, o);
+}
+
+bool PreviewAndAsk(sim::PlotWindow& window, const MachineProfile& machine, const GcodeJob& job,
+                   const std::string& device) {
+  const sim::SimConfig config = sim::ConfigFromMachine(machine);
+  sim::Simulator preview(config);
+  std::unique_ptr<Transport> raw = OpenSimulator(preview);
+  std::unique_ptr<Transport> link = window.WatchSimulator(preview, *raw);
+  PlotOptions opt;
+  opt.machine = machine;
+  opt.device = "preview simulator";
+  opt.stream.rxBufferBytes = machine.rxBufferBytes;
+  window.Hook(opt);
+  PlotResult r = window.Run([&] { return PlotJob(*link, job, opt); }, true);
+  if (window.Aborted() || r.stream.stop != StopKind::Finished) {
+    if (r.stream.stop != StopKind::Finished && !window.Aborted())
+      std::fprintf(stderr, "penrelief: plot: the preview stopped: %s\n", r.stream.message.c_str());
+    return false;
+  }
+  const std::string question = "preview done: send " + job.path + " to " + device + "?";
+  TerminalAnswer terminal(question);
+  return window.Ask(question, [&] { return terminal.Poll(); });
+}
+
+}  // namespace penrelief

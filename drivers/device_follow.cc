@@ -1,0 +1,63 @@
+#include "drivers/device_follow.h"
+
+#include <algorithm>
+
+#include "simulator/machine_config.h"
+
+namespace penrelief {
+
+DeviceFollower::DeviceFollower(const GcodeJob& job, const MachineProfile& machine)
+    : job_(job),
+      area_(sim::ConfigFromMachine(machine)),
+      tolMm_(std::max(0.05, 2 / machine.stepsPerMm)) {}
+
+void DeviceFollower::Line(int64_t k, double toX, double toY, std::vector<sim::ViewMove>& out) {
+  const JobLine& line = job_.lines[static_cast<size_t>(k)];
+  if (!line.makesBlock) return;
+  const JobState before = StateBefore(job_, k);
+  sim::ViewMove m;
+  sim::MachineToAreaMm(area_, before.x + wco_[0], before.y + wco_[1], m.x0, m.y0);
+  sim::MachineToAreaMm(area_, toX + wco_[0], toY + wco_[1], m.x1, m.y1);
+  m.ink = before.penDown && line.after.penDown;
+  out.push_back(m);
+}
+
+void DeviceFollower::Update(sim::FeedStatus& s, std::vector<sim::ViewMove>& out) {
+  const int64_t total = static_cast<int64_t>(job_.lines.size());
+  const sim::DeviceReport& r = s.report;
+  if (s.hasReport && r.hasWco) wco_[0] = r.wco[0], wco_[1] = r.wco[1];
+  const int64_t done = s.finished ? total : std::clamp<int64_t>(s.linesDone, 0, total);
+  for (; drawn_ < done; ++drawn_) {
+    const JobLine& line = job_.lines[static_cast<size_t>(drawn_)];
+    Line(drawn_, line.after.x, line.after.y, out);
+    if (line.isPen && StateBefore(job_, drawn_).penDown && !line.after.penDown) ++lifts_;
+  }
+  JobState at = StateBefore(job_, drawn_);
+  double px = at.x + wco_[0], py = at.y + wco_[1];
+  if (s.hasReport && r.hasPosition && drawn_ < total && !s.finished) {
+    // The current line as far as the reported position, where it lies on it.
+    const JobLine& line = job_.lines[static_cast<size_t>(drawn_)];
+    const double wx = r.mpos[0] - wco_[0], wy = r.mpos[1] - wco_[1];
+    double t = 0;
+    if (line.makesBlock && line.after.motion < 2 &&
+        SegmentDistance(wx, wy, at.x, at.y, line.after.x, line.after.y, &t) <= tolMm_ && t > 0) {
+      const double x = at.x + t * (line.after.x - at.x), y = at.y + t * (line.after.y - at.y);
+      Line(drawn_, x, y, out);
+    }
+    px = r.mpos[0], py = r.mpos[1];
+  }
+  sim::MachineToAreaMm(area_, px, py, s.penX, s.penY);
+  s.hasMachine = true;
+  s.penDown = drawn_ < total ? at.penDown : StateBefore(job_, total).penDown;
+  s.dwelling = drawn_ < total && !s.finished &&
+               job_.lines[static_cast<size_t>(drawn_)].text.rfind("G4", 0) == 0;
+  s.penLifts = lifts_;
+  if (s.hasReport) {
+    s.state = r.state;
+    if (r.blocksFree >= 0 && r.state == "Idle") plannerCap_ = std::max(plannerCap_, r.blocksFree);
+    s.plannerUsed = r.blocksFree >= 0 && plannerCap_ > 0 ? plannerCap_ - r.blocksFree : -1;
+    s.plannerBlocks = s.plannerUsed >= 0 ? plannerCap_ : -1;
+  }
+}
+
+}  // namespace penrelief
