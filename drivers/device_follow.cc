@@ -1,6 +1,7 @@
 #include "drivers/device_follow.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "simulator/machine_config.h"
 
@@ -9,15 +10,18 @@ namespace penrelief {
 DeviceFollower::DeviceFollower(const GcodeJob& job, const MachineProfile& machine)
     : job_(job),
       area_(sim::ConfigFromMachine(machine)),
-      tolMm_(std::max(0.05, 2 / machine.stepsPerMm)) {}
+      tolMm_(std::max(0.05, 2 / machine.stepsPerMm)),
+      stepsPerMm_(machine.stepsPerMm) {}
 
 void DeviceFollower::Line(int64_t k, double toX, double toY, std::vector<sim::ViewMove>& out) {
   const JobLine& line = job_.lines[static_cast<size_t>(k)];
   if (!line.makesBlock) return;
   const JobState before = StateBefore(job_, k);
+  // The machine moves between whole steps, as the firmware's planner rounds them.
+  auto step = [&](double mm) { return std::round(mm * stepsPerMm_) / stepsPerMm_; };
   sim::ViewMove m;
-  sim::MachineToAreaMm(area_, before.x + wco_[0], before.y + wco_[1], m.x0, m.y0);
-  sim::MachineToAreaMm(area_, toX + wco_[0], toY + wco_[1], m.x1, m.y1);
+  sim::MachineToAreaMm(area_, step(before.x + wco_[0]), step(before.y + wco_[1]), m.x0, m.y0);
+  sim::MachineToAreaMm(area_, step(toX + wco_[0]), step(toY + wco_[1]), m.x1, m.y1);
   m.ink = before.penDown && line.after.penDown;
   out.push_back(m);
 }
@@ -42,7 +46,8 @@ void DeviceFollower::Update(sim::FeedStatus& s, std::vector<sim::ViewMove>& out)
     if (line.makesBlock && line.after.motion < 2 &&
         SegmentDistance(wx, wy, at.x, at.y, line.after.x, line.after.y, &t) <= tolMm_ && t > 0) {
       const double x = at.x + t * (line.after.x - at.x), y = at.y + t * (line.after.y - at.y);
-      Line(drawn_, x, y, out);
+      // Only ink: inking twice changes nothing, but travel is drawn translucent.
+      if (at.penDown && line.after.penDown) Line(drawn_, x, y, out);
     }
     px = r.mpos[0], py = r.mpos[1];
   }

@@ -29,7 +29,7 @@ class DeviceFollower {
   void Line(int64_t k, double toX, double toY, std::vector<sim::ViewMove>& out);
   const GcodeJob& job_;
   sim::SimConfig area_;
-  double tolMm_;
+  double tolMm_, stepsPerMm_;
   int64_t drawn_ = 0;  // lines [0, drawn_) are drawn in full
   int64_t lifts_ = 0;
   int plannerCap_ = -1;  // the most blocks free at Idle (Bf:)

@@ -1,6 +1,6 @@
 # The simulator window: GL (through gl/) kept out of the simulator core, which
 # stays GL-free; it shows the simulator's plot or follows a device's.
-add_library(penrelief_sim_window STATIC plot_window.cc)
+add_library(penrelief_sim_window STATIC frame_compare.cc plot_window.cc)
 add_library(penrelief::sim_window ALIAS penrelief_sim_window)
 target_link_libraries(penrelief_sim_window
   PUBLIC penrelief::drivers penrelief::simulator penrelief::gl

@@ -288,6 +288,10 @@ struct PlotWindow::Impl {
                           static_cast<float>(1 - lay.top / fh * 2)};
     paper.Use();
     glUniform4fv(paper.Uniform("rect"), 1, ndc);
+    const InkPyramid& pyramid = model->Ink();
+    glUniform1f(paper.Uniform("texelsPerPixel"),
+                static_cast<float>(pyramid.Width(baseLevel) / lay.width));
+    glUniform1i(paper.Uniform("maxLevel"), pyramid.Levels() - 1 - baseLevel);
     glBindTextureUnit(0, inkTex);
     glBindVertexArray(emptyVao);
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
@@ -329,10 +333,13 @@ struct PlotWindow::Impl {
   void DrawAxes(const AreaLayout& lay) {
     const float W = static_cast<float>(area.canvasWidthMm),
                 H = static_cast<float>(area.canvasHeightMm);
-    const float ox = area.originRight ? W : 0, oy = area.originTop ? 0 : H;
     const float len = 0.12f * std::min(W, H), head = 0.25f * len;
     const float dx = area.originRight ? -1.0f : 1.0f;
     const float dy = area.originTop ? 1.0f : -1.0f;
+    // Drawn just outside the paper, from its origin corner, so they never cover ink.
+    const float off = static_cast<float>(8 / lay.pxPerMm);
+    const float ox = (area.originRight ? W : 0) - dx * off,
+                oy = (area.originTop ? 0 : H) - dy * off;
     const float red[4] = {0.85f, 0.15f, 0.1f, 1}, green[4] = {0.1f, 0.6f, 0.2f, 1};
     DrawOverlayLines(
         {ox, oy, ox + dx * len, oy, ox + dx * len, oy, ox + dx * (len - head), oy + 0.4f * head,

@@ -1,0 +1,227 @@
+// The simulator window end to end, the real binary under xvfb-run: its last
+// frame against the headless ink PNG, a device followed through a pty,
+// closing the window and Esc mid-plot (real X events), and the refusals
+// before a plot starts (no DISPLAY, a job off the area).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <functional>
+#include <string>
+
+#include "core/atomic_file.h"
+#include "core/png_io.h"
+#include "simulator/window/frame_compare.h"
+#include "tests/drivers/drivers_test_util.h"
+
+// Xlib last: its macros (None, Bool, Status) would break the headers above.
+// clang-format off
+#include <X11/Xlib.h>
+#include <X11/Xutil.h>
+#include <X11/keysym.h>
+// clang-format on
+
+namespace penrelief {
+namespace {
+
+using testing::RunPenrelief;
+using testing::Scratch;
+
+// Pen-up travel, arcs of short segments (0.8 mm chords) and dwells.
+std::string SyntheticJob() {
+  std::string g = "G21\nG90\nM5\nG4 P0.15\n";
+  char buf[96];
+  uint32_t seed = 3;
+  auto next = [&] { return (seed = seed * 1664525u + 1013904223u) / 4294967296.0; };
+  for (int k = 0; k < 12; ++k) {
+    const double cx = 40 + 130 * next(), cy = 40 + 210 * next(), r = 5 + 25 * next();
+    std::snprintf(buf, sizeof buf, "G0 X%.3f Y%.3f\nM3 S1000\nG4 P0.15\n", cx + r, cy);
+    g += buf;
+    const int n = static_cast<int>(2 * M_PI * r / 0.8);
+    for (int i = 1; i <= n; ++i) {
+      const double a = 2 * M_PI * 0.8 * i / n;
+      std::snprintf(buf, sizeof buf, "G1 X%.3f Y%.3f F3000\n", cx + r * std::cos(a),
+                    cy + r * std::sin(a));
+      g += buf;
+    }
+    std::snprintf(buf, sizeof buf, "G4 P0.3\nG1 X%.3f Y%.3f\nM5\nG4 P0.15\n", cx, cy);
+    g += buf;
+  }
+  return g + "G0 X0 Y0\n";
+}
+
+sim::InkComparison Compare(const std::string& shot, const std::string& png) {
+  Image frame = DecodePng(ReadFile(shot), shot), canvas = DecodePng(ReadFile(png), png);
+  return sim::CompareInk(frame, canvas, 210, 297);
+}
+
+TEST(SimWindow, LastFrameMatchesTheHeadlessInk) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  auto w = RunPenrelief({"simulate", job, "--window", "--exit-when-done", "--screenshot",
+                         dir.File("shot.png"), "--report", dir.File("w.json")});
+  ASSERT_EQ(w.exitCode, 0) << w.err;
+  auto h =
+      RunPenrelief({"simulate", job, "--png", dir.File("ink.png"), "--report", dir.File("h.json")});
+  ASSERT_EQ(h.exitCode, 0) << h.err;
+  sim::InkComparison c = Compare(dir.File("shot.png"), dir.File("ink.png"));
+  std::printf("synthetic job: window frame vs headless ink IoU %.4f (%lld / %lld inked, %dx%d)\n",
+              c.iou, c.frameInked, c.canvasInked, c.width, c.height);
+  EXPECT_GT(c.canvasInked, 1000);
+  EXPECT_GE(c.iou, 0.97);
+  // The window changed nothing in the plot itself (virtual clock).
+  EXPECT_EQ(ReadFile(dir.File("w.json")), ReadFile(dir.File("h.json")));
+}
+
+TEST(SimWindow, FollowsADeviceThroughAPty) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  int pipeFd[2];
+  ASSERT_EQ(pipe(pipeFd), 0);
+  const pid_t server = fork();
+  if (server == 0) {
+    dup2(pipeFd[1], 1);
+    close(pipeFd[0]);
+    const std::string bin = PENRELIEF_BINARY, png = dir.File("pty.png");
+    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--png", png.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(pipeFd[1]);
+  std::string device;
+  char ch;
+  while (read(pipeFd[0], &ch, 1) == 1 && ch != '\n') device.push_back(ch);
+  ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
+  auto r = RunPenrelief({"plot", job, "--port", device, "--window", "--exit-when-done",
+                         "--screenshot", dir.File("shot.png")});
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  int status = 0;
+  waitpid(server, &status, 0);
+  close(pipeFd[0]);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  sim::InkComparison c = Compare(dir.File("shot.png"), dir.File("pty.png"));
+  std::printf("followed through a pty: window frame vs the simulator's ink IoU %.4f\n", c.iou);
+  EXPECT_GT(c.canvasInked, 1000);
+  EXPECT_GE(c.iou, 0.97);
+}
+
+// The window titled "penrelief: ..." on the display, waited for up to `s` seconds.
+Window FindWindow(Display* d, double s) {
+  for (int tries = 0; tries < s * 20; ++tries) {
+    Window root = DefaultRootWindow(d), parent, *kids = nullptr;
+    unsigned n = 0;
+    if (XQueryTree(d, root, &root, &parent, &kids, &n)) {
+      for (unsigned i = 0; i < n; ++i) {
+        char* name = nullptr;
+        if (XFetchName(d, kids[i], &name) && name) {
+          const bool ours = std::strncmp(name, "penrelief: ", 11) == 0;
+          XFree(name);
+          if (ours) {
+            Window w = kids[i];
+            XFree(kids);
+            return w;
+          }
+        }
+      }
+      if (kids) XFree(kids);
+    }
+    usleep(50000);
+  }
+  return 0;
+}
+
+// Starts `simulate JOB --window --speed 1` (real time), then does `act` to its window.
+testing::RunResult InterruptMidPlot(const std::function<void(Display*, Window)>& act) {
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  const std::string out = dir.File("out.txt"), err = dir.File("err.txt");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    freopen(out.c_str(), "w", stdout);
+    freopen(err.c_str(), "w", stderr);
+    const std::string bin = PENRELIEF_BINARY;
+    execl(bin.c_str(), bin.c_str(), "simulate", job.c_str(), "--window", "--speed", "1",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  Display* d = XOpenDisplay(nullptr);
+  testing::RunResult r;
+  if (!d) return r;
+  Window w = FindWindow(d, 20);
+  EXPECT_NE(w, 0u) << "the window never appeared";
+  usleep(1500000);  // mid-plot: the job takes 50 s at 1x
+  if (w) act(d, w);
+  XCloseDisplay(d);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
+  return r;
+}
+
+TEST(SimWindow, ClosingTheWindowMidPlotIsEsc) {
+  testing::RunResult r = InterruptMidPlot([](Display* d, Window w) {
+    XEvent e{};
+    e.xclient.type = ClientMessage;
+    e.xclient.window = w;
+    e.xclient.message_type = XInternAtom(d, "WM_PROTOCOLS", False);
+    e.xclient.format = 32;
+    e.xclient.data.l[0] = static_cast<long>(XInternAtom(d, "WM_DELETE_WINDOW", False));
+    e.xclient.data.l[1] = CurrentTime;
+    XSendEvent(d, w, False, NoEventMask, &e);
+    XFlush(d);
+  });
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  EXPECT_NE(r.err.find("aborted by the user"), std::string::npos) << r.err;
+}
+
+TEST(SimWindow, EscAbortsMidPlot) {
+  testing::RunResult r = InterruptMidPlot([](Display* d, Window w) {
+    XEvent e{};
+    e.xkey.type = KeyPress;
+    e.xkey.display = d;
+    e.xkey.window = w;
+    e.xkey.root = DefaultRootWindow(d);
+    e.xkey.same_screen = True;
+    e.xkey.keycode = XKeysymToKeycode(d, XK_Escape);
+    XSendEvent(d, w, True, KeyPressMask, &e);
+    XFlush(d);
+  });
+  EXPECT_EQ(r.exitCode, 130) << r.err;
+  EXPECT_NE(r.err.find("aborted by the user"), std::string::npos) << r.err;
+}
+
+TEST(SimWindow, NoDisplayIsOneLineNamingDisplayBeforeThePlot) {
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  const std::string display = std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "";
+  unsetenv("DISPLAY");
+  auto r = RunPenrelief({"plot", job, "--sim", "--window", "--report", dir.File("r.json")});
+  // A job off the area is refused before the window (and its display) is tried.
+  auto off =
+      RunPenrelief({"simulate", dir.Write("big.gcode", "G21\nG90\nG0 X300 Y10\n"), "--window"});
+  if (!display.empty()) setenv("DISPLAY", display.c_str(), 1);
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find("DISPLAY"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(r.out, "");  // nothing plotted
+  EXPECT_FALSE(test::FileExists(dir.File("r.json")));
+  EXPECT_EQ(off.exitCode, 1);
+  EXPECT_NE(off.err.find("outside the drawable area"), std::string::npos) << off.err;
+  EXPECT_EQ(off.err.find("DISPLAY"), std::string::npos) << off.err;
+}
+
+TEST(SimWindow, WindowOptionsNeedTheWindow) {
+  auto r = RunPenrelief({"simulate", "x.gcode", "--exit-when-done"});
+  EXPECT_EQ(r.exitCode, 2);
+  EXPECT_NE(r.err.find("--window"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace penrelief
