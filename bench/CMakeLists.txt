@@ -3,7 +3,9 @@ add_executable(penrelief_bench
   bench_render.cc
   bench_terrain.cc
   bench_toolpath.cc
+  bench_window.cc
   plot.cc
   table.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(penrelief_bench PRIVATE penrelief::sim_window penrelief::drivers)

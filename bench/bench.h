@@ -31,5 +31,7 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
+// The simulator window under Xvfb: frame time, last frame vs ink, starvation beside headless.
+void BenchSimWindow(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -169,6 +169,7 @@ struct PlotWindow::Impl {
     follower.reset();
     watched = nullptr;
     travelSynced = 0;
+    paperStale = true;
     controls.abort = false;
     controls.holdWanted = false;
     aborted = closeAsked = false;
@@ -264,24 +265,15 @@ struct PlotWindow::Impl {
     overlayBuf->Draw(mode);
   }
 
-  void DrawFrame(const std::string& question) {
-    GLFWwindow* w = context->Window();
-    int fw = 0, fh = 0;
-    glfwGetFramebufferSize(w, &fw, &fh);
-    fw = std::max(fw, 1), fh = std::max(fh, 1);
-    if (!fbo || fbo->width() != fw || fbo->height() != fh) {
-      gl::FramebufferOptions fo;
-      fo.depth = false;
-      fbo = std::make_unique<gl::Framebuffer>(fw, fh, fo);
+  // Redraws the paper where the canvas changed (all of it when stale): each
+  // pixel the area mean of the canvas under it (paper.frag).
+  void DrawPaper(const AreaLayout& lay, int fw, int fh, const std::vector<PixelRect>& changed) {
+    if (!paperStale && changed.empty()) return;
+    paperFbo->Bind();
+    if (paperStale) {
+      glClearColor(1, 1, 1, 1);
+      glClear(GL_COLOR_BUFFER_BIT);
     }
-    model->Ink().Settle([&](int level, const PixelRect& r) { Upload(level, r); });
-    const AreaLayout lay = FitArea(fw, fh, area.canvasWidthMm, area.canvasHeightMm);
-    fbo->Bind();
-    glDisable(GL_DEPTH_TEST);
-    glClearColor(0.42f, 0.44f, 0.47f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-
-    // The paper and its ink.
     const float ndc[4] = {static_cast<float>(lay.left / fw * 2 - 1),
                           static_cast<float>(1 - (lay.top + lay.height) / fh * 2),
                           static_cast<float>((lay.left + lay.width) / fw * 2 - 1),
@@ -294,7 +286,59 @@ struct PlotWindow::Impl {
     glUniform1i(paper.Uniform("maxLevel"), pyramid.Levels() - 1 - baseLevel);
     glBindTextureUnit(0, inkTex);
     glBindVertexArray(emptyVao);
-    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    std::vector<PixelRect> rects = changed;
+    if (paperStale || rects.size() > 64) {
+      PixelRect all;
+      for (const PixelRect& r : rects) all.Add(r);
+      if (paperStale) all = PixelRect{0, 0, pyramid.Width(0), pyramid.Height(0)};
+      rects = {all};
+    }
+    const double scale = lay.width / pyramid.Width(0);  // screen pixels per canvas pixel
+    glEnable(GL_SCISSOR_TEST);
+    for (const PixelRect& r : rects) {
+      const int x0 = std::max(0, static_cast<int>(std::floor(lay.left + r.x0 * scale)) - 1);
+      const int y0 = std::max(0, static_cast<int>(std::floor(lay.top + r.y0 * scale)) - 1);
+      const int x1 = std::min(fw, static_cast<int>(std::ceil(lay.left + r.x1 * scale)) + 1);
+      const int y1 = std::min(fh, static_cast<int>(std::ceil(lay.top + r.y1 * scale)) + 1);
+      if (x1 <= x0 || y1 <= y0) continue;
+      glScissor(x0, fh - y1, x1 - x0, y1 - y0);
+      glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    }
+    glDisable(GL_SCISSOR_TEST);
+    paperStale = false;
+  }
+
+  void DrawFrame(const std::string& question) {
+    GLFWwindow* w = context->Window();
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(w, &fw, &fh);
+    fw = std::max(fw, 1), fh = std::max(fh, 1);
+    if (!fbo || fbo->width() != fw || fbo->height() != fh) {
+      gl::FramebufferOptions fo;
+      fo.depth = false;
+      fbo = std::make_unique<gl::Framebuffer>(fw, fh, fo);
+      paperFbo = std::make_unique<gl::Framebuffer>(fw, fh, fo);
+      paperStale = true;
+    }
+    std::vector<PixelRect> changed;
+    model->Ink().Settle([&](int level, const PixelRect& r) {
+      Upload(level, r);
+      if (level == 0) changed.push_back(r);
+    });
+    const AreaLayout lay = FitArea(fw, fh, area.canvasWidthMm, area.canvasHeightMm);
+    DrawPaper(lay, fw, fh, changed);
+    fbo->Bind();
+    glDisable(GL_DEPTH_TEST);
+    glClearColor(0.42f, 0.44f, 0.47f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    // The paper, kept drawn in its own buffer: a frame redraws only where ink changed.
+    const int px0 = static_cast<int>(std::floor(lay.left)),
+              py0 = static_cast<int>(std::floor(lay.top));
+    const int px1 = static_cast<int>(std::ceil(lay.left + lay.width));
+    const int py1 = static_cast<int>(std::ceil(lay.top + lay.height));
+    glBlitNamedFramebuffer(paperFbo->id(), fbo->id(), px0, fh - py1, px1, fh - py0, px0, fh - py1,
+                           px1, fh - py0, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    fbo->Bind();
 
     // Everything else is drawn in area millimetres.
     lines.Use();
@@ -438,7 +482,8 @@ struct PlotWindow::Impl {
   gl::Program paper, lines;
   GLuint emptyVao = 0, inkTex = 0;
   int baseLevel = 0;
-  std::unique_ptr<gl::Framebuffer> fbo;
+  std::unique_ptr<gl::Framebuffer> fbo, paperFbo;
+  bool paperStale = true;
   std::unique_ptr<PointBuffer> travelBuf, overlayBuf;
   size_t travelSynced = 0;
   ImVec2 axisLabel[2];

@@ -10,7 +10,7 @@ gtest_discover_tests(penrelief_view_tests DISCOVERY_MODE PRE_TEST)
 find_program(PENRELIEF_XVFB_RUN xvfb-run REQUIRED)
 add_executable(penrelief_window_tests window_cli_test.cc ../drivers/drivers_test_util.cc)
 target_link_libraries(penrelief_window_tests PRIVATE penrelief::sim_window penrelief_test_util
-  PkgConfig::X11 GTest::gtest_main penrelief_warnings penrelief_sanitizers)
+  PkgConfig::X11 GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
 target_compile_definitions(penrelief_window_tests PRIVATE PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
 add_dependencies(penrelief_window_tests penrelief)
 add_test(NAME sim_window COMMAND ${PENRELIEF_XVFB_RUN} -a $<TARGET_FILE:penrelief_window_tests>)

@@ -3,10 +3,12 @@
 // closing the window and Esc mid-plot (real X events), and the refusals
 // before a plot starts (no DISPLAY, a job off the area).
 #include <gtest/gtest.h>
+#include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
@@ -215,6 +217,100 @@ TEST(SimWindow, NoDisplayIsOneLineNamingDisplayBeforeThePlot) {
   EXPECT_EQ(off.exitCode, 1);
   EXPECT_NE(off.err.find("outside the drawable area"), std::string::npos) << off.err;
   EXPECT_EQ(off.err.find("DISPLAY"), std::string::npos) << off.err;
+}
+
+// `simulate --pty` serving a virtual plotter; its device path.
+struct PtyServer {
+  pid_t pid = -1;
+  std::string device;
+  int fd = -1;
+  explicit PtyServer(const std::string& report) {
+    int p[2];
+    if (pipe(p) != 0) return;
+    pid = fork();
+    if (pid == 0) {
+      dup2(p[1], 1);
+      close(p[0]);
+      const std::string bin = PENRELIEF_BINARY;
+      execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--report",
+            report.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(p[1]);
+    fd = p[0];
+    char c;
+    while (read(fd, &c, 1) == 1 && c != '\n') device.push_back(c);
+  }
+  int Wait(bool stop) {
+    if (stop) kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    close(fd);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+};
+
+// `plot JOB --port DEV --preview --exit-when-done` with a terminal (a pty)
+// that answers `answer` to the question; returns the exit code and the output.
+std::pair<int, std::string> PreviewWithAnswer(const std::string& job, const std::string& device,
+                                              const std::string& answer) {
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    const std::string bin = PENRELIEF_BINARY;
+    execl(bin.c_str(), bin.c_str(), "plot", job.c_str(), "--port", device.c_str(), "--preview",
+          "--exit-when-done", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string seen;
+  bool answered = false;
+  char buf[256];
+  for (;;) {
+    const ssize_t n = read(master, buf, sizeof buf);
+    if (n <= 0) break;
+    seen.append(buf, static_cast<size_t>(n));
+    if (!answered && seen.find("[y/N]") != std::string::npos) {
+      const std::string line = answer + "\n";
+      EXPECT_EQ(write(master, line.data(), line.size()), static_cast<ssize_t>(line.size()));
+      answered = true;
+    }
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(master);
+  EXPECT_TRUE(answered) << seen;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, seen};
+}
+
+TEST(SimWindow, PreviewThenYesPlotsOnTheDevice) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  PtyServer server(dir.File("server.json"));
+  ASSERT_EQ(server.device.rfind("/dev/pts/", 0), 0u) << server.device;
+  auto [code, out] = PreviewWithAnswer(job, server.device, "y");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("plotted"), std::string::npos) << out;
+  EXPECT_EQ(server.Wait(false), 0);
+  const std::string report = ReadFile(dir.File("server.json"));
+  const std::string text = SyntheticJob();
+  const auto lines = std::count(text.begin(), text.end(), '\n');
+  EXPECT_NE(report.find("\"lines_received\": " + std::to_string(lines) + ","), std::string::npos)
+      << report;
+}
+
+TEST(SimWindow, PreviewThenNoSendsNothing) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  Scratch dir;
+  const std::string job = dir.Write("synth.gcode", SyntheticJob());
+  PtyServer server(dir.File("server.json"));
+  ASSERT_EQ(server.device.rfind("/dev/pts/", 0), 0u) << server.device;
+  auto [code, out] = PreviewWithAnswer(job, server.device, "n");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("was not sent"), std::string::npos) << out;
+  server.Wait(true);
+  const std::string report = ReadFile(dir.File("server.json"));
+  EXPECT_NE(report.find("\"lines_received\": 0,"), std::string::npos) << report;
 }
 
 TEST(SimWindow, WindowOptionsNeedTheWindow) {
