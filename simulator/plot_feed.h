@@ -43,7 +43,7 @@ struct FeedStatus {
   bool hasReport = false;                    // a device report came
   DeviceReport report;                       // the latest
   // The end: the plot thread returned (stopMessage empty when it finished).
-  bool ended = false, finished = false;
+  bool ended = false, finished = false, aborted = false;
   std::string stopMessage;
 };
 
@@ -79,7 +79,6 @@ class SimFeeder final : public SimObserver {
  public:
   SimFeeder(const SimConfig& config, PlotFeed& feed, double everyS = 0.004);
   void Moved(double x0, double y0, double x1, double y1, bool inked) override;
-  void PenChanged(bool) override {}
   void Publish(const Simulator& sim, bool force = false);
 
  private:

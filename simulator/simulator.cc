@@ -75,7 +75,6 @@ struct Simulator::Impl final : public fw::Hal {
   }
   void SetPen(bool down, double) override {
     pen.SetServo(down);
-    if (observer) observer->PenChanged(down);
     lastMoveTime = now;
     if (!down) open = false;
   }

@@ -92,8 +92,6 @@ class SimObserver {
   // The axes moved in a straight line from (x0, y0) to (x1, y1), machine mm,
   // inking the paper or not.
   virtual void Moved(double x0, double y0, double x1, double y1, bool inked) = 0;
-  // A servo pen was lowered or lifted.
-  virtual void PenChanged(bool down) = 0;
 };
 
 class Simulator {
@@ -126,7 +124,7 @@ class Simulator {
   int CanvasHeightPx() const;
   const std::vector<uint8_t>& Canvas() const;
 
-  // Moves and pen changes go to `observer` (nullptr: none) from now on.
+  // Moves go to `observer` (nullptr: none) from now on.
   void SetObserver(SimObserver* observer);
   // The machine now: position, pen, GRBL state, planner fill.
   MachineSample Sample() const;

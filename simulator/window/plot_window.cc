@@ -119,13 +119,13 @@ WindowKey KeyAction(int key) {
   }
 }
 
-void RequireDisplay(const std::string& command) {
+void RequireDisplay() {
   const char* display = std::getenv("DISPLAY");
   const char* wayland = std::getenv("WAYLAND_DISPLAY");
   if ((!display || !*display) && (!wayland || !*wayland))
-    ThrowData(command +
-              " --window: no display (DISPLAY is not set); run under xvfb-run -a, or plot "
-              "without --window");
+    ThrowData(
+        "--window: no display to open the simulator window on (DISPLAY is not set); run under "
+        "xvfb-run -a, or leave out --window");
 }
 
 struct PlotWindow::Impl {
@@ -393,10 +393,15 @@ struct PlotWindow::Impl {
         {ox, oy, ox, oy + dy * len, ox, oy + dy * len, ox + 0.4f * head, oy + dy * (len - head), ox,
          oy + dy * len, ox - 0.4f * head, oy + dy * (len - head)},
         GL_LINES, green);
-    axisLabel[0] = {static_cast<float>(lay.left + (ox + dx * (len + 2)) * lay.pxPerMm),
-                    static_cast<float>(lay.top + oy * lay.pxPerMm)};
-    axisLabel[1] = {static_cast<float>(lay.left + ox * lay.pxPerMm),
-                    static_cast<float>(lay.top + (oy + dy * (len + 2)) * lay.pxPerMm)};
+    // Labels beyond each arrow's tip (text is placed by its top-left corner).
+    const double xTip = lay.left + (ox + dx * len) * lay.pxPerMm,
+                 xTipY = lay.top + oy * lay.pxPerMm;
+    const double yTipX = lay.left + ox * lay.pxPerMm,
+                 yTip = lay.top + (oy + dy * len) * lay.pxPerMm;
+    axisLabel[0] = {static_cast<float>(dx > 0 ? xTip + 4 : xTip - 18),
+                    static_cast<float>(xTipY - 7)};
+    axisLabel[1] = {static_cast<float>(yTipX - 4),
+                    static_cast<float>(dy < 0 ? yTip - 18 : yTip + 4)};
   }
 
   void DrawPen(const AreaLayout& lay) {
@@ -501,7 +506,7 @@ struct PlotWindow::Impl {
 };
 
 PlotWindow::PlotWindow(const MachineProfile& machine, const PlotWindowOptions& options) {
-  RequireDisplay("penrelief");
+  RequireDisplay();
   impl_ = std::make_unique<Impl>(machine, options);
 }
 
@@ -544,6 +549,7 @@ PlotResult PlotWindow::Run(const std::function<PlotResult()>& plot, bool returnW
     s.feed->Update([&](FeedStatus& st) {
       st.ended = true;
       st.finished = !error && result.stream.stop == StopKind::Finished;
+      st.aborted = !error && result.stream.stop == StopKind::Aborted;
       st.stopMessage = error ? std::string("error") : result.stream.message;
     });
   });
@@ -555,7 +561,11 @@ PlotResult PlotWindow::Run(const std::function<PlotResult()>& plot, bool returnW
       bool ended = false;
       const bool drawn = s.Pull(ended);
       s.DrawFrame("");
-      if (ended && drawn && (returnWhenDone || s.options.exitWhenDone || s.aborted)) break;
+      // An abort from elsewhere (Ctrl-C on the terminal) closes the window as Esc does.
+      const bool abortedElsewhere = ended && s.model->Status().aborted;
+      if (ended && drawn &&
+          (returnWhenDone || s.options.exitWhenDone || s.aborted || abortedElsewhere || error))
+        break;
       s.Pace(start);
     }
   } catch (...) {

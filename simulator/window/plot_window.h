@@ -44,7 +44,7 @@ WindowKey KeyAction(int glfwKey);
 
 // Throws a data Error naming DISPLAY when the process has no display, so a
 // command can refuse before it starts a plot.
-void RequireDisplay(const std::string& command);
+void RequireDisplay();
 
 class PlotWindow {
  public:
@@ -63,8 +63,8 @@ class PlotWindow {
   void Hook(PlotOptions& options);
   // Runs `plot` on a second thread while the window runs on this one, and
   // returns its result (rethrowing its exception) once the plot has ended and
-  // been drawn, and the window is closed, or at once with `returnWhenDone` or
-  // the options' exitWhenDone.
+  // been drawn, and the window is closed, or at once with `returnWhenDone`,
+  // the options' exitWhenDone, an abort (Esc, Ctrl-C) or an exception.
   PlotResult Run(const std::function<PlotResult()>& plot, bool returnWhenDone = false);
   // Shows `question` until Enter (true) or Esc or closing the window (false);
   // `answer` may answer first from elsewhere (a terminal): 1 yes, 0 no, -1 not yet.
