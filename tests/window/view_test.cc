@@ -12,6 +12,7 @@
 
 #include "core/atomic_file.h"
 #include "core/machine.h"
+#include "core/timer.h"
 #include "drivers/device_follow.h"
 #include "drivers/gcode_job.h"
 #include "drivers/job_area.h"
@@ -214,6 +215,27 @@ TEST(PlotControls, AbortLiftsThePenAndStopsAsCtrlCDoes) {
   EXPECT_EQ(v.plot.stream.stop, StopKind::Aborted) << v.plot.stream.message;
   EXPECT_LT(v.plot.jobAcked, 400);
   EXPECT_GE(v.plot.jobAcked, 150);
+}
+
+TEST(PaceTransport, VirtualTimeNeverRunsAheadOfTheFactor) {
+  const MachineProfile m = Servo();
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  std::unique_ptr<Transport> raw = OpenSimulator(device);
+  std::atomic<double> factor{50};
+  int reads = 0;
+  std::unique_ptr<Transport> paced = PaceTransport(*raw, factor, [&] { ++reads; });
+  uint8_t buf[256];
+  const double wall0 = SteadySeconds(), virtual0 = paced->Now();
+  while (paced->Now() - virtual0 < 5.0) {
+    paced->Read(buf, sizeof buf, paced->Now() + 0.2);
+    // By construction: at most factor x wall seconds (and one inner read's step) of virtual time.
+    ASSERT_LE(paced->Now() - virtual0, 50 * (SteadySeconds() - wall0) + 0.01);
+  }
+  EXPECT_GT(reads, 0);
+  factor = 0;  // as fast as it goes: a long wait passes at once on the virtual clock
+  const double before = paced->Now();
+  paced->Read(buf, sizeof buf, before + 1000);
+  EXPECT_GE(paced->Now(), before + 1000 - 1e-6);
 }
 
 TEST(JobArea, AJobLeavingTheAreaIsRefusedNamingItsLine) {

@@ -17,6 +17,7 @@
 #include "core/atomic_file.h"
 #include "core/png_io.h"
 #include "simulator/window/frame_compare.h"
+#include "simulator/window/plot_window.h"
 #include "tests/drivers/drivers_test_util.h"
 
 // Xlib last: its macros (None, Bool, Status) would break the headers above.
@@ -311,6 +312,19 @@ TEST(SimWindow, PreviewThenNoSendsNothing) {
   server.Wait(true);
   const std::string report = ReadFile(dir.File("server.json"));
   EXPECT_NE(report.find("\"lines_received\": 0,"), std::string::npos) << report;
+}
+
+TEST(SimWindow, KeysMapToTheirActions) {
+  using sim::WindowKey;
+  EXPECT_EQ(sim::KeyAction('1'), WindowKey::Speed1);  // GLFW's keys are ASCII for these
+  EXPECT_EQ(sim::KeyAction('2'), WindowKey::Speed10);
+  EXPECT_EQ(sim::KeyAction('3'), WindowKey::Speed100);
+  EXPECT_EQ(sim::KeyAction('4'), WindowKey::SpeedMax);
+  EXPECT_EQ(sim::KeyAction(' '), WindowKey::Hold);
+  EXPECT_EQ(sim::KeyAction('T'), WindowKey::Travel);
+  EXPECT_EQ(sim::KeyAction(256), WindowKey::Abort);     // GLFW_KEY_ESCAPE
+  EXPECT_EQ(sim::KeyAction(257), WindowKey::Confirm);   // GLFW_KEY_ENTER
+  EXPECT_EQ(static_cast<int>(sim::KeyAction('Q')), 0);  // WindowKey::None (Xlib's None hides it)
 }
 
 TEST(SimWindow, WindowOptionsNeedTheWindow) {
