@@ -33,5 +33,7 @@ void BenchFigures(const Options& opt);
 void BenchToolpath(const Options& opt);
 // The GL back end beside the CPU path: agreement per figure, and stage and preview frame times.
 void BenchGl(const Options& opt);
+// The simulator window under Xvfb: frame time, last frame vs ink, starvation beside headless.
+void BenchSimWindow(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -18,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology, render, figures, toolpath, gl\n";
+    "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY)\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
       {"figures", BenchFigures},
       {"toolpath", BenchToolpath},
       {"gl", BenchGl},
+      {"simwindow", BenchSimWindow},
   };
   try {
     if (!opt.out.empty()) {

@@ -78,6 +78,9 @@ class Firmware {
   double StopDelaySeconds() const { return motion_.StopDelaySeconds(); }
   // Seconds of G4 dwell so far.
   double DwellSeconds() const { return dwellTotal_; }
+  int PlannerBlocksFree() const { return motion_.BlocksFree(); }
+  // A G4 dwell is being waited out (the firmware waits nowhere else but the $1 stop delay).
+  bool Dwelling() const { return stage_ == Stage::kDwell; }
 
  private:
   enum class Stage : uint8_t {
