@@ -107,6 +107,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
     w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
     w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
+    if (scene.hachures.method == DrawMethod::Hachures) WriteHachureReport(w, job.drawing.hachures);
     w.Key("strokes_on_surface");
     WriteStrokeCounts(w, job.drawing.candidates, false);
     w.Key("strokes_visible");

@@ -10,6 +10,17 @@
 
 namespace penrelief {
 
+void WriteHachureReport(JsonWriter& w, const HachureStats& s) {
+  w.Key("hachures").BeginObject();
+  w.Key("seeds_lifted").Int(static_cast<int64_t>(s.seedsTried));
+  w.Key("lines").Int(static_cast<int64_t>(s.lines));
+  w.Key("dropped_short").Int(static_cast<int64_t>(s.dropped));
+  w.Key("steps").Int(static_cast<int64_t>(s.steps));
+  w.Key("length_mm").Number(s.lengthMm, 1);
+  w.Key("seconds").Number(s.seconds, 4);
+  w.EndObject();
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }

@@ -9,6 +9,9 @@
 
 namespace penrelief {
 
+// The hachure stage's counts ("hachures": seeds, lines, dropped, steps, length).
+void WriteHachureReport(JsonWriter& w, const HachureStats& stats);
+
 // Prints each warning as one "penrelief: warning: ..." line on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);
 

@@ -3,6 +3,9 @@ add_library(penrelief_render STATIC
   camera.cc
   delaunay.cc
   dem.cc
+  fall_lines.cc
+  hachure_stage.cc
+  hachures.cc
   mesh_metrics.cc
   pipeline.cc
   stroke_io.cc

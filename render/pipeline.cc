@@ -1,6 +1,7 @@
 #include "render/pipeline.h"
 
 #include "core/timer.h"
+#include "render/hachure_stage.h"
 #include "render/raster.h"
 
 namespace penrelief {
@@ -15,7 +16,10 @@ MeshJob BuildMeshJob(const Scene& scene) {
   job.times.surface = job.terrain.surfaceSeconds;
   job.warnings = job.terrain.warnings;
   if (job.terrain.surface) {
-    job.mesh = Tessellate(*job.terrain.surface, camera, scene.tessellation, &job.tessellation);
+    TessellationParams tess = scene.tessellation;
+    if (scene.hachures.method == DrawMethod::Hachures && !scene.facetsPerPixelGiven)
+      tess.facetsPerPixel = PenFacetsPerPixel(camera.mmPerPx(), scene.hachures.penWidthMm);
+    job.mesh = Tessellate(*job.terrain.surface, camera, tess, &job.tessellation);
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
     if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");
@@ -57,9 +61,13 @@ StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const S
 
 DrawingJob BuildDrawingJob(const Scene& scene) {
   MeshJob mesh = BuildMeshJob(scene);
-  StrokeDrawing drawing = DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+  const bool hachures = scene.hachures.method == DrawMethod::Hachures && mesh.terrain.surface;
+  StrokeDrawing drawing =
+      hachures ? DrawHachureStrokes(*mesh.terrain.surface, mesh.mesh, mesh.camera, scene.style,
+                                    scene.hachures, scene.mask)
+               : DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   std::vector<std::string> warnings = mesh.warnings;
-  if (scene.style.minWidthPt > scene.style.maxWidthPt)
+  if (!hachures && scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }

@@ -8,6 +8,7 @@
 
 #include "render/camera.h"
 #include "render/dem.h"
+#include "render/hachures.h"
 #include "render/scene.h"
 #include "render/strokes.h"
 #include "render/surface_mesh.h"
@@ -51,6 +52,7 @@ struct StrokeDrawing {
   StrokeSet candidates;  // every stroke on the surface, world space
   StrokeSet visible;     // visible pieces with page coordinates
   FormLineStats formLines;
+  HachureStats hachures;  // style.method = "hachures" only
   ClipStats clip;
   DrawingTimes times;
 };

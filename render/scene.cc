@@ -6,6 +6,23 @@
 namespace penrelief {
 namespace {
 
+// [style] keys of the hachure method (render/hachures.h).
+void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
+  h.method = cfg.Choice("style.method", "drainage", {"drainage", "hachures"}) == "hachures"
+                 ? DrawMethod::Hachures
+                 : DrawMethod::Drainage;
+  std::string tone = cfg.Choice("style.tone", "spacing", {"spacing", "width", "both"});
+  h.tone = tone == "spacing" ? ToneMode::Spacing
+           : tone == "width" ? ToneMode::Width
+                             : ToneMode::Both;
+  h.penWidthMm = cfg.Number("style.pen_width_mm", h.penWidthMm, Range::Closed(0.01, 20));
+  h.minTone = cfg.Number("style.min_tone", h.minTone, Range::Closed(0.01, 1));
+  h.minLengthMm =
+      cfg.Number("style.hachure_min_length_mm", h.minLengthMm, Range::Closed(0, 1000));
+  h.strokeLengthMm =
+      cfg.Number("style.hachure_length_mm", h.strokeLengthMm, Range::Closed(0, 1000));
+}
+
 Scene FromConfig(ConfigFile& cfg) {
   Scene s;
   s.path = cfg.path();
@@ -54,7 +71,9 @@ Scene FromConfig(ConfigFile& cfg) {
 
   // [tessellation]
   TessellationParams& t = s.tessellation;
-  t.facetsPerPixel = cfg.Number("tessellation.facets_per_pixel", 1.0, Range{0, 64, true, false});
+  std::optional<double> fpp = cfg.Number("tessellation.facets_per_pixel", Range{0, 64, true, false});
+  t.facetsPerPixel = fpp.value_or(1.0);
+  s.facetsPerPixelGiven = fpp.has_value();
   t.maxErrorPx = cfg.Number("tessellation.max_error_px", 0.5, Range{0, 1000, true, false});
   t.maxEdgePx = cfg.Number("tessellation.max_edge_px", 0.0, Range::Closed(0, 1e4));
   t.maxSubdivisions =
@@ -76,6 +95,7 @@ Scene FromConfig(ConfigFile& cfg) {
   st.silhouetteWidthPt =
       cfg.Number("style.silhouette_width_pt", st.silhouetteWidthPt, Range{0, 100, true, false});
   st.minSlope = cfg.Number("style.min_slope", st.minSlope, Range::Closed(0, 1));
+  ParseHachureStyle(cfg, s.hachures);
 
   // [mask]
   s.mask.supersample =

@@ -6,6 +6,7 @@
 
 #include "render/camera.h"
 #include "render/dem.h"
+#include "render/hachures.h"
 #include "render/strokes.h"
 #include "render/terrain.h"
 #include "render/tessellate.h"
@@ -20,6 +21,8 @@ struct Scene {
   ViewParams view;
   TessellationParams tessellation;
   StyleParams style;
+  HachureParams hachures;            // style.method, style.tone, style.pen_width_mm, style.hachure_*
+  bool facetsPerPixelGiven = false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
   MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
 };

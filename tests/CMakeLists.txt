@@ -12,6 +12,7 @@ add_executable(penrelief_tests
   config_test.cc
   dem_test.cc
   golden_test.cc
+  hachures_test.cc
   strokes_test.cc
   terrain_test.cc
   tessellate_test.cc)

@@ -1,0 +1,82 @@
+// Hachures for the pen: fall lines on the exact surface (render/fall_lines.h),
+// seeded and separated on the page by Jobard and Lefer's evenly-spaced
+// streamlines (B. Jobard and W. Lefer, "Creating evenly-spaced streamlines of
+// arbitrary density", Visualization in Scientific Computing 1997), with a
+// separation that varies with the tone, as Imhof (Cartographic Relief
+// Presentation, ch. 9) and Davis grade slope hachures by their spacing.
+//
+// Tone is the paper's W / MW (Mower 2010, equations 2-4), so light, MW and SW
+// keep their meaning. With a pen of width p a line every d_sep = p / tone
+// covers the fraction `tone` of the paper. New lines end where they come
+// within d_test = d_sep / 2 of another line (never closer than their own
+// width: nearer, ink only overlaps), at flats, where the surface turns away
+// from the eye or is hidden (the mask), below the minimum tone, and at the
+// page edge.
+#pragma once
+
+#include <cstdint>
+
+#include "core/png_io.h"
+#include "render/bspline.h"
+#include "render/camera.h"
+#include "render/raster.h"
+#include "render/strokes.h"
+#include "render/visibility.h"
+
+namespace penrelief {
+
+enum class DrawMethod : uint8_t { Drainage, Hachures };
+// How tone is made: by spacing one pen width, by width at a fixed spacing
+// (MW apart), or both (width from the pen to MW, spacing to match).
+enum class ToneMode : uint8_t { Spacing, Width, Both };
+
+struct HachureParams {
+  DrawMethod method = DrawMethod::Drainage;  // style.method
+  ToneMode tone = ToneMode::Spacing;         // style.tone
+  double penWidthMm = 0.3;                   // style.pen_width_mm (render --machine: the pen's)
+  double minTone = 0.05;                     // style.min_tone: whiter than this stays paper
+  double minLengthMm = 1.0;                  // style.hachure_min_length_mm: shorter lines dropped
+  double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
+  // Local error of one integration step and the longest step, in pen widths
+  // on the page (converted to ground metres at each step's depth).
+  double tolerancePen = 0.02;
+  double maxStepPen = 0.5;
+  double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
+};
+
+// Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].
+double HachureTone(const glm::dvec3& unitNormal, const glm::dvec3& light, const StyleParams& style);
+
+// Line width (mm) and separation (mm) that give `tone` in the chosen mode.
+struct ToneLayout {
+  double widthMm = 0.0;
+  double sepMm = 0.0;
+  double testMm = 0.0;  // d_test
+};
+ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachureParams& params);
+
+struct HachureStats {
+  size_t seedsTried = 0;  // candidate seeds lifted onto the surface
+  size_t lines = 0;       // fall lines kept (before cutting into dashes)
+  size_t dropped = 0;     // lines shorter than the minimum length
+  size_t steps = 0;       // accepted integration steps
+  double lengthMm = 0.0;  // page length of the kept lines
+  double seconds = 0.0;
+};
+
+// Evenly spaced fall lines over what the camera sees, in page coordinates
+// (world and page filled), as form lines. `depth` is the surface's depth
+// raster (where page points are lifted onto the surface from); `mask` the
+// visibility test.
+StrokeSet TraceHachures(const BSplineSurface& surface, const Camera& camera,
+                        const DepthRaster& depth, const VisibilityMask& mask,
+                        const StyleParams& style, const HachureParams& params,
+                        HachureStats* stats = nullptr);
+
+// The target tone per pixel of the view (W / MW on the exact surface at the
+// visible point, 0 below the minimum tone and on sky), as gray ink: 255 is
+// paper, 0 solid ink.
+Image ToneImage(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
+                const StyleParams& style, const HachureParams& params);
+
+}  // namespace penrelief

@@ -1,0 +1,261 @@
+// Hachures on analytic surfaces: a cone (radial fall lines), a tilted plane
+// seen square on (parallel lines at the separation of its tone), a saddle, a
+// pit and a plateau ending in a cliff (no NaN, nothing on the flat, every
+// line ends), and a hill behind a hill (hidden hachures stay hidden).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "render/fall_lines.h"
+#include "render/hachure_stage.h"
+#include "render/pipeline.h"
+#include "render/terrain.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+ViewParams View(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+  ViewParams v;
+  v.eastingM = eye.x;
+  v.northingM = eye.y;
+  v.elevationM = eye.z;
+  v.azimuthDeg = azimuth;
+  v.altitudeDeg = altitude;
+  v.fovDeg = fov;
+  v.widthPx = 480;
+  v.heightPx = 360;
+  v.pageWidthMm = 160;
+  v.pageHeightMm = 120;
+  return v;
+}
+
+HachureParams Pen() {
+  HachureParams h;
+  h.method = DrawMethod::Hachures;
+  h.penWidthMm = 0.3;
+  return h;
+}
+
+StrokeDrawing Hachures(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
+                       const HachureParams& h) {
+  TessellationParams tp;
+  tp.facetsPerPixel = 1.0;
+  SurfaceMesh mesh = Tessellate(s, cam, tp);
+  return DrawHachureStrokes(s, mesh, cam, style, h, {});
+}
+
+double AngleDeg(glm::dvec2 a, glm::dvec2 b) {
+  double c = glm::dot(a, b) / (glm::length(a) * glm::length(b));
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / kPi;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
+  auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
+  Camera cam(View({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  StrokeDrawing d = Hachures(s, cam, {}, Pen());
+  ASSERT_GT(d.hachures.lines, 50u);
+  std::vector<double> radial, exact;
+  for (const StrokeSet::Stroke& st : d.visible.strokes) {
+    if (st.cls != StrokeClass::FormLine) continue;
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+      glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
+      glm::dvec2 dir(b - a);
+      if (glm::length(dir) < 1e-3) continue;
+      glm::dvec2 mid = 0.5 * (glm::dvec2(a) + glm::dvec2(b));
+      double r = glm::distance(mid, glm::dvec2(1000, 1000));
+      if (r < 250 || r > 850) continue;
+      // Chords run downhill (or uphill, on the half traced from the seed up).
+      double toCentre = AngleDeg(dir, glm::dvec2(1000, 1000) - mid);
+      radial.push_back(std::min(toCentre, 180.0 - toCentre));
+      std::optional<glm::dvec2> uv = FastParamsAtXY(s, mid);
+      ASSERT_TRUE(uv);
+      glm::dvec2 fall = -SampleFall(s, *uv).gradient;
+      double e = AngleDeg(dir, fall);
+      exact.push_back(std::min(e, 180.0 - e));
+    }
+  }
+  ASSERT_GT(radial.size(), 1000u);
+  // The B-spline rounds the cone a little between nodes; its own fall line is met exactly.
+  EXPECT_LT(Quantile(radial, 0.5), 1.0);
+  EXPECT_LT(Quantile(radial, 0.9), 2.5);
+  EXPECT_LT(Quantile(exact, 0.5), 0.05);
+  EXPECT_LT(Quantile(exact, 0.99), 0.5);
+}
+
+TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone) {
+  const double slope = 0.4;
+  auto plane = [&](double x, double) { return 200.0 + slope * x; };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
+  // Looking along the plane's normal, the page is a similarity of the plane.
+  const double altitude = -(90.0 - std::atan(slope) * 180.0 / kPi);
+  glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
+  glm::dvec3 centre(1000, 1000, 200 + slope * 1000);
+  Camera cam(View(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
+  StyleParams style;
+  style.lightAzimuthDeg = 180;  // the plane faces west; this gives a middle tone
+  for (ToneMode mode : {ToneMode::Spacing, ToneMode::Both}) {
+    SCOPED_TRACE(static_cast<int>(mode));
+    HachureParams h = Pen();
+    h.tone = mode;
+    double tone = HachureTone(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+    ASSERT_GT(tone, 0.2);
+    ASSERT_LT(tone, 0.8);
+    ToneLayout layout = LayoutForTone(tone, style, h);
+    StrokeDrawing d = Hachures(s, cam, style, h);
+    ASSERT_GT(d.hachures.lines, 20u);
+    // Lines run along the fall line, which is page-vertical here; they cross
+    // each page row once, d_sep apart.
+    for (double row : {30.0, 60.0, 90.0}) {
+      std::vector<double> xs;
+      for (const StrokeSet::Stroke& st : d.visible.strokes) {
+        if (st.cls != StrokeClass::FormLine) continue;
+        for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+          glm::dvec2 a = d.visible.page[i], b = d.visible.page[i + 1];
+          if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
+          xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
+          EXPECT_NEAR(d.visible.widthPt[i] * kMmPerPt, layout.widthMm, 1e-4);
+        }
+      }
+      std::sort(xs.begin(), xs.end());
+      std::vector<double> gaps;
+      for (size_t i = 1; i < xs.size(); ++i) gaps.push_back(xs[i] - xs[i - 1]);
+      ASSERT_GT(gaps.size(), 20u);
+      EXPECT_NEAR(Quantile(gaps, 0.5), layout.sepMm, 0.005 * layout.sepMm);
+      EXPECT_NEAR(Quantile(gaps, 0.1), layout.sepMm, 0.02 * layout.sepMm);
+      EXPECT_NEAR(Quantile(gaps, 0.9), layout.sepMm, 0.02 * layout.sepMm);
+    }
+    // Straight down the slope (east-west on the ground), every segment.
+    for (const StrokeSet::Stroke& st : d.visible.strokes)
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
+        if (st.cls == StrokeClass::FormLine) {
+          glm::dvec2 dir(d.visible.world[i + 1] - d.visible.world[i]);
+          EXPECT_LT(std::abs(dir.y), 1e-6 * glm::length(dir) + 1e-9);
+        }
+  }
+}
+
+// Every coordinate finite and every line bounded, on a surface of flats and critical points.
+void ExpectSane(const StrokeDrawing& d) {
+  for (size_t i = 0; i < d.visible.world.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(d.visible.world[i].x) && std::isfinite(d.visible.world[i].y) &&
+                std::isfinite(d.visible.world[i].z));
+    ASSERT_TRUE(std::isfinite(d.visible.page[i].x) && std::isfinite(d.visible.page[i].y));
+    ASSERT_TRUE(std::isfinite(d.visible.widthPt[i]));
+  }
+  // No line runs on forever: the page holds at most a few times its area in ink.
+  EXPECT_LT(d.hachures.lengthMm, 5.0 * 160 * 120 / 0.3);
+}
+
+TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
+  Camera above(View({1000, -400, 2600}, 0, -50, 40), {0, 0});
+  auto saddle = [](double x, double y) {
+    return 400.0 + ((x - 1000) * (x - 1000) - (y - 1000) * (y - 1000)) / 4000.0;
+  };
+  auto pit = [](double x, double y) {
+    return 200.0 + ((x - 1000) * (x - 1000) + (y - 1000) * (y - 1000)) / 3000.0;
+  };
+  for (auto f : {std::function<double(double, double)>(saddle),
+                 std::function<double(double, double)>(pit)}) {
+    BSplineSurface s = test::SurfaceOf(41, 41, 50.0, f);
+    StrokeDrawing d = Hachures(s, above, {}, Pen());
+    EXPECT_GT(d.hachures.lines, 20u);
+    ExpectSane(d);
+  }
+  // A plateau at 300 m west of x = 1000, a cliff (slope 2) east of it.
+  auto plateau = [](double x, double) {
+    return x < 1000 ? 300.0 : std::max(0.0, 300 - 2 * (x - 1000));
+  };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plateau);
+  Camera east(View({2600, 1000, 1200}, 270, -25, 50), {0, 0});
+  StrokeDrawing d = Hachures(s, east, {}, Pen());
+  ExpectSane(d);
+  ASSERT_GT(d.hachures.lines, 20u);
+  size_t onCliff = 0;
+  for (size_t i = 0; i < d.visible.world.size(); ++i) {
+    const glm::dvec3& p = d.visible.world[i];
+    // Control points are level west of x = 950, so the spline is exactly flat west of 900.
+    EXPECT_GE(p.x, 900.0) << "a hachure on the flat plateau";
+    onCliff += p.x > 1000 && p.x < 1140;
+  }
+  EXPECT_GT(onCliff, 100u);
+}
+
+TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
+  auto nearHill = [](double x, double y) {
+    return 200.0 *
+           std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
+  };
+  auto farHill = [](double x, double y) {
+    return 600.0 *
+           std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
+  };
+  auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
+  Camera cam(View({-500, 1250, 150}, 90, 0, 40), {0, 0});
+  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
+  StrokeDrawing d = Hachures(s, cam, {}, Pen());
+  StrokeDrawing alone = Hachures(far, cam, {}, Pen());
+
+  // A point is hidden when the ray from the eye meets the surface before it.
+  // The mask passes points within one of its samples (half a pixel) of an
+  // outline, so the test looks from a pixel higher.
+  auto hidden = [&](const glm::dvec3& p) {
+    glm::dvec3 e = cam.eye() + glm::dvec3(0, 0, glm::distance(cam.eye(), p) / cam.focalPx());
+    double dist = glm::distance(e, p);
+    for (double t = 5.0; t < dist - 30.0; t += 2.0) {
+      glm::dvec3 q = e + (p - e) * (t / dist);
+      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {q.x, q.y});
+      if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
+    }
+    return false;
+  };
+  size_t farSeen = 0;
+  for (size_t i = 0; i < d.visible.world.size(); i += 7) {
+    const glm::dvec3& p = d.visible.world[i];
+    if (p.z < 30) continue;  // the plain, seen at grazing angles
+    EXPECT_FALSE(hidden(p)) << "a hachure point behind the near hill at " << p.x << ", " << p.y;
+    farSeen += p.x > 2000;
+  }
+  EXPECT_GT(farSeen, 100u);
+  // Not vacuous: alone, the far hill has hachures where the near hill now stands.
+  size_t wouldBeHidden = 0;
+  for (size_t i = 0; i < alone.visible.world.size(); i += 7)
+    wouldBeHidden += hidden(alone.visible.world[i]);
+  EXPECT_GT(wouldBeHidden, 100u);
+}
+
+TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
+  auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
+  Camera cam(View({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  HachureParams h = Pen();
+  StrokeDrawing whole = Hachures(s, cam, {}, h);
+  h.strokeLengthMm = 2.0;
+  StrokeDrawing dashed = Hachures(s, cam, {}, h);
+  std::array<double, kStrokeClassCount> a = PageLengthMm(whole.visible),
+                                        b = PageLengthMm(dashed.visible);
+  int fl = static_cast<int>(StrokeClass::FormLine);
+  // Dashes of 2 mm with 1 mm gaps keep about two thirds of the line.
+  EXPECT_NEAR(b[fl] / a[fl], 2.0 / 3.0, 0.05);
+  EXPECT_GT(dashed.visible.strokes.size(), 2 * whole.visible.strokes.size());
+  for (const StrokeSet::Stroke& st : dashed.visible.strokes) {
+    if (st.cls != StrokeClass::FormLine) continue;
+    double len = 0;
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
+      len += glm::distance(dashed.visible.page[i], dashed.visible.page[i + 1]);
+    EXPECT_LE(len, 2.0 + 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace penrelief
