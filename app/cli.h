@@ -48,6 +48,8 @@ struct RenderOutputs {
   std::optional<std::string> gcode;    // the toolpath for `machine`
   std::optional<std::string> machine;  // a machine profile (default: DefaultMachinePath())
   std::optional<std::string> planSvg;  // the toolpath as SVG
+  std::optional<std::string> tone;     // the target tone (W / MW per pixel) as PNG
+  bool drawForMachine = false;         // --machine given: page and pen are the machine's
 };
 // Renders a scene file to its outputs (used by render and demo).
 int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);

@@ -12,6 +12,8 @@
 #include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
+#include "render/hachure_stage.h"
+#include "render/machine_view.h"
 #include "render/pipeline.h"
 #include "render/stroke_io.h"
 
@@ -46,12 +48,15 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
                     {outs.strokes.value_or(""), "the stroke dump"},
                     {outs.stats.value_or(""), "the stats"},
                     {outs.gcode.value_or(""), "the G-code"},
-                    {outs.planSvg.value_or(""), "the plan SVG"}});
+                    {outs.planSvg.value_or(""), "the plan SVG"},
+                    {outs.tone.value_or(""), "the tone image"}});
   if (outs.planSvg && !outs.gcode) ThrowUsage("render: --plan needs --gcode");
   std::optional<MachineProfile> machine;
-  if (outs.gcode) machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
+  if (outs.gcode || outs.drawForMachine)
+    machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
 
   Scene scene = LoadScene(scenePath);
+  if (outs.drawForMachine) scene = SceneForMachine(scene, *machine);
   DrawingJob job = BuildDrawingJob(scene);
   PrintWarnings(job.warnings);
   const Camera& camera = job.mesh.camera;
@@ -69,12 +74,18 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
     png = EncodePng(RasterizePreview(job.drawing.visible, camera));
   }
   double pngSeconds = timer.Lap();
+  std::string tone;
+  if (outs.tone && job.mesh.terrain.surface)
+    tone = EncodePng(TargetTone(*job.mesh.terrain.surface, job.mesh.mesh, camera, scene.style,
+                                scene.hachures, scene.mask));
+  else if (outs.tone)
+    tone = EncodePng(Image(camera.width(), camera.height(), 1, 255));
   std::string strokes;
   if (outs.strokes) strokes = EncodeStrokesJson(job.drawing.visible);
   double jsonSeconds = timer.Lap();
   std::optional<ToolpathResult> toolpath;
   std::string planSvg;
-  if (machine) {
+  if (machine && outs.gcode) {
     toolpath = BuildPenPlan(DrawingFromStrokes(job.drawing.visible), *machine, ToolpathParams{},
                             outs.stats.has_value());
     if (outs.planSvg) planSvg = EncodePlanSvg(toolpath->plan, *machine, false);
@@ -104,6 +115,13 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
         .Number(camera.pageWidthMm(), 3)
         .Number(camera.pageHeightMm(), 3)
         .EndArray();
+    if (std::optional<PageFromCrs> a = camera.PageFromCrsAffine()) {
+      // x_mm = a E + b N + c, y_mm = d E + e N + f (CRS metres).
+      w.Key("page_from_crs").BeginObject();
+      w.Key("a").Number(a->a, 12).Key("b").Number(a->b, 12).Key("c").Number(a->c, 6);
+      w.Key("d").Number(a->d, 12).Key("e").Number(a->e, 12).Key("f").Number(a->f, 6);
+      w.EndObject();
+    }
     w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
     w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
     w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
@@ -126,6 +144,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   if (outs.stats) WriteFileAtomic(*outs.stats, stats);
   if (toolpath) WriteFileAtomic(*outs.gcode, toolpath->gcode);
   if (outs.planSvg) WriteFileAtomic(*outs.planSvg, planSvg);
+  if (outs.tone) WriteFileAtomic(*outs.tone, tone);
   size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
               job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());
@@ -134,22 +153,23 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
 }
 
 int RunRender(const std::vector<std::string>& argv) {
-  CommandSpec spec{"render",
-                   "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
-                   "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
-                   "[--plan plan.svg]]",
-                   1,
-                   {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan"},
-                   {},
-                   {{"--output", "-o"}}};
+  CommandSpec spec{
+      "render",
+      "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
+      "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
+      "[--plan plan.svg]] [--tone tone.png]",
+      1,
+      {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan", "--tone"},
+      {},
+      {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
-  if (args.Value("--machine") && !args.Value("--gcode"))
-    ThrowUsage("render: --machine needs --gcode; usage: " + spec.usage);
+  // --machine makes the drawing for that machine (its area and pen).
   return RenderScene(args.positional[0],
                      {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats"),
-                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan")});
+                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan"),
+                      args.Value("--tone"), args.Value("--machine").has_value()});
 }
 
 int RunDemo(const std::vector<std::string>& argv) {
@@ -171,7 +191,7 @@ int RunDemo(const std::vector<std::string>& argv) {
   // The whole chain: the drawing, its toolpath for the default machine, and
   // the plot on the simulator, through the same streaming code a real plot uses.
   int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
-                               stem + ".gcode", std::nullopt, std::nullopt});
+                               stem + ".gcode", std::nullopt, std::nullopt, std::nullopt, false});
   if (rc != 0) return rc;
   rc = RunPlot(
       {stem + ".gcode", "--sim", "--png", stem + "_ink.png", "--report", stem + "_plot.json"});

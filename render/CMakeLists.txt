@@ -6,6 +6,7 @@ add_library(penrelief_render STATIC
   fall_lines.cc
   hachure_stage.cc
   hachures.cc
+  machine_view.cc
   mesh_metrics.cc
   pipeline.cc
   stroke_io.cc

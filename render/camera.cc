@@ -37,9 +37,33 @@ Camera::Camera(const ViewParams& params, glm::dvec2 originXY)
   }
   pageOffsetMm_ = {(pageWidthMm_ - params.widthPx * mmPerPx_) / 2.0,
                    (pageHeightMm_ - params.heightPx * mmPerPx_) / 2.0};
+  ortho_ = params.orthographic;
+  if (ortho_) pxPerM_ = 1000.0 / (params.mapScale * mmPerPx_);
+}
+
+std::optional<PageFromCrs> Camera::PageFromCrsAffine() const {
+  if (!ortho_ || std::abs(forward_.z + 1.0) > 1e-12) return std::nullopt;
+  // Project and PageFromScreen written out for a CRS point: looking straight
+  // down, right and up are horizontal, so the page position is free of z.
+  const double k = mmPerPx_ * pxPerM_;
+  const glm::dvec2 eyeCrs = originXY_ + glm::dvec2(eye_);
+  PageFromCrs t;
+  t.a = k * right_.x;
+  t.b = k * right_.y;
+  t.c = pageOffsetMm_.x + mmPerPx_ * cx_ - k * (right_.x * eyeCrs.x + right_.y * eyeCrs.y);
+  t.d = -k * up_.x;
+  t.e = -k * up_.y;
+  t.f = pageOffsetMm_.y + mmPerPx_ * cy_ + k * (up_.x * eyeCrs.x + up_.y * eyeCrs.y);
+  return t;
+}
+
+glm::dvec3 Camera::RayOrigin(glm::dvec2 px) const {
+  if (!ortho_) return eye_;
+  return eye_ + right_ * ((px.x - cx_) / pxPerM_) - up_ * ((px.y - cy_) / pxPerM_);
 }
 
 glm::dvec3 Camera::RayDirection(glm::dvec2 px) const {
+  if (ortho_) return forward_;
   glm::dvec3 d = forward_ * focalPx_ + right_ * (px.x - cx_) - up_ * (px.y - cy_);
   return glm::normalize(d);
 }
@@ -48,6 +72,15 @@ std::array<Plane, 5> Camera::FrustumPlanes() const {
   std::array<Plane, 5> planes;
   planes[0].n = forward_;
   planes[0].d = -glm::dot(forward_, eye_) - params_.nearM;
+  if (ortho_) {
+    // A box: the sides are the image edges' planes along the view direction.
+    const double hw = cx_ / pxPerM_, hh = cy_ / pxPerM_;
+    planes[1] = {right_, -glm::dot(right_, eye_) + hw};
+    planes[2] = {-right_, glm::dot(right_, eye_) + hw};
+    planes[3] = {-up_, glm::dot(up_, eye_) + hh};
+    planes[4] = {up_, -glm::dot(up_, eye_) + hh};
+    return planes;
+  }
   // Corner rays of the image; each side plane contains two of them and the eye.
   glm::dvec3 tl = RayDirection({0, 0}), tr = RayDirection({width(), 0});
   glm::dvec3 bl = RayDirection({0, height()}), br = RayDirection({width(), height()});

@@ -27,6 +27,18 @@ struct ViewParams {
   double pageWidthMm = 0.0;  // 0: one pixel per point (25.4 / 72 mm)
   double pageHeightMm = 0.0;
   double nearM = 1.0;  // near clipping distance along the view axis
+  // view.projection = "orthographic": parallel rays along the view direction,
+  // page millimetres = ground metres * 1000 / mapScale (fovDeg unused).
+  bool orthographic = false;
+  double mapScale = 25000.0;  // view.scale, the scale's denominator
+};
+
+// page = [a b; d e] (E, N) + (c, f): millimetres on the page from CRS metres.
+struct PageFromCrs {
+  double a = 0, b = 0, c = 0, d = 0, e = 0, f = 0;
+  glm::dvec2 Apply(glm::dvec2 en) const {
+    return {a * en.x + b * en.y + c, d * en.x + e * en.y + f};
+  }
 };
 
 // A projected point: pixel position and depth along the view axis (metres).
@@ -57,12 +69,23 @@ class Camera {
   ScreenPoint Project(const glm::dvec3& p) const {
     glm::dvec3 d = p - eye_;
     double z = glm::dot(d, forward_);
-    double inv = 1.0 / z;
+    double inv = ortho_ ? pxPerM_ / focalPx_ : 1.0 / z;
     return {{cx_ + focalPx_ * glm::dot(d, right_) * inv, cy_ - focalPx_ * glm::dot(d, up_) * inv},
             z};
   }
   // The world-space direction (unit) through a pixel position.
   glm::dvec3 RayDirection(glm::dvec2 px) const;
+  // Where the ray through a pixel starts: the eye, or for an orthographic
+  // view the point of the eye's plane behind that pixel.
+  glm::dvec3 RayOrigin(glm::dvec2 px) const;
+  bool orthographic() const { return ortho_; }
+  // Pixels per metre across the view at a depth.
+  double PxPerMetre(double depth) const { return ortho_ ? pxPerM_ : focalPx_ / depth; }
+  // The direction from a surface point towards the viewer (not unit).
+  glm::dvec3 ToEye(const glm::dvec3& p) const { return ortho_ ? -forward_ : eye_ - p; }
+  // The page-from-CRS affine of an orthographic view straight down (any
+  // azimuth); nullopt for other views.
+  std::optional<PageFromCrs> PageFromCrsAffine() const;
 
   // The near plane and the four side planes through the eye, normals inward.
   std::array<Plane, 5> FrustumPlanes() const;
@@ -78,6 +101,8 @@ class Camera {
   glm::dvec2 originXY_;
   glm::dvec3 eye_, forward_, right_, up_;
   double focalPx_, cx_, cy_;
+  bool ortho_ = false;
+  double pxPerM_ = 0.0;
   double pageWidthMm_, pageHeightMm_, mmPerPx_;
   glm::dvec2 pageOffsetMm_;
 };

@@ -27,7 +27,14 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
   d.times.mask = timer.Lap();
 
   BigVector<glm::vec3> normals = FacetNormals(mesh);
-  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, camera.eye()), style, d.candidates);
+  // Facing as the camera sees it (parallel rays in an orthographic view).
+  BigVector<uint8_t> facing(mesh.FacetCount());
+  for (size_t f = 0; f < facing.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    facing[f] = glm::dot(glm::dvec3(normals[f]), camera.ToEye(c)) > 0.0 ? 1 : 0;
+  }
+  ExtractSilhouettes(mesh, facing, style, d.candidates);
   d.times.silhouettes = timer.Lap();
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   d.times.visibility = timer.Lap();

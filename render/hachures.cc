@@ -83,7 +83,7 @@ class Tracer {
     ++stats.seedsTried;
     glm::dvec3 dir = cam_.RayDirection(px);
     std::optional<RayHit> hit =
-        RefineRayHit(s_, cam_.eye(), dir, 1.0 / inv / glm::dot(dir, cam_.forward()));
+        RefineRayHit(s_, cam_.RayOrigin(px), dir, 1.0 / inv / glm::dot(dir, cam_.forward()));
     if (!hit) return std::nullopt;
     return Check(hit->uv);
   }
@@ -94,7 +94,7 @@ class Tracer {
     SurfacePoint sp = s_.Evaluate(uv.x, uv.y);
     ScreenPoint sc = cam_.Project(sp.p);
     if (!(sc.depth > cam_.nearM())) return std::nullopt;
-    if (glm::dot(sp.normal, cam_.eye() - sp.p) <= 0.0) return std::nullopt;
+    if (glm::dot(sp.normal, cam_.ToEye(sp.p)) <= 0.0) return std::nullopt;
     if (!mask_.VisibleAt(sc.px, 1.0 / sc.depth)) return std::nullopt;
     Node n{cam_.PageFromScreen(sc.px), sp.p, uv, HachureTone(sp.normal, light_, style_)};
     if (!(n.page.x >= 0 && n.page.y >= 0 && n.page.x <= cam_.pageWidthMm() &&
@@ -105,7 +105,7 @@ class Tracer {
   }
 
   // Page millimetres per ground metre across the view at a depth.
-  double MmPerMetre(double depth) const { return cam_.mmPerPx() * cam_.focalPx() / depth; }
+  double MmPerMetre(double depth) const { return cam_.mmPerPx() * cam_.PxPerMetre(depth); }
 
   // Follows the fall line from `seed` downhill (sign 1) or uphill (-1).
   void TraceHalf(const Node& seed, int sign, std::vector<Node>& out) {
@@ -374,8 +374,8 @@ Image ToneImage(const BSplineSurface& surface, const Camera& camera, const Depth
       if (!(inv > 0)) continue;
       glm::dvec2 px(x + 0.5, y + 0.5);
       glm::dvec3 dir = camera.RayDirection(px);
-      std::optional<RayHit> hit =
-          RefineRayHit(surface, camera.eye(), dir, 1.0 / inv / glm::dot(dir, camera.forward()));
+      std::optional<RayHit> hit = RefineRayHit(surface, camera.RayOrigin(px), dir,
+                                               1.0 / inv / glm::dot(dir, camera.forward()));
       if (!hit) continue;
       SurfacePoint sp = surface.Evaluate(hit->uv.x, hit->uv.y);
       double t = HachureTone(sp.normal, light, style);

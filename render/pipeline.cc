@@ -62,10 +62,10 @@ StrokeDrawing DrawStrokes(const SurfaceMesh& mesh, const Camera& camera, const S
 DrawingJob BuildDrawingJob(const Scene& scene) {
   MeshJob mesh = BuildMeshJob(scene);
   const bool hachures = scene.hachures.method == DrawMethod::Hachures && mesh.terrain.surface;
-  StrokeDrawing drawing =
-      hachures ? DrawHachureStrokes(*mesh.terrain.surface, mesh.mesh, mesh.camera, scene.style,
-                                    scene.hachures, scene.mask)
-               : DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
+  StrokeDrawing drawing = hachures
+                              ? DrawHachureStrokes(*mesh.terrain.surface, mesh.mesh, mesh.camera,
+                                                   scene.style, scene.hachures, scene.mask)
+                              : DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   std::vector<std::string> warnings = mesh.warnings;
   if (!hachures && scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");

@@ -17,8 +17,7 @@ void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
                              : ToneMode::Both;
   h.penWidthMm = cfg.Number("style.pen_width_mm", h.penWidthMm, Range::Closed(0.01, 20));
   h.minTone = cfg.Number("style.min_tone", h.minTone, Range::Closed(0.01, 1));
-  h.minLengthMm =
-      cfg.Number("style.hachure_min_length_mm", h.minLengthMm, Range::Closed(0, 1000));
+  h.minLengthMm = cfg.Number("style.hachure_min_length_mm", h.minLengthMm, Range::Closed(0, 1000));
   h.strokeLengthMm =
       cfg.Number("style.hachure_length_mm", h.strokeLengthMm, Range::Closed(0, 1000));
 }
@@ -68,10 +67,18 @@ Scene FromConfig(ConfigFile& cfg) {
              "needs its partner: give both view.page_width_mm and view.page_height_mm");
   v.pageWidthMm = pw.value_or(0.0);
   v.pageHeightMm = ph.value_or(0.0);
+  v.orthographic = cfg.Choice("view.projection", "perspective", {"perspective", "orthographic"}) ==
+                   "orthographic";
+  v.mapScale = cfg.Number("view.scale", v.mapScale, Range::Closed(1, 1e8));
+  if (v.orthographic && !pw) {  // the page stays put when the pixels change
+    v.pageWidthMm = v.widthPx * kMmPerPt;
+    v.pageHeightMm = v.heightPx * kMmPerPt;
+  }
 
   // [tessellation]
   TessellationParams& t = s.tessellation;
-  std::optional<double> fpp = cfg.Number("tessellation.facets_per_pixel", Range{0, 64, true, false});
+  std::optional<double> fpp =
+      cfg.Number("tessellation.facets_per_pixel", Range{0, 64, true, false});
   t.facetsPerPixel = fpp.value_or(1.0);
   s.facetsPerPixelGiven = fpp.has_value();
   t.maxErrorPx = cfg.Number("tessellation.max_error_px", 0.5, Range{0, 1000, true, false});

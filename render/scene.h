@@ -21,8 +21,9 @@ struct Scene {
   ViewParams view;
   TessellationParams tessellation;
   StyleParams style;
-  HachureParams hachures;            // style.method, style.tone, style.pen_width_mm, style.hachure_*
-  bool facetsPerPixelGiven = false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
+  HachureParams hachures;  // style.method, style.tone, style.pen_width_mm, style.hachure_*
+  bool facetsPerPixelGiven =
+      false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
   MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
 };

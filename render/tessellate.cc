@@ -53,6 +53,7 @@ struct Budget {
 // Projection with depth clamped to the near plane, so patches around the eye
 // get large (capped) screen sizes instead of infinities.
 glm::dvec2 ProjectClamped(const Camera& cam, const glm::dvec3& p) {
+  if (cam.orthographic()) return cam.Project(p).px;
   glm::dvec3 d = p - cam.eye();
   double z = std::max(glm::dot(d, cam.forward()), cam.nearM());
   return {cam.width() / 2.0 + cam.focalPx() * glm::dot(d, cam.right()) / z,
@@ -109,7 +110,7 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
       SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
       samples[b * 3 + a] = sp.p;
       s[a][b] = ProjectClamped(cam, sp.p);
-      glm::dvec3 toEye = cam.eye() - sp.p;
+      glm::dvec3 toEye = cam.ToEye(sp.p);
       double len = glm::length(toEye);
       if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
     }

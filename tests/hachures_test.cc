@@ -234,6 +234,43 @@ TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
   EXPECT_GT(wouldBeHidden, 100u);
 }
 
+TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
+  auto hills = [](double x, double y) {
+    return 300.0 + 150.0 * std::sin(x / 300.0) * std::cos(y / 250.0);
+  };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, hills);
+  const glm::dvec2 origin(512000.0, 4120000.0);  // UTM-sized coordinates
+  for (double azimuth : {0.0, 30.0}) {
+    SCOPED_TRACE(azimuth);
+    ViewParams v = View({origin.x + 1000, origin.y + 1000, 3000}, azimuth, -90, 20);
+    v.orthographic = true;
+    v.mapScale = 25000;
+    v.pageWidthMm = 60;  // 1500 m at 1:25,000
+    v.pageHeightMm = 45;
+    Camera cam(v, origin);
+    std::optional<PageFromCrs> affine = cam.PageFromCrsAffine();
+    ASSERT_TRUE(affine);
+    EXPECT_NEAR(std::hypot(affine->a, affine->b), 1000.0 / 25000, 1e-15);
+    StrokeDrawing d = Hachures(s, cam, {}, Pen());
+    ASSERT_GT(d.visible.world.size(), 1000u);
+    double worst = 0.0;
+    for (size_t i = 0; i < d.visible.world.size(); ++i) {
+      glm::dvec2 crs = origin + glm::dvec2(d.visible.world[i]);
+      glm::dvec2 mm = affine->Apply(crs);
+      worst = std::max(worst, glm::distance(mm, d.visible.page[i]) * 25000 / 1000);
+    }
+    EXPECT_LT(worst, 1e-6) << "metres on the ground";
+    if (azimuth == 0.0) {
+      // North up: page x is easting / 25 from the centre, y southing / 25.
+      glm::dvec2 mm = affine->Apply(origin + glm::dvec2(1250, 800));
+      EXPECT_NEAR(mm.x, 30.0 + 250.0 / 25.0, 1e-9);
+      EXPECT_NEAR(mm.y, 22.5 + 200.0 / 25.0, 1e-9);
+    }
+  }
+  // Perspective and oblique views have no such affine.
+  EXPECT_FALSE(Camera(View({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
+}
+
 TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);

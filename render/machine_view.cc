@@ -1,0 +1,19 @@
+#include "render/machine_view.h"
+
+#include <algorithm>
+#include <utility>
+
+namespace penrelief {
+
+Scene SceneForMachine(const Scene& scene, const MachineProfile& machine) {
+  Scene s = scene;
+  double w = std::max(1.0, machine.areaWidthMm - 2.0 * machine.marginMm);
+  double h = std::max(1.0, machine.areaHeightMm - 2.0 * machine.marginMm);
+  if (machine.rotationDeg == 90 || machine.rotationDeg == 270) std::swap(w, h);
+  s.view.pageWidthMm = w;
+  s.view.pageHeightMm = h;
+  s.hachures.penWidthMm = machine.penWidthMm;
+  return s;
+}
+
+}  // namespace penrelief

@@ -1,0 +1,13 @@
+// A scene made for one plotter (render --machine): the page becomes the
+// machine's drawable area less its margins (turned with its page rotation),
+// and the hachures' pen is the machine's pen.
+#pragma once
+
+#include "core/machine.h"
+#include "render/scene.h"
+
+namespace penrelief {
+
+Scene SceneForMachine(const Scene& scene, const MachineProfile& machine);
+
+}  // namespace penrelief
