@@ -31,5 +31,8 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
+// Hachures beside drainage for the pen: tone, spacing, direction, continuity,
+// plot time (through the penrelief binary and its simulator), and speed.
+void BenchHachures(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -39,22 +39,10 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   d.times.visibility = timer.Lap();
 
-  StrokeSet h = TraceHachures(surface, camera, raster, mask, style, params, &d.hachures);
+  // The fall lines are traced visible, straight into the visible set (the
+  // candidates keep the silhouettes only).
+  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures);
   d.times.formLines = timer.Lap();
-  // The fall lines are traced visible; they join both sets as form lines.
-  for (StrokeSet* dst : {&d.candidates, &d.visible})
-    for (const StrokeSet::Stroke& s : h.strokes) {
-      StrokeSet::Stroke t = s;
-      t.first = static_cast<uint32_t>(dst->world.size());
-      dst->strokes.push_back(t);
-      dst->world.insert(dst->world.end(), h.world.begin() + s.first,
-                        h.world.begin() + s.first + s.count);
-      dst->widthPt.insert(dst->widthPt.end(), h.widthPt.begin() + s.first,
-                          h.widthPt.begin() + s.first + s.count);
-      if (dst == &d.visible)
-        dst->page.insert(dst->page.end(), h.page.begin() + s.first,
-                         h.page.begin() + s.first + s.count);
-    }
   d.formLines.drawnEdges = d.hachures.lines;
   return d;
 }

@@ -167,17 +167,17 @@ class Tracer {
     std::span<const Node> line(nodes_.data() + first, nodes_.size() - first);
     stats.lengthMm += len;
     ++stats.lines;
-    // The grid keeps points about a quarter of the local d_test apart: a line
-    // then shows within 3% of d_test, and queries scan far fewer points.
-    glm::dvec2 last(HUGE_VAL);
-    for (size_t i = 0; i < line.size(); ++i) {
-      const Node& n = line[i];
+    // The grid keeps points along the line at most a quarter of the local
+    // d_test apart (half a pen width where that is less), placed between the
+    // integration points where steps are longer: a line then shows within 3%
+    // of d_test, and queries scan few points.
+    grid_.Add(line[0].page);
+    for (size_t i = 1; i < line.size(); ++i) {
+      glm::dvec2 a = line[i - 1].page, b = line[i].page;
       double keep =
-          std::max(0.5 * prm_.penWidthMm, 0.25 * LayoutForTone(n.tone, style_, prm_).testMm);
-      if (i + 1 == line.size() || glm::distance(n.page, last) >= keep) {
-        grid_.Add(n.page);
-        last = n.page;
-      }
+          std::max(0.5 * prm_.penWidthMm, 0.25 * LayoutForTone(line[i].tone, style_, prm_).testMm);
+      int pieces = static_cast<int>(std::ceil(glm::distance(a, b) / keep));
+      for (int k = 1; k <= pieces; ++k) grid_.Add(glm::mix(a, b, static_cast<double>(k) / pieces));
     }
     return true;
   }
@@ -348,30 +348,27 @@ ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachurePar
   return l;
 }
 
-StrokeSet TraceHachures(const BSplineSurface& surface, const Camera& camera,
-                        const DepthRaster& depth, const VisibilityMask& mask,
-                        const StyleParams& style, const HachureParams& params,
-                        HachureStats* stats) {
+void TraceHachures(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
+                   const VisibilityMask& mask, const StyleParams& style,
+                   const HachureParams& params, StrokeSet& out, HachureStats* stats) {
   Timer timer;
-  StrokeSet out;
-  out.pageWidthMm = camera.pageWidthMm();
-  out.pageHeightMm = camera.pageHeightMm();
   Tracer tracer(surface, camera, depth, mask, style, params);
   tracer.Run(out);
   tracer.stats.seconds = timer.Lap();
   if (stats) *stats = tracer.stats;
-  return out;
 }
 
 Image ToneImage(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
                 const StyleParams& style, const HachureParams& params) {
-  Image img(camera.width(), camera.height(), 1, 255);
+  Image img(camera.width(), camera.height(), 2, 255);
+  for (size_t i = 1; i < img.pixels.size(); i += 2) img.pixels[i] = 0;  // sky: transparent
   const glm::dvec3 light = LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
   const int ss = depth.supersample;
   for (int y = 0; y < camera.height(); ++y)
     for (int x = 0; x < camera.width(); ++x) {
       float inv = depth.invDepth[depth.Index(x * ss + ss / 2, y * ss + ss / 2)];
       if (!(inv > 0)) continue;
+      img.at(x, y)[1] = 255;
       glm::dvec2 px(x + 0.5, y + 0.5);
       glm::dvec3 dir = camera.RayDirection(px);
       std::optional<RayHit> hit = RefineRayHit(surface, camera.RayOrigin(px), dir,

@@ -40,7 +40,7 @@ struct HachureParams {
   // Local error of one integration step and the longest step, in pen widths
   // on the page (converted to ground metres at each step's depth).
   double tolerancePen = 0.02;
-  double maxStepPen = 0.5;
+  double maxStepPen = 1.5;
   double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
 };
 
@@ -64,18 +64,18 @@ struct HachureStats {
   double seconds = 0.0;
 };
 
-// Evenly spaced fall lines over what the camera sees, in page coordinates
-// (world and page filled), as form lines. `depth` is the surface's depth
-// raster (where page points are lifted onto the surface from); `mask` the
+// Evenly spaced fall lines over what the camera sees, appended to `out` as
+// form lines with world and page coordinates (out must have page
+// coordinates for all its points). `depth` is the surface's depth raster
+// (where page points are lifted onto the surface from); `mask` the
 // visibility test.
-StrokeSet TraceHachures(const BSplineSurface& surface, const Camera& camera,
-                        const DepthRaster& depth, const VisibilityMask& mask,
-                        const StyleParams& style, const HachureParams& params,
-                        HachureStats* stats = nullptr);
+void TraceHachures(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
+                   const VisibilityMask& mask, const StyleParams& style,
+                   const HachureParams& params, StrokeSet& out, HachureStats* stats = nullptr);
 
 // The target tone per pixel of the view (W / MW on the exact surface at the
-// visible point, 0 below the minimum tone and on sky), as gray ink: 255 is
-// paper, 0 solid ink.
+// visible point, 0 below the minimum tone), as gray ink with alpha: gray 255
+// is paper, 0 solid ink; alpha 0 where the view sees no terrain.
 Image ToneImage(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
                 const StyleParams& style, const HachureParams& params);
 

@@ -1,0 +1,343 @@
+// Hachures against the paper's drainage form lines, each case in the same
+// run: tone (the simulated plot's ink blurred at 1 mm against the target
+// tone W / MW), spacing, direction against the exact fall line, continuity,
+// plot time, and the speed of the Figure 13 view with hachures.
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "bench/bench.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/machine.h"
+#include "core/png_io.h"
+#include "core/timer.h"
+#include "render/fall_lines.h"
+#include "render/hachure_stage.h"
+#include "render/machine_view.h"
+#include "render/pipeline.h"
+#include "render/stroke_io.h"
+
+namespace penrelief::bench {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string Src(const std::string& rel) {
+  return std::string(PENRELIEF_SOURCE_DIR) + "/" + rel;
+}
+
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Separable Gaussian blur of a float image; `weight` (same size) makes it a
+// normalized convolution, so pixels of weight 0 (sky) do not bleed in.
+std::vector<float> Blur(const std::vector<float>& v, const std::vector<float>* weight, int w, int h,
+                        double sigma) {
+  int r = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<float> k(static_cast<size_t>(2 * r + 1));
+  for (int i = -r; i <= r; ++i)
+    k[static_cast<size_t>(i + r)] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+  auto pass = [&](const std::vector<float>& in, bool horizontal) {
+    std::vector<float> out(in.size(), 0.0f);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float s = 0, ks = 0;
+        for (int i = -r; i <= r; ++i) {
+          int xx = horizontal ? x + i : x, yy = horizontal ? y : y + i;
+          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
+          float kk = k[static_cast<size_t>(i + r)];
+          s += kk * in[static_cast<size_t>(yy) * w + xx];
+          ks += kk;
+        }
+        out[static_cast<size_t>(y) * w + x] = s / ks;
+      }
+    return out;
+  };
+  if (!weight) return pass(pass(v, true), false);
+  std::vector<float> vw(v.size());
+  for (size_t i = 0; i < v.size(); ++i) vw[i] = v[i] * (*weight)[i];
+  std::vector<float> num = pass(pass(vw, true), false), den = pass(pass(*weight, true), false);
+  for (size_t i = 0; i < v.size(); ++i) num[i] = den[i] > 1e-6f ? num[i] / den[i] : 0.0f;
+  return num;
+}
+
+struct ToneFit {
+  double correlation = 0, mae = 0;
+};
+
+// The simulated ink (area mm, 10 px/mm, 0 = ink) blurred at 1 mm against the
+// target tone image (view pixels) blurred alike, over the terrain's pixels.
+ToneFit CompareTone(const Image& ink, const Image& tone, const Camera& cam, glm::dvec2 offsetMm,
+                    double scale, double inkPxPerMm) {
+  std::vector<float> dark(ink.pixels.size());
+  for (size_t i = 0; i < dark.size(); ++i) dark[i] = 1.0f - ink.pixels[i] / 255.0f;
+  dark = Blur(dark, nullptr, ink.width, ink.height, 1.0 * inkPxPerMm);
+  std::vector<float> t(static_cast<size_t>(tone.width) * tone.height), a(t.size());
+  for (size_t i = 0; i < t.size(); ++i) {
+    t[i] = 1.0f - tone.pixels[2 * i] / 255.0f;
+    a[i] = tone.pixels[2 * i + 1] / 255.0f;
+  }
+  std::vector<float> tb = Blur(t, &a, tone.width, tone.height, 1.0 / (cam.mmPerPx() * scale));
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sad = 0;
+  for (int y = 0; y < tone.height; ++y)
+    for (int x = 0; x < tone.width; ++x) {
+      size_t i = static_cast<size_t>(y) * tone.width + x;
+      if (a[i] < 1.0f) continue;
+      glm::dvec2 mm = offsetMm + scale * cam.PageFromScreen({x + 0.5, y + 0.5});
+      int ix = static_cast<int>(mm.x * inkPxPerMm), iy = static_cast<int>(mm.y * inkPxPerMm);
+      if (ix < 0 || iy < 0 || ix >= ink.width || iy >= ink.height) continue;
+      double X = tb[i], Y = dark[static_cast<size_t>(iy) * ink.width + ix];
+      n += 1;
+      sx += X;
+      sy += Y;
+      sxx += X * X;
+      syy += Y * Y;
+      sxy += X * Y;
+      sad += std::abs(X - Y);
+    }
+  ToneFit f;
+  if (n < 2) return f;
+  double cov = sxy / n - sx / n * sy / n, vx = sxx / n - sx / n * sx / n,
+         vy = syy / n - sy / n * sy / n;
+  f.correlation = vx > 0 && vy > 0 ? cov / std::sqrt(vx * vy) : 0.0;
+  f.mae = sad / n;
+  return f;
+}
+
+// Share of form-line length (sampled every 0.05 mm) closer than `r` to another form line.
+double CrowdedShare(const StrokeSet& set, double r) {
+  struct Sample {
+    glm::vec2 p;
+    uint32_t stroke;
+  };
+  std::vector<Sample> samples;
+  for (uint32_t k = 0; k < set.strokes.size(); ++k) {
+    const StrokeSet::Stroke& s = set.strokes[k];
+    if (s.cls != StrokeClass::FormLine) continue;
+    for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
+      glm::dvec2 a = set.page[i], b = set.page[i + 1];
+      int n = std::max(1, static_cast<int>(std::ceil(glm::distance(a, b) / 0.05)));
+      for (int j = 0; j < n; ++j) samples.push_back({glm::vec2(glm::mix(a, b, (j + 0.5) / n)), k});
+    }
+  }
+  if (samples.empty()) return 0.0;
+  const double cell = r;
+  const int nx = static_cast<int>(set.pageWidthMm / cell) + 2,
+            ny = static_cast<int>(set.pageHeightMm / cell) + 2;
+  std::vector<std::vector<uint32_t>> grid(static_cast<size_t>(nx) * ny);
+  auto cellOf = [&](glm::vec2 p, int& cx, int& cy) {
+    cx = std::clamp(static_cast<int>(p.x / cell), 0, nx - 1);
+    cy = std::clamp(static_cast<int>(p.y / cell), 0, ny - 1);
+  };
+  for (uint32_t i = 0; i < samples.size(); ++i) {
+    int cx, cy;
+    cellOf(samples[i].p, cx, cy);
+    grid[static_cast<size_t>(cy) * nx + cx].push_back(i);
+  }
+  size_t crowded = 0;
+  const float r2 = static_cast<float>(r * r);
+  for (const Sample& s : samples) {
+    int cx, cy;
+    cellOf(s.p, cx, cy);
+    bool near = false;
+    for (int y = std::max(0, cy - 1); y <= std::min(ny - 1, cy + 1) && !near; ++y)
+      for (int x = std::max(0, cx - 1); x <= std::min(nx - 1, cx + 1) && !near; ++x)
+        for (uint32_t j : grid[static_cast<size_t>(y) * nx + x]) {
+          if (samples[j].stroke == s.stroke) continue;
+          glm::vec2 d = samples[j].p - s.p;
+          if (d.x * d.x + d.y * d.y < r2) {
+            near = true;
+            break;
+          }
+        }
+    crowded += near;
+  }
+  return static_cast<double>(crowded) / static_cast<double>(samples.size());
+}
+
+// Length-weighted quantile.
+double WeightedQuantile(std::vector<std::pair<double, double>> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  double total = 0;
+  for (const auto& x : v) total += x.second;
+  double acc = 0;
+  for (const auto& x : v) {
+    acc += x.second;
+    if (acc >= q * total) return x.first;
+  }
+  return v.back().first;
+}
+
+// Page angle (degrees, 0 to 90) of each form-line segment against the exact
+// fall line of the surface projected at its midpoint, weighted by page length.
+std::vector<std::pair<double, double>> FallLineAngles(const StrokeSet& set, const BSplineSurface& s,
+                                                      const Camera& cam, double minSlope) {
+  std::vector<std::pair<double, double>> out;
+  for (const StrokeSet::Stroke& st : set.strokes) {
+    if (st.cls != StrokeClass::FormLine) continue;
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+      glm::dvec2 seg = set.page[i + 1] - set.page[i];
+      double len = glm::length(seg);
+      if (!(len > 1e-6)) continue;
+      glm::dvec3 mid = 0.5 * (set.world[i] + set.world[i + 1]);
+      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {mid.x, mid.y});
+      if (!uv) continue;
+      FallSample f = SampleFall(s, *uv);
+      if (f.slope < minSlope) continue;
+      glm::dvec2 d = -f.gradient / f.slope;
+      glm::dvec3 fall(d.x, d.y, -f.slope);
+      double eps = 0.01 / cam.PxPerMetre(cam.Depth(f.p));  // a hundredth of a pixel
+      glm::dvec2 a = cam.Project(f.p).px, b = cam.Project(f.p + eps * fall).px;
+      glm::dvec2 pf = b - a;
+      if (!(glm::length(pf) > 0)) continue;
+      double c = std::abs(glm::dot(seg, pf)) / (len * glm::length(pf));
+      out.push_back({std::acos(std::clamp(c, 0.0, 1.0)) * 180 / kPi, len});
+    }
+  }
+  return out;
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) ThrowData(path + ": cannot read");
+  return nlohmann::json::parse(f);
+}
+
+Image ReadPng(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return DecodePng(ss.str(), path);
+}
+
+struct Case {
+  std::string name;
+  std::string scene;
+  std::string machine;
+};
+
+}  // namespace
+
+void BenchHachures(const Options& opt) {
+  const std::string dir = opt.out.empty() ? std::string("/tmp") : opt.out;
+  const std::string bin = PENRELIEF_BINARY;
+  const std::vector<Case> cases = {
+      {"plot_a4, drainage", "scenes/plot_a4.toml", "machines/grbl_servo_a4.toml"},
+      {"plot_a4, hachures", "scenes/plot_a4_hachures.toml", "machines/grbl_servo_a4.toml"},
+      {"Figure 13 on A3, drainage", "scenes/fig13.toml", "machines/grbl_servo_a3.toml"},
+      {"Figure 13 on A3, hachures", "scenes/fig13_hachures.toml", "machines/grbl_servo_a3.toml"},
+      {"Zion 1:25,000, drainage", "scenes/zion_map_drainage.toml", "machines/grbl_servo_a3.toml"},
+      {"Zion 1:25,000, hachures", "scenes/zion_map.toml", "machines/grbl_servo_a3.toml"},
+  };
+  Table t({"case", "tone corr", "tone MAE", "crowded < 0.8 pen", "angle median deg",
+           "angle p90 deg", "form strokes", "median stroke mm", "plot time s", "pen lifts",
+           "pen-down m"});
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Case& k = cases[c];
+    std::string stem = dir + "/hachures_case" + std::to_string(c);
+    // The drawing, its target tone, its job and the simulated plot, by the command line.
+    std::string cmd = bin + " render " + Src(k.scene) + " --machine " + Src(k.machine) + " -o " +
+                      stem + ".svg --tone " + stem + "_tone.png --gcode " + stem + ".gcode --png " +
+                      stem + ".png > /dev/null";
+    if (std::system(cmd.c_str()) != 0) ThrowData("bench hachures: failed: " + cmd);
+    std::string plotCmd = bin + " plot " + stem + ".gcode --sim --png " + stem +
+                          "_ink.png --report " + stem + "_plot.json > /dev/null";
+    // A plot the simulator refuses is a result too (the table says so).
+    const bool plotted = std::system(plotCmd.c_str()) == 0;
+    // The same drawing in process, for the geometry.
+    MachineProfile machine = LoadMachine(Src(k.machine));
+    Scene scene = SceneForMachine(LoadScene(Src(k.scene)), machine);
+    DrawingJob job = BuildDrawingJob(scene);
+    const Camera& cam = job.mesh.camera;
+    const StrokeSet& vis = job.drawing.visible;
+
+    ToneFit fit;
+    if (plotted) {
+      Image ink = ReadPng(stem + "_ink.png"), tone = ReadPng(stem + "_tone.png");
+      const double inkPxPerMm = ink.width / machine.areaWidthMm;
+      // Placed as the toolpath places it: the page is the area less its margins, centred, scale 1.
+      glm::dvec2 offset((machine.areaWidthMm - cam.pageWidthMm()) / 2,
+                        (machine.areaHeightMm - cam.pageHeightMm()) / 2);
+      fit = CompareTone(ink, tone, cam, offset, 1.0, inkPxPerMm);
+    }
+    double crowded = CrowdedShare(vis, 0.8 * machine.penWidthMm);
+    std::vector<std::pair<double, double>> ang =
+        FallLineAngles(vis, *job.mesh.terrain.surface, cam, scene.style.minSlope);
+    std::vector<double> lens;
+    for (uint32_t i = 0; i < vis.strokes.size(); ++i) {
+      const StrokeSet::Stroke& s = vis.strokes[i];
+      if (s.cls != StrokeClass::FormLine) continue;
+      double len = 0;
+      for (uint32_t j = s.first; j + 1 < s.first + s.count; ++j)
+        len += glm::distance(vis.page[j], vis.page[j + 1]);
+      lens.push_back(len);
+    }
+    std::vector<std::string> row = {k.name,
+                                    plotted ? Fixed(fit.correlation, 3) : "-",
+                                    plotted ? Fixed(fit.mae, 3) : "-",
+                                    Fixed(100 * crowded, 2) + "%",
+                                    Fixed(WeightedQuantile(ang, 0.5), 2),
+                                    Fixed(WeightedQuantile(ang, 0.9), 2),
+                                    std::to_string(lens.size()),
+                                    Fixed(lens.empty() ? 0.0 : Median(lens), 1)};
+    if (plotted) {
+      nlohmann::json plot = ReadJson(stem + "_plot.json");
+      row.push_back(Fixed(plot["plot_seconds"].get<double>(), 0));
+      row.push_back(std::to_string(plot["pen_lifts"].get<int64_t>()));
+      row.push_back(Fixed(plot["pen_down_mm"].get<double>() / 1000, 1));
+    } else {
+      row.insert(row.end(), {"simulator alarm", "-", "-"});
+    }
+    t.Add(row);
+  }
+  Emit(opt, "hachures",
+       "Hachures and the paper's drainage form lines, for the pen (render --machine; the ink is "
+       "plot --sim --png blurred at 1 mm against render --tone)",
+       t);
+
+  // Speed: the Figure 13 view at 1600 x 1000 with hachures, DEM to SVG, in process.
+  Scene scene = LoadScene(Src("scenes/fig13_hachures.toml"));
+  scene.view.widthPx = 1600;
+  scene.view.heightPx = 1000;
+  std::vector<double> ingest, tess, topo, mask, sil, vis, hach, svg, total, cpu;
+  HachureStats hs;
+  for (int r = 0; r < opt.runs; ++r) {
+    double c0 = CpuSeconds();
+    Timer timer;
+    DrawingJob job = BuildDrawingJob(scene);
+    std::string text = EncodeSvg(job.drawing.visible, {});
+    double all = timer.Lap();
+    cpu.push_back(CpuSeconds() - c0);
+    ingest.push_back(job.mesh.times.ingest + job.mesh.times.surface);
+    tess.push_back(job.mesh.times.tessellation);
+    topo.push_back(job.mesh.times.topology);
+    mask.push_back(job.drawing.times.mask);
+    sil.push_back(job.drawing.times.silhouettes + job.drawing.times.visibility);
+    hach.push_back(job.drawing.times.formLines);
+    svg.push_back(all - job.mesh.times.Total() - job.drawing.times.Total());
+    total.push_back(all);
+    hs = job.drawing.hachures;
+  }
+  auto ms = [](const std::vector<double>& v) { return Fixed(1e3 * Median(v), 0); };
+  Table s({"DEM to SVG ms", "CPU ms", "ingest", "tessellation", "topology", "mask",
+           "silhouettes + clip", "hachures", "SVG", "lines", "steps", "seeds lifted"});
+  s.Add({ms(total), ms(cpu), ms(ingest), ms(tess), ms(topo), ms(mask), ms(sil), ms(hach), ms(svg),
+         std::to_string(hs.lines), std::to_string(hs.steps), std::to_string(hs.seedsTried)});
+  Emit(opt, "hachures_speed",
+       "Figure 13's view at 1600 x 1000 with hachures, DEM to SVG in process (medians of " +
+           std::to_string(opt.runs) + " runs)",
+       s);
+}
+
+}  // namespace penrelief::bench
