@@ -72,7 +72,7 @@ std::vector<float> Blur(const std::vector<float>& v, const std::vector<float>* w
 }
 
 struct ToneFit {
-  double correlation = 0, mae = 0;
+  double correlation = 0, mae = 0, meanTarget = 0, meanInk = 0;
 };
 
 // The simulated ink (area mm, 10 px/mm, 0 = ink) blurred at 1 mm against the
@@ -111,6 +111,8 @@ ToneFit CompareTone(const Image& ink, const Image& tone, const Camera& cam, glm:
          vy = syy / n - sy / n * sy / n;
   f.correlation = vx > 0 && vy > 0 ? cov / std::sqrt(vx * vy) : 0.0;
   f.mae = sad / n;
+  f.meanTarget = sx / n;
+  f.meanInk = sy / n;
   return f;
 }
 
@@ -240,7 +242,7 @@ void BenchHachures(const Options& opt) {
       {"Zion 1:25,000, drainage", "scenes/zion_map_drainage.toml", "machines/grbl_servo_a3.toml"},
       {"Zion 1:25,000, hachures", "scenes/zion_map.toml", "machines/grbl_servo_a3.toml"},
   };
-  Table t({"case", "tone corr", "tone MAE", "crowded < 0.8 pen", "angle median deg",
+  Table t({"case", "tone corr", "tone MAE", "mean tone / ink", "crowded < 0.8 pen", "angle median deg",
            "angle p90 deg", "form strokes", "median stroke mm", "plot time s", "pen lifts",
            "pen-down m"});
   for (size_t c = 0; c < cases.size(); ++c) {
@@ -251,7 +253,8 @@ void BenchHachures(const Options& opt) {
                       stem + ".svg --tone " + stem + "_tone.png --gcode " + stem + ".gcode --png " +
                       stem + ".png > /dev/null";
     if (std::system(cmd.c_str()) != 0) ThrowData("bench hachures: failed: " + cmd);
-    std::string plotCmd = bin + " plot " + stem + ".gcode --sim --png " + stem +
+    std::string plotCmd = bin + " plot " + stem + ".gcode --machine " + Src(k.machine) +
+                          " --sim --png " + stem +
                           "_ink.png --report " + stem + "_plot.json > /dev/null";
     // A plot the simulator refuses is a result too (the table says so).
     const bool plotted = std::system(plotCmd.c_str()) == 0;
@@ -286,6 +289,9 @@ void BenchHachures(const Options& opt) {
     std::vector<std::string> row = {k.name,
                                     plotted ? Fixed(fit.correlation, 3) : "-",
                                     plotted ? Fixed(fit.mae, 3) : "-",
+                                    plotted ? Fixed(fit.meanTarget, 2) + " / " +
+                                                  Fixed(fit.meanInk, 2)
+                                            : "-",
                                     Fixed(100 * crowded, 2) + "%",
                                     Fixed(WeightedQuantile(ang, 0.5), 2),
                                     Fixed(WeightedQuantile(ang, 0.9), 2),

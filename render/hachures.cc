@@ -11,6 +11,7 @@
 namespace penrelief {
 namespace {
 
+constexpr double kMinGapPen = 0.8;      // lines never nearer than this many line widths
 constexpr double kMaxTurnCos = 0.7071;    // a line ends where one step turns more than 45 degrees
 constexpr int kMaxStepsPerHalf = 200000;  // a fall line strictly descends; this only bounds work
 
@@ -328,12 +329,15 @@ double HachureTone(const glm::dvec3& n, const glm::dvec3& light, const StylePara
 ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachureParams& prm) {
   const double pen = prm.penWidthMm;
   const double widest = std::max(style.maxWidthPt * kMmPerPt, pen);
-  const double t = std::clamp(tone, std::max(prm.minTone, 1e-3), 1.0);
+  const double lo = std::max(prm.minTone, 1e-3);
+  // Lines may stand 0.8 pen widths apart (tone 1.25 by spacing alone): where
+  // the tone is darkest the ink then closes up despite the gaps.
+  const double t = std::clamp(tone * prm.density, lo, 1.0);
   ToneLayout l;
   switch (prm.tone) {
     case ToneMode::Spacing:
       l.widthMm = pen;
-      l.sepMm = pen / t;
+      l.sepMm = pen / std::clamp(tone * prm.density, lo, 1.0 / kMinGapPen);
       break;
     case ToneMode::Width:
       l.sepMm = widest;
@@ -344,7 +348,7 @@ ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachurePar
       l.sepMm = l.widthMm / t;
       break;
   }
-  l.testMm = std::max(0.5 * l.sepMm, l.widthMm);
+  l.testMm = std::max(prm.testRatio * l.sepMm, kMinGapPen * l.widthMm);
   return l;
 }
 

@@ -8,10 +8,13 @@
 // Tone is the paper's W / MW (Mower 2010, equations 2-4), so light, MW and SW
 // keep their meaning. With a pen of width p a line every d_sep = p / tone
 // covers the fraction `tone` of the paper. New lines end where they come
-// within d_test = d_sep / 2 of another line (never closer than their own
-// width: nearer, ink only overlaps), at flats, where the surface turns away
-// from the eye or is hidden (the mask), below the minimum tone, and at the
-// page edge.
+// within d_test of another line (never nearer than 0.8 of their width:
+// nearer, ink only overlaps), at flats, where the surface turns away from
+// the eye or is hidden (the mask), below the minimum tone, and at the page
+// edge. Jobard and Lefer's d_test = d_sep / 2 lets converging lines crowd
+// and leaves gaps up to 2 d_sep: on plot_a4 the simulated ink then follows
+// the tone with correlation 0.78; d_test = 0.8 d_sep with d_sep shortened by
+// `density` 1.4 gives 0.91 (bench/bench_hachures.cc).
 #pragma once
 
 #include <cstdint>
@@ -36,6 +39,11 @@ struct HachureParams {
   double penWidthMm = 0.3;                   // style.pen_width_mm (render --machine: the pen's)
   double minTone = 0.05;                     // style.min_tone: whiter than this stays paper
   double minLengthMm = 1.0;                  // style.hachure_min_length_mm: shorter lines dropped
+  // style.hachure_density: Jobard and Lefer's lines stand between d_sep and
+  // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
+  // short of the tone; d_sep = pen / (density tone) makes it up.
+  double density = 1.4;
+  double testRatio = 0.8;  // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
   double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
   // Local error of one integration step and the longest step, in pen widths
   // on the page (converted to ground metres at each step's depth).

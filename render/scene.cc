@@ -18,6 +18,8 @@ void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
   h.penWidthMm = cfg.Number("style.pen_width_mm", h.penWidthMm, Range::Closed(0.01, 20));
   h.minTone = cfg.Number("style.min_tone", h.minTone, Range::Closed(0.01, 1));
   h.minLengthMm = cfg.Number("style.hachure_min_length_mm", h.minLengthMm, Range::Closed(0, 1000));
+  h.density = cfg.Number("style.hachure_density", h.density, Range::Closed(0.25, 4));
+  h.testRatio = cfg.Number("style.hachure_test_ratio", h.testRatio, Range::Closed(0.1, 1));
   h.strokeLengthMm =
       cfg.Number("style.hachure_length_mm", h.strokeLengthMm, Range::Closed(0, 1000));
 }
