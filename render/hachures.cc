@@ -372,12 +372,12 @@ Image ToneImage(const BSplineSurface& surface, const Camera& camera, const Depth
     for (int x = 0; x < camera.width(); ++x) {
       float inv = depth.invDepth[depth.Index(x * ss + ss / 2, y * ss + ss / 2)];
       if (!(inv > 0)) continue;
-      img.at(x, y)[1] = 255;
       glm::dvec2 px(x + 0.5, y + 0.5);
       glm::dvec3 dir = camera.RayDirection(px);
       std::optional<RayHit> hit = RefineRayHit(surface, camera.RayOrigin(px), dir,
                                                1.0 / inv / glm::dot(dir, camera.forward()));
-      if (!hit) continue;
+      if (!hit) continue;  // the surface's edge: no point to grade
+      img.at(x, y)[1] = 255;
       SurfacePoint sp = surface.Evaluate(hit->uv.x, hit->uv.y);
       double t = HachureTone(sp.normal, light, style);
       if (t < params.minTone) continue;

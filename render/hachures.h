@@ -83,7 +83,8 @@ void TraceHachures(const BSplineSurface& surface, const Camera& camera, const De
 
 // The target tone per pixel of the view (W / MW on the exact surface at the
 // visible point, 0 below the minimum tone), as gray ink with alpha: gray 255
-// is paper, 0 solid ink; alpha 0 where the view sees no terrain.
+// is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only
+// the surface's very edge, where no ray hit converges).
 Image ToneImage(const BSplineSurface& surface, const Camera& camera, const DepthRaster& depth,
                 const StyleParams& style, const HachureParams& params);
 

@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
 #include "render/fall_lines.h"
 #include "render/hachure_stage.h"
 #include "render/pipeline.h"
+#include "render/scene.h"
 #include "render/terrain.h"
 #include "tests/test_util.h"
 
@@ -269,6 +271,62 @@ TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
   }
   // Perspective and oblique views have no such affine.
   EXPECT_FALSE(Camera(View({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
+}
+
+TEST(Hachures, ToneImageOfAPlaneIsItsToneWithSkyTransparent) {
+  auto plane = [](double x, double) { return 200.0 + 0.4 * x; };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
+  // A level view from the west: the plane fills the lower image, sky above.
+  Camera cam(View({-800, 1000, 700}, 90, 10, 40), {0, 0});
+  StyleParams style;
+  HachureParams h = Pen();
+  TessellationParams tp;
+  SurfaceMesh mesh = Tessellate(s, cam, tp);
+  Image tone = TargetTone(s, mesh, cam, style, h, {});
+  ASSERT_EQ(tone.channels, 2);
+  glm::dvec3 n = glm::normalize(glm::dvec3(-0.4, 0, 1));
+  double t = HachureTone(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+  const uint8_t expected = static_cast<uint8_t>(std::lround(255 * (1 - t)));
+  size_t ground = 0, sky = 0;
+  for (int y = 0; y < tone.height; ++y)
+    for (int x = 0; x < tone.width; ++x) {
+      const uint8_t* p = tone.at(x, y);
+      if (p[1] == 0) {
+        ++sky;
+        EXPECT_EQ(p[0], 255);
+      } else {
+        ++ground;
+        EXPECT_NEAR(p[0], expected, 1) << x << ", " << y;
+      }
+    }
+  EXPECT_GT(ground, 10000u);
+  EXPECT_GT(sky, 10000u);
+}
+
+TEST(Hachures, SceneKeysAreValidated) {
+  const std::string base =
+      "[dem]\npath = \"x.tif\"\n[view]\neasting_m = 0\nnorthing_m = 0\n"
+      "elevation_m = 100\n";
+  Scene s = ParseScene(base +
+                           "[style]\nmethod = \"hachures\"\ntone = \"both\"\n"
+                           "pen_width_mm = 0.5\nhachure_length_mm = 3\n",
+                       "s.toml");
+  EXPECT_EQ(s.hachures.method, DrawMethod::Hachures);
+  EXPECT_EQ(s.hachures.tone, ToneMode::Both);
+  EXPECT_EQ(s.hachures.penWidthMm, 0.5);
+  EXPECT_EQ(s.hachures.strokeLengthMm, 3.0);
+  EXPECT_FALSE(s.facetsPerPixelGiven);
+  EXPECT_EQ(ParseScene(base, "s.toml").hachures.method, DrawMethod::Drainage);
+  for (const std::string bad :
+       {"[style]\nmethod = \"stipple\"\n", "[style]\ntone = \"dots\"\n",
+        "[style]\npen_width_mm = 0\n", "[view]\nprojection = \"fisheye\"\n"}) {
+    try {
+      ParseScene(base + bad, "s.toml");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.exitCode(), 2) << e.what();
+    }
+  }
 }
 
 TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
