@@ -35,5 +35,8 @@ void BenchToolpath(const Options& opt);
 void BenchGl(const Options& opt);
 // The simulator window under Xvfb: frame time, last frame vs ink, starvation beside headless.
 void BenchSimWindow(const Options& opt);
+// Hachures beside drainage for the pen: tone, spacing, direction, continuity,
+// plot time (through the penrelief binary and its simulator), and speed.
+void BenchHachures(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -18,7 +18,8 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY)\n";
+    "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
+    "        hachures\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
       {"toolpath", BenchToolpath},
       {"gl", BenchGl},
       {"simwindow", BenchSimWindow},
+      {"hachures", BenchHachures},
   };
   try {
     if (!opt.out.empty()) {

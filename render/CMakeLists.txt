@@ -4,6 +4,10 @@ add_library(penrelief_render STATIC
   delaunay.cc
   dem.cc
   mask_compare.cc
+  fall_lines.cc
+  hachure_stage.cc
+  hachures.cc
+  machine_view.cc
   mesh_metrics.cc
   pipeline.cc
   stroke_io.cc

@@ -1,0 +1,56 @@
+#include "render/hachure_stage.h"
+
+#include <algorithm>
+
+#include "core/timer.h"
+#include "render/pipeline.h"
+#include "render/raster.h"
+
+namespace penrelief {
+
+double PenFacetsPerPixel(double mmPerPx, double penWidthMm) {
+  double r = mmPerPx / penWidthMm;
+  return std::clamp(r * r, 0.05, 16.0);
+}
+
+StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMesh& mesh,
+                                 const Camera& camera, const StyleParams& style,
+                                 const HachureParams& params, const MaskParams& maskParams) {
+  StrokeDrawing d;
+  d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
+  d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
+  if (mesh.Empty()) return d;
+
+  Timer timer;
+  DepthRaster raster = RasterizeDepth(mesh, camera, maskParams.supersample);
+  VisibilityMask mask(raster, camera, maskParams.depthTolerance);
+  d.times.mask = timer.Lap();
+
+  BigVector<glm::vec3> normals = FacetNormals(mesh);
+  // Facing as the camera sees it (parallel rays in an orthographic view).
+  BigVector<uint8_t> facing(mesh.FacetCount());
+  for (size_t f = 0; f < facing.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    facing[f] = glm::dot(glm::dvec3(normals[f]), camera.ToEye(c)) > 0.0 ? 1 : 0;
+  }
+  ExtractSilhouettes(mesh, facing, style, d.candidates);
+  d.times.silhouettes = timer.Lap();
+  d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
+  d.times.visibility = timer.Lap();
+
+  // The fall lines are traced visible, straight into the visible set (the
+  // candidates keep the silhouettes only).
+  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures);
+  d.times.formLines = timer.Lap();
+  d.formLines.drawnEdges = d.hachures.lines;
+  return d;
+}
+
+Image TargetTone(const BSplineSurface& surface, const SurfaceMesh& mesh, const Camera& camera,
+                 const StyleParams& style, const HachureParams& params, const MaskParams& mask) {
+  DepthRaster raster = RasterizeDepth(mesh, camera, mask.supersample);
+  return ToneImage(surface, camera, raster, style, params);
+}
+
+}  // namespace penrelief
