@@ -227,7 +227,8 @@ int RunDemo(const std::vector<std::string>& argv) {
   // The whole chain: the drawing, its toolpath for the default machine, and
   // the plot on the simulator, through the same streaming code a real plot uses.
   int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
-                               stem + ".gcode", std::nullopt, std::nullopt, std::nullopt, false});
+                               stem + ".gcode", std::nullopt, std::nullopt, "cpu", std::nullopt,
+                               false});
   if (rc != 0) return rc;
   rc = RunPlot(
       {stem + ".gcode", "--sim", "--png", stem + "_ink.png", "--report", stem + "_plot.json"});

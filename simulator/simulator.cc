@@ -341,6 +341,15 @@ MachineSample Simulator::Sample() const {
     case fw::MachineState::kHome:
       m.state = "Home";
       break;
+    case fw::MachineState::kJog:
+      m.state = "Jog";
+      break;
+    case fw::MachineState::kCheck:
+      m.state = "Check";
+      break;
+    case fw::MachineState::kSleep:
+      m.state = "Sleep";
+      break;
   }
   m.dwelling = s.firmware.Dwelling();
   m.plannerBlocks = s.settings.plannerBlocks - 1;  // as GRBL, one slot stays empty
