@@ -1,4 +1,5 @@
 add_executable(penrelief_bench
+  bench_farfield.cc
   bench_main.cc
   bench_render.cc
   bench_terrain.cc

@@ -29,6 +29,8 @@ void BenchTopology(const Options& opt);
 void BenchRender(const Options& opt);
 // The paper's Figures 13-17: where each one's line weight goes (and their PNGs).
 void BenchFigures(const Options& opt);
+// Far field: whole-DEM views (bench/scenes/): time, peak RSS, facets per covered pixel, error.
+void BenchFarField(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
 
