@@ -4,6 +4,7 @@ add_executable(penrelief
   report.cc
   mesh_cmd.cc
   render_cmd.cc
+  scene_cmd.cc
   toolpath_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -38,6 +38,7 @@ int RunSimulate(const std::vector<std::string>& args);
 int RunToolpath(const std::vector<std::string>& args);
 int RunPlot(const std::vector<std::string>& args);
 int RunPorts(const std::vector<std::string>& args);
+int RunScene(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {
@@ -49,7 +50,10 @@ struct RenderOutputs {
   std::optional<std::string> machine;  // a machine profile (default: DefaultMachinePath())
   std::optional<std::string> planSvg;  // the toolpath as SVG
 };
-// Renders a scene file to its outputs (used by render and demo).
-int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);
+// Renders a scene file to its outputs (used by render and demo); a DEM path
+// instead of a scene draws its starter scene (render/starter_scene.h), with
+// `demCrs` as its dem.crs.
+int RenderScene(const std::string& scenePath, const RenderOutputs& outputs,
+                const std::optional<std::string>& demCrs = std::nullopt);
 
 }  // namespace penrelief

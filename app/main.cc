@@ -16,6 +16,10 @@ const char* kUsage =
     "  render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] [--stats stats.json]\n"
     "      draw the scene: silhouettes and form lines as SVG, an ink preview, a stroke dump, "
     "stats\n"
+    "  render DEM -o out.svg [--png out.png] [--crs CRS] ...\n"
+    "      draw a DEM without a scene: the whole of it from the south-east, 30 degrees down\n"
+    "  scene DEM [--crs CRS] [-o my.toml]\n"
+    "      write that default view as a commented starter scene (to stdout without -o)\n"
     "  toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode [--svg plan.svg] "
     "[--stats stats.json]\n"
     "      chain, simplify, split into pen passes and order a drawing; write GRBL G-code\n"
@@ -51,6 +55,7 @@ int main(int argc, char** argv) {
     if (command == "plot") return penrelief::RunPlot(args);
     if (command == "ports") return penrelief::RunPorts(args);
     if (command == "demo") return penrelief::RunDemo(args);
+    if (command == "scene") return penrelief::RunScene(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
   } catch (const penrelief::Error& e) {

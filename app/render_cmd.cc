@@ -13,6 +13,7 @@
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "render/pipeline.h"
+#include "render/starter_scene.h"
 #include "render/stroke_io.h"
 
 namespace penrelief {
@@ -40,7 +41,8 @@ void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
 
 }  // namespace
 
-int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
+int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
+                const std::optional<std::string>& demCrs) {
   CheckOutputPaths({{outs.svg, "the drawing"},
                     {outs.png.value_or(""), "the preview"},
                     {outs.strokes.value_or(""), "the stroke dump"},
@@ -51,7 +53,10 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   std::optional<MachineProfile> machine;
   if (outs.gcode) machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
 
-  Scene scene = LoadScene(scenePath);
+  if (demCrs && IsSceneFile(scenePath))
+    ThrowUsage("render: --crs is for a DEM drawn without a scene; in a scene file set dem.crs");
+  // A DEM without a scene gets the starter scene's default view (penrelief scene).
+  Scene scene = IsSceneFile(scenePath) ? LoadScene(scenePath) : StarterScene(scenePath, demCrs);
   DrawingJob job = BuildDrawingJob(scene);
   PrintWarnings(job.warnings);
   const Camera& camera = job.mesh.camera;
@@ -133,14 +138,15 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
 }
 
 int RunRender(const std::vector<std::string>& argv) {
-  CommandSpec spec{"render",
-                   "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
-                   "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
-                   "[--plan plan.svg]]",
-                   1,
-                   {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan"},
-                   {},
-                   {{"--output", "-o"}}};
+  CommandSpec spec{
+      "render",
+      "penrelief render SCENE.toml|DEM -o out.svg [--png out.png] [--strokes out.json] "
+      "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
+      "[--plan plan.svg]] [--crs CRS]",
+      1,
+      {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan", "--crs"},
+      {},
+      {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
@@ -148,7 +154,8 @@ int RunRender(const std::vector<std::string>& argv) {
     ThrowUsage("render: --machine needs --gcode; usage: " + spec.usage);
   return RenderScene(args.positional[0],
                      {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats"),
-                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan")});
+                      args.Value("--gcode"), args.Value("--machine"), args.Value("--plan")},
+                     args.Value("--crs"));
 }
 
 int RunDemo(const std::vector<std::string>& argv) {

@@ -24,6 +24,9 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("crs").String(d.crsName);
   w.Key("reprojected").Bool(d.reprojected);
   w.Key("vertical_unit").String(d.verticalUnit);
+  w.Key("vertical_unit_source").String(d.verticalUnitSource);
+  w.Key("spike_cells").Int(static_cast<int64_t>(d.spikeCells));
+  w.Key("spikes_dropped").Bool(d.spikesDropped);
   w.Key("metres_per_unit").Number(d.metresPerUnit, 7);
   w.Key("z_range_m").BeginArray().Number(d.zMinM, 2).Number(d.zMaxM, 2).EndArray();
   w.Key("resolution_m").Number(d.resolutionM, 3);

@@ -11,9 +11,11 @@ add_library(penrelief_render STATIC
   ply.cc
   raster.cc
   scene.cc
+  starter_scene.cc
   surface_mesh.cc
   terrain.cc
   tessellate.cc
+  view_placement.cc
   void_fill.cc)
 add_library(penrelief::render ALIAS penrelief_render)
 target_include_directories(penrelief_render PUBLIC ${PROJECT_SOURCE_DIR})

@@ -70,21 +70,6 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// Metres per vertical unit for the unit names GDAL drivers report; nullopt when unknown.
-std::optional<double> MetresPerVerticalUnit(const std::string& unit) {
-  std::string u = Lower(unit);
-  if (u.empty() || u == "m" || u == "metre" || u == "meter" || u == "metres" || u == "meters")
-    return 1.0;
-  if (u == "ft" || u == "foot" || u == "feet" || u == "international foot") return 0.3048;
-  if (u == "us survey foot" || u == "ftus" || u == "us-ft" || u == "foot_us" ||
-      u == "us_survey_foot" || u == "survey foot")
-    return 1200.0 / 3937.0;
-  if (u == "cm") return 0.01;
-  if (u == "dm") return 0.1;
-  if (u == "km") return 1000.0;
-  return std::nullopt;
-}
-
 std::string CrsName(const OGRSpatialReference& srs) {
   const char* name = srs.GetName();
   std::string s = name ? name : "";
@@ -98,7 +83,96 @@ glm::dvec2 ApplyGeoTransform(const double* gt, double px, double py) {
   return {gt[0] + px * gt[1] + py * gt[2], gt[3] + px * gt[4] + py * gt[5]};
 }
 
+// The value of the first metadata item (band, then dataset) that states the
+// vertical unit, as "KEY=value"; empty when none does.
+std::pair<std::string, std::string> UnitFromMetadata(GDALRasterBand* band, GDALDataset* ds) {
+  static const char* const kKeys[] = {
+      "UNITS",  "UNIT",    "VERTICAL_UNITS",  "VERTICAL_UNIT", "VERT_UNITS",
+      "ZUNITS", "Z_UNITS", "ELEVATION_UNITS", "ELEVATION_UNIT"};
+  for (GDALMajorObject* obj :
+       {static_cast<GDALMajorObject*>(band), static_cast<GDALMajorObject*>(ds)}) {
+    char** md = obj->GetMetadata();
+    for (int i = 0; md && md[i]; ++i) {
+      std::string item = md[i];
+      size_t eq = item.find('=');
+      if (eq == std::string::npos) continue;
+      std::string key = item.substr(0, eq);
+      for (char& c : key) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      for (const char* k : kKeys)
+        if (key == k) return {item.substr(0, eq), item.substr(eq + 1)};
+    }
+  }
+  return {};
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// What one pass over every cell finds (see Dem::Open).
+struct CellScan {
+  double zMin = std::numeric_limits<double>::infinity();  // metres, spikes excluded
+  double zMax = -std::numeric_limits<double>::infinity();
+  double allMin = std::numeric_limits<double>::infinity();  // metres, spikes included
+  double allMax = -std::numeric_limits<double>::infinity();
+  size_t valid = 0;
+  size_t spikes = 0;
+  std::vector<std::pair<glm::ivec2, double>> firstSpikes;  // (column, row), metres
+  bool sampled = false;                                    // a decimated sample, not every cell
+  int width = 0, height = 0;                               // scanned cells (the sample's size)
+  // Per column and row: whether every cell holds the same valid value, and that value.
+  std::vector<uint8_t> colConst, rowConst;
+  std::vector<double> colValue, rowValue;
+};
+
 }  // namespace
+
+std::optional<double> MetresPerVerticalUnit(const std::string& unit) {
+  std::string u;
+  for (char c : Lower(unit))
+    if (c != '.') u += c == '_' || c == '-' ? ' ' : c;
+  while (!u.empty() && u.back() == ' ') u.pop_back();
+  while (!u.empty() && u.front() == ' ') u.erase(u.begin());
+  if (u.empty() || u == "m" || u == "metre" || u == "meter" || u == "metres" || u == "meters")
+    return 1.0;
+  if (u == "ft" || u == "foot" || u == "feet" || u == "international foot" ||
+      u == "international feet" || u == "intl ft")
+    return 0.3048;
+  if (u == "us survey foot" || u == "us survey feet" || u == "ftus" || u == "us ft" ||
+      u == "foot us" || u == "feet us" || u == "survey foot" || u == "survey feet" ||
+      u == "us foot" || u == "us feet" || u == "ft us" || u == "usfeet" || u == "usfoot")
+    return 1200.0 / 3937.0;
+  if (u == "cm" || u == "centimetre" || u == "centimeter" || u == "centimetres" ||
+      u == "centimeters")
+    return 0.01;
+  if (u == "dm" || u == "decimetre" || u == "decimeter") return 0.1;
+  if (u == "mm" || u == "millimetre" || u == "millimeter" || u == "millimetres" ||
+      u == "millimeters")
+    return 0.001;
+  if (u == "km" || u == "kilometre" || u == "kilometer") return 1000.0;
+  return std::nullopt;
+}
+
+glm::dvec2 LonLatToCrs(const DemInfo& info, glm::dvec2 lonLat) {
+  if (info.crsWkt.empty())
+    ThrowData(info.path +
+              ": view.lon and view.lat need a DEM with a CRS; this one has only a local metric "
+              "frame (set dem.crs)");
+  OGRSpatialReference wgs84, target;
+  wgs84.SetWellKnownGeogCS("WGS84");
+  wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  target.importFromWkt(info.crsWkt.c_str());
+  target.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  std::unique_ptr<OGRCoordinateTransformation> ct(
+      OGRCreateCoordinateTransformation(&wgs84, &target));
+  double x = lonLat.x, y = lonLat.y;
+  if (!ct || !ct->Transform(1, &x, &y))
+    ThrowData(info.path + ": cannot place longitude " + Num(lonLat.x) + ", latitude " +
+              Num(lonLat.y) + " in " + info.crsName);
+  return {x, y};
+}
 
 int UtmZone(double lonDeg, double latDeg) {
   int zone = static_cast<int>(std::floor((lonDeg + 180.0) / 6.0)) + 1;
@@ -119,7 +193,8 @@ int UtmZone(double lonDeg, double latDeg) {
 
 struct Dem::Impl {
   GDALDataset* ds = nullptr;
-  GDALRasterBand* band = nullptr;
+  GDALRasterBand* band = nullptr;        // the source band, or memCopy's when spikes are dropped
+  std::unique_ptr<GDALDataset> memCopy;  // the raster with dropped spikes as NaN voids
   DemInfo info;
   double gt[6] = {0, 1, 0, 0, 0, 1};  // source pixel -> source coordinates
   bool hasSourceSrs = false;
@@ -131,8 +206,16 @@ struct Dem::Impl {
   ~Impl() {
     if (!ds) return;
     GdalErrorScope quiet;
+    memCopy.reset();
     GDALClose(ds);
   }
+  GDALDataset* source() const { return memCopy ? memCopy.get() : ds; }
+
+  void SetVerticalUnit(const DemSource& src, const OGRSpatialReference* srs);
+  void CheckRawSize() const;
+  CellScan ScanCells(GdalErrorScope& errors) const;
+  void DropSpikes(const CellScan& scan, GdalErrorScope& errors);
+  void WarnOfBorderStrips(const CellScan& scan);
 
   // Converts raw band values to metres in place (NaN stays NaN).
   double ToMetres(double raw) const { return (raw * scale + offset) * info.metresPerUnit; }
@@ -141,6 +224,262 @@ struct Dem::Impl {
            (noData && (raw == *noData || (std::isnan(*noData) && std::isnan(raw))));
   }
 };
+
+// The vertical unit, from the first place that states it: dem.vertical_unit,
+// the band's unit, a UNITS-style metadata item, a vertical (or compound) CRS;
+// failing those a horizontal CRS in other units than metres is assumed, with
+// a warning; else metres.
+void Dem::Impl::SetVerticalUnit(const DemSource& src, const OGRSpatialReference* srs) {
+  const std::string& path = info.path;
+  std::string bandUnit = band->GetUnitType() ? band->GetUnitType() : "";
+  auto [mdKey, mdValue] = UnitFromMetadata(band, ds);
+  std::optional<double> mpu;
+  if (src.verticalUnit) {
+    info.verticalUnit = *src.verticalUnit;
+    info.verticalUnitSource = "dem.vertical_unit";
+    mpu = MetresPerVerticalUnit(*src.verticalUnit);
+    if (!mpu)
+      ThrowUsage(path + ": dem.vertical_unit = \"" + *src.verticalUnit +
+                 "\" is not a unit penrelief knows (m, ft, US survey foot, cm, dm, mm, km)");
+  } else if (!bandUnit.empty()) {
+    info.verticalUnit = bandUnit;
+    info.verticalUnitSource = "band unit";
+    mpu = MetresPerVerticalUnit(bandUnit);
+    if (!mpu)
+      ThrowData(path + ": unknown vertical unit '" + bandUnit +
+                "' (the band's unit); set dem.vertical_unit");
+  } else if (!mdKey.empty()) {
+    info.verticalUnit = mdValue;
+    info.verticalUnitSource = "metadata " + mdKey;
+    mpu = MetresPerVerticalUnit(mdValue);
+    if (!mpu)
+      ThrowData(path + ": unknown vertical unit '" + mdValue + "' (metadata " + mdKey +
+                "); set dem.vertical_unit");
+  } else if (srs && (srs->IsVertical() || srs->IsCompound())) {
+    const char* name = nullptr;
+    double f = srs->GetTargetLinearUnits("VERT_CS", &name);
+    info.verticalUnit = name ? name : "metre";
+    info.verticalUnitSource = "vertical CRS";
+    mpu = f > 0 ? f : 1.0;
+  } else if (srs && srs->IsProjected() && std::abs(srs->GetLinearUnits(nullptr) - 1.0) > 1e-9) {
+    const char* name = nullptr;
+    double f = srs->GetLinearUnits(&name);
+    info.verticalUnit = name ? name : "?";
+    info.verticalUnitSource = "horizontal CRS (assumed)";
+    mpu = f;
+    info.warnings.push_back(path + ": no vertical unit is stated; assuming the horizontal CRS's " +
+                            info.verticalUnit + " (" + Num(f) +
+                            " m); set dem.vertical_unit if the elevations are in metres");
+  } else {
+    info.verticalUnit = "m";
+    info.verticalUnitSource = "default (none stated)";
+    mpu = 1.0;
+  }
+  info.metresPerUnit = *mpu;
+}
+
+// Raw formats (ENVI, EHdr .bil/.bip/.bsq/.flt, GenBin, ...) are checked
+// against their headers: GDAL reads the bytes a short file lacks as zeros.
+void Dem::Impl::CheckRawSize() const {
+  GDALDataset::RawBinaryLayout layout;
+  if (!ds->GetRawBinaryLayout(layout)) return;
+  // GDAL 3.6's EHdr leaves the name empty: its raw file is the one opened.
+  std::string raw = layout.osRawFilename.empty() ? info.path : layout.osRawFilename;
+  int size = GDALGetDataTypeSizeBytes(layout.eDataType);
+  if (size <= 0) return;
+  auto span = [](GIntBig count, GIntBig step) {
+    return count > 1 ? static_cast<unsigned long long>((count - 1) * std::llabs(step)) : 0ull;
+  };
+  unsigned long long expected = layout.nImageOffset + span(info.height, layout.nLineOffset) +
+                                span(info.width, layout.nPixelOffset) +
+                                span(ds->GetRasterCount(), layout.nBandOffset) +
+                                static_cast<unsigned long long>(size);
+  VSIStatBufL st;
+  if (VSIStatL(raw.c_str(), &st) != 0) return;
+  unsigned long long actual = static_cast<unsigned long long>(st.st_size);
+  if (actual < expected)
+    ThrowData(raw + ": is truncated: its header (" + info.driver + ", " +
+              std::to_string(info.width) + " x " + std::to_string(info.height) + ") needs " +
+              std::to_string(expected) + " bytes, the file has " + std::to_string(actual));
+}
+
+CellScan Dem::Impl::ScanCells(GdalErrorScope& errors) const {
+  CellScan scan;
+  const int W = info.width, H = info.height;
+  scan.sampled = static_cast<double>(W) * H > kExactStatsPixels;
+  double f = scan.sampled ? std::sqrt(static_cast<double>(W) * H / kExactStatsPixels) : 1.0;
+  const int w = scan.sampled ? std::max(1, static_cast<int>(W / f)) : W;
+  const int h = scan.sampled ? std::max(1, static_cast<int>(H / f)) : H;
+  scan.width = w;
+  scan.height = h;
+  auto fail = [&](const std::string& why) {
+    ThrowData(info.path + ": cannot read elevations: the file is truncated or damaged" +
+              (why.empty() ? "" : " (" + why + ")"));
+  };
+  // Rows in chunks of about a million cells, each read once.
+  const int chunkRows = std::max(1, 1'000'000 / w);
+  std::vector<double> buf(static_cast<size_t>(w) * std::min(h, chunkRows));
+  auto readRows = [&](int r0, int rows) {
+    errors.Reset();
+    // Source rows for a sample: nearest-neighbour decimation by GDAL.
+    int y0 = scan.sampled ? static_cast<int>(static_cast<double>(r0) * H / h) : r0;
+    int y1 = scan.sampled ? static_cast<int>(static_cast<double>(r0 + rows) * H / h) : r0 + rows;
+    y1 = std::clamp(y1, y0 + 1, H);
+    CPLErr err = band->RasterIO(GF_Read, 0, y0, W, y1 - y0, buf.data(), w, rows, GDT_Float64, 0, 0);
+    if (err != CE_None || !errors.Message().empty()) fail(errors.Message());
+  };
+  // Pass 1: quartiles from a sample of at most about a million cells.
+  std::vector<double> sample;
+  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 1e6)));
+  for (int r0 = 0; r0 < h; r0 += chunkRows) {
+    int rows = std::min(chunkRows, h - r0);
+    readRows(r0, rows);
+    for (int r = 0; r < rows; ++r) {
+      if ((r0 + r) % stride) continue;
+      for (int c = 0; c < w; c += stride) {
+        double raw = buf[static_cast<size_t>(r) * w + c];
+        if (!IsVoid(raw)) sample.push_back(ToMetres(raw));
+      }
+    }
+  }
+  if (sample.empty()) {
+    // A sparse raster: fall back to every cell for the quartiles.
+    for (int r0 = 0; r0 < h; r0 += chunkRows) {
+      int rows = std::min(chunkRows, h - r0);
+      readRows(r0, rows);
+      for (size_t k = 0; k < static_cast<size_t>(rows) * w; ++k)
+        if (!IsVoid(buf[k])) sample.push_back(ToMetres(buf[k]));
+    }
+    if (sample.empty()) return scan;
+  }
+  auto quantile = [&](double q) {
+    size_t k = static_cast<size_t>(q * static_cast<double>(sample.size() - 1));
+    std::nth_element(sample.begin(), sample.begin() + static_cast<long>(k), sample.end());
+    return sample[k];
+  };
+  const double p01 = quantile(0.01), q1 = quantile(0.25), q3 = quantile(0.75), p99 = quantile(0.99);
+  // The spread: the interquartile range, or a quarter of the 1-99% range where
+  // most cells are equal (sea), and at least a metre.
+  const double spread = std::max({q3 - q1, (p99 - p01) / 4.0, 1.0});
+  const double lo = q1 - kSpikeIqrFactor * spread, hi = q3 + kSpikeIqrFactor * spread;
+  sample = {};
+
+  // Pass 2: every (sampled) cell.
+  scan.colConst.assign(w, 1);
+  scan.colValue.assign(w, kNaN);
+  scan.rowConst.assign(h, 1);
+  scan.rowValue.assign(h, kNaN);
+  for (int r0 = 0; r0 < h; r0 += chunkRows) {
+    int rows = std::min(chunkRows, h - r0);
+    readRows(r0, rows);
+    for (int r = 0; r < rows; ++r) {
+      const int row = r0 + r;
+      for (int c = 0; c < w; ++c) {
+        double raw = buf[static_cast<size_t>(r) * w + c];
+        if (IsVoid(raw)) {
+          scan.colConst[c] = 0;
+          scan.rowConst[row] = 0;
+          continue;
+        }
+        double z = ToMetres(raw);
+        ++scan.valid;
+        scan.allMin = std::min(scan.allMin, z);
+        scan.allMax = std::max(scan.allMax, z);
+        if (z < lo || z > hi) {
+          if (scan.firstSpikes.size() < 3) {
+            int col = scan.sampled ? static_cast<int>(static_cast<double>(c) * W / w) : c;
+            int srow = scan.sampled ? static_cast<int>(static_cast<double>(row) * H / h) : row;
+            scan.firstSpikes.push_back({{col, srow}, z});
+          }
+          ++scan.spikes;
+        } else {
+          scan.zMin = std::min(scan.zMin, z);
+          scan.zMax = std::max(scan.zMax, z);
+        }
+        if (std::isnan(scan.colValue[c])) scan.colValue[c] = raw;
+        if (scan.colValue[c] != raw) scan.colConst[c] = 0;
+        if (std::isnan(scan.rowValue[row])) scan.rowValue[row] = raw;
+        if (scan.rowValue[row] != raw) scan.rowConst[row] = 0;
+      }
+    }
+  }
+  if (scan.spikes == scan.valid) {  // nothing is plausible: report nothing as a spike
+    scan.spikes = 0;
+    scan.firstSpikes.clear();
+    scan.zMin = scan.allMin;
+    scan.zMax = scan.allMax;
+  }
+  return scan;
+}
+
+// Replaces the band by an in-memory copy in which the spikes are NaN voids.
+void Dem::Impl::DropSpikes(const CellScan& scan, GdalErrorScope& errors) {
+  const int W = info.width, H = info.height;
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  memCopy.reset(mem->Create("", W, H, 1, GDT_Float64, nullptr));
+  if (!memCopy) ThrowData(info.path + ": out of memory for dem.drop_spikes");
+  memCopy->SetGeoTransform(gt);
+  GDALRasterBand* out = memCopy->GetRasterBand(1);
+  out->SetNoDataValue(kNaN);
+  std::vector<double> row(W);
+  for (int r = 0; r < H; ++r) {
+    errors.Reset();
+    if (band->RasterIO(GF_Read, 0, r, W, 1, row.data(), W, 1, GDT_Float64, 0, 0) != CE_None)
+      ThrowData(info.path + ": cannot read elevations: the file is truncated or damaged (" +
+                errors.Message() + ")");
+    for (double& raw : row) {
+      if (IsVoid(raw)) {
+        raw = kNaN;
+        continue;
+      }
+      double z = ToMetres(raw);
+      if (z < scan.zMin || z > scan.zMax) raw = kNaN;
+    }
+    if (out->RasterIO(GF_Write, 0, r, W, 1, row.data(), W, 1, GDT_Float64, 0, 0) != CE_None)
+      ThrowData(info.path + ": cannot copy elevations for dem.drop_spikes");
+  }
+  band = out;
+  noData = kNaN;
+  info.spikesDropped = true;
+}
+
+// A constant strip of 0 or the raster's minimum along a border, several
+// cells wide, is likely padding, not terrain: warn and name dem.nodata.
+void Dem::Impl::WarnOfBorderStrips(const CellScan& scan) {
+  if (scan.colConst.empty()) return;
+  struct Side {
+    const char* name;
+    const std::vector<uint8_t>& constant;
+    const std::vector<double>& value;
+    bool fromEnd;
+    const char* unit;
+  };
+  const Side sides[] = {{"west", scan.colConst, scan.colValue, false, "columns"},
+                        {"east", scan.colConst, scan.colValue, true, "columns"},
+                        {"north", scan.rowConst, scan.rowValue, false, "rows"},
+                        {"south", scan.rowConst, scan.rowValue, true, "rows"}};
+  for (const Side& side : sides) {
+    const int n = static_cast<int>(side.constant.size());
+    auto at = [&](int k) { return side.fromEnd ? n - 1 - k : k; };
+    if (!side.constant[at(0)]) continue;
+    const double raw = side.value[at(0)];
+    const double z = ToMetres(raw);
+    if (!(z == 0.0 || z == scan.allMin)) continue;
+    int width = 0;
+    while (width < n && side.constant[at(width)] && side.value[at(width)] == raw) ++width;
+    // Padding is a narrow frame; a plateau or a lake filling a quarter of the raster is terrain.
+    if (width < kBorderStripCells || 4 * width > n) continue;
+    const double full =
+        scan.sampled ? static_cast<double>(side.unit[0] == 'c' ? info.width : info.height) / n
+                     : 1.0;
+    info.warnings.push_back(info.path + ": the " + side.name + " border is a strip of " + Num(raw) +
+                            " (" + (z == 0.0 ? "zero" : "the raster's minimum") + "), " +
+                            std::to_string(static_cast<int>(width * full)) + " " + side.unit +
+                            " wide, that looks like padding rather than terrain; if it is, set "
+                            "dem.nodata = " +
+                            Num(raw));
+  }
+}
 
 Dem::Dem() : impl_(std::make_unique<Impl>()) {}
 Dem::Dem(Dem&&) noexcept = default;
@@ -183,28 +522,35 @@ Dem Dem::Open(const DemSource& source) {
   if (GDALDataTypeIsComplex(m.band->GetRasterDataType()))
     ThrowData(path + ": has complex-valued pixels, not elevations");
 
-  // Vertical units and scaling.
+  // Scaling and nodata.
   int ok = 0;
   double nd = m.band->GetNoDataValue(&ok);
   if (ok) m.noData = nd;
+  if (source.noData) m.noData = *source.noData;
   m.scale = m.band->GetScale(&ok);
   if (!ok || m.scale == 0.0) m.scale = 1.0;
   m.offset = m.band->GetOffset(&ok);
   if (!ok) m.offset = 0.0;
-  info.verticalUnit = m.band->GetUnitType() ? m.band->GetUnitType() : "";
-  std::optional<double> mpu = MetresPerVerticalUnit(info.verticalUnit);
-  if (!mpu) ThrowData(path + ": unknown vertical unit '" + info.verticalUnit + "'");
-  info.metresPerUnit = *mpu;
-
   // Horizontal placement.
   const OGRSpatialReference* srs = m.ds->GetSpatialRef();
+  OGRSpatialReference assigned;
+  if (source.crs) {
+    if (assigned.SetFromUserInput(source.crs->c_str()) != OGRERR_NONE || assigned.IsEmpty())
+      ThrowUsage(path + ": dem.crs = \"" + *source.crs + "\" is not a CRS GDAL knows");
+    srs = &assigned;
+  }
   m.hasSourceSrs = srs && !srs->IsEmpty();
   bool hasGt = m.ds->GetGeoTransform(m.gt) == CE_None;
+  if (source.crs && !hasGt)
+    ThrowData(path +
+              ": has no geotransform, so dem.crs cannot place it; set dem.cell_size_m "
+              "instead");
   if (!m.hasSourceSrs) {
     if (!source.cellSizeM)
       ThrowData(path +
-                ": the raster has no coordinate reference system; set dem.cell_size_m "
-                "(and dem.origin_m if needed) in the scene");
+                ": the raster has no coordinate reference system; set dem.crs (for example "
+                "\"EPSG:4326\" for longitude and latitude) or dem.cell_size_m (and dem.origin_m) "
+                "in the scene");
     if (source.epsg)
       ThrowUsage(path + ": dem.epsg cannot reproject a raster that has no CRS of its own");
     glm::dvec2 o = source.originM.value_or(hasGt ? glm::dvec2(m.gt[0], m.gt[3]) : glm::dvec2(0.0));
@@ -217,7 +563,7 @@ Dem Dem::Open(const DemSource& source) {
       ThrowUsage(path +
                  ": dem.cell_size_m and dem.origin_m are only for rasters without a CRS; "
                  "this one is in " +
-                 CrsName(*srs));
+                 CrsName(*srs) + (source.crs ? " (dem.crs)" : ""));
     if (!hasGt)
       ThrowData(path + ": has a CRS but no geotransform (GCP-only rasters are not supported)");
     m.sourceSrs = *srs;
@@ -299,25 +645,36 @@ Dem Dem::Open(const DemSource& source) {
   glm::dvec2 c0(xs[n], ys[n]), cx(xs[n + 1], ys[n + 1]), cy(xs[n + 2], ys[n + 2]);
   info.resolutionM = std::sqrt(glm::length(cx - c0) * glm::length(cy - c0));
 
-  // Elevation range: reading it also proves the pixels are readable.
-  bool approx = static_cast<double>(info.width) * info.height > kExactStatsPixels;
-  double minMax[2] = {0, 0};
-  errors.Reset();
-  CPLErr err = GDALComputeRasterMinMax(GDALRasterBand::ToHandle(m.band), approx, minMax);
-  std::string why = errors.Message();
-  if (err != CE_None || !why.empty()) {
-    if (why.find("no valid pixels") != std::string::npos ||
-        why.find("valid pixel") != std::string::npos)
-      ThrowData(path + ": has no elevation data: every cell is void (nodata)");
-    ThrowData(path + ": cannot read elevations: the file is truncated or damaged" +
-              (why.empty() ? "" : " (" + why + ")"));
+  m.SetVerticalUnit(source, m.hasSourceSrs ? srs : nullptr);
+  m.CheckRawSize();
+
+  // Elevation range, spikes and border strips: reading every cell also proves
+  // the pixels are readable.
+  CellScan scan = m.ScanCells(errors);
+  if (scan.valid == 0) ThrowData(path + ": has no elevation data: every cell is void (nodata)");
+  info.spikeCells = scan.spikes;
+  if (scan.spikes > 0) {
+    std::string cells;
+    for (const auto& [cell, z] : scan.firstSpikes)
+      cells += (cells.empty() ? "" : ", ") + Num(z) + " m at column " + std::to_string(cell.x) +
+               ", row " + std::to_string(cell.y);
+    if (scan.spikes > scan.firstSpikes.size()) cells += ", ...";
+    std::string what = path + ": " + std::to_string(scan.spikes) +
+                       (scan.spikes == 1 ? " cell lies" : " cells lie") +
+                       " far outside the elevation range of the rest (" + Num(scan.zMin) + " to " +
+                       Num(scan.zMax) + " m" + (scan.sampled ? ", in a sample" : "") +
+                       "): " + cells;
+    if (source.dropSpikes) {
+      m.DropSpikes(scan, errors);
+      info.warnings.push_back(what + "; dem.drop_spikes treats them as voids");
+    } else {
+      info.warnings.push_back(what + "; set dem.drop_spikes = true to treat them as voids");
+    }
   }
-  double a = m.ToMetres(minMax[0]), b = m.ToMetres(minMax[1]);
-  if (!std::isfinite(a) || !std::isfinite(b))
-    ThrowData(path + ": has no elevation data: every cell is void (nodata)");
-  info.zMinM = std::min(a, b);
-  info.zMaxM = std::max(a, b);
-  info.zRangeApproximate = approx;
+  info.zMinM = info.spikesDropped ? scan.zMin : scan.allMin;
+  info.zMaxM = info.spikesDropped ? scan.zMax : scan.allMax;
+  info.zRangeApproximate = scan.sampled;
+  m.WarnOfBorderStrips(scan);
   return dem;
 }
 
@@ -351,7 +708,7 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
     ThrowData(m.info.path + ": cannot set up resampling (" + errors.Message() + ")");
 
   GDALWarpOptions* wo = GDALCreateWarpOptions();
-  wo->hSrcDS = GDALDataset::ToHandle(m.ds);
+  wo->hSrcDS = GDALDataset::ToHandle(m.source());
   wo->hDstDS = GDALDataset::ToHandle(dst.get());
   wo->nBandCount = 1;
   wo->panSrcBands = static_cast<int*>(CPLMalloc(sizeof(int)));

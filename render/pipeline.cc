@@ -9,11 +9,13 @@ MeshJob BuildMeshJob(const Scene& scene) {
   Timer timer;
   Dem dem = Dem::Open(scene.dem);
   double openSeconds = timer.Lap();
-  Camera camera(scene.view, LocalOriginFor(scene.view));
+  ViewParams view = ResolveView(scene.view, scene.placement, dem);
+  Camera camera(view, LocalOriginFor(view));
   MeshJob job{dem.info(), camera, BuildTerrain(dem, camera, scene.grid), {}, {}, {}, {}};
   job.times.ingest = openSeconds + job.terrain.ingestSeconds;
   job.times.surface = job.terrain.surfaceSeconds;
-  job.warnings = job.terrain.warnings;
+  job.warnings = dem.info().warnings;
+  job.warnings.insert(job.warnings.end(), job.terrain.warnings.begin(), job.terrain.warnings.end());
   if (job.terrain.surface) {
     job.mesh = Tessellate(*job.terrain.surface, camera, scene.tessellation, &job.tessellation);
     job.times.tessellation = job.tessellation.tessellationSeconds;

@@ -6,6 +6,47 @@
 namespace penrelief {
 namespace {
 
+// The viewpoint: easting and northing or view.lon and view.lat; an elevation
+// or a height above the ground; and optionally a point to look at instead of
+// an azimuth and altitude (resolved against the DEM by ResolveView).
+void ParsePlacement(ConfigFile& cfg, Scene& s) {
+  ViewParams& v = s.view;
+  ViewPlacement& p = s.placement;
+  std::optional<double> lon = cfg.Number("view.lon", Range::Closed(-180, 180));
+  std::optional<double> lat = cfg.Number("view.lat", Range::Closed(-90, 90));
+  if (lon.has_value() != lat.has_value())
+    cfg.Fail(lon ? "view.lon" : "view.lat", "needs its partner: give both view.lon and view.lat");
+  if (lon) {
+    for (const char* key : {"view.easting_m", "view.northing_m"})
+      if (cfg.Has(key))
+        cfg.Fail(key, "conflicts with view.lon and view.lat; give one or the other");
+    p.lonLat = glm::dvec2(*lon, *lat);
+  } else {
+    if (!cfg.Has("view.easting_m") && !cfg.Has("view.northing_m"))
+      ThrowUsage(cfg.path() +
+                 ": missing required key view.easting_m (or view.lon and view.lat for the "
+                 "viewpoint in degrees)");
+    v.eastingM = cfg.RequiredNumber("view.easting_m", Range::Any());
+    v.northingM = cfg.RequiredNumber("view.northing_m", Range::Any());
+  }
+  p.heightAboveGroundM = cfg.Number("view.height_above_ground_m", Range{0, 1e6, true, false});
+  if (p.heightAboveGroundM) {
+    if (cfg.Has("view.elevation_m"))
+      cfg.Fail("view.elevation_m",
+               "conflicts with view.height_above_ground_m; give one or the other");
+  } else {
+    if (!cfg.Has("view.elevation_m"))
+      ThrowUsage(cfg.path() +
+                 ": missing required key view.elevation_m (or view.height_above_ground_m)");
+    v.elevationM = cfg.RequiredNumber("view.elevation_m", Range::Closed(-1e5, 1e6));
+  }
+  if (auto a = cfg.NumberArray("view.look_at", 2)) {
+    for (const char* key : {"view.azimuth_deg", "view.altitude_deg"})
+      if (cfg.Has(key)) cfg.Fail(key, "conflicts with view.look_at, which sets it");
+    p.lookAt = glm::dvec2((*a)[0], (*a)[1]);
+  }
+}
+
 Scene FromConfig(ConfigFile& cfg) {
   Scene s;
   s.path = cfg.path();
@@ -18,6 +59,13 @@ Scene FromConfig(ConfigFile& cfg) {
     s.dem.epsg = static_cast<int>(*epsg);
   s.dem.cellSizeM = cfg.Number("dem.cell_size_m", Range::Above(0));
   if (auto o = cfg.NumberArray("dem.origin_m", 2)) s.dem.originM = glm::dvec2((*o)[0], (*o)[1]);
+  s.dem.crs = cfg.String("dem.crs");
+  s.dem.noData = cfg.Number("dem.nodata");
+  s.dem.verticalUnit = cfg.String("dem.vertical_unit");
+  if (s.dem.verticalUnit && !MetresPerVerticalUnit(*s.dem.verticalUnit))
+    cfg.Fail("dem.vertical_unit",
+             "is not a unit penrelief knows (m, ft, US survey foot, cm, mm, km)");
+  s.dem.dropSpikes = cfg.Bool("dem.drop_spikes", false);
 
   // [grid]
   s.grid.spacingM = cfg.Number("grid.spacing_m", 50.0, Range::Closed(0.01, 1e5));
@@ -33,9 +81,7 @@ Scene FromConfig(ConfigFile& cfg) {
 
   // [view]
   ViewParams& v = s.view;
-  v.eastingM = cfg.RequiredNumber("view.easting_m", Range::Any());
-  v.northingM = cfg.RequiredNumber("view.northing_m", Range::Any());
-  v.elevationM = cfg.RequiredNumber("view.elevation_m", Range::Closed(-1e5, 1e6));
+  ParsePlacement(cfg, s);
   v.azimuthDeg = cfg.Number("view.azimuth_deg", 0.0, Range::Closed(-360, 360));
   v.altitudeDeg = cfg.Number("view.altitude_deg", 0.0, Range::Closed(-90, 90));
   v.fovDeg = cfg.Number("view.fov_deg", 18.0, Range::Open(0, 180));

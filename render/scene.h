@@ -9,6 +9,7 @@
 #include "render/strokes.h"
 #include "render/terrain.h"
 #include "render/tessellate.h"
+#include "render/view_placement.h"
 #include "render/visibility.h"
 
 namespace penrelief {
@@ -18,6 +19,7 @@ struct Scene {
   DemSource dem;     // dem.path resolved against the scene's folder
   GridParams grid;
   ViewParams view;
+  ViewPlacement placement;  // view.lon/lat, look_at, height_above_ground_m (ResolveView)
   TessellationParams tessellation;
   StyleParams style;
   MaskParams mask;

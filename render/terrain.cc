@@ -88,11 +88,15 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   const double ve = view.verticalExaggeration;
   const glm::dvec2 eyeCrs(view.eastingM, view.northingM);
 
-  if (!PointInPolygon(info.footprint, eyeCrs))
+  // A viewpoint off the DEM must be above all of it (an overview from outside).
+  if (!PointInPolygon(info.footprint, eyeCrs) && view.elevationM <= info.zMaxM * ve)
     ThrowData(info.path + ": the viewpoint (" + Metres(eyeCrs.x) + " E, " + Metres(eyeCrs.y) +
               " N) is outside the DEM, which covers " + Metres(info.footprintBox.min.x) + " to " +
               Metres(info.footprintBox.max.x) + " E, " + Metres(info.footprintBox.min.y) + " to " +
-              Metres(info.footprintBox.max.y) + " N in " + info.crsName);
+              Metres(info.footprintBox.max.y) + " N in " + info.crsName +
+              ", and not above its highest point (" + Metres(info.zMaxM * ve) +
+              " m at vertical exaggeration " + FormatNumber(ve) +
+              "); move it or raise view.elevation_m");
 
   // A first check on the DEM itself, before any work; the modelled surface is checked below.
   if (std::optional<double> z = dem.ElevationAt(eyeCrs); z && view.elevationM <= *z * ve)

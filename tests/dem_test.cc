@@ -18,6 +18,12 @@ DemSource Source(const std::string& rel) {
   return s;
 }
 
+DemSource At(const std::string& path) {
+  DemSource s;
+  s.path = path;
+  return s;
+}
+
 // The kind and message of the Error that `f` throws.
 std::pair<ErrorKind, std::string> ErrorOf(const std::function<void()>& f) {
   try {
@@ -133,7 +139,7 @@ TEST(Dem, AllVoidRasterIsRefused) {
   std::string p = dir.File("void.tif");
   test::WriteGeoTiff(p, 10, 10, 500000, 4000000, 30, 32612, std::vector<float>(100, -9999.0f),
                      -9999.0);
-  auto [kind, msg] = ErrorOf([&] { Dem::Open({p, {}, {}, {}}); });
+  auto [kind, msg] = ErrorOf([&] { Dem::Open(At(p)); });
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("void"), std::string::npos) << msg;
 }
@@ -147,7 +153,7 @@ TEST(Dem, ResampleOfAPlaneLandsOnTheNodes) {
     return 100.0 + 0.01 * (x - 500000) + 0.02 * (y - 4000000);
   };
   test::WriteGeoTiffOf(p, 200, 200, 500000, 4006000, 30, 32612, plane);
-  Dem dem = Dem::Open({p, {}, {}, {}});
+  Dem dem = Dem::Open(At(p));
   for (double spacing : {50.0, 90.0, 10.0}) {
     ControlGrid g = dem.Resample({501000, 4001000}, 6, 7, spacing);
     for (int j = 0; j < g.ny; ++j)
@@ -166,11 +172,11 @@ TEST(Dem, VerticalUnitsFromTheBandAreHonoured) {
   std::string p = dir.File("feet.tif");
   test::WriteGeoTiff(p, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1000.0f), {},
                      "ft");
-  EXPECT_NEAR(Dem::Open({p, {}, {}, {}}).info().zMaxM, 304.8, 1e-9);
+  EXPECT_NEAR(Dem::Open(At(p)).info().zMaxM, 304.8, 1e-9);
   std::string q = dir.File("furlong.tif");
   test::WriteGeoTiff(q, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1.0f), {},
                      "furlong");
-  EXPECT_EQ(ErrorOf([&] { Dem::Open({q, {}, {}, {}}); }).first, ErrorKind::Data);
+  EXPECT_EQ(ErrorOf([&] { Dem::Open(At(q)); }).first, ErrorKind::Data);
 }
 
 TEST(Dem, UtmZoneHandlesTheExceptions) {

@@ -128,9 +128,13 @@ TEST(Terrain, ViewpointOutsideTheDemOrBelowTheSurfaceIsRefused) {
                        [](double, double) { return 300.0; });
   Scene s = SyntheticScene(p);
   s.view.eastingM = 400000;
+  s.view.elevationM = 290;  // off the DEM and below its top: refused
   std::string msg;
   EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
   EXPECT_NE(msg.find("outside the DEM"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("view.elevation_m"), std::string::npos) << msg;
+  s.view.elevationM = 310;  // off the DEM but above all of it: an overview from outside
+  EXPECT_NO_THROW(BuildMeshJob(s));
   s = SyntheticScene(p);
   s.view.elevationM = 250;
   EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);

@@ -1,0 +1,32 @@
+// penrelief scene: a DEM's default view written as a commented starter scene.
+#include <cstdio>
+
+#include "app/cli.h"
+#include "app/report.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "render/starter_scene.h"
+
+namespace penrelief {
+
+int RunScene(const std::vector<std::string>& argv) {
+  CommandSpec spec{"scene", "penrelief scene DEM [--crs CRS] [-o my.toml]",
+                   1,       {"-o", "--crs"},
+                   {},      {{"--output", "-o"}}};
+  ParsedArgs args = ParseArgs(spec, argv);
+  const std::string& dem = args.positional[0];
+  if (IsSceneFile(dem))
+    ThrowUsage("scene: " + dem + " is a scene file; give the DEM it should show");
+  std::optional<std::string> out = args.Value("-o");
+  if (out) CheckOutputPaths({{*out, "the scene"}});
+  std::string text = StarterSceneText(dem, args.Value("--crs"));
+  if (out) {
+    WriteFileAtomic(*out, text);
+    std::fprintf(stderr, "penrelief scene: wrote %s\n", out->c_str());
+  } else {
+    std::fputs(text.c_str(), stdout);
+  }
+  return 0;
+}
+
+}  // namespace penrelief
