@@ -18,6 +18,7 @@ MeshJob BuildMeshJob(const Scene& scene) {
   job.warnings.insert(job.warnings.end(), job.terrain.warnings.begin(), job.terrain.warnings.end());
   if (job.terrain.surface) {
     job.mesh = Tessellate(*job.terrain.surface, camera, scene.tessellation, &job.tessellation);
+    CutOutside(job.mesh, job.terrain);
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
     if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");

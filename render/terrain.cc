@@ -1,6 +1,8 @@
 #include "render/terrain.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "core/error.h"
@@ -22,7 +24,89 @@ std::string Percent(double f) {
   return buf;
 }
 
+// Classifies void nodes: 4-connected components of voids that touch the
+// grid's edge, or that exceed `maxFilled` nodes, are outside the surface.
+void MarkOutside(TerrainModel& model, int maxFilled) {
+  const ControlGrid& g = model.grid;
+  const int nx = g.nx, ny = g.ny;
+  model.outside.assign(g.z.size(), 0);
+  std::vector<int> component(g.z.size(), -1);
+  std::vector<size_t> stack, members;
+  int next = 0;
+  for (size_t start = 0; start < g.z.size(); ++start) {
+    if (!std::isnan(g.z[start]) || component[start] >= 0) continue;
+    members.clear();
+    stack.assign(1, start);
+    component[start] = next;
+    bool touchesEdge = false;
+    while (!stack.empty()) {
+      size_t k = stack.back();
+      stack.pop_back();
+      members.push_back(k);
+      int i = static_cast<int>(k % static_cast<size_t>(nx)),
+          j = static_cast<int>(k / static_cast<size_t>(nx));
+      if (i == 0 || j == 0 || i == nx - 1 || j == ny - 1) touchesEdge = true;
+      auto visit = [&](int a, int b) {
+        if (a < 0 || b < 0 || a >= nx || b >= ny) return;
+        size_t q = static_cast<size_t>(b) * nx + a;
+        if (std::isnan(g.z[q]) && component[q] < 0) {
+          component[q] = next;
+          stack.push_back(q);
+        }
+      };
+      visit(i - 1, j);
+      visit(i + 1, j);
+      visit(i, j - 1);
+      visit(i, j + 1);
+    }
+    ++next;
+    if (touchesEdge || members.size() > static_cast<size_t>(maxFilled)) {
+      for (size_t k : members) model.outside[k] = 1;
+      model.outsideNodes += members.size();
+    } else {
+      model.interiorVoidNodes += members.size();
+    }
+  }
+}
+
 }  // namespace
+
+void CutOutside(SurfaceMesh& mesh, const TerrainModel& model) {
+  if (model.outsideNodes == 0 || mesh.Empty()) return;
+  const ControlGrid& g = model.grid;
+  auto outsideAt = [&](glm::dvec3 p) {
+    glm::dvec2 crs = glm::dvec2(p) + mesh.originXY;
+    int i = static_cast<int>(std::lround((crs.x - g.origin.x) / g.spacing));
+    int j = static_cast<int>(std::lround((crs.y - g.origin.y) / g.spacing));
+    i = std::clamp(i, 0, g.nx - 1);
+    j = std::clamp(j, 0, g.ny - 1);
+    return model.outside[static_cast<size_t>(j) * g.nx + i] != 0;
+  };
+  BigVector<uint32_t> remap(mesh.positions.size(), UINT32_MAX);
+  size_t kept = 0;
+  for (const auto& t : mesh.triangles) {
+    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    if (outsideAt(c)) continue;
+    for (uint32_t v : t) remap[v] = 0;
+    mesh.triangles[kept++] = t;
+  }
+  mesh.triangles.resize(kept);
+  uint32_t next = 0;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      mesh.positions[next] = mesh.positions[v];
+      mesh.normals[next] = mesh.normals[v];
+      mesh.uvs[next] = mesh.uvs[v];
+      remap[v] = next++;
+    }
+  mesh.positions.resize(next);
+  mesh.normals.resize(next);
+  mesh.uvs.resize(next);
+  for (auto& t : mesh.triangles)
+    for (uint32_t& v : t) v = remap[v];
+  mesh.edges.clear();
+  BuildEdges(mesh);
+}
 
 GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params) {
   const double h = params.spacingM;
@@ -156,12 +240,21 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   if (model.voidFractionInView > params.maxVoidFraction)
     ThrowData(info.path + ": the visible area is " + Percent(model.voidFractionInView) +
               " void (nodata), more than grid.max_void_fraction allows");
+  MarkOutside(model, params.maxFilledVoidNodes);
   model.voids = FillVoids(model.grid);
-  if (model.voids.voidNodes > 0)
+  if (model.interiorVoidNodes > 0)
     model.warnings.push_back(
-        info.path + ": filled " + std::to_string(model.voids.voidNodes) + " void nodes (" +
-        Percent(static_cast<double>(model.voids.voidNodes) / model.voids.totalNodes) +
+        info.path + ": filled " + std::to_string(model.interiorVoidNodes) +
+        " interior void nodes (" +
+        Percent(static_cast<double>(model.interiorVoidNodes) / model.voids.totalNodes) +
         " of the control grid) by membrane interpolation");
+  if (model.outsideNodes > 0)
+    model.warnings.push_back(
+        info.path + ": " + std::to_string(model.outsideNodes) + " void nodes (" +
+        Percent(static_cast<double>(model.outsideNodes) / model.voids.totalNodes) +
+        " of the control grid) touch the edge of the data or form voids larger than " +
+        std::to_string(params.maxFilledVoidNodes) +
+        " nodes; the surface ends there (set dem.nodata if the file's nodata is wrong)");
   model.ingestSeconds = timer.Lap();
 
   model.surface.emplace(NetFromGrid(model.grid, origin, ve));

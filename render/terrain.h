@@ -12,6 +12,7 @@
 #include "render/control_grid.h"
 #include "render/dem.h"
 #include "render/geometry.h"
+#include "render/surface_mesh.h"
 
 namespace penrelief {
 
@@ -21,6 +22,9 @@ struct GridParams {
   std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
   double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
   int maxNodes = 4'000'000;       // refuse grids larger than this (2000 x 2000 nodes)
+  // Interior voids (nodata enclosed by data) up to this many nodes are filled
+  // and drawn; larger ones, and every void touching the DEM's edge, are not terrain.
+  int maxFilledVoidNodes = 10'000;
 };
 
 // Which nodes of the global lattice (multiples of the spacing in CRS metres)
@@ -38,6 +42,12 @@ GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const Grid
 struct TerrainModel {
   ControlGrid grid;  // void-filled, true metres
   VoidFillReport voids;
+  // Per node: 1 where the surface does not exist (a void touching the edge of
+  // the data, or an interior void above GridParams::maxFilledVoidNodes). The
+  // net is filled there for smoothness, but CutOutside drops those facets.
+  std::vector<uint8_t> outside;
+  size_t outsideNodes = 0;
+  size_t interiorVoidNodes = 0;           // filled and drawn
   double voidFractionInView = 0.0;        // of nodes inside the view region
   ViewRegion region;                      // world frame; empty when the view sees no terrain
   std::optional<BSplineSurface> surface;  // absent when the view sees no terrain
@@ -50,6 +60,10 @@ struct TerrainModel {
 // Builds the terrain model for a view. Throws data Errors for a viewpoint
 // outside the DEM or below the surface and for a mostly void view.
 TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params);
+
+// Drops the facets whose centre lies nearest an outside node, then unused
+// vertices, and rebuilds the edges: the surface ends where the data ends.
+void CutOutside(SurfaceMesh& mesh, const TerrainModel& model);
 
 // Surface parameters (u, v) of the point above a world (x, y), found by
 // bisection on the monotone x(u) and y(v); nullopt outside the surface.

@@ -36,6 +36,9 @@ constexpr double kSliver = 0.25;
 constexpr double kBend = 1e-5;
 // The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
 constexpr double kErrorSafety = 0.5;
+// Blocks of up to 2^this patches per side share one quad where that meets the
+// facet-size target and the error bound (see Tessellate, step 2).
+constexpr int kMaxBlockLevel = 6;
 
 struct PatchPlan {
   int nu = 0;  // subdivisions along u; 0 when the patch is culled
@@ -63,9 +66,27 @@ glm::dvec2 ProjectClamped(const Camera& cam, const glm::dvec3& p) {
 // sample of the surface.
 struct PatchMeasure {
   bool culled = true;   // the control hull lies wholly outside one frustum plane
-  bool coarse = false;  // back-facing or hidden: keep the error bound only
+  bool coarse = false;  // back-facing: keep the error bound only
+  bool hidden = false;  // wholly behind nearer terrain: one quad is enough
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
 };
+
+// Projected extent, area and screen-space curvature from a 3 x 3 sample grid
+// (s[a][b] at u steps a and v steps b of half the span).
+void ScreenMetrics(const glm::dvec2 (&s)[3][3], PatchMeasure& m) {
+  for (int k = 0; k < 3; ++k) {
+    m.lenU = std::max(m.lenU, glm::length(s[1][k] - s[0][k]) + glm::length(s[2][k] - s[1][k]));
+    m.lenV = std::max(m.lenV, glm::length(s[k][1] - s[k][0]) + glm::length(s[k][2] - s[k][1]));
+    m.muu = std::max(m.muu, 4.0 * glm::length(s[0][k] - 2.0 * s[1][k] + s[2][k]));
+    m.mvv = std::max(m.mvv, 4.0 * glm::length(s[k][0] - 2.0 * s[k][1] + s[k][2]));
+  }
+  m.muv = glm::length(s[2][2] - s[2][0] - s[0][2] + s[0][0]);
+  for (int b = 0; b < 2; ++b)
+    for (int a = 0; a < 2; ++a) {
+      glm::dvec2 d1 = s[a + 1][b + 1] - s[a][b], d2 = s[a][b + 1] - s[a + 1][b];
+      m.area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+    }
+}
 
 // The occluder's share of one patch: its 3 x 3 sample facets, lowered so the
 // surface lies above them (see MarkOccluded).
@@ -114,18 +135,7 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
       if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
     }
   m.coarse = backFacing;
-  for (int k = 0; k < 3; ++k) {
-    m.lenU = std::max(m.lenU, glm::length(s[1][k] - s[0][k]) + glm::length(s[2][k] - s[1][k]));
-    m.lenV = std::max(m.lenV, glm::length(s[k][1] - s[k][0]) + glm::length(s[k][2] - s[k][1]));
-    m.muu = std::max(m.muu, 4.0 * glm::length(s[0][k] - 2.0 * s[1][k] + s[2][k]));
-    m.mvv = std::max(m.mvv, 4.0 * glm::length(s[k][0] - 2.0 * s[k][1] + s[k][2]));
-  }
-  m.muv = glm::length(s[2][2] - s[2][0] - s[0][2] + s[0][0]);
-  for (int b = 0; b < 2; ++b)
-    for (int a = 0; a < 2; ++a) {
-      glm::dvec2 d1 = s[a + 1][b + 1] - s[a][b], d2 = s[a][b + 1] - s[a + 1][b];
-      m.area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
-    }
+  ScreenMetrics(s, m);
   // Second differences of the control heights bound z's second derivatives
   // (for uniform knots exactly; kOccluderSafety covers the clamped ends), and
   // with them how far the surface can dip below facets through the samples.
@@ -154,6 +164,8 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
 // patches only need the error bound.
 PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* capped) {
   if (m.culled) return {};
+  // Its control hull lies behind nearer terrain, so do all its facets, however coarse.
+  if (m.hidden) return {1, 1};
   double nu = 1.0, nv = 1.0;
   double cells = m.area / budget.cellAreaPx;
   const double maxEdge = m.coarse ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
@@ -207,7 +219,7 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
   int marked = 0;
   for (size_t k = 0; k < measures.size(); ++k) {
     PatchMeasure& m = measures[k];
-    if (m.culled || m.coarse) continue;
+    if (m.culled || m.coarse || m.hidden) continue;
     std::array<glm::dvec3, 16> hull =
         surface.PatchHull(static_cast<int>(k % static_cast<size_t>(PU)),
                           static_cast<int>(k / static_cast<size_t>(PU)));
@@ -236,7 +248,7 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
       for (int x = x0; x <= x1 && hidden; ++x)
         hidden = farthest[static_cast<size_t>(y) * bw + x] > need;
     if (hidden) {
-      m.coarse = true;
+      m.hidden = true;
       ++marked;
     }
   }
@@ -438,14 +450,112 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     if (plans[k].nu == 0) ++stats.patchesCulled;
     if (capped) ++stats.patchesCapped;
   }
+
+  // 2. Blocks: aligned squares of 2^k patches that each need only one quad
+  // and that one quad would still serve (far field, patches under a pixel,
+  // hidden terrain) become one block; every other live patch is its own.
+  struct Block {
+    int pu = 0, pv = 0, size = 1;
+    PatchPlan plan;
+  };
+  std::vector<Block> blocks;
+  std::vector<int> owner(plans.size(), -1);
+  std::vector<uint8_t> corner(static_cast<size_t>(PU + 1) * (PV + 1), 0);
+  {
+    // Per level: whether each aligned block merges, and its measure.
+    std::vector<std::vector<uint8_t>> ok(1);
+    std::vector<std::vector<PatchMeasure>> levelMeasure(1);
+    ok[0].resize(plans.size());
+    for (size_t k = 0; k < plans.size(); ++k)
+      ok[0][k] = plans[k].nu == 1 && plans[k].nv == 1 && !measures[k].culled;
+    levelMeasure[0] = std::move(measures);
+    const int maxLevel = params.topology == Topology::Grid ? kMaxBlockLevel : 0;
+    for (int level = 1; level <= maxLevel; ++level) {
+      const int s = 1 << level, cw = PU >> (level - 1), bw = PU >> level, bh = PV >> level;
+      if (bw == 0 || bh == 0) break;
+      ok.emplace_back(static_cast<size_t>(bw) * bh, 0);
+      levelMeasure.emplace_back(static_cast<size_t>(bw) * bh);
+      bool any = false;
+      for (int j = 0; j < bh; ++j)
+        for (int i = 0; i < bw; ++i) {
+          bool all = true, coarse = true;
+          double muu = 0, mvv = 0, muv = 0;
+          for (int dj = 0; dj < 2; ++dj)
+            for (int di = 0; di < 2; ++di) {
+              size_t c = static_cast<size_t>(2 * j + dj) * cw + (2 * i + di);
+              all = all && ok[level - 1][c];
+              const PatchMeasure& cm = levelMeasure[level - 1][c];
+              coarse = coarse && (cm.coarse || cm.hidden);
+              muu = std::max(muu, cm.muu);
+              mvv = std::max(mvv, cm.mvv);
+              muv = std::max(muv, cm.muv);
+            }
+          if (!all) continue;
+          glm::dvec2 sc[3][3];
+          for (int b = 0; b < 3; ++b)
+            for (int a = 0; a < 3; ++a)
+              sc[a][b] = ProjectClamped(
+                  camera, surface.Evaluate(i * s + 0.5 * s * a, j * s + 0.5 * s * b).p);
+          PatchMeasure bm;
+          bm.culled = false;
+          bm.coarse = coarse;
+          ScreenMetrics(sc, bm);
+          // Curvature per block parameter: at least the children's, twice as long a step.
+          bm.muu = std::max(bm.muu, 4.0 * muu);
+          bm.mvv = std::max(bm.mvv, 4.0 * mvv);
+          bm.muv = std::max(bm.muv, 4.0 * muv);
+          bool capped = false;
+          PatchPlan bp = PlanFromMeasure(bm, budget, &capped);
+          levelMeasure[level][static_cast<size_t>(j) * bw + i] = bm;
+          if (bp.nu == 1 && bp.nv == 1) {
+            ok[level][static_cast<size_t>(j) * bw + i] = 1;
+            any = true;
+          }
+        }
+      if (!any) break;
+    }
+    auto addBlock = [&](int pu, int pv, int size, PatchPlan plan) {
+      int id = static_cast<int>(blocks.size());
+      blocks.push_back({pu, pv, size, plan});
+      for (int dv = 0; dv < size; ++dv)
+        for (int du = 0; du < size; ++du) owner[static_cast<size_t>(pv + dv) * PU + pu + du] = id;
+      for (int b : {pv, pv + size})
+        for (int a : {pu, pu + size}) corner[static_cast<size_t>(b) * (PU + 1) + a] = 1;
+    };
+    for (int level = static_cast<int>(ok.size()) - 1; level >= 1; --level) {
+      const int s = 1 << level, bw = PU >> level, bh = PV >> level;
+      for (int j = 0; j < bh; ++j)
+        for (int i = 0; i < bw; ++i)
+          if (ok[level][static_cast<size_t>(j) * bw + i] &&
+              owner[static_cast<size_t>(j * s) * PU + i * s] < 0) {
+            addBlock(i * s, j * s, s, {1, 1});
+            stats.patchesMerged += s * s;
+          }
+    }
+    for (int pv = 0; pv < PV; ++pv)
+      for (int pu = 0; pu < PU; ++pu) {
+        size_t pi = static_cast<size_t>(pv) * PU + pu;
+        if (plans[pi].nu > 0 && owner[pi] < 0) addBlock(pu, pv, 1, plans[pi]);
+      }
+  }
   measures.clear();
   measures.shrink_to_fit();
-  auto planAt = [&](int pu, int pv) -> PatchPlan {
-    if (pu < 0 || pv < 0 || pu >= PU || pv >= PV) return {};
-    return plans[static_cast<size_t>(pv) * PU + pu];
+  // What a block asks of a unit patch edge on its side: a patch its own
+  // count, a merged block none between the nodes it needs.
+  auto uDemand = [&](int pu, int pv) -> int {
+    if (pu < 0 || pv < 0 || pu >= PU || pv >= PV) return 0;
+    int id = owner[static_cast<size_t>(pv) * PU + pu];
+    if (id < 0) return 0;
+    return blocks[id].size == 1 ? blocks[id].plan.nu : 1;
+  };
+  auto vDemand = [&](int pu, int pv) -> int {
+    if (pu < 0 || pv < 0 || pu >= PU || pv >= PV) return 0;
+    int id = owner[static_cast<size_t>(pv) * PU + pu];
+    if (id < 0) return 0;
+    return blocks[id].size == 1 ? blocks[id].plan.nv : 1;
   };
 
-  // 2. Shared edges take the finer neighbour's count, so both sides agree.
+  // 3. Shared edges take the finer neighbour's count, so both sides agree.
   // u-edge (a, b) runs from node (a, b) to (a + 1, b); v-edge (a, b) from (a, b) to (a, b + 1).
   auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
   auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
@@ -453,37 +563,43 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   std::vector<int> vEdgeCount(static_cast<size_t>(PU + 1) * PV, 0);
   for (int b = 0; b <= PV; ++b)
     for (int a = 0; a < PU; ++a)
-      uEdgeCount[uEdgeIndex(a, b)] = std::max(planAt(a, b - 1).nu, planAt(a, b).nu);
+      uEdgeCount[uEdgeIndex(a, b)] = std::max(uDemand(a, b - 1), uDemand(a, b));
   for (int b = 0; b < PV; ++b)
     for (int a = 0; a <= PU; ++a)
-      vEdgeCount[vEdgeIndex(a, b)] = std::max(planAt(a - 1, b).nv, planAt(a, b).nv);
+      vEdgeCount[vEdgeIndex(a, b)] = std::max(vDemand(a - 1, b), vDemand(a, b));
+  auto cornerAt = [&](int a, int b) { return corner[static_cast<size_t>(b) * (PU + 1) + a] != 0; };
 
-  // A patch with any subdivided edge needs interior points to zip against.
-  for (int pv = 0; pv < PV; ++pv)
-    for (int pu = 0; pu < PU; ++pu) {
-      PatchPlan& plan = plans[static_cast<size_t>(pv) * PU + pu];
-      if (plan.nu == 0) continue;
-      bool allOne = plan.nu == 1 && plan.nv == 1 && uEdgeCount[uEdgeIndex(pu, pv)] == 1 &&
-                    uEdgeCount[uEdgeIndex(pu, pv + 1)] == 1 &&
-                    vEdgeCount[vEdgeIndex(pu, pv)] == 1 && vEdgeCount[vEdgeIndex(pu + 1, pv)] == 1;
-      if (!allOne) {
-        plan.nu = std::max(plan.nu, 2);
-        plan.nv = std::max(plan.nv, 2);
-      }
+  // A block with any side holding more than its two corners needs interior points to zip against.
+  auto sidePoints = [&](const Block& bk, int axis, int fixed) {
+    int n = 1;
+    for (int k = 0; k < bk.size; ++k) {
+      int a = axis == 0 ? bk.pu + k : fixed, b = axis == 0 ? fixed : bk.pv + k;
+      n += (axis == 0 ? uEdgeCount[uEdgeIndex(a, b)] : vEdgeCount[vEdgeIndex(a, b)]) - 1;
+      n += k + 1 < bk.size && cornerAt(axis == 0 ? a + 1 : a, axis == 0 ? b : b + 1) ? 1 : 0;
     }
+    return n + 1;
+  };
+  for (Block& bk : blocks) {
+    bool allOne = bk.plan.nu == 1 && bk.plan.nv == 1 && sidePoints(bk, 0, bk.pv) == 2 &&
+                  sidePoints(bk, 0, bk.pv + bk.size) == 2 && sidePoints(bk, 1, bk.pu) == 2 &&
+                  sidePoints(bk, 1, bk.pu + bk.size) == 2;
+    if (!allOne) {
+      bk.plan.nu = std::max(bk.plan.nu, 2);
+      bk.plan.nv = std::max(bk.plan.nv, 2);
+    }
+  }
 
-  // 3. Sample the surface: nodes and edge points once each, then patch interiors.
+  // 4. Sample the surface: nodes and edge points once each, then block interiors.
   size_t estimate = 0;
-  for (const PatchPlan& p : plans)
-    if (p.nu) estimate += static_cast<size_t>(p.nu + 1) * (p.nv + 1);
+  for (const Block& bk : blocks) estimate += static_cast<size_t>(bk.plan.nu + 1) * (bk.plan.nv + 1);
   if (estimate > kMaxVertices)
     ThrowUsage("the tessellation would need " + std::to_string(estimate) + " vertices, more than " +
                std::to_string(kMaxVertices) +
                "; lower tessellation.facets_per_pixel or max_subdivisions, or the image size");
-  // Vertices on shared edges are counted twice above; a patch has about nu nv
+  // Vertices on shared edges are counted twice above; a block has about nu nv
   // vertices of its own and twice that many facets.
   size_t own = 0;
-  for (const PatchPlan& p : plans) own += static_cast<size_t>(p.nu) * p.nv;
+  for (const Block& bk : blocks) own += static_cast<size_t>(bk.plan.nu) * bk.plan.nv;
   mesh.positions.reserve(own + own / 16);
   mesh.normals.reserve(own + own / 16);
   mesh.uvs.reserve(own + own / 16);
@@ -497,8 +613,8 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     if (id == kNone) id = builder.Add(surface.Evaluate(a, b), a, b);
     return id;
   };
-  // The interior points of a patch edge, created once and shared by both
-  // patches: from node (a, b) along u (axis 0) or v (axis 1), `count` steps,
+  // The interior points of a unit patch edge, created once and shared by both
+  // sides: from node (a, b) along u (axis 0) or v (axis 1), `count` steps,
   // each point sliding along the edge by up to `jitter` of a step.
   auto edgePoints = [&](int axis, int a, int b) {
     const size_t e = axis == 0 ? uEdgeIndex(a, b) : vEdgeIndex(a, b);
@@ -517,122 +633,129 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     }
     return first;
   };
+  // A block side from its low corner to its high one: the corners, the nodes
+  // between them that other blocks need, and every unit edge's points.
+  auto side = [&](std::vector<uint32_t>& out, const Block& bk, int axis, int fixed) {
+    out.clear();
+    out.push_back(axis == 0 ? node(bk.pu, fixed) : node(fixed, bk.pv));
+    for (int k = 0; k < bk.size; ++k) {
+      int a = axis == 0 ? bk.pu + k : fixed, b = axis == 0 ? fixed : bk.pv + k;
+      int count = axis == 0 ? uEdgeCount[uEdgeIndex(a, b)] : vEdgeCount[vEdgeIndex(a, b)];
+      if (count > 1) {
+        uint32_t first = edgePoints(axis, a, b);
+        for (int q = 1; q < count; ++q) out.push_back(first + static_cast<uint32_t>(q - 1));
+      }
+      int na = axis == 0 ? a + 1 : a, nb = axis == 0 ? b : b + 1;
+      if (k + 1 == bk.size || cornerAt(na, nb)) out.push_back(node(na, nb));
+    }
+  };
 
   struct PatchVertices {
     std::vector<uint32_t> south, north, west, east;
     uint32_t interiorFirst = 0;
   };
-  std::vector<PatchVertices> patchVerts(plans.size());
+  std::vector<PatchVertices> patchVerts(blocks.size());
   std::vector<double> us, vs;
   std::vector<SurfacePoint> grid;
-  for (int pv = 0; pv < PV; ++pv)
-    for (int pu = 0; pu < PU; ++pu) {
-      const size_t pi = static_cast<size_t>(pv) * PU + pu;
-      const PatchPlan& plan = plans[pi];
-      if (plan.nu == 0) continue;
-      PatchVertices& pvx = patchVerts[pi];
-      auto side = [&](std::vector<uint32_t>& out, uint32_t n0, uint32_t first, int count,
-                      uint32_t n1) {
-        out.clear();
-        out.push_back(n0);
-        for (int k = 1; k < count; ++k) out.push_back(first + static_cast<uint32_t>(k - 1));
-        out.push_back(n1);
-      };
-      uint32_t sw = node(pu, pv), se = node(pu + 1, pv), nw = node(pu, pv + 1),
-               ne = node(pu + 1, pv + 1);
-      side(pvx.south, sw, edgePoints(0, pu, pv), uEdgeCount[uEdgeIndex(pu, pv)], se);
-      side(pvx.north, nw, edgePoints(0, pu, pv + 1), uEdgeCount[uEdgeIndex(pu, pv + 1)], ne);
-      side(pvx.west, sw, edgePoints(1, pu, pv), vEdgeCount[vEdgeIndex(pu, pv)], nw);
-      side(pvx.east, se, edgePoints(1, pu + 1, pv), vEdgeCount[vEdgeIndex(pu + 1, pv)], ne);
-      pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
-      if (plan.nu >= 2 && plan.nv >= 2) {
-        if (jitter > 0) {
-          // Jittered interior samples, each evaluated on its own. The offset is
-          // isotropic on the ground, a share of the shorter step, so rows of
-          // long thin cells do not tilt far enough to fold their zips.
-          const double step = jitter * std::min(1.0 / plan.nu, 1.0 / plan.nv);
-          for (int l = 1; l < plan.nv; ++l)
-            for (int k = 1; k < plan.nu; ++k) {
-              // The four inner corners stay put: each is shared by two strips
-              // whose facets must stay on their own sides of it.
-              const bool corner = (k == 1 || k == plan.nu - 1) && (l == 1 || l == plan.nv - 1);
-              glm::dvec2 j = corner ? glm::dvec2(0.0)
-                                    : step * JitterOf(JitterKey(3, pi, static_cast<uint64_t>(k),
-                                                                static_cast<uint64_t>(l)));
-              double u = pu + static_cast<double>(k) / plan.nu + j.x;
-              double v = pv + static_cast<double>(l) / plan.nv + j.y;
-              builder.Add(surface.Evaluate(u, v), u, v);
-            }
-        } else {
-          us.resize(plan.nu - 1);
-          vs.resize(plan.nv - 1);
-          for (int k = 1; k < plan.nu; ++k) us[k - 1] = pu + static_cast<double>(k) / plan.nu;
-          for (int l = 1; l < plan.nv; ++l) vs[l - 1] = pv + static_cast<double>(l) / plan.nv;
-          grid.resize(us.size() * vs.size());
-          surface.EvaluateGrid(us, vs, grid);
-          for (size_t l = 0; l < vs.size(); ++l)
-            for (size_t k = 0; k < us.size(); ++k)
-              builder.Add(grid[l * us.size() + k], us[k], vs[l]);
-        }
+  for (size_t bi = 0; bi < blocks.size(); ++bi) {
+    const Block& bk = blocks[bi];
+    const PatchPlan& plan = bk.plan;
+    const int pu = bk.pu, pv = bk.pv;
+    const double sz = bk.size;
+    const size_t pi = static_cast<size_t>(pv) * PU + pu;
+    PatchVertices& pvx = patchVerts[bi];
+    side(pvx.south, bk, 0, pv);
+    side(pvx.north, bk, 0, pv + bk.size);
+    side(pvx.west, bk, 1, pu);
+    side(pvx.east, bk, 1, pu + bk.size);
+    pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
+    if (plan.nu >= 2 && plan.nv >= 2) {
+      if (jitter > 0) {
+        // Jittered interior samples, each evaluated on its own. The offset is
+        // isotropic on the ground, a share of the shorter step, so rows of
+        // long thin cells do not tilt far enough to fold their zips.
+        const double step = jitter * sz * std::min(1.0 / plan.nu, 1.0 / plan.nv);
+        for (int l = 1; l < plan.nv; ++l)
+          for (int k = 1; k < plan.nu; ++k) {
+            // The four inner corners stay put: each is shared by two strips
+            // whose facets must stay on their own sides of it.
+            const bool innerCorner = (k == 1 || k == plan.nu - 1) && (l == 1 || l == plan.nv - 1);
+            glm::dvec2 j = innerCorner ? glm::dvec2(0.0)
+                                       : step * JitterOf(JitterKey(3, pi, static_cast<uint64_t>(k),
+                                                                   static_cast<uint64_t>(l)));
+            double u = pu + sz * k / plan.nu + j.x;
+            double v = pv + sz * l / plan.nv + j.y;
+            builder.Add(surface.Evaluate(u, v), u, v);
+          }
+      } else {
+        us.resize(plan.nu - 1);
+        vs.resize(plan.nv - 1);
+        for (int k = 1; k < plan.nu; ++k) us[k - 1] = pu + sz * k / plan.nu;
+        for (int l = 1; l < plan.nv; ++l) vs[l - 1] = pv + sz * l / plan.nv;
+        grid.resize(us.size() * vs.size());
+        surface.EvaluateGrid(us, vs, grid);
+        for (size_t l = 0; l < vs.size(); ++l)
+          for (size_t k = 0; k < us.size(); ++k) builder.Add(grid[l * us.size() + k], us[k], vs[l]);
       }
     }
+  }
   stats.verticesSampled = mesh.positions.size();
   stats.tessellationSeconds = timer.Lap();
 
-  // 4. Connect.
+  // 5. Connect.
   if (params.topology == Topology::Grid) {
     std::vector<uint32_t> row;
-    for (int pv = 0; pv < PV; ++pv)
-      for (int pu = 0; pu < PU; ++pu) {
-        const size_t pi = static_cast<size_t>(pv) * PU + pu;
-        const PatchPlan& plan = plans[pi];
-        if (plan.nu == 0) continue;
-        const PatchVertices& pvx = patchVerts[pi];
-        const int parity = pu + pv;
-        if (plan.nu == 1 && plan.nv == 1) {
-          builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
-          continue;
-        }
-        const int nu = plan.nu, nv = plan.nv;
-        auto inner = [&](int k, int l) {
-          return pvx.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1));
-        };
-        auto connect = [&] {
-          for (int l = 1; l + 1 < nv; ++l)
-            for (int k = 1; k + 1 < nu; ++k)
-              builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
-                           parity + k + l);
-          row.clear();
-          for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
-          builder.Zip(pvx.south, row, 0, parity);
-          row.clear();
-          for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
-          builder.Zip(pvx.north, row, 0, parity + nv);
-          row.clear();
-          for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
-          builder.Zip(pvx.west, row, 1, parity);
-          row.clear();
-          for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
-          builder.Zip(pvx.east, row, 1, parity + nu);
-        };
-        const size_t firstFacet = mesh.triangles.size();
-        connect();
-        // Jitter can, rarely, fold a facet over its neighbour in a long thin
-        // strip. The patch's facets must tile its outline exactly once; when
-        // they do not, its interior goes back to the regular grid, which
-        // always tiles (its edges keep their jitter, which only slides along them).
-        if (jitter > 0 &&
-            !builder.TilesOutline(firstFacet, pvx.south, pvx.east, pvx.north, pvx.west)) {
-          mesh.triangles.resize(firstFacet);
-          for (int l = 1; l < nv; ++l)
-            for (int k = 1; k < nu; ++k) {
-              double u = pu + static_cast<double>(k) / nu, v = pv + static_cast<double>(l) / nv;
-              builder.Set(inner(k, l), surface.Evaluate(u, v), u, v);
-            }
-          connect();
-          ++stats.patchesUnjittered;
-        }
+    for (size_t bi = 0; bi < blocks.size(); ++bi) {
+      const Block& bk = blocks[bi];
+      const PatchPlan& plan = bk.plan;
+      const int pu = bk.pu, pv = bk.pv;
+      const double sz = bk.size;
+      const PatchVertices& pvx = patchVerts[bi];
+      const int parity = pu + pv;
+      if (plan.nu == 1 && plan.nv == 1) {
+        builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
+        continue;
       }
+      const int nu = plan.nu, nv = plan.nv;
+      auto inner = [&](int k, int l) {
+        return pvx.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1));
+      };
+      auto connect = [&] {
+        for (int l = 1; l + 1 < nv; ++l)
+          for (int k = 1; k + 1 < nu; ++k)
+            builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
+                         parity + k + l);
+        row.clear();
+        for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
+        builder.Zip(pvx.south, row, 0, parity);
+        row.clear();
+        for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
+        builder.Zip(pvx.north, row, 0, parity + nv);
+        row.clear();
+        for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
+        builder.Zip(pvx.west, row, 1, parity);
+        row.clear();
+        for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
+        builder.Zip(pvx.east, row, 1, parity + nu);
+      };
+      const size_t firstFacet = mesh.triangles.size();
+      connect();
+      // Jitter can, rarely, fold a facet over its neighbour in a long thin
+      // strip. The block's facets must tile its outline exactly once; when
+      // they do not, its interior goes back to the regular grid, which
+      // always tiles (its edges keep their jitter, which only slides along them).
+      if (jitter > 0 &&
+          !builder.TilesOutline(firstFacet, pvx.south, pvx.east, pvx.north, pvx.west)) {
+        mesh.triangles.resize(firstFacet);
+        for (int l = 1; l < nv; ++l)
+          for (int k = 1; k < nu; ++k) {
+            double u = pu + sz * k / nu, v = pv + sz * l / nv;
+            builder.Set(inner(k, l), surface.Evaluate(u, v), u, v);
+          }
+        connect();
+        ++stats.patchesUnjittered;
+      }
+    }
   } else {
     BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
     // Delaunay also bridges the gaps left by culled patches; drop facets wider than a patch.

@@ -52,6 +52,7 @@ struct TessellationStats {
   int patchesCulled = 0;             // outside the frustum or behind the camera
   int patchesCapped = 0;             // would have needed more than maxSubdivisions
   int patchesOccluded = 0;           // front-facing but hidden by nearer terrain, kept coarse
+  int patchesMerged = 0;             // in blocks of several patches sharing one quad
   int patchesUnjittered = 0;         // jittered facets folded: redone on the regular grid
   size_t verticesSampled = 0;        // surface evaluations for the mesh
   size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped

@@ -11,6 +11,7 @@ add_executable(penrelief_tests
   camera_test.cc
   config_test.cc
   dem_test.cc
+  dem_ingest_test.cc
   golden_test.cc
   strokes_test.cc
   terrain_test.cc

@@ -1,0 +1,286 @@
+// DEMs as users have them (issue 13), on real files under data/ and
+// data/derived/ (see data/SOURCES.md for how each derived file was made).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "core/error.h"
+#include "render/dem.h"
+#include "render/pipeline.h"
+#include "render/starter_scene.h"
+#include "render/stroke_io.h"
+#include "render/view_placement.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+using test::SourcePath;
+
+DemSource Source(const std::string& rel) {
+  DemSource s;
+  s.path = SourcePath(rel);
+  return s;
+}
+
+std::string ErrorOf(const std::function<void()>& f, ErrorKind* kind = nullptr) {
+  try {
+    f();
+  } catch (const Error& e) {
+    if (kind) *kind = e.kind();
+    return e.what();
+  }
+  ADD_FAILURE() << "no error thrown";
+  return "";
+}
+
+DemSource At(const std::string& path) {
+  DemSource s;
+  s.path = path;
+  return s;
+}
+
+bool AnyContains(const std::vector<std::string>& v, const std::string& what) {
+  for (const std::string& s : v)
+    if (s.find(what) != std::string::npos) return true;
+  return false;
+}
+
+TEST(DemIngest, FeetStatedOnlyInMetadataAreFeet) {
+  Dem dem = Dem::Open(Source("data/derived/sanfrancisco_ftus_units_metadata.tif"));
+  const DemInfo& i = dem.info();
+  EXPECT_EQ(i.verticalUnit, "Feet");
+  EXPECT_EQ(i.verticalUnitSource, "metadata UNITS");
+  EXPECT_DOUBLE_EQ(i.metresPerUnit, 0.3048);
+  EXPECT_NEAR(i.zMaxM, 1271 * 0.3048, 1e-9);  // gdalinfo -stats: 0 to 1271
+  // dem.vertical_unit says it by hand, over the metadata.
+  DemSource s = Source("data/derived/sanfrancisco_ftus_units_metadata.tif");
+  s.verticalUnit = "m";
+  Dem metres = Dem::Open(s);
+  EXPECT_EQ(metres.info().verticalUnitSource, "dem.vertical_unit");
+  EXPECT_NEAR(metres.info().zMaxM, 1271.0, 1e-9);
+}
+
+TEST(DemIngest, FeetCrsWithoutAVerticalUnitIsAssumedWithAWarning) {
+  test::ScratchDir dir;
+  std::string p = dir.File("ftus.tif");
+  // NAD83 / California zone 3 (ftUS), 10 ft cells, nothing said about z.
+  test::WriteGeoTiffOf(p, 20, 20, 6000000, 2100000, 10, 2227, [](double, double) { return 100.0; });
+  Dem dem = Dem::Open(At(p));
+  EXPECT_EQ(dem.info().verticalUnitSource, "horizontal CRS (assumed)");
+  EXPECT_NEAR(dem.info().metresPerUnit, 1200.0 / 3937.0, 1e-12);
+  ASSERT_TRUE(AnyContains(dem.info().warnings, "dem.vertical_unit")) << dem.info().warnings.size();
+  EXPECT_TRUE(AnyContains(dem.info().warnings, "US survey foot"));
+}
+
+TEST(DemIngest, TruncatedRawBilIsAnErrorNamingBothSizes) {
+  ErrorKind kind{};
+  std::string msg = ErrorOf([] { Dem::Open(Source("data/derived/mongon_truncated.bil")); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::Data);
+  EXPECT_NE(msg.find("mongon_truncated.bil"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("54756"), std::string::npos) << msg;  // 117 x 117 x 4 bytes
+  EXPECT_NE(msg.find("27378"), std::string::npos) << msg;  // half of them
+}
+
+TEST(DemIngest, ZeroBorderStripWarnsAndNodataSilencesIt) {
+  Dem dem = Dem::Open(Source("data/derived/mongon_zero_border.tif"));
+  const std::vector<std::string>& w = dem.info().warnings;
+  EXPECT_TRUE(AnyContains(w, "west border")) << (w.empty() ? "" : w[0]);
+  EXPECT_TRUE(AnyContains(w, "south border"));
+  EXPECT_TRUE(AnyContains(w, "8 columns wide"));
+  EXPECT_TRUE(AnyContains(w, "dem.nodata = 0"));
+  EXPECT_FALSE(AnyContains(w, "east border"));
+  DemSource s = Source("data/derived/mongon_zero_border.tif");
+  s.noData = 0;
+  Dem declared = Dem::Open(s);
+  EXPECT_FALSE(AnyContains(declared.info().warnings, "border"));
+  EXPECT_DOUBLE_EQ(declared.info().zMinM, 238.0);  // the original's minimum
+  // The originals do not warn.
+  EXPECT_FALSE(
+      AnyContains(Dem::Open(Source("data/mongon_aster_dem.tif")).info().warnings, "border"));
+}
+
+TEST(DemIngest, CrsLessLonLatGridPlacedWithDemCrs) {
+  std::string msg = ErrorOf([] { Dem::Open(Source("data/derived/lux_lonlat_nocrs.asc")); });
+  EXPECT_NE(msg.find("dem.crs"), std::string::npos) << msg;
+  DemSource s = Source("data/derived/lux_lonlat_nocrs.asc");
+  s.crs = "EPSG:4326";
+  Dem grid = Dem::Open(s);
+  Dem tif = Dem::Open(Source("data/lux_elev.tif"));
+  EXPECT_EQ(grid.info().epsg, 32632);
+  EXPECT_TRUE(grid.info().reprojected);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(grid.info().footprintBox.min[k], tif.info().footprintBox.min[k], 1.0);
+    EXPECT_NEAR(grid.info().footprintBox.max[k], tif.info().footprintBox.max[k], 1.0);
+  }
+  EXPECT_NEAR(grid.info().resolutionM, tif.info().resolutionM, 1e-6);
+  s.crs = "EPSG:999999";
+  ErrorKind kind{};
+  msg = ErrorOf([&] { Dem::Open(s); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::Usage);
+  EXPECT_NE(msg.find("dem.crs"), std::string::npos) << msg;
+}
+
+TEST(DemIngest, SpikeIsNamedAndDroppedOnRequest) {
+  test::ScratchDir dir;
+  std::string p = dir.File("spike.tif");
+  std::vector<float> v(60 * 50);
+  for (int r = 0; r < 50; ++r)
+    for (int c = 0; c < 60; ++c) v[r * 60 + c] = static_cast<float>(300 + 2 * c + 3 * r);
+  v[12 * 60 + 40] = 1e6f;
+  test::WriteGeoTiff(p, 60, 50, 500000, 4001000, 20, 32612, v);
+  Dem dem = Dem::Open(At(p));
+  EXPECT_EQ(dem.info().spikeCells, 1u);
+  EXPECT_TRUE(AnyContains(dem.info().warnings, "column 40, row 12"));
+  EXPECT_TRUE(AnyContains(dem.info().warnings, "dem.drop_spikes"));
+  EXPECT_DOUBLE_EQ(dem.info().zMaxM, 1e6);
+  DemSource s;
+  s.path = p;
+  s.dropSpikes = true;
+  Dem dropped = Dem::Open(s);
+  EXPECT_TRUE(dropped.info().spikesDropped);
+  EXPECT_DOUBLE_EQ(dropped.info().zMaxM, 300 + 2 * 59 + 3 * 49);
+  // The cell is a void now; its neighbours keep their values.
+  glm::dvec2 cell(500000 + 40.5 * 20, 4001000 - 12.5 * 20);
+  EXPECT_FALSE(dropped.ElevationAt(cell).has_value());
+  EXPECT_TRUE(dropped.ElevationAt(cell + glm::dvec2(100, 0)).has_value());
+}
+
+TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
+  // Luxembourg: nodata outside the national border. No stroke may lie over it.
+  Scene s;
+  s.dem.path = SourcePath("data/lux_elev.tif");
+  s.grid.spacingM = 500;
+  s.view.eastingM = 293500;
+  s.view.northingM = 5460000;
+  s.view.elevationM = 12000;
+  s.view.altitudeDeg = -25;
+  s.view.fovDeg = 60;
+  s.view.widthPx = 480;
+  s.view.heightPx = 300;
+  s.view.verticalExaggeration = 3;
+  DrawingJob job = BuildDrawingJob(s);
+  EXPECT_GT(job.mesh.terrain.outsideNodes, 1000u);
+  EXPECT_TRUE(AnyContains(job.warnings, "the surface ends there"));
+  ASSERT_GT(job.drawing.visible.strokes.size(), 10u);
+  Dem dem = Dem::Open(s.dem);
+  size_t points = 0, overVoid = 0;
+  const StrokeSet& set = job.drawing.visible;
+  for (const StrokeSet::Stroke& st : set.strokes)
+    for (uint32_t k = st.first; k < st.first + st.count; ++k) {
+      glm::dvec2 crs = glm::dvec2(set.world[k]) + job.mesh.mesh.originXY;
+      bool nearData = false;
+      // Within about two source cells (600 m x 930 m) of a full 2 x 2 window of data.
+      for (double dx : {-1500.0, -750.0, 0.0, 750.0, 1500.0})
+        for (double dy : {-1500.0, -750.0, 0.0, 750.0, 1500.0})
+          nearData = nearData || dem.ElevationAt(crs + glm::dvec2(dx, dy)).has_value();
+      ++points;
+      overVoid += !nearData;
+    }
+  EXPECT_GT(points, 100u);
+  EXPECT_EQ(overVoid, 0u) << "of " << points << " stroke points";
+  std::printf("lux: %zu stroke points, %zu over the void\n", points, overVoid);
+}
+
+TEST(DemIngest, LonLatViewpointIsTheUtmOne) {
+  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
+  ViewParams v;
+  v.elevationM = 2835;
+  ViewPlacement p;
+  // gdaltransform -s_srs EPSG:32612 -t_srs EPSG:4326 of the paper's 330249 E, 4116000 N.
+  p.lonLat = glm::dvec2(-112.91212270892, 37.1750188833602);
+  ViewParams r = ResolveView(v, p, dem);
+  EXPECT_NEAR(r.eastingM, 330249.0, 0.01);
+  EXPECT_NEAR(r.northingM, 4116000.0, 0.01);
+}
+
+TEST(DemIngest, LookAtAndHeightAboveGroundSetTheView) {
+  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
+  ViewParams v;
+  v.eastingM = 330249;
+  v.northingM = 4116000;
+  v.verticalExaggeration = 1.5;
+  ViewPlacement p;
+  p.heightAboveGroundM = 500;
+  p.lookAt = glm::dvec2(320754, 4120080);  // the West Temple, in UTM
+  ViewParams r = ResolveView(v, p, dem);
+  double ground = *dem.ElevationAt({330249, 4116000}) * 1.5;
+  EXPECT_NEAR(r.elevationM, ground + 500, 1e-9);
+  const double kDeg = 180.0 / 3.14159265358979323846;
+  EXPECT_NEAR(r.azimuthDeg, 360.0 + std::atan2(320754.0 - 330249, 4120080.0 - 4116000) * kDeg,
+              1e-9);
+  double target = *dem.ElevationAt({320754, 4120080}) * 1.5;
+  double run = std::hypot(320754.0 - 330249, 4120080.0 - 4116000);
+  EXPECT_NEAR(r.altitudeDeg, std::atan2(target - r.elevationM, run) * kDeg, 1e-9);
+  // The same point in degrees gives the same angles.
+  ViewPlacement q = p;
+  q.lookAt = glm::dvec2(-113.02, 37.21);
+  ViewParams rq = ResolveView(v, q, dem);
+  EXPECT_NEAR(rq.azimuthDeg, r.azimuthDeg, 0.1);
+}
+
+TEST(DemIngest, SceneKeysForPlacementAreValidated) {
+  std::string dem = SourcePath("data/zion_srtm.tif");
+  auto scene = [&](const std::string& view) {
+    return "[dem]\npath = \"" + dem + "\"\n[view]\n" + view;
+  };
+  Scene ok = ParseScene(scene("lon = -112.9\nlat = 37.17\nheight_above_ground_m = 300\n"
+                              "look_at = [-113.02, 37.21]\n"),
+                        "t.toml");
+  EXPECT_TRUE(ok.placement.lonLat && ok.placement.lookAt && ok.placement.heightAboveGroundM);
+  for (const auto& [text, key] : std::vector<std::pair<std::string, std::string>>{
+           {"lon = -112.9\nelevation_m = 3000\n", "view.lat"},
+           {"lon = -112.9\nlat = 37.1\neasting_m = 1\nelevation_m = 3000\n", "view.easting_m"},
+           {"easting_m = 1\nnorthing_m = 2\n", "view.elevation_m"},
+           {"easting_m = 1\nnorthing_m = 2\nelevation_m = 3\nheight_above_ground_m = 4\n",
+            "view.elevation_m"},
+           {"easting_m = 1\nnorthing_m = 2\nelevation_m = 3\nlook_at = [1, 2]\nazimuth_deg = 5\n",
+            "view.azimuth_deg"}}) {
+    ErrorKind kind{};
+    std::string msg = ErrorOf([&] { ParseScene(scene(text), "t.toml"); }, &kind);
+    EXPECT_EQ(kind, ErrorKind::Usage) << text;
+    EXPECT_NE(msg.find(key), std::string::npos) << msg;
+  }
+  ErrorKind kind{};
+  std::string msg = ErrorOf(
+      [&] {
+        ParseScene("[dem]\npath = \"" + dem +
+                       "\"\nvertical_unit = \"furlong\"\n[view]\neasting_m = 1\nnorthing_m = "
+                       "2\nelevation_m = 3\n",
+                   "t.toml");
+      },
+      &kind);
+  EXPECT_NE(msg.find("dem.vertical_unit"), std::string::npos) << msg;
+}
+
+TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
+  std::string dem = SourcePath("data/mongon_aster_dem.tif");
+  std::string text = StarterSceneText(dem, std::nullopt);
+  EXPECT_NE(text.find("azimuth_deg = 315.00"), std::string::npos) << text;
+  EXPECT_NE(text.find("altitude_deg = -30.00"), std::string::npos);
+  test::ScratchDir dir;
+  std::string toml = dir.File("starter.toml");
+  { std::ofstream(toml) << text; }
+  DrawingJob fromDem = BuildDrawingJob(StarterScene(dem, std::nullopt));
+  DrawingJob fromScene = BuildDrawingJob(LoadScene(toml));
+  SvgParams svg;
+  EXPECT_EQ(EncodeSvg(fromDem.drawing.visible, svg), EncodeSvg(fromScene.drawing.visible, svg));
+  // The whole DEM is in the frame: every footprint corner projects inside the image.
+  const Camera& cam = fromDem.mesh.camera;
+  for (const glm::dvec2& p : fromDem.mesh.dem.footprint) {
+    for (double z : {fromDem.mesh.dem.zMinM, fromDem.mesh.dem.zMaxM}) {
+      ScreenPoint sp = cam.Project(glm::dvec3(p - cam.originXY(), z * 1.5));
+      EXPECT_GT(sp.px.x, 0);
+      EXPECT_LT(sp.px.x, cam.width());
+      EXPECT_GT(sp.px.y, 0);
+      EXPECT_LT(sp.px.y, cam.height());
+    }
+  }
+  EXPECT_GT(fromDem.drawing.visible.strokes.size(), 100u);
+}
+
+}  // namespace
+}  // namespace penrelief
