@@ -22,6 +22,13 @@ MeshJob BuildMeshJob(const Scene& scene) {
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
     if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");
+    if (job.tessellation.budgetFacets > 0)
+      job.warnings.push_back("the tessellation asked for " +
+                             std::to_string(job.tessellation.plannedFacets) +
+                             " facets, more than 4 times tessellation.facets_per_pixel for the "
+                             "image's pixels; coarsened to about " +
+                             std::to_string(job.tessellation.budgetFacets) +
+                             " (check the DEM for spikes: dem.drop_spikes)");
     if (job.tessellation.patchesCapped > 0)
       job.warnings.push_back(std::to_string(job.tessellation.patchesCapped) +
                              " patches would need more than tessellation.max_subdivisions "

@@ -39,6 +39,9 @@ constexpr double kErrorSafety = 0.5;
 // Blocks of up to 2^this patches per side share one quad where that meets the
 // facet-size target and the error bound (see Tessellate, step 2).
 constexpr int kMaxBlockLevel = 6;
+// The facet budget, in multiples of the target for the image's pixels (issue 14:
+// one absurd elevation must not swamp a render).
+constexpr double kBudgetFactor = 4.0;
 
 struct PatchPlan {
   int nu = 0;  // subdivisions along u; 0 when the patch is culled
@@ -568,6 +571,31 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     for (int a = 0; a <= PU; ++a)
       vEdgeCount[vEdgeIndex(a, b)] = std::max(vDemand(a - 1, b), vDemand(a, b));
   auto cornerAt = [&](int a, int b) { return corner[static_cast<size_t>(b) * (PU + 1) + a] != 0; };
+
+  // The budget: never more than kBudgetFactor times the target facets for
+  // every pixel of the image; past it every patch is coarsened alike.
+  {
+    double planned = 0.0;
+    for (const Block& bk : blocks) planned += 2.0 * bk.plan.nu * bk.plan.nv;
+    const double budgetFacets =
+        kBudgetFactor * params.facetsPerPixel * camera.width() * camera.height();
+    if (planned > budgetFacets) {
+      const double f = std::sqrt(budgetFacets / planned);
+      for (Block& bk : blocks) {
+        bk.plan.nu = std::max(1, static_cast<int>(bk.plan.nu * f));
+        bk.plan.nv = std::max(1, static_cast<int>(bk.plan.nv * f));
+      }
+      stats.budgetFacets = static_cast<size_t>(budgetFacets);
+      stats.plannedFacets = static_cast<size_t>(planned);
+    }
+  }
+  // Edge counts follow the (possibly coarsened) plans of single patches.
+  for (int b = 0; b <= PV; ++b)
+    for (int a = 0; a < PU; ++a)
+      uEdgeCount[uEdgeIndex(a, b)] = std::max(uDemand(a, b - 1), uDemand(a, b));
+  for (int b = 0; b < PV; ++b)
+    for (int a = 0; a <= PU; ++a)
+      vEdgeCount[vEdgeIndex(a, b)] = std::max(vDemand(a - 1, b), vDemand(a, b));
 
   // A block with any side holding more than its two corners needs interior points to zip against.
   auto sidePoints = [&](const Block& bk, int axis, int fixed) {

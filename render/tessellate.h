@@ -53,6 +53,8 @@ struct TessellationStats {
   int patchesCapped = 0;             // would have needed more than maxSubdivisions
   int patchesOccluded = 0;           // front-facing but hidden by nearer terrain, kept coarse
   int patchesMerged = 0;             // in blocks of several patches sharing one quad
+  size_t plannedFacets = 0;          // when over budget: what the plans asked for
+  size_t budgetFacets = 0;           // when over budget: the budget they were coarsened to
   int patchesUnjittered = 0;         // jittered facets folded: redone on the regular grid
   size_t verticesSampled = 0;        // surface evaluations for the mesh
   size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped

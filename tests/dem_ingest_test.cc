@@ -284,3 +284,40 @@ TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(DemIngest, OneAbsurdElevationDoesNotSwampARender) {
+  // Issue 14: one cell of 1e6 m made 2.56M facets for a 64 x 40 px view.
+  test::ScratchDir dir;
+  std::string p = dir.File("spike.tif");
+  std::vector<float> v(100 * 100);
+  for (int r = 0; r < 100; ++r)
+    for (int c = 0; c < 100; ++c) v[r * 100 + c] = static_cast<float>(300 + c + r);
+  v[40 * 100 + 50] = 1e6f;
+  test::WriteGeoTiff(p, 100, 100, 500000, 4001000, 10, 32612, v);
+  Scene s;
+  s.dem.path = p;
+  s.grid.spacingM = 20;
+  s.view.eastingM = 500500;
+  s.view.northingM = 4000100;
+  s.view.elevationM = 2000;
+  s.view.altitudeDeg = -20;
+  s.view.fovDeg = 60;
+  s.view.widthPx = 64;
+  s.view.heightPx = 40;
+  MeshJob job = BuildMeshJob(s);
+  EXPECT_TRUE(AnyContains(job.warnings, "dem.drop_spikes"));
+  EXPECT_TRUE(AnyContains(job.warnings, "coarsened"));
+  // Within the budget (4 x 64 x 40) but for the floor of one quad per live block.
+  EXPECT_LT(job.mesh.FacetCount(),
+            4u * 64 * 40 + 2u * static_cast<size_t>(job.tessellation.patches));
+  s.dem.dropSpikes = true;
+  MeshJob dropped = BuildMeshJob(s);
+  EXPECT_FALSE(AnyContains(dropped.warnings, "coarsened"));
+  EXPECT_LT(dropped.dem.zMaxM, 600.0);
+}
+
+}  // namespace
+}  // namespace penrelief
