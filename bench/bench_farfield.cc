@@ -43,7 +43,8 @@ FarFieldResult MeasureView(const Scene& scene, int runs) {
   DepthRaster seen = RasterizeDepth(job.mesh, job.camera, 1, true);
   r.coveredPixels = static_cast<double>(CoveredPixels(seen));
   if (job.terrain.surface)
-    r.maxErrorPx = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera, &seen).maxPx;
+    r.maxErrorPx =
+        MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera, &seen).maxPx;
   return r;
 }
 
