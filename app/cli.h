@@ -39,6 +39,7 @@ int RunToolpath(const std::vector<std::string>& args);
 int RunPlot(const std::vector<std::string>& args);
 int RunPorts(const std::vector<std::string>& args);
 int RunPreview(const std::vector<std::string>& args);
+int RunScene(const std::vector<std::string>& args);
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {
@@ -53,7 +54,10 @@ struct RenderOutputs {
   std::optional<std::string> tone;     // the target tone (W / MW per pixel) as PNG
   bool drawForMachine = false;         // --machine given: page and pen are the machine's
 };
-// Renders a scene file to its outputs (used by render and demo).
-int RenderScene(const std::string& scenePath, const RenderOutputs& outputs);
+// Renders a scene file to its outputs (used by render and demo); a DEM path
+// instead of a scene draws its starter scene (render/starter_scene.h), with
+// `demCrs` as its dem.crs.
+int RenderScene(const std::string& scenePath, const RenderOutputs& outputs,
+                const std::optional<std::string>& demCrs = std::nullopt);
 
 }  // namespace penrelief

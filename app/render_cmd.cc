@@ -17,6 +17,7 @@
 #include "render/hachure_stage.h"
 #include "render/machine_view.h"
 #include "render/pipeline.h"
+#include "render/starter_scene.h"
 #include "render/stroke_io.h"
 
 namespace penrelief {
@@ -44,7 +45,8 @@ void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
 
 }  // namespace
 
-int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
+int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
+                const std::optional<std::string>& demCrs) {
   CheckOutputPaths({{outs.svg, "the drawing"},
                     {outs.png.value_or(""), "the preview"},
                     {outs.strokes.value_or(""), "the stroke dump"},
@@ -60,7 +62,10 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
   const bool gl = outs.backend == "gl";
   if (!gl && outs.backend != "cpu")
     ThrowUsage("render: --backend must be cpu or gl, not '" + outs.backend + "'");
-  Scene scene = LoadScene(scenePath);
+  if (demCrs && IsSceneFile(scenePath))
+    ThrowUsage("render: --crs is for a DEM drawn without a scene; in a scene file set dem.crs");
+  // A DEM without a scene gets the starter scene's default view (penrelief scene).
+  Scene scene = IsSceneFile(scenePath) ? LoadScene(scenePath) : StarterScene(scenePath, demCrs);
   if (outs.drawForMachine) scene = SceneForMachine(scene, *machine);
   if (gl && scene.hachures.method == DrawMethod::Hachures)
     ThrowUsage("render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
@@ -189,12 +194,12 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs) {
 int RunRender(const std::vector<std::string>& argv) {
   CommandSpec spec{
       "render",
-      "penrelief render SCENE.toml -o out.svg [--png out.png] [--strokes out.json] "
+      "penrelief render SCENE.toml|DEM -o out.svg [--png out.png] [--strokes out.json] "
       "[--stats stats.json] [--gcode out.gcode [--machine machines/X.toml] "
-      "[--plan plan.svg]] [--tone tone.png] [--backend cpu|gl]",
+      "[--plan plan.svg]] [--tone tone.png] [--backend cpu|gl] [--crs CRS]",
       1,
       {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan", "--tone",
-       "--backend"},
+       "--backend", "--crs"},
       {},
       {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
@@ -205,7 +210,8 @@ int RunRender(const std::vector<std::string>& argv) {
                      {*out, args.Value("--png"), args.Value("--strokes"), args.Value("--stats"),
                       args.Value("--gcode"), args.Value("--machine"), args.Value("--plan"),
                       args.Value("--backend").value_or("cpu"), args.Value("--tone"),
-                      args.Value("--machine").has_value()});
+                      args.Value("--machine").has_value()},
+                     args.Value("--crs"));
 }
 
 int RunDemo(const std::vector<std::string>& argv) {

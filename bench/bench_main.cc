@@ -19,7 +19,7 @@ namespace {
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures\n";
+    "        hachures, farfield\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
       {"gl", BenchGl},
       {"simwindow", BenchSimWindow},
       {"hachures", BenchHachures},
+      {"farfield", BenchFarField},
   };
   try {
     if (!opt.out.empty()) {

@@ -10,19 +10,29 @@ MeshJob BuildMeshJob(const Scene& scene) {
   Timer timer;
   Dem dem = Dem::Open(scene.dem);
   double openSeconds = timer.Lap();
-  Camera camera(scene.view, LocalOriginFor(scene.view));
+  ViewParams view = ResolveView(scene.view, scene.placement, dem);
+  Camera camera(view, LocalOriginFor(view));
   MeshJob job{dem.info(), camera, BuildTerrain(dem, camera, scene.grid), {}, {}, {}, {}};
   job.times.ingest = openSeconds + job.terrain.ingestSeconds;
   job.times.surface = job.terrain.surfaceSeconds;
-  job.warnings = job.terrain.warnings;
+  job.warnings = dem.info().warnings;
+  job.warnings.insert(job.warnings.end(), job.terrain.warnings.begin(), job.terrain.warnings.end());
   if (job.terrain.surface) {
     TessellationParams tess = scene.tessellation;
     if (scene.hachures.method == DrawMethod::Hachures && !scene.facetsPerPixelGiven)
       tess.facetsPerPixel = PenFacetsPerPixel(camera.mmPerPx(), scene.hachures.penWidthMm);
     job.mesh = Tessellate(*job.terrain.surface, camera, tess, &job.tessellation);
+    CutOutside(job.mesh, job.terrain);
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
     if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");
+    if (job.tessellation.budgetFacets > 0)
+      job.warnings.push_back("the tessellation asked for " +
+                             std::to_string(job.tessellation.plannedFacets) +
+                             " facets, more than 4 times tessellation.facets_per_pixel for the "
+                             "image's pixels; coarsened to about " +
+                             std::to_string(job.tessellation.budgetFacets) +
+                             " (check the DEM for spikes: dem.drop_spikes)");
     if (job.tessellation.patchesCapped > 0)
       job.warnings.push_back(std::to_string(job.tessellation.patchesCapped) +
                              " patches would need more than tessellation.max_subdivisions "
