@@ -1,3 +1,4 @@
+find_package(CLI11 CONFIG REQUIRED)
 add_executable(penrelief
   main.cc
   cli.cc
@@ -5,8 +6,9 @@ add_executable(penrelief
   mesh_cmd.cc
   render_cmd.cc
   toolpath_cmd.cc)
-target_link_libraries(penrelief PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
-target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(penrelief PRIVATE penrelief::render penrelief::toolpath penrelief::core CLI11::CLI11 penrelief_warnings penrelief_sanitizers)
+target_compile_definitions(penrelief PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PENRELIEF_VERSION="${PROJECT_VERSION}")
 target_sources(penrelief PRIVATE simulate_cmd.cc)
 target_link_libraries(penrelief PRIVATE penrelief::simulator)
 target_sources(penrelief PRIVATE plot_cmd.cc ports_cmd.cc)

@@ -1,22 +1,55 @@
 // Command-line parsing shared by the subcommands: positional arguments and
-// declared options; anything undeclared is a usage error.
+// declared options; anything undeclared is a usage error. Every command answers
+// --help with its usage, options and defaults.
 #pragma once
 
 #include <map>
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace penrelief {
 
+// What --help says about one option: a sentence, and its default when it has one.
+struct OptionHelp {
+  std::string text;
+  std::string defaultValue;  // empty: no default shown
+  std::string valueName;     // e.g. "PATH", "N"; empty: "VALUE"
+};
+
 struct CommandSpec {
+  CommandSpec(std::string name_, std::string usage_, size_t positional_,
+              std::set<std::string> valueOptions_ = {}, std::set<std::string> flagOptions_ = {},
+              std::map<std::string, std::string> aliases_ = {})
+      : name(std::move(name_)),
+        usage(std::move(usage_)),
+        positional(positional_),
+        valueOptions(std::move(valueOptions_)),
+        flagOptions(std::move(flagOptions_)),
+        aliases(std::move(aliases_)) {}
+
   std::string name;
   std::string usage;                           // one line, shown with usage errors
   size_t positional = 0;                       // exact number of positional arguments
   std::set<std::string> valueOptions;          // e.g. "-o", "--png"
   std::set<std::string> flagOptions;           // e.g. "--update"
   std::map<std::string, std::string> aliases;  // e.g. "--output" -> "-o"
+  std::string summary;                         // what the command does, for --help
+  std::map<std::string, OptionHelp> help;      // by option name (not alias)
+
+  // Describes an option for --help; returns *this so calls chain.
+  CommandSpec& Describe(const std::string& option, std::string text, std::string defaultValue = {},
+                        std::string valueName = {}) {
+    help[option] = {std::move(text), std::move(defaultValue), std::move(valueName)};
+    return *this;
+  }
+};
+
+// Thrown by ParseArgs for --help (or -h): main prints `text` on stdout and exits 0.
+struct HelpRequested {
+  std::string text;
 };
 
 struct ParsedArgs {
@@ -27,7 +60,8 @@ struct ParsedArgs {
   bool Flag(const std::string& key) const { return flags.count(key) > 0; }
 };
 
-// Parses argv after the subcommand name; throws a usage Error quoting spec.usage.
+// Parses argv after the subcommand name (with CLI11); throws a usage Error quoting
+// spec.usage, or HelpRequested for --help.
 ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& args);
 
 // Subcommands: each returns the process exit code.

@@ -31,7 +31,8 @@ const char* kUsage =
     "      list serial ports and USB devices, plotter controllers first\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
     "      the whole chain into DIR (default out/): render the paper's Figure 13, make its\n"
-    "      toolpath for the default machine, and plot it on the simulator\n";
+    "      toolpath for the default machine, and plot it on the simulator\n"
+    "penrelief COMMAND --help lists a command's options and defaults; penrelief --version\n";
 
 }  // namespace
 
@@ -40,6 +41,10 @@ int main(int argc, char** argv) {
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
     return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version" || args[0] == "-V") {
+    std::printf("penrelief %s\n", PENRELIEF_VERSION);
+    return 0;
   }
   std::string command = args[0];
   args.erase(args.begin());
@@ -53,6 +58,9 @@ int main(int argc, char** argv) {
     if (command == "demo") return penrelief::RunDemo(args);
     std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
     return 2;
+  } catch (const penrelief::HelpRequested& h) {
+    std::fputs(h.text.c_str(), stdout);
+    return 0;
   } catch (const penrelief::Error& e) {
     std::fprintf(stderr, "penrelief: error: %s\n", e.what());
     return e.exitCode();

@@ -21,6 +21,10 @@ int RunMesh(const std::vector<std::string>& argv) {
       "mesh", "penrelief mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]",
       1,      {"-o", "--png", "--stats"},
       {},     {{"--output", "-o"}}};
+  spec.summary = "Build the scene's terrain mesh; write it as PLY, a shaded preview and stats.";
+  spec.Describe("-o", "the mesh (binary PLY), required", "", "PATH")
+      .Describe("--png", "a shaded preview of the mesh", "", "PATH")
+      .Describe("--stats", "stage timings and the measured tessellation error (JSON)", "", "PATH");
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o"), png = args.Value("--png"),
                              statsPath = args.Value("--stats");

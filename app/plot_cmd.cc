@@ -105,6 +105,18 @@ int RunPlot(const std::vector<std::string>& args) {
                    {"--port", "--baud", "--png", "--report", "--machine"},
                    {"--sim", "--resume", "--send-and-wait", "--verbose"},
                    {}};
+  spec.summary =
+      "Stream a job to a GRBL plotter on a serial port or pty, or to the simulator; Ctrl-C "
+      "pauses, --resume continues after a crash.";
+  spec.Describe("--port", "the device (serial port or pty)", "", "DEVICE")
+      .Describe("--baud", "the line speed", "the profile's baud", "N")
+      .Describe("--sim", "plot on the in-process simulator")
+      .Describe("--png", "with --sim: the inked paper", "", "PATH")
+      .Describe("--report", "with --sim: the simulator's report (JSON)", "", "PATH")
+      .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--resume", "continue an interrupted plot from its journal")
+      .Describe("--send-and-wait", "one line at a time instead of character counting")
+      .Describe("--verbose", "log the exchange with the device");
   ParsedArgs a = ParseArgs(spec, args);
   const std::string jobPath = a.positional[0];
   std::optional<std::string> port = a.Value("--port"), png = a.Value("--png"),

@@ -7,7 +7,9 @@
 namespace penrelief {
 
 int RunPorts(const std::vector<std::string>& args) {
-  ParseArgs({"ports", "penrelief ports", 0, {}, {}, {}}, args);
+  CommandSpec spec{"ports", "penrelief ports", 0, {}, {}, {}};
+  spec.summary = "List serial ports and USB devices, plotter controllers first.";
+  ParseArgs(spec, args);
   PortList list;
   ListSerialPorts(list);
   ListUsbDevices(list);

@@ -141,6 +141,17 @@ int RunRender(const std::vector<std::string>& argv) {
                    {"-o", "--png", "--strokes", "--stats", "--gcode", "--machine", "--plan"},
                    {},
                    {{"--output", "-o"}}};
+  spec.summary =
+      "Draw the scene: silhouettes and form lines as SVG, an ink preview, a stroke dump, stats, "
+      "and optionally the toolpath for a machine.";
+  spec.Describe("-o", "the drawing (SVG, page millimetres), required", "", "PATH")
+      .Describe("--png", "an anti-aliased ink preview", "", "PATH")
+      .Describe("--strokes", "the visible strokes as JSON, for `penrelief toolpath`", "", "PATH")
+      .Describe("--stats", "stage timings, stroke counts and terrain facts (JSON)", "", "PATH")
+      .Describe("--gcode", "also make the toolpath for --machine (GRBL G-code)", "", "PATH")
+      .Describe("--machine", "the machine profile for --gcode", "machines/grbl_servo_a4.toml",
+                "PATH")
+      .Describe("--plan", "the toolpath's plan as SVG (with --gcode)", "", "PATH");
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
@@ -154,6 +165,11 @@ int RunRender(const std::vector<std::string>& argv) {
 int RunDemo(const std::vector<std::string>& argv) {
   CommandSpec spec{
       "demo", "penrelief demo [--out DIR] [--scene SCENE.toml]", 0, {"--out", "--scene"}, {}, {}};
+  spec.summary =
+      "The whole chain into DIR: render the scene, make its toolpath for the default machine, "
+      "and plot it on the simulator.";
+  spec.Describe("--out", "the output folder (made when missing)", "out", "DIR")
+      .Describe("--scene", "the scene to draw", "scenes/fig13.toml", "PATH");
   ParsedArgs args = ParseArgs(spec, argv);
   std::string dir = args.Value("--out").value_or("out");
   // The demo makes its own folder (render does not: a missing folder there is a mistake).

@@ -39,6 +39,15 @@ int RunSimulate(const std::vector<std::string>& args) {
   CommandSpec spec{"simulate",    kSimulateUsage,
                    pty ? 0u : 1u, {"--machine", "--png", "--trace", "--report", "--speed"},
                    {"--pty"},     {}};
+  spec.summary =
+      "Run a job on the virtual GRBL plotter (ink PNG, pen trace, report), or serve the virtual "
+      "plotter on a pty (--pty prints the device path).";
+  spec.Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--png", "the inked paper (10 px/mm)", "", "PATH")
+      .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "PATH")
+      .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "PATH")
+      .Describe("--speed", "times real time; 0 runs as fast as possible", "0 (1 with --pty)", "F")
+      .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job");
   ParsedArgs parsed = ParseArgs(spec, args);
   std::optional<std::string> png = parsed.Value("--png"), trace = parsed.Value("--trace"),
                              report = parsed.Value("--report");

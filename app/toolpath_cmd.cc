@@ -109,6 +109,17 @@ int RunToolpath(const std::vector<std::string>& argv) {
                    {"-o", "--machine", "--svg", "--stats", "--budget"},
                    {"--travel", "--no-ink-joins"},
                    {{"--output", "-o"}}};
+  spec.summary =
+      "Chain, simplify, split into pen passes and order a drawing (a stroke dump or an SVG); "
+      "write GRBL G-code for the machine.";
+  spec.Describe("-o", "the G-code, required", "", "PATH")
+      .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--svg", "the plan as SVG, one layer per pen", "", "PATH")
+      .Describe("--travel", "draw the pen-up moves in the plan SVG")
+      .Describe("--stats", "lengths, lifts, passes and plot times (JSON)", "", "PATH")
+      .Describe("--budget", "seconds for the order improvement (Or-opt, 2-opt), 0 to 3600", "1.5",
+                "SECONDS")
+      .Describe("--no-ink-joins", "lift the pen between every two strokes");
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("toolpath: -o out.gcode is required; usage: " + spec.usage);

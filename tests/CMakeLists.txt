@@ -19,7 +19,7 @@ target_link_libraries(penrelief_tests PRIVATE penrelief_test_util GTest::gtest_m
 gtest_discover_tests(penrelief_tests DISCOVERY_MODE PRE_TEST)
 
 # End-to-end: the real penrelief binary on real and damaged inputs.
-add_executable(penrelief_cli_tests cli_test.cc)
+add_executable(penrelief_cli_tests cli_test.cc cli_help_test.cc)
 target_link_libraries(penrelief_cli_tests PRIVATE penrelief_test_util GTest::gtest_main)
 add_dependencies(penrelief_cli_tests penrelief)
 gtest_discover_tests(penrelief_cli_tests DISCOVERY_MODE PRE_TEST)
