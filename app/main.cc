@@ -8,6 +8,7 @@
 
 #include "app/cli.h"
 #include "core/error.h"
+#include "core/safe_text.h"
 
 namespace {
 
@@ -56,19 +57,22 @@ int main(int argc, char** argv) {
     if (command == "plot") return penrelief::RunPlot(args);
     if (command == "ports") return penrelief::RunPorts(args);
     if (command == "demo") return penrelief::RunDemo(args);
-    std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
+    std::fprintf(stderr, "penrelief: unknown command %s\n%s", penrelief::Quote(command).c_str(),
+                 kUsage);
     return 2;
   } catch (const penrelief::HelpRequested& h) {
     std::fputs(h.text.c_str(), stdout);
     return 0;
   } catch (const penrelief::Error& e) {
-    std::fprintf(stderr, "penrelief: error: %s\n", e.what());
+    // Whatever a message quotes, it prints as one line without terminal controls.
+    std::fprintf(stderr, "penrelief: error: %s\n", penrelief::OneLine(e.what()).c_str());
     return e.exitCode();
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "penrelief: error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "penrelief: internal error: %s\n", e.what());
+    std::fprintf(stderr, "penrelief: internal error: %s\n",
+                 penrelief::OneLine(e.what()).c_str());
     return 1;
   }
 }

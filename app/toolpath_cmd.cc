@@ -1,6 +1,8 @@
 // penrelief toolpath: a drawing (stroke dump or SVG) to G-code for a machine,
 // with the plan as SVG and its statistics.
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 
 #include "app/cli.h"
 #include "app/report.h"
@@ -8,6 +10,8 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json.h"
+#include "core/limits.h"
+#include "core/safe_text.h"
 #include "render/camera.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/svg_input.h"
@@ -106,7 +110,8 @@ int RunToolpath(const std::vector<std::string>& argv) {
                    "[--svg plan.svg] [--travel] [--stats stats.json] [--budget SECONDS] "
                    "[--no-ink-joins]",
                    1,
-                   {"-o", "--machine", "--svg", "--stats", "--budget"},
+                   {"-o", "--machine", "--svg", "--stats", "--budget", kMaxDepthOption,
+                    kMaxUseCopiesOption, kMaxPointsOption, kMaxInputOption},
                    {"--travel", "--no-ink-joins"},
                    {{"--output", "-o"}}};
   spec.summary =
@@ -119,7 +124,15 @@ int RunToolpath(const std::vector<std::string>& argv) {
       .Describe("--stats", "lengths, lifts, passes and plot times (JSON)", "", "PATH")
       .Describe("--budget", "seconds for the order improvement (Or-opt, 2-opt), 0 to 3600", "1.5",
                 "SECONDS")
-      .Describe("--no-ink-joins", "lift the pen between every two strokes");
+      .Describe("--no-ink-joins", "lift the pen between every two strokes")
+      .Describe(kMaxDepthOption, "deepest nesting of SVG elements or JSON arrays and objects",
+                std::to_string(InputLimits{}.maxDepth), "N")
+      .Describe(kMaxUseCopiesOption, "most SVG <use> copies in all",
+                std::to_string(InputLimits{}.maxUseCopies), "N")
+      .Describe(kMaxPointsOption, "most polyline points in the drawing",
+                std::to_string(InputLimits{}.maxPoints), "N")
+      .Describe(kMaxInputOption, "largest input file, MiB",
+                std::to_string(InputLimits{}.maxInputBytes >> 20), "MIB");
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("toolpath: -o out.gcode is required; usage: " + spec.usage);
@@ -137,6 +150,24 @@ int RunToolpath(const std::vector<std::string>& argv) {
       ThrowUsage("toolpath: --budget " + *b + " is not a number of seconds in [0, 3600]");
   }
   params.inkJoins = !args.Flag("--no-ink-joins");
+  InputLimits limits;
+  auto limit = [&](const char* option, int64_t lo, int64_t hi, int64_t scale) -> int64_t {
+    std::optional<std::string> v = args.Value(option);
+    if (!v) return -1;
+    char* end = nullptr;
+    errno = 0;
+    const long long n = std::strtoll(v->c_str(), &end, 10);
+    if (end == v->c_str() || *end || errno == ERANGE || n < lo || n > hi)
+      ThrowUsage("toolpath: " + std::string(option) + " " + Quote(*v) +
+                 " is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                 "]");
+    return n * scale;
+  };
+  if (int64_t n = limit(kMaxDepthOption, 1, 1000000, 1); n > 0)
+    limits.maxDepth = static_cast<int>(n);
+  if (int64_t n = limit(kMaxUseCopiesOption, 0, 1LL << 40, 1); n >= 0) limits.maxUseCopies = n;
+  if (int64_t n = limit(kMaxPointsOption, 2, 1LL << 32, 1); n > 0) limits.maxPoints = n;
+  if (int64_t n = limit(kMaxInputOption, 1, 1LL << 20, 1LL << 20); n > 0) limits.maxInputBytes = n;
 
   const std::string& in = args.positional[0];
   const bool svg = in.size() >= 4 && in.compare(in.size() - 4, 4, ".svg") == 0;
@@ -144,9 +175,10 @@ int RunToolpath(const std::vector<std::string>& argv) {
   if (svg) {
     SvgReadOptions opt;
     opt.defaultWidthMm = machine.penWidthMm;
+    opt.limits = limits;
     drawing = ReadSvgDrawing(in, opt);
   } else {
-    drawing = ReadStrokesJson(in);
+    drawing = ReadStrokesJson(in, limits);
   }
   ToolpathResult r = BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
   std::string planSvg;

@@ -3,6 +3,7 @@ add_library(penrelief_core STATIC
   big_vector.cc
   config.cc
   json.cc
+  limits.cc
   machine.cc
   png_io.cc)
 add_library(penrelief::core ALIAS penrelief_core)

@@ -5,12 +5,15 @@
 #include <string>
 #include <string_view>
 
+#include "core/limits.h"
 #include "toolpath/drawing.h"
 
 namespace penrelief {
 
-// Throws a data Error naming the file, line and what is wrong.
-Drawing ReadStrokesJson(const std::string& path);
-Drawing ParseStrokesJson(std::string_view text, const std::string& name);
+// Throws a data Error naming the file, where in it (line, or the stroke and
+// point) and what is wrong; refuses input past `limits` (depth, points, size).
+Drawing ReadStrokesJson(const std::string& path, const InputLimits& limits = {});
+Drawing ParseStrokesJson(std::string_view text, const std::string& name,
+                         const InputLimits& limits = {});
 
 }  // namespace penrelief

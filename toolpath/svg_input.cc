@@ -9,8 +9,11 @@
 #include <unordered_map>
 #include <vector>
 
-#include "core/atomic_file.h"
+#include <pugixml.hpp>
+
 #include "core/error.h"
+#include "core/limits.h"
+#include "core/safe_text.h"
 
 namespace penrelief {
 namespace {
@@ -149,166 +152,143 @@ void AppendUtf8(std::string& out, uint32_t cp) {
   }
 }
 
-// A small non-validating XML reader: elements and attributes into a tree,
-// text skipped; comments, CDATA, processing instructions and DOCTYPE (with
-// internal entity declarations) understood; well-formedness errors thrown
-// with the line.
-class XmlParser {
+// The XML under the SVG: pugixml parses (without recursion, no entity
+// expansion of its own); this turns its tree into a flat element list with line
+// numbers, decoding character references and the DOCTYPE's internal entities
+// (as Illustrator writes them), with the total expansion bounded.
+class XmlReader {
  public:
-  XmlParser(std::string_view text, const std::string& name) : s_(text), name_(name) {}
+  XmlReader(std::string_view text, const std::string& name, const InputLimits& limits)
+      : text_(text), name_(name), limits_(limits) {
+    for (size_t i = 0; i < text_.size(); ++i)
+      if (text_[i] == '\n') newlines_.push_back(i);
+  }
 
   // All elements in document order; the root is nodes[0].
   std::vector<XmlNode> Parse() {
+    buffer_.assign(text_.begin(), text_.end());
+    pugi::xml_document doc;
+    const unsigned options = pugi::parse_minimal | pugi::parse_doctype;
+    pugi::xml_parse_result result =
+        doc.load_buffer_inplace(buffer_.data(), buffer_.size(), options, pugi::encoding_utf8);
+    if (!result) {
+      const size_t at =
+          std::min(text_.size(), static_cast<size_t>(std::max<ptrdiff_t>(0, result.offset)));
+      Fail(LineAt(at), XmlError(result, at));
+    }
     std::vector<XmlNode> nodes;
-    std::vector<uint32_t> open;
-    bool rootDone = false;
-    if (StartsWith("\xEF\xBB\xBF")) pos_ = 3;
-    while (!AtEnd()) {
-      if (s_[pos_] != '<') {
-        size_t next = s_.find('<', pos_);
-        if (next == std::string_view::npos) next = s_.size();
-        if (open.empty()) {
-          for (size_t k = pos_; k < next; ++k)
-            if (!IsSpace(s_[k])) {
-              Advance(k - pos_);
-              Fail("text outside the root element");
-            }
-        }
-        Advance(next - pos_);
-        continue;
-      }
-      if (StartsWith("<!--")) {
-        SkipPast("-->", "comment");
-      } else if (StartsWith("<![CDATA[")) {
-        if (open.empty()) Fail("CDATA section outside the root element");
-        SkipPast("]]>", "CDATA section");
-      } else if (StartsWith("<?")) {
-        SkipPast("?>", "processing instruction");
-      } else if (StartsWith("<!DOCTYPE")) {
-        if (!nodes.empty()) Fail("DOCTYPE after the root element");
-        ParseDoctype();
-      } else if (StartsWith("<!")) {
-        Fail("unexpected '<!'");
-      } else if (StartsWith("</")) {
-        Advance(2);
-        std::string tag = ReadName();
-        if (tag.empty()) Fail("expected an element name after '</'");
-        SkipSpace();
-        if (AtEnd() || s_[pos_] != '>') Fail("expected '>' to end </" + tag + ">");
-        Advance(1);
-        if (open.empty()) Fail("</" + tag + "> without an opening tag");
-        const XmlNode& top = nodes[open.back()];
-        if (top.name != tag)
-          Fail("</" + tag + "> does not close <" + top.name + "> opened at line " +
-               std::to_string(top.line));
-        open.pop_back();
-        if (open.empty()) rootDone = true;
-      } else {
-        bool selfClosing = false;
-        XmlNode node = ReadStartTag(selfClosing);
-        if (open.empty() && (rootDone || !nodes.empty()))
-          Fail(node.line, "a second root element <" + node.name + ">");
-        uint32_t idx = static_cast<uint32_t>(nodes.size());
-        if (!open.empty()) nodes[open.back()].children.push_back(idx);
-        nodes.push_back(std::move(node));
-        if (!selfClosing)
-          open.push_back(idx);
-        else if (open.empty())
-          rootDone = true;
+    for (pugi::xml_node top = doc.first_child(); top; top = top.next_sibling()) {
+      if (top.type() == pugi::node_doctype) ReadDoctype(top);
+      if (top.type() != pugi::node_element) continue;
+      if (!nodes.empty())
+        Fail(LineOf(top), "a second root element <" + std::string(top.name()) + ">");
+      // Depth first, children in order, with an explicit stack.
+      struct Item {
+        pugi::xml_node node;
+        uint32_t parent;
+        int depth;
+      };
+      std::vector<Item> stack{{top, UINT32_MAX, 1}};
+      while (!stack.empty()) {
+        Item it = stack.back();
+        stack.pop_back();
+        if (it.depth > limits_.maxDepth)
+          Fail(LineOf(it.node), "elements nest deeper than the limit of " +
+                                    std::to_string(limits_.maxDepth) + " (raise it with " +
+                                    kMaxDepthOption + ")");
+        const uint32_t idx = static_cast<uint32_t>(nodes.size());
+        nodes.push_back(Convert(it.node));
+        if (it.parent != UINT32_MAX) nodes[it.parent].children.push_back(idx);
+        const size_t mark = stack.size();
+        for (pugi::xml_node c = it.node.first_child(); c; c = c.next_sibling())
+          if (c.type() == pugi::node_element) stack.push_back({c, idx, it.depth + 1});
+        std::reverse(stack.begin() + static_cast<ptrdiff_t>(mark), stack.end());
       }
     }
-    if (!open.empty()) {
-      const XmlNode& top = nodes[open.back()];
-      Fail(top.line, "unclosed <" + top.name + ">: no </" + top.name + "> before the end");
-    }
-    if (nodes.empty()) Fail("no root element: not an SVG file");
+    if (nodes.empty()) Fail(1, "no root element: not an SVG file");
     return nodes;
   }
 
  private:
-  [[noreturn]] void Fail(const std::string& what) const { Fail(line_, what); }
   [[noreturn]] void Fail(int line, const std::string& what) const {
     ThrowData(name_ + ":" + std::to_string(line) + ": " + what);
   }
-  bool AtEnd() const { return pos_ >= s_.size(); }
-  bool StartsWith(std::string_view p) const { return s_.substr(pos_, p.size()) == p; }
-  void Advance(size_t n) {
-    const size_t end = std::min(s_.size(), pos_ + n);
-    line_ += static_cast<int>(std::count(s_.begin() + static_cast<std::ptrdiff_t>(pos_),
-                                         s_.begin() + static_cast<std::ptrdiff_t>(end), '\n'));
-    pos_ = end;
+  int LineAt(size_t offset) const {
+    return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), offset) -
+                                newlines_.begin());
   }
-  void SkipSpace() {
-    while (!AtEnd() && IsSpace(s_[pos_])) Advance(1);
+  // The line of a pointer into the parse buffer; `fallback` when it is not in it.
+  int LineOfPointer(const char* p, int fallback) const {
+    if (p < buffer_.data() || p >= buffer_.data() + buffer_.size()) return fallback;
+    return LineAt(static_cast<size_t>(p - buffer_.data()));
   }
-  // Moves past the next `end`; a missing end is an error naming what began here.
-  void SkipPast(std::string_view end, const char* what) {
-    size_t p = s_.find(end, pos_);
-    if (p == std::string_view::npos) Fail(std::string("unterminated ") + what);
-    Advance(p + end.size() - pos_);
-  }
-  static bool IsNameChar(char c) {
-    return IsAlpha(c) || IsDigit(c) || c == '_' || c == ':' || c == '-' || c == '.' ||
-           static_cast<unsigned char>(c) >= 0x80;
-  }
-  std::string ReadName() {
-    if (AtEnd() || IsDigit(s_[pos_]) || s_[pos_] == '-' || s_[pos_] == '.' || !IsNameChar(s_[pos_]))
-      return {};
-    size_t start = pos_;
-    while (!AtEnd() && IsNameChar(s_[pos_])) ++pos_;
-    return std::string(s_.substr(start, pos_ - start));
-  }
-  std::string ReadQuoted(const std::string& what) {
-    if (AtEnd() || (s_[pos_] != '"' && s_[pos_] != '\'')) Fail(what + " is not quoted");
-    char quote = s_[pos_];
-    int startLine = line_;
-    Advance(1);
-    size_t end = s_.find(quote, pos_);
-    if (end == std::string_view::npos) Fail(startLine, "unterminated " + what);
-    std::string_view raw = s_.substr(pos_, end - pos_);
-    Advance(end - pos_ + 1);
-    if (raw.find('<') != std::string_view::npos) Fail(startLine, "'<' inside " + what);
-    return DecodeEntities(raw, startLine);
+  int LineOf(const pugi::xml_node& n) const {
+    return LineAt(static_cast<size_t>(std::max<ptrdiff_t>(0, n.offset_debug())));
   }
 
-  XmlNode ReadStartTag(bool& selfClosing) {
-    XmlNode node;
-    node.line = line_;
-    Advance(1);
-    node.name = ReadName();
-    if (node.name.empty()) Fail("expected an element name after '<'");
-    for (;;) {
-      size_t before = pos_;
-      SkipSpace();
-      if (AtEnd()) Fail(node.line, "unclosed tag <" + node.name + ">");
-      char c = s_[pos_];
-      if (c == '>') {
-        Advance(1);
-        return node;
-      }
-      if (c == '/') {
-        Advance(1);
-        if (AtEnd() || s_[pos_] != '>') Fail("expected '>' after '/' in <" + node.name + ">");
-        Advance(1);
-        selfClosing = true;
-        return node;
-      }
-      XmlAttr attr;
-      attr.name = ReadName();
-      if (attr.name.empty() || pos_ - attr.name.size() == before)
-        Fail(std::string("unexpected '") + c + "' in tag <" + node.name + ">");
-      SkipSpace();
-      if (AtEnd() || s_[pos_] != '=') Fail("attribute " + attr.name + " has no value");
-      Advance(1);
-      SkipSpace();
-      attr.line = line_;
-      attr.value = ReadQuoted("value of attribute " + attr.name);
-      if (node.Find(attr.name)) Fail("duplicate attribute " + attr.name);
-      node.attrs.push_back(std::move(attr));
+  // The end tag at or just before `at`, e.g. "</g>"; empty when there is none.
+  std::string EndTagNear(size_t at) const {
+    size_t lt = text_.rfind("</", at);
+    if (lt == std::string_view::npos || at - lt > 256) return {};
+    size_t end = lt + 2;
+    while (end < text_.size() && !IsSpace(text_[end]) && text_[end] != '>') ++end;
+    return "</" + EscapeControl(text_.substr(lt + 2, std::min<size_t>(end - lt - 2, 64))) + ">";
+  }
+
+  std::string XmlError(const pugi::xml_parse_result& r, size_t at) const {
+    if (r.status == pugi::status_end_element_mismatch) {
+      if (Trim(text_.substr(std::min(at, text_.size()))).empty())
+        return "an element is not closed before the end";
+      if (std::string tag = EndTagNear(at); !tag.empty())
+        return tag + " does not close the element open there";
+    }
+    switch (r.status) {
+      case pugi::status_bad_comment:
+        return "unterminated or malformed comment";
+      case pugi::status_bad_cdata:
+        return "unterminated or malformed CDATA section";
+      case pugi::status_bad_pi:
+        return "malformed processing instruction or XML declaration";
+      case pugi::status_bad_doctype:
+        return "malformed DOCTYPE";
+      case pugi::status_bad_start_element:
+        return "malformed or unclosed start tag";
+      case pugi::status_bad_attribute:
+        return "malformed attribute (values must be quoted)";
+      case pugi::status_bad_end_element:
+        return "malformed end tag";
+      case pugi::status_end_element_mismatch:
+        return "an end tag does not match the open element";
+      case pugi::status_unrecognized_tag:
+        return "unexpected markup";
+      case pugi::status_no_document_element:
+        return "no root element: not an SVG file";
+      default:
+        return std::string("not well-formed XML: ") + r.description();
     }
   }
 
-  std::string DecodeEntities(std::string_view raw, int line) const {
+  XmlNode Convert(const pugi::xml_node& n) {
+    XmlNode out;
+    out.name = n.name();
+    out.line = LineOf(n);
+    for (pugi::xml_attribute a = n.first_attribute(); a; a = a.next_attribute()) {
+      XmlAttr attr;
+      attr.name = a.name();
+      attr.line = LineOfPointer(a.value(), out.line);
+      if (out.Find(attr.name)) Fail(attr.line, "duplicate attribute " + attr.name);
+      std::string_view raw = a.value();
+      if (raw.find('<') != std::string_view::npos)
+        Fail(attr.line, "'<' inside the value of attribute " + attr.name);
+      attr.value = Decode(raw, attr.line);
+      out.attrs.push_back(std::move(attr));
+    }
+    return out;
+  }
+
+  // Character and entity references in `raw`; the text entities add counts
+  // against the expansion limit.
+  std::string Decode(std::string_view raw, int line) {
     std::string out;
     out.reserve(raw.size());
     for (size_t i = 0; i < raw.size(); ++i) {
@@ -329,7 +309,7 @@ class XmlParser {
         auto r = std::from_chars(digits.data(), digits.data() + digits.size(), cp, hex ? 16 : 10);
         if (digits.empty() || r.ec != std::errc() || r.ptr != digits.data() + digits.size() ||
             cp == 0 || cp > 0x10FFFF)
-          Fail(line, "bad character reference &" + std::string(ent) + ";");
+          Fail(line, "bad character reference &" + EscapeControl(ent) + ";");
         AppendUtf8(out, cp);
       } else if (ent == "amp") {
         out += '&';
@@ -342,72 +322,60 @@ class XmlParser {
       } else if (ent == "apos") {
         out += '\'';
       } else if (auto it = entities_.find(std::string(ent)); it != entities_.end()) {
+        expanded_ += static_cast<int64_t>(it->second.size());
+        if (expanded_ > limits_.maxEntityBytes)
+          Fail(line, "entity expansion passes its limit of " +
+                         std::to_string(limits_.maxEntityBytes) +
+                         " bytes (nested entities, \"billion laughs\"?); expand the entities "
+                         "before reading the file");
         out += it->second;
       } else {
-        Fail(line, "unknown entity &" + std::string(ent) + ";");
+        Fail(line, "unknown entity &" + EscapeControl(ent) + ";");
       }
       i = semi;
     }
     return out;
   }
 
-  // <!DOCTYPE ...> with an optional internal subset, whose general entity
-  // declarations (as Illustrator writes them) are kept for attribute values.
-  void ParseDoctype() {
-    int startLine = line_;
-    Advance(9);
-    while (!AtEnd()) {
-      char c = s_[pos_];
-      if (c == '"' || c == '\'') {
-        ReadQuoted("DOCTYPE literal");
-      } else if (c == '>') {
-        Advance(1);
-        return;
-      } else if (c == '[') {
-        Advance(1);
-        for (;;) {
-          SkipSpace();
-          if (AtEnd()) break;
-          if (s_[pos_] == ']') {
-            Advance(1);
-            break;
-          }
-          if (StartsWith("<!ENTITY")) {
-            Advance(8);
-            SkipSpace();
-            bool parameter = !AtEnd() && s_[pos_] == '%';
-            if (parameter) Advance(1), SkipSpace();
-            std::string ent = ReadName();
-            SkipSpace();
-            if (!ent.empty() && !AtEnd() && (s_[pos_] == '"' || s_[pos_] == '\'')) {
-              std::string value = ReadQuoted("entity value");
-              if (!parameter) entities_.emplace(ent, value);
-            }
-            SkipPast(">", "entity declaration");
-          } else if (StartsWith("<!--")) {
-            SkipPast("-->", "comment");
-          } else if (StartsWith("<?")) {
-            SkipPast("?>", "processing instruction");
-          } else if (StartsWith("<!")) {
-            SkipPast(">", "declaration");
-          } else if (s_[pos_] == '%') {
-            SkipPast(";", "parameter entity reference");
-          } else {
-            Fail("unexpected text in the DOCTYPE");
-          }
-        }
-      } else {
-        Advance(1);
-      }
+  // General entities declared in the internal subset, <!ENTITY name "value">,
+  // each value decoded with the entities declared before it.
+  void ReadDoctype(const pugi::xml_node& doctype) {
+    std::string_view s = doctype.value();
+    const int line = LineOfPointer(doctype.value(), 1);
+    size_t open = s.find('[');
+    if (open == std::string_view::npos) return;
+    size_t pos = open + 1;
+    while ((pos = s.find("<!ENTITY", pos)) != std::string_view::npos) {
+      pos += 8;
+      auto skipSpace = [&] {
+        while (pos < s.size() && IsSpace(s[pos])) ++pos;
+      };
+      skipSpace();
+      const bool parameter = pos < s.size() && s[pos] == '%';
+      if (parameter) ++pos, skipSpace();
+      size_t start = pos;
+      while (pos < s.size() && !IsSpace(s[pos]) && s[pos] != '"' && s[pos] != '\'' && s[pos] != '>')
+        ++pos;
+      std::string ent(s.substr(start, pos - start));
+      skipSpace();
+      if (ent.empty() || pos >= s.size() || (s[pos] != '"' && s[pos] != '\'')) continue;
+      const char quote = s[pos];
+      size_t end = s.find(quote, pos + 1);
+      if (end == std::string_view::npos) Fail(line, "unterminated entity value");
+      std::string value =
+          Decode(s.substr(pos + 1, end - pos - 1), LineOfPointer(s.data() + pos, line));
+      pos = end + 1;
+      if (!parameter) entities_.emplace(ent, std::move(value));
     }
-    Fail(startLine, "unterminated DOCTYPE");
   }
 
-  std::string_view s_;
+  std::string_view text_;
   const std::string& name_;
-  size_t pos_ = 0;
-  int line_ = 1;
+  const InputLimits& limits_;
+  std::vector<size_t> newlines_;
+  std::vector<char> buffer_;
   std::unordered_map<std::string, std::string> entities_;
+  int64_t expanded_ = 0;
 };
 
 // ---------------------------------------------------------------- geometry
@@ -444,13 +412,17 @@ double Cross(glm::dvec2 u, glm::dvec2 v) {
 // within `tol` of the exact curve.
 class PolylineSink {
  public:
-  PolylineSink(const Affine& m, double tol) : m_(m), tol_(tol) {}
+  // Thrown when the points made pass `maxPoints`.
+  struct OverBudget {};
+
+  PolylineSink(const Affine& m, double tol, int64_t maxPoints)
+      : m_(m), tol_(tol), maxPoints_(maxPoints) {}
 
   void MoveTo(glm::dvec2 p) {
     Flush();
-    cur_.push_back(m_.Apply(p));
+    Push(m_.Apply(p));
   }
-  void LineTo(glm::dvec2 p) { cur_.push_back(m_.Apply(p)); }
+  void LineTo(glm::dvec2 p) { Push(m_.Apply(p)); }
   void QuadTo(glm::dvec2 c, glm::dvec2 p, glm::dvec2 from) {
     // The same curve as a cubic.
     CubicTo(from + (c - from) * (2.0 / 3.0), p + (c - p) * (2.0 / 3.0), p, from);
@@ -476,9 +448,9 @@ class PolylineSink {
       t = t + h >= 1 - 1e-12 ? 1.0 : t + h;
       if (t >= 1) break;
       double u = 1 - t;
-      cur_.push_back(u * u * u * p0 + 3 * u * u * t * p1 + 3 * u * t * t * p2 + t * t * t * p3);
+      Push(u * u * u * p0 + 3 * u * u * t * p1 + 3 * u * t * t * p2 + t * t * t * p3);
     }
-    cur_.push_back(p3);
+    Push(p3);
   }
   // The elliptic arc c + R(phi) (rx cos th, ry sin th) for th from th0 over
   // dth, ending exactly at `end`. A chord over a step s deviates at most
@@ -493,12 +465,12 @@ class PolylineSink {
     const int n = static_cast<int>(std::min(1e6, std::ceil(std::abs(dth) / step - 1e-9)));
     for (int k = 1; k < n; ++k) {
       double th = th0 + dth * k / n;
-      cur_.push_back(local.Apply({std::cos(th), std::sin(th)}));
+      Push(local.Apply({std::cos(th), std::sin(th)}));
     }
-    cur_.push_back(m_.Apply(end));
+    Push(m_.Apply(end));
   }
   void Close() {
-    if (!cur_.empty() && cur_.back() != cur_.front()) cur_.push_back(cur_.front());
+    if (!cur_.empty() && cur_.back() != cur_.front()) Push(cur_.front());
     Flush();
   }
   void Flush() {
@@ -511,8 +483,14 @@ class PolylineSink {
   }
 
  private:
+  void Push(glm::dvec2 p) {
+    if (++made_ > maxPoints_) throw OverBudget{};
+    cur_.push_back(p);
+  }
+
   Affine m_;
   double tol_;
+  int64_t maxPoints_, made_ = 0;
   std::vector<glm::dvec2> cur_;
   std::vector<std::vector<glm::dvec2>> lines_;
 };
@@ -640,7 +618,7 @@ class SvgReader {
       ctx.ctm = Affine::Scale(kMmPerPx, kMmPerPx);
       ctx.viewport = glm::dvec2(*w, *h) / kMmPerPx;
     }
-    Walk(0, ctx, false);
+    Walk(0, ctx);
     return std::move(drawing_);
   }
 
@@ -655,11 +633,10 @@ class SvgReader {
     int line =
         a.line + static_cast<int>(std::count(
                      a.value.begin(), a.value.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
-    std::string near =
-        offset < a.value.size()
-            ? " at \"" + a.value.substr(offset, std::min<size_t>(12, a.value.size() - offset)) +
-                  "\""
-            : " at the end";
+    std::string near = offset < a.value.size()
+                           ? " at " + Quote(std::string_view(a.value).substr(
+                                          offset, std::min<size_t>(12, a.value.size() - offset)))
+                           : " at the end";
     Fail(line, "<" + node.name + "> " + a.name + ": " + what + near);
   }
   void WarnOnce(bool& warned, const std::string& what) {
@@ -717,7 +694,7 @@ class SvgReader {
     if (!l) FailIn(n, *a, 0, "bad length");
     if (l->unit == "%") return std::nullopt;
     const double mmPerUnit = MmPerUnit(l->unit);
-    if (mmPerUnit == 0) FailIn(n, *a, 0, "unknown unit \"" + std::string(l->unit) + "\"");
+    if (mmPerUnit == 0) FailIn(n, *a, 0, "unknown unit " + Quote(l->unit));
     if (!(l->value > 0)) FailIn(n, *a, 0, "page size must be positive");
     return l->value * mmPerUnit;
   }
@@ -793,7 +770,7 @@ class SvgReader {
       ++sc.pos;
       auto want = [&](size_t lo, size_t hi) {
         if (args.size() < lo || args.size() > hi)
-          FailIn(n, *a, start, "wrong number of arguments to " + std::string(fn));
+          FailIn(n, *a, start, "wrong number of arguments to " + EscapeControl(fn));
       };
       const double rad = args.empty() ? 0 : args[0] * kPi / 180;
       if (fn == "matrix") {
@@ -817,7 +794,7 @@ class SvgReader {
         want(1, 1);
         m = m * Affine{1, std::tan(rad), 0, 1, 0, 0};
       } else {
-        FailIn(n, *a, start, "unknown transform function " + std::string(fn));
+        FailIn(n, *a, start, "unknown transform function " + EscapeControl(fn));
       }
     }
     return m;
@@ -831,8 +808,7 @@ class SvgReader {
     if (auto v = Property(n, "stroke")) s.strokeNone = v->value == "none";
     if (auto v = Property(n, "stroke-width")) {
       std::optional<double> w = ToUserUnits(v->value, glm::length(ctx.viewport) / std::sqrt(2.0));
-      if (!w || *w < 0)
-        Fail(v->line, "<" + n.name + "> bad stroke-width \"" + std::string(v->value) + "\"");
+      if (!w || *w < 0) Fail(v->line, "<" + n.name + "> bad stroke-width " + Quote(v->value));
       s.strokeWidth = *w;
     }
     return true;
@@ -846,7 +822,34 @@ class SvgReader {
     return static_cast<uint16_t>(drawing_.layers.size() - 1);
   }
 
-  void Walk(uint32_t idx, const Context& parent, bool topLevel) {
+  // One element to visit with the context its parent gives it.
+  struct Visit {
+    uint32_t idx;
+    Context ctx;
+    bool topLevel;
+  };
+
+  // Visits the tree depth first in document order, with an explicit stack (no
+  // recursion: nesting is bounded only by the depth limit).
+  void Walk(uint32_t root, const Context& rootCtx) {
+    std::vector<Visit> stack{{root, rootCtx, false}};
+    while (!stack.empty()) {
+      Visit v = std::move(stack.back());
+      stack.pop_back();
+      VisitOne(v, stack);
+    }
+  }
+
+  // Pushes `children` of a node in reverse, so that they pop in order.
+  static void PushChildren(std::vector<Visit>& stack, const std::vector<uint32_t>& children,
+                           const Context& ctx, bool topLevel) {
+    for (auto it = children.rbegin(); it != children.rend(); ++it)
+      stack.push_back({*it, ctx, topLevel});
+  }
+
+  void VisitOne(const Visit& v, std::vector<Visit>& stack) {
+    const uint32_t idx = v.idx;
+    const Context& parent = v.ctx;
     const XmlNode& n = nodes_[idx];
     const std::string_view tag = LocalName(n.name);
     if (tag == "text") return WarnOnce(warnedText_, "text is not plotted (convert it to paths)");
@@ -876,8 +879,8 @@ class SvgReader {
         ctx.viewport = {w, h};
       }
     }
-    if (tag == "use") return Use(n, ctx);
-    if (tag == "g" && topLevel) {
+    if (tag == "use") return Use(n, ctx, stack);
+    if (tag == "g" && v.topLevel) {
       const XmlAttr* mode = n.Find("inkscape:groupmode");
       if (mode && mode->value == "layer") {
         const XmlAttr* label = n.Find("inkscape:label");
@@ -886,44 +889,53 @@ class SvgReader {
                                      : "layer " + std::to_string(drawing_.layers.size() + 1));
       }
     }
-    for (uint32_t child : n.children) {
-      if (tag == "switch") {
+    if (tag == "switch") {
+      for (uint32_t child : n.children) {
         const XmlNode& c = nodes_[child];
         if (LocalName(c.name) == "foreignObject" || c.Find("requiredExtensions")) continue;
-        Walk(child, ctx, false);
+        stack.push_back({child, ctx, false});
         break;
       }
-      Walk(child, ctx, idx == 0);
+      return;
     }
+    PushChildren(stack, n.children, ctx, idx == 0);
   }
 
-  void Use(const XmlNode& n, Context& ctx) {
+  void Use(const XmlNode& n, Context& ctx, std::vector<Visit>& stack) {
     const XmlAttr* href = n.Find("href");
     if (!href) href = n.Find("xlink:href");
     if (!href) return;
     std::string_view ref = Trim(href->value);
     auto it = ref.size() > 1 && ref[0] == '#' ? ids_.find(std::string(ref.substr(1))) : ids_.end();
     if (it == ids_.end())
-      return WarnOnce(warnedUse_, "<use> of \"" + std::string(ref) +
-                                      "\" skipped: only references within the file are read");
+      return WarnOnce(warnedUse_, "<use> of " + Quote(ref) +
+                                      " skipped: only references within the file are read");
     if (++ctx.useDepth > kMaxUseDepth)
-      Fail(n.line, "<use> references nest too deep (a reference cycle?)");
+      Fail(n.line, "<use> references nest too deep (more than " + std::to_string(kMaxUseDepth) +
+                       ": a reference cycle?)");
+    if (++useCopies_ > options_.limits.maxUseCopies)
+      Fail(n.line, "<use> makes more than the limit of " +
+                       std::to_string(options_.limits.maxUseCopies) +
+                       " copies in all (raise it with " + kMaxUseCopiesOption + ")");
     ctx.ctm =
         ctx.ctm * Affine::Translate(Length(n, "x", ctx.viewport.x), Length(n, "y", ctx.viewport.y));
     const XmlNode& target = nodes_[it->second];
-    if (LocalName(target.name) != "symbol") return Walk(it->second, ctx, false);
+    if (LocalName(target.name) != "symbol") {
+      stack.push_back({it->second, ctx, false});
+      return;
+    }
     if (!ApplyStyle(target, ctx.style, ctx)) return;
     if (auto vb = ViewBox(target)) {
       double w = Length(n, "width", ctx.viewport.x, 0), h = Length(n, "height", ctx.viewport.y, 0);
       if (w > 0 && h > 0) ctx.ctm = ctx.ctm * ViewBoxTransform(target, *vb, w, h);
       ctx.viewport = {(*vb)[2], (*vb)[3]};
     }
-    for (uint32_t child : target.children) Walk(child, ctx, false);
+    PushChildren(stack, target.children, ctx, false);
   }
 
-  void DrawShape(const XmlNode& n, std::string_view tag, const Context& ctx) {
-    if (ctx.style.strokeNone || ctx.style.hidden) return;
-    PolylineSink sink(ctx.ctm, tol_);
+  // The outline of shape `n` into `sink`, in its user space.
+  void Outline(const XmlNode& n, std::string_view tag, const Context& ctx,
+               PolylineSink& sink) const {
     const glm::dvec2 vp = ctx.viewport;
     const double diag = glm::length(vp) / std::sqrt(2.0);
     if (tag == "path") {
@@ -996,6 +1008,18 @@ class SvgReader {
       sink.MoveTo(c + glm::dvec2(rx, 0));
       sink.ArcTo(c, rx, ry, 0, 0, 2 * kPi, c + glm::dvec2(rx, 0));
       sink.Close();
+    }
+  }
+
+  void DrawShape(const XmlNode& n, std::string_view tag, const Context& ctx) {
+    if (ctx.style.strokeNone || ctx.style.hidden) return;
+    PolylineSink sink(ctx.ctm, tol_,
+                      options_.limits.maxPoints - static_cast<int64_t>(drawing_.pts.size()));
+    try {
+      Outline(n, tag, ctx, sink);
+    } catch (const PolylineSink::OverBudget&) {
+      Fail(n.line, "the drawing passes the limit of " + std::to_string(options_.limits.maxPoints) +
+                       " points (raise it with " + kMaxPointsOption + ")");
     }
     std::vector<std::vector<glm::dvec2>>& lines = sink.Lines();
     if (lines.empty()) return;
@@ -1122,18 +1146,23 @@ class SvgReader {
   std::unordered_map<std::string, uint32_t> ids_;
   Drawing drawing_;
   bool warnedText_ = false, warnedStyle_ = false, warnedUse_ = false;
+  int64_t useCopies_ = 0;
 };
 
 }  // namespace
 
 Drawing ParseSvgDrawing(std::string_view text, const std::string& name,
                         const SvgReadOptions& options) {
-  std::vector<XmlNode> nodes = XmlParser(text, name).Parse();
+  if (static_cast<int64_t>(text.size()) > options.limits.maxInputBytes)
+    ThrowData(name + ": " + std::to_string(text.size()) + " bytes is over the input limit of " +
+              std::to_string(options.limits.maxInputBytes) + " bytes (raise it with " +
+              kMaxInputOption + ")");
+  std::vector<XmlNode> nodes = XmlReader(text, name, options.limits).Parse();
   return SvgReader(nodes, name, options).Read();
 }
 
 Drawing ReadSvgDrawing(const std::string& path, const SvgReadOptions& options) {
-  return ParseSvgDrawing(ReadFile(path), path, options);
+  return ParseSvgDrawing(ReadFileLimited(path, options.limits.maxInputBytes), path, options);
 }
 
 }  // namespace penrelief

@@ -19,6 +19,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/limits.h"
 #include "toolpath/drawing.h"
 
 namespace penrelief {
@@ -26,6 +27,7 @@ namespace penrelief {
 struct SvgReadOptions {
   double flattenToleranceMm = 0.01;  // largest chord deviation from a curve, page mm
   double defaultWidthMm = 0.3;       // ink width of elements without a stroke-width
+  InputLimits limits;                // depth, <use> copies, points, file size
 };
 
 // Reads an SVG's drawn geometry as polylines on its page; errors are penrelief::Error (ThrowData)

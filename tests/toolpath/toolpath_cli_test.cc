@@ -62,7 +62,7 @@ TEST(CliToolpath, BadInputsFailCleanlyWithoutOutput) {
         dir.Write("bad.json", "{\"page_mm\": [1, 2], \"strokes\": [{\"points\": [[1]]}]}"), "-o",
         out},
        1,
-       "bad.json:1"},
+       "bad.json: strokes[0].points[0]"},
       {{"toolpath", dir.Write("g.svg", "<svg><path d=\"L 1 2\"/></svg>"), "-o", out}, 1, "g.svg"},
       {{"toolpath", good, "--machine", dir.Write("m.toml", "[area]\nwidth_mm = 100\n"), "-o", out},
        2,

@@ -471,7 +471,10 @@ TEST(StrokesJson, ReadsTheRenderersDumpAndRefusesDamage) {
                      "bad.json");
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.json:2"), std::string::npos) << e.what();
+    EXPECT_NE(
+        std::string(e.what()).find("bad.json: strokes[0].points[0]: a point is [x, y, width]"),
+        std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(ParseStrokesJson("G1 X0", "g.json"), Error);
   EXPECT_THROW(ReadStrokesJson("/nonexistent/strokes.json"), Error);

@@ -516,9 +516,9 @@ TEST(SvgErrors, MalformedInputNamesFileLineAndWhat) {
     const char* want;
   } cases[] = {
       {"<svg width=\"1\" height=\"1\">\n<g>\n<line x2=\"1\"/>\n</svg>",
-       "t.svg:4: </svg> does not close <g> opened at line 2"},
-      {"<svg width=\"1\" height=\"1\">\n<g>\n", "t.svg:2: unclosed <g>: no </g> before the end"},
-      {"<svg width=\"1\" height=\"1\">\n<line x2=\"1\"", "t.svg:2: unclosed tag <line>"},
+       "t.svg:4: </svg> does not close the element open there"},
+      {"<svg width=\"1\" height=\"1\">\n<g>\n", "t.svg:2: an element is not closed before the end"},
+      {"<svg width=\"1\" height=\"1\">\n<line x2=\"1\"", "t.svg:2: malformed"},
       {"<svg width=\"1\" height=\"1\">\n\n<path d=\"M 10 x\"/></svg>",
        "t.svg:3: <path> d: expected a number for 'M' at \"x\""},
       {"<svg width=\"1\" height=\"1\"><path d=\"M1 1\nL2 2 L 3\"/></svg>",
@@ -544,12 +544,12 @@ TEST(SvgErrors, MalformedInputNamesFileLineAndWhat) {
       {"<svg/>", "t.svg:1: no page size"},
       {"<html/>", "the root element is <html>, not <svg>"},
       {"", "no root element"},
-      {"<svg width=1 height=\"1\"/>", "value of attribute width is not quoted"},
+      {"<svg width=1 height=\"1\"/>", "t.svg:1: malformed attribute (values must be quoted)"},
       {"<svg width=\"1\" width=\"2\"/>", "duplicate attribute width"},
       {"<svg width=\"&nbsp;\"/>", "unknown entity &nbsp;"},
       {"<svg width=\"1\" height=\"1\"/><svg/>", "a second root element"},
-      {"<svg width=\"1\" height=\"1\"><!-- open </svg>", "unterminated comment"},
-      {"<svg width=\"1\" height=\"1\"></g></svg>", "</g> does not close <svg>"},
+      {"<svg width=\"1\" height=\"1\"><!-- open </svg>", "t.svg:1: unterminated or malformed comment"},
+      {"<svg width=\"1\" height=\"1\"></g></svg>", "t.svg:1: </g> does not close the element open there"},
       {"<svg width=\"1\" height=\"1\" viewBox=\"0 0 1\"/>", "viewBox: expected four numbers"},
       {"<svg width=\"1\" height=\"1\"><use id=\"u\" href=\"#u\"/></svg>", "nest too deep"},
   };
