@@ -3,6 +3,7 @@ add_executable(penrelief_bench
   bench_render.cc
   bench_terrain.cc
   bench_toolpath.cc
+  bench_hostile.cc
   plot.cc
   table.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)

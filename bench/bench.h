@@ -31,5 +31,7 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
+// Hostile input: coincident ends, stars, long diagonals, <use> fan-out (issue 14 targets).
+void BenchHostile(const Options& opt);
 
 }  // namespace penrelief::bench

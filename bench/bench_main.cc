@@ -18,7 +18,7 @@ namespace {
 
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
-    "  NAME: tessellation, topology, render, figures, toolpath\n";
+    "  NAME: tessellation, topology, render, figures, toolpath, hostile\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
       {"render", BenchRender},
       {"figures", BenchFigures},
       {"toolpath", BenchToolpath},
+      {"hostile", BenchHostile},
   };
   try {
     if (!opt.out.empty()) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <set>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -90,8 +91,10 @@ void CheckPlacedDrawing(const Drawing& d, const MachineProfile& m) {
 
 namespace {
 
-// Endpoint clusters: endpoints within `tol` (transitively) share an id. A
-// sorted list of grid cells stands in for a hash map.
+// Endpoint clusters: endpoints within `tol` (transitively) share an id. Cells
+// are tol / sqrt(2) wide, so the ends in one cell are all within tol of each
+// other and join at once; two nearby cells join when any pair of their distinct
+// points is within tol. Coincident ends cost one comparison, not one each.
 std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, double tol) {
   std::vector<uint32_t> parent(ends.size());
   std::iota(parent.begin(), parent.end(), 0u);
@@ -99,7 +102,7 @@ std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, doub
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  const double cell = std::max(tol, 1e-6);
+  const double cell = std::max(tol, 1e-6) / std::sqrt(2.0) * (1 - 1e-12);
   auto cellOf = [&](glm::dvec2 p) {
     return std::pair<int64_t, int64_t>(static_cast<int64_t>(std::floor(p.x / cell)),
                                        static_cast<int64_t>(std::floor(p.y / cell)));
@@ -108,28 +111,166 @@ std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, doub
     return (static_cast<uint64_t>(cx + (1LL << 31)) << 32) |
            static_cast<uint64_t>(cy + (1LL << 31));
   };
-  std::vector<std::pair<uint64_t, uint32_t>> sorted(ends.size());
+  // Ends sorted by cell, then position: each cell is a run, its distinct points a sub-list.
+  std::vector<uint32_t> order(ends.size());
+  std::vector<uint64_t> keyOf(ends.size());
   for (uint32_t i = 0; i < ends.size(); ++i) {
     auto [cx, cy] = cellOf(ends[i]);
-    sorted[i] = {key(cx, cy), i};
+    keyOf[i] = key(cx, cy);
+    order[i] = i;
   }
-  std::sort(sorted.begin(), sorted.end());
-  for (uint32_t i = 0; i < ends.size(); ++i) {
-    auto [cx, cy] = cellOf(ends[i]);
-    for (int64_t dx = -1; dx <= 1; ++dx)
-      for (int64_t dy = -1; dy <= 1; ++dy) {
-        const uint64_t k = key(cx + dx, cy + dy);
-        auto it =
-            std::lower_bound(sorted.begin(), sorted.end(), std::pair<uint64_t, uint32_t>(k, 0));
-        for (; it != sorted.end() && it->first == k; ++it)
-          if (it->second != i && glm::distance(ends[it->second], ends[i]) <= tol)
-            parent[find(i)] = find(it->second);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    if (keyOf[a] != keyOf[b]) return keyOf[a] < keyOf[b];
+    if (ends[a].x != ends[b].x) return ends[a].x < ends[b].x;
+    if (ends[a].y != ends[b].y) return ends[a].y < ends[b].y;
+    return a < b;
+  });
+  struct Cell {
+    uint64_t key;
+    uint32_t first;                  // one end of the cell (all are joined to it)
+    std::vector<uint32_t> distinct;  // one end per distinct position
+  };
+  std::vector<Cell> cells;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const uint32_t e = order[k];
+    if (cells.empty() || cells.back().key != keyOf[e]) {
+      cells.push_back({keyOf[e], e, {e}});
+      continue;
+    }
+    Cell& c = cells.back();
+    parent[find(e)] = find(c.first);
+    if (ends[c.distinct.back()] != ends[e]) c.distinct.push_back(e);
+  }
+  auto cellIndex = [&](uint64_t k) -> size_t {
+    auto it = std::lower_bound(cells.begin(), cells.end(), k,
+                               [](const Cell& c, uint64_t v) { return c.key < v; });
+    return it != cells.end() && it->key == k ? static_cast<size_t>(it - cells.begin())
+                                             : cells.size();
+  };
+  for (size_t ci = 0; ci < cells.size(); ++ci) {
+    const Cell& a = cells[ci];
+    auto [cx, cy] = cellOf(ends[a.first]);
+    for (int64_t dx = -2; dx <= 2; ++dx)
+      for (int64_t dy = -2; dy <= 2; ++dy) {
+        const size_t cj = cellIndex(key(cx + dx, cy + dy));
+        if (cj >= cells.size() || cj <= ci) continue;  // each pair of cells once
+        const Cell& b = cells[cj];
+        if (find(a.first) == find(b.first)) continue;
+        bool joined = false;
+        for (uint32_t p : a.distinct) {
+          for (uint32_t q : b.distinct)
+            if (glm::distance(ends[p], ends[q]) <= tol) {
+              parent[find(p)] = find(q);
+              joined = true;
+              break;
+            }
+          if (joined) break;
+        }
       }
   }
   std::vector<uint32_t> id(ends.size());
   for (uint32_t i = 0; i < ends.size(); ++i) id[i] = find(i);
   return id;
 }
+
+// The free line ends at the large clusters, for picking the straightest
+// continuation in logarithmic time: per distinct position and layer, the ends
+// by the angle of their direction (and those without one), and the distinct
+// positions within the tolerance of each.
+class EndIndex {
+ public:
+  static constexpr uint32_t kSmallCluster = 64;  // smaller clusters are scanned
+
+  EndIndex(const std::vector<glm::dvec2>& ends, const std::vector<uint32_t>& node,
+           const std::vector<uint32_t>& atStart, const std::vector<uint32_t>& atEnds,
+           const std::vector<uint16_t>& layerOf, const std::vector<glm::dvec2>& dir, double tol)
+      : dir_(dir), slotOf_(ends.size(), UINT32_MAX) {
+    std::vector<uint32_t> members;
+    for (uint32_t e = 0; e < ends.size(); ++e) {
+      const uint32_t c = node[e];
+      if (atStart[c + 1] - atStart[c] <= kSmallCluster || atEnds[atStart[c]] != e) continue;
+      // Cluster c, seen at its first end: its distinct (position, layer) slots.
+      members.assign(atEnds.begin() + atStart[c], atEnds.begin() + atStart[c + 1]);
+      std::sort(members.begin(), members.end(), [&](uint32_t a, uint32_t b) {
+        if (ends[a].x != ends[b].x) return ends[a].x < ends[b].x;
+        if (ends[a].y != ends[b].y) return ends[a].y < ends[b].y;
+        return layerOf[a] != layerOf[b] ? layerOf[a] < layerOf[b] : a < b;
+      });
+      const size_t firstSlot = slots_.size();
+      for (uint32_t m : members) {
+        if (slots_.size() == firstSlot || ends[slots_.back().at] != ends[m] ||
+            slots_.back().layer != layerOf[m])
+          slots_.push_back({m, layerOf[m], {}, {}, {}, {}});
+        Slot& s = slots_.back();
+        slotOf_[m] = static_cast<uint32_t>(slots_.size() - 1);
+        s.byEnd.insert(m);
+        if (dir[m] == glm::dvec2(0))
+          s.undirected.insert(m);
+        else
+          s.byAngle.insert({std::atan2(dir[m].y, dir[m].x), m});
+      }
+      for (size_t i = firstSlot; i < slots_.size(); ++i)
+        for (size_t j = firstSlot; j < slots_.size(); ++j)
+          if (slots_[i].layer == slots_[j].layer &&
+              glm::distance(ends[slots_[i].at], ends[slots_[j].at]) <= tol)
+            slots_[i].near.push_back(static_cast<uint32_t>(j));
+    }
+  }
+
+  bool Indexed(uint32_t e) const { return slotOf_[e] != UINT32_MAX; }
+
+  void Remove(uint32_t e) {
+    if (!Indexed(e)) return;
+    Slot& s = slots_[slotOf_[e]];
+    s.byEnd.erase(e);
+    if (dir_[e] == glm::dvec2(0))
+      s.undirected.erase(e);
+    else
+      s.byAngle.erase({std::atan2(dir_[e].y, dir_[e].x), e});
+  }
+
+  // As the linear scan: the free end (same layer, within tol of `exitEnd`)
+  // whose direction has the largest dot with `heading`, the lowest end on ties.
+  uint32_t Next(uint32_t exitEnd, glm::dvec2 heading) const {
+    uint32_t best = UINT32_MAX;
+    double bestDot = -2;
+    auto consider = [&](uint32_t e, double dot) {
+      if (dot > bestDot || (dot == bestDot && e < best)) bestDot = dot, best = e;
+    };
+    const bool undirectedHeading = heading == glm::dvec2(0);
+    const double h = std::atan2(heading.y, heading.x);
+    for (uint32_t si : slots_[slotOf_[exitEnd]].near) {
+      const Slot& s = slots_[si];
+      if (s.byEnd.empty()) continue;
+      if (undirectedHeading) {
+        consider(*s.byEnd.begin(), 0.0);
+        continue;
+      }
+      if (!s.undirected.empty()) consider(*s.undirected.begin(), 0.0);
+      if (s.byAngle.empty()) continue;
+      // The nearest angles on either side, each the lowest end at its angle.
+      auto after = s.byAngle.lower_bound({h, 0});
+      if (after == s.byAngle.end()) after = s.byAngle.begin();
+      auto before = after == s.byAngle.begin() ? std::prev(s.byAngle.end()) : std::prev(after);
+      before = s.byAngle.lower_bound({before->first, 0});
+      for (auto it : {after, before}) consider(it->second, glm::dot(heading, dir_[it->second]));
+    }
+    return best;
+  }
+
+ private:
+  struct Slot {
+    uint32_t at;  // an end at the slot's position
+    uint16_t layer;
+    std::set<uint32_t> byEnd;
+    std::set<uint32_t> undirected;
+    std::set<std::pair<double, uint32_t>> byAngle;
+    std::vector<uint32_t> near;  // slots within tol, this one included
+  };
+  const std::vector<glm::dvec2>& dir_;
+  std::vector<uint32_t> slotOf_;
+  std::vector<Slot> slots_;
+};
 
 // Appends line `l` of `src` to the polyline being built, forwards or reversed;
 // widths stay with their segments.
@@ -184,9 +325,17 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     double len = glm::length(v);
     return len > 0 ? v / len : v;
   };
+  std::vector<glm::dvec2> dirOf(2 * n);
+  std::vector<uint16_t> layerOf(2 * n);
+  for (uint32_t e = 0; e < 2 * n; ++e) {
+    dirOf[e] = direction(e / 2, e % 2 == 0);
+    layerOf[e] = d.lines[e / 2].layer;
+  }
+  EndIndex index(ends, node, atStart, atEnds, layerOf, dirOf, tol);
   // The unused line end at `cluster` (same layer) that continues `heading` most
   // straightly; UINT32_MAX when none.
   auto next = [&](uint32_t exitEnd, glm::dvec2 heading, uint16_t layer) {
+    if (index.Indexed(exitEnd)) return index.Next(exitEnd, heading);
     uint32_t best = UINT32_MAX;
     double bestDot = -2;
     const uint32_t cluster = node[exitEnd];
@@ -196,7 +345,7 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
       if (used[line] || d.lines[line].layer != layer) continue;
       // Clusters are transitive; a join itself never spans more than the tolerance.
       if (glm::distance(ends[e], ends[exitEnd]) > tol) continue;
-      double dot = glm::dot(heading, direction(line, e % 2 == 0));
+      double dot = glm::dot(heading, dirOf[e]);
       if (dot > bestDot) bestDot = dot, best = e;
     }
     return best;
@@ -228,6 +377,8 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
       const uint32_t line = e / 2;
       const bool reversed = e % 2 == 1;  // entered at its end
       used[line] = 1;
+      index.Remove(2 * line);
+      index.Remove(2 * line + 1);
       AppendLine(d, d.lines[line], reversed, pts, widths);
       const uint32_t exitEnd = reversed ? 2 * line : 2 * line + 1;
       glm::dvec2 heading = -direction(line, exitEnd % 2 == 0);
@@ -263,7 +414,8 @@ double PointSegmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
 
 // Marks the vertices Douglas-Peucker keeps in [lo, hi] (both ends kept).
 void DouglasPeucker(const glm::dvec2* p, uint32_t lo, uint32_t hi, double tol,
-                    std::vector<uint8_t>& keep, std::vector<std::pair<uint32_t, uint32_t>>& stack) {
+                    std::vector<uint8_t>& keep, std::vector<std::pair<uint32_t, uint32_t>>& stack,
+                    std::vector<uint32_t>& ties) {
   stack.clear();
   stack.emplace_back(lo, hi);
   while (!stack.empty()) {
@@ -271,10 +423,18 @@ void DouglasPeucker(const glm::dvec2* p, uint32_t lo, uint32_t hi, double tol,
     stack.pop_back();
     double worst = -1;
     uint32_t at = 0;
+    // Exact ties (a drawing repeated over itself) split at their middle one,
+    // so repeats cost n log n, not n^2; otherwise the first farthest point.
+    ties.clear();
     for (uint32_t i = a + 1; i < b; ++i) {
       double dist = PointSegmentDistance(p[i], p[a], p[b]);
-      if (dist > worst) worst = dist, at = i;
+      if (dist > worst) {
+        worst = dist, at = i;
+        ties.clear();
+      }
+      if (dist == worst) ties.push_back(i);
     }
+    if (ties.size() > 2) at = ties[ties.size() / 2];
     if (worst > tol) {
       keep[at] = 1;
       stack.emplace_back(a, at);
@@ -293,6 +453,7 @@ Drawing SimplifyLines(const Drawing& d, double tol, double* maxDeviationMm) {
   out.lines.reserve(d.lines.size());
   std::vector<uint8_t> keep;
   std::vector<std::pair<uint32_t, uint32_t>> stack;
+  std::vector<uint32_t> ties;
   double worstKept = 0;
   for (const Drawing::Line& l : d.lines) {
     const glm::dvec2* p = d.pts.data() + l.first;
@@ -305,7 +466,7 @@ Drawing SimplifyLines(const Drawing& d, double tol, double* maxDeviationMm) {
       const bool last = i == l.count - 1;
       if (last || w[i] != w[i - 1]) {
         keep[i] = 1;
-        DouglasPeucker(p, runStart, i, tol, keep, stack);
+        DouglasPeucker(p, runStart, i, tol, keep, stack, ties);
         runStart = i;
       }
     }

@@ -1,7 +1,9 @@
 // Strokes wider than the pen as several offset passes, and the ink coverage
 // that says where the pen may travel down without marking white paper.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <unordered_set>
 
 #include "toolpath/toolpath.h"
 
@@ -128,9 +130,31 @@ InkCoverage::InkCoverage(const std::vector<PenPath>& paths, double pen, double a
   // Every path is a pass of the pen: pixel centres within half the pen width
   // of it are inked. The test radius is half a pixel short of the rim.
   const double r = 0.5 * pen * pxPerMm;
+  // Segments drawn more than once (repeated strokes, passes over each other)
+  // are inked once.
+  struct SegmentHash {
+    size_t operator()(const std::array<double, 4>& s) const {
+      size_t h = 0;
+      for (double v : s) h = h * 1000003u ^ std::hash<double>()(v);
+      return h;
+    }
+  };
+  std::unordered_set<std::array<double, 4>, SegmentHash> done;
+  const double r2 = r * r;
+  auto stamp = [&](glm::dvec2 a, glm::dvec2 ab, double len2, int x, int y) {
+    uint8_t& px = ink_[static_cast<size_t>(y) * w_ + x];
+    if (px) return;
+    const glm::dvec2 c(x + 0.5, y + 0.5);
+    const double t = len2 > 0 ? std::clamp(glm::dot(c - a, ab) / len2, 0.0, 1.0) : 0.0;
+    const glm::dvec2 q = a + t * ab - c;
+    if (glm::dot(q, q) <= r2) px = 1;
+  };
   for (const PenPath& path : paths) {
     const std::vector<glm::dvec2>& pts = path.pts;
     for (size_t i = 0; i + 1 < pts.size(); ++i) {
+      glm::dvec2 pa = pts[i], pb = pts[i + 1];
+      if (pb.x < pa.x || (pb.x == pa.x && pb.y < pa.y)) std::swap(pa, pb);
+      if (!done.insert({pa.x, pa.y, pb.x, pb.y}).second) continue;
       const glm::dvec2 a = pts[i] * pxPerMm, b = pts[i + 1] * pxPerMm;
       const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - r)));
       const int x1 = std::min(w_ - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + r)));
@@ -138,13 +162,31 @@ InkCoverage::InkCoverage(const std::vector<PenPath>& paths, double pen, double a
       const int y1 = std::min(h_ - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + r)));
       const glm::dvec2 ab = b - a;
       const double len2 = glm::dot(ab, ab);
-      for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-          const glm::dvec2 c(x + 0.5, y + 0.5);
-          const double t = len2 > 0 ? std::clamp(glm::dot(c - a, ab) / len2, 0.0, 1.0) : 0.0;
-          const glm::dvec2 q = a + t * ab - c;
-          if (glm::dot(q, q) <= r * r) ink_[static_cast<size_t>(y) * w_ + x] = 1;
+      // Every pixel within r of the segment is within r of its line, so each
+      // row (steep segments) or column (shallow ones) is scanned only over
+      // r / sin of the angle either side of the line: work in proportion to
+      // the length, not the bounding box.
+      const bool steep = std::abs(ab.y) >= std::abs(ab.x);
+      if (len2 == 0) {
+        for (int y = y0; y <= y1; ++y)
+          for (int x = x0; x <= x1; ++x) stamp(a, ab, len2, x, y);
+      } else if (steep) {
+        const double half = r * std::sqrt(len2) / std::abs(ab.y) + 1e-9;
+        for (int y = y0; y <= y1; ++y) {
+          const double xl = a.x + (y + 0.5 - a.y) * ab.x / ab.y;
+          const int xa = std::max(x0, static_cast<int>(std::floor(xl - half - 0.5)));
+          const int xb = std::min(x1, static_cast<int>(std::ceil(xl + half - 0.5)));
+          for (int x = xa; x <= xb; ++x) stamp(a, ab, len2, x, y);
         }
+      } else {
+        const double half = r * std::sqrt(len2) / std::abs(ab.x) + 1e-9;
+        for (int x = x0; x <= x1; ++x) {
+          const double yl = a.y + (x + 0.5 - a.x) * ab.y / ab.x;
+          const int ya = std::max(y0, static_cast<int>(std::floor(yl - half - 0.5)));
+          const int yb = std::min(y1, static_cast<int>(std::ceil(yl + half - 0.5)));
+          for (int y = ya; y <= yb; ++y) stamp(a, ab, len2, x, y);
+        }
+      }
     }
   }
 }

@@ -82,9 +82,10 @@ class InkCoverage {
               double areaHeightMm, double pxPerMm);
   // True when the pen's disc (less half a pixel) stays on ink all along a -> b.
   bool Covers(glm::dvec2 a, glm::dvec2 b) const;
+  // Whether the raster pixel holding the point (area mm) is inked.
+  bool Inked(double x, double y) const;
 
  private:
-  bool Inked(double x, double y) const;
   int w_ = 0, h_ = 0;
   double pxPerMm_ = 1.0, radiusMm_ = 0.0, penRadiusMm_ = 0.0;
   std::vector<uint8_t> ink_;
