@@ -17,6 +17,7 @@
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
+#include "drivers/preflight.h"
 #include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
@@ -27,7 +28,8 @@ namespace {
 
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
-    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose]";
+    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose] "
+    "[--no-preflight]";
 
 volatile std::sig_atomic_t gInterrupted = 0;
 void OnInterrupt(int) {
@@ -103,7 +105,7 @@ int RunPlot(const std::vector<std::string>& args) {
                    kPlotUsage,
                    1,
                    {"--port", "--baud", "--png", "--report", "--machine"},
-                   {"--sim", "--resume", "--send-and-wait", "--verbose"},
+                   {"--sim", "--resume", "--send-and-wait", "--verbose", "--no-preflight"},
                    {}};
   spec.summary =
       "Stream a job to a GRBL plotter on a serial port or pty, or to the simulator; Ctrl-C "
@@ -116,7 +118,10 @@ int RunPlot(const std::vector<std::string>& args) {
       .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
       .Describe("--resume", "continue an interrupted plot from its journal")
       .Describe("--send-and-wait", "one line at a time instead of character counting")
-      .Describe("--verbose", "log the exchange with the device");
+      .Describe("--verbose", "log the exchange with the device")
+      .Describe("--no-preflight",
+                "send even when the job leaves the area, exceeds the feeds or names another "
+                "profile");
   ParsedArgs a = ParseArgs(spec, args);
   const std::string jobPath = a.positional[0];
   std::optional<std::string> port = a.Value("--port"), png = a.Value("--png"),
@@ -134,6 +139,7 @@ int RunPlot(const std::vector<std::string>& args) {
 
   MachineProfile machine = LoadMachine(a.Value("--machine").value_or(DefaultMachinePath()));
   GcodeJob job = LoadJob(jobPath, machine);  // the whole file is checked before a byte is sent
+  if (!a.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };

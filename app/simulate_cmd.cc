@@ -13,6 +13,7 @@
 #include "core/png_io.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
+#include "drivers/preflight.h"
 #include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
@@ -29,16 +30,20 @@ void OnSignal(int) {
 
 const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
-    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] | simulate --pty [...]";
+    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] [--no-preflight] | "
+    "simulate --pty [...]";
 
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   bool pty = false;
   for (const std::string& a : args) pty = pty || a == "--pty";
-  CommandSpec spec{"simulate",    kSimulateUsage,
-                   pty ? 0u : 1u, {"--machine", "--png", "--trace", "--report", "--speed"},
-                   {"--pty"},     {}};
+  CommandSpec spec{"simulate",
+                   kSimulateUsage,
+                   pty ? 0u : 1u,
+                   {"--machine", "--png", "--trace", "--report", "--speed"},
+                   {"--pty", "--no-preflight"},
+                   {}};
   spec.summary =
       "Run a job on the virtual GRBL plotter (ink PNG, pen trace, report), or serve the virtual "
       "plotter on a pty (--pty prints the device path).";
@@ -47,7 +52,10 @@ int RunSimulate(const std::vector<std::string>& args) {
       .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "PATH")
       .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "PATH")
       .Describe("--speed", "times real time; 0 runs as fast as possible", "0 (1 with --pty)", "F")
-      .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job");
+      .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job")
+      .Describe("--no-preflight",
+                "run even when the job leaves the area, exceeds the feeds or names another "
+                "profile");
   ParsedArgs parsed = ParseArgs(spec, args);
   std::optional<std::string> png = parsed.Value("--png"), trace = parsed.Value("--trace"),
                              report = parsed.Value("--report");
@@ -84,6 +92,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   // to wall time by --speed); a machine with limit switches is homed first.
   const std::string& jobPath = parsed.positional[0];
   GcodeJob job = LoadJob(jobPath, machine);
+  if (!parsed.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
   std::unique_ptr<Transport> link = OpenSimulator(sim, 0.0005, speed);
   PlotOptions opt;
   opt.machine = machine;

@@ -15,6 +15,7 @@ add_library(penrelief_drivers STATIC
   plot.cc
   recorder_transport.cc
   serial_transport.cc
+  preflight.cc
   sim_transport.cc
   termios_transport.cc)
 add_library(penrelief::drivers ALIAS penrelief_drivers)

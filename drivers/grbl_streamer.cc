@@ -160,6 +160,15 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     return r.acked > 0 ? " after " + LineRef(lines[static_cast<size_t>(r.acked - 1)])
                        : std::string(" before the first line");
   };
+  // The line that raised an alarm: a soft limit (ALARM:2) is the line the
+  // device was checking, the first one not acknowledged; any other alarm
+  // comes from the motion under way, the first line not yet done.
+  auto alarmLineRef = [&](int code) {
+    const int64_t at = code == 2 ? r.acked : std::min(r.done, r.acked);
+    if (at < r.sent && at < static_cast<int64_t>(lines.size()))
+      return " raised by " + LineRef(lines[static_cast<size_t>(at)]);
+    return lastLineRef();
+  };
   // `done` must never run ahead of the pen: a resume starts there. GRBL can
   // be Idle for a moment with acknowledged lines not yet started, and a block
   // leaves the planner before its motion ends.
@@ -230,7 +239,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
       case ReplyKind::Alarm:
         r.code = rep.code;
         stopWith(StopKind::Alarm, "device raised ALARM:" + std::to_string(rep.code) + " (" +
-                                      GrblAlarmMeaning(rep.code) + ")" + lastLineRef());
+                                      GrblAlarmMeaning(rep.code) + ")" + alarmLineRef(rep.code));
         return false;
       case ReplyKind::Status:
         r.lastStatus = rep.status;

@@ -2,10 +2,12 @@
 # a fake GRBL and the simulator (virtual time), through real ptys, and the
 # penrelief binary's plot and ports commands.
 add_executable(penrelief_drivers_tests
+  alarm_line_test.cc
   cli_test.cc
   drivers_test_util.cc
   fake_grbl.cc
   numbers_test.cc
+  preflight_test.cc
   sim_test.cc
   stream_test.cc
   units_test.cc)

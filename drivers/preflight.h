@@ -1,0 +1,24 @@
+// Pre-flight: a parsed job checked against the machine profile before the
+// first byte goes to the device. GRBL ships with soft limits off ($20=0), so a
+// job made for a larger machine would otherwise drive into the frame.
+#pragma once
+
+#include <string>
+
+#include "core/machine.h"
+#include "drivers/gcode_job.h"
+
+namespace penrelief {
+
+// The profile name in a penrelief job's first line ("; penrelief toolpath for
+// NAME"), empty when the job does not say.
+std::string JobProfileName(const std::string& text);
+
+// Throws a data Error naming the job, its first offending line, what is wrong
+// and the profile, when: the job's header names another profile; a move ends
+// outside the drawable area; a feed exceeds the profile's travel feed; a servo
+// pen command sets an S the profile does not use. `text` is the job file.
+// `--no-preflight` skips it (the message says so).
+void Preflight(const GcodeJob& job, const std::string& text, const MachineProfile& machine);
+
+}  // namespace penrelief
