@@ -14,6 +14,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/safe_text.h"
 
 namespace penrelief {
 
@@ -138,7 +139,12 @@ void LoadWithBases(const std::string& path, int depth, std::vector<toml::table>&
   if (!base) return;
   std::filesystem::path p(*base);
   if (p.is_relative()) p = std::filesystem::path(path).parent_path() / p;
-  LoadWithBases(p.lexically_normal().string(), depth + 1, layers);
+  const std::string basePath = p.lexically_normal().string();
+  std::error_code ec;
+  if (!std::filesystem::exists(basePath, ec))
+    ThrowUsage(path + ":" + std::to_string(line) + ": extends " + Quote(*base) +
+               ", which does not exist (looked for " + basePath + ")");
+  LoadWithBases(basePath, depth + 1, layers);
 }
 
 }  // namespace

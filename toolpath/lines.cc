@@ -73,8 +73,13 @@ void CheckPlacedDrawing(const Drawing& d, const MachineProfile& m) {
     const Drawing::Line& l = d.lines[li];
     for (uint32_t k = l.first; k < l.first + l.count; ++k) {
       const glm::dvec2 p = d.pts[k];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < -kSlack || p.y < -kSlack ||
-          p.x > m.areaWidthMm + kSlack || p.y > m.areaHeightMm + kSlack)
+      if (!std::isfinite(p.x) || !std::isfinite(p.y))
+        ThrowData("line " + std::to_string(li + 1) + " of the drawing has a point (vertex " +
+                  std::to_string(k - l.first + 1) +
+                  ") that is not a finite number once placed on the area: the input's "
+                  "coordinates or transforms overflow (NaN or infinity)");
+      if (p.x < -kSlack || p.y < -kSlack || p.x > m.areaWidthMm + kSlack ||
+          p.y > m.areaHeightMm + kSlack)
         ThrowData("line " + std::to_string(li + 1) + " of the drawing reaches (" +
                   FormatNumber(p.x) + ", " + FormatNumber(p.y) +
                   ") mm on the area, outside the drawable area of " + m.path + " (0..." +

@@ -65,3 +65,23 @@ TEST(CliHostile, LimitOptionsAreCheckedAndNamed) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(CliHostile, GeometryThatOverflowsIsNamedNotPrintedAsNan) {
+  test::ScratchDir dir;
+  std::string in = dir.Write("nan.svg",
+                             "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"10mm\" "
+                             "height=\"10mm\" viewBox=\"0 0 10 10\"><g transform=\"scale(1e200) "
+                             "scale(1e200)\"><line x1=\"1\" x2=\"-1\"/></g></svg>");
+  test::RunResult r = test::RunPenrelief({"toolpath", in, "-o", dir.File("j.gcode")}, 60);
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_EQ(r.err.find("nan"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("line 1 of the drawing has a point (vertex 1) that is not a finite number"),
+            std::string::npos)
+      << r.err;
+}
+
+}  // namespace
+}  // namespace penrelief
