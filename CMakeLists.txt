@@ -13,6 +13,7 @@ option(PENRELIEF_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(PENRELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PENRELIEF_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(PENRELIEF_BUILD_BENCH "Build the speed-against-error benchmarks" ON)
+option(PENRELIEF_FUZZ "Build the libFuzzer targets (clang; see tests/fuzz/run)" OFF)
 
 # Warnings live in one INTERFACE target that every project target links.
 # -Wno-restrict: GCC 12 reports std::string concatenation falsely at -O3 (GCC PR 105329).
@@ -54,4 +55,7 @@ if(PENRELIEF_BUILD_TESTS)
 endif()
 if(PENRELIEF_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(PENRELIEF_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

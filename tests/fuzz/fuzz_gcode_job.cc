@@ -1,0 +1,20 @@
+// Fuzz target: the host's job parser (drivers/gcode_job), which checks a whole
+// file against the machine profile before a byte is sent.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "core/error.h"
+#include "core/machine.h"
+#include "drivers/gcode_job.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const penrelief::MachineProfile machine =
+      penrelief::LoadMachine(std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml");
+  try {
+    penrelief::ParseJob(std::string(reinterpret_cast<const char*>(data), size), "fuzz.gcode",
+                        machine);
+  } catch (const penrelief::Error&) {
+  }
+  return 0;
+}
