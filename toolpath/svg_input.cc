@@ -168,7 +168,7 @@ class XmlReader {
   std::vector<XmlNode> Parse() {
     buffer_.assign(text_.begin(), text_.end());
     pugi::xml_document doc;
-    const unsigned options = pugi::parse_minimal | pugi::parse_doctype;
+    const unsigned options = pugi::parse_minimal | pugi::parse_doctype | pugi::parse_fragment;
     pugi::xml_parse_result result =
         doc.load_buffer_inplace(buffer_.data(), buffer_.size(), options, pugi::encoding_utf8);
     if (!result) {
@@ -177,7 +177,13 @@ class XmlReader {
       Fail(LineAt(at), XmlError(result, at));
     }
     std::vector<XmlNode> nodes;
+    size_t first = text_.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
+    while (first < text_.size() && IsSpace(text_[first])) ++first;
+    if (first < text_.size() && text_[first] != '<')
+      Fail(LineAt(first), "text outside the root element");
     for (pugi::xml_node top = doc.first_child(); top; top = top.next_sibling()) {
+      if (top.type() == pugi::node_pcdata)
+        Fail(LineOfPointer(top.value(), 1), "text outside the root element");
       if (top.type() == pugi::node_doctype) ReadDoctype(top);
       if (top.type() != pugi::node_element) continue;
       if (!nodes.empty())

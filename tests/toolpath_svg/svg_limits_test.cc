@@ -132,6 +132,15 @@ TEST(SvgLimits, QuotedInputIsEscapedAndCut) {
   EXPECT_NE(msg.find("\\x1b[31m"), std::string::npos) << msg;
 }
 
+TEST(SvgLimits, TextOutsideTheRootIsRefusedAndABomIsRead) {
+  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\"/>";
+  std::string msg = ErrorOf([&] { ParseSvgDrawing("junk\n" + svg, "j.svg"); });
+  EXPECT_NE(msg.find("j.svg:1: text outside the root element"), std::string::npos) << msg;
+  msg = ErrorOf([&] { ParseSvgDrawing(svg + "\ntrailing", "j.svg"); });
+  EXPECT_NE(msg.find("j.svg:"), std::string::npos) << msg;
+  EXPECT_EQ(ParseSvgDrawing("\xEF\xBB\xBF" + svg, "bom.svg").pageWidthMm, 25.4 / 96);
+}
+
 TEST(SafeText, QuoteEscapesControlsAndCutsAtSixtyCharacters) {
   EXPECT_EQ(Quote("plain"), "\"plain\"");
   EXPECT_EQ(Quote("a\x1b"
