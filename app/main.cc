@@ -8,6 +8,7 @@
 
 #include "app/cli.h"
 #include "core/error.h"
+#include "core/safe_text.h"
 
 namespace {
 
@@ -39,7 +40,8 @@ const char* kUsage =
     "      list serial ports and USB devices, plotter controllers first\n"
     "  demo [--out DIR] [--scene SCENE.toml]\n"
     "      the whole chain into DIR (default out/): render the paper's Figure 13, make its\n"
-    "      toolpath for the default machine, and plot it on the simulator\n";
+    "      toolpath for the default machine, and plot it on the simulator\n"
+    "penrelief COMMAND --help lists a command's options and defaults; penrelief --version\n";
 
 }  // namespace
 
@@ -48,6 +50,10 @@ int main(int argc, char** argv) {
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
     return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version" || args[0] == "-V") {
+    std::printf("penrelief %s\n", PENRELIEF_VERSION);
+    return 0;
   }
   std::string command = args[0];
   args.erase(args.begin());
@@ -61,16 +67,22 @@ int main(int argc, char** argv) {
     if (command == "demo") return penrelief::RunDemo(args);
     if (command == "preview") return penrelief::RunPreview(args);
     if (command == "scene") return penrelief::RunScene(args);
-    std::fprintf(stderr, "penrelief: unknown command '%s'\n%s", command.c_str(), kUsage);
+    std::fprintf(stderr, "penrelief: unknown command %s\n%s", penrelief::Quote(command).c_str(),
+                 kUsage);
     return 2;
+  } catch (const penrelief::HelpRequested& h) {
+    std::fputs(h.text.c_str(), stdout);
+    return 0;
   } catch (const penrelief::Error& e) {
-    std::fprintf(stderr, "penrelief: error: %s\n", e.what());
+    // Whatever a message quotes, it prints as one line without terminal controls.
+    std::fprintf(stderr, "penrelief: error: %s\n", penrelief::OneLine(e.what()).c_str());
     return e.exitCode();
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "penrelief: error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "penrelief: internal error: %s\n", e.what());
+    std::fprintf(stderr, "penrelief: internal error: %s\n",
+                 penrelief::OneLine(e.what()).c_str());
     return 1;
   }
 }

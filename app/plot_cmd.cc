@@ -18,6 +18,7 @@
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
+#include "drivers/preflight.h"
 #include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
@@ -29,7 +30,8 @@ namespace {
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
     "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose] "
-    "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)]";
+    "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)] "
+    "[--no-preflight]";
 
 volatile std::sig_atomic_t gInterrupted = 0;
 void OnInterrupt(int) {
@@ -105,11 +107,30 @@ int RunPlot(const std::vector<std::string>& args) {
                    kPlotUsage,
                    1,
                    {"--port", "--baud", "--png", "--report", "--machine"},
-                   {"--sim", "--resume", "--send-and-wait", "--verbose"},
+                   {"--sim", "--resume", "--send-and-wait", "--verbose", "--no-preflight"},
                    {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
   spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
   spec.flagOptions.insert("--preview");
+  spec.summary =
+      "Stream a job to a GRBL plotter on a serial port or pty, or to the simulator; Ctrl-C "
+      "pauses, --resume continues after a crash.";
+  spec.Describe("--port", "the device (serial port or pty)", "", "DEVICE")
+      .Describe("--baud", "the line speed", "the profile's baud", "N")
+      .Describe("--sim", "plot on the in-process simulator")
+      .Describe("--png", "with --sim: the inked paper", "", "PATH")
+      .Describe("--report", "with --sim: the simulator's report (JSON)", "", "PATH")
+      .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--resume", "continue an interrupted plot from its journal")
+      .Describe("--send-and-wait", "one line at a time instead of character counting")
+      .Describe("--verbose", "log the exchange with the device")
+      .Describe("--no-preflight",
+                "send even when the job leaves the area, exceeds the feeds or names another "
+                "profile")
+      .Describe("--window", "watch the plot in a window (the simulator, or a device followed)")
+      .Describe("--screenshot", "with --window: save the last frame", "", "PATH")
+      .Describe("--exit-when-done", "with --window: close the window when the plot ends")
+      .Describe("--preview", "with --port: simulate in the window first, then ask to send");
   ParsedArgs a = ParseArgs(spec, args);
   const WindowFlags windowFlags = ReadWindowFlags(a, "plot");
   const std::string jobPath = a.positional[0];
@@ -130,6 +151,7 @@ int RunPlot(const std::vector<std::string>& args) {
 
   MachineProfile machine = LoadMachine(a.Value("--machine").value_or(DefaultMachinePath()));
   GcodeJob job = LoadJob(jobPath, machine);  // the whole file is checked before a byte is sent
+  if (!a.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };

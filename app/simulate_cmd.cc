@@ -14,6 +14,7 @@
 #include "core/png_io.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
+#include "drivers/preflight.h"
 #include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
@@ -30,19 +31,37 @@ void OnSignal(int) {
 
 const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
-    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] [--window "
-    "[--screenshot end.png] [--exit-when-done]] | simulate --pty [...]";
+    "[--trace trace.svg|trace.json] [--report report.json] [--speed F] [--no-preflight] "
+    "[--window [--screenshot end.png] [--exit-when-done]] | simulate --pty [...]";
 
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   bool pty = false;
   for (const std::string& a : args) pty = pty || a == "--pty";
-  CommandSpec spec{"simulate",    kSimulateUsage,
-                   pty ? 0u : 1u, {"--machine", "--png", "--trace", "--report", "--speed"},
-                   {"--pty"},     {}};
+  CommandSpec spec{"simulate",
+                   kSimulateUsage,
+                   pty ? 0u : 1u,
+                   {"--machine", "--png", "--trace", "--report", "--speed"},
+                   {"--pty", "--no-preflight"},
+                   {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
   spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
+  spec.summary =
+      "Run a job on the virtual GRBL plotter (ink PNG, pen trace, report), or serve the virtual "
+      "plotter on a pty (--pty prints the device path).";
+  spec.Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--png", "the inked paper (10 px/mm)", "", "PATH")
+      .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "PATH")
+      .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "PATH")
+      .Describe("--speed", "times real time; 0 runs as fast as possible", "0 (1 with --pty)", "F")
+      .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job")
+      .Describe("--no-preflight",
+                "run even when the job leaves the area, exceeds the feeds or names another "
+                "profile")
+      .Describe("--window", "watch the plot in a window; keys 1-4 set the speed, space holds")
+      .Describe("--screenshot", "with --window: save the last frame", "", "PATH")
+      .Describe("--exit-when-done", "with --window: close the window when the plot ends");
   ParsedArgs parsed = ParseArgs(spec, args);
   const WindowFlags windowFlags = ReadWindowFlags(parsed, "simulate");
   if (pty && windowFlags.window)
@@ -82,6 +101,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   // to wall time by --speed); a machine with limit switches is homed first.
   const std::string& jobPath = parsed.positional[0];
   GcodeJob job = LoadJob(jobPath, machine);
+  if (!parsed.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
   std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, speed);
   std::unique_ptr<Transport> raw = OpenSimulator(sim, 0.0005, window ? 0.0 : speed);
   std::unique_ptr<Transport> paced = window ? window->WatchSimulator(sim, *raw) : nullptr;

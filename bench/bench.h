@@ -40,5 +40,7 @@ void BenchSimWindow(const Options& opt);
 // Hachures beside drainage for the pen: tone, spacing, direction, continuity,
 // plot time (through the penrelief binary and its simulator), and speed.
 void BenchHachures(const Options& opt);
+// Hostile input: coincident ends, stars, long diagonals, <use> fan-out (issue 14 targets).
+void BenchHostile(const Options& opt);
 
 }  // namespace penrelief::bench

@@ -19,7 +19,7 @@ namespace {
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures, farfield\n";
+    "        hachures, farfield, hostile\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
       {"simwindow", BenchSimWindow},
       {"hachures", BenchHachures},
       {"farfield", BenchFarField},
+      {"hostile", BenchHostile},
   };
   try {
     if (!opt.out.empty()) {

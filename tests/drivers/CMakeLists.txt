@@ -3,10 +3,12 @@
 # penrelief binary's plot and ports commands.
 add_executable(penrelief_drivers_tests
   arcs_test.cc
+  alarm_line_test.cc
   cli_test.cc
   drivers_test_util.cc
   fake_grbl.cc
   numbers_test.cc
+  preflight_test.cc
   sim_test.cc
   stream_test.cc
   units_test.cc)
