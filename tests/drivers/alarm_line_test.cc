@@ -14,8 +14,11 @@
 namespace penrelief {
 namespace {
 
+// The default profile with homing: GRBL keeps soft limits ($20) only on a homed
+// machine ($22), so that is where the device raises ALARM:2 itself.
 std::string AlarmMessage(const std::string& text) {
-  const MachineProfile m = LoadMachine(DefaultMachinePath());
+  MachineProfile m = LoadMachine(DefaultMachinePath());
+  m.homing = true;
   GcodeJob job = ParseJob(text, "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   sim::Simulator device(config);
