@@ -21,6 +21,7 @@ add_library(penrelief_render STATIC
   surface_mesh.cc
   terrain.cc
   tessellate.cc
+  vertical_units.cc
   view_placement.cc
   void_fill.cc)
 add_library(penrelief::render ALIAS penrelief_render)

@@ -65,11 +65,6 @@ void EnsureGdalRegistered() {
   (void)registered;
 }
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 std::string CrsName(const OGRSpatialReference& srs) {
   const char* name = srs.GetName();
   std::string s = name ? name : "";
@@ -128,32 +123,6 @@ struct CellScan {
 };
 
 }  // namespace
-
-std::optional<double> MetresPerVerticalUnit(const std::string& unit) {
-  std::string u;
-  for (char c : Lower(unit))
-    if (c != '.') u += c == '_' || c == '-' ? ' ' : c;
-  while (!u.empty() && u.back() == ' ') u.pop_back();
-  while (!u.empty() && u.front() == ' ') u.erase(u.begin());
-  if (u.empty() || u == "m" || u == "metre" || u == "meter" || u == "metres" || u == "meters")
-    return 1.0;
-  if (u == "ft" || u == "foot" || u == "feet" || u == "international foot" ||
-      u == "international feet" || u == "intl ft")
-    return 0.3048;
-  if (u == "us survey foot" || u == "us survey feet" || u == "ftus" || u == "us ft" ||
-      u == "foot us" || u == "feet us" || u == "survey foot" || u == "survey feet" ||
-      u == "us foot" || u == "us feet" || u == "ft us" || u == "usfeet" || u == "usfoot")
-    return 1200.0 / 3937.0;
-  if (u == "cm" || u == "centimetre" || u == "centimeter" || u == "centimetres" ||
-      u == "centimeters")
-    return 0.01;
-  if (u == "dm" || u == "decimetre" || u == "decimeter") return 0.1;
-  if (u == "mm" || u == "millimetre" || u == "millimeter" || u == "millimetres" ||
-      u == "millimeters")
-    return 0.001;
-  if (u == "km" || u == "kilometre" || u == "kilometer") return 1000.0;
-  return std::nullopt;
-}
 
 glm::dvec2 LonLatToCrs(const DemInfo& info, glm::dvec2 lonLat) {
   if (info.crsWkt.empty())

@@ -13,6 +13,7 @@
 
 #include "render/control_grid.h"
 #include "render/geometry.h"
+#include "render/vertical_units.h"
 
 namespace penrelief {
 
@@ -38,11 +39,11 @@ struct DemInfo {
   std::string crsWkt;         // empty for a local metric frame
   int epsg = 0;               // 0 when the CRS has no EPSG code
   bool reprojected = false;
-  std::string verticalUnit;           // as the file (or dem.vertical_unit) states it
-  std::string verticalUnitSource;     // where the unit came from, e.g. "band unit", "metadata UNITS"
-  double metresPerUnit = 1.0;         // vertical unit conversion applied
-  size_t spikeCells = 0;              // cells far outside the robust range (see Dem::Open)
-  bool spikesDropped = false;         // dem.drop_spikes made them voids
+  std::string verticalUnit;        // as the file (or dem.vertical_unit) states it
+  std::string verticalUnitSource;  // where the unit came from, e.g. "band unit", "metadata UNITS"
+  double metresPerUnit = 1.0;      // vertical unit conversion applied
+  size_t spikeCells = 0;           // cells far outside the robust range (see Dem::Open)
+  bool spikesDropped = false;      // dem.drop_spikes made them voids
   std::vector<std::string> warnings;  // ingest warnings: assumed units, border strips, spikes
   double zMinM = 0.0, zMaxM = 0.0;    // elevation range over valid cells, metres
   bool zRangeApproximate = false;     // sampled from a large raster (GDAL approximate statistics)
@@ -91,9 +92,6 @@ int UtmZone(double lonDeg, double latDeg);
 // Spike and border-strip thresholds of Dem::Open.
 inline constexpr double kSpikeIqrFactor = 10.0;
 inline constexpr int kBorderStripCells = 3;
-
-// Metres per vertical unit for a unit name ("m", "ft", "US survey foot", ...); nullopt when unknown.
-std::optional<double> MetresPerVerticalUnit(const std::string& unit);
 
 // A point in WGS 84 degrees (longitude, latitude) in the DEM's metric CRS.
 // Throws a data Error when the DEM has only a local metric frame.

@@ -33,6 +33,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > 4096) return -1;
   const std::string text(reinterpret_cast<const char*>(data), size);
   ModalState state;
+  const CoordData coords;
   size_t start = 0;
   while (start < text.size()) {
     size_t end = text.find('\n', start);
@@ -47,7 +48,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     if (!line.empty() && line.size() < 256) {
       GcodeBlock block;
-      if (ParseGcodeLine(line.data(), static_cast<int>(line.size()), state, &block) == Status::kOk)
+      if (ParseGcodeLine(line.data(), static_cast<int>(line.size()), state, coords, &block) ==
+          Status::kOk)
         state = block.next;
     }
     start = end + 1;
