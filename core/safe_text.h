@@ -11,9 +11,9 @@ namespace penrelief {
 // The most characters of input one message quotes.
 constexpr size_t kMaxQuotedChars = 60;
 
-// `s` with every control byte (below 0x20, and 0x7f) and backslash written as
-// \xNN or \\; everything else (UTF-8 included) kept.
-inline std::string EscapeControl(std::string_view s) {
+// `s` with every control byte (below 0x20, and 0x7f) written as \xNN, and a
+// backslash as \\ when `backslashes`; everything else (UTF-8 included) kept.
+inline std::string EscapeBytes(std::string_view s, bool backslashes) {
   std::string out;
   out.reserve(s.size());
   for (char c : s) {
@@ -22,7 +22,7 @@ inline std::string EscapeControl(std::string_view s) {
       char buf[8];
       std::snprintf(buf, sizeof buf, "\\x%02x", u);
       out += buf;
-    } else if (c == '\\') {
+    } else if (backslashes && c == '\\') {
       out += "\\\\";
     } else {
       out += c;
@@ -31,22 +31,15 @@ inline std::string EscapeControl(std::string_view s) {
   return out;
 }
 
+// `s` with every control byte and backslash written as \xNN or \\.
+inline std::string EscapeControl(std::string_view s) {
+  return EscapeBytes(s, true);
+}
+
 // A whole message as one printable line: control bytes as \xNN, the rest as it is
 // (so that text already quoted with Quote is not escaped twice).
 inline std::string OneLine(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    const unsigned char u = static_cast<unsigned char>(c);
-    if (u < 0x20 || u == 0x7f) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", u);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out;
+  return EscapeBytes(s, false);
 }
 
 // `s` in double quotes for a message: at most kMaxQuotedChars characters of it

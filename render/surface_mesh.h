@@ -39,6 +39,37 @@ struct SurfaceMesh {
 // its first half-edge, with the facets on both sides.
 void BuildEdges(SurfaceMesh& mesh);
 
+// Keeps the facets for which keep(triangle) holds and the vertices they use, in
+// order; returns how many facets went. Edges are left for BuildEdges.
+template <typename Keep>
+size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  BigVector<uint32_t> remap(mesh.positions.size(), kUnused);
+  size_t kept = 0;
+  const size_t before = mesh.triangles.size();
+  for (size_t f = 0; f < before; ++f) {
+    const auto t = mesh.triangles[f];
+    if (!keep(t)) continue;
+    for (uint32_t v : t) remap[v] = 0;
+    mesh.triangles[kept++] = t;
+  }
+  mesh.triangles.resize(kept);
+  uint32_t next = 0;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      mesh.positions[next] = mesh.positions[v];
+      mesh.normals[next] = mesh.normals[v];
+      mesh.uvs[next] = mesh.uvs[v];
+      remap[v] = next++;
+    }
+  mesh.positions.resize(next);
+  mesh.normals.resize(next);
+  mesh.uvs.resize(next);
+  for (auto& t : mesh.triangles)
+    for (uint32_t& v : t) v = remap[v];
+  return before - kept;
+}
+
 // Unnormalized facet normal (cross product of two edges), upward for counter-clockwise facets.
 inline glm::dvec3 FacetCross(const SurfaceMesh& mesh, uint32_t f) {
   const auto& t = mesh.triangles[f];

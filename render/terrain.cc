@@ -82,28 +82,9 @@ void CutOutside(SurfaceMesh& mesh, const TerrainModel& model) {
     j = std::clamp(j, 0, g.ny - 1);
     return model.outside[static_cast<size_t>(j) * g.nx + i] != 0;
   };
-  BigVector<uint32_t> remap(mesh.positions.size(), UINT32_MAX);
-  size_t kept = 0;
-  for (const auto& t : mesh.triangles) {
-    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    if (outsideAt(c)) continue;
-    for (uint32_t v : t) remap[v] = 0;
-    mesh.triangles[kept++] = t;
-  }
-  mesh.triangles.resize(kept);
-  uint32_t next = 0;
-  for (size_t v = 0; v < remap.size(); ++v)
-    if (remap[v] == 0) {
-      mesh.positions[next] = mesh.positions[v];
-      mesh.normals[next] = mesh.normals[v];
-      mesh.uvs[next] = mesh.uvs[v];
-      remap[v] = next++;
-    }
-  mesh.positions.resize(next);
-  mesh.normals.resize(next);
-  mesh.uvs.resize(next);
-  for (auto& t : mesh.triangles)
-    for (uint32_t& v : t) v = remap[v];
+  KeepFacets(mesh, [&](const auto& t) {
+    return !outsideAt((mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0);
+  });
   mesh.edges.clear();
   BuildEdges(mesh);
 }

@@ -853,28 +853,8 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   for (size_t v = 0; v < mesh.positions.size(); ++v)
     for (int k = 0; k < 5; ++k)
       if (planes[k].Distance(mesh.positions[v]) < 0.0) outcode[v] |= static_cast<uint8_t>(1u << k);
-  BigVector<uint32_t> remap(mesh.positions.size(), kNone);
-  size_t kept = 0;
-  for (const auto& t : mesh.triangles) {
-    if (outcode[t[0]] & outcode[t[1]] & outcode[t[2]]) continue;
-    for (uint32_t v : t) remap[v] = 0;
-    mesh.triangles[kept++] = t;
-  }
-  stats.facetsCulled = mesh.triangles.size() - kept;
-  mesh.triangles.resize(kept);
-  uint32_t next = 0;
-  for (size_t v = 0; v < remap.size(); ++v)
-    if (remap[v] == 0) {
-      mesh.positions[next] = mesh.positions[v];
-      mesh.normals[next] = mesh.normals[v];
-      mesh.uvs[next] = mesh.uvs[v];
-      remap[v] = next++;
-    }
-  mesh.positions.resize(next);
-  mesh.normals.resize(next);
-  mesh.uvs.resize(next);
-  for (auto& t : mesh.triangles)
-    for (uint32_t& v : t) v = remap[v];
+  stats.facetsCulled = KeepFacets(
+      mesh, [&](const auto& t) { return !(outcode[t[0]] & outcode[t[1]] & outcode[t[2]]); });
   BuildEdges(mesh);
   stats.topologySeconds = timer.Lap();
   if (statsOut) *statsOut = stats;
