@@ -435,16 +435,25 @@ class PreviewApp {
     std::printf("penrelief preview: saved the view as %s.toml\n", o_.outStem.c_str());
   }
 
-  // E: the drawing of the saved view, through render itself (so it is what render writes).
+  // E: the saved view's drawing as the preview made it, its strokes clipped
+  // against the GPU's mask (what `render --backend gl` of the saved scene writes).
   void Export() {
+    if (model_->coarse()) Refresh(model_->scene());
     SaveScene();
-    RenderOutputs outs;
-    outs.svg = o_.outStem + ".svg";
-    if (machine_) {
-      outs.gcode = o_.outStem + ".gcode";
-      outs.machine = o_.machine;
-    }
-    RenderScene(o_.outStem + ".toml", outs);
+    const std::string scenePath = o_.outStem + ".toml";
+    const StrokeSet visible = model_->VisibleStrokes();
+    SvgParams svg;
+    svg.widthStepPt = model_->scene().svgWidthStepPt;
+    svg.title = "penrelief: " + scenePath;
+    const std::string svgText = EncodeSvg(visible, svg);
+    std::string gcode;
+    if (machine_)
+      gcode = BuildPenPlan(DrawingFromStrokes(visible), *machine_, ToolpathParams{}, false).gcode;
+    WriteFileAtomic(o_.outStem + ".svg", svgText);
+    if (machine_) WriteFileAtomic(o_.outStem + ".gcode", gcode);
+    std::string what = o_.outStem + ".svg";
+    if (machine_) what += " and " + o_.outStem + ".gcode";
+    std::printf("penrelief preview: exported %s\n", what.c_str());
   }
 
   std::string Stats(int fw, int fh) const {

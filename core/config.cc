@@ -86,11 +86,12 @@ struct ConfigFile::Impl {
   // The node at a dotted key in the first layer that has it (nodes keep their
   // file and line, since layers are never merged into copies).
   toml::node_view<const toml::node> Find(std::string_view key) const {
+    if (dropped.count(key)) return {};
     for (const toml::table& t : layers)
       if (auto node = t.at_path(key)) return node;
     return {};
   }
-  std::set<std::string, std::less<>> asked;
+  std::set<std::string, std::less<>> asked, dropped;
 };
 
 ConfigFile::ConfigFile() : impl_(std::make_unique<Impl>()) {}
@@ -165,6 +166,18 @@ ConfigFile ConfigFile::Parse(std::string_view text, const std::string& name) {
 
 bool ConfigFile::Has(std::string_view key) const {
   return static_cast<bool>(impl_->Find(key));
+}
+
+int ConfigFile::Layer(std::string_view key) const {
+  if (impl_->dropped.count(key)) return -1;
+  for (size_t i = 0; i < impl_->layers.size(); ++i)
+    if (impl_->layers[i].at_path(key)) return static_cast<int>(i);
+  return -1;
+}
+
+void ConfigFile::Drop(std::string_view key) {
+  impl_->asked.emplace(key);
+  impl_->dropped.emplace(key);
 }
 
 std::string ConfigFile::Where(std::string_view key) const {

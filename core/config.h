@@ -43,6 +43,12 @@ class ConfigFile {
   const std::string& path() const { return path_; }
 
   bool Has(std::string_view key) const;
+  // How far from this file the key is set: 0 here, 1 in the file it extends,
+  // and so on; -1 when it is absent.
+  int Layer(std::string_view key) const;
+  // From now on the key reads as absent and counts as known (for a base's key
+  // that a nearer file's way of setting the same thing replaces).
+  void Drop(std::string_view key);
   // A number (integer or float) at a dotted key, checked against `range`.
   std::optional<double> Number(std::string_view key, Range range = Range::Any());
   double Number(std::string_view key, double fallback, Range range);

@@ -1,5 +1,7 @@
 #include "render/scene.h"
 
+#include <initializer_list>
+
 #include "core/config.h"
 #include "core/error.h"
 
@@ -27,9 +29,28 @@ void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
 // The viewpoint: easting and northing or view.lon and view.lat; an elevation
 // or a height above the ground; and optionally a point to look at instead of
 // an azimuth and altitude (resolved against the DEM by ResolveView).
+// With `extends`, a nearer file that sets the viewpoint, the elevation or
+// the direction one way replaces the base's other way of setting it, as it
+// replaces any one key (a preview's saved easting over its base's view.lon).
+void DropReplacedWays(ConfigFile& cfg, std::initializer_list<const char*> a,
+                      std::initializer_list<const char*> b) {
+  auto nearest = [&](std::initializer_list<const char*> keys) {
+    int n = -1;
+    for (const char* k : keys)
+      if (int l = cfg.Layer(k); l >= 0 && (n < 0 || l < n)) n = l;
+    return n;
+  };
+  const int la = nearest(a), lb = nearest(b);
+  if (la < 0 || lb < 0 || la == lb) return;
+  for (const char* k : la < lb ? b : a) cfg.Drop(k);
+}
+
 void ParsePlacement(ConfigFile& cfg, Scene& s) {
   ViewParams& v = s.view;
   ViewPlacement& p = s.placement;
+  DropReplacedWays(cfg, {"view.lon", "view.lat"}, {"view.easting_m", "view.northing_m"});
+  DropReplacedWays(cfg, {"view.height_above_ground_m"}, {"view.elevation_m"});
+  DropReplacedWays(cfg, {"view.look_at"}, {"view.azimuth_deg", "view.altitude_deg"});
   std::optional<double> lon = cfg.Number("view.lon", Range::Closed(-180, 180));
   std::optional<double> lat = cfg.Number("view.lat", Range::Closed(-90, 90));
   if (lon.has_value() != lat.has_value())

@@ -256,6 +256,36 @@ TEST(DemIngest, SceneKeysForPlacementAreValidated) {
   EXPECT_NE(msg.find("dem.vertical_unit"), std::string::npos) << msg;
 }
 
+TEST(DemIngest, ExtendsReplacesTheBasesOtherWayOfPlacingTheView) {
+  test::ScratchDir dir;
+  dir.Write("base.toml", "extends = \"" + SourcePath("scenes/fig13.toml") +
+                             "\"\n[view]\nlon = -112.9\nlat = 37.17\n"
+                             "height_above_ground_m = 300\nlook_at = [-113.02, 37.21]\n");
+  // The base's lon/lat, height and look-at replace fig13's easting, elevation and angles.
+  Scene base = LoadScene(dir.File("base.toml"));
+  EXPECT_TRUE(base.placement.lonLat && base.placement.heightAboveGroundM && base.placement.lookAt);
+  // A plain view over it (a saved preview) replaces them in turn.
+  std::string child = dir.Write("child.toml",
+                                "extends = \"base.toml\"\n[view]\neasting_m = 330000.5\n"
+                                "northing_m = 4116100.25\nelevation_m = 2900\nazimuth_deg = 290\n"
+                                "altitude_deg = -1.5\n");
+  Scene s = LoadScene(child);
+  EXPECT_FALSE(s.placement.lonLat || s.placement.heightAboveGroundM || s.placement.lookAt);
+  EXPECT_EQ(s.view.eastingM, 330000.5);
+  EXPECT_EQ(s.view.northingM, 4116100.25);
+  EXPECT_EQ(s.view.elevationM, 2900.0);
+  EXPECT_EQ(s.view.azimuthDeg, 290.0);
+  EXPECT_EQ(s.view.altitudeDeg, -1.5);
+  // Both ways in one file is still a conflict, naming the key.
+  std::string both = dir.Write("both.toml",
+                               "extends = \"base.toml\"\n[view]\nlon = -112.9\n"
+                               "lat = 37.1\neasting_m = 1\nnorthing_m = 2\n");
+  ErrorKind kind{};
+  std::string msg = ErrorOf([&] { LoadScene(both); }, &kind);
+  EXPECT_EQ(kind, ErrorKind::Usage);
+  EXPECT_NE(msg.find(both + ":5: view.easting_m conflicts"), std::string::npos) << msg;
+}
+
 TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
   std::string dem = SourcePath("data/mongon_aster_dem.tif");
   std::string text = StarterSceneText(dem, std::nullopt);

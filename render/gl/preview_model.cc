@@ -12,6 +12,7 @@ PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
       camera_(job_.camera),
       outputW_(outputW),
       outputH_(outputH) {
+  KeepResolvedView();
   mesh_ = job_.mesh;
   strokes_ = std::make_unique<GlStrokes>();
   Build(scene_.tessellation);
@@ -34,10 +35,16 @@ void PreviewModel::Refresh(const Scene& scene) {
   scene_ = scene;
   job_ = std::move(job);
   camera_ = job_.camera;
+  KeepResolvedView();
   mesh_ = job_.mesh;
   coarse_ = false;
   surface_.reset();
   Build(scene_.tessellation);
+}
+
+void PreviewModel::KeepResolvedView() {
+  scene_.view = job_.camera.params();
+  scene_.placement = {};
 }
 
 void PreviewModel::Build(const TessellationParams& params) {

@@ -27,6 +27,9 @@ class PreviewModel {
   explicit PreviewModel(const Scene& scene, int outputW = 0, int outputH = 0);
   ~PreviewModel();
 
+  // The scene shown; its view is plain ViewParams (a lon/lat, look-at or
+  // height-above-ground placement resolved once, against the DEM), so moving
+  // and saving it never goes back to the placement.
   const Scene& scene() const { return scene_; }
   const Camera& camera() const { return camera_; }
   bool coarse() const { return coarse_; }
@@ -56,6 +59,7 @@ class PreviewModel {
 
  private:
   void Build(const TessellationParams& params);
+  void KeepResolvedView();
 
   Scene scene_;
   MeshJob job_;

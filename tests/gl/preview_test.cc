@@ -80,8 +80,8 @@ TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   EXPECT_NE(saved.find("light_azimuth_deg = 140.0"), std::string::npos) << saved;
   EXPECT_NE(saved.find("slope_weight = 0.6"), std::string::npos) << saved;
   EXPECT_EQ(saved.find("azimuth_deg = 295.0"), std::string::npos) << "the drag did not orbit";
-  test::RunResult r =
-      test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg")}, 120);
+  test::RunResult r = test::RunPenrelief(
+      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"}, 120);
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::string exported = ReadFile(dir.File("view.svg")), rendered = ReadFile(dir.File("r.svg"));
   EXPECT_GT(exported.size(), 10000u);
@@ -92,6 +92,39 @@ TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   EXPECT_NE(stats.find("\"refresh\""), std::string::npos) << stats;
   EXPECT_NE(stats.find("\"restyle\""), std::string::npos) << stats;
   EXPECT_NE(stats.find("\"coarse\": false"), std::string::npos) << stats;
+}
+
+TEST(Preview, SavedSceneOverALonLatLookAtBaseRerendersToTheSameSvg) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  // The viewpoint in degrees, its height above the ground and a point to look at.
+  std::string scene =
+      dir.Write("lonlat.toml", "extends = \"" + test::SourcePath("scenes/fig13.toml") +
+                                   "\"\n[view]\nwidth_px = 320\nheight_px = 200\n"
+                                   "lon = -112.95\nlat = 37.18\nheight_above_ground_m = 600\n"
+                                   "look_at = [-113.02, 37.21]\n");
+  std::string script = dir.Write("events.txt",
+                                 "1 drag 160 100 150 104 2\n"
+                                 "5 set max_width 2.5\n"
+                                 "7 key E\n");
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "8", "--no-ui", "--script", script, "--out", dir.File("view")},
+      120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  std::string saved = ReadFile(dir.File("view.toml"));
+  EXPECT_NE(saved.find("easting_m = "), std::string::npos) << saved;
+  EXPECT_NE(saved.find("max_width_pt = 2.5"), std::string::npos) << saved;
+  test::RunResult r = test::RunPenrelief(
+      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  std::string exported = ReadFile(dir.File("view.svg")), rendered = ReadFile(dir.File("r.svg"));
+  EXPECT_GT(exported.size(), 10000u);
+  EXPECT_EQ(exported, rendered);
+  // Not the base's view: the drag moved it.
+  test::RunResult b =
+      test::RunPenrelief({"render", scene, "-o", dir.File("base.svg"), "--backend", "gl"}, 120);
+  ASSERT_EQ(b.exitCode, 0) << b.err;
+  EXPECT_NE(ReadFile(dir.File("base.svg")), rendered);
 }
 
 TEST(Preview, NoDisplayIsOneLineExitOneNoOutput) {
