@@ -246,7 +246,21 @@ class PreviewApp {
       ui_->NewFrame();
       if (!o_.noUi) Panel();
       kind = ApplyEdits(kind);
+      Timer drawTimer;
       model_->DrawPage();
+      glFinish();
+      if (kind != "idle") {
+        const PreviewBuildTimes& b = model_->buildTimes();
+        std::map<std::string, std::vector<double>>& st = stages_[kind];
+        if (kind != "restyle") {
+          st["mesh"].push_back(1e3 * b.mesh);
+          st["segments"].push_back(1e3 * b.segments);
+          st["upload"].push_back(1e3 * b.upload);
+          st["plan"].push_back(1e3 * b.plan);
+          st["mask"].push_back(1e3 * b.mask);
+        }
+        st["draw"].push_back(1e3 * drawTimer.Lap());
+      }
       glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
       DrawWindow(fw, fh);
       ui_->Render();
@@ -477,6 +491,11 @@ class PreviewApp {
       w.Key("count").Int(static_cast<int64_t>(ms.size()));
       w.Key("median_ms").Number(Median(ms), 2);
       w.Key("max_ms").Number(*std::max_element(ms.begin(), ms.end()), 2);
+      if (auto st = stages_.find(kind); st != stages_.end()) {
+        w.Key("stage_median_ms").BeginObject();
+        for (const auto& [stage, sms] : st->second) w.Key(stage).Number(Median(sms), 2);
+        w.EndObject();
+      }
       w.EndObject();
     }
     w.EndObject();
@@ -505,6 +524,8 @@ class PreviewApp {
   std::optional<double> plotSeconds_;
   std::string error_;
   std::map<std::string, std::vector<double>> times_;
+  // Per kind of frame, its stages (PreviewBuildTimes and the page's draw), ms.
+  std::map<std::string, std::map<std::string, std::vector<double>>> stages_;
 };
 
 }  // namespace

@@ -37,7 +37,7 @@ GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellati
     PreviewSize size = PreviewSizeFor(camera);
     InkView view{size.width, size.height, size.pxPerMm, {0.0, 0.0}};
     GlStrokes strokes;
-    strokes.Upload(GlSegmentsOf(out.drawing.candidates, camera, view));
+    strokes.Upload(GlSegmentsOf(out.drawing.candidates, camera, view), view);
     gl::Framebuffer inkFb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
     inkFb.Bind();
     GlStrokeStats stats;

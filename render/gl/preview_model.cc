@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/timer.h"
 #include "render/stroke_io.h"
 
 namespace penrelief {
@@ -13,7 +14,7 @@ PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
       outputW_(outputW),
       outputH_(outputH) {
   KeepResolvedView();
-  mesh_ = job_.mesh;
+  mesh_ = std::move(job_.mesh);
   strokes_ = std::make_unique<GlStrokes>();
   Build(scene_.tessellation);
 }
@@ -21,25 +22,32 @@ PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
 PreviewModel::~PreviewModel() = default;
 
 void PreviewModel::MoveCoarse(const ViewParams& view) {
+  Timer timer;
   scene_.view = view;
   camera_ = Camera(view, job_.camera.originXY());
   coarse_ = true;
   TessellationParams coarse = scene_.tessellation;
   coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, kCoarseFacetsPerPixel);
+  coarse.maxErrorPx = std::max(coarse.maxErrorPx, kCoarseMaxErrorPx);
   mesh_ = job_.terrain.surface ? Tessellate(*job_.terrain.surface, camera_, coarse) : SurfaceMesh();
+  const double mesh = timer.Lap();
   Build(coarse);
+  times_.mesh = mesh;
 }
 
 void PreviewModel::Refresh(const Scene& scene) {
+  Timer timer;
   MeshJob job = BuildMeshJob(scene);
   scene_ = scene;
   job_ = std::move(job);
   camera_ = job_.camera;
   KeepResolvedView();
-  mesh_ = job_.mesh;
+  mesh_ = std::move(job_.mesh);
   coarse_ = false;
   surface_.reset();
+  const double mesh = timer.Lap();
   Build(scene_.tessellation);
+  times_.mesh = mesh;
 }
 
 void PreviewModel::KeepResolvedView() {
@@ -48,6 +56,9 @@ void PreviewModel::KeepResolvedView() {
 }
 
 void PreviewModel::Build(const TessellationParams& params) {
+  Timer timer;
+  times_ = {};
+  pageCurrent_ = false;
   const int ss = scene_.mask.supersample;
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
@@ -76,23 +87,36 @@ void PreviewModel::Build(const TessellationParams& params) {
         GlRestyleSegmentsOf(ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
                             silhouettes, camera_, view_);
   }
-  strokes_->Upload(segments);
+  times_.segments = timer.Lap();
+  strokes_->Upload(segments, view_);
   segments_ = segments.size();
+  times_.upload = timer.Lap();
   if (!job_.terrain.surface) {
     mask_->Bind();
     glClearDepth(0.0);
     glClear(GL_DEPTH_BUFFER_BIT);
     strokes_->SetMask(*mask_);
+    times_.mask = timer.Lap();
     return;
   }
-  if (!surface_) surface_ = std::make_unique<GlSurface>(*job_.terrain.surface);
-  surface_->DrawDepth(GlPatchesFromPlan(PlanTessellation(*job_.terrain.surface, camera_, params),
-                                        surface_->maxLevel()),
-                      camera_, *mask_);
+  if (coarse_) {
+    if (!meshDepth_) meshDepth_ = std::make_unique<GlMeshDepth>();
+    meshDepth_->Draw(mesh_, camera_, *mask_);
+  } else {
+    if (!surface_) surface_ = std::make_unique<GlSurface>(*job_.terrain.surface);
+    const std::vector<GlPatch> patches = GlPatchesFromPlan(
+        PlanTessellation(*job_.terrain.surface, camera_, params), surface_->maxLevel());
+    times_.plan = timer.Lap();
+    surface_->DrawDepth(patches, camera_, *mask_);
+  }
   strokes_->SetMask(*mask_);
+  glFinish();
+  times_.mask = timer.Lap();
 }
 
 double PreviewModel::DrawPage() {
+  if (pageCurrent_) return 0.0;
+  pageCurrent_ = true;
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;

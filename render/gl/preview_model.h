@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "gl/framebuffer.h"
+#include "render/gl/mesh_depth.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
 #include "render/pipeline.h"
@@ -18,6 +19,17 @@ namespace penrelief {
 
 // Facets per pixel while the camera moves (Tessellate's density rule, coarser).
 constexpr double kCoarseFacetsPerPixel = 0.25;
+// The screen-space error coarse frames allow (Tessellate's maxErrorPx), pixels.
+constexpr double kCoarseMaxErrorPx = 2.0;
+
+// Seconds of the last MoveCoarse or Refresh (wall clock, the GPU finished).
+struct PreviewBuildTimes {
+  double mesh = 0.0;      // the terrain and mesh (Refresh: BuildMeshJob; coarse: Tessellate)
+  double segments = 0.0;  // normals, adjacency, silhouettes, drainage edges, GlSegments
+  double upload = 0.0;    // the segments to the GPU
+  double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
+  double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
+};
 
 class PreviewModel {
  public:
@@ -35,23 +47,32 @@ class PreviewModel {
   bool coarse() const { return coarse_; }
   size_t facets() const { return mesh_.FacetCount(); }
   size_t segments() const { return segments_; }
+  const PreviewBuildTimes& buildTimes() const { return times_; }
   // The page as drawn: RGBA whose red channel is ink coverage (the output's size).
   const gl::Framebuffer& page() const { return *page_; }
   // The kept surface, in the camera's local frame (for picking an orbit pivot).
   const BSplineSurface& surface() const { return *job_.terrain.surface; }
 
   // Moves the camera (ViewParams of the scene's frame) and re-tessellates the
-  // kept surface at kCoarseFacetsPerPixel; the scene's view becomes `view`.
+  // kept surface at kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its mask the
+  // coarse mesh's own triangles (GlMeshDepth); the scene's view becomes `view`.
   void MoveCoarse(const ViewParams& view);
   // Rebuilds everything for `scene` as render does; on a data Error the model
   // keeps its previous state and the error propagates.
   void Refresh(const Scene& scene);
   // A new style: grades the kept drainage edges anew on the GPU.
-  void Restyle(const StyleParams& style) { scene_.style = style; }
+  void Restyle(const StyleParams& style) {
+    scene_.style = style;
+    pageCurrent_ = false;
+  }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
-  void SetPenWidthPt(double pt) { penWidthPt_ = pt; }
+  void SetPenWidthPt(double pt) {
+    penWidthPt_ = pt;
+    pageCurrent_ = false;
+  }
 
-  // Draws the page into page(); returns the GPU's seconds.
+  // Draws the page into page() unless it already shows the current state;
+  // returns the GPU's seconds (0 when nothing was drawn).
   double DrawPage();
   // The visible strokes of the current state, clipped on the CPU against the
   // GPU's mask read back once (what `render --backend gl` writes as SVG).
@@ -68,11 +89,14 @@ class PreviewModel {
   BigVector<glm::vec3> normals_;
   VertexAdjacency adjacency_;
   bool coarse_ = false;
+  bool pageCurrent_ = false;
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;
+  PreviewBuildTimes times_;
   InkView view_;
   std::unique_ptr<GlSurface> surface_;
+  std::unique_ptr<GlMeshDepth> meshDepth_;
   std::unique_ptr<gl::Framebuffer> mask_, page_;
   std::unique_ptr<GlStrokes> strokes_;
 };

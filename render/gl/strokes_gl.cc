@@ -1,5 +1,7 @@
 #include "render/gl/strokes_gl.h"
 
+#include <algorithm>
+
 #include "GlLayerShader.h"
 #include "RenderGlShader.h"
 #include "gl/gpu_timer.h"
@@ -63,6 +65,9 @@ GlStrokes::GlStrokes()
   static_assert(sizeof(GlSegment) == 64, "GlSegment must match strokes.vert's std430 layout");
   glCreateVertexArrays(1, &vao_);
   glCreateBuffers(1, &vbo_);
+  GLfloat range[2] = {1.0f, 1.0f};
+  glGetFloatv(GL_POINT_SIZE_RANGE, range);
+  maxPointSize_ = range[1];
 }
 
 GlStrokes::~GlStrokes() {
@@ -70,15 +75,34 @@ GlStrokes::~GlStrokes() {
   glDeleteVertexArrays(1, &vao_);
 }
 
-void GlStrokes::Upload(const std::vector<GlSegment>& segments) {
-  const size_t bytes = segments.size() * sizeof(GlSegment);
+void GlStrokes::Upload(const std::vector<GlSegment>& segments, const InkView& view) {
+  std::vector<GlSegment> sorted;
+  sorted.reserve(segments.size());
+  auto asPoint = [&](const GlSegment& g) {
+    const glm::vec2 a(g.ends.x, g.ends.y), b(g.ends.z, g.ends.w), c = 0.5f * (a + b);
+    const glm::vec2 span = glm::abs(b - a);
+    return span.x <= kPointSpanPx && span.y <= kPointSpanPx && c.x >= 0.0f && c.y >= 0.0f &&
+           c.x < static_cast<float>(view.width) && c.y < static_cast<float>(view.height);
+  };
+  maxFixedWidthPt_ = 0.0f;
+  const float pxPerPt = static_cast<float>(kMmPerPt * view.pxPerMm);
+  for (const GlSegment& g : segments) {
+    if (asPoint(g)) sorted.push_back(g);
+    if (g.normalKind.w == kFixedWidth && pxPerPt > 0.0f)
+      maxFixedWidthPt_ = std::max(maxFixedWidthPt_, 2.0f * g.depth.z / pxPerPt);
+  }
+  pointCount_ = sorted.size();
+  for (const GlSegment& g : segments)
+    if (!asPoint(g)) sorted.push_back(g);
+  uploadSize_ = {view.width, view.height};
+  const size_t bytes = sorted.size() * sizeof(GlSegment);
   if (bytes > capacity_) {
-    glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), segments.data(), GL_DYNAMIC_DRAW);
+    glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), sorted.data(), GL_DYNAMIC_DRAW);
     capacity_ = bytes;
   } else if (bytes > 0) {
-    glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), segments.data());
+    glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), sorted.data());
   }
-  count_ = segments.size();
+  count_ = sorted.size();
 }
 
 void GlStrokes::SetMask(const gl::Framebuffer& mask) {
@@ -131,10 +155,25 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
   glUniform1f(program_.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
   glUniform1f(program_.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
   glBindVertexArray(vao_);
+  // The widest stroke this style draws (W <= MW by equations 2-4), as a point's side.
+  const double widestPt = std::max({st.maxWidthPt, st.silhouetteWidthPt, style.minWidthPt,
+                                    static_cast<double>(maxFixedWidthPt_)});
+  const double side = kPointSpanPx + 2.0 * (0.5 * widestPt * kMmPerPt * view.pxPerMm + 0.5);
+  const bool points = uploadSize_ == glm::ivec2(view.width, view.height) && side <= maxPointSize_;
+  const size_t pointCount = points ? pointCount_ : 0;
   // Vertex pulling, not instancing: llvmpipe runs instances of a few vertices slowly.
-  if (count_) {
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, vbo_);
-    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * count_));
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, vbo_);
+  if (pointCount) {
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glUniform1i(program_.Uniform("points"), 1);
+    glUniform1i(program_.Uniform("first"), 0);
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(pointCount));
+    glDisable(GL_PROGRAM_POINT_SIZE);
+  }
+  if (count_ > pointCount) {
+    glUniform1i(program_.Uniform("points"), 0);
+    glUniform1i(program_.Uniform("first"), static_cast<GLint>(pointCount));
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * (count_ - pointCount)));
   }
   glBindVertexArray(0);
   glBlendEquation(GL_FUNC_ADD);

@@ -35,6 +35,9 @@ struct GlSegment {
   glm::vec4 depth;             // 1/depth at each end, radius in output pixels (kFixedWidth), 0
   glm::vec4 normalKind{0.0f};  // unit normal of a form line's parent facet, and the kind
 };
+// Segments spanning at most this many output pixels along x and y may be point sprites.
+constexpr float kPointSpanPx = 32.0f;
+
 // Segment kinds: the width is the segment's own, a form line's from equations
 // 2-4 over its normal under the drawn style, or the style's silhouette width.
 constexpr float kFixedWidth = 0.0f, kFormLineWidth = 1.0f, kSilhouetteWidth = 2.0f;
@@ -68,7 +71,11 @@ class GlStrokes {
   GlStrokes(const GlStrokes&) = delete;
   GlStrokes& operator=(const GlStrokes&) = delete;
 
-  void Upload(const std::vector<GlSegment>& segments);
+  // The segments, for drawing into `view`: those spanning at most
+  // kPointSpanPx with their middle inside it are kept first, to be drawn as
+  // point sprites while the style's widest stroke fits the driver's largest
+  // point; the rest (and everything, when it does not fit) as quads.
+  void Upload(const std::vector<GlSegment>& segments, const InkView& view);
   // Takes the mask strokes are tested against (its depth, near / depth, at
   // `supersample`): reduces it to each sample's 3 x 3 farthest, on the GPU.
   // Call again whenever the mask is redrawn.
@@ -85,6 +92,10 @@ class GlStrokes {
   std::unique_ptr<gl::Framebuffer> farthest_;
   GLuint vao_ = 0, vbo_ = 0;
   size_t count_ = 0, capacity_ = 0;
+  size_t pointCount_ = 0;         // segments [0, pointCount_) may be drawn as points
+  glm::ivec2 uploadSize_{0};      // the view they were sorted for
+  float maxFixedWidthPt_ = 0.0f;  // the widest kFixedWidth segment
+  float maxPointSize_ = 1.0f;     // GL_POINT_SIZE_RANGE's upper end
 };
 
 // The page as grey ink from a coverage framebuffer (red channel): 255 (1 - c).

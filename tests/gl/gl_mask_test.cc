@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "render/gl/mesh_depth.h"
+#include "render/gl/preview_model.h"
 #include "render/gl/surface_mask.h"
 #include "render/mask_compare.h"
 #include "render/pipeline.h"
@@ -122,6 +124,35 @@ TEST(GlMask, Fig13SmallAgreesWithTheCpuMask) {
   Pair p{std::move(cpu), std::move(gpu), {}};
   p.agreement = CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
   ExpectAgree(p, 0.5);
+}
+
+TEST(GlMask, CoarseMeshDrawnAsTrianglesAgreesWithItsCpuMask) {
+  // The preview's coarse frames: the coarse mesh's own triangles on the GPU
+  // against RasterizeDepth of the same mesh, for Figure 13 and a close view.
+  PENRELIEF_REQUIRE_GL();
+  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
+  scene.view.widthPx = 320;
+  scene.view.heightPx = 200;
+  MeshJob job = BuildMeshJob(scene);
+  ASSERT_TRUE(job.terrain.surface);
+  TessellationParams coarse = scene.tessellation;
+  coarse.facetsPerPixel = kCoarseFacetsPerPixel;
+  coarse.maxErrorPx = kCoarseMaxErrorPx;
+  ViewParams steep = job.camera.params();  // looking down, wider
+  steep.altitudeDeg = -12;
+  steep.fovDeg = 40;
+  for (const ViewParams& v : {job.camera.params(), steep}) {
+    Camera cam(v, job.camera.originXY());
+    SurfaceMesh mesh = Tessellate(*job.terrain.surface, cam, coarse);
+    const int ss = scene.mask.supersample;
+    gl::Framebuffer fb(cam.width() * ss, cam.height() * ss,
+                       {.samples = 0, .depth = true, .color = false});
+    GlMeshDepth gpu;
+    gpu.Draw(mesh, cam, fb);
+    Pair p{RasterizeDepth(mesh, cam, ss), ReadDepthRaster(fb, cam, ss), {}};
+    p.agreement = CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
+    ExpectAgree(p, 0.2);
+  }
 }
 
 TEST(GlMask, AShiftedViewDisagrees) {

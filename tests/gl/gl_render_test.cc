@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "render/gl/pipeline_gl.h"
 #include "render/gl/strokes_gl.h"
+#include "render/gl/surface_mask.h"
 #include "render/mask_compare.h"
 #include "render/scene_toml.h"
 #include "render/stroke_io.h"
@@ -34,7 +35,7 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   PreviewSize size = PreviewSizeFor(cam);
   InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   GlStrokes strokes;
-  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view));
+  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
   strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
@@ -49,6 +50,43 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   EXPECT_GT(inked, 1000u);
   EXPECT_LE(off, inked / 1000) << off << " of " << inked << " inked pixels differ by more than 2";
   EXPECT_GE(InkIoU(cpu, gpu), 0.999);
+}
+
+TEST(GlStrokes, PointSpritesInkLikeQuads) {
+  PENRELIEF_REQUIRE_GL();
+  // The same segments as point sprites (uploaded for the view drawn) and as
+  // quads only (uploaded for another view), with the depth test on.
+  Scene scene = SmallFig13();
+  DrawingJob job = BuildDrawingJob(scene);
+  const Camera& cam = job.mesh.camera;
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  const int ss = scene.mask.supersample;
+  gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
+                       {.samples = 0, .depth = true, .color = false});
+  GlSurface surface(*job.mesh.terrain.surface);
+  surface.DrawDepth(
+      GlPatchesFromPlan(PlanTessellation(*job.mesh.terrain.surface, cam, scene.tessellation),
+                        surface.maxLevel()),
+      cam, mask);
+  std::vector<GlSegment> segments = GlSegmentsOf(job.drawing.candidates, cam, view);
+  Image inks[2];
+  for (int k = 0; k < 2; ++k) {
+    GlStrokes strokes;
+    strokes.Upload(segments, k == 0 ? view : InkView{1, 1, view.pxPerMm, {0, 0}});
+    strokes.SetMask(mask);
+    gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+    fb.Bind();
+    strokes.Draw(view, true, ss, scene.mask.depthTolerance, cam.nearM(), true);
+    inks[k] = InkImageFromCoverage(fb);
+  }
+  size_t inked = 0, off = 0;
+  for (size_t i = 0; i < inks[0].pixels.size(); ++i) {
+    inked += inks[1].pixels[i] < 128;
+    off += std::abs(inks[0].pixels[i] - inks[1].pixels[i]) > 2;
+  }
+  EXPECT_GT(inked, 1000u);
+  EXPECT_LE(off, inked / 1000) << off << " of " << inked << " inked pixels differ by more than 2";
 }
 
 TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
@@ -66,8 +104,10 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   PreviewSize size = PreviewSizeFor(cam);
   InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   GlStrokes strokes;
-  strokes.Upload(GlRestyleSegmentsOf(
-      ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope), silhouettes, cam, view));
+  strokes.Upload(
+      GlRestyleSegmentsOf(ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
+                          silhouettes, cam, view),
+      view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   StyleParams other = scene.style;
   other.lightAzimuthDeg = 100;
@@ -122,7 +162,7 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
   PreviewSize size = PreviewSizeFor(cam);
   InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   GlStrokes strokes;
-  strokes.Upload(GlSegmentsOf(cpu.drawing.candidates, cam, view));
+  strokes.Upload(GlSegmentsOf(cpu.drawing.candidates, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
   strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);

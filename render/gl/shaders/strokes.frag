@@ -9,7 +9,9 @@ uniform float supersample;
 uniform float keep;                          // 1 - depth tolerance
 uniform float nearM;
 uniform bool depthTest;
-in vec2 q;
+uniform bool points;                         // drawn as point sprites (strokes.vert)
+uniform vec2 outputSize;
+in vec2 qQuad;
 flat in vec4 ends;
 flat in vec4 image;
 flat in vec3 depth;
@@ -25,6 +27,8 @@ bool Visible(vec2 px, float invDepth) {
 }
 
 void main() {
+  // This fragment's centre in output pixels, y down.
+  vec2 q = points ? vec2(gl_FragCoord.x, outputSize.y - gl_FragCoord.y) : qQuad;
   vec2 a = ends.xy, b = ends.zw;
   vec2 ab = b - a;
   float len2 = dot(ab, ab);
