@@ -3,6 +3,7 @@
 // the times of the mask, the strokes, a restyle, a coarse orbit frame and the
 // full-quality refresh. Headless (EGL); on this machine that is llvmpipe.
 #include <cstdio>
+#include <fstream>
 
 #include "bench/bench.h"
 #include "core/timer.h"
@@ -40,14 +41,22 @@ void Agreement(const Options& opt) {
   Emit(opt, "gl_agreement", "GL against CPU: mask, visible length, PNG (full size)", t);
 }
 
+// /proc/loadavg's 1-minute figure: other jobs share this machine's cores.
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  return in >> one ? one : "unknown";
+}
+
 void Timings(const Options& opt, const std::string& renderer) {
+  const std::string loadBefore = LoadAverage();
   Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
   DrawingJob cpu = BuildDrawingJob(scene);
   const Camera& cam = cpu.mesh.camera;
   std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, cpuOrbit, glOrbit,
-      cpuRefresh, glRefresh;
+      cpuRefresh, glRefresh, cpuSmallRefresh, glSmallRefresh;
   StyleParams other = scene.style;
   other.lightAzimuthDeg = 120;
   other.maxWidthPt = 2.5;
@@ -85,6 +94,7 @@ void Timings(const Options& opt, const std::string& renderer) {
       Camera c(v, smallModel.camera().originXY());
       TessellationParams coarse = small.tessellation;
       coarse.facetsPerPixel = kCoarseFacetsPerPixel;
+      coarse.maxErrorPx = kCoarseMaxErrorPx;
       SurfaceMesh m = Tessellate(smallModel.surface(), c, coarse);
       StrokeDrawing s = DrawStrokes(m, c, small.style, small.mask);
       Image i = RasterizePreview(s.visible, c);
@@ -104,6 +114,18 @@ void Timings(const Options& opt, const std::string& renderer) {
     model.DrawPage();
     glFinish();
     glRefresh.push_back(t.Lap());
+    // The refresh after releasing the orbit, at 800 x 500.
+    {
+      Scene moved = small;
+      moved.view = v;
+      DrawingJob j = BuildDrawingJob(moved);
+      Image i = RasterizePreview(j.drawing.visible, j.mesh.camera);
+      cpuSmallRefresh.push_back(t.Lap());
+      smallModel.Refresh(moved);
+      smallModel.DrawPage();
+      glFinish();
+      glSmallRefresh.push_back(t.Lap());
+    }
   }
   Table t({"step (fig13)", "CPU median ms", "GL median ms"});
   t.Add({"mask 1600 x 1000, 2 x 2 samples", Ms(cpuMask), Ms(glMask)});
@@ -111,8 +133,13 @@ void Timings(const Options& opt, const std::string& renderer) {
          Ms(glInk)});
   t.Add({"restyle 1600 x 1000 (light, MW)", Ms(cpuRestyle), Ms(glRestyle)});
   t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px", Ms(cpuOrbit), Ms(glOrbit)});
+  t.Add(
+      {"full-quality refresh 800 x 500, after the orbit", Ms(cpuSmallRefresh), Ms(glSmallRefresh)});
   t.Add({"full-quality refresh 1600 x 1000", Ms(cpuRefresh), Ms(glRefresh)});
-  Emit(opt, "gl_times", "CPU beside GL, fig13 (headless EGL, renderer: " + renderer + ")", t);
+  Emit(opt, "gl_times",
+       "CPU beside GL, fig13 (headless EGL, renderer: " + renderer +
+           "; load average before / after: " + loadBefore + " / " + LoadAverage() + ")",
+       t);
 }
 
 }  // namespace
