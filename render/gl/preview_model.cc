@@ -88,8 +88,8 @@ void PreviewModel::Build(const TessellationParams& params) {
                             silhouettes, camera_, view_);
   }
   times_.segments = timer.Lap();
-  strokes_->Upload(segments, view_);
   segments_ = segments.size();
+  strokes_->Upload(std::move(segments), view_);
   times_.upload = timer.Lap();
   if (!job_.terrain.surface) {
     mask_->Bind();

@@ -75,9 +75,7 @@ GlStrokes::~GlStrokes() {
   glDeleteVertexArrays(1, &vao_);
 }
 
-void GlStrokes::Upload(const std::vector<GlSegment>& segments, const InkView& view) {
-  std::vector<GlSegment> sorted;
-  sorted.reserve(segments.size());
+void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
   auto asPoint = [&](const GlSegment& g) {
     const glm::vec2 a(g.ends.x, g.ends.y), b(g.ends.z, g.ends.w), c = 0.5f * (a + b);
     const glm::vec2 span = glm::abs(b - a);
@@ -86,23 +84,21 @@ void GlStrokes::Upload(const std::vector<GlSegment>& segments, const InkView& vi
   };
   maxFixedWidthPt_ = 0.0f;
   const float pxPerPt = static_cast<float>(kMmPerPt * view.pxPerMm);
-  for (const GlSegment& g : segments) {
-    if (asPoint(g)) sorted.push_back(g);
+  for (const GlSegment& g : segments)
     if (g.normalKind.w == kFixedWidth && pxPerPt > 0.0f)
       maxFixedWidthPt_ = std::max(maxFixedWidthPt_, 2.0f * g.depth.z / pxPerPt);
-  }
-  pointCount_ = sorted.size();
-  for (const GlSegment& g : segments)
-    if (!asPoint(g)) sorted.push_back(g);
+  // In place: the ink is a maximum over segments, so their order does not matter.
+  pointCount_ = static_cast<size_t>(std::partition(segments.begin(), segments.end(), asPoint) -
+                                    segments.begin());
   uploadSize_ = {view.width, view.height};
-  const size_t bytes = sorted.size() * sizeof(GlSegment);
+  const size_t bytes = segments.size() * sizeof(GlSegment);
   if (bytes > capacity_) {
-    glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), sorted.data(), GL_DYNAMIC_DRAW);
+    glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), segments.data(), GL_DYNAMIC_DRAW);
     capacity_ = bytes;
   } else if (bytes > 0) {
-    glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), sorted.data());
+    glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), segments.data());
   }
-  count_ = sorted.size();
+  count_ = segments.size();
 }
 
 void GlStrokes::SetMask(const gl::Framebuffer& mask) {

@@ -75,7 +75,7 @@ class GlStrokes {
   // kPointSpanPx with their middle inside it are kept first, to be drawn as
   // point sprites while the style's widest stroke fits the driver's largest
   // point; the rest (and everything, when it does not fit) as quads.
-  void Upload(const std::vector<GlSegment>& segments, const InkView& view);
+  void Upload(std::vector<GlSegment> segments, const InkView& view);
   // Takes the mask strokes are tested against (its depth, near / depth, at
   // `supersample`): reduces it to each sample's 3 x 3 farthest, on the GPU.
   // Call again whenever the mask is redrawn.
