@@ -129,8 +129,10 @@ void Timings(const Options& opt, const std::string& renderer) {
   }
   Table t({"step (fig13)", "CPU median ms", "GL median ms"});
   t.Add({"mask 1600 x 1000, 2 x 2 samples", Ms(cpuMask), Ms(glMask)});
-  t.Add({"strokes to PNG (CPU: clipped strokes; GL: quads over all candidates)", Ms(cpuInk),
-         Ms(glInk)});
+  t.Add(
+      {"strokes to PNG (CPU: clipped strokes; GL: sprites and quads over all candidates, programs "
+       "compiled)",
+       Ms(cpuInk), Ms(glInk)});
   t.Add({"restyle 1600 x 1000 (light, MW)", Ms(cpuRestyle), Ms(glRestyle)});
   t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px", Ms(cpuOrbit), Ms(glOrbit)});
   t.Add(
