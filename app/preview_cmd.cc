@@ -246,7 +246,21 @@ class PreviewApp {
       ui_->NewFrame();
       if (!o_.noUi) Panel();
       kind = ApplyEdits(kind);
+      Timer drawTimer;
       model_->DrawPage();
+      glFinish();
+      if (kind != "idle") {
+        const PreviewBuildTimes& b = model_->buildTimes();
+        std::map<std::string, std::vector<double>>& st = stages_[kind];
+        if (kind != "restyle") {
+          st["mesh"].push_back(1e3 * b.mesh);
+          st["segments"].push_back(1e3 * b.segments);
+          st["upload"].push_back(1e3 * b.upload);
+          st["plan"].push_back(1e3 * b.plan);
+          st["mask"].push_back(1e3 * b.mask);
+        }
+        st["draw"].push_back(1e3 * drawTimer.Lap());
+      }
       glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
       DrawWindow(fw, fh);
       ui_->Render();
@@ -435,16 +449,25 @@ class PreviewApp {
     std::printf("penrelief preview: saved the view as %s.toml\n", o_.outStem.c_str());
   }
 
-  // E: the drawing of the saved view, through render itself (so it is what render writes).
+  // E: the saved view's drawing as the preview made it, its strokes clipped
+  // against the GPU's mask (what `render --backend gl` of the saved scene writes).
   void Export() {
+    if (model_->coarse()) Refresh(model_->scene());
     SaveScene();
-    RenderOutputs outs;
-    outs.svg = o_.outStem + ".svg";
-    if (machine_) {
-      outs.gcode = o_.outStem + ".gcode";
-      outs.machine = o_.machine;
-    }
-    RenderScene(o_.outStem + ".toml", outs);
+    const std::string scenePath = o_.outStem + ".toml";
+    const StrokeSet visible = model_->VisibleStrokes();
+    SvgParams svg;
+    svg.widthStepPt = model_->scene().svgWidthStepPt;
+    svg.title = "penrelief: " + scenePath;
+    const std::string svgText = EncodeSvg(visible, svg);
+    std::string gcode;
+    if (machine_)
+      gcode = BuildPenPlan(DrawingFromStrokes(visible), *machine_, ToolpathParams{}, false).gcode;
+    WriteFileAtomic(o_.outStem + ".svg", svgText);
+    if (machine_) WriteFileAtomic(o_.outStem + ".gcode", gcode);
+    std::string what = o_.outStem + ".svg";
+    if (machine_) what += " and " + o_.outStem + ".gcode";
+    std::printf("penrelief preview: exported %s\n", what.c_str());
   }
 
   std::string Stats(int fw, int fh) const {
@@ -468,6 +491,11 @@ class PreviewApp {
       w.Key("count").Int(static_cast<int64_t>(ms.size()));
       w.Key("median_ms").Number(Median(ms), 2);
       w.Key("max_ms").Number(*std::max_element(ms.begin(), ms.end()), 2);
+      if (auto st = stages_.find(kind); st != stages_.end()) {
+        w.Key("stage_median_ms").BeginObject();
+        for (const auto& [stage, sms] : st->second) w.Key(stage).Number(Median(sms), 2);
+        w.EndObject();
+      }
       w.EndObject();
     }
     w.EndObject();
@@ -496,6 +524,8 @@ class PreviewApp {
   std::optional<double> plotSeconds_;
   std::string error_;
   std::map<std::string, std::vector<double>> times_;
+  // Per kind of frame, its stages (PreviewBuildTimes and the page's draw), ms.
+  std::map<std::string, std::map<std::string, std::vector<double>>> stages_;
 };
 
 }  // namespace
