@@ -252,6 +252,7 @@ class PreviewApp {
       if (kind != "idle") {
         const PreviewBuildTimes& b = model_->buildTimes();
         std::map<std::string, std::vector<double>>& st = stages_[kind];
+        if (model_->hachures()) st["hachures"].push_back(1e3 * b.hachures);
         if (kind != "restyle") {
           st["mesh"].push_back(1e3 * b.mesh);
           st["segments"].push_back(1e3 * b.segments);
@@ -374,6 +375,7 @@ class PreviewApp {
     std::snprintf(buf, sizeof buf, "%zu facets, %zu strokes, %.1f ms/frame%s", model_->facets(),
                   model_->segments(), lastFrameMs_, model_->coarse() ? " (coarse)" : "");
     std::string s = buf;
+    if (model_->hachures()) s += ", hachures: restyles recomputed on the CPU";
     if (plotSeconds_) {
       std::snprintf(buf, sizeof buf, ", plot %.0f min on %s", *plotSeconds_ / 60.0,
                     machine_->name.c_str());
@@ -484,6 +486,8 @@ class PreviewApp {
     w.Key("facets").Int(static_cast<int64_t>(model_->facets()));
     w.Key("strokes").Int(static_cast<int64_t>(model_->segments()));
     w.Key("coarse").Bool(model_->coarse());
+    w.Key("method").String(model_->hachures() ? "hachures" : "drainage");
+    if (model_->hachures()) w.Key("restyle").String("hachures recomputed on the CPU");
     w.Key("initial_build_s").Number(initialSeconds_, 4);
     w.Key("frames").BeginObject();
     for (const auto& [kind, ms] : times_) {

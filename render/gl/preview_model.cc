@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/timer.h"
+#include "render/hachure_stage.h"
 #include "render/stroke_io.h"
 
 namespace penrelief {
@@ -53,6 +54,25 @@ void PreviewModel::Refresh(const Scene& scene) {
 void PreviewModel::KeepResolvedView() {
   scene_.view = job_.camera.params();
   scene_.placement = {};
+  hachures_ = scene_.hachures.method == DrawMethod::Hachures && job_.terrain.surface.has_value();
+}
+
+void PreviewModel::Restyle(const StyleParams& style) {
+  scene_.style = style;
+  pageCurrent_ = false;
+  if (!hachures_ || coarse_) return;
+  Timer timer;
+  std::vector<GlSegment> segments = HachureSegments();
+  segments_ = segments.size();
+  strokes_->Upload(std::move(segments), view_);
+  times_.hachures = timer.Lap();
+}
+
+std::vector<GlSegment> PreviewModel::HachureSegments() {
+  hachureVisible_ = DrawHachureStrokes(*job_.terrain.surface, mesh_, camera_, scene_.style,
+                                       scene_.hachures, scene_.mask)
+                        .visible;
+  return GlSegmentsOf(hachureVisible_, camera_, view_);
 }
 
 void PreviewModel::Build(const TessellationParams& params) {
@@ -79,13 +99,17 @@ void PreviewModel::Build(const TessellationParams& params) {
   normals_ = FacetNormals(mesh_);
   adjacency_ = BuildVertexAdjacency(mesh_);
   std::vector<GlSegment> segments;
-  if (!mesh_.Empty()) {
+  if (hachures_ && !coarse_) {
+    segments = HachureSegments();
+    times_.hachures = timer.Lap();
+  } else if (!mesh_.Empty()) {
     StrokeSet silhouettes;
     ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
                        silhouettes);
-    segments =
-        GlRestyleSegmentsOf(ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
-                            silhouettes, camera_, view_);
+    segments = GlRestyleSegmentsOf(
+        hachures_ ? DrainageEdges{}
+                  : ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
+        silhouettes, camera_, view_);
   }
   times_.segments = timer.Lap();
   segments_ = segments.size();
@@ -120,8 +144,10 @@ double PreviewModel::DrawPage() {
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  strokes_->Draw(view_, true, scene_.mask.supersample, scene_.mask.depthTolerance, camera_.nearM(),
-                 true, &stats, GlStyle{scene_.style, penWidthPt_});
+  // Hachure strokes come clipped by the CPU stage; the rest are tested against the mask.
+  strokes_->Draw(view_, !(hachures_ && !coarse_), scene_.mask.supersample,
+                 scene_.mask.depthTolerance, camera_.nearM(), true, &stats,
+                 GlStyle{scene_.style, penWidthPt_});
   return stats.gpuSeconds;
 }
 
@@ -130,9 +156,10 @@ StrokeSet PreviewModel::VisibleStrokes() const {
   candidates.pageWidthMm = camera_.pageWidthMm();
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
+  if (hachures_ && !coarse_) return hachureVisible_;
   VisibilityMask mask(ReadDepthRaster(*mask_, camera_, scene_.mask.supersample), camera_,
                       scene_.mask.depthTolerance);
-  ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
+  if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
   ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style, candidates);
   return ClipToVisible(candidates, mask, camera_);
 }

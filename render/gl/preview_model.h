@@ -29,6 +29,8 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
+  double hachures =
+      0.0;  // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle)
 };
 
 class PreviewModel {
@@ -60,11 +62,12 @@ class PreviewModel {
   // Rebuilds everything for `scene` as render does; on a data Error the model
   // keeps its previous state and the error propagates.
   void Refresh(const Scene& scene);
-  // A new style: grades the kept drainage edges anew on the GPU.
-  void Restyle(const StyleParams& style) {
-    scene_.style = style;
-    pageCurrent_ = false;
-  }
+  // A new style: grades the kept drainage edges anew on the GPU; with
+  // hachures at full quality, runs the CPU's hachure stage again.
+  void Restyle(const StyleParams& style);
+  // style.method = "hachures": full-quality pages show DrawHachureStrokes'
+  // visible strokes (what render draws); coarse pages the silhouettes only.
+  bool hachures() const { return hachures_; }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
   void SetPenWidthPt(double pt) {
     penWidthPt_ = pt;
@@ -75,12 +78,14 @@ class PreviewModel {
   // returns the GPU's seconds (0 when nothing was drawn).
   double DrawPage();
   // The visible strokes of the current state, clipped on the CPU against the
-  // GPU's mask read back once (what `render --backend gl` writes as SVG).
+  // GPU's mask read back once (what `render --backend gl` writes as SVG);
+  // with hachures at full quality, the hachure stage's (what `render` writes).
   StrokeSet VisibleStrokes() const;
 
  private:
   void Build(const TessellationParams& params);
   void KeepResolvedView();
+  std::vector<GlSegment> HachureSegments();
 
   Scene scene_;
   MeshJob job_;
@@ -89,6 +94,8 @@ class PreviewModel {
   BigVector<glm::vec3> normals_;
   VertexAdjacency adjacency_;
   bool coarse_ = false;
+  bool hachures_ = false;
+  StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;

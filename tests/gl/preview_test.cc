@@ -60,6 +60,46 @@ TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
   EXPECT_NE(stats.find("\"idle\""), std::string::npos) << stats;
 }
 
+// style.method = "hachures": the preview shows the hachure stage's strokes
+// (restyles run it again on the CPU), not drainage lines.
+TEST(Preview, HachureSceneShowsWhatRenderDraws) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene =
+      dir.Write("hachures.toml", "extends = \"" + test::SourcePath("scenes/fig13_hachures.toml") +
+                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  // A restyle, then S and E: the screenshot is of the restyled view.
+  std::string script = dir.Write("events.txt",
+                                 "1 set light_azimuth 160\n"
+                                 "2 key E\n");
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "4", "--no-ui", "--script", script, "--out", dir.File("view"),
+       "--screenshot", dir.File("shot.png"), "--stats", dir.File("pv.json")},
+      120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  test::RunResult r = test::RunPenrelief(
+      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  test::RunResult d = test::RunPenrelief(
+      {"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")}, 120);
+  ASSERT_EQ(d.exitCode, 0) << d.err;
+  Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(dir.File("r.png")),
+        before = ReadPng(dir.File("d.png"));
+  ASSERT_EQ(shot.width, ref.width);
+  ASSERT_EQ(shot.height, ref.height);
+  size_t inked = 0;
+  for (uint8_t v : ref.pixels) inked += v < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_GE(InkIoU(shot, ref), 0.97);
+  // The light moved the hachures: the scene's own light draws another page.
+  EXPECT_LT(InkIoU(before, ref), 0.9);
+  EXPECT_EQ(ReadFile(dir.File("view.svg")), ReadFile(dir.File("r.svg")));
+  std::string stats = ReadFile(dir.File("pv.json"));
+  EXPECT_NE(stats.find("\"method\": \"hachures\""), std::string::npos) << stats;
+  EXPECT_NE(stats.find("\"restyle\": \"hachures recomputed on the CPU\""), std::string::npos)
+      << stats;
+}
+
 TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
