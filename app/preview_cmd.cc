@@ -253,6 +253,7 @@ class PreviewApp {
         const PreviewBuildTimes& b = model_->buildTimes();
         std::map<std::string, std::vector<double>>& st = stages_[kind];
         if (model_->hachures()) st["hachures"].push_back(1e3 * b.hachures);
+        if (!model_->hachures() && !model_->coarse()) st["lists"].push_back(1e3 * b.lists);
         if (kind != "restyle") {
           st["mesh"].push_back(1e3 * b.mesh);
           st["segments"].push_back(1e3 * b.segments);

@@ -55,8 +55,8 @@ void Timings(const Options& opt, const std::string& renderer) {
   scene.view.heightPx = 1000;
   DrawingJob cpu = BuildDrawingJob(scene);
   const Camera& cam = cpu.mesh.camera;
-  std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, cpuOrbit, glOrbit,
-      cpuRefresh, glRefresh, cpuSmallRefresh, glSmallRefresh;
+  std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, glRestyleFirst,
+      glRestyleDraw, cpuOrbit, glOrbit, cpuRefresh, glRefresh, cpuSmallRefresh, glSmallRefresh;
   StyleParams other = scene.style;
   other.lightAzimuthDeg = 120;
   other.maxWidthPt = 2.5;
@@ -82,10 +82,30 @@ void Timings(const Options& opt, const std::string& renderer) {
         cpu.mesh.mesh, cam, style, VisibilityMask(std::move(d), cam, scene.mask.depthTolerance));
     Image restyledInk = RasterizePreview(restyled.visible, cam);
     cpuRestyle.push_back(t.Lap());
+    // The first restyle after a refresh lists each pixel's candidates; later
+    // ones are one full-screen pass. Beside them, every stroke drawn again.
+    model.Restyle(style);
+    model.DrawPage();
+    glFinish();
+    glRestyleFirst.push_back(t.Lap());
+    model.Restyle(k % 2 ? other : scene.style);
+    model.DrawPage();
+    glFinish();
+    t.Lap();
     model.Restyle(style);
     model.DrawPage();
     glFinish();
     glRestyle.push_back(t.Lap());
+    model.UseCandidateLists(false);
+    model.Restyle(k % 2 ? other : scene.style);
+    model.DrawPage();
+    glFinish();
+    t.Lap();
+    model.Restyle(style);
+    model.DrawPage();
+    glFinish();
+    glRestyleDraw.push_back(t.Lap());
+    model.UseCandidateLists(true);
     // A coarse orbit frame at 800 x 500: the view turns by half a degree.
     ViewParams v = small.view;
     v.azimuthDeg += 0.5 * (k + 1);
@@ -133,7 +153,12 @@ void Timings(const Options& opt, const std::string& renderer) {
       {"strokes to PNG (CPU: clipped strokes; GL: sprites and quads over all candidates, programs "
        "compiled)",
        Ms(cpuInk), Ms(glInk)});
-  t.Add({"restyle 1600 x 1000 (light, MW)", Ms(cpuRestyle), Ms(glRestyle)});
+  t.Add({"restyle 1600 x 1000 (light, MW): GL one full-screen pass over candidate lists",
+         Ms(cpuRestyle), Ms(glRestyle)});
+  t.Add({"restyle 1600 x 1000, the first after a refresh (GL: lists built)", Ms(cpuRestyle),
+         Ms(glRestyleFirst)});
+  t.Add({"restyle 1600 x 1000, GL drawing every stroke again (the path before)", Ms(cpuRestyle),
+         Ms(glRestyleDraw)});
   t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px", Ms(cpuOrbit), Ms(glOrbit)});
   t.Add(
       {"full-quality refresh 800 x 500, after the orbit", Ms(cpuSmallRefresh), Ms(glSmallRefresh)});

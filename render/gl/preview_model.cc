@@ -60,6 +60,7 @@ void PreviewModel::KeepResolvedView() {
 void PreviewModel::Restyle(const StyleParams& style) {
   scene_.style = style;
   pageCurrent_ = false;
+  restyled_ = true;
   if (!hachures_ || coarse_) return;
   Timer timer;
   std::vector<GlSegment> segments = HachureSegments();
@@ -79,6 +80,7 @@ void PreviewModel::Build(const TessellationParams& params) {
   Timer timer;
   times_ = {};
   pageCurrent_ = false;
+  restyled_ = false;
   const int ss = scene_.mask.supersample;
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
@@ -141,13 +143,32 @@ void PreviewModel::Build(const TessellationParams& params) {
 double PreviewModel::DrawPage() {
   if (pageCurrent_) return 0.0;
   pageCurrent_ = true;
+  times_.lists = 0.0;
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
+  const GlStyle style{scene_.style, penWidthPt_};
+  const int ss = scene_.mask.supersample;
+  // Full-quality drainage pages, once restyled, restyle by one full-screen
+  // pass over each pixel's candidate list, listed once per view (and again
+  // for a wider style); a fresh view is drawn stroke by stroke.
+  if (!coarse_ && !hachures_ && candidateLists_ &&
+      (restyled_ || strokes_->CandidatesFit(view_, style))) {
+    if (!strokes_->CandidatesFit(view_, style)) {
+      Timer timer;
+      strokes_->BuildCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
+                                style);
+      times_.lists = timer.Lap();
+    }
+    if (strokes_->CandidatesFit(view_, style)) {
+      page_->Bind();
+      strokes_->DrawCandidates(view_, style, &stats);
+      return stats.gpuSeconds;
+    }
+  }
   // Hachure strokes come clipped by the CPU stage; the rest are tested against the mask.
-  strokes_->Draw(view_, !(hachures_ && !coarse_), scene_.mask.supersample,
-                 scene_.mask.depthTolerance, camera_.nearM(), true, &stats,
-                 GlStyle{scene_.style, penWidthPt_});
+  strokes_->Draw(view_, !(hachures_ && !coarse_), ss, scene_.mask.depthTolerance, camera_.nearM(),
+                 true, &stats, style);
   return stats.gpuSeconds;
 }
 

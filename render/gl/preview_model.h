@@ -29,8 +29,9 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
-  double hachures =
-      0.0;  // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle)
+  double lists = 0.0;     // the last DrawPage's candidate lists (GlStrokes::BuildCandidates)
+  // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle).
+  double hachures = 0.0;
 };
 
 class PreviewModel {
@@ -68,6 +69,12 @@ class PreviewModel {
   // style.method = "hachures": full-quality pages show DrawHachureStrokes'
   // visible strokes (what render draws); coarse pages the silhouettes only.
   bool hachures() const { return hachures_; }
+  // Whether restyles of a full-quality drainage page use GlStrokes' candidate
+  // lists (the default) or draw every stroke again (for the bench's comparison).
+  void UseCandidateLists(bool on) {
+    candidateLists_ = on;
+    pageCurrent_ = false;
+  }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
   void SetPenWidthPt(double pt) {
     penWidthPt_ = pt;
@@ -95,6 +102,8 @@ class PreviewModel {
   VertexAdjacency adjacency_;
   bool coarse_ = false;
   bool hachures_ = false;
+  bool restyled_ = false;  // since the last Build
+  bool candidateLists_ = true;
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
   double penWidthPt_ = 0.0;

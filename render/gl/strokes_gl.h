@@ -87,15 +87,42 @@ class GlStrokes {
             double nearM, bool clear, GlStrokeStats* stats = nullptr,
             const GlStyle& style = {}) const;
 
+  // A restyle as one full-screen pass (candidates.frag): per output pixel,
+  // the kCandidates segments nearest it whose ink could cover it at `style`'s
+  // widest stroke and whose nearest centre point passes Draw's mask test,
+  // listed on the CPU (kept segments, the mask read back once). Returns false (nothing built) when
+  // some segment has its own width (kFixedWidth: the lists keep gradings only).
+  bool BuildCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
+                       double nearM, const GlStyle& style, GlStrokeStats* stats = nullptr);
+  // The lists were built for this view, and `style` draws nothing wider.
+  bool CandidatesFit(const InkView& view, const GlStyle& style) const;
+  // Draw's ink from the lists (clear and depth test as they were built) into
+  // the bound framebuffer of the view's size. Needs CandidatesFit.
+  void DrawCandidates(const InkView& view, const GlStyle& style,
+                      GlStrokeStats* stats = nullptr) const;
+  // Candidates kept per pixel (a multiple of 4: candidates.frag reads four a texel).
+  static constexpr unsigned kCandidates = 8;
+
  private:
-  gl::Program program_, farthestProgram_;
+  void SetStyleUniforms(const gl::Program& program, const InkView& view,
+                        const GlStyle& style) const;
+  double WidestPt(const GlStyle& style) const;
+  void DrawSegments(const InkView& view, double widestPt) const;
+  gl::Program program_, farthestProgram_, candidatesProgram_;
   std::unique_ptr<gl::Framebuffer> farthest_;
   GLuint vao_ = 0, vbo_ = 0;
   size_t count_ = 0, capacity_ = 0;
-  size_t pointCount_ = 0;         // segments [0, pointCount_) may be drawn as points
-  glm::ivec2 uploadSize_{0};      // the view they were sorted for
-  float maxFixedWidthPt_ = 0.0f;  // the widest kFixedWidth segment
-  float maxPointSize_ = 1.0f;     // GL_POINT_SIZE_RANGE's upper end
+  size_t pointCount_ = 0;            // segments [0, pointCount_) may be drawn as points
+  glm::ivec2 uploadSize_{0};         // the view they were sorted for
+  float maxFixedWidthPt_ = 0.0f;     // the widest kFixedWidth segment
+  float maxPointSize_ = 1.0f;        // GL_POINT_SIZE_RANGE's upper end
+  size_t fixedCount_ = 0;            // kFixedWidth segments uploaded
+  std::vector<GlSegment> segments_;  // as uploaded, for BuildCandidates
+  GLuint candidates_ = 0;            // per pixel kCandidates keys (BuildCandidates), or none
+  GLuint candidatesTexture_ = 0;     // the same as an RGBA32UI buffer texture
+  size_t candidatesBytes_ = 0;
+  glm::ivec2 candidatesSize_{0};   // the view they were built for; 0 when stale
+  float candidatesRadius_ = 0.0f;  // output pixels
 };
 
 // The page as grey ink from a coverage framebuffer (red channel): 255 (1 - c).

@@ -133,6 +133,80 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   }
 }
 
+// The restyle's full-screen pass over per-pixel candidate lists against the
+// stroke draw it replaces and against the CPU's clipped strokes, per style
+// (the lists built once, for the widest style), on fig13 and plot_a4.
+void ExpectCandidatesInkLikeTheStrokeDraw(Scene scene) {
+  MeshJob job = BuildMeshJob(scene);
+  const Camera& cam = job.camera;
+  const SurfaceMesh& mesh = job.mesh;
+  BigVector<glm::vec3> normals = FacetNormals(mesh);
+  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
+  StrokeSet silhouettes;
+  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), scene.style, silhouettes);
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  const int ss = scene.mask.supersample;
+  gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
+                       {.samples = 0, .depth = true, .color = false});
+  GlSurface surface(*job.terrain.surface);
+  surface.DrawDepth(
+      GlPatchesFromPlan(PlanTessellation(*job.terrain.surface, cam, scene.tessellation),
+                        surface.maxLevel()),
+      cam, mask);
+  VisibilityMask cpuMask(ReadDepthRaster(mask, cam, ss), cam, scene.mask.depthTolerance);
+  GlStrokes strokes;
+  strokes.Upload(
+      GlRestyleSegmentsOf(ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
+                          silhouettes, cam, view),
+      view);
+  strokes.SetMask(mask);
+  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  StyleParams other = scene.style;
+  other.lightAzimuthDeg = 100;
+  other.lightAltitudeDeg = 30;
+  other.maxWidthPt = 0.6 * scene.style.maxWidthPt;
+  other.slopeWeight = 0.7;
+  other.minWidthPt = 0.6 * scene.style.minWidthPt;
+  fb.Bind();
+  ASSERT_TRUE(strokes.BuildCandidates(view, true, ss, scene.mask.depthTolerance, cam.nearM(),
+                                      {scene.style, 0.0}));
+  for (const StyleParams& style : {scene.style, other}) {
+    ASSERT_TRUE(strokes.CandidatesFit(view, {style, 0.0}));
+    fb.Bind();
+    strokes.DrawCandidates(view, {style, 0.0});
+    Image lists = InkImageFromCoverage(fb);
+    fb.Bind();
+    strokes.Draw(view, true, ss, scene.mask.depthTolerance, cam.nearM(), true, nullptr,
+                 {style, 0.0});
+    Image draw = InkImageFromCoverage(fb);
+    StrokeSet cpu;
+    ExtractFormLines(mesh, adjacency, normals, style, cpu);
+    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), style, cpu);
+    Image ref = RasterizePreview(ClipToVisible(cpu, cpuMask, cam), cam);
+    size_t inked = 0;
+    for (uint8_t p : ref.pixels) inked += p < 128;
+    EXPECT_GT(inked, 1000u);
+    EXPECT_GE(InkIoU(draw, lists), 0.98) << "light " << style.lightAzimuthDeg;
+    EXPECT_GE(InkIoU(ref, lists), 0.98) << "light " << style.lightAzimuthDeg;
+  }
+  // A wider style than the lists were built for needs them built again.
+  StyleParams wider = scene.style;
+  wider.maxWidthPt = 2.0 * scene.style.maxWidthPt;
+  EXPECT_FALSE(strokes.CandidatesFit(view, {wider, 0.0}));
+}
+
+TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawFig13) {
+  PENRELIEF_REQUIRE_GL();
+  ExpectCandidatesInkLikeTheStrokeDraw(SmallFig13());
+}
+
+TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawPlotA4) {
+  PENRELIEF_REQUIRE_GL();
+  Scene scene = LoadScene(test::SourcePath("scenes/plot_a4.toml"));
+  ExpectCandidatesInkLikeTheStrokeDraw(scene);
+}
+
 TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
   PENRELIEF_REQUIRE_GL();
   Scene scene = SmallFig13();

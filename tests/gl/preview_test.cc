@@ -60,6 +60,40 @@ TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
   EXPECT_NE(stats.find("\"idle\""), std::string::npos) << stats;
 }
 
+// Restyles after the first draw a page from each pixel's candidate lists:
+// the screenshot still matches the headless render of the saved style.
+TEST(Preview, RestyledScreenshotMatchesTheHeadlessRender) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt",
+                                 "1 set light_azimuth 140\n"
+                                 "2 set max_width 2.5\n"
+                                 "3 set min_width 0.7\n"
+                                 "4 key S\n");
+  test::RunResult p = test::RunPenrelief(
+      {"preview", scene, "--frames", "5", "--no-ui", "--script", script, "--out", dir.File("view"),
+       "--screenshot", dir.File("shot.png"), "--stats", dir.File("pv.json")},
+      120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  test::RunResult r = test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg"),
+                                          "--png", dir.File("r.png"), "--backend", "gl"},
+                                         120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  test::RunResult d = test::RunPenrelief(
+      {"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"), "--backend", "gl"},
+      120);
+  ASSERT_EQ(d.exitCode, 0) << d.err;
+  Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(dir.File("r.png")),
+        before = ReadPng(dir.File("d.png"));
+  ASSERT_EQ(shot.width, ref.width);
+  ASSERT_EQ(shot.height, ref.height);
+  EXPECT_GE(InkIoU(shot, ref), 0.97);
+  EXPECT_LT(InkIoU(before, ref), 0.9) << "the restyle changed nothing";
+  std::string stats = ReadFile(dir.File("pv.json"));
+  EXPECT_NE(stats.find("\"lists\""), std::string::npos) << stats;
+}
+
 // style.method = "hachures": the preview shows the hachure stage's strokes
 // (restyles run it again on the CPU), not drainage lines.
 TEST(Preview, HachureSceneShowsWhatRenderDraws) {
