@@ -113,10 +113,12 @@ void Timings(const Options& opt, const std::string& renderer) {
     {
       Camera c(v, smallModel.camera().originXY());
       TessellationParams coarse = small.tessellation;
-      coarse.facetsPerPixel = kCoarseFacetsPerPixel;
+      coarse.facetsPerPixel = smallModel.coarseDensity();
       coarse.maxErrorPx = kCoarseMaxErrorPx;
       SurfaceMesh m = Tessellate(smallModel.surface(), c, coarse);
-      StrokeDrawing s = DrawStrokes(m, c, small.style, small.mask);
+      MaskParams mask = small.mask;
+      mask.supersample = 1;  // as the preview's coarse frames
+      StrokeDrawing s = DrawStrokes(m, c, small.style, mask);
       Image i = RasterizePreview(s.visible, c);
     }
     cpuOrbit.push_back(t.Lap());
@@ -159,7 +161,7 @@ void Timings(const Options& opt, const std::string& renderer) {
          Ms(glRestyleFirst)});
   t.Add({"restyle 1600 x 1000, GL drawing every stroke again (the path before)", Ms(cpuRestyle),
          Ms(glRestyleDraw)});
-  t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px", Ms(cpuOrbit), Ms(glOrbit)});
+  t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px, mask 1 sample/px", Ms(cpuOrbit), Ms(glOrbit)});
   t.Add(
       {"full-quality refresh 800 x 500, after the orbit", Ms(cpuSmallRefresh), Ms(glSmallRefresh)});
   t.Add({"full-quality refresh 1600 x 1000", Ms(cpuRefresh), Ms(glRefresh)});

@@ -28,9 +28,16 @@ void PreviewModel::MoveCoarse(const ViewParams& view) {
   camera_ = Camera(view, job_.camera.originXY());
   coarse_ = true;
   TessellationParams coarse = scene_.tessellation;
-  coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, kCoarseFacetsPerPixel);
+  coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, coarseDensity_);
   coarse.maxErrorPx = std::max(coarse.maxErrorPx, kCoarseMaxErrorPx);
   mesh_ = job_.terrain.surface ? Tessellate(*job_.terrain.surface, camera_, coarse) : SurfaceMesh();
+  // Tessellate's density counts every projected facet, hidden and off-image
+  // ones too: the next frame asks for what gives kCoarseFacetsPerPixel of the image.
+  const double perPixel = static_cast<double>(mesh_.FacetCount()) /
+                          (static_cast<double>(camera_.width()) * camera_.height());
+  if (perPixel > 0.0)
+    coarseDensity_ = std::clamp(coarse.facetsPerPixel * kCoarseFacetsPerPixel / perPixel,
+                                0.25 * kCoarseFacetsPerPixel, kCoarseFacetsPerPixel);
   const double mesh = timer.Lap();
   Build(coarse);
   times_.mesh = mesh;
@@ -81,7 +88,9 @@ void PreviewModel::Build(const TessellationParams& params) {
   times_ = {};
   pageCurrent_ = false;
   restyled_ = false;
-  const int ss = scene_.mask.supersample;
+  // Coarse frames' mask at one sample per pixel: a quarter of the fragments
+  // at the default 2 x 2, for a neighbourhood test twice as wide.
+  const int ss = maskSupersample_ = coarse_ ? 1 : scene_.mask.supersample;
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
                                               gl::FramebufferOptions{0, true, false});
@@ -148,7 +157,7 @@ double PreviewModel::DrawPage() {
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
   const GlStyle style{scene_.style, penWidthPt_};
-  const int ss = scene_.mask.supersample;
+  const int ss = maskSupersample_;
   // Full-quality drainage pages, once restyled, restyle by one full-screen
   // pass over each pixel's candidate list, listed once per view (and again
   // for a wider style); a fresh view is drawn stroke by stroke.
@@ -178,7 +187,7 @@ StrokeSet PreviewModel::VisibleStrokes() const {
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
   if (hachures_ && !coarse_) return hachureVisible_;
-  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, scene_.mask.supersample), camera_,
+  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
                       scene_.mask.depthTolerance);
   if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
   ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style, candidates);

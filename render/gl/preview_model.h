@@ -17,7 +17,8 @@
 
 namespace penrelief {
 
-// Facets per pixel while the camera moves (Tessellate's density rule, coarser).
+// Facets per image pixel while the camera moves (the density Tessellate is
+// asked for adapts from frame to frame to give it).
 constexpr double kCoarseFacetsPerPixel = 0.25;
 // The screen-space error coarse frames allow (Tessellate's maxErrorPx), pixels.
 constexpr double kCoarseMaxErrorPx = 2.0;
@@ -48,6 +49,8 @@ class PreviewModel {
   const Scene& scene() const { return scene_; }
   const Camera& camera() const { return camera_; }
   bool coarse() const { return coarse_; }
+  // The density the next coarse frame asks Tessellate for.
+  double coarseDensity() const { return coarseDensity_; }
   size_t facets() const { return mesh_.FacetCount(); }
   size_t segments() const { return segments_; }
   const PreviewBuildTimes& buildTimes() const { return times_; }
@@ -57,8 +60,9 @@ class PreviewModel {
   const BSplineSurface& surface() const { return *job_.terrain.surface; }
 
   // Moves the camera (ViewParams of the scene's frame) and re-tessellates the
-  // kept surface at kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its mask the
-  // coarse mesh's own triangles (GlMeshDepth); the scene's view becomes `view`.
+  // kept surface at about kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its
+  // mask the coarse mesh's own triangles (GlMeshDepth) at one sample per
+  // pixel; the scene's view becomes `view`.
   void MoveCoarse(const ViewParams& view);
   // Rebuilds everything for `scene` as render does; on a data Error the model
   // keeps its previous state and the error propagates.
@@ -104,6 +108,8 @@ class PreviewModel {
   bool hachures_ = false;
   bool restyled_ = false;  // since the last Build
   bool candidateLists_ = true;
+  int maskSupersample_ = 1;                       // of mask_ as drawn
+  double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
   double penWidthPt_ = 0.0;
