@@ -213,17 +213,20 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
 namespace {
 
 // How candidates.frag grades a segment's width: a silhouette (bit 23), or a
-// form line's parent facet normal, octahedral in 2 x 11 bits.
+// form line's slope ratio (7 bits) and parent facet normal, octahedral in 2 x 8 bits.
 uint32_t GradingBits(const GlSegment& g) {
   if (g.normalKind.w == kSilhouetteWidth) return 0x800000u;
   glm::vec3 n(g.normalKind);
+  const float slopeRatio = std::acos(std::clamp(n.z, -1.0f, 1.0f)) / 1.57079632679f;
   n /= std::max(std::abs(n.x) + std::abs(n.y) + std::abs(n.z), 1e-20f);
   glm::vec2 o(n.x, n.y);
   if (n.z < 0.0f)
     o = (1.0f - glm::abs(glm::vec2(n.y, n.x))) *
         glm::vec2(n.x >= 0.0f ? 1.0f : -1.0f, n.y >= 0.0f ? 1.0f : -1.0f);
-  const glm::uvec2 q(glm::round(glm::clamp(o * 0.5f + 0.5f, 0.0f, 1.0f) * 2047.0f));
-  return (q.x << 11) | q.y;
+  const glm::uvec2 q(glm::round(glm::clamp(o * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f));
+  const uint32_t sr =
+      static_cast<uint32_t>(std::lround(std::clamp(slopeRatio, 0.0f, 1.0f) * 127.0f));
+  return (sr << 16) | (q.x << 8) | q.y;
 }
 
 }  // namespace
@@ -317,6 +320,8 @@ void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style,
   SetStyleUniforms(candidatesProgram_, view, style);
   glUniform1f(candidatesProgram_.Uniform("buildRadius"), candidatesRadius_);
   glUniform1ui(candidatesProgram_.Uniform("candidateCount"), kCandidates);
+  glUniform1f(candidatesProgram_.Uniform("reach"),
+              static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm + 0.5));
   glBindTextureUnit(0, candidatesTexture_);
   glBindVertexArray(vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
