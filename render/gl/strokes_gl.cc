@@ -262,8 +262,10 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
       for (int ix = x0; ix <= x1; ++ix) {
         const glm::vec2 q(static_cast<float>(ix) + 0.5f, static_cast<float>(iy) + 0.5f);
         const float t = len2 > 0.0f ? std::clamp(glm::dot(q - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
-        const float distance = glm::length(q - a - ab * t);
-        if (!(distance < reach)) continue;  // no ink at the widest radius
+        const glm::vec2 off = q - a - ab * t;
+        const float distance2 = glm::dot(off, off);
+        if (!(distance2 < reach * reach)) continue;  // no ink at the widest radius
+        const float distance = std::sqrt(distance2);
         if (depthTest) {
           const glm::vec2 s =
               glm::mix(glm::vec2(g.image.x, g.image.y), glm::vec2(g.image.z, g.image.w), t) * ss;
