@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "core/timer.h"
+#include "render/hachure_stage.h"
 #include "render/stroke_io.h"
 
 namespace penrelief {
@@ -27,9 +28,16 @@ void PreviewModel::MoveCoarse(const ViewParams& view) {
   camera_ = Camera(view, job_.camera.originXY());
   coarse_ = true;
   TessellationParams coarse = scene_.tessellation;
-  coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, kCoarseFacetsPerPixel);
+  coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, coarseDensity_);
   coarse.maxErrorPx = std::max(coarse.maxErrorPx, kCoarseMaxErrorPx);
   mesh_ = job_.terrain.surface ? Tessellate(*job_.terrain.surface, camera_, coarse) : SurfaceMesh();
+  // Tessellate's density counts every projected facet, hidden and off-image
+  // ones too: the next frame asks for what gives kCoarseFacetsPerPixel of the image.
+  const double perPixel = static_cast<double>(mesh_.FacetCount()) /
+                          (static_cast<double>(camera_.width()) * camera_.height());
+  if (perPixel > 0.0)
+    coarseDensity_ = std::clamp(coarse.facetsPerPixel * kCoarseFacetsPerPixel / perPixel,
+                                0.25 * kCoarseFacetsPerPixel, kCoarseFacetsPerPixel);
   const double mesh = timer.Lap();
   Build(coarse);
   times_.mesh = mesh;
@@ -53,13 +61,36 @@ void PreviewModel::Refresh(const Scene& scene) {
 void PreviewModel::KeepResolvedView() {
   scene_.view = job_.camera.params();
   scene_.placement = {};
+  hachures_ = scene_.hachures.method == DrawMethod::Hachures && job_.terrain.surface.has_value();
+}
+
+void PreviewModel::Restyle(const StyleParams& style) {
+  scene_.style = style;
+  pageCurrent_ = false;
+  restyled_ = true;
+  if (!hachures_ || coarse_) return;
+  Timer timer;
+  std::vector<GlSegment> segments = HachureSegments();
+  segments_ = segments.size();
+  strokes_->Upload(std::move(segments), view_);
+  times_.hachures = timer.Lap();
+}
+
+std::vector<GlSegment> PreviewModel::HachureSegments() {
+  hachureVisible_ = DrawHachureStrokes(*job_.terrain.surface, mesh_, camera_, scene_.style,
+                                       scene_.hachures, scene_.mask)
+                        .visible;
+  return GlSegmentsOf(hachureVisible_, camera_, view_);
 }
 
 void PreviewModel::Build(const TessellationParams& params) {
   Timer timer;
   times_ = {};
   pageCurrent_ = false;
-  const int ss = scene_.mask.supersample;
+  restyled_ = false;
+  // Coarse frames' mask at one sample per pixel: a quarter of the fragments
+  // at the default 2 x 2, for a neighbourhood test twice as wide.
+  const int ss = maskSupersample_ = coarse_ ? 1 : scene_.mask.supersample;
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
                                               gl::FramebufferOptions{0, true, false});
@@ -79,13 +110,17 @@ void PreviewModel::Build(const TessellationParams& params) {
   normals_ = FacetNormals(mesh_);
   adjacency_ = BuildVertexAdjacency(mesh_);
   std::vector<GlSegment> segments;
-  if (!mesh_.Empty()) {
+  if (hachures_ && !coarse_) {
+    segments = HachureSegments();
+    times_.hachures = timer.Lap();
+  } else if (!mesh_.Empty()) {
     StrokeSet silhouettes;
     ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
                        silhouettes);
-    segments =
-        GlRestyleSegmentsOf(ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
-                            silhouettes, camera_, view_);
+    segments = GlRestyleSegmentsOf(
+        hachures_ ? DrainageEdges{}
+                  : ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
+        silhouettes, camera_, view_);
   }
   times_.segments = timer.Lap();
   segments_ = segments.size();
@@ -117,11 +152,32 @@ void PreviewModel::Build(const TessellationParams& params) {
 double PreviewModel::DrawPage() {
   if (pageCurrent_) return 0.0;
   pageCurrent_ = true;
+  times_.lists = 0.0;
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  strokes_->Draw(view_, true, scene_.mask.supersample, scene_.mask.depthTolerance, camera_.nearM(),
-                 true, &stats, GlStyle{scene_.style, penWidthPt_});
+  const GlStyle style{scene_.style, penWidthPt_};
+  const int ss = maskSupersample_;
+  // Full-quality drainage pages, once restyled, restyle by one full-screen
+  // pass over each pixel's candidate list, listed once per view (and again
+  // for a wider style); a fresh view is drawn stroke by stroke.
+  if (!coarse_ && !hachures_ && candidateLists_ &&
+      (restyled_ || strokes_->CandidatesFit(view_, style))) {
+    if (!strokes_->CandidatesFit(view_, style)) {
+      Timer timer;
+      strokes_->BuildCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
+                                style);
+      times_.lists = timer.Lap();
+    }
+    if (strokes_->CandidatesFit(view_, style)) {
+      page_->Bind();
+      strokes_->DrawCandidates(view_, style, &stats);
+      return stats.gpuSeconds;
+    }
+  }
+  // Hachure strokes come clipped by the CPU stage; the rest are tested against the mask.
+  strokes_->Draw(view_, !(hachures_ && !coarse_), ss, scene_.mask.depthTolerance, camera_.nearM(),
+                 true, &stats, style);
   return stats.gpuSeconds;
 }
 
@@ -130,9 +186,10 @@ StrokeSet PreviewModel::VisibleStrokes() const {
   candidates.pageWidthMm = camera_.pageWidthMm();
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
-  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, scene_.mask.supersample), camera_,
+  if (hachures_ && !coarse_) return hachureVisible_;
+  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
                       scene_.mask.depthTolerance);
-  ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
+  if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
   ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style, candidates);
   return ClipToVisible(candidates, mask, camera_);
 }

@@ -17,7 +17,8 @@
 
 namespace penrelief {
 
-// Facets per pixel while the camera moves (Tessellate's density rule, coarser).
+// Facets per image pixel while the camera moves (the density Tessellate is
+// asked for adapts from frame to frame to give it).
 constexpr double kCoarseFacetsPerPixel = 0.25;
 // The screen-space error coarse frames allow (Tessellate's maxErrorPx), pixels.
 constexpr double kCoarseMaxErrorPx = 2.0;
@@ -29,6 +30,9 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
+  double lists = 0.0;     // the last DrawPage's candidate lists (GlStrokes::BuildCandidates)
+  // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle).
+  double hachures = 0.0;
 };
 
 class PreviewModel {
@@ -45,6 +49,8 @@ class PreviewModel {
   const Scene& scene() const { return scene_; }
   const Camera& camera() const { return camera_; }
   bool coarse() const { return coarse_; }
+  // The density the next coarse frame asks Tessellate for.
+  double coarseDensity() const { return coarseDensity_; }
   size_t facets() const { return mesh_.FacetCount(); }
   size_t segments() const { return segments_; }
   const PreviewBuildTimes& buildTimes() const { return times_; }
@@ -54,15 +60,23 @@ class PreviewModel {
   const BSplineSurface& surface() const { return *job_.terrain.surface; }
 
   // Moves the camera (ViewParams of the scene's frame) and re-tessellates the
-  // kept surface at kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its mask the
-  // coarse mesh's own triangles (GlMeshDepth); the scene's view becomes `view`.
+  // kept surface at about kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its
+  // mask the coarse mesh's own triangles (GlMeshDepth) at one sample per
+  // pixel; the scene's view becomes `view`.
   void MoveCoarse(const ViewParams& view);
   // Rebuilds everything for `scene` as render does; on a data Error the model
   // keeps its previous state and the error propagates.
   void Refresh(const Scene& scene);
-  // A new style: grades the kept drainage edges anew on the GPU.
-  void Restyle(const StyleParams& style) {
-    scene_.style = style;
+  // A new style: grades the kept drainage edges anew on the GPU; with
+  // hachures at full quality, runs the CPU's hachure stage again.
+  void Restyle(const StyleParams& style);
+  // style.method = "hachures": full-quality pages show DrawHachureStrokes'
+  // visible strokes (what render draws); coarse pages the silhouettes only.
+  bool hachures() const { return hachures_; }
+  // Whether restyles of a full-quality drainage page use GlStrokes' candidate
+  // lists (the default) or draw every stroke again (for the bench's comparison).
+  void UseCandidateLists(bool on) {
+    candidateLists_ = on;
     pageCurrent_ = false;
   }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
@@ -75,12 +89,14 @@ class PreviewModel {
   // returns the GPU's seconds (0 when nothing was drawn).
   double DrawPage();
   // The visible strokes of the current state, clipped on the CPU against the
-  // GPU's mask read back once (what `render --backend gl` writes as SVG).
+  // GPU's mask read back once (what `render --backend gl` writes as SVG);
+  // with hachures at full quality, the hachure stage's (what `render` writes).
   StrokeSet VisibleStrokes() const;
 
  private:
   void Build(const TessellationParams& params);
   void KeepResolvedView();
+  std::vector<GlSegment> HachureSegments();
 
   Scene scene_;
   MeshJob job_;
@@ -89,6 +105,12 @@ class PreviewModel {
   BigVector<glm::vec3> normals_;
   VertexAdjacency adjacency_;
   bool coarse_ = false;
+  bool hachures_ = false;
+  bool restyled_ = false;  // since the last Build
+  bool candidateLists_ = true;
+  int maskSupersample_ = 1;                       // of mask_ as drawn
+  double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
+  StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
