@@ -23,6 +23,7 @@ MeshJob BuildMeshJob(const Scene& scene) {
       tess.facetsPerPixel = PenFacetsPerPixel(camera.mmPerPx(), scene.hachures.penWidthMm);
     job.mesh = Tessellate(*job.terrain.surface, camera, tess, &job.tessellation);
     CutOutside(job.mesh, job.terrain);
+    MarkDataEdge(job.mesh, job.terrain);
     job.times.tessellation = job.tessellation.tessellationSeconds;
     job.times.topology = job.tessellation.topologySeconds;
     if (job.mesh.Empty()) job.warnings.push_back("the view sees no terrain; the drawing is empty");

@@ -162,10 +162,14 @@ DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int su
   r.height = camera.height() * supersample;
   r.invDepth.assign(static_cast<size_t>(r.width) * r.height, 0.0f);
   if (withFacetIds) r.facet.assign(r.invDepth.size(), kNoFacet);
-  if (mesh.Empty()) return r;
+  RasterizeDepthInto(r, mesh, camera);
+  return r;
+}
 
+void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const Camera& camera) {
+  if (mesh.Empty()) return;
   const double near = camera.nearM();
-  const double ss = supersample;
+  const double ss = r.supersample;
   // Each vertex projected once: sample coordinates and 1/depth (0 behind the near plane).
   struct Projected {
     Vertex2 p;
@@ -214,7 +218,6 @@ DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int su
     if (!MakeDepthPlane(poly.data(), ws.data(), &plane)) continue;
     raster.Polygon(poly.data(), poly.size(), plane, static_cast<uint32_t>(f));
   }
-  return r;
 }
 
 size_t CoveredPixels(const DepthRaster& raster) {

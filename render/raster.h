@@ -31,6 +31,11 @@ struct DepthRaster {
 DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const Camera& camera, int supersample,
                            bool withFacetIds = false);
 
+// The same into an existing raster (sized for `camera` at its supersample):
+// each sample keeps the nearer of what it holds and the mesh, so a large mesh
+// can be drawn in parts. Facet ids are written when the raster has them.
+void RasterizeDepthInto(DepthRaster& raster, const SurfaceMesh& mesh, const Camera& camera);
+
 // Pixels (not samples) the surface covers at least partly.
 size_t CoveredPixels(const DepthRaster& raster);
 

@@ -138,10 +138,15 @@ std::string StarterSceneText(const std::string& demPath, const std::optional<std
   t += "vertical_exaggeration = " + Fixed2(v.verticalExaggeration) + "\n";
   t += "width_px = " + std::to_string(v.widthPx) + "\n";
   t += "height_px = " + std::to_string(v.heightPx) + "\n\n";
-  t += "[style]   # Figure 13 of the paper (Table 1)\n"
+  t += "[tessellation]\n"
+       "facets_per_pixel = 0.5   # the paper's 1.0 packs form lines a pixel apart: solid ink "
+       "here\n\n";
+  t += "[style]   # Figure 13's light and slope weight (Table 1), lines for the whole-DEM size\n"
        "light_azimuth_deg = 250.0\n"
        "light_altitude_deg = 45.0\n"
-       "max_width_pt = 3.0\n"
+       "max_width_pt = 1.0   # the paper's 3.0 merges into blotches at this scale\n"
+       "min_width_pt = 0.25\n"
+       "silhouette_width_pt = 1.2\n"
        "slope_weight = 0.4\n";
   return t;
 }

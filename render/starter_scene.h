@@ -13,7 +13,8 @@
 namespace penrelief {
 
 // The default view's fixed choices: from the south-east (looking north-west),
-// 30 degrees down, Figure 13's style and exaggeration.
+// 30 degrees down, Figure 13's light and exaggeration, with half a facet per
+// pixel and lines from 0.25 to 1 pt, which read at the whole-DEM size.
 inline constexpr double kStarterAzimuthDeg = 315.0;
 inline constexpr double kStarterAltitudeDeg = -30.0;
 inline constexpr double kStarterFovDeg = 25.0;

@@ -64,8 +64,10 @@ void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facin
   std::vector<uint32_t> silEdges;
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
     const MeshEdge& me = mesh.edges[e];
-    if (me.f[1] != kNoFacet && facing[me.f[0]] != facing[me.f[1]])
-      silEdges.push_back(static_cast<uint32_t>(e));
+    const bool silhouette = me.f[1] != kNoFacet && facing[me.f[0]] != facing[me.f[1]];
+    const bool outline = me.f[1] == kNoFacet && !mesh.dataEdge.empty() && mesh.dataEdge[me.v[0]] &&
+                         mesh.dataEdge[me.v[1]];
+    if (silhouette || outline) silEdges.push_back(static_cast<uint32_t>(e));
   }
   if (silEdges.empty()) return;
   std::vector<uint32_t> start(mesh.VertexCount() + 1, 0);

@@ -67,8 +67,9 @@ BigVector<glm::vec3> FacetNormals(const SurfaceMesh& mesh);
 BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::vec3>& normals,
                                const glm::dvec3& eye);
 
-// Silhouette edges (facets of differing facing) chained into polylines that
-// break where more or fewer than two silhouette edges meet.
+// Silhouette edges (facets of differing facing), and the outline where the
+// data ends (boundary edges between mesh.dataEdge vertices), chained into
+// polylines that break where more or fewer than two such edges meet.
 // Appends them to `out`.
 void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
                         const StyleParams& style, StrokeSet& out);

@@ -29,6 +29,9 @@ struct SurfaceMesh {
   BigVector<glm::dvec2> uvs;                     // surface parameters
   BigVector<std::array<uint32_t, 3>> triangles;  // counter-clockwise seen from above
   BigVector<MeshEdge> edges;                     // filled by BuildEdges
+  // Per vertex: 1 where the surface ends because the data does (MarkDataEdge);
+  // boundary edges between two such vertices are drawn as the outline. Empty: none.
+  BigVector<uint8_t> dataEdge;
 
   size_t VertexCount() const { return positions.size(); }
   size_t FacetCount() const { return triangles.size(); }
@@ -60,11 +63,13 @@ size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
       mesh.positions[next] = mesh.positions[v];
       mesh.normals[next] = mesh.normals[v];
       mesh.uvs[next] = mesh.uvs[v];
+      if (!mesh.dataEdge.empty()) mesh.dataEdge[next] = mesh.dataEdge[v];
       remap[v] = next++;
     }
   mesh.positions.resize(next);
   mesh.normals.resize(next);
   mesh.uvs.resize(next);
+  if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
   for (auto& t : mesh.triangles)
     for (uint32_t& v : t) v = remap[v];
   return before - kept;

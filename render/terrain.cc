@@ -89,6 +89,33 @@ void CutOutside(SurfaceMesh& mesh, const TerrainModel& model) {
   BuildEdges(mesh);
 }
 
+void MarkDataEdge(SurfaceMesh& mesh, const TerrainModel& model) {
+  mesh.dataEdge.clear();
+  const ControlGrid& g = model.grid;
+  const std::array<bool, 4>& side = model.sideAtDataEdge;
+  if (mesh.Empty() || g.Empty() ||
+      (model.outsideNodes == 0 && !side[0] && !side[1] && !side[2] && !side[3]))
+    return;
+  mesh.dataEdge.assign(mesh.positions.size(), 0);
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    glm::dvec2 crs = glm::dvec2(mesh.positions[v]) + mesh.originXY;
+    double fi = (crs.x - g.origin.x) / g.spacing, fj = (crs.y - g.origin.y) / g.spacing;
+    constexpr double kOnSide = 1e-6;
+    bool edge = (side[0] && fi <= kOnSide) || (side[1] && fi >= g.nx - 1 - kOnSide) ||
+                (side[2] && fj <= kOnSide) || (side[3] && fj >= g.ny - 1 - kOnSide);
+    if (!edge && model.outsideNodes > 0) {
+      const int i0 = std::max(0, static_cast<int>(std::floor(fi)) - 1);
+      const int j0 = std::max(0, static_cast<int>(std::floor(fj)) - 1);
+      const int i1 = std::min(g.nx - 1, static_cast<int>(std::ceil(fi)) + 1);
+      const int j1 = std::min(g.ny - 1, static_cast<int>(std::ceil(fj)) + 1);
+      for (int j = j0; j <= j1 && !edge; ++j)
+        for (int i = i0; i <= i1 && !edge; ++i)
+          edge = model.outside[static_cast<size_t>(j) * g.nx + i] != 0;
+    }
+    mesh.dataEdge[v] = edge ? 1 : 0;
+  }
+}
+
 GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params) {
   const double h = params.spacingM;
   // Nodes must have data around them: stay inside the footprint box.
@@ -203,6 +230,15 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
     }
   }
 
+  // A side is at the raster's edge when the next node out would leave its footprint box.
+  {
+    const ControlGrid& g = model.grid;
+    const Box2& fb = info.footprintBox;
+    model.sideAtDataEdge = {
+        g.origin.x - g.spacing<fb.min.x, g.origin.x + g.nx * g.spacing> fb.max.x,
+        g.origin.y - g.spacing<fb.min.y, g.origin.y + g.ny * g.spacing> fb.max.y};
+  }
+
   // Voids: refuse a mostly void view, fill the rest.
   size_t inView = 0, voidInView = 0, voidTotal = 0;
   for (int j = 0; j < model.grid.ny; ++j)
@@ -229,10 +265,18 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
         " interior void nodes (" +
         Percent(static_cast<double>(model.interiorVoidNodes) / model.voids.totalNodes) +
         " of the control grid) by membrane interpolation");
-  if (model.outsideNodes > 0)
+  // Nodes beyond the raster's outline (the corners of a reprojected raster)
+  // are where the data ends, not nodata in the file: only these are worth a word.
+  size_t nodataOutside = 0;
+  for (int j = 0; j < model.grid.ny; ++j)
+    for (int i = 0; i < model.grid.nx; ++i)
+      if (model.outside[static_cast<size_t>(j) * model.grid.nx + i] &&
+          PointInPolygon(info.footprint, model.grid.NodeXY(i, j)))
+        ++nodataOutside;
+  if (nodataOutside > 0)
     model.warnings.push_back(
-        info.path + ": " + std::to_string(model.outsideNodes) + " void nodes (" +
-        Percent(static_cast<double>(model.outsideNodes) / model.voids.totalNodes) +
+        info.path + ": " + std::to_string(nodataOutside) + " void nodes (" +
+        Percent(static_cast<double>(nodataOutside) / model.voids.totalNodes) +
         " of the control grid) touch the edge of the data or form voids larger than " +
         std::to_string(params.maxFilledVoidNodes) +
         " nodes; the surface ends there (set dem.nodata if the file's nodata is wrong)");

@@ -3,6 +3,7 @@
 // the B-spline surface.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,7 +48,10 @@ struct TerrainModel {
   // net is filled there for smoothness, but CutOutside drops those facets.
   std::vector<uint8_t> outside;
   size_t outsideNodes = 0;
-  size_t interiorVoidNodes = 0;           // filled and drawn
+  size_t interiorVoidNodes = 0;  // filled and drawn
+  // Grid sides (west, east, south, north) that lie at the raster's edge, not
+  // at a crop: the surface ends there because the data does.
+  std::array<bool, 4> sideAtDataEdge{};
   double voidFractionInView = 0.0;        // of nodes inside the view region
   ViewRegion region;                      // world frame; empty when the view sees no terrain
   std::optional<BSplineSurface> surface;  // absent when the view sees no terrain
@@ -64,6 +68,11 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
 // Drops the facets whose centre lies nearest an outside node, then unused
 // vertices, and rebuilds the edges: the surface ends where the data ends.
 void CutOutside(SurfaceMesh& mesh, const TerrainModel& model);
+
+// Fills mesh.dataEdge: vertices within about a node of an outside node or on
+// a grid side at the raster's edge, so the outline is drawn where the surface
+// ends because the data does (and not along a crop or the frustum).
+void MarkDataEdge(SurfaceMesh& mesh, const TerrainModel& model);
 
 // Surface parameters (u, v) of the point above a world (x, y), found by
 // bisection on the monotone x(u) and y(v); nullopt outside the surface.

@@ -24,6 +24,11 @@ constexpr size_t kMaxVertices = 120'000'000;
 // control-net bound of how far the surface dips below its sample facets.
 constexpr int kOccluderBlock = 4;
 constexpr double kOccluderSafety = 2.0;
+constexpr size_t kOccluderPart = 1 << 18;
+// Patches of at least this screen area (px^2) that nearer terrain hides in
+// part get facets for their seen share only, measured over kPartialSide^2 pieces.
+constexpr double kPartialMinAreaPx = 32.0;
+constexpr int kPartialSide = 4;
 // A quad's diagonal is overruled when its smaller facet has less than this
 // share of the other diagonal's smaller facet.
 constexpr double kSliver = 0.25;
@@ -69,6 +74,7 @@ struct PatchMeasure {
   bool coarse = false;  // back-facing: keep the error bound only
   bool hidden = false;  // wholly behind nearer terrain: one quad is enough
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
+  double visibleArea = -1.0;  // the part nearer terrain does not hide; < 0: all of area
 };
 
 // Projected extent, area and screen-space curvature from a 3 x 3 sample grid
@@ -167,15 +173,22 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   // Its control hull lies behind nearer terrain, so do all its facets, however coarse.
   if (m.hidden) return {1, 1};
   double nu = 1.0, nv = 1.0;
-  double cells = m.area / budget.cellAreaPx;
+  double cells = (m.visibleArea >= 0.0 ? m.visibleArea : m.area) / budget.cellAreaPx;
   const double maxEdge = m.coarse ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
   if (!m.coarse && m.lenU > 1e-9 && m.lenV > 1e-9 && cells > 0.0) {
     double aspect = m.lenU / m.lenV;
     nu = std::sqrt(cells * aspect);
     nv = std::sqrt(cells / aspect);
+    // A patch thinner on screen than one sub-cell is one strip of cells, not more.
+    if (nv < 1.0) nu = std::max(1.0, cells), nv = 1.0;
+    if (nu < 1.0) nv = std::max(1.0, cells), nu = 1.0;
   }
-  nu = std::max({nu, m.lenU / maxEdge, 1.0});
-  nv = std::max({nv, m.lenV / maxEdge, 1.0});
+  // The edge limit is for facets at least a pixel across; a thinner one (a
+  // far or grazing patch) may be as much longer as it is thinner, so its area
+  // stays within the limit's square and the error bound alone shapes it.
+  const double acrossU = std::min(1.0, m.lenV / nv), acrossV = std::min(1.0, m.lenU / nu);
+  nu = std::max({nu, m.lenU * acrossU / maxEdge, 1.0});
+  nv = std::max({nv, m.lenV * acrossV / maxEdge, 1.0});
   double hu = budget.jitterGrowth / nu, hv = budget.jitterGrowth / nv;
   double err = (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
   if (err > budget.maxErrorPx * kErrorSafety) {
@@ -191,6 +204,58 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   return plan;
 }
 
+// The share of patch (pu, pv)'s screen area that nearer terrain does not
+// hide, over kPartialSide x kPartialSide pieces between surface samples: a
+// piece is hidden when every occluder block under its samples' screen box is
+// nearer than its nearest sample. An estimate for the facet density only
+// (the error bound still holds over the whole patch); pieces off the image
+// count as seen, since facets there are culled later anyway.
+double VisibleShare(const BSplineSurface& surface, int pu, int pv, double nearM,
+                    const Camera& halfCam, const std::vector<float>& farthest, int bw, int bh) {
+  const int samplesPerBlock = kOccluderBlock / 2;
+  constexpr int n = kPartialSide + 1;
+  glm::dvec2 px[n][n];
+  double depth[n][n];
+  for (int b = 0; b < n; ++b)
+    for (int a = 0; a < n; ++a) {
+      ScreenPoint sp = halfCam.Project(surface.Position(
+          pu + static_cast<double>(a) / kPartialSide, pv + static_cast<double>(b) / kPartialSide));
+      if (!(sp.depth > nearM)) return 1.0;
+      px[a][b] = sp.px;
+      depth[a][b] = sp.depth;
+    }
+  double total = 0.0, seen = 0.0;
+  for (int b = 0; b < kPartialSide; ++b)
+    for (int a = 0; a < kPartialSide; ++a) {
+      const glm::dvec2 d1 = px[a + 1][b + 1] - px[a][b], d2 = px[a][b + 1] - px[a + 1][b];
+      const double area = 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+      total += area;
+      Box2 box;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int db = 0; db < 2; ++db)
+        for (int da = 0; da < 2; ++da) {
+          box.Extend(px[a + da][b + db]);
+          nearest = std::min(nearest, depth[a + da][b + db]);
+        }
+      auto block = [&](double sample) {
+        return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / samplesPerBlock;
+      };
+      int x0 = block(box.min.x), y0 = block(box.min.y);
+      int x1 = block(box.max.x), y1 = block(box.max.y);
+      if (box.min.x < 0 || box.min.y < 0 || x1 >= bw || y1 >= bh) {
+        seen += area;
+        continue;
+      }
+      const double need = (1.0 + 1e-6) / nearest;
+      bool hidden = true;
+      for (int y = y0; y <= y1 && hidden; ++y)
+        for (int x = x0; x <= x1 && hidden; ++x)
+          hidden = farthest[static_cast<size_t>(y) * bw + x] > need;
+      if (!hidden) seen += area;
+    }
+  return total > 0.0 ? seen / total : 1.0;
+}
+
 // Marks front-facing patches that nearer terrain hides as coarse. The
 // occluder is every unculled patch's sample facets lowered by its zBelow, so
 // it lies under the true surface and hides nothing the surface does not (a
@@ -200,13 +265,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
 // block under its control hull's screen box holds an occluder nearer than the hull's nearest point.
 // Returns the number of patches marked.
 int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
-                 const Camera& cam, const SurfaceMesh& occluder) {
-  // Rasterize at half resolution (the same frustum), one sample per 2 x 2 pixels.
-  ViewParams half = cam.params();
-  half.widthPx = std::max(1, half.widthPx / 2);
-  half.heightPx = std::max(1, half.heightPx / 2);
-  const Camera halfCam(half, cam.originXY());
-  DepthRaster r = RasterizeDepth(occluder, halfCam, 1);
+                 const Camera& cam, const Camera& halfCam, const DepthRaster& r) {
   const int samplesPerBlock = kOccluderBlock / 2;
   const int bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
   const int bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
@@ -250,6 +309,10 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
     if (hidden) {
       m.hidden = true;
       ++marked;
+    } else if (m.area >= kPartialMinAreaPx) {
+      m.visibleArea = m.area * VisibleShare(surface, static_cast<int>(k % static_cast<size_t>(PU)),
+                                            static_cast<int>(k / static_cast<size_t>(PU)),
+                                            cam.nearM(), halfCam, farthest, bw, bh);
     }
   }
   return marked;
@@ -436,13 +499,36 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
   std::vector<PatchMeasure>& measures = out.measures;
   measures.resize(static_cast<size_t>(PU) * PV);
+  // The occluder is rasterized at half resolution (the same frustum, one
+  // sample per 2 x 2 pixels), in parts of kOccluderPart facets, so it never
+  // holds more than a part in memory.
+  ViewParams half = camera.params();
+  half.widthPx = std::max(1, half.widthPx / 2);
+  half.heightPx = std::max(1, half.heightPx / 2);
+  const Camera halfCam(half, camera.originXY());
+  DepthRaster occluderDepth;
   SurfaceMesh occluder;
   SurfaceMesh* occ = params.occlusionCulling ? &occluder : nullptr;
-  for (int pv = 0; pv < PV; ++pv)
+  if (occ) {
+    occluderDepth.width = half.widthPx;
+    occluderDepth.height = half.heightPx;
+    occluderDepth.invDepth.assign(static_cast<size_t>(half.widthPx) * half.heightPx, 0.0f);
+  }
+  auto flush = [&] {
+    RasterizeDepthInto(occluderDepth, occluder, halfCam);
+    occluder.positions.clear();
+    occluder.triangles.clear();
+  };
+  for (int pv = 0; pv < PV; ++pv) {
     for (int pu = 0; pu < PU; ++pu)
       measures[static_cast<size_t>(pv) * PU + pu] =
           MeasurePatch(surface, camera, planes, pu, pv, occ);
-  if (occ) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, occluder);
+    if (occ && occluder.triangles.size() >= kOccluderPart) flush();
+  }
+  if (occ) {
+    flush();
+    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, occluderDepth);
+  }
   std::vector<PatchPlan>& plans = out.plans;
   plans.resize(measures.size());
   for (size_t k = 0; k < measures.size(); ++k) {

@@ -15,24 +15,27 @@ constexpr int kMaxSweepsPerLevel = 400;
 constexpr double kConvergedMetres = 1e-9;
 constexpr double kOverRelaxation = 1.7;  // successive over-relaxation factor
 
+// Sweeps only the unknown nodes, in row-major order (the same Gauss-Seidel
+// order as a sweep over the whole grid, at the cost of the voids alone).
 void RelaxUnknowns(std::vector<double>& z, const std::vector<uint8_t>& known, int nx, int ny) {
+  std::vector<size_t> unknown;
+  for (size_t k = 0; k < known.size(); ++k)
+    if (!known[k]) unknown.push_back(k);
   for (int sweep = 0; sweep < kMaxSweepsPerLevel; ++sweep) {
     double maxChange = 0.0;
-    for (int j = 0; j < ny; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        size_t k = static_cast<size_t>(j) * nx + i;
-        if (known[k]) continue;
-        double sum = 0.0;
-        int count = 0;
-        if (i > 0) sum += z[k - 1], ++count;
-        if (i + 1 < nx) sum += z[k + 1], ++count;
-        if (j > 0) sum += z[k - nx], ++count;
-        if (j + 1 < ny) sum += z[k + nx], ++count;
-        if (count == 0) continue;
-        double change = kOverRelaxation * (sum / count - z[k]);
-        maxChange = std::max(maxChange, std::abs(change));
-        z[k] += change;
-      }
+    for (size_t k : unknown) {
+      const int i = static_cast<int>(k % static_cast<size_t>(nx));
+      const int j = static_cast<int>(k / static_cast<size_t>(nx));
+      double sum = 0.0;
+      int count = 0;
+      if (i > 0) sum += z[k - 1], ++count;
+      if (i + 1 < nx) sum += z[k + 1], ++count;
+      if (j > 0) sum += z[k - nx], ++count;
+      if (j + 1 < ny) sum += z[k + nx], ++count;
+      if (count == 0) continue;
+      double change = kOverRelaxation * (sum / count - z[k]);
+      maxChange = std::max(maxChange, std::abs(change));
+      z[k] += change;
     }
     if (maxChange < kConvergedMetres) break;
   }

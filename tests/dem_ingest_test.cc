@@ -173,9 +173,12 @@ TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
     for (uint32_t k = st.first; k < st.first + st.count; ++k) {
       glm::dvec2 crs = glm::dvec2(set.world[k]) + job.mesh.mesh.originXY;
       bool nearData = false;
-      // Within about two source cells (600 m x 930 m) of a full 2 x 2 window of data.
-      for (double dx : {-1500.0, -750.0, 0.0, 750.0, 1500.0})
-        for (double dy : {-1500.0, -750.0, 0.0, 750.0, 1500.0})
+      // Within about two source cells (600 m x 930 m) of a full 2 x 2 window of
+      // data; three for silhouettes, which include the outline along the last
+      // data cells, where a thin spit of data may have no full window at all.
+      const double reach = st.cls == StrokeClass::Silhouette ? 2250.0 : 1500.0;
+      for (double dx = -reach; dx <= reach; dx += 750.0)
+        for (double dy = -reach; dy <= reach; dy += 750.0)
           nearData = nearData || dem.ElevationAt(crs + glm::dvec2(dx, dy)).has_value();
       ++points;
       overVoid += !nearData;
@@ -183,6 +186,71 @@ TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
   EXPECT_GT(points, 100u);
   EXPECT_EQ(overVoid, 0u) << "of " << points << " stroke points";
   std::printf("lux: %zu stroke points, %zu over the void\n", points, overVoid);
+}
+
+TEST(DemIngest, WarpedCornersOfAReprojectedRasterAreNotNodataToDeclare) {
+  // Zion is SRTM in WGS 84 drawn in UTM 12N: the control grid's corners lie
+  // beyond the warped raster's outline. The surface ends there, but the file's
+  // nodata is not wrong, so no warning suggests dem.nodata.
+  Scene s = StarterScene(SourcePath("data/zion_srtm.tif"), std::nullopt);
+  Dem dem = Dem::Open(s.dem);
+  ASSERT_TRUE(dem.info().reprojected);
+  ViewParams view = ResolveView(s.view, s.placement, dem);
+  Camera camera(view, LocalOriginFor(view));
+  TerrainModel model = BuildTerrain(dem, camera, s.grid);
+  EXPECT_GT(model.outsideNodes, 1000u);
+  for (const std::string& w : model.warnings)
+    EXPECT_EQ(w.find("dem.nodata"), std::string::npos) << w;
+  for (const std::string& w : dem.info().warnings)
+    EXPECT_EQ(w.find("dem.nodata"), std::string::npos) << w;
+}
+
+TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
+  // A tilted plane seen straight down has no silhouettes: every silhouette-
+  // class stroke is the outline, and it runs round the raster's edge.
+  test::ScratchDir dir;
+  std::string p = dir.File("plane.tif");
+  // Cell centres on the 20 m lattice, so every control node has data.
+  test::WriteGeoTiffOf(p, 60, 60, 499990, 4001210, 20, 32612,
+                       [](double x, double) { return 300 + 0.05 * (x - 500000); });
+  Scene s;
+  s.dem.path = p;
+  s.grid.spacingM = 20;
+  s.view.eastingM = 500600;
+  s.view.northingM = 4000600;
+  s.view.elevationM = 3000;
+  s.view.altitudeDeg = -90;
+  s.view.fovDeg = 40;
+  s.view.widthPx = 320;
+  s.view.heightPx = 320;
+  DrawingJob job = BuildDrawingJob(s);
+  const StrokeSet& c = job.drawing.candidates;
+  Box2 grid;  // the surface's extent on the ground
+  for (const glm::dvec3& q : job.mesh.mesh.positions)
+    grid.Extend(glm::dvec2(q) + job.mesh.mesh.originXY);
+  double length = 0.0;
+  size_t points = 0, offEdge = 0;
+  for (const StrokeSet::Stroke& st : c.strokes) {
+    if (st.cls != StrokeClass::Silhouette) continue;
+    for (uint32_t k = st.first; k < st.first + st.count; ++k) {
+      glm::dvec2 crs = glm::dvec2(c.world[k]) + job.mesh.mesh.originXY;
+      double toEdge = std::min({std::abs(crs.x - grid.min.x), std::abs(crs.x - grid.max.x),
+                                std::abs(crs.y - grid.min.y), std::abs(crs.y - grid.max.y)});
+      ++points;
+      offEdge += toEdge > 1e-6;
+      if (k + 1 < st.first + st.count) length += glm::length(c.world[k + 1] - c.world[k]);
+    }
+  }
+  ASSERT_GT(points, 4u);
+  EXPECT_EQ(offEdge, 0u);
+  // The perimeter on the ground (the plane rises 5 cm a metre eastwards).
+  const glm::dvec2 size = grid.max - grid.min;
+  EXPECT_NEAR(length, 2 * size.y + 2 * size.x * std::sqrt(1 + 0.05 * 0.05), 1e-6 * size.x);
+  // Cropped inside the raster, the grid's edge is not the data's: no outline.
+  s.grid.extentCrs = Box2{{500200, 4000200}, {501000, 4001000}};
+  DrawingJob cropped = BuildDrawingJob(s);
+  for (const StrokeSet::Stroke& st : cropped.drawing.candidates.strokes)
+    EXPECT_NE(st.cls, StrokeClass::Silhouette);
 }
 
 TEST(DemIngest, LonLatViewpointIsTheUtmOne) {
