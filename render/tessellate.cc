@@ -18,6 +18,8 @@ constexpr uint32_t kNone = UINT32_MAX;
 // it keeps the error bound but not the facet-size target, so it is coarse.
 constexpr double kBackFacingCos = 0.05;
 constexpr double kBackFacingEdgeFactor = 4.0;
+// Facets thinner than a pixel may be longer than the edge limit, up to this factor.
+constexpr double kThinEdgeFactor = 1.5;
 // Meshes larger than this are refused (indices are 32-bit; memory ~150 B a vertex).
 constexpr size_t kMaxVertices = 120'000'000;
 // Occlusion: blocks of this many pixels per side (even), and the factor on the
@@ -184,14 +186,24 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
     if (nu < 1.0) nv = std::max(1.0, cells), nu = 1.0;
   }
   // The edge limit is for facets at least a pixel across; a thinner one (a
-  // far or grazing patch) may be as much longer as it is thinner, so its area
-  // stays within the limit's square and the error bound alone shapes it.
-  const double acrossU = std::min(1.0, m.lenV / nv), acrossV = std::min(1.0, m.lenU / nu);
-  nu = std::max({nu, m.lenU * acrossU / maxEdge, 1.0});
-  nv = std::max({nv, m.lenV * acrossV / maxEdge, 1.0});
-  double hu = budget.jitterGrowth / nu, hv = budget.jitterGrowth / nv;
-  double err = (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
-  if (err > budget.maxErrorPx * kErrorSafety) {
+  // far or grazing patch) may be as much longer as it is thinner, up to
+  // kThinEdgeFactor, so its area stays within the limit's square.
+  // The patch's thickness is its area over its length: at grazing angles u
+  // and v can both run nearly along the screen, so it is a thin sheared sliver.
+  const double longest = std::max(m.lenU, m.lenV);
+  const double across =
+      longest > 1e-12 ? std::clamp(m.area / longest, 1.0 / kThinEdgeFactor, 1.0) : 1.0;
+  nu = std::max({nu, m.lenU * across / maxEdge, 1.0});
+  nv = std::max({nv, m.lenV * across / maxEdge, 1.0});
+  auto errorAt = [&](double growth) {
+    const double hu = growth / nu, hv = growth / nv;
+    return (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
+  };
+  // One quad has no jittered points inside: its facets are the cell's own.
+  const bool oneQuad =
+      nu <= 1.0 + 1e-9 && nv <= 1.0 + 1e-9 && errorAt(1.0) <= budget.maxErrorPx * kErrorSafety;
+  const double err = errorAt(budget.jitterGrowth);
+  if (!oneQuad && err > budget.maxErrorPx * kErrorSafety) {
     double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
     nu *= k;
     nv *= k;
@@ -612,9 +624,13 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   // 2. Blocks: aligned squares of 2^k patches that each need only one quad
   // and that one quad would still serve (far field, patches under a pixel,
   // hidden terrain) become one block; every other live patch is its own.
+  // How a block without interior points connects its sides (step 5).
+  enum class Ring : uint8_t { Grid, Fan, ZipSouthNorth, ZipWestEast };
   struct Block {
     int pu = 0, pv = 0, size = 1;
     PatchPlan plan;
+    Ring ring = Ring::Grid;
+    uint8_t apex = 0;  // Fan: the corner fanned from, 0 south-west, then counter-clockwise
   };
   std::vector<Block> blocks;
   std::vector<int> owner(plans.size(), -1);
@@ -747,13 +763,28 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     }
     return n + 1;
   };
+  // A block one cell thick, or one quad, whose finer neighbours put points on
+  // its sides needs none inside: its ground outline is a rectangle, so a
+  // strip zipped between two opposite sides, or a fan from a corner whose two
+  // sides hold only their ends, tiles it (the error bound held for the one
+  // cell, and the extra points lie on the surface).
+  const bool rings = params.topology == Topology::Grid;
   for (Block& bk : blocks) {
-    bool allOne = bk.plan.nu == 1 && bk.plan.nv == 1 && sidePoints(bk, 0, bk.pv) == 2 &&
-                  sidePoints(bk, 0, bk.pv + bk.size) == 2 && sidePoints(bk, 1, bk.pu) == 2 &&
-                  sidePoints(bk, 1, bk.pu + bk.size) == 2;
-    if (!allOne) {
-      bk.plan.nu = std::max(bk.plan.nu, 2);
-      bk.plan.nv = std::max(bk.plan.nv, 2);
+    const bool s = sidePoints(bk, 0, bk.pv) > 2, n = sidePoints(bk, 0, bk.pv + bk.size) > 2;
+    const bool w = sidePoints(bk, 1, bk.pu) > 2, e = sidePoints(bk, 1, bk.pu + bk.size) > 2;
+    const int nu = bk.plan.nu, nv = bk.plan.nv;
+    if (nu == 1 && nv == 1 && !s && !n && !w && !e) continue;
+    if (rings && nv == 1 && !w && !e) {
+      bk.ring = Ring::ZipSouthNorth;
+    } else if (rings && nu == 1 && !s && !n) {
+      bk.ring = Ring::ZipWestEast;
+    } else if (rings && nu == 1 && nv == 1 &&
+               ((!s && !w) || (!s && !e) || (!n && !e) || (!n && !w))) {
+      bk.ring = Ring::Fan;
+      bk.apex = !s && !w ? 0 : !s && !e ? 1 : !n && !e ? 2 : 3;
+    } else {
+      bk.plan.nu = std::max(nu, 2);
+      bk.plan.nv = std::max(nv, 2);
     }
   }
 
@@ -872,7 +903,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
 
   // 5. Connect.
   if (params.topology == Topology::Grid) {
-    std::vector<uint32_t> row;
+    std::vector<uint32_t> row, ringPts;
     for (size_t bi = 0; bi < blocks.size(); ++bi) {
       const Block& bk = blocks[bi];
       const PatchPlan& plan = bk.plan;
@@ -880,6 +911,29 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       const double sz = bk.size;
       const PatchVertices& pvx = patchVerts[bi];
       const int parity = pu + pv;
+      if (bk.ring == Ring::ZipSouthNorth) {
+        builder.Zip(pvx.south, pvx.north, 0, parity);
+        continue;
+      }
+      if (bk.ring == Ring::ZipWestEast) {
+        builder.Zip(pvx.west, pvx.east, 1, parity);
+        continue;
+      }
+      if (bk.ring == Ring::Fan) {
+        // The outline counter-clockwise from the south-west corner, then a fan from the apex.
+        ringPts.assign(pvx.south.begin(), pvx.south.end() - 1);
+        ringPts.insert(ringPts.end(), pvx.east.begin(), pvx.east.end() - 1);
+        ringPts.insert(ringPts.end(), pvx.north.rbegin(), pvx.north.rend() - 1);
+        ringPts.insert(ringPts.end(), pvx.west.rbegin(), pvx.west.rend() - 1);
+        const uint32_t ends[4] = {pvx.south.front(), pvx.south.back(), pvx.north.back(),
+                                  pvx.north.front()};
+        const size_t k = ringPts.size();
+        const size_t a = static_cast<size_t>(
+            std::find(ringPts.begin(), ringPts.end(), ends[bk.apex]) - ringPts.begin());
+        for (size_t i = 1; i + 1 < k; ++i)
+          builder.Tri(ringPts[a], ringPts[(a + i) % k], ringPts[(a + i + 1) % k]);
+        continue;
+      }
       if (plan.nu == 1 && plan.nv == 1) {
         builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
         continue;
