@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/timer.h"
@@ -987,6 +988,19 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
     }
   }
+
+  // Planning and sampling are done: free their structures before the edges are built.
+  auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
+  release(patchVerts);
+  release(blocks);
+  release(owner);
+  release(corner);
+  release(nodeId);
+  release(uEdgeFirst);
+  release(vEdgeFirst);
+  release(uEdgeCount);
+  release(vEdgeCount);
+  release(plans);
 
   // 5. Drop facets wholly outside one frustum plane, then unused vertices.
   BigVector<uint8_t> outcode(mesh.positions.size(), 0);
