@@ -234,9 +234,11 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   {
     const ControlGrid& g = model.grid;
     const Box2& fb = info.footprintBox;
-    model.sideAtDataEdge = {
-        g.origin.x - g.spacing<fb.min.x, g.origin.x + g.nx * g.spacing> fb.max.x,
-        g.origin.y - g.spacing<fb.min.y, g.origin.y + g.ny * g.spacing> fb.max.y};
+    const bool west = (g.origin.x - g.spacing) < fb.min.x;
+    const bool east = (g.origin.x + g.nx * g.spacing) > fb.max.x;
+    const bool south = (g.origin.y - g.spacing) < fb.min.y;
+    const bool north = (g.origin.y + g.ny * g.spacing) > fb.max.y;
+    model.sideAtDataEdge = {west, east, south, north};
   }
 
   // Voids: refuse a mostly void view, fill the rest.

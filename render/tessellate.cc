@@ -186,11 +186,10 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
     if (nv < 1.0) nu = std::max(1.0, cells), nv = 1.0;
     if (nu < 1.0) nv = std::max(1.0, cells), nu = 1.0;
   }
-  // The edge limit is for facets at least a pixel across; a thinner one (a
-  // far or grazing patch) may be as much longer as it is thinner, up to
-  // kThinEdgeFactor, so its area stays within the limit's square.
-  // The patch's thickness is its area over its length: at grazing angles u
-  // and v can both run nearly along the screen, so it is a thin sheared sliver.
+  // The edge limit is for facets at least a pixel across. A patch thinner than
+  // that on screen (its area over its length: at grazing angles u and v can
+  // both run nearly along the screen, a sheared sliver) may have edges as much
+  // longer as it is thinner, up to kThinEdgeFactor.
   const double longest = std::max(m.lenU, m.lenV);
   const double across =
       longest > 1e-12 ? std::clamp(m.area / longest, 1.0 / kThinEdgeFactor, 1.0) : 1.0;
