@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "core/error.h"
 #include "core/timer.h"
@@ -18,12 +19,19 @@ constexpr uint32_t kNone = UINT32_MAX;
 // it keeps the error bound but not the facet-size target, so it is coarse.
 constexpr double kBackFacingCos = 0.05;
 constexpr double kBackFacingEdgeFactor = 4.0;
+// Facets thinner than a pixel may be longer than the edge limit, up to this factor.
+constexpr double kThinEdgeFactor = 1.5;
 // Meshes larger than this are refused (indices are 32-bit; memory ~150 B a vertex).
 constexpr size_t kMaxVertices = 120'000'000;
 // Occlusion: blocks of this many pixels per side (even), and the factor on the
 // control-net bound of how far the surface dips below its sample facets.
 constexpr int kOccluderBlock = 4;
 constexpr double kOccluderSafety = 2.0;
+constexpr size_t kOccluderPart = 1 << 18;
+// Patches of at least this screen area (px^2) that nearer terrain hides in
+// part get facets for their seen share only, measured over kPartialSide^2 pieces.
+constexpr double kPartialMinAreaPx = 32.0;
+constexpr int kPartialSide = 4;
 // A quad's diagonal is overruled when its smaller facet has less than this
 // share of the other diagonal's smaller facet.
 constexpr double kSliver = 0.25;
@@ -69,6 +77,7 @@ struct PatchMeasure {
   bool coarse = false;  // back-facing: keep the error bound only
   bool hidden = false;  // wholly behind nearer terrain: one quad is enough
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
+  double visibleArea = -1.0;  // the part nearer terrain does not hide; < 0: all of area
 };
 
 // Projected extent, area and screen-space curvature from a 3 x 3 sample grid
@@ -167,18 +176,34 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   // Its control hull lies behind nearer terrain, so do all its facets, however coarse.
   if (m.hidden) return {1, 1};
   double nu = 1.0, nv = 1.0;
-  double cells = m.area / budget.cellAreaPx;
+  double cells = (m.visibleArea >= 0.0 ? m.visibleArea : m.area) / budget.cellAreaPx;
   const double maxEdge = m.coarse ? kBackFacingEdgeFactor * budget.maxEdgePx : budget.maxEdgePx;
   if (!m.coarse && m.lenU > 1e-9 && m.lenV > 1e-9 && cells > 0.0) {
     double aspect = m.lenU / m.lenV;
     nu = std::sqrt(cells * aspect);
     nv = std::sqrt(cells / aspect);
+    // A patch thinner on screen than one sub-cell is one strip of cells, not more.
+    if (nv < 1.0) nu = std::max(1.0, cells), nv = 1.0;
+    if (nu < 1.0) nv = std::max(1.0, cells), nu = 1.0;
   }
-  nu = std::max({nu, m.lenU / maxEdge, 1.0});
-  nv = std::max({nv, m.lenV / maxEdge, 1.0});
-  double hu = budget.jitterGrowth / nu, hv = budget.jitterGrowth / nv;
-  double err = (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
-  if (err > budget.maxErrorPx * kErrorSafety) {
+  // The edge limit is for facets at least a pixel across. A patch thinner than
+  // that on screen (its area over its length: at grazing angles u and v can
+  // both run nearly along the screen, a sheared sliver) may have edges as much
+  // longer as it is thinner, up to kThinEdgeFactor.
+  const double longest = std::max(m.lenU, m.lenV);
+  const double across =
+      longest > 1e-12 ? std::clamp(m.area / longest, 1.0 / kThinEdgeFactor, 1.0) : 1.0;
+  nu = std::max({nu, m.lenU * across / maxEdge, 1.0});
+  nv = std::max({nv, m.lenV * across / maxEdge, 1.0});
+  auto errorAt = [&](double growth) {
+    const double hu = growth / nu, hv = growth / nv;
+    return (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
+  };
+  // One quad has no jittered points inside: its facets are the cell's own.
+  const bool oneQuad =
+      nu <= 1.0 + 1e-9 && nv <= 1.0 + 1e-9 && errorAt(1.0) <= budget.maxErrorPx * kErrorSafety;
+  const double err = errorAt(budget.jitterGrowth);
+  if (!oneQuad && err > budget.maxErrorPx * kErrorSafety) {
     double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
     nu *= k;
     nv *= k;
@@ -191,6 +216,58 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   return plan;
 }
 
+// The share of patch (pu, pv)'s screen area that nearer terrain does not
+// hide, over kPartialSide x kPartialSide pieces between surface samples: a
+// piece is hidden when every occluder block under its samples' screen box is
+// nearer than its nearest sample. An estimate for the facet density only
+// (the error bound still holds over the whole patch); pieces off the image
+// count as seen, since facets there are culled later anyway.
+double VisibleShare(const BSplineSurface& surface, int pu, int pv, double nearM,
+                    const Camera& halfCam, const std::vector<float>& farthest, int bw, int bh) {
+  const int samplesPerBlock = kOccluderBlock / 2;
+  constexpr int n = kPartialSide + 1;
+  glm::dvec2 px[n][n];
+  double depth[n][n];
+  for (int b = 0; b < n; ++b)
+    for (int a = 0; a < n; ++a) {
+      ScreenPoint sp = halfCam.Project(surface.Position(
+          pu + static_cast<double>(a) / kPartialSide, pv + static_cast<double>(b) / kPartialSide));
+      if (!(sp.depth > nearM)) return 1.0;
+      px[a][b] = sp.px;
+      depth[a][b] = sp.depth;
+    }
+  double total = 0.0, seen = 0.0;
+  for (int b = 0; b < kPartialSide; ++b)
+    for (int a = 0; a < kPartialSide; ++a) {
+      const glm::dvec2 d1 = px[a + 1][b + 1] - px[a][b], d2 = px[a][b + 1] - px[a + 1][b];
+      const double area = 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
+      total += area;
+      Box2 box;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int db = 0; db < 2; ++db)
+        for (int da = 0; da < 2; ++da) {
+          box.Extend(px[a + da][b + db]);
+          nearest = std::min(nearest, depth[a + da][b + db]);
+        }
+      auto block = [&](double sample) {
+        return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / samplesPerBlock;
+      };
+      int x0 = block(box.min.x), y0 = block(box.min.y);
+      int x1 = block(box.max.x), y1 = block(box.max.y);
+      if (box.min.x < 0 || box.min.y < 0 || x1 >= bw || y1 >= bh) {
+        seen += area;
+        continue;
+      }
+      const double need = (1.0 + 1e-6) / nearest;
+      bool hidden = true;
+      for (int y = y0; y <= y1 && hidden; ++y)
+        for (int x = x0; x <= x1 && hidden; ++x)
+          hidden = farthest[static_cast<size_t>(y) * bw + x] > need;
+      if (!hidden) seen += area;
+    }
+  return total > 0.0 ? seen / total : 1.0;
+}
+
 // Marks front-facing patches that nearer terrain hides as coarse. The
 // occluder is every unculled patch's sample facets lowered by its zBelow, so
 // it lies under the true surface and hides nothing the surface does not (a
@@ -200,13 +277,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
 // block under its control hull's screen box holds an occluder nearer than the hull's nearest point.
 // Returns the number of patches marked.
 int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
-                 const Camera& cam, const SurfaceMesh& occluder) {
-  // Rasterize at half resolution (the same frustum), one sample per 2 x 2 pixels.
-  ViewParams half = cam.params();
-  half.widthPx = std::max(1, half.widthPx / 2);
-  half.heightPx = std::max(1, half.heightPx / 2);
-  const Camera halfCam(half, cam.originXY());
-  DepthRaster r = RasterizeDepth(occluder, halfCam, 1);
+                 const Camera& cam, const Camera& halfCam, const DepthRaster& r) {
   const int samplesPerBlock = kOccluderBlock / 2;
   const int bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
   const int bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
@@ -250,6 +321,10 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
     if (hidden) {
       m.hidden = true;
       ++marked;
+    } else if (m.area >= kPartialMinAreaPx) {
+      m.visibleArea = m.area * VisibleShare(surface, static_cast<int>(k % static_cast<size_t>(PU)),
+                                            static_cast<int>(k / static_cast<size_t>(PU)),
+                                            cam.nearM(), halfCam, farthest, bw, bh);
     }
   }
   return marked;
@@ -436,13 +511,36 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
   std::vector<PatchMeasure>& measures = out.measures;
   measures.resize(static_cast<size_t>(PU) * PV);
+  // The occluder is rasterized at half resolution (the same frustum, one
+  // sample per 2 x 2 pixels), in parts of kOccluderPart facets, so it never
+  // holds more than a part in memory.
+  ViewParams half = camera.params();
+  half.widthPx = std::max(1, half.widthPx / 2);
+  half.heightPx = std::max(1, half.heightPx / 2);
+  const Camera halfCam(half, camera.originXY());
+  DepthRaster occluderDepth;
   SurfaceMesh occluder;
   SurfaceMesh* occ = params.occlusionCulling ? &occluder : nullptr;
-  for (int pv = 0; pv < PV; ++pv)
+  if (occ) {
+    occluderDepth.width = half.widthPx;
+    occluderDepth.height = half.heightPx;
+    occluderDepth.invDepth.assign(static_cast<size_t>(half.widthPx) * half.heightPx, 0.0f);
+  }
+  auto flush = [&] {
+    RasterizeDepthInto(occluderDepth, occluder, halfCam);
+    occluder.positions.clear();
+    occluder.triangles.clear();
+  };
+  for (int pv = 0; pv < PV; ++pv) {
     for (int pu = 0; pu < PU; ++pu)
       measures[static_cast<size_t>(pv) * PU + pu] =
           MeasurePatch(surface, camera, planes, pu, pv, occ);
-  if (occ) stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, occluder);
+    if (occ && occluder.triangles.size() >= kOccluderPart) flush();
+  }
+  if (occ) {
+    flush();
+    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, occluderDepth);
+  }
   std::vector<PatchPlan>& plans = out.plans;
   plans.resize(measures.size());
   for (size_t k = 0; k < measures.size(); ++k) {
@@ -526,9 +624,13 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   // 2. Blocks: aligned squares of 2^k patches that each need only one quad
   // and that one quad would still serve (far field, patches under a pixel,
   // hidden terrain) become one block; every other live patch is its own.
+  // How a block without interior points connects its sides (step 5).
+  enum class Ring : uint8_t { Grid, Fan, ZipSouthNorth, ZipWestEast };
   struct Block {
     int pu = 0, pv = 0, size = 1;
     PatchPlan plan;
+    Ring ring = Ring::Grid;
+    uint8_t apex = 0;  // Fan: the corner fanned from, 0 south-west, then counter-clockwise
   };
   std::vector<Block> blocks;
   std::vector<int> owner(plans.size(), -1);
@@ -661,13 +763,28 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     }
     return n + 1;
   };
+  // A block one cell thick, or one quad, whose finer neighbours put points on
+  // its sides needs none inside: its ground outline is a rectangle, so a
+  // strip zipped between two opposite sides, or a fan from a corner whose two
+  // sides hold only their ends, tiles it (the error bound held for the one
+  // cell, and the extra points lie on the surface).
+  const bool rings = params.topology == Topology::Grid;
   for (Block& bk : blocks) {
-    bool allOne = bk.plan.nu == 1 && bk.plan.nv == 1 && sidePoints(bk, 0, bk.pv) == 2 &&
-                  sidePoints(bk, 0, bk.pv + bk.size) == 2 && sidePoints(bk, 1, bk.pu) == 2 &&
-                  sidePoints(bk, 1, bk.pu + bk.size) == 2;
-    if (!allOne) {
-      bk.plan.nu = std::max(bk.plan.nu, 2);
-      bk.plan.nv = std::max(bk.plan.nv, 2);
+    const bool s = sidePoints(bk, 0, bk.pv) > 2, n = sidePoints(bk, 0, bk.pv + bk.size) > 2;
+    const bool w = sidePoints(bk, 1, bk.pu) > 2, e = sidePoints(bk, 1, bk.pu + bk.size) > 2;
+    const int nu = bk.plan.nu, nv = bk.plan.nv;
+    if (nu == 1 && nv == 1 && !s && !n && !w && !e) continue;
+    if (rings && nv == 1 && !w && !e) {
+      bk.ring = Ring::ZipSouthNorth;
+    } else if (rings && nu == 1 && !s && !n) {
+      bk.ring = Ring::ZipWestEast;
+    } else if (rings && nu == 1 && nv == 1 &&
+               ((!s && !w) || (!s && !e) || (!n && !e) || (!n && !w))) {
+      bk.ring = Ring::Fan;
+      bk.apex = !s && !w ? 0 : !s && !e ? 1 : !n && !e ? 2 : 3;
+    } else {
+      bk.plan.nu = std::max(nu, 2);
+      bk.plan.nv = std::max(nv, 2);
     }
   }
 
@@ -786,7 +903,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
 
   // 5. Connect.
   if (params.topology == Topology::Grid) {
-    std::vector<uint32_t> row;
+    std::vector<uint32_t> row, ringPts;
     for (size_t bi = 0; bi < blocks.size(); ++bi) {
       const Block& bk = blocks[bi];
       const PatchPlan& plan = bk.plan;
@@ -794,6 +911,29 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       const double sz = bk.size;
       const PatchVertices& pvx = patchVerts[bi];
       const int parity = pu + pv;
+      if (bk.ring == Ring::ZipSouthNorth) {
+        builder.Zip(pvx.south, pvx.north, 0, parity);
+        continue;
+      }
+      if (bk.ring == Ring::ZipWestEast) {
+        builder.Zip(pvx.west, pvx.east, 1, parity);
+        continue;
+      }
+      if (bk.ring == Ring::Fan) {
+        // The outline counter-clockwise from the south-west corner, then a fan from the apex.
+        ringPts.assign(pvx.south.begin(), pvx.south.end() - 1);
+        ringPts.insert(ringPts.end(), pvx.east.begin(), pvx.east.end() - 1);
+        ringPts.insert(ringPts.end(), pvx.north.rbegin(), pvx.north.rend() - 1);
+        ringPts.insert(ringPts.end(), pvx.west.rbegin(), pvx.west.rend() - 1);
+        const uint32_t ends[4] = {pvx.south.front(), pvx.south.back(), pvx.north.back(),
+                                  pvx.north.front()};
+        const size_t k = ringPts.size();
+        const size_t a = static_cast<size_t>(
+            std::find(ringPts.begin(), ringPts.end(), ends[bk.apex]) - ringPts.begin());
+        for (size_t i = 1; i + 1 < k; ++i)
+          builder.Tri(ringPts[a], ringPts[(a + i) % k], ringPts[(a + i + 1) % k]);
+        continue;
+      }
       if (plan.nu == 1 && plan.nv == 1) {
         builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
         continue;
@@ -847,6 +987,19 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
     }
   }
+
+  // Planning and sampling are done: free their structures before the edges are built.
+  auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
+  release(patchVerts);
+  release(blocks);
+  release(owner);
+  release(corner);
+  release(nodeId);
+  release(uEdgeFirst);
+  release(vEdgeFirst);
+  release(uEdgeCount);
+  release(vEdgeCount);
+  release(plans);
 
   // 5. Drop facets wholly outside one frustum plane, then unused vertices.
   BigVector<uint8_t> outcode(mesh.positions.size(), 0);
