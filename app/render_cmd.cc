@@ -164,7 +164,10 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
     w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
     w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
-    if (scene.hachures.method == DrawMethod::Hachures) WriteHachureReport(w, job.drawing.hachures);
+    if (scene.hachures.method == DrawMethod::Hachures) {
+      WriteHachureReport(w, job.drawing.hachures);
+      WriteContourReport(w, job.drawing.contour);
+    }
     w.Key("strokes_on_surface");
     WriteStrokeCounts(w, job.drawing.candidates, false);
     w.Key("strokes_visible");

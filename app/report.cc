@@ -21,6 +21,15 @@ void WriteHachureReport(JsonWriter& w, const HachureStats& s) {
   w.EndObject();
 }
 
+void WriteContourReport(JsonWriter& w, const ContourStats& s) {
+  w.Key("contour_generator").BeginObject();
+  w.Key("grid_points").Int(static_cast<int64_t>(s.gridPoints));
+  w.Key("crossings").Int(static_cast<int64_t>(s.crossings));
+  w.Key("chains").Int(static_cast<int64_t>(s.chains));
+  w.Key("seconds").Number(s.seconds, 4);
+  w.EndObject();
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }

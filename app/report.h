@@ -11,6 +11,8 @@ namespace penrelief {
 
 // The hachure stage's counts ("hachures": seeds, lines, dropped, steps, length).
 void WriteHachureReport(JsonWriter& w, const HachureStats& stats);
+// The smooth silhouettes' figures (render/contour_generator.h).
+void WriteContourReport(JsonWriter& w, const ContourStats& s);
 
 // Prints each warning as one "penrelief: warning: ..." line on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);

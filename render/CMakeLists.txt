@@ -1,6 +1,7 @@
 add_library(penrelief_render STATIC
   bspline.cc
   camera.cc
+  contour_generator.cc
   delaunay.cc
   dem.cc
   mask_compare.cc

@@ -1,10 +1,12 @@
 #include "render/hachure_stage.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "core/timer.h"
 #include "render/pipeline.h"
 #include "render/raster.h"
+#include "render/terrain.h"
 
 namespace penrelief {
 
@@ -15,7 +17,8 @@ double PenFacetsPerPixel(double mmPerPx, double penWidthMm) {
 
 StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMesh& mesh,
                                  const Camera& camera, const StyleParams& style,
-                                 const HachureParams& params, const MaskParams& maskParams) {
+                                 const HachureParams& params, const MaskParams& maskParams,
+                                 const SurfaceExists& exists) {
   StrokeDrawing d;
   d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
   d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
@@ -26,17 +29,25 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
   VisibilityMask mask(raster, camera, maskParams.depthTolerance);
   d.times.mask = timer.Lap();
 
-  BigVector<glm::vec3> normals = FacetNormals(mesh);
-  // Facing as the camera sees it (parallel rays in an orthographic view).
-  BigVector<uint8_t> facing(mesh.FacetCount());
-  for (size_t f = 0; f < facing.size(); ++f) {
-    const auto& t = mesh.triangles[f];
-    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    facing[f] = glm::dot(glm::dvec3(normals[f]), camera.ToEye(c)) > 0.0 ? 1 : 0;
+  if (params.silhouettes == SilhouetteMode::Contour) {
+    ContourParams cp;
+    cp.cellPx = params.contourCellPen * params.penWidthMm / camera.mmPerPx();
+    ExtractContourGenerator(surface, camera, style, cp, exists, d.candidates, &d.contour);
+  } else {
+    BigVector<glm::vec3> normals = FacetNormals(mesh);
+    // Facing as the camera sees it (parallel rays in an orthographic view).
+    BigVector<uint8_t> facing(mesh.FacetCount());
+    for (size_t f = 0; f < facing.size(); ++f) {
+      const auto& t = mesh.triangles[f];
+      glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+      facing[f] = glm::dot(glm::dvec3(normals[f]), camera.ToEye(c)) > 0.0 ? 1 : 0;
+    }
+    ExtractSilhouettes(mesh, facing, style, d.candidates);
   }
-  ExtractSilhouettes(mesh, facing, style, d.candidates);
   d.times.silhouettes = timer.Lap();
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
+  if (params.silhouettes == SilhouetteMode::Contour)
+    d.visible = DropShortPieces(d.visible, StrokeClass::Silhouette, params.minLengthMm);
   d.times.visibility = timer.Lap();
 
   // The fall lines are traced visible, straight into the visible set (the
@@ -45,6 +56,19 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
   d.times.formLines = timer.Lap();
   d.formLines.drawnEdges = d.hachures.lines;
   return d;
+}
+
+SurfaceExists ExistsIn(const TerrainModel& model, glm::dvec2 originXY) {
+  if (model.outsideNodes == 0) return {};
+  return [&model, originXY](const glm::dvec3& p) {
+    const ControlGrid& g = model.grid;
+    glm::dvec2 crs = glm::dvec2(p) + originXY;
+    int i =
+        std::clamp(static_cast<int>(std::lround((crs.x - g.origin.x) / g.spacing)), 0, g.nx - 1);
+    int j =
+        std::clamp(static_cast<int>(std::lround((crs.y - g.origin.y) / g.spacing)), 0, g.ny - 1);
+    return model.outside[static_cast<size_t>(j) * g.nx + i] == 0;
+  };
 }
 
 Image TargetTone(const BSplineSurface& surface, const SurfaceMesh& mesh, const Camera& camera,

@@ -32,6 +32,9 @@ enum class DrawMethod : uint8_t { Drainage, Hachures };
 // How tone is made: by spacing one pen width, by width at a fixed spacing
 // (MW apart), or both (width from the pen to MW, spacing to match).
 enum class ToneMode : uint8_t { Spacing, Width, Both };
+// Silhouettes of the hachure drawing: the exact surface's contour generator
+// (render/contour_generator.h) or the mesh's facet edges (strokes.h).
+enum class SilhouetteMode : uint8_t { Contour, Facets };
 
 struct HachureParams {
   DrawMethod method = DrawMethod::Drainage;  // style.method
@@ -43,13 +46,15 @@ struct HachureParams {
   // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
   // short of the tone; d_sep = pen / (density tone) makes it up.
   double density = 1.4;
-  double testRatio = 0.8;  // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
+  double testRatio = 0.8;       // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
   double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
   // Local error of one integration step and the longest step, in pen widths
   // on the page (converted to ground metres at each step's depth).
   double tolerancePen = 0.02;
   double maxStepPen = 1.5;
   double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
+  SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
+  double contourCellPen = 4.0;  // contour generator grid cells, in pen widths on the page
 };
 
 // Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].

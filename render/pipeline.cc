@@ -90,7 +90,8 @@ DrawingJob BuildDrawingJob(const Scene& scene) {
   const bool hachures = scene.hachures.method == DrawMethod::Hachures && mesh.terrain.surface;
   StrokeDrawing drawing = hachures
                               ? DrawHachureStrokes(*mesh.terrain.surface, mesh.mesh, mesh.camera,
-                                                   scene.style, scene.hachures, scene.mask)
+                                                   scene.style, scene.hachures, scene.mask,
+                                                   ExistsIn(mesh.terrain, mesh.camera.originXY()))
                               : DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   return AssembleDrawingJob(scene, std::move(mesh), std::move(drawing));
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "render/camera.h"
+#include "render/contour_generator.h"
 #include "render/dem.h"
 #include "render/hachures.h"
 #include "render/scene.h"
@@ -53,6 +54,7 @@ struct StrokeDrawing {
   StrokeSet visible;     // visible pieces with page coordinates
   FormLineStats formLines;
   HachureStats hachures;  // style.method = "hachures" only
+  ContourStats contour;   // the smooth silhouettes (hachures with style.silhouettes = "contour")
   ClipStats clip;
   DrawingTimes times;
 };

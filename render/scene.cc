@@ -22,6 +22,9 @@ void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
   h.testRatio = cfg.Number("style.hachure_test_ratio", h.testRatio, Range::Closed(0.1, 1));
   h.strokeLengthMm =
       cfg.Number("style.hachure_length_mm", h.strokeLengthMm, Range::Closed(0, 1000));
+  h.silhouettes = cfg.Choice("style.silhouettes", "contour", {"contour", "facets"}) == "facets"
+                      ? SilhouetteMode::Facets
+                      : SilhouetteMode::Contour;
 }
 
 // The viewpoint: easting and northing or view.lon and view.lat; an elevation

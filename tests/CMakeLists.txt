@@ -10,6 +10,7 @@ add_executable(penrelief_tests
   bspline_test.cc
   camera_test.cc
   config_test.cc
+  contour_generator_test.cc
   messages_test.cc
   dem_test.cc
   dem_ingest_test.cc

@@ -1,0 +1,159 @@
+// The contour generator on analytic surfaces: a Gaussian hill seen obliquely
+// (every point on n . v = 0, one long chain where the facet edges give many
+// pieces), a hill behind a hill (the far outline hidden where the near hill
+// stands), and planes (no silhouette at all).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "render/contour_generator.h"
+#include "render/fall_lines.h"
+#include "render/raster.h"
+#include "render/tessellate.h"
+#include "render/visibility.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+ViewParams View(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+  ViewParams v;
+  v.eastingM = eye.x;
+  v.northingM = eye.y;
+  v.elevationM = eye.z;
+  v.azimuthDeg = azimuth;
+  v.altitudeDeg = altitude;
+  v.fovDeg = fov;
+  v.widthPx = 480;
+  v.heightPx = 360;
+  v.pageWidthMm = 160;
+  v.pageHeightMm = 120;
+  return v;
+}
+
+struct Silhouettes {
+  StrokeSet candidates, visible;
+  ContourStats stats;
+};
+
+// The contour generator (or with `facets` the mesh's facet-edge silhouettes)
+// clipped to the mesh's mask.
+Silhouettes Draw(const BSplineSurface& s, const Camera& cam, bool facets = false) {
+  TessellationParams tp;
+  SurfaceMesh mesh = Tessellate(s, cam, tp);
+  VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, 3e-4);
+  Silhouettes out;
+  if (facets) {
+    BigVector<glm::vec3> normals = FacetNormals(mesh);
+    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), {}, out.candidates);
+  } else {
+    ExtractContourGenerator(s, cam, {}, {}, {}, out.candidates, &out.stats);
+  }
+  out.visible = ClipToVisible(out.candidates, mask, cam);
+  return out;
+}
+
+std::vector<double> PieceLengths(const StrokeSet& set) {
+  std::vector<double> len;
+  for (const StrokeSet::Stroke& st : set.strokes) {
+    double l = 0;
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
+      l += glm::distance(set.page[i], set.page[i + 1]);
+    len.push_back(l);
+  }
+  std::sort(len.rbegin(), len.rend());
+  return len;
+}
+
+double Gauss(double x, double y, double cx, double cy, double h, double sigma) {
+  return h * std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * sigma * sigma));
+}
+
+TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactContour) {
+  auto hill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 500, 300); };
+  BSplineSurface s = test::SurfaceOf(81, 81, 25.0, hill);
+  Camera cam(View({-1500, 1100, 350}, 90, 2, 40), {0, 0});
+  Silhouettes c = Draw(s, cam);
+  ASSERT_GT(c.stats.crossings, 50u);
+  // Every vertex lies on the contour generator of the exact surface:
+  // |n . v| / (|n| |v|) below 1e-6 (the refinement stops at 1e-9 or so).
+  double worst = 0;
+  for (const glm::dvec3& p : c.candidates.world) {
+    std::optional<glm::dvec2> uv = FastParamsAtXY(s, {p.x, p.y});
+    ASSERT_TRUE(uv);
+    worst = std::max(worst, std::abs(ContourCosine(s, cam, *uv)));
+  }
+  EXPECT_LT(worst, 1e-6);
+
+  // The contour generator is one chain, and its visible part one long
+  // piece (the mask may cut specks where the flanks meet the plain at
+  // grazing angles); the facet edges break it into more, shorter pieces.
+  EXPECT_EQ(c.stats.chains, 1u);
+  std::vector<double> smooth = PieceLengths(c.visible);
+  ASSERT_FALSE(smooth.empty());
+  double total = 0;
+  for (double l : smooth) total += l;
+  EXPECT_GT(smooth[0], 100.0) << "the hill's outline spans most of the 160 mm page";
+  EXPECT_GT(smooth[0], 0.97 * total) << smooth.size() << " pieces";
+  Silhouettes f = Draw(s, cam, true);
+  std::vector<double> facet = PieceLengths(f.visible);
+  EXPECT_GT(f.candidates.strokes.size(), 3u);
+}
+
+TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) {
+  auto nearHill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 400, 200); };
+  auto farHill = [](double x, double y) { return Gauss(x, y, 2600, 1250, 600, 300); };
+  auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
+  Camera cam(View({-500, 1250, 180}, 90, 2, 40), {0, 0});
+  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
+  Silhouettes d = Draw(s, cam);
+  Silhouettes alone = Draw(far, cam);
+
+  // Hidden when the ray from the eye (a pixel higher: the mask passes points
+  // within one of its samples of an outline) meets the surface before it.
+  auto hidden = [&](const glm::dvec3& p) {
+    glm::dvec3 e = cam.eye() + glm::dvec3(0, 0, 1.5 * glm::distance(cam.eye(), p) / cam.focalPx());
+    double dist = glm::distance(e, p);
+    for (double t = 5.0; t < dist - 30.0; t += 2.0) {
+      glm::dvec3 q = e + (p - e) * (t / dist);
+      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {q.x, q.y});
+      if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
+    }
+    return false;
+  };
+  size_t farSeen = 0;
+  // Points on the plain seen at grazing angles (below 30 m) are left out:
+  // there the mask passes what lies within a sample of the plain's outline.
+  for (const glm::dvec3& p : d.visible.world) {
+    if (p.z < 30) continue;
+    EXPECT_FALSE(hidden(p)) << "a silhouette point behind the near hill at " << p.x << ", " << p.y;
+    farSeen += p.x > 2000;
+  }
+  EXPECT_GT(farSeen, 200u);
+  // Not vacuous: alone, the far hill's outline runs where the near hill now stands.
+  size_t wouldBeHidden = 0;
+  for (const glm::dvec3& p : alone.visible.world) wouldBeHidden += p.z >= 30 && hidden(p);
+  EXPECT_GT(wouldBeHidden, 100u);
+}
+
+TEST(ContourGenerator, PlanesGiveNoSilhouette) {
+  auto tilted = [](double x, double y) { return 0.3 * x + 0.1 * y; };
+  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, tilted);
+  for (const Camera& cam : {Camera(View({-600, 1000, 1500}, 90, -20, 40), {0, 0}),
+                            Camera(View({1000, 1000, 5000}, 0, -90, 30), {0, 0})}) {
+    Silhouettes c = Draw(s, cam);
+    EXPECT_GT(c.stats.gridPoints, 100u);
+    EXPECT_EQ(c.stats.crossings, 0u);
+    EXPECT_TRUE(c.candidates.strokes.empty());
+  }
+  ViewParams ortho = View({1000, 1000, 5000}, 0, -90, 30);
+  ortho.orthographic = true;
+  ortho.mapScale = 10000;
+  Silhouettes o = Draw(s, Camera(ortho, {0, 0}));
+  EXPECT_TRUE(o.candidates.strokes.empty());
+}
+
+}  // namespace
+}  // namespace penrelief
