@@ -32,8 +32,9 @@ void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
   }
   std::array<double, kStrokeClassCount> len = PageLengthMm(set);
   w.BeginObject();
-  for (StrokeClass c : {StrokeClass::Silhouette, StrokeClass::FormLine}) {
+  for (StrokeClass c : {StrokeClass::Silhouette, StrokeClass::FormLine, StrokeClass::Skeleton}) {
     int i = static_cast<int>(c);
+    if (c == StrokeClass::Skeleton && count[i] == 0) continue;
     w.Key(StrokeClassName(c)).BeginObject();
     w.Key("strokes").Int(static_cast<int64_t>(count[i]));
     w.Key("points").Int(static_cast<int64_t>(points[i]));
@@ -143,6 +144,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     w.Key("silhouettes").Number(job.drawing.times.silhouettes, 4);
     w.Key("form_lines").Number(job.drawing.times.formLines, 4);
     w.Key("visibility").Number(job.drawing.times.visibility, 4);
+    if (scene.hachures.skeleton.enabled) w.Key("skeleton").Number(job.drawing.times.skeleton, 4);
     w.Key("svg").Number(svgSeconds, 4);
     if (outs.png) w.Key("png").Number(pngSeconds, 4);
     if (outs.strokes) w.Key("stroke_dump").Number(jsonSeconds, 4);
@@ -167,6 +169,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     if (scene.hachures.method == DrawMethod::Hachures) {
       WriteHachureReport(w, job.drawing.hachures);
       WriteContourReport(w, job.drawing.contour);
+      if (scene.hachures.skeleton.enabled) WriteSkeletonReport(w, job.drawing.skeleton);
     }
     w.Key("strokes_on_surface");
     WriteStrokeCounts(w, job.drawing.candidates, false);

@@ -30,6 +30,15 @@ void WriteContourReport(JsonWriter& w, const ContourStats& s) {
   w.EndObject();
 }
 
+void WriteSkeletonReport(JsonWriter& w, const SkeletonStats& s) {
+  w.Key("skeleton").BeginObject();
+  w.Key("samples").Int(static_cast<int64_t>(s.samples));
+  w.Key("valley_lines").Int(static_cast<int64_t>(s.valleyLines));
+  w.Key("ridge_lines").Int(static_cast<int64_t>(s.ridgeLines));
+  w.Key("seconds").Number(s.seconds, 4);
+  w.EndObject();
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }

@@ -13,6 +13,8 @@ namespace penrelief {
 void WriteHachureReport(JsonWriter& w, const HachureStats& stats);
 // The smooth silhouettes' figures (render/contour_generator.h).
 void WriteContourReport(JsonWriter& w, const ContourStats& s);
+// The skeletal lines' figures (render/skeleton.h).
+void WriteSkeletonReport(JsonWriter& w, const SkeletonStats& s);
 
 // Prints each warning as one "penrelief: warning: ..." line on stderr.
 void PrintWarnings(const std::vector<std::string>& warnings);

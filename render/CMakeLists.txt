@@ -18,6 +18,7 @@ add_library(penrelief_render STATIC
   raster.cc
   scene.cc
   scene_toml.cc
+  skeleton.cc
   starter_scene.cc
   surface_mesh.cc
   terrain.cc

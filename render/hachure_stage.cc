@@ -45,6 +45,14 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
     ExtractSilhouettes(mesh, facing, style, d.candidates);
   }
   d.times.silhouettes = timer.Lap();
+  if (params.skeleton.enabled) {
+    // Skeletal lines from the pen's width to MW, graded by upstream area.
+    SkeletonParams sk = params.skeleton;
+    sk.minWidthPt = params.penWidthMm / kMmPerPt;
+    sk.maxWidthPt = std::max(sk.minWidthPt, style.maxWidthPt);
+    ExtractSkeleton(surface, sk, exists, d.candidates, &d.skeleton);
+    d.times.skeleton = timer.Lap();
+  }
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   if (params.silhouettes == SilhouetteMode::Contour)
     d.visible = DropShortPieces(d.visible, StrokeClass::Silhouette, params.minLengthMm);

@@ -23,6 +23,7 @@
 #include "render/bspline.h"
 #include "render/camera.h"
 #include "render/raster.h"
+#include "render/skeleton.h"
 #include "render/strokes.h"
 #include "render/visibility.h"
 
@@ -55,6 +56,7 @@ struct HachureParams {
   double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
   SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
   double contourCellPen = 4.0;  // contour generator grid cells, in pen widths on the page
+  SkeletonParams skeleton;      // style.skeleton*: valley and ridge lines
 };
 
 // Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].

@@ -45,7 +45,8 @@ struct DrawingTimes {
   double silhouettes = 0.0;  // facing, silhouette edges, chaining
   double formLines = 0.0;    // drainage, widths, chaining
   double visibility = 0.0;   // clipping against the mask
-  double Total() const { return mask + silhouettes + formLines + visibility; }
+  double skeleton = 0.0;     // valley and ridge lines (style.skeleton)
+  double Total() const { return mask + silhouettes + formLines + visibility + skeleton; }
 };
 
 // The strokes drawn on one mesh for one camera.
@@ -53,8 +54,9 @@ struct StrokeDrawing {
   StrokeSet candidates;  // every stroke on the surface, world space
   StrokeSet visible;     // visible pieces with page coordinates
   FormLineStats formLines;
-  HachureStats hachures;  // style.method = "hachures" only
-  ContourStats contour;   // the smooth silhouettes (hachures with style.silhouettes = "contour")
+  HachureStats hachures;   // style.method = "hachures" only
+  SkeletonStats skeleton;  // style.skeleton = true
+  ContourStats contour;    // the smooth silhouettes (hachures with style.silhouettes = "contour")
   ClipStats clip;
   DrawingTimes times;
 };

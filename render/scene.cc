@@ -22,6 +22,12 @@ void ParseHachureStyle(ConfigFile& cfg, HachureParams& h) {
   h.testRatio = cfg.Number("style.hachure_test_ratio", h.testRatio, Range::Closed(0.1, 1));
   h.strokeLengthMm =
       cfg.Number("style.hachure_length_mm", h.strokeLengthMm, Range::Closed(0, 1000));
+  SkeletonParams& sk = h.skeleton;
+  sk.enabled = cfg.Bool("style.skeleton", sk.enabled);
+  sk.ridges = cfg.Bool("style.skeleton_ridges", sk.ridges);
+  sk.minAreaM2 = cfg.Number("style.skeleton_min_area_m2", sk.minAreaM2, Range::Closed(1, 1e12));
+  sk.samplesPerSpan = static_cast<int>(
+      cfg.Integer("style.skeleton_samples_per_cell", sk.samplesPerSpan, Range::Closed(1, 8)));
   h.silhouettes = cfg.Choice("style.silhouettes", "contour", {"contour", "facets"}) == "facets"
                       ? SilhouetteMode::Facets
                       : SilhouetteMode::Contour;

@@ -33,12 +33,15 @@ struct SkeletonParams {
   double maxWidthPt = 2.0;
 };
 
-// Flow routing of the samples: receiver index (or kNoReceiver at an outlet
-// or outside the surface) and upstream ground area including the sample.
+// Flow routing of the samples: receiver index (or kNoReceiver at an outlet:
+// the grid's edge and samples beside the outside, where water leaves, and
+// outside the surface) and upstream ground area including the sample (each
+// sample's cell reaches half way to its neighbours, so the outlets' areas
+// sum to the surface's).
 struct FlowGrid {
   static constexpr uint32_t kNoReceiver = UINT32_MAX;
   int nx = 0, ny = 0;
-  std::vector<double> us, vs;    // sample parameters, sample (i, j) is j * nx + i
+  std::vector<double> us, vs;     // sample parameters, sample (i, j) is j * nx + i
   std::vector<glm::dvec3> world;  // surface points
   std::vector<uint8_t> inside;    // 1 where the surface is drawn
   std::vector<uint32_t> receiver;

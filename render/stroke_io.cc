@@ -62,7 +62,11 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   out += "\">\n";
   if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
   const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
-  for (StrokeClass cls : {StrokeClass::FormLine, StrokeClass::Silhouette}) {
+  // The skeleton layer (between the two) only where there are skeletal lines.
+  const bool skeleton = std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
+                                    [](const auto& s) { return s.cls == StrokeClass::Skeleton; });
+  for (StrokeClass cls : {StrokeClass::FormLine, StrokeClass::Skeleton, StrokeClass::Silhouette}) {
+    if (cls == StrokeClass::Skeleton && !skeleton) continue;
     std::string name = StrokeClassName(cls);
     out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
            "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";

@@ -14,7 +14,14 @@ constexpr double kHalfPi = 1.57079632679489661923;
 }  // namespace
 
 const char* StrokeClassName(StrokeClass c) {
-  return c == StrokeClass::Silhouette ? "silhouettes" : "form-lines";
+  switch (c) {
+    case StrokeClass::Silhouette:
+      return "silhouettes";
+    case StrokeClass::Skeleton:
+      return "skeleton";
+    default:
+      return "form-lines";
+  }
 }
 
 void StrokeSet::Add(StrokeClass cls, const std::vector<glm::dvec3>& pts,

@@ -16,9 +16,10 @@
 
 namespace penrelief {
 
-enum class StrokeClass : uint8_t { Silhouette = 0, FormLine = 1 };
-constexpr int kStrokeClassCount = 2;
-const char* StrokeClassName(StrokeClass c);  // "silhouettes", "form-lines"
+// Skeleton: valley and ridge lines (render/skeleton.h).
+enum class StrokeClass : uint8_t { Silhouette = 0, FormLine = 1, Skeleton = 2 };
+constexpr int kStrokeClassCount = 3;
+const char* StrokeClassName(StrokeClass c);  // "silhouettes", "form-lines", "skeleton"
 
 // Polylines with a width (points) at each vertex, in world space and, once
 // clipped to what is visible, in page millimetres. Flat arrays: stroke s owns

@@ -11,6 +11,7 @@ add_executable(penrelief_tests
   camera_test.cc
   config_test.cc
   contour_generator_test.cc
+  skeleton_test.cc
   messages_test.cc
   dem_test.cc
   dem_ingest_test.cc
