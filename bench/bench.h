@@ -40,6 +40,8 @@ void BenchSimWindow(const Options& opt);
 // Hachures beside drainage for the pen: tone, spacing, direction, continuity,
 // plot time (through the penrelief binary and its simulator), and speed.
 void BenchHachures(const Options& opt);
+// The speed part of BenchHachures alone (the Figure 13 view at 1600 x 1000).
+void BenchHachuresSpeed(const Options& opt);
 // Hostile input: coincident ends, stars, long diagonals, <use> fan-out (issue 14 targets).
 void BenchHostile(const Options& opt);
 

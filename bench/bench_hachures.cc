@@ -237,14 +237,20 @@ void BenchHachures(const Options& opt) {
   const std::vector<Case> cases = {
       {"plot_a4, drainage", "scenes/plot_a4.toml", "machines/grbl_servo_a4.toml"},
       {"plot_a4, hachures", "scenes/plot_a4_hachures.toml", "machines/grbl_servo_a4.toml"},
+      {"plot_a4, hachures, d_test = d_sep / 2, density 1", "bench/scenes/plot_a4_hachures_jl.toml",
+       "machines/grbl_servo_a4.toml"},
+      {"plot_a4, hachures, d_test = d_sep / 2, density 1.4",
+       "bench/scenes/plot_a4_hachures_jl_dense.toml", "machines/grbl_servo_a4.toml"},
+      {"plot_a4, hachures and skeleton", "bench/scenes/plot_a4_hachures_skeleton.toml",
+       "machines/grbl_servo_a4.toml"},
       {"Figure 13 on A3, drainage", "scenes/fig13.toml", "machines/grbl_servo_a3.toml"},
       {"Figure 13 on A3, hachures", "scenes/fig13_hachures.toml", "machines/grbl_servo_a3.toml"},
       {"Zion 1:25,000, drainage", "scenes/zion_map_drainage.toml", "machines/grbl_servo_a3.toml"},
       {"Zion 1:25,000, hachures", "scenes/zion_map.toml", "machines/grbl_servo_a3.toml"},
   };
-  Table t({"case", "tone corr", "tone MAE", "mean tone / ink", "crowded < 0.8 pen", "angle median deg",
-           "angle p90 deg", "form strokes", "median stroke mm", "plot time s", "pen lifts",
-           "pen-down m"});
+  Table t({"case", "tone corr", "tone MAE", "mean tone / ink", "crowded < 0.8 pen",
+           "angle median deg", "angle p90 deg", "form strokes", "median stroke mm", "plot time s",
+           "pen lifts", "pen-down m"});
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& k = cases[c];
     std::string stem = dir + "/hachures_case" + std::to_string(c);
@@ -254,8 +260,8 @@ void BenchHachures(const Options& opt) {
                       stem + ".png > /dev/null";
     if (std::system(cmd.c_str()) != 0) ThrowData("bench hachures: failed: " + cmd);
     std::string plotCmd = bin + " plot " + stem + ".gcode --machine " + Src(k.machine) +
-                          " --sim --png " + stem +
-                          "_ink.png --report " + stem + "_plot.json > /dev/null";
+                          " --sim --png " + stem + "_ink.png --report " + stem +
+                          "_plot.json > /dev/null";
     // A plot the simulator refuses is a result too (the table says so).
     const bool plotted = std::system(plotCmd.c_str()) == 0;
     // The same drawing in process, for the geometry.
@@ -286,17 +292,16 @@ void BenchHachures(const Options& opt) {
         len += glm::distance(vis.page[j], vis.page[j + 1]);
       lens.push_back(len);
     }
-    std::vector<std::string> row = {k.name,
-                                    plotted ? Fixed(fit.correlation, 3) : "-",
-                                    plotted ? Fixed(fit.mae, 3) : "-",
-                                    plotted ? Fixed(fit.meanTarget, 2) + " / " +
-                                                  Fixed(fit.meanInk, 2)
-                                            : "-",
-                                    Fixed(100 * crowded, 2) + "%",
-                                    Fixed(WeightedQuantile(ang, 0.5), 2),
-                                    Fixed(WeightedQuantile(ang, 0.9), 2),
-                                    std::to_string(lens.size()),
-                                    Fixed(lens.empty() ? 0.0 : Median(lens), 1)};
+    std::vector<std::string> row = {
+        k.name,
+        plotted ? Fixed(fit.correlation, 3) : "-",
+        plotted ? Fixed(fit.mae, 3) : "-",
+        plotted ? Fixed(fit.meanTarget, 2) + " / " + Fixed(fit.meanInk, 2) : "-",
+        Fixed(100 * crowded, 2) + "%",
+        Fixed(WeightedQuantile(ang, 0.5), 2),
+        Fixed(WeightedQuantile(ang, 0.9), 2),
+        std::to_string(lens.size()),
+        Fixed(lens.empty() ? 0.0 : Median(lens), 1)};
     if (plotted) {
       nlohmann::json plot = ReadJson(stem + "_plot.json");
       row.push_back(Fixed(plot["plot_seconds"].get<double>(), 0));
@@ -312,11 +317,55 @@ void BenchHachures(const Options& opt) {
        "plot --sim --png blurred at 1 mm against render --tone)",
        t);
 
+  // Silhouettes: the contour generator of the exact surface against the
+  // mesh's facet edges, as visible pieces on the machine's page.
+  Table sil({"case", "silhouettes", "pieces", "median piece mm", "length-weighted median mm",
+             "longest mm", "total mm", "seconds"});
+  for (const Case& k : {cases[1], cases[6]}) {
+    MachineProfile machine = LoadMachine(Src(k.machine));
+    for (SilhouetteMode mode : {SilhouetteMode::Contour, SilhouetteMode::Facets}) {
+      Scene scene = SceneForMachine(LoadScene(Src(k.scene)), machine);
+      scene.hachures.silhouettes = mode;
+      DrawingJob job = BuildDrawingJob(scene);
+      const StrokeSet& vis = job.drawing.visible;
+      std::vector<double> lens;
+      for (const StrokeSet::Stroke& st : vis.strokes) {
+        if (st.cls != StrokeClass::Silhouette) continue;
+        double len = 0;
+        for (uint32_t j = st.first; j + 1 < st.first + st.count; ++j)
+          len += glm::distance(vis.page[j], vis.page[j + 1]);
+        lens.push_back(len);
+      }
+      std::vector<std::pair<double, double>> weighted;
+      double total = 0;
+      for (double l : lens) {
+        weighted.push_back({l, l});
+        total += l;
+      }
+      sil.Add({k.name, mode == SilhouetteMode::Contour ? "contour generator" : "facet edges",
+               std::to_string(lens.size()), Fixed(lens.empty() ? 0.0 : Median(lens), 2),
+               Fixed(WeightedQuantile(weighted, 0.5), 1),
+               Fixed(lens.empty() ? 0.0 : *std::max_element(lens.begin(), lens.end()), 1),
+               Fixed(total, 0), Fixed(job.drawing.times.silhouettes, 3)});
+    }
+  }
+  Emit(opt, "hachures_silhouettes",
+       "Visible silhouette pieces of the hachure drawings (render --machine): the exact "
+       "surface's contour generator (style.silhouettes = \"contour\", pieces under "
+       "hachure_min_length_mm dropped) against the mesh's facet edges (\"facets\")",
+       sil);
+
+  BenchHachuresSpeed(opt);
+}
+
+void BenchHachuresSpeed(const Options& opt) {
   // Speed: the Figure 13 view at 1600 x 1000 with hachures, DEM to SVG, in process.
   Scene scene = LoadScene(Src("scenes/fig13_hachures.toml"));
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
-  std::vector<double> ingest, tess, topo, mask, sil, vis, hach, svg, total, cpu;
+  std::vector<double> ingest, tess, topo, mask, silh, vis, hach, svg, total, cpu;
+  double load[3] = {0, 0, 0};
+  getloadavg(load, 3);
   HachureStats hs;
   for (int r = 0; r < opt.runs; ++r) {
     double c0 = CpuSeconds();
@@ -329,7 +378,7 @@ void BenchHachures(const Options& opt) {
     tess.push_back(job.mesh.times.tessellation);
     topo.push_back(job.mesh.times.topology);
     mask.push_back(job.drawing.times.mask);
-    sil.push_back(job.drawing.times.silhouettes + job.drawing.times.visibility);
+    silh.push_back(job.drawing.times.silhouettes + job.drawing.times.visibility);
     hach.push_back(job.drawing.times.formLines);
     svg.push_back(all - job.mesh.times.Total() - job.drawing.times.Total());
     total.push_back(all);
@@ -337,9 +386,11 @@ void BenchHachures(const Options& opt) {
   }
   auto ms = [](const std::vector<double>& v) { return Fixed(1e3 * Median(v), 0); };
   Table s({"DEM to SVG ms", "CPU ms", "ingest", "tessellation", "topology", "mask",
-           "silhouettes + clip", "hachures", "SVG", "lines", "steps", "seeds lifted"});
-  s.Add({ms(total), ms(cpu), ms(ingest), ms(tess), ms(topo), ms(mask), ms(sil), ms(hach), ms(svg),
-         std::to_string(hs.lines), std::to_string(hs.steps), std::to_string(hs.seedsTried)});
+           "silhouettes + clip", "hachures", "SVG", "lines", "steps", "seeds lifted",
+           "load average"});
+  s.Add({ms(total), ms(cpu), ms(ingest), ms(tess), ms(topo), ms(mask), ms(silh), ms(hach), ms(svg),
+         std::to_string(hs.lines), std::to_string(hs.steps), std::to_string(hs.seedsTried),
+         Fixed(load[0], 2)});
   Emit(opt, "hachures_speed",
        "Figure 13's view at 1600 x 1000 with hachures, DEM to SVG in process (medians of " +
            std::to_string(opt.runs) + " runs)",

@@ -19,7 +19,7 @@ namespace {
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures, farfield, hostile\n";
+    "        hachures, hachures_speed, farfield, hostile\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
       {"gl", BenchGl},
       {"simwindow", BenchSimWindow},
       {"hachures", BenchHachures},
+      {"hachures_speed", BenchHachuresSpeed},
       {"farfield", BenchFarField},
       {"hostile", BenchHostile},
   };
@@ -69,8 +70,9 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(opt.out, ec);
       penrelief::CheckOutputPath(opt.out + "/x", "benchmark results");
     }
+    // hachures_speed is a part of hachures, run alone only when asked for.
     for (const auto& [name, run] : benches)
-      if (only.empty() || only == name) run(opt);
+      if (only.empty() ? name != "hachures_speed" : only == name) run(opt);
   } catch (const penrelief::Error& e) {
     std::fprintf(stderr, "penrelief_bench: error: %s\n", e.what());
     return e.exitCode();

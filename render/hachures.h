@@ -55,7 +55,7 @@ struct HachureParams {
   double maxStepPen = 1.5;
   double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
   SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
-  double contourCellPen = 4.0;  // contour generator grid cells, in pen widths on the page
+  double contourCellPen = 8.0;  // contour generator grid cells, in pen widths on the page
   SkeletonParams skeleton;      // style.skeleton*: valley and ridge lines
 };
 
