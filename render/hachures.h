@@ -13,8 +13,9 @@
 // the eye or is hidden (the mask), below the minimum tone, and at the page
 // edge. Jobard and Lefer's d_test = d_sep / 2 lets converging lines crowd
 // and leaves gaps up to 2 d_sep: on plot_a4 the simulated ink then follows
-// the tone with correlation 0.79; d_test = 0.8 d_sep with d_sep shortened by
-// `density` 1.4 gives 0.91 (bench/bench_hachures.cc).
+// the tone with correlation 0.749 (0.775 with density 1.4); d_test = 0.8
+// d_sep with d_sep shortened by `density` 1.4 gives 0.913
+// (bench/bench_hachures.cc, docs/bench/hachures.md).
 #pragma once
 
 #include <cstdint>
