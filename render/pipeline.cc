@@ -82,6 +82,10 @@ DrawingJob AssembleDrawingJob(const Scene& scene, MeshJob mesh, StrokeDrawing dr
   std::vector<std::string> warnings = mesh.warnings;
   if (!hachures && scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");
+  if (scene.hachures.method == DrawMethod::Drainage && scene.hachures.skeleton.enabled)
+    warnings.push_back(
+        "style.skeleton draws with style.method = \"hachures\" only; the paper's method has no "
+        "skeletal lines");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }
 
