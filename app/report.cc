@@ -21,6 +21,24 @@ void WriteHachureReport(JsonWriter& w, const HachureStats& s) {
   w.EndObject();
 }
 
+void WriteContourReport(JsonWriter& w, const ContourStats& s) {
+  w.Key("contour_generator").BeginObject();
+  w.Key("grid_points").Int(static_cast<int64_t>(s.gridPoints));
+  w.Key("crossings").Int(static_cast<int64_t>(s.crossings));
+  w.Key("chains").Int(static_cast<int64_t>(s.chains));
+  w.Key("seconds").Number(s.seconds, 4);
+  w.EndObject();
+}
+
+void WriteSkeletonReport(JsonWriter& w, const SkeletonStats& s) {
+  w.Key("skeleton").BeginObject();
+  w.Key("samples").Int(static_cast<int64_t>(s.samples));
+  w.Key("valley_lines").Int(static_cast<int64_t>(s.valleyLines));
+  w.Key("ridge_lines").Int(static_cast<int64_t>(s.ridgeLines));
+  w.Key("seconds").Number(s.seconds, 4);
+  w.EndObject();
+}
+
 void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }

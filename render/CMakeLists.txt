@@ -1,6 +1,7 @@
 add_library(penrelief_render STATIC
   bspline.cc
   camera.cc
+  contour_generator.cc
   delaunay.cc
   dem.cc
   mask_compare.cc
@@ -17,6 +18,7 @@ add_library(penrelief_render STATIC
   raster.cc
   scene.cc
   scene_toml.cc
+  skeleton.cc
   starter_scene.cc
   surface_mesh.cc
   terrain.cc

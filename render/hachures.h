@@ -13,8 +13,9 @@
 // the eye or is hidden (the mask), below the minimum tone, and at the page
 // edge. Jobard and Lefer's d_test = d_sep / 2 lets converging lines crowd
 // and leaves gaps up to 2 d_sep: on plot_a4 the simulated ink then follows
-// the tone with correlation 0.79; d_test = 0.8 d_sep with d_sep shortened by
-// `density` 1.4 gives 0.91 (bench/bench_hachures.cc).
+// the tone with correlation 0.749 (0.775 with density 1.4); d_test = 0.8
+// d_sep with d_sep shortened by `density` 1.4 gives 0.913
+// (bench/bench_hachures.cc, docs/bench/hachures.md).
 #pragma once
 
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include "render/bspline.h"
 #include "render/camera.h"
 #include "render/raster.h"
+#include "render/skeleton.h"
 #include "render/strokes.h"
 #include "render/visibility.h"
 
@@ -32,6 +34,9 @@ enum class DrawMethod : uint8_t { Drainage, Hachures };
 // How tone is made: by spacing one pen width, by width at a fixed spacing
 // (MW apart), or both (width from the pen to MW, spacing to match).
 enum class ToneMode : uint8_t { Spacing, Width, Both };
+// Silhouettes of the hachure drawing: the exact surface's contour generator
+// (render/contour_generator.h) or the mesh's facet edges (strokes.h).
+enum class SilhouetteMode : uint8_t { Contour, Facets };
 
 struct HachureParams {
   DrawMethod method = DrawMethod::Drainage;  // style.method
@@ -43,13 +48,16 @@ struct HachureParams {
   // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
   // short of the tone; d_sep = pen / (density tone) makes it up.
   double density = 1.4;
-  double testRatio = 0.8;  // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
+  double testRatio = 0.8;       // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
   double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
   // Local error of one integration step and the longest step, in pen widths
   // on the page (converted to ground metres at each step's depth).
   double tolerancePen = 0.02;
   double maxStepPen = 1.5;
   double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
+  SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
+  double contourCellPen = 8.0;  // contour generator grid cells, in pen widths on the page
+  SkeletonParams skeleton;      // style.skeleton*: valley and ridge lines
 };
 
 // Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].

@@ -83,6 +83,10 @@ DrawingJob AssembleDrawingJob(const Scene& scene, MeshJob mesh, StrokeDrawing dr
   std::vector<std::string> warnings = mesh.warnings;
   if (!hachures && scene.style.minWidthPt > scene.style.maxWidthPt)
     warnings.push_back("style.min_width_pt is above style.max_width_pt: no form lines are drawn");
+  if (scene.hachures.method == DrawMethod::Drainage && scene.hachures.skeleton.enabled)
+    warnings.push_back(
+        "style.skeleton draws with style.method = \"hachures\" only; the paper's method has no "
+        "skeletal lines");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }
 
@@ -91,7 +95,8 @@ DrawingJob BuildDrawingJob(const Scene& scene) {
   const bool hachures = scene.hachures.method == DrawMethod::Hachures && mesh.terrain.surface;
   StrokeDrawing drawing = hachures
                               ? DrawHachureStrokes(*mesh.terrain.surface, mesh.mesh, mesh.camera,
-                                                   scene.style, scene.hachures, scene.mask)
+                                                   scene.style, scene.hachures, scene.mask,
+                                                   ExistsIn(mesh.terrain, mesh.camera.originXY()))
                               : DrawStrokes(mesh.mesh, mesh.camera, scene.style, scene.mask);
   return AssembleDrawingJob(scene, std::move(mesh), std::move(drawing));
 }
