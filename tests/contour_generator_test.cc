@@ -1,6 +1,6 @@
 // The contour generator on analytic surfaces: a Gaussian hill seen obliquely
-// (every point on n . v = 0, one long chain where the facet edges give many
-// pieces), a hill behind a hill (the far outline hidden where the near hill
+// (every point on n . v = 0, one long chain, where the facet edges stay
+// off that contour), a hill behind a hill (the far outline hidden where the near hill
 // stands), and planes (no silhouette at all).
 #include <gtest/gtest.h>
 
@@ -96,9 +96,18 @@ TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactConto
   for (double l : smooth) total += l;
   EXPECT_GT(smooth[0], 100.0) << "the hill's outline spans most of the 160 mm page";
   EXPECT_GT(smooth[0], 0.97 * total) << smooth.size() << " pieces";
+  // The facet-edge silhouette follows the mesh's edges: its vertices lie
+  // off the contour generator, by far more than the refinement's tolerance.
   Silhouettes f = Draw(s, cam, true);
-  std::vector<double> facet = PieceLengths(f.visible);
-  EXPECT_GT(f.candidates.strokes.size(), 3u);
+  std::vector<double> facetCos;
+  for (const glm::dvec3& p : f.candidates.world) {
+    std::optional<glm::dvec2> uv = FastParamsAtXY(s, {p.x, p.y});
+    ASSERT_TRUE(uv);
+    facetCos.push_back(std::abs(ContourCosine(s, cam, *uv)));
+  }
+  ASSERT_FALSE(facetCos.empty());
+  std::nth_element(facetCos.begin(), facetCos.begin() + facetCos.size() / 2, facetCos.end());
+  EXPECT_GT(facetCos[facetCos.size() / 2], 1e-4) << "100 times the contour generator's bound";
 }
 
 TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) {
