@@ -33,6 +33,7 @@ StrokeDrawing DrawHachureStrokes(const BSplineSurface& surface, const SurfaceMes
     ContourParams cp;
     cp.cellPx = params.contourCellPen * params.penWidthMm / camera.mmPerPx();
     ExtractContourGenerator(surface, camera, style, cp, exists, d.candidates, &d.contour);
+    ExtractDataOutline(mesh, style, d.candidates);
   } else {
     BigVector<glm::vec3> normals = FacetNormals(mesh);
     // Facing as the camera sees it (parallel rays in an orthographic view).

@@ -130,6 +130,12 @@ void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facin
   }
 }
 
+void ExtractDataOutline(const SurfaceMesh& mesh, const StyleParams& style, StrokeSet& out) {
+  if (mesh.dataEdge.empty()) return;
+  // One facing for every facet: no edge is a silhouette, only the outline.
+  ExtractSilhouettes(mesh, BigVector<uint8_t>(mesh.FacetCount(), 1), style, out);
+}
+
 namespace {
 
 // For each vertex, the adjacency slot (index into adj.neighbours) of its

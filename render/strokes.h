@@ -75,6 +75,10 @@ BigVector<uint8_t> FacetFacing(const SurfaceMesh& mesh, const BigVector<glm::vec
 void ExtractSilhouettes(const SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
                         const StyleParams& style, StrokeSet& out);
 
+// Only the outline where the data ends, for drawings whose silhouettes come
+// from the exact surface rather than the facets.
+void ExtractDataOutline(const SurfaceMesh& mesh, const StyleParams& style, StrokeSet& out);
+
 // The drainage direction map: each vertex's sink is the neighbour with the
 // steepest downhill slope (drop over horizontal distance); ties go to the
 // lower vertex index. Vertices whose steepest drop is below style.minSlope

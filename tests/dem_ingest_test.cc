@@ -207,7 +207,8 @@ TEST(DemIngest, WarpedCornersOfAReprojectedRasterAreNotNodataToDeclare) {
 
 TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   // A tilted plane seen straight down has no silhouettes: every silhouette-
-  // class stroke is the outline, and it runs round the raster's edge.
+  // class stroke is the outline, and it runs round the raster's edge, with
+  // the paper's method and with hachures (whose silhouettes are not facets').
   test::ScratchDir dir;
   std::string p = dir.File("plane.tif");
   // Cell centres on the 20 m lattice, so every control node has data.
@@ -223,29 +224,33 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   s.view.fovDeg = 40;
   s.view.widthPx = 320;
   s.view.heightPx = 320;
-  DrawingJob job = BuildDrawingJob(s);
-  const StrokeSet& c = job.drawing.candidates;
-  Box2 grid;  // the surface's extent on the ground
-  for (const glm::dvec3& q : job.mesh.mesh.positions)
-    grid.Extend(glm::dvec2(q) + job.mesh.mesh.originXY);
-  double length = 0.0;
-  size_t points = 0, offEdge = 0;
-  for (const StrokeSet::Stroke& st : c.strokes) {
-    if (st.cls != StrokeClass::Silhouette) continue;
-    for (uint32_t k = st.first; k < st.first + st.count; ++k) {
-      glm::dvec2 crs = glm::dvec2(c.world[k]) + job.mesh.mesh.originXY;
-      double toEdge = std::min({std::abs(crs.x - grid.min.x), std::abs(crs.x - grid.max.x),
-                                std::abs(crs.y - grid.min.y), std::abs(crs.y - grid.max.y)});
-      ++points;
-      offEdge += toEdge > 1e-6;
-      if (k + 1 < st.first + st.count) length += glm::length(c.world[k + 1] - c.world[k]);
+  for (DrawMethod method : {DrawMethod::Drainage, DrawMethod::Hachures}) {
+    SCOPED_TRACE(method == DrawMethod::Drainage ? "drainage" : "hachures");
+    s.hachures.method = method;
+    DrawingJob job = BuildDrawingJob(s);
+    const StrokeSet& c = job.drawing.candidates;
+    Box2 grid;  // the surface's extent on the ground
+    for (const glm::dvec3& q : job.mesh.mesh.positions)
+      grid.Extend(glm::dvec2(q) + job.mesh.mesh.originXY);
+    double length = 0.0;
+    size_t points = 0, offEdge = 0;
+    for (const StrokeSet::Stroke& st : c.strokes) {
+      if (st.cls != StrokeClass::Silhouette) continue;
+      for (uint32_t k = st.first; k < st.first + st.count; ++k) {
+        glm::dvec2 crs = glm::dvec2(c.world[k]) + job.mesh.mesh.originXY;
+        double toEdge = std::min({std::abs(crs.x - grid.min.x), std::abs(crs.x - grid.max.x),
+                                  std::abs(crs.y - grid.min.y), std::abs(crs.y - grid.max.y)});
+        ++points;
+        offEdge += toEdge > 1e-6;
+        if (k + 1 < st.first + st.count) length += glm::length(c.world[k + 1] - c.world[k]);
+      }
     }
+    ASSERT_GT(points, 4u);
+    EXPECT_EQ(offEdge, 0u);
+    // The perimeter on the ground (the plane rises 5 cm a metre eastwards).
+    const glm::dvec2 size = grid.max - grid.min;
+    EXPECT_NEAR(length, 2 * size.y + 2 * size.x * std::sqrt(1 + 0.05 * 0.05), 1e-6 * size.x);
   }
-  ASSERT_GT(points, 4u);
-  EXPECT_EQ(offEdge, 0u);
-  // The perimeter on the ground (the plane rises 5 cm a metre eastwards).
-  const glm::dvec2 size = grid.max - grid.min;
-  EXPECT_NEAR(length, 2 * size.y + 2 * size.x * std::sqrt(1 + 0.05 * 0.05), 1e-6 * size.x);
   // Cropped inside the raster, the grid's edge is not the data's: no outline.
   s.grid.extentCrs = Box2{{500200, 4000200}, {501000, 4001000}};
   DrawingJob cropped = BuildDrawingJob(s);
