@@ -33,9 +33,12 @@ const char* kPlotUsage =
     "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)] "
     "[--no-preflight]";
 
-volatile std::sig_atomic_t gInterrupted = 0;
+volatile std::sig_atomic_t gInterrupted = 0, gTerminated = 0;
 void OnInterrupt(int) {
   gInterrupted = 1;
+}
+void OnTerminate(int) {
+  gTerminated = 1;
 }
 
 std::string Clock(double s) {
@@ -150,8 +153,9 @@ int RunPlot(const std::vector<std::string>& args) {
   if (report) CheckOutputPath(*report, "the report");
 
   MachineProfile machine = LoadMachine(a.Value("--machine").value_or(DefaultMachinePath()));
-  GcodeJob job = LoadJob(jobPath, machine);  // the whole file is checked before a byte is sent
-  if (!a.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
+  // The whole file is checked, and pre-flown, before a byte is sent.
+  GcodeJob job =
+      LoadJob(jobPath, machine, a.Flag("--no-preflight") ? JobCheck() : PreflightFor(machine));
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };
@@ -202,12 +206,15 @@ int RunPlot(const std::vector<std::string>& args) {
       bar.Show(p);
     };
   opt.interrupted = [] { return gInterrupted != 0; };
+  // SIGTERM ends the plot as a Ctrl-C that is not asked: hold, pen up, journal kept.
+  opt.terminated = [] { return gTerminated != 0; };
   opt.askResume = [&] {
     gInterrupted = 0;
     bar.End();
     return isatty(STDIN_FILENO) && AskResume();
   };
   auto previous = std::signal(SIGINT, OnInterrupt);
+  auto previousTerm = std::signal(SIGTERM, OnTerminate);
   PlotResult r;
   if (window) window->Hook(opt);
   Transport& plotLink = paced ? *paced : *link;
@@ -216,10 +223,12 @@ int RunPlot(const std::vector<std::string>& args) {
                : PlotJob(plotLink, job, opt);
   } catch (...) {
     std::signal(SIGINT, previous);
+    std::signal(SIGTERM, previousTerm);
     bar.End();
     throw;
   }
   std::signal(SIGINT, previous);
+  std::signal(SIGTERM, previousTerm);
   if (tty && r.stream.stop == StopKind::Finished) {
     lastProgress.fraction = 1;
     lastProgress.linesAcked = lastProgress.linesTotal;
@@ -255,7 +264,8 @@ int RunPlot(const std::vector<std::string>& args) {
       sim ? "" : "; `penrelief plot " + jobPath + " --port " + *port + " --resume` continues";
   std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", jobPath.c_str(), s.message.c_str(),
                where.c_str(), s.stop == StopKind::DeviceError ? "" : how.c_str());
-  return s.stop == StopKind::Aborted ? 130 : static_cast<int>(ErrorKind::Data);
+  if (s.stop == StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
+  return static_cast<int>(ErrorKind::Data);
 }
 
 }  // namespace penrelief

@@ -24,9 +24,10 @@
 namespace penrelief {
 namespace {
 
-volatile std::sig_atomic_t gStop = 0;
-void OnSignal(int) {
+volatile std::sig_atomic_t gStop = 0, gTerminated = 0;
+void OnSignal(int signal) {
   gStop = 1;
+  if (signal == SIGTERM) gTerminated = 1;
 }
 
 const char* kSimulateUsage =
@@ -100,8 +101,8 @@ int RunSimulate(const std::vector<std::string>& args) {
   // The same streaming code a real plot uses, on the simulator's clock (paced
   // to wall time by --speed); a machine with limit switches is homed first.
   const std::string& jobPath = parsed.positional[0];
-  GcodeJob job = LoadJob(jobPath, machine);
-  if (!parsed.Flag("--no-preflight")) Preflight(job, ReadFile(jobPath), machine);
+  GcodeJob job =
+      LoadJob(jobPath, machine, parsed.Flag("--no-preflight") ? JobCheck() : PreflightFor(machine));
   std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, speed);
   std::unique_ptr<Transport> raw = OpenSimulator(sim, 0.0005, window ? 0.0 : speed);
   std::unique_ptr<Transport> paced = window ? window->WatchSimulator(sim, *raw) : nullptr;
@@ -111,6 +112,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   opt.device = "simulator";
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.interrupted = [] { return gStop != 0; };
+  opt.terminated = [] { return gTerminated != 0; };
   if (window) window->Hook(opt);
   PlotResult result =
       window ? window->Run([&] { return PlotJob(link, job, opt); }) : PlotJob(link, job, opt);
@@ -126,7 +128,7 @@ int RunSimulate(const std::vector<std::string>& args) {
       r.plotSeconds, r.penDownMm, r.penUpMm, static_cast<long long>(r.penLifts),
       static_cast<long long>(r.linesReceived), static_cast<long long>(r.errorReplies),
       static_cast<long long>(r.bytesLost), r.starvationSeconds, r.dwellSeconds, r.stopDelaySeconds);
-  if (result.stream.stop == StopKind::Aborted) return 130;
+  if (result.stream.stop == StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
   return result.stream.stop != StopKind::Finished || r.errorReplies > 0 || r.alarms > 0 ? 1 : 0;
 }
 

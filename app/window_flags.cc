@@ -7,8 +7,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "drivers/job_area.h"
 #include "drivers/plot.h"
+#include "drivers/preflight.h"
 #include "drivers/transport.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
@@ -64,7 +64,7 @@ std::unique_ptr<sim::PlotWindow> OpenWindowIfAsked(const WindowFlags& f,
                                                    const MachineProfile& machine,
                                                    const GcodeJob& job, double timeFactor) {
   if (!f.window && !f.preview) return nullptr;
-  CheckJobInArea(job, machine);
+  CheckJobExtent(job, machine, "; the window draws only that area");
   sim::PlotWindowOptions o;
   o.title = "penrelief: " + job.path + " on " + machine.name;
   o.exitWhenDone = f.exitWhenDone;

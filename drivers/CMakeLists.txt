@@ -15,7 +15,6 @@ add_library(penrelief_drivers STATIC
   plot.cc
   plot_watch.cc
   device_follow.cc
-  job_area.cc
   recorder_transport.cc
   serial_transport.cc
   preflight.cc

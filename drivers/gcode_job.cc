@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/safe_text.h"
 #include "firmware_host/estimate.h"
 #include "firmware_host/gcode.h"
 #include "simulator/machine_config.h"
@@ -27,11 +28,6 @@ uint64_t Fnv1a(const std::string& s) {
 
 [[noreturn]] void Bad(const std::string& name, int line, const std::string& why) {
   ThrowData(name + ":" + std::to_string(line) + ": " + why);
-}
-
-std::string Quote(const std::string& raw) {
-  std::string s = raw.size() > 40 ? raw.substr(0, 40) + "..." : raw;
-  return "'" + s + "'";
 }
 
 struct Word {
@@ -222,7 +218,8 @@ std::vector<std::string> PenDownLines(const MachineProfile& m) {
   return out;
 }
 
-GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m) {
+GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m,
+                  const JobCheck& check) {
   GcodeJob job;
   job.path = name;
   job.hash = Fnv1a(text);
@@ -361,12 +358,13 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     job.lines.push_back(line);
   }
   if (job.lines.empty()) ThrowData(name + ": no G-code lines in the job");
+  if (check) check(job, text);
   EstimateTimes(job, m);
   return job;
 }
 
-GcodeJob LoadJob(const std::string& path, const MachineProfile& machine) {
-  return ParseJob(ReadFile(path), path, machine);
+GcodeJob LoadJob(const std::string& path, const MachineProfile& machine, const JobCheck& check) {
+  return ParseJob(ReadFile(path), path, machine, check);
 }
 
 double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -40,12 +41,19 @@ struct GcodeJob {
   double seconds = 0, penDownMm = 0;  // seconds: fw::EstimateProgram of the whole job
 };
 
+// Runs on the parsed job and its text before the job's time is estimated
+// (the pre-flight, drivers/preflight.h); throws to refuse the job.
+using JobCheck = std::function<void(const GcodeJob& job, const std::string& text)>;
+
 // Validates and parses G-code text (`name` for messages): any byte that is
 // not printable ASCII, a line that is not G-code, or a line longer than GRBL
-// takes is a data Error naming the line. Pen state follows `machine`.
-GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& machine);
+// takes is a data Error naming the line. Pen state follows `machine`. Then
+// `check`, then the times (fw::EstimateProgram: a few steps per block).
+GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& machine,
+                  const JobCheck& check = nullptr);
 // Reads and parses a job file.
-GcodeJob LoadJob(const std::string& path, const MachineProfile& machine);
+GcodeJob LoadJob(const std::string& path, const MachineProfile& machine,
+                 const JobCheck& check = nullptr);
 
 // The state before line `index` (the state after index - 1, or the start).
 JobState StateBefore(const GcodeJob& job, int64_t index);

@@ -151,6 +151,15 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   lastRx_ = r.startTime;
   double nextPoll = r.startTime;
   double stopDeadline = 0;
+  // On a link that knows its device is quiet until an event (QuietFor), the
+  // wait and the next poll reach that event, and silence counts from it.
+  double quietUntil = r.startTime;
+  auto waitStep = [&]() {
+    const double quiet = link_.QuietFor();
+    if (quiet <= opt_.skipQuietOverS) return opt_.pollIntervalS;
+    quietUntil = std::max(quietUntil, link_.Now() + quiet);
+    return std::max(opt_.pollIntervalS, quiet);
+  };
 
   auto stopWith = [&](StopKind kind, const std::string& message) {
     r.stop = kind;
@@ -264,14 +273,15 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   };
   // Sends '?' when due and handles what arrives until `until`; false on a stop.
   auto pump = [&](double until) -> bool {
+    const double step = waitStep();  // before '?' is on the wire
     if (Due(nextPoll)) {
       link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
-      nextPoll = link_.Now() + opt_.pollIntervalS;
+      nextPoll = link_.Now() + step;
     }
     std::string text;
-    if (ReadLine(text, std::min({until, nextPoll, lastRx_ + opt_.replyTimeoutS})))
-      return handle(text);
-    if (Due(lastRx_ + opt_.replyTimeoutS)) {
+    const double silentAt = std::max(lastRx_, quietUntil) + opt_.replyTimeoutS;
+    if (ReadLine(text, std::min({until, nextPoll, silentAt}))) return handle(text);
+    if (Due(silentAt)) {
       stopWith(StopKind::Silent, "device stopped answering (no reply in " +
                                      std::to_string(static_cast<int>(opt_.replyTimeoutS)) + " s)" +
                                      lastLineRef());
@@ -279,8 +289,9 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     }
     return true;
   };
-  // Feed hold, then pen up, then the user's choice; false on abort or a stop.
-  auto holdAndAsk = [&]() -> bool {
+  // Feed hold, then pen up, then the user's choice (none when terminated);
+  // false on abort or a stop.
+  auto holdAndAsk = [&](bool terminated) -> bool {
     link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
     Log("feed hold");
     double deadline = link_.Now() + opt_.stopTimeoutS;
@@ -290,7 +301,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     }
     link_.Write(&kSpindleStopOverride, 1);  // servo pens: spindle stop lifts the pen
     Log("pen up (spindle stop override)");
-    bool resume = hooks.askResume && hooks.askResume();
+    bool resume = !terminated && hooks.askResume && hooks.askResume();
     lastRx_ = link_.Now();  // the time at the prompt is not the device's silence
     if (resume) {
       link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
@@ -298,13 +309,18 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
       return true;
     }
     ResetAndAwaitBanner();
-    stopWith(StopKind::Aborted, "aborted by the user" + lastLineRef());
+    stopWith(StopKind::Aborted,
+             (terminated ? "ended by SIGTERM" : "aborted by the user") + lastLineRef());
     return false;
   };
 
   try {
     for (;;) {
-      if (hooks.interrupted && hooks.interrupted() && !holdAndAsk()) break;
+      if (hooks.terminated && hooks.terminated()) {
+        if (!holdAndAsk(true)) break;
+      } else if (hooks.interrupted && hooks.interrupted() && !holdAndAsk(false)) {
+        break;
+      }
       if (const char c = hooks.realtime ? hooks.realtime() : 0) {
         link_.Write(reinterpret_cast<const uint8_t*>(&c), 1);
         Log(std::string("real-time ") + c);
@@ -337,7 +353,7 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         r.stop = StopKind::DeviceError;
         break;
       }
-      if (!pump(link_.Now() + opt_.pollIntervalS)) break;
+      if (!pump(link_.Now() + waitStep())) break;
     }
   } catch (const LinkLost& e) {
     stopWith(StopKind::LinkLost, std::string(e.what()) + lastLineRef());

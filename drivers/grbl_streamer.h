@@ -20,7 +20,11 @@ struct StreamOptions {
   double bannerTimeoutS = 2.5;  // per attempt; a soft reset is the second attempt
   double replyTimeoutS = 5.0;   // silence while replies are due stops the job
   double pollIntervalS = 0.2;   // '?' about 5 Hz, on the transport's clock
-  double stopTimeoutS = 30.0;   // draining the planner after an error
+  // Where the link knows its device is quiet (Transport::QuietFor), a quiet
+  // span longer than this is waited out in one step, polled at its end: a
+  // long move costs a few polls, not 5 a virtual second.
+  double skipQuietOverS = 1.0;
+  double stopTimeoutS = 30.0;  // draining the planner after an error
   double commandTimeoutS = 120.0;
   double positionTolMm = 0.05;  // a reported position lies on a move within this  // one command
                                 // ($H homing) while status replies come
@@ -53,8 +57,9 @@ struct StreamResult {
 struct StreamHooks {
   std::function<void(const StreamResult&)> onProgress;  // after each reply that moved on
   std::function<bool()> interrupted;                    // polled; true once Ctrl-C was pressed
-  std::function<bool()> askResume;                      // held, pen up: true resumes, false aborts
-  std::function<char()> realtime;  // polled; a real-time byte to send now ('!', '~'), 0: none
+  std::function<bool()> terminated;  // polled; true once asked to end (SIGTERM): as Ctrl-C, unasked
+  std::function<bool()> askResume;   // held, pen up: true resumes, false aborts
+  std::function<char()> realtime;    // polled; a real-time byte to send now ('!', '~'), 0: none
   std::function<void(const std::string&)> log;
 };
 

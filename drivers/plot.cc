@@ -234,6 +234,7 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
     opt.onProgress(p);
   };
   hooks.interrupted = opt.interrupted;
+  hooks.terminated = opt.terminated;
   hooks.askResume = opt.askResume;
   hooks.realtime = opt.realtime;
 

@@ -32,6 +32,7 @@ struct PlotOptions {
   double journalEveryS = 1.0;  // wall-clock seconds between journal writes
   std::function<void(const PlotProgress&)> onProgress;
   std::function<bool()> interrupted;
+  std::function<bool()> terminated;  // see StreamHooks
   std::function<bool()> askResume;
   std::function<char()> realtime;  // see StreamHooks
   std::function<void(const std::string&)> log;

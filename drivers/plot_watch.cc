@@ -18,6 +18,8 @@ class PacedTransport : public Transport {
   void Flush() override { inner_.Flush(); }
   void Close() override { inner_.Close(); }
   double Now() const override { return inner_.Now(); }
+  // Unpaced (factor 0), the window skips quiet spans as the plain link does.
+  double QuietFor() const override { return factor_.load() <= 0 ? inner_.QuietFor() : 0.0; }
   std::string Description() const override {
     return inner_.Description() + ", paced by the window's time keys";
   }

@@ -36,6 +36,44 @@ bool WordValue(const std::string& line, char letter, double* value) {
   return false;
 }
 
+// The drawable area in machine coordinates, and how a message names it.
+struct Area {
+  double minX, maxX, minY, maxY;
+  std::string text;
+};
+
+std::string ProfileName(const MachineProfile& m) {
+  return m.path + " (" + Quote(m.name) + ")";
+}
+
+Area DrawableArea(const MachineProfile& m) {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  AreaToMachine(m, 0, 0, x0, y0);
+  AreaToMachine(m, m.areaWidthMm, m.areaHeightMm, x1, y1);
+  Area a{std::min(x0, x1), std::max(x0, x1), std::min(y0, y1), std::max(y0, y1), ""};
+  a.text = "the drawable area of " + ProfileName(m) + " (x " + FormatNumber(a.minX) + ".." +
+           FormatNumber(a.maxX) + ", y " + FormatNumber(a.minY) + ".." + FormatNumber(a.maxY) +
+           " mm)";
+  return a;
+}
+
+// What is wrong with where a moving line ends; empty when it ends inside.
+std::string OutsideArea(const JobLine& l, const Area& a) {
+  const JobState& s = l.after;
+  if (!std::isfinite(s.x) || !std::isfinite(s.y))
+    return Quote(l.text) + " moves to a position that is not a number";
+  if (s.x < a.minX - kSlackMm || s.x > a.maxX + kSlackMm || s.y < a.minY - kSlackMm ||
+      s.y > a.maxY + kSlackMm)
+    return Quote(l.text) + " moves to (" + FormatNumber(s.x) + ", " + FormatNumber(s.y) +
+           ") mm, outside " + a.text;
+  return {};
+}
+
+[[noreturn]] void Refuse(const GcodeJob& job, int fileLine, const std::string& what,
+                         const std::string& why) {
+  ThrowData(job.path + ":" + std::to_string(fileLine) + ": " + what + why);
+}
+
 }  // namespace
 
 std::string JobProfileName(const std::string& text) {
@@ -45,36 +83,33 @@ std::string JobProfileName(const std::string& text) {
   return text.substr(std::string(kHeader).size(), end - std::string(kHeader).size());
 }
 
+void CheckJobExtent(const GcodeJob& job, const MachineProfile& m, const std::string& why) {
+  const Area area = DrawableArea(m);
+  for (const JobLine& l : job.lines) {
+    if (!l.makesBlock) continue;  // jogs ($J=) included
+    const std::string outside = OutsideArea(l, area);
+    if (!outside.empty()) Refuse(job, l.fileLine, outside, why);
+  }
+}
+
 void Preflight(const GcodeJob& job, const std::string& text, const MachineProfile& m) {
-  const std::string profile = m.path + " (" + Quote(m.name) + ")";
+  const std::string profile = ProfileName(m);
   const std::string force = "; refused before sending (--no-preflight forces it)";
-  auto fail = [&](int fileLine, const std::string& what) {
-    ThrowData(job.path + ":" + std::to_string(fileLine) + ": " + what + force);
-  };
+  auto fail = [&](int fileLine, const std::string& what) { Refuse(job, fileLine, what, force); };
   const std::string made = JobProfileName(text);
   if (!made.empty() && made != AsInHeader(m.name))
     fail(1, "the job was made for " + Quote(made) + ", not for the machine " + profile +
                 "; give --machine the profile it was made for");
 
-  // The drawable area in machine coordinates.
-  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  AreaToMachine(m, 0, 0, x0, y0);
-  AreaToMachine(m, m.areaWidthMm, m.areaHeightMm, x1, y1);
-  const double minX = std::min(x0, x1), maxX = std::max(x0, x1);
-  const double minY = std::min(y0, y1), maxY = std::max(y0, y1);
-  const std::string area = "the drawable area of " + profile + " (x " + FormatNumber(minX) + ".." +
-                           FormatNumber(maxX) + ", y " + FormatNumber(minY) + ".." +
-                           FormatNumber(maxY) + " mm)";
+  const Area area = DrawableArea(m);
   for (const JobLine& l : job.lines) {
+    if (l.makesBlock) {  // jogs ($J=) included
+      const std::string outside = OutsideArea(l, area);
+      if (!outside.empty()) fail(l.fileLine, outside);
+    }
     if (l.text.empty() || l.text[0] == '$') continue;
     const JobState& s = l.after;
     if (l.makesBlock) {
-      if (!std::isfinite(s.x) || !std::isfinite(s.y))
-        fail(l.fileLine, Quote(l.text) + " moves to a position that is not a number");
-      if (s.x < minX - kSlackMm || s.x > maxX + kSlackMm || s.y < minY - kSlackMm ||
-          s.y > maxY + kSlackMm)
-        fail(l.fileLine, Quote(l.text) + " moves to (" + FormatNumber(s.x) + ", " +
-                             FormatNumber(s.y) + ") mm, outside " + area);
       if (s.motion != 0 && s.feedMmMin > m.travelFeedMmMin + 1e-9)
         fail(l.fileLine, Quote(l.text) + " runs at F" + FormatNumber(s.feedMmMin) +
                              " mm/min, faster than the " + FormatNumber(m.travelFeedMmMin) +
@@ -87,6 +122,10 @@ void Preflight(const GcodeJob& job, const std::string& text, const MachineProfil
                            profile + " uses S" + std::to_string(m.servoDownS) + " (down) and S" +
                            std::to_string(m.servoUpS) + " (up)");
   }
+}
+
+JobCheck PreflightFor(const MachineProfile& machine) {
+  return [machine](const GcodeJob& job, const std::string& text) { Preflight(job, text, machine); };
 }
 
 }  // namespace penrelief

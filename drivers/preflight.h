@@ -20,5 +20,12 @@ std::string JobProfileName(const std::string& text);
 // pen command sets an S the profile does not use. `text` is the job file.
 // `--no-preflight` skips it (the message says so).
 void Preflight(const GcodeJob& job, const std::string& text, const MachineProfile& machine);
+// Preflight as a ParseJob check: the job is refused before its time is estimated.
+JobCheck PreflightFor(const MachineProfile& machine);
+
+// The extent part of Preflight alone (the window draws only the area): throws
+// a data Error naming the first line whose move ends outside the drawable
+// area, or at a position that is not a number, then `why`.
+void CheckJobExtent(const GcodeJob& job, const MachineProfile& machine, const std::string& why);
 
 }  // namespace penrelief

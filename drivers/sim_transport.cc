@@ -39,6 +39,7 @@ class SimTransport : public Transport {
   void Flush() override {}
   void Close() override { closed_ = true; }
   double Now() const override { return device_.Now(); }
+  double QuietFor() const override { return factor_ > 0 ? 0.0 : device_.QuietFor(); }
   std::string Description() const override { return "in-process simulator on virtual time"; }
 
  private:

@@ -40,6 +40,11 @@ class Transport {
   virtual double Now() const = 0;
   // One line for --verbose: backend, path and settings.
   virtual std::string Description() const = 0;
+  // Seconds of Now()'s clock from now in which the device surely sends
+  // nothing unasked and nothing it was sent is waiting: known only to an
+  // unpaced in-process simulator (its next event), so the streamer polls at
+  // events, not at 5 Hz of virtual time. 0 for every real link.
+  virtual double QuietFor() const { return 0; }
 
   void Write(const std::string& s) { Write(reinterpret_cast<const uint8_t*>(s.data()), s.size()); }
 };

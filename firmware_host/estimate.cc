@@ -25,9 +25,10 @@ class EstimateHal final : public Hal {
 
 // Runs the machine to its next event; false when nothing can happen (an
 // alarm, or a line that waits for ever).
-bool Step(Firmware& fw, EstimateHal& hal) {
+bool Step(Firmware& fw, EstimateHal& hal, long long& steps) {
   double dt = fw.NextEventIn();
   if (dt >= Firmware::kNever) return false;
+  ++steps;
   hal.now += dt;
   fw.Tick();
   fw.Poll();
@@ -57,7 +58,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     while (end < length && gcode[end] != '\n') ++end;
     ++lineIndex;
     while (!fw.Ready()) {
-      if (!Step(fw, hal)) {
+      if (!Step(fw, hal, result.clockSteps)) {
         stuck = true;
         break;
       }
@@ -67,7 +68,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     fw.FeedLine("\n", 1);
     if (lineDone != nullptr && static_cast<size_t>(lineIndex) <= lineCapacity) {
       // The line is answered once it is planned (or, for a dwell or pen move, done).
-      while (!fw.Ready() && Step(fw, hal)) {
+      while (!fw.Ready() && Step(fw, hal, result.clockSteps)) {
       }
       lineDone[lineIndex - 1] = hal.now;
     }
@@ -80,7 +81,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     if (fw.Counters().alarms != alarmsBefore) stuck = true;
   }
   while (!stuck && (!fw.Ready() || fw.Working())) {
-    if (!Step(fw, hal)) break;
+    if (!Step(fw, hal, result.clockSteps)) break;
   }
   if (fw.Counters().alarms != alarmsBefore && result.errorCode == 0) {
     result.errorLine = lineIndex;

@@ -20,6 +20,8 @@ struct EstimateResult {
   int errorLine = 0;                  // 1-based line of the first error (0: none)
   int errorCode = 0;                  // its error:N, or -N for ALARM:N (the estimate stops there)
   bool stalled = false;               // the program waits for ever (say, a feed hold in a comment)
+  long long clockSteps = 0;           // event steps of the virtual clock: a few per block, whatever
+                                      // the virtual time
 };
 
 // Runs the firmware's own parser, planner and executor over a whole G-code program with an

@@ -94,15 +94,17 @@ void Firmware::Write(const char* s) {
   hal_->SerialWrite(s, std::strlen(s));
 }
 
-// GRBL's printFloat: fixed decimals, rounded half away from zero.
+// GRBL's printFloat: fixed decimals, rounded half away from zero. A value
+// that is not a number prints as 0 and one past 9e15 as 9e15 (GRBL's own
+// integer cast of those is undefined).
 void Firmware::WriteNumber(double v, int decimals) {
   char buf[32];
   int n = 0;
   double scale = 1;
   for (int i = 0; i < decimals; ++i) scale *= 10;
-  double scaled = std::round(std::fabs(v) * scale);
+  double scaled = std::isnan(v) ? 0.0 : std::round(std::fabs(v) * scale);
   if (v < 0 && scaled > 0) buf[n++] = '-';
-  if (scaled > 9e15) scaled = 9e15;
+  if (!(scaled <= 9e15)) scaled = 9e15;
   uint64_t whole = static_cast<uint64_t>(scaled);
   char digits[24];
   int d = 0;
@@ -197,12 +199,19 @@ void Firmware::Tick() {
 }
 
 double Firmware::NextEventIn() const {
+  const double now = hal_->NowSeconds();
   double next = motion_.NextEventIn();
   if (stage_ == Stage::kDwell) {
-    double left = deadline_ - hal_->NowSeconds();
+    double left = deadline_ - now;
     next = std::fmin(next, left > 0 ? left : 0);
   }
-  return next;
+  // An event closer than the clock can tell from now would never come: after
+  // days of virtual time a block's last nanometre takes less than one ulp.
+  return next > 0 ? std::fmax(next, ClockResolution(now)) : next;
+}
+
+double Firmware::ClockResolution(double now) {
+  return 4 * (std::nextafter(std::fabs(now), kNever) - std::fabs(now));
 }
 
 // GRBL's sys.spindle_speed: S with its override, within $31..$30 (0 when off).
@@ -246,9 +255,11 @@ void Firmware::ReportStatus() {
   double wco[3], pos[3];
   for (int i = 0; i < 3; ++i) {
     wco[i] = modal_.WorkOffset(i);
-    // Positions as the step counters hold them (GRBL counts steps).
-    double steps = std::round(motion_.Position()[i] * settings_.stepsPerMm[i]);
-    pos[i] = steps / settings_.stepsPerMm[i] - (machine ? 0 : wco[i]);
+    // Positions as the step counters hold them (GRBL counts steps); an axis
+    // of 0 steps/mm never moves (Motion::Push), GRBL would divide by zero.
+    const double spm = settings_.stepsPerMm[i];
+    const double at = motion_.Position()[i];
+    pos[i] = (spm > 0 ? std::round(at * spm) / spm : at) - (machine ? 0 : wco[i]);
   }
   Write(machine ? "|MPos:" : "|WPos:");
   WriteAxes(pos);
@@ -951,6 +962,8 @@ void Firmware::ReportNgc() {
 }
 
 Status Firmware::SetSetting(int id, double value) {
+  // GRBL's read_float only makes finite numbers; a value past a double's range is not one.
+  if (!std::isfinite(value)) return Status::kBadNumberFormat;
   if (value < 0) return Status::kNegativeValue;
   Settings s = settings_;
   if (id >= 100 && id <= 132 && id % 10 <= 2) {

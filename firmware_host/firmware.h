@@ -52,8 +52,11 @@ class Firmware {
   // Step timer: integrates motion and timers up to Hal::NowSeconds().
   void Tick();
   // Seconds from now to the next thing Tick would finish (a block end, a
-  // dwell, a stop delay); kNever when nothing runs.
+  // dwell, a stop delay); kNever when nothing runs. Never less than
+  // ClockResolution(Hal::NowSeconds()) unless 0 (due now).
   double NextEventIn() const;
+  // The smallest step a clock reading `now` seconds surely advances by (4 ulps).
+  static double ClockResolution(double now);
 
   // Main loop (host tools): true when no line is waiting to finish, so a
   // fed line would be acted on at once.

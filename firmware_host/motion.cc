@@ -84,6 +84,11 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid, bool noF
   long moved = 0;
   for (int i = 0; i < 3; ++i) {
     double spm = settings_.stepsPerMm[i];
+    if (!(spm > 0)) {  // $10N=0: the axis has no steps to make (GRBL would divide by zero)
+      b.start[i] = b.target[i] = planned_[i];
+      delta[i] = 0;
+      continue;
+    }
     double fromSteps = std::round(planned_[i] * spm);
     double toSteps = std::round(target[i] * spm);
     moved += std::lround(std::fabs(toSteps - fromSteps));

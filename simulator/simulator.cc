@@ -202,7 +202,7 @@ struct Simulator::Impl final : public fw::Hal {
       dt = std::min(dt, firmware.NextEventIn());
       dt = std::min(dt, toLine);
       if (!in.empty()) dt = std::min(dt, std::max(0.0, in.front().first - now));
-      dt = std::min(std::max(dt, 1e-9), end - now);
+      dt = std::min(std::max({dt, 1e-9, fw::Firmware::ClockResolution(now)}), end - now);
       ++clockSteps;
       bool working = firmware.Working();
       now += dt;
@@ -268,6 +268,12 @@ double Simulator::AdvanceUntilLine(double seconds) {
 }
 double Simulator::Now() const {
   return impl_->now;
+}
+double Simulator::QuietFor() const {
+  const Impl& s = *impl_;
+  if (!s.linkUp || !s.in.empty() || !s.out.empty() || !s.firmware.Working()) return 0;
+  const double next = s.firmware.NextEventIn();
+  return next < fw::Firmware::kNever ? next : 0;
 }
 bool Simulator::LinkUp() const {
   return impl_->linkUp;

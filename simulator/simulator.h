@@ -117,6 +117,10 @@ class Simulator {
   // host; returns the virtual seconds advanced.
   double AdvanceUntilLine(double seconds);
   double Now() const;
+  // Virtual seconds from now to the firmware's next event while it works and
+  // no byte is on the wire either way: nothing reaches the host before then
+  // unless the host sends. 0 when idle, held, or bytes are in flight.
+  double QuietFor() const;
   // True while the (virtual) cable is plugged in; fault injection pulls it.
   bool LinkUp() const;
   // Plugs the cable back in; the device resets as a USB-serial board does on

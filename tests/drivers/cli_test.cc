@@ -53,7 +53,7 @@ TEST(PlotCli, JobThatIsNotGcodeIsRefusedBeforeAnyByteIsSent) {
   std::string text = dir.Write("notes.gcode", "G21\nG90\nplease plot this nicely\nG0 X1\n");
   r = RunPenrelief({"plot", text, "--sim"});
   EXPECT_EQ(r.exitCode, 1);
-  EXPECT_EQ(r.err, "penrelief: error: " + text + ":3: not G-code: 'please plot this nicely'\n");
+  EXPECT_EQ(r.err, "penrelief: error: " + text + ":3: not G-code: \"please plot this nicely\"\n");
   r = RunPenrelief({"plot", dir.File("missing.gcode"), "--sim"});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.err.find("missing.gcode"), std::string::npos) << r.err;
@@ -110,13 +110,15 @@ TEST(PlotCli, DryRunRecordsTheStream) {
   EXPECT_EQ(ss.str(), "G21\nG0X1Y2\nM3S1000\nG1X3Y4F3000\nM5\n");
 }
 
-// Ctrl-C mid-plot: feed hold, pen up, and (stdin not a terminal) abort, with
-// the journal written; the simulator serves the pty in real time.
-TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
+// A signal mid-plot through a pty: feed hold, pen up, and an end without a
+// question (stdin is not a terminal; SIGTERM never asks), with the journal
+// written; the simulator serves the pty in real time. Returns the exit status
+// and puts what the plot said in `said`.
+int SignalMidPlot(int signal, std::string* said, bool* journalKept) {
   Scratch dir;
   std::string job = dir.Write("job.gcode", testing::MakeJob(5, 40));
   int pipeFd[2];
-  ASSERT_EQ(pipe(pipeFd), 0);
+  if (pipe(pipeFd) != 0) return -1;
   std::string bin = PENRELIEF_BINARY;
   pid_t server = fork();
   if (server == 0) {
@@ -130,7 +132,7 @@ TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
   std::string device;
   char c;
   while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
-  ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
+  EXPECT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
   std::string err = dir.File("err.txt");
   pid_t plot = fork();
   if (plot == 0) {
@@ -142,10 +144,10 @@ TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
           static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Interrupt once the plot is under way: its journal appears with the first sync.
+  // Signal once the plot is under way: its journal appears with the first sync.
   for (int i = 0; i < 600 && access((job + ".journal").c_str(), F_OK) != 0; ++i) usleep(50000);
   usleep(300000);
-  kill(plot, SIGINT);
+  kill(plot, signal);
   int status = 0;
   waitpid(plot, &status, 0);
   waitpid(server, nullptr, 0);
@@ -153,11 +155,28 @@ TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
   std::ifstream f(err);
   std::stringstream ss;
   ss << f.rdbuf();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 130) << status << " " << ss.str();
-  EXPECT_NE(ss.str().find(": aborted by the user "), std::string::npos) << ss.str();
-  EXPECT_NE(ss.str().find("--resume` continues"), std::string::npos) << ss.str();
-  std::ifstream journal(job + ".journal");
-  EXPECT_TRUE(journal.good());
+  *said = ss.str();
+  *journalKept = std::ifstream(job + ".journal").good();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(PlotCli, CtrlCHoldsAndAbortsWhenNotInteractive) {
+  std::string said;
+  bool journal = false;
+  EXPECT_EQ(SignalMidPlot(SIGINT, &said, &journal), 130) << said;
+  EXPECT_NE(said.find(": aborted by the user "), std::string::npos) << said;
+  EXPECT_NE(said.find("--resume` continues"), std::string::npos) << said;
+  EXPECT_TRUE(journal);
+}
+
+TEST(PlotCli, SigtermEndsThePlotCleanlyForAResume) {
+  // Not a pause and not a kill: the pen is lifted, the journal kept, 128 + 15.
+  std::string said;
+  bool journal = false;
+  EXPECT_EQ(SignalMidPlot(SIGTERM, &said, &journal), 143) << said;
+  EXPECT_NE(said.find(": ended by SIGTERM "), std::string::npos) << said;
+  EXPECT_NE(said.find("--resume` continues"), std::string::npos) << said;
+  EXPECT_TRUE(journal);
 }
 
 TEST(PortsCli, ListsOrSaysThereIsNone) {

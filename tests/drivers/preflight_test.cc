@@ -96,6 +96,36 @@ size_t Drain(int master) {
   return total;
 }
 
+TEST(Preflight, RunsBeforeTheTimeEstimate) {
+  // F1 and a 73 m move: refused on its geometry before 4.4e6 s are estimated.
+  const MachineProfile m = A4();
+  const std::string text = "G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n";
+  double secondsSeen = -1;
+  const JobCheck spy = [&](const GcodeJob& job, const std::string& t) {
+    secondsSeen = job.seconds;
+    PreflightFor(m)(job, t);
+  };
+  try {
+    ParseJob(text, "long.gcode", m, spy);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("long.gcode:3: \"G1X258.147Y73000\" moves to (258.147, "
+                                          "73000) mm, outside the drawable area",
+                                          0),
+              0u)
+        << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+  }
+  EXPECT_EQ(secondsSeen, 0.0);
+  EXPECT_GT(ParseJob(text, "long.gcode", m).seconds, 4.3e6);  // forced: estimated, analytically
+}
+
+TEST(Preflight, JogsAreCheckedAgainstTheAreaToo) {
+  EXPECT_NE(
+      PreflightError("G21 G90\n$J=G90X500Y10F1000\n").find("j.gcode:2: \"$J=G90X500Y10F1000\""),
+      std::string::npos);
+}
+
 TEST(PreflightCli, A3JobOnTheA4ProfileIsRefusedWithNothingSentToThePort) {
   testing::Scratch dir;
   for (bool header : {true, false}) {

@@ -181,6 +181,18 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_EQ(missing, 0);
 }
 
+TEST(SimLongMove, DaysOfVirtualTimeCostAFewClockStepsAndPolls) {
+  // F1 and a 73 m move (4.4e6 s), with the pre-flight forced off: the
+  // streamer once polled at 5 Hz of virtual time, 22 million status reports.
+  MachineProfile m = Servo();
+  GcodeJob job = ParseJob("G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n", "long.gcode", m);
+  EXPECT_GT(job.seconds, 4.3e6);
+  SimRun run = PlotOnSim(job, m, false);
+  ASSERT_EQ(run.plot.stream.stop, StopKind::Finished) << run.plot.stream.message;
+  EXPECT_NEAR(run.report.plotSeconds, job.seconds, 1.0);
+  EXPECT_LT(run.report.clockSteps, 2000);
+}
+
 TEST(SimFaults, ErrorStopsAtTheRightLine) {
   MachineProfile m = Servo();
   GcodeJob job = ParseJob(testing::MakeJob(40, 10), "job.gcode", m);

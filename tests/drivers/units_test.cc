@@ -65,7 +65,7 @@ TEST(GcodeJob, InchesAndRelative) {
 
 TEST(GcodeJob, RejectsWhatIsNotGcode) {
   EXPECT_EQ(ErrorOf([] { ParseJob("G0 X1\nhello world\n", "j.gcode", Servo()); }),
-            "j.gcode:2: not G-code: 'hello world'");
+            "j.gcode:2: not G-code: \"hello world\"");
   EXPECT_EQ(ErrorOf([] { ParseJob(std::string("G0 X1\nG1\0X2\n", 12), "j.gcode", Servo()); }),
             "j.gcode:2: not G-code: binary byte 0x00");
   EXPECT_EQ(ErrorOf([] { ParseJob("\x89PNG\r\n", "j.png", Servo()); }),
@@ -76,9 +76,9 @@ TEST(GcodeJob, RejectsWhatIsNotGcode) {
               ParseJob("G1 X" + std::string(90, '1') + "\n", "l", Servo());
             }).find("l:1: line is 93 characters"),
             std::string::npos);
-  EXPECT_EQ(ErrorOf([] { ParseJob("G1 X\n", "j", Servo()); }), "j:1: not G-code: 'G1 X'");
+  EXPECT_EQ(ErrorOf([] { ParseJob("G1 X\n", "j", Servo()); }), "j:1: not G-code: \"G1 X\"");
   EXPECT_EQ(ErrorOf([] { ParseJob("G1 (open\n", "j", Servo()); }),
-            "j:1: not G-code: unclosed comment in 'G1 (open'");
+            "j:1: not G-code: unclosed comment in \"G1 (open\"");
 }
 
 TEST(GcodeJob, AcceptsSystemCommandsAndPercent) {

@@ -2,13 +2,17 @@
 // conversion, GRBL's error for a value out of range, GRBL's 1 mm/min feed
 // floor and its longest dwell, and the simulator's clock jumping over long
 // waits (clock steps counted, never wall time).
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/atomic_file.h"
 #include "firmware_host/estimate.h"
 #include "firmware_host/firmware.h"
 #include "simulator/simulator.h"
+#include "tests/test_util.h"
 
 namespace penrelief::fw {
 namespace {
@@ -86,6 +90,67 @@ TEST(Numbers, SimulatorJumpsOverLongDwellsAndSlowMoves) {
   EXPECT_NEAR(r.plotSeconds, 3060.025, 0.01);
   // Event to event: a handful of steps per byte and block, none per tick.
   EXPECT_LT(r.clockSteps, 400);
+}
+
+// What a board answers to `text`, fed line by line as a host tool feeds it
+// (Firmware::FeedLine), each line run to idle before the next.
+std::string Replies(const std::string& text) {
+  QuietHal hal;
+  Firmware fw;
+  fw.Init(&hal, Settings());
+  hal.out.clear();
+  auto runToIdle = [&] {
+    for (int i = 0; i < 1000 && (fw.Working() || !fw.Ready()); ++i) {
+      const double dt = fw.NextEventIn();
+      if (dt >= Firmware::kNever) break;
+      hal.now += dt;
+      fw.Tick();
+      fw.Poll();
+    }
+  };
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    runToIdle();
+    fw.FeedLine(text.data() + start, end - start);
+    fw.FeedLine("\n", 1);
+    fw.Poll();
+    runToIdle();
+    start = end + 1;
+  }
+  return hal.out;
+}
+
+TEST(Numbers, AxisOfZeroStepsPerMmStaysPutAndReportsANumber) {
+  // GRBL takes $100=0 and then divides by it; the model keeps X still.
+  const std::string out = Replies("$100=0\nG0X10Y5\n?\n");
+  EXPECT_EQ(out.rfind("ok\r\nok\r\n<Idle|MPos:0.000,5.000,0.000|", 0), 0u) << out;
+}
+
+TEST(Numbers, FuzzFindingOfZeroStepsReportsNumbers) {
+  // The fuzz input ($100= with a byte GRBL drops, so 0, then two status
+  // reports) once cast a NaN position to an integer.
+  const std::string out = Replies(ReadFile(
+      test::SourcePath("tests/fuzz/corpus/fuzz_firmware_line/found_zero_steps_per_mm_status")));
+  EXPECT_NE(out.find("ok\r\nok\r\n<Idle|MPos:0.000,0.000,0.000|"), std::string::npos) << out;
+  EXPECT_EQ(out.find("922337"), std::string::npos) << out;  // a NaN cast to uint64
+}
+
+TEST(Numbers, EstimateOfDaysOfVirtualTimeTakesAFewStepsPerBlock) {
+  // F1 and a 73 m move: 4.4e6 s, then a block whose last nanometre took less
+  // than one ulp of the clock, so the estimate stepped by nothing for ever.
+  const std::string job = ReadFile(
+      test::SourcePath("tests/fuzz/corpus/fuzz_gcode_job/found_estimate_below_clock_ulp.gcode"));
+  EstimateResult r = EstimateProgram(Settings(), job.data(), job.size());
+  EXPECT_EQ(r.errorCode, 0);
+  EXPECT_GT(r.seconds, 8.7e6);
+  EXPECT_LT(r.clockSteps, 8 * r.lines);
+  // The short repro of the brief: three lines, a handful of steps.
+  const std::string shortJob = "G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n";
+  r = EstimateProgram(Settings(), shortJob.data(), shortJob.size());
+  EXPECT_NEAR(r.seconds, 60 * (10 + std::hypot(248.147, 73000.0)), 1.0);
+  EXPECT_LT(r.clockSteps, 20);
 }
 
 }  // namespace

@@ -15,10 +15,10 @@
 #include "core/timer.h"
 #include "drivers/device_follow.h"
 #include "drivers/gcode_job.h"
-#include "drivers/job_area.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
 #include "drivers/plot_watch.h"
+#include "drivers/preflight.h"
 #include "simulator/machine_config.h"
 #include "simulator/plot_feed.h"
 #include "simulator/view_model.h"
@@ -240,9 +240,9 @@ TEST(PaceTransport, VirtualTimeNeverRunsAheadOfTheFactor) {
 
 TEST(JobArea, AJobLeavingTheAreaIsRefusedNamingItsLine) {
   const MachineProfile m = Servo();
-  EXPECT_NO_THROW(CheckJobInArea(ParseJob(testing::MakeJob(1, 5), "ok.gcode", m), m));
+  EXPECT_NO_THROW(CheckJobExtent(ParseJob(testing::MakeJob(1, 5), "ok.gcode", m), m, ""));
   try {
-    CheckJobInArea(ParseJob("G21\nG90\nG0 X10 Y10\nG1 X250 Y10 F3000\n", "big.gcode", m), m);
+    CheckJobExtent(ParseJob("G21\nG90\nG0 X10 Y10\nG1 X250 Y10 F3000\n", "big.gcode", m), m, "");
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("big.gcode:4"), std::string::npos) << e.what();
