@@ -81,7 +81,7 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid, bool noF
   if (Full()) return false;
   Block b;
   double delta[3], lengthSqr = 0;
-  long moved = 0;
+  bool moved = false;  // any axis makes a step (no sum: steps past a long's range exist)
   for (int i = 0; i < 3; ++i) {
     double spm = settings_.stepsPerMm[i];
     if (!(spm > 0)) {  // $10N=0: the axis has no steps to make (GRBL would divide by zero)
@@ -91,13 +91,13 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid, bool noF
     }
     double fromSteps = std::round(planned_[i] * spm);
     double toSteps = std::round(target[i] * spm);
-    moved += std::lround(std::fabs(toSteps - fromSteps));
+    moved = moved || toSteps != fromSteps;
     b.start[i] = fromSteps / spm;
     b.target[i] = toSteps / spm;
     delta[i] = b.target[i] - b.start[i];
     lengthSqr += delta[i] * delta[i];
   }
-  if (moved == 0) return true;  // GRBL: a block of zero steps is empty
+  if (!moved) return true;  // GRBL: a block of zero steps is empty
   b.mm = std::sqrt(lengthSqr);
   for (int i = 0; i < 3; ++i) b.unit[i] = delta[i] / b.mm;
   double maxRate[3];

@@ -65,13 +65,23 @@ void EnsureGdalRegistered() {
   (void)registered;
 }
 
+// The CRS as messages name it: its name and authority code, or, for one
+// without a name (GDAL says "unnamed" or "unknown"), its PROJ string.
 std::string CrsName(const OGRSpatialReference& srs) {
   const char* name = srs.GetName();
   std::string s = name ? name : "";
+  if (s.empty() || s == "unnamed" || s == "unknown") {
+    char* proj = nullptr;
+    std::string definition;
+    if (srs.exportToProj4(&proj) == OGRERR_NONE && proj) definition = proj;
+    CPLFree(proj);
+    while (!definition.empty() && definition.back() == ' ') definition.pop_back();
+    s = "a CRS with no name" + (definition.empty() ? "" : " (" + definition + ")");
+  }
   const char* code = srs.GetAuthorityCode(nullptr);
   const char* auth = srs.GetAuthorityName(nullptr);
   if (code && auth) s += std::string(" (") + auth + ":" + code + ")";
-  return s.empty() ? "unnamed CRS" : s;
+  return s;
 }
 
 glm::dvec2 ApplyGeoTransform(const double* gt, double px, double py) {

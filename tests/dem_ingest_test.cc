@@ -1,6 +1,8 @@
 // DEMs as users have them (issue 13), on real files under data/ and
 // data/derived/ (see data/SOURCES.md for how each derived file was made).
+#include <gdal_priv.h>
 #include <gtest/gtest.h>
+#include <ogr_spatialref.h>
 
 #include <cmath>
 #include <cstdio>
@@ -183,6 +185,33 @@ TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
   EXPECT_GT(points, 100u);
   EXPECT_EQ(overVoid, 0u) << "of " << points << " stroke points";
   std::printf("lux: %zu stroke points, %zu over the void\n", points, overVoid);
+}
+
+TEST(DemIngest, CrsWithoutANameIsDescribedByItsDefinition) {
+  // A user-defined transverse Mercator whose WKT names nothing ("unnamed", as
+  // many GeoTIFF writers leave it): messages once said "in unnamed".
+  test::ScratchDir dir;
+  const std::string path = dir.File("unnamed.tif");
+  test::WriteGeoTiff(path, 8, 8, 330000, 4117000, 30, 0, std::vector<float>(64, 1500.0f));
+  {
+    OGRSpatialReference srs;
+    srs.SetProjCS("unnamed");
+    srs.SetWellKnownGeogCS("WGS84");
+    srs.SetTM(0, -112.25, 0.9996, 500000, 0);
+    srs.SetLinearUnits(SRS_UL_METER, 1.0);
+    std::unique_ptr<GDALDataset> ds(
+        GDALDataset::Open(path.c_str(), GDAL_OF_RASTER | GDAL_OF_UPDATE));
+    ASSERT_TRUE(ds);
+    ASSERT_EQ(ds->SetSpatialRef(&srs), CE_None);
+  }
+  Dem dem = Dem::Open(At(path));
+  const std::string& name = dem.info().crsName;
+  EXPECT_EQ(name.rfind("a CRS with no name (+proj=tmerc +lat_0=0 +lon_0=-112.25 ", 0), 0u) << name;
+  EXPECT_NE(name.find("+units=m"), std::string::npos) << name;
+  EXPECT_EQ(name.find("unnamed"), std::string::npos) << name;
+  // A named one keeps its name and code.
+  EXPECT_EQ(Dem::Open(Source("data/zion_srtm.tif")).info().crsName.find("a CRS with no name"),
+            std::string::npos);
 }
 
 TEST(DemIngest, LonLatViewpointIsTheUtmOne) {

@@ -100,7 +100,8 @@ namespace {
 // are tol / sqrt(2) wide, so the ends in one cell are all within tol of each
 // other and join at once; two nearby cells join when any pair of their distinct
 // points is within tol. Coincident ends cost one comparison, not one each.
-std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, double tol) {
+std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, double tol,
+                                       int64_t& comparisons) {
   std::vector<uint32_t> parent(ends.size());
   std::iota(parent.begin(), parent.end(), 0u);
   auto find = [&](uint32_t x) {
@@ -164,7 +165,7 @@ std::vector<uint32_t> ClusterEndpoints(const std::vector<glm::dvec2>& ends, doub
         bool joined = false;
         for (uint32_t p : a.distinct) {
           for (uint32_t q : b.distinct)
-            if (glm::distance(ends[p], ends[q]) <= tol) {
+            if (++comparisons, glm::distance(ends[p], ends[q]) <= tol) {
               parent[find(p)] = find(q);
               joined = true;
               break;
@@ -188,8 +189,9 @@ class EndIndex {
 
   EndIndex(const std::vector<glm::dvec2>& ends, const std::vector<uint32_t>& node,
            const std::vector<uint32_t>& atStart, const std::vector<uint32_t>& atEnds,
-           const std::vector<uint16_t>& layerOf, const std::vector<glm::dvec2>& dir, double tol)
-      : dir_(dir), slotOf_(ends.size(), UINT32_MAX) {
+           const std::vector<uint16_t>& layerOf, const std::vector<glm::dvec2>& dir, double tol,
+           ChainWork& work)
+      : dir_(dir), slotOf_(ends.size(), UINT32_MAX), work_(work) {
     std::vector<uint32_t> members;
     for (uint32_t e = 0; e < ends.size(); ++e) {
       const uint32_t c = node[e];
@@ -217,7 +219,8 @@ class EndIndex {
       for (size_t i = firstSlot; i < slots_.size(); ++i)
         for (size_t j = firstSlot; j < slots_.size(); ++j)
           if (slots_[i].layer == slots_[j].layer &&
-              glm::distance(ends[slots_[i].at], ends[slots_[j].at]) <= tol)
+              (++work_.endComparisons,
+               glm::distance(ends[slots_[i].at], ends[slots_[j].at]) <= tol))
             slots_[i].near.push_back(static_cast<uint32_t>(j));
     }
   }
@@ -240,6 +243,7 @@ class EndIndex {
     uint32_t best = UINT32_MAX;
     double bestDot = -2;
     auto consider = [&](uint32_t e, double dot) {
+      ++work_.candidates;
       if (dot > bestDot || (dot == bestDot && e < best)) bestDot = dot, best = e;
     };
     const bool undirectedHeading = heading == glm::dvec2(0);
@@ -275,6 +279,7 @@ class EndIndex {
   const std::vector<glm::dvec2>& dir_;
   std::vector<uint32_t> slotOf_;
   std::vector<Slot> slots_;
+  ChainWork& work_;
 };
 
 // Appends line `l` of `src` to the polyline being built, forwards or reversed;
@@ -302,15 +307,17 @@ void AppendLine(const Drawing& src, const Drawing::Line& l, bool reversed,
 
 }  // namespace
 
-Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* droppedLines) {
+Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* droppedLines,
+                   ChainWork* workOut) {
   int64_t dropped = 0;
+  ChainWork work;
   const size_t n = d.lines.size();
   std::vector<glm::dvec2> ends(2 * n);
   for (size_t i = 0; i < n; ++i) {
     ends[2 * i] = d.pts[d.lines[i].first];
     ends[2 * i + 1] = d.pts[d.lines[i].first + d.lines[i].count - 1];
   }
-  const std::vector<uint32_t> node = ClusterEndpoints(ends, tol);
+  const std::vector<uint32_t> node = ClusterEndpoints(ends, tol, work.endComparisons);
   // Incidence: for each cluster, the line ends that touch it (compressed rows).
   std::vector<uint32_t> atStart(2 * n + 1, 0), atEnds(2 * n);
   for (uint32_t e = 0; e < 2 * n; ++e) ++atStart[node[e] + 1];
@@ -336,7 +343,7 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     dirOf[e] = direction(e / 2, e % 2 == 0);
     layerOf[e] = d.lines[e / 2].layer;
   }
-  EndIndex index(ends, node, atStart, atEnds, layerOf, dirOf, tol);
+  EndIndex index(ends, node, atStart, atEnds, layerOf, dirOf, tol, work);
   // The unused line end at `cluster` (same layer) that continues `heading` most
   // straightly; UINT32_MAX when none.
   auto next = [&](uint32_t exitEnd, glm::dvec2 heading, uint16_t layer) {
@@ -347,8 +354,10 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     for (uint32_t k = atStart[cluster]; k < atStart[cluster + 1]; ++k) {
       const uint32_t e = atEnds[k];
       const uint32_t line = e / 2;
+      ++work.candidates;
       if (used[line] || d.lines[line].layer != layer) continue;
       // Clusters are transitive; a join itself never spans more than the tolerance.
+      ++work.endComparisons;
       if (glm::distance(ends[e], ends[exitEnd]) > tol) continue;
       double dot = glm::dot(heading, dirOf[e]);
       if (dot > bestDot) bestDot = dot, best = e;
@@ -405,6 +414,7 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     out.widthMm.insert(out.widthMm.end(), widths.begin(), widths.end());
   }
   if (droppedLines) *droppedLines = dropped;
+  if (workOut) *workOut = work;
   return out;
 }
 

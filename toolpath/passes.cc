@@ -143,6 +143,7 @@ InkCoverage::InkCoverage(const std::vector<PenPath>& paths, double pen, double a
   const double r2 = r * r;
   auto stamp = [&](glm::dvec2 a, glm::dvec2 ab, double len2, int x, int y) {
     uint8_t& px = ink_[static_cast<size_t>(y) * w_ + x];
+    ++pixelTests_;
     if (px) return;
     const glm::dvec2 c(x + 0.5, y + 0.5);
     const double t = len2 > 0 ? std::clamp(glm::dot(c - a, ab) / len2, 0.0, 1.0) : 0.0;

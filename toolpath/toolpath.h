@@ -48,11 +48,20 @@ Drawing ApplyPlacement(const Drawing& drawing, const Placement& placement,
 constexpr double kMaxWidthMm = 50.0;
 void CheckPlacedDrawing(const Drawing& placed, const MachineProfile& machine);
 
+// The work ChainLines did, counted: distance tests between line ends (while
+// clustering them and indexing the large clusters) and ends weighed as the
+// continuation of a chain. Near-linear: thousands of coincident ends cost a
+// few each, not one per other end.
+struct ChainWork {
+  int64_t endComparisons = 0;
+  int64_t candidates = 0;
+};
+
 // Joins lines whose endpoints lie within `tolerance` of each other into long
 // polylines (reversing where needed; longest continuations first), then drops
 // lines shorter than `minLength`. Widths travel with their segments.
 Drawing ChainLines(const Drawing& drawing, double tolerance, double minLength,
-                   int64_t* droppedLines = nullptr);
+                   int64_t* droppedLines = nullptr, ChainWork* work = nullptr);
 
 // Douglas-Peucker on each line within `tolerance`, keeping every vertex where
 // the width changes. `maxDeviationMm` gets the largest distance of a removed
@@ -84,8 +93,12 @@ class InkCoverage {
   bool Covers(glm::dvec2 a, glm::dvec2 b) const;
   // Whether the raster pixel holding the point (area mm) is inked.
   bool Inked(double x, double y) const;
+  // Pixels tested while inking: in proportion to the segments' length times
+  // the pen's width in pixels, never their bounding boxes' area.
+  int64_t PixelTests() const { return pixelTests_; }
 
  private:
+  int64_t pixelTests_ = 0;
   int w_ = 0, h_ = 0;
   double pxPerMm_ = 1.0, radiusMm_ = 0.0, penRadiusMm_ = 0.0;
   std::vector<uint8_t> ink_;

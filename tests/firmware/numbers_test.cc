@@ -137,6 +137,18 @@ TEST(Numbers, FuzzFindingOfZeroStepsReportsNumbers) {
   EXPECT_EQ(out.find("922337"), std::string::npos) << out;  // a NaN cast to uint64
 }
 
+TEST(Numbers, MoveOfMoreStepsThanALongHoldsIsAMove) {
+  // 10^35 mm on X and Y: the step counts once summed past a long's range
+  // (fuzz corpus: found_steps_past_long, UBSan's signed overflow) and wrapped
+  // to 0 steps, so the move was dropped as empty.
+  const std::string huge(35, '9');
+  const std::string out = Replies("G0X" + huge + "Y" + huge + "\n?\n");
+  EXPECT_EQ(out.rfind("ok\r\n<Run|", 0), 0u) << out;
+  const std::string fuzz = Replies(
+      ReadFile(test::SourcePath("tests/fuzz/corpus/fuzz_firmware_line/found_steps_past_long")));
+  EXPECT_EQ(fuzz.find("922337"), std::string::npos) << fuzz;
+}
+
 TEST(Numbers, EstimateOfDaysOfVirtualTimeTakesAFewStepsPerBlock) {
   // F1 and a 73 m move: 4.4e6 s, then a block whose last nanometre took less
   // than one ulp of the clock, so the estimate stepped by nothing for ever.

@@ -164,6 +164,59 @@ TEST(InkCoverageScale, EqualsABruteForceRasterPixelForPixel) {
   EXPECT_GT(inked, 10000);
 }
 
+// Issue 14's cases, by counted work (never wall time): the quadratic code
+// compared every end in a cluster with every other and scanned the whole
+// cluster at each chain step, 2 n^2 for n coincident lines.
+TEST(ChainScale, SixteenThousandCoincidentCopiesCostAFewComparisonsEach) {
+  Drawing d;
+  d.pageWidthMm = d.pageHeightMm = 200;
+  const int64_t n = 16384;
+  for (int64_t i = 0; i < n; ++i) d.Add(0, {{20, 20}, {100, 60}, {180, 180}}, 0.3f);
+  ChainWork work;
+  Drawing c = ChainLines(d, 0.05, 0.0, nullptr, &work);
+  ASSERT_EQ(c.lines.size(), 1u);
+  EXPECT_EQ(c.lines[0].count, 2u * n + 1);
+  EXPECT_LT(work.endComparisons + work.candidates, 16 * n)
+      << work.endComparisons << " " << work.candidates;
+}
+
+TEST(ChainScale, EightThousandRayStarCostsAFewComparisonsPerRay) {
+  Drawing d;
+  d.pageWidthMm = d.pageHeightMm = 200;
+  const int64_t rays = 8192;
+  for (int64_t i = 0; i < rays; ++i) {
+    const double a = 2 * M_PI * static_cast<double>(i) / rays;
+    d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
+  }
+  ChainWork work;
+  Drawing c = ChainLines(d, 0.05, 0.0, nullptr, &work);
+  EXPECT_EQ(c.lines.size(), static_cast<size_t>(rays / 2));
+  EXPECT_LT(work.endComparisons + work.candidates, 16 * rays)
+      << work.endComparisons << " " << work.candidates;
+}
+
+TEST(InkCoverageScale, TwoHundredFiftyDiagonalsTestPixelsByLengthNotBox) {
+  // 250 diagonals across a 200 mm square at 10 px/mm: their bounding boxes
+  // hold 6e8 pixels, the bands within the pen's reach of them a hundred times fewer.
+  std::vector<PenPath> paths;
+  double bandPx = 0, boxPx = 0;
+  const double pen = 0.5, pxPerMm = 10, r = 0.5 * pen * pxPerMm;
+  for (int i = 0; i < 250; ++i) {
+    PenPath p;
+    const double o = 0.4 * i;
+    p.pts = {{o, 0}, {200, 200 - o}};
+    const glm::dvec2 ab = (p.pts[1] - p.pts[0]) * pxPerMm;
+    bandPx += (glm::length(ab) + 2 * r + 2) * (2 * r + 3);
+    boxPx += (std::abs(ab.x) + 2 * r) * (std::abs(ab.y) + 2 * r);
+    paths.push_back(p);
+  }
+  InkCoverage cov(paths, pen, 200, 200, pxPerMm);
+  EXPECT_TRUE(cov.Inked(100, 100));
+  EXPECT_GT(cov.PixelTests(), 250 * 2000);  // every diagonal's band was tested
+  EXPECT_LT(static_cast<double>(cov.PixelTests()), 2 * bandPx);
+  EXPECT_LT(2 * bandPx, boxPx / 25);  // and the bound tells the two apart
+}
+
 TEST(SimplifyScale, RepeatedDrawingKeepsItsShape) {
   // A curve drawn back and forth 3000 times: exact ties everywhere.
   Drawing d;
