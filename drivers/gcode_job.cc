@@ -45,6 +45,8 @@ void CheckRanges(const std::vector<Word>& words, const std::string& raw, const s
     const char* why = nullptr;
     if ((w.letter == 'G' || w.letter == 'M') && !(w.value <= 255))
       why = "command number past 255 (GRBL: error:20)";
+    else if ((w.letter == 'G' || w.letter == 'M') && w.value < 0)
+      why = "negative command number (GRBL: error:20)";
     else if (w.letter == 'N' && !(w.value <= 10000000))
       why = "line number past 10000000 (GRBL: error:27)";
     else if (w.letter == 'T' && !(w.value <= 255))

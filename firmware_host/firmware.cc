@@ -1146,8 +1146,9 @@ Status Firmware::ExecuteSystemLine() {
   if (pos >= n || l[pos] != '=') return Status::kInvalidStatement;
   ++pos;
   if (!ReadNumber(l, n, &pos, &value)) return Status::kBadNumberFormat;
-  // GRBL: trailing characters, or a setting number past 255, are not a statement.
-  if (pos != n || !(id <= kMaxIntegerSetting)) return Status::kInvalidStatement;
+  // GRBL: trailing characters, or a setting number past 255 (or below 0, which
+  // GRBL's uint8_t cast would wrap), are not a statement.
+  if (pos != n || !(id >= 0 && id <= kMaxIntegerSetting)) return Status::kInvalidStatement;
   return SetSetting(static_cast<int>(std::trunc(id)), value);
 }
 

@@ -98,7 +98,8 @@ Status ParseGcodeLine(const char* line, int length, const ModalState& state,
     double value = 0;
     if (!ReadNumber(line, length, &pos, &value)) return Status::kBadNumberFormat;
     if (letter == 'G' || letter == 'M') {
-      if (!(value <= kMaxCommandNumber)) return Status::kGcodeUnsupportedCommand;
+      // GRBL keeps the number in a uint8_t: past 255, or below 0 (wrapped), no command.
+      if (!(value >= 0 && value <= kMaxCommandNumber)) return Status::kGcodeUnsupportedCommand;
       const double whole = std::trunc(value);
       const int code = static_cast<int>(whole);
       int mantissa = static_cast<int>(std::lround(100 * (value - whole)));

@@ -34,6 +34,8 @@ TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
   EXPECT_EQ(err("G0X1\nG99999999999\n"),
             "j:2: out of range: command number past 255 (GRBL: error:20) in \"G99999999999\"");
   EXPECT_NE(err("M99999999999\n").find("j:1: out of range: command number"), std::string::npos);
+  EXPECT_NE(err("G-1020000000000\n").find("j:1: out of range: negative command number"),
+            std::string::npos);
   EXPECT_NE(err("N99999999999G0X1\n").find("error:27"), std::string::npos);
   EXPECT_NE(err("G4P4294967296\n").find("error:38"), std::string::npos);
   EXPECT_NE(err("$10=99999999999\n").find("j:1: out of range"), std::string::npos);

@@ -46,12 +46,18 @@ TEST(Numbers, HugeCommandNumbersNameNoCommand) {
   EXPECT_EQ(Answer("G256"), "error:20\r\n");
   EXPECT_EQ(Answer("G" + std::string(70, '9')), "error:20\r\n");
   EXPECT_EQ(Answer("N99999999999G0"), "error:27\r\n");
+  // Found by fuzz_firmware_line (corpus: found_command_number_negative).
+  EXPECT_EQ(Answer("G-1020000000000"), "error:20\r\n");
+  EXPECT_EQ(Answer("M-3"), "error:20\r\n");
 }
 
 TEST(Numbers, HugeSettingsAreInvalidStatements) {
   EXPECT_EQ(Answer("$10=99999999999"), "error:3\r\n");
   EXPECT_EQ(Answer("$99999999999=1"), "error:3\r\n");
   EXPECT_EQ(Answer("$256=1"), "error:3\r\n");
+  // Found by fuzz_gcode_job (corpus: found_setting_index_negative.gcode).
+  EXPECT_EQ(Answer("$-99999999999=1"), "error:3\r\n");
+  EXPECT_EQ(Answer("$-1=1"), "error:3\r\n");
   EXPECT_EQ(Answer("$1=256"), "error:3\r\n");
   EXPECT_EQ(Answer("$10=255"), "ok\r\n");
   EXPECT_EQ(Answer("$110=99999999999"), "ok\r\n");  // a float setting: no conversion
