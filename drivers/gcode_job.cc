@@ -172,6 +172,13 @@ void EstimateTimes(GcodeJob& job, const MachineProfile& m) {
   std::vector<double> done(job.lines.size(), 0.0);
   fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
                                              text.data(), text.size(), done.data(), done.size());
+  if (r.pastHorizon) {
+    const JobLine& at =
+        job.lines[std::clamp<size_t>(static_cast<size_t>(r.horizonLine), 1, job.lines.size()) - 1];
+    ThrowData(job.path + ":" + std::to_string(at.fileLine) +
+              ": the job's plot time passes 1e8 s (three years) by this line: a move or arc "
+              "that long is not a drawing");
+  }
   double prev = 0;
   for (size_t i = 0; i < job.lines.size(); ++i) {
     double at = std::max(prev, done[i]);

@@ -28,6 +28,7 @@ class EstimateHal final : public Hal {
 bool Step(Firmware& fw, EstimateHal& hal, long long& steps) {
   double dt = fw.NextEventIn();
   if (dt >= Firmware::kNever) return false;
+  if (hal.now + dt > kEstimateHorizonS) return false;
   ++steps;
   hal.now += dt;
   fw.Tick();
@@ -87,7 +88,11 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     result.errorLine = lineIndex;
     result.errorCode = -fw.Counters().lastAlarm;
   }
-  result.stalled = stuck && result.errorCode == 0;
+  if (fw.NextEventIn() < Firmware::kNever && hal.now + fw.NextEventIn() > kEstimateHorizonS) {
+    result.pastHorizon = true;
+    result.horizonLine = lineIndex;
+  }
+  result.stalled = stuck && result.errorCode == 0 && !result.pastHorizon;
   result.seconds = hal.now;
   result.dwellSeconds = fw.DwellSeconds();
   result.stopDelaySeconds = fw.StopDelaySeconds();

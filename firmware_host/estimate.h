@@ -10,6 +10,10 @@
 
 namespace penrelief::fw {
 
+// Past this much plot time (over three years) the estimate stops: no drawing
+// takes it, and a clock that far out cannot resolve a block's end.
+constexpr double kEstimateHorizonS = 1e8;
+
 struct EstimateResult {
   double seconds = 0;
   double dwellSeconds = 0;            // of it, in G4 dwells
@@ -20,6 +24,8 @@ struct EstimateResult {
   int errorLine = 0;                  // 1-based line of the first error (0: none)
   int errorCode = 0;                  // its error:N, or -N for ALARM:N (the estimate stops there)
   bool stalled = false;               // the program waits for ever (say, a feed hold in a comment)
+  bool pastHorizon = false;           // stopped at kEstimateHorizonS ...
+  int horizonLine = 0;                // ... while this line (1-based) was the last one fed
   long long clockSteps = 0;           // event steps of the virtual clock: a few per block, whatever
                                       // the virtual time
 };

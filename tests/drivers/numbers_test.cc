@@ -36,6 +36,10 @@ TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
   EXPECT_NE(err("M99999999999\n").find("j:1: out of range: command number"), std::string::npos);
   EXPECT_NE(err("G-1020000000000\n").find("j:1: out of range: negative command number"),
             std::string::npos);
+  // An arc of radius 4e35 mm: refused, not estimated for minutes.
+  EXPECT_EQ(err("G21G90\nG1X10Y10F3000\nG2X90Y80I444444444444444444444444444444444440\n"),
+            "j:3: the job's plot time passes 1e8 s (three years) by this line: a move or arc "
+            "that long is not a drawing");
   EXPECT_NE(err("N99999999999G0X1\n").find("error:27"), std::string::npos);
   EXPECT_NE(err("G4P4294967296\n").find("error:38"), std::string::npos);
   EXPECT_NE(err("$10=99999999999\n").find("j:1: out of range"), std::string::npos);

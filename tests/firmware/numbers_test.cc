@@ -155,6 +155,19 @@ TEST(Numbers, MoveOfMoreStepsThanALongHoldsIsAMove) {
   EXPECT_EQ(fuzz.find("922337"), std::string::npos) << fuzz;
 }
 
+TEST(Numbers, EstimateStopsAtItsHorizon) {
+  // An arc of radius 4e35 mm in 65,535 segments of 4e31 mm (found by
+  // fuzz_gcode_job: found_arc_radius_huge.gcode) once ran for minutes on a
+  // clock 1e34 s out, too coarse to end a block; it stops at 1e8 s now.
+  const std::string job =
+      ReadFile(test::SourcePath("tests/fuzz/corpus/fuzz_gcode_job/found_arc_radius_huge.gcode"));
+  EstimateResult r = EstimateProgram(Settings(), job.data(), job.size());
+  EXPECT_TRUE(r.pastHorizon);
+  EXPECT_EQ(r.horizonLine, 10);  // fed while the arc (line 9) ran
+  EXPECT_LE(r.seconds, kEstimateHorizonS);
+  EXPECT_LT(r.clockSteps, 100);
+}
+
 TEST(Numbers, EstimateOfDaysOfVirtualTimeTakesAFewStepsPerBlock) {
   // F1 and a 73 m move: 4.4e6 s, then a block whose last nanometre took less
   // than one ulp of the clock, so the estimate stepped by nothing for ever.
