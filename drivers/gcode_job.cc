@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/safe_text.h"
 #include "firmware_host/estimate.h"
 #include "firmware_host/gcode.h"
 #include "simulator/machine_config.h"
@@ -29,11 +30,6 @@ uint64_t Fnv1a(const std::string& s) {
   ThrowData(name + ":" + std::to_string(line) + ": " + why);
 }
 
-std::string Quote(const std::string& raw) {
-  std::string s = raw.size() > 40 ? raw.substr(0, 40) + "..." : raw;
-  return "'" + s + "'";
-}
-
 struct Word {
   char letter;
   double value;
@@ -49,6 +45,8 @@ void CheckRanges(const std::vector<Word>& words, const std::string& raw, const s
     const char* why = nullptr;
     if ((w.letter == 'G' || w.letter == 'M') && !(w.value <= 255))
       why = "command number past 255 (GRBL: error:20)";
+    else if ((w.letter == 'G' || w.letter == 'M') && w.value < 0)
+      why = "negative command number (GRBL: error:20)";
     else if (w.letter == 'N' && !(w.value <= 10000000))
       why = "line number past 10000000 (GRBL: error:27)";
     else if (w.letter == 'T' && !(w.value <= 255))
@@ -174,6 +172,13 @@ void EstimateTimes(GcodeJob& job, const MachineProfile& m) {
   std::vector<double> done(job.lines.size(), 0.0);
   fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
                                              text.data(), text.size(), done.data(), done.size());
+  if (r.pastHorizon) {
+    const JobLine& at =
+        job.lines[std::clamp<size_t>(static_cast<size_t>(r.horizonLine), 1, job.lines.size()) - 1];
+    ThrowData(job.path + ":" + std::to_string(at.fileLine) +
+              ": the job's plot time passes 1e8 s (three years) by this line: a move or arc "
+              "that long is not a drawing");
+  }
   double prev = 0;
   for (size_t i = 0; i < job.lines.size(); ++i) {
     double at = std::max(prev, done[i]);
@@ -222,7 +227,8 @@ std::vector<std::string> PenDownLines(const MachineProfile& m) {
   return out;
 }
 
-GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m) {
+GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m,
+                  const JobCheck& check) {
   GcodeJob job;
   job.path = name;
   job.hash = Fnv1a(text);
@@ -361,12 +367,13 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
     job.lines.push_back(line);
   }
   if (job.lines.empty()) ThrowData(name + ": no G-code lines in the job");
+  if (check) check(job, text);
   EstimateTimes(job, m);
   return job;
 }
 
-GcodeJob LoadJob(const std::string& path, const MachineProfile& machine) {
-  return ParseJob(ReadFile(path), path, machine);
+GcodeJob LoadJob(const std::string& path, const MachineProfile& machine, const JobCheck& check) {
+  return ParseJob(ReadFile(path), path, machine, check);
 }
 
 double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
