@@ -258,6 +258,8 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   DrawingJob cropped = BuildDrawingJob(s);
   for (const StrokeSet::Stroke& st : cropped.drawing.candidates.strokes)
     EXPECT_NE(st.cls, StrokeClass::Silhouette);
+}
+
 TEST(DemIngest, CrsWithoutANameIsDescribedByItsDefinition) {
   // A user-defined transverse Mercator whose WKT names nothing ("unnamed", as
   // many GeoTIFF writers leave it): messages once said "in unnamed".
