@@ -446,6 +446,9 @@ Status ParseGcodeLine(const char* line, int length, const ModalState& state,
             if (xyz[0] == state.position[0] && xyz[1] == state.position[1] &&
                 xyz[2] == state.position[2])
               return Status::kGcodeInvalidTarget;
+            // End over the start in the plane (a pure helix): no centre
+            // follows from R. GRBL divides by zero here and plans NaNs.
+            if (x == 0 && y == 0) return Status::kGcodeInvalidTarget;
             double r = v[kR] * (n.inches ? kMmPerInch : 1.0);
             double h = 4.0 * r * r - x * x - y * y;
             if (h < 0) return Status::kGcodeArcRadiusError;

@@ -108,6 +108,18 @@ TEST(Arcs, ChordsAreGrblsSegmentsAndEndOnTheTarget) {
   EXPECT_NEAR(p.y.back(), 100, 1e-9);
 }
 
+TEST(Arcs, RadiusArcWhoseEndIsOverItsStartIsAnInvalidTarget) {
+  // A helix in R form that ends above its start: R gives no centre (GRBL
+  // divides by zero and plans NaN chords), so it is error:33 and the
+  // estimate ends in a few steps (found by fuzz_gcode_job).
+  fw::Settings s;
+  const std::string job = "G21 G90\nG1 X86.959 Y71.459 F3000\nG3 Z80 R59 Y71.459\n";
+  fw::EstimateResult e = fw::EstimateProgram(s, job.data(), job.size());
+  EXPECT_EQ(e.errorLine, 3);
+  EXPECT_EQ(e.errorCode, 33);
+  EXPECT_LT(e.clockSteps, 100);
+}
+
 TEST(Arcs, TimingMatchesThePlannerFormula) {
   // The chords meet at a few thousandths of a radian, so the look-ahead keeps
   // the feed through every junction: one trapezoid over the polygon's length,
