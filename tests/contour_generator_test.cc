@@ -17,21 +17,6 @@
 namespace penrelief {
 namespace {
 
-ViewParams View(glm::dvec3 eye, double azimuth, double altitude, double fov) {
-  ViewParams v;
-  v.eastingM = eye.x;
-  v.northingM = eye.y;
-  v.elevationM = eye.z;
-  v.azimuthDeg = azimuth;
-  v.altitudeDeg = altitude;
-  v.fovDeg = fov;
-  v.widthPx = 480;
-  v.heightPx = 360;
-  v.pageWidthMm = 160;
-  v.pageHeightMm = 120;
-  return v;
-}
-
 struct Silhouettes {
   StrokeSet candidates, visible;
   ContourStats stats;
@@ -73,7 +58,7 @@ double Gauss(double x, double y, double cx, double cy, double h, double sigma) {
 TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactContour) {
   auto hill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 500, 300); };
   BSplineSurface s = test::SurfaceOf(81, 81, 25.0, hill);
-  Camera cam(View({-1500, 1100, 350}, 90, 2, 40), {0, 0});
+  Camera cam(test::PageView({-1500, 1100, 350}, 90, 2, 40), {0, 0});
   Silhouettes c = Draw(s, cam);
   ASSERT_GT(c.stats.crossings, 50u);
   // Every vertex lies on the contour generator of the exact surface:
@@ -114,7 +99,7 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
   auto nearHill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 400, 200); };
   auto farHill = [](double x, double y) { return Gauss(x, y, 2600, 1250, 600, 300); };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
-  Camera cam(View({-500, 1250, 180}, 90, 2, 40), {0, 0});
+  Camera cam(test::PageView({-500, 1250, 180}, 90, 2, 40), {0, 0});
   BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
   BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
   Silhouettes d = Draw(s, cam);
@@ -150,14 +135,14 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
 TEST(ContourGenerator, PlanesGiveNoSilhouette) {
   auto tilted = [](double x, double y) { return 0.3 * x + 0.1 * y; };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, tilted);
-  for (const Camera& cam : {Camera(View({-600, 1000, 1500}, 90, -20, 40), {0, 0}),
-                            Camera(View({1000, 1000, 5000}, 0, -90, 30), {0, 0})}) {
+  for (const Camera& cam : {Camera(test::PageView({-600, 1000, 1500}, 90, -20, 40), {0, 0}),
+                            Camera(test::PageView({1000, 1000, 5000}, 0, -90, 30), {0, 0})}) {
     Silhouettes c = Draw(s, cam);
     EXPECT_GT(c.stats.gridPoints, 100u);
     EXPECT_EQ(c.stats.crossings, 0u);
     EXPECT_TRUE(c.candidates.strokes.empty());
   }
-  ViewParams ortho = View({1000, 1000, 5000}, 0, -90, 30);
+  ViewParams ortho = test::PageView({1000, 1000, 5000}, 0, -90, 30);
   ortho.orthographic = true;
   ortho.mapScale = 10000;
   Silhouettes o = Draw(s, Camera(ortho, {0, 0}));

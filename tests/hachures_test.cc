@@ -20,21 +20,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ViewParams View(glm::dvec3 eye, double azimuth, double altitude, double fov) {
-  ViewParams v;
-  v.eastingM = eye.x;
-  v.northingM = eye.y;
-  v.elevationM = eye.z;
-  v.azimuthDeg = azimuth;
-  v.altitudeDeg = altitude;
-  v.fovDeg = fov;
-  v.widthPx = 480;
-  v.heightPx = 360;
-  v.pageWidthMm = 160;
-  v.pageHeightMm = 120;
-  return v;
-}
-
 HachureParams Pen() {
   HachureParams h;
   h.method = DrawMethod::Hachures;
@@ -63,7 +48,7 @@ double Quantile(std::vector<double> v, double q) {
 TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
-  Camera cam(View({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
   StrokeDrawing d = Hachures(s, cam, {}, Pen());
   ASSERT_GT(d.hachures.lines, 50u);
   std::vector<double> radial, exact;
@@ -102,7 +87,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
   const double altitude = -(90.0 - std::atan(slope) * 180.0 / kPi);
   glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
   glm::dvec3 centre(1000, 1000, 200 + slope * 1000);
-  Camera cam(View(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
+  Camera cam(test::PageView(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
   StyleParams style;
   style.lightAzimuthDeg = 180;  // the plane faces west; this gives a middle tone
   for (ToneMode mode : {ToneMode::Spacing, ToneMode::Both}) {
@@ -159,7 +144,7 @@ void ExpectSane(const StrokeDrawing& d) {
 }
 
 TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
-  Camera above(View({1000, -400, 2600}, 0, -50, 40), {0, 0});
+  Camera above(test::PageView({1000, -400, 2600}, 0, -50, 40), {0, 0});
   auto saddle = [](double x, double y) {
     return 400.0 + ((x - 1000) * (x - 1000) - (y - 1000) * (y - 1000)) / 4000.0;
   };
@@ -178,7 +163,7 @@ TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
     return x < 1000 ? 300.0 : std::max(0.0, 300 - 2 * (x - 1000));
   };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plateau);
-  Camera east(View({2600, 1000, 1200}, 270, -25, 50), {0, 0});
+  Camera east(test::PageView({2600, 1000, 1200}, 270, -25, 50), {0, 0});
   StrokeDrawing d = Hachures(s, east, {}, Pen());
   ExpectSane(d);
   ASSERT_GT(d.hachures.lines, 20u);
@@ -202,7 +187,7 @@ TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
            std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
-  Camera cam(View({-500, 1250, 150}, 90, 0, 40), {0, 0});
+  Camera cam(test::PageView({-500, 1250, 150}, 90, 0, 40), {0, 0});
   BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
   BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
   StrokeDrawing d = Hachures(s, cam, {}, Pen());
@@ -244,7 +229,7 @@ TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
   const glm::dvec2 origin(512000.0, 4120000.0);  // UTM-sized coordinates
   for (double azimuth : {0.0, 30.0}) {
     SCOPED_TRACE(azimuth);
-    ViewParams v = View({origin.x + 1000, origin.y + 1000, 3000}, azimuth, -90, 20);
+    ViewParams v = test::PageView({origin.x + 1000, origin.y + 1000, 3000}, azimuth, -90, 20);
     v.orthographic = true;
     v.mapScale = 25000;
     v.pageWidthMm = 60;  // 1500 m at 1:25,000
@@ -270,14 +255,14 @@ TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
     }
   }
   // Perspective and oblique views have no such affine.
-  EXPECT_FALSE(Camera(View({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
+  EXPECT_FALSE(Camera(test::PageView({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
 }
 
 TEST(Hachures, ToneImageOfAPlaneIsItsToneWithSkyTransparent) {
   auto plane = [](double x, double) { return 200.0 + 0.4 * x; };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
   // A level view from the west: the plane fills the lower image, sky above.
-  Camera cam(View({-800, 1000, 700}, 90, 10, 40), {0, 0});
+  Camera cam(test::PageView({-800, 1000, 700}, 90, 10, 40), {0, 0});
   StyleParams style;
   HachureParams h = Pen();
   TessellationParams tp;
@@ -332,7 +317,7 @@ TEST(Hachures, SceneKeysAreValidated) {
 TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
   BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
-  Camera cam(View({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
   HachureParams h = Pen();
   StrokeDrawing whole = Hachures(s, cam, {}, h);
   h.strokeLengthMm = 2.0;

@@ -14,6 +14,23 @@
 
 namespace penrelief::test {
 
+// A 480 x 360 px view on a 160 x 120 mm page from `eye`, looking along
+// azimuth and altitude (degrees) with a horizontal field of view `fov`.
+inline ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+  ViewParams v;
+  v.eastingM = eye.x;
+  v.northingM = eye.y;
+  v.elevationM = eye.z;
+  v.azimuthDeg = azimuth;
+  v.altitudeDeg = altitude;
+  v.fovDeg = fov;
+  v.widthPx = 480;
+  v.heightPx = 360;
+  v.pageWidthMm = 160;
+  v.pageHeightMm = 120;
+  return v;
+}
+
 // A file under the source tree, e.g. DataPath("data/zion_srtm.tif").
 std::string SourcePath(const std::string& relative);
 

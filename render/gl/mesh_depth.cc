@@ -52,15 +52,7 @@ double GlMeshDepth::Draw(const SurfaceMesh& mesh, const Camera& camera,
   target.Bind();
   gl::GpuTimer timer;
   timer.Begin();
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glDisable(GL_CULL_FACE);
-  glDisable(GL_BLEND);
-  glClearDepth(0.0);
-  glClear(GL_DEPTH_BUFFER_BIT | GL_COLOR_BUFFER_BIT);
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  BeginMaskDepthPass();
   program_.Use();
   const glm::mat4 m(MaskClipFromWorld(camera) * glm::translate(glm::dmat4(1.0), eye));
   glUniformMatrix4fv(program_.Uniform("clipFromEye"), 1, GL_FALSE, &m[0][0]);

@@ -73,6 +73,18 @@ std::vector<GlPatch> GlPatchesFromPlan(const TessellationPlan& plan, int maxLeve
   return out;
 }
 
+void BeginMaskDepthPass() {
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+  glClearDepth(0.0);
+  glClear(GL_DEPTH_BUFFER_BIT | GL_COLOR_BUFFER_BIT);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+}
+
 glm::dmat4 MaskClipFromWorld(const Camera& camera) {
   const glm::dvec3 f = camera.forward(), r = camera.right(), u = camera.up(), e = camera.eye();
   const glm::dvec2 c = camera.Project(e + f).px;  // the principal point
@@ -148,15 +160,7 @@ void GlSurface::DrawDepth(const std::vector<GlPatch>& patches, const Camera& cam
   target.Bind();
   gl::GpuTimer timer;
   timer.Begin();
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glDisable(GL_CULL_FACE);
-  glDisable(GL_BLEND);
-  glClearDepth(0.0);
-  glClear(GL_DEPTH_BUFFER_BIT | GL_COLOR_BUFFER_BIT);
-  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  BeginMaskDepthPass();
   program_.Use();
   glm::mat4 m(MaskClipFromWorld(camera));
   glUniformMatrix4fv(program_.Uniform("clipFromWorld"), 1, GL_FALSE, &m[0][0]);

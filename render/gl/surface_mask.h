@@ -41,6 +41,10 @@ std::vector<GlPatch> GlPatchesFromPlan(const TessellationPlan& plan, int maxLeve
 // view axis and z the near distance (so depth clipping is the near plane's).
 glm::dmat4 MaskClipFromWorld(const Camera& camera);
 
+// The bound framebuffer cleared for a depth-only mask pass: reversed depth
+// (cleared to 0, GL_GREATER, [0, 1] clip z), no culling, no colour writes.
+void BeginMaskDepthPass();
+
 struct GlMaskStats {
   size_t glPatches = 0;
   double gpuSeconds = 0.0;   // the tessellated draw, from a timer query
