@@ -110,6 +110,9 @@ bool Motion::Push(const double target[3], double feedMmMin, bool rapid, bool noF
   b.noFeedOverride = noFeedOverride;
   double rate = Nominal(b);
   b.nominalSqr = rate * rate;
+  // $12N=0 or $11N=0 on a moving axis: no speed can be reached, so the block
+  // never starts (GRBL would sit on it for ever); like $10N=0, it stays put.
+  if (!(b.accel > 0) || !(b.nominalSqr > 0)) return true;
 
   // GRBL's junction deviation: the largest speed at which a circle of
   // deviation junctionDeviationMm tangent to both lines is taken at the

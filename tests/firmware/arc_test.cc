@@ -120,6 +120,18 @@ TEST(Arcs, RadiusArcWhoseEndIsOverItsStartIsAnInvalidTarget) {
   EXPECT_LT(e.clockSteps, 100);
 }
 
+TEST(TimeModel, ZeroAccelerationOrRateLeavesTheMoveOutInAFewSteps) {
+  // $120=0 (or $110=0): no speed can be reached, GRBL would sit on the block
+  // for ever; the estimate stepped it for ever (found by fuzz_gcode_job).
+  for (const char* setting : {"$120=0\n", "$110=0\n"}) {
+    fw::Settings s;
+    const std::string job = std::string(setting) + "G1 X10 F3000\nG1 Y10\n";
+    fw::EstimateResult e = fw::EstimateProgram(s, job.data(), job.size());
+    EXPECT_EQ(e.errorCode, 0) << setting;
+    EXPECT_LT(e.clockSteps, 100) << setting;
+  }
+}
+
 TEST(Arcs, TimingMatchesThePlannerFormula) {
   // The chords meet at a few thousandths of a radian, so the look-ahead keeps
   // the feed through every junction: one trapezoid over the polygon's length,
