@@ -12,6 +12,7 @@
 #include "app/window_flags.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
@@ -41,17 +42,6 @@ void OnTerminate(int) {
   gTerminated = 1;
 }
 
-std::string Clock(double s) {
-  if (!(s >= 0)) s = 0;
-  long t = static_cast<long>(s + 0.5);
-  char buf[32];
-  if (t >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
-
 // One terminal line, redrawn at most 10 times a second.
 class ProgressBar {
  public:
@@ -67,7 +57,7 @@ class ProgressBar {
                  "\r[%s] %3.0f%%  %lld/%lld lines  pen down %.2f/%.2f m  ETA %s  %.0f lines/s ",
                  bar.c_str(), 100 * p.fraction, static_cast<long long>(p.linesAcked),
                  static_cast<long long>(p.linesTotal), p.penDownMm / 1000, p.penDownTotalMm / 1000,
-                 Clock(p.etaS).c_str(), p.linesPerS);
+                 FormatClock(p.etaS).c_str(), p.linesPerS);
     std::fflush(stderr);
     shown_ = true;
   }
@@ -159,8 +149,8 @@ int RunPlot(const std::vector<std::string>& args) {
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };
-  say(std::to_string(job.lines.size()) + " lines, estimated " + Clock(job.seconds) + ", pen down " +
-      std::to_string(static_cast<int>(job.penDownMm)) + " mm");
+  say(std::to_string(job.lines.size()) + " lines, estimated " + FormatClock(job.seconds) +
+      ", pen down " + std::to_string(static_cast<int>(job.penDownMm)) + " mm");
 
   std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, 0.0);
   if (windowFlags.preview) {
@@ -246,7 +236,7 @@ int RunPlot(const std::vector<std::string>& args) {
     std::printf(
         "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "
         "bytes\n",
-        jobPath.c_str(), static_cast<long long>(job.lines.size()), Clock(seconds).c_str(),
+        jobPath.c_str(), static_cast<long long>(job.lines.size()), FormatClock(seconds).c_str(),
         sim ? "virtual" : "wall", job.penDownMm,
         opt.stream.sendAndWait ? "send-and-wait" : "character counting", r.rxBufferBytes);
     if (sim) {

@@ -15,6 +15,7 @@
 #include "SimWindowShader.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "gl/context.h"
@@ -30,17 +31,6 @@ namespace {
 constexpr double kFrameS = 1.0 / 60;   // frames are paced to 60 a second at most
 constexpr double kInkBudgetS = 0.008;  // inking per frame while the plot runs
 constexpr double kPenMarkerPx = 6;
-
-std::string Clock(double s) {
-  if (!(s >= 0)) s = 0;
-  long t = static_cast<long>(s + 0.5);
-  char buf[32];
-  if (t >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, t / 60 % 60, t % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
-  return buf;
-}
 
 std::string FactorName(double f) {
   if (f <= 0) return "max";
@@ -446,7 +436,7 @@ struct PlotWindow::Impl {
       std::snprintf(planner, sizeof planner, "%d/%d", s.plannerUsed, s.plannerBlocks);
     ImGui::Text("lines %lld / %lld   time %s   ETA %s   lifts %lld   %s   planner %s   pen %s",
                 static_cast<long long>(s.linesAcked), static_cast<long long>(s.linesTotal),
-                Clock(s.elapsedS).c_str(), Clock(s.etaS).c_str(),
+                FormatClock(s.elapsedS).c_str(), FormatClock(s.etaS).c_str(),
                 static_cast<long long>(s.penLifts), s.state.empty() ? "-" : s.state.c_str(),
                 planner,
                 s.dwelling  ? "dwell"
