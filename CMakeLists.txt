@@ -19,7 +19,8 @@ option(PENRELIEF_FUZZ "Build the libFuzzer targets (clang; see tests/fuzz/run)" 
 # -Wno-restrict: GCC 12 reports std::string concatenation falsely at -O3 (GCC PR 105329).
 add_library(penrelief_warnings INTERFACE)
 target_compile_options(penrelief_warnings INTERFACE
-  -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic -Wfloat-conversion -Wno-restrict
+  -Wall -Wextra -Wshadow -Wnon-virtual-dtor -Wpedantic -Wfloat-conversion
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>
   $<$<BOOL:${PENRELIEF_WERROR}>:-Werror>)
 
 # Sanitizers are applied per target through this INTERFACE target.
