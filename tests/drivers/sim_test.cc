@@ -127,8 +127,12 @@ TEST(SimFig13, StreamingKeepsThePlannerFed) {
 TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   Scratch dir;
   const std::string& job = Fig13Job();
+  // Both runs plot all of Figure 13 (minutes of CPU at load 10), so the hang
+  // guard is wider than the default.
+  const double hangGuardS = 900;
   testing::RunResult local = RunPenrelief(
-      {"plot", job, "--sim", "--png", dir.File("local.png"), "--report", dir.File("local.json")});
+      {"plot", job, "--sim", "--png", dir.File("local.png"), "--report", dir.File("local.json")},
+      hangGuardS);
   ASSERT_EQ(local.exitCode, 0) << local.err;
 
   int pipeFd[2];
@@ -147,7 +151,8 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   char c;
   while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
   ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
-  testing::RunResult remote = RunPenrelief({"plot", job, "--port", device, "--verbose"});
+  testing::RunResult remote =
+      RunPenrelief({"plot", job, "--port", device, "--verbose"}, hangGuardS);
   EXPECT_EQ(remote.exitCode, 0) << remote.err;
   EXPECT_NE(remote.err.find("termios fd"), std::string::npos) << remote.err;
   int status = 0;
