@@ -440,6 +440,10 @@ class PreviewApp {
         h = static_cast<int>(std::lround(page.height() * k));
     glViewport((fw - w) / 2, (fh - h) / 2, w, h);
     pageProgram_.Use();
+    // One texel a pixel needs no filter (llvmpipe's bilinear one costs most of the blit).
+    const GLint filter = w == page.width() && h == page.height() ? GL_NEAREST : GL_LINEAR;
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, filter);
     glBindTextureUnit(0, page.colorTexture());
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, 3);

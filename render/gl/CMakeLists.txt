@@ -10,4 +10,4 @@ add_library(penrelief_render_gl STATIC
 add_library(penrelief::render_gl ALIAS penrelief_render_gl)
 target_link_libraries(penrelief_render_gl PUBLIC penrelief::render penrelief::gl penrelief_warnings penrelief_sanitizers)
 penrelief_embed_files(penrelief_render_gl RenderGlShader
-  shaders/surface.vert shaders/surface.tesc shaders/surface.tese shaders/surface_depth.frag shaders/strokes.vert shaders/strokes.frag shaders/page.frag shaders/farthest.frag shaders/mesh_depth.vert shaders/candidates.frag)
+  shaders/surface.vert shaders/surface.tesc shaders/surface.tese shaders/surface_depth.frag shaders/strokes.vert shaders/strokes.frag shaders/page.frag shaders/farthest.frag shaders/mesh_depth.vert shaders/candidates.frag shaders/radii.comp)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "GlLayerShader.h"
 #include "RenderGlShader.h"
@@ -66,20 +67,30 @@ GlStrokes::GlStrokes()
                         {GL_FRAGMENT_SHADER, gl::RenderGlShader("farthest.frag")}}),
       candidatesProgram_("candidates",
                          {{GL_VERTEX_SHADER, gl::GlLayerShader("blit.vert")},
-                          {GL_FRAGMENT_SHADER, gl::RenderGlShader("candidates.frag")}}) {
+                          {GL_FRAGMENT_SHADER, gl::RenderGlShader("candidates.frag")}}),
+      radiiProgram_("radii", {{GL_COMPUTE_SHADER, gl::RenderGlShader("radii.comp")}}) {
   static_assert(sizeof(GlSegment) == 64, "GlSegment must match strokes.vert's std430 layout");
   glCreateVertexArrays(1, &vao_);
   glCreateBuffers(1, &vbo_);
+  glCreateBuffers(1, &radii_);
+  // Never empty: candidates.frag reads a radius for every key, empty ones too.
+  glNamedBufferData(radii_, sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  glTextureBuffer(radiiTexture_, GL_R32F, radii_);
   glCreateBuffers(1, &candidates_);
   glCreateTextures(GL_TEXTURE_BUFFER, 1, &candidatesTexture_);
+  glCreateTextures(GL_TEXTURE_BUFFER, 1, &segmentsTexture_);
+  glCreateTextures(GL_TEXTURE_BUFFER, 1, &radiiTexture_);
   GLfloat range[2] = {1.0f, 1.0f};
   glGetFloatv(GL_POINT_SIZE_RANGE, range);
   maxPointSize_ = range[1];
 }
 
 GlStrokes::~GlStrokes() {
+  glDeleteTextures(1, &radiiTexture_);
+  glDeleteTextures(1, &segmentsTexture_);
   glDeleteTextures(1, &candidatesTexture_);
   glDeleteBuffers(1, &candidates_);
+  glDeleteBuffers(1, &radii_);
   glDeleteBuffers(1, &vbo_);
   glDeleteVertexArrays(1, &vao_);
 }
@@ -92,13 +103,10 @@ void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
            c.x < static_cast<float>(view.width) && c.y < static_cast<float>(view.height);
   };
   maxFixedWidthPt_ = 0.0f;
-  fixedCount_ = 0;
   const float pxPerPt = static_cast<float>(kMmPerPt * view.pxPerMm);
   for (const GlSegment& g : segments)
-    if (g.normalKind.w == kFixedWidth) {
-      ++fixedCount_;
-      if (pxPerPt > 0.0f) maxFixedWidthPt_ = std::max(maxFixedWidthPt_, 2.0f * g.depth.z / pxPerPt);
-    }
+    if (g.normalKind.w == kFixedWidth && pxPerPt > 0.0f)
+      maxFixedWidthPt_ = std::max(maxFixedWidthPt_, 2.0f * g.depth.z / pxPerPt);
   // In place: the ink is a maximum over segments, so their order does not matter.
   pointCount_ = static_cast<size_t>(std::partition(segments.begin(), segments.end(), asPoint) -
                                     segments.begin());
@@ -107,6 +115,11 @@ void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
   const size_t bytes = segments.size() * sizeof(GlSegment);
   if (bytes > capacity_) {
     glNamedBufferData(vbo_, static_cast<GLsizeiptr>(bytes), segments.data(), GL_DYNAMIC_DRAW);
+    glNamedBufferData(radii_, static_cast<GLsizeiptr>(segments.size() * sizeof(float)), nullptr,
+                      GL_DYNAMIC_DRAW);
+    // Texel fetches, not storage buffer loads: llvmpipe gathers from these several times faster.
+    glTextureBuffer(segmentsTexture_, GL_RGBA32F, vbo_);
+    glTextureBuffer(radiiTexture_, GL_R32F, radii_);
     capacity_ = bytes;
   } else if (bytes > 0) {
     glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), segments.data());
@@ -135,18 +148,21 @@ void GlStrokes::SetMask(const gl::Framebuffer& mask) {
   glDisable(GL_DEPTH_TEST);
 }
 
-void GlStrokes::SetStyleUniforms(const gl::Program& program, const InkView& view,
-                                 const GlStyle& style) const {
+void GlStrokes::Grade(const InkView& view, const GlStyle& style) const {
   const StyleParams& st = style.style;
   const glm::vec3 light(LightVector(st.lightAzimuthDeg, st.lightAltitudeDeg));
-  glUniform2f(program.Uniform("outputSize"), static_cast<float>(view.width),
-              static_cast<float>(view.height));
-  glUniform3fv(program.Uniform("light"), 1, &light.x);
-  glUniform4f(program.Uniform("styleWidths"), static_cast<float>(st.maxWidthPt),
+  radiiProgram_.Use();
+  glUniform1ui(radiiProgram_.Uniform("count"), static_cast<GLuint>(count_));
+  glUniform3fv(radiiProgram_.Uniform("light"), 1, &light.x);
+  glUniform4f(radiiProgram_.Uniform("styleWidths"), static_cast<float>(st.maxWidthPt),
               static_cast<float>(st.slopeWeight), static_cast<float>(st.minWidthPt),
               static_cast<float>(st.silhouetteWidthPt));
-  glUniform1f(program.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
-  glUniform1f(program.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
+  glUniform1f(radiiProgram_.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
+  glUniform1f(radiiProgram_.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
+  glBindTextureUnit(0, segmentsTexture_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, radii_);
+  if (count_ > 0) glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
 }
 
 // The widest stroke a style draws (W <= MW by equations 2-4), points.
@@ -163,6 +179,7 @@ void GlStrokes::DrawSegments(const InkView& view, double widestPt) const {
   const size_t pointCount = points ? pointCount_ : 0;
   // Vertex pulling, not instancing: llvmpipe runs instances of a few vertices slowly.
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, vbo_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, radii_);
   if (pointCount) {
     glEnable(GL_PROGRAM_POINT_SIZE);
     glUniform1i(program_.Uniform("points"), 1);
@@ -191,6 +208,7 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
   glDisable(GL_CULL_FACE);
   glEnable(GL_BLEND);
   glBlendEquation(GL_MAX);
+  Grade(view, style);
   program_.Use();
   glUniform1f(program_.Uniform("supersample"), static_cast<float>(supersample));
   glUniform1f(program_.Uniform("keep"), static_cast<float>(1.0 - depthTolerance));
@@ -198,8 +216,8 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
   depthTest = depthTest && farthest_;
   glUniform1i(program_.Uniform("depthTest"), depthTest);
   if (depthTest) glBindTextureUnit(0, farthest_->depthTexture());
-  glUniform1f(program_.Uniform("buildRadius"), 0.0f);
-  SetStyleUniforms(program_, view, style);
+  glUniform2f(program_.Uniform("outputSize"), static_cast<float>(view.width),
+              static_cast<float>(view.height));
   DrawSegments(view, WidestPt(style));
   glBlendEquation(GL_FUNC_ADD);
   glDisable(GL_BLEND);
@@ -212,31 +230,21 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
 
 namespace {
 
-// How candidates.frag grades a segment's width: a silhouette (bit 23), or a
-// form line's slope ratio (7 bits) and parent facet normal, octahedral in 2 x 8 bits.
-uint32_t GradingBits(const GlSegment& g) {
-  if (g.normalKind.w == kSilhouetteWidth) return 0x800000u;
-  glm::vec3 n(g.normalKind);
-  const float slopeRatio = std::acos(std::clamp(n.z, -1.0f, 1.0f)) / 1.57079632679f;
-  n /= std::max(std::abs(n.x) + std::abs(n.y) + std::abs(n.z), 1e-20f);
-  glm::vec2 o(n.x, n.y);
-  if (n.z < 0.0f)
-    o = (1.0f - glm::abs(glm::vec2(n.y, n.x))) *
-        glm::vec2(n.x >= 0.0f ? 1.0f : -1.0f, n.y >= 0.0f ? 1.0f : -1.0f);
-  const glm::uvec2 q(glm::round(glm::clamp(o * 0.5f + 0.5f, 0.0f, 1.0f) * 255.0f));
-  const uint32_t sr =
-      static_cast<uint32_t>(std::lround(std::clamp(slopeRatio, 0.0f, 1.0f) * 127.0f));
-  return (sr << 16) | (q.x << 8) | q.y;
-}
+constexpr uint32_t kEmptyKey = 0xFFFFFFFFu;
+
+// What BuildCandidates lists for one band of output rows [y0, y1).
+struct ListBand {
+  int y0, y1;
+};
 
 }  // namespace
 
 bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersample,
                                 double depthTolerance, double nearM, const GlStyle& style,
                                 GlStrokeStats* stats) {
-  static_assert(kCandidates % 4 == 0, "candidates.frag reads four keys a texel");
+  static_assert(kCandidates == 8, "candidates.frag reads two texels of four keys");
   candidatesSize_ = {0, 0};
-  if (fixedCount_ > 0 || view.width <= 0 || view.height <= 0) return false;
+  if (segments_.size() >= kMaxListedSegments || view.width <= 0 || view.height <= 0) return false;
   Timer timer;
   // Draw's test, on the CPU against the 3 x 3 farthest mask read back once.
   depthTest = depthTest && farthest_;
@@ -247,48 +255,59 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
   candidatesRadius_ = static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm);
   const float reach = candidatesRadius_ + 0.5f;
   const int w = view.width, h = view.height;
-  constexpr uint32_t kEmpty = 0xFFFFFFFFu;
   std::vector<uint32_t> lists(static_cast<size_t>(w) * static_cast<size_t>(h) * kCandidates,
-                              kEmpty);
-  for (const GlSegment& g : segments_) {
-    const glm::vec2 a(g.ends.x, g.ends.y), b(g.ends.z, g.ends.w), ab = b - a;
-    const float len2 = glm::dot(ab, ab);
-    const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach))),
-              x1 = std::min(w - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach))),
-              y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach))),
-              y1 = std::min(h - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
-    const uint32_t bits = GradingBits(g);
-    for (int iy = y0; iy <= y1; ++iy) {
-      for (int ix = x0; ix <= x1; ++ix) {
-        const glm::vec2 q(static_cast<float>(ix) + 0.5f, static_cast<float>(iy) + 0.5f);
-        const float t = len2 > 0.0f ? std::clamp(glm::dot(q - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
-        const glm::vec2 off = q - a - ab * t;
-        const float distance2 = glm::dot(off, off);
-        if (!(distance2 < reach * reach)) continue;  // no ink at the widest radius
-        const float distance = std::sqrt(distance2);
-        if (depthTest) {
-          const glm::vec2 s =
-              glm::mix(glm::vec2(g.image.x, g.image.y), glm::vec2(g.image.z, g.image.w), t) * ss;
-          if (!(s.x >= 0.0f && s.y >= 0.0f && s.x < static_cast<float>(maskW) &&
-                s.y < static_cast<float>(maskH)))
-            continue;
-          const float far = farthest[static_cast<size_t>(s.y) * static_cast<size_t>(maskW) +
-                                     static_cast<size_t>(s.x)];
-          if (!(glm::mix(g.depth.x, g.depth.y, t) * near >= far * keep)) continue;
-        }
-        // The key orders by distance (its top 8 bits, over the reach), then grading.
-        const uint32_t key = (static_cast<uint32_t>(distance / reach * 255.0f) << 24) | bits;
+                              kEmptyKey);
+  // A key is the distance over the reach in its top 8 bits, then the segment:
+  // unique, so each list (its kCandidates least) is the same whatever the
+  // order segments come in, and bands of rows can be listed apart.
+  auto listBand = [&](ListBand band) {
+    for (size_t index = 0; index < segments_.size(); ++index) {
+      const GlSegment& g = segments_[index];
+      const glm::vec2 a(g.ends.x, g.ends.y), b(g.ends.z, g.ends.w), ab = b - a;
+      const float len2 = glm::dot(ab, ab);
+      const int y0 = std::max(band.y0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach))),
+                y1 = std::min(band.y1 - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
+      if (y0 > y1) continue;
+      const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach))),
+                x1 = std::min(w - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach)));
+      for (int iy = y0; iy <= y1; ++iy) {
         // GL rows run bottom to top, like candidates.frag's gl_FragCoord.
-        uint32_t* list = &lists[(static_cast<size_t>(h - 1 - iy) * static_cast<size_t>(w) +
-                                 static_cast<size_t>(ix)) *
-                                kCandidates];
-        if (key >= list[kCandidates - 1]) continue;
-        unsigned k = kCandidates - 1;
-        for (; k > 0 && list[k - 1] > key; --k) list[k] = list[k - 1];
-        list[k] = key;
+        uint32_t* row =
+            &lists[static_cast<size_t>(h - 1 - iy) * static_cast<size_t>(w) * kCandidates];
+        for (int ix = x0; ix <= x1; ++ix) {
+          const glm::vec2 q(static_cast<float>(ix) + 0.5f, static_cast<float>(iy) + 0.5f);
+          const float t = len2 > 0.0f ? std::clamp(glm::dot(q - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
+          const glm::vec2 off = q - a - ab * t;
+          const float distance2 = glm::dot(off, off);
+          if (!(distance2 < reach * reach)) continue;  // no ink at the widest radius
+          const uint32_t key =
+              (static_cast<uint32_t>(std::sqrt(distance2) / reach * 255.0f) << 24) |
+              static_cast<uint32_t>(index);
+          uint32_t* list = row + static_cast<size_t>(ix) * kCandidates;
+          if (key >= list[kCandidates - 1]) continue;  // nearer ones fill the list
+          if (depthTest) {
+            const glm::vec2 s =
+                glm::mix(glm::vec2(g.image.x, g.image.y), glm::vec2(g.image.z, g.image.w), t) * ss;
+            if (!(s.x >= 0.0f && s.y >= 0.0f && s.x < static_cast<float>(maskW) &&
+                  s.y < static_cast<float>(maskH)))
+              continue;
+            const float far = farthest[static_cast<size_t>(s.y) * static_cast<size_t>(maskW) +
+                                       static_cast<size_t>(s.x)];
+            if (!(glm::mix(g.depth.x, g.depth.y, t) * near >= far * keep)) continue;
+          }
+          unsigned k = kCandidates - 1;
+          for (; k > 0 && list[k - 1] > key; --k) list[k] = list[k - 1];
+          list[k] = key;
+        }
       }
     }
-  }
+  };
+  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
+  std::vector<std::thread> workers;
+  for (int k = 1; k < threads; ++k)
+    workers.emplace_back(listBand, ListBand{h * k / threads, h * (k + 1) / threads});
+  listBand({0, h / threads});
+  for (std::thread& t : workers) t.join();
   const size_t bytes = lists.size() * sizeof(uint32_t);
   if (bytes != candidatesBytes_) {
     glNamedBufferData(candidates_, static_cast<GLsizeiptr>(bytes), lists.data(), GL_DYNAMIC_DRAW);
@@ -318,13 +337,15 @@ void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style,
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_BLEND);
+  Grade(view, style);
   candidatesProgram_.Use();
-  SetStyleUniforms(candidatesProgram_, view, style);
+  glUniform2f(candidatesProgram_.Uniform("outputSize"), static_cast<float>(view.width),
+              static_cast<float>(view.height));
   glUniform1f(candidatesProgram_.Uniform("buildRadius"), candidatesRadius_);
-  glUniform1ui(candidatesProgram_.Uniform("candidateCount"), kCandidates);
-  glUniform1f(candidatesProgram_.Uniform("reach"),
-              static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm + 0.5));
+  glUniform1ui(candidatesProgram_.Uniform("lastSegment"),
+               static_cast<GLuint>(count_ > 0 ? count_ - 1 : 0));
   glBindTextureUnit(0, candidatesTexture_);
+  glBindTextureUnit(1, radiiTexture_);
   glBindVertexArray(vao_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glBindVertexArray(0);

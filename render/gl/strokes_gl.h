@@ -90,8 +90,10 @@ class GlStrokes {
   // A restyle as one full-screen pass (candidates.frag): per output pixel,
   // the kCandidates segments nearest it whose ink could cover it at `style`'s
   // widest stroke and whose nearest centre point passes Draw's mask test,
-  // listed on the CPU (kept segments, the mask read back once). Returns false (nothing built) when
-  // some segment has its own width (kFixedWidth: the lists keep gradings only).
+  // listed on the CPU (kept segments, the mask read back once; rows split
+  // over threads), each kept as its distance and index; every draw grades
+  // the segments once (radii.comp) and the pass reads their radii. Returns
+  // false (nothing built) when there are kMaxListedSegments or more segments.
   bool BuildCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
                        double nearM, const GlStyle& style, GlStrokeStats* stats = nullptr);
   // The lists were built for this view, and `style` draws nothing wider.
@@ -100,23 +102,26 @@ class GlStrokes {
   // the bound framebuffer of the view's size. Needs CandidatesFit.
   void DrawCandidates(const InkView& view, const GlStyle& style,
                       GlStrokeStats* stats = nullptr) const;
-  // Candidates kept per pixel (a multiple of 4: candidates.frag reads four a texel).
+  // Candidates kept per pixel (candidates.frag reads two texels of four).
   static constexpr unsigned kCandidates = 8;
+  // A key holds a segment index in 24 bits.
+  static constexpr size_t kMaxListedSegments = 0xFFFFFF;
 
  private:
-  void SetStyleUniforms(const gl::Program& program, const InkView& view,
-                        const GlStyle& style) const;
+  // Each segment's radius under the style into radii_ (radii.comp), bound for the draws.
+  void Grade(const InkView& view, const GlStyle& style) const;
   double WidestPt(const GlStyle& style) const;
   void DrawSegments(const InkView& view, double widestPt) const;
-  gl::Program program_, farthestProgram_, candidatesProgram_;
+  gl::Program program_, farthestProgram_, candidatesProgram_, radiiProgram_;
   std::unique_ptr<gl::Framebuffer> farthest_;
   GLuint vao_ = 0, vbo_ = 0;
+  GLuint radii_ = 0;                               // a float per segment (Grade)
+  GLuint segmentsTexture_ = 0, radiiTexture_ = 0;  // vbo_ and radii_ as buffer textures
   size_t count_ = 0, capacity_ = 0;
   size_t pointCount_ = 0;            // segments [0, pointCount_) may be drawn as points
   glm::ivec2 uploadSize_{0};         // the view they were sorted for
   float maxFixedWidthPt_ = 0.0f;     // the widest kFixedWidth segment
   float maxPointSize_ = 1.0f;        // GL_POINT_SIZE_RANGE's upper end
-  size_t fixedCount_ = 0;            // kFixedWidth segments uploaded
   std::vector<GlSegment> segments_;  // as uploaded, for BuildCandidates
   GLuint candidates_ = 0;            // per pixel kCandidates keys (BuildCandidates), or none
   GLuint candidatesTexture_ = 0;     // the same as an RGBA32UI buffer texture

@@ -52,6 +52,32 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   EXPECT_GE(InkIoU(cpu, gpu), 0.999);
 }
 
+TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
+  PENRELIEF_REQUIRE_GL();
+  // Strokes of their own widths (kFixedWidth, as hachures are) listed once
+  // and drawn by the full-screen pass, which reads each segment's radius as
+  // graded, against the CPU's ink; a pen wider than the lists is refused.
+  Scene scene = SmallFig13();
+  DrawingJob job = BuildDrawingJob(scene);
+  const Camera& cam = job.mesh.camera;
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  GlStrokes strokes;
+  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
+  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  fb.Bind();
+  ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
+  ASSERT_TRUE(strokes.CandidatesFit(view, {scene.style, 0.0}));
+  strokes.DrawCandidates(view, {scene.style, 0.0});
+  Image lists = InkImageFromCoverage(fb);
+  Image cpu = RasterizePreview(job.drawing.visible, cam);
+  size_t inked = 0;
+  for (uint8_t p : cpu.pixels) inked += p < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_GE(InkIoU(cpu, lists), 0.98);
+  EXPECT_FALSE(strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
+}
+
 TEST(GlStrokes, PointSpritesInkLikeQuads) {
   PENRELIEF_REQUIRE_GL();
   // The same segments as point sprites (uploaded for the view drawn) and as

@@ -3,7 +3,8 @@
 // reaching half its width plus half a pixel beyond it (round caps and joins
 // come from the capsule distance in strokes.frag). With `points`, one vertex
 // per segment instead: a point sprite whose square holds that quad (llvmpipe
-// sets up one point far faster than two triangles).
+// sets up one point far faster than two triangles). Each segment's radius
+// comes graded from radii.comp.
 struct Segment {
   vec4 ends;        // output pixels: (ax, ay, bx, by), y down
   vec4 image;       // image pixels of the mask's camera: (ax, ay, bx, by)
@@ -11,45 +12,29 @@ struct Segment {
   vec4 normalKind;  // parent facet normal, kind (see strokes_gl.h)
 };
 layout(std430, binding = 0) readonly buffer Segments { Segment segments[]; };
+layout(std430, binding = 1) readonly buffer Radii { float radii[]; };  // radii.comp's, output pixels
 uniform vec2 outputSize;                // output pixels
-uniform vec3 light;                     // unit vector towards the light
-uniform vec4 styleWidths;               // MW, SW, minimum width, silhouette width (pt)
-uniform float pxPerPt;
-uniform float minDrawnPt;               // a pen's width: nothing narrower is drawn
 uniform bool points;                    // one point sprite per segment
 uniform int first;                      // the segment of vertex 0
 out vec2 qQuad;                           // this corner, output pixels (quads only)
 flat out vec4 ends;
 flat out vec4 image;
 flat out vec3 depth;
-// Equations 2-4 of the paper, as FormLineWidth: W = SR MW SW + (1 - v) MW (1 - SW).
-float FormLineWidth(vec3 n) {
-  float slopeRatio = acos(clamp(n.z, -1.0, 1.0)) / 1.57079632679;
-  float v = clamp(dot(n, light), 0.0, 1.0);
-  return slopeRatio * styleWidths.x * styleWidths.y + (1.0 - v) * styleWidths.x * (1.0 - styleWidths.y);
-}
 
 void main() {
-  Segment seg = segments[first + (points ? gl_VertexID : gl_VertexID / 6)];
-  vec4 inEnds = seg.ends, inImage = seg.image, inDepth = seg.depth, inNormalKind = seg.normalKind;
-  vec2 a = inEnds.xy, b = inEnds.zw;
-  float radius = inDepth.z;
-  if (inNormalKind.w == 1.0) {
-    float w = FormLineWidth(inNormalKind.xyz);
-    radius = w >= styleWidths.z ? 0.5 * max(w, minDrawnPt) * pxPerPt : -1.0;
-  } else if (inNormalKind.w == 2.0) {
-    radius = 0.5 * max(styleWidths.w, minDrawnPt) * pxPerPt;
-  } else {
-    radius = max(radius, 0.5 * minDrawnPt * pxPerPt);
-  }
+  int index = first + (points ? gl_VertexID : gl_VertexID / 6);
+  float radius = radii[index];
   if (radius < 0.0) {  // too narrow for the style: not drawn
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
     return;
   }
+  Segment seg = segments[index];
+  vec4 inEnds = seg.ends;
+  vec2 a = inEnds.xy, b = inEnds.zw;
   float reach = radius + 0.5;
   ends = inEnds;
-  image = inImage;
-  depth = vec3(inDepth.xy, radius);
+  image = seg.image;
+  depth = vec3(seg.depth.xy, radius);
   if (points) {  // the square around the capsule's box: every fragment centre it inks
     vec2 c = 0.5 * (a + b), box = abs(b - a) + 2.0 * reach;
     gl_PointSize = max(box.x, box.y);
