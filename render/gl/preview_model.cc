@@ -62,6 +62,13 @@ void PreviewModel::KeepResolvedView() {
   scene_.view = job_.camera.params();
   scene_.placement = {};
   hachures_ = scene_.hachures.method == DrawMethod::Hachures && job_.terrain.surface.has_value();
+  // Hachures without tessellation.facets_per_pixel follow the pen (BuildMeshJob):
+  // that density, resolved once, is what the slider then moves and S saves.
+  if (scene_.hachures.method == DrawMethod::Hachures && !scene_.facetsPerPixelGiven) {
+    scene_.tessellation.facetsPerPixel =
+        PenFacetsPerPixel(job_.camera.mmPerPx(), scene_.hachures.penWidthMm);
+    scene_.facetsPerPixelGiven = true;
+  }
 }
 
 void PreviewModel::Restyle(const StyleParams& style) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <utility>
 
 #include "GlLayerShader.h"
 #include "RenderGlShader.h"
@@ -130,18 +131,27 @@ void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
 
 void GlStrokes::SetMask(const gl::Framebuffer& mask) {
   candidatesSize_ = {0, 0};
-  if (!farthest_ || farthest_->width() != mask.width() || farthest_->height() != mask.height())
+  if (!farthest_ || farthest_->width() != mask.width() || farthest_->height() != mask.height()) {
     farthest_ = std::make_unique<gl::Framebuffer>(mask.width(), mask.height(),
                                                   gl::FramebufferOptions{0, true, false});
-  farthest_->Bind();
+    farthestRows_ = std::make_unique<gl::Framebuffer>(mask.width(), mask.height(),
+                                                      gl::FramebufferOptions{0, true, false});
+  }
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_ALWAYS);
   glDepthMask(GL_TRUE);
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
   farthestProgram_.Use();
-  glBindTextureUnit(0, mask.depthTexture());
   glBindVertexArray(vao_);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  // Along x into farthestRows_, then along y into farthest_: 6 reads a sample, not 9.
+  const std::pair<const gl::Framebuffer*, const gl::Framebuffer*> passes[] = {
+      {&mask, farthestRows_.get()}, {farthestRows_.get(), farthest_.get()}};
+  for (int k = 0; k < 2; ++k) {
+    passes[k].second->Bind();
+    glUniform2i(farthestProgram_.Uniform("axis"), k == 0, k == 1);
+    glBindTextureUnit(0, passes[k].first->depthTexture());
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
   glBindVertexArray(0);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthFunc(GL_LESS);
@@ -178,8 +188,8 @@ void GlStrokes::DrawSegments(const InkView& view, double widestPt) const {
   const bool points = uploadSize_ == glm::ivec2(view.width, view.height) && side <= maxPointSize_;
   const size_t pointCount = points ? pointCount_ : 0;
   // Vertex pulling, not instancing: llvmpipe runs instances of a few vertices slowly.
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, vbo_);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, radii_);
+  glBindTextureUnit(1, segmentsTexture_);
+  glBindTextureUnit(2, radiiTexture_);
   if (pointCount) {
     glEnable(GL_PROGRAM_POINT_SIZE);
     glUniform1i(program_.Uniform("points"), 1);

@@ -27,8 +27,8 @@ struct InkView {
   glm::dvec2 offsetPx{0.0};  // output pixel of the page's top left corner
 };
 
-// One segment as the GPU draws it (strokes.vert reads them from a storage
-// buffer, std430: four vec4, six vertices each).
+// One segment as the GPU draws it (strokes.vert reads them from a buffer
+// texture, four RGBA32F texels each; six vertices or one point each).
 struct GlSegment {
   glm::vec4 ends;              // output pixels
   glm::vec4 image;             // image pixels of the camera
@@ -113,7 +113,7 @@ class GlStrokes {
   double WidestPt(const GlStyle& style) const;
   void DrawSegments(const InkView& view, double widestPt) const;
   gl::Program program_, farthestProgram_, candidatesProgram_, radiiProgram_;
-  std::unique_ptr<gl::Framebuffer> farthest_;
+  std::unique_ptr<gl::Framebuffer> farthest_, farthestRows_;  // the 3 x 3 farthest; its first pass
   GLuint vao_ = 0, vbo_ = 0;
   GLuint radii_ = 0;                               // a float per segment (Grade)
   GLuint segmentsTexture_ = 0, radiiTexture_ = 0;  // vbo_ and radii_ as buffer textures

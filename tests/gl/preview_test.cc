@@ -134,6 +134,35 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
       << stats;
 }
 
+// The facets-per-pixel slider acts on a hachure scene too (its density
+// follows the pen until moved), and S saves the density it shows.
+TEST(Preview, FacetsSliderRetessellatesAHachureScene) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene =
+      dir.Write("hachures.toml", "extends = \"" + test::SourcePath("scenes/fig13_hachures.toml") +
+                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  auto facets = [&](const std::string& events) {
+    std::string script = dir.Write("events.txt", events);
+    test::RunResult p =
+        test::RunPenrelief({"preview", scene, "--frames", "3", "--no-ui", "--script", script,
+                            "--out", dir.File("view"), "--stats", dir.File("pv.json")},
+                           120);
+    EXPECT_EQ(p.exitCode, 0) << p.err;
+    std::string stats = ReadFile(dir.File("pv.json"));
+    size_t at = stats.find("\"facets\": ");
+    EXPECT_NE(at, std::string::npos) << stats;
+    return std::stod(stats.substr(at + 10));
+  };
+  const double pen = facets("1 key S\n");
+  const std::string saved = ReadFile(dir.File("view.toml"));
+  const double coarse = facets("1 set facets_per_pixel 0.05\n2 key S\n");
+  EXPECT_GT(pen, 1000.0);
+  EXPECT_LT(coarse, 0.5 * pen);
+  EXPECT_NE(ReadFile(dir.File("view.toml")), saved);
+  EXPECT_NE(ReadFile(dir.File("view.toml")).find("facets_per_pixel = 0.05"), std::string::npos);
+}
+
 TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;

@@ -5,14 +5,12 @@
 // per segment instead: a point sprite whose square holds that quad (llvmpipe
 // sets up one point far faster than two triangles). Each segment's radius
 // comes graded from radii.comp.
-struct Segment {
-  vec4 ends;        // output pixels: (ax, ay, bx, by), y down
-  vec4 image;       // image pixels of the mask's camera: (ax, ay, bx, by)
-  vec4 depth;       // (1/depth at a, 1/depth at b, radius in output pixels, 0)
-  vec4 normalKind;  // parent facet normal, kind (see strokes_gl.h)
-};
-layout(std430, binding = 0) readonly buffer Segments { Segment segments[]; };
-layout(std430, binding = 1) readonly buffer Radii { float radii[]; };  // radii.comp's, output pixels
+// The segments (strokes_gl.h's GlSegment) as four RGBA32F texels each: ends
+// in output pixels (ax, ay, bx, by), y down; image pixels of the mask's
+// camera; (1/depth at a, 1/depth at b, own radius, 0); normal and kind.
+// Texel fetches, not a storage buffer: llvmpipe gathers them faster.
+layout(binding = 1) uniform samplerBuffer segments;
+layout(binding = 2) uniform samplerBuffer radii;  // radii.comp's, output pixels
 uniform vec2 outputSize;                // output pixels
 uniform bool points;                    // one point sprite per segment
 uniform int first;                      // the segment of vertex 0
@@ -23,18 +21,17 @@ flat out vec3 depth;
 
 void main() {
   int index = first + (points ? gl_VertexID : gl_VertexID / 6);
-  float radius = radii[index];
+  float radius = texelFetch(radii, index).r;
   if (radius < 0.0) {  // too narrow for the style: not drawn
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
     return;
   }
-  Segment seg = segments[index];
-  vec4 inEnds = seg.ends;
+  vec4 inEnds = texelFetch(segments, 4 * index);
   vec2 a = inEnds.xy, b = inEnds.zw;
   float reach = radius + 0.5;
   ends = inEnds;
-  image = seg.image;
-  depth = vec3(seg.depth.xy, radius);
+  image = texelFetch(segments, 4 * index + 1);
+  depth = vec3(texelFetch(segments, 4 * index + 2).xy, radius);
   if (points) {  // the square around the capsule's box: every fragment centre it inks
     vec2 c = 0.5 * (a + b), box = abs(b - a) + 2.0 * reach;
     gl_PointSize = max(box.x, box.y);
