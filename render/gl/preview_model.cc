@@ -157,14 +157,24 @@ void PreviewModel::Build(const TessellationParams& params) {
 }
 
 double PreviewModel::DrawPage() {
-  if (pageCurrent_) return 0.0;
+  const GlStyle style{scene_.style, penWidthPt_};
+  const int ss = maskSupersample_;
+  if (pageCurrent_) {
+    // An idle frame after a full-quality drainage page: list the candidates
+    // in the background, so the first restyle finds them (or waits less).
+    if (listsDue_ && !coarse_ && !hachures_ && candidateLists_ &&
+        !strokes_->CandidatesFit(view_, style))
+      strokes_->StartCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
+                                style);
+    listsDue_ = false;
+    return 0.0;
+  }
   pageCurrent_ = true;
+  listsDue_ = true;
   times_.lists = 0.0;
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  const GlStyle style{scene_.style, penWidthPt_};
-  const int ss = maskSupersample_;
   // Full-quality drainage pages, once restyled, restyle by one full-screen
   // pass over each pixel's candidate list, listed once per view (and again
   // for a wider style); a fresh view is drawn stroke by stroke.

@@ -30,7 +30,7 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
-  double lists = 0.0;     // the last DrawPage's candidate lists (GlStrokes::BuildCandidates)
+  double lists = 0.0;  // the last DrawPage's wait for candidate lists (GlStrokes::BuildCandidates)
   // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle).
   double hachures = 0.0;
 };
@@ -86,7 +86,9 @@ class PreviewModel {
   }
 
   // Draws the page into page() unless it already shows the current state;
-  // returns the GPU's seconds (0 when nothing was drawn).
+  // returns the GPU's seconds (0 when nothing was drawn). The first call
+  // that draws nothing after a full-quality drainage page starts its
+  // candidate lists in the background (GlStrokes::StartCandidates).
   double DrawPage();
   // The visible strokes of the current state, clipped on the CPU against the
   // GPU's mask read back once (what `render --backend gl` writes as SVG);
@@ -112,6 +114,7 @@ class PreviewModel {
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
+  bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <thread>
 #include <utility>
 
@@ -87,6 +88,7 @@ GlStrokes::GlStrokes()
 }
 
 GlStrokes::~GlStrokes() {
+  CancelCandidates();
   glDeleteTextures(1, &radiiTexture_);
   glDeleteTextures(1, &segmentsTexture_);
   glDeleteTextures(1, &candidatesTexture_);
@@ -126,11 +128,13 @@ void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
     glNamedBufferSubData(vbo_, 0, static_cast<GLsizeiptr>(bytes), segments.data());
   }
   count_ = segments.size();
-  segments_ = std::move(segments);
+  CancelCandidates();
+  segments_ = std::make_shared<const std::vector<GlSegment>>(std::move(segments));
 }
 
 void GlStrokes::SetMask(const gl::Framebuffer& mask) {
   candidatesSize_ = {0, 0};
+  CancelCandidates();
   if (!farthest_ || farthest_->width() != mask.width() || farthest_->height() != mask.height()) {
     farthest_ = std::make_unique<gl::Framebuffer>(mask.width(), mask.height(),
                                                   gl::FramebufferOptions{0, true, false});
@@ -240,50 +244,40 @@ void GlStrokes::Draw(const InkView& view, bool depthTest, int supersample, doubl
 
 namespace {
 
-constexpr uint32_t kEmptyKey = 0xFFFFFFFFu;
-
-// What BuildCandidates lists for one band of output rows [y0, y1).
-struct ListBand {
-  int y0, y1;
-};
+int ListThreads() {
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
+}
 
 }  // namespace
 
-bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersample,
-                                double depthTolerance, double nearM, const GlStyle& style,
-                                GlStrokeStats* stats) {
-  static_assert(kCandidates == 8, "candidates.frag reads two texels of four keys");
-  candidatesSize_ = {0, 0};
-  if (segments_.size() >= kMaxListedSegments || view.width <= 0 || view.height <= 0) return false;
-  Timer timer;
-  // Draw's test, on the CPU against the 3 x 3 farthest mask read back once.
-  depthTest = depthTest && farthest_;
-  const std::vector<float> farthest = depthTest ? farthest_->ReadDepth() : std::vector<float>{};
-  const int maskW = depthTest ? farthest_->width() : 0, maskH = depthTest ? farthest_->height() : 0;
-  const float ss = static_cast<float>(supersample), keep = static_cast<float>(1.0 - depthTolerance),
-              near = static_cast<float>(nearM);
-  candidatesRadius_ = static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm);
-  const float reach = candidatesRadius_ + 0.5f;
-  const int w = view.width, h = view.height;
-  std::vector<uint32_t> lists(static_cast<size_t>(w) * static_cast<size_t>(h) * kCandidates,
-                              kEmptyKey);
+std::vector<uint32_t> ListCandidates(const std::vector<GlSegment>& segments,
+                                     const CandidateListParams& p, int threads,
+                                     const std::atomic<bool>* cancel) {
+  const int w = p.width, h = p.height;
+  const bool depthTest = !p.farthest.empty();
+  const float ss = static_cast<float>(p.supersample),
+              keep = static_cast<float>(1.0 - p.depthTolerance), near = static_cast<float>(p.nearM);
+  const float reach = p.radiusPx + 0.5f;
+  std::vector<uint32_t> lists(
+      static_cast<size_t>(w) * static_cast<size_t>(h) * GlStrokes::kCandidates, kEmptyCandidate);
+  constexpr unsigned K = GlStrokes::kCandidates;
   // A key is the distance over the reach in its top 8 bits, then the segment:
-  // unique, so each list (its kCandidates least) is the same whatever the
-  // order segments come in, and bands of rows can be listed apart.
-  auto listBand = [&](ListBand band) {
-    for (size_t index = 0; index < segments_.size(); ++index) {
-      const GlSegment& g = segments_[index];
+  // unique, so each list (its K least) is the same whatever the order
+  // segments come in, and bands of rows can be listed apart.
+  auto listBand = [&](int bandY0, int bandY1) {
+    for (size_t index = 0; index < segments.size(); ++index) {
+      if (cancel && index % 4096 == 0 && cancel->load(std::memory_order_relaxed)) return;
+      const GlSegment& g = segments[index];
       const glm::vec2 a(g.ends.x, g.ends.y), b(g.ends.z, g.ends.w), ab = b - a;
       const float len2 = glm::dot(ab, ab);
-      const int y0 = std::max(band.y0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach))),
-                y1 = std::min(band.y1 - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
+      const int y0 = std::max(bandY0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach))),
+                y1 = std::min(bandY1 - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
       if (y0 > y1) continue;
       const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach))),
                 x1 = std::min(w - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach)));
       for (int iy = y0; iy <= y1; ++iy) {
         // GL rows run bottom to top, like candidates.frag's gl_FragCoord.
-        uint32_t* row =
-            &lists[static_cast<size_t>(h - 1 - iy) * static_cast<size_t>(w) * kCandidates];
+        uint32_t* row = &lists[static_cast<size_t>(h - 1 - iy) * static_cast<size_t>(w) * K];
         for (int ix = x0; ix <= x1; ++ix) {
           const glm::vec2 q(static_cast<float>(ix) + 0.5f, static_cast<float>(iy) + 0.5f);
           const float t = len2 > 0.0f ? std::clamp(glm::dot(q - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
@@ -293,31 +287,104 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
           const uint32_t key =
               (static_cast<uint32_t>(std::sqrt(distance2) / reach * 255.0f) << 24) |
               static_cast<uint32_t>(index);
-          uint32_t* list = row + static_cast<size_t>(ix) * kCandidates;
-          if (key >= list[kCandidates - 1]) continue;  // nearer ones fill the list
+          uint32_t* list = row + static_cast<size_t>(ix) * K;
+          if (key >= list[K - 1]) continue;  // nearer ones fill the list
           if (depthTest) {
-            const glm::vec2 s =
+            const glm::vec2 sp =
                 glm::mix(glm::vec2(g.image.x, g.image.y), glm::vec2(g.image.z, g.image.w), t) * ss;
-            if (!(s.x >= 0.0f && s.y >= 0.0f && s.x < static_cast<float>(maskW) &&
-                  s.y < static_cast<float>(maskH)))
+            if (!(sp.x >= 0.0f && sp.y >= 0.0f && sp.x < static_cast<float>(p.maskWidth) &&
+                  sp.y < static_cast<float>(p.maskHeight)))
               continue;
-            const float far = farthest[static_cast<size_t>(s.y) * static_cast<size_t>(maskW) +
-                                       static_cast<size_t>(s.x)];
+            const float far =
+                p.farthest[static_cast<size_t>(sp.y) * static_cast<size_t>(p.maskWidth) +
+                           static_cast<size_t>(sp.x)];
             if (!(glm::mix(g.depth.x, g.depth.y, t) * near >= far * keep)) continue;
           }
-          unsigned k = kCandidates - 1;
+          unsigned k = K - 1;
           for (; k > 0 && list[k - 1] > key; --k) list[k] = list[k - 1];
           list[k] = key;
         }
       }
     }
   };
-  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 4);
+  threads = std::clamp(threads, 1, std::max(1, h));
   std::vector<std::thread> workers;
   for (int k = 1; k < threads; ++k)
-    workers.emplace_back(listBand, ListBand{h * k / threads, h * (k + 1) / threads});
-  listBand({0, h / threads});
+    workers.emplace_back(listBand, h * k / threads, h * (k + 1) / threads);
+  listBand(0, h / threads);
   for (std::thread& t : workers) t.join();
+  return lists;
+}
+
+CandidateListParams GlStrokes::ListParams(const InkView& view, bool depthTest, int supersample,
+                                          double depthTolerance, double nearM,
+                                          const GlStyle& style) const {
+  CandidateListParams p;
+  p.width = view.width;
+  p.height = view.height;
+  p.supersample = supersample;
+  p.depthTolerance = depthTolerance;
+  p.nearM = nearM;
+  p.radiusPx = static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm);
+  // Draw's test, on the CPU against the 3 x 3 farthest mask read back once.
+  if (depthTest && farthest_) {
+    p.farthest = farthest_->ReadDepth();
+    p.maskWidth = farthest_->width();
+    p.maskHeight = farthest_->height();
+  }
+  return p;
+}
+
+void GlStrokes::CancelCandidates() {
+  if (!pending_) return;
+  pending_->cancel->store(true);
+  pending_->lists.wait();
+  pending_.reset();
+}
+
+bool GlStrokes::StartCandidates(const InkView& view, bool depthTest, int supersample,
+                                double depthTolerance, double nearM, const GlStyle& style) {
+  CancelCandidates();
+  if (!segments_ || segments_->size() >= kMaxListedSegments || view.width <= 0 || view.height <= 0)
+    return false;
+  CandidateListParams p = ListParams(view, depthTest, supersample, depthTolerance, nearM, style);
+  auto cancel = std::make_shared<std::atomic<bool>>(false);
+  const glm::ivec2 size(view.width, view.height);
+  const float radius = p.radiusPx;
+  // Every core: a new view (Upload, SetMask) cancels it before drawing.
+  pending_ =
+      Pending{std::async(std::launch::async,
+                         [segments = segments_, params = std::move(p), cancel] {
+                           return ListCandidates(*segments, params, ListThreads(), cancel.get());
+                         }),
+              cancel, size, radius};
+  return true;
+}
+
+bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersample,
+                                double depthTolerance, double nearM, const GlStyle& style,
+                                GlStrokeStats* stats) {
+  static_assert(kCandidates == 8, "candidates.frag reads two texels of four keys");
+  candidatesSize_ = {0, 0};
+  if (!segments_ || segments_->size() >= kMaxListedSegments || view.width <= 0 ||
+      view.height <= 0) {
+    CancelCandidates();
+    return false;
+  }
+  Timer timer;
+  const double radius = 0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm;
+  std::vector<uint32_t> lists;
+  if (pending_ && pending_->size == glm::ivec2(view.width, view.height) &&
+      radius <= pending_->radiusPx * (1.0 + 1e-6)) {  // started for this view and style
+    lists = pending_->lists.get();
+    candidatesRadius_ = pending_->radiusPx;
+    pending_.reset();
+  } else {
+    CancelCandidates();
+    CandidateListParams p = ListParams(view, depthTest, supersample, depthTolerance, nearM, style);
+    candidatesRadius_ = p.radiusPx;
+    lists = ListCandidates(*segments_, p, ListThreads());
+  }
   const size_t bytes = lists.size() * sizeof(uint32_t);
   if (bytes != candidatesBytes_) {
     glNamedBufferData(candidates_, static_cast<GLsizeiptr>(bytes), lists.data(), GL_DYNAMIC_DRAW);
@@ -326,7 +393,7 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
   } else {
     glNamedBufferSubData(candidates_, 0, static_cast<GLsizeiptr>(bytes), lists.data());
   }
-  candidatesSize_ = {w, h};
+  candidatesSize_ = {view.width, view.height};
   if (stats) {
     stats->segments = count_;
     stats->gpuSeconds = timer.Lap();

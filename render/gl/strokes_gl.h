@@ -6,7 +6,10 @@
 // CPU reference.
 #pragma once
 
+#include <atomic>
+#include <future>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <epoxy/gl.h>
@@ -63,6 +66,18 @@ struct GlStrokeStats {
 std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const StrokeSet& silhouettes,
                                            const Camera& camera, const InkView& view);
 
+// What ListCandidates lists for: the output's size, the widest radius (output
+// pixels) and Draw's mask test (the 3 x 3 farthest mask read back, top row
+// first; empty for no test).
+struct CandidateListParams {
+  int width = 0, height = 0;
+  float radiusPx = 0.0f;
+  int supersample = 1;
+  double depthTolerance = 0.0, nearM = 1.0;
+  std::vector<float> farthest;
+  int maskWidth = 0, maskHeight = 0;
+};
+
 // Needs a current OpenGL 4.5 context for its whole life.
 class GlStrokes {
  public:
@@ -96,6 +111,11 @@ class GlStrokes {
   // false (nothing built) when there are kMaxListedSegments or more segments.
   bool BuildCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
                        double nearM, const GlStyle& style, GlStrokeStats* stats = nullptr);
+  // Starts BuildCandidates' listing in the background, for a
+  // later BuildCandidates of the same view and no wider style to take instead
+  // of listing; Upload, SetMask or a list for another view or style cancels it.
+  bool StartCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
+                       double nearM, const GlStyle& style);
   // The lists were built for this view, and `style` draws nothing wider.
   bool CandidatesFit(const InkView& view, const GlStyle& style) const;
   // Draw's ink from the lists (clear and depth test as they were built) into
@@ -111,6 +131,9 @@ class GlStrokes {
   // Each segment's radius under the style into radii_ (radii.comp), bound for the draws.
   void Grade(const InkView& view, const GlStyle& style) const;
   double WidestPt(const GlStyle& style) const;
+  CandidateListParams ListParams(const InkView& view, bool depthTest, int supersample,
+                                 double depthTolerance, double nearM, const GlStyle& style) const;
+  void CancelCandidates();
   void DrawSegments(const InkView& view, double widestPt) const;
   gl::Program program_, farthestProgram_, candidatesProgram_, radiiProgram_;
   std::unique_ptr<gl::Framebuffer> farthest_, farthestRows_;  // the 3 x 3 farthest; its first pass
@@ -118,17 +141,37 @@ class GlStrokes {
   GLuint radii_ = 0;                               // a float per segment (Grade)
   GLuint segmentsTexture_ = 0, radiiTexture_ = 0;  // vbo_ and radii_ as buffer textures
   size_t count_ = 0, capacity_ = 0;
-  size_t pointCount_ = 0;            // segments [0, pointCount_) may be drawn as points
-  glm::ivec2 uploadSize_{0};         // the view they were sorted for
-  float maxFixedWidthPt_ = 0.0f;     // the widest kFixedWidth segment
-  float maxPointSize_ = 1.0f;        // GL_POINT_SIZE_RANGE's upper end
-  std::vector<GlSegment> segments_;  // as uploaded, for BuildCandidates
-  GLuint candidates_ = 0;            // per pixel kCandidates keys (BuildCandidates), or none
-  GLuint candidatesTexture_ = 0;     // the same as an RGBA32UI buffer texture
+  size_t pointCount_ = 0;         // segments [0, pointCount_) may be drawn as points
+  glm::ivec2 uploadSize_{0};      // the view they were sorted for
+  float maxFixedWidthPt_ = 0.0f;  // the widest kFixedWidth segment
+  float maxPointSize_ = 1.0f;     // GL_POINT_SIZE_RANGE's upper end
+  // As uploaded, for BuildCandidates (shared with a background listing).
+  std::shared_ptr<const std::vector<GlSegment>> segments_;
+  struct Pending {
+    std::future<std::vector<uint32_t>> lists;
+    std::shared_ptr<std::atomic<bool>> cancel;
+    glm::ivec2 size;
+    float radiusPx;
+  };
+  std::optional<Pending> pending_;  // StartCandidates' listing
+  GLuint candidates_ = 0;           // per pixel kCandidates keys (BuildCandidates), or none
+  GLuint candidatesTexture_ = 0;    // the same as an RGBA32UI buffer texture
   size_t candidatesBytes_ = 0;
   glm::ivec2 candidatesSize_{0};   // the view they were built for; 0 when stale
   float candidatesRadius_ = 0.0f;  // output pixels
 };
+
+// An empty slot of a candidate list.
+constexpr uint32_t kEmptyCandidate = 0xFFFFFFFFu;
+
+// Per output pixel (GL rows, bottom first), the GlStrokes::kCandidates keys
+// of the segments nearest it whose ink could reach it at p.radiusPx and whose
+// nearest centre-line point passes the mask test, nearest first: the distance
+// over the reach in the top 8 bits, the segment's index below (pure CPU; on
+// `threads` threads, by bands of rows; stops early, unfinished, once `cancel`).
+std::vector<uint32_t> ListCandidates(const std::vector<GlSegment>& segments,
+                                     const CandidateListParams& p, int threads,
+                                     const std::atomic<bool>* cancel = nullptr);
 
 // The page as grey ink from a coverage framebuffer (red channel): 255 (1 - c).
 Image InkImageFromCoverage(const gl::Framebuffer& fb);

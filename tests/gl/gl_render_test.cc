@@ -78,6 +78,42 @@ TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
   EXPECT_FALSE(strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
 }
 
+TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
+  PENRELIEF_REQUIRE_GL();
+  // Keys are unique, so bands of rows listed apart give the same lists, and
+  // lists started in the background draw the page the synchronous ones draw.
+  Scene scene = SmallFig13();
+  DrawingJob job = BuildDrawingJob(scene);
+  const Camera& cam = job.mesh.camera;
+  PreviewSize size = PreviewSizeFor(cam);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  const std::vector<GlSegment> segments = GlSegmentsOf(job.drawing.visible, cam, view);
+  CandidateListParams p;
+  p.width = view.width;
+  p.height = view.height;
+  p.radiusPx = 2.5f;
+  const std::vector<uint32_t> one = ListCandidates(segments, p, 1);
+  EXPECT_EQ(ListCandidates(segments, p, 3), one);
+  EXPECT_EQ(ListCandidates(segments, p, 7), one);
+  size_t listed = 0;
+  for (uint32_t key : one) listed += key != kEmptyCandidate;
+  EXPECT_GT(listed, one.size() / 8);
+  Image pages[2];
+  for (int k = 0; k < 2; ++k) {
+    GlStrokes strokes;
+    strokes.Upload(segments, view);
+    if (k == 1) {
+      ASSERT_TRUE(strokes.StartCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
+    }
+    gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+    fb.Bind();
+    ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
+    strokes.DrawCandidates(view, {scene.style, 0.0});
+    pages[k] = InkImageFromCoverage(fb);
+  }
+  EXPECT_EQ(pages[0].pixels, pages[1].pixels);
+}
+
 TEST(GlStrokes, PointSpritesInkLikeQuads) {
   PENRELIEF_REQUIRE_GL();
   // The same segments as point sprites (uploaded for the view drawn) and as
