@@ -165,7 +165,15 @@ struct Options {
   std::string outStem = "preview";
   int width = 0, height = 0;
   bool noUi = false;
+  std::string coarse = "auto";  // coarse frames: cpu, gl, or auto (cpu on a software rasterizer)
 };
+
+// Whether the GL renderer is a software rasterizer, where the CPU draws coarse frames faster.
+bool SoftwareRenderer(const std::string& renderer) {
+  for (const char* name : {"llvmpipe", "softpipe", "swrast"})
+    if (renderer.find(name) != std::string::npos) return true;
+  return false;
+}
 
 class PreviewApp {
  public:
@@ -216,6 +224,8 @@ class PreviewApp {
     glfwGetFramebufferSize(win, &fw, &fh);
     model_ = std::make_unique<PreviewModel>(scene, fw, fh);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / kMmPerPt);
+    model_->SetCoarseOnCpu(o.coarse == "cpu" ||
+                           (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
     initialSeconds_ = t.Lap();
     pivot_ = PivotDistance(*model_);
     edit_ = model_->scene();
@@ -491,6 +501,7 @@ class PreviewApp {
     w.Key("facets").Int(static_cast<int64_t>(model_->facets()));
     w.Key("strokes").Int(static_cast<int64_t>(model_->segments()));
     w.Key("coarse").Bool(model_->coarse());
+    w.Key("coarse_frames").String(model_->coarseOnCpu() ? "cpu" : "gl");
     w.Key("method").String(model_->hachures() ? "hachures" : "drainage");
     if (model_->hachures()) w.Key("restyle").String("hachures recomputed on the CPU");
     w.Key("initial_build_s").Number(initialSeconds_, 4);
@@ -543,10 +554,10 @@ int RunPreview(const std::vector<std::string>& argv) {
   CommandSpec spec{"preview",
                    "penrelief preview SCENE.toml [--machine M.toml] [--frames N] "
                    "[--screenshot shot.png] [--stats pv.json] [--script events.txt] "
-                   "[--out STEM] [--width W --height H] [--no-ui]",
+                   "[--out STEM] [--width W --height H] [--coarse auto|cpu|gl] [--no-ui]",
                    1,
                    {"--frames", "--screenshot", "--stats", "--script", "--machine", "--out",
-                    "--width", "--height"},
+                    "--width", "--height", "--coarse"},
                    {"--no-ui"},
                    {}};
   ParsedArgs args = ParseArgs(spec, argv);
@@ -572,6 +583,9 @@ int RunPreview(const std::vector<std::string>& argv) {
   o.machine = args.Value("--machine");
   o.outStem = args.Value("--out").value_or("preview");
   o.noUi = args.Flag("--no-ui");
+  o.coarse = args.Value("--coarse").value_or("auto");
+  if (o.coarse != "auto" && o.coarse != "cpu" && o.coarse != "gl")
+    ThrowUsage("preview: --coarse must be auto, cpu or gl, not '" + o.coarse + "'");
   if ((o.screenshot || o.stats) && o.frames < 0)
     ThrowUsage("preview: --screenshot and --stats need --frames N");
   CheckOutputPaths({{o.screenshot.value_or(""), "the screenshot"},

@@ -39,8 +39,47 @@ void PreviewModel::MoveCoarse(const ViewParams& view) {
     coarseDensity_ = std::clamp(coarse.facetsPerPixel * kCoarseFacetsPerPixel / perPixel,
                                 0.25 * kCoarseFacetsPerPixel, kCoarseFacetsPerPixel);
   const double mesh = timer.Lap();
+  if (coarseOnCpu_ && !hachures_ && job_.terrain.surface) {
+    times_ = {};
+    times_.mesh = mesh;
+    cpuPage_ = true;
+    pageCurrent_ = false;
+    DrawCoarseStrokesOnCpu();
+    return;
+  }
   Build(coarse);
   times_.mesh = mesh;
+}
+
+void PreviewModel::DrawCoarseStrokesOnCpu() {
+  Timer timer;
+  MaskParams mask = scene_.mask;
+  mask.supersample = 1;  // as the GL coarse frames' mask
+  cpuVisible_ = DrawStrokes(mesh_, camera_, scene_.style, mask).visible;
+  times_.mask = timer.Lap();
+  segments_ = 0;
+  for (const StrokeSet::Stroke& st : cpuVisible_.strokes)
+    segments_ += st.count > 0 ? st.count - 1 : 0;
+}
+
+void PreviewModel::DrawCoarsePageOnCpu() {
+  // The page fitted to the output as Build fits it, strokes no narrower than the pen.
+  StrokeSet onPage = cpuVisible_;
+  const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
+  for (glm::dvec2& p : onPage.page) p += offsetMm;
+  for (float& w : onPage.widthPt) w = std::max(w, static_cast<float>(penWidthPt_));
+  const Image ink = RasterizeInk(onPage, view_.width, view_.height, view_.pxPerMm);
+  // Coverage in the red channel, GL rows bottom first.
+  std::vector<uint8_t> red(ink.pixels.size());
+  const size_t w = static_cast<size_t>(ink.width);
+  for (int y = 0; y < ink.height; ++y)
+    for (size_t x = 0; x < w; ++x)
+      red[static_cast<size_t>(ink.height - 1 - y) * w + x] =
+          static_cast<uint8_t>(255 - ink.pixels[static_cast<size_t>(y) * w + x]);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, ink.width, ink.height, GL_RED,
+                      GL_UNSIGNED_BYTE, red.data());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
 void PreviewModel::Refresh(const Scene& scene) {
@@ -75,6 +114,7 @@ void PreviewModel::Restyle(const StyleParams& style) {
   scene_.style = style;
   pageCurrent_ = false;
   restyled_ = true;
+  if (cpuPage_) DrawCoarseStrokesOnCpu();
   if (!hachures_ || coarse_) return;
   Timer timer;
   std::vector<GlSegment> segments = HachureSegments();
@@ -93,6 +133,7 @@ std::vector<GlSegment> PreviewModel::HachureSegments() {
 void PreviewModel::Build(const TessellationParams& params) {
   Timer timer;
   times_ = {};
+  cpuPage_ = false;
   pageCurrent_ = false;
   restyled_ = false;
   // Coarse frames' mask at one sample per pixel: a quarter of the fragments
@@ -170,6 +211,10 @@ double PreviewModel::DrawPage() {
     return 0.0;
   }
   pageCurrent_ = true;
+  if (cpuPage_) {
+    DrawCoarsePageOnCpu();
+    return 0.0;
+  }
   listsDue_ = true;
   times_.lists = 0.0;
   page_->Bind();
@@ -204,6 +249,7 @@ StrokeSet PreviewModel::VisibleStrokes() const {
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
   if (hachures_ && !coarse_) return hachureVisible_;
+  if (cpuPage_) return cpuVisible_;
   VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
                       scene_.mask.depthTolerance);
   if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);

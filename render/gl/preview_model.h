@@ -30,6 +30,7 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
+                          // (coarse on the CPU: DrawStrokes, its mask and clip included)
   double lists = 0.0;  // the last DrawPage's wait for candidate lists (GlStrokes::BuildCandidates)
   // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle).
   double hachures = 0.0;
@@ -79,6 +80,11 @@ class PreviewModel {
     candidateLists_ = on;
     pageCurrent_ = false;
   }
+  // Coarse frames of a drainage scene drawn on the CPU (DrawStrokes with a
+  // one-sample mask, RasterizeInk, the page uploaded) instead of the GL mask
+  // and stroke draw: on a software rasterizer (llvmpipe) it is the faster path.
+  void SetCoarseOnCpu(bool on) { coarseOnCpu_ = on; }
+  bool coarseOnCpu() const { return coarseOnCpu_; }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
   void SetPenWidthPt(double pt) {
     penWidthPt_ = pt;
@@ -97,6 +103,8 @@ class PreviewModel {
 
  private:
   void Build(const TessellationParams& params);
+  void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
+  void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
   void KeepResolvedView();
   std::vector<GlSegment> HachureSegments();
 
@@ -114,7 +122,11 @@ class PreviewModel {
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
-  bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
+  bool listsDue_ = false;
+  bool coarseOnCpu_ = false;
+  bool cpuPage_ = false;  // this coarse frame's page is the CPU's (cpuVisible_)
+  StrokeSet
+      cpuVisible_;  // its visible strokes  // the next idle DrawPage starts the candidate lists
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;

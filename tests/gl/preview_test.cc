@@ -163,6 +163,39 @@ TEST(Preview, FacetsSliderRetessellatesAHachureScene) {
   EXPECT_NE(ReadFile(dir.File("view.toml")).find("facets_per_pixel = 0.05"), std::string::npos);
 }
 
+// Coarse frames drawn on the CPU (DrawStrokes, RasterizeInk, uploaded) and
+// on the GPU (the coarse mesh's mask, the stroke draw) show the same page
+// mid-drag; a bad --coarse is a usage error.
+TEST(Preview, CoarseFramesOnTheCpuInkLikeOnTheGpu) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt", "1 drag 160 100 175 104 10\n");
+  Image shots[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string path = dir.File(k ? "gl.png" : "cpu.png");
+    test::RunResult p = test::RunPenrelief(
+        {"preview", scene, "--frames", "6", "--no-ui", "--script", script, "--coarse",
+         k ? "gl" : "cpu", "--screenshot", path, "--stats", dir.File("pv.json")},
+        120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+    std::string stats = ReadFile(dir.File("pv.json"));
+    EXPECT_NE(stats.find("\"coarse\": true"), std::string::npos) << stats;
+    EXPECT_NE(stats.find(k ? "\"coarse_frames\": \"gl\"" : "\"coarse_frames\": \"cpu\""),
+              std::string::npos)
+        << stats;
+    shots[k] = Grey(ReadPng(path));
+  }
+  size_t inked = 0;
+  for (uint8_t v : shots[1].pixels) inked += v < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_GE(InkIoU(shots[0], shots[1]), 0.95);
+  test::RunResult bad = test::RunPenrelief({"preview", scene, "--coarse", "fast"}, 60);
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_TRUE(OneLine(bad.err)) << bad.err;
+  EXPECT_NE(bad.err.find("--coarse"), std::string::npos) << bad.err;
+}
+
 TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
