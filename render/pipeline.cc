@@ -10,10 +10,16 @@ MeshJob BuildMeshJob(const Scene& scene) {
   Timer timer;
   Dem dem = Dem::Open(scene.dem);
   double openSeconds = timer.Lap();
+  MeshJob job = BuildMeshJob(scene, dem);
+  job.times.ingest += openSeconds;
+  return job;
+}
+
+MeshJob BuildMeshJob(const Scene& scene, const Dem& dem) {
   ViewParams view = ResolveView(scene.view, scene.placement, dem);
   Camera camera(view, LocalOriginFor(view));
   MeshJob job{dem.info(), camera, BuildTerrain(dem, camera, scene.grid), {}, {}, {}, {}};
-  job.times.ingest = openSeconds + job.terrain.ingestSeconds;
+  job.times.ingest = job.terrain.ingestSeconds;
   job.times.surface = job.terrain.surfaceSeconds;
   job.warnings = dem.info().warnings;
   job.warnings.insert(job.warnings.end(), job.terrain.warnings.begin(), job.terrain.warnings.end());

@@ -39,6 +39,9 @@ struct MeshJob {
 
 // Opens the scene's DEM and builds the terrain model and mesh for its view.
 MeshJob BuildMeshJob(const Scene& scene);
+// The same over `dem`, already open as scene.dem names it (the preview keeps
+// one open across refreshes).
+MeshJob BuildMeshJob(const Scene& scene, const Dem& dem);
 
 struct DrawingTimes {
   double mask = 0.0;         // depth raster of the surface

@@ -10,7 +10,8 @@ namespace penrelief {
 
 PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
     : scene_(scene),
-      job_(BuildMeshJob(scene)),
+      dem_(std::make_unique<Dem>(Dem::Open(scene.dem))),
+      job_(BuildMeshJob(scene, *dem_)),
       camera_(job_.camera),
       outputW_(outputW),
       outputH_(outputH) {
@@ -84,7 +85,7 @@ void PreviewModel::DrawCoarsePageOnCpu() {
 
 void PreviewModel::Refresh(const Scene& scene) {
   Timer timer;
-  MeshJob job = BuildMeshJob(scene);
+  MeshJob job = BuildMeshJob(scene, *dem_);
   scene_ = scene;
   job_ = std::move(job);
   camera_ = job_.camera;

@@ -2,8 +2,9 @@
 // mesh for the current view, every drainage edge with its parent facet's
 // normal, the silhouettes, and on the GPU the control net, the mask and the
 // stroke quads. Moving the camera re-tessellates the kept surface coarsely;
-// Refresh rebuilds the view exactly as `render` does (BuildMeshJob); a new
-// style only changes the shader's uniforms. Needs a current GL context.
+// Refresh rebuilds the view exactly as `render` does (BuildMeshJob, over the
+// DEM kept open); a new style only changes the shader's uniforms. Needs a
+// current GL context.
 #pragma once
 
 #include <memory>
@@ -65,8 +66,9 @@ class PreviewModel {
   // mask the coarse mesh's own triangles (GlMeshDepth) at one sample per
   // pixel; the scene's view becomes `view`.
   void MoveCoarse(const ViewParams& view);
-  // Rebuilds everything for `scene` as render does; on a data Error the model
-  // keeps its previous state and the error propagates.
+  // Rebuilds everything for `scene` as render does, over the DEM the model
+  // opened (`scene.dem` must be the one it was built with); on a data Error
+  // the model keeps its previous state and the error propagates.
   void Refresh(const Scene& scene);
   // A new style: grades the kept drainage edges anew on the GPU; with
   // hachures at full quality, runs the CPU's hachure stage again.
@@ -109,6 +111,7 @@ class PreviewModel {
   std::vector<GlSegment> HachureSegments();
 
   Scene scene_;
+  std::unique_ptr<Dem> dem_;  // opened once, read again by each Refresh
   MeshJob job_;
   Camera camera_;
   SurfaceMesh mesh_;
