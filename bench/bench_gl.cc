@@ -56,7 +56,8 @@ void Timings(const Options& opt, const std::string& renderer) {
   DrawingJob cpu = BuildDrawingJob(scene);
   const Camera& cam = cpu.mesh.camera;
   std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, glRestyleFirst,
-      glRestyleDraw, cpuOrbit, glOrbit, cpuRefresh, glRefresh, cpuSmallRefresh, glSmallRefresh;
+      glRestyleDraw, cpuOrbit, glOrbit, previewCpuOrbit, cpuRefresh, glRefresh, cpuSmallRefresh,
+      glSmallRefresh;
   StyleParams other = scene.style;
   other.lightAzimuthDeg = 120;
   other.maxWidthPt = 2.5;
@@ -126,6 +127,15 @@ void Timings(const Options& opt, const std::string& renderer) {
     smallModel.DrawPage();
     glFinish();
     glOrbit.push_back(t.Lap());
+    // The same frame as the preview draws it on a software rasterizer (--coarse cpu).
+    smallModel.SetCoarseOnCpu(true);
+    v.azimuthDeg += 0.25;
+    t.Lap();
+    smallModel.MoveCoarse(v);
+    smallModel.DrawPage();
+    glFinish();
+    previewCpuOrbit.push_back(t.Lap());
+    smallModel.SetCoarseOnCpu(false);
     // The full-quality refresh after release, at 1600 x 1000.
     {
       DrawingJob j = BuildDrawingJob(scene);
@@ -161,7 +171,12 @@ void Timings(const Options& opt, const std::string& renderer) {
          Ms(glRestyleFirst)});
   t.Add({"restyle 1600 x 1000, GL drawing every stroke again (the path before)", Ms(cpuRestyle),
          Ms(glRestyleDraw)});
-  t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px, mask 1 sample/px", Ms(cpuOrbit), Ms(glOrbit)});
+  t.Add({"orbit frame 800 x 500, coarse 0.25 facets/px, mask 1 sample/px", Ms(cpuOrbit),
+         Ms(glOrbit)});
+  t.Add(
+      {"orbit frame 800 x 500 in the preview, --coarse cpu (the default on llvmpipe): "
+       "DrawStrokes, RasterizeInk, the page uploaded",
+       Ms(previewCpuOrbit), "-"});
   t.Add(
       {"full-quality refresh 800 x 500, after the orbit", Ms(cpuSmallRefresh), Ms(glSmallRefresh)});
   t.Add({"full-quality refresh 1600 x 1000", Ms(cpuRefresh), Ms(glRefresh)});
