@@ -111,9 +111,10 @@ class GlStrokes {
   // false (nothing built) when there are kMaxListedSegments or more segments.
   bool BuildCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
                        double nearM, const GlStyle& style, GlStrokeStats* stats = nullptr);
-  // Starts BuildCandidates' listing in the background, for a
-  // later BuildCandidates of the same view and no wider style to take instead
-  // of listing; Upload, SetMask or a list for another view or style cancels it.
+  // Starts BuildCandidates' listing in the background (every core; the mask
+  // read back now), for a later BuildCandidates of the same view, mask test
+  // and no wider style to take instead of listing; Upload, SetMask or a list
+  // for another view or style cancels it. False as BuildCandidates.
   bool StartCandidates(const InkView& view, bool depthTest, int supersample, double depthTolerance,
                        double nearM, const GlStyle& style);
   // The lists were built for this view, and `style` draws nothing wider.
