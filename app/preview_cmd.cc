@@ -256,8 +256,18 @@ class PreviewApp {
       ui_->NewFrame();
       if (!o_.noUi) Panel();
       kind = ApplyEdits(kind);
+      const double inputMs = 1e3 * timer.Seconds();
       Timer drawTimer;
-      model_->DrawPage();
+      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
+      // A restyle by candidate lists goes straight into the window when the
+      // page fills it (no page texture and blit: about 10 ms a frame on llvmpipe).
+      std::optional<double> direct;
+      if (kind == "restyle") {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        direct = model_->DrawRestyleOnto(fw, fh);
+        restylesIntoWindow_ += direct.has_value();
+      }
+      const double pageGpuMs = 1e3 * (direct ? *direct : model_->DrawPage());
       glFinish();
       if (kind != "idle") {
         const PreviewBuildTimes& b = model_->buildTimes();
@@ -272,11 +282,19 @@ class PreviewApp {
           st["mask"].push_back(1e3 * b.mask);
         }
         st["draw"].push_back(1e3 * drawTimer.Lap());
+        st["draw_gpu"].push_back(pageGpuMs);
+        st["input"].push_back(inputMs);
       }
-      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
-      DrawWindow(fw, fh);
+      Timer windowTimer;
+      if (!direct) DrawWindow(fw, fh);
+      glFinish();
+      const double windowMs = 1e3 * windowTimer.Lap();
       ui_->Render();
       glFinish();
+      if (kind != "idle") {
+        stages_[kind]["window"].push_back(windowMs);
+        stages_[kind]["ui"].push_back(1e3 * windowTimer.Lap());
+      }
       double ms = 1e3 * timer.Lap();
       times_[kind].push_back(ms);
       lastFrameMs_ = ms;
@@ -505,6 +523,7 @@ class PreviewApp {
     w.Key("method").String(model_->hachures() ? "hachures" : "drainage");
     if (model_->hachures()) w.Key("restyle").String("hachures recomputed on the CPU");
     w.Key("initial_build_s").Number(initialSeconds_, 4);
+    w.Key("restyles_into_window").Int(restylesIntoWindow_);
     w.Key("frames").BeginObject();
     for (const auto& [kind, ms] : times_) {
       w.Key(kind).BeginObject();
@@ -540,6 +559,7 @@ class PreviewApp {
   int dragging_ = -1;
   double lastX_ = 0, lastY_ = 0, pivot_ = 5000.0;
   bool refreshDue_ = false;
+  int64_t restylesIntoWindow_ = 0;  // restyle frames drawn straight into the window
   double initialSeconds_ = 0, lastFrameMs_ = 0;
   std::optional<double> plotSeconds_;
   std::string error_;

@@ -221,27 +221,42 @@ double PreviewModel::DrawPage() {
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  // Full-quality drainage pages, once restyled, restyle by one full-screen
-  // pass over each pixel's candidate list, listed once per view (and again
-  // for a wider style); a fresh view is drawn stroke by stroke.
-  if (!coarse_ && !hachures_ && candidateLists_ &&
-      (restyled_ || strokes_->CandidatesFit(view_, style))) {
-    if (!strokes_->CandidatesFit(view_, style)) {
-      Timer timer;
-      strokes_->BuildCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
-                                style);
-      times_.lists = timer.Lap();
-    }
-    if (strokes_->CandidatesFit(view_, style)) {
-      page_->Bind();
-      strokes_->DrawCandidates(view_, style, &stats);
-      return stats.gpuSeconds;
-    }
+  if (ListsReady(style)) {
+    page_->Bind();
+    strokes_->DrawCandidates(view_, style, &stats);
+    return stats.gpuSeconds;
   }
   // Hachure strokes come clipped by the CPU stage; the rest are tested against the mask.
   strokes_->Draw(view_, !(hachures_ && !coarse_), ss, scene_.mask.depthTolerance, camera_.nearM(),
                  true, &stats, style);
   return stats.gpuSeconds;
+}
+
+bool PreviewModel::ListsReady(const GlStyle& style) {
+  // Full-quality drainage pages, once restyled, restyle by one full-screen
+  // pass over each pixel's candidate list, listed once per view (and again
+  // for a wider style); a fresh view is drawn stroke by stroke.
+  if (coarse_ || hachures_ || !candidateLists_ ||
+      !(restyled_ || strokes_->CandidatesFit(view_, style)))
+    return false;
+  if (!strokes_->CandidatesFit(view_, style)) {
+    Timer timer;
+    strokes_->BuildCandidates(view_, true, maskSupersample_, scene_.mask.depthTolerance,
+                              camera_.nearM(), style);
+    times_.lists = timer.Lap();
+  }
+  return strokes_->CandidatesFit(view_, style);
+}
+
+std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
+  if (pageCurrent_ || cpuPage_ || width != view_.width || height != view_.height)
+    return std::nullopt;
+  const GlStyle style{scene_.style, penWidthPt_};
+  times_.lists = 0.0;
+  if (!ListsReady(style)) return std::nullopt;
+  GlStrokeStats stats;
+  strokes_->DrawCandidates(view_, style, &stats, true);
+  return stats.gpuSeconds;  // page() stays stale: the next DrawPage draws it
 }
 
 StrokeSet PreviewModel::VisibleStrokes() const {

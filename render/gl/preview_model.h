@@ -98,6 +98,14 @@ class PreviewModel {
   // that draws nothing after a full-quality drainage page starts its
   // candidate lists in the background (GlStrokes::StartCandidates).
   double DrawPage();
+  // A restyle drawn by candidate lists straight into the bound framebuffer,
+  // of width x height pixels, the page's size (a window's, with no page
+  // texture and blit between), as black ink on white paper: the pixels a
+  // blit of the page through page.frag would show. Returns the GPU's seconds,
+  // or nullopt (nothing drawn) when the page is current or is not drawn by
+  // the lists or not of that size; page() then no longer shows the current
+  // state, and the next DrawPage draws it.
+  std::optional<double> DrawRestyleOnto(int width, int height);
   // The visible strokes of the current state, clipped on the CPU against the
   // GPU's mask read back once (what `render --backend gl` writes as SVG);
   // with hachures at full quality, the hachure stage's (what `render` writes).
@@ -108,6 +116,8 @@ class PreviewModel {
   void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
   void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
   void KeepResolvedView();
+  // Whether the page is drawn by candidate lists for `style` (listed now when due).
+  bool ListsReady(const GlStyle& style);
   std::vector<GlSegment> HachureSegments();
 
   Scene scene_;

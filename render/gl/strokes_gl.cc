@@ -406,8 +406,8 @@ bool GlStrokes::CandidatesFit(const InkView& view, const GlStyle& style) const {
          0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm <= candidatesRadius_ * (1.0 + 1e-6);
 }
 
-void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style,
-                               GlStrokeStats* stats) const {
+void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style, GlStrokeStats* stats,
+                               bool inkOnPaper) const {
   gl::GpuTimer timer;
   timer.Begin();
   glViewport(0, 0, view.width, view.height);
@@ -421,6 +421,7 @@ void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style,
   glUniform1f(candidatesProgram_.Uniform("buildRadius"), candidatesRadius_);
   glUniform1ui(candidatesProgram_.Uniform("lastSegment"),
                static_cast<GLuint>(count_ > 0 ? count_ - 1 : 0));
+  glUniform1i(candidatesProgram_.Uniform("inkOnPaper"), inkOnPaper ? 1 : 0);
   glBindTextureUnit(0, candidatesTexture_);
   glBindTextureUnit(1, radiiTexture_);
   glBindVertexArray(vao_);

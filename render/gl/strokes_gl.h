@@ -120,9 +120,11 @@ class GlStrokes {
   // The lists were built for this view, and `style` draws nothing wider.
   bool CandidatesFit(const InkView& view, const GlStyle& style) const;
   // Draw's ink from the lists (clear and depth test as they were built) into
-  // the bound framebuffer of the view's size. Needs CandidatesFit.
-  void DrawCandidates(const InkView& view, const GlStyle& style,
-                      GlStrokeStats* stats = nullptr) const;
+  // the bound framebuffer of the view's size: coverage in red, or with
+  // `inkOnPaper` the page as the preview shows it (grey 255 - coverage, the
+  // pixels page.frag gives from the coverage). Needs CandidatesFit.
+  void DrawCandidates(const InkView& view, const GlStyle& style, GlStrokeStats* stats = nullptr,
+                      bool inkOnPaper = false) const;
   // Candidates kept per pixel (candidates.frag reads two texels of four).
   static constexpr unsigned kCandidates = 8;
   // A key holds a segment index in 24 bits.

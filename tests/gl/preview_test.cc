@@ -94,6 +94,36 @@ TEST(Preview, RestyledScreenshotMatchesTheHeadlessRender) {
   EXPECT_NE(stats.find("\"lists\""), std::string::npos) << stats;
 }
 
+// A restyle frame draws its lists straight into the window (no page and
+// blit): its pixels are exactly those of the next idle frame, which draws the
+// page and blits it.
+TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt",
+                                 "1 set light_azimuth 140\n"
+                                 "2 set max_width 2.5\n"
+                                 "3 set light_altitude 25\n");
+  for (const char* frames : {"4", "5"}) {  // the shot of the last restyle, then of an idle frame
+    test::RunResult p =
+        test::RunPenrelief({"preview", scene, "--frames", frames, "--no-ui", "--script", script,
+                            "--screenshot", dir.File(std::string("shot") + frames + ".png"),
+                            "--stats", dir.File(std::string("pv") + frames + ".json")},
+                           120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+  }
+  std::string stats = ReadFile(dir.File("pv4.json"));
+  EXPECT_NE(stats.find("\"restyles_into_window\": 3"), std::string::npos) << stats;
+  Image restyle = ReadPng(dir.File("shot4.png")), idle = ReadPng(dir.File("shot5.png"));
+  ASSERT_EQ(restyle.width, idle.width);
+  ASSERT_EQ(restyle.height, idle.height);
+  size_t inked = 0;
+  for (uint8_t v : idle.pixels) inked += v < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_EQ(restyle.pixels, idle.pixels);
+}
+
 // style.method = "hachures": the preview shows the hachure stage's strokes
 // (restyles run it again on the CPU), not drainage lines.
 TEST(Preview, HachureSceneShowsWhatRenderDraws) {

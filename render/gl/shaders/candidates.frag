@@ -10,6 +10,9 @@ layout(binding = 1) uniform samplerBuffer radii;        // R32F, output pixels
 uniform vec2 outputSize;
 uniform float buildRadius;  // the radius the lists were built for (their distance scale)
 uniform uint lastSegment;   // the highest segment index (empty keys read it, and ink nothing)
+// 0: coverage in red (a page); 1: black ink on white paper, as page.frag shows
+// a page (coverage rounded to 8 bits first, so both give the same pixels).
+uniform int inkOnPaper;
 out vec4 color;
 
 const uint kEmpty = 0xFFFFFFFFu;
@@ -26,5 +29,5 @@ void main() {
   uvec4 k0 = texelFetch(candidates, base), k1 = texelFetch(candidates, base + 1);
   float c = max(max(max(Coverage(k0.x), Coverage(k0.y)), max(Coverage(k0.z), Coverage(k0.w))),
                 max(max(Coverage(k1.x), Coverage(k1.y)), max(Coverage(k1.z), Coverage(k1.w))));
-  color = vec4(c, 0.0, 0.0, 1.0);
+  color = inkOnPaper == 0 ? vec4(c, 0.0, 0.0, 1.0) : vec4(vec3(1.0 - round(c * 255.0) / 255.0), 1.0);
 }
