@@ -176,7 +176,7 @@ void GlStrokes::Grade(const InkView& view, const GlStyle& style) const {
   glBindTextureUnit(0, segmentsTexture_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, radii_);
   if (count_ > 0) glDispatchCompute(static_cast<GLuint>((count_ + 63) / 64), 1, 1);
-  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
 }
 
 // The widest stroke a style draws (W <= MW by equations 2-4), points.
