@@ -135,11 +135,10 @@ class PreviewModel {
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
-  bool listsDue_ = false;
+  bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
   bool coarseOnCpu_ = false;
   bool cpuPage_ = false;  // this coarse frame's page is the CPU's (cpuVisible_)
-  StrokeSet
-      cpuVisible_;  // its visible strokes  // the next idle DrawPage starts the candidate lists
+  StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;
