@@ -165,7 +165,15 @@ struct Options {
   std::string outStem = "preview";
   int width = 0, height = 0;
   bool noUi = false;
+  std::string coarse = "auto";  // coarse frames: cpu, gl, or auto (cpu on a software rasterizer)
 };
+
+// Whether the GL renderer is a software rasterizer, where the CPU draws coarse frames faster.
+bool SoftwareRenderer(const std::string& renderer) {
+  for (const char* name : {"llvmpipe", "softpipe", "swrast"})
+    if (renderer.find(name) != std::string::npos) return true;
+  return false;
+}
 
 class PreviewApp {
  public:
@@ -216,6 +224,8 @@ class PreviewApp {
     glfwGetFramebufferSize(win, &fw, &fh);
     model_ = std::make_unique<PreviewModel>(scene, fw, fh);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / kMmPerPt);
+    model_->SetCoarseOnCpu(o.coarse == "cpu" ||
+                           (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
     initialSeconds_ = t.Lap();
     pivot_ = PivotDistance(*model_);
     edit_ = model_->scene();
@@ -246,8 +256,18 @@ class PreviewApp {
       ui_->NewFrame();
       if (!o_.noUi) Panel();
       kind = ApplyEdits(kind);
+      const double inputMs = 1e3 * timer.Seconds();
       Timer drawTimer;
-      model_->DrawPage();
+      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
+      // A restyle by candidate lists goes straight into the window when the
+      // page fills it (no page texture and blit: about 10 ms a frame on llvmpipe).
+      std::optional<double> direct;
+      if (kind == "restyle") {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        direct = model_->DrawRestyleOnto(fw, fh);
+        restylesIntoWindow_ += direct.has_value();
+      }
+      const double pageGpuMs = 1e3 * (direct ? *direct : model_->DrawPage());
       glFinish();
       if (kind != "idle") {
         const PreviewBuildTimes& b = model_->buildTimes();
@@ -262,11 +282,19 @@ class PreviewApp {
           st["mask"].push_back(1e3 * b.mask);
         }
         st["draw"].push_back(1e3 * drawTimer.Lap());
+        st["draw_gpu"].push_back(pageGpuMs);
+        st["input"].push_back(inputMs);
       }
-      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
-      DrawWindow(fw, fh);
+      Timer windowTimer;
+      if (!direct) DrawWindow(fw, fh);
+      glFinish();
+      const double windowMs = 1e3 * windowTimer.Lap();
       ui_->Render();
       glFinish();
+      if (kind != "idle") {
+        stages_[kind]["window"].push_back(windowMs);
+        stages_[kind]["ui"].push_back(1e3 * windowTimer.Lap());
+      }
       double ms = 1e3 * timer.Lap();
       times_[kind].push_back(ms);
       lastFrameMs_ = ms;
@@ -440,6 +468,10 @@ class PreviewApp {
         h = static_cast<int>(std::lround(page.height() * k));
     glViewport((fw - w) / 2, (fh - h) / 2, w, h);
     pageProgram_.Use();
+    // One texel a pixel needs no filter (llvmpipe's bilinear one costs most of the blit).
+    const GLint filter = w == page.width() && h == page.height() ? GL_NEAREST : GL_LINEAR;
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, filter);
     glBindTextureUnit(0, page.colorTexture());
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, 3);
@@ -487,9 +519,11 @@ class PreviewApp {
     w.Key("facets").Int(static_cast<int64_t>(model_->facets()));
     w.Key("strokes").Int(static_cast<int64_t>(model_->segments()));
     w.Key("coarse").Bool(model_->coarse());
+    w.Key("coarse_frames").String(model_->coarseOnCpu() ? "cpu" : "gl");
     w.Key("method").String(model_->hachures() ? "hachures" : "drainage");
     if (model_->hachures()) w.Key("restyle").String("hachures recomputed on the CPU");
     w.Key("initial_build_s").Number(initialSeconds_, 4);
+    w.Key("restyles_into_window").Int(restylesIntoWindow_);
     w.Key("frames").BeginObject();
     for (const auto& [kind, ms] : times_) {
       w.Key(kind).BeginObject();
@@ -525,6 +559,7 @@ class PreviewApp {
   int dragging_ = -1;
   double lastX_ = 0, lastY_ = 0, pivot_ = 5000.0;
   bool refreshDue_ = false;
+  int64_t restylesIntoWindow_ = 0;  // restyle frames drawn straight into the window
   double initialSeconds_ = 0, lastFrameMs_ = 0;
   std::optional<double> plotSeconds_;
   std::string error_;
@@ -539,10 +574,10 @@ int RunPreview(const std::vector<std::string>& argv) {
   CommandSpec spec{"preview",
                    "penrelief preview SCENE.toml [--machine M.toml] [--frames N] "
                    "[--screenshot shot.png] [--stats pv.json] [--script events.txt] "
-                   "[--out STEM] [--width W --height H] [--no-ui]",
+                   "[--out STEM] [--width W --height H] [--coarse auto|cpu|gl] [--no-ui]",
                    1,
                    {"--frames", "--screenshot", "--stats", "--script", "--machine", "--out",
-                    "--width", "--height"},
+                    "--width", "--height", "--coarse"},
                    {"--no-ui"},
                    {}};
   ParsedArgs args = ParseArgs(spec, argv);
@@ -568,6 +603,9 @@ int RunPreview(const std::vector<std::string>& argv) {
   o.machine = args.Value("--machine");
   o.outStem = args.Value("--out").value_or("preview");
   o.noUi = args.Flag("--no-ui");
+  o.coarse = args.Value("--coarse").value_or("auto");
+  if (o.coarse != "auto" && o.coarse != "cpu" && o.coarse != "gl")
+    ThrowUsage("preview: --coarse must be auto, cpu or gl, not '" + o.coarse + "'");
   if ((o.screenshot || o.stats) && o.frames < 0)
     ThrowUsage("preview: --screenshot and --stats need --frames N");
   CheckOutputPaths({{o.screenshot.value_or(""), "the screenshot"},

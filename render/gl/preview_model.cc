@@ -10,7 +10,8 @@ namespace penrelief {
 
 PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
     : scene_(scene),
-      job_(BuildMeshJob(scene)),
+      dem_(std::make_unique<Dem>(Dem::Open(scene.dem))),
+      job_(BuildMeshJob(scene, *dem_)),
       camera_(job_.camera),
       outputW_(outputW),
       outputH_(outputH) {
@@ -39,13 +40,52 @@ void PreviewModel::MoveCoarse(const ViewParams& view) {
     coarseDensity_ = std::clamp(coarse.facetsPerPixel * kCoarseFacetsPerPixel / perPixel,
                                 0.25 * kCoarseFacetsPerPixel, kCoarseFacetsPerPixel);
   const double mesh = timer.Lap();
+  if (coarseOnCpu_ && !hachures_ && job_.terrain.surface) {
+    times_ = {};
+    times_.mesh = mesh;
+    cpuPage_ = true;
+    pageCurrent_ = false;
+    DrawCoarseStrokesOnCpu();
+    return;
+  }
   Build(coarse);
   times_.mesh = mesh;
 }
 
+void PreviewModel::DrawCoarseStrokesOnCpu() {
+  Timer timer;
+  MaskParams mask = scene_.mask;
+  mask.supersample = 1;  // as the GL coarse frames' mask
+  cpuVisible_ = DrawStrokes(mesh_, camera_, scene_.style, mask).visible;
+  times_.mask = timer.Lap();
+  segments_ = 0;
+  for (const StrokeSet::Stroke& st : cpuVisible_.strokes)
+    segments_ += st.count > 0 ? st.count - 1 : 0;
+}
+
+void PreviewModel::DrawCoarsePageOnCpu() {
+  // The page fitted to the output as Build fits it, strokes no narrower than the pen.
+  StrokeSet onPage = cpuVisible_;
+  const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
+  for (glm::dvec2& p : onPage.page) p += offsetMm;
+  for (float& w : onPage.widthPt) w = std::max(w, static_cast<float>(penWidthPt_));
+  const Image ink = RasterizeInk(onPage, view_.width, view_.height, view_.pxPerMm);
+  // Coverage in the red channel, GL rows bottom first.
+  std::vector<uint8_t> red(ink.pixels.size());
+  const size_t w = static_cast<size_t>(ink.width);
+  for (int y = 0; y < ink.height; ++y)
+    for (size_t x = 0; x < w; ++x)
+      red[static_cast<size_t>(ink.height - 1 - y) * w + x] =
+          static_cast<uint8_t>(255 - ink.pixels[static_cast<size_t>(y) * w + x]);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, ink.width, ink.height, GL_RED,
+                      GL_UNSIGNED_BYTE, red.data());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+}
+
 void PreviewModel::Refresh(const Scene& scene) {
   Timer timer;
-  MeshJob job = BuildMeshJob(scene);
+  MeshJob job = BuildMeshJob(scene, *dem_);
   scene_ = scene;
   job_ = std::move(job);
   camera_ = job_.camera;
@@ -62,12 +102,20 @@ void PreviewModel::KeepResolvedView() {
   scene_.view = job_.camera.params();
   scene_.placement = {};
   hachures_ = scene_.hachures.method == DrawMethod::Hachures && job_.terrain.surface.has_value();
+  // Hachures without tessellation.facets_per_pixel follow the pen (BuildMeshJob):
+  // that density, resolved once, is what the slider then moves and S saves.
+  if (scene_.hachures.method == DrawMethod::Hachures && !scene_.facetsPerPixelGiven) {
+    scene_.tessellation.facetsPerPixel =
+        PenFacetsPerPixel(job_.camera.mmPerPx(), scene_.hachures.penWidthMm);
+    scene_.facetsPerPixelGiven = true;
+  }
 }
 
 void PreviewModel::Restyle(const StyleParams& style) {
   scene_.style = style;
   pageCurrent_ = false;
   restyled_ = true;
+  if (cpuPage_) DrawCoarseStrokesOnCpu();
   if (!hachures_ || coarse_) return;
   Timer timer;
   std::vector<GlSegment> segments = HachureSegments();
@@ -86,6 +134,7 @@ std::vector<GlSegment> PreviewModel::HachureSegments() {
 void PreviewModel::Build(const TessellationParams& params) {
   Timer timer;
   times_ = {};
+  cpuPage_ = false;
   pageCurrent_ = false;
   restyled_ = false;
   // Coarse frames' mask at one sample per pixel: a quarter of the fragments
@@ -150,35 +199,64 @@ void PreviewModel::Build(const TessellationParams& params) {
 }
 
 double PreviewModel::DrawPage() {
-  if (pageCurrent_) return 0.0;
+  const GlStyle style{scene_.style, penWidthPt_};
+  const int ss = maskSupersample_;
+  if (pageCurrent_) {
+    // An idle frame after a full-quality drainage page: list the candidates
+    // in the background, so the first restyle finds them (or waits less).
+    if (listsDue_ && !coarse_ && !hachures_ && candidateLists_ &&
+        !strokes_->CandidatesFit(view_, style))
+      strokes_->StartCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
+                                style);
+    listsDue_ = false;
+    return 0.0;
+  }
   pageCurrent_ = true;
+  if (cpuPage_) {
+    DrawCoarsePageOnCpu();
+    return 0.0;
+  }
+  listsDue_ = true;
   times_.lists = 0.0;
   page_->Bind();
   glClearColor(0, 0, 0, 1);
   GlStrokeStats stats;
-  const GlStyle style{scene_.style, penWidthPt_};
-  const int ss = maskSupersample_;
-  // Full-quality drainage pages, once restyled, restyle by one full-screen
-  // pass over each pixel's candidate list, listed once per view (and again
-  // for a wider style); a fresh view is drawn stroke by stroke.
-  if (!coarse_ && !hachures_ && candidateLists_ &&
-      (restyled_ || strokes_->CandidatesFit(view_, style))) {
-    if (!strokes_->CandidatesFit(view_, style)) {
-      Timer timer;
-      strokes_->BuildCandidates(view_, true, ss, scene_.mask.depthTolerance, camera_.nearM(),
-                                style);
-      times_.lists = timer.Lap();
-    }
-    if (strokes_->CandidatesFit(view_, style)) {
-      page_->Bind();
-      strokes_->DrawCandidates(view_, style, &stats);
-      return stats.gpuSeconds;
-    }
+  if (ListsReady(style)) {
+    page_->Bind();
+    strokes_->DrawCandidates(view_, style, &stats);
+    return stats.gpuSeconds;
   }
   // Hachure strokes come clipped by the CPU stage; the rest are tested against the mask.
   strokes_->Draw(view_, !(hachures_ && !coarse_), ss, scene_.mask.depthTolerance, camera_.nearM(),
                  true, &stats, style);
   return stats.gpuSeconds;
+}
+
+bool PreviewModel::ListsReady(const GlStyle& style) {
+  // Full-quality drainage pages, once restyled, restyle by one full-screen
+  // pass over each pixel's candidate list, listed once per view (and again
+  // for a wider style); a fresh view is drawn stroke by stroke.
+  if (coarse_ || hachures_ || !candidateLists_ ||
+      !(restyled_ || strokes_->CandidatesFit(view_, style)))
+    return false;
+  if (!strokes_->CandidatesFit(view_, style)) {
+    Timer timer;
+    strokes_->BuildCandidates(view_, true, maskSupersample_, scene_.mask.depthTolerance,
+                              camera_.nearM(), style);
+    times_.lists = timer.Lap();
+  }
+  return strokes_->CandidatesFit(view_, style);
+}
+
+std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
+  if (pageCurrent_ || cpuPage_ || width != view_.width || height != view_.height)
+    return std::nullopt;
+  const GlStyle style{scene_.style, penWidthPt_};
+  times_.lists = 0.0;
+  if (!ListsReady(style)) return std::nullopt;
+  GlStrokeStats stats;
+  strokes_->DrawCandidates(view_, style, &stats, true);
+  return stats.gpuSeconds;  // page() stays stale: the next DrawPage draws it
 }
 
 StrokeSet PreviewModel::VisibleStrokes() const {
@@ -187,6 +265,7 @@ StrokeSet PreviewModel::VisibleStrokes() const {
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
   if (hachures_ && !coarse_) return hachureVisible_;
+  if (cpuPage_) return cpuVisible_;
   VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
                       scene_.mask.depthTolerance);
   if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);

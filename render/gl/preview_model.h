@@ -2,8 +2,9 @@
 // mesh for the current view, every drainage edge with its parent facet's
 // normal, the silhouettes, and on the GPU the control net, the mask and the
 // stroke quads. Moving the camera re-tessellates the kept surface coarsely;
-// Refresh rebuilds the view exactly as `render` does (BuildMeshJob); a new
-// style only changes the shader's uniforms. Needs a current GL context.
+// Refresh rebuilds the view exactly as `render` does (BuildMeshJob, over the
+// DEM kept open); a new style only changes the shader's uniforms. Needs a
+// current GL context.
 #pragma once
 
 #include <memory>
@@ -30,7 +31,8 @@ struct PreviewBuildTimes {
   double upload = 0.0;    // the segments to the GPU
   double plan = 0.0;      // PlanTessellation for the GPU's levels (0 when coarse)
   double mask = 0.0;      // the GPU's mask (coarse: the mesh's triangles) and its 3 x 3 farthest
-  double lists = 0.0;     // the last DrawPage's candidate lists (GlStrokes::BuildCandidates)
+                          // (coarse on the CPU: DrawStrokes, its mask and clip included)
+  double lists = 0.0;  // the last DrawPage's wait for candidate lists (GlStrokes::BuildCandidates)
   // style.method = "hachures": DrawHachureStrokes on the CPU (also on restyle).
   double hachures = 0.0;
 };
@@ -64,8 +66,9 @@ class PreviewModel {
   // mask the coarse mesh's own triangles (GlMeshDepth) at one sample per
   // pixel; the scene's view becomes `view`.
   void MoveCoarse(const ViewParams& view);
-  // Rebuilds everything for `scene` as render does; on a data Error the model
-  // keeps its previous state and the error propagates.
+  // Rebuilds everything for `scene` as render does, over the DEM the model
+  // opened (`scene.dem` must be the one it was built with); on a data Error
+  // the model keeps its previous state and the error propagates.
   void Refresh(const Scene& scene);
   // A new style: grades the kept drainage edges anew on the GPU; with
   // hachures at full quality, runs the CPU's hachure stage again.
@@ -79,6 +82,11 @@ class PreviewModel {
     candidateLists_ = on;
     pageCurrent_ = false;
   }
+  // Coarse frames of a drainage scene drawn on the CPU (DrawStrokes with a
+  // one-sample mask, RasterizeInk, the page uploaded) instead of the GL mask
+  // and stroke draw: on a software rasterizer (llvmpipe) it is the faster path.
+  void SetCoarseOnCpu(bool on) { coarseOnCpu_ = on; }
+  bool coarseOnCpu() const { return coarseOnCpu_; }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
   void SetPenWidthPt(double pt) {
     penWidthPt_ = pt;
@@ -86,8 +94,18 @@ class PreviewModel {
   }
 
   // Draws the page into page() unless it already shows the current state;
-  // returns the GPU's seconds (0 when nothing was drawn).
+  // returns the GPU's seconds (0 when nothing was drawn). The first call
+  // that draws nothing after a full-quality drainage page starts its
+  // candidate lists in the background (GlStrokes::StartCandidates).
   double DrawPage();
+  // A restyle drawn by candidate lists straight into the bound framebuffer,
+  // of width x height pixels, the page's size (a window's, with no page
+  // texture and blit between), as black ink on white paper: the pixels a
+  // blit of the page through page.frag would show. Returns the GPU's seconds,
+  // or nullopt (nothing drawn) when the page is current or is not drawn by
+  // the lists or not of that size; page() then no longer shows the current
+  // state, and the next DrawPage draws it.
+  std::optional<double> DrawRestyleOnto(int width, int height);
   // The visible strokes of the current state, clipped on the CPU against the
   // GPU's mask read back once (what `render --backend gl` writes as SVG);
   // with hachures at full quality, the hachure stage's (what `render` writes).
@@ -95,10 +113,15 @@ class PreviewModel {
 
  private:
   void Build(const TessellationParams& params);
+  void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
+  void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
   void KeepResolvedView();
+  // Whether the page is drawn by candidate lists for `style` (listed now when due).
+  bool ListsReady(const GlStyle& style);
   std::vector<GlSegment> HachureSegments();
 
   Scene scene_;
+  std::unique_ptr<Dem> dem_;  // opened once, read again by each Refresh
   MeshJob job_;
   Camera camera_;
   SurfaceMesh mesh_;
@@ -112,6 +135,10 @@ class PreviewModel {
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
   StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
+  bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
+  bool coarseOnCpu_ = false;
+  bool cpuPage_ = false;  // this coarse frame's page is the CPU's (cpuVisible_)
+  StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;

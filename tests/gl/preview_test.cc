@@ -94,6 +94,36 @@ TEST(Preview, RestyledScreenshotMatchesTheHeadlessRender) {
   EXPECT_NE(stats.find("\"lists\""), std::string::npos) << stats;
 }
 
+// A restyle frame draws its lists straight into the window (no page and
+// blit): its pixels are exactly those of the next idle frame, which draws the
+// page and blits it.
+TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt",
+                                 "1 set light_azimuth 140\n"
+                                 "2 set max_width 2.5\n"
+                                 "3 set light_altitude 25\n");
+  for (const char* frames : {"4", "5"}) {  // the shot of the last restyle, then of an idle frame
+    test::RunResult p =
+        test::RunPenrelief({"preview", scene, "--frames", frames, "--no-ui", "--script", script,
+                            "--screenshot", dir.File(std::string("shot") + frames + ".png"),
+                            "--stats", dir.File(std::string("pv") + frames + ".json")},
+                           120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+  }
+  std::string stats = ReadFile(dir.File("pv4.json"));
+  EXPECT_NE(stats.find("\"restyles_into_window\": 3"), std::string::npos) << stats;
+  Image restyle = ReadPng(dir.File("shot4.png")), idle = ReadPng(dir.File("shot5.png"));
+  ASSERT_EQ(restyle.width, idle.width);
+  ASSERT_EQ(restyle.height, idle.height);
+  size_t inked = 0;
+  for (uint8_t v : idle.pixels) inked += v < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_EQ(restyle.pixels, idle.pixels);
+}
+
 // style.method = "hachures": the preview shows the hachure stage's strokes
 // (restyles run it again on the CPU), not drainage lines.
 TEST(Preview, HachureSceneShowsWhatRenderDraws) {
@@ -132,6 +162,68 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
   EXPECT_NE(stats.find("\"method\": \"hachures\""), std::string::npos) << stats;
   EXPECT_NE(stats.find("\"restyle\": \"hachures recomputed on the CPU\""), std::string::npos)
       << stats;
+}
+
+// The facets-per-pixel slider acts on a hachure scene too (its density
+// follows the pen until moved), and S saves the density it shows.
+TEST(Preview, FacetsSliderRetessellatesAHachureScene) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene =
+      dir.Write("hachures.toml", "extends = \"" + test::SourcePath("scenes/fig13_hachures.toml") +
+                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  auto facets = [&](const std::string& events) {
+    std::string script = dir.Write("events.txt", events);
+    test::RunResult p =
+        test::RunPenrelief({"preview", scene, "--frames", "3", "--no-ui", "--script", script,
+                            "--out", dir.File("view"), "--stats", dir.File("pv.json")},
+                           120);
+    EXPECT_EQ(p.exitCode, 0) << p.err;
+    std::string stats = ReadFile(dir.File("pv.json"));
+    size_t at = stats.find("\"facets\": ");
+    EXPECT_NE(at, std::string::npos) << stats;
+    return std::stod(stats.substr(at + 10));
+  };
+  const double pen = facets("1 key S\n");
+  const std::string saved = ReadFile(dir.File("view.toml"));
+  const double coarse = facets("1 set facets_per_pixel 0.05\n2 key S\n");
+  EXPECT_GT(pen, 1000.0);
+  EXPECT_LT(coarse, 0.5 * pen);
+  EXPECT_NE(ReadFile(dir.File("view.toml")), saved);
+  EXPECT_NE(ReadFile(dir.File("view.toml")).find("facets_per_pixel = 0.05"), std::string::npos);
+}
+
+// Coarse frames drawn on the CPU (DrawStrokes, RasterizeInk, uploaded) and
+// on the GPU (the coarse mesh's mask, the stroke draw) show the same page
+// mid-drag; a bad --coarse is a usage error.
+TEST(Preview, CoarseFramesOnTheCpuInkLikeOnTheGpu) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt", "1 drag 160 100 175 104 10\n");
+  Image shots[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string path = dir.File(k ? "gl.png" : "cpu.png");
+    test::RunResult p = test::RunPenrelief(
+        {"preview", scene, "--frames", "6", "--no-ui", "--script", script, "--coarse",
+         k ? "gl" : "cpu", "--screenshot", path, "--stats", dir.File("pv.json")},
+        120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+    std::string stats = ReadFile(dir.File("pv.json"));
+    EXPECT_NE(stats.find("\"coarse\": true"), std::string::npos) << stats;
+    EXPECT_NE(stats.find(k ? "\"coarse_frames\": \"gl\"" : "\"coarse_frames\": \"cpu\""),
+              std::string::npos)
+        << stats;
+    shots[k] = Grey(ReadPng(path));
+  }
+  size_t inked = 0;
+  for (uint8_t v : shots[1].pixels) inked += v < 128;
+  EXPECT_GT(inked, 1000u);
+  EXPECT_GE(InkIoU(shots[0], shots[1]), 0.95);
+  test::RunResult bad = test::RunPenrelief({"preview", scene, "--coarse", "fast"}, 60);
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_TRUE(OneLine(bad.err)) << bad.err;
+  EXPECT_NE(bad.err.find("--coarse"), std::string::npos) << bad.err;
 }
 
 TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
