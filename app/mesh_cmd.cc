@@ -47,16 +47,19 @@ int RunMesh(const std::vector<std::string>& argv) {
 
   Timer timer;
   std::optional<DepthRaster> raster;
-  if (png || statsPath) raster = RasterizeDepth(job.mesh, job.camera, 2, true);
+  if (png) raster = RasterizeDepth(job.mesh, job.camera, 2, true);
   double rasterSeconds = timer.Lap();
   std::string pngBytes;
   if (png) pngBytes = EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0));
   std::string stats;
 
   if (statsPath) {
-    TessellationError err;
+    TessellationError all;
     if (job.terrain.surface)
-      err = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+      all = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+    ViewMeasure seen = MeasureMeshInView(
+        job.mesh, job.terrain.surface ? &*job.terrain.surface : nullptr, job.camera);
+    const TessellationError& err = seen.seenError;
     double errorSeconds = timer.Lap();
     JsonWriter w;
     w.BeginObject();
@@ -74,11 +77,11 @@ int RunMesh(const std::vector<std::string>& argv) {
     w.Key("max").Number(err.maxPx, 4);
     w.Key("mean").Number(err.meanPx, 4);
     w.Key("samples").Int(static_cast<int64_t>(err.samples));
+    w.Key("over").String("seen facets");
+    w.Key("max_all_facets").Number(all.maxPx, 4);
     w.EndObject();
-    size_t covered = CoveredPixels(*raster);
-    w.Key("covered_pixels").Int(static_cast<int64_t>(covered));
-    w.Key("facets_per_covered_pixel")
-        .Number(covered ? static_cast<double>(job.mesh.FacetCount()) / covered : 0.0, 3);
+    w.Key("covered_pixels").Int(static_cast<int64_t>(seen.coveredPixels));
+    w.Key("facets_per_covered_pixel").Number(seen.FacetsPerCoveredPixel(), 3);
     WriteWarnings(w, job.warnings);
     w.EndObject();
     stats = w.str();

@@ -84,6 +84,7 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("patches_occluded").Int(t.patchesOccluded);
   w.Key("patches_unjittered").Int(t.patchesUnjittered);
   w.Key("facets_culled").Int(static_cast<int64_t>(t.facetsCulled));
+  w.Key("facets_hidden").Int(static_cast<int64_t>(t.facetsHidden));
   w.EndObject();
 }
 

@@ -37,14 +37,13 @@ FarFieldResult MeasureView(const Scene& scene, int runs) {
     seconds.push_back(timer.Lap());
   }
   MeshJob job = BuildMeshJob(scene);
+  ViewMeasure m = MeasureMeshInView(job.mesh, job.terrain.surface ? &*job.terrain.surface : nullptr,
+                                    job.camera);
   FarFieldResult r;
   r.medianSeconds = Median(seconds);
-  r.facets = static_cast<double>(job.mesh.FacetCount());
-  DepthRaster seen = RasterizeDepth(job.mesh, job.camera, 1, true);
-  r.coveredPixels = static_cast<double>(CoveredPixels(seen));
-  if (job.terrain.surface)
-    r.maxErrorPx =
-        MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera, &seen).maxPx;
+  r.facets = static_cast<double>(m.facets);
+  r.coveredPixels = static_cast<double>(m.coveredPixels);
+  r.maxErrorPx = m.seenError.maxPx;
   return r;
 }
 

@@ -59,6 +59,17 @@ TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplin
   return err;
 }
 
+ViewMeasure MeasureMeshInView(const SurfaceMesh& mesh, const BSplineSurface* surface,
+                              const Camera& camera) {
+  ViewMeasure m;
+  m.facets = mesh.FacetCount();
+  if (mesh.Empty()) return m;
+  DepthRaster seen = RasterizeDepth(mesh, camera, 1, true);
+  m.coveredPixels = CoveredPixels(seen);
+  if (surface) m.seenError = MeasureTessellationError(mesh, *surface, camera, &seen);
+  return m;
+}
+
 DirectionHistogram EdgeDirectionHistogram(const SurfaceMesh& mesh) {
   DirectionHistogram h{};
   for (const MeshEdge& e : mesh.edges) {

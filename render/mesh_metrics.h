@@ -25,6 +25,22 @@ struct TessellationError {
 TessellationError MeasureTessellationError(const SurfaceMesh& mesh, const BSplineSurface& surface,
                                            const Camera& camera, const DepthRaster* seen = nullptr);
 
+// A mesh as the view sees it, the one definition the far-field bench and
+// `penrelief mesh --stats` share: facets, pixels covered in a depth raster at
+// one sample per pixel, and the screen error over the facets that own a sample
+// of it (hidden and back-facing patches are kept coarser than the bound on
+// purpose; they draw nothing). `surface` may be null: no error is measured.
+struct ViewMeasure {
+  size_t facets = 0;
+  size_t coveredPixels = 0;
+  TessellationError seenError;
+  double FacetsPerCoveredPixel() const {
+    return coveredPixels ? static_cast<double>(facets) / static_cast<double>(coveredPixels) : 0.0;
+  }
+};
+ViewMeasure MeasureMeshInView(const SurfaceMesh& mesh, const BSplineSurface* surface,
+                              const Camera& camera);
+
 // Edge directions on the ground plane, folded to [0, 180) degrees from east,
 // in 12 bins of 15 degrees.
 using DirectionHistogram = std::array<size_t, 12>;

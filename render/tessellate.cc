@@ -76,6 +76,7 @@ struct PatchMeasure {
   bool culled = true;   // the control hull lies wholly outside one frustum plane
   bool coarse = false;  // back-facing: keep the error bound only
   bool hidden = false;  // wholly behind nearer terrain: one quad is enough
+  bool folds = false;   // its samples face both ways: a silhouette crosses it
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
   double visibleArea = -1.0;  // the part nearer terrain does not hide; < 0: all of area
 };
@@ -133,7 +134,7 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
   m.culled = false;
   glm::dvec2 s[3][3];
   std::array<glm::dvec3, 9> samples;
-  bool backFacing = true;
+  bool backFacing = true, frontFacing = true;
   for (int b = 0; b < 3; ++b)
     for (int a = 0; a < 3; ++a) {
       SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
@@ -142,8 +143,10 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
       glm::dvec3 toEye = cam.eye() - sp.p;
       double len = glm::length(toEye);
       if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
+      if (!(glm::dot(sp.normal, toEye) > 0.0)) frontFacing = false;
     }
   m.coarse = backFacing;
+  m.folds = !backFacing && !frontFacing;
   ScreenMetrics(s, m);
   // Second differences of the control heights bound z's second derivatives
   // (for uniform knots exactly; kOccluderSafety covers the clamped ends), and
@@ -190,11 +193,16 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   // that on screen (its area over its length: at grazing angles u and v can
   // both run nearly along the screen, a sheared sliver) may have edges as much
   // longer as it is thinner, up to kThinEdgeFactor.
+  // Thinner still (a grazing far field), the limit stretches so that a cell
+  // is no smaller than the facet-size target: the edge limit never asks for
+  // more than about one facet per pixel there.
   const double longest = std::max(m.lenU, m.lenV);
-  const double across =
-      longest > 1e-12 ? std::clamp(m.area / longest, 1.0 / kThinEdgeFactor, 1.0) : 1.0;
-  nu = std::max({nu, m.lenU * across / maxEdge, 1.0});
-  nv = std::max({nv, m.lenV * across / maxEdge, 1.0});
+  const double thin = longest > 1e-12 ? std::clamp(m.area / longest, 1e-6, 1.0) : 1.0;
+  const double bounded = std::min(1.0 / thin, kThinEdgeFactor);
+  const double stretch =
+      m.folds ? bounded : std::max(bounded, budget.cellAreaPx / (thin * maxEdge));
+  nu = std::max({nu, m.lenU / (stretch * maxEdge), 1.0});
+  nv = std::max({nv, m.lenV / (stretch * maxEdge), 1.0});
   auto errorAt = [&](double growth) {
     const double hu = growth / nu, hv = growth / nv;
     return (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
@@ -202,9 +210,10 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   // One quad has no jittered points inside: its facets are the cell's own.
   const bool oneQuad =
       nu <= 1.0 + 1e-9 && nv <= 1.0 + 1e-9 && errorAt(1.0) <= budget.maxErrorPx * kErrorSafety;
+  const double target = budget.maxErrorPx * kErrorSafety;
   const double err = errorAt(budget.jitterGrowth);
-  if (!oneQuad && err > budget.maxErrorPx * kErrorSafety) {
-    double k = std::sqrt(err / (budget.maxErrorPx * kErrorSafety));
+  if (!oneQuad && err > target) {
+    double k = std::sqrt(err / target);
     nu *= k;
     nv *= k;
   }
@@ -268,25 +277,60 @@ double VisibleShare(const BSplineSurface& surface, int pu, int pv, double nearM,
   return total > 0.0 ? seen / total : 1.0;
 }
 
+// The occluder reduced to blocks of kOccluderBlock x kOccluderBlock pixels,
+// each holding the farthest occluder sample in it (as inverse depth; 0 where
+// any sample misses). Hides(box, nearest) holds when every block under a
+// screen box (half-resolution samples), and one more all round for safety,
+// holds an occluder nearer than `nearest`: then the surface hides all of it.
+struct OccluderBlocks {
+  int bw = 0, bh = 0;
+  std::vector<float> farthest;
+
+  static int BlockOf(double sample) {
+    return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / (kOccluderBlock / 2);
+  }
+  // With `wholly`, a box that reaches off the image is never hidden (the
+  // occluder says nothing there); without, only its part on the image counts.
+  bool Hides(const Box2& box, double nearest, bool wholly) const {
+    if (farthest.empty()) return false;
+    int x0 = BlockOf(box.min.x) - 1, y0 = BlockOf(box.min.y) - 1;
+    int x1 = BlockOf(box.max.x) + 1, y1 = BlockOf(box.max.y) + 1;
+    if (wholly && (x0 < 0 || y0 < 0 || x1 >= bw || y1 >= bh)) return false;
+    x0 = std::max(0, x0), y0 = std::max(0, y0), x1 = std::min(bw - 1, x1),
+    y1 = std::min(bh - 1, y1);
+    if (x0 > x1 || y0 > y1) return false;
+    const double need = (1.0 + 1e-6) / nearest;  // occluder inverse depth must exceed this
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        if (!(farthest[static_cast<size_t>(y) * bw + x] > need)) return false;
+    return true;
+  }
+};
+
+OccluderBlocks BlocksOf(const DepthRaster& r) {
+  const int samplesPerBlock = kOccluderBlock / 2;
+  OccluderBlocks ob;
+  ob.bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
+  ob.bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
+  ob.farthest.assign(static_cast<size_t>(ob.bw) * ob.bh, std::numeric_limits<float>::max());
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      float& f =
+          ob.farthest[static_cast<size_t>(y / samplesPerBlock) * ob.bw + x / samplesPerBlock];
+      f = std::min(f, r.invDepth[r.Index(x, y)]);
+    }
+  return ob;
+}
+
 // Marks front-facing patches that nearer terrain hides as coarse. The
 // occluder is every unculled patch's sample facets lowered by its zBelow, so
 // it lies under the true surface and hides nothing the surface does not (a
 // ray from above that passes under it passes under the surface). It is
-// rasterized at half the image resolution and reduced to blocks of 4 x 4
-// pixels holding their farthest sample, empty if any sample misses; a patch is hidden when every
-// block under its control hull's screen box holds an occluder nearer than the hull's nearest point.
+// rasterized at half the image resolution and reduced to OccluderBlocks; a
+// patch is hidden when the blocks under its control hull's screen box hide it.
 // Returns the number of patches marked.
 int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
-                 const Camera& cam, const Camera& halfCam, const DepthRaster& r) {
-  const int samplesPerBlock = kOccluderBlock / 2;
-  const int bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
-  const int bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
-  std::vector<float> farthest(static_cast<size_t>(bw) * bh, std::numeric_limits<float>::max());
-  for (int y = 0; y < r.height; ++y)
-    for (int x = 0; x < r.width; ++x) {
-      float& f = farthest[static_cast<size_t>(y / samplesPerBlock) * bw + x / samplesPerBlock];
-      f = std::min(f, r.invDepth[r.Index(x, y)]);
-    }
+                 const Camera& cam, const Camera& halfCam, const OccluderBlocks& ob) {
   int marked = 0;
   for (size_t k = 0; k < measures.size(); ++k) {
     PatchMeasure& m = measures[k];
@@ -306,25 +350,14 @@ int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurfa
       nearest = std::min(nearest, sp.depth);
       box.Extend(sp.px);
     }
-    if (!usable) continue;  // The blocks under the hull's box, and one more all round for safety.
-    auto block = [&](double sample) {
-      return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / samplesPerBlock;
-    };
-    int x0 = std::max(0, block(box.min.x) - 1), y0 = std::max(0, block(box.min.y) - 1);
-    int x1 = std::min(bw - 1, block(box.max.x) + 1), y1 = std::min(bh - 1, block(box.max.y) + 1);
-    if (x0 > x1 || y0 > y1) continue;
-    const double need = (1.0 + 1e-6) / nearest;  // occluder inverse depth must exceed this
-    bool hidden = true;
-    for (int y = y0; y <= y1 && hidden; ++y)
-      for (int x = x0; x <= x1 && hidden; ++x)
-        hidden = farthest[static_cast<size_t>(y) * bw + x] > need;
-    if (hidden) {
+    if (!usable) continue;
+    if (ob.Hides(box, nearest, false)) {
       m.hidden = true;
       ++marked;
     } else if (m.area >= kPartialMinAreaPx) {
       m.visibleArea = m.area * VisibleShare(surface, static_cast<int>(k % static_cast<size_t>(PU)),
                                             static_cast<int>(k / static_cast<size_t>(PU)),
-                                            cam.nearM(), halfCam, farthest, bw, bh);
+                                            cam.nearM(), halfCam, ob.farthest, ob.bw, ob.bh);
     }
   }
   return marked;
@@ -488,12 +521,21 @@ class MeshBuilder {
   SurfaceMesh& mesh_;
 };
 
+// The occluder's camera: the same frustum at half the image resolution.
+Camera HalfCamera(const Camera& camera) {
+  ViewParams half = camera.params();
+  half.widthPx = std::max(1, half.widthPx / 2);
+  half.heightPx = std::max(1, half.heightPx / 2);
+  return Camera(half, camera.originXY());
+}
+
 // Step 1 of Tessellate and PlanTessellation: measure each patch, mark what
 // nearer terrain hides, then plan each patch on its own.
 struct PatchPlans {
   Budget budget;
   std::vector<PatchMeasure> measures;
   std::vector<PatchPlan> plans;
+  OccluderBlocks occluder;  // empty without occlusion culling
 };
 PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
                           const TessellationParams& params, TessellationStats& stats) {
@@ -514,10 +556,8 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   // The occluder is rasterized at half resolution (the same frustum, one
   // sample per 2 x 2 pixels), in parts of kOccluderPart facets, so it never
   // holds more than a part in memory.
-  ViewParams half = camera.params();
-  half.widthPx = std::max(1, half.widthPx / 2);
-  half.heightPx = std::max(1, half.heightPx / 2);
-  const Camera halfCam(half, camera.originXY());
+  const Camera halfCam = HalfCamera(camera);
+  const ViewParams& half = halfCam.params();
   DepthRaster occluderDepth;
   SurfaceMesh occluder;
   SurfaceMesh* occ = params.occlusionCulling ? &occluder : nullptr;
@@ -539,7 +579,8 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   }
   if (occ) {
     flush();
-    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, occluderDepth);
+    out.occluder = BlocksOf(occluderDepth);
+    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, out.occluder);
   }
   std::vector<PatchPlan>& plans = out.plans;
   plans.resize(measures.size());
@@ -652,7 +693,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       bool any = false;
       for (int j = 0; j < bh; ++j)
         for (int i = 0; i < bw; ++i) {
-          bool all = true, coarse = true;
+          bool all = true, coarse = true, folds = false;
           double muu = 0, mvv = 0, muv = 0;
           for (int dj = 0; dj < 2; ++dj)
             for (int di = 0; di < 2; ++di) {
@@ -660,6 +701,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
               all = all && ok[level - 1][c];
               const PatchMeasure& cm = levelMeasure[level - 1][c];
               coarse = coarse && (cm.coarse || cm.hidden);
+              folds = folds || cm.folds;
               muu = std::max(muu, cm.muu);
               mvv = std::max(mvv, cm.mvv);
               muv = std::max(muv, cm.muv);
@@ -673,6 +715,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
           PatchMeasure bm;
           bm.culled = false;
           bm.coarse = coarse;
+          bm.folds = folds;
           ScreenMetrics(sc, bm);
           // Curvature per block parameter: at least the children's, twice as long a step.
           bm.muu = std::max(bm.muu, 4.0 * muu);
@@ -1001,13 +1044,37 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   release(vEdgeCount);
   release(plans);
 
-  // 5. Drop facets wholly outside one frustum plane, then unused vertices.
+  // 5. Drop facets wholly outside one frustum plane, and facets the occluder
+  // hides (it lies under the surface, so the surface hides them too: the
+  // depth mask is the same without them), then unused vertices.
   BigVector<uint8_t> outcode(mesh.positions.size(), 0);
   for (size_t v = 0; v < mesh.positions.size(); ++v)
     for (int k = 0; k < 5; ++k)
       if (planes[k].Distance(mesh.positions[v]) < 0.0) outcode[v] |= static_cast<uint8_t>(1u << k);
-  stats.facetsCulled = KeepFacets(
-      mesh, [&](const auto& t) { return !(outcode[t[0]] & outcode[t[1]] & outcode[t[2]]); });
+  const Camera halfCam = HalfCamera(camera);
+  auto hidden = [&](const std::array<uint32_t, 3>& t) {
+    Box2 box;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (uint32_t v : t) {
+      ScreenPoint sp = halfCam.Project(mesh.positions[v]);
+      if (!(sp.depth > camera.nearM())) return false;
+      nearest = std::min(nearest, sp.depth);
+      box.Extend(sp.px);
+    }
+    return pp.occluder.Hides(box, nearest, true);
+  };
+  size_t facetsHidden = 0;
+  stats.facetsCulled = KeepFacets(mesh, [&](const auto& t) {
+    if (outcode[t[0]] & outcode[t[1]] & outcode[t[2]]) return false;
+    if (hidden(t)) {
+      ++facetsHidden;
+      return false;
+    }
+    return true;
+  });
+  stats.facetsCulled -= facetsHidden;
+  stats.facetsHidden = facetsHidden;
+  release(pp.occluder.farthest);
   BuildEdges(mesh);
   stats.topologySeconds = timer.Lap();
   if (statsOut) *statsOut = stats;

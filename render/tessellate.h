@@ -59,6 +59,7 @@ struct TessellationStats {
   int patchesUnjittered = 0;         // jittered facets folded: redone on the regular grid
   size_t verticesSampled = 0;        // surface evaluations for the mesh
   size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped
+  size_t facetsHidden = 0;           // facets the conservative occluder hides, dropped
   double tessellationSeconds = 0.0;  // planning and sampling
   double topologySeconds = 0.0;      // connecting, culling, edge adjacency
 };

@@ -142,7 +142,11 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
   BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
   Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
-  StrokeDrawing d = DrawOf(s, cam, {});
+  // The mask alone hides the far hill: the tessellation keeps the facets the
+  // occluder would drop, so hidden strokes exist to be hidden.
+  TessellationParams keepHidden;
+  keepHidden.occlusionCulling = false;
+  StrokeDrawing d = DrawOf(s, cam, {}, keepHidden);
   std::string svg = EncodeSvg(d.visible, {});
   test::SvgDrawing parsed = test::ParseSvg(svg);
   ASSERT_FALSE(parsed.lines.empty());

@@ -229,8 +229,10 @@ TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
 TEST(GlRender, HiddenStrokesAreNotInked) {
   PENRELIEF_REQUIRE_GL();
   // Pixels that only hidden strokes would ink (inked by every candidate
-  // without a depth test, not by the CPU's visible strokes) stay blank.
+  // without a depth test, not by the CPU's visible strokes) stay blank. The
+  // tessellation keeps the facets the occluder would drop, so there are some.
   Scene scene = SmallFig13();
+  scene.tessellation.occlusionCulling = false;
   DrawingJob cpu = BuildDrawingJob(scene);
   GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
   const Camera& cam = cpu.mesh.camera;
