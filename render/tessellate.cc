@@ -283,11 +283,12 @@ double VisibleShare(const BSplineSurface& surface, int pu, int pv, double nearM,
 // screen box (half-resolution samples), and one more all round for safety,
 // holds an occluder nearer than `nearest`: then the surface hides all of it.
 struct OccluderBlocks {
+  int side = kOccluderBlock / 2;  // half-resolution samples per block side
   int bw = 0, bh = 0;
   std::vector<float> farthest;
 
-  static int BlockOf(double sample) {
-    return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / (kOccluderBlock / 2);
+  int BlockOf(double sample) const {
+    return static_cast<int>(std::floor(std::clamp(sample, -8.0, 1e8))) / side;
   }
   // With `wholly`, a box that reaches off the image is never hidden (the
   // occluder says nothing there); without, only its part on the image counts.
@@ -307,9 +308,9 @@ struct OccluderBlocks {
   }
 };
 
-OccluderBlocks BlocksOf(const DepthRaster& r) {
-  const int samplesPerBlock = kOccluderBlock / 2;
+OccluderBlocks BlocksOf(const DepthRaster& r, int samplesPerBlock) {
   OccluderBlocks ob;
+  ob.side = samplesPerBlock;
   ob.bw = (r.width + samplesPerBlock - 1) / samplesPerBlock;
   ob.bh = (r.height + samplesPerBlock - 1) / samplesPerBlock;
   ob.farthest.assign(static_cast<size_t>(ob.bw) * ob.bh, std::numeric_limits<float>::max());
@@ -579,8 +580,11 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   }
   if (occ) {
     flush();
-    out.occluder = BlocksOf(occluderDepth);
-    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, out.occluder);
+    const OccluderBlocks blocks = BlocksOf(occluderDepth, kOccluderBlock / 2);
+    stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, blocks);
+    // Facets are tested sample by sample (one sample all round for safety),
+    // which lets small facets near an occluder's edge go too.
+    out.occluder = BlocksOf(occluderDepth, 1);
   }
   std::vector<PatchPlan>& plans = out.plans;
   plans.resize(measures.size());
@@ -679,6 +683,9 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   {
     // Per level: whether each aligned block merges, and its measure.
     std::vector<std::vector<uint8_t>> ok(1);
+    // A block that needs two cells, split at its middle across u (1) or v (2),
+    // whose four children would each need one: it replaces their four quads.
+    std::vector<std::vector<uint8_t>> split(1);
     std::vector<std::vector<PatchMeasure>> levelMeasure(1);
     ok[0].resize(plans.size());
     for (size_t k = 0; k < plans.size(); ++k)
@@ -689,6 +696,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       const int s = 1 << level, cw = PU >> (level - 1), bw = PU >> level, bh = PV >> level;
       if (bw == 0 || bh == 0) break;
       ok.emplace_back(static_cast<size_t>(bw) * bh, 0);
+      split.emplace_back(static_cast<size_t>(bw) * bh, 0);
       levelMeasure.emplace_back(static_cast<size_t>(bw) * bh);
       bool any = false;
       for (int j = 0; j < bh; ++j)
@@ -727,6 +735,8 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
           if (bp.nu == 1 && bp.nv == 1) {
             ok[level][static_cast<size_t>(j) * bw + i] = 1;
             any = true;
+          } else if (bp.nu + bp.nv == 3) {
+            split[level][static_cast<size_t>(j) * bw + i] = bp.nu == 2 ? 1 : 2;
           }
         }
       if (!any) break;
@@ -746,6 +756,20 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
           if (ok[level][static_cast<size_t>(j) * bw + i] &&
               owner[static_cast<size_t>(j * s) * PU + i * s] < 0) {
             addBlock(i * s, j * s, s, {1, 1});
+            stats.patchesMerged += s * s;
+          }
+      for (int j = 0; j < bh; ++j)
+        for (int i = 0; i < bw; ++i)
+          if (const uint8_t across = split[level][static_cast<size_t>(j) * bw + i];
+              across && owner[static_cast<size_t>(j * s) * PU + i * s] < 0) {
+            addBlock(i * s, j * s, s, {across == 1 ? 2 : 1, across == 1 ? 1 : 2});
+            // The middle nodes of the two sides it splits between.
+            const int h = s / 2;
+            for (auto [a, b] :
+                 across == 1
+                     ? std::array{std::pair{i * s + h, j * s}, std::pair{i * s + h, j * s + s}}
+                     : std::array{std::pair{i * s, j * s + h}, std::pair{i * s + s, j * s + h}})
+              corner[static_cast<size_t>(b) * (PU + 1) + a] = 1;
             stats.patchesMerged += s * s;
           }
     }
@@ -1053,6 +1077,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       if (planes[k].Distance(mesh.positions[v]) < 0.0) outcode[v] |= static_cast<uint8_t>(1u << k);
   const Camera halfCam = HalfCamera(camera);
   auto hidden = [&](const std::array<uint32_t, 3>& t) {
+    if (!params.dropHiddenFacets || pp.occluder.farthest.empty()) return false;
     Box2 box;
     double nearest = std::numeric_limits<double>::infinity();
     for (uint32_t v : t) {

@@ -45,6 +45,9 @@ struct TessellationParams {
   // Patches that nearer terrain hides get only the error bound, like
   // back-facing ones (see MarkOccluded in tessellate.cc).
   bool occlusionCulling = true;
+  // With occlusion culling, facets the occluder hides wholly are dropped from
+  // the mesh (the depth mask is the same without them). False keeps them.
+  bool dropHiddenFacets = true;
   Topology topology = Topology::Grid;
 };
 

@@ -1,0 +1,109 @@
+// The far field (issue 13): views across whole DEMs model only what they
+// draw. Facets the occluder hides are dropped without changing the depth
+// mask, grazing slivers get about one facet per pixel, the facet count
+// follows the image's pixels rather than the DEM's size, and the seen
+// facets keep the screen-error bound.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render/mesh_metrics.h"
+#include "render/pipeline.h"
+#include "render/raster.h"
+#include "render/tessellate.h"
+#include "tests/test_util.h"
+
+namespace penrelief {
+namespace {
+
+Scene SmallScene(const std::string& name, int width, int height) {
+  Scene scene = LoadScene(test::SourcePath("bench/scenes/" + name + ".toml"));
+  scene.view.widthPx = width;
+  scene.view.heightPx = height;
+  return scene;
+}
+
+TEST(FarField, DroppingHiddenFacetsLeavesTheDepthMaskAsItWas) {
+  // The paper's Zion view over the whole DEM: mountains behind mountains.
+  Scene scene = SmallScene("zion_whole", 400, 250);
+  MeshJob dropped = BuildMeshJob(scene);
+  scene.tessellation.dropHiddenFacets = false;
+  MeshJob kept = BuildMeshJob(scene);
+  ASSERT_GT(dropped.tessellation.facetsHidden, 0u);
+  EXPECT_EQ(kept.tessellation.facetsHidden, 0u);
+  // Not vacuous: a large share of the kept mesh is hidden.
+  EXPECT_LT(static_cast<double>(dropped.mesh.FacetCount()),
+            0.8 * static_cast<double>(kept.mesh.FacetCount()));
+  for (int ss : {1, 2}) {
+    DepthRaster a = RasterizeDepth(dropped.mesh, dropped.camera, ss);
+    DepthRaster b = RasterizeDepth(kept.mesh, kept.camera, ss);
+    ASSERT_EQ(a.invDepth.size(), b.invDepth.size());
+    size_t differ = 0;
+    for (size_t i = 0; i < a.invDepth.size(); ++i) differ += a.invDepth[i] != b.invDepth[i];
+    EXPECT_EQ(differ, 0u) << "supersample " << ss;
+  }
+}
+
+TEST(FarField, WholeDemViewsMakeAboutOneFacetPerCoveredPixelWithinTheErrorBound) {
+  // At the size the targets are set for (1600 x 1000; penrelief_bench --only
+  // farfield measures the same): 1.2 facets per covered pixel, 0.5 px.
+  for (const char* name : {"zion_whole", "mongon_across"}) {
+    Scene scene = SmallScene(name, 1600, 1000);
+    MeshJob job = BuildMeshJob(scene);
+    ASSERT_TRUE(job.terrain.surface);
+    ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
+    EXPECT_GT(m.coveredPixels, 900'000u) << name;
+    EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2) << name;
+    EXPECT_LE(m.seenError.maxPx, 0.5) << name;
+  }
+}
+
+TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
+  // The same whole-DEM view at two sizes over the same control grid: four
+  // times the pixels, about four times the facets. (Smaller images are
+  // denser per pixel: more patches fall under a pixel, and each keeps a quad
+  // unless a block of them can share one.)
+  Scene small = SmallScene("zion_whole", 200, 125);
+  Scene large = SmallScene("zion_whole", 400, 250);
+  MeshJob a = BuildMeshJob(small), b = BuildMeshJob(large);
+  ASSERT_EQ(a.terrain.grid.z.size(), b.terrain.grid.z.size());
+  ViewMeasure ma = MeasureMeshInView(a.mesh, nullptr, a.camera);
+  ViewMeasure mb = MeasureMeshInView(b.mesh, nullptr, b.camera);
+  EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.8);
+  EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.6);
+  const double ratio = static_cast<double>(mb.facets) / static_cast<double>(ma.facets);
+  EXPECT_GT(ratio, 3.0);
+  EXPECT_LT(ratio, 5.0);
+}
+
+TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
+  // Gentle swells over 30 km seen from 300 m, 2 degrees down (the N57E011
+  // view): far patches are slivers much thinner than a pixel. Their edges
+  // stretch to the facet-size target, so the facets stay near one per
+  // covered pixel (1.32 measured; 1.2 is the target, which the rounding up
+  // of each patch's counts and its one-quad minimum keep it above) and
+  // within the error bound.
+  auto swell = [](double x, double y) {
+    return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0);
+  };
+  BSplineSurface s = test::SurfaceOf(301, 601, 50.0, swell);
+  ViewParams v;
+  v.eastingM = 7500;
+  v.northingM = 200;
+  v.elevationM = 300;
+  v.azimuthDeg = 0;
+  v.altitudeDeg = -2;
+  v.fovDeg = 40;
+  v.widthPx = 1600;
+  v.heightPx = 1000;
+  Camera cam(v, {0, 0});
+  TessellationParams p;
+  SurfaceMesh mesh = Tessellate(s, cam, p);
+  ViewMeasure m = MeasureMeshInView(mesh, &s, cam);
+  ASSERT_GT(m.coveredPixels, 800'000u);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.35);
+  EXPECT_LE(m.seenError.maxPx, 0.5);
+}
+
+}  // namespace
+}  // namespace penrelief
