@@ -968,10 +968,49 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   stats.verticesSampled = mesh.positions.size();
   stats.tessellationSeconds = timer.Lap();
 
-  // 5. Connect.
+  // 5. Connect, dropping (block by block, so they never pile up) facets
+  // wholly outside one frustum plane and facets the occluder hides (it lies
+  // under the surface, so the surface hides them too: the depth mask is the
+  // same without them).
+  const Camera halfCam = HalfCamera(camera);
+  auto outcode = [&](uint32_t v) {
+    uint8_t code = 0;
+    for (int k = 0; k < 5; ++k)
+      if (planes[k].Distance(mesh.positions[v]) < 0.0) code |= static_cast<uint8_t>(1u << k);
+    return code;
+  };
+  auto hidden = [&](const std::array<uint32_t, 3>& t) {
+    if (!params.dropHiddenFacets || pp.occluder.farthest.empty()) return false;
+    Box2 box;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (uint32_t v : t) {
+      ScreenPoint sp = halfCam.Project(mesh.positions[v]);
+      if (!(sp.depth > camera.nearM())) return false;
+      nearest = std::min(nearest, sp.depth);
+      box.Extend(sp.px);
+    }
+    return pp.occluder.Hides(box, nearest, true);
+  };
+  auto cullFrom = [&](size_t first) {
+    size_t kept = first;
+    for (size_t f = first; f < mesh.triangles.size(); ++f) {
+      const std::array<uint32_t, 3> t = mesh.triangles[f];
+      if (outcode(t[0]) & outcode(t[1]) & outcode(t[2])) {
+        ++stats.facetsCulled;
+      } else if (hidden(t)) {
+        ++stats.facetsHidden;
+      } else {
+        mesh.triangles[kept++] = t;
+      }
+    }
+    mesh.triangles.resize(kept);
+  };
   if (params.topology == Topology::Grid) {
     std::vector<uint32_t> row, ringPts;
+    size_t settled = 0;  // facets before this are kept and culled
     for (size_t bi = 0; bi < blocks.size(); ++bi) {
+      cullFrom(settled);
+      settled = mesh.triangles.size();
       const Block& bk = blocks[bi];
       const PatchPlan& plan = bk.plan;
       const int pu = bk.pu, pv = bk.pv;
@@ -1045,6 +1084,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
         ++stats.patchesUnjittered;
       }
     }
+    cullFrom(settled);
   } else {
     BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
     // Delaunay also bridges the gaps left by culled patches; drop facets wider than a patch.
@@ -1053,6 +1093,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       glm::dvec2 hi = glm::max(mesh.uvs[t[0]], glm::max(mesh.uvs[t[1]], mesh.uvs[t[2]]));
       if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
     }
+    cullFrom(0);
   }
 
   // Planning and sampling are done: free their structures before the edges are built.
@@ -1068,37 +1109,13 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   release(vEdgeCount);
   release(plans);
 
-  // 5. Drop facets wholly outside one frustum plane, and facets the occluder
-  // hides (it lies under the surface, so the surface hides them too: the
-  // depth mask is the same without them), then unused vertices.
-  BigVector<uint8_t> outcode(mesh.positions.size(), 0);
-  for (size_t v = 0; v < mesh.positions.size(); ++v)
-    for (int k = 0; k < 5; ++k)
-      if (planes[k].Distance(mesh.positions[v]) < 0.0) outcode[v] |= static_cast<uint8_t>(1u << k);
-  const Camera halfCam = HalfCamera(camera);
-  auto hidden = [&](const std::array<uint32_t, 3>& t) {
-    if (!params.dropHiddenFacets || pp.occluder.farthest.empty()) return false;
-    Box2 box;
-    double nearest = std::numeric_limits<double>::infinity();
-    for (uint32_t v : t) {
-      ScreenPoint sp = halfCam.Project(mesh.positions[v]);
-      if (!(sp.depth > camera.nearM())) return false;
-      nearest = std::min(nearest, sp.depth);
-      box.Extend(sp.px);
-    }
-    return pp.occluder.Hides(box, nearest, true);
-  };
-  size_t facetsHidden = 0;
-  stats.facetsCulled = KeepFacets(mesh, [&](const auto& t) {
-    if (outcode[t[0]] & outcode[t[1]] & outcode[t[2]]) return false;
-    if (hidden(t)) {
-      ++facetsHidden;
-      return false;
-    }
-    return true;
-  });
-  stats.facetsCulled -= facetsHidden;
-  stats.facetsHidden = facetsHidden;
+  // Vertices that no kept facet uses go; the occluder's blocks are done with.
+  KeepFacets(mesh, [](const auto&) { return true; });
+  // Sampling reserved for every facet planned; give back what the culls freed.
+  mesh.positions.shrink_to_fit();
+  mesh.normals.shrink_to_fit();
+  mesh.uvs.shrink_to_fit();
+  mesh.triangles.shrink_to_fit();
   release(pp.occluder.farthest);
   BuildEdges(mesh);
   stats.topologySeconds = timer.Lap();
