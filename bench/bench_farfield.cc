@@ -1,7 +1,9 @@
 // Far-field benchmark (issue 13): views over whole DEMs, without a cropping
 // extent. For each, DEM to SVG at 1600 x 1000 in-process (median of --runs),
 // peak resident memory, facets per covered pixel and the tessellation's
-// screen error. Each view runs in a child process, so its peak RSS is its own.
+// screen error. Each view runs in a child process, so its peak RSS is its own;
+// one render alone runs in another (later runs in a process also hold the
+// large-array cache the first one left).
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -47,14 +49,38 @@ FarFieldResult MeasureView(const Scene& scene, int runs) {
   return r;
 }
 
+// Peak RSS in MB of one DEM-to-SVG render in a child of its own (what one
+// `penrelief render` holds); negative when it failed.
+double OneRenderPeakMb(const Scene& scene) {
+  std::fflush(stdout);
+  pid_t pid = fork();
+  if (pid == 0) {
+    int rc = 0;
+    try {
+      DrawingJob job = BuildDrawingJob(scene);
+      std::string svg = EncodeSvg(job.drawing.visible, {});
+    } catch (const Error&) {
+      rc = 1;
+    }
+    _exit(rc);
+  }
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1.0;
+  return ru.ru_maxrss / 1024.0;
+}
+
 }  // namespace
 
 void BenchFarField(const Options& opt) {
   const std::string dir = std::string(PENRELIEF_SOURCE_DIR) + "/bench/scenes/";
-  Table t({"view", "DEM to SVG s (median)", "peak RSS MB", "facets", "covered px",
-           "facets / covered px", "max screen error px"});
+  Table t({"view", "DEM to SVG s (median)", "peak RSS MB (runs + measuring)",
+           "peak RSS MB (one render)", "facets", "covered px", "facets / covered px",
+           "max screen error px"});
   for (const char* name : {"zion_whole", "n57e011_across", "mongon_across"}) {
     Scene scene = LoadScene(dir + name + ".toml");
+    const double onePeak = OneRenderPeakMb(scene);
     std::fflush(stdout);
     int fd[2];
     if (pipe(fd) != 0) ThrowData("penrelief_bench: pipe failed");
@@ -80,10 +106,11 @@ void BenchFarField(const Options& opt) {
     struct rusage ru {};
     wait4(pid, &status, 0, &ru);
     if (n != static_cast<ssize_t>(sizeof r) || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      t.Add({name, "failed", "", "", "", "", ""});
+      t.Add({name, "failed", "", "", "", "", "", ""});
       continue;
     }
-    t.Add({name, Fixed(r.medianSeconds, 3), Fixed(ru.ru_maxrss / 1024.0, 0), Fixed(r.facets, 0),
+    t.Add({name, Fixed(r.medianSeconds, 3), Fixed(ru.ru_maxrss / 1024.0, 0),
+           onePeak < 0 ? "failed" : Fixed(onePeak, 0), Fixed(r.facets, 0),
            Fixed(r.coveredPixels, 0), Fixed(r.facets / std::max(1.0, r.coveredPixels), 2),
            Fixed(r.maxErrorPx, 3)});
   }
