@@ -1007,7 +1007,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   };
   if (params.topology == Topology::Grid) {
     std::vector<uint32_t> row, ringPts;
-    size_t settled = 0;  // facets before this are kept and culled
+    size_t settled = 0;  // facets before this one have been through cullFrom
     for (size_t bi = 0; bi < blocks.size(); ++bi) {
       cullFrom(settled);
       settled = mesh.triangles.size();
