@@ -83,8 +83,11 @@ class BSplineSurface {
   // The 16 control points that bound patch (pu, pv) (convex hull property).
   std::array<glm::dvec3, 16> PatchHull(int pu, int pv) const;
 
- private:
+  // The point for bases from CubicBasis(net().nx(), u) and CubicBasis(net().ny(), v):
+  // Evaluate(u, v) bit for bit, for callers that reuse one basis many times.
   SurfacePoint Combine(const SpanBasis& bu, const SpanBasis& bv) const;
+
+ private:
   ControlNet net_;
 };
 

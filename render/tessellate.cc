@@ -117,8 +117,11 @@ void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,
 // back-facing when all its samples face away from the eye; and its projected
 // extent, area and screen-space curvature (second differences of the samples).
 // Appends the patch's occluder facets when `occluder` is given.
+// `bu` and `bv` are the cubic bases at the patch's parameter steps 0, 1/2, 1
+// (CubicBasis at pu + a / 2 and pv + b / 2), computed once per row and column.
 PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
                           const std::array<Plane, 5>& planes, int pu, int pv,
+                          const std::array<SpanBasis, 3>& bu, const std::array<SpanBasis, 3>& bv,
                           SurfaceMesh* occluder) {
   PatchMeasure m;
   std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
@@ -137,7 +140,7 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
   bool backFacing = true, frontFacing = true;
   for (int b = 0; b < 3; ++b)
     for (int a = 0; a < 3; ++a) {
-      SurfacePoint sp = surface.Evaluate(pu + 0.5 * a, pv + 0.5 * b);
+      SurfacePoint sp = surface.Combine(bu[a], bv[b]);
       samples[b * 3 + a] = sp.p;
       s[a][b] = ProjectClamped(cam, sp.p);
       glm::dvec3 toEye = cam.eye() - sp.p;
@@ -572,10 +575,15 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     occluder.positions.clear();
     occluder.triangles.clear();
   };
+  std::vector<std::array<SpanBasis, 3>> basesU(PU), basesV(PV);
+  for (int pu = 0; pu < PU; ++pu)
+    for (int a = 0; a < 3; ++a) basesU[pu][a] = CubicBasis(surface.net().nx(), pu + 0.5 * a);
+  for (int pv = 0; pv < PV; ++pv)
+    for (int b = 0; b < 3; ++b) basesV[pv][b] = CubicBasis(surface.net().ny(), pv + 0.5 * b);
   for (int pv = 0; pv < PV; ++pv) {
     for (int pu = 0; pu < PU; ++pu)
       measures[static_cast<size_t>(pv) * PU + pu] =
-          MeasurePatch(surface, camera, planes, pu, pv, occ);
+          MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ);
     if (occ && occluder.triangles.size() >= kOccluderPart) flush();
   }
   if (occ) {
