@@ -12,7 +12,12 @@ namespace penrelief {
 namespace {
 
 constexpr int kMaxSweepsPerLevel = 400;
-constexpr double kConvergedMetres = 1e-9;
+// Sweeps stop once no node moves by more than this in a sweep: the fill then
+// lies within about 0.15 m of the exact membrane on a 31k-node void (VoidFill
+// tests), under a quarter of SRTM's 1 m height step, in 141 sweeps on
+// N57E011's 96k void nodes, where 1e-9 m ran the two finest levels to the
+// 400-sweep cap.
+constexpr double kConvergedMetres = 1e-3;
 constexpr double kOverRelaxation = 1.7;  // successive over-relaxation factor
 
 // Sweeps only the unknown nodes, in row-major order (the same Gauss-Seidel

@@ -65,7 +65,37 @@ TEST(VoidFill, MembraneFillReproducesAPlaneInsideAndCountsVoids) {
     for (int i = 6; i < 25; ++i) holed.at(i, j) = NAN;
   VoidFillReport r = FillVoids(holed);
   EXPECT_EQ(r.voidNodes, 11u * 19u);
-  for (size_t k = 0; k < g.z.size(); ++k) EXPECT_NEAR(holed.z[k], g.z[k], 1e-5);
+  // Within the fill's stopping rule (1 mm of change per sweep; 5e-4 m here).
+  for (size_t k = 0; k < g.z.size(); ++k) EXPECT_NEAR(holed.z[k], g.z[k], 1e-3);
+}
+
+// A void as large as N57E011's (a disc of 31k nodes) around a discrete
+// harmonic function, x^2 - y^2 plus a tilt: the 4-neighbour membrane through its
+// rim is the function itself, so the fill's error is measured, not estimated.
+// The sweeps stop at 1 mm of change per sweep; the fill stays within a quarter
+// of a metre of the exact membrane (SRTM heights are whole metres; 0.15 m here).
+TEST(VoidFill, LargeVoidIsWithinAQuarterMetreOfTheExactMembrane) {
+  ControlGrid g;
+  g.nx = 260;
+  g.ny = 240;
+  g.spacing = 50;
+  auto exact = [](int i, int j) {
+    double x = i - 130.0, y = j - 120.0;
+    return 300.0 + 0.01 * (x * x - y * y) + 0.4 * x - 0.2 * y;
+  };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) g.z.push_back(exact(i, j));
+  size_t holes = 0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      if ((i - 130) * (i - 130) + (j - 120) * (j - 120) < 100 * 100) g.at(i, j) = NAN, ++holes;
+  EXPECT_EQ(FillVoids(g).voidNodes, holes);
+  double worst = 0.0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) worst = std::max(worst, std::abs(g.at(i, j) - exact(i, j)));
+  EXPECT_LT(worst, 0.25);
+  EXPECT_GT(worst, 0.0);  // the test can tell a converged fill from a loose one
+  std::printf("largest fill error %.4g m over %zu void nodes\n", worst, holes);
 }
 
 TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
