@@ -44,6 +44,8 @@ constexpr double kSliver = 0.25;
 constexpr double kBend = 1e-5;
 // The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
 constexpr double kErrorSafety = 0.5;
+// Frustum culling first tries blocks of this many patches per side.
+constexpr int kCullBlock = 8;
 // Blocks of up to 2^this patches per side share one quad where that meets the
 // facet-size target and the error bound (see Tessellate, step 2).
 constexpr int kMaxBlockLevel = 6;
@@ -580,10 +582,42 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     for (int a = 0; a < 3; ++a) basesU[pu][a] = CubicBasis(surface.net().nx(), pu + 0.5 * a);
   for (int pv = 0; pv < PV; ++pv)
     for (int b = 0; b < 3; ++b) basesV[pv][b] = CubicBasis(surface.net().ny(), pv + 0.5 * b);
+  // Blocks of kCullBlock x kCullBlock patches whose control nodes' bounding
+  // box lies wholly outside one frustum plane are culled without a patch
+  // measured: every patch's hull lies in that box, so MeasurePatch would cull
+  // each by the same plane (the 1 mm margin covers rounding).
+  const ControlNet& net = surface.net();
+  const int blocksU = (PU + kCullBlock - 1) / kCullBlock;
+  std::vector<uint8_t> blockCulled(blocksU);
+  auto boxOutside = [&](int i0, int i1, int j0, int j1) {
+    double zLo = net.z[static_cast<size_t>(j0) * net.nx() + i0], zHi = zLo;
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double z = net.z[static_cast<size_t>(j) * net.nx() + i];
+        zLo = std::min(zLo, z);
+        zHi = std::max(zHi, z);
+      }
+    for (const Plane& plane : planes) {
+      bool allOutside = true;
+      for (int c = 0; c < 8 && allOutside; ++c) {
+        glm::dvec3 corner{net.xs[c & 1 ? i1 : i0], net.ys[c & 2 ? j1 : j0], c & 4 ? zHi : zLo};
+        allOutside = plane.Distance(corner) < -1e-3;
+      }
+      if (allOutside) return true;
+    }
+    return false;
+  };
   for (int pv = 0; pv < PV; ++pv) {
+    if (pv % kCullBlock == 0)
+      for (int bu = 0; bu < blocksU; ++bu) {
+        const int pu0 = bu * kCullBlock;
+        blockCulled[bu] = boxOutside(pu0, std::min(pu0 + kCullBlock - 1, PU - 1) + 3, pv,
+                                     std::min(pv + kCullBlock - 1, PV - 1) + 3);
+      }
     for (int pu = 0; pu < PU; ++pu)
-      measures[static_cast<size_t>(pv) * PU + pu] =
-          MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ);
+      if (!blockCulled[pu / kCullBlock])
+        measures[static_cast<size_t>(pv) * PU + pu] =
+            MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ);
     if (occ && occluder.triangles.size() >= kOccluderPart) flush();
   }
   if (occ) {
