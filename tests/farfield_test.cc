@@ -44,6 +44,30 @@ TEST(FarField, DroppingHiddenFacetsLeavesTheDepthMaskAsItWas) {
   }
 }
 
+TEST(FarField, BlockCullingCullsExactlyThePatchesWhoseHullsLieOutsideOnePlane) {
+  // Tessellate culls 8 x 8 blocks of patches by their nodes' bounding box
+  // before measuring any patch; the count must be the per-patch hull test's.
+  Scene scene = SmallScene("zion_whole", 400, 250);
+  MeshJob job = BuildMeshJob(scene);
+  ASSERT_TRUE(job.terrain.surface);
+  const BSplineSurface& surface = *job.terrain.surface;
+  const std::array<Plane, 5> planes = job.camera.FrustumPlanes();
+  size_t culled = 0;
+  for (int pv = 0; pv < surface.patchesV(); ++pv)
+    for (int pu = 0; pu < surface.patchesU(); ++pu) {
+      const std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
+      bool out = false;
+      for (const Plane& plane : planes) {
+        bool all = true;
+        for (const glm::dvec3& p : hull) all = all && plane.Distance(p) < 0.0;
+        out = out || all;
+      }
+      culled += out;
+    }
+  EXPECT_GT(culled, static_cast<size_t>(surface.patchesU() * surface.patchesV()) / 4);
+  EXPECT_EQ(job.tessellation.patchesCulled, culled);
+}
+
 TEST(FarField, WholeDemViewsMakeAboutOneFacetPerCoveredPixelWithinTheErrorBound) {
   // At the size the targets are set for (1600 x 1000; penrelief_bench --only
   // farfield measures the same): 1.2 facets per covered pixel, 0.5 px.
