@@ -45,6 +45,9 @@ struct TessellationParams {
   // Patches that nearer terrain hides get only the error bound, like
   // back-facing ones (see MarkOccluded in tessellate.cc).
   bool occlusionCulling = true;
+  // With occlusion culling, facets the occluder hides wholly are dropped from
+  // the mesh (the depth mask is the same without them). False keeps them.
+  bool dropHiddenFacets = true;
   Topology topology = Topology::Grid;
 };
 
@@ -59,6 +62,7 @@ struct TessellationStats {
   int patchesUnjittered = 0;         // jittered facets folded: redone on the regular grid
   size_t verticesSampled = 0;        // surface evaluations for the mesh
   size_t facetsCulled = 0;           // facets wholly outside the frustum, dropped
+  size_t facetsHidden = 0;           // facets the conservative occluder hides, dropped
   double tessellationSeconds = 0.0;  // planning and sampling
   double topologySeconds = 0.0;      // connecting, culling, edge adjacency
 };
