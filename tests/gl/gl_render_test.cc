@@ -25,15 +25,21 @@ Scene SmallFig13() {
   return scene;
 }
 
+// The small Figure 13 drawn, and the preview page its camera gives.
+struct SmallFig13Page {
+  Scene scene = SmallFig13();
+  DrawingJob job = BuildDrawingJob(scene);
+  PreviewSize size = PreviewSizeFor(job.mesh.camera);
+  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+};
+
 TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   PENRELIEF_REQUIRE_GL();
   // Without the depth test the quads must ink exactly what the CPU inks:
   // round caps and joins, graded widths, anti-aliased edges.
-  Scene scene = SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
+  SmallFig13Page page;
+  auto& [scene, job, size, view] = page;
   const Camera& cam = job.mesh.camera;
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   GlStrokes strokes;
   strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
@@ -57,11 +63,9 @@ TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
   // Strokes of their own widths (kFixedWidth, as hachures are) listed once
   // and drawn by the full-screen pass, which reads each segment's radius as
   // graded, against the CPU's ink; a pen wider than the lists is refused.
-  Scene scene = SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
+  SmallFig13Page page;
+  auto& [scene, job, size, view] = page;
   const Camera& cam = job.mesh.camera;
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   GlStrokes strokes;
   strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
@@ -82,11 +86,9 @@ TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
   PENRELIEF_REQUIRE_GL();
   // Keys are unique, so bands of rows listed apart give the same lists, and
   // lists started in the background draw the page the synchronous ones draw.
-  Scene scene = SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
+  SmallFig13Page page;
+  auto& [scene, job, size, view] = page;
   const Camera& cam = job.mesh.camera;
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   const std::vector<GlSegment> segments = GlSegmentsOf(job.drawing.visible, cam, view);
   CandidateListParams p;
   p.width = view.width;
@@ -118,11 +120,9 @@ TEST(GlStrokes, PointSpritesInkLikeQuads) {
   PENRELIEF_REQUIRE_GL();
   // The same segments as point sprites (uploaded for the view drawn) and as
   // quads only (uploaded for another view), with the depth test on.
-  Scene scene = SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
+  SmallFig13Page page;
+  auto& [scene, job, size, view] = page;
   const Camera& cam = job.mesh.camera;
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   const int ss = scene.mask.supersample;
   gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
                        {.samples = 0, .depth = true, .color = false});
