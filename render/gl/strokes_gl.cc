@@ -75,13 +75,13 @@ GlStrokes::GlStrokes()
   glCreateVertexArrays(1, &vao_);
   glCreateBuffers(1, &vbo_);
   glCreateBuffers(1, &radii_);
-  // Never empty: candidates.frag reads a radius for every key, empty ones too.
-  glNamedBufferData(radii_, sizeof(float), nullptr, GL_DYNAMIC_DRAW);
-  glTextureBuffer(radiiTexture_, GL_R32F, radii_);
   glCreateBuffers(1, &candidates_);
   glCreateTextures(GL_TEXTURE_BUFFER, 1, &candidatesTexture_);
   glCreateTextures(GL_TEXTURE_BUFFER, 1, &segmentsTexture_);
   glCreateTextures(GL_TEXTURE_BUFFER, 1, &radiiTexture_);
+  // Never empty: candidates.frag reads a radius for every key, empty ones too.
+  glNamedBufferData(radii_, sizeof(float), nullptr, GL_DYNAMIC_DRAW);
+  glTextureBuffer(radiiTexture_, GL_R32F, radii_);
   GLfloat range[2] = {1.0f, 1.0f};
   glGetFloatv(GL_POINT_SIZE_RANGE, range);
   maxPointSize_ = range[1];
