@@ -85,27 +85,20 @@ void Timings(const Options& opt, const std::string& renderer) {
     cpuRestyle.push_back(t.Lap());
     // The first restyle after a refresh lists each pixel's candidates; later
     // ones are one full-screen pass. Beside them, every stroke drawn again.
-    model.Restyle(style);
-    model.DrawPage();
-    glFinish();
-    glRestyleFirst.push_back(t.Lap());
-    model.Restyle(k % 2 ? other : scene.style);
-    model.DrawPage();
-    glFinish();
-    t.Lap();
-    model.Restyle(style);
-    model.DrawPage();
-    glFinish();
-    glRestyle.push_back(t.Lap());
+    auto restyleSeconds = [&](const StyleParams& s) {
+      t.Lap();
+      model.Restyle(s);
+      model.DrawPage();
+      glFinish();
+      return t.Lap();
+    };
+    const StyleParams& back = k % 2 ? other : scene.style;
+    glRestyleFirst.push_back(restyleSeconds(style));
+    restyleSeconds(back);
+    glRestyle.push_back(restyleSeconds(style));
     model.UseCandidateLists(false);
-    model.Restyle(k % 2 ? other : scene.style);
-    model.DrawPage();
-    glFinish();
-    t.Lap();
-    model.Restyle(style);
-    model.DrawPage();
-    glFinish();
-    glRestyleDraw.push_back(t.Lap());
+    restyleSeconds(back);
+    glRestyleDraw.push_back(restyleSeconds(style));
     model.UseCandidateLists(true);
     // A coarse orbit frame at 800 x 500: the view turns by half a degree.
     ViewParams v = small.view;

@@ -72,9 +72,7 @@ double MatchedShare(const std::vector<glm::dvec2>& from, const std::vector<glm::
 }
 
 TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
-  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
-  scene.view.widthPx = 320;
-  scene.view.heightPx = 200;
+  Scene scene = test::SmallFig13();
   DrawingJob job = BuildDrawingJob(scene);
   std::string actual = EncodeSvg(job.drawing.visible, {});
   std::string goldenPath = test::SourcePath("tests/golden/fig13_320x200.svg");

@@ -22,6 +22,13 @@ std::string SourcePath(const std::string& relative) {
   return std::string(PENRELIEF_SOURCE_DIR) + "/" + relative;
 }
 
+Scene SmallFig13() {
+  Scene scene = LoadScene(SourcePath("scenes/fig13.toml"));
+  scene.view.widthPx = 320;
+  scene.view.heightPx = 200;
+  return scene;
+}
+
 ScratchDir::ScratchDir() {
   std::string tmpl = (std::filesystem::temp_directory_path() / "penrelief_test_XXXXXX").string();
   std::vector<char> buf(tmpl.begin(), tmpl.end());

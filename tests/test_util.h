@@ -11,6 +11,7 @@
 
 #include "render/bspline.h"
 #include "render/camera.h"
+#include "render/scene.h"
 
 namespace penrelief::test {
 
@@ -33,6 +34,9 @@ inline ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, doub
 
 // A file under the source tree, e.g. DataPath("data/zion_srtm.tif").
 std::string SourcePath(const std::string& relative);
+
+// The paper's Figure 13 scene (scenes/fig13.toml) at 320 x 200 px.
+Scene SmallFig13();
 
 // A fresh empty folder for one test, removed with the object.
 class ScratchDir {

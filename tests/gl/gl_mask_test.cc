@@ -113,9 +113,7 @@ TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
 
 TEST(GlMask, Fig13SmallAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
-  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
-  scene.view.widthPx = 320;
-  scene.view.heightPx = 200;
+  Scene scene = test::SmallFig13();
   MeshJob job = BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
   DepthRaster cpu = RasterizeDepth(job.mesh, job.camera, scene.mask.supersample);
@@ -130,9 +128,7 @@ TEST(GlMask, CoarseMeshDrawnAsTrianglesAgreesWithItsCpuMask) {
   // The preview's coarse frames: the coarse mesh's own triangles on the GPU
   // against RasterizeDepth of the same mesh, for Figure 13 and a close view.
   PENRELIEF_REQUIRE_GL();
-  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
-  scene.view.widthPx = 320;
-  scene.view.heightPx = 200;
+  Scene scene = test::SmallFig13();
   MeshJob job = BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
   TessellationParams coarse = scene.tessellation;

@@ -18,16 +18,9 @@
 namespace penrelief {
 namespace {
 
-Scene SmallFig13() {
-  Scene scene = LoadScene(test::SourcePath("scenes/fig13.toml"));
-  scene.view.widthPx = 320;
-  scene.view.heightPx = 200;
-  return scene;
-}
-
 // The small Figure 13 drawn, and the preview page its camera gives.
 struct SmallFig13Page {
-  Scene scene = SmallFig13();
+  Scene scene = test::SmallFig13();
   DrawingJob job = BuildDrawingJob(scene);
   PreviewSize size = PreviewSizeFor(job.mesh.camera);
   InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
@@ -155,7 +148,7 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   PENRELIEF_REQUIRE_GL();
   // Widths graded in the vertex shader from the kept normals (equations 2-4)
   // against the CPU's ExtractFormLines and ExtractSilhouettes for each style.
-  Scene scene = SmallFig13();
+  Scene scene = test::SmallFig13();
   MeshJob job = BuildMeshJob(scene);
   const Camera& cam = job.camera;
   const SurfaceMesh& mesh = job.mesh;
@@ -260,7 +253,7 @@ void ExpectCandidatesInkLikeTheStrokeDraw(Scene scene) {
 
 TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawFig13) {
   PENRELIEF_REQUIRE_GL();
-  ExpectCandidatesInkLikeTheStrokeDraw(SmallFig13());
+  ExpectCandidatesInkLikeTheStrokeDraw(test::SmallFig13());
 }
 
 TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawPlotA4) {
@@ -271,7 +264,7 @@ TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawPlotA4) {
 
 TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
   PENRELIEF_REQUIRE_GL();
-  Scene scene = SmallFig13();
+  Scene scene = test::SmallFig13();
   DrawingJob cpu = BuildDrawingJob(scene);
   GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
   auto lc = PageLengthMm(cpu.drawing.visible), lg = PageLengthMm(gl.drawing.visible);
@@ -293,7 +286,7 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
   // Pixels that only hidden strokes would ink (inked by every candidate
   // without a depth test, not by the CPU's visible strokes) stay blank. The
   // tessellation keeps the facets the occluder would drop, so there are some.
-  Scene scene = SmallFig13();
+  Scene scene = test::SmallFig13();
   scene.tessellation.occlusionCulling = false;
   DrawingJob cpu = BuildDrawingJob(scene);
   GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
