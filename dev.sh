@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # One entry point on a fresh Debian 12 machine: installs the Debian packages the
 # build needs (only those missing), configures and builds, then runs a job.
-#   ./dev.sh demo    build, then draw the paper's Figure 13 (bundled Zion DEM) into out/
+#   ./dev.sh demo    build, then draw Figure 13's view made for an A4 pen (bundled Zion DEM) and plot it on the simulator into out/
 #   ./dev.sh test    build, then run the whole test suite
 #   ./dev.sh bench   build, then run the speed-against-error benchmarks into out/bench/
 #   ./dev.sh build   build only

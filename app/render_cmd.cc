@@ -69,8 +69,9 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   Scene scene = IsSceneFile(scenePath) ? LoadScene(scenePath) : StarterScene(scenePath, demCrs);
   if (outs.drawForMachine) scene = SceneForMachine(scene, *machine);
   if (gl && scene.hachures.method == DrawMethod::Hachures)
-    ThrowUsage("render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
-               "for hachures");
+    ThrowUsage(
+        "render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
+        "for hachures");
   // The GL context comes first: without one, nothing is computed or written.
   std::unique_ptr<gl::Context> context;
   if (gl) context = gl::CreateHeadless();
@@ -243,25 +244,23 @@ int RunDemo(const std::vector<std::string>& argv) {
       "The whole chain into DIR: render the scene, make its toolpath for the default machine, "
       "and plot it on the simulator.";
   spec.Describe("--out", "the output folder (made when missing)", "out", "DIR")
-      .Describe("--scene", "the scene to draw", "scenes/fig13.toml", "PATH");
+      .Describe("--scene", "the scene to draw", "scenes/plot_a4.toml", "PATH");
   ParsedArgs args = ParseArgs(spec, argv);
   std::string dir = args.Value("--out").value_or("out");
   // The demo makes its own folder (render does not: a missing folder there is a mistake).
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) ThrowUsage(dir + ": cannot create the demo's output folder: " + ec.message());
+  // Figure 13's view made for the default machine's pen: at the paper's own
+  // settings (scenes/fig13.toml) the plotted A4 page is nearly solid ink.
   std::string scene =
-      args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
-  std::string stem = dir + "/fig13";
-  if (args.Value("--scene")) {
-    std::string name = std::filesystem::path(scene).stem().string();
-    stem = dir + "/" + name;
-  }
+      args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/plot_a4.toml");
+  std::string stem = dir + "/" + std::filesystem::path(scene).stem().string();
   // The whole chain: the drawing, its toolpath for the default machine, and
   // the plot on the simulator, through the same streaming code a real plot uses.
-  int rc = RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
-                               stem + ".gcode", std::nullopt, std::nullopt, "cpu", std::nullopt,
-                               false});
+  int rc =
+      RenderScene(scene, {stem + ".svg", stem + ".png", std::nullopt, stem + "_stats.json",
+                          stem + ".gcode", std::nullopt, std::nullopt, "cpu", std::nullopt, false});
   if (rc != 0) return rc;
   rc = RunPlot(
       {stem + ".gcode", "--sim", "--png", stem + "_ink.png", "--report", stem + "_plot.json"});
