@@ -82,6 +82,9 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("patches_culled").Int(t.patchesCulled);
   w.Key("patches_capped").Int(t.patchesCapped);
   w.Key("patches_occluded").Int(t.patchesOccluded);
+  w.Key("patches_merged").Int(t.patchesMerged);
+  w.Key("patches_far").Int(t.patchesFar);
+  w.Key("patches_measured").Int(t.patchesMeasured);
   w.Key("patches_unjittered").Int(t.patchesUnjittered);
   w.Key("facets_culled").Int(static_cast<int64_t>(t.facetsCulled));
   w.Key("facets_hidden").Int(static_cast<int64_t>(t.facetsHidden));

@@ -49,6 +49,16 @@ constexpr int kCullBlock = 8;
 // Blocks of up to 2^this patches per side share one quad where that meets the
 // facet-size target and the error bound (see Tessellate, step 2).
 constexpr int kMaxBlockLevel = 6;
+// Far blocks: aligned squares of 2^k patches (kFarMinLevel <= k <=
+// kMaxBlockLevel) planned as one, without measuring their patches, where a
+// bound from the control net shows cells of at least a patch meet the error
+// bound (see PlanFarBlocks). Blocks this many patches from the grid's edge
+// or nearer are left to the patches (the clamped ends bend x and y too).
+constexpr int kFarMinLevel = 1;
+constexpr int kFarEdgeMargin = 3;
+// A far block is kept when its cells hold at least this many patches on
+// average; else its quarters, planned on their own, fit the view better.
+constexpr int kFarPatchesPerCell = 4;
 // The facet budget, in multiples of the target for the image's pixels (issue 14:
 // one absurd elevation must not swamp a render).
 constexpr double kBudgetFactor = 4.0;
@@ -81,6 +91,32 @@ struct PatchMeasure {
   bool folds = false;   // its samples face both ways: a silhouette crosses it
   double lenU = 0, lenV = 0, area = 0, muu = 0, mvv = 0, muv = 0;  // screen px
   double visibleArea = -1.0;  // the part nearer terrain does not hide; < 0: all of area
+};
+
+// The measures of one level's unculled patches (or blocks), in the order
+// measured, and where each patch's is: kNone for a culled patch, one in a
+// far block, or one never measured. Memory follows what the view sees, not
+// the grid's size.
+struct SparseMeasures {
+  std::vector<uint32_t> index;  // per patch
+  std::vector<PatchMeasure> list;
+  std::vector<uint32_t> patch;  // per entry of list: its patch
+
+  void Reset(size_t patches) {
+    index.assign(patches, kNone);
+    list.clear();
+    patch.clear();
+  }
+  void Add(size_t k, const PatchMeasure& m) {
+    if (m.culled) return;
+    index[k] = static_cast<uint32_t>(list.size());
+    list.push_back(m);
+    patch.push_back(static_cast<uint32_t>(k));
+  }
+  const PatchMeasure& At(size_t k) const {
+    static const PatchMeasure kCulled;
+    return index[k] == kNone ? kCulled : list[index[k]];
+  }
 };
 
 // Projected extent, area and screen-space curvature from a 3 x 3 sample grid
@@ -194,15 +230,16 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
     if (nv < 1.0) nu = std::max(1.0, cells), nv = 1.0;
     if (nu < 1.0) nv = std::max(1.0, cells), nu = 1.0;
   }
-  // The edge limit is for facets at least a pixel across. A patch thinner than
-  // that on screen (its area over its length: at grazing angles u and v can
-  // both run nearly along the screen, a sheared sliver) may have edges as much
-  // longer as it is thinner, up to kThinEdgeFactor.
+  // The edge limit is for facets at least a pixel across. Cells thinner than
+  // that on screen at the facet-size target (a cell's area over its longest
+  // side: at grazing angles u and v can both run nearly along the screen, so
+  // even a large patch is cut into slivers) may have edges as much longer as
+  // they are thinner, up to kThinEdgeFactor.
   // Thinner still (a grazing far field), the limit stretches so that a cell
   // is no smaller than the facet-size target: the edge limit never asks for
   // more than about one facet per pixel there.
-  const double longest = std::max(m.lenU, m.lenV);
-  const double thin = longest > 1e-12 ? std::clamp(m.area / longest, 1e-6, 1.0) : 1.0;
+  const double longest = std::max(m.lenU / nu, m.lenV / nv);
+  const double thin = longest > 1e-12 ? std::clamp(m.area / (nu * nv) / longest, 1e-6, 1.0) : 1.0;
   const double bounded = std::min(1.0 / thin, kThinEdgeFactor);
   const double stretch =
       m.folds ? bounded : std::max(bounded, budget.cellAreaPx / (thin * maxEdge));
@@ -335,11 +372,12 @@ OccluderBlocks BlocksOf(const DepthRaster& r, int samplesPerBlock) {
 // rasterized at half the image resolution and reduced to OccluderBlocks; a
 // patch is hidden when the blocks under its control hull's screen box hide it.
 // Returns the number of patches marked.
-int MarkOccluded(std::vector<PatchMeasure>& measures, int PU, const BSplineSurface& surface,
-                 const Camera& cam, const Camera& halfCam, const OccluderBlocks& ob) {
+int MarkOccluded(SparseMeasures& measures, int PU, const BSplineSurface& surface, const Camera& cam,
+                 const Camera& halfCam, const OccluderBlocks& ob) {
   int marked = 0;
-  for (size_t k = 0; k < measures.size(); ++k) {
-    PatchMeasure& m = measures[k];
+  for (size_t e = 0; e < measures.list.size(); ++e) {
+    PatchMeasure& m = measures.list[e];
+    const size_t k = measures.patch[e];
     if (m.culled || m.coarse || m.hidden) continue;
     std::array<glm::dvec3, 16> hull =
         surface.PatchHull(static_cast<int>(k % static_cast<size_t>(PU)),
@@ -535,16 +573,197 @@ Camera HalfCamera(const Camera& camera) {
   return Camera(half, camera.originXY());
 }
 
-// Step 1 of Tessellate and PlanTessellation: measure each patch, mark what
-// nearer terrain hides, then plan each patch on its own.
+// A far block: patches (pu, pv) to (pu + size - 1, pv + size - 1) planned as
+// one, its cells whole patches or aligned groups of them.
+struct FarBlock {
+  int pu = 0, pv = 0, size = 1;
+  PatchPlan plan;
+  Box2 halfBox;  // the control box's screen box at the occluder's resolution
+  double nearest = 0.0;
+};
+
+// Step 1 of Tessellate and PlanTessellation: plan far blocks, measure each
+// other patch, mark what nearer terrain hides, then plan each patch on its own.
 struct PatchPlans {
   Budget budget;
-  std::vector<PatchMeasure> measures;
+  SparseMeasures measures;
   std::vector<PatchPlan> plans;
-  OccluderBlocks occluder;  // empty without occlusion culling
+  std::vector<FarBlock> far;
+  std::vector<uint8_t> inFar;  // per patch: 1 where a far block holds it
+  OccluderBlocks occluder;     // empty without occlusion culling
 };
+
+// The smallest power of two at least x.
+int PowerOfTwoAtLeast(double x) {
+  int p = 1;
+  while (p < x - 1e-9) p *= 2;
+  return p;
+}
+
+// Whether every cell of a far block's plan keeps its facets within `limitM`
+// of the surface, in z. Away from the clamped ends the surface over a cell is
+// a convex combination of the control points around it with x and y linear,
+// so it lies within d of any plane that its control points lie within d of;
+// so does every facet with its corners on that stretch of surface, however
+// the cell is split, zipped to finer neighbours or jittered (the stretch
+// reaches `jitter` of a cell further). The facets are then within 2 d of it.
+bool CellsWithin(const ControlNet& net, int pu, int pv, int s, const PatchPlan& plan, double jitter,
+                 double limitM) {
+  const int mu = s / plan.nu, mv = s / plan.nv;
+  const int ext = 1 + static_cast<int>(std::ceil(jitter * std::min(mu, mv)));
+  const int nx = net.nx(), ny = net.ny();
+  for (int cj = 0; cj < plan.nv; ++cj)
+    for (int ci = 0; ci < plan.nu; ++ci) {
+      const int i0 = std::max(0, pu + ci * mu - ext);
+      const int i1 = std::min(nx - 1, pu + (ci + 1) * mu + 2 + ext);
+      const int j0 = std::max(0, pv + cj * mv - ext);
+      const int j1 = std::min(ny - 1, pv + (cj + 1) * mv + 2 + ext);
+      // Least-squares plane z = a + b x + c y over the cell's control points,
+      // x and y about their middle.
+      const double xm = 0.5 * (net.xs[i0] + net.xs[i1]), ym = 0.5 * (net.ys[j0] + net.ys[j1]);
+      double n = 0, sz = 0, sxz = 0, syz = 0, sxx = 0, syy = 0, sx = 0, sy = 0;
+      for (int j = j0; j <= j1; ++j) {
+        const double y = net.ys[j] - ym;
+        const double* row = &net.z[static_cast<size_t>(j) * nx];
+        for (int i = i0; i <= i1; ++i) {
+          const double x = net.xs[i] - xm, z = row[i];
+          n += 1;
+          sz += z;
+          sx += x;
+          sy += y;
+          sxz += x * z;
+          syz += y * z;
+          sxx += x * x;
+          syy += y * y;
+        }
+      }
+      // The nodes form a full rectangle, so x and y are uncorrelated.
+      const double vx = sxx - sx * sx / n, vy = syy - sy * sy / n;
+      const double b = vx > 0 ? (sxz - sx * sz / n) / vx : 0.0;
+      const double c = vy > 0 ? (syz - sy * sz / n) / vy : 0.0;
+      const double a = (sz - b * sx - c * sy) / n;
+      for (int j = j0; j <= j1; ++j) {
+        const double y = net.ys[j] - ym;
+        const double* row = &net.z[static_cast<size_t>(j) * nx];
+        for (int i = i0; i <= i1; ++i)
+          if (std::abs(row[i] - (a + b * (net.xs[i] - xm) + c * y)) > limitM) return false;
+      }
+    }
+  return true;
+}
+
+// Plans far blocks top-down from blocks of 2^kMaxBlockLevel patches: a block
+// wholly inside the frustum is planned from its 3 x 3 samples like a patch,
+// with its curvature at least a bound from the control net (the surface's
+// x and y are linear in u and v away from the clamped ends, so a facet leaves
+// it only in z, by at most the second differences of the control heights,
+// seen at the nearest corner of its control box), its counts rounded up to
+// powers of two so cells are whole patches; it is kept when those counts are
+// at most its size, else its four quarters are tried, down to kFarMinLevel.
+// Appends each block's sample facets to `occluder`, lowered as in MeasurePatch.
+void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
+                   const std::array<Plane, 5>& planes, const Camera& halfCam, const Budget& budget,
+                   SurfaceMesh* occluder, PatchPlans& out) {
+  const ControlNet& net = surface.net();
+  const int PU = surface.patchesU(), PV = surface.patchesV();
+  const int nx = net.nx();
+  // How far a vertical step of one metre at depth d can move on screen, times d / focal.
+  const glm::dvec3 &fw = camera.forward(), &rt = camera.right(), &up = camera.up();
+  const double tx = 0.5 * camera.width() / camera.focalPx(),
+               ty = 0.5 * camera.height() / camera.focalPx();
+  const double lift =
+      std::hypot(std::abs(rt.z) + tx * std::abs(fw.z), std::abs(up.z) + ty * std::abs(fw.z));
+  const double jitter = 0.5 * (budget.jitterGrowth - 1.0);
+  auto tryBlock = [&](auto& self, int pu, int pv, int level) -> void {
+    const int s = 1 << level;
+    if (pu >= PU || pv >= PV) return;
+    const bool inGrid = pu >= kFarEdgeMargin && pv >= kFarEdgeMargin &&
+                        pu + s <= PU - kFarEdgeMargin && pv + s <= PV - kFarEdgeMargin;
+    auto quarters = [&] {
+      if (level <= kFarMinLevel) return;
+      const int h = s / 2;
+      for (int dv = 0; dv < 2; ++dv)
+        for (int du = 0; du < 2; ++du) self(self, pu + du * h, pv + dv * h, level - 1);
+    };
+    if (!inGrid) return quarters();
+    // The block's control nodes: its heights' range and second differences.
+    const int i0 = pu, i1 = pu + s + 2, j0 = pv, j1 = pv + s + 2;
+    double zLo = std::numeric_limits<double>::infinity(), zHi = -zLo, duu = 0, dvv = 0, duv = 0;
+    for (int j = j0; j <= j1; ++j) {
+      const double* row = &net.z[static_cast<size_t>(j) * nx];
+      const double* next = j < j1 ? row + nx : nullptr;
+      const double* prev = j > j0 ? row - nx : nullptr;
+      for (int i = i0; i <= i1; ++i) {
+        zLo = std::min(zLo, row[i]);
+        zHi = std::max(zHi, row[i]);
+        if (i > i0 && i < i1) duu = std::max(duu, std::abs(row[i - 1] - 2 * row[i] + row[i + 1]));
+        if (prev && next) dvv = std::max(dvv, std::abs(prev[i] - 2 * row[i] + next[i]));
+        if (next && i < i1)
+          duv = std::max(duv, std::abs(next[i + 1] - next[i] - row[i + 1] + row[i]));
+      }
+    }
+    std::array<glm::dvec3, 8> corners;
+    for (int c = 0; c < 8; ++c)
+      corners[c] = {net.xs[c & 1 ? i1 : i0], net.ys[c & 2 ? j1 : j0], c & 4 ? zHi : zLo};
+    bool inside = true;
+    for (const Plane& plane : planes) {
+      int outside = 0;
+      for (const glm::dvec3& c : corners) outside += plane.Distance(c) < 1e-3;
+      if (outside == 8) return;  // culled: the patches' own tests would cull each
+      inside = inside && outside == 0;
+    }
+    if (!inside) return quarters();
+    double nearest = std::numeric_limits<double>::infinity();
+    Box2 halfBox;
+    for (const glm::dvec3& c : corners) {
+      nearest = std::min(nearest, camera.Depth(c));
+      halfBox.Extend(halfCam.Project(c).px);
+    }
+    PatchMeasure m;
+    m.culled = false;
+    glm::dvec2 sc[3][3];
+    std::array<glm::dvec3, 9> samples;
+    bool backFacing = true, frontFacing = true;
+    for (int b = 0; b < 3; ++b)
+      for (int a = 0; a < 3; ++a) {
+        SurfacePoint sp = surface.Evaluate(pu + 0.5 * s * a, pv + 0.5 * s * b);
+        samples[b * 3 + a] = sp.p;
+        sc[a][b] = ProjectClamped(camera, sp.p);
+        glm::dvec3 toEye = camera.eye() - sp.p;
+        double len = glm::length(toEye);
+        if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
+        if (!(glm::dot(sp.normal, toEye) > 0.0)) frontFacing = false;
+      }
+    m.coarse = backFacing;
+    m.folds = !backFacing && !frontFacing;
+    ScreenMetrics(sc, m);
+    bool capped = false;
+    PatchPlan plan = PlanFromMeasure(m, budget, &capped);
+    plan.nu = std::min(PowerOfTwoAtLeast(plan.nu), s);
+    plan.nv = std::min(PowerOfTwoAtLeast(plan.nv), s);
+    // The samples may miss detail between them; the control net may not.
+    const double limitM =
+        budget.maxErrorPx * kErrorSafety * nearest / (2.0 * lift * camera.focalPx());
+    while (!CellsWithin(net, pu, pv, s, plan, jitter, limitM)) {
+      if (plan.nu == s && plan.nv == s) return quarters();
+      plan.nu = std::min(2 * plan.nu, s);
+      plan.nv = std::min(2 * plan.nv, s);
+    }
+    if (capped || plan.nu * plan.nv * kFarPatchesPerCell > s * s) return quarters();
+    out.far.push_back({pu, pv, s, plan, halfBox, nearest});
+    for (int dv = 0; dv < s; ++dv)
+      std::fill_n(out.inFar.begin() + static_cast<ptrdiff_t>(pv + dv) * PU + pu, s, 1);
+    if (occluder)
+      AddOccluderFacets(
+          samples, kOccluderSafety * s * s * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv), *occluder);
+  };
+  const int top = 1 << kMaxBlockLevel;
+  for (int pv = 0; pv < PV; pv += top)
+    for (int pu = 0; pu < PU; pu += top) tryBlock(tryBlock, pu, pv, kMaxBlockLevel);
+}
 PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
-                          const TessellationParams& params, TessellationStats& stats) {
+                          const TessellationParams& params, bool farBlocks,
+                          TessellationStats& stats) {
   const int PU = surface.patchesU(), PV = surface.patchesV();
   stats.patches = PU * PV;
   PatchPlans out;
@@ -557,8 +776,9 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   budget.jitterGrowth = 1.0 + 2.0 * params.jitter;
 
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
-  std::vector<PatchMeasure>& measures = out.measures;
-  measures.resize(static_cast<size_t>(PU) * PV);
+  const size_t patches = static_cast<size_t>(PU) * PV;
+  SparseMeasures& measures = out.measures;
+  measures.Reset(patches);
   // The occluder is rasterized at half resolution (the same frustum, one
   // sample per 2 x 2 pixels), in parts of kOccluderPart facets, so it never
   // holds more than a part in memory.
@@ -577,6 +797,11 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     occluder.positions.clear();
     occluder.triangles.clear();
   };
+  if (farBlocks) {
+    out.inFar.assign(patches, 0);
+    PlanFarBlocks(surface, camera, planes, halfCam, budget, occ, out);
+  }
+  auto inFar = [&](size_t k) { return !out.inFar.empty() && out.inFar[k]; };
   std::vector<std::array<SpanBasis, 3>> basesU(PU), basesV(PV);
   for (int pu = 0; pu < PU; ++pu)
     for (int a = 0; a < 3; ++a) basesU[pu][a] = CubicBasis(surface.net().nx(), pu + 0.5 * a);
@@ -615,27 +840,37 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
                                      std::min(pv + kCullBlock - 1, PV - 1) + 3);
       }
     for (int pu = 0; pu < PU; ++pu)
-      if (!blockCulled[pu / kCullBlock])
-        measures[static_cast<size_t>(pv) * PU + pu] =
-            MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ);
+      if (!blockCulled[pu / kCullBlock] && !inFar(static_cast<size_t>(pv) * PU + pu)) {
+        measures.Add(static_cast<size_t>(pv) * PU + pu,
+                     MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ));
+        ++stats.patchesMeasured;
+      }
     if (occ && occluder.triangles.size() >= kOccluderPart) flush();
   }
   if (occ) {
     flush();
     const OccluderBlocks blocks = BlocksOf(occluderDepth, kOccluderBlock / 2);
     stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, blocks);
+    // A far block whose control box the occluder hides needs one quad, as a hidden patch does.
+    for (FarBlock& fb : out.far)
+      if (blocks.Hides(fb.halfBox, fb.nearest, false)) {
+        fb.plan = {1, 1};
+        stats.patchesOccluded += fb.size * fb.size;
+      }
     // Facets are tested sample by sample (one sample all round for safety),
     // which lets small facets near an occluder's edge go too.
     out.occluder = BlocksOf(occluderDepth, 1);
   }
   std::vector<PatchPlan>& plans = out.plans;
-  plans.resize(measures.size());
-  for (size_t k = 0; k < measures.size(); ++k) {
+  plans.assign(patches, {});
+  for (size_t e = 0; e < measures.list.size(); ++e) {
     bool capped = false;
-    plans[k] = PlanFromMeasure(measures[k], budget, &capped);
-    if (plans[k].nu == 0) ++stats.patchesCulled;
+    plans[measures.patch[e]] = PlanFromMeasure(measures.list[e], budget, &capped);
     if (capped) ++stats.patchesCapped;
   }
+  size_t far = 0;
+  for (const FarBlock& fb : out.far) far += static_cast<size_t>(fb.size) * fb.size;
+  stats.patchesCulled = static_cast<int>(patches - measures.list.size() - far);
   return out;
 }
 
@@ -667,7 +902,7 @@ bool ApplyFacetBudget(Plans& items, PlanOf planOf, const TessellationParams& par
 TessellationPlan PlanTessellation(const BSplineSurface& surface, const Camera& camera,
                                   const TessellationParams& params, TessellationStats* statsOut) {
   TessellationStats stats;
-  PatchPlans pp = MeasureAndPlan(surface, camera, params, stats);
+  PatchPlans pp = MeasureAndPlan(surface, camera, params, false, stats);
   const int PU = surface.patchesU(), PV = surface.patchesV();
   TessellationPlan out;
   out.patchesU = PU;
@@ -702,10 +937,11 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   const int PU = surface.patchesU(), PV = surface.patchesV();
 
   // 1. Measure each patch, mark what nearer terrain hides, then plan.
-  PatchPlans pp = MeasureAndPlan(surface, camera, params, stats);
+  PatchPlans pp = MeasureAndPlan(surface, camera, params,
+                                 params.farBlocks && params.topology == Topology::Grid, stats);
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
   const Budget& budget = pp.budget;
-  std::vector<PatchMeasure>& measures = pp.measures;
+  SparseMeasures& measures = pp.measures;
   std::vector<PatchPlan>& plans = pp.plans;
 
   // 2. Blocks: aligned squares of 2^k patches that each need only one quad
@@ -728,10 +964,10 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     // A block that needs two cells, split at its middle across u (1) or v (2),
     // whose four children would each need one: it replaces their four quads.
     std::vector<std::vector<uint8_t>> split(1);
-    std::vector<std::vector<PatchMeasure>> levelMeasure(1);
+    // Measures only for blocks whose four children merged, level 0 the patches'.
+    std::vector<SparseMeasures> levelMeasure(1);
     ok[0].resize(plans.size());
-    for (size_t k = 0; k < plans.size(); ++k)
-      ok[0][k] = plans[k].nu == 1 && plans[k].nv == 1 && !measures[k].culled;
+    for (size_t k = 0; k < plans.size(); ++k) ok[0][k] = plans[k].nu == 1 && plans[k].nv == 1;
     levelMeasure[0] = std::move(measures);
     const int maxLevel = params.topology == Topology::Grid ? kMaxBlockLevel : 0;
     for (int level = 1; level <= maxLevel; ++level) {
@@ -739,24 +975,27 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       if (bw == 0 || bh == 0) break;
       ok.emplace_back(static_cast<size_t>(bw) * bh, 0);
       split.emplace_back(static_cast<size_t>(bw) * bh, 0);
-      levelMeasure.emplace_back(static_cast<size_t>(bw) * bh);
+      levelMeasure.emplace_back();
+      levelMeasure.back().Reset(static_cast<size_t>(bw) * bh);
       bool any = false;
       for (int j = 0; j < bh; ++j)
         for (int i = 0; i < bw; ++i) {
           bool all = true, coarse = true, folds = false;
+          for (int dj = 0; dj < 2; ++dj)
+            for (int di = 0; di < 2; ++di)
+              all = all && ok[level - 1][static_cast<size_t>(2 * j + dj) * cw + (2 * i + di)];
+          if (!all) continue;
           double muu = 0, mvv = 0, muv = 0;
           for (int dj = 0; dj < 2; ++dj)
             for (int di = 0; di < 2; ++di) {
               size_t c = static_cast<size_t>(2 * j + dj) * cw + (2 * i + di);
-              all = all && ok[level - 1][c];
-              const PatchMeasure& cm = levelMeasure[level - 1][c];
+              const PatchMeasure& cm = levelMeasure[level - 1].At(c);
               coarse = coarse && (cm.coarse || cm.hidden);
               folds = folds || cm.folds;
               muu = std::max(muu, cm.muu);
               mvv = std::max(mvv, cm.mvv);
               muv = std::max(muv, cm.muv);
             }
-          if (!all) continue;
           glm::dvec2 sc[3][3];
           for (int b = 0; b < 3; ++b)
             for (int a = 0; a < 3; ++a)
@@ -773,7 +1012,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
           bm.muv = std::max(bm.muv, 4.0 * muv);
           bool capped = false;
           PatchPlan bp = PlanFromMeasure(bm, budget, &capped);
-          levelMeasure[level][static_cast<size_t>(j) * bw + i] = bm;
+          levelMeasure[level].Add(static_cast<size_t>(j) * bw + i, bm);
           if (bp.nu == 1 && bp.nv == 1) {
             ok[level][static_cast<size_t>(j) * bw + i] = 1;
             any = true;
@@ -791,6 +1030,19 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       for (int b : {pv, pv + size})
         for (int a : {pu, pu + size}) corner[static_cast<size_t>(b) * (PU + 1) + a] = 1;
     };
+    // Far blocks first: their cells are whole patches, so the nodes between
+    // them on the block's sides are where its rows and columns meet them.
+    for (const FarBlock& fb : pp.far) {
+      addBlock(fb.pu, fb.pv, fb.size, fb.plan);
+      stats.patchesMerged += fb.size * fb.size;
+      stats.patchesFar += fb.size * fb.size;
+      for (int k = 1; k < fb.plan.nu; ++k)
+        for (int b : {fb.pv, fb.pv + fb.size})
+          corner[static_cast<size_t>(b) * (PU + 1) + fb.pu + k * fb.size / fb.plan.nu] = 1;
+      for (int l = 1; l < fb.plan.nv; ++l)
+        for (int a : {fb.pu, fb.pu + fb.size})
+          corner[static_cast<size_t>(fb.pv + l * fb.size / fb.plan.nv) * (PU + 1) + a] = 1;
+    }
     for (int level = static_cast<int>(ok.size()) - 1; level >= 1; --level) {
       const int s = 1 << level, bw = PU >> level, bh = PV >> level;
       for (int j = 0; j < bh; ++j)
@@ -821,8 +1073,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
         if (plans[pi].nu > 0 && owner[pi] < 0) addBlock(pu, pv, 1, plans[pi]);
       }
   }
-  measures.clear();
-  measures.shrink_to_fit();
+  measures = {};
   // What a block asks of a unit patch edge on its side: a patch its own
   // count, a merged block none between the nodes it needs.
   auto uDemand = [&](int pu, int pv) -> int {

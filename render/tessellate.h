@@ -48,6 +48,10 @@ struct TessellationParams {
   // With occlusion culling, facets the occluder hides wholly are dropped from
   // the mesh (the depth mask is the same without them). False keeps them.
   bool dropHiddenFacets = true;
+  // Far blocks (PlanFarBlocks in tessellate.cc): squares of patches small
+  // enough on screen to share cells are planned as one, from a bound on the
+  // control net, without measuring each patch. False measures every patch.
+  bool farBlocks = true;
   Topology topology = Topology::Grid;
 };
 
@@ -56,7 +60,9 @@ struct TessellationStats {
   int patchesCulled = 0;             // outside the frustum or behind the camera
   int patchesCapped = 0;             // would have needed more than maxSubdivisions
   int patchesOccluded = 0;           // front-facing but hidden by nearer terrain, kept coarse
-  int patchesMerged = 0;             // in blocks of several patches sharing one quad
+  int patchesMerged = 0;             // in blocks of several patches planned as one
+  int patchesFar = 0;                // of those, in far blocks (planned without measuring them)
+  int patchesMeasured = 0;           // measured one by one
   size_t plannedFacets = 0;          // when over budget: what the plans asked for
   size_t budgetFacets = 0;           // when over budget: the budget they were coarsened to
   int patchesUnjittered = 0;         // jittered facets folded: redone on the regular grid

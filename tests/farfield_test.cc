@@ -129,5 +129,68 @@ TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
   EXPECT_LE(m.seenError.maxPx, 0.5);
 }
 
+// The grazing plain of the test above at 800 x 500, with `bumps` metres of
+// bumps 200 m across on top.
+struct GrazingPlain {
+  BSplineSurface surface;
+  Camera camera;
+};
+GrazingPlain GrazingPlainWith(double bumps) {
+  auto height = [bumps](double x, double y) {
+    constexpr double kTwoPi = 6.283185307179586;
+    return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0) +
+           bumps * std::sin(kTwoPi * x / 200.0) * std::sin(kTwoPi * y / 200.0);
+  };
+  ViewParams v;
+  v.eastingM = 7500;
+  v.northingM = 200;
+  v.elevationM = 300;
+  v.azimuthDeg = 0;
+  v.altitudeDeg = -2;
+  v.fovDeg = 40;
+  v.widthPx = 800;
+  v.heightPx = 500;
+  return {test::SurfaceOf(301, 601, 50.0, height), Camera(v, {0, 0})};
+}
+
+TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
+  // Most of what the view sees lies far away, where squares of patches are
+  // planned as one without measuring each patch: every facet (not only the
+  // seen ones) keeps the error bound, the depth mask is the one every patch
+  // measured gives, and the facets are about as many.
+  const GrazingPlain plain = GrazingPlainWith(0.0);
+  TessellationParams p;
+  TessellationStats far, each;
+  SurfaceMesh withFar = Tessellate(plain.surface, plain.camera, p, &far);
+  p.farBlocks = false;
+  SurfaceMesh measured = Tessellate(plain.surface, plain.camera, p, &each);
+  EXPECT_EQ(each.patchesFar, 0);
+  EXPECT_GT(far.patchesFar, (far.patches - far.patchesCulled) / 2);
+  EXPECT_LT(far.patchesMeasured, each.patchesMeasured / 2);
+  EXPECT_LE(static_cast<double>(withFar.FacetCount()),
+            1.05 * static_cast<double>(measured.FacetCount()));
+  EXPECT_LE(MeasureTessellationError(withFar, plain.surface, plain.camera).maxPx, p.maxErrorPx);
+  DepthRaster a = RasterizeDepth(withFar, plain.camera, 1);
+  DepthRaster b = RasterizeDepth(measured, plain.camera, 1);
+  ASSERT_EQ(a.invDepth.size(), b.invDepth.size());
+  size_t covered = 0, differ = 0;
+  for (size_t i = 0; i < a.invDepth.size(); ++i) {
+    covered += b.invDepth[i] > 0;
+    differ += (a.invDepth[i] > 0) != (b.invDepth[i] > 0);
+  }
+  ASSERT_GT(covered, a.invDepth.size() / 2);
+  EXPECT_LT(differ, covered / 1000) << differ << " of " << covered << " covered pixels";
+}
+
+TEST(FarField, FarBlocksHoldTheErrorBoundOverDetailTheirSamplesMiss) {
+  // Bumps of 6 m, 200 m across: a block's samples, 200 m apart or more, all
+  // fall where the bumps cross zero. Planned from its samples alone, the far
+  // field was 1.02 px off; the control net's bound keeps it within 0.5 px.
+  const GrazingPlain plain = GrazingPlainWith(6.0);
+  TessellationParams p;
+  SurfaceMesh mesh = Tessellate(plain.surface, plain.camera, p);
+  EXPECT_LE(MeasureTessellationError(mesh, plain.surface, plain.camera).maxPx, p.maxErrorPx);
+}
+
 }  // namespace
 }  // namespace penrelief
