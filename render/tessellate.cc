@@ -6,6 +6,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "core/big_vector.h"
 #include "core/error.h"
 #include "core/timer.h"
 #include "render/raster.h"
@@ -98,9 +99,9 @@ struct PatchMeasure {
 // far block, or one never measured. Memory follows what the view sees, not
 // the grid's size.
 struct SparseMeasures {
-  std::vector<uint32_t> index;  // per patch
-  std::vector<PatchMeasure> list;
-  std::vector<uint32_t> patch;  // per entry of list: its patch
+  BigVector<uint32_t> index;  // per patch
+  BigVector<PatchMeasure> list;
+  BigVector<uint32_t> patch;  // per entry of list: its patch
 
   void Reset(size_t patches) {
     index.assign(patches, kNone);
@@ -449,9 +450,8 @@ class MeshBuilder {
   // True when the facets from `first` on cover the patch outline (its four
   // sides, each from its low to its high end) exactly once on the ground:
   // their areas sum to the outline's, which any overlap exceeds.
-  bool TilesOutline(size_t first, const std::vector<uint32_t>& south,
-                    const std::vector<uint32_t>& east, const std::vector<uint32_t>& north,
-                    const std::vector<uint32_t>& west) const {
+  bool TilesOutline(size_t first, std::span<const uint32_t> south, std::span<const uint32_t> east,
+                    std::span<const uint32_t> north, std::span<const uint32_t> west) const {
     double facets = 0.0;
     for (size_t f = first; f < mesh_.triangles.size(); ++f) {
       const auto& t = mesh_.triangles[f];
@@ -525,8 +525,7 @@ class MeshBuilder {
   // u, 1: v), so every facet keeps its winding even with jittered points.
   // Where both rows step together (unjittered grids) the strip is a quad;
   // elsewhere fans absorb the finer side's extra points.
-  void Zip(const std::vector<uint32_t>& outer, const std::vector<uint32_t>& inner, int axis,
-           int parity) {
+  void Zip(std::span<const uint32_t> outer, std::span<const uint32_t> inner, int axis, int parity) {
     const long E = static_cast<long>(outer.size()) - 1;
     const long K = static_cast<long>(inner.size());
     auto along = [&](uint32_t v) { return mesh_.uvs[v][axis]; };
@@ -587,10 +586,10 @@ struct FarBlock {
 struct PatchPlans {
   Budget budget;
   SparseMeasures measures;
-  std::vector<PatchPlan> plans;
+  BigVector<PatchPlan> plans;
   std::vector<FarBlock> far;
-  std::vector<uint8_t> inFar;  // per patch: 1 where a far block holds it
-  OccluderBlocks occluder;     // empty without occlusion culling
+  BigVector<uint8_t> inFar;  // per patch: 1 where a far block holds it
+  OccluderBlocks occluder;   // empty without occlusion culling
 };
 
 // The smallest power of two at least x.
@@ -742,8 +741,7 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
     plan.nu = std::min(PowerOfTwoAtLeast(plan.nu), s);
     plan.nv = std::min(PowerOfTwoAtLeast(plan.nv), s);
     // The samples may miss detail between them; the control net may not.
-    const double limitM =
-        budget.maxErrorPx * kErrorSafety * nearest / (2.0 * lift * camera.focalPx());
+    const double limitM = budget.maxErrorPx * nearest / (2.0 * lift * camera.focalPx());
     while (!CellsWithin(net, pu, pv, s, plan, jitter, limitM)) {
       if (plan.nu == s && plan.nv == s) return quarters();
       plan.nu = std::min(2 * plan.nu, s);
@@ -861,7 +859,7 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     // which lets small facets near an occluder's edge go too.
     out.occluder = BlocksOf(occluderDepth, 1);
   }
-  std::vector<PatchPlan>& plans = out.plans;
+  BigVector<PatchPlan>& plans = out.plans;
   plans.assign(patches, {});
   for (size_t e = 0; e < measures.list.size(); ++e) {
     bool capped = false;
@@ -907,7 +905,7 @@ TessellationPlan PlanTessellation(const BSplineSurface& surface, const Camera& c
   TessellationPlan out;
   out.patchesU = PU;
   out.patchesV = PV;
-  out.patches = std::move(pp.plans);
+  out.patches.assign(pp.plans.begin(), pp.plans.end());
   ApplyFacetBudget(
       out.patches, [](PatchPlan& p) -> PatchPlan& { return p; }, params, camera, stats);
   auto planAt = [&](int pu, int pv) -> PatchPlan {
@@ -942,7 +940,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
   const Budget& budget = pp.budget;
   SparseMeasures& measures = pp.measures;
-  std::vector<PatchPlan>& plans = pp.plans;
+  BigVector<PatchPlan>& plans = pp.plans;
 
   // 2. Blocks: aligned squares of 2^k patches that each need only one quad
   // and that one quad would still serve (far field, patches under a pixel,
@@ -956,14 +954,14 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     uint8_t apex = 0;  // Fan: the corner fanned from, 0 south-west, then counter-clockwise
   };
   std::vector<Block> blocks;
-  std::vector<int> owner(plans.size(), -1);
-  std::vector<uint8_t> corner(static_cast<size_t>(PU + 1) * (PV + 1), 0);
+  BigVector<int> owner(plans.size(), -1);
+  BigVector<uint8_t> corner(static_cast<size_t>(PU + 1) * (PV + 1), 0);
   {
     // Per level: whether each aligned block merges, and its measure.
-    std::vector<std::vector<uint8_t>> ok(1);
+    std::vector<BigVector<uint8_t>> ok(1);
     // A block that needs two cells, split at its middle across u (1) or v (2),
     // whose four children would each need one: it replaces their four quads.
-    std::vector<std::vector<uint8_t>> split(1);
+    std::vector<BigVector<uint8_t>> split(1);
     // Measures only for blocks whose four children merged, level 0 the patches'.
     std::vector<SparseMeasures> levelMeasure(1);
     ok[0].resize(plans.size());
@@ -1093,8 +1091,8 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   // u-edge (a, b) runs from node (a, b) to (a + 1, b); v-edge (a, b) from (a, b) to (a, b + 1).
   auto uEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * PU + a; };
   auto vEdgeIndex = [&](int a, int b) { return static_cast<size_t>(b) * (PU + 1) + a; };
-  std::vector<int> uEdgeCount(static_cast<size_t>(PU) * (PV + 1), 0);
-  std::vector<int> vEdgeCount(static_cast<size_t>(PU + 1) * PV, 0);
+  BigVector<int> uEdgeCount(static_cast<size_t>(PU) * (PV + 1), 0);
+  BigVector<int> vEdgeCount(static_cast<size_t>(PU + 1) * PV, 0);
   for (int b = 0; b <= PV; ++b)
     for (int a = 0; a < PU; ++a)
       uEdgeCount[uEdgeIndex(a, b)] = std::max(uDemand(a, b - 1), uDemand(a, b));
@@ -1165,8 +1163,8 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   mesh.triangles.reserve(2 * own + own / 8);
   const double jitter = params.jitter;
   MeshBuilder builder(mesh);
-  std::vector<uint32_t> nodeId(static_cast<size_t>(PU + 1) * (PV + 1), kNone);
-  std::vector<uint32_t> uEdgeFirst(uEdgeCount.size(), kNone), vEdgeFirst(vEdgeCount.size(), kNone);
+  BigVector<uint32_t> nodeId(static_cast<size_t>(PU + 1) * (PV + 1), kNone);
+  BigVector<uint32_t> uEdgeFirst(uEdgeCount.size(), kNone), vEdgeFirst(vEdgeCount.size(), kNone);
   auto node = [&](int a, int b) {
     uint32_t& id = nodeId[static_cast<size_t>(b) * (PU + 1) + a];
     if (id == kNone) id = builder.Add(surface.Evaluate(a, b), a, b);
@@ -1194,8 +1192,12 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   };
   // A block side from its low corner to its high one: the corners, the nodes
   // between them that other blocks need, and every unit edge's points.
-  auto side = [&](std::vector<uint32_t>& out, const Block& bk, int axis, int fixed) {
-    out.clear();
+  // Appended to `sides`; returns where it starts.
+  BigVector<uint32_t> sides;
+  sides.reserve(4 * blocks.size() + blocks.size() / 2);
+  auto side = [&](const Block& bk, int axis, int fixed) {
+    const uint32_t start = static_cast<uint32_t>(sides.size());
+    auto& out = sides;
     out.push_back(axis == 0 ? node(bk.pu, fixed) : node(fixed, bk.pv));
     for (int k = 0; k < bk.size; ++k) {
       int a = axis == 0 ? bk.pu + k : fixed, b = axis == 0 ? fixed : bk.pv + k;
@@ -1207,11 +1209,16 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       int na = axis == 0 ? a + 1 : a, nb = axis == 0 ? b : b + 1;
       if (k + 1 == bk.size || cornerAt(na, nb)) out.push_back(node(na, nb));
     }
+    return start;
   };
 
+  // A block's sides, each from its start in `sides` to the next side's.
   struct PatchVertices {
-    std::vector<uint32_t> south, north, west, east;
+    uint32_t side[5] = {};  // south, north, west, east, end
     uint32_t interiorFirst = 0;
+  };
+  auto sideOf = [&](const PatchVertices& pvx, int k) {
+    return std::span<const uint32_t>(sides.data() + pvx.side[k], pvx.side[k + 1] - pvx.side[k]);
   };
   std::vector<PatchVertices> patchVerts(blocks.size());
   std::vector<double> us, vs;
@@ -1223,10 +1230,11 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
     const double sz = bk.size;
     const size_t pi = static_cast<size_t>(pv) * PU + pu;
     PatchVertices& pvx = patchVerts[bi];
-    side(pvx.south, bk, 0, pv);
-    side(pvx.north, bk, 0, pv + bk.size);
-    side(pvx.west, bk, 1, pu);
-    side(pvx.east, bk, 1, pu + bk.size);
+    pvx.side[0] = side(bk, 0, pv);
+    pvx.side[1] = side(bk, 0, pv + bk.size);
+    pvx.side[2] = side(bk, 1, pu);
+    pvx.side[3] = side(bk, 1, pu + bk.size);
+    pvx.side[4] = static_cast<uint32_t>(sides.size());
     pvx.interiorFirst = static_cast<uint32_t>(mesh.positions.size());
     if (plan.nu >= 2 && plan.nv >= 2) {
       if (jitter > 0) {
@@ -1309,23 +1317,24 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       const int pu = bk.pu, pv = bk.pv;
       const double sz = bk.size;
       const PatchVertices& pvx = patchVerts[bi];
+      const std::span<const uint32_t> south = sideOf(pvx, 0), north = sideOf(pvx, 1),
+                                      west = sideOf(pvx, 2), east = sideOf(pvx, 3);
       const int parity = pu + pv;
       if (bk.ring == Ring::ZipSouthNorth) {
-        builder.Zip(pvx.south, pvx.north, 0, parity);
+        builder.Zip(south, north, 0, parity);
         continue;
       }
       if (bk.ring == Ring::ZipWestEast) {
-        builder.Zip(pvx.west, pvx.east, 1, parity);
+        builder.Zip(west, east, 1, parity);
         continue;
       }
       if (bk.ring == Ring::Fan) {
         // The outline counter-clockwise from the south-west corner, then a fan from the apex.
-        ringPts.assign(pvx.south.begin(), pvx.south.end() - 1);
-        ringPts.insert(ringPts.end(), pvx.east.begin(), pvx.east.end() - 1);
-        ringPts.insert(ringPts.end(), pvx.north.rbegin(), pvx.north.rend() - 1);
-        ringPts.insert(ringPts.end(), pvx.west.rbegin(), pvx.west.rend() - 1);
-        const uint32_t ends[4] = {pvx.south.front(), pvx.south.back(), pvx.north.back(),
-                                  pvx.north.front()};
+        ringPts.assign(south.begin(), south.end() - 1);
+        ringPts.insert(ringPts.end(), east.begin(), east.end() - 1);
+        ringPts.insert(ringPts.end(), north.rbegin(), north.rend() - 1);
+        ringPts.insert(ringPts.end(), west.rbegin(), west.rend() - 1);
+        const uint32_t ends[4] = {south.front(), south.back(), north.back(), north.front()};
         const size_t k = ringPts.size();
         const size_t a = static_cast<size_t>(
             std::find(ringPts.begin(), ringPts.end(), ends[bk.apex]) - ringPts.begin());
@@ -1334,7 +1343,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
         continue;
       }
       if (plan.nu == 1 && plan.nv == 1) {
-        builder.Quad(pvx.south[0], pvx.south[1], pvx.north[1], pvx.north[0], parity);
+        builder.Quad(south[0], south[1], north[1], north[0], parity);
         continue;
       }
       const int nu = plan.nu, nv = plan.nv;
@@ -1348,16 +1357,16 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
                          parity + k + l);
         row.clear();
         for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
-        builder.Zip(pvx.south, row, 0, parity);
+        builder.Zip(south, row, 0, parity);
         row.clear();
         for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
-        builder.Zip(pvx.north, row, 0, parity + nv);
+        builder.Zip(north, row, 0, parity + nv);
         row.clear();
         for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
-        builder.Zip(pvx.west, row, 1, parity);
+        builder.Zip(west, row, 1, parity);
         row.clear();
         for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
-        builder.Zip(pvx.east, row, 1, parity + nu);
+        builder.Zip(east, row, 1, parity + nu);
       };
       const size_t firstFacet = mesh.triangles.size();
       connect();
@@ -1365,8 +1374,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
       // strip. The block's facets must tile its outline exactly once; when
       // they do not, its interior goes back to the regular grid, which
       // always tiles (its edges keep their jitter, which only slides along them).
-      if (jitter > 0 &&
-          !builder.TilesOutline(firstFacet, pvx.south, pvx.east, pvx.north, pvx.west)) {
+      if (jitter > 0 && !builder.TilesOutline(firstFacet, south, east, north, west)) {
         mesh.triangles.resize(firstFacet);
         for (int l = 1; l < nv; ++l)
           for (int k = 1; k < nu; ++k) {
@@ -1392,6 +1400,7 @@ SurfaceMesh Tessellate(const BSplineSurface& surface, const Camera& camera,
   // Planning and sampling are done: free their structures before the edges are built.
   auto release = [](auto& v) { std::decay_t<decltype(v)>().swap(v); };
   release(patchVerts);
+  release(sides);
   release(blocks);
   release(owner);
   release(corner);
