@@ -30,6 +30,6 @@ add_library(penrelief::render ALIAS penrelief_render)
 target_include_directories(penrelief_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(penrelief_render
   PUBLIC penrelief::core glm::glm penrelief_warnings penrelief_sanitizers
-  PRIVATE GDAL::GDAL CGAL::CGAL)
+  PRIVATE GDAL::GDAL CGAL::CGAL Threads::Threads)
 # CGAL is header-heavy and confined to delaunay.cc; its warnings are not ours.
 set_source_files_properties(delaunay.cc PROPERTIES COMPILE_OPTIONS "-Wno-float-conversion;-Wno-shadow;-Wno-pedantic")

@@ -8,6 +8,7 @@
 
 #include "core/big_vector.h"
 #include "core/error.h"
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "render/raster.h"
 
@@ -135,6 +136,14 @@ void ScreenMetrics(const glm::dvec2 (&s)[3][3], PatchMeasure& m) {
       glm::dvec2 d1 = s[a + 1][b + 1] - s[a][b], d2 = s[a][b + 1] - s[a + 1][b];
       m.area += 0.5 * std::abs(d1.x * d2.y - d1.y * d2.x);
     }
+}
+
+// Appends `part`'s positions and facets to `mesh`.
+void AppendMesh(SurfaceMesh& mesh, const SurfaceMesh& part) {
+  const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
+  mesh.positions.insert(mesh.positions.end(), part.positions.begin(), part.positions.end());
+  for (const auto& t : part.triangles)
+    mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
 }
 
 // The occluder's share of one patch: its 3 x 3 sample facets, lowered so the
@@ -663,6 +672,11 @@ bool CellsWithin(const ControlNet& net, int pu, int pv, int s, const PatchPlan& 
 void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
                    const std::array<Plane, 5>& planes, const Camera& halfCam, const Budget& budget,
                    SurfaceMesh* occluder, PatchPlans& out) {
+  // Each chunk of top blocks gathers its own blocks and occluder facets.
+  struct Gathered {
+    std::vector<FarBlock> far;
+    SurfaceMesh occluder;
+  };
   const ControlNet& net = surface.net();
   const int PU = surface.patchesU(), PV = surface.patchesV();
   const int nx = net.nx();
@@ -673,7 +687,7 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
   const double lift =
       std::hypot(std::abs(rt.z) + tx * std::abs(fw.z), std::abs(up.z) + ty * std::abs(fw.z));
   const double jitter = 0.5 * (budget.jitterGrowth - 1.0);
-  auto tryBlock = [&](auto& self, int pu, int pv, int level) -> void {
+  auto tryBlock = [&](auto& self, Gathered& got, int pu, int pv, int level) -> void {
     const int s = 1 << level;
     if (pu >= PU || pv >= PV) return;
     const bool inGrid = pu >= kFarEdgeMargin && pv >= kFarEdgeMargin &&
@@ -682,7 +696,7 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
       if (level <= kFarMinLevel) return;
       const int h = s / 2;
       for (int dv = 0; dv < 2; ++dv)
-        for (int du = 0; du < 2; ++du) self(self, pu + du * h, pv + dv * h, level - 1);
+        for (int du = 0; du < 2; ++du) self(self, got, pu + du * h, pv + dv * h, level - 1);
     };
     if (!inGrid) return quarters();
     // The block's control nodes: its heights' range and second differences.
@@ -748,16 +762,27 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
       plan.nv = std::min(2 * plan.nv, s);
     }
     if (capped || plan.nu * plan.nv * kFarPatchesPerCell > s * s) return quarters();
-    out.far.push_back({pu, pv, s, plan, halfBox, nearest});
+    got.far.push_back({pu, pv, s, plan, halfBox, nearest});
     for (int dv = 0; dv < s; ++dv)
       std::fill_n(out.inFar.begin() + static_cast<ptrdiff_t>(pv + dv) * PU + pu, s, 1);
     if (occluder)
-      AddOccluderFacets(
-          samples, kOccluderSafety * s * s * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv), *occluder);
+      AddOccluderFacets(samples,
+                        kOccluderSafety * s * s * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv),
+                        got.occluder);
   };
-  const int top = 1 << kMaxBlockLevel;
-  for (int pv = 0; pv < PV; pv += top)
-    for (int pu = 0; pu < PU; pu += top) tryBlock(tryBlock, pu, pv, kMaxBlockLevel);
+  const int top = 1 << kMaxBlockLevel, topsU = (PU + top - 1) / top, topsV = (PV + top - 1) / top;
+  const size_t tops = static_cast<size_t>(topsU) * topsV;
+  std::vector<Gathered> gathered(static_cast<size_t>(StageThreads()));
+  // Chunks write disjoint patches of inFar; their blocks are merged in order.
+  ForEachChunk(tops, StageThreads(), [&](size_t chunk, size_t begin, size_t end) {
+    for (size_t t = begin; t < end; ++t)
+      tryBlock(tryBlock, gathered[chunk], static_cast<int>(t % topsU) * top,
+               static_cast<int>(t / topsU) * top, kMaxBlockLevel);
+  });
+  for (Gathered& got : gathered) {
+    out.far.insert(out.far.end(), got.far.begin(), got.far.end());
+    if (occluder) AppendMesh(*occluder, got.occluder);
+  }
 }
 PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
                           const TessellationParams& params, bool farBlocks,
@@ -811,7 +836,7 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   // each by the same plane (the 1 mm margin covers rounding).
   const ControlNet& net = surface.net();
   const int blocksU = (PU + kCullBlock - 1) / kCullBlock;
-  std::vector<uint8_t> blockCulled(blocksU);
+  const size_t blocksV = static_cast<size_t>((PV + kCullBlock - 1) / kCullBlock);
   auto boxOutside = [&](int i0, int i1, int j0, int j1) {
     double zLo = net.z[static_cast<size_t>(j0) * net.nx() + i0], zHi = zLo;
     for (int j = j0; j <= j1; ++j)
@@ -830,20 +855,58 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     }
     return false;
   };
-  for (int pv = 0; pv < PV; ++pv) {
-    if (pv % kCullBlock == 0)
-      for (int bu = 0; bu < blocksU; ++bu) {
-        const int pu0 = bu * kCullBlock;
-        blockCulled[bu] = boxOutside(pu0, std::min(pu0 + kCullBlock - 1, PU - 1) + 3, pv,
-                                     std::min(pv + kCullBlock - 1, PV - 1) + 3);
+  // Bands of kCullBlock rows in chunks, each with its own measures and its
+  // own occluder raster; the measures are merged in order and the rasters
+  // sample by sample (the nearer), so any thread count gives the same.
+  if (occ) flush();
+  struct Band {
+    std::vector<PatchMeasure> list;
+    std::vector<uint32_t> patch;
+    int measured = 0;
+    DepthRaster depth;
+    SurfaceMesh occluder;
+  };
+  std::vector<Band> bands(static_cast<size_t>(StageThreads()));
+  ForEachChunk(blocksV, StageThreads(), [&](size_t chunk, size_t begin, size_t end) {
+    Band& band = bands[chunk];
+    SurfaceMesh* bandOcc = occ ? &band.occluder : nullptr;
+    if (occ) {
+      band.depth.width = occluderDepth.width;
+      band.depth.height = occluderDepth.height;
+      band.depth.invDepth.assign(occluderDepth.invDepth.size(), 0.0f);
+    }
+    std::vector<uint8_t> blockCulled(blocksU);
+    const int pv1 = std::min(PV, static_cast<int>(end) * kCullBlock);
+    for (int pv = static_cast<int>(begin) * kCullBlock; pv < pv1; ++pv) {
+      if (pv % kCullBlock == 0)
+        for (int bu = 0; bu < blocksU; ++bu) {
+          const int pu0 = bu * kCullBlock;
+          blockCulled[bu] = boxOutside(pu0, std::min(pu0 + kCullBlock - 1, PU - 1) + 3, pv,
+                                       std::min(pv + kCullBlock - 1, PV - 1) + 3);
+        }
+      for (int pu = 0; pu < PU; ++pu) {
+        const size_t k = static_cast<size_t>(pv) * PU + pu;
+        if (blockCulled[pu / kCullBlock] || inFar(k)) continue;
+        const PatchMeasure m =
+            MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], bandOcc);
+        ++band.measured;
+        if (m.culled) continue;
+        band.list.push_back(m);
+        band.patch.push_back(static_cast<uint32_t>(k));
       }
-    for (int pu = 0; pu < PU; ++pu)
-      if (!blockCulled[pu / kCullBlock] && !inFar(static_cast<size_t>(pv) * PU + pu)) {
-        measures.Add(static_cast<size_t>(pv) * PU + pu,
-                     MeasurePatch(surface, camera, planes, pu, pv, basesU[pu], basesV[pv], occ));
-        ++stats.patchesMeasured;
+      if (occ && (pv + 1 == pv1 || band.occluder.triangles.size() >= kOccluderPart)) {
+        RasterizeDepthInto(band.depth, band.occluder, halfCam);
+        band.occluder.positions.clear();
+        band.occluder.triangles.clear();
       }
-    if (occ && occluder.triangles.size() >= kOccluderPart) flush();
+    }
+  });
+  for (Band& band : bands) {
+    for (size_t e = 0; e < band.list.size(); ++e) measures.Add(band.patch[e], band.list[e]);
+    stats.patchesMeasured += band.measured;
+    if (occ && !band.depth.invDepth.empty())
+      for (size_t i = 0; i < occluderDepth.invDepth.size(); ++i)
+        occluderDepth.invDepth[i] = std::max(occluderDepth.invDepth[i], band.depth.invDepth[i]);
   }
   if (occ) {
     flush();
