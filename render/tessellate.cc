@@ -671,7 +671,7 @@ bool CellsWithin(const ControlNet& net, int pu, int pv, int s, const PatchPlan& 
 // Appends each block's sample facets to `occluder`, lowered as in MeasurePatch.
 void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
                    const std::array<Plane, 5>& planes, const Camera& halfCam, const Budget& budget,
-                   SurfaceMesh* occluder, PatchPlans& out) {
+                   int threads, SurfaceMesh* occluder, PatchPlans& out) {
   // Each chunk of top blocks gathers its own blocks and occluder facets.
   struct Gathered {
     std::vector<FarBlock> far;
@@ -772,9 +772,9 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
   };
   const int top = 1 << kMaxBlockLevel, topsU = (PU + top - 1) / top, topsV = (PV + top - 1) / top;
   const size_t tops = static_cast<size_t>(topsU) * topsV;
-  std::vector<Gathered> gathered(static_cast<size_t>(StageThreads()));
+  std::vector<Gathered> gathered(static_cast<size_t>(threads));
   // Chunks write disjoint patches of inFar; their blocks are merged in order.
-  ForEachChunk(tops, StageThreads(), [&](size_t chunk, size_t begin, size_t end) {
+  ForEachChunk(tops, threads, [&](size_t chunk, size_t begin, size_t end) {
     for (size_t t = begin; t < end; ++t)
       tryBlock(tryBlock, gathered[chunk], static_cast<int>(t % topsU) * top,
                static_cast<int>(t / topsU) * top, kMaxBlockLevel);
@@ -799,6 +799,7 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   budget.jitterGrowth = 1.0 + 2.0 * params.jitter;
 
   const std::array<Plane, 5> planes = camera.FrustumPlanes();
+  const int threads = params.threads > 0 ? params.threads : StageThreads();
   const size_t patches = static_cast<size_t>(PU) * PV;
   SparseMeasures& measures = out.measures;
   measures.Reset(patches);
@@ -822,7 +823,7 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   };
   if (farBlocks) {
     out.inFar.assign(patches, 0);
-    PlanFarBlocks(surface, camera, planes, halfCam, budget, occ, out);
+    PlanFarBlocks(surface, camera, planes, halfCam, budget, threads, occ, out);
   }
   auto inFar = [&](size_t k) { return !out.inFar.empty() && out.inFar[k]; };
   std::vector<std::array<SpanBasis, 3>> basesU(PU), basesV(PV);
@@ -866,8 +867,8 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
     DepthRaster depth;
     SurfaceMesh occluder;
   };
-  std::vector<Band> bands(static_cast<size_t>(StageThreads()));
-  ForEachChunk(blocksV, StageThreads(), [&](size_t chunk, size_t begin, size_t end) {
+  std::vector<Band> bands(static_cast<size_t>(threads));
+  ForEachChunk(blocksV, threads, [&](size_t chunk, size_t begin, size_t end) {
     Band& band = bands[chunk];
     SurfaceMesh* bandOcc = occ ? &band.occluder : nullptr;
     if (occ) {

@@ -52,6 +52,8 @@ struct TessellationParams {
   // enough on screen to share cells are planned as one, from a bound on the
   // control net, without measuring each patch. False measures every patch.
   bool farBlocks = true;
+  // Threads for planning; 0: the machine's (at most 8). The mesh is the same on any number.
+  int threads = 0;
   Topology topology = Topology::Grid;
 };
 

@@ -5,6 +5,7 @@
 // facets keep the screen-error bound.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "render/mesh_metrics.h"
@@ -180,6 +181,24 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
   }
   ASSERT_GT(covered, a.invDepth.size() / 2);
   EXPECT_LT(differ, covered / 1000) << differ << " of " << covered << " covered pixels";
+}
+
+TEST(FarField, TheMeshIsTheSameOnAnyNumberOfThreads) {
+  // Planning runs in chunks on several threads; their results merge in order.
+  const GrazingPlain plain = GrazingPlainWith(2.0);
+  TessellationParams p;
+  p.threads = 1;
+  const SurfaceMesh one = Tessellate(plain.surface, plain.camera, p);
+  for (int threads : {2, 3, 7}) {
+    p.threads = threads;
+    const SurfaceMesh many = Tessellate(plain.surface, plain.camera, p);
+    ASSERT_EQ(many.positions.size(), one.positions.size()) << threads;
+    ASSERT_EQ(many.triangles.size(), one.triangles.size()) << threads;
+    EXPECT_TRUE(std::equal(many.positions.begin(), many.positions.end(), one.positions.begin()))
+        << threads;
+    EXPECT_TRUE(std::equal(many.triangles.begin(), many.triangles.end(), one.triangles.begin()))
+        << threads;
+  }
 }
 
 TEST(FarField, FarBlocksHoldTheErrorBoundOverDetailTheirSamplesMiss) {
