@@ -24,6 +24,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Rasters larger than this get approximate (overview or sampled) min/max statistics.
 constexpr double kExactStatsPixels = 16e6;
 constexpr int kFootprintSamplesPerSide = 64;
+// Largest error of the approximate reprojection, in source pixels (gdalwarp's
+// default is 0.125): a thousandth of a cell moves a bilinear height by at most
+// a thousandth of the step between neighbouring cells, far under SRTM's 1 m.
+constexpr double kApproxErrorPx = 1e-3;
 
 // Collects GDAL's messages instead of letting it print, for the duration of a scope.
 class GdalErrorScope {
@@ -685,6 +689,16 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
       OGRSpatialReference::ToHandle(const_cast<OGRSpatialReference*>(dstSrs)), dstGt, nullptr);
   if (!transformer)
     ThrowData(m.info.path + ": cannot set up resampling (" + errors.Message() + ")");
+  // A reprojection goes through PROJ for every node unless approximated:
+  // linear along rows wherever the exact mapping stays within kApproxErrorPx.
+  GDALTransformerFunc transform = GDALGenImgProjTransform;
+  void* transformArg = transformer;
+  if (m.info.reprojected) {
+    transformArg =
+        GDALCreateApproxTransformer(GDALGenImgProjTransform, transformer, kApproxErrorPx);
+    GDALApproxTransformerOwnsSubtransformer(transformArg, TRUE);
+    transform = GDALApproxTransform;
+  }
 
   GDALWarpOptions* wo = GDALCreateWarpOptions();
   wo->hSrcDS = GDALDataset::ToHandle(m.source());
@@ -705,13 +719,13 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   wo->padfDstNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   wo->padfDstNoDataReal[0] = kNaN;
   wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "INIT_DEST", "NO_DATA");
-  wo->pfnTransformer = GDALGenImgProjTransform;
-  wo->pTransformerArg = transformer;
+  wo->pfnTransformer = transform;
+  wo->pTransformerArg = transformArg;
 
   GDALWarpOperation op;
   CPLErr err = op.Initialize(wo);
   if (err == CE_None) err = op.ChunkAndWarpImage(0, 0, nx, ny);
-  GDALDestroyGenImgProjTransformer(transformer);
+  GDALDestroyTransformer(transformArg);
   wo->pTransformerArg = nullptr;
   GDALDestroyWarpOptions(wo);
   std::string why = errors.Message();

@@ -1,7 +1,9 @@
 // DEM ingest through real GDAL on the bundled real DEM files and damaged ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/error.h"
 #include "render/dem.h"
@@ -165,6 +167,29 @@ TEST(Dem, ResampleOfAPlaneLandsOnTheNodes) {
         EXPECT_NEAR(g.at(i, j), plane(xy.x, xy.y), tol) << "spacing " << spacing;
       }
   }
+}
+
+TEST(Dem, ReprojectedResampleMatchesTheExactTransform) {
+  // Resample approximates the reprojection to a thousandth of a cell;
+  // ElevationAt reprojects each point exactly and interpolates bilinearly as
+  // GDAL does (the two agree to 1e-9 m with the exact transform in both). On
+  // Zion's cliffs, under 100 m between neighbouring cells, a thousandth of a
+  // cell moves a height by under 0.1 m.
+  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
+  ASSERT_TRUE(dem.info().reprojected);
+  ASSERT_GT(dem.info().resolutionM, 20.0);  // 20 m nodes: bilinear, not averaging
+  ControlGrid g = dem.Resample({318000, 4112000}, 60, 55, 20.0);
+  int compared = 0;
+  double worst = 0.0;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      std::optional<double> z = dem.ElevationAt(g.NodeXY(i, j));
+      if (!z) continue;
+      worst = std::max(worst, std::abs(g.at(i, j) - *z));
+      ++compared;
+    }
+  EXPECT_GT(compared, 3000);
+  EXPECT_LT(worst, 0.1);
 }
 
 TEST(Dem, VerticalUnitsFromTheBandAreHonoured) {
