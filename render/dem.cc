@@ -671,14 +671,9 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   grid.origin = origin;
   grid.z.assign(static_cast<size_t>(nx) * ny, kNaN);
 
-  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
-  std::unique_ptr<GDALDataset> dst(mem->Create("", nx, ny, 1, GDT_Float64, nullptr));
-  // Pixel centres sit on the nodes; row 0 is the northern row.
+  // Pixel centres sit on the nodes; GDAL's row 0 is the northern row.
   double top = origin.y + (ny - 1) * spacing;
   double dstGt[6] = {origin.x - spacing / 2, spacing, 0.0, top + spacing / 2, 0.0, -spacing};
-  dst->SetGeoTransform(dstGt);
-  GDALRasterBand* dstBand = dst->GetRasterBand(1);
-  dstBand->SetNoDataValue(kNaN);
 
   // Empty SRS on both sides means geotransforms only (same CRS, or no CRS at all).
   OGRSpatialReference none;
@@ -702,12 +697,10 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
 
   GDALWarpOptions* wo = GDALCreateWarpOptions();
   wo->hSrcDS = GDALDataset::ToHandle(m.source());
-  wo->hDstDS = GDALDataset::ToHandle(dst.get());
   wo->nBandCount = 1;
   wo->panSrcBands = static_cast<int*>(CPLMalloc(sizeof(int)));
   wo->panSrcBands[0] = 1;
-  wo->panDstBands = static_cast<int*>(CPLMalloc(sizeof(int)));
-  wo->panDstBands[0] = 1;
+  wo->eWorkingDataType = GDT_Float64;
   wo->eResampleAlg = spacing > m.info.resolutionM * 1.0001 ? GRA_Average : GRA_Bilinear;
   wo->padfSrcNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   bool floatData = GDALDataTypeIsFloating(m.band->GetRasterDataType());
@@ -718,13 +711,15 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   }
   wo->padfDstNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   wo->padfDstNoDataReal[0] = kNaN;
-  wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "INIT_DEST", "NO_DATA");
   wo->pfnTransformer = transform;
   wo->pTransformerArg = transformArg;
 
+  // Warped straight into the grid (NaN where no data reaches), in one region:
+  // GDAL scales its kernel by each region's source window, so bands of rows
+  // moved N57E011's heights by up to 47 m.
   GDALWarpOperation op;
   CPLErr err = op.Initialize(wo);
-  if (err == CE_None) err = op.ChunkAndWarpImage(0, 0, nx, ny);
+  if (err == CE_None) err = op.WarpRegionToBuffer(0, 0, nx, ny, grid.z.data(), GDT_Float64);
   GDALDestroyTransformer(transformArg);
   wo->pTransformerArg = nullptr;
   GDALDestroyWarpOptions(wo);
@@ -733,16 +728,13 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
     ThrowData(m.info.path + ": cannot read elevations: the file is truncated or damaged" +
               (why.empty() ? "" : " (" + why + ")"));
 
-  std::vector<double> rows(static_cast<size_t>(nx) * ny);
-  if (dstBand->RasterIO(GF_Read, 0, 0, nx, ny, rows.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
-    ThrowData(m.info.path + ": resampling failed (" + errors.Message() + ")");
-  for (int r = 0; r < ny; ++r) {
-    int j = ny - 1 - r;
-    for (int i = 0; i < nx; ++i) {
-      double raw = rows[static_cast<size_t>(r) * nx + i];
-      grid.at(i, j) = std::isnan(raw) ? kNaN : m.ToMetres(raw);
-    }
-  }
+  // North-first rows to the grid's south-first ones, raw values to metres.
+  for (int r = 0; r < ny / 2; ++r)
+    std::swap_ranges(grid.z.begin() + static_cast<long>(r) * nx,
+                     grid.z.begin() + static_cast<long>(r + 1) * nx,
+                     grid.z.begin() + static_cast<long>(ny - 1 - r) * nx);
+  for (double& z : grid.z)
+    if (!std::isnan(z)) z = m.ToMetres(z);
   return grid;
 }
 
