@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,5 +36,11 @@ struct VoidFillReport {
 // smoothest surface through the surrounding data, without new extrema.
 // Precondition: at least one node has data.
 VoidFillReport FillVoids(ControlGrid& grid);
+
+// As FillVoids, but the NaN nodes marked in `outside` (per node, voids where
+// the surface is cut away) are filled ring by ring outward from the data, each
+// with the mean of its neighbours filled before it: finite, within the range
+// of the data bordering its void, in one pass. The membrane fills the rest.
+VoidFillReport FillVoids(ControlGrid& grid, const std::vector<uint8_t>& outside);
 
 }  // namespace penrelief

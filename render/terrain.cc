@@ -260,7 +260,7 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
     ThrowData(info.path + ": the visible area is " + Percent(model.voidFractionInView) +
               " void (nodata), more than grid.max_void_fraction allows");
   MarkOutside(model, params.maxFilledVoidNodes);
-  model.voids = FillVoids(model.grid);
+  model.voids = FillVoids(model.grid, model.outside);
   if (model.interiorVoidNodes > 0)
     model.warnings.push_back(
         info.path + ": filled " + std::to_string(model.interiorVoidNodes) +

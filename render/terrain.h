@@ -45,7 +45,7 @@ struct TerrainModel {
   VoidFillReport voids;
   // Per node: 1 where the surface does not exist (a void touching the edge of
   // the data, or an interior void above GridParams::maxFilledVoidNodes). The
-  // net is filled there for smoothness, but CutOutside drops those facets.
+  // net is extended there from the data (FillVoids), but CutOutside drops those facets.
   std::vector<uint8_t> outside;
   size_t outsideNodes = 0;
   size_t interiorVoidNodes = 0;  // filled and drawn

@@ -1,7 +1,8 @@
 // Void filling by membrane interpolation (discrete Laplace equation with the
 // known nodes as Dirichlet data and natural boundaries at the grid edge),
 // solved coarse to fine: a pull-push pyramid supplies the first guess at each
-// level and successive over-relaxation settles it.
+// level and successive over-relaxation settles it. Voids outside the surface
+// get a cheap outward extension instead (FillVoids with `outside`).
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -106,7 +107,61 @@ void FillLevel(std::vector<double>& z, const std::vector<uint8_t>& known, int nx
   RelaxUnknowns(z, known, nx, ny);
 }
 
+// Fills the NaN nodes marked in `outside` ring by ring outward from the data:
+// each node of a ring takes the mean of its 4-neighbours that already have a
+// height (data or an inner ring), so every fill is a weighted mean of the data
+// bordering its void.
+void ExtendOutward(ControlGrid& grid, const std::vector<uint8_t>& outside) {
+  const int nx = grid.nx, ny = grid.ny;
+  std::vector<double>& z = grid.z;
+  std::vector<uint8_t> queued(z.size(), 0);
+  std::vector<size_t> ring, next;
+  auto forNeighbours = [&](size_t k, auto&& f) {
+    const int i = static_cast<int>(k % static_cast<size_t>(nx));
+    const int j = static_cast<int>(k / static_cast<size_t>(nx));
+    if (i > 0) f(k - 1);
+    if (i + 1 < nx) f(k + 1);
+    if (j > 0) f(k - nx);
+    if (j + 1 < ny) f(k + nx);
+  };
+  for (size_t k = 0; k < z.size(); ++k) {
+    if (!outside[k] || !std::isnan(z[k])) continue;
+    bool touchesData = false;
+    forNeighbours(k, [&](size_t q) { touchesData |= !std::isnan(z[q]); });
+    if (touchesData) ring.push_back(k), queued[k] = 1;
+  }
+  std::vector<double> value;
+  while (!ring.empty()) {
+    value.assign(ring.size(), 0.0);
+    next.clear();
+    for (size_t r = 0; r < ring.size(); ++r) {
+      double sum = 0.0;
+      int count = 0;
+      forNeighbours(ring[r], [&](size_t q) {
+        if (!std::isnan(z[q])) {
+          sum += z[q], ++count;
+        } else if (outside[q] && !queued[q]) {
+          queued[q] = 1;
+          next.push_back(q);
+        }
+      });
+      value[r] = sum / count;
+    }
+    for (size_t r = 0; r < ring.size(); ++r) z[ring[r]] = value[r];
+    ring.swap(next);
+  }
+}
+
 }  // namespace
+
+VoidFillReport FillVoids(ControlGrid& grid, const std::vector<uint8_t>& outside) {
+  size_t voids = 0;
+  for (double v : grid.z) voids += std::isnan(v);
+  if (voids == 0 || voids == grid.z.size()) return {0, grid.z.size()};
+  ExtendOutward(grid, outside);
+  FillVoids(grid);
+  return {voids, grid.z.size()};
+}
 
 VoidFillReport FillVoids(ControlGrid& grid) {
   VoidFillReport report;

@@ -120,6 +120,53 @@ TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
     }
 }
 
+// With the nodes outside the surface marked, an interior void still gets the
+// membrane (a plane is reproduced), while the outside corner is extended from
+// the data: finite, and between the lowest and highest data node bordering it.
+TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMembrane) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-40, 40);
+  ControlGrid g;
+  g.nx = 50;
+  g.ny = 40;
+  g.spacing = 10;
+  auto plane = [](int i, int j) { return 200.0 + 1.5 * i - 0.75 * j; };
+  // A plane in the middle (around the interior void), noise elsewhere.
+  auto inMiddle = [](int i, int j) { return i >= 20 && i < 40 && j >= 15 && j < 35; };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) g.z.push_back(plane(i, j) + (inMiddle(i, j) ? 0.0 : noise(rng)));
+  ControlGrid holed = g;
+  std::vector<uint8_t> outside(g.z.size(), 0);
+  auto isCorner = [](int i, int j) { return i + j < 16; };  // as after reprojection
+  auto isHole = [](int i, int j) { return i >= 25 && i < 35 && j >= 20 && j < 30; };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      if (isCorner(i, j)) holed.at(i, j) = NAN, outside[static_cast<size_t>(j) * g.nx + i] = 1;
+      if (isHole(i, j)) holed.at(i, j) = NAN;
+    }
+  // The data nodes bordering the corner: those just beyond its diagonal.
+  double rimLo = 1e9, rimHi = -1e9;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      if (i + j == 16) rimLo = std::min(rimLo, g.at(i, j)), rimHi = std::max(rimHi, g.at(i, j));
+
+  VoidFillReport r = FillVoids(holed, outside);
+  EXPECT_EQ(r.voidNodes, 136u + 100u);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      double z = holed.at(i, j);
+      if (isCorner(i, j)) {
+        ASSERT_TRUE(std::isfinite(z));
+        EXPECT_GE(z, rimLo);
+        EXPECT_LE(z, rimHi);
+      } else if (isHole(i, j)) {
+        EXPECT_NEAR(z, plane(i, j), 1e-3);  // the membrane's stopping rule, as above
+      } else {
+        EXPECT_EQ(z, g.at(i, j));
+      }
+    }
+}
+
 TEST(GridSpan, AlignsToTheLatticeAndRefusesTooSmallGrids) {
   GridParams p;
   p.spacingM = 50;
