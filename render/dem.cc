@@ -299,8 +299,9 @@ CellScan Dem::Impl::ScanCells(GdalErrorScope& errors) const {
     ThrowData(info.path + ": cannot read elevations: the file is truncated or damaged" +
               (why.empty() ? "" : " (" + why + ")"));
   };
-  // Rows in chunks of about a million cells, each read once.
-  const int chunkRows = std::max(1, 1'000'000 / w);
+  // Rows in chunks of about 64k cells, one small buffer reused: fresh pages
+  // cost more than the extra reads.
+  const int chunkRows = std::max(1, 65'536 / w);
   std::vector<double> buf(static_cast<size_t>(w) * std::min(h, chunkRows));
   auto readRows = [&](int r0, int rows) {
     errors.Reset();
@@ -311,9 +312,11 @@ CellScan Dem::Impl::ScanCells(GdalErrorScope& errors) const {
     CPLErr err = band->RasterIO(GF_Read, 0, y0, W, y1 - y0, buf.data(), w, rows, GDT_Float64, 0, 0);
     if (err != CE_None || !errors.Message().empty()) fail(errors.Message());
   };
-  // Pass 1: quartiles from a sample of at most about a million cells.
+  // Pass 1: quartiles from a sample of at most about a quarter of a million
+  // cells (N57E011's 1.4M cells give the same quartiles, in a quarter of the memory).
   std::vector<double> sample;
-  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 1e6)));
+  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 2.5e5)));
+  sample.reserve(static_cast<size_t>((w + stride - 1) / stride) * ((h + stride - 1) / stride));
   for (int r0 = 0; r0 < h; r0 += chunkRows) {
     int rows = std::min(chunkRows, h - r0);
     readRows(r0, rows);

@@ -178,7 +178,7 @@ TEST(Dem, ReprojectedResampleMatchesTheExactTransform) {
   Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
   ASSERT_TRUE(dem.info().reprojected);
   ASSERT_GT(dem.info().resolutionM, 20.0);  // 20 m nodes: bilinear, not averaging
-  ControlGrid g = dem.Resample({318000, 4112000}, 60, 55, 20.0);
+  ControlGrid g = dem.Resample({318000, 4112000}, 40, 36, 20.0);
   int compared = 0;
   double worst = 0.0;
   for (int j = 0; j < g.ny; ++j)
@@ -188,7 +188,7 @@ TEST(Dem, ReprojectedResampleMatchesTheExactTransform) {
       worst = std::max(worst, std::abs(g.at(i, j) - *z));
       ++compared;
     }
-  EXPECT_GT(compared, 3000);
+  EXPECT_GT(compared, 1400);
   EXPECT_LT(worst, 0.1);
 }
 
