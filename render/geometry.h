@@ -46,4 +46,22 @@ inline bool PointInPolygon(const std::vector<glm::dvec2>& poly, glm::dvec2 p) {
   return inside;
 }
 
+// The x at which the edges of `poly` cross the line at height y, sorted, each
+// computed as PointInPolygon computes it: (x, y) is inside exactly when an odd
+// number of them lie beyond x (InsideRow). For testing a row of points at once.
+inline std::vector<double> RowCrossings(const std::vector<glm::dvec2>& poly, double y) {
+  std::vector<double> xs;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const glm::dvec2& a = poly[i];
+    const glm::dvec2& b = poly[j];
+    if ((a.y > y) != (b.y > y)) xs.push_back((b.x - a.x) * (y - a.y) / (b.y - a.y) + a.x);
+  }
+  std::sort(xs.begin(), xs.end());
+  return xs;
+}
+
+inline bool InsideRow(const std::vector<double>& crossings, double x) {
+  return (crossings.end() - std::upper_bound(crossings.begin(), crossings.end(), x)) % 2 == 1;
+}
+
 }  // namespace penrelief

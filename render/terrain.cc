@@ -30,14 +30,13 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
   const ControlGrid& g = model.grid;
   const int nx = g.nx, ny = g.ny;
   model.outside.assign(g.z.size(), 0);
-  std::vector<int> component(g.z.size(), -1);
+  std::vector<uint8_t> seen(g.z.size(), 0);
   std::vector<size_t> stack, members;
-  int next = 0;
   for (size_t start = 0; start < g.z.size(); ++start) {
-    if (!std::isnan(g.z[start]) || component[start] >= 0) continue;
+    if (!std::isnan(g.z[start]) || seen[start]) continue;
     members.clear();
     stack.assign(1, start);
-    component[start] = next;
+    seen[start] = 1;
     bool touchesEdge = false;
     while (!stack.empty()) {
       size_t k = stack.back();
@@ -49,8 +48,8 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
       auto visit = [&](int a, int b) {
         if (a < 0 || b < 0 || a >= nx || b >= ny) return;
         size_t q = static_cast<size_t>(b) * nx + a;
-        if (std::isnan(g.z[q]) && component[q] < 0) {
-          component[q] = next;
+        if (std::isnan(g.z[q]) && !seen[q]) {
+          seen[q] = 1;
           stack.push_back(q);
         }
       };
@@ -59,7 +58,6 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
       visit(i, j - 1);
       visit(i, j + 1);
     }
-    ++next;
     if (touchesEdge || members.size() > static_cast<size_t>(maxFilled)) {
       for (size_t k : members) model.outside[k] = 1;
       model.outsideNodes += members.size();
@@ -243,16 +241,19 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
 
   // Voids: refuse a mostly void view, fill the rest.
   size_t inView = 0, voidInView = 0, voidTotal = 0;
-  for (int j = 0; j < model.grid.ny; ++j)
+  for (int j = 0; j < model.grid.ny; ++j) {
+    const std::vector<double> hullRow =
+        RowCrossings(model.region.hull, (model.grid.NodeXY(0, j) - origin).y);
     for (int i = 0; i < model.grid.nx; ++i) {
       bool isVoid = std::isnan(model.grid.at(i, j));
       voidTotal += isVoid;
       glm::dvec2 w = model.grid.NodeXY(i, j) - origin;
-      if (model.region.Empty() || PointInPolygon(model.region.hull, w)) {
+      if (model.region.Empty() || InsideRow(hullRow, w.x)) {
         ++inView;
         voidInView += isVoid;
       }
     }
+  }
   model.voidFractionInView = inView ? static_cast<double>(voidInView) / inView : 0.0;
   if (voidTotal == model.grid.z.size())
     ThrowData(info.path + ": no elevation data in the area the view needs (every node is void)");
@@ -270,11 +271,14 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   // Nodes beyond the raster's outline (the corners of a reprojected raster)
   // are where the data ends, not nodata in the file: only these are worth a word.
   size_t nodataOutside = 0;
-  for (int j = 0; j < model.grid.ny; ++j)
+  for (int j = 0; j < model.grid.ny && model.outsideNodes > 0; ++j) {
+    const std::vector<double> footprintRow =
+        RowCrossings(info.footprint, model.grid.NodeXY(0, j).y);
     for (int i = 0; i < model.grid.nx; ++i)
       if (model.outside[static_cast<size_t>(j) * model.grid.nx + i] &&
-          PointInPolygon(info.footprint, model.grid.NodeXY(i, j)))
+          InsideRow(footprintRow, model.grid.NodeXY(i, j).x))
         ++nodataOutside;
+  }
   if (nodataOutside > 0)
     model.warnings.push_back(
         info.path + ": " + std::to_string(nodataOutside) + " void nodes (" +

@@ -167,6 +167,39 @@ TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMemb
     }
 }
 
+// BuildTerrain tests rows of nodes against the view's hull and the DEM's
+// footprint through RowCrossings: it must agree with PointInPolygon exactly,
+// at vertices' heights and on the crossings themselves included.
+TEST(RowCrossings, AgreesWithPointInPolygonOnRandomPolygons) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  size_t inside = 0, tested = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // A random star-shaped (so simple) polygon around the origin.
+    const int n = 3 + static_cast<int>(unit(rng) * 60);
+    std::vector<glm::dvec2> poly;
+    for (int k = 0; k < n; ++k) {
+      double a = 2.0 * M_PI * (k + 0.8 * unit(rng)) / n, r = 20.0 + 80.0 * unit(rng);
+      poly.push_back({std::round(r * std::cos(a)), std::round(r * std::sin(a))});
+    }
+    for (int row = 0; row < 40; ++row) {
+      // Integer heights hit vertices' heights, as the lattice does.
+      double y = row < 20 ? poly[row % n].y : std::round(-110.0 + 220.0 * unit(rng));
+      std::vector<double> xs = RowCrossings(poly, y);
+      std::vector<double> probes = xs;
+      for (int k = 0; k < 20; ++k) probes.push_back(-110.0 + 220.0 * unit(rng));
+      for (const glm::dvec2& v : poly) probes.push_back(v.x);
+      for (double x : probes) {
+        ASSERT_EQ(InsideRow(xs, x), PointInPolygon(poly, {x, y})) << "trial " << trial;
+        inside += PointInPolygon(poly, {x, y});
+        ++tested;
+      }
+    }
+  }
+  EXPECT_GT(inside, tested / 4);  // both sides are exercised
+  EXPECT_LT(inside, 3 * tested / 4);
+}
+
 TEST(GridSpan, AlignsToTheLatticeAndRefusesTooSmallGrids) {
   GridParams p;
   p.spacingM = 50;
