@@ -714,6 +714,9 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   }
   wo->padfDstNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   wo->padfDstNoDataReal[0] = kNaN;
+  // GDAL's own threads split the rows; each node is computed alone, so the
+  // grid is the same for any thread count.
+  wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "NUM_THREADS", "ALL_CPUS");
   wo->pfnTransformer = transform;
   wo->pTransformerArg = transformArg;
 
