@@ -9,6 +9,8 @@
 
 #include <glm/glm.hpp>
 
+#include "core/big_vector.h"
+
 namespace penrelief {
 
 struct ControlGrid {
@@ -16,7 +18,7 @@ struct ControlGrid {
   int ny = 0;              // nodes along y (north)
   double spacing = 0.0;    // node spacing, metres
   glm::dvec2 origin{0.0};  // CRS coordinates of node (0, 0), the south-west corner
-  std::vector<double> z;   // true elevation in metres (NaN for a void), index j * nx + i
+  BigVector<double> z;     // true elevation in metres (NaN for a void), index j * nx + i
 
   double& at(int i, int j) { return z[static_cast<size_t>(j) * nx + i]; }
   double at(int i, int j) const { return z[static_cast<size_t>(j) * nx + i]; }

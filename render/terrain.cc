@@ -30,7 +30,7 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
   const ControlGrid& g = model.grid;
   const int nx = g.nx, ny = g.ny;
   model.outside.assign(g.z.size(), 0);
-  std::vector<uint8_t> seen(g.z.size(), 0);
+  BigVector<uint8_t> seen(g.z.size(), 0);
   std::vector<size_t> stack, members;
   for (size_t start = 0; start < g.z.size(); ++start) {
     if (!std::isnan(g.z[start]) || seen[start]) continue;

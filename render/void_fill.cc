@@ -5,6 +5,7 @@
 // get a cheap outward extension instead (FillVoids with `outside`).
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <vector>
 
 #include "render/control_grid.h"
@@ -23,7 +24,7 @@ constexpr double kOverRelaxation = 1.7;  // successive over-relaxation factor
 
 // Sweeps only the unknown nodes, in row-major order (the same Gauss-Seidel
 // order as a sweep over the whole grid, at the cost of the voids alone).
-void RelaxUnknowns(std::vector<double>& z, const std::vector<uint8_t>& known, int nx, int ny) {
+void RelaxUnknowns(std::span<double> z, const std::vector<uint8_t>& known, int nx, int ny) {
   std::vector<size_t> unknown;
   for (size_t k = 0; k < known.size(); ++k)
     if (!known[k]) unknown.push_back(k);
@@ -48,7 +49,7 @@ void RelaxUnknowns(std::vector<double>& z, const std::vector<uint8_t>& known, in
 }
 
 // Fills unknown nodes of z in place. Precondition: at least one node is known.
-void FillLevel(std::vector<double>& z, const std::vector<uint8_t>& known, int nx, int ny) {
+void FillLevel(std::span<double> z, const std::vector<uint8_t>& known, int nx, int ny) {
   bool anyUnknown = false;
   for (uint8_t k : known) anyUnknown |= !k;
   if (!anyUnknown) return;
@@ -113,8 +114,8 @@ void FillLevel(std::vector<double>& z, const std::vector<uint8_t>& known, int nx
 // bordering its void.
 void ExtendOutward(ControlGrid& grid, const std::vector<uint8_t>& outside) {
   const int nx = grid.nx, ny = grid.ny;
-  std::vector<double>& z = grid.z;
-  std::vector<uint8_t> queued(z.size(), 0);
+  BigVector<double>& z = grid.z;
+  BigVector<uint8_t> queued(z.size(), 0);
   std::vector<size_t> ring, next;
   auto forNeighbours = [&](size_t k, auto&& f) {
     const int i = static_cast<int>(k % static_cast<size_t>(nx));
@@ -166,14 +167,13 @@ VoidFillReport FillVoids(ControlGrid& grid, const std::vector<uint8_t>& outside)
 VoidFillReport FillVoids(ControlGrid& grid) {
   VoidFillReport report;
   report.totalNodes = grid.z.size();
+  for (double z : grid.z) report.voidNodes += !std::isfinite(z);
+  if (report.voidNodes == 0 || report.voidNodes == report.totalNodes) return report;
   std::vector<uint8_t> known(grid.z.size());
   for (size_t k = 0; k < grid.z.size(); ++k) {
     known[k] = std::isfinite(grid.z[k]) ? 1 : 0;
-    if (!known[k]) ++report.voidNodes;
-  }
-  if (report.voidNodes == 0 || report.voidNodes == report.totalNodes) return report;
-  for (size_t k = 0; k < grid.z.size(); ++k)
     if (!known[k]) grid.z[k] = 0.0;
+  }
   FillLevel(grid.z, known, grid.nx, grid.ny);
   return report;
 }
