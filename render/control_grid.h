@@ -3,10 +3,13 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
+
+#include "core/big_vector.h"
 
 namespace penrelief {
 
@@ -15,7 +18,7 @@ struct ControlGrid {
   int ny = 0;              // nodes along y (north)
   double spacing = 0.0;    // node spacing, metres
   glm::dvec2 origin{0.0};  // CRS coordinates of node (0, 0), the south-west corner
-  std::vector<double> z;   // true elevation in metres (NaN for a void), index j * nx + i
+  BigVector<double> z;     // true elevation in metres (NaN for a void), index j * nx + i
 
   double& at(int i, int j) { return z[static_cast<size_t>(j) * nx + i]; }
   double at(int i, int j) const { return z[static_cast<size_t>(j) * nx + i]; }
@@ -35,5 +38,11 @@ struct VoidFillReport {
 // smoothest surface through the surrounding data, without new extrema.
 // Precondition: at least one node has data.
 VoidFillReport FillVoids(ControlGrid& grid);
+
+// As FillVoids, but the NaN nodes marked in `outside` (per node, voids where
+// the surface is cut away) are filled ring by ring outward from the data, each
+// with the mean of its neighbours filled before it: finite, within the range
+// of the data bordering its void, in one pass. The membrane fills the rest.
+VoidFillReport FillVoids(ControlGrid& grid, const std::vector<uint8_t>& outside);
 
 }  // namespace penrelief

@@ -24,6 +24,10 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Rasters larger than this get approximate (overview or sampled) min/max statistics.
 constexpr double kExactStatsPixels = 16e6;
 constexpr int kFootprintSamplesPerSide = 64;
+// Largest error of the approximate reprojection, in source pixels (gdalwarp's
+// default is 0.125): a thousandth of a cell moves a bilinear height by at most
+// a thousandth of the step between neighbouring cells, far under SRTM's 1 m.
+constexpr double kApproxErrorPx = 1e-3;
 
 // Collects GDAL's messages instead of letting it print, for the duration of a scope.
 class GdalErrorScope {
@@ -295,8 +299,9 @@ CellScan Dem::Impl::ScanCells(GdalErrorScope& errors) const {
     ThrowData(info.path + ": cannot read elevations: the file is truncated or damaged" +
               (why.empty() ? "" : " (" + why + ")"));
   };
-  // Rows in chunks of about a million cells, each read once.
-  const int chunkRows = std::max(1, 1'000'000 / w);
+  // Rows in chunks of about 64k cells, one small buffer reused: fresh pages
+  // cost more than the extra reads.
+  const int chunkRows = std::max(1, 65'536 / w);
   std::vector<double> buf(static_cast<size_t>(w) * std::min(h, chunkRows));
   auto readRows = [&](int r0, int rows) {
     errors.Reset();
@@ -307,9 +312,11 @@ CellScan Dem::Impl::ScanCells(GdalErrorScope& errors) const {
     CPLErr err = band->RasterIO(GF_Read, 0, y0, W, y1 - y0, buf.data(), w, rows, GDT_Float64, 0, 0);
     if (err != CE_None || !errors.Message().empty()) fail(errors.Message());
   };
-  // Pass 1: quartiles from a sample of at most about a million cells.
+  // Pass 1: quartiles from a sample of at most about a quarter of a million
+  // cells (N57E011's 1.4M cells give the same quartiles, in a quarter of the memory).
   std::vector<double> sample;
-  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 1e6)));
+  const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 2.5e5)));
+  sample.reserve(static_cast<size_t>((w + stride - 1) / stride) * ((h + stride - 1) / stride));
   for (int r0 = 0; r0 < h; r0 += chunkRows) {
     int rows = std::min(chunkRows, h - r0);
     readRows(r0, rows);
@@ -667,14 +674,9 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   grid.origin = origin;
   grid.z.assign(static_cast<size_t>(nx) * ny, kNaN);
 
-  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
-  std::unique_ptr<GDALDataset> dst(mem->Create("", nx, ny, 1, GDT_Float64, nullptr));
-  // Pixel centres sit on the nodes; row 0 is the northern row.
+  // Pixel centres sit on the nodes; GDAL's row 0 is the northern row.
   double top = origin.y + (ny - 1) * spacing;
   double dstGt[6] = {origin.x - spacing / 2, spacing, 0.0, top + spacing / 2, 0.0, -spacing};
-  dst->SetGeoTransform(dstGt);
-  GDALRasterBand* dstBand = dst->GetRasterBand(1);
-  dstBand->SetNoDataValue(kNaN);
 
   // Empty SRS on both sides means geotransforms only (same CRS, or no CRS at all).
   OGRSpatialReference none;
@@ -685,15 +687,23 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
       OGRSpatialReference::ToHandle(const_cast<OGRSpatialReference*>(dstSrs)), dstGt, nullptr);
   if (!transformer)
     ThrowData(m.info.path + ": cannot set up resampling (" + errors.Message() + ")");
+  // A reprojection goes through PROJ for every node unless approximated:
+  // linear along rows wherever the exact mapping stays within kApproxErrorPx.
+  GDALTransformerFunc transform = GDALGenImgProjTransform;
+  void* transformArg = transformer;
+  if (m.info.reprojected) {
+    transformArg =
+        GDALCreateApproxTransformer(GDALGenImgProjTransform, transformer, kApproxErrorPx);
+    GDALApproxTransformerOwnsSubtransformer(transformArg, TRUE);
+    transform = GDALApproxTransform;
+  }
 
   GDALWarpOptions* wo = GDALCreateWarpOptions();
   wo->hSrcDS = GDALDataset::ToHandle(m.source());
-  wo->hDstDS = GDALDataset::ToHandle(dst.get());
   wo->nBandCount = 1;
   wo->panSrcBands = static_cast<int*>(CPLMalloc(sizeof(int)));
   wo->panSrcBands[0] = 1;
-  wo->panDstBands = static_cast<int*>(CPLMalloc(sizeof(int)));
-  wo->panDstBands[0] = 1;
+  wo->eWorkingDataType = GDT_Float64;
   wo->eResampleAlg = spacing > m.info.resolutionM * 1.0001 ? GRA_Average : GRA_Bilinear;
   wo->padfSrcNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   bool floatData = GDALDataTypeIsFloating(m.band->GetRasterDataType());
@@ -704,14 +714,19 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
   }
   wo->padfDstNoDataReal = static_cast<double*>(CPLMalloc(sizeof(double)));
   wo->padfDstNoDataReal[0] = kNaN;
-  wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "INIT_DEST", "NO_DATA");
-  wo->pfnTransformer = GDALGenImgProjTransform;
-  wo->pTransformerArg = transformer;
+  // GDAL's own threads split the rows; each node is computed alone, so the
+  // grid is the same for any thread count.
+  wo->papszWarpOptions = CSLSetNameValue(wo->papszWarpOptions, "NUM_THREADS", "ALL_CPUS");
+  wo->pfnTransformer = transform;
+  wo->pTransformerArg = transformArg;
 
+  // Warped straight into the grid (NaN where no data reaches), in one region:
+  // GDAL scales its kernel by each region's source window, so bands of rows
+  // moved N57E011's heights by up to 47 m.
   GDALWarpOperation op;
   CPLErr err = op.Initialize(wo);
-  if (err == CE_None) err = op.ChunkAndWarpImage(0, 0, nx, ny);
-  GDALDestroyGenImgProjTransformer(transformer);
+  if (err == CE_None) err = op.WarpRegionToBuffer(0, 0, nx, ny, grid.z.data(), GDT_Float64);
+  GDALDestroyTransformer(transformArg);
   wo->pTransformerArg = nullptr;
   GDALDestroyWarpOptions(wo);
   std::string why = errors.Message();
@@ -719,16 +734,13 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing) con
     ThrowData(m.info.path + ": cannot read elevations: the file is truncated or damaged" +
               (why.empty() ? "" : " (" + why + ")"));
 
-  std::vector<double> rows(static_cast<size_t>(nx) * ny);
-  if (dstBand->RasterIO(GF_Read, 0, 0, nx, ny, rows.data(), nx, ny, GDT_Float64, 0, 0) != CE_None)
-    ThrowData(m.info.path + ": resampling failed (" + errors.Message() + ")");
-  for (int r = 0; r < ny; ++r) {
-    int j = ny - 1 - r;
-    for (int i = 0; i < nx; ++i) {
-      double raw = rows[static_cast<size_t>(r) * nx + i];
-      grid.at(i, j) = std::isnan(raw) ? kNaN : m.ToMetres(raw);
-    }
-  }
+  // North-first rows to the grid's south-first ones, raw values to metres.
+  for (int r = 0; r < ny / 2; ++r)
+    std::swap_ranges(grid.z.begin() + static_cast<long>(r) * nx,
+                     grid.z.begin() + static_cast<long>(r + 1) * nx,
+                     grid.z.begin() + static_cast<long>(ny - 1 - r) * nx);
+  for (double& z : grid.z)
+    if (!std::isnan(z)) z = m.ToMetres(z);
   return grid;
 }
 

@@ -120,6 +120,86 @@ TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
     }
 }
 
+// With the nodes outside the surface marked, an interior void still gets the
+// membrane (a plane is reproduced), while the outside corner is extended from
+// the data: finite, and between the lowest and highest data node bordering it.
+TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMembrane) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-40, 40);
+  ControlGrid g;
+  g.nx = 50;
+  g.ny = 40;
+  g.spacing = 10;
+  auto plane = [](int i, int j) { return 200.0 + 1.5 * i - 0.75 * j; };
+  // A plane in the middle (around the interior void), noise elsewhere.
+  auto inMiddle = [](int i, int j) { return i >= 20 && i < 40 && j >= 15 && j < 35; };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) g.z.push_back(plane(i, j) + (inMiddle(i, j) ? 0.0 : noise(rng)));
+  ControlGrid holed = g;
+  std::vector<uint8_t> outside(g.z.size(), 0);
+  auto isCorner = [](int i, int j) { return i + j < 16; };  // as after reprojection
+  auto isHole = [](int i, int j) { return i >= 25 && i < 35 && j >= 20 && j < 30; };
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      if (isCorner(i, j)) holed.at(i, j) = NAN, outside[static_cast<size_t>(j) * g.nx + i] = 1;
+      if (isHole(i, j)) holed.at(i, j) = NAN;
+    }
+  // The data nodes bordering the corner: those just beyond its diagonal.
+  double rimLo = 1e9, rimHi = -1e9;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i)
+      if (i + j == 16) rimLo = std::min(rimLo, g.at(i, j)), rimHi = std::max(rimHi, g.at(i, j));
+
+  VoidFillReport r = FillVoids(holed, outside);
+  EXPECT_EQ(r.voidNodes, 136u + 100u);
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) {
+      double z = holed.at(i, j);
+      if (isCorner(i, j)) {
+        ASSERT_TRUE(std::isfinite(z));
+        EXPECT_GE(z, rimLo);
+        EXPECT_LE(z, rimHi);
+      } else if (isHole(i, j)) {
+        EXPECT_NEAR(z, plane(i, j), 1e-3);  // the membrane's stopping rule, as above
+      } else {
+        EXPECT_EQ(z, g.at(i, j));
+      }
+    }
+}
+
+// BuildTerrain tests rows of nodes against the view's hull and the DEM's
+// footprint through RowCrossings: it must agree with PointInPolygon exactly,
+// at vertices' heights and on the crossings themselves included.
+TEST(RowCrossings, AgreesWithPointInPolygonOnRandomPolygons) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  size_t inside = 0, tested = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // A random star-shaped (so simple) polygon around the origin.
+    const int n = 3 + static_cast<int>(unit(rng) * 60);
+    std::vector<glm::dvec2> poly;
+    for (int k = 0; k < n; ++k) {
+      double a = 2.0 * M_PI * (k + 0.8 * unit(rng)) / n, r = 20.0 + 80.0 * unit(rng);
+      poly.push_back({std::round(r * std::cos(a)), std::round(r * std::sin(a))});
+    }
+    for (int row = 0; row < 40; ++row) {
+      // Integer heights hit vertices' heights, as the lattice does.
+      double y = row < 20 ? poly[row % n].y : std::round(-110.0 + 220.0 * unit(rng));
+      std::vector<double> xs = RowCrossings(poly, y);
+      std::vector<double> probes = xs;
+      for (int k = 0; k < 20; ++k) probes.push_back(-110.0 + 220.0 * unit(rng));
+      for (const glm::dvec2& v : poly) probes.push_back(v.x);
+      for (double x : probes) {
+        ASSERT_EQ(InsideRow(xs, x), PointInPolygon(poly, {x, y})) << "trial " << trial;
+        inside += PointInPolygon(poly, {x, y});
+        ++tested;
+      }
+    }
+  }
+  EXPECT_GT(inside, tested / 4);  // both sides are exercised
+  EXPECT_LT(inside, 3 * tested / 4);
+}
+
 TEST(GridSpan, AlignsToTheLatticeAndRefusesTooSmallGrids) {
   GridParams p;
   p.spacingM = 50;
