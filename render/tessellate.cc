@@ -680,10 +680,12 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
   const ControlNet& net = surface.net();
   const int PU = surface.patchesU(), PV = surface.patchesV();
   const int nx = net.nx();
-  // How far a vertical step of one metre at depth d can move on screen, times d / focal.
+  // How far on screen a vertical step of one metre can move a point in the
+  // image, over PxPerMetre at its depth (in perspective the step also moves
+  // the depth, by up to the image's half-widths over the focal length).
   const glm::dvec3 &fw = camera.forward(), &rt = camera.right(), &up = camera.up();
-  const double tx = 0.5 * camera.width() / camera.focalPx(),
-               ty = 0.5 * camera.height() / camera.focalPx();
+  const double tx = camera.orthographic() ? 0.0 : 0.5 * camera.width() / camera.focalPx(),
+               ty = camera.orthographic() ? 0.0 : 0.5 * camera.height() / camera.focalPx();
   const double lift =
       std::hypot(std::abs(rt.z) + tx * std::abs(fw.z), std::abs(up.z) + ty * std::abs(fw.z));
   const double jitter = 0.5 * (budget.jitterGrowth - 1.0);
@@ -755,7 +757,7 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
     plan.nu = std::min(PowerOfTwoAtLeast(plan.nu), s);
     plan.nv = std::min(PowerOfTwoAtLeast(plan.nv), s);
     // The samples may miss detail between them; the control net may not.
-    const double limitM = budget.maxErrorPx * nearest / (2.0 * lift * camera.focalPx());
+    const double limitM = budget.maxErrorPx / (2.0 * lift * camera.PxPerMetre(nearest));
     while (!CellsWithin(net, pu, pv, s, plan, jitter, limitM)) {
       if (plan.nu == s && plan.nv == s) return quarters();
       plan.nu = std::min(2 * plan.nu, s);
