@@ -225,7 +225,8 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
 // longer than maxEdgePx, and fine enough that the screen-space curvature keeps
 // linear interpolation within maxErrorPx. Coarse (back-facing or hidden)
 // patches only need the error bound.
-PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* capped) {
+PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* capped,
+                          glm::dvec2* counts = nullptr) {
   if (m.culled) return {};
   // Its control hull lies behind nearer terrain, so do all its facets, however coarse.
   if (m.hidden) return {1, 1};
@@ -272,6 +273,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   PatchPlan plan;
   double cap = budget.maxSubdivisions;
   if (nu > cap || nv > cap) *capped = true;
+  if (counts) *counts = {nu, nv};
   plan.nu = static_cast<int>(std::ceil(std::min(nu, cap) - 1e-9));
   plan.nv = static_cast<int>(std::ceil(std::min(nv, cap) - 1e-9));
   return plan;
@@ -601,11 +603,10 @@ struct PatchPlans {
   OccluderBlocks occluder;   // empty without occlusion culling
 };
 
-// The smallest power of two at least x.
-int PowerOfTwoAtLeast(double x) {
-  int p = 1;
-  while (p < x - 1e-9) p *= 2;
-  return p;
+// The power of two nearest x (at least 1), on a log scale: the facet-size
+// target is a mean, so its counts are rounded both ways alike.
+int PowerOfTwoNearest(double x) {
+  return 1 << static_cast<int>(std::lround(std::log2(std::max(x, 1.0))));
 }
 
 // Whether every cell of a far block's plan keeps its facets within `limitM`
@@ -618,7 +619,7 @@ int PowerOfTwoAtLeast(double x) {
 bool CellsWithin(const ControlNet& net, int pu, int pv, int s, const PatchPlan& plan, double jitter,
                  double limitM) {
   const int mu = s / plan.nu, mv = s / plan.nv;
-  const int ext = 1 + static_cast<int>(std::ceil(jitter * std::min(mu, mv)));
+  const int ext = static_cast<int>(std::ceil(jitter * std::min(mu, mv)));
   const int nx = net.nx(), ny = net.ny();
   for (int cj = 0; cj < plan.nv; ++cj)
     for (int ci = 0; ci < plan.nu; ++ci) {
@@ -753,9 +754,11 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
     m.folds = !backFacing && !frontFacing;
     ScreenMetrics(sc, m);
     bool capped = false;
-    PatchPlan plan = PlanFromMeasure(m, budget, &capped);
-    plan.nu = std::min(PowerOfTwoAtLeast(plan.nu), s);
-    plan.nv = std::min(PowerOfTwoAtLeast(plan.nv), s);
+    glm::dvec2 counts;
+    PatchPlan plan = PlanFromMeasure(m, budget, &capped, &counts);
+    if (capped || plan.nu > s || plan.nv > s) return quarters();
+    plan.nu = std::min(PowerOfTwoNearest(counts.x), s);
+    plan.nv = std::min(PowerOfTwoNearest(counts.y), s);
     // The samples may miss detail between them; the control net may not.
     const double limitM = budget.maxErrorPx / (2.0 * lift * camera.PxPerMetre(nearest));
     while (!CellsWithin(net, pu, pv, s, plan, jitter, limitM)) {

@@ -170,6 +170,10 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
   EXPECT_LT(far.patchesMeasured, each.patchesMeasured / 2);
   EXPECT_LE(static_cast<double>(withFar.FacetCount()),
             1.05 * static_cast<double>(measured.FacetCount()));
+  // Nor many fewer: a far block needing more cells than it has patches is
+  // split, not given fewer cells than the facet-size target asks.
+  EXPECT_GE(static_cast<double>(withFar.FacetCount()),
+            0.9 * static_cast<double>(measured.FacetCount()));
   EXPECT_LE(MeasureTessellationError(withFar, plain.surface, plain.camera).maxPx, p.maxErrorPx);
   DepthRaster a = RasterizeDepth(withFar, plain.camera, 1);
   DepthRaster b = RasterizeDepth(measured, plain.camera, 1);
