@@ -83,6 +83,20 @@ TEST(FarField, WholeDemViewsMakeAboutOneFacetPerCoveredPixelWithinTheErrorBound)
   }
 }
 
+TEST(FarField, TheGrazingTileViewStaysNearOneFacetPerCoveredPixel) {
+  // N57E011 across (110 km of flat land from 300 m up) at 1600 x 1000: 1.25
+  // facets per covered pixel when this was written, against the 1.2 target
+  // it does not yet meet (docs/bench/farfield.md); far blocks plan most of it.
+  Scene scene = SmallScene("n57e011_across", 1600, 1000);
+  MeshJob job = BuildMeshJob(scene);
+  ASSERT_TRUE(job.terrain.surface);
+  ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
+  EXPECT_GT(m.coveredPixels, 850'000u);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.3);
+  EXPECT_LE(m.seenError.maxPx, 0.5);
+  EXPECT_GT(job.tessellation.patchesFar, job.tessellation.patchesMeasured);
+}
+
 TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   // The same whole-DEM view at two sizes over the same control grid: four
   // times the pixels, about four times the facets. (Smaller images are
