@@ -160,6 +160,28 @@ void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,
     }
 }
 
+// Facing and screen metrics from a 3 x 3 grid of surface points (row by row,
+// u fastest): back-facing when all face away from the eye, folding when they
+// face both ways. Their positions go to `samples`.
+void MeasureSamples(const std::array<SurfacePoint, 9>& points, const Camera& cam, PatchMeasure& m,
+                    std::array<glm::dvec3, 9>& samples) {
+  glm::dvec2 s[3][3];
+  bool backFacing = true, frontFacing = true;
+  for (int b = 0; b < 3; ++b)
+    for (int a = 0; a < 3; ++a) {
+      const SurfacePoint& sp = points[b * 3 + a];
+      samples[b * 3 + a] = sp.p;
+      s[a][b] = ProjectClamped(cam, sp.p);
+      glm::dvec3 toEye = cam.eye() - sp.p;
+      double len = glm::length(toEye);
+      if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
+      if (!(glm::dot(sp.normal, toEye) > 0.0)) frontFacing = false;
+    }
+  m.coarse = backFacing;
+  m.folds = !backFacing && !frontFacing;
+  ScreenMetrics(s, m);
+}
+
 // Measures patch (pu, pv): culled when its control hull lies wholly outside one
 // frustum plane (the convex hull property guarantees the patch does too);
 // back-facing when all its samples face away from the eye; and its projected
@@ -183,22 +205,11 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
     if (allOutside) return m;
   }
   m.culled = false;
-  glm::dvec2 s[3][3];
-  std::array<glm::dvec3, 9> samples;
-  bool backFacing = true, frontFacing = true;
+  std::array<SurfacePoint, 9> points;
   for (int b = 0; b < 3; ++b)
-    for (int a = 0; a < 3; ++a) {
-      SurfacePoint sp = surface.Combine(bu[a], bv[b]);
-      samples[b * 3 + a] = sp.p;
-      s[a][b] = ProjectClamped(cam, sp.p);
-      glm::dvec3 toEye = cam.eye() - sp.p;
-      double len = glm::length(toEye);
-      if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
-      if (!(glm::dot(sp.normal, toEye) > 0.0)) frontFacing = false;
-    }
-  m.coarse = backFacing;
-  m.folds = !backFacing && !frontFacing;
-  ScreenMetrics(s, m);
+    for (int a = 0; a < 3; ++a) points[b * 3 + a] = surface.Combine(bu[a], bv[b]);
+  std::array<glm::dvec3, 9> samples;
+  MeasureSamples(points, cam, m, samples);
   // Second differences of the control heights bound z's second derivatives
   // (for uniform knots exactly; kOccluderSafety covers the clamped ends), and
   // with them how far the surface can dip below facets through the samples.
@@ -737,22 +748,12 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
     }
     PatchMeasure m;
     m.culled = false;
-    glm::dvec2 sc[3][3];
-    std::array<glm::dvec3, 9> samples;
-    bool backFacing = true, frontFacing = true;
+    std::array<SurfacePoint, 9> points;
     for (int b = 0; b < 3; ++b)
-      for (int a = 0; a < 3; ++a) {
-        SurfacePoint sp = surface.Evaluate(pu + 0.5 * s * a, pv + 0.5 * s * b);
-        samples[b * 3 + a] = sp.p;
-        sc[a][b] = ProjectClamped(camera, sp.p);
-        glm::dvec3 toEye = camera.eye() - sp.p;
-        double len = glm::length(toEye);
-        if (!(len > 0 && glm::dot(sp.normal, toEye) < -kBackFacingCos * len)) backFacing = false;
-        if (!(glm::dot(sp.normal, toEye) > 0.0)) frontFacing = false;
-      }
-    m.coarse = backFacing;
-    m.folds = !backFacing && !frontFacing;
-    ScreenMetrics(sc, m);
+      for (int a = 0; a < 3; ++a)
+        points[b * 3 + a] = surface.Evaluate(pu + 0.5 * s * a, pv + 0.5 * s * b);
+    std::array<glm::dvec3, 9> samples;
+    MeasureSamples(points, camera, m, samples);
     bool capped = false;
     glm::dvec2 counts;
     PatchPlan plan = PlanFromMeasure(m, budget, &capped, &counts);

@@ -115,43 +115,14 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   EXPECT_LT(ratio, 5.0);
 }
 
-TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
-  // Gentle swells over 30 km seen from 300 m, 2 degrees down (the N57E011
-  // view): far patches are slivers much thinner than a pixel. Their edges
-  // stretch to the facet-size target, so the facets stay near one per
-  // covered pixel (1.32 measured; 1.2 is the target, which the rounding up
-  // of each patch's counts and its one-quad minimum keep it above) and
-  // within the error bound.
-  auto swell = [](double x, double y) {
-    return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0);
-  };
-  BSplineSurface s = test::SurfaceOf(301, 601, 50.0, swell);
-  ViewParams v;
-  v.eastingM = 7500;
-  v.northingM = 200;
-  v.elevationM = 300;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = -2;
-  v.fovDeg = 40;
-  v.widthPx = 1600;
-  v.heightPx = 1000;
-  Camera cam(v, {0, 0});
-  TessellationParams p;
-  SurfaceMesh mesh = Tessellate(s, cam, p);
-  ViewMeasure m = MeasureMeshInView(mesh, &s, cam);
-  ASSERT_GT(m.coveredPixels, 800'000u);
-  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.35);
-  EXPECT_LE(m.seenError.maxPx, 0.5);
-}
-
-// The grazing plain of the test above at 800 x 500, with `bumps` metres of
-// bumps 200 m across on top.
+// Gentle swells over 30 km seen from 300 m, 2 degrees down (the N57E011
+// view), with `bumps` metres of bumps 200 m across on top.
 struct GrazingPlain {
   BSplineSurface surface;
   Camera camera;
 };
-GrazingPlain GrazingPlainWith(double bumps) {
-  auto height = [bumps](double x, double y) {
+GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
+  auto ground = [bumps](double x, double y) {
     constexpr double kTwoPi = 6.283185307179586;
     return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0) +
            bumps * std::sin(kTwoPi * x / 200.0) * std::sin(kTwoPi * y / 200.0);
@@ -163,9 +134,24 @@ GrazingPlain GrazingPlainWith(double bumps) {
   v.azimuthDeg = 0;
   v.altitudeDeg = -2;
   v.fovDeg = 40;
-  v.widthPx = 800;
-  v.heightPx = 500;
-  return {test::SurfaceOf(301, 601, 50.0, height), Camera(v, {0, 0})};
+  v.widthPx = width;
+  v.heightPx = height;
+  return {test::SurfaceOf(301, 601, 50.0, ground), Camera(v, {0, 0})};
+}
+
+TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
+  // The grazing plain: far patches are slivers much thinner than a pixel.
+  // Their edges stretch to the facet-size target, so the facets stay near
+  // one per covered pixel (1.30 measured; 1.2 is the target, which the
+  // rounding up of each patch's counts and its one-quad minimum keep it
+  // above) and within the error bound.
+  const GrazingPlain plain = GrazingPlainWith(0.0, 1600, 1000);
+  TessellationParams p;
+  SurfaceMesh mesh = Tessellate(plain.surface, plain.camera, p);
+  ViewMeasure m = MeasureMeshInView(mesh, &plain.surface, plain.camera);
+  ASSERT_GT(m.coveredPixels, 800'000u);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.35);
+  EXPECT_LE(m.seenError.maxPx, 0.5);
 }
 
 TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
