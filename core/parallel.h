@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <exception>
 #include <thread>
 #include <vector>
 
@@ -16,16 +17,26 @@ inline int StageThreads() {
 }
 
 // Calls body(chunk, begin, end) for `chunks` contiguous, near-equal chunks of
-// [0, n), each on its own thread (chunk 0 on the caller's). The body must not throw.
+// [0, n), each on its own thread (chunk 0 on the caller's). What a chunk
+// throws (std::bad_alloc, say) is rethrown here once all have finished.
 template <typename Body>
 void ForEachChunk(size_t n, int chunks, Body&& body) {
   const size_t c =
       std::max<size_t>(1, std::min<size_t>(static_cast<size_t>(std::max(chunks, 1)), n));
+  std::vector<std::exception_ptr> failed(c);
+  auto run = [&body, &failed, n, c](size_t k) {
+    try {
+      body(k, n * k / c, n * (k + 1) / c);
+    } catch (...) {
+      failed[k] = std::current_exception();
+    }
+  };
   std::vector<std::thread> workers;
-  for (size_t k = 1; k < c; ++k)
-    workers.emplace_back([&body, k, n, c] { body(k, n * k / c, n * (k + 1) / c); });
-  body(size_t{0}, size_t{0}, n / c);
+  for (size_t k = 1; k < c; ++k) workers.emplace_back(run, k);
+  run(0);
   for (std::thread& t : workers) t.join();
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 }
 
 }  // namespace penrelief

@@ -18,6 +18,7 @@ add_executable(penrelief_tests
   farfield_test.cc
   golden_test.cc
   hachures_test.cc
+  parallel_test.cc
   strokes_test.cc
   terrain_test.cc
   tessellate_test.cc)
