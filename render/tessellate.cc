@@ -138,12 +138,31 @@ void ScreenMetrics(const glm::dvec2 (&s)[3][3], PatchMeasure& m) {
     }
 }
 
-// Appends `part`'s positions and facets to `mesh`.
-void AppendMesh(SurfaceMesh& mesh, const SurfaceMesh& part) {
-  const uint32_t base = static_cast<uint32_t>(mesh.positions.size());
-  mesh.positions.insert(mesh.positions.end(), part.positions.begin(), part.positions.end());
-  for (const auto& t : part.triangles)
-    mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+// The corners of the bounding box of control nodes i0..i1 x j0..j1.
+std::array<glm::dvec3, 8> ControlBox(const ControlNet& net, int i0, int i1, int j0, int j1,
+                                     double zLo, double zHi) {
+  std::array<glm::dvec3, 8> corners;
+  for (int c = 0; c < 8; ++c)
+    corners[c] = {net.xs[c & 1 ? i1 : i0], net.ys[c & 2 ? j1 : j0], c & 4 ? zHi : zLo};
+  return corners;
+}
+
+// Where a box lies against the frustum, with a 1 mm margin for rounding:
+// wholly more than 1 mm outside one plane, more than 1 mm inside all, or across.
+enum class FrustumSide { Outside, Inside, Across };
+FrustumSide SideOf(const std::array<glm::dvec3, 8>& corners, const std::array<Plane, 5>& planes) {
+  bool inside = true;
+  for (const Plane& plane : planes) {
+    int out = 0, in = 0;
+    for (const glm::dvec3& c : corners) {
+      const double d = plane.Distance(c);
+      out += d < -1e-3;
+      in += d >= 1e-3;
+    }
+    if (out == 8) return FrustumSide::Outside;
+    inside = inside && in == 8;
+  }
+  return inside ? FrustumSide::Inside : FrustumSide::Across;
 }
 
 // The occluder's share of one patch: its 3 x 3 sample facets, lowered so the
@@ -683,7 +702,7 @@ bool CellsWithin(const ControlNet& net, int pu, int pv, int s, const PatchPlan& 
 // Appends each block's sample facets to `occluder`, lowered as in MeasurePatch.
 void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
                    const std::array<Plane, 5>& planes, const Camera& halfCam, const Budget& budget,
-                   int threads, SurfaceMesh* occluder, PatchPlans& out) {
+                   int threads, DepthRaster* occluder, PatchPlans& out) {
   // Each chunk of top blocks gathers its own blocks and occluder facets.
   struct Gathered {
     std::vector<FarBlock> far;
@@ -729,17 +748,10 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
           duv = std::max(duv, std::abs(next[i + 1] - next[i] - row[i + 1] + row[i]));
       }
     }
-    std::array<glm::dvec3, 8> corners;
-    for (int c = 0; c < 8; ++c)
-      corners[c] = {net.xs[c & 1 ? i1 : i0], net.ys[c & 2 ? j1 : j0], c & 4 ? zHi : zLo};
-    bool inside = true;
-    for (const Plane& plane : planes) {
-      int outside = 0;
-      for (const glm::dvec3& c : corners) outside += plane.Distance(c) < 1e-3;
-      if (outside == 8) return;  // culled: the patches' own tests would cull each
-      inside = inside && outside == 0;
-    }
-    if (!inside) return quarters();
+    const std::array<glm::dvec3, 8> corners = ControlBox(net, i0, i1, j0, j1, zLo, zHi);
+    const FrustumSide side = SideOf(corners, planes);
+    if (side == FrustumSide::Outside) return;  // the patches' own tests cull each
+    if (side == FrustumSide::Across) return quarters();
     double nearest = std::numeric_limits<double>::infinity();
     Box2 halfBox;
     for (const glm::dvec3& c : corners) {
@@ -787,7 +799,7 @@ void PlanFarBlocks(const BSplineSurface& surface, const Camera& camera,
   });
   for (Gathered& got : gathered) {
     out.far.insert(out.far.end(), got.far.begin(), got.far.end());
-    if (occluder) AppendMesh(*occluder, got.occluder);
+    if (occluder) RasterizeDepthInto(*occluder, got.occluder, halfCam);
   }
 }
 PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
@@ -815,21 +827,16 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
   const Camera halfCam = HalfCamera(camera);
   const ViewParams& half = halfCam.params();
   DepthRaster occluderDepth;
-  SurfaceMesh occluder;
-  SurfaceMesh* occ = params.occlusionCulling ? &occluder : nullptr;
+  const bool occ = params.occlusionCulling;
   if (occ) {
     occluderDepth.width = half.widthPx;
     occluderDepth.height = half.heightPx;
     occluderDepth.invDepth.assign(static_cast<size_t>(half.widthPx) * half.heightPx, 0.0f);
   }
-  auto flush = [&] {
-    RasterizeDepthInto(occluderDepth, occluder, halfCam);
-    occluder.positions.clear();
-    occluder.triangles.clear();
-  };
   if (farBlocks) {
     out.inFar.assign(patches, 0);
-    PlanFarBlocks(surface, camera, planes, halfCam, budget, threads, occ, out);
+    PlanFarBlocks(surface, camera, planes, halfCam, budget, threads, occ ? &occluderDepth : nullptr,
+                  out);
   }
   auto inFar = [&](size_t k) { return !out.inFar.empty() && out.inFar[k]; };
   std::vector<std::array<SpanBasis, 3>> basesU(PU), basesV(PV);
@@ -852,20 +859,11 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
         zLo = std::min(zLo, z);
         zHi = std::max(zHi, z);
       }
-    for (const Plane& plane : planes) {
-      bool allOutside = true;
-      for (int c = 0; c < 8 && allOutside; ++c) {
-        glm::dvec3 corner{net.xs[c & 1 ? i1 : i0], net.ys[c & 2 ? j1 : j0], c & 4 ? zHi : zLo};
-        allOutside = plane.Distance(corner) < -1e-3;
-      }
-      if (allOutside) return true;
-    }
-    return false;
+    return SideOf(ControlBox(net, i0, i1, j0, j1, zLo, zHi), planes) == FrustumSide::Outside;
   };
   // Bands of kCullBlock rows in chunks, each with its own measures and its
   // own occluder raster; the measures are merged in order and the rasters
   // sample by sample (the nearer), so any thread count gives the same.
-  if (occ) flush();
   struct Band {
     std::vector<PatchMeasure> list;
     std::vector<uint32_t> patch;
@@ -916,7 +914,6 @@ PatchPlans MeasureAndPlan(const BSplineSurface& surface, const Camera& camera,
         occluderDepth.invDepth[i] = std::max(occluderDepth.invDepth[i], band.depth.invDepth[i]);
   }
   if (occ) {
-    flush();
     const OccluderBlocks blocks = BlocksOf(occluderDepth, kOccluderBlock / 2);
     stats.patchesOccluded = MarkOccluded(measures, PU, surface, camera, halfCam, blocks);
     // A far block whose control box the occluder hides needs one quad, as a hidden patch does.
