@@ -61,4 +61,9 @@ double InkIoU(const Image& a, const Image& b, uint8_t threshold) {
   return either ? static_cast<double>(both) / either : 1.0;
 }
 
+size_t InkedPixels(const Image& image, uint8_t threshold) {
+  return static_cast<size_t>(std::count_if(image.pixels.begin(), image.pixels.end(),
+                                           [threshold](uint8_t v) { return v < threshold; }));
+}
+
 }  // namespace penrelief

@@ -27,4 +27,7 @@ MaskAgreement CompareMasks(const DepthRaster& a, const DepthRaster& b, double de
 // two grey images of one size; 1 when neither has ink.
 double InkIoU(const Image& a, const Image& b, uint8_t threshold = 128);
 
+// Pixels darker than `threshold`: a drawing's ink, to tell a page from a blank one.
+size_t InkedPixels(const Image& image, uint8_t threshold = 128);
+
 }  // namespace penrelief

@@ -68,9 +68,7 @@ TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
   strokes.DrawCandidates(view, {scene.style, 0.0});
   Image lists = InkImageFromCoverage(fb);
   Image cpu = RasterizePreview(job.drawing.visible, cam);
-  size_t inked = 0;
-  for (uint8_t p : cpu.pixels) inked += p < 128;
-  EXPECT_GT(inked, 1000u);
+  EXPECT_GT(InkedPixels(cpu), 1000u);
   EXPECT_GE(InkIoU(cpu, lists), 0.98);
   EXPECT_FALSE(strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
 }
@@ -181,9 +179,7 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
     cpu.page.clear();
     for (const glm::dvec3& p : cpu.world) cpu.page.push_back(cam.PageFromScreen(cam.Project(p).px));
     Image ref = RasterizeInk(cpu, size.width, size.height, size.pxPerMm);
-    size_t inked = 0;
-    for (uint8_t p : ref.pixels) inked += p < 128;
-    EXPECT_GT(inked, 1000u);
+    EXPECT_GT(InkedPixels(ref), 1000u);
     EXPECT_GE(InkIoU(ref, gpu), 0.99) << "light " << style.lightAzimuthDeg;
   }
 }
@@ -239,9 +235,7 @@ void ExpectCandidatesInkLikeTheStrokeDraw(Scene scene) {
     ExtractFormLines(mesh, adjacency, normals, style, cpu);
     ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), style, cpu);
     Image ref = RasterizePreview(ClipToVisible(cpu, cpuMask, cam), cam);
-    size_t inked = 0;
-    for (uint8_t p : ref.pixels) inked += p < 128;
-    EXPECT_GT(inked, 1000u);
+    EXPECT_GT(InkedPixels(ref), 1000u);
     EXPECT_GE(InkIoU(draw, lists), 0.98) << "light " << style.lightAzimuthDeg;
     EXPECT_GE(InkIoU(ref, lists), 0.98) << "light " << style.lightAzimuthDeg;
   }

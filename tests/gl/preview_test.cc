@@ -50,9 +50,7 @@ TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
     Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(png);
     ASSERT_EQ(shot.width, ref.width);
     ASSERT_EQ(shot.height, ref.height);
-    size_t inked = 0;
-    for (uint8_t v : ref.pixels) inked += v < 128;
-    EXPECT_GT(inked, 1000u);
+    EXPECT_GT(InkedPixels(ref), 1000u);
     EXPECT_GE(InkIoU(shot, ref), std::string(backend) == "gl" ? 0.99 : 0.97) << backend;
   }
   std::string stats = ReadFile(dir.File("pv.json"));
@@ -118,9 +116,7 @@ TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
   Image restyle = ReadPng(dir.File("shot4.png")), idle = ReadPng(dir.File("shot5.png"));
   ASSERT_EQ(restyle.width, idle.width);
   ASSERT_EQ(restyle.height, idle.height);
-  size_t inked = 0;
-  for (uint8_t v : idle.pixels) inked += v < 128;
-  EXPECT_GT(inked, 1000u);
+  EXPECT_GT(InkedPixels(idle), 1000u);
   EXPECT_EQ(restyle.pixels, idle.pixels);
 }
 
@@ -151,9 +147,7 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
         before = ReadPng(dir.File("d.png"));
   ASSERT_EQ(shot.width, ref.width);
   ASSERT_EQ(shot.height, ref.height);
-  size_t inked = 0;
-  for (uint8_t v : ref.pixels) inked += v < 128;
-  EXPECT_GT(inked, 1000u);
+  EXPECT_GT(InkedPixels(ref), 1000u);
   EXPECT_GE(InkIoU(shot, ref), 0.97);
   // The light moved the hachures: the scene's own light draws another page.
   EXPECT_LT(InkIoU(before, ref), 0.9);
@@ -216,9 +210,7 @@ TEST(Preview, CoarseFramesOnTheCpuInkLikeOnTheGpu) {
         << stats;
     shots[k] = Grey(ReadPng(path));
   }
-  size_t inked = 0;
-  for (uint8_t v : shots[1].pixels) inked += v < 128;
-  EXPECT_GT(inked, 1000u);
+  EXPECT_GT(InkedPixels(shots[1]), 1000u);
   EXPECT_GE(InkIoU(shots[0], shots[1]), 0.95);
   test::RunResult bad = test::RunPenrelief({"preview", scene, "--coarse", "fast"}, 60);
   EXPECT_EQ(bad.exitCode, 2);
