@@ -250,6 +250,12 @@ PatchMeasure MeasurePatch(const BSplineSurface& surface, const Camera& cam,
   return m;
 }
 
+// The integer nearest x (at least 1) on a log scale: n when x < sqrt(n (n + 1)).
+int CountNearest(double x) {
+  const double n = std::floor(std::max(x, 1.0));
+  return static_cast<int>(x * x < n * (n + 1.0) ? n : n + 1.0);
+}
+
 // Subdivision counts from a measure: enough sub-cells for the projected area
 // at the target facet size, shaped to the projected aspect, with edges no
 // longer than maxEdgePx, and fine enough that the screen-space curvature keeps
@@ -284,28 +290,41 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   const double bounded = std::min(1.0 / thin, kThinEdgeFactor);
   const double stretch =
       m.folds ? bounded : std::max(bounded, budget.cellAreaPx / (thin * maxEdge));
-  nu = std::max({nu, m.lenU / (stretch * maxEdge), 1.0});
-  nv = std::max({nv, m.lenV / (stretch * maxEdge), 1.0});
-  auto errorAt = [&](double growth) {
-    const double hu = growth / nu, hv = growth / nv;
+  const double areaU = nu, areaV = nv;
+  const double edgeU = m.lenU / (stretch * maxEdge), edgeV = m.lenV / (stretch * maxEdge);
+  nu = std::max({nu, edgeU, 1.0});
+  nv = std::max({nv, edgeV, 1.0});
+  auto errorAt = [&](double cu, double cv, double growth) {
+    const double hu = growth / cu, hv = growth / cv;
     return (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
   };
   // One quad has no jittered points inside: its facets are the cell's own.
-  const bool oneQuad =
-      nu <= 1.0 + 1e-9 && nv <= 1.0 + 1e-9 && errorAt(1.0) <= budget.maxErrorPx * kErrorSafety;
+  auto oneQuad = [](double cu, double cv) { return cu <= 1.0 + 1e-9 && cv <= 1.0 + 1e-9; };
   const double target = budget.maxErrorPx * kErrorSafety;
-  const double err = errorAt(budget.jitterGrowth);
-  if (!oneQuad && err > target) {
+  const double err = errorAt(nu, nv, budget.jitterGrowth);
+  const bool errorBound = !(oneQuad(nu, nv) && errorAt(nu, nv, 1.0) <= target) && err > target;
+  if (errorBound) {
     double k = std::sqrt(err / target);
     nu *= k;
     nv *= k;
   }
   PatchPlan plan;
-  double cap = budget.maxSubdivisions;
+  const double cap = budget.maxSubdivisions;
   if (nu > cap || nv > cap) *capped = true;
   if (counts) *counts = {nu, nv};
-  plan.nu = static_cast<int>(std::ceil(std::min(nu, cap) - 1e-9));
-  plan.nv = static_cast<int>(std::ceil(std::min(nv, cap) - 1e-9));
+  auto up = [&](double n) { return static_cast<int>(std::ceil(std::min(n, cap) - 1e-9)); };
+  plan.nu = up(nu);
+  plan.nv = up(nv);
+  // The facet-size target is a mean, so the counts it alone sets are rounded
+  // to the nearest on a log scale, as far blocks round theirs (rounding up
+  // gave N57E011 1.32 facets per covered pixel in its 3-10 km band). The
+  // edge limit and the error bound are still met: they round up.
+  if (!errorBound) {
+    const PatchPlan nearest{std::max(CountNearest(std::min(areaU, cap)), up(edgeU)),
+                            std::max(CountNearest(std::min(areaV, cap)), up(edgeV))};
+    const double growth = oneQuad(nearest.nu, nearest.nv) ? 1.0 : budget.jitterGrowth;
+    if (errorAt(nearest.nu, nearest.nv, growth) <= target) plan = nearest;
+  }
   return plan;
 }
 

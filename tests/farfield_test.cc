@@ -79,20 +79,22 @@ TEST(FarField, WholeDemViewsMakeAboutOneFacetPerCoveredPixelWithinTheErrorBound)
     ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
     EXPECT_GT(m.coveredPixels, 900'000u) << name;
     EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2) << name;
+    // Counts rounded to the nearest, not up, must not undershoot the target either.
+    EXPECT_GE(m.FacetsPerCoveredPixel(), 0.9) << name;
     EXPECT_LE(m.seenError.maxPx, 0.5) << name;
   }
 }
 
 TEST(FarField, TheGrazingTileViewStaysNearOneFacetPerCoveredPixel) {
-  // N57E011 across (110 km of flat land from 300 m up) at 1600 x 1000: 1.25
-  // facets per covered pixel when this was written, against the 1.2 target
-  // it does not yet meet (docs/bench/farfield.md); far blocks plan most of it.
+  // N57E011 across (110 km of flat land from 300 m up) at 1600 x 1000: 1.17
+  // facets per covered pixel when this was written (1.25 while each patch's
+  // counts were rounded up); far blocks plan most of it.
   Scene scene = SmallScene("n57e011_across", 1600, 1000);
   MeshJob job = BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
   ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
   EXPECT_GT(m.coveredPixels, 850'000u);
-  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.3);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);
   EXPECT_LE(m.seenError.maxPx, 0.5);
   EXPECT_GT(job.tessellation.patchesFar, job.tessellation.patchesMeasured);
 }
@@ -108,8 +110,8 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   ASSERT_EQ(a.terrain.grid.z.size(), b.terrain.grid.z.size());
   ViewMeasure ma = MeasureMeshInView(a.mesh, nullptr, a.camera);
   ViewMeasure mb = MeasureMeshInView(b.mesh, nullptr, b.camera);
-  EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.8);
-  EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.6);
+  EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.3);  // 1.16 measured
+  EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.5);  // 1.39 measured
   const double ratio = static_cast<double>(mb.facets) / static_cast<double>(ma.facets);
   EXPECT_GT(ratio, 3.0);
   EXPECT_LT(ratio, 5.0);
@@ -142,15 +144,14 @@ GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
 TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
   // The grazing plain: far patches are slivers much thinner than a pixel.
   // Their edges stretch to the facet-size target, so the facets stay near
-  // one per covered pixel (1.30 measured; 1.2 is the target, which the
-  // rounding up of each patch's counts and its one-quad minimum keep it
-  // above) and within the error bound.
+  // one per covered pixel (1.17 measured; 1.30 while each patch's counts
+  // were rounded up, not to the nearest) and within the error bound.
   const GrazingPlain plain = GrazingPlainWith(0.0, 1600, 1000);
   TessellationParams p;
   SurfaceMesh mesh = Tessellate(plain.surface, plain.camera, p);
   ViewMeasure m = MeasureMeshInView(mesh, &plain.surface, plain.camera);
   ASSERT_GT(m.coveredPixels, 800'000u);
-  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.35);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);
   EXPECT_LE(m.seenError.maxPx, 0.5);
 }
 

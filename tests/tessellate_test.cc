@@ -99,8 +99,9 @@ TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
     SurfaceMesh m = Tessellate(s, cam, p);
     DepthRaster r = RasterizeDepth(m, cam, 1);
     double perPixel = static_cast<double>(m.FacetCount()) / static_cast<double>(CoveredPixels(r));
-    EXPECT_GT(perPixel, 0.6 * fpp) << fpp;
-    EXPECT_LT(perPixel, 1.6 * fpp) << fpp;
+    // 1.12, 0.97 and 1.02 times fpp measured.
+    EXPECT_GT(perPixel, 0.8 * fpp) << fpp;
+    EXPECT_LT(perPixel, 1.25 * fpp) << fpp;
   }
   // An oblique view: ground facets grow with distance, screen facets do not.
   Camera oblique(Oblique(), {0, 0});
