@@ -256,6 +256,12 @@ int CountNearest(double x) {
   return static_cast<int>(x * x < n * (n + 1.0) ? n : n + 1.0);
 }
 
+// The power of two nearest x (at least 1), on a log scale: the facet-size
+// target is a mean, so its counts are rounded both ways alike.
+int PowerOfTwoNearest(double x) {
+  return 1 << static_cast<int>(std::lround(std::log2(std::max(x, 1.0))));
+}
+
 // Subdivision counts from a measure: enough sub-cells for the projected area
 // at the target facet size, shaped to the projected aspect, with edges no
 // longer than maxEdgePx, and fine enough that the screen-space curvature keeps
@@ -299,12 +305,14 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
     return (m.muu * hu * hu + 2.0 * m.muv * hu * hv + m.mvv * hv * hv) / 8.0;
   };
   // One quad has no jittered points inside: its facets are the cell's own.
-  auto oneQuad = [](double cu, double cv) { return cu <= 1.0 + 1e-9 && cv <= 1.0 + 1e-9; };
+  auto planError = [&](double cu, double cv) {
+    const bool oneQuad = cu <= 1.0 + 1e-9 && cv <= 1.0 + 1e-9;
+    return errorAt(cu, cv, oneQuad ? 1.0 : budget.jitterGrowth);
+  };
   const double target = budget.maxErrorPx * kErrorSafety;
-  const double err = errorAt(nu, nv, budget.jitterGrowth);
-  const bool errorBound = !(oneQuad(nu, nv) && errorAt(nu, nv, 1.0) <= target) && err > target;
+  const bool errorBound = planError(nu, nv) > target;
   if (errorBound) {
-    double k = std::sqrt(err / target);
+    const double k = std::sqrt(errorAt(nu, nv, budget.jitterGrowth) / target);
     nu *= k;
     nv *= k;
   }
@@ -322,8 +330,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
   if (!errorBound) {
     const PatchPlan nearest{std::max(CountNearest(std::min(areaU, cap)), up(edgeU)),
                             std::max(CountNearest(std::min(areaV, cap)), up(edgeV))};
-    const double growth = oneQuad(nearest.nu, nearest.nv) ? 1.0 : budget.jitterGrowth;
-    if (errorAt(nearest.nu, nearest.nv, growth) <= target) plan = nearest;
+    if (planError(nearest.nu, nearest.nv) <= target) plan = nearest;
   }
   return plan;
 }
@@ -651,12 +658,6 @@ struct PatchPlans {
   BigVector<uint8_t> inFar;  // per patch: 1 where a far block holds it
   OccluderBlocks occluder;   // empty without occlusion culling
 };
-
-// The power of two nearest x (at least 1), on a log scale: the facet-size
-// target is a mean, so its counts are rounded both ways alike.
-int PowerOfTwoNearest(double x) {
-  return 1 << static_cast<int>(std::lround(std::log2(std::max(x, 1.0))));
-}
 
 // Whether every cell of a far block's plan keeps its facets within `limitM`
 // of the surface, in z. Away from the clamped ends the surface over a cell is
