@@ -40,15 +40,18 @@ find_package(Threads REQUIRED)
 
 # Bundled data and scenes are found through this path unless overridden at run time.
 set(PENRELIEF_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+include(cmake/PenreliefLibrary.cmake)
 
 add_subdirectory(core)
+add_subdirectory(firmware_host)
+add_subdirectory(machine)
 add_subdirectory(render)
 add_subdirectory(gl)
 add_subdirectory(render/gl)
-add_subdirectory(firmware_host)
 add_subdirectory(simulator)
 add_subdirectory(toolpath)
 add_subdirectory(drivers)
+add_subdirectory(viewer)
 add_subdirectory(app)
 
 if(PENRELIEF_BUILD_TESTS)

@@ -5,7 +5,7 @@
 
 #include "core/error.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
 std::optional<std::string> ParsedArgs::Value(const std::string& key) const {
   auto it = values.find(key);
@@ -108,4 +108,4 @@ ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& ar
   return out;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

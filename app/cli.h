@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-namespace penrelief {
+namespace penrelief::app {
 
 // What --help says about one option: a sentence, and its default when it has one.
 struct OptionHelp {
@@ -89,9 +89,9 @@ struct RenderOutputs {
   bool drawForMachine = false;         // --machine given: page and pen are the machine's
 };
 // Renders a scene file to its outputs (used by render and demo); a DEM path
-// instead of a scene draws its starter scene (render/starter_scene.h), with
+// instead of a scene draws its starter scene (render/scene/starter_scene.h), with
 // `demCrs` as its dem.crs.
 int RenderScene(const std::string& scenePath, const RenderOutputs& outputs,
                 const std::optional<std::string>& demCrs = std::nullopt);
 
-}  // namespace penrelief
+}  // namespace penrelief::app

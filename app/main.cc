@@ -58,19 +58,19 @@ int main(int argc, char** argv) {
   std::string command = args[0];
   args.erase(args.begin());
   try {
-    if (command == "mesh") return penrelief::RunMesh(args);
-    if (command == "render") return penrelief::RunRender(args);
-    if (command == "toolpath") return penrelief::RunToolpath(args);
-    if (command == "simulate") return penrelief::RunSimulate(args);
-    if (command == "plot") return penrelief::RunPlot(args);
-    if (command == "ports") return penrelief::RunPorts(args);
-    if (command == "demo") return penrelief::RunDemo(args);
-    if (command == "preview") return penrelief::RunPreview(args);
-    if (command == "scene") return penrelief::RunScene(args);
+    if (command == "mesh") return penrelief::app::RunMesh(args);
+    if (command == "render") return penrelief::app::RunRender(args);
+    if (command == "toolpath") return penrelief::app::RunToolpath(args);
+    if (command == "simulate") return penrelief::app::RunSimulate(args);
+    if (command == "plot") return penrelief::app::RunPlot(args);
+    if (command == "ports") return penrelief::app::RunPorts(args);
+    if (command == "demo") return penrelief::app::RunDemo(args);
+    if (command == "preview") return penrelief::app::RunPreview(args);
+    if (command == "scene") return penrelief::app::RunScene(args);
     std::fprintf(stderr, "penrelief: unknown command %s\n%s", penrelief::Quote(command).c_str(),
                  kUsage);
     return 2;
-  } catch (const penrelief::HelpRequested& h) {
+  } catch (const penrelief::app::HelpRequested& h) {
     std::fputs(h.text.c_str(), stdout);
     return 0;
   } catch (const penrelief::Error& e) {
@@ -81,8 +81,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "penrelief: error: out of memory\n");
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "penrelief: internal error: %s\n",
-                 penrelief::OneLine(e.what()).c_str());
+    std::fprintf(stderr, "penrelief: internal error: %s\n", penrelief::OneLine(e.what()).c_str());
     return 1;
   }
 }

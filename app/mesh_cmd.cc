@@ -9,12 +9,12 @@
 #include "core/json.h"
 #include "core/png_io.h"
 #include "core/timer.h"
-#include "render/mesh_metrics.h"
-#include "render/pipeline.h"
-#include "render/ply.h"
-#include "render/raster.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/ply.h"
+#include "render/mesh/raster.h"
+#include "render/scene/pipeline.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
 int RunMesh(const std::vector<std::string>& argv) {
   CommandSpec spec{
@@ -34,8 +34,8 @@ int RunMesh(const std::vector<std::string>& argv) {
                     {png.value_or(""), "the shaded preview"},
                     {statsPath.value_or(""), "the stats"}});
 
-  Scene scene = LoadScene(args.positional[0]);
-  MeshJob job = BuildMeshJob(scene);
+  scene::Scene scene = scene::LoadScene(args.positional[0]);
+  scene::MeshJob job = scene::BuildMeshJob(scene);
   PrintWarnings(job.warnings);
 
   std::vector<std::string> comments = {
@@ -43,23 +43,23 @@ int RunMesh(const std::vector<std::string>& argv) {
       "units metres east, north, up relative to the origin; z times vertical exaggeration " +
           FormatNumber(scene.view.verticalExaggeration)};
   // Every output is encoded before any is written, so a failure leaves none behind.
-  std::string ply = EncodePly(job.mesh, comments);
+  std::string ply = mesh::EncodePly(job.mesh, comments);
 
   Timer timer;
-  std::optional<DepthRaster> raster;
-  if (png) raster = RasterizeDepth(job.mesh, job.camera, 2, true);
+  std::optional<mesh::DepthRaster> raster;
+  if (png) raster = mesh::RasterizeDepth(job.mesh, job.camera, 2, true);
   double rasterSeconds = timer.Lap();
   std::string pngBytes;
-  if (png) pngBytes = EncodePng(ShadeMesh(job.mesh, *raster, 315.0, 45.0));
+  if (png) pngBytes = EncodePng(mesh::ShadeMesh(job.mesh, *raster, 315.0, 45.0));
   std::string stats;
 
   if (statsPath) {
-    TessellationError all;
+    mesh::TessellationError all;
     if (job.terrain.surface)
-      all = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
-    ViewMeasure seen = MeasureMeshInView(
+      all = mesh::MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+    mesh::ViewMeasure seen = mesh::MeasureMeshInView(
         job.mesh, job.terrain.surface ? &*job.terrain.surface : nullptr, job.camera);
-    const TessellationError& err = seen.seenError;
+    const mesh::TessellationError& err = seen.seenError;
     double errorSeconds = timer.Lap();
     JsonWriter w;
     w.BeginObject();
@@ -94,4 +94,4 @@ int RunMesh(const std::vector<std::string>& argv) {
   return 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -13,7 +13,6 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "drivers/gcode_job.h"
@@ -21,11 +20,12 @@
 #include "drivers/plot.h"
 #include "drivers/preflight.h"
 #include "drivers/transport.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/simulator.h"
 
-namespace penrelief {
+namespace penrelief::app {
 namespace {
 
 const char* kPlotUsage =
@@ -45,7 +45,7 @@ void OnTerminate(int) {
 // One terminal line, redrawn at most 10 times a second.
 class ProgressBar {
  public:
-  void Show(const PlotProgress& p, bool force = false) {
+  void Show(const drivers::PlotProgress& p, bool force = false) {
     double now = SteadySeconds();
     if (!force && now - last_ < 0.1) return;
     last_ = now;
@@ -142,17 +142,19 @@ int RunPlot(const std::vector<std::string>& args) {
   if (png) CheckOutputPath(*png, "the ink image");
   if (report) CheckOutputPath(*report, "the report");
 
-  MachineProfile machine = LoadMachine(a.Value("--machine").value_or(DefaultMachinePath()));
+  machine::MachineProfile machine =
+      machine::LoadMachine(a.Value("--machine").value_or(machine::DefaultMachinePath()));
   // The whole file is checked, and pre-flown, before a byte is sent.
-  GcodeJob job =
-      LoadJob(jobPath, machine, a.Flag("--no-preflight") ? JobCheck() : PreflightFor(machine));
+  drivers::GcodeJob job = drivers::LoadJob(
+      jobPath, machine,
+      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine));
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };
   say(std::to_string(job.lines.size()) + " lines, estimated " + FormatClock(job.seconds) +
       ", pen down " + std::to_string(static_cast<int>(job.penDownMm)) + " mm");
 
-  std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, 0.0);
+  std::unique_ptr<viewer::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, 0.0);
   if (windowFlags.preview) {
     if (!PreviewAndAsk(*window, machine, job, *port)) {
       std::fprintf(stderr, "penrelief: plot: %s was not sent to %s\n", jobPath.c_str(),
@@ -163,35 +165,35 @@ int RunPlot(const std::vector<std::string>& args) {
   }
 
   std::unique_ptr<sim::Simulator> device;
-  std::unique_ptr<Transport> link;
+  std::unique_ptr<drivers::Transport> link;
   sim::SimConfig simConfig;
   if (sim) {
     simConfig = sim::ConfigFromMachine(machine);
     device = std::make_unique<sim::Simulator>(simConfig);
-    link = OpenSimulator(*device);
+    link = drivers::OpenSimulator(*device);
   } else {
-    BackendChoice choice = ChooseBackend(*port);
+    drivers::BackendChoice choice = drivers::ChooseBackend(*port);
     say("backend for " + *port + ": " + choice.reason);
     int baud = a.Value("--baud") ? ParseBaud(*a.Value("--baud")) : machine.baud;
-    link = OpenPort(choice, baud);
+    link = drivers::OpenPort(choice, baud);
   }
 
-  std::unique_ptr<Transport> paced =
+  std::unique_ptr<drivers::Transport> paced =
       window && sim ? window->WatchSimulator(*device, *link) : nullptr;
   if (window && !sim) window->FollowDevice(job);
-  PlotOptions opt;
+  drivers::PlotOptions opt;
   opt.machine = machine;
   opt.device = sim ? "simulator" : *port;
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.stream.sendAndWait = a.Flag("--send-and-wait");
   opt.resume = a.Flag("--resume");
-  if (!sim) opt.journalPath = JournalPathFor(jobPath);
+  if (!sim) opt.journalPath = drivers::JournalPathFor(jobPath);
   if (verbose) opt.log = say;
   ProgressBar bar;
   bool tty = isatty(STDERR_FILENO) && !verbose;
-  PlotProgress lastProgress;
+  drivers::PlotProgress lastProgress;
   if (tty)
-    opt.onProgress = [&](const PlotProgress& p) {
+    opt.onProgress = [&](const drivers::PlotProgress& p) {
       lastProgress = p;
       bar.Show(p);
     };
@@ -205,12 +207,12 @@ int RunPlot(const std::vector<std::string>& args) {
   };
   auto previous = std::signal(SIGINT, OnInterrupt);
   auto previousTerm = std::signal(SIGTERM, OnTerminate);
-  PlotResult r;
+  drivers::PlotResult r;
   if (window) window->Hook(opt);
-  Transport& plotLink = paced ? *paced : *link;
+  drivers::Transport& plotLink = paced ? *paced : *link;
   try {
-    r = window ? window->Run([&] { return PlotJob(plotLink, job, opt); })
-               : PlotJob(plotLink, job, opt);
+    r = window ? window->Run([&] { return drivers::PlotJob(plotLink, job, opt); })
+               : drivers::PlotJob(plotLink, job, opt);
   } catch (...) {
     std::signal(SIGINT, previous);
     std::signal(SIGTERM, previousTerm);
@@ -219,7 +221,7 @@ int RunPlot(const std::vector<std::string>& args) {
   }
   std::signal(SIGINT, previous);
   std::signal(SIGTERM, previousTerm);
-  if (tty && r.stream.stop == StopKind::Finished) {
+  if (tty && r.stream.stop == drivers::StopKind::Finished) {
     lastProgress.fraction = 1;
     lastProgress.linesAcked = lastProgress.linesTotal;
     lastProgress.penDownMm = lastProgress.penDownTotalMm;
@@ -229,10 +231,10 @@ int RunPlot(const std::vector<std::string>& args) {
   bar.End();
   link->Close();
 
-  const StreamResult& s = r.stream;
+  const drivers::StreamResult& s = r.stream;
   double seconds = s.endTime - s.startTime;
   if (sim) sim::WriteOutputs(*device, simConfig, png, std::nullopt, report);
-  if (s.stop == StopKind::Finished) {
+  if (s.stop == drivers::StopKind::Finished) {
     std::printf(
         "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "
         "bytes\n",
@@ -253,9 +255,9 @@ int RunPlot(const std::vector<std::string>& args) {
   std::string how =
       sim ? "" : "; `penrelief plot " + jobPath + " --port " + *port + " --resume` continues";
   std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", jobPath.c_str(), s.message.c_str(),
-               where.c_str(), s.stop == StopKind::DeviceError ? "" : how.c_str());
-  if (s.stop == StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
+               where.c_str(), s.stop == drivers::StopKind::DeviceError ? "" : how.c_str());
+  if (s.stop == drivers::StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
   return static_cast<int>(ErrorKind::Data);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -4,17 +4,17 @@
 #include "app/cli.h"
 #include "drivers/discovery.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
 int RunPorts(const std::vector<std::string>& args) {
   CommandSpec spec{"ports", "penrelief ports", 0, {}, {}, {}};
   spec.summary = "List serial ports and USB devices, plotter controllers first.";
   ParseArgs(spec, args);
-  PortList list;
-  ListSerialPorts(list);
-  ListUsbDevices(list);
-  std::fputs(FormatPortList(list).c_str(), stdout);
+  drivers::PortList list;
+  drivers::ListSerialPorts(list);
+  drivers::ListUsbDevices(list);
+  std::fputs(drivers::FormatPortList(list).c_str(), stdout);
   return 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -9,33 +9,35 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "gl/context.h"
+#include "machine/profile.h"
 #include "render/gl/pipeline_gl.h"
-#include "render/hachure_stage.h"
-#include "render/machine_view.h"
-#include "render/pipeline.h"
-#include "render/starter_scene.h"
-#include "render/stroke_io.h"
+#include "render/lines/hachure_stage.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/machine_view.h"
+#include "render/scene/pipeline.h"
+#include "render/scene/starter_scene.h"
+#include "viewer/page_drawing.h"
 
-namespace penrelief {
+namespace penrelief::app {
 namespace {
 
-void WriteStrokeCounts(JsonWriter& w, const StrokeSet& set, bool withLength) {
-  std::array<size_t, kStrokeClassCount> count{};
-  std::array<size_t, kStrokeClassCount> points{};
-  for (const StrokeSet::Stroke& s : set.strokes) {
+void WriteStrokeCounts(JsonWriter& w, const lines::StrokeSet& set, bool withLength) {
+  std::array<size_t, lines::kStrokeClassCount> count{};
+  std::array<size_t, lines::kStrokeClassCount> points{};
+  for (const lines::StrokeSet::Stroke& s : set.strokes) {
     ++count[static_cast<int>(s.cls)];
     points[static_cast<int>(s.cls)] += s.count;
   }
-  std::array<double, kStrokeClassCount> len = PageLengthMm(set);
+  std::array<double, lines::kStrokeClassCount> len = lines::PageLengthMm(set);
   w.BeginObject();
-  for (StrokeClass c : {StrokeClass::Silhouette, StrokeClass::FormLine, StrokeClass::Skeleton}) {
+  for (lines::StrokeClass c : {lines::StrokeClass::Silhouette, lines::StrokeClass::FormLine,
+                               lines::StrokeClass::Skeleton}) {
     int i = static_cast<int>(c);
-    if (c == StrokeClass::Skeleton && count[i] == 0) continue;
-    w.Key(StrokeClassName(c)).BeginObject();
+    if (c == lines::StrokeClass::Skeleton && count[i] == 0) continue;
+    w.Key(lines::StrokeClassName(c)).BeginObject();
     w.Key("strokes").Int(static_cast<int64_t>(count[i]));
     w.Key("points").Int(static_cast<int64_t>(points[i]));
     if (withLength) w.Key("length_mm").Number(len[i], 1);
@@ -56,64 +58,66 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
                     {outs.planSvg.value_or(""), "the plan SVG"},
                     {outs.tone.value_or(""), "the tone image"}});
   if (outs.planSvg && !outs.gcode) ThrowUsage("render: --plan needs --gcode");
-  std::optional<MachineProfile> machine;
+  std::optional<machine::MachineProfile> machine;
   if (outs.gcode || outs.drawForMachine)
-    machine = LoadMachine(outs.machine.value_or(DefaultMachinePath()));
+    machine = machine::LoadMachine(outs.machine.value_or(machine::DefaultMachinePath()));
 
   const bool gl = outs.backend == "gl";
   if (!gl && outs.backend != "cpu")
     ThrowUsage("render: --backend must be cpu or gl, not '" + outs.backend + "'");
-  if (demCrs && IsSceneFile(scenePath))
+  if (demCrs && scene::IsSceneFile(scenePath))
     ThrowUsage("render: --crs is for a DEM drawn without a scene; in a scene file set dem.crs");
   // A DEM without a scene gets the starter scene's default view (penrelief scene).
-  Scene scene = IsSceneFile(scenePath) ? LoadScene(scenePath) : StarterScene(scenePath, demCrs);
-  if (outs.drawForMachine) scene = SceneForMachine(scene, *machine);
-  if (gl && scene.hachures.method == DrawMethod::Hachures)
+  scene::Scene scene = scene::IsSceneFile(scenePath) ? scene::LoadScene(scenePath)
+                                                     : scene::StarterScene(scenePath, demCrs);
+  if (outs.drawForMachine) scene = scene::SceneForMachine(scene, *machine);
+  if (gl && scene.hachures.method == lines::DrawMethod::Hachures)
     ThrowUsage(
         "render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
         "for hachures");
   // The GL context comes first: without one, nothing is computed or written.
   std::unique_ptr<gl::Context> context;
   if (gl) context = gl::CreateHeadless();
-  std::optional<GlDrawing> glDrawing;
-  DrawingJob job = [&] {
-    if (!gl) return BuildDrawingJob(scene);
-    MeshJob mesh = BuildMeshJob(scene);
-    glDrawing =
-        DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask, outs.png.has_value());
-    return AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
+  std::optional<render_gl::GlDrawing> glDrawing;
+  scene::DrawingJob job = [&] {
+    if (!gl) return scene::BuildDrawingJob(scene);
+    scene::MeshJob mesh = scene::BuildMeshJob(scene);
+    glDrawing = render_gl::DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask,
+                                         outs.png.has_value());
+    return scene::AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
   }();
   PrintWarnings(job.warnings);
-  const Camera& camera = job.mesh.camera;
+  const terrain::Camera& camera = job.mesh.camera;
 
   // Every output is encoded before any is written, so a failure (say, out of
   // memory) leaves none behind.
   Timer timer;
-  SvgParams svgParams;
+  lines::SvgParams svgParams;
   svgParams.widthStepPt = scene.svgWidthStepPt;
   svgParams.title = "penrelief: " + scene.path;
-  std::string svg = EncodeSvg(job.drawing.visible, svgParams);
+  std::string svg = lines::EncodeSvg(job.drawing.visible, svgParams);
   double svgSeconds = timer.Lap();
   std::string png;
   if (outs.png) {
-    png = EncodePng(glDrawing ? *glDrawing->ink : RasterizePreview(job.drawing.visible, camera));
+    png = EncodePng(glDrawing ? *glDrawing->ink
+                              : lines::RasterizePreview(job.drawing.visible, camera));
   }
   double pngSeconds = timer.Lap();
   std::string tone;
   if (outs.tone && job.mesh.terrain.surface)
-    tone = EncodePng(TargetTone(*job.mesh.terrain.surface, job.mesh.mesh, camera, scene.style,
-                                scene.hachures, scene.mask));
+    tone = EncodePng(lines::TargetTone(*job.mesh.terrain.surface, job.mesh.mesh, camera,
+                                       scene.style, scene.hachures, scene.mask));
   else if (outs.tone)
     tone = EncodePng(Image(camera.width(), camera.height(), 1, 255));
   std::string strokes;
-  if (outs.strokes) strokes = EncodeStrokesJson(job.drawing.visible);
+  if (outs.strokes) strokes = lines::EncodeStrokesJson(job.drawing.visible);
   double jsonSeconds = timer.Lap();
-  std::optional<ToolpathResult> toolpath;
+  std::optional<toolpath::ToolpathResult> toolpath;
   std::string planSvg;
   if (machine && outs.gcode) {
-    toolpath = BuildPenPlan(DrawingFromStrokes(job.drawing.visible), *machine, ToolpathParams{},
-                            outs.stats.has_value());
-    if (outs.planSvg) planSvg = EncodePlanSvg(toolpath->plan, *machine, false);
+    toolpath = toolpath::BuildPenPlan(viewer::DrawingFromStrokes(job.drawing.visible), *machine,
+                                      toolpath::ToolpathParams{}, outs.stats.has_value());
+    if (outs.planSvg) planSvg = toolpath::EncodePlanSvg(toolpath->plan, *machine, false);
   }
   double toolpathSeconds = timer.Lap();
 
@@ -125,7 +129,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     w.Key("backend").String(outs.backend);
     if (glDrawing) {
       w.Key("gl_renderer").String(context->Renderer());
-      const GlStageTimes& t = glDrawing->gl;
+      const render_gl::GlStageTimes& t = glDrawing->gl;
       w.Key("gl").BeginObject();
       w.Key("patches").Int(static_cast<int64_t>(t.glPatches));
       w.Key("segments").Int(static_cast<int64_t>(t.segments));
@@ -157,7 +161,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
         .Number(camera.pageWidthMm(), 3)
         .Number(camera.pageHeightMm(), 3)
         .EndArray();
-    if (std::optional<PageFromCrs> a = camera.PageFromCrsAffine()) {
+    if (std::optional<terrain::PageFromCrs> a = camera.PageFromCrsAffine()) {
       // x_mm = a E + b N + c, y_mm = d E + e N + f (CRS metres).
       w.Key("page_from_crs").BeginObject();
       w.Key("a").Number(a->a, 12).Key("b").Number(a->b, 12).Key("c").Number(a->c, 6);
@@ -167,7 +171,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
     w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
     w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
-    if (scene.hachures.method == DrawMethod::Hachures) {
+    if (scene.hachures.method == lines::DrawMethod::Hachures) {
       WriteHachureReport(w, job.drawing.hachures);
       WriteContourReport(w, job.drawing.contour);
       if (scene.hachures.skeleton.enabled) WriteSkeletonReport(w, job.drawing.skeleton);
@@ -268,9 +272,9 @@ int RunDemo(const std::vector<std::string>& argv) {
   std::printf(
       "penrelief demo: wrote %s.svg (drawing), %s.png (preview), %s_stats.json, %s.gcode "
       "(for %s), %s_ink.png and %s_plot.json (the simulator's paper and report)\n",
-      stem.c_str(), stem.c_str(), stem.c_str(), stem.c_str(), DefaultMachinePath().c_str(),
+      stem.c_str(), stem.c_str(), stem.c_str(), stem.c_str(), machine::DefaultMachinePath().c_str(),
       stem.c_str(), stem.c_str());
   return 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -6,11 +6,11 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 
-#include "render/mesh_metrics.h"
+#include "render/mesh/mesh_metrics.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
-void WriteHachureReport(JsonWriter& w, const HachureStats& s) {
+void WriteHachureReport(JsonWriter& w, const lines::HachureStats& s) {
   w.Key("hachures").BeginObject();
   w.Key("seeds_lifted").Int(static_cast<int64_t>(s.seedsTried));
   w.Key("lines").Int(static_cast<int64_t>(s.lines));
@@ -21,7 +21,7 @@ void WriteHachureReport(JsonWriter& w, const HachureStats& s) {
   w.EndObject();
 }
 
-void WriteContourReport(JsonWriter& w, const ContourStats& s) {
+void WriteContourReport(JsonWriter& w, const lines::ContourStats& s) {
   w.Key("contour_generator").BeginObject();
   w.Key("grid_points").Int(static_cast<int64_t>(s.gridPoints));
   w.Key("crossings").Int(static_cast<int64_t>(s.crossings));
@@ -30,7 +30,7 @@ void WriteContourReport(JsonWriter& w, const ContourStats& s) {
   w.EndObject();
 }
 
-void WriteSkeletonReport(JsonWriter& w, const SkeletonStats& s) {
+void WriteSkeletonReport(JsonWriter& w, const lines::SkeletonStats& s) {
   w.Key("skeleton").BeginObject();
   w.Key("samples").Int(static_cast<int64_t>(s.samples));
   w.Key("valley_lines").Int(static_cast<int64_t>(s.valleyLines));
@@ -43,8 +43,8 @@ void PrintWarnings(const std::vector<std::string>& warnings) {
   for (const std::string& w : warnings) std::fprintf(stderr, "penrelief: warning: %s\n", w.c_str());
 }
 
-void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
-  const DemInfo& d = job.dem;
+void WriteTerrainReport(JsonWriter& w, const scene::MeshJob& job) {
+  const terrain::DemInfo& d = job.dem;
   w.Key("dem").BeginObject();
   w.Key("path").String(d.path);
   w.Key("driver").String(d.driver);
@@ -61,7 +61,7 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("resolution_m").Number(d.resolutionM, 3);
   w.EndObject();
 
-  const ControlGrid& g = job.terrain.grid;
+  const terrain::ControlGrid& g = job.terrain.grid;
   w.Key("control_grid").BeginObject();
   w.Key("nx").Int(g.nx);
   w.Key("ny").Int(g.ny);
@@ -71,8 +71,8 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.Key("void_fraction_in_view").Number(job.terrain.voidFractionInView, 4);
   w.EndObject();
 
-  const SurfaceMesh& m = job.mesh;
-  const TessellationStats& t = job.tessellation;
+  const mesh::SurfaceMesh& m = job.mesh;
+  const mesh::TessellationStats& t = job.tessellation;
   w.Key("mesh").BeginObject();
   w.Key("origin_crs").BeginArray().Number(m.originXY.x, 3).Number(m.originXY.y, 3).EndArray();
   w.Key("vertices").Int(static_cast<int64_t>(m.VertexCount()));
@@ -91,16 +91,16 @@ void WriteTerrainReport(JsonWriter& w, const MeshJob& job) {
   w.EndObject();
 }
 
-void WriteEdgeDirections(JsonWriter& w, const SurfaceMesh& m) {
-  DirectionHistogram hist = EdgeDirectionHistogram(m);
+void WriteEdgeDirections(JsonWriter& w, const mesh::SurfaceMesh& m) {
+  mesh::DirectionHistogram hist = mesh::EdgeDirectionHistogram(m);
   w.Key("edge_direction_bins_deg").Int(15);
   w.Key("edge_directions").BeginArray();
   for (size_t c : hist) w.Int(static_cast<int64_t>(c));
   w.EndArray();
-  w.Key("diagonal_balance").Number(DiagonalBalance(m), 4);
+  w.Key("diagonal_balance").Number(mesh::DiagonalBalance(m), 4);
 }
 
-void WriteStageTimes(JsonWriter& w, const StageTimes& times) {
+void WriteStageTimes(JsonWriter& w, const scene::StageTimes& times) {
   w.Key("ingest").Number(times.ingest, 4);
   w.Key("surface").Number(times.surface, 4);
   w.Key("tessellation").Number(times.tessellation, 4);
@@ -127,4 +127,4 @@ void CheckOutputPaths(const std::vector<std::pair<std::string, std::string>>& ou
   }
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -5,9 +5,9 @@
 #include "app/report.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "render/starter_scene.h"
+#include "render/scene/starter_scene.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
 int RunScene(const std::vector<std::string>& argv) {
   CommandSpec spec{"scene", "penrelief scene DEM [--crs CRS] [-o my.toml]",
@@ -15,11 +15,11 @@ int RunScene(const std::vector<std::string>& argv) {
                    {},      {{"--output", "-o"}}};
   ParsedArgs args = ParseArgs(spec, argv);
   const std::string& dem = args.positional[0];
-  if (IsSceneFile(dem))
+  if (scene::IsSceneFile(dem))
     ThrowUsage("scene: " + dem + " is a scene file; give the DEM it should show");
   std::optional<std::string> out = args.Value("-o");
   if (out) CheckOutputPaths({{*out, "the scene"}});
-  std::string text = StarterSceneText(dem, args.Value("--crs"));
+  std::string text = scene::StarterSceneText(dem, args.Value("--crs"));
   if (out) {
     WriteFileAtomic(*out, text);
     std::fprintf(stderr, "penrelief scene: wrote %s\n", out->c_str());
@@ -29,4 +29,4 @@ int RunScene(const std::vector<std::string>& argv) {
   return 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

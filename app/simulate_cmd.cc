@@ -10,18 +10,18 @@
 #include "app/window_flags.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
 #include "drivers/preflight.h"
 #include "drivers/transport.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/pty_server.h"
 #include "simulator/simulator.h"
 
-namespace penrelief {
+namespace penrelief::app {
 namespace {
 
 volatile std::sig_atomic_t gStop = 0, gTerminated = 0;
@@ -81,7 +81,8 @@ int RunSimulate(const std::vector<std::string>& args) {
     }
     if (!(speed >= 0)) ThrowUsage("simulate: --speed must be 0 (as fast as possible) or more");
   }
-  MachineProfile machine = LoadMachine(parsed.Value("--machine").value_or(DefaultMachinePath()));
+  machine::MachineProfile machine =
+      machine::LoadMachine(parsed.Value("--machine").value_or(machine::DefaultMachinePath()));
   sim::SimConfig config = sim::ConfigFromMachine(machine);
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
@@ -101,23 +102,26 @@ int RunSimulate(const std::vector<std::string>& args) {
   // The same streaming code a real plot uses, on the simulator's clock (paced
   // to wall time by --speed); a machine with limit switches is homed first.
   const std::string& jobPath = parsed.positional[0];
-  GcodeJob job =
-      LoadJob(jobPath, machine, parsed.Flag("--no-preflight") ? JobCheck() : PreflightFor(machine));
-  std::unique_ptr<sim::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, speed);
-  std::unique_ptr<Transport> raw = OpenSimulator(sim, 0.0005, window ? 0.0 : speed);
-  std::unique_ptr<Transport> paced = window ? window->WatchSimulator(sim, *raw) : nullptr;
-  Transport& link = paced ? *paced : *raw;
-  PlotOptions opt;
+  drivers::GcodeJob job = drivers::LoadJob(
+      jobPath, machine,
+      parsed.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine));
+  std::unique_ptr<viewer::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, speed);
+  std::unique_ptr<drivers::Transport> raw =
+      drivers::OpenSimulator(sim, 0.0005, window ? 0.0 : speed);
+  std::unique_ptr<drivers::Transport> paced = window ? window->WatchSimulator(sim, *raw) : nullptr;
+  drivers::Transport& link = paced ? *paced : *raw;
+  drivers::PlotOptions opt;
   opt.machine = machine;
   opt.device = "simulator";
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.interrupted = [] { return gStop != 0; };
   opt.terminated = [] { return gTerminated != 0; };
   if (window) window->Hook(opt);
-  PlotResult result =
-      window ? window->Run([&] { return PlotJob(link, job, opt); }) : PlotJob(link, job, opt);
+  drivers::PlotResult result = window
+                                   ? window->Run([&] { return drivers::PlotJob(link, job, opt); })
+                                   : drivers::PlotJob(link, job, opt);
   link.Close();
-  if (result.stream.stop != StopKind::Finished)
+  if (result.stream.stop != drivers::StopKind::Finished)
     std::fprintf(stderr, "penrelief: simulate: %s: %s\n", jobPath.c_str(),
                  result.stream.message.c_str());
   sim::WriteOutputs(sim, config, png, trace, report);
@@ -128,8 +132,10 @@ int RunSimulate(const std::vector<std::string>& args) {
       r.plotSeconds, r.penDownMm, r.penUpMm, static_cast<long long>(r.penLifts),
       static_cast<long long>(r.linesReceived), static_cast<long long>(r.errorReplies),
       static_cast<long long>(r.bytesLost), r.starvationSeconds, r.dwellSeconds, r.stopDelaySeconds);
-  if (result.stream.stop == StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
-  return result.stream.stop != StopKind::Finished || r.errorReplies > 0 || r.alarms > 0 ? 1 : 0;
+  if (result.stream.stop == drivers::StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
+  return result.stream.stop != drivers::StopKind::Finished || r.errorReplies > 0 || r.alarms > 0
+             ? 1
+             : 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

@@ -12,35 +12,15 @@
 #include "core/json.h"
 #include "core/limits.h"
 #include "core/safe_text.h"
-#include "render/camera.h"
+#include "render/terrain/camera.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/svg_input.h"
 
-namespace penrelief {
-
-Drawing DrawingFromStrokes(const StrokeSet& set) {
-  Drawing d;
-  d.pageWidthMm = set.pageWidthMm;
-  d.pageHeightMm = set.pageHeightMm;
-  for (int c = 0; c < kStrokeClassCount; ++c)
-    d.layers.push_back(StrokeClassName(static_cast<StrokeClass>(c)));
-  if (!set.HasPage()) return d;
-  d.pts.reserve(set.page.size());
-  d.widthMm.reserve(set.page.size());
-  for (const StrokeSet::Stroke& s : set.strokes) {
-    if (s.count < 2) continue;
-    d.lines.push_back({static_cast<uint32_t>(d.pts.size()), s.count, static_cast<uint16_t>(s.cls)});
-    for (uint32_t k = s.first; k < s.first + s.count; ++k) {
-      d.pts.push_back(set.page[k]);
-      d.widthMm.push_back(static_cast<float>(set.widthPt[k] * kMmPerPt));
-    }
-  }
-  return d;
-}
+namespace penrelief::app {
 
 namespace {
 
-void WriteOrder(JsonWriter& w, const char* name, const OrderStats& s) {
+void WriteOrder(JsonWriter& w, const char* name, const toolpath::OrderStats& s) {
   w.Key(name).BeginObject();
   w.Key("pen_down_mm").Number(s.totals.penDownMm, 1);
   w.Key("pen_up_mm").Number(s.totals.penUpMm, 1);
@@ -51,7 +31,8 @@ void WriteOrder(JsonWriter& w, const char* name, const OrderStats& s) {
 
 }  // namespace
 
-void WriteToolpathStats(JsonWriter& w, const ToolpathStats& s, const MachineProfile& m) {
+void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
+                        const machine::MachineProfile& m) {
   w.BeginObject();
   w.Key("machine").String(m.path);
   w.Key("pen_width_mm").Number(m.penWidthMm, 3);
@@ -85,7 +66,7 @@ void WriteToolpathStats(JsonWriter& w, const ToolpathStats& s, const MachineProf
   w.EndObject();
 }
 
-void PrintToolpathSummary(const ToolpathStats& s, const std::string& gcodePath) {
+void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath) {
   if (!s.improveConverged)
     std::fprintf(stderr,
                  "penrelief: warning: the order improvement stopped at its time budget; the "
@@ -139,9 +120,9 @@ int RunToolpath(const std::vector<std::string>& argv) {
   CheckOutputPaths({{*out, "the G-code"},
                     {args.Value("--svg").value_or(""), "the plan SVG"},
                     {args.Value("--stats").value_or(""), "the stats"}});
-  const MachineProfile machine =
-      LoadMachine(args.Value("--machine").value_or(DefaultMachinePath()));
-  ToolpathParams params;
+  const machine::MachineProfile machine =
+      machine::LoadMachine(args.Value("--machine").value_or(machine::DefaultMachinePath()));
+  toolpath::ToolpathParams params;
   if (auto b = args.Value("--budget")) {
     char* end = nullptr;
     params.optimizeSeconds = std::strtod(b->c_str(), &end);
@@ -171,18 +152,20 @@ int RunToolpath(const std::vector<std::string>& argv) {
 
   const std::string& in = args.positional[0];
   const bool svg = in.size() >= 4 && in.compare(in.size() - 4, 4, ".svg") == 0;
-  Drawing drawing;
+  toolpath::Drawing drawing;
   if (svg) {
-    SvgReadOptions opt;
+    toolpath::SvgReadOptions opt;
     opt.defaultWidthMm = machine.penWidthMm;
     opt.limits = limits;
-    drawing = ReadSvgDrawing(in, opt);
+    drawing = toolpath::ReadSvgDrawing(in, opt);
   } else {
-    drawing = ReadStrokesJson(in, limits);
+    drawing = toolpath::ReadStrokesJson(in, limits);
   }
-  ToolpathResult r = BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
+  toolpath::ToolpathResult r =
+      toolpath::BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
   std::string planSvg;
-  if (args.Value("--svg")) planSvg = EncodePlanSvg(r.plan, machine, args.Flag("--travel"));
+  if (args.Value("--svg"))
+    planSvg = toolpath::EncodePlanSvg(r.plan, machine, args.Flag("--travel"));
   std::string stats;
   if (args.Value("--stats")) {
     JsonWriter w;
@@ -200,4 +183,4 @@ int RunToolpath(const std::vector<std::string>& argv) {
   return 0;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

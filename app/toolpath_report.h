@@ -5,14 +5,14 @@
 #include <string>
 
 #include "core/json.h"
-#include "core/machine.h"
-#include "render/strokes.h"
+#include "machine/profile.h"
+#include "render/lines/strokes.h"
 #include "toolpath/toolpath.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
-Drawing DrawingFromStrokes(const StrokeSet& set);
-void WriteToolpathStats(JsonWriter& w, const ToolpathStats& s, const MachineProfile& m);
-void PrintToolpathSummary(const ToolpathStats& s, const std::string& gcodePath);
+void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
+                        const machine::MachineProfile& m);
+void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath);
 
-}  // namespace penrelief
+}  // namespace penrelief::app

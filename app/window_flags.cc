@@ -13,7 +13,7 @@
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 
-namespace penrelief {
+namespace penrelief::app {
 namespace {
 
 // The terminal's answer, read without blocking: 1 yes, 0 no, -1 none yet.
@@ -60,33 +60,34 @@ WindowFlags ReadWindowFlags(const ParsedArgs& a, const std::string& command) {
   return f;
 }
 
-std::unique_ptr<sim::PlotWindow> OpenWindowIfAsked(const WindowFlags& f,
-                                                   const MachineProfile& machine,
-                                                   const GcodeJob& job, double timeFactor) {
+std::unique_ptr<viewer::PlotWindow> OpenWindowIfAsked(const WindowFlags& f,
+                                                      const machine::MachineProfile& machine,
+                                                      const drivers::GcodeJob& job,
+                                                      double timeFactor) {
   if (!f.window && !f.preview) return nullptr;
-  CheckJobExtent(job, machine, "; the window draws only that area");
-  sim::PlotWindowOptions o;
+  drivers::CheckJobExtent(job, machine, "; the window draws only that area");
+  viewer::PlotWindowOptions o;
   o.title = "penrelief: " + job.path + " on " + machine.name;
   o.exitWhenDone = f.exitWhenDone;
   o.screenshot = f.screenshot;
   o.timeFactor = timeFactor;
-  return std::make_unique<sim::PlotWindow>(machine, o);
+  return std::make_unique<viewer::PlotWindow>(machine, o);
 }
 
-bool PreviewAndAsk(sim::PlotWindow& window, const MachineProfile& machine, const GcodeJob& job,
-                   const std::string& device) {
+bool PreviewAndAsk(viewer::PlotWindow& window, const machine::MachineProfile& machine,
+                   const drivers::GcodeJob& job, const std::string& device) {
   const sim::SimConfig config = sim::ConfigFromMachine(machine);
   sim::Simulator preview(config);
-  std::unique_ptr<Transport> raw = OpenSimulator(preview);
-  std::unique_ptr<Transport> link = window.WatchSimulator(preview, *raw);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> raw = drivers::OpenSimulator(preview);
+  std::unique_ptr<drivers::Transport> link = window.WatchSimulator(preview, *raw);
+  drivers::PlotOptions opt;
   opt.machine = machine;
   opt.device = "preview simulator";
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   window.Hook(opt);
-  PlotResult r = window.Run([&] { return PlotJob(*link, job, opt); }, true);
-  if (window.Aborted() || r.stream.stop != StopKind::Finished) {
-    if (r.stream.stop != StopKind::Finished && !window.Aborted())
+  drivers::PlotResult r = window.Run([&] { return drivers::PlotJob(*link, job, opt); }, true);
+  if (window.Aborted() || r.stream.stop != drivers::StopKind::Finished) {
+    if (r.stream.stop != drivers::StopKind::Finished && !window.Aborted())
       std::fprintf(stderr, "penrelief: plot: the preview stopped: %s\n", r.stream.message.c_str());
     return false;
   }
@@ -95,4 +96,4 @@ bool PreviewAndAsk(sim::PlotWindow& window, const MachineProfile& machine, const
   return window.Ask(question, [&] { return terminal.Poll(); });
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::app

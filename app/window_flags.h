@@ -6,11 +6,11 @@
 #include <string>
 
 #include "app/cli.h"
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
-#include "simulator/window/plot_window.h"
+#include "machine/profile.h"
+#include "viewer/plot_window.h"
 
-namespace penrelief {
+namespace penrelief::app {
 
 // Options every command with a window takes.
 inline const std::set<std::string> kWindowValueOptions = {"--screenshot"};
@@ -27,13 +27,14 @@ WindowFlags ReadWindowFlags(const ParsedArgs& args, const std::string& command);
 // With --window or --preview: refuses a job that leaves the machine's area,
 // then opens the window (a one-line Error naming DISPLAY without a display);
 // nullptr otherwise. Before any byte of the plot is sent.
-std::unique_ptr<sim::PlotWindow> OpenWindowIfAsked(const WindowFlags& flags,
-                                                   const MachineProfile& machine,
-                                                   const GcodeJob& job, double timeFactor);
+std::unique_ptr<viewer::PlotWindow> OpenWindowIfAsked(const WindowFlags& flags,
+                                                      const machine::MachineProfile& machine,
+                                                      const drivers::GcodeJob& job,
+                                                      double timeFactor);
 
 // --preview: the job on the simulator at full speed in `window`, then the
 // question whether to send it to `device` (Enter or y on the terminal: yes).
-bool PreviewAndAsk(sim::PlotWindow& window, const MachineProfile& machine, const GcodeJob& job,
-                   const std::string& device);
+bool PreviewAndAsk(viewer::PlotWindow& window, const machine::MachineProfile& machine,
+                   const drivers::GcodeJob& job, const std::string& device);
 
-}  // namespace penrelief
+}  // namespace penrelief::app

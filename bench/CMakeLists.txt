@@ -15,4 +15,4 @@ target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJE
 add_dependencies(penrelief_bench penrelief)
 target_sources(penrelief_bench PRIVATE bench_gl.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render_gl)
-target_link_libraries(penrelief_bench PRIVATE penrelief::sim_window penrelief::drivers)
+target_link_libraries(penrelief_bench PRIVATE penrelief::viewer penrelief::drivers)

@@ -14,10 +14,10 @@
 #include "bench/bench.h"
 #include "core/error.h"
 #include "core/timer.h"
-#include "render/mesh_metrics.h"
-#include "render/pipeline.h"
-#include "render/raster.h"
-#include "render/stroke_io.h"
+#include "render/lines/stroke_io.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/raster.h"
+#include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
 namespace {
@@ -30,17 +30,17 @@ struct FarFieldResult {
 };
 
 // Runs in the child: `runs` timed DEM-to-SVG renders, then the measurements.
-FarFieldResult MeasureView(const Scene& scene, int runs) {
+FarFieldResult MeasureView(const scene::Scene& scene, int runs) {
   std::vector<double> seconds;
   for (int k = 0; k < runs; ++k) {
     Timer timer;
-    DrawingJob job = BuildDrawingJob(scene);
-    std::string svg = EncodeSvg(job.drawing.visible, {});
+    scene::DrawingJob job = scene::BuildDrawingJob(scene);
+    std::string svg = lines::EncodeSvg(job.drawing.visible, {});
     seconds.push_back(timer.Lap());
   }
-  MeshJob job = BuildMeshJob(scene);
-  ViewMeasure m = MeasureMeshInView(job.mesh, job.terrain.surface ? &*job.terrain.surface : nullptr,
-                                    job.camera);
+  scene::MeshJob job = scene::BuildMeshJob(scene);
+  mesh::ViewMeasure m = mesh::MeasureMeshInView(
+      job.mesh, job.terrain.surface ? &*job.terrain.surface : nullptr, job.camera);
   FarFieldResult r;
   r.medianSeconds = Median(seconds);
   r.facets = static_cast<double>(m.facets);
@@ -51,14 +51,14 @@ FarFieldResult MeasureView(const Scene& scene, int runs) {
 
 // Peak RSS in MB of one DEM-to-SVG render in a child of its own (what one
 // `penrelief render` holds); negative when it failed.
-double OneRenderPeakMb(const Scene& scene) {
+double OneRenderPeakMb(const scene::Scene& scene) {
   std::fflush(stdout);
   pid_t pid = fork();
   if (pid == 0) {
     int rc = 0;
     try {
-      DrawingJob job = BuildDrawingJob(scene);
-      std::string svg = EncodeSvg(job.drawing.visible, {});
+      scene::DrawingJob job = scene::BuildDrawingJob(scene);
+      std::string svg = lines::EncodeSvg(job.drawing.visible, {});
     } catch (const Error&) {
       rc = 1;
     }
@@ -79,7 +79,7 @@ void BenchFarField(const Options& opt) {
            "peak RSS MB (one render)", "facets", "covered px", "facets / covered px",
            "max screen error px"});
   for (const char* name : {"zion_whole", "n57e011_across", "mongon_across"}) {
-    Scene scene = LoadScene(dir + name + ".toml");
+    scene::Scene scene = scene::LoadScene(dir + name + ".toml");
     const double onePeak = OneRenderPeakMb(scene);
     std::fflush(stdout);
     int fd[2];

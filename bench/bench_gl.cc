@@ -11,8 +11,8 @@
 #include "render/gl/pipeline_gl.h"
 #include "render/gl/preview_model.h"
 #include "render/gl/surface_mask.h"
-#include "render/mask_compare.h"
-#include "render/stroke_io.h"
+#include "render/lines/mask_compare.h"
+#include "render/lines/stroke_io.h"
 
 namespace penrelief::bench {
 namespace {
@@ -25,18 +25,21 @@ void Agreement(const Options& opt) {
   Table t({"scene", "mask agreement %", "silhouettes GL/CPU length", "form lines GL/CPU length",
            "PNG ink IoU"});
   for (const char* name : {"fig13", "fig14", "fig15", "fig16", "fig17", "plot_a4"}) {
-    Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
-    DrawingJob cpu = BuildDrawingJob(scene);
-    const Camera& cam = cpu.mesh.camera;
-    DepthRaster cpuMask = RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
-    DepthRaster gpuMask = RasterizeDepthGl(*cpu.mesh.terrain.surface, cam, scene.tessellation,
-                                           scene.mask.supersample);
-    MaskAgreement a = CompareMasks(cpuMask, gpuMask, scene.mask.depthTolerance);
-    GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
-    auto lc = PageLengthMm(cpu.drawing.visible), lg = PageLengthMm(gl.drawing.visible);
-    Image cpuInk = RasterizePreview(cpu.drawing.visible, cam);
+    scene::Scene scene =
+        scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
+    scene::DrawingJob cpu = scene::BuildDrawingJob(scene);
+    const terrain::Camera& cam = cpu.mesh.camera;
+    mesh::DepthRaster cpuMask = mesh::RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
+    mesh::DepthRaster gpuMask = render_gl::RasterizeDepthGl(
+        *cpu.mesh.terrain.surface, cam, scene.tessellation, scene.mask.supersample);
+    lines::MaskAgreement a = lines::CompareMasks(cpuMask, gpuMask, scene.mask.depthTolerance);
+    render_gl::GlDrawing gl =
+        render_gl::DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+    auto lc = lines::PageLengthMm(cpu.drawing.visible),
+         lg = lines::PageLengthMm(gl.drawing.visible);
+    Image cpuInk = lines::RasterizePreview(cpu.drawing.visible, cam);
     t.Add({name, Fixed(100.0 * a.Share(), 3), Fixed(lg[0] / lc[0], 4), Fixed(lg[1] / lc[1], 4),
-           Fixed(InkIoU(cpuInk, *gl.ink), 4)});
+           Fixed(lines::InkIoU(cpuInk, *gl.ink), 4)});
   }
   Emit(opt, "gl_agreement", "GL against CPU: mask, visible length, PNG (full size)", t);
 }
@@ -50,49 +53,51 @@ std::string LoadAverage() {
 
 void Timings(const Options& opt, const std::string& renderer) {
   const std::string loadBefore = LoadAverage();
-  Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
+  scene::Scene scene = scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
-  DrawingJob cpu = BuildDrawingJob(scene);
-  const Camera& cam = cpu.mesh.camera;
+  scene::DrawingJob cpu = scene::BuildDrawingJob(scene);
+  const terrain::Camera& cam = cpu.mesh.camera;
   std::vector<double> cpuMask, glMask, cpuInk, glInk, cpuRestyle, glRestyle, glRestyleFirst,
       glRestyleDraw, cpuOrbit, glOrbit, previewCpuOrbit, cpuRefresh, glRefresh, cpuSmallRefresh,
       glSmallRefresh;
-  StyleParams other = scene.style;
+  lines::StyleParams other = scene.style;
   other.lightAzimuthDeg = 120;
   other.maxWidthPt = 2.5;
-  Scene small = scene;
+  scene::Scene small = scene;
   small.view.widthPx = 800;
   small.view.heightPx = 500;
-  PreviewModel model(scene);
-  PreviewModel smallModel(small);
+  render_gl::PreviewModel model(scene);
+  render_gl::PreviewModel smallModel(small);
   for (int k = 0; k < opt.runs; ++k) {
     Timer t;
-    DepthRaster d = RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
+    mesh::DepthRaster d = mesh::RasterizeDepth(cpu.mesh.mesh, cam, scene.mask.supersample);
     cpuMask.push_back(t.Lap());
-    GlDrawing g = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+    render_gl::GlDrawing g =
+        render_gl::DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
     glMask.push_back(g.gl.plan + g.gl.maskGpu + g.gl.maskRead);
     glInk.push_back(g.gl.strokesGpu + g.gl.inkRead);
     t.Lap();
-    Image ink = RasterizePreview(cpu.drawing.visible, cam);
+    Image ink = lines::RasterizePreview(cpu.drawing.visible, cam);
     cpuInk.push_back(t.Lap());
     // Restyle: the CPU extracts, clips and inks anew; the GL path changes uniforms and draws.
-    const StyleParams& style = k % 2 ? scene.style : other;
+    const lines::StyleParams& style = k % 2 ? scene.style : other;
     t.Lap();
-    StrokeDrawing restyled = DrawStrokes(
-        cpu.mesh.mesh, cam, style, VisibilityMask(std::move(d), cam, scene.mask.depthTolerance));
-    Image restyledInk = RasterizePreview(restyled.visible, cam);
+    lines::StrokeDrawing restyled =
+        lines::DrawStrokes(cpu.mesh.mesh, cam, style,
+                           lines::VisibilityMask(std::move(d), cam, scene.mask.depthTolerance));
+    Image restyledInk = lines::RasterizePreview(restyled.visible, cam);
     cpuRestyle.push_back(t.Lap());
     // The first restyle after a refresh lists each pixel's candidates; later
     // ones are one full-screen pass. Beside them, every stroke drawn again.
-    auto restyleSeconds = [&](const StyleParams& s) {
+    auto restyleSeconds = [&](const lines::StyleParams& s) {
       t.Lap();
       model.Restyle(s);
       model.DrawPage();
       glFinish();
       return t.Lap();
     };
-    const StyleParams& back = k % 2 ? other : scene.style;
+    const lines::StyleParams& back = k % 2 ? other : scene.style;
     glRestyleFirst.push_back(restyleSeconds(style));
     restyleSeconds(back);
     glRestyle.push_back(restyleSeconds(style));
@@ -101,19 +106,19 @@ void Timings(const Options& opt, const std::string& renderer) {
     glRestyleDraw.push_back(restyleSeconds(style));
     model.UseCandidateLists(true);
     // A coarse orbit frame at 800 x 500: the view turns by half a degree.
-    ViewParams v = small.view;
+    terrain::ViewParams v = small.view;
     v.azimuthDeg += 0.5 * (k + 1);
     t.Lap();
     {
-      Camera c(v, smallModel.camera().originXY());
-      TessellationParams coarse = small.tessellation;
+      terrain::Camera c(v, smallModel.camera().originXY());
+      mesh::TessellationParams coarse = small.tessellation;
       coarse.facetsPerPixel = smallModel.coarseDensity();
-      coarse.maxErrorPx = kCoarseMaxErrorPx;
-      SurfaceMesh m = Tessellate(smallModel.surface(), c, coarse);
-      MaskParams mask = small.mask;
+      coarse.maxErrorPx = render_gl::kCoarseMaxErrorPx;
+      mesh::SurfaceMesh m = mesh::Tessellate(smallModel.surface(), c, coarse);
+      lines::MaskParams mask = small.mask;
       mask.supersample = 1;  // as the preview's coarse frames
-      StrokeDrawing s = DrawStrokes(m, c, small.style, mask);
-      Image i = RasterizePreview(s.visible, c);
+      lines::StrokeDrawing s = lines::DrawStrokes(m, c, small.style, mask);
+      Image i = lines::RasterizePreview(s.visible, c);
     }
     cpuOrbit.push_back(t.Lap());
     smallModel.MoveCoarse(v);
@@ -131,8 +136,8 @@ void Timings(const Options& opt, const std::string& renderer) {
     smallModel.SetCoarseOnCpu(false);
     // The full-quality refresh after release, at 1600 x 1000.
     {
-      DrawingJob j = BuildDrawingJob(scene);
-      Image i = RasterizePreview(j.drawing.visible, j.mesh.camera);
+      scene::DrawingJob j = scene::BuildDrawingJob(scene);
+      Image i = lines::RasterizePreview(j.drawing.visible, j.mesh.camera);
     }
     cpuRefresh.push_back(t.Lap());
     model.Refresh(scene);
@@ -141,10 +146,10 @@ void Timings(const Options& opt, const std::string& renderer) {
     glRefresh.push_back(t.Lap());
     // The refresh after releasing the orbit, at 800 x 500.
     {
-      Scene moved = small;
+      scene::Scene moved = small;
       moved.view = v;
-      DrawingJob j = BuildDrawingJob(moved);
-      Image i = RasterizePreview(j.drawing.visible, j.mesh.camera);
+      scene::DrawingJob j = scene::BuildDrawingJob(moved);
+      Image i = lines::RasterizePreview(j.drawing.visible, j.mesh.camera);
       cpuSmallRefresh.push_back(t.Lap());
       smallModel.Refresh(moved);
       smallModel.DrawPage();

@@ -15,14 +15,14 @@
 #include "bench/bench.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
-#include "render/fall_lines.h"
-#include "render/hachure_stage.h"
-#include "render/machine_view.h"
-#include "render/pipeline.h"
-#include "render/stroke_io.h"
+#include "machine/profile.h"
+#include "render/lines/fall_lines.h"
+#include "render/lines/hachure_stage.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/machine_view.h"
+#include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
 namespace {
@@ -77,8 +77,8 @@ struct ToneFit {
 
 // The simulated ink (area mm, 10 px/mm, 0 = ink) blurred at 1 mm against the
 // target tone image (view pixels) blurred alike, over the terrain's pixels.
-ToneFit CompareTone(const Image& ink, const Image& tone, const Camera& cam, glm::dvec2 offsetMm,
-                    double scale, double inkPxPerMm) {
+ToneFit CompareTone(const Image& ink, const Image& tone, const terrain::Camera& cam,
+                    glm::dvec2 offsetMm, double scale, double inkPxPerMm) {
   std::vector<float> dark(ink.pixels.size());
   for (size_t i = 0; i < dark.size(); ++i) dark[i] = 1.0f - ink.pixels[i] / 255.0f;
   dark = Blur(dark, nullptr, ink.width, ink.height, 1.0 * inkPxPerMm);
@@ -117,15 +117,15 @@ ToneFit CompareTone(const Image& ink, const Image& tone, const Camera& cam, glm:
 }
 
 // Share of form-line length (sampled every 0.05 mm) closer than `r` to another form line.
-double CrowdedShare(const StrokeSet& set, double r) {
+double CrowdedShare(const lines::StrokeSet& set, double r) {
   struct Sample {
     glm::vec2 p;
     uint32_t stroke;
   };
   std::vector<Sample> samples;
   for (uint32_t k = 0; k < set.strokes.size(); ++k) {
-    const StrokeSet::Stroke& s = set.strokes[k];
-    if (s.cls != StrokeClass::FormLine) continue;
+    const lines::StrokeSet::Stroke& s = set.strokes[k];
+    if (s.cls != lines::StrokeClass::FormLine) continue;
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       glm::dvec2 a = set.page[i], b = set.page[i + 1];
       int n = std::max(1, static_cast<int>(std::ceil(glm::distance(a, b) / 0.05)));
@@ -183,19 +183,20 @@ double WeightedQuantile(std::vector<std::pair<double, double>> v, double q) {
 
 // Page angle (degrees, 0 to 90) of each form-line segment against the exact
 // fall line of the surface projected at its midpoint, weighted by page length.
-std::vector<std::pair<double, double>> FallLineAngles(const StrokeSet& set, const BSplineSurface& s,
-                                                      const Camera& cam, double minSlope) {
+std::vector<std::pair<double, double>> FallLineAngles(const lines::StrokeSet& set,
+                                                      const terrain::BSplineSurface& s,
+                                                      const terrain::Camera& cam, double minSlope) {
   std::vector<std::pair<double, double>> out;
-  for (const StrokeSet::Stroke& st : set.strokes) {
-    if (st.cls != StrokeClass::FormLine) continue;
+  for (const lines::StrokeSet::Stroke& st : set.strokes) {
+    if (st.cls != lines::StrokeClass::FormLine) continue;
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
       glm::dvec2 seg = set.page[i + 1] - set.page[i];
       double len = glm::length(seg);
       if (!(len > 1e-6)) continue;
       glm::dvec3 mid = 0.5 * (set.world[i] + set.world[i + 1]);
-      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {mid.x, mid.y});
+      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {mid.x, mid.y});
       if (!uv) continue;
-      FallSample f = SampleFall(s, *uv);
+      lines::FallSample f = lines::SampleFall(s, *uv);
       if (f.slope < minSlope) continue;
       glm::dvec2 d = -f.gradient / f.slope;
       glm::dvec3 fall(d.x, d.y, -f.slope);
@@ -265,11 +266,11 @@ void BenchHachures(const Options& opt) {
     // A plot the simulator refuses is a result too (the table says so).
     const bool plotted = std::system(plotCmd.c_str()) == 0;
     // The same drawing in process, for the geometry.
-    MachineProfile machine = LoadMachine(Src(k.machine));
-    Scene scene = SceneForMachine(LoadScene(Src(k.scene)), machine);
-    DrawingJob job = BuildDrawingJob(scene);
-    const Camera& cam = job.mesh.camera;
-    const StrokeSet& vis = job.drawing.visible;
+    machine::MachineProfile machine = machine::LoadMachine(Src(k.machine));
+    scene::Scene scene = scene::SceneForMachine(scene::LoadScene(Src(k.scene)), machine);
+    scene::DrawingJob job = scene::BuildDrawingJob(scene);
+    const terrain::Camera& cam = job.mesh.camera;
+    const lines::StrokeSet& vis = job.drawing.visible;
 
     ToneFit fit;
     if (plotted) {
@@ -285,8 +286,8 @@ void BenchHachures(const Options& opt) {
         FallLineAngles(vis, *job.mesh.terrain.surface, cam, scene.style.minSlope);
     std::vector<double> lens;
     for (uint32_t i = 0; i < vis.strokes.size(); ++i) {
-      const StrokeSet::Stroke& s = vis.strokes[i];
-      if (s.cls != StrokeClass::FormLine) continue;
+      const lines::StrokeSet::Stroke& s = vis.strokes[i];
+      if (s.cls != lines::StrokeClass::FormLine) continue;
       double len = 0;
       for (uint32_t j = s.first; j + 1 < s.first + s.count; ++j)
         len += glm::distance(vis.page[j], vis.page[j + 1]);
@@ -322,15 +323,16 @@ void BenchHachures(const Options& opt) {
   Table sil({"case", "silhouettes", "pieces", "median piece mm", "length-weighted median mm",
              "longest mm", "total mm", "seconds"});
   for (const Case& k : {cases[1], cases[6]}) {
-    MachineProfile machine = LoadMachine(Src(k.machine));
-    for (SilhouetteMode mode : {SilhouetteMode::Contour, SilhouetteMode::Facets}) {
-      Scene scene = SceneForMachine(LoadScene(Src(k.scene)), machine);
+    machine::MachineProfile machine = machine::LoadMachine(Src(k.machine));
+    for (lines::SilhouetteMode mode :
+         {lines::SilhouetteMode::Contour, lines::SilhouetteMode::Facets}) {
+      scene::Scene scene = scene::SceneForMachine(scene::LoadScene(Src(k.scene)), machine);
       scene.hachures.silhouettes = mode;
-      DrawingJob job = BuildDrawingJob(scene);
-      const StrokeSet& vis = job.drawing.visible;
+      scene::DrawingJob job = scene::BuildDrawingJob(scene);
+      const lines::StrokeSet& vis = job.drawing.visible;
       std::vector<double> lens;
-      for (const StrokeSet::Stroke& st : vis.strokes) {
-        if (st.cls != StrokeClass::Silhouette) continue;
+      for (const lines::StrokeSet::Stroke& st : vis.strokes) {
+        if (st.cls != lines::StrokeClass::Silhouette) continue;
         double len = 0;
         for (uint32_t j = st.first; j + 1 < st.first + st.count; ++j)
           len += glm::distance(vis.page[j], vis.page[j + 1]);
@@ -342,7 +344,7 @@ void BenchHachures(const Options& opt) {
         weighted.push_back({l, l});
         total += l;
       }
-      sil.Add({k.name, mode == SilhouetteMode::Contour ? "contour generator" : "facet edges",
+      sil.Add({k.name, mode == lines::SilhouetteMode::Contour ? "contour generator" : "facet edges",
                std::to_string(lens.size()), Fixed(lens.empty() ? 0.0 : Median(lens), 2),
                Fixed(WeightedQuantile(weighted, 0.5), 1),
                Fixed(lens.empty() ? 0.0 : *std::max_element(lens.begin(), lens.end()), 1),
@@ -360,18 +362,18 @@ void BenchHachures(const Options& opt) {
 
 void BenchHachuresSpeed(const Options& opt) {
   // Speed: the Figure 13 view at 1600 x 1000 with hachures, DEM to SVG, in process.
-  Scene scene = LoadScene(Src("scenes/fig13_hachures.toml"));
+  scene::Scene scene = scene::LoadScene(Src("scenes/fig13_hachures.toml"));
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
   std::vector<double> ingest, tess, topo, mask, silh, vis, hach, svg, total, cpu;
   double load[3] = {0, 0, 0};
   getloadavg(load, 3);
-  HachureStats hs;
+  lines::HachureStats hs;
   for (int r = 0; r < opt.runs; ++r) {
     double c0 = CpuSeconds();
     Timer timer;
-    DrawingJob job = BuildDrawingJob(scene);
-    std::string text = EncodeSvg(job.drawing.visible, {});
+    scene::DrawingJob job = scene::BuildDrawingJob(scene);
+    std::string text = lines::EncodeSvg(job.drawing.visible, {});
     double all = timer.Lap();
     cpu.push_back(CpuSeconds() - c0);
     ingest.push_back(job.mesh.times.ingest + job.mesh.times.surface);

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "bench/bench.h"
-#include "core/machine.h"
 #include "core/timer.h"
+#include "machine/profile.h"
 #include "toolpath/svg_input.h"
 #include "toolpath/toolpath.h"
 
@@ -64,7 +64,7 @@ std::string FanOut(int levels) {
 }  // namespace
 
 void BenchHostile(const Options& opt) {
-  const MachineProfile m = LoadMachine(DefaultMachinePath());
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   struct Case {
     const char* name;
     std::string svg;
@@ -82,11 +82,11 @@ void BenchHostile(const Options& opt) {
     size_t lines = 0;
     for (int k = 0; k < opt.runs; ++k) {
       const double t0 = SteadySeconds();
-      Drawing d = ParseSvgDrawing(c.svg, c.name);
+      toolpath::Drawing d = toolpath::ParseSvgDrawing(c.svg, c.name);
       const double t1 = SteadySeconds();
-      ToolpathParams p;
+      toolpath::ToolpathParams p;
       p.optimizeSeconds = 0;
-      ToolpathResult r = BuildPenPlan(d, m, p, false);
+      toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, p, false);
       total.push_back(SteadySeconds() - t0);
       read.push_back(t1 - t0);
       chain.push_back(r.stats.times.chain);

@@ -6,9 +6,9 @@
 #include "core/atomic_file.h"
 #include "core/png_io.h"
 #include "core/timer.h"
-#include "render/pipeline.h"
-#include "render/raster.h"
-#include "render/stroke_io.h"
+#include "render/lines/stroke_io.h"
+#include "render/mesh/raster.h"
+#include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
 namespace {
@@ -19,13 +19,13 @@ std::string Ms(const std::vector<double>& seconds) {
 
 // Page length of candidate strokes whose visibility differs between two masks,
 // sampled every quarter pixel.
-double DifferingLengthMm(const StrokeSet& candidates, const VisibilityMask& a,
-                         const VisibilityMask& b, const Camera& camera) {
+double DifferingLengthMm(const lines::StrokeSet& candidates, const lines::VisibilityMask& a,
+                         const lines::VisibilityMask& b, const terrain::Camera& camera) {
   double differing = 0.0;
-  for (const StrokeSet::Stroke& s : candidates.strokes)
+  for (const lines::StrokeSet::Stroke& s : candidates.strokes)
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       glm::dvec3 p = candidates.world[i], q = candidates.world[i + 1];
-      ScreenPoint sp = camera.Project(p), sq = camera.Project(q);
+      terrain::ScreenPoint sp = camera.Project(p), sq = camera.Project(q);
       if (sp.depth <= camera.nearM() || sq.depth <= camera.nearM()) continue;
       double lenPx = glm::length(sq.px - sp.px);
       int n = std::max(1, static_cast<int>(std::ceil(lenPx * 4)));
@@ -41,20 +41,20 @@ double DifferingLengthMm(const StrokeSet& candidates, const VisibilityMask& a,
 
 void BenchRender(const Options& opt) {
   std::string scenePath = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml";
-  Scene scene = LoadScene(scenePath);
+  scene::Scene scene = scene::LoadScene(scenePath);
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
 
   // Stage timings, DEM to SVG and PNG.
   std::vector<double> ingest, surface, tess, topo, mask, sil, form, vis, svg, png, inkOnly, total;
-  DrawingJob last = BuildDrawingJob(scene);
+  scene::DrawingJob last = scene::BuildDrawingJob(scene);
   for (int k = 0; k < opt.runs; ++k) {
-    DrawingJob job = BuildDrawingJob(scene);
+    scene::DrawingJob job = scene::BuildDrawingJob(scene);
     Timer t;
-    std::string svgText = EncodeSvg(job.drawing.visible, {});
+    std::string svgText = lines::EncodeSvg(job.drawing.visible, {});
     double svgS = t.Lap();
-    const Camera& cam = job.mesh.camera;
-    Image ink = RasterizePreview(job.drawing.visible, cam);
+    const terrain::Camera& cam = job.mesh.camera;
+    Image ink = lines::RasterizePreview(job.drawing.visible, cam);
     double inkS = t.Lap();
     std::string pngBytes = EncodePng(ink);
     double pngS = inkS + t.Lap();
@@ -90,13 +90,14 @@ void BenchRender(const Options& opt) {
        stages);
 
   // Mask resolution against visibility: 4x supersampling is the reference.
-  const Camera& cam = last.mesh.camera;
-  VisibilityMask ref(RasterizeDepth(last.mesh.mesh, cam, 4), cam, scene.mask.depthTolerance);
+  const terrain::Camera& cam = last.mesh.camera;
+  lines::VisibilityMask ref(mesh::RasterizeDepth(last.mesh.mesh, cam, 4), cam,
+                            scene.mask.depthTolerance);
   double candidateMm = 0.0;
-  for (const StrokeSet::Stroke& s : last.drawing.candidates.strokes)
+  for (const lines::StrokeSet::Stroke& s : last.drawing.candidates.strokes)
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
-      ScreenPoint a = cam.Project(last.drawing.candidates.world[i]),
-                  b = cam.Project(last.drawing.candidates.world[i + 1]);
+      terrain::ScreenPoint a = cam.Project(last.drawing.candidates.world[i]),
+                           b = cam.Project(last.drawing.candidates.world[i + 1]);
       if (a.depth > cam.nearM() && b.depth > cam.nearM())
         candidateMm += glm::length(b.px - a.px) * cam.mmPerPx();
     }
@@ -105,16 +106,18 @@ void BenchRender(const Options& opt) {
   Series differ{"length differing from 4x (mm)", {}, {}};
   for (int ss : {1, 2, 4}) {
     std::vector<double> maskS, visS;
-    StrokeSet visible;
+    lines::StrokeSet visible;
     for (int k = 0; k < opt.runs; ++k) {
       Timer timer;
-      VisibilityMask m(RasterizeDepth(last.mesh.mesh, cam, ss), cam, scene.mask.depthTolerance);
+      lines::VisibilityMask m(mesh::RasterizeDepth(last.mesh.mesh, cam, ss), cam,
+                              scene.mask.depthTolerance);
       maskS.push_back(timer.Lap());
-      visible = ClipToVisible(last.drawing.candidates, m, cam);
+      visible = lines::ClipToVisible(last.drawing.candidates, m, cam);
       visS.push_back(timer.Lap());
     }
-    VisibilityMask m(RasterizeDepth(last.mesh.mesh, cam, ss), cam, scene.mask.depthTolerance);
-    std::array<double, kStrokeClassCount> len = PageLengthMm(visible);
+    lines::VisibilityMask m(mesh::RasterizeDepth(last.mesh.mesh, cam, ss), cam,
+                            scene.mask.depthTolerance);
+    std::array<double, lines::kStrokeClassCount> len = lines::PageLengthMm(visible);
     double d = ss == 4 ? 0.0 : DifferingLengthMm(last.drawing.candidates, m, ref, cam);
     t.Add({std::to_string(ss) + "x", Ms(maskS), Ms(visS), Fixed(len[0] + len[1], 0), Fixed(d, 1),
            Fixed(d / candidateMm, 5)});
@@ -142,20 +145,22 @@ void BenchFigures(const Options& opt) {
            "time ms"});
   for (int fig = 13; fig <= 17; ++fig) {
     std::string name = "fig" + std::to_string(fig);
-    Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
+    scene::Scene scene =
+        scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + name + ".toml");
     scene.view.widthPx = 800;
     scene.view.heightPx = 500;
     Timer timer;
-    DrawingJob job = BuildDrawingJob(scene);
+    scene::DrawingJob job = scene::BuildDrawingJob(scene);
     double seconds = timer.Lap();
-    StyleParams all = scene.style;
+    lines::StyleParams all = scene.style;
     all.minWidthPt = 0.0;
-    StrokeDrawing every = DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
+    lines::StrokeDrawing every =
+        lines::DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
     size_t edges = 0, drawn = 0, gentle = 0, gentleDrawn = 0, steep = 0, steepDrawn = 0;
     double inkToward = 0, inkAway = 0, lenToward = 0, lenAway = 0;
     const double kDeg = 180.0 / 3.14159265358979323846;
     for (const auto& st : every.visible.strokes) {
-      if (st.cls != StrokeClass::FormLine) continue;
+      if (st.cls != lines::StrokeClass::FormLine) continue;
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
         glm::dvec3 a = every.visible.world[i], b = every.visible.world[i + 1];
         double run = glm::length(glm::dvec2(b - a));
@@ -184,7 +189,7 @@ void BenchFigures(const Options& opt) {
            Fixed(lenAway > 0 ? inkAway / lenAway : 0.0, 2), Fixed(1e3 * seconds, 0)});
     if (!opt.out.empty()) {
       WriteFileAtomic(opt.out + "/" + name + ".png",
-                      EncodePng(RasterizePreview(job.drawing.visible, job.mesh.camera)));
+                      EncodePng(lines::RasterizePreview(job.drawing.visible, job.mesh.camera)));
     }
   }
   Emit(opt, "figures", "The paper's Figures 13-17 at 800 x 500 px: where the line weight goes", t);

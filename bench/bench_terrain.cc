@@ -4,10 +4,10 @@
 #include "bench/bench.h"
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "render/mesh_metrics.h"
-#include "render/pipeline.h"
-#include "render/raster.h"
-#include "render/strokes.h"
+#include "render/lines/strokes.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/raster.h"
+#include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
 
@@ -28,16 +28,16 @@ void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec
 namespace {
 
 struct MeshRun {
-  MeshJob job;
+  scene::MeshJob job;
   std::vector<double> ingest, surface, tessellation, topology, total;
 };
 
 // Runs the mesh pipeline `runs` times and keeps the last job with every run's stage times.
-MeshRun RunMesh(const Scene& scene, int runs) {
-  MeshRun r{BuildMeshJob(scene), {}, {}, {}, {}, {}};
+MeshRun RunMesh(const scene::Scene& scene, int runs) {
+  MeshRun r{scene::BuildMeshJob(scene), {}, {}, {}, {}, {}};
   for (int k = 0; k < runs; ++k) {
-    if (k > 0) r.job = BuildMeshJob(scene);
-    const StageTimes& t = r.job.times;
+    if (k > 0) r.job = scene::BuildMeshJob(scene);
+    const scene::StageTimes& t = r.job.times;
     r.ingest.push_back(t.ingest);
     r.surface.push_back(t.surface);
     r.tessellation.push_back(t.tessellation);
@@ -54,19 +54,20 @@ std::string Ms(const std::vector<double>& seconds) {
 }  // namespace
 
 void BenchTessellation(const Options& opt) {
-  Scene base = LoadScene(opt.scene);
+  scene::Scene base = scene::LoadScene(opt.scene);
   base.view.widthPx = 1600;
   base.view.heightPx = 1000;
   Table t({"facets/px", "vertices", "facets", "facets/covered px", "ingest ms", "surface ms",
            "tessellation ms", "topology ms", "total ms", "max err px", "mean err px"});
   Series maxErr{"max error", {}, {}}, meanErr{"mean error", {}, {}};
   for (double fpp : {0.25, 0.5, 1.0, 2.0, 4.0}) {
-    Scene s = base;
+    scene::Scene s = base;
     s.tessellation.facetsPerPixel = fpp;
     MeshRun r = RunMesh(s, opt.runs);
-    const SurfaceMesh& m = r.job.mesh;
-    TessellationError e = MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
-    size_t covered = CoveredPixels(RasterizeDepth(m, r.job.camera, 1));
+    const mesh::SurfaceMesh& m = r.job.mesh;
+    mesh::TessellationError e =
+        mesh::MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
+    size_t covered = mesh::CoveredPixels(mesh::RasterizeDepth(m, r.job.camera, 1));
     t.Add({Fixed(fpp, 2), std::to_string(m.VertexCount()), std::to_string(m.FacetCount()),
            Fixed(static_cast<double>(m.FacetCount()) / static_cast<double>(covered), 2),
            Ms(r.ingest), Ms(r.surface), Ms(r.tessellation), Ms(r.topology), Ms(r.total),
@@ -87,7 +88,7 @@ void BenchTessellation(const Options& opt) {
 }
 
 void BenchTopology(const Options& opt) {
-  Scene base = LoadScene(opt.scene);
+  scene::Scene base = scene::LoadScene(opt.scene);
   base.view.widthPx = 1600;
   base.view.heightPx = 1000;
   Table t({"topology", "jitter", "facets", "tessellation ms", "topology ms", "max err px",
@@ -95,26 +96,29 @@ void BenchTopology(const Options& opt) {
            "drainage on 45s", "edge directions, 15 degree bins from east"});
   struct Variant {
     const char* name;
-    Topology topology;
+    mesh::Topology topology;
     double jitter;
   };
-  for (Variant var : {Variant{"grid", Topology::Grid, 0.0}, Variant{"grid", Topology::Grid, 0.3},
-                      Variant{"delaunay", Topology::Delaunay, 0.0},
-                      Variant{"delaunay", Topology::Delaunay, 0.3}}) {
-    Scene s = base;
+  for (Variant var :
+       {Variant{"grid", mesh::Topology::Grid, 0.0}, Variant{"grid", mesh::Topology::Grid, 0.3},
+        Variant{"delaunay", mesh::Topology::Delaunay, 0.0},
+        Variant{"delaunay", mesh::Topology::Delaunay, 0.3}}) {
+    scene::Scene s = base;
     s.tessellation.topology = var.topology;
     s.tessellation.jitter = var.jitter;
     MeshRun r = RunMesh(s, opt.runs);
-    const SurfaceMesh& m = r.job.mesh;
-    TessellationError e = MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
-    DrainageDirectionError d =
-        MeasureDrainageDirections(m, DrainageSinks(m, BuildVertexAdjacency(m), s.style.minSlope));
-    DirectionHistogram h = EdgeDirectionHistogram(m);
+    const mesh::SurfaceMesh& m = r.job.mesh;
+    mesh::TessellationError e =
+        mesh::MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
+    mesh::DrainageDirectionError d = mesh::MeasureDrainageDirections(
+        m, lines::DrainageSinks(m, mesh::BuildVertexAdjacency(m), s.style.minSlope));
+    mesh::DirectionHistogram h = mesh::EdgeDirectionHistogram(m);
     std::string hist;
     for (size_t c : h) hist += (hist.empty() ? "" : " ") + std::to_string(c);
     t.Add({var.name, Fixed(var.jitter, 1), std::to_string(m.FacetCount()), Ms(r.tessellation),
-           Ms(r.topology), Fixed(e.maxPx, 3), Fixed(e.meanPx, 4), Fixed(DiagonalBalance(m), 3),
-           Fixed(d.meanSignedDeg, 2), Fixed(d.rmsDeg, 1), Fixed(d.snappedShare, 3), hist});
+           Ms(r.topology), Fixed(e.maxPx, 3), Fixed(e.meanPx, 4),
+           Fixed(mesh::DiagonalBalance(m), 3), Fixed(d.meanSignedDeg, 2), Fixed(d.rmsDeg, 1),
+           Fixed(d.snappedShare, 3), hist});
   }
   Emit(opt, "topology",
        "Topology and sample jitter on the Zion scene (median of " + std::to_string(opt.runs) + ")",

@@ -7,10 +7,11 @@
 #include <random>
 
 #include "bench/bench.h"
-#include "core/machine.h"
 #include "core/timer.h"
-#include "render/pipeline.h"
-#include "render/stroke_io.h"
+#include "machine/estimate.h"
+#include "machine/profile.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/toolpath.h"
 
@@ -18,10 +19,10 @@ namespace penrelief::bench {
 namespace {
 
 // Random straight segments (1 to 3 mm) on an A4 page: the classic line-sorting test.
-Drawing RandomSegments(uint64_t seed, int count) {
+toolpath::Drawing RandomSegments(uint64_t seed, int count) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = 190;
   d.pageHeightMm = 277;
   d.layers = {"random"};
@@ -33,53 +34,54 @@ Drawing RandomSegments(uint64_t seed, int count) {
   return d;
 }
 
-Drawing Fig13Drawing() {
-  Scene scene = LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
-  DrawingJob job = BuildDrawingJob(scene);
+toolpath::Drawing Fig13Drawing() {
+  scene::Scene scene = scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
+  scene::DrawingJob job = scene::BuildDrawingJob(scene);
   // Through the stroke dump, the interface between render and toolpath.
-  return ParseStrokesJson(EncodeStrokesJson(job.drawing.visible), "fig13");
+  return toolpath::ParseStrokesJson(lines::EncodeStrokesJson(job.drawing.visible), "fig13");
 }
 
 std::string Min(double seconds) {
   return Fixed(seconds / 60.0, 1);
 }
 
-void OrderTable(const Options& opt, const std::string& name, const Drawing& drawing,
-                const MachineProfile& m, std::vector<Series>& budgetSeries) {
-  const TravelModel model = TravelModel::From(m);
+void OrderTable(const Options& opt, const std::string& name, const toolpath::Drawing& drawing,
+                const machine::MachineProfile& m, std::vector<Series>& budgetSeries) {
+  const toolpath::TravelModel model = toolpath::TravelModel::From(m);
   std::vector<double> tFinal, tPlain;
-  ToolpathResult final, plain;
-  OrderStats input, greedy;
+  toolpath::ToolpathResult final, plain;
+  toolpath::OrderStats input, greedy;
   for (int k = 0; k < opt.runs; ++k) {
-    final = BuildPenPlan(drawing, m, {}, k == 0);
+    final = toolpath::BuildPenPlan(drawing, m, {}, k == 0);
     if (k == 0) input = final.stats.input, greedy = final.stats.greedy;
     tFinal.push_back(final.stats.optimizeSeconds);
-    ToolpathParams noJoins;
+    toolpath::ToolpathParams noJoins;
     noJoins.inkJoins = false;
-    plain = BuildPenPlan(drawing, m, noJoins, false);
+    plain = toolpath::BuildPenPlan(drawing, m, noJoins, false);
     tPlain.push_back(plain.stats.optimizeSeconds);
   }
   // The vpype-like baseline: endpoints merged at 0.05 mm, no simplification,
   // then greedy nearest neighbour with reversal.
-  const Placement pl = PlaceOnArea(drawing, m);
-  const Drawing placed = ApplyPlacement(drawing, pl, m);
+  const toolpath::Placement pl = toolpath::PlaceOnArea(drawing, m);
+  const toolpath::Drawing placed = toolpath::ApplyPlacement(drawing, pl, m);
   double x = 0, y = 0;
-  MachineToArea(m, 0, 0, x, y);
+  machine::MachineToArea(m, 0, 0, x, y);
   const glm::dvec2 home(x, y);
   std::vector<double> tBase;
-  PenPlan base;
+  toolpath::PenPlan base;
   for (int k = 0; k < opt.runs; ++k) {
     Timer t;
-    base = OrderGreedy(SplitIntoPasses(ChainLines(placed, 0.05, 0.0), m.penWidthMm), home, model,
-                       nullptr, 0.0);
+    base = toolpath::OrderGreedy(
+        toolpath::SplitIntoPasses(toolpath::ChainLines(placed, 0.05, 0.0), m.penWidthMm), home,
+        model, nullptr, 0.0);
     tBase.push_back(t.Seconds());
   }
-  const PlanTotals bt = Totals(base);
-  const double baseSeconds = EstimatePlotSeconds(EmitGcode(base, m), m);
+  const toolpath::PlanTotals bt = toolpath::Totals(base);
+  const double baseSeconds = machine::EstimatePlotSeconds(toolpath::EmitGcode(base, m), m);
 
   Table t({"order", "pen lifts", "pen-up m", "pen-down m", "plot time min", "vs baseline",
            "ordering s"});
-  auto row = [&](const std::string& label, const OrderStats& s, const std::string& secs) {
+  auto row = [&](const std::string& label, const toolpath::OrderStats& s, const std::string& secs) {
     t.Add({label, std::to_string(s.totals.penLifts), Fixed(s.totals.penUpMm / 1000, 2),
            Fixed(s.totals.penDownMm / 1000, 2), Min(s.plotSeconds),
            Fixed(s.plotSeconds / baseSeconds, 3), secs});
@@ -101,26 +103,27 @@ void OrderTable(const Options& opt, const std::string& name, const Drawing& draw
   // Pen-up travel against the improvement budget (no ink joins, so only the order changes).
   Series s{name, {}, {}};
   for (double budget : {0.0, 0.1, 0.3, 1.0, 3.0}) {
-    ToolpathParams p;
+    toolpath::ToolpathParams p;
     p.inkJoins = false;
     p.optimizeSeconds = budget;
-    ToolpathResult r = BuildPenPlan(drawing, m, p, false);
+    toolpath::ToolpathResult r = toolpath::BuildPenPlan(drawing, m, p, false);
     s.x.push_back(std::max(budget, 0.03));
     s.y.push_back(r.stats.final.totals.penUpMm / greedy.totals.penUpMm);
   }
   budgetSeries.push_back(s);
 }
 
-void SimplifyTable(const Options& opt, const Drawing& drawing, const MachineProfile& m) {
+void SimplifyTable(const Options& opt, const toolpath::Drawing& drawing,
+                   const machine::MachineProfile& m) {
   Table t({"tolerance mm", "segments", "G-code MB", "max deviation mm", "plot time min",
            "simplify ms"});
   for (double tol : {0.0, m.penWidthMm / 8, m.penWidthMm / 4, m.penWidthMm / 2}) {
-    ToolpathParams p;
+    toolpath::ToolpathParams p;
     p.simplifyToleranceMm = tol;
     std::vector<double> secs;
-    ToolpathResult r;
+    toolpath::ToolpathResult r;
     for (int k = 0; k < std::max(1, opt.runs / 2); ++k) {
-      r = BuildPenPlan(drawing, m, p, false);
+      r = toolpath::BuildPenPlan(drawing, m, p, false);
       secs.push_back(r.stats.times.simplify);
     }
     t.Add({Fixed(tol, 4), std::to_string(r.stats.segmentsAfterSimplify),
@@ -133,9 +136,9 @@ void SimplifyTable(const Options& opt, const Drawing& drawing, const MachineProf
 }  // namespace
 
 void BenchToolpath(const Options& opt) {
-  const MachineProfile m = LoadMachine(DefaultMachinePath());
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   std::vector<Series> budget;
-  const Drawing fig13 = Fig13Drawing();
+  const toolpath::Drawing fig13 = Fig13Drawing();
   OrderTable(opt, "fig13", fig13, m, budget);
   OrderTable(opt, "random_10k", RandomSegments(1, 10000), m, budget);
   OrderTable(opt, "random_100k", RandomSegments(2, 100000), m, budget);

@@ -9,32 +9,34 @@
 
 #include "bench/bench.h"
 #include "core/atomic_file.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
 #include "drivers/transport.h"
-#include "render/pipeline.h"
-#include "render/scene.h"
-#include "render/stroke_io.h"
+#include "machine/profile.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
+#include "render/scene/scene.h"
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/simulator.h"
-#include "simulator/window/frame_compare.h"
-#include "simulator/window/plot_window.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/toolpath.h"
+#include "viewer/frame_compare.h"
+#include "viewer/plot_window.h"
 
 namespace penrelief::bench {
 namespace {
 
-GcodeJob SceneJob(const std::string& scene, const MachineProfile& m) {
-  DrawingJob d = BuildDrawingJob(LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + scene));
+drivers::GcodeJob SceneJob(const std::string& scene, const machine::MachineProfile& m) {
+  scene::DrawingJob d = scene::BuildDrawingJob(
+      scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/" + scene));
   // Through the stroke dump, as the toolpath benchmark does.
-  ToolpathResult t = BuildPenPlan(ParseStrokesJson(EncodeStrokesJson(d.drawing.visible), scene), m,
-                                  ToolpathParams{}, false);
-  return ParseJob(t.gcode, scene, m);
+  toolpath::ToolpathResult t = toolpath::BuildPenPlan(
+      toolpath::ParseStrokesJson(lines::EncodeStrokesJson(d.drawing.visible), scene), m,
+      toolpath::ToolpathParams{}, false);
+  return drivers::ParseJob(t.gcode, scene, m);
 }
 
 struct Run {
@@ -43,44 +45,44 @@ struct Run {
   std::vector<uint8_t> canvas;
   std::vector<double> frameMs;
   double iou = -1;
-  StopKind stop = StopKind::Finished;
+  drivers::StopKind stop = drivers::StopKind::Finished;
 };
 
 // One plot on the simulator; with a window at `factor` when `window`, stopped
 // after `limitS` of wall time when > 0, its last frame compared with the paper.
-Run PlotOnce(const GcodeJob& job, const MachineProfile& m, bool window, double factor,
-             double limitS, const std::string& shot) {
+Run PlotOnce(const drivers::GcodeJob& job, const machine::MachineProfile& m, bool window,
+             double factor, double limitS, const std::string& shot) {
   const sim::SimConfig config = sim::ConfigFromMachine(m);
   sim::Simulator device(config);
-  std::unique_ptr<Transport> raw = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> raw = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
   opt.device = "simulator";
   const double start = SteadySeconds();
   if (limitS > 0) opt.interrupted = [&] { return SteadySeconds() - start > limitS; };
   Run run;
   if (window) {
-    sim::PlotWindowOptions wo;
+    viewer::PlotWindowOptions wo;
     wo.title = "penrelief: bench";
     wo.exitWhenDone = true;
     wo.timeFactor = factor;
     if (!shot.empty()) wo.screenshot = shot;
-    sim::PlotWindow w(m, wo);
-    std::unique_ptr<Transport> link = w.WatchSimulator(device, *raw);
+    viewer::PlotWindow w(m, wo);
+    std::unique_ptr<drivers::Transport> link = w.WatchSimulator(device, *raw);
     w.Hook(opt);
-    PlotResult r = w.Run([&] { return PlotJob(*link, job, opt); });
+    drivers::PlotResult r = w.Run([&] { return drivers::PlotJob(*link, job, opt); });
     run.stop = r.stream.stop;
     run.frameMs = w.Stats().workMs;
   } else {
-    run.stop = PlotJob(*raw, job, opt).stream.stop;
+    run.stop = drivers::PlotJob(*raw, job, opt).stream.stop;
   }
   run.wallS = SteadySeconds() - start;
   run.report = device.Report();
   run.canvas = device.Canvas();
   if (window && !shot.empty()) {
     Image frame = DecodePng(ReadFile(shot), shot);
-    run.iou = sim::CompareInk(frame, sim::CanvasImage(device), config.canvasWidthMm,
-                              config.canvasHeightMm)
+    run.iou = viewer::CompareInk(frame, sim::CanvasImage(device), config.canvasWidthMm,
+                                 config.canvasHeightMm)
                   .iou;
   }
   return run;
@@ -98,7 +100,7 @@ void BenchSimWindow(const Options& opt) {
     std::printf("simwindow: skipped, no DISPLAY (run the bench under xvfb-run -a)\n");
     return;
   }
-  const MachineProfile m = LoadMachine(DefaultMachinePath());
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   const std::string dir =
       opt.out.empty() ? std::filesystem::temp_directory_path().string() : opt.out;
   Table t({"job", "run", "wall s", "virtual plot s", "starvation %", "frames", "median frame ms",
@@ -112,14 +114,14 @@ void BenchSimWindow(const Options& opt) {
            r.iou >= 0 ? Fixed(r.iou, 4) : "-",
            base ? (r.canvas == base->canvas ? "yes" : "no") : "-"});
   };
-  const GcodeJob a4 = SceneJob("plot_a4.toml", m);
+  const drivers::GcodeJob a4 = SceneJob("plot_a4.toml", m);
   Run fps = PlotOnce(a4, m, true, 100, 20, "");
   row("plot_a4", "window 100x, first 20 s", fps, nullptr);
   Run a4Head = PlotOnce(a4, m, false, 0, 0, "");
   row("plot_a4", "headless", a4Head, nullptr);
   Run a4Win = PlotOnce(a4, m, true, 0, 0, dir + "/simwindow_plot_a4.png");
   row("plot_a4", "window max", a4Win, &a4Head);
-  const GcodeJob fig13 = SceneJob("fig13.toml", m);
+  const drivers::GcodeJob fig13 = SceneJob("fig13.toml", m);
   Run f13Head = PlotOnce(fig13, m, false, 0, 0, "");
   row("fig13", "headless", f13Head, nullptr);
   Run f13Win = PlotOnce(fig13, m, true, 0, 0, dir + "/simwindow_fig13.png");

@@ -7,7 +7,7 @@
 
 #include "drivers/transport.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 BackendChoice ChooseBackend(const std::string& port) {
   if (port.rfind("record:", 0) == 0) {
@@ -40,4 +40,4 @@ std::unique_ptr<Transport> OpenPort(const BackendChoice& choice, int baud) {
   ThrowUsage(choice.path + ": unknown backend");
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

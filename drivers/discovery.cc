@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 std::string Hex4(int v) {
@@ -207,4 +207,4 @@ std::string FormatPortList(const PortList& list) {
   return s;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 struct SerialPortInfo {
   std::string path;         // /dev/ttyUSB0
@@ -45,4 +45,4 @@ void ListUsbDevices(PortList& out);
 // serial ports, then every serial port and USB device; says so when none.
 std::string FormatPortList(const PortList& list);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -9,12 +9,11 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/safe_text.h"
-#include "firmware_host/estimate.h"
 #include "firmware_host/gcode.h"
-#include "simulator/machine_config.h"
+#include "machine/estimate.h"
 #include "simulator/simulator.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 // GRBL 1.1 keeps 80 characters a line, the newline included.
@@ -166,12 +165,11 @@ double ArcLengthXY(double x0, double y0, double x1, double y1, const std::vector
 // The plot's clock: the firmware's own estimate of the lines as sent (one
 // number with toolpath's stats and the simulator), each line's share the time
 // from the previous line's answer to its own.
-void EstimateTimes(GcodeJob& job, const MachineProfile& m) {
+void EstimateTimes(GcodeJob& job, const machine::MachineProfile& m) {
   std::string text;
   for (const JobLine& l : job.lines) text += l.text + "\n";
   std::vector<double> done(job.lines.size(), 0.0);
-  fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
-                                             text.data(), text.size(), done.data(), done.size());
+  fw::EstimateResult r = machine::EstimateJob(text, m, done.data(), done.size());
   if (r.pastHorizon) {
     const JobLine& at =
         job.lines[std::clamp<size_t>(static_cast<size_t>(r.horizonLine), 1, job.lines.size()) - 1];
@@ -191,10 +189,10 @@ void EstimateTimes(GcodeJob& job, const MachineProfile& m) {
 
 }  // namespace
 
-std::vector<std::string> PenUpLines(const MachineProfile& m) {
+std::vector<std::string> PenUpLines(const machine::MachineProfile& m) {
   std::vector<std::string> out;
   char buf[64];
-  if (m.penKind == PenKind::ZAxis) {
+  if (m.penKind == machine::PenKind::ZAxis) {
     std::snprintf(buf, sizeof buf, "G0Z%.3f", m.zUpMm);
     out.push_back(buf);
   } else {
@@ -212,10 +210,10 @@ std::vector<std::string> PenUpLines(const MachineProfile& m) {
   return out;
 }
 
-std::vector<std::string> PenDownLines(const MachineProfile& m) {
+std::vector<std::string> PenDownLines(const machine::MachineProfile& m) {
   std::vector<std::string> out;
   char buf[64];
-  if (m.penKind == PenKind::ZAxis)
+  if (m.penKind == machine::PenKind::ZAxis)
     std::snprintf(buf, sizeof buf, "G1Z%.3fF%.0f", m.zDownMm, m.zFeedMmMin);
   else
     std::snprintf(buf, sizeof buf, "M3S%d", m.servoDownS);
@@ -227,8 +225,8 @@ std::vector<std::string> PenDownLines(const MachineProfile& m) {
   return out;
 }
 
-GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& m,
-                  const JobCheck& check) {
+GcodeJob ParseJob(const std::string& text, const std::string& name,
+                  const machine::MachineProfile& m, const JobCheck& check) {
   GcodeJob job;
   job.path = name;
   job.hash = Fnv1a(text);
@@ -321,7 +319,7 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
           int mm = static_cast<int>(std::lround(w.value));
           if (mm == 3 || mm == 4) spindleOn = true;
           if (mm == 5) spindleOn = false;
-          if (mm == 3 || mm == 4 || mm == 5) line.isPen = m.penKind == PenKind::Servo;
+          if (mm == 3 || mm == 4 || mm == 5) line.isPen = m.penKind == machine::PenKind::Servo;
           break;
         }
         default:
@@ -339,18 +337,18 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
       if (w.letter == 'F') st.feedMmMin = w.value * scale;
     if (motionWord >= 0) st.motion = motionWord;
     if (hasS) spindleS = sWord;
-    if (m.penKind == PenKind::Servo) {
+    if (m.penKind == machine::PenKind::Servo) {
       if (hasS && spindleOn) line.isPen = true;
-      st.penDown = spindleOn && spindleS > ServoThresholdS(m);
+      st.penDown = spindleOn && spindleS > machine::ServoThresholdS(m);
     }
     if (hasAxis && !dwell) {
       double dx = target[0] - st.x, dy = target[1] - st.y, dz = target[2] - st.z;
       double xy = std::hypot(dx, dy);
       double len = std::sqrt(xy * xy + dz * dz);
       line.makesBlock = len > 1e-9 || st.motion >= 2;
-      if (m.penKind == PenKind::ZAxis && std::fabs(dz) > 1e-9) line.isPen = true;
+      if (m.penKind == machine::PenKind::ZAxis && std::fabs(dz) > 1e-9) line.isPen = true;
       st.x = target[0], st.y = target[1], st.z = target[2];
-      if (m.penKind == PenKind::ZAxis) st.penDown = st.z <= 0.5 * (m.zDownMm + m.zUpMm);
+      if (m.penKind == machine::PenKind::ZAxis) st.penDown = st.z <= 0.5 * (m.zDownMm + m.zUpMm);
       double drawn = xy;
       bool plane17 = true;
       for (const Word& w : words)
@@ -372,7 +370,8 @@ GcodeJob ParseJob(const std::string& text, const std::string& name, const Machin
   return job;
 }
 
-GcodeJob LoadJob(const std::string& path, const MachineProfile& machine, const JobCheck& check) {
+GcodeJob LoadJob(const std::string& path, const machine::MachineProfile& machine,
+                 const JobCheck& check) {
   return ParseJob(ReadFile(path), path, machine, check);
 }
 
@@ -390,4 +389,4 @@ JobState StateBefore(const GcodeJob& job, int64_t index) {
   return job.lines[static_cast<size_t>(index - 1)].after;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

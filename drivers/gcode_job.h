@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "core/machine.h"
+#include "machine/profile.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 // Modal state and position after a line, in millimetres (work coordinates).
 struct JobState {
@@ -49,10 +49,10 @@ using JobCheck = std::function<void(const GcodeJob& job, const std::string& text
 // not printable ASCII, a line that is not G-code, or a line longer than GRBL
 // takes is a data Error naming the line. Pen state follows `machine`. Then
 // `check`, then the times (fw::EstimateProgram: a few steps per block).
-GcodeJob ParseJob(const std::string& text, const std::string& name, const MachineProfile& machine,
-                  const JobCheck& check = nullptr);
+GcodeJob ParseJob(const std::string& text, const std::string& name,
+                  const machine::MachineProfile& machine, const JobCheck& check = nullptr);
 // Reads and parses a job file.
-GcodeJob LoadJob(const std::string& path, const MachineProfile& machine,
+GcodeJob LoadJob(const std::string& path, const machine::MachineProfile& machine,
                  const JobCheck& check = nullptr);
 
 // The state before line `index` (the state after index - 1, or the start).
@@ -63,8 +63,8 @@ double SegmentDistance(double px, double py, double ax, double ay, double bx, do
                        double* t = nullptr);
 
 // The lines that lift the pen on this machine (servo M5 / M3 S<up>, or Z up).
-std::vector<std::string> PenUpLines(const MachineProfile& machine);
+std::vector<std::string> PenUpLines(const machine::MachineProfile& machine);
 // The profile's pen-down command and its dwell.
-std::vector<std::string> PenDownLines(const MachineProfile& machine);
+std::vector<std::string> PenDownLines(const machine::MachineProfile& machine);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

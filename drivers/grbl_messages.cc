@@ -1,6 +1,6 @@
 #include "drivers/grbl_messages.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 std::string GrblErrorMeaning(int code) {
   switch (code) {
@@ -119,4 +119,4 @@ std::string GrblAlarmMeaning(int code) {
   }
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -3,11 +3,11 @@
 
 #include <string>
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 // The message GRBL 1.1 documents for error:N, or "unknown error code" when none.
 std::string GrblErrorMeaning(int code);
 // The message GRBL 1.1 documents for ALARM:N, or "unknown alarm code".
 std::string GrblAlarmMeaning(int code);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -2,7 +2,7 @@
 
 #include <cstdlib>
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 // Parses "a,b,c" into up to `n` doubles; returns how many it read.
@@ -76,4 +76,4 @@ GrblReply ParseReply(std::string_view line) {
   return r;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 struct GrblStatus {
   std::string state;  // Idle, Run, Hold:0, Alarm, ...
@@ -27,4 +27,4 @@ struct GrblReply {
 // Classifies one line (without its line ending).
 GrblReply ParseReply(std::string_view line);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -7,7 +7,7 @@
 #include "drivers/gcode_job.h"
 #include "drivers/grbl_messages.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 constexpr uint8_t kSoftReset = 0x18;
@@ -363,4 +363,4 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   return r;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

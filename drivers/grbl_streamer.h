@@ -11,7 +11,7 @@
 #include "drivers/grbl_protocol.h"
 #include "drivers/transport.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 struct StreamOptions {
   int rxBufferBytes = 128;  // the device's receive buffer; Bf: at idle overrides it
@@ -98,4 +98,4 @@ class GrblStreamer {
   std::function<void(const std::string&)> log_;
 };
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

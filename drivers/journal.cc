@@ -8,7 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 std::string JournalPathFor(const std::string& jobPath) {
   return jobPath + ".journal";
@@ -39,4 +39,4 @@ std::optional<JournalRecord> ReadJournal(const std::string& path) {
   return r;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 struct JournalRecord {
   uint64_t jobHash = 0;
@@ -23,4 +23,4 @@ void WriteJournal(const std::string& path, const JournalRecord& record);
 // The journal at `path`, or nothing when there is none; a damaged one is a data Error.
 std::optional<JournalRecord> ReadJournal(const std::string& path);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -8,7 +8,7 @@
 #include "drivers/grbl_messages.h"
 #include "drivers/journal.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 std::string Fmt(const char* fmt, double a, double b) {
@@ -38,8 +38,8 @@ std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from) {
   return out;
 }
 
-ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done, int64_t sent,
-                      const GrblStatus* status) {
+ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& m, int64_t done,
+                      int64_t sent, const GrblStatus* status) {
   ResumePlan plan;
   plan.from = done;
   JobState start = StateBefore(job, done);
@@ -73,7 +73,7 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
   }
   JobState st = StateBefore(job, plan.from);
   for (const std::string& l : PenUpLines(m))
-    plan.preamble.push_back(Added(l, m.penKind == PenKind::ZAxis && l[0] == 'G'));
+    plan.preamble.push_back(Added(l, m.penKind == machine::PenKind::ZAxis && l[0] == 'G'));
   plan.preamble.push_back(Added("G21G90G" + std::to_string(st.wcs), false));
   plan.preamble.push_back(Added(Fmt("G0X%.3fY%.3f", plan.x, plan.y), true));
   plan.preamble.back().x0 = plan.preamble.back().x1 = plan.x;
@@ -81,7 +81,8 @@ ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& m, int64_t done
   if (st.penDown && st.penLine >= 0) {
     // The profile's own pen-down, not the job's line: that may carry XY or be relative.
     for (const std::string& l : PenDownLines(m))
-      plan.preamble.push_back(Added(l, m.penKind == PenKind::ZAxis && l.rfind("G1", 0) == 0));
+      plan.preamble.push_back(
+          Added(l, m.penKind == machine::PenKind::ZAxis && l.rfind("G1", 0) == 0));
   }
   double feed = st.feedMmMin > 0 ? st.feedMmMin : m.drawFeedMmMin;
   char buf[64];
@@ -254,4 +255,4 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   return result;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

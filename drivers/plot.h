@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
 #include "drivers/grbl_streamer.h"
+#include "machine/profile.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 
 struct PlotProgress {
   int64_t linesAcked = 0, linesTotal = 0;  // job lines
@@ -24,7 +24,7 @@ struct PlotProgress {
 };
 
 struct PlotOptions {
-  MachineProfile machine;
+  machine::MachineProfile machine;
   StreamOptions stream;
   std::string device = "device";  // names the device in messages
   bool resume = false;
@@ -59,7 +59,7 @@ struct PlotResult {
 // The resume plan after a stop with job lines [done, sent) possibly executed:
 // the device's position (from `status`, where it has one) picks the line it
 // stopped in; otherwise the plan restarts at `done`.
-ResumePlan PlanResume(const GcodeJob& job, const MachineProfile& machine, int64_t done,
+ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& machine, int64_t done,
                       int64_t sent, const GrblStatus* status);
 
 // Job lines as the streamer sends them, from `from` on.
@@ -69,4 +69,4 @@ std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from);
 // streaming is in the result (stream.stop != Finished) with the journal written.
 PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& options);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -7,23 +7,12 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/safe_text.h"
+#include "machine/gcode_header.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
-constexpr const char* kHeader = "; penrelief toolpath for ";
 constexpr double kSlackMm = 1e-3;  // the G-code's three decimals
-
-// The name as the G-code header writes it (toolpath/gcode.cc CommentSafe).
-std::string AsInHeader(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    const bool ok =
-        c >= 0x20 && c < 0x7f && c != '?' && c != '!' && c != '~' && c != '(' && c != ')';
-    out += ok ? c : '_';
-  }
-  return out;
-}
 
 // The value of `letter`'s first word in a cleaned line (upper case, no blanks).
 bool WordValue(const std::string& line, char letter, double* value) {
@@ -42,14 +31,14 @@ struct Area {
   std::string text;
 };
 
-std::string ProfileName(const MachineProfile& m) {
+std::string ProfileName(const machine::MachineProfile& m) {
   return m.path + " (" + Quote(m.name) + ")";
 }
 
-Area DrawableArea(const MachineProfile& m) {
+Area DrawableArea(const machine::MachineProfile& m) {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  AreaToMachine(m, 0, 0, x0, y0);
-  AreaToMachine(m, m.areaWidthMm, m.areaHeightMm, x1, y1);
+  machine::AreaToMachine(m, 0, 0, x0, y0);
+  machine::AreaToMachine(m, m.areaWidthMm, m.areaHeightMm, x1, y1);
   Area a{std::min(x0, x1), std::max(x0, x1), std::min(y0, y1), std::max(y0, y1), ""};
   a.text = "the drawable area of " + ProfileName(m) + " (x " + FormatNumber(a.minX) + ".." +
            FormatNumber(a.maxX) + ", y " + FormatNumber(a.minY) + ".." + FormatNumber(a.maxY) +
@@ -76,14 +65,7 @@ std::string OutsideArea(const JobLine& l, const Area& a) {
 
 }  // namespace
 
-std::string JobProfileName(const std::string& text) {
-  if (text.rfind(kHeader, 0) != 0) return {};
-  size_t end = text.find_first_of("\r\n");
-  if (end == std::string::npos) end = text.size();
-  return text.substr(std::string(kHeader).size(), end - std::string(kHeader).size());
-}
-
-void CheckJobExtent(const GcodeJob& job, const MachineProfile& m, const std::string& why) {
+void CheckJobExtent(const GcodeJob& job, const machine::MachineProfile& m, const std::string& why) {
   const Area area = DrawableArea(m);
   for (const JobLine& l : job.lines) {
     if (!l.makesBlock) continue;  // jogs ($J=) included
@@ -92,12 +74,12 @@ void CheckJobExtent(const GcodeJob& job, const MachineProfile& m, const std::str
   }
 }
 
-void Preflight(const GcodeJob& job, const std::string& text, const MachineProfile& m) {
+void Preflight(const GcodeJob& job, const std::string& text, const machine::MachineProfile& m) {
   const std::string profile = ProfileName(m);
   const std::string force = "; refused before sending (--no-preflight forces it)";
   auto fail = [&](int fileLine, const std::string& what) { Refuse(job, fileLine, what, force); };
-  const std::string made = JobProfileName(text);
-  if (!made.empty() && made != AsInHeader(m.name))
+  const std::string made = machine::JobProfileName(text);
+  if (!made.empty() && !machine::MadeFor(made, m))
     fail(1, "the job was made for " + Quote(made) + ", not for the machine " + profile +
                 "; give --machine the profile it was made for");
 
@@ -116,16 +98,16 @@ void Preflight(const GcodeJob& job, const std::string& text, const MachineProfil
                              " mm/min (motion.travel_feed_mm_min) of " + profile);
     }
     double sWord = 0;
-    if (m.penKind == PenKind::Servo && WordValue(l.text, 'S', &sWord) && sWord != m.servoDownS &&
-        sWord != m.servoUpS)
+    if (m.penKind == machine::PenKind::Servo && WordValue(l.text, 'S', &sWord) &&
+        sWord != m.servoDownS && sWord != m.servoUpS)
       fail(l.fileLine, Quote(l.text) + " sets the servo to S" + FormatNumber(sWord) + "; " +
                            profile + " uses S" + std::to_string(m.servoDownS) + " (down) and S" +
                            std::to_string(m.servoUpS) + " (up)");
   }
 }
 
-JobCheck PreflightFor(const MachineProfile& machine) {
+JobCheck PreflightFor(const machine::MachineProfile& machine) {
   return [machine](const GcodeJob& job, const std::string& text) { Preflight(job, text, machine); };
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

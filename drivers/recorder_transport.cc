@@ -6,7 +6,7 @@
 #include "core/atomic_file.h"
 #include "drivers/transport.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 const char kBanner[] = "\r\nGrbl 1.1h ['$' for help]\r\n";
@@ -81,4 +81,4 @@ std::unique_ptr<Transport> OpenRecorder(const std::string& path) {
   return std::make_unique<RecorderTransport>(path);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

@@ -6,7 +6,7 @@
 #include "core/timer.h"
 #include "drivers/transport.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 std::string LastSpError() {
@@ -101,4 +101,4 @@ std::unique_ptr<Transport> OpenSerialPort(const std::string& path, int baud) {
   return std::make_unique<SerialTransport>(path, port, baud);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

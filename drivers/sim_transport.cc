@@ -8,7 +8,7 @@
 #include "drivers/transport.h"
 #include "simulator/simulator.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 class SimTransport : public Transport {
@@ -59,4 +59,4 @@ std::unique_ptr<Transport> OpenSimulator(sim::Simulator& device, double stepSeco
   return std::make_unique<SimTransport>(device, stepSeconds, realTimeFactor);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

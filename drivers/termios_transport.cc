@@ -11,7 +11,7 @@
 #include "core/timer.h"
 #include "drivers/transport.h"
 
-namespace penrelief {
+namespace penrelief::drivers {
 namespace {
 
 speed_t SpeedFor(int baud) {
@@ -142,4 +142,4 @@ std::unique_ptr<Transport> OpenTermios(const std::string& path, int baud) {
   return std::make_unique<TermiosTransport>(path, fd, baud);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

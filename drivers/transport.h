@@ -10,11 +10,11 @@
 
 #include "core/error.h"
 
-namespace penrelief {
-
-namespace sim {
+namespace penrelief::sim {
 class Simulator;
 }
+
+namespace penrelief::drivers {
 
 // The link went away (cable pulled, device reset, pty closed): a data Error
 // the streamer turns into a stop that `--resume` can continue from.
@@ -78,4 +78,4 @@ struct BackendChoice {
 BackendChoice ChooseBackend(const std::string& port);
 std::unique_ptr<Transport> OpenPort(const BackendChoice& choice, int baud);
 
-}  // namespace penrelief
+}  // namespace penrelief::drivers

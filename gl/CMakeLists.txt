@@ -17,18 +17,12 @@ foreach(f imgui_impl_glfw.cpp imgui_impl_opengl3.cpp)
   endif()
 endforeach()
 
-add_library(penrelief_gl STATIC
-  context.cc
-  framebuffer.cc
-  imgui_layer.cc
-  program.cc
-  "${PENRELIEF_IMGUI_BACKENDS}/imgui_impl_glfw.cpp"
-  "${PENRELIEF_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp")
-add_library(penrelief::gl ALIAS penrelief_gl)
-target_include_directories(penrelief_gl PUBLIC ${PROJECT_SOURCE_DIR} /usr/include/imgui/backends)
-target_link_libraries(penrelief_gl
-  PUBLIC penrelief::core PkgConfig::EPOXY PkgConfig::EGL PkgConfig::GLFW PkgConfig::IMGUI
-         penrelief_warnings penrelief_sanitizers)
+penrelief_add_library(gl
+  SOURCES context.cc framebuffer.cc imgui_layer.cc program.cc
+          "${PENRELIEF_IMGUI_BACKENDS}/imgui_impl_glfw.cpp"
+          "${PENRELIEF_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp"
+  PUBLIC penrelief::core PkgConfig::EPOXY PkgConfig::EGL PkgConfig::GLFW PkgConfig::IMGUI)
+target_include_directories(penrelief_gl PUBLIC /usr/include/imgui/backends)
 # ImGui's back ends are not ours: no project warnings, and GL through epoxy.
 set_source_files_properties(
   "${PENRELIEF_IMGUI_BACKENDS}/imgui_impl_glfw.cpp"

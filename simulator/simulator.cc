@@ -21,31 +21,9 @@ void MachineToAreaMm(const SimConfig& c, double mx, double my, double& ax, doubl
   ay = c.originTop ? std::fabs(my) : c.canvasHeightMm - std::fabs(my);
 }
 
-fw::Settings FirmwareSettings(const SimConfig& c) {
-  fw::Settings s;
-  for (int i = 0; i < 3; ++i) {
-    s.stepsPerMm[i] = c.stepsPerMm[i];
-    s.maxRateMmMin[i] = c.maxRateMmMin[i];
-    s.accelMmS2[i] = c.accelMmS2[i];
-    s.maxTravelMm[i] = c.maxTravelMm[i];
-    s.axisSign[i] = c.axisSign[i];
-  }
-  s.junctionDeviationMm = c.junctionDeviationMm;
-  s.softLimits = c.softLimits;
-  s.homing = c.homing;
-  s.zPen = c.zPen;
-  s.zPenDownMm = c.zPenDownMm;
-  s.servoThresholdS = c.servoThresholdS;
-  s.stepIdleDelayMs = c.stepIdleDelayMs;
-  s.arcToleranceMm = c.arcToleranceMm;
-  s.plannerBlocks = c.plannerBlocks;
-  s.statusMask = c.statusReportMask;
-  return s;
-}
-
 struct Simulator::Impl final : public fw::Hal {
   explicit Impl(const SimConfig& c)
-      : config(c), pen(c.zPen, c.zPenDownMm), settings(FirmwareSettings(c)) {
+      : config(c), pen(c.firmware.zPen, c.firmware.zPenDownMm), settings(c.firmware) {
     byteSeconds = c.baud > 0 ? kBitsPerByte / c.baud : 0;
     const CanvasGeometry g = CanvasFor(c);
     config.canvasPxPerMm = g.pxPerMm;

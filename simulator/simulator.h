@@ -28,24 +28,10 @@ struct Faults {
 
 // What the virtual machine is: filled from a MachineProfile by the caller.
 struct SimConfig {
-  double stepsPerMm[3] = {80, 80, 400};
-  double maxRateMmMin[3] = {9000, 9000, 1000};
-  double accelMmS2[3] = {1000, 1000, 500};
-  double maxTravelMm[3] = {210, 297, 10};  // soft limits: |position| <= travel
-  double junctionDeviationMm = 0.01;
-  int axisSign[3] = {1, 1, 1};    // -1: the axis works in negative coordinates
-  bool softLimits = false;        // GRBL's $20: only with homing ($22), as GRBL insists
-  int stepIdleDelayMs = 25;       // GRBL's $1 stop delay after every full stop
-  double arcToleranceMm = 0.002;  // GRBL's $12
-  bool homing = false;
-  bool zPen = false;  // pen down when z <= zPenDownMm, else servo S > 0
-  double zPenDownMm = 0.0;
-  double servoThresholdS = 0.0;  // servo pen: down while M3 is on with S above this
+  fw::Settings firmware;  // what the firmware boots with ($ settings, pen kind, planner)
   double penWidthMm = 0.3;
   int baud = 115200;  // 10 bits a byte on the wire; 0: infinitely fast
   int rxBufferBytes = 128;
-  int plannerBlocks = 16;
-  int statusReportMask = 1;  // GRBL $10: 1 MPos; 3 adds |Bf:blocks,bytes free
   double canvasPxPerMm = 10.0;
   double canvasWidthMm = 210, canvasHeightMm = 297;  // the machine's drawable area
   // Where the machine origin sits on the area, so the canvas shows the page
@@ -74,9 +60,6 @@ struct SimReport {
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
 void MachineToAreaMm(const SimConfig& config, double mx, double my, double& ax, double& ay);
-
-// The firmware's settings for this virtual machine (what it boots with).
-fw::Settings FirmwareSettings(const SimConfig& config);
 
 // What a viewer sees of the machine as it runs (the simulator window).
 struct MachineSample {

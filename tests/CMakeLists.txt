@@ -30,6 +30,13 @@ add_executable(penrelief_cli_tests cli_test.cc cli_help_test.cc)
 target_link_libraries(penrelief_cli_tests PRIVATE penrelief_test_util GTest::gtest_main)
 add_dependencies(penrelief_cli_tests penrelief)
 gtest_discover_tests(penrelief_cli_tests DISCOVERY_MODE PRE_TEST)
+# The include arrows between rooms are the ones docs/ARCHITECTURE.md draws.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME rooms COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_rooms.py
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME rooms_self_test COMMAND Python3::Interpreter
+  ${PROJECT_SOURCE_DIR}/tools/check_rooms.py --self-test)
+
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)
 add_subdirectory(firmware)

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "render/bspline.h"
+#include "render/terrain/bspline.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -36,7 +36,7 @@ double DeBoor(const std::vector<double>& c, double x) {
 }
 
 // Tensor-product de Boor: curves in u along every control row, then one in v.
-glm::dvec3 DeBoorSurface(const ControlNet& net, double u, double v) {
+glm::dvec3 DeBoorSurface(const terrain::ControlNet& net, double u, double v) {
   std::vector<double> col;
   for (int j = 0; j < net.ny(); ++j) {
     std::vector<double> row(net.z.begin() + j * net.nx(), net.z.begin() + (j + 1) * net.nx());
@@ -45,10 +45,10 @@ glm::dvec3 DeBoorSurface(const ControlNet& net, double u, double v) {
   return {DeBoor(net.xs, u), DeBoor(net.ys, v), DeBoor(col, v)};
 }
 
-ControlNet RandomNet(int nx, int ny, uint32_t seed) {
+terrain::ControlNet RandomNet(int nx, int ny, uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> z(500.0, 2500.0);
-  ControlNet net;
+  terrain::ControlNet net;
   for (int i = 0; i < nx; ++i) net.xs.push_back(330000.0 + 50.0 * i);
   for (int j = 0; j < ny; ++j) net.ys.push_back(4116000.0 + 50.0 * j);
   for (int k = 0; k < nx * ny; ++k) net.z.push_back(z(rng));
@@ -64,7 +64,7 @@ TEST(BSpline, PartitionOfUnityForEveryGridSize) {
   for (int n : {4, 5, 6, 7, 8, 11, 50}) {
     std::uniform_real_distribution<double> t(0.0, n - 3.0);
     for (int k = 0; k < 200; ++k) {
-      SpanBasis b = CubicBasis(n, t(rng));
+      terrain::SpanBasis b = terrain::CubicBasis(n, t(rng));
       double s0 = 0, s1 = 0, s2 = 0;
       for (int a = 0; a < 4; ++a) {
         EXPECT_GE(b.n[a], -1e-15);
@@ -81,8 +81,8 @@ TEST(BSpline, PartitionOfUnityForEveryGridSize) {
 
 TEST(BSpline, AgreesWithDeBoorAtRandomParameters) {
   for (auto [nx, ny] : {std::pair{4, 4}, std::pair{5, 9}, std::pair{12, 7}, std::pair{40, 33}}) {
-    ControlNet net = RandomNet(nx, ny, static_cast<uint32_t>(nx * 100 + ny));
-    BSplineSurface s(net);
+    terrain::ControlNet net = RandomNet(nx, ny, static_cast<uint32_t>(nx * 100 + ny));
+    terrain::BSplineSurface s(net);
     std::mt19937 rng(42);
     std::uniform_real_distribution<double> u(0.0, s.uMax()), v(0.0, s.vMax());
     for (int k = 0; k < 1000; ++k) {
@@ -98,14 +98,14 @@ TEST(BSpline, AgreesWithDeBoorAtRandomParameters) {
 }
 
 TEST(BSpline, DerivativesMatchFiniteDifferences) {
-  ControlNet net = RandomNet(9, 8, 3);
-  BSplineSurface s(net);
+  terrain::ControlNet net = RandomNet(9, 8, 3);
+  terrain::BSplineSurface s(net);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.01, s.uMax() - 0.01), v(0.01, s.vMax() - 0.01);
   const double h = 1e-6;
   for (int k = 0; k < 200; ++k) {
     double uu = u(rng), vv = v(rng);
-    SurfacePoint p = s.Evaluate(uu, vv);
+    terrain::SurfacePoint p = s.Evaluate(uu, vv);
     glm::dvec3 du = (s.Position(uu + h, vv) - s.Position(uu - h, vv)) / (2 * h);
     glm::dvec3 dv = (s.Position(uu, vv + h) - s.Position(uu, vv - h)) / (2 * h);
     EXPECT_LT(glm::length(p.du - du), 1e-4 * std::max(1.0, glm::length(du)));
@@ -114,7 +114,7 @@ TEST(BSpline, DerivativesMatchFiniteDifferences) {
     EXPECT_NEAR(glm::dot(p.normal, glm::normalize(p.du)), 0.0, 1e-12);
     EXPECT_NEAR(glm::dot(p.normal, glm::normalize(p.dv)), 0.0, 1e-12);
     EXPECT_GT(p.normal.z, 0.0);
-    SurfaceSecond d2 = s.EvaluateSecond(uu, vv);
+    terrain::SurfaceSecond d2 = s.EvaluateSecond(uu, vv);
     glm::dvec3 duu = (s.Evaluate(uu + h, vv).du - s.Evaluate(uu - h, vv).du) / (2 * h);
     glm::dvec3 duv = (s.Evaluate(uu, vv + h).du - s.Evaluate(uu, vv - h).du) / (2 * h);
     EXPECT_LT(glm::length(d2.duu - duu), 1e-3 * std::max(1.0, glm::length(duu)));
@@ -126,11 +126,11 @@ TEST(BSpline, ReproducesAPlaneExactly) {
   // Affine invariance: control points on a plane give a surface on that plane,
   // including near the clamped edges where x(u) is not linear.
   auto plane = [](double x, double y) { return 1200.0 + 0.37 * x - 0.21 * y; };
-  BSplineSurface s = test::SurfaceOf(9, 6, 50.0, plane);
+  terrain::BSplineSurface s = test::SurfaceOf(9, 6, 50.0, plane);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.0, s.uMax()), v(0.0, s.vMax());
   for (int k = 0; k < 2000; ++k) {
-    SurfacePoint p = s.Evaluate(u(rng), v(rng));
+    terrain::SurfacePoint p = s.Evaluate(u(rng), v(rng));
     EXPECT_NEAR(p.p.z, plane(p.p.x, p.p.y), 1e-9);
     glm::dvec3 n = glm::normalize(glm::dvec3(-0.37, 0.21, 1.0));
     EXPECT_NEAR(glm::length(p.normal - n), 0.0, 1e-12);
@@ -138,8 +138,8 @@ TEST(BSpline, ReproducesAPlaneExactly) {
 }
 
 TEST(BSpline, PassesThroughCornersAndEdgeRowsAlone) {
-  ControlNet net = RandomNet(7, 6, 9);
-  BSplineSurface s(net);
+  terrain::ControlNet net = RandomNet(7, 6, 9);
+  terrain::BSplineSurface s(net);
   auto cp = [&](int i, int j) { return glm::dvec3(net.xs[i], net.ys[j], net.z[j * net.nx() + i]); };
   EXPECT_LT(glm::length(s.Position(0, 0) - cp(0, 0)), 1e-9);
   EXPECT_LT(glm::length(s.Position(s.uMax(), 0) - cp(6, 0)), 1e-9);
@@ -147,19 +147,19 @@ TEST(BSpline, PassesThroughCornersAndEdgeRowsAlone) {
   EXPECT_LT(glm::length(s.Position(s.uMax(), s.vMax()) - cp(6, 5)), 1e-9);
   // The edge v = 0 is the B-spline curve of the edge row alone: changing every
   // interior control point leaves it unchanged (Figure 3: only the edge samples bind it).
-  ControlNet moved = net;
+  terrain::ControlNet moved = net;
   for (int j = 1; j < net.ny(); ++j)
     for (int i = 0; i < net.nx(); ++i) moved.z[j * net.nx() + i] += 300.0 * (i + j);
-  BSplineSurface s2(moved);
+  terrain::BSplineSurface s2(moved);
   std::vector<double> row0(net.z.begin(), net.z.begin() + net.nx());
   for (double u = 0; u <= s.uMax(); u += 0.125) {
     EXPECT_NEAR(s2.Position(u, 0).z, s.Position(u, 0).z, 1e-9);
     EXPECT_NEAR(s.Position(u, 0).z, DeBoor(row0, u), 1e-9);
   }
   // Where the edge row is straight, the edge passes through every edge sample.
-  ControlNet straight = net;
+  terrain::ControlNet straight = net;
   for (int i = 0; i < net.nx(); ++i) straight.z[i] = 1000.0 + 2.0 * net.xs[i] / 50.0;
-  BSplineSurface s3(straight);
+  terrain::BSplineSurface s3(straight);
   for (double u = 0; u <= s3.uMax(); u += 0.25) {
     glm::dvec3 p = s3.Position(u, 0);
     EXPECT_NEAR(p.z, 1000.0 + 2.0 * p.x / 50.0, 1e-9);
@@ -167,13 +167,13 @@ TEST(BSpline, PassesThroughCornersAndEdgeRowsAlone) {
 }
 
 TEST(BSpline, IsC2AcrossKnots) {
-  ControlNet net = RandomNet(10, 10, 21);
-  BSplineSurface s(net);
+  terrain::ControlNet net = RandomNet(10, 10, 21);
+  terrain::BSplineSurface s(net);
   const double e = 1e-7;
   for (int k = 1; k < net.nx() - 3; ++k)
     for (double v : {0.3, 2.5, 5.9}) {
-      SurfacePoint a = s.Evaluate(k - e, v), b = s.Evaluate(k + e, v);
-      SurfaceSecond a2 = s.EvaluateSecond(k - e, v), b2 = s.EvaluateSecond(k + e, v);
+      terrain::SurfacePoint a = s.Evaluate(k - e, v), b = s.Evaluate(k + e, v);
+      terrain::SurfaceSecond a2 = s.EvaluateSecond(k - e, v), b2 = s.EvaluateSecond(k + e, v);
       EXPECT_LT(glm::length(a.p - b.p), 1e-3);
       EXPECT_LT(glm::length(a.du - b.du), 1e-2);
       // The second derivative is continuous; the third jumps, so the gap is O(e).
@@ -183,15 +183,15 @@ TEST(BSpline, IsC2AcrossKnots) {
 }
 
 TEST(BSpline, GridEvaluationEqualsPointEvaluation) {
-  ControlNet net = RandomNet(11, 9, 33);
-  BSplineSurface s(net);
+  terrain::ControlNet net = RandomNet(11, 9, 33);
+  terrain::BSplineSurface s(net);
   std::vector<double> us = {0.0, 0.4, 1.0, 3.3, 7.9, 8.0}, vs = {0.0, 0.1, 2.5, 6.0};
-  std::vector<SurfacePoint> out(us.size() * vs.size());
+  std::vector<terrain::SurfacePoint> out(us.size() * vs.size());
   s.EvaluateGrid(us, vs, out);
   for (size_t j = 0; j < vs.size(); ++j)
     for (size_t i = 0; i < us.size(); ++i) {
-      SurfacePoint p = s.Evaluate(us[i], vs[j]);
-      const SurfacePoint& g = out[j * us.size() + i];
+      terrain::SurfacePoint p = s.Evaluate(us[i], vs[j]);
+      const terrain::SurfacePoint& g = out[j * us.size() + i];
       EXPECT_LT(glm::length(g.p - p.p), 1e-9);
       EXPECT_LT(glm::length(g.du - p.du), 1e-9);
       EXPECT_LT(glm::length(g.dv - p.dv), 1e-9);
@@ -201,7 +201,7 @@ TEST(BSpline, GridEvaluationEqualsPointEvaluation) {
 
 TEST(BSpline, UtmSizedCoordinatesHoldToAMillimetre) {
   // Control points relative to a local origin keep positions exact at 4.1e6 m northing.
-  ControlGrid grid;
+  terrain::ControlGrid grid;
   grid.nx = 8;
   grid.ny = 8;
   grid.spacing = 50.0;
@@ -209,7 +209,7 @@ TEST(BSpline, UtmSizedCoordinatesHoldToAMillimetre) {
   for (int j = 0; j < 8; ++j)
     for (int i = 0; i < 8; ++i) grid.z.push_back(1500.0 + 0.1 * i - 0.2 * j);
   glm::dvec2 origin(330249.0, 4116123.0);
-  BSplineSurface s(NetFromGrid(grid, origin, 1.5));
+  terrain::BSplineSurface s(terrain::NetFromGrid(grid, origin, 1.5));
   for (double u = 0; u <= s.uMax(); u += 0.37)
     for (double v = 0; v <= s.vMax(); v += 0.41) {
       glm::dvec3 p = s.Position(u, v);

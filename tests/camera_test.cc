@@ -4,13 +4,13 @@
 #include <cmath>
 #include <random>
 
-#include "render/camera.h"
+#include "render/terrain/camera.h"
 
 namespace penrelief {
 namespace {
 
-ViewParams View(double az, double alt, double fov = 18.0) {
-  ViewParams v;
+terrain::ViewParams View(double az, double alt, double fov = 18.0) {
+  terrain::ViewParams v;
   v.eastingM = 1000.0;
   v.northingM = 2000.0;
   v.elevationM = 500.0;
@@ -23,13 +23,13 @@ ViewParams View(double az, double alt, double fov = 18.0) {
 }
 
 TEST(Camera, AzimuthIsClockwiseFromNorthAndAltitudeAboveHorizon) {
-  Camera north(View(0, 0), {0, 0});
+  terrain::Camera north(View(0, 0), {0, 0});
   EXPECT_NEAR(north.forward().y, 1.0, 1e-12);
-  Camera east(View(90, 0), {0, 0});
+  terrain::Camera east(View(90, 0), {0, 0});
   EXPECT_NEAR(east.forward().x, 1.0, 1e-12);
-  Camera up(View(295, 30), {0, 0});
+  terrain::Camera up(View(295, 30), {0, 0});
   EXPECT_NEAR(up.forward().z, 0.5, 1e-12);
-  Camera down(View(10, -90), {0, 0});
+  terrain::Camera down(View(10, -90), {0, 0});
   EXPECT_NEAR(down.forward().z, -1.0, 1e-12);
   // Looking straight down stays well defined: screen up points along the azimuth.
   EXPECT_NEAR(down.up().x, std::sin(10 * M_PI / 180), 1e-12);
@@ -37,9 +37,9 @@ TEST(Camera, AzimuthIsClockwiseFromNorthAndAltitudeAboveHorizon) {
 }
 
 TEST(Camera, ProjectsTheAxisToTheCentreAndTheFieldEdgesToTheImageEdges) {
-  Camera c(View(295, 0), {1000.0, 2000.0});
+  terrain::Camera c(View(295, 0), {1000.0, 2000.0});
   glm::dvec3 ahead = c.eye() + 5000.0 * c.forward();
-  ScreenPoint s = c.Project(ahead);
+  terrain::ScreenPoint s = c.Project(ahead);
   EXPECT_NEAR(s.px.x, 800.0, 1e-9);
   EXPECT_NEAR(s.px.y, 500.0, 1e-9);
   EXPECT_NEAR(s.depth, 5000.0, 1e-9);
@@ -52,26 +52,26 @@ TEST(Camera, ProjectsTheAxisToTheCentreAndTheFieldEdgesToTheImageEdges) {
 }
 
 TEST(Camera, RayDirectionInvertsProjection) {
-  Camera c(View(40, -25, 60), {0, 0});
+  terrain::Camera c(View(40, -25, 60), {0, 0});
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> x(0, 1600), y(0, 1000);
   for (int k = 0; k < 100; ++k) {
     glm::dvec2 px(x(rng), y(rng));
-    ScreenPoint s = c.Project(c.eye() + 1234.0 * c.RayDirection(px));
+    terrain::ScreenPoint s = c.Project(c.eye() + 1234.0 * c.RayDirection(px));
     EXPECT_LT(glm::length(s.px - px), 1e-7);
   }
 }
 
 TEST(Camera, FrustumPlanesHoldExactlyWhatProjectsIntoTheImage) {
-  Camera c(View(120, -10, 40), {0, 0});
+  terrain::Camera c(View(120, -10, 40), {0, 0});
   auto planes = c.FrustumPlanes();
   std::mt19937 rng(2);
   std::uniform_real_distribution<double> d(-3000, 3000);
   for (int k = 0; k < 2000; ++k) {
     glm::dvec3 p = c.eye() + glm::dvec3(d(rng), d(rng), d(rng));
     bool inside = true;
-    for (const Plane& pl : planes) inside &= pl.Distance(p) >= 0;
-    ScreenPoint s = c.Project(p);
+    for (const terrain::Plane& pl : planes) inside &= pl.Distance(p) >= 0;
+    terrain::ScreenPoint s = c.Project(p);
     bool projects =
         s.depth >= c.nearM() && s.px.x >= 0 && s.px.x <= 1600 && s.px.y >= 0 && s.px.y <= 1000;
     EXPECT_EQ(inside, projects);
@@ -79,12 +79,12 @@ TEST(Camera, FrustumPlanesHoldExactlyWhatProjectsIntoTheImage) {
 }
 
 TEST(Camera, PageFitsTheImageCentred) {
-  ViewParams v = View(0, 0);
-  Camera onePointPerPixel(v, {0, 0});
+  terrain::ViewParams v = View(0, 0);
+  terrain::Camera onePointPerPixel(v, {0, 0});
   EXPECT_NEAR(onePointPerPixel.pageWidthMm(), 1600 * 25.4 / 72, 1e-9);
   v.pageWidthMm = 420;
   v.pageHeightMm = 297;
-  Camera a3(v, {0, 0});
+  terrain::Camera a3(v, {0, 0});
   EXPECT_NEAR(a3.mmPerPx(), 420.0 / 1600, 1e-12);
   glm::dvec2 centre = a3.PageFromScreen({800, 500});
   EXPECT_NEAR(centre.x, 210.0, 1e-9);
@@ -92,9 +92,9 @@ TEST(Camera, PageFitsTheImageCentred) {
 }
 
 TEST(Camera, ViewRegionOfALevelLookIsAWedgeClippedToTheBox) {
-  Camera c(View(0, 0, 18), {1000, 2000});
-  Box2 box{{-5000, -5000}, {5000, 20000}};
-  ViewRegion r = ComputeViewRegion(c, 0.0, 600.0, box);
+  terrain::Camera c(View(0, 0, 18), {1000, 2000});
+  terrain::Box2 box{{-5000, -5000}, {5000, 20000}};
+  terrain::ViewRegion r = terrain::ComputeViewRegion(c, 0.0, 600.0, box);
   ASSERT_FALSE(r.Empty());
   // The wedge opens northward from the eye and reaches the box's far edge.
   EXPECT_NEAR(r.box.max.y, 20000.0, 1e-6);
@@ -102,8 +102,8 @@ TEST(Camera, ViewRegionOfALevelLookIsAWedgeClippedToTheBox) {
   double halfWidth = 20000.0 * std::tan(9 * M_PI / 180);
   EXPECT_NEAR(r.box.max.x, halfWidth, 1.0);
   // A camera looking up into the sky from above the slab sees no ground.
-  Camera sky(View(0, 60, 18), {1000, 2000});
-  EXPECT_TRUE(ComputeViewRegion(sky, 0.0, 400.0, box).Empty());
+  terrain::Camera sky(View(0, 60, 18), {1000, 2000});
+  EXPECT_TRUE(terrain::ComputeViewRegion(sky, 0.0, 400.0, box).Empty());
 }
 
 }  // namespace

@@ -7,41 +7,43 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/contour_generator.h"
-#include "render/fall_lines.h"
-#include "render/raster.h"
-#include "render/tessellate.h"
-#include "render/visibility.h"
+#include "render/lines/contour_generator.h"
+#include "render/lines/fall_lines.h"
+#include "render/lines/visibility.h"
+#include "render/mesh/raster.h"
+#include "render/mesh/tessellate.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
 namespace {
 
 struct Silhouettes {
-  StrokeSet candidates, visible;
-  ContourStats stats;
+  lines::StrokeSet candidates, visible;
+  lines::ContourStats stats;
 };
 
 // The contour generator (or with `facets` the mesh's facet-edge silhouettes)
 // clipped to the mesh's mask.
-Silhouettes Draw(const BSplineSurface& s, const Camera& cam, bool facets = false) {
-  TessellationParams tp;
-  SurfaceMesh mesh = Tessellate(s, cam, tp);
-  VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, 3e-4);
+Silhouettes Draw(const terrain::BSplineSurface& s, const terrain::Camera& cam,
+                 bool facets = false) {
+  mesh::TessellationParams tp;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  lines::VisibilityMask mask(mesh::RasterizeDepth(mesh, cam, 2), cam, 3e-4);
   Silhouettes out;
   if (facets) {
-    BigVector<glm::vec3> normals = FacetNormals(mesh);
-    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), {}, out.candidates);
+    BigVector<glm::vec3> normals = lines::FacetNormals(mesh);
+    lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), {},
+                              out.candidates);
   } else {
-    ExtractContourGenerator(s, cam, {}, {}, {}, out.candidates, &out.stats);
+    lines::ExtractContourGenerator(s, cam, {}, {}, {}, out.candidates, &out.stats);
   }
-  out.visible = ClipToVisible(out.candidates, mask, cam);
+  out.visible = lines::ClipToVisible(out.candidates, mask, cam);
   return out;
 }
 
-std::vector<double> PieceLengths(const StrokeSet& set) {
+std::vector<double> PieceLengths(const lines::StrokeSet& set) {
   std::vector<double> len;
-  for (const StrokeSet::Stroke& st : set.strokes) {
+  for (const lines::StrokeSet::Stroke& st : set.strokes) {
     double l = 0;
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
       l += glm::distance(set.page[i], set.page[i + 1]);
@@ -57,17 +59,17 @@ double Gauss(double x, double y, double cx, double cy, double h, double sigma) {
 
 TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactContour) {
   auto hill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 500, 300); };
-  BSplineSurface s = test::SurfaceOf(81, 81, 25.0, hill);
-  Camera cam(test::PageView({-1500, 1100, 350}, 90, 2, 40), {0, 0});
+  terrain::BSplineSurface s = test::SurfaceOf(81, 81, 25.0, hill);
+  terrain::Camera cam(test::PageView({-1500, 1100, 350}, 90, 2, 40), {0, 0});
   Silhouettes c = Draw(s, cam);
   ASSERT_GT(c.stats.crossings, 50u);
   // Every vertex lies on the contour generator of the exact surface:
   // |n . v| / (|n| |v|) below 1e-6 (the refinement stops at 1e-9 or so).
   double worst = 0;
   for (const glm::dvec3& p : c.candidates.world) {
-    std::optional<glm::dvec2> uv = FastParamsAtXY(s, {p.x, p.y});
+    std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {p.x, p.y});
     ASSERT_TRUE(uv);
-    worst = std::max(worst, std::abs(ContourCosine(s, cam, *uv)));
+    worst = std::max(worst, std::abs(lines::ContourCosine(s, cam, *uv)));
   }
   EXPECT_LT(worst, 1e-6);
 
@@ -86,9 +88,9 @@ TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactConto
   Silhouettes f = Draw(s, cam, true);
   std::vector<double> facetCos;
   for (const glm::dvec3& p : f.candidates.world) {
-    std::optional<glm::dvec2> uv = FastParamsAtXY(s, {p.x, p.y});
+    std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {p.x, p.y});
     ASSERT_TRUE(uv);
-    facetCos.push_back(std::abs(ContourCosine(s, cam, *uv)));
+    facetCos.push_back(std::abs(lines::ContourCosine(s, cam, *uv)));
   }
   ASSERT_FALSE(facetCos.empty());
   std::nth_element(facetCos.begin(), facetCos.begin() + facetCos.size() / 2, facetCos.end());
@@ -99,9 +101,9 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
   auto nearHill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 400, 200); };
   auto farHill = [](double x, double y) { return Gauss(x, y, 2600, 1250, 600, 300); };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
-  Camera cam(test::PageView({-500, 1250, 180}, 90, 2, 40), {0, 0});
-  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
-  BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
+  terrain::Camera cam(test::PageView({-500, 1250, 180}, 90, 2, 40), {0, 0});
+  terrain::BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  terrain::BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
   Silhouettes d = Draw(s, cam);
   Silhouettes alone = Draw(far, cam);
 
@@ -112,7 +114,7 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
     double dist = glm::distance(e, p);
     for (double t = 5.0; t < dist - 30.0; t += 2.0) {
       glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {q.x, q.y});
+      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
       if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
     }
     return false;
@@ -134,18 +136,19 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
 
 TEST(ContourGenerator, PlanesGiveNoSilhouette) {
   auto tilted = [](double x, double y) { return 0.3 * x + 0.1 * y; };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, tilted);
-  for (const Camera& cam : {Camera(test::PageView({-600, 1000, 1500}, 90, -20, 40), {0, 0}),
-                            Camera(test::PageView({1000, 1000, 5000}, 0, -90, 30), {0, 0})}) {
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, tilted);
+  for (const terrain::Camera& cam :
+       {terrain::Camera(test::PageView({-600, 1000, 1500}, 90, -20, 40), {0, 0}),
+        terrain::Camera(test::PageView({1000, 1000, 5000}, 0, -90, 30), {0, 0})}) {
     Silhouettes c = Draw(s, cam);
     EXPECT_GT(c.stats.gridPoints, 100u);
     EXPECT_EQ(c.stats.crossings, 0u);
     EXPECT_TRUE(c.candidates.strokes.empty());
   }
-  ViewParams ortho = test::PageView({1000, 1000, 5000}, 0, -90, 30);
+  terrain::ViewParams ortho = test::PageView({1000, 1000, 5000}, 0, -90, 30);
   ortho.orthographic = true;
   ortho.mapScale = 10000;
-  Silhouettes o = Draw(s, Camera(ortho, {0, 0}));
+  Silhouettes o = Draw(s, terrain::Camera(ortho, {0, 0}));
   EXPECT_TRUE(o.candidates.strokes.empty());
 }
 

@@ -9,11 +9,11 @@
 #include <fstream>
 
 #include "core/error.h"
-#include "render/dem.h"
-#include "render/pipeline.h"
-#include "render/starter_scene.h"
-#include "render/stroke_io.h"
-#include "render/view_placement.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
+#include "render/scene/starter_scene.h"
+#include "render/scene/view_placement.h"
+#include "render/terrain/dem.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -21,8 +21,8 @@ namespace {
 
 using test::SourcePath;
 
-DemSource Source(const std::string& rel) {
-  DemSource s;
+terrain::DemSource Source(const std::string& rel) {
+  terrain::DemSource s;
   s.path = SourcePath(rel);
   return s;
 }
@@ -38,8 +38,8 @@ std::string ErrorOf(const std::function<void()>& f, ErrorKind* kind = nullptr) {
   return "";
 }
 
-DemSource At(const std::string& path) {
-  DemSource s;
+terrain::DemSource At(const std::string& path) {
+  terrain::DemSource s;
   s.path = path;
   return s;
 }
@@ -51,16 +51,17 @@ bool AnyContains(const std::vector<std::string>& v, const std::string& what) {
 }
 
 TEST(DemIngest, FeetStatedOnlyInMetadataAreFeet) {
-  Dem dem = Dem::Open(Source("data/derived/sanfrancisco_ftus_units_metadata.tif"));
-  const DemInfo& i = dem.info();
+  terrain::Dem dem =
+      terrain::Dem::Open(Source("data/derived/sanfrancisco_ftus_units_metadata.tif"));
+  const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.verticalUnit, "Feet");
   EXPECT_EQ(i.verticalUnitSource, "metadata UNITS");
   EXPECT_DOUBLE_EQ(i.metresPerUnit, 0.3048);
   EXPECT_NEAR(i.zMaxM, 1271 * 0.3048, 1e-9);  // gdalinfo -stats: 0 to 1271
   // dem.vertical_unit says it by hand, over the metadata.
-  DemSource s = Source("data/derived/sanfrancisco_ftus_units_metadata.tif");
+  terrain::DemSource s = Source("data/derived/sanfrancisco_ftus_units_metadata.tif");
   s.verticalUnit = "m";
-  Dem metres = Dem::Open(s);
+  terrain::Dem metres = terrain::Dem::Open(s);
   EXPECT_EQ(metres.info().verticalUnitSource, "dem.vertical_unit");
   EXPECT_NEAR(metres.info().zMaxM, 1271.0, 1e-9);
 }
@@ -70,7 +71,7 @@ TEST(DemIngest, FeetCrsWithoutAVerticalUnitIsAssumedWithAWarning) {
   std::string p = dir.File("ftus.tif");
   // NAD83 / California zone 3 (ftUS), 10 ft cells, nothing said about z.
   test::WriteGeoTiffOf(p, 20, 20, 6000000, 2100000, 10, 2227, [](double, double) { return 100.0; });
-  Dem dem = Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(At(p));
   EXPECT_EQ(dem.info().verticalUnitSource, "horizontal CRS (assumed)");
   EXPECT_NEAR(dem.info().metresPerUnit, 1200.0 / 3937.0, 1e-12);
   ASSERT_TRUE(AnyContains(dem.info().warnings, "dem.vertical_unit")) << dem.info().warnings.size();
@@ -79,7 +80,8 @@ TEST(DemIngest, FeetCrsWithoutAVerticalUnitIsAssumedWithAWarning) {
 
 TEST(DemIngest, TruncatedRawBilIsAnErrorNamingBothSizes) {
   ErrorKind kind{};
-  std::string msg = ErrorOf([] { Dem::Open(Source("data/derived/mongon_truncated.bil")); }, &kind);
+  std::string msg =
+      ErrorOf([] { terrain::Dem::Open(Source("data/derived/mongon_truncated.bil")); }, &kind);
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("mongon_truncated.bil"), std::string::npos) << msg;
   EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
@@ -88,30 +90,31 @@ TEST(DemIngest, TruncatedRawBilIsAnErrorNamingBothSizes) {
 }
 
 TEST(DemIngest, ZeroBorderStripWarnsAndNodataSilencesIt) {
-  Dem dem = Dem::Open(Source("data/derived/mongon_zero_border.tif"));
+  terrain::Dem dem = terrain::Dem::Open(Source("data/derived/mongon_zero_border.tif"));
   const std::vector<std::string>& w = dem.info().warnings;
   EXPECT_TRUE(AnyContains(w, "west border")) << (w.empty() ? "" : w[0]);
   EXPECT_TRUE(AnyContains(w, "south border"));
   EXPECT_TRUE(AnyContains(w, "8 columns wide"));
   EXPECT_TRUE(AnyContains(w, "dem.nodata = 0"));
   EXPECT_FALSE(AnyContains(w, "east border"));
-  DemSource s = Source("data/derived/mongon_zero_border.tif");
+  terrain::DemSource s = Source("data/derived/mongon_zero_border.tif");
   s.noData = 0;
-  Dem declared = Dem::Open(s);
+  terrain::Dem declared = terrain::Dem::Open(s);
   EXPECT_FALSE(AnyContains(declared.info().warnings, "border"));
   EXPECT_DOUBLE_EQ(declared.info().zMinM, 238.0);  // the original's minimum
   // The originals do not warn.
-  EXPECT_FALSE(
-      AnyContains(Dem::Open(Source("data/mongon_aster_dem.tif")).info().warnings, "border"));
+  EXPECT_FALSE(AnyContains(terrain::Dem::Open(Source("data/mongon_aster_dem.tif")).info().warnings,
+                           "border"));
 }
 
 TEST(DemIngest, CrsLessLonLatGridPlacedWithDemCrs) {
-  std::string msg = ErrorOf([] { Dem::Open(Source("data/derived/lux_lonlat_nocrs.asc")); });
+  std::string msg =
+      ErrorOf([] { terrain::Dem::Open(Source("data/derived/lux_lonlat_nocrs.asc")); });
   EXPECT_NE(msg.find("dem.crs"), std::string::npos) << msg;
-  DemSource s = Source("data/derived/lux_lonlat_nocrs.asc");
+  terrain::DemSource s = Source("data/derived/lux_lonlat_nocrs.asc");
   s.crs = "EPSG:4326";
-  Dem grid = Dem::Open(s);
-  Dem tif = Dem::Open(Source("data/lux_elev.tif"));
+  terrain::Dem grid = terrain::Dem::Open(s);
+  terrain::Dem tif = terrain::Dem::Open(Source("data/lux_elev.tif"));
   EXPECT_EQ(grid.info().epsg, 32632);
   EXPECT_TRUE(grid.info().reprojected);
   for (int k = 0; k < 2; ++k) {
@@ -121,7 +124,7 @@ TEST(DemIngest, CrsLessLonLatGridPlacedWithDemCrs) {
   EXPECT_NEAR(grid.info().resolutionM, tif.info().resolutionM, 1e-6);
   s.crs = "EPSG:999999";
   ErrorKind kind{};
-  msg = ErrorOf([&] { Dem::Open(s); }, &kind);
+  msg = ErrorOf([&] { terrain::Dem::Open(s); }, &kind);
   EXPECT_EQ(kind, ErrorKind::Usage);
   EXPECT_NE(msg.find("dem.crs"), std::string::npos) << msg;
 }
@@ -134,15 +137,15 @@ TEST(DemIngest, SpikeIsNamedAndDroppedOnRequest) {
     for (int c = 0; c < 60; ++c) v[r * 60 + c] = static_cast<float>(300 + 2 * c + 3 * r);
   v[12 * 60 + 40] = 1e6f;
   test::WriteGeoTiff(p, 60, 50, 500000, 4001000, 20, 32612, v);
-  Dem dem = Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(At(p));
   EXPECT_EQ(dem.info().spikeCells, 1u);
   EXPECT_TRUE(AnyContains(dem.info().warnings, "column 40, row 12"));
   EXPECT_TRUE(AnyContains(dem.info().warnings, "dem.drop_spikes"));
   EXPECT_DOUBLE_EQ(dem.info().zMaxM, 1e6);
-  DemSource s;
+  terrain::DemSource s;
   s.path = p;
   s.dropSpikes = true;
-  Dem dropped = Dem::Open(s);
+  terrain::Dem dropped = terrain::Dem::Open(s);
   EXPECT_TRUE(dropped.info().spikesDropped);
   EXPECT_DOUBLE_EQ(dropped.info().zMaxM, 300 + 2 * 59 + 3 * 49);
   // The cell is a void now; its neighbours keep their values.
@@ -153,7 +156,7 @@ TEST(DemIngest, SpikeIsNamedAndDroppedOnRequest) {
 
 TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
   // Luxembourg: nodata outside the national border. No stroke may lie over it.
-  Scene s;
+  scene::Scene s;
   s.dem.path = SourcePath("data/lux_elev.tif");
   s.grid.spacingM = 500;
   s.view.eastingM = 293500;
@@ -164,21 +167,21 @@ TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
   s.view.widthPx = 480;
   s.view.heightPx = 300;
   s.view.verticalExaggeration = 3;
-  DrawingJob job = BuildDrawingJob(s);
+  scene::DrawingJob job = scene::BuildDrawingJob(s);
   EXPECT_GT(job.mesh.terrain.outsideNodes, 1000u);
   EXPECT_TRUE(AnyContains(job.warnings, "the surface ends there"));
   ASSERT_GT(job.drawing.visible.strokes.size(), 10u);
-  Dem dem = Dem::Open(s.dem);
+  terrain::Dem dem = terrain::Dem::Open(s.dem);
   size_t points = 0, overVoid = 0;
-  const StrokeSet& set = job.drawing.visible;
-  for (const StrokeSet::Stroke& st : set.strokes)
+  const lines::StrokeSet& set = job.drawing.visible;
+  for (const lines::StrokeSet::Stroke& st : set.strokes)
     for (uint32_t k = st.first; k < st.first + st.count; ++k) {
       glm::dvec2 crs = glm::dvec2(set.world[k]) + job.mesh.mesh.originXY;
       bool nearData = false;
       // Within about two source cells (600 m x 930 m) of a full 2 x 2 window of
       // data; three for silhouettes, which include the outline along the last
       // data cells, where a thin spit of data may have no full window at all.
-      const double reach = st.cls == StrokeClass::Silhouette ? 2250.0 : 1500.0;
+      const double reach = st.cls == lines::StrokeClass::Silhouette ? 2250.0 : 1500.0;
       for (double dx = -reach; dx <= reach; dx += 750.0)
         for (double dy = -reach; dy <= reach; dy += 750.0)
           nearData = nearData || dem.ElevationAt(crs + glm::dvec2(dx, dy)).has_value();
@@ -194,12 +197,12 @@ TEST(DemIngest, WarpedCornersOfAReprojectedRasterAreNotNodataToDeclare) {
   // Zion is SRTM in WGS 84 drawn in UTM 12N: the control grid's corners lie
   // beyond the warped raster's outline. The surface ends there, but the file's
   // nodata is not wrong, so no warning suggests dem.nodata.
-  Scene s = StarterScene(SourcePath("data/zion_srtm.tif"), std::nullopt);
-  Dem dem = Dem::Open(s.dem);
+  scene::Scene s = scene::StarterScene(SourcePath("data/zion_srtm.tif"), std::nullopt);
+  terrain::Dem dem = terrain::Dem::Open(s.dem);
   ASSERT_TRUE(dem.info().reprojected);
-  ViewParams view = ResolveView(s.view, s.placement, dem);
-  Camera camera(view, LocalOriginFor(view));
-  TerrainModel model = BuildTerrain(dem, camera, s.grid);
+  terrain::ViewParams view = scene::ResolveView(s.view, s.placement, dem);
+  terrain::Camera camera(view, terrain::LocalOriginFor(view));
+  terrain::TerrainModel model = terrain::BuildTerrain(dem, camera, s.grid);
   EXPECT_GT(model.outsideNodes, 1000u);
   for (const std::string& w : model.warnings)
     EXPECT_EQ(w.find("dem.nodata"), std::string::npos) << w;
@@ -216,7 +219,7 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   // Cell centres on the 20 m lattice, so every control node has data.
   test::WriteGeoTiffOf(p, 60, 60, 499990, 4001210, 20, 32612,
                        [](double x, double) { return 300 + 0.05 * (x - 500000); });
-  Scene s;
+  scene::Scene s;
   s.dem.path = p;
   s.grid.spacingM = 20;
   s.view.eastingM = 500600;
@@ -226,18 +229,18 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   s.view.fovDeg = 40;
   s.view.widthPx = 320;
   s.view.heightPx = 320;
-  for (DrawMethod method : {DrawMethod::Drainage, DrawMethod::Hachures}) {
-    SCOPED_TRACE(method == DrawMethod::Drainage ? "drainage" : "hachures");
+  for (lines::DrawMethod method : {lines::DrawMethod::Drainage, lines::DrawMethod::Hachures}) {
+    SCOPED_TRACE(method == lines::DrawMethod::Drainage ? "drainage" : "hachures");
     s.hachures.method = method;
-    DrawingJob job = BuildDrawingJob(s);
-    const StrokeSet& c = job.drawing.candidates;
-    Box2 grid;  // the surface's extent on the ground
+    scene::DrawingJob job = scene::BuildDrawingJob(s);
+    const lines::StrokeSet& c = job.drawing.candidates;
+    terrain::Box2 grid;  // the surface's extent on the ground
     for (const glm::dvec3& q : job.mesh.mesh.positions)
       grid.Extend(glm::dvec2(q) + job.mesh.mesh.originXY);
     double length = 0.0;
     size_t points = 0, offEdge = 0;
-    for (const StrokeSet::Stroke& st : c.strokes) {
-      if (st.cls != StrokeClass::Silhouette) continue;
+    for (const lines::StrokeSet::Stroke& st : c.strokes) {
+      if (st.cls != lines::StrokeClass::Silhouette) continue;
       for (uint32_t k = st.first; k < st.first + st.count; ++k) {
         glm::dvec2 crs = glm::dvec2(c.world[k]) + job.mesh.mesh.originXY;
         double toEdge = std::min({std::abs(crs.x - grid.min.x), std::abs(crs.x - grid.max.x),
@@ -254,10 +257,10 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
     EXPECT_NEAR(length, 2 * size.y + 2 * size.x * std::sqrt(1 + 0.05 * 0.05), 1e-6 * size.x);
   }
   // Cropped inside the raster, the grid's edge is not the data's: no outline.
-  s.grid.extentCrs = Box2{{500200, 4000200}, {501000, 4001000}};
-  DrawingJob cropped = BuildDrawingJob(s);
-  for (const StrokeSet::Stroke& st : cropped.drawing.candidates.strokes)
-    EXPECT_NE(st.cls, StrokeClass::Silhouette);
+  s.grid.extentCrs = terrain::Box2{{500200, 4000200}, {501000, 4001000}};
+  scene::DrawingJob cropped = scene::BuildDrawingJob(s);
+  for (const lines::StrokeSet::Stroke& st : cropped.drawing.candidates.strokes)
+    EXPECT_NE(st.cls, lines::StrokeClass::Silhouette);
 }
 
 TEST(DemIngest, CrsWithoutANameIsDescribedByItsDefinition) {
@@ -277,38 +280,39 @@ TEST(DemIngest, CrsWithoutANameIsDescribedByItsDefinition) {
     ASSERT_TRUE(ds);
     ASSERT_EQ(ds->SetSpatialRef(&srs), CE_None);
   }
-  Dem dem = Dem::Open(At(path));
+  terrain::Dem dem = terrain::Dem::Open(At(path));
   const std::string& name = dem.info().crsName;
   EXPECT_EQ(name.rfind("a CRS with no name (+proj=tmerc +lat_0=0 +lon_0=-112.25 ", 0), 0u) << name;
   EXPECT_NE(name.find("+units=m"), std::string::npos) << name;
   EXPECT_EQ(name.find("unnamed"), std::string::npos) << name;
   // A named one keeps its name and code.
-  EXPECT_EQ(Dem::Open(Source("data/zion_srtm.tif")).info().crsName.find("a CRS with no name"),
-            std::string::npos);
+  EXPECT_EQ(
+      terrain::Dem::Open(Source("data/zion_srtm.tif")).info().crsName.find("a CRS with no name"),
+      std::string::npos);
 }
 
 TEST(DemIngest, LonLatViewpointIsTheUtmOne) {
-  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
-  ViewParams v;
+  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::ViewParams v;
   v.elevationM = 2835;
-  ViewPlacement p;
+  scene::ViewPlacement p;
   // gdaltransform -s_srs EPSG:32612 -t_srs EPSG:4326 of the paper's 330249 E, 4116000 N.
   p.lonLat = glm::dvec2(-112.91212270892, 37.1750188833602);
-  ViewParams r = ResolveView(v, p, dem);
+  terrain::ViewParams r = scene::ResolveView(v, p, dem);
   EXPECT_NEAR(r.eastingM, 330249.0, 0.01);
   EXPECT_NEAR(r.northingM, 4116000.0, 0.01);
 }
 
 TEST(DemIngest, LookAtAndHeightAboveGroundSetTheView) {
-  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
-  ViewParams v;
+  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::ViewParams v;
   v.eastingM = 330249;
   v.northingM = 4116000;
   v.verticalExaggeration = 1.5;
-  ViewPlacement p;
+  scene::ViewPlacement p;
   p.heightAboveGroundM = 500;
   p.lookAt = glm::dvec2(320754, 4120080);  // the West Temple, in UTM
-  ViewParams r = ResolveView(v, p, dem);
+  terrain::ViewParams r = scene::ResolveView(v, p, dem);
   double ground = *dem.ElevationAt({330249, 4116000}) * 1.5;
   EXPECT_NEAR(r.elevationM, ground + 500, 1e-9);
   const double kDeg = 180.0 / 3.14159265358979323846;
@@ -318,9 +322,9 @@ TEST(DemIngest, LookAtAndHeightAboveGroundSetTheView) {
   double run = std::hypot(320754.0 - 330249, 4120080.0 - 4116000);
   EXPECT_NEAR(r.altitudeDeg, std::atan2(target - r.elevationM, run) * kDeg, 1e-9);
   // The same point in degrees gives the same angles.
-  ViewPlacement q = p;
+  scene::ViewPlacement q = p;
   q.lookAt = glm::dvec2(-113.02, 37.21);
-  ViewParams rq = ResolveView(v, q, dem);
+  terrain::ViewParams rq = scene::ResolveView(v, q, dem);
   EXPECT_NEAR(rq.azimuthDeg, r.azimuthDeg, 0.1);
 }
 
@@ -329,7 +333,8 @@ TEST(DemIngest, SceneKeysForPlacementAreValidated) {
   auto scene = [&](const std::string& view) {
     return "[dem]\npath = \"" + dem + "\"\n[view]\n" + view;
   };
-  Scene ok = ParseScene(scene("lon = -112.9\nlat = 37.17\nheight_above_ground_m = 300\n"
+  scene::Scene ok =
+      scene::ParseScene(scene("lon = -112.9\nlat = 37.17\nheight_above_ground_m = 300\n"
                               "look_at = [-113.02, 37.21]\n"),
                         "t.toml");
   EXPECT_TRUE(ok.placement.lonLat && ok.placement.lookAt && ok.placement.heightAboveGroundM);
@@ -342,17 +347,18 @@ TEST(DemIngest, SceneKeysForPlacementAreValidated) {
            {"easting_m = 1\nnorthing_m = 2\nelevation_m = 3\nlook_at = [1, 2]\nazimuth_deg = 5\n",
             "view.azimuth_deg"}}) {
     ErrorKind kind{};
-    std::string msg = ErrorOf([&] { ParseScene(scene(text), "t.toml"); }, &kind);
+    std::string msg = ErrorOf([&] { scene::ParseScene(scene(text), "t.toml"); }, &kind);
     EXPECT_EQ(kind, ErrorKind::Usage) << text;
     EXPECT_NE(msg.find(key), std::string::npos) << msg;
   }
   ErrorKind kind{};
   std::string msg = ErrorOf(
       [&] {
-        ParseScene("[dem]\npath = \"" + dem +
-                       "\"\nvertical_unit = \"furlong\"\n[view]\neasting_m = 1\nnorthing_m = "
-                       "2\nelevation_m = 3\n",
-                   "t.toml");
+        scene::ParseScene(
+            "[dem]\npath = \"" + dem +
+                "\"\nvertical_unit = \"furlong\"\n[view]\neasting_m = 1\nnorthing_m = "
+                "2\nelevation_m = 3\n",
+            "t.toml");
       },
       &kind);
   EXPECT_NE(msg.find("dem.vertical_unit"), std::string::npos) << msg;
@@ -364,14 +370,14 @@ TEST(DemIngest, ExtendsReplacesTheBasesOtherWayOfPlacingTheView) {
                              "\"\n[view]\nlon = -112.9\nlat = 37.17\n"
                              "height_above_ground_m = 300\nlook_at = [-113.02, 37.21]\n");
   // The base's lon/lat, height and look-at replace fig13's easting, elevation and angles.
-  Scene base = LoadScene(dir.File("base.toml"));
+  scene::Scene base = scene::LoadScene(dir.File("base.toml"));
   EXPECT_TRUE(base.placement.lonLat && base.placement.heightAboveGroundM && base.placement.lookAt);
   // A plain view over it (a saved preview) replaces them in turn.
   std::string child = dir.Write("child.toml",
                                 "extends = \"base.toml\"\n[view]\neasting_m = 330000.5\n"
                                 "northing_m = 4116100.25\nelevation_m = 2900\nazimuth_deg = 290\n"
                                 "altitude_deg = -1.5\n");
-  Scene s = LoadScene(child);
+  scene::Scene s = scene::LoadScene(child);
   EXPECT_FALSE(s.placement.lonLat || s.placement.heightAboveGroundM || s.placement.lookAt);
   EXPECT_EQ(s.view.eastingM, 330000.5);
   EXPECT_EQ(s.view.northingM, 4116100.25);
@@ -383,28 +389,29 @@ TEST(DemIngest, ExtendsReplacesTheBasesOtherWayOfPlacingTheView) {
                                "extends = \"base.toml\"\n[view]\nlon = -112.9\n"
                                "lat = 37.1\neasting_m = 1\nnorthing_m = 2\n");
   ErrorKind kind{};
-  std::string msg = ErrorOf([&] { LoadScene(both); }, &kind);
+  std::string msg = ErrorOf([&] { scene::LoadScene(both); }, &kind);
   EXPECT_EQ(kind, ErrorKind::Usage);
   EXPECT_NE(msg.find(both + ":5: view.easting_m conflicts"), std::string::npos) << msg;
 }
 
 TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
   std::string dem = SourcePath("data/mongon_aster_dem.tif");
-  std::string text = StarterSceneText(dem, std::nullopt);
+  std::string text = scene::StarterSceneText(dem, std::nullopt);
   EXPECT_NE(text.find("azimuth_deg = 315.00"), std::string::npos) << text;
   EXPECT_NE(text.find("altitude_deg = -30.00"), std::string::npos);
   test::ScratchDir dir;
   std::string toml = dir.File("starter.toml");
   { std::ofstream(toml) << text; }
-  DrawingJob fromDem = BuildDrawingJob(StarterScene(dem, std::nullopt));
-  DrawingJob fromScene = BuildDrawingJob(LoadScene(toml));
-  SvgParams svg;
-  EXPECT_EQ(EncodeSvg(fromDem.drawing.visible, svg), EncodeSvg(fromScene.drawing.visible, svg));
+  scene::DrawingJob fromDem = scene::BuildDrawingJob(scene::StarterScene(dem, std::nullopt));
+  scene::DrawingJob fromScene = scene::BuildDrawingJob(scene::LoadScene(toml));
+  lines::SvgParams svg;
+  EXPECT_EQ(lines::EncodeSvg(fromDem.drawing.visible, svg),
+            lines::EncodeSvg(fromScene.drawing.visible, svg));
   // The whole DEM is in the frame: every footprint corner projects inside the image.
-  const Camera& cam = fromDem.mesh.camera;
+  const terrain::Camera& cam = fromDem.mesh.camera;
   for (const glm::dvec2& p : fromDem.mesh.dem.footprint) {
     for (double z : {fromDem.mesh.dem.zMinM, fromDem.mesh.dem.zMaxM}) {
-      ScreenPoint sp = cam.Project(glm::dvec3(p - cam.originXY(), z * 1.5));
+      terrain::ScreenPoint sp = cam.Project(glm::dvec3(p - cam.originXY(), z * 1.5));
       EXPECT_GT(sp.px.x, 0);
       EXPECT_LT(sp.px.x, cam.width());
       EXPECT_GT(sp.px.y, 0);
@@ -429,7 +436,7 @@ TEST(DemIngest, OneAbsurdElevationDoesNotSwampARender) {
     for (int c = 0; c < 100; ++c) v[r * 100 + c] = static_cast<float>(300 + c + r);
   v[40 * 100 + 50] = 1e6f;
   test::WriteGeoTiff(p, 100, 100, 500000, 4001000, 10, 32612, v);
-  Scene s;
+  scene::Scene s;
   s.dem.path = p;
   s.grid.spacingM = 20;
   s.view.eastingM = 500500;
@@ -439,14 +446,14 @@ TEST(DemIngest, OneAbsurdElevationDoesNotSwampARender) {
   s.view.fovDeg = 60;
   s.view.widthPx = 64;
   s.view.heightPx = 40;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_TRUE(AnyContains(job.warnings, "dem.drop_spikes"));
   EXPECT_TRUE(AnyContains(job.warnings, "coarsened"));
   // Within the budget (4 x 64 x 40) but for the floor of one quad per live block.
   EXPECT_LT(job.mesh.FacetCount(),
             4u * 64 * 40 + 2u * static_cast<size_t>(job.tessellation.patches));
   s.dem.dropSpikes = true;
-  MeshJob dropped = BuildMeshJob(s);
+  scene::MeshJob dropped = scene::BuildMeshJob(s);
   EXPECT_FALSE(AnyContains(dropped.warnings, "coarsened"));
   EXPECT_LT(dropped.dem.zMaxM, 600.0);
 }

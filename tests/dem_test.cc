@@ -6,7 +6,7 @@
 #include <optional>
 
 #include "core/error.h"
-#include "render/dem.h"
+#include "render/terrain/dem.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -14,14 +14,14 @@ namespace {
 
 using test::SourcePath;
 
-DemSource Source(const std::string& rel) {
-  DemSource s;
+terrain::DemSource Source(const std::string& rel) {
+  terrain::DemSource s;
   s.path = SourcePath(rel);
   return s;
 }
 
-DemSource At(const std::string& path) {
-  DemSource s;
+terrain::DemSource At(const std::string& path) {
+  terrain::DemSource s;
   s.path = path;
   return s;
 }
@@ -38,8 +38,8 @@ std::pair<ErrorKind, std::string> ErrorOf(const std::function<void()>& f) {
 }
 
 TEST(Dem, GeoTiffInDegreesIsReprojectedToItsUtmZone) {
-  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
-  const DemInfo& i = dem.info();
+  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.driver, "GTiff");
   EXPECT_TRUE(i.reprojected);
   EXPECT_EQ(i.epsg, 32612);  // UTM 12N, the zone of the raster's centre (113.05 W)
@@ -55,17 +55,17 @@ TEST(Dem, GeoTiffInDegreesIsReprojectedToItsUtmZone) {
 }
 
 TEST(Dem, EpsgFromTheSceneOverridesTheUtmChoice) {
-  DemSource s = Source("data/zion_srtm.tif");
+  terrain::DemSource s = Source("data/zion_srtm.tif");
   s.epsg = 32611;
-  Dem dem = Dem::Open(s);
+  terrain::Dem dem = terrain::Dem::Open(s);
   EXPECT_EQ(dem.info().epsg, 32611);
   s.epsg = 4326;  // geographic: not metric
-  EXPECT_EQ(ErrorOf([&] { Dem::Open(s); }).first, ErrorKind::Usage);
+  EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(s); }).first, ErrorKind::Usage);
 }
 
 TEST(Dem, UsgsNativeDemKeepsItsMetricUtm) {
-  Dem dem = Dem::Open(Source("data/SainteHelens.dem"));
-  const DemInfo& i = dem.info();
+  terrain::Dem dem = terrain::Dem::Open(Source("data/SainteHelens.dem"));
+  const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.driver, "USGSDEM");
   EXPECT_FALSE(i.reprojected);
   EXPECT_NEAR(i.footprintBox.min.x, 557790.0, 20.0);
@@ -77,16 +77,16 @@ TEST(Dem, UsgsNativeDemKeepsItsMetricUtm) {
 }
 
 TEST(Dem, UsgsDemInFeetIsConvertedToMetres) {
-  Dem dem = Dem::Open(Source("data/sanfranciscos.dem"));
+  terrain::Dem dem = terrain::Dem::Open(Source("data/sanfranciscos.dem"));
   EXPECT_EQ(dem.info().verticalUnit, "ft");
   EXPECT_DOUBLE_EQ(dem.info().metresPerUnit, 0.3048);
   EXPECT_NEAR(dem.info().zMaxM, 1314.0 * 0.3048, 1e-9);
-  ControlGrid g = dem.Resample({549000, 4170000}, 5, 5, 30.0);
+  terrain::ControlGrid g = dem.Resample({549000, 4170000}, 5, 5, 30.0);
   for (double z : g.z) EXPECT_LT(z, 1314.0 * 0.3048 + 1e-6);
 }
 
 TEST(Dem, SrtmHgtOpensAndGoesToUtm32) {
-  Dem dem = Dem::Open(Source("data/N57E011.hgt"));
+  terrain::Dem dem = terrain::Dem::Open(Source("data/N57E011.hgt"));
   EXPECT_EQ(dem.info().driver, "SRTMHGT");
   EXPECT_EQ(dem.info().epsg, 32632);
   EXPECT_DOUBLE_EQ(dem.info().zMinM, -6.0);
@@ -94,33 +94,33 @@ TEST(Dem, SrtmHgtOpensAndGoesToUtm32) {
 }
 
 TEST(Dem, EsriAsciiGridWithoutCrsNeedsACellSize) {
-  auto [kind, msg] = ErrorOf([] { Dem::Open(Source("data/exampleDEM.txt")); });
+  auto [kind, msg] = ErrorOf([] { terrain::Dem::Open(Source("data/exampleDEM.txt")); });
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("exampleDEM.txt"), std::string::npos);
   EXPECT_NE(msg.find("dem.cell_size_m"), std::string::npos);
-  DemSource s = Source("data/exampleDEM.txt");
+  terrain::DemSource s = Source("data/exampleDEM.txt");
   s.cellSizeM = 91.6667;
-  Dem dem = Dem::Open(s);
+  terrain::Dem dem = terrain::Dem::Open(s);
   EXPECT_EQ(dem.info().driver, "AAIGrid");
   EXPECT_FALSE(dem.info().reprojected);
   EXPECT_NEAR(dem.info().footprintBox.min.x, 319370.829, 1e-3);  // the file's xllcorner
   EXPECT_NEAR(dem.info().zMaxM, 2059.5, 0.1);
   // A cell size is refused for a raster that has a CRS.
-  DemSource bad = Source("data/zion_srtm.tif");
+  terrain::DemSource bad = Source("data/zion_srtm.tif");
   bad.cellSizeM = 30;
-  EXPECT_EQ(ErrorOf([&] { Dem::Open(bad); }).first, ErrorKind::Usage);
+  EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(bad); }).first, ErrorKind::Usage);
 }
 
 TEST(Dem, DamagedAndMissingFilesAreDataErrors) {
   for (const char* rel : {"data/derived/SainteHelens_truncated.dem", "data/no_such.tif",
                           "scenes/zion.toml", "data"}) {
-    auto [kind, msg] = ErrorOf([&] { Dem::Open(Source(rel)); });
+    auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(Source(rel)); });
     EXPECT_EQ(kind, ErrorKind::Data) << rel;
     EXPECT_NE(msg.find(rel), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
   }
   EXPECT_NE(ErrorOf([] {
-              Dem::Open(Source("data/derived/SainteHelens_truncated.dem"));
+              terrain::Dem::Open(Source("data/derived/SainteHelens_truncated.dem"));
             }).second.find("truncated or damaged"),
             std::string::npos);
 }
@@ -129,7 +129,7 @@ TEST(Dem, CrlfVariantIsReadOrRefusedCleanly) {
   // GDAL 3.6 cannot read the CRLF record variant; newer GDAL may. Either way: no crash,
   // and if it reads, it matches the original.
   try {
-    Dem dem = Dem::Open(Source("data/derived/SainteHelens_crlf.dem"));
+    terrain::Dem dem = terrain::Dem::Open(Source("data/derived/SainteHelens_crlf.dem"));
     EXPECT_DOUBLE_EQ(dem.info().zMaxM, 2543.0);
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Data);
@@ -141,7 +141,7 @@ TEST(Dem, AllVoidRasterIsRefused) {
   std::string p = dir.File("void.tif");
   test::WriteGeoTiff(p, 10, 10, 500000, 4000000, 30, 32612, std::vector<float>(100, -9999.0f),
                      -9999.0);
-  auto [kind, msg] = ErrorOf([&] { Dem::Open(At(p)); });
+  auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(At(p)); });
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("void"), std::string::npos) << msg;
 }
@@ -155,9 +155,9 @@ TEST(Dem, ResampleOfAPlaneLandsOnTheNodes) {
     return 100.0 + 0.01 * (x - 500000) + 0.02 * (y - 4000000);
   };
   test::WriteGeoTiffOf(p, 200, 200, 500000, 4006000, 30, 32612, plane);
-  Dem dem = Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(At(p));
   for (double spacing : {50.0, 90.0, 10.0}) {
-    ControlGrid g = dem.Resample({501000, 4001000}, 6, 7, spacing);
+    terrain::ControlGrid g = dem.Resample({501000, 4001000}, 6, 7, spacing);
     for (int j = 0; j < g.ny; ++j)
       for (int i = 0; i < g.nx; ++i) {
         glm::dvec2 xy = g.NodeXY(i, j);
@@ -175,10 +175,10 @@ TEST(Dem, ReprojectedResampleMatchesTheExactTransform) {
   // GDAL does (the two agree to 1e-9 m with the exact transform in both). On
   // Zion's cliffs, under 100 m between neighbouring cells, a thousandth of a
   // cell moves a height by under 0.1 m.
-  Dem dem = Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
   ASSERT_TRUE(dem.info().reprojected);
   ASSERT_GT(dem.info().resolutionM, 20.0);  // 20 m nodes: bilinear, not averaging
-  ControlGrid g = dem.Resample({318000, 4112000}, 40, 36, 20.0);
+  terrain::ControlGrid g = dem.Resample({318000, 4112000}, 40, 36, 20.0);
   int compared = 0;
   double worst = 0.0;
   for (int j = 0; j < g.ny; ++j)
@@ -197,18 +197,18 @@ TEST(Dem, VerticalUnitsFromTheBandAreHonoured) {
   std::string p = dir.File("feet.tif");
   test::WriteGeoTiff(p, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1000.0f), {},
                      "ft");
-  EXPECT_NEAR(Dem::Open(At(p)).info().zMaxM, 304.8, 1e-9);
+  EXPECT_NEAR(terrain::Dem::Open(At(p)).info().zMaxM, 304.8, 1e-9);
   std::string q = dir.File("furlong.tif");
   test::WriteGeoTiff(q, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1.0f), {},
                      "furlong");
-  EXPECT_EQ(ErrorOf([&] { Dem::Open(At(q)); }).first, ErrorKind::Data);
+  EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(At(q)); }).first, ErrorKind::Data);
 }
 
 TEST(Dem, UtmZoneHandlesTheExceptions) {
-  EXPECT_EQ(UtmZone(-113.05, 37.3), 12);
-  EXPECT_EQ(UtmZone(5.0, 60.0), 32);   // south-west Norway
-  EXPECT_EQ(UtmZone(15.0, 78.0), 33);  // Svalbard
-  EXPECT_EQ(UtmZone(180.0, 0.0), 60);
+  EXPECT_EQ(terrain::UtmZone(-113.05, 37.3), 12);
+  EXPECT_EQ(terrain::UtmZone(5.0, 60.0), 32);   // south-west Norway
+  EXPECT_EQ(terrain::UtmZone(15.0, 78.0), 33);  // Svalbard
+  EXPECT_EQ(terrain::UtmZone(180.0, 0.0), 60);
 }
 
 }  // namespace

@@ -8,17 +8,17 @@
 #include <algorithm>
 #include <cmath>
 
-#include "render/mesh_metrics.h"
-#include "render/pipeline.h"
-#include "render/raster.h"
-#include "render/tessellate.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/raster.h"
+#include "render/mesh/tessellate.h"
+#include "render/scene/pipeline.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
 namespace {
 
-Scene SmallScene(const std::string& name, int width, int height) {
-  Scene scene = LoadScene(test::SourcePath("bench/scenes/" + name + ".toml"));
+scene::Scene SmallScene(const std::string& name, int width, int height) {
+  scene::Scene scene = scene::LoadScene(test::SourcePath("bench/scenes/" + name + ".toml"));
   scene.view.widthPx = width;
   scene.view.heightPx = height;
   return scene;
@@ -26,18 +26,18 @@ Scene SmallScene(const std::string& name, int width, int height) {
 
 TEST(FarField, DroppingHiddenFacetsLeavesTheDepthMaskAsItWas) {
   // The paper's Zion view over the whole DEM: mountains behind mountains.
-  Scene scene = SmallScene("zion_whole", 400, 250);
-  MeshJob dropped = BuildMeshJob(scene);
+  scene::Scene scene = SmallScene("zion_whole", 400, 250);
+  scene::MeshJob dropped = scene::BuildMeshJob(scene);
   scene.tessellation.dropHiddenFacets = false;
-  MeshJob kept = BuildMeshJob(scene);
+  scene::MeshJob kept = scene::BuildMeshJob(scene);
   ASSERT_GT(dropped.tessellation.facetsHidden, 0u);
   EXPECT_EQ(kept.tessellation.facetsHidden, 0u);
   // Not vacuous: a large share of the kept mesh is hidden.
   EXPECT_LT(static_cast<double>(dropped.mesh.FacetCount()),
             0.8 * static_cast<double>(kept.mesh.FacetCount()));
   for (int ss : {1, 2}) {
-    DepthRaster a = RasterizeDepth(dropped.mesh, dropped.camera, ss);
-    DepthRaster b = RasterizeDepth(kept.mesh, kept.camera, ss);
+    mesh::DepthRaster a = mesh::RasterizeDepth(dropped.mesh, dropped.camera, ss);
+    mesh::DepthRaster b = mesh::RasterizeDepth(kept.mesh, kept.camera, ss);
     ASSERT_EQ(a.invDepth.size(), b.invDepth.size());
     size_t differ = 0;
     for (size_t i = 0; i < a.invDepth.size(); ++i) differ += a.invDepth[i] != b.invDepth[i];
@@ -48,17 +48,17 @@ TEST(FarField, DroppingHiddenFacetsLeavesTheDepthMaskAsItWas) {
 TEST(FarField, BlockCullingCullsExactlyThePatchesWhoseHullsLieOutsideOnePlane) {
   // Tessellate culls 8 x 8 blocks of patches by their nodes' bounding box
   // before measuring any patch; the count must be the per-patch hull test's.
-  Scene scene = SmallScene("zion_whole", 400, 250);
-  MeshJob job = BuildMeshJob(scene);
+  scene::Scene scene = SmallScene("zion_whole", 400, 250);
+  scene::MeshJob job = scene::BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
-  const BSplineSurface& surface = *job.terrain.surface;
-  const std::array<Plane, 5> planes = job.camera.FrustumPlanes();
+  const terrain::BSplineSurface& surface = *job.terrain.surface;
+  const std::array<terrain::Plane, 5> planes = job.camera.FrustumPlanes();
   size_t culled = 0;
   for (int pv = 0; pv < surface.patchesV(); ++pv)
     for (int pu = 0; pu < surface.patchesU(); ++pu) {
       const std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
       bool out = false;
-      for (const Plane& plane : planes) {
+      for (const terrain::Plane& plane : planes) {
         bool all = true;
         for (const glm::dvec3& p : hull) all = all && plane.Distance(p) < 0.0;
         out = out || all;
@@ -73,10 +73,10 @@ TEST(FarField, WholeDemViewsMakeAboutOneFacetPerCoveredPixelWithinTheErrorBound)
   // At the size the targets are set for (1600 x 1000; penrelief_bench --only
   // farfield measures the same): 1.2 facets per covered pixel, 0.5 px.
   for (const char* name : {"zion_whole", "mongon_across"}) {
-    Scene scene = SmallScene(name, 1600, 1000);
-    MeshJob job = BuildMeshJob(scene);
+    scene::Scene scene = SmallScene(name, 1600, 1000);
+    scene::MeshJob job = scene::BuildMeshJob(scene);
     ASSERT_TRUE(job.terrain.surface);
-    ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
+    mesh::ViewMeasure m = mesh::MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
     EXPECT_GT(m.coveredPixels, 900'000u) << name;
     EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2) << name;
     // Counts rounded to the nearest, not up, must not undershoot the target either.
@@ -89,10 +89,10 @@ TEST(FarField, TheGrazingTileViewStaysNearOneFacetPerCoveredPixel) {
   // N57E011 across (110 km of flat land from 300 m up) at 1600 x 1000: 1.17
   // facets per covered pixel when this was written (1.25 while each patch's
   // counts were rounded up); far blocks plan most of it.
-  Scene scene = SmallScene("n57e011_across", 1600, 1000);
-  MeshJob job = BuildMeshJob(scene);
+  scene::Scene scene = SmallScene("n57e011_across", 1600, 1000);
+  scene::MeshJob job = scene::BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
-  ViewMeasure m = MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
+  mesh::ViewMeasure m = mesh::MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
   EXPECT_GT(m.coveredPixels, 850'000u);
   EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);
   EXPECT_LE(m.seenError.maxPx, 0.5);
@@ -104,12 +104,12 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   // times the pixels, about four times the facets. (Smaller images are
   // denser per pixel: more patches fall under a pixel, and each keeps a quad
   // unless a block of them can share one.)
-  Scene small = SmallScene("zion_whole", 200, 125);
-  Scene large = SmallScene("zion_whole", 400, 250);
-  MeshJob a = BuildMeshJob(small), b = BuildMeshJob(large);
+  scene::Scene small = SmallScene("zion_whole", 200, 125);
+  scene::Scene large = SmallScene("zion_whole", 400, 250);
+  scene::MeshJob a = scene::BuildMeshJob(small), b = scene::BuildMeshJob(large);
   ASSERT_EQ(a.terrain.grid.z.size(), b.terrain.grid.z.size());
-  ViewMeasure ma = MeasureMeshInView(a.mesh, nullptr, a.camera);
-  ViewMeasure mb = MeasureMeshInView(b.mesh, nullptr, b.camera);
+  mesh::ViewMeasure ma = mesh::MeasureMeshInView(a.mesh, nullptr, a.camera);
+  mesh::ViewMeasure mb = mesh::MeasureMeshInView(b.mesh, nullptr, b.camera);
   EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.3);  // 1.16 measured
   EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.5);  // 1.39 measured
   const double ratio = static_cast<double>(mb.facets) / static_cast<double>(ma.facets);
@@ -120,8 +120,8 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
 // Gentle swells over 30 km seen from 300 m, 2 degrees down (the N57E011
 // view), with `bumps` metres of bumps 200 m across on top.
 struct GrazingPlain {
-  BSplineSurface surface;
-  Camera camera;
+  terrain::BSplineSurface surface;
+  terrain::Camera camera;
 };
 GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
   auto ground = [bumps](double x, double y) {
@@ -129,7 +129,7 @@ GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
     return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0) +
            bumps * std::sin(kTwoPi * x / 200.0) * std::sin(kTwoPi * y / 200.0);
   };
-  ViewParams v;
+  terrain::ViewParams v;
   v.eastingM = 7500;
   v.northingM = 200;
   v.elevationM = 300;
@@ -138,7 +138,7 @@ GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
   v.fovDeg = 40;
   v.widthPx = width;
   v.heightPx = height;
-  return {test::SurfaceOf(301, 601, 50.0, ground), Camera(v, {0, 0})};
+  return {test::SurfaceOf(301, 601, 50.0, ground), terrain::Camera(v, {0, 0})};
 }
 
 TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
@@ -147,9 +147,9 @@ TEST(FarField, AGrazingPlainGetsAboutOneFacetPerPixel) {
   // one per covered pixel (1.17 measured; 1.30 while each patch's counts
   // were rounded up, not to the nearest) and within the error bound.
   const GrazingPlain plain = GrazingPlainWith(0.0, 1600, 1000);
-  TessellationParams p;
-  SurfaceMesh mesh = Tessellate(plain.surface, plain.camera, p);
-  ViewMeasure m = MeasureMeshInView(mesh, &plain.surface, plain.camera);
+  mesh::TessellationParams p;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(plain.surface, plain.camera, p);
+  mesh::ViewMeasure m = mesh::MeasureMeshInView(mesh, &plain.surface, plain.camera);
   ASSERT_GT(m.coveredPixels, 800'000u);
   EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);
   EXPECT_LE(m.seenError.maxPx, 0.5);
@@ -161,11 +161,11 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
   // seen ones) keeps the error bound, the depth mask is the one every patch
   // measured gives, and the facets are about as many.
   const GrazingPlain plain = GrazingPlainWith(0.0);
-  TessellationParams p;
-  TessellationStats far, each;
-  SurfaceMesh withFar = Tessellate(plain.surface, plain.camera, p, &far);
+  mesh::TessellationParams p;
+  mesh::TessellationStats far, each;
+  mesh::SurfaceMesh withFar = mesh::Tessellate(plain.surface, plain.camera, p, &far);
   p.farBlocks = false;
-  SurfaceMesh measured = Tessellate(plain.surface, plain.camera, p, &each);
+  mesh::SurfaceMesh measured = mesh::Tessellate(plain.surface, plain.camera, p, &each);
   EXPECT_EQ(each.patchesFar, 0);
   EXPECT_GT(far.patchesFar, (far.patches - far.patchesCulled) / 2);
   EXPECT_LT(far.patchesMeasured, each.patchesMeasured / 2);
@@ -175,9 +175,10 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
   // split, not given fewer cells than the facet-size target asks.
   EXPECT_GE(static_cast<double>(withFar.FacetCount()),
             0.9 * static_cast<double>(measured.FacetCount()));
-  EXPECT_LE(MeasureTessellationError(withFar, plain.surface, plain.camera).maxPx, p.maxErrorPx);
-  DepthRaster a = RasterizeDepth(withFar, plain.camera, 1);
-  DepthRaster b = RasterizeDepth(measured, plain.camera, 1);
+  EXPECT_LE(mesh::MeasureTessellationError(withFar, plain.surface, plain.camera).maxPx,
+            p.maxErrorPx);
+  mesh::DepthRaster a = mesh::RasterizeDepth(withFar, plain.camera, 1);
+  mesh::DepthRaster b = mesh::RasterizeDepth(measured, plain.camera, 1);
   ASSERT_EQ(a.invDepth.size(), b.invDepth.size());
   size_t covered = 0, differ = 0;
   for (size_t i = 0; i < a.invDepth.size(); ++i) {
@@ -191,12 +192,12 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
 TEST(FarField, TheMeshIsTheSameOnAnyNumberOfThreads) {
   // Planning runs in chunks on several threads; their results merge in order.
   const GrazingPlain plain = GrazingPlainWith(2.0);
-  TessellationParams p;
+  mesh::TessellationParams p;
   p.threads = 1;
-  const SurfaceMesh one = Tessellate(plain.surface, plain.camera, p);
+  const mesh::SurfaceMesh one = mesh::Tessellate(plain.surface, plain.camera, p);
   for (int threads : {2, 3, 7}) {
     p.threads = threads;
-    const SurfaceMesh many = Tessellate(plain.surface, plain.camera, p);
+    const mesh::SurfaceMesh many = mesh::Tessellate(plain.surface, plain.camera, p);
     ASSERT_EQ(many.positions.size(), one.positions.size()) << threads;
     ASSERT_EQ(many.triangles.size(), one.triangles.size()) << threads;
     EXPECT_TRUE(std::equal(many.positions.begin(), many.positions.end(), one.positions.begin()))
@@ -211,9 +212,9 @@ TEST(FarField, FarBlocksHoldTheErrorBoundOverDetailTheirSamplesMiss) {
   // fall where the bumps cross zero. Planned from its samples alone, the far
   // field was 1.02 px off; the control net's bound keeps it within 0.5 px.
   const GrazingPlain plain = GrazingPlainWith(6.0);
-  TessellationParams p;
-  SurfaceMesh mesh = Tessellate(plain.surface, plain.camera, p);
-  EXPECT_LE(MeasureTessellationError(mesh, plain.surface, plain.camera).maxPx, p.maxErrorPx);
+  mesh::TessellationParams p;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(plain.surface, plain.camera, p);
+  EXPECT_LE(mesh::MeasureTessellationError(mesh, plain.surface, plain.camera).maxPx, p.maxErrorPx);
 }
 
 }  // namespace

@@ -11,8 +11,8 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "render/pipeline.h"
-#include "render/stroke_io.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
 #include "tests/svg_reader.h"
 #include "tests/test_util.h"
 
@@ -72,9 +72,9 @@ double MatchedShare(const std::vector<glm::dvec2>& from, const std::vector<glm::
 }
 
 TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
-  Scene scene = test::SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
-  std::string actual = EncodeSvg(job.drawing.visible, {});
+  scene::Scene scene = test::SmallFig13();
+  scene::DrawingJob job = scene::BuildDrawingJob(scene);
+  std::string actual = lines::EncodeSvg(job.drawing.visible, {});
   std::string goldenPath = test::SourcePath("tests/golden/fig13_320x200.svg");
   const char* update = std::getenv("PENRELIEF_UPDATE_GOLDENS");
   if (update && std::string(update) == "1") {
@@ -108,7 +108,7 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
     std::filesystem::create_directories(dir);
     WriteFileAtomic(dir + "/fig13_actual.svg", actual);
     WriteFileAtomic(dir + "/fig13_actual.png",
-                    EncodePng(RasterizePreview(job.drawing.visible, job.mesh.camera)));
+                    EncodePng(lines::RasterizePreview(job.drawing.visible, job.mesh.camera)));
     ADD_FAILURE() << "report written to " << dir;
   }
 }

@@ -8,11 +8,11 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "render/fall_lines.h"
-#include "render/hachure_stage.h"
-#include "render/pipeline.h"
-#include "render/scene.h"
-#include "render/terrain.h"
+#include "render/lines/fall_lines.h"
+#include "render/lines/hachure_stage.h"
+#include "render/scene/pipeline.h"
+#include "render/scene/scene.h"
+#include "render/terrain/terrain.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -20,19 +20,19 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-HachureParams Pen() {
-  HachureParams h;
-  h.method = DrawMethod::Hachures;
+lines::HachureParams Pen() {
+  lines::HachureParams h;
+  h.method = lines::DrawMethod::Hachures;
   h.penWidthMm = 0.3;
   return h;
 }
 
-StrokeDrawing Hachures(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
-                       const HachureParams& h) {
-  TessellationParams tp;
+lines::StrokeDrawing Hachures(const terrain::BSplineSurface& s, const terrain::Camera& cam,
+                              const lines::StyleParams& style, const lines::HachureParams& h) {
+  mesh::TessellationParams tp;
   tp.facetsPerPixel = 1.0;
-  SurfaceMesh mesh = Tessellate(s, cam, tp);
-  return DrawHachureStrokes(s, mesh, cam, style, h, {});
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  return lines::DrawHachureStrokes(s, mesh, cam, style, h, {});
 }
 
 double AngleDeg(glm::dvec2 a, glm::dvec2 b) {
@@ -47,13 +47,13 @@ double Quantile(std::vector<double> v, double q) {
 
 TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
-  Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
-  StrokeDrawing d = Hachures(s, cam, {}, Pen());
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
+  terrain::Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  lines::StrokeDrawing d = Hachures(s, cam, {}, Pen());
   ASSERT_GT(d.hachures.lines, 50u);
   std::vector<double> radial, exact;
-  for (const StrokeSet::Stroke& st : d.visible.strokes) {
-    if (st.cls != StrokeClass::FormLine) continue;
+  for (const lines::StrokeSet::Stroke& st : d.visible.strokes) {
+    if (st.cls != lines::StrokeClass::FormLine) continue;
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
       glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
       glm::dvec2 dir(b - a);
@@ -64,9 +64,9 @@ TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
       // Chords run downhill (or uphill, on the half traced from the seed up).
       double toCentre = AngleDeg(dir, glm::dvec2(1000, 1000) - mid);
       radial.push_back(std::min(toCentre, 180.0 - toCentre));
-      std::optional<glm::dvec2> uv = FastParamsAtXY(s, mid);
+      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, mid);
       ASSERT_TRUE(uv);
-      glm::dvec2 fall = -SampleFall(s, *uv).gradient;
+      glm::dvec2 fall = -lines::SampleFall(s, *uv).gradient;
       double e = AngleDeg(dir, fall);
       exact.push_back(std::min(e, 180.0 - e));
     }
@@ -82,35 +82,36 @@ TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
 TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone) {
   const double slope = 0.4;
   auto plane = [&](double x, double) { return 200.0 + slope * x; };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
   // Looking along the plane's normal, the page is a similarity of the plane.
   const double altitude = -(90.0 - std::atan(slope) * 180.0 / kPi);
   glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
   glm::dvec3 centre(1000, 1000, 200 + slope * 1000);
-  Camera cam(test::PageView(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
-  StyleParams style;
+  terrain::Camera cam(test::PageView(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
+  lines::StyleParams style;
   style.lightAzimuthDeg = 180;  // the plane faces west; this gives a middle tone
-  for (ToneMode mode : {ToneMode::Spacing, ToneMode::Both}) {
+  for (lines::ToneMode mode : {lines::ToneMode::Spacing, lines::ToneMode::Both}) {
     SCOPED_TRACE(static_cast<int>(mode));
-    HachureParams h = Pen();
+    lines::HachureParams h = Pen();
     h.tone = mode;
-    double tone = HachureTone(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+    double tone = lines::HachureTone(
+        n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
     ASSERT_GT(tone, 0.2);
     ASSERT_LT(tone, 0.8);
-    ToneLayout layout = LayoutForTone(tone, style, h);
-    StrokeDrawing d = Hachures(s, cam, style, h);
+    lines::ToneLayout layout = lines::LayoutForTone(tone, style, h);
+    lines::StrokeDrawing d = Hachures(s, cam, style, h);
     ASSERT_GT(d.hachures.lines, 20u);
     // Lines run along the fall line, which is page-vertical here; they cross
     // each page row once, d_sep apart.
     for (double row : {30.0, 60.0, 90.0}) {
       std::vector<double> xs;
-      for (const StrokeSet::Stroke& st : d.visible.strokes) {
-        if (st.cls != StrokeClass::FormLine) continue;
+      for (const lines::StrokeSet::Stroke& st : d.visible.strokes) {
+        if (st.cls != lines::StrokeClass::FormLine) continue;
         for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
           glm::dvec2 a = d.visible.page[i], b = d.visible.page[i + 1];
           if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
           xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
-          EXPECT_NEAR(d.visible.widthPt[i] * kMmPerPt, layout.widthMm, 1e-4);
+          EXPECT_NEAR(d.visible.widthPt[i] * terrain::kMmPerPt, layout.widthMm, 1e-4);
         }
       }
       std::sort(xs.begin(), xs.end());
@@ -122,9 +123,9 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
       EXPECT_NEAR(Quantile(gaps, 0.9), layout.sepMm, 0.02 * layout.sepMm);
     }
     // Straight down the slope (east-west on the ground), every segment.
-    for (const StrokeSet::Stroke& st : d.visible.strokes)
+    for (const lines::StrokeSet::Stroke& st : d.visible.strokes)
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
-        if (st.cls == StrokeClass::FormLine) {
+        if (st.cls == lines::StrokeClass::FormLine) {
           glm::dvec2 dir(d.visible.world[i + 1] - d.visible.world[i]);
           EXPECT_LT(std::abs(dir.y), 1e-6 * glm::length(dir) + 1e-9);
         }
@@ -132,7 +133,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
 }
 
 // Every coordinate finite and every line bounded, on a surface of flats and critical points.
-void ExpectSane(const StrokeDrawing& d) {
+void ExpectSane(const lines::StrokeDrawing& d) {
   for (size_t i = 0; i < d.visible.world.size(); ++i) {
     ASSERT_TRUE(std::isfinite(d.visible.world[i].x) && std::isfinite(d.visible.world[i].y) &&
                 std::isfinite(d.visible.world[i].z));
@@ -144,7 +145,7 @@ void ExpectSane(const StrokeDrawing& d) {
 }
 
 TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
-  Camera above(test::PageView({1000, -400, 2600}, 0, -50, 40), {0, 0});
+  terrain::Camera above(test::PageView({1000, -400, 2600}, 0, -50, 40), {0, 0});
   auto saddle = [](double x, double y) {
     return 400.0 + ((x - 1000) * (x - 1000) - (y - 1000) * (y - 1000)) / 4000.0;
   };
@@ -153,8 +154,8 @@ TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
   };
   for (auto f : {std::function<double(double, double)>(saddle),
                  std::function<double(double, double)>(pit)}) {
-    BSplineSurface s = test::SurfaceOf(41, 41, 50.0, f);
-    StrokeDrawing d = Hachures(s, above, {}, Pen());
+    terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, f);
+    lines::StrokeDrawing d = Hachures(s, above, {}, Pen());
     EXPECT_GT(d.hachures.lines, 20u);
     ExpectSane(d);
   }
@@ -162,9 +163,9 @@ TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
   auto plateau = [](double x, double) {
     return x < 1000 ? 300.0 : std::max(0.0, 300 - 2 * (x - 1000));
   };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plateau);
-  Camera east(test::PageView({2600, 1000, 1200}, 270, -25, 50), {0, 0});
-  StrokeDrawing d = Hachures(s, east, {}, Pen());
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plateau);
+  terrain::Camera east(test::PageView({2600, 1000, 1200}, 270, -25, 50), {0, 0});
+  lines::StrokeDrawing d = Hachures(s, east, {}, Pen());
   ExpectSane(d);
   ASSERT_GT(d.hachures.lines, 20u);
   size_t onCliff = 0;
@@ -187,11 +188,11 @@ TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
            std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
-  Camera cam(test::PageView({-500, 1250, 150}, 90, 0, 40), {0, 0});
-  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
-  BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
-  StrokeDrawing d = Hachures(s, cam, {}, Pen());
-  StrokeDrawing alone = Hachures(far, cam, {}, Pen());
+  terrain::Camera cam(test::PageView({-500, 1250, 150}, 90, 0, 40), {0, 0});
+  terrain::BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  terrain::BSplineSurface far = test::SurfaceOf(141, 101, 25.0, farHill);
+  lines::StrokeDrawing d = Hachures(s, cam, {}, Pen());
+  lines::StrokeDrawing alone = Hachures(far, cam, {}, Pen());
 
   // A point is hidden when the ray from the eye meets the surface before it.
   // The mask passes points within one of its samples (half a pixel) of an
@@ -201,7 +202,7 @@ TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
     double dist = glm::distance(e, p);
     for (double t = 5.0; t < dist - 30.0; t += 2.0) {
       glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {q.x, q.y});
+      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
       if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
     }
     return false;
@@ -225,20 +226,21 @@ TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
   auto hills = [](double x, double y) {
     return 300.0 + 150.0 * std::sin(x / 300.0) * std::cos(y / 250.0);
   };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, hills);
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, hills);
   const glm::dvec2 origin(512000.0, 4120000.0);  // UTM-sized coordinates
   for (double azimuth : {0.0, 30.0}) {
     SCOPED_TRACE(azimuth);
-    ViewParams v = test::PageView({origin.x + 1000, origin.y + 1000, 3000}, azimuth, -90, 20);
+    terrain::ViewParams v =
+        test::PageView({origin.x + 1000, origin.y + 1000, 3000}, azimuth, -90, 20);
     v.orthographic = true;
     v.mapScale = 25000;
     v.pageWidthMm = 60;  // 1500 m at 1:25,000
     v.pageHeightMm = 45;
-    Camera cam(v, origin);
-    std::optional<PageFromCrs> affine = cam.PageFromCrsAffine();
+    terrain::Camera cam(v, origin);
+    std::optional<terrain::PageFromCrs> affine = cam.PageFromCrsAffine();
     ASSERT_TRUE(affine);
     EXPECT_NEAR(std::hypot(affine->a, affine->b), 1000.0 / 25000, 1e-15);
-    StrokeDrawing d = Hachures(s, cam, {}, Pen());
+    lines::StrokeDrawing d = Hachures(s, cam, {}, Pen());
     ASSERT_GT(d.visible.world.size(), 1000u);
     double worst = 0.0;
     for (size_t i = 0; i < d.visible.world.size(); ++i) {
@@ -255,22 +257,24 @@ TEST(Hachures, NadirOrthographicPageToCrsAffineHoldsToAMicrometre) {
     }
   }
   // Perspective and oblique views have no such affine.
-  EXPECT_FALSE(Camera(test::PageView({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
+  EXPECT_FALSE(
+      terrain::Camera(test::PageView({1000, 1000, 3000}, 0, -90, 20), {0, 0}).PageFromCrsAffine());
 }
 
 TEST(Hachures, ToneImageOfAPlaneIsItsToneWithSkyTransparent) {
   auto plane = [](double x, double) { return 200.0 + 0.4 * x; };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
   // A level view from the west: the plane fills the lower image, sky above.
-  Camera cam(test::PageView({-800, 1000, 700}, 90, 10, 40), {0, 0});
-  StyleParams style;
-  HachureParams h = Pen();
-  TessellationParams tp;
-  SurfaceMesh mesh = Tessellate(s, cam, tp);
-  Image tone = TargetTone(s, mesh, cam, style, h, {});
+  terrain::Camera cam(test::PageView({-800, 1000, 700}, 90, 10, 40), {0, 0});
+  lines::StyleParams style;
+  lines::HachureParams h = Pen();
+  mesh::TessellationParams tp;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  Image tone = lines::TargetTone(s, mesh, cam, style, h, {});
   ASSERT_EQ(tone.channels, 2);
   glm::dvec3 n = glm::normalize(glm::dvec3(-0.4, 0, 1));
-  double t = HachureTone(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+  double t = lines::HachureTone(n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg),
+                                style);
   const uint8_t expected = static_cast<uint8_t>(std::lround(255 * (1 - t)));
   size_t ground = 0, sky = 0;
   for (int y = 0; y < tone.height; ++y)
@@ -292,21 +296,21 @@ TEST(Hachures, SceneKeysAreValidated) {
   const std::string base =
       "[dem]\npath = \"x.tif\"\n[view]\neasting_m = 0\nnorthing_m = 0\n"
       "elevation_m = 100\n";
-  Scene s = ParseScene(base +
-                           "[style]\nmethod = \"hachures\"\ntone = \"both\"\n"
-                           "pen_width_mm = 0.5\nhachure_length_mm = 3\n",
-                       "s.toml");
-  EXPECT_EQ(s.hachures.method, DrawMethod::Hachures);
-  EXPECT_EQ(s.hachures.tone, ToneMode::Both);
+  scene::Scene s = scene::ParseScene(base +
+                                         "[style]\nmethod = \"hachures\"\ntone = \"both\"\n"
+                                         "pen_width_mm = 0.5\nhachure_length_mm = 3\n",
+                                     "s.toml");
+  EXPECT_EQ(s.hachures.method, lines::DrawMethod::Hachures);
+  EXPECT_EQ(s.hachures.tone, lines::ToneMode::Both);
   EXPECT_EQ(s.hachures.penWidthMm, 0.5);
   EXPECT_EQ(s.hachures.strokeLengthMm, 3.0);
   EXPECT_FALSE(s.facetsPerPixelGiven);
-  EXPECT_EQ(ParseScene(base, "s.toml").hachures.method, DrawMethod::Drainage);
+  EXPECT_EQ(scene::ParseScene(base, "s.toml").hachures.method, lines::DrawMethod::Drainage);
   for (const std::string bad :
        {"[style]\nmethod = \"stipple\"\n", "[style]\ntone = \"dots\"\n",
         "[style]\npen_width_mm = 0\n", "[view]\nprojection = \"fisheye\"\n"}) {
     try {
-      ParseScene(base + bad, "s.toml");
+      scene::ParseScene(base + bad, "s.toml");
       ADD_FAILURE() << "accepted: " << bad;
     } catch (const Error& e) {
       EXPECT_EQ(e.exitCode(), 2) << e.what();
@@ -316,20 +320,20 @@ TEST(Hachures, SceneKeysAreValidated) {
 
 TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
-  BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
-  Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
-  HachureParams h = Pen();
-  StrokeDrawing whole = Hachures(s, cam, {}, h);
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
+  terrain::Camera cam(test::PageView({1000, 1000, 6000}, 0, -90, 30), {0, 0});
+  lines::HachureParams h = Pen();
+  lines::StrokeDrawing whole = Hachures(s, cam, {}, h);
   h.strokeLengthMm = 2.0;
-  StrokeDrawing dashed = Hachures(s, cam, {}, h);
-  std::array<double, kStrokeClassCount> a = PageLengthMm(whole.visible),
-                                        b = PageLengthMm(dashed.visible);
-  int fl = static_cast<int>(StrokeClass::FormLine);
+  lines::StrokeDrawing dashed = Hachures(s, cam, {}, h);
+  std::array<double, lines::kStrokeClassCount> a = lines::PageLengthMm(whole.visible),
+                                               b = lines::PageLengthMm(dashed.visible);
+  int fl = static_cast<int>(lines::StrokeClass::FormLine);
   // Dashes of 2 mm with 1 mm gaps keep about two thirds of the line.
   EXPECT_NEAR(b[fl] / a[fl], 2.0 / 3.0, 0.05);
   EXPECT_GT(dashed.visible.strokes.size(), 2 * whole.visible.strokes.size());
-  for (const StrokeSet::Stroke& st : dashed.visible.strokes) {
-    if (st.cls != StrokeClass::FormLine) continue;
+  for (const lines::StrokeSet::Stroke& st : dashed.visible.strokes) {
+    if (st.cls != lines::StrokeClass::FormLine) continue;
     double len = 0;
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
       len += glm::distance(dashed.visible.page[i], dashed.visible.page[i + 1]);

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "render/scene.h"
+#include "render/scene/scene.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -13,7 +13,7 @@ TEST(Messages, MissingExtendsNamesTheSceneAndItsLine) {
   test::ScratchDir dir;
   std::string scene = dir.Write("s.toml", "# a scene\n\nextends = \"no_base.toml\"\n");
   try {
-    LoadScene(scene);
+    scene::LoadScene(scene);
     FAIL() << "no error";
   } catch (const Error& e) {
     const std::string msg = e.what();

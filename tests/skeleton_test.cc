@@ -7,12 +7,12 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "render/fall_lines.h"
-#include "render/hachure_stage.h"
-#include "render/pipeline.h"
-#include "render/scene.h"
-#include "render/skeleton.h"
-#include "render/stroke_io.h"
+#include "render/lines/fall_lines.h"
+#include "render/lines/hachure_stage.h"
+#include "render/lines/skeleton.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
+#include "render/scene/scene.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -23,8 +23,8 @@ constexpr int kNodes = 61;
 constexpr double kSpacing = 20.0;
 constexpr double kThalweg = 603.0;  // nearer one sample column than the next
 
-SkeletonParams Params(double minArea) {
-  SkeletonParams p;
+lines::SkeletonParams Params(double minArea) {
+  lines::SkeletonParams p;
   p.enabled = true;
   p.minAreaM2 = minArea;
   p.samplesPerSpan = 2;
@@ -36,14 +36,14 @@ struct Lines {
 };
 
 // The skeleton's lines, valleys and ridges apart (valleys are traced first).
-Lines Skeleton(const BSplineSurface& s, const SkeletonParams& p) {
-  StrokeSet set;
-  SkeletonStats st;
-  ExtractSkeleton(s, p, {}, set, &st);
+Lines Skeleton(const terrain::BSplineSurface& s, const lines::SkeletonParams& p) {
+  lines::StrokeSet set;
+  lines::SkeletonStats st;
+  lines::ExtractSkeleton(s, p, {}, set, &st);
   Lines out;
   for (size_t k = 0; k < set.strokes.size(); ++k) {
-    const StrokeSet::Stroke& line = set.strokes[k];
-    EXPECT_EQ(line.cls, StrokeClass::Skeleton);
+    const lines::StrokeSet::Stroke& line = set.strokes[k];
+    EXPECT_EQ(line.cls, lines::StrokeClass::Skeleton);
     std::vector<glm::dvec3> pts(set.world.begin() + line.first,
                                 set.world.begin() + line.first + line.count);
     (k < st.valleyLines ? out.valleys : out.ridges).push_back(pts);
@@ -52,14 +52,14 @@ Lines Skeleton(const BSplineSurface& s, const SkeletonParams& p) {
   return out;
 }
 
-double SampleStep(const BSplineSurface& s) {
+double SampleStep(const terrain::BSplineSurface& s) {
   glm::dvec3 a = s.Position(10.0, 10.0), b = s.Position(10.5, 10.0);
   return b.x - a.x;
 }
 
 TEST(Skeleton, VValleyGivesOneValleyLineOnTheThalwegAndNoRidgeLine) {
   auto vee = [](double x, double y) { return 0.2 * std::abs(x - kThalweg) + 0.05 * y; };
-  BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, vee);
+  terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, vee);
   Lines l = Skeleton(s, Params(3e4));
   ASSERT_EQ(l.valleys.size(), 1u);
   EXPECT_TRUE(l.ridges.empty());
@@ -68,7 +68,7 @@ TEST(Skeleton, VValleyGivesOneValleyLineOnTheThalwegAndNoRidgeLine) {
   for (const glm::dvec3& p : l.valleys[0]) {
     EXPECT_NEAR(p.x, kThalweg, tol) << "at y " << p.y;
     // On the exact surface.
-    std::optional<glm::dvec2> uv = FastParamsAtXY(s, {p.x, p.y});
+    std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {p.x, p.y});
     ASSERT_TRUE(uv);
     EXPECT_NEAR(p.z, s.Position(uv->x, uv->y).z, 1e-6);
     yMin = std::min(yMin, p.y);
@@ -80,9 +80,9 @@ TEST(Skeleton, VValleyGivesOneValleyLineOnTheThalwegAndNoRidgeLine) {
   // Downstream: the line runs down the valley, widening as area gathers
   // (from minWidthPt at the threshold to maxWidthPt at 100 times it).
   EXPECT_GT(l.valleys[0].front().z, l.valleys[0].back().z);
-  StrokeSet set;
-  SkeletonParams p = Params(3e4);
-  ExtractSkeleton(s, p, {}, set);
+  lines::StrokeSet set;
+  lines::SkeletonParams p = Params(3e4);
+  lines::ExtractSkeleton(s, p, {}, set);
   ASSERT_EQ(set.strokes.size(), 1u);
   for (size_t i = 1; i < set.widthPt.size(); ++i) EXPECT_GE(set.widthPt[i], set.widthPt[i - 1]);
   EXPECT_NEAR(set.widthPt.front(), p.minWidthPt, 0.1 * (p.maxWidthPt - p.minWidthPt));
@@ -93,20 +93,20 @@ TEST(Skeleton, VValleyGivesOneValleyLineOnTheThalwegAndNoRidgeLine) {
 
 TEST(Skeleton, RidgeGivesOneRidgeLineOnItsCrestAndNoValleyLine) {
   auto ridge = [](double x, double y) { return -0.2 * std::abs(x - kThalweg) + 0.05 * y; };
-  BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, ridge);
+  terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, ridge);
   Lines l = Skeleton(s, Params(3e4));
   EXPECT_TRUE(l.valleys.empty());
   ASSERT_EQ(l.ridges.size(), 1u);
   for (const glm::dvec3& p : l.ridges[0]) EXPECT_NEAR(p.x, kThalweg, 0.75 * SampleStep(s));
-  SkeletonParams noRidges = Params(3e4);
+  lines::SkeletonParams noRidges = Params(3e4);
   noRidges.ridges = false;
   EXPECT_TRUE(Skeleton(s, noRidges).ridges.empty());
 }
 
 TEST(Skeleton, TiltedPlaneGathersOneColumnAndDrawsNothingBelowThat) {
   auto plane = [](double x, double y) { return 0.01 * x + 0.05 * y; };
-  BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, plane);
-  FlowGrid f = RouteFlow(s, 2, 1, {});
+  terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, plane);
+  lines::FlowGrid f = lines::RouteFlow(s, 2, 1, {});
   // Water runs straight down the columns: the most any sample gathers is
   // one column of samples, 1200 m by one sample step, or two where the
   // clamped grid's closer samples at its sides turn D8 diagonal.
@@ -126,13 +126,13 @@ TEST(Skeleton, FlowConservesAreaAndDrainsAPitToTheEdge) {
   auto pitted = [](double x, double y) {
     return 0.05 * y - 40.0 * std::exp(-((x - 500) * (x - 500) + (y - 700) * (y - 700)) / 2e4);
   };
-  BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, pitted);
+  terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, pitted);
   for (int sign : {1, -1}) {
-    FlowGrid f = RouteFlow(s, 2, sign, {});
+    lines::FlowGrid f = lines::RouteFlow(s, 2, sign, {});
     double atOutlets = 0;
     size_t outlets = 0;
     for (size_t q = 0; q < f.receiver.size(); ++q) {
-      if (f.receiver[q] != FlowGrid::kNoReceiver) continue;
+      if (f.receiver[q] != lines::FlowGrid::kNoReceiver) continue;
       atOutlets += f.areaM2[q];
       ++outlets;
       int i = static_cast<int>(q % f.nx), j = static_cast<int>(q / f.nx);
@@ -144,7 +144,7 @@ TEST(Skeleton, FlowConservesAreaAndDrainsAPitToTheEdge) {
     // Every path ends at an outlet within as many steps as there are samples.
     for (size_t q = 0; q < f.receiver.size(); q += 37) {
       size_t steps = 0;
-      for (uint32_t at = static_cast<uint32_t>(q); f.receiver[at] != FlowGrid::kNoReceiver;
+      for (uint32_t at = static_cast<uint32_t>(q); f.receiver[at] != lines::FlowGrid::kNoReceiver;
            at = f.receiver[at])
         ASSERT_LT(++steps, f.receiver.size());
     }
@@ -160,8 +160,8 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
     return 0.2 * std::abs(x - kThalweg) + 0.05 * y +
            80.0 * std::exp(-((x - kThalweg) * (x - kThalweg) + (y - 250) * (y - 250)) / 5e3);
   };
-  BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, scene);
-  ViewParams v;
+  terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, scene);
+  terrain::ViewParams v;
   v.eastingM = kThalweg;
   v.northingM = -400;
   v.elevationM = 200;
@@ -172,14 +172,14 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
   v.heightPx = 360;
   v.pageWidthMm = 160;
   v.pageHeightMm = 120;
-  Camera cam(v, {0, 0});
-  HachureParams h;
-  h.method = DrawMethod::Hachures;
+  terrain::Camera cam(v, {0, 0});
+  lines::HachureParams h;
+  h.method = lines::DrawMethod::Hachures;
   h.minTone = 1.0;  // skeleton and silhouettes only
   h.skeleton = Params(3e4);
-  TessellationParams tp;
-  SurfaceMesh mesh = Tessellate(s, cam, tp);
-  StrokeDrawing d = DrawHachureStrokes(s, mesh, cam, {}, h, {});
+  mesh::TessellationParams tp;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  lines::StrokeDrawing d = lines::DrawHachureStrokes(s, mesh, cam, {}, h, {});
   // Hidden when the ray from the eye (a pixel higher: the mask passes points
   // within one of its samples of an outline) meets the surface before it.
   auto hidden = [&](const glm::dvec3& p) {
@@ -187,18 +187,18 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
     double dist = glm::distance(e, p);
     for (double t = 5.0; t < dist - 15.0; t += 1.0) {
       glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = FastParamsAtXY(s, {q.x, q.y});
+      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
       if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
     }
     return false;
   };
   size_t candidatesHidden = 0, visible = 0, beyond = 0, seenHidden = 0;
   for (const auto& st : d.candidates.strokes)
-    if (st.cls == StrokeClass::Skeleton)
+    if (st.cls == lines::StrokeClass::Skeleton)
       for (uint32_t i = st.first; i < st.first + st.count; ++i)
         candidatesHidden += hidden(d.candidates.world[i]);
   for (const auto& st : d.visible.strokes) {
-    if (st.cls != StrokeClass::Skeleton) continue;
+    if (st.cls != lines::StrokeClass::Skeleton) continue;
     for (uint32_t i = st.first; i < st.first + st.count; ++i) {
       const glm::dvec3& p = d.visible.world[i];
       seenHidden += hidden(p);
@@ -212,35 +212,35 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
   EXPECT_GT(candidatesHidden, 10u) << "the hill hides part of the valley line";
   EXPECT_GT(visible, 50u);
   EXPECT_GT(beyond, 20u) << "the valley shows again beyond the hill";
-  std::string svg = EncodeSvg(d.visible, {});
+  std::string svg = lines::EncodeSvg(d.visible, {});
   size_t layer = svg.find("id=\"layer-skeleton\"");
   ASSERT_NE(layer, std::string::npos);
   EXPECT_LT(svg.find("id=\"layer-form-lines\""), layer);
   EXPECT_GT(svg.find("id=\"layer-silhouettes\""), layer);
   // Drawings without skeletal lines keep their two layers.
   h.skeleton.enabled = false;
-  EXPECT_EQ(
-      EncodeSvg(DrawHachureStrokes(s, mesh, cam, {}, h, {}).visible, {}).find("layer-skeleton"),
-      std::string::npos);
+  EXPECT_EQ(lines::EncodeSvg(lines::DrawHachureStrokes(s, mesh, cam, {}, h, {}).visible, {})
+                .find("layer-skeleton"),
+            std::string::npos);
 }
 
 TEST(Skeleton, SceneKeysAreValidated) {
   const std::string base =
       "[dem]\npath = \"x.tif\"\n[view]\neasting_m = 0\nnorthing_m = 0\nelevation_m = 100\n";
-  Scene s = ParseScene(base +
-                           "[style]\nskeleton = true\nskeleton_min_area_m2 = 5e5\n"
-                           "skeleton_ridges = false\nskeleton_samples_per_cell = 3\n",
-                       "s.toml");
+  scene::Scene s = scene::ParseScene(base +
+                                         "[style]\nskeleton = true\nskeleton_min_area_m2 = 5e5\n"
+                                         "skeleton_ridges = false\nskeleton_samples_per_cell = 3\n",
+                                     "s.toml");
   EXPECT_TRUE(s.hachures.skeleton.enabled);
   EXPECT_EQ(s.hachures.skeleton.minAreaM2, 5e5);
   EXPECT_FALSE(s.hachures.skeleton.ridges);
   EXPECT_EQ(s.hachures.skeleton.samplesPerSpan, 3);
-  EXPECT_FALSE(ParseScene(base, "s.toml").hachures.skeleton.enabled);
+  EXPECT_FALSE(scene::ParseScene(base, "s.toml").hachures.skeleton.enabled);
   for (const std::string bad :
        {"[style]\nskeleton = 1\n", "[style]\nskeleton_min_area_m2 = 0\n",
         "[style]\nskeleton_samples_per_cell = 9\n", "[style]\nsilhouettes = \"wavy\"\n"}) {
     try {
-      ParseScene(base + bad, "s.toml");
+      scene::ParseScene(base + bad, "s.toml");
       ADD_FAILURE() << "accepted: " << bad;
     } catch (const Error& e) {
       EXPECT_EQ(e.exitCode(), 2) << e.what();

@@ -6,8 +6,8 @@
 #include <map>
 #include <set>
 
-#include "render/pipeline.h"
-#include "render/stroke_io.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/pipeline.h"
 #include "tests/svg_reader.h"
 #include "tests/test_util.h"
 
@@ -16,8 +16,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-ViewParams Level(double easting, double northing, double elevation, double azimuth, double fov) {
-  ViewParams v;
+terrain::ViewParams Level(double easting, double northing, double elevation, double azimuth,
+                          double fov) {
+  terrain::ViewParams v;
   v.eastingM = easting;
   v.northingM = northing;
   v.elevationM = elevation;
@@ -29,13 +30,14 @@ ViewParams Level(double easting, double northing, double elevation, double azimu
   return v;
 }
 
-StrokeDrawing DrawOf(const BSplineSurface& s, const Camera& cam, const StyleParams& style,
-                     TessellationParams tp = {}, MaskParams mp = {}) {
-  SurfaceMesh mesh = Tessellate(s, cam, tp);
-  return DrawStrokes(mesh, cam, style, mp);
+lines::StrokeDrawing DrawOf(const terrain::BSplineSurface& s, const terrain::Camera& cam,
+                            const lines::StyleParams& style, mesh::TessellationParams tp = {},
+                            lines::MaskParams mp = {}) {
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  return lines::DrawStrokes(mesh, cam, style, mp);
 }
 
-size_t Count(const StrokeSet& set, StrokeClass c) {
+size_t Count(const lines::StrokeSet& set, lines::StrokeClass c) {
   size_t n = 0;
   for (const auto& s : set.strokes) n += s.cls == c;
   return n;
@@ -43,8 +45,8 @@ size_t Count(const StrokeSet& set, StrokeClass c) {
 
 // Screen row of the topmost surface point in column x (the horizon of `f` seen
 // from a level camera), sampled every metre of depth; NaN where f is below `minZ`.
-double AnalyticHorizon(const Camera& cam, const std::function<double(double, double)>& f, double x,
-                       double tMax, double minZ, glm::dvec2 lo, glm::dvec2 hi) {
+double AnalyticHorizon(const terrain::Camera& cam, const std::function<double(double, double)>& f,
+                       double x, double tMax, double minZ, glm::dvec2 lo, glm::dvec2 hi) {
   double s = (x - cam.width() / 2.0) / cam.focalPx();
   glm::dvec3 dir = cam.forward() + s * cam.right();
   double best = NAN;
@@ -61,22 +63,22 @@ double AnalyticHorizon(const Camera& cam, const std::function<double(double, dou
 
 TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormulaWidth) {
   auto plane = [](double, double y) { return 500.0 + 0.3 * y; };  // rises to the north
-  BSplineSurface s = test::SurfaceOf(40, 40, 50.0, plane);
-  ViewParams v = Level(975, -600, 2200, 0, 50);
+  terrain::BSplineSurface s = test::SurfaceOf(40, 40, 50.0, plane);
+  terrain::ViewParams v = Level(975, -600, 2200, 0, 50);
   v.altitudeDeg = -45;
-  Camera cam(v, {0, 0});
-  StyleParams style;
+  terrain::Camera cam(v, {0, 0});
+  lines::StyleParams style;
   style.minWidthPt = 0.0;  // draw every drainage edge
   glm::dvec3 n = glm::normalize(glm::dvec3(0, -0.3, 1));
-  double expected =
-      FormLineWidth(n, LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
+  double expected = lines::FormLineWidth(
+      n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
   for (double jitter : {0.0, 0.3}) {
     SCOPED_TRACE(jitter);
-    TessellationParams tp;
+    mesh::TessellationParams tp;
     tp.jitter = jitter;
-    StrokeDrawing d = DrawOf(s, cam, style, tp);
-    EXPECT_EQ(Count(d.candidates, StrokeClass::Silhouette), 0u);
-    ASSERT_GT(Count(d.candidates, StrokeClass::FormLine), 100u);
+    lines::StrokeDrawing d = DrawOf(s, cam, style, tp);
+    EXPECT_EQ(Count(d.candidates, lines::StrokeClass::Silhouette), 0u);
+    ASSERT_GT(Count(d.candidates, lines::StrokeClass::FormLine), 100u);
     double total = 0, straight = 0;
     glm::dvec2 sum(0.0);
     for (const auto& st : d.candidates.strokes)
@@ -107,13 +109,13 @@ TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
     return 400.0 *
            std::exp(-((x - 1250) * (x - 1250) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
-  BSplineSurface s = test::SurfaceOf(101, 101, 25.0, hill);
-  Camera cam(Level(-1500, 1250, 150, 90, 30), {0, 0});
-  StrokeDrawing d = DrawOf(s, cam, {});
+  terrain::BSplineSurface s = test::SurfaceOf(101, 101, 25.0, hill);
+  terrain::Camera cam(Level(-1500, 1250, 150, 90, 30), {0, 0});
+  lines::StrokeDrawing d = DrawOf(s, cam, {});
   // The topmost visible silhouette point in each pixel column.
   std::map<int, double> top;
   for (const auto& st : d.visible.strokes) {
-    if (st.cls != StrokeClass::Silhouette) continue;
+    if (st.cls != lines::StrokeClass::Silhouette) continue;
     for (uint32_t i = st.first; i < st.first + st.count; ++i) {
       glm::dvec2 px = d.visible.page[i] / cam.mmPerPx();
       int col = static_cast<int>(std::floor(px.x));
@@ -140,14 +142,14 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
            std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
   };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
-  BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
-  Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
+  terrain::BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
+  terrain::Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
   // The mask alone hides the far hill: the tessellation keeps the facets the
   // occluder would drop, so hidden strokes exist to be hidden.
-  TessellationParams keepHidden;
+  mesh::TessellationParams keepHidden;
   keepHidden.occlusionCulling = false;
-  StrokeDrawing d = DrawOf(s, cam, {}, keepHidden);
-  std::string svg = EncodeSvg(d.visible, {});
+  lines::StrokeDrawing d = DrawOf(s, cam, {}, keepHidden);
+  std::string svg = lines::EncodeSvg(d.visible, {});
   test::SvgDrawing parsed = test::ParseSvg(svg);
   ASSERT_FALSE(parsed.lines.empty());
 
@@ -182,7 +184,7 @@ TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
   int farBehind = 0;
   for (size_t i = 0; i < d.candidates.world.size(); ++i) {
     if (d.candidates.world[i].x < 2200) continue;
-    ScreenPoint sp = cam.Project(d.candidates.world[i]);
+    terrain::ScreenPoint sp = cam.Project(d.candidates.world[i]);
     int col = std::clamp(static_cast<int>(sp.px.x), 0, cam.width() - 1);
     if (!std::isnan(nearTop[col]) && sp.px.y > nearTop[col] + 3.0) ++farBehind;
   }
@@ -193,20 +195,20 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
   auto ridge = [](double x, double) {
     return 300.0 * std::exp(-(x - 1000) * (x - 1000) / (2 * 250.0 * 250.0));
   };
-  BSplineSurface s = test::SurfaceOf(81, 41, 25.0, ridge);
-  ViewParams v = Level(1000, 500, 2500, 0, 60);
+  terrain::BSplineSurface s = test::SurfaceOf(81, 41, 25.0, ridge);
+  terrain::ViewParams v = Level(1000, 500, 2500, 0, 60);
   v.widthPx = 400;
   v.heightPx = 250;
   v.altitudeDeg = -90;
-  Camera cam(v, {0, 0});
+  terrain::Camera cam(v, {0, 0});
   auto ink = [&](double lightAz, bool east) {
-    StyleParams style;
+    lines::StyleParams style;
     style.lightAzimuthDeg = lightAz;
     style.minWidthPt = 0.0;  // the lit slope would otherwise draw nothing to compare
-    StrokeDrawing d = DrawOf(s, cam, style);
+    lines::StrokeDrawing d = DrawOf(s, cam, style);
     double sum = 0;
     for (const auto& st : d.visible.strokes) {
-      if (st.cls != StrokeClass::FormLine) continue;
+      if (st.cls != lines::StrokeClass::FormLine) continue;
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
         glm::dvec3 a = d.visible.world[i], b = d.visible.world[i + 1];
         if (((a.x + b.x) / 2 > 1000) != east) continue;
@@ -224,49 +226,53 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
 }
 
 TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
-  ViewParams v = Level(500, 500, 1500, 0, 60);
+  terrain::ViewParams v = Level(500, 500, 1500, 0, 60);
   v.altitudeDeg = -90;
-  Camera cam(v, {0, 0});
-  StyleParams style;
+  terrain::Camera cam(v, {0, 0});
+  lines::StyleParams style;
   style.minWidthPt = 0.0;
-  BSplineSurface flat = test::SurfaceOf(41, 41, 25.0, [](double, double) { return 300.0; });
-  StrokeDrawing d = DrawOf(flat, cam, style);
+  terrain::BSplineSurface flat =
+      test::SurfaceOf(41, 41, 25.0, [](double, double) { return 300.0; });
+  lines::StrokeDrawing d = DrawOf(flat, cam, style);
   EXPECT_EQ(d.formLines.drainageEdges, 0u);
   EXPECT_TRUE(d.candidates.strokes.empty());
 
   auto bowl = [](double x, double y) {
     return 100.0 + 2e-4 * ((x - 500) * (x - 500) + (y - 500) * (y - 500));
   };
-  BSplineSurface pit = test::SurfaceOf(41, 41, 25.0, bowl);
-  SurfaceMesh mesh = Tessellate(pit, cam, {});
-  BigVector<uint32_t> sinks = DrainageSinks(mesh, BuildVertexAdjacency(mesh), style.minSlope);
+  terrain::BSplineSurface pit = test::SurfaceOf(41, 41, 25.0, bowl);
+  mesh::SurfaceMesh mesh = mesh::Tessellate(pit, cam, {});
+  BigVector<uint32_t> sinks =
+      lines::DrainageSinks(mesh, mesh::BuildVertexAdjacency(mesh), style.minSlope);
   size_t lowest = 0;
   for (size_t i = 0; i < mesh.VertexCount(); ++i)
     if (mesh.positions[i].z < mesh.positions[lowest].z) lowest = i;
-  EXPECT_EQ(sinks[lowest], kNoSink);
+  EXPECT_EQ(sinks[lowest], lines::kNoSink);
   for (size_t i = 0; i < mesh.VertexCount(); ++i) {
-    if (sinks[i] == kNoSink) continue;
+    if (sinks[i] == lines::kNoSink) continue;
     EXPECT_LT(mesh.positions[sinks[i]].z, mesh.positions[i].z);
   }
-  StrokeDrawing a = DrawStrokes(mesh, cam, style, {}), b = DrawStrokes(mesh, cam, style, {});
+  lines::StrokeDrawing a = lines::DrawStrokes(mesh, cam, style, {}),
+                       b = lines::DrawStrokes(mesh, cam, style, {});
   ASSERT_GT(a.formLines.drawnEdges, 100u);
   for (const auto& st : a.candidates.strokes)
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
       EXPECT_LT(a.candidates.world[i + 1].z, a.candidates.world[i].z);
-  EXPECT_EQ(EncodeSvg(a.visible, {}), EncodeSvg(b.visible, {}));  // ties break the same way
+  EXPECT_EQ(lines::EncodeSvg(a.visible, {}),
+            lines::EncodeSvg(b.visible, {}));  // ties break the same way
 }
 
 TEST(Strokes, FormLinesCarryEveryDrawnDrainageEdgeExactlyOnce) {
-  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
     return 200 + 90 * std::sin(x / 140) * std::cos(y / 160) + 0.1 * x;
   });
-  ViewParams v = Level(500, -200, 900, 0, 60);
+  terrain::ViewParams v = Level(500, -200, 900, 0, 60);
   v.altitudeDeg = -40;
-  Camera cam(v, {0, 0});
+  terrain::Camera cam(v, {0, 0});
   for (double minWidth : {0.0, 1.0}) {
-    StyleParams style;
+    lines::StyleParams style;
     style.minWidthPt = minWidth;
-    StrokeDrawing d = DrawOf(s, cam, style);
+    lines::StrokeDrawing d = DrawOf(s, cam, style);
     std::set<std::pair<uint64_t, uint64_t>> segments;
     size_t count = 0;
     auto key = [](const glm::dvec3& p) {
@@ -274,7 +280,7 @@ TEST(Strokes, FormLinesCarryEveryDrawnDrainageEdgeExactlyOnce) {
              static_cast<uint64_t>(std::llround(p.y * 1e3));
     };
     for (const auto& st : d.candidates.strokes) {
-      if (st.cls != StrokeClass::FormLine) continue;
+      if (st.cls != lines::StrokeClass::FormLine) continue;
       ASSERT_GE(st.count, 2u);
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i, ++count)
         segments.insert({key(d.candidates.world[i]), key(d.candidates.world[i + 1])});
@@ -290,14 +296,15 @@ TEST(Strokes, FormLinesCarryEveryDrawnDrainageEdgeExactlyOnce) {
 TEST(Strokes, StrokesCrossingTheNearPlaneAreCutInFrontOfIt) {
   // Two metres above a slope, looking along it: the nearest facets straddle
   // the near plane, and so do strokes on them.
-  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double, double y) { return 100 + 0.2 * y; });
-  ViewParams v = Level(500, 300, 100 + 0.2 * 300 + 2, 0, 90);
+  terrain::BSplineSurface s =
+      test::SurfaceOf(41, 41, 25.0, [](double, double y) { return 100 + 0.2 * y; });
+  terrain::ViewParams v = Level(500, 300, 100 + 0.2 * 300 + 2, 0, 90);
   v.altitudeDeg = -30;
   v.nearM = 5;
-  Camera cam(v, {0, 0});
-  StyleParams style;
+  terrain::Camera cam(v, {0, 0});
+  lines::StyleParams style;
   style.minWidthPt = 0.0;
-  StrokeDrawing d = DrawOf(s, cam, style);
+  lines::StrokeDrawing d = DrawOf(s, cam, style);
   size_t crossing = 0;
   for (const auto& st : d.candidates.strokes)
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
@@ -313,10 +320,10 @@ TEST(Strokes, StrokesCrossingTheNearPlaneAreCutInFrontOfIt) {
 
 TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
   // Seen from straight above, every point of a height field is visible: convex or concave.
-  ViewParams v = Level(500, 500, 1500, 0, 60);
+  terrain::ViewParams v = Level(500, 500, 1500, 0, 60);
   v.altitudeDeg = -90;
-  Camera cam(v, {0, 0});
-  StyleParams style;
+  terrain::Camera cam(v, {0, 0});
+  lines::StyleParams style;
   style.minWidthPt = 0.0;
   for (double sign : {1.0, -1.0}) {
     auto f = [sign](double x, double y) {
@@ -324,10 +331,11 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
              sign * 250.0 *
                  std::exp(-((x - 500) * (x - 500) + (y - 500) * (y - 500)) / (2 * 180.0 * 180.0));
     };
-    BSplineSurface s = test::SurfaceOf(41, 41, 25.0, f);
-    SurfaceMesh mesh = Tessellate(s, cam, {});
-    StrokeDrawing d = DrawStrokes(mesh, cam, style, {});
-    VisibilityMask mask(RasterizeDepth(mesh, cam, 2), cam, MaskParams{}.depthTolerance);
+    terrain::BSplineSurface s = test::SurfaceOf(41, 41, 25.0, f);
+    mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, {});
+    lines::StrokeDrawing d = lines::DrawStrokes(mesh, cam, style, {});
+    lines::VisibilityMask mask(mesh::RasterizeDepth(mesh, cam, 2), cam,
+                               lines::MaskParams{}.depthTolerance);
     // Sample every candidate segment that lies inside the image (1 px in from the border).
     auto inside = [&](glm::dvec2 px) {
       return px.x > 1 && px.y > 1 && px.x < cam.width() - 1 && px.y < cam.height() - 1;
@@ -350,28 +358,29 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
 }
 
 TEST(Strokes, SvgNumbersAreShortAndRounded) {
-  StrokeSet set;
+  lines::StrokeSet set;
   set.pageWidthMm = 100;
   set.pageHeightMm = 50.25;
-  set.Add(StrokeClass::FormLine, {glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)},
+  set.Add(lines::StrokeClass::FormLine, {glm::dvec3(0.0), glm::dvec3(0.0), glm::dvec3(0.0)},
           {1.0f, 1.0f, 1.0f}, {{12.34, 100.0}, {-0.0004, 0.0005}, {-1.05, 7.1236}});
-  std::string svg = EncodeSvg(set, {});
+  std::string svg = lines::EncodeSvg(set, {});
   EXPECT_NE(svg.find("viewBox=\"0 0 100 50.25\""), std::string::npos) << svg;
   EXPECT_NE(svg.find("points=\"12.34,100 0,0.001 -1.05,7.124\""), std::string::npos) << svg;
   EXPECT_NE(svg.find("stroke-width=\"0.3528\""), std::string::npos) << svg;
 }
 
 TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
-  BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 25.0, [](double x, double y) {
     return 100 + 80 * std::sin(x / 150) * std::cos(y / 170);
   });
-  ViewParams v = Level(500, -300, 600, 0, 60);
+  terrain::ViewParams v = Level(500, -300, 600, 0, 60);
   v.altitudeDeg = -30;
   v.pageWidthMm = 420;
   v.pageHeightMm = 297;
-  Camera cam(v, {0, 0});
-  StrokeDrawing d = DrawOf(s, cam, {});
-  std::string a = EncodeSvg(d.visible, {}), b = EncodeSvg(DrawOf(s, cam, {}).visible, {});
+  terrain::Camera cam(v, {0, 0});
+  lines::StrokeDrawing d = DrawOf(s, cam, {});
+  std::string a = lines::EncodeSvg(d.visible, {}),
+              b = lines::EncodeSvg(DrawOf(s, cam, {}).visible, {});
   EXPECT_EQ(a, b);
   test::SvgDrawing svg = test::ParseSvg(a);
   EXPECT_EQ(svg.width, "420mm");
@@ -382,23 +391,23 @@ TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {
   EXPECT_EQ(svg.layers, (std::vector<std::string>{"form-lines", "silhouettes"}));
   EXPECT_NE(a.find("stroke-linecap=\"round\""), std::string::npos);
   // Lengths survive the round trip through the SVG text (3 decimals of a millimetre).
-  std::array<double, kStrokeClassCount> len = PageLengthMm(d.visible);
+  std::array<double, lines::kStrokeClassCount> len = lines::PageLengthMm(d.visible);
   EXPECT_NEAR(test::LayerLengthMm(svg, "form-lines"), len[1], 1e-3 * len[1] + 0.1);
   EXPECT_NEAR(test::LayerLengthMm(svg, "silhouettes"), len[0], 1e-3 * len[0] + 0.1);
   // Every polyline's width is a whole number of 0.25 pt steps, at least one.
   for (const auto& line : svg.lines) {
-    double steps = line.widthMm / (0.25 * kMmPerPt);
+    double steps = line.widthMm / (0.25 * terrain::kMmPerPt);
     EXPECT_GE(steps, 0.999);
     EXPECT_NEAR(steps, std::round(steps), 2e-3) << line.widthMm;
   }
   // The PNG preview puts ink where strokes are and nowhere on an empty set.
-  Image ink = RasterizeInk(d.visible, 420, 297, 1.0);
+  Image ink = lines::RasterizeInk(d.visible, 420, 297, 1.0);
   size_t dark = 0;
   for (uint8_t p : ink.pixels) dark += p < 128;
   EXPECT_GT(dark, 100u);
-  StrokeSet none;
+  lines::StrokeSet none;
   none.pageWidthMm = 10;
-  Image blank = RasterizeInk(none, 10, 10, 1.0);
+  Image blank = lines::RasterizeInk(none, 10, 10, 1.0);
   for (uint8_t p : blank.pixels) EXPECT_EQ(p, 255);
 }
 

@@ -6,9 +6,9 @@
 #include <random>
 
 #include "core/error.h"
-#include "render/mesh_metrics.h"
-#include "render/pipeline.h"
-#include "render/raster.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/raster.h"
+#include "render/scene/pipeline.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -26,8 +26,8 @@ ErrorKind KindOf(const std::function<void()>& f, std::string* msg = nullptr) {
 }
 
 // A scene over a synthetic DEM: 1 km square at 10 m pixels, UTM 12N, seen from its south edge.
-Scene SyntheticScene(const std::string& demPath) {
-  Scene s;
+scene::Scene SyntheticScene(const std::string& demPath) {
+  scene::Scene s;
   s.dem.path = demPath;
   s.grid.spacingM = 20.0;
   s.view.eastingM = 500500;
@@ -41,8 +41,8 @@ Scene SyntheticScene(const std::string& demPath) {
   return s;
 }
 
-void CheckMeshSane(const MeshJob& job) {
-  const SurfaceMesh& m = job.mesh;
+void CheckMeshSane(const scene::MeshJob& job) {
+  const mesh::SurfaceMesh& m = job.mesh;
   ASSERT_GT(m.FacetCount(), 0u);
   for (size_t v = 0; v < m.VertexCount(); ++v) {
     ASSERT_TRUE(std::isfinite(m.positions[v].x) && std::isfinite(m.positions[v].y) &&
@@ -50,20 +50,20 @@ void CheckMeshSane(const MeshJob& job) {
     ASSERT_NEAR(glm::length(glm::dvec3(m.normals[v])), 1.0, 1e-5);
     ASSERT_GT(m.normals[v].z, 0.0f);
   }
-  for (const MeshEdge& e : m.edges) ASSERT_NE(e.v[0], e.v[1]);
+  for (const mesh::MeshEdge& e : m.edges) ASSERT_NE(e.v[0], e.v[1]);
 }
 
 TEST(VoidFill, MembraneFillReproducesAPlaneInsideAndCountsVoids) {
-  ControlGrid g;
+  terrain::ControlGrid g;
   g.nx = 30;
   g.ny = 20;
   g.spacing = 10;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) g.z.push_back(5.0 + 0.5 * i - 0.25 * j);
-  ControlGrid holed = g;
+  terrain::ControlGrid holed = g;
   for (int j = 4; j < 15; ++j)
     for (int i = 6; i < 25; ++i) holed.at(i, j) = NAN;
-  VoidFillReport r = FillVoids(holed);
+  terrain::VoidFillReport r = terrain::FillVoids(holed);
   EXPECT_EQ(r.voidNodes, 11u * 19u);
   // Within the fill's stopping rule (1 mm of change per sweep; 5e-4 m here).
   for (size_t k = 0; k < g.z.size(); ++k) EXPECT_NEAR(holed.z[k], g.z[k], 1e-3);
@@ -75,7 +75,7 @@ TEST(VoidFill, MembraneFillReproducesAPlaneInsideAndCountsVoids) {
 // The sweeps stop at 1 mm of change per sweep; the fill stays within a quarter
 // of a metre of the exact membrane (SRTM heights are whole metres; 0.15 m here).
 TEST(VoidFill, LargeVoidIsWithinAQuarterMetreOfTheExactMembrane) {
-  ControlGrid g;
+  terrain::ControlGrid g;
   g.nx = 260;
   g.ny = 240;
   g.spacing = 50;
@@ -89,7 +89,7 @@ TEST(VoidFill, LargeVoidIsWithinAQuarterMetreOfTheExactMembrane) {
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i)
       if ((i - 130) * (i - 130) + (j - 120) * (j - 120) < 100 * 100) g.at(i, j) = NAN, ++holes;
-  EXPECT_EQ(FillVoids(g).voidNodes, holes);
+  EXPECT_EQ(terrain::FillVoids(g).voidNodes, holes);
   double worst = 0.0;
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) worst = std::max(worst, std::abs(g.at(i, j) - exact(i, j)));
@@ -101,15 +101,15 @@ TEST(VoidFill, LargeVoidIsWithinAQuarterMetreOfTheExactMembrane) {
 TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
   std::mt19937 rng(4);
   std::uniform_real_distribution<double> z(100, 900);
-  ControlGrid g;
+  terrain::ControlGrid g;
   g.nx = 41;
   g.ny = 37;
   g.spacing = 10;
   for (int k = 0; k < g.nx * g.ny; ++k) g.z.push_back(z(rng));
-  ControlGrid holed = g;
+  terrain::ControlGrid holed = g;
   for (int j = 0; j < 12; ++j)
     for (int i = 0; i < 12 - j; ++i) holed.at(i, j) = NAN;  // a corner, as after reprojection
-  FillVoids(holed);
+  terrain::FillVoids(holed);
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
       EXPECT_GE(holed.at(i, j), 100.0);  // harmonic: no new extrema
@@ -126,7 +126,7 @@ TEST(VoidFill, FillsEdgeVoidsWithinTheDataRangeAndLeavesDataAlone) {
 TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMembrane) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> noise(-40, 40);
-  ControlGrid g;
+  terrain::ControlGrid g;
   g.nx = 50;
   g.ny = 40;
   g.spacing = 10;
@@ -135,7 +135,7 @@ TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMemb
   auto inMiddle = [](int i, int j) { return i >= 20 && i < 40 && j >= 15 && j < 35; };
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) g.z.push_back(plane(i, j) + (inMiddle(i, j) ? 0.0 : noise(rng)));
-  ControlGrid holed = g;
+  terrain::ControlGrid holed = g;
   std::vector<uint8_t> outside(g.z.size(), 0);
   auto isCorner = [](int i, int j) { return i + j < 16; };  // as after reprojection
   auto isHole = [](int i, int j) { return i >= 25 && i < 35 && j >= 20 && j < 30; };
@@ -150,7 +150,7 @@ TEST(VoidFill, OutsideNodesAreExtendedFromTheDataAndInteriorVoidsStillGetTheMemb
     for (int i = 0; i < g.nx; ++i)
       if (i + j == 16) rimLo = std::min(rimLo, g.at(i, j)), rimHi = std::max(rimHi, g.at(i, j));
 
-  VoidFillReport r = FillVoids(holed, outside);
+  terrain::VoidFillReport r = terrain::FillVoids(holed, outside);
   EXPECT_EQ(r.voidNodes, 136u + 100u);
   for (int j = 0; j < g.ny; ++j)
     for (int i = 0; i < g.nx; ++i) {
@@ -185,13 +185,14 @@ TEST(RowCrossings, AgreesWithPointInPolygonOnRandomPolygons) {
     for (int row = 0; row < 40; ++row) {
       // Integer heights hit vertices' heights, as the lattice does.
       double y = row < 20 ? poly[row % n].y : std::round(-110.0 + 220.0 * unit(rng));
-      std::vector<double> xs = RowCrossings(poly, y);
+      std::vector<double> xs = terrain::RowCrossings(poly, y);
       std::vector<double> probes = xs;
       for (int k = 0; k < 20; ++k) probes.push_back(-110.0 + 220.0 * unit(rng));
       for (const glm::dvec2& v : poly) probes.push_back(v.x);
       for (double x : probes) {
-        ASSERT_EQ(InsideRow(xs, x), PointInPolygon(poly, {x, y})) << "trial " << trial;
-        inside += PointInPolygon(poly, {x, y});
+        ASSERT_EQ(terrain::InsideRow(xs, x), terrain::PointInPolygon(poly, {x, y}))
+            << "trial " << trial;
+        inside += terrain::PointInPolygon(poly, {x, y});
         ++tested;
       }
     }
@@ -201,17 +202,22 @@ TEST(RowCrossings, AgreesWithPointInPolygonOnRandomPolygons) {
 }
 
 TEST(GridSpan, AlignsToTheLatticeAndRefusesTooSmallGrids) {
-  GridParams p;
+  terrain::GridParams p;
   p.spacingM = 50;
-  Box2 dem{{0, 0}, {10000, 10000}};
-  GridSpan s = ChooseGridSpan({{1020, 2010}, {1490, 2600}}, dem, p);
+  terrain::Box2 dem{{0, 0}, {10000, 10000}};
+  terrain::GridSpan s = terrain::ChooseGridSpan({{1020, 2010}, {1490, 2600}}, dem, p);
   EXPECT_EQ(s.origin, glm::dvec2(1000, 2000));
   EXPECT_EQ(s.nx, 11);
   EXPECT_EQ(s.ny, 13);
   // The smallest grid that works is 4 x 4; 3 nodes along a side is refused by name.
-  EXPECT_EQ(ChooseGridSpan({{0, 0}, {150, 150}}, dem, p).nx, 4);
+  EXPECT_EQ(terrain::ChooseGridSpan({{0, 0}, {150, 150}}, dem, p).nx, 4);
   std::string msg;
-  EXPECT_EQ(KindOf([&] { ChooseGridSpan({{0, 0}, {100, 400}}, dem, p); }, &msg), ErrorKind::Usage);
+  EXPECT_EQ(KindOf(
+                [&] {
+                  terrain::ChooseGridSpan({{0, 0}, {100, 400}}, dem, p);
+                },
+                &msg),
+            ErrorKind::Usage);
   EXPECT_NE(msg.find("3 x 9 nodes"), std::string::npos) << msg;
   EXPECT_NE(msg.find("grid.spacing_m"), std::string::npos) << msg;
 }
@@ -222,10 +228,10 @@ TEST(Terrain, SmallestControlGridBuildsAMesh) {
   test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612, [](double x, double y) {
     return 100 + 0.01 * (x - 500000) + 0.01 * (y - 4000000);
   });
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.grid.spacingM = 150;
-  s.grid.extentCrs = Box2{{500250, 4000350}, {500700, 4000800}};
-  MeshJob job = BuildMeshJob(s);
+  s.grid.extentCrs = terrain::Box2{{500250, 4000350}, {500700, 4000800}};
+  scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_EQ(job.terrain.grid.nx, 4);
   EXPECT_EQ(job.terrain.grid.ny, 4);
   CheckMeshSane(job);
@@ -236,23 +242,23 @@ TEST(Terrain, ViewpointOutsideTheDemOrBelowTheSurfaceIsRefused) {
   std::string p = dir.File("flat.tif");
   test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
                        [](double, double) { return 300.0; });
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.view.eastingM = 400000;
   s.view.elevationM = 290;  // off the DEM and below its top: refused
   std::string msg;
-  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_EQ(KindOf([&] { scene::BuildMeshJob(s); }, &msg), ErrorKind::Data);
   EXPECT_NE(msg.find("outside the DEM"), std::string::npos) << msg;
   EXPECT_NE(msg.find("view.elevation_m"), std::string::npos) << msg;
   s.view.elevationM = 310;  // off the DEM but above all of it: an overview from outside
-  EXPECT_NO_THROW(BuildMeshJob(s));
+  EXPECT_NO_THROW(scene::BuildMeshJob(s));
   s = SyntheticScene(p);
   s.view.elevationM = 250;
-  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_EQ(KindOf([&] { scene::BuildMeshJob(s); }, &msg), ErrorKind::Data);
   EXPECT_NE(msg.find("below the terrain"), std::string::npos) << msg;
   // With exaggeration 2 the flat is at 600 m, above a 500 m eye.
   s = SyntheticScene(p);
   s.view.verticalExaggeration = 2;
-  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }), ErrorKind::Data);
+  EXPECT_EQ(KindOf([&] { scene::BuildMeshJob(s); }), ErrorKind::Data);
 }
 
 TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
@@ -263,16 +269,16 @@ TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
       if (r < 85) v[r * 100 + c] = -9999.0f;  // the north 85% is void
   std::string p = dir.File("voids.tif");
   test::WriteGeoTiff(p, 100, 100, 500000, 4001000, 10, 32612, v, -9999.0);
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   std::string msg;
-  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_EQ(KindOf([&] { scene::BuildMeshJob(s); }, &msg), ErrorKind::Data);
   EXPECT_NE(msg.find("void"), std::string::npos) << msg;
   for (int r = 0; r < 100; ++r)
     for (int c = 0; c < 100; ++c)
       v[r * 100 + c] = (r > 40 && r < 46 && c > 40 && c < 50) ? -9999.0f : 300.0f;
   std::string q = dir.File("hole.tif");
   test::WriteGeoTiff(q, 100, 100, 500000, 4001000, 10, 32612, v, -9999.0);
-  MeshJob job = BuildMeshJob(SyntheticScene(q));
+  scene::MeshJob job = scene::BuildMeshJob(SyntheticScene(q));
   EXPECT_GT(job.terrain.voids.voidNodes, 0u);
   ASSERT_FALSE(job.warnings.empty());
   EXPECT_NE(job.warnings[0].find("void"), std::string::npos);
@@ -281,7 +287,7 @@ TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
 
 TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
   // Luxembourg at 30": 46% of the raster is nodata outside the national border.
-  Scene s;
+  scene::Scene s;
   s.dem.path = test::SourcePath("data/lux_elev.tif");
   s.grid.spacingM = 500;
   s.view.eastingM = 293500;
@@ -291,7 +297,7 @@ TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
   s.view.fovDeg = 70;
   s.view.widthPx = 320;
   s.view.heightPx = 200;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_EQ(job.dem.epsg, 32632);
   EXPECT_GT(job.terrain.voids.voidNodes, 100u);
   EXPECT_LT(job.terrain.voidFractionInView, 0.5);
@@ -305,7 +311,7 @@ TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
   // Refused when the visible part is mostly outside the border.
   s.grid.maxVoidFraction = 0.1;
   std::string msg;
-  EXPECT_EQ(KindOf([&] { BuildMeshJob(s); }, &msg), ErrorKind::Data);
+  EXPECT_EQ(KindOf([&] { scene::BuildMeshJob(s); }, &msg), ErrorKind::Data);
   EXPECT_NE(msg.find("void"), std::string::npos) << msg;
 }
 
@@ -314,9 +320,9 @@ TEST(Terrain, ViewThatSeesNoTerrainGivesAnEmptyMeshAndAWarning) {
   std::string p = dir.File("flat.tif");
   test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
                        [](double, double) { return 300.0; });
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.view.altitudeDeg = 60;  // into the sky
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_TRUE(job.mesh.Empty());
   ASSERT_FALSE(job.warnings.empty());
   EXPECT_NE(job.warnings[0].find("no terrain"), std::string::npos);
@@ -341,14 +347,15 @@ TEST_P(HardCase, BuildsAFiniteMeshWithinTheErrorBound) {
       return 300.0 + 1e-4 * ((x - 500500) * (x - 500500) + (y - 4000500) * (y - 4000500));
     };
   test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612, f);
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.view.elevationM = 1000;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   CheckMeshSane(job);
   if (name == "constant") {
     for (const glm::vec3& n : job.mesh.normals) EXPECT_NEAR(n.z, 1.0f, 1e-6f);
   }
-  TessellationError err = MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
+  mesh::TessellationError err =
+      mesh::MeasureTessellationError(job.mesh, *job.terrain.surface, job.camera);
   EXPECT_LT(err.maxPx, 0.5) << name;
 }
 
@@ -360,7 +367,7 @@ TEST(Terrain, CameraGrazingTheGroundAtAltitudeZero) {
   test::WriteGeoTiffOf(p, 200, 200, 500000, 4002000, 10, 32612, [](double x, double y) {
     return 300.0 + 40.0 * std::sin((x - 500000) / 150.0) * std::cos((y - 4000000) / 210.0);
   });
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.grid.spacingM = 30;
   s.view.eastingM = 501000;
   s.view.northingM = 4000400;
@@ -368,14 +375,14 @@ TEST(Terrain, CameraGrazingTheGroundAtAltitudeZero) {
   // Two metres above the modelled surface under the eye (probed looking down).
   s.view.elevationM = 600;
   s.view.altitudeDeg = -30;
-  MeshJob probe = BuildMeshJob(s);
+  scene::MeshJob probe = scene::BuildMeshJob(s);
   ASSERT_GT(probe.terrain.groundUnderEyeM, 200.0);
   s.view.altitudeDeg = 0;
   s.view.elevationM = probe.terrain.groundUnderEyeM + 2.0;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   CheckMeshSane(job);
-  DepthRaster r = RasterizeDepth(job.mesh, job.camera, 1);
-  EXPECT_GT(CoveredPixels(r), 320u * 200u / 4);  // the ground fills the lower image
+  mesh::DepthRaster r = mesh::RasterizeDepth(job.mesh, job.camera, 1);
+  EXPECT_GT(mesh::CoveredPixels(r), 320u * 200u / 4);  // the ground fills the lower image
 }
 
 TEST(Terrain, CameraLookingStraightDown) {
@@ -383,22 +390,22 @@ TEST(Terrain, CameraLookingStraightDown) {
   std::string p = dir.File("hills.tif");
   test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
                        [](double x, double y) { return 300.0 + 20.0 * std::sin((x + y) / 80.0); });
-  Scene s = SyntheticScene(p);
+  scene::Scene s = SyntheticScene(p);
   s.view.northingM = 4000500;
   s.view.elevationM = 1400;
   s.view.altitudeDeg = -90;
   s.view.fovDeg = 40;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   CheckMeshSane(job);
-  DepthRaster r = RasterizeDepth(job.mesh, job.camera, 1);
-  EXPECT_EQ(CoveredPixels(r), 320u * 200u);
+  mesh::DepthRaster r = mesh::RasterizeDepth(job.mesh, job.camera, 1);
+  EXPECT_EQ(mesh::CoveredPixels(r), 320u * 200u);
   double perPixel = static_cast<double>(job.mesh.FacetCount()) / (320.0 * 200.0);
   EXPECT_GT(perPixel, 0.6);
   EXPECT_LT(perPixel, 2.0);
 }
 
 TEST(Terrain, UsgsDemInFeetBuildsAMeshInMetres) {
-  Scene s;
+  scene::Scene s;
   s.dem.path = test::SourcePath("data/sanfranciscos.dem");
   s.grid.spacingM = 60;
   s.view.eastingM = 549600;
@@ -409,7 +416,7 @@ TEST(Terrain, UsgsDemInFeetBuildsAMeshInMetres) {
   s.view.fovDeg = 50;
   s.view.widthPx = 320;
   s.view.heightPx = 200;
-  MeshJob job = BuildMeshJob(s);
+  scene::MeshJob job = scene::BuildMeshJob(s);
   CheckMeshSane(job);
   double zmax = 0;
   for (double z : job.terrain.grid.z) zmax = std::max(zmax, z);

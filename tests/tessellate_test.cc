@@ -7,9 +7,9 @@
 #include <random>
 #include <set>
 
-#include "render/mesh_metrics.h"
-#include "render/raster.h"
-#include "render/tessellate.h"
+#include "render/mesh/mesh_metrics.h"
+#include "render/mesh/raster.h"
+#include "render/mesh/tessellate.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -19,8 +19,8 @@ auto Hills = [](double x, double y) {
   return 200.0 + 60.0 * std::sin(x / 300.0) * std::cos(y / 260.0) + 0.05 * x;
 };
 
-ViewParams Oblique() {
-  ViewParams v;
+terrain::ViewParams Oblique() {
+  terrain::ViewParams v;
   v.eastingM = 1500;
   v.northingM = -800;
   v.elevationM = 900;
@@ -33,13 +33,13 @@ ViewParams Oblique() {
 }
 
 // Boundary edges of a mesh that do not lie on the parameter domain's border.
-size_t InteriorBoundaryEdges(const SurfaceMesh& m, const BSplineSurface& s) {
+size_t InteriorBoundaryEdges(const mesh::SurfaceMesh& m, const terrain::BSplineSurface& s) {
   size_t n = 0;
   auto onBorder = [&](double t, double max) {
     return std::abs(t) < 1e-12 || std::abs(t - max) < 1e-12;
   };
-  for (const MeshEdge& e : m.edges) {
-    if (e.f[1] != kNoFacet) continue;
+  for (const mesh::MeshEdge& e : m.edges) {
+    if (e.f[1] != mesh::kNoFacet) continue;
     glm::dvec2 a = m.uvs[e.v[0]], b = m.uvs[e.v[1]];
     bool border = (onBorder(a.x, s.uMax()) && onBorder(b.x, s.uMax()) && a.x == b.x) ||
                   (onBorder(a.y, s.vMax()) && onBorder(b.y, s.vMax()) && a.y == b.y);
@@ -50,16 +50,16 @@ size_t InteriorBoundaryEdges(const SurfaceMesh& m, const BSplineSurface& s) {
 
 TEST(Tessellate, WholeSurfaceInViewIsAWatertightOrientedDisk) {
   // Everything in view, with density varying strongly across patches.
-  BSplineSurface s = test::SurfaceOf(40, 30, 50.0, Hills);
-  ViewParams v = Oblique();
+  terrain::BSplineSurface s = test::SurfaceOf(40, 30, 50.0, Hills);
+  terrain::ViewParams v = Oblique();
   v.eastingM = 975;
   v.northingM = -1400;
   v.elevationM = 2400;
   v.altitudeDeg = -45;
   v.fovDeg = 100;
-  Camera cam(v, {0, 0});
-  TessellationStats st;
-  SurfaceMesh m = Tessellate(s, cam, {}, &st);
+  terrain::Camera cam(v, {0, 0});
+  mesh::TessellationStats st;
+  mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {}, &st);
   ASSERT_EQ(st.patchesCulled, 0);
   ASSERT_EQ(st.facetsCulled, 0u);
   // Euler characteristic of a disk, and no boundary inside the domain: no cracks.
@@ -69,50 +69,51 @@ TEST(Tessellate, WholeSurfaceInViewIsAWatertightOrientedDisk) {
   EXPECT_EQ(InteriorBoundaryEdges(m, s), 0u);
   // Every undirected edge once; facets counter-clockwise seen from above.
   std::set<std::pair<uint32_t, uint32_t>> seen;
-  for (const MeshEdge& e : m.edges)
+  for (const mesh::MeshEdge& e : m.edges)
     EXPECT_TRUE(seen.insert({std::min(e.v[0], e.v[1]), std::max(e.v[0], e.v[1])}).second);
   for (size_t f = 0; f < m.FacetCount(); ++f)
-    EXPECT_GT(FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
+    EXPECT_GT(mesh::FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
   // Vertices lie on the exact surface at their parameters.
   for (size_t i = 0; i < m.VertexCount(); i += 97)
     EXPECT_LT(glm::length(m.positions[i] - s.Position(m.uvs[i].x, m.uvs[i].y)), 1e-9);
   // Patches of different density do meet: the test would be trivial otherwise.
   std::set<double> steps;
-  for (const MeshEdge& e : m.edges)
+  for (const mesh::MeshEdge& e : m.edges)
     steps.insert(std::round(1e6 * std::abs(m.uvs[e.v[1]].x - m.uvs[e.v[0]].x)));
   EXPECT_GT(steps.size(), 5u);
 }
 
 TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
-  BSplineSurface s =
+  terrain::BSplineSurface s =
       test::SurfaceOf(60, 60, 50.0, [](double x, double y) { return 0.02 * x + 0.01 * y; });
-  ViewParams v = Oblique();
+  terrain::ViewParams v = Oblique();
   v.eastingM = 1500;
   v.northingM = 1500;
   v.elevationM = 1500;
   v.altitudeDeg = -90;
   v.fovDeg = 40;
-  Camera cam(v, {0, 0});
+  terrain::Camera cam(v, {0, 0});
   for (double fpp : {0.25, 1.0, 4.0}) {
-    TessellationParams p;
+    mesh::TessellationParams p;
     p.facetsPerPixel = fpp;
-    SurfaceMesh m = Tessellate(s, cam, p);
-    DepthRaster r = RasterizeDepth(m, cam, 1);
-    double perPixel = static_cast<double>(m.FacetCount()) / static_cast<double>(CoveredPixels(r));
+    mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
+    mesh::DepthRaster r = mesh::RasterizeDepth(m, cam, 1);
+    double perPixel =
+        static_cast<double>(m.FacetCount()) / static_cast<double>(mesh::CoveredPixels(r));
     // 1.12, 0.97 and 1.02 times fpp measured.
     EXPECT_GT(perPixel, 0.8 * fpp) << fpp;
     EXPECT_LT(perPixel, 1.25 * fpp) << fpp;
   }
   // An oblique view: ground facets grow with distance, screen facets do not.
-  Camera oblique(Oblique(), {0, 0});
-  SurfaceMesh m = Tessellate(s, oblique, {});
+  terrain::Camera oblique(Oblique(), {0, 0});
+  mesh::SurfaceMesh m = mesh::Tessellate(s, oblique, {});
   double nearArea = 0, farArea = 0;
   size_t nearN = 0, farN = 0;
   for (size_t f = 0; f < m.FacetCount(); ++f) {
     const auto& t = m.triangles[f];
     glm::dvec3 c = (m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0;
     double d = oblique.Depth(c);
-    double a = 0.5 * glm::length(FacetCross(m, static_cast<uint32_t>(f)));
+    double a = 0.5 * glm::length(mesh::FacetCross(m, static_cast<uint32_t>(f)));
     if (d < 1500) nearArea += a, ++nearN;
     if (d > 2500) farArea += a, ++farN;
   }
@@ -122,20 +123,20 @@ TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
 }
 
 TEST(Tessellate, SkipsWhatIsBehindOrBesideTheCamera) {
-  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
-  ViewParams v = Oblique();
+  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
+  terrain::ViewParams v = Oblique();
   v.eastingM = 1500;
   v.northingM = 1500;  // in the middle, looking north and down
   v.elevationM = 700;
   v.fovDeg = 40;
-  Camera cam(v, {0, 0});
-  TessellationStats st;
-  SurfaceMesh m = Tessellate(s, cam, {}, &st);
+  terrain::Camera cam(v, {0, 0});
+  mesh::TessellationStats st;
+  mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {}, &st);
   EXPECT_GT(st.patchesCulled, st.patches / 2);
   auto planes = cam.FrustumPlanes();
   for (const auto& t : m.triangles) {
     bool allOut = false;
-    for (const Plane& pl : planes) {
+    for (const terrain::Plane& pl : planes) {
       bool out = true;
       for (uint32_t vi : t) out &= pl.Distance(m.positions[vi]) < 0;
       allOut |= out;
@@ -146,14 +147,14 @@ TEST(Tessellate, SkipsWhatIsBehindOrBesideTheCamera) {
 }
 
 TEST(Tessellate, ScreenErrorStaysWithinTheBound) {
-  BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
-  Camera cam(Oblique(), {0, 0});
+  terrain::BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
+  terrain::Camera cam(Oblique(), {0, 0});
   for (double maxErr : {0.5, 0.2}) {
-    TessellationParams p;
+    mesh::TessellationParams p;
     p.facetsPerPixel = 0.1;  // coarse, so the error bound is what refines
     p.maxErrorPx = maxErr;
-    SurfaceMesh m = Tessellate(s, cam, p);
-    TessellationError e = MeasureTessellationError(m, s, cam);
+    mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
+    mesh::TessellationError e = mesh::MeasureTessellationError(m, s, cam);
     EXPECT_GT(e.samples, 1000u);
     EXPECT_LT(e.maxPx, maxErr) << maxErr;
   }
@@ -161,31 +162,31 @@ TEST(Tessellate, ScreenErrorStaysWithinTheBound) {
 
 TEST(Tessellate, GridTopologyHasNoDiagonalBiasWhereDelaunayHasOne) {
   // Regular samples are co-circular; Delaunay's tie-break then leans one way.
-  BSplineSurface s =
+  terrain::BSplineSurface s =
       test::SurfaceOf(30, 30, 50.0, [](double x, double y) { return 0.1 * x + 0.05 * y; });
-  ViewParams v = Oblique();
+  terrain::ViewParams v = Oblique();
   v.eastingM = 725;
   v.northingM = 725;
   v.elevationM = 1200;
   v.azimuthDeg = 0;
   v.altitudeDeg = -90;
   v.fovDeg = 60;
-  Camera cam(v, {0, 0});
-  TessellationParams p;
+  terrain::Camera cam(v, {0, 0});
+  mesh::TessellationParams p;
   p.jitter = 0.0;
-  p.topology = Topology::Grid;
-  SurfaceMesh grid = Tessellate(s, cam, p);
-  p.topology = Topology::Delaunay;
-  SurfaceMesh delaunay = Tessellate(s, cam, p);
+  p.topology = mesh::Topology::Grid;
+  mesh::SurfaceMesh grid = mesh::Tessellate(s, cam, p);
+  p.topology = mesh::Topology::Delaunay;
+  mesh::SurfaceMesh delaunay = mesh::Tessellate(s, cam, p);
   p.jitter = 0.3;
-  SurfaceMesh jittered = Tessellate(s, cam, p);
-  EXPECT_NEAR(DiagonalBalance(grid), 0.5, 0.05);
-  EXPECT_NEAR(DiagonalBalance(jittered), 0.5, 0.05);
-  EXPECT_GT(std::abs(DiagonalBalance(delaunay) - 0.5), 0.3);
+  mesh::SurfaceMesh jittered = mesh::Tessellate(s, cam, p);
+  EXPECT_NEAR(mesh::DiagonalBalance(grid), 0.5, 0.05);
+  EXPECT_NEAR(mesh::DiagonalBalance(jittered), 0.5, 0.05);
+  EXPECT_GT(std::abs(mesh::DiagonalBalance(delaunay) - 0.5), 0.3);
   // All three cover the same surface.
-  for (const SurfaceMesh* m : {&grid, &delaunay, &jittered}) {
-    DepthRaster r = RasterizeDepth(*m, cam, 1);
-    EXPECT_EQ(CoveredPixels(r), 400u * 250u);
+  for (const mesh::SurfaceMesh* m : {&grid, &delaunay, &jittered}) {
+    mesh::DepthRaster r = mesh::RasterizeDepth(*m, cam, 1);
+    EXPECT_EQ(mesh::CoveredPixels(r), 400u * 250u);
   }
 }
 
@@ -197,25 +198,25 @@ TEST(Tessellate, FacetsTileTheGroundExactlyOnce) {
   for (auto f :
        {std::function<double(double, double)>([](double, double y) { return 500.0 + 0.3 * y; }),
         std::function<double(double, double)>(Hills)}) {
-    BSplineSurface s = test::SurfaceOf(40, 40, 50.0, f);
+    terrain::BSplineSurface s = test::SurfaceOf(40, 40, 50.0, f);
     for (double jitter : {0.3, 0.45}) {
-      ViewParams v = Oblique();
+      terrain::ViewParams v = Oblique();
       v.eastingM = 975;
       v.northingM = -1400;
       v.elevationM = 2600;
       v.altitudeDeg = -50;
       v.fovDeg = 100;
-      Camera cam(v, {0, 0});
-      TessellationParams p;
+      terrain::Camera cam(v, {0, 0});
+      mesh::TessellationParams p;
       p.jitter = jitter;
-      TessellationStats st;
-      SurfaceMesh m = Tessellate(s, cam, p, &st);
+      mesh::TessellationStats st;
+      mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p, &st);
       ASSERT_EQ(st.patchesCulled, 0);
       ASSERT_EQ(st.facetsCulled, 0u);
       double sum = 0;
       size_t clockwise = 0;
       for (size_t k = 0; k < m.FacetCount(); ++k) {
-        double z = FacetCross(m, static_cast<uint32_t>(k)).z;
+        double z = mesh::FacetCross(m, static_cast<uint32_t>(k)).z;
         sum += 0.5 * std::abs(z);
         clockwise += z <= 0;
       }
@@ -233,27 +234,29 @@ TEST(Tessellate, OcclusionCoarsensOnlyWhatNearerTerrainHides) {
                                    (2 * 350.0 * 350.0));
     return ridge + hill;
   };
-  BSplineSurface s = test::SurfaceOf(81, 91, 25.0, f);
-  ViewParams v = Oblique();
+  terrain::BSplineSurface s = test::SurfaceOf(81, 91, 25.0, f);
+  terrain::ViewParams v = Oblique();
   v.eastingM = 1000;
   v.northingM = -300;
   v.elevationM = 200;
   v.azimuthDeg = 0;
   v.altitudeDeg = 2;
   v.fovDeg = 50;
-  Camera cam(v, {0, 0});
-  TessellationParams on, off;
+  terrain::Camera cam(v, {0, 0});
+  mesh::TessellationParams on, off;
   off.occlusionCulling = false;
-  TessellationStats stOn, stOff;
-  SurfaceMesh a = Tessellate(s, cam, on, &stOn), b = Tessellate(s, cam, off, &stOff);
+  mesh::TessellationStats stOn, stOff;
+  mesh::SurfaceMesh a = mesh::Tessellate(s, cam, on, &stOn),
+                    b = mesh::Tessellate(s, cam, off, &stOff);
   EXPECT_GT(stOn.patchesOccluded, 100);
   EXPECT_EQ(stOff.patchesOccluded, 0);
   EXPECT_LT(a.FacetCount(), b.FacetCount() * 8 / 10);
   // What the camera sees keeps its full density: the same screen error bound
   // on seen facets, and the same seen area.
-  DepthRaster ra = RasterizeDepth(a, cam, 1, true), rb = RasterizeDepth(b, cam, 1, true);
-  EXPECT_LT(MeasureTessellationError(a, s, cam, &ra).maxPx, on.maxErrorPx);
-  EXPECT_EQ(CoveredPixels(ra), CoveredPixels(rb));
+  mesh::DepthRaster ra = mesh::RasterizeDepth(a, cam, 1, true),
+                    rb = mesh::RasterizeDepth(b, cam, 1, true);
+  EXPECT_LT(mesh::MeasureTessellationError(a, s, cam, &ra).maxPx, on.maxErrorPx);
+  EXPECT_EQ(mesh::CoveredPixels(ra), mesh::CoveredPixels(rb));
   size_t seenA = 0, seenB = 0;
   std::set<uint32_t> facetsA(ra.facet.begin(), ra.facet.end()),
       facetsB(rb.facet.begin(), rb.facet.end());
@@ -267,11 +270,11 @@ TEST(Tessellate, NoFacetsOverlapAcrossRandomViewsAndJitter) {
   // Overlapping facets leave two same-direction half-edges on one vertex
   // pair, which adjacency records as two edges. Seeded random views, with the
   // default jitter and the largest allowed.
-  BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
+  terrain::BSplineSurface s = test::SurfaceOf(50, 50, 50.0, Hills);
   std::mt19937 rng(20261213);
   std::uniform_real_distribution<double> U(0, 1);
   for (int trial = 0; trial < 40; ++trial) {
-    ViewParams v;
+    terrain::ViewParams v;
     v.eastingM = 100 + 2200 * U(rng);
     v.northingM = -1500 + 2500 * U(rng);
     v.elevationM = 350 + 1500 * U(rng);
@@ -280,14 +283,14 @@ TEST(Tessellate, NoFacetsOverlapAcrossRandomViewsAndJitter) {
     v.fovDeg = 20 + 100 * U(rng);
     v.widthPx = 400;
     v.heightPx = 250;
-    Camera cam(v, {0, 0});
+    terrain::Camera cam(v, {0, 0});
     for (double jitter : {0.3, 0.45}) {
-      TessellationParams p;
+      mesh::TessellationParams p;
       p.jitter = jitter;
-      SurfaceMesh m = Tessellate(s, cam, p);
+      mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
       std::set<std::pair<uint32_t, uint32_t>> pairs;
       size_t repeated = 0;
-      for (const MeshEdge& e : m.edges)
+      for (const mesh::MeshEdge& e : m.edges)
         repeated += !pairs.insert({std::min(e.v[0], e.v[1]), std::max(e.v[0], e.v[1])}).second;
       EXPECT_EQ(repeated, 0u) << "trial " << trial << ", jitter " << jitter;
     }
@@ -295,21 +298,21 @@ TEST(Tessellate, NoFacetsOverlapAcrossRandomViewsAndJitter) {
 }
 
 TEST(Tessellate, DelaunayTopologyIsAValidTin) {
-  BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
-  Camera cam(Oblique(), {0, 0});
-  TessellationParams p;
-  p.topology = Topology::Delaunay;
-  SurfaceMesh m = Tessellate(s, cam, p);
+  terrain::BSplineSurface s = test::SurfaceOf(30, 30, 50.0, Hills);
+  terrain::Camera cam(Oblique(), {0, 0});
+  mesh::TessellationParams p;
+  p.topology = mesh::Topology::Delaunay;
+  mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
   ASSERT_GT(m.FacetCount(), 1000u);
   for (size_t f = 0; f < m.FacetCount(); ++f)
-    EXPECT_GT(FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
-  for (const MeshEdge& e : m.edges) EXPECT_NE(e.f[0], e.f[1]);
+    EXPECT_GT(mesh::FacetCross(m, static_cast<uint32_t>(f)).z, 0.0);
+  for (const mesh::MeshEdge& e : m.edges) EXPECT_NE(e.f[0], e.f[1]);
 }
 
 TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
   // A fan of thin facets around a centre: the fixed-point top-left rule must
   // leave no sample inside the polygon unwritten.
-  SurfaceMesh m;
+  mesh::SurfaceMesh m;
   m.positions.push_back({0, 0, 0});
   m.normals.push_back({0, 0, 1});
   m.uvs.push_back({0, 0});
@@ -323,15 +326,15 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
   for (int k = 0; k < n; ++k)
     m.triangles.push_back(
         {0, static_cast<uint32_t>(1 + k), static_cast<uint32_t>(1 + (k + 1) % n)});
-  BuildEdges(m);
-  ViewParams v;
+  mesh::BuildEdges(m);
+  terrain::ViewParams v;
   v.elevationM = 1000;
   v.altitudeDeg = -90;
   v.fovDeg = 60;
   v.widthPx = 200;
   v.heightPx = 200;
-  Camera cam(v, {0, 0});
-  DepthRaster r = RasterizeDepth(m, cam, 2, true);
+  terrain::Camera cam(v, {0, 0});
+  mesh::DepthRaster r = mesh::RasterizeDepth(m, cam, 2, true);
   // Count samples inside the polygon that no facet wrote: there must be none.
   size_t holes = 0, inside = 0;
   for (int y = 0; y < r.height; ++y)
@@ -340,7 +343,7 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
       glm::dvec3 p = cam.eye() + d * (-cam.eye().z / d.z);
       if (glm::length(glm::dvec2(p)) < 300 * std::cos(M_PI / n) - 1.0) {
         ++inside;
-        holes += r.facet[r.Index(x, y)] == kNoFacet;
+        holes += r.facet[r.Index(x, y)] == mesh::kNoFacet;
         EXPECT_NEAR(1.0 / r.invDepth[r.Index(x, y)], 1000.0, 1e-2);
       }
     }

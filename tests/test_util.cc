@@ -22,8 +22,8 @@ std::string SourcePath(const std::string& relative) {
   return std::string(PENRELIEF_SOURCE_DIR) + "/" + relative;
 }
 
-Scene SmallFig13() {
-  Scene scene = LoadScene(SourcePath("scenes/fig13.toml"));
+scene::Scene SmallFig13() {
+  scene::Scene scene = scene::LoadScene(SourcePath("scenes/fig13.toml"));
   scene.view.widthPx = 320;
   scene.view.heightPx = 200;
   return scene;
@@ -78,14 +78,14 @@ void WriteGeoTiffOf(const std::string& path, int nx, int ny, double x0, double y
   WriteGeoTiff(path, nx, ny, x0, y0, cell, epsg, v);
 }
 
-BSplineSurface SurfaceOf(int nx, int ny, double spacing,
-                         const std::function<double(double, double)>& f) {
-  ControlNet net;
+terrain::BSplineSurface SurfaceOf(int nx, int ny, double spacing,
+                                  const std::function<double(double, double)>& f) {
+  terrain::ControlNet net;
   for (int i = 0; i < nx; ++i) net.xs.push_back(i * spacing);
   for (int j = 0; j < ny; ++j) net.ys.push_back(j * spacing);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) net.z.push_back(f(net.xs[i], net.ys[j]));
-  return BSplineSurface(net);
+  return terrain::BSplineSurface(net);
 }
 
 RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS) {

@@ -9,16 +9,16 @@
 
 #include <glm/glm.hpp>
 
-#include "render/bspline.h"
-#include "render/camera.h"
-#include "render/scene.h"
+#include "render/scene/scene.h"
+#include "render/terrain/bspline.h"
+#include "render/terrain/camera.h"
 
 namespace penrelief::test {
 
 // A 480 x 360 px view on a 160 x 120 mm page from `eye`, looking along
 // azimuth and altitude (degrees) with a horizontal field of view `fov`.
-inline ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, double fov) {
-  ViewParams v;
+inline terrain::ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+  terrain::ViewParams v;
   v.eastingM = eye.x;
   v.northingM = eye.y;
   v.elevationM = eye.z;
@@ -36,7 +36,7 @@ inline ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, doub
 std::string SourcePath(const std::string& relative);
 
 // The paper's Figure 13 scene (scenes/fig13.toml) at 320 x 200 px.
-Scene SmallFig13();
+scene::Scene SmallFig13();
 
 // A fresh empty folder for one test, removed with the object.
 class ScratchDir {
@@ -66,8 +66,8 @@ void WriteGeoTiffOf(const std::string& path, int nx, int ny, double x0, double y
                     int epsg, const std::function<double(double, double)>& f);
 
 // A surface over a control grid of z = f(x, y) at the nodes, origin (0, 0).
-BSplineSurface SurfaceOf(int nx, int ny, double spacing,
-                         const std::function<double(double, double)>& f);
+terrain::BSplineSurface SurfaceOf(int nx, int ny, double spacing,
+                                  const std::function<double(double, double)>& f);
 
 struct RunResult {
   int exitCode = -1;

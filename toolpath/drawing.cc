@@ -1,6 +1,6 @@
 #include "toolpath/drawing.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 void Drawing::Add(uint16_t layer, const std::vector<glm::dvec2>& points, float width) {
   if (points.size() < 2) return;
@@ -19,4 +19,4 @@ size_t Drawing::SegmentCount() const {
   return n;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -10,7 +10,7 @@
 
 #include <glm/glm.hpp>
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 struct Drawing {
   struct Line {
@@ -30,4 +30,4 @@ struct Drawing {
   size_t SegmentCount() const;
 };
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

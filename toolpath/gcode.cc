@@ -9,11 +9,10 @@
 
 #include "core/error.h"
 #include "core/format.h"
-#include "firmware_host/estimate.h"
-#include "simulator/machine_config.h"
+#include "machine/gcode_header.h"
 #include "toolpath/toolpath.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 namespace {
 
@@ -64,8 +63,8 @@ std::string Seconds(double ms) {
   return buf;
 }
 
-void PenUp(const MachineProfile& m, std::string& out) {
-  if (m.penKind == PenKind::ZAxis) {
+void PenUp(const machine::MachineProfile& m, std::string& out) {
+  if (m.penKind == machine::PenKind::ZAxis) {
     AppendF(out, "G0 Z%.3f\n", m.zUpMm);
   } else if (m.servoUpS == 0) {
     out += "M5\n";
@@ -75,8 +74,8 @@ void PenUp(const MachineProfile& m, std::string& out) {
   if (m.penUpDwellMs > 0) out += Seconds(m.penUpDwellMs) + "\n";
 }
 
-void PenDown(const MachineProfile& m, std::string& out) {
-  if (m.penKind == PenKind::ZAxis) {
+void PenDown(const machine::MachineProfile& m, std::string& out) {
+  if (m.penKind == machine::PenKind::ZAxis) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "G1 Z%.3f F%.0f\n", m.zDownMm, m.zFeedMmMin);
     out += buf;
@@ -87,28 +86,16 @@ void PenDown(const MachineProfile& m, std::string& out) {
 }
 
 // Machine-coordinate bounds of the drawable area.
-void Bounds(const MachineProfile& m, double& x0, double& x1, double& y0, double& y1) {
+void Bounds(const machine::MachineProfile& m, double& x0, double& x1, double& y0, double& y1) {
   x0 = m.xSign > 0 ? 0.0 : -m.areaWidthMm;
   x1 = m.xSign > 0 ? m.areaWidthMm : 0.0;
   y0 = m.ySign > 0 ? 0.0 : -m.areaHeightMm;
   y1 = m.ySign > 0 ? m.areaHeightMm : 0.0;
 }
 
-// Text safe inside a G-code comment: printable ASCII without GRBL's real-time
-// characters (?, !, ~), which the firmware acts on even inside comments.
-std::string CommentSafe(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    const bool ok =
-        c >= 0x20 && c < 0x7f && c != '?' && c != '!' && c != '~' && c != '(' && c != ')';
-    out += ok ? c : '_';
-  }
-  return out;
-}
-
 }  // namespace
 
-std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
+std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& m) {
   double x0, x1, y0, y1;
   Bounds(m, x0, x1, y0, y1);
   constexpr double kSlack = 5e-4;  // what rounding to 3 decimals may move a point
@@ -116,7 +103,7 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
   for (size_t pi = 0; pi < plan.paths.size(); ++pi)
     for (const glm::dvec2& p : plan.paths[pi].pts) {
       double mx, my;
-      AreaToMachine(m, p.x, p.y, mx, my);
+      machine::AreaToMachine(m, p.x, p.y, mx, my);
       if (!std::isfinite(mx) || !std::isfinite(my) || mx < x0 - kSlack || mx > x1 + kSlack ||
           my < y0 - kSlack || my > y1 + kSlack)
         ThrowData("path " + std::to_string(pi + 1) + " reaches X" + FormatNumber(mx) + " Y" +
@@ -126,13 +113,13 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
     }
   // Within rounding of the edge is on it: clamp so no printed digit leaves the area.
   auto machineXy = [&](glm::dvec2 p, double& mx, double& my) {
-    AreaToMachine(m, p.x, p.y, mx, my);
+    machine::AreaToMachine(m, p.x, p.y, mx, my);
     mx = std::clamp(mx, x0, x1);
     my = std::clamp(my, y0, y1);
   };
   std::string out;
   out.reserve(plan.paths.size() * 64 + 256);
-  out += "; penrelief toolpath for " + CommentSafe(m.name) + "\n";
+  out += machine::HeaderLine(m);
   out += "G21 G90\n";
   PenUp(m, out);
   char feed[32];
@@ -160,14 +147,14 @@ std::string EmitGcode(const PenPlan& plan, const MachineProfile& m) {
     PenUp(m, out);
   }
   double hx, hy;
-  AreaToMachine(m, plan.homeMm.x, plan.homeMm.y, hx, hy);
+  machine::AreaToMachine(m, plan.homeMm.x, plan.homeMm.y, hx, hy);
   out += "G0 " + Xy(hx, hy) + "\n";
   out += "M2\n";
   return out;
 }
 
 std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
-                                                      const MachineProfile& m) {
+                                                      const machine::MachineProfile& m) {
   std::vector<std::vector<glm::dvec2>> out;
   double x = 0, y = 0, z = m.zUpMm;
   bool penDown = false, relative = false, inch = false;
@@ -180,7 +167,7 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
   };
   auto areaOf = [&](double mx, double my) {
     double ax, ay;
-    MachineToArea(m, mx, my, ax, ay);
+    machine::MachineToArea(m, mx, my, ax, ay);
     return glm::dvec2(ax, ay);
   };
   while (pos < gcode.size()) {
@@ -231,11 +218,11 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
     const double ty = hasY ? (relative ? y + ny * unit : ny * unit) : y;
     const double tz = hasZ ? (relative ? z + nz * unit : nz * unit) : z;
     bool down = penDown;
-    if (m.penKind == PenKind::Servo) {
+    if (m.penKind == machine::PenKind::Servo) {
       if (m5) down = false;
-      if (m3) down = s < 0 ? true : s > ServoThresholdS(m);
+      if (m3) down = s < 0 ? true : s > machine::ServoThresholdS(m);
     } else {
-      down = tz <= ZPenDownThresholdMm(m);
+      down = tz <= machine::ZPenDownThresholdMm(m);
     }
     if (down != penDown) {
       flush();
@@ -255,7 +242,7 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
   return out;
 }
 
-std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool travelLayer) {
+std::string EncodePlanSvg(const PenPlan& plan, const machine::MachineProfile& m, bool travelLayer) {
   std::string out;
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
@@ -302,17 +289,4 @@ std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& m, bool tra
   return out;
 }
 
-double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
-  // The very machine the simulator builds from this profile, with an instant link.
-  fw::EstimateResult r = fw::EstimateProgram(sim::FirmwareSettings(sim::ConfigFromMachine(m)),
-                                             gcode.data(), gcode.size());
-  if (r.stalled)
-    ThrowData("the firmware model stalled at line " + std::to_string(r.errorLine) +
-              " of the generated G-code");
-  if (r.errorCode != 0)
-    ThrowData("the firmware model refused line " + std::to_string(r.errorLine) +
-              " of the generated G-code (error:" + std::to_string(r.errorCode) + ")");
-  return r.seconds;
-}
-
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

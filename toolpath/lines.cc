@@ -10,7 +10,7 @@
 #include "core/format.h"
 #include "toolpath/toolpath.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 ToolpathParams ResolveParams(ToolpathParams p, double penWidthMm) {
   if (p.minLengthMm < 0) p.minLengthMm = penWidthMm / 4;
@@ -18,7 +18,7 @@ ToolpathParams ResolveParams(ToolpathParams p, double penWidthMm) {
   return p;
 }
 
-Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& m) {
+Placement PlaceOnArea(const Drawing& drawing, const machine::MachineProfile& m) {
   Placement pl;
   pl.rotationDeg = m.rotationDeg;
   const bool turned = m.rotationDeg == 90 || m.rotationDeg == 270;
@@ -28,7 +28,7 @@ Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& m) {
   if (!(w > 0 && h > 0))
     ThrowData("the drawing has an empty page (" + FormatNumber(w) + " x " + FormatNumber(h) +
               " mm)");
-  if (m.fit == PageFit::Fit) {
+  if (m.fit == machine::PageFit::Fit) {
     pl.scale = std::min(availW / w, availH / h);
   } else if (w > availW + 1e-9 || h > availH + 1e-9) {
     ThrowData("the drawing's page (" + FormatNumber(w) + " x " + FormatNumber(h) +
@@ -40,7 +40,7 @@ Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& m) {
   return pl;
 }
 
-Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const MachineProfile&) {
+Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const machine::MachineProfile&) {
   Drawing out = d;
   const double W = d.pageWidthMm, H = d.pageHeightMm;
   for (glm::dvec2& p : out.pts) {
@@ -67,7 +67,7 @@ Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const MachineProfi
   return out;
 }
 
-void CheckPlacedDrawing(const Drawing& d, const MachineProfile& m) {
+void CheckPlacedDrawing(const Drawing& d, const machine::MachineProfile& m) {
   constexpr double kSlack = 4e-4;
   for (size_t li = 0; li < d.lines.size(); ++li) {
     const Drawing::Line& l = d.lines[li];
@@ -503,4 +503,4 @@ Drawing SimplifyLines(const Drawing& d, double tol, double* maxDeviationMm) {
   return out;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

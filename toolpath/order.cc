@@ -10,7 +10,7 @@
 
 #include "toolpath/toolpath.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 double TravelModel::TravelSeconds(double d) const {
   if (d <= 0) return 0;
@@ -19,14 +19,15 @@ double TravelModel::TravelSeconds(double d) const {
   return d / v + v / a;
 }
 
-TravelModel TravelModel::From(const MachineProfile& m) {
+TravelModel TravelModel::From(const machine::MachineProfile& m) {
   TravelModel t;
   t.travelMmS = m.travelFeedMmMin / 60.0;
   t.drawMmS = m.drawFeedMmMin / 60.0;
   t.accelMmS2 = m.accelMmS2;
   t.liftSeconds = (m.penUpDwellMs + m.penDownDwellMs) / 1000.0 + t.drawMmS / t.accelMmS2;
-  if (m.penKind == PenKind::Servo) t.liftSeconds += 2 * m.penMoveMs / 1000.0;  // firmware waits
-  if (m.penKind == PenKind::ZAxis) {
+  if (m.penKind == machine::PenKind::Servo)
+    t.liftSeconds += 2 * m.penMoveMs / 1000.0;  // firmware waits
+  if (m.penKind == machine::PenKind::ZAxis) {
     const double dz = m.zUpMm - m.zDownMm, v = m.zFeedMmMin / 60.0, a = m.zAccelMmS2;
     t.liftSeconds += 2 * (dz <= v * v / a ? 2.0 * std::sqrt(dz / a) : dz / v + v / a);
   }
@@ -372,4 +373,4 @@ bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds,
   return queue.empty();
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -7,7 +7,7 @@
 
 #include "toolpath/toolpath.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 namespace {
 
@@ -225,4 +225,4 @@ bool InkCoverage::Covers(glm::dvec2 a, glm::dvec2 b) const {
   return true;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -10,7 +10,7 @@
 #include "core/limits.h"
 #include "core/safe_text.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 namespace {
 
@@ -290,4 +290,4 @@ Drawing ReadStrokesJson(const std::string& path, const InputLimits& limits) {
   return ParseStrokesJson(ReadFileLimited(path, limits.maxInputBytes), path, limits);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -1,4 +1,4 @@
-// The renderer's stroke dump (render/stroke_io.h EncodeStrokesJson) read back
+// The renderer's stroke dump (render/lines/stroke_io.h EncodeStrokesJson) read back
 // as a Drawing: one layer per stroke class, widths from points to millimetres.
 #pragma once
 
@@ -8,7 +8,7 @@
 #include "core/limits.h"
 #include "toolpath/drawing.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 // Throws a data Error naming the file, where in it (line, or the stroke and
 // point) and what is wrong; refuses input past `limits` (depth, points, size).
@@ -16,4 +16,4 @@ Drawing ReadStrokesJson(const std::string& path, const InputLimits& limits = {})
 Drawing ParseStrokesJson(std::string_view text, const std::string& name,
                          const InputLimits& limits = {});
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

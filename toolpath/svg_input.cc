@@ -15,7 +15,7 @@
 #include "core/limits.h"
 #include "core/safe_text.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -1171,4 +1171,4 @@ Drawing ReadSvgDrawing(const std::string& path, const SvgReadOptions& options) {
   return ParseSvgDrawing(ReadFileLimited(path, options.limits.maxInputBytes), path, options);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

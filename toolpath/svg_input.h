@@ -22,7 +22,7 @@
 #include "core/limits.h"
 #include "toolpath/drawing.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 struct SvgReadOptions {
   double flattenToleranceMm = 0.01;  // largest chord deviation from a curve, page mm
@@ -37,4 +37,4 @@ Drawing ReadSvgDrawing(const std::string& path, const SvgReadOptions& options = 
 Drawing ParseSvgDrawing(std::string_view text, const std::string& name,
                         const SvgReadOptions& options = {});
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -4,29 +4,30 @@
 #include <memory>
 
 #include "core/timer.h"
+#include "machine/estimate.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 namespace {
 
-OrderStats Measure(const PenPlan& plan, const MachineProfile& m, std::string* gcodeOut) {
+OrderStats Measure(const PenPlan& plan, const machine::MachineProfile& m, std::string* gcodeOut) {
   OrderStats s;
   s.totals = Totals(plan);
   std::string gcode = EmitGcode(plan, m);
-  s.plotSeconds = EstimatePlotSeconds(gcode, m);
+  s.plotSeconds = machine::EstimatePlotSeconds(gcode, m);
   if (gcodeOut) *gcodeOut = std::move(gcode);
   return s;
 }
 
-glm::dvec2 HomeInArea(const MachineProfile& m) {
+glm::dvec2 HomeInArea(const machine::MachineProfile& m) {
   double ax, ay;
-  MachineToArea(m, 0.0, 0.0, ax, ay);
+  machine::MachineToArea(m, 0.0, 0.0, ax, ay);
   return {ax, ay};
 }
 
 }  // namespace
 
-ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
+ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& m,
                             const ToolpathParams& rawParams, bool withBaselines) {
   const ToolpathParams params = ResolveParams(rawParams, m.penWidthMm);
   ToolpathResult r;
@@ -86,10 +87,10 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& m,
   st.final.totals = Totals(r.plan);
   r.gcode = EmitGcode(r.plan, m);
   times.emit = timer.Lap();
-  st.final.plotSeconds = EstimatePlotSeconds(r.gcode, m);
+  st.final.plotSeconds = machine::EstimatePlotSeconds(r.gcode, m);
   times.estimate = timer.Lap();
   st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
   return r;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

@@ -11,10 +11,10 @@
 
 #include <glm/glm.hpp>
 
-#include "core/machine.h"
+#include "machine/profile.h"
 #include "toolpath/drawing.h"
 
-namespace penrelief {
+namespace penrelief::toolpath {
 
 // Knobs of the stage; a negative length means "derive it from the pen width".
 struct ToolpathParams {
@@ -39,14 +39,14 @@ struct Placement {
   int rotationDeg = 0;
   glm::dvec2 offsetMm{0.0};  // where the drawing's page origin lands
 };
-Placement PlaceOnArea(const Drawing& drawing, const MachineProfile& machine);
+Placement PlaceOnArea(const Drawing& drawing, const machine::MachineProfile& machine);
 Drawing ApplyPlacement(const Drawing& drawing, const Placement& placement,
-                       const MachineProfile& machine);
+                       const machine::MachineProfile& machine);
 
 // Every point of a placed drawing lies on the area (within rounding) and every
 // width is finite and at most kMaxWidthMm; else a data Error naming the line.
 constexpr double kMaxWidthMm = 50.0;
-void CheckPlacedDrawing(const Drawing& placed, const MachineProfile& machine);
+void CheckPlacedDrawing(const Drawing& placed, const machine::MachineProfile& machine);
 
 // The work ChainLines did, counted: distance tests between line ends (while
 // clustering them and indexing the large clusters) and ends weighed as the
@@ -112,7 +112,7 @@ struct TravelModel {
   double accelMmS2 = 1000.0;
   double liftSeconds = 0.3;
   double TravelSeconds(double d) const;
-  static TravelModel From(const MachineProfile& m);
+  static TravelModel From(const machine::MachineProfile& m);
 };
 
 // An ordered plan: paths in drawing order; the pen lifts between consecutive
@@ -143,18 +143,16 @@ PlanTotals Totals(const PenPlan& plan);
 // 3 decimals, the same bytes for the same plan. Every coordinate is checked
 // against the drawable area first: a plan that would leave it is a data Error
 // naming the point.
-std::string EmitGcode(const PenPlan& plan, const MachineProfile& machine);
+std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& machine);
 
 // Pen-down polylines of a G-code program in area mm (the round trip of
 // EmitGcode for this machine's pen commands).
 std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
-                                                      const MachineProfile& machine);
+                                                      const machine::MachineProfile& machine);
 
 // The plan as SVG on the area: one layer for the pen, optionally one of pen-up moves.
-std::string EncodePlanSvg(const PenPlan& plan, const MachineProfile& machine, bool travelLayer);
-
-// The plot time of a G-code program as the firmware's planner executes it.
-double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& machine);
+std::string EncodePlanSvg(const PenPlan& plan, const machine::MachineProfile& machine,
+                          bool travelLayer);
 
 // One order's figures in the statistics.
 struct OrderStats {
@@ -186,7 +184,7 @@ struct ToolpathResult {
   ToolpathStats stats;
 };
 // Runs every step; `withBaselines` also estimates the input and greedy orders.
-ToolpathResult BuildPenPlan(const Drawing& drawing, const MachineProfile& machine,
+ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& machine,
                             const ToolpathParams& params, bool withBaselines = true);
 
-}  // namespace penrelief
+}  // namespace penrelief::toolpath

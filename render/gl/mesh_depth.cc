@@ -8,7 +8,7 @@
 #include "gl/gpu_timer.h"
 #include "render/gl/surface_mask.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 namespace {
 
 void Fill(GLuint buffer, size_t& capacity, const void* data, size_t bytes) {
@@ -41,7 +41,7 @@ GlMeshDepth::~GlMeshDepth() {
   glDeleteVertexArrays(1, &vao_);
 }
 
-double GlMeshDepth::Draw(const SurfaceMesh& mesh, const Camera& camera,
+double GlMeshDepth::Draw(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
                          const gl::Framebuffer& target) {
   // Positions relative to the eye, so single precision keeps millimetres far out.
   const glm::dvec3 eye = camera.eye();
@@ -68,4 +68,4 @@ double GlMeshDepth::Draw(const SurfaceMesh& mesh, const Camera& camera,
   return timer.Seconds();
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

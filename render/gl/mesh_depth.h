@@ -9,10 +9,10 @@
 
 #include "gl/framebuffer.h"
 #include "gl/program.h"
-#include "render/camera.h"
-#include "render/surface_mesh.h"
+#include "render/mesh/surface_mesh.h"
+#include "render/terrain/camera.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
 // Needs a current OpenGL 4.5 context for its whole life.
 class GlMeshDepth {
@@ -24,7 +24,8 @@ class GlMeshDepth {
 
   // Draws the mesh's depth into `target` (bound here; the camera's size times
   // the supersampling) on a buffer cleared to 0. Returns the GPU's seconds.
-  double Draw(const SurfaceMesh& mesh, const Camera& camera, const gl::Framebuffer& target);
+  double Draw(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+              const gl::Framebuffer& target);
 
  private:
   gl::Program program_;
@@ -32,4 +33,4 @@ class GlMeshDepth {
   size_t vboBytes_ = 0, iboBytes_ = 0;
 };
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

@@ -3,23 +3,24 @@
 #include "core/timer.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
-#include "render/stroke_io.h"
+#include "render/lines/stroke_io.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
-GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellation,
-                        const StyleParams& style, const MaskParams& maskParams, bool withInk) {
+GlDrawing DrawStrokesGl(const scene::MeshJob& job, const mesh::TessellationParams& tessellation,
+                        const lines::StyleParams& style, const lines::MaskParams& maskParams,
+                        bool withInk) {
   GlDrawing out;
-  const Camera& camera = job.camera;
+  const terrain::Camera& camera = job.camera;
   if (job.mesh.Empty() || !job.terrain.surface) {
-    out.drawing = DrawStrokes(job.mesh, camera, style, maskParams);
-    if (withInk) out.ink = RasterizePreview(out.drawing.visible, camera);
+    out.drawing = lines::DrawStrokes(job.mesh, camera, style, maskParams);
+    if (withInk) out.ink = lines::RasterizePreview(out.drawing.visible, camera);
     return out;
   }
   Timer timer;
   GlSurface surface(*job.terrain.surface);
   std::vector<GlPatch> patches = GlPatchesFromPlan(
-      PlanTessellation(*job.terrain.surface, camera, tessellation), surface.maxLevel());
+      mesh::PlanTessellation(*job.terrain.surface, camera, tessellation), surface.maxLevel());
   out.gl.plan = timer.Lap();
   const int ss = maskParams.supersample;
   gl::Framebuffer maskFb(camera.width() * ss, camera.height() * ss,
@@ -29,12 +30,13 @@ GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellati
   out.gl.maskGpu = maskStats.gpuSeconds;
   out.gl.glPatches = maskStats.glPatches;
   timer.Lap();
-  VisibilityMask mask(ReadDepthRaster(maskFb, camera, ss), camera, maskParams.depthTolerance);
+  lines::VisibilityMask mask(ReadDepthRaster(maskFb, camera, ss), camera,
+                             maskParams.depthTolerance);
   out.gl.maskRead = timer.Lap();
-  out.drawing = DrawStrokes(job.mesh, camera, style, mask);
+  out.drawing = lines::DrawStrokes(job.mesh, camera, style, mask);
   out.drawing.times.mask = out.gl.plan + out.gl.maskGpu + out.gl.maskRead;
   if (withInk) {
-    PreviewSize size = PreviewSizeFor(camera);
+    lines::PreviewSize size = lines::PreviewSizeFor(camera);
     InkView view{size.width, size.height, size.pxPerMm, {0.0, 0.0}};
     GlStrokes strokes;
     strokes.Upload(GlSegmentsOf(out.drawing.candidates, camera, view), view);
@@ -53,4 +55,4 @@ GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellati
   return out;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

@@ -7,9 +7,9 @@
 #include <string>
 
 #include "core/png_io.h"
-#include "render/pipeline.h"
+#include "render/scene/pipeline.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
 struct GlStageTimes {
   double plan = 0.0;        // PlanTessellation for the GPU's levels (CPU)
@@ -22,14 +22,15 @@ struct GlStageTimes {
 };
 
 struct GlDrawing {
-  StrokeDrawing drawing;     // candidates, and visible pieces clipped against the GPU mask
-  std::optional<Image> ink;  // the page as the GPU inked it, when asked for
+  lines::StrokeDrawing drawing;  // candidates, and visible pieces clipped against the GPU mask
+  std::optional<Image> ink;      // the page as the GPU inked it, when asked for
   GlStageTimes gl;
 };
 
 // DrawStrokes with the GPU's mask, and optionally the GPU's ink preview (the
 // size of RasterizePreview's). Needs a current OpenGL 4.5 context.
-GlDrawing DrawStrokesGl(const MeshJob& job, const TessellationParams& tessellation,
-                        const StyleParams& style, const MaskParams& mask, bool withInk);
+GlDrawing DrawStrokesGl(const scene::MeshJob& job, const mesh::TessellationParams& tessellation,
+                        const lines::StyleParams& style, const lines::MaskParams& mask,
+                        bool withInk);
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

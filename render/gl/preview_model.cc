@@ -3,15 +3,15 @@
 #include <algorithm>
 
 #include "core/timer.h"
-#include "render/hachure_stage.h"
-#include "render/stroke_io.h"
+#include "render/lines/hachure_stage.h"
+#include "render/lines/stroke_io.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
-PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
+PreviewModel::PreviewModel(const scene::Scene& scene, int outputW, int outputH)
     : scene_(scene),
-      dem_(std::make_unique<Dem>(Dem::Open(scene.dem))),
-      job_(BuildMeshJob(scene, *dem_)),
+      dem_(std::make_unique<terrain::Dem>(terrain::Dem::Open(scene.dem))),
+      job_(scene::BuildMeshJob(scene, *dem_)),
       camera_(job_.camera),
       outputW_(outputW),
       outputH_(outputH) {
@@ -23,15 +23,16 @@ PreviewModel::PreviewModel(const Scene& scene, int outputW, int outputH)
 
 PreviewModel::~PreviewModel() = default;
 
-void PreviewModel::MoveCoarse(const ViewParams& view) {
+void PreviewModel::MoveCoarse(const terrain::ViewParams& view) {
   Timer timer;
   scene_.view = view;
-  camera_ = Camera(view, job_.camera.originXY());
+  camera_ = terrain::Camera(view, job_.camera.originXY());
   coarse_ = true;
-  TessellationParams coarse = scene_.tessellation;
+  mesh::TessellationParams coarse = scene_.tessellation;
   coarse.facetsPerPixel = std::min(coarse.facetsPerPixel, coarseDensity_);
   coarse.maxErrorPx = std::max(coarse.maxErrorPx, kCoarseMaxErrorPx);
-  mesh_ = job_.terrain.surface ? Tessellate(*job_.terrain.surface, camera_, coarse) : SurfaceMesh();
+  mesh_ = job_.terrain.surface ? mesh::Tessellate(*job_.terrain.surface, camera_, coarse)
+                               : mesh::SurfaceMesh();
   // Tessellate's density counts every projected facet, hidden and off-image
   // ones too: the next frame asks for what gives kCoarseFacetsPerPixel of the image.
   const double perPixel = static_cast<double>(mesh_.FacetCount()) /
@@ -54,22 +55,22 @@ void PreviewModel::MoveCoarse(const ViewParams& view) {
 
 void PreviewModel::DrawCoarseStrokesOnCpu() {
   Timer timer;
-  MaskParams mask = scene_.mask;
+  lines::MaskParams mask = scene_.mask;
   mask.supersample = 1;  // as the GL coarse frames' mask
-  cpuVisible_ = DrawStrokes(mesh_, camera_, scene_.style, mask).visible;
+  cpuVisible_ = lines::DrawStrokes(mesh_, camera_, scene_.style, mask).visible;
   times_.mask = timer.Lap();
   segments_ = 0;
-  for (const StrokeSet::Stroke& st : cpuVisible_.strokes)
+  for (const lines::StrokeSet::Stroke& st : cpuVisible_.strokes)
     segments_ += st.count > 0 ? st.count - 1 : 0;
 }
 
 void PreviewModel::DrawCoarsePageOnCpu() {
   // The page fitted to the output as Build fits it, strokes no narrower than the pen.
-  StrokeSet onPage = cpuVisible_;
+  lines::StrokeSet onPage = cpuVisible_;
   const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
   for (glm::dvec2& p : onPage.page) p += offsetMm;
   for (float& w : onPage.widthPt) w = std::max(w, static_cast<float>(penWidthPt_));
-  const Image ink = RasterizeInk(onPage, view_.width, view_.height, view_.pxPerMm);
+  const Image ink = lines::RasterizeInk(onPage, view_.width, view_.height, view_.pxPerMm);
   // Coverage in the red channel, GL rows bottom first.
   std::vector<uint8_t> red(ink.pixels.size());
   const size_t w = static_cast<size_t>(ink.width);
@@ -83,9 +84,9 @@ void PreviewModel::DrawCoarsePageOnCpu() {
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
-void PreviewModel::Refresh(const Scene& scene) {
+void PreviewModel::Refresh(const scene::Scene& scene) {
   Timer timer;
-  MeshJob job = BuildMeshJob(scene, *dem_);
+  scene::MeshJob job = scene::BuildMeshJob(scene, *dem_);
   scene_ = scene;
   job_ = std::move(job);
   camera_ = job_.camera;
@@ -101,17 +102,18 @@ void PreviewModel::Refresh(const Scene& scene) {
 void PreviewModel::KeepResolvedView() {
   scene_.view = job_.camera.params();
   scene_.placement = {};
-  hachures_ = scene_.hachures.method == DrawMethod::Hachures && job_.terrain.surface.has_value();
+  hachures_ =
+      scene_.hachures.method == lines::DrawMethod::Hachures && job_.terrain.surface.has_value();
   // Hachures without tessellation.facets_per_pixel follow the pen (BuildMeshJob):
   // that density, resolved once, is what the slider then moves and S saves.
-  if (scene_.hachures.method == DrawMethod::Hachures && !scene_.facetsPerPixelGiven) {
+  if (scene_.hachures.method == lines::DrawMethod::Hachures && !scene_.facetsPerPixelGiven) {
     scene_.tessellation.facetsPerPixel =
-        PenFacetsPerPixel(job_.camera.mmPerPx(), scene_.hachures.penWidthMm);
+        lines::PenFacetsPerPixel(job_.camera.mmPerPx(), scene_.hachures.penWidthMm);
     scene_.facetsPerPixelGiven = true;
   }
 }
 
-void PreviewModel::Restyle(const StyleParams& style) {
+void PreviewModel::Restyle(const lines::StyleParams& style) {
   scene_.style = style;
   pageCurrent_ = false;
   restyled_ = true;
@@ -125,13 +127,13 @@ void PreviewModel::Restyle(const StyleParams& style) {
 }
 
 std::vector<GlSegment> PreviewModel::HachureSegments() {
-  hachureVisible_ = DrawHachureStrokes(*job_.terrain.surface, mesh_, camera_, scene_.style,
-                                       scene_.hachures, scene_.mask)
+  hachureVisible_ = lines::DrawHachureStrokes(*job_.terrain.surface, mesh_, camera_, scene_.style,
+                                              scene_.hachures, scene_.mask)
                         .visible;
   return GlSegmentsOf(hachureVisible_, camera_, view_);
 }
 
-void PreviewModel::Build(const TessellationParams& params) {
+void PreviewModel::Build(const mesh::TessellationParams& params) {
   Timer timer;
   times_ = {};
   cpuPage_ = false;
@@ -143,7 +145,7 @@ void PreviewModel::Build(const TessellationParams& params) {
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
                                               gl::FramebufferOptions{0, true, false});
-  PreviewSize size = PreviewSizeFor(camera_);
+  lines::PreviewSize size = lines::PreviewSizeFor(camera_);
   view_ = {size.width, size.height, size.pxPerMm, {0.0, 0.0}};
   if (outputW_ > 0 && outputH_ > 0 && (outputW_ != size.width || outputH_ != size.height)) {
     // The page fitted to the output and centred on it.
@@ -156,19 +158,19 @@ void PreviewModel::Build(const TessellationParams& params) {
   if (!page_ || page_->width() != size.width || page_->height() != size.height)
     page_ = std::make_unique<gl::Framebuffer>(size.width, size.height,
                                               gl::FramebufferOptions{0, false, true});
-  normals_ = FacetNormals(mesh_);
-  adjacency_ = BuildVertexAdjacency(mesh_);
+  normals_ = lines::FacetNormals(mesh_);
+  adjacency_ = mesh::BuildVertexAdjacency(mesh_);
   std::vector<GlSegment> segments;
   if (hachures_ && !coarse_) {
     segments = HachureSegments();
     times_.hachures = timer.Lap();
   } else if (!mesh_.Empty()) {
-    StrokeSet silhouettes;
-    ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
-                       silhouettes);
+    lines::StrokeSet silhouettes;
+    lines::ExtractSilhouettes(mesh_, lines::FacetFacing(mesh_, normals_, camera_.eye()),
+                              scene_.style, silhouettes);
     segments = GlRestyleSegmentsOf(
-        hachures_ ? DrainageEdges{}
-                  : ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
+        hachures_ ? lines::DrainageEdges{}
+                  : lines::ListDrainageEdges(mesh_, adjacency_, normals_, scene_.style.minSlope),
         silhouettes, camera_, view_);
   }
   times_.segments = timer.Lap();
@@ -189,7 +191,7 @@ void PreviewModel::Build(const TessellationParams& params) {
   } else {
     if (!surface_) surface_ = std::make_unique<GlSurface>(*job_.terrain.surface);
     const std::vector<GlPatch> patches = GlPatchesFromPlan(
-        PlanTessellation(*job_.terrain.surface, camera_, params), surface_->maxLevel());
+        mesh::PlanTessellation(*job_.terrain.surface, camera_, params), surface_->maxLevel());
     times_.plan = timer.Lap();
     surface_->DrawDepth(patches, camera_, *mask_);
   }
@@ -259,18 +261,19 @@ std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
   return stats.gpuSeconds;  // page() stays stale: the next DrawPage draws it
 }
 
-StrokeSet PreviewModel::VisibleStrokes() const {
-  StrokeSet candidates;
+lines::StrokeSet PreviewModel::VisibleStrokes() const {
+  lines::StrokeSet candidates;
   candidates.pageWidthMm = camera_.pageWidthMm();
   candidates.pageHeightMm = camera_.pageHeightMm();
   if (mesh_.Empty()) return candidates;
   if (hachures_ && !coarse_) return hachureVisible_;
   if (cpuPage_) return cpuVisible_;
-  VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
-                      scene_.mask.depthTolerance);
-  if (!hachures_) ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
-  ExtractSilhouettes(mesh_, FacetFacing(mesh_, normals_, camera_.eye()), scene_.style, candidates);
-  return ClipToVisible(candidates, mask, camera_);
+  lines::VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
+                             scene_.mask.depthTolerance);
+  if (!hachures_) lines::ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
+  lines::ExtractSilhouettes(mesh_, lines::FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
+                            candidates);
+  return lines::ClipToVisible(candidates, mask, camera_);
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

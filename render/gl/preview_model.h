@@ -14,9 +14,9 @@
 #include "render/gl/mesh_depth.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
-#include "render/pipeline.h"
+#include "render/scene/pipeline.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
 // Facets per image pixel while the camera moves (the density Tessellate is
 // asked for adapts from frame to frame to give it).
@@ -42,14 +42,14 @@ class PreviewModel {
   // Builds the scene's view at full quality, its page fitted to an output of
   // outputW x outputH pixels (0: PreviewSizeFor's, the PNG's size). Throws
   // what BuildMeshJob throws.
-  explicit PreviewModel(const Scene& scene, int outputW = 0, int outputH = 0);
+  explicit PreviewModel(const scene::Scene& scene, int outputW = 0, int outputH = 0);
   ~PreviewModel();
 
   // The scene shown; its view is plain ViewParams (a lon/lat, look-at or
   // height-above-ground placement resolved once, against the DEM), so moving
   // and saving it never goes back to the placement.
-  const Scene& scene() const { return scene_; }
-  const Camera& camera() const { return camera_; }
+  const scene::Scene& scene() const { return scene_; }
+  const terrain::Camera& camera() const { return camera_; }
   bool coarse() const { return coarse_; }
   // The density the next coarse frame asks Tessellate for.
   double coarseDensity() const { return coarseDensity_; }
@@ -59,20 +59,20 @@ class PreviewModel {
   // The page as drawn: RGBA whose red channel is ink coverage (the output's size).
   const gl::Framebuffer& page() const { return *page_; }
   // The kept surface, in the camera's local frame (for picking an orbit pivot).
-  const BSplineSurface& surface() const { return *job_.terrain.surface; }
+  const terrain::BSplineSurface& surface() const { return *job_.terrain.surface; }
 
   // Moves the camera (ViewParams of the scene's frame) and re-tessellates the
   // kept surface at about kCoarseFacetsPerPixel and kCoarseMaxErrorPx, its
   // mask the coarse mesh's own triangles (GlMeshDepth) at one sample per
   // pixel; the scene's view becomes `view`.
-  void MoveCoarse(const ViewParams& view);
+  void MoveCoarse(const terrain::ViewParams& view);
   // Rebuilds everything for `scene` as render does, over the DEM the model
   // opened (`scene.dem` must be the one it was built with); on a data Error
   // the model keeps its previous state and the error propagates.
-  void Refresh(const Scene& scene);
+  void Refresh(const scene::Scene& scene);
   // A new style: grades the kept drainage edges anew on the GPU; with
   // hachures at full quality, runs the CPU's hachure stage again.
-  void Restyle(const StyleParams& style);
+  void Restyle(const lines::StyleParams& style);
   // style.method = "hachures": full-quality pages show DrawHachureStrokes'
   // visible strokes (what render draws); coarse pages the silhouettes only.
   bool hachures() const { return hachures_; }
@@ -109,10 +109,10 @@ class PreviewModel {
   // The visible strokes of the current state, clipped on the CPU against the
   // GPU's mask read back once (what `render --backend gl` writes as SVG);
   // with hachures at full quality, the hachure stage's (what `render` writes).
-  StrokeSet VisibleStrokes() const;
+  lines::StrokeSet VisibleStrokes() const;
 
  private:
-  void Build(const TessellationParams& params);
+  void Build(const mesh::TessellationParams& params);
   void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
   void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
   void KeepResolvedView();
@@ -120,25 +120,25 @@ class PreviewModel {
   bool ListsReady(const GlStyle& style);
   std::vector<GlSegment> HachureSegments();
 
-  Scene scene_;
-  std::unique_ptr<Dem> dem_;  // opened once, read again by each Refresh
-  MeshJob job_;
-  Camera camera_;
-  SurfaceMesh mesh_;
+  scene::Scene scene_;
+  std::unique_ptr<terrain::Dem> dem_;  // opened once, read again by each Refresh
+  scene::MeshJob job_;
+  terrain::Camera camera_;
+  mesh::SurfaceMesh mesh_;
   BigVector<glm::vec3> normals_;
-  VertexAdjacency adjacency_;
+  mesh::VertexAdjacency adjacency_;
   bool coarse_ = false;
   bool hachures_ = false;
   bool restyled_ = false;  // since the last Build
   bool candidateLists_ = true;
   int maskSupersample_ = 1;                       // of mask_ as drawn
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames
-  StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
+  lines::StrokeSet hachureVisible_;  // the hachure stage's visible strokes (full quality)
   bool pageCurrent_ = false;
   bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
   bool coarseOnCpu_ = false;
-  bool cpuPage_ = false;  // this coarse frame's page is the CPU's (cpuVisible_)
-  StrokeSet cpuVisible_;  // its visible strokes
+  bool cpuPage_ = false;         // this coarse frame's page is the CPU's (cpuVisible_)
+  lines::StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;
@@ -150,4 +150,4 @@ class PreviewModel {
   std::unique_ptr<GlStrokes> strokes_;
 };
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

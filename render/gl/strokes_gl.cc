@@ -10,22 +10,22 @@
 #include "RenderGlShader.h"
 #include "core/timer.h"
 #include "gl/gpu_timer.h"
-#include "render/raster.h"
+#include "render/mesh/raster.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
-std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& camera,
+std::vector<GlSegment> GlSegmentsOf(const lines::StrokeSet& strokes, const terrain::Camera& camera,
                                     const InkView& view) {
   std::vector<GlSegment> out;
   out.reserve(strokes.world.size());
-  const double pxPerPt = kMmPerPt * view.pxPerMm;
+  const double pxPerPt = terrain::kMmPerPt * view.pxPerMm;
   auto toOutput = [&](glm::dvec2 px) {
     return view.offsetPx + camera.PageFromScreen(px) * view.pxPerMm;
   };
-  for (const StrokeSet::Stroke& s : strokes.strokes) {
-    ScreenPoint pb = camera.Project(strokes.world[s.first]);
+  for (const lines::StrokeSet::Stroke& s : strokes.strokes) {
+    terrain::ScreenPoint pb = camera.Project(strokes.world[s.first]);
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
-      const ScreenPoint pa = pb;
+      const terrain::ScreenPoint pa = pb;
       pb = camera.Project(strokes.world[i + 1]);
       if (!(pa.depth > camera.nearM() && pb.depth > camera.nearM())) continue;
       const glm::dvec2 oa = toOutput(pa.px), ob = toOutput(pb.px);
@@ -39,8 +39,9 @@ std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& came
   return out;
 }
 
-std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const StrokeSet& silhouettes,
-                                           const Camera& camera, const InkView& view) {
+std::vector<GlSegment> GlRestyleSegmentsOf(const lines::DrainageEdges& edges,
+                                           const lines::StrokeSet& silhouettes,
+                                           const terrain::Camera& camera, const InkView& view) {
   std::vector<GlSegment> out = GlSegmentsOf(silhouettes, camera, view);
   for (GlSegment& g : out) g.normalKind.w = kSilhouetteWidth;
   out.reserve(out.size() + edges.from.size());
@@ -48,7 +49,7 @@ std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const Str
     return view.offsetPx + camera.PageFromScreen(px) * view.pxPerMm;
   };
   for (size_t i = 0; i < edges.from.size(); ++i) {
-    const ScreenPoint pa = camera.Project(edges.from[i]), pb = camera.Project(edges.to[i]);
+    const terrain::ScreenPoint pa = camera.Project(edges.from[i]), pb = camera.Project(edges.to[i]);
     if (!(pa.depth > camera.nearM() && pb.depth > camera.nearM())) continue;
     const glm::dvec2 oa = toOutput(pa.px), ob = toOutput(pb.px);
     GlSegment g;
@@ -106,7 +107,7 @@ void GlStrokes::Upload(std::vector<GlSegment> segments, const InkView& view) {
            c.x < static_cast<float>(view.width) && c.y < static_cast<float>(view.height);
   };
   maxFixedWidthPt_ = 0.0f;
-  const float pxPerPt = static_cast<float>(kMmPerPt * view.pxPerMm);
+  const float pxPerPt = static_cast<float>(terrain::kMmPerPt * view.pxPerMm);
   for (const GlSegment& g : segments)
     if (g.normalKind.w == kFixedWidth && pxPerPt > 0.0f)
       maxFixedWidthPt_ = std::max(maxFixedWidthPt_, 2.0f * g.depth.z / pxPerPt);
@@ -163,15 +164,16 @@ void GlStrokes::SetMask(const gl::Framebuffer& mask) {
 }
 
 void GlStrokes::Grade(const InkView& view, const GlStyle& style) const {
-  const StyleParams& st = style.style;
-  const glm::vec3 light(LightVector(st.lightAzimuthDeg, st.lightAltitudeDeg));
+  const lines::StyleParams& st = style.style;
+  const glm::vec3 light(mesh::LightVector(st.lightAzimuthDeg, st.lightAltitudeDeg));
   radiiProgram_.Use();
   glUniform1ui(radiiProgram_.Uniform("count"), static_cast<GLuint>(count_));
   glUniform3fv(radiiProgram_.Uniform("light"), 1, &light.x);
   glUniform4f(radiiProgram_.Uniform("styleWidths"), static_cast<float>(st.maxWidthPt),
               static_cast<float>(st.slopeWeight), static_cast<float>(st.minWidthPt),
               static_cast<float>(st.silhouetteWidthPt));
-  glUniform1f(radiiProgram_.Uniform("pxPerPt"), static_cast<float>(kMmPerPt * view.pxPerMm));
+  glUniform1f(radiiProgram_.Uniform("pxPerPt"),
+              static_cast<float>(terrain::kMmPerPt * view.pxPerMm));
   glUniform1f(radiiProgram_.Uniform("minDrawnPt"), static_cast<float>(style.minWidthPt));
   glBindTextureUnit(0, segmentsTexture_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, radii_);
@@ -181,14 +183,15 @@ void GlStrokes::Grade(const InkView& view, const GlStyle& style) const {
 
 // The widest stroke a style draws (W <= MW by equations 2-4), points.
 double GlStrokes::WidestPt(const GlStyle& style) const {
-  const StyleParams& st = style.style;
+  const lines::StyleParams& st = style.style;
   return std::max({st.maxWidthPt, st.silhouetteWidthPt, style.minWidthPt,
                    static_cast<double>(maxFixedWidthPt_)});
 }
 
 void GlStrokes::DrawSegments(const InkView& view, double widestPt) const {
   glBindVertexArray(vao_);
-  const double side = kPointSpanPx + 2.0 * (0.5 * widestPt * kMmPerPt * view.pxPerMm + 0.5);
+  const double side =
+      kPointSpanPx + 2.0 * (0.5 * widestPt * terrain::kMmPerPt * view.pxPerMm + 0.5);
   const bool points = uploadSize_ == glm::ivec2(view.width, view.height) && side <= maxPointSize_;
   const size_t pointCount = points ? pointCount_ : 0;
   // Vertex pulling, not instancing: llvmpipe runs instances of a few vertices slowly.
@@ -325,7 +328,7 @@ CandidateListParams GlStrokes::ListParams(const InkView& view, bool depthTest, i
   p.supersample = supersample;
   p.depthTolerance = depthTolerance;
   p.nearM = nearM;
-  p.radiusPx = static_cast<float>(0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm);
+  p.radiusPx = static_cast<float>(0.5 * WidestPt(style) * terrain::kMmPerPt * view.pxPerMm);
   // Draw's test, on the CPU against the 3 x 3 farthest mask read back once.
   if (depthTest && farthest_) {
     p.farthest = farthest_->ReadDepth();
@@ -372,7 +375,7 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
     return false;
   }
   Timer timer;
-  const double radius = 0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm;
+  const double radius = 0.5 * WidestPt(style) * terrain::kMmPerPt * view.pxPerMm;
   std::vector<uint32_t> lists;
   if (pending_ && pending_->size == glm::ivec2(view.width, view.height) &&
       radius <= pending_->radiusPx * (1.0 + 1e-6)) {  // started for this view and style
@@ -403,7 +406,8 @@ bool GlStrokes::BuildCandidates(const InkView& view, bool depthTest, int supersa
 
 bool GlStrokes::CandidatesFit(const InkView& view, const GlStyle& style) const {
   return candidatesSize_ == glm::ivec2(view.width, view.height) &&
-         0.5 * WidestPt(style) * kMmPerPt * view.pxPerMm <= candidatesRadius_ * (1.0 + 1e-6);
+         0.5 * WidestPt(style) * terrain::kMmPerPt * view.pxPerMm <=
+             candidatesRadius_ * (1.0 + 1e-6);
 }
 
 void GlStrokes::DrawCandidates(const InkView& view, const GlStyle& style, GlStrokeStats* stats,
@@ -442,4 +446,4 @@ Image InkImageFromCoverage(const gl::Framebuffer& fb) {
   return img;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

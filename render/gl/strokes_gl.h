@@ -18,10 +18,10 @@
 #include "core/png_io.h"
 #include "gl/framebuffer.h"
 #include "gl/program.h"
-#include "render/camera.h"
-#include "render/strokes.h"
+#include "render/lines/strokes.h"
+#include "render/terrain/camera.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
 // Where the strokes land: page millimetres to output pixels.
 struct InkView {
@@ -47,13 +47,13 @@ constexpr float kFixedWidth = 0.0f, kFormLineWidth = 1.0f, kSilhouetteWidth = 2.
 
 // The style the shader grades kFormLineWidth and kSilhouetteWidth segments with.
 struct GlStyle {
-  StyleParams style;
+  lines::StyleParams style;
   double minWidthPt = 0.0;  // no segment drawn narrower (a pen's width), after grading
 };
 
 // Segments of the strokes with both ends in front of the near plane, for a
 // camera and an output view (pure CPU).
-std::vector<GlSegment> GlSegmentsOf(const StrokeSet& strokes, const Camera& camera,
+std::vector<GlSegment> GlSegmentsOf(const lines::StrokeSet& strokes, const terrain::Camera& camera,
                                     const InkView& view);
 
 struct GlStrokeStats {
@@ -63,8 +63,9 @@ struct GlStrokeStats {
 
 // Every drainage edge (kFormLineWidth) and silhouette (kSilhouetteWidth) of a
 // mesh, for restyling on the GPU without rebuilding anything (pure CPU).
-std::vector<GlSegment> GlRestyleSegmentsOf(const DrainageEdges& edges, const StrokeSet& silhouettes,
-                                           const Camera& camera, const InkView& view);
+std::vector<GlSegment> GlRestyleSegmentsOf(const lines::DrainageEdges& edges,
+                                           const lines::StrokeSet& silhouettes,
+                                           const terrain::Camera& camera, const InkView& view);
 
 // What ListCandidates lists for: the output's size, the widest radius (output
 // pixels) and Draw's mask test (the 3 x 3 farthest mask read back, top row
@@ -179,4 +180,4 @@ std::vector<uint32_t> ListCandidates(const std::vector<GlSegment>& segments,
 // The page as grey ink from a coverage framebuffer (red channel): 255 (1 - c).
 Image InkImageFromCoverage(const gl::Framebuffer& fb);
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

@@ -8,7 +8,7 @@
 #include "core/timer.h"
 #include "gl/gpu_timer.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 namespace {
 
 // Tessellated vertices (estimated) per draw; see GlSurface::DrawDepth.
@@ -36,7 +36,7 @@ GLuint MakeFloatTexture(GLenum target, int w, int h, const std::vector<float>& d
 
 }  // namespace
 
-std::vector<GlPatch> GlPatchesFromPlan(const TessellationPlan& plan, int maxLevel) {
+std::vector<GlPatch> GlPatchesFromPlan(const mesh::TessellationPlan& plan, int maxLevel) {
   const int PU = plan.patchesU, PV = plan.patchesV;
   std::vector<int> su(static_cast<size_t>(PU), 1), sv(static_cast<size_t>(PV), 1);
   for (int b = 0; b <= PV; ++b)
@@ -50,7 +50,7 @@ std::vector<GlPatch> GlPatchesFromPlan(const TessellationPlan& plan, int maxLeve
   std::vector<GlPatch> out;
   for (int pv = 0; pv < PV; ++pv)
     for (int pu = 0; pu < PU; ++pu) {
-      const PatchSubdivision& p = plan.patches[static_cast<size_t>(pv) * PU + pu];
+      const mesh::PatchSubdivision& p = plan.patches[static_cast<size_t>(pv) * PU + pu];
       if (p.nu == 0) continue;
       const int nu = su[pu], nv = sv[pv];
       auto level = [](int count, int pieces) {
@@ -85,7 +85,7 @@ void BeginMaskDepthPass() {
   glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
 }
 
-glm::dmat4 MaskClipFromWorld(const Camera& camera) {
+glm::dmat4 MaskClipFromWorld(const terrain::Camera& camera) {
   const glm::dvec3 f = camera.forward(), r = camera.right(), u = camera.up(), e = camera.eye();
   const glm::dvec2 c = camera.Project(e + f).px;  // the principal point
   const double fp = camera.focalPx(), w = camera.width(), h = camera.height();
@@ -103,9 +103,9 @@ glm::dmat4 MaskClipFromWorld(const Camera& camera) {
   return m;
 }
 
-GlSurface::GlSurface(const BSplineSurface& surface)
+GlSurface::GlSurface(const terrain::BSplineSurface& surface)
     : nx_(surface.net().nx()), ny_(surface.net().ny()) {
-  const ControlNet& net = surface.net();
+  const terrain::ControlNet& net = surface.net();
   GLint maxSize = 0, maxLevel = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &maxSize);
   glGetIntegerv(GL_MAX_TESS_GEN_LEVEL, &maxLevel);
@@ -148,7 +148,7 @@ GlSurface::~GlSurface() {
   glDeleteVertexArrays(1, &vao_);
 }
 
-void GlSurface::DrawDepth(const std::vector<GlPatch>& patches, const Camera& camera,
+void GlSurface::DrawDepth(const std::vector<GlPatch>& patches, const terrain::Camera& camera,
                           const gl::Framebuffer& target, GlMaskStats* stats) const {
   const size_t bytes = patches.size() * sizeof(GlPatch);
   if (bytes > vboBytes_) {
@@ -202,8 +202,9 @@ void GlSurface::DrawDepth(const std::vector<GlPatch>& patches, const Camera& cam
   }
 }
 
-DepthRaster ReadDepthRaster(const gl::Framebuffer& target, const Camera& camera, int supersample) {
-  DepthRaster r;
+mesh::DepthRaster ReadDepthRaster(const gl::Framebuffer& target, const terrain::Camera& camera,
+                                  int supersample) {
+  mesh::DepthRaster r;
   r.supersample = supersample;
   r.width = target.width();
   r.height = target.height();
@@ -214,19 +215,20 @@ DepthRaster ReadDepthRaster(const gl::Framebuffer& target, const Camera& camera,
   return r;
 }
 
-DepthRaster RasterizeDepthGl(const BSplineSurface& surface, const Camera& camera,
-                             const TessellationParams& params, int supersample,
-                             GlMaskStats* stats) {
+mesh::DepthRaster RasterizeDepthGl(const terrain::BSplineSurface& surface,
+                                   const terrain::Camera& camera,
+                                   const mesh::TessellationParams& params, int supersample,
+                                   GlMaskStats* stats) {
   GlSurface gpu(surface);
   std::vector<GlPatch> patches =
-      GlPatchesFromPlan(PlanTessellation(surface, camera, params), gpu.maxLevel());
+      GlPatchesFromPlan(mesh::PlanTessellation(surface, camera, params), gpu.maxLevel());
   gl::Framebuffer target(camera.width() * supersample, camera.height() * supersample,
                          {.samples = 0, .depth = true, .color = false});
   gpu.DrawDepth(patches, camera, target, stats);
   Timer timer;
-  DepthRaster r = ReadDepthRaster(target, camera, supersample);
+  mesh::DepthRaster r = ReadDepthRaster(target, camera, supersample);
   if (stats) stats->readSeconds = timer.Lap();
   return r;
 }
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

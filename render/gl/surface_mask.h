@@ -15,12 +15,12 @@
 
 #include "gl/framebuffer.h"
 #include "gl/program.h"
-#include "render/bspline.h"
-#include "render/camera.h"
-#include "render/raster.h"
-#include "render/tessellate.h"
+#include "render/mesh/raster.h"
+#include "render/mesh/tessellate.h"
+#include "render/terrain/bspline.h"
+#include "render/terrain/camera.h"
 
-namespace penrelief {
+namespace penrelief::render_gl {
 
 // One GL patch: a rectangle of knot-span patch (pu, pv) with its levels.
 struct GlPatch {
@@ -34,12 +34,12 @@ struct GlPatch {
 // maxLevel (GL_MAX_TESS_GEN_LEVEL): a whole column of patches splits along u
 // into as many pieces as its finest u-edge needs, a whole row along v, so the
 // pieces of neighbouring patches meet at the same points (watertight).
-std::vector<GlPatch> GlPatchesFromPlan(const TessellationPlan& plan, int maxLevel);
+std::vector<GlPatch> GlPatchesFromPlan(const mesh::TessellationPlan& plan, int maxLevel);
 
 // clip = clipFromWorld (world, 1): x and y over the image sampled at
 // ((i + 0.5) / supersample) pixels like RasterizeDepth, w the depth along the
 // view axis and z the near distance (so depth clipping is the near plane's).
-glm::dmat4 MaskClipFromWorld(const Camera& camera);
+glm::dmat4 MaskClipFromWorld(const terrain::Camera& camera);
 
 // The bound framebuffer cleared for a depth-only mask pass: reversed depth
 // (cleared to 0, GL_GREATER, [0, 1] clip z), no culling, no colour writes.
@@ -55,14 +55,14 @@ struct GlMaskStats {
 // OpenGL 4.5 context for its whole life.
 class GlSurface {
  public:
-  explicit GlSurface(const BSplineSurface& surface);
+  explicit GlSurface(const terrain::BSplineSurface& surface);
   ~GlSurface();
   GlSurface(const GlSurface&) = delete;
   GlSurface& operator=(const GlSurface&) = delete;
 
   // Draws the surface's depth into `target` (bound here; its size is the
   // camera's times the supersampling) with GL_GREATER on a buffer cleared to 0.
-  void DrawDepth(const std::vector<GlPatch>& patches, const Camera& camera,
+  void DrawDepth(const std::vector<GlPatch>& patches, const terrain::Camera& camera,
                  const gl::Framebuffer& target, GlMaskStats* stats = nullptr) const;
   int maxLevel() const { return maxLevel_; }
 
@@ -75,12 +75,14 @@ class GlSurface {
 };
 
 // The mask's depth buffer as a DepthRaster (1 / depth, 0 for sky), read back once.
-DepthRaster ReadDepthRaster(const gl::Framebuffer& target, const Camera& camera, int supersample);
+mesh::DepthRaster ReadDepthRaster(const gl::Framebuffer& target, const terrain::Camera& camera,
+                                  int supersample);
 
 // Plans, draws and reads back the mask: the GPU counterpart of
 // RasterizeDepth(Tessellate(surface, camera, params), camera, supersample).
-DepthRaster RasterizeDepthGl(const BSplineSurface& surface, const Camera& camera,
-                             const TessellationParams& params, int supersample,
-                             GlMaskStats* stats = nullptr);
+mesh::DepthRaster RasterizeDepthGl(const terrain::BSplineSurface& surface,
+                                   const terrain::Camera& camera,
+                                   const mesh::TessellationParams& params, int supersample,
+                                   GlMaskStats* stats = nullptr);
 
-}  // namespace penrelief
+}  // namespace penrelief::render_gl

@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 
@@ -17,16 +17,16 @@ namespace {
 // The default profile with homing: GRBL keeps soft limits ($20) only on a homed
 // machine ($22), so that is where the device raises ALARM:2 itself.
 std::string AlarmMessage(const std::string& text) {
-  MachineProfile m = LoadMachine(DefaultMachinePath());
+  machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   m.homing = true;
-  GcodeJob job = ParseJob(text, "job.gcode", m);
+  drivers::GcodeJob job = drivers::ParseJob(text, "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   sim::Simulator device(config);
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
-  PlotResult r = PlotJob(*link, job, opt);
-  EXPECT_EQ(r.stream.stop, StopKind::Alarm) << r.stream.message;
+  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  EXPECT_EQ(r.stream.stop, drivers::StopKind::Alarm) << r.stream.message;
   return r.stream.message;
 }
 

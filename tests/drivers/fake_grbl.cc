@@ -231,16 +231,16 @@ void FakeGrbl::Advance(double seconds) {
 
 namespace {
 
-class FakeTransport : public Transport {
+class FakeTransport : public drivers::Transport {
  public:
   explicit FakeTransport(FakeGrbl& d) : d_(d) {}
   void Write(const uint8_t* data, size_t n) override {
-    if (!d_.LinkUp()) throw LinkLost("fake: link lost");
+    if (!d_.LinkUp()) throw drivers::LinkLost("fake: link lost");
     d_.HostWrite(data, n);
   }
   size_t Read(uint8_t* out, size_t max, double deadline) override {
     for (;;) {
-      if (!d_.LinkUp()) throw LinkLost("fake: link lost");
+      if (!d_.LinkUp()) throw drivers::LinkLost("fake: link lost");
       size_t n = d_.HostRead(out, max);
       if (n > 0) return n;
       if (d_.Now() >= deadline - 1e-9) return 0;
@@ -258,7 +258,7 @@ class FakeTransport : public Transport {
 
 }  // namespace
 
-std::unique_ptr<Transport> OpenFake(FakeGrbl& device) {
+std::unique_ptr<drivers::Transport> OpenFake(FakeGrbl& device) {
   return std::make_unique<FakeTransport>(device);
 }
 

@@ -77,6 +77,6 @@ class FakeGrbl {
 };
 
 // A Transport over a FakeGrbl on its virtual clock.
-std::unique_ptr<Transport> OpenFake(FakeGrbl& device);
+std::unique_ptr<drivers::Transport> OpenFake(FakeGrbl& device);
 
 }  // namespace penrelief::testing

@@ -6,18 +6,18 @@
 #include <functional>
 
 #include "core/error.h"
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
 #include "drivers/transport.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 
 namespace penrelief {
 namespace {
 
-MachineProfile Servo() {
-  return LoadMachine(DefaultMachinePath());
+machine::MachineProfile Servo() {
+  return machine::LoadMachine(machine::DefaultMachinePath());
 }
 
 std::string ErrorOf(const std::function<void()>& f) {
@@ -30,7 +30,9 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
-  auto err = [](const std::string& text) { return ErrorOf([&] { ParseJob(text, "j", Servo()); }); };
+  auto err = [](const std::string& text) {
+    return ErrorOf([&] { drivers::ParseJob(text, "j", Servo()); });
+  };
   EXPECT_EQ(err("G0X1\nG99999999999\n"),
             "j:2: out of range: command number past 255 (GRBL: error:20) in \"G99999999999\"");
   EXPECT_NE(err("M99999999999\n").find("j:1: out of range: command number"), std::string::npos);
@@ -48,14 +50,14 @@ TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
 }
 
 TEST(JobNumbers, LongDwellAndSlowMoveStreamInFewClockSteps) {
-  MachineProfile m = Servo();
-  GcodeJob job = ParseJob("G21G90\nG4P3000\nG1X1F0.0001\nG0X0\n", "slow", m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job = drivers::ParseJob("G21G90\nG4P3000\nG1X1F0.0001\nG0X0\n", "slow", m);
   sim::Simulator device(sim::ConfigFromMachine(m));
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
-  PlotResult r = PlotJob(*link, job, opt);
-  EXPECT_EQ(r.stream.stop, StopKind::Finished) << r.stream.message;
+  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  EXPECT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   sim::SimReport rep = device.Report();
   EXPECT_GT(rep.plotSeconds, 3060);
   // The streamer polls '?' five times a second: a few steps per poll, not one

@@ -10,23 +10,23 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
 #include "drivers/preflight.h"
+#include "machine/profile.h"
 #include "tests/drivers/drivers_test_util.h"
 
 namespace penrelief {
 namespace {
 
-MachineProfile A4() {
-  return LoadMachine(std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml");
+machine::MachineProfile A4() {
+  return machine::LoadMachine(std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml");
 }
 
 std::string PreflightError(const std::string& text) {
-  const MachineProfile m = A4();
-  GcodeJob job = ParseJob(text, "j.gcode", m);
+  const machine::MachineProfile m = A4();
+  drivers::GcodeJob job = drivers::ParseJob(text, "j.gcode", m);
   try {
-    Preflight(job, text, m);
+    drivers::Preflight(job, text, m);
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Data);
     return e.what();
@@ -98,15 +98,15 @@ size_t Drain(int master) {
 
 TEST(Preflight, RunsBeforeTheTimeEstimate) {
   // F1 and a 73 m move: refused on its geometry before 4.4e6 s are estimated.
-  const MachineProfile m = A4();
+  const machine::MachineProfile m = A4();
   const std::string text = "G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n";
   double secondsSeen = -1;
-  const JobCheck spy = [&](const GcodeJob& job, const std::string& t) {
+  const drivers::JobCheck spy = [&](const drivers::GcodeJob& job, const std::string& t) {
     secondsSeen = job.seconds;
-    PreflightFor(m)(job, t);
+    drivers::PreflightFor(m)(job, t);
   };
   try {
-    ParseJob(text, "long.gcode", m, spy);
+    drivers::ParseJob(text, "long.gcode", m, spy);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).rfind("long.gcode:3: \"G1X258.147Y73000\" moves to (258.147, "
@@ -117,7 +117,8 @@ TEST(Preflight, RunsBeforeTheTimeEstimate) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
   }
   EXPECT_EQ(secondsSeen, 0.0);
-  EXPECT_GT(ParseJob(text, "long.gcode", m).seconds, 4.3e6);  // forced: estimated, analytically
+  EXPECT_GT(drivers::ParseJob(text, "long.gcode", m).seconds,
+            4.3e6);  // forced: estimated, analytically
 }
 
 TEST(Preflight, JogsAreCheckedAgainstTheAreaToo) {

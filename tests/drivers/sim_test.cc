@@ -15,11 +15,11 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
-#include "core/machine.h"
 #include "core/png_io.h"
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 #include "tests/drivers/drivers_test_util.h"
@@ -30,8 +30,8 @@ namespace {
 using testing::RunPenrelief;
 using testing::Scratch;
 
-MachineProfile Servo() {
-  return LoadMachine(DefaultMachinePath());
+machine::MachineProfile Servo() {
+  return machine::LoadMachine(machine::DefaultMachinePath());
 }
 
 // The fig13 job, rendered and toolpathed once per test run by the binary.
@@ -49,20 +49,20 @@ const std::string& Fig13Job() {
 }
 
 struct SimRun {
-  PlotResult plot;
+  drivers::PlotResult plot;
   sim::SimReport report;
   std::vector<uint8_t> canvas;
   int width = 0, height = 0;
 };
 
-SimRun PlotOnSim(const GcodeJob& job, const MachineProfile& m, bool sendAndWait) {
+SimRun PlotOnSim(const drivers::GcodeJob& job, const machine::MachineProfile& m, bool sendAndWait) {
   sim::Simulator device(sim::ConfigFromMachine(m));
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
   opt.stream.sendAndWait = sendAndWait;
   SimRun run;
-  run.plot = PlotJob(*link, job, opt);
+  run.plot = drivers::PlotJob(*link, job, opt);
   run.report = device.Report();
   run.canvas = device.Canvas();
   run.width = device.CanvasWidthPx(), run.height = device.CanvasHeightPx();
@@ -93,16 +93,16 @@ int64_t InkUnmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& 
 }
 
 TEST(SimFig13, StreamingKeepsThePlannerFed) {
-  MachineProfile m = Servo();
-  GcodeJob job = LoadJob(Fig13Job(), m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job = drivers::LoadJob(Fig13Job(), m);
   SimRun cc = PlotOnSim(job, m, false);
-  ASSERT_EQ(cc.plot.stream.stop, StopKind::Finished) << cc.plot.stream.message;
+  ASSERT_EQ(cc.plot.stream.stop, drivers::StopKind::Finished) << cc.plot.stream.message;
   EXPECT_EQ(cc.report.linesReceived, static_cast<int64_t>(job.lines.size()));
   EXPECT_EQ(cc.report.okReplies, static_cast<int64_t>(job.lines.size()));
   EXPECT_EQ(cc.report.bytesLost, 0);
   EXPECT_LE(cc.plot.stream.maxBytesInFlight, 128);
   SimRun sw = PlotOnSim(job, m, true);
-  ASSERT_EQ(sw.plot.stream.stop, StopKind::Finished) << sw.plot.stream.message;
+  ASSERT_EQ(sw.plot.stream.stop, drivers::StopKind::Finished) << sw.plot.stream.message;
   std::printf(
       "fig13 at 115200 baud (%zu lines, plot %.0f s): starvation %.3f s (%.4f%%) with "
       "character counting, %.3f s (%.4f%%) with send-and-wait\n",
@@ -160,7 +160,7 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   close(pipeFd[0]);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   std::string report = ReadFile(dir.File("pty.json"));
-  GcodeJob parsed = LoadJob(job, Servo());
+  drivers::GcodeJob parsed = drivers::LoadJob(job, Servo());
   std::string lines = std::to_string(parsed.lines.size());
   EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"ok_replies\": " + lines), std::string::npos) << report;
@@ -189,27 +189,28 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
 TEST(SimLongMove, DaysOfVirtualTimeCostAFewClockStepsAndPolls) {
   // F1 and a 73 m move (4.4e6 s), with the pre-flight forced off: the
   // streamer once polled at 5 Hz of virtual time, 22 million status reports.
-  MachineProfile m = Servo();
-  GcodeJob job = ParseJob("G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n", "long.gcode", m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job =
+      drivers::ParseJob("G21 G90\nG1 X10 Y0 F1\nG1 X258.147 Y73000\n", "long.gcode", m);
   EXPECT_GT(job.seconds, 4.3e6);
   SimRun run = PlotOnSim(job, m, false);
-  ASSERT_EQ(run.plot.stream.stop, StopKind::Finished) << run.plot.stream.message;
+  ASSERT_EQ(run.plot.stream.stop, drivers::StopKind::Finished) << run.plot.stream.message;
   EXPECT_NEAR(run.report.plotSeconds, job.seconds, 1.0);
   EXPECT_LT(run.report.clockSteps, 2000);
 }
 
 TEST(SimFaults, ErrorStopsAtTheRightLine) {
-  MachineProfile m = Servo();
-  GcodeJob job = ParseJob(testing::MakeJob(40, 10), "job.gcode", m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(40, 10), "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   config.faults.errorOnLine = 61;
   config.faults.errorCode = 22;
   sim::Simulator device(config);
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
-  PlotResult r = PlotJob(*link, job, opt);
-  ASSERT_EQ(r.stream.stop, StopKind::DeviceError) << r.stream.message;
+  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::DeviceError) << r.stream.message;
   EXPECT_EQ(r.failedFileLine, job.lines[60].fileLine);
   EXPECT_EQ(r.jobAcked, 60);
   // Nothing after the refused line reached the paper (the lines already in
@@ -224,17 +225,17 @@ TEST(SimFaults, ErrorStopsAtTheRightLine) {
 }
 
 TEST(SimFaults, AlarmStops) {
-  MachineProfile m = Servo();
-  GcodeJob job = ParseJob(testing::MakeJob(41, 10), "job.gcode", m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(41, 10), "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   config.faults.alarmOnLine = 45;
   config.faults.alarmCode = 2;
   sim::Simulator device(config);
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
-  PlotResult r = PlotJob(*link, job, opt);
-  ASSERT_EQ(r.stream.stop, StopKind::Alarm) << r.stream.message;
+  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Alarm) << r.stream.message;
   EXPECT_NE(r.stream.message.find("ALARM:2 (g-code motion target exceeds machine travel"),
             std::string::npos)
       << r.stream.message;
@@ -242,17 +243,17 @@ TEST(SimFaults, AlarmStops) {
 }
 
 TEST(SimFaults, SilentDeviceTimesOut) {
-  MachineProfile m = Servo();
-  GcodeJob job = ParseJob(testing::MakeJob(42, 2), "job.gcode", m);
+  machine::MachineProfile m = Servo();
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(42, 2), "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   config.faults.silent = true;
   sim::Simulator device(config);
-  std::unique_ptr<Transport> link = OpenSimulator(device);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
   opt.machine = m;
   opt.device = "simulator";
   try {
-    PlotJob(*link, job, opt);
+    drivers::PlotJob(*link, job, opt);
     FAIL() << "a silent device plotted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("simulator: no GRBL banner after a soft reset"),
@@ -264,28 +265,28 @@ TEST(SimFaults, SilentDeviceTimesOut) {
 // At least 20 seeded drops of the link, each then --resume'd on the same
 // (reconnected) device: the canvas equals the uninterrupted run's within a
 // pixel, and the pen-down length equals it (no stroke twice, none skipped).
-void SeededDropsThenResume(const MachineProfile& m, const std::string& text, int kCases,
+void SeededDropsThenResume(const machine::MachineProfile& m, const std::string& text, int kCases,
                            int skipCornerPx = 0) {
   Scratch dir;
   std::string jobPath = dir.Write("job.gcode", text);
-  GcodeJob job = ParseJob(text, jobPath, m);
+  drivers::GcodeJob job = drivers::ParseJob(text, jobPath, m);
   SimRun whole = PlotOnSim(job, m, false);
-  ASSERT_EQ(whole.plot.stream.stop, StopKind::Finished);
+  ASSERT_EQ(whole.plot.stream.stop, drivers::StopKind::Finished);
   std::mt19937 rng(1234);
   int passed = 0, midLine = 0;
   double worstTwice = 0, worstMissing = 0;
   for (int c = 0; c < kCases; ++c) {
-    std::remove(JournalPathFor(jobPath).c_str());
+    std::remove(drivers::JournalPathFor(jobPath).c_str());
     sim::SimConfig config = sim::ConfigFromMachine(m);
     config.faults.dropAfterLines =
         std::uniform_int_distribution<int64_t>(8, static_cast<int64_t>(job.lines.size()) - 3)(rng);
     sim::Simulator device(config);
-    std::unique_ptr<Transport> link = OpenSimulator(device);
-    PlotOptions opt;
+    std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+    drivers::PlotOptions opt;
     opt.machine = m;
-    opt.journalPath = JournalPathFor(jobPath);
-    PlotResult first = PlotJob(*link, job, opt);
-    ASSERT_EQ(first.stream.stop, StopKind::LinkLost)
+    opt.journalPath = drivers::JournalPathFor(jobPath);
+    drivers::PlotResult first = drivers::PlotJob(*link, job, opt);
+    ASSERT_EQ(first.stream.stop, drivers::StopKind::LinkLost)
         << "case " << c << ": " << first.stream.message;
     if (std::getenv("PENRELIEF_TEST_LOG"))
       std::fprintf(stderr, "status %s mpos %.3f %.3f %.3f wco %d done %lld acked %lld sent %lld\n",
@@ -299,8 +300,8 @@ void SeededDropsThenResume(const MachineProfile& m, const std::string& text, int
     opt.resume = true;
     if (std::getenv("PENRELIEF_TEST_LOG"))
       opt.log = [](const std::string& l) { std::fprintf(stderr, "driver: %s\n", l.c_str()); };
-    PlotResult second = PlotJob(*link, job, opt);
-    ASSERT_EQ(second.stream.stop, StopKind::Finished)
+    drivers::PlotResult second = drivers::PlotJob(*link, job, opt);
+    ASSERT_EQ(second.stream.stop, drivers::StopKind::Finished)
         << "case " << c << ": " << second.stream.message;
     midLine += second.resume.midLine;
     int64_t extra =
@@ -328,7 +329,7 @@ TEST(SimResume, SeededLinkDropsThenResumeServoPen) {
 }
 
 TEST(SimResume, SeededLinkDropsThenResumeZPenWithHoming) {
-  MachineProfile m = LoadMachine(PENRELIEF_SOURCE_DIR "/machines/grbl_z_a3.toml");
+  machine::MachineProfile m = machine::LoadMachine(PENRELIEF_SOURCE_DIR "/machines/grbl_z_a3.toml");
   // The simulator's homing cycle leaves a dot of ink at the home corner (its Z
   // home is the pen-down height on this profile); each $H adds one there.
   SeededDropsThenResume(m, testing::MakeZJob(78, 20, 25, 1.5), 12, 10);

@@ -7,10 +7,10 @@
 #include <cstdlib>
 #include <random>
 
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
+#include "machine/profile.h"
 #include "tests/drivers/drivers_test_util.h"
 #include "tests/drivers/fake_grbl.h"
 
@@ -21,8 +21,8 @@ using testing::FakeGrbl;
 using testing::Scratch;
 using testing::Seg;
 
-MachineProfile Servo() {
-  return LoadMachine(DefaultMachinePath());
+machine::MachineProfile Servo() {
+  return machine::LoadMachine(machine::DefaultMachinePath());
 }
 
 std::vector<Seg> Segs(const FakeGrbl& d) {
@@ -31,13 +31,13 @@ std::vector<Seg> Segs(const FakeGrbl& d) {
   return out;
 }
 
-PlotResult Plot(FakeGrbl& device, const GcodeJob& job, PlotOptions opt) {
-  std::unique_ptr<Transport> link = testing::OpenFake(device);
-  return PlotJob(*link, job, opt);
+drivers::PlotResult Plot(FakeGrbl& device, const drivers::GcodeJob& job, drivers::PlotOptions opt) {
+  std::unique_ptr<drivers::Transport> link = testing::OpenFake(device);
+  return drivers::PlotJob(*link, job, opt);
 }
 
-PlotOptions Options(const std::string& journal = "") {
-  PlotOptions opt;
+drivers::PlotOptions Options(const std::string& journal = "") {
+  drivers::PlotOptions opt;
   opt.machine = Servo();
   opt.journalPath = journal;
   opt.journalEveryS = 0;
@@ -47,10 +47,10 @@ PlotOptions Options(const std::string& journal = "") {
 }
 
 TEST(Stream, CharacterCountingNeverOverflowsAndDrawsEverything) {
-  GcodeJob job = ParseJob(testing::MakeJob(1, 30), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(1, 30), "job.gcode", Servo());
   FakeGrbl device;
-  PlotResult r = Plot(device, job, Options());
-  ASSERT_EQ(r.stream.stop, StopKind::Finished) << r.stream.message;
+  drivers::PlotResult r = Plot(device, job, Options());
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   EXPECT_EQ(r.jobAcked, static_cast<int64_t>(job.lines.size()));
   EXPECT_EQ(device.linesReceived, static_cast<int64_t>(job.lines.size()));
   EXPECT_EQ(device.bytesLost, 0);
@@ -61,10 +61,10 @@ TEST(Stream, CharacterCountingNeverOverflowsAndDrawsEverything) {
 }
 
 TEST(Stream, SmallerBufferFromBfIsObeyed) {
-  GcodeJob job = ParseJob(testing::MakeJob(2, 10), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(2, 10), "job.gcode", Servo());
   FakeGrbl device(115200, 64);
-  PlotResult r = Plot(device, job, Options());
-  ASSERT_EQ(r.stream.stop, StopKind::Finished) << r.stream.message;
+  drivers::PlotResult r = Plot(device, job, Options());
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   EXPECT_EQ(r.rxBufferBytes, 64);
   EXPECT_EQ(device.bytesLost, 0);
   EXPECT_LE(r.stream.maxBytesInFlight, 64);
@@ -73,17 +73,18 @@ TEST(Stream, SmallerBufferFromBfIsObeyed) {
 TEST(Stream, ThroughputCharacterCountingAgainstSendAndWait) {
   // 0.12 mm segments at 50 mm/s take 2.4 ms each, a 22-byte line 1.9 ms on
   // the wire: character counting keeps up, a round trip per line does not.
-  GcodeJob job = ParseJob(testing::MakeJob(5, 20, 200, 0.12), "job.gcode", Servo());
+  drivers::GcodeJob job =
+      drivers::ParseJob(testing::MakeJob(5, 20, 200, 0.12), "job.gcode", Servo());
   size_t longest = 0;
-  for (const JobLine& l : job.lines) longest = std::max(longest, l.text.size());
+  for (const drivers::JobLine& l : job.lines) longest = std::max(longest, l.text.size());
   FakeGrbl cc;
-  PlotResult a = Plot(cc, job, Options());
-  ASSERT_EQ(a.stream.stop, StopKind::Finished) << a.stream.message;
-  PlotOptions saw = Options();
+  drivers::PlotResult a = Plot(cc, job, Options());
+  ASSERT_EQ(a.stream.stop, drivers::StopKind::Finished) << a.stream.message;
+  drivers::PlotOptions saw = Options();
   saw.stream.sendAndWait = true;
   FakeGrbl sw;
-  PlotResult b = Plot(sw, job, saw);
-  ASSERT_EQ(b.stream.stop, StopKind::Finished) << b.stream.message;
+  drivers::PlotResult b = Plot(sw, job, saw);
+  ASSERT_EQ(b.stream.stop, drivers::StopKind::Finished) << b.stream.message;
   double plotA = a.stream.endTime - a.stream.startTime;
   double plotB = b.stream.endTime - b.stream.startTime;
   std::printf(
@@ -99,12 +100,12 @@ TEST(Stream, ThroughputCharacterCountingAgainstSendAndWait) {
 
 TEST(Stream, ErrorStopsAtTheRightLine) {
   Scratch dir;
-  GcodeJob job = ParseJob(testing::MakeJob(7, 10), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(7, 10), "job.gcode", Servo());
   FakeGrbl device;
   device.faults.errorOnLine = 37;
   device.faults.errorCode = 33;
-  PlotResult r = Plot(device, job, Options(dir.File("j.journal")));
-  ASSERT_EQ(r.stream.stop, StopKind::DeviceError);
+  drivers::PlotResult r = Plot(device, job, Options(dir.File("j.journal")));
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::DeviceError);
   EXPECT_EQ(r.failedFileLine, job.lines[36].fileLine);
   EXPECT_EQ(r.jobAcked, 36);
   EXPECT_LE(r.jobDone, 36);
@@ -114,7 +115,7 @@ TEST(Stream, ErrorStopsAtTheRightLine) {
                                   "invalid target)"),
             std::string::npos)
       << r.stream.message;
-  std::optional<JournalRecord> rec = ReadJournal(dir.File("j.journal"));
+  std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(dir.File("j.journal"));
   ASSERT_TRUE(rec);
   EXPECT_EQ(rec->acked, 36);
   // Nothing after the bad line reached the paper.
@@ -124,11 +125,11 @@ TEST(Stream, ErrorStopsAtTheRightLine) {
 }
 
 TEST(Stream, AlarmStops) {
-  GcodeJob job = ParseJob(testing::MakeJob(8, 10), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(8, 10), "job.gcode", Servo());
   FakeGrbl device;
   device.faults.alarmOnLine = 50;
-  PlotResult r = Plot(device, job, Options());
-  ASSERT_EQ(r.stream.stop, StopKind::Alarm);
+  drivers::PlotResult r = Plot(device, job, Options());
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Alarm);
   EXPECT_EQ(r.stream.code, 1);
   EXPECT_NE(r.stream.message.find("ALARM:1 (hard limit triggered"), std::string::npos)
       << r.stream.message;
@@ -136,16 +137,16 @@ TEST(Stream, AlarmStops) {
 }
 
 TEST(Stream, SilentDeviceHasNoBanner) {
-  GcodeJob job = ParseJob(testing::MakeJob(9, 2), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(9, 2), "job.gcode", Servo());
   FakeGrbl device;
   device.faults.silent = true;
   device.Advance(1);
-  std::unique_ptr<Transport> link = testing::OpenFake(device);
+  std::unique_ptr<drivers::Transport> link = testing::OpenFake(device);
   (void)link->Read(nullptr, 0, 0);
-  PlotOptions opt = Options();
+  drivers::PlotOptions opt = Options();
   opt.device = "/dev/fake";
   try {
-    PlotJob(*link, job, opt);
+    drivers::PlotJob(*link, job, opt);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -155,39 +156,39 @@ TEST(Stream, SilentDeviceHasNoBanner) {
 }
 
 TEST(Stream, DeviceThatFallsSilentTimesOut) {
-  GcodeJob job = ParseJob(testing::MakeJob(10, 10), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(10, 10), "job.gcode", Servo());
   FakeGrbl device;
-  PlotOptions opt = Options();
+  drivers::PlotOptions opt = Options();
   int64_t seen = 0;
-  opt.onProgress = [&](const PlotProgress& p) {
+  opt.onProgress = [&](const drivers::PlotProgress& p) {
     seen = p.linesAcked;
     if (seen >= 40) device.faults.silent = true;
   };
-  PlotResult r = Plot(device, job, opt);
-  ASSERT_EQ(r.stream.stop, StopKind::Silent);
+  drivers::PlotResult r = Plot(device, job, opt);
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Silent);
   EXPECT_NE(r.stream.message.find("device stopped answering (no reply in 5 s)"), std::string::npos)
       << r.stream.message;
 }
 
 TEST(Stream, InterruptHoldsThenResumesOrAborts) {
-  GcodeJob job = ParseJob(testing::MakeJob(11, 10), "job.gcode", Servo());
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(11, 10), "job.gcode", Servo());
   for (bool resume : {true, false}) {
     FakeGrbl device;
-    PlotOptions opt = Options();
+    drivers::PlotOptions opt = Options();
     bool pressed = false;
     int64_t acked = 0;
-    opt.onProgress = [&](const PlotProgress& p) { acked = p.linesAcked; };
+    opt.onProgress = [&](const drivers::PlotProgress& p) { acked = p.linesAcked; };
     opt.interrupted = [&] {
       if (pressed || acked < 30) return false;
       return pressed = true;
     };
     opt.askResume = [&] { return resume; };
-    PlotResult r = Plot(device, job, opt);
+    drivers::PlotResult r = Plot(device, job, opt);
     if (resume) {
-      EXPECT_EQ(r.stream.stop, StopKind::Finished) << r.stream.message;
+      EXPECT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
       EXPECT_NEAR(testing::Length(Segs(device)), job.penDownMm, 1e-6);
     } else {
-      EXPECT_EQ(r.stream.stop, StopKind::Aborted) << r.stream.message;
+      EXPECT_EQ(r.stream.stop, drivers::StopKind::Aborted) << r.stream.message;
       EXPECT_NE(r.stream.message.find("aborted by the user"), std::string::npos);
     }
   }
@@ -196,33 +197,33 @@ TEST(Stream, InterruptHoldsThenResumesOrAborts) {
 // The link dropped at a seeded random line, the device either reset at once
 // (mid-move) or left to finish its planner first, then --resume.
 TEST(Resume, SeededLinkDropsGiveTheUninterruptedDrawing) {
-  MachineProfile m = Servo();
+  machine::MachineProfile m = Servo();
   Scratch dir;
   std::string jobText = testing::MakeJob(21, 25);
   std::string jobPath = dir.Write("job.gcode", jobText);
-  GcodeJob job = ParseJob(jobText, jobPath, m);
+  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, m);
   FakeGrbl whole;
-  ASSERT_EQ(Plot(whole, job, Options()).stream.stop, StopKind::Finished);
+  ASSERT_EQ(Plot(whole, job, Options()).stream.stop, drivers::StopKind::Finished);
   std::vector<int64_t> inkWhole = testing::Ink(Segs(whole));
   std::mt19937 rng(2024);
   int passed = 0, midLine = 0;
   double maxTwice = 0;
   const int kCases = 24;
   for (int c = 0; c < kCases; ++c) {
-    std::string journal = JournalPathFor(jobPath);
+    std::string journal = drivers::JournalPathFor(jobPath);
     std::remove(journal.c_str());
     FakeGrbl device;
     device.faults.dropAfterLines =
         std::uniform_int_distribution<int64_t>(5, static_cast<int64_t>(job.lines.size()) - 5)(rng);
-    PlotOptions opt = Options(journal);
-    PlotResult first = Plot(device, job, opt);
-    ASSERT_EQ(first.stream.stop, StopKind::LinkLost) << c << " " << first.stream.message;
+    drivers::PlotOptions opt = Options(journal);
+    drivers::PlotResult first = Plot(device, job, opt);
+    ASSERT_EQ(first.stream.stop, drivers::StopKind::LinkLost) << c << " " << first.stream.message;
     if (c % 2 == 1) device.Advance(std::uniform_real_distribution<double>(0.0, 3.0)(rng));
     device.faults.dropAfterLines = -1;
     device.Reconnect();
     opt.resume = true;
-    PlotResult second = Plot(device, job, opt);
-    ASSERT_EQ(second.stream.stop, StopKind::Finished) << c << " " << second.stream.message;
+    drivers::PlotResult second = Plot(device, job, opt);
+    ASSERT_EQ(second.stream.stop, drivers::StopKind::Finished) << c << " " << second.stream.message;
     midLine += second.resume.midLine;
     std::vector<int64_t> ink = testing::Ink(Segs(device));
     int64_t extra = testing::Unmatched(ink, inkWhole), missing = testing::Unmatched(inkWhole, ink);
@@ -246,16 +247,16 @@ TEST(Resume, SeededLinkDropsGiveTheUninterruptedDrawing) {
 TEST(Resume, RefusesABoardThatLostItsPosition) {
   // A board that reboots when the port opens starts at the origin wherever
   // the pen is; without homing, resuming would draw the rest offset.
-  MachineProfile m = Servo();
+  machine::MachineProfile m = Servo();
   Scratch dir;
   std::string jobText = testing::MakeJob(21, 25);
   std::string jobPath = dir.Write("job.gcode", jobText);
-  GcodeJob job = ParseJob(jobText, jobPath, m);
-  std::string journal = JournalPathFor(jobPath);
+  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, m);
+  std::string journal = drivers::JournalPathFor(jobPath);
   FakeGrbl device;
   device.faults.dropAfterLines = static_cast<int64_t>(job.lines.size()) / 2;
-  PlotOptions opt = Options(journal);
-  ASSERT_EQ(Plot(device, job, opt).stream.stop, StopKind::LinkLost);
+  drivers::PlotOptions opt = Options(journal);
+  ASSERT_EQ(Plot(device, job, opt).stream.stop, drivers::StopKind::LinkLost);
   device.faults.dropAfterLines = -1;
   device.losePositionOnReconnect = true;
   device.Reconnect();
@@ -271,11 +272,11 @@ TEST(Resume, RefusesABoardThatLostItsPosition) {
 
 TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   Scratch dir;
-  MachineProfile m = Servo();
+  machine::MachineProfile m = Servo();
   std::string jobPath = dir.Write("job.gcode", testing::MakeJob(30, 3));
-  GcodeJob job = ParseJob(testing::MakeJob(30, 3), jobPath, m);
+  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(30, 3), jobPath, m);
   FakeGrbl device;
-  PlotOptions opt = Options(JournalPathFor(jobPath));
+  drivers::PlotOptions opt = Options(drivers::JournalPathFor(jobPath));
   opt.resume = true;
   try {
     Plot(device, job, opt);
@@ -283,8 +284,8 @@ TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no journal"), std::string::npos) << e.what();
   }
-  WriteJournal(JournalPathFor(jobPath),
-               {job.hash + 1, static_cast<int64_t>(job.lines.size()), 3, 2, 3});
+  drivers::WriteJournal(drivers::JournalPathFor(jobPath),
+                        {job.hash + 1, static_cast<int64_t>(job.lines.size()), 3, 2, 3});
   try {
     Plot(device, job, opt);
     FAIL();

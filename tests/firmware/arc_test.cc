@@ -73,7 +73,7 @@ void ExpectCirclesInked(const Simulator& sim, const SimConfig& c, const double (
 TEST(Arcs, InkedCirclesStayWithinTheArcTolerancePlusHalfAPen) {
   for (double tol : {0.002, 0.1}) {
     SimConfig c;
-    c.arcToleranceMm = tol;
+    c.firmware.arcToleranceMm = tol;
     Simulator sim(c);
     // A full circle in IJ form, two half circles in R form, and a G3 quarter
     // pair, all pen down.

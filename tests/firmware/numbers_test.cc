@@ -86,7 +86,7 @@ TEST(Numbers, TinyFeedRunsAtGrblsFloor) {
 
 TEST(Numbers, SimulatorJumpsOverLongDwellsAndSlowMoves) {
   sim::SimConfig c;
-  c.softLimits = false;
+  c.firmware.softLimits = false;
   sim::Simulator device(c);
   const std::string job = "G4P3000\nG1X1F0.0001\nG4P0\n";
   device.HostWrite(reinterpret_cast<const uint8_t*>(job.data()), job.size());

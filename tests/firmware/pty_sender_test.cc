@@ -91,7 +91,7 @@ std::string SenderScript(const std::string& device) {
 
 TEST(PtySender, JogCancelAndCheckModeAnswerAsGrbl) {
   SimConfig c;
-  c.homing = c.softLimits = true;  // GRBL's soft limits need homing
+  c.firmware.homing = c.firmware.softLimits = true;  // GRBL's soft limits need homing
   Simulator sim(c);
   PtyServer server;
   std::string error;

@@ -124,7 +124,7 @@ TEST(Simulator, BannerArrivesAtTheBaudRate) {
 TEST(Simulator, PlotTimeAgreesWithEstimate) {
   SimConfig c;
   std::string job = JobFor(SyntheticStrokes(60, 60, 7));
-  fw::EstimateResult est = fw::EstimateProgram(FirmwareSettings(c), job.data(), job.size());
+  fw::EstimateResult est = fw::EstimateProgram(c.firmware, job.data(), job.size());
   ASSERT_EQ(est.errorCode, 0);
   Simulator sim(c);
   Read(sim);

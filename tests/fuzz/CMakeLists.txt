@@ -21,9 +21,9 @@ penrelief_fuzzer(fuzz_strokes_json fuzz_strokes_json.cc)
 target_link_libraries(fuzz_strokes_json PRIVATE penrelief::toolpath)
 
 # The scene loader alone (its config checks), without the rest of the renderer.
-penrelief_fuzzer(fuzz_scene_toml fuzz_scene_toml.cc ${PROJECT_SOURCE_DIR}/render/scene.cc
-  ${PROJECT_SOURCE_DIR}/render/vertical_units.cc)
+penrelief_fuzzer(fuzz_scene_toml fuzz_scene_toml.cc ${PROJECT_SOURCE_DIR}/render/scene/scene.cc
+  ${PROJECT_SOURCE_DIR}/render/terrain/vertical_units.cc)
 target_link_libraries(fuzz_scene_toml PRIVATE penrelief::core glm::glm)
 
 penrelief_fuzzer(fuzz_machine_toml fuzz_machine_toml.cc)
-target_link_libraries(fuzz_machine_toml PRIVATE penrelief::core)
+target_link_libraries(fuzz_machine_toml PRIVATE penrelief::machine)

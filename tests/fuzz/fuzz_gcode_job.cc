@@ -5,15 +5,15 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/machine.h"
 #include "drivers/gcode_job.h"
+#include "machine/profile.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const penrelief::MachineProfile machine =
-      penrelief::LoadMachine(std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml");
+  static const penrelief::machine::MachineProfile machine = penrelief::machine::LoadMachine(
+      std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml");
   try {
-    penrelief::ParseJob(std::string(reinterpret_cast<const char*>(data), size), "fuzz.gcode",
-                        machine);
+    penrelief::drivers::ParseJob(std::string(reinterpret_cast<const char*>(data), size),
+                                 "fuzz.gcode", machine);
   } catch (const penrelief::Error&) {
   }
   return 0;

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "core/machine.h"
+#include "machine/profile.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string path =
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::fwrite(data, 1, size, f);
   std::fclose(f);
   try {
-    penrelief::LoadMachine(path);
+    penrelief::machine::LoadMachine(path);
   } catch (const penrelief::Error&) {
   }
   return 0;

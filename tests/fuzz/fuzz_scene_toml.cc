@@ -4,12 +4,12 @@
 #include <string>
 
 #include "core/error.h"
-#include "render/scene.h"
+#include "render/scene/scene.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    penrelief::ParseScene(std::string(reinterpret_cast<const char*>(data), size),
-                          std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fuzz.toml");
+    penrelief::scene::ParseScene(std::string(reinterpret_cast<const char*>(data), size),
+                                 std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fuzz.toml");
   } catch (const penrelief::Error&) {
   }
   return 0;

@@ -8,8 +8,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
-    penrelief::ParseStrokesJson(std::string_view(reinterpret_cast<const char*>(data), size),
-                                "fuzz.json");
+    penrelief::toolpath::ParseStrokesJson(
+        std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.json");
   } catch (const penrelief::Error&) {
   }
   return 0;

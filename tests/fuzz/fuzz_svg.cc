@@ -8,13 +8,13 @@
 #include "toolpath/svg_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  penrelief::SvgReadOptions options;
+  penrelief::toolpath::SvgReadOptions options;
   options.limits.maxPoints = 200000;
   options.limits.maxUseCopies = 2000;
   options.flattenToleranceMm = 0.05;
   try {
-    penrelief::ParseSvgDrawing(std::string_view(reinterpret_cast<const char*>(data), size),
-                               "fuzz.svg", options);
+    penrelief::toolpath::ParseSvgDrawing(
+        std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.svg", options);
   } catch (const penrelief::Error&) {
   }
   return 0;

@@ -1,7 +1,7 @@
 // The GPU surface mask against its CPU reference, RasterizeDepth of the
 // tessellated mesh: analytic scenes (a plane, a Gaussian hill, a hill behind a
 // hill) and Figure 13 at a small size, agreeing on at least 99.5% of covered
-// samples in the visibility test's own terms (render/mask_compare.h).
+// samples in the visibility test's own terms (render/lines/mask_compare.h).
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -11,8 +11,8 @@
 #include "render/gl/mesh_depth.h"
 #include "render/gl/preview_model.h"
 #include "render/gl/surface_mask.h"
-#include "render/mask_compare.h"
-#include "render/pipeline.h"
+#include "render/lines/mask_compare.h"
+#include "render/scene/pipeline.h"
 #include "tests/gl/gl_test_util.h"
 #include "tests/test_util.h"
 
@@ -21,8 +21,8 @@ namespace {
 
 constexpr double kAgreement = 0.995;
 
-ViewParams Oblique() {
-  ViewParams v;
+terrain::ViewParams Oblique() {
+  terrain::ViewParams v;
   v.eastingM = 1500;
   v.northingM = -1500;
   v.elevationM = 1200;
@@ -35,20 +35,21 @@ ViewParams Oblique() {
 }
 
 struct Pair {
-  DepthRaster cpu, gpu;
-  MaskAgreement agreement;
+  mesh::DepthRaster cpu, gpu;
+  lines::MaskAgreement agreement;
 };
 
-Pair Masks(const BSplineSurface& s, const Camera& cam, const TessellationParams& tp, int ss) {
+Pair Masks(const terrain::BSplineSurface& s, const terrain::Camera& cam,
+           const mesh::TessellationParams& tp, int ss) {
   Pair p;
-  p.cpu = RasterizeDepth(Tessellate(s, cam, tp), cam, ss);
-  p.gpu = RasterizeDepthGl(s, cam, tp, ss);
-  p.agreement = CompareMasks(p.cpu, p.gpu, MaskParams{}.depthTolerance);
+  p.cpu = mesh::RasterizeDepth(mesh::Tessellate(s, cam, tp), cam, ss);
+  p.gpu = render_gl::RasterizeDepthGl(s, cam, tp, ss);
+  p.agreement = lines::CompareMasks(p.cpu, p.gpu, lines::MaskParams{}.depthTolerance);
   return p;
 }
 
 void ExpectAgree(const Pair& p, double minCoveredShare) {
-  const MaskAgreement& a = p.agreement;
+  const lines::MaskAgreement& a = p.agreement;
   EXPECT_GE(a.Share(), kAgreement) << "covered " << a.covered << ", agreeing " << a.agreeing
                                    << ", only CPU " << a.onlyA << ", only GPU " << a.onlyB;
   EXPECT_GE(static_cast<double>(a.covered) / p.cpu.invDepth.size(), minCoveredShare);
@@ -56,9 +57,9 @@ void ExpectAgree(const Pair& p, double minCoveredShare) {
 
 TEST(GlMask, PlaneAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
-  BSplineSurface s =
+  terrain::BSplineSurface s =
       test::SurfaceOf(60, 60, 50.0, [](double x, double y) { return 100.0 + 0.05 * x + 0.02 * y; });
-  Camera cam(Oblique(), {0, 0});
+  terrain::Camera cam(Oblique(), {0, 0});
   Pair p = Masks(s, cam, {}, 2);
   ExpectAgree(p, 0.3);
   // On a plane the two depths agree far closer than the tolerance.
@@ -71,34 +72,34 @@ TEST(GlMask, PlaneAgreesWithTheCpuMask) {
 
 TEST(GlMask, GaussianHillAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
-  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
     double dx = x - 1500, dy = y - 1500;
     return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
   });
-  ViewParams v = Oblique();
+  terrain::ViewParams v = Oblique();
   v.altitudeDeg = -15;
   v.elevationM = 900;
-  Camera cam(v, {0, 0});
+  terrain::Camera cam(v, {0, 0});
   ExpectAgree(Masks(s, cam, {}, 2), 0.3);
 }
 
 TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
   // A low hill in front of a high one, on the view axis: the near one hides the far one's foot.
-  BSplineSurface s = test::SurfaceOf(80, 80, 50.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(80, 80, 50.0, [](double x, double y) {
     auto hill = [&](double cx, double cy, double h, double r) {
       double dx = x - cx, dy = y - cy;
       return h * std::exp(-(dx * dx + dy * dy) / (2 * r * r));
     };
     return hill(2000, 1200, 500, 300) + hill(2000, 2800, 900, 450);
   });
-  ViewParams v = Oblique();
+  terrain::ViewParams v = Oblique();
   v.eastingM = 2000;
   v.northingM = -600;
   v.elevationM = 700;
   v.altitudeDeg = -8;
   v.fovDeg = 50;
-  Camera cam(v, {0, 0});
+  terrain::Camera cam(v, {0, 0});
   Pair p = Masks(s, cam, {}, 2);
   ExpectAgree(p, 0.2);
   // The near hill's outline hides the far hill: depth jumps by a fifth between vertical neighbours.
@@ -113,14 +114,14 @@ TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
 
 TEST(GlMask, Fig13SmallAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
-  Scene scene = test::SmallFig13();
-  MeshJob job = BuildMeshJob(scene);
+  scene::Scene scene = test::SmallFig13();
+  scene::MeshJob job = scene::BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
-  DepthRaster cpu = RasterizeDepth(job.mesh, job.camera, scene.mask.supersample);
-  DepthRaster gpu = RasterizeDepthGl(*job.terrain.surface, job.camera, scene.tessellation,
-                                     scene.mask.supersample);
+  mesh::DepthRaster cpu = mesh::RasterizeDepth(job.mesh, job.camera, scene.mask.supersample);
+  mesh::DepthRaster gpu = render_gl::RasterizeDepthGl(*job.terrain.surface, job.camera,
+                                                      scene.tessellation, scene.mask.supersample);
   Pair p{std::move(cpu), std::move(gpu), {}};
-  p.agreement = CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
+  p.agreement = lines::CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
   ExpectAgree(p, 0.5);
 }
 
@@ -128,25 +129,25 @@ TEST(GlMask, CoarseMeshDrawnAsTrianglesAgreesWithItsCpuMask) {
   // The preview's coarse frames: the coarse mesh's own triangles on the GPU
   // against RasterizeDepth of the same mesh, for Figure 13 and a close view.
   PENRELIEF_REQUIRE_GL();
-  Scene scene = test::SmallFig13();
-  MeshJob job = BuildMeshJob(scene);
+  scene::Scene scene = test::SmallFig13();
+  scene::MeshJob job = scene::BuildMeshJob(scene);
   ASSERT_TRUE(job.terrain.surface);
-  TessellationParams coarse = scene.tessellation;
-  coarse.facetsPerPixel = kCoarseFacetsPerPixel;
-  coarse.maxErrorPx = kCoarseMaxErrorPx;
-  ViewParams steep = job.camera.params();  // looking down, wider
+  mesh::TessellationParams coarse = scene.tessellation;
+  coarse.facetsPerPixel = render_gl::kCoarseFacetsPerPixel;
+  coarse.maxErrorPx = render_gl::kCoarseMaxErrorPx;
+  terrain::ViewParams steep = job.camera.params();  // looking down, wider
   steep.altitudeDeg = -12;
   steep.fovDeg = 40;
-  for (const ViewParams& v : {job.camera.params(), steep}) {
-    Camera cam(v, job.camera.originXY());
-    SurfaceMesh mesh = Tessellate(*job.terrain.surface, cam, coarse);
+  for (const terrain::ViewParams& v : {job.camera.params(), steep}) {
+    terrain::Camera cam(v, job.camera.originXY());
+    mesh::SurfaceMesh mesh = mesh::Tessellate(*job.terrain.surface, cam, coarse);
     const int ss = scene.mask.supersample;
     gl::Framebuffer fb(cam.width() * ss, cam.height() * ss,
                        {.samples = 0, .depth = true, .color = false});
-    GlMeshDepth gpu;
+    render_gl::GlMeshDepth gpu;
     gpu.Draw(mesh, cam, fb);
-    Pair p{RasterizeDepth(mesh, cam, ss), ReadDepthRaster(fb, cam, ss), {}};
-    p.agreement = CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
+    Pair p{mesh::RasterizeDepth(mesh, cam, ss), render_gl::ReadDepthRaster(fb, cam, ss), {}};
+    p.agreement = lines::CompareMasks(p.cpu, p.gpu, scene.mask.depthTolerance);
     ExpectAgree(p, 0.2);
   }
 }
@@ -154,32 +155,32 @@ TEST(GlMask, CoarseMeshDrawnAsTrianglesAgreesWithItsCpuMask) {
 TEST(GlMask, AShiftedViewDisagrees) {
   PENRELIEF_REQUIRE_GL();
   // The measure can fail: the same hill seen from 20 m further east is another mask.
-  BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
     double dx = x - 1500, dy = y - 1500;
     return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
   });
-  ViewParams v = Oblique();
-  Camera cam(v, {0, 0});
+  terrain::ViewParams v = Oblique();
+  terrain::Camera cam(v, {0, 0});
   v.eastingM += 20;
-  Camera moved(v, {0, 0});
-  DepthRaster cpu = RasterizeDepth(Tessellate(s, cam, {}), cam, 2);
-  DepthRaster gpu = RasterizeDepthGl(s, moved, {}, 2);
-  EXPECT_LT(CompareMasks(cpu, gpu, MaskParams{}.depthTolerance).Share(), 0.9);
+  terrain::Camera moved(v, {0, 0});
+  mesh::DepthRaster cpu = mesh::RasterizeDepth(mesh::Tessellate(s, cam, {}), cam, 2);
+  mesh::DepthRaster gpu = render_gl::RasterizeDepthGl(s, moved, {}, 2);
+  EXPECT_LT(lines::CompareMasks(cpu, gpu, lines::MaskParams{}.depthTolerance).Share(), 0.9);
 }
 
 TEST(GlPatches, NeighboursShareEdgeLevelsWithinTheGlLimit) {
   // Pure CPU: the GL patches of a plan meet edge to edge with equal levels.
-  BSplineSurface s = test::SurfaceOf(40, 40, 50.0, [](double x, double y) {
+  terrain::BSplineSurface s = test::SurfaceOf(40, 40, 50.0, [](double x, double y) {
     return 200.0 + 80.0 * std::sin(x / 200.0) * std::cos(y / 170.0);
   });
-  ViewParams v = Oblique();
+  terrain::ViewParams v = Oblique();
   v.elevationM = 400;
-  Camera cam(v, {0, 0});
-  TessellationParams tp;
+  terrain::Camera cam(v, {0, 0});
+  mesh::TessellationParams tp;
   tp.facetsPerPixel = 4.0;
-  TessellationPlan plan = PlanTessellation(s, cam, tp);
+  mesh::TessellationPlan plan = mesh::PlanTessellation(s, cam, tp);
   const int maxLevel = 8;
-  std::vector<GlPatch> patches = GlPatchesFromPlan(plan, maxLevel);
+  std::vector<render_gl::GlPatch> patches = render_gl::GlPatchesFromPlan(plan, maxLevel);
   ASSERT_FALSE(patches.empty());
   // Each patch's edge, keyed by its parameter-space segment, must have one level.
   std::map<std::tuple<long, long, long, long>, float> edges;
@@ -188,7 +189,7 @@ TEST(GlPatches, NeighboursShareEdgeLevelsWithinTheGlLimit) {
     auto q = [](double t) { return std::lround(t * 1e6); };
     return std::make_tuple(q(a0), q(b0), q(a1), q(b1));
   };
-  for (const GlPatch& g : patches) {
+  for (const render_gl::GlPatch& g : patches) {
     for (int k = 0; k < 4; ++k) EXPECT_LE(g.outer[k], maxLevel);
     EXPECT_LE(g.inner.x, maxLevel);
     EXPECT_LE(g.inner.y, maxLevel);

@@ -9,9 +9,9 @@
 #include "render/gl/pipeline_gl.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
-#include "render/mask_compare.h"
-#include "render/scene_toml.h"
-#include "render/stroke_io.h"
+#include "render/lines/mask_compare.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/scene_toml.h"
 #include "tests/gl/gl_test_util.h"
 #include "tests/test_util.h"
 
@@ -20,10 +20,10 @@ namespace {
 
 // The small Figure 13 drawn, and the preview page its camera gives.
 struct SmallFig13Page {
-  Scene scene = test::SmallFig13();
-  DrawingJob job = BuildDrawingJob(scene);
-  PreviewSize size = PreviewSizeFor(job.mesh.camera);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  scene::Scene scene = test::SmallFig13();
+  scene::DrawingJob job = scene::BuildDrawingJob(scene);
+  lines::PreviewSize size = lines::PreviewSizeFor(job.mesh.camera);
+  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
 };
 
 TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
@@ -32,14 +32,14 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   // round caps and joins, graded widths, anti-aliased edges.
   SmallFig13Page page;
   auto& [scene, job, size, view] = page;
-  const Camera& cam = job.mesh.camera;
-  GlStrokes strokes;
-  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
+  const terrain::Camera& cam = job.mesh.camera;
+  render_gl::GlStrokes strokes;
+  strokes.Upload(render_gl::GlSegmentsOf(job.drawing.visible, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
   strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
-  Image gpu = InkImageFromCoverage(fb);
-  Image cpu = RasterizePreview(job.drawing.visible, cam);
+  Image gpu = render_gl::InkImageFromCoverage(fb);
+  Image cpu = lines::RasterizePreview(job.drawing.visible, cam);
   ASSERT_EQ(gpu.pixels.size(), cpu.pixels.size());
   size_t off = 0, inked = 0;
   for (size_t i = 0; i < cpu.pixels.size(); ++i) {
@@ -48,7 +48,7 @@ TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   }
   EXPECT_GT(inked, 1000u);
   EXPECT_LE(off, inked / 1000) << off << " of " << inked << " inked pixels differ by more than 2";
-  EXPECT_GE(InkIoU(cpu, gpu), 0.999);
+  EXPECT_GE(lines::InkIoU(cpu, gpu), 0.999);
 }
 
 TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
@@ -58,18 +58,18 @@ TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
   // graded, against the CPU's ink; a pen wider than the lists is refused.
   SmallFig13Page page;
   auto& [scene, job, size, view] = page;
-  const Camera& cam = job.mesh.camera;
-  GlStrokes strokes;
-  strokes.Upload(GlSegmentsOf(job.drawing.visible, cam, view), view);
+  const terrain::Camera& cam = job.mesh.camera;
+  render_gl::GlStrokes strokes;
+  strokes.Upload(render_gl::GlSegmentsOf(job.drawing.visible, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
   ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
   ASSERT_TRUE(strokes.CandidatesFit(view, {scene.style, 0.0}));
   strokes.DrawCandidates(view, {scene.style, 0.0});
-  Image lists = InkImageFromCoverage(fb);
-  Image cpu = RasterizePreview(job.drawing.visible, cam);
-  EXPECT_GT(InkedPixels(cpu), 1000u);
-  EXPECT_GE(InkIoU(cpu, lists), 0.98);
+  Image lists = render_gl::InkImageFromCoverage(fb);
+  Image cpu = lines::RasterizePreview(job.drawing.visible, cam);
+  EXPECT_GT(lines::InkedPixels(cpu), 1000u);
+  EXPECT_GE(lines::InkIoU(cpu, lists), 0.98);
   EXPECT_FALSE(strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
 }
 
@@ -79,21 +79,22 @@ TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
   // lists started in the background draw the page the synchronous ones draw.
   SmallFig13Page page;
   auto& [scene, job, size, view] = page;
-  const Camera& cam = job.mesh.camera;
-  const std::vector<GlSegment> segments = GlSegmentsOf(job.drawing.visible, cam, view);
-  CandidateListParams p;
+  const terrain::Camera& cam = job.mesh.camera;
+  const std::vector<render_gl::GlSegment> segments =
+      render_gl::GlSegmentsOf(job.drawing.visible, cam, view);
+  render_gl::CandidateListParams p;
   p.width = view.width;
   p.height = view.height;
   p.radiusPx = 2.5f;
-  const std::vector<uint32_t> one = ListCandidates(segments, p, 1);
-  EXPECT_EQ(ListCandidates(segments, p, 3), one);
-  EXPECT_EQ(ListCandidates(segments, p, 7), one);
+  const std::vector<uint32_t> one = render_gl::ListCandidates(segments, p, 1);
+  EXPECT_EQ(render_gl::ListCandidates(segments, p, 3), one);
+  EXPECT_EQ(render_gl::ListCandidates(segments, p, 7), one);
   size_t listed = 0;
-  for (uint32_t key : one) listed += key != kEmptyCandidate;
+  for (uint32_t key : one) listed += key != render_gl::kEmptyCandidate;
   EXPECT_GT(listed, one.size() / 8);
   Image pages[2];
   for (int k = 0; k < 2; ++k) {
-    GlStrokes strokes;
+    render_gl::GlStrokes strokes;
     strokes.Upload(segments, view);
     if (k == 1) {
       ASSERT_TRUE(strokes.StartCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
@@ -102,7 +103,7 @@ TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
     fb.Bind();
     ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
     strokes.DrawCandidates(view, {scene.style, 0.0});
-    pages[k] = InkImageFromCoverage(fb);
+    pages[k] = render_gl::InkImageFromCoverage(fb);
   }
   EXPECT_EQ(pages[0].pixels, pages[1].pixels);
 }
@@ -113,25 +114,26 @@ TEST(GlStrokes, PointSpritesInkLikeQuads) {
   // quads only (uploaded for another view), with the depth test on.
   SmallFig13Page page;
   auto& [scene, job, size, view] = page;
-  const Camera& cam = job.mesh.camera;
+  const terrain::Camera& cam = job.mesh.camera;
   const int ss = scene.mask.supersample;
   gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
                        {.samples = 0, .depth = true, .color = false});
-  GlSurface surface(*job.mesh.terrain.surface);
-  surface.DrawDepth(
-      GlPatchesFromPlan(PlanTessellation(*job.mesh.terrain.surface, cam, scene.tessellation),
+  render_gl::GlSurface surface(*job.mesh.terrain.surface);
+  surface.DrawDepth(render_gl::GlPatchesFromPlan(
+                        mesh::PlanTessellation(*job.mesh.terrain.surface, cam, scene.tessellation),
                         surface.maxLevel()),
-      cam, mask);
-  std::vector<GlSegment> segments = GlSegmentsOf(job.drawing.candidates, cam, view);
+                    cam, mask);
+  std::vector<render_gl::GlSegment> segments =
+      render_gl::GlSegmentsOf(job.drawing.candidates, cam, view);
   Image inks[2];
   for (int k = 0; k < 2; ++k) {
-    GlStrokes strokes;
-    strokes.Upload(segments, k == 0 ? view : InkView{1, 1, view.pxPerMm, {0, 0}});
+    render_gl::GlStrokes strokes;
+    strokes.Upload(segments, k == 0 ? view : render_gl::InkView{1, 1, view.pxPerMm, {0, 0}});
     strokes.SetMask(mask);
     gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
     fb.Bind();
     strokes.Draw(view, true, ss, scene.mask.depthTolerance, cam.nearM(), true);
-    inks[k] = InkImageFromCoverage(fb);
+    inks[k] = render_gl::InkImageFromCoverage(fb);
   }
   size_t inked = 0, off = 0;
   for (size_t i = 0; i < inks[0].pixels.size(); ++i) {
@@ -146,74 +148,77 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   PENRELIEF_REQUIRE_GL();
   // Widths graded in the vertex shader from the kept normals (equations 2-4)
   // against the CPU's ExtractFormLines and ExtractSilhouettes for each style.
-  Scene scene = test::SmallFig13();
-  MeshJob job = BuildMeshJob(scene);
-  const Camera& cam = job.camera;
-  const SurfaceMesh& mesh = job.mesh;
-  BigVector<glm::vec3> normals = FacetNormals(mesh);
-  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
-  StrokeSet silhouettes;
-  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), scene.style, silhouettes);
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
-  GlStrokes strokes;
-  strokes.Upload(
-      GlRestyleSegmentsOf(ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
-                          silhouettes, cam, view),
-      view);
+  scene::Scene scene = test::SmallFig13();
+  scene::MeshJob job = scene::BuildMeshJob(scene);
+  const terrain::Camera& cam = job.camera;
+  const mesh::SurfaceMesh& mesh = job.mesh;
+  BigVector<glm::vec3> normals = lines::FacetNormals(mesh);
+  mesh::VertexAdjacency adjacency = mesh::BuildVertexAdjacency(mesh);
+  lines::StrokeSet silhouettes;
+  lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), scene.style,
+                            silhouettes);
+  lines::PreviewSize size = lines::PreviewSizeFor(cam);
+  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  render_gl::GlStrokes strokes;
+  strokes.Upload(render_gl::GlRestyleSegmentsOf(
+                     lines::ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
+                     silhouettes, cam, view),
+                 view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
-  StyleParams other = scene.style;
+  lines::StyleParams other = scene.style;
   other.lightAzimuthDeg = 100;
   other.lightAltitudeDeg = 30;
   other.maxWidthPt = 2.0;
   other.slopeWeight = 0.7;
   other.minWidthPt = 0.6;
   other.silhouetteWidthPt = 1.0;
-  for (const StyleParams& style : {scene.style, other}) {
+  for (const lines::StyleParams& style : {scene.style, other}) {
     fb.Bind();
     strokes.Draw(view, false, 1, 0.0, cam.nearM(), true, nullptr, {style, 0.0});
-    Image gpu = InkImageFromCoverage(fb);
-    StrokeSet cpu;
-    ExtractFormLines(mesh, adjacency, normals, style, cpu);
-    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), style, cpu);
+    Image gpu = render_gl::InkImageFromCoverage(fb);
+    lines::StrokeSet cpu;
+    lines::ExtractFormLines(mesh, adjacency, normals, style, cpu);
+    lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), style, cpu);
     cpu.page.clear();
     for (const glm::dvec3& p : cpu.world) cpu.page.push_back(cam.PageFromScreen(cam.Project(p).px));
-    Image ref = RasterizeInk(cpu, size.width, size.height, size.pxPerMm);
-    EXPECT_GT(InkedPixels(ref), 1000u);
-    EXPECT_GE(InkIoU(ref, gpu), 0.99) << "light " << style.lightAzimuthDeg;
+    Image ref = lines::RasterizeInk(cpu, size.width, size.height, size.pxPerMm);
+    EXPECT_GT(lines::InkedPixels(ref), 1000u);
+    EXPECT_GE(lines::InkIoU(ref, gpu), 0.99) << "light " << style.lightAzimuthDeg;
   }
 }
 
 // The restyle's full-screen pass over per-pixel candidate lists against the
 // stroke draw it replaces and against the CPU's clipped strokes, per style
 // (the lists built once, for the widest style), on fig13 and plot_a4.
-void ExpectCandidatesInkLikeTheStrokeDraw(Scene scene) {
-  MeshJob job = BuildMeshJob(scene);
-  const Camera& cam = job.camera;
-  const SurfaceMesh& mesh = job.mesh;
-  BigVector<glm::vec3> normals = FacetNormals(mesh);
-  VertexAdjacency adjacency = BuildVertexAdjacency(mesh);
-  StrokeSet silhouettes;
-  ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), scene.style, silhouettes);
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+void ExpectCandidatesInkLikeTheStrokeDraw(scene::Scene scene) {
+  scene::MeshJob job = scene::BuildMeshJob(scene);
+  const terrain::Camera& cam = job.camera;
+  const mesh::SurfaceMesh& mesh = job.mesh;
+  BigVector<glm::vec3> normals = lines::FacetNormals(mesh);
+  mesh::VertexAdjacency adjacency = mesh::BuildVertexAdjacency(mesh);
+  lines::StrokeSet silhouettes;
+  lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), scene.style,
+                            silhouettes);
+  lines::PreviewSize size = lines::PreviewSizeFor(cam);
+  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   const int ss = scene.mask.supersample;
   gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
                        {.samples = 0, .depth = true, .color = false});
-  GlSurface surface(*job.terrain.surface);
-  surface.DrawDepth(
-      GlPatchesFromPlan(PlanTessellation(*job.terrain.surface, cam, scene.tessellation),
+  render_gl::GlSurface surface(*job.terrain.surface);
+  surface.DrawDepth(render_gl::GlPatchesFromPlan(
+                        mesh::PlanTessellation(*job.terrain.surface, cam, scene.tessellation),
                         surface.maxLevel()),
-      cam, mask);
-  VisibilityMask cpuMask(ReadDepthRaster(mask, cam, ss), cam, scene.mask.depthTolerance);
-  GlStrokes strokes;
-  strokes.Upload(
-      GlRestyleSegmentsOf(ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
-                          silhouettes, cam, view),
-      view);
+                    cam, mask);
+  lines::VisibilityMask cpuMask(render_gl::ReadDepthRaster(mask, cam, ss), cam,
+                                scene.mask.depthTolerance);
+  render_gl::GlStrokes strokes;
+  strokes.Upload(render_gl::GlRestyleSegmentsOf(
+                     lines::ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
+                     silhouettes, cam, view),
+                 view);
   strokes.SetMask(mask);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
-  StyleParams other = scene.style;
+  lines::StyleParams other = scene.style;
   other.lightAzimuthDeg = 100;
   other.lightAltitudeDeg = 30;
   other.maxWidthPt = 0.6 * scene.style.maxWidthPt;
@@ -222,25 +227,25 @@ void ExpectCandidatesInkLikeTheStrokeDraw(Scene scene) {
   fb.Bind();
   ASSERT_TRUE(strokes.BuildCandidates(view, true, ss, scene.mask.depthTolerance, cam.nearM(),
                                       {scene.style, 0.0}));
-  for (const StyleParams& style : {scene.style, other}) {
+  for (const lines::StyleParams& style : {scene.style, other}) {
     ASSERT_TRUE(strokes.CandidatesFit(view, {style, 0.0}));
     fb.Bind();
     strokes.DrawCandidates(view, {style, 0.0});
-    Image lists = InkImageFromCoverage(fb);
+    Image lists = render_gl::InkImageFromCoverage(fb);
     fb.Bind();
     strokes.Draw(view, true, ss, scene.mask.depthTolerance, cam.nearM(), true, nullptr,
                  {style, 0.0});
-    Image draw = InkImageFromCoverage(fb);
-    StrokeSet cpu;
-    ExtractFormLines(mesh, adjacency, normals, style, cpu);
-    ExtractSilhouettes(mesh, FacetFacing(mesh, normals, cam.eye()), style, cpu);
-    Image ref = RasterizePreview(ClipToVisible(cpu, cpuMask, cam), cam);
-    EXPECT_GT(InkedPixels(ref), 1000u);
-    EXPECT_GE(InkIoU(draw, lists), 0.98) << "light " << style.lightAzimuthDeg;
-    EXPECT_GE(InkIoU(ref, lists), 0.98) << "light " << style.lightAzimuthDeg;
+    Image draw = render_gl::InkImageFromCoverage(fb);
+    lines::StrokeSet cpu;
+    lines::ExtractFormLines(mesh, adjacency, normals, style, cpu);
+    lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), style, cpu);
+    Image ref = lines::RasterizePreview(lines::ClipToVisible(cpu, cpuMask, cam), cam);
+    EXPECT_GT(lines::InkedPixels(ref), 1000u);
+    EXPECT_GE(lines::InkIoU(draw, lists), 0.98) << "light " << style.lightAzimuthDeg;
+    EXPECT_GE(lines::InkIoU(ref, lists), 0.98) << "light " << style.lightAzimuthDeg;
   }
   // A wider style than the lists were built for needs them built again.
-  StyleParams wider = scene.style;
+  lines::StyleParams wider = scene.style;
   wider.maxWidthPt = 2.0 * scene.style.maxWidthPt;
   EXPECT_FALSE(strokes.CandidatesFit(view, {wider, 0.0}));
 }
@@ -252,25 +257,27 @@ TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawFig13) {
 
 TEST(GlStrokes, CandidateListsInkLikeTheStrokeDrawPlotA4) {
   PENRELIEF_REQUIRE_GL();
-  Scene scene = LoadScene(test::SourcePath("scenes/plot_a4.toml"));
+  scene::Scene scene = scene::LoadScene(test::SourcePath("scenes/plot_a4.toml"));
   ExpectCandidatesInkLikeTheStrokeDraw(scene);
 }
 
 TEST(GlRender, Fig13SmallMatchesTheCpuPath) {
   PENRELIEF_REQUIRE_GL();
-  Scene scene = test::SmallFig13();
-  DrawingJob cpu = BuildDrawingJob(scene);
-  GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
-  auto lc = PageLengthMm(cpu.drawing.visible), lg = PageLengthMm(gl.drawing.visible);
-  for (int c :
-       {static_cast<int>(StrokeClass::Silhouette), static_cast<int>(StrokeClass::FormLine)}) {
+  scene::Scene scene = test::SmallFig13();
+  scene::DrawingJob cpu = scene::BuildDrawingJob(scene);
+  render_gl::GlDrawing gl =
+      render_gl::DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+  auto lc = lines::PageLengthMm(cpu.drawing.visible), lg = lines::PageLengthMm(gl.drawing.visible);
+  for (int c : {static_cast<int>(lines::StrokeClass::Silhouette),
+                static_cast<int>(lines::StrokeClass::FormLine)}) {
     ASSERT_GT(lc[c], 0.0);
-    EXPECT_NEAR(lg[c] / lc[c], 1.0, 0.005) << StrokeClassName(static_cast<StrokeClass>(c));
+    EXPECT_NEAR(lg[c] / lc[c], 1.0, 0.005)
+        << lines::StrokeClassName(static_cast<lines::StrokeClass>(c));
   }
   EXPECT_EQ(gl.drawing.candidates.world.size(), cpu.drawing.candidates.world.size());
   ASSERT_TRUE(gl.ink);
-  Image cpuInk = RasterizePreview(cpu.drawing.visible, cpu.mesh.camera);
-  EXPECT_GE(InkIoU(cpuInk, *gl.ink), 0.97);
+  Image cpuInk = lines::RasterizePreview(cpu.drawing.visible, cpu.mesh.camera);
+  EXPECT_GE(lines::InkIoU(cpuInk, *gl.ink), 0.97);
   EXPECT_GT(gl.gl.glPatches, 0u);
   EXPECT_GT(gl.gl.segments, 0u);
 }
@@ -280,20 +287,21 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
   // Pixels that only hidden strokes would ink (inked by every candidate
   // without a depth test, not by the CPU's visible strokes) stay blank. The
   // tessellation keeps the facets the occluder would drop, so there are some.
-  Scene scene = test::SmallFig13();
+  scene::Scene scene = test::SmallFig13();
   scene.tessellation.occlusionCulling = false;
-  DrawingJob cpu = BuildDrawingJob(scene);
-  GlDrawing gl = DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
-  const Camera& cam = cpu.mesh.camera;
-  PreviewSize size = PreviewSizeFor(cam);
-  InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
-  GlStrokes strokes;
-  strokes.Upload(GlSegmentsOf(cpu.drawing.candidates, cam, view), view);
+  scene::DrawingJob cpu = scene::BuildDrawingJob(scene);
+  render_gl::GlDrawing gl =
+      render_gl::DrawStrokesGl(cpu.mesh, scene.tessellation, scene.style, scene.mask, true);
+  const terrain::Camera& cam = cpu.mesh.camera;
+  lines::PreviewSize size = lines::PreviewSizeFor(cam);
+  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
+  render_gl::GlStrokes strokes;
+  strokes.Upload(render_gl::GlSegmentsOf(cpu.drawing.candidates, cam, view), view);
   gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
   fb.Bind();
   strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
-  Image all = InkImageFromCoverage(fb);
-  Image visible = RasterizePreview(cpu.drawing.visible, cam);
+  Image all = render_gl::InkImageFromCoverage(fb);
+  Image visible = lines::RasterizePreview(cpu.drawing.visible, cam);
   size_t hidden = 0, hiddenInked = 0;
   for (size_t i = 0; i < all.pixels.size(); ++i)
     if (all.pixels[i] < 128 && visible.pixels[i] == 255) {
@@ -332,15 +340,15 @@ namespace {
 
 TEST(SceneToml, RoundTripsEveryViewAndStyleNumberExactly) {
   test::ScratchDir dir;
-  Scene s = LoadScene(test::SourcePath("scenes/plot_a4.toml"));
+  scene::Scene s = scene::LoadScene(test::SourcePath("scenes/plot_a4.toml"));
   s.view.eastingM = 330249.12345678901;
   s.view.azimuthDeg = 1.0 / 3.0;
   s.view.altitudeDeg = -2.0000000000000004;
   s.style.lightAzimuthDeg = 123.456789;
   s.style.minSlope = 1e-4;
   s.tessellation.facetsPerPixel = 0.1 + 0.2;
-  std::string path = dir.Write("saved.toml", SceneToToml(s, s.path));
-  Scene r = LoadScene(path);
+  std::string path = dir.Write("saved.toml", scene::SceneToToml(s, s.path));
+  scene::Scene r = scene::LoadScene(path);
   EXPECT_EQ(r.view.eastingM, s.view.eastingM);
   EXPECT_EQ(r.view.northingM, s.view.northingM);
   EXPECT_EQ(r.view.elevationM, s.view.elevationM);

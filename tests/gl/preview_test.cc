@@ -8,7 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "render/mask_compare.h"
+#include "render/lines/mask_compare.h"
 #include "tests/test_util.h"
 
 namespace penrelief {
@@ -50,8 +50,8 @@ TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
     Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(png);
     ASSERT_EQ(shot.width, ref.width);
     ASSERT_EQ(shot.height, ref.height);
-    EXPECT_GT(InkedPixels(ref), 1000u);
-    EXPECT_GE(InkIoU(shot, ref), std::string(backend) == "gl" ? 0.99 : 0.97) << backend;
+    EXPECT_GT(lines::InkedPixels(ref), 1000u);
+    EXPECT_GE(lines::InkIoU(shot, ref), std::string(backend) == "gl" ? 0.99 : 0.97) << backend;
   }
   std::string stats = ReadFile(dir.File("pv.json"));
   EXPECT_NE(stats.find("\"gl_renderer\""), std::string::npos);
@@ -86,8 +86,8 @@ TEST(Preview, RestyledScreenshotMatchesTheHeadlessRender) {
         before = ReadPng(dir.File("d.png"));
   ASSERT_EQ(shot.width, ref.width);
   ASSERT_EQ(shot.height, ref.height);
-  EXPECT_GE(InkIoU(shot, ref), 0.97);
-  EXPECT_LT(InkIoU(before, ref), 0.9) << "the restyle changed nothing";
+  EXPECT_GE(lines::InkIoU(shot, ref), 0.97);
+  EXPECT_LT(lines::InkIoU(before, ref), 0.9) << "the restyle changed nothing";
   std::string stats = ReadFile(dir.File("pv.json"));
   EXPECT_NE(stats.find("\"lists\""), std::string::npos) << stats;
 }
@@ -116,7 +116,7 @@ TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
   Image restyle = ReadPng(dir.File("shot4.png")), idle = ReadPng(dir.File("shot5.png"));
   ASSERT_EQ(restyle.width, idle.width);
   ASSERT_EQ(restyle.height, idle.height);
-  EXPECT_GT(InkedPixels(idle), 1000u);
+  EXPECT_GT(lines::InkedPixels(idle), 1000u);
   EXPECT_EQ(restyle.pixels, idle.pixels);
 }
 
@@ -147,10 +147,10 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
         before = ReadPng(dir.File("d.png"));
   ASSERT_EQ(shot.width, ref.width);
   ASSERT_EQ(shot.height, ref.height);
-  EXPECT_GT(InkedPixels(ref), 1000u);
-  EXPECT_GE(InkIoU(shot, ref), 0.97);
+  EXPECT_GT(lines::InkedPixels(ref), 1000u);
+  EXPECT_GE(lines::InkIoU(shot, ref), 0.97);
   // The light moved the hachures: the scene's own light draws another page.
-  EXPECT_LT(InkIoU(before, ref), 0.9);
+  EXPECT_LT(lines::InkIoU(before, ref), 0.9);
   EXPECT_EQ(ReadFile(dir.File("view.svg")), ReadFile(dir.File("r.svg")));
   std::string stats = ReadFile(dir.File("pv.json"));
   EXPECT_NE(stats.find("\"method\": \"hachures\""), std::string::npos) << stats;
@@ -210,8 +210,8 @@ TEST(Preview, CoarseFramesOnTheCpuInkLikeOnTheGpu) {
         << stats;
     shots[k] = Grey(ReadPng(path));
   }
-  EXPECT_GT(InkedPixels(shots[1]), 1000u);
-  EXPECT_GE(InkIoU(shots[0], shots[1]), 0.95);
+  EXPECT_GT(lines::InkedPixels(shots[1]), 1000u);
+  EXPECT_GE(lines::InkIoU(shots[0], shots[1]), 0.95);
   test::RunResult bad = test::RunPenrelief({"preview", scene, "--coarse", "fast"}, 60);
   EXPECT_EQ(bad.exitCode, 2);
   EXPECT_TRUE(OneLine(bad.err)) << bad.err;

@@ -15,11 +15,11 @@ namespace {
 // ChainLines' rule written plainly (quadratic): start at ends of odd degree,
 // then the rest; continue with the free same-layer end within tol whose
 // direction has the largest dot with the heading, the lowest end on ties.
-Drawing ReferenceChain(const Drawing& d, double tol) {
+toolpath::Drawing ReferenceChain(const toolpath::Drawing& d, double tol) {
   const size_t n = d.lines.size();
   std::vector<glm::dvec2> ends(2 * n), dir(2 * n);
   for (size_t i = 0; i < n; ++i) {
-    const Drawing::Line& l = d.lines[i];
+    const toolpath::Drawing::Line& l = d.lines[i];
     ends[2 * i] = d.pts[l.first];
     ends[2 * i + 1] = d.pts[l.first + l.count - 1];
     glm::dvec2 v0 = d.pts[l.first + 1] - d.pts[l.first];
@@ -38,7 +38,7 @@ Drawing ReferenceChain(const Drawing& d, double tol) {
   for (uint32_t e = 0; e < 2 * n; ++e)
     if (degree[e] % 2 == 0) starts.push_back(e);
   std::vector<uint8_t> used(n, 0);
-  Drawing out;
+  toolpath::Drawing out;
   out.pageWidthMm = d.pageWidthMm;
   out.pageHeightMm = d.pageHeightMm;
   out.layers = d.layers;
@@ -61,11 +61,11 @@ Drawing ReferenceChain(const Drawing& d, double tol) {
       }
       e = best;
     }
-    Drawing::Line l;
+    toolpath::Drawing::Line l;
     l.first = static_cast<uint32_t>(out.pts.size());
     l.layer = d.lines[s / 2].layer;
     for (uint32_t c : chain) {
-      const Drawing::Line& src = d.lines[c / 2];
+      const toolpath::Drawing::Line& src = d.lines[c / 2];
       for (uint32_t j = 0; j < src.count; ++j) {
         const uint32_t k = c % 2 == 1 ? src.first + src.count - 1 - j : src.first + j;
         if (out.pts.size() > l.first && out.pts.back() == d.pts[k]) continue;
@@ -78,32 +78,32 @@ Drawing ReferenceChain(const Drawing& d, double tol) {
   return out;
 }
 
-std::vector<std::vector<glm::dvec2>> Polylines(const Drawing& d) {
+std::vector<std::vector<glm::dvec2>> Polylines(const toolpath::Drawing& d) {
   std::vector<std::vector<glm::dvec2>> out;
-  for (const Drawing::Line& l : d.lines)
+  for (const toolpath::Drawing::Line& l : d.lines)
     out.emplace_back(d.pts.begin() + l.first, d.pts.begin() + l.first + l.count);
   return out;
 }
 
 TEST(ChainScale, ThousandsOfCoincidentCopiesChainAsThePlainScan) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 200;
   for (int i = 0; i < 2000; ++i) d.Add(0, {{20, 20}, {100, 60}, {180, 180}}, 0.3f);
-  Drawing c = ChainLines(d, 0.05, 0.0);
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
   EXPECT_EQ(Polylines(c), Polylines(ReferenceChain(d, 0.05)));
   ASSERT_EQ(c.lines.size(), 1u);  // back and forth, one chain
   EXPECT_EQ(c.lines[0].count, 2u * 2000 + 1);
 }
 
 TEST(ChainScale, StarRaysPairWithTheirOppositeAsThePlainScan) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 200;
   const int rays = 1024;
   for (int i = 0; i < rays; ++i) {
     const double a = 2 * M_PI * i / rays;
     d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
   }
-  Drawing c = ChainLines(d, 0.05, 0.0);
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
   EXPECT_EQ(Polylines(c), Polylines(ReferenceChain(d, 0.05)));
   ASSERT_EQ(c.lines.size(), static_cast<size_t>(rays / 2));
   for (const auto& line : Polylines(c))  // straight through the centre
@@ -115,7 +115,7 @@ TEST(ChainScale, RandomHubsWithLayersAndZeroLengthEndsChainAsThePlainScan) {
   std::uniform_int_distribution<int> hub(0, 3), layer(0, 1), coin(0, 9);
   std::uniform_real_distribution<double> u(-1, 1);
   const glm::dvec2 hubs[4] = {{10, 10}, {50, 10}, {10, 50}, {50, 50}};
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.layers = {"a", "b"};
   for (int i = 0; i < 600; ++i) {
@@ -126,15 +126,15 @@ TEST(ChainScale, RandomHubsWithLayersAndZeroLengthEndsChainAsThePlainScan) {
     pts.push_back(b);
     d.Add(static_cast<uint16_t>(layer(rng)), pts, 0.3f);
   }
-  EXPECT_EQ(Polylines(ChainLines(d, 0.05, 0.0)), Polylines(ReferenceChain(d, 0.05)));
+  EXPECT_EQ(Polylines(toolpath::ChainLines(d, 0.05, 0.0)), Polylines(ReferenceChain(d, 0.05)));
 }
 
 TEST(InkCoverageScale, EqualsABruteForceRasterPixelForPixel) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0, 60);
-  std::vector<PenPath> paths;
+  std::vector<toolpath::PenPath> paths;
   for (int i = 0; i < 60; ++i) {
-    PenPath p;
+    toolpath::PenPath p;
     p.pts = {{u(rng), u(rng)}, {u(rng), u(rng)}, {u(rng), u(rng)}};
     if (i % 10 == 0) p.pts.push_back(p.pts.back());                  // a point segment
     if (i % 7 == 0) p.pts = {{5, 5 + i * 0.1}, {55, 5 + i * 0.1}};   // horizontal
@@ -143,14 +143,14 @@ TEST(InkCoverageScale, EqualsABruteForceRasterPixelForPixel) {
   }
   paths.push_back(paths[3]);  // a repeat
   const double pen = 0.5, pxPerMm = 10;
-  InkCoverage cov(paths, pen, 60, 60, pxPerMm);
+  toolpath::InkCoverage cov(paths, pen, 60, 60, pxPerMm);
   const double r = 0.5 * pen * pxPerMm;
   int inked = 0;
   for (int y = 0; y < 600; ++y)
     for (int x = 0; x < 600; ++x) {
       const glm::dvec2 c(x + 0.5, y + 0.5);
       bool want = false;
-      for (const PenPath& p : paths)
+      for (const toolpath::PenPath& p : paths)
         for (size_t i = 0; i + 1 < p.pts.size() && !want; ++i) {
           const glm::dvec2 a = p.pts[i] * pxPerMm, ab = p.pts[i + 1] * pxPerMm - a;
           const double len2 = glm::dot(ab, ab);
@@ -168,12 +168,12 @@ TEST(InkCoverageScale, EqualsABruteForceRasterPixelForPixel) {
 // compared every end in a cluster with every other and scanned the whole
 // cluster at each chain step, 2 n^2 for n coincident lines.
 TEST(ChainScale, SixteenThousandCoincidentCopiesCostAFewComparisonsEach) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 200;
   const int64_t n = 16384;
   for (int64_t i = 0; i < n; ++i) d.Add(0, {{20, 20}, {100, 60}, {180, 180}}, 0.3f);
-  ChainWork work;
-  Drawing c = ChainLines(d, 0.05, 0.0, nullptr, &work);
+  toolpath::ChainWork work;
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0, nullptr, &work);
   ASSERT_EQ(c.lines.size(), 1u);
   EXPECT_EQ(c.lines[0].count, 2u * n + 1);
   EXPECT_LT(work.endComparisons + work.candidates, 16 * n)
@@ -181,15 +181,15 @@ TEST(ChainScale, SixteenThousandCoincidentCopiesCostAFewComparisonsEach) {
 }
 
 TEST(ChainScale, EightThousandRayStarCostsAFewComparisonsPerRay) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 200;
   const int64_t rays = 8192;
   for (int64_t i = 0; i < rays; ++i) {
     const double a = 2 * M_PI * static_cast<double>(i) / rays;
     d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
   }
-  ChainWork work;
-  Drawing c = ChainLines(d, 0.05, 0.0, nullptr, &work);
+  toolpath::ChainWork work;
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0, nullptr, &work);
   EXPECT_EQ(c.lines.size(), static_cast<size_t>(rays / 2));
   EXPECT_LT(work.endComparisons + work.candidates, 16 * rays)
       << work.endComparisons << " " << work.candidates;
@@ -198,11 +198,11 @@ TEST(ChainScale, EightThousandRayStarCostsAFewComparisonsPerRay) {
 TEST(InkCoverageScale, TwoHundredFiftyDiagonalsTestPixelsByLengthNotBox) {
   // 250 diagonals across a 200 mm square at 10 px/mm: their bounding boxes
   // hold 6e8 pixels, the bands within the pen's reach of them a hundred times fewer.
-  std::vector<PenPath> paths;
+  std::vector<toolpath::PenPath> paths;
   double bandPx = 0, boxPx = 0;
   const double pen = 0.5, pxPerMm = 10, r = 0.5 * pen * pxPerMm;
   for (int i = 0; i < 250; ++i) {
-    PenPath p;
+    toolpath::PenPath p;
     const double o = 0.4 * i;
     p.pts = {{o, 0}, {200, 200 - o}};
     const glm::dvec2 ab = (p.pts[1] - p.pts[0]) * pxPerMm;
@@ -210,7 +210,7 @@ TEST(InkCoverageScale, TwoHundredFiftyDiagonalsTestPixelsByLengthNotBox) {
     boxPx += (std::abs(ab.x) + 2 * r) * (std::abs(ab.y) + 2 * r);
     paths.push_back(p);
   }
-  InkCoverage cov(paths, pen, 200, 200, pxPerMm);
+  toolpath::InkCoverage cov(paths, pen, 200, 200, pxPerMm);
   EXPECT_TRUE(cov.Inked(100, 100));
   EXPECT_GT(cov.PixelTests(), 250 * 2000);  // every diagonal's band was tested
   EXPECT_LT(static_cast<double>(cov.PixelTests()), 2 * bandPx);
@@ -219,7 +219,7 @@ TEST(InkCoverageScale, TwoHundredFiftyDiagonalsTestPixelsByLengthNotBox) {
 
 TEST(SimplifyScale, RepeatedDrawingKeepsItsShape) {
   // A curve drawn back and forth 3000 times: exact ties everywhere.
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   std::vector<glm::dvec2> pts;
   for (int rep = 0; rep < 3000; ++rep)
@@ -230,7 +230,7 @@ TEST(SimplifyScale, RepeatedDrawingKeepsItsShape) {
     }
   d.Add(0, pts, 0.3f);
   double dev = 0;
-  Drawing s = SimplifyLines(d, 0.05, &dev);
+  toolpath::Drawing s = toolpath::SimplifyLines(d, 0.05, &dev);
   EXPECT_LE(dev, 0.05);
   EXPECT_EQ(s.pts.front(), pts.front());
   EXPECT_EQ(s.pts.back(), pts.back());

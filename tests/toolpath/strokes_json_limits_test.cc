@@ -28,7 +28,7 @@ std::string Nested(int depth) {
 }
 
 TEST(StrokesJsonLimits, DeepNestingIsRefusedByTheDepthLimit) {
-  std::string msg = ErrorOf([] { ParseStrokesJson(Nested(140000), "deep.json"); });
+  std::string msg = ErrorOf([] { toolpath::ParseStrokesJson(Nested(140000), "deep.json"); });
   EXPECT_NE(msg.find("deep.json: arrays and objects nest deeper than the limit of 256"),
             std::string::npos)
       << msg;
@@ -38,7 +38,7 @@ TEST(StrokesJsonLimits, DeepNestingIsRefusedByTheDepthLimit) {
 TEST(StrokesJsonLimits, DeepNestingUnderARaisedLimitIsSkippedWithoutRecursion) {
   InputLimits limits;
   limits.maxDepth = 300000;
-  Drawing d = ParseStrokesJson(Nested(200000), "deep.json", limits);
+  toolpath::Drawing d = toolpath::ParseStrokesJson(Nested(200000), "deep.json", limits);
   EXPECT_EQ(d.pageWidthMm, 10);
   EXPECT_TRUE(d.lines.empty());
 }
@@ -64,14 +64,15 @@ TEST(StrokesJsonLimits, DamageIsNamedByStrokeAndPoint) {
        "width_unit: is \"in\", not \"pt\" or \"mm\""},
   };
   for (const Case& c : cases) {
-    std::string msg = ErrorOf([&] { ParseStrokesJson(c.text, "s.json"); });
+    std::string msg = ErrorOf([&] { toolpath::ParseStrokesJson(c.text, "s.json"); });
     EXPECT_NE(msg.find(c.want), std::string::npos) << "got: " << msg << "\nwant: " << c.want;
   }
 }
 
 TEST(StrokesJsonLimits, QuotedInputIsEscaped) {
   std::string msg = ErrorOf([] {
-    ParseStrokesJson("{\"page_mm\": [1, 1], \"width_unit\": \"\\u001b[31mred\\nline\"}", "e.json");
+    toolpath::ParseStrokesJson("{\"page_mm\": [1, 1], \"width_unit\": \"\\u001b[31mred\\nline\"}",
+                               "e.json");
   });
   EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
   EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
@@ -82,7 +83,7 @@ TEST(StrokesJsonLimits, PointsPastTheLimitAreRefused) {
   InputLimits limits;
   limits.maxPoints = 3;
   std::string msg = ErrorOf([&] {
-    ParseStrokesJson(
+    toolpath::ParseStrokesJson(
         "{\"page_mm\": [1, 1], \"strokes\": [{\"points\": [[1, 2, 3], [1, 3, 3]]}, {\"points\": "
         "[[1, 2, 3], [1, 3, 3]]}]}",
         "p.json", limits);
@@ -93,7 +94,7 @@ TEST(StrokesJsonLimits, PointsPastTheLimitAreRefused) {
 }
 
 TEST(StrokesJsonLimits, ReadsKnownKeysAndSkipsTheRest) {
-  Drawing d = ParseStrokesJson(
+  toolpath::Drawing d = toolpath::ParseStrokesJson(
       "{\"page_mm\": [100, 50], \"width_unit\": \"mm\", \"extra\": {\"a\": [1, {\"b\": null}]}, "
       "\"strokes\": [{\"class\": \"silhouettes\", \"unknown\": true, \"points\": [[1, 2, 0.5], "
       "[3, 4, 0.25]]}, {\"points\": [[9, 9, 1]]}, {\"class\": \"form-lines\", \"points\": [[5, 6, "

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
-#include "core/machine.h"
+#include "machine/profile.h"
 #include "tests/test_util.h"
 #include "toolpath/toolpath.h"
 
@@ -30,8 +30,8 @@ TEST(CliToolpath, DumpToGcodePlanAndStats) {
   std::string stats = ReadFile(dir.File("s.json"));
   EXPECT_NE(stats.find("\"final_order\""), std::string::npos);
   // The 3 pt stroke fitted to A4 (scale 1.9) is wider than the pen: passes.
-  MachineProfile m = LoadMachine(DefaultMachinePath());
-  EXPECT_GT(PenDownPolylines(gcode, m).size(), 0u);
+  machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  EXPECT_GT(toolpath::PenDownPolylines(gcode, m).size(), 0u);
 }
 
 TEST(CliToolpath, SvgInput) {
@@ -44,8 +44,8 @@ TEST(CliToolpath, SvgInput) {
                 "stroke=\"black\" stroke-width=\"0.3\" fill=\"none\"/></svg>\n");
   test::RunResult r = test::RunPenrelief({"toolpath", in, "-o", dir.File("j.gcode")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  MachineProfile m = LoadMachine(DefaultMachinePath());
-  EXPECT_EQ(PenDownPolylines(ReadFile(dir.File("j.gcode")), m).size(), 2u);
+  machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  EXPECT_EQ(toolpath::PenDownPolylines(ReadFile(dir.File("j.gcode")), m).size(), 2u);
 }
 
 TEST(CliToolpath, BadInputsFailCleanlyWithoutOutput) {
@@ -116,8 +116,8 @@ TEST(CliRender, GcodeForTheWholeChain) {
   std::string stats = ReadFile(dir.File("s.json"));
   EXPECT_NE(stats.find("grbl_servo_a3.toml"), std::string::npos);
   EXPECT_TRUE(test::FileExists(dir.File("plan.svg")));
-  MachineProfile m = LoadMachine(test::SourcePath("machines/grbl_servo_a3.toml"));
-  EXPECT_GT(PenDownPolylines(ReadFile(dir.File("f.gcode")), m).size(), 10u);
+  machine::MachineProfile m = machine::LoadMachine(test::SourcePath("machines/grbl_servo_a3.toml"));
+  EXPECT_GT(toolpath::PenDownPolylines(ReadFile(dir.File("f.gcode")), m).size(), 10u);
 }
 
 }  // namespace

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "core/machine.h"
+#include "machine/profile.h"
 #include "tests/test_util.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/toolpath.h"
@@ -17,8 +17,8 @@ namespace {
 
 constexpr double kPt = 25.4 / 72.0;
 
-MachineProfile TestMachine() {
-  MachineProfile m = LoadMachine(DefaultMachinePath());
+machine::MachineProfile TestMachine() {
+  machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   return m;
 }
 
@@ -54,23 +54,24 @@ double Hausdorff1(const std::vector<glm::dvec2>& from,
   return worst;
 }
 
-std::vector<std::vector<glm::dvec2>> LinesOf(const Drawing& d) {
+std::vector<std::vector<glm::dvec2>> LinesOf(const toolpath::Drawing& d) {
   std::vector<std::vector<glm::dvec2>> out;
-  for (const Drawing::Line& l : d.lines)
+  for (const toolpath::Drawing::Line& l : d.lines)
     out.emplace_back(d.pts.begin() + l.first, d.pts.begin() + l.first + l.count);
   return out;
 }
-std::vector<std::vector<glm::dvec2>> LinesOf(const PenPlan& p) {
+std::vector<std::vector<glm::dvec2>> LinesOf(const toolpath::PenPlan& p) {
   std::vector<std::vector<glm::dvec2>> out;
-  for (const PenPath& path : p.paths) out.push_back(path.pts);
+  for (const toolpath::PenPath& path : p.paths) out.push_back(path.pts);
   return out;
 }
 
 // Random wiggly polylines on a page, each cut into pieces that are shuffled and reversed.
-Drawing RandomDrawing(uint64_t seed, int lines, int pointsPerLine, double page, float widthMm) {
+toolpath::Drawing RandomDrawing(uint64_t seed, int lines, int pointsPerLine, double page,
+                                float widthMm) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = page;
   d.layers = {"lines"};
   for (int i = 0; i < lines; ++i) {
@@ -88,9 +89,9 @@ Drawing RandomDrawing(uint64_t seed, int lines, int pointsPerLine, double page, 
   return d;
 }
 
-Drawing Cut(const Drawing& d, uint64_t seed) {
+toolpath::Drawing Cut(const toolpath::Drawing& d, uint64_t seed) {
   std::mt19937_64 rng(seed);
-  Drawing out;
+  toolpath::Drawing out;
   out.pageWidthMm = d.pageWidthMm;
   out.pageHeightMm = d.pageHeightMm;
   out.layers = d.layers;
@@ -113,21 +114,22 @@ Drawing Cut(const Drawing& d, uint64_t seed) {
 
 TEST(Machine, ShippedProfilesLoad) {
   for (const char* name : {"grbl_servo_a4", "grbl_servo_a3", "grbl_z_a3"}) {
-    MachineProfile m = LoadMachine(test::SourcePath(std::string("machines/") + name + ".toml"));
+    machine::MachineProfile m =
+        machine::LoadMachine(test::SourcePath(std::string("machines/") + name + ".toml"));
     EXPECT_GT(m.areaWidthMm, 100);
     EXPECT_GT(m.penWidthMm, 0);
   }
-  MachineProfile z = LoadMachine(test::SourcePath("machines/grbl_z_a3.toml"));
-  EXPECT_EQ(z.penKind, PenKind::ZAxis);
+  machine::MachineProfile z = machine::LoadMachine(test::SourcePath("machines/grbl_z_a3.toml"));
+  EXPECT_EQ(z.penKind, machine::PenKind::ZAxis);
   // The area's corners map to the machine's range and back.
   double mx, my, ax, ay;
-  AreaToMachine(z, 0, 0, mx, my);
+  machine::AreaToMachine(z, 0, 0, mx, my);
   EXPECT_DOUBLE_EQ(mx, 0);
   EXPECT_DOUBLE_EQ(my, 0);
-  AreaToMachine(z, 420, 297, mx, my);
+  machine::AreaToMachine(z, 420, 297, mx, my);
   EXPECT_DOUBLE_EQ(mx, 420);
   EXPECT_DOUBLE_EQ(my, -297);
-  MachineToArea(z, mx, my, ax, ay);
+  machine::MachineToArea(z, mx, my, ax, ay);
   EXPECT_DOUBLE_EQ(ax, 420);
   EXPECT_DOUBLE_EQ(ay, 297);
 }
@@ -136,51 +138,51 @@ TEST(Machine, UnknownKeysAndRangesAreErrorsNamingTheKey) {
   test::ScratchDir dir;
   std::string base = "[area]\nwidth_mm = 200\nheight_mm = 200\n[pen]\nwidth_mm = 0.3\n";
   try {
-    LoadMachine(dir.Write("a.toml", base + "[motion]\naccel_mm_s2 = -5\n"));
+    machine::LoadMachine(dir.Write("a.toml", base + "[motion]\naccel_mm_s2 = -5\n"));
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("motion.accel_mm_s2"), std::string::npos) << e.what();
     EXPECT_EQ(e.exitCode(), 2);
   }
   try {
-    LoadMachine(dir.Write("b.toml", base + "[link]\nbuad = 9600\n"));
+    machine::LoadMachine(dir.Write("b.toml", base + "[link]\nbuad = 9600\n"));
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("buad"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(LoadMachine(dir.Write("c.toml", "[area]\nwidth_mm = 200\n")), Error);
+  EXPECT_THROW(machine::LoadMachine(dir.Write("c.toml", "[area]\nwidth_mm = 200\n")), Error);
 }
 
 TEST(Place, FitCentreAndRotateOntoTheArea) {
-  MachineProfile m = TestMachine();  // 210 x 297, margin 10
-  Drawing d;
+  machine::MachineProfile m = TestMachine();  // 210 x 297, margin 10
+  toolpath::Drawing d;
   d.pageWidthMm = 400;
   d.pageHeightMm = 200;
   d.Add(0, {{0, 0}, {400, 0}, {400, 200}}, 1.0f);
   // Upright: the width limits, scale 190 / 400, centred vertically.
-  Placement pl = PlaceOnArea(d, m);
+  toolpath::Placement pl = toolpath::PlaceOnArea(d, m);
   EXPECT_NEAR(pl.scale, 190.0 / 400.0, 1e-12);
-  Drawing a = ApplyPlacement(d, pl, m);
+  toolpath::Drawing a = toolpath::ApplyPlacement(d, pl, m);
   EXPECT_NEAR(a.pts[0].x, 10, 1e-9);
   EXPECT_NEAR(a.pts[0].y, (297 - 200 * pl.scale) / 2, 1e-9);
   EXPECT_NEAR(a.widthMm[0], pl.scale, 1e-6) << "widths scale with the drawing";
   // Turned 90 degrees clockwise: the page's top-left corner goes to the top right.
   m.rotationDeg = 90;
-  pl = PlaceOnArea(d, m);
+  pl = toolpath::PlaceOnArea(d, m);
   EXPECT_NEAR(pl.scale, std::min(190.0 / 200.0, 277.0 / 400.0), 1e-12);
-  Drawing r = ApplyPlacement(d, pl, m);
+  toolpath::Drawing r = toolpath::ApplyPlacement(d, pl, m);
   EXPECT_NEAR(r.pts[0].x, 10 + 190 - (190 - 200 * pl.scale) / 2, 1e-9);
   EXPECT_NEAR(r.pts[0].y, 10 + (277 - 400 * pl.scale) / 2, 1e-9);
   EXPECT_NEAR(r.pts[1].y - r.pts[0].y, 400 * pl.scale, 1e-9) << "the page's width runs down";
   // Not centred: the drawing sits at the margins.
   m.rotationDeg = 0;
   m.center = false;
-  pl = PlaceOnArea(d, m);
+  pl = toolpath::PlaceOnArea(d, m);
   EXPECT_NEAR(pl.offsetMm.y, 10, 1e-12);
 }
 
 TEST(Chain, JoinsPiecesSharingEndpointsWithWidthsOnTheirSegments) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.layers = {"x"};
   d.Add(0, {{10, 10}, {20, 10}}, 0.5f);
@@ -188,10 +190,10 @@ TEST(Chain, JoinsPiecesSharingEndpointsWithWidthsOnTheirSegments) {
   d.Add(0, {{30, 10}, {30, 20}}, 0.9f);
   d.Add(0, {{60, 60}, {60, 60.05}}, 0.3f);  // shorter than the minimum: dropped
   int64_t dropped = 0;
-  Drawing c = ChainLines(d, 0.05, 0.1, &dropped);
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.1, &dropped);
   ASSERT_EQ(c.lines.size(), 1u);
   EXPECT_EQ(dropped, 1);
-  const Drawing::Line& l = c.lines[0];
+  const toolpath::Drawing::Line& l = c.lines[0];
   std::vector<glm::dvec2> pts(c.pts.begin() + l.first, c.pts.begin() + l.first + l.count);
   std::vector<float> w(c.widthMm.begin() + l.first, c.widthMm.begin() + l.first + l.count);
   EXPECT_EQ(pts.front(), glm::dvec2(10, 10)) << "chains start at a free end";
@@ -203,9 +205,9 @@ TEST(Chain, JoinsPiecesSharingEndpointsWithWidthsOnTheirSegments) {
 
 TEST(Chain, RandomCutPiecesChainBackWithoutLosingGeometry) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
-    Drawing whole = RandomDrawing(seed, 20, 30, 100, 0.3f);
-    Drawing cut = Cut(whole, seed + 100);
-    Drawing c = ChainLines(cut, 1e-9, 0.0);
+    toolpath::Drawing whole = RandomDrawing(seed, 20, 30, 100, 0.3f);
+    toolpath::Drawing cut = Cut(whole, seed + 100);
+    toolpath::Drawing c = toolpath::ChainLines(cut, 1e-9, 0.0);
     EXPECT_LT(c.lines.size(), cut.lines.size() / 3) << "seed " << seed;
     EXPECT_LT(Hausdorff1(Resample(LinesOf(whole), 0.2), LinesOf(c)), 1e-9);
     EXPECT_LT(Hausdorff1(Resample(LinesOf(c), 0.2), LinesOf(whole)), 1e-9);
@@ -213,14 +215,14 @@ TEST(Chain, RandomCutPiecesChainBackWithoutLosingGeometry) {
 }
 
 TEST(Simplify, CollinearPointsGoWidthChangesStay) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   std::vector<glm::dvec2> pts;
   for (int i = 0; i <= 20; ++i) pts.push_back({i, 0.001 * (i % 2)});
   d.Add(0, pts, 0.4f);
   for (int i = 10; i < 21; ++i) d.widthMm[i] = 0.8f;  // widths change at vertex 10
   double dev = 0;
-  Drawing s = SimplifyLines(d, 0.075, &dev);
+  toolpath::Drawing s = toolpath::SimplifyLines(d, 0.075, &dev);
   ASSERT_EQ(s.lines.size(), 1u);
   ASSERT_EQ(s.pts.size(), 3u);
   EXPECT_EQ(s.pts[1], glm::dvec2(10, 0));
@@ -230,18 +232,18 @@ TEST(Simplify, CollinearPointsGoWidthChangesStay) {
 }
 
 TEST(Simplify, EveryRemovedPointStaysWithinTolerance) {
-  Drawing d = RandomDrawing(7, 30, 200, 100, 0.3f);
+  toolpath::Drawing d = RandomDrawing(7, 30, 200, 100, 0.3f);
   double dev = 0;
-  Drawing s = SimplifyLines(d, 0.1, &dev);
+  toolpath::Drawing s = toolpath::SimplifyLines(d, 0.1, &dev);
   EXPECT_LT(s.SegmentCount(), d.SegmentCount());
   EXPECT_LE(dev, 0.1);
   EXPECT_LE(Hausdorff1(Resample(LinesOf(d), 0.25), LinesOf(s)), 0.1 + 1e-9);
 }
 
 // Offsets of each pass across a straight horizontal stroke along +x at y = 0.
-std::vector<double> PassOffsetsAt(const std::vector<PenPath>& paths, double x) {
+std::vector<double> PassOffsetsAt(const std::vector<toolpath::PenPath>& paths, double x) {
   std::vector<double> ys;
-  for (const PenPath& p : paths)
+  for (const toolpath::PenPath& p : paths)
     for (size_t i = 0; i + 1 < p.pts.size(); ++i) {
       glm::dvec2 a = p.pts[i], b = p.pts[i + 1];
       if (std::fabs(a.y - b.y) > 1e-9) continue;  // a join across the stroke
@@ -253,11 +255,11 @@ std::vector<double> PassOffsetsAt(const std::vector<PenPath>& paths, double x) {
 
 TEST(Multipass, ThreePointStrokeIsFourPassesCoveringItsBand) {
   const double pen = 0.3, W = 3 * kPt;
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.Add(0, {{10, 50}, {60, 50}}, static_cast<float>(W));
   int64_t passes = 0;
-  std::vector<PenPath> paths = SplitIntoPasses(d, pen, &passes);
+  std::vector<toolpath::PenPath> paths = toolpath::SplitIntoPasses(d, pen, &passes);
   EXPECT_EQ(passes, 4);
   ASSERT_EQ(paths.size(), 1u) << "full-length passes are one path, back and forth";
   EXPECT_EQ(paths[0].passes, 4);
@@ -273,14 +275,14 @@ TEST(Multipass, ThreePointStrokeIsFourPassesCoveringItsBand) {
 
 TEST(Multipass, TaperingStrokeDropsPassesAlongItsLength) {
   const double pen = 0.3;
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   std::vector<glm::dvec2> pts;
   for (int i = 0; i <= 10; ++i) pts.push_back({10.0 + 5 * i, 50});
   d.Add(0, pts, 0);
   for (int i = 0; i <= 10; ++i)
     d.widthMm[i] = static_cast<float>((3.0 - 2.0 * std::min(i, 9) / 9.0) * kPt);
-  std::vector<PenPath> paths = SplitIntoPasses(d, pen);
+  std::vector<toolpath::PenPath> paths = toolpath::SplitIntoPasses(d, pen);
   std::vector<double> thick = PassOffsetsAt(paths, 12.5), thin = PassOffsetsAt(paths, 57.5);
   EXPECT_EQ(thick.size(), 4u);
   EXPECT_EQ(thin.size(), 2u);
@@ -299,27 +301,27 @@ TEST(Multipass, TaperingStrokeDropsPassesAlongItsLength) {
 }
 
 TEST(Multipass, PenWideStrokeIsOnePass) {
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.Add(0, {{10, 50}, {60, 50}, {60, 70}}, 0.3f);
   int64_t passes = 0;
-  std::vector<PenPath> paths = SplitIntoPasses(d, 0.3, &passes);
+  std::vector<toolpath::PenPath> paths = toolpath::SplitIntoPasses(d, 0.3, &passes);
   ASSERT_EQ(paths.size(), 1u);
   EXPECT_EQ(passes, 1);
   EXPECT_EQ(paths[0].pts.size(), 3u);
 }
 
 TEST(Order, KeepsEveryDrawnSegmentAndShortensTravel) {
-  MachineProfile m = TestMachine();
-  m.fit = PageFit::None;
-  Drawing d = Cut(RandomDrawing(3, 60, 40, 150, 0.3f), 4);
-  ToolpathParams p;
+  machine::MachineProfile m = TestMachine();
+  m.fit = machine::PageFit::None;
+  toolpath::Drawing d = Cut(RandomDrawing(3, 60, 40, 150, 0.3f), 4);
+  toolpath::ToolpathParams p;
   p.inkJoins = false;
   p.simplifyToleranceMm = 0.05;
-  ToolpathResult r = BuildPenPlan(d, m, p);
+  toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, p);
   // Geometry: every input sample is on the plan and every plan sample on the input.
-  Placement pl = PlaceOnArea(d, m);
-  Drawing placed = ApplyPlacement(d, pl, m);
+  toolpath::Placement pl = toolpath::PlaceOnArea(d, m);
+  toolpath::Drawing placed = toolpath::ApplyPlacement(d, pl, m);
   EXPECT_LE(Hausdorff1(Resample(LinesOf(placed), 0.5), LinesOf(r.plan)), 0.05 + 1e-9);
   EXPECT_LE(Hausdorff1(Resample(LinesOf(r.plan), 0.5), LinesOf(placed)), 0.05 + 1e-9);
   // Chaining merged the cut pieces; ordering cut travel below greedy's and the input's.
@@ -330,21 +332,21 @@ TEST(Order, KeepsEveryDrawnSegmentAndShortensTravel) {
 }
 
 TEST(Order, InkJoinsOnlyCrossInkAndKeepAllGeometry) {
-  MachineProfile m = TestMachine();
-  m.fit = PageFit::None;
+  machine::MachineProfile m = TestMachine();
+  m.fit = machine::PageFit::None;
   // Parallel hatching 0.2 mm apart with a 0.3 mm pen: the gaps are inked, so
   // the pen may stay down from one hatch line to the next.
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   for (int i = 0; i < 20; ++i) d.Add(0, {{20, 20 + 0.2 * i}, {60, 20 + 0.2 * i}}, 0.3f);
   // A far line that no ink reaches.
   d.Add(0, {{20, 70}, {60, 70}}, 0.3f);
-  ToolpathParams p;
-  ToolpathResult r = BuildPenPlan(d, m, p);
+  toolpath::ToolpathParams p;
+  toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, p);
   EXPECT_EQ(r.stats.final.totals.penLifts, 2);
   EXPECT_EQ(r.stats.inkJoins, 19);
-  Placement pl = PlaceOnArea(d, m);
-  Drawing placed = ApplyPlacement(d, pl, m);
+  toolpath::Placement pl = toolpath::PlaceOnArea(d, m);
+  toolpath::Drawing placed = toolpath::ApplyPlacement(d, pl, m);
   EXPECT_LE(Hausdorff1(Resample(LinesOf(placed), 0.5), LinesOf(r.plan)), 1e-6);
   // Every pen-down point of the plan lies on the ink of the drawing (the
   // pen's half-width from some line).
@@ -354,10 +356,11 @@ TEST(Order, InkJoinsOnlyCrossInkAndKeepAllGeometry) {
 
 TEST(Gcode, RoundTripGivesThePlansPenDownPolylines) {
   for (const char* name : {"grbl_servo_a4", "grbl_z_a3"}) {
-    MachineProfile m = LoadMachine(test::SourcePath(std::string("machines/") + name + ".toml"));
-    Drawing d = RandomDrawing(11, 15, 20, 150, 0.3f);
-    ToolpathResult r = BuildPenPlan(d, m, {});
-    std::vector<std::vector<glm::dvec2>> back = PenDownPolylines(r.gcode, m);
+    machine::MachineProfile m =
+        machine::LoadMachine(test::SourcePath(std::string("machines/") + name + ".toml"));
+    toolpath::Drawing d = RandomDrawing(11, 15, 20, 150, 0.3f);
+    toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, {});
+    std::vector<std::vector<glm::dvec2>> back = toolpath::PenDownPolylines(r.gcode, m);
     ASSERT_EQ(back.size(), r.plan.paths.size()) << name;
     for (size_t i = 0; i < back.size(); ++i) {
       const auto& a = r.plan.paths[i].pts;
@@ -370,51 +373,51 @@ TEST(Gcode, RoundTripGivesThePlansPenDownPolylines) {
     EXPECT_LT(r.gcode.find("\nG21 G90\n"), 100u);
     EXPECT_EQ(r.gcode.substr(r.gcode.size() - 3), "M2\n");
     // Deterministic: the same drawing gives the same bytes.
-    EXPECT_EQ(BuildPenPlan(d, m, {}).gcode, r.gcode);
+    EXPECT_EQ(toolpath::BuildPenPlan(d, m, {}).gcode, r.gcode);
   }
 }
 
 TEST(Gcode, OutOfAreaJobIsRefusedNamingWhere) {
-  MachineProfile m = TestMachine();
-  PenPlan plan;
+  machine::MachineProfile m = TestMachine();
+  toolpath::PenPlan plan;
   plan.paths.push_back({{{10, 10}, {500, 10}}, 0, 0, 1});
   try {
-    EmitGcode(plan, m);
+    toolpath::EmitGcode(plan, m);
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("X500"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("outside the drawable area"), std::string::npos);
   }
-  m.fit = PageFit::None;
-  Drawing big;
+  m.fit = machine::PageFit::None;
+  toolpath::Drawing big;
   big.pageWidthMm = 400;
   big.pageHeightMm = 300;
   big.Add(0, {{10, 10}, {390, 290}}, 0.3f);
-  EXPECT_THROW(PlaceOnArea(big, m), Error);
+  EXPECT_THROW(toolpath::PlaceOnArea(big, m), Error);
 }
 
 TEST(Gcode, EmptyDrawingOnlyLiftsThePenAndGoesHome) {
-  MachineProfile m = TestMachine();
-  Drawing d;
+  machine::MachineProfile m = TestMachine();
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
-  ToolpathResult r = BuildPenPlan(d, m, {});
+  toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, {});
   EXPECT_EQ(r.plan.paths.size(), 0u);
   EXPECT_EQ(r.gcode.find("G1"), std::string::npos);
   EXPECT_NE(r.gcode.find("M5"), std::string::npos);
   EXPECT_NE(r.gcode.find("G0 X0.000 Y0.000"), std::string::npos);
-  EXPECT_TRUE(PenDownPolylines(r.gcode, m).empty());
+  EXPECT_TRUE(toolpath::PenDownPolylines(r.gcode, m).empty());
 }
 
 TEST(Chain, NeverBridgesFartherThanTheTolerance) {
   // Ends 0.04 mm apart form one cluster with an end 0.08 mm away; A may join
   // B (0.04) but never C (0.08), though C continues A straighter.
-  Drawing d;
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.Add(0, {{40, 50}, {50, 50}}, 0.3f);        // A
   d.Add(0, {{50.04, 55}, {50.04, 50}}, 0.3f);  // B
   d.Add(0, {{50.08, 50}, {60, 50}}, 0.3f);     // C
-  Drawing c = ChainLines(d, 0.05, 0.0);
-  for (const Drawing::Line& l : c.lines)
+  toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
+  for (const toolpath::Drawing::Line& l : c.lines)
     for (uint32_t k = l.first; k + 1 < l.first + l.count; ++k)
       EXPECT_FALSE(glm::distance(c.pts[k], glm::dvec2(50, 50)) < 1e-9 &&
                    glm::distance(c.pts[k + 1], glm::dvec2(50.08, 50)) < 1e-9);
@@ -422,10 +425,10 @@ TEST(Chain, NeverBridgesFartherThanTheTolerance) {
 }
 
 TEST(Gcode, MachineNamesCannotInjectRealTimeCommands) {
-  MachineProfile m = TestMachine();
+  machine::MachineProfile m = TestMachine();
   m.name = "Plotter! ~ ? (test) \xe2\x80\x93";
-  Drawing d = RandomDrawing(5, 3, 5, 100, 0.3f);
-  ToolpathResult r = BuildPenPlan(d, m, {});
+  toolpath::Drawing d = RandomDrawing(5, 3, 5, 100, 0.3f);
+  toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, {});
   const std::string header = r.gcode.substr(0, r.gcode.find('\n'));
   for (char ch : header) {
     EXPECT_TRUE(ch >= 0x20 && ch < 0x7f) << header;
@@ -435,25 +438,25 @@ TEST(Gcode, MachineNamesCannotInjectRealTimeCommands) {
 }
 
 TEST(Gcode, ZPenDownSurvivesRoundingToSteps) {
-  MachineProfile m = LoadMachine(test::SourcePath("machines/grbl_z_a3.toml"));
+  machine::MachineProfile m = machine::LoadMachine(test::SourcePath("machines/grbl_z_a3.toml"));
   m.zDownMm = 0.07;  // 5.6 steps at 80/mm: the firmware stands at 0.075
   m.zStepsPerMm = 80;
-  Drawing d = RandomDrawing(6, 4, 5, 100, 0.3f);
-  ToolpathResult r = BuildPenPlan(d, m, {});
-  EXPECT_EQ(PenDownPolylines(r.gcode, m).size(), r.plan.paths.size());
+  toolpath::Drawing d = RandomDrawing(6, 4, 5, 100, 0.3f);
+  toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, {});
+  EXPECT_EQ(toolpath::PenDownPolylines(r.gcode, m).size(), r.plan.paths.size());
   EXPECT_GT(r.stats.final.totals.penDownMm, 0);
 }
 
 TEST(Order, GeometryBeyondThePageOrAbsurdWidthsAreRefused) {
-  MachineProfile m = TestMachine();
-  Drawing d;
+  machine::MachineProfile m = TestMachine();
+  toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 100;
   d.Add(0, {{10, 10}, {1e12, 10}}, 0.3f);
-  EXPECT_THROW(BuildPenPlan(d, m, {}), Error);
-  Drawing w;
+  EXPECT_THROW(toolpath::BuildPenPlan(d, m, {}), Error);
+  toolpath::Drawing w;
   w.pageWidthMm = w.pageHeightMm = 100;
   w.Add(0, {{10, 10}, {20, 10}}, 1e30f);
-  EXPECT_THROW(BuildPenPlan(w, m, {}), Error);
+  EXPECT_THROW(toolpath::BuildPenPlan(w, m, {}), Error);
 }
 
 TEST(StrokesJson, ReadsTheRenderersDumpAndRefusesDamage) {
@@ -461,14 +464,14 @@ TEST(StrokesJson, ReadsTheRenderersDumpAndRefusesDamage) {
       "{\"page_mm\": [100, 50], \"width_unit\": \"pt\", \"strokes\": [\n"
       " {\"class\": \"silhouettes\", \"points\": [[1, 2, 1.5], [3, 4, 1.5]]},\n"
       " {\"class\": \"form-lines\", \"points\": [[5, 6, 2], [7, 8, 2], [9, 9, 2]]}]}";
-  Drawing d = ParseStrokesJson(json, "x.json");
+  toolpath::Drawing d = toolpath::ParseStrokesJson(json, "x.json");
   ASSERT_EQ(d.lines.size(), 2u);
   EXPECT_EQ(d.layers.size(), 2u);
   EXPECT_NEAR(d.widthMm[0], 1.5 * kPt, 1e-6);
   EXPECT_EQ(d.lines[1].count, 3u);
   try {
-    ParseStrokesJson("{\"page_mm\": [100, 50],\n \"strokes\": [{\"points\": [[1, 2]]}]}",
-                     "bad.json");
+    toolpath::ParseStrokesJson("{\"page_mm\": [100, 50],\n \"strokes\": [{\"points\": [[1, 2]]}]}",
+                               "bad.json");
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(
@@ -476,8 +479,8 @@ TEST(StrokesJson, ReadsTheRenderersDumpAndRefusesDamage) {
         std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(ParseStrokesJson("G1 X0", "g.json"), Error);
-  EXPECT_THROW(ReadStrokesJson("/nonexistent/strokes.json"), Error);
+  EXPECT_THROW(toolpath::ParseStrokesJson("G1 X0", "g.json"), Error);
+  EXPECT_THROW(toolpath::ReadStrokesJson("/nonexistent/strokes.json"), Error);
 }
 
 }  // namespace

@@ -18,15 +18,15 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kMmPage = R"(width="100mm" height="100mm" viewBox="0 0 100 100")";
 
 // An SVG whose user unit is 1 mm unless `svgAttrs` says otherwise.
-Drawing Parse(const std::string& body, const std::string& svgAttrs = kMmPage,
-              const SvgReadOptions& options = {}) {
+toolpath::Drawing Parse(const std::string& body, const std::string& svgAttrs = kMmPage,
+                        const toolpath::SvgReadOptions& options = {}) {
   std::string text =
       "<svg xmlns=\"http://www.w3.org/2000/svg\" " + svgAttrs + ">\n" + body + "\n</svg>\n";
-  return ParseSvgDrawing(text, "t.svg", options);
+  return toolpath::ParseSvgDrawing(text, "t.svg", options);
 }
 
-std::vector<glm::dvec2> Points(const Drawing& d, size_t line) {
-  const Drawing::Line& l = d.lines.at(line);
+std::vector<glm::dvec2> Points(const toolpath::Drawing& d, size_t line) {
+  const toolpath::Drawing::Line& l = d.lines.at(line);
   return {d.pts.begin() + l.first, d.pts.begin() + l.first + l.count};
 }
 
@@ -74,7 +74,7 @@ std::string ErrorOf(const std::function<void()>& f) {
 }
 
 TEST(SvgPath, LinesAndClose) {
-  Drawing d = Parse(R"(<path d="M10 20 L30 40 H50 V60 Z"/>)");
+  toolpath::Drawing d = Parse(R"(<path d="M10 20 L30 40 H50 V60 Z"/>)");
   ASSERT_EQ(d.lines.size(), 1u);
   ExpectPoints(Points(d, 0), {{10, 20}, {30, 40}, {50, 40}, {50, 60}, {10, 20}});
   EXPECT_EQ(d.SegmentCount(), 4u);
@@ -84,7 +84,7 @@ TEST(SvgPath, LinesAndClose) {
 
 TEST(SvgPath, RelativeLinesAndSubpaths) {
   // After z the current point is the subpath's start; m starts a new line.
-  Drawing d = Parse(R"(<path d="m10 20 l5 5 h10 v-5 z l1 1 m10 0 l1 0"/>)");
+  toolpath::Drawing d = Parse(R"(<path d="m10 20 l5 5 h10 v-5 z l1 1 m10 0 l1 0"/>)");
   ASSERT_EQ(d.lines.size(), 3u);
   ExpectPoints(Points(d, 0), {{10, 20}, {15, 25}, {25, 25}, {25, 20}, {10, 20}});
   ExpectPoints(Points(d, 1), {{10, 20}, {11, 21}});
@@ -92,7 +92,7 @@ TEST(SvgPath, RelativeLinesAndSubpaths) {
 }
 
 TEST(SvgPath, ImplicitRepeatsAndNumberSyntax) {
-  Drawing d = Parse(R"(<path d="M1 2 3 4 5 6"/><path d="m1 2 3 4 1 1"/>
+  toolpath::Drawing d = Parse(R"(<path d="M1 2 3 4 5 6"/><path d="m1 2 3 4 1 1"/>
     <path d="M.5.5-1-2L1e-3,2E+1 h+1"/><path d="M0,0 L 1,1 2,2"/>)");
   ASSERT_EQ(d.lines.size(), 4u);
   ExpectPoints(Points(d, 0), {{1, 2}, {3, 4}, {5, 6}});
@@ -104,7 +104,7 @@ TEST(SvgPath, ImplicitRepeatsAndNumberSyntax) {
 TEST(SvgPath, CurveEndpointsAndSmoothReflections) {
   // A cubic whose control points are collinear with its ends is a straight line;
   // S reflects the previous second control point, T the previous quadratic one.
-  Drawing d = Parse(
+  toolpath::Drawing d = Parse(
       R"(<path d="M0 0 C10 0 20 0 30 0"/><path d="M0 10 C0 20 10 20 10 10 S20 0 20 10"/>
          <path d="M0 30 Q5 40 10 30 T20 30"/><path d="M0 50 S10 60 20 50"/>)");
   ASSERT_EQ(d.lines.size(), 4u);
@@ -138,9 +138,9 @@ TEST(SvgPath, CurveEndpointsAndSmoothReflections) {
 }
 
 TEST(SvgPath, RelativeAndAbsoluteGiveTheSameDrawing) {
-  Drawing abs = Parse(
+  toolpath::Drawing abs = Parse(
       R"(<path d="M10 10 L20 10 H30 V20 C30 30 40 30 40 20 S50 10 50 20 Q55 30 60 20 T70 20 A5 5 0 0 1 80 20 Z M5 5 L6 6"/>)");
-  Drawing rel = Parse(
+  toolpath::Drawing rel = Parse(
       R"(<path d="m10 10 l10 0 h10 v10 c0 10 10 10 10 0 s10 -10 10 0 q5 10 10 0 t10 0 a5 5 0 0 1 10 0 z m-5 -5 l1 1"/>)");
   ASSERT_EQ(abs.lines.size(), 2u);
   ASSERT_EQ(rel.lines.size(), 2u);
@@ -156,9 +156,9 @@ TEST(SvgFlatten, CubicWithinToleranceWithFewPoints) {
   };
   size_t previous = 0;
   for (double tol : {1.0, 0.1, 0.01, 0.001}) {
-    SvgReadOptions o;
+    toolpath::SvgReadOptions o;
     o.flattenToleranceMm = tol;
-    Drawing d = Parse(R"(<path d="M0 0 C10 40 60 -20 80 30"/>)", kMmPage, o);
+    toolpath::Drawing d = Parse(R"(<path d="M0 0 C10 40 60 -20 80 30"/>)", kMmPage, o);
     std::vector<glm::dvec2> line = Points(d, 0);
     EXPECT_LE(MaxDeviation(curve, line), tol) << tol;
     // Few points: the uniform-step bound sqrt(3/4 max|second difference| / tol).
@@ -171,7 +171,7 @@ TEST(SvgFlatten, CubicWithinToleranceWithFewPoints) {
 }
 
 TEST(SvgFlatten, QuadraticWithinTolerance) {
-  Drawing d = Parse(R"(<path d="M0 0 Q50 100 100 0"/>)");
+  toolpath::Drawing d = Parse(R"(<path d="M0 0 Q50 100 100 0"/>)");
   auto curve = [](double t) {
     double u = 1 - t;
     return 2 * u * t * glm::dvec2(50, 100) + t * t * glm::dvec2(100, 0);
@@ -185,9 +185,10 @@ TEST(SvgFlatten, QuadraticWithinTolerance) {
 TEST(SvgFlatten, ArcsPickTheRightCentreWithinTolerance) {
   // From (0,-10) to (10,0) radius 10: the small arc with sweep 0 turns about
   // (10,-10); the large one with sweep 0 about (0,0); sweep 1 small about (0,0).
-  Drawing d = Parse(R"(<path d="M0 -10 A10 10 0 0 0 10 0"/><path d="M0 -10 A10 10 0 1 0 10 0"/>
+  toolpath::Drawing d =
+      Parse(R"(<path d="M0 -10 A10 10 0 0 0 10 0"/><path d="M0 -10 A10 10 0 1 0 10 0"/>
       <path d="M0 -10 A10 10 0 0 1 10 0"/><path d="M0 0 A1 1 0 0 1 10 0"/>)",
-                    R"(width="100mm" height="100mm" viewBox="-50 -50 100 100")");
+            R"(width="100mm" height="100mm" viewBox="-50 -50 100 100")");
   ASSERT_EQ(d.lines.size(), 4u);
   const glm::dvec2 off(50, 50);  // viewBox origin
   struct Case {
@@ -225,7 +226,7 @@ TEST(SvgFlatten, RotatedArcUnderNonUniformScaleWithinTolerance) {
                  std::sin(phi) * q.x + std::cos(phi) * q.y);
     return glm::dvec2(3 * r.x + 50, r.y + 50);
   };
-  Drawing d = Parse(
+  toolpath::Drawing d = Parse(
       R"~(<g transform="scale(3 1)"><path d="M8.660254037844386 5 A10 5 30 0 1 -8.660254037844386 -5"/></g>)~",
       R"~(width="100mm" height="100mm" viewBox="-50 -50 100 100")~");
   std::vector<glm::dvec2> line = Points(d, 0);
@@ -241,7 +242,7 @@ TEST(SvgFlatten, RotatedArcUnderNonUniformScaleWithinTolerance) {
 }
 
 TEST(SvgShapes, LinePolylinePolygonRect) {
-  Drawing d = Parse(R"~(<line x1="1" y1="2" x2="3" y2="4"/>
+  toolpath::Drawing d = Parse(R"~(<line x1="1" y1="2" x2="3" y2="4"/>
       <polyline points="0,0 1,0 1,1"/><polygon points="5 5, 6 5 6 6"/>
       <rect x="10" y="20" width="30" height="40"/><rect width="0" height="5"/>)~");
   ASSERT_EQ(d.lines.size(), 4u);
@@ -252,7 +253,7 @@ TEST(SvgShapes, LinePolylinePolygonRect) {
 }
 
 TEST(SvgShapes, RoundedRectCircleEllipse) {
-  Drawing d = Parse(R"~(<rect x="10" y="10" width="40" height="20" rx="5"/>
+  toolpath::Drawing d = Parse(R"~(<rect x="10" y="10" width="40" height="20" rx="5"/>
       <circle cx="50" cy="50" r="20"/><ellipse cx="20" cy="70" rx="10" ry="4"/>
       <rect x="0" y="0" width="10" height="10" ry="50"/>)~");
   ASSERT_EQ(d.lines.size(), 4u);
@@ -282,7 +283,7 @@ TEST(SvgShapes, RoundedRectCircleEllipse) {
 
 TEST(SvgTransform, RotateAboutCentreInNestedGroups) {
   // rotate(90 5 5) turns (6,5) to (5,6); the outer translate adds (10,20).
-  Drawing d = Parse(R"~(<g transform="translate(10 20)"><g transform="rotate(90 5 5)">
+  toolpath::Drawing d = Parse(R"~(<g transform="translate(10 20)"><g transform="rotate(90 5 5)">
       <line x1="5" y1="5" x2="6" y2="5"/><path transform="scale(2)" d="M1 0 L2 0"/></g></g>)~");
   ASSERT_EQ(d.lines.size(), 2u);
   ExpectPoints(Points(d, 0), {{15, 25}, {15, 26}});
@@ -291,7 +292,8 @@ TEST(SvgTransform, RotateAboutCentreInNestedGroups) {
 }
 
 TEST(SvgTransform, ListsMatrixAndSkews) {
-  Drawing d = Parse(R"~(<line transform="translate(1,1) scale(2)" x1="1" y1="1" x2="2" y2="1"/>
+  toolpath::Drawing d =
+      Parse(R"~(<line transform="translate(1,1) scale(2)" x1="1" y1="1" x2="2" y2="1"/>
       <line transform="matrix(1 2 3 4 5 6)" x1="1" y1="1" x2="0" y2="0"/>
       <line transform="skewX(45)" x1="0" y1="10" x2="0" y2="0"/>
       <line transform="skewY(45)translate(1)" x1="10" y1="0" x2="0" y2="0"/>
@@ -311,8 +313,8 @@ TEST(SvgPage, UnitsWithoutViewBox) {
   } cases[] = {{"2in", 50.8}, {"10cm", 100}, {"72pt", 25.4},   {"96px", 25.4},
                {"96", 25.4},  {"6pc", 25.4}, {"12.5mm", 12.5}, {" 1e1mm ", 10}};
   for (const Case& c : cases) {
-    Drawing d = Parse(R"~(<line x1="0" y1="0" x2="96" y2="48"/>)~",
-                      std::string("width=\"") + c.w + "\" height=\"" + c.w + "\"");
+    toolpath::Drawing d = Parse(R"~(<line x1="0" y1="0" x2="96" y2="48"/>)~",
+                                std::string("width=\"") + c.w + "\" height=\"" + c.w + "\"");
     EXPECT_NEAR(d.pageWidthMm, c.mm, 1e-12) << c.w;
     EXPECT_NEAR(d.pageHeightMm, c.mm, 1e-12) << c.w;
     // Without a viewBox the user unit is the CSS pixel.
@@ -334,20 +336,20 @@ TEST(SvgPage, ViewBoxAndPreserveAspectRatio) {
   // An offset viewBox; a page from the viewBox alone (in pixels) or from one side.
   ExpectPoints(Points(Parse(line, R"~(width="10mm" height="10mm" viewBox="-5,-5,10,10")~"), 0),
                {{5, 5}, {15, 15}});
-  Drawing px = Parse(line, R"~(viewBox="0 0 96 48")~");
+  toolpath::Drawing px = Parse(line, R"~(viewBox="0 0 96 48")~");
   EXPECT_NEAR(px.pageWidthMm, 25.4, 1e-12);
   EXPECT_NEAR(px.pageHeightMm, 12.7, 1e-12);
-  Drawing side = Parse(line, R"~(width="20mm" viewBox="0 0 10 5")~");
+  toolpath::Drawing side = Parse(line, R"~(width="20mm" viewBox="0 0 10 5")~");
   EXPECT_NEAR(side.pageHeightMm, 10, 1e-12);
   ExpectPoints(Points(side, 0), {{0, 0}, {20, 20}});
   // A nested <svg> is a viewport of its own.
-  Drawing nested = Parse(
+  toolpath::Drawing nested = Parse(
       R"~(<svg x="10" y="10" width="20" height="20" viewBox="0 0 2 2"><line x2="1" y2="1"/></svg>)~");
   ExpectPoints(Points(nested, 0), {{10, 10}, {20, 20}});
 }
 
 TEST(SvgWidth, InheritedStyledAndScaled) {
-  Drawing d = Parse(R"~(<g stroke-width="2"><g transform="scale(3)"><line x2="1"/></g>
+  toolpath::Drawing d = Parse(R"~(<g stroke-width="2"><g transform="scale(3)"><line x2="1"/></g>
       <line x2="1" style="fill:none; stroke-width : 0.5 !important"/>
       <line x2="1" stroke-width="4" style="stroke:#000;stroke-width:0.25"/>
       <line x2="1" transform="scale(2 8)"/></g>
@@ -360,21 +362,21 @@ TEST(SvgWidth, InheritedStyledAndScaled) {
   EXPECT_FLOAT_EQ(d.widthMm[d.lines[4].first], 0.3f);   // the default
   // 1in is 96 user units, here 96 mm: CSS units are in user space.
   EXPECT_FLOAT_EQ(d.widthMm[d.lines[5].first], 96.0f);
-  for (const Drawing::Line& l : d.lines)
+  for (const toolpath::Drawing::Line& l : d.lines)
     for (uint32_t k = l.first; k < l.first + l.count; ++k)
       EXPECT_EQ(d.widthMm[k], d.widthMm[l.first]);
   // In pixel user units 1mm of stroke width is 1 mm on the page.
-  Drawing px =
+  toolpath::Drawing px =
       Parse(R"~(<line x2="96" style="stroke-width:1mm"/>)~", R"~(width="96" height="96")~");
   EXPECT_NEAR(px.widthMm[0], 1.0f, 1e-6);
-  SvgReadOptions o;
+  toolpath::SvgReadOptions o;
   o.defaultWidthMm = 0.5;
   EXPECT_FLOAT_EQ(Parse(R"~(<line x2="1"/>)~", kMmPage, o).widthMm[0], 0.5f);
 }
 
 TEST(SvgSkip, HiddenNoStrokeAndNonDrawingElements) {
   testing::internal::CaptureStderr();
-  Drawing d = Parse(R"~(
+  toolpath::Drawing d = Parse(R"~(
       <line x2="1" stroke="none"/>
       <g style="display:none"><line x2="2"/></g>
       <line x2="3" display="none"/>
@@ -398,7 +400,7 @@ TEST(SvgSkip, HiddenNoStrokeAndNonDrawingElements) {
 }
 
 TEST(SvgLayers, TopLevelInkscapeLayersAndDefault) {
-  Drawing d = Parse(
+  toolpath::Drawing d = Parse(
       R"~(
       <g inkscape:groupmode="layer" inkscape:label="first &amp; best" id="l1"><line x2="1"/>
         <g inkscape:groupmode="layer" inkscape:label="sub"><line x2="2"/></g></g>
@@ -411,11 +413,11 @@ TEST(SvgLayers, TopLevelInkscapeLayersAndDefault) {
       std::string(kMmPage) + R"~( xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape")~");
   EXPECT_EQ(d.layers, (std::vector<std::string>{"first & best", "default", "second", "empty"}));
   std::vector<int> layers;
-  for (const Drawing::Line& l : d.lines) layers.push_back(l.layer);
+  for (const toolpath::Drawing::Line& l : d.lines) layers.push_back(l.layer);
   EXPECT_EQ(layers, (std::vector<int>{0, 0, 1, 2, 1, 0}));
 }
 
-// Two layers as render/stroke_io.cc EncodeSvg writes them.
+// Two layers as render/lines/stroke_io.cc EncodeSvg writes them.
 constexpr const char* kRendererSvg = R"~(<?xml version="1.0" encoding="UTF-8"?>
 <svg xmlns="http://www.w3.org/2000/svg" xmlns:inkscape="http://www.inkscape.org/namespaces/inkscape" width="112.889mm" height="70.556mm" viewBox="0 0 112.889 70.556">
 <title>fig13 &amp; friends</title>
@@ -431,7 +433,7 @@ constexpr const char* kRendererSvg = R"~(<?xml version="1.0" encoding="UTF-8"?>
 )~";
 
 TEST(SvgRenderer, ReadsItsOwnSvgExactly) {
-  Drawing d = ParseSvgDrawing(kRendererSvg, "fig13.svg");
+  toolpath::Drawing d = toolpath::ParseSvgDrawing(kRendererSvg, "fig13.svg");
   EXPECT_EQ(d.pageWidthMm, 112.889);
   EXPECT_EQ(d.pageHeightMm, 70.556);
   EXPECT_EQ(d.layers, (std::vector<std::string>{"form-lines", "silhouettes"}));
@@ -453,7 +455,7 @@ TEST(SvgRenderer, ReadsItsOwnSvgExactly) {
 // scan of its text.
 TEST(SvgRenderer, ReadsTheGoldenDrawingExactly) {
   const std::string path = std::string(PENRELIEF_SOURCE_DIR) + "/tests/golden/fig13_320x200.svg";
-  Drawing d = ReadSvgDrawing(path);
+  toolpath::Drawing d = toolpath::ReadSvgDrawing(path);
   std::ifstream in(path);
   std::stringstream ss;
   ss << in.rdbuf();
@@ -489,7 +491,7 @@ TEST(SvgRenderer, ReadsTheGoldenDrawingExactly) {
 }
 
 TEST(SvgXml, CommentsCdataDoctypeEntitiesQuotes) {
-  Drawing d = ParseSvgDrawing(R"~(<?xml version="1.0"?>
+  toolpath::Drawing d = toolpath::ParseSvgDrawing(R"~(<?xml version="1.0"?>
 <!-- a comment with <svg> inside -->
 <!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" "http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd" [
   <!ENTITY ns_svg "http://www.w3.org/2000/svg">
@@ -504,7 +506,7 @@ TEST(SvgXml, CommentsCdataDoctypeEntitiesQuotes) {
 </svg>
 <!-- trailing -->
 )~",
-                              "x.svg");
+                                                  "x.svg");
   EXPECT_EQ(d.pageWidthMm, 20);
   ASSERT_EQ(d.lines.size(), 1u);
   ExpectPoints(Points(d, 0), {{1, 2}, {3, 4}});
@@ -548,25 +550,27 @@ TEST(SvgErrors, MalformedInputNamesFileLineAndWhat) {
       {"<svg width=\"1\" width=\"2\"/>", "duplicate attribute width"},
       {"<svg width=\"&nbsp;\"/>", "unknown entity &nbsp;"},
       {"<svg width=\"1\" height=\"1\"/><svg/>", "a second root element"},
-      {"<svg width=\"1\" height=\"1\"><!-- open </svg>", "t.svg:1: unterminated or malformed comment"},
-      {"<svg width=\"1\" height=\"1\"></g></svg>", "t.svg:1: </g> does not close the element open there"},
+      {"<svg width=\"1\" height=\"1\"><!-- open </svg>",
+       "t.svg:1: unterminated or malformed comment"},
+      {"<svg width=\"1\" height=\"1\"></g></svg>",
+       "t.svg:1: </g> does not close the element open there"},
       {"<svg width=\"1\" height=\"1\" viewBox=\"0 0 1\"/>", "viewBox: expected four numbers"},
       {"<svg width=\"1\" height=\"1\"><use id=\"u\" href=\"#u\"/></svg>", "nest too deep"},
   };
   for (const Case& c : cases) {
-    std::string msg = ErrorOf([&] { ParseSvgDrawing(c.text, "t.svg"); });
+    std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(c.text, "t.svg"); });
     EXPECT_NE(msg.find("t.svg:"), std::string::npos) << msg;
     EXPECT_NE(msg.find(c.want), std::string::npos) << "got: " << msg << "\nwant: " << c.want;
   }
 }
 
 TEST(SvgErrors, MissingFileNamesIt) {
-  std::string msg = ErrorOf([] { ReadSvgDrawing("/nonexistent/plot.svg"); });
+  std::string msg = ErrorOf([] { toolpath::ReadSvgDrawing("/nonexistent/plot.svg"); });
   EXPECT_NE(msg.find("/nonexistent/plot.svg"), std::string::npos) << msg;
 }
 
 TEST(SvgDrawing, AddIgnoresShortLinesAndCountsSegments) {
-  Drawing d;
+  toolpath::Drawing d;
   d.Add(0, {{0, 0}}, 1.0f);
   d.Add(1, {{0, 0}, {1, 0}, {2, 0}}, 0.5f);
   d.Add(0, {{5, 5}, {6, 6}}, 0.25f);

@@ -36,7 +36,7 @@ std::string Nested(int depth) {
 }
 
 TEST(SvgLimits, DeepNestingIsRefusedByTheDepthLimit) {
-  std::string msg = ErrorOf([] { ParseSvgDrawing(Nested(20000), "deep.svg"); });
+  std::string msg = ErrorOf([] { toolpath::ParseSvgDrawing(Nested(20000), "deep.svg"); });
   EXPECT_NE(msg.find("deep.svg:2: elements nest deeper than the limit of 256"), std::string::npos)
       << msg;
   EXPECT_NE(msg.find("--max-depth"), std::string::npos) << msg;
@@ -44,9 +44,9 @@ TEST(SvgLimits, DeepNestingIsRefusedByTheDepthLimit) {
 
 TEST(SvgLimits, DeepNestingWithinARaisedLimitIsReadWithoutRecursion) {
   // 50,000 levels overflowed the old recursive reader's stack.
-  SvgReadOptions o;
+  toolpath::SvgReadOptions o;
   o.limits.maxDepth = 60000;
-  Drawing d = ParseSvgDrawing(Nested(50000), "deep.svg", o);
+  toolpath::Drawing d = toolpath::ParseSvgDrawing(Nested(50000), "deep.svg", o);
   ASSERT_EQ(d.lines.size(), 1u);
   EXPECT_EQ(d.pts[0], glm::dvec2(1, 1));
 }
@@ -59,7 +59,7 @@ TEST(SvgLimits, BillionLaughsIsRefused) {
     s += "\">\n";
   }
   s += "]>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\" id=\"&a10;\"/>\n";
-  std::string msg = ErrorOf([&] { ParseSvgDrawing(s, "lol.svg"); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(s, "lol.svg"); });
   EXPECT_NE(msg.find("lol.svg:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("entity expansion passes its limit of 1048576 bytes"), std::string::npos)
       << msg;
@@ -82,33 +82,33 @@ std::string FanOut(int levels) {
 TEST(SvgLimits, UseFanOutIsCountedAgainstTheCopyLimit) {
   const std::string svg = FanOut(8);  // 4^8 = 65,536 copies of one line
   EXPECT_LT(svg.size(), 2000u);
-  Drawing d = ParseSvgDrawing(svg, "fan.svg");
+  toolpath::Drawing d = toolpath::ParseSvgDrawing(svg, "fan.svg");
   EXPECT_EQ(d.lines.size(), 65536u);
-  SvgReadOptions o;
+  toolpath::SvgReadOptions o;
   o.limits.maxUseCopies = 10000;
-  std::string msg = ErrorOf([&] { ParseSvgDrawing(svg, "fan.svg", o); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg, "fan.svg", o); });
   EXPECT_NE(msg.find("<use> makes more than the limit of 10000 copies"), std::string::npos) << msg;
   EXPECT_NE(msg.find("--max-use-copies"), std::string::npos) << msg;
 }
 
 TEST(SvgLimits, PointsAreCountedWhileCurvesAreFlattened) {
-  SvgReadOptions o;
+  toolpath::SvgReadOptions o;
   o.limits.maxPoints = 1000;
   // One circle of radius 40 mm at 1e-5 mm tolerance needs far more than 1000 points.
   o.flattenToleranceMm = 1e-5;
   std::string svg = std::string(kHead) + "<circle cx=\"50\" cy=\"50\" r=\"40\"/></svg>";
-  std::string msg = ErrorOf([&] { ParseSvgDrawing(svg, "big.svg", o); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg, "big.svg", o); });
   EXPECT_NE(msg.find("big.svg:2: the drawing passes the limit of 1000 points"), std::string::npos)
       << msg;
   EXPECT_NE(msg.find("--max-points"), std::string::npos) << msg;
   o.flattenToleranceMm = 0.5;
-  EXPECT_EQ(ParseSvgDrawing(svg, "big.svg", o).lines.size(), 1u);
+  EXPECT_EQ(toolpath::ParseSvgDrawing(svg, "big.svg", o).lines.size(), 1u);
 }
 
 TEST(SvgLimits, OversizedTextIsRefused) {
-  SvgReadOptions o;
+  toolpath::SvgReadOptions o;
   o.limits.maxInputBytes = 64;
-  std::string msg = ErrorOf([&] { ParseSvgDrawing(Nested(3), "huge.svg", o); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(Nested(3), "huge.svg", o); });
   EXPECT_NE(msg.find("over the input limit of 64 bytes"), std::string::npos) << msg;
   EXPECT_NE(msg.find("--max-input-mb"), std::string::npos) << msg;
 }
@@ -117,7 +117,7 @@ TEST(SvgLimits, QuotedInputIsEscapedAndCut) {
   std::string evil = "\x1b[2J\x1b]0;pwned\x07\nthick";
   evil += std::string(200, 'w');
   std::string svg = std::string(kHead) + "<line x2=\"1\" stroke-width=\"" + evil + "\"/></svg>";
-  std::string msg = ErrorOf([&] { ParseSvgDrawing(svg, "esc.svg"); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg, "esc.svg"); });
   EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
   EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
   EXPECT_EQ(msg.find('\x07'), std::string::npos) << msg;
@@ -127,18 +127,18 @@ TEST(SvgLimits, QuotedInputIsEscapedAndCut) {
   EXPECT_LT(msg.size(), 160u) << msg;
   // Path data quoted at the error's place.
   std::string path = std::string(kHead) + "<path d=\"M 1 1 L \x1b[31m\"/></svg>";
-  msg = ErrorOf([&] { ParseSvgDrawing(path, "esc.svg"); });
+  msg = ErrorOf([&] { toolpath::ParseSvgDrawing(path, "esc.svg"); });
   EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
   EXPECT_NE(msg.find("\\x1b[31m"), std::string::npos) << msg;
 }
 
 TEST(SvgLimits, TextOutsideTheRootIsRefusedAndABomIsRead) {
   std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1\" height=\"1\"/>";
-  std::string msg = ErrorOf([&] { ParseSvgDrawing("junk\n" + svg, "j.svg"); });
+  std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing("junk\n" + svg, "j.svg"); });
   EXPECT_NE(msg.find("j.svg:1: text outside the root element"), std::string::npos) << msg;
-  msg = ErrorOf([&] { ParseSvgDrawing(svg + "\ntrailing", "j.svg"); });
+  msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg + "\ntrailing", "j.svg"); });
   EXPECT_NE(msg.find("j.svg:"), std::string::npos) << msg;
-  EXPECT_EQ(ParseSvgDrawing("\xEF\xBB\xBF" + svg, "bom.svg").pageWidthMm, 25.4 / 96);
+  EXPECT_EQ(toolpath::ParseSvgDrawing("\xEF\xBB\xBF" + svg, "bom.svg").pageWidthMm, 25.4 / 96);
 }
 
 TEST(SafeText, QuoteEscapesControlsAndCutsAtSixtyCharacters) {

@@ -11,24 +11,24 @@
 #include <thread>
 
 #include "core/atomic_file.h"
-#include "core/machine.h"
 #include "core/timer.h"
-#include "drivers/device_follow.h"
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
-#include "drivers/plot_watch.h"
 #include "drivers/preflight.h"
+#include "machine/profile.h"
 #include "simulator/machine_config.h"
-#include "simulator/plot_feed.h"
-#include "simulator/view_model.h"
 #include "tests/drivers/drivers_test_util.h"
+#include "viewer/device_follow.h"
+#include "viewer/plot_feed.h"
+#include "viewer/plot_watch.h"
+#include "viewer/view_model.h"
 
 namespace penrelief {
 namespace {
 
-MachineProfile Servo() {
-  return LoadMachine(DefaultMachinePath());
+machine::MachineProfile Servo() {
+  return machine::LoadMachine(machine::DefaultMachinePath());
 }
 
 // Inked pixels of `a` with none of `b` within one pixel.
@@ -52,7 +52,7 @@ int64_t Unmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, 
 TEST(InkPyramid, LevelsEqualAFreshReductionAfterRandomInk) {
   std::mt19937 rng(7);
   const int w = 301, h = 157;  // odd sizes: the edge pixels take three
-  sim::InkPyramid p(w, h);
+  viewer::InkPyramid p(w, h);
   std::uniform_real_distribution<double> ux(0, w / 10.0), uy(0, h / 10.0);
   for (int i = 0; i < 40; ++i) {
     p.Touch(sim::InkSegment(p.Canvas(), w, h, 10, 0.3, ux(rng), uy(rng), ux(rng), uy(rng)));
@@ -86,7 +86,7 @@ TEST(InkPyramid, LevelsEqualAFreshReductionAfterRandomInk) {
 }
 
 struct Viewed {
-  PlotResult plot;
+  drivers::PlotResult plot;
   sim::SimReport report;
   std::vector<uint8_t> simCanvas, viewCanvas;
   int w = 0, h = 0;
@@ -96,38 +96,39 @@ struct Viewed {
 // Plots `text` on the simulator with a viewer consuming the feed on another
 // thread (exact moves, or following the device from its reports).
 Viewed PlotWatched(const std::string& text, bool follow,
-                   const std::function<void(const PlotProgress&, PlotControls&)>& onProgress = {}) {
-  const MachineProfile m = Servo();
-  const GcodeJob job = ParseJob(text, "job.gcode", m);
+                   const std::function<void(const drivers::PlotProgress&, viewer::PlotControls&)>&
+                       onProgress = {}) {
+  const machine::MachineProfile m = Servo();
+  const drivers::GcodeJob job = drivers::ParseJob(text, "job.gcode", m);
   const sim::SimConfig config = sim::ConfigFromMachine(m);
   sim::Simulator device(config);
-  std::unique_ptr<Transport> raw = OpenSimulator(device);
-  sim::PlotFeed feed;
-  PlotControls controls;
-  sim::SimFeeder feeder(config, feed);
-  std::unique_ptr<Transport> paced;
+  std::unique_ptr<drivers::Transport> raw = drivers::OpenSimulator(device);
+  viewer::PlotFeed feed;
+  viewer::PlotControls controls;
+  viewer::SimFeeder feeder(config, feed);
+  std::unique_ptr<drivers::Transport> paced;
   if (!follow) device.SetObserver(&feeder);
-  paced = PaceTransport(*raw, controls.timeFactor, [&] {
+  paced = viewer::PaceTransport(*raw, controls.timeFactor, [&] {
     if (!follow) feeder.Publish(device);
   });
-  PlotOptions opt;
+  drivers::PlotOptions opt;
   opt.machine = m;
   Viewed v;
-  opt.onProgress = [&](const PlotProgress& p) {
+  opt.onProgress = [&](const drivers::PlotProgress& p) {
     if (p.hasStatus && p.status.state.rfind("Hold", 0) == 0) v.sawHold = true;
     if (onProgress) onProgress(p, controls);
   };
-  WatchPlot(opt, feed, controls);
-  sim::ViewModel model(config);
-  DeviceFollower follower(job, m);
+  viewer::WatchPlot(opt, feed, controls);
+  viewer::ViewModel model(config);
+  viewer::DeviceFollower follower(job, m);
   std::atomic<bool> ended{false};
   std::thread viewer([&] {
     for (;;) {
       const bool last = ended.load();
-      sim::FeedBatch b = feed.Take();
+      viewer::FeedBatch b = feed.Take();
       model.Add(std::move(b));
       if (follow) {
-        std::vector<sim::ViewMove> moves;
+        std::vector<viewer::ViewMove> moves;
         follower.Update(model.MutableStatus(), moves);
         model.AddMoves(moves);
       }
@@ -136,11 +137,11 @@ Viewed PlotWatched(const std::string& text, bool follow,
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });
-  v.plot = PlotJob(*paced, job, opt);
+  v.plot = drivers::PlotJob(*paced, job, opt);
   if (!follow) feeder.Publish(device, true);
-  feed.Update([&](sim::FeedStatus& s) {
+  feed.Update([&](viewer::FeedStatus& s) {
     s.ended = true;
-    s.finished = v.plot.stream.stop == StopKind::Finished;
+    s.finished = v.plot.stream.stop == drivers::StopKind::Finished;
   });
   ended = true;
   viewer.join();
@@ -156,18 +157,18 @@ Viewed PlotWatched(const std::string& text, bool follow,
 TEST(PlotFeed, TheViewersCanvasIsTheSimulatorsPaperAndThePlotIsUnchanged) {
   const std::string job = testing::MakeJob(11, 40);
   Viewed v = PlotWatched(job, false);
-  ASSERT_EQ(v.plot.stream.stop, StopKind::Finished) << v.plot.stream.message;
+  ASSERT_EQ(v.plot.stream.stop, drivers::StopKind::Finished) << v.plot.stream.message;
   int64_t differ = 0;
   for (size_t i = 0; i < v.simCanvas.size(); ++i) differ += v.simCanvas[i] != v.viewCanvas[i];
   EXPECT_EQ(differ, 0);
   // The same plot headless: the watching changed nothing on the virtual clock.
-  const MachineProfile m = Servo();
+  const machine::MachineProfile m = Servo();
   sim::Simulator headless(sim::ConfigFromMachine(m));
-  std::unique_ptr<Transport> link = OpenSimulator(headless);
-  PlotOptions opt;
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(headless);
+  drivers::PlotOptions opt;
   opt.machine = m;
-  PlotResult r = PlotJob(*link, ParseJob(job, "job.gcode", m), opt);
-  ASSERT_EQ(r.stream.stop, StopKind::Finished);
+  drivers::PlotResult r = drivers::PlotJob(*link, drivers::ParseJob(job, "job.gcode", m), opt);
+  ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished);
   EXPECT_EQ(headless.Report().plotSeconds, v.report.plotSeconds);
   EXPECT_EQ(headless.Report().starvationSeconds, v.report.starvationSeconds);
   EXPECT_TRUE(headless.Canvas() == v.simCanvas);
@@ -175,7 +176,7 @@ TEST(PlotFeed, TheViewersCanvasIsTheSimulatorsPaperAndThePlotIsUnchanged) {
 
 TEST(DeviceFollower, FollowingTheReportsDrawsTheSimulatorsPaper) {
   Viewed v = PlotWatched(testing::MakeJob(12, 40), true);
-  ASSERT_EQ(v.plot.stream.stop, StopKind::Finished) << v.plot.stream.message;
+  ASSERT_EQ(v.plot.stream.stop, drivers::StopKind::Finished) << v.plot.stream.message;
   const int64_t extra = Unmatched(v.viewCanvas, v.simCanvas, v.w, v.h);
   const int64_t missing = Unmatched(v.simCanvas, v.viewCanvas, v.w, v.h);
   int64_t inked = 0;
@@ -191,15 +192,16 @@ TEST(DeviceFollower, FollowingTheReportsDrawsTheSimulatorsPaper) {
 TEST(PlotControls, SpaceHoldsAndResumesThroughTheProtocol) {
   int holdAt = -1;
   Viewed v =
-      PlotWatched(testing::MakeJob(13, 30), false, [&](const PlotProgress& p, PlotControls& c) {
-        if (p.linesAcked >= 100 && holdAt < 0) {
-          holdAt = static_cast<int>(p.linesAcked);
-          c.holdWanted = true;
-        }
-        if (c.holdWanted && p.hasStatus && p.status.state.rfind("Hold:0", 0) == 0)
-          c.holdWanted = false;  // resume once the hold is complete
-      });
-  ASSERT_EQ(v.plot.stream.stop, StopKind::Finished) << v.plot.stream.message;
+      PlotWatched(testing::MakeJob(13, 30), false,
+                  [&](const drivers::PlotProgress& p, viewer::PlotControls& c) {
+                    if (p.linesAcked >= 100 && holdAt < 0) {
+                      holdAt = static_cast<int>(p.linesAcked);
+                      c.holdWanted = true;
+                    }
+                    if (c.holdWanted && p.hasStatus && p.status.state.rfind("Hold:0", 0) == 0)
+                      c.holdWanted = false;  // resume once the hold is complete
+                  });
+  ASSERT_EQ(v.plot.stream.stop, drivers::StopKind::Finished) << v.plot.stream.message;
   EXPECT_TRUE(v.sawHold);
   Viewed plain = PlotWatched(testing::MakeJob(13, 30), false);
   EXPECT_GT(v.report.plotSeconds, plain.report.plotSeconds);  // the hold took time
@@ -208,22 +210,22 @@ TEST(PlotControls, SpaceHoldsAndResumesThroughTheProtocol) {
 }
 
 TEST(PlotControls, AbortLiftsThePenAndStopsAsCtrlCDoes) {
-  Viewed v =
-      PlotWatched(testing::MakeJob(14, 30), false, [&](const PlotProgress& p, PlotControls& c) {
-        if (p.linesAcked >= 150) c.abort = true;
-      });
-  EXPECT_EQ(v.plot.stream.stop, StopKind::Aborted) << v.plot.stream.message;
+  Viewed v = PlotWatched(testing::MakeJob(14, 30), false,
+                         [&](const drivers::PlotProgress& p, viewer::PlotControls& c) {
+                           if (p.linesAcked >= 150) c.abort = true;
+                         });
+  EXPECT_EQ(v.plot.stream.stop, drivers::StopKind::Aborted) << v.plot.stream.message;
   EXPECT_LT(v.plot.jobAcked, 400);
   EXPECT_GE(v.plot.jobAcked, 150);
 }
 
 TEST(PaceTransport, VirtualTimeNeverRunsAheadOfTheFactor) {
-  const MachineProfile m = Servo();
+  const machine::MachineProfile m = Servo();
   sim::Simulator device(sim::ConfigFromMachine(m));
-  std::unique_ptr<Transport> raw = OpenSimulator(device);
+  std::unique_ptr<drivers::Transport> raw = drivers::OpenSimulator(device);
   std::atomic<double> factor{50};
   int reads = 0;
-  std::unique_ptr<Transport> paced = PaceTransport(*raw, factor, [&] { ++reads; });
+  std::unique_ptr<drivers::Transport> paced = viewer::PaceTransport(*raw, factor, [&] { ++reads; });
   uint8_t buf[256];
   const double wall0 = SteadySeconds(), virtual0 = paced->Now();
   while (paced->Now() - virtual0 < 5.0) {
@@ -239,10 +241,12 @@ TEST(PaceTransport, VirtualTimeNeverRunsAheadOfTheFactor) {
 }
 
 TEST(JobArea, AJobLeavingTheAreaIsRefusedNamingItsLine) {
-  const MachineProfile m = Servo();
-  EXPECT_NO_THROW(CheckJobExtent(ParseJob(testing::MakeJob(1, 5), "ok.gcode", m), m, ""));
+  const machine::MachineProfile m = Servo();
+  EXPECT_NO_THROW(
+      drivers::CheckJobExtent(drivers::ParseJob(testing::MakeJob(1, 5), "ok.gcode", m), m, ""));
   try {
-    CheckJobExtent(ParseJob("G21\nG90\nG0 X10 Y10\nG1 X250 Y10 F3000\n", "big.gcode", m), m, "");
+    drivers::CheckJobExtent(
+        drivers::ParseJob("G21\nG90\nG0 X10 Y10\nG1 X250 Y10 F3000\n", "big.gcode", m), m, "");
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("big.gcode:4"), std::string::npos) << e.what();

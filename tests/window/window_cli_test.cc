@@ -16,9 +16,9 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "simulator/window/frame_compare.h"
-#include "simulator/window/plot_window.h"
 #include "tests/drivers/drivers_test_util.h"
+#include "viewer/frame_compare.h"
+#include "viewer/plot_window.h"
 
 // Xlib last: its macros (None, Bool, Status) would break the headers above.
 // clang-format off
@@ -56,9 +56,9 @@ std::string SyntheticJob() {
   return g + "G0 X0 Y0\n";
 }
 
-sim::InkComparison Compare(const std::string& shot, const std::string& png) {
+viewer::InkComparison Compare(const std::string& shot, const std::string& png) {
   Image frame = DecodePng(ReadFile(shot), shot), canvas = DecodePng(ReadFile(png), png);
-  return sim::CompareInk(frame, canvas, 210, 297);
+  return viewer::CompareInk(frame, canvas, 210, 297);
 }
 
 TEST(SimWindow, LastFrameMatchesTheHeadlessInk) {
@@ -71,7 +71,7 @@ TEST(SimWindow, LastFrameMatchesTheHeadlessInk) {
   auto h =
       RunPenrelief({"simulate", job, "--png", dir.File("ink.png"), "--report", dir.File("h.json")});
   ASSERT_EQ(h.exitCode, 0) << h.err;
-  sim::InkComparison c = Compare(dir.File("shot.png"), dir.File("ink.png"));
+  viewer::InkComparison c = Compare(dir.File("shot.png"), dir.File("ink.png"));
   std::printf("synthetic job: window frame vs headless ink IoU %.4f (%lld / %lld inked, %dx%d)\n",
               c.iou, c.frameInked, c.canvasInked, c.width, c.height);
   EXPECT_GT(c.canvasInked, 1000);
@@ -107,7 +107,7 @@ TEST(SimWindow, FollowsADeviceThroughAPty) {
   waitpid(server, &status, 0);
   close(pipeFd[0]);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  sim::InkComparison c = Compare(dir.File("shot.png"), dir.File("pty.png"));
+  viewer::InkComparison c = Compare(dir.File("shot.png"), dir.File("pty.png"));
   std::printf("followed through a pty: window frame vs the simulator's ink IoU %.4f\n", c.iou);
   EXPECT_GT(c.canvasInked, 1000);
   EXPECT_GE(c.iou, 0.97);
@@ -315,16 +315,16 @@ TEST(SimWindow, PreviewThenNoSendsNothing) {
 }
 
 TEST(SimWindow, KeysMapToTheirActions) {
-  using sim::WindowKey;
-  EXPECT_EQ(sim::KeyAction('1'), WindowKey::Speed1);  // GLFW's keys are ASCII for these
-  EXPECT_EQ(sim::KeyAction('2'), WindowKey::Speed10);
-  EXPECT_EQ(sim::KeyAction('3'), WindowKey::Speed100);
-  EXPECT_EQ(sim::KeyAction('4'), WindowKey::SpeedMax);
-  EXPECT_EQ(sim::KeyAction(' '), WindowKey::Hold);
-  EXPECT_EQ(sim::KeyAction('T'), WindowKey::Travel);
-  EXPECT_EQ(sim::KeyAction(256), WindowKey::Abort);     // GLFW_KEY_ESCAPE
-  EXPECT_EQ(sim::KeyAction(257), WindowKey::Confirm);   // GLFW_KEY_ENTER
-  EXPECT_EQ(static_cast<int>(sim::KeyAction('Q')), 0);  // WindowKey::None (Xlib's None hides it)
+  using viewer::WindowKey;
+  EXPECT_EQ(viewer::KeyAction('1'), viewer::WindowKey::Speed1);  // GLFW's keys are ASCII for these
+  EXPECT_EQ(viewer::KeyAction('2'), viewer::WindowKey::Speed10);
+  EXPECT_EQ(viewer::KeyAction('3'), viewer::WindowKey::Speed100);
+  EXPECT_EQ(viewer::KeyAction('4'), viewer::WindowKey::SpeedMax);
+  EXPECT_EQ(viewer::KeyAction(' '), viewer::WindowKey::Hold);
+  EXPECT_EQ(viewer::KeyAction('T'), viewer::WindowKey::Travel);
+  EXPECT_EQ(viewer::KeyAction(256), viewer::WindowKey::Abort);    // GLFW_KEY_ESCAPE
+  EXPECT_EQ(viewer::KeyAction(257), viewer::WindowKey::Confirm);  // GLFW_KEY_ENTER
+  EXPECT_EQ(static_cast<int>(viewer::KeyAction('Q')), 0);  // WindowKey::None (Xlib's None hides it)
 }
 
 TEST(SimWindow, WindowOptionsNeedTheWindow) {

@@ -1,5 +1,5 @@
 #version 450 core
-// Evaluates the clamped uniform cubic B-spline surface of render/bspline.h
+// Evaluates the clamped uniform cubic B-spline surface of render/terrain/bspline.h
 // (Piegl and Tiller A2.2 on the knots 0,0,0,0,1,...,n-3,n-3,n-3,n-3) and
 // projects it for the mask: clip w is the depth along the view axis and clip
 // z the near distance, so window depth is near / depth (1/depth scaled).

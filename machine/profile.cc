@@ -1,0 +1,119 @@
+#include "machine/profile.h"
+
+#include <cmath>
+
+#include "core/config.h"
+#include "core/error.h"
+
+namespace penrelief::machine {
+
+namespace {
+
+Corner ParseCorner(const std::string& s) {
+  if (s == "top-left") return Corner::TopLeft;
+  if (s == "bottom-right") return Corner::BottomRight;
+  if (s == "top-right") return Corner::TopRight;
+  return Corner::BottomLeft;
+}
+
+}  // namespace
+
+MachineProfile LoadMachine(const std::string& path) {
+  ConfigFile cfg = ConfigFile::Load(path);
+  MachineProfile m;
+  m.path = path;
+  m.name = cfg.String("name", path);
+
+  m.areaWidthMm = cfg.RequiredNumber("area.width_mm", Range::Closed(1.0, 5000.0));
+  m.areaHeightMm = cfg.RequiredNumber("area.height_mm", Range::Closed(1.0, 5000.0));
+  m.origin = ParseCorner(cfg.Choice("area.origin", "bottom-left",
+                                    {"bottom-left", "top-left", "bottom-right", "top-right"}));
+  m.xSign = cfg.Choice("area.x_axis", "positive", {"positive", "negative"}) == "negative" ? -1 : 1;
+  m.ySign = cfg.Choice("area.y_axis", "positive", {"positive", "negative"}) == "negative" ? -1 : 1;
+
+  m.penKind =
+      cfg.Choice("pen.kind", "servo", {"servo", "z"}) == "z" ? PenKind::ZAxis : PenKind::Servo;
+  m.penWidthMm = cfg.RequiredNumber("pen.width_mm", Range::Closed(0.01, 10.0));
+  if (m.penKind == PenKind::Servo) {
+    m.servoDownS = static_cast<int>(cfg.Integer("pen.down_s", 1000, Range::Closed(0, 100000)));
+    m.servoUpS = static_cast<int>(cfg.Integer("pen.up_s", 0, Range::Closed(0, 100000)));
+    if (m.servoDownS <= m.servoUpS)
+      cfg.Fail("pen.down_s", "must be above pen.up_s (a higher S lowers the pen)");
+  } else {
+    m.zUpMm = cfg.Number("pen.z_up_mm", 5.0, Range::Closed(-100.0, 100.0));
+    m.zDownMm = cfg.Number("pen.z_down_mm", 0.0, Range::Closed(-100.0, 100.0));
+    m.zFeedMmMin = cfg.Number("pen.z_feed_mm_min", 1000.0, Range::Closed(1.0, 100000.0));
+    if (m.zUpMm <= m.zDownMm) cfg.Fail("pen.z_up_mm", "must be above pen.z_down_mm");
+    if (m.zUpMm > 0 && m.zDownMm < 0)
+      cfg.Fail("pen.z_down_mm",
+               "is below 0 while pen.z_up_mm is above: the Z axis works on one side of 0");
+  }
+  m.penUpDwellMs = cfg.Number("pen.up_dwell_ms", 150.0, Range::Closed(0.0, 10000.0));
+  m.penDownDwellMs = cfg.Number("pen.down_dwell_ms", 150.0, Range::Closed(0.0, 10000.0));
+  m.penMoveMs = cfg.Number("pen.move_ms", 100.0, Range::Closed(0.0, 10000.0));
+
+  m.drawFeedMmMin = cfg.Number("motion.draw_feed_mm_min", 3000.0, Range::Closed(1.0, 200000.0));
+  m.travelFeedMmMin = cfg.Number("motion.travel_feed_mm_min", 9000.0, Range::Closed(1.0, 200000.0));
+  m.accelMmS2 = cfg.Number("motion.accel_mm_s2", 1000.0, Range::Closed(1.0, 100000.0));
+  m.junctionDeviationMm =
+      cfg.Number("motion.junction_deviation_mm", 0.01, Range::Closed(0.0, 10.0));
+  m.stepsPerMm = cfg.Number("motion.steps_per_mm", 80.0, Range::Closed(1.0, 100000.0));
+  m.zStepsPerMm = cfg.Number("motion.z_steps_per_mm", 400.0, Range::Closed(1.0, 100000.0));
+  m.zMaxRateMmMin = cfg.Number("motion.z_max_rate_mm_min", 1000.0, Range::Closed(1.0, 200000.0));
+  m.zAccelMmS2 = cfg.Number("motion.z_accel_mm_s2", 500.0, Range::Closed(1.0, 100000.0));
+  m.zTravelMm = cfg.Number("motion.z_travel_mm", 10.0, Range::Closed(0.0, 1000.0));
+  m.homing = cfg.Bool("motion.homing", false);
+  if (m.drawFeedMmMin > m.travelFeedMmMin)
+    cfg.Fail("motion.draw_feed_mm_min",
+             "exceeds motion.travel_feed_mm_min (the machine's maximum rate)");
+  if (m.penKind == PenKind::ZAxis &&
+      (std::fabs(m.zUpMm) > m.zTravelMm || std::fabs(m.zDownMm) > m.zTravelMm))
+    cfg.Fail("pen.z_up_mm", "is beyond motion.z_travel_mm");
+
+  m.baud = static_cast<int>(cfg.Integer("link.baud", 115200, Range::Closed(300, 4000000)));
+  m.rxBufferBytes =
+      static_cast<int>(cfg.Integer("link.rx_buffer_bytes", 128, Range::Closed(16, 1024)));
+
+  m.marginMm = cfg.Number("page.margin_mm", 10.0, Range::AtLeast(0.0));
+  if (2 * m.marginMm >= std::min(m.areaWidthMm, m.areaHeightMm))
+    cfg.Fail("page.margin_mm", "leaves no drawable area");
+  m.fit = cfg.Choice("page.fit", "fit", {"fit", "none"}) == "none" ? PageFit::None : PageFit::Fit;
+  m.center = cfg.Bool("page.center", true);
+  long long rot = cfg.Integer("page.rotation_deg", 0, Range::Closed(0, 270));
+  if (rot % 90 != 0) cfg.Fail("page.rotation_deg", "must be 0, 90, 180 or 270");
+  m.rotationDeg = static_cast<int>(rot);
+  cfg.RejectUnknownKeys();
+  return m;
+}
+
+std::string DefaultMachinePath() {
+  return std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml";
+}
+
+double ServoThresholdS(const MachineProfile& m) {
+  return 0.5 * (m.servoUpS + m.servoDownS);
+}
+
+double ZPenDownThresholdMm(const MachineProfile& m) {
+  return m.zDownMm + 0.5 / m.zStepsPerMm + 5e-4;
+}
+
+void AreaToMachine(const MachineProfile& m, double ax, double ay, double& mx, double& my) {
+  bool right = m.origin == Corner::BottomRight || m.origin == Corner::TopRight;
+  bool bottom = m.origin == Corner::BottomLeft || m.origin == Corner::BottomRight;
+  double dx = right ? m.areaWidthMm - ax : ax;
+  double dy = bottom ? m.areaHeightMm - ay : ay;
+  mx = m.xSign * dx;
+  my = m.ySign * dy;
+}
+
+void MachineToArea(const MachineProfile& m, double mx, double my, double& ax, double& ay) {
+  bool right = m.origin == Corner::BottomRight || m.origin == Corner::TopRight;
+  bool bottom = m.origin == Corner::BottomLeft || m.origin == Corner::BottomRight;
+  double dx = m.xSign * mx;
+  double dy = m.ySign * my;
+  ax = right ? m.areaWidthMm - dx : dx;
+  ay = bottom ? m.areaHeightMm - dy : dy;
+}
+
+}  // namespace penrelief::machine

@@ -1,0 +1,81 @@
+// A plotter's machine profile (machines/*.toml), read once into a validated
+// struct shared by toolpath/, simulator/ and drivers/. Page geometry is in
+// millimetres with the page origin at the top-left corner and y down (as in
+// SVG); the profile says where the machine's origin lies and how its axes run.
+#pragma once
+
+#include <string>
+
+namespace penrelief::machine {
+
+enum class PenKind { Servo, ZAxis };
+enum class Corner { BottomLeft, TopLeft, BottomRight, TopRight };
+enum class PageFit { None, Fit };
+
+struct MachineProfile {
+  std::string name;
+  std::string path;  // the file it came from, for messages
+
+  // Drawable area: machine coordinates run from the origin corner into the
+  // area, x along the page width and y along its height; a sign of -1 makes
+  // that axis negative (GRBL machines homed to the far corner).
+  double areaWidthMm = 210.0;
+  double areaHeightMm = 297.0;
+  Corner origin = Corner::BottomLeft;
+  int xSign = 1;
+  int ySign = 1;
+
+  // Pen.
+  PenKind penKind = PenKind::Servo;
+  double penWidthMm = 0.3;
+  int servoDownS = 1000;  // M3 S<down> lowers the pen
+  int servoUpS = 0;       // 0: M5 lifts it, else M3 S<up>
+  double zUpMm = 5.0;     // Z pen: heights and the feed of the Z moves
+  double zDownMm = 0.0;
+  double zFeedMmMin = 1000.0;
+  double penUpDwellMs = 150.0;    // G4 after lifting
+  double penDownDwellMs = 150.0;  // G4 after lowering
+  double penMoveMs = 100.0;       // the actuator's travel time (simulator)
+
+  // Motion (GRBL $-settings; x and y share them, z has its own).
+  double drawFeedMmMin = 3000.0;
+  double travelFeedMmMin = 9000.0;
+  double accelMmS2 = 1000.0;
+  double junctionDeviationMm = 0.01;
+  double stepsPerMm = 80.0;
+  double zStepsPerMm = 400.0;
+  double zMaxRateMmMin = 1000.0;
+  double zAccelMmS2 = 500.0;
+  double zTravelMm = 10.0;
+  bool homing = false;  // limit switches: $H is allowed and expected
+
+  // Link.
+  int baud = 115200;
+  int rxBufferBytes = 128;
+
+  // Page placement of a drawing on the area.
+  double marginMm = 10.0;
+  PageFit fit = PageFit::Fit;
+  bool center = true;
+  int rotationDeg = 0;  // 0, 90, 180, 270: the drawing turned clockwise on the area
+};
+
+// Loads and validates a profile; unknown keys and out-of-range values are
+// usage Errors naming the file, line and key.
+MachineProfile LoadMachine(const std::string& path);
+
+// The profile the demo and tests use when none is named.
+std::string DefaultMachinePath();  // machines/grbl_servo_a4.toml in the source tree
+
+// The pen rules the firmware applies to this profile: a servo pen is down at
+// S above the middle of its up and down values; a Z pen at or below z_down_mm
+// plus what printing to 3 decimals and rounding to whole steps may add.
+double ServoThresholdS(const MachineProfile& m);
+double ZPenDownThresholdMm(const MachineProfile& m);
+
+// Machine x, y (mm) of a point given in area coordinates (mm from the area's
+// top-left corner, y down), and back.
+void AreaToMachine(const MachineProfile& m, double ax, double ay, double& mx, double& my);
+void MachineToArea(const MachineProfile& m, double mx, double my, double& ax, double& ay);
+
+}  // namespace penrelief::machine

@@ -1,0 +1,90 @@
+#include "render/lines/hachure_stage.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/timer.h"
+#include "render/lines/drawing.h"
+#include "render/mesh/raster.h"
+#include "render/terrain/terrain.h"
+
+namespace penrelief::lines {
+
+double PenFacetsPerPixel(double mmPerPx, double penWidthMm) {
+  double r = mmPerPx / penWidthMm;
+  return std::clamp(r * r, 0.05, 16.0);
+}
+
+StrokeDrawing DrawHachureStrokes(const terrain::BSplineSurface& surface,
+                                 const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+                                 const StyleParams& style, const HachureParams& params,
+                                 const MaskParams& maskParams, const SurfaceExists& exists) {
+  StrokeDrawing d;
+  d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
+  d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
+  if (mesh.Empty()) return d;
+
+  Timer timer;
+  mesh::DepthRaster raster = mesh::RasterizeDepth(mesh, camera, maskParams.supersample);
+  VisibilityMask mask(raster, camera, maskParams.depthTolerance);
+  d.times.mask = timer.Lap();
+
+  if (params.silhouettes == SilhouetteMode::Contour) {
+    ContourParams cp;
+    cp.cellPx = params.contourCellPen * params.penWidthMm / camera.mmPerPx();
+    ExtractContourGenerator(surface, camera, style, cp, exists, d.candidates, &d.contour);
+    ExtractDataOutline(mesh, style, d.candidates);
+  } else {
+    BigVector<glm::vec3> normals = FacetNormals(mesh);
+    // Facing as the camera sees it (parallel rays in an orthographic view).
+    BigVector<uint8_t> facing(mesh.FacetCount());
+    for (size_t f = 0; f < facing.size(); ++f) {
+      const auto& t = mesh.triangles[f];
+      glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+      facing[f] = glm::dot(glm::dvec3(normals[f]), camera.ToEye(c)) > 0.0 ? 1 : 0;
+    }
+    ExtractSilhouettes(mesh, facing, style, d.candidates);
+  }
+  d.times.silhouettes = timer.Lap();
+  if (params.skeleton.enabled) {
+    // Skeletal lines from the pen's width to MW, graded by upstream area.
+    SkeletonParams sk = params.skeleton;
+    sk.minWidthPt = params.penWidthMm / terrain::kMmPerPt;
+    sk.maxWidthPt = std::max(sk.minWidthPt, style.maxWidthPt);
+    ExtractSkeleton(surface, sk, exists, d.candidates, &d.skeleton);
+    d.times.skeleton = timer.Lap();
+  }
+  d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
+  if (params.silhouettes == SilhouetteMode::Contour)
+    d.visible = DropShortPieces(d.visible, StrokeClass::Silhouette, params.minLengthMm);
+  d.times.visibility = timer.Lap();
+
+  // The fall lines are traced visible, straight into the visible set (the
+  // candidates keep the silhouettes only).
+  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures);
+  d.times.formLines = timer.Lap();
+  d.formLines.drawnEdges = d.hachures.lines;
+  return d;
+}
+
+SurfaceExists ExistsIn(const terrain::TerrainModel& model, glm::dvec2 originXY) {
+  if (model.outsideNodes == 0) return {};
+  return [&model, originXY](const glm::dvec3& p) {
+    const terrain::ControlGrid& g = model.grid;
+    glm::dvec2 crs = glm::dvec2(p) + originXY;
+    int i =
+        std::clamp(static_cast<int>(std::lround((crs.x - g.origin.x) / g.spacing)), 0, g.nx - 1);
+    int j =
+        std::clamp(static_cast<int>(std::lround((crs.y - g.origin.y) / g.spacing)), 0, g.ny - 1);
+    return model.outside[static_cast<size_t>(j) * g.nx + i] == 0;
+  };
+}
+
+Image TargetTone(const terrain::BSplineSurface& surface, const mesh::SurfaceMesh& mesh,
+                 const terrain::Camera& camera, const StyleParams& style,
+                 const HachureParams& params, const MaskParams& mask) {
+  mesh::DepthRaster raster = mesh::RasterizeDepth(mesh, camera, mask.supersample);
+  return ToneImage(surface, camera, raster, style, params);
+}
+
+}  // namespace penrelief::lines

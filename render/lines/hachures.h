@@ -1,0 +1,101 @@
+// Hachures for the pen: fall lines on the exact surface (render/lines/fall_lines.h),
+// seeded and separated on the page by Jobard and Lefer's evenly-spaced
+// streamlines (B. Jobard and W. Lefer, "Creating evenly-spaced streamlines of
+// arbitrary density", Visualization in Scientific Computing 1997), with a
+// separation that varies with the tone, as Imhof (Cartographic Relief
+// Presentation, ch. 9) and Davis grade slope hachures by their spacing.
+//
+// Tone is the paper's W / MW (Mower 2010, equations 2-4), so light, MW and SW
+// keep their meaning. With a pen of width p a line every d_sep = p / tone
+// covers the fraction `tone` of the paper. New lines end where they come
+// within d_test of another line (never nearer than 0.8 of their width:
+// nearer, ink only overlaps), at flats, where the surface turns away from
+// the eye or is hidden (the mask), below the minimum tone, and at the page
+// edge. Jobard and Lefer's d_test = d_sep / 2 lets converging lines crowd
+// and leaves gaps up to 2 d_sep: on plot_a4 the simulated ink then follows
+// the tone with correlation 0.749 (0.775 with density 1.4); d_test = 0.8
+// d_sep with d_sep shortened by `density` 1.4 gives 0.913
+// (bench/bench_hachures.cc, docs/bench/hachures.md).
+#pragma once
+
+#include <cstdint>
+
+#include "core/png_io.h"
+#include "render/lines/skeleton.h"
+#include "render/lines/strokes.h"
+#include "render/lines/visibility.h"
+#include "render/mesh/raster.h"
+#include "render/terrain/bspline.h"
+#include "render/terrain/camera.h"
+
+namespace penrelief::lines {
+
+enum class DrawMethod : uint8_t { Drainage, Hachures };
+// How tone is made: by spacing one pen width, by width at a fixed spacing
+// (MW apart), or both (width from the pen to MW, spacing to match).
+enum class ToneMode : uint8_t { Spacing, Width, Both };
+// Silhouettes of the hachure drawing: the exact surface's contour generator
+// (render/lines/contour_generator.h) or the mesh's facet edges (strokes.h).
+enum class SilhouetteMode : uint8_t { Contour, Facets };
+
+struct HachureParams {
+  DrawMethod method = DrawMethod::Drainage;  // style.method
+  ToneMode tone = ToneMode::Spacing;         // style.tone
+  double penWidthMm = 0.3;                   // style.pen_width_mm (render --machine: the pen's)
+  double minTone = 0.05;                     // style.min_tone: whiter than this stays paper
+  double minLengthMm = 1.0;                  // style.hachure_min_length_mm: shorter lines dropped
+  // style.hachure_density: Jobard and Lefer's lines stand between d_sep and
+  // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
+  // short of the tone; d_sep = pen / (density tone) makes it up.
+  double density = 1.4;
+  double testRatio = 0.8;       // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
+  double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
+  // Local error of one integration step and the longest step, in pen widths
+  // on the page (converted to ground metres at each step's depth).
+  double tolerancePen = 0.02;
+  double maxStepPen = 1.5;
+  double seedScanPen = 4.0;  // the page is scanned for empty places at this pitch
+  SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
+  double contourCellPen = 8.0;  // contour generator grid cells, in pen widths on the page
+  SkeletonParams skeleton;      // style.skeleton*: valley and ridge lines
+};
+
+// Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].
+double HachureTone(const glm::dvec3& unitNormal, const glm::dvec3& light, const StyleParams& style);
+
+// Line width (mm) and separation (mm) that give `tone` in the chosen mode.
+struct ToneLayout {
+  double widthMm = 0.0;
+  double sepMm = 0.0;
+  double testMm = 0.0;  // d_test
+};
+ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachureParams& params);
+
+struct HachureStats {
+  size_t seedsTried = 0;  // candidate seeds lifted onto the surface
+  size_t lines = 0;       // fall lines kept (before cutting into dashes)
+  size_t dropped = 0;     // lines shorter than the minimum length
+  size_t steps = 0;       // accepted integration steps
+  double lengthMm = 0.0;  // page length of the kept lines
+  double seconds = 0.0;
+};
+
+// Evenly spaced fall lines over what the camera sees, appended to `out` as
+// form lines with world and page coordinates (out must have page
+// coordinates for all its points). `depth` is the surface's depth raster
+// (where page points are lifted onto the surface from); `mask` the
+// visibility test.
+void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
+                   const mesh::DepthRaster& depth, const VisibilityMask& mask,
+                   const StyleParams& style, const HachureParams& params, StrokeSet& out,
+                   HachureStats* stats = nullptr);
+
+// The target tone per pixel of the view (W / MW on the exact surface at the
+// visible point, 0 below the minimum tone), as gray ink with alpha: gray 255
+// is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only
+// the surface's very edge, where no ray hit converges).
+Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
+                const mesh::DepthRaster& depth, const StyleParams& style,
+                const HachureParams& params);
+
+}  // namespace penrelief::lines

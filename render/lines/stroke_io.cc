@@ -1,0 +1,197 @@
+#include "render/lines/stroke_io.h"
+
+#include "core/format.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/json.h"
+#include "render/terrain/camera.h"
+
+namespace penrelief::lines {
+namespace {
+
+// Fixed decimals with trailing zeros (and a bare point) removed; "-0" becomes
+// "0". Integer arithmetic into a local buffer: this runs once per coordinate
+// of large drawings (std::to_chars for doubles was 2.4 times slower here).
+void AppendNumber(std::string& out, double v, int decimals) {
+  static constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+  decimals = std::clamp(decimals, 0, 6);
+  int64_t q = std::llround(v * static_cast<double>(kScale[decimals]));
+  char buf[32];
+  char* p = buf + sizeof buf;  // digits are written backwards from the end
+  bool negative = q < 0;
+  uint64_t u = negative ? static_cast<uint64_t>(-q) : static_cast<uint64_t>(q);
+  int digits = decimals;
+  while (digits > 0 && u % 10 == 0) {  // trailing zeros of the fraction go
+    u /= 10;
+    --digits;
+  }
+  for (int k = 0; k < digits; ++k) {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  }
+  if (digits > 0) *--p = '.';
+  do {
+    *--p = static_cast<char>('0' + u % 10);
+    u /= 10;
+  } while (u > 0);
+  if (negative && !(p[0] == '0' && p + 1 == buf + sizeof buf)) *--p = '-';
+  out.append(p, static_cast<size_t>(buf + sizeof buf - p));
+}
+
+}  // namespace
+
+std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
+  std::string out;
+  // Room for every point (two coordinates, about 20 bytes) and polyline, so
+  // the text is never copied while it grows.
+  out.reserve(512 + strokes.page.size() * 22 + strokes.strokes.size() * 96);
+  out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  out +=
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" "
+      "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"";
+  AppendNumber(out, strokes.pageWidthMm, 3);
+  out += "mm\" height=\"";
+  AppendNumber(out, strokes.pageHeightMm, 3);
+  out += "mm\" viewBox=\"0 0 ";
+  AppendNumber(out, strokes.pageWidthMm, 3);
+  out += " ";
+  AppendNumber(out, strokes.pageHeightMm, 3);
+  out += "\">\n";
+  if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
+  const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
+  // The skeleton layer (between the two) only where there are skeletal lines.
+  const bool skeleton = std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
+                                    [](const auto& s) { return s.cls == StrokeClass::Skeleton; });
+  for (StrokeClass cls : {StrokeClass::FormLine, StrokeClass::Skeleton, StrokeClass::Silhouette}) {
+    if (cls == StrokeClass::Skeleton && !skeleton) continue;
+    std::string name = StrokeClassName(cls);
+    out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
+           "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
+    if (!strokes.HasPage()) {
+      out += "</g>\n";
+      continue;
+    }
+    for (const StrokeSet::Stroke& s : strokes.strokes) {
+      if (s.cls != cls || s.count < 2) continue;
+      // Runs of segments with the same quantized width become one polyline each.
+      auto segWidth = [&](uint32_t i) {
+        return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
+      };
+      uint32_t i = s.first, end = s.first + s.count - 1;
+      while (i < end) {
+        double w = segWidth(i);
+        uint32_t j = i + 1;
+        while (j < end && segWidth(j) == w) ++j;
+        out += "<polyline stroke-width=\"";
+        AppendNumber(out, w * terrain::kMmPerPt, 4);
+        out += "\" points=\"";
+        for (uint32_t k = i; k <= j; ++k) {
+          if (k > i) out += ' ';
+          AppendNumber(out, strokes.page[k].x, 3);
+          out += ',';
+          AppendNumber(out, strokes.page[k].y, 3);
+        }
+        out += "\"/>\n";
+        i = j;
+      }
+    }
+    out += "</g>\n";
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+std::string EncodeStrokesJson(const StrokeSet& strokes) {
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("page_mm")
+      .BeginArray()
+      .Number(strokes.pageWidthMm, 3)
+      .Number(strokes.pageHeightMm, 3)
+      .EndArray();
+  w.Key("width_unit").String("pt");
+  w.Key("strokes").BeginArray();
+  if (strokes.HasPage()) {
+    for (const StrokeSet::Stroke& s : strokes.strokes) {
+      w.BeginObject();
+      w.Key("class").String(StrokeClassName(s.cls));
+      w.Key("points").BeginArray();
+      for (uint32_t k = s.first; k < s.first + s.count; ++k)
+        w.BeginArray()
+            .Number(strokes.page[k].x, 3)
+            .Number(strokes.page[k].y, 3)
+            .Number(strokes.widthPt[k], 3)
+            .EndArray();
+      w.EndArray();
+      w.EndObject();
+    }
+  }
+  w.EndArray();
+  w.EndObject();
+  return w.str();
+}
+
+Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm) {
+  Image img(widthPx, heightPx, 1, 255);
+  if (!strokes.HasPage()) return img;
+  std::vector<float> cover(static_cast<size_t>(widthPx) * heightPx, 0.0f);
+  const double pxPerPt = terrain::kMmPerPt * pxPerMm;
+  for (const StrokeSet::Stroke& s : strokes.strokes) {
+    for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
+      const glm::dvec2 a = strokes.page[i] * pxPerMm, b = strokes.page[i + 1] * pxPerMm;
+      const double radius = 0.5 * strokes.widthPt[i] * pxPerPt;  // the segment's own width
+      const double reach = radius + 0.5;
+      int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x, b.x) - reach)));
+      int x1 = std::min(widthPx - 1, static_cast<int>(std::ceil(std::max(a.x, b.x) + reach)));
+      int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y, b.y) - reach)));
+      int y1 = std::min(heightPx - 1, static_cast<int>(std::ceil(std::max(a.y, b.y) + reach)));
+      if (x0 > x1 || y0 > y1) continue;
+      // Single precision relative to the segment start is ample at pixel scale.
+      const float abx = static_cast<float>(b.x - a.x), aby = static_cast<float>(b.y - a.y);
+      const float len2 = abx * abx + aby * aby, inv = len2 > 0 ? 1.0f / len2 : 0.0f;
+      const float edge = static_cast<float>(reach);
+      const float reach2 = static_cast<float>(reach * reach);
+      const float ax = static_cast<float>(a.x), ay = static_cast<float>(a.y);
+      const float tx = abx * inv;  // t advances by this per pixel step in x
+      for (int y = y0; y <= y1; ++y) {
+        float* row = &cover[static_cast<size_t>(y) * widthPx];
+        const float qy = static_cast<float>(y) + 0.5f - ay;
+        float qx = static_cast<float>(x0) + 0.5f - ax;
+        float tRaw = (qx * abx + qy * aby) * inv;
+        for (int x = x0; x <= x1; ++x, qx += 1.0f, tRaw += tx) {
+          const float t = tRaw < 0.0f ? 0.0f : (tRaw > 1.0f ? 1.0f : tRaw);
+          const float dx = qx - abx * t, dy = qy - aby * t;
+          const float d2 = dx * dx + dy * dy;
+          if (d2 >= reach2) continue;
+          float c = edge - std::sqrt(d2);
+          c = c > 1.0f ? 1.0f : c;
+          row[x] = c > row[x] ? c : row[x];
+        }
+      }
+    }
+  }
+  for (size_t k = 0; k < cover.size(); ++k)
+    img.pixels[k] = static_cast<uint8_t>(255.0f * (1.0f - cover[k]) + 0.5f);
+  return img;
+}
+
+PreviewSize PreviewSizeFor(const terrain::Camera& camera) {
+  double pxPerMm = 1.0 / camera.mmPerPx();
+  double longest = std::max(camera.pageWidthMm(), camera.pageHeightMm()) * pxPerMm;
+  if (longest > kMaxPreviewSide) pxPerMm *= kMaxPreviewSide / longest;
+  PreviewSize s;
+  s.width = std::max(1, static_cast<int>(std::lround(camera.pageWidthMm() * pxPerMm)));
+  s.height = std::max(1, static_cast<int>(std::lround(camera.pageHeightMm() * pxPerMm)));
+  s.pxPerMm = pxPerMm;
+  return s;
+}
+
+Image RasterizePreview(const StrokeSet& strokes, const terrain::Camera& camera) {
+  PreviewSize size = PreviewSizeFor(camera);
+  return RasterizeInk(strokes, size.width, size.height, size.pxPerMm);
+}
+
+}  // namespace penrelief::lines

@@ -1,0 +1,153 @@
+#include "render/lines/visibility.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace penrelief::lines {
+namespace {
+
+constexpr double kStepSamples = 1.0;  // visibility is tested every mask sample
+constexpr int kBisections = 5;
+
+}  // namespace
+
+VisibilityMask::VisibilityMask(mesh::DepthRaster raster, const terrain::Camera& camera,
+                               double depthTolerance)
+    : camera_(camera),
+      width_(raster.width),
+      height_(raster.height),
+      ss_(raster.supersample),
+      keep_(1.0 - depthTolerance),
+      farthestInvDepth(std::move(raster.invDepth)) {
+  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in place.
+  BigVector<float>& d = farthestInvDepth;
+  std::vector<float> row(static_cast<size_t>(width_));
+  for (int y = 0; y < height_; ++y) {
+    float* r = &d[static_cast<size_t>(y) * width_];
+    std::copy(r, r + width_, row.begin());
+    for (int x = 0; x < width_; ++x) {
+      float m = row[x];
+      if (x > 0) m = std::min(m, row[x - 1]);
+      if (x + 1 < width_) m = std::min(m, row[x + 1]);
+      r[x] = m;
+    }
+  }
+  std::vector<float> above(static_cast<size_t>(width_)), here(static_cast<size_t>(width_));
+  for (int y = 0; y < height_; ++y) {
+    float* r = &d[static_cast<size_t>(y) * width_];
+    std::copy(r, r + width_, here.begin());
+    const float* below = y + 1 < height_ ? r + width_ : nullptr;
+    for (int x = 0; x < width_; ++x) {
+      float m = here[x];
+      if (y > 0) m = std::min(m, above[x]);
+      if (below) m = std::min(m, below[x]);
+      r[x] = m;
+    }
+    above.swap(here);
+  }
+}
+
+bool VisibilityMask::Visible(const glm::dvec3& world) const {
+  terrain::ScreenPoint s = camera_.Project(world);
+  if (!(s.depth > camera_.nearM())) return false;
+  return VisibleAt(s.px, 1.0 / s.depth);
+}
+
+StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
+                        const terrain::Camera& camera, ClipStats* statsOut) {
+  ClipStats stats;
+  StrokeSet out;
+  // Visible pieces rarely hold more points than the candidates (cuts add a few).
+  out.world.reserve(in.world.size() + in.world.size() / 8);
+  out.page.reserve(in.world.size() + in.world.size() / 8);
+  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
+  out.pageWidthMm = camera.pageWidthMm();
+  out.pageHeightMm = camera.pageHeightMm();
+  const double ss = mask.supersample();
+  std::vector<glm::dvec3> pts;
+  std::vector<float> ws;
+  std::vector<glm::dvec2> page;
+  auto flush = [&](StrokeClass cls) {
+    if (pts.size() >= 2) {
+      ws.back() = ws[ws.size() - 2];  // the last vertex repeats its segment's width
+      out.Add(cls, pts, ws, page);
+    }
+    pts.clear();
+    ws.clear();
+    page.clear();
+  };
+  for (const StrokeSet::Stroke& s : in.strokes) {
+    bool open = false;
+    auto addPoint = [&](const glm::dvec3& p, glm::dvec2 px, float w) {
+      pts.push_back(p);
+      ws.push_back(w);
+      page.push_back(camera.PageFromScreen(px));
+    };
+    // Each vertex is projected once: a segment's end is the next one's start.
+    terrain::ScreenPoint pb = camera.Project(in.world[s.first]);
+    for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
+      const glm::dvec3 a = in.world[i], b = in.world[i + 1];
+      const float wa = in.widthPt[i], wb = in.widthPt[i + 1];
+      const terrain::ScreenPoint pa = pb;
+      pb = camera.Project(b);
+      const bool inFront = pa.depth > camera.nearM() && pb.depth > camera.nearM();
+      // In front of the near plane, walk the segment in screen space, where
+      // 1/depth is affine: screen parameter u is 3D parameter
+      // t = u wb / ((1 - u) wa + u wb). Otherwise sample in 3D.
+      const double ia = inFront ? 1.0 / pa.depth : 0.0, ib = inFront ? 1.0 / pb.depth : 0.0;
+      auto toT = [&](double u) { return inFront ? u * ib / ((1.0 - u) * ia + u * ib) : u; };
+      auto at = [&](double u) { return a + (b - a) * toT(u); };
+      auto vis = [&](double u) {
+        ++stats.samples;
+        if (!inFront) return mask.Visible(a + (b - a) * u);
+        return mask.VisibleAt(pa.px + (pb.px - pa.px) * u, ia + (ib - ia) * u);
+      };
+      // Enough samples that consecutive ones are one mask sample apart on screen.
+      double lenPx = inFront ? glm::length(pb.px - pa.px)
+                             : static_cast<double>(camera.width() + camera.height());
+      int n = std::max(1, static_cast<int>(std::ceil(lenPx * ss / kStepSamples)));
+      n = std::min(n, 1 << 16);
+      bool prev = vis(0.0);
+      if (!prev && open) {  // the last segment ended visible and this one starts hidden
+        flush(s.cls);
+        open = false;
+      }
+      if (prev && !open) {
+        addPoint(a, pa.px, wa);
+        open = true;
+      }
+      for (int k = 1; k <= n; ++k) {
+        double t0 = static_cast<double>(k - 1) / n, t1 = static_cast<double>(k) / n;
+        bool cur = vis(t1);
+        if (cur != prev) {
+          double lo = t0, hi = t1;
+          for (int it = 0; it < kBisections; ++it) {
+            double mid = 0.5 * (lo + hi);
+            (vis(mid) == prev ? lo : hi) = mid;
+          }
+          double sc = prev ? lo : hi;
+          glm::dvec3 cut = at(sc);
+          addPoint(cut, camera.Project(cut).px, wa);  // a cut keeps its segment's width
+          if (prev) flush(s.cls);
+          open = !prev;
+        }
+        prev = cur;
+      }
+      if (prev) addPoint(b, pb.px, wb);
+    }
+    flush(s.cls);
+  }
+  if (statsOut) *statsOut = stats;
+  return out;
+}
+
+std::array<double, kStrokeClassCount> PageLengthMm(const StrokeSet& strokes) {
+  std::array<double, kStrokeClassCount> len{};
+  if (!strokes.HasPage()) return len;
+  for (const StrokeSet::Stroke& s : strokes.strokes)
+    for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i)
+      len[static_cast<int>(s.cls)] += glm::length(strokes.page[i + 1] - strokes.page[i]);
+  return len;
+}
+
+}  // namespace penrelief::lines

@@ -1,0 +1,73 @@
+#include "render/mesh/surface_mesh.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace penrelief::mesh {
+
+void BuildEdges(SurfaceMesh& mesh) {
+  const size_t nv = mesh.positions.size();
+  const size_t nf = mesh.triangles.size();
+  // Half-edge h = 3 f + k runs from triangles[f][k] to triangles[f][(k + 1) % 3].
+  // Bucket half-edges by their start vertex (with their end vertex alongside),
+  // then find each twin in the end vertex's bucket: vertex degrees are small,
+  // so this is linear overall.
+  struct Out {
+    uint32_t to;
+    uint32_t h;
+  };
+  BigVector<uint32_t> start(nv + 1, 0);
+  for (const auto& t : mesh.triangles)
+    for (uint32_t v : t) ++start[v + 1];
+  std::partial_sum(start.begin(), start.end(), start.begin());
+  BigVector<uint32_t> fill(start.begin(), start.end() - 1);
+  BigVector<Out> bucket(nf * 3);
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    for (uint32_t k = 0; k < 3; ++k)
+      bucket[fill[t[k]]++] = {t[k == 2 ? 0 : k + 1], static_cast<uint32_t>(3 * f + k)};
+  }
+  mesh.edges.clear();
+  mesh.edges.reserve(nf * 3 / 2 + nf / 32 + 64);  // interior edges, and a few on the boundary
+  for (size_t f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    for (uint32_t k = 0; k < 3; ++k) {
+      const uint32_t a = t[k], b = t[k == 2 ? 0 : k + 1];
+      const uint32_t h = static_cast<uint32_t>(3 * f + k);
+      uint32_t twin = kNoFacet;
+      for (uint32_t i = start[b]; i < start[b + 1]; ++i)
+        if (bucket[i].to == a) {
+          twin = bucket[i].h;
+          break;
+        }
+      if (twin != kNoFacet && twin < h) continue;  // recorded from the twin already
+      mesh.edges.push_back(
+          {{a, b}, {static_cast<uint32_t>(f), twin == kNoFacet ? kNoFacet : twin / 3}});
+    }
+  }
+}
+
+VertexAdjacency BuildVertexAdjacency(const SurfaceMesh& mesh) {
+  VertexAdjacency adj;
+  const size_t nv = mesh.positions.size();
+  adj.offsets.assign(nv + 1, 0);
+  for (const MeshEdge& e : mesh.edges) {
+    ++adj.offsets[e.v[0] + 1];
+    ++adj.offsets[e.v[1] + 1];
+  }
+  std::partial_sum(adj.offsets.begin(), adj.offsets.end(), adj.offsets.begin());
+  adj.neighbours.resize(adj.offsets.back());
+  adj.edgeIds.resize(adj.offsets.back());
+  BigVector<uint32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1);
+  for (size_t i = 0; i < mesh.edges.size(); ++i) {
+    const MeshEdge& e = mesh.edges[i];
+    for (int s = 0; s < 2; ++s) {
+      uint32_t k = fill[e.v[s]]++;
+      adj.neighbours[k] = e.v[1 - s];
+      adj.edgeIds[k] = static_cast<uint32_t>(i);
+    }
+  }
+  return adj;
+}
+
+}  // namespace penrelief::mesh

@@ -1,0 +1,94 @@
+// The tessellated surface as a TIN: vertices on the exact B-spline surface
+// (position, exact normal, parameters), triangles, and edge-facet adjacency,
+// which silhouettes and drainage read.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/big_vector.h"
+
+namespace penrelief::mesh {
+
+constexpr uint32_t kNoFacet = std::numeric_limits<uint32_t>::max();
+
+// An undirected edge and the facets on either side (f[1] is kNoFacet on the boundary).
+struct MeshEdge {
+  uint32_t v[2];
+  uint32_t f[2];
+};
+
+struct SurfaceMesh {
+  glm::dvec2 originXY{0.0};                      // CRS position of the local frame origin
+  BigVector<glm::dvec3> positions;               // world (local frame) metres, z exaggerated
+  BigVector<glm::vec3> normals;                  // exact unit surface normals
+  BigVector<glm::dvec2> uvs;                     // surface parameters
+  BigVector<std::array<uint32_t, 3>> triangles;  // counter-clockwise seen from above
+  BigVector<MeshEdge> edges;                     // filled by BuildEdges
+  // Per vertex: 1 where the surface ends because the data does (MarkDataEdge);
+  // boundary edges between two such vertices are drawn as the outline. Empty: none.
+  BigVector<uint8_t> dataEdge;
+
+  size_t VertexCount() const { return positions.size(); }
+  size_t FacetCount() const { return triangles.size(); }
+  bool Empty() const { return triangles.empty(); }
+};
+
+// Fills mesh.edges from mesh.triangles: each undirected edge once, ordered by
+// its first half-edge, with the facets on both sides.
+void BuildEdges(SurfaceMesh& mesh);
+
+// Keeps the facets for which keep(triangle) holds and the vertices they use, in
+// order; returns how many facets went. Edges are left for BuildEdges.
+template <typename Keep>
+size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  BigVector<uint32_t> remap(mesh.positions.size(), kUnused);
+  size_t kept = 0;
+  const size_t before = mesh.triangles.size();
+  for (size_t f = 0; f < before; ++f) {
+    const auto t = mesh.triangles[f];
+    if (!keep(t)) continue;
+    for (uint32_t v : t) remap[v] = 0;
+    mesh.triangles[kept++] = t;
+  }
+  mesh.triangles.resize(kept);
+  uint32_t next = 0;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      mesh.positions[next] = mesh.positions[v];
+      mesh.normals[next] = mesh.normals[v];
+      mesh.uvs[next] = mesh.uvs[v];
+      if (!mesh.dataEdge.empty()) mesh.dataEdge[next] = mesh.dataEdge[v];
+      remap[v] = next++;
+    }
+  mesh.positions.resize(next);
+  mesh.normals.resize(next);
+  mesh.uvs.resize(next);
+  if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
+  for (auto& t : mesh.triangles)
+    for (uint32_t& v : t) v = remap[v];
+  return before - kept;
+}
+
+// Unnormalized facet normal (cross product of two edges), upward for counter-clockwise facets.
+inline glm::dvec3 FacetCross(const SurfaceMesh& mesh, uint32_t f) {
+  const auto& t = mesh.triangles[f];
+  const glm::dvec3& a = mesh.positions[t[0]];
+  return glm::cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a);
+}
+
+// Vertex neighbours in compressed rows: neighbours of v are
+// neighbours[offsets[v] .. offsets[v + 1]), in edge order.
+struct VertexAdjacency {
+  BigVector<uint32_t> offsets;
+  BigVector<uint32_t> neighbours;
+  BigVector<uint32_t> edgeIds;  // the MeshEdge joining v and each neighbour
+};
+VertexAdjacency BuildVertexAdjacency(const SurfaceMesh& mesh);
+
+}  // namespace penrelief::mesh

@@ -1,0 +1,36 @@
+// The default view of a whole DEM (issue 13): `penrelief render DEM` draws
+// it and `penrelief scene DEM` writes it as a commented starter scene. The
+// text is the one source: rendering the DEM parses the same text, so the
+// scene written renders to the same drawing.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "render/scene/scene.h"
+#include "render/terrain/dem.h"
+
+namespace penrelief::scene {
+
+// The default view's fixed choices: from the south-east (looking north-west),
+// 30 degrees down, Figure 13's light and exaggeration, with half a facet per
+// pixel and lines from 0.25 to 1 pt, which read at the whole-DEM size.
+inline constexpr double kStarterAzimuthDeg = 315.0;
+inline constexpr double kStarterAltitudeDeg = -30.0;
+inline constexpr double kStarterFovDeg = 25.0;
+inline constexpr double kStarterExaggeration = 1.5;
+inline constexpr double kStarterMargin = 0.04;  // of the image, on every side
+
+// A starter scene (TOML) for the DEM at `demPath`: the whole DEM framed in a
+// 1600 x 1000 px view from the south-east, 30 degrees down, at a control
+// spacing near the DEM's own resolution, with comments on what to edit.
+// `crs` is dem.crs for rasters without one. Errors as Dem::Open.
+std::string StarterSceneText(const std::string& demPath, const std::optional<std::string>& crs);
+
+// The starter scene, parsed (its path is the DEM's).
+Scene StarterScene(const std::string& demPath, const std::optional<std::string>& crs);
+
+// True when `path` names a scene file (.toml) rather than a DEM.
+bool IsSceneFile(const std::string& path);
+
+}  // namespace penrelief::scene

@@ -1,0 +1,268 @@
+#include "render/terrain/terrain.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/format.h"
+#include "core/timer.h"
+
+namespace penrelief::terrain {
+namespace {
+
+std::string Metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f", v);
+  return buf;
+}
+
+std::string Percent(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f%%", 100.0 * f);
+  return buf;
+}
+
+// Classifies void nodes: 4-connected components of voids that touch the
+// grid's edge, or that exceed `maxFilled` nodes, are outside the surface.
+void MarkOutside(TerrainModel& model, int maxFilled) {
+  const ControlGrid& g = model.grid;
+  const int nx = g.nx, ny = g.ny;
+  model.outside.assign(g.z.size(), 0);
+  BigVector<uint8_t> seen(g.z.size(), 0);
+  std::vector<size_t> stack, members;
+  for (size_t start = 0; start < g.z.size(); ++start) {
+    if (!std::isnan(g.z[start]) || seen[start]) continue;
+    members.clear();
+    stack.assign(1, start);
+    seen[start] = 1;
+    bool touchesEdge = false;
+    while (!stack.empty()) {
+      size_t k = stack.back();
+      stack.pop_back();
+      members.push_back(k);
+      int i = static_cast<int>(k % static_cast<size_t>(nx)),
+          j = static_cast<int>(k / static_cast<size_t>(nx));
+      if (i == 0 || j == 0 || i == nx - 1 || j == ny - 1) touchesEdge = true;
+      auto visit = [&](int a, int b) {
+        if (a < 0 || b < 0 || a >= nx || b >= ny) return;
+        size_t q = static_cast<size_t>(b) * nx + a;
+        if (std::isnan(g.z[q]) && !seen[q]) {
+          seen[q] = 1;
+          stack.push_back(q);
+        }
+      };
+      visit(i - 1, j);
+      visit(i + 1, j);
+      visit(i, j - 1);
+      visit(i, j + 1);
+    }
+    if (touchesEdge || members.size() > static_cast<size_t>(maxFilled)) {
+      for (size_t k : members) model.outside[k] = 1;
+      model.outsideNodes += members.size();
+    } else {
+      model.interiorVoidNodes += members.size();
+    }
+  }
+}
+
+}  // namespace
+
+GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params) {
+  const double h = params.spacingM;
+  // Nodes must have data around them: stay inside the footprint box.
+  Box2 inside = footprintBox;
+  double x0 = std::max(std::floor(boxCrs.min.x / h), std::ceil(inside.min.x / h));
+  double x1 = std::min(std::ceil(boxCrs.max.x / h), std::floor(inside.max.x / h));
+  double y0 = std::max(std::floor(boxCrs.min.y / h), std::ceil(inside.min.y / h));
+  double y1 = std::min(std::ceil(boxCrs.max.y / h), std::floor(inside.max.y / h));
+  GridSpan span;
+  double nx = x1 - x0 + 1, ny = y1 - y0 + 1;
+  if (!(nx >= 4 && ny >= 4)) {
+    ThrowUsage("the control grid would be " + std::to_string(std::max(0, static_cast<int>(nx))) +
+               " x " + std::to_string(std::max(0, static_cast<int>(ny))) +
+               " nodes at grid.spacing_m = " + FormatNumber(h) +
+               "; at least 4 x 4 are needed (a smaller spacing or a larger extent)");
+  }
+  if (nx * ny > params.maxNodes)
+    ThrowUsage("the control grid would be " + Metres(nx) + " x " + Metres(ny) +
+               " nodes at grid.spacing_m = " + FormatNumber(h) + ", more than " +
+               std::to_string(params.maxNodes) + "; use a larger spacing or set grid.extent");
+  span.origin = {x0 * h, y0 * h};
+  span.nx = static_cast<int>(nx);
+  span.ny = static_cast<int>(ny);
+  return span;
+}
+
+std::optional<glm::dvec2> ParamsAtXY(const BSplineSurface& surface, glm::dvec2 xy) {
+  auto solve = [](int count, double target, auto coord) -> std::optional<double> {
+    double lo = 0.0, hi = count - 3;
+    if (target < coord(lo) || target > coord(hi)) return std::nullopt;
+    for (int it = 0; it < 60; ++it) {
+      double mid = 0.5 * (lo + hi);
+      (coord(mid) < target ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  const ControlNet& net = surface.net();
+  auto xOf = [&](double u) {
+    SpanBasis b = CubicBasis(net.nx(), u);
+    double x = 0;
+    for (int a = 0; a < 4; ++a) x += b.n[a] * net.xs[b.span + a];
+    return x;
+  };
+  auto yOf = [&](double v) {
+    SpanBasis b = CubicBasis(net.ny(), v);
+    double y = 0;
+    for (int a = 0; a < 4; ++a) y += b.n[a] * net.ys[b.span + a];
+    return y;
+  };
+  std::optional<double> u = solve(net.nx(), xy.x, xOf);
+  std::optional<double> v = solve(net.ny(), xy.y, yOf);
+  if (!u || !v) return std::nullopt;
+  return glm::dvec2(*u, *v);
+}
+
+TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params) {
+  Timer timer;
+  TerrainModel model;
+  const DemInfo& info = dem.info();
+  const ViewParams& view = camera.params();
+  const glm::dvec2 origin = camera.originXY();
+  const double ve = view.verticalExaggeration;
+  const glm::dvec2 eyeCrs(view.eastingM, view.northingM);
+
+  // A viewpoint off the DEM must be above all of it (an overview from outside).
+  if (!PointInPolygon(info.footprint, eyeCrs) && view.elevationM <= info.zMaxM * ve)
+    ThrowData(info.path + ": the viewpoint (" + Metres(eyeCrs.x) + " E, " + Metres(eyeCrs.y) +
+              " N) is outside the DEM, which covers " + Metres(info.footprintBox.min.x) + " to " +
+              Metres(info.footprintBox.max.x) + " E, " + Metres(info.footprintBox.min.y) + " to " +
+              Metres(info.footprintBox.max.y) + " N in " + info.crsName +
+              ", and not above its highest point (" + Metres(info.zMaxM * ve) +
+              " m at vertical exaggeration " + FormatNumber(ve) +
+              "); move it or raise view.elevation_m");
+
+  // A first check on the DEM itself, before any work; the modelled surface is checked below.
+  if (std::optional<double> z = dem.ElevationAt(eyeCrs); z && view.elevationM <= *z * ve)
+    ThrowData(info.path + ": the viewpoint elevation " + Metres(view.elevationM) +
+              " m is below the terrain surface there (" + Metres(*z * ve) +
+              " m at vertical exaggeration " + FormatNumber(ve) + ")");
+
+  // What the view can see: the frustum within the DEM's elevation slab.
+  Box2 footprintWorld{info.footprintBox.min - origin, info.footprintBox.max - origin};
+  model.region = ComputeViewRegion(camera, info.zMinM * ve, info.zMaxM * ve, footprintWorld);
+  Box2 cropCrs;
+  if (params.extentCrs) {
+    cropCrs = *params.extentCrs;
+    if (cropCrs.Intersect(info.footprintBox).Empty())
+      ThrowUsage("grid.extent does not overlap the DEM " + info.path);
+  } else if (model.region.Empty()) {
+    model.warnings.push_back("the view sees no terrain; the drawing is empty");
+    return model;
+  } else {
+    double margin = params.marginCells * params.spacingM;
+    cropCrs = {model.region.box.min + origin - margin, model.region.box.max + origin + margin};
+  }
+
+  GridSpan span = ChooseGridSpan(cropCrs, info.footprintBox, params);
+  model.grid = dem.Resample(span.origin, span.nx, span.ny, params.spacingM);
+  // A large raster's elevation range is sampled; when the grid reaches beyond
+  // it, the view may need more ground: widen the slab and resample once.
+  if (info.zRangeApproximate && !params.extentCrs) {
+    double lo = info.zMinM, hi = info.zMaxM;
+    for (double z : model.grid.z)
+      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
+    if (lo < info.zMinM || hi > info.zMaxM) {
+      model.region = ComputeViewRegion(camera, lo * ve, hi * ve, footprintWorld);
+      double margin = params.marginCells * params.spacingM;
+      Box2 wider{model.region.box.min + origin - margin, model.region.box.max + origin + margin};
+      GridSpan again = ChooseGridSpan(wider, info.footprintBox, params);
+      if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin)
+        model.grid = dem.Resample(again.origin, again.nx, again.ny, params.spacingM);
+    }
+  }
+
+  // A side is at the raster's edge when the next node out would leave its footprint box.
+  {
+    const ControlGrid& g = model.grid;
+    const Box2& fb = info.footprintBox;
+    const bool west = (g.origin.x - g.spacing) < fb.min.x;
+    const bool east = (g.origin.x + g.nx * g.spacing) > fb.max.x;
+    const bool south = (g.origin.y - g.spacing) < fb.min.y;
+    const bool north = (g.origin.y + g.ny * g.spacing) > fb.max.y;
+    model.sideAtDataEdge = {west, east, south, north};
+  }
+
+  // Voids: refuse a mostly void view, fill the rest.
+  size_t inView = 0, voidInView = 0, voidTotal = 0;
+  for (int j = 0; j < model.grid.ny; ++j) {
+    const std::vector<double> hullRow =
+        RowCrossings(model.region.hull, (model.grid.NodeXY(0, j) - origin).y);
+    for (int i = 0; i < model.grid.nx; ++i) {
+      bool isVoid = std::isnan(model.grid.at(i, j));
+      voidTotal += isVoid;
+      glm::dvec2 w = model.grid.NodeXY(i, j) - origin;
+      if (model.region.Empty() || InsideRow(hullRow, w.x)) {
+        ++inView;
+        voidInView += isVoid;
+      }
+    }
+  }
+  model.voidFractionInView = inView ? static_cast<double>(voidInView) / inView : 0.0;
+  if (voidTotal == model.grid.z.size())
+    ThrowData(info.path + ": no elevation data in the area the view needs (every node is void)");
+  if (model.voidFractionInView > params.maxVoidFraction)
+    ThrowData(info.path + ": the visible area is " + Percent(model.voidFractionInView) +
+              " void (nodata), more than grid.max_void_fraction allows");
+  MarkOutside(model, params.maxFilledVoidNodes);
+  model.voids = FillVoids(model.grid, model.outside);
+  if (model.interiorVoidNodes > 0)
+    model.warnings.push_back(
+        info.path + ": filled " + std::to_string(model.interiorVoidNodes) +
+        " interior void nodes (" +
+        Percent(static_cast<double>(model.interiorVoidNodes) / model.voids.totalNodes) +
+        " of the control grid) by membrane interpolation");
+  // Nodes beyond the raster's outline (the corners of a reprojected raster)
+  // are where the data ends, not nodata in the file: only these are worth a word.
+  size_t nodataOutside = 0;
+  for (int j = 0; j < model.grid.ny && model.outsideNodes > 0; ++j) {
+    const std::vector<double> footprintRow =
+        RowCrossings(info.footprint, model.grid.NodeXY(0, j).y);
+    for (int i = 0; i < model.grid.nx; ++i)
+      if (model.outside[static_cast<size_t>(j) * model.grid.nx + i] &&
+          InsideRow(footprintRow, model.grid.NodeXY(i, j).x))
+        ++nodataOutside;
+  }
+  if (nodataOutside > 0)
+    model.warnings.push_back(
+        info.path + ": " + std::to_string(nodataOutside) + " void nodes (" +
+        Percent(static_cast<double>(nodataOutside) / model.voids.totalNodes) +
+        " of the control grid) touch the edge of the data or form voids larger than " +
+        std::to_string(params.maxFilledVoidNodes) +
+        " nodes; the surface ends there (set dem.nodata if the file's nodata is wrong)");
+  model.ingestSeconds = timer.Lap();
+
+  model.surface.emplace(NetFromGrid(model.grid, origin, ve));
+  model.surfaceSeconds = timer.Lap();
+
+  // The viewpoint must be above the modelled surface (or the DEM, off the grid).
+  glm::dvec3 eye = camera.eye();
+  std::optional<glm::dvec2> uv = ParamsAtXY(*model.surface, {eye.x, eye.y});
+  std::optional<double> ground;
+  if (uv) {
+    ground = model.surface->Position(uv->x, uv->y).z;
+  } else if (std::optional<double> z = dem.ElevationAt(eyeCrs)) {
+    ground = *z * ve;
+  }
+  if (ground) {
+    model.groundUnderEyeM = *ground;
+    if (eye.z <= *ground)
+      ThrowData(info.path + ": the viewpoint elevation " + Metres(eye.z) +
+                " m is below the terrain surface there (" + Metres(*ground) +
+                " m at vertical exaggeration " + FormatNumber(ve) + ")");
+  }
+  return model;
+}
+
+}  // namespace penrelief::terrain

@@ -1,0 +1,71 @@
+// From an opened DEM and a view to the terrain model: choose the control grid
+// the view needs, resample onto it, fill voids, check the viewpoint, and build
+// the B-spline surface.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/terrain/bspline.h"
+#include "render/terrain/camera.h"
+#include "render/terrain/control_grid.h"
+#include "render/terrain/dem.h"
+#include "render/terrain/geometry.h"
+
+namespace penrelief::terrain {
+
+struct GridParams {
+  double spacingM = 50.0;         // control grid spacing (the paper: 50 m)
+  int marginCells = 4;            // grid cells added around what the view sees
+  std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
+  double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
+  int maxNodes = 4'000'000;       // refuse grids larger than this (2000 x 2000 nodes)
+  // Interior voids (nodata enclosed by data) up to this many nodes are filled
+  // and drawn; larger ones, and every void touching the DEM's edge, are not terrain.
+  int maxFilledVoidNodes = 10'000;
+};
+
+// Which nodes of the global lattice (multiples of the spacing in CRS metres)
+// the control grid spans.
+struct GridSpan {
+  glm::dvec2 origin{0.0};  // CRS position of the south-west node
+  int nx = 0, ny = 0;
+};
+
+// The nodes covering `boxCrs` (grown outward to the lattice) inside the DEM's
+// footprint box. Nodes per side below 4 or above the node limit are usage
+// Errors that name grid.spacing_m.
+GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params);
+
+struct TerrainModel {
+  ControlGrid grid;  // void-filled, true metres
+  VoidFillReport voids;
+  // Per node: 1 where the surface does not exist (a void touching the edge of
+  // the data, or an interior void above GridParams::maxFilledVoidNodes). The
+  // net is extended there from the data (FillVoids), but CutOutside drops those facets.
+  std::vector<uint8_t> outside;
+  size_t outsideNodes = 0;
+  size_t interiorVoidNodes = 0;  // filled and drawn
+  // Grid sides (west, east, south, north) that lie at the raster's edge, not
+  // at a crop: the surface ends there because the data does.
+  std::array<bool, 4> sideAtDataEdge{};
+  double voidFractionInView = 0.0;        // of nodes inside the view region
+  ViewRegion region;                      // world frame; empty when the view sees no terrain
+  std::optional<BSplineSurface> surface;  // absent when the view sees no terrain
+  double groundUnderEyeM = 0.0;           // exaggerated surface height below the viewpoint
+  std::vector<std::string> warnings;
+  double ingestSeconds = 0.0;
+  double surfaceSeconds = 0.0;
+};
+
+// Builds the terrain model for a view. Throws data Errors for a viewpoint
+// outside the DEM or below the surface and for a mostly void view.
+TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params);
+
+// Surface parameters (u, v) of the point above a world (x, y), found by
+// bisection on the monotone x(u) and y(v); nullopt outside the surface.
+std::optional<glm::dvec2> ParamsAtXY(const BSplineSurface& surface, glm::dvec2 xy);
+
+}  // namespace penrelief::terrain

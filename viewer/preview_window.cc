@@ -1,0 +1,567 @@
+#include "viewer/preview_window.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include "GlLayerShader.h"
+#include "RenderGlShader.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/json.h"
+#include "core/png_io.h"
+#include "core/timer.h"
+#include "gl/context.h"
+#include "gl/framebuffer.h"
+#include "gl/imgui_layer.h"
+#include "gl/program.h"
+#include "machine/profile.h"
+#include "render/gl/preview_model.h"
+#include "render/lines/stroke_io.h"
+#include "render/scene/scene_toml.h"
+#include "render/terrain/terrain.h"
+#include "toolpath/toolpath.h"
+#include "viewer/page_drawing.h"
+
+namespace penrelief::viewer {
+namespace {
+
+constexpr double kDegPerPx = 0.2;   // orbit speed
+constexpr double kZoomStep = 0.85;  // distance factor per scroll click
+
+// One input event, from GLFW or from a script line.
+struct Event {
+  enum Kind { Press, Move, Release, Scroll, Key, Set } kind;
+  int button = 0;  // 0 left (orbit), 1 right (pan)
+  double x = 0, y = 0;
+  std::string name;  // key or slider
+};
+
+// "FRAME drag|pan X0 Y0 X1 Y1 STEPS", "FRAME scroll DY", "FRAME key K", "FRAME set NAME VALUE".
+std::multimap<int, Event> ReadScript(const std::string& path) {
+  std::multimap<int, Event> out;
+  std::istringstream in(ReadFile(path));
+  std::string line;
+  int lineNo = 0;
+  auto fail = [&](const std::string& why) {
+    ThrowUsage(path + ":" + std::to_string(lineNo) + ": " + why);
+  };
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (auto h = line.find('#'); h != std::string::npos) line.resize(h);
+    std::istringstream ls(line);
+    int frame;
+    std::string cmd;
+    if (!(ls >> frame)) {
+      if (line.find_first_not_of(" \t\r") != std::string::npos) fail("expected a frame number");
+      continue;
+    }
+    if (frame < 0 || !(ls >> cmd)) fail("expected FRAME COMMAND ...");
+    if (cmd == "drag" || cmd == "pan") {
+      double x0, y0, x1, y1;
+      int steps;
+      if (!(ls >> x0 >> y0 >> x1 >> y1 >> steps) || steps < 1)
+        fail(cmd + " needs X0 Y0 X1 Y1 STEPS (STEPS >= 1)");
+      int b = cmd == "pan";
+      out.insert({frame, {Event::Press, b, x0, y0, {}}});
+      for (int k = 1; k <= steps; ++k)
+        out.insert({frame + k,
+                    {Event::Move, b, x0 + (x1 - x0) * k / steps, y0 + (y1 - y0) * k / steps, {}}});
+      out.insert({frame + steps, {Event::Release, b, x1, y1, {}}});
+    } else if (cmd == "scroll") {
+      double dy;
+      if (!(ls >> dy)) fail("scroll needs DY");
+      out.insert({frame, {Event::Scroll, 0, 0, dy, {}}});
+    } else if (cmd == "key") {
+      std::string k;
+      if (!(ls >> k) || k.size() != 1) fail("key needs one letter");
+      out.insert({frame, {Event::Key, 0, 0, 0, k}});
+    } else if (cmd == "set") {
+      std::string name;
+      double v;
+      if (!(ls >> name >> v)) fail("set needs NAME VALUE");
+      static const char* kNames[] = {"light_azimuth", "light_altitude", "max_width",
+                                     "slope_weight",  "min_width",      "facets_per_pixel",
+                                     "exaggeration"};
+      if (std::find_if(std::begin(kNames), std::end(kNames),
+                       [&](const char* n) { return name == n; }) == std::end(kNames))
+        fail("unknown slider '" + name + "'");
+      out.insert({frame, {Event::Set, 0, v, 0, name}});
+    } else {
+      fail("unknown command '" + cmd + "' (drag, pan, scroll, key, set)");
+    }
+  }
+  return out;
+}
+
+// Distance from the eye to the surface along the view axis (the orbit
+// pivot), by marching the ray; a few kilometres when it meets none.
+double PivotDistance(const render_gl::PreviewModel& model) {
+  const terrain::Camera& cam = model.camera();
+  const terrain::BSplineSurface& s = model.surface();
+  double step = 25.0;
+  for (double t = cam.nearM(); t < 200000.0; t += step, step *= 1.02) {
+    glm::dvec3 p = cam.eye() + cam.forward() * t;
+    std::optional<glm::dvec2> uv = terrain::ParamsAtXY(s, {p.x, p.y});
+    if (uv && s.Position(uv->x, uv->y).z >= p.z) return t;
+  }
+  return 5000.0;
+}
+
+terrain::ViewParams Orbit(const terrain::Camera& cam, double pivot, double dx, double dy) {
+  terrain::ViewParams v = cam.params();
+  const glm::dvec3 center = cam.eye() + cam.forward() * pivot;
+  v.azimuthDeg = std::fmod(v.azimuthDeg + dx * kDegPerPx + 360.0, 360.0);
+  v.altitudeDeg = std::clamp(v.altitudeDeg - dy * kDegPerPx, -89.0, 89.0);
+  glm::dvec3 f = mesh::LightVector(v.azimuthDeg, v.altitudeDeg);  // the same az/alt convention
+  glm::dvec3 eye = center - f * pivot;
+  v.eastingM = eye.x + cam.originXY().x;
+  v.northingM = eye.y + cam.originXY().y;
+  v.elevationM = eye.z;
+  return v;
+}
+
+terrain::ViewParams Pan(const terrain::Camera& cam, double pivot, double dx, double dy) {
+  terrain::ViewParams v = cam.params();
+  const double mPerPx = pivot / cam.focalPx();
+  glm::dvec3 eye = cam.eye() - cam.right() * (dx * mPerPx) + cam.up() * (dy * mPerPx);
+  v.eastingM = eye.x + cam.originXY().x;
+  v.northingM = eye.y + cam.originXY().y;
+  v.elevationM = eye.z;
+  return v;
+}
+
+terrain::ViewParams Zoom(const terrain::Camera& cam, double pivot, double clicks) {
+  terrain::ViewParams v = cam.params();
+  glm::dvec3 eye = cam.eye() + cam.forward() * (pivot * (1.0 - std::pow(kZoomStep, clicks)));
+  v.eastingM = eye.x + cam.originXY().x;
+  v.northingM = eye.y + cam.originXY().y;
+  v.elevationM = eye.z;
+  return v;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Whether the GL renderer is a software rasterizer, where the CPU draws coarse frames faster.
+bool SoftwareRenderer(const std::string& renderer) {
+  for (const char* name : {"llvmpipe", "softpipe", "swrast"})
+    if (renderer.find(name) != std::string::npos) return true;
+  return false;
+}
+
+class PreviewApp {
+ public:
+  explicit PreviewApp(const PreviewOptions& o) : o_(o) {
+    if (o.script) script_ = ReadScript(*o.script);
+    if (o.machine) machine_ = machine::LoadMachine(*o.machine);
+    scene::Scene scene = scene::LoadScene(o.scenePath);
+    lines::PreviewSize page =
+        lines::PreviewSizeFor(terrain::Camera(scene.view, terrain::LocalOriginFor(scene.view)));
+    int w = o.width, h = o.height;
+    if (w <= 0 || h <= 0) {  // the page at one pixel per pixel, within 1600 x 1000
+      double k = std::min({1.0, 1600.0 / page.width, 1000.0 / page.height});
+      w = std::max(1, static_cast<int>(std::lround(page.width * k)));
+      h = std::max(1, static_cast<int>(std::lround(page.height * k)));
+    }
+    ctx_ = gl::CreateWindowContext({w, h, "penrelief preview: " + o.scenePath, true});
+    GLFWwindow* win = ctx_->Window();
+    glfwSetWindowUserPointer(win, this);
+    glfwSetMouseButtonCallback(win, [](GLFWwindow* wnd, int button, int action, int) {
+      auto* app = static_cast<PreviewApp*>(glfwGetWindowUserPointer(wnd));
+      double x, y;
+      glfwGetCursorPos(wnd, &x, &y);
+      if (button > 1) return;
+      app->live_.push_back(
+          {action == GLFW_PRESS ? Event::Press : Event::Release, button, x, y, {}});
+    });
+    glfwSetCursorPosCallback(win, [](GLFWwindow* wnd, double x, double y) {
+      auto* app = static_cast<PreviewApp*>(glfwGetWindowUserPointer(wnd));
+      app->live_.push_back({Event::Move, 0, x, y, {}});
+    });
+    glfwSetScrollCallback(win, [](GLFWwindow* wnd, double, double dy) {
+      auto* app = static_cast<PreviewApp*>(glfwGetWindowUserPointer(wnd));
+      app->live_.push_back({Event::Scroll, 0, 0, dy, {}});
+    });
+    glfwSetKeyCallback(win, [](GLFWwindow* wnd, int key, int, int action, int) {
+      auto* app = static_cast<PreviewApp*>(glfwGetWindowUserPointer(wnd));
+      if (action != GLFW_PRESS) return;
+      const char* name = glfwGetKeyName(key, 0);
+      if (name && name[1] == '\0')
+        app->live_.push_back(
+            {Event::Key, 0, 0, 0, std::string(1, static_cast<char>(std::toupper(name[0])))});
+    });
+    ui_ = std::make_unique<gl::ImGuiLayer>(win);
+    pageProgram_ = gl::Program("page", {{GL_VERTEX_SHADER, gl::GlLayerShader("blit.vert")},
+                                        {GL_FRAGMENT_SHADER, gl::RenderGlShader("page.frag")}});
+    glCreateVertexArrays(1, &vao_);
+    Timer t;
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(win, &fw, &fh);
+    model_ = std::make_unique<render_gl::PreviewModel>(scene, fw, fh);
+    if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / terrain::kMmPerPt);
+    model_->SetCoarseOnCpu(o.coarse == "cpu" ||
+                           (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
+    initialSeconds_ = t.Lap();
+    pivot_ = PivotDistance(*model_);
+    edit_ = model_->scene();
+    lastGood_ = edit_;
+    UpdatePlotEstimate();
+  }
+  ~PreviewApp() {
+    glDeleteVertexArrays(1, &vao_);
+    model_.reset();
+    ui_.reset();
+  }
+
+  int Run() {
+    std::optional<std::vector<uint8_t>> shot;
+    int fw = 0, fh = 0;
+    for (int frame = 0; o_.frames < 0 ? !glfwWindowShouldClose(ctx_->Window()) : frame < o_.frames;
+         ++frame) {
+      Timer timer;
+      glfwPollEvents();
+      const bool wantsMouse = !o_.noUi && ui_->WantsMouse();
+      std::vector<Event> events;
+      for (const Event& e : live_)
+        if (!(wantsMouse && e.kind != Event::Key)) events.push_back(e);
+      live_.clear();
+      for (auto [it, end] = script_.equal_range(frame); it != end; ++it)
+        events.push_back(it->second);
+      std::string kind = Handle(events);
+      ui_->NewFrame();
+      if (!o_.noUi) Panel();
+      kind = ApplyEdits(kind);
+      const double inputMs = 1e3 * timer.Seconds();
+      Timer drawTimer;
+      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
+      // A restyle by candidate lists goes straight into the window when the
+      // page fills it (no page texture and blit: about 10 ms a frame on llvmpipe).
+      std::optional<double> direct;
+      if (kind == "restyle") {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        direct = model_->DrawRestyleOnto(fw, fh);
+        restylesIntoWindow_ += direct.has_value();
+      }
+      const double pageGpuMs = 1e3 * (direct ? *direct : model_->DrawPage());
+      glFinish();
+      if (kind != "idle") {
+        const render_gl::PreviewBuildTimes& b = model_->buildTimes();
+        std::map<std::string, std::vector<double>>& st = stages_[kind];
+        if (model_->hachures()) st["hachures"].push_back(1e3 * b.hachures);
+        if (!model_->hachures() && !model_->coarse()) st["lists"].push_back(1e3 * b.lists);
+        if (kind != "restyle") {
+          st["mesh"].push_back(1e3 * b.mesh);
+          st["segments"].push_back(1e3 * b.segments);
+          st["upload"].push_back(1e3 * b.upload);
+          st["plan"].push_back(1e3 * b.plan);
+          st["mask"].push_back(1e3 * b.mask);
+        }
+        st["draw"].push_back(1e3 * drawTimer.Lap());
+        st["draw_gpu"].push_back(pageGpuMs);
+        st["input"].push_back(inputMs);
+      }
+      Timer windowTimer;
+      if (!direct) DrawWindow(fw, fh);
+      glFinish();
+      const double windowMs = 1e3 * windowTimer.Lap();
+      ui_->Render();
+      glFinish();
+      if (kind != "idle") {
+        stages_[kind]["window"].push_back(windowMs);
+        stages_[kind]["ui"].push_back(1e3 * windowTimer.Lap());
+      }
+      double ms = 1e3 * timer.Lap();
+      times_[kind].push_back(ms);
+      lastFrameMs_ = ms;
+      if (o_.screenshot && frame + 1 == o_.frames) shot = gl::ReadPixelsRgba(0, 0, fw, fh, fh);
+      ctx_->Present();
+    }
+    // Outputs are encoded first, then written, so a failure leaves none.
+    std::string png, stats;
+    if (o_.screenshot) {
+      if (!shot) shot = gl::ReadPixelsRgba(0, 0, fw, fh, fh);
+      Image img(fw, fh, 3);
+      for (size_t k = 0; k < static_cast<size_t>(fw) * fh; ++k)
+        for (int c = 0; c < 3; ++c) img.pixels[k * 3 + c] = (*shot)[k * 4 + c];
+      png = EncodePng(img);
+    }
+    if (o_.stats) stats = Stats(fw, fh);
+    if (o_.screenshot) WriteFileAtomic(*o_.screenshot, png);
+    if (o_.stats) WriteFileAtomic(*o_.stats, stats);
+    return 0;
+  }
+
+ private:
+  // Mouse and keys: returns the frame's kind of work.
+  std::string Handle(const std::vector<Event>& events) {
+    std::string kind = "idle";
+    for (const Event& e : events) {
+      switch (e.kind) {
+        case Event::Press:
+          dragging_ = e.button;
+          lastX_ = e.x;
+          lastY_ = e.y;
+          pivot_ = PivotDistance(*model_);
+          break;
+        case Event::Move:
+          if (dragging_ < 0) break;
+          if (e.x != lastX_ || e.y != lastY_) {
+            const terrain::Camera& cam = model_->camera();
+            pendingView_ = dragging_ == 0 ? Orbit(cam, pivot_, e.x - lastX_, e.y - lastY_)
+                                          : Pan(cam, pivot_, e.x - lastX_, e.y - lastY_);
+            model_->MoveCoarse(*pendingView_);
+            kind = "orbit";
+          }
+          lastX_ = e.x;
+          lastY_ = e.y;
+          break;
+        case Event::Release:
+          dragging_ = -1;
+          if (model_->coarse()) refreshDue_ = true;
+          break;
+        case Event::Scroll:
+          model_->MoveCoarse(Zoom(model_->camera(), pivot_, e.y));
+          refreshDue_ = true;
+          kind = "orbit";
+          break;
+        case Event::Key:
+          if (e.name == "S") SaveScene();
+          if (e.name == "E") Export();
+          if (e.name == "H") o_.noUi = !o_.noUi;
+          break;
+        case Event::Set:
+          SetSlider(e.name, e.x);
+          break;
+      }
+    }
+    if (kind == "idle" && refreshDue_ && dragging_ < 0) {
+      refreshDue_ = false;
+      scene::Scene s = model_->scene();
+      Refresh(s);
+      kind = "refresh";
+    }
+    return kind;
+  }
+
+  void SetSlider(const std::string& name, double v) {
+    if (name == "light_azimuth") edit_.style.lightAzimuthDeg = v;
+    if (name == "light_altitude") edit_.style.lightAltitudeDeg = v;
+    if (name == "max_width") edit_.style.maxWidthPt = v;
+    if (name == "slope_weight") edit_.style.slopeWeight = v;
+    if (name == "min_width") edit_.style.minWidthPt = v;
+    if (name == "facets_per_pixel") edit_.tessellation.facetsPerPixel = v;
+    if (name == "exaggeration") edit_.view.verticalExaggeration = v;
+  }
+
+  void Panel() {
+    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+    ImGui::SetNextWindowBgAlpha(0.85f);
+    ImGui::Begin("penrelief", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    auto slider = [](const char* label, double* v, double lo, double hi) {
+      float f = static_cast<float>(*v);
+      if (ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi))) *v = f;
+    };
+    slider("light azimuth", &edit_.style.lightAzimuthDeg, 0, 360);
+    slider("light altitude", &edit_.style.lightAltitudeDeg, 0, 90);
+    slider("MW (pt)", &edit_.style.maxWidthPt, 0.1, 6);
+    slider("SW", &edit_.style.slopeWeight, 0, 1);
+    slider("min width (pt)", &edit_.style.minWidthPt, 0, 3);
+    slider("facets / px", &edit_.tessellation.facetsPerPixel, 0.05, 2);
+    slider("exaggeration", &edit_.view.verticalExaggeration, 0.5, 4);
+    ImGui::Text("%s", Status().c_str());
+    if (!error_.empty()) ImGui::TextColored(ImVec4(0.7f, 0, 0, 1), "%s", error_.c_str());
+    ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: zoom, S: save, E: export, H: hide");
+    ImGui::End();
+  }
+
+  std::string Status() const {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%zu facets, %zu strokes, %.1f ms/frame%s", model_->facets(),
+                  model_->segments(), lastFrameMs_, model_->coarse() ? " (coarse)" : "");
+    std::string s = buf;
+    if (model_->hachures()) s += ", hachures: restyles recomputed on the CPU";
+    if (plotSeconds_) {
+      std::snprintf(buf, sizeof buf, ", plot %.0f min on %s", *plotSeconds_ / 60.0,
+                    machine_->name.c_str());
+      s += buf;
+    }
+    return s;
+  }
+
+  // Slider edits: a restyle is uniforms only; density and exaggeration rebuild.
+  std::string ApplyEdits(std::string kind) {
+    const scene::Scene& cur = model_->scene();
+    const lines::StyleParams &a = edit_.style, &b = cur.style;
+    if (a.lightAzimuthDeg != b.lightAzimuthDeg || a.lightAltitudeDeg != b.lightAltitudeDeg ||
+        a.maxWidthPt != b.maxWidthPt || a.slopeWeight != b.slopeWeight ||
+        a.minWidthPt != b.minWidthPt) {
+      model_->Restyle(a);
+      if (kind == "idle") kind = "restyle";
+    }
+    if (edit_.tessellation.facetsPerPixel != cur.tessellation.facetsPerPixel ||
+        edit_.view.verticalExaggeration != cur.view.verticalExaggeration) {
+      scene::Scene s = cur;
+      s.tessellation.facetsPerPixel = edit_.tessellation.facetsPerPixel;
+      s.view.verticalExaggeration = edit_.view.verticalExaggeration;
+      Refresh(s);
+      kind = "refresh";
+    }
+    edit_ = model_->scene();
+    return kind;
+  }
+
+  void Refresh(const scene::Scene& s) {
+    try {
+      model_->Refresh(s);
+      error_.clear();
+      UpdatePlotEstimate();
+    } catch (const Error& e) {
+      error_ = e.what();  // say why and go back to the last view that built
+      model_->Refresh(lastGood_);
+    }
+    lastGood_ = model_->scene();
+    edit_ = model_->scene();
+  }
+
+  void UpdatePlotEstimate() {
+    if (!machine_) return;
+    toolpath::ToolpathParams p;
+    p.optimizeSeconds = 0.2;
+    plotSeconds_ =
+        toolpath::BuildPenPlan(DrawingFromStrokes(model_->VisibleStrokes()), *machine_, p, false)
+            .stats.final.plotSeconds;
+  }
+
+  void DrawWindow(int fw, int fh) {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fw, fh);
+    glClearColor(0.55f, 0.55f, 0.55f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    const gl::Framebuffer& page = model_->page();
+    double k =
+        std::min(static_cast<double>(fw) / page.width(), static_cast<double>(fh) / page.height());
+    int w = static_cast<int>(std::lround(page.width() * k)),
+        h = static_cast<int>(std::lround(page.height() * k));
+    glViewport((fw - w) / 2, (fh - h) / 2, w, h);
+    pageProgram_.Use();
+    // One texel a pixel needs no filter (llvmpipe's bilinear one costs most of the blit).
+    const GLint filter = w == page.width() && h == page.height() ? GL_NEAREST : GL_LINEAR;
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, filter);
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, filter);
+    glBindTextureUnit(0, page.colorTexture());
+    glBindVertexArray(vao_);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glViewport(0, 0, fw, fh);
+  }
+
+  void SaveScene() {
+    WriteFileAtomic(o_.outStem + ".toml", scene::SceneToToml(model_->scene(), o_.scenePath));
+    std::printf("penrelief preview: saved the view as %s.toml\n", o_.outStem.c_str());
+  }
+
+  // E: the saved view's drawing as the preview made it, its strokes clipped
+  // against the GPU's mask (what `render --backend gl` of the saved scene writes).
+  void Export() {
+    if (model_->coarse()) Refresh(model_->scene());
+    SaveScene();
+    const std::string scenePath = o_.outStem + ".toml";
+    const lines::StrokeSet visible = model_->VisibleStrokes();
+    lines::SvgParams svg;
+    svg.widthStepPt = model_->scene().svgWidthStepPt;
+    svg.title = "penrelief: " + scenePath;
+    const std::string svgText = lines::EncodeSvg(visible, svg);
+    std::string gcode;
+    if (machine_)
+      gcode = toolpath::BuildPenPlan(DrawingFromStrokes(visible), *machine_,
+                                     toolpath::ToolpathParams{}, false)
+                  .gcode;
+    WriteFileAtomic(o_.outStem + ".svg", svgText);
+    if (machine_) WriteFileAtomic(o_.outStem + ".gcode", gcode);
+    std::string what = o_.outStem + ".svg";
+    if (machine_) what += " and " + o_.outStem + ".gcode";
+    std::printf("penrelief preview: exported %s\n", what.c_str());
+  }
+
+  std::string Stats(int fw, int fh) const {
+    JsonWriter w;
+    w.BeginObject();
+    w.Key("scene").String(o_.scenePath);
+    w.Key("gl_renderer").String(ctx_->Renderer());
+    w.Key("window_px").BeginArray().Int(fw).Int(fh).EndArray();
+    w.Key("page_px")
+        .BeginArray()
+        .Int(model_->page().width())
+        .Int(model_->page().height())
+        .EndArray();
+    w.Key("facets").Int(static_cast<int64_t>(model_->facets()));
+    w.Key("strokes").Int(static_cast<int64_t>(model_->segments()));
+    w.Key("coarse").Bool(model_->coarse());
+    w.Key("coarse_frames").String(model_->coarseOnCpu() ? "cpu" : "gl");
+    w.Key("method").String(model_->hachures() ? "hachures" : "drainage");
+    if (model_->hachures()) w.Key("restyle").String("hachures recomputed on the CPU");
+    w.Key("initial_build_s").Number(initialSeconds_, 4);
+    w.Key("restyles_into_window").Int(restylesIntoWindow_);
+    w.Key("frames").BeginObject();
+    for (const auto& [kind, ms] : times_) {
+      w.Key(kind).BeginObject();
+      w.Key("count").Int(static_cast<int64_t>(ms.size()));
+      w.Key("median_ms").Number(Median(ms), 2);
+      w.Key("max_ms").Number(*std::max_element(ms.begin(), ms.end()), 2);
+      if (auto st = stages_.find(kind); st != stages_.end()) {
+        w.Key("stage_median_ms").BeginObject();
+        for (const auto& [stage, sms] : st->second) w.Key(stage).Number(Median(sms), 2);
+        w.EndObject();
+      }
+      w.EndObject();
+    }
+    w.EndObject();
+    if (plotSeconds_) w.Key("plot_estimate_s").Number(*plotSeconds_, 1);
+    if (!error_.empty()) w.Key("error").String(error_);
+    w.EndObject();
+    return w.str();
+  }
+
+  PreviewOptions o_;
+  std::multimap<int, Event> script_;
+  std::vector<Event> live_;
+  std::optional<machine::MachineProfile> machine_;
+  std::unique_ptr<gl::Context> ctx_;
+  std::unique_ptr<gl::ImGuiLayer> ui_;
+  gl::Program pageProgram_;
+  GLuint vao_ = 0;
+  std::unique_ptr<render_gl::PreviewModel> model_;
+  scene::Scene edit_;
+  scene::Scene lastGood_;  // the last scene that built at full quality
+  std::optional<terrain::ViewParams> pendingView_;
+  int dragging_ = -1;
+  double lastX_ = 0, lastY_ = 0, pivot_ = 5000.0;
+  bool refreshDue_ = false;
+  int64_t restylesIntoWindow_ = 0;  // restyle frames drawn straight into the window
+  double initialSeconds_ = 0, lastFrameMs_ = 0;
+  std::optional<double> plotSeconds_;
+  std::string error_;
+  std::map<std::string, std::vector<double>> times_;
+  // Per kind of frame, its stages (PreviewBuildTimes and the page's draw), ms.
+  std::map<std::string, std::map<std::string, std::vector<double>>> stages_;
+};
+
+}  // namespace
+
+int RunPreviewWindow(const PreviewOptions& options) {
+  PreviewApp app(options);
+  return app.Run();
+}
+
+}  // namespace penrelief::viewer
