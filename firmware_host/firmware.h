@@ -1,6 +1,9 @@
 // The firmware core: GRBL 1.1's serial protocol (protocol.c, serial.c,
 // system.c, report.c) over the parser and the planner, in embedded style: no
 // heap, fixed buffers, no exceptions, status codes. One object is one board.
+// As grblHAL splits it: protocol.cc (receive, real-time commands, lines,
+// reset), report.cc (what is printed), system.cc ($ commands and settings)
+// and executor.cc (a checked line's stages and the motion it plans).
 #pragma once
 
 #include <cstddef>
@@ -109,32 +112,48 @@ class Firmware {
     int segments, next, count;
     double feedMmMin;
   };
+  // protocol.cc
   void ProcessChar(uint8_t c);
   void EndLine();
-  void ExecuteLine();
-  Status ExecuteSystemLine();
   void ServiceAlarm();
-  void Continue();  // advances the pending line's stages
   void Finish(Status status);
   void Reset();
+  void ApplyOverride(uint8_t c);
+  // report.cc
   void Banner();
   void ReportStatus();
   void ReportSettings();
   void ReportParserState();
-  Status SetSetting(int id, double value);
   void ReportNgc();
   void ReportProbe();
+  double SpindleSpeed() const;
+  void WriteAxes(const double v[3]);
+  void Write(const char* s);
+  void WriteNumber(double v, int decimals);
+  // system.cc
+  Status ExecuteSystemLine();
+  Status SystemAnyState(char command, bool busy);
+  Status SystemHome();
+  Status SystemBuildInfo();
+  Status SystemRestore();
+  Status SystemSetting();
+  Status SetSetting(int id, double value);
+  void RestoreFixedSettings();
+  // executor.cc
+  void ExecuteLine();
+  void Continue();  // advances the pending line's stages
+  bool ContinueStage();
+  bool StepSyncPen();
+  bool StepCoordinatesAndHome();
+  bool StepMove();
+  bool StepProbeEnd();
+  bool StepProgramEnd();
   void ApplyPen(bool down);
   bool InsideTravel(const double target[3]) const;
   bool PlanLine(const double target[3], double feedMmMin, bool rapid);
   void StartArc();
   bool PushArcSegments();
   void SoftLimitHit();
-  void ApplyOverride(uint8_t c);
-  double SpindleSpeed() const;
-  void WriteAxes(const double v[3]);
-  void Write(const char* s);
-  void WriteNumber(double v, int decimals);
 
   Hal* hal_ = nullptr;
   Settings settings_;
@@ -146,12 +165,11 @@ class Firmware {
   int homeStep_ = 0;
   double probe_[3] = {0, 0, 0};
   bool checkMode_ = false, sleeping_ = false, jogging_ = false, jogCancel_ = false;
-  bool okOwed_ = false;
+  bool okOwed_ = false;  // a soft-limit alarm's line answers ok after the reset
   bool announceSleep_ = false;
   Settings defaults_;
-  double fixedValues_[16] = {};  // $N=value for the settings a plotter does not use
-  char buildInfo_[kLineBufferSize] =
-      {};  // $I=text  // a soft-limit alarm's line answers ok after the reset
+  double fixedValues_[16] = {};           // $N=value for the settings a plotter does not use
+  char buildInfo_[kLineBufferSize] = {};  // $I=text
   int feedOv_ = 100, rapidOv_ = 100, spindleOv_ = 100;
   int wcoCounter_ = 0, ovCounter_ = 0;
   double dwellTotal_ = 0;
