@@ -137,230 +137,290 @@ GrblReply GrblStreamer::Command(const std::string& text) {
   }
 }
 
-StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {
-  log_ = hooks.log;
-  StreamResult r;
-  const int64_t total = static_cast<int64_t>(lines.size());
-  std::deque<int64_t> inFlight;  // byte counts of sent, unanswered lines
-  int64_t bytesInFlight = 0;
-  int64_t next = 0;
-  bool stopping = false;               // an error came: send nothing more
-  bool holding = false, held = false;  // ... and lines after it were in flight: hold, reset
-  int idleReports = 0;
-  r.startTime = link_.Now();
-  lastRx_ = r.startTime;
-  double nextPoll = r.startTime;
-  double stopDeadline = 0;
+// One Stream call: the lines, what is in flight, and the stop, over the
+// streamer's link; each step of the loop is a method.
+class GrblStreamer::Run {
+ public:
+  Run(GrblStreamer& s, const std::vector<StreamLine>& lines, const StreamHooks& hooks)
+      : s_(s), lines_(lines), hooks_(hooks), total_(static_cast<int64_t>(lines.size())) {}
+
+  StreamResult Go() {
+    r_.startTime = s_.link_.Now();
+    s_.lastRx_ = r_.startTime;
+    nextPoll_ = quietUntil_ = r_.startTime;
+    try {
+      while (Step()) {
+      }
+    } catch (const LinkLost& e) {
+      StopWith(StopKind::LinkLost, std::string(e.what()) + LastLineRef());
+    }
+    r_.endTime = s_.link_.Now();
+    if (hooks_.onProgress) hooks_.onProgress(r_);
+    return r_;
+  }
+
+ private:
+  // One turn of the loop: keys, sending, the end, then a wait for replies.
+  bool Step() {
+    if (!ServeKeys()) return false;
+    SendWhatFits();
+    if (Drained()) {
+      if (stopping_) r_.stop = StopKind::DeviceError;
+      return false;
+    }
+    if (held_) {
+      s_.ResetAndAwaitBanner();
+      r_.stop = StopKind::DeviceError;
+      return false;
+    }
+    if (stopping_ && s_.Due(stopDeadline_)) {
+      r_.stop = StopKind::DeviceError;
+      return false;
+    }
+    return Pump(s_.link_.Now() + WaitStep());
+  }
+
+  // Ctrl-C and SIGTERM hold the plot; a real-time byte from the hooks is sent.
+  bool ServeKeys() {
+    if (hooks_.terminated && hooks_.terminated()) {
+      if (!HoldAndAsk(true)) return false;
+    } else if (hooks_.interrupted && hooks_.interrupted() && !HoldAndAsk(false)) {
+      return false;
+    }
+    if (const char c = hooks_.realtime ? hooks_.realtime() : 0) {
+      s_.link_.Write(reinterpret_cast<const uint8_t*>(&c), 1);
+      s_.Log(std::string("real-time ") + c);
+    }
+    return true;
+  }
+
+  // Character counting: lines go while they fit in the device's receive
+  // buffer (send-and-wait: while none is in flight).
+  void SendWhatFits() {
+    while (!stopping_ && next_ < total_) {
+      const std::string& text = lines_[static_cast<size_t>(next_)].text;
+      const int64_t len = static_cast<int64_t>(text.size()) + 1;
+      if (s_.opt_.sendAndWait ? !inFlight_.empty() : bytesInFlight_ + len > s_.rx_) break;
+      s_.link_.Write(text + "\n");
+      inFlight_.push_back(len);
+      bytesInFlight_ += len;
+      r_.maxBytesInFlight = std::max(r_.maxBytesInFlight, bytesInFlight_);
+      r_.sent = ++next_;
+    }
+  }
+
+  // Every line answered and the machine idle with its planner empty.
+  bool Drained() {
+    const bool answered = (r_.acked == total_ || stopping_) && inFlight_.empty();
+    if (!answered || !r_.hasStatus || r_.lastStatus.state != "Idle") return false;
+    const bool plannerEmpty = r_.lastStatus.blocksFree < 0
+                                  ? idleReports_ >= 2
+                                  : r_.lastStatus.blocksFree >= s_.plannerCap_;
+    if (plannerEmpty) r_.done = r_.acked;
+    return plannerEmpty;
+  }
+
   // On a link that knows its device is quiet until an event (QuietFor), the
   // wait and the next poll reach that event, and silence counts from it.
-  double quietUntil = r.startTime;
-  auto waitStep = [&]() {
-    const double quiet = link_.QuietFor();
-    if (quiet <= opt_.skipQuietOverS) return opt_.pollIntervalS;
-    quietUntil = std::max(quietUntil, link_.Now() + quiet);
-    return std::max(opt_.pollIntervalS, quiet);
-  };
+  double WaitStep() {
+    const double quiet = s_.link_.QuietFor();
+    if (quiet <= s_.opt_.skipQuietOverS) return s_.opt_.pollIntervalS;
+    quietUntil_ = std::max(quietUntil_, s_.link_.Now() + quiet);
+    return std::max(s_.opt_.pollIntervalS, quiet);
+  }
 
-  auto stopWith = [&](StopKind kind, const std::string& message) {
-    r.stop = kind;
-    r.message = message;
-  };
-  auto lastLineRef = [&]() {
-    return r.acked > 0 ? " after " + LineRef(lines[static_cast<size_t>(r.acked - 1)])
-                       : std::string(" before the first line");
-  };
+  void StopWith(StopKind kind, const std::string& message) {
+    r_.stop = kind;
+    r_.message = message;
+  }
+
+  std::string LastLineRef() const {
+    return r_.acked > 0 ? " after " + LineRef(lines_[static_cast<size_t>(r_.acked - 1)])
+                        : std::string(" before the first line");
+  }
+
   // The line that raised an alarm: a soft limit (ALARM:2) is the line the
   // device was checking, the first one not acknowledged; any other alarm
   // comes from the motion under way, the first line not yet done.
-  auto alarmLineRef = [&](int code) {
-    const int64_t at = code == 2 ? r.acked : std::min(r.done, r.acked);
-    if (at < r.sent && at < static_cast<int64_t>(lines.size()))
-      return " raised by " + LineRef(lines[static_cast<size_t>(at)]);
-    return lastLineRef();
-  };
+  std::string AlarmLineRef(int code) const {
+    const int64_t at = code == 2 ? r_.acked : std::min(r_.done, r_.acked);
+    if (at < r_.sent && at < total_)
+      return " raised by " + LineRef(lines_[static_cast<size_t>(at)]);
+    return LastLineRef();
+  }
+
   // `done` must never run ahead of the pen: a resume starts there. GRBL can
   // be Idle for a moment with acknowledged lines not yet started, and a block
   // leaves the planner before its motion ends.
-  int64_t sentAtIdle = -1;
-  auto updateDone = [&](const GrblStatus& st) {
+  void UpdateDone(const GrblStatus& st) {
     const bool idle = st.state == "Idle";
-    const bool hasBf = st.blocksFree >= 0 && plannerCap_ > 0;
-    const bool settled = idle && r.acked == r.sent && sentAtIdle == r.sent;
-    sentAtIdle = idle ? r.sent : -1;
-    if (hasBf && idle && st.blocksFree >= plannerCap_ && r.acked == r.sent) {
-      r.done = std::max(r.done, r.acked);
+    const bool hasBf = st.blocksFree >= 0 && s_.plannerCap_ > 0;
+    const bool settled = idle && r_.acked == r_.sent && sentAtIdle_ == r_.sent;
+    sentAtIdle_ = idle ? r_.sent : -1;
+    if (hasBf && idle && st.blocksFree >= s_.plannerCap_ && r_.acked == r_.sent) {
+      r_.done = std::max(r_.done, r_.acked);
     } else if (!hasBf && settled) {
-      r.done = std::max(r.done, r.acked);  // two Idle reports with nothing sent between
+      r_.done = std::max(r_.done, r_.acked);  // two Idle reports with nothing sent between
     } else if (hasBf) {
-      int inUse = plannerCap_ - st.blocksFree + (idle ? 0 : 1);
-      int64_t k = r.acked;
-      int counted = 0;
-      while (k > r.done && counted < inUse) {
-        --k;
-        if (lines[static_cast<size_t>(k)].makesBlock) ++counted;
-      }
-      r.done = std::max(r.done, k);
+      DoneFromPlanner(s_.plannerCap_ - st.blocksFree + (idle ? 0 : 1));
     } else if (st.hasPosition) {
-      // No Bf: the first unfinished move is the one the reported position lies on.
-      for (int64_t k = r.done; k < r.acked; ++k) {
-        const StreamLine& l = lines[static_cast<size_t>(k)];
-        if (!l.makesBlock) continue;
-        if (SegmentDistance(st.mpos[0], st.mpos[1], l.x0, l.y0, l.x1, l.y1) <= opt_.positionTolMm) {
-          r.done = k;
-          break;
-        }
+      DoneFromPosition(st);
+    }
+  }
+
+  // The acknowledged lines still in the planner (`inUse` blocks) are not done.
+  void DoneFromPlanner(int inUse) {
+    int64_t k = r_.acked;
+    int counted = 0;
+    while (k > r_.done && counted < inUse) {
+      --k;
+      if (lines_[static_cast<size_t>(k)].makesBlock) ++counted;
+    }
+    r_.done = std::max(r_.done, k);
+  }
+
+  // No Bf: the first unfinished move is the one the reported position lies on.
+  void DoneFromPosition(const GrblStatus& st) {
+    for (int64_t k = r_.done; k < r_.acked; ++k) {
+      const StreamLine& l = lines_[static_cast<size_t>(k)];
+      if (!l.makesBlock) continue;
+      if (SegmentDistance(st.mpos[0], st.mpos[1], l.x0, l.y0, l.x1, l.y1) <=
+          s_.opt_.positionTolMm) {
+        r_.done = k;
+        return;
       }
     }
-  };
-  // Handles one reply; returns false when it stops the stream.
-  auto handle = [&](const std::string& text) -> bool {
+  }
+
+  // ok or error:N for the oldest line in flight. An error stops sending; the
+  // lines after it already in the device's buffer are held and reset away.
+  bool HandleAnswer(const GrblReply& rep, const std::string& text) {
+    if (inFlight_.empty()) {
+      s_.Log("reply with no line in flight: " + text);
+      return true;
+    }
+    bytesInFlight_ -= inFlight_.front();
+    inFlight_.pop_front();
+    if (rep.kind == ReplyKind::Error && !stopping_) {
+      const StreamLine& bad = lines_[static_cast<size_t>(r_.acked)];
+      r_.failedLine = r_.acked;
+      r_.code = rep.code;
+      r_.message = "device refused " + LineRef(bad) + ": error:" + std::to_string(rep.code) + " (" +
+                   GrblErrorMeaning(rep.code) + ")";
+      stopping_ = true;
+      stopDeadline_ = s_.link_.Now() + s_.opt_.stopTimeoutS;
+      if (!inFlight_.empty()) {
+        s_.link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+        holding_ = true;
+        nextPoll_ = s_.link_.Now();
+      }
+      return true;
+    }
+    if (!stopping_) ++r_.acked;
+    if (hooks_.onProgress) hooks_.onProgress(r_);
+    return true;
+  }
+
+  bool HandleStatus(const GrblStatus& st) {
+    r_.lastStatus = st;
+    r_.hasStatus = true;
+    if (st.state.rfind("Alarm", 0) == 0) {
+      StopWith(StopKind::Alarm, "device is in alarm state" + LastLineRef());
+      return false;
+    }
+    idleReports_ = st.state == "Idle" && inFlight_.empty() ? idleReports_ + 1 : 0;
+    if (inFlight_.empty()) s_.Calibrate(st);
+    if (holding_ && IsHeld(st.state)) held_ = true;
+    UpdateDone(st);
+    if (hooks_.onProgress) hooks_.onProgress(r_);
+    return true;
+  }
+
+  // Handles one reply; false when it stops the stream.
+  bool Handle(const std::string& text) {
     GrblReply rep = ParseReply(text);
     switch (rep.kind) {
       case ReplyKind::Ok:
-      case ReplyKind::Error: {
-        if (inFlight.empty()) {
-          Log("reply with no line in flight: " + text);
-          return true;
-        }
-        bytesInFlight -= inFlight.front();
-        inFlight.pop_front();
-        if (rep.kind == ReplyKind::Error && !stopping) {
-          const StreamLine& bad = lines[static_cast<size_t>(r.acked)];
-          r.failedLine = r.acked;
-          r.code = rep.code;
-          r.message = "device refused " + LineRef(bad) + ": error:" + std::to_string(rep.code) +
-                      " (" + GrblErrorMeaning(rep.code) + ")";
-          stopping = true;
-          stopDeadline = link_.Now() + opt_.stopTimeoutS;
-          if (!inFlight.empty()) {
-            // Lines after the bad one are already in the device's buffer:
-            // hold, then reset, so none of them runs.
-            link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
-            holding = true;
-            nextPoll = link_.Now();
-          }
-          return true;
-        }
-        if (!stopping) ++r.acked;
-        if (hooks.onProgress) hooks.onProgress(r);
-        return true;
-      }
+      case ReplyKind::Error:
+        return HandleAnswer(rep, text);
       case ReplyKind::Alarm:
-        r.code = rep.code;
-        stopWith(StopKind::Alarm, "device raised ALARM:" + std::to_string(rep.code) + " (" +
-                                      GrblAlarmMeaning(rep.code) + ")" + alarmLineRef(rep.code));
+        r_.code = rep.code;
+        StopWith(StopKind::Alarm, "device raised ALARM:" + std::to_string(rep.code) + " (" +
+                                      GrblAlarmMeaning(rep.code) + ")" + AlarmLineRef(rep.code));
         return false;
       case ReplyKind::Status:
-        r.lastStatus = rep.status;
-        r.hasStatus = true;
-        if (rep.status.state.rfind("Alarm", 0) == 0) {
-          stopWith(StopKind::Alarm, "device is in alarm state" + lastLineRef());
-          return false;
-        }
-        idleReports = rep.status.state == "Idle" && inFlight.empty() ? idleReports + 1 : 0;
-        if (inFlight.empty()) Calibrate(rep.status);
-        if (holding && IsHeld(rep.status.state)) held = true;
-        updateDone(rep.status);
-        if (hooks.onProgress) hooks.onProgress(r);
-        return true;
+        return HandleStatus(rep.status);
       case ReplyKind::Banner:
-        stopWith(StopKind::DeviceReset, "device reset itself" + lastLineRef());
+        StopWith(StopKind::DeviceReset, "device reset itself" + LastLineRef());
         return false;
       default:
-        Log("device: " + text);
+        s_.Log("device: " + text);
         return true;
     }
-  };
+  }
+
   // Sends '?' when due and handles what arrives until `until`; false on a stop.
-  auto pump = [&](double until) -> bool {
-    const double step = waitStep();  // before '?' is on the wire
-    if (Due(nextPoll)) {
-      link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
-      nextPoll = link_.Now() + step;
+  bool Pump(double until) {
+    const double step = WaitStep();  // before '?' is on the wire
+    if (s_.Due(nextPoll_)) {
+      s_.link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+      nextPoll_ = s_.link_.Now() + step;
     }
     std::string text;
-    const double silentAt = std::max(lastRx_, quietUntil) + opt_.replyTimeoutS;
-    if (ReadLine(text, std::min({until, nextPoll, silentAt}))) return handle(text);
-    if (Due(silentAt)) {
-      stopWith(StopKind::Silent, "device stopped answering (no reply in " +
-                                     std::to_string(static_cast<int>(opt_.replyTimeoutS)) + " s)" +
-                                     lastLineRef());
+    const double silentAt = std::max(s_.lastRx_, quietUntil_) + s_.opt_.replyTimeoutS;
+    if (s_.ReadLine(text, std::min({until, nextPoll_, silentAt}))) return Handle(text);
+    if (s_.Due(silentAt)) {
+      StopWith(StopKind::Silent, "device stopped answering (no reply in " +
+                                     std::to_string(static_cast<int>(s_.opt_.replyTimeoutS)) +
+                                     " s)" + LastLineRef());
       return false;
     }
     return true;
-  };
+  }
+
   // Feed hold, then pen up, then the user's choice (none when terminated);
   // false on abort or a stop.
-  auto holdAndAsk = [&](bool terminated) -> bool {
-    link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
-    Log("feed hold");
-    double deadline = link_.Now() + opt_.stopTimeoutS;
-    while (!(r.hasStatus && IsHeld(r.lastStatus.state) && link_.Now() < deadline)) {
-      if (Due(deadline)) break;
-      if (!pump(link_.Now() + opt_.pollIntervalS)) return false;
+  bool HoldAndAsk(bool terminated) {
+    Transport& link = s_.link_;
+    link.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+    s_.Log("feed hold");
+    const double deadline = link.Now() + s_.opt_.stopTimeoutS;
+    while (!(r_.hasStatus && IsHeld(r_.lastStatus.state) && link.Now() < deadline)) {
+      if (s_.Due(deadline)) break;
+      if (!Pump(link.Now() + s_.opt_.pollIntervalS)) return false;
     }
-    link_.Write(&kSpindleStopOverride, 1);  // servo pens: spindle stop lifts the pen
-    Log("pen up (spindle stop override)");
-    bool resume = !terminated && hooks.askResume && hooks.askResume();
-    lastRx_ = link_.Now();  // the time at the prompt is not the device's silence
+    link.Write(&kSpindleStopOverride, 1);  // servo pens: spindle stop lifts the pen
+    s_.Log("pen up (spindle stop override)");
+    const bool resume = !terminated && hooks_.askResume && hooks_.askResume();
+    s_.lastRx_ = link.Now();  // the time at the prompt is not the device's silence
     if (resume) {
-      link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
-      Log("resumed");
+      link.Write(reinterpret_cast<const uint8_t*>("~"), 1);
+      s_.Log("resumed");
       return true;
     }
-    ResetAndAwaitBanner();
-    stopWith(StopKind::Aborted,
-             (terminated ? "ended by SIGTERM" : "aborted by the user") + lastLineRef());
+    s_.ResetAndAwaitBanner();
+    StopWith(StopKind::Aborted,
+             (terminated ? "ended by SIGTERM" : "aborted by the user") + LastLineRef());
     return false;
-  };
-
-  try {
-    for (;;) {
-      if (hooks.terminated && hooks.terminated()) {
-        if (!holdAndAsk(true)) break;
-      } else if (hooks.interrupted && hooks.interrupted() && !holdAndAsk(false)) {
-        break;
-      }
-      if (const char c = hooks.realtime ? hooks.realtime() : 0) {
-        link_.Write(reinterpret_cast<const uint8_t*>(&c), 1);
-        Log(std::string("real-time ") + c);
-      }
-      while (!stopping && next < total) {
-        int64_t len = static_cast<int64_t>(lines[static_cast<size_t>(next)].text.size()) + 1;
-        if (opt_.sendAndWait ? !inFlight.empty() : bytesInFlight + len > rx_) break;
-        link_.Write(lines[static_cast<size_t>(next)].text + "\n");
-        inFlight.push_back(len);
-        bytesInFlight += len;
-        r.maxBytesInFlight = std::max(r.maxBytesInFlight, bytesInFlight);
-        r.sent = ++next;
-      }
-      bool drained = (r.acked == total || stopping) && inFlight.empty();
-      if (drained && r.hasStatus && r.lastStatus.state == "Idle") {
-        bool plannerEmpty =
-            r.lastStatus.blocksFree < 0 ? idleReports >= 2 : r.lastStatus.blocksFree >= plannerCap_;
-        if (plannerEmpty) {
-          r.done = r.acked;
-          if (stopping) r.stop = StopKind::DeviceError;
-          break;
-        }
-      }
-      if (held) {
-        ResetAndAwaitBanner();
-        r.stop = StopKind::DeviceError;
-        break;
-      }
-      if (stopping && Due(stopDeadline)) {
-        r.stop = StopKind::DeviceError;
-        break;
-      }
-      if (!pump(link_.Now() + waitStep())) break;
-    }
-  } catch (const LinkLost& e) {
-    stopWith(StopKind::LinkLost, std::string(e.what()) + lastLineRef());
   }
-  r.endTime = link_.Now();
-  if (hooks.onProgress) hooks.onProgress(r);
-  return r;
+
+  GrblStreamer& s_;
+  const std::vector<StreamLine>& lines_;
+  const StreamHooks& hooks_;
+  const int64_t total_;
+  StreamResult r_;
+  std::deque<int64_t> inFlight_;  // byte counts of sent, unanswered lines
+  int64_t bytesInFlight_ = 0, next_ = 0;
+  bool stopping_ = false;                // an error came: send nothing more
+  bool holding_ = false, held_ = false;  // ... and lines after it were in flight: hold, reset
+  int idleReports_ = 0;
+  double nextPoll_ = 0, stopDeadline_ = 0, quietUntil_ = 0;
+  int64_t sentAtIdle_ = -1;
+};
+
+StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {
+  log_ = hooks.log;
+  return Run(*this, lines, hooks).Go();
 }
 
 }  // namespace penrelief::drivers

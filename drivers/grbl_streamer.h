@@ -24,10 +24,9 @@ struct StreamOptions {
   // span longer than this is waited out in one step, polled at its end: a
   // long move costs a few polls, not 5 a virtual second.
   double skipQuietOverS = 1.0;
-  double stopTimeoutS = 30.0;  // draining the planner after an error
-  double commandTimeoutS = 120.0;
-  double positionTolMm = 0.05;  // a reported position lies on a move within this  // one command
-                                // ($H homing) while status replies come
+  double stopTimeoutS = 30.0;      // draining the planner after an error
+  double commandTimeoutS = 120.0;  // one command ($H homing) while status replies come
+  double positionTolMm = 0.05;     // a reported position lies on a move within this
 };
 
 struct StreamLine {
@@ -81,6 +80,7 @@ class GrblStreamer {
   int rxBufferBytes() const { return rx_; }
 
  private:
+  class Run;  // one Stream call
   bool ReadLine(std::string& line, double deadline);
   // Soft reset (0x18), then reads until GRBL's banner or the banner timeout.
   void ResetAndAwaitBanner();

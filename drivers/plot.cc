@@ -94,164 +94,228 @@ ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& m, int
   return plan;
 }
 
-PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt) {
+namespace {
+
+// The journal a plot starts from: a fresh one, or on --resume the one beside
+// the job, which must be this job's and not finished.
+JournalRecord StartJournal(const GcodeJob& job, const PlotOptions& opt) {
+  const int64_t total = static_cast<int64_t>(job.lines.size());
+  if (!opt.resume) return JournalRecord{job.hash, total, 0, 0};
+  std::optional<JournalRecord> rec =
+      opt.journalPath.empty() ? std::nullopt : ReadJournal(opt.journalPath);
+  if (!rec)
+    ThrowUsage(job.path + ": --resume: no journal " + opt.journalPath + " (nothing to resume)");
+  if (rec->jobHash != job.hash || rec->jobLines != total)
+    ThrowData(job.path + ": the job changed since its journal was written; cannot resume");
+  if (rec->done >= total)
+    ThrowData(job.path + ": --resume: the journal says the job was plotted to the end");
+  return *rec;
+}
+
+// Sends one command and requires its ok.
+void Require(GrblStreamer& streamer, const PlotOptions& opt, const std::string& line) {
+  GrblReply r = streamer.Command(line);
+  if (r.kind != ReplyKind::Ok)
+    ThrowData(opt.device + ": '" + line + "' was refused: " + r.text +
+              (r.kind == ReplyKind::Error ? " (" + GrblErrorMeaning(r.code) + ")" : ""));
+}
+
+// Connects; a machine in alarm is unlocked, its position read, the pen lifted
+// and only then homed: a homing cycle must not drag a lowered pen across the
+// paper, and the position before homing is what locates the stop for --resume.
+GrblStatus ConnectAndUnlock(Transport& link, GrblStreamer& streamer, const PlotOptions& opt) {
   auto log = [&](const std::string& s) {
     if (opt.log) opt.log(s);
   };
-  PlotResult result;
-  const int64_t total = static_cast<int64_t>(job.lines.size());
-
-  JournalRecord journal{job.hash, total, 0, 0};
-  if (opt.resume) {
-    std::optional<JournalRecord> rec =
-        opt.journalPath.empty() ? std::nullopt : ReadJournal(opt.journalPath);
-    if (!rec)
-      ThrowUsage(job.path + ": --resume: no journal " + opt.journalPath + " (nothing to resume)");
-    if (rec->jobHash != job.hash || rec->jobLines != total)
-      ThrowData(job.path + ": the job changed since its journal was written; cannot resume");
-    if (rec->done >= total)
-      ThrowData(job.path + ": --resume: the journal says the job was plotted to the end");
-    journal = *rec;
-  }
-
-  GrblStreamer streamer(link, opt.stream);
-  StreamHooks hooks;
-  hooks.log = opt.log;
   GrblStatus status = streamer.Connect(opt.device);
   log("link: " + link.Description());
-  auto command = [&](const std::string& line) {
-    GrblReply r = streamer.Command(line);
-    if (r.kind != ReplyKind::Ok)
-      ThrowData(opt.device + ": '" + line + "' was refused: " + r.text +
-                (r.kind == ReplyKind::Error ? " (" + GrblErrorMeaning(r.code) + ")" : ""));
-  };
   if (status.state.rfind("Alarm", 0) == 0) {
-    // Unlock, read where the machine stopped, lift the pen, and only then
-    // home: a homing cycle must not drag a lowered pen across the paper, and
-    // the position before homing is what locates the stop for --resume.
     log("device in alarm: $X");
-    command("$X");
+    Require(streamer, opt, "$X");
     status = streamer.QueryStatus();
     if (opt.machine.homing) {
-      for (const std::string& l : PenUpLines(opt.machine)) command(l);
+      for (const std::string& l : PenUpLines(opt.machine)) Require(streamer, opt, l);
       const double until = link.Now() + opt.stream.stopTimeoutS;
       while (streamer.QueryStatus().state != "Idle")  // $H is refused while moving
         if (link.Now() > until) ThrowData(opt.device + ": the pen did not lift (never idle)");
       log("homing: $H");
-      command("$H");
+      Require(streamer, opt, "$H");
     }
   }
-  result.rxBufferBytes = streamer.rxBufferBytes();
   log("receive buffer " + std::to_string(streamer.rxBufferBytes()) + " bytes, " +
       (opt.stream.sendAndWait ? "send-and-wait" : "character counting"));
+  return status;
+}
+
+// A board that reboots when the port opens (DTR) starts at the origin
+// wherever the pen is. Without homing its position is lost; resuming would
+// draw the rest offset.
+void RefuseLostPosition(const GcodeJob& job, const PlotOptions& opt, const JournalRecord& journal,
+                        const GrblStatus& status) {
+  if (!opt.resume || opt.machine.homing || !status.hasPosition) return;
+  const JobState stopAt = StateBefore(job, journal.done);
+  const double wx = status.mpos[0] - (status.hasWco ? status.wco[0] : 0.0);
+  const double wy = status.mpos[1] - (status.hasWco ? status.wco[1] : 0.0);
+  if (std::hypot(wx, wy) < 1e-3 && std::hypot(stopAt.x, stopAt.y) > 1.0)
+    ThrowData(opt.device + ": reports the pen at the origin, but the job stopped near " +
+              Fmt("(%.3f, %.3f) mm", stopAt.x, stopAt.y) +
+              ": the board restarted and lost its position (this machine has no homing). "
+              "Jog the pen there, send " +
+              Fmt("G92 X%.3f Y%.3f", stopAt.x, stopAt.y) + ", then run --resume again");
+}
+
+// On --resume, the plan that puts the machine back where the job left off.
+ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalRecord& journal,
+                     const GrblStatus& status) {
+  ResumePlan plan =
+      PlanResume(job, opt.machine, journal.done, std::max(journal.sent, journal.acked), &status);
+  const std::string at =
+      plan.from < static_cast<int64_t>(job.lines.size())
+          ? "line " + std::to_string(job.lines[static_cast<size_t>(plan.from)].fileLine)
+          : std::string("the end of the job");
+  if (opt.log)
+    opt.log("resume at " + at + Fmt(" from (%.3f, %.3f)", plan.x, plan.y) +
+            (plan.midLine ? ", mid-line" : "") +
+            (plan.positionMatched ? "" : " (device position not on the job's path)"));
+  return plan;
+}
+
+// Job lines from the stream's counts, the journal kept from them, and the
+// progress the user sees (estimated time and pen-down length per line).
+class JobTracker {
+ public:
+  JobTracker(Transport& link, const GcodeJob& job, const PlotOptions& opt, JournalRecord journal,
+             int64_t from, int64_t pre, PlotResult& result)
+      : link_(link),
+        opt_(opt),
+        journal_(journal),
+        from_(from),
+        pre_(pre),
+        total_(static_cast<int64_t>(job.lines.size())),
+        result_(result) {
+    cumEst_.assign(static_cast<size_t>(total_) + 1, 0.0);
+    cumPen_ = cumEst_;
+    for (size_t i = 0; i < job.lines.size(); ++i) {
+      cumEst_[i + 1] = cumEst_[i] + job.lines[i].seconds;
+      cumPen_[i + 1] = cumPen_[i] + job.lines[i].penDownMm;
+    }
+    if (!opt.journalPath.empty()) {
+      result_.jobAcked = std::max(journal_.acked, from);
+      result_.jobSent = std::max(journal_.sent, result_.jobAcked);
+      result_.jobDone = from;
+      WriteNow();
+    }
+    lastJournal_ = SteadySeconds();
+    startClock_ = link.Now();
+  }
+
+  // The job's counts from the stream's (`streamLines` lines in all).
+  void Count(const StreamResult& s, int64_t streamLines) {
+    result_.jobAcked = std::max(journal_.acked, from_ + std::max<int64_t>(0, s.acked - pre_));
+    result_.jobSent =
+        std::max({journal_.sent, result_.jobAcked, from_ + std::max<int64_t>(0, s.sent - pre_)});
+    result_.jobDone = from_ + std::max<int64_t>(0, s.done - pre_);
+    if (s.stop == StopKind::Finished && s.done == streamLines)
+      result_.jobAcked = result_.jobDone = result_.jobSent = total_;
+  }
+
+  void WriteNow() {
+    if (opt_.journalPath.empty()) return;
+    JournalRecord rec = journal_;
+    rec.acked = result_.jobAcked;
+    rec.done = std::min(result_.jobDone, result_.jobAcked);
+    rec.sent = std::max(result_.jobSent, result_.jobAcked);
+    WriteJournal(opt_.journalPath, rec);
+  }
+
+  // After each reply: counts, the journal at most every journalEveryS, progress.
+  void OnProgress(const StreamResult& s, int64_t streamLines) {
+    Count(s, streamLines);
+    if (!opt_.journalPath.empty() && SteadySeconds() - lastJournal_ >= opt_.journalEveryS) {
+      WriteNow();
+      lastJournal_ = SteadySeconds();
+    }
+    if (opt_.onProgress) opt_.onProgress(Progress(s));
+  }
+
+ private:
+  PlotProgress Progress(const StreamResult& s) const {
+    const int64_t acked = from_ + std::max<int64_t>(0, s.acked - pre_);
+    const size_t a = static_cast<size_t>(acked);
+    PlotProgress p;
+    p.linesAcked = acked;
+    p.linesTotal = total_;
+    const double est = cumEst_.back();
+    p.fraction = est > 0 ? cumEst_[a] / est : 1.0;
+    p.penDownMm = cumPen_[a];
+    p.penDownTotalMm = cumPen_.back();
+    p.elapsedS = link_.Now() - startClock_;
+    const double estDone = cumEst_[a] - cumEst_[static_cast<size_t>(from_)];
+    const double speed = estDone > 5.0 && p.elapsedS > 0 ? p.elapsedS / estDone : 1.0;
+    p.etaS = (est - cumEst_[a]) * speed;
+    p.linesPerS = p.elapsedS > 0 ? static_cast<double>(acked - from_) / p.elapsedS : 0.0;
+    p.linesDone = std::min(result_.jobDone, total_);
+    p.hasStatus = s.hasStatus;
+    p.status = s.lastStatus;
+    return p;
+  }
+
+  Transport& link_;
+  const PlotOptions& opt_;
+  const JournalRecord journal_;
+  const int64_t from_, pre_, total_;
+  PlotResult& result_;
+  std::vector<double> cumEst_, cumPen_;
+  double lastJournal_ = 0, startClock_ = 0;
+};
+
+// After an error or an abort the machine is unlocked and the pen lifted.
+void LiftAfterStop(GrblStreamer& streamer, const PlotOptions& opt) {
+  try {
+    if (streamer.QueryStatus().state.rfind("Alarm", 0) == 0) streamer.Command("$X");
+    for (const std::string& l : PenUpLines(opt.machine)) streamer.Command(l);
+  } catch (const Error& e) {
+    if (opt.log) opt.log(std::string("pen up after the stop failed: ") + e.what());
+  }
+}
+
+}  // namespace
+
+PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt) {
+  PlotResult result;
+  const JournalRecord journal = StartJournal(job, opt);
+  GrblStreamer streamer(link, opt.stream);
+  const GrblStatus status = ConnectAndUnlock(link, streamer, opt);
+  result.rxBufferBytes = streamer.rxBufferBytes();
+  RefuseLostPosition(job, opt, journal, status);
 
   std::vector<StreamLine> lines;
   int64_t from = 0;
-  if (opt.resume && !opt.machine.homing && status.hasPosition) {
-    // A board that reboots when the port opens (DTR) starts at the origin
-    // wherever the pen is. Without homing its position is lost; resuming
-    // would draw the rest offset.
-    const JobState stopAt = StateBefore(job, journal.done);
-    const double wx = status.mpos[0] - (status.hasWco ? status.wco[0] : 0.0);
-    const double wy = status.mpos[1] - (status.hasWco ? status.wco[1] : 0.0);
-    if (std::hypot(wx, wy) < 1e-3 && std::hypot(stopAt.x, stopAt.y) > 1.0)
-      ThrowData(opt.device + ": reports the pen at the origin, but the job stopped near " +
-                Fmt("(%.3f, %.3f) mm", stopAt.x, stopAt.y) +
-                ": the board restarted and lost its position (this machine has no homing). "
-                "Jog the pen there, send " +
-                Fmt("G92 X%.3f Y%.3f", stopAt.x, stopAt.y) + ", then run --resume again");
-  }
   if (opt.resume) {
-    result.resume =
-        PlanResume(job, opt.machine, journal.done, std::max(journal.sent, journal.acked), &status);
+    result.resume = PlanStart(job, opt, journal, status);
     from = result.resume.from;
     lines = result.resume.preamble;
-    const std::string at =
-        from < static_cast<int64_t>(job.lines.size())
-            ? "line " + std::to_string(job.lines[static_cast<size_t>(from)].fileLine)
-            : std::string("the end of the job");
-    log("resume at " + at + Fmt(" from (%.3f, %.3f)", result.resume.x, result.resume.y) +
-        (result.resume.midLine ? ", mid-line" : "") +
-        (result.resume.positionMatched ? "" : " (device position not on the job's path)"));
   }
   const int64_t pre = static_cast<int64_t>(lines.size());
   std::vector<StreamLine> rest = StreamLines(job, from);
   lines.insert(lines.end(), rest.begin(), rest.end());
+  const int64_t streamLines = static_cast<int64_t>(lines.size());
 
-  std::vector<double> cumEst(static_cast<size_t>(total) + 1, 0.0), cumPen(cumEst);
-  for (int64_t i = 0; i < total; ++i) {
-    cumEst[static_cast<size_t>(i) + 1] =
-        cumEst[static_cast<size_t>(i)] + job.lines[static_cast<size_t>(i)].seconds;
-    cumPen[static_cast<size_t>(i) + 1] =
-        cumPen[static_cast<size_t>(i)] + job.lines[static_cast<size_t>(i)].penDownMm;
-  }
-  const int64_t ackedFloor = journal.acked, sentFloor = journal.sent;
-  auto jobCounts = [&](const StreamResult& s) {
-    result.jobAcked = std::max(ackedFloor, from + std::max<int64_t>(0, s.acked - pre));
-    result.jobSent =
-        std::max({sentFloor, result.jobAcked, from + std::max<int64_t>(0, s.sent - pre)});
-    result.jobDone = from + std::max<int64_t>(0, s.done - pre);
-    if (s.stop == StopKind::Finished && s.done == static_cast<int64_t>(lines.size()))
-      result.jobAcked = result.jobDone = result.jobSent = total;
-  };
-  auto writeJournal = [&]() {
-    if (opt.journalPath.empty()) return;
-    journal.acked = result.jobAcked;
-    journal.done = std::min(result.jobDone, result.jobAcked);
-    journal.sent = std::max(result.jobSent, result.jobAcked);
-    WriteJournal(opt.journalPath, journal);
-  };
-  if (!opt.journalPath.empty()) {
-    result.jobAcked = std::max(ackedFloor, from);
-    result.jobSent = std::max(sentFloor, result.jobAcked);
-    result.jobDone = from;
-    writeJournal();
-  }
-  double lastJournal = SteadySeconds();
-  double startClock = link.Now();
-  hooks.onProgress = [&](const StreamResult& s) {
-    jobCounts(s);
-    if (!opt.journalPath.empty() && SteadySeconds() - lastJournal >= opt.journalEveryS) {
-      writeJournal();
-      lastJournal = SteadySeconds();
-    }
-    if (!opt.onProgress) return;
-    int64_t ackedJob = from + std::max<int64_t>(0, s.acked - pre);
-    PlotProgress p;
-    p.linesAcked = ackedJob;
-    p.linesTotal = total;
-    double est = cumEst.back();
-    p.fraction = est > 0 ? cumEst[static_cast<size_t>(ackedJob)] / est : 1.0;
-    p.penDownMm = cumPen[static_cast<size_t>(ackedJob)];
-    p.penDownTotalMm = cumPen.back();
-    p.elapsedS = link.Now() - startClock;
-    double estDone = cumEst[static_cast<size_t>(ackedJob)] - cumEst[static_cast<size_t>(from)];
-    double speed = estDone > 5.0 && p.elapsedS > 0 ? p.elapsedS / estDone : 1.0;
-    p.etaS = (est - cumEst[static_cast<size_t>(ackedJob)]) * speed;
-    p.linesPerS = p.elapsedS > 0 ? static_cast<double>(ackedJob - from) / p.elapsedS : 0.0;
-    p.linesDone = std::min(result.jobDone, total);
-    p.hasStatus = s.hasStatus;
-    p.status = s.lastStatus;
-    opt.onProgress(p);
-  };
+  JobTracker tracker(link, job, opt, journal, from, pre, result);
+  StreamHooks hooks;
+  hooks.log = opt.log;
+  hooks.onProgress = [&](const StreamResult& s) { tracker.OnProgress(s, streamLines); };
   hooks.interrupted = opt.interrupted;
   hooks.terminated = opt.terminated;
   hooks.askResume = opt.askResume;
   hooks.realtime = opt.realtime;
-
   result.stream = streamer.Stream(lines, hooks);
-  jobCounts(result.stream);
+  tracker.Count(result.stream, streamLines);
   if (result.stream.failedLine >= 0)
     result.failedFileLine = lines[static_cast<size_t>(result.stream.failedLine)].fileLine;
-  writeJournal();
-  if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted) {
-    try {
-      if (streamer.QueryStatus().state.rfind("Alarm", 0) == 0) streamer.Command("$X");
-      for (const std::string& l : PenUpLines(opt.machine)) streamer.Command(l);
-    } catch (const Error& e) {
-      log(std::string("pen up after the stop failed: ") + e.what());
-    }
-  }
+  tracker.WriteNow();
+  if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted)
+    LiftAfterStop(streamer, opt);
   return result;
 }
 
