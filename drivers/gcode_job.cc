@@ -4,20 +4,22 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <numbers>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/safe_text.h"
+#include "drivers/grbl_messages.h"
+#include "firmware_host/firmware.h"
 #include "firmware_host/gcode.h"
+#include "firmware_host/settings.h"
 #include "machine/estimate.h"
-#include "simulator/simulator.h"
 
 namespace penrelief::drivers {
 namespace {
 
 // GRBL 1.1 keeps 80 characters a line, the newline included.
-constexpr size_t kMaxLineChars = 79;
+constexpr size_t kMaxLineChars = fw::Firmware::kLineBufferSize - 1;
 
 uint64_t Fnv1a(const std::string& s) {
   uint64_t h = 1469598103934665603ull;
@@ -27,53 +29,6 @@ uint64_t Fnv1a(const std::string& s) {
 
 [[noreturn]] void Bad(const std::string& name, int line, const std::string& why) {
   ThrowData(name + ":" + std::to_string(line) + ": " + why);
-}
-
-struct Word {
-  char letter;
-  double value;
-};
-
-// GRBL's ranges for the words it converts to integers, checked before any
-// conversion: the device answers error:N past them (or wraps silently).
-void CheckRanges(const std::vector<Word>& words, const std::string& raw, const std::string& name,
-                 int lineNo) {
-  bool dwell = false;
-  for (const Word& w : words) dwell = dwell || (w.letter == 'G' && w.value == 4);
-  for (const Word& w : words) {
-    const char* why = nullptr;
-    if ((w.letter == 'G' || w.letter == 'M') && !(w.value <= 255))
-      why = "command number past 255 (GRBL: error:20)";
-    else if ((w.letter == 'G' || w.letter == 'M') && w.value < 0)
-      why = "negative command number (GRBL: error:20)";
-    else if (w.letter == 'N' && !(w.value <= 10000000))
-      why = "line number past 10000000 (GRBL: error:27)";
-    else if (w.letter == 'T' && !(w.value <= 255))
-      why = "tool number past 255 (GRBL: error:38)";
-    else if (w.letter == 'L' && !(w.value <= 255))
-      why = "L past 255 (GRBL: error:20)";
-    else if (w.letter == 'P' && dwell && !(w.value <= fw::kMaxDwellSeconds))
-      why = "dwell longer than GRBL's 3276.75 s (error:38)";
-    if (why) Bad(name, lineNo, std::string("out of range: ") + why + " in " + Quote(raw));
-  }
-}
-
-// $N=value: GRBL's setting numbers and integer settings are 8-bit.
-void CheckSystemLine(const std::string& clean, const std::string& raw, const std::string& name,
-                     int lineNo) {
-  size_t eq = clean.find('=');
-  if (clean.size() < 2 || eq == std::string::npos ||
-      !std::isdigit(static_cast<unsigned char>(clean[1])))
-    return;
-  double id = std::strtod(clean.substr(1, eq - 1).c_str(), nullptr);
-  double value = std::strtod(clean.substr(eq + 1).c_str(), nullptr);
-  bool floatSetting =
-      id == 11 || id == 12 || id == 24 || id == 25 || id == 27 || id == 30 || id == 31 || id >= 100;
-  if (!(id <= 255) || (!floatSetting && !(value <= 255)))
-    Bad(name, lineNo,
-        "out of range: GRBL keeps setting numbers and integer settings in 8 bits "
-        "(error:3) in " +
-            Quote(raw));
 }
 
 // Removes comments and blanks and upper-cases; checks every byte first.
@@ -103,64 +58,120 @@ std::string Clean(const std::string& raw, const std::string& name, int lineNo) {
   return out;
 }
 
-std::vector<Word> Words(const std::string& text, const std::string& raw, const std::string& name,
-                        int lineNo) {
-  static const std::string kLetters = "FGIJKLMNPRSTXYZ";
-  std::vector<Word> words;
-  size_t i = 0;
-  while (i < text.size()) {
-    char letter = text[i];
-    if (kLetters.find(letter) == std::string::npos) Bad(name, lineNo, "not G-code: " + Quote(raw));
-    // A decimal number as GRBL reads it: sign, digits, point (no exponent, no hex).
-    size_t j = i + 1;
-    if (j < text.size() && (text[j] == '-' || text[j] == '+')) ++j;
-    size_t digitsFrom = j;
-    bool point = false;
-    while (j < text.size() &&
-           (std::isdigit(static_cast<unsigned char>(text[j])) || (text[j] == '.' && !point))) {
-      point = point || text[j] == '.';
-      ++j;
-    }
-    std::string number = text.substr(i + 1, j - i - 1);
-    if (j == digitsFrom || number == "." || number == "-." || number == "+.")
-      Bad(name, lineNo, "not G-code: " + Quote(raw));
-    double v = std::strtod(number.c_str(), nullptr);
-    words.push_back({letter, v});
-    i = j;
-  }
-  return words;
+// "GRBL answers error:N (what it means)" for a line the firmware refuses;
+// a line that is not words at all is not G-code.
+[[noreturn]] void Refused(const std::string& name, int lineNo, const std::string& raw,
+                          fw::Status status) {
+  const int code = static_cast<int>(status);
+  if (status == fw::Status::kExpectedCommandLetter || status == fw::Status::kBadNumberFormat)
+    Bad(name, lineNo, "not G-code: " + Quote(raw));
+  Bad(name, lineNo,
+      "GRBL answers error:" + std::to_string(code) + " (" + GrblErrorMeaning(code) + ") to " +
+          Quote(raw));
 }
 
-// Length in the xy plane of a G17 arc from (x0, y0) to (x1, y1), centre by I J
-// or by R as GRBL finds it; the chord when the words do not make an arc.
-double ArcLengthXY(double x0, double y0, double x1, double y1, const std::vector<Word>& words,
-                   double scale, bool clockwise) {
-  bool hasI = false, hasJ = false, hasR = false;
-  double i = 0, j = 0, r = 0;
-  for (const Word& w : words) {
-    if (w.letter == 'I') hasI = true, i = w.value * scale;
-    if (w.letter == 'J') hasJ = true, j = w.value * scale;
-    if (w.letter == 'R') hasR = true, r = w.value * scale;
-  }
-  const double dx = x1 - x0, dy = y1 - y0, chord = std::hypot(dx, dy);
-  if (hasR) {
-    double h = 4 * r * r - dx * dx - dy * dy;
-    if (h < 0 || chord == 0) return chord;
-    double k = -std::sqrt(h) / chord;
-    if (!clockwise) k = -k;
-    if (r < 0) k = -k;
-    i = 0.5 * (dx - dy * k);
-    j = 0.5 * (dy + dx * k);
-  } else if (!hasI && !hasJ) {
+// The xy length a checked G2/G3 in the XY plane draws, from the centre and
+// radius the firmware's parser found (mc_arc's angle); the chord in other planes.
+double DrawnXY(const fw::GcodeBlock& b, const double from[3], const double to[3]) {
+  const double chord = std::hypot(to[0] - from[0], to[1] - from[1]);
+  const fw::MotionMode mode = b.next.motion;
+  if ((mode != fw::MotionMode::kCw && mode != fw::MotionMode::kCcw) || b.next.plane != 0)
     return chord;
-  }
-  const double radius = std::hypot(i, j);
-  const double r0x = -i, r0y = -j, r1x = dx - i, r1y = dy - j;
+  const double r0x = -b.arcOffset[0], r0y = -b.arcOffset[1];
+  const double r1x = to[0] - from[0] + r0x, r1y = to[1] - from[1] + r0y;
   double angle = std::atan2(r0x * r1y - r0y * r1x, r0x * r1x + r0y * r1y);
-  if (clockwise && angle >= -5e-7) angle -= 2 * M_PI;
-  if (!clockwise && angle <= 5e-7) angle += 2 * M_PI;
-  return std::fabs(angle) * radius;
+  if (b.clockwise && angle >= -5e-7) angle -= 2 * std::numbers::pi;
+  if (!b.clockwise && angle <= 5e-7) angle += 2 * std::numbers::pi;
+  return std::fabs(angle) * b.arcRadius;
 }
+
+// The job as the firmware sees it, line by line: its parser's modal state and
+// coordinate data, the pen rule of the firmware the profile boots.
+class JobReader {
+ public:
+  JobReader(const std::string& name, const machine::MachineProfile& m)
+      : name_(name), settings_(machine::FirmwareSettings(m)) {}
+
+  // One cleaned line; the state after it goes into `line`.
+  void Read(JobLine& line, const std::string& raw, int64_t index) {
+    const std::string& text = line.text;
+    if (text[0] == '$' && text.rfind("$J=", 0) != 0) {
+      SystemLine(text, raw, line.fileLine);
+    } else {
+      fw::GcodeBlock block;
+      const fw::Status status =
+          fw::ParseGcodeLine(text.data(), static_cast<int>(text.size()), modal_, coords_, &block);
+      if (status != fw::Status::kOk) Refused(name_, line.fileLine, raw, status);
+      Execute(line, block);
+    }
+    if (line.isPen) st_.penLine = index;
+    line.after = st_;
+  }
+
+ private:
+  // $x=value must be a setting GRBL takes; $H leaves the machine at its origin.
+  void SystemLine(const std::string& text, const std::string& raw, int lineNo) {
+    if (text.size() >= 2 && std::isdigit(static_cast<unsigned char>(text[1]))) {
+      int id = 0;
+      double value = 0;
+      const fw::Status status =
+          fw::CheckSettingLine(text.data(), static_cast<int>(text.size()), &id, &value);
+      if (status != fw::Status::kOk) Refused(name_, lineNo, raw, status);
+    } else if (text == "$H") {
+      for (double& p : modal_.position) p = 0;
+      Follow(modal_);
+    }
+  }
+
+  // The checked line's effects, as the executor makes them.
+  void Execute(JobLine& line, const fw::GcodeBlock& b) {
+    const bool penDownBefore = st_.penDown;
+    const double from[3] = {modal_.position[0], modal_.position[1], modal_.position[2]};
+    fw::ApplyCoordData(b, modal_, &coords_);
+    modal_ = b.next;
+    line.isPen = b.penChange && !settings_.zPen;
+    Follow(modal_);
+    const double* to = modal_.position;
+    const bool arc =
+        b.move && (modal_.motion == fw::MotionMode::kCw || modal_.motion == fw::MotionMode::kCcw);
+    const bool moved = std::hypot(to[0] - from[0], to[1] - from[1], to[2] - from[2]) > 1e-9;
+    line.makesBlock =
+        (b.move || b.nonModal == fw::NonModal::kGoHome0 || b.nonModal == fw::NonModal::kGoHome1) &&
+        (moved || arc);
+    if (settings_.zPen && std::fabs(to[2] - from[2]) > 1e-9) line.isPen = true;
+    // The pen moves before the motion (spindle sync); a Z pen inks while it
+    // stays down.
+    const bool inks = st_.penDown && (penDownBefore || !settings_.zPen);
+    if (line.makesBlock && inks) line.penDownMm = DrawnXY(b, from, to);
+  }
+
+  // JobState from the firmware's modal state: work coordinates, modes, pen.
+  void Follow(const fw::ModalState& n) {
+    st_.x = n.position[0] - n.WorkOffset(0);
+    st_.y = n.position[1] - n.WorkOffset(1);
+    st_.z = n.position[2] - n.WorkOffset(2);
+    st_.feedMmMin = n.feedMmMin;
+    if (n.motion <= fw::MotionMode::kCcw) st_.motion = static_cast<int>(n.motion);
+    st_.inches = n.inches;
+    st_.relative = n.incremental;
+    st_.wcs = 54 + n.coordSelect;
+    if (settings_.zPen) {
+      // As fw::PenTracker: down at or below the threshold once it has been above.
+      const bool below = n.position[2] <= settings_.zPenDownMm + 1e-9;
+      zAbove_ = zAbove_ || !below;
+      st_.penDown = below && zAbove_;
+    } else {
+      st_.penDown = n.spindleOn && n.spindleS > settings_.servoThresholdS;
+    }
+  }
+
+  const std::string& name_;
+  const fw::Settings settings_;
+  fw::ModalState modal_;
+  fw::CoordData coords_;
+  bool zAbove_ = false;
+  JobState st_;
+};
 
 // The plot's clock: the firmware's own estimate of the lines as sent (one
 // number with toolpath's stats and the simulator), each line's share the time
@@ -230,9 +241,7 @@ GcodeJob ParseJob(const std::string& text, const std::string& name,
   GcodeJob job;
   job.path = name;
   job.hash = Fnv1a(text);
-  JobState st;
-  bool spindleOn = false;
-  double spindleS = 0;
+  JobReader reader(name, m);
   int lineNo = 0;
   size_t pos = 0;
   while (pos < text.size()) {
@@ -251,116 +260,7 @@ GcodeJob ParseJob(const std::string& text, const std::string& name,
     JobLine line;
     line.text = clean;
     line.fileLine = lineNo;
-    if (clean.rfind("$J=", 0) == 0) {  // a jog: moves, changes no modes
-      std::vector<Word> words = Words(clean.substr(3), raw, name, lineNo);
-      CheckRanges(words, raw, name, lineNo);
-      bool relative = st.relative, inches = st.inches;
-      for (const Word& w : words) {
-        if (w.letter == 'G' && w.value == 91) relative = true;
-        if (w.letter == 'G' && w.value == 90) relative = false;
-        if (w.letter == 'G' && w.value == 20) inches = true;
-        if (w.letter == 'G' && w.value == 21) inches = false;
-      }
-      double target[3] = {st.x, st.y, st.z};
-      for (const Word& w : words) {
-        int axis = w.letter == 'X' ? 0 : w.letter == 'Y' ? 1 : w.letter == 'Z' ? 2 : -1;
-        if (axis >= 0)
-          target[axis] = (relative ? target[axis] : 0) + w.value * (inches ? 25.4 : 1.0);
-      }
-      line.makesBlock = true;
-      st.x = target[0], st.y = target[1], st.z = target[2];
-      line.after = st;
-      job.lines.push_back(line);
-      continue;
-    }
-    if (clean[0] == '$') {  // system command: passes through, changes nothing we track
-      CheckSystemLine(clean, raw, name, lineNo);
-      line.after = st;
-      job.lines.push_back(line);
-      continue;
-    }
-    std::vector<Word> words = Words(clean, raw, name, lineNo);
-    CheckRanges(words, raw, name, lineNo);
-    JobState before = st;
-    bool hasAxis = false, dwell = false;
-    double target[3] = {st.x, st.y, st.z};
-    bool hasS = false;
-    double sWord = 0;
-    int motionWord = -1;
-    for (const Word& w : words) {
-      switch (w.letter) {
-        case 'G': {
-          int g10 = static_cast<int>(std::lround(w.value * 10));
-          if (g10 == 0 || g10 == 10 || g10 == 20 || g10 == 30)
-            motionWord = g10 / 10;
-          else if (g10 == 40)
-            dwell = true;
-          else if (g10 == 200)
-            st.inches = true;
-          else if (g10 == 210)
-            st.inches = false;
-          else if (g10 == 900)
-            st.relative = false;
-          else if (g10 == 910)
-            st.relative = true;
-          else if (g10 >= 540 && g10 <= 590 && g10 % 10 == 0)
-            st.wcs = g10 / 10;
-          break;
-        }
-        case 'X':
-        case 'Y':
-        case 'Z':
-          hasAxis = true;
-          break;
-        case 'S':
-          hasS = true, sWord = w.value;
-          break;
-        case 'M': {
-          int mm = static_cast<int>(std::lround(w.value));
-          if (mm == 3 || mm == 4) spindleOn = true;
-          if (mm == 5) spindleOn = false;
-          if (mm == 3 || mm == 4 || mm == 5) line.isPen = m.penKind == machine::PenKind::Servo;
-          break;
-        }
-        default:
-          break;
-      }
-    }
-    // Units of this block apply to its axis words and feed.
-    double scale = st.inches ? 25.4 : 1.0;
-    for (const Word& w : words) {
-      int axis = w.letter == 'X' ? 0 : w.letter == 'Y' ? 1 : w.letter == 'Z' ? 2 : -1;
-      if (axis < 0) continue;
-      target[axis] = st.relative ? target[axis] + w.value * scale : w.value * scale;
-    }
-    for (const Word& w : words)
-      if (w.letter == 'F') st.feedMmMin = w.value * scale;
-    if (motionWord >= 0) st.motion = motionWord;
-    if (hasS) spindleS = sWord;
-    if (m.penKind == machine::PenKind::Servo) {
-      if (hasS && spindleOn) line.isPen = true;
-      st.penDown = spindleOn && spindleS > machine::ServoThresholdS(m);
-    }
-    if (hasAxis && !dwell) {
-      double dx = target[0] - st.x, dy = target[1] - st.y, dz = target[2] - st.z;
-      double xy = std::hypot(dx, dy);
-      double len = std::sqrt(xy * xy + dz * dz);
-      line.makesBlock = len > 1e-9 || st.motion >= 2;
-      if (m.penKind == machine::PenKind::ZAxis && std::fabs(dz) > 1e-9) line.isPen = true;
-      st.x = target[0], st.y = target[1], st.z = target[2];
-      if (m.penKind == machine::PenKind::ZAxis) st.penDown = st.z <= 0.5 * (m.zDownMm + m.zUpMm);
-      double drawn = xy;
-      bool plane17 = true;
-      for (const Word& w : words)
-        if (w.letter == 'G' && (w.value == 18 || w.value == 19)) plane17 = false;
-      if ((st.motion == 2 || st.motion == 3) && plane17)
-        drawn = ArcLengthXY(before.x, before.y, st.x, st.y, words, scale, st.motion == 2);
-      if (before.penDown && st.penDown && st.motion != 0) line.penDownMm = drawn;
-    }
-    if (line.isPen) {
-      st.penLine = static_cast<int64_t>(job.lines.size());
-    }
-    line.after = st;
+    reader.Read(line, raw, static_cast<int64_t>(job.lines.size()));
     job.penDownMm += line.penDownMm;
     job.lines.push_back(line);
   }

@@ -281,13 +281,8 @@ bool Firmware::StepCoordinatesAndHome() {
                nm == NonModal::kSetHome1 || nm == NonModal::kSetOffset ||
                nm == NonModal::kResetOffset || block_.next.coordSelect != modal_.coordSelect;
   if (syncs && homeStep_ == 0 && !checkMode_ && !motion_.Empty()) return false;
-  if (nm == NonModal::kSetCoordData) {
-    for (int i = 0; i < 3; ++i) coords_.wcs[block_.coordIndex][i] = block_.coordValues[i];
-    wcoCounter_ = 0;
-  } else if (nm == NonModal::kSetHome0 || nm == NonModal::kSetHome1) {
-    double* home = nm == NonModal::kSetHome0 ? coords_.g28 : coords_.g30;
-    for (int i = 0; i < 3; ++i) home[i] = modal_.position[i];
-  } else if (nm == NonModal::kSetOffset || nm == NonModal::kResetOffset) {
+  ApplyCoordData(block_, modal_, &coords_);
+  if (nm == NonModal::kSetCoordData || nm == NonModal::kSetOffset || nm == NonModal::kResetOffset) {
     wcoCounter_ = 0;
   } else if (nm == NonModal::kGoHome0 || nm == NonModal::kGoHome1) {
     if (homeStep_ == 0 && block_.intermediate) {

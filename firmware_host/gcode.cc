@@ -579,6 +579,16 @@ void Resolve(LineParse& p) {
 
 }  // namespace
 
+void ApplyCoordData(const GcodeBlock& block, const ModalState& before, CoordData* coords) {
+  const NonModal nm = block.nonModal;
+  if (nm == NonModal::kSetCoordData) {
+    for (int i = 0; i < 3; ++i) coords->wcs[block.coordIndex][i] = block.coordValues[i];
+  } else if (nm == NonModal::kSetHome0 || nm == NonModal::kSetHome1) {
+    double* home = nm == NonModal::kSetHome0 ? coords->g28 : coords->g30;
+    for (int i = 0; i < 3; ++i) home[i] = before.position[i];
+  }
+}
+
 // Step 1, a fresh block on a copy of the modes, then steps 2 to 4.
 Status ParseGcodeLine(const char* line, int length, const ModalState& state,
                       const CoordData& coords, GcodeBlock* out) {

@@ -103,6 +103,11 @@ struct GcodeBlock {
 Status ParseGcodeLine(const char* line, int length, const ModalState& state,
                       const CoordData& coords, GcodeBlock* out);
 
+// What a checked line stores in GRBL's EEPROM coordinate data (G10 L2/L20,
+// G28.1, G30.1; `before` is the modal state the line was parsed against), as
+// the executor applies it once the planner is synced.
+void ApplyCoordData(const GcodeBlock& block, const ModalState& before, CoordData* coords);
+
 // GRBL's read_float: [+-]digits[.digits], no exponent. Advances *pos; false
 // when no digit was read.
 bool ReadNumber(const char* line, int length, int* pos, double* value);

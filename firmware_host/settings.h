@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "firmware_host/status.h"
+
 namespace penrelief::fw {
 
 struct Settings {
@@ -29,5 +31,14 @@ struct Settings {
   double servoThresholdS = 0.0;
   int plannerBlocks = 16;  // ring size; as in GRBL one slot stays empty (Bf shows 15)
 };
+
+// A setting's value as GRBL checks it before storing it (settings.c
+// settings_store_global_setting): finite, not negative, 8-bit settings within
+// 255, a number GRBL has. kOk or the error:N GRBL answers; $20=1 without
+// homing is the one check that needs the machine (the firmware makes it).
+Status CheckSetting(int id, double value);
+// $x=value as system_execute_line reads it (`line` cleaned, starting at '$'),
+// then CheckSetting: kOk with *id and *value, or GRBL's error.
+Status CheckSettingLine(const char* line, int length, int* id, double* value);
 
 }  // namespace penrelief::fw

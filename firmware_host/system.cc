@@ -7,34 +7,64 @@
 
 namespace penrelief::fw {
 
-Status Firmware::SetSetting(int id, double value) {
+namespace {
+
+int FixedIndex(int id) {
+  for (int i = 0; i < kFixedSettingCount; ++i)
+    if (kFixedSettings[i].id == id) return i;
+  return -1;
+}
+
+}  // namespace
+
+Status CheckSetting(int id, double value) {
   // GRBL's read_float only makes finite numbers; a value past a double's range is not one.
   if (!std::isfinite(value)) return Status::kBadNumberFormat;
   if (value < 0) return Status::kNegativeValue;
+  if (id >= 100) return id <= 132 && id % 10 <= 2 ? Status::kOk : Status::kInvalidStatement;
+  switch (id) {
+    case 1:
+    case 10:
+    case 20:
+    case 22:
+    case 23:
+      return value > kMaxIntegerSetting ? Status::kInvalidStatement : Status::kOk;
+    case 11:
+    case 12:
+    case 25:
+      return Status::kOk;
+    default:
+      break;
+  }
+  const int known = FixedIndex(id);
+  if (known < 0) return Status::kInvalidStatement;
+  if (kFixedSettings[known].integer && value > kMaxIntegerSetting) return Status::kInvalidStatement;
+  if (id == 0 && value < 3) return Status::kSettingStepPulseMin;
+  return Status::kOk;
+}
+
+Status CheckSettingLine(const char* line, int length, int* id, double* value) {
+  int pos = 1;
+  double number = 0;
+  if (!ReadNumber(line, length, &pos, &number)) return Status::kBadNumberFormat;
+  if (pos >= length || line[pos] != '=') return Status::kInvalidStatement;
+  ++pos;
+  if (!ReadNumber(line, length, &pos, value)) return Status::kBadNumberFormat;
+  // GRBL: trailing characters, or a setting number past 255 (or below 0, which
+  // GRBL's uint8_t cast would wrap), are not a statement.
+  if (pos != length || !(number >= 0 && number <= kMaxIntegerSetting))
+    return Status::kInvalidStatement;
+  *id = static_cast<int>(std::trunc(number));
+  return CheckSetting(*id, *value);
+}
+
+// Stores a checked setting; $20=1 also needs homing on.
+Status Firmware::SetSetting(int id, double value) {
   Settings s = settings_;
-  if (id >= 100 && id <= 132 && id % 10 <= 2) {
-    int axis = id % 10;
-    switch (id / 10) {
-      case 10:
-        s.stepsPerMm[axis] = value;
-        break;
-      case 11:
-        s.maxRateMmMin[axis] = value;
-        break;
-      case 12:
-        s.accelMmS2[axis] = value;
-        break;
-      case 13:
-        s.maxTravelMm[axis] = value;
-        break;
-      default:
-        return Status::kInvalidStatement;
-    }
-  } else if (id >= 100) {
-    return Status::kInvalidStatement;
-  } else if (value > kMaxIntegerSetting &&
-             (id == 1 || id == 10 || id == 20 || id == 22 || id == 23)) {
-    return Status::kInvalidStatement;
+  if (id >= 100) {
+    const int axis = id % 10;
+    double* field[] = {s.stepsPerMm, s.maxRateMmMin, s.accelMmS2, s.maxTravelMm};
+    field[id / 10 - 10][axis] = value;
   } else if (id == 1) {
     s.stepIdleDelayMs = static_cast<int>(value);
   } else if (id == 10) {
@@ -55,14 +85,9 @@ Status Firmware::SetSetting(int id, double value) {
   } else if (id == 25) {
     s.homingSeekMmMin = value;
   } else {
-    int known = -1;
-    for (int i = 0; i < kFixedSettingCount; ++i)
-      if (kFixedSettings[i].id == id) known = i;
-    if (known < 0) return Status::kInvalidStatement;
-    const bool integer = kFixedSettings[known].integer;
-    if (integer && value > kMaxIntegerSetting) return Status::kInvalidStatement;
-    if (id == 0 && value < 3) return Status::kSettingStepPulseMin;
-    fixedValues_[known] = integer ? std::trunc(value) : value;  // stored, no effect on a plotter
+    const int known = FixedIndex(id);
+    // Stored, with no effect on a plotter.
+    fixedValues_[known] = kFixedSettings[known].integer ? std::trunc(value) : value;
   }
   settings_ = s;
   motion_.UpdateSettings(settings_);
@@ -212,18 +237,10 @@ Status Firmware::SystemRestore() {
 
 // $x=value.
 Status Firmware::SystemSetting() {
-  const char* l = line_;
-  const int n = lineLength_;
-  int pos = 1;
-  double id = 0, value = 0;
-  if (!ReadNumber(l, n, &pos, &id)) return Status::kBadNumberFormat;
-  if (pos >= n || l[pos] != '=') return Status::kInvalidStatement;
-  ++pos;
-  if (!ReadNumber(l, n, &pos, &value)) return Status::kBadNumberFormat;
-  // GRBL: trailing characters, or a setting number past 255 (or below 0, which
-  // GRBL's uint8_t cast would wrap), are not a statement.
-  if (pos != n || !(id >= 0 && id <= kMaxIntegerSetting)) return Status::kInvalidStatement;
-  return SetSetting(static_cast<int>(std::trunc(id)), value);
+  int id = 0;
+  double value = 0;
+  Status s = CheckSettingLine(line_, lineLength_, &id, &value);
+  return s == Status::kOk ? SetSetting(id, value) : s;
 }
 
 void Firmware::RestoreFixedSettings() {

@@ -4,6 +4,7 @@
 #include <pty.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -61,6 +62,27 @@ TEST(GcodeJob, InchesAndRelative) {
   EXPECT_NEAR(job.lines[3].after.x, 50.8, 1e-9);
   EXPECT_NEAR(job.lines[3].after.feedMmMin, 254, 1e-9);
   EXPECT_TRUE(job.lines[3].after.relative);
+}
+
+// The job is read by the firmware's own parser: offsets, arcs, program end
+// and the pen rule are the firmware's.
+TEST(GcodeJob, FollowsTheFirmwaresParser) {
+  drivers::GcodeJob job = drivers::ParseJob(
+      "G21G90\nG10L2P1X10Y5\nG0X0Y0\nM3S1000\nG2X10Y0I5J0F600\nG3X0Y0R5\nG92X1\nG1X2\nM2\n",
+      "j", Servo());
+  ASSERT_EQ(job.lines.size(), 9u);
+  EXPECT_DOUBLE_EQ(job.lines[2].after.x, 0.0);  // work coordinates, G54 at (10, 5)
+  EXPECT_DOUBLE_EQ(job.lines[4].after.x, 10.0);
+  EXPECT_NEAR(job.lines[4].penDownMm, 5 * std::acos(-1.0), 1e-9);  // a half circle, clockwise
+  EXPECT_NEAR(job.lines[5].penDownMm, 5 * std::acos(-1.0), 1e-9);  // back by R, the short way
+  EXPECT_DOUBLE_EQ(job.lines[6].after.x, 1.0);                     // G92 makes here X1
+  EXPECT_DOUBLE_EQ(job.lines[7].after.x, 2.0);
+  EXPECT_DOUBLE_EQ(job.lines[7].penDownMm, 1.0);
+  EXPECT_TRUE(job.lines[8].isPen);  // M2 stops the spindle: the pen lifts
+  EXPECT_FALSE(job.lines[8].after.penDown);
+  EXPECT_EQ(job.lines[8].after.motion, 1);  // and the motion mode is G1 again
+  EXPECT_TRUE(job.lines[4].makesBlock);
+  EXPECT_FALSE(job.lines[6].makesBlock);
 }
 
 TEST(GcodeJob, RejectsWhatIsNotGcode) {
