@@ -34,7 +34,9 @@ struct Simulator::Impl final : public fw::Hal {
 
   // fw::Hal
   double NowSeconds() override { return now; }
-  void AxesMoved(const double mm[3]) override {
+  void AxesMoved(const double counted[3]) override {
+    // Where the pen is: where the firmware counts it, plus what a power cycle lost.
+    const double mm[3] = {counted[0] + lost[0], counted[1] + lost[1], counted[2] + lost[2]};
     double from[3] = {pen.Last()[0], pen.Last()[1], pen.Last()[2]};
     bool inked = pen.MoveTo(mm);
     if (observer) observer->Moved(from[0], from[1], mm[0], mm[1], inked);
@@ -75,22 +77,29 @@ struct Simulator::Impl final : public fw::Hal {
     stored = true;
   }
 
-  void Boot() {
+  // Power-up, or the reset of a (re)connect; `fromPower` restarts the board
+  // from power, so it counts from the origin while the pen stays where it is.
+  void Boot(bool fromPower = false) {
     const fw::FirmwareCounters& c = firmware.Counters();  // a reboot clears them
     linesBefore += c.linesReceived;
     okBefore += c.okReplies;
     errorsBefore += c.errorReplies;
     lostBefore += c.bytesLost;
     alarmsBefore += c.alarms;
+    if (fromPower) firmware = fw::Firmware();
     firmware.Init(this, settings, config.rxBufferBytes);
+    ApplyLineFaults();
+    for (int i = 0; i < 3; ++i) lost[i] = pen.Last()[i] - firmware.Position()[i];
+    open = false;
+  }
+
+  void ApplyLineFaults() {
     fw::LineFaults f;
     f.errorOnLine = config.faults.errorOnLine;
     f.errorCode = static_cast<uint8_t>(config.faults.errorCode);
     f.alarmOnLine = config.faults.alarmOnLine;
     f.alarmCode = static_cast<uint8_t>(config.faults.alarmCode);
     firmware.SetFaults(f);
-    pen.Jump(firmware.Position());
-    open = false;
   }
 
   void AddPoint(double x, double y, double t) {
@@ -139,6 +148,7 @@ struct Simulator::Impl final : public fw::Hal {
         lastActivity = now;
       }
       firmware.OnRxByte(c);
+      rxHighWater = std::max<int64_t>(rxHighWater, firmware.RxBytesUsed());
       ++bytesDelivered;
       if (c == '\n') ++newlinesDelivered;
       const Faults& f = config.faults;
@@ -207,7 +217,8 @@ struct Simulator::Impl final : public fw::Hal {
   bool firstByteSeen = false;
   double firstByteTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
   double lastMoveTime = 0;
-  int64_t clockSteps = 0;
+  int64_t clockSteps = 0, rxHighWater = 0;
+  double lost[3] = {0, 0, 0};  // pen position minus the firmware's count
   int64_t linesBefore = 0, okBefore = 0, errorsBefore = 0, lostBefore = 0, alarmsBefore = 0;
   bool open = false;
   std::vector<TracePolyline> trace;
@@ -263,7 +274,12 @@ void Simulator::Reconnect() {
   s.in.clear();
   s.out.clear();
   s.lastIn = s.lastOut = s.now;
-  s.Boot();
+  s.Boot(s.config.faults.powerCycleOnReconnect);
+}
+
+void Simulator::SetFaults(const Faults& faults) {
+  impl_->config.faults = faults;
+  impl_->ApplyLineFaults();
 }
 
 SimReport Simulator::Report() const {
@@ -283,6 +299,7 @@ SimReport Simulator::Report() const {
   r.clockSteps = s.clockSteps;
   r.dwellSeconds = s.firmware.DwellSeconds();
   r.stopDelaySeconds = s.firmware.StopDelaySeconds();
+  r.rxHighWater = s.rxHighWater;
   return r;
 }
 

@@ -24,6 +24,9 @@ struct Faults {
   int alarmCode = 1;
   double replyDelaySeconds = 0.0;  // every reply leaves this much later
   bool silent = false;             // never answer anything (not even the banner)
+  // Reconnect restarts the board from power, as a board that reboots on DTR
+  // and has no homing: it counts from the origin wherever the pen is.
+  bool powerCycleOnReconnect = false;
 };
 
 // What the virtual machine is: filled from a MachineProfile by the caller.
@@ -56,6 +59,7 @@ struct SimReport {
   int64_t clockSteps = 0;       // virtual-clock steps taken (each jumps to the next event)
   double dwellSeconds = 0;      // of the plot time, in G4 dwells
   double stopDelaySeconds = 0;  // of the plot time, in GRBL's $1 stop delays
+  int64_t rxHighWater = 0;      // the most bytes the receive buffer held at once
 };
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
@@ -110,6 +114,8 @@ class Simulator {
   // connect (DTR), so motion stops, the banner is sent, and the paper and
   // trace are kept.
   void Reconnect();
+  // Faults from now on (a test that breaks the link or silences the device mid-plot).
+  void SetFaults(const Faults& faults);
 
   SimReport Report() const;
   const std::vector<TracePolyline>& Trace() const;

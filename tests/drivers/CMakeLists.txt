@@ -1,12 +1,11 @@
 # Driver tests: transports, discovery, GRBL streaming, journal and resume, on
-# a fake GRBL and the simulator (virtual time), through real ptys, and the
+# the simulator (virtual time, sim::Faults), through real ptys, and the
 # penrelief binary's plot and ports commands.
 add_executable(penrelief_drivers_tests
   arcs_test.cc
   alarm_line_test.cc
   cli_test.cc
   drivers_test_util.cc
-  fake_grbl.cc
   numbers_test.cc
   preflight_test.cc
   sim_test.cc

@@ -53,39 +53,4 @@ std::string MakeZJob(uint32_t seed, int strokes, int pointsPerStroke, double ste
   return g;
 }
 
-std::vector<int64_t> Ink(const std::vector<Seg>& segs, double pxPerMm) {
-  std::vector<int64_t> px;
-  for (const Seg& s : segs) {
-    double len = std::hypot(s.x1 - s.x0, s.y1 - s.y0);
-    int n = std::max(1, static_cast<int>(std::ceil(len * pxPerMm * 2)));
-    for (int i = 0; i <= n; ++i) {
-      double t = static_cast<double>(i) / n;
-      auto ix = static_cast<int64_t>(std::floor((s.x0 + t * (s.x1 - s.x0)) * pxPerMm));
-      auto iy = static_cast<int64_t>(std::floor((s.y0 + t * (s.y1 - s.y0)) * pxPerMm));
-      px.push_back(iy * 100000 + ix);
-    }
-  }
-  std::sort(px.begin(), px.end());
-  px.erase(std::unique(px.begin(), px.end()), px.end());
-  return px;
-}
-
-int64_t Unmatched(const std::vector<int64_t>& a, const std::vector<int64_t>& b, int tol) {
-  int64_t missing = 0;
-  for (int64_t p : a) {
-    bool found = false;
-    for (int dy = -tol; dy <= tol && !found; ++dy)
-      for (int dx = -tol; dx <= tol && !found; ++dx)
-        found = std::binary_search(b.begin(), b.end(), p + dy * 100000 + dx);
-    if (!found) ++missing;
-  }
-  return missing;
-}
-
-double Length(const std::vector<Seg>& segs) {
-  double l = 0;
-  for (const Seg& s : segs) l += std::hypot(s.x1 - s.x0, s.y1 - s.y0);
-  return l;
-}
-
 }  // namespace penrelief::testing

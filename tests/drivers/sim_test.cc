@@ -201,6 +201,7 @@ TEST(SimLongMove, DaysOfVirtualTimeCostAFewClockStepsAndPolls) {
 
 TEST(SimFaults, ErrorStopsAtTheRightLine) {
   machine::MachineProfile m = Servo();
+  Scratch dir;
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(40, 10), "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   config.faults.errorOnLine = 61;
@@ -209,17 +210,24 @@ TEST(SimFaults, ErrorStopsAtTheRightLine) {
   std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
   drivers::PlotOptions opt;
   opt.machine = m;
+  opt.journalPath = dir.File("j.journal");
   drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
   ASSERT_EQ(r.stream.stop, drivers::StopKind::DeviceError) << r.stream.message;
   EXPECT_EQ(r.failedFileLine, job.lines[60].fileLine);
   EXPECT_EQ(r.jobAcked, 60);
+  EXPECT_LE(r.jobDone, 60);
+  std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(dir.File("j.journal"));
+  ASSERT_TRUE(rec);
+  EXPECT_EQ(rec->acked, 60);
   // Nothing after the refused line reached the paper (the lines already in
   // the device's buffer were held and reset away).
   double before = 0;
   for (int i = 0; i < 60; ++i) before += job.lines[static_cast<size_t>(i)].penDownMm;
   EXPECT_LE(device.Report().penDownMm, before + 0.01);
   EXPECT_GT(device.Report().linesReceived, 61);
-  EXPECT_NE(r.stream.message.find("error:22 (feed rate has not yet been set or is undefined)"),
+  EXPECT_NE(r.stream.message.find("line " + std::to_string(job.lines[60].fileLine) + " '" +
+                                  job.lines[60].text +
+                                  "': error:22 (feed rate has not yet been set or is undefined)"),
             std::string::npos)
       << r.stream.message;
 }
@@ -256,9 +264,9 @@ TEST(SimFaults, SilentDeviceTimesOut) {
     drivers::PlotJob(*link, job, opt);
     FAIL() << "a silent device plotted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("simulator: no GRBL banner after a soft reset"),
-              std::string::npos)
-        << e.what();
+    EXPECT_EQ(std::string(e.what()),
+              "simulator: no GRBL banner after a soft reset (waited 5 s): is it a GRBL plotter "
+              "at this baud rate?");
   }
 }
 

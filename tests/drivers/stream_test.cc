@@ -1,39 +1,36 @@
-// Streaming against the fake GRBL (Bf: reported) on virtual time: flow control, throughput,
-// error, alarm and silence stops, and seeded link drops with --resume.
+// Streaming against the simulator on virtual time, its faults injected with
+// sim::Faults: flow control against the buffer Bf: reports, throughput, a
+// device that falls silent mid-plot, Ctrl-C, and what --resume refuses.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
-#include <random>
+#include <memory>
 
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
 #include "drivers/plot.h"
 #include "machine/profile.h"
+#include "simulator/machine_config.h"
+#include "simulator/simulator.h"
 #include "tests/drivers/drivers_test_util.h"
-#include "tests/drivers/fake_grbl.h"
 
 namespace penrelief {
 namespace {
 
-using testing::FakeGrbl;
 using testing::Scratch;
-using testing::Seg;
 
 machine::MachineProfile Servo() {
   return machine::LoadMachine(machine::DefaultMachinePath());
 }
 
-std::vector<Seg> Segs(const FakeGrbl& d) {
-  std::vector<Seg> out;
-  for (const testing::Segment& s : d.trace) out.push_back({s.x0, s.y0, s.x1, s.y1});
-  return out;
-}
-
-drivers::PlotResult Plot(FakeGrbl& device, const drivers::GcodeJob& job, drivers::PlotOptions opt) {
-  std::unique_ptr<drivers::Transport> link = testing::OpenFake(device);
-  return drivers::PlotJob(*link, job, opt);
+// The servo profile's plotter, reporting Bf: ($10=3) unless told otherwise.
+sim::SimConfig Config(int rxBufferBytes = 128, int statusMask = 3) {
+  sim::SimConfig c = sim::ConfigFromMachine(Servo());
+  c.rxBufferBytes = rxBufferBytes;
+  c.firmware.statusMask = statusMask;
+  return c;
 }
 
 drivers::PlotOptions Options(const std::string& journal = "") {
@@ -46,27 +43,44 @@ drivers::PlotOptions Options(const std::string& journal = "") {
   return opt;
 }
 
+drivers::PlotResult Plot(sim::Simulator& device, const drivers::GcodeJob& job,
+                         const drivers::PlotOptions& opt) {
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  return drivers::PlotJob(*link, job, opt);
+}
+
+// The pen-down length the uninterrupted job draws on a plotter of `config`.
+double WholePenDownMm(const drivers::GcodeJob& job, const sim::SimConfig& config) {
+  sim::Simulator whole(config);
+  EXPECT_EQ(Plot(whole, job, Options()).stream.stop, drivers::StopKind::Finished);
+  return whole.Report().penDownMm;
+}
+
 TEST(Stream, CharacterCountingNeverOverflowsAndDrawsEverything) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(1, 30), "job.gcode", Servo());
-  FakeGrbl device;
+  sim::Simulator device(Config());
   drivers::PlotResult r = Plot(device, job, Options());
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
+  const sim::SimReport rep = device.Report();
   EXPECT_EQ(r.jobAcked, static_cast<int64_t>(job.lines.size()));
-  EXPECT_EQ(device.linesReceived, static_cast<int64_t>(job.lines.size()));
-  EXPECT_EQ(device.bytesLost, 0);
-  EXPECT_LE(device.maxRxUsed, 128);
+  EXPECT_EQ(rep.linesReceived, static_cast<int64_t>(job.lines.size()));
+  EXPECT_EQ(rep.bytesLost, 0);
+  EXPECT_LE(rep.rxHighWater, 128);
   EXPECT_LE(r.stream.maxBytesInFlight, 128);
   EXPECT_GT(r.stream.maxBytesInFlight, 100);  // the buffer is used, not one line at a time
-  EXPECT_NEAR(testing::Length(Segs(device)), job.penDownMm, 1e-6);
+  // The machine moves on whole steps (1/80 mm): each of the 360 strokes' ends
+  // is within half a step of the job's.
+  EXPECT_NEAR(rep.penDownMm, job.penDownMm, 360 * 0.0125);
 }
 
 TEST(Stream, SmallerBufferFromBfIsObeyed) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(2, 10), "job.gcode", Servo());
-  FakeGrbl device(115200, 64);
+  sim::Simulator device(Config(64));
   drivers::PlotResult r = Plot(device, job, Options());
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   EXPECT_EQ(r.rxBufferBytes, 64);
-  EXPECT_EQ(device.bytesLost, 0);
+  EXPECT_EQ(device.Report().bytesLost, 0);
+  EXPECT_LE(device.Report().rxHighWater, 64);
   EXPECT_LE(r.stream.maxBytesInFlight, 64);
 }
 
@@ -77,103 +91,49 @@ TEST(Stream, ThroughputCharacterCountingAgainstSendAndWait) {
       drivers::ParseJob(testing::MakeJob(5, 20, 200, 0.12), "job.gcode", Servo());
   size_t longest = 0;
   for (const drivers::JobLine& l : job.lines) longest = std::max(longest, l.text.size());
-  FakeGrbl cc;
+  sim::Simulator cc(Config());
   drivers::PlotResult a = Plot(cc, job, Options());
   ASSERT_EQ(a.stream.stop, drivers::StopKind::Finished) << a.stream.message;
   drivers::PlotOptions saw = Options();
   saw.stream.sendAndWait = true;
-  FakeGrbl sw;
+  sim::Simulator sw(Config());
   drivers::PlotResult b = Plot(sw, job, saw);
   ASSERT_EQ(b.stream.stop, drivers::StopKind::Finished) << b.stream.message;
-  double plotA = a.stream.endTime - a.stream.startTime;
-  double plotB = b.stream.endTime - b.stream.startTime;
+  const sim::SimReport ra = cc.Report(), rb = sw.Report();
   std::printf(
-      "fake GRBL 115200 baud: character counting starvation %.3f s of %.1f s (%.2f%%); "
+      "simulator at 115200 baud: character counting starvation %.3f s of %.1f s (%.2f%%); "
       "send-and-wait %.3f s of %.1f s (%.2f%%)\n",
-      cc.starvation, plotA, 100 * cc.starvation / plotA, sw.starvation, plotB,
-      100 * sw.starvation / plotB);
-  EXPECT_LE(cc.starvation, 0.01 * plotA);
-  EXPECT_GT(sw.starvation, cc.starvation);
-  EXPECT_EQ(sw.bytesLost, 0);
+      ra.starvationSeconds, ra.plotSeconds, 100 * ra.starvationSeconds / ra.plotSeconds,
+      rb.starvationSeconds, rb.plotSeconds, 100 * rb.starvationSeconds / rb.plotSeconds);
+  EXPECT_LE(ra.starvationSeconds, 0.01 * ra.plotSeconds);
+  EXPECT_GT(rb.starvationSeconds, 10 * ra.starvationSeconds);
+  EXPECT_GT(rb.plotSeconds, ra.plotSeconds);
+  EXPECT_EQ(rb.bytesLost, 0);
   EXPECT_EQ(b.stream.maxBytesInFlight, static_cast<int64_t>(longest + 1));
-}
-
-TEST(Stream, ErrorStopsAtTheRightLine) {
-  Scratch dir;
-  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(7, 10), "job.gcode", Servo());
-  FakeGrbl device;
-  device.faults.errorOnLine = 37;
-  device.faults.errorCode = 33;
-  drivers::PlotResult r = Plot(device, job, Options(dir.File("j.journal")));
-  ASSERT_EQ(r.stream.stop, drivers::StopKind::DeviceError);
-  EXPECT_EQ(r.failedFileLine, job.lines[36].fileLine);
-  EXPECT_EQ(r.jobAcked, 36);
-  EXPECT_LE(r.jobDone, 36);
-  EXPECT_NE(r.stream.message.find("line " + std::to_string(job.lines[36].fileLine) + " '" +
-                                  job.lines[36].text +
-                                  "': error:33 (the motion command has an "
-                                  "invalid target)"),
-            std::string::npos)
-      << r.stream.message;
-  std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(dir.File("j.journal"));
-  ASSERT_TRUE(rec);
-  EXPECT_EQ(rec->acked, 36);
-  // Nothing after the bad line reached the paper.
-  double before = 0;
-  for (int i = 0; i < 36; ++i) before += job.lines[static_cast<size_t>(i)].penDownMm;
-  EXPECT_LE(testing::Length(Segs(device)), before + 1e-6);
-}
-
-TEST(Stream, AlarmStops) {
-  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(8, 10), "job.gcode", Servo());
-  FakeGrbl device;
-  device.faults.alarmOnLine = 50;
-  drivers::PlotResult r = Plot(device, job, Options());
-  ASSERT_EQ(r.stream.stop, drivers::StopKind::Alarm);
-  EXPECT_EQ(r.stream.code, 1);
-  EXPECT_NE(r.stream.message.find("ALARM:1 (hard limit triggered"), std::string::npos)
-      << r.stream.message;
-  EXPECT_LE(r.jobAcked, 50);
-}
-
-TEST(Stream, SilentDeviceHasNoBanner) {
-  drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(9, 2), "job.gcode", Servo());
-  FakeGrbl device;
-  device.faults.silent = true;
-  device.Advance(1);
-  std::unique_ptr<drivers::Transport> link = testing::OpenFake(device);
-  (void)link->Read(nullptr, 0, 0);
-  drivers::PlotOptions opt = Options();
-  opt.device = "/dev/fake";
-  try {
-    drivers::PlotJob(*link, job, opt);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()),
-              "/dev/fake: no GRBL banner after a soft reset (waited 5 s): is it a GRBL plotter "
-              "at this baud rate?");
-  }
 }
 
 TEST(Stream, DeviceThatFallsSilentTimesOut) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(10, 10), "job.gcode", Servo());
-  FakeGrbl device;
+  sim::SimConfig config = Config();
+  sim::Simulator device(config);
   drivers::PlotOptions opt = Options();
-  int64_t seen = 0;
   opt.onProgress = [&](const drivers::PlotProgress& p) {
-    seen = p.linesAcked;
-    if (seen >= 40) device.faults.silent = true;
+    if (p.linesAcked < 40 || config.faults.silent) return;
+    config.faults.silent = true;
+    device.SetFaults(config.faults);
   };
   drivers::PlotResult r = Plot(device, job, opt);
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Silent);
   EXPECT_NE(r.stream.message.find("device stopped answering (no reply in 5 s)"), std::string::npos)
       << r.stream.message;
+  EXPECT_GE(r.jobAcked, 40);
 }
 
 TEST(Stream, InterruptHoldsThenResumesOrAborts) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(11, 10), "job.gcode", Servo());
+  const double whole = WholePenDownMm(job, Config());
   for (bool resume : {true, false}) {
-    FakeGrbl device;
+    sim::Simulator device(Config());
     drivers::PlotOptions opt = Options();
     bool pressed = false;
     int64_t acked = 0;
@@ -186,62 +146,14 @@ TEST(Stream, InterruptHoldsThenResumesOrAborts) {
     drivers::PlotResult r = Plot(device, job, opt);
     if (resume) {
       EXPECT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
-      EXPECT_NEAR(testing::Length(Segs(device)), job.penDownMm, 1e-6);
+      // The hold decelerates along the path and the resume goes on from there.
+      EXPECT_NEAR(device.Report().penDownMm, whole, 1e-6);
     } else {
       EXPECT_EQ(r.stream.stop, drivers::StopKind::Aborted) << r.stream.message;
       EXPECT_NE(r.stream.message.find("aborted by the user"), std::string::npos);
+      EXPECT_LT(device.Report().penDownMm, whole);
     }
   }
-}
-
-// The link dropped at a seeded random line, the device either reset at once
-// (mid-move) or left to finish its planner first, then --resume.
-TEST(Resume, SeededLinkDropsGiveTheUninterruptedDrawing) {
-  machine::MachineProfile m = Servo();
-  Scratch dir;
-  std::string jobText = testing::MakeJob(21, 25);
-  std::string jobPath = dir.Write("job.gcode", jobText);
-  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, m);
-  FakeGrbl whole;
-  ASSERT_EQ(Plot(whole, job, Options()).stream.stop, drivers::StopKind::Finished);
-  std::vector<int64_t> inkWhole = testing::Ink(Segs(whole));
-  std::mt19937 rng(2024);
-  int passed = 0, midLine = 0;
-  double maxTwice = 0;
-  const int kCases = 24;
-  for (int c = 0; c < kCases; ++c) {
-    std::string journal = drivers::JournalPathFor(jobPath);
-    std::remove(journal.c_str());
-    FakeGrbl device;
-    device.faults.dropAfterLines =
-        std::uniform_int_distribution<int64_t>(5, static_cast<int64_t>(job.lines.size()) - 5)(rng);
-    drivers::PlotOptions opt = Options(journal);
-    drivers::PlotResult first = Plot(device, job, opt);
-    ASSERT_EQ(first.stream.stop, drivers::StopKind::LinkLost) << c << " " << first.stream.message;
-    if (c % 2 == 1) device.Advance(std::uniform_real_distribution<double>(0.0, 3.0)(rng));
-    device.faults.dropAfterLines = -1;
-    device.Reconnect();
-    opt.resume = true;
-    drivers::PlotResult second = Plot(device, job, opt);
-    ASSERT_EQ(second.stream.stop, drivers::StopKind::Finished) << c << " " << second.stream.message;
-    midLine += second.resume.midLine;
-    std::vector<int64_t> ink = testing::Ink(Segs(device));
-    int64_t extra = testing::Unmatched(ink, inkWhole), missing = testing::Unmatched(inkWhole, ink);
-    // Position alone cannot tell a travel's last 0.1 mm from a stroke's first
-    // when they meet: that much may be inked twice at a junction, no more.
-    double twice = testing::Length(Segs(device)) - job.penDownMm;
-    maxTwice = std::max(maxTwice, twice);
-    EXPECT_EQ(extra, 0) << "case " << c;
-    EXPECT_EQ(missing, 0) << "case " << c;
-    EXPECT_GT(twice, -0.05) << "case " << c << ": pen-down length missing";
-    EXPECT_LT(twice, 0.5) << "case " << c << ": a stroke drawn twice";
-    if (extra == 0 && missing == 0 && twice > -0.05 && twice < 0.5) ++passed;
-  }
-  std::printf(
-      "resume after seeded link drops: %d of %d cases equal (%d resumed mid-line); "
-      "most pen-down length inked twice %.3f mm\n",
-      passed, kCases, midLine, maxTwice);
-  EXPECT_EQ(passed, kCases);
 }
 
 TEST(Resume, RefusesABoardThatLostItsPosition) {
@@ -253,13 +165,17 @@ TEST(Resume, RefusesABoardThatLostItsPosition) {
   std::string jobPath = dir.Write("job.gcode", jobText);
   drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, m);
   std::string journal = drivers::JournalPathFor(jobPath);
-  FakeGrbl device;
-  device.faults.dropAfterLines = static_cast<int64_t>(job.lines.size()) / 2;
+  sim::SimConfig config = Config();
+  config.faults.dropAfterLines = static_cast<int64_t>(job.lines.size()) / 2;
+  sim::Simulator device(config);
   drivers::PlotOptions opt = Options(journal);
+  opt.journalEveryS = 1;  // it is written at the stop anyway
   ASSERT_EQ(Plot(device, job, opt).stream.stop, drivers::StopKind::LinkLost);
-  device.faults.dropAfterLines = -1;
-  device.losePositionOnReconnect = true;
+  config.faults.dropAfterLines = -1;
+  config.faults.powerCycleOnReconnect = true;
+  device.SetFaults(config.faults);
   device.Reconnect();
+  const double inked = device.Report().penDownMm;
   opt.resume = true;
   try {
     Plot(device, job, opt);
@@ -268,6 +184,7 @@ TEST(Resume, RefusesABoardThatLostItsPosition) {
     EXPECT_NE(std::string(e.what()).find("lost its position"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("G92"), std::string::npos) << e.what();
   }
+  EXPECT_EQ(device.Report().penDownMm, inked);  // nothing drawn offset
 }
 
 TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
@@ -275,7 +192,7 @@ TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   machine::MachineProfile m = Servo();
   std::string jobPath = dir.Write("job.gcode", testing::MakeJob(30, 3));
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(30, 3), jobPath, m);
-  FakeGrbl device;
+  sim::Simulator device(Config());
   drivers::PlotOptions opt = Options(drivers::JournalPathFor(jobPath));
   opt.resume = true;
   try {

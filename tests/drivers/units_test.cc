@@ -68,8 +68,8 @@ TEST(GcodeJob, InchesAndRelative) {
 // and the pen rule are the firmware's.
 TEST(GcodeJob, FollowsTheFirmwaresParser) {
   drivers::GcodeJob job = drivers::ParseJob(
-      "G21G90\nG10L2P1X10Y5\nG0X0Y0\nM3S1000\nG2X10Y0I5J0F600\nG3X0Y0R5\nG92X1\nG1X2\nM2\n",
-      "j", Servo());
+      "G21G90\nG10L2P1X10Y5\nG0X0Y0\nM3S1000\nG2X10Y0I5J0F600\nG3X0Y0R5\nG92X1\nG1X2\nM2\n", "j",
+      Servo());
   ASSERT_EQ(job.lines.size(), 9u);
   EXPECT_DOUBLE_EQ(job.lines[2].after.x, 0.0);  // work coordinates, G54 at (10, 5)
   EXPECT_DOUBLE_EQ(job.lines[4].after.x, 10.0);
