@@ -310,7 +310,7 @@ class GrblStreamer::Run {
       stopping_ = true;
       stopDeadline_ = s_.link_.Now() + s_.opt_.stopTimeoutS;
       if (!inFlight_.empty()) {
-        s_.link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+        SendHold();
         holding_ = true;
         nextPoll_ = s_.link_.Now();
       }
@@ -330,10 +330,20 @@ class GrblStreamer::Run {
     }
     idleReports_ = st.state == "Idle" && inFlight_.empty() ? idleReports_ + 1 : 0;
     if (inFlight_.empty()) s_.Calibrate(st);
-    if (holding_ && IsHeld(st.state)) held_ = true;
+    ++reports_;
+    if (holding_ && HeldNow(st)) held_ = true;
     UpdateDone(st);
     if (hooks_.onProgress) hooks_.onProgress(r_);
     return true;
+  }
+
+  // A feed hold; only a report asked for after it can say it has stopped.
+  void SendHold() {
+    s_.link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+    reportsBeforeHold_ = polls_;
+  }
+  bool HeldNow(const GrblStatus& st) const {
+    return reports_ > reportsBeforeHold_ && IsHeld(st.state);
   }
 
   // Handles one reply; false when it stops the stream.
@@ -364,6 +374,7 @@ class GrblStreamer::Run {
     const double step = WaitStep();  // before '?' is on the wire
     if (s_.Due(nextPoll_)) {
       s_.link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+      ++polls_;
       nextPoll_ = s_.link_.Now() + step;
     }
     std::string text;
@@ -382,10 +393,10 @@ class GrblStreamer::Run {
   // false on abort or a stop.
   bool HoldAndAsk(bool terminated) {
     Transport& link = s_.link_;
-    link.Write(reinterpret_cast<const uint8_t*>("!"), 1);
+    SendHold();
     s_.Log("feed hold");
     const double deadline = link.Now() + s_.opt_.stopTimeoutS;
-    while (!(r_.hasStatus && IsHeld(r_.lastStatus.state) && link.Now() < deadline)) {
+    while (!(r_.hasStatus && HeldNow(r_.lastStatus) && link.Now() < deadline)) {
       if (s_.Due(deadline)) break;
       if (!Pump(link.Now() + s_.opt_.pollIntervalS)) return false;
     }
@@ -416,6 +427,7 @@ class GrblStreamer::Run {
   int idleReports_ = 0;
   double nextPoll_ = 0, stopDeadline_ = 0, quietUntil_ = 0;
   int64_t sentAtIdle_ = -1;
+  int64_t polls_ = 0, reports_ = 0, reportsBeforeHold_ = 0;  // '?' sent, status reports read
 };
 
 StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {

@@ -261,14 +261,23 @@ bool Firmware::ContinueStage() {
   return false;
 }
 
-// Spindle sync: the pen moves once the planner is empty.
+// Spindle and coolant sync (spindle_sync, coolant_sync): the pen moves once
+// the planner is empty, and as spindle_set_state and coolant_set_state do,
+// the next status report carries Ov: and A:.
 bool Firmware::StepSyncPen() {
-  if (block_.penChange && !checkMode_) {
+  const bool floodChange = block_.next.flood != modal_.flood;
+  if ((block_.penChange || floodChange) && !checkMode_) {
     if (!motion_.Empty()) return false;
-    bool down = block_.next.spindleOn && block_.next.spindleS > settings_.servoThresholdS;
-    modal_.spindleOn = block_.next.spindleOn;
-    modal_.spindleS = block_.next.spindleS;
-    ApplyPen(down);
+    const ModalState& next = block_.next;
+    if (block_.penChange) {
+      bool down = next.spindleOn && next.spindleS > settings_.servoThresholdS;
+      modal_.spindleOn = next.spindleOn;
+      modal_.spindleS = next.spindleS;
+      ApplyPen(down);
+    }
+    modal_.flood = next.flood;
+    outputs_ = {next.spindleOn, next.spindleCcw, next.flood, next.spindleOn ? next.spindleS : 0};
+    ovCounter_ = 0;
   }
   stage_ = Stage::kSyncDwell;
   return true;
@@ -277,12 +286,20 @@ bool Firmware::StepSyncPen() {
 // Coordinate data, G28.1/G30.1, G92 and G28/G30's moves (gc_execute_line [19]).
 bool Firmware::StepCoordinatesAndHome() {
   NonModal nm = block_.nonModal;
+  // GRBL syncs the planner before an EEPROM write and before a WCO change
+  // (FORCE_BUFFER_SYNC_*), and zeroes the WCO refresh counter when the offset
+  // in use changes (system_flag_wco_change).
+  const bool selectChange = block_.next.coordSelect != modal_.coordSelect;
+  const bool toolChange = block_.next.toolLengthOffset != modal_.toolLengthOffset;
+  const bool activeChange =
+      nm == NonModal::kSetCoordData && block_.coordIndex == block_.next.coordSelect;
   bool syncs = nm == NonModal::kSetCoordData || nm == NonModal::kSetHome0 ||
                nm == NonModal::kSetHome1 || nm == NonModal::kSetOffset ||
-               nm == NonModal::kResetOffset || block_.next.coordSelect != modal_.coordSelect;
+               nm == NonModal::kResetOffset || selectChange || toolChange;
   if (syncs && homeStep_ == 0 && !checkMode_ && !motion_.Empty()) return false;
   ApplyCoordData(block_, modal_, &coords_);
-  if (nm == NonModal::kSetCoordData || nm == NonModal::kSetOffset || nm == NonModal::kResetOffset) {
+  if (activeChange || nm == NonModal::kSetOffset || nm == NonModal::kResetOffset || selectChange ||
+      toolChange) {
     wcoCounter_ = 0;
   } else if (nm == NonModal::kGoHome0 || nm == NonModal::kGoHome1) {
     if (homeStep_ == 0 && block_.intermediate) {
@@ -293,7 +310,6 @@ bool Firmware::StepCoordinatesAndHome() {
     if (!PlanLine(block_.coordValues, 0, true)) return false;
     if (stage_ == Stage::kSoftLimit) return true;
   }
-  if ((block_.next.coordSelect != modal_.coordSelect)) wcoCounter_ = 0;
   stage_ = Stage::kMove;
   if (block_.move &&
       (block_.next.motion == MotionMode::kCw || block_.next.motion == MotionMode::kCcw))
@@ -347,13 +363,18 @@ bool Firmware::StepProbeEnd() {
 }
 
 // M2/M30 (and M0 after its cycle start): the new modes, then the answer.
+// Program end restores the overrides (GRBL's RESTORE_OVERRIDES_AFTER_PROGRAM_END)
+// and, outside check mode, stops spindle and coolant: WCO, Ov: and A: refresh.
 bool Firmware::StepProgramEnd() {
   if (!motion_.Empty()) return false;
   modal_ = block_.next;
   if (block_.flow == ProgramFlow::kCompleted) {
+    feedOv_ = rapidOv_ = spindleOv_ = 100;
+    motion_.SetOverrides(100, 100);
     if (!checkMode_) {
       ApplyPen(false);
-      wcoCounter_ = 0;
+      outputs_ = Outputs();
+      wcoCounter_ = ovCounter_ = 0;
     }
     Write("[MSG:Pgm End]\r\n");
   }

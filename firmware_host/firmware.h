@@ -170,6 +170,14 @@ class Firmware {
   Settings defaults_;
   double fixedValues_[16] = {};           // $N=value for the settings a plotter does not use
   char buildInfo_[kLineBufferSize] = {};  // $I=text
+  // What the spindle and coolant outputs do (GRBL's spindle_get_state,
+  // coolant_get_state and the S of sys.spindle_speed): set where GRBL sets
+  // them, never in check mode; the parser's modes are modal_'s.
+  struct Outputs {
+    bool spindleOn = false, spindleCcw = false, flood = false;
+    double spindleS = 0;
+  };
+  Outputs outputs_;
   int feedOv_ = 100, rapidOv_ = 100, spindleOv_ = 100;
   int wcoCounter_ = 0, ovCounter_ = 0;
   double dwellTotal_ = 0;

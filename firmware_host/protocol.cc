@@ -65,17 +65,29 @@ void Firmware::RaiseAlarm(Alarm alarm) {
   pendingAlarm_ = alarm;
 }
 
-// GRBL's soft reset: motion stops (a move cut short loses position: alarm 3),
-// buffers empty, the parser returns to its defaults, the pen lifts; the
-// coordinate data stays (GRBL keeps it in EEPROM).
+// GRBL's soft reset: motion stops, buffers empty, the parser returns to its
+// defaults, the pen lifts; the coordinate data stays (GRBL keeps it in
+// EEPROM). As mc_reset(), the position is lost (alarm 3) only if the steppers
+// were killed: in a cycle, a homing cycle or a jog, or while a feed hold was
+// still decelerating; a hold that has stopped, a dwell or an M0 pause keep it.
+// A line still in progress (waiting for room, a sync, a dwell, an M0, or a
+// soft limit's stop) answers ok before the banner: GRBL's sync loops return
+// on the abort and gc_execute_line ends with STATUS_OK.
 void Firmware::Reset() {
-  if (okOwed_) Write("ok\r\n");  // the soft-limited line returns once the reset ends its wait
+  const bool lineOwed = okOwed_ || stage_ != Stage::kNone;
   okOwed_ = false;
-  if (!motion_.Empty() || stage_ == Stage::kHoming) {
+  const bool moving = !motion_.Empty() && !motion_.HoldComplete();
+  if (moving || jogging_ || stage_ == Stage::kHoming) {
+    // A homing cycle cut short is alarm 6 (EXEC_ALARM_HOMING_FAIL_RESET).
+    const int code = stage_ == Stage::kHoming ? 6 : 3;
     alarm_ = true;
     ++counters_.alarms;
-    counters_.lastAlarm = 3;
-    Write("ALARM:3\r\n");
+    counters_.lastAlarm = code;
+    Write(code == 6 ? "ALARM:6\r\n" : "ALARM:3\r\n");
+  }
+  if (lineOwed) {
+    ++counters_.okReplies;
+    Write("ok\r\n");
   }
   if (sleeping_) alarm_ = true;  // GRBL wakes from sleep into the alarm lock
   motion_.Stop();
@@ -91,6 +103,7 @@ void Firmware::Reset() {
   checkMode_ = sleeping_ = jogging_ = jogCancel_ = false;
   feedOv_ = rapidOv_ = spindleOv_ = 100;
   motion_.SetOverrides(100, 100);
+  outputs_ = Outputs();  // mc_reset: spindle_stop, coolant_stop
   wcoCounter_ = ovCounter_ = 0;
   modal_ = ModalState();
   for (int i = 0; i < 3; ++i) {
@@ -113,7 +126,8 @@ MachineState Firmware::State() const {
   if (checkMode_) return MachineState::kCheck;
   if (jogging_) return MachineState::kJog;
   if (motion_.Holding() || stage_ == Stage::kPaused) return MachineState::kHold;
-  if (!motion_.Empty() || stage_ == Stage::kDwell) return MachineState::kRun;
+  // GRBL times a G4 dwell after the planner is synced, in the Idle state.
+  if (!motion_.Empty()) return MachineState::kRun;
   return MachineState::kIdle;
 }
 
@@ -188,7 +202,7 @@ void Firmware::ApplyOverride(uint8_t c) {
       break;
     case 0xA1:
       if (!alarm_ && !criticalAlarm_ && !checkMode_) {
-        modal_.flood = !modal_.flood;
+        modal_.flood = outputs_.flood = !modal_.flood;
         ovCounter_ = 0;
       }
       return;

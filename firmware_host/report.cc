@@ -59,8 +59,8 @@ void Firmware::Banner() {
 
 // GRBL's sys.spindle_speed: S with its override, within $31..$30 (0 when off).
 double Firmware::SpindleSpeed() const {
-  if (!modal_.spindleOn) return 0;
-  double rpm = modal_.spindleS * spindleOv_ / 100.0;
+  if (!outputs_.spindleOn) return 0;
+  double rpm = outputs_.spindleS * spindleOv_ / 100.0;
   if (kRpmMin >= kRpmMax || rpm >= kRpmMax) return kRpmMax;
   if (rpm <= kRpmMin) return rpm == 0 ? 0 : kRpmMin;
   return rpm;
@@ -137,10 +137,10 @@ void Firmware::ReportStatus() {
     WriteNumber(rapidOv_, 0);
     Write(",");
     WriteNumber(spindleOv_, 0);
-    if (modal_.spindleOn || modal_.flood) {
+    if (outputs_.spindleOn || outputs_.flood) {
       Write("|A:");
-      if (modal_.spindleOn) Write(modal_.spindleCcw ? "C" : "S");
-      if (modal_.flood) Write("F");
+      if (outputs_.spindleOn) Write(outputs_.spindleCcw ? "C" : "S");
+      if (outputs_.flood) Write("F");
     }
   }
   Write(">\r\n");

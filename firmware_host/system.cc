@@ -86,6 +86,7 @@ Status Firmware::SetSetting(int id, double value) {
     s.homingSeekMmMin = value;
   } else {
     const int known = FixedIndex(id);
+    if (id == 13) wcoCounter_ = 0;  // report inches: GRBL refreshes WCO at once
     // Stored, with no effect on a plotter.
     fixedValues_[known] = kFixedSettings[known].integer ? std::trunc(value) : value;
   }
@@ -133,6 +134,8 @@ Status Firmware::ExecuteSystemLine() {
       // GRBL's sleep: spindle off, steppers off, nothing but reset until reset.
       ApplyPen(false);
       modal_.spindleOn = false;
+      outputs_ = Outputs();
+      ovCounter_ = 0;                     // spindle_set_state(SPINDLE_DISABLE)
       sleeping_ = announceSleep_ = true;  // the message follows the ok, as GRBL's
       return Status::kOk;
     case 'I':

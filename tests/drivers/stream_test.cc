@@ -152,6 +152,8 @@ TEST(Stream, InterruptHoldsThenResumesOrAborts) {
       EXPECT_EQ(r.stream.stop, drivers::StopKind::Aborted) << r.stream.message;
       EXPECT_NE(r.stream.message.find("aborted by the user"), std::string::npos);
       EXPECT_LT(device.Report().penDownMm, whole);
+      // The abort resets a stopped hold: GRBL's mc_reset raises no ALARM:3 then.
+      EXPECT_EQ(device.Report().alarms, 0);
     }
   }
 }

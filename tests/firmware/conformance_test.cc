@@ -5,9 +5,10 @@
 // answer is undefined behaviour on the AVR (a value wrapping in 8 or 16 bits)
 // and ours is an error instead; the README says why.
 //
-// Bytes: \001 in a setup or input runs the machine to idle there; a setup
-// ending in \002 leaves its motion running, otherwise it runs to idle and its
-// output is dropped.
+// Bytes: \001 in a setup or input runs the machine to idle there, \003 runs
+// it for a quarter of a second; a setup ending in \002 leaves its motion
+// running, otherwise it runs to idle and its output is dropped.
+#include <algorithm>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -306,6 +307,77 @@ const Row kRows[] = {
      "cccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccccc)"
      "\n",
      "ok\r\n", "comments do not count"},
+    // mc_reset(): the steppers are killed, and ALARM:3 raised, only in a cycle,
+    // a homing cycle or a jog, or while a hold is still decelerating
+    // (STEP_CONTROL_EXECUTE_HOLD); a completed hold clears that flag
+    // (protocol_exec_rt_system, EXEC_CYCLE_STOP).
+    {"G1 X50 F600\n\002", "\003!\001\030G0 X1\n", "\r\nGrbl 1.1h ['$' for help]\r\nok\r\n",
+     "reset after a completed hold (Hold:0): no alarm"},
+    {"G1 X50 F600\n\002", "\003!\030G0 X1\n",
+     "ALARM:3\r\n\r\nGrbl 1.1h ['$' for help]\r\n[MSG:'$H'|'$X' to unlock]\r\nerror:9\r\n",
+     "reset while the hold decelerates: ALARM:3"},
+    {"G1 X1 F600\nG1 X2\nG1 X3\nG1 X4\nG1 X5\nG1 X6\nG1 X7\nG1 X8\nG1 X9\nG1 X10\nG1 X11\nG1 "
+     "X12\nG1 X13\nG1 X14\nG1 X15\nG1 X16\n\002",
+     "\030", "ALARM:3\r\nok\r\n\r\nGrbl 1.1h ['$' for help]\r\n[MSG:'$H'|'$X' to unlock]\r\n",
+     "reset in a cycle: ALARM:3, then the line waiting in mc_line for room answers ok"},
+    {"", "G4 P10\n\003\030\?",
+     "ok\r\n\r\nGrbl 1.1h ['$' for help]\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,"
+     "0.000>\r\n",
+     "reset in a dwell: no alarm (Idle); delay_sec returns and the G4 line answers ok"},
+    {"", "M0\n\030G0 X1\n", "ok\r\n\r\nGrbl 1.1h ['$' for help]\r\nok\r\n",
+     "reset in an M0 pause: no alarm, the M0 line answers ok"},
+    {"$22=1\nG0 X5\n", "$H\n\030",
+     "ALARM:6\r\nok\r\n\r\nGrbl 1.1h ['$' for help]\r\n[MSG:'$H'|'$X' to "
+     "unlock]\r\n",
+     "reset in a homing cycle: EXEC_ALARM_HOMING_FAIL_RESET"},
+    {"", "G4 P10\n\003\?", "<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\nok\r\n",
+     "a dwell is timed Idle, after protocol_buffer_synchronize"},
+    // report_ovr_counter is zeroed by spindle_set_state and coolant_set_state
+    // (spindle_sync, coolant_sync, program end), so Ov: and A: come at once.
+    {"\?\?", "M3 S500\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,500|Ov:100,100,100|A:S>\r\n",
+     "M3: spindle_set_state, Ov: and A:S on the next report"},
+    {"M3 S500\n\?\?", "M5\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100>\r\n",
+     "M5: Ov: without A: on the next report (the pen is up)"},
+    {"M3 S500\n\?\?", "S300\n\?",
+     "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,300|Ov:100,100,100|A:S>\r\n",
+     "a new S with the spindle on: spindle_sync"},
+    {"\?\?", "M8\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100|A:F>\r\n",
+     "M8: coolant_set_state"},
+    {"M3 S500\n\?\?", "M2\n\?\?",
+     "[MSG:Pgm End]\r\nok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n<Idle|"
+     "MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100>\r\n",
+     "M2: system_flag_wco_change and spindle_set_state; a WCO report defers Ov: by one"},
+    {"\?\?\221\?", "M2\n\?\?",
+     "[MSG:Pgm End]\r\nok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n<Idle|"
+     "MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100>\r\n",
+     "M2 restores the overrides (RESTORE_OVERRIDES_AFTER_PROGRAM_END)"},
+    {"$C\n\?\?", "M3 S500\n\?", "ok\r\n<Check|MPos:0.000,0.000,0.000|FS:0,0>\r\n",
+     "check mode: spindle_sync returns at once, nothing refreshed, the spindle stays off"},
+    // report_wco_counter is zeroed by system_flag_wco_change: G10 on the active
+    // system, a new coordinate system, G92, G92.1, a new tool length offset,
+    // program end, and $13.
+    {"\?", "G10 L2 P2 X5\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|Ov:100,100,100>\r\n",
+     "G10 on an inactive system: no WCO refresh"},
+    {"\?", "G10 L2 P1 X5\n\?",
+     "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:5.000,0.000,0.000>\r\n",
+     "G10 on the active system: WCO at once"},
+    {"\?", "G43.1 Z2\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,2.000>\r\n",
+     "a new tool length offset: WCO at once"},
+    {"\?", "$13=1\n\?", "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n",
+     "$13: WCO at once (settings.c)"},
+    {"\?\?\?\?\?\?\?\?\?\?", "\?", "<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n",
+     "idle: WCO every 10 reports (REPORT_WCO_REFRESH_IDLE_COUNT)"},
+    // Pn: only for an active pin (REPORT_FIELD_PIN_STATE); Bf: with $10 bit 2.
+    {"$22=1\n", "$H\n\001\?",
+     "ok\r\n<Idle|MPos:0.000,0.000,0.000|FS:0,0|WCO:0.000,0.000,0.000>\r\n",
+     "no Pn: after homing: the pull-off leaves every switch open, and no other pin exists here"},
+    {"$10=2\n", "\?", "<Idle|WPos:0.000,0.000,0.000|Bf:15,128|FS:0,0|WCO:0.000,0.000,0.000>\r\n",
+     "$10=2: WPos and Bf:"},
+    {"$10=3\nG1 X1 F600\nG1 X2\nG1 X3\nG1 X4\nG1 X5\nG1 X6\nG1 X7\nG1 X8\nG1 X9\nG1 X10\nG1 "
+     "X11\nG1 X12\nG1 X13\nG1 X14\nG1 X15\nG1 X16\nG1 X17\nG1 X18\n\002",
+     "\?",
+     "<Run|MPos:0.000,0.000,0.000|Bf:0,114|FS:0,0|WCO:0.000,0.000,0.000>\r\nok\r\nok\r\nok\r\n",
+     "Bf: with the planner full: 0 blocks, and 14 bytes of two lines waiting"},
 };
 
 class TableHal final : public Hal {
@@ -336,6 +408,14 @@ class TableBoard {
       fw.Poll();
     }
   }
+  void RunFor(double seconds) {
+    const double end = hal.now + seconds;
+    while (hal.now < end) {
+      hal.now = std::min(end, hal.now + std::min(fw.NextEventIn(), 0.01));
+      fw.Tick();
+      fw.Poll();
+    }
+  }
   // Bytes as a sender writes them, one at a time into the receive interrupt.
   void Feed(const std::string& bytes) {
     for (char c : bytes) {
@@ -344,6 +424,10 @@ class TableBoard {
         continue;
       }
       if (c == '\002') continue;
+      if (c == '\003') {
+        RunFor(0.25);
+        continue;
+      }
       fw.OnRxByte(static_cast<uint8_t>(c));
       fw.Poll();
     }
