@@ -30,7 +30,8 @@ namespace {
 
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
-    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose] "
+    "[--report r.json]) [--machine machines/X.toml] [--resume [--from-line N]] [--send-and-wait] "
+    "[--verbose] "
     "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)] "
     "[--no-preflight]";
 
@@ -83,14 +84,14 @@ bool AskResume() {
   return resume;
 }
 
-int ParseBaud(const std::string& s) {
+int ParsePositive(const std::string& option, const std::string& s) {
   try {
     size_t used = 0;
     int b = std::stoi(s, &used);
     if (used == s.size() && b > 0) return b;
   } catch (const std::exception&) {
   }
-  ThrowUsage("plot: --baud needs a positive whole number, not '" + s + "'");
+  ThrowUsage("plot: " + option + " needs a positive whole number, not '" + s + "'");
 }
 
 }  // namespace
@@ -99,7 +100,7 @@ int RunPlot(const std::vector<std::string>& args) {
   CommandSpec spec{"plot",
                    kPlotUsage,
                    1,
-                   {"--port", "--baud", "--png", "--report", "--machine"},
+                   {"--port", "--baud", "--png", "--report", "--machine", "--from-line"},
                    {"--sim", "--resume", "--send-and-wait", "--verbose", "--no-preflight"},
                    {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
@@ -115,6 +116,11 @@ int RunPlot(const std::vector<std::string>& args) {
       .Describe("--report", "with --sim: the simulator's report (JSON)", "", "PATH")
       .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
       .Describe("--resume", "continue an interrupted plot from its journal")
+      .Describe(
+          "--from-line",
+          "with --resume: start at this line of the file, once the pen is re-zeroed (after an "
+          "alarm lost the position)",
+          "", "N")
       .Describe("--send-and-wait", "one line at a time instead of character counting")
       .Describe("--verbose", "log the exchange with the device")
       .Describe("--no-preflight",
@@ -137,6 +143,11 @@ int RunPlot(const std::vector<std::string>& args) {
   if (sim && a.Value("--baud")) ThrowUsage("plot: --baud goes with --port");
   if (sim && a.Flag("--resume"))
     ThrowUsage("plot: --resume needs --port: the in-process simulator starts with blank paper");
+  int fromLine = 0;
+  if (auto v = a.Value("--from-line")) {
+    if (!a.Flag("--resume")) ThrowUsage("plot: --from-line goes with --resume");
+    fromLine = ParsePositive("--from-line", *v);
+  }
   if (windowFlags.preview && sim)
     ThrowUsage("plot: --preview goes with --port (it previews on the simulator, then plots there)");
   if (png) CheckOutputPath(*png, "the ink image");
@@ -174,7 +185,7 @@ int RunPlot(const std::vector<std::string>& args) {
   } else {
     drivers::BackendChoice choice = drivers::ChooseBackend(*port);
     say("backend for " + *port + ": " + choice.reason);
-    int baud = a.Value("--baud") ? ParseBaud(*a.Value("--baud")) : machine.baud;
+    int baud = a.Value("--baud") ? ParsePositive("--baud", *a.Value("--baud")) : machine.baud;
     link = drivers::OpenPort(choice, baud);
   }
 
@@ -187,6 +198,7 @@ int RunPlot(const std::vector<std::string>& args) {
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.stream.sendAndWait = a.Flag("--send-and-wait");
   opt.resume = a.Flag("--resume");
+  opt.fromFileLine = fromLine;
   if (!sim) opt.journalPath = drivers::JournalPathFor(jobPath);
   if (verbose) opt.log = say;
   ProgressBar bar;
@@ -254,6 +266,7 @@ int RunPlot(const std::vector<std::string>& args) {
                       " lines acknowledged";
   std::string how =
       sim ? "" : "; `penrelief plot " + jobPath + " --port " + *port + " --resume` continues";
+  if (r.positionLost && !sim) how = "; " + drivers::LostPositionAdvice(job, *port, r.fromFileLine);
   std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", jobPath.c_str(), s.message.c_str(),
                where.c_str(), s.stop == drivers::StopKind::DeviceError ? "" : how.c_str());
   if (s.stop == drivers::StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;

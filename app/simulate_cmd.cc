@@ -11,6 +11,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/png_io.h"
+#include "core/timer.h"
 #include "drivers/gcode_job.h"
 #include "drivers/plot.h"
 #include "drivers/preflight.h"
@@ -24,28 +25,80 @@
 namespace penrelief::app {
 namespace {
 
-volatile std::sig_atomic_t gStop = 0, gTerminated = 0;
+volatile std::sig_atomic_t gStop = 0, gTerminated = 0, gWriteNow = 0;
 void OnSignal(int signal) {
   gStop = 1;
   if (signal == SIGTERM) gTerminated = 1;
+}
+void OnUser1(int) {
+  gWriteNow = 1;
 }
 
 const char* kSimulateUsage =
     "penrelief simulate JOB.gcode [--machine machines/X.toml] [--png ink.png] "
     "[--trace trace.svg|trace.json] [--report report.json] [--speed F] [--no-preflight] "
-    "[--window [--screenshot end.png] [--exit-when-done]] | simulate --pty [...]";
+    "[--window [--screenshot end.png] [--exit-when-done]] | simulate --pty [--once] "
+    "[--link PATH] [--report-every S] [--reset-on-open] [--speed F] [...]";
+
+double ParseSeconds(const std::string& option, const std::string& text) {
+  double v = 0;
+  try {
+    size_t used = 0;
+    v = std::stod(text, &used);
+    if (used != text.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    ThrowUsage("simulate: " + option + " needs a number, not '" + text + "'");
+  }
+  if (!(v >= 0) || v > 1e9) ThrowUsage("simulate: " + option + " must be 0 or more seconds");
+  return v;
+}
+
+// The plotter served on a pty until SIGINT or SIGTERM (or, with --once, until
+// its client closes the port); the outputs are written on SIGUSR1, every
+// --report-every seconds and at the end.
+int ServeOnPty(const ParsedArgs& parsed, sim::Simulator& sim, const sim::SimConfig& config,
+               double speed, const std::optional<std::string>& png,
+               const std::optional<std::string>& trace, const std::optional<std::string>& report) {
+  sim::PtyServer server;
+  std::string error;
+  if (!server.Open(&error, parsed.Value("--link").value_or(""))) ThrowData("simulate: " + error);
+  std::printf("%s\n", server.DevicePath().c_str());
+  std::fflush(stdout);
+  std::signal(SIGUSR1, OnUser1);
+  const double every = parsed.Value("--report-every")
+                           ? ParseSeconds("--report-every", *parsed.Value("--report-every"))
+                           : 0;
+  double lastWrite = SteadySeconds();
+  auto write = [&] { sim::WriteOutputs(sim, config, png, trace, report, &server.Stats()); };
+  sim::ServeOptions opt;
+  opt.speed = speed;
+  opt.once = parsed.Flag("--once");
+  opt.resetOnOpen = parsed.Flag("--reset-on-open");
+  opt.stop = &gStop;
+  opt.onTurn = [&] {
+    const bool due = every > 0 && SteadySeconds() - lastWrite >= every;
+    if (!gWriteNow && !due) return;
+    gWriteNow = 0;
+    lastWrite = SteadySeconds();
+    write();
+  };
+  server.Serve(sim, opt);
+  write();
+  return 0;
+}
 
 }  // namespace
 
 int RunSimulate(const std::vector<std::string>& args) {
   bool pty = false;
   for (const std::string& a : args) pty = pty || a == "--pty";
-  CommandSpec spec{"simulate",
-                   kSimulateUsage,
-                   pty ? 0u : 1u,
-                   {"--machine", "--png", "--trace", "--report", "--speed"},
-                   {"--pty", "--no-preflight"},
-                   {}};
+  CommandSpec spec{
+      "simulate",
+      kSimulateUsage,
+      pty ? 0u : 1u,
+      {"--machine", "--png", "--trace", "--report", "--speed", "--link", "--report-every"},
+      {"--pty", "--no-preflight", "--once", "--reset-on-open"},
+      {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
   spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
   spec.summary =
@@ -55,8 +108,19 @@ int RunSimulate(const std::vector<std::string>& args) {
       .Describe("--png", "the inked paper (10 px/mm)", "", "PATH")
       .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "PATH")
       .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "PATH")
-      .Describe("--speed", "times real time; 0 runs as fast as possible", "0 (1 with --pty)", "F")
-      .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job")
+      .Describe("--speed",
+                "times real time; 0 runs as fast as possible (with --pty: event to event, as fast "
+                "as the link allows)",
+                "0 (1 with --pty)", "F")
+      .Describe("--pty",
+                "serve the plotter on a pseudo-terminal instead of running a job; it stays on "
+                "across clients, its state, position and paper kept")
+      .Describe("--once", "with --pty: serve one client (its opening resets the board), then end")
+      .Describe("--link", "with --pty: a symbolic link to the device at this path", "", "PATH")
+      .Describe("--report-every",
+                "with --pty: write the outputs this often (and on SIGUSR1, and at the end)", "",
+                "S")
+      .Describe("--reset-on-open", "with --pty: a client's opening resets the board (DTR)")
       .Describe("--no-preflight",
                 "run even when the job leaves the area, exceeds the feeds or names another "
                 "profile")
@@ -67,6 +131,10 @@ int RunSimulate(const std::vector<std::string>& args) {
   const WindowFlags windowFlags = ReadWindowFlags(parsed, "simulate");
   if (pty && windowFlags.window)
     ThrowUsage("simulate: --window goes with a job; a --pty client plots with `plot --window`");
+  for (const char* o : {"--link", "--report-every"})
+    if (!pty && parsed.Value(o)) ThrowUsage(std::string("simulate: ") + o + " goes with --pty");
+  for (const char* o : {"--once", "--reset-on-open"})
+    if (!pty && parsed.Flag(o)) ThrowUsage(std::string("simulate: ") + o + " goes with --pty");
   std::optional<std::string> png = parsed.Value("--png"), trace = parsed.Value("--trace"),
                              report = parsed.Value("--report");
   if (png) CheckOutputPath(*png, "the ink image");
@@ -88,16 +156,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   std::signal(SIGTERM, OnSignal);
   sim::Simulator sim(config);
 
-  if (pty) {
-    sim::PtyServer server;
-    std::string error;
-    if (!server.Open(&error)) ThrowData("simulate: " + error);
-    std::printf("%s\n", server.DevicePath().c_str());
-    std::fflush(stdout);
-    server.Serve(sim, speed, &gStop);
-    sim::WriteOutputs(sim, config, png, trace, report);
-    return 0;
-  }
+  if (pty) return ServeOnPty(parsed, sim, config, speed, png, trace, report);
 
   // The same streaming code a real plot uses, on the simulator's clock (paced
   // to wall time by --speed); a machine with limit switches is homed first.

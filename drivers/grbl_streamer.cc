@@ -18,10 +18,6 @@ std::string LineRef(const StreamLine& l) {
   return "line " + std::to_string(l.fileLine) + " '" + l.text + "'";
 }
 
-bool IsHeld(const std::string& state) {
-  return state.rfind("Hold:0", 0) == 0 || state == "Idle";
-}
-
 }  // namespace
 
 GrblStreamer::GrblStreamer(Transport& link, StreamOptions options)
@@ -58,12 +54,13 @@ bool GrblStreamer::ReadLine(std::string& line, double deadline) {
   }
 }
 
-void GrblStreamer::ResetAndAwaitBanner() {
+bool GrblStreamer::ResetAndAwaitBanner() {
   link_.Write(&kSoftReset, 1);
   std::string text;
   const double until = link_.Now() + opt_.bannerTimeoutS;
   while (ReadLine(text, until))
-    if (ParseReply(text).kind == ReplyKind::Banner) break;
+    if (ParseReply(text).kind == ReplyKind::Banner) return true;
+  return false;
 }
 
 void GrblStreamer::Calibrate(const GrblStatus& st) {
@@ -76,25 +73,53 @@ void GrblStreamer::Calibrate(const GrblStatus& st) {
   }
 }
 
-GrblStatus GrblStreamer::Connect(const std::string& device) {
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    if (attempt == 1) {
-      Log("no banner from " + device + ": soft reset");
-      link_.Write(&kSoftReset, 1);
-    }
-    double deadline = link_.Now() + opt_.bannerTimeoutS;
+GrblStatus GrblStreamer::AfterBanner() {
+  pending_.clear();
+  GrblStatus st = QueryStatus();
+  Calibrate(st);
+  return st;
+}
+
+// Lets a running device finish what an earlier sender queued (a sender killed
+// mid-plot leaves up to a planner's worth of moves).
+void GrblStreamer::WaitWhileBusy(const std::string& device, GrblStatus st) {
+  const double giveUp = link_.Now() + opt_.commandTimeoutS;
+  while (st.state == "Run" || st.state == "Jog" || st.state == "Home" ||
+         st.state.rfind("Hold:1", 0) == 0) {
+    if (Due(giveUp))
+      ThrowData(device + ": still busy (" + st.state + ") after " +
+                std::to_string(static_cast<int>(opt_.commandTimeoutS)) + " s");
+    const double next = link_.Now() + opt_.pollIntervalS;
     std::string line;
-    while (ReadLine(line, deadline)) {
-      GrblReply r = ParseReply(line);
-      if (r.kind == ReplyKind::Banner) {
-        Log("banner: " + line);
-        pending_.clear();
-        GrblStatus st = QueryStatus();
-        Calibrate(st);
-        return st;
-      }
+    while (ReadLine(line, next)) {
     }
+    st = QueryStatus();
   }
+}
+
+// A device that answers '?' is already running (a plotter that stays on while
+// senders come and go, or a board that does not reset on DTR): it finishes
+// what an earlier sender queued and is then soft-reset from rest, which keeps
+// its position (no ALARM:3) and clears any half line left in its buffer. A
+// board that resets on opening sends its banner; a silent one gets a reset.
+GrblStatus GrblStreamer::Connect(const std::string& device) {
+  link_.Write(reinterpret_cast<const uint8_t*>("?"), 1);
+  std::string line;
+  const double deadline = link_.Now() + opt_.bannerTimeoutS;
+  while (ReadLine(line, deadline)) {
+    GrblReply r = ParseReply(line);
+    if (r.kind == ReplyKind::Banner) {
+      Log("banner: " + line);
+      return AfterBanner();
+    }
+    if (r.kind != ReplyKind::Status) continue;
+    Log("device already running (" + r.status.state + "): soft reset once it rests");
+    WaitWhileBusy(device, r.status);
+    if (ResetAndAwaitBanner()) return AfterBanner();
+    break;
+  }
+  Log("no banner from " + device + ": soft reset");
+  if (ResetAndAwaitBanner()) return AfterBanner();
   ThrowData(device + ": no GRBL banner after a soft reset (waited " +
             std::to_string(static_cast<int>(2 * opt_.bannerTimeoutS)) +
             " s): is it a GRBL plotter at this baud rate?");
@@ -331,6 +356,7 @@ class GrblStreamer::Run {
     idleReports_ = st.state == "Idle" && inFlight_.empty() ? idleReports_ + 1 : 0;
     if (inFlight_.empty()) s_.Calibrate(st);
     ++reports_;
+    idleSinceHold_ = reports_ > reportsBeforeHold_ && st.state == "Idle" ? idleSinceHold_ + 1 : 0;
     if (holding_ && HeldNow(st)) held_ = true;
     UpdateDone(st);
     if (hooks_.onProgress) hooks_.onProgress(r_);
@@ -342,8 +368,12 @@ class GrblStreamer::Run {
     s_.link_.Write(reinterpret_cast<const uint8_t*>("!"), 1);
     reportsBeforeHold_ = polls_;
   }
+  // GRBL reports a '?' that came with the '!' before it acts on the hold
+  // (protocol_exec_rt_system), so Idle counts only twice over (a device
+  // that ignores a hold at rest).
   bool HeldNow(const GrblStatus& st) const {
-    return reports_ > reportsBeforeHold_ && IsHeld(st.state);
+    if (reports_ <= reportsBeforeHold_) return false;
+    return st.state.rfind("Hold:0", 0) == 0 || idleSinceHold_ >= 2;
   }
 
   // Handles one reply; false when it stops the stream.
@@ -428,10 +458,11 @@ class GrblStreamer::Run {
   double nextPoll_ = 0, stopDeadline_ = 0, quietUntil_ = 0;
   int64_t sentAtIdle_ = -1;
   int64_t polls_ = 0, reports_ = 0, reportsBeforeHold_ = 0;  // '?' sent, status reports read
+  int idleSinceHold_ = 0;
 };
 
 StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {
-  log_ = hooks.log;
+  if (hooks.log) log_ = hooks.log;
   return Run(*this, lines, hooks).Go();
 }
 

@@ -66,9 +66,11 @@ class GrblStreamer {
  public:
   GrblStreamer(Transport& link, StreamOptions options);
 
-  // Waits for GRBL's banner, soft-resetting once if none comes, then reads
-  // the status (and the buffer sizes where Bf: is reported). Throws a data
-  // Error naming `device` when no banner comes.
+  // Finds the device with '?': one already running finishes what it has and
+  // is soft-reset from rest; one that reset on opening sends its banner; a
+  // silent one is soft-reset. Then reads the status (and the buffer sizes
+  // where Bf: is reported). Throws a data Error naming `device` when no
+  // banner comes.
   GrblStatus Connect(const std::string& device);
   // Sends '?' and returns the next status report; throws when none comes.
   GrblStatus QueryStatus();
@@ -78,12 +80,16 @@ class GrblStreamer {
   StreamResult Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks);
 
   int rxBufferBytes() const { return rx_; }
+  // What the streamer says under --verbose, from now on (Stream takes the hooks' log).
+  void SetLog(std::function<void(const std::string&)> log) { log_ = std::move(log); }
 
  private:
   class Run;  // one Stream call
   bool ReadLine(std::string& line, double deadline);
-  // Soft reset (0x18), then reads until GRBL's banner or the banner timeout.
-  void ResetAndAwaitBanner();
+  // Soft reset (0x18), then reads until GRBL's banner (true) or the banner timeout.
+  bool ResetAndAwaitBanner();
+  GrblStatus AfterBanner();
+  void WaitWhileBusy(const std::string& device, GrblStatus status);
   void Calibrate(const GrblStatus& st);
   void Log(const std::string& s) const;
   // True once the link's clock reached t (within rounding of virtual time).

@@ -20,7 +20,9 @@ void WriteJournal(const std::string& path, const JournalRecord& r) {
                 "penrelief-journal 1\njob %016" PRIx64 " %" PRId64 "\nacked %" PRId64
                 "\ndone %" PRId64 "\nsent %" PRId64 "\n",
                 r.jobHash, r.jobLines, r.acked, r.done, r.sent);
-  WriteFileAtomic(path, buf);
+  std::string text = buf;
+  if (r.alarm != 0) text += "alarm " + std::to_string(r.alarm) + "\n";
+  WriteFileAtomic(path, text);
 }
 
 std::optional<JournalRecord> ReadJournal(const std::string& path) {
@@ -35,6 +37,11 @@ std::optional<JournalRecord> ReadJournal(const std::string& path) {
                       &version, &r.jobHash, &r.jobLines, &r.acked, &r.done, &r.sent);
   if (n != 6 || r.sent < r.acked || r.sent > r.jobLines || version != 1 || r.acked < 0 ||
       r.done < 0 || r.done > r.acked || r.acked > r.jobLines)
+    ThrowData(path + ": damaged job journal");
+  // An optional last line: the alarm that stopped the plot.
+  const size_t at = text.find("\nalarm ");
+  if (at != std::string::npos &&
+      (std::sscanf(text.c_str() + at + 7, "%d", &r.alarm) != 1 || r.alarm < 1 || r.alarm > 255))
     ThrowData(path + ": damaged job journal");
   return r;
 }

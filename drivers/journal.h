@@ -15,6 +15,7 @@ struct JournalRecord {
   int64_t acked = 0;  // job lines the device acknowledged (received into its planner)
   int64_t done = 0;   // job lines known to have finished moving (done <= acked)
   int64_t sent = 0;   // job lines written to the link (acked <= sent): the most that may have run
+  int alarm = 0;      // the ALARM:N that stopped the plot, 0: none
 };
 
 std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal

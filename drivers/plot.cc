@@ -94,10 +94,42 @@ ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& m, int
   return plan;
 }
 
+bool AlarmLosesPosition(int code) {
+  return code == 1 || code == 3 || (code >= 6 && code <= 9);
+}
+
+std::string LostPositionAdvice(const GcodeJob& job, const std::string& device, int fromFileLine) {
+  return "its position is lost and this machine has no homing: re-zero the pen (jog it to the "
+         "job's origin and send G10 L20 P1 X0 Y0), then `penrelief plot " +
+         job.path + " --port " + device + " --resume --from-line " + std::to_string(fromFileLine) +
+         "` continues";
+}
+
 namespace {
 
+// The file line a --from-line resume would start at: the first not known done.
+int FromFileLine(const GcodeJob& job, int64_t done) {
+  const size_t at = std::min(static_cast<size_t>(std::max<int64_t>(0, done)), job.lines.size() - 1);
+  return job.lines[at].fileLine;
+}
+
+// --from-line N: the journal moved to that line; the machine is trusted again.
+JournalRecord FromLine(const GcodeJob& job, const PlotOptions& opt, JournalRecord rec) {
+  const auto at = std::find_if(job.lines.begin(), job.lines.end(),
+                               [&](const JobLine& l) { return l.fileLine >= opt.fromFileLine; });
+  if (at == job.lines.end())
+    ThrowUsage(job.path + ": --from-line " + std::to_string(opt.fromFileLine) +
+               ": the job has no G-code line there or after it");
+  rec.done = at - job.lines.begin();
+  rec.acked = std::max(rec.acked, rec.done);
+  rec.sent = std::max(rec.sent, rec.acked);
+  rec.alarm = 0;
+  return rec;
+}
+
 // The journal a plot starts from: a fresh one, or on --resume the one beside
-// the job, which must be this job's and not finished.
+// the job, which must be this job's and not finished, and not stopped by an
+// alarm that lost the position (unless --from-line says where to go on).
 JournalRecord StartJournal(const GcodeJob& job, const PlotOptions& opt) {
   const int64_t total = static_cast<int64_t>(job.lines.size());
   if (!opt.resume) return JournalRecord{job.hash, total, 0, 0};
@@ -107,8 +139,13 @@ JournalRecord StartJournal(const GcodeJob& job, const PlotOptions& opt) {
     ThrowUsage(job.path + ": --resume: no journal " + opt.journalPath + " (nothing to resume)");
   if (rec->jobHash != job.hash || rec->jobLines != total)
     ThrowData(job.path + ": the job changed since its journal was written; cannot resume");
+  if (opt.fromFileLine > 0) return FromLine(job, opt, *rec);
   if (rec->done >= total)
     ThrowData(job.path + ": --resume: the journal says the job was plotted to the end");
+  if (AlarmLosesPosition(rec->alarm) && !opt.machine.homing)
+    ThrowData(job.path + ": --resume: the plot was stopped by ALARM:" + std::to_string(rec->alarm) +
+              " (" + GrblAlarmMeaning(rec->alarm) + "); " +
+              LostPositionAdvice(job, opt.device, FromFileLine(job, rec->done)));
   return *rec;
 }
 
@@ -123,13 +160,19 @@ void Require(GrblStreamer& streamer, const PlotOptions& opt, const std::string& 
 // Connects; a machine in alarm is unlocked, its position read, the pen lifted
 // and only then homed: a homing cycle must not drag a lowered pen across the
 // paper, and the position before homing is what locates the stop for --resume.
-GrblStatus ConnectAndUnlock(Transport& link, GrblStreamer& streamer, const PlotOptions& opt) {
+GrblStatus ConnectAndUnlock(Transport& link, GrblStreamer& streamer, const GcodeJob& job,
+                            const JournalRecord& journal, const PlotOptions& opt) {
   auto log = [&](const std::string& s) {
     if (opt.log) opt.log(s);
   };
   GrblStatus status = streamer.Connect(opt.device);
   log("link: " + link.Description());
   if (status.state.rfind("Alarm", 0) == 0) {
+    // Without homing, an alarm the journal does not explain (a reset while
+    // it moved, say) leaves the position unknown: no resume without --from-line.
+    if (opt.resume && !opt.machine.homing && opt.fromFileLine == 0)
+      ThrowData(opt.device + ": is in alarm, so it was stopped while it moved; " +
+                LostPositionAdvice(job, opt.device, FromFileLine(job, journal.done)));
     log("device in alarm: $X");
     Require(streamer, opt, "$X");
     status = streamer.QueryStatus();
@@ -152,7 +195,7 @@ GrblStatus ConnectAndUnlock(Transport& link, GrblStreamer& streamer, const PlotO
 // draw the rest offset.
 void RefuseLostPosition(const GcodeJob& job, const PlotOptions& opt, const JournalRecord& journal,
                         const GrblStatus& status) {
-  if (!opt.resume || opt.machine.homing || !status.hasPosition) return;
+  if (!opt.resume || opt.machine.homing || !status.hasPosition || opt.fromFileLine > 0) return;
   const JobState stopAt = StateBefore(job, journal.done);
   const double wx = status.mpos[0] - (status.hasWco ? status.wco[0] : 0.0);
   const double wy = status.mpos[1] - (status.hasWco ? status.wco[1] : 0.0);
@@ -219,9 +262,12 @@ class JobTracker {
       result_.jobAcked = result_.jobDone = result_.jobSent = total_;
   }
 
+  void SetAlarm(int code) { alarm_ = code; }
+
   void WriteNow() {
     if (opt_.journalPath.empty()) return;
     JournalRecord rec = journal_;
+    rec.alarm = alarm_;
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
     rec.sent = std::max(result_.jobSent, result_.jobAcked);
@@ -267,6 +313,7 @@ class JobTracker {
   PlotResult& result_;
   std::vector<double> cumEst_, cumPen_;
   double lastJournal_ = 0, startClock_ = 0;
+  int alarm_ = 0;
 };
 
 // After an error or an abort the machine is unlocked and the pen lifted.
@@ -285,7 +332,8 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   PlotResult result;
   const JournalRecord journal = StartJournal(job, opt);
   GrblStreamer streamer(link, opt.stream);
-  const GrblStatus status = ConnectAndUnlock(link, streamer, opt);
+  streamer.SetLog(opt.log);
+  const GrblStatus status = ConnectAndUnlock(link, streamer, job, journal, opt);
   result.rxBufferBytes = streamer.rxBufferBytes();
   RefuseLostPosition(job, opt, journal, status);
 
@@ -313,6 +361,11 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   tracker.Count(result.stream, streamLines);
   if (result.stream.failedLine >= 0)
     result.failedFileLine = lines[static_cast<size_t>(result.stream.failedLine)].fileLine;
+  if (result.stream.stop == StopKind::Alarm) {
+    tracker.SetAlarm(result.stream.code);
+    result.positionLost = AlarmLosesPosition(result.stream.code) && !opt.machine.homing;
+    result.fromFileLine = FromFileLine(job, result.jobDone);
+  }
   tracker.WriteNow();
   if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted)
     LiftAfterStop(streamer, opt);

@@ -28,6 +28,10 @@ struct PlotOptions {
   StreamOptions stream;
   std::string device = "device";  // names the device in messages
   bool resume = false;
+  // With resume: start at this line of the file (its number), trusting the
+  // machine's position again: after an alarm that lost it, once the pen has
+  // been re-zeroed. 0: where the journal says.
+  int fromFileLine = 0;
   std::string journalPath;     // empty: no journal
   double journalEveryS = 1.0;  // wall-clock seconds between journal writes
   std::function<void(const PlotProgress&)> onProgress;
@@ -54,7 +58,17 @@ struct PlotResult {
   int64_t jobAcked = 0, jobDone = 0, jobSent = 0;  // job lines, as the journal records them
   int failedFileLine = 0;                          // the file line error:N answered, 0: none
   int rxBufferBytes = 0;
+  // An alarm that loses the position (ALARM:1, 3, 6-9) stopped a machine
+  // without homing: --resume needs --from-line, offered at this file line.
+  bool positionLost = false;
+  int fromFileLine = 0;
 };
+
+// ALARM:N leaves the machine's position unknown (GRBL: re-homing is needed).
+bool AlarmLosesPosition(int code);
+// The one line that says the position is lost and how to go on: re-zero the
+// pen, then --resume --from-line N.
+std::string LostPositionAdvice(const GcodeJob& job, const std::string& device, int fromFileLine);
 
 // The resume plan after a stop with job lines [done, sent) possibly executed:
 // the device's position (from `status`, where it has one) picks the line it

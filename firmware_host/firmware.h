@@ -80,6 +80,8 @@ class Firmware {
   const Settings& CurrentSettings() const { return settings_; }
   void SetFaults(const LineFaults& faults) { faults_ = faults; }
   int RxBytesUsed() const { return rxCount_; }
+  // Host tools: a whole line (its end) waits in the receive buffer.
+  bool LineWaiting() const { return rxLineEnds_ > 0; }
   // Seconds of GRBL's $1 stop delay so far (the estimate's breakdown).
   double StopDelaySeconds() const { return motion_.StopDelaySeconds(); }
   // Seconds of G4 dwell so far.
@@ -193,7 +195,7 @@ class Firmware {
   Alarm pendingAlarm_ = Alarm::kNone;
 
   uint8_t rx_[kMaxRxBuffer];
-  int rxSize_ = 128, rxHead_ = 0, rxCount_ = 0;
+  int rxSize_ = 128, rxHead_ = 0, rxCount_ = 0, rxLineEnds_ = 0;
   char line_[kLineBufferSize];
   int lineLength_ = 0;
   bool inParen_ = false, inSemicolon_ = false, overflow_ = false, lineHasBytes_ = false;

@@ -59,6 +59,7 @@ void Firmware::OnRxByte(uint8_t c) {
   }
   rx_[(rxHead_ + rxCount_) % rxSize_] = c;
   ++rxCount_;
+  if (c == '\n' || c == '\r') ++rxLineEnds_;
 }
 
 void Firmware::RaiseAlarm(Alarm alarm) {
@@ -95,7 +96,7 @@ void Firmware::Reset() {
   criticalAlarm_ = false;
   for (int i = 0; i < 3; ++i) probe_[i] = 0;
   pendingAlarm_ = Alarm::kNone;
-  rxHead_ = rxCount_ = 0;
+  rxHead_ = rxCount_ = rxLineEnds_ = 0;
   lineLength_ = 0;
   inParen_ = inSemicolon_ = overflow_ = lineHasBytes_ = false;
   holdRequested_ = resumeRequested_ = jogCancelRequested_ = false;
@@ -281,6 +282,7 @@ void Firmware::Poll() {
     uint8_t c = rx_[rxHead_];
     rxHead_ = (rxHead_ + 1) % rxSize_;
     --rxCount_;
+    if (c == '\n' || c == '\r') --rxLineEnds_;
     ProcessChar(c);
   }
   if (resetRequested_) {  // a line asked for a reset ($C off, $RST)

@@ -35,13 +35,18 @@ PixelRect InkSegment(uint8_t* canvas, int w, int h, double ppm, double penWidthM
   int y0 = std::max(0, static_cast<int>(std::floor((std::min(ay, by) - r) * ppm)));
   int y1 = std::min(h - 1, static_cast<int>(std::ceil((std::max(ay, by) + r) * ppm)));
   const double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
+  // Pixel centres lie exactly half a pen width from lines on the step grid
+  // (0.15 mm from a line 0.0125 k mm away); a hair less than r makes those
+  // ties fall outside whatever the rounding, so a move inks the same pixels
+  // however the clock cut it into pieces.
+  const double inside = r * r * (1 - 1e-9);
   for (int y = y0; y <= y1; ++y) {
     const double py = (y + 0.5) / ppm;
     for (int x = x0; x <= x1; ++x) {
       const double px = (x + 0.5) / ppm;
       double t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0;
       double ex = ax + t * dx - px, ey = ay + t * dy - py;
-      if (ex * ex + ey * ey <= r * r) canvas[static_cast<size_t>(y) * w + x] = 0;
+      if (ex * ex + ey * ey <= inside) canvas[static_cast<size_t>(y) * w + x] = 0;
     }
   }
   PixelRect changed{x0, y0, x1 + 1, y1 + 1};

@@ -1,6 +1,7 @@
 // The ink model the simulator's paper and the simulator window share: a pen
 // of round tip inks the pixels whose centres lie within half its width of
-// the segment it moves along (area millimetres, top-left origin, y down).
+// the segment it moves along (area millimetres, top-left origin, y down); a
+// centre exactly on the rim is outside, whatever the rounding.
 #pragma once
 
 #include <cstdint>

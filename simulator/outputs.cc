@@ -54,7 +54,7 @@ std::string TraceJson(const Simulator& sim) {
   return w.str() + "\n";
 }
 
-std::string ReportJson(const SimReport& r) {
+std::string ReportJson(const SimReport& r, const LinkStats* link) {
   JsonWriter w;
   w.BeginObject()
       .Key("plot_seconds")
@@ -81,19 +81,35 @@ std::string ReportJson(const SimReport& r) {
       .Number(r.dwellSeconds, 3)
       .Key("stop_delay_seconds")
       .Number(r.stopDelaySeconds, 3)
-      .EndObject();
+      .Key("rx_high_water")
+      .Int(r.rxHighWater);
+  if (link)
+    w.Key("link")
+        .BeginObject()
+        .Key("clients")
+        .Int(link->clients)
+        .Key("idle_wall_seconds")
+        .Number(link->idleWallS, 3)
+        .Key("held_wall_seconds")
+        .Number(link->heldWallS, 3)
+        .Key("grace_expired")
+        .Int(link->graceExpired)
+        .Key("served_wall_seconds")
+        .Number(link->servedWallS, 3)
+        .EndObject();
+  w.EndObject();
   return w.str() + "\n";
 }
 
 void WriteOutputs(const Simulator& sim, const SimConfig& config,
                   const std::optional<std::string>& png, const std::optional<std::string>& trace,
-                  const std::optional<std::string>& report) {
+                  const std::optional<std::string>& report, const LinkStats* link) {
   if (png) WriteFileAtomic(*png, EncodePng(CanvasImage(sim)));
   if (trace) {
     bool json = trace->size() >= 5 && trace->substr(trace->size() - 5) == ".json";
     WriteFileAtomic(*trace, json ? TraceJson(sim) : TraceSvg(sim, config));
   }
-  if (report) WriteFileAtomic(*report, ReportJson(sim.Report()));
+  if (report) WriteFileAtomic(*report, ReportJson(sim.Report(), link));
 }
 
 }  // namespace penrelief::sim

@@ -6,7 +6,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -15,13 +17,17 @@
 namespace penrelief::sim {
 namespace {
 
+constexpr double kNothingPending = 1e29;  // Simulator::NextEventIn when nothing is
+constexpr int kEventsPerTurn = 64;        // speed 0: events between looks at the port
+
 void SleepSeconds(double s) {
   timespec ts{static_cast<time_t>(s),
               static_cast<long>((s - static_cast<double>(static_cast<time_t>(s))) * 1e9)};
   nanosleep(&ts, nullptr);
 }
 
-// Writes all of `data` to the non-blocking master, waiting while it is full.
+// Writes all of `data` to the non-blocking master, waiting while it is full;
+// false when no client holds the port any more.
 bool WriteAll(int fd, const uint8_t* data, size_t n) {
   while (n > 0) {
     ssize_t w = write(fd, data, n);
@@ -38,13 +44,26 @@ bool WriteAll(int fd, const uint8_t* data, size_t n) {
   return true;
 }
 
+int Milliseconds(double s) {
+  return s <= 0 ? 0 : static_cast<int>(std::ceil(s * 1000.0));
+}
+
 }  // namespace
 
 PtyServer::~PtyServer() {
   if (master_ >= 0) close(master_);
+  if (link_.empty()) return;
+  char target[256];
+  const ssize_t n = readlink(link_.c_str(), target, sizeof target - 1);
+  if (n > 0 && path_ == std::string(target, static_cast<size_t>(n))) unlink(link_.c_str());
 }
 
-bool PtyServer::Open(std::string* error) {
+bool PtyServer::Open(std::string* error, const std::string& link) {
+  link_ = link;
+  return OpenPty(error) && Link(error);
+}
+
+bool PtyServer::OpenPty(std::string* error) {
   master_ = posix_openpt(O_RDWR | O_NOCTTY);
   if (master_ < 0 || grantpt(master_) != 0 || unlockpt(master_) != 0) {
     *error = std::string("cannot create a pty: ") + std::strerror(errno);
@@ -71,43 +90,119 @@ bool PtyServer::Open(std::string* error) {
   return true;
 }
 
-void PtyServer::Serve(Simulator& sim, double speed, const volatile std::sig_atomic_t* stop) {
+// The link is replaced in one rename, so a sender never finds it missing.
+bool PtyServer::Link(std::string* error) {
+  if (link_.empty()) return true;
+  const std::string tmp = link_ + ".tmp" + std::to_string(getpid());
+  unlink(tmp.c_str());
+  if (symlink(path_.c_str(), tmp.c_str()) != 0 || rename(tmp.c_str(), link_.c_str()) != 0) {
+    *error = "cannot link " + link_ + " to " + path_ + ": " + std::strerror(errno);
+    unlink(tmp.c_str());
+    return false;
+  }
+  return true;
+}
+
+bool PtyServer::Reopen(std::string* error) {
+  if (master_ >= 0) close(master_);
+  master_ = -1;
+  return OpenPty(error) && Link(error);
+}
+
+void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
+  const double started = SteadySeconds(), servedBefore = stats_.servedWallS;
   bool connected = false;
-  double last = SteadySeconds();
+  bool quiet = false;     // speed 0: the client let a grace pass; the clock runs until it sends
+  double heldSince = -1;  // speed 0: when the clock began to wait for the client
+  double lastWall = started;
   uint8_t buf[4096];
-  while (!(stop && *stop)) {
-    pollfd p{master_, POLLIN, 0};
-    int ready = poll(&p, 1, 2);
-    if (ready > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN)) {
-      // No client has the slave open: before the first one, wait for it.
-      if (connected) break;
-      SleepSeconds(0.01);
-      last = SteadySeconds();
-      continue;
-    }
-    if (!connected) {
-      // A client opened the device: the board resets as a USB-serial board
-      // does on DTR, after a bootloader pause that lets the client finish
-      // configuring the port (a flush would otherwise eat the banner).
-      connected = true;
-      SleepSeconds(0.05);
-      sim.Reconnect();
-      last = SteadySeconds();
-    }
-    if (ready > 0 && (p.revents & POLLIN)) {
-      ssize_t n = read(master_, buf, sizeof buf);
-      if (n > 0) sim.HostWrite(buf, static_cast<size_t>(n));
-      if (n < 0 && errno == EIO) break;
-    }
-    double now = SteadySeconds();
-    double elapsed = now - last;
-    last = now;
-    sim.Advance(speed > 0 ? elapsed * speed : 0.05);
+  // Device to host: what has arrived goes out, or nowhere without a client.
+  auto flushOutput = [&]() {
+    bool wrote = false;
     size_t n;
     while ((n = sim.HostRead(buf, sizeof buf)) > 0) {
-      if (!WriteAll(master_, buf, n)) return;
+      wrote = true;
+      if (connected && !WriteAll(master_, buf, n)) connected = false;
     }
+    return wrote;
+  };
+  while (!(o.stop && *o.stop)) {
+    stats_.servedWallS = servedBefore + SteadySeconds() - started;
+    if (o.onTurn) o.onTurn();
+    const int master = master_;  // onTurn may have reopened the port
+    // 1. How long the port may keep the loop waiting.
+    const bool busy = sim.NextEventIn() < kNothingPending;
+    bool holding = false;
+    double wait = 0.1;
+    if (o.speed > 0) {
+      if (busy) wait = std::clamp(sim.NextEventIn() / o.speed, 0.0, 0.002);
+    } else if (busy) {
+      wait = 0;
+      if (connected && !quiet && sim.AwaitsHost()) {
+        const double now = SteadySeconds();
+        if (heldSince < 0) heldSince = now;
+        wait = o.graceS - (now - heldSince);
+        holding = wait > 0;
+        if (!holding) {
+          quiet = true;
+          heldSince = -1;
+          ++stats_.graceExpired;
+          wait = 0;
+        }
+      }
+    }
+    pollfd p{master, POLLIN, 0};
+    const double before = SteadySeconds();
+    const int ready = poll(&p, 1, Milliseconds(wait));
+    const double waited = SteadySeconds() - before;
+    if (!busy) stats_.idleWallS += waited;
+    if (holding) stats_.heldWallS += waited;
+    // 2. Clients come and go: no client holds the slave while POLLHUP alone is set.
+    const bool hup = ready > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN);
+    if (hup) {
+      if (connected) {
+        connected = false;
+        if (o.once) break;
+      }
+      if (!busy || o.speed > 0) SleepSeconds(busy ? 0.002 : 0.01);
+    } else if (!connected) {
+      // A client opened the device. A board that resets on DTR does so after
+      // a bootloader pause that lets the client finish configuring the port
+      // (a flush would otherwise eat the banner).
+      connected = true;
+      quiet = false;
+      ++stats_.clients;
+      if (o.once || o.resetOnOpen) {
+        SleepSeconds(0.05);
+        sim.Reconnect();
+        lastWall = SteadySeconds();
+      }
+    }
+    // 3. Host to device.
+    if (ready > 0 && (p.revents & POLLIN)) {
+      const ssize_t n = read(master, buf, sizeof buf);
+      if (n > 0 && connected) {
+        sim.HostWrite(buf, static_cast<size_t>(n));
+        quiet = false;
+        heldSince = -1;
+      }
+    }
+    // 4. The machine's clock: paced by the wall, or from event to event.
+    if (o.speed > 0) {
+      const double now = SteadySeconds();
+      sim.Advance((now - lastWall) * o.speed);
+      lastWall = now;
+      flushOutput();
+      continue;
+    }
+    for (int i = 0; i < kEventsPerTurn && sim.NextEventIn() < kNothingPending; ++i) {
+      if (connected && !quiet && sim.AwaitsHost()) break;
+      sim.Step();
+      if (flushOutput()) break;  // let the client react before time goes on
+    }
+    flushOutput();
   }
+  stats_.servedWallS = servedBefore + SteadySeconds() - started;
 }
 
 }  // namespace penrelief::sim

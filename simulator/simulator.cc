@@ -135,6 +135,14 @@ struct Simulator::Impl final : public fw::Hal {
     linkUp = false;
     in.clear();
     out.clear();
+    inLineEnds = 0;
+  }
+
+  double NextEventIn() const {
+    double next = firmware.Working() ? firmware.NextEventIn() : fw::Firmware::kNever;
+    if (!in.empty()) next = std::min(next, std::max(0.0, in.front().first - now));
+    if (!out.empty()) next = std::min(next, std::max(0.0, out.front().first - now));
+    return next;
   }
 
   // Bytes whose last bit has arrived by now enter the receive buffer.
@@ -142,11 +150,7 @@ struct Simulator::Impl final : public fw::Hal {
     while (!in.empty() && in.front().first <= now + 1e-12) {
       uint8_t c = in.front().second;
       in.pop_front();
-      if (!firstByteSeen) {
-        firstByteSeen = true;
-        firstByteTime = now;
-        lastActivity = now;
-      }
+      if (c == '\n' || c == '\r') --inLineEnds;
       firmware.OnRxByte(c);
       rxHighWater = std::max<int64_t>(rxHighWater, firmware.RxBytesUsed());
       ++bytesDelivered;
@@ -163,7 +167,7 @@ struct Simulator::Impl final : public fw::Hal {
   void PollFirmware() {
     int64_t replies = firmware.Counters().okReplies + firmware.Counters().errorReplies;
     firmware.Poll();
-    if (firmware.Counters().okReplies + firmware.Counters().errorReplies != replies)
+    if (firmware.Counters().okReplies + firmware.Counters().errorReplies != replies && firstWork)
       lastActivity = now;
     if (firmware.Working() && pendingIdle > 0) {
       starvation += pendingIdle;
@@ -193,11 +197,15 @@ struct Simulator::Impl final : public fw::Hal {
       dt = std::min(std::max({dt, 1e-9, fw::Firmware::ClockResolution(now)}), end - now);
       ++clockSteps;
       bool working = firmware.Working();
+      if (working && !firstWork) {
+        firstWork = true;
+        firstWorkTime = now;
+      }
       now += dt;
       firmware.Tick();
       if (working) {
         lastActivity = now;
-      } else if (firstByteSeen) {
+      } else if (firstWork) {
         pendingIdle += dt;
       }
     }
@@ -214,8 +222,9 @@ struct Simulator::Impl final : public fw::Hal {
   double lastIn = 0, lastOut = 0;
   bool linkUp = true, dropFired = false;
   int64_t bytesDelivered = 0, newlinesDelivered = 0;
-  bool firstByteSeen = false;
-  double firstByteTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
+  bool firstWork = false;  // the plot's time runs from the machine's first motion or dwell
+  double firstWorkTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
+  int64_t inLineEnds = 0;  // line ends on the wire to the device
   double lastMoveTime = 0;
   int64_t clockSteps = 0, rxHighWater = 0;
   double lost[3] = {0, 0, 0};  // pen position minus the firmware's count
@@ -236,7 +245,33 @@ void Simulator::HostWrite(const uint8_t* data, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     s.lastIn = std::max(s.now, s.lastIn) + s.byteSeconds;
     s.in.emplace_back(s.lastIn, data[i]);
+    if (data[i] == '\n' || data[i] == '\r') ++s.inLineEnds;
   }
+}
+
+void Simulator::InjectToHost(const uint8_t* data, size_t n) {
+  Impl& s = *impl_;
+  if (!s.linkUp) return;
+  for (size_t i = 0; i < n; ++i) {
+    s.lastOut = std::max(s.now, s.lastOut) + s.byteSeconds;
+    s.out.emplace_back(s.lastOut, data[i]);
+  }
+}
+
+double Simulator::NextEventIn() const {
+  return impl_->NextEventIn();
+}
+
+bool Simulator::AwaitsHost() const {
+  const Impl& s = *impl_;
+  return s.firmware.Working() && !s.firmware.LineWaiting() && s.inLineEnds == 0;
+}
+
+double Simulator::Step() {
+  Impl& s = *impl_;
+  const double next = s.NextEventIn();
+  if (next >= fw::Firmware::kNever) return s.Advance(0, false);
+  return s.Advance(std::max(next, fw::Firmware::ClockResolution(s.now)), false);
 }
 
 size_t Simulator::HostRead(uint8_t* out, size_t max) {
@@ -273,6 +308,7 @@ void Simulator::Reconnect() {
   s.linkUp = true;
   s.in.clear();
   s.out.clear();
+  s.inLineEnds = 0;
   s.lastIn = s.lastOut = s.now;
   s.Boot(s.config.faults.powerCycleOnReconnect);
 }
@@ -285,7 +321,7 @@ void Simulator::SetFaults(const Faults& faults) {
 SimReport Simulator::Report() const {
   const Impl& s = *impl_;
   SimReport r;
-  r.plotSeconds = s.firstByteSeen ? s.lastActivity - s.firstByteTime : 0;
+  r.plotSeconds = s.firstWork ? s.lastActivity - s.firstWorkTime : 0;
   r.penDownMm = s.pen.DownMm();
   r.penUpMm = s.pen.UpMm();
   r.penLifts = s.pen.Lifts();

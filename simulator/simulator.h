@@ -49,12 +49,12 @@ struct TracePolyline {
 };
 
 struct SimReport {
-  double plotSeconds = 0;  // virtual time from the first byte received to idle after the last
+  double plotSeconds = 0;  // virtual time from the machine's first motion (or dwell) to its last
   double penDownMm = 0, penUpMm = 0;
   int64_t penLifts = 0;
   int64_t linesReceived = 0, okReplies = 0, errorReplies = 0;
   int64_t bytesLost = 0;         // arrived while the receive buffer was full
-  double starvationSeconds = 0;  // planner empty while a job was under way
+  double starvationSeconds = 0;  // of the plot time, idle (nothing to do: the link starved it)
   int64_t alarms = 0;
   int64_t clockSteps = 0;       // virtual-clock steps taken (each jumps to the next event)
   double dwellSeconds = 0;      // of the plot time, in G4 dwells
@@ -104,6 +104,20 @@ class Simulator {
   // host; returns the virtual seconds advanced.
   double AdvanceUntilLine(double seconds);
   double Now() const;
+  // Virtual seconds to the next thing the device or its wire does (a byte
+  // arriving either way, a block end, the end of a dwell or a stop delay);
+  // a huge number (fw::Firmware::kNever) when nothing is pending.
+  double NextEventIn() const;
+  // Advances to that next event (at least the clock's resolution), running
+  // what is due; returns the virtual seconds advanced (0 when nothing is pending).
+  double Step();
+  // True while the machine works but no whole line waits in its receive
+  // buffer or on the wire to it: what it does next may need the host's next
+  // bytes (the served plotter holds its clock for a client that owes them).
+  bool AwaitsHost() const;
+  // Device to host: bytes put on the wire now, behind what is already on it
+  // (line noise in the fault campaign).
+  void InjectToHost(const uint8_t* data, size_t n);
   // Virtual seconds from now to the firmware's next event while it works and
   // no byte is on the wire either way: nothing reaches the host before then
   // unless the host sends. 0 when idle, held, or bytes are in flight.

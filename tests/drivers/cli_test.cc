@@ -124,7 +124,7 @@ int SignalMidPlot(int signal, std::string* said, bool* journalKept) {
   if (server == 0) {
     dup2(pipeFd[1], 1);
     close(pipeFd[0]);
-    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "1",
+    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "1",
           static_cast<char*>(nullptr));
     _exit(127);
   }

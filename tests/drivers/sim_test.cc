@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -155,6 +156,9 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
       RunPenrelief({"plot", job, "--port", device, "--verbose"}, hangGuardS);
   EXPECT_EQ(remote.exitCode, 0) << remote.err;
   EXPECT_NE(remote.err.find("termios fd"), std::string::npos) << remote.err;
+  // The served plotter stays on after its client leaves; SIGTERM ends it and
+  // writes its outputs.
+  kill(server, SIGTERM);
   int status = 0;
   waitpid(server, &status, 0);
   close(pipeFd[0]);
@@ -165,8 +169,8 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"ok_replies\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"bytes_lost\": 0,"), std::string::npos) << report;
-  // Timing over a pty differs from the virtual wire's, so the planner may
-  // join moves differently; the ink must agree within a pixel.
+  // Timing over a pty differs from the virtual wire's (its '?' polls follow
+  // the wall clock), but the ink depends on the path alone: pixel for pixel.
   Image a = DecodePng(ReadFile(dir.File("pty.png")), "pty.png");
   Image b = DecodePng(ReadFile(dir.File("local.png")), "local.png");
   ASSERT_EQ(a.width, b.width);
@@ -184,6 +188,7 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
       static_cast<long long>(missing));
   EXPECT_EQ(extra, 0);
   EXPECT_EQ(missing, 0);
+  EXPECT_EQ(same, static_cast<int64_t>(a.pixels.size()));
 }
 
 TEST(SimLongMove, DaysOfVirtualTimeCostAFewClockStepsAndPolls) {

@@ -153,6 +153,9 @@ TEST(Journal, RoundTripsAndRefusesDamage) {
   EXPECT_EQ(r->acked, 42);
   EXPECT_EQ(r->done, 40);
   EXPECT_EQ(r->sent, 45);
+  EXPECT_EQ(r->alarm, 0);
+  drivers::WriteJournal(p, {7, 100, 42, 40, 45, 3});  // stopped by ALARM:3
+  EXPECT_EQ(drivers::ReadJournal(p)->alarm, 3);
   dir.Write("job.gcode.journal", "garbage");
   EXPECT_EQ(ErrorOf([&] { drivers::ReadJournal(p); }), p + ": damaged job journal");
 }

@@ -107,7 +107,10 @@ TEST(PtySender, JogCancelAndCheckModeAnswerAsGrbl) {
     _exit(0);
   }
   close(pipeFd[1]);
-  server.Serve(sim, 1.0, nullptr);  // real time, so the cancel lands mid-jog
+  ServeOptions serve;
+  serve.speed = 1.0;  // real time, so the cancel lands mid-jog
+  serve.once = true;  // the sender's opening resets the board; its closing ends the test
+  server.Serve(sim, serve);
   std::string log;
   char buf[4096];
   ssize_t n;

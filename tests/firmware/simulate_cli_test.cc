@@ -51,7 +51,7 @@ TEST(SimulateCommand, PtyServesATermiosSender) {
   if (child == 0) {
     dup2(out[1], 1);
     close(out[0]);
-    execl(PENRELIEF_BINARY, PENRELIEF_BINARY, "simulate", "--pty", "--speed", "0",
+    execl(PENRELIEF_BINARY, PENRELIEF_BINARY, "simulate", "--pty", "--once", "--speed", "0",
           static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -76,7 +76,7 @@ TEST(SimulateCommand, PtyServesATermiosSender) {
     got.append(buf, static_cast<size_t>(n));
   }
   EXPECT_NE(got.find("Grbl 1.1h"), std::string::npos);
-  close(fd);  // EOF: the server ends
+  close(fd);  // EOF: with --once the server ends
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);

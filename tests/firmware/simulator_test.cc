@@ -175,7 +175,8 @@ TEST(Simulator, InkMatchesDirectRasterization) {
           for (int xx = static_cast<int>((px - r) * ppm) - 1; xx <= (px + r) * ppm + 1; ++xx) {
             if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
             double dx = (xx + 0.5) / ppm - px, dy = (yy + 0.5) / ppm - py;
-            if (dx * dx + dy * dy <= r * r) ref[static_cast<size_t>(yy) * w + xx] = 0;
+            // A centre exactly on the rim is outside (ink.h).
+            if (dx * dx + dy * dy < r * r * (1 - 1e-9)) ref[static_cast<size_t>(yy) * w + xx] = 0;
           }
       }
     }
@@ -326,7 +327,10 @@ TEST(Pty, PlainTermiosSenderInAnotherProcess) {
     close(fd);
     _exit(oks == 3 && banner ? 0 : 13);
   }
-  server.Serve(sim, 0, nullptr);  // until the child closes the device
+  ServeOptions serve;
+  serve.speed = 0;
+  serve.once = true;  // until the child closes the device
+  server.Serve(sim, serve);
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
   ASSERT_TRUE(WIFEXITED(status));

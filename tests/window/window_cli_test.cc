@@ -91,8 +91,8 @@ TEST(SimWindow, FollowsADeviceThroughAPty) {
     dup2(pipeFd[1], 1);
     close(pipeFd[0]);
     const std::string bin = PENRELIEF_BINARY, png = dir.File("pty.png");
-    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--png", png.c_str(),
-          static_cast<char*>(nullptr));
+    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "0", "--png",
+          png.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   close(pipeFd[1]);
@@ -233,7 +233,7 @@ struct PtyServer {
       dup2(p[1], 1);
       close(p[0]);
       const std::string bin = PENRELIEF_BINARY;
-      execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--report",
+      execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "0", "--report",
             report.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
