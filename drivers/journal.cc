@@ -21,7 +21,8 @@ void WriteJournal(const std::string& path, const JournalRecord& r) {
                 "\ndone %" PRId64 "\nsent %" PRId64 "\n",
                 r.jobHash, r.jobLines, r.acked, r.done, r.sent);
   std::string text = buf;
-  if (r.alarm != 0) text += "alarm " + std::to_string(r.alarm) + "\n";
+  if (r.alarm != 0)
+    text += "alarm " + std::to_string(r.alarm) + " " + std::to_string(r.alarmLine) + "\n";
   WriteFileAtomic(path, text);
 }
 
@@ -41,7 +42,8 @@ std::optional<JournalRecord> ReadJournal(const std::string& path) {
   // An optional last line: the alarm that stopped the plot.
   const size_t at = text.find("\nalarm ");
   if (at != std::string::npos &&
-      (std::sscanf(text.c_str() + at + 7, "%d", &r.alarm) != 1 || r.alarm < 1 || r.alarm > 255))
+      (std::sscanf(text.c_str() + at + 7, "%d %d", &r.alarm, &r.alarmLine) != 2 || r.alarm < 1 ||
+       r.alarm > 255 || r.alarmLine < 1))
     ThrowData(path + ": damaged job journal");
   return r;
 }

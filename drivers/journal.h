@@ -16,6 +16,7 @@ struct JournalRecord {
   int64_t done = 0;   // job lines known to have finished moving (done <= acked)
   int64_t sent = 0;   // job lines written to the link (acked <= sent): the most that may have run
   int alarm = 0;      // the ALARM:N that stopped the plot, 0: none
+  int alarmLine = 0;  // ... and the file line the machine stopped in
 };
 
 std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal

@@ -113,6 +113,22 @@ int FromFileLine(const GcodeJob& job, int64_t done) {
   return job.lines[at].fileLine;
 }
 
+// The line the machine stopped in at an alarm: where its step count (the
+// position it reports, whatever it lost to the alarm) lies on the job's path
+// among the lines that may have run; the first line not known done without it.
+int StoppedAtFileLine(GrblStreamer& streamer, const GcodeJob& job, const PlotOptions& opt,
+                      const PlotResult& r) {
+  try {
+    const GrblStatus st = streamer.QueryStatus();
+    const ResumePlan plan =
+        PlanResume(job, opt.machine, r.jobDone, std::max(r.jobSent, r.jobAcked), &st);
+    if (plan.positionMatched) return FromFileLine(job, plan.from);
+  } catch (const Error& e) {
+    if (opt.log) opt.log(std::string("no position after the alarm: ") + e.what());
+  }
+  return FromFileLine(job, r.jobDone);
+}
+
 // --from-line N: the journal moved to that line; the machine is trusted again.
 JournalRecord FromLine(const GcodeJob& job, const PlotOptions& opt, JournalRecord rec) {
   const auto at = std::find_if(job.lines.begin(), job.lines.end(),
@@ -123,7 +139,7 @@ JournalRecord FromLine(const GcodeJob& job, const PlotOptions& opt, JournalRecor
   rec.done = at - job.lines.begin();
   rec.acked = std::max(rec.acked, rec.done);
   rec.sent = std::max(rec.sent, rec.acked);
-  rec.alarm = 0;
+  rec.alarm = rec.alarmLine = 0;
   return rec;
 }
 
@@ -145,7 +161,7 @@ JournalRecord StartJournal(const GcodeJob& job, const PlotOptions& opt) {
   if (AlarmLosesPosition(rec->alarm) && !opt.machine.homing)
     ThrowData(job.path + ": --resume: the plot was stopped by ALARM:" + std::to_string(rec->alarm) +
               " (" + GrblAlarmMeaning(rec->alarm) + "); " +
-              LostPositionAdvice(job, opt.device, FromFileLine(job, rec->done)));
+              LostPositionAdvice(job, opt.device, rec->alarmLine));
   return *rec;
 }
 
@@ -262,12 +278,16 @@ class JobTracker {
       result_.jobAcked = result_.jobDone = result_.jobSent = total_;
   }
 
-  void SetAlarm(int code) { alarm_ = code; }
+  void SetAlarm(int code, int fileLine) {
+    alarm_ = code;
+    alarmLine_ = fileLine;
+  }
 
   void WriteNow() {
     if (opt_.journalPath.empty()) return;
     JournalRecord rec = journal_;
     rec.alarm = alarm_;
+    rec.alarmLine = alarmLine_;
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
     rec.sent = std::max(result_.jobSent, result_.jobAcked);
@@ -313,7 +333,7 @@ class JobTracker {
   PlotResult& result_;
   std::vector<double> cumEst_, cumPen_;
   double lastJournal_ = 0, startClock_ = 0;
-  int alarm_ = 0;
+  int alarm_ = 0, alarmLine_ = 0;
 };
 
 // After an error or an abort the machine is unlocked and the pen lifted.
@@ -362,9 +382,9 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   if (result.stream.failedLine >= 0)
     result.failedFileLine = lines[static_cast<size_t>(result.stream.failedLine)].fileLine;
   if (result.stream.stop == StopKind::Alarm) {
-    tracker.SetAlarm(result.stream.code);
     result.positionLost = AlarmLosesPosition(result.stream.code) && !opt.machine.homing;
-    result.fromFileLine = FromFileLine(job, result.jobDone);
+    result.fromFileLine = StoppedAtFileLine(streamer, job, opt, result);
+    tracker.SetAlarm(result.stream.code, result.fromFileLine);
   }
   tracker.WriteNow();
   if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted)

@@ -92,6 +92,8 @@ std::string ReportJson(const SimReport& r, const LinkStats* link) {
         .Number(link->idleWallS, 3)
         .Key("held_wall_seconds")
         .Number(link->heldWallS, 3)
+        .Key("holds")
+        .Int(link->holds)
         .Key("grace_expired")
         .Int(link->graceExpired)
         .Key("served_wall_seconds")

@@ -44,6 +44,11 @@ bool WriteAll(int fd, const uint8_t* data, size_t n) {
   return true;
 }
 
+// GRBL's real-time commands: acted on at once, never part of a line.
+bool IsRealTime(uint8_t c) {
+  return c == '?' || c == '!' || c == '~' || c == 0x18 || c >= 0x80;
+}
+
 int Milliseconds(double s) {
   return s <= 0 ? 0 : static_cast<int>(std::ceil(s * 1000.0));
 }
@@ -140,7 +145,10 @@ void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
       wait = 0;
       if (connected && !quiet && sim.AwaitsHost()) {
         const double now = SteadySeconds();
-        if (heldSince < 0) heldSince = now;
+        if (heldSince < 0) {
+          heldSince = now;
+          ++stats_.holds;
+        }
         wait = o.graceS - (now - heldSince);
         holding = wait > 0;
         if (!holding) {
@@ -183,8 +191,11 @@ void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
       const ssize_t n = read(master, buf, sizeof buf);
       if (n > 0 && connected) {
         sim.HostWrite(buf, static_cast<size_t>(n));
-        quiet = false;
-        heldSince = -1;
+        // Only line bytes pay what the client owes: a '?' poll does not.
+        if (!std::all_of(buf, buf + n, IsRealTime)) {
+          quiet = false;
+          heldSince = -1;
+        }
       }
     }
     // 4. The machine's clock: paced by the wall, or from event to event.

@@ -24,7 +24,7 @@ struct ServeOptions {
   bool resetOnOpen = false;
   // With speed 0: how long (wall seconds) the clock waits for a client that
   // owes bytes before it goes on without them.
-  double graceS = 0.05;
+  double graceS = 0.25;
   const volatile std::sig_atomic_t* stop = nullptr;  // non-zero ends Serve
   // Called on the serving thread every turn of its loop (at least every 0.1 s
   // of wall time): reports on request, fault injection.
@@ -36,6 +36,7 @@ struct LinkStats {
   int64_t clients = 0;       // openings of the port
   double idleWallS = 0;      // the machine had nothing to do and waited for a client
   double heldWallS = 0;      // the clock was held for a client that owed bytes (speed 0)
+  int64_t holds = 0;         // ... how many times: round trips the link had to make
   int64_t graceExpired = 0;  // ... and went on without them
   double servedWallS = 0;    // in Serve
 };

@@ -135,7 +135,6 @@ struct Simulator::Impl final : public fw::Hal {
     linkUp = false;
     in.clear();
     out.clear();
-    inLineEnds = 0;
   }
 
   double NextEventIn() const {
@@ -150,7 +149,6 @@ struct Simulator::Impl final : public fw::Hal {
     while (!in.empty() && in.front().first <= now + 1e-12) {
       uint8_t c = in.front().second;
       in.pop_front();
-      if (c == '\n' || c == '\r') --inLineEnds;
       firmware.OnRxByte(c);
       rxHighWater = std::max<int64_t>(rxHighWater, firmware.RxBytesUsed());
       ++bytesDelivered;
@@ -224,7 +222,6 @@ struct Simulator::Impl final : public fw::Hal {
   int64_t bytesDelivered = 0, newlinesDelivered = 0;
   bool firstWork = false;  // the plot's time runs from the machine's first motion or dwell
   double firstWorkTime = 0, lastActivity = 0, pendingIdle = 0, starvation = 0;
-  int64_t inLineEnds = 0;  // line ends on the wire to the device
   double lastMoveTime = 0;
   int64_t clockSteps = 0, rxHighWater = 0;
   double lost[3] = {0, 0, 0};  // pen position minus the firmware's count
@@ -245,7 +242,6 @@ void Simulator::HostWrite(const uint8_t* data, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     s.lastIn = std::max(s.now, s.lastIn) + s.byteSeconds;
     s.in.emplace_back(s.lastIn, data[i]);
-    if (data[i] == '\n' || data[i] == '\r') ++s.inLineEnds;
   }
 }
 
@@ -264,7 +260,7 @@ double Simulator::NextEventIn() const {
 
 bool Simulator::AwaitsHost() const {
   const Impl& s = *impl_;
-  return s.firmware.Working() && !s.firmware.LineWaiting() && s.inLineEnds == 0;
+  return s.firmware.Working() && !s.firmware.LineWaiting() && s.in.empty() && s.out.empty();
 }
 
 double Simulator::Step() {
@@ -308,7 +304,6 @@ void Simulator::Reconnect() {
   s.linkUp = true;
   s.in.clear();
   s.out.clear();
-  s.inLineEnds = 0;
   s.lastIn = s.lastOut = s.now;
   s.Boot(s.config.faults.powerCycleOnReconnect);
 }

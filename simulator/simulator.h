@@ -111,9 +111,9 @@ class Simulator {
   // Advances to that next event (at least the clock's resolution), running
   // what is due; returns the virtual seconds advanced (0 when nothing is pending).
   double Step();
-  // True while the machine works but no whole line waits in its receive
-  // buffer or on the wire to it: what it does next may need the host's next
-  // bytes (the served plotter holds its clock for a client that owes them).
+  // True while the machine works, no whole line waits in its receive buffer
+  // and the wire is quiet both ways: what it does next may need the host's
+  // next bytes (the served plotter holds its clock for a client that owes them).
   bool AwaitsHost() const;
   // Device to host: bytes put on the wire now, behind what is already on it
   // (line noise in the fault campaign).

@@ -8,6 +8,7 @@ add_executable(penrelief_drivers_tests
   drivers_test_util.cc
   numbers_test.cc
   preflight_test.cc
+  served_test.cc
   sim_test.cc
   stream_test.cc
   units_test.cc)

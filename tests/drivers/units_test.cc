@@ -154,8 +154,9 @@ TEST(Journal, RoundTripsAndRefusesDamage) {
   EXPECT_EQ(r->done, 40);
   EXPECT_EQ(r->sent, 45);
   EXPECT_EQ(r->alarm, 0);
-  drivers::WriteJournal(p, {7, 100, 42, 40, 45, 3});  // stopped by ALARM:3
+  drivers::WriteJournal(p, {7, 100, 42, 40, 45, 3, 57});  // stopped by ALARM:3 in line 57
   EXPECT_EQ(drivers::ReadJournal(p)->alarm, 3);
+  EXPECT_EQ(drivers::ReadJournal(p)->alarmLine, 57);
   dir.Write("job.gcode.journal", "garbage");
   EXPECT_EQ(ErrorOf([&] { drivers::ReadJournal(p); }), p + ": damaged job journal");
 }

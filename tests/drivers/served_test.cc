@@ -1,0 +1,269 @@
+// The served plotter as a device, through real ptys between processes:
+// clients one after the other on one machine, GRBL's answers where senders
+// look (a reset after a hold, Ov: and A: after M3 and M5), the link's name,
+// outputs on request, and a soft reset mid-plot that plot stops at and will
+// not resume from blindly.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/atomic_file.h"
+#include "drivers/gcode_job.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
+#include "machine/profile.h"
+#include "simulator/machine_config.h"
+#include "simulator/pty_server.h"
+#include "simulator/simulator.h"
+#include "tests/drivers/drivers_test_util.h"
+
+namespace penrelief {
+namespace {
+
+using testing::RunPenrelief;
+using testing::Scratch;
+
+// `penrelief simulate --pty ARGS...` in its own process, its device read from
+// its first line of output; SIGTERM ends it (and writes its outputs).
+class Served {
+ public:
+  explicit Served(const std::vector<std::string>& args) {
+    int out[2];
+    if (pipe(out) != 0) return;
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(out[1], 1);
+      close(out[0]);
+      std::vector<std::string> all = {PENRELIEF_BINARY, "simulate", "--pty"};
+      all.insert(all.end(), args.begin(), args.end());
+      std::vector<char*> argv;
+      for (std::string& a : all) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(PENRELIEF_BINARY, argv.data());
+      _exit(127);
+    }
+    close(out[1]);
+    char c;
+    while (read(out[0], &c, 1) == 1 && c != '\n') device_.push_back(c);
+    close(out[0]);
+  }
+  ~Served() { Stop(); }
+  const std::string& Device() const { return device_; }
+  void Signal(int signal) { kill(pid_, signal); }
+  int Stop() {
+    if (pid_ <= 0) return status_;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return status_;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  int status_ = -1;
+  std::string device_;
+};
+
+// A plain sender on the device: raw bytes in, replies out.
+class Sender {
+ public:
+  explicit Sender(const std::string& device) {
+    fd_ = open(device.c_str(), O_RDWR | O_NOCTTY);
+    if (fd_ < 0) return;
+    termios tio;
+    tcgetattr(fd_, &tio);
+    cfmakeraw(&tio);
+    tcsetattr(fd_, TCSANOW, &tio);
+  }
+  ~Sender() {
+    if (fd_ >= 0) close(fd_);
+  }
+  bool Ok() const { return fd_ >= 0; }
+  void Send(const std::string& s) { EXPECT_EQ(write(fd_, s.data(), s.size()), (ssize_t)s.size()); }
+  // Reads until `until` has come (dropping what came before it, returned too).
+  std::string ReadUntil(const std::string& until, double timeoutS = 20) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeoutS);
+    char buf[512];
+    for (;;) {
+      const size_t at = got_.find(until);
+      if (at != std::string::npos) {
+        std::string s = got_.substr(0, at + until.size());
+        got_.erase(0, at + until.size());
+        return s;
+      }
+      if (std::chrono::steady_clock::now() > end) return "timeout; got: " + got_;
+      fd_set r;
+      FD_ZERO(&r);
+      FD_SET(fd_, &r);
+      timeval tv{0, 50000};
+      if (select(fd_ + 1, &r, nullptr, nullptr, &tv) > 0) {
+        const ssize_t n = read(fd_, buf, sizeof buf);
+        if (n <= 0) return "closed; got: " + got_;
+        got_.append(buf, static_cast<size_t>(n));
+      }
+    }
+  }
+  // A status report, after whatever else is waiting.
+  std::string Status() {
+    Send("?");
+    std::string s = ReadUntil(">\r\n");
+    const size_t at = s.rfind('<');
+    return at == std::string::npos ? s : s.substr(at);
+  }
+
+ private:
+  int fd_ = -1;
+  std::string got_;
+};
+
+TEST(Served, TwoClientsOneAfterTheOtherShareOneMachine) {
+  Scratch dir;
+  const std::string link = dir.File("plotter"), report = dir.File("r.json");
+  Served server({"--speed", "0", "--link", link, "--report", report, "--png", dir.File("p.png")});
+  ASSERT_EQ(server.Device().rfind("/dev/pts/", 0), 0u) << server.Device();
+  char target[256] = {};
+  ASSERT_GT(readlink(link.c_str(), target, sizeof target - 1), 0);
+  EXPECT_EQ(std::string(target), server.Device());
+  const std::string first = dir.Write("first.gcode", "G21G90\nG0X40Y30\nM3S1000\nG1X60F3000\nM5\n");
+  testing::RunResult a = RunPenrelief({"plot", first, "--port", link});
+  ASSERT_EQ(a.exitCode, 0) << a.err;
+  {
+    // The second client finds the machine where the first left it, pen up, Idle.
+    Sender s(link);
+    ASSERT_TRUE(s.Ok());
+    EXPECT_EQ(s.Status().substr(0, 34), "<Idle|MPos:60.000,30.000,0.000|FS:") << "no reset on open";
+  }
+  const std::string second = dir.Write("second.gcode", "G21G90\nM3S1000\nG1Y50F3000\nM5\n");
+  testing::RunResult b = RunPenrelief({"plot", second, "--port", link});
+  ASSERT_EQ(b.exitCode, 0) << b.err;
+  // SIGUSR1 writes the outputs now; the plotter keeps serving.
+  server.Signal(SIGUSR1);
+  std::string r;
+  for (int i = 0; i < 100 && r.find("\"lines_received\": 9,") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    struct stat st {};
+    if (stat(report.c_str(), &st) == 0) r = ReadFile(report);
+  }
+  EXPECT_NE(r.find("\"lines_received\": 9,"), std::string::npos) << r;
+  EXPECT_NE(r.find("\"pen_down_mm\": 40.000,"), std::string::npos) << r;  // 20 mm + 20 mm
+  EXPECT_NE(r.find("\"clients\": 3,"), std::string::npos) << r;
+  EXPECT_EQ(server.Stop(), 0);
+  EXPECT_NE(ReadFile(report).find("\"alarms\": 0,"), std::string::npos);
+  struct stat st {};
+  EXPECT_NE(lstat(link.c_str(), &st), 0) << "the link goes with the plotter";
+}
+
+TEST(Served, GrblAnswersThroughThePty) {
+  Served server({"--speed", "1"});
+  Sender s(server.Device());
+  ASSERT_TRUE(s.Ok());
+  // A soft reset after a completed feed hold keeps the position: no ALARM:3,
+  // the G-code lock stays open (cncjs's Stop: '!', then 0x18 at Hold:0).
+  s.Send("G21G90\nG1X50F600\n");
+  s.ReadUntil("ok\r\nok\r\n");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  s.Send("!");
+  std::string held;
+  for (int i = 0; i < 50 && held.rfind("<Hold:0|", 0) != 0; ++i) held = s.Status();
+  ASSERT_EQ(held.rfind("<Hold:0|", 0), 0u) << held;
+  s.Send("\x18");
+  EXPECT_EQ(s.ReadUntil("help]\r\n"), "\r\nGrbl 1.1h ['$' for help]\r\n");
+  s.Send("G0X1\n");
+  EXPECT_EQ(s.ReadUntil("\r\n"), "ok\r\n") << "no alarm lock after the reset";
+  // Ov: and A: on the report right after M3 and after M5.
+  s.Status();
+  s.Status();
+  s.Send("M3S500\n");
+  s.ReadUntil("ok\r\n");
+  const std::string on = s.Status();
+  EXPECT_NE(on.find("|Ov:100,100,100|A:S>"), std::string::npos) << on;
+  s.Send("M5\n");
+  s.ReadUntil("ok\r\n");
+  const std::string off = s.Status();
+  EXPECT_NE(off.find("|Ov:100,100,100>"), std::string::npos) << off;
+}
+
+// A soft reset while the pen moves (ALARM:3): plot stops and says why, a
+// plain --resume is refused, and --resume --from-line N finishes the drawing
+// with nothing drawn twice or left out. The plotter is served in this
+// process, so the reset can land while it is sure to be moving.
+TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
+  Scratch dir;
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  const std::string text = testing::MakeJob(31, 40);
+  const std::string job = dir.Write("job.gcode", text);
+  sim::Simulator whole(sim::ConfigFromMachine(m));
+  {
+    std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
+    drivers::PlotOptions opt;
+    opt.machine = m;
+    ASSERT_EQ(drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop,
+              drivers::StopKind::Finished);
+  }
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  sim::PtyServer server;
+  std::string error;
+  ASSERT_TRUE(server.Open(&error)) << error;
+  volatile std::sig_atomic_t stop = 0;
+  bool reset = false;
+  sim::ServeOptions serve;
+  serve.speed = 0;
+  serve.stop = &stop;
+  serve.onTurn = [&] {
+    if (reset || device.Report().linesReceived < 200 || device.Sample().state != std::string("Run"))
+      return;
+    const uint8_t ctrlX = 0x18;  // on the wire, as a sender's Stop sends it
+    device.HostWrite(&ctrlX, 1);
+    reset = true;
+  };
+  std::thread serving([&] { server.Serve(device, serve); });
+  const std::string port = server.DevicePath();
+  testing::RunResult first = RunPenrelief({"plot", job, "--port", port});
+  EXPECT_TRUE(reset);
+  EXPECT_EQ(first.exitCode, 1) << first.err;
+  EXPECT_NE(first.err.find("device raised ALARM:3 (reset while in motion"), std::string::npos)
+      << first.err;
+  const size_t at = first.err.find("--resume --from-line ");
+  ASSERT_NE(at, std::string::npos) << first.err;
+  const std::string line = std::to_string(std::atoi(first.err.c_str() + at + 21));
+  testing::RunResult blind = RunPenrelief({"plot", job, "--port", port, "--resume"});
+  EXPECT_EQ(blind.exitCode, 1) << blind.err;
+  EXPECT_NE(blind.err.find("--resume: the plot was stopped by ALARM:3"), std::string::npos)
+      << blind.err;
+  EXPECT_NE(blind.err.find("--from-line " + line), std::string::npos) << blind.err;
+  testing::RunResult rest =
+      RunPenrelief({"plot", job, "--port", port, "--resume", "--from-line", line});
+  EXPECT_EQ(rest.exitCode, 0) << rest.err;
+  stop = 1;
+  serving.join();
+  // The simulator's position survived the reset, so the resume found the
+  // stop on the job's path: the drawing is the uninterrupted one.
+  const double twice = device.Report().penDownMm - whole.Report().penDownMm;
+  EXPECT_GT(twice, -0.05) << "pen-down length skipped";
+  EXPECT_LT(twice, 0.5) << "a stroke drawn twice";
+  int64_t differ = 0;
+  for (size_t i = 0; i < whole.Canvas().size(); ++i)
+    differ += (whole.Canvas()[i] <= 127) != (device.Canvas()[i] <= 127);
+  std::printf(
+      "soft reset at line %s: pen-down length %+.3f mm against the uninterrupted run, %lld "
+      "pixels differ\n",
+      line.c_str(), twice, static_cast<long long>(differ));
+  EXPECT_LT(differ, 50) << "pixels inked differently from the uninterrupted run";
+}
+
+}  // namespace
+}  // namespace penrelief
