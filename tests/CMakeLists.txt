@@ -36,6 +36,11 @@ add_test(NAME rooms COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/che
   ${PROJECT_SOURCE_DIR})
 add_test(NAME rooms_self_test COMMAND Python3::Interpreter
   ${PROJECT_SOURCE_DIR}/tools/check_rooms.py --self-test)
+# A sender penrelief did not build in: a character-counting Python streamer
+# against the served plotter, checked by the plotter's own report.
+add_test(NAME senders_count_stream COMMAND Python3::Interpreter
+  ${PROJECT_SOURCE_DIR}/tests/senders/count_stream.py --serve $<TARGET_FILE:penrelief>)
+set_tests_properties(senders_count_stream PROPERTIES TIMEOUT 120)
 
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)
