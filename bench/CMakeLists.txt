@@ -1,6 +1,7 @@
 add_executable(penrelief_bench
   bench_hachures.cc
   bench_farfield.cc
+  bench_faults.cc
   bench_main.cc
   bench_render.cc
   bench_terrain.cc

@@ -45,4 +45,8 @@ void BenchHachuresSpeed(const Options& opt);
 // Hostile input: coincident ends, stars, long diagonals, <use> fan-out (issue 14 targets).
 void BenchHostile(const Options& opt);
 
+// The served plotter: plot_a4 through a pty at --speed 0 against in process
+// (with the link's own cost), and a seeded campaign of a hundred faults.
+void BenchFaults(const Options& opt);
+
 }  // namespace penrelief::bench

@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
       {"hachures_speed", BenchHachuresSpeed},
       {"farfield", BenchFarField},
       {"hostile", BenchHostile},
+      {"faults", BenchFaults},
   };
   try {
     if (!opt.out.empty()) {
@@ -70,9 +71,10 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(opt.out, ec);
       penrelief::CheckOutputPath(opt.out + "/x", "benchmark results");
     }
-    // hachures_speed is a part of hachures, run alone only when asked for.
+    // hachures_speed is a part of hachures, run alone only when asked for;
+    // faults (minutes of a served plotter) too.
     for (const auto& [name, run] : benches)
-      if (only.empty() ? name != "hachures_speed" : only == name) run(opt);
+      if (only.empty() ? name != "hachures_speed" && name != "faults" : only == name) run(opt);
   } catch (const penrelief::Error& e) {
     std::fprintf(stderr, "penrelief_bench: error: %s\n", e.what());
     return e.exitCode();

@@ -226,6 +226,7 @@ class GrblStreamer::Run {
       const std::string& text = lines_[static_cast<size_t>(next_)].text;
       const int64_t len = static_cast<int64_t>(text.size()) + 1;
       if (s_.opt_.sendAndWait ? !inFlight_.empty() : bytesInFlight_ + len > s_.rx_) break;
+      if (hooks_.beforeSend) hooks_.beforeSend(next_ + 1);
       s_.link_.Write(text + "\n");
       inFlight_.push_back(len);
       bytesInFlight_ += len;
@@ -354,6 +355,7 @@ class GrblStreamer::Run {
       return false;
     }
     idleReports_ = st.state == "Idle" && inFlight_.empty() ? idleReports_ + 1 : 0;
+    if (RepliesLost(st)) return false;
     if (inFlight_.empty()) s_.Calibrate(st);
     ++reports_;
     idleSinceHold_ = reports_ > reportsBeforeHold_ && st.state == "Idle" ? idleSinceHold_ + 1 : 0;
@@ -374,6 +376,25 @@ class GrblStreamer::Run {
   bool HeldNow(const GrblStatus& st) const {
     if (reports_ <= reportsBeforeHold_) return false;
     return st.state.rfind("Hold:0", 0) == 0 || idleSinceHold_ >= 2;
+  }
+
+  // Idle, with lines unanswered for longer than they can take (their dwells)
+  // and the reply timeout: their oks were lost on the link (line noise). GRBL
+  // acts on a whole line as soon as it has one, so none is still waiting.
+  bool RepliesLost(const GrblStatus& st) {
+    if (st.state != "Idle" || inFlight_.empty() || holding_) {
+      idleSince_ = -1;
+      return false;
+    }
+    const double now = s_.link_.Now();
+    if (idleSince_ < 0) idleSince_ = now;
+    double owed = s_.opt_.replyTimeoutS;
+    for (int64_t k = r_.acked; k < r_.sent; ++k) owed += lines_[static_cast<size_t>(k)].seconds;
+    if (now - idleSince_ < owed) return false;
+    StopWith(StopKind::Silent, "device is idle with " + std::to_string(inFlight_.size()) +
+                                   " lines unanswered: their replies were lost on the link" +
+                                   LastLineRef());
+    return true;
   }
 
   // Handles one reply; false when it stops the stream.
@@ -459,6 +480,7 @@ class GrblStreamer::Run {
   int64_t sentAtIdle_ = -1;
   int64_t polls_ = 0, reports_ = 0, reportsBeforeHold_ = 0;  // '?' sent, status reports read
   int idleSinceHold_ = 0;
+  double idleSince_ = -1;  // Idle with lines unanswered since
 };
 
 StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {

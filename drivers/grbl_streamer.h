@@ -35,6 +35,7 @@ struct StreamLine {
   int fileLine = 0;
   bool makesBlock = false;
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the move's ends (mm), where makesBlock
+  double seconds = 0;                     // the estimate's time for the line (a dwell's length)
 };
 
 enum class StopKind { Finished, DeviceError, Alarm, Silent, LinkLost, DeviceReset, Aborted };
@@ -60,6 +61,8 @@ struct StreamHooks {
   std::function<bool()> askResume;   // held, pen up: true resumes, false aborts
   std::function<char()> realtime;    // polled; a real-time byte to send now ('!', '~'), 0: none
   std::function<void(const std::string&)> log;
+  // Called before stream lines up to `count` are written (a write-ahead journal).
+  std::function<void(int64_t count)> beforeSend;
 };
 
 class GrblStreamer {

@@ -33,7 +33,7 @@ std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from) {
     const JobLine& j = job.lines[i];
     JobState before = StateBefore(job, static_cast<int64_t>(i));
     out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock, before.x, before.y,
-                   j.after.x, j.after.y});
+                   j.after.x, j.after.y, j.seconds});
   }
   return out;
 }
@@ -290,8 +290,20 @@ class JobTracker {
     rec.alarmLine = alarmLine_;
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
-    rec.sent = std::max(result_.jobSent, result_.jobAcked);
+    rec.sent = std::max({result_.jobSent, result_.jobAcked, reserved_});
     WriteJournal(opt_.journalPath, rec);
+  }
+
+  // Write-ahead: before job lines past what the journal allows are sent, it
+  // allows kAhead more, so after a crash (SIGKILL) its `sent` still bounds
+  // what may have run and its `done` is at most that many lines old.
+  void BeforeSend(int64_t streamCount) {
+    static constexpr int64_t kAhead = 64;
+    const int64_t upTo = from_ + std::max<int64_t>(0, streamCount - pre_);
+    if (opt_.journalPath.empty() || upTo <= reserved_) return;
+    reserved_ = std::min(total_, upTo + kAhead);
+    WriteNow();
+    lastJournal_ = SteadySeconds();
   }
 
   // After each reply: counts, the journal at most every journalEveryS, progress.
@@ -334,6 +346,7 @@ class JobTracker {
   std::vector<double> cumEst_, cumPen_;
   double lastJournal_ = 0, startClock_ = 0;
   int alarm_ = 0, alarmLine_ = 0;
+  int64_t reserved_ = 0;  // job lines the journal allows to have been sent
 };
 
 // After an error or an abort the machine is unlocked and the pen lifted.
@@ -373,6 +386,7 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   StreamHooks hooks;
   hooks.log = opt.log;
   hooks.onProgress = [&](const StreamResult& s) { tracker.OnProgress(s, streamLines); };
+  hooks.beforeSend = [&](int64_t count) { tracker.BeforeSend(count); };
   hooks.interrupted = opt.interrupted;
   hooks.terminated = opt.terminated;
   hooks.askResume = opt.askResume;

@@ -1,0 +1,590 @@
+// The served plotter under faults, and its speed: plot_a4's job (rendered and
+// toolpathed by the binary) through `penrelief plot --port` against a
+// persistent served plotter in this process, on a real pty.
+//
+// Speed: the same job in process (`plot --sim`'s path) and through the pty at
+// --speed 0, with the link's own cost measured apart: a ping-pong of as many
+// round trips as the served run held its clock for, over a pty pair.
+//
+// Faults, seeded: the sender SIGKILLed, random bytes either way, the device
+// closing and reopening its port, a feed hold then cycle start, overrides,
+// and a soft reset while it moves. After each stop the campaign resumes as a
+// user would (`--resume`, or `--resume --from-line N` where plot asks for it
+// after checking that the plain resume is refused). Each fault's ink is
+// judged against the uninterrupted run's pen trace: where the device went on
+// after a recovery, along the reference's pen-down length, against where it
+// was before; strokes not on the reference are stray.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "bench/bench.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/timer.h"
+#include "drivers/gcode_job.h"
+#include "drivers/journal.h"
+#include "drivers/plot.h"
+#include "drivers/transport.h"
+#include "machine/profile.h"
+#include "simulator/machine_config.h"
+#include "simulator/pty_server.h"
+#include "simulator/simulator.h"
+
+namespace penrelief::bench {
+namespace {
+
+enum Kind { kKill, kNoiseIn, kNoiseOut, kLinkDrop, kHold, kOverride, kReset, kKinds };
+const char* kKindNames[] = {"sender SIGKILLed",         "random bytes to the device",
+                            "random bytes to the host", "link closed by the device",
+                            "feed hold, then resume",   "override changed",
+                            "soft reset while moving"};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// `penrelief ARGS` with its stderr to `errPath`; returns the pid.
+pid_t Spawn(const std::vector<std::string>& args, const std::string& errPath) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int e = open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    const int in = open("/dev/null", O_RDONLY);
+    dup2(in, 0), dup2(e, 2), dup2(e, 1);
+    setsid();
+    std::vector<std::string> all = {PENRELIEF_BINARY};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(PENRELIEF_BINARY, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// The reference's pen-down path, for finding a point's place along it.
+class ReferencePath {
+ public:
+  explicit ReferencePath(const std::vector<sim::TracePolyline>& trace) {
+    for (const sim::TracePolyline& p : trace)
+      for (size_t i = 0; i + 1 < p.x.size(); ++i) {
+        Seg s{p.x[i], p.y[i], p.x[i + 1], p.y[i + 1], length_};
+        length_ += std::hypot(s.x1 - s.x0, s.y1 - s.y0);
+        const int id = static_cast<int>(segs_.size());
+        segs_.push_back(s);
+        for (auto [cx, cy] : Cells(s)) grid_[Key(cx, cy)].push_back(id);
+      }
+  }
+  double Length() const { return length_; }
+  // Where (x, y) lies along the path within `tol` mm, nearest to `hint`; -1: not on it.
+  double Locate(double x, double y, double hint, double tol = 0.05) const {
+    double best = -1, bestGap = 1e300;
+    auto it = grid_.find(Key(Cell(x), Cell(y)));
+    if (it == grid_.end()) return -1;
+    for (int id : it->second) {
+      const Seg& s = segs_[static_cast<size_t>(id)];
+      double t = 0;
+      if (drivers::SegmentDistance(x, y, s.x0, s.y0, s.x1, s.y1, &t) > tol) continue;
+      const double at = s.s + t * std::hypot(s.x1 - s.x0, s.y1 - s.y0);
+      if (std::fabs(at - hint) < bestGap) bestGap = std::fabs(at - hint), best = at;
+    }
+    return best;
+  }
+
+ private:
+  struct Seg {
+    double x0, y0, x1, y1, s;
+  };
+  static int Cell(double v) { return static_cast<int>(std::floor(v)); }
+  static int64_t Key(int cx, int cy) {
+    return (static_cast<int64_t>(cx) << 32) ^ (cy & 0xffffffff);
+  }
+  static std::vector<std::pair<int, int>> Cells(const Seg& s) {
+    std::vector<std::pair<int, int>> out;
+    for (int cx = Cell(std::min(s.x0, s.x1) - 0.1); cx <= Cell(std::max(s.x0, s.x1) + 0.1); ++cx)
+      for (int cy = Cell(std::min(s.y0, s.y1) - 0.1); cy <= Cell(std::max(s.y0, s.y1) + 0.1); ++cy)
+        out.push_back({cx, cy});
+    return out;
+  }
+  std::vector<Seg> segs_;
+  std::map<int64_t, std::vector<int>> grid_;
+  double length_ = 0;
+};
+
+struct Fault {
+  Kind kind;
+  int64_t atLine = 0;         // device lines received when it was injected
+  double virtualAt = 0;       // the device's clock then
+  std::string outcome;        // what the plot said, or "plot went on"
+  int64_t acked = 0;          // job lines acknowledged when the plot stopped
+  int64_t resent = 0;         // job lines the resume sent again
+  bool refusedBlind = false;  // after a lost position: the plain --resume refused
+  double doubledMm = 0, skippedMm = 0, strayMm = 0;
+  double recoveryVirtual = -1;  // when the resume began (device clock); -1: no stop
+};
+
+// The served plotter on its own thread, with the fault injection its loop runs.
+class Bench {
+ public:
+  Bench(const machine::MachineProfile& m, const std::string& link)
+      : config_(sim::ConfigFromMachine(m)), device_(config_) {
+    std::string error;
+    if (!server_.Open(&error, link)) ThrowData("faults: " + error);
+  }
+  ~Bench() { Stop(); }
+  void Start() {
+    serve_.speed = 0;
+    serve_.stop = &stop_;
+    serve_.onTurn = [this] { Turn(); };
+    thread_ = std::thread([this] { server_.Serve(device_, serve_); });
+  }
+  void Stop() {
+    stop_ = 1;
+    if (thread_.joinable()) thread_.join();
+  }
+  // Arms a device-side fault for when the device has received `line` lines.
+  void Arm(Kind kind, int64_t line, uint32_t seed) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    armed_ = {kind, line, seed, true};
+    fired_ = false;
+  }
+  bool Fired() const { return fired_; }
+  int64_t Lines() const { return lines_; }
+  bool Resting() const { return resting_; }
+  double VirtualNow() const { return now_; }
+  sim::Simulator& Device() { return device_; }  // only once stopped
+  const sim::PtyServer& Server() const { return server_; }
+
+ private:
+  struct Armed {
+    Kind kind = kKill;
+    int64_t line = -1;
+    uint32_t seed = 0;
+    bool on = false;
+  };
+  void Turn() {
+    const sim::SimReport r = device_.Report();
+    lines_ = r.linesReceived;
+    now_ = device_.Now();
+    const std::string state = device_.Sample().state;
+    resting_ = state != "Run" && state != "Jog" && state != "Home";
+    if (resumeAt_ > 0 && SteadySeconds() >= resumeAt_) {
+      const uint8_t c = '~';
+      device_.HostWrite(&c, 1);
+      resumeAt_ = 0;
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!armed_.on || lines_ < armed_.line) return;
+    if (armed_.kind == kReset && state != "Run") return;  // only while it moves
+    Inject(armed_);
+    armed_.on = false;
+    fired_ = true;
+  }
+  void Inject(const Armed& a) {
+    std::mt19937 rng(a.seed);
+    std::vector<uint8_t> bytes(1 + rng() % 3);
+    for (uint8_t& b : bytes) b = static_cast<uint8_t>(rng());
+    const uint8_t overrides[] = {0x91, 0x92, 0x93, 0x94, 0x96, 0x97, 0x9A, 0x9B};
+    uint8_t c = 0;
+    std::string error;
+    switch (a.kind) {
+      case kNoiseIn:
+        device_.HostWrite(bytes.data(), bytes.size());
+        break;
+      case kNoiseOut:
+        device_.InjectToHost(bytes.data(), bytes.size());
+        break;
+      case kLinkDrop:
+        server_.Reopen(&error);
+        break;
+      case kHold:
+        c = '!';
+        device_.HostWrite(&c, 1);
+        resumeAt_ = SteadySeconds() + 0.2 + 0.8 * (rng() % 1000) / 1000.0;
+        break;
+      case kOverride:
+        c = overrides[rng() % 8];
+        device_.HostWrite(&c, 1);
+        break;
+      case kReset:
+        c = 0x18;
+        device_.HostWrite(&c, 1);
+        break;
+      default:
+        break;  // kKill: the campaign kills the sender itself
+    }
+  }
+
+  sim::SimConfig config_;
+  sim::Simulator device_;
+  sim::PtyServer server_;
+  sim::ServeOptions serve_;
+  volatile std::sig_atomic_t stop_ = 0;
+  std::thread thread_;
+  std::mutex mutex_;
+  Armed armed_;
+  std::atomic<bool> fired_{false}, resting_{true};
+  std::atomic<int64_t> lines_{0};
+  std::atomic<double> now_{0};
+  double resumeAt_ = 0;
+};
+
+// Round trips of one small write and its answer through a pty pair, wall seconds each.
+double PtyRoundTripSeconds(int trips) {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  grantpt(master), unlockpt(master);
+  const int slave = open(ptsname(master), O_RDWR | O_NOCTTY);
+  termios t;
+  tcgetattr(master, &t), cfmakeraw(&t), tcsetattr(master, TCSANOW, &t);
+  tcgetattr(slave, &t), cfmakeraw(&t), tcsetattr(slave, TCSANOW, &t);
+  const pid_t echo = fork();
+  if (echo == 0) {
+    char b[64];
+    for (;;) {
+      const ssize_t n = read(master, b, sizeof b);
+      if (n <= 0 || write(master, "ok\r\n", 4) != 4) _exit(0);
+    }
+  }
+  const char line[] = "G1X100.000Y100.000F3000\n";
+  char b[64];
+  const double start = SteadySeconds();
+  for (int i = 0; i < trips; ++i) {
+    if (write(slave, line, sizeof line - 1) < 0) break;
+    size_t got = 0;
+    while (got < 4) {
+      const ssize_t n = read(slave, b, sizeof b);
+      if (n <= 0) break;
+      got += static_cast<size_t>(n);
+    }
+  }
+  const double each = (SteadySeconds() - start) / trips;
+  kill(echo, SIGKILL);
+  Wait(echo);
+  close(slave), close(master);
+  return each;
+}
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+struct Job {
+  std::string path;
+  drivers::GcodeJob parsed;
+};
+
+Job MakePlotA4(const std::string& dir, const machine::MachineProfile& m) {
+  const std::string bin = PENRELIEF_BINARY, src = PENRELIEF_SOURCE_DIR;
+  const std::string mach = src + "/machines/grbl_servo_a4.toml";
+  const std::string cmd = bin + " render " + src + "/scenes/plot_a4.toml --machine " + mach +
+                          " -o " + dir + "/x.svg --strokes " + dir + "/x.json >/dev/null 2>&1 && " +
+                          bin + " toolpath " + dir + "/x.json --machine " + mach + " -o " + dir +
+                          "/plot_a4.gcode >/dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0) ThrowData("faults: rendering plot_a4 failed: " + cmd);
+  Job j;
+  j.path = dir + "/plot_a4.gcode";
+  j.parsed = drivers::LoadJob(j.path, m);
+  return j;
+}
+
+// The in-process reference: the uninterrupted plot, its wall time and trace.
+struct Reference {
+  double wallS = 0, plotS = 0, penDownMm = 0;
+  std::vector<sim::TracePolyline> trace;
+  std::vector<uint8_t> canvas;
+};
+
+Reference InProcess(const Job& job, const machine::MachineProfile& m) {
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
+  drivers::PlotOptions opt;
+  opt.machine = m;
+  Reference r;
+  const double start = SteadySeconds();
+  if (drivers::PlotJob(*link, job.parsed, opt).stream.stop != drivers::StopKind::Finished)
+    ThrowData("faults: the in-process reference did not finish");
+  r.wallS = SteadySeconds() - start;
+  r.plotS = device.Report().plotSeconds;
+  r.penDownMm = device.Report().penDownMm;
+  r.trace = device.Trace();
+  r.canvas = device.Canvas();
+  return r;
+}
+
+// Speed: the same job through the pty at --speed 0 beside the in-process run.
+void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
+           const Reference& ref, const std::string& dir) {
+  Bench served(m, dir + "/speed_link");
+  served.Start();
+  const double start = SteadySeconds();
+  const int rc = Wait(Spawn({"plot", job.path, "--port", dir + "/speed_link"}, dir + "/speed.err"));
+  const double wall = SteadySeconds() - start;
+  served.Stop();
+  if (rc != 0) ThrowData("faults: the served plot failed: " + Slurp(dir + "/speed.err"));
+  const sim::LinkStats link = served.Server().Stats();
+  const double rtt = PtyRoundTripSeconds(20000);
+  int64_t differ = 0;
+  const std::vector<uint8_t>& canvas = served.Device().Canvas();
+  for (size_t i = 0; i < canvas.size(); ++i) differ += canvas[i] != ref.canvas[i];
+  const double linkCost = static_cast<double>(link.holds) * rtt + link.graceExpired * 0.25;
+  Table t({"run", "wall s", "plot s (virtual)", "pen down mm", "pixels unlike in-process"});
+  t.Add({"in process (plot --sim's path)", Fmt("%.2f", ref.wallS), Fmt("%.3f", ref.plotS),
+         Fmt("%.3f", ref.penDownMm), "0"});
+  t.Add({"plot --port, simulate --pty --speed 0", Fmt("%.2f", wall),
+         Fmt("%.3f", served.Device().Report().plotSeconds),
+         Fmt("%.3f", served.Device().Report().penDownMm), std::to_string(differ)});
+  t.Add({"the link's own cost: " + std::to_string(link.holds) + " round trips x " +
+             Fmt("%.0f us", rtt * 1e6) + " + " + std::to_string(link.graceExpired) +
+             " grace of 0.25 s",
+         Fmt("%.2f", linkCost), "", "", ""});
+  t.Add({"in process + link cost", Fmt("%.2f", ref.wallS + linkCost), "", "", ""});
+  Emit(opt, "served_speed",
+       "plot_a4 (" + std::to_string(job.parsed.lines.size()) +
+           " lines) through the served plotter at --speed 0 against in process",
+       t);
+}
+
+// The device's inked points, in order, with their times.
+struct InkPoint {
+  double x, y, t;
+  bool first;  // a pen-down polyline starts here: no ink from the point before
+};
+std::vector<InkPoint> InkPoints(const std::vector<sim::TracePolyline>& trace) {
+  std::vector<InkPoint> out;
+  for (const sim::TracePolyline& p : trace)
+    for (size_t i = 0; i < p.x.size(); ++i) out.push_back({p.x[i], p.y[i], p.t[i], i == 0});
+  return out;
+}
+
+// Each fault's ink: at its recovery, the last inked point before and the first
+// after are placed along the reference's pen-down path; going back is ink
+// twice, going on past the gap is ink left out. Segments off the reference
+// are stray, charged to the fault before them.
+void JudgeInk(std::vector<Fault>& faults, const std::vector<sim::TracePolyline>& trace,
+              const ReferencePath& path) {
+  const std::vector<InkPoint> pts = InkPoints(trace);
+  double hint = 0;
+  size_t f = 0;
+  for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    if (pts[i + 1].first) continue;
+    while (f + 1 < faults.size() && faults[f + 1].virtualAt <= pts[i + 1].t) ++f;
+    const double mx = 0.5 * (pts[i].x + pts[i + 1].x), my = 0.5 * (pts[i].y + pts[i + 1].y);
+    const double len = std::hypot(pts[i + 1].x - pts[i].x, pts[i + 1].y - pts[i].y);
+    const double at = path.Locate(mx, my, hint + 0.5 * len);
+    if (at < 0) {
+      if (!faults.empty() && pts[i + 1].t >= faults[0].virtualAt) faults[f].strayMm += len;
+      continue;
+    }
+    hint = at + 0.5 * len;
+  }
+  // Recoveries: where the ink went on against where it had got to.
+  for (Fault& fl : faults) {
+    if (fl.recoveryVirtual < 0) continue;
+    auto after = std::find_if(pts.begin(), pts.end(),
+                              [&](const InkPoint& p) { return p.t >= fl.recoveryVirtual; });
+    if (after == pts.end() || after == pts.begin()) continue;
+    const InkPoint& before = *(after - 1);
+    const double s0 = path.Locate(before.x, before.y, 0, 0.05);
+    const double s1 = path.Locate(after->x, after->y, s0, 0.05);
+    if (s0 < 0 || s1 < 0) continue;
+    const double step = s1 - s0;
+    if (step < -0.1) fl.doubledMm = -step;
+    if (step > 0.1) fl.skippedMm = step;
+  }
+}
+
+std::string Outcome(const std::string& err) {
+  const size_t at = err.find("error: ");
+  if (at == std::string::npos) return err.empty() ? "finished" : err.substr(0, 60);
+  std::string s = err.substr(at + 7);
+  const size_t colon = s.find(": ");
+  if (colon != std::string::npos) s = s.substr(colon + 2);
+  const size_t cut = s.find_first_of(";\n");
+  return s.substr(0, std::min<size_t>(cut, 70));
+}
+
+}  // namespace
+
+void BenchFaults(const Options& opt) {
+  char tmpl[] = "/tmp/penrelief_faults_XXXXXX";
+  if (!mkdtemp(tmpl)) ThrowData("faults: cannot make a scratch folder in /tmp");
+  const std::string dir = tmpl;
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  const Job job = MakePlotA4(dir, m);
+  const Reference ref = InProcess(job, m);
+  Speed(opt, job, m, ref, dir);
+
+  const int64_t total = static_cast<int64_t>(job.parsed.lines.size());
+  const std::string link = dir + "/plotter", journal = drivers::JournalPathFor(job.path);
+  std::remove(journal.c_str());
+  Bench served(m, link);
+  served.Start();
+  std::mt19937 rng(25);
+  std::vector<Fault> faults;
+  std::vector<std::pair<int64_t, int64_t>> ackedRanges;  // [from, acked) of each plot run
+  std::vector<std::string> args = {"plot", job.path, "--port", link};
+  int64_t lastFrom = 0, runs = 0;
+  const int64_t spacing = std::max<int64_t>(200, total / 110);
+  int64_t nextLine = spacing / 2;  // device lines received when the next fault comes
+  bool done = false;
+  while (!done && runs < 1000) {
+    ++runs;
+    const std::string err = dir + "/run" + std::to_string(runs) + ".err";
+    const pid_t plot = Spawn(args, err);
+    // Faults one after another while this run lasts.
+    int status = -1;
+    for (;;) {
+      Fault fl;
+      fl.kind = static_cast<Kind>(faults.size() % kKinds);
+      fl.atLine = nextLine;
+      served.Arm(fl.kind, fl.atLine, static_cast<uint32_t>(rng()));
+      int wst = 0;
+      pid_t w = 0;
+      while (!served.Fired() && (w = waitpid(plot, &wst, WNOHANG)) == 0)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (w == plot) {
+        status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
+        served.Arm(kKill, -1, 0);
+        break;
+      }
+      fl.virtualAt = served.VirtualNow();
+      nextLine = served.Lines() + spacing / 2 + static_cast<int64_t>(rng() % spacing);
+      if (fl.kind == kKill) kill(plot, SIGKILL);
+      faults.push_back(fl);
+      // A fault that stops the plot shows within a few seconds of wall time.
+      for (int i = 0;
+           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine;
+           ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (w == plot) {
+        status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
+        break;
+      }
+      faults.back().outcome = "plot went on";
+    }
+    std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(journal);
+    const std::string said = Slurp(err);
+    if (rec) ackedRanges.push_back({lastFrom, rec->acked});
+    if (status == 0) {
+      done = true;
+      break;
+    }
+    // The device comes to rest (a killed sender's last lines run out).
+    for (int i = 0; i < 5000 && !served.Resting(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    Fault* last = faults.empty() ? nullptr : &faults.back();
+    if (last) {
+      last->outcome = status == 137 ? "SIGKILL" : Outcome(said);
+      last->acked = rec ? rec->acked : 0;
+    }
+    args = {"plot", job.path, "--port", link, "--resume", "--verbose"};
+    const size_t fromAt = said.find("--resume --from-line ");
+    if (fromAt != std::string::npos) {
+      const std::string n = std::to_string(std::atoi(said.c_str() + fromAt + 21));
+      const int blind = Wait(Spawn({"plot", job.path, "--port", link, "--resume"}, err + ".blind"));
+      if (last)
+        last->refusedBlind =
+            blind != 0 && Slurp(err + ".blind").find("--from-line") != std::string::npos;
+      args.insert(args.end(), {"--from-line", n});
+    }
+    if (last) last->recoveryVirtual = served.VirtualNow();
+    // Where the resume starts, from its own log, for the lines sent again.
+    lastFrom = rec ? rec->done : 0;
+    if (last && rec) last->resent = std::max<int64_t>(0, rec->sent - rec->done);
+  }
+  served.Stop();
+  sim::Simulator& device = served.Device();
+
+  // Lines never acknowledged by any run.
+  std::vector<bool> acked(static_cast<size_t>(total), false);
+  for (auto [from, to] : ackedRanges)
+    for (int64_t i = std::max<int64_t>(0, from); i < std::min(to, total); ++i)
+      acked[static_cast<size_t>(i)] = true;
+  const int64_t lost = std::count(acked.begin(), acked.end(), false);
+  ReferencePath path(ref.trace);
+  JudgeInk(faults, device.Trace(), path);
+  int64_t differ = 0, inked = 0;
+  for (size_t i = 0; i < ref.canvas.size(); ++i) {
+    differ += (ref.canvas[i] <= 127) != (device.Canvas()[i] <= 127);
+    inked += ref.canvas[i] <= 127;
+  }
+
+  Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
+             "lines acked at the stops (mean)", "lines re-sent (mean)", "strokes doubled",
+             "strokes skipped", "doubled mm (worst)", "skipped mm (worst)", "stray ink mm"});
+  for (int k = 0; k < kKinds; ++k) {
+    int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
+    double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0;
+    for (const Fault& f : faults) {
+      if (f.kind != k) continue;
+      ++n;
+      if (f.recoveryVirtual >= 0) {
+        ++stops;
+        ackedSum += static_cast<double>(f.acked);
+        resent += static_cast<double>(f.resent);
+      }
+      refused += f.refusedBlind;
+      doubled += f.doubledMm > 0.1;
+      skipped += f.skippedMm > 0.1;
+      worstD = std::max(worstD, f.doubledMm);
+      worstS = std::max(worstS, f.skippedMm);
+      stray += f.strayMm;
+    }
+    per.Add({kKindNames[k], std::to_string(n), done ? std::to_string(n) : "?",
+             std::to_string(stops), k == kReset ? std::to_string(refused) : "",
+             stops ? Fmt("%.0f", ackedSum / stops) : "", stops ? Fmt("%.1f", resent / stops) : "",
+             std::to_string(doubled), std::to_string(skipped), Fmt("%.3f", worstD),
+             Fmt("%.3f", worstS), Fmt("%.3f", stray)});
+  }
+  Emit(opt, "faults",
+       std::to_string(faults.size()) + " seeded faults over plot_a4 (" + std::to_string(total) +
+           " lines) on a persistent served plotter, " + std::to_string(runs) +
+           " plot runs; finished: " + (done ? "yes" : "no") +
+           "; lines never acknowledged: " + std::to_string(lost) + "; pen-down length " +
+           Fmt("%+.3f mm", device.Report().penDownMm - ref.penDownMm) +
+           " against the uninterrupted run; final canvas: " + std::to_string(differ) + " of " +
+           std::to_string(ref.canvas.size()) + " pixels (" + std::to_string(inked) +
+           " inked) unlike it",
+       per);
+  Table each({"#", "kind", "at device line", "what happened", "acked", "re-sent", "doubled mm",
+              "skipped mm", "stray mm"});
+  for (size_t i = 0; i < faults.size(); ++i) {
+    const Fault& f = faults[i];
+    each.Add({std::to_string(i + 1), kKindNames[f.kind], std::to_string(f.atLine), f.outcome,
+              f.recoveryVirtual >= 0 ? std::to_string(f.acked) : "",
+              f.recoveryVirtual >= 0 ? std::to_string(f.resent) : "", Fmt("%.3f", f.doubledMm),
+              Fmt("%.3f", f.skippedMm), Fmt("%.3f", f.strayMm)});
+  }
+  Emit(opt, "faults_each", "Each fault", each);
+}
+
+}  // namespace penrelief::bench
