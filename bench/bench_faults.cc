@@ -539,7 +539,7 @@ void BenchFaults(const Options& opt) {
   }
 
   Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
-             "lines acked at the stops (mean)", "lines re-sent (mean)", "strokes doubled",
+             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)", "strokes doubled",
              "strokes skipped", "doubled mm (worst)", "skipped mm (worst)", "stray ink mm"});
   for (int k = 0; k < kKinds; ++k) {
     int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
@@ -575,7 +575,7 @@ void BenchFaults(const Options& opt) {
            std::to_string(ref.canvas.size()) + " pixels (" + std::to_string(inked) +
            " inked) unlike it",
        per);
-  Table each({"#", "kind", "at device line", "what happened", "acked", "re-sent", "doubled mm",
+  Table each({"#", "kind", "at device line", "what happened", "acked", "in doubt", "doubled mm",
               "skipped mm", "stray mm"});
   for (size_t i = 0; i < faults.size(); ++i) {
     const Fault& f = faults[i];
