@@ -103,7 +103,9 @@ ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& ar
     }
   for (const auto& [name, opt] : flags)
     if (opt->count() > 0) out.flags.insert(name);
-  if (out.positional.size() != spec.positional)
+  bool alone = out.positional.empty() && out.flags.size() == 1 && out.values.empty() &&
+               spec.standalone.count(*out.flags.begin());
+  if (out.positional.size() != spec.positional && !alone)
     fail(out.positional.size() < spec.positional ? "missing argument" : "too many arguments");
   return out;
 }

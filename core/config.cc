@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <utility>
 
 #define TOML_EXCEPTIONS 1
@@ -92,6 +93,7 @@ struct ConfigFile::Impl {
     return {};
   }
   std::set<std::string, std::less<>> asked, dropped;
+  std::set<std::string, std::less<>> declared;  // empty: any key may be asked for
 };
 
 ConfigFile::ConfigFile() : impl_(std::make_unique<Impl>()) {}
@@ -164,6 +166,16 @@ ConfigFile ConfigFile::Parse(std::string_view text, const std::string& name) {
   return cfg;
 }
 
+void ConfigFile::Declare(const std::vector<std::string>& keys) {
+  impl_->declared.insert(keys.begin(), keys.end());
+}
+
+void ConfigFile::Ask(std::string_view key) {
+  if (!impl_->declared.empty() && !impl_->declared.count(key))
+    throw std::logic_error("config key " + std::string(key) + " is read but not declared");
+  impl_->asked.emplace(key);
+}
+
 bool ConfigFile::Has(std::string_view key) const {
   return static_cast<bool>(impl_->Find(key));
 }
@@ -176,7 +188,7 @@ int ConfigFile::Layer(std::string_view key) const {
 }
 
 void ConfigFile::Drop(std::string_view key) {
-  impl_->asked.emplace(key);
+  Ask(key);
   impl_->dropped.emplace(key);
 }
 
@@ -193,7 +205,7 @@ void ConfigFile::Fail(std::string_view key, const std::string& message) const {
 }
 
 std::optional<double> ConfigFile::Number(std::string_view key, Range range) {
-  impl_->asked.emplace(key);
+  Ask(key);
   auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   std::optional<double> n = NumericValue(*node.node());
@@ -215,7 +227,7 @@ double ConfigFile::RequiredNumber(std::string_view key, Range range) {
 }
 
 std::optional<long long> ConfigFile::Integer(std::string_view key, Range range) {
-  impl_->asked.emplace(key);
+  Ask(key);
   auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   auto i = node.value_exact<int64_t>();
@@ -230,7 +242,7 @@ long long ConfigFile::Integer(std::string_view key, long long fallback, Range ra
 }
 
 std::optional<std::string> ConfigFile::String(std::string_view key) {
-  impl_->asked.emplace(key);
+  Ask(key);
   auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   auto s = node.value_exact<std::string>();
@@ -259,7 +271,7 @@ std::optional<std::string> ConfigFile::Path(std::string_view key) {
 }
 
 bool ConfigFile::Bool(std::string_view key, bool fallback) {
-  impl_->asked.emplace(key);
+  Ask(key);
   auto node = impl_->Find(key);
   if (!node) return fallback;
   auto b = node.value_exact<bool>();
@@ -281,7 +293,7 @@ std::string ConfigFile::Choice(std::string_view key, const std::string& fallback
 
 std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key, size_t count,
                                                            Range range) {
-  impl_->asked.emplace(key);
+  Ask(key);
   auto node = impl_->Find(key);
   if (!node) return std::nullopt;
   const toml::array* arr = node.as_array();

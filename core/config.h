@@ -68,6 +68,10 @@ class ConfigFile {
   std::optional<std::vector<double>> NumberArray(std::string_view key, size_t count,
                                                  Range range = Range::Any());
 
+  // From now on only these keys may be read: reading another is a programming
+  // error (std::logic_error), so every key a file can have is in one registry.
+  void Declare(const std::vector<std::string>& keys);
+
   // Throws a usage Error for the first key present in the file that no accessor read.
   void RejectUnknownKeys() const;
 
@@ -78,6 +82,7 @@ class ConfigFile {
 
  private:
   ConfigFile();
+  void Ask(std::string_view key);  // checks Declare's list and marks the key read
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;

@@ -10,6 +10,7 @@ add_executable(penrelief_tests
   bspline_test.cc
   camera_test.cc
   config_test.cc
+  scene_keys_test.cc
   contour_generator_test.cc
   skeleton_test.cc
   messages_test.cc

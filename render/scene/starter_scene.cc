@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "render/scene/scene_keys.h"
 #include "render/terrain/camera.h"
 
 namespace penrelief::scene {
@@ -105,49 +106,44 @@ std::string StarterSceneText(const std::string& demPath, const std::optional<std
   double spacing =
       NiceSpacing(std::max(info.resolutionM, std::sqrt(size.x * size.y / kStarterNodes)));
   std::string abs = std::filesystem::absolute(demPath).lexically_normal().string();
+  auto line = [](const char* key, const std::string& value) {
+    return KeyLine(SceneKeyNamed(key), value);
+  };
+  auto example = [](const char* key, const std::string& value) {
+    return KeyLine(SceneKeyNamed(key), value, true);
+  };
   std::string t;
   t += "# A starter scene for " + demPath + ", written by `penrelief scene`.\n";
   t += "# The whole DEM seen from the south-east, 30 degrees down, framed in " +
        std::to_string(kWidthPx) + " x " + std::to_string(kHeightPx) +
        " px,\n# in the style of the paper's Figure 13. Edit it, then draw it with\n"
-       "#   penrelief render THIS.toml -o out.svg --png out.png\n\n";
-  t += "[dem]\npath = \"" + abs + "\"\n";
+       "#   penrelief render THIS.toml -o out.svg --png out.png\n"
+       "# Every key is listed by `penrelief scene --keys`.\n\n";
+  t += "[dem]\n" + line("dem.path", TomlString(abs));
   t += "# Works in " + info.crsName + "; vertical unit " + info.verticalUnit + " (" +
        info.verticalUnitSource + ").\n";
-  if (crs) {
-    t += "crs = \"" + *crs + "\"\n";
-  } else {
-    t += "# crs = \"EPSG:4326\"        # the CRS, for rasters that have none\n";
-  }
-  t += "# nodata = 0                 # overrides the file's nodata value\n"
-       "# vertical_unit = \"ft\"       # when the file does not say (or says wrongly)\n"
-       "# drop_spikes = true         # treat implausible cells as voids\n\n";
-  t += "[grid]\n";
-  t += "spacing_m = " + Fixed2(spacing) + "   # control net spacing; the DEM's resolution is " +
-       Fixed2(info.resolutionM) + " m\n";
-  t += "# extent = [xmin, ymin, xmax, ymax]   # crop, in the CRS's metres\n\n";
+  t += crs ? line("dem.crs", TomlString(*crs)) : example("dem.crs", "\"EPSG:4326\"");
+  t += example("dem.nodata", "0") + example("dem.vertical_unit", "\"ft\"") +
+       example("dem.drop_spikes", "true") + "\n";
+  t += "[grid]\n# The DEM's resolution is " + Fixed2(info.resolutionM) + " m.\n";
+  t += line("grid.spacing_m", Fixed2(spacing));
+  t += example("grid.extent", "[xmin, ymin, xmax, ymax]") + "\n";
   t += "[view]\n";
-  t += "easting_m = " + Fixed2(v.eastingM) + "\n";
-  t += "northing_m = " + Fixed2(v.northingM) + "\n";
-  t += "elevation_m = " + Fixed2(v.elevationM) + "   # in the exaggerated frame\n";
-  t += "# Or: lon = ..., lat = ... (WGS 84 degrees); height_above_ground_m = ...;\n"
-       "# look_at = [lon, lat] or [easting, northing] instead of the two angles below.\n";
-  t += "azimuth_deg = " + Fixed2(v.azimuthDeg) + "   # clockwise from north\n";
-  t += "altitude_deg = " + Fixed2(v.altitudeDeg) + "   # below the horizon is negative\n";
-  t += "fov_deg = " + Fixed2(v.fovDeg) + "\n";
-  t += "vertical_exaggeration = " + Fixed2(v.verticalExaggeration) + "\n";
-  t += "width_px = " + std::to_string(v.widthPx) + "\n";
-  t += "height_px = " + std::to_string(v.heightPx) + "\n\n";
-  t += "[tessellation]\n"
-       "facets_per_pixel = 0.5   # the paper's 1.0 packs form lines a pixel apart: solid ink "
-       "here\n\n";
-  t += "[style]   # Figure 13's light and slope weight (Table 1), lines for the whole-DEM size\n"
-       "light_azimuth_deg = 250.0\n"
-       "light_altitude_deg = 45.0\n"
-       "max_width_pt = 1.0   # the paper's 3.0 merges into blotches at this scale\n"
-       "min_width_pt = 0.25\n"
-       "silhouette_width_pt = 1.2\n"
-       "slope_weight = 0.4\n";
+  t += line("view.easting_m", Fixed2(v.eastingM)) + line("view.northing_m", Fixed2(v.northingM)) +
+       line("view.elevation_m", Fixed2(v.elevationM));
+  t += example("view.look_at", "[lon, lat]");
+  t += line("view.azimuth_deg", Fixed2(v.azimuthDeg)) +
+       line("view.altitude_deg", Fixed2(v.altitudeDeg)) + line("view.fov_deg", Fixed2(v.fovDeg)) +
+       line("view.vertical_exaggeration", Fixed2(v.verticalExaggeration)) +
+       line("view.width_px", std::to_string(v.widthPx)) +
+       line("view.height_px", std::to_string(v.heightPx)) + "\n";
+  t += "[tessellation]\n# The paper's 1.0 packs form lines a pixel apart: solid ink here.\n" +
+       line("tessellation.facets_per_pixel", "0.5") + "\n";
+  t += "[style]\n# Figure 13's light and slope weight (Table 1); lines for the whole-DEM size\n"
+       "# (the paper's 3 pt merge into blotches at this scale).\n";
+  t += line("style.light_azimuth_deg", "250.0") + line("style.light_altitude_deg", "45.0") +
+       line("style.max_width_pt", "1.0") + line("style.min_width_pt", "0.25") +
+       line("style.silhouette_width_pt", "1.2") + line("style.slope_weight", "0.4");
   return t;
 }
 

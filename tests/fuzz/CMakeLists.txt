@@ -21,7 +21,7 @@ penrelief_fuzzer(fuzz_strokes_json fuzz_strokes_json.cc)
 target_link_libraries(fuzz_strokes_json PRIVATE penrelief::toolpath)
 
 # The scene loader alone (its config checks), without the rest of the renderer.
-penrelief_fuzzer(fuzz_scene_toml fuzz_scene_toml.cc ${PROJECT_SOURCE_DIR}/render/scene/scene.cc
+penrelief_fuzzer(fuzz_scene_toml fuzz_scene_toml.cc ${PROJECT_SOURCE_DIR}/render/scene/scene.cc ${PROJECT_SOURCE_DIR}/render/scene/scene_keys.cc
   ${PROJECT_SOURCE_DIR}/render/terrain/vertical_units.cc)
 target_link_libraries(fuzz_scene_toml PRIVATE penrelief::core glm::glm)
 
