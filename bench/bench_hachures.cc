@@ -3,6 +3,7 @@
 // tone W / MW), spacing, direction against the exact fall line, continuity,
 // plot time, and the speed of the Figure 13 view with hachures.
 #include <time.h>
+#include <numbers>
 
 #include <cmath>
 #include <cstdio>
@@ -26,8 +27,6 @@
 
 namespace penrelief::bench {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string Src(const std::string& rel) {
   return std::string(PENRELIEF_SOURCE_DIR) + "/" + rel;
@@ -205,7 +204,7 @@ std::vector<std::pair<double, double>> FallLineAngles(const lines::StrokeSet& se
       glm::dvec2 pf = b - a;
       if (!(glm::length(pf) > 0)) continue;
       double c = std::abs(glm::dot(seg, pf)) / (len * glm::length(pf));
-      out.push_back({std::acos(std::clamp(c, 0.0, 1.0)) * 180 / kPi, len});
+      out.push_back({std::acos(std::clamp(c, 0.0, 1.0)) * 180 / std::numbers::pi, len});
     }
   }
   return out;

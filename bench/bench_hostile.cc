@@ -3,6 +3,7 @@
 // targets the issue sets. Times are wall clock, medians of --runs runs.
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include "bench/bench.h"
@@ -28,7 +29,7 @@ std::string Star(int rays) {
   std::string s = kHead;
   char buf[128];
   for (int i = 0; i < rays; ++i) {
-    const double a = 2 * M_PI * i / rays;
+    const double a = 2 * std::numbers::pi * i / rays;
     std::snprintf(buf, sizeof buf, "<line x1=\"100\" y1=\"100\" x2=\"%.6f\" y2=\"%.6f\"/>\n",
                   100 + 90 * std::cos(a), 100 + 90 * std::sin(a));
     s += buf;

@@ -1,6 +1,7 @@
 // Drawing benchmarks: stage timings from DEM to SVG and PNG for Figure 13, and
 // what the mask resolution does to visibility.
 #include <cstdio>
+#include <numbers>
 
 #include "bench/bench.h"
 #include "core/atomic_file.h"
@@ -158,7 +159,7 @@ void BenchFigures(const Options& opt) {
         lines::DrawStrokes(job.mesh.mesh, job.mesh.camera, all, scene.mask);
     size_t edges = 0, drawn = 0, gentle = 0, gentleDrawn = 0, steep = 0, steepDrawn = 0;
     double inkToward = 0, inkAway = 0, lenToward = 0, lenAway = 0;
-    const double kDeg = 180.0 / 3.14159265358979323846;
+    const double kDeg = 180.0 / std::numbers::pi;
     for (const auto& st : every.visible.strokes) {
       if (st.cls != lines::StrokeClass::FormLine) continue;
       for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {

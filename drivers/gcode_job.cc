@@ -375,15 +375,6 @@ GcodeJob LoadJob(const std::string& path, const machine::MachineProfile& machine
   return ParseJob(ReadFile(path), path, machine, check);
 }
 
-double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
-                       double* t) {
-  const double dx = bx - ax, dy = by - ay;
-  const double len2 = dx * dx + dy * dy;
-  const double u = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0.0;
-  if (t) *t = u;
-  return std::hypot(ax + u * dx - px, ay + u * dy - py);
-}
-
 JobState StateBefore(const GcodeJob& job, int64_t index) {
   if (index <= 0 || job.lines.empty()) return JobState{};
   return job.lines[static_cast<size_t>(index - 1)].after;

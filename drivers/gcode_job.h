@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/segment.h"
 #include "machine/profile.h"
 
 namespace penrelief::drivers {
@@ -57,10 +58,6 @@ GcodeJob LoadJob(const std::string& path, const machine::MachineProfile& machine
 
 // The state before line `index` (the state after index - 1, or the start).
 JobState StateBefore(const GcodeJob& job, int64_t index);
-
-// Distance in the xy plane from p to the segment a-b; `t` gets the parameter of the foot.
-double SegmentDistance(double px, double py, double ax, double ay, double bx, double by,
-                       double* t = nullptr);
 
 // The lines that lift the pen on this machine (servo M5 / M3 S<up>, or Z up).
 std::vector<std::string> PenUpLines(const machine::MachineProfile& machine);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/segment.h"
 #include "simulator/simulator.h"
 
 namespace penrelief::sim {
@@ -39,9 +40,8 @@ PixelRect InkSegment(uint8_t* canvas, int w, int h, double ppm, double penWidthM
     const double py = (y + 0.5) / ppm;
     for (int x = x0; x <= x1; ++x) {
       const double px = (x + 0.5) / ppm;
-      double t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0;
-      double ex = ax + t * dx - px, ey = ay + t * dy - py;
-      if (ex * ex + ey * ey <= r * r) canvas[static_cast<size_t>(y) * w + x] = 0;
+      if (SegmentDistance2(px, py, ax, ay, dx, dy, len2) <= r * r)
+        canvas[static_cast<size_t>(y) * w + x] = 0;
     }
   }
   PixelRect changed{x0, y0, x1 + 1, y1 + 1};

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "render/terrain/camera.h"
@@ -32,8 +33,8 @@ TEST(Camera, AzimuthIsClockwiseFromNorthAndAltitudeAboveHorizon) {
   terrain::Camera down(View(10, -90), {0, 0});
   EXPECT_NEAR(down.forward().z, -1.0, 1e-12);
   // Looking straight down stays well defined: screen up points along the azimuth.
-  EXPECT_NEAR(down.up().x, std::sin(10 * M_PI / 180), 1e-12);
-  EXPECT_NEAR(down.up().y, std::cos(10 * M_PI / 180), 1e-12);
+  EXPECT_NEAR(down.up().x, std::sin(10 * std::numbers::pi / 180), 1e-12);
+  EXPECT_NEAR(down.up().y, std::cos(10 * std::numbers::pi / 180), 1e-12);
 }
 
 TEST(Camera, ProjectsTheAxisToTheCentreAndTheFieldEdgesToTheImageEdges) {
@@ -43,7 +44,7 @@ TEST(Camera, ProjectsTheAxisToTheCentreAndTheFieldEdgesToTheImageEdges) {
   EXPECT_NEAR(s.px.x, 800.0, 1e-9);
   EXPECT_NEAR(s.px.y, 500.0, 1e-9);
   EXPECT_NEAR(s.depth, 5000.0, 1e-9);
-  double half = 9.0 * M_PI / 180.0;
+  double half = 9.0 * std::numbers::pi / 180.0;
   glm::dvec3 rightEdge = c.eye() + 5000.0 * (c.forward() + std::tan(half) * c.right());
   EXPECT_NEAR(c.Project(rightEdge).px.x, 1600.0, 1e-6);
   glm::dvec3 above = c.eye() + 5000.0 * c.forward() + 100.0 * c.up();
@@ -99,7 +100,7 @@ TEST(Camera, ViewRegionOfALevelLookIsAWedgeClippedToTheBox) {
   // The wedge opens northward from the eye and reaches the box's far edge.
   EXPECT_NEAR(r.box.max.y, 20000.0, 1e-6);
   EXPECT_GT(r.box.min.y, -1.0);
-  double halfWidth = 20000.0 * std::tan(9 * M_PI / 180);
+  double halfWidth = 20000.0 * std::tan(9 * std::numbers::pi / 180);
   EXPECT_NEAR(r.box.max.x, halfWidth, 1.0);
   // A camera looking up into the sky from above the slab sees no ground.
   terrain::Camera sky(View(0, 60, 18), {1000, 2000});

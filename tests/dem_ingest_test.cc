@@ -3,6 +3,7 @@
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
 #include <ogr_spatialref.h>
+#include <numbers>
 
 #include <cmath>
 #include <cstdio>
@@ -315,7 +316,7 @@ TEST(DemIngest, LookAtAndHeightAboveGroundSetTheView) {
   terrain::ViewParams r = scene::ResolveView(v, p, dem);
   double ground = *dem.ElevationAt({330249, 4116000}) * 1.5;
   EXPECT_NEAR(r.elevationM, ground + 500, 1e-9);
-  const double kDeg = 180.0 / 3.14159265358979323846;
+  const double kDeg = 180.0 / std::numbers::pi;
   EXPECT_NEAR(r.azimuthDeg, 360.0 + std::atan2(320754.0 - 330249, 4120080.0 - 4116000) * kDeg,
               1e-9);
   double target = *dem.ElevationAt({320754, 4120080}) * 1.5;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/error.h"
 #include "render/lines/fall_lines.h"
@@ -17,8 +18,6 @@
 
 namespace penrelief {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 lines::HachureParams Pen() {
   lines::HachureParams h;
@@ -37,7 +36,7 @@ lines::StrokeDrawing Hachures(const terrain::BSplineSurface& s, const terrain::C
 
 double AngleDeg(glm::dvec2 a, glm::dvec2 b) {
   double c = glm::dot(a, b) / (glm::length(a) * glm::length(b));
-  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / kPi;
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi;
 }
 
 double Quantile(std::vector<double> v, double q) {
@@ -84,7 +83,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
   auto plane = [&](double x, double) { return 200.0 + slope * x; };
   terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
   // Looking along the plane's normal, the page is a similarity of the plane.
-  const double altitude = -(90.0 - std::atan(slope) * 180.0 / kPi);
+  const double altitude = -(90.0 - std::atan(slope) * 180.0 / std::numbers::pi);
   glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
   glm::dvec3 centre(1000, 1000, 200 + slope * 1000);
   terrain::Camera cam(test::PageView(centre + 4000.0 * n, 90, altitude, 20), {0, 0});

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "render/lines/stroke_io.h"
@@ -13,8 +14,6 @@
 
 namespace penrelief {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 terrain::ViewParams Level(double easting, double northing, double elevation, double azimuth,
                           double fov) {
@@ -87,15 +86,16 @@ TEST(Strokes, TiltedPlaneHasNoSilhouettesAndStraightDownhillFormLinesOfTheFormul
         EXPECT_LT(b.z, a.z);  // downhill, every step
         glm::dvec2 dir = glm::dvec2(b - a);
         double len = glm::length(dir);
-        double off =
-            std::acos(std::clamp(glm::dot(dir / len, glm::dvec2(0, -1)), -1.0, 1.0)) * 180 / kPi;
+        double off = std::acos(std::clamp(glm::dot(dir / len, glm::dvec2(0, -1)), -1.0, 1.0)) *
+                     180 / std::numbers::pi;
         EXPECT_LE(off, 90.0);
         total += len;
         straight += off < 1e-6 ? len : 0;
         sum += dir;
         EXPECT_NEAR(d.candidates.widthPt[i], expected, 1e-5);
       }
-    double meanOff = std::acos(glm::dot(glm::normalize(sum), glm::dvec2(0, -1))) * 180 / kPi;
+    double meanOff =
+        std::acos(glm::dot(glm::normalize(sum), glm::dvec2(0, -1))) * 180 / std::numbers::pi;
     EXPECT_LT(meanOff, 3.0);
     // Without jitter the grid has an edge straight down the slope at almost every vertex.
     if (jitter == 0.0) {

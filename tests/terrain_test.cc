@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "core/error.h"
@@ -179,7 +180,7 @@ TEST(RowCrossings, AgreesWithPointInPolygonOnRandomPolygons) {
     const int n = 3 + static_cast<int>(unit(rng) * 60);
     std::vector<glm::dvec2> poly;
     for (int k = 0; k < n; ++k) {
-      double a = 2.0 * M_PI * (k + 0.8 * unit(rng)) / n, r = 20.0 + 80.0 * unit(rng);
+      double a = 2.0 * std::numbers::pi * (k + 0.8 * unit(rng)) / n, r = 20.0 + 80.0 * unit(rng);
       poly.push_back({std::round(r * std::cos(a)), std::round(r * std::sin(a))});
     }
     for (int row = 0; row < 40; ++row) {

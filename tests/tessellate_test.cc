@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -318,7 +319,7 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
   m.uvs.push_back({0, 0});
   const int n = 37;
   for (int k = 0; k < n; ++k) {
-    double a = 2 * M_PI * k / n;
+    double a = 2 * std::numbers::pi * k / n;
     m.positions.push_back({300 * std::cos(a), 300 * std::sin(a), 0});
     m.normals.push_back({0, 0, 1});
     m.uvs.push_back({0, 0});
@@ -341,7 +342,7 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
     for (int x = 0; x < r.width; ++x) {
       glm::dvec3 d = cam.RayDirection({(x + 0.5) / 2.0, (y + 0.5) / 2.0});
       glm::dvec3 p = cam.eye() + d * (-cam.eye().z / d.z);
-      if (glm::length(glm::dvec2(p)) < 300 * std::cos(M_PI / n) - 1.0) {
+      if (glm::length(glm::dvec2(p)) < 300 * std::cos(std::numbers::pi / n) - 1.0) {
         ++inside;
         holes += r.facet[r.Index(x, y)] == mesh::kNoFacet;
         EXPECT_NEAR(1.0 / r.invDepth[r.Index(x, y)], 1000.0, 1e-2);

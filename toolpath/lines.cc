@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/format.h"
+#include "core/segment.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief::toolpath {
@@ -421,10 +422,8 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
 namespace {
 
 double PointSegmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
-  glm::dvec2 ab = b - a;
-  double len2 = glm::dot(ab, ab);
-  double t = len2 > 0 ? std::clamp(glm::dot(p - a, ab) / len2, 0.0, 1.0) : 0.0;
-  return glm::distance(p, a + t * ab);
+  const glm::dvec2 ab = b - a;
+  return std::sqrt(SegmentDistance2(p.x, p.y, a.x, a.y, ab.x, ab.y, glm::dot(ab, ab)));
 }
 
 // Marks the vertices Douglas-Peucker keeps in [lo, hi] (both ends kept).

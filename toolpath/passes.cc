@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <unordered_set>
 
+#include "core/segment.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief::toolpath {
@@ -146,9 +148,7 @@ InkCoverage::InkCoverage(const std::vector<PenPath>& paths, double pen, double a
     ++pixelTests_;
     if (px) return;
     const glm::dvec2 c(x + 0.5, y + 0.5);
-    const double t = len2 > 0 ? std::clamp(glm::dot(c - a, ab) / len2, 0.0, 1.0) : 0.0;
-    const glm::dvec2 q = a + t * ab - c;
-    if (glm::dot(q, q) <= r2) px = 1;
+    if (SegmentDistance2(c.x, c.y, a.x, a.y, ab.x, ab.y, len2) <= r2) px = 1;
   };
   for (const PenPath& path : paths) {
     const std::vector<glm::dvec2>& pts = path.pts;
@@ -217,7 +217,7 @@ bool InkCoverage::Covers(glm::dvec2 a, glm::dvec2 b) const {
     const glm::dvec2 c = a + (b - a) * (static_cast<double>(s) / steps);
     if (!ok(c)) return false;
     for (int k = 0; k < kRim; ++k) {
-      const double ang = k * (2 * M_PI / kRim);
+      const double ang = k * (2 * std::numbers::pi / kRim);
       const glm::dvec2 dir(std::cos(ang), std::sin(ang));
       if (!ok(c + dir * radiusMm_) || !ok(c + dir * (0.5 * radiusMm_))) return false;
     }

@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <iostream>
+#include <numbers>
 #include <optional>
 #include <unordered_map>
 #include <vector>
@@ -18,7 +19,6 @@
 namespace penrelief::toolpath {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMmPerPx = 25.4 / 96.0;
 constexpr int kMaxUseDepth = 32;
 constexpr double kMinToleranceMm = 1e-6;
@@ -466,7 +466,7 @@ class PolylineSink {
     const Affine local =
         m_ * Affine::Translate(c.x, c.y) * Affine::Rotate(phi) * Affine::Scale(rx, ry);
     const double stretch = local.MaxStretch();
-    double step = kPi / 2;
+    double step = std::numbers::pi / 2;
     if (stretch > tol_) step = std::min(step, 2 * std::acos(1 - tol_ / stretch));
     const int n = static_cast<int>(std::min(1e6, std::ceil(std::abs(dth) / step - 1e-9)));
     for (int k = 1; k < n; ++k) {
@@ -511,7 +511,7 @@ void EndpointArc(PolylineSink& sink, glm::dvec2 p0, double rx, double ry, double
     sink.LineTo(p1);
     return;
   }
-  const double phi = phiDeg * kPi / 180, cs = std::cos(phi), sn = std::sin(phi);
+  const double phi = phiDeg * std::numbers::pi / 180, cs = std::cos(phi), sn = std::sin(phi);
   const glm::dvec2 h = 0.5 * (p0 - p1);
   const double x1 = cs * h.x + sn * h.y, y1 = -sn * h.x + cs * h.y;
   const double lambda = x1 * x1 / (rx * rx) + y1 * y1 / (ry * ry);
@@ -529,8 +529,8 @@ void EndpointArc(PolylineSink& sink, glm::dvec2 p0, double rx, double ry, double
   const glm::dvec2 u((x1 - cxp) / rx, (y1 - cyp) / ry), v((-x1 - cxp) / rx, (-y1 - cyp) / ry);
   const double th0 = std::atan2(u.y, u.x);
   double dth = std::atan2(Cross(u, v), glm::dot(u, v));
-  if (!sweep && dth > 0) dth -= 2 * kPi;
-  if (sweep && dth < 0) dth += 2 * kPi;
+  if (!sweep && dth > 0) dth -= 2 * std::numbers::pi;
+  if (sweep && dth < 0) dth += 2 * std::numbers::pi;
   sink.ArcTo(c, rx, ry, phi, th0, dth, p1);
 }
 
@@ -778,7 +778,7 @@ class SvgReader {
         if (args.size() < lo || args.size() > hi)
           FailIn(n, *a, start, "wrong number of arguments to " + EscapeControl(fn));
       };
-      const double rad = args.empty() ? 0 : args[0] * kPi / 180;
+      const double rad = args.empty() ? 0 : args[0] * std::numbers::pi / 180;
       if (fn == "matrix") {
         want(6, 6);
         m = m * Affine{args[0], args[1], args[2], args[3], args[4], args[5]};
@@ -982,13 +982,17 @@ class SvgReader {
         const bool straightX = w > 2 * rxc, straightY = h > 2 * ryc;
         sink.MoveTo({x + rxc, y});
         if (straightX) sink.LineTo({x + w - rxc, y});
-        sink.ArcTo({x + w - rxc, y + ryc}, rxc, ryc, 0, -kPi / 2, kPi / 2, {x + w, y + ryc});
+        sink.ArcTo({x + w - rxc, y + ryc}, rxc, ryc, 0, -std::numbers::pi / 2, std::numbers::pi / 2,
+                   {x + w, y + ryc});
         if (straightY) sink.LineTo({x + w, y + h - ryc});
-        sink.ArcTo({x + w - rxc, y + h - ryc}, rxc, ryc, 0, 0, kPi / 2, {x + w - rxc, y + h});
+        sink.ArcTo({x + w - rxc, y + h - ryc}, rxc, ryc, 0, 0, std::numbers::pi / 2,
+                   {x + w - rxc, y + h});
         if (straightX) sink.LineTo({x + rxc, y + h});
-        sink.ArcTo({x + rxc, y + h - ryc}, rxc, ryc, 0, kPi / 2, kPi / 2, {x, y + h - ryc});
+        sink.ArcTo({x + rxc, y + h - ryc}, rxc, ryc, 0, std::numbers::pi / 2, std::numbers::pi / 2,
+                   {x, y + h - ryc});
         if (straightY) sink.LineTo({x, y + ryc});
-        sink.ArcTo({x + rxc, y + ryc}, rxc, ryc, 0, kPi, kPi / 2, {x + rxc, y});
+        sink.ArcTo({x + rxc, y + ryc}, rxc, ryc, 0, std::numbers::pi, std::numbers::pi / 2,
+                   {x + rxc, y});
       } else {
         sink.MoveTo({x, y});
         sink.LineTo({x + w, y});
@@ -1012,7 +1016,7 @@ class SvgReader {
       }
       if (!(rx > 0 && ry > 0)) return;
       sink.MoveTo(c + glm::dvec2(rx, 0));
-      sink.ArcTo(c, rx, ry, 0, 0, 2 * kPi, c + glm::dvec2(rx, 0));
+      sink.ArcTo(c, rx, ry, 0, 0, 2 * std::numbers::pi, c + glm::dvec2(rx, 0));
       sink.Close();
     }
   }

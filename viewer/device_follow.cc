@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/segment.h"
 #include "simulator/machine_config.h"
 
 namespace penrelief::viewer {
@@ -44,8 +45,7 @@ void DeviceFollower::Update(FeedStatus& s, std::vector<ViewMove>& out) {
     const double wx = r.mpos[0] - wco_[0], wy = r.mpos[1] - wco_[1];
     double t = 0;
     if (line.makesBlock && line.after.motion < 2 &&
-        drivers::SegmentDistance(wx, wy, at.x, at.y, line.after.x, line.after.y, &t) <= tolMm_ &&
-        t > 0) {
+        SegmentDistance(wx, wy, at.x, at.y, line.after.x, line.after.y, &t) <= tolMm_ && t > 0) {
       const double x = at.x + t * (line.after.x - at.x), y = at.y + t * (line.after.y - at.y);
       // Only ink: inking twice changes nothing, but travel is drawn translucent.
       if (at.penDown && line.after.penDown) Line(drawn_, x, y, out);

@@ -1,11 +1,10 @@
 #include "render/mesh/mesh_metrics.h"
 
 #include <cmath>
+#include <numbers>
 
 namespace penrelief::mesh {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool InImage(const terrain::Camera& cam, const terrain::ScreenPoint& s) {
   return s.depth > cam.nearM() && s.px.x >= 0 && s.px.y >= 0 && s.px.x <= cam.width() &&
@@ -14,7 +13,7 @@ bool InImage(const terrain::Camera& cam, const terrain::ScreenPoint& s) {
 
 double EdgeAngleDeg(const SurfaceMesh& mesh, const MeshEdge& e) {
   glm::dvec3 d = mesh.positions[e.v[1]] - mesh.positions[e.v[0]];
-  double a = std::atan2(d.y, d.x) * 180.0 / kPi;
+  double a = std::atan2(d.y, d.x) * 180.0 / std::numbers::pi;
   if (a < 0) a += 180.0;
   if (a >= 180.0) a -= 180.0;
   return a;
@@ -104,11 +103,11 @@ DrainageDirectionError MeasureDrainageDirections(const SurfaceMesh& mesh,
                     mesh.normals[v].y);  // downhill is the normal's horizontal part
     if (glm::length(down) < 1e-9 || glm::length(glm::dvec2(d)) < 1e-12) continue;
     double a = std::atan2(d.y, d.x), g = std::atan2(down.y, down.x);
-    double diff = std::remainder(a - g, 2 * kPi) * 180.0 / kPi;
+    double diff = std::remainder(a - g, 2 * std::numbers::pi) * 180.0 / std::numbers::pi;
     sum += diff;
     sum2 += diff * diff;
     r.maxAbsDeg = std::max(r.maxAbsDeg, std::abs(diff));
-    double deg = a * 180.0 / kPi;
+    double deg = a * 180.0 / std::numbers::pi;
     double off = std::abs(std::remainder(deg, 45.0));
     snapped += off < 2.0;
     ++r.edges;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace penrelief::mesh {
 namespace {
@@ -149,7 +150,7 @@ class Rasterizer {
 }  // namespace
 
 glm::dvec3 LightVector(double azimuthDeg, double altitudeDeg) {
-  const double d = 3.14159265358979323846 / 180.0;
+  const double d = std::numbers::pi / 180.0;
   double az = azimuthDeg * d, alt = altitudeDeg * d;
   return {std::sin(az) * std::cos(alt), std::cos(az) * std::cos(alt), std::sin(alt)};
 }

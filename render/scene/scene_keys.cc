@@ -128,6 +128,12 @@ std::vector<SceneKey> DemKeys() {
   };
   keys.push_back(origin);
 
+  return keys;
+}
+
+// What the DEM file says of itself, overridden.
+std::vector<SceneKey> DemOverrideKeys() {
+  std::vector<SceneKey> keys;
   SceneKey crs = Optional("dem.crs", KeyKind::String,
                           "the raster's CRS, any GDAL accepts (\"EPSG:4326\" for a lon/lat grid "
                           "without a .prj)",
@@ -328,6 +334,7 @@ std::vector<SceneKey> TessellationKeys() {
   return keys;
 }
 
+// [style]: Table 1 of the paper and the thresholds of its method.
 std::vector<SceneKey> StyleKeys() {
   std::vector<SceneKey> keys;
   keys.push_back(Num(
@@ -355,6 +362,12 @@ std::vector<SceneKey> StyleKeys() {
   keys.push_back(Num(
       "style.min_slope", Range::Closed(0, 1), [](Scene& s) -> double& { return s.style.minSlope; },
       "rise over run below which a vertex is a flat and drains nowhere"));
+  return keys;
+}
+
+// The method, and the keys of the hachure method (render/lines/hachures.h).
+std::vector<SceneKey> HachureKeys() {
+  std::vector<SceneKey> keys;
   keys.push_back(Pick<lines::DrawMethod>(
       "style.method",
       {{"drainage", lines::DrawMethod::Drainage}, {"hachures", lines::DrawMethod::Hachures}},
@@ -432,7 +445,8 @@ std::vector<SceneKey> OutputKeys() {
 
 std::vector<SceneKey> AllKeys() {
   std::vector<SceneKey> all;
-  for (auto part : {DemKeys, GridKeys, ViewKeys, TessellationKeys, StyleKeys, OutputKeys}) {
+  for (auto part : {DemKeys, DemOverrideKeys, GridKeys, ViewKeys, TessellationKeys, StyleKeys,
+                    HachureKeys, OutputKeys}) {
     std::vector<SceneKey> keys = part();
     all.insert(all.end(), std::make_move_iterator(keys.begin()),
                std::make_move_iterator(keys.end()));

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include "core/error.h"
 #include "render/scene/scene_keys.h"
@@ -12,7 +13,7 @@
 namespace penrelief::scene {
 namespace {
 
-constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 constexpr int kWidthPx = 1600, kHeightPx = 1000;
 // Control nodes for a whole-DEM view: about this many at most.
 constexpr double kStarterNodes = 1.5e6;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include "core/error.h"
@@ -10,7 +11,7 @@
 namespace penrelief::scene {
 namespace {
 
-constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 std::string Pair(glm::dvec2 p) {
   char buf[80];

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
@@ -11,8 +12,6 @@
 
 namespace penrelief {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 struct Circle {
   double cx, cy, r;  // machine mm
@@ -41,12 +40,13 @@ TEST(PlotArcs, CanvasMatchesTheArcs) {
         d = std::fmin(d, std::fabs(std::hypot(mx - c.cx, my - c.cy) - c.r));
       worst = std::fmax(worst, d);
     }
-  EXPECT_GT(inked, 2 * 2 * kPi * 30 * ppm);  // two circles, a pen width of pixels across
+  EXPECT_GT(inked,
+            2 * 2 * std::numbers::pi * 30 * ppm);  // two circles, a pen width of pixels across
   EXPECT_LE(worst, tol);
   int missing = 0;
   for (const Circle& c : circles)
     for (int k = 0; k < 3600; ++k) {
-      double t = 2 * kPi * k / 3600;
+      double t = 2 * std::numbers::pi * k / 3600;
       int ix = static_cast<int>((c.cx + c.r * std::cos(t)) * ppm);
       int iy = static_cast<int>((areaH - (c.cy + c.r * std::sin(t))) * ppm);
       bool found = false;

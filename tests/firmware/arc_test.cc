@@ -3,6 +3,7 @@
 // against analytic circles and formulas.
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -12,8 +13,6 @@
 
 namespace penrelief::sim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Seconds for a move of `d` from rest to rest at rate `v`, acceleration `a`.
 double Trapezoid(double d, double v, double a) {
@@ -55,7 +54,8 @@ void ExpectCirclesInked(const Simulator& sim, const SimConfig& c, const double (
     double acx, acy, r = circles[k][2];
     MachineToAreaMm(c, circles[k][0], circles[k][1], acx, acy);
     for (int j = 0; j < 3600; ++j) {
-      double t = 2 * kPi * j / 3600, ax = acx + r * std::cos(t), ay = acy + r * std::sin(t);
+      double t = 2 * std::numbers::pi * j / 3600, ax = acx + r * std::cos(t),
+             ay = acy + r * std::sin(t);
       int ix = static_cast<int>(ax * ppm), iy = static_cast<int>(ay * ppm);
       bool found = false;
       for (int dy = -1; dy <= 1 && !found; ++dy)
@@ -97,7 +97,8 @@ TEST(Arcs, ChordsAreGrblsSegmentsAndEndOnTheTarget) {
   const TracePolyline& p = sim.Trace()[0];
   // mc_arc: floor(|0.5 angle r| / sqrt(tol (2r - tol))) segments for half a turn.
   const double r = 30, tol = 0.002;
-  int segments = static_cast<int>(std::floor(0.5 * kPi * r / std::sqrt(tol * (2 * r - tol))));
+  int segments =
+      static_cast<int>(std::floor(0.5 * std::numbers::pi * r / std::sqrt(tol * (2 * r - tol))));
   // The trace merges chords that whole-step rounding made collinear, so it
   // has at most that many; every vertex is on the circle to a step.
   EXPECT_LE(static_cast<int>(p.x.size()) - 1, segments);
@@ -138,8 +139,8 @@ TEST(Arcs, TimingMatchesThePlannerFormula) {
   // then GRBL's $1 stop delay.
   fw::Settings s;
   const double r = 30, tol = s.arcToleranceMm, v = 3000.0 / 60, a = 1000;
-  int n = static_cast<int>(std::floor(kPi * r / std::sqrt(tol * (2 * r - tol))));
-  double theta = 2 * kPi / n, length = n * 2 * r * std::sin(theta / 2);
+  int n = static_cast<int>(std::floor(std::numbers::pi * r / std::sqrt(tol * (2 * r - tol))));
+  double theta = 2 * std::numbers::pi / n, length = n * 2 * r * std::sin(theta / 2);
   const std::string job = "G0X70Y100\nG4P0\nG2X70Y100I30J0F3000\n";
   fw::EstimateResult e = fw::EstimateProgram(s, job.data(), job.size());
   ASSERT_EQ(e.errorCode, 0);

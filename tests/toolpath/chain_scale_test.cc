@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "toolpath/toolpath.h"
@@ -100,7 +101,7 @@ TEST(ChainScale, StarRaysPairWithTheirOppositeAsThePlainScan) {
   d.pageWidthMm = d.pageHeightMm = 200;
   const int rays = 1024;
   for (int i = 0; i < rays; ++i) {
-    const double a = 2 * M_PI * i / rays;
+    const double a = 2 * std::numbers::pi * i / rays;
     d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
   }
   toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
@@ -185,7 +186,7 @@ TEST(ChainScale, EightThousandRayStarCostsAFewComparisonsPerRay) {
   d.pageWidthMm = d.pageHeightMm = 200;
   const int64_t rays = 8192;
   for (int64_t i = 0; i < rays; ++i) {
-    const double a = 2 * M_PI * static_cast<double>(i) / rays;
+    const double a = 2 * std::numbers::pi * static_cast<double>(i) / rays;
     d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
   }
   toolpath::ChainWork work;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <sstream>
 
 #include "core/error.h"
@@ -14,7 +15,6 @@
 namespace penrelief {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr const char* kMmPage = R"(width="100mm" height="100mm" viewBox="0 0 100 100")";
 
 // An SVG whose user unit is 1 mm unless `svgAttrs` says otherwise.
@@ -194,10 +194,10 @@ TEST(SvgFlatten, ArcsPickTheRightCentreWithinTolerance) {
   struct Case {
     glm::dvec2 centre;
     double r, sweptRad;
-  } cases[] = {{{10, -10}, 10, kPi / 2},
-               {{0, 0}, 10, 1.5 * kPi},
-               {{0, 0}, 10, kPi / 2},
-               {{5, 0}, 5, kPi}};  // radii too small are scaled up
+  } cases[] = {{{10, -10}, 10, std::numbers::pi / 2},
+               {{0, 0}, 10, 1.5 * std::numbers::pi},
+               {{0, 0}, 10, std::numbers::pi / 2},
+               {{5, 0}, 5, std::numbers::pi}};  // radii too small are scaled up
   for (size_t i = 0; i < 4; ++i) {
     std::vector<glm::dvec2> line = Points(d, i);
     const Case& c = cases[i];
@@ -219,7 +219,7 @@ TEST(SvgFlatten, ArcsPickTheRightCentreWithinTolerance) {
 TEST(SvgFlatten, RotatedArcUnderNonUniformScaleWithinTolerance) {
   // Half of an ellipse rotated by 30 degrees, from parameter 0 to pi, under
   // scale(3 1): the tolerance holds on the page, after the transform.
-  const double phi = kPi / 6;
+  const double phi = std::numbers::pi / 6;
   auto ellipse = [&](double th) {
     glm::dvec2 q(10 * std::cos(th), 5 * std::sin(th));
     glm::dvec2 r(std::cos(phi) * q.x - std::sin(phi) * q.y,
@@ -231,8 +231,8 @@ TEST(SvgFlatten, RotatedArcUnderNonUniformScaleWithinTolerance) {
       R"~(width="100mm" height="100mm" viewBox="-50 -50 100 100")~");
   std::vector<glm::dvec2> line = Points(d, 0);
   EXPECT_NEAR(glm::length(ellipse(0) - line.front()), 0, 1e-9);
-  EXPECT_NEAR(glm::length(ellipse(kPi) - line.back()), 0, 1e-9);
-  EXPECT_LE(MaxDeviation([&](double t) { return ellipse(kPi * t); }, line), 0.01);
+  EXPECT_NEAR(glm::length(ellipse(std::numbers::pi) - line.back()), 0, 1e-9);
+  EXPECT_LE(MaxDeviation([&](double t) { return ellipse(std::numbers::pi * t); }, line), 0.01);
   for (glm::dvec2 p : line) {  // every vertex on the ellipse
     glm::dvec2 r((p.x - 50) / 3, p.y - 50);
     glm::dvec2 q(std::cos(phi) * r.x + std::sin(phi) * r.y,
@@ -269,10 +269,12 @@ TEST(SvgShapes, RoundedRectCircleEllipse) {
   EXPECT_EQ(circle.back(), glm::dvec2(70, 50));
   for (glm::dvec2 p : circle) EXPECT_NEAR(glm::length(p - glm::dvec2(50, 50)), 20, 1e-9);
   auto exact = [](double t) {
-    return glm::dvec2(50 + 20 * std::cos(2 * kPi * t), 50 + 20 * std::sin(2 * kPi * t));
+    return glm::dvec2(50 + 20 * std::cos(2 * std::numbers::pi * t),
+                      50 + 20 * std::sin(2 * std::numbers::pi * t));
   };
   EXPECT_LE(MaxDeviation(exact, circle), 0.01);
-  EXPECT_LE(circle.size(), static_cast<size_t>(2 * kPi / (2 * std::acos(1 - 0.01 / 20))) + 2);
+  EXPECT_LE(circle.size(),
+            static_cast<size_t>(2 * std::numbers::pi / (2 * std::acos(1 - 0.01 / 20))) + 2);
   for (glm::dvec2 p : Points(d, 2)) {
     glm::dvec2 q = (p - glm::dvec2(20, 70)) / glm::dvec2(10, 4);
     EXPECT_NEAR(glm::length(q), 1, 1e-9);

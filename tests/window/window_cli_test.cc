@@ -6,6 +6,7 @@
 #include <pty.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <numbers>
 
 #include <cmath>
 #include <csignal>
@@ -43,9 +44,9 @@ std::string SyntheticJob() {
     const double cx = 40 + 130 * next(), cy = 40 + 210 * next(), r = 5 + 25 * next();
     std::snprintf(buf, sizeof buf, "G0 X%.3f Y%.3f\nM3 S1000\nG4 P0.15\n", cx + r, cy);
     g += buf;
-    const int n = static_cast<int>(2 * M_PI * r / 0.8);
+    const int n = static_cast<int>(2 * std::numbers::pi * r / 0.8);
     for (int i = 1; i <= n; ++i) {
-      const double a = 2 * M_PI * 0.8 * i / n;
+      const double a = 2 * std::numbers::pi * 0.8 * i / n;
       std::snprintf(buf, sizeof buf, "G1 X%.3f Y%.3f F3000\n", cx + r * std::cos(a),
                     cy + r * std::sin(a));
       g += buf;
