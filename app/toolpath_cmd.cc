@@ -20,6 +20,42 @@ namespace penrelief::app {
 
 namespace {
 
+// The option that raises each input limit (core/limits.h).
+constexpr const char* kMaxDepthOption = "--max-depth";
+constexpr const char* kMaxUseCopiesOption = "--max-use-copies";
+constexpr const char* kMaxPointsOption = "--max-points";
+constexpr const char* kMaxInputOption = "--max-input-mb";
+
+const char* OptionRaising(Limit which) {
+  switch (which) {
+    case Limit::Depth:
+      return kMaxDepthOption;
+    case Limit::UseCopies:
+      return kMaxUseCopiesOption;
+    case Limit::Points:
+      return kMaxPointsOption;
+    case Limit::InputBytes:
+      return kMaxInputOption;
+  }
+  return "";
+}
+
+// The drawing in an SVG or stroke dump, read within `limits`; a refusal for a
+// limit names the option that raises it.
+toolpath::Drawing ReadDrawing(const std::string& in, const machine::MachineProfile& machine,
+                              const InputLimits& limits) {
+  const bool svg = in.size() >= 4 && in.compare(in.size() - 4, 4, ".svg") == 0;
+  try {
+    if (!svg) return toolpath::ReadStrokesJson(in, limits);
+    toolpath::SvgReadOptions opt;
+    opt.defaultWidthMm = machine.penWidthMm;
+    opt.limits = limits;
+    return toolpath::ReadSvgDrawing(in, opt);
+  } catch (const LimitExceeded& e) {
+    ThrowData(std::string(e.what()) + " (raise it with " + OptionRaising(e.which()) + ")");
+  }
+}
+
 void WriteOrder(JsonWriter& w, const char* name, const toolpath::OrderStats& s) {
   w.Key(name).BeginObject();
   w.Key("pen_down_mm").Number(s.totals.penDownMm, 1);
@@ -151,16 +187,7 @@ int RunToolpath(const std::vector<std::string>& argv) {
   if (int64_t n = limit(kMaxInputOption, 1, 1LL << 20, 1LL << 20); n > 0) limits.maxInputBytes = n;
 
   const std::string& in = args.positional[0];
-  const bool svg = in.size() >= 4 && in.compare(in.size() - 4, 4, ".svg") == 0;
-  toolpath::Drawing drawing;
-  if (svg) {
-    toolpath::SvgReadOptions opt;
-    opt.defaultWidthMm = machine.penWidthMm;
-    opt.limits = limits;
-    drawing = toolpath::ReadSvgDrawing(in, opt);
-  } else {
-    drawing = toolpath::ReadStrokesJson(in, limits);
-  }
+  const toolpath::Drawing drawing = ReadDrawing(in, machine, limits);
   toolpath::ToolpathResult r =
       toolpath::BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
   std::string planSvg;

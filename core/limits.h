@@ -1,10 +1,12 @@
 // Limits on input size and shape, stated once: each refusal is one line naming
-// the limit and the option that changes it.
+// the limit; the command that set the limits adds the option that raises it.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <string_view>
+
+#include "core/error.h"
 
 namespace penrelief {
 
@@ -16,15 +18,24 @@ struct InputLimits {
   int64_t maxEntityBytes = 1LL << 20;   // text made by XML entity expansion
 };
 
-// The option that changes each limit, for messages.
-inline constexpr const char* kMaxDepthOption = "--max-depth";
-inline constexpr const char* kMaxUseCopiesOption = "--max-use-copies";
-inline constexpr const char* kMaxPointsOption = "--max-points";
-inline constexpr const char* kMaxInputOption = "--max-input-mb";
+// The InputLimits field an input went over.
+enum class Limit { Depth, UseCopies, Points, InputBytes };
 
-// Reads a whole file of at most `maxBytes`; throws a data Error naming the path,
-// its size, the limit and `option` when it is larger, or when it cannot be read.
-std::string ReadFileLimited(const std::string& path, int64_t maxBytes,
-                            std::string_view option = kMaxInputOption);
+// An input over one of its limits: a data Error that says which, so the
+// command line can name the option that raises it.
+class LimitExceeded : public Error {
+ public:
+  LimitExceeded(Limit which, const std::string& message)
+      : Error(ErrorKind::Data, message), which_(which) {}
+  Limit which() const { return which_; }
+
+ private:
+  Limit which_;
+};
+
+// Reads a whole file of at most `maxBytes`; throws LimitExceeded (InputBytes)
+// naming the path, its size and the limit when it is larger, and a data Error
+// when it cannot be read.
+std::string ReadFileLimited(const std::string& path, int64_t maxBytes);
 
 }  // namespace penrelief

@@ -175,6 +175,10 @@ class StrokeSax : public nlohmann::json_sax<nlohmann::json> {
   [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
     ThrowData(name_ + ": " + where + ": " + what);
   }
+  [[noreturn]] void FailLimit(Limit which, const std::string& where,
+                              const std::string& what) const {
+    throw LimitExceeded(which, name_ + ": " + where + ": " + what);
+  }
   std::string StrokePath() const { return "strokes[" + std::to_string(strokeIndex_) + "]"; }
   std::string PointPath() const {
     return StrokePath() + ".points[" + std::to_string(pointIndex_) + "]";
@@ -186,8 +190,9 @@ class StrokeSax : public nlohmann::json_sax<nlohmann::json> {
   }
   void Deeper() {
     if (++depth_ > limits_.maxDepth)
-      ThrowData(name_ + ": arrays and objects nest deeper than the limit of " +
-                std::to_string(limits_.maxDepth) + " (raise it with " + kMaxDepthOption + ")");
+      throw LimitExceeded(Limit::Depth, name_ +
+                                            ": arrays and objects nest deeper than the limit of " +
+                                            std::to_string(limits_.maxDepth));
   }
   // Enters a skipped object or array (counted, not kept on the stack).
   bool Skip() {
@@ -245,8 +250,9 @@ class StrokeSax : public nlohmann::json_sax<nlohmann::json> {
     }
     if (pts_.size() >= 2) {
       if (static_cast<int64_t>(d_.pts.size() + pts_.size()) > limits_.maxPoints)
-        Fail(StrokePath(), "the drawing passes the limit of " + std::to_string(limits_.maxPoints) +
-                               " points (raise it with " + kMaxPointsOption + ")");
+        FailLimit(
+            Limit::Points, StrokePath(),
+            "the drawing passes the limit of " + std::to_string(limits_.maxPoints) + " points");
       d_.lines.push_back(
           {static_cast<uint32_t>(d_.pts.size()), static_cast<uint32_t>(pts_.size()), it->second});
       d_.pts.insert(d_.pts.end(), pts_.begin(), pts_.end());
@@ -278,9 +284,9 @@ class StrokeSax : public nlohmann::json_sax<nlohmann::json> {
 Drawing ParseStrokesJson(std::string_view text, const std::string& name,
                          const InputLimits& limits) {
   if (static_cast<int64_t>(text.size()) > limits.maxInputBytes)
-    ThrowData(name + ": " + std::to_string(text.size()) + " bytes is over the input limit of " +
-              std::to_string(limits.maxInputBytes) + " bytes (raise it with " + kMaxInputOption +
-              ")");
+    throw LimitExceeded(Limit::InputBytes, name + ": " + std::to_string(text.size()) +
+                                               " bytes is over the input limit of " +
+                                               std::to_string(limits.maxInputBytes) + " bytes");
   StrokeSax sax(text, name, limits);
   nlohmann::json::sax_parse(text.begin(), text.end(), &sax);
   return sax.Finish();

@@ -199,9 +199,8 @@ class XmlReader {
         Item it = stack.back();
         stack.pop_back();
         if (it.depth > limits_.maxDepth)
-          Fail(LineOf(it.node), "elements nest deeper than the limit of " +
-                                    std::to_string(limits_.maxDepth) + " (raise it with " +
-                                    kMaxDepthOption + ")");
+          FailLimit(Limit::Depth, LineOf(it.node),
+                    "elements nest deeper than the limit of " + std::to_string(limits_.maxDepth));
         const uint32_t idx = static_cast<uint32_t>(nodes.size());
         nodes.push_back(Convert(it.node));
         if (it.parent != UINT32_MAX) nodes[it.parent].children.push_back(idx);
@@ -218,6 +217,9 @@ class XmlReader {
  private:
   [[noreturn]] void Fail(int line, const std::string& what) const {
     ThrowData(name_ + ":" + std::to_string(line) + ": " + what);
+  }
+  [[noreturn]] void FailLimit(Limit which, int line, const std::string& what) const {
+    throw LimitExceeded(which, name_ + ":" + std::to_string(line) + ": " + what);
   }
   int LineAt(size_t offset) const {
     return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), offset) -
@@ -632,6 +634,9 @@ class SvgReader {
   [[noreturn]] void Fail(int line, const std::string& what) const {
     ThrowData(name_ + ":" + std::to_string(line) + ": " + what);
   }
+  [[noreturn]] void FailLimit(Limit which, int line, const std::string& what) const {
+    throw LimitExceeded(which, name_ + ":" + std::to_string(line) + ": " + what);
+  }
   // An error inside an attribute value, at the line of `offset` in it.
   [[noreturn]] void FailIn(const XmlNode& node, const XmlAttr& a, size_t offset,
                            const std::string& what) const {
@@ -920,9 +925,9 @@ class SvgReader {
       Fail(n.line, "<use> references nest too deep (more than " + std::to_string(kMaxUseDepth) +
                        ": a reference cycle?)");
     if (++useCopies_ > options_.limits.maxUseCopies)
-      Fail(n.line, "<use> makes more than the limit of " +
-                       std::to_string(options_.limits.maxUseCopies) +
-                       " copies in all (raise it with " + kMaxUseCopiesOption + ")");
+      FailLimit(Limit::UseCopies, n.line,
+                "<use> makes more than the limit of " +
+                    std::to_string(options_.limits.maxUseCopies) + " copies in all");
     ctx.ctm =
         ctx.ctm * Affine::Translate(Length(n, "x", ctx.viewport.x), Length(n, "y", ctx.viewport.y));
     const XmlNode& target = nodes_[it->second];
@@ -1028,8 +1033,9 @@ class SvgReader {
     try {
       Outline(n, tag, ctx, sink);
     } catch (const PolylineSink::OverBudget&) {
-      Fail(n.line, "the drawing passes the limit of " + std::to_string(options_.limits.maxPoints) +
-                       " points (raise it with " + kMaxPointsOption + ")");
+      FailLimit(Limit::Points, n.line,
+                "the drawing passes the limit of " + std::to_string(options_.limits.maxPoints) +
+                    " points");
     }
     std::vector<std::vector<glm::dvec2>>& lines = sink.Lines();
     if (lines.empty()) return;
@@ -1164,9 +1170,10 @@ class SvgReader {
 Drawing ParseSvgDrawing(std::string_view text, const std::string& name,
                         const SvgReadOptions& options) {
   if (static_cast<int64_t>(text.size()) > options.limits.maxInputBytes)
-    ThrowData(name + ": " + std::to_string(text.size()) + " bytes is over the input limit of " +
-              std::to_string(options.limits.maxInputBytes) + " bytes (raise it with " +
-              kMaxInputOption + ")");
+    throw LimitExceeded(Limit::InputBytes, name + ": " + std::to_string(text.size()) +
+                                               " bytes is over the input limit of " +
+                                               std::to_string(options.limits.maxInputBytes) +
+                                               " bytes");
   std::vector<XmlNode> nodes = XmlReader(text, name, options.limits).Parse();
   return SvgReader(nodes, name, options).Read();
 }

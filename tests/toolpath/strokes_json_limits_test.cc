@@ -4,16 +4,25 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <optional>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "toolpath/strokes_json.h"
 
 namespace penrelief {
 namespace {
 
+// The limit the last ErrorOf refusal said it passed, if it was a limit.
+std::optional<Limit> lastLimit;
+
 std::string ErrorOf(const std::function<void()>& f) {
+  lastLimit.reset();
   try {
     f();
+  } catch (const LimitExceeded& e) {
+    lastLimit = e.which();
+    return e.what();
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Data);
     return e.what();
@@ -32,7 +41,7 @@ TEST(StrokesJsonLimits, DeepNestingIsRefusedByTheDepthLimit) {
   EXPECT_NE(msg.find("deep.json: arrays and objects nest deeper than the limit of 256"),
             std::string::npos)
       << msg;
-  EXPECT_NE(msg.find("--max-depth"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::Depth) << msg;
 }
 
 TEST(StrokesJsonLimits, DeepNestingUnderARaisedLimitIsSkippedWithoutRecursion) {
@@ -90,7 +99,7 @@ TEST(StrokesJsonLimits, PointsPastTheLimitAreRefused) {
   });
   EXPECT_NE(msg.find("strokes[1]: the drawing passes the limit of 3 points"), std::string::npos)
       << msg;
-  EXPECT_NE(msg.find("--max-points"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::Points) << msg;
 }
 
 TEST(StrokesJsonLimits, ReadsKnownKeysAndSkipsTheRest) {

@@ -1,11 +1,14 @@
 // Hostile SVG: deep nesting, entity expansion, <use> fan-out, too many points,
 // oversized files and control characters, each refused in one line naming the
-// limit and the option that changes it (or read, where it is within limits).
+// limit (the command line adds the option that raises it), or read where it is
+// within limits.
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <optional>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/safe_text.h"
 #include "toolpath/svg_input.h"
 
@@ -16,9 +19,16 @@ constexpr const char* kHead =
     "<svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" "
     "width=\"100mm\" height=\"100mm\" viewBox=\"0 0 100 100\">\n";
 
+// The limit the last ErrorOf refusal said it passed, if it was a limit.
+std::optional<Limit> lastLimit;
+
 std::string ErrorOf(const std::function<void()>& f) {
+  lastLimit.reset();
   try {
     f();
+  } catch (const LimitExceeded& e) {
+    lastLimit = e.which();
+    return e.what();
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Data);
     return e.what();
@@ -39,7 +49,7 @@ TEST(SvgLimits, DeepNestingIsRefusedByTheDepthLimit) {
   std::string msg = ErrorOf([] { toolpath::ParseSvgDrawing(Nested(20000), "deep.svg"); });
   EXPECT_NE(msg.find("deep.svg:2: elements nest deeper than the limit of 256"), std::string::npos)
       << msg;
-  EXPECT_NE(msg.find("--max-depth"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::Depth) << msg;
 }
 
 TEST(SvgLimits, DeepNestingWithinARaisedLimitIsReadWithoutRecursion) {
@@ -88,7 +98,7 @@ TEST(SvgLimits, UseFanOutIsCountedAgainstTheCopyLimit) {
   o.limits.maxUseCopies = 10000;
   std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg, "fan.svg", o); });
   EXPECT_NE(msg.find("<use> makes more than the limit of 10000 copies"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("--max-use-copies"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::UseCopies) << msg;
 }
 
 TEST(SvgLimits, PointsAreCountedWhileCurvesAreFlattened) {
@@ -100,7 +110,7 @@ TEST(SvgLimits, PointsAreCountedWhileCurvesAreFlattened) {
   std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(svg, "big.svg", o); });
   EXPECT_NE(msg.find("big.svg:2: the drawing passes the limit of 1000 points"), std::string::npos)
       << msg;
-  EXPECT_NE(msg.find("--max-points"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::Points) << msg;
   o.flattenToleranceMm = 0.5;
   EXPECT_EQ(toolpath::ParseSvgDrawing(svg, "big.svg", o).lines.size(), 1u);
 }
@@ -110,7 +120,7 @@ TEST(SvgLimits, OversizedTextIsRefused) {
   o.limits.maxInputBytes = 64;
   std::string msg = ErrorOf([&] { toolpath::ParseSvgDrawing(Nested(3), "huge.svg", o); });
   EXPECT_NE(msg.find("over the input limit of 64 bytes"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("--max-input-mb"), std::string::npos) << msg;
+  EXPECT_EQ(lastLimit, Limit::InputBytes) << msg;
 }
 
 TEST(SvgLimits, QuotedInputIsEscapedAndCut) {
