@@ -19,7 +19,7 @@ SKIP = ("tests/", "build")
 
 
 def functions():
-    files = [p for p in subprocess.check_output(["git", "ls-files", "*.cc", "*.h"], cwd=ROOT,
+    files = [p for p in subprocess.check_output(["git", "ls-files", "--cached", "--others", "--exclude-standard", "*.cc", "*.h"], cwd=ROOT,
                                                 text=True).split()
              if not p.startswith(SKIP)]
     out = subprocess.check_output(
