@@ -1,6 +1,7 @@
 #include "render/lines/contour_generator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <unordered_map>
 
@@ -90,186 +91,223 @@ class Marcher {
   const terrain::Camera& camera_;
 };
 
-}  // namespace
+// Each patch gets its own square grid of k x k cells, k a power of two, so
+// every grid point lies on one lattice of step 1 / lattice; where a neighbour
+// is finer, a cell's side takes the neighbour's points, and cells become
+// polygons whose shared sides match exactly (no cracks).
+struct CellPlan {
+  int lattice = 1;
+  std::vector<int> need;  // k per patch, 0 where the camera cannot see it
+};
 
-double ContourCosine(const terrain::BSplineSurface& s, const terrain::Camera& camera,
-                     glm::dvec2 uv) {
-  return CosineAt(s.Evaluate(uv.x, uv.y), camera);
-}
-
-void ExtractContourGenerator(const terrain::BSplineSurface& s, const terrain::Camera& camera,
-                             const StyleParams& style, const ContourParams& params,
-                             const SurfaceExists& exists, StrokeSet& out, ContourStats* statsOut) {
-  Timer timer;
-  ContourStats stats;
-  const int PU = s.patchesU(), PV = s.patchesV();
-  // Each patch gets its own square grid of k x k cells, k a power of two, so
-  // every grid point lies on one lattice of step 1 / kLattice; where a
-  // neighbour is finer, a cell's side takes the neighbour's points, and
-  // cells become polygons whose shared sides match exactly (no cracks).
-  const int kLattice =
+CellPlan PlanCells(const terrain::BSplineSurface& s, const terrain::Camera& camera,
+                   const ContourParams& params) {
+  CellPlan plan;
+  plan.lattice =
       1 << std::clamp(static_cast<int>(std::ceil(std::log2(std::max(1, params.maxCellsPerPatch)))),
                       0, 10);
   double cellPx = params.cellPx;
-  std::vector<int> need;
   for (int attempt = 0; attempt < 8; ++attempt) {
-    need = PatchNeeds(s, camera, cellPx, kLattice);
+    plan.need = PatchNeeds(s, camera, cellPx, plan.lattice);
     double total = 0;
-    for (int& k : need) {
+    for (int& k : plan.need) {
       if (k > 0) k = 1 << static_cast<int>(std::ceil(std::log2(k)));
       total += static_cast<double>(k + 1) * (k + 1);
     }
     if (total <= static_cast<double>(params.maxGridPoints)) break;
     cellPx *= std::sqrt(total / static_cast<double>(params.maxGridPoints)) * 1.05;
   }
-  auto kOf = [&](int i, int j) {
-    return i < 0 || j < 0 || i >= PU || j >= PV ? 0 : need[static_cast<size_t>(j) * PU + i];
-  };
-  const uint64_t rowLattice = static_cast<uint64_t>(PU) * kLattice + 1;
-  auto latticeId = [&](int64_t lu, int64_t lv) {
-    return static_cast<uint64_t>(lv) * rowLattice + static_cast<uint64_t>(lu);
-  };
+  return plan;
+}
 
-  Marcher marcher(s, camera);
-  std::unordered_map<uint64_t, uint32_t> crossingOf;
-  std::vector<glm::dvec2> crossUv;
-  std::vector<std::array<uint32_t, 2>> link;
-  auto connect = [&](uint32_t x, uint32_t y) {
-    (link[x][0] == kNone ? link[x][0] : link[x][1]) = y;
-    (link[y][0] == kNone ? link[y][0] : link[y][1]) = x;
-  };
+// Marching squares over every patch's cells: the zero crossings of g on the
+// cells' sides, refined once each and linked into chains across cells.
+class CrossingGraph {
+ public:
+  CrossingGraph(const terrain::BSplineSurface& s, const terrain::Camera& camera,
+                const CellPlan& plan, ContourStats& stats)
+      : s_(s),
+        camera_(camera),
+        marcher_(s, camera),
+        lattice_(plan.lattice),
+        need_(plan.need),
+        pu_(s.patchesU()),
+        pv_(s.patchesV()),
+        rowLattice_(static_cast<uint64_t>(pu_) * lattice_ + 1),
+        stats_(stats) {}
+
+  void March() {
+    for (int pj = 0; pj < pv_; ++pj)
+      for (int pi = 0; pi < pu_; ++pi) MarchPatch(pi, pj);
+    stats_.crossings = crossUv_.size();
+  }
+
+  // Chains of crossings as silhouette strokes where the surface is drawn:
+  // from each end first, then the closed loops.
+  void Chain(const StyleParams& style, const SurfaceExists& exists, StrokeSet& out);
+
+ private:
   // A polygon vertex: lattice position and g there.
   struct Vertex {
     int64_t lu, lv;
     double g;
   };
-  auto gAt = [&](int64_t lu, int64_t lv) {
-    ++stats.gridPoints;
-    return ContourCosine(s, camera,
-                         {static_cast<double>(lu) / kLattice, static_cast<double>(lv) / kLattice});
-  };
+
+  int KOf(int i, int j) const {
+    return i < 0 || j < 0 || i >= pu_ || j >= pv_ ? 0 : need_[static_cast<size_t>(j) * pu_ + i];
+  }
+  uint64_t LatticeId(int64_t lu, int64_t lv) const {
+    return static_cast<uint64_t>(lv) * rowLattice_ + static_cast<uint64_t>(lu);
+  }
+  glm::dvec2 UvOf(const Vertex& v) const {
+    return glm::dvec2(static_cast<double>(v.lu) / lattice_, static_cast<double>(v.lv) / lattice_);
+  }
+  double GAt(int64_t lu, int64_t lv) {
+    ++stats_.gridPoints;
+    return ContourCosine(s_, camera_,
+                         {static_cast<double>(lu) / lattice_, static_cast<double>(lv) / lattice_});
+  }
+  void Connect(uint32_t x, uint32_t y) {
+    (link_[x][0] == kNone ? link_[x][0] : link_[x][1]) = y;
+    (link_[y][0] == kNone ? link_[y][0] : link_[y][1]) = x;
+  }
   // The crossing on the polygon side a..b, refined once and shared by the
   // two cells beside it (keyed by its lower end and direction).
-  auto crossing = [&](const Vertex& a, const Vertex& b) {
+  uint32_t Crossing(const Vertex& a, const Vertex& b) {
     const bool horizontal = a.lv == b.lv;
     const Vertex& lo = (horizontal ? a.lu < b.lu : a.lv < b.lv) ? a : b;
-    uint64_t id = latticeId(lo.lu, lo.lv) * 2 + (horizontal ? 0 : 1);
-    auto [it, fresh] = crossingOf.try_emplace(id, static_cast<uint32_t>(crossUv.size()));
+    uint64_t id = LatticeId(lo.lu, lo.lv) * 2 + (horizontal ? 0 : 1);
+    auto [it, fresh] = crossingOf_.try_emplace(id, static_cast<uint32_t>(crossUv_.size()));
     if (fresh) {
-      auto uvOf = [&](const Vertex& v) {
-        return glm::dvec2(static_cast<double>(v.lu) / kLattice,
-                          static_cast<double>(v.lv) / kLattice);
-      };
-      crossUv.push_back(marcher.Refine(uvOf(a), uvOf(b), a.g, b.g));
-      link.push_back({kNone, kNone});
+      crossUv_.push_back(marcher_.Refine(UvOf(a), UvOf(b), a.g, b.g));
+      link_.push_back({kNone, kNone});
     }
     return it->second;
-  };
-
-  std::vector<double> gridU, gridV;
-  std::vector<terrain::SurfacePoint> pts;
-  std::vector<double> g;
-  std::vector<Vertex> poly;
-  std::vector<uint32_t> cuts;
-  for (int pj = 0; pj < PV; ++pj)
-    for (int pi = 0; pi < PU; ++pi) {
-      const int k = kOf(pi, pj);
-      if (k == 0) continue;
-      const int step = kLattice / k;
-      gridU.resize(static_cast<size_t>(k) + 1);
-      gridV.resize(static_cast<size_t>(k) + 1);
-      for (int q = 0; q <= k; ++q) {
-        gridU[static_cast<size_t>(q)] = pi + static_cast<double>(q) / k;
-        gridV[static_cast<size_t>(q)] = pj + static_cast<double>(q) / k;
-      }
-      pts.resize(gridU.size() * gridV.size());
-      s.EvaluateGrid(gridU, gridV, pts);
-      stats.gridPoints += pts.size();
-      g.resize(pts.size());
-      bool anyPos = false, anyNeg = false;
-      for (size_t q = 0; q < pts.size(); ++q) {
-        g[q] = CosineAt(pts[q], camera);
-        (g[q] > 0.0 ? anyPos : anyNeg) = true;
-      }
-      // Finer neighbours' points on this patch's sides, lattice step of each side.
-      const int stepS = std::min(step, kOf(pi, pj - 1) ? kLattice / kOf(pi, pj - 1) : step);
-      const int stepE = std::min(step, kOf(pi + 1, pj) ? kLattice / kOf(pi + 1, pj) : step);
-      const int stepN = std::min(step, kOf(pi, pj + 1) ? kLattice / kOf(pi, pj + 1) : step);
-      const int stepW = std::min(step, kOf(pi - 1, pj) ? kLattice / kOf(pi - 1, pj) : step);
-      // A patch of one sign whose sides have no finer points cannot hold a
-      // crossing the marching would see.
-      if (!(anyPos && anyNeg) && stepS == step && stepE == step && stepN == step && stepW == step)
-        continue;
-      const int64_t lu0 = static_cast<int64_t>(pi) * kLattice,
-                    lv0 = static_cast<int64_t>(pj) * kLattice;
-      auto corner = [&](int a, int b) {
-        return Vertex{
-            lu0 + a * step, lv0 + b * step,
-            g[static_cast<size_t>(b) * (static_cast<size_t>(k) + 1) + static_cast<size_t>(a)]};
-      };
-      // Appends the side from corner (a0, b0) to (a1, b1) without its end,
-      // through the lattice points `sub` apart.
-      auto side = [&](int a0, int b0, int a1, int b1, int sub) {
-        Vertex from = corner(a0, b0);
-        poly.push_back(from);
-        if (sub >= step) return;
-        const int n = step / sub;
-        const int64_t du = (a1 - a0) * sub, dv = (b1 - b0) * sub;
-        for (int m = 1; m < n; ++m) {
-          int64_t lu = from.lu + m * du, lv = from.lv + m * dv;
-          poly.push_back({lu, lv, gAt(lu, lv)});
-        }
-      };
-      for (int b = 0; b < k; ++b)
-        for (int a = 0; a < k; ++a) {
-          poly.clear();
-          side(a, b, a + 1, b, b == 0 ? stepS : step);
-          side(a + 1, b, a + 1, b + 1, a == k - 1 ? stepE : step);
-          side(a + 1, b + 1, a, b + 1, b == k - 1 ? stepN : step);
-          side(a, b + 1, a, b, a == 0 ? stepW : step);
-          cuts.clear();
-          size_t firstFall = SIZE_MAX;  // the first cut from facing to not facing
-          for (size_t q = 0; q < poly.size(); ++q) {
-            const Vertex& va = poly[q];
-            const Vertex& vb = poly[(q + 1) % poly.size()];
-            if ((va.g > 0.0) == (vb.g > 0.0)) continue;
-            if (firstFall == SIZE_MAX && va.g > 0.0) firstFall = cuts.size();
-            cuts.push_back(crossing(va, vb));
-          }
-          if (cuts.empty()) continue;
-          // Cuts alternate falls and rises around the polygon. Pairing each
-          // fall with the next rise walks around the regions facing away;
-          // with four cuts on a square the sign at the centre decides, as
-          // in marching squares' saddle case.
-          size_t start = firstFall;
-          if (cuts.size() == 4 && poly.size() == 4) {
-            glm::dvec2 c(pi + (a + 0.5) / k, pj + (b + 0.5) / k);
-            const bool centre = ContourCosine(s, camera, c) > 0.0;
-            // Facing centre: the facing corners join, so each region facing
-            // away is cut off alone, between a fall and the next rise.
-            start = centre ? firstFall : (firstFall + 1) % 4;
-          }
-          for (size_t q = 0; q + 1 < cuts.size(); q += 2)
-            connect(cuts[(start + q) % cuts.size()], cuts[(start + q + 1) % cuts.size()]);
-        }
-    }
-  stats.crossings = crossUv.size();
-  // World points, and whether the surface is drawn there.
-  std::vector<glm::dvec3> world(crossUv.size());
-  std::vector<uint8_t> keep(crossUv.size(), 1);
-  for (size_t i = 0; i < crossUv.size(); ++i) {
-    world[i] = s.Position(crossUv[i].x, crossUv[i].y);
-    if (exists && !exists(world[i])) keep[i] = 0;
   }
 
-  // Chains: from each end first, then the closed loops.
-  std::vector<uint8_t> used(crossUv.size(), 0);
+  void MarchPatch(int pi, int pj);
+  void Side(int a0, int b0, int a1, int b1, int sub);
+  void MarchCell(int pi, int pj, int a, int b);
+
+  const terrain::BSplineSurface& s_;
+  const terrain::Camera& camera_;
+  Marcher marcher_;
+  const int lattice_;
+  const std::vector<int>& need_;
+  const int pu_, pv_;
+  const uint64_t rowLattice_;
+  ContourStats& stats_;
+  std::unordered_map<uint64_t, uint32_t> crossingOf_;
+  std::vector<glm::dvec2> crossUv_;
+  std::vector<std::array<uint32_t, 2>> link_;
+  // The patch being marched: its cells, g at its grid points, its sides' steps.
+  int k_ = 0, step_ = 0, stepS_ = 0, stepE_ = 0, stepN_ = 0, stepW_ = 0;
+  int64_t lu0_ = 0, lv0_ = 0;
+  std::vector<double> gridU_, gridV_, g_;
+  std::vector<terrain::SurfacePoint> pts_;
+  std::vector<Vertex> poly_;
+  std::vector<uint32_t> cuts_;
+};
+
+void CrossingGraph::MarchPatch(int pi, int pj) {
+  const int k = KOf(pi, pj);
+  if (k == 0) return;
+  const int step = lattice_ / k;
+  gridU_.resize(static_cast<size_t>(k) + 1);
+  gridV_.resize(static_cast<size_t>(k) + 1);
+  for (int q = 0; q <= k; ++q) {
+    gridU_[static_cast<size_t>(q)] = pi + static_cast<double>(q) / k;
+    gridV_[static_cast<size_t>(q)] = pj + static_cast<double>(q) / k;
+  }
+  pts_.resize(gridU_.size() * gridV_.size());
+  s_.EvaluateGrid(gridU_, gridV_, pts_);
+  stats_.gridPoints += pts_.size();
+  g_.resize(pts_.size());
+  bool anyPos = false, anyNeg = false;
+  for (size_t q = 0; q < pts_.size(); ++q) {
+    g_[q] = CosineAt(pts_[q], camera_);
+    (g_[q] > 0.0 ? anyPos : anyNeg) = true;
+  }
+  // Finer neighbours' points on this patch's sides, lattice step of each side.
+  auto sideStep = [&](int ni, int nj) {
+    return std::min(step, KOf(ni, nj) ? lattice_ / KOf(ni, nj) : step);
+  };
+  k_ = k, step_ = step;
+  stepS_ = sideStep(pi, pj - 1), stepE_ = sideStep(pi + 1, pj);
+  stepN_ = sideStep(pi, pj + 1), stepW_ = sideStep(pi - 1, pj);
+  // A patch of one sign whose sides have no finer points cannot hold a
+  // crossing the marching would see.
+  if (!(anyPos && anyNeg) && stepS_ == step && stepE_ == step && stepN_ == step && stepW_ == step)
+    return;
+  lu0_ = static_cast<int64_t>(pi) * lattice_, lv0_ = static_cast<int64_t>(pj) * lattice_;
+  for (int b = 0; b < k; ++b)
+    for (int a = 0; a < k; ++a) MarchCell(pi, pj, a, b);
+}
+
+// Appends the side from corner (a0, b0) to (a1, b1) without its end, through
+// the lattice points `sub` apart.
+void CrossingGraph::Side(int a0, int b0, int a1, int b1, int sub) {
+  const Vertex from{
+      lu0_ + a0 * step_, lv0_ + b0 * step_,
+      g_[static_cast<size_t>(b0) * (static_cast<size_t>(k_) + 1) + static_cast<size_t>(a0)]};
+  poly_.push_back(from);
+  if (sub >= step_) return;
+  const int n = step_ / sub;
+  const int64_t du = (a1 - a0) * sub, dv = (b1 - b0) * sub;
+  for (int m = 1; m < n; ++m) {
+    int64_t lu = from.lu + m * du, lv = from.lv + m * dv;
+    poly_.push_back({lu, lv, GAt(lu, lv)});
+  }
+}
+
+void CrossingGraph::MarchCell(int pi, int pj, int a, int b) {
+  const int k = k_;
+  poly_.clear();
+  Side(a, b, a + 1, b, b == 0 ? stepS_ : step_);
+  Side(a + 1, b, a + 1, b + 1, a == k - 1 ? stepE_ : step_);
+  Side(a + 1, b + 1, a, b + 1, b == k - 1 ? stepN_ : step_);
+  Side(a, b + 1, a, b, a == 0 ? stepW_ : step_);
+  cuts_.clear();
+  size_t firstFall = SIZE_MAX;  // the first cut from facing to not facing
+  for (size_t q = 0; q < poly_.size(); ++q) {
+    const Vertex& va = poly_[q];
+    const Vertex& vb = poly_[(q + 1) % poly_.size()];
+    if ((va.g > 0.0) == (vb.g > 0.0)) continue;
+    if (firstFall == SIZE_MAX && va.g > 0.0) firstFall = cuts_.size();
+    cuts_.push_back(Crossing(va, vb));
+  }
+  if (cuts_.empty()) return;
+  // Cuts alternate falls and rises around the polygon. Pairing each fall
+  // with the next rise walks around the regions facing away; with four cuts
+  // on a square the sign at the centre decides, as in marching squares'
+  // saddle case.
+  size_t start = firstFall;
+  if (cuts_.size() == 4 && poly_.size() == 4) {
+    glm::dvec2 c(pi + (a + 0.5) / k, pj + (b + 0.5) / k);
+    const bool centre = ContourCosine(s_, camera_, c) > 0.0;
+    // Facing centre: the facing corners join, so each region facing away is
+    // cut off alone, between a fall and the next rise.
+    start = centre ? firstFall : (firstFall + 1) % 4;
+  }
+  for (size_t q = 0; q + 1 < cuts_.size(); q += 2)
+    Connect(cuts_[(start + q) % cuts_.size()], cuts_[(start + q + 1) % cuts_.size()]);
+}
+
+void CrossingGraph::Chain(const StyleParams& style, const SurfaceExists& exists, StrokeSet& out) {
+  // World points, and whether the surface is drawn there.
+  std::vector<glm::dvec3> world(crossUv_.size());
+  std::vector<uint8_t> keep(crossUv_.size(), 1);
+  for (size_t i = 0; i < crossUv_.size(); ++i) {
+    world[i] = s_.Position(crossUv_[i].x, crossUv_[i].y);
+    if (exists && !exists(world[i])) keep[i] = 0;
+  }
+  std::vector<uint8_t> used(crossUv_.size(), 0);
   std::vector<glm::dvec3> chain;
   const float w = static_cast<float>(style.silhouetteWidthPt);
   auto flush = [&] {
     if (chain.size() >= 2) {
       out.Add(StrokeClass::Silhouette, chain, std::vector<float>(chain.size(), w));
-      ++stats.chains;
+      ++stats_.chains;
     }
     chain.clear();
   };
@@ -282,7 +320,7 @@ void ExtractContourGenerator(const terrain::BSplineSurface& s, const terrain::Ca
       } else {
         flush();
       }
-      uint32_t next = link[at][0] != prev ? link[at][0] : link[at][1];
+      uint32_t next = link_[at][0] != prev ? link_[at][0] : link_[at][1];
       if (next == prev) next = kNone;
       prev = at;
       at = next;
@@ -291,11 +329,28 @@ void ExtractContourGenerator(const terrain::BSplineSurface& s, const terrain::Ca
     if (at == start && keep[start] && chain.size() >= 2) chain.push_back(world[start]);
     flush();
   };
-  for (uint32_t i = 0; i < crossUv.size(); ++i)
-    if (!used[i] && (link[i][0] == kNone || link[i][1] == kNone)) walk(i);
-  for (uint32_t i = 0; i < crossUv.size(); ++i)
+  for (uint32_t i = 0; i < crossUv_.size(); ++i)
+    if (!used[i] && (link_[i][0] == kNone || link_[i][1] == kNone)) walk(i);
+  for (uint32_t i = 0; i < crossUv_.size(); ++i)
     if (!used[i]) walk(i);
+}
 
+}  // namespace
+
+double ContourCosine(const terrain::BSplineSurface& s, const terrain::Camera& camera,
+                     glm::dvec2 uv) {
+  return CosineAt(s.Evaluate(uv.x, uv.y), camera);
+}
+
+void ExtractContourGenerator(const terrain::BSplineSurface& s, const terrain::Camera& camera,
+                             const StyleParams& style, const ContourParams& params,
+                             const SurfaceExists& exists, StrokeSet& out, ContourStats* statsOut) {
+  Timer timer;
+  ContourStats stats;
+  const CellPlan plan = PlanCells(s, camera, params);
+  CrossingGraph graph(s, camera, plan, stats);
+  graph.March();
+  graph.Chain(style, exists, out);
   stats.seconds = timer.Lap();
   if (statsOut) *statsOut = stats;
 }
