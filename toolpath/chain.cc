@@ -1,100 +1,14 @@
-// Placement, chaining and simplification of a drawing's lines (the linemerge
-// and linesimplify steps of plotter pipelines such as vpype).
+// Chaining a drawing's lines end to end (the linemerge step of plotter
+// pipelines such as vpype).
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numeric>
+#include <optional>
 #include <set>
 
-#include "core/error.h"
-#include "core/format.h"
-#include "core/segment.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief::toolpath {
-
-ToolpathParams ResolveParams(ToolpathParams p, double penWidthMm) {
-  if (p.minLengthMm < 0) p.minLengthMm = penWidthMm / 4;
-  if (p.simplifyToleranceMm < 0) p.simplifyToleranceMm = penWidthMm / 4;
-  return p;
-}
-
-Placement PlaceOnArea(const Drawing& drawing, const machine::MachineProfile& m) {
-  Placement pl;
-  pl.rotationDeg = m.rotationDeg;
-  const bool turned = m.rotationDeg == 90 || m.rotationDeg == 270;
-  const double w = turned ? drawing.pageHeightMm : drawing.pageWidthMm;
-  const double h = turned ? drawing.pageWidthMm : drawing.pageHeightMm;
-  const double availW = m.areaWidthMm - 2 * m.marginMm, availH = m.areaHeightMm - 2 * m.marginMm;
-  if (!(w > 0 && h > 0))
-    ThrowData("the drawing has an empty page (" + FormatNumber(w) + " x " + FormatNumber(h) +
-              " mm)");
-  if (m.fit == machine::PageFit::Fit) {
-    pl.scale = std::min(availW / w, availH / h);
-  } else if (w > availW + 1e-9 || h > availH + 1e-9) {
-    ThrowData("the drawing's page (" + FormatNumber(w) + " x " + FormatNumber(h) +
-              " mm) does not fit the drawable area inside the margins (" + FormatNumber(availW) +
-              " x " + FormatNumber(availH) + " mm) of " + m.path + "; set page.fit = \"fit\"");
-  }
-  pl.offsetMm = {m.marginMm, m.marginMm};
-  if (m.center) pl.offsetMm += glm::dvec2(availW - w * pl.scale, availH - h * pl.scale) * 0.5;
-  return pl;
-}
-
-Drawing ApplyPlacement(const Drawing& d, const Placement& pl, const machine::MachineProfile&) {
-  Drawing out = d;
-  const double W = d.pageWidthMm, H = d.pageHeightMm;
-  for (glm::dvec2& p : out.pts) {
-    glm::dvec2 r = p;
-    switch (pl.rotationDeg) {
-      case 90:
-        r = {H - p.y, p.x};
-        break;
-      case 180:
-        r = {W - p.x, H - p.y};
-        break;
-      case 270:
-        r = {p.y, W - p.x};
-        break;
-      default:
-        break;
-    }
-    p = r * pl.scale + pl.offsetMm;
-  }
-  for (float& w : out.widthMm) w = static_cast<float>(w * pl.scale);
-  const bool turned = pl.rotationDeg == 90 || pl.rotationDeg == 270;
-  out.pageWidthMm = (turned ? H : W) * pl.scale;
-  out.pageHeightMm = (turned ? W : H) * pl.scale;
-  return out;
-}
-
-void CheckPlacedDrawing(const Drawing& d, const machine::MachineProfile& m) {
-  constexpr double kSlack = 4e-4;
-  for (size_t li = 0; li < d.lines.size(); ++li) {
-    const Drawing::Line& l = d.lines[li];
-    for (uint32_t k = l.first; k < l.first + l.count; ++k) {
-      const glm::dvec2 p = d.pts[k];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y))
-        ThrowData("line " + std::to_string(li + 1) + " of the drawing has a point (vertex " +
-                  std::to_string(k - l.first + 1) +
-                  ") that is not a finite number once placed on the area: the input's "
-                  "coordinates or transforms overflow (NaN or infinity)");
-      if (p.x < -kSlack || p.y < -kSlack || p.x > m.areaWidthMm + kSlack ||
-          p.y > m.areaHeightMm + kSlack)
-        ThrowData("line " + std::to_string(li + 1) + " of the drawing reaches (" +
-                  FormatNumber(p.x) + ", " + FormatNumber(p.y) +
-                  ") mm on the area, outside the drawable area of " + m.path + " (0..." +
-                  FormatNumber(m.areaWidthMm) + " x 0..." + FormatNumber(m.areaHeightMm) +
-                  " mm): the drawing has geometry beyond its page");
-      const double w = d.widthMm[k];
-      if (!std::isfinite(w) || w < 0 || w > kMaxWidthMm)
-        ThrowData("line " + std::to_string(li + 1) + " of the drawing is " + FormatNumber(w) +
-                  " mm wide on the area; widths must be finite and at most " +
-                  FormatNumber(kMaxWidthMm) + " mm");
-    }
-  }
-}
-
 namespace {
 
 // Endpoint clusters: endpoints within `tol` (transitively) share an id. Cells
@@ -306,99 +220,136 @@ void AppendLine(const Drawing& src, const Drawing::Line& l, bool reversed,
   if (!widths.empty() && widths.size() >= 2) widths.back() = widths[widths.size() - 2];
 }
 
+// Walks chains of lines end to end: each free line end clustered with the
+// others within the tolerance, and a chain continued by the unused end (same
+// layer) that carries on its heading most straightly.
+class Chainer {
+ public:
+  Chainer(const Drawing& d, double tol, ChainWork& work)
+      : d_(d),
+        n_(d.lines.size()),
+        tol_(tol),
+        work_(work),
+        ends_(Ends(d)),
+        node_(ClusterEndpoints(ends_, tol, work.endComparisons)),
+        atStart_(2 * n_ + 1, 0),
+        atEnds_(2 * n_),
+        used_(n_, 0),
+        dirOf_(2 * n_),
+        layerOf_(2 * n_) {
+    // Incidence: for each cluster, the line ends that touch it (compressed rows).
+    for (uint32_t e = 0; e < 2 * n_; ++e) ++atStart_[node_[e] + 1];
+    for (size_t i = 1; i < atStart_.size(); ++i) atStart_[i] += atStart_[i - 1];
+    std::vector<uint32_t> fill(atStart_.begin(), atStart_.end() - 1);
+    for (uint32_t e = 0; e < 2 * n_; ++e) atEnds_[fill[node_[e]]++] = e;
+    for (uint32_t e = 0; e < 2 * n_; ++e) {
+      dirOf_[e] = Direction(e / 2, e % 2 == 0);
+      layerOf_[e] = d.lines[e / 2].layer;
+    }
+    index_.emplace(ends_, node_, atStart_, atEnds_, layerOf_, dirOf_, tol, work);
+  }
+
+  // Ends at clusters where an odd number of ends meet first, so chains run end
+  // to end; then the rest (closed loops).
+  std::vector<uint32_t> Starts() const {
+    std::vector<uint32_t> starts;
+    starts.reserve(2 * n_);
+    for (uint32_t e = 0; e < 2 * n_; ++e)
+      if (Degree(node_[e]) % 2 == 1) starts.push_back(e);
+    for (uint32_t e = 0; e < 2 * n_; ++e)
+      if (Degree(node_[e]) % 2 == 0) starts.push_back(e);
+    return starts;
+  }
+
+  bool Used(uint32_t end) const { return used_[end / 2] != 0; }
+
+  // The chain from `startEnd` into pts and widths.
+  void Walk(uint32_t startEnd, std::vector<glm::dvec2>& pts, std::vector<float>& widths) {
+    pts.clear();
+    widths.clear();
+    uint32_t e = startEnd;
+    const uint16_t layer = d_.lines[startEnd / 2].layer;
+    while (e != UINT32_MAX) {
+      const uint32_t line = e / 2;
+      const bool reversed = e % 2 == 1;  // entered at its end
+      used_[line] = 1;
+      index_->Remove(2 * line);
+      index_->Remove(2 * line + 1);
+      AppendLine(d_, d_.lines[line], reversed, pts, widths);
+      const uint32_t exitEnd = reversed ? 2 * line : 2 * line + 1;
+      glm::dvec2 heading = -Direction(line, exitEnd % 2 == 0);
+      e = Next(exitEnd, heading, layer);
+    }
+  }
+
+ private:
+  static std::vector<glm::dvec2> Ends(const Drawing& d) {
+    std::vector<glm::dvec2> ends(2 * d.lines.size());
+    for (size_t i = 0; i < d.lines.size(); ++i) {
+      ends[2 * i] = d.pts[d.lines[i].first];
+      ends[2 * i + 1] = d.pts[d.lines[i].first + d.lines[i].count - 1];
+    }
+    return ends;
+  }
+  uint32_t Degree(uint32_t cluster) const { return atStart_[cluster + 1] - atStart_[cluster]; }
+  glm::dvec2 Direction(uint32_t line, bool fromStart) const {
+    const Drawing::Line& l = d_.lines[line];
+    glm::dvec2 a = fromStart ? d_.pts[l.first] : d_.pts[l.first + l.count - 1];
+    glm::dvec2 b = fromStart ? d_.pts[l.first + 1] : d_.pts[l.first + l.count - 2];
+    glm::dvec2 v = b - a;
+    double len = glm::length(v);
+    return len > 0 ? v / len : v;
+  }
+  // The unused line end at `exitEnd`'s cluster (same layer) that continues
+  // `heading` most straightly; UINT32_MAX when none.
+  uint32_t Next(uint32_t exitEnd, glm::dvec2 heading, uint16_t layer) {
+    if (index_->Indexed(exitEnd)) return index_->Next(exitEnd, heading);
+    uint32_t best = UINT32_MAX;
+    double bestDot = -2;
+    const uint32_t cluster = node_[exitEnd];
+    for (uint32_t k = atStart_[cluster]; k < atStart_[cluster + 1]; ++k) {
+      const uint32_t e = atEnds_[k];
+      const uint32_t line = e / 2;
+      ++work_.candidates;
+      if (used_[line] || d_.lines[line].layer != layer) continue;
+      // Clusters are transitive; a join itself never spans more than the tolerance.
+      ++work_.endComparisons;
+      if (glm::distance(ends_[e], ends_[exitEnd]) > tol_) continue;
+      double dot = glm::dot(heading, dirOf_[e]);
+      if (dot > bestDot) bestDot = dot, best = e;
+    }
+    return best;
+  }
+
+  const Drawing& d_;
+  const size_t n_;
+  const double tol_;
+  ChainWork& work_;
+  const std::vector<glm::dvec2> ends_;
+  const std::vector<uint32_t> node_;
+  std::vector<uint32_t> atStart_, atEnds_;
+  std::vector<uint8_t> used_;
+  std::vector<glm::dvec2> dirOf_;
+  std::vector<uint16_t> layerOf_;
+  std::optional<EndIndex> index_;
+};
+
 }  // namespace
 
 Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* droppedLines,
                    ChainWork* workOut) {
   int64_t dropped = 0;
   ChainWork work;
-  const size_t n = d.lines.size();
-  std::vector<glm::dvec2> ends(2 * n);
-  for (size_t i = 0; i < n; ++i) {
-    ends[2 * i] = d.pts[d.lines[i].first];
-    ends[2 * i + 1] = d.pts[d.lines[i].first + d.lines[i].count - 1];
-  }
-  const std::vector<uint32_t> node = ClusterEndpoints(ends, tol, work.endComparisons);
-  // Incidence: for each cluster, the line ends that touch it (compressed rows).
-  std::vector<uint32_t> atStart(2 * n + 1, 0), atEnds(2 * n);
-  for (uint32_t e = 0; e < 2 * n; ++e) ++atStart[node[e] + 1];
-  for (size_t i = 1; i < atStart.size(); ++i) atStart[i] += atStart[i - 1];
-  {
-    std::vector<uint32_t> fill(atStart.begin(), atStart.end() - 1);
-    for (uint32_t e = 0; e < 2 * n; ++e) atEnds[fill[node[e]]++] = e;
-  }
-  auto degree = [&](uint32_t cluster) { return atStart[cluster + 1] - atStart[cluster]; };
-
-  std::vector<uint8_t> used(n, 0);
-  auto direction = [&](uint32_t line, bool fromStart) {
-    const Drawing::Line& l = d.lines[line];
-    glm::dvec2 a = fromStart ? d.pts[l.first] : d.pts[l.first + l.count - 1];
-    glm::dvec2 b = fromStart ? d.pts[l.first + 1] : d.pts[l.first + l.count - 2];
-    glm::dvec2 v = b - a;
-    double len = glm::length(v);
-    return len > 0 ? v / len : v;
-  };
-  std::vector<glm::dvec2> dirOf(2 * n);
-  std::vector<uint16_t> layerOf(2 * n);
-  for (uint32_t e = 0; e < 2 * n; ++e) {
-    dirOf[e] = direction(e / 2, e % 2 == 0);
-    layerOf[e] = d.lines[e / 2].layer;
-  }
-  EndIndex index(ends, node, atStart, atEnds, layerOf, dirOf, tol, work);
-  // The unused line end at `cluster` (same layer) that continues `heading` most
-  // straightly; UINT32_MAX when none.
-  auto next = [&](uint32_t exitEnd, glm::dvec2 heading, uint16_t layer) {
-    if (index.Indexed(exitEnd)) return index.Next(exitEnd, heading);
-    uint32_t best = UINT32_MAX;
-    double bestDot = -2;
-    const uint32_t cluster = node[exitEnd];
-    for (uint32_t k = atStart[cluster]; k < atStart[cluster + 1]; ++k) {
-      const uint32_t e = atEnds[k];
-      const uint32_t line = e / 2;
-      ++work.candidates;
-      if (used[line] || d.lines[line].layer != layer) continue;
-      // Clusters are transitive; a join itself never spans more than the tolerance.
-      ++work.endComparisons;
-      if (glm::distance(ends[e], ends[exitEnd]) > tol) continue;
-      double dot = glm::dot(heading, dirOf[e]);
-      if (dot > bestDot) bestDot = dot, best = e;
-    }
-    return best;
-  };
-
+  Chainer chainer(d, tol, work);
   Drawing out;
   out.pageWidthMm = d.pageWidthMm;
   out.pageHeightMm = d.pageHeightMm;
   out.layers = d.layers;
-  // Start chains at clusters where an odd number of ends meet, so chains run
-  // end to end; then whatever is left (closed loops).
-  std::vector<uint32_t> starts;
-  starts.reserve(2 * n);
-  for (uint32_t e = 0; e < 2 * n; ++e)
-    if (degree(node[e]) % 2 == 1) starts.push_back(e);
-  for (uint32_t e = 0; e < 2 * n; ++e)
-    if (degree(node[e]) % 2 == 0) starts.push_back(e);
-
   std::vector<glm::dvec2> pts;
   std::vector<float> widths;
-  for (uint32_t startEnd : starts) {
-    const uint32_t first = startEnd / 2;
-    if (used[first]) continue;
-    pts.clear();
-    widths.clear();
-    uint32_t e = startEnd;
-    const uint16_t layer = d.lines[first].layer;
-    while (e != UINT32_MAX) {
-      const uint32_t line = e / 2;
-      const bool reversed = e % 2 == 1;  // entered at its end
-      used[line] = 1;
-      index.Remove(2 * line);
-      index.Remove(2 * line + 1);
-      AppendLine(d, d.lines[line], reversed, pts, widths);
-      const uint32_t exitEnd = reversed ? 2 * line : 2 * line + 1;
-      glm::dvec2 heading = -direction(line, exitEnd % 2 == 0);
-      e = next(exitEnd, heading, layer);
-    }
+  for (uint32_t startEnd : chainer.Starts()) {
+    if (chainer.Used(startEnd)) continue;
+    chainer.Walk(startEnd, pts, widths);
     if (pts.size() < 2) continue;
     double len = 0;
     for (size_t i = 0; i + 1 < pts.size(); ++i) len += glm::distance(pts[i], pts[i + 1]);
@@ -409,96 +360,13 @@ Drawing ChainLines(const Drawing& d, double tol, double minLength, int64_t* drop
     Drawing::Line l;
     l.first = static_cast<uint32_t>(out.pts.size());
     l.count = static_cast<uint32_t>(pts.size());
-    l.layer = layer;
+    l.layer = d.lines[startEnd / 2].layer;
     out.lines.push_back(l);
     out.pts.insert(out.pts.end(), pts.begin(), pts.end());
     out.widthMm.insert(out.widthMm.end(), widths.begin(), widths.end());
   }
   if (droppedLines) *droppedLines = dropped;
   if (workOut) *workOut = work;
-  return out;
-}
-
-namespace {
-
-double PointSegmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
-  const glm::dvec2 ab = b - a;
-  return std::sqrt(SegmentDistance2(p.x, p.y, a.x, a.y, ab.x, ab.y, glm::dot(ab, ab)));
-}
-
-// Marks the vertices Douglas-Peucker keeps in [lo, hi] (both ends kept).
-void DouglasPeucker(const glm::dvec2* p, uint32_t lo, uint32_t hi, double tol,
-                    std::vector<uint8_t>& keep, std::vector<std::pair<uint32_t, uint32_t>>& stack,
-                    std::vector<uint32_t>& ties) {
-  stack.clear();
-  stack.emplace_back(lo, hi);
-  while (!stack.empty()) {
-    auto [a, b] = stack.back();
-    stack.pop_back();
-    double worst = -1;
-    uint32_t at = 0;
-    // Exact ties (a drawing repeated over itself) split at their middle one,
-    // so repeats cost n log n, not n^2; otherwise the first farthest point.
-    ties.clear();
-    for (uint32_t i = a + 1; i < b; ++i) {
-      double dist = PointSegmentDistance(p[i], p[a], p[b]);
-      if (dist > worst) {
-        worst = dist, at = i;
-        ties.clear();
-      }
-      if (dist == worst) ties.push_back(i);
-    }
-    if (ties.size() > 2) at = ties[ties.size() / 2];
-    if (worst > tol) {
-      keep[at] = 1;
-      stack.emplace_back(a, at);
-      stack.emplace_back(at, b);
-    }
-  }
-}
-
-}  // namespace
-
-Drawing SimplifyLines(const Drawing& d, double tol, double* maxDeviationMm) {
-  Drawing out;
-  out.pageWidthMm = d.pageWidthMm;
-  out.pageHeightMm = d.pageHeightMm;
-  out.layers = d.layers;
-  out.lines.reserve(d.lines.size());
-  std::vector<uint8_t> keep;
-  std::vector<std::pair<uint32_t, uint32_t>> stack;
-  std::vector<uint32_t> ties;
-  double worstKept = 0;
-  for (const Drawing::Line& l : d.lines) {
-    const glm::dvec2* p = d.pts.data() + l.first;
-    const float* w = d.widthMm.data() + l.first;
-    keep.assign(l.count, 0);
-    keep[0] = keep[l.count - 1] = 1;
-    // Runs of one width are simplified alone; their ends are where widths change.
-    uint32_t runStart = 0;
-    for (uint32_t i = 1; i < l.count; ++i) {
-      const bool last = i == l.count - 1;
-      if (last || w[i] != w[i - 1]) {
-        keep[i] = 1;
-        DouglasPeucker(p, runStart, i, tol, keep, stack, ties);
-        runStart = i;
-      }
-    }
-    Drawing::Line nl = l;
-    nl.first = static_cast<uint32_t>(out.pts.size());
-    uint32_t prevKept = 0;
-    for (uint32_t i = 0; i < l.count; ++i) {
-      if (!keep[i]) continue;
-      for (uint32_t j = prevKept + 1; j < i; ++j)
-        worstKept = std::max(worstKept, PointSegmentDistance(p[j], p[prevKept], p[i]));
-      out.pts.push_back(p[i]);
-      out.widthMm.push_back(w[i]);
-      prevKept = i;
-    }
-    nl.count = static_cast<uint32_t>(out.pts.size()) - nl.first;
-    out.lines.push_back(nl);
-  }
-  if (maxDeviationMm) *maxDeviationMm = worstKept;
   return out;
 }
 
