@@ -43,12 +43,12 @@ struct TessellationParams {
   // steepest-descent drainage would otherwise snap to. 0 gives regular grids.
   double jitter = 0.3;
   // Patches that nearer terrain hides get only the error bound, like
-  // back-facing ones (see MarkOccluded in tessellate.cc).
+  // back-facing ones (see MarkOccluded in tessellate_plan.cc).
   bool occlusionCulling = true;
   // With occlusion culling, facets the occluder hides wholly are dropped from
   // the mesh (the depth mask is the same without them). False keeps them.
   bool dropHiddenFacets = true;
-  // Far blocks (PlanFarBlocks in tessellate.cc): squares of patches small
+  // Far blocks (PlanFarBlocks in far_blocks.cc): squares of patches small
   // enough on screen to share cells are planned as one, from a bound on the
   // control net, without measuring each patch. False measures every patch.
   bool farBlocks = true;
