@@ -38,6 +38,7 @@
 #include "bench/bench.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/segment.h"
 #include "core/timer.h"
 #include "drivers/gcode_job.h"
 #include "drivers/journal.h"
@@ -111,7 +112,7 @@ class ReferencePath {
     for (int id : it->second) {
       const Seg& s = segs_[static_cast<size_t>(id)];
       double t = 0;
-      if (drivers::SegmentDistance(x, y, s.x0, s.y0, s.x1, s.y1, &t) > tol) continue;
+      if (SegmentDistance(x, y, s.x0, s.y0, s.x1, s.y1, &t) > tol) continue;
       const double at = s.s + t * std::hypot(s.x1 - s.x0, s.y1 - s.y0);
       if (std::fabs(at - hint) < bestGap) bestGap = std::fabs(at - hint), best = at;
     }
