@@ -67,11 +67,6 @@ void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
 }
 
 void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath) {
-  if (!s.improveConverged)
-    std::fprintf(stderr,
-                 "penrelief: warning: the order improvement stopped at its time budget; the "
-                 "order may differ between runs (raise --budget for a converged, repeatable "
-                 "order)\n");
   std::string greedy;
   if (s.greedy.plotSeconds > 0) {
     char buf[64];
@@ -88,10 +83,10 @@ void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& g
 int RunToolpath(const std::vector<std::string>& argv) {
   CommandSpec spec{"toolpath",
                    "penrelief toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode "
-                   "[--svg plan.svg] [--travel] [--stats stats.json] [--budget SECONDS] "
+                   "[--svg plan.svg] [--travel] [--stats stats.json] [--order-passes N] "
                    "[--no-ink-joins]",
                    1,
-                   {"-o", "--machine", "--svg", "--stats", "--budget", kMaxDepthOption,
+                   {"-o", "--machine", "--svg", "--stats", "--order-passes", kMaxDepthOption,
                     kMaxUseCopiesOption, kMaxPointsOption, kMaxInputOption},
                    {"--travel", "--no-ink-joins"},
                    {{"--output", "-o"}}};
@@ -103,8 +98,10 @@ int RunToolpath(const std::vector<std::string>& argv) {
       .Describe("--svg", "the plan as SVG, one layer per pen", "", "PATH")
       .Describe("--travel", "draw the pen-up moves in the plan SVG")
       .Describe("--stats", "lengths, lifts, passes and plot times (JSON)", "", "PATH")
-      .Describe("--budget", "seconds for the order improvement (Or-opt, 2-opt), 0 to 3600", "1.5",
-                "SECONDS")
+      .Describe("--order-passes",
+                "work of the order improvement (Or-opt, 2-opt): looks at each path, 0 to 10000; "
+                "the same job on any machine",
+                std::to_string(toolpath::ToolpathParams{}.orderPasses), "N")
       .Describe("--no-ink-joins", "lift the pen between every two strokes")
       .Describe(kMaxDepthOption, "deepest nesting of SVG elements or JSON arrays and objects",
                 std::to_string(InputLimits{}.maxDepth), "N")
@@ -123,12 +120,13 @@ int RunToolpath(const std::vector<std::string>& argv) {
   const machine::MachineProfile machine =
       machine::LoadMachine(args.Value("--machine").value_or(machine::DefaultMachinePath()));
   toolpath::ToolpathParams params;
-  if (auto b = args.Value("--budget")) {
+  if (auto b = args.Value("--order-passes")) {
     char* end = nullptr;
-    params.optimizeSeconds = std::strtod(b->c_str(), &end);
-    if (end == b->c_str() || *end ||
-        !(params.optimizeSeconds >= 0 && params.optimizeSeconds <= 3600))
-      ThrowUsage("toolpath: --budget " + *b + " is not a number of seconds in [0, 3600]");
+    errno = 0;
+    const long n = std::strtol(b->c_str(), &end, 10);
+    if (end == b->c_str() || *end || errno || n < 0 || n > 10000)
+      ThrowUsage("toolpath: --order-passes " + *b + " is not a whole number in [0, 10000]");
+    params.orderPasses = static_cast<int>(n);
   }
   params.inkJoins = !args.Flag("--no-ink-joins");
   InputLimits limits;

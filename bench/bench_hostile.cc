@@ -85,7 +85,7 @@ void BenchHostile(const Options& opt) {
       toolpath::Drawing d = toolpath::ParseSvgDrawing(c.svg, c.name);
       const double t1 = SteadySeconds();
       toolpath::ToolpathParams p;
-      p.optimizeSeconds = 0;
+      p.orderPasses = 0;
       toolpath::ToolpathResult r = toolpath::BuildPenPlan(d, m, p, false);
       total.push_back(SteadySeconds() - t0);
       read.push_back(t1 - t0);

@@ -100,14 +100,14 @@ void OrderTable(const Options& opt, const std::string& name, const toolpath::Dra
            Fixed(final.stats.final.totals.penUpMm / greedy.totals.penUpMm, 3) + ")",
        t);
 
-  // Pen-up travel against the improvement budget (no ink joins, so only the order changes).
+  // Pen-up travel against the improvement's work bound (no ink joins, so only the order changes).
   Series s{name, {}, {}};
-  for (double budget : {0.0, 0.1, 0.3, 1.0, 3.0}) {
+  for (int passes : {0, 1, 2, 4, 8, 32}) {
     toolpath::ToolpathParams p;
     p.inkJoins = false;
-    p.optimizeSeconds = budget;
+    p.orderPasses = passes;
     toolpath::ToolpathResult r = toolpath::BuildPenPlan(drawing, m, p, false);
-    s.x.push_back(std::max(budget, 0.03));
+    s.x.push_back(std::max(passes, 1) * (passes == 0 ? 0.5 : 1.0));
     s.y.push_back(r.stats.final.totals.penUpMm / greedy.totals.penUpMm);
   }
   budgetSeries.push_back(s);
@@ -144,8 +144,8 @@ void BenchToolpath(const Options& opt) {
   OrderTable(opt, "random_100k", RandomSegments(2, 100000), m, budget);
   SimplifyTable(opt, fig13, m);
   ChartSpec spec;
-  spec.title = "Pen-up travel against the improvement budget (no ink joins)";
-  spec.xLabel = "Or-opt + 2-opt budget, s (0 plotted at 0.03)";
+  spec.title = "Pen-up travel against the improvement's work bound (no ink joins)";
+  spec.xLabel = "Or-opt + 2-opt looks per path (0 plotted at 0.5)";
   spec.yLabel = "pen-up travel / greedy";
   spec.logX = true;
   EmitPlot(opt, "toolpath_budget", spec, budget);

@@ -21,7 +21,7 @@ TEST(CliHelp, EveryCommandAnswersHelpWithItsOptions) {
         "[default: machines/grbl_servo_a4.toml]"}},
       {"mesh", {"usage: penrelief mesh", "--png PATH", "--stats PATH"}},
       {"toolpath",
-       {"usage: penrelief toolpath", "--budget SECONDS", "[default: 1.5]", "--no-ink-joins",
+       {"usage: penrelief toolpath", "--order-passes N", "[default: 32]", "--no-ink-joins",
         "--travel"}},
       {"simulate", {"usage: penrelief simulate", "--speed F", "--pty"}},
       {"plot", {"usage: penrelief plot", "--port DEVICE", "--resume", "--send-and-wait"}},
@@ -73,8 +73,8 @@ TEST(CliHelp, UsageErrorsAreOneLineWithExitTwo) {
 
 TEST(CliHelp, InlineValuesAndAliasesParse) {
   // A missing input is a data error (1), reached only when the options parsed.
-  test::RunResult r =
-      RunPenrelief({"toolpath", "/nonexistent/in.json", "--output=/tmp/x.gcode", "--budget=0"});
+  test::RunResult r = RunPenrelief(
+      {"toolpath", "/nonexistent/in.json", "--output=/tmp/x.gcode", "--order-passes=0"});
   EXPECT_EQ(r.exitCode, 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent/in.json"), std::string::npos) << r.err;
 }

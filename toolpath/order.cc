@@ -3,7 +3,6 @@
 // lists and don't-look bits, as in Bentley, "Fast algorithms for geometric
 // travelling salesman problems", 1992).
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <deque>
 #include <limits>
@@ -263,11 +262,11 @@ class Tour {
 
 }  // namespace
 
-bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed) {
+bool ImproveOrder(PenPlan& plan, const TravelModel& model, int passes, uint64_t seed) {
   const size_t n = plan.paths.size();
   if (n < 3) return true;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::duration<double>(budgetSeconds);
+  // The work bound: looks at a path (its two ends against their neighbours), not seconds.
+  const int64_t maxLooks = static_cast<int64_t>(std::max(passes, 0)) * static_cast<int64_t>(n);
   std::vector<glm::dvec2> nodes(2 * n);
   for (size_t i = 0; i < n; ++i)
     nodes[2 * i] = plan.paths[i].pts.front(), nodes[2 * i + 1] = plan.paths[i].pts.back();
@@ -302,9 +301,8 @@ bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds,
   auto push = [&](uint32_t path) {
     if (!queued[path]) queued[path] = 1, queue.push_back(path);
   };
-  int64_t iter = 0;
-  while (!queue.empty()) {
-    if ((++iter & 255) == 0 && std::chrono::steady_clock::now() > deadline) break;
+  int64_t looks = 0;
+  while (!queue.empty() && looks++ < maxLooks) {
     const uint32_t p = queue.front();
     queue.pop_front();
     queued[p] = 0;

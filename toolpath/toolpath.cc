@@ -79,9 +79,7 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfil
   r.plan = OrderGreedy(std::move(paths), home, model, coverage.get(), params.maxJoinMm);
   st.inkJoins = static_cast<int64_t>(pathCount - r.plan.paths.size());
   times.greedy = timer.Lap();
-  st.improveConverged = ImproveOrder(
-      r.plan, model, std::max(0.0, params.optimizeSeconds - times.coverage - times.greedy),
-      params.seed);
+  st.improveConverged = ImproveOrder(r.plan, model, params.orderPasses, params.seed);
   times.improve = timer.Lap();
   st.optimizeSeconds = times.coverage + times.greedy + times.improve;
   st.final.totals = Totals(r.plan);

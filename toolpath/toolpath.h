@@ -24,8 +24,10 @@ struct ToolpathParams {
   bool inkJoins = true;             // travel pen-down where the path stays inside drawn ink
   double maxJoinMm = 5.0;           // longest pen-down join considered
   double joinPxPerMm = 10.0;        // resolution of the ink coverage used to test joins
-  double optimizeSeconds = 1.5;     // time budget of the improvement step (Or-opt, 2-opt)
-  uint64_t seed = 1;                // the improvement step's move order, for determinism
+  // Work bound of the improvement step (Or-opt, 2-opt): at most this many looks
+  // at each path, so one input always gives the same order on any machine.
+  int orderPasses = 32;
+  uint64_t seed = 1;  // the improvement step's move order, for determinism
 };
 
 // Resolves the pen-relative defaults.
@@ -127,8 +129,8 @@ struct PenPlan {
 PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelModel& model,
                     const InkCoverage* coverage, double maxJoinMm);
 // Or-opt and 2-opt with reversal over the pen-up moves, to a local optimum or
-// until the time budget runs out (then false: the result depends on the machine's speed).
-bool ImproveOrder(PenPlan& plan, const TravelModel& model, double budgetSeconds, uint64_t seed);
+// until `passes` looks per path are spent (then false); the same on any machine.
+bool ImproveOrder(PenPlan& plan, const TravelModel& model, int passes, uint64_t seed);
 
 // Totals of a plan: what the statistics report for each order.
 struct PlanTotals {
@@ -166,7 +168,7 @@ struct ToolpathStats {
   double simplifyMaxDeviationMm = 0;
   int64_t passes = 0;
   int64_t inkJoins = 0;
-  bool improveConverged = true;  // false: the budget stopped Or-opt/2-opt early
+  bool improveConverged = true;  // false: orderPasses stopped Or-opt/2-opt before a local optimum
   double placementScale = 1.0;
   OrderStats input, greedy, final;
   double optimizeSeconds = 0;  // wall time of ordering (greedy + improvement)

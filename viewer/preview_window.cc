@@ -437,7 +437,7 @@ class PreviewApp {
   void UpdatePlotEstimate() {
     if (!machine_) return;
     toolpath::ToolpathParams p;
-    p.optimizeSeconds = 0.2;
+    p.orderPasses = 4;  // an estimate while the view changes
     plotSeconds_ =
         toolpath::BuildPenPlan(DrawingFromStrokes(model_->VisibleStrokes()), *machine_, p, false)
             .stats.final.plotSeconds;

@@ -75,8 +75,9 @@ std::string MakeA3Job(const testing::Scratch& dir, bool keepHeader) {
                               "<path d=\"M 5 5 L 292 5 L 292 415 L 5 415 Z M 5 5 L 292 415\"/>"
                               "</svg>");
   std::string job = dir.File("a3.gcode");
-  testing::RunResult r = testing::RunPenrelief(
-      {"toolpath", svg, "--machine", "machines/grbl_servo_a3.toml", "-o", job, "--budget", "0"});
+  testing::RunResult r =
+      testing::RunPenrelief({"toolpath", svg, "--machine", "machines/grbl_servo_a3.toml", "-o", job,
+                             "--order-passes", "0"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
   std::string text = ReadFile(job);
   if (!keepHeader) text = text.substr(text.find('\n') + 1);

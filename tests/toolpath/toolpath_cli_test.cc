@@ -74,7 +74,8 @@ TEST(CliToolpath, BadInputsFailCleanlyWithoutOutput) {
         "-o", out},
        2,
        "pen.speed"},
-      {{"toolpath", good, "--budget", "-1", "-o", out}, 2, "--budget"},
+      {{"toolpath", good, "--order-passes", "-1", "-o", out}, 2, "--order-passes"},
+      {{"toolpath", good, "--order-passes", "1.5", "-o", out}, 2, "--order-passes"},
       {{"toolpath", good, "-o", dir.File("nofolder/j.gcode")}, 2, "nofolder"},
       {{"toolpath", good}, 2, "-o"},
   };

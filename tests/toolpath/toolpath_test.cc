@@ -1,8 +1,10 @@
 // The toolpath stage: chaining, simplification, multipass, ordering and
 // G-code, checked on analytic strokes and seeded random line sets.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -331,6 +333,38 @@ TEST(Order, KeepsEveryDrawnSegmentAndShortensTravel) {
   EXPECT_LE(r.stats.final.plotSeconds, r.stats.greedy.plotSeconds);
 }
 
+TEST(Order, TheImprovementIsBoundByWorkNotTime) {
+  machine::MachineProfile m = TestMachine();
+  m.fit = machine::PageFit::None;
+  toolpath::Drawing d = RandomDrawing(5, 400, 40, 150, 0.3f);
+  toolpath::ToolpathParams p;
+  p.inkJoins = false;
+  // No looks: the greedy order, not converged.
+  p.orderPasses = 0;
+  const toolpath::ToolpathResult none = toolpath::BuildPenPlan(d, m, p, true);
+  EXPECT_FALSE(none.stats.improveConverged);
+  EXPECT_DOUBLE_EQ(none.stats.final.totals.penUpMm, none.stats.greedy.totals.penUpMm);
+  // One look a path stops before the local optimum; the default reaches it.
+  p.orderPasses = 1;
+  const toolpath::ToolpathResult one = toolpath::BuildPenPlan(d, m, p);
+  EXPECT_FALSE(one.stats.improveConverged);
+  EXPECT_LT(one.stats.final.totals.penUpMm, none.stats.final.totals.penUpMm);
+  p.orderPasses = toolpath::ToolpathParams{}.orderPasses;
+  const toolpath::ToolpathResult full = toolpath::BuildPenPlan(d, m, p);
+  EXPECT_TRUE(full.stats.improveConverged);
+  EXPECT_LE(full.stats.final.totals.penUpMm, one.stats.final.totals.penUpMm);
+  // Whatever the bound, a run under load (another thread spinning) gives the same G-code.
+  p.orderPasses = 1;
+  std::atomic<bool> stop{false};
+  std::thread busy([&] {
+    volatile double x = 0;
+    while (!stop) x = x + 1.0;
+  });
+  const toolpath::ToolpathResult loaded = toolpath::BuildPenPlan(d, m, p);
+  stop = true;
+  busy.join();
+  EXPECT_EQ(loaded.gcode, one.gcode);
+}
 TEST(Order, InkJoinsOnlyCrossInkAndKeepAllGeometry) {
   machine::MachineProfile m = TestMachine();
   m.fit = machine::PageFit::None;
