@@ -353,3 +353,45 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(Tessellate, EdgesBuiltWhileTessellatingAreBuildEdgesOfTheMesh) {
+  // The edge list the tessellation builds as it settles facets is the one
+  // BuildEdges makes from the finished mesh, edge for edge and in order: on
+  // rough terrain seen obliquely (culled, occluded, jittered), regular grids,
+  // merged far blocks, Delaunay, and random hills.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int meshes = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double a = 40 + 80 * u(rng), bx = 150 + 300 * u(rng), by = 150 + 300 * u(rng);
+    terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, [&](double x, double y) {
+      return 200.0 + a * std::sin(x / bx) * std::cos(y / by) + 0.1 * a * std::sin(x / 37.0);
+    });
+    terrain::Camera cam(Oblique(), {0, 0});
+    for (int variant = 0; variant < 3; ++variant) {
+      mesh::TessellationParams p;
+      p.jitter = variant == 1 ? 0.0 : 0.3;
+      if (variant == 2) p.topology = k % 2 ? mesh::Topology::Delaunay : mesh::Topology::Grid;
+      if (variant == 2) p.facetsPerPixel = 0.05;  // merged blocks and far blocks
+      mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
+      if (m.Empty()) continue;
+      ++meshes;
+      mesh::SurfaceMesh again = m;
+      mesh::BuildEdges(again);
+      ASSERT_EQ(m.edges.size(), again.edges.size()) << k << " " << variant;
+      for (size_t e = 0; e < m.edges.size(); ++e) {
+        ASSERT_EQ(m.edges[e].v[0], again.edges[e].v[0]) << k << " " << variant << " edge " << e;
+        ASSERT_EQ(m.edges[e].v[1], again.edges[e].v[1]);
+        ASSERT_EQ(m.edges[e].f[0], again.edges[e].f[0]);
+        ASSERT_EQ(m.edges[e].f[1], again.edges[e].f[1]);
+      }
+    }
+  }
+  EXPECT_GE(meshes, 15);
+}
+
+}  // namespace
+}  // namespace penrelief

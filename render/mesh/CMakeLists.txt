@@ -1,6 +1,7 @@
 # View planning, tessellation, the occluder's depth raster and the TIN.
 penrelief_add_library(mesh
-  SOURCES block_layout.cc data_edge.cc delaunay.cc far_blocks.cc mesh_builder.cc mesh_metrics.cc
+  SOURCES block_layout.cc data_edge.cc delaunay.cc edge_builder.cc facet_cull.cc far_blocks.cc
+    mesh_builder.cc mesh_metrics.cc
     occluder.cc ply.cc raster.cc surface_mesh.cc tessellate.cc tessellate_plan.cc
   PUBLIC penrelief::terrain
   PRIVATE CGAL::CGAL Threads::Threads)

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "core/error.h"
@@ -164,48 +163,6 @@ double MeshBuilder::GroundArea(uint32_t a, uint32_t b, uint32_t c) const {
   return (Q.x - P.x) * (R.y - P.y) - (Q.y - P.y) * (R.x - P.x);
 }
 
-FacetCull::FacetCull(const terrain::Camera& camera, const OccluderBlocks* occluder)
-    : camera_(camera),
-      planes_(camera.FrustumPlanes()),
-      halfCam_(HalfCamera(camera)),
-      occluder_(occluder && !occluder->farthest.empty() ? occluder : nullptr) {}
-
-uint8_t FacetCull::Outcode(const glm::dvec3& p) const {
-  uint8_t code = 0;
-  for (int k = 0; k < 5; ++k)
-    if (planes_[k].Distance(p) < 0.0) code |= static_cast<uint8_t>(1u << k);
-  return code;
-}
-
-bool FacetCull::Hidden(const SurfaceMesh& mesh, const std::array<uint32_t, 3>& t) const {
-  if (!occluder_) return false;
-  terrain::Box2 box;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (uint32_t v : t) {
-    terrain::ScreenPoint sp = halfCam_.Project(mesh.positions[v]);
-    if (!(sp.depth > camera_.nearM())) return false;
-    nearest = std::min(nearest, sp.depth);
-    box.Extend(sp.px);
-  }
-  return occluder_->Hides(box, nearest, true);
-}
-
-void FacetCull::From(SurfaceMesh& mesh, size_t first, TessellationStats& stats) const {
-  size_t kept = first;
-  for (size_t f = first; f < mesh.triangles.size(); ++f) {
-    const std::array<uint32_t, 3> t = mesh.triangles[f];
-    const auto& P = mesh.positions;
-    if (Outcode(P[t[0]]) & Outcode(P[t[1]]) & Outcode(P[t[2]])) {
-      ++stats.facetsCulled;
-    } else if (Hidden(mesh, t)) {
-      ++stats.facetsHidden;
-    } else {
-      mesh.triangles[kept++] = t;
-    }
-  }
-  mesh.triangles.resize(kept);
-}
-
 BlockMesher::BlockMesher(const terrain::BSplineSurface& surface, const BlockLayout& layout,
                          double jitter, SurfaceMesh& mesh)
     : surface_(surface),
@@ -334,14 +291,20 @@ std::span<const uint32_t> BlockMesher::SideOf(const BlockVertices& bv, int k) co
   return std::span<const uint32_t>(sides_.data() + bv.side[k], bv.side[k + 1] - bv.side[k]);
 }
 
-void BlockMesher::Connect(const FacetCull& cull, TessellationStats& stats) {
+void BlockMesher::Connect(FacetCull& cull, EdgeBuilder& edges, TessellationStats& stats) {
+  cull.CodeVertices(mesh_, 0, mesh_.positions.size());
+  edges.Reserve(mesh_.triangles.capacity());
   size_t settled = 0;  // facets before this one have been culled
-  for (size_t bi = 0; bi < layout_.blocks.size(); ++bi) {
+  auto settle = [&] {
     cull.From(mesh_, settled, stats);
+    edges.AddFacets(mesh_, settled, mesh_.triangles.size());
     settled = mesh_.triangles.size();
-    ConnectBlock(bi, stats);
+  };
+  for (size_t bi = 0; bi < layout_.blocks.size(); ++bi) {
+    settle();
+    ConnectBlock(bi, cull, stats);
   }
-  cull.From(mesh_, settled, stats);
+  settle();
 }
 
 // The outline counter-clockwise from the south-west corner, then a fan from the apex.
@@ -385,7 +348,7 @@ void BlockMesher::ConnectInterior(const Block& bk, const BlockVertices& bv) {
   builder_.Zip(SideOf(bv, 3), row_, 1, parity + nu);
 }
 
-void BlockMesher::ConnectBlock(size_t bi, TessellationStats& stats) {
+void BlockMesher::ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats) {
   const Block& bk = layout_.blocks[bi];
   const BlockVertices& bv = vertices_[bi];
   const std::span<const uint32_t> south = SideOf(bv, 0), north = SideOf(bv, 1),
@@ -419,6 +382,8 @@ void BlockMesher::ConnectBlock(size_t bi, TessellationStats& stats) {
         builder_.Set(bv.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1)),
                      surface_.Evaluate(u, v), u, v);
       }
+    cull.CodeVertices(mesh_, bv.interiorFirst,
+                      bv.interiorFirst + static_cast<size_t>(nu - 1) * (nv - 1));
     ConnectInterior(bk, bv);
     ++stats.patchesUnjittered;
   }

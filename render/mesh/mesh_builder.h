@@ -11,7 +11,8 @@
 
 #include "core/big_vector.h"
 #include "render/mesh/block_layout.h"
-#include "render/mesh/occluder.h"
+#include "render/mesh/edge_builder.h"
+#include "render/mesh/facet_cull.h"
 #include "render/mesh/surface_mesh.h"
 
 namespace penrelief::mesh {
@@ -47,25 +48,6 @@ class MeshBuilder {
   SurfaceMesh& mesh_;
 };
 
-// Drops facets wholly outside one frustum plane and, given an occluder,
-// facets it hides (it lies under the surface, so the surface hides them too:
-// the depth mask is the same without them).
-class FacetCull {
- public:
-  FacetCull(const terrain::Camera& camera, const OccluderBlocks* occluder);
-  // Culls mesh.triangles from `first` on, counting what goes into `stats`.
-  void From(SurfaceMesh& mesh, size_t first, TessellationStats& stats) const;
-
- private:
-  uint8_t Outcode(const glm::dvec3& p) const;
-  bool Hidden(const SurfaceMesh& mesh, const std::array<uint32_t, 3>& t) const;
-
-  const terrain::Camera& camera_;
-  const std::array<terrain::Plane, 5> planes_;
-  const terrain::Camera halfCam_;
-  const OccluderBlocks* occluder_;
-};
-
 // Samples and connects the blocks of a layout into `mesh`.
 class BlockMesher {
  public:
@@ -74,8 +56,9 @@ class BlockMesher {
 
   // Step 4: every block's side points and interior samples.
   void Sample();
-  // Step 5, block by block, so culled facets never pile up.
-  void Connect(const FacetCull& cull, TessellationStats& stats);
+  // Step 5, block by block, so culled facets never pile up; each block's kept
+  // facets go to `edges` as soon as they are settled.
+  void Connect(FacetCull& cull, EdgeBuilder& edges, TessellationStats& stats);
 
  private:
   // A block's sides (south, north, west, east), each from its start in
@@ -90,7 +73,7 @@ class BlockMesher {
   uint32_t Side(const Block& bk, int axis, int fixed);
   void SampleInterior(const Block& bk);
   std::span<const uint32_t> SideOf(const BlockVertices& bv, int k) const;
-  void ConnectBlock(size_t bi, TessellationStats& stats);
+  void ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats);
   void Fan(const Block& bk, std::span<const uint32_t> south, std::span<const uint32_t> north,
            std::span<const uint32_t> west, std::span<const uint32_t> east);
   void ConnectInterior(const Block& bk, const BlockVertices& bv);

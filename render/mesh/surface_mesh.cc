@@ -1,6 +1,7 @@
 #include "render/mesh/surface_mesh.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 namespace penrelief::mesh {
@@ -45,6 +46,30 @@ void BuildEdges(SurfaceMesh& mesh) {
           {{a, b}, {static_cast<uint32_t>(f), twin == kNoFacet ? kNoFacet : twin / 3}});
     }
   }
+}
+
+void DropUnusedVertices(SurfaceMesh& mesh) {
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  BigVector<uint32_t> remap(mesh.positions.size(), kUnused);
+  for (const auto& t : mesh.triangles)
+    for (uint32_t v : t) remap[v] = 0;
+  uint32_t next = 0;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      mesh.positions[next] = mesh.positions[v];
+      mesh.normals[next] = mesh.normals[v];
+      mesh.uvs[next] = mesh.uvs[v];
+      if (!mesh.dataEdge.empty()) mesh.dataEdge[next] = mesh.dataEdge[v];
+      remap[v] = next++;
+    }
+  mesh.positions.resize(next);
+  mesh.normals.resize(next);
+  mesh.uvs.resize(next);
+  if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
+  for (auto& t : mesh.triangles)
+    for (uint32_t& v : t) v = remap[v];
+  for (MeshEdge& e : mesh.edges)
+    for (uint32_t& v : e.v) v = remap[v];
 }
 
 VertexAdjacency BuildVertexAdjacency(const SurfaceMesh& mesh) {

@@ -75,6 +75,10 @@ size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
   return before - kept;
 }
 
+// Drops the vertices no facet uses, keeping the others in order, and renumbers
+// the facets and edges (KeepFacets of every facet, with the edges kept).
+void DropUnusedVertices(SurfaceMesh& mesh);
+
 // Unnormalized facet normal (cross product of two edges), upward for counter-clockwise facets.
 inline glm::dvec3 FacetCross(const SurfaceMesh& mesh, uint32_t f) {
   const auto& t = mesh.triangles[f];

@@ -2,17 +2,26 @@
 
 #include <type_traits>
 
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "render/mesh/block_layout.h"
+#include "render/mesh/edge_builder.h"
+#include "render/mesh/facet_cull.h"
 #include "render/mesh/mesh_builder.h"
 #include "render/mesh/tessellate_plan.h"
 
 namespace penrelief::mesh {
 namespace {
 
+int Threads(const TessellationParams& p) {
+  return p.threads > 0 ? p.threads : StageThreads();
+}
+
 // The paper's connectivity: Delaunay on the ground over every sample, which
 // also bridges the gaps left by culled patches; facets wider than a patch go.
-void ConnectDelaunay(SurfaceMesh& mesh, const FacetCull& cull, TessellationStats& stats) {
+void ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, EdgeBuilder& edges,
+                     TessellationStats& stats) {
+  cull.CodeVertices(mesh, 0, mesh.positions.size());
   BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
   for (const auto& t : tris) {
     glm::dvec2 lo = glm::min(mesh.uvs[t[0]], glm::min(mesh.uvs[t[1]], mesh.uvs[t[2]]));
@@ -20,17 +29,17 @@ void ConnectDelaunay(SurfaceMesh& mesh, const FacetCull& cull, TessellationStats
     if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
   }
   cull.From(mesh, 0, stats);
+  edges.AddFacets(mesh, 0, mesh.triangles.size());
 }
 
-// Vertices that no kept facet uses go, sampling's reserve for every facet
-// planned is given back, and the edges are built.
+// Vertices that no kept facet uses go, and sampling's reserve for every
+// facet planned is given back.
 void Finish(SurfaceMesh& mesh) {
-  KeepFacets(mesh, [](const auto&) { return true; });
+  DropUnusedVertices(mesh);
   mesh.positions.shrink_to_fit();
   mesh.normals.shrink_to_fit();
   mesh.uvs.shrink_to_fit();
   mesh.triangles.shrink_to_fit();
-  BuildEdges(mesh);
 }
 
 }  // namespace
@@ -58,11 +67,13 @@ SurfaceMesh Tessellate(const terrain::BSplineSurface& surface, const terrain::Ca
     stats.tessellationSeconds = timer.Lap();
     // 5. Connect, dropping (block by block, so they never pile up) facets
     // wholly outside one frustum plane and facets the occluder hides.
-    const FacetCull cull(camera, params.dropHiddenFacets ? &pp.occluder : nullptr);
+    FacetCull cull(camera, params.dropHiddenFacets ? &pp.occluder : nullptr, Threads(params));
+    EdgeBuilder edges;
     if (grid)
-      mesher.Connect(cull, stats);
+      mesher.Connect(cull, edges, stats);
     else
-      ConnectDelaunay(mesh, cull, stats);
+      ConnectDelaunay(mesh, cull, edges, stats);
+    mesh.edges = edges.Take();
   }
   // Planning and sampling are done: free their structures before the edges are built.
   layout = {};
