@@ -395,3 +395,35 @@ TEST(Tessellate, EdgesBuiltWhileTessellatingAreBuildEdgesOfTheMesh) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(RasterizeDepth, BandsOfRowsOnAnyNumberOfThreadsGiveTheSameRaster) {
+  // Facets straddling band boundaries step over the rows above the band as
+  // one band would, so depth and facet ids agree sample for sample.
+  terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, Hills);
+  terrain::ViewParams v = Oblique();
+  v.heightPx = 251;  // bands of unequal rows
+  terrain::Camera cam(v, {0, 0});
+  const mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {});
+  ASSERT_FALSE(m.Empty());
+  for (int ss : {1, 2}) {
+    mesh::DepthRaster one = mesh::RasterizeDepth(m, cam, ss, true);
+    one.invDepth.assign(one.invDepth.size(), 0.0f);
+    one.facet.assign(one.facet.size(), mesh::kNoFacet);
+    mesh::RasterizeDepthInto(one, m, cam, 1);
+    for (int threads : {2, 3, 7}) {
+      mesh::DepthRaster many = one;
+      many.invDepth.assign(many.invDepth.size(), 0.0f);
+      many.facet.assign(many.facet.size(), mesh::kNoFacet);
+      mesh::RasterizeDepthInto(many, m, cam, threads);
+      EXPECT_TRUE(many.invDepth == one.invDepth) << ss << " " << threads;
+      EXPECT_TRUE(many.facet == one.facet) << ss << " " << threads;
+    }
+    EXPECT_GT(mesh::CoveredPixels(one), 1000u);
+  }
+}
+
+}  // namespace
+}  // namespace penrelief

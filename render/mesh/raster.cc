@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/parallel.h"
+
 namespace penrelief::mesh {
 namespace {
 
@@ -37,7 +39,9 @@ bool MakeDepthPlane(const Vertex2* p, const double* w, DepthPlane* plane) {
 
 class Rasterizer {
  public:
-  explicit Rasterizer(DepthRaster& r) : r_(r), ids_(!r.facet.empty()) {}
+  // Draws rows rowLo..rowHi - 1 of `r` only (a band, one thread each).
+  Rasterizer(DepthRaster& r, int rowLo, int rowHi)
+      : r_(r), ids_(!r.facet.empty()), rowLo_(rowLo), rowHi_(rowHi) {}
 
   // Fills one triangle (sample coordinates, each within the guard band).
   void Triangle(Vertex2 v0, Vertex2 v1, Vertex2 v2, const DepthPlane& plane, uint32_t facet) {
@@ -58,6 +62,11 @@ class Rasterizer {
     int y0 = static_cast<int>(std::max<int64_t>(0, (minY - H + S - 1) / S));
     int y1 = static_cast<int>(std::min<int64_t>(r_.height - 1, (maxY - H) / S));
     if (maxX - H < 0 || maxY - H < 0 || x0 > x1 || y0 > y1) return;
+    // The band: rows before it are stepped over as the loop steps them, so
+    // every sample gets the same value whichever band draws it.
+    const int skip = std::max(0, rowLo_ - y0);
+    y1 = std::min(y1, rowHi_ - 1);
+    if (y0 + skip > y1) return;
 
     int64_t A[3], B[3], C[3];
     for (int e = 0; e < 3; ++e) {
@@ -79,6 +88,13 @@ class Rasterizer {
     int64_t r2 = A[2] * px0 + B[2] * (static_cast<int64_t>(y0) * S + H) + C[2];
     // 1/depth steps by plane.a per sample along a row.
     double wRow = plane.At(x0 + 0.5, y0 + 0.5);
+    for (int k = 0; k < skip; ++k) {
+      r0 += stepY[0];
+      r1 += stepY[1];
+      r2 += stepY[2];
+      wRow += plane.b;
+    }
+    y0 += skip;
     float* depthRow = &r_.invDepth[r_.Index(x0, y0)];
     for (int y = y0; y <= y1; ++y) {
       int64_t e0 = r0, e1 = r1, e2 = r2;
@@ -144,7 +160,17 @@ class Rasterizer {
 
   DepthRaster& r_;
   bool ids_;
+  int rowLo_, rowHi_;
 };
+
+// Facets first..end - 1 into rows rowLo..rowHi - 1 of `r`; `proj` holds each
+// vertex's sample position and 1/depth (0 behind the near plane).
+struct Projected {
+  Vertex2 p;
+  double w;
+};
+void RasterizeRows(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camera& camera,
+                   const BigVector<Projected>& proj, int rowLo, int rowHi);
 
 }  // namespace
 
@@ -162,26 +188,44 @@ DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const terrain::Camera& camer
   r.height = camera.height() * supersample;
   r.invDepth.assign(static_cast<size_t>(r.width) * r.height, 0.0f);
   if (withFacetIds) r.facet.assign(r.invDepth.size(), kNoFacet);
-  RasterizeDepthInto(r, mesh, camera);
+  RasterizeDepthInto(r, mesh, camera, StageThreads());
   return r;
 }
 
 void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camera& camera) {
+  RasterizeDepthInto(r, mesh, camera, 1);
+}
+
+void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camera& camera,
+                        int threads) {
   if (mesh.Empty()) return;
   const double near = camera.nearM();
   const double ss = r.supersample;
   // Each vertex projected once: sample coordinates and 1/depth (0 behind the near plane).
-  struct Projected {
-    Vertex2 p;
-    double w;
-  };
   BigVector<Projected> proj(mesh.positions.size());
-  for (size_t v = 0; v < proj.size(); ++v) {
-    terrain::ScreenPoint sp = camera.Project(mesh.positions[v]);
-    proj[v] = {{sp.px.x * ss, sp.px.y * ss}, sp.depth > near ? 1.0 / sp.depth : 0.0};
-  }
+  ForEachChunk(proj.size(), threads, [&](size_t, size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
+      terrain::ScreenPoint sp = camera.Project(mesh.positions[v]);
+      proj[v] = {{sp.px.x * ss, sp.px.y * ss}, sp.depth > near ? 1.0 / sp.depth : 0.0};
+    }
+  });
+  // Bands of rows, one a thread: each sample sees the facets in the same order on any number.
+  const size_t bands = static_cast<size_t>(std::clamp(threads, 1, std::max(1, r.height)));
+  ForEachChunk(bands, static_cast<int>(bands), [&](size_t, size_t begin, size_t end) {
+    RasterizeRows(r, mesh, camera, proj, static_cast<int>(r.height * begin / bands),
+                  static_cast<int>(r.height * end / bands));
+  });
+}
 
-  Rasterizer raster(r);
+namespace {
+
+void RasterizeRows(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camera& camera,
+                   const BigVector<Projected>& proj, int rowLo, int rowHi) {
+  const double near = camera.nearM();
+  const double ss = r.supersample;
+  // Facets wholly above or below the band (by more than a sample) are left to other bands.
+  const double lo = rowLo - 1.0, hi = rowHi + 1.0;
+  Rasterizer raster(r, rowLo, rowHi);
   for (size_t f = 0; f < mesh.triangles.size(); ++f) {
     const auto& t = mesh.triangles[f];
     const Projected &a = proj[t[0]], &b = proj[t[1]], &c = proj[t[2]];
@@ -190,6 +234,8 @@ void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const terrain::
       if ((a.p.x < 0 && b.p.x < 0 && c.p.x < 0) || (a.p.y < 0 && b.p.y < 0 && c.p.y < 0) ||
           (a.p.x > r.width && b.p.x > r.width && c.p.x > r.width) ||
           (a.p.y > r.height && b.p.y > r.height && c.p.y > r.height))
+        continue;
+      if ((a.p.y < lo && b.p.y < lo && c.p.y < lo) || (a.p.y > hi && b.p.y > hi && c.p.y > hi))
         continue;
       const Vertex2 p[3] = {a.p, b.p, c.p};
       const double w[3] = {a.w, b.w, c.w};
@@ -219,6 +265,8 @@ void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const terrain::
     raster.Polygon(poly.data(), poly.size(), plane, static_cast<uint32_t>(f));
   }
 }
+
+}  // namespace
 
 size_t CoveredPixels(const DepthRaster& raster) {
   const int ss = raster.supersample;

@@ -36,6 +36,9 @@ DepthRaster RasterizeDepth(const SurfaceMesh& mesh, const terrain::Camera& camer
 // can be drawn in parts. Facet ids are written when the raster has them.
 void RasterizeDepthInto(DepthRaster& raster, const SurfaceMesh& mesh,
                         const terrain::Camera& camera);
+// The same in bands of rows on `threads` threads; the raster is the same on any number.
+void RasterizeDepthInto(DepthRaster& raster, const SurfaceMesh& mesh, const terrain::Camera& camera,
+                        int threads);
 
 // Pixels (not samples) the surface covers at least partly.
 size_t CoveredPixels(const DepthRaster& raster);
