@@ -427,3 +427,39 @@ TEST(RasterizeDepth, BandsOfRowsOnAnyNumberOfThreadsGiveTheSameRaster) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(Tessellate, DroppingFacetsKeepsTheEdgesBuildEdgesWouldMake) {
+  // Random holes and a cut-off side: the kept edges, the new boundary seen
+  // from the facet that stays, and their order are BuildEdges' of the rest.
+  terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, Hills);
+  terrain::Camera cam(Oblique(), {0, 0});
+  const mesh::SurfaceMesh whole = mesh::Tessellate(s, cam, {});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double share : {0.01, 0.2, 0.7}) {
+    BigVector<uint8_t> drop(whole.FacetCount());
+    for (size_t f = 0; f < drop.size(); ++f)
+      drop[f] = u(rng) < share || whole.positions[whole.triangles[f][0]].x > 2500.0;
+    mesh::SurfaceMesh cut = whole;
+    mesh::DropFacets(cut, drop);
+    mesh::SurfaceMesh rebuilt = whole;
+    size_t f = 0;
+    mesh::KeepFacets(rebuilt, [&](const auto&) { return !drop[f++]; });
+    mesh::BuildEdges(rebuilt);
+    ASSERT_EQ(cut.triangles, rebuilt.triangles) << share;
+    ASSERT_EQ(cut.positions, rebuilt.positions) << share;
+    ASSERT_EQ(cut.edges.size(), rebuilt.edges.size()) << share;
+    for (size_t e = 0; e < cut.edges.size(); ++e) {
+      ASSERT_EQ(cut.edges[e].v[0], rebuilt.edges[e].v[0]) << share << " edge " << e;
+      ASSERT_EQ(cut.edges[e].v[1], rebuilt.edges[e].v[1]);
+      ASSERT_EQ(cut.edges[e].f[0], rebuilt.edges[e].f[0]);
+      ASSERT_EQ(cut.edges[e].f[1], rebuilt.edges[e].f[1]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace penrelief

@@ -17,11 +17,14 @@ void CutOutside(SurfaceMesh& mesh, const terrain::TerrainModel& model) {
     j = std::clamp(j, 0, g.ny - 1);
     return model.outside[static_cast<size_t>(j) * g.nx + i] != 0;
   };
-  KeepFacets(mesh, [&](const auto& t) {
-    return !outsideAt((mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0);
-  });
-  mesh.edges.clear();
-  BuildEdges(mesh);
+  BigVector<uint8_t> drop(mesh.triangles.size());
+  bool any = false;
+  for (size_t f = 0; f < drop.size(); ++f) {
+    const auto& t = mesh.triangles[f];
+    drop[f] = outsideAt((mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0);
+    any = any || drop[f];
+  }
+  if (any) DropFacets(mesh, drop);
 }
 
 void MarkDataEdge(SurfaceMesh& mesh, const terrain::TerrainModel& model) {

@@ -8,7 +8,8 @@
 namespace penrelief::mesh {
 
 // Drops the facets whose centre lies nearest an outside node, then unused
-// vertices, and rebuilds the edges: the surface ends where the data ends.
+// vertices, keeping the edges as BuildEdges would make them: the surface ends
+// where the data ends.
 void CutOutside(SurfaceMesh& mesh, const terrain::TerrainModel& model);
 
 // Fills mesh.dataEdge: vertices within about a node of an outside node or on

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 namespace penrelief::mesh {
 
@@ -70,6 +72,53 @@ void DropUnusedVertices(SurfaceMesh& mesh) {
     for (uint32_t& v : t) v = remap[v];
   for (MeshEdge& e : mesh.edges)
     for (uint32_t& v : e.v) v = remap[v];
+}
+
+namespace {
+
+// Where half-edge a -> b is in facet f: 3 f + its place, BuildEdges' order key.
+uint64_t HalfEdgeKey(const SurfaceMesh& mesh, uint32_t f, uint32_t a, uint32_t b) {
+  const auto& t = mesh.triangles[f];
+  uint32_t k = 0;
+  while (k < 2 && !(t[k] == a && t[k == 2 ? 0 : k + 1] == b)) ++k;
+  return 3 * static_cast<uint64_t>(f) + k;
+}
+
+}  // namespace
+
+void DropFacets(SurfaceMesh& mesh, const BigVector<uint8_t>& drop) {
+  BigVector<uint32_t> renumber(mesh.triangles.size(), kNoFacet);
+  uint32_t kept = 0;
+  for (size_t f = 0; f < mesh.triangles.size(); ++f)
+    if (!drop[f]) {
+      mesh.triangles[kept] = mesh.triangles[f];
+      renumber[f] = kept++;
+    }
+  mesh.triangles.resize(kept);
+  // Edges keep their order, except those whose first facet went: they now
+  // start at their other facet's half-edge, the other way round.
+  BigVector<MeshEdge> edges;
+  edges.reserve(mesh.edges.size());
+  std::vector<std::pair<uint64_t, MeshEdge>> turned;
+  for (const MeshEdge& e : mesh.edges) {
+    const uint32_t f0 = renumber[e.f[0]], f1 = e.f[1] == kNoFacet ? kNoFacet : renumber[e.f[1]];
+    if (f0 != kNoFacet)
+      edges.push_back({{e.v[0], e.v[1]}, {f0, f1}});
+    else if (f1 != kNoFacet)
+      turned.push_back({HalfEdgeKey(mesh, f1, e.v[1], e.v[0]), {{e.v[1], e.v[0]}, {f1, kNoFacet}}});
+  }
+  std::sort(turned.begin(), turned.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  mesh.edges.clear();
+  mesh.edges.reserve(edges.size() + turned.size());
+  size_t t = 0;
+  for (const MeshEdge& e : edges) {
+    const uint64_t key = HalfEdgeKey(mesh, e.f[0], e.v[0], e.v[1]);
+    for (; t < turned.size() && turned[t].first < key; ++t) mesh.edges.push_back(turned[t].second);
+    mesh.edges.push_back(e);
+  }
+  for (; t < turned.size(); ++t) mesh.edges.push_back(turned[t].second);
+  DropUnusedVertices(mesh);
 }
 
 VertexAdjacency BuildVertexAdjacency(const SurfaceMesh& mesh) {

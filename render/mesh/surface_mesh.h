@@ -79,6 +79,12 @@ size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
 // the facets and edges (KeepFacets of every facet, with the edges kept).
 void DropUnusedVertices(SurfaceMesh& mesh);
 
+// Drops the facets f with drop[f], then the vertices no facet uses, and
+// keeps mesh.edges what BuildEdges makes of what is left (an edge that loses
+// one of its facets is on the boundary, seen from the other), without
+// rebuilding them.
+void DropFacets(SurfaceMesh& mesh, const BigVector<uint8_t>& drop);
+
 // Unnormalized facet normal (cross product of two edges), upward for counter-clockwise facets.
 inline glm::dvec3 FacetCross(const SurfaceMesh& mesh, uint32_t f) {
   const auto& t = mesh.triangles[f];
