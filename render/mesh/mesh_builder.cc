@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/parallel.h"
 
 namespace penrelief::mesh {
 namespace {
@@ -164,10 +165,11 @@ double MeshBuilder::GroundArea(uint32_t a, uint32_t b, uint32_t c) const {
 }
 
 BlockMesher::BlockMesher(const terrain::BSplineSurface& surface, const BlockLayout& layout,
-                         double jitter, SurfaceMesh& mesh)
+                         double jitter, int threads, SurfaceMesh& mesh)
     : surface_(surface),
       layout_(layout),
       jitter_(jitter),
+      threads_(threads),
       mesh_(mesh),
       builder_(mesh),
       nodeId_(static_cast<size_t>(layout.PU + 1) * (layout.PV + 1), kNone),
@@ -222,8 +224,11 @@ uint32_t BlockMesher::Side(const Block& bk, int axis, int fixed) {
 }
 
 // The interior points of a block with at least two cells a side, row by row.
-void BlockMesher::SampleInterior(const Block& bk) {
+// The interior points of a block with at least two cells a side, row by row,
+// into the vertices from `first` on (their room is made already).
+void BlockMesher::SampleInterior(const Block& bk, uint32_t first, GridScratch& g) {
   const PatchPlan& plan = bk.plan;
+  uint32_t id = first;
   const int pu = bk.pu, pv = bk.pv;
   const double sz = bk.size;
   const size_t pi = static_cast<size_t>(pv) * layout_.PU + pu;
@@ -242,18 +247,19 @@ void BlockMesher::SampleInterior(const Block& bk) {
                                                                static_cast<uint64_t>(l)));
         double u = pu + sz * k / plan.nu + j.x;
         double v = pv + sz * l / plan.nv + j.y;
-        builder_.Add(surface_.Evaluate(u, v), u, v);
+        builder_.Set(id++, surface_.Evaluate(u, v), u, v);
       }
     return;
   }
-  us_.resize(plan.nu - 1);
-  vs_.resize(plan.nv - 1);
-  for (int k = 1; k < plan.nu; ++k) us_[k - 1] = pu + sz * k / plan.nu;
-  for (int l = 1; l < plan.nv; ++l) vs_[l - 1] = pv + sz * l / plan.nv;
-  grid_.resize(us_.size() * vs_.size());
-  surface_.EvaluateGrid(us_, vs_, grid_);
-  for (size_t l = 0; l < vs_.size(); ++l)
-    for (size_t k = 0; k < us_.size(); ++k) builder_.Add(grid_[l * us_.size() + k], us_[k], vs_[l]);
+  g.us.resize(plan.nu - 1);
+  g.vs.resize(plan.nv - 1);
+  for (int k = 1; k < plan.nu; ++k) g.us[k - 1] = pu + sz * k / plan.nu;
+  for (int l = 1; l < plan.nv; ++l) g.vs[l - 1] = pv + sz * l / plan.nv;
+  g.grid.resize(g.us.size() * g.vs.size());
+  surface_.EvaluateGrid(g.us, g.vs, g.grid);
+  for (size_t l = 0; l < g.vs.size(); ++l)
+    for (size_t k = 0; k < g.us.size(); ++k)
+      builder_.Set(id++, g.grid[l * g.us.size() + k], g.us[k], g.vs[l]);
 }
 
 void BlockMesher::Sample() {
@@ -283,8 +289,21 @@ void BlockMesher::Sample() {
     bv.side[3] = Side(bk, 1, bk.pu + bk.size);
     bv.side[4] = static_cast<uint32_t>(sides_.size());
     bv.interiorFirst = static_cast<uint32_t>(mesh_.positions.size());
-    if (bk.plan.nu >= 2 && bk.plan.nv >= 2) SampleInterior(bk);
+    if (bk.plan.nu >= 2 && bk.plan.nv >= 2) {
+      const size_t n =
+          mesh_.positions.size() + static_cast<size_t>(bk.plan.nu - 1) * (bk.plan.nv - 1);
+      mesh_.positions.resize(n);
+      mesh_.normals.resize(n);
+      mesh_.uvs.resize(n);
+    }
   }
+  // The interiors last, each on its own (their vertices' places are fixed), on the stage's threads.
+  ForEachChunk(blocks.size(), threads_, [&](size_t, size_t begin, size_t end) {
+    GridScratch g;
+    for (size_t bi = begin; bi < end; ++bi)
+      if (blocks[bi].plan.nu >= 2 && blocks[bi].plan.nv >= 2)
+        SampleInterior(blocks[bi], vertices_[bi].interiorFirst, g);
+  });
 }
 
 std::span<const uint32_t> BlockMesher::SideOf(const BlockVertices& bv, int k) const {

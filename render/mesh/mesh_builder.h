@@ -52,7 +52,7 @@ class MeshBuilder {
 class BlockMesher {
  public:
   BlockMesher(const terrain::BSplineSurface& surface, const BlockLayout& layout, double jitter,
-              SurfaceMesh& mesh);
+              int threads, SurfaceMesh& mesh);
 
   // Step 4: every block's side points and interior samples.
   void Sample();
@@ -71,7 +71,11 @@ class BlockMesher {
   uint32_t NodeId(int a, int b);
   uint32_t EdgePoints(int axis, int a, int b);
   uint32_t Side(const Block& bk, int axis, int fixed);
-  void SampleInterior(const Block& bk);
+  struct GridScratch {
+    std::vector<double> us, vs;
+    std::vector<terrain::SurfacePoint> grid;
+  };
+  void SampleInterior(const Block& bk, uint32_t first, GridScratch& g);
   std::span<const uint32_t> SideOf(const BlockVertices& bv, int k) const;
   void ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats);
   void Fan(const Block& bk, std::span<const uint32_t> south, std::span<const uint32_t> north,
@@ -81,14 +85,13 @@ class BlockMesher {
   const terrain::BSplineSurface& surface_;
   const BlockLayout& layout_;
   const double jitter_;
+  const int threads_;
   SurfaceMesh& mesh_;
   MeshBuilder builder_;
   BigVector<uint32_t> nodeId_, uEdgeFirst_, vEdgeFirst_;
   BigVector<uint32_t> sides_;
   std::vector<BlockVertices> vertices_;
   std::vector<uint32_t> row_, ringPts_;
-  std::vector<double> us_, vs_;
-  std::vector<terrain::SurfacePoint> grid_;
 };
 
 }  // namespace penrelief::mesh

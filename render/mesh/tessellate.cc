@@ -60,7 +60,7 @@ SurfaceMesh Tessellate(const terrain::BSplineSurface& surface, const terrain::Ca
     release(pp.plans);
     release(pp.inFar);
     release(pp.far);
-    BlockMesher mesher(surface, layout, params.jitter, mesh);
+    BlockMesher mesher(surface, layout, params.jitter, Threads(params), mesh);
     // 4. Sample the surface: nodes and edge points once each, then block interiors.
     mesher.Sample();
     stats.verticesSampled = mesh.positions.size();
