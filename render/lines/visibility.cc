@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "core/parallel.h"
 
 namespace penrelief::lines {
 namespace {
@@ -53,16 +56,11 @@ bool VisibilityMask::Visible(const glm::dvec3& world) const {
   return VisibleAt(s.px, 1.0 / s.depth);
 }
 
-StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
-                        const terrain::Camera& camera, ClipStats* statsOut) {
-  ClipStats stats;
-  StrokeSet out;
-  // Visible pieces rarely hold more points than the candidates (cuts add a few).
-  out.world.reserve(in.world.size() + in.world.size() / 8);
-  out.page.reserve(in.world.size() + in.world.size() / 8);
-  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
-  out.pageWidthMm = camera.pageWidthMm();
-  out.pageHeightMm = camera.pageHeightMm();
+namespace {
+
+// The visible pieces of strokes first..end - 1 of `in`, appended to `out`.
+void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const VisibilityMask& mask,
+                 const terrain::Camera& camera, StrokeSet& out, ClipStats& stats) {
   const double ss = mask.supersample();
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
@@ -76,7 +74,8 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
     ws.clear();
     page.clear();
   };
-  for (const StrokeSet::Stroke& s : in.strokes) {
+  for (size_t si = first; si < end; ++si) {
+    const StrokeSet::Stroke& s = in.strokes[si];
     bool open = false;
     auto addPoint = [&](const glm::dvec3& p, glm::dvec2 px, float w) {
       pts.push_back(p);
@@ -137,7 +136,46 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
     }
     flush(s.cls);
   }
-  if (statsOut) *statsOut = stats;
+}
+
+// `part`'s strokes after `out`'s.
+void Append(StrokeSet& out, const StrokeSet& part) {
+  const uint32_t base = static_cast<uint32_t>(out.world.size());
+  for (StrokeSet::Stroke s : part.strokes) {
+    s.first += base;
+    out.strokes.push_back(s);
+  }
+  out.world.insert(out.world.end(), part.world.begin(), part.world.end());
+  out.page.insert(out.page.end(), part.page.begin(), part.page.end());
+  out.widthPt.insert(out.widthPt.end(), part.widthPt.begin(), part.widthPt.end());
+}
+
+}  // namespace
+
+// Strokes are clipped in chunks on the stage's threads, each on its own, and
+// joined in order, so the pieces are the same on any number.
+StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
+                        const terrain::Camera& camera, ClipStats* statsOut) {
+  const int threads = in.world.size() < (1u << 14) ? 1 : StageThreads();
+  std::vector<StrokeSet> parts(static_cast<size_t>(threads));
+  std::vector<ClipStats> stats(parts.size());
+  ForEachChunk(in.strokes.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
+    ClipStrokes(in, begin, end, mask, camera, parts[chunk], stats[chunk]);
+  });
+  StrokeSet out;
+  out.pageWidthMm = camera.pageWidthMm();
+  out.pageHeightMm = camera.pageHeightMm();
+  // Visible pieces rarely hold more points than the candidates (cuts add a few).
+  out.world.reserve(in.world.size() + in.world.size() / 8);
+  out.page.reserve(in.world.size() + in.world.size() / 8);
+  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
+  ClipStats total;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    Append(out, parts[k]);
+    parts[k] = {};
+    total.samples += stats[k].samples;
+  }
+  if (statsOut) *statsOut = total;
   return out;
 }
 
