@@ -4,12 +4,19 @@
 #include <cmath>
 #include <deque>
 
+#include "core/parallel.h"
 #include "render/mesh/raster.h"
 
 namespace penrelief::lines {
 namespace {
 
 constexpr double kHalfPi = 1.57079632679489661923;
+
+// Per-facet and per-vertex passes run on the stage's threads when large enough
+// to pay for them; each element is written alone, so the result is the same.
+int ThreadsFor(size_t n) {
+  return n < (size_t{1} << 16) ? 1 : StageThreads();
+}
 
 }  // namespace
 
@@ -46,22 +53,26 @@ double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StylePa
 
 BigVector<glm::vec3> FacetNormals(const mesh::SurfaceMesh& mesh) {
   BigVector<glm::vec3> normals(mesh.FacetCount());
-  for (size_t f = 0; f < normals.size(); ++f) {
-    glm::dvec3 c = mesh::FacetCross(mesh, static_cast<uint32_t>(f));
-    double len = glm::length(c);
-    normals[f] = glm::vec3(len > 0 ? c / len : glm::dvec3(0, 0, 1));
-  }
+  ForEachChunk(normals.size(), ThreadsFor(normals.size()), [&](size_t, size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      glm::dvec3 c = mesh::FacetCross(mesh, static_cast<uint32_t>(f));
+      double len = glm::length(c);
+      normals[f] = glm::vec3(len > 0 ? c / len : glm::dvec3(0, 0, 1));
+    }
+  });
   return normals;
 }
 
 BigVector<uint8_t> FacetFacing(const mesh::SurfaceMesh& mesh, const BigVector<glm::vec3>& normals,
                                const glm::dvec3& eye) {
   BigVector<uint8_t> facing(mesh.FacetCount());
-  for (size_t f = 0; f < facing.size(); ++f) {
-    const auto& t = mesh.triangles[f];
-    glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
-    facing[f] = glm::dot(glm::dvec3(normals[f]), eye - c) > 0.0 ? 1 : 0;
-  }
+  ForEachChunk(facing.size(), ThreadsFor(facing.size()), [&](size_t, size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      const auto& t = mesh.triangles[f];
+      glm::dvec3 c = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+      facing[f] = glm::dot(glm::dvec3(normals[f]), eye - c) > 0.0 ? 1 : 0;
+    }
+  });
   return facing;
 }
 
@@ -145,26 +156,28 @@ BigVector<uint32_t> SinkSlots(const mesh::SurfaceMesh& mesh, const mesh::VertexA
                               double minSlope) {
   BigVector<uint32_t> slot(mesh.VertexCount(), kNoSink);
   const double minSlope2 = minSlope * minSlope;
-  for (size_t v = 0; v < mesh.VertexCount(); ++v) {
-    const glm::dvec3& p = mesh.positions[v];
-    // Compare squared slopes (drop > 0, so the order is the same) to avoid a square root.
-    double best = minSlope2;
-    uint32_t bestU = kNoSink;
-    for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
-      uint32_t u = adj.neighbours[k];
-      const glm::dvec3& q = mesh.positions[u];
-      double drop = p.z - q.z;
-      if (!(drop > 0.0)) continue;
-      double run2 = (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y);
-      if (!(run2 > 0.0)) continue;
-      double slope2 = drop * drop / run2;
-      if (slope2 > best || (slope2 == best && bestU != kNoSink && u < bestU)) {
-        best = slope2;
-        bestU = u;
-        slot[v] = k;
+  ForEachChunk(slot.size(), ThreadsFor(slot.size()), [&](size_t, size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
+      const glm::dvec3& p = mesh.positions[v];
+      // Compare squared slopes (drop > 0, so the order is the same) to avoid a square root.
+      double best = minSlope2;
+      uint32_t bestU = kNoSink;
+      for (uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k) {
+        uint32_t u = adj.neighbours[k];
+        const glm::dvec3& q = mesh.positions[u];
+        double drop = p.z - q.z;
+        if (!(drop > 0.0)) continue;
+        double run2 = (q.x - p.x) * (q.x - p.x) + (q.y - p.y) * (q.y - p.y);
+        if (!(run2 > 0.0)) continue;
+        double slope2 = drop * drop / run2;
+        if (slope2 > best || (slope2 == best && bestU != kNoSink && u < bestU)) {
+          best = slope2;
+          bestU = u;
+          slot[v] = k;
+        }
       }
     }
-  }
+  });
   return slot;
 }
 
