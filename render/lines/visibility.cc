@@ -157,11 +157,6 @@ void Append(StrokeSet& out, const StrokeSet& part) {
 StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
                         const terrain::Camera& camera, ClipStats* statsOut) {
   const int threads = in.world.size() < (1u << 14) ? 1 : StageThreads();
-  std::vector<StrokeSet> parts(static_cast<size_t>(threads));
-  std::vector<ClipStats> stats(parts.size());
-  ForEachChunk(in.strokes.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
-    ClipStrokes(in, begin, end, mask, camera, parts[chunk], stats[chunk]);
-  });
   StrokeSet out;
   out.pageWidthMm = camera.pageWidthMm();
   out.pageHeightMm = camera.pageHeightMm();
@@ -169,9 +164,15 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
   out.world.reserve(in.world.size() + in.world.size() / 8);
   out.page.reserve(in.world.size() + in.world.size() / 8);
   out.widthPt.reserve(in.world.size() + in.world.size() / 8);
+  // The first chunk clips straight into `out`, the others into parts appended after it.
+  std::vector<StrokeSet> parts(static_cast<size_t>(threads));
+  std::vector<ClipStats> stats(parts.size());
+  ForEachChunk(in.strokes.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
+    ClipStrokes(in, begin, end, mask, camera, chunk == 0 ? out : parts[chunk], stats[chunk]);
+  });
   ClipStats total;
   for (size_t k = 0; k < parts.size(); ++k) {
-    Append(out, parts[k]);
+    if (k > 0) Append(out, parts[k]);
     parts[k] = {};
     total.samples += stats[k].samples;
   }
