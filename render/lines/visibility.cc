@@ -22,30 +22,31 @@ VisibilityMask::VisibilityMask(mesh::DepthRaster raster, const terrain::Camera& 
       ss_(raster.supersample),
       keep_(1.0 - depthTolerance),
       farthestInvDepth(std::move(raster.invDepth)) {
-  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in place.
+  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in
+  // place; the loops have no branches inside a row, so they vectorize.
   BigVector<float>& d = farthestInvDepth;
-  std::vector<float> row(static_cast<size_t>(width_));
+  const size_t w = static_cast<size_t>(width_);
+  if (w == 0 || height_ == 0) return;
+  std::vector<float> row(w);
   for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * width_];
-    std::copy(r, r + width_, row.begin());
-    for (int x = 0; x < width_; ++x) {
-      float m = row[x];
-      if (x > 0) m = std::min(m, row[x - 1]);
-      if (x + 1 < width_) m = std::min(m, row[x + 1]);
-      r[x] = m;
-    }
+    float* r = &d[static_cast<size_t>(y) * w];
+    std::copy(r, r + w, row.begin());
+    if (w == 1) continue;
+    r[0] = std::min(row[0], row[1]);
+    for (size_t x = 1; x + 1 < w; ++x) r[x] = std::min(std::min(row[x - 1], row[x]), row[x + 1]);
+    r[w - 1] = std::min(row[w - 2], row[w - 1]);
   }
-  std::vector<float> above(static_cast<size_t>(width_)), here(static_cast<size_t>(width_));
+  std::vector<float> above(w), here(w);
   for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * width_];
-    std::copy(r, r + width_, here.begin());
-    const float* below = y + 1 < height_ ? r + width_ : nullptr;
-    for (int x = 0; x < width_; ++x) {
-      float m = here[x];
-      if (y > 0) m = std::min(m, above[x]);
-      if (below) m = std::min(m, below[x]);
-      r[x] = m;
-    }
+    float* r = &d[static_cast<size_t>(y) * w];
+    std::copy(r, r + w, here.begin());
+    const float* below = y + 1 < height_ ? r + w : nullptr;
+    if (y > 0 && below)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(std::min(above[x], here[x]), below[x]);
+    else if (y > 0)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(above[x], here[x]);
+    else if (below)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(here[x], below[x]);
     above.swap(here);
   }
 }
