@@ -42,42 +42,25 @@ struct SurfaceMesh {
 // its first half-edge, with the facets on both sides.
 void BuildEdges(SurfaceMesh& mesh);
 
+// Drops the vertices no facet uses, keeping the others in order, and renumbers
+// the facets and edges.
+void DropUnusedVertices(SurfaceMesh& mesh);
+
 // Keeps the facets for which keep(triangle) holds and the vertices they use, in
-// order; returns how many facets went. Edges are left for BuildEdges.
+// order; returns how many facets went. The edges are emptied, for BuildEdges.
 template <typename Keep>
 size_t KeepFacets(SurfaceMesh& mesh, Keep keep) {
-  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
-  BigVector<uint32_t> remap(mesh.positions.size(), kUnused);
   size_t kept = 0;
   const size_t before = mesh.triangles.size();
   for (size_t f = 0; f < before; ++f) {
     const auto t = mesh.triangles[f];
-    if (!keep(t)) continue;
-    for (uint32_t v : t) remap[v] = 0;
-    mesh.triangles[kept++] = t;
+    if (keep(t)) mesh.triangles[kept++] = t;
   }
   mesh.triangles.resize(kept);
-  uint32_t next = 0;
-  for (size_t v = 0; v < remap.size(); ++v)
-    if (remap[v] == 0) {
-      mesh.positions[next] = mesh.positions[v];
-      mesh.normals[next] = mesh.normals[v];
-      mesh.uvs[next] = mesh.uvs[v];
-      if (!mesh.dataEdge.empty()) mesh.dataEdge[next] = mesh.dataEdge[v];
-      remap[v] = next++;
-    }
-  mesh.positions.resize(next);
-  mesh.normals.resize(next);
-  mesh.uvs.resize(next);
-  if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
-  for (auto& t : mesh.triangles)
-    for (uint32_t& v : t) v = remap[v];
+  mesh.edges.clear();
+  DropUnusedVertices(mesh);
   return before - kept;
 }
-
-// Drops the vertices no facet uses, keeping the others in order, and renumbers
-// the facets and edges (KeepFacets of every facet, with the edges kept).
-void DropUnusedVertices(SurfaceMesh& mesh);
 
 // Drops the facets f with drop[f], then the vertices no facet uses, and
 // keeps mesh.edges what BuildEdges makes of what is left (an edge that loses
