@@ -354,3 +354,113 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
 
 }  // namespace
 }  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(Tessellate, EdgesBuiltWhileTessellatingAreBuildEdgesOfTheMesh) {
+  // The edge list the tessellation builds as it settles facets is the one
+  // BuildEdges makes from the finished mesh, edge for edge and in order: on
+  // rough terrain seen obliquely (culled, occluded, jittered), regular grids,
+  // merged far blocks, Delaunay, and random hills.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int meshes = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double a = 40 + 80 * u(rng), bx = 150 + 300 * u(rng), by = 150 + 300 * u(rng);
+    terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, [&](double x, double y) {
+      return 200.0 + a * std::sin(x / bx) * std::cos(y / by) + 0.1 * a * std::sin(x / 37.0);
+    });
+    terrain::Camera cam(Oblique(), {0, 0});
+    for (int variant = 0; variant < 3; ++variant) {
+      mesh::TessellationParams p;
+      p.jitter = variant == 1 ? 0.0 : 0.3;
+      if (variant == 2) p.topology = k % 2 ? mesh::Topology::Delaunay : mesh::Topology::Grid;
+      if (variant == 2) p.facetsPerPixel = 0.05;  // merged blocks and far blocks
+      mesh::SurfaceMesh m = mesh::Tessellate(s, cam, p);
+      if (m.Empty()) continue;
+      ++meshes;
+      mesh::SurfaceMesh again = m;
+      mesh::BuildEdges(again);
+      ASSERT_EQ(m.edges.size(), again.edges.size()) << k << " " << variant;
+      for (size_t e = 0; e < m.edges.size(); ++e) {
+        ASSERT_EQ(m.edges[e].v[0], again.edges[e].v[0]) << k << " " << variant << " edge " << e;
+        ASSERT_EQ(m.edges[e].v[1], again.edges[e].v[1]);
+        ASSERT_EQ(m.edges[e].f[0], again.edges[e].f[0]);
+        ASSERT_EQ(m.edges[e].f[1], again.edges[e].f[1]);
+      }
+    }
+  }
+  EXPECT_GE(meshes, 15);
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(RasterizeDepth, BandsOfRowsOnAnyNumberOfThreadsGiveTheSameRaster) {
+  // Facets straddling band boundaries step over the rows above the band as
+  // one band would, so depth and facet ids agree sample for sample.
+  terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, Hills);
+  terrain::ViewParams v = Oblique();
+  v.heightPx = 251;  // bands of unequal rows
+  terrain::Camera cam(v, {0, 0});
+  const mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {});
+  ASSERT_FALSE(m.Empty());
+  for (int ss : {1, 2}) {
+    mesh::DepthRaster one = mesh::RasterizeDepth(m, cam, ss, true);
+    one.invDepth.assign(one.invDepth.size(), 0.0f);
+    one.facet.assign(one.facet.size(), mesh::kNoFacet);
+    mesh::RasterizeDepthInto(one, m, cam, 1);
+    for (int threads : {2, 3, 7}) {
+      mesh::DepthRaster many = one;
+      many.invDepth.assign(many.invDepth.size(), 0.0f);
+      many.facet.assign(many.facet.size(), mesh::kNoFacet);
+      mesh::RasterizeDepthInto(many, m, cam, threads);
+      EXPECT_TRUE(many.invDepth == one.invDepth) << ss << " " << threads;
+      EXPECT_TRUE(many.facet == one.facet) << ss << " " << threads;
+    }
+    EXPECT_GT(mesh::CoveredPixels(one), 1000u);
+  }
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(Tessellate, DroppingFacetsKeepsTheEdgesBuildEdgesWouldMake) {
+  // Random holes and a cut-off side: the kept edges, the new boundary seen
+  // from the facet that stays, and their order are BuildEdges' of the rest.
+  terrain::BSplineSurface s = test::SurfaceOf(60, 50, 50.0, Hills);
+  terrain::Camera cam(Oblique(), {0, 0});
+  const mesh::SurfaceMesh whole = mesh::Tessellate(s, cam, {});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (double share : {0.01, 0.2, 0.7}) {
+    BigVector<uint8_t> drop(whole.FacetCount());
+    for (size_t f = 0; f < drop.size(); ++f)
+      drop[f] = u(rng) < share || whole.positions[whole.triangles[f][0]].x > 2500.0;
+    mesh::SurfaceMesh cut = whole;
+    mesh::DropFacets(cut, drop);
+    mesh::SurfaceMesh rebuilt = whole;
+    size_t f = 0;
+    mesh::KeepFacets(rebuilt, [&](const auto&) { return !drop[f++]; });
+    mesh::BuildEdges(rebuilt);
+    ASSERT_EQ(cut.triangles, rebuilt.triangles) << share;
+    ASSERT_EQ(cut.positions, rebuilt.positions) << share;
+    ASSERT_EQ(cut.edges.size(), rebuilt.edges.size()) << share;
+    for (size_t e = 0; e < cut.edges.size(); ++e) {
+      ASSERT_EQ(cut.edges[e].v[0], rebuilt.edges[e].v[0]) << share << " edge " << e;
+      ASSERT_EQ(cut.edges[e].v[1], rebuilt.edges[e].v[1]);
+      ASSERT_EQ(cut.edges[e].f[0], rebuilt.edges[e].f[0]);
+      ASSERT_EQ(cut.edges[e].f[1], rebuilt.edges[e].f[1]);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace penrelief

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
+
+#include "core/parallel.h"
 
 namespace penrelief::lines {
 namespace {
@@ -19,30 +22,31 @@ VisibilityMask::VisibilityMask(mesh::DepthRaster raster, const terrain::Camera& 
       ss_(raster.supersample),
       keep_(1.0 - depthTolerance),
       farthestInvDepth(std::move(raster.invDepth)) {
-  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in place.
+  // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in
+  // place; the loops have no branches inside a row, so they vectorize.
   BigVector<float>& d = farthestInvDepth;
-  std::vector<float> row(static_cast<size_t>(width_));
+  const size_t w = static_cast<size_t>(width_);
+  if (w == 0 || height_ == 0) return;
+  std::vector<float> row(w);
   for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * width_];
-    std::copy(r, r + width_, row.begin());
-    for (int x = 0; x < width_; ++x) {
-      float m = row[x];
-      if (x > 0) m = std::min(m, row[x - 1]);
-      if (x + 1 < width_) m = std::min(m, row[x + 1]);
-      r[x] = m;
-    }
+    float* r = &d[static_cast<size_t>(y) * w];
+    std::copy(r, r + w, row.begin());
+    if (w == 1) continue;
+    r[0] = std::min(row[0], row[1]);
+    for (size_t x = 1; x + 1 < w; ++x) r[x] = std::min(std::min(row[x - 1], row[x]), row[x + 1]);
+    r[w - 1] = std::min(row[w - 2], row[w - 1]);
   }
-  std::vector<float> above(static_cast<size_t>(width_)), here(static_cast<size_t>(width_));
+  std::vector<float> above(w), here(w);
   for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * width_];
-    std::copy(r, r + width_, here.begin());
-    const float* below = y + 1 < height_ ? r + width_ : nullptr;
-    for (int x = 0; x < width_; ++x) {
-      float m = here[x];
-      if (y > 0) m = std::min(m, above[x]);
-      if (below) m = std::min(m, below[x]);
-      r[x] = m;
-    }
+    float* r = &d[static_cast<size_t>(y) * w];
+    std::copy(r, r + w, here.begin());
+    const float* below = y + 1 < height_ ? r + w : nullptr;
+    if (y > 0 && below)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(std::min(above[x], here[x]), below[x]);
+    else if (y > 0)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(above[x], here[x]);
+    else if (below)
+      for (size_t x = 0; x < w; ++x) r[x] = std::min(here[x], below[x]);
     above.swap(here);
   }
 }
@@ -53,16 +57,11 @@ bool VisibilityMask::Visible(const glm::dvec3& world) const {
   return VisibleAt(s.px, 1.0 / s.depth);
 }
 
-StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
-                        const terrain::Camera& camera, ClipStats* statsOut) {
-  ClipStats stats;
-  StrokeSet out;
-  // Visible pieces rarely hold more points than the candidates (cuts add a few).
-  out.world.reserve(in.world.size() + in.world.size() / 8);
-  out.page.reserve(in.world.size() + in.world.size() / 8);
-  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
-  out.pageWidthMm = camera.pageWidthMm();
-  out.pageHeightMm = camera.pageHeightMm();
+namespace {
+
+// The visible pieces of strokes first..end - 1 of `in`, appended to `out`.
+void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const VisibilityMask& mask,
+                 const terrain::Camera& camera, StrokeSet& out, ClipStats& stats) {
   const double ss = mask.supersample();
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
@@ -76,7 +75,8 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
     ws.clear();
     page.clear();
   };
-  for (const StrokeSet::Stroke& s : in.strokes) {
+  for (size_t si = first; si < end; ++si) {
+    const StrokeSet::Stroke& s = in.strokes[si];
     bool open = false;
     auto addPoint = [&](const glm::dvec3& p, glm::dvec2 px, float w) {
       pts.push_back(p);
@@ -137,7 +137,47 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
     }
     flush(s.cls);
   }
-  if (statsOut) *statsOut = stats;
+}
+
+// `part`'s strokes after `out`'s.
+void Append(StrokeSet& out, const StrokeSet& part) {
+  const uint32_t base = static_cast<uint32_t>(out.world.size());
+  for (StrokeSet::Stroke s : part.strokes) {
+    s.first += base;
+    out.strokes.push_back(s);
+  }
+  out.world.insert(out.world.end(), part.world.begin(), part.world.end());
+  out.page.insert(out.page.end(), part.page.begin(), part.page.end());
+  out.widthPt.insert(out.widthPt.end(), part.widthPt.begin(), part.widthPt.end());
+}
+
+}  // namespace
+
+// Strokes are clipped in chunks on the stage's threads, each on its own, and
+// joined in order, so the pieces are the same on any number.
+StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
+                        const terrain::Camera& camera, ClipStats* statsOut) {
+  const int threads = in.world.size() < (1u << 14) ? 1 : StageThreads();
+  StrokeSet out;
+  out.pageWidthMm = camera.pageWidthMm();
+  out.pageHeightMm = camera.pageHeightMm();
+  // Visible pieces rarely hold more points than the candidates (cuts add a few).
+  out.world.reserve(in.world.size() + in.world.size() / 8);
+  out.page.reserve(in.world.size() + in.world.size() / 8);
+  out.widthPt.reserve(in.world.size() + in.world.size() / 8);
+  // The first chunk clips straight into `out`, the others into parts appended after it.
+  std::vector<StrokeSet> parts(static_cast<size_t>(threads));
+  std::vector<ClipStats> stats(parts.size());
+  ForEachChunk(in.strokes.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
+    ClipStrokes(in, begin, end, mask, camera, chunk == 0 ? out : parts[chunk], stats[chunk]);
+  });
+  ClipStats total;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    if (k > 0) Append(out, parts[k]);
+    parts[k] = {};
+    total.samples += stats[k].samples;
+  }
+  if (statsOut) *statsOut = total;
   return out;
 }
 

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "core/error.h"
+#include "core/parallel.h"
 
 namespace penrelief::mesh {
 namespace {
@@ -164,53 +164,12 @@ double MeshBuilder::GroundArea(uint32_t a, uint32_t b, uint32_t c) const {
   return (Q.x - P.x) * (R.y - P.y) - (Q.y - P.y) * (R.x - P.x);
 }
 
-FacetCull::FacetCull(const terrain::Camera& camera, const OccluderBlocks* occluder)
-    : camera_(camera),
-      planes_(camera.FrustumPlanes()),
-      halfCam_(HalfCamera(camera)),
-      occluder_(occluder && !occluder->farthest.empty() ? occluder : nullptr) {}
-
-uint8_t FacetCull::Outcode(const glm::dvec3& p) const {
-  uint8_t code = 0;
-  for (int k = 0; k < 5; ++k)
-    if (planes_[k].Distance(p) < 0.0) code |= static_cast<uint8_t>(1u << k);
-  return code;
-}
-
-bool FacetCull::Hidden(const SurfaceMesh& mesh, const std::array<uint32_t, 3>& t) const {
-  if (!occluder_) return false;
-  terrain::Box2 box;
-  double nearest = std::numeric_limits<double>::infinity();
-  for (uint32_t v : t) {
-    terrain::ScreenPoint sp = halfCam_.Project(mesh.positions[v]);
-    if (!(sp.depth > camera_.nearM())) return false;
-    nearest = std::min(nearest, sp.depth);
-    box.Extend(sp.px);
-  }
-  return occluder_->Hides(box, nearest, true);
-}
-
-void FacetCull::From(SurfaceMesh& mesh, size_t first, TessellationStats& stats) const {
-  size_t kept = first;
-  for (size_t f = first; f < mesh.triangles.size(); ++f) {
-    const std::array<uint32_t, 3> t = mesh.triangles[f];
-    const auto& P = mesh.positions;
-    if (Outcode(P[t[0]]) & Outcode(P[t[1]]) & Outcode(P[t[2]])) {
-      ++stats.facetsCulled;
-    } else if (Hidden(mesh, t)) {
-      ++stats.facetsHidden;
-    } else {
-      mesh.triangles[kept++] = t;
-    }
-  }
-  mesh.triangles.resize(kept);
-}
-
 BlockMesher::BlockMesher(const terrain::BSplineSurface& surface, const BlockLayout& layout,
-                         double jitter, SurfaceMesh& mesh)
+                         double jitter, int threads, SurfaceMesh& mesh)
     : surface_(surface),
       layout_(layout),
       jitter_(jitter),
+      threads_(threads),
       mesh_(mesh),
       builder_(mesh),
       nodeId_(static_cast<size_t>(layout.PU + 1) * (layout.PV + 1), kNone),
@@ -265,8 +224,11 @@ uint32_t BlockMesher::Side(const Block& bk, int axis, int fixed) {
 }
 
 // The interior points of a block with at least two cells a side, row by row.
-void BlockMesher::SampleInterior(const Block& bk) {
+// The interior points of a block with at least two cells a side, row by row,
+// into the vertices from `first` on (their room is made already).
+void BlockMesher::SampleInterior(const Block& bk, uint32_t first, GridScratch& g) {
   const PatchPlan& plan = bk.plan;
+  uint32_t id = first;
   const int pu = bk.pu, pv = bk.pv;
   const double sz = bk.size;
   const size_t pi = static_cast<size_t>(pv) * layout_.PU + pu;
@@ -285,18 +247,19 @@ void BlockMesher::SampleInterior(const Block& bk) {
                                                                static_cast<uint64_t>(l)));
         double u = pu + sz * k / plan.nu + j.x;
         double v = pv + sz * l / plan.nv + j.y;
-        builder_.Add(surface_.Evaluate(u, v), u, v);
+        builder_.Set(id++, surface_.Evaluate(u, v), u, v);
       }
     return;
   }
-  us_.resize(plan.nu - 1);
-  vs_.resize(plan.nv - 1);
-  for (int k = 1; k < plan.nu; ++k) us_[k - 1] = pu + sz * k / plan.nu;
-  for (int l = 1; l < plan.nv; ++l) vs_[l - 1] = pv + sz * l / plan.nv;
-  grid_.resize(us_.size() * vs_.size());
-  surface_.EvaluateGrid(us_, vs_, grid_);
-  for (size_t l = 0; l < vs_.size(); ++l)
-    for (size_t k = 0; k < us_.size(); ++k) builder_.Add(grid_[l * us_.size() + k], us_[k], vs_[l]);
+  g.us.resize(plan.nu - 1);
+  g.vs.resize(plan.nv - 1);
+  for (int k = 1; k < plan.nu; ++k) g.us[k - 1] = pu + sz * k / plan.nu;
+  for (int l = 1; l < plan.nv; ++l) g.vs[l - 1] = pv + sz * l / plan.nv;
+  g.grid.resize(g.us.size() * g.vs.size());
+  surface_.EvaluateGrid(g.us, g.vs, g.grid);
+  for (size_t l = 0; l < g.vs.size(); ++l)
+    for (size_t k = 0; k < g.us.size(); ++k)
+      builder_.Set(id++, g.grid[l * g.us.size() + k], g.us[k], g.vs[l]);
 }
 
 void BlockMesher::Sample() {
@@ -326,22 +289,41 @@ void BlockMesher::Sample() {
     bv.side[3] = Side(bk, 1, bk.pu + bk.size);
     bv.side[4] = static_cast<uint32_t>(sides_.size());
     bv.interiorFirst = static_cast<uint32_t>(mesh_.positions.size());
-    if (bk.plan.nu >= 2 && bk.plan.nv >= 2) SampleInterior(bk);
+    if (bk.plan.nu >= 2 && bk.plan.nv >= 2) {
+      const size_t n =
+          mesh_.positions.size() + static_cast<size_t>(bk.plan.nu - 1) * (bk.plan.nv - 1);
+      mesh_.positions.resize(n);
+      mesh_.normals.resize(n);
+      mesh_.uvs.resize(n);
+    }
   }
+  // The interiors last, each on its own (their vertices' places are fixed), on the stage's threads.
+  ForEachChunk(blocks.size(), threads_, [&](size_t, size_t begin, size_t end) {
+    GridScratch g;
+    for (size_t bi = begin; bi < end; ++bi)
+      if (blocks[bi].plan.nu >= 2 && blocks[bi].plan.nv >= 2)
+        SampleInterior(blocks[bi], vertices_[bi].interiorFirst, g);
+  });
 }
 
 std::span<const uint32_t> BlockMesher::SideOf(const BlockVertices& bv, int k) const {
   return std::span<const uint32_t>(sides_.data() + bv.side[k], bv.side[k + 1] - bv.side[k]);
 }
 
-void BlockMesher::Connect(const FacetCull& cull, TessellationStats& stats) {
+void BlockMesher::Connect(FacetCull& cull, EdgeBuilder& edges, TessellationStats& stats) {
+  cull.CodeVertices(mesh_, 0, mesh_.positions.size());
+  edges.Reserve(mesh_.triangles.capacity());
   size_t settled = 0;  // facets before this one have been culled
-  for (size_t bi = 0; bi < layout_.blocks.size(); ++bi) {
+  auto settle = [&] {
     cull.From(mesh_, settled, stats);
+    edges.AddFacets(mesh_, settled, mesh_.triangles.size());
     settled = mesh_.triangles.size();
-    ConnectBlock(bi, stats);
+  };
+  for (size_t bi = 0; bi < layout_.blocks.size(); ++bi) {
+    settle();
+    ConnectBlock(bi, cull, stats);
   }
-  cull.From(mesh_, settled, stats);
+  settle();
 }
 
 // The outline counter-clockwise from the south-west corner, then a fan from the apex.
@@ -385,7 +367,7 @@ void BlockMesher::ConnectInterior(const Block& bk, const BlockVertices& bv) {
   builder_.Zip(SideOf(bv, 3), row_, 1, parity + nu);
 }
 
-void BlockMesher::ConnectBlock(size_t bi, TessellationStats& stats) {
+void BlockMesher::ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats) {
   const Block& bk = layout_.blocks[bi];
   const BlockVertices& bv = vertices_[bi];
   const std::span<const uint32_t> south = SideOf(bv, 0), north = SideOf(bv, 1),
@@ -419,6 +401,8 @@ void BlockMesher::ConnectBlock(size_t bi, TessellationStats& stats) {
         builder_.Set(bv.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1)),
                      surface_.Evaluate(u, v), u, v);
       }
+    cull.CodeVertices(mesh_, bv.interiorFirst,
+                      bv.interiorFirst + static_cast<size_t>(nu - 1) * (nv - 1));
     ConnectInterior(bk, bv);
     ++stats.patchesUnjittered;
   }
