@@ -7,6 +7,8 @@ add_executable(penrelief_bench
   bench_toolpath.cc
   bench_window.cc
   bench_hostile.cc
+  bench_pen.cc
+  paper.cc
   plot.cc
   table.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)

@@ -42,6 +42,8 @@ void BenchSimWindow(const Options& opt);
 void BenchHachures(const Options& opt);
 // The speed part of BenchHachures alone (the Figure 13 view at 1600 x 1000).
 void BenchHachuresSpeed(const Options& opt);
+// Pen first: the default drawings on the simulated paper (blacks, tone, light, seams, time).
+void BenchPen(const Options& opt);
 // Hostile input: coincident ends, stars, long diagonals, <use> fan-out (issue 14 targets).
 void BenchHostile(const Options& opt);
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/bench.h"
+#include "bench/paper.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/png_io.h"
@@ -37,83 +38,6 @@ double CpuSeconds() {
   timespec ts;
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// Separable Gaussian blur of a float image; `weight` (same size) makes it a
-// normalized convolution, so pixels of weight 0 (sky) do not bleed in.
-std::vector<float> Blur(const std::vector<float>& v, const std::vector<float>* weight, int w, int h,
-                        double sigma) {
-  int r = static_cast<int>(std::ceil(3 * sigma));
-  std::vector<float> k(static_cast<size_t>(2 * r + 1));
-  for (int i = -r; i <= r; ++i)
-    k[static_cast<size_t>(i + r)] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
-  auto pass = [&](const std::vector<float>& in, bool horizontal) {
-    std::vector<float> out(in.size(), 0.0f);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        float s = 0, ks = 0;
-        for (int i = -r; i <= r; ++i) {
-          int xx = horizontal ? x + i : x, yy = horizontal ? y : y + i;
-          if (xx < 0 || yy < 0 || xx >= w || yy >= h) continue;
-          float kk = k[static_cast<size_t>(i + r)];
-          s += kk * in[static_cast<size_t>(yy) * w + xx];
-          ks += kk;
-        }
-        out[static_cast<size_t>(y) * w + x] = s / ks;
-      }
-    return out;
-  };
-  if (!weight) return pass(pass(v, true), false);
-  std::vector<float> vw(v.size());
-  for (size_t i = 0; i < v.size(); ++i) vw[i] = v[i] * (*weight)[i];
-  std::vector<float> num = pass(pass(vw, true), false), den = pass(pass(*weight, true), false);
-  for (size_t i = 0; i < v.size(); ++i) num[i] = den[i] > 1e-6f ? num[i] / den[i] : 0.0f;
-  return num;
-}
-
-struct ToneFit {
-  double correlation = 0, mae = 0, meanTarget = 0, meanInk = 0;
-};
-
-// The simulated ink (area mm, 10 px/mm, 0 = ink) blurred at 1 mm against the
-// target tone image (view pixels) blurred alike, over the terrain's pixels.
-ToneFit CompareTone(const Image& ink, const Image& tone, const terrain::Camera& cam,
-                    glm::dvec2 offsetMm, double scale, double inkPxPerMm) {
-  std::vector<float> dark(ink.pixels.size());
-  for (size_t i = 0; i < dark.size(); ++i) dark[i] = 1.0f - ink.pixels[i] / 255.0f;
-  dark = Blur(dark, nullptr, ink.width, ink.height, 1.0 * inkPxPerMm);
-  std::vector<float> t(static_cast<size_t>(tone.width) * tone.height), a(t.size());
-  for (size_t i = 0; i < t.size(); ++i) {
-    t[i] = 1.0f - tone.pixels[2 * i] / 255.0f;
-    a[i] = tone.pixels[2 * i + 1] / 255.0f;
-  }
-  std::vector<float> tb = Blur(t, &a, tone.width, tone.height, 1.0 / (cam.mmPerPx() * scale));
-  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sad = 0;
-  for (int y = 0; y < tone.height; ++y)
-    for (int x = 0; x < tone.width; ++x) {
-      size_t i = static_cast<size_t>(y) * tone.width + x;
-      if (a[i] < 1.0f) continue;
-      glm::dvec2 mm = offsetMm + scale * cam.PageFromScreen({x + 0.5, y + 0.5});
-      int ix = static_cast<int>(mm.x * inkPxPerMm), iy = static_cast<int>(mm.y * inkPxPerMm);
-      if (ix < 0 || iy < 0 || ix >= ink.width || iy >= ink.height) continue;
-      double X = tb[i], Y = dark[static_cast<size_t>(iy) * ink.width + ix];
-      n += 1;
-      sx += X;
-      sy += Y;
-      sxx += X * X;
-      syy += Y * Y;
-      sxy += X * Y;
-      sad += std::abs(X - Y);
-    }
-  ToneFit f;
-  if (n < 2) return f;
-  double cov = sxy / n - sx / n * sy / n, vx = sxx / n - sx / n * sx / n,
-         vy = syy / n - sy / n * sy / n;
-  f.correlation = vx > 0 && vy > 0 ? cov / std::sqrt(vx * vy) : 0.0;
-  f.mae = sad / n;
-  f.meanTarget = sx / n;
-  f.meanInk = sy / n;
-  return f;
 }
 
 // Share of form-line length (sampled every 0.05 mm) closer than `r` to another form line.
@@ -217,13 +141,6 @@ nlohmann::json ReadJson(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
-Image ReadPng(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return DecodePng(ss.str(), path);
-}
-
 struct Case {
   std::string name;
   std::string scene;
@@ -272,14 +189,14 @@ void BenchHachures(const Options& opt) {
     const terrain::Camera& cam = job.mesh.camera;
     const lines::StrokeSet& vis = job.drawing.visible;
 
-    ToneFit fit;
+    PaperFit fit;
     if (plotted) {
       Image ink = ReadPng(stem + "_ink.png"), tone = ReadPng(stem + "_tone.png");
       const double inkPxPerMm = ink.width / machine.areaWidthMm;
       // Placed as the toolpath places it: the page is the area less its margins, centred, scale 1.
       glm::dvec2 offset((machine.areaWidthMm - cam.pageWidthMm()) / 2,
                         (machine.areaHeightMm - cam.pageHeightMm()) / 2);
-      fit = CompareTone(ink, tone, cam, offset, 1.0, inkPxPerMm);
+      fit = ComparePaper(ink, tone, cam, offset, 1.0, inkPxPerMm);
     }
     double crowded = CrowdedShare(vis, 0.8 * machine.penWidthMm);
     std::vector<std::pair<double, double>> ang =

@@ -19,7 +19,7 @@ namespace {
 const char* kUsage =
     "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures, hachures_speed, farfield, hostile\n";
+    "        hachures, hachures_speed, farfield, hostile, pen\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
       {"hachures_speed", BenchHachuresSpeed},
       {"farfield", BenchFarField},
       {"hostile", BenchHostile},
+      {"pen", BenchPen},
   };
   try {
     if (!opt.out.empty()) {

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "render/lines/fall_lines.h"
 #include "render/lines/hachure_stage.h"
+#include "render/lines/line_ends.h"
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
 #include "render/terrain/terrain.h"
@@ -338,6 +339,40 @@ TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {
     for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i)
       len += glm::distance(dashed.visible.page[i], dashed.visible.page[i + 1]);
     EXPECT_LE(len, 2.0 + 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+// A uniform slope seen in perspective from below it: its fall lines converge
+// up the page, so lines must end as they crowd, and with dashes each line
+// has ends all along it.
+lines::StrokeDrawing ConvergingSlope(const lines::HachureParams& h) {
+  auto plane = [](double x, double) { return 200.0 + 0.6 * x; };
+  terrain::BSplineSurface s = test::SurfaceOf(61, 61, 50.0, plane);
+  terrain::Camera cam(test::PageView({-1500, 1500, 400}, 90, 12, 50), {0, 0});
+  lines::StyleParams style;
+  style.lightAzimuthDeg = 180;
+  return Hachures(s, cam, style, h);
+}
+
+TEST(Hachures, LineEndsOnAUniformSlopeDoNotLineUpAcrossIt) {
+  // Ends placed independently along the slope measure 1; with one d_test for
+  // every line, lines crowding alike ended in rows across the slope (1.85).
+  for (double dash : {0.0, 3.0}) {
+    SCOPED_TRACE(dash);
+    lines::HachureParams h = Pen();
+    h.strokeLengthMm = dash;
+    lines::StrokeDrawing d = ConvergingSlope(h);
+    lines::EndAlignmentParams ep;
+    ep.penWidthMm = h.penWidthMm;
+    lines::EndAlignment a = lines::MeasureEndAlignment(d.visible, ep);
+    ASSERT_GT(a.ends, dash > 0 ? 1000u : 100u);
+    EXPECT_LT(a.alignment, 1.2);
   }
 }
 

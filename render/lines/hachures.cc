@@ -14,6 +14,28 @@ namespace {
 constexpr double kMinGapPen = 0.8;        // lines never nearer than this many line widths
 constexpr double kMaxTurnCos = 0.7071;    // a line ends where one step turns more than 45 degrees
 constexpr int kMaxStepsPerHalf = 200000;  // a fall line strictly descends; this only bounds work
+// Each line's d_test / d_sep is its own, hachure_test_ratio +- kEndJitter
+// (at most kEndRatioMax, below the seeds' 0.99), drawn from its number: lines
+// that crowd alike (a converging slope) then end at uncorrelated places, not
+// in rows across the slope (on a uniform converging slope the pair
+// correlation of ends across it, lines::MeasureEndAlignment, goes from 1.85
+// to 0.44; ends independent along the slope give 1).
+constexpr double kEndJitter = 0.1, kEndRatioMax = 0.95;
+// A line that ends where it crowds another and a line that starts a little
+// further down the same slot (within kJoinTest of their d_test, heading at
+// each other within kJoinCos) are one line with a gap: the gaps of a slot
+// line up into a column of white dashes, so such lines are joined.
+constexpr double kJoinTest = 1.5;
+constexpr double kJoinCos = 0.866;  // 30 degrees
+
+// A uniform number in [0, 1) from an integer (splitmix64's finalizer).
+double UnitHash(uint64_t k) {
+  k += 0x9e3779b97f4a7c15ull;
+  k = (k ^ (k >> 30)) * 0xbf58476d1ce4e5b9ull;
+  k = (k ^ (k >> 27)) * 0x94d049bb133111ebull;
+  k ^= k >> 31;
+  return static_cast<double>(k >> 11) * 0x1.0p-53;
+}
 
 // A point of a fall line: on the page, on the surface, and its tone.
 struct Node {
@@ -98,7 +120,8 @@ class Tracer {
     if (!(sc.depth > cam_.nearM())) return std::nullopt;
     if (glm::dot(sp.normal, cam_.ToEye(sp.p)) <= 0.0) return std::nullopt;
     if (!mask_.VisibleAt(sc.px, 1.0 / sc.depth)) return std::nullopt;
-    Node n{cam_.PageFromScreen(sc.px), sp.p, uv, HachureTone(sp.normal, light_, style_)};
+    Node n{cam_.PageFromScreen(sc.px), sp.p, uv,
+           CeiledTone(HachureTone(sp.normal, light_, style_), prm_)};
     if (!(n.page.x >= 0 && n.page.y >= 0 && n.page.x <= cam_.pageWidthMm() &&
           n.page.y <= cam_.pageHeightMm()))
       return std::nullopt;
@@ -130,7 +153,8 @@ class Tracer {
       if (!uv) return;
       std::optional<Node> n = Check(*uv);
       if (!n) return;
-      if (grid_.Near(n->page, LayoutForTone(n->tone, style_, prm_).testMm)) return;
+      const ToneLayout l = LayoutForTone(n->tone, style_, prm_);
+      if (grid_.Near(n->page, std::max(endScale_ * l.testMm, kMinGapPen * l.widthMm))) return;
       // Flows that meet at a thalweg (or part at a crest) turn sharply; the
       // stiff field there would make the integration zigzag along it.
       glm::dvec2 dir = glm::dvec2(n->world - at.world);
@@ -149,6 +173,10 @@ class Tracer {
   bool TraceLine(const Node& seed) {
     up_.clear();
     down_.clear();
+    // This line's d_test / d_sep: the scene's ratio +- kEndJitter, at most kEndRatioMax.
+    const double ratio =
+        std::min(prm_.testRatio + kEndJitter * (2.0 * UnitHash(traced_++) - 1.0), kEndRatioMax);
+    endScale_ = ratio / prm_.testRatio;
     TraceHalf(seed, -1, up_);
     TraceHalf(seed, 1, down_);
     double len = 0.0;
@@ -244,11 +272,89 @@ class Tracer {
     Emit(out);
   }
 
-  void Emit(StrokeSet& out) const {
+  static constexpr size_t kNone = SIZE_MAX;
+
+  // For each line the line it joins on to at its downhill end (kNone when
+  // none): a line that ends crowding another, joined to the line that starts
+  // just below it in the same slot. Nearest pairs first, each end once.
+  std::vector<size_t> Joins() const {
+    const size_t n = lineStart_.size() - 1;
+    std::vector<size_t> next(n, kNone);
+    const double cell = 2.0 * prm_.penWidthMm;
+    const int nx = std::max(1, static_cast<int>(std::ceil(cam_.pageWidthMm() / cell)));
+    const int ny = std::max(1, static_cast<int>(std::ceil(cam_.pageHeightMm() / cell)));
+    std::vector<std::vector<size_t>> starts(static_cast<size_t>(nx) * ny);
+    auto cellOf = [&](glm::dvec2 p, int& x, int& y) {
+      x = std::clamp(static_cast<int>(p.x / cell), 0, nx - 1);
+      y = std::clamp(static_cast<int>(p.y / cell), 0, ny - 1);
+    };
+    for (size_t k = 0; k < n; ++k) {
+      int x, y;
+      cellOf(nodes_[lineStart_[k]].page, x, y);
+      starts[static_cast<size_t>(y) * nx + x].push_back(k);
+    }
+    struct Pair {
+      double d;
+      size_t from, to;
+    };
+    std::vector<Pair> pairs;
+    for (size_t k = 0; k < n; ++k) {
+      const size_t a = lineStart_[k], b = lineStart_[k + 1];
+      if (b - a < 2) continue;
+      const Node& e = nodes_[b - 1];
+      const glm::dvec2 out = glm::normalize(e.page - nodes_[b - 2].page);
+      const ToneLayout l = LayoutForTone(e.tone, style_, prm_);
+      const double reach = kJoinTest * l.testMm;
+      int x0, y0, x1, y1;
+      cellOf(e.page - glm::dvec2(reach), x0, y0);
+      cellOf(e.page + glm::dvec2(reach), x1, y1);
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x)
+          for (size_t j : starts[static_cast<size_t>(y) * nx + x]) {
+            const size_t ja = lineStart_[j];
+            if (j == k || lineStart_[j + 1] - ja < 2) continue;
+            const glm::dvec2 d = nodes_[ja].page - e.page;
+            const double len = glm::length(d);
+            const glm::dvec2 in = glm::normalize(nodes_[ja + 1].page - nodes_[ja].page);
+            if (!(len > 0) || len > reach || glm::dot(out, d) < kJoinCos * len ||
+                glm::dot(in, d) < kJoinCos * len)
+              continue;
+            pairs.push_back({len, k, j});
+          }
+    }
+    std::sort(pairs.begin(), pairs.end(), [](const Pair& p, const Pair& q) {
+      return p.d != q.d ? p.d < q.d : p.from != q.from ? p.from < q.from : p.to < q.to;
+    });
+    std::vector<uint8_t> hasPrev(n, 0);
+    std::vector<size_t> head(n);  // the first line of each line's chain
+    for (size_t k = 0; k < n; ++k) head[k] = k;
+    auto headOf = [&](size_t k) {
+      while (head[k] != k) k = head[k] = head[head[k]];
+      return k;
+    };
+    for (const Pair& p : pairs) {
+      if (next[p.from] != kNone || hasPrev[p.to] || headOf(p.from) == headOf(p.to)) continue;
+      next[p.from] = p.to;
+      hasPrev[p.to] = 1;
+      head[headOf(p.to)] = headOf(p.from);
+    }
+    return next;
+  }
+
+  // Strokes of one width per vertex, from the tone at each, into a StrokeSet.
+  struct StrokeWriter {
+    const Tracer& t;
+    StrokeSet& out;
     std::vector<glm::dvec3> pts;
     std::vector<glm::dvec2> page;
     std::vector<float> ws;
-    auto flush = [&] {
+    void Push(const glm::dvec3& w, glm::dvec2 p, double tone) {
+      pts.push_back(w);
+      page.push_back(p);
+      ws.push_back(
+          static_cast<float>(LayoutForTone(tone, t.style_, t.prm_).widthMm / terrain::kMmPerPt));
+    }
+    void Flush() {
       if (pts.size() >= 2) {
         ws.back() = ws[ws.size() - 2];
         out.Add(StrokeClass::FormLine, pts, ws, page);
@@ -256,53 +362,57 @@ class Tracer {
       pts.clear();
       page.clear();
       ws.clear();
-    };
-    auto push = [&](const glm::dvec3& w, glm::dvec2 p, double tone) {
-      pts.push_back(w);
-      page.push_back(p);
-      ws.push_back(
-          static_cast<float>(LayoutForTone(tone, style_, prm_).widthMm / terrain::kMmPerPt));
-    };
-    const double dash = prm_.strokeLengthMm, gap = 0.5 * dash;
-    for (size_t li = 0; li + 1 < lineStart_.size(); ++li) {
-      std::span<const Node> L(nodes_.data() + lineStart_[li], lineStart_[li + 1] - lineStart_[li]);
-      if (dash <= 0.0) {
-        for (const Node& n : L) push(n.world, n.page, n.tone);
-        flush();
+    }
+  };
+
+  void Emit(StrokeSet& out) const {
+    const std::vector<size_t> next = Joins();
+    std::vector<uint8_t> joined(next.size(), 0);
+    for (size_t k : next)
+      if (k != kNone) joined[k] = 1;
+    StrokeWriter w{*this, out, {}, {}, {}};
+    std::vector<Node> L;
+    size_t li = 0;
+    for (size_t first = 0; first < next.size(); ++first) {
+      if (joined[first]) continue;
+      L.clear();
+      for (size_t k = first; k != kNone; k = next[k])
+        L.insert(L.end(), nodes_.begin() + static_cast<std::ptrdiff_t>(lineStart_[k]),
+                 nodes_.begin() + static_cast<std::ptrdiff_t>(lineStart_[k + 1]));
+      if (prm_.strokeLengthMm > 0.0) {
+        EmitDashes(L, li++, w);
         continue;
       }
-      // Davis's short strokes: dashes staggered from line to line by the golden ratio.
-      const double period = dash + gap;
-      double phase = std::fmod(0.6180339887498949 * static_cast<double>(li), 1.0) * period;
-      double s = phase;  // position within the period at L[0]
-      bool inDash = s < dash;
-      if (inDash) push(L[0].world, L[0].page, L[0].tone);
-      for (size_t i = 1; i < L.size(); ++i) {
-        double seg = glm::distance(L[i - 1].page, L[i].page);
-        double done = 0.0;
-        while (true) {
-          double toEdge = (inDash ? dash : period) - s;
-          if (toEdge > seg - done) break;
-          done += toEdge;
-          double f = seg > 0 ? done / seg : 0.0;
-          glm::dvec3 w = glm::mix(L[i - 1].world, L[i].world, f);
-          glm::dvec2 p = glm::mix(L[i - 1].page, L[i].page, f);
-          double tone = glm::mix(L[i - 1].tone, L[i].tone, f);
-          if (inDash) {
-            push(w, p, tone);
-            flush();
-            s = dash;
-          } else {
-            s = 0.0;
-            push(w, p, tone);
-          }
-          inDash = !inDash;
-        }
-        s += seg - done;
-        if (inDash) push(L[i].world, L[i].page, L[i].tone);
-      }
-      flush();
+      for (const Node& n : L) w.Push(n.world, n.page, n.tone);
+      w.Flush();
     }
+  }
+
+  // Davis's short strokes along line L (the li-th), at a phase of its own: a
+  // golden-ratio step by line number set neighbours' ends in a lattice.
+  void EmitDashes(const std::vector<Node>& L, size_t li, StrokeWriter& w) const {
+    const double dash = prm_.strokeLengthMm, gap = 0.5 * dash, period = dash + gap;
+    double s = UnitHash(li ^ 0x5851f42d4c957f2dull) * period;  // position in the period at L[0]
+    bool inDash = s < dash;
+    if (inDash) w.Push(L[0].world, L[0].page, L[0].tone);
+    for (size_t i = 1; i < L.size(); ++i) {
+      double seg = glm::distance(L[i - 1].page, L[i].page);
+      double done = 0.0;
+      while (true) {
+        double toEdge = (inDash ? dash : period) - s;
+        if (toEdge > seg - done) break;
+        done += toEdge;
+        double f = seg > 0 ? done / seg : 0.0;
+        w.Push(glm::mix(L[i - 1].world, L[i].world, f), glm::mix(L[i - 1].page, L[i].page, f),
+               glm::mix(L[i - 1].tone, L[i].tone, f));
+        if (inDash) w.Flush();
+        s = inDash ? dash : 0.0;
+        inDash = !inDash;
+      }
+      s += seg - done;
+      if (inDash) w.Push(L[i].world, L[i].page, L[i].tone);
+    }
+    w.Flush();
   }
 
   HachureStats stats;
@@ -318,6 +428,8 @@ class Tracer {
   glm::dvec2 pageOrigin_;
   PageGrid grid_;
   std::vector<Node> up_, down_;          // scratch of TraceLine
+  uint64_t traced_ = 0;                  // lines traced so far, kept or dropped
+  double endScale_ = 1.0;                // the line being traced: its d_test over the scene's
   std::vector<Node> nodes_;              // every kept line, one after another
   std::vector<size_t> lineStart_ = {0};  // line k is nodes_[lineStart_[k], lineStart_[k + 1])
 };
@@ -326,6 +438,11 @@ class Tracer {
 
 double HachureTone(const glm::dvec3& n, const glm::dvec3& light, const StyleParams& style) {
   return std::clamp(FormLineWidth(n, light, style) / style.maxWidthPt, 0.0, 1.0);
+}
+
+double CeiledTone(double tone, const HachureParams& prm) {
+  if (!(tone > prm.minTone) || !(prm.minTone < 1.0)) return tone;
+  return prm.minTone + (tone - prm.minTone) * (prm.maxTone - prm.minTone) / (1.0 - prm.minTone);
 }
 
 ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachureParams& prm) {
@@ -385,7 +502,7 @@ Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& c
       terrain::SurfacePoint sp = surface.Evaluate(hit->uv.x, hit->uv.y);
       double t = HachureTone(sp.normal, light, style);
       if (t < params.minTone) continue;
-      *img.at(x, y) = static_cast<uint8_t>(std::lround(255.0 * (1.0 - t)));
+      *img.at(x, y) = static_cast<uint8_t>(std::lround(255.0 * (1.0 - CeiledTone(t, params))));
     }
   return img;
 }

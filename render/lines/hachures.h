@@ -43,7 +43,11 @@ struct HachureParams {
   ToneMode tone = ToneMode::Spacing;         // style.tone
   double penWidthMm = 0.3;                   // style.pen_width_mm (render --machine: the pen's)
   double minTone = 0.05;                     // style.min_tone: whiter than this stays paper
-  double minLengthMm = 1.0;                  // style.hachure_min_length_mm: shorter lines dropped
+  // style.max_tone: the darkest tone drawn. W / MW from min_tone up is mapped
+  // linearly onto [min_tone, max_tone] (CeiledTone), so the darkest slope is
+  // still distinct lines, as engravers keep it (Imhof, ch. 9).
+  double maxTone = 1.0;
+  double minLengthMm = 1.0;  // style.hachure_min_length_mm: shorter lines dropped
   // style.hachure_density: Jobard and Lefer's lines stand between d_sep and
   // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
   // short of the tone; d_sep = pen / (density tone) makes it up.
@@ -62,6 +66,10 @@ struct HachureParams {
 
 // Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].
 double HachureTone(const glm::dvec3& unitNormal, const glm::dvec3& light, const StyleParams& style);
+
+// The tone drawn for a target tone W / MW: below min_tone unchanged (paper),
+// [min_tone, 1] mapped linearly onto [min_tone, max_tone].
+double CeiledTone(double tone, const HachureParams& params);
 
 // Line width (mm) and separation (mm) that give `tone` in the chosen mode.
 struct ToneLayout {
@@ -91,7 +99,7 @@ void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera
                    HachureStats* stats = nullptr);
 
 // The target tone per pixel of the view (W / MW on the exact surface at the
-// visible point, 0 below the minimum tone), as gray ink with alpha: gray 255
+// visible point through CeiledTone, 0 below the minimum tone), as gray ink with alpha: gray 255
 // is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only
 // the surface's very edge, where no ray hit converges).
 Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
