@@ -248,17 +248,17 @@ int RunDemo(const std::vector<std::string>& argv) {
       "The whole chain into DIR: render the scene, make its toolpath for the default machine, "
       "and plot it on the simulator.";
   spec.Describe("--out", "the output folder (made when missing)", "out", "DIR")
-      .Describe("--scene", "the scene to draw", "scenes/plot_a4.toml", "PATH");
+      .Describe("--scene", "the scene to draw", "scenes/plot_a4_hachures.toml", "PATH");
   ParsedArgs args = ParseArgs(spec, argv);
   std::string dir = args.Value("--out").value_or("out");
   // The demo makes its own folder (render does not: a missing folder there is a mistake).
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) ThrowUsage(dir + ": cannot create the demo's output folder: " + ec.message());
-  // Figure 13's view made for the default machine's pen: at the paper's own
-  // settings (scenes/fig13.toml) the plotted A4 page is nearly solid ink.
-  std::string scene =
-      args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/plot_a4.toml");
+  // Figure 13's view drawn with hachures for the default machine's pen
+  // (issue 22); --scene scenes/plot_a4.toml plots the paper's drainage method.
+  std::string scene = args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) +
+                                                     "/scenes/plot_a4_hachures.toml");
   std::string stem = dir + "/" + std::filesystem::path(scene).stem().string();
   // The whole chain: the drawing, its toolpath for the default machine, and
   // the plot on the simulator, through the same streaming code a real plot uses.

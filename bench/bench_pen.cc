@@ -125,12 +125,15 @@ void BenchPen(const Options& opt) {
       {"render data/SainteHelens.dem", "data/SainteHelens.dem", "", ""},
       {"render data/mongon_aster_dem.tif", "data/mongon_aster_dem.tif", "", ""},
   };
-  // PENRELIEF_BENCH_MAX_TONE="0.4 0.5": plot_a4_hachures at each ceiling too.
+  // PENRELIEF_BENCH_MAX_TONE="0.4 0.5": the demo and the DEMs at each ceiling too.
   if (const char* sweep = std::getenv("PENRELIEF_BENCH_MAX_TONE")) {
+    const std::vector<PenCase> base(cases.begin() + 1, cases.end());
     std::istringstream in(sweep);
     for (std::string v; in >> v;)
-      cases.push_back({"plot_a4_hachures, max_tone " + v, "scenes/plot_a4_hachures.toml",
-                       "[style]\nmax_tone = " + v + "\n", ""});
+      for (const PenCase& k : base)
+        if (k.machine.empty())
+          cases.push_back(
+              {k.name + ", max_tone " + v, k.input, "[style]\nmax_tone = " + v + "\n", ""});
   }
   std::vector<std::pair<std::string, Build>> builds = {
       {"", {PENRELIEF_SOURCE_DIR, PENRELIEF_BINARY, true}}};

@@ -229,11 +229,12 @@ TEST(CliDemo, RunsTheWholeChainIntoTheOutputFolder) {
   ScratchDir dir;
   test::RunResult r = RunPenrelief({"demo", "--out", dir.File("new/folder")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  for (const char* f : {"plot_a4.svg", "plot_a4.png", "plot_a4_stats.json", "plot_a4.gcode",
-                        "plot_a4_ink.png", "plot_a4_plot.json"})
+  for (const char* f :
+       {"plot_a4_hachures.svg", "plot_a4_hachures.png", "plot_a4_hachures_stats.json",
+        "plot_a4_hachures.gcode", "plot_a4_hachures_ink.png", "plot_a4_hachures_plot.json"})
     EXPECT_TRUE(test::FileExists(dir.File(std::string("new/folder/") + f))) << f;
   // The simulator acknowledged every line and drew what the toolpath planned.
-  std::string report = ReadFile(dir.File("new/folder/plot_a4_plot.json"));
+  std::string report = ReadFile(dir.File("new/folder/plot_a4_hachures_plot.json"));
   EXPECT_NE(report.find("\"error_replies\": 0"), std::string::npos) << report;
   EXPECT_NE(report.find("\"bytes_lost\": 0"), std::string::npos) << report;
   EXPECT_NE(r.out.find("starved"), std::string::npos);

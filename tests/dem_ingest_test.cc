@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "machine/profile.h"
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 #include "render/scene/starter_scene.h"
@@ -419,6 +420,21 @@ TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
     }
   }
   EXPECT_GT(fromDem.drawing.visible.strokes.size(), 100u);
+  // Pen first (issue 22): hachures for the default machine's pen, on its page, lit from the view.
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  const scene::Scene s = scene::LoadScene(toml);
+  EXPECT_NE(text.find("method = \"hachures\""), std::string::npos) << text;
+  EXPECT_NE(text.find("light = \"view\""), std::string::npos) << text;
+  EXPECT_EQ(s.hachures.method, lines::DrawMethod::Hachures);
+  EXPECT_EQ(s.style.light, lines::LightMode::View);
+  EXPECT_EQ(s.hachures.penWidthMm, m.penWidthMm);
+  EXPECT_EQ(s.hachures.maxTone, lines::HachureParams{}.maxTone);
+  EXPECT_NEAR(cam.pageWidthMm(), m.areaWidthMm - 2 * m.marginMm, 0.01);
+  EXPECT_GT(fromDem.drawing.hachures.lines, 100u);
+  // One key away: the paper's drainage form lines.
+  scene::Scene drainage = scene::ParseScene(text + "\n", toml);
+  drainage.hachures.method = lines::DrawMethod::Drainage;
+  EXPECT_GT(scene::BuildDrawingJob(drainage).drawing.formLines.drawnEdges, 1000u);
 }
 
 }  // namespace

@@ -99,7 +99,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
         n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg), style);
     ASSERT_GT(tone, 0.2);
     ASSERT_LT(tone, 0.8);
-    lines::ToneLayout layout = lines::LayoutForTone(tone, style, h);
+    lines::ToneLayout layout = lines::LayoutForTone(lines::CeiledTone(tone, h), style, h);
     lines::StrokeDrawing d = Hachures(s, cam, style, h);
     ASSERT_GT(d.hachures.lines, 20u);
     // Lines run along the fall line, which is page-vertical here; they cross
@@ -274,8 +274,10 @@ TEST(Hachures, ToneImageOfAPlaneIsItsToneWithSkyTransparent) {
   Image tone = lines::TargetTone(s, mesh, cam, style, h, {});
   ASSERT_EQ(tone.channels, 2);
   glm::dvec3 n = glm::normalize(glm::dvec3(-0.4, 0, 1));
-  double t = lines::HachureTone(n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg),
-                                style);
+  double t = lines::CeiledTone(
+      lines::HachureTone(n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg),
+                         style),
+      h);
   const uint8_t expected = static_cast<uint8_t>(std::lround(255 * (1 - t)));
   size_t ground = 0, sky = 0;
   for (int y = 0; y < tone.height; ++y)
@@ -367,6 +369,7 @@ TEST(Hachures, LineEndsOnAUniformSlopeDoNotLineUpAcrossIt) {
     SCOPED_TRACE(dash);
     lines::HachureParams h = Pen();
     h.strokeLengthMm = dash;
+    h.maxTone = 1.0;  // dense lines, many ends
     lines::StrokeDrawing d = ConvergingSlope(h);
     lines::EndAlignmentParams ep;
     ep.penWidthMm = h.penWidthMm;
@@ -374,6 +377,175 @@ TEST(Hachures, LineEndsOnAUniformSlopeDoNotLineUpAcrossIt) {
     ASSERT_GT(a.ends, dash > 0 ? 1000u : 100u);
     EXPECT_LT(a.alignment, 1.2);
   }
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+TEST(Hachures, TheCeilingKeepsASteepPlaneInFullShadowAsLinesAPenWidthApart) {
+  // A 60 degree slope facing west, lit from the east: W / MW is 0.87, which
+  // without the ceiling stood lines 0.8 pen widths apart (solid ink).
+  const double slope = std::tan(60.0 * kPi / 180.0);
+  auto plane = [&](double x, double) { return 2000.0 + slope * x; };
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 20.0, plane);
+  const double altitude = -(90.0 - 60.0);
+  glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
+  glm::dvec3 centre(400, 400, 2000 + slope * 400);
+  terrain::Camera cam(test::PageView(centre + 2000.0 * n, 90, altitude, 20), {0, 0});
+  lines::StyleParams style;
+  style.lightAzimuthDeg = 90;  // behind the face
+  ASSERT_LT(glm::dot(n, mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg)), 0.0);
+  const lines::HachureParams h = Pen();
+  ASSERT_GT(lines::HachureTone(n, mesh::LightVector(90, 45), style), 0.8);
+  lines::StrokeDrawing d = Hachures(s, cam, style, h);
+  ASSERT_GT(d.hachures.lines, 20u);
+  for (double row : {30.0, 60.0, 90.0}) {
+    std::vector<double> xs;
+    for (const lines::StrokeSet::Stroke& st : d.visible.strokes) {
+      if (st.cls != lines::StrokeClass::FormLine) continue;
+      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+        glm::dvec2 a = d.visible.page[i], b = d.visible.page[i + 1];
+        if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
+        xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
+      }
+    }
+    std::sort(xs.begin(), xs.end());
+    std::vector<double> gaps;  // paper between neighbouring lines
+    for (size_t i = 1; i < xs.size(); ++i) gaps.push_back(xs[i] - xs[i - 1] - h.penWidthMm);
+    ASSERT_GT(gaps.size(), 20u);
+    EXPECT_GE(Quantile(gaps, 0.05), 0.99 * h.penWidthMm) << "row " << row;
+  }
+}
+
+TEST(Hachures, CeiledToneMapsTheToneAboveMinToneOntoTheCeiling) {
+  lines::HachureParams h = Pen();
+  h.minTone = 0.05;
+  h.maxTone = 0.5;
+  EXPECT_EQ(lines::CeiledTone(0.03, h), 0.03);  // paper stays paper
+  EXPECT_DOUBLE_EQ(lines::CeiledTone(0.05, h), 0.05);
+  EXPECT_DOUBLE_EQ(lines::CeiledTone(1.0, h), 0.5);
+  EXPECT_NEAR(lines::CeiledTone(0.525, h), 0.275, 1e-12);
+  h.maxTone = 1.0;
+  EXPECT_DOUBLE_EQ(lines::CeiledTone(0.7, h), 0.7);
+}
+
+TEST(Hachures, ViewLightComesFromThePicturesUpperLeftForEveryCameraAzimuth) {
+  for (double az : {0.0, 90.0, 200.0, 315.0}) {
+    for (double alt : {-90.0, -30.0, 0.0}) {
+      SCOPED_TRACE(std::to_string(az) + " " + std::to_string(alt));
+      terrain::Camera cam(test::PageView({0, 0, 1000}, az, alt, 30), {0, 0});
+      lines::StyleParams style;
+      style.light = lines::LightMode::View;
+      style.lightAltitudeDeg = 45;
+      lines::StyleParams lit = lines::LitFor(style, cam);
+      EXPECT_EQ(lit.light, lines::LightMode::Fixed);
+      glm::dvec3 l = mesh::LightVector(lit.lightAzimuthDeg, lit.lightAltitudeDeg);
+      // In the picture: up and to the left at 45 degrees, raised 45 degrees towards the eye.
+      const double x = glm::dot(l, cam.right()), y = glm::dot(l, cam.up());
+      const double z = -glm::dot(l, cam.forward());
+      EXPECT_NEAR(std::atan2(y, x) * 180 / kPi, 135.0, 1e-9);
+      EXPECT_NEAR(std::asin(z) * 180 / kPi, 45.0, 1e-9);
+      if (alt == -90.0) {  // a map: the north-west light when north is up
+        EXPECT_NEAR(std::fmod(lit.lightAzimuthDeg - az + 720.0, 360.0), 315.0, 1e-9);
+        EXPECT_NEAR(lit.lightAltitudeDeg, 45.0, 1e-9);
+      }
+      if (alt == 0.0) {  // a level panorama: over the viewer's left shoulder, 30 degrees up
+        EXPECT_NEAR(std::fmod(lit.lightAzimuthDeg - az + 720.0, 360.0),
+                    180.0 + std::atan(0.5 / std::sqrt(0.5)) * 180 / kPi, 1e-9);
+        EXPECT_NEAR(lit.lightAltitudeDeg, 30.0, 1e-9);
+      }
+    }
+  }
+  lines::StyleParams fixed;
+  fixed.lightAzimuthDeg = 123;
+  EXPECT_EQ(lines::LitFor(fixed, terrain::Camera(test::PageView({0, 0, 1000}, 40, -20, 30), {0, 0}))
+                .lightAzimuthDeg,
+            123);
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+const std::string kBase =
+    "[dem]\npath = \"x.tif\"\n[view]\neasting_m = 0\nnorthing_m = 0\nelevation_m = 100\n";
+
+// The one-line error a scene text gets (empty when it parses).
+std::string SceneError(const std::string& text) {
+  try {
+    scene::ParseScene(text, "s.toml");
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exitCode(), 2) << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    return e.what();
+  }
+  return {};
+}
+
+TEST(PenScene, MaxToneLightAndPenAreCheckedWithTheirRanges) {
+  EXPECT_EQ(scene::ParseScene(kBase, "s.toml").hachures.maxTone, 0.5);
+  EXPECT_EQ(scene::ParseScene(kBase + "[style]\nmax_tone = 1\n", "s.toml").hachures.maxTone, 1.0);
+  std::string e = SceneError(kBase + "[style]\nmin_tone = 0.2\nmax_tone = 0.2\n");
+  EXPECT_NE(e.find("style.max_tone = 0.2 is out of range: must be in (0.2, 1]"), std::string::npos)
+      << e;
+  e = SceneError(kBase + "[style]\nmax_tone = 1.5\n");
+  EXPECT_NE(e.find("style.max_tone"), std::string::npos) << e;
+  EXPECT_NE(e.find("(0.05, 1]"), std::string::npos) << e;
+  e = SceneError(kBase + "[style]\nlight = \"sun\"\n");
+  EXPECT_NE(e.find("style.light"), std::string::npos) << e;
+  EXPECT_NE(e.find("\"view\""), std::string::npos) << e;
+  EXPECT_NE(e.find("\"fixed\""), std::string::npos) << e;
+  // A 1600 x 1000 px view is a 564 x 353 mm page; a 10 mm pen is wider than a 50th of it.
+  e = SceneError(kBase + "[style]\nmethod = \"hachures\"\npen_width_mm = 10\n");
+  EXPECT_NE(e.find("style.pen_width_mm = 10 is too wide"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be in [0.01, 7.05"), std::string::npos) << e;
+  EXPECT_TRUE(SceneError(kBase + "[style]\nmethod = \"hachures\"\npen_width_mm = 7\n").empty());
+}
+
+TEST(PenScene, TheLightFollowsTheViewUnlessAnAzimuthIsGiven) {
+  using lines::LightMode;
+  EXPECT_EQ(scene::ParseScene(kBase, "s.toml").style.light, LightMode::View);
+  scene::Scene fixed = scene::ParseScene(kBase + "[style]\nlight_azimuth_deg = 70\n", "s.toml");
+  EXPECT_EQ(fixed.style.light, LightMode::Fixed);
+  EXPECT_EQ(fixed.style.lightAzimuthDeg, 70);
+  // In one file an explicit azimuth wins.
+  EXPECT_EQ(
+      scene::ParseScene(kBase + "[style]\nlight = \"view\"\nlight_azimuth_deg = 70\n", "s.toml")
+          .style.light,
+      LightMode::Fixed);
+  // Over a base with an azimuth (Figure 13's), a nearer light = "view" replaces it, and back.
+  test::ScratchDir dir;
+  dir.Write("base.toml", kBase + "[style]\nlight_azimuth_deg = 250\n");
+  EXPECT_EQ(
+      scene::LoadScene(dir.Write("v.toml", "extends = \"base.toml\"\n[style]\nlight = \"view\"\n"))
+          .style.light,
+      LightMode::View);
+  dir.Write("vb.toml", kBase + "[style]\nlight = \"view\"\n");
+  scene::Scene over = scene::LoadScene(
+      dir.Write("a.toml", "extends = \"vb.toml\"\n[style]\nlight_azimuth_deg = 100\n"));
+  EXPECT_EQ(over.style.light, LightMode::Fixed);
+  EXPECT_EQ(over.style.lightAzimuthDeg, 100);
+}
+
+TEST(PenScene, FiguresThirteenToSeventeenKeepThePapersMethodAndLight) {
+  const std::vector<std::pair<std::string, double>> figs = {
+      {"fig13", 250}, {"fig14", 250}, {"fig15", 250}, {"fig16", 250}, {"fig17", 70}};
+  for (const auto& [name, azimuth] : figs) {
+    scene::Scene s = scene::LoadScene(test::SourcePath("scenes/" + name + ".toml"));
+    EXPECT_EQ(s.hachures.method, lines::DrawMethod::Drainage) << name;
+    EXPECT_EQ(s.style.light, lines::LightMode::Fixed) << name;
+    EXPECT_EQ(s.style.lightAzimuthDeg, azimuth) << name;
+    EXPECT_EQ(s.style.lightAltitudeDeg, 45) << name;
+  }
+  // The demo's scene extends Figure 13's view but lights it from the view.
+  scene::Scene demo = scene::LoadScene(test::SourcePath("scenes/plot_a4_hachures.toml"));
+  EXPECT_EQ(demo.hachures.method, lines::DrawMethod::Hachures);
+  EXPECT_EQ(demo.style.light, lines::LightMode::View);
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ std::string ValueFor(const SceneKey& k) {
   if (k.name == "dem.crs") return "\"EPSG:4326\"";
   if (k.name == "grid.extent") return "[1000.0, 2000.0, 5000.0, 7000.0]";
   if (k.name == "dem.epsg") return "32612";
+  if (k.name == "style.max_tone") return "0.9";  // above min_tone's value
   switch (k.kind) {
     case KeyKind::Number:
     case KeyKind::Integer: {

@@ -201,7 +201,7 @@ void PreviewModel::Build(const mesh::TessellationParams& params) {
 }
 
 double PreviewModel::DrawPage() {
-  const GlStyle style{scene_.style, penWidthPt_};
+  const GlStyle style{lines::LitFor(scene_.style, camera_), penWidthPt_};
   const int ss = maskSupersample_;
   if (pageCurrent_) {
     // An idle frame after a full-quality drainage page: list the candidates
@@ -253,7 +253,7 @@ bool PreviewModel::ListsReady(const GlStyle& style) {
 std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
   if (pageCurrent_ || cpuPage_ || width != view_.width || height != view_.height)
     return std::nullopt;
-  const GlStyle style{scene_.style, penWidthPt_};
+  const GlStyle style{lines::LitFor(scene_.style, camera_), penWidthPt_};
   times_.lists = 0.0;
   if (!ListsReady(style)) return std::nullopt;
   GlStrokeStats stats;
@@ -270,7 +270,9 @@ lines::StrokeSet PreviewModel::VisibleStrokes() const {
   if (cpuPage_) return cpuVisible_;
   lines::VisibilityMask mask(ReadDepthRaster(*mask_, camera_, maskSupersample_), camera_,
                              scene_.mask.depthTolerance);
-  if (!hachures_) lines::ExtractFormLines(mesh_, adjacency_, normals_, scene_.style, candidates);
+  if (!hachures_)
+    lines::ExtractFormLines(mesh_, adjacency_, normals_, lines::LitFor(scene_.style, camera_),
+                            candidates);
   lines::ExtractSilhouettes(mesh_, lines::FacetFacing(mesh_, normals_, camera_.eye()), scene_.style,
                             candidates);
   return lines::ClipToVisible(candidates, mask, camera_);

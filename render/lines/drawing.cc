@@ -18,7 +18,8 @@ StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& 
 }
 
 StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
-                          const StyleParams& style, const VisibilityMask& mask) {
+                          const StyleParams& sceneStyle, const VisibilityMask& mask) {
+  const StyleParams style = LitFor(sceneStyle, camera);
   StrokeDrawing d;
   d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
   d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();

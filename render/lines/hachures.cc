@@ -28,6 +28,10 @@ constexpr double kEndJitter = 0.1, kEndRatioMax = 0.95;
 constexpr double kJoinTest = 1.5;
 constexpr double kJoinCos = 0.866;  // 30 degrees
 
+glm::dvec3 LightOf(const StyleParams& lit) {
+  return mesh::LightVector(lit.lightAzimuthDeg, lit.lightAltitudeDeg);
+}
+
 // A uniform number in [0, 1) from an integer (splitmix64's finalizer).
 double UnitHash(uint64_t k) {
   k += 0x9e3779b97f4a7c15ull;
@@ -93,7 +97,7 @@ class Tracer {
         mask_(mask),
         style_(style),
         prm_(prm),
-        light_(mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg)),
+        light_(LightOf(LitFor(style, cam))),
         pageOrigin_(cam.PageFromScreen({0, 0})),
         grid_(cam.pageWidthMm(), cam.pageHeightMm(), 2.0 * prm.penWidthMm) {}
 
@@ -449,14 +453,16 @@ ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachurePar
   const double pen = prm.penWidthMm;
   const double widest = std::max(style.maxWidthPt * terrain::kMmPerPt, pen);
   const double lo = std::max(prm.minTone, 1e-3);
-  // Lines may stand 0.8 pen widths apart (tone 1.25 by spacing alone): where
-  // the tone is darkest the ink then closes up despite the gaps.
-  const double t = std::clamp(tone * prm.density, lo, 1.0);
+  // The ink evenly spaced lines lay down never passes the ceiling: where the
+  // lines stand parallel (a uniform steep face) they are `density` denser
+  // than the tone asks, and at max_tone 0.5 they still leave a pen width of
+  // paper between them.
+  const double t = std::clamp(tone * prm.density, lo, std::max(lo, prm.maxTone));
   ToneLayout l;
   switch (prm.tone) {
     case ToneMode::Spacing:
       l.widthMm = pen;
-      l.sepMm = pen / std::clamp(tone * prm.density, lo, 1.0 / kMinGapPen);
+      l.sepMm = pen / t;
       break;
     case ToneMode::Width:
       l.sepMm = widest;
@@ -487,7 +493,7 @@ Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& c
                 const HachureParams& params) {
   Image img(camera.width(), camera.height(), 2, 255);
   for (size_t i = 1; i < img.pixels.size(); i += 2) img.pixels[i] = 0;  // sky: transparent
-  const glm::dvec3 light = mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
+  const glm::dvec3 light = LightOf(LitFor(style, camera));
   const int ss = depth.supersample;
   for (int y = 0; y < camera.height(); ++y)
     for (int x = 0; x < camera.width(); ++x) {

@@ -44,9 +44,14 @@ struct HachureParams {
   double penWidthMm = 0.3;                   // style.pen_width_mm (render --machine: the pen's)
   double minTone = 0.05;                     // style.min_tone: whiter than this stays paper
   // style.max_tone: the darkest tone drawn. W / MW from min_tone up is mapped
-  // linearly onto [min_tone, max_tone] (CeiledTone), so the darkest slope is
-  // still distinct lines, as engravers keep it (Imhof, ch. 9).
-  double maxTone = 1.0;
+  // linearly onto [min_tone, max_tone] (CeiledTone), and evenly spaced lines
+  // never cover more of the paper than that: at 0.5 the darkest slope is
+  // lines one pen wide with a pen width of paper between them, as engravers
+  // keep even the steepest shadow distinct lines (Imhof, ch. 9); Jobard and
+  // Lefer's d_sep is then 2 pen widths. Measured on the demo (issue 22,
+  // penrelief_bench --only pen): no terrain above 70% ink at 0.5, against
+  // 8% at 1.
+  double maxTone = 0.5;
   double minLengthMm = 1.0;  // style.hachure_min_length_mm: shorter lines dropped
   // style.hachure_density: Jobard and Lefer's lines stand between d_sep and
   // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls

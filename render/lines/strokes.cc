@@ -13,6 +13,22 @@ constexpr double kHalfPi = 1.57079632679489661923;
 
 }  // namespace
 
+glm::dvec3 ViewLightVector(const terrain::Camera& camera, double altitudeDeg) {
+  const double alt = altitudeDeg * kHalfPi / 90.0;
+  const glm::dvec3 upperLeft = glm::normalize(camera.up() - camera.right());
+  return glm::normalize(std::cos(alt) * upperLeft - std::sin(alt) * camera.forward());
+}
+
+StyleParams LitFor(const StyleParams& style, const terrain::Camera& camera) {
+  if (style.light != LightMode::View) return style;
+  const glm::dvec3 l = ViewLightVector(camera, style.lightAltitudeDeg);
+  StyleParams s = style;
+  s.light = LightMode::Fixed;
+  s.lightAzimuthDeg = std::fmod(std::atan2(l.x, l.y) * 90.0 / kHalfPi + 360.0, 360.0);
+  s.lightAltitudeDeg = std::asin(std::clamp(l.z, -1.0, 1.0)) * 90.0 / kHalfPi;
+  return s;
+}
+
 const char* StrokeClassName(StrokeClass c) {
   switch (c) {
     case StrokeClass::Silhouette:

@@ -45,16 +45,34 @@ struct StrokeSet {
            const std::vector<glm::dvec2>& pagePts = {});
 };
 
+// Where the light comes from: the azimuth and altitude as given (the paper's
+// Table 1), or the picture's upper left for whatever way the camera looks.
+enum class LightMode : uint8_t { Fixed, View };
+
 // Table 1 of the paper, plus the thresholds the method needs.
 struct StyleParams {
-  double lightAzimuthDeg = 250.0;  // clockwise from north
-  double lightAltitudeDeg = 45.0;  // above the horizon, [0, 90]
-  double maxWidthPt = 3.0;         // MW
-  double slopeWeight = 0.4;        // SW: weight of slope over shading
-  double minWidthPt = 1.0;         // narrower form lines are not drawn
+  LightMode light = LightMode::Fixed;  // style.light
+  double lightAzimuthDeg = 250.0;      // clockwise from north (Fixed)
+  double lightAltitudeDeg = 45.0;      // above the horizon (View: out of the picture), [0, 90]
+  double maxWidthPt = 3.0;             // MW
+  double slopeWeight = 0.4;            // SW: weight of slope over shading
+  double minWidthPt = 1.0;             // narrower form lines are not drawn
   double silhouetteWidthPt = 1.5;
   double minSlope = 1e-4;  // rise over run below which a vertex is a flat
 };
+
+// The cartographic convention for any camera (issue 22): light from the
+// picture's upper left, as a map with north up is lit from the north-west.
+// In the camera's frame it lies half way between left and up in the picture
+// plane, raised `altitudeDeg` out of it towards the eye; so a map seen
+// straight down is lit from azimuth 315 at that altitude, and a level
+// panorama looking at azimuth A from over the viewer's left shoulder
+// (A + 215.3 at 30 degrees up for 45). A unit vector towards the light.
+glm::dvec3 ViewLightVector(const terrain::Camera& camera, double altitudeDeg);
+
+// The style with its light as the world azimuth and altitude it has for this
+// camera (LightMode::Fixed); a Fixed style as it is.
+StyleParams LitFor(const StyleParams& style, const terrain::Camera& camera);
 
 // Equations 2-4: W = SR MW SW + (1 - v) MW (1 - SW), with SR the slope
 // angle over 90 degrees (1 is vertical) and v = max(0, n . light).

@@ -4,10 +4,13 @@
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "render/scene/scene_keys.h"
 
 namespace penrelief::scene {
 namespace {
+
+constexpr double kPagePens = 50.0;  // the page's shorter side in pen widths, at least
 
 // The viewpoint: easting and northing or view.lon and view.lat; an elevation
 // or a height above the ground; and optionally a point to look at instead of
@@ -37,6 +40,26 @@ void DropReplacedPlacement(ConfigFile& cfg) {
 // The key's range, as the registry gives it.
 Range RangeOf(const char* key) {
   return SceneKeyNamed(key).range;
+}
+
+// style.light: "view" unless an azimuth is given, which wins. With
+// `extends`, a nearer light = "view" replaces the base's azimuth (a scene
+// over Figure 13's lit from the view) and a nearer azimuth the base's light.
+void ParseLight(ConfigFile& cfg, Scene& s) {
+  const char* kLight = "style.light";
+  const char* kAzimuth = "style.light_azimuth_deg";
+  int ll = cfg.Layer(kLight);
+  const int la = cfg.Layer(kAzimuth);
+  if (ll >= 0 && la >= 0 && la < ll) {
+    cfg.Drop(kLight);
+    ll = -1;
+  }
+  if (ll < 0) {
+    s.style.light = la >= 0 ? lines::LightMode::Fixed : lines::LightMode::View;
+    return;
+  }
+  const bool view = cfg.Choice(kLight, "view", SceneKeyNamed(kLight).choices) == "view";
+  s.style.light = view && la != ll ? lines::LightMode::View : lines::LightMode::Fixed;
 }
 
 void ParsePlacement(ConfigFile& cfg, Scene& s) {
@@ -96,6 +119,22 @@ void ParsePage(ConfigFile& cfg, Scene& s) {
   }
 }
 
+// A hachure pen must leave room for lines on the page: at most a 50th of
+// its shorter side (the page as the camera fits it, one point a pixel when unset).
+void CheckPenFitsPage(ConfigFile& cfg, const Scene& s) {
+  if (s.hachures.method != lines::DrawMethod::Hachures) return;
+  const double w = s.view.pageWidthMm > 0 ? s.view.pageWidthMm : s.view.widthPx * terrain::kMmPerPt;
+  const double h =
+      s.view.pageHeightMm > 0 ? s.view.pageHeightMm : s.view.heightPx * terrain::kMmPerPt;
+  const double most = std::min(w, h) / kPagePens;
+  if (s.hachures.penWidthMm > most)
+    cfg.Fail("style.pen_width_mm",
+             "= " + FormatNumber(s.hachures.penWidthMm) + " is too wide for the " +
+                 FormatNumber(w) + " x " + FormatNumber(h) + " mm page: must be in [0.01, " +
+                 FormatNumber(most) + "] (a " + std::to_string(static_cast<int>(kPagePens)) +
+                 "th of its shorter side)");
+}
+
 Scene FromConfig(ConfigFile& cfg) {
   Scene s;
   s.path = cfg.path();
@@ -107,6 +146,8 @@ Scene FromConfig(ConfigFile& cfg) {
     if (key.read) key.read(cfg, key, s);
   ParsePlacement(cfg, s);
   ParsePage(cfg, s);
+  ParseLight(cfg, s);
+  CheckPenFitsPage(cfg, s);
   cfg.RejectUnknownKeys();
   return s;
 }

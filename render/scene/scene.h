@@ -22,7 +22,7 @@ struct Scene {
   terrain::ViewParams view;
   ViewPlacement placement;  // view.lon/lat, look_at, height_above_ground_m (ResolveView)
   mesh::TessellationParams tessellation;
-  lines::StyleParams style;
+  lines::StyleParams style{.light = lines::LightMode::View};  // a scene's light follows its view
   lines::HachureParams hachures;  // style.method, style.tone, style.pen_width_mm, style.hachure_*
   bool facetsPerPixelGiven =
       false;  // tessellation.facets_per_pixel set (else hachures follow the pen)

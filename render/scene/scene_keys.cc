@@ -330,14 +330,28 @@ std::vector<SceneKey> TessellationKeys() {
 
 std::vector<SceneKey> StyleKeys() {
   std::vector<SceneKey> keys;
-  keys.push_back(Num(
+  SceneKey light = Pick<lines::LightMode>(
+      "style.light", {{"view", lines::LightMode::View}, {"fixed", lines::LightMode::Fixed}},
+      [](Scene& s) -> lines::LightMode& { return s.style.light; },
+      "view: from the picture's upper left wherever the camera looks (the cartographic "
+      "convention); fixed: from light_azimuth_deg");
+  light.defaultNote = "\"view\" (\"fixed\" where light_azimuth_deg is given)";
+  keys.push_back(ReadElsewhere(light));
+  SceneKey azimuth = Num(
       "style.light_azimuth_deg", Range::Closed(-360, 360),
       [](Scene& s) -> double& { return s.style.lightAzimuthDeg; },
-      "the light's direction, clockwise from north"));
+      "the light's direction, clockwise from north (style.light = \"fixed\")");
+  azimuth.defaultNote = "250.0 (Figure 13's), with style.light = \"fixed\"";
+  azimuth.show = [](const Scene& s) {
+    return s.style.light == lines::LightMode::View ? std::string()
+                                                   : TomlNumber(s.style.lightAzimuthDeg);
+  };
+  keys.push_back(azimuth);
   keys.push_back(Num(
       "style.light_altitude_deg", Range::Closed(0, 90),
       [](Scene& s) -> double& { return s.style.lightAltitudeDeg; },
-      "the light's height above the horizon"));
+      "the light's height above the horizon (with style.light = \"view\": out of the "
+      "picture, towards the eye)"));
   keys.push_back(Num(
       "style.max_width_pt", Range{0, 100, true, false},
       [](Scene& s) -> double& { return s.style.maxWidthPt; },
@@ -375,6 +389,16 @@ std::vector<SceneKey> StyleKeys() {
       "style.min_tone", Range::Closed(0.01, 1),
       [](Scene& s) -> double& { return s.hachures.minTone; },
       "hachures: paler than this W / MW stays paper"));
+  SceneKey maxTone = Num(
+      "style.max_tone", Range{0.01, 1, true, false},
+      [](Scene& s) -> double& { return s.hachures.maxTone; },
+      "hachures: the darkest tone, in (min_tone, 1]: W / MW is mapped into [min_tone, "
+      "max_tone], so the darkest slope stays distinct lines");
+  maxTone.read = [](ConfigFile& cfg, const SceneKey& key, Scene& s) {
+    s.hachures.maxTone =
+        cfg.Number(key.name, s.hachures.maxTone, Range{s.hachures.minTone, 1, true, false});
+  };
+  keys.push_back(maxTone);
   keys.push_back(Num(
       "style.hachure_min_length_mm", Range::Closed(0, 1000),
       [](Scene& s) -> double& { return s.hachures.minLengthMm; },

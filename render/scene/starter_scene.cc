@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "machine/profile.h"
 #include "render/scene/scene_keys.h"
 #include "render/terrain/camera.h"
 
@@ -13,7 +14,10 @@ namespace penrelief::scene {
 namespace {
 
 constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
-constexpr int kWidthPx = 1600, kHeightPx = 1000;
+// 640 x 400 px on the default machine's page: a pixel is about the pen's
+// width, so the paper's drainage method at half a facet per pixel (plot_a4's
+// density) is one key away from the hachures.
+constexpr int kWidthPx = 640, kHeightPx = 400;
 // Control nodes for a whole-DEM view: about this many at most.
 constexpr double kStarterNodes = 1.5e6;
 
@@ -116,7 +120,7 @@ std::string StarterSceneText(const std::string& demPath, const std::optional<std
   t += "# A starter scene for " + demPath + ", written by `penrelief scene`.\n";
   t += "# The whole DEM seen from the south-east, 30 degrees down, framed in " +
        std::to_string(kWidthPx) + " x " + std::to_string(kHeightPx) +
-       " px,\n# in the style of the paper's Figure 13. Edit it, then draw it with\n"
+       " px\n# on the default machine's page. Edit it, then draw it with\n"
        "#   penrelief render THIS.toml -o out.svg --png out.png\n"
        "# Every key is listed by `penrelief scene --keys`.\n\n";
   t += "[dem]\n" + line("dem.path", TomlString(abs));
@@ -136,14 +140,28 @@ std::string StarterSceneText(const std::string& demPath, const std::optional<std
        line("view.altitude_deg", Fixed2(v.altitudeDeg)) + line("view.fov_deg", Fixed2(v.fovDeg)) +
        line("view.vertical_exaggeration", Fixed2(v.verticalExaggeration)) +
        line("view.width_px", std::to_string(v.widthPx)) +
-       line("view.height_px", std::to_string(v.heightPx)) + "\n";
-  t += "[tessellation]\n# The paper's 1.0 packs form lines a pixel apart: solid ink here.\n" +
+       line("view.height_px", std::to_string(v.heightPx));
+  const machine::MachineProfile pen = machine::LoadMachine(machine::DefaultMachinePath());
+  const double areaW = pen.areaWidthMm - 2.0 * pen.marginMm;
+  const double pageW =
+      std::min(areaW, (pen.areaHeightMm - 2.0 * pen.marginMm) * kWidthPx / kHeightPx);
+  t += "# The page: the default machine's drawable width (" + pen.name + ").\n";
+  t += line("view.page_width_mm", Fixed2(pageW)) +
+       line("view.page_height_mm", Fixed2(pageW * kHeightPx / kWidthPx)) + "\n";
+  t += "[tessellation]\n# Half a facet per pixel: drainage form lines about a pen width apart.\n" +
        line("tessellation.facets_per_pixel", "0.5") + "\n";
-  t += "[style]\n# Figure 13's light and slope weight (Table 1); lines for the whole-DEM size\n"
-       "# (the paper's 3 pt merge into blotches at this scale).\n";
-  t += line("style.light_azimuth_deg", "250.0") + line("style.light_altitude_deg", "45.0") +
-       line("style.max_width_pt", "1.0") + line("style.min_width_pt", "0.25") +
-       line("style.silhouette_width_pt", "1.2") + line("style.slope_weight", "0.4");
+  t += "[style]\n"
+       "# Hachures for the pen: evenly spaced fall lines whose spacing gives the tone\n"
+       "# W / MW of the paper's equations 2-4, lit from the picture's upper left.\n"
+       "# method = \"drainage\" draws the paper's own form lines instead.\n";
+  t += line("style.method", "\"hachures\"") + line("style.pen_width_mm", Fixed2(pen.penWidthMm)) +
+       line("style.min_tone", TomlNumber(lines::HachureParams{}.minTone)) +
+       line("style.max_tone", TomlNumber(lines::HachureParams{}.maxTone)) +
+       line("style.light", "\"view\"") + example("style.light_azimuth_deg", "315.0") +
+       line("style.light_altitude_deg", "45.0") + line("style.slope_weight", "0.4") +
+       line("style.silhouette_width_pt", "0.85");
+  t += "# Drainage form lines from 0.4 to 1.2 pt (the paper's 3 pt merge at this size).\n" +
+       line("style.max_width_pt", "1.2") + line("style.min_width_pt", "0.4");
   return t;
 }
 
