@@ -1,6 +1,7 @@
 #include "viewer/preview_window.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -32,8 +33,10 @@
 namespace penrelief::viewer {
 namespace {
 
-constexpr double kDegPerPx = 0.2;   // orbit speed
-constexpr double kZoomStep = 0.85;  // distance factor per scroll click
+constexpr double kDegPerPx = 0.2;      // orbit speed
+constexpr double kZoomStep = 0.85;     // distance factor per scroll click
+constexpr int kPanelPx = 360;          // the panel's width, beside the page (H hides it)
+constexpr double kPageZoomStep = 1.5;  // the page's zoom per = or - key
 
 // One input event, from GLFW or from a script line.
 struct Event {
@@ -88,7 +91,8 @@ std::multimap<int, Event> ReadScript(const std::string& path) {
       if (!(ls >> name >> v)) fail("set needs NAME VALUE");
       static const char* kNames[] = {"light_azimuth", "light_altitude", "max_width",
                                      "slope_weight",  "min_width",      "facets_per_pixel",
-                                     "exaggeration"};
+                                     "exaggeration",  "pen_width",      "max_tone",
+                                     "hachures",      "light_from_view"};
       if (std::find_if(std::begin(kNames), std::end(kNames),
                        [&](const char* n) { return name == n; }) == std::end(kNames))
         fail("unknown slider '" + name + "'");
@@ -169,9 +173,9 @@ class PreviewApp {
     lines::PreviewSize page =
         lines::PreviewSizeFor(terrain::Camera(scene.view, terrain::LocalOriginFor(scene.view)));
     int w = o.width, h = o.height;
-    if (w <= 0 || h <= 0) {  // the page at one pixel per pixel, within 1600 x 1000
+    if (w <= 0 || h <= 0) {  // the page at one pixel per pixel, within 1600 x 1000, and the panel
       double k = std::min({1.0, 1600.0 / page.width, 1000.0 / page.height});
-      w = std::max(1, static_cast<int>(std::lround(page.width * k)));
+      w = std::max(1, static_cast<int>(std::lround(page.width * k))) + (o.noUi ? 0 : kPanelPx);
       h = std::max(1, static_cast<int>(std::lround(page.height * k)));
     }
     ctx_ = gl::CreateWindowContext({w, h, "penrelief preview: " + o.scenePath, true});
@@ -208,7 +212,8 @@ class PreviewApp {
     Timer t;
     int fw = 0, fh = 0;
     glfwGetFramebufferSize(win, &fw, &fh);
-    model_ = std::make_unique<render_gl::PreviewModel>(scene, fw, fh);
+    const glm::ivec2 area = PageArea(fw, fh);
+    model_ = std::make_unique<render_gl::PreviewModel>(scene, area.x, area.y);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / terrain::kMmPerPt);
     model_->SetCoarseOnCpu(o.coarse == "cpu" ||
                            (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
@@ -245,12 +250,16 @@ class PreviewApp {
       const double inputMs = 1e3 * timer.Seconds();
       Timer drawTimer;
       glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
-      // A restyle by candidate lists goes straight into the window when the
-      // page fills it (no page texture and blit: about 10 ms a frame on llvmpipe).
+      const glm::ivec2 area = PageArea(fw, fh);
+      model_->SetOutputSize(area.x, area.y);
+      // A restyle by candidate lists goes straight into the window's page
+      // area (no page texture and blit: about 10 ms a frame on llvmpipe).
       std::optional<double> direct;
       if (kind == "restyle") {
         glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        direct = model_->DrawRestyleOnto(fw, fh);
+        glViewport(0, 0, area.x, area.y);
+        direct = model_->DrawRestyleOnto(area.x, area.y);
+        glViewport(0, 0, fw, fh);
         restylesIntoWindow_ += direct.has_value();
       }
       const double pageGpuMs = 1e3 * (direct ? *direct : model_->DrawPage());
@@ -339,6 +348,7 @@ class PreviewApp {
           if (e.name == "S") SaveScene();
           if (e.name == "E") Export();
           if (e.name == "H") o_.noUi = !o_.noUi;
+          if (e.name == "=" || e.name == "-" || e.name == "0") ZoomPage(e.name);
           break;
         case Event::Set:
           SetSlider(e.name, e.x);
@@ -355,33 +365,63 @@ class PreviewApp {
   }
 
   void SetSlider(const std::string& name, double v) {
-    if (name == "light_azimuth") edit_.style.lightAzimuthDeg = v;
+    if (name == "light_azimuth") {
+      edit_.style.lightAzimuthDeg = v;
+      edit_.style.light = lines::LightMode::Fixed;
+    }
     if (name == "light_altitude") edit_.style.lightAltitudeDeg = v;
     if (name == "max_width") edit_.style.maxWidthPt = v;
     if (name == "slope_weight") edit_.style.slopeWeight = v;
     if (name == "min_width") edit_.style.minWidthPt = v;
     if (name == "facets_per_pixel") edit_.tessellation.facetsPerPixel = v;
     if (name == "exaggeration") edit_.view.verticalExaggeration = v;
+    if (name == "pen_width") edit_.hachures.penWidthMm = v;
+    if (name == "max_tone") edit_.hachures.maxTone = v;
+    if (name == "hachures")
+      edit_.hachures.method = v != 0 ? lines::DrawMethod::Hachures : lines::DrawMethod::Drainage;
+    if (name == "light_from_view")
+      edit_.style.light = v != 0 ? lines::LightMode::View : lines::LightMode::Fixed;
   }
 
+  // The panel, beside the page (never over it), the full height of the window.
   void Panel() {
-    ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
-    ImGui::SetNextWindowBgAlpha(0.85f);
-    ImGui::Begin("penrelief", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+    int fw = 0, fh = 0;
+    glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
+    ImGui::SetNextWindowPos(ImVec2(static_cast<float>(fw - kPanelPx), 0), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(kPanelPx, static_cast<float>(fh)), ImGuiCond_Always);
+    ImGui::SetNextWindowBgAlpha(1.0f);
+    ImGui::Begin("penrelief", nullptr,
+                 ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
     auto slider = [](const char* label, double* v, double lo, double hi) {
       float f = static_cast<float>(*v);
       if (ImGui::SliderFloat(label, &f, static_cast<float>(lo), static_cast<float>(hi))) *v = f;
     };
-    slider("light azimuth", &edit_.style.lightAzimuthDeg, 0, 360);
+    int method = edit_.hachures.method == lines::DrawMethod::Hachures ? 1 : 0;
+    if (ImGui::Combo("method", &method, "drainage\0hachures\0")) SetSlider("hachures", method);
+    bool fromView = edit_.style.light == lines::LightMode::View;
+    if (ImGui::Checkbox("light from the view", &fromView)) SetSlider("light_from_view", fromView);
+    double azimuth = lines::LitFor(edit_.style, model_->camera()).lightAzimuthDeg;
+    const double shown = azimuth;
+    slider("light azimuth", &azimuth, 0, 360);
+    if (azimuth != shown) SetSlider("light_azimuth", azimuth);
     slider("light altitude", &edit_.style.lightAltitudeDeg, 0, 90);
-    slider("MW (pt)", &edit_.style.maxWidthPt, 0.1, 6);
+    if (method == 1) {
+      slider("pen (mm)", &edit_.hachures.penWidthMm, 0.05, 2);
+      slider("max tone", &edit_.hachures.maxTone, edit_.hachures.minTone + 0.01, 1);
+    } else {
+      slider("MW (pt)", &edit_.style.maxWidthPt, 0.1, 6);
+      slider("min width (pt)", &edit_.style.minWidthPt, 0, 3);
+    }
     slider("SW", &edit_.style.slopeWeight, 0, 1);
-    slider("min width (pt)", &edit_.style.minWidthPt, 0, 3);
     slider("facets / px", &edit_.tessellation.facetsPerPixel, 0.05, 2);
     slider("exaggeration", &edit_.view.verticalExaggeration, 0.5, 4);
-    ImGui::Text("%s", Status().c_str());
+    ImGui::TextWrapped("%s", Status().c_str());
     if (!error_.empty()) ImGui::TextColored(ImVec4(0.7f, 0, 0, 1), "%s", error_.c_str());
-    ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: zoom, S: save, E: export, H: hide");
+    ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: move in");
+    ImGui::TextDisabled("= and -: zoom the page, 0: all of it");
+    ImGui::TextDisabled("S: save, E: export, H: hide this panel");
+    const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    panelRect_ = {pos.x, pos.y, size.x, size.y};
     ImGui::End();
   }
 
@@ -399,21 +439,27 @@ class PreviewApp {
     return s;
   }
 
-  // Slider edits: a restyle is uniforms only; density and exaggeration rebuild.
+  // Slider edits: a restyle is uniforms only (or the hachures traced again);
+  // the method, the pen, the ceiling, density and exaggeration rebuild.
   std::string ApplyEdits(std::string kind) {
     const scene::Scene& cur = model_->scene();
     const lines::StyleParams &a = edit_.style, &b = cur.style;
-    if (a.lightAzimuthDeg != b.lightAzimuthDeg || a.lightAltitudeDeg != b.lightAltitudeDeg ||
-        a.maxWidthPt != b.maxWidthPt || a.slopeWeight != b.slopeWeight ||
-        a.minWidthPt != b.minWidthPt) {
+    if (a.light != b.light || a.lightAzimuthDeg != b.lightAzimuthDeg ||
+        a.lightAltitudeDeg != b.lightAltitudeDeg || a.maxWidthPt != b.maxWidthPt ||
+        a.slopeWeight != b.slopeWeight || a.minWidthPt != b.minWidthPt) {
       model_->Restyle(a);
       if (kind == "idle") kind = "restyle";
     }
+    const lines::HachureParams &h = edit_.hachures, &g = cur.hachures;
     if (edit_.tessellation.facetsPerPixel != cur.tessellation.facetsPerPixel ||
-        edit_.view.verticalExaggeration != cur.view.verticalExaggeration) {
+        edit_.view.verticalExaggeration != cur.view.verticalExaggeration || h.method != g.method ||
+        h.penWidthMm != g.penWidthMm || h.maxTone != g.maxTone) {
       scene::Scene s = cur;
       s.tessellation.facetsPerPixel = edit_.tessellation.facetsPerPixel;
       s.view.verticalExaggeration = edit_.view.verticalExaggeration;
+      s.hachures.method = h.method;
+      s.hachures.penWidthMm = h.penWidthMm;
+      s.hachures.maxTone = h.maxTone;
       Refresh(s);
       kind = "refresh";
     }
@@ -443,27 +489,43 @@ class PreviewApp {
             .stats.final.plotSeconds;
   }
 
+  // The page area: the window less the panel beside it (all of it when hidden).
+  glm::ivec2 PageArea(int fw, int fh) const {
+    return {o_.noUi ? fw : std::max(1, fw - kPanelPx), std::max(1, fh)};
+  }
+
   void DrawWindow(int fw, int fh) {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     glViewport(0, 0, fw, fh);
     glClearColor(0.55f, 0.55f, 0.55f, 1.0f);
     glClear(GL_COLOR_BUFFER_BIT);
+    // The page texture is the page area's size, the page fitted in it: one texel a pixel.
     const gl::Framebuffer& page = model_->page();
-    double k =
-        std::min(static_cast<double>(fw) / page.width(), static_cast<double>(fh) / page.height());
-    int w = static_cast<int>(std::lround(page.width() * k)),
-        h = static_cast<int>(std::lround(page.height() * k));
-    glViewport((fw - w) / 2, (fh - h) / 2, w, h);
+    glViewport(0, fh - page.height(), page.width(), page.height());
     pageProgram_.Use();
-    // One texel a pixel needs no filter (llvmpipe's bilinear one costs most of the blit).
-    const GLint filter = w == page.width() && h == page.height() ? GL_NEAREST : GL_LINEAR;
-    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, filter);
-    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, filter);
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glBindTextureUnit(0, page.colorTexture());
     glBindVertexArray(vao_);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glBindVertexArray(0);
     glViewport(0, 0, fw, fh);
+  }
+
+  // = and -: the page zoomed about the point under the cursor, 0: the whole page.
+  void ZoomPage(const std::string& key) {
+    const render_gl::InkView& v = model_->view();
+    double x = 0.5 * v.width, y = 0.5 * v.height;
+    glfwGetCursorPos(ctx_->Window(), &x, &y);
+    if (!(x >= 0 && y >= 0 && x < v.width && y < v.height)) x = 0.5 * v.width, y = 0.5 * v.height;
+    const glm::dvec2 at = (glm::dvec2(x, y) - v.offsetPx) / v.pxPerMm;
+    const double z = key == "0"   ? 1.0
+                     : key == "=" ? model_->pageZoom() * kPageZoomStep
+                                  : model_->pageZoom() / kPageZoomStep;
+    // Keep the page point under the cursor where it is.
+    const glm::dvec2 centre = at - (glm::dvec2(x, y) - 0.5 * glm::dvec2(v.width, v.height)) /
+                                       (v.pxPerMm * z / model_->pageZoom());
+    model_->SetPageZoom(z, centre);
   }
 
   void SaveScene() {
@@ -505,6 +567,22 @@ class PreviewApp {
         .Int(model_->page().width())
         .Int(model_->page().height())
         .EndArray();
+    // Window pixels, x y width height from the top left: the page as drawn, and the panel.
+    const render_gl::InkView& v = model_->view();
+    const glm::dvec2 page(model_->camera().pageWidthMm(), model_->camera().pageHeightMm());
+    w.Key("page_rect_px")
+        .BeginArray()
+        .Number(v.offsetPx.x, 1)
+        .Number(v.offsetPx.y, 1)
+        .Number(page.x * v.pxPerMm, 1)
+        .Number(page.y * v.pxPerMm, 1)
+        .EndArray();
+    if (!o_.noUi) {
+      w.Key("panel_rect_px").BeginArray();
+      for (float x : panelRect_) w.Number(x, 1);
+      w.EndArray();
+    }
+    w.Key("page_zoom").Number(model_->pageZoom(), 3);
     w.Key("facets").Int(static_cast<int64_t>(model_->facets()));
     w.Key("strokes").Int(static_cast<int64_t>(model_->segments()));
     w.Key("coarse").Bool(model_->coarse());
@@ -551,6 +629,7 @@ class PreviewApp {
   int64_t restylesIntoWindow_ = 0;  // restyle frames drawn straight into the window
   double initialSeconds_ = 0, lastFrameMs_ = 0;
   std::optional<double> plotSeconds_;
+  std::array<float, 4> panelRect_{};  // the panel as ImGui last placed it
   std::string error_;
   std::map<std::string, std::vector<double>> times_;
   // Per kind of frame, its stages (PreviewBuildTimes and the page's draw), ms.

@@ -49,6 +49,7 @@ void PreviewModel::MoveCoarse(const terrain::ViewParams& view) {
     DrawCoarseStrokesOnCpu();
     return;
   }
+  coarseParams_ = coarse;
   Build(coarse);
   times_.mesh = mesh;
 }
@@ -64,24 +65,76 @@ void PreviewModel::DrawCoarseStrokesOnCpu() {
     segments_ += st.count > 0 ? st.count - 1 : 0;
 }
 
-void PreviewModel::DrawCoarsePageOnCpu() {
-  // The page fitted to the output as Build fits it, strokes no narrower than the pen.
-  lines::StrokeSet onPage = cpuVisible_;
+void PreviewModel::DrawPageOnCpu(const lines::StrokeSet& visible, int supersample) {
+  // The page fitted to the output as UpdateView fits it, strokes no narrower
+  // than the pen, inked at `supersample` x the output and averaged over each
+  // output pixel (the paper's ink area by area: lines finer than a pixel give
+  // a gray, not moire).
+  lines::StrokeSet onPage = visible;
   const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
   for (glm::dvec2& p : onPage.page) p += offsetMm;
   for (float& w : onPage.widthPt) w = std::max(w, static_cast<float>(penWidthPt_));
-  const Image ink = lines::RasterizeInk(onPage, view_.width, view_.height, view_.pxPerMm);
+  const int k = std::max(1, supersample);
+  const Image ink =
+      lines::RasterizeInk(onPage, view_.width * k, view_.height * k, view_.pxPerMm * k);
   // Coverage in the red channel, GL rows bottom first.
-  std::vector<uint8_t> red(ink.pixels.size());
-  const size_t w = static_cast<size_t>(ink.width);
-  for (int y = 0; y < ink.height; ++y)
-    for (size_t x = 0; x < w; ++x)
-      red[static_cast<size_t>(ink.height - 1 - y) * w + x] =
-          static_cast<uint8_t>(255 - ink.pixels[static_cast<size_t>(y) * w + x]);
+  const size_t w = static_cast<size_t>(view_.width), h = static_cast<size_t>(view_.height);
+  std::vector<uint8_t> red(w * h);
+  const size_t iw = static_cast<size_t>(ink.width);
+  for (size_t y = 0; y < h; ++y)
+    for (size_t x = 0; x < w; ++x) {
+      unsigned sum = 0;
+      for (size_t dy = 0; dy < static_cast<size_t>(k); ++dy)
+        for (size_t dx = 0; dx < static_cast<size_t>(k); ++dx)
+          sum += 255u - ink.pixels[(y * k + dy) * iw + x * k + dx];
+      red[(h - 1 - y) * w + x] = static_cast<uint8_t>((sum + k * k / 2) / (k * k));
+    }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, ink.width, ink.height, GL_RED,
+  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, view_.width, view_.height, GL_RED,
                       GL_UNSIGNED_BYTE, red.data());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+}
+
+int PreviewModel::InkSupersample() const {
+  const double pen = std::max(scene_.hachures.penWidthMm, penWidthPt_ * terrain::kMmPerPt);
+  const double pxPerMm = std::max(kInkPxPerMm, 2.0 / pen);
+  return std::max(1, static_cast<int>(std::ceil(pxPerMm / view_.pxPerMm - 1e-9)));
+}
+
+void PreviewModel::SetOutputSize(int width, int height) {
+  if (width == outputW_ && height == outputH_) return;
+  outputW_ = width;
+  outputH_ = height;
+  SetPageZoom(pageZoom_, pageCentreMm_);
+  if (!page_ || page_->width() != view_.width || page_->height() != view_.height)
+    page_ = std::make_unique<gl::Framebuffer>(view_.width, view_.height,
+                                              gl::FramebufferOptions{0, false, true});
+}
+
+void PreviewModel::SetPageZoom(double zoom, glm::dvec2 centreMm) {
+  pageZoom_ = std::clamp(zoom, 1.0, MaxPageZoom());
+  pageCentreMm_ = centreMm;
+  UpdateView();
+  pageCurrent_ = false;
+  // Drainage segments are in output pixels: upload them for the new view.
+  if (!(hachures_ && !coarse_) && !cpuPage_) Build(coarse_ ? coarseParams_ : scene_.tessellation);
+}
+
+double PreviewModel::MaxPageZoom() const {
+  const double pen = std::max(scene_.hachures.penWidthMm, penWidthPt_ * terrain::kMmPerPt);
+  return std::max(1.0, kZoomPenPx / (pen * fitPxPerMm_));
+}
+
+void PreviewModel::UpdateView() {
+  lines::PreviewSize size = lines::PreviewSizeFor(camera_);
+  int w = size.width, h = size.height;
+  if (outputW_ > 0 && outputH_ > 0) w = outputW_, h = outputH_;
+  // The page fitted to the output and centred on it, then zoomed about pageCentreMm_.
+  fitPxPerMm_ = std::min(w / camera_.pageWidthMm(), h / camera_.pageHeightMm());
+  const glm::dvec2 page(camera_.pageWidthMm(), camera_.pageHeightMm());
+  if (pageZoom_ <= 1.0) pageCentreMm_ = 0.5 * page;
+  const double k = fitPxPerMm_ * pageZoom_;
+  view_ = {w, h, k, 0.5 * glm::dvec2(w, h) - k * pageCentreMm_};
 }
 
 void PreviewModel::Refresh(const scene::Scene& scene) {
@@ -145,18 +198,9 @@ void PreviewModel::Build(const mesh::TessellationParams& params) {
   if (!mask_ || mask_->width() != camera_.width() * ss || mask_->height() != camera_.height() * ss)
     mask_ = std::make_unique<gl::Framebuffer>(camera_.width() * ss, camera_.height() * ss,
                                               gl::FramebufferOptions{0, true, false});
-  lines::PreviewSize size = lines::PreviewSizeFor(camera_);
-  view_ = {size.width, size.height, size.pxPerMm, {0.0, 0.0}};
-  if (outputW_ > 0 && outputH_ > 0 && (outputW_ != size.width || outputH_ != size.height)) {
-    // The page fitted to the output and centred on it.
-    const double k = std::min(outputW_ / camera_.pageWidthMm(), outputH_ / camera_.pageHeightMm());
-    view_ = {outputW_, outputH_, k,
-             0.5 * glm::dvec2(outputW_ - k * camera_.pageWidthMm(),
-                              outputH_ - k * camera_.pageHeightMm())};
-    size = {outputW_, outputH_, k};
-  }
-  if (!page_ || page_->width() != size.width || page_->height() != size.height)
-    page_ = std::make_unique<gl::Framebuffer>(size.width, size.height,
+  UpdateView();
+  if (!page_ || page_->width() != view_.width || page_->height() != view_.height)
+    page_ = std::make_unique<gl::Framebuffer>(view_.width, view_.height,
                                               gl::FramebufferOptions{0, false, true});
   normals_ = lines::FacetNormals(mesh_);
   adjacency_ = mesh::BuildVertexAdjacency(mesh_);
@@ -215,7 +259,11 @@ double PreviewModel::DrawPage() {
   }
   pageCurrent_ = true;
   if (cpuPage_) {
-    DrawCoarsePageOnCpu();
+    DrawPageOnCpu(cpuVisible_, 1);
+    return 0.0;
+  }
+  if (hachures_ && !coarse_) {
+    DrawPageOnCpu(hachureVisible_, InkSupersample());
     return 0.0;
   }
   listsDue_ = true;

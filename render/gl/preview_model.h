@@ -23,6 +23,11 @@ namespace penrelief::render_gl {
 constexpr double kCoarseFacetsPerPixel = 0.25;
 // The screen-space error coarse frames allow (Tessellate's maxErrorPx), pixels.
 constexpr double kCoarseMaxErrorPx = 2.0;
+// Hachure pages are inked at least this finely (and at 2 pixels a pen width)
+// and averaged over each output pixel: the simulator's paper is 10 px/mm.
+constexpr double kInkPxPerMm = 10.0;
+// The page zooms in until the pen is this many output pixels wide.
+constexpr double kZoomPenPx = 16.0;
 
 // Seconds of the last MoveCoarse or Refresh (wall clock, the GPU finished).
 struct PreviewBuildTimes {
@@ -87,6 +92,17 @@ class PreviewModel {
   // and stroke draw: on a software rasterizer (llvmpipe) it is the faster path.
   void SetCoarseOnCpu(bool on) { coarseOnCpu_ = on; }
   bool coarseOnCpu() const { return coarseOnCpu_; }
+  // The page drawn into an output of width x height pixels (a window's page
+  // area), fitted and centred.
+  void SetOutputSize(int width, int height);
+  // Zooms the page about a page point (mm) shown at the output's centre: 1
+  // fits the page, at most MaxPageZoom (the pen kZoomPenPx pixels wide).
+  void SetPageZoom(double zoom, glm::dvec2 centreMm);
+  double pageZoom() const { return pageZoom_; }
+  glm::dvec2 pageCentreMm() const { return pageCentreMm_; }
+  double MaxPageZoom() const;
+  // Output pixels per page millimetre, and the output pixel of the page's origin.
+  const InkView& view() const { return view_; }
   // Strokes are drawn no narrower than this (a plotter's pen), points.
   void SetPenWidthPt(double pt) {
     penWidthPt_ = pt;
@@ -114,7 +130,10 @@ class PreviewModel {
  private:
   void Build(const mesh::TessellationParams& params);
   void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
-  void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
+  // `visible` inked into page() at `supersample` x its pixels, area-averaged.
+  void DrawPageOnCpu(const lines::StrokeSet& visible, int supersample);
+  int InkSupersample() const;  // for a hachure page: kInkPxPerMm and 2 pixels a pen width
+  void UpdateView();           // view_ from the output size, the fit and the zoom
   void KeepResolvedView();
   // Whether the page is drawn by candidate lists for `style` (listed now when due).
   bool ListsReady(const GlStyle& style);
@@ -141,6 +160,9 @@ class PreviewModel {
   lines::StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
   int outputW_ = 0, outputH_ = 0;
+  double pageZoom_ = 1.0, fitPxPerMm_ = 1.0;
+  glm::dvec2 pageCentreMm_{0.0};
+  mesh::TessellationParams coarseParams_;  // of the last coarse frame
   size_t segments_ = 0;
   PreviewBuildTimes times_;
   InkView view_;

@@ -2,6 +2,7 @@
 // screenshot against the headless render, a saved scene re-rendering to the
 // same SVG as the session's export, orbit then full-quality refresh, and each
 // bad case as a one-line error with exit 1 and no output.
+#include <array>
 #include <cstdlib>
 
 #include <gtest/gtest.h>
@@ -329,6 +330,100 @@ TEST(Preview, BadScriptLineNamesFileAndLine) {
   EXPECT_EQ(p.exitCode, 2);
   EXPECT_NE(p.err.find("bad.txt:2"), std::string::npos) << p.err;
   EXPECT_FALSE(test::FileExists(dir.File("pv.json")));
+}
+
+}  // namespace
+}  // namespace penrelief
+
+namespace penrelief {
+namespace {
+
+// Window pixels [x, y, width, height] of a stats key.
+std::array<double, 4> Rect(const std::string& stats, const std::string& key) {
+  std::array<double, 4> r{};
+  size_t at = stats.find("\"" + key + "\": [");
+  EXPECT_NE(at, std::string::npos) << key << " in " << stats;
+  if (at == std::string::npos) return r;
+  at = stats.find('[', at) + 1;
+  for (double& v : r) {
+    size_t end = 0;
+    v = std::stod(stats.substr(at), &end);
+    at = stats.find_first_not_of(", \n", at + end);
+  }
+  return r;
+}
+
+// At the default size the panel stands beside the page, never over it.
+TEST(Preview, ThePanelDoesNotCoverThePageAtTheDefaultSize) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  for (const char* scene : {"scenes/plot_a4_hachures.toml", "scenes/plot_a4.toml"}) {
+    SCOPED_TRACE(scene);
+    test::RunResult p =
+        test::RunPenrelief({"preview", test::SourcePath(scene), "--frames", "2", "--screenshot",
+                            dir.File("shot.png"), "--stats", dir.File("pv.json")},
+                           120);
+    ASSERT_EQ(p.exitCode, 0) << p.err;
+    const std::string stats = ReadFile(dir.File("pv.json"));
+    const std::array<double, 4> page = Rect(stats, "page_rect_px"),
+                                panel = Rect(stats, "panel_rect_px");
+    EXPECT_GT(page[2] * page[3], 1e4);
+    EXPECT_GT(panel[2] * panel[3], 1e4);
+    // Disjoint: the panel starts right of the page's right edge (or below its bottom).
+    EXPECT_TRUE(panel[0] >= page[0] + page[2] - 0.5 || panel[1] >= page[1] + page[3] - 0.5)
+        << stats;
+    // The screenshot's page area is the page: the panel's pixels are not in it.
+    Image shot = ReadPng(dir.File("shot.png"));
+    EXPECT_GE(shot.width, page[0] + page[2] + panel[2] - 1);
+  }
+}
+
+// The panel switches the method and sets the pen and the ceiling; S saves
+// them, and render of the saved scene draws what E exported from the window.
+TEST(Preview, ThePanelSwitchesTheMethodPenAndCeilingAndSSavesThem) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir);
+  std::string script = dir.Write("events.txt",
+                                 "1 set hachures 1\n"
+                                 "2 set max_tone 0.7\n"
+                                 "3 set pen_width 0.4\n"
+                                 "4 key E\n");
+  test::RunResult p =
+      test::RunPenrelief({"preview", scene, "--frames", "6", "--no-ui", "--script", script, "--out",
+                          dir.File("view"), "--stats", dir.File("pv.json")},
+                         120);
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  const std::string saved = ReadFile(dir.File("view.toml"));
+  EXPECT_NE(saved.find("method = \"hachures\""), std::string::npos) << saved;
+  EXPECT_NE(saved.find("max_tone = 0.7"), std::string::npos) << saved;
+  EXPECT_NE(saved.find("pen_width_mm = 0.4"), std::string::npos) << saved;
+  EXPECT_NE(ReadFile(dir.File("pv.json")).find("\"method\": \"hachures\""), std::string::npos);
+  test::RunResult r =
+      test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg")}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(ReadFile(dir.File("view.svg")), ReadFile(dir.File("r.svg")));
+}
+
+// = zooms the page about the cursor until the pen is 16 pixels wide; 0 shows it all.
+TEST(Preview, ThePageZoomsInToThePensWidth) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string events;
+  for (int f = 1; f <= 20; ++f) events += std::to_string(f) + " key =\n";
+  auto zoomAfter = [&](const std::string& more) {
+    test::RunResult p =
+        test::RunPenrelief({"preview", test::SourcePath("scenes/plot_a4_hachures.toml"), "--frames",
+                            "24", "--no-ui", "--script", dir.Write("events.txt", events + more),
+                            "--stats", dir.File("pv.json"), "--screenshot", dir.File("zoom.png")},
+                           120);
+    EXPECT_EQ(p.exitCode, 0) << p.err;
+    const std::string stats = ReadFile(dir.File("pv.json"));
+    return std::stod(stats.substr(stats.find("\"page_zoom\": ") + 13));
+  };
+  // plot_a4's 190 mm page in 640 px: 3.37 px/mm, the 0.3 mm pen 16 px at 15.8x.
+  EXPECT_NEAR(zoomAfter(""), 16.0 / (0.3 * 640.0 / 190.0), 0.01);
+  EXPECT_EQ(zoomAfter("22 key 0\n"), 1.0);
 }
 
 }  // namespace
