@@ -6,6 +6,8 @@
 // correlation and mean error, the share of the tone W / MW (before the
 // ceiling) in its lightest and darkest tenth, how strongly hachure ends line
 // up across the slope, and the plot time.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -91,7 +93,7 @@ std::vector<std::string> MeasureCase(const PenCase& k, const Build& b, const std
       ComparePaper(ink, tone, cam, place.offsetMm, place.scale, ink.width / machine.areaWidthMm);
   // Tenths of W / MW: the written tone is within the ceiling, a linear map above min_tone.
   lines::HachureParams h = scene.hachures;
-  if (!b.ceiling) h.maxTone = 1.0;
+  if (!b.ceiling || h.method != lines::DrawMethod::Hachures) h.maxTone = 1.0;
   const ToneTenths tenths = TenthsOf(tone, lines::CeiledTone(0.1, h), lines::CeiledTone(0.9, h));
   lines::EndAlignmentParams ep;
   ep.penWidthMm = machine.penWidthMm;
@@ -110,6 +112,64 @@ std::vector<std::string> MeasureCase(const PenCase& k, const Build& b, const std
           pc(tenths.darkest),
           Fixed(plot["plot_seconds"].get<double>(), 0),
           std::to_string(plot["pen_lifts"].get<int64_t>())};
+}
+
+// The simulated ink (area mm, inkPxPerMm) over the page at `offsetMm`,
+// averaged over the pixels of a w x h picture of the page at pxPerMm with
+// its origin at originPx: darkness, 1 ink.
+std::vector<float> InkAtPicture(const Image& ink, double inkPxPerMm, glm::dvec2 offsetMm, int w,
+                                int h, double pxPerMm, glm::dvec2 originPx) {
+  std::vector<float> out(static_cast<size_t>(w) * h, 0.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const glm::dvec2 a = offsetMm + (glm::dvec2(x, y) - originPx) / pxPerMm;
+      const glm::dvec2 b = a + glm::dvec2(1.0 / pxPerMm);
+      const int x0 = std::max(0, static_cast<int>(a.x * inkPxPerMm));
+      const int y0 = std::max(0, static_cast<int>(a.y * inkPxPerMm));
+      const int x1 = std::min(ink.width, std::max(x0 + 1, static_cast<int>(b.x * inkPxPerMm)));
+      const int y1 = std::min(ink.height, std::max(y0 + 1, static_cast<int>(b.y * inkPxPerMm)));
+      double sum = 0;
+      int n = 0;
+      for (int iy = y0; iy < y1; ++iy)
+        for (int ix = x0; ix < x1; ++ix, ++n) sum += 1.0 - ink.at(ix, iy)[0] / 255.0;
+      out[static_cast<size_t>(y) * w + x] = n ? static_cast<float>(sum / n) : 0.0f;
+    }
+  return out;
+}
+
+// The preview's screenshot (no panel) of the demo's scene at w x h against
+// the simulated ink of its plot scaled to the same size, both blurred at 1 mm,
+// over the page. Needs a display (xvfb-run).
+std::vector<std::string> PreviewAgainstInk(const Build& b, const std::string& stem,
+                                           const std::string& inkPng, int w, int h) {
+  const std::string scenePath = b.src + "/scenes/plot_a4_hachures.toml";
+  Run(b.binary + " preview " + scenePath + " --no-ui --width " + std::to_string(w) + " --height " +
+      std::to_string(h) + " --frames 3 --screenshot " + stem + "_shot.png");
+  const Image shot = ReadPng(stem + "_shot.png");
+  scene::Scene scene = scene::LoadScene(scenePath);
+  const terrain::Camera cam = scene::BuildMeshJob(scene).camera;
+  machine::MachineProfile machine = machine::LoadMachine(machine::DefaultMachinePath());
+  const double k = std::min(shot.width / cam.pageWidthMm(), shot.height / cam.pageHeightMm());
+  const int pw = static_cast<int>(std::lround(k * cam.pageWidthMm()));
+  const int ph = static_cast<int>(std::lround(k * cam.pageHeightMm()));
+  const glm::ivec2 origin((shot.width - pw) / 2, (shot.height - ph) / 2);
+  const Image ink = ReadPng(inkPng);
+  const glm::dvec2 offsetMm((machine.areaWidthMm - cam.pageWidthMm()) / 2,
+                            (machine.areaHeightMm - cam.pageHeightMm()) / 2);
+  std::vector<float> paper =
+      InkAtPicture(ink, ink.width / machine.areaWidthMm, offsetMm, pw, ph, k, glm::dvec2(0.0));
+  std::vector<float> screen(static_cast<size_t>(pw) * ph);
+  for (int y = 0; y < ph; ++y)
+    for (int x = 0; x < pw; ++x)
+      screen[static_cast<size_t>(y) * pw + x] =
+          1.0f - shot.at(origin.x + x, origin.y + y)[0] / 255.0f;
+  const double raw = Correlation(screen, paper);
+  paper = Blur(paper, nullptr, pw, ph, k);
+  screen = Blur(screen, nullptr, pw, ph, k);
+  double mae = 0;
+  for (size_t i = 0; i < paper.size(); ++i) mae += std::abs(paper[i] - screen[i]);
+  return {std::to_string(w) + " x " + std::to_string(h), Fixed(k, 2),
+          Fixed(Correlation(screen, paper), 3), Fixed(mae / paper.size(), 3), Fixed(raw, 3)};
 }
 
 }  // namespace
@@ -152,6 +212,23 @@ void BenchPen(const Options& opt) {
       row[0] = label + row[0];
       t.Add(row);
     }
+  if (std::getenv("DISPLAY")) {
+    Table pv(
+        {"build", "window", "px per mm", "corr, 1 mm blur", "MAE, 1 mm blur", "corr, unblurred"});
+    for (size_t bi = 0; bi < builds.size(); ++bi)
+      for (const auto& [w, h] : {std::pair{640, 400}, std::pair{1600, 1000}}) {
+        const std::string stem =
+            dir + "/pen_preview" + std::to_string(bi) + "_" + std::to_string(w);
+        std::vector<std::string> row = PreviewAgainstInk(
+            builds[bi].second, stem, dir + "/pen_case1_" + std::to_string(bi) + "_ink.png", w, h);
+        row.insert(row.begin(), bi ? "before" : "this");
+        pv.Add(row);
+      }
+    Emit(opt, "pen_preview",
+         "The preview of the demo's scene (preview --no-ui, its screenshot) against the demo's "
+         "simulated ink scaled to the same size, over the page",
+         pv);
+  }
   Emit(opt, "pen",
        "The drawings a user gets, on the simulated paper (render, plot --sim --png; the ink "
        "blurred at 1 mm over the terrain against render --tone; the tone W / MW's lightest and "

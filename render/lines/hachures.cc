@@ -508,7 +508,8 @@ Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& c
       terrain::SurfacePoint sp = surface.Evaluate(hit->uv.x, hit->uv.y);
       double t = HachureTone(sp.normal, light, style);
       if (t < params.minTone) continue;
-      *img.at(x, y) = static_cast<uint8_t>(std::lround(255.0 * (1.0 - CeiledTone(t, params))));
+      if (params.method == DrawMethod::Hachures) t = CeiledTone(t, params);
+      *img.at(x, y) = static_cast<uint8_t>(std::lround(255.0 * (1.0 - t)));
     }
   return img;
 }

@@ -104,9 +104,9 @@ void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera
                    HachureStats* stats = nullptr);
 
 // The target tone per pixel of the view (W / MW on the exact surface at the
-// visible point through CeiledTone, 0 below the minimum tone), as gray ink with alpha: gray 255
-// is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only
-// the surface's very edge, where no ray hit converges).
+// visible point, for hachures through CeiledTone; 0 below the minimum tone), as gray ink with
+// alpha: gray 255 is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only the
+// surface's very edge, where no ray hit converges).
 Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
                 const mesh::DepthRaster& depth, const StyleParams& style,
                 const HachureParams& params);

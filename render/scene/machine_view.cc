@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include "core/error.h"
+
 namespace penrelief::scene {
 
 Scene SceneForMachine(const Scene& scene, const machine::MachineProfile& machine) {
@@ -20,6 +22,8 @@ Scene SceneForMachine(const Scene& scene, const machine::MachineProfile& machine
   s.view.pageWidthMm = w;
   s.view.pageHeightMm = h;
   s.hachures.penWidthMm = machine.penWidthMm;
+  if (std::optional<std::string> why = PenTooWide(s))
+    ThrowUsage(machine.name + ": the machine's pen, style.pen_width_mm " + *why);
   return s;
 }
 

@@ -119,20 +119,8 @@ void ParsePage(ConfigFile& cfg, Scene& s) {
   }
 }
 
-// A hachure pen must leave room for lines on the page: at most a 50th of
-// its shorter side (the page as the camera fits it, one point a pixel when unset).
 void CheckPenFitsPage(ConfigFile& cfg, const Scene& s) {
-  if (s.hachures.method != lines::DrawMethod::Hachures) return;
-  const double w = s.view.pageWidthMm > 0 ? s.view.pageWidthMm : s.view.widthPx * terrain::kMmPerPt;
-  const double h =
-      s.view.pageHeightMm > 0 ? s.view.pageHeightMm : s.view.heightPx * terrain::kMmPerPt;
-  const double most = std::min(w, h) / kPagePens;
-  if (s.hachures.penWidthMm > most)
-    cfg.Fail("style.pen_width_mm",
-             "= " + FormatNumber(s.hachures.penWidthMm) + " is too wide for the " +
-                 FormatNumber(w) + " x " + FormatNumber(h) + " mm page: must be in [0.01, " +
-                 FormatNumber(most) + "] (a " + std::to_string(static_cast<int>(kPagePens)) +
-                 "th of its shorter side)");
+  if (std::optional<std::string> why = PenTooWide(s)) cfg.Fail("style.pen_width_mm", *why);
 }
 
 Scene FromConfig(ConfigFile& cfg) {
@@ -153,6 +141,18 @@ Scene FromConfig(ConfigFile& cfg) {
 }
 
 }  // namespace
+
+std::optional<std::string> PenTooWide(const Scene& s) {
+  if (s.hachures.method != lines::DrawMethod::Hachures) return std::nullopt;
+  const double w = s.view.pageWidthMm > 0 ? s.view.pageWidthMm : s.view.widthPx * terrain::kMmPerPt;
+  const double h =
+      s.view.pageHeightMm > 0 ? s.view.pageHeightMm : s.view.heightPx * terrain::kMmPerPt;
+  const double most = std::min(w, h) / kPagePens;
+  if (s.hachures.penWidthMm <= most) return std::nullopt;
+  return "= " + FormatNumber(s.hachures.penWidthMm) + " is too wide for the " + FormatNumber(w) +
+         " x " + FormatNumber(h) + " mm page: must be in [0.01, " + FormatNumber(most) + "] (a " +
+         std::to_string(static_cast<int>(kPagePens)) + "th of its shorter side)";
+}
 
 Scene LoadScene(const std::string& path) {
   ConfigFile cfg = ConfigFile::Load(path);

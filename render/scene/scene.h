@@ -2,6 +2,7 @@
 // keys and out-of-range values are usage errors naming the key, file and line.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "render/lines/hachures.h"
@@ -29,6 +30,10 @@ struct Scene {
   lines::MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
 };
+
+// With hachures, why the pen is too wide for the page (at most a 50th of its
+// shorter side: room for lines), as the end of a message after the key; else nullopt.
+std::optional<std::string> PenTooWide(const Scene& scene);
 
 // Loads and validates a scene file.
 Scene LoadScene(const std::string& path);
