@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "core/error.h"
 #include "render/lines/fall_lines.h"
@@ -18,8 +19,6 @@
 
 namespace penrelief {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 lines::HachureParams Pen() {
   lines::HachureParams h;
@@ -38,7 +37,7 @@ lines::StrokeDrawing Hachures(const terrain::BSplineSurface& s, const terrain::C
 
 double AngleDeg(glm::dvec2 a, glm::dvec2 b) {
   double c = glm::dot(a, b) / (glm::length(a) * glm::length(b));
-  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / kPi;
+  return std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / std::numbers::pi;
 }
 
 double Quantile(std::vector<double> v, double q) {
@@ -85,7 +84,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
   auto plane = [&](double x, double) { return 200.0 + slope * x; };
   terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
   // Looking along the plane's normal, the page is a similarity of the plane.
-  const double altitude = -(90.0 - std::atan(slope) * 180.0 / kPi);
+  const double altitude = -(90.0 - std::atan(slope) * 180.0 / std::numbers::pi);
   glm::dvec3 n = glm::normalize(glm::dvec3(-slope, 0, 1));
   glm::dvec3 centre(1000, 1000, 200 + slope * 1000);
   terrain::Camera cam(test::PageView(centre + 4000.0 * n, 90, altitude, 20), {0, 0});
@@ -388,7 +387,7 @@ namespace {
 TEST(Hachures, TheCeilingKeepsASteepPlaneInFullShadowAsLinesAPenWidthApart) {
   // A 60 degree slope facing west, lit from the east: W / MW is 0.87, which
   // without the ceiling stood lines 0.8 pen widths apart (solid ink).
-  const double slope = std::tan(60.0 * kPi / 180.0);
+  const double slope = std::tan(60.0 * std::numbers::pi / 180.0);
   auto plane = [&](double x, double) { return 2000.0 + slope * x; };
   terrain::BSplineSurface s = test::SurfaceOf(41, 41, 20.0, plane);
   const double altitude = -(90.0 - 60.0);
@@ -446,15 +445,15 @@ TEST(Hachures, ViewLightComesFromThePicturesUpperLeftForEveryCameraAzimuth) {
       // In the picture: up and to the left at 45 degrees, raised 45 degrees towards the eye.
       const double x = glm::dot(l, cam.right()), y = glm::dot(l, cam.up());
       const double z = -glm::dot(l, cam.forward());
-      EXPECT_NEAR(std::atan2(y, x) * 180 / kPi, 135.0, 1e-9);
-      EXPECT_NEAR(std::asin(z) * 180 / kPi, 45.0, 1e-9);
+      EXPECT_NEAR(std::atan2(y, x) * 180 / std::numbers::pi, 135.0, 1e-9);
+      EXPECT_NEAR(std::asin(z) * 180 / std::numbers::pi, 45.0, 1e-9);
       if (alt == -90.0) {  // a map: the north-west light when north is up
         EXPECT_NEAR(std::fmod(lit.lightAzimuthDeg - az + 720.0, 360.0), 315.0, 1e-9);
         EXPECT_NEAR(lit.lightAltitudeDeg, 45.0, 1e-9);
       }
       if (alt == 0.0) {  // a level panorama: over the viewer's left shoulder, 30 degrees up
         EXPECT_NEAR(std::fmod(lit.lightAzimuthDeg - az + 720.0, 360.0),
-                    180.0 + std::atan(0.5 / std::sqrt(0.5)) * 180 / kPi, 1e-9);
+                    180.0 + std::atan(0.5 / std::sqrt(0.5)) * 180 / std::numbers::pi, 1e-9);
         EXPECT_NEAR(lit.lightAltitudeDeg, 30.0, 1e-9);
       }
     }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 
 #include "core/error.h"
 #include "machine/profile.h"
@@ -13,7 +14,7 @@
 namespace penrelief::scene {
 namespace {
 
-constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 // 640 x 400 px on the default machine's page: a pixel is about the pen's
 // width, so the paper's drainage method at half a facet per pixel (plot_a4's
 // density) is one key away from the hachures.
