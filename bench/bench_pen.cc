@@ -108,6 +108,7 @@ std::vector<std::string> MeasureCase(const PenCase& k, const Build& b, const std
           Fixed(fit.mae, 3),
           Fixed(fit.meanTarget, 2) + " / " + Fixed(fit.meanInk, 2),
           hachures ? Fixed(ends.alignment, 2) + " (" + std::to_string(ends.ends) + ")" : "-",
+          hachures ? Fixed(ends.SlotGapsPerMetre(), 1) : "-",
           pc(tenths.lightest),
           pc(tenths.darkest),
           Fixed(plot["plot_seconds"].get<double>(), 0),
@@ -202,7 +203,7 @@ void BenchPen(const Options& opt) {
   if (const char* before = std::getenv("PENRELIEF_BENCH_BEFORE"))
     builds.push_back({"before: ", {before, std::string(before) + "/build/app/penrelief", false}});
   Table t({"case", "ink > 85%", "ink > 70%", "tone corr", "tone MAE", "mean tone / ink",
-           "end alignment (ends)", "W / MW < 0.1", "W / MW > 0.9", "plot time s", "pen lifts"});
+           "end alignment (ends)", "slot gaps per m", "W / MW < 0.1", "W / MW > 0.9", "plot time s", "pen lifts"});
   for (size_t c = 0; c < cases.size(); ++c)
     for (size_t bi = 0; bi < builds.size(); ++bi) {
       const auto& [label, build] = builds[bi];
@@ -232,7 +233,8 @@ void BenchPen(const Options& opt) {
   Emit(opt, "pen",
        "The drawings a user gets, on the simulated paper (render, plot --sim --png; the ink "
        "blurred at 1 mm over the terrain against render --tone; the tone W / MW's lightest and "
-       "darkest tenths; end alignment 1 = hachure ends independent along the slope)",
+       "darkest tenths; end alignment 1 = hachure ends independent along the slope; slot gaps: "
+       "white dashes between a line's end and the next line in its slot)",
        t);
 }
 

@@ -45,6 +45,22 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
 }
 
+// Where form lines cross page row `row` (mm), sorted; each crossing segment is `widthMm` wide.
+std::vector<double> RowCrossings(const lines::StrokeSet& set, double row, double widthMm) {
+  std::vector<double> xs;
+  for (const lines::StrokeSet::Stroke& st : set.strokes) {
+    if (st.cls != lines::StrokeClass::FormLine) continue;
+    for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
+      glm::dvec2 a = set.page[i], b = set.page[i + 1];
+      if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
+      xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
+      EXPECT_NEAR(set.widthPt[i] * terrain::kMmPerPt, widthMm, 1e-4);
+    }
+  }
+  std::sort(xs.begin(), xs.end());
+  return xs;
+}
+
 TEST(Hachures, ConeGivesRadialLinesAlongTheExactFallLine) {
   auto cone = [](double x, double y) { return 900.0 - 0.5 * std::hypot(x - 1000, y - 1000); };
   terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, cone);
@@ -104,17 +120,7 @@ TEST(Hachures, TiltedPlaneSeenSquareOnGivesParallelLinesAtTheSeparationOfItsTone
     // Lines run along the fall line, which is page-vertical here; they cross
     // each page row once, d_sep apart.
     for (double row : {30.0, 60.0, 90.0}) {
-      std::vector<double> xs;
-      for (const lines::StrokeSet::Stroke& st : d.visible.strokes) {
-        if (st.cls != lines::StrokeClass::FormLine) continue;
-        for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
-          glm::dvec2 a = d.visible.page[i], b = d.visible.page[i + 1];
-          if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
-          xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
-          EXPECT_NEAR(d.visible.widthPt[i] * terrain::kMmPerPt, layout.widthMm, 1e-4);
-        }
-      }
-      std::sort(xs.begin(), xs.end());
+      std::vector<double> xs = RowCrossings(d.visible, row, layout.widthMm);
       std::vector<double> gaps;
       for (size_t i = 1; i < xs.size(); ++i) gaps.push_back(xs[i] - xs[i - 1]);
       ASSERT_GT(gaps.size(), 20u);
@@ -402,16 +408,7 @@ TEST(Hachures, TheCeilingKeepsASteepPlaneInFullShadowAsLinesAPenWidthApart) {
   lines::StrokeDrawing d = Hachures(s, cam, style, h);
   ASSERT_GT(d.hachures.lines, 20u);
   for (double row : {30.0, 60.0, 90.0}) {
-    std::vector<double> xs;
-    for (const lines::StrokeSet::Stroke& st : d.visible.strokes) {
-      if (st.cls != lines::StrokeClass::FormLine) continue;
-      for (uint32_t i = st.first; i + 1 < st.first + st.count; ++i) {
-        glm::dvec2 a = d.visible.page[i], b = d.visible.page[i + 1];
-        if ((a.y - row) * (b.y - row) > 0 || a.y == b.y) continue;
-        xs.push_back(a.x + (row - a.y) / (b.y - a.y) * (b.x - a.x));
-      }
-    }
-    std::sort(xs.begin(), xs.end());
+    std::vector<double> xs = RowCrossings(d.visible, row, h.penWidthMm);
     std::vector<double> gaps;  // paper between neighbouring lines
     for (size_t i = 1; i < xs.size(); ++i) gaps.push_back(xs[i] - xs[i - 1] - h.penWidthMm);
     ASSERT_GT(gaps.size(), 20u);
