@@ -2,6 +2,7 @@
 // keys and out-of-range values are usage errors naming the key, file and line.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "render/lines/hachures.h"
@@ -22,13 +23,17 @@ struct Scene {
   terrain::ViewParams view;
   ViewPlacement placement;  // view.lon/lat, look_at, height_above_ground_m (ResolveView)
   mesh::TessellationParams tessellation;
-  lines::StyleParams style;
+  lines::StyleParams style{.light = lines::LightMode::View};  // a scene's light follows its view
   lines::HachureParams hachures;  // style.method, style.tone, style.pen_width_mm, style.hachure_*
   bool facetsPerPixelGiven =
       false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
   lines::MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
 };
+
+// With hachures, why the pen is too wide for the page (at most a 50th of its
+// shorter side: room for lines), as the end of a message after the key; else nullopt.
+std::optional<std::string> PenTooWide(const Scene& scene);
 
 // Loads and validates a scene file.
 Scene LoadScene(const std::string& path);
