@@ -38,8 +38,6 @@ find_package(tomlplusplus CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
-# Bundled data and scenes are found through this path unless overridden at run time.
-set(PENRELIEF_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 include(cmake/PenreliefLibrary.cmake)
 
 add_subdirectory(core)
@@ -53,6 +51,7 @@ add_subdirectory(toolpath)
 add_subdirectory(drivers)
 add_subdirectory(viewer)
 add_subdirectory(app)
+include(cmake/PenreliefInstall.cmake)
 
 if(PENRELIEF_BUILD_TESTS)
   enable_testing()

@@ -23,7 +23,8 @@ std::string NamesOf(const CommandSpec& spec, const std::string& option) {
   return names;
 }
 
-// The --help text: usage, what the command does, and every option with its default.
+}  // namespace
+
 std::string HelpText(const CommandSpec& spec) {
   std::vector<std::pair<std::string, std::string>> rows;
   auto add = [&](const std::string& option, bool takesValue) {
@@ -56,8 +57,6 @@ std::string HelpText(const CommandSpec& spec) {
   }
   return out;
 }
-
-}  // namespace
 
 ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& args) {
   auto fail = [&](const std::string& why) {

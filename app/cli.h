@@ -1,6 +1,8 @@
 // Command-line parsing shared by the subcommands: positional arguments and
 // declared options; anything undeclared is a usage error. Every command answers
-// --help with its usage, options and defaults.
+// --help with its usage, options and defaults. The specs are the one source of
+// --help, the man pages (help2man reads --help), bash completion and the
+// option tables in docs/commands.md (tools/check_docs.py).
 #pragma once
 
 #include <map>
@@ -16,7 +18,9 @@ namespace penrelief::app {
 struct OptionHelp {
   std::string text;
   std::string defaultValue;  // empty: no default shown
-  std::string valueName;     // e.g. "PATH", "N"; empty: "VALUE"
+  // What the value is: "OUT.svg" (a file of that kind; "A.svg|B.json" either),
+  // "DIR", "DEVICE", "cpu|gl" (one of these words), "N"; completion follows it.
+  std::string valueName;
 };
 
 struct CommandSpec {
@@ -36,8 +40,9 @@ struct CommandSpec {
   std::set<std::string> valueOptions;          // e.g. "-o", "--png"
   std::set<std::string> flagOptions;           // e.g. "--update"
   std::map<std::string, std::string> aliases;  // e.g. "--output" -> "-o"
-  std::string summary;                         // what the command does, for --help
-  std::map<std::string, OptionHelp> help;      // by option name (not alias)
+  std::string brief;    // one line, lower case: `penrelief --help`, the man page's NAME
+  std::string summary;  // what the command does, for --help
+  std::map<std::string, OptionHelp> help;  // by option name (not alias)
 
   // Describes an option for --help; returns *this so calls chain.
   CommandSpec& Describe(const std::string& option, std::string text, std::string defaultValue = {},
@@ -46,6 +51,12 @@ struct CommandSpec {
     return *this;
   }
 };
+
+// What --help says of the default machine profile (in the data folder, core/data_dir.h).
+inline constexpr const char* kDefaultMachineHelp = "the bundled machines/grbl_servo_a4.toml";
+
+// The --help text: usage, what the command does, and every option with its default.
+std::string HelpText(const CommandSpec& spec);
 
 // Thrown by ParseArgs for --help (or -h): main prints `text` on stdout and exits 0.
 struct HelpRequested {
@@ -64,7 +75,17 @@ struct ParsedArgs {
 // spec.usage, or HelpRequested for --help.
 ParsedArgs ParseArgs(const CommandSpec& spec, const std::vector<std::string>& args);
 
-// Subcommands: each returns the process exit code.
+// Subcommands: each has its spec and returns the process exit code.
+CommandSpec MeshSpec();
+CommandSpec RenderSpec();
+CommandSpec DemoSpec();
+CommandSpec SimulateSpec();
+CommandSpec ToolpathSpec();
+CommandSpec PlotSpec();
+CommandSpec PortsSpec();
+CommandSpec PreviewSpec();
+CommandSpec SceneSpec();
+CommandSpec CompletionSpec();
 int RunMesh(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunDemo(const std::vector<std::string>& args);
@@ -74,6 +95,20 @@ int RunPlot(const std::vector<std::string>& args);
 int RunPorts(const std::vector<std::string>& args);
 int RunPreview(const std::vector<std::string>& args);
 int RunScene(const std::vector<std::string>& args);
+int RunCompletion(const std::vector<std::string>& args);
+
+// One subcommand: the spec behind its --help, and its body.
+struct Command {
+  CommandSpec (*spec)();
+  int (*run)(const std::vector<std::string>& args);
+};
+// Every subcommand, in the order `penrelief --help` lists them (app/commands.cc).
+const std::vector<Command>& Commands();
+// `penrelief --help`: the commands with their briefs.
+std::string UsageText();
+// The bash completion script for every command, its options and their file
+// kinds (`penrelief completion bash`; the package installs it).
+std::string BashCompletionScript();
 
 // Where `render` writes; everything but the SVG is optional.
 struct RenderOutputs {

@@ -16,15 +16,22 @@
 
 namespace penrelief::app {
 
-int RunMesh(const std::vector<std::string>& argv) {
+CommandSpec MeshSpec() {
   CommandSpec spec{
       "mesh", "penrelief mesh SCENE.toml -o mesh.ply [--png shaded.png] [--stats stats.json]",
       1,      {"-o", "--png", "--stats"},
       {},     {{"--output", "-o"}}};
+  spec.brief = "build a scene's terrain mesh as PLY";
   spec.summary = "Build the scene's terrain mesh; write it as PLY, a shaded preview and stats.";
-  spec.Describe("-o", "the mesh (binary PLY), required", "", "PATH")
-      .Describe("--png", "a shaded preview of the mesh", "", "PATH")
-      .Describe("--stats", "stage timings and the measured tessellation error (JSON)", "", "PATH");
+  spec.Describe("-o", "the mesh (binary PLY), required", "", "OUT.ply")
+      .Describe("--png", "a shaded preview of the mesh", "", "OUT.png")
+      .Describe("--stats", "stage timings and the measured tessellation error (JSON)", "",
+                "OUT.json");
+  return spec;
+}
+
+int RunMesh(const std::vector<std::string>& argv) {
+  const CommandSpec spec = MeshSpec();
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o"), png = args.Value("--png"),
                              statsPath = args.Value("--stats");

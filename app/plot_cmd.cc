@@ -95,7 +95,7 @@ int ParseBaud(const std::string& s) {
 
 }  // namespace
 
-int RunPlot(const std::vector<std::string>& args) {
+CommandSpec PlotSpec() {
   CommandSpec spec{"plot",
                    kPlotUsage,
                    1,
@@ -105,15 +105,16 @@ int RunPlot(const std::vector<std::string>& args) {
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
   spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
   spec.flagOptions.insert("--preview");
+  spec.brief = "stream a job to a GRBL plotter (or the simulator); Ctrl-C pauses";
   spec.summary =
       "Stream a job to a GRBL plotter on a serial port or pty, or to the simulator; Ctrl-C "
       "pauses, --resume continues after a crash.";
   spec.Describe("--port", "the device (serial port or pty)", "", "DEVICE")
       .Describe("--baud", "the line speed", "the profile's baud", "N")
       .Describe("--sim", "plot on the in-process simulator")
-      .Describe("--png", "with --sim: the inked paper", "", "PATH")
-      .Describe("--report", "with --sim: the simulator's report (JSON)", "", "PATH")
-      .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
+      .Describe("--png", "with --sim: the inked paper", "", "OUT.png")
+      .Describe("--report", "with --sim: the simulator's report (JSON)", "", "OUT.json")
+      .Describe("--machine", "the machine profile", kDefaultMachineHelp, "MACHINE.toml")
       .Describe("--resume", "continue an interrupted plot from its journal")
       .Describe("--send-and-wait", "one line at a time instead of character counting")
       .Describe("--verbose", "log the exchange with the device")
@@ -121,9 +122,14 @@ int RunPlot(const std::vector<std::string>& args) {
                 "send even when the job leaves the area, exceeds the feeds or names another "
                 "profile")
       .Describe("--window", "watch the plot in a window (the simulator, or a device followed)")
-      .Describe("--screenshot", "with --window: save the last frame", "", "PATH")
+      .Describe("--screenshot", "with --window: save the last frame", "", "OUT.png")
       .Describe("--exit-when-done", "with --window: close the window when the plot ends")
       .Describe("--preview", "with --port: simulate in the window first, then ask to send");
+  return spec;
+}
+
+int RunPlot(const std::vector<std::string>& args) {
+  const CommandSpec spec = PlotSpec();
   ParsedArgs a = ParseArgs(spec, args);
   const WindowFlags windowFlags = ReadWindowFlags(a, "plot");
   const std::string jobPath = a.positional[0];

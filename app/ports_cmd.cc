@@ -6,10 +6,15 @@
 
 namespace penrelief::app {
 
-int RunPorts(const std::vector<std::string>& args) {
+CommandSpec PortsSpec() {
   CommandSpec spec{"ports", "penrelief ports", 0, {}, {}, {}};
+  spec.brief = "list serial ports and USB devices, plotter controllers first";
   spec.summary = "List serial ports and USB devices, plotter controllers first.";
-  ParseArgs(spec, args);
+  return spec;
+}
+
+int RunPorts(const std::vector<std::string>& args) {
+  ParseArgs(PortsSpec(), args);
   drivers::PortList list;
   drivers::ListSerialPorts(list);
   drivers::ListUsbDevices(list);

@@ -11,7 +11,7 @@
 
 namespace penrelief::app {
 
-int RunPreview(const std::vector<std::string>& argv) {
+CommandSpec PreviewSpec() {
   CommandSpec spec{"preview",
                    "penrelief preview SCENE.toml [--machine M.toml] [--frames N] "
                    "[--screenshot shot.png] [--stats pv.json] [--script events.txt] "
@@ -21,7 +21,33 @@ int RunPreview(const std::vector<std::string>& argv) {
                     "--width", "--height", "--coarse"},
                    {"--no-ui"},
                    {}};
-  ParsedArgs args = ParseArgs(spec, argv);
+  spec.brief = "the drawing in a window: orbit, pan, zoom, restyle, save, export";
+  spec.summary =
+      "Show the scene's drawing in a window: drag to orbit, right-drag to pan, scroll to zoom, "
+      "sliders to restyle; S saves the view as a scene, E also exports the drawing.";
+  spec.Describe("--machine",
+                "draw no line narrower than this machine's pen, and estimate the "
+                "plot time; E also writes STEM.gcode",
+                "", "MACHINE.toml")
+      .Describe("--frames", "draw N frames without waiting for input, then exit", "", "N")
+      .Describe("--screenshot", "with --frames: save the last frame", "", "OUT.png")
+      .Describe("--stats", "with --frames: frame times by kind and stage (JSON)", "", "OUT.json")
+      .Describe("--script", "replay timed events, one a line (FRAME drag|pan|scroll|key|set ...)",
+                "", "EVENTS.txt")
+      .Describe("--out", "where S and E save: STEM.toml, STEM.svg, STEM.gcode", "preview", "STEM")
+      .Describe("--width", "the window's width in pixels, with --height",
+                "the page at one pixel a pixel, within 1600 x 1000", "PX")
+      .Describe("--height", "the window's height in pixels, with --width", "", "PX")
+      .Describe("--coarse",
+                "who draws the frames while the mouse moves; auto is cpu on a software "
+                "rasterizer, else gl",
+                "auto", "auto|cpu|gl")
+      .Describe("--no-ui", "hide the panel (H toggles it)");
+  return spec;
+}
+
+int RunPreview(const std::vector<std::string>& argv) {
+  ParsedArgs args = ParseArgs(PreviewSpec(), argv);
   viewer::PreviewOptions o;
   o.scenePath = args.positional[0];
   auto integer = [&](const char* key, int lo) {

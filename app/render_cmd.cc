@@ -7,6 +7,7 @@
 #include "app/report.h"
 #include "app/toolpath_report.h"
 #include "core/atomic_file.h"
+#include "core/data_dir.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/png_io.h"
@@ -202,7 +203,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   return 0;
 }
 
-int RunRender(const std::vector<std::string>& argv) {
+CommandSpec RenderSpec() {
   CommandSpec spec{
       "render",
       "penrelief render SCENE.toml|DEM -o out.svg [--png out.png] [--strokes out.json] "
@@ -213,22 +214,29 @@ int RunRender(const std::vector<std::string>& argv) {
        "--backend", "--crs"},
       {},
       {{"--output", "-o"}}};
+  spec.brief = "draw a scene, or a DEM's default view, as pen-and-ink SVG";
   spec.summary =
       "Draw the scene (or a DEM's default view): silhouettes and form lines or hachures as SVG, "
       "an ink preview, a stroke dump, stats, and optionally the toolpath for a machine.";
-  spec.Describe("-o", "the drawing (SVG, page millimetres), required", "", "PATH")
-      .Describe("--png", "an anti-aliased ink preview", "", "PATH")
-      .Describe("--strokes", "the visible strokes as JSON, for `penrelief toolpath`", "", "PATH")
-      .Describe("--stats", "stage timings, stroke counts and terrain facts (JSON)", "", "PATH")
-      .Describe("--gcode", "also make the toolpath for --machine (GRBL G-code)", "", "PATH")
+  spec.Describe("-o", "the drawing (SVG, page millimetres), required", "", "OUT.svg")
+      .Describe("--png", "an anti-aliased ink preview", "", "OUT.png")
+      .Describe("--strokes", "the visible strokes as JSON, for `penrelief toolpath`", "",
+                "OUT.json")
+      .Describe("--stats", "stage timings, stroke counts and terrain facts (JSON)", "", "OUT.json")
+      .Describe("--gcode", "also make the toolpath for --machine (GRBL G-code)", "", "OUT.gcode")
       .Describe("--machine",
                 "make the drawing for this machine (its area and pen) and the toolpath for it",
-                "machines/grbl_servo_a4.toml", "PATH")
-      .Describe("--plan", "the toolpath's plan as SVG (with --gcode)", "", "PATH")
-      .Describe("--tone", "the target tone, W / MW per pixel, as PNG", "", "PATH")
+                kDefaultMachineHelp, "MACHINE.toml")
+      .Describe("--plan", "the toolpath's plan as SVG (with --gcode)", "", "OUT.svg")
+      .Describe("--tone", "the target tone, W / MW per pixel, as PNG", "", "OUT.png")
       .Describe("--backend", "where the mask and the PNG are made: cpu or gl", "cpu", "cpu|gl")
       .Describe("--crs", "with a DEM instead of a scene: the CRS of a raster that has none", "",
                 "CRS");
+  return spec;
+}
+
+int RunRender(const std::vector<std::string>& argv) {
+  const CommandSpec spec = RenderSpec();
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("render: -o out.svg is required; usage: " + spec.usage);
@@ -241,15 +249,20 @@ int RunRender(const std::vector<std::string>& argv) {
                      args.Value("--crs"));
 }
 
-int RunDemo(const std::vector<std::string>& argv) {
+CommandSpec DemoSpec() {
   CommandSpec spec{
       "demo", "penrelief demo [--out DIR] [--scene SCENE.toml]", 0, {"--out", "--scene"}, {}, {}};
+  spec.brief = "the whole chain: render, toolpath and a simulated plot, into a folder";
   spec.summary =
       "The whole chain into DIR: render the scene, make its toolpath for the default machine, "
       "and plot it on the simulator.";
   spec.Describe("--out", "the output folder (made when missing)", "out", "DIR")
-      .Describe("--scene", "the scene to draw", "scenes/plot_a4.toml", "PATH");
-  ParsedArgs args = ParseArgs(spec, argv);
+      .Describe("--scene", "the scene to draw", "the bundled scenes/plot_a4.toml", "SCENE.toml");
+  return spec;
+}
+
+int RunDemo(const std::vector<std::string>& argv) {
+  ParsedArgs args = ParseArgs(DemoSpec(), argv);
   std::string dir = args.Value("--out").value_or("out");
   // The demo makes its own folder (render does not: a missing folder there is a mistake).
   std::error_code ec;
@@ -257,8 +270,7 @@ int RunDemo(const std::vector<std::string>& argv) {
   if (ec) ThrowUsage(dir + ": cannot create the demo's output folder: " + ec.message());
   // Figure 13's view made for the default machine's pen: at the paper's own
   // settings (scenes/fig13.toml) the plotted A4 page is nearly solid ink.
-  std::string scene =
-      args.Value("--scene").value_or(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/plot_a4.toml");
+  std::string scene = args.Value("--scene").value_or(DataPath("scenes/plot_a4.toml"));
   std::string stem = dir + "/" + std::filesystem::path(scene).stem().string();
   // The whole chain: the drawing, its toolpath for the default machine, and
   // the plot on the simulator, through the same streaming code a real plot uses.

@@ -9,11 +9,21 @@
 
 namespace penrelief::app {
 
-int RunScene(const std::vector<std::string>& argv) {
+CommandSpec SceneSpec() {
   CommandSpec spec{"scene", "penrelief scene DEM [--crs CRS] [-o my.toml]",
                    1,       {"-o", "--crs"},
                    {},      {{"--output", "-o"}}};
-  ParsedArgs args = ParseArgs(spec, argv);
+  spec.brief = "write a DEM's default view as a commented starter scene";
+  spec.summary =
+      "Write the view `penrelief render DEM` draws (the whole DEM from the south-east, 30 "
+      "degrees down) as a commented starter scene to edit; to stdout without -o.";
+  spec.Describe("-o", "the scene file to write", "stdout", "OUT.toml")
+      .Describe("--crs", "the CRS of a raster that has none, written as dem.crs", "", "CRS");
+  return spec;
+}
+
+int RunScene(const std::vector<std::string>& argv) {
+  ParsedArgs args = ParseArgs(SceneSpec(), argv);
   const std::string& dem = args.positional[0];
   if (scene::IsSceneFile(dem))
     ThrowUsage("scene: " + dem + " is a scene file; give the DEM it should show");

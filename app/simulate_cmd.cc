@@ -37,32 +37,39 @@ const char* kSimulateUsage =
 
 }  // namespace
 
-int RunSimulate(const std::vector<std::string>& args) {
-  bool pty = false;
-  for (const std::string& a : args) pty = pty || a == "--pty";
+CommandSpec SimulateSpec() {
   CommandSpec spec{"simulate",
                    kSimulateUsage,
-                   pty ? 0u : 1u,
+                   1,
                    {"--machine", "--png", "--trace", "--report", "--speed"},
                    {"--pty", "--no-preflight"},
                    {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
   spec.flagOptions.insert(kWindowFlagOptions.begin(), kWindowFlagOptions.end());
+  spec.brief = "run a job on the virtual GRBL plotter, or serve it on a pty";
   spec.summary =
       "Run a job on the virtual GRBL plotter (ink PNG, pen trace, report), or serve the virtual "
       "plotter on a pty (--pty prints the device path).";
-  spec.Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
-      .Describe("--png", "the inked paper (10 px/mm)", "", "PATH")
-      .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "PATH")
-      .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "PATH")
+  spec.Describe("--machine", "the machine profile", kDefaultMachineHelp, "MACHINE.toml")
+      .Describe("--png", "the inked paper (10 px/mm)", "", "OUT.png")
+      .Describe("--trace", "the pen trace, SVG or JSON by extension", "", "OUT.svg|OUT.json")
+      .Describe("--report", "plot time, distances, lifts, errors (JSON)", "", "OUT.json")
       .Describe("--speed", "times real time; 0 runs as fast as possible", "0 (1 with --pty)", "F")
       .Describe("--pty", "serve the plotter on a pseudo-terminal instead of running a job")
       .Describe("--no-preflight",
                 "run even when the job leaves the area, exceeds the feeds or names another "
                 "profile")
       .Describe("--window", "watch the plot in a window; keys 1-4 set the speed, space holds")
-      .Describe("--screenshot", "with --window: save the last frame", "", "PATH")
+      .Describe("--screenshot", "with --window: save the last frame", "", "OUT.png")
       .Describe("--exit-when-done", "with --window: close the window when the plot ends");
+  return spec;
+}
+
+int RunSimulate(const std::vector<std::string>& args) {
+  bool pty = false;
+  for (const std::string& a : args) pty = pty || a == "--pty";
+  CommandSpec spec = SimulateSpec();
+  if (pty) spec.positional = 0;  // the pty serves; there is no job
   ParsedArgs parsed = ParseArgs(spec, args);
   const WindowFlags windowFlags = ReadWindowFlags(parsed, "simulate");
   if (pty && windowFlags.window)

@@ -85,7 +85,7 @@ void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& g
       s.final.totals.penUpMm, s.final.plotSeconds / 60.0, greedy.c_str(), gcodePath.c_str());
 }
 
-int RunToolpath(const std::vector<std::string>& argv) {
+CommandSpec ToolpathSpec() {
   CommandSpec spec{"toolpath",
                    "penrelief toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode "
                    "[--svg plan.svg] [--travel] [--stats stats.json] [--budget SECONDS] "
@@ -95,14 +95,15 @@ int RunToolpath(const std::vector<std::string>& argv) {
                     kMaxUseCopiesOption, kMaxPointsOption, kMaxInputOption},
                    {"--travel", "--no-ink-joins"},
                    {{"--output", "-o"}}};
+  spec.brief = "make a drawing plottable: chain, simplify, split, order; write G-code";
   spec.summary =
       "Chain, simplify, split into pen passes and order a drawing (a stroke dump or an SVG); "
       "write GRBL G-code for the machine.";
-  spec.Describe("-o", "the G-code, required", "", "PATH")
-      .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
-      .Describe("--svg", "the plan as SVG, one layer per pen", "", "PATH")
+  spec.Describe("-o", "the G-code, required", "", "OUT.gcode")
+      .Describe("--machine", "the machine profile", kDefaultMachineHelp, "MACHINE.toml")
+      .Describe("--svg", "the plan as SVG, one layer per pen", "", "OUT.svg")
       .Describe("--travel", "draw the pen-up moves in the plan SVG")
-      .Describe("--stats", "lengths, lifts, passes and plot times (JSON)", "", "PATH")
+      .Describe("--stats", "lengths, lifts, passes and plot times (JSON)", "", "OUT.json")
       .Describe("--budget", "seconds for the order improvement (Or-opt, 2-opt), 0 to 3600", "1.5",
                 "SECONDS")
       .Describe("--no-ink-joins", "lift the pen between every two strokes")
@@ -114,6 +115,11 @@ int RunToolpath(const std::vector<std::string>& argv) {
                 std::to_string(InputLimits{}.maxPoints), "N")
       .Describe(kMaxInputOption, "largest input file, MiB",
                 std::to_string(InputLimits{}.maxInputBytes >> 20), "MIB");
+  return spec;
+}
+
+int RunToolpath(const std::vector<std::string>& argv) {
+  const CommandSpec spec = ToolpathSpec();
   ParsedArgs args = ParseArgs(spec, argv);
   std::optional<std::string> out = args.Value("-o");
   if (!out) ThrowUsage("toolpath: -o out.gcode is required; usage: " + spec.usage);

@@ -1,4 +1,5 @@
-# Errors and exit codes, TOML config, JSON, PNG, atomic writes, large arrays.
+# Errors and exit codes, TOML config, JSON, PNG, atomic writes, large arrays,
+# the bundled data folder.
 penrelief_add_library(core
-  SOURCES atomic_file.cc big_vector.cc config.cc json.cc limits.cc png_io.cc
+  SOURCES atomic_file.cc big_vector.cc config.cc data_dir.cc json.cc limits.cc png_io.cc
   PRIVATE tomlplusplus::tomlplusplus PNG::PNG)

@@ -4,4 +4,3 @@ penrelief_add_library(machine
   SOURCES estimate.cc gcode_header.cc profile.cc
   PUBLIC penrelief::core penrelief::firmware
   PRIVATE tomlplusplus::tomlplusplus)
-target_compile_definitions(penrelief_machine PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/config.h"
+#include "core/data_dir.h"
 #include "core/error.h"
 
 namespace penrelief::machine {
@@ -87,7 +88,7 @@ MachineProfile LoadMachine(const std::string& path) {
 }
 
 std::string DefaultMachinePath() {
-  return std::string(PENRELIEF_SOURCE_DIR) + "/machines/grbl_servo_a4.toml";
+  return DataPath("machines/grbl_servo_a4.toml");
 }
 
 double ServoThresholdS(const MachineProfile& m) {

@@ -65,7 +65,8 @@ struct MachineProfile {
 MachineProfile LoadMachine(const std::string& path);
 
 // The profile the demo and tests use when none is named.
-std::string DefaultMachinePath();  // machines/grbl_servo_a4.toml in the source tree
+std::string
+DefaultMachinePath();  // machines/grbl_servo_a4.toml in the data folder (core/data_dir.h)
 
 // The pen rules the firmware applies to this profile: a servo pen is down at
 // S above the middle of its up and down values; a Z pen at or below z_down_mm

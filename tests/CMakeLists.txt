@@ -14,6 +14,7 @@ add_executable(penrelief_tests
   skeleton_test.cc
   messages_test.cc
   dem_test.cc
+  data_dir_test.cc
   dem_ingest_test.cc
   farfield_test.cc
   golden_test.cc
@@ -43,3 +44,4 @@ add_subdirectory(firmware)
 add_subdirectory(drivers)
 add_subdirectory(gl)
 add_subdirectory(window)
+add_subdirectory(packaging)

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <regex>
+#include <sstream>
 
 #include "tests/test_util.h"
 
@@ -17,9 +19,9 @@ TEST(CliHelp, EveryCommandAnswersHelpWithItsOptions) {
     std::vector<const char*> mentions;
   } cases[] = {
       {"render",
-       {"usage: penrelief render", "-o, --output PATH", "--machine PATH",
-        "[default: machines/grbl_servo_a4.toml]"}},
-      {"mesh", {"usage: penrelief mesh", "--png PATH", "--stats PATH"}},
+       {"usage: penrelief render", "-o, --output OUT.svg", "--machine MACHINE.toml",
+        "[default: the bundled machines/grbl_servo_a4.toml]"}},
+      {"mesh", {"usage: penrelief mesh", "--png OUT.png", "--stats OUT.json"}},
       {"toolpath",
        {"usage: penrelief toolpath", "--budget SECONDS", "[default: 1.5]", "--no-ink-joins",
         "--travel"}},
@@ -45,12 +47,45 @@ TEST(CliHelp, EveryCommandAnswersHelpWithItsOptions) {
   EXPECT_EQ(RunPenrelief({"render", "scenes/zion.toml", "--help"}).exitCode, 0);
 }
 
-TEST(CliHelp, VersionNamesTheRelease) {
+TEST(CliHelp, VersionNamesTheReleaseAndTheCommit) {
   test::RunResult r = RunPenrelief({"--version"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_EQ(r.out.rfind("penrelief ", 0), 0u) << r.out;
-  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
-  EXPECT_NE(r.out.find('.'), std::string::npos) << r.out;
+  // This test runs from a git checkout; outside one the commit reads
+  // "not built from a git checkout" (the cmake_git_commit test covers that).
+  EXPECT_TRUE(std::regex_match(
+      r.out, std::regex(R"(penrelief [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-f]{12}(-dirty)?\)\n)")))
+      << r.out;
+  EXPECT_EQ(RunPenrelief({"-V"}).out, r.out);
+}
+
+// The commands `penrelief --help` lists, by name.
+std::vector<std::string> ListedCommands() {
+  test::RunResult r = RunPenrelief({"--help"});
+  std::vector<std::string> names;
+  std::istringstream lines(r.out.substr(r.out.find("\ncommands:\n") + 11));
+  std::string line;
+  while (std::getline(lines, line) && !line.empty())
+    names.push_back(line.substr(2, line.find(' ', 2) - 2));
+  return names;
+}
+
+TEST(CliHelp, EveryOptionOfEveryCommandHasADescription) {
+  const std::vector<std::string> commands = ListedCommands();
+  ASSERT_GE(commands.size(), 10u);
+  for (const std::string& c : commands) {
+    test::RunResult r = RunPenrelief({c, "--help"});
+    ASSERT_EQ(r.exitCode, 0) << c << ": " << r.err;
+    EXPECT_NE(r.out.find("\n\n"), r.out.find("\noptions:")) << c << " has no summary";
+    std::istringstream lines(r.out.substr(r.out.find("\noptions:\n") + 10));
+    std::string line;
+    int options = 0;
+    // "  -o, --output OUT.svg  the drawing ...": two spaces, then a description.
+    while (std::getline(lines, line)) {
+      ++options;
+      EXPECT_TRUE(std::regex_match(line, std::regex(R"(  -\S.*\S  +\S.*)"))) << c << ": " << line;
+    }
+    EXPECT_GE(options, 1) << c;
+  }
 }
 
 TEST(CliHelp, UsageErrorsAreOneLineWithExitTwo) {
