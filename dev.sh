@@ -3,7 +3,7 @@
 # build needs (only those missing), configures and builds, then runs a job.
 #   ./dev.sh demo    build, then draw Figure 13's view made for an A4 pen (bundled Zion DEM) and plot it on the simulator into out/
 #   ./dev.sh test    build, then run the whole test suite
-#   ./dev.sh bench   build, then run the speed-against-error benchmarks into out/bench/
+#   ./dev.sh bench   build, then run the speed-against-error benchmarks: rewrites docs/bench/
 #   ./dev.sh build   build only
 # PENRELIEF_WERROR=1 turns warnings into errors (CI); BUILD_DIR picks the build folder.
 set -euo pipefail
@@ -41,8 +41,11 @@ case "${1:-build}" in
   test)
     ctest --test-dir "$build" --output-on-failure -j "$(nproc)" ;;
   bench)
-    mkdir -p out/bench
-    "$build/bench/penrelief_bench" --out out/bench ;;
+    # Every bench's page, tables (CSV) and charts (gnuplot) in docs/bench/; the
+    # simulator window's bench needs a display, so Xvfb stands in when none is set.
+    run=()
+    [ -z "${DISPLAY:-}" ] && run=(xvfb-run -a -s "-screen 0 1700x1100x24")
+    "${run[@]}" "$build/bench/penrelief_bench" --out docs/bench ;;
   build) ;;
   *) echo "usage: ./dev.sh demo|test|bench|build" >&2; exit 2 ;;
 esac

@@ -7,7 +7,7 @@ add_executable(penrelief_bench
   bench_toolpath.cc
   bench_window.cc
   bench_hostile.cc
-  plot.cc
+  page.cc
   table.cc)
 target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

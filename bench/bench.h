@@ -1,25 +1,34 @@
-// The benchmarks: each prints its tables and writes them (and plots) under Options::out.
+// The benchmarks: each prints its tables, and with an output folder writes
+// one page per bench (BENCH.md: the machine, the load, its tables and charts),
+// each table as CSV, and each chart as PNG drawn by gnuplot from that CSV.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "bench/plot.h"
 #include "bench/table.h"
 
 namespace penrelief::bench {
 
+// The page of the bench that runs: its tables and charts, in the order emitted.
+struct Page {
+  std::string body;
+};
+
 struct Options {
   std::string scene = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/zion.toml";
   int runs = 5;
-  std::string out;  // folder for CSV, Markdown and PNG; empty: print only
+  std::string out;      // folder for the pages, CSV and charts; empty: print only
+  std::string scratch;  // folder for what a bench makes on the way (jobs, plots); removed after
+  std::shared_ptr<Page> page = std::make_shared<Page>();
 };
 
-// Writes NAME.md and NAME.csv (and prints the Markdown with a heading).
+// Prints the table under its heading, adds it to the page and writes NAME.csv.
 void Emit(const Options& opt, const std::string& name, const std::string& heading, const Table& t);
-// Writes NAME.png when an output folder is set.
-void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec,
-              const std::vector<Series>& series);
+// Draws NAME.png from the CSV of the table NAME with gnuplot
+// (bench/charts/NAME.gp) and adds it to the page.
+void EmitChart(const Options& opt, const std::string& name, const std::string& caption);
 
 // Terrain model: facets_per_pixel against stage times and screen error.
 void BenchTessellation(const Options& opt);

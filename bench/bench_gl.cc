@@ -44,15 +44,7 @@ void Agreement(const Options& opt) {
   Emit(opt, "gl_agreement", "GL against CPU: mask, visible length, PNG (full size)", t);
 }
 
-// /proc/loadavg's 1-minute figure: other jobs share this machine's cores.
-std::string LoadAverage() {
-  std::ifstream in("/proc/loadavg");
-  std::string one;
-  return in >> one ? one : "unknown";
-}
-
 void Timings(const Options& opt, const std::string& renderer) {
-  const std::string loadBefore = LoadAverage();
   scene::Scene scene = scene::LoadScene(std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml");
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
@@ -178,10 +170,7 @@ void Timings(const Options& opt, const std::string& renderer) {
   t.Add(
       {"full-quality refresh 800 x 500, after the orbit", Ms(cpuSmallRefresh), Ms(glSmallRefresh)});
   t.Add({"full-quality refresh 1600 x 1000", Ms(cpuRefresh), Ms(glRefresh)});
-  Emit(opt, "gl_times",
-       "CPU beside GL, fig13 (headless EGL, renderer: " + renderer +
-           "; load average before / after: " + loadBefore + " / " + LoadAverage() + ")",
-       t);
+  Emit(opt, "gl_times", "CPU beside GL, fig13 (headless EGL, renderer: " + renderer + ")", t);
 }
 
 }  // namespace

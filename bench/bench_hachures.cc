@@ -233,7 +233,7 @@ struct Case {
 }  // namespace
 
 void BenchHachures(const Options& opt) {
-  const std::string dir = opt.out.empty() ? std::string("/tmp") : opt.out;
+  const std::string& dir = opt.scratch;
   const std::string bin = PENRELIEF_BINARY;
   const std::vector<Case> cases = {
       {"plot_a4, drainage", "scenes/plot_a4.toml", "machines/grbl_servo_a4.toml"},
@@ -356,8 +356,6 @@ void BenchHachures(const Options& opt) {
        "surface's contour generator (style.silhouettes = \"contour\", pieces under "
        "hachure_min_length_mm dropped) against the mesh's facet edges (\"facets\")",
        sil);
-
-  BenchHachuresSpeed(opt);
 }
 
 void BenchHachuresSpeed(const Options& opt) {
@@ -366,8 +364,6 @@ void BenchHachuresSpeed(const Options& opt) {
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
   std::vector<double> ingest, tess, topo, mask, silh, vis, hach, svg, total, cpu;
-  double load[3] = {0, 0, 0};
-  getloadavg(load, 3);
   lines::HachureStats hs;
   for (int r = 0; r < opt.runs; ++r) {
     double c0 = CpuSeconds();
@@ -388,11 +384,9 @@ void BenchHachuresSpeed(const Options& opt) {
   }
   auto ms = [](const std::vector<double>& v) { return Fixed(1e3 * Median(v), 0); };
   Table s({"DEM to SVG ms", "CPU ms", "ingest", "tessellation", "topology", "mask",
-           "silhouettes + clip", "hachures", "SVG", "lines", "steps", "seeds lifted",
-           "load average"});
+           "silhouettes + clip", "hachures", "SVG", "lines", "steps", "seeds lifted"});
   s.Add({ms(total), ms(cpu), ms(ingest), ms(tess), ms(topo), ms(mask), ms(silh), ms(hach), ms(svg),
-         std::to_string(hs.lines), std::to_string(hs.steps), std::to_string(hs.seedsTried),
-         Fixed(load[0], 2)});
+         std::to_string(hs.lines), std::to_string(hs.steps), std::to_string(hs.seedsTried)});
   Emit(opt, "hachures_speed",
        "Figure 13's view at 1600 x 1000 with hachures, DEM to SVG in process (medians of " +
            std::to_string(opt.runs) + " runs)",

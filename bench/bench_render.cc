@@ -103,7 +103,6 @@ void BenchRender(const Options& opt) {
     }
   Table t({"supersample", "mask ms", "visibility ms", "visible length mm", "differing from 4x mm",
            "differing share"});
-  Series differ{"length differing from 4x (mm)", {}, {}};
   for (int ss : {1, 2, 4}) {
     std::vector<double> maskS, visS;
     lines::StrokeSet visible;
@@ -121,17 +120,12 @@ void BenchRender(const Options& opt) {
     double d = ss == 4 ? 0.0 : DifferingLengthMm(last.drawing.candidates, m, ref, cam);
     t.Add({std::to_string(ss) + "x", Ms(maskS), Ms(visS), Fixed(len[0] + len[1], 0), Fixed(d, 1),
            Fixed(d / candidateMm, 5)});
-    differ.x.push_back(1e3 * (Median(maskS) + Median(visS)));
-    differ.y.push_back(std::max(d, 1e-3));
   }
   Emit(opt, "mask_resolution",
        "Mask resolution against visibility, Figure 13 at 1600 x 1000 (candidate strokes " +
            Fixed(candidateMm, 0) + " mm; median of " + std::to_string(opt.runs) + ")",
        t);
-  EmitPlot(opt, "mask_resolution",
-           {"Figure 13: visibility error against mask time",
-            "mask + visibility time (ms), 1x 2x 4x", "length differing from 4x (mm)", false, true},
-           {differ});
+  EmitChart(opt, "mask_resolution", "Figure 13: visibility error against the mask's time");
 }
 
 void BenchFigures(const Options& opt) {
@@ -143,6 +137,7 @@ void BenchFigures(const Options& opt) {
   Table t({"figure", "MW pt", "SW", "light az", "drawn edges", "drawn on gentle (<15 deg)",
            "drawn on steep (>35 deg)", "weight facing 250 (pt)", "weight facing 70 (pt)",
            "time ms"});
+  std::string pictures;
   for (int fig = 13; fig <= 17; ++fig) {
     std::string name = "fig" + std::to_string(fig);
     scene::Scene scene =
@@ -190,9 +185,11 @@ void BenchFigures(const Options& opt) {
     if (!opt.out.empty()) {
       WriteFileAtomic(opt.out + "/" + name + ".png",
                       EncodePng(lines::RasterizePreview(job.drawing.visible, job.mesh.camera)));
+      pictures += "![Figure " + std::to_string(fig) + "](" + name + ".png)\n";
     }
   }
   Emit(opt, "figures", "The paper's Figures 13-17 at 800 x 500 px: where the line weight goes", t);
+  opt.page->body += pictures + "\n";
 }
 
 }  // namespace penrelief::bench

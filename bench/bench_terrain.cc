@@ -1,29 +1,14 @@
 // Terrain-model benchmarks: tessellation density and topology on the Zion scene.
 #include <cstdio>
+#include <filesystem>
 
 #include "bench/bench.h"
-#include "core/atomic_file.h"
-#include "core/png_io.h"
 #include "render/lines/strokes.h"
 #include "render/mesh/mesh_metrics.h"
 #include "render/mesh/raster.h"
 #include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
-
-void Emit(const Options& opt, const std::string& name, const std::string& heading, const Table& t) {
-  std::printf("\n## %s\n\n%s", heading.c_str(), t.Markdown().c_str());
-  std::fflush(stdout);
-  if (opt.out.empty()) return;
-  WriteFileAtomic(opt.out + "/" + name + ".md", "## " + heading + "\n\n" + t.Markdown());
-  WriteFileAtomic(opt.out + "/" + name + ".csv", t.Csv());
-}
-
-void EmitPlot(const Options& opt, const std::string& name, const ChartSpec& spec,
-              const std::vector<Series>& series) {
-  if (opt.out.empty()) return;
-  WriteFileAtomic(opt.out + "/" + name + ".png", EncodePng(PlotChart(spec, series)));
-}
 
 namespace {
 
@@ -59,7 +44,6 @@ void BenchTessellation(const Options& opt) {
   base.view.heightPx = 1000;
   Table t({"facets/px", "vertices", "facets", "facets/covered px", "ingest ms", "surface ms",
            "tessellation ms", "topology ms", "total ms", "max err px", "mean err px"});
-  Series maxErr{"max error", {}, {}}, meanErr{"mean error", {}, {}};
   for (double fpp : {0.25, 0.5, 1.0, 2.0, 4.0}) {
     scene::Scene s = base;
     s.tessellation.facetsPerPixel = fpp;
@@ -72,19 +56,13 @@ void BenchTessellation(const Options& opt) {
            Fixed(static_cast<double>(m.FacetCount()) / static_cast<double>(covered), 2),
            Ms(r.ingest), Ms(r.surface), Ms(r.tessellation), Ms(r.topology), Ms(r.total),
            Fixed(e.maxPx, 3), Fixed(e.meanPx, 4)});
-    maxErr.x.push_back(1e3 * Median(r.total));
-    maxErr.y.push_back(e.maxPx);
-    meanErr.x.push_back(1e3 * Median(r.total));
-    meanErr.y.push_back(e.meanPx);
   }
   Emit(opt, "tessellation",
-       "Tessellation: facets_per_pixel against time and screen error (" + opt.scene +
-           ", 1600 x 1000, median of " + std::to_string(opt.runs) + ")",
+       "Tessellation: facets_per_pixel against time and screen error (" +
+           std::filesystem::path(opt.scene).filename().string() + ", 1600 x 1000, median of " +
+           std::to_string(opt.runs) + ")",
        t);
-  EmitPlot(opt, "tessellation",
-           {"Zion mesh: screen error against pipeline time",
-            "pipeline time (ms), facets/px 0.25 .. 4", "screen error (px)", false, true},
-           {maxErr, meanErr});
+  EmitChart(opt, "tessellation", "Zion mesh: screen error against the pipeline's time");
 }
 
 void BenchTopology(const Options& opt) {

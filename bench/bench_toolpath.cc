@@ -45,8 +45,10 @@ std::string Min(double seconds) {
   return Fixed(seconds / 60.0, 1);
 }
 
-void OrderTable(const Options& opt, const std::string& name, const toolpath::Drawing& drawing,
-                const machine::MachineProfile& m, std::vector<Series>& budgetSeries) {
+// Adds the drawing's orders to `t` and its pen-up travel against the
+// improvement budget to `budget`.
+void OrderRows(const Options& opt, const std::string& name, const toolpath::Drawing& drawing,
+               const machine::MachineProfile& m, Table& t, Table& budget) {
   const toolpath::TravelModel model = toolpath::TravelModel::From(m);
   std::vector<double> tFinal, tPlain;
   toolpath::ToolpathResult final, plain;
@@ -70,47 +72,38 @@ void OrderTable(const Options& opt, const std::string& name, const toolpath::Dra
   std::vector<double> tBase;
   toolpath::PenPlan base;
   for (int k = 0; k < opt.runs; ++k) {
-    Timer t;
+    Timer timer;
     base = toolpath::OrderGreedy(
         toolpath::SplitIntoPasses(toolpath::ChainLines(placed, 0.05, 0.0), m.penWidthMm), home,
         model, nullptr, 0.0);
-    tBase.push_back(t.Seconds());
+    tBase.push_back(timer.Seconds());
   }
   const toolpath::PlanTotals bt = toolpath::Totals(base);
   const double baseSeconds = machine::EstimatePlotSeconds(toolpath::EmitGcode(base, m), m);
 
-  Table t({"order", "pen lifts", "pen-up m", "pen-down m", "plot time min", "vs baseline",
-           "ordering s"});
+  const std::string segments = std::to_string(drawing.SegmentCount());
   auto row = [&](const std::string& label, const toolpath::OrderStats& s, const std::string& secs) {
-    t.Add({label, std::to_string(s.totals.penLifts), Fixed(s.totals.penUpMm / 1000, 2),
-           Fixed(s.totals.penDownMm / 1000, 2), Min(s.plotSeconds),
-           Fixed(s.plotSeconds / baseSeconds, 3), secs});
+    t.Add({name, segments, label, std::to_string(s.totals.penLifts),
+           Fixed(s.totals.penUpMm / 1000, 2), Fixed(s.totals.penDownMm / 1000, 2),
+           Min(s.plotSeconds), Fixed(s.plotSeconds / baseSeconds, 3), secs});
   };
   row("input order", input, "-");
   row("greedy nearest neighbour", greedy, "-");
-  t.Add({"linemerge + linesort (vpype-like)", std::to_string(bt.penLifts),
+  t.Add({name, segments, "linemerge + linesort (vpype-like)", std::to_string(bt.penLifts),
          Fixed(bt.penUpMm / 1000, 2), Fixed(bt.penDownMm / 1000, 2), Min(baseSeconds), "1.000",
          Fixed(Median(tBase), 3)});
   row("final, no ink joins", plain.stats.final, Fixed(Median(tPlain), 3));
   row("final", final.stats.final, Fixed(Median(tFinal), 3));
-  Emit(opt, "toolpath_order_" + name,
-       "Toolpath order, " + name + " (" + std::to_string(drawing.SegmentCount()) + " segments, " +
-           m.name + "; ordering s: median of " + std::to_string(opt.runs) +
-           "; pen-up of final vs greedy " +
-           Fixed(final.stats.final.totals.penUpMm / greedy.totals.penUpMm, 3) + ")",
-       t);
 
   // Pen-up travel against the improvement budget (no ink joins, so only the order changes).
-  Series s{name, {}, {}};
-  for (double budget : {0.0, 0.1, 0.3, 1.0, 3.0}) {
+  for (double seconds : {0.0, 0.1, 0.3, 1.0, 3.0}) {
     toolpath::ToolpathParams p;
     p.inkJoins = false;
-    p.optimizeSeconds = budget;
+    p.optimizeSeconds = seconds;
     toolpath::ToolpathResult r = toolpath::BuildPenPlan(drawing, m, p, false);
-    s.x.push_back(std::max(budget, 0.03));
-    s.y.push_back(r.stats.final.totals.penUpMm / greedy.totals.penUpMm);
+    budget.Add(
+        {name, Fixed(seconds, 1), Fixed(r.stats.final.totals.penUpMm / greedy.totals.penUpMm, 3)});
   }
-  budgetSeries.push_back(s);
 }
 
 void SimplifyTable(const Options& opt, const toolpath::Drawing& drawing,
@@ -137,18 +130,21 @@ void SimplifyTable(const Options& opt, const toolpath::Drawing& drawing,
 
 void BenchToolpath(const Options& opt) {
   const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  std::vector<Series> budget;
+  Table order({"drawing", "segments", "order", "pen lifts", "pen-up m", "pen-down m",
+               "plot time min", "vs baseline", "ordering s"});
+  Table budget({"drawing", "budget s", "pen-up / greedy"});
   const toolpath::Drawing fig13 = Fig13Drawing();
-  OrderTable(opt, "fig13", fig13, m, budget);
-  OrderTable(opt, "random_10k", RandomSegments(1, 10000), m, budget);
-  OrderTable(opt, "random_100k", RandomSegments(2, 100000), m, budget);
+  OrderRows(opt, "fig13", fig13, m, order, budget);
+  OrderRows(opt, "random_10k", RandomSegments(1, 10000), m, order, budget);
+  OrderRows(opt, "random_100k", RandomSegments(2, 100000), m, order, budget);
+  Emit(opt, "toolpath_order",
+       "Toolpath order on " + m.name + " (ordering s: median of " + std::to_string(opt.runs) +
+           "; vs baseline: plot time over the vpype-like order's)",
+       order);
+  Emit(opt, "toolpath_budget",
+       "Pen-up travel against the Or-opt + 2-opt budget, no ink joins (over greedy's)", budget);
+  EmitChart(opt, "toolpath_budget", "Pen-up travel against the improvement budget");
   SimplifyTable(opt, fig13, m);
-  ChartSpec spec;
-  spec.title = "Pen-up travel against the improvement budget (no ink joins)";
-  spec.xLabel = "Or-opt + 2-opt budget, s (0 plotted at 0.03)";
-  spec.yLabel = "pen-up travel / greedy";
-  spec.logX = true;
-  EmitPlot(opt, "toolpath_budget", spec, budget);
 }
 
 }  // namespace penrelief::bench

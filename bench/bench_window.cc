@@ -101,8 +101,7 @@ void BenchSimWindow(const Options& opt) {
     return;
   }
   const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  const std::string dir =
-      opt.out.empty() ? std::filesystem::temp_directory_path().string() : opt.out;
+  const std::string& dir = opt.scratch;
   Table t({"job", "run", "wall s", "virtual plot s", "starvation %", "frames", "median frame ms",
            "p90 frame ms", "last frame IoU vs ink", "canvas = headless"});
   auto row = [&](const std::string& name, const std::string& how, const Run& r, const Run* base) {

@@ -25,9 +25,16 @@ std::string Table::Markdown() const {
 }
 
 std::string Table::Csv() const {
-  auto line = [](const std::vector<std::string>& cells) {
+  // RFC 4180: a cell with a comma or a quote is quoted, its quotes doubled.
+  auto cell = [](const std::string& v) {
+    if (v.find_first_of(",\"") == std::string::npos) return v;
+    std::string q = "\"";
+    for (char ch : v) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  auto line = [&](const std::vector<std::string>& cells) {
     std::string s;
-    for (size_t c = 0; c < cells.size(); ++c) s += (c ? "," : "") + cells[c];
+    for (size_t c = 0; c < cells.size(); ++c) s += (c ? "," : "") + cell(cells[c]);
     return s + "\n";
   };
   std::string out = line(columns_);
