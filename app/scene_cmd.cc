@@ -5,25 +5,36 @@
 #include "app/report.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "render/scene/scene_keys.h"
 #include "render/scene/starter_scene.h"
 
 namespace penrelief::app {
 
 CommandSpec SceneSpec() {
-  CommandSpec spec{"scene", "penrelief scene DEM [--crs CRS] [-o my.toml]",
-                   1,       {"-o", "--crs"},
-                   {},      {{"--output", "-o"}}};
-  spec.brief = "write a DEM's default view as a commented starter scene";
+  CommandSpec spec{
+      "scene",    "penrelief scene DEM [--crs CRS] [-o my.toml]  |  penrelief scene --keys",
+      1,          {"-o", "--crs"},
+      {"--keys"}, {{"--output", "-o"}}};
+  spec.standalone = {"--keys"};
+  spec.brief = "write a DEM's default view as a commented starter scene; list the scene keys";
   spec.summary =
       "Write the view `penrelief render DEM` draws (the whole DEM from the south-east, 30 "
       "degrees down) as a commented starter scene to edit; to stdout without -o.";
   spec.Describe("-o", "the scene file to write", "stdout", "OUT.toml")
-      .Describe("--crs", "the CRS of a raster that has none, written as dem.crs", "", "CRS");
+      .Describe("--crs", "the CRS of a raster that has none, written as dem.crs", "", "CRS")
+      .Describe("--keys",
+                "print every scene key with its default, allowed values and meaning "
+                "(Markdown), and exit");
   return spec;
 }
 
 int RunScene(const std::vector<std::string>& argv) {
   ParsedArgs args = ParseArgs(SceneSpec(), argv);
+  if (args.Flag("--keys")) {
+    if (!args.positional.empty()) ThrowUsage("scene: --keys takes no DEM");
+    std::fputs(scene::SceneKeysMarkdown().c_str(), stdout);
+    return 0;
+  }
   const std::string& dem = args.positional[0];
   if (scene::IsSceneFile(dem))
     ThrowUsage("scene: " + dem + " is a scene file; give the DEM it should show");
