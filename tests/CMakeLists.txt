@@ -38,6 +38,11 @@ add_test(NAME rooms COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/che
   ${PROJECT_SOURCE_DIR})
 add_test(NAME rooms_self_test COMMAND Python3::Interpreter
   ${PROJECT_SOURCE_DIR}/tools/check_rooms.py --self-test)
+# The docs name the commands, options and scene keys the code has, no more, no fewer.
+add_test(NAME docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_docs.py
+  $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_self_test COMMAND Python3::Interpreter
+  ${PROJECT_SOURCE_DIR}/tools/check_docs.py $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR} --self-test)
 
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)

@@ -50,10 +50,11 @@ TEST(CliHelp, EveryCommandAnswersHelpWithItsOptions) {
 TEST(CliHelp, VersionNamesTheReleaseAndTheCommit) {
   test::RunResult r = RunPenrelief({"--version"});
   EXPECT_EQ(r.exitCode, 0) << r.err;
-  // This test runs from a git checkout; outside one the commit reads
-  // "not built from a git checkout" (the cmake_git_commit test covers that).
+  // Built outside a git checkout (a tarball) it says so; the git_commit test
+  // checks which of the two this source tree is.
   EXPECT_TRUE(std::regex_match(
-      r.out, std::regex(R"(penrelief [0-9]+\.[0-9]+\.[0-9]+ \(git [0-9a-f]{12}(-dirty)?\)\n)")))
+      r.out, std::regex(R"(penrelief [0-9]+\.[0-9]+\.[0-9]+ )"
+                        R"(\((git [0-9a-f]{12}(-dirty)?|not built from a git checkout)\)\n)")))
       << r.out;
   EXPECT_EQ(RunPenrelief({"-V"}).out, r.out);
 }

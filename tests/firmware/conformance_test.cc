@@ -1,9 +1,9 @@
 // GRBL 1.1h conformance, kept as a table: each row is a setup, the bytes sent,
 // and GRBL 1.1h's answer as read from its source (gnea/grbl: gcode.c
 // gc_execute_line, protocol.c, system.c, report.c, motion_control.c, jog.c),
-// which must be ours byte for byte. Rows marked "README" are where GRBL's
+// which must be ours byte for byte. Rows marked "docs/firmware.md" are where GRBL's
 // answer is undefined behaviour on the AVR (a value wrapping in 8 or 16 bits)
-// and ours is an error instead; the README says why.
+// and ours is an error instead; docs/firmware.md says why.
 //
 // Bytes: \001 in a setup or input runs the machine to idle there; a setup
 // ending in \002 leaves its motion running, otherwise it runs to idle and its
@@ -54,7 +54,7 @@ const Row kRows[] = {
     {"", "G4\n", "error:28\r\n", "G4 without P"},
     {"", "G4 P0.2 X1\n", "ok\r\n", "G4 with axis words: implicit G0 after the dwell"},
     {"", "G4 P3276.76\n", "error:38\r\n",
-     "dwell past delay_sec's 16-bit count: README deviation (GRBL wraps)"},
+     "dwell past delay_sec's 16-bit count: docs/firmware.md deviation (GRBL wraps)"},
     {"", "G5 X1\n", "error:20\r\n", "no G5"},
     {"", "G38 X1 F100\n", "error:20\r\n", "G38 without .2-.5"},
     {"", "G38.1 X1 F100\n", "error:20\r\n", "G38.1 unsupported"},
@@ -196,7 +196,8 @@ const Row kRows[] = {
     {"", "$ABC\n", "error:2\r\n", "setting number expected"},
     {"", "$SLPX\n", "error:3\r\n", "trailing characters after $SLP"},
     {"", "$10=2\n", "ok\r\n", "status mask"},
-    {"", "$10=99999999999\n", "error:3\r\n", "8-bit setting out of range (GRBL wraps): README"},
+    {"", "$10=99999999999\n", "error:3\r\n",
+     "8-bit setting out of range (GRBL wraps): docs/firmware.md"},
     {"", "$99999999999=1\n", "error:3\r\n", "setting number past 255"},
     {"", "$256=1\n", "error:3\r\n", "setting number past 255"},
     {"", "$999=1\n", "error:3\r\n", "no such setting"},

@@ -9,7 +9,12 @@ trap 'rm -rf "$scratch"' EXIT
 commit_of() { cmake -DSOURCE_DIR="$1" -P "$source/cmake/GitCommit.cmake" 2>&1; }
 fail() { echo "git_commit_test: $*" >&2; exit 1; }
 
-[[ $(commit_of "$source") =~ ^[0-9a-f]{12}(-dirty)?$ ]] || fail "source: $(commit_of "$source")"
+if [ "$(git -C "$source" rev-parse --show-toplevel 2>/dev/null)" = "$source" ]; then
+  [[ $(commit_of "$source") =~ ^[0-9a-f]{12}(-dirty)?$ ]] || fail "source: $(commit_of "$source")"
+else
+  [ "$(commit_of "$source")" = unknown ] || fail "source, not a checkout: $(commit_of "$source")"
+fi
+command -v git >/dev/null || { echo "git_commit_test: no git, checkouts not tried"; exit 0; }
 mkdir "$scratch/tarball"
 [ "$(commit_of "$scratch/tarball")" = unknown ] || fail "tarball: $(commit_of "$scratch/tarball")"
 git init -q "$scratch/repo"
