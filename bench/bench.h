@@ -40,6 +40,9 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Far field: whole-DEM views (bench/scenes/): time, peak RSS, facets per covered pixel, error.
 void BenchFarField(const Options& opt);
+// The far-field bench's child process (`penrelief_bench --farfield-child SCENE RUNS`):
+// prints its median seconds, facets, covered pixels, max error and peak RSS MB.
+int FarFieldChild(const std::string& scenePath, int runs);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
 // The GL back end beside the CPU path: agreement per figure, and stage and preview frame times.

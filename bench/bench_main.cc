@@ -107,6 +107,8 @@ void RunBench(const Bench& b, Options opt) {
 
 int main(int argc, char** argv) {
   using namespace penrelief::bench;
+  if (argc == 4 && std::string(argv[1]) == "--farfield-child")
+    return FarFieldChild(argv[2], std::atoi(argv[3]));
   Options opt;
   std::string only;
   for (int i = 1; i < argc; ++i) {

@@ -17,9 +17,12 @@ mkdir "$scratch/elsewhere"
 cd "$scratch/elsewhere"
 unset PENRELIEF_DATA
 
-# Nothing of the trees it was built in is compiled into the binary.
-! grep -qaF "$source" "$bin" || fail "$bin names the source tree $source"
-! grep -qaF "$(realpath "$build")" "$bin" || fail "$bin names the build tree"
+# No path to the trees it was built in is compiled into the binary (a
+# sanitized build names its source files; a compiled-in folder ends there).
+for tree in "$source" "$(realpath "$build")"; do
+  ! grep -qaP "\Q$tree\E(\x00|/(machines|scenes|data|share)\b)" "$bin" ||
+    fail "$bin names the folder $tree"
+done
 
 for f in machines/grbl_servo_a4.toml scenes/plot_a4.toml data/zion_srtm.tif; do
   [ -f "$prefix/share/penrelief/$f" ] || fail "share/penrelief/$f is not installed"
