@@ -25,7 +25,7 @@ def help_options(binary, command):
     return rows
 
 
-def man_options(man_dir, page):
+def man_options(man_dir, page, tags):
     """{option column: description} from the rendered page's options section."""
     env = dict(os.environ, LANG="C", LC_ALL="C", MANWIDTH="400", MAN_KEEP_FORMATTING="")
     text = run(["man", "-M", man_dir, "-P", "cat", page], env=env)
@@ -33,9 +33,12 @@ def man_options(man_dir, page):
     rows, current = {}, None
     for line in block.splitlines():
         if re.match(r"^ {7}\S", line):
-            current = line.strip()
-            # help2man puts a short option and its text on one line ("ports  list ...").
-            current, _, rest = current.partition("  ")
+            # A tag short enough to fit before the text's indent (column 14)
+            # shares its line with the text ("--keys print every ...").
+            current, rest = line.strip(), ""
+            for tag in tags:
+                if len(tag) < 7 and line[7:].startswith(tag + " ") and line[14:15].strip():
+                    current, rest = tag, line[14:]
             rows[current] = rest.strip()
         elif line.strip() and current is not None:
             rows[current] = (rows[current] + " " + line.strip()).strip()
@@ -53,7 +56,8 @@ def main():
     page = run(["man", "-M", man_dir, "-P", "cat", "penrelief"], env=env)
     failures += [f"man penrelief lacks {c}" for c in commands if f"penrelief-{c}(1)" not in page]
     for c in commands:
-        want, got = help_options(binary, c), man_options(man_dir, f"penrelief-{c}")
+        want = help_options(binary, c)
+        got = man_options(man_dir, f"penrelief-{c}", want)
         for option, text in want.items():
             if got.get(option) != text:
                 failures.append(f"man penrelief-{c}: {option!r} reads {got.get(option)!r}, "
