@@ -225,17 +225,19 @@ def check_scene_keys(code, text, rel, failures):
             failures.append(f"{rel}: `{section}.{m.group(1)}` (a TOML block) is not a scene key")
 
 
-def check_links(f, text, rel, failures):
-    """Relative links and images lead to files that exist (anchors are not checked)."""
+def check_links(f, text, rel, root, source, failures):
+    """Relative links and images lead to files that exist (anchors are not checked);
+    outside README.md and docs/ they are looked for in `source`."""
     for target in re.findall(r"\]\(([^)\s]+)\)", text):
         if re.match(r"^[a-z]+:|^#", target):
             continue
         path = (f.parent / target.split("#")[0]).resolve()
-        if not path.exists():
+        inside = path.relative_to(root.resolve()) if path.is_relative_to(root.resolve()) else None
+        if not path.exists() and not (inside is not None and (source / inside).exists()):
             failures.append(f"{rel}: the link {target} leads nowhere")
 
 
-def check(code, root, write=False):
+def check(code, root, write=False, source=None):
     failures = []
     check_blocks(code, root, failures, write)
     for f in doc_files(root):
@@ -243,7 +245,7 @@ def check(code, root, write=False):
         rel = f.relative_to(root)
         check_command_lines(code, text, rel, failures)
         check_scene_keys(code, text, rel, failures)
-        check_links(f, text, rel, failures)
+        check_links(f, text, rel, root, source or root, failures)
     return failures
 
 
@@ -263,7 +265,7 @@ def self_test(code, root):
                 import copy as cp
                 c = cp.deepcopy(code)
                 mutate(c)
-            failures = check(c, copy)
+            failures = check(c, copy, source=root)
         if plant is None and mutate is None:
             if failures:
                 problems.append(f"the untouched docs fail: {failures}")
@@ -313,6 +315,8 @@ def self_test(code, root):
             plant=edit("docs/scene.md", "\n## ", "\n```toml\n[view]\nplanted = 1\n```\n\n## "))
     attempt("a command row removed", expect="'commands'",
             plant=edit("README.md", "| [`demo`](docs/commands.md#demo) |", "| demo gone |"))
+    attempt("a link to nothing", expect="leads nowhere",
+            plant=append("docs/commands.md", "\nSee [the planted page](planted.md).\n"))
     attempt("an unknown command", expect="no such command",
             plant=append("README.md", "\n```sh\nbuild/app/penrelief frob x\n```\n"))
     for p in problems:
