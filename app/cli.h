@@ -40,7 +40,7 @@ struct CommandSpec {
   std::set<std::string> valueOptions;          // e.g. "-o", "--png"
   std::set<std::string> flagOptions;           // e.g. "--update"
   std::map<std::string, std::string> aliases;  // e.g. "--output" -> "-o"
-  std::set<std::string> standalone;  // flags that are the whole command (scene --keys)
+  std::set<std::string> standalone;            // flags that are the whole command (scene --keys)
   std::string brief;    // one line, lower case: `penrelief --help`, the man page's NAME
   std::string summary;  // what the command does, for --help
   std::map<std::string, OptionHelp> help;  // by option name (not alias)
