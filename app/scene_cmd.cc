@@ -10,16 +10,26 @@
 
 namespace penrelief::app {
 
-int RunScene(const std::vector<std::string>& argv) {
+CommandSpec SceneSpec() {
   CommandSpec spec{
       "scene",    "penrelief scene DEM [--crs CRS] [-o my.toml]  |  penrelief scene --keys",
       1,          {"-o", "--crs"},
       {"--keys"}, {{"--output", "-o"}}};
   spec.standalone = {"--keys"};
-  spec.Describe("--keys",
+  spec.brief = "write a DEM's default view as a commented starter scene; list the scene keys";
+  spec.summary =
+      "Write the view `penrelief render DEM` draws (the whole DEM from the south-east, 30 "
+      "degrees down) as a commented starter scene to edit; to stdout without -o.";
+  spec.Describe("-o", "the scene file to write", "stdout", "OUT.toml")
+      .Describe("--crs", "the CRS of a raster that has none, written as dem.crs", "", "CRS")
+      .Describe("--keys",
                 "print every scene key with its default, allowed values and meaning "
                 "(Markdown), and exit");
-  ParsedArgs args = ParseArgs(spec, argv);
+  return spec;
+}
+
+int RunScene(const std::vector<std::string>& argv) {
+  ParsedArgs args = ParseArgs(SceneSpec(), argv);
   if (args.Flag("--keys")) {
     if (!args.positional.empty()) ThrowUsage("scene: --keys takes no DEM");
     std::fputs(scene::SceneKeysMarkdown().c_str(), stdout);

@@ -176,7 +176,7 @@ std::vector<std::string> PreviewAgainstInk(const Build& b, const std::string& st
 }  // namespace
 
 void BenchPen(const Options& opt) {
-  const std::string dir = opt.out.empty() ? std::string("/tmp") : opt.out;
+  const std::string dir = opt.scratch;
   const std::string a3 = "machines/grbl_servo_a3.toml";
   std::vector<PenCase> cases = {
       {"plot_a4, drainage (the demo before)", "scenes/plot_a4.toml", "", ""},

@@ -15,6 +15,7 @@ add_executable(penrelief_tests
   skeleton_test.cc
   messages_test.cc
   dem_test.cc
+  data_dir_test.cc
   dem_ingest_test.cc
   farfield_test.cc
   golden_test.cc
@@ -42,6 +43,11 @@ add_test(NAME rooms_self_test COMMAND Python3::Interpreter
 add_test(NAME senders_count_stream COMMAND Python3::Interpreter
   ${PROJECT_SOURCE_DIR}/tests/senders/count_stream.py --serve $<TARGET_FILE:penrelief>)
 set_tests_properties(senders_count_stream PROPERTIES TIMEOUT 120)
+# The docs name the commands, options and scene keys the code has, no more, no fewer.
+add_test(NAME docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/check_docs.py
+  $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_self_test COMMAND Python3::Interpreter
+  ${PROJECT_SOURCE_DIR}/tools/check_docs.py $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR} --self-test)
 
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)
@@ -49,3 +55,4 @@ add_subdirectory(firmware)
 add_subdirectory(drivers)
 add_subdirectory(gl)
 add_subdirectory(window)
+add_subdirectory(packaging)
