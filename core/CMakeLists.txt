@@ -1,4 +1,4 @@
 # Errors and exit codes, TOML config, JSON, PNG, atomic writes, large arrays.
 penrelief_add_library(core
-  SOURCES atomic_file.cc big_vector.cc config.cc json.cc limits.cc png_io.cc
+  SOURCES atomic_file.cc big_vector.cc color.cc config.cc json.cc limits.cc png_io.cc
   PRIVATE tomlplusplus::tomlplusplus PNG::PNG)

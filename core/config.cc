@@ -85,10 +85,19 @@ struct ConfigFile::Impl {
 
   // The node at a dotted key in the first layer that has it (nodes keep their
   // file and line, since layers are never merged into copies).
+  // A key inside an array of tables ("pens[1].name") is looked up only in
+  // the layer that sets the array: the nearest file's array replaces the base's whole.
   toml::node_view<const toml::node> Find(std::string_view key) const {
     if (dropped.count(key)) return {};
-    for (const toml::table& t : layers)
-      if (auto node = t.at_path(key)) return node;
+    const size_t bracket = key.find('[');
+    const std::string_view array = key.substr(0, bracket);
+    for (const toml::table& t : layers) {
+      if (bracket != std::string_view::npos) {
+        if (t.at_path(array)) return t.at_path(key);
+      } else if (auto node = t.at_path(key)) {
+        return node;
+      }
+    }
     return {};
   }
   std::set<std::string, std::less<>> asked, dropped;
@@ -301,6 +310,18 @@ std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key,
   return out;
 }
 
+size_t ConfigFile::TableCount(std::string_view key) {
+  impl_->asked.emplace(key);
+  auto node = impl_->Find(key);
+  if (!node) return 0;
+  const toml::array* arr = node.as_array();
+  if (arr && arr->empty()) return 0;
+  if (!arr || !arr->is_array_of_tables())
+    Fail(key, std::string("must be an array of tables ([[") + std::string(key) + "]]), not " +
+                  TypeName(*node.node()));
+  return arr->size();
+}
+
 void ConfigFile::RejectUnknownKeys() const {
   // Walk leaves in load order and file order, so the first unknown key
   // reported is the first one a reader of the files meets.
@@ -322,8 +343,14 @@ void ConfigFile::RejectUnknownKeys() const {
                    "\" has a dot inside its quotes; write it as a dotted key or a table");
       }
       std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+      const toml::array* tables = node.as_array();
+      if (tables && !tables->is_array_of_tables()) tables = nullptr;
       if (const toml::table* sub = node.as_table()) {
         self(self, *sub, key);
+      } else if (tables && impl_->asked.count(key)) {
+        if (impl_->Find(key).node() != &node) continue;  // a nearer file's array replaces it
+        for (size_t i = 0; i < tables->size(); ++i)
+          self(self, *tables->get_as<toml::table>(i), key + "[" + std::to_string(i) + "]");
       } else if (!impl_->asked.count(key)) {
         auto [file, line] = where(node);
         unknown.push_back({key, file, line});

@@ -68,6 +68,11 @@ class ConfigFile {
   std::optional<std::vector<double>> NumberArray(std::string_view key, size_t count,
                                                  Range range = Range::Any());
 
+  // The tables of an array of tables ([[key]]), 0 when absent; the nearest
+  // file that sets it gives the whole array, and table i's keys read as
+  // "key[i].name". An empty array is 0 tables.
+  size_t TableCount(std::string_view key);
+
   // Throws a usage Error for the first key present in the file that no accessor read.
   void RejectUnknownKeys() const;
 

@@ -23,13 +23,23 @@ class EstimateHal final : public Hal {
   void StoreSettings(const Settings&) override {}
 };
 
-// Runs the machine to its next event; false when nothing can happen (an
-// alarm, or a line that waits for ever).
-bool Step(Firmware& fw, EstimateHal& hal, long long& steps) {
+// Runs the machine to its next event, an M0 pause to its end when
+// `pauseSeconds` is not negative; false when nothing can happen (an alarm,
+// or a line that waits for ever).
+bool Step(Firmware& fw, EstimateHal& hal, double pauseSeconds, EstimateResult& result) {
   double dt = fw.NextEventIn();
+  if (dt >= Firmware::kNever && fw.ProgramPaused() && pauseSeconds >= 0) {
+    if (hal.now + pauseSeconds > kEstimateHorizonS) return false;
+    hal.now += pauseSeconds;
+    result.pauseSeconds += pauseSeconds;
+    ++result.pauses;
+    fw.OnRxByte('~');
+    fw.Poll();
+    return true;
+  }
   if (dt >= Firmware::kNever) return false;
   if (hal.now + dt > kEstimateHorizonS) return false;
-  ++steps;
+  ++result.clockSteps;
   hal.now += dt;
   fw.Tick();
   fw.Poll();
@@ -39,7 +49,7 @@ bool Step(Firmware& fw, EstimateHal& hal, long long& steps) {
 }  // namespace
 
 EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t length,
-                               double* lineDone, size_t lineCapacity) {
+                               double* lineDone, size_t lineCapacity, double pauseSeconds) {
   EstimateResult result;
   Settings settings = s;
   settings.softLimits = false;
@@ -59,7 +69,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     while (end < length && gcode[end] != '\n') ++end;
     ++lineIndex;
     while (!fw.Ready()) {
-      if (!Step(fw, hal, result.clockSteps)) {
+      if (!Step(fw, hal, pauseSeconds, result)) {
         stuck = true;
         break;
       }
@@ -69,7 +79,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     fw.FeedLine("\n", 1);
     if (lineDone != nullptr && static_cast<size_t>(lineIndex) <= lineCapacity) {
       // The line is answered once it is planned (or, for a dwell or pen move, done).
-      while (!fw.Ready() && Step(fw, hal, result.clockSteps)) {
+      while (!fw.Ready() && Step(fw, hal, pauseSeconds, result)) {
       }
       lineDone[lineIndex - 1] = hal.now;
     }
@@ -82,7 +92,7 @@ EstimateResult EstimateProgram(const Settings& s, const char* gcode, size_t leng
     if (fw.Counters().alarms != alarmsBefore) stuck = true;
   }
   while (!stuck && (!fw.Ready() || fw.Working())) {
-    if (!Step(fw, hal, result.clockSteps)) break;
+    if (!Step(fw, hal, pauseSeconds, result)) break;
   }
   if (fw.Counters().alarms != alarmsBefore && result.errorCode == 0) {
     result.errorLine = lineIndex;

@@ -18,6 +18,8 @@ struct EstimateResult {
   double seconds = 0;
   double dwellSeconds = 0;            // of it, in G4 dwells
   double stopDelaySeconds = 0;        // of it, in GRBL's $1 stop delays (the rest is motion)
+  double pauseSeconds = 0;            // of it, in M0 pauses (pen changes)
+  long long pauses = 0;               // M0 pauses resumed
   double penDownMm = 0, penUpMm = 0;  // xy distance with the pen down / up
   long long penLifts = 0;             // pen-down to pen-up changes
   long long lines = 0;                // non-empty lines
@@ -34,8 +36,11 @@ struct EstimateResult {
 // infinitely fast link: the plot time the simulator reports when the planner is never starved.
 // Soft limits are off; the machine starts idle at the origin with the pen up.
 // With `lineDone`, entry i (up to `lineCapacity`) gets the time line i+1 was answered: the
-// plot's progress clock, one number with the total.
+// plot's progress clock, one number with the total. An M0 pause lasts `pauseSeconds` and then
+// resumes, as a cycle start after a pen change would; a negative time: the program waits for
+// ever there (stalled).
 EstimateResult EstimateProgram(const Settings& settings, const char* gcode, size_t length,
-                               double* lineDone = nullptr, size_t lineCapacity = 0);
+                               double* lineDone = nullptr, size_t lineCapacity = 0,
+                               double pauseSeconds = -1.0);
 
 }  // namespace penrelief::fw

@@ -84,6 +84,8 @@ class Firmware {
   int PlannerBlocksFree() const { return motion_.BlocksFree(); }
   // A G4 dwell is being waited out (the firmware waits nowhere else but the $1 stop delay).
   bool Dwelling() const { return stage_ == Stage::kDwell; }
+  // An M0 holds the program until cycle start ('~').
+  bool ProgramPaused() const { return stage_ == Stage::kPaused; }
 
  private:
   enum class Stage : uint8_t {

@@ -30,7 +30,7 @@ fw::Settings FirmwareSettings(const MachineProfile& m) {
 fw::EstimateResult EstimateJob(const std::string& gcode, const MachineProfile& m, double* lineDone,
                                size_t lineCapacity) {
   return fw::EstimateProgram(FirmwareSettings(m), gcode.data(), gcode.size(), lineDone,
-                             lineCapacity);
+                             lineCapacity, m.penChangeSeconds);
 }
 
 double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {

@@ -17,7 +17,8 @@ namespace penrelief::machine {
 fw::Settings FirmwareSettings(const MachineProfile& m);
 
 // fw::EstimateProgram of `gcode` on that firmware; with `lineDone`, the time
-// each line was answered (see fw::EstimateProgram).
+// each line was answered (see fw::EstimateProgram). An M0 (a pen change)
+// takes the profile's pen_change.seconds.
 fw::EstimateResult EstimateJob(const std::string& gcode, const MachineProfile& m,
                                double* lineDone = nullptr, size_t lineCapacity = 0);
 

@@ -2,7 +2,9 @@
 // pre-flight: which machine the job was made for.
 #pragma once
 
+#include <optional>
 #include <string>
+#include <string_view>
 
 #include "machine/profile.h"
 
@@ -21,5 +23,24 @@ std::string JobProfileName(const std::string& text);
 
 // Whether a job whose header names `made` (JobProfileName) was made for `m`.
 bool MadeFor(const std::string& made, const MachineProfile& m);
+
+// The comment that starts pen `index`'s part (0-based) of a job with `count`
+// pens, with its newline: "; penrelief pen 2/3 'blue' 0.3 mm #1f5fbf". GRBL
+// ignores it; `plot` reads it (ParsePenLine) to name the pen at a change.
+std::string PenLine(const Pen& pen, size_t index, size_t count);
+
+// The Inkscape layer label of the pen drawn `order`-th (0-based): "2 blue".
+// AxiDraw's software plots a layer by the number its name begins with and
+// vpype takes the first run of digits as its layer; the pen's name follows.
+std::string LayerLabel(const Pen& pen, size_t order);
+
+// A pen line read back: the pen (name, width, colour; the profile's feed and
+// dwells are not in it), its 0-based index and the job's pen count.
+struct JobPen {
+  Pen pen;
+  int index = 0, count = 0;
+};
+// The pen a raw G-code line names, or nothing when it is no pen line.
+std::optional<JobPen> ParsePenLine(std::string_view line);
 
 }  // namespace penrelief::machine

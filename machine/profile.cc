@@ -1,9 +1,12 @@
 #include "machine/profile.h"
 
+#include <cctype>
 #include <cmath>
+#include <optional>
 
 #include "core/config.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace penrelief::machine {
 
@@ -14,6 +17,71 @@ Corner ParseCorner(const std::string& s) {
   if (s == "bottom-right") return Corner::BottomRight;
   if (s == "top-right") return Corner::TopRight;
   return Corner::BottomLeft;
+}
+
+bool ValidPenName(const std::string& s) {
+  if (s.empty() || s.size() > 32) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_')) return false;
+  return true;
+}
+
+// [[pens]]: each pen's name, width, colour, and feed and dwells over the
+// profile's own (already read into m).
+void ParsePens(ConfigFile& cfg, MachineProfile& m) {
+  const size_t count = cfg.TableCount("pens");
+  if (count == 0) return;
+  if (count > kMaxPens)
+    cfg.Fail("pens", "lists " + std::to_string(count) + " pens; a profile holds at most " +
+                         std::to_string(kMaxPens));
+  m.namedPens = true;
+  m.pens.clear();
+  for (size_t i = 0; i < count; ++i) {
+    const std::string k = "pens[" + std::to_string(i) + "].";
+    Pen p;
+    p.name = cfg.RequiredString(k + "name");
+    if (!ValidPenName(p.name))
+      cfg.Fail(k + "name", "= \"" + p.name +
+                               "\" must be 1 to 32 letters, digits, '-' or '_' (it names the pen "
+                               "in G-code comments and SVG layers)");
+    for (size_t j = 0; j < i; ++j)
+      if (m.pens[j].name == p.name)
+        cfg.Fail(k + "name", "= \"" + p.name + "\" is the name of pens[" + std::to_string(j) +
+                                 "] already; each pen needs its own name");
+    p.widthMm = cfg.RequiredNumber(k + "width_mm", Range::Closed(0.01, 10.0));
+    const std::string color = cfg.String(k + "color", "black");
+    std::optional<Rgb> rgb = ParseCssColor(color);
+    if (!rgb)
+      cfg.Fail(k + "color", "= \"" + color +
+                                "\" is not a CSS colour (a name such as \"navy\", #rgb, #rrggbb "
+                                "or rgb(r, g, b))");
+    p.color = *rgb;
+    p.drawFeedMmMin =
+        cfg.Number(k + "draw_feed_mm_min", m.drawFeedMmMin, Range::Closed(1.0, 200000.0));
+    if (p.drawFeedMmMin > m.travelFeedMmMin)
+      cfg.Fail(k + "draw_feed_mm_min",
+               "exceeds motion.travel_feed_mm_min (the machine's maximum rate)");
+    p.upDwellMs = cfg.Number(k + "up_dwell_ms", m.penUpDwellMs, Range::Closed(0.0, 10000.0));
+    p.downDwellMs = cfg.Number(k + "down_dwell_ms", m.penDownDwellMs, Range::Closed(0.0, 10000.0));
+    m.pens.push_back(p);
+  }
+}
+
+// [pen_change]: where and how long pens are changed.
+void ParsePenChange(ConfigFile& cfg, MachineProfile& m) {
+  m.penChangeSeconds = cfg.Number("pen_change.seconds", m.penChangeSeconds, Range::Closed(0, 3600));
+  if (auto park = cfg.NumberArray("pen_change.park_mm", 2)) {
+    double ax, ay;
+    MachineToArea(m, (*park)[0], (*park)[1], ax, ay);
+    constexpr double kSlack = 5e-4;
+    if (!(ax >= -kSlack && ay >= -kSlack && ax <= m.areaWidthMm + kSlack &&
+          ay <= m.areaHeightMm + kSlack))
+      cfg.Fail("pen_change.park_mm", "= [" + FormatNumber((*park)[0]) + ", " +
+                                         FormatNumber((*park)[1]) +
+                                         "] lies outside the drawable area (machine mm)");
+    m.parkXMm = (*park)[0];
+    m.parkYMm = (*park)[1];
+  }
 }
 
 }  // namespace
@@ -33,7 +101,12 @@ MachineProfile LoadMachine(const std::string& path) {
 
   m.penKind =
       cfg.Choice("pen.kind", "servo", {"servo", "z"}) == "z" ? PenKind::ZAxis : PenKind::Servo;
-  m.penWidthMm = cfg.RequiredNumber("pen.width_mm", Range::Closed(0.01, 10.0));
+  const bool listed = cfg.TableCount("pens") > 0;
+  // A profile that lists [[pens]] over a one-pen profile it extends replaces its width.
+  if (listed && cfg.Layer("pen.width_mm") > cfg.Layer("pens")) cfg.Drop("pen.width_mm");
+  if (listed && cfg.Has("pen.width_mm"))
+    cfg.Fail("pen.width_mm", "conflicts with [[pens]], whose entries give each pen's width");
+  if (!listed) m.penWidthMm = cfg.RequiredNumber("pen.width_mm", Range::Closed(0.01, 10.0));
   if (m.penKind == PenKind::Servo) {
     m.servoDownS = static_cast<int>(cfg.Integer("pen.down_s", 1000, Range::Closed(0, 100000)));
     m.servoUpS = static_cast<int>(cfg.Integer("pen.up_s", 0, Range::Closed(0, 100000)));
@@ -82,8 +155,41 @@ MachineProfile LoadMachine(const std::string& path) {
   long long rot = cfg.Integer("page.rotation_deg", 0, Range::Closed(0, 270));
   if (rot % 90 != 0) cfg.Fail("page.rotation_deg", "must be 0, 90, 180 or 270");
   m.rotationDeg = static_cast<int>(rot);
+
+  m.pens[0].widthMm = m.penWidthMm;
+  m.pens[0].drawFeedMmMin = m.drawFeedMmMin;
+  m.pens[0].upDwellMs = m.penUpDwellMs;
+  m.pens[0].downDwellMs = m.penDownDwellMs;
+  ParsePens(cfg, m);
+  m = ForPen(m, 0);
+  ParsePenChange(cfg, m);
   cfg.RejectUnknownKeys();
   return m;
+}
+
+MachineProfile ForPen(const MachineProfile& m, size_t pen) {
+  MachineProfile out = m;
+  const Pen& p = m.pens.at(pen);
+  out.penWidthMm = p.widthMm;
+  out.drawFeedMmMin = p.drawFeedMmMin;
+  out.penUpDwellMs = p.upDwellMs;
+  out.penDownDwellMs = p.downDwellMs;
+  return out;
+}
+
+int FindPen(const MachineProfile& m, std::string_view name) {
+  for (size_t i = 0; i < m.pens.size(); ++i)
+    if (m.pens[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::string PenNames(const MachineProfile& m) {
+  std::string out;
+  for (size_t i = 0; i < m.pens.size(); ++i) {
+    if (i > 0) out += i + 1 == m.pens.size() ? " and " : ", ";
+    out += "'" + m.pens[i].name + "'";
+  }
+  return out;
 }
 
 std::string DefaultMachinePath() {

@@ -5,12 +5,29 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/color.h"
 
 namespace penrelief::machine {
 
 enum class PenKind { Servo, ZAxis };
 enum class Corner { BottomLeft, TopLeft, BottomRight, TopRight };
 enum class PageFit { None, Fit };
+
+// One pen of the profile. A profile with [pen] alone has one, named "pen";
+// [[pens]] lists several that share [pen]'s holder (its kind, servo or Z
+// settings and move time), each with its own width, colour, feed and dwells.
+struct Pen {
+  std::string name = "pen";  // letters, digits, '-' and '_'
+  double widthMm = 0.3;
+  Rgb color;                      // black unless [[pens]] color says
+  double drawFeedMmMin = 3000.0;  // motion.draw_feed_mm_min unless the pen sets its own
+  double upDwellMs = 150.0;       // pen.up_dwell_ms unless the pen sets its own
+  double downDwellMs = 150.0;     // pen.down_dwell_ms unless the pen sets its own
+};
+constexpr size_t kMaxPens = 8;
 
 struct MachineProfile {
   std::string name;
@@ -25,7 +42,8 @@ struct MachineProfile {
   int xSign = 1;
   int ySign = 1;
 
-  // Pen.
+  // Pen: the holder, and the first pen's width, feed and dwells (pens[0]'s;
+  // ForPen gives another pen's).
   PenKind penKind = PenKind::Servo;
   double penWidthMm = 0.3;
   int servoDownS = 1000;  // M3 S<down> lowers the pen
@@ -36,6 +54,13 @@ struct MachineProfile {
   double penUpDwellMs = 150.0;    // G4 after lifting
   double penDownDwellMs = 150.0;  // G4 after lowering
   double penMoveMs = 100.0;       // the actuator's travel time (simulator)
+
+  // Pens: one at least. namedPens: the profile lists [[pens]], so its jobs
+  // name each pen and pause to change them ([pen_change]).
+  std::vector<Pen> pens = {Pen{}};
+  bool namedPens = false;
+  double parkXMm = 0.0, parkYMm = 0.0;  // pen_change.park_mm: where pens are changed (machine mm)
+  double penChangeSeconds = 30.0;       // pen_change.seconds: a change's time in the estimate
 
   // Motion (GRBL $-settings; x and y share them, z has its own).
   double drawFeedMmMin = 3000.0;
@@ -63,6 +88,16 @@ struct MachineProfile {
 // Loads and validates a profile; unknown keys and out-of-range values are
 // usage Errors naming the file, line and key.
 MachineProfile LoadMachine(const std::string& path);
+
+// The profile as seen by one pen: penWidthMm, drawFeedMmMin and the dwells
+// are that pen's (pens[pen]).
+MachineProfile ForPen(const MachineProfile& m, size_t pen);
+
+// The index of the pen named `name`, or -1.
+int FindPen(const MachineProfile& m, std::string_view name);
+
+// The pens' names for messages: "'fine', 'bold' and 'blue'".
+std::string PenNames(const MachineProfile& m);
 
 // The profile the demo and tests use when none is named.
 std::string DefaultMachinePath();  // machines/grbl_servo_a4.toml in the source tree
