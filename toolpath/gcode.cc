@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -95,56 +96,84 @@ void Bounds(const machine::MachineProfile& m, double& x0, double& x1, double& y0
 
 }  // namespace
 
-std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& m) {
+namespace {
+
+// Machine x, y of an area point, clamped onto the area: within rounding of
+// the edge is on it, so no printed digit leaves the area.
+struct ToMachine {
+  const machine::MachineProfile& m;
   double x0, x1, y0, y1;
-  Bounds(m, x0, x1, y0, y1);
+  std::string operator()(glm::dvec2 p) const {
+    double mx, my;
+    machine::AreaToMachine(m, p.x, p.y, mx, my);
+    return Xy(std::clamp(mx, x0, x1), std::clamp(my, y0, y1));
+  }
+};
+
+// Every point of the plan (and the park position) on the area, before the first byte.
+void CheckPlanOnArea(const PenPlan& plan, const machine::MachineProfile& m, const ToMachine& to) {
   constexpr double kSlack = 5e-4;  // what rounding to 3 decimals may move a point
-  // Validate everything before the first byte.
   for (size_t pi = 0; pi < plan.paths.size(); ++pi)
     for (const glm::dvec2& p : plan.paths[pi].pts) {
       double mx, my;
       machine::AreaToMachine(m, p.x, p.y, mx, my);
-      if (!std::isfinite(mx) || !std::isfinite(my) || mx < x0 - kSlack || mx > x1 + kSlack ||
-          my < y0 - kSlack || my > y1 + kSlack)
+      if (!std::isfinite(mx) || !std::isfinite(my) || mx < to.x0 - kSlack || mx > to.x1 + kSlack ||
+          my < to.y0 - kSlack || my > to.y1 + kSlack)
         ThrowData("path " + std::to_string(pi + 1) + " reaches X" + FormatNumber(mx) + " Y" +
-                  FormatNumber(my) + ", outside the drawable area X[" + FormatNumber(x0) + ", " +
-                  FormatNumber(x1) + "] Y[" + FormatNumber(y0) + ", " + FormatNumber(y1) +
+                  FormatNumber(my) + ", outside the drawable area X[" + FormatNumber(to.x0) + ", " +
+                  FormatNumber(to.x1) + "] Y[" + FormatNumber(to.y0) + ", " + FormatNumber(to.y1) +
                   "] mm of " + m.path);
     }
-  // Within rounding of the edge is on it: clamp so no printed digit leaves the area.
-  auto machineXy = [&](glm::dvec2 p, double& mx, double& my) {
-    machine::AreaToMachine(m, p.x, p.y, mx, my);
-    mx = std::clamp(mx, x0, x1);
-    my = std::clamp(my, y0, y1);
-  };
+}
+
+// Paths [first, first + count) with pen-profile `m` (its feed and dwells).
+void EmitPaths(const PenPlan& plan, size_t first, size_t count, const machine::MachineProfile& m,
+               const ToMachine& to, std::string& out) {
+  char feed[32];
+  std::snprintf(feed, sizeof feed, " F%.0f", m.drawFeedMmMin);
+  std::string xy;
+  for (size_t pi = first; pi < first + count; ++pi) {
+    const PenPath& path = plan.paths[pi];
+    if (path.pts.empty()) continue;
+    std::string last = to(path.pts[0]);
+    out += "G0 " + last + "\n";
+    PenDown(m, out);
+    bool firstMove = true;
+    for (size_t i = 1; i < path.pts.size(); ++i) {
+      xy = to(path.pts[i]);
+      if (xy == last) continue;
+      out += "G1 ";
+      out += xy;
+      if (firstMove) out += feed;
+      out += '\n';
+      firstMove = false;
+      last.swap(xy);
+    }
+    PenUp(m, out);
+  }
+}
+
+}  // namespace
+
+std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& m) {
+  double x0, x1, y0, y1;
+  Bounds(m, x0, x1, y0, y1);
+  const ToMachine to{m, x0, x1, y0, y1};
+  CheckPlanOnArea(plan, m, to);
+  std::vector<PlanPart> parts = plan.parts;
+  if (parts.empty()) parts.push_back({0, 0, plan.paths.size()});
   std::string out;
   out.reserve(plan.paths.size() * 64 + 256);
   out += machine::HeaderLine(m);
   out += "G21 G90\n";
-  PenUp(m, out);
-  char feed[32];
-  std::snprintf(feed, sizeof feed, " F%.0f", m.drawFeedMmMin);
-  for (const PenPath& path : plan.paths) {
-    if (path.pts.empty()) continue;
-    double mx, my;
-    machineXy(path.pts[0], mx, my);
-    std::string last = Xy(mx, my);
-    out += "G0 " + last + "\n";
-    PenDown(m, out);
-    bool first = true;
-    std::string xy;
-    for (size_t i = 1; i < path.pts.size(); ++i) {
-      machineXy(path.pts[i], mx, my);
-      xy = Xy(mx, my);
-      if (xy == last) continue;
-      out += "G1 ";
-      out += xy;
-      if (first) out += feed;
-      out += '\n';
-      first = false;
-      last.swap(xy);
-    }
-    PenUp(m, out);
+  PenUp(machine::ForPen(m, static_cast<size_t>(parts[0].pen)), out);
+  for (size_t k = 0; k < parts.size(); ++k) {
+    const machine::MachineProfile pen = machine::ForPen(m, static_cast<size_t>(parts[k].pen));
+    if (k > 0) out += "G0 " + Xy(m.parkXMm, m.parkYMm) + "\n";  // the pen is up: park
+    if (m.namedPens)
+      out += machine::PenLine(m.pens[static_cast<size_t>(parts[k].pen)], k, parts.size());
+    if (k > 0) out += "M0\n";
+    EmitPaths(plan, parts[k].first, parts[k].count, pen, to, out);
   }
   double hx, hy;
   machine::AreaToMachine(m, plan.homeMm.x, plan.homeMm.y, hx, hy);
@@ -260,16 +289,27 @@ std::string EncodePlanSvg(const PenPlan& plan, const machine::MachineProfile& m,
     std::snprintf(buf, sizeof buf, "%.3f,%.3f", p.x, p.y);
     return std::string(buf);
   };
-  out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"pen 1 (" + FormatNumber(m.penWidthMm) +
-         " mm)\" fill=\"none\" stroke=\"black\" stroke-width=\"" + FormatNumber(m.penWidthMm) +
-         "\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-  for (const PenPath& p : plan.paths) {
-    if (p.pts.size() < 2) continue;
-    out += "<polyline points=\"";
-    for (size_t i = 0; i < p.pts.size(); ++i) out += (i ? " " : "") + pt(p.pts[i]);
-    out += "\"/>\n";
+  std::vector<PlanPart> parts = plan.parts;
+  if (parts.empty()) parts.push_back({0, 0, plan.paths.size()});
+  for (size_t k = 0; k < parts.size(); ++k) {
+    // A profile with [[pens]]: one layer per pen as LayerLabel names them, in the pen's colour.
+    const machine::Pen& pen = m.pens[static_cast<size_t>(parts[k].pen)];
+    const std::string label =
+        m.namedPens ? machine::LayerLabel(pen, k) : "pen 1 (" + FormatNumber(pen.widthMm) + " mm)";
+    out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + XmlEscape(label) + "\"" +
+           (m.namedPens ? " id=\"pen-" + std::to_string(k + 1) + "\"" : std::string()) +
+           " fill=\"none\" stroke=\"" + (m.namedPens ? HexColor(pen.color) : "black") +
+           "\" stroke-width=\"" + FormatNumber(pen.widthMm) +
+           "\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
+    for (size_t i = parts[k].first; i < parts[k].first + parts[k].count; ++i) {
+      const PenPath& p = plan.paths[i];
+      if (p.pts.size() < 2) continue;
+      out += "<polyline points=\"";
+      for (size_t j = 0; j < p.pts.size(); ++j) out += (j ? " " : "") + pt(p.pts[j]);
+      out += "\"/>\n";
+    }
+    out += "</g>\n";
   }
-  out += "</g>\n";
   if (travelLayer) {
     out +=
         "<g inkscape:groupmode=\"layer\" inkscape:label=\"pen-up moves\" fill=\"none\" "

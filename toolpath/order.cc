@@ -34,19 +34,47 @@ TravelModel TravelModel::From(const machine::MachineProfile& m) {
   return t;
 }
 
-PlanTotals Totals(const PenPlan& plan) {
+namespace {
+
+// Paths [first, first + count) from `start` to `end`.
+PlanTotals RunTotals(const PenPlan& plan, size_t first, size_t count, glm::dvec2 start,
+                     glm::dvec2 end) {
   PlanTotals t;
-  glm::dvec2 at = plan.homeMm;
-  for (const PenPath& p : plan.paths) {
+  glm::dvec2 at = start;
+  for (size_t i = first; i < first + count; ++i) {
+    const PenPath& p = plan.paths[i];
     if (p.pts.empty()) continue;
     t.penUpMm += glm::distance(at, p.pts.front());
-    for (size_t i = 0; i + 1 < p.pts.size(); ++i)
-      t.penDownMm += glm::distance(p.pts[i], p.pts[i + 1]);
+    for (size_t k = 0; k + 1 < p.pts.size(); ++k)
+      t.penDownMm += glm::distance(p.pts[k], p.pts[k + 1]);
     t.points += static_cast<int64_t>(p.pts.size());
     ++t.penLifts;
     at = p.pts.back();
   }
-  t.penUpMm += glm::distance(at, plan.homeMm);
+  t.penUpMm += glm::distance(at, end);
+  return t;
+}
+
+}  // namespace
+
+PlanTotals PartTotals(const PenPlan& plan, size_t part) {
+  if (plan.parts.empty()) return RunTotals(plan, 0, plan.paths.size(), plan.homeMm, plan.homeMm);
+  const PlanPart& p = plan.parts[part];
+  return RunTotals(plan, p.first, p.count, part == 0 ? plan.homeMm : plan.parkMm,
+                   part + 1 == plan.parts.size() ? plan.homeMm : plan.parkMm);
+}
+
+PlanTotals Totals(const PenPlan& plan) {
+  if (plan.parts.size() <= 1)
+    return RunTotals(plan, 0, plan.paths.size(), plan.homeMm, plan.homeMm);
+  PlanTotals t;
+  for (size_t k = 0; k < plan.parts.size(); ++k) {
+    const PlanTotals p = PartTotals(plan, k);
+    t.penDownMm += p.penDownMm;
+    t.penUpMm += p.penUpMm;
+    t.penLifts += p.penLifts;
+    t.points += p.points;
+  }
   return t;
 }
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/timer.h"
 #include "machine/estimate.h"
@@ -19,24 +21,100 @@ OrderStats Measure(const PenPlan& plan, const machine::MachineProfile& m, std::s
   return s;
 }
 
-glm::dvec2 HomeInArea(const machine::MachineProfile& m) {
+glm::dvec2 AreaPoint(const machine::MachineProfile& m, double mx, double my) {
   double ax, ay;
-  machine::MachineToArea(m, 0.0, 0.0, ax, ay);
+  machine::MachineToArea(m, mx, my, ax, ay);
   return {ax, ay};
+}
+
+// The lines of `d` that pen `pen` draws.
+Drawing LinesOfPen(const Drawing& d, const std::vector<int>& layerPen, int pen) {
+  Drawing out;
+  out.pageWidthMm = d.pageWidthMm;
+  out.pageHeightMm = d.pageHeightMm;
+  out.layers = d.layers;
+  for (const Drawing::Line& l : d.lines) {
+    const int p = l.layer < layerPen.size() ? layerPen[l.layer] : 0;
+    if (p != pen) continue;
+    Drawing::Line copy = l;
+    copy.first = static_cast<uint32_t>(out.pts.size());
+    out.lines.push_back(copy);
+    out.pts.insert(out.pts.end(), d.pts.begin() + l.first, d.pts.begin() + l.first + l.count);
+    out.widthMm.insert(out.widthMm.end(), d.widthMm.begin() + l.first,
+                       d.widthMm.begin() + l.first + l.count);
+  }
+  return out;
+}
+
+// Appends one pen's ordered paths to `plan` as its next part.
+void AppendPart(PenPlan& plan, int pen, PenPlan&& part) {
+  PlanPart p{pen, plan.paths.size(), part.paths.size()};
+  for (PenPath& path : part.paths) plan.paths.push_back(std::move(path));
+  plan.parts.push_back(p);
+}
+
+// The input order and the greedy order of every pen's paths, for the statistics.
+void MeasureBaselines(const std::vector<Drawing>& placedByPen,
+                      const std::vector<std::vector<PenPath>>& pathsByPen,
+                      const std::vector<int>& order, const PenPlan& frame,
+                      const machine::MachineProfile& m, ToolpathStats& st) {
+  PenPlan input = frame, greedy = frame;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const machine::MachineProfile pm = machine::ForPen(m, static_cast<size_t>(order[k]));
+    PenPlan in;
+    in.paths = SplitIntoPasses(placedByPen[k], pm.penWidthMm);
+    AppendPart(input, order[k], std::move(in));
+    AppendPart(greedy, order[k],
+               OrderGreedy(pathsByPen[k], k == 0 ? frame.homeMm : frame.parkMm,
+                           TravelModel::From(pm), nullptr, 0.0));
+  }
+  st.input = Measure(input, m, nullptr);
+  st.greedy = Measure(greedy, m, nullptr);
+}
+
+// Each part's share of the plot time: the firmware's clock at the line that
+// starts it (its pen line) to the one that starts the next.
+void PartSeconds(const std::string& gcode, const machine::MachineProfile& m,
+                 std::vector<PenStats>& pens) {
+  if (pens.size() == 1) return;
+  std::vector<size_t> starts;
+  size_t lines = 0;
+  for (size_t pos = 0; pos < gcode.size(); ++lines) {
+    if (gcode.compare(pos, 16, "; penrelief pen ") == 0) starts.push_back(lines);
+    pos = gcode.find('\n', pos);
+    pos = pos == std::string::npos ? gcode.size() : pos + 1;
+  }
+  if (starts.size() != pens.size()) return;
+  std::vector<double> done(lines, 0.0);
+  const fw::EstimateResult r = machine::EstimateJob(gcode, m, done.data(), done.size());
+  for (size_t k = 0; k < pens.size(); ++k) {
+    const double from = k == 0 ? 0.0 : done[starts[k] - 1];
+    const double to = k + 1 < pens.size() ? done[starts[k + 1] - 1] : r.seconds;
+    pens[k].plotSeconds = to - from;
+  }
 }
 
 }  // namespace
 
 ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& m,
-                            const ToolpathParams& rawParams, bool withBaselines) {
-  const ToolpathParams params = ResolveParams(rawParams, m.penWidthMm);
+                            const ToolpathParams& rawParams, bool withBaselines,
+                            const std::vector<int>& layerPen) {
   ToolpathResult r;
   ToolpathStats& st = r.stats;
   ToolpathStats::Times& times = st.times;
   st.inputLines = static_cast<int64_t>(drawing.lines.size());
   st.inputSegments = static_cast<int64_t>(drawing.SegmentCount());
-  const glm::dvec2 home = HomeInArea(m);
-  const TravelModel model = TravelModel::From(m);
+  PenPlan& plan = r.plan;
+  plan.homeMm = AreaPoint(m, 0.0, 0.0);
+  plan.parkMm = AreaPoint(m, m.parkXMm, m.parkYMm);
+  // The pens the layers use, in drawing order.
+  std::vector<int> used;
+  for (const Drawing::Line& l : drawing.lines) {
+    const int p = l.layer < layerPen.size() ? layerPen[l.layer] : 0;
+    if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
+  }
+  if (used.empty()) used.push_back(0);
+  const std::vector<int> order = PenOrder(m, used, rawParams.penOrder);
 
   Timer timer;
   Drawing placed;
@@ -49,45 +127,70 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfil
   }
   CheckPlacedDrawing(placed, m);
   times.place = timer.Lap();
-  const Drawing chained =
-      ChainLines(placed, params.chainToleranceMm, params.minLengthMm, &st.droppedLines);
-  st.chainedLines = static_cast<int64_t>(chained.lines.size());
-  st.segmentsBeforeSimplify = static_cast<int64_t>(chained.SegmentCount());
-  times.chain = timer.Lap();
-  const Drawing simple =
-      SimplifyLines(chained, params.simplifyToleranceMm, &st.simplifyMaxDeviationMm);
-  st.segmentsAfterSimplify = static_cast<int64_t>(simple.SegmentCount());
-  times.simplify = timer.Lap();
-  std::vector<PenPath> paths = SplitIntoPasses(simple, m.penWidthMm, &st.passes);
-  times.passes = timer.Lap();
-
+  std::vector<Drawing> placedByPen;
+  std::vector<std::vector<PenPath>> pathsByPen;
+  for (int pen : order) {
+    const machine::MachineProfile pm = machine::ForPen(m, static_cast<size_t>(pen));
+    const ToolpathParams params = ResolveParams(rawParams, pm.penWidthMm);
+    placedByPen.push_back(order.size() == 1 ? placed : LinesOfPen(placed, layerPen, pen));
+    const Drawing chained = ChainLines(placedByPen.back(), params.chainToleranceMm,
+                                       params.minLengthMm, &st.droppedLines);
+    st.chainedLines += static_cast<int64_t>(chained.lines.size());
+    st.segmentsBeforeSimplify += static_cast<int64_t>(chained.SegmentCount());
+    times.chain += timer.Lap();
+    double deviation = 0;
+    const Drawing simple = SimplifyLines(chained, params.simplifyToleranceMm, &deviation);
+    st.simplifyMaxDeviationMm = std::max(st.simplifyMaxDeviationMm, deviation);
+    st.segmentsAfterSimplify += static_cast<int64_t>(simple.SegmentCount());
+    times.simplify += timer.Lap();
+    PenStats ps;
+    ps.pen = pen;
+    pathsByPen.push_back(SplitIntoPasses(simple, pm.penWidthMm, &ps.passes));
+    st.passes += ps.passes;
+    st.pens.push_back(ps);
+    times.passes += timer.Lap();
+  }
   if (withBaselines) {
-    // The input as given: its lines in their order, each split into passes.
-    PenPlan inputOrder;
-    inputOrder.homeMm = home;
-    inputOrder.paths = SplitIntoPasses(placed, m.penWidthMm);
-    st.input = Measure(inputOrder, m, nullptr);
-    st.greedy = Measure(OrderGreedy(paths, home, model, nullptr, 0.0), m, nullptr);
+    MeasureBaselines(placedByPen, pathsByPen, order, plan, m, st);
     timer.Lap();
   }
-  std::unique_ptr<InkCoverage> coverage;
-  if (params.inkJoins && !paths.empty())
-    coverage = std::make_unique<InkCoverage>(paths, m.penWidthMm, m.areaWidthMm, m.areaHeightMm,
-                                             params.joinPxPerMm);
-  times.coverage = timer.Lap();
-  const size_t pathCount = paths.size();
-  r.plan = OrderGreedy(std::move(paths), home, model, coverage.get(), params.maxJoinMm);
-  st.inkJoins = static_cast<int64_t>(pathCount - r.plan.paths.size());
-  times.greedy = timer.Lap();
-  st.improveConverged = ImproveOrder(
-      r.plan, model, std::max(0.0, params.optimizeSeconds - times.coverage - times.greedy),
-      params.seed);
-  times.improve = timer.Lap();
+  size_t total = 0;
+  for (const std::vector<PenPath>& p : pathsByPen) total += p.size();
+  for (size_t k = 0; k < order.size(); ++k) {
+    const machine::MachineProfile pm = machine::ForPen(m, static_cast<size_t>(order[k]));
+    const ToolpathParams params = ResolveParams(rawParams, pm.penWidthMm);
+    const TravelModel model = TravelModel::From(pm);
+    std::vector<PenPath>& paths = pathsByPen[k];
+    std::unique_ptr<InkCoverage> coverage;
+    if (params.inkJoins && !paths.empty())
+      coverage = std::make_unique<InkCoverage>(paths, pm.penWidthMm, m.areaWidthMm, m.areaHeightMm,
+                                               params.joinPxPerMm);
+    const double coverageSeconds = timer.Lap();
+    const size_t pathCount = paths.size();
+    PenPlan part = OrderGreedy(std::move(paths), k == 0 ? plan.homeMm : plan.parkMm, model,
+                               coverage.get(), params.maxJoinMm);
+    st.inkJoins += static_cast<int64_t>(pathCount - part.paths.size());
+    const double greedySeconds = timer.Lap();
+    // The budget is shared among the pens by their paths.
+    const double share = total > 0 ? static_cast<double>(pathCount) / total : 1.0;
+    st.improveConverged &= ImproveOrder(
+        part, model,
+        std::max(0.0, params.optimizeSeconds * share - coverageSeconds - greedySeconds),
+        params.seed);
+    times.coverage += coverageSeconds;
+    times.greedy += greedySeconds;
+    times.improve += timer.Lap();
+    AppendPart(plan, order[k], std::move(part));
+  }
   st.optimizeSeconds = times.coverage + times.greedy + times.improve;
-  st.final.totals = Totals(r.plan);
-  r.gcode = EmitGcode(r.plan, m);
+  st.final.totals = Totals(plan);
+  for (size_t k = 0; k < st.pens.size(); ++k) st.pens[k].totals = PartTotals(plan, k);
+  st.penChanges = static_cast<int64_t>(plan.parts.size()) - 1;
+  r.gcode = EmitGcode(plan, m);
   times.emit = timer.Lap();
   st.final.plotSeconds = machine::EstimatePlotSeconds(r.gcode, m);
+  st.pens[0].plotSeconds = st.final.plotSeconds;
+  PartSeconds(r.gcode, m, st.pens);
   times.estimate = timer.Lap();
   st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
   return r;

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ struct ToolpathParams {
   double joinPxPerMm = 10.0;        // resolution of the ink coverage used to test joins
   double optimizeSeconds = 1.5;     // time budget of the improvement step (Or-opt, 2-opt)
   uint64_t seed = 1;                // the improvement step's move order, for determinism
+  // The order of the pens by name (a scene's pens.order); empty or partial:
+  // the rest light to dark (PenOrder).
+  std::vector<std::string> penOrder;
 };
 
 // Resolves the pen-relative defaults.
@@ -115,12 +119,35 @@ struct TravelModel {
   static TravelModel From(const machine::MachineProfile& m);
 };
 
+// The paths one pen draws: paths [first, first + count) of a plan.
+struct PlanPart {
+  int pen = 0;  // index into the machine's pens
+  size_t first = 0, count = 0;
+};
+
 // An ordered plan: paths in drawing order; the pen lifts between consecutive
 // paths (a join found by the optimizer is already merged into one path).
+// With several parts the pen is changed between them, at the park position.
 struct PenPlan {
   std::vector<PenPath> paths;
-  glm::dvec2 homeMm{0.0};  // the machine origin in area mm: start and end
+  glm::dvec2 homeMm{0.0};       // the machine origin in area mm: start and end
+  glm::dvec2 parkMm{0.0};       // where pens are changed, area mm
+  std::vector<PlanPart> parts;  // the pens in drawing order; empty: every path with pen 0
 };
+
+// Which pen draws each layer of a drawing (indices into machine.pens): the
+// pen `layerPens` names for the layer; else the pen a layer label names
+// ("2 blue" or "blue", as the SVGs penrelief writes label them); else pen 0.
+// A mapped pen the profile lacks is a usage Error naming the layer and the
+// profile's pens.
+std::vector<int> PensForLayers(const Drawing& drawing, const machine::MachineProfile& machine,
+                               const std::map<std::string, std::string>& layerPens);
+
+// The order pens draw in: the `stated` names first (each must be one of
+// `used`'s pens, else a usage Error), then the rest light to dark (lighter
+// colour first, then the finer pen, then the profile's order).
+std::vector<int> PenOrder(const machine::MachineProfile& machine, const std::vector<int>& used,
+                          const std::vector<std::string>& stated);
 
 // Greedy nearest neighbour with reversal over a grid of endpoints, merging a
 // path into the previous one pen-down where `coverage` allows (null: never).
@@ -137,12 +164,18 @@ struct PlanTotals {
   int64_t points = 0;
 };
 PlanTotals Totals(const PenPlan& plan);
+// The totals of one part: from home (the first part) or the park position,
+// to the park position or home (the last part).
+PlanTotals PartTotals(const PenPlan& plan, size_t part);
 
 // GRBL G-code for the plan on `machine`: `G21 G90`, G0 travel, G1 drawing at
 // the draw feed, pen moves each followed by a G4 dwell, home and M2 at the end;
 // 3 decimals, the same bytes for the same plan. Every coordinate is checked
 // against the drawable area first: a plan that would leave it is a data Error
-// naming the point.
+// naming the point. On a profile with [[pens]] each part starts with the
+// comment naming its pen (machine::PenLine), its paths at the pen's feed and
+// dwells; between parts the pen, already up, goes to the park position and
+// the job pauses with M0 for the change.
 std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& machine);
 
 // Pen-down polylines of a G-code program in area mm (the round trip of
@@ -159,6 +192,15 @@ struct OrderStats {
   PlanTotals totals;
   double plotSeconds = 0;
 };
+// One pen's part of the final plan: its totals and its share of the plot
+// time (from the line that starts it to the one that starts the next part,
+// so a pen change's time counts to the pen that follows it).
+struct PenStats {
+  int pen = 0;
+  PlanTotals totals;
+  int64_t passes = 0;
+  double plotSeconds = 0;
+};
 struct ToolpathStats {
   int64_t inputLines = 0, inputSegments = 0;
   int64_t chainedLines = 0, droppedLines = 0;
@@ -170,6 +212,8 @@ struct ToolpathStats {
   double placementScale = 1.0;
   OrderStats input, greedy, final;
   double optimizeSeconds = 0;  // wall time of ordering (greedy + improvement)
+  std::vector<PenStats> pens;  // per part of the final plan, in drawing order
+  int64_t penChanges = 0;
   int64_t gcodeBytes = 0;
   // Wall time of each step (the baselines' estimates are not counted).
   struct Times {
@@ -183,8 +227,12 @@ struct ToolpathResult {
   std::string gcode;
   ToolpathStats stats;
 };
-// Runs every step; `withBaselines` also estimates the input and greedy orders.
+// Runs every step; `withBaselines` also estimates the input and greedy
+// orders. `layerPen` gives each layer's pen (PensForLayers; empty: pen 0):
+// each pen's lines are split into passes of its width and ordered on their
+// own, and the pens follow one another in PenOrder.
 ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& machine,
-                            const ToolpathParams& params, bool withBaselines = true);
+                            const ToolpathParams& params, bool withBaselines = true,
+                            const std::vector<int>& layerPen = {});
 
 }  // namespace penrelief::toolpath
