@@ -11,6 +11,7 @@
 #include "app/cli.h"
 #include "app/window_flags.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/png_io.h"
@@ -30,7 +31,8 @@ namespace {
 
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
-    "[--report r.json]) [--machine machines/X.toml] [--resume] [--send-and-wait] [--verbose] "
+    "[--report r.json]) [--machine machines/X.toml] [--pen NAME] [--resume] [--send-and-wait] "
+    "[--verbose] "
     "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)] "
     "[--no-preflight]";
 
@@ -83,6 +85,25 @@ bool AskResume() {
   return resume;
 }
 
+// A pause of the job (a pen change) asked on the terminal: the prompt on
+// stderr, the answer a line on stdin; a closed stdin aborts.
+bool AskAtPause(const drivers::PauseRequest& q) {
+  std::fprintf(stderr, "\npenrelief: plot: %s ", q.prompt.c_str());
+  std::fflush(stderr);
+  char buf[256];
+  const bool go = std::fgets(buf, sizeof buf, stdin) != nullptr;
+  if (!go) std::fprintf(stderr, "(no answer: stdin is closed)\n");
+  return go;
+}
+
+// The per-pen lines of the simulator's report.
+void PrintPens(const sim::SimReport& rep) {
+  for (const sim::PenReport& p : rep.pens)
+    std::printf("  pen '%s': pen down %.0f mm, up %.0f mm, %lld lifts, %s\n", p.name.c_str(),
+                p.penDownMm, p.penUpMm, static_cast<long long>(p.penLifts),
+                FormatClock(p.seconds).c_str());
+}
+
 int ParseBaud(const std::string& s) {
   try {
     size_t used = 0;
@@ -99,7 +120,7 @@ int RunPlot(const std::vector<std::string>& args) {
   CommandSpec spec{"plot",
                    kPlotUsage,
                    1,
-                   {"--port", "--baud", "--png", "--report", "--machine"},
+                   {"--port", "--baud", "--png", "--report", "--machine", "--pen"},
                    {"--sim", "--resume", "--send-and-wait", "--verbose", "--no-preflight"},
                    {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
@@ -114,7 +135,8 @@ int RunPlot(const std::vector<std::string>& args) {
       .Describe("--png", "with --sim: the inked paper", "", "PATH")
       .Describe("--report", "with --sim: the simulator's report (JSON)", "", "PATH")
       .Describe("--machine", "the machine profile", "machines/grbl_servo_a4.toml", "PATH")
-      .Describe("--resume", "continue an interrupted plot from its journal")
+      .Describe("--pen", "plot one pen's part of a job with pens alone", "", "NAME")
+      .Describe("--resume", "continue an interrupted plot from its journal (with its pen)")
       .Describe("--send-and-wait", "one line at a time instead of character counting")
       .Describe("--verbose", "log the exchange with the device")
       .Describe("--no-preflight",
@@ -145,9 +167,16 @@ int RunPlot(const std::vector<std::string>& args) {
   machine::MachineProfile machine =
       machine::LoadMachine(a.Value("--machine").value_or(machine::DefaultMachinePath()));
   // The whole file is checked, and pre-flown, before a byte is sent.
-  drivers::GcodeJob job = drivers::LoadJob(
-      jobPath, machine,
-      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine));
+  const drivers::JobCheck check =
+      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine);
+  const std::optional<std::string> onePen = a.Value("--pen");
+  std::string jobText = ReadFile(jobPath);
+  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, machine, check);
+  if (onePen) {
+    // One pen's part alone: a job of its own, with its own journal.
+    job = drivers::ParseJob(drivers::PenPartText(jobText, job, *onePen),
+                            jobPath + " (pen '" + *onePen + "')", machine, check);
+  }
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };
@@ -187,7 +216,8 @@ int RunPlot(const std::vector<std::string>& args) {
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.stream.sendAndWait = a.Flag("--send-and-wait");
   opt.resume = a.Flag("--resume");
-  if (!sim) opt.journalPath = drivers::JournalPathFor(jobPath);
+  if (!sim)
+    opt.journalPath = drivers::JournalPathFor(onePen ? jobPath + ".pen-" + *onePen : jobPath);
   if (verbose) opt.log = say;
   ProgressBar bar;
   bool tty = isatty(STDERR_FILENO) && !verbose;
@@ -205,6 +235,27 @@ int RunPlot(const std::vector<std::string>& args) {
     bar.End();
     return isatty(STDIN_FILENO) && AskResume();
   };
+  // Pens: the simulator inks with the pen the plot asks for, as a person would insert it.
+  auto penIndex = [&](const machine::JobPen* p) {
+    return p ? machine::FindPen(machine, p->pen.name) : -1;
+  };
+  if (device) device->InsertPen(penIndex(drivers::PenAt(job, 0)));
+  opt.onPause = [&](const drivers::PauseRequest& q) {
+    bar.End();
+    const bool go = window ? window->AskFromPlot(q.prompt) : AskAtPause(q);
+    if (go && device) device->InsertPen(penIndex(q.pen));
+    return go;
+  };
+  if (!job.parts.empty()) {
+    const machine::Pen& first = drivers::PenAt(job, 0)->pen;
+    std::fprintf(stderr, "penrelief: plot: %zu pen%s, %zu change%s; pen '%s' (%s mm, %s) first\n",
+                 job.parts.size(), job.parts.size() == 1 ? "" : "s", job.parts.size() - 1,
+                 job.parts.size() == 2 ? "" : "s", first.name.c_str(),
+                 FormatNumber(first.widthMm).c_str(), HexColor(first.color).c_str());
+    const drivers::PauseRequest q{drivers::PenPrompt(first), &job.parts[0].pen, 0};
+    if (onePen && !opt.resume && !(window ? window->Ask(q.prompt, nullptr) : AskAtPause(q)))
+      return 130;
+  }
   auto previous = std::signal(SIGINT, OnInterrupt);
   auto previousTerm = std::signal(SIGTERM, OnTerminate);
   drivers::PlotResult r;
@@ -247,6 +298,10 @@ int RunPlot(const std::vector<std::string>& args) {
                   rep.plotSeconds, rep.starvationSeconds,
                   rep.plotSeconds > 0 ? 100 * rep.starvationSeconds / rep.plotSeconds : 0.0,
                   static_cast<long long>(rep.bytesLost), static_cast<long long>(rep.errorReplies));
+      if (!rep.pens.empty())
+        std::printf("simulator: %lld pen change%s\n", static_cast<long long>(rep.penChanges),
+                    rep.penChanges == 1 ? "" : "s");
+      PrintPens(rep);
     }
     return 0;
   }

@@ -198,7 +198,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
               job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());
-  if (toolpath) PrintToolpathSummary(toolpath->stats, *outs.gcode);
+  if (toolpath) PrintToolpathSummary(toolpath->stats, *outs.gcode, *machine);
   return 0;
 }
 

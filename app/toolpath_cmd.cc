@@ -3,12 +3,17 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "app/cli.h"
 #include "app/report.h"
 #include "app/toolpath_report.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json.h"
 #include "core/limits.h"
 #include "core/safe_text.h"
@@ -52,6 +57,24 @@ void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
   w.Key("optimize_s").Number(s.optimizeSeconds, 3);
   w.Key("order_converged").Bool(s.improveConverged);
   w.Key("gcode_bytes").Int(s.gcodeBytes);
+  if (m.namedPens) {
+    w.Key("pen_changes").Int(s.penChanges);
+    w.Key("pens").BeginArray();
+    for (const toolpath::PenStats& p : s.pens) {
+      const machine::Pen& pen = m.pens[static_cast<size_t>(p.pen)];
+      w.BeginObject();
+      w.Key("name").String(pen.name);
+      w.Key("width_mm").Number(pen.widthMm, 3);
+      w.Key("color").String(HexColor(pen.color));
+      w.Key("pen_down_mm").Number(p.totals.penDownMm, 1);
+      w.Key("pen_up_mm").Number(p.totals.penUpMm, 1);
+      w.Key("pen_lifts").Int(p.totals.penLifts);
+      w.Key("passes").Int(p.passes);
+      w.Key("plot_time_s").Number(p.plotSeconds, 1);
+      w.EndObject();
+    }
+    w.EndArray();
+  }
   w.Key("timings_s").BeginObject();
   w.Key("place").Number(s.times.place, 4);
   w.Key("chain").Number(s.times.chain, 4);
@@ -66,7 +89,8 @@ void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
   w.EndObject();
 }
 
-void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath) {
+void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath,
+                          const machine::MachineProfile& m) {
   if (!s.improveConverged)
     std::fprintf(stderr,
                  "penrelief: warning: the order improvement stopped at its time budget; the "
@@ -83,16 +107,59 @@ void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& g
       "-> %s\n",
       static_cast<long long>(s.final.totals.penLifts), s.final.totals.penDownMm,
       s.final.totals.penUpMm, s.final.plotSeconds / 60.0, greedy.c_str(), gcodePath.c_str());
+  if (!m.namedPens) return;
+  std::printf("penrelief toolpath: %lld pen change%s, %.0f s each (pen_change.seconds)\n",
+              static_cast<long long>(s.penChanges), s.penChanges == 1 ? "" : "s",
+              m.penChangeSeconds);
+  for (size_t k = 0; k < s.pens.size(); ++k) {
+    const toolpath::PenStats& p = s.pens[k];
+    const machine::Pen& pen = m.pens[static_cast<size_t>(p.pen)];
+    std::printf("  %zu. pen '%s' (%s mm, %s): %.0f mm pen-down, %lld lifts, about %.1f min\n",
+                k + 1, pen.name.c_str(), FormatNumber(pen.widthMm).c_str(),
+                HexColor(pen.color).c_str(), p.totals.penDownMm,
+                static_cast<long long>(p.totals.penLifts), p.plotSeconds / 60.0);
+  }
+}
+
+// --pens LAYER=PEN,... : which pen draws which layer.
+std::map<std::string, std::string> ParseLayerPens(const std::string& text) {
+  std::map<std::string, std::string> out;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t comma = text.find(',', pos);
+    if (comma == std::string::npos) comma = text.size();
+    const std::string item = text.substr(pos, comma - pos);
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size())
+      ThrowUsage("toolpath: --pens " + Quote(text) + ": " + Quote(item) +
+                 " is not LAYER=PEN (say form-lines=fine,silhouettes=bold)");
+    out[item.substr(0, eq)] = item.substr(eq + 1);
+    pos = comma + 1;
+  }
+  return out;
+}
+
+// --pen-order A,B,...
+std::vector<std::string> ParseNames(const std::string& text) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t comma = text.find(',', pos);
+    if (comma == std::string::npos) comma = text.size();
+    if (comma > pos) out.push_back(text.substr(pos, comma - pos));
+    pos = comma + 1;
+  }
+  return out;
 }
 
 int RunToolpath(const std::vector<std::string>& argv) {
   CommandSpec spec{"toolpath",
                    "penrelief toolpath IN.json|IN.svg --machine machines/X.toml -o out.gcode "
                    "[--svg plan.svg] [--travel] [--stats stats.json] [--budget SECONDS] "
-                   "[--no-ink-joins]",
+                   "[--no-ink-joins] [--pens LAYER=PEN,...] [--pen-order PEN,...]",
                    1,
-                   {"-o", "--machine", "--svg", "--stats", "--budget", kMaxDepthOption,
-                    kMaxUseCopiesOption, kMaxPointsOption, kMaxInputOption},
+                   {"-o", "--machine", "--svg", "--stats", "--budget", "--pens", "--pen-order",
+                    kMaxDepthOption, kMaxUseCopiesOption, kMaxPointsOption, kMaxInputOption},
                    {"--travel", "--no-ink-joins"},
                    {{"--output", "-o"}}};
   spec.summary =
@@ -106,6 +173,12 @@ int RunToolpath(const std::vector<std::string>& argv) {
       .Describe("--budget", "seconds for the order improvement (Or-opt, 2-opt), 0 to 3600", "1.5",
                 "SECONDS")
       .Describe("--no-ink-joins", "lift the pen between every two strokes")
+      .Describe("--pens",
+                "with a profile with [[pens]]: the pen of each layer (else a layer named after a "
+                "pen, or labelled 'N pen', is drawn with it, the rest with the first pen)",
+                "", "LAYER=PEN,...")
+      .Describe("--pen-order", "the pens' drawing order (the rest follow light to dark)", "",
+                "PEN,...")
       .Describe(kMaxDepthOption, "deepest nesting of SVG elements or JSON arrays and objects",
                 std::to_string(InputLimits{}.maxDepth), "N")
       .Describe(kMaxUseCopiesOption, "most SVG <use> copies in all",
@@ -161,8 +234,13 @@ int RunToolpath(const std::vector<std::string>& argv) {
   } else {
     drawing = toolpath::ReadStrokesJson(in, limits);
   }
+  if (auto order = args.Value("--pen-order")) params.penOrder = ParseNames(*order);
+  const std::vector<int> layerPen =
+      toolpath::PensForLayers(drawing, machine,
+                              args.Value("--pens") ? ParseLayerPens(*args.Value("--pens"))
+                                                   : std::map<std::string, std::string>{});
   toolpath::ToolpathResult r =
-      toolpath::BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value());
+      toolpath::BuildPenPlan(drawing, machine, params, args.Value("--stats").has_value(), layerPen);
   std::string planSvg;
   if (args.Value("--svg"))
     planSvg = toolpath::EncodePlanSvg(r.plan, machine, args.Flag("--travel"));
@@ -179,7 +257,7 @@ int RunToolpath(const std::vector<std::string>& argv) {
   WriteFileAtomic(*out, r.gcode);
   if (args.Value("--svg")) WriteFileAtomic(*args.Value("--svg"), planSvg);
   if (args.Value("--stats")) WriteFileAtomic(*args.Value("--stats"), stats);
-  PrintToolpathSummary(r.stats, *out);
+  PrintToolpathSummary(r.stats, *out, machine);
   return 0;
 }
 

@@ -13,6 +13,7 @@ namespace penrelief::app {
 
 void WriteToolpathStats(JsonWriter& w, const toolpath::ToolpathStats& s,
                         const machine::MachineProfile& m);
-void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath);
+void PrintToolpathSummary(const toolpath::ToolpathStats& s, const std::string& gcodePath,
+                          const machine::MachineProfile& m);
 
 }  // namespace penrelief::app

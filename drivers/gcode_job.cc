@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -241,6 +242,14 @@ GcodeJob ParseJob(const std::string& text, const std::string& name,
     pos = nl == std::string::npos ? text.size() : nl + 1;
     ++lineNo;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (std::optional<machine::JobPen> pen = machine::ParsePenLine(raw)) {
+      if (pen->index != static_cast<int>(job.parts.size()) ||
+          (!job.parts.empty() && pen->count != job.parts.front().pen.count))
+        Bad(name, lineNo,
+            "pen line out of order: " + Quote(raw) + " after " + std::to_string(job.parts.size()) +
+                " pen lines");
+      job.parts.push_back({*pen, lineNo, static_cast<int64_t>(job.lines.size())});
+    }
     std::string clean = Clean(raw, name, lineNo);
     if (clean.empty() || clean == "%") continue;
     if (clean.size() > kMaxLineChars)
@@ -317,6 +326,7 @@ GcodeJob ParseJob(const std::string& text, const std::string& name,
           break;
         case 'M': {
           int mm = static_cast<int>(std::lround(w.value));
+          if (mm == 0) line.pause = true;
           if (mm == 3 || mm == 4) spindleOn = true;
           if (mm == 5) spindleOn = false;
           if (mm == 3 || mm == 4 || mm == 5) line.isPen = m.penKind == machine::PenKind::Servo;
@@ -361,10 +371,15 @@ GcodeJob ParseJob(const std::string& text, const std::string& name,
       st.penLine = static_cast<int64_t>(job.lines.size());
     }
     line.after = st;
+    line.part = static_cast<int>(job.parts.size()) - 1;
     job.penDownMm += line.penDownMm;
     job.lines.push_back(line);
   }
   if (job.lines.empty()) ThrowData(name + ": no G-code lines in the job");
+  if (!job.parts.empty() && static_cast<int>(job.parts.size()) != job.parts.front().pen.count)
+    Bad(name, job.parts.back().fileLine,
+        "the job names " + std::to_string(job.parts.front().pen.count) + " pens but has " +
+            std::to_string(job.parts.size()) + " pen lines");
   if (check) check(job, text);
   EstimateTimes(job, m);
   return job;
@@ -382,6 +397,47 @@ double SegmentDistance(double px, double py, double ax, double ay, double bx, do
   const double u = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0.0;
   if (t) *t = u;
   return std::hypot(ax + u * dx - px, ay + u * dy - py);
+}
+
+const machine::JobPen* PenAt(const GcodeJob& job, int64_t index) {
+  if (job.parts.empty()) return nullptr;
+  const int part = index >= 0 && index < static_cast<int64_t>(job.lines.size())
+                       ? job.lines[static_cast<size_t>(index)].part
+                       : static_cast<int>(job.parts.size()) - 1;
+  return &job.parts[static_cast<size_t>(std::max(part, 0))].pen;
+}
+
+std::string PenPartText(const std::string& text, const GcodeJob& job, const std::string& pen) {
+  std::vector<std::string> raw;
+  for (size_t pos = 0; pos < text.size();) {
+    size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) nl = text.size();
+    raw.push_back(text.substr(pos, nl - pos));
+    pos = nl + 1;
+  }
+  std::string names;
+  for (const JobPart& p : job.parts) names += (names.empty() ? "'" : ", '") + p.pen.pen.name + "'";
+  size_t k = 0;
+  while (k < job.parts.size() && job.parts[k].pen.pen.name != pen) ++k;
+  if (k == job.parts.size())
+    ThrowUsage(job.path + ": --pen " + Quote(pen) + ": " +
+               (job.parts.empty() ? std::string("the job has no pens (it changes none)")
+                                  : "the job draws with the pens " + names));
+  auto line = [&](int fileLine) { return raw[static_cast<size_t>(fileLine - 1)] + "\n"; };
+  std::vector<uint8_t> skip(raw.size() + 1, 0);
+  for (const JobLine& l : job.lines)
+    if (l.pause && l.part == static_cast<int>(k)) skip[static_cast<size_t>(l.fileLine)] = 1;
+  std::string out;
+  for (int f = 1; f < job.parts.front().fileLine; ++f) out += line(f);
+  const int end =
+      k + 1 < job.parts.size() ? job.parts[k + 1].fileLine : static_cast<int>(raw.size()) + 1;
+  for (int f = job.parts[k].fileLine; f < end; ++f)
+    if (!skip[static_cast<size_t>(f)]) out += line(f);  // the change before this pen goes
+  // A part before the last ends parked: home and the end of the job follow, as the job's own.
+  if (k + 1 < job.parts.size() && job.lines.size() >= 2)
+    for (size_t i = job.lines.size() - 2; i < job.lines.size(); ++i)
+      out += line(job.lines[i].fileLine);
+  return out;
 }
 
 JobState StateBefore(const GcodeJob& job, int64_t index) {

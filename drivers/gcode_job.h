@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "machine/gcode_header.h"
 #include "machine/profile.h"
 
 namespace penrelief::drivers {
@@ -31,7 +32,16 @@ struct JobLine {
   bool isPen = false;       // raises or lowers the pen
   double seconds = 0;  // the firmware estimate's time from the previous line's answer to this one's
   double penDownMm = 0;  // xy length drawn by this line
+  bool pause = false;    // M0: the program holds until cycle start
+  int part = -1;         // the pen's part of the job it belongs to (GcodeJob::parts), -1: before
   JobState after;
+};
+
+// A pen's part of a job with pens: from its pen line (machine::PenLine) to the next.
+struct JobPart {
+  machine::JobPen pen;
+  int fileLine = 0;       // the pen line's
+  int64_t firstLine = 0;  // the first job line after it
 };
 
 struct GcodeJob {
@@ -39,7 +49,18 @@ struct GcodeJob {
   std::vector<JobLine> lines;
   uint64_t hash = 0;                  // FNV-1a of the file's bytes
   double seconds = 0, penDownMm = 0;  // seconds: fw::EstimateProgram of the whole job
+  std::vector<JobPart> parts;         // a job with pens: one per pen, in drawing order
 };
+
+// The pen of job line `index`'s part (the first part's before the first pen
+// line); nullptr for a job without pens.
+const machine::JobPen* PenAt(const GcodeJob& job, int64_t index);
+
+// The text of a job with pens that draws one pen's part alone: its lines
+// before the first pen line, that pen's part without its pause, then home
+// and the end of the program. A pen the job lacks is a usage Error naming the
+// job's pens.
+std::string PenPartText(const std::string& text, const GcodeJob& job, const std::string& pen);
 
 // Runs on the parsed job and its text before the job's time is estimated
 // (the pre-flight, drivers/preflight.h); throws to refuse the job.

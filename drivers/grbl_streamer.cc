@@ -144,8 +144,9 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
   std::deque<int64_t> inFlight;  // byte counts of sent, unanswered lines
   int64_t bytesInFlight = 0;
   int64_t next = 0;
-  bool stopping = false;               // an error came: send nothing more
-  bool holding = false, held = false;  // ... and lines after it were in flight: hold, reset
+  bool stopping = false;                  // an error came: send nothing more
+  int64_t pauseDue = -1, pauseSeen = -1;  // the pause line the device holds at, and the last asked
+  bool holding = false, held = false;     // ... and lines after it were in flight: hold, reset
   int idleReports = 0;
   r.startTime = link_.Now();
   lastRx_ = r.startTime;
@@ -261,6 +262,11 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
         if (inFlight.empty()) Calibrate(rep.status);
         if (holding && IsHeld(rep.status.state)) held = true;
         updateDone(rep.status);
+        if (!stopping && rep.status.state.rfind("Hold:0", 0) == 0 && r.acked < r.sent &&
+            lines[static_cast<size_t>(r.acked)].pause && r.acked != pauseSeen) {
+          pauseDue = r.acked;
+          r.done = std::max(r.done, r.acked);  // M0 waits for every move before it to end
+        }
         if (hooks.onProgress) hooks.onProgress(r);
         return true;
       case ReplyKind::Banner:
@@ -314,8 +320,26 @@ StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const St
     return false;
   };
 
+  // The device holds at a pause line: the user's answer resumes or aborts.
+  auto answerPause = [&]() -> bool {
+    pauseSeen = pauseDue;
+    pauseDue = -1;
+    const bool go = hooks.onPause(lines[static_cast<size_t>(pauseSeen)]);
+    lastRx_ = link_.Now();  // the time at the prompt is not the device's silence
+    if (go) {
+      link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
+      Log("cycle start after the pause at " + LineRef(lines[static_cast<size_t>(pauseSeen)]));
+      return true;
+    }
+    ResetAndAwaitBanner();
+    stopWith(StopKind::Aborted, "aborted by the user at the pause of " +
+                                    LineRef(lines[static_cast<size_t>(pauseSeen)]));
+    return false;
+  };
+
   try {
     for (;;) {
+      if (pauseDue >= 0 && hooks.onPause && !answerPause()) break;
       if (hooks.terminated && hooks.terminated()) {
         if (!holdAndAsk(true)) break;
       } else if (hooks.interrupted && hooks.interrupted() && !holdAndAsk(false)) {

@@ -35,6 +35,7 @@ struct StreamLine {
   int64_t jobIndex = -1;  // index into the job, -1 for lines the driver adds
   int fileLine = 0;
   bool makesBlock = false;
+  bool pause = false;                     // M0: the device holds there until cycle start
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // the move's ends (mm), where makesBlock
 };
 
@@ -60,6 +61,9 @@ struct StreamHooks {
   std::function<bool()> terminated;  // polled; true once asked to end (SIGTERM): as Ctrl-C, unasked
   std::function<bool()> askResume;   // held, pen up: true resumes, false aborts
   std::function<char()> realtime;    // polled; a real-time byte to send now ('!', '~'), 0: none
+  // The device holds at a pause line (M0), everything before it done: true
+  // sends cycle start ('~'), false aborts. Without it the device stays held.
+  std::function<bool(const StreamLine&)> onPause;
   std::function<void(const std::string&)> log;
 };
 

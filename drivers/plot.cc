@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/color.h"
+#include "core/format.h"
 #include "core/timer.h"
 #include "drivers/grbl_messages.h"
 #include "drivers/journal.h"
@@ -32,14 +34,24 @@ std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from) {
   for (size_t i = static_cast<size_t>(from); i < job.lines.size(); ++i) {
     const JobLine& j = job.lines[i];
     JobState before = StateBefore(job, static_cast<int64_t>(i));
-    out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock, before.x, before.y,
-                   j.after.x, j.after.y});
+    out.push_back({j.text, static_cast<int64_t>(i), j.fileLine, j.makesBlock, j.pause, before.x,
+                   before.y, j.after.x, j.after.y});
   }
   return out;
 }
 
-ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& m, int64_t done,
+std::string PenPrompt(const machine::Pen& pen) {
+  return "insert pen '" + pen.name + "' (" + FormatNumber(pen.widthMm) + " mm, " +
+         HexColor(pen.color) + "), then press Enter";
+}
+
+ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& profile, int64_t done,
                       int64_t sent, const GrblStatus* status) {
+  // The pen of the part the resume starts in: its dwells lift and lower it.
+  const machine::JobPen* jobPen = PenAt(job, done);
+  const int penIndex = jobPen ? machine::FindPen(profile, jobPen->pen.name) : -1;
+  const machine::MachineProfile m =
+      penIndex >= 0 ? machine::ForPen(profile, static_cast<size_t>(penIndex)) : profile;
   ResumePlan plan;
   plan.from = done;
   JobState start = StateBefore(job, done);
@@ -71,6 +83,10 @@ ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& m, int
       break;
     }
   }
+  // A pen change's pause: the pen is asked for before resuming.
+  if (plan.from < static_cast<int64_t>(job.lines.size()) &&
+      job.lines[static_cast<size_t>(plan.from)].pause && !job.parts.empty())
+    ++plan.from;
   JobState st = StateBefore(job, plan.from);
   for (const std::string& l : PenUpLines(m))
     plan.preamble.push_back(Added(l, m.penKind == machine::PenKind::ZAxis && l[0] == 'G'));
@@ -238,6 +254,31 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   hooks.terminated = opt.terminated;
   hooks.askResume = opt.askResume;
   hooks.realtime = opt.realtime;
+  if (opt.onPause)
+    hooks.onPause = [&](const StreamLine& at) {
+      writeJournal();  // a crash at the prompt resumes at the pause
+      PauseRequest q;
+      q.fileLine = at.fileLine;
+      if (at.jobIndex >= 0 && !job.parts.empty()) q.pen = PenAt(job, at.jobIndex);
+      q.prompt = q.pen ? PenPrompt(q.pen->pen)
+                       : "the job paused (M0 at line " + std::to_string(at.fileLine) +
+                             "); press Enter to go on";
+      log("pause at line " + std::to_string(at.fileLine) + ": " + q.prompt);
+      return opt.onPause(q);
+    };
+  if (opt.resume && opt.onPause && !job.parts.empty()) {
+    PauseRequest q;
+    q.pen = PenAt(job, from);
+    q.prompt = PenPrompt(q.pen->pen);
+    log("resume with pen " + std::to_string(q.pen->index + 1) + " of " +
+        std::to_string(q.pen->count) + ": " + q.prompt);
+    if (!opt.onPause(q)) {
+      result.stream.stop = StopKind::Aborted;
+      result.stream.message =
+          "aborted by the user before resuming with pen '" + q.pen->pen.name + "'";
+      return result;
+    }
+  }
 
   result.stream = streamer.Stream(lines, hooks);
   jobCounts(result.stream);

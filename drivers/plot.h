@@ -23,6 +23,17 @@ struct PlotProgress {
   GrblStatus status;
 };
 
+// A pause the user answers: the job's M0 (a pen change, with the pen now
+// due), or the pen a resumed job goes on with.
+struct PauseRequest {
+  std::string prompt;                    // one line: what to do, then press Enter
+  const machine::JobPen* pen = nullptr;  // the pen to insert; nullptr: a plain M0
+  int fileLine = 0;                      // the job line of the pause (0: at resume)
+};
+
+// "insert pen 'blue' (0.3 mm, #1f5fbf), then press Enter".
+std::string PenPrompt(const machine::Pen& pen);
+
 struct PlotOptions {
   machine::MachineProfile machine;
   StreamOptions stream;
@@ -35,11 +46,17 @@ struct PlotOptions {
   std::function<bool()> terminated;  // see StreamHooks
   std::function<bool()> askResume;
   std::function<char()> realtime;  // see StreamHooks
+  // Asked at each pause of the job (parked, pen up) and, on --resume of a
+  // job with pens, for the pen it goes on with: true goes on, false aborts.
+  // Without it the device stays held at an M0.
+  std::function<bool(const PauseRequest&)> onPause;
   std::function<void(const std::string&)> log;
 };
 
 // Where a resume starts: job line `from`, the pen travelling (up) to x, y first;
-// `midLine` when line `from` was cut part-way and continues from x, y.
+// `midLine` when line `from` was cut part-way and continues from x, y. In a
+// job with pens the pen and its dwells are those of line `from`'s part, and a
+// pen change's pause there is passed (the pen is asked for before resuming).
 struct ResumePlan {
   int64_t from = 0;
   double x = 0, y = 0;

@@ -63,6 +63,28 @@ std::string OutsideArea(const JobLine& l, const Area& a) {
   ThrowData(job.path + ":" + std::to_string(fileLine) + ": " + what + why);
 }
 
+// A job with pens goes to a profile that has them all: it pauses to change
+// them, and a profile without [[pens]] knows neither them nor where to park.
+template <typename Fail>
+void CheckJobPens(const GcodeJob& job, const machine::MachineProfile& m, const Fail& fail) {
+  if (job.parts.empty()) return;
+  std::string names;
+  for (const JobPart& p : job.parts) names += (names.empty() ? "'" : ", '") + p.pen.pen.name + "'";
+  const int changes = static_cast<int>(job.parts.size()) - 1;
+  if (!m.namedPens)
+    fail(job.parts.front().fileLine,
+         "the job draws with " + std::to_string(job.parts.size()) + " pen" +
+             (job.parts.size() > 1 ? "s" : "") + " (" + names + ") and changes pens " +
+             std::to_string(changes) + " time" + (changes == 1 ? "" : "s") + ", but " +
+             ProfileName(m) +
+             " has one [pen] and no [[pens]]; give --machine the profile with the pens it was "
+             "made for");
+  for (const JobPart& p : job.parts)
+    if (machine::FindPen(m, p.pen.pen.name) < 0)
+      fail(p.fileLine, "the job's pen " + Quote(p.pen.pen.name) + " is not one of the pens of " +
+                           ProfileName(m) + " (" + machine::PenNames(m) + ")");
+}
+
 }  // namespace
 
 void CheckJobExtent(const GcodeJob& job, const machine::MachineProfile& m, const std::string& why) {
@@ -82,6 +104,8 @@ void Preflight(const GcodeJob& job, const std::string& text, const machine::Mach
   if (!made.empty() && !machine::MadeFor(made, m))
     fail(1, "the job was made for " + Quote(made) + ", not for the machine " + profile +
                 "; give --machine the profile it was made for");
+
+  CheckJobPens(job, m, fail);
 
   const Area area = DrawableArea(m);
   for (const JobLine& l : job.lines) {

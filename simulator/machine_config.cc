@@ -8,6 +8,9 @@ SimConfig ConfigFromMachine(const machine::MachineProfile& m) {
   SimConfig c;
   c.firmware = machine::FirmwareSettings(m);
   c.penWidthMm = m.penWidthMm;
+  if (m.namedPens)
+    for (const machine::Pen& p : m.pens)
+      c.pens.push_back({p.name, p.widthMm, {p.color.r, p.color.g, p.color.b}});
   c.baud = m.baud;
   c.rxBufferBytes = m.rxBufferBytes;
   c.canvasWidthMm = m.areaWidthMm;

@@ -1,5 +1,6 @@
 #include "simulator/outputs.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 
@@ -9,8 +10,28 @@
 namespace penrelief::sim {
 
 Image CanvasImage(const Simulator& sim) {
-  Image image(sim.CanvasWidthPx(), sim.CanvasHeightPx(), 1);
-  image.pixels = sim.Canvas();
+  const std::vector<uint8_t>& mask = sim.PenMask();
+  if (mask.empty()) {
+    Image image(sim.CanvasWidthPx(), sim.CanvasHeightPx(), 1);
+    image.pixels = sim.Canvas();
+    return image;
+  }
+  // Inks filter the paper's light: where pens overlap their colours multiply.
+  const std::vector<SimPen>& pens = sim.Config().pens;
+  std::vector<std::array<uint8_t, 3>> colour(256);
+  for (int bits = 0; bits < 256; ++bits) {
+    double c[3] = {1, 1, 1};
+    for (size_t k = 0; k < pens.size(); ++k)
+      if (bits & (1 << k))
+        for (int i = 0; i < 3; ++i) c[i] *= pens[k].rgb[i] / 255.0;
+    for (int i = 0; i < 3; ++i)
+      colour[static_cast<size_t>(bits)][static_cast<size_t>(i)] =
+          static_cast<uint8_t>(std::lround(255 * c[i]));
+  }
+  Image image(sim.CanvasWidthPx(), sim.CanvasHeightPx(), 3);
+  for (size_t p = 0; p < mask.size(); ++p)
+    for (int i = 0; i < 3; ++i)
+      image.pixels[3 * p + static_cast<size_t>(i)] = colour[mask[p]][static_cast<size_t>(i)];
   return image;
 }
 
@@ -80,8 +101,26 @@ std::string ReportJson(const SimReport& r) {
       .Key("dwell_seconds")
       .Number(r.dwellSeconds, 3)
       .Key("stop_delay_seconds")
-      .Number(r.stopDelaySeconds, 3)
-      .EndObject();
+      .Number(r.stopDelaySeconds, 3);
+  if (!r.pens.empty()) {
+    w.Key("pen_changes").Int(r.penChanges);
+    w.Key("pens").BeginArray();
+    for (const PenReport& p : r.pens)
+      w.BeginObject()
+          .Key("name")
+          .String(p.name)
+          .Key("pen_down_mm")
+          .Number(p.penDownMm, 3)
+          .Key("pen_up_mm")
+          .Number(p.penUpMm, 3)
+          .Key("pen_lifts")
+          .Int(p.penLifts)
+          .Key("seconds")
+          .Number(p.seconds, 3)
+          .EndObject();
+    w.EndArray();
+  }
+  w.EndObject();
   return w.str() + "\n";
 }
 

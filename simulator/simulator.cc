@@ -29,6 +29,13 @@ struct Simulator::Impl final : public fw::Hal {
     config.canvasPxPerMm = g.pxPerMm;
     canvasW = g.width, canvasH = g.height;
     canvas.assign(static_cast<size_t>(canvasW) * canvasH, 255);
+    penWidth = c.pens.empty() ? c.penWidthMm : c.pens[0].widthMm;
+    if (!c.pens.empty()) {
+      penMask.assign(canvas.size(), 0);
+      pens.push_back({c.pens[0].name, 0, 0, 0, 0});
+      penOf.assign(c.pens.size(), -1);
+      penOf[0] = 0;
+    }
     Boot();
   }
 
@@ -118,8 +125,33 @@ struct Simulator::Impl final : public fw::Hal {
     double ax, ay, bx, by;
     MachineToAreaMm(config, a[0], a[1], ax, ay);
     MachineToAreaMm(config, b[0], b[1], bx, by);
-    InkSegment(canvas.data(), canvasW, canvasH, config.canvasPxPerMm, config.penWidthMm, ax, ay, bx,
-               by);
+    const PixelRect r =
+        InkSegment(canvas.data(), canvasW, canvasH, config.canvasPxPerMm, penWidth, ax, ay, bx, by);
+    if (!penMask.empty()) MarkPen(r, ax, ay, bx, by);
+  }
+
+  // The pixels of the segment the current pen inked get its bit.
+  void MarkPen(const PixelRect& rect, double ax, double ay, double bx, double by) {
+    const double ppm = config.canvasPxPerMm, r = penWidth / 2;
+    const double dx = bx - ax, dy = by - ay, len2 = dx * dx + dy * dy;
+    const uint8_t bit = static_cast<uint8_t>(1u << current);
+    for (int y = rect.y0; y < rect.y1; ++y)
+      for (int x = rect.x0; x < rect.x1; ++x) {
+        const double px = (x + 0.5) / ppm, py = (y + 0.5) / ppm;
+        double t = len2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / len2, 0.0, 1.0) : 0;
+        double ex = ax + t * dx - px, ey = ay + t * dy - py;
+        if (ex * ex + ey * ey <= r * r) penMask[static_cast<size_t>(y) * canvasW + x] |= bit;
+      }
+  }
+
+  // The figures since the current pen went in, added to its report in `to`.
+  void AddOpenPen(std::vector<PenReport>& to) const {
+    if (to.empty()) return;
+    PenReport& p = to[static_cast<size_t>(penOf[static_cast<size_t>(current)])];
+    p.penDownMm += pen.DownMm() - downAtInsert;
+    p.penUpMm += pen.UpMm() - upAtInsert;
+    p.penLifts += pen.Lifts() - liftsAtInsert;
+    p.seconds += std::max(lastActivity, insertedAt) - insertedAt;
   }
 
   void LinkDown() {
@@ -214,6 +246,15 @@ struct Simulator::Impl final : public fw::Hal {
   int canvasW = 1, canvasH = 1;
   std::vector<uint8_t> canvas;
   SimObserver* observer = nullptr;
+  // Pens: the one in the holder, its width, each pen's report (in the order
+  // first inserted; penOf maps a pen index to it), and the counters when it went in.
+  int current = 0;
+  double penWidth = 0.3;
+  std::vector<uint8_t> penMask;
+  std::vector<PenReport> pens;
+  std::vector<int> penOf;
+  double downAtInsert = 0, upAtInsert = 0, insertedAt = 0;
+  int64_t liftsAtInsert = 0, penChanges = 0;
 };
 
 Simulator::Simulator(const SimConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -283,7 +324,16 @@ SimReport Simulator::Report() const {
   r.clockSteps = s.clockSteps;
   r.dwellSeconds = s.firmware.DwellSeconds();
   r.stopDelaySeconds = s.firmware.StopDelaySeconds();
+  if (!s.config.pens.empty()) {
+    r.pens = s.pens;
+    s.AddOpenPen(r.pens);
+    r.penChanges = s.penChanges;
+  }
   return r;
+}
+
+const SimConfig& Simulator::Config() const {
+  return impl_->config;
 }
 
 const std::vector<TracePolyline>& Simulator::Trace() const {
@@ -297,6 +347,30 @@ int Simulator::CanvasHeightPx() const {
 }
 const std::vector<uint8_t>& Simulator::Canvas() const {
   return impl_->canvas;
+}
+const std::vector<uint8_t>& Simulator::PenMask() const {
+  return impl_->penMask;
+}
+
+void Simulator::InsertPen(int index) {
+  Impl& s = *impl_;
+  if (index < 0 || static_cast<size_t>(index) >= s.config.pens.size() || index == s.current) return;
+  s.AddOpenPen(s.pens);
+  s.current = index;
+  s.penWidth = s.config.pens[static_cast<size_t>(index)].widthMm;
+  if (s.penOf[static_cast<size_t>(index)] < 0) {
+    s.penOf[static_cast<size_t>(index)] = static_cast<int>(s.pens.size());
+    s.pens.push_back({s.config.pens[static_cast<size_t>(index)].name, 0, 0, 0, 0});
+  }
+  s.downAtInsert = s.pen.DownMm();
+  s.upAtInsert = s.pen.UpMm();
+  s.liftsAtInsert = s.pen.Lifts();
+  s.insertedAt = s.firstByteSeen ? std::max(s.lastActivity, s.now) : s.now;
+  ++s.penChanges;
+}
+
+int Simulator::Pen() const {
+  return impl_->current;
 }
 
 void Simulator::SetObserver(SimObserver* observer) {

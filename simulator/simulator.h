@@ -26,10 +26,21 @@ struct Faults {
   bool silent = false;             // never answer anything (not even the banner)
 };
 
+// A pen the virtual machine may hold: its tip and its ink.
+struct SimPen {
+  std::string name = "pen";
+  double widthMm = 0.3;
+  uint8_t rgb[3] = {0, 0, 0};
+};
+
 // What the virtual machine is: filled from a MachineProfile by the caller.
 struct SimConfig {
   fw::Settings firmware;  // what the firmware boots with ($ settings, pen kind, planner)
   double penWidthMm = 0.3;
+  // Named pens (at most 8; empty: one black pen of penWidthMm): the paper
+  // keeps which pens inked each pixel, the report each pen's figures; the
+  // holder starts with pens[0].
+  std::vector<SimPen> pens;
   int baud = 115200;  // 10 bits a byte on the wire; 0: infinitely fast
   int rxBufferBytes = 128;
   double canvasPxPerMm = 10.0;
@@ -45,6 +56,14 @@ struct TracePolyline {
   std::vector<double> x, y, t;  // machine mm, seconds
 };
 
+// One pen's share of a plot: what it drew while it was in the holder.
+struct PenReport {
+  std::string name;
+  double penDownMm = 0, penUpMm = 0;
+  int64_t penLifts = 0;
+  double seconds = 0;  // virtual time from its insertion to the next pen's (or the plot's end)
+};
+
 struct SimReport {
   double plotSeconds = 0;  // virtual time from the first byte received to idle after the last
   double penDownMm = 0, penUpMm = 0;
@@ -56,6 +75,8 @@ struct SimReport {
   int64_t clockSteps = 0;       // virtual-clock steps taken (each jumps to the next event)
   double dwellSeconds = 0;      // of the plot time, in G4 dwells
   double stopDelaySeconds = 0;  // of the plot time, in GRBL's $1 stop delays
+  std::vector<PenReport> pens;  // with named pens: each pen's, in the order first inserted
+  int64_t penChanges = 0;       // pens inserted after the first
 };
 
 // Area millimetres (top-left origin, y down) of a machine position, as the canvas shows it.
@@ -112,12 +133,20 @@ class Simulator {
   void Reconnect();
 
   SimReport Report() const;
+  const SimConfig& Config() const;
   const std::vector<TracePolyline>& Trace() const;
   // The ink canvas as 8-bit grey (0 = ink), canvasWidthPx x canvasHeightPx,
   // row 0 at the area's top edge.
   int CanvasWidthPx() const;
   int CanvasHeightPx() const;
   const std::vector<uint8_t>& Canvas() const;
+  // With named pens: per pixel, bit k set where pens[k] inked it; else empty.
+  const std::vector<uint8_t>& PenMask() const;
+
+  // A person puts pens[index] into the holder (at a pen change, the machine
+  // paused): from now on it inks, at its width and in its colour.
+  void InsertPen(int index);
+  int Pen() const;
 
   // Moves go to `observer` (nullptr: none) from now on.
   void SetObserver(SimObserver* observer);

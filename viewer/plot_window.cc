@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <mutex>
 #include <thread>
 
 #include "SimWindowShader.h"
@@ -234,6 +236,27 @@ struct PlotWindow::Impl {
   void Abort() {
     controls.abort = true;
     aborted = true;
+  }
+
+  // The plot's pending question (empty: none), answered by Enter or Esc this frame.
+  std::string AnswerPlotQuestion() {
+    std::lock_guard<std::mutex> lock(askMutex);
+    if (plotQuestion.empty() || plotAnswer >= 0) {
+      questionShown = false;
+      return {};
+    }
+    if (!questionShown) {  // an Enter pressed before the question does not answer it
+      questionShown = true;
+      confirmed = false;
+      return plotQuestion;
+    }
+    if (confirmed || aborted) {
+      plotAnswer = confirmed ? 1 : 0;
+      confirmed = false;
+      askDone.notify_all();
+      return {};
+    }
+    return plotQuestion;
   }
 
   // Takes what the plot sent and inks within the frame's budget; true when all is drawn.
@@ -493,6 +516,12 @@ struct PlotWindow::Impl {
 
   std::vector<WindowKey> keys;
   bool showTravel = true, aborted = false, closeAsked = false, confirmed = false;
+  // A question from the plot's thread (a pen change), shown until Enter or Esc.
+  std::mutex askMutex;
+  std::condition_variable askDone;
+  std::string plotQuestion;
+  int plotAnswer = -1;  // 1 go on, 0 abort, -1 not yet
+  bool questionShown = false;
   FrameStats stats;
 };
 
@@ -553,7 +582,7 @@ drivers::PlotResult PlotWindow::Run(const std::function<drivers::PlotResult()>& 
       s.HandleKeys();
       bool ended = false;
       const bool drawn = s.Pull(ended);
-      s.DrawFrame("");
+      s.DrawFrame(s.AnswerPlotQuestion());
       // An abort from elsewhere (Ctrl-C on the terminal) closes the window as Esc does.
       const bool abortedElsewhere = ended && s.model->Status().aborted;
       if (ended && drawn &&
@@ -586,6 +615,16 @@ bool PlotWindow::Ask(const std::string& question, const std::function<int()>& an
     if (s.aborted || a == 0) return false;
     s.Pace(start);
   }
+}
+
+bool PlotWindow::AskFromPlot(const std::string& question) {
+  Impl& s = *impl_;
+  std::unique_lock<std::mutex> lock(s.askMutex);
+  s.plotQuestion = question;
+  s.plotAnswer = -1;
+  s.askDone.wait(lock, [&] { return s.plotAnswer >= 0; });
+  s.plotQuestion.clear();
+  return s.plotAnswer == 1;
 }
 
 bool PlotWindow::Aborted() const {

@@ -70,6 +70,9 @@ class PlotWindow {
   // Shows `question` until Enter (true) or Esc or closing the window (false);
   // `answer` may answer first from elsewhere (a terminal): 1 yes, 0 no, -1 not yet.
   bool Ask(const std::string& question, const std::function<int()>& answer);
+  // From the plot's thread during Run: shows `question` (a pen change) and
+  // waits for Enter (true) or Esc or closing the window (false).
+  bool AskFromPlot(const std::string& question);
   // Whether the user pressed Esc or closed the window during the last Run.
   bool Aborted() const;
   const FrameStats& Stats() const;
