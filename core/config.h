@@ -73,6 +73,10 @@ class ConfigFile {
   // "key[i].name". An empty array is 0 tables.
   size_t TableCount(std::string_view key);
 
+  // From now on only these keys may be read: reading another is a programming
+  // error (std::logic_error), so every key a file can have is in one registry.
+  void Declare(const std::vector<std::string>& keys);
+
   // Throws a usage Error for the first key present in the file that no accessor read.
   void RejectUnknownKeys() const;
 
@@ -83,6 +87,7 @@ class ConfigFile {
 
  private:
   ConfigFile();
+  void Ask(std::string_view key);  // checks Declare's list and marks the key read
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::string path_;
