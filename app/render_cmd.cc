@@ -1,17 +1,23 @@
 // penrelief render: the drawing (SVG), its preview (PNG), a stroke dump and stats.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
+#include <string>
+#include <vector>
 
 #include "app/cli.h"
 #include "app/report.h"
 #include "app/toolpath_report.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "gl/context.h"
+#include "machine/gcode_header.h"
 #include "machine/profile.h"
 #include "render/gl/pipeline_gl.h"
 #include "render/lines/hachure_stage.h"
@@ -34,9 +40,10 @@ void WriteStrokeCounts(JsonWriter& w, const lines::StrokeSet& set, bool withLeng
   std::array<double, lines::kStrokeClassCount> len = lines::PageLengthMm(set);
   w.BeginObject();
   for (lines::StrokeClass c : {lines::StrokeClass::Silhouette, lines::StrokeClass::FormLine,
-                               lines::StrokeClass::Skeleton}) {
+                               lines::StrokeClass::Skeleton, lines::StrokeClass::Water}) {
     int i = static_cast<int>(c);
-    if (c == lines::StrokeClass::Skeleton && count[i] == 0) continue;
+    if ((c == lines::StrokeClass::Skeleton || c == lines::StrokeClass::Water) && count[i] == 0)
+      continue;
     w.Key(lines::StrokeClassName(c)).BeginObject();
     w.Key("strokes").Int(static_cast<int64_t>(count[i]));
     w.Key("points").Int(static_cast<int64_t>(points[i]));
@@ -44,6 +51,28 @@ void WriteStrokeCounts(JsonWriter& w, const lines::StrokeSet& set, bool withLeng
     w.EndObject();
   }
   w.EndObject();
+}
+
+// The drawing's pens in their drawing order, one SVG layer each: the pens
+// [pens] gives the layers that have strokes.
+std::vector<lines::SvgPen> SvgPens(const scene::Scene& scene, const machine::MachineProfile& m,
+                                   const lines::StrokeSet& visible) {
+  const std::vector<int> classPen = scene::LayerPenIndices(scene, m);
+  std::vector<int> used;
+  for (const lines::StrokeSet::Stroke& s : visible.strokes) {
+    const int p = classPen[static_cast<size_t>(s.cls)];
+    if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
+  }
+  std::vector<lines::SvgPen> pens;
+  const std::vector<int> order = toolpath::PenOrder(m, used, scene.penOrder);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const machine::Pen& pen = m.pens[static_cast<size_t>(order[k])];
+    lines::SvgPen sp{machine::LayerLabel(pen, k), HexColor(pen.color), 0};
+    for (int c = 0; c < lines::kStrokeClassCount; ++c)
+      if (classPen[static_cast<size_t>(c)] == order[k]) sp.classes |= 1u << c;
+    pens.push_back(sp);
+  }
+  return pens;
 }
 
 }  // namespace
@@ -86,6 +115,11 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
                                          outs.png.has_value());
     return scene::AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
   }();
+  const bool pens = outs.drawForMachine && !scene.layerPens.empty();
+  if (!scene.layerPens.empty() && !outs.drawForMachine)
+    job.warnings.push_back(
+        "the scene's [pens] apply with --machine (a profile with those pens); this drawing is for "
+        "one black pen");
   PrintWarnings(job.warnings);
   const terrain::Camera& camera = job.mesh.camera;
 
@@ -95,12 +129,14 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   lines::SvgParams svgParams;
   svgParams.widthStepPt = scene.svgWidthStepPt;
   svgParams.title = "penrelief: " + scene.path;
+  if (pens) svgParams.pens = SvgPens(scene, *machine, job.drawing.visible);
   std::string svg = lines::EncodeSvg(job.drawing.visible, svgParams);
   double svgSeconds = timer.Lap();
   std::string png;
   if (outs.png) {
-    png = EncodePng(glDrawing ? *glDrawing->ink
-                              : lines::RasterizePreview(job.drawing.visible, camera));
+    png = EncodePng(glDrawing && !pens
+                        ? *glDrawing->ink
+                        : lines::RasterizePreview(job.drawing.visible, camera, svgParams.pens));
   }
   double pngSeconds = timer.Lap();
   std::string tone;
@@ -115,8 +151,15 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   std::optional<toolpath::ToolpathResult> toolpath;
   std::string planSvg;
   if (machine && outs.gcode) {
-    toolpath = toolpath::BuildPenPlan(viewer::DrawingFromStrokes(job.drawing.visible), *machine,
-                                      toolpath::ToolpathParams{}, outs.stats.has_value());
+    const toolpath::Drawing drawing = viewer::DrawingFromStrokes(job.drawing.visible);
+    toolpath::ToolpathParams params;
+    std::map<std::string, std::string> layerPens;
+    if (pens) {
+      params.penOrder = scene.penOrder;
+      layerPens = scene.layerPens;
+    }
+    toolpath = toolpath::BuildPenPlan(drawing, *machine, params, outs.stats.has_value(),
+                                      toolpath::PensForLayers(drawing, *machine, layerPens));
     if (outs.planSvg) planSvg = toolpath::EncodePlanSvg(toolpath->plan, *machine, false);
   }
   double toolpathSeconds = timer.Lap();
@@ -174,7 +217,8 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
     if (scene.hachures.method == lines::DrawMethod::Hachures) {
       WriteHachureReport(w, job.drawing.hachures);
       WriteContourReport(w, job.drawing.contour);
-      if (scene.hachures.skeleton.enabled) WriteSkeletonReport(w, job.drawing.skeleton);
+      if (scene.hachures.skeleton.enabled || scene.hachures.rivers.enabled)
+        WriteSkeletonReport(w, job.drawing.skeleton);
     }
     w.Key("strokes_on_surface");
     WriteStrokeCounts(w, job.drawing.candidates, false);

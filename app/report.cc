@@ -35,6 +35,7 @@ void WriteSkeletonReport(JsonWriter& w, const lines::SkeletonStats& s) {
   w.Key("samples").Int(static_cast<int64_t>(s.samples));
   w.Key("valley_lines").Int(static_cast<int64_t>(s.valleyLines));
   w.Key("ridge_lines").Int(static_cast<int64_t>(s.ridgeLines));
+  w.Key("river_lines").Int(static_cast<int64_t>(s.riverLines));
   w.Key("seconds").Number(s.seconds, 4);
   w.EndObject();
 }

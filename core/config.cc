@@ -322,6 +322,21 @@ std::optional<std::vector<double>> ConfigFile::NumberArray(std::string_view key,
   return out;
 }
 
+std::optional<std::vector<std::string>> ConfigFile::StringArray(std::string_view key) {
+  Ask(key);
+  auto node = impl_->Find(key);
+  if (!node) return std::nullopt;
+  const toml::array* arr = node.as_array();
+  if (!arr) Fail(key, std::string("must be an array of strings, not ") + TypeName(*node.node()));
+  std::vector<std::string> out;
+  for (const toml::node& el : *arr) {
+    auto s = el.value_exact<std::string>();
+    if (!s) Fail(key, std::string("must hold strings only, not ") + TypeName(el));
+    out.push_back(*s);
+  }
+  return out;
+}
+
 size_t ConfigFile::TableCount(std::string_view key) {
   Ask(key);
   auto node = impl_->Find(key);

@@ -68,6 +68,9 @@ class ConfigFile {
   std::optional<std::vector<double>> NumberArray(std::string_view key, size_t count,
                                                  Range range = Range::Any());
 
+  // An array of strings.
+  std::optional<std::vector<std::string>> StringArray(std::string_view key);
+
   // The tables of an array of tables ([[key]]), 0 when absent; the nearest
   // file that sets it gives the whole array, and table i's keys read as
   // "key[i].name". An empty array is 0 tables.

@@ -59,6 +59,8 @@ std::string ValueFor(const SceneKey& k) {
       return def;
     case KeyKind::NumberArray:
       return "[400000.5, 4000000.25]";
+    case KeyKind::StringArray:
+      return "[\"fine\", \"blue\"]";
     case KeyKind::String:
     case KeyKind::Path:
       return "\"x\"";

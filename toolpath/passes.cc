@@ -58,7 +58,9 @@ std::vector<PenPath> SplitIntoPasses(const Drawing& d, double pen, int64_t* pass
     const uint32_t segs = l.count - 1;
     double maxW = 0;
     for (uint32_t i = 0; i < segs; ++i) maxW = std::max(maxW, static_cast<double>(w[i]));
-    const int n = std::clamp(static_cast<int>(std::ceil(maxW / pen - 1e-6)), 1, kMaxPasses);
+    // A stroke dump keeps widths to 0.0005 pt (0.2 um): no pass for less than that.
+    const int n =
+        std::clamp(static_cast<int>(std::ceil((maxW - 2e-4) / pen - 1e-6)), 1, kMaxPasses);
     if (n == 1) {
       out.push_back({{p, p + l.count}, li, l.layer, 1});
       ++passes;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/timer.h"
 #include "render/lines/drawing.h"
@@ -46,22 +47,34 @@ StrokeDrawing DrawHachureStrokes(const terrain::BSplineSurface& surface,
     ExtractSilhouettes(mesh, facing, style, d.candidates);
   }
   d.times.silhouettes = timer.Lap();
-  if (params.skeleton.enabled) {
+  // The valley lines are the rivers' where rivers are drawn.
+  SkeletonParams sk = params.skeleton;
+  sk.valleys = !params.rivers.enabled;
+  if (sk.enabled && (sk.valleys || sk.ridges)) {
     // Skeletal lines from the pen's width to MW, graded by upstream area.
-    SkeletonParams sk = params.skeleton;
-    sk.minWidthPt = params.penWidthMm / terrain::kMmPerPt;
+    const double pen = params.skeletonPenMm > 0 ? params.skeletonPenMm : params.penWidthMm;
+    sk.minWidthPt = pen / terrain::kMmPerPt;
     sk.maxWidthPt = std::max(sk.minWidthPt, style.maxWidthPt);
     ExtractSkeleton(surface, sk, exists, d.candidates, &d.skeleton);
-    d.times.skeleton = timer.Lap();
   }
+  if (params.rivers.enabled) {
+    RiverParams rivers = params.rivers;
+    const double pen = params.riverPenMm > 0 ? params.riverPenMm : params.penWidthMm;
+    rivers.minWidthPt = pen / terrain::kMmPerPt;
+    ExtractRivers(surface, params.skeleton, rivers, exists, d.candidates, &d.skeleton);
+  }
+  d.times.skeleton = timer.Lap();
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   if (params.silhouettes == SilhouetteMode::Contour)
     d.visible = DropShortPieces(d.visible, StrokeClass::Silhouette, params.minLengthMm);
   d.times.visibility = timer.Lap();
 
   // The fall lines are traced visible, straight into the visible set (the
-  // candidates keep the silhouettes only).
-  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures);
+  // candidates keep the silhouettes only), leaving out the tone other pens lay.
+  std::optional<PageCoverage> others;
+  if (params.inkOnTop) others = CoverageOf(d.visible, params.inkOnTop);
+  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures,
+                others ? &*others : nullptr);
   d.times.formLines = timer.Lap();
   d.formLines.drawnEdges = d.hachures.lines;
   return d;

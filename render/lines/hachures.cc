@@ -7,6 +7,7 @@
 
 #include "core/timer.h"
 #include "render/lines/fall_lines.h"
+#include "render/lines/stroke_io.h"
 
 namespace penrelief::lines {
 namespace {
@@ -64,8 +65,9 @@ class Tracer {
  public:
   Tracer(const terrain::BSplineSurface& s, const terrain::Camera& cam,
          const mesh::DepthRaster& depth, const VisibilityMask& mask, const StyleParams& style,
-         const HachureParams& prm)
-      : s_(s),
+         const HachureParams& prm, const PageCoverage* others)
+      : others_(others),
+        s_(s),
         cam_(cam),
         depth_(depth),
         mask_(mask),
@@ -102,6 +104,7 @@ class Tracer {
     if (!(n.page.x >= 0 && n.page.y >= 0 && n.page.x <= cam_.pageWidthMm() &&
           n.page.y <= cam_.pageHeightMm()))
       return std::nullopt;
+    if (others_) n.tone = ToneLeft(n.tone, others_->At(n.page));
     if (!(n.tone >= prm_.minTone)) return std::nullopt;
     return n;
   }
@@ -308,6 +311,7 @@ class Tracer {
   HachureStats stats;
 
  private:
+  const PageCoverage* others_;
   const terrain::BSplineSurface& s_;
   const terrain::Camera& cam_;
   const mesh::DepthRaster& depth_;
@@ -357,12 +361,60 @@ ToneLayout LayoutForTone(double tone, const StyleParams& style, const HachurePar
 void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
                    const mesh::DepthRaster& depth, const VisibilityMask& mask,
                    const StyleParams& style, const HachureParams& params, StrokeSet& out,
-                   HachureStats* stats) {
+                   HachureStats* stats, const PageCoverage* others) {
   Timer timer;
-  Tracer tracer(surface, camera, depth, mask, style, params);
+  Tracer tracer(surface, camera, depth, mask, style, params, others);
   tracer.Run(out);
   tracer.stats.seconds = timer.Lap();
   if (stats) *stats = tracer.stats;
+}
+
+double PageCoverage::At(glm::dvec2 p) const {
+  const int x = static_cast<int>(std::floor(p.x * pxPerMm)),
+            y = static_cast<int>(std::floor(p.y * pxPerMm));
+  if (x < 0 || y < 0 || x >= width || y >= height) return 0.0;
+  return cover[static_cast<size_t>(y) * width + x];
+}
+
+namespace {
+
+// A box blur of radius r pixels along rows (step 1) or columns (step w), in place.
+void BoxBlur(std::vector<float>& v, int w, int h, int r, bool rows) {
+  const int n = rows ? w : h, lines = rows ? h : w;
+  std::vector<double> prefix(static_cast<size_t>(n) + 1);
+  for (int l = 0; l < lines; ++l) {
+    auto at = [&](int i) -> float& {
+      return rows ? v[static_cast<size_t>(l) * w + i] : v[static_cast<size_t>(i) * w + l];
+    };
+    for (int i = 0; i < n; ++i)
+      prefix[static_cast<size_t>(i) + 1] = prefix[static_cast<size_t>(i)] + at(i);
+    for (int i = 0; i < n; ++i) {
+      const int a = std::max(0, i - r), b = std::min(n, i + r + 1);
+      at(i) = static_cast<float>((prefix[static_cast<size_t>(b)] - prefix[static_cast<size_t>(a)]) /
+                                 (b - a));
+    }
+  }
+}
+
+}  // namespace
+
+PageCoverage CoverageOf(const StrokeSet& strokes, unsigned classes, double pxPerMm) {
+  PageCoverage c;
+  c.pxPerMm = pxPerMm;
+  c.width = std::max(1, static_cast<int>(std::ceil(strokes.pageWidthMm * pxPerMm)));
+  c.height = std::max(1, static_cast<int>(std::ceil(strokes.pageHeightMm * pxPerMm)));
+  c.cover = InkCover(strokes, classes, c.width, c.height, pxPerMm);
+  const int r = std::max(1, static_cast<int>(std::lround(0.5 * PageCoverage::kBlurMm * pxPerMm)));
+  for (int pass = 0; pass < 2; ++pass) {
+    BoxBlur(c.cover, c.width, c.height, r, true);
+    BoxBlur(c.cover, c.width, c.height, r, false);
+  }
+  return c;
+}
+
+double ToneLeft(double target, double cover) {
+  if (!(cover < 1.0)) return 0.0;
+  return std::clamp((target - cover) / (1.0 - cover), 0.0, 1.0);
 }
 
 Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& camera,

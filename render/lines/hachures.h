@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "core/png_io.h"
 #include "render/lines/skeleton.h"
@@ -58,7 +59,33 @@ struct HachureParams {
   SilhouetteMode silhouettes = SilhouetteMode::Contour;  // style.silhouettes
   double contourCellPen = 8.0;  // contour generator grid cells, in pen widths on the page
   SkeletonParams skeleton;      // style.skeleton*: valley and ridge lines
+  RiverParams rivers;           // style.rivers*: valley lines as rivers, for a blue pen
+  // The pens of the skeleton and the rivers (0: the hachures' pen): their
+  // narrowest lines (render --machine: the pens [pens] maps them to).
+  double skeletonPenMm = 0.0, riverPenMm = 0.0;
+  // Bit c set: stroke class c is drawn by another pen on top of the
+  // hachures, so their tone target leaves out the ink it lays (render --machine).
+  unsigned inkOnTop = 0;
 };
+
+// The share of the page another pen's ink covers, averaged over a disc
+// about the size the eye merges hachures over (PageCoverage::kBlurMm).
+struct PageCoverage {
+  static constexpr double kBlurMm = 1.0;
+  int width = 0, height = 0;
+  double pxPerMm = 4.0;
+  std::vector<float> cover;  // 0 paper .. 1 ink, row 0 at the page's top
+  // The share at a page point (0 off the page).
+  double At(glm::dvec2 pageMm) const;
+};
+
+// The ink of `strokes` (visible, page mm) of the classes in `classes` (bit
+// c for class c), blurred by a box of kBlurMm on a side, run twice.
+PageCoverage CoverageOf(const StrokeSet& strokes, unsigned classes, double pxPerMm = 4.0);
+
+// The tone the hachures must lay so that, with `cover` of the paper already
+// inked underneath or on top, the page shows `target`: 1 - (1 - t)(1 - c) = target.
+double ToneLeft(double target, double cover);
 
 // Tone of a surface point with unit normal n: W / MW, clamped to [0, 1].
 double HachureTone(const glm::dvec3& unitNormal, const glm::dvec3& light, const StyleParams& style);
@@ -85,10 +112,11 @@ struct HachureStats {
 // coordinates for all its points). `depth` is the surface's depth raster
 // (where page points are lifted onto the surface from); `mask` the
 // visibility test.
+// With `others`, the tone at a point is what their ink leaves (ToneLeft).
 void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
                    const mesh::DepthRaster& depth, const VisibilityMask& mask,
                    const StyleParams& style, const HachureParams& params, StrokeSet& out,
-                   HachureStats* stats = nullptr);
+                   HachureStats* stats = nullptr, const PageCoverage* others = nullptr);
 
 // The target tone per pixel of the view (W / MW on the exact surface at the
 // visible point, 0 below the minimum tone), as gray ink with alpha: gray 255

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <queue>
 
 #include "core/timer.h"
@@ -122,12 +123,15 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
 
 namespace {
 
-// The lines of one flow grid: from each head down to an outlet or to the
-// larger stream it joins (the largest donor continues through a junction).
-size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, const SkeletonParams& params,
-                  StrokeSet& out) {
+// A line's width at a sample of drained area `area`, `fromHead` samples below its head.
+using WidthAt = std::function<float(double area, int fromHead)>;
+
+// The lines of one flow grid where the drained area is at least `t`: from
+// each head down to an outlet or to the larger stream it joins (the largest
+// donor continues through a junction).
+size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, double t,
+                  const WidthAt& widthFor, StrokeClass cls, StrokeSet& out) {
   const size_t n = f.receiver.size();
-  const double t = params.minAreaM2;
   std::vector<uint32_t> mainDonor(n, FlowGrid::kNoReceiver);
   std::vector<uint8_t> hasDonor(n, 0);
   for (size_t q = 0; q < n; ++q) {
@@ -139,10 +143,6 @@ size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, const Ske
         (f.areaM2[q] == f.areaM2[m] && q < m))
       m = static_cast<uint32_t>(q);
   }
-  auto widthFor = [&](double area) {
-    double g = std::clamp(std::log(area / t) / std::log(kFullWidthAreas), 0.0, 1.0);
-    return static_cast<float>(params.minWidthPt + (params.maxWidthPt - params.minWidthPt) * g);
-  };
   size_t lines = 0;
   std::vector<uint32_t> path;
   std::vector<glm::dvec2> uv, smooth;
@@ -174,7 +174,8 @@ size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, const Ske
     pts.clear();
     ws.clear();
     for (size_t i = 0; i < uv.size(); ++i) {
-      float w = widthFor(f.areaM2[path[std::min(i, path.size() - 2)]]);
+      const size_t at = std::min(i, path.size() - 2);
+      float w = widthFor(f.areaM2[path[at]], static_cast<int>(at));
       pts.push_back(s.Position(uv[i].x, uv[i].y));
       ws.push_back(w);
       if (i + 1 < uv.size()) {
@@ -184,7 +185,7 @@ size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, const Ske
       }
     }
     ws.back() = ws[ws.size() - 2];
-    out.Add(StrokeClass::Skeleton, pts, ws);
+    out.Add(cls, pts, ws);
     ++lines;
   }
   return lines;
@@ -196,14 +197,46 @@ void ExtractSkeleton(const terrain::BSplineSurface& s, const SkeletonParams& par
                      const SurfaceExists& exists, StrokeSet& out, SkeletonStats* statsOut) {
   Timer timer;
   SkeletonStats stats;
-  FlowGrid valleys = RouteFlow(s, params.samplesPerSpan, 1, exists);
-  stats.samples = valleys.receiver.size();
-  stats.valleyLines = TraceLines(s, valleys, params, out);
+  const double t = params.minAreaM2;
+  // Graded by accumulation: minWidthPt at the threshold, maxWidthPt at 100 times it.
+  const WidthAt widthFor = [&](double area, int) {
+    double g = std::clamp(std::log(area / t) / std::log(kFullWidthAreas), 0.0, 1.0);
+    return static_cast<float>(params.minWidthPt + (params.maxWidthPt - params.minWidthPt) * g);
+  };
+  if (params.valleys) {
+    FlowGrid valleys = RouteFlow(s, params.samplesPerSpan, 1, exists);
+    stats.samples = valleys.receiver.size();
+    stats.valleyLines = TraceLines(s, valleys, t, widthFor, StrokeClass::Skeleton, out);
+  }
   if (params.ridges) {
     FlowGrid ridges = RouteFlow(s, params.samplesPerSpan, -1, exists);
-    stats.ridgeLines = TraceLines(s, ridges, params, out);
+    stats.samples = ridges.receiver.size();
+    stats.ridgeLines = TraceLines(s, ridges, t, widthFor, StrokeClass::Skeleton, out);
   }
   stats.seconds = timer.Lap();
+  if (statsOut) *statsOut = stats;
+}
+
+double RiverWidthPt(const RiverParams& p, double areaM2, int fromSource) {
+  const double grown = p.minWidthPt * std::pow(std::max(1.0, areaM2 / p.minAreaM2), p.exponent);
+  const double w = std::min(std::max(p.minWidthPt, p.maxWidthPt), grown);
+  if (p.taperSamples <= 0 || fromSource >= p.taperSamples) return w;
+  const double f = static_cast<double>(std::max(0, fromSource)) / p.taperSamples;
+  return w * (0.25 + 0.75 * f);
+}
+
+void ExtractRivers(const terrain::BSplineSurface& s, const SkeletonParams& grid,
+                   const RiverParams& rivers, const SurfaceExists& exists, StrokeSet& out,
+                   SkeletonStats* statsOut) {
+  Timer timer;
+  SkeletonStats stats = statsOut ? *statsOut : SkeletonStats{};
+  FlowGrid valleys = RouteFlow(s, grid.samplesPerSpan, 1, exists);
+  stats.samples = valleys.receiver.size();
+  const WidthAt widthFor = [&](double area, int fromHead) {
+    return static_cast<float>(RiverWidthPt(rivers, area, fromHead));
+  };
+  stats.riverLines = TraceLines(s, valleys, rivers.minAreaM2, widthFor, StrokeClass::Water, out);
+  stats.seconds += timer.Lap();
   if (statsOut) *statsOut = stats;
 }
 

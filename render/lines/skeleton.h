@@ -24,6 +24,7 @@ namespace penrelief::lines {
 
 struct SkeletonParams {
   bool enabled = false;      // style.skeleton
+  bool valleys = true;       // valley lines (false where the rivers draw them)
   bool ridges = true;        // style.skeleton_ridges: ridge lines as well as valley lines
   double minAreaM2 = 2.5e5;  // style.skeleton_min_area_m2: upstream ground area that starts a line
   int samplesPerSpan = 2;    // style.skeleton_samples_per_cell: grid samples per knot span
@@ -32,6 +33,26 @@ struct SkeletonParams {
   double minWidthPt = 0.85;
   double maxWidthPt = 2.0;
 };
+
+// Rivers: the valley lines drawn as water (StrokeClass::Water) for a blue
+// pen, as on Imhof's and the Swiss relief maps. Width grows with the drained
+// area as channels do, w = w0 (A / A0)^exponent (Leopold and Maddock 1953,
+// "The hydraulic geometry of stream channels": width ~ discharge^0.5, and
+// discharge ~ drained area), from the pen's width at the source threshold
+// A0 up to maxWidthPt, and tapers at the source.
+struct RiverParams {
+  bool enabled = false;      // style.rivers
+  double minAreaM2 = 5e5;    // style.river_min_area_m2: the drained area where a river starts
+  double maxWidthPt = 3.0;   // style.river_max_width_pt: the widest river
+  double exponent = 0.5;     // style.river_width_exponent
+  double minWidthPt = 0.85;  // w0: the water pen's width, set by the drawing method
+  // The source tapers from a quarter of w0 over this many flow-grid samples.
+  int taperSamples = 4;
+};
+
+// A river's width at drained area `areaM2`, `fromSource` flow-grid samples
+// below its source: non-decreasing downstream.
+double RiverWidthPt(const RiverParams& params, double areaM2, int fromSource);
 
 // Flow routing of the samples: receiver index (or kNoReceiver at an outlet:
 // the grid's edge and samples beside the outside, where water leaves, and
@@ -56,6 +77,7 @@ struct SkeletonStats {
   size_t samples = 0;
   size_t valleyLines = 0;
   size_t ridgeLines = 0;
+  size_t riverLines = 0;
   double seconds = 0.0;
 };
 
@@ -66,5 +88,13 @@ struct SkeletonStats {
 // world coordinates (clip them with ClipToVisible).
 void ExtractSkeleton(const terrain::BSplineSurface& s, const SkeletonParams& params,
                      const SurfaceExists& exists, StrokeSet& out, SkeletonStats* stats = nullptr);
+
+// The rivers: valley lines where the drained area is at least
+// rivers.minAreaM2, on the flow grid of `grid` (its samples per span), traced
+// as ExtractSkeleton traces them; appended as StrokeClass::Water in world
+// coordinates, each with widths that grow downstream.
+void ExtractRivers(const terrain::BSplineSurface& s, const SkeletonParams& grid,
+                   const RiverParams& rivers, const SurfaceExists& exists, StrokeSet& out,
+                   SkeletonStats* stats = nullptr);
 
 }  // namespace penrelief::lines

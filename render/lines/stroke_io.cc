@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
+#include "core/color.h"
 #include "core/json.h"
 #include "render/terrain/camera.h"
 
@@ -43,6 +45,47 @@ void AppendNumber(std::string& out, double v, int decimals) {
 
 }  // namespace
 
+namespace {
+
+// The polylines of class `cls`: runs of segments with the same quantized width, one each.
+void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, double step) {
+  if (!strokes.HasPage()) return;
+  auto segWidth = [&](uint32_t i) {
+    return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
+  };
+  for (const StrokeSet::Stroke& s : strokes.strokes) {
+    if (s.cls != cls || s.count < 2) continue;
+    uint32_t i = s.first, end = s.first + s.count - 1;
+    while (i < end) {
+      double w = segWidth(i);
+      uint32_t j = i + 1;
+      while (j < end && segWidth(j) == w) ++j;
+      out += "<polyline stroke-width=\"";
+      AppendNumber(out, w * terrain::kMmPerPt, 4);
+      out += "\" points=\"";
+      for (uint32_t k = i; k <= j; ++k) {
+        if (k > i) out += ' ';
+        AppendNumber(out, strokes.page[k].x, 3);
+        out += ',';
+        AppendNumber(out, strokes.page[k].y, 3);
+      }
+      out += "\"/>\n";
+      i = j;
+    }
+  }
+}
+
+bool HasClass(const StrokeSet& strokes, StrokeClass cls) {
+  return std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
+                     [cls](const auto& s) { return s.cls == cls; });
+}
+
+// Bottom to top: form lines, skeletal lines, rivers, silhouettes.
+constexpr StrokeClass kLayerOrder[] = {StrokeClass::FormLine, StrokeClass::Skeleton,
+                                       StrokeClass::Water, StrokeClass::Silhouette};
+
+}  // namespace
+
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   std::string out;
   // Room for every point (two coordinates, about 20 bytes) and polyline, so
@@ -62,43 +105,36 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   out += "\">\n";
   if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
   const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
-  // The skeleton layer (between the two) only where there are skeletal lines.
-  const bool skeleton = std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
-                                    [](const auto& s) { return s.cls == StrokeClass::Skeleton; });
-  for (StrokeClass cls : {StrokeClass::FormLine, StrokeClass::Skeleton, StrokeClass::Silhouette}) {
-    if (cls == StrokeClass::Skeleton && !skeleton) continue;
-    std::string name = StrokeClassName(cls);
-    out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
-           "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-    if (!strokes.HasPage()) {
+  const char* kStyle = "fill=\"none\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
+  if (params.pens.empty()) {
+    // The skeleton and water layers only where there are such lines.
+    for (StrokeClass cls : kLayerOrder) {
+      if ((cls == StrokeClass::Skeleton || cls == StrokeClass::Water) && !HasClass(strokes, cls))
+        continue;
+      std::string name = StrokeClassName(cls);
+      out +=
+          "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
+          "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
+      AppendClass(out, strokes, cls, step);
       out += "</g>\n";
-      continue;
     }
-    for (const StrokeSet::Stroke& s : strokes.strokes) {
-      if (s.cls != cls || s.count < 2) continue;
-      // Runs of segments with the same quantized width become one polyline each.
-      auto segWidth = [&](uint32_t i) {
-        return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
-      };
-      uint32_t i = s.first, end = s.first + s.count - 1;
-      while (i < end) {
-        double w = segWidth(i);
-        uint32_t j = i + 1;
-        while (j < end && segWidth(j) == w) ++j;
-        out += "<polyline stroke-width=\"";
-        AppendNumber(out, w * terrain::kMmPerPt, 4);
-        out += "\" points=\"";
-        for (uint32_t k = i; k <= j; ++k) {
-          if (k > i) out += ' ';
-          AppendNumber(out, strokes.page[k].x, 3);
-          out += ',';
-          AppendNumber(out, strokes.page[k].y, 3);
-        }
-        out += "\"/>\n";
-        i = j;
+  } else {
+    for (size_t k = 0; k < params.pens.size(); ++k) {
+      const SvgPen& pen = params.pens[k];
+      const std::string id = "pen-" + std::to_string(k + 1);
+      out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + XmlEscape(pen.label) +
+             "\" id=\"" + id + "\" stroke=\"" + XmlEscape(pen.color) + "\" " + kStyle + ">\n";
+      for (StrokeClass cls : kLayerOrder) {
+        if (!(pen.classes & (1u << static_cast<unsigned>(cls))) || !HasClass(strokes, cls))
+          continue;
+        const std::string name = StrokeClassName(cls);
+        out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"" + id + "-" +
+               name + "\">\n";
+        AppendClass(out, strokes, cls, step);
+        out += "</g>\n";
       }
+      out += "</g>\n";
     }
-    out += "</g>\n";
   }
   out += "</svg>\n";
   return out;
@@ -134,12 +170,13 @@ std::string EncodeStrokesJson(const StrokeSet& strokes) {
   return w.str();
 }
 
-Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm) {
-  Image img(widthPx, heightPx, 1, 255);
-  if (!strokes.HasPage()) return img;
+std::vector<float> InkCover(const StrokeSet& strokes, unsigned classes, int widthPx, int heightPx,
+                            double pxPerMm) {
   std::vector<float> cover(static_cast<size_t>(widthPx) * heightPx, 0.0f);
+  if (!strokes.HasPage()) return cover;
   const double pxPerPt = terrain::kMmPerPt * pxPerMm;
   for (const StrokeSet::Stroke& s : strokes.strokes) {
+    if (!(classes & (1u << static_cast<unsigned>(s.cls)))) continue;
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
       const glm::dvec2 a = strokes.page[i] * pxPerMm, b = strokes.page[i + 1] * pxPerMm;
       const double radius = 0.5 * strokes.widthPt[i] * pxPerPt;  // the segment's own width
@@ -173,8 +210,33 @@ Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double p
       }
     }
   }
+  return cover;
+}
+
+Image RasterizeInk(const StrokeSet& strokes, int widthPx, int heightPx, double pxPerMm) {
+  Image img(widthPx, heightPx, 1, 255);
+  if (!strokes.HasPage()) return img;
+  const std::vector<float> cover = InkCover(strokes, ~0u, widthPx, heightPx, pxPerMm);
   for (size_t k = 0; k < cover.size(); ++k)
     img.pixels[k] = static_cast<uint8_t>(255.0f * (1.0f - cover[k]) + 0.5f);
+  return img;
+}
+
+Image RasterizePens(const StrokeSet& strokes, const std::vector<SvgPen>& pens, int widthPx,
+                    int heightPx, double pxPerMm) {
+  std::vector<float> light(static_cast<size_t>(widthPx) * heightPx * 3, 1.0f);
+  for (const SvgPen& pen : pens) {
+    const std::optional<Rgb> rgb = ParseCssColor(pen.color);
+    const float c[3] = {rgb ? rgb->r / 255.0f : 0.0f, rgb ? rgb->g / 255.0f : 0.0f,
+                        rgb ? rgb->b / 255.0f : 0.0f};
+    const std::vector<float> cover = InkCover(strokes, pen.classes, widthPx, heightPx, pxPerMm);
+    for (size_t k = 0; k < cover.size(); ++k)
+      for (int i = 0; i < 3; ++i)
+        light[3 * k + static_cast<size_t>(i)] *= 1.0f - cover[k] * (1.0f - c[i]);
+  }
+  Image img(widthPx, heightPx, 3, 255);
+  for (size_t k = 0; k < light.size(); ++k)
+    img.pixels[k] = static_cast<uint8_t>(255.0f * light[k] + 0.5f);
   return img;
 }
 
@@ -189,8 +251,10 @@ PreviewSize PreviewSizeFor(const terrain::Camera& camera) {
   return s;
 }
 
-Image RasterizePreview(const StrokeSet& strokes, const terrain::Camera& camera) {
+Image RasterizePreview(const StrokeSet& strokes, const terrain::Camera& camera,
+                       const std::vector<SvgPen>& pens) {
   PreviewSize size = PreviewSizeFor(camera);
+  if (!pens.empty()) return RasterizePens(strokes, pens, size.width, size.height, size.pxPerMm);
   return RasterizeInk(strokes, size.width, size.height, size.pxPerMm);
 }
 

@@ -19,6 +19,8 @@ const char* StrokeClassName(StrokeClass c) {
       return "silhouettes";
     case StrokeClass::Skeleton:
       return "skeleton";
+    case StrokeClass::Water:
+      return "water";
     default:
       return "form-lines";
   }

@@ -16,10 +16,12 @@
 
 namespace penrelief::lines {
 
-// Skeleton: valley and ridge lines (render/lines/skeleton.h).
-enum class StrokeClass : uint8_t { Silhouette = 0, FormLine = 1, Skeleton = 2 };
-constexpr int kStrokeClassCount = 3;
-const char* StrokeClassName(StrokeClass c);  // "silhouettes", "form-lines", "skeleton"
+// Skeleton: valley and ridge lines; Water: valley lines drawn as rivers
+// (render/lines/skeleton.h).
+enum class StrokeClass : uint8_t { Silhouette = 0, FormLine = 1, Skeleton = 2, Water = 3 };
+constexpr int kStrokeClassCount = 4;
+// "silhouettes", "form-lines", "skeleton", "water": the layers of a drawing.
+const char* StrokeClassName(StrokeClass c);
 
 // Polylines with a width (points) at each vertex, in world space and, once
 // clipped to what is visible, in page millimetres. Flat arrays: stroke s owns

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <utility>
 
+#include "core/error.h"
+#include "core/safe_text.h"
+
 namespace penrelief::scene {
 
 Scene SceneForMachine(const Scene& scene, const machine::MachineProfile& machine) {
@@ -20,7 +23,50 @@ Scene SceneForMachine(const Scene& scene, const machine::MachineProfile& machine
   s.view.pageWidthMm = w;
   s.view.pageHeightMm = h;
   s.hachures.penWidthMm = machine.penWidthMm;
+  if (!s.layerPens.empty()) DrawForPens(s, machine);
   return s;
+}
+
+std::vector<int> LayerPenIndices(const Scene& scene, const machine::MachineProfile& machine) {
+  std::vector<int> pens(lines::kStrokeClassCount, 0);
+  for (const auto& [layer, name] : scene.layerPens) {
+    const int pen = machine::FindPen(machine, name);
+    if (pen < 0)
+      ThrowUsage(scene.path + ": pens." + layer + " = " + Quote(name) + " is not a pen of " +
+                 machine.path +
+                 (machine.namedPens ? ", which has " + machine::PenNames(machine)
+                                    : ", which has one [pen] and no [[pens]]"));
+    for (int c = 0; c < lines::kStrokeClassCount; ++c)
+      if (layer == lines::StrokeClassName(static_cast<lines::StrokeClass>(c))) pens[c] = pen;
+  }
+  for (const std::string& name : scene.penOrder)
+    if (machine::FindPen(machine, name) < 0)
+      ThrowUsage(scene.path + ": pens.order names " + Quote(name) + ", not a pen of " +
+                 machine.path + " (" + machine::PenNames(machine) + ")");
+  return pens;
+}
+
+void DrawForPens(Scene& s, const machine::MachineProfile& machine) {
+  const std::vector<int> pen = LayerPenIndices(s, machine);
+  auto width = [&](lines::StrokeClass c) {
+    return machine.pens[static_cast<size_t>(pen[static_cast<int>(c)])].widthMm;
+  };
+  // The hachures' spacing follows their pen; the skeleton and the rivers start at their pens'
+  // width.
+  s.hachures.penWidthMm = width(lines::StrokeClass::FormLine);
+  s.hachures.skeletonPenMm = width(lines::StrokeClass::Skeleton);
+  s.hachures.riverPenMm = width(lines::StrokeClass::Water);
+  // The silhouettes are a whole number of their pen's passes wide.
+  const double bold = width(lines::StrokeClass::Silhouette);
+  const double passes =
+      std::max(1.0, std::round(s.style.silhouetteWidthPt * terrain::kMmPerPt / bold));
+  s.style.silhouetteWidthPt = passes * bold / terrain::kMmPerPt;
+  // The ink other pens lay is left out of the hachures' tone.
+  s.hachures.inkOnTop = 0;
+  for (int c = 0; c < lines::kStrokeClassCount; ++c)
+    if (c != static_cast<int>(lines::StrokeClass::FormLine) &&
+        pen[c] != pen[static_cast<int>(lines::StrokeClass::FormLine)])
+      s.hachures.inkOnTop |= 1u << static_cast<unsigned>(c);
 }
 
 }  // namespace penrelief::scene

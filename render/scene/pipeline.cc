@@ -59,6 +59,10 @@ DrawingJob AssembleDrawingJob(const Scene& scene, MeshJob mesh, lines::StrokeDra
     warnings.push_back(
         "style.skeleton draws with style.method = \"hachures\" only; the paper's method has no "
         "skeletal lines");
+  if (scene.hachures.method == lines::DrawMethod::Drainage && scene.hachures.rivers.enabled)
+    warnings.push_back(
+        "style.rivers draws with style.method = \"hachures\" only; the paper's method has no "
+        "rivers");
   return {std::move(mesh), std::move(drawing), std::move(warnings)};
 }
 

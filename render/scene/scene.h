@@ -2,7 +2,9 @@
 // keys and out-of-range values are usage errors naming the key, file and line.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include "render/lines/hachures.h"
 #include "render/lines/strokes.h"
@@ -28,6 +30,10 @@ struct Scene {
       false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
   lines::MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
+  // [pens]: the pen (by name, in the machine profile) of each layer, and the
+  // pens' drawing order; they apply where the drawing is made for a machine.
+  std::map<std::string, std::string> layerPens;  // pens.form-lines = "fine", ...
+  std::vector<std::string> penOrder;             // pens.order
 };
 
 // Loads and validates a scene file.

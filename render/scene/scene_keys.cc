@@ -411,6 +411,57 @@ std::vector<SceneKey> StyleKeys() {
       "style.skeleton_samples_per_cell", Range::Closed(1, 8),
       [](Scene& s) -> int& { return s.hachures.skeleton.samplesPerSpan; },
       "flow grid samples per control grid cell"));
+  keys.push_back(Flag(
+      "style.rivers", [](Scene& s) -> bool& { return s.hachures.rivers.enabled; },
+      "hachures: draw the valley lines as rivers in a water layer, wider downstream (for a "
+      "blue pen: [pens] water)"));
+  keys.push_back(Num(
+      "style.river_min_area_m2", Range::Closed(1, 1e12),
+      [](Scene& s) -> double& { return s.hachures.rivers.minAreaM2; },
+      "drained ground area (m^2) where a river starts, at the water pen's width"));
+  keys.push_back(Num(
+      "style.river_max_width_pt", Range{0, 100, true, false},
+      [](Scene& s) -> double& { return s.hachures.rivers.maxWidthPt; }, "the widest river"));
+  keys.push_back(Num(
+      "style.river_width_exponent", Range::Closed(0, 2),
+      [](Scene& s) -> double& { return s.hachures.rivers.exponent; },
+      "river width grows as (drained area / river_min_area_m2) to this power (channels: 0.5)"));
+  return keys;
+}
+
+// [pens]: each layer's pen, by its name in the machine profile.
+SceneKey LayerPen(const std::string& layer) {
+  SceneKey k = Optional("pens." + layer, KeyKind::String,
+                        "the pen (a [[pens]] name of the machine) that draws the " + layer +
+                            " layer, with render --machine",
+                        "the machine's first pen");
+  k.read = [layer](ConfigFile& cfg, const SceneKey& key, Scene& s) {
+    if (auto pen = cfg.String(key.name)) s.layerPens[layer] = *pen;
+  };
+  k.show = [layer](const Scene& s) {
+    auto it = s.layerPens.find(layer);
+    return it == s.layerPens.end() ? std::string() : TomlString(it->second);
+  };
+  return k;
+}
+
+std::vector<SceneKey> PenKeys() {
+  std::vector<SceneKey> keys;
+  for (int c = 0; c < lines::kStrokeClassCount; ++c)
+    keys.push_back(LayerPen(lines::StrokeClassName(static_cast<lines::StrokeClass>(c))));
+  SceneKey order =
+      Optional("pens.order", KeyKind::StringArray,
+               "the pens' drawing order by name; the rest follow light to dark", "light to dark");
+  order.read = [](ConfigFile& cfg, const SceneKey& key, Scene& s) {
+    if (auto names = cfg.StringArray(key.name)) s.penOrder = *names;
+  };
+  order.show = [](const Scene& s) {
+    if (s.penOrder.empty()) return std::string();
+    std::string t = "[";
+    for (size_t i = 0; i < s.penOrder.size(); ++i) t += (i ? ", " : "") + TomlString(s.penOrder[i]);
+    return t + "]";
+  };
+  keys.push_back(order);
   return keys;
 }
 
@@ -432,7 +483,8 @@ std::vector<SceneKey> OutputKeys() {
 
 std::vector<SceneKey> AllKeys() {
   std::vector<SceneKey> all;
-  for (auto part : {DemKeys, GridKeys, ViewKeys, TessellationKeys, StyleKeys, OutputKeys}) {
+  for (auto part :
+       {DemKeys, GridKeys, ViewKeys, TessellationKeys, StyleKeys, OutputKeys, PenKeys}) {
     std::vector<SceneKey> keys = part();
     all.insert(all.end(), std::make_move_iterator(keys.begin()),
                std::make_move_iterator(keys.end()));
@@ -485,6 +537,8 @@ std::string Describe(const SceneKey& key) {
     }
     case KeyKind::NumberArray:
       return (key.count ? std::to_string(key.count) + " numbers" : std::string("numbers"));
+    case KeyKind::StringArray:
+      return "strings";
   }
   return {};
 }

@@ -15,7 +15,7 @@
 
 namespace penrelief::scene {
 
-enum class KeyKind { Number, Integer, Bool, String, Path, Choice, NumberArray };
+enum class KeyKind { Number, Integer, Bool, String, Path, Choice, NumberArray, StringArray };
 
 struct SceneKey {
   std::string name;  // dotted, as in the file: "style.light_azimuth_deg"
@@ -37,7 +37,7 @@ struct SceneKey {
 };
 
 // In the order the reference lists them: [dem], [grid], [view],
-// [tessellation], [style], [mask], [output].
+// [tessellation], [style], [mask], [output], [pens].
 const std::vector<SceneKey>& SceneKeys();
 
 // The key of that name; a missing name is a programming error (it throws).
