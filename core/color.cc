@@ -197,7 +197,7 @@ std::optional<uint8_t> Channel(const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(num.c_str(), &end);
   if (end != num.c_str() + num.size()) return std::nullopt;
-  const double scaled = percent ? v * 2.55 : v;
+  const double scaled = percent ? v * 255.0 / 100.0 : v;
   if (!(scaled >= 0 && scaled <= 255.0 + 1e-9)) return std::nullopt;
   return static_cast<uint8_t>(std::lround(std::min(scaled, 255.0)));
 }

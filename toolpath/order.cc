@@ -167,7 +167,12 @@ double CellFor(const std::vector<glm::dvec2>& pts) {
   for (const glm::dvec2& p : pts) lo = glm::min(lo, p), hi = glm::max(hi, p);
   if (pts.empty()) return 1.0;
   const double area = std::max((hi.x - lo.x) * (hi.y - lo.y), 1e-6);
-  return std::max(1e-3, 2.0 * std::sqrt(area / static_cast<double>(pts.size())));
+  const double n = static_cast<double>(pts.size());
+  // Ends in a line (a pen's few strokes, each of an odd number of passes)
+  // have no area: no more cells along the longer side than there are ends,
+  // or a far query walks rings of empty cells.
+  const double side = std::max(hi.x - lo.x, hi.y - lo.y);
+  return std::max({1e-3, 2.0 * std::sqrt(area / n), side / n});
 }
 
 }  // namespace

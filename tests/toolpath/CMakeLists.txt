@@ -1,4 +1,4 @@
-add_executable(penrelief_toolpath_tests toolpath_test.cc toolpath_cli_test.cc strokes_json_limits_test.cc hostile_input_cli_test.cc chain_scale_test.cc)
-target_link_libraries(penrelief_toolpath_tests PRIVATE penrelief::toolpath penrelief_test_util GTest::gtest_main)
+add_executable(penrelief_toolpath_tests toolpath_test.cc toolpath_cli_test.cc strokes_json_limits_test.cc hostile_input_cli_test.cc chain_scale_test.cc pens_test.cc)
+target_link_libraries(penrelief_toolpath_tests PRIVATE penrelief::toolpath penrelief::drivers penrelief_test_util GTest::gtest_main)
 add_dependencies(penrelief_toolpath_tests penrelief)
 gtest_discover_tests(penrelief_toolpath_tests DISCOVERY_MODE PRE_TEST)
