@@ -85,17 +85,6 @@ bool AskResume() {
   return resume;
 }
 
-// A pause of the job (a pen change) asked on the terminal: the prompt on
-// stderr, the answer a line on stdin; a closed stdin aborts.
-bool AskAtPause(const drivers::PauseRequest& q) {
-  std::fprintf(stderr, "\npenrelief: plot: %s ", q.prompt.c_str());
-  std::fflush(stderr);
-  char buf[256];
-  const bool go = std::fgets(buf, sizeof buf, stdin) != nullptr;
-  if (!go) std::fprintf(stderr, "(no answer: stdin is closed)\n");
-  return go;
-}
-
 // The per-pen lines of the simulator's report.
 void PrintPens(const sim::SimReport& rep) {
   for (const sim::PenReport& p : rep.pens)
@@ -236,16 +225,7 @@ int RunPlot(const std::vector<std::string>& args) {
     return isatty(STDIN_FILENO) && AskResume();
   };
   // Pens: the simulator inks with the pen the plot asks for, as a person would insert it.
-  auto penIndex = [&](const machine::JobPen* p) {
-    return p ? machine::FindPen(machine, p->pen.name) : -1;
-  };
-  if (device) device->InsertPen(penIndex(drivers::PenAt(job, 0)));
-  opt.onPause = [&](const drivers::PauseRequest& q) {
-    bar.End();
-    const bool go = window ? window->AskFromPlot(q.prompt) : AskAtPause(q);
-    if (go && device) device->InsertPen(penIndex(q.pen));
-    return go;
-  };
+  HookPauses(opt, job, window.get(), device.get(), [&bar] { bar.End(); });
   if (!job.parts.empty()) {
     const machine::Pen& first = drivers::PenAt(job, 0)->pen;
     std::fprintf(stderr, "penrelief: plot: %zu pen%s, %zu change%s; pen '%s' (%s mm, %s) first\n",

@@ -116,6 +116,7 @@ int RunSimulate(const std::vector<std::string>& args) {
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   opt.interrupted = [] { return gStop != 0; };
   opt.terminated = [] { return gTerminated != 0; };
+  HookPauses(opt, job, window.get(), &sim);
   if (window) window->Hook(opt);
   drivers::PlotResult result = window
                                    ? window->Run([&] { return drivers::PlotJob(link, job, opt); })
@@ -132,6 +133,9 @@ int RunSimulate(const std::vector<std::string>& args) {
       r.plotSeconds, r.penDownMm, r.penUpMm, static_cast<long long>(r.penLifts),
       static_cast<long long>(r.linesReceived), static_cast<long long>(r.errorReplies),
       static_cast<long long>(r.bytesLost), r.starvationSeconds, r.dwellSeconds, r.stopDelaySeconds);
+  for (const sim::PenReport& p : r.pens)
+    std::printf("  pen '%s': pen down %.1f mm, up %.1f mm, %lld lifts, %.1f s\n", p.name.c_str(),
+                p.penDownMm, p.penUpMm, static_cast<long long>(p.penLifts), p.seconds);
   if (result.stream.stop == drivers::StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
   return result.stream.stop != drivers::StopKind::Finished || r.errorReplies > 0 || r.alarms > 0
              ? 1

@@ -48,6 +48,30 @@ class TerminalAnswer {
 
 }  // namespace
 
+bool AskAtPause(const drivers::PauseRequest& q) {
+  std::fprintf(stderr, "\npenrelief: plot: %s ", q.prompt.c_str());
+  std::fflush(stderr);
+  char buf[256];
+  const bool go = std::fgets(buf, sizeof buf, stdin) != nullptr;
+  if (!go) std::fprintf(stderr, "(no answer: stdin is closed)\n");
+  return go;
+}
+
+void HookPauses(drivers::PlotOptions& opt, const drivers::GcodeJob& job, viewer::PlotWindow* window,
+                sim::Simulator* device, std::function<void()> beforeAsk) {
+  const machine::MachineProfile& m = opt.machine;
+  auto penIndex = [&m](const machine::JobPen* p) {
+    return p ? machine::FindPen(m, p->pen.name) : -1;
+  };
+  if (device) device->InsertPen(penIndex(drivers::PenAt(job, 0)));
+  opt.onPause = [=](const drivers::PauseRequest& q) {
+    if (beforeAsk) beforeAsk();
+    const bool go = window ? window->AskFromPlot(q.prompt) : AskAtPause(q);
+    if (go && device) device->InsertPen(penIndex(q.pen));
+    return go;
+  };
+}
+
 WindowFlags ReadWindowFlags(const ParsedArgs& a, const std::string& command) {
   WindowFlags f;
   f.window = a.Flag("--window");
@@ -85,6 +109,15 @@ bool PreviewAndAsk(viewer::PlotWindow& window, const machine::MachineProfile& ma
   opt.device = "preview simulator";
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
   window.Hook(opt);
+  // The preview changes pens itself, without asking.
+  auto penIndex = [&](const machine::JobPen* p) {
+    return p ? machine::FindPen(machine, p->pen.name) : -1;
+  };
+  preview.InsertPen(penIndex(drivers::PenAt(job, 0)));
+  opt.onPause = [&](const drivers::PauseRequest& q) {
+    preview.InsertPen(penIndex(q.pen));
+    return true;
+  };
   drivers::PlotResult r = window.Run([&] { return drivers::PlotJob(*link, job, opt); }, true);
   if (window.Aborted() || r.stream.stop != drivers::StopKind::Finished) {
     if (r.stream.stop != drivers::StopKind::Finished && !window.Aborted())

@@ -1,13 +1,16 @@
 // The simulator window's options, shared by `simulate` and `plot`.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "app/cli.h"
 #include "drivers/gcode_job.h"
+#include "drivers/plot.h"
 #include "machine/profile.h"
+#include "simulator/simulator.h"
 #include "viewer/plot_window.h"
 
 namespace penrelief::app {
@@ -31,6 +34,18 @@ std::unique_ptr<viewer::PlotWindow> OpenWindowIfAsked(const WindowFlags& flags,
                                                       const machine::MachineProfile& machine,
                                                       const drivers::GcodeJob& job,
                                                       double timeFactor);
+
+// A pause of the job asked on the terminal: the prompt on stderr, the answer
+// a line on stdin; a closed stdin aborts.
+bool AskAtPause(const drivers::PauseRequest& request);
+
+// A job's pauses put to the person plotting: in `window` when one is open,
+// else on the terminal (`beforeAsk` first clears a progress line); on a
+// simulator `device` the pen asked for is the one it holds from then on,
+// and the job's first pen from the start.
+void HookPauses(drivers::PlotOptions& options, const drivers::GcodeJob& job,
+                viewer::PlotWindow* window, sim::Simulator* device,
+                std::function<void()> beforeAsk = nullptr);
 
 // --preview: the job on the simulator at full speed in `window`, then the
 // question whether to send it to `device` (Enter or y on the terminal: yes).

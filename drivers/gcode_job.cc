@@ -431,7 +431,8 @@ std::string PenPartText(const std::string& text, const GcodeJob& job, const std:
   for (int f = 1; f < job.parts.front().fileLine; ++f) out += line(f);
   const int end =
       k + 1 < job.parts.size() ? job.parts[k + 1].fileLine : static_cast<int>(raw.size()) + 1;
-  for (int f = job.parts[k].fileLine; f < end; ++f)
+  out += machine::PenLine(job.parts[k].pen.pen, 0, 1);  // the part is a job of one pen
+  for (int f = job.parts[k].fileLine + 1; f < end; ++f)
     if (!skip[static_cast<size_t>(f)]) out += line(f);  // the change before this pen goes
   // A part before the last ends parked: home and the end of the job follow, as the job's own.
   if (k + 1 < job.parts.size() && job.lines.size() >= 2)

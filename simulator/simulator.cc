@@ -355,6 +355,14 @@ const std::vector<uint8_t>& Simulator::PenMask() const {
 void Simulator::InsertPen(int index) {
   Impl& s = *impl_;
   if (index < 0 || static_cast<size_t>(index) >= s.config.pens.size() || index == s.current) return;
+  if (!s.firstByteSeen) {  // before the plot: the pen the holder starts with
+    s.penOf.assign(s.config.pens.size(), -1);
+    s.penOf[static_cast<size_t>(index)] = 0;
+    s.pens.assign(1, {s.config.pens[static_cast<size_t>(index)].name, 0, 0, 0, 0});
+    s.current = index;
+    s.penWidth = s.config.pens[static_cast<size_t>(index)].widthMm;
+    return;
+  }
   s.AddOpenPen(s.pens);
   s.current = index;
   s.penWidth = s.config.pens[static_cast<size_t>(index)].widthMm;

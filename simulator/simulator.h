@@ -144,7 +144,8 @@ class Simulator {
   const std::vector<uint8_t>& PenMask() const;
 
   // A person puts pens[index] into the holder (at a pen change, the machine
-  // paused): from now on it inks, at its width and in its colour.
+  // paused): from now on it inks, at its width and in its colour. Before the
+  // first byte arrives it is the pen the plot starts with (no change).
   void InsertPen(int index);
   int Pen() const;
 

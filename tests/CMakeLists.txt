@@ -20,6 +20,7 @@ add_executable(penrelief_tests
   golden_test.cc
   hachures_test.cc
   parallel_test.cc
+  rivers_test.cc
   strokes_test.cc
   terrain_test.cc
   tessellate_test.cc)

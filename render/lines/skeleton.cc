@@ -130,7 +130,7 @@ using WidthAt = std::function<float(double area, int fromHead)>;
 // each head down to an outlet or to the larger stream it joins (the largest
 // donor continues through a junction).
 size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, double t,
-                  const WidthAt& widthFor, StrokeClass cls, StrokeSet& out) {
+                  const WidthAt& widthFor, StrokeClass cls, StrokeSet& out, size_t minSamples = 2) {
   const size_t n = f.receiver.size();
   std::vector<uint32_t> mainDonor(n, FlowGrid::kNoReceiver);
   std::vector<uint8_t> hasDonor(n, 0);
@@ -158,7 +158,7 @@ size_t TraceLines(const terrain::BSplineSurface& s, const FlowGrid& f, double t,
       if (mainDonor[r] != q) break;  // joins a larger stream, which goes on
       q = r;
     }
-    if (path.size() < 2) continue;
+    if (path.size() < minSamples) continue;
     // D8 paths turn in steps of 45 degrees: smooth them in parameter space
     // (two passes of a 1-2-1 filter, ends fixed) and lift them onto the
     // surface, with a point between samples so chords follow it.
@@ -235,7 +235,9 @@ void ExtractRivers(const terrain::BSplineSurface& s, const SkeletonParams& grid,
   const WidthAt widthFor = [&](double area, int fromHead) {
     return static_cast<float>(RiverWidthPt(rivers, area, fromHead));
   };
-  stats.riverLines = TraceLines(s, valleys, rivers.minAreaM2, widthFor, StrokeClass::Water, out);
+  // A tributary shorter than its taper is a stub, not a river: left out.
+  stats.riverLines = TraceLines(s, valleys, rivers.minAreaM2, widthFor, StrokeClass::Water, out,
+                                static_cast<size_t>(std::max(2, rivers.taperSamples + 1)));
   stats.seconds += timer.Lap();
   if (statsOut) *statsOut = stats;
 }

@@ -91,8 +91,9 @@ void ExtractSkeleton(const terrain::BSplineSurface& s, const SkeletonParams& par
 
 // The rivers: valley lines where the drained area is at least
 // rivers.minAreaM2, on the flow grid of `grid` (its samples per span), traced
-// as ExtractSkeleton traces them; appended as StrokeClass::Water in world
-// coordinates, each with widths that grow downstream.
+// as ExtractSkeleton traces them, less the tributaries shorter than their
+// taper; appended as StrokeClass::Water in world coordinates, each with
+// widths that grow downstream.
 void ExtractRivers(const terrain::BSplineSurface& s, const SkeletonParams& grid,
                    const RiverParams& rivers, const SurfaceExists& exists, StrokeSet& out,
                    SkeletonStats* stats = nullptr);

@@ -1,3 +1,4 @@
+find_package(pugixml CONFIG REQUIRED)
 # Driver tests: transports, discovery, GRBL streaming, journal and resume, on
 # a fake GRBL and the simulator (virtual time), through real ptys, and the
 # penrelief binary's plot and ports commands.
@@ -8,12 +9,13 @@ add_executable(penrelief_drivers_tests
   drivers_test_util.cc
   fake_grbl.cc
   numbers_test.cc
+  pens_test.cc
   preflight_test.cc
   sim_test.cc
   stream_test.cc
   units_test.cc)
 target_link_libraries(penrelief_drivers_tests PRIVATE
-  penrelief::drivers penrelief_test_util GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
+  penrelief::drivers penrelief::toolpath pugixml::pugixml penrelief_test_util GTest::gtest_main penrelief_warnings penrelief_sanitizers util)
 target_compile_definitions(penrelief_drivers_tests PRIVATE
   PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
