@@ -53,28 +53,6 @@ void WriteStrokeCounts(JsonWriter& w, const lines::StrokeSet& set, bool withLeng
   w.EndObject();
 }
 
-// The drawing's pens in their drawing order, one SVG layer each: the pens
-// [pens] gives the layers that have strokes.
-std::vector<lines::SvgPen> SvgPens(const scene::Scene& scene, const machine::MachineProfile& m,
-                                   const lines::StrokeSet& visible) {
-  const std::vector<int> classPen = scene::LayerPenIndices(scene, m);
-  std::vector<int> used;
-  for (const lines::StrokeSet::Stroke& s : visible.strokes) {
-    const int p = classPen[static_cast<size_t>(s.cls)];
-    if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
-  }
-  std::vector<lines::SvgPen> pens;
-  const std::vector<int> order = toolpath::PenOrder(m, used, scene.penOrder);
-  for (size_t k = 0; k < order.size(); ++k) {
-    const machine::Pen& pen = m.pens[static_cast<size_t>(order[k])];
-    lines::SvgPen sp{machine::LayerLabel(pen, k), HexColor(pen.color), 0};
-    for (int c = 0; c < lines::kStrokeClassCount; ++c)
-      if (classPen[static_cast<size_t>(c)] == order[k]) sp.classes |= 1u << c;
-    pens.push_back(sp);
-  }
-  return pens;
-}
-
 }  // namespace
 
 int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
@@ -129,7 +107,7 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
   lines::SvgParams svgParams;
   svgParams.widthStepPt = scene.svgWidthStepPt;
   svgParams.title = "penrelief: " + scene.path;
-  if (pens) svgParams.pens = SvgPens(scene, *machine, job.drawing.visible);
+  if (pens) svgParams.pens = scene::PenLayers(scene, *machine, job.drawing.visible);
   std::string svg = lines::EncodeSvg(job.drawing.visible, svgParams);
   double svgSeconds = timer.Lap();
   std::string png;

@@ -1,5 +1,6 @@
 #include "machine/profile.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <optional>
@@ -190,6 +191,34 @@ std::string PenNames(const MachineProfile& m) {
     out += "'" + m.pens[i].name + "'";
   }
   return out;
+}
+
+std::vector<int> PenOrder(const MachineProfile& m, const std::vector<int>& used,
+                          const std::vector<std::string>& stated) {
+  std::vector<int> order;
+  for (const std::string& name : stated) {
+    const int p = FindPen(m, name);
+    if (p < 0)
+      ThrowUsage("the pen order names '" + name + "', which " + m.path + " does not have (it has " +
+                 PenNames(m) + ")");
+    if (std::find(used.begin(), used.end(), p) != used.end() &&
+        std::find(order.begin(), order.end(), p) == order.end())
+      order.push_back(p);
+  }
+  std::vector<int> rest;
+  for (int p : used)
+    if (std::find(order.begin(), order.end(), p) == order.end()) rest.push_back(p);
+  // Light to dark: a dark ink drawn first would be smeared through the light one.
+  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
+    const Pen& pa = m.pens[static_cast<size_t>(a)];
+    const Pen& pb = m.pens[static_cast<size_t>(b)];
+    const double la = Luminance(pa.color), lb = Luminance(pb.color);
+    if (la != lb) return la > lb;
+    if (pa.widthMm != pb.widthMm) return pa.widthMm < pb.widthMm;
+    return a < b;
+  });
+  order.insert(order.end(), rest.begin(), rest.end());
+  return order;
 }
 
 std::string DefaultMachinePath() {

@@ -99,6 +99,13 @@ int FindPen(const MachineProfile& m, std::string_view name);
 // The pens' names for messages: "'fine', 'bold' and 'blue'".
 std::string PenNames(const MachineProfile& m);
 
+// The order pens draw in: the `stated` names first (a name the profile lacks
+// is a usage Error; one not in `used` is passed over), then the rest of
+// `used` light to dark (lighter colour first, then the finer pen, then the
+// profile's order): a dark ink drawn first would be smeared through a light one.
+std::vector<int> PenOrder(const MachineProfile& m, const std::vector<int>& used,
+                          const std::vector<std::string>& stated);
+
 // The profile the demo and tests use when none is named.
 std::string DefaultMachinePath();  // machines/grbl_servo_a4.toml in the source tree
 

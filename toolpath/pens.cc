@@ -37,32 +37,4 @@ std::vector<int> PensForLayers(const Drawing& d, const machine::MachineProfile& 
   return out;
 }
 
-std::vector<int> PenOrder(const machine::MachineProfile& m, const std::vector<int>& used,
-                          const std::vector<std::string>& stated) {
-  std::vector<int> order;
-  for (const std::string& name : stated) {
-    const int p = machine::FindPen(m, name);
-    if (p < 0)
-      ThrowUsage("the pen order names '" + name + "', which " + m.path + " does not have (it has " +
-                 machine::PenNames(m) + ")");
-    if (std::find(used.begin(), used.end(), p) != used.end() &&
-        std::find(order.begin(), order.end(), p) == order.end())
-      order.push_back(p);
-  }
-  std::vector<int> rest;
-  for (int p : used)
-    if (std::find(order.begin(), order.end(), p) == order.end()) rest.push_back(p);
-  // Light to dark: a dark ink drawn first would be smeared through the light one.
-  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) {
-    const machine::Pen& pa = m.pens[static_cast<size_t>(a)];
-    const machine::Pen& pb = m.pens[static_cast<size_t>(b)];
-    const double la = Luminance(pa.color), lb = Luminance(pb.color);
-    if (la != lb) return la > lb;
-    if (pa.widthMm != pb.widthMm) return pa.widthMm < pb.widthMm;
-    return a < b;
-  });
-  order.insert(order.end(), rest.begin(), rest.end());
-  return order;
-}
-
 }  // namespace penrelief::toolpath

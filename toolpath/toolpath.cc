@@ -114,7 +114,7 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfil
     if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
   }
   if (used.empty()) used.push_back(0);
-  const std::vector<int> order = PenOrder(m, used, rawParams.penOrder);
+  const std::vector<int> order = machine::PenOrder(m, used, rawParams.penOrder);
 
   Timer timer;
   Drawing placed;

@@ -28,7 +28,7 @@ struct ToolpathParams {
   double optimizeSeconds = 1.5;     // time budget of the improvement step (Or-opt, 2-opt)
   uint64_t seed = 1;                // the improvement step's move order, for determinism
   // The order of the pens by name (a scene's pens.order); empty or partial:
-  // the rest light to dark (PenOrder).
+  // the rest light to dark (machine::PenOrder).
   std::vector<std::string> penOrder;
 };
 
@@ -143,12 +143,6 @@ struct PenPlan {
 std::vector<int> PensForLayers(const Drawing& drawing, const machine::MachineProfile& machine,
                                const std::map<std::string, std::string>& layerPens);
 
-// The order pens draw in: the `stated` names first (each must be one of
-// `used`'s pens, else a usage Error), then the rest light to dark (lighter
-// colour first, then the finer pen, then the profile's order).
-std::vector<int> PenOrder(const machine::MachineProfile& machine, const std::vector<int>& used,
-                          const std::vector<std::string>& stated);
-
 // Greedy nearest neighbour with reversal over a grid of endpoints, merging a
 // path into the previous one pen-down where `coverage` allows (null: never).
 PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelModel& model,
@@ -230,7 +224,7 @@ struct ToolpathResult {
 // Runs every step; `withBaselines` also estimates the input and greedy
 // orders. `layerPen` gives each layer's pen (PensForLayers; empty: pen 0):
 // each pen's lines are split into passes of its width and ordered on their
-// own, and the pens follow one another in PenOrder.
+// own, and the pens follow one another in machine::PenOrder.
 ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& machine,
                             const ToolpathParams& params, bool withBaselines = true,
                             const std::vector<int>& layerPen = {});

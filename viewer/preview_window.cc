@@ -13,6 +13,7 @@
 #include "GlLayerShader.h"
 #include "RenderGlShader.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/png_io.h"
@@ -24,6 +25,7 @@
 #include "machine/profile.h"
 #include "render/gl/preview_model.h"
 #include "render/lines/stroke_io.h"
+#include "render/scene/machine_view.h"
 #include "render/scene/scene_toml.h"
 #include "render/terrain/terrain.h"
 #include "toolpath/toolpath.h"
@@ -166,6 +168,9 @@ class PreviewApp {
     if (o.script) script_ = ReadScript(*o.script);
     if (o.machine) machine_ = machine::LoadMachine(*o.machine);
     scene::Scene scene = scene::LoadScene(o.scenePath);
+    // With the machine's pens each layer is drawn for its own pen (render --machine's rules).
+    const bool pens = machine_ && !scene.layerPens.empty();
+    if (pens) scene::DrawForPens(scene, *machine_);
     lines::PreviewSize page =
         lines::PreviewSizeFor(terrain::Camera(scene.view, terrain::LocalOriginFor(scene.view)));
     int w = o.width, h = o.height;
@@ -210,6 +215,7 @@ class PreviewApp {
     glfwGetFramebufferSize(win, &fw, &fh);
     model_ = std::make_unique<render_gl::PreviewModel>(scene, fw, fh);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / terrain::kMmPerPt);
+    if (pens) model_->SetPens(scene::PenLayers(scene, *machine_, model_->VisibleStrokes()));
     model_->SetCoarseOnCpu(o.coarse == "cpu" ||
                            (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
     initialSeconds_ = t.Lap();
@@ -379,10 +385,42 @@ class PreviewApp {
     slider("min width (pt)", &edit_.style.minWidthPt, 0, 3);
     slider("facets / px", &edit_.tessellation.facetsPerPixel, 0.05, 2);
     slider("exaggeration", &edit_.view.verticalExaggeration, 0.5, 4);
+    LayerToggles();
     ImGui::Text("%s", Status().c_str());
     if (!error_.empty()) ImGui::TextColored(ImVec4(0.7f, 0, 0, 1), "%s", error_.c_str());
     ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: zoom, S: save, E: export, H: hide");
     ImGui::End();
+  }
+
+  // A checkbox per layer the drawing has, in its pen's colour with pens.
+  void LayerToggles() {
+    const unsigned present = model_->PresentClasses();
+    unsigned shown = model_->shownClasses();
+    for (int c = 0; c < lines::kStrokeClassCount; ++c) {
+      if (!(present & (1u << c))) continue;
+      const lines::StrokeClass cls = static_cast<lines::StrokeClass>(c);
+      if (const lines::SvgPen* pen = PenOf(cls)) {
+        const std::optional<Rgb> rgb = ParseCssColor(pen->color);
+        const ImVec4 col(rgb ? rgb->r / 255.0f : 0, rgb ? rgb->g / 255.0f : 0,
+                         rgb ? rgb->b / 255.0f : 0, 1);
+        ImGui::ColorButton(lines::StrokeClassName(cls), col, ImGuiColorEditFlags_NoTooltip,
+                           ImVec2(12, 12));
+        ImGui::SameLine();
+      }
+      bool on = (shown & (1u << c)) != 0;
+      if (ImGui::Checkbox(lines::StrokeClassName(cls), &on)) {
+        shown = on ? shown | (1u << c) : shown & ~(1u << c);
+        model_->ShowClasses(shown);
+      }
+      ImGui::SameLine();
+    }
+    ImGui::NewLine();
+  }
+
+  const lines::SvgPen* PenOf(lines::StrokeClass cls) const {
+    for (const lines::SvgPen& p : model_->pens())
+      if (p.classes & (1u << static_cast<unsigned>(cls))) return &p;
+    return nullptr;
   }
 
   std::string Status() const {
@@ -455,6 +493,7 @@ class PreviewApp {
         h = static_cast<int>(std::lround(page.height() * k));
     glViewport((fw - w) / 2, (fh - h) / 2, w, h);
     pageProgram_.Use();
+    glUniform1i(pageProgram_.Uniform("colour"), model_->colourPage() ? 1 : 0);
     // One texel a pixel needs no filter (llvmpipe's bilinear one costs most of the blit).
     const GLint filter = w == page.width() && h == page.height() ? GL_NEAREST : GL_LINEAR;
     glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, filter);

@@ -84,6 +84,57 @@ void PreviewModel::DrawCoarsePageOnCpu() {
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
+unsigned PreviewModel::PresentClasses() const {
+  if (!hachures_ || coarse_)
+    return (1u << static_cast<unsigned>(lines::StrokeClass::Silhouette)) |
+           (hachures_ ? 0u : 1u << static_cast<unsigned>(lines::StrokeClass::FormLine));
+  unsigned present = 0;
+  for (const lines::StrokeSet::Stroke& st : hachureVisible_.strokes)
+    present |= 1u << static_cast<unsigned>(st.cls);
+  return present;
+}
+
+bool PreviewModel::LayersOnCpu() const {
+  const unsigned all = (1u << lines::kStrokeClassCount) - 1;
+  return !coarse_ && !cpuPage_ && (!pens_.empty() || (shown_ & all) != all);
+}
+
+void PreviewModel::DrawLayersPageOnCpu() {
+  const lines::StrokeSet visible = VisibleStrokes();
+  lines::StrokeSet onPage;
+  onPage.pageWidthMm = visible.pageWidthMm;
+  onPage.pageHeightMm = visible.pageHeightMm;
+  const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
+  for (const lines::StrokeSet::Stroke& st : visible.strokes) {
+    if (!(shown_ & (1u << static_cast<unsigned>(st.cls))) || !visible.HasPage()) continue;
+    std::vector<glm::dvec3> world(st.count);
+    std::vector<float> widths(visible.widthPt.begin() + st.first,
+                              visible.widthPt.begin() + st.first + st.count);
+    std::vector<glm::dvec2> page(visible.page.begin() + st.first,
+                                 visible.page.begin() + st.first + st.count);
+    for (glm::dvec2& p : page) p += offsetMm;
+    for (float& w : widths) w = std::max(w, static_cast<float>(penWidthPt_));
+    onPage.Add(st.cls, world, widths, page);
+  }
+  std::vector<lines::SvgPen> pens = pens_;
+  if (pens.empty()) pens.push_back({"", "#000000", ~0u});
+  const Image ink = lines::RasterizePens(onPage, pens, view_.width, view_.height, view_.pxPerMm);
+  // What the inks absorb per channel (0 paper, as the red coverage of a grey
+  // page), GL rows bottom first.
+  std::vector<uint8_t> rgba(static_cast<size_t>(ink.width) * ink.height * 4, 255);
+  for (int y = 0; y < ink.height; ++y)
+    for (int x = 0; x < ink.width; ++x) {
+      const uint8_t* from = &ink.pixels[(static_cast<size_t>(y) * ink.width + x) * 3];
+      uint8_t* to = &rgba[(static_cast<size_t>(ink.height - 1 - y) * ink.width + x) * 4];
+      for (int c = 0; c < 3; ++c) to[c] = static_cast<uint8_t>(255 - from[c]);
+    }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, ink.width, ink.height, GL_RGBA,
+                      GL_UNSIGNED_BYTE, rgba.data());
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  colourPage_ = true;
+}
+
 void PreviewModel::Refresh(const scene::Scene& scene) {
   Timer timer;
   scene::MeshJob job = scene::BuildMeshJob(scene, *dem_);
@@ -214,8 +265,13 @@ double PreviewModel::DrawPage() {
     return 0.0;
   }
   pageCurrent_ = true;
+  colourPage_ = false;
   if (cpuPage_) {
     DrawCoarsePageOnCpu();
+    return 0.0;
+  }
+  if (LayersOnCpu()) {
+    DrawLayersPageOnCpu();
     return 0.0;
   }
   listsDue_ = true;
@@ -251,7 +307,7 @@ bool PreviewModel::ListsReady(const GlStyle& style) {
 }
 
 std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
-  if (pageCurrent_ || cpuPage_ || width != view_.width || height != view_.height)
+  if (pageCurrent_ || cpuPage_ || LayersOnCpu() || width != view_.width || height != view_.height)
     return std::nullopt;
   const GlStyle style{scene_.style, penWidthPt_};
   times_.lists = 0.0;

@@ -9,11 +9,13 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "gl/framebuffer.h"
 #include "render/gl/mesh_depth.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
+#include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 
 namespace penrelief::render_gl {
@@ -92,6 +94,25 @@ class PreviewModel {
     penWidthPt_ = pt;
     pageCurrent_ = false;
   }
+  // The drawing's pens (render --machine with [pens]): full-quality pages
+  // show each pen's layers in its colour, drawn on the CPU (RasterizePens).
+  void SetPens(std::vector<lines::SvgPen> pens) {
+    pens_ = std::move(pens);
+    pageCurrent_ = false;
+  }
+  // The stroke classes full-quality pages show (bit c for class c); a page
+  // that hides one is drawn on the CPU.
+  void ShowClasses(unsigned classes) {
+    shown_ = classes;
+    pageCurrent_ = false;
+  }
+  unsigned shownClasses() const { return shown_; }
+  const std::vector<lines::SvgPen>& pens() const { return pens_; }
+  // The stroke classes the page has (bit c for class c): a hachure page's
+  // own, a drainage page's form lines and silhouettes.
+  unsigned PresentClasses() const;
+  // Whether page() holds colour: 1 - rgb is the page (else 1 - red, grey ink).
+  bool colourPage() const { return colourPage_; }
 
   // Draws the page into page() unless it already shows the current state;
   // returns the GPU's seconds (0 when nothing was drawn). The first call
@@ -115,6 +136,9 @@ class PreviewModel {
   void Build(const mesh::TessellationParams& params);
   void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
   void DrawCoarsePageOnCpu();     // cpuVisible_ rasterized into page()
+  // The shown classes of the visible strokes in their pens' colours, into page().
+  void DrawLayersPageOnCpu();
+  bool LayersOnCpu() const;
   void KeepResolvedView();
   // Whether the page is drawn by candidate lists for `style` (listed now when due).
   bool ListsReady(const GlStyle& style);
@@ -140,6 +164,9 @@ class PreviewModel {
   bool cpuPage_ = false;         // this coarse frame's page is the CPU's (cpuVisible_)
   lines::StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
+  std::vector<lines::SvgPen> pens_;
+  unsigned shown_ = ~0u;
+  bool colourPage_ = false;
   int outputW_ = 0, outputH_ = 0;
   size_t segments_ = 0;
   PreviewBuildTimes times_;

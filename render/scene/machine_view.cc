@@ -4,8 +4,10 @@
 #include <cmath>
 #include <utility>
 
+#include "core/color.h"
 #include "core/error.h"
 #include "core/safe_text.h"
+#include "machine/gcode_header.h"
 
 namespace penrelief::scene {
 
@@ -67,6 +69,26 @@ void DrawForPens(Scene& s, const machine::MachineProfile& machine) {
     if (c != static_cast<int>(lines::StrokeClass::FormLine) &&
         pen[c] != pen[static_cast<int>(lines::StrokeClass::FormLine)])
       s.hachures.inkOnTop |= 1u << static_cast<unsigned>(c);
+}
+
+std::vector<lines::SvgPen> PenLayers(const Scene& scene, const machine::MachineProfile& m,
+                                     const lines::StrokeSet& visible) {
+  const std::vector<int> classPen = LayerPenIndices(scene, m);
+  std::vector<int> used;
+  for (const lines::StrokeSet::Stroke& s : visible.strokes) {
+    const int p = classPen[static_cast<size_t>(s.cls)];
+    if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
+  }
+  std::vector<lines::SvgPen> pens;
+  const std::vector<int> order = machine::PenOrder(m, used, scene.penOrder);
+  for (size_t k = 0; k < order.size(); ++k) {
+    const machine::Pen& pen = m.pens[static_cast<size_t>(order[k])];
+    lines::SvgPen sp{machine::LayerLabel(pen, k), HexColor(pen.color), 0};
+    for (int c = 0; c < lines::kStrokeClassCount; ++c)
+      if (classPen[static_cast<size_t>(c)] == order[k]) sp.classes |= 1u << c;
+    pens.push_back(sp);
+  }
+  return pens;
 }
 
 }  // namespace penrelief::scene

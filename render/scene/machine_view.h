@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "machine/profile.h"
+#include "render/lines/stroke_io.h"
 #include "render/scene/scene.h"
 
 namespace penrelief::scene {
@@ -24,5 +25,11 @@ std::vector<int> LayerPenIndices(const Scene& scene, const machine::MachineProfi
 // skeleton and rivers from their pens' widths, and the hachures' tone
 // leaving out the ink other pens lay.
 void DrawForPens(Scene& scene, const machine::MachineProfile& machine);
+
+// The drawing's pens in their drawing order (machine::PenOrder of those the
+// visible strokes use), one SVG layer each: labelled as machine::LayerLabel
+// says, in the pen's colour, with the stroke classes [pens] gives it.
+std::vector<lines::SvgPen> PenLayers(const Scene& scene, const machine::MachineProfile& machine,
+                                     const lines::StrokeSet& visible);
 
 }  // namespace penrelief::scene

@@ -6,11 +6,14 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
+#include "machine/profile.h"
 #include "render/gl/pipeline_gl.h"
+#include "render/gl/preview_model.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
 #include "render/lines/mask_compare.h"
 #include "render/lines/stroke_io.h"
+#include "render/scene/machine_view.h"
 #include "render/scene/scene_toml.h"
 #include "tests/gl/gl_test_util.h"
 #include "tests/test_util.h"
@@ -310,6 +313,60 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
     }
   EXPECT_GT(hidden, 300u);
   EXPECT_LT(static_cast<double>(hiddenInked), 0.1 * static_cast<double>(hidden));
+}
+
+// The preview of a drawing for pens: each pen's layers in its colour (the
+// rivers blue, as RasterizePens draws them), and a layer the panel hides
+// leaves the page.
+TEST(GlRender, PreviewShowsThePensColoursAndHidesALayer) {
+  PENRELIEF_REQUIRE_GL();
+  const machine::MachineProfile m =
+      machine::LoadMachine(test::SourcePath("machines/grbl_servo_a4_pens.toml"));
+  scene::Scene scene = scene::LoadScene(test::SourcePath("scenes/plot_a4_pens.toml"));
+  scene.view.widthPx = 320;
+  scene.view.heightPx = 200;
+  scene::DrawForPens(scene, m);
+  render_gl::PreviewModel model(scene);
+  const lines::StrokeSet visible = model.VisibleStrokes();
+  const std::vector<lines::SvgPen> pens = scene::PenLayers(scene, m, visible);
+  ASSERT_EQ(pens.size(), 3u);
+  EXPECT_EQ(pens[2].color, "#1f5fbf");
+  model.SetPens(pens);
+  // Pixels of blue ink (what they absorb: more red than blue) and of any ink.
+  auto count = [&](size_t& blue, size_t& ink) {
+    model.DrawPage();
+    EXPECT_TRUE(model.colourPage());
+    const std::vector<uint8_t> px =
+        model.page().ReadPixelsRgba(0, 0, model.page().width(), model.page().height());
+    blue = ink = 0;
+    for (size_t i = 0; i + 3 < px.size(); i += 4) {
+      ink += px[i] > 128 || px[i + 1] > 128 || px[i + 2] > 128;
+      blue += px[i] > px[i + 2] + 60;
+    }
+  };
+  size_t blue = 0, ink = 0;
+  count(blue, ink);
+  // The CPU reference at the page's size: the same pixels blue.
+  const lines::PreviewSize size = lines::PreviewSizeFor(model.camera());
+  const Image ref = lines::RasterizePens(visible, pens, size.width, size.height, size.pxPerMm);
+  size_t refBlue = 0;
+  for (size_t i = 0; i + 2 < ref.pixels.size(); i += 3)
+    refBlue += 255 - ref.pixels[i] > (255 - ref.pixels[i + 2]) + 60;
+  std::printf("preview for pens: %zu inked pixels, %zu blue (RasterizePens: %zu)\n", ink, blue,
+              refBlue);
+  EXPECT_GT(blue, 50u);
+  EXPECT_NEAR(static_cast<double>(blue), static_cast<double>(refBlue), 0.1 * refBlue + 5);
+  const unsigned all = (1u << lines::kStrokeClassCount) - 1;
+  model.ShowClasses(all & ~(1u << static_cast<unsigned>(lines::StrokeClass::Water)));
+  size_t blueHidden = 0, inkHidden = 0;
+  count(blueHidden, inkHidden);
+  EXPECT_EQ(blueHidden, 0u);
+  EXPECT_LT(inkHidden, ink);
+  model.ShowClasses(1u << static_cast<unsigned>(lines::StrokeClass::Water));
+  size_t blueOnly = 0, inkOnly = 0;
+  count(blueOnly, inkOnly);
+  EXPECT_GE(blueOnly, blue);  // and where black crossed the rivers, blue alone now
+  EXPECT_LT(inkOnly, ink / 10);
 }
 
 TEST(GlRender, CommandLineBackendGl) {

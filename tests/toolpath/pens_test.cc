@@ -150,11 +150,11 @@ TEST(Pens, PensDrawLightToDarkUnlessTheOrderIsStated) {
                         "[[pens]]\nname = \"yellow\"\nwidth_mm = 0.3\ncolor = \"gold\"\n"));
   ASSERT_EQ(m.pens.size(), 4u);
   // Yellow is lightest, blue next; the two blacks finer first.
-  EXPECT_EQ(toolpath::PenOrder(m, {0, 1, 2, 3}, {}), (std::vector<int>{3, 1, 2, 0}));
-  EXPECT_EQ(toolpath::PenOrder(m, {0, 1, 2, 3}, {"black"}), (std::vector<int>{0, 3, 1, 2}));
-  EXPECT_EQ(toolpath::PenOrder(m, {0, 2}, {"blue", "black"}), (std::vector<int>{0, 2}));
+  EXPECT_EQ(machine::PenOrder(m, {0, 1, 2, 3}, {}), (std::vector<int>{3, 1, 2, 0}));
+  EXPECT_EQ(machine::PenOrder(m, {0, 1, 2, 3}, {"black"}), (std::vector<int>{0, 3, 1, 2}));
+  EXPECT_EQ(machine::PenOrder(m, {0, 2}, {"blue", "black"}), (std::vector<int>{0, 2}));
   try {
-    toolpath::PenOrder(m, {0}, {"red"});
+    machine::PenOrder(m, {0}, {"red"});
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("'red'"), std::string::npos) << e.what();
