@@ -75,17 +75,24 @@ std::string TraceJson(const Simulator& sim) {
   return w.str() + "\n";
 }
 
+namespace {
+
+// Pen-down and pen-up length and lifts, of the plot or of one pen.
+JsonWriter& PenFigures(JsonWriter& w, double downMm, double upMm, int64_t lifts) {
+  return w.Key("pen_down_mm")
+      .Number(downMm, 3)
+      .Key("pen_up_mm")
+      .Number(upMm, 3)
+      .Key("pen_lifts")
+      .Int(lifts);
+}
+
+}  // namespace
+
 std::string ReportJson(const SimReport& r) {
   JsonWriter w;
-  w.BeginObject()
-      .Key("plot_seconds")
-      .Number(r.plotSeconds, 3)
-      .Key("pen_down_mm")
-      .Number(r.penDownMm, 3)
-      .Key("pen_up_mm")
-      .Number(r.penUpMm, 3)
-      .Key("pen_lifts")
-      .Int(r.penLifts)
+  w.BeginObject().Key("plot_seconds").Number(r.plotSeconds, 3);
+  PenFigures(w, r.penDownMm, r.penUpMm, r.penLifts)
       .Key("lines_received")
       .Int(r.linesReceived)
       .Key("ok_replies")
@@ -105,19 +112,11 @@ std::string ReportJson(const SimReport& r) {
   if (!r.pens.empty()) {
     w.Key("pen_changes").Int(r.penChanges);
     w.Key("pens").BeginArray();
-    for (const PenReport& p : r.pens)
-      w.BeginObject()
-          .Key("name")
-          .String(p.name)
-          .Key("pen_down_mm")
-          .Number(p.penDownMm, 3)
-          .Key("pen_up_mm")
-          .Number(p.penUpMm, 3)
-          .Key("pen_lifts")
-          .Int(p.penLifts)
-          .Key("seconds")
-          .Number(p.seconds, 3)
-          .EndObject();
+    for (const PenReport& p : r.pens) {
+      w.BeginObject().Key("name").String(p.name);
+      PenFigures(w, p.penDownMm, p.penUpMm, p.penLifts).Key("seconds").Number(p.seconds, 3);
+      w.EndObject();
+    }
     w.EndArray();
   }
   w.EndObject();

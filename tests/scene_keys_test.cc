@@ -82,8 +82,8 @@ std::string EveryKey(const std::set<std::string>& skip) {
 
 TEST(SceneKeys, NamesAreUniqueDottedAndDocumented) {
   std::set<std::string> names;
-  const std::set<std::string> tables = {"dem",   "grid", "view",  "tessellation",
-                                        "style", "mask", "output"};
+  const std::set<std::string> tables = {"dem",   "grid", "view",   "tessellation",
+                                        "style", "mask", "output", "pens"};
   for (const SceneKey& k : SceneKeys()) {
     EXPECT_TRUE(names.insert(k.name).second) << k.name;
     EXPECT_TRUE(tables.count(k.name.substr(0, k.name.find('.')))) << k.name;

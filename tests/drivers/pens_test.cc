@@ -438,6 +438,17 @@ TEST(PenChanges, TheSvgHasOneInkscapeLayerPerPenInItsColour) {
       EXPECT_GT(layers[k].polylines, 0u) << file << " " << layers[k].label;
     }
   }
+  // A layer mapped to a pen the profile lacks: one line naming the key and the pens it has.
+  const std::string bad = dir.Write("bad.toml", "extends = \"" PENRELIEF_SOURCE_DIR
+                                                "/scenes/plot_a4_pens.toml\"\n[pens]\n"
+                                                "water = \"green\"\n");
+  testing::RunResult e =
+      RunPenrelief({"render", bad, "--machine", machinePath, "-o", dir.File("bad.svg")});
+  EXPECT_EQ(e.exitCode, 2) << e.err;
+  EXPECT_NE(e.err.find("pens.water = \"green\" is not a pen of"), std::string::npos) << e.err;
+  EXPECT_NE(e.err.find("which has 'fine', 'bold' and 'blue'"), std::string::npos) << e.err;
+  EXPECT_EQ(std::count(e.err.begin(), e.err.end(), '\n'), 1) << e.err;
+  EXPECT_FALSE(test::FileExists(dir.File("bad.svg")));
   // penrelief's own SVG reader sends each pen's layer to that pen, as the job did.
   const machine::MachineProfile m = machine::LoadMachine(machinePath);
   const toolpath::Drawing read = toolpath::ReadSvgDrawing(dir.File("pens.svg"));

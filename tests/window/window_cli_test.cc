@@ -201,6 +201,62 @@ TEST(SimWindow, EscAbortsMidPlot) {
   EXPECT_NE(r.err.find("aborted by the user"), std::string::npos) << r.err;
 }
 
+// A two-pen job in the simulator window: at the pen change the window asks
+// for the pen and waits; Enter goes on.
+TEST(SimWindow, ThePenChangeWaitsInTheWindowForEnter) {
+  Scratch dir;
+  const std::string profile =
+      dir.Write("pens.toml", "extends = \"" PENRELIEF_SOURCE_DIR
+                             "/machines/grbl_servo_a4.toml\"\nname = \"two pens\"\n"
+                             "[[pens]]\nname = \"black\"\nwidth_mm = 0.3\n"
+                             "[[pens]]\nname = \"blue\"\nwidth_mm = 0.5\ncolor = \"#1f5fbf\"\n");
+  const std::string job = dir.Write(
+      "two.gcode",
+      "; penrelief toolpath for two pens\nG21 G90\nM5\nG4 P0.150\n"
+      "; penrelief pen 1/2 'black' 0.3 mm #000000\n"
+      "G0 X20 Y20\nM3 S1000\nG4 P0.150\nG1 X100 Y20 F3000\nM5\nG4 P0.150\nG0 X0 Y0\n"
+      "; penrelief pen 2/2 'blue' 0.5 mm #1f5fbf\nM0\n"
+      "G0 X20 Y40\nM3 S1000\nG4 P0.150\nG1 X100 Y40 F3000\nM5\nG4 P0.150\nG0 X0 Y0\nM2\n");
+  const std::string out = dir.File("out.txt"), err = dir.File("err.txt");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    freopen(out.c_str(), "w", stdout);
+    freopen(err.c_str(), "w", stderr);
+    alarm(120);  // a window that never answers must not hang the suite
+    const std::string bin = PENRELIEF_BINARY;
+    execl(bin.c_str(), bin.c_str(), "simulate", job.c_str(), "--machine", profile.c_str(),
+          "--window", "--exit-when-done", "--report", dir.File("r.json").c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  Display* d = XOpenDisplay(nullptr);
+  ASSERT_NE(d, nullptr);
+  Window w = FindWindow(d, 20);
+  EXPECT_NE(w, 0u) << "the window never appeared";
+  // The first pen's stroke takes under 3 s as fast as the window goes; then
+  // the plot waits at the change, whatever time passes.
+  usleep(6000000);
+  int status = 0;
+  EXPECT_EQ(waitpid(pid, &status, WNOHANG), 0) << "the plot did not wait: " << ReadFile(err);
+  if (w) {
+    XEvent e{};
+    e.xkey.type = KeyPress;
+    e.xkey.display = d;
+    e.xkey.window = w;
+    e.xkey.root = DefaultRootWindow(d);
+    e.xkey.same_screen = True;
+    e.xkey.keycode = XKeysymToKeycode(d, XK_Return);
+    XSendEvent(d, w, True, KeyPressMask, &e);
+    XFlush(d);
+  }
+  XCloseDisplay(d);
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(err);
+  const std::string report = ReadFile(dir.File("r.json"));
+  EXPECT_NE(report.find("\"pen_changes\": 1"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"name\": \"blue\""), std::string::npos) << report;
+}
+
 TEST(SimWindow, NoDisplayIsOneLineNamingDisplayBeforeThePlot) {
   Scratch dir;
   const std::string job = dir.Write("synth.gcode", SyntheticJob());
