@@ -11,6 +11,7 @@
 #include "app/cli.h"
 #include "app/window_flags.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
 #include "core/format.h"
 #include "core/png_io.h"
@@ -30,8 +31,8 @@ namespace {
 
 const char* kPlotUsage =
     "penrelief plot JOB.gcode (--port DEVICE [--baud N] | --sim [--png ink.png] "
-    "[--report r.json]) [--machine machines/X.toml] [--resume [--from-line N]] [--send-and-wait] "
-    "[--verbose] "
+    "[--report r.json]) [--machine machines/X.toml] [--pen NAME] [--resume [--from-line N]] "
+    "[--send-and-wait] [--verbose] "
     "[--window [--screenshot end.png] [--exit-when-done]] [--preview (with --port)] "
     "[--no-preflight]";
 
@@ -84,6 +85,14 @@ bool AskResume() {
   return resume;
 }
 
+// The per-pen lines of the simulator's report.
+void PrintPens(const sim::SimReport& rep) {
+  for (const sim::PenReport& p : rep.pens)
+    std::printf("  pen '%s': pen down %.0f mm, up %.0f mm, %lld lifts, %s\n", p.name.c_str(),
+                p.penDownMm, p.penUpMm, static_cast<long long>(p.penLifts),
+                FormatClock(p.seconds).c_str());
+}
+
 int ParsePositive(const std::string& option, const std::string& s) {
   try {
     size_t used = 0;
@@ -100,7 +109,7 @@ CommandSpec PlotSpec() {
   CommandSpec spec{"plot",
                    kPlotUsage,
                    1,
-                   {"--port", "--baud", "--png", "--report", "--machine", "--from-line"},
+                   {"--port", "--baud", "--png", "--report", "--machine", "--from-line", "--pen"},
                    {"--sim", "--resume", "--send-and-wait", "--verbose", "--no-preflight"},
                    {}};
   spec.valueOptions.insert(kWindowValueOptions.begin(), kWindowValueOptions.end());
@@ -116,7 +125,8 @@ CommandSpec PlotSpec() {
       .Describe("--png", "with --sim: the inked paper", "", "OUT.png")
       .Describe("--report", "with --sim: the simulator's report (JSON)", "", "OUT.json")
       .Describe("--machine", "the machine profile", kDefaultMachineHelp, "MACHINE.toml")
-      .Describe("--resume", "continue an interrupted plot from its journal")
+      .Describe("--pen", "plot one pen's part of a job with pens alone", "", "NAME")
+      .Describe("--resume", "continue an interrupted plot from its journal (with its pen)")
       .Describe(
           "--from-line",
           "with --resume: start at this line of the file, once the pen is re-zeroed (after an "
@@ -162,9 +172,16 @@ int RunPlot(const std::vector<std::string>& args) {
   machine::MachineProfile machine =
       machine::LoadMachine(a.Value("--machine").value_or(machine::DefaultMachinePath()));
   // The whole file is checked, and pre-flown, before a byte is sent.
-  drivers::GcodeJob job = drivers::LoadJob(
-      jobPath, machine,
-      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine));
+  const drivers::JobCheck check =
+      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine);
+  const std::optional<std::string> onePen = a.Value("--pen");
+  std::string jobText = ReadFile(jobPath);
+  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, machine, check);
+  if (onePen) {
+    // One pen's part alone: a job of its own, with its own journal.
+    job = drivers::ParseJob(drivers::PenPartText(jobText, job, *onePen),
+                            jobPath + " (pen '" + *onePen + "')", machine, check);
+  }
   auto say = [&](const std::string& s) {
     if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
   };
@@ -205,7 +222,8 @@ int RunPlot(const std::vector<std::string>& args) {
   opt.stream.sendAndWait = a.Flag("--send-and-wait");
   opt.resume = a.Flag("--resume");
   opt.fromFileLine = fromLine;
-  if (!sim) opt.journalPath = drivers::JournalPathFor(jobPath);
+  if (!sim)
+    opt.journalPath = drivers::JournalPathFor(onePen ? jobPath + ".pen-" + *onePen : jobPath);
   if (verbose) opt.log = say;
   ProgressBar bar;
   bool tty = isatty(STDERR_FILENO) && !verbose;
@@ -223,6 +241,18 @@ int RunPlot(const std::vector<std::string>& args) {
     bar.End();
     return isatty(STDIN_FILENO) && AskResume();
   };
+  // Pens: the simulator inks with the pen the plot asks for, as a person would insert it.
+  HookPauses(opt, job, window.get(), device.get(), [&bar] { bar.End(); });
+  if (!job.parts.empty()) {
+    const machine::Pen& first = drivers::PenAt(job, 0)->pen;
+    std::fprintf(stderr, "penrelief: plot: %zu pen%s, %zu change%s; pen '%s' (%s mm, %s) first\n",
+                 job.parts.size(), job.parts.size() == 1 ? "" : "s", job.parts.size() - 1,
+                 job.parts.size() == 2 ? "" : "s", first.name.c_str(),
+                 FormatNumber(first.widthMm).c_str(), HexColor(first.color).c_str());
+    const drivers::PauseRequest q{drivers::PenPrompt(first), &job.parts[0].pen, 0};
+    if (onePen && !opt.resume && !(window ? window->Ask(q.prompt, nullptr) : AskAtPause(q)))
+      return 130;
+  }
   auto previous = std::signal(SIGINT, OnInterrupt);
   auto previousTerm = std::signal(SIGTERM, OnTerminate);
   drivers::PlotResult r;
@@ -265,6 +295,10 @@ int RunPlot(const std::vector<std::string>& args) {
                   rep.plotSeconds, rep.starvationSeconds,
                   rep.plotSeconds > 0 ? 100 * rep.starvationSeconds / rep.plotSeconds : 0.0,
                   static_cast<long long>(rep.bytesLost), static_cast<long long>(rep.errorReplies));
+      if (!rep.pens.empty())
+        std::printf("simulator: %lld pen change%s\n", static_cast<long long>(rep.penChanges),
+                    rep.penChanges == 1 ? "" : "s");
+      PrintPens(rep);
     }
     return 0;
   }

@@ -68,6 +68,14 @@ class ConfigFile {
   std::optional<std::vector<double>> NumberArray(std::string_view key, size_t count,
                                                  Range range = Range::Any());
 
+  // An array of strings.
+  std::optional<std::vector<std::string>> StringArray(std::string_view key);
+
+  // The tables of an array of tables ([[key]]), 0 when absent; the nearest
+  // file that sets it gives the whole array, and table i's keys read as
+  // "key[i].name". An empty array is 0 tables.
+  size_t TableCount(std::string_view key);
+
   // From now on only these keys may be read: reading another is a programming
   // error (std::logic_error), so every key a file can have is in one registry.
   void Declare(const std::vector<std::string>& keys);

@@ -187,6 +187,7 @@ class GrblStreamer::Run {
  private:
   // One turn of the loop: keys, sending, the end, then a wait for replies.
   bool Step() {
+    if (pauseDue_ >= 0 && hooks_.onPause && !AnswerPause()) return false;
     if (!ServeKeys()) return false;
     SendWhatFits();
     if (Drained()) {
@@ -361,6 +362,7 @@ class GrblStreamer::Run {
     idleSinceHold_ = reports_ > reportsBeforeHold_ && st.state == "Idle" ? idleSinceHold_ + 1 : 0;
     if (holding_ && HeldNow(st)) held_ = true;
     UpdateDone(st);
+    NotePause(st);
     if (hooks_.onProgress) hooks_.onProgress(r_);
     return true;
   }
@@ -395,6 +397,32 @@ class GrblStreamer::Run {
                                    " lines unanswered: their replies were lost on the link" +
                                    LastLineRef());
     return true;
+  }
+
+  // The device holds at a pause line (M0) it has not answered: it is due for
+  // the user, once; every move before it has ended (M0 waits for them).
+  void NotePause(const GrblStatus& st) {
+    if (stopping_ || st.state.rfind("Hold:0", 0) != 0 || r_.acked >= r_.sent) return;
+    if (!lines_[static_cast<size_t>(r_.acked)].pause || r_.acked == pauseSeen_) return;
+    pauseDue_ = r_.acked;
+    r_.done = std::max(r_.done, r_.acked);
+  }
+
+  // The user's answer at a pause: cycle start, or an abort.
+  bool AnswerPause() {
+    pauseSeen_ = pauseDue_;
+    pauseDue_ = -1;
+    const StreamLine& at = lines_[static_cast<size_t>(pauseSeen_)];
+    const bool go = hooks_.onPause(at);
+    s_.lastRx_ = s_.link_.Now();  // the time at the prompt is not the device's silence
+    if (go) {
+      s_.link_.Write(reinterpret_cast<const uint8_t*>("~"), 1);
+      s_.Log("cycle start after the pause at " + LineRef(at));
+      return true;
+    }
+    s_.ResetAndAwaitBanner();
+    StopWith(StopKind::Aborted, "aborted by the user at the pause of " + LineRef(at));
+    return false;
   }
 
   // Handles one reply; false when it stops the stream.
@@ -480,7 +508,8 @@ class GrblStreamer::Run {
   int64_t sentAtIdle_ = -1;
   int64_t polls_ = 0, reports_ = 0, reportsBeforeHold_ = 0;  // '?' sent, status reports read
   int idleSinceHold_ = 0;
-  double idleSince_ = -1;  // Idle with lines unanswered since
+  double idleSince_ = -1;                   // Idle with lines unanswered since
+  int64_t pauseDue_ = -1, pauseSeen_ = -1;  // the pause line the device holds at; the last asked
 };
 
 StreamResult GrblStreamer::Stream(const std::vector<StreamLine>& lines, const StreamHooks& hooks) {

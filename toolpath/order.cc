@@ -33,19 +33,47 @@ TravelModel TravelModel::From(const machine::MachineProfile& m) {
   return t;
 }
 
-PlanTotals Totals(const PenPlan& plan) {
+namespace {
+
+// Paths [first, first + count) from `start` to `end`.
+PlanTotals RunTotals(const PenPlan& plan, size_t first, size_t count, glm::dvec2 start,
+                     glm::dvec2 end) {
   PlanTotals t;
-  glm::dvec2 at = plan.homeMm;
-  for (const PenPath& p : plan.paths) {
+  glm::dvec2 at = start;
+  for (size_t i = first; i < first + count; ++i) {
+    const PenPath& p = plan.paths[i];
     if (p.pts.empty()) continue;
     t.penUpMm += glm::distance(at, p.pts.front());
-    for (size_t i = 0; i + 1 < p.pts.size(); ++i)
-      t.penDownMm += glm::distance(p.pts[i], p.pts[i + 1]);
+    for (size_t k = 0; k + 1 < p.pts.size(); ++k)
+      t.penDownMm += glm::distance(p.pts[k], p.pts[k + 1]);
     t.points += static_cast<int64_t>(p.pts.size());
     ++t.penLifts;
     at = p.pts.back();
   }
-  t.penUpMm += glm::distance(at, plan.homeMm);
+  t.penUpMm += glm::distance(at, end);
+  return t;
+}
+
+}  // namespace
+
+PlanTotals PartTotals(const PenPlan& plan, size_t part) {
+  if (plan.parts.empty()) return RunTotals(plan, 0, plan.paths.size(), plan.homeMm, plan.homeMm);
+  const PlanPart& p = plan.parts[part];
+  return RunTotals(plan, p.first, p.count, part == 0 ? plan.homeMm : plan.parkMm,
+                   part + 1 == plan.parts.size() ? plan.homeMm : plan.parkMm);
+}
+
+PlanTotals Totals(const PenPlan& plan) {
+  if (plan.parts.size() <= 1)
+    return RunTotals(plan, 0, plan.paths.size(), plan.homeMm, plan.homeMm);
+  PlanTotals t;
+  for (size_t k = 0; k < plan.parts.size(); ++k) {
+    const PlanTotals p = PartTotals(plan, k);
+    t.penDownMm += p.penDownMm;
+    t.penUpMm += p.penUpMm;
+    t.penLifts += p.penLifts;
+    t.points += p.points;
+  }
   return t;
 }
 
@@ -138,7 +166,12 @@ double CellFor(const std::vector<glm::dvec2>& pts) {
   for (const glm::dvec2& p : pts) lo = glm::min(lo, p), hi = glm::max(hi, p);
   if (pts.empty()) return 1.0;
   const double area = std::max((hi.x - lo.x) * (hi.y - lo.y), 1e-6);
-  return std::max(1e-3, 2.0 * std::sqrt(area / static_cast<double>(pts.size())));
+  const double n = static_cast<double>(pts.size());
+  // Ends in a line (a pen's few strokes, each of an odd number of passes)
+  // have no area: no more cells along the longer side than there are ends,
+  // or a far query walks rings of empty cells.
+  const double side = std::max(hi.x - lo.x, hi.y - lo.y);
+  return std::max({1e-3, 2.0 * std::sqrt(area / n), side / n});
 }
 
 }  // namespace

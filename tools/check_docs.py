@@ -169,7 +169,9 @@ def code_texts(text):
 
 def check_command_lines(code, text, rel, failures):
     commands = set(code.briefs)
-    for kind, _, snippet in code_texts(text):
+    for kind, fence, snippet in code_texts(text):
+        if kind == "block" and fence in ("gcode", "toml", "json"):
+            continue  # not a shell: "; penrelief pen 2/3" is a G-code comment
         for m in re.finditer(r"(?:^|[\s/(])penrelief(?:\s+([A-Za-z-][\w-]*))?", snippet):
             word = m.group(1) or ""
             rest = SHELL_BREAK.split(snippet[m.end():])[0]

@@ -14,6 +14,7 @@
 #include "GlLayerShader.h"
 #include "RenderGlShader.h"
 #include "core/atomic_file.h"
+#include "core/color.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/png_io.h"
@@ -25,6 +26,7 @@
 #include "machine/profile.h"
 #include "render/gl/preview_model.h"
 #include "render/lines/stroke_io.h"
+#include "render/scene/machine_view.h"
 #include "render/scene/scene_toml.h"
 #include "render/terrain/terrain.h"
 #include "toolpath/toolpath.h"
@@ -170,6 +172,9 @@ class PreviewApp {
     if (o.script) script_ = ReadScript(*o.script);
     if (o.machine) machine_ = machine::LoadMachine(*o.machine);
     scene::Scene scene = scene::LoadScene(o.scenePath);
+    // With the machine's pens each layer is drawn for its own pen (render --machine's rules).
+    const bool pens = machine_ && !scene.layerPens.empty();
+    if (pens) scene::DrawForPens(scene, *machine_);
     lines::PreviewSize page =
         lines::PreviewSizeFor(terrain::Camera(scene.view, terrain::LocalOriginFor(scene.view)));
     int w = o.width, h = o.height;
@@ -215,6 +220,7 @@ class PreviewApp {
     const glm::ivec2 area = PageArea(fw, fh);
     model_ = std::make_unique<render_gl::PreviewModel>(scene, area.x, area.y);
     if (machine_) model_->SetPenWidthPt(machine_->penWidthMm / terrain::kMmPerPt);
+    if (pens) model_->SetPens(scene::PenLayers(scene, *machine_, model_->VisibleStrokes()));
     model_->SetCoarseOnCpu(o.coarse == "cpu" ||
                            (o.coarse == "auto" && SoftwareRenderer(ctx_->Renderer())));
     initialSeconds_ = t.Lap();
@@ -415,6 +421,7 @@ class PreviewApp {
     slider("SW", &edit_.style.slopeWeight, 0, 1);
     slider("facets / px", &edit_.tessellation.facetsPerPixel, 0.05, 2);
     slider("exaggeration", &edit_.view.verticalExaggeration, 0.5, 4);
+    LayerToggles();
     ImGui::TextWrapped("%s", Status().c_str());
     if (!error_.empty()) ImGui::TextColored(ImVec4(0.7f, 0, 0, 1), "%s", error_.c_str());
     ImGui::TextDisabled("drag: orbit, right drag: pan, wheel: move in");
@@ -423,6 +430,37 @@ class PreviewApp {
     const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
     panelRect_ = {pos.x, pos.y, size.x, size.y};
     ImGui::End();
+  }
+
+  // A checkbox per layer the drawing has, in its pen's colour with pens.
+  void LayerToggles() {
+    const unsigned present = model_->PresentClasses();
+    unsigned shown = model_->shownClasses();
+    for (int c = 0; c < lines::kStrokeClassCount; ++c) {
+      if (!(present & (1u << c))) continue;
+      const lines::StrokeClass cls = static_cast<lines::StrokeClass>(c);
+      if (const lines::SvgPen* pen = PenOf(cls)) {
+        const std::optional<Rgb> rgb = ParseCssColor(pen->color);
+        const ImVec4 col(rgb ? rgb->r / 255.0f : 0, rgb ? rgb->g / 255.0f : 0,
+                         rgb ? rgb->b / 255.0f : 0, 1);
+        ImGui::ColorButton(lines::StrokeClassName(cls), col, ImGuiColorEditFlags_NoTooltip,
+                           ImVec2(12, 12));
+        ImGui::SameLine();
+      }
+      bool on = (shown & (1u << c)) != 0;
+      if (ImGui::Checkbox(lines::StrokeClassName(cls), &on)) {
+        shown = on ? shown | (1u << c) : shown & ~(1u << c);
+        model_->ShowClasses(shown);
+      }
+      ImGui::SameLine();
+    }
+    ImGui::NewLine();
+  }
+
+  const lines::SvgPen* PenOf(lines::StrokeClass cls) const {
+    for (const lines::SvgPen& p : model_->pens())
+      if (p.classes & (1u << static_cast<unsigned>(cls))) return &p;
+    return nullptr;
   }
 
   std::string Status() const {
@@ -503,6 +541,7 @@ class PreviewApp {
     const gl::Framebuffer& page = model_->page();
     glViewport(0, fh - page.height(), page.width(), page.height());
     pageProgram_.Use();
+    glUniform1i(pageProgram_.Uniform("colour"), model_->colourPage() ? 1 : 0);
     glTextureParameteri(page.colorTexture(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(page.colorTexture(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     glBindTextureUnit(0, page.colorTexture());

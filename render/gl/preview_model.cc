@@ -66,32 +66,50 @@ void PreviewModel::DrawCoarseStrokesOnCpu() {
 }
 
 void PreviewModel::DrawPageOnCpu(const lines::StrokeSet& visible, int supersample) {
-  // The page fitted to the output as UpdateView fits it, strokes no narrower
-  // than the pen, inked at `supersample` x the output and averaged over each
-  // output pixel (the paper's ink area by area: lines finer than a pixel give
-  // a gray, not moire).
-  lines::StrokeSet onPage = visible;
+  // The page fitted to the output as UpdateView fits it, the shown layers
+  // only, strokes no narrower than the pen, inked at `supersample` x the
+  // output and averaged over each output pixel (the paper's ink area by area:
+  // lines finer than a pixel give a gray, not moire); with pens, each layer in
+  // its pen's colour.
+  lines::StrokeSet onPage;
+  onPage.pageWidthMm = visible.pageWidthMm;
+  onPage.pageHeightMm = visible.pageHeightMm;
   const glm::dvec2 offsetMm = view_.offsetPx / view_.pxPerMm;
-  for (glm::dvec2& p : onPage.page) p += offsetMm;
-  for (float& w : onPage.widthPt) w = std::max(w, static_cast<float>(penWidthPt_));
+  for (const lines::StrokeSet::Stroke& st : visible.strokes) {
+    if (!(shown_ & (1u << static_cast<unsigned>(st.cls))) || !visible.HasPage()) continue;
+    std::vector<glm::dvec3> world(st.count);
+    std::vector<float> widths(visible.widthPt.begin() + st.first,
+                              visible.widthPt.begin() + st.first + st.count);
+    std::vector<glm::dvec2> page(visible.page.begin() + st.first,
+                                 visible.page.begin() + st.first + st.count);
+    for (glm::dvec2& q : page) q += offsetMm;
+    for (float& w : widths) w = std::max(w, static_cast<float>(penWidthPt_));
+    onPage.Add(st.cls, world, widths, page);
+  }
   const int k = std::max(1, supersample);
-  const Image ink =
-      lines::RasterizeInk(onPage, view_.width * k, view_.height * k, view_.pxPerMm * k);
-  // Coverage in the red channel, GL rows bottom first.
+  const int iw = view_.width * k, ih = view_.height * k;
+  const double pxPerMm = view_.pxPerMm * k;
+  colourPage_ = !pens_.empty();
+  // What the ink absorbs per channel (0 paper), rows of the output averaged
+  // over k x k samples, GL rows bottom first: one channel (red) for black ink.
+  const Image ink = colourPage_ ? lines::RasterizePens(onPage, pens_, iw, ih, pxPerMm)
+                                : lines::RasterizeInk(onPage, iw, ih, pxPerMm);
+  const size_t channels = colourPage_ ? 3 : 1, out = colourPage_ ? 4 : 1;
   const size_t w = static_cast<size_t>(view_.width), h = static_cast<size_t>(view_.height);
-  std::vector<uint8_t> red(w * h);
-  const size_t iw = static_cast<size_t>(ink.width);
+  std::vector<uint8_t> texels(w * h * out, 255);
   for (size_t y = 0; y < h; ++y)
-    for (size_t x = 0; x < w; ++x) {
-      unsigned sum = 0;
-      for (size_t dy = 0; dy < static_cast<size_t>(k); ++dy)
-        for (size_t dx = 0; dx < static_cast<size_t>(k); ++dx)
-          sum += 255u - ink.pixels[(y * k + dy) * iw + x * k + dx];
-      red[(h - 1 - y) * w + x] = static_cast<uint8_t>((sum + k * k / 2) / (k * k));
-    }
+    for (size_t x = 0; x < w; ++x)
+      for (size_t c = 0; c < channels; ++c) {
+        unsigned sum = 0;
+        for (size_t dy = 0; dy < static_cast<size_t>(k); ++dy)
+          for (size_t dx = 0; dx < static_cast<size_t>(k); ++dx)
+            sum += 255u -
+                   ink.pixels[((y * k + dy) * static_cast<size_t>(iw) + x * k + dx) * channels + c];
+        texels[((h - 1 - y) * w + x) * out + c] = static_cast<uint8_t>((sum + k * k / 2) / (k * k));
+      }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, view_.width, view_.height, GL_RED,
-                      GL_UNSIGNED_BYTE, red.data());
+  glTextureSubImage2D(page_->colorTexture(), 0, 0, 0, view_.width, view_.height,
+                      colourPage_ ? GL_RGBA : GL_RED, GL_UNSIGNED_BYTE, texels.data());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
@@ -135,6 +153,21 @@ void PreviewModel::UpdateView() {
   if (pageZoom_ <= 1.0) pageCentreMm_ = 0.5 * page;
   const double k = fitPxPerMm_ * pageZoom_;
   view_ = {w, h, k, 0.5 * glm::dvec2(w, h) - k * pageCentreMm_};
+}
+
+unsigned PreviewModel::PresentClasses() const {
+  if (!hachures_ || coarse_)
+    return (1u << static_cast<unsigned>(lines::StrokeClass::Silhouette)) |
+           (hachures_ ? 0u : 1u << static_cast<unsigned>(lines::StrokeClass::FormLine));
+  unsigned present = 0;
+  for (const lines::StrokeSet::Stroke& st : hachureVisible_.strokes)
+    present |= 1u << static_cast<unsigned>(st.cls);
+  return present;
+}
+
+bool PreviewModel::LayersOnCpu() const {
+  const unsigned all = (1u << lines::kStrokeClassCount) - 1;
+  return !coarse_ && !cpuPage_ && (!pens_.empty() || (shown_ & all) != all);
 }
 
 void PreviewModel::Refresh(const scene::Scene& scene) {
@@ -258,12 +291,17 @@ double PreviewModel::DrawPage() {
     return 0.0;
   }
   pageCurrent_ = true;
+  colourPage_ = false;
   if (cpuPage_) {
     DrawPageOnCpu(cpuVisible_, 1);
     return 0.0;
   }
   if (hachures_ && !coarse_) {
     DrawPageOnCpu(hachureVisible_, InkSupersample());
+    return 0.0;
+  }
+  if (LayersOnCpu()) {
+    DrawPageOnCpu(VisibleStrokes(), 1);
     return 0.0;
   }
   listsDue_ = true;
@@ -299,7 +337,7 @@ bool PreviewModel::ListsReady(const GlStyle& style) {
 }
 
 std::optional<double> PreviewModel::DrawRestyleOnto(int width, int height) {
-  if (pageCurrent_ || cpuPage_ || width != view_.width || height != view_.height)
+  if (pageCurrent_ || cpuPage_ || LayersOnCpu() || width != view_.width || height != view_.height)
     return std::nullopt;
   const GlStyle style{lines::LitFor(scene_.style, camera_), penWidthPt_};
   times_.lists = 0.0;

@@ -9,11 +9,13 @@
 
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "gl/framebuffer.h"
 #include "render/gl/mesh_depth.h"
 #include "render/gl/strokes_gl.h"
 #include "render/gl/surface_mask.h"
+#include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 
 namespace penrelief::render_gl {
@@ -108,6 +110,28 @@ class PreviewModel {
     penWidthPt_ = pt;
     pageCurrent_ = false;
   }
+  // The drawing's pens (render --machine with [pens]): full-quality pages
+  // show each pen's layers in its colour, drawn on the CPU (RasterizePens).
+  void SetPens(std::vector<lines::SvgPen> pens) {
+    pens_ = std::move(pens);
+    pageCurrent_ = false;
+  }
+  // The stroke classes full-quality pages show (bit c for class c); a page
+  // that hides one is drawn on the CPU.
+  void ShowClasses(unsigned classes) {
+    shown_ = classes;
+    pageCurrent_ = false;
+  }
+  unsigned shownClasses() const { return shown_; }
+  const std::vector<lines::SvgPen>& pens() const { return pens_; }
+  // The stroke classes the page has (bit c for class c): a hachure page's
+  // own, a drainage page's form lines and silhouettes.
+  unsigned PresentClasses() const;
+  // Whether page() holds colour: 1 - rgb is the page (else 1 - red, grey ink).
+  bool colourPage() const { return colourPage_; }
+  // A hachure page is inked at this many samples a pixel side (kInkPxPerMm
+  // and two pixels a pen width at least) and averaged.
+  int InkSupersample() const;
 
   // Draws the page into page() unless it already shows the current state;
   // returns the GPU's seconds (0 when nothing was drawn). The first call
@@ -130,10 +154,11 @@ class PreviewModel {
  private:
   void Build(const mesh::TessellationParams& params);
   void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
-  // `visible` inked into page() at `supersample` x its pixels, area-averaged.
+  // The shown layers of `visible` inked into page() at `supersample` x its
+  // pixels, area-averaged; with pens, each in its pen's colour.
   void DrawPageOnCpu(const lines::StrokeSet& visible, int supersample);
-  int InkSupersample() const;  // for a hachure page: kInkPxPerMm and 2 pixels a pen width
-  void UpdateView();           // view_ from the output size, the fit and the zoom
+  void UpdateView();         // view_ from the output size, the fit and the zoom
+  bool LayersOnCpu() const;  // a drainage page with pens or a hidden layer: drawn on the CPU
   void KeepResolvedView();
   // Whether the page is drawn by candidate lists for `style` (listed now when due).
   bool ListsReady(const GlStyle& style);
@@ -159,6 +184,9 @@ class PreviewModel {
   bool cpuPage_ = false;         // this coarse frame's page is the CPU's (cpuVisible_)
   lines::StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
+  std::vector<lines::SvgPen> pens_;
+  unsigned shown_ = ~0u;
+  bool colourPage_ = false;
   int outputW_ = 0, outputH_ = 0;
   double pageZoom_ = 1.0, fitPxPerMm_ = 1.0;
   glm::dvec2 pageCentreMm_{0.0};

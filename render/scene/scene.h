@@ -2,8 +2,10 @@
 // keys and out-of-range values are usage errors naming the key, file and line.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "render/lines/hachures.h"
 #include "render/lines/strokes.h"
@@ -29,6 +31,10 @@ struct Scene {
       false;  // tessellation.facets_per_pixel set (else hachures follow the pen)
   lines::MaskParams mask;
   double svgWidthStepPt = 0.25;  // output.svg_width_step_pt
+  // [pens]: the pen (by name, in the machine profile) of each layer, and the
+  // pens' drawing order; they apply where the drawing is made for a machine.
+  std::map<std::string, std::string> layerPens;  // pens.form-lines = "fine", ...
+  std::vector<std::string> penOrder;             // pens.order
 };
 
 // With hachures, why the pen is too wide for the page (at most a 50th of its
