@@ -59,6 +59,9 @@ void WriteTerrainReport(JsonWriter& w, const scene::MeshJob& job) {
   w.Key("metres_per_unit").Number(d.metresPerUnit, 7);
   w.Key("z_range_m").BeginArray().Number(d.zMinM, 2).Number(d.zMaxM, 2).EndArray();
   w.Key("resolution_m").Number(d.resolutionM, 3);
+  w.Key("overview_resolutions_m").BeginArray();
+  for (double r : d.overviewResolutionsM) w.Number(r, 3);
+  w.EndArray();
   w.EndObject();
 
   const terrain::ControlGrid& g = job.terrain.grid;
@@ -69,6 +72,10 @@ void WriteTerrainReport(JsonWriter& w, const scene::MeshJob& job) {
   w.Key("origin_crs").BeginArray().Number(g.origin.x, 3).Number(g.origin.y, 3).EndArray();
   w.Key("void_nodes_filled").Int(static_cast<int64_t>(job.terrain.voids.voidNodes));
   w.Key("void_fraction_in_view").Number(job.terrain.voidFractionInView, 4);
+  const terrain::ReadReport& read = job.terrain.read;
+  w.Key("read_from").String(read.level);
+  w.Key("read_resolution_m").Number(read.readResolutionM, 3);
+  w.Key("source_cells_read").Int(static_cast<int64_t>(read.cellsRead));
   w.EndObject();
 
   const mesh::SurfaceMesh& m = job.mesh;

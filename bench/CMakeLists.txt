@@ -1,4 +1,5 @@
 add_executable(penrelief_bench
+  bench_bigdem.cc
   bench_hachures.cc
   bench_farfield.cc
   bench_main.cc
@@ -9,7 +10,7 @@ add_executable(penrelief_bench
   bench_hostile.cc
   plot.cc
   table.cc)
-target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core penrelief_warnings penrelief_sanitizers)
+target_link_libraries(penrelief_bench PRIVATE penrelief::render penrelief::toolpath penrelief::core GDAL::GDAL penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_bench PRIVATE PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
 add_dependencies(penrelief_bench penrelief)

@@ -13,6 +13,8 @@ struct Options {
   std::string scene = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/zion.toml";
   int runs = 5;
   std::string out;  // folder for CSV, Markdown and PNG; empty: print only
+  // Where the big-DEM bench derives its files (data/SOURCES.md), kept between runs.
+  std::string dems = "/tmp/penrelief_bench_dems";
 };
 
 // Writes NAME.md and NAME.csv (and prints the Markdown with a heading).
@@ -31,6 +33,8 @@ void BenchRender(const Options& opt);
 void BenchFigures(const Options& opt);
 // Far field: whole-DEM views (bench/scenes/): time, peak RSS, facets per covered pixel, error.
 void BenchFarField(const Options& opt);
+// Big DEMs: N57E011 at 30, 10 and 5 m, tiled, COG and a 16-tile VRT: time and peak RSS.
+void BenchBigDem(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
 // The GL back end beside the CPU path: agreement per figure, and stage and preview frame times.

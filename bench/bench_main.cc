@@ -17,9 +17,12 @@ namespace penrelief::bench {
 namespace {
 
 const char* kUsage =
-    "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
+    "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME] [--dems "
+    "DIR]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures, hachures_speed, farfield, hostile\n";
+    "        hachures, hachures_speed, farfield, bigdem, hostile\n"
+    "  --dems DIR: where bigdem derives its DEMs from data/ (kept; default "
+    "/tmp/penrelief_bench_dems)\n";
 
 }  // namespace
 }  // namespace penrelief::bench
@@ -45,6 +48,8 @@ int main(int argc, char** argv) {
       opt.out = value();
     else if (a == "--only")
       only = value();
+    else if (a == "--dems")
+      opt.dems = value();
     else {
       std::fprintf(stderr, "penrelief_bench: unknown argument '%s'\n%s", a.c_str(), kUsage);
       return 2;
@@ -62,6 +67,7 @@ int main(int argc, char** argv) {
       {"hachures", BenchHachures},
       {"hachures_speed", BenchHachuresSpeed},
       {"farfield", BenchFarField},
+      {"bigdem", BenchBigDem},
       {"hostile", BenchHostile},
   };
   try {

@@ -15,6 +15,7 @@ add_executable(penrelief_tests
   messages_test.cc
   dem_test.cc
   dem_ingest_test.cc
+  dem_levels_test.cc
   farfield_test.cc
   golden_test.cc
   hachures_test.cc

@@ -120,6 +120,8 @@ Scene FromConfig(ConfigFile& cfg) {
   s.grid.marginCells =
       static_cast<int>(cfg.Integer("grid.margin_cells", 4, Range::Closed(0, 1000)));
   s.grid.maxVoidFraction = cfg.Number("grid.max_void_fraction", 0.5, Range::Closed(0, 1));
+  s.grid.maxNodes =
+      static_cast<int>(cfg.Integer("grid.max_nodes", 4'000'000, Range::Closed(16, 64'000'000)));
   if (auto e = cfg.NumberArray("grid.extent", 4)) {
     const std::vector<double>& v = *e;
     if (!(v[0] < v[2] && v[1] < v[3]))

@@ -50,17 +50,35 @@ struct DemInfo {
   double resolutionM = 0.0;           // source pixel size in the metric CRS (geometric mean)
   std::vector<glm::dvec2> footprint;  // the raster's outline in the metric CRS
   Box2 footprintBox;
+  std::vector<double> overviewResolutionsM;  // the file's overviews, fine to coarse
+  std::vector<std::string> missingFiles;     // tiles of a mosaic that are not there
 };
+
+// What one Dem::Resample read, and from which level of the file.
+struct ReadReport {
+  int overview = -1;                  // -1: the full-resolution raster
+  std::string level;                  // as messages name it: "overview 2 (3204 x 5679, 20 m)"
+  double levelResolutionM = 0.0;      // pixel size of that level
+  double readResolutionM = 0.0;       // after decimation, what the warp averaged
+  size_t cellsRead = 0;               // source pixels read
+  std::vector<std::string> warnings;  // damaged overviews passed over
+};
+
+// Source pixels per node spacing that a resample reads (per axis), at least.
+inline constexpr double kReadSamplesPerNode = 2.0;
 
 class Dem {
  public:
-  // Opens and inspects a DEM. Missing, unreadable, damaged, truncated (raw
-  // formats are checked against their headers) or all-void files are data
-  // Errors; contradictory scene settings are usage Errors. Every cell is
-  // scanned once (a sample of very large rasters): cells more than
+  // Opens and inspects a DEM: a file or any GDAL virtual file system path
+  // (/vsicurl/, /vsizip/, /vsimem/, ...). Missing, unreadable, damaged,
+  // truncated (raw formats are checked against their headers) or all-void
+  // files are data Errors; contradictory scene settings are usage Errors. A
+  // VRT mosaic with missing tiles opens without them, each named in a
+  // warning. Every cell is scanned once, or a sample of about
+  // kSampleScanCells from the coarsest overview that holds it: cells more than
   // kSpikeIqrFactor interquartile ranges beyond the quartiles are reported
-  // (dropped with dropSpikes), and a constant strip of 0 or the minimum along
-  // a border, kBorderStripCells or more wide, is reported.
+  // (voids wherever read with dropSpikes), and a constant strip of 0 or the
+  // minimum along a border, kBorderStripCells or more wide, is reported.
   static Dem Open(const DemSource& source);
 
   Dem(Dem&&) noexcept;
@@ -70,18 +88,25 @@ class Dem {
   const DemInfo& info() const;
 
   // Resamples onto nx x ny nodes at `spacing` metres from the south-west node
-  // `origin` (CRS coordinates): area-averaging when the spacing is coarser than
-  // the source, bilinear otherwise. Nodes without data are NaN; elevations are
-  // true metres. Throws a data Error when the file cannot be read.
-  ControlGrid Resample(glm::dvec2 origin, int nx, int ny, double spacing) const;
+  // `origin` (CRS coordinates): area-averaging when a spacing holds 3 source
+  // pixels or more, bilinear otherwise. Only the window under the nodes is read,
+  // at about kReadSamplesPerNode pixels per spacing: from the coarsest
+  // overview that fine, else decimated (nearest pixel) from a finer level. An
+  // overview GDAL cannot read is passed over for a finer level, with a
+  // warning in `report`. Nodes without data are NaN; elevations are true
+  // metres. Throws a data Error when the full-resolution raster cannot be read.
+  ControlGrid Resample(glm::dvec2 origin, int nx, int ny, double spacing,
+                       ReadReport* report = nullptr) const;
 
   // Elevation in metres at a CRS point, bilinear over source pixels; nullopt
   // outside the raster or next to a void.
   std::optional<double> ElevationAt(glm::dvec2 xy) const;
 
+  // The reader's insides (render/terrain/dem_impl.h), for its own files only.
+  struct Impl;
+
  private:
   Dem();
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
@@ -92,6 +117,11 @@ int UtmZone(double lonDeg, double latDeg);
 // Spike and border-strip thresholds of Dem::Open.
 inline constexpr double kSpikeIqrFactor = 10.0;
 inline constexpr int kBorderStripCells = 3;
+// Rasters with more cells than kExactScanCells are scanned in a sample of
+// about kSampleScanCells (whole rows are read, so a sample of S cells of a W x
+// H raster reads about sqrt(W H S) of them).
+inline constexpr double kExactScanCells = 4e6;
+inline constexpr double kSampleScanCells = 1e6;
 
 // A point in WGS 84 degrees (longitude, latitude) in the DEM's metric CRS.
 // Throws a data Error when the DEM has only a local metric frame.

@@ -70,29 +70,34 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
 }  // namespace
 
 GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params) {
-  const double h = params.spacingM;
-  // Nodes must have data around them: stay inside the footprint box.
-  Box2 inside = footprintBox;
-  double x0 = std::max(std::floor(boxCrs.min.x / h), std::ceil(inside.min.x / h));
-  double x1 = std::min(std::ceil(boxCrs.max.x / h), std::floor(inside.max.x / h));
-  double y0 = std::max(std::floor(boxCrs.min.y / h), std::ceil(inside.min.y / h));
-  double y1 = std::min(std::ceil(boxCrs.max.y / h), std::floor(inside.max.y / h));
   GridSpan span;
-  double nx = x1 - x0 + 1, ny = y1 - y0 + 1;
-  if (!(nx >= 4 && ny >= 4)) {
-    ThrowUsage("the control grid would be " + std::to_string(std::max(0, static_cast<int>(nx))) +
-               " x " + std::to_string(std::max(0, static_cast<int>(ny))) +
-               " nodes at grid.spacing_m = " + FormatNumber(h) +
-               "; at least 4 x 4 are needed (a smaller spacing or a larger extent)");
+  for (double h = params.spacingM;; h *= 2.0) {
+    // Nodes must have data around them: stay inside the footprint box.
+    const Box2& inside = footprintBox;
+    double x0 = std::max(std::floor(boxCrs.min.x / h), std::ceil(inside.min.x / h));
+    double x1 = std::min(std::ceil(boxCrs.max.x / h), std::floor(inside.max.x / h));
+    double y0 = std::max(std::floor(boxCrs.min.y / h), std::ceil(inside.min.y / h));
+    double y1 = std::min(std::ceil(boxCrs.max.y / h), std::floor(inside.max.y / h));
+    double nx = x1 - x0 + 1, ny = y1 - y0 + 1;
+    if (h == params.spacingM && !(nx >= 4 && ny >= 4))
+      ThrowUsage("the control grid would be " + std::to_string(std::max(0, static_cast<int>(nx))) +
+                 " x " + std::to_string(std::max(0, static_cast<int>(ny))) +
+                 " nodes at grid.spacing_m = " + FormatNumber(h) +
+                 "; at least 4 x 4 are needed (a smaller spacing or a larger extent)");
+    if (h == params.spacingM && nx * ny > params.maxNodes) span.nodesAsked = nx * ny;
+    if (nx * ny <= params.maxNodes) {
+      span.origin = {x0 * h, y0 * h};
+      span.nx = static_cast<int>(nx);
+      span.ny = static_cast<int>(ny);
+      span.spacing = h;
+      return span;
+    }
+    // Twice the spacing would leave fewer than 4 nodes on a side.
+    if (nx < 8 || ny < 8)
+      ThrowUsage("the control grid would be " + Metres(nx) + " x " + Metres(ny) + " nodes at " +
+                 FormatNumber(h) + " m spacing, more than grid.max_nodes = " +
+                 std::to_string(params.maxNodes) + "; raise grid.max_nodes or set grid.extent");
   }
-  if (nx * ny > params.maxNodes)
-    ThrowUsage("the control grid would be " + Metres(nx) + " x " + Metres(ny) +
-               " nodes at grid.spacing_m = " + FormatNumber(h) + ", more than " +
-               std::to_string(params.maxNodes) + "; use a larger spacing or set grid.extent");
-  span.origin = {x0 * h, y0 * h};
-  span.nx = static_cast<int>(nx);
-  span.ny = static_cast<int>(ny);
-  return span;
 }
 
 std::optional<glm::dvec2> ParamsAtXY(const BSplineSurface& surface, glm::dvec2 xy) {
@@ -166,7 +171,7 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   }
 
   GridSpan span = ChooseGridSpan(cropCrs, info.footprintBox, params);
-  model.grid = dem.Resample(span.origin, span.nx, span.ny, params.spacingM);
+  model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
   // A large raster's elevation range is sampled; when the grid reaches beyond
   // it, the view may need more ground: widen the slab and resample once.
   if (info.zRangeApproximate && !params.extentCrs) {
@@ -178,10 +183,21 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
       double margin = params.marginCells * params.spacingM;
       Box2 wider{model.region.box.min + origin - margin, model.region.box.max + origin + margin};
       GridSpan again = ChooseGridSpan(wider, info.footprintBox, params);
-      if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin)
-        model.grid = dem.Resample(again.origin, again.nx, again.ny, params.spacingM);
+      if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin) {
+        span = again;
+        model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
+      }
     }
   }
+  model.warnings.insert(model.warnings.end(), model.read.warnings.begin(),
+                        model.read.warnings.end());
+  if (span.nodesAsked > 0)
+    model.warnings.push_back("the view needs " + Metres(span.nodesAsked) +
+                             " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
+                             ", more than grid.max_nodes = " + std::to_string(params.maxNodes) +
+                             "; drawn at " + FormatNumber(span.spacing) + " m (" +
+                             std::to_string(span.nx) + " x " + std::to_string(span.ny) +
+                             " nodes) from " + model.read.level + " of " + info.path);
 
   // A side is at the raster's edge when the next node out would leave its footprint box.
   {

@@ -21,7 +21,9 @@ struct GridParams {
   int marginCells = 4;            // grid cells added around what the view sees
   std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
   double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
-  int maxNodes = 4'000'000;       // refuse grids larger than this (2000 x 2000 nodes)
+  // grid.max_nodes: the node budget. A view that needs more nodes at spacingM
+  // is drawn at the smallest power-of-two multiple of it that fits, with a warning.
+  int maxNodes = 4'000'000;
   // Interior voids (nodata enclosed by data) up to this many nodes are filled
   // and drawn; larger ones, and every void touching the DEM's edge, are not terrain.
   int maxFilledVoidNodes = 10'000;
@@ -32,15 +34,19 @@ struct GridParams {
 struct GridSpan {
   glm::dvec2 origin{0.0};  // CRS position of the south-west node
   int nx = 0, ny = 0;
+  double spacing = 0.0;     // GridParams::spacingM, or the multiple of it the node budget allows
+  double nodesAsked = 0.0;  // nodes at GridParams::spacingM when that was over the budget, else 0
 };
 
 // The nodes covering `boxCrs` (grown outward to the lattice) inside the DEM's
-// footprint box. Nodes per side below 4 or above the node limit are usage
-// Errors that name grid.spacing_m.
+// footprint box, at GridParams::spacingM or, when that needs more than
+// GridParams::maxNodes, at the smallest power-of-two multiple of it within
+// them. Fewer than 4 nodes per side is a usage Error that names grid.spacing_m.
 GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params);
 
 struct TerrainModel {
   ControlGrid grid;  // void-filled, true metres
+  ReadReport read;   // what the grid was read from
   VoidFillReport voids;
   // Per node: 1 where the surface does not exist (a void touching the edge of
   // the data, or an interior void above GridParams::maxFilledVoidNodes). The

@@ -1,0 +1,138 @@
+// Inside the DEM reader (dem.cc opens and inspects, dem_levels.cc reads at the
+// resolution asked for, dem_vrt.cc mends mosaics): the opened raster, its
+// placement and its overview levels. Not for use outside render/terrain/dem*.cc.
+#pragma once
+
+#include <algorithm>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include "render/terrain/dem.h"
+
+namespace penrelief::terrain {
+
+// Collects GDAL's messages instead of letting it print, for the duration of a scope.
+class GdalErrorScope {
+ public:
+  GdalErrorScope();
+  ~GdalErrorScope();
+  GdalErrorScope(const GdalErrorScope&) = delete;
+  GdalErrorScope& operator=(const GdalErrorScope&) = delete;
+
+  // The first error GDAL reported, as "GDAL: message", or empty.
+  std::string Message() const { return first_.empty() ? std::string() : "GDAL: " + first_; }
+  // Forgets what was reported so far.
+  void Reset();
+
+ private:
+  static void CPL_STDCALL Handler(CPLErr level, CPLErrorNum, const char* msg);
+  std::string first_;
+};
+
+// Registers GDAL's drivers once, silences its printing (errors reach the user
+// through GdalErrorScope) and bounds its block cache (kGdalCacheBytes, unless
+// GDAL_CACHEMAX is set), so reading a large raster does not fill memory.
+void EnsureGdalRegistered();
+inline constexpr long long kGdalCacheBytes = 64ll << 20;
+
+// A window of source pixels on one level: columns [x0, x0 + w), rows [y0, y0 + h).
+struct PixelWindow {
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+  size_t Cells() const { return static_cast<size_t>(w) * static_cast<size_t>(h); }
+};
+
+// One level of the raster: the full-resolution band (overview -1) or an overview.
+struct SourceLevel {
+  int overview = -1;
+  int width = 0, height = 0;
+  double resolutionM = 0.0;  // pixel size in the metric CRS (geometric mean)
+};
+
+std::string Num(double v);
+
+struct Dem::Impl {
+  GDALDataset* ds = nullptr;  // the raster (for a mended VRT, the mended copy)
+  GDALRasterBand* band = nullptr;
+  DemInfo info;
+  double gt[6] = {0, 1, 0, 0, 0, 1};  // full-resolution pixel -> source coordinates
+  bool hasSourceSrs = false;
+  OGRSpatialReference sourceSrs;
+  OGRSpatialReference targetSrs;  // meaningful when hasSourceSrs
+  std::optional<double> noData;
+  double scale = 1.0, offset = 0.0;
+  // dem.drop_spikes: cells outside [keepMinM, keepMaxM] metres are voids wherever they are read.
+  bool dropSpikes = false;
+  double keepMinM = 0.0, keepMaxM = 0.0;
+  std::vector<SourceLevel> levels;  // the full band first, then overviews from fine to coarse
+  // Overviews found damaged while reading, so later reads skip them.
+  mutable std::vector<uint8_t> damaged;
+
+  ~Impl();
+
+  void SetVerticalUnit(const DemSource& src, const OGRSpatialReference* srs);
+  void CheckRawSize() const;
+  void ListLevels();
+
+  // Converts raw band values to metres (NaN stays NaN).
+  double ToMetres(double raw) const { return (raw * scale + offset) * info.metresPerUnit; }
+  bool IsVoid(double raw) const;
+  // Void, or a spike dem.drop_spikes removes.
+  bool IsDropped(double raw) const;
+
+  // The band of a level, and its pixel -> source coordinates transform.
+  GDALRasterBand* BandOf(const SourceLevel& level) const;
+  void GeoTransformOf(const SourceLevel& level, double out[6]) const;
+  // The coarsest level (not found damaged) whose pixels are at most `resolutionM`;
+  // the full band when none is that fine.
+  const SourceLevel& LevelFor(double resolutionM) const;
+  // The coarsest level (not found damaged) with at least `cells` pixels; the full band when none.
+  const SourceLevel& LevelWithCells(double cells) const;
+  // Marks an overview damaged and says so, naming it and GDAL's message.
+  std::string MarkDamaged(const SourceLevel& level, const std::string& why) const;
+  std::string LevelName(const SourceLevel& level) const;
+};
+
+// Reads rows of a window of one level, every `step`-th row and column: output
+// pixel c is source pixel x0 + step c + step / 2, whose centre is the output
+// pixel's when it is `step` source pixels wide with its origin offset by
+// Offset(). Each source row is read at full resolution, so GDAL never chooses
+// an overview on its own and a damaged one is read only where it was chosen.
+class DecimatedRows {
+ public:
+  DecimatedRows(GDALRasterBand* band, PixelWindow window, int step);
+  int outW() const { return outW_; }
+  int outH() const { return outH_; }
+  int step() const { return step_; }
+  // Source pixels from the window's corner to the output grid's origin: 0 for odd steps, 0.5 for
+  // even.
+  double Offset() const { return step_ / 2 + 0.5 - 0.5 * step_; }
+  // The source column and row of output column c and row r.
+  int SourceCol(int c) const { return win_.x0 + std::min(win_.w - 1, step_ * c + step_ / 2); }
+  int SourceRow(int r) const { return win_.y0 + std::min(win_.h - 1, step_ * r + step_ / 2); }
+  // Reads output row r into out[0, outW) (raw values); false, with GDAL's message, on failure.
+  bool Read(int r, double* out, std::string& why);
+  size_t cellsRead() const { return cellsRead_; }
+
+ private:
+  GDALRasterBand* band_;
+  PixelWindow win_;
+  int step_, outW_, outH_;
+  std::vector<double> row_;
+  size_t cellsRead_ = 0;
+};
+
+// Dem::Open's mosaic step: a VRT whose tiles are not all there is reopened
+// without them (voids where they were), the missing files listed in
+// `missing` and named in one warning. Returns the dataset to use (`ds`
+// itself when nothing is missing; else `ds` is closed). A VRT none of whose
+// tiles is there is a data Error.
+GDALDataset* MendVrt(GDALDataset* ds, const std::string& path, std::vector<std::string>& warnings,
+                     std::vector<std::string>& missing);
+
+}  // namespace penrelief::terrain
