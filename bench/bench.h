@@ -21,6 +21,8 @@ struct Options {
   int runs = 5;
   std::string out;      // folder for the pages, CSV and charts; empty: print only
   std::string scratch;  // folder for what a bench makes on the way (jobs, plots); removed after
+  // Where the big-DEM bench derives its files (data/SOURCES.md), kept between runs.
+  std::string dems = "/tmp/penrelief_bench_dems";
   std::shared_ptr<Page> page = std::make_shared<Page>();
 };
 
@@ -43,6 +45,8 @@ void BenchFarField(const Options& opt);
 // The far-field bench's child process (`penrelief_bench --farfield-child SCENE RUNS`):
 // prints its median seconds, facets, covered pixels, max error and peak RSS MB.
 int FarFieldChild(const std::string& scenePath, int runs);
+// Big DEMs: N57E011 at 30, 10 and 5 m, tiled, COG and a 16-tile VRT: time and peak RSS.
+void BenchBigDem(const Options& opt);
 // Toolpath: order quality and time on Figure 13 and random line sets; simplification.
 void BenchToolpath(const Options& opt);
 // The GL back end beside the CPU path: agreement per figure, and stage and preview frame times.

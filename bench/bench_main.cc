@@ -18,9 +18,13 @@ namespace penrelief::bench {
 namespace {
 
 const char* kUsage =
-    "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME]\n"
+    "usage: penrelief_bench [--scene SCENE.toml] [--runs N] [--out DIR] [--only NAME] [--dems "
+    "DIR]\n"
     "  NAME: tessellation, topology, render, figures, toolpath, gl, simwindow (needs DISPLAY),\n"
-    "        hachures, hachures_speed, farfield, hostile, pen, faults (only alone)\n";
+    "        hachures, hachures_speed, farfield, bigdem (only alone), hostile, pen, faults (only\n"
+    "        alone)\n"
+    "  --dems DIR: where bigdem derives its DEMs from data/ (kept; default "
+    "/tmp/penrelief_bench_dems)\n";
 
 struct Bench {
   const char* name;
@@ -73,6 +77,11 @@ const std::vector<Bench>& Benches() {
        "Views across whole DEMs (bench/scenes/) at 1600 x 1000, each in a child process: time, "
        "peak memory, facets per covered pixel and the screen error of the seen facets.",
        BenchFarField},
+      {"bigdem", "Big DEMs",
+       "N57E011 at 30, 10 and 5 m (gdalwarp from data/, as data/SOURCES.md says), tiled, with "
+       "overviews, as a COG and as a VRT of 16 tiles, drawn with one view: time and peak "
+       "memory of one render each.",
+       BenchBigDem, true},
       {"hostile", "Hostile input",
        "Toolpath time on SVGs made to be slow: coincident copies, stars, long diagonals, "
        "<use> fan-out.",
@@ -139,6 +148,8 @@ int main(int argc, char** argv) {
       opt.out = value();
     else if (a == "--only")
       only = value();
+    else if (a == "--dems")
+      opt.dems = value();
     else {
       std::fprintf(stderr, "penrelief_bench: unknown argument '%s'\n%s", a.c_str(), kUsage);
       return 2;

@@ -17,6 +17,7 @@ add_executable(penrelief_tests
   dem_test.cc
   data_dir_test.cc
   dem_ingest_test.cc
+  dem_levels_test.cc
   farfield_test.cc
   golden_test.cc
   hachures_test.cc

@@ -207,6 +207,11 @@ std::vector<SceneKey> GridKeys() {
       "grid.max_void_fraction", Range::Closed(0, 1),
       [](Scene& s) -> double& { return s.grid.maxVoidFraction; },
       "a view whose visible area is more void than this is refused"));
+  keys.push_back(Int(
+      "grid.max_nodes", Range::Closed(16, 64'000'000),
+      [](Scene& s) -> int& { return s.grid.maxNodes; },
+      "the control grid's node budget: a view that needs more is drawn at a coarser spacing, "
+      "with a warning"));
   return keys;
 }
 
