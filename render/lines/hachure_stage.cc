@@ -70,11 +70,11 @@ StrokeDrawing DrawHachureStrokes(const terrain::BSplineSurface& surface,
   d.times.visibility = timer.Lap();
 
   // The fall lines are traced visible, straight into the visible set (the
-  // candidates keep the silhouettes only), leaving out the tone other pens lay.
-  std::optional<PageCoverage> others;
-  if (params.inkOnTop) others = CoverageOf(d.visible, params.inkOnTop);
-  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures,
-                others ? &*others : nullptr);
+  // candidates keep the silhouettes only), leaving out of their tone the ink
+  // the other strokes already lay (silhouettes, skeleton, rivers; any pen).
+  const PageCoverage others =
+      CoverageOf(d.visible, ~(1u << static_cast<unsigned>(StrokeClass::FormLine)));
+  TraceHachures(surface, camera, raster, mask, style, params, d.visible, &d.hachures, &others);
   d.times.formLines = timer.Lap();
   d.formLines.drawnEdges = d.hachures.lines;
   return d;

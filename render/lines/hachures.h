@@ -72,9 +72,6 @@ struct HachureParams {
   // The pens of the skeleton and the rivers (0: the hachures' pen): their
   // narrowest lines (render --machine: the pens [pens] maps them to).
   double skeletonPenMm = 0.0, riverPenMm = 0.0;
-  // Bit c set: stroke class c is drawn by another pen on top of the
-  // hachures, so their tone target leaves out the ink it lays (render --machine).
-  unsigned inkOnTop = 0;
 };
 
 // The share of the page another pen's ink covers, averaged over a disc

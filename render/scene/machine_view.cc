@@ -65,12 +65,6 @@ void DrawForPens(Scene& s, const machine::MachineProfile& machine) {
   const double passes =
       std::max(1.0, std::round(s.style.silhouetteWidthPt * terrain::kMmPerPt / bold));
   s.style.silhouetteWidthPt = passes * bold / terrain::kMmPerPt;
-  // The ink other pens lay is left out of the hachures' tone.
-  s.hachures.inkOnTop = 0;
-  for (int c = 0; c < lines::kStrokeClassCount; ++c)
-    if (c != static_cast<int>(lines::StrokeClass::FormLine) &&
-        pen[c] != pen[static_cast<int>(lines::StrokeClass::FormLine)])
-      s.hachures.inkOnTop |= 1u << static_cast<unsigned>(c);
 }
 
 std::vector<lines::SvgPen> PenLayers(const Scene& scene, const machine::MachineProfile& m,
