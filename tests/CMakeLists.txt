@@ -1,10 +1,6 @@
 include(GoogleTest)
 
-add_library(penrelief_test_util STATIC svg_reader.cc test_util.cc)
-target_link_libraries(penrelief_test_util PUBLIC penrelief::render GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
-target_compile_definitions(penrelief_test_util PUBLIC
-  PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
+add_subdirectory(support)
 
 add_executable(penrelief_tests
   bspline_test.cc

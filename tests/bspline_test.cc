@@ -5,7 +5,7 @@
 #include <random>
 
 #include "render/terrain/bspline.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -6,7 +6,7 @@
 #include <regex>
 #include <sstream>
 
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -9,7 +9,7 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

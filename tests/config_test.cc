@@ -4,7 +4,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "core/json.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -7,7 +7,7 @@
 
 #include "core/data_dir.h"
 #include "core/error.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

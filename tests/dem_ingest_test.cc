@@ -16,7 +16,7 @@
 #include "render/scene/starter_scene.h"
 #include "render/scene/view_placement.h"
 #include "render/terrain/dem.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

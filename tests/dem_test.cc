@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "render/terrain/dem.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -12,7 +12,7 @@
 #include "render/mesh/raster.h"
 #include "render/mesh/tessellate.h"
 #include "render/scene/pipeline.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

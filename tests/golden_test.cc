@@ -13,8 +13,8 @@
 #include "core/png_io.h"
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
-#include "tests/svg_reader.h"
-#include "tests/test_util.h"
+#include "tests/support/svg_reader.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

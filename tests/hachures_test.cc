@@ -15,7 +15,7 @@
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
 #include "render/terrain/terrain.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

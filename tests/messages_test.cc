@@ -4,7 +4,7 @@
 
 #include "core/error.h"
 #include "render/scene/scene.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

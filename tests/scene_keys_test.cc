@@ -10,7 +10,7 @@
 #include "render/scene/scene.h"
 #include "render/scene/scene_keys.h"
 #include "render/scene/scene_toml.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

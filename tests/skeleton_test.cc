@@ -13,7 +13,7 @@
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -9,8 +9,8 @@
 
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
-#include "tests/svg_reader.h"
-#include "tests/test_util.h"
+#include "tests/support/svg_reader.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -10,7 +10,7 @@
 #include "render/mesh/mesh_metrics.h"
 #include "render/mesh/raster.h"
 #include "render/scene/pipeline.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

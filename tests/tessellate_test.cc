@@ -11,7 +11,7 @@
 #include "render/mesh/mesh_metrics.h"
 #include "render/mesh/raster.h"
 #include "render/mesh/tessellate.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

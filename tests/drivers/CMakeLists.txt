@@ -6,7 +6,6 @@ add_executable(penrelief_drivers_tests
   arcs_test.cc
   alarm_line_test.cc
   cli_test.cc
-  drivers_test_util.cc
   numbers_test.cc
   pens_test.cc
   preflight_test.cc

@@ -8,7 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

@@ -10,7 +10,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

@@ -32,7 +32,7 @@
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/simulator.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 #include "toolpath/svg_input.h"
 #include "toolpath/toolpath.h"
 

@@ -13,7 +13,7 @@
 #include "drivers/gcode_job.h"
 #include "drivers/preflight.h"
 #include "machine/profile.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

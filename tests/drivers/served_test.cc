@@ -27,7 +27,7 @@
 #include "simulator/machine_config.h"
 #include "simulator/pty_server.h"
 #include "simulator/simulator.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

@@ -14,7 +14,7 @@
 #include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

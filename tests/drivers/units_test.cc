@@ -19,7 +19,7 @@
 #include "drivers/plot.h"
 #include "drivers/transport.h"
 #include "machine/profile.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 
 namespace penrelief {
 namespace {

@@ -12,7 +12,7 @@
 #include "firmware_host/estimate.h"
 #include "firmware_host/firmware.h"
 #include "simulator/simulator.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief::fw {
 namespace {

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

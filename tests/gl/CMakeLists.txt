@@ -1,7 +1,4 @@
 # GL tests on real Mesa: headless through EGL surfaceless, windows under xvfb-run.
-add_library(penrelief_gl_test_util STATIC gl_test_util.cc)
-target_link_libraries(penrelief_gl_test_util PUBLIC penrelief::gl GTest::gtest penrelief_warnings penrelief_sanitizers)
-
 add_executable(penrelief_gl_tests gl_layer_test.cc)
 target_link_libraries(penrelief_gl_tests PRIVATE penrelief_gl_test_util GTest::gtest_main)
 target_include_directories(penrelief_gl_tests PRIVATE "${PROJECT_BINARY_DIR}/gl/embedded")

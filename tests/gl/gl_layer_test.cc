@@ -9,7 +9,7 @@
 #include "gl/framebuffer.h"
 #include "gl/gpu_timer.h"
 #include "gl/program.h"
-#include "tests/gl/gl_test_util.h"
+#include "tests/support/gl_context.h"
 
 namespace penrelief {
 namespace {

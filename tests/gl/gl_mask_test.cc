@@ -13,8 +13,8 @@
 #include "render/gl/surface_mask.h"
 #include "render/lines/mask_compare.h"
 #include "render/scene/pipeline.h"
-#include "tests/gl/gl_test_util.h"
-#include "tests/test_util.h"
+#include "tests/support/gl_context.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

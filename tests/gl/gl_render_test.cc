@@ -15,8 +15,8 @@
 #include "render/lines/stroke_io.h"
 #include "render/scene/machine_view.h"
 #include "render/scene/scene_toml.h"
-#include "tests/gl/gl_test_util.h"
-#include "tests/test_util.h"
+#include "tests/support/gl_context.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

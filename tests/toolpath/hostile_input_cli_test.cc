@@ -4,7 +4,7 @@
 
 #include <algorithm>
 
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {

@@ -15,7 +15,7 @@
 #include "machine/estimate.h"
 #include "machine/gcode_header.h"
 #include "machine/profile.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 #include "toolpath/svg_input.h"
 #include "toolpath/toolpath.h"
 

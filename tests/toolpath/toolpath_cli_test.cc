@@ -4,7 +4,7 @@
 
 #include "core/atomic_file.h"
 #include "machine/profile.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief {

@@ -10,7 +10,7 @@
 
 #include "core/error.h"
 #include "machine/profile.h"
-#include "tests/test_util.h"
+#include "tests/support/test_util.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/toolpath.h"
 

@@ -18,7 +18,7 @@
 #include "drivers/preflight.h"
 #include "machine/profile.h"
 #include "simulator/machine_config.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 #include "viewer/device_follow.h"
 #include "viewer/plot_feed.h"
 #include "viewer/plot_watch.h"

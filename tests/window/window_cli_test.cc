@@ -17,7 +17,7 @@
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 #include "viewer/frame_compare.h"
 #include "viewer/plot_window.h"
 

@@ -1,4 +1,4 @@
-#include "tests/svg_reader.h"
+#include "tests/support/svg_reader.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "tests/drivers/drivers_test_util.h"
+#include "tests/support/jobs.h"
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

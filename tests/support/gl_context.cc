@@ -1,4 +1,4 @@
-#include "tests/gl/gl_test_util.h"
+#include "tests/support/gl_context.h"
 
 #include "core/error.h"
 

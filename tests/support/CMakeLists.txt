@@ -1,0 +1,12 @@
+# Fixtures the tests share: source paths, scratch folders, synthetic DEMs, the
+# real binary in a child process, plot jobs, penrelief's SVG read back, and
+# the headless GL context.
+add_library(penrelief_test_util STATIC jobs.cc svg_reader.cc test_util.cc)
+target_link_libraries(penrelief_test_util PUBLIC penrelief::render GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
+target_compile_definitions(penrelief_test_util PUBLIC
+  PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")
+
+# The headless GL context, apart: the GL-free tests do not link GL.
+add_library(penrelief_gl_test_util STATIC gl_context.cc)
+target_link_libraries(penrelief_gl_test_util PUBLIC penrelief::gl GTest::gtest penrelief_warnings penrelief_sanitizers)
