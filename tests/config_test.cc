@@ -4,20 +4,14 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "core/json.h"
+#include "tests/support/errors.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {
 
 std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Usage);
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
+  return test::ErrorOf(f, ErrorKind::Usage);
 }
 
 TEST(Config, ReadsTypedValuesWithRanges) {

@@ -10,6 +10,7 @@
 #include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
+#include "tests/support/sim_plot.h"
 
 namespace penrelief {
 namespace {
@@ -22,10 +23,7 @@ std::string AlarmMessage(const std::string& text) {
   drivers::GcodeJob job = drivers::ParseJob(text, "job.gcode", m);
   sim::SimConfig config = sim::ConfigFromMachine(m);
   sim::Simulator device(config);
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
-  drivers::PlotOptions opt;
-  opt.machine = m;
-  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  drivers::PlotResult r = testing::PlotOn(device, job, m);
   EXPECT_EQ(r.stream.stop, drivers::StopKind::Alarm) << r.stream.message;
   return r.stream.message;
 }

@@ -12,22 +12,18 @@
 #include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
+#include "tests/support/errors.h"
+#include "tests/support/jobs.h"
+#include "tests/support/sim_plot.h"
 
 namespace penrelief {
 namespace {
 
-machine::MachineProfile Servo() {
-  return machine::LoadMachine(machine::DefaultMachinePath());
-}
-
+// The refusal's message, or "" for a job that is accepted.
 std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::RefusalOf(f, false).message;
 }
+using testing::Servo;
 
 TEST(JobNumbers, OutOfRangeWordsAreRefusedWithGrblsAnswer) {
   auto err = [](const std::string& text) {
@@ -63,10 +59,7 @@ TEST(JobNumbers, LongDwellAndSlowMoveStreamInFewClockSteps) {
   machine::MachineProfile m = Servo();
   drivers::GcodeJob job = drivers::ParseJob("G21G90\nG4P3000\nG1X1F0.0001\nG0X0\n", "slow", m);
   sim::Simulator device(sim::ConfigFromMachine(m));
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
-  drivers::PlotOptions opt;
-  opt.machine = m;
-  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  drivers::PlotResult r = testing::PlotOn(device, job, m);
   EXPECT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   sim::SimReport rep = device.Report();
   EXPECT_GT(rep.plotSeconds, 3060);

@@ -15,15 +15,14 @@
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 #include "tests/support/jobs.h"
+#include "tests/support/sim_plot.h"
 
 namespace penrelief {
 namespace {
 
 using testing::Scratch;
 
-machine::MachineProfile Servo() {
-  return machine::LoadMachine(machine::DefaultMachinePath());
-}
+using testing::Servo;
 
 // The servo profile's plotter, reporting Bf: ($10=3) unless told otherwise.
 sim::SimConfig Config(int rxBufferBytes = 128, int statusMask = 3) {
@@ -43,23 +42,19 @@ drivers::PlotOptions Options(const std::string& journal = "") {
   return opt;
 }
 
-drivers::PlotResult Plot(sim::Simulator& device, const drivers::GcodeJob& job,
-                         const drivers::PlotOptions& opt) {
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
-  return drivers::PlotJob(*link, job, opt);
-}
+using testing::PlotOn;
 
 // The pen-down length the uninterrupted job draws on a plotter of `config`.
 double WholePenDownMm(const drivers::GcodeJob& job, const sim::SimConfig& config) {
   sim::Simulator whole(config);
-  EXPECT_EQ(Plot(whole, job, Options()).stream.stop, drivers::StopKind::Finished);
+  EXPECT_EQ(PlotOn(whole, job, Options()).stream.stop, drivers::StopKind::Finished);
   return whole.Report().penDownMm;
 }
 
 TEST(Stream, CharacterCountingNeverOverflowsAndDrawsEverything) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(1, 30), "job.gcode", Servo());
   sim::Simulator device(Config());
-  drivers::PlotResult r = Plot(device, job, Options());
+  drivers::PlotResult r = PlotOn(device, job, Options());
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   const sim::SimReport rep = device.Report();
   EXPECT_EQ(r.jobAcked, static_cast<int64_t>(job.lines.size()));
@@ -76,7 +71,7 @@ TEST(Stream, CharacterCountingNeverOverflowsAndDrawsEverything) {
 TEST(Stream, SmallerBufferFromBfIsObeyed) {
   drivers::GcodeJob job = drivers::ParseJob(testing::MakeJob(2, 10), "job.gcode", Servo());
   sim::Simulator device(Config(64));
-  drivers::PlotResult r = Plot(device, job, Options());
+  drivers::PlotResult r = PlotOn(device, job, Options());
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
   EXPECT_EQ(r.rxBufferBytes, 64);
   EXPECT_EQ(device.Report().bytesLost, 0);
@@ -92,12 +87,12 @@ TEST(Stream, ThroughputCharacterCountingAgainstSendAndWait) {
   size_t longest = 0;
   for (const drivers::JobLine& l : job.lines) longest = std::max(longest, l.text.size());
   sim::Simulator cc(Config());
-  drivers::PlotResult a = Plot(cc, job, Options());
+  drivers::PlotResult a = PlotOn(cc, job, Options());
   ASSERT_EQ(a.stream.stop, drivers::StopKind::Finished) << a.stream.message;
   drivers::PlotOptions saw = Options();
   saw.stream.sendAndWait = true;
   sim::Simulator sw(Config());
-  drivers::PlotResult b = Plot(sw, job, saw);
+  drivers::PlotResult b = PlotOn(sw, job, saw);
   ASSERT_EQ(b.stream.stop, drivers::StopKind::Finished) << b.stream.message;
   const sim::SimReport ra = cc.Report(), rb = sw.Report();
   std::printf(
@@ -122,7 +117,7 @@ TEST(Stream, DeviceThatFallsSilentTimesOut) {
     config.faults.silent = true;
     device.SetFaults(config.faults);
   };
-  drivers::PlotResult r = Plot(device, job, opt);
+  drivers::PlotResult r = PlotOn(device, job, opt);
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Silent);
   EXPECT_NE(r.stream.message.find("device stopped answering (no reply in 5 s)"), std::string::npos)
       << r.stream.message;
@@ -143,7 +138,7 @@ TEST(Stream, InterruptHoldsThenResumesOrAborts) {
       return pressed = true;
     };
     opt.askResume = [&] { return resume; };
-    drivers::PlotResult r = Plot(device, job, opt);
+    drivers::PlotResult r = PlotOn(device, job, opt);
     if (resume) {
       EXPECT_EQ(r.stream.stop, drivers::StopKind::Finished) << r.stream.message;
       // The hold decelerates along the path and the resume goes on from there.
@@ -172,7 +167,7 @@ TEST(Resume, RefusesABoardThatLostItsPosition) {
   sim::Simulator device(config);
   drivers::PlotOptions opt = Options(journal);
   opt.journalEveryS = 1;  // it is written at the stop anyway
-  ASSERT_EQ(Plot(device, job, opt).stream.stop, drivers::StopKind::LinkLost);
+  ASSERT_EQ(PlotOn(device, job, opt).stream.stop, drivers::StopKind::LinkLost);
   config.faults.dropAfterLines = -1;
   config.faults.powerCycleOnReconnect = true;
   device.SetFaults(config.faults);
@@ -180,7 +175,7 @@ TEST(Resume, RefusesABoardThatLostItsPosition) {
   const double inked = device.Report().penDownMm;
   opt.resume = true;
   try {
-    Plot(device, job, opt);
+    PlotOn(device, job, opt);
     FAIL() << "resumed on a board that lost its position";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("lost its position"), std::string::npos) << e.what();
@@ -198,7 +193,7 @@ TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   drivers::PlotOptions opt = Options(drivers::JournalPathFor(jobPath));
   opt.resume = true;
   try {
-    Plot(device, job, opt);
+    PlotOn(device, job, opt);
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no journal"), std::string::npos) << e.what();
@@ -206,7 +201,7 @@ TEST(Resume, RefusesAChangedJobOrAMissingJournal) {
   drivers::WriteJournal(drivers::JournalPathFor(jobPath),
                         {job.hash + 1, static_cast<int64_t>(job.lines.size()), 3, 2, 3});
   try {
-    Plot(device, job, opt);
+    PlotOn(device, job, opt);
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("changed since its journal"), std::string::npos);

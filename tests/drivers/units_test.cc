@@ -19,6 +19,7 @@
 #include "drivers/plot.h"
 #include "drivers/transport.h"
 #include "machine/profile.h"
+#include "tests/support/errors.h"
 #include "tests/support/jobs.h"
 
 namespace penrelief {
@@ -26,18 +27,11 @@ namespace {
 
 using testing::Scratch;
 
-machine::MachineProfile Servo() {
-  return machine::LoadMachine(machine::DefaultMachinePath());
-}
-
+// The refusal's message, or "" for a job that is accepted.
 std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::RefusalOf(f, false).message;
 }
+using testing::Servo;
 
 TEST(GcodeJob, StripsCommentsAndTracksState) {
   drivers::GcodeJob job =

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "firmware_host/firmware.h"
+#include "tests/support/firmware_board.h"
 
 namespace penrelief::fw {
 namespace {
@@ -381,18 +382,6 @@ const Row kRows[] = {
      "Bf: with the planner full: 0 blocks, and 14 bytes of two lines waiting"},
 };
 
-class TableHal final : public Hal {
- public:
-  double now = 0;
-  std::string out;
-  double NowSeconds() override { return now; }
-  void AxesMoved(const double*) override {}
-  void SetPen(bool, double) override {}
-  void SerialWrite(const char* d, size_t n) override { out.append(d, n); }
-  bool LoadSettings(Settings*) override { return false; }
-  void StoreSettings(const Settings&) override {}
-};
-
 class TableBoard {
  public:
   TableBoard() {
@@ -400,15 +389,7 @@ class TableBoard {
     s.axisSign[0] = s.axisSign[1] = s.axisSign[2] = -1;  // GRBL's own frame: [OPT:V,...]
     fw.Init(&hal, s);
   }
-  void RunToIdle() {
-    for (int i = 0; i < 100000 && (fw.Working() || !fw.Ready()); ++i) {
-      double dt = fw.NextEventIn();
-      if (dt >= Firmware::kNever) break;
-      hal.now += dt;
-      fw.Tick();
-      fw.Poll();
-    }
-  }
+  void RunToIdle() { test::RunToIdle(fw, hal, 100000); }
   void RunFor(double seconds) {
     const double end = hal.now + seconds;
     while (hal.now < end) {
@@ -433,7 +414,7 @@ class TableBoard {
       fw.Poll();
     }
   }
-  TableHal hal;
+  test::BareHal hal;
   Firmware fw;
 };
 

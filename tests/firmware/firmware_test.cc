@@ -9,29 +9,10 @@
 
 #include "firmware_host/estimate.h"
 #include "firmware_host/firmware.h"
+#include "tests/support/firmware_board.h"
 
 namespace penrelief::fw {
 namespace {
-
-class TestHal final : public Hal {
- public:
-  double now = 0;
-  std::string out;
-  double pos[3] = {0, 0, 0};
-  bool pen = false;
-  int penMoves = 0;
-  double NowSeconds() override { return now; }
-  void AxesMoved(const double mm[3]) override {
-    for (int i = 0; i < 3; ++i) pos[i] = mm[i];
-  }
-  void SetPen(bool down, double) override {
-    pen = down;
-    ++penMoves;
-  }
-  void SerialWrite(const char* d, size_t n) override { out.append(d, n); }
-  bool LoadSettings(Settings*) override { return false; }
-  void StoreSettings(const Settings&) override {}
-};
 
 class Board {
  public:
@@ -56,18 +37,8 @@ class Board {
     }
   }
   // Runs until nothing is left to do; returns the time it took.
-  double RunToIdle() {
-    double start = hal.now;
-    for (int i = 0; i < 1000000 && (fw.Working() || !fw.Ready()); ++i) {
-      double dt = fw.NextEventIn();
-      if (dt >= Firmware::kNever) break;
-      hal.now += dt;
-      fw.Tick();
-      fw.Poll();
-    }
-    return hal.now - start;
-  }
-  TestHal hal;
+  double RunToIdle() { return test::RunToIdle(fw, hal, 1000000); }
+  test::BareHal hal;
   Firmware fw;
 };
 

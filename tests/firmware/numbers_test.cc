@@ -12,26 +12,15 @@
 #include "firmware_host/estimate.h"
 #include "firmware_host/firmware.h"
 #include "simulator/simulator.h"
+#include "tests/support/firmware_board.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief::fw {
 namespace {
 
-class QuietHal final : public Hal {
- public:
-  double now = 0;
-  std::string out;
-  double NowSeconds() override { return now; }
-  void AxesMoved(const double*) override {}
-  void SetPen(bool, double) override {}
-  void SerialWrite(const char* d, size_t n) override { out.append(d, n); }
-  bool LoadSettings(Settings*) override { return false; }
-  void StoreSettings(const Settings&) override {}
-};
-
 // The reply to one line sent to an idle board.
 std::string Answer(const std::string& line) {
-  QuietHal hal;
+  test::BareHal hal;
   Firmware fw;
   fw.Init(&hal, Settings());
   hal.out.clear();
@@ -101,7 +90,7 @@ TEST(Numbers, SimulatorJumpsOverLongDwellsAndSlowMoves) {
 // What a board answers to `text`, fed line by line as a host tool feeds it
 // (Firmware::FeedLine), each line run to idle before the next.
 std::string Replies(const std::string& text) {
-  QuietHal hal;
+  test::BareHal hal;
   Firmware fw;
   fw.Init(&hal, Settings());
   hal.out.clear();

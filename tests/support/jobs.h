@@ -1,16 +1,20 @@
-// Helpers for the driver tests: scratch folders, synthetic plot jobs, pen
-// traces compared as ink canvases, and running the real binary.
+// Helpers for the driver tests: scratch folders, the default machine,
+// synthetic plot jobs, and running the real binary.
 #pragma once
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "machine/profile.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief::testing {
 
 using Scratch = test::ScratchDir;
+
+// The default machine profile (a servo-pen A4 plotter).
+machine::MachineProfile Servo();
 
 // A servo-pen job of `strokes` random polylines of `stepMm` segments inside
 // the A4 area (seeded).

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "tests/support/drawings.h"
 #include "toolpath/toolpath.h"
 
 namespace penrelief {
@@ -79,19 +80,14 @@ toolpath::Drawing ReferenceChain(const toolpath::Drawing& d, double tol) {
   return out;
 }
 
-std::vector<std::vector<glm::dvec2>> Polylines(const toolpath::Drawing& d) {
-  std::vector<std::vector<glm::dvec2>> out;
-  for (const toolpath::Drawing::Line& l : d.lines)
-    out.emplace_back(d.pts.begin() + l.first, d.pts.begin() + l.first + l.count);
-  return out;
-}
+using test::PolylinesOf;
 
 TEST(ChainScale, ThousandsOfCoincidentCopiesChainAsThePlainScan) {
   toolpath::Drawing d;
   d.pageWidthMm = d.pageHeightMm = 200;
   for (int i = 0; i < 2000; ++i) d.Add(0, {{20, 20}, {100, 60}, {180, 180}}, 0.3f);
   toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
-  EXPECT_EQ(Polylines(c), Polylines(ReferenceChain(d, 0.05)));
+  EXPECT_EQ(PolylinesOf(c), PolylinesOf(ReferenceChain(d, 0.05)));
   ASSERT_EQ(c.lines.size(), 1u);  // back and forth, one chain
   EXPECT_EQ(c.lines[0].count, 2u * 2000 + 1);
 }
@@ -105,9 +101,9 @@ TEST(ChainScale, StarRaysPairWithTheirOppositeAsThePlainScan) {
     d.Add(0, {{100, 100}, {100 + 90 * std::cos(a), 100 + 90 * std::sin(a)}}, 0.3f);
   }
   toolpath::Drawing c = toolpath::ChainLines(d, 0.05, 0.0);
-  EXPECT_EQ(Polylines(c), Polylines(ReferenceChain(d, 0.05)));
+  EXPECT_EQ(PolylinesOf(c), PolylinesOf(ReferenceChain(d, 0.05)));
   ASSERT_EQ(c.lines.size(), static_cast<size_t>(rays / 2));
-  for (const auto& line : Polylines(c))  // straight through the centre
+  for (const auto& line : PolylinesOf(c))  // straight through the centre
     EXPECT_NEAR(glm::distance(line.front(), line.back()), 180, 1e-9);
 }
 
@@ -127,7 +123,7 @@ TEST(ChainScale, RandomHubsWithLayersAndZeroLengthEndsChainAsThePlainScan) {
     pts.push_back(b);
     d.Add(static_cast<uint16_t>(layer(rng)), pts, 0.3f);
   }
-  EXPECT_EQ(Polylines(toolpath::ChainLines(d, 0.05, 0.0)), Polylines(ReferenceChain(d, 0.05)));
+  EXPECT_EQ(PolylinesOf(toolpath::ChainLines(d, 0.05, 0.0)), PolylinesOf(ReferenceChain(d, 0.05)));
 }
 
 TEST(InkCoverageScale, EqualsABruteForceRasterPixelForPixel) {

@@ -15,6 +15,7 @@
 #include "machine/estimate.h"
 #include "machine/gcode_header.h"
 #include "machine/profile.h"
+#include "tests/support/drawings.h"
 #include "tests/support/test_util.h"
 #include "toolpath/svg_input.h"
 #include "toolpath/toolpath.h"
@@ -42,10 +43,7 @@ machine::MachineProfile Load(const test::ScratchDir& dir, const std::string& tex
 // Layer "a" (three horizontal strokes) and layer "b" (three vertical ones, one
 // wider than the blue pen: two passes).
 toolpath::Drawing TwoLayers() {
-  toolpath::Drawing d;
-  d.pageWidthMm = 150;
-  d.pageHeightMm = 100;
-  d.layers = {"a", "b"};
+  toolpath::Drawing d = test::BlankPage(150, 100, {"a", "b"});
   for (int k = 0; k < 3; ++k) {
     d.Add(0, {{10.0, 20.0 + 20 * k}, {60.0, 20.0 + 20 * k}}, 0.3f);
     d.Add(1, {{80.0 + 20 * k, 10.0}, {80.0 + 20 * k, 90.0}}, k == 2 ? 0.9f : 0.5f);

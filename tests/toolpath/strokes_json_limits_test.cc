@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/limits.h"
+#include "tests/support/errors.h"
 #include "toolpath/strokes_json.h"
 
 namespace penrelief {
@@ -17,18 +18,7 @@ namespace {
 std::optional<Limit> lastLimit;
 
 std::string ErrorOf(const std::function<void()>& f) {
-  lastLimit.reset();
-  try {
-    f();
-  } catch (const LimitExceeded& e) {
-    lastLimit = e.which();
-    return e.what();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Data);
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
+  return test::ErrorOf(f, ErrorKind::Data, &lastLimit);
 }
 
 std::string Nested(int depth) {

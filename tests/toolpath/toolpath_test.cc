@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "machine/profile.h"
+#include "tests/support/drawings.h"
 #include "tests/support/test_util.h"
 #include "toolpath/strokes_json.h"
 #include "toolpath/toolpath.h"
@@ -57,10 +58,7 @@ double Hausdorff1(const std::vector<glm::dvec2>& from,
 }
 
 std::vector<std::vector<glm::dvec2>> LinesOf(const toolpath::Drawing& d) {
-  std::vector<std::vector<glm::dvec2>> out;
-  for (const toolpath::Drawing::Line& l : d.lines)
-    out.emplace_back(d.pts.begin() + l.first, d.pts.begin() + l.first + l.count);
-  return out;
+  return test::PolylinesOf(d);
 }
 std::vector<std::vector<glm::dvec2>> LinesOf(const toolpath::PenPlan& p) {
   std::vector<std::vector<glm::dvec2>> out;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "tests/support/errors.h"
 #include "toolpath/svg_input.h"
 
 namespace penrelief {
@@ -63,14 +64,7 @@ double MaxDeviation(const std::function<glm::dvec2(double)>& curve,
 }
 
 std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Data);
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
+  return test::ErrorOf(f, ErrorKind::Data);
 }
 
 TEST(SvgPath, LinesAndClose) {

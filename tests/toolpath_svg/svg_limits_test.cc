@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/safe_text.h"
+#include "tests/support/errors.h"
 #include "toolpath/svg_input.h"
 
 namespace penrelief {
@@ -23,18 +24,7 @@ constexpr const char* kHead =
 std::optional<Limit> lastLimit;
 
 std::string ErrorOf(const std::function<void()>& f) {
-  lastLimit.reset();
-  try {
-    f();
-  } catch (const LimitExceeded& e) {
-    lastLimit = e.which();
-    return e.what();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.kind(), ErrorKind::Data);
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
+  return test::ErrorOf(f, ErrorKind::Data, &lastLimit);
 }
 
 std::string Nested(int depth) {

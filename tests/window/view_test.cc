@@ -19,6 +19,7 @@
 #include "machine/profile.h"
 #include "simulator/machine_config.h"
 #include "tests/support/jobs.h"
+#include "tests/support/sim_plot.h"
 #include "viewer/device_follow.h"
 #include "viewer/plot_feed.h"
 #include "viewer/plot_watch.h"
@@ -27,9 +28,7 @@
 namespace penrelief {
 namespace {
 
-machine::MachineProfile Servo() {
-  return machine::LoadMachine(machine::DefaultMachinePath());
-}
+using testing::Servo;
 
 // Inked pixels of `a` with none of `b` within one pixel.
 int64_t Unmatched(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h) {
@@ -164,10 +163,7 @@ TEST(PlotFeed, TheViewersCanvasIsTheSimulatorsPaperAndThePlotIsUnchanged) {
   // The same plot headless: the watching changed nothing on the virtual clock.
   const machine::MachineProfile m = Servo();
   sim::Simulator headless(sim::ConfigFromMachine(m));
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(headless);
-  drivers::PlotOptions opt;
-  opt.machine = m;
-  drivers::PlotResult r = drivers::PlotJob(*link, drivers::ParseJob(job, "job.gcode", m), opt);
+  drivers::PlotResult r = testing::PlotOn(headless, drivers::ParseJob(job, "job.gcode", m), m);
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Finished);
   EXPECT_EQ(headless.Report().plotSeconds, v.report.plotSeconds);
   EXPECT_EQ(headless.Report().starvationSeconds, v.report.starvationSeconds);
