@@ -6,21 +6,13 @@
 #include <random>
 
 #include "render/terrain/camera.h"
+#include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {
 
 terrain::ViewParams View(double az, double alt, double fov = 18.0) {
-  terrain::ViewParams v;
-  v.eastingM = 1000.0;
-  v.northingM = 2000.0;
-  v.elevationM = 500.0;
-  v.azimuthDeg = az;
-  v.altitudeDeg = alt;
-  v.fovDeg = fov;
-  v.widthPx = 1600;
-  v.heightPx = 1000;
-  return v;
+  return test::LookFrom({1000.0, 2000.0, 500.0}, az, alt, fov, {1600, 1000});
 }
 
 TEST(Camera, AzimuthIsClockwiseFromNorthAndAltitudeAboveHorizon) {

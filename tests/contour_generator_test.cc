@@ -12,6 +12,7 @@
 #include "render/lines/visibility.h"
 #include "render/mesh/raster.h"
 #include "render/mesh/tessellate.h"
+#include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -53,9 +54,7 @@ std::vector<double> PieceLengths(const lines::StrokeSet& set) {
   return len;
 }
 
-double Gauss(double x, double y, double cx, double cy, double h, double sigma) {
-  return h * std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * sigma * sigma));
-}
+using test::Gauss;
 
 TEST(ContourGenerator, GaussianHillSeenObliquelyGivesOneLongChainOnTheExactContour) {
   auto hill = [](double x, double y) { return Gauss(x, y, 1000, 1000, 500, 300); };
@@ -109,16 +108,7 @@ TEST(ContourGenerator, HillBehindAHillHidesTheFarOutlineWhereTheNearHillStands) 
 
   // Hidden when the ray from the eye (a pixel higher: the mask passes points
   // within one of its samples of an outline) meets the surface before it.
-  auto hidden = [&](const glm::dvec3& p) {
-    glm::dvec3 e = cam.eye() + glm::dvec3(0, 0, 1.5 * glm::distance(cam.eye(), p) / cam.focalPx());
-    double dist = glm::distance(e, p);
-    for (double t = 5.0; t < dist - 30.0; t += 2.0) {
-      glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
-      if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
-    }
-    return false;
-  };
+  auto hidden = [&](const glm::dvec3& p) { return test::HiddenByTerrain(s, cam, p, 1.5, 30, 2); };
   size_t farSeen = 0;
   // Points on the plain seen at grazing angles (below 30 m) are left out:
   // there the mask passes what lies within a sample of the plain's outline.

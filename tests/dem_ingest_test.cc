@@ -16,6 +16,7 @@
 #include "render/scene/starter_scene.h"
 #include "render/scene/view_placement.h"
 #include "render/terrain/dem.h"
+#include "tests/support/errors.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -23,27 +24,10 @@ namespace {
 
 using test::SourcePath;
 
-terrain::DemSource Source(const std::string& rel) {
-  terrain::DemSource s;
-  s.path = SourcePath(rel);
-  return s;
-}
-
 std::string ErrorOf(const std::function<void()>& f, ErrorKind* kind = nullptr) {
-  try {
-    f();
-  } catch (const Error& e) {
-    if (kind) *kind = e.kind();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
-}
-
-terrain::DemSource At(const std::string& path) {
-  terrain::DemSource s;
-  s.path = path;
-  return s;
+  const test::Refusal r = test::RefusalOf(f);
+  if (kind) *kind = r.kind;
+  return r.message;
 }
 
 bool AnyContains(const std::vector<std::string>& v, const std::string& what) {
@@ -54,14 +38,14 @@ bool AnyContains(const std::vector<std::string>& v, const std::string& what) {
 
 TEST(DemIngest, FeetStatedOnlyInMetadataAreFeet) {
   terrain::Dem dem =
-      terrain::Dem::Open(Source("data/derived/sanfrancisco_ftus_units_metadata.tif"));
+      terrain::Dem::Open(test::BundledDem("data/derived/sanfrancisco_ftus_units_metadata.tif"));
   const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.verticalUnit, "Feet");
   EXPECT_EQ(i.verticalUnitSource, "metadata UNITS");
   EXPECT_DOUBLE_EQ(i.metresPerUnit, 0.3048);
   EXPECT_NEAR(i.zMaxM, 1271 * 0.3048, 1e-9);  // gdalinfo -stats: 0 to 1271
   // dem.vertical_unit says it by hand, over the metadata.
-  terrain::DemSource s = Source("data/derived/sanfrancisco_ftus_units_metadata.tif");
+  terrain::DemSource s = test::BundledDem("data/derived/sanfrancisco_ftus_units_metadata.tif");
   s.verticalUnit = "m";
   terrain::Dem metres = terrain::Dem::Open(s);
   EXPECT_EQ(metres.info().verticalUnitSource, "dem.vertical_unit");
@@ -73,7 +57,7 @@ TEST(DemIngest, FeetCrsWithoutAVerticalUnitIsAssumedWithAWarning) {
   std::string p = dir.File("ftus.tif");
   // NAD83 / California zone 3 (ftUS), 10 ft cells, nothing said about z.
   test::WriteGeoTiffOf(p, 20, 20, 6000000, 2100000, 10, 2227, [](double, double) { return 100.0; });
-  terrain::Dem dem = terrain::Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(p));
   EXPECT_EQ(dem.info().verticalUnitSource, "horizontal CRS (assumed)");
   EXPECT_NEAR(dem.info().metresPerUnit, 1200.0 / 3937.0, 1e-12);
   ASSERT_TRUE(AnyContains(dem.info().warnings, "dem.vertical_unit")) << dem.info().warnings.size();
@@ -82,8 +66,8 @@ TEST(DemIngest, FeetCrsWithoutAVerticalUnitIsAssumedWithAWarning) {
 
 TEST(DemIngest, TruncatedRawBilIsAnErrorNamingBothSizes) {
   ErrorKind kind{};
-  std::string msg =
-      ErrorOf([] { terrain::Dem::Open(Source("data/derived/mongon_truncated.bil")); }, &kind);
+  std::string msg = ErrorOf(
+      [] { terrain::Dem::Open(test::BundledDem("data/derived/mongon_truncated.bil")); }, &kind);
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("mongon_truncated.bil"), std::string::npos) << msg;
   EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
@@ -92,31 +76,31 @@ TEST(DemIngest, TruncatedRawBilIsAnErrorNamingBothSizes) {
 }
 
 TEST(DemIngest, ZeroBorderStripWarnsAndNodataSilencesIt) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/derived/mongon_zero_border.tif"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/derived/mongon_zero_border.tif"));
   const std::vector<std::string>& w = dem.info().warnings;
   EXPECT_TRUE(AnyContains(w, "west border")) << (w.empty() ? "" : w[0]);
   EXPECT_TRUE(AnyContains(w, "south border"));
   EXPECT_TRUE(AnyContains(w, "8 columns wide"));
   EXPECT_TRUE(AnyContains(w, "dem.nodata = 0"));
   EXPECT_FALSE(AnyContains(w, "east border"));
-  terrain::DemSource s = Source("data/derived/mongon_zero_border.tif");
+  terrain::DemSource s = test::BundledDem("data/derived/mongon_zero_border.tif");
   s.noData = 0;
   terrain::Dem declared = terrain::Dem::Open(s);
   EXPECT_FALSE(AnyContains(declared.info().warnings, "border"));
   EXPECT_DOUBLE_EQ(declared.info().zMinM, 238.0);  // the original's minimum
   // The originals do not warn.
-  EXPECT_FALSE(AnyContains(terrain::Dem::Open(Source("data/mongon_aster_dem.tif")).info().warnings,
-                           "border"));
+  EXPECT_FALSE(AnyContains(
+      terrain::Dem::Open(test::BundledDem("data/mongon_aster_dem.tif")).info().warnings, "border"));
 }
 
 TEST(DemIngest, CrsLessLonLatGridPlacedWithDemCrs) {
   std::string msg =
-      ErrorOf([] { terrain::Dem::Open(Source("data/derived/lux_lonlat_nocrs.asc")); });
+      ErrorOf([] { terrain::Dem::Open(test::BundledDem("data/derived/lux_lonlat_nocrs.asc")); });
   EXPECT_NE(msg.find("dem.crs"), std::string::npos) << msg;
-  terrain::DemSource s = Source("data/derived/lux_lonlat_nocrs.asc");
+  terrain::DemSource s = test::BundledDem("data/derived/lux_lonlat_nocrs.asc");
   s.crs = "EPSG:4326";
   terrain::Dem grid = terrain::Dem::Open(s);
-  terrain::Dem tif = terrain::Dem::Open(Source("data/lux_elev.tif"));
+  terrain::Dem tif = terrain::Dem::Open(test::BundledDem("data/lux_elev.tif"));
   EXPECT_EQ(grid.info().epsg, 32632);
   EXPECT_TRUE(grid.info().reprojected);
   for (int k = 0; k < 2; ++k) {
@@ -139,7 +123,7 @@ TEST(DemIngest, SpikeIsNamedAndDroppedOnRequest) {
     for (int c = 0; c < 60; ++c) v[r * 60 + c] = static_cast<float>(300 + 2 * c + 3 * r);
   v[12 * 60 + 40] = 1e6f;
   test::WriteGeoTiff(p, 60, 50, 500000, 4001000, 20, 32612, v);
-  terrain::Dem dem = terrain::Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(p));
   EXPECT_EQ(dem.info().spikeCells, 1u);
   EXPECT_TRUE(AnyContains(dem.info().warnings, "column 40, row 12"));
   EXPECT_TRUE(AnyContains(dem.info().warnings, "dem.drop_spikes"));
@@ -158,16 +142,9 @@ TEST(DemIngest, SpikeIsNamedAndDroppedOnRequest) {
 
 TEST(DemIngest, NodataBorderIsNotDrawnAsTerrain) {
   // Luxembourg: nodata outside the national border. No stroke may lie over it.
-  scene::Scene s;
-  s.dem.path = SourcePath("data/lux_elev.tif");
-  s.grid.spacingM = 500;
-  s.view.eastingM = 293500;
-  s.view.northingM = 5460000;
-  s.view.elevationM = 12000;
-  s.view.altitudeDeg = -25;
-  s.view.fovDeg = 60;
-  s.view.widthPx = 480;
-  s.view.heightPx = 300;
+  scene::Scene s =
+      test::SceneOver(SourcePath("data/lux_elev.tif"), 500,
+                      test::LookFrom({293500, 5460000, 12000}, 0, -25, 60, {480, 300}));
   s.view.verticalExaggeration = 3;
   scene::DrawingJob job = scene::BuildDrawingJob(s);
   EXPECT_GT(job.mesh.terrain.outsideNodes, 1000u);
@@ -221,16 +198,8 @@ TEST(DemIngest, TheEdgeOfTheDataIsOutlinedButACropIsNot) {
   // Cell centres on the 20 m lattice, so every control node has data.
   test::WriteGeoTiffOf(p, 60, 60, 499990, 4001210, 20, 32612,
                        [](double x, double) { return 300 + 0.05 * (x - 500000); });
-  scene::Scene s;
-  s.dem.path = p;
-  s.grid.spacingM = 20;
-  s.view.eastingM = 500600;
-  s.view.northingM = 4000600;
-  s.view.elevationM = 3000;
-  s.view.altitudeDeg = -90;
-  s.view.fovDeg = 40;
-  s.view.widthPx = 320;
-  s.view.heightPx = 320;
+  scene::Scene s =
+      test::SceneOver(p, 20, test::LookFrom({500600, 4000600, 3000}, 0, -90, 40, {320, 320}));
   for (lines::DrawMethod method : {lines::DrawMethod::Drainage, lines::DrawMethod::Hachures}) {
     SCOPED_TRACE(method == lines::DrawMethod::Drainage ? "drainage" : "hachures");
     s.hachures.method = method;
@@ -282,19 +251,20 @@ TEST(DemIngest, CrsWithoutANameIsDescribedByItsDefinition) {
     ASSERT_TRUE(ds);
     ASSERT_EQ(ds->SetSpatialRef(&srs), CE_None);
   }
-  terrain::Dem dem = terrain::Dem::Open(At(path));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(path));
   const std::string& name = dem.info().crsName;
   EXPECT_EQ(name.rfind("a CRS with no name (+proj=tmerc +lat_0=0 +lon_0=-112.25 ", 0), 0u) << name;
   EXPECT_NE(name.find("+units=m"), std::string::npos) << name;
   EXPECT_EQ(name.find("unnamed"), std::string::npos) << name;
   // A named one keeps its name and code.
-  EXPECT_EQ(
-      terrain::Dem::Open(Source("data/zion_srtm.tif")).info().crsName.find("a CRS with no name"),
-      std::string::npos);
+  EXPECT_EQ(terrain::Dem::Open(test::BundledDem("data/zion_srtm.tif"))
+                .info()
+                .crsName.find("a CRS with no name"),
+            std::string::npos);
 }
 
 TEST(DemIngest, LonLatViewpointIsTheUtmOne) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/zion_srtm.tif"));
   terrain::ViewParams v;
   v.elevationM = 2835;
   scene::ViewPlacement p;
@@ -306,7 +276,7 @@ TEST(DemIngest, LonLatViewpointIsTheUtmOne) {
 }
 
 TEST(DemIngest, LookAtAndHeightAboveGroundSetTheView) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/zion_srtm.tif"));
   terrain::ViewParams v;
   v.eastingM = 330249;
   v.northingM = 4116000;
@@ -453,16 +423,8 @@ TEST(DemIngest, OneAbsurdElevationDoesNotSwampARender) {
     for (int c = 0; c < 100; ++c) v[r * 100 + c] = static_cast<float>(300 + c + r);
   v[40 * 100 + 50] = 1e6f;
   test::WriteGeoTiff(p, 100, 100, 500000, 4001000, 10, 32612, v);
-  scene::Scene s;
-  s.dem.path = p;
-  s.grid.spacingM = 20;
-  s.view.eastingM = 500500;
-  s.view.northingM = 4000100;
-  s.view.elevationM = 2000;
-  s.view.altitudeDeg = -20;
-  s.view.fovDeg = 60;
-  s.view.widthPx = 64;
-  s.view.heightPx = 40;
+  scene::Scene s =
+      test::SceneOver(p, 20, test::LookFrom({500500, 4000100, 2000}, 0, -20, 60, {64, 40}));
   scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_TRUE(AnyContains(job.warnings, "dem.drop_spikes"));
   EXPECT_TRUE(AnyContains(job.warnings, "coarsened"));

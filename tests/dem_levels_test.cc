@@ -78,12 +78,6 @@ std::string HillTiff(const ScratchDir& dir, bool overviews) {
   return tiled;
 }
 
-terrain::DemSource At(const std::string& path) {
-  terrain::DemSource s;
-  s.path = path;
-  return s;
-}
-
 // The largest height error of a grid against the hill at its nodes.
 double WorstError(const terrain::ControlGrid& g) {
   double worst = 0.0;
@@ -107,7 +101,7 @@ const double kFilterError = 500.0 / (1500.0 * 1500.0) * 200.0 * 200.0 / 6.0 + 0.
 
 TEST(DemLevels, OverviewsAreReadAtTheResolutionTheGridNeeds) {
   ScratchDir dir;
-  terrain::Dem dem = terrain::Dem::Open(At(HillTiff(dir, true)));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(HillTiff(dir, true)));
   ASSERT_EQ(dem.info().overviewResolutionsM.size(), 4u);
   EXPECT_NEAR(dem.info().overviewResolutionsM[3], 80.0, 1e-9);
   terrain::ReadReport r;
@@ -128,7 +122,7 @@ TEST(DemLevels, OverviewsAreReadAtTheResolutionTheGridNeeds) {
 
 TEST(DemLevels, WithoutOverviewsRowsAndColumnsAreDecimatedNotReadWhole) {
   ScratchDir dir;
-  terrain::Dem dem = terrain::Dem::Open(At(HillTiff(dir, false)));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(HillTiff(dir, false)));
   EXPECT_TRUE(dem.info().overviewResolutionsM.empty());
   terrain::ReadReport r;
   terrain::ControlGrid g = dem.Resample(kGridOrigin, 39, 39, 200.0, &r);
@@ -170,7 +164,7 @@ TEST(DemLevels, ADamagedOverviewFallsBackToADecimatedReadWithAWarning) {
   ScratchDir dir;
   const std::string path = HillTiff(dir, true);
   DamageOverview(path, 3);
-  terrain::Dem dem = terrain::Dem::Open(At(path));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(path));
   terrain::ReadReport r;
   terrain::ControlGrid g = dem.Resample(kGridOrigin, 39, 39, 200.0, &r);
   ASSERT_EQ(r.warnings.size(), 1u);
@@ -190,7 +184,7 @@ TEST(DemLevels, ACloudOptimizedGeoTiffIsReadThroughAVirtualFileSystem) {
   test::WriteGeoTiffOf(dir.File("hill.tif"), kCells, kCells, kX0, kY0, kCell, 32633, Hill);
   const std::string cog = "/vsimem/penrelief_dem_levels/hill_cog.tif";
   Translate(dir.File("hill.tif"), cog, {"-of", "COG", "-co", "COMPRESS=DEFLATE"});
-  terrain::Dem dem = terrain::Dem::Open(At(cog));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(cog));
   EXPECT_EQ(dem.info().driver, "GTiff");
   ASSERT_FALSE(dem.info().overviewResolutionsM.empty());
   terrain::ReadReport r;
@@ -201,7 +195,7 @@ TEST(DemLevels, ACloudOptimizedGeoTiffIsReadThroughAVirtualFileSystem) {
   VSIUnlink(cog.c_str());
   // A path that no file system holds is a data error naming it.
   try {
-    terrain::Dem::Open(At("/vsimem/penrelief_dem_levels/none.tif"));
+    terrain::Dem::Open(test::DemAt("/vsimem/penrelief_dem_levels/none.tif"));
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("none.tif: no such file"), std::string::npos) << e.what();
@@ -303,7 +297,7 @@ TEST(DemLevels, AVrtWithAMissingTileDrawsTheRestAndNamesTheFile) {
 
 TEST(DemLevels, AViewOverTheNodeBudgetIsDrawnCoarserWithAWarningNamingTheLevel) {
   ScratchDir dir;
-  terrain::Dem dem = terrain::Dem::Open(At(HillTiff(dir, true)));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(HillTiff(dir, true)));
   terrain::ViewParams v = test::PageView({kX0 + 4000.0, kY0 - 9000.0, 2500.0}, 0.0, -20.0, 50.0);
   terrain::Camera camera(v, {kX0 + 4000.0, kY0 - 9000.0});
   terrain::GridParams params;

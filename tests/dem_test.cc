@@ -7,38 +7,20 @@
 
 #include "core/error.h"
 #include "render/terrain/dem.h"
+#include "tests/support/errors.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
 namespace {
 
-using test::SourcePath;
-
-terrain::DemSource Source(const std::string& rel) {
-  terrain::DemSource s;
-  s.path = SourcePath(rel);
-  return s;
-}
-
-terrain::DemSource At(const std::string& path) {
-  terrain::DemSource s;
-  s.path = path;
-  return s;
-}
-
 // The kind and message of the Error that `f` throws.
 std::pair<ErrorKind, std::string> ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return {e.kind(), e.what()};
-  }
-  ADD_FAILURE() << "no error thrown";
-  return {ErrorKind::Usage, ""};
+  const test::Refusal r = test::RefusalOf(f);
+  return {r.kind, r.message};
 }
 
 TEST(Dem, GeoTiffInDegreesIsReprojectedToItsUtmZone) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/zion_srtm.tif"));
   const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.driver, "GTiff");
   EXPECT_TRUE(i.reprojected);
@@ -55,7 +37,7 @@ TEST(Dem, GeoTiffInDegreesIsReprojectedToItsUtmZone) {
 }
 
 TEST(Dem, EpsgFromTheSceneOverridesTheUtmChoice) {
-  terrain::DemSource s = Source("data/zion_srtm.tif");
+  terrain::DemSource s = test::BundledDem("data/zion_srtm.tif");
   s.epsg = 32611;
   terrain::Dem dem = terrain::Dem::Open(s);
   EXPECT_EQ(dem.info().epsg, 32611);
@@ -64,7 +46,7 @@ TEST(Dem, EpsgFromTheSceneOverridesTheUtmChoice) {
 }
 
 TEST(Dem, UsgsNativeDemKeepsItsMetricUtm) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/SainteHelens.dem"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/SainteHelens.dem"));
   const terrain::DemInfo& i = dem.info();
   EXPECT_EQ(i.driver, "USGSDEM");
   EXPECT_FALSE(i.reprojected);
@@ -77,7 +59,7 @@ TEST(Dem, UsgsNativeDemKeepsItsMetricUtm) {
 }
 
 TEST(Dem, UsgsDemInFeetIsConvertedToMetres) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/sanfranciscos.dem"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/sanfranciscos.dem"));
   EXPECT_EQ(dem.info().verticalUnit, "ft");
   EXPECT_DOUBLE_EQ(dem.info().metresPerUnit, 0.3048);
   EXPECT_NEAR(dem.info().zMaxM, 1314.0 * 0.3048, 1e-9);
@@ -86,7 +68,7 @@ TEST(Dem, UsgsDemInFeetIsConvertedToMetres) {
 }
 
 TEST(Dem, SrtmHgtOpensAndGoesToUtm32) {
-  terrain::Dem dem = terrain::Dem::Open(Source("data/N57E011.hgt"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/N57E011.hgt"));
   EXPECT_EQ(dem.info().driver, "SRTMHGT");
   EXPECT_EQ(dem.info().epsg, 32632);
   EXPECT_DOUBLE_EQ(dem.info().zMinM, -6.0);
@@ -94,11 +76,11 @@ TEST(Dem, SrtmHgtOpensAndGoesToUtm32) {
 }
 
 TEST(Dem, EsriAsciiGridWithoutCrsNeedsACellSize) {
-  auto [kind, msg] = ErrorOf([] { terrain::Dem::Open(Source("data/exampleDEM.txt")); });
+  auto [kind, msg] = ErrorOf([] { terrain::Dem::Open(test::BundledDem("data/exampleDEM.txt")); });
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("exampleDEM.txt"), std::string::npos);
   EXPECT_NE(msg.find("dem.cell_size_m"), std::string::npos);
-  terrain::DemSource s = Source("data/exampleDEM.txt");
+  terrain::DemSource s = test::BundledDem("data/exampleDEM.txt");
   s.cellSizeM = 91.6667;
   terrain::Dem dem = terrain::Dem::Open(s);
   EXPECT_EQ(dem.info().driver, "AAIGrid");
@@ -106,7 +88,7 @@ TEST(Dem, EsriAsciiGridWithoutCrsNeedsACellSize) {
   EXPECT_NEAR(dem.info().footprintBox.min.x, 319370.829, 1e-3);  // the file's xllcorner
   EXPECT_NEAR(dem.info().zMaxM, 2059.5, 0.1);
   // A cell size is refused for a raster that has a CRS.
-  terrain::DemSource bad = Source("data/zion_srtm.tif");
+  terrain::DemSource bad = test::BundledDem("data/zion_srtm.tif");
   bad.cellSizeM = 30;
   EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(bad); }).first, ErrorKind::Usage);
 }
@@ -114,13 +96,13 @@ TEST(Dem, EsriAsciiGridWithoutCrsNeedsACellSize) {
 TEST(Dem, DamagedAndMissingFilesAreDataErrors) {
   for (const char* rel : {"data/derived/SainteHelens_truncated.dem", "data/no_such.tif",
                           "scenes/zion.toml", "data"}) {
-    auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(Source(rel)); });
+    auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(test::BundledDem(rel)); });
     EXPECT_EQ(kind, ErrorKind::Data) << rel;
     EXPECT_NE(msg.find(rel), std::string::npos) << msg;
     EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
   }
   EXPECT_NE(ErrorOf([] {
-              terrain::Dem::Open(Source("data/derived/SainteHelens_truncated.dem"));
+              terrain::Dem::Open(test::BundledDem("data/derived/SainteHelens_truncated.dem"));
             }).second.find("truncated or damaged"),
             std::string::npos);
 }
@@ -129,7 +111,7 @@ TEST(Dem, CrlfVariantIsReadOrRefusedCleanly) {
   // GDAL 3.6 cannot read the CRLF record variant; newer GDAL may. Either way: no crash,
   // and if it reads, it matches the original.
   try {
-    terrain::Dem dem = terrain::Dem::Open(Source("data/derived/SainteHelens_crlf.dem"));
+    terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/derived/SainteHelens_crlf.dem"));
     EXPECT_DOUBLE_EQ(dem.info().zMaxM, 2543.0);
   } catch (const Error& e) {
     EXPECT_EQ(e.kind(), ErrorKind::Data);
@@ -141,7 +123,7 @@ TEST(Dem, AllVoidRasterIsRefused) {
   std::string p = dir.File("void.tif");
   test::WriteGeoTiff(p, 10, 10, 500000, 4000000, 30, 32612, std::vector<float>(100, -9999.0f),
                      -9999.0);
-  auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(At(p)); });
+  auto [kind, msg] = ErrorOf([&] { terrain::Dem::Open(test::DemAt(p)); });
   EXPECT_EQ(kind, ErrorKind::Data);
   EXPECT_NE(msg.find("void"), std::string::npos) << msg;
 }
@@ -155,7 +137,7 @@ TEST(Dem, ResampleOfAPlaneLandsOnTheNodes) {
     return 100.0 + 0.01 * (x - 500000) + 0.02 * (y - 4000000);
   };
   test::WriteGeoTiffOf(p, 200, 200, 500000, 4006000, 30, 32612, plane);
-  terrain::Dem dem = terrain::Dem::Open(At(p));
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(p));
   for (double spacing : {50.0, 90.0, 10.0}) {
     terrain::ControlGrid g = dem.Resample({501000, 4001000}, 6, 7, spacing);
     for (int j = 0; j < g.ny; ++j)
@@ -175,7 +157,7 @@ TEST(Dem, ReprojectedResampleMatchesTheExactTransform) {
   // GDAL does (the two agree to 1e-9 m with the exact transform in both). On
   // Zion's cliffs, under 100 m between neighbouring cells, a thousandth of a
   // cell moves a height by under 0.1 m.
-  terrain::Dem dem = terrain::Dem::Open(Source("data/zion_srtm.tif"));
+  terrain::Dem dem = terrain::Dem::Open(test::BundledDem("data/zion_srtm.tif"));
   ASSERT_TRUE(dem.info().reprojected);
   ASSERT_GT(dem.info().resolutionM, 20.0);  // 20 m nodes: bilinear, not averaging
   terrain::ControlGrid g = dem.Resample({318000, 4112000}, 40, 36, 20.0);
@@ -197,11 +179,11 @@ TEST(Dem, VerticalUnitsFromTheBandAreHonoured) {
   std::string p = dir.File("feet.tif");
   test::WriteGeoTiff(p, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1000.0f), {},
                      "ft");
-  EXPECT_NEAR(terrain::Dem::Open(At(p)).info().zMaxM, 304.8, 1e-9);
+  EXPECT_NEAR(terrain::Dem::Open(test::DemAt(p)).info().zMaxM, 304.8, 1e-9);
   std::string q = dir.File("furlong.tif");
   test::WriteGeoTiff(q, 4, 4, 500000, 4000000, 30, 32612, std::vector<float>(16, 1.0f), {},
                      "furlong");
-  EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(At(q)); }).first, ErrorKind::Data);
+  EXPECT_EQ(ErrorOf([&] { terrain::Dem::Open(test::DemAt(q)); }).first, ErrorKind::Data);
 }
 
 TEST(Dem, UtmZoneHandlesTheExceptions) {

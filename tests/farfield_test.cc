@@ -129,15 +129,7 @@ GrazingPlain GrazingPlainWith(double bumps, int width = 800, int height = 500) {
     return 20.0 * std::sin(x / 900.0) * std::cos(y / 700.0) + 5.0 * std::sin(y / 230.0) +
            bumps * std::sin(kTwoPi * x / 200.0) * std::sin(kTwoPi * y / 200.0);
   };
-  terrain::ViewParams v;
-  v.eastingM = 7500;
-  v.northingM = 200;
-  v.elevationM = 300;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = -2;
-  v.fovDeg = 40;
-  v.widthPx = width;
-  v.heightPx = height;
+  const terrain::ViewParams v = test::LookFrom({7500, 200, 300}, 0, -2, 40, {width, height});
   return {test::SurfaceOf(301, 601, 50.0, ground), terrain::Camera(v, {0, 0})};
 }
 

@@ -15,6 +15,7 @@
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
 #include "render/terrain/terrain.h"
+#include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -185,14 +186,8 @@ TEST(Hachures, SaddlePitAndPlateauGiveNoNanNoLineOnTheFlatAndNoEndlessLine) {
 }
 
 TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
-  auto nearHill = [](double x, double y) {
-    return 200.0 *
-           std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
-  };
-  auto farHill = [](double x, double y) {
-    return 600.0 *
-           std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
-  };
+  auto nearHill = [](double x, double y) { return test::Gauss(x, y, 1000, 1250, 200, 200); };
+  auto farHill = [](double x, double y) { return test::Gauss(x, y, 2600, 1250, 600, 300); };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
   terrain::Camera cam(test::PageView({-500, 1250, 150}, 90, 0, 40), {0, 0});
   terrain::BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
@@ -203,16 +198,7 @@ TEST(Hachures, HillBehindAHillHidesTheHachuresBehindTheNearHill) {
   // A point is hidden when the ray from the eye meets the surface before it.
   // The mask passes points within one of its samples (half a pixel) of an
   // outline, so the test looks from a pixel higher.
-  auto hidden = [&](const glm::dvec3& p) {
-    glm::dvec3 e = cam.eye() + glm::dvec3(0, 0, glm::distance(cam.eye(), p) / cam.focalPx());
-    double dist = glm::distance(e, p);
-    for (double t = 5.0; t < dist - 30.0; t += 2.0) {
-      glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
-      if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
-    }
-    return false;
-  };
+  auto hidden = [&](const glm::dvec3& p) { return test::HiddenByTerrain(s, cam, p, 1.0, 30, 2); };
   size_t farSeen = 0;
   for (size_t i = 0; i < d.visible.world.size(); i += 7) {
     const glm::dvec3& p = d.visible.world[i];
@@ -316,14 +302,8 @@ TEST(Hachures, SceneKeysAreValidated) {
   EXPECT_EQ(scene::ParseScene(base, "s.toml").hachures.method, lines::DrawMethod::Drainage);
   for (const std::string bad :
        {"[style]\nmethod = \"stipple\"\n", "[style]\ntone = \"dots\"\n",
-        "[style]\npen_width_mm = 0\n", "[view]\nprojection = \"fisheye\"\n"}) {
-    try {
-      scene::ParseScene(base + bad, "s.toml");
-      ADD_FAILURE() << "accepted: " << bad;
-    } catch (const Error& e) {
-      EXPECT_EQ(e.exitCode(), 2) << e.what();
-    }
-  }
+        "[style]\npen_width_mm = 0\n", "[view]\nprojection = \"fisheye\"\n"})
+    test::ExpectSceneRefused(base + bad);
 }
 
 TEST(Hachures, StaggeredShortStrokesKeepTheirLengthOnTheLine) {

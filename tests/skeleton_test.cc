@@ -13,6 +13,7 @@
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
+#include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -161,17 +162,7 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
            80.0 * std::exp(-((x - kThalweg) * (x - kThalweg) + (y - 250) * (y - 250)) / 5e3);
   };
   terrain::BSplineSurface s = test::SurfaceOf(kNodes, kNodes, kSpacing, scene);
-  terrain::ViewParams v;
-  v.eastingM = kThalweg;
-  v.northingM = -400;
-  v.elevationM = 200;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = -10;
-  v.fovDeg = 50;
-  v.widthPx = 480;
-  v.heightPx = 360;
-  v.pageWidthMm = 160;
-  v.pageHeightMm = 120;
+  const terrain::ViewParams v = test::PageView({kThalweg, -400, 200}, 0, -10, 50);
   terrain::Camera cam(v, {0, 0});
   lines::HachureParams h;
   h.method = lines::DrawMethod::Hachures;
@@ -182,16 +173,7 @@ TEST(Skeleton, LinesReachTheirOwnSvgLayerMaskedLikeTheOthers) {
   lines::StrokeDrawing d = lines::DrawHachureStrokes(s, mesh, cam, {}, h, {});
   // Hidden when the ray from the eye (a pixel higher: the mask passes points
   // within one of its samples of an outline) meets the surface before it.
-  auto hidden = [&](const glm::dvec3& p) {
-    glm::dvec3 e = cam.eye() + glm::dvec3(0, 0, 1.5 * glm::distance(cam.eye(), p) / cam.focalPx());
-    double dist = glm::distance(e, p);
-    for (double t = 5.0; t < dist - 15.0; t += 1.0) {
-      glm::dvec3 q = e + (p - e) * (t / dist);
-      std::optional<glm::dvec2> uv = lines::FastParamsAtXY(s, {q.x, q.y});
-      if (uv && s.Position(uv->x, uv->y).z > q.z + 0.5) return true;
-    }
-    return false;
-  };
+  auto hidden = [&](const glm::dvec3& p) { return test::HiddenByTerrain(s, cam, p, 1.5, 15, 1); };
   size_t candidatesHidden = 0, visible = 0, beyond = 0, seenHidden = 0;
   for (const auto& st : d.candidates.strokes)
     if (st.cls == lines::StrokeClass::Skeleton)
@@ -238,14 +220,8 @@ TEST(Skeleton, SceneKeysAreValidated) {
   EXPECT_FALSE(scene::ParseScene(base, "s.toml").hachures.skeleton.enabled);
   for (const std::string bad :
        {"[style]\nskeleton = 1\n", "[style]\nskeleton_min_area_m2 = 0\n",
-        "[style]\nskeleton_samples_per_cell = 9\n", "[style]\nsilhouettes = \"wavy\"\n"}) {
-    try {
-      scene::ParseScene(base + bad, "s.toml");
-      ADD_FAILURE() << "accepted: " << bad;
-    } catch (const Error& e) {
-      EXPECT_EQ(e.exitCode(), 2) << e.what();
-    }
-  }
+        "[style]\nskeleton_samples_per_cell = 9\n", "[style]\nsilhouettes = \"wavy\"\n"})
+    test::ExpectSceneRefused(base + bad);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 #include "tests/support/svg_reader.h"
+#include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -17,16 +18,7 @@ namespace {
 
 terrain::ViewParams Level(double easting, double northing, double elevation, double azimuth,
                           double fov) {
-  terrain::ViewParams v;
-  v.eastingM = easting;
-  v.northingM = northing;
-  v.elevationM = elevation;
-  v.azimuthDeg = azimuth;
-  v.altitudeDeg = 0;
-  v.fovDeg = fov;
-  v.widthPx = 640;
-  v.heightPx = 400;
-  return v;
+  return test::LookFrom({easting, northing, elevation}, azimuth, 0, fov, {640, 400});
 }
 
 lines::StrokeDrawing DrawOf(const terrain::BSplineSurface& s, const terrain::Camera& cam,
@@ -133,14 +125,8 @@ TEST(Strokes, GaussianHillSilhouetteFollowsTheAnalyticHorizonWithinOnePixel) {
 }
 
 TEST(Strokes, HillBehindAHillIsHiddenBelowTheNearSilhouetteAndSeenAboveIt) {
-  auto nearHill = [](double x, double y) {
-    return 200.0 *
-           std::exp(-((x - 1000) * (x - 1000) + (y - 1250) * (y - 1250)) / (2 * 200.0 * 200.0));
-  };
-  auto farHill = [](double x, double y) {
-    return 600.0 *
-           std::exp(-((x - 2600) * (x - 2600) + (y - 1250) * (y - 1250)) / (2 * 300.0 * 300.0));
-  };
+  auto nearHill = [](double x, double y) { return test::Gauss(x, y, 1000, 1250, 200, 200); };
+  auto farHill = [](double x, double y) { return test::Gauss(x, y, 2600, 1250, 600, 300); };
   auto both = [&](double x, double y) { return nearHill(x, y) + farHill(x, y); };
   terrain::BSplineSurface s = test::SurfaceOf(141, 101, 25.0, both);
   terrain::Camera cam(Level(-500, 1250, 120, 90, 40), {0, 0});
@@ -226,8 +212,7 @@ TEST(Strokes, MirroredLightOverASymmetricRidgeMirrorsTheInk) {
 }
 
 TEST(Strokes, FlatsDrawNothingAndPitsNeverLoop) {
-  terrain::ViewParams v = Level(500, 500, 1500, 0, 60);
-  v.altitudeDeg = -90;
+  terrain::ViewParams v = test::LookFrom({500, 500, 1500}, 0, -90, 60, {640, 400});
   terrain::Camera cam(v, {0, 0});
   lines::StyleParams style;
   style.minWidthPt = 0.0;
@@ -320,8 +305,7 @@ TEST(Strokes, StrokesCrossingTheNearPlaneAreCutInFrontOfIt) {
 
 TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
   // Seen from straight above, every point of a height field is visible: convex or concave.
-  terrain::ViewParams v = Level(500, 500, 1500, 0, 60);
-  v.altitudeDeg = -90;
+  terrain::ViewParams v = test::LookFrom({500, 500, 1500}, 0, -90, 60, {640, 400});
   terrain::Camera cam(v, {0, 0});
   lines::StyleParams style;
   style.minWidthPt = 0.0;

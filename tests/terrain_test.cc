@@ -28,18 +28,16 @@ ErrorKind KindOf(const std::function<void()>& f, std::string* msg = nullptr) {
 
 // A scene over a synthetic DEM: 1 km square at 10 m pixels, UTM 12N, seen from its south edge.
 scene::Scene SyntheticScene(const std::string& demPath) {
-  scene::Scene s;
-  s.dem.path = demPath;
-  s.grid.spacingM = 20.0;
-  s.view.eastingM = 500500;
-  s.view.northingM = 4000050;
-  s.view.elevationM = 500;
-  s.view.azimuthDeg = 0;
-  s.view.altitudeDeg = -30;
-  s.view.fovDeg = 60;
-  s.view.widthPx = 320;
-  s.view.heightPx = 200;
-  return s;
+  return test::SceneOver(demPath, 20.0,
+                         test::LookFrom({500500, 4000050, 500}, 0, -30, 60, {320, 200}));
+}
+
+// The synthetic scene's DEM flat at 300 m, written in `dir`; its path.
+std::string FlatTiff(const test::ScratchDir& dir) {
+  const std::string p = dir.File("flat.tif");
+  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
+                       [](double, double) { return 300.0; });
+  return p;
 }
 
 void CheckMeshSane(const scene::MeshJob& job) {
@@ -240,9 +238,7 @@ TEST(Terrain, SmallestControlGridBuildsAMesh) {
 
 TEST(Terrain, ViewpointOutsideTheDemOrBelowTheSurfaceIsRefused) {
   test::ScratchDir dir;
-  std::string p = dir.File("flat.tif");
-  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
-                       [](double, double) { return 300.0; });
+  const std::string p = FlatTiff(dir);
   scene::Scene s = SyntheticScene(p);
   s.view.eastingM = 400000;
   s.view.elevationM = 290;  // off the DEM and below its top: refused
@@ -288,16 +284,9 @@ TEST(Terrain, MostlyVoidViewIsRefusedAndSmallVoidsAreFilledAndReported) {
 
 TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
   // Luxembourg at 30": 46% of the raster is nodata outside the national border.
-  scene::Scene s;
-  s.dem.path = test::SourcePath("data/lux_elev.tif");
-  s.grid.spacingM = 500;
-  s.view.eastingM = 293500;
-  s.view.northingM = 5521000;
-  s.view.elevationM = 30000;
-  s.view.altitudeDeg = -90;
-  s.view.fovDeg = 70;
-  s.view.widthPx = 320;
-  s.view.heightPx = 200;
+  scene::Scene s =
+      test::SceneOver(test::SourcePath("data/lux_elev.tif"), 500,
+                      test::LookFrom({293500, 5521000, 30000}, 0, -90, 70, {320, 200}));
   scene::MeshJob job = scene::BuildMeshJob(s);
   EXPECT_EQ(job.dem.epsg, 32632);
   EXPECT_GT(job.terrain.voids.voidNodes, 100u);
@@ -318,9 +307,7 @@ TEST(Terrain, RealNodataOutsideABorderIsFilledAndReported) {
 
 TEST(Terrain, ViewThatSeesNoTerrainGivesAnEmptyMeshAndAWarning) {
   test::ScratchDir dir;
-  std::string p = dir.File("flat.tif");
-  test::WriteGeoTiffOf(p, 100, 100, 500000, 4001000, 10, 32612,
-                       [](double, double) { return 300.0; });
+  const std::string p = FlatTiff(dir);
   scene::Scene s = SyntheticScene(p);
   s.view.altitudeDeg = 60;  // into the sky
   scene::MeshJob job = scene::BuildMeshJob(s);
@@ -406,17 +393,8 @@ TEST(Terrain, CameraLookingStraightDown) {
 }
 
 TEST(Terrain, UsgsDemInFeetBuildsAMeshInMetres) {
-  scene::Scene s;
-  s.dem.path = test::SourcePath("data/sanfranciscos.dem");
-  s.grid.spacingM = 60;
-  s.view.eastingM = 549600;
-  s.view.northingM = 4165000;
-  s.view.elevationM = 1200;
-  s.view.azimuthDeg = 0;
-  s.view.altitudeDeg = -25;
-  s.view.fovDeg = 50;
-  s.view.widthPx = 320;
-  s.view.heightPx = 200;
+  scene::Scene s = test::SceneOver(test::SourcePath("data/sanfranciscos.dem"), 60,
+                                   test::LookFrom({549600, 4165000, 1200}, 0, -25, 50, {320, 200}));
   scene::MeshJob job = scene::BuildMeshJob(s);
   CheckMeshSane(job);
   double zmax = 0;

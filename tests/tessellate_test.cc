@@ -21,16 +21,7 @@ auto Hills = [](double x, double y) {
 };
 
 terrain::ViewParams Oblique() {
-  terrain::ViewParams v;
-  v.eastingM = 1500;
-  v.northingM = -800;
-  v.elevationM = 900;
-  v.azimuthDeg = 10;
-  v.altitudeDeg = -25;
-  v.fovDeg = 60;
-  v.widthPx = 400;
-  v.heightPx = 250;
-  return v;
+  return test::LookFrom({1500, -800, 900}, 10, -25, 60, {400, 250});
 }
 
 // Boundary edges of a mesh that do not lie on the parameter domain's border.
@@ -52,12 +43,7 @@ size_t InteriorBoundaryEdges(const mesh::SurfaceMesh& m, const terrain::BSplineS
 TEST(Tessellate, WholeSurfaceInViewIsAWatertightOrientedDisk) {
   // Everything in view, with density varying strongly across patches.
   terrain::BSplineSurface s = test::SurfaceOf(40, 30, 50.0, Hills);
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 975;
-  v.northingM = -1400;
-  v.elevationM = 2400;
-  v.altitudeDeg = -45;
-  v.fovDeg = 100;
+  terrain::ViewParams v = test::LookFrom({975, -1400, 2400}, 10, -45, 100, {400, 250});
   terrain::Camera cam(v, {0, 0});
   mesh::TessellationStats st;
   mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {}, &st);
@@ -87,12 +73,7 @@ TEST(Tessellate, WholeSurfaceInViewIsAWatertightOrientedDisk) {
 TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
   terrain::BSplineSurface s =
       test::SurfaceOf(60, 60, 50.0, [](double x, double y) { return 0.02 * x + 0.01 * y; });
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 1500;
-  v.northingM = 1500;
-  v.elevationM = 1500;
-  v.altitudeDeg = -90;
-  v.fovDeg = 40;
+  terrain::ViewParams v = test::LookFrom({1500, 1500, 1500}, 10, -90, 40, {400, 250});
   terrain::Camera cam(v, {0, 0});
   for (double fpp : {0.25, 1.0, 4.0}) {
     mesh::TessellationParams p;
@@ -125,11 +106,8 @@ TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
 
 TEST(Tessellate, SkipsWhatIsBehindOrBesideTheCamera) {
   terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 1500;
-  v.northingM = 1500;  // in the middle, looking north and down
-  v.elevationM = 700;
-  v.fovDeg = 40;
+  // In the middle, looking north and down.
+  terrain::ViewParams v = test::LookFrom({1500, 1500, 700}, 10, -25, 40, {400, 250});
   terrain::Camera cam(v, {0, 0});
   mesh::TessellationStats st;
   mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {}, &st);
@@ -165,13 +143,7 @@ TEST(Tessellate, GridTopologyHasNoDiagonalBiasWhereDelaunayHasOne) {
   // Regular samples are co-circular; Delaunay's tie-break then leans one way.
   terrain::BSplineSurface s =
       test::SurfaceOf(30, 30, 50.0, [](double x, double y) { return 0.1 * x + 0.05 * y; });
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 725;
-  v.northingM = 725;
-  v.elevationM = 1200;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = -90;
-  v.fovDeg = 60;
+  terrain::ViewParams v = test::LookFrom({725, 725, 1200}, 0, -90, 60, {400, 250});
   terrain::Camera cam(v, {0, 0});
   mesh::TessellationParams p;
   p.jitter = 0.0;
@@ -201,12 +173,7 @@ TEST(Tessellate, FacetsTileTheGroundExactlyOnce) {
         std::function<double(double, double)>(Hills)}) {
     terrain::BSplineSurface s = test::SurfaceOf(40, 40, 50.0, f);
     for (double jitter : {0.3, 0.45}) {
-      terrain::ViewParams v = Oblique();
-      v.eastingM = 975;
-      v.northingM = -1400;
-      v.elevationM = 2600;
-      v.altitudeDeg = -50;
-      v.fovDeg = 100;
+      terrain::ViewParams v = test::LookFrom({975, -1400, 2600}, 10, -50, 100, {400, 250});
       terrain::Camera cam(v, {0, 0});
       mesh::TessellationParams p;
       p.jitter = jitter;
@@ -236,13 +203,7 @@ TEST(Tessellate, OcclusionCoarsensOnlyWhatNearerTerrainHides) {
     return ridge + hill;
   };
   terrain::BSplineSurface s = test::SurfaceOf(81, 91, 25.0, f);
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 1000;
-  v.northingM = -300;
-  v.elevationM = 200;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = 2;
-  v.fovDeg = 50;
+  terrain::ViewParams v = test::LookFrom({1000, -300, 200}, 0, 2, 50, {400, 250});
   terrain::Camera cam(v, {0, 0});
   mesh::TessellationParams on, off;
   off.occlusionCulling = false;
@@ -275,15 +236,11 @@ TEST(Tessellate, NoFacetsOverlapAcrossRandomViewsAndJitter) {
   std::mt19937 rng(20261213);
   std::uniform_real_distribution<double> U(0, 1);
   for (int trial = 0; trial < 40; ++trial) {
-    terrain::ViewParams v;
-    v.eastingM = 100 + 2200 * U(rng);
-    v.northingM = -1500 + 2500 * U(rng);
-    v.elevationM = 350 + 1500 * U(rng);
-    v.azimuthDeg = 360 * U(rng);
-    v.altitudeDeg = -60 * U(rng);
-    v.fovDeg = 20 + 100 * U(rng);
-    v.widthPx = 400;
-    v.heightPx = 250;
+    // One declaration, its draws in order: easting, northing, elevation, then the angles.
+    const double east = 100 + 2200 * U(rng), north = -1500 + 2500 * U(rng),
+                 up = 350 + 1500 * U(rng), azimuth = 360 * U(rng), altitude = -60 * U(rng),
+                 fov = 20 + 100 * U(rng);
+    terrain::ViewParams v = test::LookFrom({east, north, up}, azimuth, altitude, fov, {400, 250});
     terrain::Camera cam(v, {0, 0});
     for (double jitter : {0.3, 0.45}) {
       mesh::TessellationParams p;
@@ -328,12 +285,7 @@ TEST(Rasterizer, SharedEdgesLeaveNoGaps) {
     m.triangles.push_back(
         {0, static_cast<uint32_t>(1 + k), static_cast<uint32_t>(1 + (k + 1) % n)});
   mesh::BuildEdges(m);
-  terrain::ViewParams v;
-  v.elevationM = 1000;
-  v.altitudeDeg = -90;
-  v.fovDeg = 60;
-  v.widthPx = 200;
-  v.heightPx = 200;
+  terrain::ViewParams v = test::LookFrom({0, 0, 1000}, 0, -90, 60, {200, 200});
   terrain::Camera cam(v, {0, 0});
   mesh::DepthRaster r = mesh::RasterizeDepth(m, cam, 2, true);
   // Count samples inside the polygon that no facet wrote: there must be none.

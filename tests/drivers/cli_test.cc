@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "tests/support/jobs.h"
+#include "tests/support/served.h"
 
 namespace penrelief {
 namespace {
@@ -117,22 +118,10 @@ TEST(PlotCli, DryRunRecordsTheStream) {
 int SignalMidPlot(int signal, std::string* said, bool* journalKept) {
   Scratch dir;
   std::string job = dir.Write("job.gcode", testing::MakeJob(5, 40));
-  int pipeFd[2];
-  if (pipe(pipeFd) != 0) return -1;
-  std::string bin = PENRELIEF_BINARY;
-  pid_t server = fork();
-  if (server == 0) {
-    dup2(pipeFd[1], 1);
-    close(pipeFd[0]);
-    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "1",
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(pipeFd[1]);
-  std::string device;
-  char c;
-  while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
+  test::Served server({"--once", "--speed", "1"});
+  const std::string& device = server.Device();
   EXPECT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
+  const std::string bin = PENRELIEF_BINARY;
   std::string err = dir.File("err.txt");
   pid_t plot = fork();
   if (plot == 0) {
@@ -150,8 +139,7 @@ int SignalMidPlot(int signal, std::string* said, bool* journalKept) {
   kill(plot, signal);
   int status = 0;
   waitpid(plot, &status, 0);
-  waitpid(server, nullptr, 0);
-  close(pipeFd[0]);
+  server.Wait();
   std::ifstream f(err);
   std::stringstream ss;
   ss << f.rdbuf();

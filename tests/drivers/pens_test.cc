@@ -32,7 +32,9 @@
 #include "simulator/machine_config.h"
 #include "simulator/outputs.h"
 #include "simulator/simulator.h"
+#include "tests/support/drawings.h"
 #include "tests/support/jobs.h"
+#include "tests/support/served.h"
 #include "toolpath/svg_input.h"
 #include "toolpath/toolpath.h"
 
@@ -59,10 +61,7 @@ std::string Profile() {
 // six more blue strokes on their own make the blue part long enough to
 // crash in after the pen change.
 std::string TwoPenJob(const machine::MachineProfile& m) {
-  toolpath::Drawing d;
-  d.pageWidthMm = 200;
-  d.pageHeightMm = 280;
-  d.layers = {"warm", "water"};
+  toolpath::Drawing d = test::BlankPage(200, 280, {"warm", "water"});
   for (int k = 0; k < 3; ++k) {
     d.Add(0, {{20.0, 40.0 + 30 * k}, {120.0, 40.0 + 30 * k}}, 0.4f);
     d.Add(1, {{40.0 + 30 * k, 20.0}, {40.0 + 30 * k, 130.0}}, 0.4f);
@@ -269,13 +268,7 @@ Child Spawn(const std::vector<std::string>& args, int stdoutFd = -1) {
     close(in[1]);
     close(err[0]);
     alarm(120);
-    std::vector<std::string> full = {PENRELIEF_BINARY};
-    full.insert(full.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& s : full) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
+    test::ExecPenrelief(args);
   }
   close(in[0]);
   close(err[1]);

@@ -28,67 +28,19 @@
 #include "simulator/pty_server.h"
 #include "simulator/simulator.h"
 #include "tests/support/jobs.h"
+#include "tests/support/served.h"
 
 namespace penrelief {
 namespace {
 
+using test::Served;
 using testing::RunPenrelief;
 using testing::Scratch;
-
-// `penrelief simulate --pty ARGS...` in its own process, its device read from
-// its first line of output; SIGTERM ends it (and writes its outputs).
-class Served {
- public:
-  explicit Served(const std::vector<std::string>& args) {
-    int out[2];
-    if (pipe(out) != 0) return;
-    pid_ = fork();
-    if (pid_ == 0) {
-      dup2(out[1], 1);
-      close(out[0]);
-      std::vector<std::string> all = {PENRELIEF_BINARY, "simulate", "--pty"};
-      all.insert(all.end(), args.begin(), args.end());
-      std::vector<char*> argv;
-      for (std::string& a : all) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(PENRELIEF_BINARY, argv.data());
-      _exit(127);
-    }
-    close(out[1]);
-    char c;
-    while (read(out[0], &c, 1) == 1 && c != '\n') device_.push_back(c);
-    close(out[0]);
-  }
-  ~Served() { Stop(); }
-  const std::string& Device() const { return device_; }
-  void Signal(int signal) { kill(pid_, signal); }
-  int Stop() {
-    if (pid_ <= 0) return status_;
-    kill(pid_, SIGTERM);
-    int status = 0;
-    waitpid(pid_, &status, 0);
-    pid_ = -1;
-    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return status_;
-  }
-
- private:
-  pid_t pid_ = -1;
-  int status_ = -1;
-  std::string device_;
-};
 
 // A plain sender on the device: raw bytes in, replies out.
 class Sender {
  public:
-  explicit Sender(const std::string& device) {
-    fd_ = open(device.c_str(), O_RDWR | O_NOCTTY);
-    if (fd_ < 0) return;
-    termios tio;
-    tcgetattr(fd_, &tio);
-    cfmakeraw(&tio);
-    tcsetattr(fd_, TCSANOW, &tio);
-  }
+  explicit Sender(const std::string& device) : fd_(test::OpenRawTty(device)) {}
   ~Sender() {
     if (fd_ >= 0) close(fd_);
   }

@@ -24,6 +24,8 @@
 #include "simulator/machine_config.h"
 #include "simulator/simulator.h"
 #include "tests/support/jobs.h"
+#include "tests/support/served.h"
+#include "tests/support/sim_plot.h"
 
 namespace penrelief {
 namespace {
@@ -31,9 +33,7 @@ namespace {
 using testing::RunPenrelief;
 using testing::Scratch;
 
-machine::MachineProfile Servo() {
-  return machine::LoadMachine(machine::DefaultMachinePath());
-}
+using testing::Servo;
 
 // The fig13 job, rendered and toolpathed once per test run by the binary.
 const std::string& Fig13Job() {
@@ -136,21 +136,9 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
       hangGuardS);
   ASSERT_EQ(local.exitCode, 0) << local.err;
 
-  int pipeFd[2];
-  ASSERT_EQ(pipe(pipeFd), 0);
-  pid_t server = fork();
-  if (server == 0) {
-    dup2(pipeFd[1], 1);
-    close(pipeFd[0]);
-    std::string bin = PENRELIEF_BINARY, png = dir.File("pty.png"), rep = dir.File("pty.json");
-    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--speed", "0", "--png", png.c_str(),
-          "--report", rep.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(pipeFd[1]);
-  std::string device;
-  char c;
-  while (read(pipeFd[0], &c, 1) == 1 && c != '\n') device.push_back(c);
+  test::Served server(
+      {"--speed", "0", "--png", dir.File("pty.png"), "--report", dir.File("pty.json")});
+  const std::string& device = server.Device();
   ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
   testing::RunResult remote =
       RunPenrelief({"plot", job, "--port", device, "--verbose"}, hangGuardS);
@@ -158,11 +146,7 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_NE(remote.err.find("termios fd"), std::string::npos) << remote.err;
   // The served plotter stays on after its client leaves; SIGTERM ends it and
   // writes its outputs.
-  kill(server, SIGTERM);
-  int status = 0;
-  waitpid(server, &status, 0);
-  close(pipeFd[0]);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(server.Stop(), 0);
   std::string report = ReadFile(dir.File("pty.json"));
   drivers::GcodeJob parsed = drivers::LoadJob(job, Servo());
   std::string lines = std::to_string(parsed.lines.size());
@@ -244,10 +228,7 @@ TEST(SimFaults, AlarmStops) {
   config.faults.alarmOnLine = 45;
   config.faults.alarmCode = 2;
   sim::Simulator device(config);
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(device);
-  drivers::PlotOptions opt;
-  opt.machine = m;
-  drivers::PlotResult r = drivers::PlotJob(*link, job, opt);
+  drivers::PlotResult r = testing::PlotOn(device, job, m);
   ASSERT_EQ(r.stream.stop, drivers::StopKind::Alarm) << r.stream.message;
   EXPECT_NE(r.stream.message.find("ALARM:2 (g-code motion target exceeds machine travel"),
             std::string::npos)

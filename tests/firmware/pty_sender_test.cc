@@ -15,6 +15,7 @@
 
 #include "simulator/pty_server.h"
 #include "simulator/simulator.h"
+#include "tests/support/served.h"
 
 namespace penrelief::sim {
 namespace {
@@ -49,13 +50,8 @@ class Sender {
 
 // The sender's side; returns what it saw, in a form the test can compare.
 std::string SenderScript(const std::string& device) {
-  int fd = open(device.c_str(), O_RDWR | O_NOCTTY);
+  const int fd = test::OpenRawTty(device);
   if (fd < 0) _exit(10);
-  termios tio;
-  tcgetattr(fd, &tio);
-  cfmakeraw(&tio);
-  cfsetspeed(&tio, B115200);
-  tcsetattr(fd, TCSANOW, &tio);
   Sender s(fd);
   std::string log;
   log += s.ReadUntil("[MSG:'$H'|'$X' to unlock]\r\n");

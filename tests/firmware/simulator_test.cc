@@ -17,6 +17,7 @@
 #include "firmware_host/estimate.h"
 #include "simulator/pty_server.h"
 #include "simulator/simulator.h"
+#include "tests/support/served.h"
 
 namespace penrelief::sim {
 namespace {
@@ -303,13 +304,8 @@ TEST(Pty, PlainTermiosSenderInAnotherProcess) {
   pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    int fd = open(server.DevicePath().c_str(), O_RDWR | O_NOCTTY);
+    const int fd = test::OpenRawTty(server.DevicePath());
     if (fd < 0) _exit(10);
-    termios tio;
-    tcgetattr(fd, &tio);
-    cfmakeraw(&tio);
-    cfsetspeed(&tio, B115200);
-    tcsetattr(fd, TCSANOW, &tio);
     const char* job = "G21 G90\nG0 X10 Y5\nG4 P0.01\n";
     if (write(fd, job, std::strlen(job)) < 0) _exit(11);
     std::string got;

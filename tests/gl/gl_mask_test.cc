@@ -14,6 +14,7 @@
 #include "render/lines/mask_compare.h"
 #include "render/scene/pipeline.h"
 #include "tests/support/gl_context.h"
+#include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -22,16 +23,14 @@ namespace {
 constexpr double kAgreement = 0.995;
 
 terrain::ViewParams Oblique() {
-  terrain::ViewParams v;
-  v.eastingM = 1500;
-  v.northingM = -1500;
-  v.elevationM = 1200;
-  v.azimuthDeg = 0;
-  v.altitudeDeg = -25;
-  v.fovDeg = 60;
-  v.widthPx = 320;
-  v.heightPx = 200;
-  return v;
+  return test::LookFrom({1500, -1500, 1200}, 0, -25, 60, {320, 200});
+}
+
+// A 600 m Gaussian hill on a 100 m plain, in the middle of a 3 km square.
+terrain::BSplineSurface OneHill() {
+  return test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
+    return 100.0 + test::Gauss(x, y, 1500, 1500, 600, 400);
+  });
 }
 
 struct Pair {
@@ -72,10 +71,7 @@ TEST(GlMask, PlaneAgreesWithTheCpuMask) {
 
 TEST(GlMask, GaussianHillAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
-  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
-    double dx = x - 1500, dy = y - 1500;
-    return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
-  });
+  terrain::BSplineSurface s = OneHill();
   terrain::ViewParams v = Oblique();
   v.altitudeDeg = -15;
   v.elevationM = 900;
@@ -93,12 +89,7 @@ TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
     };
     return hill(2000, 1200, 500, 300) + hill(2000, 2800, 900, 450);
   });
-  terrain::ViewParams v = Oblique();
-  v.eastingM = 2000;
-  v.northingM = -600;
-  v.elevationM = 700;
-  v.altitudeDeg = -8;
-  v.fovDeg = 50;
+  terrain::ViewParams v = test::LookFrom({2000, -600, 700}, 0, -8, 50, {320, 200});
   terrain::Camera cam(v, {0, 0});
   Pair p = Masks(s, cam, {}, 2);
   ExpectAgree(p, 0.2);
@@ -155,10 +146,7 @@ TEST(GlMask, CoarseMeshDrawnAsTrianglesAgreesWithItsCpuMask) {
 TEST(GlMask, AShiftedViewDisagrees) {
   PENRELIEF_REQUIRE_GL();
   // The measure can fail: the same hill seen from 20 m further east is another mask.
-  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, [](double x, double y) {
-    double dx = x - 1500, dy = y - 1500;
-    return 100.0 + 600.0 * std::exp(-(dx * dx + dy * dy) / (2 * 400.0 * 400.0));
-  });
+  terrain::BSplineSurface s = OneHill();
   terrain::ViewParams v = Oblique();
   terrain::Camera cam(v, {0, 0});
   v.eastingM += 20;

@@ -29,19 +29,62 @@ struct SmallFig13Page {
   render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
 };
 
+// A scene's mesh with what a restyle reads: facet normals, vertex adjacency,
+// the silhouettes of its style, and the preview page its camera gives.
+struct RestyleInputs {
+  scene::MeshJob job;
+  BigVector<glm::vec3> normals;
+  mesh::VertexAdjacency adjacency;
+  lines::StrokeSet silhouettes;
+  lines::PreviewSize size;
+  render_gl::InkView view;
+  explicit RestyleInputs(const scene::Scene& scene)
+      : job(scene::BuildMeshJob(scene)),
+        normals(lines::FacetNormals(job.mesh)),
+        adjacency(mesh::BuildVertexAdjacency(job.mesh)),
+        size(lines::PreviewSizeFor(job.camera)),
+        view{size.width, size.height, size.pxPerMm, {0, 0}} {
+    lines::ExtractSilhouettes(job.mesh, lines::FacetFacing(job.mesh, normals, job.camera.eye()),
+                              scene.style, silhouettes);
+  }
+  // The drainage edges steeper than `minSlope` and the silhouettes, as restyle segments.
+  void Upload(render_gl::GlStrokes& strokes, double minSlope) const {
+    strokes.Upload(render_gl::GlRestyleSegmentsOf(
+                       lines::ListDrainageEdges(job.mesh, adjacency, normals, minSlope),
+                       silhouettes, job.camera, view),
+                   view);
+  }
+};
+
+// A colour-only target of the page's size, for the strokes' coverage.
+gl::Framebuffer CoverageTarget(const lines::PreviewSize& size) {
+  return gl::Framebuffer(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+}
+
+// Uploads the page's visible strokes; then the page's coverage target.
+gl::Framebuffer UploadVisible(render_gl::GlStrokes& strokes, const SmallFig13Page& page) {
+  strokes.Upload(render_gl::GlSegmentsOf(page.job.drawing.visible, page.job.mesh.camera, page.view),
+                 page.view);
+  return CoverageTarget(page.size);
+}
+
+// The page's visible strokes uploaded, and its coverage target bound.
+struct VisibleStrokesOnThePage {
+  SmallFig13Page page;
+  render_gl::GlStrokes strokes;
+  gl::Framebuffer fb = UploadVisible(strokes, page);
+  VisibleStrokesOnThePage() { fb.Bind(); }
+};
+
 TEST(GlStrokes, QuadsInkLikeRasterizeInk) {
   PENRELIEF_REQUIRE_GL();
   // Without the depth test the quads must ink exactly what the CPU inks:
   // round caps and joins, graded widths, anti-aliased edges.
-  SmallFig13Page page;
-  auto& [scene, job, size, view] = page;
+  VisibleStrokesOnThePage on;
+  auto& [scene, job, size, view] = on.page;
   const terrain::Camera& cam = job.mesh.camera;
-  render_gl::GlStrokes strokes;
-  strokes.Upload(render_gl::GlSegmentsOf(job.drawing.visible, cam, view), view);
-  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
-  fb.Bind();
-  strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
-  Image gpu = render_gl::InkImageFromCoverage(fb);
+  on.strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
+  Image gpu = render_gl::InkImageFromCoverage(on.fb);
   Image cpu = lines::RasterizePreview(job.drawing.visible, cam);
   ASSERT_EQ(gpu.pixels.size(), cpu.pixels.size());
   size_t off = 0, inked = 0;
@@ -59,21 +102,17 @@ TEST(GlStrokes, CandidateListsOfOwnWidthStrokesInkLikeRasterizeInk) {
   // Strokes of their own widths (kFixedWidth, as hachures are) listed once
   // and drawn by the full-screen pass, which reads each segment's radius as
   // graded, against the CPU's ink; a pen wider than the lists is refused.
-  SmallFig13Page page;
-  auto& [scene, job, size, view] = page;
+  VisibleStrokesOnThePage on;
+  auto& [scene, job, size, view] = on.page;
   const terrain::Camera& cam = job.mesh.camera;
-  render_gl::GlStrokes strokes;
-  strokes.Upload(render_gl::GlSegmentsOf(job.drawing.visible, cam, view), view);
-  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
-  fb.Bind();
-  ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
-  ASSERT_TRUE(strokes.CandidatesFit(view, {scene.style, 0.0}));
-  strokes.DrawCandidates(view, {scene.style, 0.0});
-  Image lists = render_gl::InkImageFromCoverage(fb);
+  ASSERT_TRUE(on.strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
+  ASSERT_TRUE(on.strokes.CandidatesFit(view, {scene.style, 0.0}));
+  on.strokes.DrawCandidates(view, {scene.style, 0.0});
+  Image lists = render_gl::InkImageFromCoverage(on.fb);
   Image cpu = lines::RasterizePreview(job.drawing.visible, cam);
   EXPECT_GT(lines::InkedPixels(cpu), 1000u);
   EXPECT_GE(lines::InkIoU(cpu, lists), 0.98);
-  EXPECT_FALSE(strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
+  EXPECT_FALSE(on.strokes.CandidatesFit(view, {scene.style, 4.0 * scene.style.maxWidthPt}));
 }
 
 TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
@@ -102,7 +141,7 @@ TEST(GlStrokes, CandidateListsAreTheSameOnAnyThreadsAndInTheBackground) {
     if (k == 1) {
       ASSERT_TRUE(strokes.StartCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
     }
-    gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+    gl::Framebuffer fb = CoverageTarget(size);
     fb.Bind();
     ASSERT_TRUE(strokes.BuildCandidates(view, false, 1, 0.0, cam.nearM(), {scene.style, 0.0}));
     strokes.DrawCandidates(view, {scene.style, 0.0});
@@ -133,7 +172,7 @@ TEST(GlStrokes, PointSpritesInkLikeQuads) {
     render_gl::GlStrokes strokes;
     strokes.Upload(segments, k == 0 ? view : render_gl::InkView{1, 1, view.pxPerMm, {0, 0}});
     strokes.SetMask(mask);
-    gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+    gl::Framebuffer fb = CoverageTarget(size);
     fb.Bind();
     strokes.Draw(view, true, ss, scene.mask.depthTolerance, cam.nearM(), true);
     inks[k] = render_gl::InkImageFromCoverage(fb);
@@ -152,22 +191,13 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
   // Widths graded in the vertex shader from the kept normals (equations 2-4)
   // against the CPU's ExtractFormLines and ExtractSilhouettes for each style.
   scene::Scene scene = test::SmallFig13();
-  scene::MeshJob job = scene::BuildMeshJob(scene);
+  const RestyleInputs in(scene);
+  auto& [job, normals, adjacency, silhouettes, size, view] = in;
   const terrain::Camera& cam = job.camera;
   const mesh::SurfaceMesh& mesh = job.mesh;
-  BigVector<glm::vec3> normals = lines::FacetNormals(mesh);
-  mesh::VertexAdjacency adjacency = mesh::BuildVertexAdjacency(mesh);
-  lines::StrokeSet silhouettes;
-  lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), scene.style,
-                            silhouettes);
-  lines::PreviewSize size = lines::PreviewSizeFor(cam);
-  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   render_gl::GlStrokes strokes;
-  strokes.Upload(render_gl::GlRestyleSegmentsOf(
-                     lines::ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
-                     silhouettes, cam, view),
-                 view);
-  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  in.Upload(strokes, scene.style.minSlope);
+  gl::Framebuffer fb = CoverageTarget(size);
   lines::StyleParams other = scene.style;
   other.lightAzimuthDeg = 100;
   other.lightAltitudeDeg = 30;
@@ -194,16 +224,10 @@ TEST(GlStrokes, RestyleOnTheGpuInksLikeExtractFormLines) {
 // stroke draw it replaces and against the CPU's clipped strokes, per style
 // (the lists built once, for the widest style), on fig13 and plot_a4.
 void ExpectCandidatesInkLikeTheStrokeDraw(scene::Scene scene) {
-  scene::MeshJob job = scene::BuildMeshJob(scene);
+  const RestyleInputs in(scene);
+  auto& [job, normals, adjacency, silhouettes, size, view] = in;
   const terrain::Camera& cam = job.camera;
   const mesh::SurfaceMesh& mesh = job.mesh;
-  BigVector<glm::vec3> normals = lines::FacetNormals(mesh);
-  mesh::VertexAdjacency adjacency = mesh::BuildVertexAdjacency(mesh);
-  lines::StrokeSet silhouettes;
-  lines::ExtractSilhouettes(mesh, lines::FacetFacing(mesh, normals, cam.eye()), scene.style,
-                            silhouettes);
-  lines::PreviewSize size = lines::PreviewSizeFor(cam);
-  render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   const int ss = scene.mask.supersample;
   gl::Framebuffer mask(cam.width() * ss, cam.height() * ss,
                        {.samples = 0, .depth = true, .color = false});
@@ -215,12 +239,9 @@ void ExpectCandidatesInkLikeTheStrokeDraw(scene::Scene scene) {
   lines::VisibilityMask cpuMask(render_gl::ReadDepthRaster(mask, cam, ss), cam,
                                 scene.mask.depthTolerance);
   render_gl::GlStrokes strokes;
-  strokes.Upload(render_gl::GlRestyleSegmentsOf(
-                     lines::ListDrainageEdges(mesh, adjacency, normals, scene.style.minSlope),
-                     silhouettes, cam, view),
-                 view);
+  in.Upload(strokes, scene.style.minSlope);
   strokes.SetMask(mask);
-  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  gl::Framebuffer fb = CoverageTarget(size);
   lines::StyleParams other = scene.style;
   other.lightAzimuthDeg = 100;
   other.lightAltitudeDeg = 30;
@@ -300,7 +321,7 @@ TEST(GlRender, HiddenStrokesAreNotInked) {
   render_gl::InkView view{size.width, size.height, size.pxPerMm, {0, 0}};
   render_gl::GlStrokes strokes;
   strokes.Upload(render_gl::GlSegmentsOf(cpu.drawing.candidates, cam, view), view);
-  gl::Framebuffer fb(size.width, size.height, {.samples = 0, .depth = false, .color = true});
+  gl::Framebuffer fb = CoverageTarget(size);
   fb.Bind();
   strokes.Draw(view, false, 1, 0.0, cam.nearM(), true);
   Image all = render_gl::InkImageFromCoverage(fb);

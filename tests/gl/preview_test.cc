@@ -4,6 +4,8 @@
 // bad case as a one-line error with exit 1 and no output.
 #include <array>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -15,9 +17,38 @@
 namespace penrelief {
 namespace {
 
-std::string SmallScene(const test::ScratchDir& dir) {
-  return dir.Write("small.toml", "extends = \"" + test::SourcePath("scenes/fig13.toml") +
-                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+// A bundled scene at 320 x 200 px, as `name` in `dir`; `more` is added to its [view].
+std::string SmallScene(const test::ScratchDir& dir, const std::string& base = "scenes/fig13.toml",
+                       const std::string& name = "small.toml", const std::string& more = "") {
+  return dir.Write(name, "extends = \"" + test::SourcePath(base) +
+                             "\"\n[view]\nwidth_px = 320\nheight_px = 200\n" + more);
+}
+
+// `penrelief preview SCENE --frames N --no-ui ARGS...` under the hang guard.
+test::RunResult Preview(const std::string& scene, const std::string& frames,
+                        const std::vector<std::string>& args) {
+  std::vector<std::string> all = {"preview", scene, "--frames", frames, "--no-ui"};
+  all.insert(all.end(), args.begin(), args.end());
+  return test::RunPenrelief(all, 120);
+}
+
+// A session of `scene` driven by the script `events`, which saves under
+// DIR/view and writes its stats to DIR/pv.json; `more` adds options.
+test::RunResult Session(const test::ScratchDir& dir, const std::string& scene,
+                        const std::string& frames, const std::string& events,
+                        const std::vector<std::string>& more = {}) {
+  std::vector<std::string> args = {"--script", dir.Write("events.txt", events),
+                                   "--out",    dir.File("view"),
+                                   "--stats",  dir.File("pv.json")};
+  args.insert(args.end(), more.begin(), more.end());
+  return Preview(scene, frames, args);
+}
+
+// `penrelief render ARGS...` under the hang guard.
+test::RunResult Render(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {"render"};
+  all.insert(all.end(), args.begin(), args.end());
+  return test::RunPenrelief(all, 120);
 }
 
 Image Grey(const Image& rgb) {
@@ -39,14 +70,12 @@ TEST(Preview, ScreenshotMatchesTheHeadlessRender) {
   test::ScratchDir dir;
   std::string scene = SmallScene(dir);
   test::RunResult p =
-      test::RunPenrelief({"preview", scene, "--frames", "3", "--no-ui", "--screenshot",
-                          dir.File("shot.png"), "--stats", dir.File("pv.json")},
-                         120);
+      Preview(scene, "3", {"--screenshot", dir.File("shot.png"), "--stats", dir.File("pv.json")});
   ASSERT_EQ(p.exitCode, 0) << p.err;
   for (const char* backend : {"gl", "cpu"}) {
     std::string png = dir.File(std::string("render_") + backend + ".png");
-    test::RunResult r = test::RunPenrelief(
-        {"render", scene, "-o", dir.File("r.svg"), "--png", png, "--backend", backend}, 120);
+    test::RunResult r =
+        Render({scene, "-o", dir.File("r.svg"), "--png", png, "--backend", backend});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(png);
     ASSERT_EQ(shot.width, ref.width);
@@ -65,23 +94,18 @@ TEST(Preview, RestyledScreenshotMatchesTheHeadlessRender) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
   std::string scene = SmallScene(dir);
-  std::string script = dir.Write("events.txt",
-                                 "1 set light_azimuth 140\n"
-                                 "2 set max_width 2.5\n"
-                                 "3 set min_width 0.7\n"
-                                 "4 key S\n");
-  test::RunResult p = test::RunPenrelief(
-      {"preview", scene, "--frames", "5", "--no-ui", "--script", script, "--out", dir.File("view"),
-       "--screenshot", dir.File("shot.png"), "--stats", dir.File("pv.json")},
-      120);
+  test::RunResult p = Session(dir, scene, "5",
+                              "1 set light_azimuth 140\n"
+                              "2 set max_width 2.5\n"
+                              "3 set min_width 0.7\n"
+                              "4 key S\n",
+                              {"--screenshot", dir.File("shot.png")});
   ASSERT_EQ(p.exitCode, 0) << p.err;
-  test::RunResult r = test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg"),
-                                          "--png", dir.File("r.png"), "--backend", "gl"},
-                                         120);
+  test::RunResult r = Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--png",
+                              dir.File("r.png"), "--backend", "gl"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  test::RunResult d = test::RunPenrelief(
-      {"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"), "--backend", "gl"},
-      120);
+  test::RunResult d =
+      Render({scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png"), "--backend", "gl"});
   ASSERT_EQ(d.exitCode, 0) << d.err;
   Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(dir.File("r.png")),
         before = ReadPng(dir.File("d.png"));
@@ -105,11 +129,10 @@ TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
                                  "2 set max_width 2.5\n"
                                  "3 set light_altitude 25\n");
   for (const char* frames : {"4", "5"}) {  // the shot of the last restyle, then of an idle frame
-    test::RunResult p =
-        test::RunPenrelief({"preview", scene, "--frames", frames, "--no-ui", "--script", script,
-                            "--screenshot", dir.File(std::string("shot") + frames + ".png"),
-                            "--stats", dir.File(std::string("pv") + frames + ".json")},
-                           120);
+    test::RunResult p = Preview(
+        scene, frames,
+        {"--script", script, "--screenshot", dir.File(std::string("shot") + frames + ".png"),
+         "--stats", dir.File(std::string("pv") + frames + ".json")});
     ASSERT_EQ(p.exitCode, 0) << p.err;
   }
   std::string stats = ReadFile(dir.File("pv4.json"));
@@ -126,23 +149,17 @@ TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
 TEST(Preview, HachureSceneShowsWhatRenderDraws) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
-  std::string scene =
-      dir.Write("hachures.toml", "extends = \"" + test::SourcePath("scenes/fig13_hachures.toml") +
-                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  std::string scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
   // A restyle, then S and E: the screenshot is of the restyled view.
-  std::string script = dir.Write("events.txt",
-                                 "1 set light_azimuth 160\n"
-                                 "2 key E\n");
-  test::RunResult p = test::RunPenrelief(
-      {"preview", scene, "--frames", "4", "--no-ui", "--script", script, "--out", dir.File("view"),
-       "--screenshot", dir.File("shot.png"), "--stats", dir.File("pv.json")},
-      120);
+  test::RunResult p = Session(dir, scene, "4",
+                              "1 set light_azimuth 160\n"
+                              "2 key E\n",
+                              {"--screenshot", dir.File("shot.png")});
   ASSERT_EQ(p.exitCode, 0) << p.err;
-  test::RunResult r = test::RunPenrelief(
-      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")}, 120);
+  test::RunResult r =
+      Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  test::RunResult d = test::RunPenrelief(
-      {"render", scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")}, 120);
+  test::RunResult d = Render({scene, "-o", dir.File("d.svg"), "--png", dir.File("d.png")});
   ASSERT_EQ(d.exitCode, 0) << d.err;
   Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(dir.File("r.png")),
         before = ReadPng(dir.File("d.png"));
@@ -164,15 +181,9 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
 TEST(Preview, FacetsSliderRetessellatesAHachureScene) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
-  std::string scene =
-      dir.Write("hachures.toml", "extends = \"" + test::SourcePath("scenes/fig13_hachures.toml") +
-                                     "\"\n[view]\nwidth_px = 320\nheight_px = 200\n");
+  std::string scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
   auto facets = [&](const std::string& events) {
-    std::string script = dir.Write("events.txt", events);
-    test::RunResult p =
-        test::RunPenrelief({"preview", scene, "--frames", "3", "--no-ui", "--script", script,
-                            "--out", dir.File("view"), "--stats", dir.File("pv.json")},
-                           120);
+    test::RunResult p = Session(dir, scene, "3", events);
     EXPECT_EQ(p.exitCode, 0) << p.err;
     std::string stats = ReadFile(dir.File("pv.json"));
     size_t at = stats.find("\"facets\": ");
@@ -199,10 +210,9 @@ TEST(Preview, CoarseFramesOnTheCpuInkLikeOnTheGpu) {
   Image shots[2];
   for (int k = 0; k < 2; ++k) {
     const std::string path = dir.File(k ? "gl.png" : "cpu.png");
-    test::RunResult p = test::RunPenrelief(
-        {"preview", scene, "--frames", "6", "--no-ui", "--script", script, "--coarse",
-         k ? "gl" : "cpu", "--screenshot", path, "--stats", dir.File("pv.json")},
-        120);
+    test::RunResult p = Preview(scene, "6",
+                                {"--script", script, "--coarse", k ? "gl" : "cpu", "--screenshot",
+                                 path, "--stats", dir.File("pv.json")});
     ASSERT_EQ(p.exitCode, 0) << p.err;
     std::string stats = ReadFile(dir.File("pv.json"));
     EXPECT_NE(stats.find("\"coarse\": true"), std::string::npos) << stats;
@@ -224,23 +234,18 @@ TEST(Preview, SavedSceneRerendersToTheExportedSvg) {
   test::ScratchDir dir;
   std::string scene = SmallScene(dir);
   // Orbit, restyle, then E (which saves the view as STEM.toml and exports STEM.svg).
-  std::string script = dir.Write("events.txt",
-                                 "# a drag, two sliders, export\n"
-                                 "1 drag 100 100 130 115 3\n"
-                                 "6 set light_azimuth 140\n"
-                                 "7 set slope_weight 0.6\n"
-                                 "9 key E\n");
-  test::RunResult p =
-      test::RunPenrelief({"preview", scene, "--frames", "10", "--no-ui", "--script", script,
-                          "--out", dir.File("view"), "--stats", dir.File("pv.json")},
-                         120);
+  test::RunResult p = Session(dir, scene, "10",
+                              "# a drag, two sliders, export\n"
+                              "1 drag 100 100 130 115 3\n"
+                              "6 set light_azimuth 140\n"
+                              "7 set slope_weight 0.6\n"
+                              "9 key E\n");
   ASSERT_EQ(p.exitCode, 0) << p.err;
   std::string saved = ReadFile(dir.File("view.toml"));
   EXPECT_NE(saved.find("light_azimuth_deg = 140.0"), std::string::npos) << saved;
   EXPECT_NE(saved.find("slope_weight = 0.6"), std::string::npos) << saved;
   EXPECT_EQ(saved.find("azimuth_deg = 295.0"), std::string::npos) << "the drag did not orbit";
-  test::RunResult r = test::RunPenrelief(
-      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"}, 120);
+  test::RunResult r = Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::string exported = ReadFile(dir.File("view.svg")), rendered = ReadFile(dir.File("r.svg"));
   EXPECT_GT(exported.size(), 10000u);
@@ -257,31 +262,25 @@ TEST(Preview, SavedSceneOverALonLatLookAtBaseRerendersToTheSameSvg) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
   // The viewpoint in degrees, its height above the ground and a point to look at.
-  std::string scene =
-      dir.Write("lonlat.toml", "extends = \"" + test::SourcePath("scenes/fig13.toml") +
-                                   "\"\n[view]\nwidth_px = 320\nheight_px = 200\n"
-                                   "lon = -112.95\nlat = 37.18\nheight_above_ground_m = 600\n"
-                                   "look_at = [-113.02, 37.21]\n");
+  std::string scene = SmallScene(dir, "scenes/fig13.toml", "lonlat.toml",
+                                 "lon = -112.95\nlat = 37.18\nheight_above_ground_m = 600\n"
+                                 "look_at = [-113.02, 37.21]\n");
   std::string script = dir.Write("events.txt",
                                  "1 drag 160 100 150 104 2\n"
                                  "5 set max_width 2.5\n"
                                  "7 key E\n");
-  test::RunResult p = test::RunPenrelief(
-      {"preview", scene, "--frames", "8", "--no-ui", "--script", script, "--out", dir.File("view")},
-      120);
+  test::RunResult p = Preview(scene, "8", {"--script", script, "--out", dir.File("view")});
   ASSERT_EQ(p.exitCode, 0) << p.err;
   std::string saved = ReadFile(dir.File("view.toml"));
   EXPECT_NE(saved.find("easting_m = "), std::string::npos) << saved;
   EXPECT_NE(saved.find("max_width_pt = 2.5"), std::string::npos) << saved;
-  test::RunResult r = test::RunPenrelief(
-      {"render", dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"}, 120);
+  test::RunResult r = Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--backend", "gl"});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   std::string exported = ReadFile(dir.File("view.svg")), rendered = ReadFile(dir.File("r.svg"));
   EXPECT_GT(exported.size(), 10000u);
   EXPECT_EQ(exported, rendered);
   // Not the base's view: the drag moved it.
-  test::RunResult b =
-      test::RunPenrelief({"render", scene, "-o", dir.File("base.svg"), "--backend", "gl"}, 120);
+  test::RunResult b = Render({scene, "-o", dir.File("base.svg"), "--backend", "gl"});
   ASSERT_EQ(b.exitCode, 0) << b.err;
   EXPECT_NE(ReadFile(dir.File("base.svg")), rendered);
 }
@@ -332,12 +331,6 @@ TEST(Preview, BadScriptLineNamesFileAndLine) {
   EXPECT_FALSE(test::FileExists(dir.File("pv.json")));
 }
 
-}  // namespace
-}  // namespace penrelief
-
-namespace penrelief {
-namespace {
-
 // Window pixels [x, y, width, height] of a stats key.
 std::array<double, 4> Rect(const std::string& stats, const std::string& key) {
   std::array<double, 4> r{};
@@ -384,23 +377,18 @@ TEST(Preview, ThePanelSwitchesTheMethodPenAndCeilingAndSSavesThem) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
   std::string scene = SmallScene(dir);
-  std::string script = dir.Write("events.txt",
-                                 "1 set hachures 1\n"
-                                 "2 set max_tone 0.7\n"
-                                 "3 set pen_width 0.4\n"
-                                 "4 key E\n");
-  test::RunResult p =
-      test::RunPenrelief({"preview", scene, "--frames", "6", "--no-ui", "--script", script, "--out",
-                          dir.File("view"), "--stats", dir.File("pv.json")},
-                         120);
+  test::RunResult p = Session(dir, scene, "6",
+                              "1 set hachures 1\n"
+                              "2 set max_tone 0.7\n"
+                              "3 set pen_width 0.4\n"
+                              "4 key E\n");
   ASSERT_EQ(p.exitCode, 0) << p.err;
   const std::string saved = ReadFile(dir.File("view.toml"));
   EXPECT_NE(saved.find("method = \"hachures\""), std::string::npos) << saved;
   EXPECT_NE(saved.find("max_tone = 0.7"), std::string::npos) << saved;
   EXPECT_NE(saved.find("pen_width_mm = 0.4"), std::string::npos) << saved;
   EXPECT_NE(ReadFile(dir.File("pv.json")).find("\"method\": \"hachures\""), std::string::npos);
-  test::RunResult r =
-      test::RunPenrelief({"render", dir.File("view.toml"), "-o", dir.File("r.svg")}, 120);
+  test::RunResult r = Render({dir.File("view.toml"), "-o", dir.File("r.svg")});
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_EQ(ReadFile(dir.File("view.svg")), ReadFile(dir.File("r.svg")));
 }
@@ -412,11 +400,9 @@ TEST(Preview, ThePageZoomsInToThePensWidth) {
   std::string events;
   for (int f = 1; f <= 20; ++f) events += std::to_string(f) + " key =\n";
   auto zoomAfter = [&](const std::string& more) {
-    test::RunResult p =
-        test::RunPenrelief({"preview", test::SourcePath("scenes/plot_a4_hachures.toml"), "--frames",
-                            "24", "--no-ui", "--script", dir.Write("events.txt", events + more),
-                            "--stats", dir.File("pv.json"), "--screenshot", dir.File("zoom.png")},
-                           120);
+    test::RunResult p = Preview(test::SourcePath("scenes/plot_a4_hachures.toml"), "24",
+                                {"--script", dir.Write("events.txt", events + more), "--stats",
+                                 dir.File("pv.json"), "--screenshot", dir.File("zoom.png")});
     EXPECT_EQ(p.exitCode, 0) << p.err;
     const std::string stats = ReadFile(dir.File("pv.json"));
     return std::stod(stats.substr(stats.find("\"page_zoom\": ") + 13));

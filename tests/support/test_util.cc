@@ -14,7 +14,11 @@
 #include <sstream>
 
 #include <gdal_priv.h>
+#include <gtest/gtest.h>
 #include <ogr_spatialref.h>
+
+#include "core/error.h"
+#include "tests/support/served.h"
 
 namespace penrelief::test {
 
@@ -22,11 +26,39 @@ std::string SourcePath(const std::string& relative) {
   return std::string(PENRELIEF_SOURCE_DIR) + "/" + relative;
 }
 
+terrain::DemSource DemAt(const std::string& path) {
+  terrain::DemSource s;
+  s.path = path;
+  return s;
+}
+
+terrain::DemSource BundledDem(const std::string& relative) {
+  return DemAt(SourcePath(relative));
+}
+
+scene::Scene SceneOver(const std::string& demPath, double spacingM,
+                       const terrain::ViewParams& view) {
+  scene::Scene s;
+  s.dem.path = demPath;
+  s.grid.spacingM = spacingM;
+  s.view = view;
+  return s;
+}
+
 scene::Scene SmallFig13() {
   scene::Scene scene = scene::LoadScene(SourcePath("scenes/fig13.toml"));
   scene.view.widthPx = 320;
   scene.view.heightPx = 200;
   return scene;
+}
+
+void ExpectSceneRefused(const std::string& text) {
+  try {
+    scene::ParseScene(text, "s.toml");
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exitCode(), 2) << e.what();
+  }
 }
 
 ScratchDir::ScratchDir() {
@@ -101,13 +133,7 @@ RunResult RunPenrelief(const std::vector<std::string>& args, double timeoutS) {
     FILE* e = freopen(errPath.c_str(), "w", stderr);
     (void)o;
     (void)e;
-    std::vector<std::string> full = {PENRELIEF_BINARY};
-    full.insert(full.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& s : full) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
+    ExecPenrelief(args);
   }
   int status = 0;
   waitpid(pid, &status, 0);

@@ -12,12 +12,15 @@
 #include "render/scene/scene.h"
 #include "render/terrain/bspline.h"
 #include "render/terrain/camera.h"
+#include "render/terrain/dem.h"
 
 namespace penrelief::test {
 
-// A 480 x 360 px view on a 160 x 120 mm page from `eye`, looking along
-// azimuth and altitude (degrees) with a horizontal field of view `fov`.
-inline terrain::ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+// A view `sizePx` wide and high from `eye` (easting, northing, elevation),
+// looking along azimuth and altitude (degrees) with a horizontal field of
+// view `fov`; the rest as ViewParams has it.
+inline terrain::ViewParams LookFrom(glm::dvec3 eye, double azimuth, double altitude, double fov,
+                                    glm::ivec2 sizePx) {
   terrain::ViewParams v;
   v.eastingM = eye.x;
   v.northingM = eye.y;
@@ -25,8 +28,14 @@ inline terrain::ViewParams PageView(glm::dvec3 eye, double azimuth, double altit
   v.azimuthDeg = azimuth;
   v.altitudeDeg = altitude;
   v.fovDeg = fov;
-  v.widthPx = 480;
-  v.heightPx = 360;
+  v.widthPx = sizePx.x;
+  v.heightPx = sizePx.y;
+  return v;
+}
+
+// The same, 480 x 360 px on a 160 x 120 mm page.
+inline terrain::ViewParams PageView(glm::dvec3 eye, double azimuth, double altitude, double fov) {
+  terrain::ViewParams v = LookFrom(eye, azimuth, altitude, fov, {480, 360});
   v.pageWidthMm = 160;
   v.pageHeightMm = 120;
   return v;
@@ -35,8 +44,21 @@ inline terrain::ViewParams PageView(glm::dvec3 eye, double azimuth, double altit
 // A file under the source tree, e.g. DataPath("data/zion_srtm.tif").
 std::string SourcePath(const std::string& relative);
 
+// A DEM source of the file at `path`, the rest as DemSource has it.
+terrain::DemSource DemAt(const std::string& path);
+// The same for a DEM under the source tree, e.g. BundledDem("data/zion_srtm.tif").
+terrain::DemSource BundledDem(const std::string& relative);
+
+// A scene of the DEM at `demPath` on a grid of `spacingM`, seen in `view`;
+// the rest as Scene has it.
+scene::Scene SceneOver(const std::string& demPath, double spacingM,
+                       const terrain::ViewParams& view);
+
 // The paper's Figure 13 scene (scenes/fig13.toml) at 320 x 200 px.
 scene::Scene SmallFig13();
+
+// Parsing the scene text must be refused as a usage error (exit status 2).
+void ExpectSceneRefused(const std::string& text);
 
 // A fresh empty folder for one test, removed with the object.
 class ScratchDir {

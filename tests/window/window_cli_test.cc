@@ -18,6 +18,7 @@
 #include "core/atomic_file.h"
 #include "core/png_io.h"
 #include "tests/support/jobs.h"
+#include "tests/support/served.h"
 #include "viewer/frame_compare.h"
 #include "viewer/plot_window.h"
 
@@ -85,29 +86,13 @@ TEST(SimWindow, FollowsADeviceThroughAPty) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   Scratch dir;
   const std::string job = dir.Write("synth.gcode", SyntheticJob());
-  int pipeFd[2];
-  ASSERT_EQ(pipe(pipeFd), 0);
-  const pid_t server = fork();
-  if (server == 0) {
-    dup2(pipeFd[1], 1);
-    close(pipeFd[0]);
-    const std::string bin = PENRELIEF_BINARY, png = dir.File("pty.png");
-    execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "0", "--png",
-          png.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  close(pipeFd[1]);
-  std::string device;
-  char ch;
-  while (read(pipeFd[0], &ch, 1) == 1 && ch != '\n') device.push_back(ch);
+  test::Served server({"--once", "--speed", "0", "--png", dir.File("pty.png")});
+  const std::string& device = server.Device();
   ASSERT_EQ(device.rfind("/dev/pts/", 0), 0u) << device;
   auto r = RunPenrelief({"plot", job, "--port", device, "--window", "--exit-when-done",
                          "--screenshot", dir.File("shot.png")});
   EXPECT_EQ(r.exitCode, 0) << r.err;
-  int status = 0;
-  waitpid(server, &status, 0);
-  close(pipeFd[0]);
-  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  ASSERT_EQ(server.Wait(), 0);
   viewer::InkComparison c = Compare(dir.File("shot.png"), dir.File("pty.png"));
   std::printf("followed through a pty: window frame vs the simulator's ink IoU %.4f\n", c.iou);
   EXPECT_GT(c.canvasInked, 1000);
@@ -137,6 +122,19 @@ Window FindWindow(Display* d, double s) {
     usleep(50000);
   }
   return 0;
+}
+
+// A key press sent to the window, as the keyboard would.
+void PressKey(Display* d, Window w, KeySym key) {
+  XEvent e{};
+  e.xkey.type = KeyPress;
+  e.xkey.display = d;
+  e.xkey.window = w;
+  e.xkey.root = DefaultRootWindow(d);
+  e.xkey.same_screen = True;
+  e.xkey.keycode = XKeysymToKeycode(d, key);
+  XSendEvent(d, w, True, KeyPressMask, &e);
+  XFlush(d);
 }
 
 // Starts `simulate JOB --window --speed 1` (real time), then does `act` to its window.
@@ -186,17 +184,7 @@ TEST(SimWindow, ClosingTheWindowMidPlotIsEsc) {
 }
 
 TEST(SimWindow, EscAbortsMidPlot) {
-  testing::RunResult r = InterruptMidPlot([](Display* d, Window w) {
-    XEvent e{};
-    e.xkey.type = KeyPress;
-    e.xkey.display = d;
-    e.xkey.window = w;
-    e.xkey.root = DefaultRootWindow(d);
-    e.xkey.same_screen = True;
-    e.xkey.keycode = XKeysymToKeycode(d, XK_Escape);
-    XSendEvent(d, w, True, KeyPressMask, &e);
-    XFlush(d);
-  });
+  testing::RunResult r = InterruptMidPlot([](Display* d, Window w) { PressKey(d, w, XK_Escape); });
   EXPECT_EQ(r.exitCode, 130) << r.err;
   EXPECT_NE(r.err.find("aborted by the user"), std::string::npos) << r.err;
 }
@@ -238,17 +226,7 @@ TEST(SimWindow, ThePenChangeWaitsInTheWindowForEnter) {
   usleep(6000000);
   int status = 0;
   EXPECT_EQ(waitpid(pid, &status, WNOHANG), 0) << "the plot did not wait: " << ReadFile(err);
-  if (w) {
-    XEvent e{};
-    e.xkey.type = KeyPress;
-    e.xkey.display = d;
-    e.xkey.window = w;
-    e.xkey.root = DefaultRootWindow(d);
-    e.xkey.same_screen = True;
-    e.xkey.keycode = XKeysymToKeycode(d, XK_Return);
-    XSendEvent(d, w, True, KeyPressMask, &e);
-    XFlush(d);
-  }
+  if (w) PressKey(d, w, XK_Return);
   XCloseDisplay(d);
   waitpid(pid, &status, 0);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << ReadFile(err);
@@ -276,37 +254,6 @@ TEST(SimWindow, NoDisplayIsOneLineNamingDisplayBeforeThePlot) {
   EXPECT_NE(off.err.find("outside the drawable area"), std::string::npos) << off.err;
   EXPECT_EQ(off.err.find("DISPLAY"), std::string::npos) << off.err;
 }
-
-// `simulate --pty` serving a virtual plotter; its device path.
-struct PtyServer {
-  pid_t pid = -1;
-  std::string device;
-  int fd = -1;
-  explicit PtyServer(const std::string& report) {
-    int p[2];
-    if (pipe(p) != 0) return;
-    pid = fork();
-    if (pid == 0) {
-      dup2(p[1], 1);
-      close(p[0]);
-      const std::string bin = PENRELIEF_BINARY;
-      execl(bin.c_str(), bin.c_str(), "simulate", "--pty", "--once", "--speed", "0", "--report",
-            report.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    close(p[1]);
-    fd = p[0];
-    char c;
-    while (read(fd, &c, 1) == 1 && c != '\n') device.push_back(c);
-  }
-  int Wait(bool stop) {
-    if (stop) kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    close(fd);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-};
 
 // `plot JOB --port DEV --preview --exit-when-done` with a terminal (a pty)
 // that answers `answer` to the question; returns the exit code and the output.
@@ -344,12 +291,12 @@ TEST(SimWindow, PreviewThenYesPlotsOnTheDevice) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   Scratch dir;
   const std::string job = dir.Write("synth.gcode", SyntheticJob());
-  PtyServer server(dir.File("server.json"));
-  ASSERT_EQ(server.device.rfind("/dev/pts/", 0), 0u) << server.device;
-  auto [code, out] = PreviewWithAnswer(job, server.device, "y");
+  test::Served server({"--once", "--speed", "0", "--report", dir.File("server.json")});
+  ASSERT_EQ(server.Device().rfind("/dev/pts/", 0), 0u) << server.Device();
+  auto [code, out] = PreviewWithAnswer(job, server.Device(), "y");
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("plotted"), std::string::npos) << out;
-  EXPECT_EQ(server.Wait(false), 0);
+  EXPECT_EQ(server.Wait(), 0);
   const std::string report = ReadFile(dir.File("server.json"));
   const std::string text = SyntheticJob();
   const auto lines = std::count(text.begin(), text.end(), '\n');
@@ -361,12 +308,12 @@ TEST(SimWindow, PreviewThenNoSendsNothing) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   Scratch dir;
   const std::string job = dir.Write("synth.gcode", SyntheticJob());
-  PtyServer server(dir.File("server.json"));
-  ASSERT_EQ(server.device.rfind("/dev/pts/", 0), 0u) << server.device;
-  auto [code, out] = PreviewWithAnswer(job, server.device, "n");
+  test::Served server({"--once", "--speed", "0", "--report", dir.File("server.json")});
+  ASSERT_EQ(server.Device().rfind("/dev/pts/", 0), 0u) << server.Device();
+  auto [code, out] = PreviewWithAnswer(job, server.Device(), "n");
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("was not sent"), std::string::npos) << out;
-  server.Wait(true);
+  server.Stop();
   const std::string report = ReadFile(dir.File("server.json"));
   EXPECT_NE(report.find("\"lines_received\": 0,"), std::string::npos) << report;
 }
