@@ -124,6 +124,10 @@ std::string ReportJson(const SimReport& r, const LinkStats* link) {
         .Int(link->holds)
         .Key("grace_expired")
         .Int(link->graceExpired)
+        .Key("writes")
+        .Int(link->writes)
+        .Key("reads")
+        .Int(link->reads)
         .Key("served_wall_seconds")
         .Number(link->servedWallS, 3)
         .EndObject();

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "core/timer.h"
 
@@ -121,15 +122,20 @@ void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
   double heldSince = -1;  // speed 0: when the clock began to wait for the client
   double lastWall = started;
   uint8_t buf[4096];
-  // Device to host: what has arrived goes out, or nowhere without a client.
+  std::string toHost;  // arrived bytes of a reply line whose end is still on the wire
+  // Device to host, or nowhere without a client: a whole line in one write
+  // (a sender acts on lines; a write a byte would wake it a byte), the rest
+  // once nothing more is on the wire. True when a write went out.
   auto flushOutput = [&]() {
-    bool wrote = false;
     size_t n;
-    while ((n = sim.HostRead(buf, sizeof buf)) > 0) {
-      wrote = true;
-      if (connected && !WriteAll(master_, buf, n)) connected = false;
-    }
-    return wrote;
+    while ((n = sim.HostRead(buf, sizeof buf)) > 0)
+      if (connected) toHost.append(reinterpret_cast<const char*>(buf), n);
+    if (toHost.empty() || (toHost.back() != '\n' && sim.BytesToHost() > 0)) return false;
+    ++stats_.writes;
+    if (!WriteAll(master_, reinterpret_cast<const uint8_t*>(toHost.data()), toHost.size()))
+      connected = false;
+    toHost.clear();
+    return true;
   };
   while (!(o.stop && *o.stop)) {
     stats_.servedWallS = servedBefore + SteadySeconds() - started;
@@ -170,6 +176,7 @@ void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
     if (hup) {
       if (connected) {
         connected = false;
+        toHost.clear();
         if (o.once) break;
       }
       if (!busy || o.speed > 0) SleepSeconds(busy ? 0.002 : 0.01);
@@ -189,6 +196,7 @@ void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
     // 3. Host to device.
     if (ready > 0 && (p.revents & POLLIN)) {
       const ssize_t n = read(master, buf, sizeof buf);
+      ++stats_.reads;
       if (n > 0 && connected) {
         sim.HostWrite(buf, static_cast<size_t>(n));
         // Only line bytes pay what the client owes: a '?' poll does not.

@@ -38,6 +38,8 @@ struct LinkStats {
   double heldWallS = 0;      // the clock was held for a client that owed bytes (speed 0)
   int64_t holds = 0;         // ... how many times: round trips the link had to make
   int64_t graceExpired = 0;  // ... and went on without them
+  int64_t writes = 0;        // writes to the port: one a reply line (noise: what came before quiet)
+  int64_t reads = 0;         // reads from the port
   double servedWallS = 0;    // in Serve
 };
 

@@ -338,6 +338,9 @@ double Simulator::QuietFor() const {
   const double next = s.firmware.NextEventIn();
   return next < fw::Firmware::kNever ? next : 0;
 }
+size_t Simulator::BytesToHost() const {
+  return impl_->out.size();
+}
 bool Simulator::LinkUp() const {
   return impl_->linkUp;
 }

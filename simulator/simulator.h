@@ -143,6 +143,8 @@ class Simulator {
   // no byte is on the wire either way: nothing reaches the host before then
   // unless the host sends. 0 when idle, held, or bytes are in flight.
   double QuietFor() const;
+  // Bytes on the wire to the host that have not arrived yet.
+  size_t BytesToHost() const;
   // True while the (virtual) cable is plugged in; fault injection pulls it.
   bool LinkUp() const;
   // Plugs the cable back in; the device resets as a USB-serial board does on

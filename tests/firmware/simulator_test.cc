@@ -294,6 +294,58 @@ TEST(Faults, SlowRepliesAndSilence) {
   EXPECT_EQ(mute.Report().linesReceived, 1);
 }
 
+// A reply line leaves the served plotter in one write, so a sender that waits
+// for it wakes once, not once a byte (the bytes arrive at the baud rate in
+// virtual time, one event each).
+TEST(Pty, EachReplyLineGoesOutInOneWrite) {
+  Simulator sim{SimConfig()};
+  PtyServer server;
+  std::string error;
+  ASSERT_TRUE(server.Open(&error)) << error;
+  constexpr int kLines = 20;
+  pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    int fd = open(server.DevicePath().c_str(), O_RDWR | O_NOCTTY);
+    if (fd < 0) _exit(10);
+    termios tio;
+    tcgetattr(fd, &tio);
+    cfmakeraw(&tio);
+    tcsetattr(fd, TCSANOW, &tio);
+    std::string got, all;
+    char buf[256];
+    auto readUntil = [&](const std::string& end) {
+      got.clear();
+      while (got.size() < end.size() ||
+             got.compare(got.size() - end.size(), end.size(), end) != 0) {
+        const ssize_t n = read(fd, buf, sizeof buf);
+        if (n <= 0) _exit(12);
+        got.append(buf, static_cast<size_t>(n));
+      }
+    };
+    readUntil("help]\r\n");
+    for (int i = 0; i < kLines; ++i) {  // send and wait: one line, its ok
+      const std::string line = "G1X" + std::to_string(i + 1) + "F3000\n";
+      if (write(fd, line.data(), line.size()) < 0) _exit(11);
+      readUntil("ok\r\n");
+      all += got;
+    }
+    close(fd);
+    _exit(all.size() == kLines * 4u ? 0 : 13);
+  }
+  ServeOptions serve;
+  serve.speed = 0;
+  serve.once = true;
+  server.Serve(sim, serve);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_EQ(sim.Report().okReplies, kLines);
+  // The banner's two lines, then an ok a line: never a byte a write.
+  EXPECT_EQ(server.Stats().writes, 2 + kLines);
+}
+
 TEST(Pty, PlainTermiosSenderInAnotherProcess) {
   Simulator sim{SimConfig()};
   PtyServer server;
