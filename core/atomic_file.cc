@@ -49,7 +49,7 @@ void CheckOutputPath(const std::string& path, std::string_view what) {
     ThrowUsage(path + ": cannot write " + std::string(what) + ": it is a folder");
 }
 
-void WriteFileAtomic(const std::string& path, std::string_view bytes) {
+void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability durability) {
   std::string tmpl = path + ".tmp.XXXXXX";
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
@@ -71,7 +71,7 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
   }
   // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
   fchmod(fd, 0666 & ~ProcessUmask());
-  int synced = fsync(fd), syncErr = errno;
+  int synced = durability == Durability::PowerLoss ? fsync(fd) : 0, syncErr = errno;
   if (close(fd) != 0 && synced == 0) synced = -1, syncErr = errno;
   if (synced != 0) {
     unlink(name.data());

@@ -11,9 +11,17 @@ namespace penrelief {
 // so a run can refuse a bad output path before doing any work.
 void CheckOutputPath(const std::string& path, std::string_view what);
 
-// Writes `bytes` to `path` atomically (temporary file, fsync, rename). Throws a
-// data Error naming the path when the write fails; no partial file is left.
-void WriteFileAtomic(const std::string& path, std::string_view bytes);
+// What a file written by WriteFileAtomic survives whole (the old one or the new).
+enum class Durability {
+  PowerLoss,     // fsync before the rename: a crash of the system too
+  ProcessCrash,  // no fsync: the page cache keeps it when this process dies (SIGKILL)
+};
+
+// Writes `bytes` to `path` atomically (temporary file, fsync unless
+// ProcessCrash, rename). Throws a data Error naming the path when the write
+// fails; no partial file is left.
+void WriteFileAtomic(const std::string& path, std::string_view bytes,
+                     Durability durability = Durability::PowerLoss);
 
 // Reads a whole file; throws a data Error naming the path when it cannot.
 std::string ReadFile(const std::string& path);

@@ -14,7 +14,7 @@ std::string JournalPathFor(const std::string& jobPath) {
   return jobPath + ".journal";
 }
 
-void WriteJournal(const std::string& path, const JournalRecord& r) {
+void WriteJournal(const std::string& path, const JournalRecord& r, Durability durability) {
   char buf[200];
   std::snprintf(buf, sizeof buf,
                 "penrelief-journal 1\njob %016" PRIx64 " %" PRId64 "\nacked %" PRId64
@@ -23,7 +23,7 @@ void WriteJournal(const std::string& path, const JournalRecord& r) {
   std::string text = buf;
   if (r.alarm != 0)
     text += "alarm " + std::to_string(r.alarm) + " " + std::to_string(r.alarmLine) + "\n";
-  WriteFileAtomic(path, text);
+  WriteFileAtomic(path, text, durability);
 }
 
 std::optional<JournalRecord> ReadJournal(const std::string& path) {

@@ -1,11 +1,13 @@
 // The job journal beside the job (JOB.gcode.journal): how far the device got,
-// written atomically (temporary file, fsync, rename) so a crash leaves either
-// the old or the new record.
+// written atomically (temporary file, then rename) so a crash leaves either
+// the old or the new record; fsync'd where it must survive a system crash.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <string>
+
+#include "core/atomic_file.h"
 
 namespace penrelief::drivers {
 
@@ -21,7 +23,8 @@ struct JournalRecord {
 
 std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal
 
-void WriteJournal(const std::string& path, const JournalRecord& record);
+void WriteJournal(const std::string& path, const JournalRecord& record,
+                  Durability durability = Durability::PowerLoss);
 // The journal at `path`, or nothing when there is none; a damaged one is a data Error.
 std::optional<JournalRecord> ReadJournal(const std::string& path);
 

@@ -280,7 +280,6 @@ class JobTracker {
       result_.jobDone = from;
       WriteNow();
     }
-    lastJournal_ = SteadySeconds();
     startClock_ = link.Now();
   }
 
@@ -299,36 +298,38 @@ class JobTracker {
     alarmLine_ = fileLine;
   }
 
-  void WriteNow() {
+  void WriteNow(Durability durability = Durability::PowerLoss) {
     if (opt_.journalPath.empty()) return;
+    lastJournal_ = SteadySeconds();
+    if (durability == Durability::PowerLoss) lastSynced_ = lastJournal_;
     JournalRecord rec = journal_;
     rec.alarm = alarm_;
     rec.alarmLine = alarmLine_;
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
     rec.sent = std::max({result_.jobSent, result_.jobAcked, reserved_});
-    WriteJournal(opt_.journalPath, rec);
+    WriteJournal(opt_.journalPath, rec, durability);
   }
 
   // Write-ahead: before job lines past what the journal allows are sent, it
-  // allows kAhead more, so after a crash (SIGKILL) its `sent` still bounds
-  // what may have run and its `done` is at most that many lines old.
+  // allows kAhead more, so after a crash of plot (SIGKILL) its `sent` still
+  // bounds what may have run and its `done` is at most that many lines old.
+  // Only one record in journalEveryS is fsync'd: on a fast link (a served
+  // simulator) a sync every kAhead lines would cost more than the plot.
   void BeforeSend(int64_t streamCount) {
     static constexpr int64_t kAhead = 64;
     const int64_t upTo = from_ + std::max<int64_t>(0, streamCount - pre_);
     if (opt_.journalPath.empty() || upTo <= reserved_) return;
     reserved_ = std::min(total_, upTo + kAhead);
-    WriteNow();
-    lastJournal_ = SteadySeconds();
+    const bool sync = SteadySeconds() - lastSynced_ >= opt_.journalEveryS;
+    WriteNow(sync ? Durability::PowerLoss : Durability::ProcessCrash);
   }
 
   // After each reply: counts, the journal at most every journalEveryS, progress.
   void OnProgress(const StreamResult& s, int64_t streamLines) {
     Count(s, streamLines);
-    if (!opt_.journalPath.empty() && SteadySeconds() - lastJournal_ >= opt_.journalEveryS) {
+    if (!opt_.journalPath.empty() && SteadySeconds() - lastJournal_ >= opt_.journalEveryS)
       WriteNow();
-      lastJournal_ = SteadySeconds();
-    }
     if (opt_.onProgress) opt_.onProgress(Progress(s));
   }
 
@@ -360,7 +361,7 @@ class JobTracker {
   const int64_t from_, pre_, total_;
   PlotResult& result_;
   std::vector<double> cumEst_, cumPen_;
-  double lastJournal_ = 0, startClock_ = 0;
+  double lastJournal_ = 0, lastSynced_ = 0, startClock_ = 0;  // wall, wall, link clock
   int alarm_ = 0, alarmLine_ = 0;
   int64_t reserved_ = 0;  // job lines the journal allows to have been sent
 };

@@ -43,8 +43,10 @@ struct PlotOptions {
   // machine's position again: after an alarm that lost it, once the pen has
   // been re-zeroed. 0: where the journal says.
   int fromFileLine = 0;
-  std::string journalPath;     // empty: no journal
-  double journalEveryS = 1.0;  // wall-clock seconds between journal writes
+  std::string journalPath;  // empty: no journal
+  // Wall seconds between journal writes while no line goes out, and the most
+  // the journal on disk lags after a crash of the system (fsync).
+  double journalEveryS = 1.0;
   std::function<void(const PlotProgress&)> onProgress;
   std::function<bool()> interrupted;
   std::function<bool()> terminated;  // see StreamHooks
