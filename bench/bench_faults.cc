@@ -3,8 +3,9 @@
 // persistent served plotter in this process, on a real pty.
 //
 // Speed: the same job in process (`plot --sim`'s path) and through the pty at
-// --speed 0, with the link's own cost measured apart: a ping-pong of as many
-// round trips as the served run held its clock for, over a pty pair.
+// --speed 0, with the link's own cost measured apart over a pty pair: a
+// ping-pong for each round trip the served run held its clock for, and a
+// character-counting stream to a device that answers at once for the rest.
 //
 // Faults, seeded: the sender SIGKILLed, random bytes either way, the device
 // closing and reopening its port, a feed hold then cycle start, overrides,
@@ -292,6 +293,47 @@ double PtyRoundTripSeconds(int trips) {
   return each;
 }
 
+// Lines streamed with character counting (at most `rx` bytes unanswered)
+// through a pty pair to a device that answers each at once, wall seconds a
+// line: what the link costs a line that needs no round trip of its own.
+double PtyStreamSecondsPerLine(int lines, int rx) {
+  const int master = posix_openpt(O_RDWR | O_NOCTTY);
+  grantpt(master), unlockpt(master);
+  const int slave = open(ptsname(master), O_RDWR | O_NOCTTY);
+  termios t;
+  tcgetattr(master, &t), cfmakeraw(&t), tcsetattr(master, TCSANOW, &t);
+  tcgetattr(slave, &t), cfmakeraw(&t), tcsetattr(slave, TCSANOW, &t);
+  const pid_t device = fork();
+  if (device == 0) {
+    char b[512];
+    for (;;) {
+      const ssize_t n = read(master, b, sizeof b);
+      if (n <= 0) _exit(0);
+      for (ssize_t i = 0; i < n; ++i)
+        if (b[i] == '\n' && write(master, "ok\r\n", 4) != 4) _exit(0);
+    }
+  }
+  const std::string line = "G1X100.000Y100.000F3000\n";
+  const int len = static_cast<int>(line.size());
+  char b[512];
+  int sent = 0, acked = 0, inFlight = 0;
+  const double start = SteadySeconds();
+  while (acked < lines) {
+    std::string out;
+    while (sent < lines && inFlight + len <= rx) out += line, ++sent, inFlight += len;
+    if (!out.empty() && write(slave, out.data(), out.size()) < 0) break;
+    const ssize_t n = read(slave, b, sizeof b);
+    if (n <= 0) break;
+    for (ssize_t i = 0; i < n; ++i)
+      if (b[i] == '\n') ++acked, inFlight -= len;
+  }
+  const double each = (SteadySeconds() - start) / lines;
+  kill(device, SIGKILL);
+  Wait(device);
+  close(slave), close(master);
+  return each;
+}
+
 std::string Fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -353,10 +395,15 @@ void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
   if (rc != 0) ThrowData("faults: the served plot failed: " + Slurp(dir + "/speed.err"));
   const sim::LinkStats link = served.Server().Stats();
   const double rtt = PtyRoundTripSeconds(20000);
+  const int64_t lines = served.Device().Report().linesReceived;
+  const double perLine = PtyStreamSecondsPerLine(50000, m.rxBufferBytes);
   int64_t differ = 0;
   const std::vector<uint8_t>& canvas = served.Device().Canvas();
   for (size_t i = 0; i < canvas.size(); ++i) differ += canvas[i] != ref.canvas[i];
-  const double linkCost = static_cast<double>(link.holds) * rtt + link.graceExpired * 0.25;
+  // A held line pays a whole round trip; every other line the streamed cost.
+  const int64_t streamed = std::max<int64_t>(0, lines - link.holds);
+  const double linkCost = static_cast<double>(link.holds) * rtt +
+                          static_cast<double>(streamed) * perLine + link.graceExpired * 0.25;
   Table t({"run", "wall s", "plot s (virtual)", "pen down mm", "pixels unlike in-process"});
   t.Add({"in process (plot --sim's path)", Fmt("%.2f", ref.wallS), Fmt("%.3f", ref.plotS),
          Fmt("%.3f", ref.penDownMm), "0"});
@@ -364,7 +411,8 @@ void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
          Fmt("%.3f", served.Device().Report().plotSeconds),
          Fmt("%.3f", served.Device().Report().penDownMm), std::to_string(differ)});
   t.Add({"the link's own cost: " + std::to_string(link.holds) + " round trips x " +
-             Fmt("%.0f us", rtt * 1e6) + " + " + std::to_string(link.graceExpired) +
+             Fmt("%.0f us", rtt * 1e6) + " + " + std::to_string(streamed) + " lines streamed x " +
+             Fmt("%.1f us", perLine * 1e6) + " + " + std::to_string(link.graceExpired) +
              " grace of 0.25 s",
          Fmt("%.2f", linkCost), "", "", ""});
   t.Add({"in process + link cost", Fmt("%.2f", ref.wallS + linkCost), "", "", ""});
@@ -483,8 +531,7 @@ void BenchFaults(const Options& opt) {
       faults.push_back(fl);
       // A fault that stops the plot shows within a few seconds of wall time.
       for (int i = 0;
-           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine;
-           ++i)
+           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       if (w == plot) {
         status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
@@ -540,8 +587,9 @@ void BenchFaults(const Options& opt) {
   }
 
   Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
-             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)", "strokes doubled",
-             "strokes skipped", "doubled mm (worst)", "skipped mm (worst)", "stray ink mm"});
+             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)",
+             "strokes doubled", "strokes skipped", "doubled mm (worst)", "skipped mm (worst)",
+             "stray ink mm"});
   for (int k = 0; k < kKinds; ++k) {
     int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
     double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0;
