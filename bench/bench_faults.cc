@@ -258,45 +258,13 @@ class Bench {
   double resumeAt_ = 0;
 };
 
-// Round trips of one small write and its answer through a pty pair, wall seconds each.
-double PtyRoundTripSeconds(int trips) {
-  const int master = posix_openpt(O_RDWR | O_NOCTTY);
-  grantpt(master), unlockpt(master);
-  const int slave = open(ptsname(master), O_RDWR | O_NOCTTY);
-  termios t;
-  tcgetattr(master, &t), cfmakeraw(&t), tcsetattr(master, TCSANOW, &t);
-  tcgetattr(slave, &t), cfmakeraw(&t), tcsetattr(slave, TCSANOW, &t);
-  const pid_t echo = fork();
-  if (echo == 0) {
-    char b[64];
-    for (;;) {
-      const ssize_t n = read(master, b, sizeof b);
-      if (n <= 0 || write(master, "ok\r\n", 4) != 4) _exit(0);
-    }
-  }
-  const char line[] = "G1X100.000Y100.000F3000\n";
-  char b[64];
-  const double start = SteadySeconds();
-  for (int i = 0; i < trips; ++i) {
-    if (write(slave, line, sizeof line - 1) < 0) break;
-    size_t got = 0;
-    while (got < 4) {
-      const ssize_t n = read(slave, b, sizeof b);
-      if (n <= 0) break;
-      got += static_cast<size_t>(n);
-    }
-  }
-  const double each = (SteadySeconds() - start) / trips;
-  kill(echo, SIGKILL);
-  Wait(echo);
-  close(slave), close(master);
-  return each;
-}
+constexpr char kLinkLine[] = "G1X100.000Y100.000F3000\n";
 
 // Lines streamed with character counting (at most `rx` bytes unanswered)
 // through a pty pair to a device that answers each at once, wall seconds a
-// line: what the link costs a line that needs no round trip of its own.
-double PtyStreamSecondsPerLine(int lines, int rx) {
+// line: with rx one line long, a round trip each; with the device's buffer,
+// what the link costs a line that needs no round trip of its own.
+double PtyLineSeconds(int lines, int rx) {
   const int master = posix_openpt(O_RDWR | O_NOCTTY);
   grantpt(master), unlockpt(master);
   const int slave = open(ptsname(master), O_RDWR | O_NOCTTY);
@@ -313,7 +281,7 @@ double PtyStreamSecondsPerLine(int lines, int rx) {
         if (b[i] == '\n' && write(master, "ok\r\n", 4) != 4) _exit(0);
     }
   }
-  const std::string line = "G1X100.000Y100.000F3000\n";
+  const std::string line = kLinkLine;
   const int len = static_cast<int>(line.size());
   char b[512];
   int sent = 0, acked = 0, inFlight = 0;
@@ -394,9 +362,9 @@ void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
   served.Stop();
   if (rc != 0) ThrowData("faults: the served plot failed: " + Slurp(dir + "/speed.err"));
   const sim::LinkStats link = served.Server().Stats();
-  const double rtt = PtyRoundTripSeconds(20000);
+  const double rtt = PtyLineSeconds(20000, static_cast<int>(sizeof kLinkLine - 1));
   const int64_t lines = served.Device().Report().linesReceived;
-  const double perLine = PtyStreamSecondsPerLine(50000, m.rxBufferBytes);
+  const double perLine = PtyLineSeconds(50000, m.rxBufferBytes);
   int64_t differ = 0;
   const std::vector<uint8_t>& canvas = served.Device().Canvas();
   for (size_t i = 0; i < canvas.size(); ++i) differ += canvas[i] != ref.canvas[i];
