@@ -294,6 +294,19 @@ TEST(Faults, SlowRepliesAndSilence) {
   EXPECT_EQ(mute.Report().linesReceived, 1);
 }
 
+// A client's end of the served pty in raw mode at 115200 baud (in a forked child: exits 10 on
+// failure).
+int OpenRawClient(const std::string& device) {
+  const int fd = open(device.c_str(), O_RDWR | O_NOCTTY);
+  if (fd < 0) _exit(10);
+  termios tio;
+  tcgetattr(fd, &tio);
+  cfmakeraw(&tio);
+  cfsetspeed(&tio, B115200);
+  tcsetattr(fd, TCSANOW, &tio);
+  return fd;
+}
+
 // A reply line leaves the served plotter in one write, so a sender that waits
 // for it wakes once, not once a byte (the bytes arrive at the baud rate in
 // virtual time, one event each).
@@ -306,12 +319,7 @@ TEST(Pty, EachReplyLineGoesOutInOneWrite) {
   pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    int fd = open(server.DevicePath().c_str(), O_RDWR | O_NOCTTY);
-    if (fd < 0) _exit(10);
-    termios tio;
-    tcgetattr(fd, &tio);
-    cfmakeraw(&tio);
-    tcsetattr(fd, TCSANOW, &tio);
+    const int fd = OpenRawClient(server.DevicePath());
     std::string got, all;
     char buf[256];
     auto readUntil = [&](const std::string& end) {
@@ -355,13 +363,7 @@ TEST(Pty, PlainTermiosSenderInAnotherProcess) {
   pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    int fd = open(server.DevicePath().c_str(), O_RDWR | O_NOCTTY);
-    if (fd < 0) _exit(10);
-    termios tio;
-    tcgetattr(fd, &tio);
-    cfmakeraw(&tio);
-    cfsetspeed(&tio, B115200);
-    tcsetattr(fd, TCSANOW, &tio);
+    const int fd = OpenRawClient(server.DevicePath());
     const char* job = "G21 G90\nG0 X10 Y5\nG4 P0.01\n";
     if (write(fd, job, std::strlen(job)) < 0) _exit(11);
     std::string got;
