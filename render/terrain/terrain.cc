@@ -129,12 +129,12 @@ std::optional<glm::dvec2> ParamsAtXY(const BSplineSurface& surface, glm::dvec2 x
   return glm::dvec2(*u, *v);
 }
 
-TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params) {
-  Timer timer;
-  TerrainModel model;
+namespace {
+
+// Refuses a viewpoint off the DEM that is not above all of it, or one below the DEM under it.
+void CheckViewpointOnDem(const Dem& dem, const Camera& camera) {
   const DemInfo& info = dem.info();
   const ViewParams& view = camera.params();
-  const glm::dvec2 origin = camera.originXY();
   const double ve = view.verticalExaggeration;
   const glm::dvec2 eyeCrs(view.eastingM, view.northingM);
 
@@ -148,47 +148,71 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
               " m at vertical exaggeration " + FormatNumber(ve) +
               "); move it or raise view.elevation_m");
 
-  // A first check on the DEM itself, before any work; the modelled surface is checked below.
+  // A first check on the DEM itself, before any work; the modelled surface is checked later.
   if (std::optional<double> z = dem.ElevationAt(eyeCrs); z && view.elevationM <= *z * ve)
     ThrowData(info.path + ": the viewpoint elevation " + Metres(view.elevationM) +
               " m is below the terrain surface there (" + Metres(*z * ve) +
               " m at vertical exaggeration " + FormatNumber(ve) + ")");
+}
 
-  // What the view can see: the frustum within the DEM's elevation slab.
+// The CRS box around a view region, grid.margin_cells control cells wider on each side.
+Box2 RegionCrop(const ViewRegion& region, glm::dvec2 origin, const GridParams& params) {
+  double margin = params.marginCells * params.spacingM;
+  return {region.box.min + origin - margin, region.box.max + origin + margin};
+}
+
+// The view's frustum within the elevation slab [zLo, zHi] (true metres), clipped to the DEM.
+ViewRegion RegionInSlab(const Camera& camera, const DemInfo& info, double zLo, double zHi) {
+  const double ve = camera.params().verticalExaggeration;
+  const glm::dvec2 origin = camera.originXY();
   Box2 footprintWorld{info.footprintBox.min - origin, info.footprintBox.max - origin};
-  model.region = ComputeViewRegion(camera, info.zMinM * ve, info.zMaxM * ve, footprintWorld);
-  Box2 cropCrs;
+  return ComputeViewRegion(camera, zLo * ve, zHi * ve, footprintWorld);
+}
+
+// Sets model.region (the frustum within the DEM's elevation slab) and returns the CRS
+// box to resample: grid.extent, or the region widened; nullopt when the view sees no terrain.
+std::optional<Box2> ChooseCrop(const Camera& camera, const DemInfo& info, const GridParams& params,
+                               TerrainModel& model) {
+  model.region = RegionInSlab(camera, info, info.zMinM, info.zMaxM);
   if (params.extentCrs) {
-    cropCrs = *params.extentCrs;
+    Box2 cropCrs = *params.extentCrs;
     if (cropCrs.Intersect(info.footprintBox).Empty())
       ThrowUsage("grid.extent does not overlap the DEM " + info.path);
-  } else if (model.region.Empty()) {
-    model.warnings.push_back("the view sees no terrain; the drawing is empty");
-    return model;
-  } else {
-    double margin = params.marginCells * params.spacingM;
-    cropCrs = {model.region.box.min + origin - margin, model.region.box.max + origin + margin};
+    return cropCrs;
   }
+  if (model.region.Empty()) {
+    model.warnings.push_back("the view sees no terrain; the drawing is empty");
+    return std::nullopt;
+  }
+  return RegionCrop(model.region, camera.originXY(), params);
+}
 
+// Resamples the DEM into model.grid over `cropCrs`. A large raster's elevation range
+// is sampled; when the grid reaches beyond it, the view may need more ground: widen
+// the slab and resample once.
+GridSpan ResampleGrid(const Dem& dem, const Camera& camera, const GridParams& params,
+                      const Box2& cropCrs, TerrainModel& model) {
+  const DemInfo& info = dem.info();
   GridSpan span = ChooseGridSpan(cropCrs, info.footprintBox, params);
   model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
-  // A large raster's elevation range is sampled; when the grid reaches beyond
-  // it, the view may need more ground: widen the slab and resample once.
-  if (info.zRangeApproximate && !params.extentCrs) {
-    double lo = info.zMinM, hi = info.zMaxM;
-    for (double z : model.grid.z)
-      if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
-    if (lo < info.zMinM || hi > info.zMaxM) {
-      model.region = ComputeViewRegion(camera, lo * ve, hi * ve, footprintWorld);
-      double margin = params.marginCells * params.spacingM;
-      Box2 wider{model.region.box.min + origin - margin, model.region.box.max + origin + margin};
-      GridSpan again = ChooseGridSpan(wider, info.footprintBox, params);
-      if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin) {
-        span = again;
-        model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
-      }
-    }
+  if (!info.zRangeApproximate || params.extentCrs) return span;
+  double lo = info.zMinM, hi = info.zMaxM;
+  for (double z : model.grid.z)
+    if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
+  if (lo >= info.zMinM && hi <= info.zMaxM) return span;
+  model.region = RegionInSlab(camera, info, lo, hi);
+  GridSpan again = ChooseGridSpan(RegionCrop(model.region, camera.originXY(), params),
+                                  info.footprintBox, params);
+  if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin) {
+    span = again;
+    model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
   }
+  return span;
+}
+
+// Passes on the read's warnings, and one when the node budget coarsened the grid.
+void WarnAboutRead(const DemInfo& info, const GridParams& params, const GridSpan& span,
+                   TerrainModel& model) {
   model.warnings.insert(model.warnings.end(), model.read.warnings.begin(),
                         model.read.warnings.end());
   if (span.nodesAsked > 0)
@@ -198,19 +222,22 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
                              "; drawn at " + FormatNumber(span.spacing) + " m (" +
                              std::to_string(span.nx) + " x " + std::to_string(span.ny) +
                              " nodes) from " + model.read.level + " of " + info.path);
+}
 
-  // A side is at the raster's edge when the next node out would leave its footprint box.
-  {
-    const ControlGrid& g = model.grid;
-    const Box2& fb = info.footprintBox;
-    const bool west = (g.origin.x - g.spacing) < fb.min.x;
-    const bool east = (g.origin.x + g.nx * g.spacing) > fb.max.x;
-    const bool south = (g.origin.y - g.spacing) < fb.min.y;
-    const bool north = (g.origin.y + g.ny * g.spacing) > fb.max.y;
-    model.sideAtDataEdge = {west, east, south, north};
-  }
+// A side is at the raster's edge when the next node out would leave its footprint box.
+void MarkDataEdges(const Box2& fb, TerrainModel& model) {
+  const ControlGrid& g = model.grid;
+  const bool west = (g.origin.x - g.spacing) < fb.min.x;
+  const bool east = (g.origin.x + g.nx * g.spacing) > fb.max.x;
+  const bool south = (g.origin.y - g.spacing) < fb.min.y;
+  const bool north = (g.origin.y + g.ny * g.spacing) > fb.max.y;
+  model.sideAtDataEdge = {west, east, south, north};
+}
 
-  // Voids: refuse a mostly void view, fill the rest.
+// Voids: refuses an all-void grid or a view more void than grid.max_void_fraction,
+// then fills the interior voids by membrane interpolation.
+void CheckAndFillVoids(const DemInfo& info, glm::dvec2 origin, const GridParams& params,
+                       TerrainModel& model) {
   size_t inView = 0, voidInView = 0, voidTotal = 0;
   for (int j = 0; j < model.grid.ny; ++j) {
     const std::vector<double> hullRow =
@@ -239,8 +266,11 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
         " interior void nodes (" +
         Percent(static_cast<double>(model.interiorVoidNodes) / model.voids.totalNodes) +
         " of the control grid) by membrane interpolation");
-  // Nodes beyond the raster's outline (the corners of a reprojected raster)
-  // are where the data ends, not nodata in the file: only these are worth a word.
+}
+
+// Nodes beyond the raster's outline (the corners of a reprojected raster) are where
+// the data ends, not nodata in the file: warns only about the outside nodes within it.
+void WarnAboutNodataOutside(const DemInfo& info, const GridParams& params, TerrainModel& model) {
   size_t nodataOutside = 0;
   for (int j = 0; j < model.grid.ny && model.outsideNodes > 0; ++j) {
     const std::vector<double> footprintRow =
@@ -257,27 +287,51 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
         " of the control grid) touch the edge of the data or form voids larger than " +
         std::to_string(params.maxFilledVoidNodes) +
         " nodes; the surface ends there (set dem.nodata if the file's nodata is wrong)");
-  model.ingestSeconds = timer.Lap();
+}
 
-  model.surface.emplace(NetFromGrid(model.grid, origin, ve));
-  model.surfaceSeconds = timer.Lap();
-
-  // The viewpoint must be above the modelled surface (or the DEM, off the grid).
+// The viewpoint must be above the modelled surface (or the DEM, off the grid);
+// records the ground under it.
+void CheckEyeAboveSurface(const Dem& dem, const Camera& camera, TerrainModel& model) {
+  const ViewParams& view = camera.params();
+  const double ve = view.verticalExaggeration;
   glm::dvec3 eye = camera.eye();
   std::optional<glm::dvec2> uv = ParamsAtXY(*model.surface, {eye.x, eye.y});
   std::optional<double> ground;
   if (uv) {
     ground = model.surface->Position(uv->x, uv->y).z;
-  } else if (std::optional<double> z = dem.ElevationAt(eyeCrs)) {
+  } else if (std::optional<double> z = dem.ElevationAt({view.eastingM, view.northingM})) {
     ground = *z * ve;
   }
-  if (ground) {
-    model.groundUnderEyeM = *ground;
-    if (eye.z <= *ground)
-      ThrowData(info.path + ": the viewpoint elevation " + Metres(eye.z) +
-                " m is below the terrain surface there (" + Metres(*ground) +
-                " m at vertical exaggeration " + FormatNumber(ve) + ")");
-  }
+  if (!ground) return;
+  model.groundUnderEyeM = *ground;
+  if (eye.z <= *ground)
+    ThrowData(dem.info().path + ": the viewpoint elevation " + Metres(eye.z) +
+              " m is below the terrain surface there (" + Metres(*ground) +
+              " m at vertical exaggeration " + FormatNumber(ve) + ")");
+}
+
+}  // namespace
+
+// The model in stages: viewpoint checks, the crop, the resampled grid, its voids, the
+// surface, and the eye above it; each stage is a step above.
+TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params) {
+  Timer timer;
+  TerrainModel model;
+  const DemInfo& info = dem.info();
+  CheckViewpointOnDem(dem, camera);
+  std::optional<Box2> cropCrs = ChooseCrop(camera, info, params, model);
+  if (!cropCrs) return model;
+  GridSpan span = ResampleGrid(dem, camera, params, *cropCrs, model);
+  WarnAboutRead(info, params, span, model);
+  MarkDataEdges(info.footprintBox, model);
+  CheckAndFillVoids(info, camera.originXY(), params, model);
+  WarnAboutNodataOutside(info, params, model);
+  model.ingestSeconds = timer.Lap();
+
+  model.surface.emplace(
+      NetFromGrid(model.grid, camera.originXY(), camera.params().verticalExaggeration));
+  model.surfaceSeconds = timer.Lap();
+  CheckEyeAboveSurface(dem, camera, model);
   return model;
 }
 
