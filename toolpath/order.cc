@@ -174,6 +174,14 @@ double CellFor(const std::vector<glm::dvec2>& pts) {
   return std::max({1e-3, 2.0 * std::sqrt(area / n), side / n});
 }
 
+// Node 2i is path i's first point, 2i+1 its last.
+std::vector<glm::dvec2> EndpointNodes(const std::vector<PenPath>& paths) {
+  std::vector<glm::dvec2> nodes(2 * paths.size());
+  for (size_t i = 0; i < paths.size(); ++i)
+    nodes[2 * i] = paths[i].pts.front(), nodes[2 * i + 1] = paths[i].pts.back();
+  return nodes;
+}
+
 }  // namespace
 
 PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelModel& model,
@@ -181,9 +189,7 @@ PenPlan OrderGreedy(std::vector<PenPath> paths, glm::dvec2 home, const TravelMod
   PenPlan plan;
   plan.homeMm = home;
   const size_t n = paths.size();
-  std::vector<glm::dvec2> ends(2 * n);
-  for (size_t i = 0; i < n; ++i)
-    ends[2 * i] = paths[i].pts.front(), ends[2 * i + 1] = paths[i].pts.back();
+  const std::vector<glm::dvec2> ends = EndpointNodes(paths);
   const PointGrid grid(ends, CellFor(ends));
   std::vector<uint8_t> used(n, 0);
   glm::dvec2 at = home;
@@ -295,113 +301,158 @@ class Tour {
 
 }  // namespace
 
+namespace {
+
+constexpr int kNeighbours = 8;  // nearest other-path endpoints kept per node
+
+// The kNeighbours nearest other-path endpoints of every node, nearest first, padded with
+// UINT32_MAX. (Out of line, with TryOrOpt inline, the search's loop compiles as tightly as
+// one function: callgrind counts the same work.)
+[[gnu::noinline]] std::vector<uint32_t> NearestEndpoints(const std::vector<glm::dvec2>& nodes) {
+  std::vector<uint32_t> nbr(nodes.size() * kNeighbours, UINT32_MAX);
+  const PointGrid grid(nodes, CellFor(nodes));
+  std::vector<std::pair<double, uint32_t>> found;
+  for (uint32_t a = 0; a < nodes.size(); ++a) {
+    grid.Nearest(
+        nodes[a], kNeighbours, [&](uint32_t b) { return b / 2 != a / 2; }, found);
+    for (size_t k = 0; k < found.size(); ++k) nbr[a * kNeighbours + k] = found[k].second;
+  }
+  return nbr;
+}
+
+// Paths 0..n-1 in a seeded shuffle, so runs are repeatable.
+std::deque<uint32_t> SeededOrder(size_t n, uint64_t seed) {
+  std::vector<uint32_t> ids(n);
+  for (uint32_t i = 0; i < n; ++i) ids[i] = i;
+  uint64_t s = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+  for (size_t i = n - 1; i > 0; --i) {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    std::swap(ids[i], ids[(s >> 33) % (i + 1)]);
+  }
+  return std::deque<uint32_t>(ids.begin(), ids.end());
+}
+
+// 2-opt and Or-opt on a tour's pen-up moves, over a work queue of paths whose
+// surroundings changed (don't-look bits).
+class LocalSearch {
+ public:
+  LocalSearch(const PenPlan& plan, const TravelModel& model, uint64_t seed)
+      : plan_(plan),
+        model_(model),
+        nodes_(EndpointNodes(plan.paths)),
+        nbr_(NearestEndpoints(nodes_)),
+        tour_(plan),
+        queue_(SeededOrder(plan.paths.size(), seed)),
+        queued_(plan.paths.size(), 1) {}
+
+  // Looks at queued paths until none is left (true) or `maxLooks` looks are spent.
+  bool Run(int64_t maxLooks) {
+    int64_t looks = 0;
+    while (!queue_.empty() && looks++ < maxLooks) {
+      const uint32_t p = queue_.front();
+      queue_.pop_front();
+      queued_[p] = 0;
+      if (Look(p)) {
+        // Neighbours of the changed edges get another look.
+        for (int e = 0; e < 2; ++e)
+          for (int k = 0; k < kNeighbours; ++k) {
+            const uint32_t q = nbr_[(2 * p + e) * kNeighbours + k];
+            if (q != UINT32_MAX) Push(q / 2);
+          }
+      }
+    }
+    return queue_.empty();
+  }
+  const Tour& tour() const { return tour_; }
+
+ private:
+  double T(glm::dvec2 a, glm::dvec2 b) const { return model_.TravelSeconds(glm::distance(a, b)); }
+  void Push(uint32_t path) {
+    if (!queued_[path]) queued_[path] = 1, queue_.push_back(path);
+  }
+
+  // Tries both ends of path p against their neighbours; makes the first improving move
+  // and queues p and the neighbour's path.
+  bool Look(uint32_t p) {
+    for (int e = 0; e < 2; ++e) {
+      const uint32_t x = 2 * p + static_cast<uint32_t>(e);
+      const bool xEnd = tour_.IsEnd(x);
+      const int64_t px = tour_.Pos(p);
+      for (int k = 0; k < kNeighbours; ++k) {
+        const uint32_t q = nbr_[x * kNeighbours + k];
+        if (q == UINT32_MAX) break;
+        const bool qEnd = tour_.IsEnd(q);
+        const int64_t pq = tour_.Pos(q / 2);
+        if (xEnd == qEnd ? TryTwoOpt(xEnd, px, pq) : TryOrOpt(p, e, qEnd, px, pq)) {
+          Push(p);
+          Push(q / 2);
+          return true;
+        }
+      }
+    }
+    return false;
+  }
+
+  // 2-opt: the travel edges leaving both ends (E side) or entering both starts
+  // (S side) are swapped for X-Q and their partners' edge, when that is faster.
+  bool TryTwoOpt(bool xEnd, int64_t px, int64_t pq) {
+    int64_t a, b;  // travel edges (E[a], S[a+1]) and (E[b], S[b+1]), a < b
+    if (xEnd)
+      a = std::min(px, pq), b = std::max(px, pq);
+    else
+      a = std::min(px, pq) - 1, b = std::max(px, pq) - 1;
+    if (a == b) return false;
+    const double delta = T(tour_.E(a), tour_.S(a + 1)) + T(tour_.E(b), tour_.S(b + 1)) -
+                         T(tour_.E(a), tour_.E(b)) - T(tour_.S(a + 1), tour_.S(b + 1));
+    if (delta <= 1e-9) return false;
+    tour_.Reverse(a + 1, b);
+    return true;
+  }
+
+  // Or-opt: moves path p (at position px) next to Q's path (at pq), its end e facing Q,
+  // when that is faster.
+  [[gnu::always_inline]] bool TryOrOpt(uint32_t p, int e, bool qEnd, int64_t px, int64_t pq) {
+    const int64_t i = px;
+    const double removeGain = T(tour_.E(i - 1), tour_.S(i)) + T(tour_.E(i), tour_.S(i + 1)) -
+                              T(tour_.E(i - 1), tour_.S(i + 1));
+    // Q is an end: insert after pq with X as p's new start; Q a start: before pq with X as
+    // p's end.
+    const int64_t j = qEnd ? pq : pq - 1;  // insert between j and j+1
+    if (j == i || j == i - 1) return false;
+    const glm::dvec2 other = e == 0 ? plan_.paths[p].pts.back() : plan_.paths[p].pts.front();
+    const glm::dvec2 xp = nodes_[2 * p + static_cast<uint32_t>(e)];
+    const glm::dvec2 in = qEnd ? xp : other, out = qEnd ? other : xp;
+    const double addCost =
+        T(tour_.E(j), in) + T(out, tour_.S(j + 1)) - T(tour_.E(j), tour_.S(j + 1));
+    if (removeGain - addCost <= 1e-9) return false;
+    // After the move p's start must be `in`.
+    const bool startIsFirst = in == plan_.paths[p].pts.front();
+    tour_.Move(i, j, startIsFirst != tour_.IsEnd(2 * p + 1));
+    return true;
+  }
+
+  const PenPlan& plan_;
+  const TravelModel& model_;
+  const std::vector<glm::dvec2> nodes_;
+  const std::vector<uint32_t> nbr_;  // kNeighbours per node
+  Tour tour_;
+  std::deque<uint32_t> queue_;
+  std::vector<uint8_t> queued_;
+};
+
+}  // namespace
+
+// Local search from the given order: neighbour lists, a seeded work queue, then 2-opt
+// and Or-opt moves until no path improves or the work bound is spent.
 bool ImproveOrder(PenPlan& plan, const TravelModel& model, int passes, uint64_t seed) {
   const size_t n = plan.paths.size();
   if (n < 3) return true;
   // The work bound: looks at a path (its two ends against their neighbours), not seconds.
   const int64_t maxLooks = static_cast<int64_t>(std::max(passes, 0)) * static_cast<int64_t>(n);
-  std::vector<glm::dvec2> nodes(2 * n);
-  for (size_t i = 0; i < n; ++i)
-    nodes[2 * i] = plan.paths[i].pts.front(), nodes[2 * i + 1] = plan.paths[i].pts.back();
-  // K nearest other-path endpoints of every node.
-  constexpr int kNeighbours = 8;
-  std::vector<uint32_t> nbr(2 * n * kNeighbours, UINT32_MAX);
-  {
-    const PointGrid grid(nodes, CellFor(nodes));
-    std::vector<std::pair<double, uint32_t>> found;
-    for (uint32_t a = 0; a < 2 * n; ++a) {
-      grid.Nearest(
-          nodes[a], kNeighbours, [&](uint32_t b) { return b / 2 != a / 2; }, found);
-      for (size_t k = 0; k < found.size(); ++k) nbr[a * kNeighbours + k] = found[k].second;
-    }
-  }
-  Tour tour(plan);
-  auto t = [&](glm::dvec2 a, glm::dvec2 b) { return model.TravelSeconds(glm::distance(a, b)); };
-  // Work queue of paths whose surroundings changed (don't-look bits), in a
-  // seeded order so runs are repeatable.
-  std::deque<uint32_t> queue;
-  std::vector<uint8_t> queued(n, 1);
-  {
-    std::vector<uint32_t> ids(n);
-    for (uint32_t i = 0; i < n; ++i) ids[i] = i;
-    uint64_t s = seed * 6364136223846793005ULL + 1442695040888963407ULL;
-    for (size_t i = n - 1; i > 0; --i) {
-      s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-      std::swap(ids[i], ids[(s >> 33) % (i + 1)]);
-    }
-    queue.assign(ids.begin(), ids.end());
-  }
-  auto push = [&](uint32_t path) {
-    if (!queued[path]) queued[path] = 1, queue.push_back(path);
-  };
-  int64_t looks = 0;
-  while (!queue.empty() && looks++ < maxLooks) {
-    const uint32_t p = queue.front();
-    queue.pop_front();
-    queued[p] = 0;
-    bool improved = false;
-    for (int e = 0; e < 2 && !improved; ++e) {
-      const uint32_t x = 2 * p + static_cast<uint32_t>(e);
-      const bool xEnd = tour.IsEnd(x);
-      const int64_t px = tour.Pos(p);
-      for (int k = 0; k < kNeighbours && !improved; ++k) {
-        const uint32_t q = nbr[x * kNeighbours + k];
-        if (q == UINT32_MAX) break;
-        const bool qEnd = tour.IsEnd(q);
-        const int64_t pq = tour.Pos(q / 2);
-        if (xEnd == qEnd) {
-          // 2-opt: the travel edges leaving both ends (E side) or entering both
-          // starts (S side) are swapped for X-Q and their partners' edge.
-          int64_t a, b;  // travel edges (E[a], S[a+1]) and (E[b], S[b+1]), a < b
-          if (xEnd)
-            a = std::min(px, pq), b = std::max(px, pq);
-          else
-            a = std::min(px, pq) - 1, b = std::max(px, pq) - 1;
-          if (a == b) continue;
-          const double delta = t(tour.E(a), tour.S(a + 1)) + t(tour.E(b), tour.S(b + 1)) -
-                               t(tour.E(a), tour.E(b)) - t(tour.S(a + 1), tour.S(b + 1));
-          if (delta > 1e-9) {
-            tour.Reverse(a + 1, b);
-            improved = true;
-          }
-        } else {
-          // Or-opt: move path p next to Q, X facing Q.
-          const int64_t i = px;
-          const double removeGain = t(tour.E(i - 1), tour.S(i)) + t(tour.E(i), tour.S(i + 1)) -
-                                    t(tour.E(i - 1), tour.S(i + 1));
-          // Q is an end: insert after pq with X as p's new start; Q a start: before pq with X as
-          // p's end.
-          const int64_t j = qEnd ? pq : pq - 1;  // insert between j and j+1
-          if (j == i || j == i - 1) continue;
-          const glm::dvec2 other = e == 0 ? plan.paths[p].pts.back() : plan.paths[p].pts.front();
-          const glm::dvec2 xp = nodes[x];
-          const glm::dvec2 in = qEnd ? xp : other, out = qEnd ? other : xp;
-          const double addCost =
-              t(tour.E(j), in) + t(out, tour.S(j + 1)) - t(tour.E(j), tour.S(j + 1));
-          if (removeGain - addCost > 1e-9) {
-            // After the move p's start must be `in`.
-            const bool startIsFirst = in == plan.paths[p].pts.front();
-            tour.Move(i, j, startIsFirst != tour.IsEnd(2 * p + 1));
-            improved = true;
-          }
-        }
-        if (improved) {
-          push(p);
-          push(q / 2);
-        }
-      }
-    }
-    if (improved) {
-      // Neighbours of the changed edges get another look.
-      for (int e = 0; e < 2; ++e)
-        for (int k = 0; k < kNeighbours; ++k) {
-          const uint32_t q = nbr[(2 * p + e) * kNeighbours + k];
-          if (q != UINT32_MAX) push(q / 2);
-        }
-    }
-  }
-  tour.Apply(plan);
-  return queue.empty();
+  LocalSearch search(plan, model, seed);
+  const bool converged = search.Run(maxLooks);
+  search.tour().Apply(plan);
+  return converged;
 }
 
 }  // namespace penrelief::toolpath
