@@ -181,109 +181,161 @@ void Motion::Replan() {
   }
 }
 
+namespace {
+
+// What integrating one block needs of it: its length (mm), acceleration, nominal speed
+// squared, and the exit speed squared the planner allows.
+struct Ramp {
+  double length, accel, nominalSqr, exitSqr;
+};
+
+// Integration within one time slice: distance along the block, speed, time used of dt.
+struct Slice {
+  double done, speed, used, dt;
+};
+
+// GRBL's ramp states within a block; kStopped ends the slice where the motion stops.
+enum Phase { kAccel, kCruise, kDecel, kDecelToNominal, kStopped };
+
+// Ends a phase inside the slice: `step` further, at `endSpeed`, after `t` seconds more.
+void Reach(Slice& s, double step, double endSpeed, double t) {
+  s.done += step;
+  s.speed = endSpeed;
+  s.used += t;
+}
+
+// Spends the rest of the slice at constant acceleration `a` (negative while braking).
+void SpendRest(Slice& s, double a, double rest) {
+  s.done += s.speed * rest + 0.5 * a * rest * rest;
+  s.speed += a * rest;
+  s.used = s.dt;
+}
+
+// The ramp state a slice starts in: braking under a hold or on the braking curve, down to
+// a lowered nominal rate, accelerating below it, or cruising at it.
+Phase StartPhase(const Ramp& r, const Slice& s, bool hold) {
+  if (hold) return kDecel;
+  const double a = r.accel, speed = s.speed;
+  double curveSqr = r.exitSqr + 2 * a * (r.length - s.done);
+  double nominal = std::sqrt(r.nominalSqr);
+  if (speed * speed >= curveSqr * (1 - 1e-9)) return kDecel;
+  // An override lowered the rate (GRBL's RAMP_DECEL_OVERRIDE).
+  if (speed > nominal * (1 + 1e-9)) return kDecelToNominal;
+  if (speed < nominal * (1 - 1e-12)) return kAccel;
+  return kCruise;
+}
+
+// Accelerates until the nominal speed or the braking curve, whichever comes first.
+Phase Accelerate(const Ramp& r, Slice& s) {
+  const double a = r.accel, rest = s.dt - s.used;
+  double curveSqr = r.exitSqr + 2 * a * (r.length - s.done);
+  double toCurve = (curveSqr - s.speed * s.speed) / (4 * a);
+  double toNominal = (r.nominalSqr - s.speed * s.speed) / (2 * a);
+  double step = std::fmin(std::fmin(toCurve, toNominal), r.length - s.done);
+  if (step < 0) step = 0;
+  double endSpeed = std::sqrt(s.speed * s.speed + 2 * a * step);
+  double t = (endSpeed - s.speed) / a;
+  if (rest >= t) {
+    Reach(s, step, endSpeed, t);
+    return toNominal <= toCurve ? kCruise : kDecel;
+  }
+  SpendRest(s, a, rest);
+  return kAccel;
+}
+
+// Decelerates down to a nominal rate an override lowered, then cruises.
+Phase DecelerateToNominal(const Ramp& r, Slice& s) {
+  const double a = r.accel, rest = s.dt - s.used;
+  double toNominal = (s.speed * s.speed - r.nominalSqr) / (2 * a);
+  double step = std::fmax(0.0, std::fmin(toNominal, r.length - s.done));
+  double endSpeed = std::sqrt(std::fmax(0.0, s.speed * s.speed - 2 * a * step));
+  double t = (s.speed - endSpeed) / a;
+  if (rest >= t) {
+    Reach(s, step, endSpeed, t);
+    return kCruise;
+  }
+  SpendRest(s, -a, rest);
+  return kDecelToNominal;
+}
+
+// Cruises to where braking to the exit speed must begin.
+Phase Cruise(const Ramp& r, Slice& s) {
+  if (s.speed <= 0) return kStopped;
+  const double a = r.accel, rest = s.dt - s.used;
+  double decelAt = r.length - (s.speed * s.speed - r.exitSqr) / (2 * a);
+  double step = std::fmax(0.0, decelAt - s.done);
+  double t = step / s.speed;
+  if (rest >= t) {
+    s.done += step;
+    s.used += t;
+    return kDecel;
+  }
+  s.done += s.speed * rest;
+  s.used = s.dt;
+  return kCruise;
+}
+
+// Brakes to the block's end or, under a hold, to a stop inside it.
+Phase Decelerate(const Ramp& r, Slice& s, bool hold) {
+  if (s.speed <= 0) {
+    s.speed = 0;
+    return kStopped;  // a hold is complete (or a degenerate stop)
+  }
+  const double a = r.accel, rest = s.dt - s.used;
+  double left = r.length - s.done;
+  double endSqr = s.speed * s.speed - 2 * a * left;
+  if (endSqr >= 0 || !hold) {
+    double endSpeed = std::sqrt(std::fmax(0.0, endSqr));
+    double t = (s.speed - endSpeed) / a;
+    if (rest >= t) {
+      s.done = r.length;
+      s.speed = endSpeed;
+      s.used += t;
+    } else {
+      SpendRest(s, -a, rest);
+    }
+    return kDecel;
+  }
+  double t = s.speed / a;  // stops inside this block
+  if (rest >= t) {
+    s.done += 0.5 * s.speed * t;
+    s.speed = 0;
+    s.used += t;
+    return kStopped;
+  }
+  SpendRest(s, -a, rest);
+  return kDecel;
+}
+
+}  // namespace
+
+// Steps the block's ramp state machine (GRBL's st_prep_buffer ramps) until the slice is
+// used, the block ends or the motion stops.
 double Motion::Integrate(const Block& b, double exitSqr, double& done, double& speed,
                          double dt) const {
-  const double length = b.mm, a = b.accel;
-  double used = 0;
-  enum Phase { kAccel, kCruise, kDecel, kDecelToNominal } phase;
-  if (hold_) {
-    phase = kDecel;
-  } else {
-    double curveSqr = exitSqr + 2 * a * (length - done);
-    double nominal = std::sqrt(b.nominalSqr);
-    if (speed * speed >= curveSqr * (1 - 1e-9)) {
-      phase = kDecel;
-    } else if (speed > nominal * (1 + 1e-9)) {
-      phase = kDecelToNominal;  // an override lowered the rate (GRBL's RAMP_DECEL_OVERRIDE)
-    } else if (speed < nominal * (1 - 1e-12)) {
-      phase = kAccel;
-    } else {
-      phase = kCruise;
+  const Ramp r{b.mm, b.accel, b.nominalSqr, exitSqr};
+  Slice s{done, speed, 0.0, dt};
+  Phase phase = StartPhase(r, s, hold_);
+  while (phase != kStopped && s.used < dt && s.done < r.length) {
+    switch (phase) {
+      case kAccel:
+        phase = Accelerate(r, s);
+        break;
+      case kDecelToNominal:
+        phase = DecelerateToNominal(r, s);
+        break;
+      case kCruise:
+        phase = Cruise(r, s);
+        break;
+      default:
+        phase = Decelerate(r, s, hold_);
+        break;
     }
   }
-  while (used < dt && done < length) {
-    double rest = dt - used;
-    if (phase == kAccel) {
-      double curveSqr = exitSqr + 2 * a * (length - done);
-      double toCurve = (curveSqr - speed * speed) / (4 * a);
-      double toNominal = (b.nominalSqr - speed * speed) / (2 * a);
-      double step = std::fmin(std::fmin(toCurve, toNominal), length - done);
-      if (step < 0) step = 0;
-      double endSpeed = std::sqrt(speed * speed + 2 * a * step);
-      double t = (endSpeed - speed) / a;
-      if (rest >= t) {
-        done += step;
-        speed = endSpeed;
-        used += t;
-        phase = toNominal <= toCurve ? kCruise : kDecel;
-      } else {
-        done += speed * rest + 0.5 * a * rest * rest;
-        speed += a * rest;
-        used = dt;
-      }
-    } else if (phase == kDecelToNominal) {
-      double toNominal = (speed * speed - b.nominalSqr) / (2 * a);
-      double step = std::fmax(0.0, std::fmin(toNominal, length - done));
-      double endSpeed = std::sqrt(std::fmax(0.0, speed * speed - 2 * a * step));
-      double t = (speed - endSpeed) / a;
-      if (rest >= t) {
-        done += step;
-        speed = endSpeed;
-        used += t;
-        phase = kCruise;
-      } else {
-        done += speed * rest - 0.5 * a * rest * rest;
-        speed -= a * rest;
-        used = dt;
-      }
-    } else if (phase == kCruise) {
-      if (speed <= 0) return used;
-      double decelAt = length - (speed * speed - exitSqr) / (2 * a);
-      double step = std::fmax(0.0, decelAt - done);
-      double t = step / speed;
-      if (rest >= t) {
-        done += step;
-        used += t;
-        phase = kDecel;
-      } else {
-        done += speed * rest;
-        used = dt;
-      }
-    } else {
-      if (speed <= 0) {
-        speed = 0;
-        return used;  // a hold is complete (or a degenerate stop)
-      }
-      double left = length - done;
-      double endSqr = speed * speed - 2 * a * left;
-      if (endSqr >= 0 || !hold_) {
-        double endSpeed = std::sqrt(std::fmax(0.0, endSqr));
-        double t = (speed - endSpeed) / a;
-        if (rest >= t) {
-          done = length;
-          speed = endSpeed;
-          used += t;
-        } else {
-          done += speed * rest - 0.5 * a * rest * rest;
-          speed -= a * rest;
-          used = dt;
-        }
-      } else {
-        double t = speed / a;  // stops inside this block
-        if (rest >= t) {
-          done += 0.5 * speed * t;
-          speed = 0;
-          used += t;
-          return used;
-        }
-        done += speed * rest - 0.5 * a * rest * rest;
-        speed -= a * rest;
-        used = dt;
-      }
-    }
-  }
-  if (done > length) done = length;
-  return used;
+  done = s.done;
+  speed = s.speed;
+  if (phase != kStopped && done > r.length) done = r.length;
+  return s.used;
 }
 
 void Motion::Report() {
