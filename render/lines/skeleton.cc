@@ -16,10 +16,9 @@ constexpr int kDy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 // Upstream area that gives the widest line, in thresholds.
 constexpr double kFullWidthAreas = 100.0;
 
-}  // namespace
-
-FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sign,
-                   const SurfaceExists& exists) {
+// The flow grid's samples: parameters, world points, and whether the surface exists there.
+FlowGrid SampleFlowGrid(const terrain::BSplineSurface& s, int samplesPerSpan,
+                        const SurfaceExists& exists) {
   FlowGrid f;
   const int k = std::max(1, samplesPerSpan);
   f.nx = s.patchesU() * k + 1;
@@ -27,25 +26,34 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
   for (int i = 0; i < f.nx; ++i) f.us.push_back(static_cast<double>(i) / k);
   for (int j = 0; j < f.ny; ++j) f.vs.push_back(static_cast<double>(j) / k);
   const size_t n = static_cast<size_t>(f.nx) * f.ny;
-  {
-    std::vector<terrain::SurfacePoint> pts(n);
-    s.EvaluateGrid(f.us, f.vs, pts);
-    f.world.resize(n);
-    f.inside.assign(n, 1);
-    for (size_t q = 0; q < n; ++q) {
-      f.world[q] = pts[q].p;
-      if (exists && !exists(pts[q].p)) f.inside[q] = 0;
-    }
+  std::vector<terrain::SurfacePoint> pts(n);
+  s.EvaluateGrid(f.us, f.vs, pts);
+  f.world.resize(n);
+  f.inside.assign(n, 1);
+  for (size_t q = 0; q < n; ++q) {
+    f.world[q] = pts[q].p;
+    if (exists && !exists(pts[q].p)) f.inside[q] = 0;
   }
+  return f;
+}
+
+// The depression-filled surface: each sample's filled height, the sample it was flooded
+// from, and the flood's pop order (filled height never decreases along it).
+struct Flood {
+  std::vector<double> filled;
+  std::vector<uint32_t> floodFrom;
+  std::vector<uint32_t> order;
+};
+
+// Priority-Flood: from the outlets (the grid's edge and samples beside the
+// outside) inwards in order of filled height; a sample reached from a lower
+// one is raised to it, so every depression drains over its spill point.
+Flood PriorityFlood(const FlowGrid& f, int sign) {
+  const size_t n = f.world.size();
   auto height = [&](size_t q) { return sign * f.world[q].z; };
-  // Priority-Flood: from the outlets (the grid's edge and samples beside the
-  // outside) inwards in order of filled height; a sample reached from a lower
-  // one is raised to it, so every depression drains over its spill point.
-  std::vector<double> filled(n, 0.0);
-  std::vector<uint32_t> floodFrom(n, FlowGrid::kNoReceiver);
+  Flood fl{std::vector<double>(n, 0.0), std::vector<uint32_t>(n, FlowGrid::kNoReceiver), {}};
   std::vector<uint8_t> seen(n, 0);
-  std::vector<uint32_t> order;  // pop order: filled height never decreases
-  order.reserve(n);
+  fl.order.reserve(n);
   using Item = std::pair<double, uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   auto isOutlet = [&](int i, int j) {
@@ -58,14 +66,14 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
     for (int i = 0; i < f.nx; ++i) {
       size_t q = static_cast<size_t>(j) * f.nx + i;
       if (!f.inside[q] || !isOutlet(i, j)) continue;
-      filled[q] = height(q);
+      fl.filled[q] = height(q);
       seen[q] = 1;
-      open.push({filled[q], static_cast<uint32_t>(q)});
+      open.push({fl.filled[q], static_cast<uint32_t>(q)});
     }
   while (!open.empty()) {
     auto [h, q] = open.top();
     open.pop();
-    order.push_back(q);
+    fl.order.push_back(q);
     int i = static_cast<int>(q % static_cast<uint32_t>(f.nx)),
         j = static_cast<int>(q / static_cast<uint32_t>(f.nx));
     for (int d = 0; d < 8; ++d) {
@@ -74,28 +82,33 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
       size_t r = static_cast<size_t>(b) * f.nx + a;
       if (seen[r] || !f.inside[r]) continue;
       seen[r] = 1;
-      filled[r] = std::max(height(r), h);
-      floodFrom[r] = q;
-      open.push({filled[r], static_cast<uint32_t>(r)});
+      fl.filled[r] = std::max(height(r), h);
+      fl.floodFrom[r] = q;
+      open.push({fl.filled[r], static_cast<uint32_t>(r)});
     }
   }
-  // D8 on the filled surface: the steepest lower neighbour; on a filled flat
-  // the sample it was flooded from (earlier in the order, no higher), so
-  // every path ends at an outlet and none loops. Water leaves the surface
-  // at an outlet (it does not run along the grid's edge).
-  f.receiver.assign(n, FlowGrid::kNoReceiver);
-  for (uint32_t q : order) {
-    if (floodFrom[q] == FlowGrid::kNoReceiver) continue;
+  return fl;
+}
+
+// D8 on the filled surface: the steepest lower neighbour; on a filled flat
+// the sample it was flooded from (earlier in the order, no higher), so
+// every path ends at an outlet and none loops. Water leaves the surface
+// at an outlet (it does not run along the grid's edge).
+void AssignReceivers(const Flood& fl, FlowGrid& f) {
+  f.receiver.assign(f.world.size(), FlowGrid::kNoReceiver);
+  for (uint32_t q : fl.order) {
+    if (fl.floodFrom[q] == FlowGrid::kNoReceiver) continue;
     int i = static_cast<int>(q % static_cast<uint32_t>(f.nx)),
         j = static_cast<int>(q / static_cast<uint32_t>(f.nx));
     double best = 0.0;
-    uint32_t to = floodFrom[q];
+    uint32_t to = fl.floodFrom[q];
     for (int d = 0; d < 8; ++d) {
       int a = i + kDx[d], b = j + kDy[d];
       if (a < 0 || b < 0 || a >= f.nx || b >= f.ny) continue;
       size_t r = static_cast<size_t>(b) * f.nx + a;
-      if (!f.inside[r] || !(filled[r] < filled[q])) continue;
-      double drop = (filled[q] - filled[r]) / glm::length(glm::dvec2(f.world[r] - f.world[q]));
+      if (!f.inside[r] || !(fl.filled[r] < fl.filled[q])) continue;
+      double drop =
+          (fl.filled[q] - fl.filled[r]) / glm::length(glm::dvec2(f.world[r] - f.world[q]));
       if (drop > best) {
         best = drop;
         to = static_cast<uint32_t>(r);
@@ -103,8 +116,11 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
     }
     f.receiver[q] = to;
   }
-  // Upstream area: each sample's ground cell, passed down in reverse order.
-  f.areaM2.assign(n, 0.0);
+}
+
+// Upstream area: each sample's ground cell, passed down in reverse flood order.
+void AccumulateArea(const std::vector<uint32_t>& order, FlowGrid& f) {
+  f.areaM2.assign(f.world.size(), 0.0);
   for (uint32_t q : order) {
     int i = static_cast<int>(q % static_cast<uint32_t>(f.nx)),
         j = static_cast<int>(q / static_cast<uint32_t>(f.nx));
@@ -118,6 +134,17 @@ FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sig
   }
   for (auto it = order.rbegin(); it != order.rend(); ++it)
     if (f.receiver[*it] != FlowGrid::kNoReceiver) f.areaM2[f.receiver[*it]] += f.areaM2[*it];
+}
+
+}  // namespace
+
+// Drainage on the sampled surface: fill depressions, route D8, accumulate area.
+FlowGrid RouteFlow(const terrain::BSplineSurface& s, int samplesPerSpan, int sign,
+                   const SurfaceExists& exists) {
+  FlowGrid f = SampleFlowGrid(s, samplesPerSpan, exists);
+  const Flood flood = PriorityFlood(f, sign);
+  AssignReceivers(flood, f);
+  AccumulateArea(flood.order, f);
   return f;
 }
 
