@@ -114,104 +114,139 @@ bool PtyServer::Reopen(std::string* error) {
   return OpenPty(error) && Link(error);
 }
 
-void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
-  const double started = SteadySeconds(), servedBefore = stats_.servedWallS;
-  bool connected = false;
-  bool quiet = false;     // speed 0: the client let a grace pass; the clock runs until it sends
-  double heldSince = -1;  // speed 0: when the clock began to wait for the client
-  double lastWall = started;
-  uint8_t buf[4096];
-  // Device to host: what has arrived goes out, or nowhere without a client.
-  auto flushOutput = [&]() {
+namespace {
+
+// A serving session's state across the turns of Serve's loop: the client, the clock's
+// hold for it (speed 0), and the wall time the clock last advanced to.
+class ServeLoop {
+ public:
+  ServeLoop(Simulator& sim, const ServeOptions& o, LinkStats& stats, double started)
+      : sim_(sim), o_(o), stats_(stats), lastWall_(started) {}
+
+  // 1. How long (seconds) the port may keep the loop waiting; `holding` while the clock
+  // waits for a client that owes bytes, until its grace runs out.
+  double Wait(bool busy, bool& holding) {
+    holding = false;
+    if (o_.speed > 0) return busy ? std::clamp(sim_.NextEventIn() / o_.speed, 0.0, 0.002) : 0.1;
+    if (!busy) return 0.1;
+    if (!connected_ || quiet_ || !sim_.AwaitsHost()) return 0;
+    const double now = SteadySeconds();
+    if (heldSince_ < 0) {
+      heldSince_ = now;
+      ++stats_.holds;
+    }
+    const double wait = o_.graceS - (now - heldSince_);
+    holding = wait > 0;
+    if (holding) return wait;
+    quiet_ = true;
+    heldSince_ = -1;
+    ++stats_.graceExpired;
+    return 0;
+  }
+
+  // 2. Clients come and go: no client holds the slave while POLLHUP alone is set.
+  // False when the client left and options.once ends serving.
+  bool FollowClient(const pollfd& p, int ready, bool busy) {
+    const bool hup = ready > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN);
+    if (hup) {
+      if (connected_) {
+        connected_ = false;
+        if (o_.once) return false;
+      }
+      if (!busy || o_.speed > 0) SleepSeconds(busy ? 0.002 : 0.01);
+    } else if (!connected_) {
+      // A client opened the device. A board that resets on DTR does so after
+      // a bootloader pause that lets the client finish configuring the port
+      // (a flush would otherwise eat the banner).
+      connected_ = true;
+      quiet_ = false;
+      ++stats_.clients;
+      if (o_.once || o_.resetOnOpen) {
+        SleepSeconds(0.05);
+        sim_.Reconnect();
+        lastWall_ = SteadySeconds();
+      }
+    }
+    return true;
+  }
+
+  // 3. Host to device: what the client sent, when one holds the port.
+  void ReadHost(int master, const pollfd& p, int ready) {
+    if (!(ready > 0 && (p.revents & POLLIN))) return;
+    const ssize_t n = read(master, buf_, sizeof buf_);
+    if (n > 0 && connected_) {
+      sim_.HostWrite(buf_, static_cast<size_t>(n));
+      // Only line bytes pay what the client owes: a '?' poll does not.
+      if (!std::all_of(buf_, buf_ + n, IsRealTime)) {
+        quiet_ = false;
+        heldSince_ = -1;
+      }
+    }
+  }
+
+  // 4. The machine's clock: paced by the wall, or from event to event.
+  void RunClock(int master) {
+    if (o_.speed > 0) {
+      const double now = SteadySeconds();
+      sim_.Advance((now - lastWall_) * o_.speed);
+      lastWall_ = now;
+      Flush(master);
+      return;
+    }
+    for (int i = 0; i < kEventsPerTurn && sim_.NextEventIn() < kNothingPending; ++i) {
+      if (connected_ && !quiet_ && sim_.AwaitsHost()) break;
+      sim_.Step();
+      if (Flush(master)) break;  // let the client react before time goes on
+    }
+    Flush(master);
+  }
+
+ private:
+  // Device to host: what has arrived goes out, or nowhere without a client; true when
+  // there was any.
+  bool Flush(int master) {
     bool wrote = false;
     size_t n;
-    while ((n = sim.HostRead(buf, sizeof buf)) > 0) {
+    while ((n = sim_.HostRead(buf_, sizeof buf_)) > 0) {
       wrote = true;
-      if (connected && !WriteAll(master_, buf, n)) connected = false;
+      if (connected_ && !WriteAll(master, buf_, n)) connected_ = false;
     }
     return wrote;
-  };
+  }
+
+  Simulator& sim_;
+  const ServeOptions& o_;
+  LinkStats& stats_;
+  bool connected_ = false;
+  bool quiet_ = false;     // speed 0: the client let a grace pass; the clock runs until it sends
+  double heldSince_ = -1;  // speed 0: when the clock began to wait for the client
+  double lastWall_;
+  uint8_t buf_[4096];
+};
+
+}  // namespace
+
+// Turns of: how long to wait, poll the port, follow the client, read the host, run the
+// clock (the steps of ServeLoop).
+void PtyServer::Serve(Simulator& sim, const ServeOptions& o) {
+  const double started = SteadySeconds(), servedBefore = stats_.servedWallS;
+  ServeLoop loop(sim, o, stats_, started);
   while (!(o.stop && *o.stop)) {
     stats_.servedWallS = servedBefore + SteadySeconds() - started;
     if (o.onTurn) o.onTurn();
     const int master = master_;  // onTurn may have reopened the port
-    // 1. How long the port may keep the loop waiting.
     const bool busy = sim.NextEventIn() < kNothingPending;
     bool holding = false;
-    double wait = 0.1;
-    if (o.speed > 0) {
-      if (busy) wait = std::clamp(sim.NextEventIn() / o.speed, 0.0, 0.002);
-    } else if (busy) {
-      wait = 0;
-      if (connected && !quiet && sim.AwaitsHost()) {
-        const double now = SteadySeconds();
-        if (heldSince < 0) {
-          heldSince = now;
-          ++stats_.holds;
-        }
-        wait = o.graceS - (now - heldSince);
-        holding = wait > 0;
-        if (!holding) {
-          quiet = true;
-          heldSince = -1;
-          ++stats_.graceExpired;
-          wait = 0;
-        }
-      }
-    }
+    const double wait = loop.Wait(busy, holding);
     pollfd p{master, POLLIN, 0};
     const double before = SteadySeconds();
     const int ready = poll(&p, 1, Milliseconds(wait));
     const double waited = SteadySeconds() - before;
     if (!busy) stats_.idleWallS += waited;
     if (holding) stats_.heldWallS += waited;
-    // 2. Clients come and go: no client holds the slave while POLLHUP alone is set.
-    const bool hup = ready > 0 && (p.revents & (POLLHUP | POLLERR)) && !(p.revents & POLLIN);
-    if (hup) {
-      if (connected) {
-        connected = false;
-        if (o.once) break;
-      }
-      if (!busy || o.speed > 0) SleepSeconds(busy ? 0.002 : 0.01);
-    } else if (!connected) {
-      // A client opened the device. A board that resets on DTR does so after
-      // a bootloader pause that lets the client finish configuring the port
-      // (a flush would otherwise eat the banner).
-      connected = true;
-      quiet = false;
-      ++stats_.clients;
-      if (o.once || o.resetOnOpen) {
-        SleepSeconds(0.05);
-        sim.Reconnect();
-        lastWall = SteadySeconds();
-      }
-    }
-    // 3. Host to device.
-    if (ready > 0 && (p.revents & POLLIN)) {
-      const ssize_t n = read(master, buf, sizeof buf);
-      if (n > 0 && connected) {
-        sim.HostWrite(buf, static_cast<size_t>(n));
-        // Only line bytes pay what the client owes: a '?' poll does not.
-        if (!std::all_of(buf, buf + n, IsRealTime)) {
-          quiet = false;
-          heldSince = -1;
-        }
-      }
-    }
-    // 4. The machine's clock: paced by the wall, or from event to event.
-    if (o.speed > 0) {
-      const double now = SteadySeconds();
-      sim.Advance((now - lastWall) * o.speed);
-      lastWall = now;
-      flushOutput();
-      continue;
-    }
-    for (int i = 0; i < kEventsPerTurn && sim.NextEventIn() < kNothingPending; ++i) {
-      if (connected && !quiet && sim.AwaitsHost()) break;
-      sim.Step();
-      if (flushOutput()) break;  // let the client react before time goes on
-    }
-    flushOutput();
+    if (!loop.FollowClient(p, ready, busy)) break;
+    loop.ReadHost(master, p, ready);
+    loop.RunClock(master);
   }
   stats_.servedWallS = servedBefore + SteadySeconds() - started;
 }
