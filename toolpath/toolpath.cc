@@ -27,6 +27,11 @@ glm::dvec2 AreaPoint(const machine::MachineProfile& m, double mx, double my) {
   return {ax, ay};
 }
 
+// The pen that draws line `l`: its layer's, or pen 0.
+int PenOf(const Drawing::Line& l, const std::vector<int>& layerPen) {
+  return l.layer < layerPen.size() ? layerPen[l.layer] : 0;
+}
+
 // The lines of `d` that pen `pen` draws.
 Drawing LinesOfPen(const Drawing& d, const std::vector<int>& layerPen, int pen) {
   Drawing out;
@@ -34,8 +39,7 @@ Drawing LinesOfPen(const Drawing& d, const std::vector<int>& layerPen, int pen) 
   out.pageHeightMm = d.pageHeightMm;
   out.layers = d.layers;
   for (const Drawing::Line& l : d.lines) {
-    const int p = l.layer < layerPen.size() ? layerPen[l.layer] : 0;
-    if (p != pen) continue;
+    if (PenOf(l, layerPen) != pen) continue;
     Drawing::Line copy = l;
     copy.first = static_cast<uint32_t>(out.pts.size());
     out.lines.push_back(copy);
@@ -94,29 +98,19 @@ void PartSeconds(const std::string& gcode, const machine::MachineProfile& m,
   }
 }
 
-}  // namespace
-
-ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& m,
-                            const ToolpathParams& rawParams, bool withBaselines,
-                            const std::vector<int>& layerPen) {
-  ToolpathResult r;
-  ToolpathStats& st = r.stats;
-  ToolpathStats::Times& times = st.times;
-  st.inputLines = static_cast<int64_t>(drawing.lines.size());
-  st.inputSegments = static_cast<int64_t>(drawing.SegmentCount());
-  PenPlan& plan = r.plan;
-  plan.homeMm = AreaPoint(m, 0.0, 0.0);
-  plan.parkMm = AreaPoint(m, m.parkXMm, m.parkYMm);
-  // The pens the layers use, in drawing order.
+// The pens the layers use, in drawing order (pen 0 for an empty drawing).
+std::vector<int> PensInDrawingOrder(const Drawing& drawing, const std::vector<int>& layerPen) {
   std::vector<int> used;
   for (const Drawing::Line& l : drawing.lines) {
-    const int p = l.layer < layerPen.size() ? layerPen[l.layer] : 0;
+    const int p = PenOf(l, layerPen);
     if (std::find(used.begin(), used.end(), p) == used.end()) used.push_back(p);
   }
   if (used.empty()) used.push_back(0);
-  const std::vector<int> order = machine::PenOrder(m, used, rawParams.penOrder);
+  return used;
+}
 
-  Timer timer;
+// The drawing placed on the machine's area, and checked there.
+Drawing PlaceDrawing(const Drawing& drawing, const machine::MachineProfile& m, ToolpathStats& st) {
   Drawing placed;
   if (drawing.lines.empty()) {
     placed = drawing;
@@ -126,29 +120,98 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfil
     placed = ApplyPlacement(drawing, pl, m);
   }
   CheckPlacedDrawing(placed, m);
-  times.place = timer.Lap();
+  return placed;
+}
+
+// One pen's placed lines chained, simplified and split into passes of its width.
+std::vector<PenPath> PenPaths(const Drawing& placedPen, const machine::MachineProfile& pm,
+                              const ToolpathParams& params, PenStats& ps, ToolpathStats& st,
+                              Timer& timer) {
+  ToolpathStats::Times& times = st.times;
+  const Drawing chained =
+      ChainLines(placedPen, params.chainToleranceMm, params.minLengthMm, &st.droppedLines);
+  st.chainedLines += static_cast<int64_t>(chained.lines.size());
+  st.segmentsBeforeSimplify += static_cast<int64_t>(chained.SegmentCount());
+  times.chain += timer.Lap();
+  double deviation = 0;
+  const Drawing simple = SimplifyLines(chained, params.simplifyToleranceMm, &deviation);
+  st.simplifyMaxDeviationMm = std::max(st.simplifyMaxDeviationMm, deviation);
+  st.segmentsAfterSimplify += static_cast<int64_t>(simple.SegmentCount());
+  times.simplify += timer.Lap();
+  std::vector<PenPath> paths = SplitIntoPasses(simple, pm.penWidthMm, &ps.passes);
+  st.passes += ps.passes;
+  times.passes += timer.Lap();
+  return paths;
+}
+
+// One pen's paths in drawing order from `start`: greedy with ink joins, then improved
+// as a job of its own (the work bound is per path).
+PenPlan OrderPen(std::vector<PenPath>&& paths, glm::dvec2 start, const machine::MachineProfile& m,
+                 const machine::MachineProfile& pm, const ToolpathParams& params, ToolpathStats& st,
+                 Timer& timer) {
+  ToolpathStats::Times& times = st.times;
+  const TravelModel model = TravelModel::From(pm);
+  std::unique_ptr<InkCoverage> coverage;
+  if (params.inkJoins && !paths.empty())
+    coverage = std::make_unique<InkCoverage>(paths, pm.penWidthMm, m.areaWidthMm, m.areaHeightMm,
+                                             params.joinPxPerMm);
+  times.coverage += timer.Lap();
+  const size_t pathCount = paths.size();
+  PenPlan part = OrderGreedy(std::move(paths), start, model, coverage.get(), params.maxJoinMm);
+  st.inkJoins += static_cast<int64_t>(pathCount - part.paths.size());
+  times.greedy += timer.Lap();
+  st.improveConverged &= ImproveOrder(part, model, params.orderPasses, params.seed);
+  times.improve += timer.Lap();
+  return part;
+}
+
+// The plan's totals, its G-code, and the job's and each pen's plot time.
+void EmitAndEstimate(const machine::MachineProfile& m, ToolpathResult& r, Timer& timer) {
+  ToolpathStats& st = r.stats;
+  const PenPlan& plan = r.plan;
+  st.optimizeSeconds = st.times.coverage + st.times.greedy + st.times.improve;
+  st.final.totals = Totals(plan);
+  for (size_t k = 0; k < st.pens.size(); ++k) st.pens[k].totals = PartTotals(plan, k);
+  st.penChanges = static_cast<int64_t>(plan.parts.size()) - 1;
+  r.gcode = EmitGcode(plan, m);
+  st.times.emit = timer.Lap();
+  st.final.plotSeconds = machine::EstimatePlotSeconds(r.gcode, m);
+  st.pens[0].plotSeconds = st.final.plotSeconds;
+  PartSeconds(r.gcode, m, st.pens);
+  st.times.estimate = timer.Lap();
+  st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
+}
+
+}  // namespace
+
+// Steps: the pens in order, placement, each pen's paths, the baselines, each pen's
+// order, then G-code and estimates.
+ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfile& m,
+                            const ToolpathParams& rawParams, bool withBaselines,
+                            const std::vector<int>& layerPen) {
+  ToolpathResult r;
+  ToolpathStats& st = r.stats;
+  st.inputLines = static_cast<int64_t>(drawing.lines.size());
+  st.inputSegments = static_cast<int64_t>(drawing.SegmentCount());
+  PenPlan& plan = r.plan;
+  plan.homeMm = AreaPoint(m, 0.0, 0.0);
+  plan.parkMm = AreaPoint(m, m.parkXMm, m.parkYMm);
+  const std::vector<int> order =
+      machine::PenOrder(m, PensInDrawingOrder(drawing, layerPen), rawParams.penOrder);
+
+  Timer timer;
+  const Drawing placed = PlaceDrawing(drawing, m, st);
+  st.times.place = timer.Lap();
   std::vector<Drawing> placedByPen;
   std::vector<std::vector<PenPath>> pathsByPen;
   for (int pen : order) {
     const machine::MachineProfile pm = machine::ForPen(m, static_cast<size_t>(pen));
     const ToolpathParams params = ResolveParams(rawParams, pm.penWidthMm);
     placedByPen.push_back(order.size() == 1 ? placed : LinesOfPen(placed, layerPen, pen));
-    const Drawing chained = ChainLines(placedByPen.back(), params.chainToleranceMm,
-                                       params.minLengthMm, &st.droppedLines);
-    st.chainedLines += static_cast<int64_t>(chained.lines.size());
-    st.segmentsBeforeSimplify += static_cast<int64_t>(chained.SegmentCount());
-    times.chain += timer.Lap();
-    double deviation = 0;
-    const Drawing simple = SimplifyLines(chained, params.simplifyToleranceMm, &deviation);
-    st.simplifyMaxDeviationMm = std::max(st.simplifyMaxDeviationMm, deviation);
-    st.segmentsAfterSimplify += static_cast<int64_t>(simple.SegmentCount());
-    times.simplify += timer.Lap();
     PenStats ps;
     ps.pen = pen;
-    pathsByPen.push_back(SplitIntoPasses(simple, pm.penWidthMm, &ps.passes));
-    st.passes += ps.passes;
+    pathsByPen.push_back(PenPaths(placedByPen.back(), pm, params, ps, st, timer));
     st.pens.push_back(ps);
-    times.passes += timer.Lap();
   }
   if (withBaselines) {
     MeasureBaselines(placedByPen, pathsByPen, order, plan, m, st);
@@ -157,34 +220,11 @@ ToolpathResult BuildPenPlan(const Drawing& drawing, const machine::MachineProfil
   for (size_t k = 0; k < order.size(); ++k) {
     const machine::MachineProfile pm = machine::ForPen(m, static_cast<size_t>(order[k]));
     const ToolpathParams params = ResolveParams(rawParams, pm.penWidthMm);
-    const TravelModel model = TravelModel::From(pm);
-    std::vector<PenPath>& paths = pathsByPen[k];
-    std::unique_ptr<InkCoverage> coverage;
-    if (params.inkJoins && !paths.empty())
-      coverage = std::make_unique<InkCoverage>(paths, pm.penWidthMm, m.areaWidthMm, m.areaHeightMm,
-                                               params.joinPxPerMm);
-    times.coverage += timer.Lap();
-    const size_t pathCount = paths.size();
-    PenPlan part = OrderGreedy(std::move(paths), k == 0 ? plan.homeMm : plan.parkMm, model,
-                               coverage.get(), params.maxJoinMm);
-    st.inkJoins += static_cast<int64_t>(pathCount - part.paths.size());
-    times.greedy += timer.Lap();
-    // The work bound is per path, so each pen's part is improved as a job of its own.
-    st.improveConverged &= ImproveOrder(part, model, params.orderPasses, params.seed);
-    times.improve += timer.Lap();
+    PenPlan part = OrderPen(std::move(pathsByPen[k]), k == 0 ? plan.homeMm : plan.parkMm, m, pm,
+                            params, st, timer);
     AppendPart(plan, order[k], std::move(part));
   }
-  st.optimizeSeconds = times.coverage + times.greedy + times.improve;
-  st.final.totals = Totals(plan);
-  for (size_t k = 0; k < st.pens.size(); ++k) st.pens[k].totals = PartTotals(plan, k);
-  st.penChanges = static_cast<int64_t>(plan.parts.size()) - 1;
-  r.gcode = EmitGcode(plan, m);
-  times.emit = timer.Lap();
-  st.final.plotSeconds = machine::EstimatePlotSeconds(r.gcode, m);
-  st.pens[0].plotSeconds = st.final.plotSeconds;
-  PartSeconds(r.gcode, m, st.pens);
-  times.estimate = timer.Lap();
-  st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
+  EmitAndEstimate(m, r, timer);
   return r;
 }
 
