@@ -182,12 +182,82 @@ std::string EmitGcode(const PenPlan& plan, const machine::MachineProfile& m) {
   return out;
 }
 
+namespace {
+
+// The modal state PenDownPolylines follows: G0/G1, G90/G91, G20/G21.
+struct ReadModal {
+  int motion = 0;
+  bool relative = false, inch = false;
+};
+
+// The words of one block that move the pen or the axes.
+struct BlockWords {
+  bool hasX = false, hasY = false, hasZ = false, m3 = false, m5 = false;
+  double nx = 0, ny = 0, nz = 0, s = -1;
+};
+
+// Reads one line's words (after ';' and inside parentheses are comments); G words
+// update `modal`.
+BlockWords ReadBlock(std::string line, ReadModal& modal) {
+  BlockWords w;
+  if (size_t c = line.find(';'); c != std::string::npos) line.resize(c);
+  for (size_t i = 0; i < line.size();) {
+    const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[i])));
+    if (c == '(') {
+      size_t close = line.find(')', i);
+      i = close == std::string::npos ? line.size() : close + 1;
+      continue;
+    }
+    if (!std::isalpha(static_cast<unsigned char>(c))) {
+      ++i;
+      continue;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(line.c_str() + i + 1, &end);
+    i = static_cast<size_t>(end - line.c_str());
+    if (c == 'G') {
+      const int g = static_cast<int>(std::lround(v));
+      if (g == 0 || g == 1) modal.motion = g;
+      if (g == 90) modal.relative = false;
+      if (g == 91) modal.relative = true;
+      if (g == 20) modal.inch = true;
+      if (g == 21) modal.inch = false;
+    } else if (c == 'M') {
+      const int mm = static_cast<int>(std::lround(v));
+      w.m3 |= mm == 3;
+      w.m5 |= mm == 5 || mm == 2 || mm == 30;
+    } else if (c == 'X') {
+      w.hasX = true, w.nx = v;
+    } else if (c == 'Y') {
+      w.hasY = true, w.ny = v;
+    } else if (c == 'Z') {
+      w.hasZ = true, w.nz = v;
+    } else if (c == 'S') {
+      w.s = v;
+    }
+  }
+  return w;
+}
+
+// Whether the pen is down after a block: the servo's M3 S / M5, or Z below the threshold.
+bool PenDownAfter(const BlockWords& w, double tz, bool penDown, const machine::MachineProfile& m) {
+  if (m.penKind != machine::PenKind::Servo) return tz <= machine::ZPenDownThresholdMm(m);
+  bool down = penDown;
+  if (w.m5) down = false;
+  if (w.m3) down = w.s < 0 ? true : w.s > machine::ServoThresholdS(m);
+  return down;
+}
+
+}  // namespace
+
+// Reads each block, moves to its target, and collects the G1 moves made while the pen is
+// down into polylines on the drawing area.
 std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
                                                       const machine::MachineProfile& m) {
   std::vector<std::vector<glm::dvec2>> out;
   double x = 0, y = 0, z = m.zUpMm;
-  bool penDown = false, relative = false, inch = false;
-  int motion = 0;
+  bool penDown = false;
+  ReadModal modal;
   size_t pos = 0;
   std::vector<glm::dvec2> cur;
   auto flush = [&]() {
@@ -202,63 +272,18 @@ std::vector<std::vector<glm::dvec2>> PenDownPolylines(const std::string& gcode,
   while (pos < gcode.size()) {
     size_t eol = gcode.find('\n', pos);
     if (eol == std::string::npos) eol = gcode.size();
-    std::string line = gcode.substr(pos, eol - pos);
+    const BlockWords w = ReadBlock(gcode.substr(pos, eol - pos), modal);
     pos = eol + 1;
-    if (size_t c = line.find(';'); c != std::string::npos) line.resize(c);
-    bool hasX = false, hasY = false, hasZ = false, m3 = false, m5 = false;
-    double nx = 0, ny = 0, nz = 0, s = -1;
-    for (size_t i = 0; i < line.size();) {
-      const char c = static_cast<char>(std::toupper(static_cast<unsigned char>(line[i])));
-      if (c == '(') {
-        size_t close = line.find(')', i);
-        i = close == std::string::npos ? line.size() : close + 1;
-        continue;
-      }
-      if (!std::isalpha(static_cast<unsigned char>(c))) {
-        ++i;
-        continue;
-      }
-      char* end = nullptr;
-      const double v = std::strtod(line.c_str() + i + 1, &end);
-      i = static_cast<size_t>(end - line.c_str());
-      if (c == 'G') {
-        const int g = static_cast<int>(std::lround(v));
-        if (g == 0 || g == 1) motion = g;
-        if (g == 90) relative = false;
-        if (g == 91) relative = true;
-        if (g == 20) inch = true;
-        if (g == 21) inch = false;
-      } else if (c == 'M') {
-        const int mm = static_cast<int>(std::lround(v));
-        m3 |= mm == 3;
-        m5 |= mm == 5 || mm == 2 || mm == 30;
-      } else if (c == 'X') {
-        hasX = true, nx = v;
-      } else if (c == 'Y') {
-        hasY = true, ny = v;
-      } else if (c == 'Z') {
-        hasZ = true, nz = v;
-      } else if (c == 'S') {
-        s = v;
-      }
-    }
-    const double unit = inch ? 25.4 : 1.0;
-    const double tx = hasX ? (relative ? x + nx * unit : nx * unit) : x;
-    const double ty = hasY ? (relative ? y + ny * unit : ny * unit) : y;
-    const double tz = hasZ ? (relative ? z + nz * unit : nz * unit) : z;
-    bool down = penDown;
-    if (m.penKind == machine::PenKind::Servo) {
-      if (m5) down = false;
-      if (m3) down = s < 0 ? true : s > machine::ServoThresholdS(m);
-    } else {
-      down = tz <= machine::ZPenDownThresholdMm(m);
-    }
-    if (down != penDown) {
+    const double unit = modal.inch ? 25.4 : 1.0;
+    const double tx = w.hasX ? (modal.relative ? x + w.nx * unit : w.nx * unit) : x;
+    const double ty = w.hasY ? (modal.relative ? y + w.ny * unit : w.ny * unit) : y;
+    const double tz = w.hasZ ? (modal.relative ? z + w.nz * unit : w.nz * unit) : z;
+    if (const bool down = PenDownAfter(w, tz, penDown, m); down != penDown) {
       flush();
       penDown = down;
     }
-    if ((hasX || hasY) && (tx != x || ty != y)) {
-      if (penDown && motion == 1) {
+    if ((w.hasX || w.hasY) && (tx != x || ty != y)) {
+      if (penDown && modal.motion == 1) {
         if (cur.empty()) cur.push_back(areaOf(x, y));
         cur.push_back(areaOf(tx, ty));
       } else {
