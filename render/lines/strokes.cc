@@ -232,28 +232,39 @@ DrainageEdges ListDrainageEdges(const mesh::SurfaceMesh& mesh, const mesh::Verte
   return out;
 }
 
-void ExtractFormLines(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency& adj,
-                      const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
-                      StrokeSet& out, FormLineStats* statsOut) {
-  FormLineStats stats;
-  const size_t nv = mesh.VertexCount();
-  // Each vertex's sink, and the edge that drains to it, from one scan.
-  BigVector<uint32_t> sink = SinkSlots(mesh, adj, style.minSlope);
-  BigVector<uint32_t> drainEdge(nv, mesh::kNoFacet);
-  for (size_t v = 0; v < nv; ++v)
-    if (sink[v] != kNoSink) {
-      drainEdge[v] = adj.edgeIds[sink[v]];
-      sink[v] = adj.neighbours[sink[v]];
-    }
-  const glm::dvec3 light = mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
+namespace {
 
-  // Width of each vertex's drainage edge from its parent facet; kept edges only.
-  BigVector<float> width(nv, 0.0f);
-  BigVector<uint8_t> drawn(nv, 0);
+// Each vertex's sink (the vertex it drains to, or kNoSink) and the edge it drains along.
+struct Drainage {
+  BigVector<uint32_t> sink, edge;
+};
+
+// Each vertex's sink and drainage edge, from one scan.
+Drainage DrainageOf(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency& adj,
+                    double minSlope) {
+  Drainage d{SinkSlots(mesh, adj, minSlope),
+             BigVector<uint32_t>(mesh.VertexCount(), mesh::kNoFacet)};
+  for (size_t v = 0; v < d.sink.size(); ++v)
+    if (d.sink[v] != kNoSink) {
+      d.edge[v] = adj.edgeIds[d.sink[v]];
+      d.sink[v] = adj.neighbours[d.sink[v]];
+    }
+  return d;
+}
+
+// Width of each vertex's drainage edge from its parent facet, and whether it is drawn
+// (at least style.minWidthPt); counts the edges in `stats`.
+void DrawnWidths(const mesh::SurfaceMesh& mesh, const Drainage& d,
+                 const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
+                 BigVector<float>& width, BigVector<uint8_t>& drawn, FormLineStats& stats) {
+  const glm::dvec3 light = mesh::LightVector(style.lightAzimuthDeg, style.lightAltitudeDeg);
+  const size_t nv = d.sink.size();
+  width.assign(nv, 0.0f);
+  drawn.assign(nv, 0);
   for (size_t v = 0; v < nv; ++v) {
-    if (sink[v] == kNoSink) continue;
+    if (d.sink[v] == kNoSink) continue;
     ++stats.drainageEdges;
-    const uint32_t parent = DrainageParentFacet(mesh.edges[drainEdge[v]], facetNormals);
+    const uint32_t parent = DrainageParentFacet(mesh.edges[d.edge[v]], facetNormals);
     double w = FormLineWidth(glm::dvec3(facetNormals[parent]), light, style);
     if (w >= style.minWidthPt) {
       width[v] = static_cast<float>(w);
@@ -261,9 +272,12 @@ void ExtractFormLines(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency
       ++stats.drawnEdges;
     }
   }
+}
 
-  // Longest drawn chain arriving at each vertex, in flow order (Kahn's
-  // algorithm over the drawn edges; flow strictly descends, so it is a DAG).
+// Each vertex's main parent: the end of the longest drawn chain arriving there, in flow
+// order (Kahn's algorithm over the drawn edges; flow strictly descends, so it is a DAG).
+BigVector<uint32_t> MainParents(const BigVector<uint32_t>& sink, const BigVector<uint8_t>& drawn) {
+  const size_t nv = sink.size();
   BigVector<uint32_t> inDegree(nv, 0), upLength(nv, 0), mainParent(nv, kNoSink);
   for (size_t v = 0; v < nv; ++v)
     if (drawn[v]) ++inDegree[sink[v]];
@@ -282,16 +296,21 @@ void ExtractFormLines(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency
     }
     if (--inDegree[s] == 0) queue.push_back(s);
   }
+  return mainParent;
+}
 
+// Chains start where no drawn edge arrives; each continues through a vertex only if it
+// arrived by that vertex's main parent. Adds one form-line stroke per chain.
+void AddChains(const mesh::SurfaceMesh& mesh, const BigVector<uint32_t>& sink,
+               const BigVector<uint8_t>& drawn, const BigVector<float>& width,
+               const BigVector<uint32_t>& mainParent, size_t drawnEdges, StrokeSet& out) {
+  const size_t nv = sink.size();
   // A chain has one point per drawn edge plus its end: at most twice the edges.
   size_t chains = 0;
   for (size_t v = 0; v < nv; ++v) chains += drawn[v] && mainParent[v] == kNoSink;
-  out.world.reserve(out.world.size() + stats.drawnEdges + chains);
-  out.widthPt.reserve(out.widthPt.size() + stats.drawnEdges + chains);
+  out.world.reserve(out.world.size() + drawnEdges + chains);
+  out.widthPt.reserve(out.widthPt.size() + drawnEdges + chains);
   out.strokes.reserve(out.strokes.size() + chains);
-
-  // Chains start where no drawn edge arrives; each continues through a vertex
-  // only if it arrived by that vertex's main parent.
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
   for (size_t v0 = 0; v0 < nv; ++v0) {
@@ -312,6 +331,21 @@ void ExtractFormLines(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency
     }
     out.Add(StrokeClass::FormLine, pts, ws);
   }
+}
+
+}  // namespace
+
+// Steps: each vertex's drainage, the drawn widths, the main parents, then the chains.
+void ExtractFormLines(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency& adj,
+                      const BigVector<glm::vec3>& facetNormals, const StyleParams& style,
+                      StrokeSet& out, FormLineStats* statsOut) {
+  FormLineStats stats;
+  const Drainage drainage = DrainageOf(mesh, adj, style.minSlope);
+  BigVector<float> width;
+  BigVector<uint8_t> drawn;
+  DrawnWidths(mesh, drainage, facetNormals, style, width, drawn, stats);
+  const BigVector<uint32_t> mainParent = MainParents(drainage.sink, drawn);
+  AddChains(mesh, drainage.sink, drawn, width, mainParent, stats.drawnEdges, out);
   if (statsOut) *statsOut = stats;
 }
 
