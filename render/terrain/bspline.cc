@@ -81,6 +81,48 @@ SpanBasis UniformBasis(int span, double s) {
   return b;
 }
 
+// The net over one span weighted by the bases in u and v: x, y and z with their first
+// partials, or (kSecond) their second partials.
+struct SpanSums {
+  double x = 0, xu = 0, xuu = 0, y = 0, yv = 0, yvv = 0;
+  double z = 0, zu = 0, zv = 0, zuu = 0, zuv = 0, zvv = 0;
+};
+template <bool kSecond>
+SpanSums SumSpan(const ControlNet& net, const SpanBasis& bu, const SpanBasis& bv) {
+  SpanSums s;
+  for (int a = 0; a < 4; ++a) {
+    if constexpr (kSecond) {
+      s.xuu += bu.d2[a] * net.xs[bu.span + a];
+      s.yvv += bv.d2[a] * net.ys[bv.span + a];
+    } else {
+      s.x += bu.n[a] * net.xs[bu.span + a];
+      s.xu += bu.d1[a] * net.xs[bu.span + a];
+      s.y += bv.n[a] * net.ys[bv.span + a];
+      s.yv += bv.d1[a] * net.ys[bv.span + a];
+    }
+  }
+  for (int b = 0; b < 4; ++b) {
+    // Row b of the span, weighted by the u basis.
+    const double* row = &net.z[static_cast<size_t>(bv.span + b) * net.nx() + bu.span];
+    double q = 0, qu = 0, quu = 0;
+    for (int a = 0; a < 4; ++a) {
+      q += bu.n[a] * row[a];
+      qu += bu.d1[a] * row[a];
+      if constexpr (kSecond) quu += bu.d2[a] * row[a];
+    }
+    if constexpr (kSecond) {
+      s.zuu += bv.n[b] * quu;
+      s.zuv += bv.d1[b] * qu;
+      s.zvv += bv.d2[b] * q;
+    } else {
+      s.z += bv.n[b] * q;
+      s.zu += bv.n[b] * qu;
+      s.zv += bv.d1[b] * q;
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 SpanBasis CubicBasis(int count, double t) {
@@ -106,30 +148,11 @@ ControlNet NetFromGrid(const ControlGrid& grid, glm::dvec2 originXY, double vert
 BSplineSurface::BSplineSurface(ControlNet net) : net_(std::move(net)) {}
 
 SurfacePoint BSplineSurface::Combine(const SpanBasis& bu, const SpanBasis& bv) const {
-  const int nx = net_.nx();
-  double x = 0, xu = 0, y = 0, yv = 0;
-  for (int a = 0; a < 4; ++a) {
-    x += bu.n[a] * net_.xs[bu.span + a];
-    xu += bu.d1[a] * net_.xs[bu.span + a];
-    y += bv.n[a] * net_.ys[bv.span + a];
-    yv += bv.d1[a] * net_.ys[bv.span + a];
-  }
-  double z = 0, zu = 0, zv = 0;
-  for (int b = 0; b < 4; ++b) {
-    const double* row = &net_.z[static_cast<size_t>(bv.span + b) * nx + bu.span];
-    double q = 0, qu = 0;
-    for (int a = 0; a < 4; ++a) {
-      q += bu.n[a] * row[a];
-      qu += bu.d1[a] * row[a];
-    }
-    z += bv.n[b] * q;
-    zu += bv.n[b] * qu;
-    zv += bv.d1[b] * q;
-  }
+  const SpanSums s = SumSpan<false>(net_, bu, bv);
   SurfacePoint sp;
-  sp.p = {x, y, z};
-  sp.du = {xu, 0.0, zu};
-  sp.dv = {0.0, yv, zv};
+  sp.p = {s.x, s.y, s.z};
+  sp.du = {s.xu, 0.0, s.zu};
+  sp.dv = {0.0, s.yv, s.zv};
   sp.normal = NormalFromPartials(sp.du, sp.dv);
   return sp;
 }
@@ -143,31 +166,12 @@ SurfacePoint BSplineSurface::Evaluate(double u, double v) const {
 }
 
 SurfaceSecond BSplineSurface::EvaluateSecond(double u, double v) const {
-  SpanBasis bu = CubicBasis(net_.nx(), u), bv = CubicBasis(net_.ny(), v);
-  const int nx = net_.nx();
-  double xuu = 0, yvv = 0;
-  for (int a = 0; a < 4; ++a) {
-    xuu += bu.d2[a] * net_.xs[bu.span + a];
-    yvv += bv.d2[a] * net_.ys[bv.span + a];
-  }
-  double zuu = 0, zuv = 0, zvv = 0;
-  for (int b = 0; b < 4; ++b) {
-    const double* row = &net_.z[static_cast<size_t>(bv.span + b) * nx + bu.span];
-    double q = 0, qu = 0, quu = 0;
-    for (int a = 0; a < 4; ++a) {
-      q += bu.n[a] * row[a];
-      qu += bu.d1[a] * row[a];
-      quu += bu.d2[a] * row[a];
-    }
-    zuu += bv.n[b] * quu;
-    zuv += bv.d1[b] * qu;
-    zvv += bv.d2[b] * q;
-  }
-  SurfaceSecond s;
-  s.duu = {xuu, 0.0, zuu};
-  s.duv = {0.0, 0.0, zuv};
-  s.dvv = {0.0, yvv, zvv};
-  return s;
+  const SpanSums s = SumSpan<true>(net_, CubicBasis(net_.nx(), u), CubicBasis(net_.ny(), v));
+  SurfaceSecond d;
+  d.duu = {s.xuu, 0.0, s.zuu};
+  d.duv = {0.0, 0.0, s.zuv};
+  d.dvv = {0.0, s.yvv, s.zvv};
+  return d;
 }
 
 void BSplineSurface::EvaluateGrid(std::span<const double> us, std::span<const double> vs,
