@@ -68,11 +68,8 @@ struct Simulator::Impl final : public fw::Hal {
   }
   void SerialWrite(const char* data, size_t n) override {
     if (config.faults.silent || !linkUp) return;
-    for (size_t i = 0; i < n; ++i) {
-      double depart = std::max(now + config.faults.replyDelaySeconds, lastOut);
-      lastOut = depart + byteSeconds;
-      out.emplace_back(lastOut, static_cast<uint8_t>(data[i]));
-    }
+    Send(out, lastOut, now + config.faults.replyDelaySeconds,
+         reinterpret_cast<const uint8_t*>(data), n);
   }
   bool LoadSettings(fw::Settings* s) override {
     if (!stored) return false;
@@ -244,6 +241,16 @@ struct Simulator::Impl final : public fw::Hal {
     return now - start;
   }
 
+  // Queues bytes on one direction of the link (`in` or `out`), each arriving a byte time
+  // after the one before it, and none before `earliest`.
+  void Send(std::deque<std::pair<double, uint8_t>>& link, double& last, double earliest,
+            const uint8_t* data, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      last = std::max(earliest, last) + byteSeconds;
+      link.emplace_back(last, data[i]);
+    }
+  }
+
   SimConfig config;
   fw::PenTracker pen;
   fw::Settings settings, storedSettings;
@@ -282,19 +289,13 @@ Simulator::~Simulator() = default;
 void Simulator::HostWrite(const uint8_t* data, size_t n) {
   Impl& s = *impl_;
   if (!s.linkUp) return;
-  for (size_t i = 0; i < n; ++i) {
-    s.lastIn = std::max(s.now, s.lastIn) + s.byteSeconds;
-    s.in.emplace_back(s.lastIn, data[i]);
-  }
+  s.Send(s.in, s.lastIn, s.now, data, n);
 }
 
 void Simulator::InjectToHost(const uint8_t* data, size_t n) {
   Impl& s = *impl_;
   if (!s.linkUp) return;
-  for (size_t i = 0; i < n; ++i) {
-    s.lastOut = std::max(s.now, s.lastOut) + s.byteSeconds;
-    s.out.emplace_back(s.lastOut, data[i]);
-  }
+  s.Send(s.out, s.lastOut, s.now, data, n);
 }
 
 double Simulator::NextEventIn() const {
