@@ -13,6 +13,9 @@ struct GrblStatus {
   bool hasWco = false;
   double wco[3] = {0, 0, 0};
   int blocksFree = -1, bytesFree = -1;  // Bf: planner blocks and receive bytes free
+  // Connect only: a running device's parser state ($G: "G1 G54 ... M3 ..."),
+  // read before the reset that clears it; empty: none (a fresh board).
+  std::string modal;
 };
 
 enum class ReplyKind { Ok, Error, Alarm, Status, Banner, Message, Other };

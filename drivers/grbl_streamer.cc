@@ -97,6 +97,22 @@ void GrblStreamer::WaitWhileBusy(const std::string& device, GrblStatus st) {
   }
 }
 
+// The parser's modal state ($G's [GC:...] words); empty when none comes. At
+// rest it is that of the last line the device ran (a resume tells the end of
+// a drawn stroke from a travel's that ends on the same point).
+std::string GrblStreamer::ParserState() {
+  link_.Write("$G\n");
+  std::string line, modal;
+  const double deadline = link_.Now() + opt_.replyTimeoutS;
+  while (ReadLine(line, deadline)) {
+    if (line.rfind("[GC:", 0) == 0 && line.back() == ']') modal = line.substr(4, line.size() - 5);
+    const ReplyKind k = ParseReply(line).kind;
+    if (k == ReplyKind::Ok || k == ReplyKind::Error || k == ReplyKind::Alarm) break;
+  }
+  if (!modal.empty()) Log("parser state: " + modal);
+  return modal;
+}
+
 // A device that answers '?' is already running (a plotter that stays on while
 // senders come and go, or a board that does not reset on DTR): it finishes
 // what an earlier sender queued and is then soft-reset from rest, which keeps
@@ -115,8 +131,11 @@ GrblStatus GrblStreamer::Connect(const std::string& device) {
     if (r.kind != ReplyKind::Status) continue;
     Log("device already running (" + r.status.state + "): soft reset once it rests");
     WaitWhileBusy(device, r.status);
-    if (ResetAndAwaitBanner()) return AfterBanner();
-    break;
+    const std::string modal = ParserState();
+    if (!ResetAndAwaitBanner()) break;
+    GrblStatus st = AfterBanner();
+    st.modal = modal;
+    return st;
   }
   Log("no banner from " + device + ": soft reset");
   if (ResetAndAwaitBanner()) return AfterBanner();

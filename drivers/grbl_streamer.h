@@ -97,6 +97,7 @@ class GrblStreamer {
   bool ResetAndAwaitBanner();
   GrblStatus AfterBanner();
   void WaitWhileBusy(const std::string& device, GrblStatus status);
+  std::string ParserState();
   void Calibrate(const GrblStatus& st);
   void Log(const std::string& s) const;
   // True once the link's clock reached t (within rounding of virtual time).

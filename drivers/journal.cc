@@ -23,6 +23,7 @@ void WriteJournal(const std::string& path, const JournalRecord& r) {
   std::string text = buf;
   if (r.alarm != 0)
     text += "alarm " + std::to_string(r.alarm) + " " + std::to_string(r.alarmLine) + "\n";
+  if (r.flushed) text += "flushed\n";
   WriteFileAtomic(path, text);
 }
 
@@ -39,7 +40,8 @@ std::optional<JournalRecord> ReadJournal(const std::string& path) {
   if (n != 6 || r.sent < r.acked || r.sent > r.jobLines || version != 1 || r.acked < 0 ||
       r.done < 0 || r.done > r.acked || r.acked > r.jobLines)
     ThrowData(path + ": damaged job journal");
-  // An optional last line: the alarm that stopped the plot.
+  r.flushed = text.find("\nflushed\n") != std::string::npos;
+  // An optional line: the alarm that stopped the plot.
   const size_t at = text.find("\nalarm ");
   if (at != std::string::npos &&
       (std::sscanf(text.c_str() + at + 7, "%d %d", &r.alarm, &r.alarmLine) != 2 || r.alarm < 1 ||

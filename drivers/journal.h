@@ -17,6 +17,10 @@ struct JournalRecord {
   int64_t sent = 0;   // job lines written to the link (acked <= sent): the most that may have run
   int alarm = 0;      // the ALARM:N that stopped the plot, 0: none
   int alarmLine = 0;  // ... and the file line the machine stopped in
+  // The plot's stop reset the device (an error, an abort, an alarm): acknowledged
+  // lines still queued were dropped, so only `done` lines are known to have run.
+  // Without it (a crash, a lost link) every acknowledged line runs to its end.
+  bool flushed = false;
 };
 
 std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "core/color.h"
 #include "core/format.h"
@@ -45,8 +46,113 @@ std::string PenPrompt(const machine::Pen& pen) {
          HexColor(pen.color) + "), then press Enter";
 }
 
+namespace {
+
+// Where the device stands, in work coordinates and in its own steps.
+struct StopPosition {
+  double x = 0, y = 0;    // work mm
+  double wx = 0, wy = 0;  // the work offset (WCO) the device reported, 0 without one
+  double mx = 0, my = 0;  // machine mm, as reported (the step count at 3 decimals)
+};
+
+// A line ends where the device stands: its end rounded to whole steps, as
+// GRBL's planner rounds a target, is the reported machine position.
+bool EndsOnSteps(const JobLine& line, const StopPosition& p, double stepsPerMm) {
+  auto steps = [&](double mm) { return std::round(mm * stepsPerMm) / stepsPerMm; };
+  return std::fabs(steps(line.after.x + p.wx) - p.mx) <= 6e-4 &&
+         std::fabs(steps(line.after.y + p.wy) - p.my) <= 6e-4;
+}
+
+// The device's parser state ($G) could be that after line `j` or a line after
+// it that does not move (M5, G4): the motion mode, and a servo pen's M3/M5.
+bool ModalAgrees(const GcodeJob& job, int64_t j, const std::string& modal, bool servo) {
+  if (modal.empty()) return true;
+  std::istringstream words(modal);
+  int motion = -1, spindle = -1;
+  for (std::string w; words >> w;) {
+    if (w == "G0" || w == "G1" || w == "G2" || w == "G3") motion = w[1] - '0';
+    if (w == "M3" || w == "M4") spindle = 1;
+    if (w == "M5") spindle = 0;
+  }
+  for (size_t k = static_cast<size_t>(j); k < job.lines.size(); ++k) {
+    if (k > static_cast<size_t>(j) && job.lines[k].makesBlock) break;
+    const JobState& s = job.lines[k].after;
+    if ((motion < 0 || s.motion == motion) &&
+        (!servo || spindle < 0 || s.penDown == (spindle == 1)))
+      return true;
+  }
+  return false;
+}
+
+// With the queue run out, the device rests at the end of the last line it
+// received, at or after `ran` - 1: the first such line ending on its steps
+// (else within `tol`) in the parser state the device reports. Earlier lines
+// may pass the same point (a stroke drawn there and back, a closed loop and
+// the travel to its start); resuming at them would draw them twice.
+int64_t LastLineRun(const GcodeJob& job, const machine::MachineProfile& m, int64_t done,
+                    int64_t ran, int64_t sent, const StopPosition& p, const std::string& modal,
+                    double tol) {
+  const int64_t from = std::max(done, ran - 1);
+  const bool servo = m.penKind != machine::PenKind::ZAxis;
+  for (int pass = 0; pass < 2; ++pass)
+    for (int64_t j = from; j < sent; ++j) {
+      const JobLine& line = job.lines[static_cast<size_t>(j)];
+      if (!line.makesBlock) continue;
+      if ((pass == 0 ? EndsOnSteps(line, p, m.stepsPerMm)
+                     : std::hypot(line.after.x - p.x, line.after.y - p.y) <= tol) &&
+          ModalAgrees(job, j, modal, servo))
+        return j;
+    }
+  return -1;
+}
+
+// The first line at or after `done` whose segment holds the device's position.
+void LocateOnPath(const GcodeJob& job, int64_t done, int64_t sent, const StopPosition& p,
+                  double tol, ResumePlan& plan) {
+  for (int64_t j = done; j < sent; ++j) {
+    const JobLine& line = job.lines[static_cast<size_t>(j)];
+    if (!line.makesBlock) continue;
+    JobState s = StateBefore(job, j);
+    if (SegmentDistance(p.x, p.y, s.x, s.y, line.after.x, line.after.y) > tol) continue;
+    plan.positionMatched = true;
+    if (std::hypot(line.after.x - p.x, line.after.y - p.y) <= tol) {
+      plan.from = j + 1;
+      plan.x = line.after.x, plan.y = line.after.y;
+    } else if (std::hypot(s.x - p.x, s.y - p.y) <= tol || s.relative || line.after.relative ||
+               line.after.motion >= 2) {  // arcs and relative moves restart whole
+      plan.from = j;
+      plan.x = s.x, plan.y = s.y;
+    } else {
+      plan.from = j;
+      plan.x = p.x, plan.y = p.y;
+      plan.midLine = true;
+    }
+    return;
+  }
+}
+
+// The resume's start from the device's position: the end of the last line
+// it ran where its queue ran out, else the line its position lies on.
+void LocateStop(const GcodeJob& job, const machine::MachineProfile& m, int64_t done, int64_t ran,
+                int64_t sent, const GrblStatus& status, ResumePlan& plan) {
+  StopPosition p;
+  p.mx = status.mpos[0], p.my = status.mpos[1];
+  if (status.hasWco) p.wx = status.wco[0], p.wy = status.wco[1];
+  p.x = p.mx - p.wx, p.y = p.my - p.wy;
+  // A stepper position is off the ideal line by under a step.
+  const double tol = std::max(0.02, 1.0 / m.stepsPerMm);
+  const int64_t last = ran >= 0 ? LastLineRun(job, m, done, ran, sent, p, status.modal, tol) : -1;
+  if (last < 0) return LocateOnPath(job, done, sent, p, tol, plan);
+  const JobLine& line = job.lines[static_cast<size_t>(last)];
+  plan.positionMatched = true;
+  plan.from = last + 1;
+  plan.x = line.after.x, plan.y = line.after.y;
+}
+
+}  // namespace
+
 ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& profile, int64_t done,
-                      int64_t sent, const GrblStatus* status) {
+                      int64_t ran, int64_t sent, const GrblStatus* status) {
   // The pen of the part the resume starts in: its dwells lift and lower it.
   const machine::JobPen* jobPen = PenAt(job, done);
   const int penIndex = jobPen ? machine::FindPen(profile, jobPen->pen.name) : -1;
@@ -56,33 +162,7 @@ ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& profil
   plan.from = done;
   JobState start = StateBefore(job, done);
   plan.x = start.x, plan.y = start.y;
-  // A stepper position is off the ideal line by under a step.
-  const double tol = std::max(0.02, 1.0 / m.stepsPerMm);
-  if (status && status->hasPosition) {
-    double px = status->mpos[0] - (status->hasWco ? status->wco[0] : 0.0);
-    double py = status->mpos[1] - (status->hasWco ? status->wco[1] : 0.0);
-    // The first line at or after `done` whose segment holds the pen's position.
-    for (int64_t j = done; j < sent; ++j) {
-      const JobLine& line = job.lines[static_cast<size_t>(j)];
-      if (!line.makesBlock) continue;
-      JobState s = StateBefore(job, j);
-      if (SegmentDistance(px, py, s.x, s.y, line.after.x, line.after.y) > tol) continue;
-      plan.positionMatched = true;
-      if (std::hypot(line.after.x - px, line.after.y - py) <= tol) {
-        plan.from = j + 1;
-        plan.x = line.after.x, plan.y = line.after.y;
-      } else if (std::hypot(s.x - px, s.y - py) <= tol || s.relative || line.after.relative ||
-                 line.after.motion >= 2) {  // arcs and relative moves restart whole
-        plan.from = j;
-        plan.x = s.x, plan.y = s.y;
-      } else {
-        plan.from = j;
-        plan.x = px, plan.y = py;
-        plan.midLine = true;
-      }
-      break;
-    }
-  }
+  if (status && status->hasPosition) LocateStop(job, m, done, ran, sent, *status, plan);
   // A pen change's pause: the pen is asked for before resuming.
   if (plan.from < static_cast<int64_t>(job.lines.size()) &&
       job.lines[static_cast<size_t>(plan.from)].pause && !job.parts.empty())
@@ -137,7 +217,7 @@ int StoppedAtFileLine(GrblStreamer& streamer, const GcodeJob& job, const PlotOpt
   try {
     const GrblStatus st = streamer.QueryStatus();
     const ResumePlan plan =
-        PlanResume(job, opt.machine, r.jobDone, std::max(r.jobSent, r.jobAcked), &st);
+        PlanResume(job, opt.machine, r.jobDone, -1, std::max(r.jobSent, r.jobAcked), &st);
     if (plan.positionMatched) return FromFileLine(job, plan.from);
   } catch (const Error& e) {
     if (opt.log) opt.log(std::string("no position after the alarm: ") + e.what());
@@ -153,9 +233,10 @@ JournalRecord FromLine(const GcodeJob& job, const PlotOptions& opt, JournalRecor
     ThrowUsage(job.path + ": --from-line " + std::to_string(opt.fromFileLine) +
                ": the job has no G-code line there or after it");
   rec.done = at - job.lines.begin();
-  rec.acked = std::max(rec.acked, rec.done);
+  rec.acked = rec.done;  // the user's line: none after it is known to have run
   rec.sent = std::max(rec.sent, rec.acked);
   rec.alarm = rec.alarmLine = 0;
+  rec.flushed = true;
   return rec;
 }
 
@@ -172,6 +253,7 @@ JournalRecord StartJournal(const GcodeJob& job, const PlotOptions& opt) {
   if (rec->jobHash != job.hash || rec->jobLines != total)
     ThrowData(job.path + ": the job changed since its journal was written; cannot resume");
   if (opt.fromFileLine > 0) return FromLine(job, opt, *rec);
+  if (rec->flushed) rec->acked = rec->done;  // the lines after `done` may never have run
   if (rec->done >= total)
     ThrowData(job.path + ": --resume: the journal says the job was plotted to the end");
   if (AlarmLosesPosition(rec->alarm) && !opt.machine.homing)
@@ -242,8 +324,8 @@ void RefuseLostPosition(const GcodeJob& job, const PlotOptions& opt, const Journ
 // On --resume, the plan that puts the machine back where the job left off.
 ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalRecord& journal,
                      const GrblStatus& status) {
-  ResumePlan plan =
-      PlanResume(job, opt.machine, journal.done, std::max(journal.sent, journal.acked), &status);
+  ResumePlan plan = PlanResume(job, opt.machine, journal.done, journal.flushed ? -1 : journal.acked,
+                               std::max(journal.sent, journal.acked), &status);
   const std::string at =
       plan.from < static_cast<int64_t>(job.lines.size())
           ? "line " + std::to_string(job.lines[static_cast<size_t>(plan.from)].fileLine)
@@ -298,12 +380,14 @@ class JobTracker {
     alarm_ = code;
     alarmLine_ = fileLine;
   }
+  void SetFlushed() { flushed_ = true; }
 
   void WriteNow() {
     if (opt_.journalPath.empty()) return;
     JournalRecord rec = journal_;
     rec.alarm = alarm_;
     rec.alarmLine = alarmLine_;
+    rec.flushed = flushed_;
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
     rec.sent = std::max({result_.jobSent, result_.jobAcked, reserved_});
@@ -362,6 +446,7 @@ class JobTracker {
   std::vector<double> cumEst_, cumPen_;
   double lastJournal_ = 0, startClock_ = 0;
   int alarm_ = 0, alarmLine_ = 0;
+  bool flushed_ = false;
   int64_t reserved_ = 0;  // job lines the journal allows to have been sent
 };
 
@@ -451,6 +536,10 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
     result.fromFileLine = StoppedAtFileLine(streamer, job, opt, result);
     tracker.SetAlarm(result.stream.code, result.fromFileLine);
   }
+  const StopKind stop = result.stream.stop;
+  if (stop == StopKind::DeviceError || stop == StopKind::Aborted || stop == StopKind::Alarm ||
+      stop == StopKind::DeviceReset)
+    tracker.SetFlushed();  // the device was reset: what it had queued is gone
   tracker.WriteNow();
   if (result.stream.stop == StopKind::DeviceError || result.stream.stop == StopKind::Aborted)
     LiftAfterStop(streamer, opt);

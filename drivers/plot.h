@@ -87,11 +87,13 @@ bool AlarmLosesPosition(int code);
 // pen, then --resume --from-line N.
 std::string LostPositionAdvice(const GcodeJob& job, const std::string& device, int fromFileLine);
 
-// The resume plan after a stop with job lines [done, sent) possibly executed:
-// the device's position (from `status`, where it has one) picks the line it
-// stopped in; otherwise the plan restarts at `done`.
+// The resume plan after a stop with job lines [done, sent) possibly executed,
+// the first `ran` of them known to run to their end (acknowledged, and no
+// reset since; -1: the device was reset, only `done` ran): the device's
+// position (from `status`, where it has one) picks the line it stopped in;
+// otherwise the plan restarts at `done`.
 ResumePlan PlanResume(const GcodeJob& job, const machine::MachineProfile& machine, int64_t done,
-                      int64_t sent, const GrblStatus* status);
+                      int64_t ran, int64_t sent, const GrblStatus* status);
 
 // Job lines as the streamer sends them, from `from` on.
 std::vector<StreamLine> StreamLines(const GcodeJob& job, int64_t from);

@@ -1,8 +1,9 @@
 // The served plotter as a device, through real ptys between processes:
 // clients one after the other on one machine, GRBL's answers where senders
 // look (a reset after a hold, Ov: and A: after M3 and M5), the link's name,
-// outputs on request, and a soft reset mid-plot that plot stops at and will
-// not resume from blindly.
+// outputs on request, a soft reset mid-plot that plot stops at and will
+// not resume from blindly, and a lost link resumed where the path comes back
+// to the point the pen stopped at.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -10,7 +11,9 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -150,15 +153,16 @@ TEST(Served, TwoClientsOneAfterTheOtherShareOneMachine) {
   const std::string second = dir.Write("second.gcode", "G21G90\nM3S1000\nG1Y50F3000\nM5\n");
   testing::RunResult b = RunPenrelief({"plot", second, "--port", link});
   ASSERT_EQ(b.exitCode, 0) << b.err;
-  // SIGUSR1 writes the outputs now; the plotter keeps serving.
+  // SIGUSR1 writes the outputs now; the plotter keeps serving. The lines: the
+  // two jobs' 9 and each plot's $G (it finds the plotter on, running).
   server.Signal(SIGUSR1);
   std::string r;
-  for (int i = 0; i < 100 && r.find("\"lines_received\": 9,") == std::string::npos; ++i) {
+  for (int i = 0; i < 100 && r.find("\"lines_received\": 11,") == std::string::npos; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     struct stat st {};
     if (stat(report.c_str(), &st) == 0) r = ReadFile(report);
   }
-  EXPECT_NE(r.find("\"lines_received\": 9,"), std::string::npos) << r;
+  EXPECT_NE(r.find("\"lines_received\": 11,"), std::string::npos) << r;
   EXPECT_NE(r.find("\"pen_down_mm\": 40.000,"), std::string::npos) << r;  // 20 mm + 20 mm
   EXPECT_NE(r.find("\"clients\": 3,"), std::string::npos) << r;
   EXPECT_EQ(server.Stop(), 0);
@@ -263,6 +267,73 @@ TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
       "pixels differ\n",
       line.c_str(), twice, static_cast<long long>(differ));
   EXPECT_LT(differ, 50) << "pixels inked differently from the uninterrupted run";
+}
+
+// The link goes down once the device has received the job's first `dropAfter`
+// lines; they run out, the pen resting at the end of the last. The cable is
+// plugged back in and `plot --resume` goes on: the pen-down length is the
+// uninterrupted run's. Returns the pen-down length drawn beyond it.
+double PenDownExcessAfterLinkDrop(const std::string& text, int dropAfter) {
+  Scratch dir;
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  const std::string job = dir.Write("job.gcode", text);
+  sim::Simulator whole(sim::ConfigFromMachine(m));
+  {
+    std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
+    drivers::PlotOptions opt;
+    opt.machine = m;
+    EXPECT_EQ(drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop,
+              drivers::StopKind::Finished);
+  }
+  sim::SimConfig config = sim::ConfigFromMachine(m);
+  config.faults.dropAfterLines = dropAfter;
+  sim::Simulator device(config);
+  sim::PtyServer server;
+  std::string error;
+  EXPECT_TRUE(server.Open(&error)) << error;
+  volatile std::sig_atomic_t stop = 0;
+  std::atomic<bool> plugIn{false};
+  sim::ServeOptions serve;
+  serve.speed = 0;
+  serve.stop = &stop;
+  serve.onTurn = [&] {  // on the serving thread: the device is its own
+    if (plugIn.exchange(false)) device.Reconnect();
+  };
+  std::thread serving([&] { server.Serve(device, serve); });
+  const std::string port = server.DevicePath();
+  testing::RunResult first = RunPenrelief({"plot", job, "--port", port});
+  EXPECT_EQ(first.exitCode, 1) << first.err;
+  EXPECT_NE(first.err.find("device stopped answering"), std::string::npos) << first.err;
+  plugIn = true;
+  testing::RunResult rest = RunPenrelief({"plot", job, "--port", port, "--resume", "--verbose"});
+  EXPECT_EQ(rest.exitCode, 0) << rest.err;
+  stop = 1;
+  serving.join();
+  const double excess = device.Report().penDownMm - whole.Report().penDownMm;
+  std::printf("link lost after %d lines: pen-down length %+.3f mm against the uninterrupted run\n",
+              dropAfter, excess);
+  if (std::fabs(excess) > 0.01) std::printf("%s", rest.err.c_str());
+  return excess;
+}
+
+// A closed loop: the pen stops back at its start, which the loop's first
+// side also holds; the resume goes on after the loop, not around it again.
+TEST(Served, LinkLostAtTheEndOfAClosedLoopResumesAfterIt) {
+  const std::string text =
+      "G21G90\nG0X20Y20\nM3S1000\nG4P0.15\nG1X60Y20F3000\nG1X60Y60\nG1X20Y60\nG1X20Y20\n"
+      "G1X20Y90\nM5\nG4P0.15\nG0X0Y0\n";
+  EXPECT_NEAR(PenDownExcessAfterLinkDrop(text, 8), 0.0, 0.01);
+}
+
+// A stroke drawn there and back, as hachures are: the way back ends 9 um
+// from where the way there began, inside a step's tolerance of it.
+TEST(Served, LinkLostAtTheEndOfAStrokeDrawnBackResumesAfterIt) {
+  const std::string text =
+      "G21G90\nG0X103.502Y128.865\nM3S1000\nG4P0.15\nG1X103.505Y128.869F3000\n"
+      "G1X103.761Y128.492\nG1X104.117Y127.955\nG1X140.117Y107.955\nM5\nG4P0.15\n"
+      "G0X140.099Y107.943\nM3S1000\nG4P0.15\nG1X103.743Y128.480\nG1X103.509Y128.859\n"
+      "G1X103.509Y160.859\nM5\nG4P0.15\nG0X0Y0\n";
+  EXPECT_NEAR(PenDownExcessAfterLinkDrop(text, 15), 0.0, 0.01);
 }
 
 }  // namespace
