@@ -147,6 +147,11 @@ struct Fault {
   int64_t acked = 0;          // job lines acknowledged when the plot stopped
   int64_t resent = 0;         // job lines the resume sent again
   bool refusedBlind = false;  // after a lost position: the plain --resume refused
+  double penDownAtRest = 0;   // the device's pen-down length when the resume began
+  int64_t resumeFrom = -1;    // the job line the resume started at (from its log)
+  double resumeX = 0, resumeY = 0;
+  bool resumeMid = false;  // ... part way along that line, from (resumeX, resumeY)
+  double excessMm = 0;     // pen-down drawn beyond the reference, since the stop before
   double doubledMm = 0, skippedMm = 0, strayMm = 0;
   double recoveryVirtual = -1;  // when the resume began (device clock); -1: no stop
 };
@@ -180,6 +185,7 @@ class Bench {
   int64_t Lines() const { return lines_; }
   bool Resting() const { return resting_; }
   double VirtualNow() const { return now_; }
+  double PenDownMm() const { return penDown_; }
   sim::Simulator& Device() { return device_; }  // only once stopped
   const sim::PtyServer& Server() const { return server_; }
 
@@ -194,6 +200,7 @@ class Bench {
     const sim::SimReport r = device_.Report();
     lines_ = r.linesReceived;
     now_ = device_.Now();
+    penDown_ = r.penDownMm;
     const std::string state = device_.Sample().state;
     resting_ = state != "Run" && state != "Jog" && state != "Home";
     if (resumeAt_ > 0 && SteadySeconds() >= resumeAt_) {
@@ -253,7 +260,7 @@ class Bench {
   Armed armed_;
   std::atomic<bool> fired_{false}, resting_{true};
   std::atomic<int64_t> lines_{0};
-  std::atomic<double> now_{0};
+  std::atomic<double> now_{0}, penDown_{0};
   double resumeAt_ = 0;
 };
 
@@ -423,6 +430,71 @@ void JudgeInk(std::vector<Fault>& faults, const std::vector<sim::TracePolyline>&
   }
 }
 
+// PENRELIEF_FAULT_KINDS="kill,drop": only those kinds, in turn (all when unset).
+std::vector<Kind> KindsToRun() {
+  static const char* kShort[] = {"kill", "noise-in", "noise-out", "drop",
+                                 "hold", "override", "reset"};
+  std::vector<Kind> kinds;
+  const char* env = std::getenv("PENRELIEF_FAULT_KINDS");
+  std::stringstream list(env ? env : "");
+  for (std::string name; std::getline(list, name, ',');) {
+    const auto at = std::find(std::begin(kShort), std::end(kShort), name);
+    if (at == std::end(kShort))
+      ThrowUsage("PENRELIEF_FAULT_KINDS: unknown kind '" + name +
+                 "' (kill, noise-in, noise-out, drop, hold, override, reset)");
+    kinds.push_back(static_cast<Kind>(at - std::begin(kShort)));
+  }
+  if (kinds.empty())
+    for (int k = 0; k < kKinds; ++k) kinds.push_back(static_cast<Kind>(k));
+  return kinds;
+}
+
+// Where a resume started, from its --verbose log: "resume at line N from (x, y)[, mid-line]".
+void NoteResumeStart(const std::string& said, const Job& job, Fault& f) {
+  const size_t at = said.find("resume at line ");
+  if (at == std::string::npos) return;
+  int fileLine = 0;
+  if (std::sscanf(said.c_str() + at, "resume at line %d from (%lf, %lf)", &fileLine, &f.resumeX,
+                  &f.resumeY) != 3)
+    return;
+  const auto line = std::find_if(job.parsed.lines.begin(), job.parsed.lines.end(),
+                                 [&](const drivers::JobLine& l) { return l.fileLine >= fileLine; });
+  f.resumeFrom = line - job.parsed.lines.begin();
+  f.resumeMid = said.compare(said.find(')', at) + 1, 10, ", mid-line") == 0;
+}
+
+// The reference's pen-down length up to where a resume started.
+double ReferencePenDownAt(const Job& job, const std::vector<double>& cum, const Fault& f) {
+  const size_t i = static_cast<size_t>(f.resumeFrom);
+  double mm = cum[i];
+  if (f.resumeMid && i < job.parsed.lines.size() && job.parsed.lines[i].penDownMm > 0) {
+    const drivers::JobState s = drivers::StateBefore(job.parsed, f.resumeFrom);
+    mm += std::hypot(f.resumeX - s.x, f.resumeY - s.y) * cum.back() / job.parsed.penDownMm;
+  }
+  return mm;
+}
+
+// Each stop's pen-down excess: the device's pen-down length at rest before the
+// resume against the reference's up to where the resume starts, less the
+// excess already counted at the stop before; what the last resume added comes back.
+// The device counts its steps' path, 0.05 % longer than the G-code's lines:
+// the job's per-line lengths are scaled to the reference's total.
+double PenDownExcess(std::vector<Fault>& faults, const Job& job, double finalPenDownMm,
+                     double refPenDownMm) {
+  const double scale = job.parsed.penDownMm > 0 ? refPenDownMm / job.parsed.penDownMm : 1.0;
+  std::vector<double> cum(job.parsed.lines.size() + 1, 0.0);
+  for (size_t i = 0; i < job.parsed.lines.size(); ++i)
+    cum[i + 1] = cum[i] + scale * job.parsed.lines[i].penDownMm;
+  double counted = 0;
+  for (Fault& f : faults) {
+    if (f.recoveryVirtual < 0 || f.resumeFrom < 0) continue;
+    const double excess = f.penDownAtRest - ReferencePenDownAt(job, cum, f);
+    f.excessMm = excess - counted;
+    counted = excess;
+  }
+  return finalPenDownMm - refPenDownMm - counted;
+}
+
 std::string Outcome(const std::string& err) {
   const size_t at = err.find("error: ");
   if (at == std::string::npos) return err.empty() ? "finished" : err.substr(0, 60);
@@ -457,6 +529,8 @@ void BenchFaults(const Options& opt) {
   const int64_t spacing = std::max<int64_t>(200, total / 110);
   int64_t nextLine = spacing / 2;  // device lines received when the next fault comes
   bool done = false;
+  const std::vector<Kind> kinds = KindsToRun();
+  int resumed = -1;  // the fault the current run resumes after
   while (!done && runs < 1000) {
     ++runs;
     const std::string err = dir + "/run" + std::to_string(runs) + ".err";
@@ -465,7 +539,7 @@ void BenchFaults(const Options& opt) {
     int status = -1;
     for (;;) {
       Fault fl;
-      fl.kind = static_cast<Kind>(faults.size() % kKinds);
+      fl.kind = kinds[faults.size() % kinds.size()];
       fl.atLine = nextLine;
       served.Arm(fl.kind, fl.atLine, static_cast<uint32_t>(rng()));
       int wst = 0;
@@ -483,8 +557,7 @@ void BenchFaults(const Options& opt) {
       faults.push_back(fl);
       // A fault that stops the plot shows within a few seconds of wall time.
       for (int i = 0;
-           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine;
-           ++i)
+           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       if (w == plot) {
         status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
@@ -494,6 +567,7 @@ void BenchFaults(const Options& opt) {
     }
     std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(journal);
     const std::string said = Slurp(err);
+    if (resumed >= 0) NoteResumeStart(said, job, faults[static_cast<size_t>(resumed)]);
     if (rec) ackedRanges.push_back({lastFrom, rec->acked});
     if (status == 0) {
       done = true;
@@ -517,7 +591,11 @@ void BenchFaults(const Options& opt) {
             blind != 0 && Slurp(err + ".blind").find("--from-line") != std::string::npos;
       args.insert(args.end(), {"--from-line", n});
     }
-    if (last) last->recoveryVirtual = served.VirtualNow();
+    if (last) {
+      last->recoveryVirtual = served.VirtualNow();
+      last->penDownAtRest = served.PenDownMm();
+      resumed = static_cast<int>(faults.size()) - 1;
+    }
     // Where the resume starts, from its own log, for the lines sent again.
     lastFrom = rec ? rec->done : 0;
     if (last && rec) last->resent = std::max<int64_t>(0, rec->sent - rec->done);
@@ -531,6 +609,7 @@ void BenchFaults(const Options& opt) {
     for (int64_t i = std::max<int64_t>(0, from); i < std::min(to, total); ++i)
       acked[static_cast<size_t>(i)] = true;
   const int64_t lost = std::count(acked.begin(), acked.end(), false);
+  const double tailExcess = PenDownExcess(faults, job, device.Report().penDownMm, ref.penDownMm);
   ReferencePath path(ref.trace);
   JudgeInk(faults, device.Trace(), path);
   int64_t differ = 0, inked = 0;
@@ -540,11 +619,12 @@ void BenchFaults(const Options& opt) {
   }
 
   Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
-             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)", "strokes doubled",
-             "strokes skipped", "doubled mm (worst)", "skipped mm (worst)", "stray ink mm"});
+             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)",
+             "strokes doubled", "strokes skipped", "doubled mm (worst)", "skipped mm (worst)",
+             "stray ink mm", "pen-down excess mm (sum)", "pen-down excess mm (worst)"});
   for (int k = 0; k < kKinds; ++k) {
     int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
-    double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0;
+    double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0, excess = 0, worstE = 0;
     for (const Fault& f : faults) {
       if (f.kind != k) continue;
       ++n;
@@ -559,12 +639,14 @@ void BenchFaults(const Options& opt) {
       worstD = std::max(worstD, f.doubledMm);
       worstS = std::max(worstS, f.skippedMm);
       stray += f.strayMm;
+      excess += f.excessMm;
+      if (std::fabs(f.excessMm) > std::fabs(worstE)) worstE = f.excessMm;
     }
     per.Add({kKindNames[k], std::to_string(n), done ? std::to_string(n) : "?",
              std::to_string(stops), k == kReset ? std::to_string(refused) : "",
              stops ? Fmt("%.0f", ackedSum / stops) : "", stops ? Fmt("%.1f", resent / stops) : "",
              std::to_string(doubled), std::to_string(skipped), Fmt("%.3f", worstD),
-             Fmt("%.3f", worstS), Fmt("%.3f", stray)});
+             Fmt("%.3f", worstS), Fmt("%.3f", stray), Fmt("%+.3f", excess), Fmt("%+.3f", worstE)});
   }
   Emit(opt, "faults",
        std::to_string(faults.size()) + " seeded faults over plot_a4 (" + std::to_string(total) +
@@ -572,18 +654,27 @@ void BenchFaults(const Options& opt) {
            " plot runs; finished: " + (done ? "yes" : "no") +
            "; lines never acknowledged: " + std::to_string(lost) + "; pen-down length " +
            Fmt("%+.3f mm", device.Report().penDownMm - ref.penDownMm) +
-           " against the uninterrupted run; final canvas: " + std::to_string(differ) + " of " +
+           " against the uninterrupted run (" + Fmt("%+.3f mm", tailExcess) +
+           " after the last resume); final canvas: " + std::to_string(differ) + " of " +
            std::to_string(ref.canvas.size()) + " pixels (" + std::to_string(inked) +
            " inked) unlike it",
        per);
   Table each({"#", "kind", "at device line", "what happened", "acked", "in doubt", "doubled mm",
-              "skipped mm", "stray mm"});
+              "skipped mm", "stray mm", "resumed at line", "pen-down excess mm"});
   for (size_t i = 0; i < faults.size(); ++i) {
     const Fault& f = faults[i];
-    each.Add({std::to_string(i + 1), kKindNames[f.kind], std::to_string(f.atLine), f.outcome,
-              f.recoveryVirtual >= 0 ? std::to_string(f.acked) : "",
-              f.recoveryVirtual >= 0 ? std::to_string(f.resent) : "", Fmt("%.3f", f.doubledMm),
-              Fmt("%.3f", f.skippedMm), Fmt("%.3f", f.strayMm)});
+    each.Add(
+        {std::to_string(i + 1), kKindNames[f.kind], std::to_string(f.atLine), f.outcome,
+         f.recoveryVirtual >= 0 ? std::to_string(f.acked) : "",
+         f.recoveryVirtual >= 0 ? std::to_string(f.resent) : "", Fmt("%.3f", f.doubledMm),
+         Fmt("%.3f", f.skippedMm), Fmt("%.3f", f.strayMm),
+         f.resumeFrom >= 0
+             ? std::to_string(
+                   job.parsed.lines[static_cast<size_t>(std::min<int64_t>(f.resumeFrom, total - 1))]
+                       .fileLine) +
+                   (f.resumeMid ? " (mid)" : "")
+             : "",
+         f.resumeFrom >= 0 ? Fmt("%+.3f", f.excessMm) : ""});
   }
   Emit(opt, "faults_each", "Each fault", each);
 }
