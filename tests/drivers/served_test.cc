@@ -201,6 +201,16 @@ TEST(Served, GrblAnswersThroughThePty) {
   EXPECT_NE(off.find("|Ov:100,100,100>"), std::string::npos) << off;
 }
 
+// The job plotted in process from start to end, the reference for the served runs.
+bool PlotUninterrupted(sim::Simulator& whole, const std::string& text, const std::string& job,
+                       const machine::MachineProfile& m) {
+  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
+  drivers::PlotOptions opt;
+  opt.machine = m;
+  return drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop ==
+         drivers::StopKind::Finished;
+}
+
 // A soft reset while the pen moves (ALARM:3): plot stops and says why, a
 // plain --resume is refused, and --resume --from-line N finishes the drawing
 // with nothing drawn twice or left out. The plotter is served in this
@@ -211,13 +221,7 @@ TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
   const std::string text = testing::MakeJob(31, 40);
   const std::string job = dir.Write("job.gcode", text);
   sim::Simulator whole(sim::ConfigFromMachine(m));
-  {
-    std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
-    drivers::PlotOptions opt;
-    opt.machine = m;
-    ASSERT_EQ(drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop,
-              drivers::StopKind::Finished);
-  }
+  ASSERT_TRUE(PlotUninterrupted(whole, text, job, m));
   sim::Simulator device(sim::ConfigFromMachine(m));
   sim::PtyServer server;
   std::string error;
@@ -278,13 +282,7 @@ double PenDownExcessAfterLinkDrop(const std::string& text, int dropAfter) {
   const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   const std::string job = dir.Write("job.gcode", text);
   sim::Simulator whole(sim::ConfigFromMachine(m));
-  {
-    std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
-    drivers::PlotOptions opt;
-    opt.machine = m;
-    EXPECT_EQ(drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop,
-              drivers::StopKind::Finished);
-  }
+  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
   sim::SimConfig config = sim::ConfigFromMachine(m);
   config.faults.dropAfterLines = dropAfter;
   sim::Simulator device(config);

@@ -7,8 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -165,7 +165,8 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
   std::string report = ReadFile(dir.File("pty.json"));
   drivers::GcodeJob parsed = drivers::LoadJob(job, Servo());
-  std::string lines = std::to_string(parsed.lines.size());
+  // The job's lines and plot's $G (it finds the served plotter on, running).
+  std::string lines = std::to_string(parsed.lines.size() + 1);
   EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"ok_replies\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"bytes_lost\": 0,"), std::string::npos) << report;
