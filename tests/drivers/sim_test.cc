@@ -149,7 +149,8 @@ TEST(SimFig13, ThroughAPtyTheCanvasEqualsTheInProcessRun) {
   EXPECT_EQ(server.Stop(), 0);
   std::string report = ReadFile(dir.File("pty.json"));
   drivers::GcodeJob parsed = drivers::LoadJob(job, Servo());
-  std::string lines = std::to_string(parsed.lines.size());
+  // The job's lines and plot's $G (it finds the served plotter on, running).
+  std::string lines = std::to_string(parsed.lines.size() + 1);
   EXPECT_NE(report.find("\"lines_received\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"ok_replies\": " + lines), std::string::npos) << report;
   EXPECT_NE(report.find("\"bytes_lost\": 0,"), std::string::npos) << report;
