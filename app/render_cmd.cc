@@ -54,10 +54,18 @@ void WriteStrokeCounts(JsonWriter& w, const lines::StrokeSet& set, bool withLeng
   w.EndObject();
 }
 
-}  // namespace
+// What a render draws: the scene (for the machine with --machine), the
+// profile when a toolpath or the machine's page is asked for, and the back end.
+struct RenderInput {
+  scene::Scene scene;
+  std::optional<machine::MachineProfile> machine;
+  bool gl = false;
+};
 
-int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
-                const std::optional<std::string>& demCrs) {
+// Checks the outputs and options, then loads the profile and the scene; a
+// usage Error names the first thing wrong.
+RenderInput LoadRenderInput(const std::string& scenePath, const RenderOutputs& outs,
+                            const std::optional<std::string>& demCrs) {
   CheckOutputPaths({{outs.svg, "the drawing"},
                     {outs.png.value_or(""), "the preview"},
                     {outs.strokes.value_or(""), "the stroke dump"},
@@ -66,162 +74,213 @@ int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
                     {outs.planSvg.value_or(""), "the plan SVG"},
                     {outs.tone.value_or(""), "the tone image"}});
   if (outs.planSvg && !outs.gcode) ThrowUsage("render: --plan needs --gcode");
-  std::optional<machine::MachineProfile> machine;
+  RenderInput in;
   if (outs.gcode || outs.drawForMachine)
-    machine = machine::LoadMachine(outs.machine.value_or(machine::DefaultMachinePath()));
-
-  const bool gl = outs.backend == "gl";
-  if (!gl && outs.backend != "cpu")
+    in.machine = machine::LoadMachine(outs.machine.value_or(machine::DefaultMachinePath()));
+  in.gl = outs.backend == "gl";
+  if (!in.gl && outs.backend != "cpu")
     ThrowUsage("render: --backend must be cpu or gl, not '" + outs.backend + "'");
   if (demCrs && scene::IsSceneFile(scenePath))
     ThrowUsage("render: --crs is for a DEM drawn without a scene; in a scene file set dem.crs");
   // A DEM without a scene gets the starter scene's default view (penrelief scene).
-  scene::Scene scene = scene::IsSceneFile(scenePath) ? scene::LoadScene(scenePath)
-                                                     : scene::StarterScene(scenePath, demCrs);
-  if (outs.drawForMachine) scene = scene::SceneForMachine(scene, *machine);
-  if (gl && scene.hachures.method == lines::DrawMethod::Hachures)
+  in.scene = scene::IsSceneFile(scenePath) ? scene::LoadScene(scenePath)
+                                           : scene::StarterScene(scenePath, demCrs);
+  if (outs.drawForMachine) in.scene = scene::SceneForMachine(in.scene, *in.machine);
+  if (in.gl && in.scene.hachures.method == lines::DrawMethod::Hachures)
     ThrowUsage(
         "render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
         "for hachures");
+  return in;
+}
+
+// The drawing with the mask (and, `withInk`, the preview's ink) on the GPU,
+// whose figures stay in `glDrawing`; needs a current context.
+scene::DrawingJob DrawWithGl(const scene::Scene& scene, bool withInk,
+                             std::optional<render_gl::GlDrawing>& glDrawing) {
+  scene::MeshJob mesh = scene::BuildMeshJob(scene);
+  glDrawing = render_gl::DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask, withInk);
+  return scene::AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
+}
+
+// Every output's bytes, encoded before any is written (so a failure, say out
+// of memory, leaves none behind), and the seconds each stage took.
+struct RenderEncoded {
+  std::string svg, png, tone, strokes, planSvg, stats;
+  std::optional<toolpath::ToolpathResult> toolpath;
+  double svgSeconds = 0, pngSeconds = 0, jsonSeconds = 0, toolpathSeconds = 0;
+};
+
+// The SVG, the PNG preview (the GPU's ink when it made one for one pen), the
+// target tone and the stroke dump, as asked, each lap of `timer` timed.
+void EncodeDrawing(const RenderInput& in, const RenderOutputs& outs, const scene::DrawingJob& job,
+                   const std::optional<render_gl::GlDrawing>& glDrawing, bool pens, Timer& timer,
+                   RenderEncoded& enc) {
+  const terrain::Camera& camera = job.mesh.camera;
+  lines::SvgParams svgParams;
+  svgParams.widthStepPt = in.scene.svgWidthStepPt;
+  svgParams.title = "penrelief: " + in.scene.path;
+  if (pens) svgParams.pens = scene::PenLayers(in.scene, *in.machine, job.drawing.visible);
+  enc.svg = lines::EncodeSvg(job.drawing.visible, svgParams);
+  enc.svgSeconds = timer.Lap();
+  if (outs.png) {
+    enc.png = EncodePng(glDrawing && !pens
+                            ? *glDrawing->ink
+                            : lines::RasterizePreview(job.drawing.visible, camera, svgParams.pens));
+  }
+  enc.pngSeconds = timer.Lap();
+  if (outs.tone && job.mesh.terrain.surface)
+    enc.tone = EncodePng(lines::TargetTone(*job.mesh.terrain.surface, job.mesh.mesh, camera,
+                                           in.scene.style, in.scene.hachures, in.scene.mask));
+  else if (outs.tone)
+    enc.tone = EncodePng(Image(camera.width(), camera.height(), 1, 255));
+  if (outs.strokes) enc.strokes = lines::EncodeStrokesJson(job.drawing.visible);
+  enc.jsonSeconds = timer.Lap();
+}
+
+// The toolpath for the machine (pens in the scene's order with `pens`) and its
+// plan SVG, when --gcode asks for them.
+void PlanToolpath(const RenderInput& in, const RenderOutputs& outs, const scene::DrawingJob& job,
+                  bool pens, RenderEncoded& enc) {
+  if (!in.machine || !outs.gcode) return;
+  const toolpath::Drawing drawing = viewer::DrawingFromStrokes(job.drawing.visible);
+  toolpath::ToolpathParams params;
+  std::map<std::string, std::string> layerPens;
+  if (pens) {
+    params.penOrder = in.scene.penOrder;
+    layerPens = in.scene.layerPens;
+  }
+  enc.toolpath = toolpath::BuildPenPlan(drawing, *in.machine, params, outs.stats.has_value(),
+                                        toolpath::PensForLayers(drawing, *in.machine, layerPens));
+  if (outs.planSvg) enc.planSvg = toolpath::EncodePlanSvg(enc.toolpath->plan, *in.machine, false);
+}
+
+// The GPU's renderer, counts and stage seconds (the ink's with a PNG).
+void WriteGlStats(JsonWriter& w, const gl::Context& context, const render_gl::GlStageTimes& t,
+                  bool png) {
+  w.Key("gl_renderer").String(context.Renderer());
+  w.Key("gl").BeginObject();
+  w.Key("patches").Int(static_cast<int64_t>(t.glPatches));
+  w.Key("segments").Int(static_cast<int64_t>(t.segments));
+  w.Key("plan_s").Number(t.plan, 4);
+  w.Key("mask_gpu_s").Number(t.maskGpu, 4);
+  w.Key("mask_read_s").Number(t.maskRead, 4);
+  if (png) {
+    w.Key("strokes_gpu_s").Number(t.strokesGpu, 4);
+    w.Key("ink_read_s").Number(t.inkRead, 4);
+  }
+  w.EndObject();
+}
+
+// "timings_s": every stage from the DEM to the outputs that were asked for.
+void WriteRenderTimings(JsonWriter& w, const scene::Scene& scene, const RenderOutputs& outs,
+                        const scene::DrawingJob& job, const RenderEncoded& enc) {
+  w.Key("timings_s").BeginObject();
+  WriteStageTimes(w, job.mesh.times);
+  w.Key("mask").Number(job.drawing.times.mask, 4);
+  w.Key("silhouettes").Number(job.drawing.times.silhouettes, 4);
+  w.Key("form_lines").Number(job.drawing.times.formLines, 4);
+  w.Key("visibility").Number(job.drawing.times.visibility, 4);
+  if (scene.hachures.skeleton.enabled) w.Key("skeleton").Number(job.drawing.times.skeleton, 4);
+  w.Key("svg").Number(enc.svgSeconds, 4);
+  if (outs.png) w.Key("png").Number(enc.pngSeconds, 4);
+  if (outs.strokes) w.Key("stroke_dump").Number(enc.jsonSeconds, 4);
+  if (enc.toolpath) w.Key("toolpath").Number(enc.toolpathSeconds, 4);
+  w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.drawing.times.Total(), 4);
+  w.EndObject();
+}
+
+// The page's size, and its affine map from CRS metres where the view has one.
+void WritePagePlacement(JsonWriter& w, const terrain::Camera& camera) {
+  w.Key("page_mm")
+      .BeginArray()
+      .Number(camera.pageWidthMm(), 3)
+      .Number(camera.pageHeightMm(), 3)
+      .EndArray();
+  if (std::optional<terrain::PageFromCrs> a = camera.PageFromCrsAffine()) {
+    // x_mm = a E + b N + c, y_mm = d E + e N + f (CRS metres).
+    w.Key("page_from_crs").BeginObject();
+    w.Key("a").Number(a->a, 12).Key("b").Number(a->b, 12).Key("c").Number(a->c, 6);
+    w.Key("d").Number(a->d, 12).Key("e").Number(a->e, 12).Key("f").Number(a->f, 6);
+    w.EndObject();
+  }
+}
+
+// --stats: the render's JSON report (timings, terrain, strokes, toolpath, warnings).
+std::string EncodeRenderStats(const RenderInput& in, const RenderOutputs& outs,
+                              const scene::DrawingJob& job, const gl::Context* context,
+                              const std::optional<render_gl::GlDrawing>& glDrawing,
+                              const RenderEncoded& enc) {
+  const scene::Scene& scene = in.scene;
+  JsonWriter w;
+  w.BeginObject();
+  w.Key("scene").String(scene.path);
+  w.Key("backend").String(outs.backend);
+  if (glDrawing) WriteGlStats(w, *context, glDrawing->gl, outs.png.has_value());
+  WriteTerrainReport(w, job.mesh);
+  WriteRenderTimings(w, scene, outs, job, enc);
+  WritePagePlacement(w, job.mesh.camera);
+  w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
+  w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
+  w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
+  if (scene.hachures.method == lines::DrawMethod::Hachures) {
+    WriteHachureReport(w, job.drawing.hachures);
+    WriteContourReport(w, job.drawing.contour);
+    if (scene.hachures.skeleton.enabled || scene.hachures.rivers.enabled)
+      WriteSkeletonReport(w, job.drawing.skeleton);
+  }
+  w.Key("strokes_on_surface");
+  WriteStrokeCounts(w, job.drawing.candidates, false);
+  w.Key("strokes_visible");
+  WriteStrokeCounts(w, job.drawing.visible, true);
+  if (enc.toolpath) {
+    w.Key("toolpath");
+    WriteToolpathStats(w, enc.toolpath->stats, *in.machine);
+  }
+  WriteWarnings(w, job.warnings);
+  w.EndObject();
+  return w.str();
+}
+
+// Writes each output that was asked for, each by temporary file and rename.
+void WriteRenderOutputs(const RenderOutputs& outs, const RenderEncoded& enc) {
+  WriteFileAtomic(outs.svg, enc.svg);
+  if (outs.png) WriteFileAtomic(*outs.png, enc.png);
+  if (outs.strokes) WriteFileAtomic(*outs.strokes, enc.strokes);
+  if (outs.stats) WriteFileAtomic(*outs.stats, enc.stats);
+  if (enc.toolpath) WriteFileAtomic(*outs.gcode, enc.toolpath->gcode);
+  if (outs.planSvg) WriteFileAtomic(*outs.planSvg, enc.planSvg);
+  if (outs.tone) WriteFileAtomic(*outs.tone, enc.tone);
+}
+
+}  // namespace
+
+int RenderScene(const std::string& scenePath, const RenderOutputs& outs,
+                const std::optional<std::string>& demCrs) {
+  const RenderInput in = LoadRenderInput(scenePath, outs, demCrs);
   // The GL context comes first: without one, nothing is computed or written.
   std::unique_ptr<gl::Context> context;
-  if (gl) context = gl::CreateHeadless();
+  if (in.gl) context = gl::CreateHeadless();
   std::optional<render_gl::GlDrawing> glDrawing;
-  scene::DrawingJob job = [&] {
-    if (!gl) return scene::BuildDrawingJob(scene);
-    scene::MeshJob mesh = scene::BuildMeshJob(scene);
-    glDrawing = render_gl::DrawStrokesGl(mesh, scene.tessellation, scene.style, scene.mask,
-                                         outs.png.has_value());
-    return scene::AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
-  }();
-  const bool pens = outs.drawForMachine && !scene.layerPens.empty();
-  if (!scene.layerPens.empty() && !outs.drawForMachine)
+  scene::DrawingJob job = in.gl ? DrawWithGl(in.scene, outs.png.has_value(), glDrawing)
+                                : scene::BuildDrawingJob(in.scene);
+  const bool pens = outs.drawForMachine && !in.scene.layerPens.empty();
+  if (!in.scene.layerPens.empty() && !outs.drawForMachine)
     job.warnings.push_back(
         "the scene's [pens] apply with --machine (a profile with those pens); this drawing is for "
         "one black pen");
   PrintWarnings(job.warnings);
-  const terrain::Camera& camera = job.mesh.camera;
 
-  // Every output is encoded before any is written, so a failure (say, out of
-  // memory) leaves none behind.
   Timer timer;
-  lines::SvgParams svgParams;
-  svgParams.widthStepPt = scene.svgWidthStepPt;
-  svgParams.title = "penrelief: " + scene.path;
-  if (pens) svgParams.pens = scene::PenLayers(scene, *machine, job.drawing.visible);
-  std::string svg = lines::EncodeSvg(job.drawing.visible, svgParams);
-  double svgSeconds = timer.Lap();
-  std::string png;
-  if (outs.png) {
-    png = EncodePng(glDrawing && !pens
-                        ? *glDrawing->ink
-                        : lines::RasterizePreview(job.drawing.visible, camera, svgParams.pens));
-  }
-  double pngSeconds = timer.Lap();
-  std::string tone;
-  if (outs.tone && job.mesh.terrain.surface)
-    tone = EncodePng(lines::TargetTone(*job.mesh.terrain.surface, job.mesh.mesh, camera,
-                                       scene.style, scene.hachures, scene.mask));
-  else if (outs.tone)
-    tone = EncodePng(Image(camera.width(), camera.height(), 1, 255));
-  std::string strokes;
-  if (outs.strokes) strokes = lines::EncodeStrokesJson(job.drawing.visible);
-  double jsonSeconds = timer.Lap();
-  std::optional<toolpath::ToolpathResult> toolpath;
-  std::string planSvg;
-  if (machine && outs.gcode) {
-    const toolpath::Drawing drawing = viewer::DrawingFromStrokes(job.drawing.visible);
-    toolpath::ToolpathParams params;
-    std::map<std::string, std::string> layerPens;
-    if (pens) {
-      params.penOrder = scene.penOrder;
-      layerPens = scene.layerPens;
-    }
-    toolpath = toolpath::BuildPenPlan(drawing, *machine, params, outs.stats.has_value(),
-                                      toolpath::PensForLayers(drawing, *machine, layerPens));
-    if (outs.planSvg) planSvg = toolpath::EncodePlanSvg(toolpath->plan, *machine, false);
-  }
-  double toolpathSeconds = timer.Lap();
-
-  std::string stats;
-  if (outs.stats) {
-    JsonWriter w;
-    w.BeginObject();
-    w.Key("scene").String(scene.path);
-    w.Key("backend").String(outs.backend);
-    if (glDrawing) {
-      w.Key("gl_renderer").String(context->Renderer());
-      const render_gl::GlStageTimes& t = glDrawing->gl;
-      w.Key("gl").BeginObject();
-      w.Key("patches").Int(static_cast<int64_t>(t.glPatches));
-      w.Key("segments").Int(static_cast<int64_t>(t.segments));
-      w.Key("plan_s").Number(t.plan, 4);
-      w.Key("mask_gpu_s").Number(t.maskGpu, 4);
-      w.Key("mask_read_s").Number(t.maskRead, 4);
-      if (outs.png) {
-        w.Key("strokes_gpu_s").Number(t.strokesGpu, 4);
-        w.Key("ink_read_s").Number(t.inkRead, 4);
-      }
-      w.EndObject();
-    }
-    WriteTerrainReport(w, job.mesh);
-    w.Key("timings_s").BeginObject();
-    WriteStageTimes(w, job.mesh.times);
-    w.Key("mask").Number(job.drawing.times.mask, 4);
-    w.Key("silhouettes").Number(job.drawing.times.silhouettes, 4);
-    w.Key("form_lines").Number(job.drawing.times.formLines, 4);
-    w.Key("visibility").Number(job.drawing.times.visibility, 4);
-    if (scene.hachures.skeleton.enabled) w.Key("skeleton").Number(job.drawing.times.skeleton, 4);
-    w.Key("svg").Number(svgSeconds, 4);
-    if (outs.png) w.Key("png").Number(pngSeconds, 4);
-    if (outs.strokes) w.Key("stroke_dump").Number(jsonSeconds, 4);
-    if (toolpath) w.Key("toolpath").Number(toolpathSeconds, 4);
-    w.Key("dem_to_strokes").Number(job.mesh.times.Total() + job.drawing.times.Total(), 4);
-    w.EndObject();
-    w.Key("page_mm")
-        .BeginArray()
-        .Number(camera.pageWidthMm(), 3)
-        .Number(camera.pageHeightMm(), 3)
-        .EndArray();
-    if (std::optional<terrain::PageFromCrs> a = camera.PageFromCrsAffine()) {
-      // x_mm = a E + b N + c, y_mm = d E + e N + f (CRS metres).
-      w.Key("page_from_crs").BeginObject();
-      w.Key("a").Number(a->a, 12).Key("b").Number(a->b, 12).Key("c").Number(a->c, 6);
-      w.Key("d").Number(a->d, 12).Key("e").Number(a->e, 12).Key("f").Number(a->f, 6);
-      w.EndObject();
-    }
-    w.Key("drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drainageEdges));
-    w.Key("drawn_drainage_edges").Int(static_cast<int64_t>(job.drawing.formLines.drawnEdges));
-    w.Key("visibility_samples").Int(static_cast<int64_t>(job.drawing.clip.samples));
-    if (scene.hachures.method == lines::DrawMethod::Hachures) {
-      WriteHachureReport(w, job.drawing.hachures);
-      WriteContourReport(w, job.drawing.contour);
-      if (scene.hachures.skeleton.enabled || scene.hachures.rivers.enabled)
-        WriteSkeletonReport(w, job.drawing.skeleton);
-    }
-    w.Key("strokes_on_surface");
-    WriteStrokeCounts(w, job.drawing.candidates, false);
-    w.Key("strokes_visible");
-    WriteStrokeCounts(w, job.drawing.visible, true);
-    if (toolpath) {
-      w.Key("toolpath");
-      WriteToolpathStats(w, toolpath->stats, *machine);
-    }
-    WriteWarnings(w, job.warnings);
-    w.EndObject();
-    stats = w.str();
-  }
-  WriteFileAtomic(outs.svg, svg);
-  if (outs.png) WriteFileAtomic(*outs.png, png);
-  if (outs.strokes) WriteFileAtomic(*outs.strokes, strokes);
-  if (outs.stats) WriteFileAtomic(*outs.stats, stats);
-  if (toolpath) WriteFileAtomic(*outs.gcode, toolpath->gcode);
-  if (outs.planSvg) WriteFileAtomic(*outs.planSvg, planSvg);
-  if (outs.tone) WriteFileAtomic(*outs.tone, tone);
+  RenderEncoded enc;
+  EncodeDrawing(in, outs, job, glDrawing, pens, timer, enc);
+  PlanToolpath(in, outs, job, pens, enc);
+  enc.toolpathSeconds = timer.Lap();
+  if (outs.stats) enc.stats = EncodeRenderStats(in, outs, job, context.get(), glDrawing, enc);
+  WriteRenderOutputs(outs, enc);
   size_t pieces = job.drawing.visible.strokes.size();
   std::printf("penrelief render: %zu visible stroke pieces in %.3f s -> %s\n", pieces,
               job.mesh.times.Total() + job.drawing.times.Total(), outs.svg.c_str());
-  if (toolpath) PrintToolpathSummary(toolpath->stats, *outs.gcode, *machine);
+  if (enc.toolpath) PrintToolpathSummary(enc.toolpath->stats, *outs.gcode, *in.machine);
   return 0;
 }
 
