@@ -144,173 +144,255 @@ CommandSpec PlotSpec() {
   return spec;
 }
 
-int RunPlot(const std::vector<std::string>& args) {
+namespace {
+
+// What plot was asked, checked: where to, which job and which of its pens.
+struct PlotArgs {
+  WindowFlags windowFlags;
+  std::string jobPath;
+  std::optional<std::string> port, png, report, baud, machine, onePen;
+  bool sim = false, verbose = false, resume = false, sendAndWait = false, noPreflight = false;
+  int fromLine = 0;
+};
+
+// Parses and checks the command line; a usage Error names the first thing wrong.
+PlotArgs ReadPlotArgs(const std::vector<std::string>& args) {
   const CommandSpec spec = PlotSpec();
   ParsedArgs a = ParseArgs(spec, args);
-  const WindowFlags windowFlags = ReadWindowFlags(a, "plot");
-  const std::string jobPath = a.positional[0];
-  std::optional<std::string> port = a.Value("--port"), png = a.Value("--png"),
-                             report = a.Value("--report");
-  bool sim = a.Flag("--sim"), verbose = a.Flag("--verbose");
-  if (sim == port.has_value())
+  PlotArgs p;
+  p.windowFlags = ReadWindowFlags(a, "plot");
+  p.jobPath = a.positional[0];
+  p.port = a.Value("--port"), p.png = a.Value("--png"), p.report = a.Value("--report");
+  p.sim = a.Flag("--sim"), p.verbose = a.Flag("--verbose");
+  if (p.sim == p.port.has_value())
     ThrowUsage("plot: give either --port DEVICE or --sim; usage: " + std::string(kPlotUsage));
-  if (!sim && (png || report))
+  if (!p.sim && (p.png || p.report))
     ThrowUsage("plot: --png and --report go with --sim; usage: " + std::string(kPlotUsage));
-  if (sim && a.Value("--baud")) ThrowUsage("plot: --baud goes with --port");
-  if (sim && a.Flag("--resume"))
+  p.baud = a.Value("--baud");
+  if (p.sim && p.baud) ThrowUsage("plot: --baud goes with --port");
+  p.resume = a.Flag("--resume");
+  if (p.sim && p.resume)
     ThrowUsage("plot: --resume needs --port: the in-process simulator starts with blank paper");
-  int fromLine = 0;
   if (auto v = a.Value("--from-line")) {
-    if (!a.Flag("--resume")) ThrowUsage("plot: --from-line goes with --resume");
-    fromLine = ParsePositive("--from-line", *v);
+    if (!p.resume) ThrowUsage("plot: --from-line goes with --resume");
+    p.fromLine = ParsePositive("--from-line", *v);
   }
-  if (windowFlags.preview && sim)
+  if (p.windowFlags.preview && p.sim)
     ThrowUsage("plot: --preview goes with --port (it previews on the simulator, then plots there)");
-  if (png) CheckOutputPath(*png, "the ink image");
-  if (report) CheckOutputPath(*report, "the report");
+  if (p.png) CheckOutputPath(*p.png, "the ink image");
+  if (p.report) CheckOutputPath(*p.report, "the report");
+  p.machine = a.Value("--machine"), p.onePen = a.Value("--pen");
+  p.sendAndWait = a.Flag("--send-and-wait"), p.noPreflight = a.Flag("--no-preflight");
+  return p;
+}
 
-  machine::MachineProfile machine =
-      machine::LoadMachine(a.Value("--machine").value_or(machine::DefaultMachinePath()));
-  // The whole file is checked, and pre-flown, before a byte is sent.
+// With --verbose: one line of what plot does, on stderr.
+void Say(const PlotArgs& a, const std::string& s) {
+  if (a.verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
+}
+
+// The job, checked and pre-flown as a whole before a byte is sent; with --pen
+// only that pen's part, a job of its own (with its own journal).
+drivers::GcodeJob LoadPlotJob(const PlotArgs& a, const machine::MachineProfile& machine) {
   const drivers::JobCheck check =
-      a.Flag("--no-preflight") ? drivers::JobCheck() : drivers::PreflightFor(machine);
-  const std::optional<std::string> onePen = a.Value("--pen");
-  std::string jobText = ReadFile(jobPath);
-  drivers::GcodeJob job = drivers::ParseJob(jobText, jobPath, machine, check);
-  if (onePen) {
-    // One pen's part alone: a job of its own, with its own journal.
-    job = drivers::ParseJob(drivers::PenPartText(jobText, job, *onePen),
-                            jobPath + " (pen '" + *onePen + "')", machine, check);
+      a.noPreflight ? drivers::JobCheck() : drivers::PreflightFor(machine);
+  std::string jobText = ReadFile(a.jobPath);
+  drivers::GcodeJob job = drivers::ParseJob(jobText, a.jobPath, machine, check);
+  if (a.onePen) {
+    job = drivers::ParseJob(drivers::PenPartText(jobText, job, *a.onePen),
+                            a.jobPath + " (pen '" + *a.onePen + "')", machine, check);
   }
-  auto say = [&](const std::string& s) {
-    if (verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
-  };
-  say(std::to_string(job.lines.size()) + " lines, estimated " + FormatClock(job.seconds) +
-      ", pen down " + std::to_string(static_cast<int>(job.penDownMm)) + " mm");
+  return job;
+}
 
-  std::unique_ptr<viewer::PlotWindow> window = OpenWindowIfAsked(windowFlags, machine, job, 0.0);
-  if (windowFlags.preview) {
-    if (!PreviewAndAsk(*window, machine, job, *port)) {
-      std::fprintf(stderr, "penrelief: plot: %s was not sent to %s\n", jobPath.c_str(),
-                   port->c_str());
-      return 0;
-    }
-    if (!windowFlags.window) window.reset();
-  }
-
+// Where the plot goes: the in-process simulator (`device`) or the port.
+struct PlotLink {
   std::unique_ptr<sim::Simulator> device;
   std::unique_ptr<drivers::Transport> link;
   sim::SimConfig simConfig;
-  if (sim) {
-    simConfig = sim::ConfigFromMachine(machine);
-    device = std::make_unique<sim::Simulator>(simConfig);
-    link = drivers::OpenSimulator(*device);
-  } else {
-    drivers::BackendChoice choice = drivers::ChooseBackend(*port);
-    say("backend for " + *port + ": " + choice.reason);
-    int baud = a.Value("--baud") ? ParsePositive("--baud", *a.Value("--baud")) : machine.baud;
-    link = drivers::OpenPort(choice, baud);
-  }
+};
 
-  std::unique_ptr<drivers::Transport> paced =
-      window && sim ? window->WatchSimulator(*device, *link) : nullptr;
-  if (window && !sim) window->FollowDevice(job);
+// Opens the simulator, or the port through the backend chosen for it.
+PlotLink OpenPlotLink(const PlotArgs& a, const machine::MachineProfile& machine) {
+  PlotLink l;
+  if (a.sim) {
+    l.simConfig = sim::ConfigFromMachine(machine);
+    l.device = std::make_unique<sim::Simulator>(l.simConfig);
+    l.link = drivers::OpenSimulator(*l.device);
+  } else {
+    drivers::BackendChoice choice = drivers::ChooseBackend(*a.port);
+    Say(a, "backend for " + *a.port + ": " + choice.reason);
+    int baud = a.baud ? ParsePositive("--baud", *a.baud) : machine.baud;
+    l.link = drivers::OpenPort(choice, baud);
+  }
+  return l;
+}
+
+// The progress line on a terminal (not with --verbose), and the last progress shown.
+struct PlotTerminal {
+  ProgressBar bar;
+  bool tty = false;
+  drivers::PlotProgress lastProgress;
+};
+
+// The plot's options: the stream, the resume, the journal (for a port), the
+// log, and the progress line, Ctrl-C and SIGTERM on `term`.
+drivers::PlotOptions PlotOptionsFor(const PlotArgs& a, const machine::MachineProfile& machine,
+                                    PlotTerminal& term) {
   drivers::PlotOptions opt;
   opt.machine = machine;
-  opt.device = sim ? "simulator" : *port;
+  opt.device = a.sim ? "simulator" : *a.port;
   opt.stream.rxBufferBytes = machine.rxBufferBytes;
-  opt.stream.sendAndWait = a.Flag("--send-and-wait");
-  opt.resume = a.Flag("--resume");
-  opt.fromFileLine = fromLine;
-  if (!sim)
-    opt.journalPath = drivers::JournalPathFor(onePen ? jobPath + ".pen-" + *onePen : jobPath);
-  if (verbose) opt.log = say;
-  ProgressBar bar;
-  bool tty = isatty(STDERR_FILENO) && !verbose;
-  drivers::PlotProgress lastProgress;
-  if (tty)
-    opt.onProgress = [&](const drivers::PlotProgress& p) {
-      lastProgress = p;
-      bar.Show(p);
+  opt.stream.sendAndWait = a.sendAndWait;
+  opt.resume = a.resume;
+  opt.fromFileLine = a.fromLine;
+  if (!a.sim)
+    opt.journalPath =
+        drivers::JournalPathFor(a.onePen ? a.jobPath + ".pen-" + *a.onePen : a.jobPath);
+  if (a.verbose) opt.log = [&a](const std::string& s) { Say(a, s); };
+  term.tty = isatty(STDERR_FILENO) && !a.verbose;
+  if (term.tty)
+    opt.onProgress = [&term](const drivers::PlotProgress& p) {
+      term.lastProgress = p;
+      term.bar.Show(p);
     };
   opt.interrupted = [] { return gInterrupted != 0; };
   // SIGTERM ends the plot as a Ctrl-C that is not asked: hold, pen up, journal kept.
   opt.terminated = [] { return gTerminated != 0; };
-  opt.askResume = [&] {
+  opt.askResume = [&term] {
     gInterrupted = 0;
-    bar.End();
+    term.bar.End();
     return isatty(STDIN_FILENO) && AskResume();
   };
-  // Pens: the simulator inks with the pen the plot asks for, as a person would insert it.
-  HookPauses(opt, job, window.get(), device.get(), [&bar] { bar.End(); });
-  if (!job.parts.empty()) {
-    const machine::Pen& first = drivers::PenAt(job, 0)->pen;
-    std::fprintf(stderr, "penrelief: plot: %zu pen%s, %zu change%s; pen '%s' (%s mm, %s) first\n",
-                 job.parts.size(), job.parts.size() == 1 ? "" : "s", job.parts.size() - 1,
-                 job.parts.size() == 2 ? "" : "s", first.name.c_str(),
-                 FormatNumber(first.widthMm).c_str(), HexColor(first.color).c_str());
-    const drivers::PauseRequest q{drivers::PenPrompt(first), &job.parts[0].pen, 0};
-    if (onePen && !opt.resume && !(window ? window->Ask(q.prompt, nullptr) : AskAtPause(q)))
-      return 130;
-  }
+  return opt;
+}
+
+// A job with pens names them and its first; with --pen (not resuming) the
+// pen is asked for first: false when the person declines.
+bool FirstPenReady(const PlotArgs& a, const drivers::GcodeJob& job, const drivers::PlotOptions& opt,
+                   viewer::PlotWindow* window) {
+  if (job.parts.empty()) return true;
+  const machine::Pen& first = drivers::PenAt(job, 0)->pen;
+  std::fprintf(stderr, "penrelief: plot: %zu pen%s, %zu change%s; pen '%s' (%s mm, %s) first\n",
+               job.parts.size(), job.parts.size() == 1 ? "" : "s", job.parts.size() - 1,
+               job.parts.size() == 2 ? "" : "s", first.name.c_str(),
+               FormatNumber(first.widthMm).c_str(), HexColor(first.color).c_str());
+  if (!a.onePen || opt.resume) return true;
+  const drivers::PauseRequest q{drivers::PenPrompt(first), &job.parts[0].pen, 0};
+  return window ? window->Ask(q.prompt, nullptr) : AskAtPause(q);
+}
+
+// The plot itself, in the window when one is open, with Ctrl-C and SIGTERM
+// caught while it runs (and the terminal's handlers put back after).
+drivers::PlotResult PlotWithSignals(drivers::Transport& link, const drivers::GcodeJob& job,
+                                    drivers::PlotOptions& opt, viewer::PlotWindow* window,
+                                    PlotTerminal& term) {
   auto previous = std::signal(SIGINT, OnInterrupt);
   auto previousTerm = std::signal(SIGTERM, OnTerminate);
   drivers::PlotResult r;
   if (window) window->Hook(opt);
-  drivers::Transport& plotLink = paced ? *paced : *link;
   try {
-    r = window ? window->Run([&] { return drivers::PlotJob(plotLink, job, opt); })
-               : drivers::PlotJob(plotLink, job, opt);
+    r = window ? window->Run([&] { return drivers::PlotJob(link, job, opt); })
+               : drivers::PlotJob(link, job, opt);
   } catch (...) {
     std::signal(SIGINT, previous);
     std::signal(SIGTERM, previousTerm);
-    bar.End();
+    term.bar.End();
     throw;
   }
   std::signal(SIGINT, previous);
   std::signal(SIGTERM, previousTerm);
-  if (tty && r.stream.stop == drivers::StopKind::Finished) {
-    lastProgress.fraction = 1;
-    lastProgress.linesAcked = lastProgress.linesTotal;
-    lastProgress.penDownMm = lastProgress.penDownTotalMm;
-    lastProgress.etaS = 0;
-    bar.Show(lastProgress, true);
-  }
-  bar.End();
-  link->Close();
+  return r;
+}
 
+// A finished plot's progress line at 100%, then the line ended.
+void EndProgress(PlotTerminal& term, const drivers::PlotResult& r) {
+  if (term.tty && r.stream.stop == drivers::StopKind::Finished) {
+    term.lastProgress.fraction = 1;
+    term.lastProgress.linesAcked = term.lastProgress.linesTotal;
+    term.lastProgress.penDownMm = term.lastProgress.penDownTotalMm;
+    term.lastProgress.etaS = 0;
+    term.bar.Show(term.lastProgress, true);
+  }
+  term.bar.End();
+}
+
+// The finished plot's summary on stdout, with the simulator's figures.
+void PrintPlotted(const PlotArgs& a, const drivers::GcodeJob& job, const drivers::PlotResult& r,
+                  const drivers::PlotOptions& opt, sim::Simulator* device) {
   const drivers::StreamResult& s = r.stream;
   double seconds = s.endTime - s.startTime;
-  if (sim) sim::WriteOutputs(*device, simConfig, png, std::nullopt, report);
-  if (s.stop == drivers::StopKind::Finished) {
-    std::printf(
-        "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "
-        "bytes\n",
-        jobPath.c_str(), static_cast<long long>(job.lines.size()), FormatClock(seconds).c_str(),
-        sim ? "virtual" : "wall", job.penDownMm,
-        opt.stream.sendAndWait ? "send-and-wait" : "character counting", r.rxBufferBytes);
-    if (sim) {
-      sim::SimReport rep = device->Report();
-      std::printf("simulator: plot %.1f s, starved %.2f s (%.2f%%), %lld bytes lost, %lld errors\n",
-                  rep.plotSeconds, rep.starvationSeconds,
-                  rep.plotSeconds > 0 ? 100 * rep.starvationSeconds / rep.plotSeconds : 0.0,
-                  static_cast<long long>(rep.bytesLost), static_cast<long long>(rep.errorReplies));
-      if (!rep.pens.empty())
-        std::printf("simulator: %lld pen change%s\n", static_cast<long long>(rep.penChanges),
-                    rep.penChanges == 1 ? "" : "s");
-      PrintPens(rep);
-    }
-    return 0;
-  }
+  std::printf(
+      "plotted %s: %lld lines in %s (%s clock), pen down %.0f mm, %s, receive buffer %d "
+      "bytes\n",
+      a.jobPath.c_str(), static_cast<long long>(job.lines.size()), FormatClock(seconds).c_str(),
+      a.sim ? "virtual" : "wall", job.penDownMm,
+      opt.stream.sendAndWait ? "send-and-wait" : "character counting", r.rxBufferBytes);
+  if (!a.sim) return;
+  sim::SimReport rep = device->Report();
+  std::printf("simulator: plot %.1f s, starved %.2f s (%.2f%%), %lld bytes lost, %lld errors\n",
+              rep.plotSeconds, rep.starvationSeconds,
+              rep.plotSeconds > 0 ? 100 * rep.starvationSeconds / rep.plotSeconds : 0.0,
+              static_cast<long long>(rep.bytesLost), static_cast<long long>(rep.errorReplies));
+  if (!rep.pens.empty())
+    std::printf("simulator: %lld pen change%s\n", static_cast<long long>(rep.penChanges),
+                rep.penChanges == 1 ? "" : "s");
+  PrintPens(rep);
+}
+
+// A plot that stopped: one error line with how far it got and how to go on;
+// returns the exit code (130, or 128 + SIGTERM, for an abort).
+int ReportStop(const PlotArgs& a, const drivers::GcodeJob& job, const drivers::PlotResult& r) {
+  const drivers::StreamResult& s = r.stream;
   std::string where = std::to_string(r.jobAcked) + " of " + std::to_string(job.lines.size()) +
                       " lines acknowledged";
   std::string how =
-      sim ? "" : "; `penrelief plot " + jobPath + " --port " + *port + " --resume` continues";
-  if (r.positionLost && !sim) how = "; " + drivers::LostPositionAdvice(job, *port, r.fromFileLine);
-  std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", jobPath.c_str(), s.message.c_str(),
+      a.sim ? "" : "; `penrelief plot " + a.jobPath + " --port " + *a.port + " --resume` continues";
+  if (r.positionLost && !a.sim)
+    how = "; " + drivers::LostPositionAdvice(job, *a.port, r.fromFileLine);
+  std::fprintf(stderr, "penrelief: error: %s: %s; %s%s\n", a.jobPath.c_str(), s.message.c_str(),
                where.c_str(), s.stop == drivers::StopKind::DeviceError ? "" : how.c_str());
   if (s.stop == drivers::StopKind::Aborted) return gTerminated ? 128 + SIGTERM : 130;
   return static_cast<int>(ErrorKind::Data);
+}
+
+}  // namespace
+
+int RunPlot(const std::vector<std::string>& args) {
+  const PlotArgs a = ReadPlotArgs(args);
+  const machine::MachineProfile machine =
+      machine::LoadMachine(a.machine.value_or(machine::DefaultMachinePath()));
+  const drivers::GcodeJob job = LoadPlotJob(a, machine);
+  Say(a, std::to_string(job.lines.size()) + " lines, estimated " + FormatClock(job.seconds) +
+             ", pen down " + std::to_string(static_cast<int>(job.penDownMm)) + " mm");
+
+  std::unique_ptr<viewer::PlotWindow> window = OpenWindowIfAsked(a.windowFlags, machine, job, 0.0);
+  if (a.windowFlags.preview) {
+    if (!PreviewAndAsk(*window, machine, job, *a.port)) {
+      std::fprintf(stderr, "penrelief: plot: %s was not sent to %s\n", a.jobPath.c_str(),
+                   a.port->c_str());
+      return 0;
+    }
+    if (!a.windowFlags.window) window.reset();
+  }
+  PlotLink l = OpenPlotLink(a, machine);
+  std::unique_ptr<drivers::Transport> paced =
+      window && a.sim ? window->WatchSimulator(*l.device, *l.link) : nullptr;
+  if (window && !a.sim) window->FollowDevice(job);
+  PlotTerminal term;
+  drivers::PlotOptions opt = PlotOptionsFor(a, machine, term);
+  // Pens: the simulator inks with the pen the plot asks for, as a person would insert it.
+  HookPauses(opt, job, window.get(), l.device.get(), [&term] { term.bar.End(); });
+  if (!FirstPenReady(a, job, opt, window.get())) return 130;
+  const drivers::PlotResult r =
+      PlotWithSignals(paced ? *paced : *l.link, job, opt, window.get(), term);
+  EndProgress(term, r);
+  l.link->Close();
+
+  if (a.sim) sim::WriteOutputs(*l.device, l.simConfig, a.png, std::nullopt, a.report);
+  if (r.stream.stop != drivers::StopKind::Finished) return ReportStop(a, job, r);
+  PrintPlotted(a, job, r, opt, l.device.get());
+  return 0;
 }
 
 }  // namespace penrelief::app
