@@ -84,10 +84,15 @@ pid_t Spawn(const std::vector<std::string>& args, const std::string& errPath) {
   return pid;
 }
 
+// A waited-for process's exit code: its status, or 128 + the signal that ended it.
+int ExitCode(int status) {
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
 int Wait(pid_t pid) {
   int status = 0;
   waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return ExitCode(status);
 }
 
 // The reference's pen-down path, for finding a point's place along it.
@@ -433,6 +438,198 @@ std::string Outcome(const std::string& err) {
   return s.substr(0, std::min<size_t>(cut, 70));
 }
 
+// What the campaign did: its faults, the job lines each plot run
+// acknowledged, how many runs it took and whether the plot finished.
+struct Campaign {
+  std::vector<Fault> faults;
+  std::vector<std::pair<int64_t, int64_t>> ackedRanges;  // [from, acked) of each plot run
+  int64_t runs = 0;
+  bool done = false;
+};
+
+// Faults one after another while the plot run `plot` lasts, the next when the
+// device has received `nextLine` lines; returns the run's exit code.
+int FaultsWhileRunning(Bench& served, pid_t plot, std::mt19937& rng, int64_t spacing,
+                       int64_t& nextLine, std::vector<Fault>& faults) {
+  for (;;) {
+    Fault fl;
+    fl.kind = static_cast<Kind>(faults.size() % kKinds);
+    fl.atLine = nextLine;
+    served.Arm(fl.kind, fl.atLine, static_cast<uint32_t>(rng()));
+    int wst = 0;
+    pid_t w = 0;
+    while (!served.Fired() && (w = waitpid(plot, &wst, WNOHANG)) == 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (w == plot) {
+      served.Arm(kKill, -1, 0);
+      return ExitCode(wst);
+    }
+    fl.virtualAt = served.VirtualNow();
+    nextLine = served.Lines() + spacing / 2 + static_cast<int64_t>(rng() % spacing);
+    if (fl.kind == kKill) kill(plot, SIGKILL);
+    faults.push_back(fl);
+    // A fault that stops the plot shows within a few seconds of wall time.
+    for (int i = 0;
+         i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (w == plot) return ExitCode(wst);
+    faults.back().outcome = "plot went on";
+  }
+}
+
+// After a run that stopped (`said` its stderr, `rec` its journal): the device
+// at rest, the last fault's outcome, and the next run's arguments as a user
+// would resume: --resume, or --from-line N where plot asks for it, after
+// checking that the plain resume is refused.
+std::vector<std::string> ResumeAfterStop(Bench& served, const Job& job, const std::string& link,
+                                         const std::string& err, int status,
+                                         const std::string& said,
+                                         const std::optional<drivers::JournalRecord>& rec,
+                                         std::vector<Fault>& faults) {
+  // The device comes to rest (a killed sender's last lines run out).
+  for (int i = 0; i < 5000 && !served.Resting(); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  Fault* last = faults.empty() ? nullptr : &faults.back();
+  if (last) {
+    last->outcome = status == 137 ? "SIGKILL" : Outcome(said);
+    last->acked = rec ? rec->acked : 0;
+  }
+  std::vector<std::string> args = {"plot", job.path, "--port", link, "--resume", "--verbose"};
+  const size_t fromAt = said.find("--resume --from-line ");
+  if (fromAt != std::string::npos) {
+    const std::string n = std::to_string(std::atoi(said.c_str() + fromAt + 21));
+    const int blind = Wait(Spawn({"plot", job.path, "--port", link, "--resume"}, err + ".blind"));
+    if (last)
+      last->refusedBlind =
+          blind != 0 && Slurp(err + ".blind").find("--from-line") != std::string::npos;
+    args.insert(args.end(), {"--from-line", n});
+  }
+  if (last) last->recoveryVirtual = served.VirtualNow();
+  if (last && rec) last->resent = std::max<int64_t>(0, rec->sent - rec->done);
+  return args;
+}
+
+// The seeded campaign on the served plotter at `link`: plot runs, each
+// resumed after its stop, until one finishes (at most 1000 runs).
+Campaign RunCampaign(Bench& served, const Job& job, const std::string& link,
+                     const std::string& journal, const std::string& dir) {
+  const int64_t total = static_cast<int64_t>(job.parsed.lines.size());
+  std::mt19937 rng(25);
+  Campaign c;
+  std::vector<std::string> args = {"plot", job.path, "--port", link};
+  int64_t lastFrom = 0;
+  const int64_t spacing = std::max<int64_t>(200, total / 110);
+  int64_t nextLine = spacing / 2;  // device lines received when the next fault comes
+  while (!c.done && c.runs < 1000) {
+    ++c.runs;
+    const std::string err = dir + "/run" + std::to_string(c.runs) + ".err";
+    const pid_t plot = Spawn(args, err);
+    const int status = FaultsWhileRunning(served, plot, rng, spacing, nextLine, c.faults);
+    std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(journal);
+    const std::string said = Slurp(err);
+    if (rec) c.ackedRanges.push_back({lastFrom, rec->acked});
+    if (status == 0) {
+      c.done = true;
+      break;
+    }
+    args = ResumeAfterStop(served, job, link, err, status, said, rec, c.faults);
+    // Where the resume starts, from its own log, for the lines sent again.
+    lastFrom = rec ? rec->done : 0;
+  }
+  return c;
+}
+
+// The campaign's plot against the uninterrupted one: job lines no run
+// acknowledged, and the final canvas's pixels unlike the reference's.
+struct Verdict {
+  int64_t lost = 0, differ = 0, inked = 0;
+};
+
+// Judges the campaign (and, in its faults, each fault's ink) against `ref`.
+Verdict Judge(Campaign& c, const Reference& ref, const sim::Simulator& device, int64_t total) {
+  Verdict v;
+  // Lines never acknowledged by any run.
+  std::vector<bool> acked(static_cast<size_t>(total), false);
+  for (auto [from, to] : c.ackedRanges)
+    for (int64_t i = std::max<int64_t>(0, from); i < std::min(to, total); ++i)
+      acked[static_cast<size_t>(i)] = true;
+  v.lost = std::count(acked.begin(), acked.end(), false);
+  ReferencePath path(ref.trace);
+  JudgeInk(c.faults, device.Trace(), path);
+  for (size_t i = 0; i < ref.canvas.size(); ++i) {
+    v.differ += (ref.canvas[i] <= 127) != (device.Canvas()[i] <= 127);
+    v.inked += ref.canvas[i] <= 127;
+  }
+  return v;
+}
+
+// One kind's row of the per-kind table, over the faults of that kind.
+std::vector<std::string> KindRow(int k, const std::vector<Fault>& faults, bool done) {
+  int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
+  double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0;
+  for (const Fault& f : faults) {
+    if (f.kind != k) continue;
+    ++n;
+    if (f.recoveryVirtual >= 0) {
+      ++stops;
+      ackedSum += static_cast<double>(f.acked);
+      resent += static_cast<double>(f.resent);
+    }
+    refused += f.refusedBlind;
+    doubled += f.doubledMm > 0.1;
+    skipped += f.skippedMm > 0.1;
+    worstD = std::max(worstD, f.doubledMm);
+    worstS = std::max(worstS, f.skippedMm);
+    stray += f.strayMm;
+  }
+  return {kKindNames[k],
+          std::to_string(n),
+          done ? std::to_string(n) : "?",
+          std::to_string(stops),
+          k == kReset ? std::to_string(refused) : "",
+          stops ? Fmt("%.0f", ackedSum / stops) : "",
+          stops ? Fmt("%.1f", resent / stops) : "",
+          std::to_string(doubled),
+          std::to_string(skipped),
+          Fmt("%.3f", worstD),
+          Fmt("%.3f", worstS),
+          Fmt("%.3f", stray)};
+}
+
+// The "faults" table: each kind's faults, stops and ink, under the campaign's summary.
+void EmitPerKind(const Options& opt, const Campaign& c, const Verdict& v, const Reference& ref,
+                 const sim::Simulator& device, int64_t total) {
+  Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
+             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)",
+             "strokes doubled", "strokes skipped", "doubled mm (worst)", "skipped mm (worst)",
+             "stray ink mm"});
+  for (int k = 0; k < kKinds; ++k) per.Add(KindRow(k, c.faults, c.done));
+  Emit(opt, "faults",
+       std::to_string(c.faults.size()) + " seeded faults over plot_a4 (" + std::to_string(total) +
+           " lines) on a persistent served plotter, " + std::to_string(c.runs) +
+           " plot runs; finished: " + (c.done ? "yes" : "no") +
+           "; lines never acknowledged: " + std::to_string(v.lost) + "; pen-down length " +
+           Fmt("%+.3f mm", device.Report().penDownMm - ref.penDownMm) +
+           " against the uninterrupted run; final canvas: " + std::to_string(v.differ) + " of " +
+           std::to_string(ref.canvas.size()) + " pixels (" + std::to_string(v.inked) +
+           " inked) unlike it",
+       per);
+}
+
+// The "faults_each" table: every fault, where it came and what it did.
+void EmitEachFault(const Options& opt, const std::vector<Fault>& faults) {
+  Table each({"#", "kind", "at device line", "what happened", "acked", "in doubt", "doubled mm",
+              "skipped mm", "stray mm"});
+  for (size_t i = 0; i < faults.size(); ++i) {
+    const Fault& f = faults[i];
+    each.Add({std::to_string(i + 1), kKindNames[f.kind], std::to_string(f.atLine), f.outcome,
+              f.recoveryVirtual >= 0 ? std::to_string(f.acked) : "",
+              f.recoveryVirtual >= 0 ? std::to_string(f.resent) : "", Fmt("%.3f", f.doubledMm),
+              Fmt("%.3f", f.skippedMm), Fmt("%.3f", f.strayMm)});
+  }
+  Emit(opt, "faults_each", "Each fault", each);
+}
+
 }  // namespace
 
 void BenchFaults(const Options& opt) {
@@ -449,143 +646,12 @@ void BenchFaults(const Options& opt) {
   std::remove(journal.c_str());
   Bench served(m, link);
   served.Start();
-  std::mt19937 rng(25);
-  std::vector<Fault> faults;
-  std::vector<std::pair<int64_t, int64_t>> ackedRanges;  // [from, acked) of each plot run
-  std::vector<std::string> args = {"plot", job.path, "--port", link};
-  int64_t lastFrom = 0, runs = 0;
-  const int64_t spacing = std::max<int64_t>(200, total / 110);
-  int64_t nextLine = spacing / 2;  // device lines received when the next fault comes
-  bool done = false;
-  while (!done && runs < 1000) {
-    ++runs;
-    const std::string err = dir + "/run" + std::to_string(runs) + ".err";
-    const pid_t plot = Spawn(args, err);
-    // Faults one after another while this run lasts.
-    int status = -1;
-    for (;;) {
-      Fault fl;
-      fl.kind = static_cast<Kind>(faults.size() % kKinds);
-      fl.atLine = nextLine;
-      served.Arm(fl.kind, fl.atLine, static_cast<uint32_t>(rng()));
-      int wst = 0;
-      pid_t w = 0;
-      while (!served.Fired() && (w = waitpid(plot, &wst, WNOHANG)) == 0)
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      if (w == plot) {
-        status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
-        served.Arm(kKill, -1, 0);
-        break;
-      }
-      fl.virtualAt = served.VirtualNow();
-      nextLine = served.Lines() + spacing / 2 + static_cast<int64_t>(rng() % spacing);
-      if (fl.kind == kKill) kill(plot, SIGKILL);
-      faults.push_back(fl);
-      // A fault that stops the plot shows within a few seconds of wall time.
-      for (int i = 0;
-           i < 4000 && (w = waitpid(plot, &wst, WNOHANG)) == 0 && served.Lines() < nextLine;
-           ++i)
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      if (w == plot) {
-        status = WIFEXITED(wst) ? WEXITSTATUS(wst) : 128 + WTERMSIG(wst);
-        break;
-      }
-      faults.back().outcome = "plot went on";
-    }
-    std::optional<drivers::JournalRecord> rec = drivers::ReadJournal(journal);
-    const std::string said = Slurp(err);
-    if (rec) ackedRanges.push_back({lastFrom, rec->acked});
-    if (status == 0) {
-      done = true;
-      break;
-    }
-    // The device comes to rest (a killed sender's last lines run out).
-    for (int i = 0; i < 5000 && !served.Resting(); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    Fault* last = faults.empty() ? nullptr : &faults.back();
-    if (last) {
-      last->outcome = status == 137 ? "SIGKILL" : Outcome(said);
-      last->acked = rec ? rec->acked : 0;
-    }
-    args = {"plot", job.path, "--port", link, "--resume", "--verbose"};
-    const size_t fromAt = said.find("--resume --from-line ");
-    if (fromAt != std::string::npos) {
-      const std::string n = std::to_string(std::atoi(said.c_str() + fromAt + 21));
-      const int blind = Wait(Spawn({"plot", job.path, "--port", link, "--resume"}, err + ".blind"));
-      if (last)
-        last->refusedBlind =
-            blind != 0 && Slurp(err + ".blind").find("--from-line") != std::string::npos;
-      args.insert(args.end(), {"--from-line", n});
-    }
-    if (last) last->recoveryVirtual = served.VirtualNow();
-    // Where the resume starts, from its own log, for the lines sent again.
-    lastFrom = rec ? rec->done : 0;
-    if (last && rec) last->resent = std::max<int64_t>(0, rec->sent - rec->done);
-  }
+  Campaign c = RunCampaign(served, job, link, journal, dir);
   served.Stop();
-  sim::Simulator& device = served.Device();
-
-  // Lines never acknowledged by any run.
-  std::vector<bool> acked(static_cast<size_t>(total), false);
-  for (auto [from, to] : ackedRanges)
-    for (int64_t i = std::max<int64_t>(0, from); i < std::min(to, total); ++i)
-      acked[static_cast<size_t>(i)] = true;
-  const int64_t lost = std::count(acked.begin(), acked.end(), false);
-  ReferencePath path(ref.trace);
-  JudgeInk(faults, device.Trace(), path);
-  int64_t differ = 0, inked = 0;
-  for (size_t i = 0; i < ref.canvas.size(); ++i) {
-    differ += (ref.canvas[i] <= 127) != (device.Canvas()[i] <= 127);
-    inked += ref.canvas[i] <= 127;
-  }
-
-  Table per({"kind", "faults", "recovered", "stopped the plot", "blind resume refused",
-             "lines acked at the stops (mean)", "lines in doubt, sent and not known done (mean)", "strokes doubled",
-             "strokes skipped", "doubled mm (worst)", "skipped mm (worst)", "stray ink mm"});
-  for (int k = 0; k < kKinds; ++k) {
-    int n = 0, stops = 0, refused = 0, doubled = 0, skipped = 0;
-    double ackedSum = 0, resent = 0, worstD = 0, worstS = 0, stray = 0;
-    for (const Fault& f : faults) {
-      if (f.kind != k) continue;
-      ++n;
-      if (f.recoveryVirtual >= 0) {
-        ++stops;
-        ackedSum += static_cast<double>(f.acked);
-        resent += static_cast<double>(f.resent);
-      }
-      refused += f.refusedBlind;
-      doubled += f.doubledMm > 0.1;
-      skipped += f.skippedMm > 0.1;
-      worstD = std::max(worstD, f.doubledMm);
-      worstS = std::max(worstS, f.skippedMm);
-      stray += f.strayMm;
-    }
-    per.Add({kKindNames[k], std::to_string(n), done ? std::to_string(n) : "?",
-             std::to_string(stops), k == kReset ? std::to_string(refused) : "",
-             stops ? Fmt("%.0f", ackedSum / stops) : "", stops ? Fmt("%.1f", resent / stops) : "",
-             std::to_string(doubled), std::to_string(skipped), Fmt("%.3f", worstD),
-             Fmt("%.3f", worstS), Fmt("%.3f", stray)});
-  }
-  Emit(opt, "faults",
-       std::to_string(faults.size()) + " seeded faults over plot_a4 (" + std::to_string(total) +
-           " lines) on a persistent served plotter, " + std::to_string(runs) +
-           " plot runs; finished: " + (done ? "yes" : "no") +
-           "; lines never acknowledged: " + std::to_string(lost) + "; pen-down length " +
-           Fmt("%+.3f mm", device.Report().penDownMm - ref.penDownMm) +
-           " against the uninterrupted run; final canvas: " + std::to_string(differ) + " of " +
-           std::to_string(ref.canvas.size()) + " pixels (" + std::to_string(inked) +
-           " inked) unlike it",
-       per);
-  Table each({"#", "kind", "at device line", "what happened", "acked", "in doubt", "doubled mm",
-              "skipped mm", "stray mm"});
-  for (size_t i = 0; i < faults.size(); ++i) {
-    const Fault& f = faults[i];
-    each.Add({std::to_string(i + 1), kKindNames[f.kind], std::to_string(f.atLine), f.outcome,
-              f.recoveryVirtual >= 0 ? std::to_string(f.acked) : "",
-              f.recoveryVirtual >= 0 ? std::to_string(f.resent) : "", Fmt("%.3f", f.doubledMm),
-              Fmt("%.3f", f.skippedMm), Fmt("%.3f", f.strayMm)});
-  }
-  Emit(opt, "faults_each", "Each fault", each);
+  const sim::Simulator& device = served.Device();
+  const Verdict v = Judge(c, ref, device, total);
+  EmitPerKind(opt, c, v, ref, device, total);
+  EmitEachFault(opt, c.faults);
 }
 
 }  // namespace penrelief::bench
