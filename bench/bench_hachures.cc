@@ -146,12 +146,9 @@ struct Case {
   std::string machine;
 };
 
-}  // namespace
-
-void BenchHachures(const Options& opt) {
-  const std::string& dir = opt.scratch;
-  const std::string bin = PENRELIEF_BINARY;
-  const std::vector<Case> cases = {
+// The cases the hachure table compares, each scene on its machine.
+std::vector<Case> HachureCases() {
+  return {
       {"plot_a4, drainage", "scenes/plot_a4.toml", "machines/grbl_servo_a4.toml"},
       {"plot_a4, hachures", "scenes/plot_a4_hachures.toml", "machines/grbl_servo_a4.toml"},
       {"plot_a4, hachures, d_test = d_sep / 2, density 1", "bench/scenes/plot_a4_hachures_jl.toml",
@@ -165,95 +162,95 @@ void BenchHachures(const Options& opt) {
       {"Zion 1:25,000, drainage", "scenes/zion_map_drainage.toml", "machines/grbl_servo_a3.toml"},
       {"Zion 1:25,000, hachures", "scenes/zion_map.toml", "machines/grbl_servo_a3.toml"},
   };
-  Table t({"case", "tone corr", "tone MAE", "mean tone / ink", "crowded < 0.8 pen",
-           "angle median deg", "angle p90 deg", "form strokes", "median stroke mm", "plot time s",
-           "pen lifts", "pen-down m"});
-  for (size_t c = 0; c < cases.size(); ++c) {
-    const Case& k = cases[c];
-    std::string stem = dir + "/hachures_case" + std::to_string(c);
-    // The drawing, its target tone, its job and the simulated plot, by the command line.
-    std::string cmd = bin + " render " + Src(k.scene) + " --machine " + Src(k.machine) + " -o " +
-                      stem + ".svg --tone " + stem + "_tone.png --gcode " + stem + ".gcode --png " +
-                      stem + ".png > /dev/null";
-    if (std::system(cmd.c_str()) != 0) ThrowData("bench hachures: failed: " + cmd);
-    std::string plotCmd = bin + " plot " + stem + ".gcode --machine " + Src(k.machine) +
-                          " --sim --png " + stem + "_ink.png --report " + stem +
-                          "_plot.json > /dev/null";
-    // A plot the simulator refuses is a result too (the table says so).
-    const bool plotted = std::system(plotCmd.c_str()) == 0;
-    // The same drawing in process, for the geometry.
-    machine::MachineProfile machine = machine::LoadMachine(Src(k.machine));
-    scene::Scene scene = scene::SceneForMachine(scene::LoadScene(Src(k.scene)), machine);
-    scene::DrawingJob job = scene::BuildDrawingJob(scene);
-    const terrain::Camera& cam = job.mesh.camera;
-    const lines::StrokeSet& vis = job.drawing.visible;
+}
 
-    PaperFit fit;
-    if (plotted) {
-      Image ink = ReadPng(stem + "_ink.png"), tone = ReadPng(stem + "_tone.png");
-      const double inkPxPerMm = ink.width / machine.areaWidthMm;
-      // Placed as the toolpath places it: the page is the area less its margins, centred, scale 1.
-      glm::dvec2 offset((machine.areaWidthMm - cam.pageWidthMm()) / 2,
-                        (machine.areaHeightMm - cam.pageHeightMm()) / 2);
-      fit = ComparePaper(ink, tone, cam, offset, 1.0, inkPxPerMm);
-    }
-    double crowded = CrowdedShare(vis, 0.8 * machine.penWidthMm);
-    std::vector<std::pair<double, double>> ang =
-        FallLineAngles(vis, *job.mesh.terrain.surface, cam, scene.style.minSlope);
-    std::vector<double> lens;
-    for (uint32_t i = 0; i < vis.strokes.size(); ++i) {
-      const lines::StrokeSet::Stroke& s = vis.strokes[i];
-      if (s.cls != lines::StrokeClass::FormLine) continue;
-      double len = 0;
-      for (uint32_t j = s.first; j + 1 < s.first + s.count; ++j)
-        len += glm::distance(vis.page[j], vis.page[j + 1]);
-      lens.push_back(len);
-    }
-    std::vector<std::string> row = {
-        k.name,
-        plotted ? Fixed(fit.correlation, 3) : "-",
-        plotted ? Fixed(fit.mae, 3) : "-",
-        plotted ? Fixed(fit.meanTarget, 2) + " / " + Fixed(fit.meanInk, 2) : "-",
-        Fixed(100 * crowded, 2) + "%",
-        Fixed(WeightedQuantile(ang, 0.5), 2),
-        Fixed(WeightedQuantile(ang, 0.9), 2),
-        std::to_string(lens.size()),
-        Fixed(lens.empty() ? 0.0 : Median(lens), 1)};
-    if (plotted) {
-      nlohmann::json plot = ReadJson(stem + "_plot.json");
-      row.push_back(Fixed(plot["plot_seconds"].get<double>(), 0));
-      row.push_back(std::to_string(plot["pen_lifts"].get<int64_t>()));
-      row.push_back(Fixed(plot["pen_down_mm"].get<double>() / 1000, 1));
-    } else {
-      row.insert(row.end(), {"simulator alarm", "-", "-"});
-    }
-    t.Add(row);
+// The page length of each visible stroke of class `cls`, in order.
+std::vector<double> StrokeLengthsMm(const lines::StrokeSet& vis, lines::StrokeClass cls) {
+  std::vector<double> lens;
+  for (const lines::StrokeSet::Stroke& s : vis.strokes) {
+    if (s.cls != cls) continue;
+    double len = 0;
+    for (uint32_t j = s.first; j + 1 < s.first + s.count; ++j)
+      len += glm::distance(vis.page[j], vis.page[j + 1]);
+    lens.push_back(len);
   }
-  Emit(opt, "hachures",
-       "Hachures and the paper's drainage form lines, for the pen (render --machine; the ink is "
-       "plot --sim --png blurred at 1 mm against render --tone)",
-       t);
+  return lens;
+}
 
-  // Silhouettes: the contour generator of the exact surface against the
-  // mesh's facet edges, as visible pieces on the machine's page.
+// The case by the command line into files at `stem`: the drawing, its target
+// tone, its job and the simulated plot; false when the simulator refuses the
+// plot (a result too: the table says so).
+bool RenderAndPlot(const Case& k, const std::string& stem) {
+  const std::string bin = PENRELIEF_BINARY;
+  std::string cmd = bin + " render " + Src(k.scene) + " --machine " + Src(k.machine) + " -o " +
+                    stem + ".svg --tone " + stem + "_tone.png --gcode " + stem + ".gcode --png " +
+                    stem + ".png > /dev/null";
+  if (std::system(cmd.c_str()) != 0) ThrowData("bench hachures: failed: " + cmd);
+  std::string plotCmd = bin + " plot " + stem + ".gcode --machine " + Src(k.machine) +
+                        " --sim --png " + stem + "_ink.png --report " + stem +
+                        "_plot.json > /dev/null";
+  return std::system(plotCmd.c_str()) == 0;
+}
+
+// One case's row: the plotted ink's tone against the target, the drawing's
+// crowding, directions and stroke lengths, and the plot's time and pen.
+std::vector<std::string> HachureRow(const Case& k, const std::string& stem) {
+  const bool plotted = RenderAndPlot(k, stem);
+  // The same drawing in process, for the geometry.
+  machine::MachineProfile machine = machine::LoadMachine(Src(k.machine));
+  scene::Scene scene = scene::SceneForMachine(scene::LoadScene(Src(k.scene)), machine);
+  scene::DrawingJob job = scene::BuildDrawingJob(scene);
+  const terrain::Camera& cam = job.mesh.camera;
+  const lines::StrokeSet& vis = job.drawing.visible;
+
+  PaperFit fit;
+  if (plotted) {
+    Image ink = ReadPng(stem + "_ink.png"), tone = ReadPng(stem + "_tone.png");
+    const double inkPxPerMm = ink.width / machine.areaWidthMm;
+    // Placed as the toolpath places it: the page is the area less its margins, centred, scale 1.
+    glm::dvec2 offset((machine.areaWidthMm - cam.pageWidthMm()) / 2,
+                      (machine.areaHeightMm - cam.pageHeightMm()) / 2);
+    fit = ComparePaper(ink, tone, cam, offset, 1.0, inkPxPerMm);
+  }
+  double crowded = CrowdedShare(vis, 0.8 * machine.penWidthMm);
+  std::vector<std::pair<double, double>> ang =
+      FallLineAngles(vis, *job.mesh.terrain.surface, cam, scene.style.minSlope);
+  std::vector<double> lens = StrokeLengthsMm(vis, lines::StrokeClass::FormLine);
+  std::vector<std::string> row = {
+      k.name,
+      plotted ? Fixed(fit.correlation, 3) : "-",
+      plotted ? Fixed(fit.mae, 3) : "-",
+      plotted ? Fixed(fit.meanTarget, 2) + " / " + Fixed(fit.meanInk, 2) : "-",
+      Fixed(100 * crowded, 2) + "%",
+      Fixed(WeightedQuantile(ang, 0.5), 2),
+      Fixed(WeightedQuantile(ang, 0.9), 2),
+      std::to_string(lens.size()),
+      Fixed(lens.empty() ? 0.0 : Median(lens), 1)};
+  if (plotted) {
+    nlohmann::json plot = ReadJson(stem + "_plot.json");
+    row.push_back(Fixed(plot["plot_seconds"].get<double>(), 0));
+    row.push_back(std::to_string(plot["pen_lifts"].get<int64_t>()));
+    row.push_back(Fixed(plot["pen_down_mm"].get<double>() / 1000, 1));
+  } else {
+    row.insert(row.end(), {"simulator alarm", "-", "-"});
+  }
+  return row;
+}
+
+// Silhouettes: the contour generator of the exact surface against the
+// mesh's facet edges, as visible pieces on the machine's page.
+void EmitSilhouettes(const Options& opt, const std::vector<Case>& cases) {
   Table sil({"case", "silhouettes", "pieces", "median piece mm", "length-weighted median mm",
              "longest mm", "total mm", "seconds"});
-  for (const Case& k : {cases[1], cases[6]}) {
+  for (const Case& k : cases) {
     machine::MachineProfile machine = machine::LoadMachine(Src(k.machine));
     for (lines::SilhouetteMode mode :
          {lines::SilhouetteMode::Contour, lines::SilhouetteMode::Facets}) {
       scene::Scene scene = scene::SceneForMachine(scene::LoadScene(Src(k.scene)), machine);
       scene.hachures.silhouettes = mode;
       scene::DrawingJob job = scene::BuildDrawingJob(scene);
-      const lines::StrokeSet& vis = job.drawing.visible;
-      std::vector<double> lens;
-      for (const lines::StrokeSet::Stroke& st : vis.strokes) {
-        if (st.cls != lines::StrokeClass::Silhouette) continue;
-        double len = 0;
-        for (uint32_t j = st.first; j + 1 < st.first + st.count; ++j)
-          len += glm::distance(vis.page[j], vis.page[j + 1]);
-        lens.push_back(len);
-      }
+      std::vector<double> lens =
+          StrokeLengthsMm(job.drawing.visible, lines::StrokeClass::Silhouette);
       std::vector<std::pair<double, double>> weighted;
       double total = 0;
       for (double l : lens) {
@@ -272,6 +269,22 @@ void BenchHachures(const Options& opt) {
        "surface's contour generator (style.silhouettes = \"contour\", pieces under "
        "hachure_min_length_mm dropped) against the mesh's facet edges (\"facets\")",
        sil);
+}
+
+}  // namespace
+
+void BenchHachures(const Options& opt) {
+  const std::vector<Case> cases = HachureCases();
+  Table t({"case", "tone corr", "tone MAE", "mean tone / ink", "crowded < 0.8 pen",
+           "angle median deg", "angle p90 deg", "form strokes", "median stroke mm", "plot time s",
+           "pen lifts", "pen-down m"});
+  for (size_t c = 0; c < cases.size(); ++c)
+    t.Add(HachureRow(cases[c], opt.scratch + "/hachures_case" + std::to_string(c)));
+  Emit(opt, "hachures",
+       "Hachures and the paper's drainage form lines, for the pen (render --machine; the ink is "
+       "plot --sim --png blurred at 1 mm against render --tone)",
+       t);
+  EmitSilhouettes(opt, {cases[1], cases[6]});
 }
 
 void BenchHachuresSpeed(const Options& opt) {
