@@ -38,17 +38,9 @@ double DifferingLengthMm(const lines::StrokeSet& candidates, const lines::Visibi
   return differing;
 }
 
-}  // namespace
-
-void BenchRender(const Options& opt) {
-  std::string scenePath = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml";
-  scene::Scene scene = scene::LoadScene(scenePath);
-  scene.view.widthPx = 1600;
-  scene.view.heightPx = 1000;
-
-  // Stage timings, DEM to SVG and PNG.
+// Stage timings, DEM to SVG and PNG: the "render_stages" table over opt.runs drawings.
+void EmitStageTimes(const Options& opt, const scene::Scene& scene) {
   std::vector<double> ingest, surface, tess, topo, mask, sil, form, vis, svg, png, inkOnly, total;
-  scene::DrawingJob last = scene::BuildDrawingJob(scene);
   for (int k = 0; k < opt.runs; ++k) {
     scene::DrawingJob job = scene::BuildDrawingJob(scene);
     Timer t;
@@ -89,19 +81,28 @@ void BenchRender(const Options& opt) {
   Emit(opt, "render_stages",
        "Figure 13 at 1600 x 1000, DEM to SVG and PNG (median of " + std::to_string(opt.runs) + ")",
        stages);
+}
 
-  // Mask resolution against visibility: 4x supersampling is the reference.
-  const terrain::Camera& cam = last.mesh.camera;
-  lines::VisibilityMask ref(mesh::RasterizeDepth(last.mesh.mesh, cam, 4), cam,
-                            scene.mask.depthTolerance);
+// The page length of the candidate strokes in front of the camera.
+double CandidateLengthMm(const lines::StrokeSet& candidates, const terrain::Camera& cam) {
   double candidateMm = 0.0;
-  for (const lines::StrokeSet::Stroke& s : last.drawing.candidates.strokes)
+  for (const lines::StrokeSet::Stroke& s : candidates.strokes)
     for (uint32_t i = s.first; i + 1 < s.first + s.count; ++i) {
-      terrain::ScreenPoint a = cam.Project(last.drawing.candidates.world[i]),
-                           b = cam.Project(last.drawing.candidates.world[i + 1]);
+      terrain::ScreenPoint a = cam.Project(candidates.world[i]),
+                           b = cam.Project(candidates.world[i + 1]);
       if (a.depth > cam.nearM() && b.depth > cam.nearM())
         candidateMm += glm::length(b.px - a.px) * cam.mmPerPx();
     }
+  return candidateMm;
+}
+
+// Mask resolution against visibility over drawing `last`: 4x supersampling is the reference.
+void EmitMaskResolution(const Options& opt, const scene::Scene& scene,
+                        const scene::DrawingJob& last) {
+  const terrain::Camera& cam = last.mesh.camera;
+  lines::VisibilityMask ref(mesh::RasterizeDepth(last.mesh.mesh, cam, 4), cam,
+                            scene.mask.depthTolerance);
+  const double candidateMm = CandidateLengthMm(last.drawing.candidates, cam);
   Table t({"supersample", "mask ms", "visibility ms", "visible length mm", "differing from 4x mm",
            "differing share"});
   for (int ss : {1, 2, 4}) {
@@ -127,6 +128,18 @@ void BenchRender(const Options& opt) {
            Fixed(candidateMm, 0) + " mm; median of " + std::to_string(opt.runs) + ")",
        t);
   EmitChart(opt, "mask_resolution", "Figure 13: visibility error against the mask's time");
+}
+
+}  // namespace
+
+void BenchRender(const Options& opt) {
+  std::string scenePath = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml";
+  scene::Scene scene = scene::LoadScene(scenePath);
+  scene.view.widthPx = 1600;
+  scene.view.heightPx = 1000;
+  const scene::DrawingJob last = scene::BuildDrawingJob(scene);
+  EmitStageTimes(opt, scene);
+  EmitMaskResolution(opt, scene, last);
 }
 
 void BenchFigures(const Options& opt) {
