@@ -240,69 +240,98 @@ class PreviewApp {
     int fw = 0, fh = 0;
     for (int frame = 0; o_.frames < 0 ? !glfwWindowShouldClose(ctx_->Window()) : frame < o_.frames;
          ++frame) {
-      Timer timer;
-      glfwPollEvents();
-      const bool wantsMouse = !o_.noUi && ui_->WantsMouse();
-      std::vector<Event> events;
-      for (const Event& e : live_)
-        if (!(wantsMouse && e.kind != Event::Key)) events.push_back(e);
-      live_.clear();
-      for (auto [it, end] = script_.equal_range(frame); it != end; ++it)
-        events.push_back(it->second);
-      std::string kind = Handle(events);
-      ui_->NewFrame();
-      if (!o_.noUi) Panel();
-      kind = ApplyEdits(kind);
-      const double inputMs = 1e3 * timer.Seconds();
-      Timer drawTimer;
-      glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
-      const glm::ivec2 area = PageArea(fw, fh);
-      model_->SetOutputSize(area.x, area.y);
-      // A restyle by candidate lists goes straight into the window's page
-      // area (no page texture and blit: about 10 ms a frame on llvmpipe).
-      std::optional<double> direct;
-      if (kind == "restyle") {
-        glBindFramebuffer(GL_FRAMEBUFFER, 0);
-        glViewport(0, 0, area.x, area.y);
-        direct = model_->DrawRestyleOnto(area.x, area.y);
-        glViewport(0, 0, fw, fh);
-        restylesIntoWindow_ += direct.has_value();
-      }
-      const double pageGpuMs = 1e3 * (direct ? *direct : model_->DrawPage());
-      glFinish();
-      if (kind != "idle") {
-        const render_gl::PreviewBuildTimes& b = model_->buildTimes();
-        std::map<std::string, std::vector<double>>& st = stages_[kind];
-        if (model_->hachures()) st["hachures"].push_back(1e3 * b.hachures);
-        if (!model_->hachures() && !model_->coarse()) st["lists"].push_back(1e3 * b.lists);
-        if (kind != "restyle") {
-          st["mesh"].push_back(1e3 * b.mesh);
-          st["segments"].push_back(1e3 * b.segments);
-          st["upload"].push_back(1e3 * b.upload);
-          st["plan"].push_back(1e3 * b.plan);
-          st["mask"].push_back(1e3 * b.mask);
-        }
-        st["draw"].push_back(1e3 * drawTimer.Lap());
-        st["draw_gpu"].push_back(pageGpuMs);
-        st["input"].push_back(inputMs);
-      }
-      Timer windowTimer;
-      if (!direct) DrawWindow(fw, fh);
-      glFinish();
-      const double windowMs = 1e3 * windowTimer.Lap();
-      ui_->Render();
-      glFinish();
-      if (kind != "idle") {
-        stages_[kind]["window"].push_back(windowMs);
-        stages_[kind]["ui"].push_back(1e3 * windowTimer.Lap());
-      }
-      double ms = 1e3 * timer.Lap();
-      times_[kind].push_back(ms);
-      lastFrameMs_ = ms;
+      Frame(frame, fw, fh);
       if (o_.screenshot && frame + 1 == o_.frames) shot = gl::ReadPixelsRgba(0, 0, fw, fh, fh);
       ctx_->Present();
     }
-    // Outputs are encoded first, then written, so a failure leaves none.
+    WriteOutputs(fw, fh, std::move(shot));
+    return 0;
+  }
+
+ private:
+  // The frame's events: the window's (all but keys left out while ImGui
+  // wants the mouse) and the script's for frame `frame`.
+  std::vector<Event> FrameEvents(int frame) {
+    glfwPollEvents();
+    const bool wantsMouse = !o_.noUi && ui_->WantsMouse();
+    std::vector<Event> events;
+    for (const Event& e : live_)
+      if (!(wantsMouse && e.kind != Event::Key)) events.push_back(e);
+    live_.clear();
+    for (auto [it, end] = script_.equal_range(frame); it != end; ++it) events.push_back(it->second);
+    return events;
+  }
+
+  // One frame: the input and the panel, the page and the window, each timed
+  // under the frame's kind of work; fw x fh is the window's framebuffer.
+  void Frame(int frame, int& fw, int& fh) {
+    Timer timer;
+    std::string kind = Handle(FrameEvents(frame));
+    ui_->NewFrame();
+    if (!o_.noUi) Panel();
+    kind = ApplyEdits(kind);
+    const double inputMs = 1e3 * timer.Seconds();
+    Timer drawTimer;
+    glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
+    std::optional<double> direct;
+    const double pageGpuMs = DrawPageArea(kind, fw, fh, direct);
+    glFinish();
+    if (kind != "idle") RecordPageStages(kind, drawTimer, pageGpuMs, inputMs);
+    Timer windowTimer;
+    if (!direct) DrawWindow(fw, fh);
+    glFinish();
+    const double windowMs = 1e3 * windowTimer.Lap();
+    ui_->Render();
+    glFinish();
+    if (kind != "idle") {
+      stages_[kind]["window"].push_back(windowMs);
+      stages_[kind]["ui"].push_back(1e3 * windowTimer.Lap());
+    }
+    double ms = 1e3 * timer.Lap();
+    times_[kind].push_back(ms);
+    lastFrameMs_ = ms;
+  }
+
+  // The page at the size of its area in the fw x fh window; returns its GPU
+  // ms. A restyle by candidate lists goes straight into the window's page
+  // area (no page texture and blit: about 10 ms a frame on llvmpipe), its
+  // GPU seconds then in `direct`.
+  double DrawPageArea(const std::string& kind, int fw, int fh, std::optional<double>& direct) {
+    const glm::ivec2 area = PageArea(fw, fh);
+    model_->SetOutputSize(area.x, area.y);
+    if (kind == "restyle") {
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, area.x, area.y);
+      direct = model_->DrawRestyleOnto(area.x, area.y);
+      glViewport(0, 0, fw, fh);
+      restylesIntoWindow_ += direct.has_value();
+    }
+    return 1e3 * (direct ? *direct : model_->DrawPage());
+  }
+
+  // The model's build stages for this frame, its page draw (`drawTimer`'s
+  // lap) and the input's ms, under the frame's kind of work.
+  void RecordPageStages(const std::string& kind, Timer& drawTimer, double pageGpuMs,
+                        double inputMs) {
+    const render_gl::PreviewBuildTimes& b = model_->buildTimes();
+    std::map<std::string, std::vector<double>>& st = stages_[kind];
+    if (model_->hachures()) st["hachures"].push_back(1e3 * b.hachures);
+    if (!model_->hachures() && !model_->coarse()) st["lists"].push_back(1e3 * b.lists);
+    if (kind != "restyle") {
+      st["mesh"].push_back(1e3 * b.mesh);
+      st["segments"].push_back(1e3 * b.segments);
+      st["upload"].push_back(1e3 * b.upload);
+      st["plan"].push_back(1e3 * b.plan);
+      st["mask"].push_back(1e3 * b.mask);
+    }
+    st["draw"].push_back(1e3 * drawTimer.Lap());
+    st["draw_gpu"].push_back(pageGpuMs);
+    st["input"].push_back(inputMs);
+  }
+
+  // --screenshot (the last frame: `shot`, or the window read now) and
+  // --stats; encoded first, then written, so a failure leaves none.
+  void WriteOutputs(int fw, int fh, std::optional<std::vector<uint8_t>> shot) {
     std::string png, stats;
     if (o_.screenshot) {
       if (!shot) shot = gl::ReadPixelsRgba(0, 0, fw, fh, fh);
@@ -314,10 +343,8 @@ class PreviewApp {
     if (o_.stats) stats = Stats(fw, fh);
     if (o_.screenshot) WriteFileAtomic(*o_.screenshot, png);
     if (o_.stats) WriteFileAtomic(*o_.stats, stats);
-    return 0;
   }
 
- private:
   // Mouse and keys: returns the frame's kind of work.
   std::string Handle(const std::vector<Event>& events) {
     std::string kind = "idle";
