@@ -313,12 +313,20 @@ void RefuseLostPosition(const GcodeJob& job, const PlotOptions& opt, const Journ
   const JobState stopAt = StateBefore(job, journal.done);
   const double wx = status.mpos[0] - (status.hasWco ? status.wco[0] : 0.0);
   const double wy = status.mpos[1] - (status.hasWco ? status.wco[1] : 0.0);
-  if (std::hypot(wx, wy) < 1e-3 && std::hypot(stopAt.x, stopAt.y) > 1.0)
-    ThrowData(opt.device + ": reports the pen at the origin, but the job stopped near " +
-              Fmt("(%.3f, %.3f) mm", stopAt.x, stopAt.y) +
-              ": the board restarted and lost its position (this machine has no homing). "
-              "Jog the pen there, send " +
-              Fmt("G92 X%.3f Y%.3f", stopAt.x, stopAt.y) + ", then run --resume again");
+  if (!(std::hypot(wx, wy) < 1e-3 && std::hypot(stopAt.x, stopAt.y) > 1.0)) return;
+  // A line the device may have run after `done` that ends at the origin (the
+  // job's last travel home, say) explains the position: nothing was lost.
+  const int64_t end = std::min<int64_t>(static_cast<int64_t>(job.lines.size()),
+                                        std::max(journal.sent, journal.acked));
+  for (int64_t k = journal.done; k < end; ++k) {
+    const JobState& after = job.lines[static_cast<size_t>(k)].after;
+    if (std::hypot(after.x, after.y) < 1e-3) return;
+  }
+  ThrowData(opt.device + ": reports the pen at the origin, but the job stopped near " +
+            Fmt("(%.3f, %.3f) mm", stopAt.x, stopAt.y) +
+            ": the board restarted and lost its position (this machine has no homing). "
+            "Jog the pen there, send " +
+            Fmt("G92 X%.3f Y%.3f", stopAt.x, stopAt.y) + ", then run --resume again");
 }
 
 // On --resume, the plan that puts the machine back where the job left off.
