@@ -36,19 +36,6 @@ StyleParams LitFor(const StyleParams& style, const terrain::Camera& camera) {
   return s;
 }
 
-const char* StrokeClassName(StrokeClass c) {
-  switch (c) {
-    case StrokeClass::Silhouette:
-      return "silhouettes";
-    case StrokeClass::Skeleton:
-      return "skeleton";
-    case StrokeClass::Water:
-      return "water";
-    default:
-      return "form-lines";
-  }
-}
-
 void StrokeSet::Add(StrokeClass cls, const std::vector<glm::dvec3>& pts,
                     const std::vector<float>& widths, const std::vector<glm::dvec2>& pagePts) {
   Stroke s;

@@ -21,7 +21,18 @@ namespace penrelief::lines {
 enum class StrokeClass : uint8_t { Silhouette = 0, FormLine = 1, Skeleton = 2, Water = 3 };
 constexpr int kStrokeClassCount = 4;
 // "silhouettes", "form-lines", "skeleton", "water": the layers of a drawing.
-const char* StrokeClassName(StrokeClass c);
+inline const char* StrokeClassName(StrokeClass c) {
+  switch (c) {
+    case StrokeClass::Silhouette:
+      return "silhouettes";
+    case StrokeClass::Skeleton:
+      return "skeleton";
+    case StrokeClass::Water:
+      return "water";
+    default:
+      return "form-lines";
+  }
+}
 
 // Polylines with a width (points) at each vertex, in world space and, once
 // clipped to what is visible, in page millimetres. Flat arrays: stroke s owns
