@@ -39,6 +39,7 @@ find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 
 include(cmake/PenreliefLibrary.cmake)
+include(cmake/PenreliefBuildSpeed.cmake)
 
 add_subdirectory(core)
 add_subdirectory(firmware_host)
@@ -64,3 +65,4 @@ endif()
 if(PENRELIEF_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+penrelief_build_speed(${PROJECT_SOURCE_DIR})
