@@ -240,19 +240,29 @@ class GrblStreamer::Run {
   }
 
   // Character counting: lines go while they fit in the device's receive
-  // buffer (send-and-wait: while none is in flight).
+  // buffer (send-and-wait: while none is in flight), all that fit in one
+  // write: a write a line would wake the device a line.
   void SendWhatFits() {
-    while (!stopping_ && next_ < total_) {
-      const std::string& text = lines_[static_cast<size_t>(next_)].text;
+    int64_t count = next_, inFlight = bytesInFlight_;
+    batch_.clear();
+    while (!stopping_ && count < total_) {
+      const std::string& text = lines_[static_cast<size_t>(count)].text;
       const int64_t len = static_cast<int64_t>(text.size()) + 1;
-      if (s_.opt_.sendAndWait ? !inFlight_.empty() : bytesInFlight_ + len > s_.rx_) break;
-      if (hooks_.beforeSend) hooks_.beforeSend(next_ + 1);
-      s_.link_.Write(text + "\n");
-      inFlight_.push_back(len);
-      bytesInFlight_ += len;
-      r_.maxBytesInFlight = std::max(r_.maxBytesInFlight, bytesInFlight_);
-      r_.sent = ++next_;
+      if (s_.opt_.sendAndWait ? count > next_ || !inFlight_.empty() : inFlight + len > s_.rx_)
+        break;
+      batch_ += text;
+      batch_ += '\n';
+      inFlight += len;
+      ++count;
     }
+    if (count == next_) return;
+    if (hooks_.beforeSend) hooks_.beforeSend(count);  // the journal's write-ahead
+    s_.link_.Write(batch_);
+    for (; next_ < count; ++next_)
+      inFlight_.push_back(static_cast<int64_t>(lines_[static_cast<size_t>(next_)].text.size()) + 1);
+    bytesInFlight_ = inFlight;
+    r_.maxBytesInFlight = std::max(r_.maxBytesInFlight, bytesInFlight_);
+    r_.sent = next_;
   }
 
   // Every line answered and the machine idle with its planner empty.
@@ -477,7 +487,12 @@ class GrblStreamer::Run {
     }
     std::string text;
     const double silentAt = std::max(s_.lastRx_, quietUntil_) + s_.opt_.replyTimeoutS;
-    if (s_.ReadLine(text, std::min({until, nextPoll_, silentAt}))) return Handle(text);
+    if (s_.ReadLine(text, std::min({until, nextPoll_, silentAt}))) {
+      // Every reply already read, before the lines they make room for go in one write.
+      bool more = Handle(text);
+      while (more && s_.LineWaiting() && s_.ReadLine(text, until)) more = Handle(text);
+      return more;
+    }
     if (s_.Due(silentAt)) {
       StopWith(StopKind::Silent, "device stopped answering (no reply in " +
                                      std::to_string(static_cast<int>(s_.opt_.replyTimeoutS)) +
@@ -520,6 +535,7 @@ class GrblStreamer::Run {
   StreamResult r_;
   std::deque<int64_t> inFlight_;  // byte counts of sent, unanswered lines
   int64_t bytesInFlight_ = 0, next_ = 0;
+  std::string batch_;                    // the lines one write sends
   bool stopping_ = false;                // an error came: send nothing more
   bool holding_ = false, held_ = false;  // ... and lines after it were in flight: hold, reset
   int idleReports_ = 0;

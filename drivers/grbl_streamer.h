@@ -93,6 +93,7 @@ class GrblStreamer {
  private:
   class Run;  // one Stream call
   bool ReadLine(std::string& line, double deadline);
+  bool LineWaiting() const { return pending_.find('\n') != std::string::npos; }
   // Soft reset (0x18), then reads until GRBL's banner (true) or the banner timeout.
   bool ResetAndAwaitBanner();
   GrblStatus AfterBanner();

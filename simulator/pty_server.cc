@@ -196,22 +196,30 @@ class ServeLoop {
       Flush(master);
       return;
     }
+    // The replies gather until the machine needs the client: with lines still in its
+    // receive buffer, time going on does not starve it, so the sender hears every ok
+    // of a turn in one read, as from a board that is busy.
     for (int i = 0; i < kEventsPerTurn && sim_.NextEventIn() < kNothingPending; ++i) {
       if (connected_ && !quiet_ && sim_.AwaitsHost()) break;
       sim_.Step();
-      if (Flush(master)) break;  // let the client react before time goes on
+      Gather();
     }
     Flush(master);
   }
 
  private:
+  // The bytes that reached the host's end of the wire.
+  void Gather() {
+    size_t n;
+    while ((n = sim_.HostRead(buf_, sizeof buf_)) > 0)
+      if (connected_) toHost_.append(reinterpret_cast<const char*>(buf_), n);
+  }
+
   // Device to host, or nowhere without a client: a whole line in one write (a
   // sender acts on lines; a write a byte would wake it a byte), the rest once
   // nothing more is on the wire. True when a write went out.
   bool Flush(int master) {
-    size_t n;
-    while ((n = sim_.HostRead(buf_, sizeof buf_)) > 0)
-      if (connected_) toHost_.append(reinterpret_cast<const char*>(buf_), n);
+    Gather();
     if (toHost_.empty() || (toHost_.back() != '\n' && sim_.BytesToHost() > 0)) return false;
     ++stats_.writes;
     if (!WriteAll(master, reinterpret_cast<const uint8_t*>(toHost_.data()), toHost_.size()))

@@ -339,8 +339,9 @@ TEST(Pty, EachReplyLineGoesOutInOneWrite) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0);
   EXPECT_EQ(sim.Report().okReplies, kLines);
-  // The banner's two lines, then an ok a line: never a byte a write.
-  EXPECT_EQ(server.Stats().writes, 2 + kLines);
+  // The banner's two lines in one write (nothing waits on the client
+  // between them), then an ok a line: never a byte a write.
+  EXPECT_EQ(server.Stats().writes, 1 + kLines);
 }
 
 TEST(Pty, PlainTermiosSenderInAnotherProcess) {
