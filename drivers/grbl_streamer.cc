@@ -199,6 +199,7 @@ class GrblStreamer::Run {
       StopWith(StopKind::LinkLost, std::string(e.what()) + LastLineRef());
     }
     r_.endTime = s_.link_.Now();
+    r_.plannerBlocks = s_.plannerCap_;
     if (hooks_.onProgress) hooks_.onProgress(r_);
     return r_;
   }

@@ -52,6 +52,7 @@ struct StreamResult {
   bool hasStatus = false;
   GrblStatus lastStatus;
   int64_t maxBytesInFlight = 0;
+  int plannerBlocks = -1;  // the device's planner: the most Bf blocks free seen; -1 unknown
   double startTime = 0, endTime = 0;  // transport clock
 };
 

@@ -209,15 +209,33 @@ int FromFileLine(const GcodeJob& job, int64_t done) {
   return job.lines[at].fileLine;
 }
 
+// GRBL's stepper segment buffer (SEGMENT_BUFFER_SIZE): a block leaves the
+// planner when its last segment is prepared, up to this many moves before it ends.
+constexpr int kSegmentBlocks = 6;
+
+// The first job line that may have been moving at an alarm: the acknowledged
+// moves still in the planner (its size as the device reports it, else as the
+// profile says), or in the stepper's segments, are the last planner + segment
+// blocks of them; every line before those had ended.
+int64_t FirstMaybeMoving(const GcodeJob& job, const machine::MachineProfile& m,
+                         const PlotResult& r) {
+  const int planner = r.stream.plannerBlocks > 0 ? r.stream.plannerBlocks : m.plannerBlocks;
+  int64_t k = std::min<int64_t>(r.jobAcked, static_cast<int64_t>(job.lines.size()));
+  for (int blocks = planner + kSegmentBlocks; k > r.jobDone && blocks > 0;)
+    if (job.lines[static_cast<size_t>(--k)].makesBlock) --blocks;
+  return std::max(r.jobDone, k);
+}
+
 // The line the machine stopped in at an alarm: where its step count (the
 // position it reports, whatever it lost to the alarm) lies on the job's path
-// among the lines that may have run; the first line not known done without it.
+// among the lines that may have been moving (an earlier line through the same
+// point had ended); the first line not known done without it.
 int StoppedAtFileLine(GrblStreamer& streamer, const GcodeJob& job, const PlotOptions& opt,
                       const PlotResult& r) {
   try {
     const GrblStatus st = streamer.QueryStatus();
-    const ResumePlan plan =
-        PlanResume(job, opt.machine, r.jobDone, -1, std::max(r.jobSent, r.jobAcked), &st);
+    const ResumePlan plan = PlanResume(job, opt.machine, FirstMaybeMoving(job, opt.machine, r), -1,
+                                       std::max(r.jobSent, r.jobAcked), &st);
     if (plan.positionMatched) return FromFileLine(job, plan.from);
   } catch (const Error& e) {
     if (opt.log) opt.log(std::string("no position after the alarm: ") + e.what());

@@ -19,6 +19,7 @@ fw::Settings FirmwareSettings(const MachineProfile& m) {
   s.axisSign[1] = m.ySign;
   s.axisSign[2] = (m.zUpMm < 0 || m.zDownMm < 0) ? -1 : 1;
   s.junctionDeviationMm = m.junctionDeviationMm;
+  s.plannerBlocks = m.plannerBlocks + 1;  // the ring, one slot of which stays free
   s.homing = m.homing;
   s.softLimits = m.homing;  // GRBL takes $20=1 only with $22=1
   s.zPen = m.penKind == PenKind::ZAxis;

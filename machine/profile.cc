@@ -9,6 +9,7 @@
 #include "core/data_dir.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "firmware_host/motion.h"
 
 namespace penrelief::machine {
 
@@ -148,6 +149,8 @@ MachineProfile LoadMachine(const std::string& path) {
   m.baud = static_cast<int>(cfg.Integer("link.baud", 115200, Range::Closed(300, 4000000)));
   m.rxBufferBytes =
       static_cast<int>(cfg.Integer("link.rx_buffer_bytes", 128, Range::Closed(16, 1024)));
+  m.plannerBlocks = static_cast<int>(
+      cfg.Integer("link.planner_blocks", 15, Range::Closed(1, fw::Motion::kMaxBlocks - 1)));
 
   m.marginMm = cfg.Number("page.margin_mm", 10.0, Range::AtLeast(0.0));
   if (2 * m.marginMm >= std::min(m.areaWidthMm, m.areaHeightMm))

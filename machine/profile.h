@@ -77,6 +77,7 @@ struct MachineProfile {
   // Link.
   int baud = 115200;
   int rxBufferBytes = 128;
+  int plannerBlocks = 15;  // moves the device's planner holds (GRBL 1.1: 16 slots, one kept free)
 
   // Page placement of a drawing on the area.
   double marginMm = 10.0;

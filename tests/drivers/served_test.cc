@@ -164,20 +164,20 @@ bool PlotUninterrupted(sim::Simulator& whole, const std::string& text, const std
 }
 
 // A soft reset while the pen moves (ALARM:3): plot stops and says why, a
-// plain --resume is refused, and --resume --from-line N finishes the drawing
-// with nothing drawn twice or left out. The plotter is served in this
-// process, so the reset can land while it is sure to be moving.
-TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
+// plain --resume is refused, and --resume --from-line N finishes the drawing.
+// The plotter is served in this process, so the reset can land while it is
+// sure to be moving. Returns the pen-down length drawn beyond the
+// uninterrupted run's; `differ` counts the pixels inked unlike it.
+double PenDownExcessAfterSoftReset(const std::string& text, int64_t& differ) {
   Scratch dir;
   const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  const std::string text = testing::MakeJob(31, 40);
   const std::string job = dir.Write("job.gcode", text);
   sim::Simulator whole(sim::ConfigFromMachine(m));
-  ASSERT_TRUE(PlotUninterrupted(whole, text, job, m));
+  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
   sim::Simulator device(sim::ConfigFromMachine(m));
   sim::PtyServer server;
   std::string error;
-  ASSERT_TRUE(server.Open(&error)) << error;
+  EXPECT_TRUE(server.Open(&error)) << error;
   volatile std::sig_atomic_t stop = 0;
   bool reset = false;
   sim::ServeOptions serve;
@@ -198,8 +198,9 @@ TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
   EXPECT_NE(first.err.find("device raised ALARM:3 (reset while in motion"), std::string::npos)
       << first.err;
   const size_t at = first.err.find("--resume --from-line ");
-  ASSERT_NE(at, std::string::npos) << first.err;
-  const std::string line = std::to_string(std::atoi(first.err.c_str() + at + 21));
+  std::string line = "1";
+  EXPECT_NE(at, std::string::npos) << first.err;
+  if (at != std::string::npos) line = std::to_string(std::atoi(first.err.c_str() + at + 21));
   testing::RunResult blind = RunPenrelief({"plot", job, "--port", port, "--resume"});
   EXPECT_EQ(blind.exitCode, 1) << blind.err;
   EXPECT_NE(blind.err.find("--resume: the plot was stopped by ALARM:3"), std::string::npos)
@@ -210,19 +211,52 @@ TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
   EXPECT_EQ(rest.exitCode, 0) << rest.err;
   stop = 1;
   serving.join();
-  // The simulator's position survived the reset, so the resume found the
-  // stop on the job's path: the drawing is the uninterrupted one.
-  const double twice = device.Report().penDownMm - whole.Report().penDownMm;
-  EXPECT_GT(twice, -0.05) << "pen-down length skipped";
-  EXPECT_LT(twice, 0.5) << "a stroke drawn twice";
-  int64_t differ = 0;
+  differ = 0;
   for (size_t i = 0; i < whole.Canvas().size(); ++i)
     differ += (whole.Canvas()[i] <= 127) != (device.Canvas()[i] <= 127);
+  const double twice = device.Report().penDownMm - whole.Report().penDownMm;
   std::printf(
       "soft reset at line %s: pen-down length %+.3f mm against the uninterrupted run, %lld "
       "pixels differ\n",
       line.c_str(), twice, static_cast<long long>(differ));
+  return twice;
+}
+
+// The simulator's position survived the reset, so the resume found the stop
+// on the job's path: the drawing is the uninterrupted one.
+TEST(Served, SoftResetMidPlotStopsAndRefusesABlindResume) {
+  int64_t differ = 0;
+  const double twice = PenDownExcessAfterSoftReset(testing::MakeJob(31, 40), differ);
+  EXPECT_GT(twice, -0.05) << "pen-down length skipped";
+  EXPECT_LT(twice, 0.5) << "a stroke drawn twice";
   EXPECT_LT(differ, 50) << "pixels inked differently from the uninterrupted run";
+}
+
+// A square drawn over and over with the pen down (a stroke inked in several
+// passes): the point the reset stops at lies on every pass. The line offered
+// is on the pass that was moving, among the moves the planner still held, not
+// on the first pass through that point since the last status report.
+TEST(Served, SoftResetOnAStrokeDrawnInPassesResumesInThePassThatMoved) {
+  std::string text = "G21\nG90\nM5\nG4 P0.15\nG0 X20 Y20\nM3 S1000\nG4 P0.15\n";
+  for (int pass = 0; pass < 8; ++pass)
+    for (int side = 0; side < 4; ++side)
+      for (int k = 1; k <= 25; ++k) {
+        const double t = 4.0 * k,
+                     x = side == 0   ? 20 + t
+                         : side == 1 ? 120
+                         : side == 2 ? 120 - t
+                                     : 20,
+                     y = side == 0   ? 20
+                         : side == 1 ? 20 + t
+                         : side == 2 ? 120
+                                     : 120 - t;
+        text += "G1 X" + std::to_string(x) + " Y" + std::to_string(y) + " F3000\n";
+      }
+  text += "M5\nG4 P0.15\nG0 X0 Y0\n";
+  int64_t differ = 0;
+  const double twice = PenDownExcessAfterSoftReset(text, differ);
+  EXPECT_GT(twice, -0.05) << "pen-down length skipped";
+  EXPECT_LT(twice, 0.5) << "a pass drawn again";
 }
 
 // The link goes down once the device has received the job's first `dropAfter`
