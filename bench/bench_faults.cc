@@ -28,6 +28,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -746,9 +747,8 @@ void EmitEachFault(const Options& opt, const Job& job, const std::vector<Fault>&
 }  // namespace
 
 void BenchFaults(const Options& opt) {
-  char tmpl[] = "/tmp/penrelief_faults_XXXXXX";
-  if (!mkdtemp(tmpl)) ThrowData("faults: cannot make a scratch folder in /tmp");
-  const std::string dir = tmpl;
+  const std::string dir = opt.scratch + "/faults";  // removed with the bench's scratch folder
+  std::filesystem::create_directories(dir);
   const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
   const Job job = MakePlotA4(dir, m);
   const Reference ref = InProcess(job, m);
