@@ -611,7 +611,7 @@ Campaign RunCampaign(Bench& served, const Job& job, const std::string& link,
   Campaign c;
   std::vector<std::string> args = {"plot", job.path, "--port", link};
   int64_t lastFrom = 0;
-  const int64_t spacing = std::max<int64_t>(200, total / 110);
+  const int64_t spacing = std::max<int64_t>(200, total / 125);  // ~115 faults: at least 100
   int64_t nextLine = spacing / 2;  // device lines received when the next fault comes
   const std::vector<Kind> kinds = KindsToRun();
   int resumed = -1;  // the fault the current run resumes after
