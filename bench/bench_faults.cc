@@ -364,42 +364,60 @@ Reference InProcess(const Job& job, const machine::MachineProfile& m) {
   return r;
 }
 
-// Speed: the same job through the pty at --speed 0 beside the in-process run.
+// Speed: the same job through the pty at --speed 0 beside plot --sim, both as the
+// command a user runs (job load and preflight included), medians of opt.runs runs.
 void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
            const Reference& ref, const std::string& dir) {
-  Bench served(m, dir + "/speed_link");
-  served.Start();
-  const double start = SteadySeconds();
-  const int rc = Wait(Spawn({"plot", job.path, "--port", dir + "/speed_link"}, dir + "/speed.err"));
-  const double wall = SteadySeconds() - start;
-  served.Stop();
-  if (rc != 0) ThrowData("faults: the served plot failed: " + Slurp(dir + "/speed.err"));
-  const sim::LinkStats link = served.Server().Stats();
+  const std::string journal = drivers::JournalPathFor(job.path), err = dir + "/speed.err";
+  auto timed = [&](const std::vector<std::string>& args) {
+    std::remove(journal.c_str());
+    const double start = SteadySeconds();
+    const int rc = Wait(Spawn(args, err));
+    if (rc != 0) ThrowData("faults: plot " + args[2] + " failed: " + Slurp(err));
+    return SteadySeconds() - start;
+  };
+  std::vector<double> inProcess, servedWall;
+  int64_t differ = 0, lines = 0;
+  sim::LinkStats link;
+  double plotS = 0, penDownMm = 0;
+  for (int r = 0; r < opt.runs; ++r) {
+    inProcess.push_back(timed({"plot", job.path, "--sim"}));
+    Bench served(m, dir + "/speed_link");
+    served.Start();
+    servedWall.push_back(timed({"plot", job.path, "--port", dir + "/speed_link"}));
+    served.Stop();
+    link = served.Server().Stats();
+    lines = served.Device().Report().linesReceived;
+    plotS = served.Device().Report().plotSeconds;
+    penDownMm = served.Device().Report().penDownMm;
+    const std::vector<uint8_t>& canvas = served.Device().Canvas();
+    differ = 0;
+    for (size_t i = 0; i < canvas.size(); ++i) differ += canvas[i] != ref.canvas[i];
+  }
   const double rtt = PtyLineSeconds(20000, static_cast<int>(sizeof kLinkLine - 1));
-  const int64_t lines = served.Device().Report().linesReceived;
   const double perLine = PtyLineSeconds(50000, m.rxBufferBytes);
-  int64_t differ = 0;
-  const std::vector<uint8_t>& canvas = served.Device().Canvas();
-  for (size_t i = 0; i < canvas.size(); ++i) differ += canvas[i] != ref.canvas[i];
   // A held line pays a whole round trip; every other line the streamed cost.
   const int64_t streamed = std::max<int64_t>(0, lines - link.holds);
   const double linkCost = static_cast<double>(link.holds) * rtt +
                           static_cast<double>(streamed) * perLine + link.graceExpired * 0.25;
+  const double plotSim = Median(inProcess);
   Table t({"run", "wall s", "plot s (virtual)", "pen down mm", "pixels unlike in-process"});
-  t.Add({"in process (plot --sim's path)", Fmt("%.2f", ref.wallS), Fmt("%.3f", ref.plotS),
+  t.Add({"plot --sim (in process)", Fmt("%.2f", plotSim), Fmt("%.3f", ref.plotS),
          Fmt("%.3f", ref.penDownMm), "0"});
-  t.Add({"plot --port, simulate --pty --speed 0", Fmt("%.2f", wall),
-         Fmt("%.3f", served.Device().Report().plotSeconds),
-         Fmt("%.3f", served.Device().Report().penDownMm), std::to_string(differ)});
+  t.Add({"plot --port, simulate --pty --speed 0", Fmt("%.2f", Median(servedWall)),
+         Fmt("%.3f", plotS), Fmt("%.3f", penDownMm), std::to_string(differ)});
   t.Add({"the link's own cost: " + std::to_string(link.holds) + " round trips x " +
              Fmt("%.0f us", rtt * 1e6) + " + " + std::to_string(streamed) + " lines streamed x " +
              Fmt("%.1f us", perLine * 1e6) + " + " + std::to_string(link.graceExpired) +
              " grace of 0.25 s",
          Fmt("%.2f", linkCost), "", "", ""});
-  t.Add({"in process + link cost", Fmt("%.2f", ref.wallS + linkCost), "", "", ""});
+  t.Add({"plot --sim + link cost", Fmt("%.2f", plotSim + linkCost), "", "", ""});
+  t.Add({"the streamer and simulator alone (PlotJob in this process, no job load)",
+         Fmt("%.2f", ref.wallS), "", "", ""});
   Emit(opt, "served_speed",
        "plot_a4 (" + std::to_string(job.parsed.lines.size()) +
-           " lines) through the served plotter at --speed 0 against in process",
+           " lines) through the served plotter at --speed 0 against plot --sim, medians of " +
+           std::to_string(opt.runs) + " runs",
        t);
 }
 
@@ -422,9 +440,11 @@ std::vector<InkPoint> InkPoints(const std::vector<sim::TracePolyline>& trace) {
 void JudgeInk(std::vector<Fault>& faults, const std::vector<sim::TracePolyline>& trace,
               const ReferencePath& path) {
   const std::vector<InkPoint> pts = InkPoints(trace);
+  std::vector<double> reached(pts.size(), -1.0);  // where on the path the ink had got to
   double hint = 0;
   size_t f = 0;
   for (size_t i = 0; i + 1 < pts.size(); ++i) {
+    reached[i] = hint;
     if (pts[i + 1].first) continue;
     while (f + 1 < faults.size() && faults[f + 1].virtualAt <= pts[i + 1].t) ++f;
     const double mx = 0.5 * (pts[i].x + pts[i + 1].x), my = 0.5 * (pts[i].y + pts[i + 1].y);
@@ -436,6 +456,7 @@ void JudgeInk(std::vector<Fault>& faults, const std::vector<sim::TracePolyline>&
     }
     hint = at + 0.5 * len;
   }
+  if (!pts.empty()) reached.back() = hint;
   // Recoveries: where the ink went on against where it had got to.
   for (Fault& fl : faults) {
     if (fl.recoveryVirtual < 0) continue;
@@ -443,7 +464,10 @@ void JudgeInk(std::vector<Fault>& faults, const std::vector<sim::TracePolyline>&
                               [&](const InkPoint& p) { return p.t >= fl.recoveryVirtual; });
     if (after == pts.end() || after == pts.begin()) continue;
     const InkPoint& before = *(after - 1);
-    const double s0 = path.Locate(before.x, before.y, 0, 0.05);
+    // Near where the ink had got to: a short stroke's end can lie within the
+    // tolerance of its own start, or of an earlier stroke.
+    const double s0 =
+        path.Locate(before.x, before.y, std::max(0.0, reached[after - 1 - pts.begin()]), 0.05);
     const double s1 = path.Locate(after->x, after->y, s0, 0.05);
     if (s0 < 0 || s1 < 0) continue;
     const double step = s1 - s0;
