@@ -244,20 +244,33 @@ class GrblStreamer::Run {
   // buffer (send-and-wait: while none is in flight), all that fit in one
   // write: a write a line would wake the device a line.
   void SendWhatFits() {
-    int64_t count = next_, inFlight = bytesInFlight_;
+    for (;;) {
+      int64_t fits = next_;
+      for (int64_t inFlight = bytesInFlight_; !stopping_ && fits < total_; ++fits) {
+        const int64_t len = static_cast<int64_t>(lines_[static_cast<size_t>(fits)].text.size()) + 1;
+        if (s_.opt_.sendAndWait ? fits > next_ || !inFlight_.empty() : inFlight + len > s_.rx_)
+          break;
+        inFlight += len;
+      }
+      if (fits == next_) return;
+      // The journal's write-ahead may allow fewer: the rest go in the next write.
+      const int64_t count =
+          hooks_.beforeSend ? std::clamp(hooks_.beforeSend(next_, fits), next_ + 1, fits) : fits;
+      Send(count);
+      if (count == fits) return;
+    }
+  }
+
+  // Stream lines [next_, count) in one write.
+  void Send(int64_t count) {
     batch_.clear();
-    while (!stopping_ && count < total_) {
-      const std::string& text = lines_[static_cast<size_t>(count)].text;
-      const int64_t len = static_cast<int64_t>(text.size()) + 1;
-      if (s_.opt_.sendAndWait ? count > next_ || !inFlight_.empty() : inFlight + len > s_.rx_)
-        break;
+    int64_t inFlight = bytesInFlight_;
+    for (int64_t k = next_; k < count; ++k) {
+      const std::string& text = lines_[static_cast<size_t>(k)].text;
       batch_ += text;
       batch_ += '\n';
-      inFlight += len;
-      ++count;
+      inFlight += static_cast<int64_t>(text.size()) + 1;
     }
-    if (count == next_) return;
-    if (hooks_.beforeSend) hooks_.beforeSend(count);  // the journal's write-ahead
     s_.link_.Write(batch_);
     for (; next_ < count; ++next_)
       inFlight_.push_back(static_cast<int64_t>(lines_[static_cast<size_t>(next_)].text.size()) + 1);

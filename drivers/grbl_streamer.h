@@ -66,8 +66,9 @@ struct StreamHooks {
   // sends cycle start ('~'), false aborts. Without it the device stays held.
   std::function<bool(const StreamLine&)> onPause;
   std::function<void(const std::string&)> log;
-  // Called before stream lines up to `count` are written (a write-ahead journal).
-  std::function<void(int64_t count)> beforeSend;
+  // Called before stream lines [from, count) are written (a write-ahead
+  // journal): up to which line they may be written now (more than `from`).
+  std::function<int64_t(int64_t from, int64_t count)> beforeSend;
 };
 
 class GrblStreamer {

@@ -23,6 +23,7 @@ void WriteJournal(const std::string& path, const JournalRecord& r, Durability du
   std::string text = buf;
   if (r.alarm != 0)
     text += "alarm " + std::to_string(r.alarm) + " " + std::to_string(r.alarmLine) + "\n";
+  if (r.written > 0) text += "written " + std::to_string(r.written) + "\n";
   if (r.flushed) text += "flushed\n";
   WriteFileAtomic(path, text, durability);
 }
@@ -46,6 +47,12 @@ std::optional<JournalRecord> ReadJournal(const std::string& path) {
   if (at != std::string::npos &&
       (std::sscanf(text.c_str() + at + 7, "%d %d", &r.alarm, &r.alarmLine) != 2 || r.alarm < 1 ||
        r.alarm > 255 || r.alarmLine < 1))
+    ThrowData(path + ": damaged job journal");
+  // An optional line: the lines written before the record.
+  const size_t written = text.find("\nwritten ");
+  if (written != std::string::npos &&
+      (std::sscanf(text.c_str() + written + 9, "%" SCNd64, &r.written) != 1 || r.written < 1 ||
+       r.written > r.sent))
     ThrowData(path + ": damaged job journal");
   return r;
 }

@@ -23,6 +23,9 @@ struct JournalRecord {
   // lines still queued were dropped, so only `done` lines are known to have run.
   // Without it (a crash, a lost link) every acknowledged line runs to its end.
   bool flushed = false;
+  // Job lines written before this record while the plot ran: a device whose
+  // sender died got them all, so it ran at least these (0: not known).
+  int64_t written = 0;
 };
 
 std::string JournalPathFor(const std::string& jobPath);  // JOB.gcode.journal

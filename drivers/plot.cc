@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/color.h"
 #include "core/format.h"
@@ -350,7 +351,8 @@ void RefuseLostPosition(const GcodeJob& job, const PlotOptions& opt, const Journ
 // On --resume, the plan that puts the machine back where the job left off.
 ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalRecord& journal,
                      const GrblStatus& status) {
-  ResumePlan plan = PlanResume(job, opt.machine, journal.done, journal.flushed ? -1 : journal.acked,
+  ResumePlan plan = PlanResume(job, opt.machine, journal.done,
+                               journal.flushed ? -1 : std::max(journal.acked, journal.written),
                                std::max(journal.sent, journal.acked), &status);
   const std::string at =
       plan.from < static_cast<int64_t>(job.lines.size())
@@ -361,6 +363,29 @@ ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalR
             (plan.midLine ? ", mid-line" : "") +
             (plan.positionMatched ? "" : " (device position not on the job's path)"));
   return plan;
+}
+
+// For each job line, the latest earlier line ending on the same step with
+// motion between (-1: none): a device resting there after either is the same
+// to a resume, which must not be left to choose.
+std::vector<int64_t> SameEndBefore(const GcodeJob& job, double stepsPerMm) {
+  std::vector<int64_t> out(job.lines.size(), -1);
+  std::unordered_map<int64_t, std::pair<int64_t, double>> last;  // step -> line, path to it
+  const double still = std::max(0.02, 1.0 / stepsPerMm);         // LocateStop's tolerance
+  double path = 0, x = 0, y = 0;
+  for (size_t k = 0; k < job.lines.size(); ++k) {
+    const JobLine& l = job.lines[k];
+    if (!l.makesBlock) continue;
+    path += std::hypot(l.after.x - x, l.after.y - y);
+    x = l.after.x, y = l.after.y;
+    const int64_t key =
+        (std::llround(x * stepsPerMm) << 32) ^ (std::llround(y * stepsPerMm) & int64_t{0xffffffff});
+    auto [at, fresh] = last.try_emplace(key, static_cast<int64_t>(k), path);
+    if (fresh) continue;
+    if (path - at->second.second > still) out[k] = at->second.first;
+    at->second = {static_cast<int64_t>(k), path};
+  }
+  return out;
 }
 
 // Job lines from the stream's counts, the journal kept from them, and the
@@ -375,7 +400,8 @@ class JobTracker {
         from_(from),
         pre_(pre),
         total_(static_cast<int64_t>(job.lines.size())),
-        result_(result) {
+        result_(result),
+        sameEndBefore_(SameEndBefore(job, opt.machine.stepsPerMm)) {
     cumEst_.assign(static_cast<size_t>(total_) + 1, 0.0);
     cumPen_ = cumEst_;
     for (size_t i = 0; i < job.lines.size(); ++i) {
@@ -418,6 +444,7 @@ class JobTracker {
     rec.acked = result_.jobAcked;
     rec.done = std::min(result_.jobDone, result_.jobAcked);
     rec.sent = std::max({result_.jobSent, result_.jobAcked, reserved_});
+    rec.written = std::min(written_, rec.sent);
     WriteJournal(opt_.journalPath, rec, durability);
   }
 
@@ -426,14 +453,33 @@ class JobTracker {
   // bounds what may have run and its `done` is at most that many lines old.
   // Only one record in journalEveryS is fsync'd: on a fast link (a served
   // simulator) a sync every kAhead lines would cost more than the plot.
-  void BeforeSend(int64_t streamCount) {
+  // A crashed sender's device rests at the end of the last line of a write
+  // that reached it; the resume takes the first line ending there from the
+  // record's `written` - 1 on. So no write may end on a step that a line
+  // from there on ends on too (a stroke's passes meeting): a new record moves
+  // `written` up to the write, and a write that repeats a step within itself
+  // ends before. Returns the stream line the lines may be written up to.
+  int64_t BeforeSend(int64_t fromStream, int64_t streamCount) {
     static constexpr int64_t kAhead = 64;
-    const int64_t upTo = from_ + std::max<int64_t>(0, streamCount - pre_);
-    if (opt_.journalPath.empty() || upTo <= reserved_) return;
-    reserved_ = std::min(total_, upTo + kAhead);
+    if (opt_.journalPath.empty()) return streamCount;
+    const int64_t first = from_ + std::max<int64_t>(0, fromStream - pre_);
+    int64_t upTo = from_ + std::max<int64_t>(0, streamCount - pre_);
+    if (upTo <= first) return streamCount;            // the driver's own lines
+    auto repeats = [&](int64_t end, int64_t since) {  // line end - 1 ends where one from since does
+      return sameEndBefore_[static_cast<size_t>(end - 1)] >= std::max<int64_t>(0, since);
+    };
+    if (upTo <= reserved_ && !repeats(upTo, written_ - 1)) return streamCount;
+    while (upTo > first + 1 && repeats(upTo, first - 1)) --upTo;  // line `first` cannot repeat
+    written_ = first;
+    reserved_ = std::max(reserved_, std::min(total_, upTo + kAhead));
     const bool sync = SteadySeconds() - lastSynced_ >= opt_.journalEveryS;
     WriteNow(sync ? Durability::PowerLoss : Durability::ProcessCrash);
+    return pre_ + (upTo - from_);
   }
+
+  // The stream ended with plot alive: its counts are exact, and lines written
+  // into a link that died may never have arrived.
+  void StreamEnded() { written_ = 0; }
 
   // After each reply: counts, the journal at most every journalEveryS, progress.
   void OnProgress(const StreamResult& s, int64_t streamLines) {
@@ -475,6 +521,8 @@ class JobTracker {
   int alarm_ = 0, alarmLine_ = 0;
   bool flushed_ = false;
   int64_t reserved_ = 0;  // job lines the journal allows to have been sent
+  int64_t written_ = 0;   // job lines written before the last write-ahead (0: not known)
+  const std::vector<int64_t> sameEndBefore_;
 };
 
 // The stream's pauses put to the user, the journal written first (a crash
@@ -547,7 +595,7 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   StreamHooks hooks;
   hooks.log = opt.log;
   hooks.onProgress = [&](const StreamResult& s) { tracker.OnProgress(s, streamLines); };
-  hooks.beforeSend = [&](int64_t count) { tracker.BeforeSend(count); };
+  hooks.beforeSend = [&](int64_t first, int64_t end) { return tracker.BeforeSend(first, end); };
   hooks.interrupted = opt.interrupted;
   hooks.terminated = opt.terminated;
   hooks.askResume = opt.askResume;
@@ -555,6 +603,7 @@ PlotResult PlotJob(Transport& link, const GcodeJob& job, const PlotOptions& opt)
   if (opt.onPause) hooks.onPause = PauseHook(job, opt, tracker);
   if (!AskResumePen(job, opt, from, result)) return result;
   result.stream = streamer.Stream(lines, hooks);
+  tracker.StreamEnded();
   tracker.Count(result.stream, streamLines);
   if (result.stream.failedLine >= 0)
     result.failedFileLine = lines[static_cast<size_t>(result.stream.failedLine)].fileLine;

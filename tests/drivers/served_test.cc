@@ -259,6 +259,69 @@ TEST(Served, SoftResetOnAStrokeDrawnInPassesResumesInThePassThatMoved) {
   EXPECT_LT(twice, 0.5) << "a pass drawn again";
 }
 
+// A stroke drawn forward and back in passes with the pen down: every point
+// of it is the end of a line many times within a few dozen lines. plot is
+// SIGKILLed once the device has received `killAfter` lines; the device runs
+// out its queue and rests at the end of the last line it got; plot --resume
+// goes on from the journal. Returns the pen-down length drawn beyond the
+// uninterrupted run's.
+double PenDownExcessAfterKill(int killAfter) {
+  std::string text = "G21G90\nM5\nG4P0.15\nG0X50Y50\nM3S1000\nG4P0.15\n";
+  for (int pass = 0; pass < 12; ++pass)
+    for (int k = 1; k <= 10; ++k)
+      text += "G1X" + std::to_string(pass % 2 ? 70 - 2 * k : 50 + 2 * k) + "Y50F3000\n";
+  text += "M5\nG4P0.15\nG0X0Y0\n";
+  Scratch dir;
+  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
+  const std::string job = dir.Write("job.gcode", text);
+  sim::Simulator whole(sim::ConfigFromMachine(m));
+  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
+  sim::Simulator device(sim::ConfigFromMachine(m));
+  sim::PtyServer server;
+  std::string error;
+  EXPECT_TRUE(server.Open(&error)) << error;
+  volatile std::sig_atomic_t stop = 0;
+  std::atomic<pid_t> plot{0};
+  sim::ServeOptions serve;
+  serve.speed = 0;
+  serve.stop = &stop;
+  serve.onTurn = [&] {  // on the serving thread: the device is its own
+    if (device.Report().linesReceived < killAfter) return;
+    if (const pid_t p = plot.exchange(0); p > 0) kill(p, SIGKILL);
+  };
+  std::thread serving([&] { server.Serve(device, serve); });
+  const std::string bin = PENRELIEF_BINARY, port = server.DevicePath();
+  std::fflush(stdout);  // the child must not print this process's buffer again
+  const pid_t child = fork();
+  if (child == 0) {
+    const int null = open("/dev/null", O_RDWR);
+    dup2(null, 0), dup2(null, 1), dup2(null, 2);
+    execl(bin.c_str(), bin.c_str(), "plot", job.c_str(), "--port", port.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  plot = child;
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status)) << "plot ended before the kill";
+  testing::RunResult rest = RunPenrelief({"plot", job, "--port", port, "--resume"});
+  EXPECT_EQ(rest.exitCode, 0) << rest.err;
+  stop = 1;
+  serving.join();
+  const double excess = device.Report().penDownMm - whole.Report().penDownMm;
+  std::printf(
+      "plot killed after %d lines: pen-down length %+.3f mm against the uninterrupted run\n",
+      killAfter, excess);
+  return excess;
+}
+
+// Each of these kills leaves the device resting on a point that earlier
+// passes within the journal's write-ahead ended on too.
+TEST(Served, SigkillInAStrokeDrawnInPassesResumesWithoutRedrawing) {
+  for (int killAfter : {40, 75, 110})
+    EXPECT_NEAR(PenDownExcessAfterKill(killAfter), 0.0, 0.05) << "killed after " << killAfter;
+}
+
 // The link goes down once the device has received the job's first `dropAfter`
 // lines; they run out, the pen resting at the end of the last. The cable is
 // plugged back in and `plot --resume` goes on: the pen-down length is the

@@ -151,6 +151,13 @@ TEST(Journal, RoundTripsAndRefusesDamage) {
   drivers::WriteJournal(p, {7, 100, 42, 40, 45, 3, 57});  // stopped by ALARM:3 in line 57
   EXPECT_EQ(drivers::ReadJournal(p)->alarm, 3);
   EXPECT_EQ(drivers::ReadJournal(p)->alarmLine, 57);
+  EXPECT_EQ(drivers::ReadJournal(p)->written, 0);
+  drivers::WriteJournal(p, {7, 100, 42, 40, 45, 0, 0, false, 44});  // 44 lines written before it
+  EXPECT_EQ(drivers::ReadJournal(p)->written, 44);
+  dir.Write("job.gcode.journal",
+            "penrelief-journal 1\njob 0000000000000007 100\nacked 42\ndone 40\nsent 45\n"
+            "written 46\n");  // more written than sent
+  EXPECT_EQ(ErrorOf([&] { drivers::ReadJournal(p); }), p + ": damaged job journal");
   dir.Write("job.gcode.journal", "garbage");
   EXPECT_EQ(ErrorOf([&] { drivers::ReadJournal(p); }), p + ": damaged job journal");
 }
