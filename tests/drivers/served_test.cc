@@ -163,35 +163,63 @@ bool PlotUninterrupted(sim::Simulator& whole, const std::string& text, const std
          drivers::StopKind::Finished;
 }
 
+// What each fault below starts from: the job plotted uninterrupted, and a
+// second plotter served on a pty in this process at --speed 0 (the fault's
+// hook set in `serve.onTurn` runs on the serving thread) until Stop.
+struct ServedFault {
+  explicit ServedFault(const std::string& text, sim::Faults faults = {})
+      : m(machine::LoadMachine(machine::DefaultMachinePath())),
+        job(dir.Write("job.gcode", text)),
+        whole(sim::ConfigFromMachine(m)),
+        device(WithFaults(sim::ConfigFromMachine(m), faults)) {
+    EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
+    std::string error;
+    EXPECT_TRUE(server.Open(&error)) << error;
+    serve.speed = 0;
+    serve.stop = &stop;
+  }
+  static sim::SimConfig WithFaults(sim::SimConfig c, const sim::Faults& faults) {
+    c.faults = faults;
+    return c;
+  }
+  void Start() {
+    serving = std::thread([this] { server.Serve(device, serve); });
+  }
+  void Stop() {
+    stop = 1;
+    serving.join();
+  }
+  double PenDownExcessMm() const { return device.Report().penDownMm - whole.Report().penDownMm; }
+
+  Scratch dir;
+  const machine::MachineProfile m;
+  const std::string job;
+  sim::Simulator whole, device;
+  sim::PtyServer server;
+  volatile std::sig_atomic_t stop = 0;
+  sim::ServeOptions serve;
+  std::thread serving;
+};
+
 // A soft reset while the pen moves (ALARM:3): plot stops and says why, a
 // plain --resume is refused, and --resume --from-line N finishes the drawing.
 // The plotter is served in this process, so the reset can land while it is
 // sure to be moving. Returns the pen-down length drawn beyond the
 // uninterrupted run's; `differ` counts the pixels inked unlike it.
 double PenDownExcessAfterSoftReset(const std::string& text, int64_t& differ) {
-  Scratch dir;
-  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  const std::string job = dir.Write("job.gcode", text);
-  sim::Simulator whole(sim::ConfigFromMachine(m));
-  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
-  sim::Simulator device(sim::ConfigFromMachine(m));
-  sim::PtyServer server;
-  std::string error;
-  EXPECT_TRUE(server.Open(&error)) << error;
-  volatile std::sig_atomic_t stop = 0;
+  ServedFault f(text);
   bool reset = false;
-  sim::ServeOptions serve;
-  serve.speed = 0;
-  serve.stop = &stop;
-  serve.onTurn = [&] {
-    if (reset || device.Report().linesReceived < 200 || device.Sample().state != std::string("Run"))
+  f.serve.onTurn = [&] {
+    if (reset || f.device.Report().linesReceived < 200 ||
+        f.device.Sample().state != std::string("Run"))
       return;
     const uint8_t ctrlX = 0x18;  // on the wire, as a sender's Stop sends it
-    device.HostWrite(&ctrlX, 1);
+    f.device.HostWrite(&ctrlX, 1);
     reset = true;
   };
-  std::thread serving([&] { server.Serve(device, serve); });
-  const std::string port = server.DevicePath();
+  f.Start();
+  const std::string& job = f.job;
+  const std::string port = f.server.DevicePath();
   testing::RunResult first = RunPenrelief({"plot", job, "--port", port});
   EXPECT_TRUE(reset);
   EXPECT_EQ(first.exitCode, 1) << first.err;
@@ -209,12 +237,11 @@ double PenDownExcessAfterSoftReset(const std::string& text, int64_t& differ) {
   testing::RunResult rest =
       RunPenrelief({"plot", job, "--port", port, "--resume", "--from-line", line});
   EXPECT_EQ(rest.exitCode, 0) << rest.err;
-  stop = 1;
-  serving.join();
+  f.Stop();
   differ = 0;
-  for (size_t i = 0; i < whole.Canvas().size(); ++i)
-    differ += (whole.Canvas()[i] <= 127) != (device.Canvas()[i] <= 127);
-  const double twice = device.Report().penDownMm - whole.Report().penDownMm;
+  for (size_t i = 0; i < f.whole.Canvas().size(); ++i)
+    differ += (f.whole.Canvas()[i] <= 127) != (f.device.Canvas()[i] <= 127);
+  const double twice = f.PenDownExcessMm();
   std::printf(
       "soft reset at line %s: pen-down length %+.3f mm against the uninterrupted run, %lld "
       "pixels differ\n",
@@ -271,26 +298,14 @@ double PenDownExcessAfterKill(int killAfter) {
     for (int k = 1; k <= 10; ++k)
       text += "G1X" + std::to_string(pass % 2 ? 70 - 2 * k : 50 + 2 * k) + "Y50F3000\n";
   text += "M5\nG4P0.15\nG0X0Y0\n";
-  Scratch dir;
-  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  const std::string job = dir.Write("job.gcode", text);
-  sim::Simulator whole(sim::ConfigFromMachine(m));
-  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
-  sim::Simulator device(sim::ConfigFromMachine(m));
-  sim::PtyServer server;
-  std::string error;
-  EXPECT_TRUE(server.Open(&error)) << error;
-  volatile std::sig_atomic_t stop = 0;
+  ServedFault f(text);
   std::atomic<pid_t> plot{0};
-  sim::ServeOptions serve;
-  serve.speed = 0;
-  serve.stop = &stop;
-  serve.onTurn = [&] {  // on the serving thread: the device is its own
-    if (device.Report().linesReceived < killAfter) return;
+  f.serve.onTurn = [&] {
+    if (f.device.Report().linesReceived < killAfter) return;
     if (const pid_t p = plot.exchange(0); p > 0) kill(p, SIGKILL);
   };
-  std::thread serving([&] { server.Serve(device, serve); });
-  const std::string bin = PENRELIEF_BINARY, port = server.DevicePath();
+  f.Start();
+  const std::string bin = PENRELIEF_BINARY, job = f.job, port = f.server.DevicePath();
   std::fflush(stdout);  // the child must not print this process's buffer again
   const pid_t child = fork();
   if (child == 0) {
@@ -306,9 +321,8 @@ double PenDownExcessAfterKill(int killAfter) {
   EXPECT_TRUE(WIFSIGNALED(status)) << "plot ended before the kill";
   testing::RunResult rest = RunPenrelief({"plot", job, "--port", port, "--resume"});
   EXPECT_EQ(rest.exitCode, 0) << rest.err;
-  stop = 1;
-  serving.join();
-  const double excess = device.Report().penDownMm - whole.Report().penDownMm;
+  f.Stop();
+  const double excess = f.PenDownExcessMm();
   std::printf(
       "plot killed after %d lines: pen-down length %+.3f mm against the uninterrupted run\n",
       killAfter, excess);
@@ -327,36 +341,24 @@ TEST(Served, SigkillInAStrokeDrawnInPassesResumesWithoutRedrawing) {
 // plugged back in and `plot --resume` goes on: the pen-down length is the
 // uninterrupted run's. Returns the pen-down length drawn beyond it.
 double PenDownExcessAfterLinkDrop(const std::string& text, int dropAfter) {
-  Scratch dir;
-  const machine::MachineProfile m = machine::LoadMachine(machine::DefaultMachinePath());
-  const std::string job = dir.Write("job.gcode", text);
-  sim::Simulator whole(sim::ConfigFromMachine(m));
-  EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
-  sim::SimConfig config = sim::ConfigFromMachine(m);
-  config.faults.dropAfterLines = dropAfter;
-  sim::Simulator device(config);
-  sim::PtyServer server;
-  std::string error;
-  EXPECT_TRUE(server.Open(&error)) << error;
-  volatile std::sig_atomic_t stop = 0;
+  sim::Faults drop;
+  drop.dropAfterLines = dropAfter;
+  ServedFault f(text, drop);
   std::atomic<bool> plugIn{false};
-  sim::ServeOptions serve;
-  serve.speed = 0;
-  serve.stop = &stop;
-  serve.onTurn = [&] {  // on the serving thread: the device is its own
-    if (plugIn.exchange(false)) device.Reconnect();
+  f.serve.onTurn = [&] {
+    if (plugIn.exchange(false)) f.device.Reconnect();
   };
-  std::thread serving([&] { server.Serve(device, serve); });
-  const std::string port = server.DevicePath();
+  f.Start();
+  const std::string& job = f.job;
+  const std::string port = f.server.DevicePath();
   testing::RunResult first = RunPenrelief({"plot", job, "--port", port});
   EXPECT_EQ(first.exitCode, 1) << first.err;
   EXPECT_NE(first.err.find("device stopped answering"), std::string::npos) << first.err;
   plugIn = true;
   testing::RunResult rest = RunPenrelief({"plot", job, "--port", port, "--resume", "--verbose"});
   EXPECT_EQ(rest.exitCode, 0) << rest.err;
-  stop = 1;
-  serving.join();
-  const double excess = device.Report().penDownMm - whole.Report().penDownMm;
+  f.Stop();
+  const double excess = f.PenDownExcessMm();
   std::printf("link lost after %d lines: pen-down length %+.3f mm against the uninterrupted run\n",
               dropAfter, excess);
   if (std::fabs(excess) > 0.01) std::printf("%s", rest.err.c_str());
