@@ -370,16 +370,16 @@ ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalR
 // to a resume, which must not be left to choose.
 std::vector<int64_t> SameEndBefore(const GcodeJob& job, double stepsPerMm) {
   std::vector<int64_t> out(job.lines.size(), -1);
-  std::unordered_map<int64_t, std::pair<int64_t, double>> last;  // step -> line, path to it
-  const double still = std::max(0.02, 1.0 / stepsPerMm);         // LocateStop's tolerance
+  std::unordered_map<uint64_t, std::pair<int64_t, double>> last;  // step -> line, path to it
+  const double still = std::max(0.02, 1.0 / stepsPerMm);          // LocateStop's tolerance
   double path = 0, x = 0, y = 0;
   for (size_t k = 0; k < job.lines.size(); ++k) {
     const JobLine& l = job.lines[k];
     if (!l.makesBlock) continue;
     path += std::hypot(l.after.x - x, l.after.y - y);
     x = l.after.x, y = l.after.y;
-    const int64_t key =
-        (std::llround(x * stepsPerMm) << 32) ^ (std::llround(y * stepsPerMm) & int64_t{0xffffffff});
+    const uint64_t key = (static_cast<uint64_t>(std::llround(x * stepsPerMm)) << 32) ^
+                         (static_cast<uint64_t>(std::llround(y * stepsPerMm)) & 0xffffffffu);
     auto [at, fresh] = last.try_emplace(key, static_cast<int64_t>(k), path);
     if (fresh) continue;
     if (path - at->second.second > still) out[k] = at->second.first;
