@@ -386,6 +386,7 @@ void Speed(const Options& opt, const Job& job, const machine::MachineProfile& m,
     served.Start();
     servedWall.push_back(timed({"plot", job.path, "--port", dir + "/speed_link"}));
     served.Stop();
+    if (r + 1 < opt.runs) continue;  // the last run's link, plot and paper are reported
     link = served.Server().Stats();
     lines = served.Device().Report().linesReceived;
     plotS = served.Device().Report().plotSeconds;

@@ -264,17 +264,12 @@ class GrblStreamer::Run {
   // Stream lines [next_, count) in one write.
   void Send(int64_t count) {
     batch_.clear();
-    int64_t inFlight = bytesInFlight_;
-    for (int64_t k = next_; k < count; ++k) {
-      const std::string& text = lines_[static_cast<size_t>(k)].text;
-      batch_ += text;
-      batch_ += '\n';
-      inFlight += static_cast<int64_t>(text.size()) + 1;
-    }
-    s_.link_.Write(batch_);
-    for (; next_ < count; ++next_)
+    for (int64_t k = next_; k < count; ++k) (batch_ += lines_[static_cast<size_t>(k)].text) += '\n';
+    s_.link_.Write(batch_);  // the state after it: a write that throws sent nothing
+    for (; next_ < count; ++next_) {
       inFlight_.push_back(static_cast<int64_t>(lines_[static_cast<size_t>(next_)].text.size()) + 1);
-    bytesInFlight_ = inFlight;
+      bytesInFlight_ += inFlight_.back();
+    }
     r_.maxBytesInFlight = std::max(r_.maxBytesInFlight, bytesInFlight_);
     r_.sent = next_;
   }

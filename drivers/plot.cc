@@ -56,10 +56,20 @@ struct StopPosition {
   double mx = 0, my = 0;  // machine mm, as reported (the step count at 3 decimals)
 };
 
-// A line ends where the device stands: its end rounded to whole steps, as
-// GRBL's planner rounds a target, is the reported machine position.
+// A position in whole steps, as GRBL's planner rounds a target.
+long long Steps(double mm, double stepsPerMm) {
+  return std::llround(mm * stepsPerMm);
+}
+
+// How far a stepper position may lie off the ideal line: under a step.
+double StopToleranceMm(double stepsPerMm) {
+  return std::max(0.02, 1.0 / stepsPerMm);
+}
+
+// A line ends where the device stands: its end rounded to whole steps is the
+// reported machine position.
 bool EndsOnSteps(const JobLine& line, const StopPosition& p, double stepsPerMm) {
-  auto steps = [&](double mm) { return std::round(mm * stepsPerMm) / stepsPerMm; };
+  auto steps = [&](double mm) { return static_cast<double>(Steps(mm, stepsPerMm)) / stepsPerMm; };
   return std::fabs(steps(line.after.x + p.wx) - p.mx) <= 6e-4 &&
          std::fabs(steps(line.after.y + p.wy) - p.my) <= 6e-4;
 }
@@ -140,8 +150,7 @@ void LocateStop(const GcodeJob& job, const machine::MachineProfile& m, int64_t d
   p.mx = status.mpos[0], p.my = status.mpos[1];
   if (status.hasWco) p.wx = status.wco[0], p.wy = status.wco[1];
   p.x = p.mx - p.wx, p.y = p.my - p.wy;
-  // A stepper position is off the ideal line by under a step.
-  const double tol = std::max(0.02, 1.0 / m.stepsPerMm);
+  const double tol = StopToleranceMm(m.stepsPerMm);
   const int64_t last = ran >= 0 ? LastLineRun(job, m, done, ran, sent, p, status.modal, tol) : -1;
   if (last < 0) return LocateOnPath(job, done, sent, p, tol, plan);
   const JobLine& line = job.lines[static_cast<size_t>(last)];
@@ -371,15 +380,15 @@ ResumePlan PlanStart(const GcodeJob& job, const PlotOptions& opt, const JournalR
 std::vector<int64_t> SameEndBefore(const GcodeJob& job, double stepsPerMm) {
   std::vector<int64_t> out(job.lines.size(), -1);
   std::unordered_map<uint64_t, std::pair<int64_t, double>> last;  // step -> line, path to it
-  const double still = std::max(0.02, 1.0 / stepsPerMm);          // LocateStop's tolerance
+  const double still = StopToleranceMm(stepsPerMm);
   double path = 0, x = 0, y = 0;
   for (size_t k = 0; k < job.lines.size(); ++k) {
     const JobLine& l = job.lines[k];
     if (!l.makesBlock) continue;
     path += std::hypot(l.after.x - x, l.after.y - y);
     x = l.after.x, y = l.after.y;
-    const uint64_t key = (static_cast<uint64_t>(std::llround(x * stepsPerMm)) << 32) ^
-                         (static_cast<uint64_t>(std::llround(y * stepsPerMm)) & 0xffffffffu);
+    const uint64_t key = (static_cast<uint64_t>(Steps(x, stepsPerMm)) << 32) ^
+                         (static_cast<uint64_t>(Steps(y, stepsPerMm)) & 0xffffffffu);
     auto [at, fresh] = last.try_emplace(key, static_cast<int64_t>(k), path);
     if (fresh) continue;
     if (path - at->second.second > still) out[k] = at->second.first;
@@ -401,7 +410,8 @@ class JobTracker {
         pre_(pre),
         total_(static_cast<int64_t>(job.lines.size())),
         result_(result),
-        sameEndBefore_(SameEndBefore(job, opt.machine.stepsPerMm)) {
+        sameEndBefore_(opt.journalPath.empty() ? std::vector<int64_t>()
+                                               : SameEndBefore(job, opt.machine.stepsPerMm)) {
     cumEst_.assign(static_cast<size_t>(total_) + 1, 0.0);
     cumPen_ = cumEst_;
     for (size_t i = 0; i < job.lines.size(); ++i) {

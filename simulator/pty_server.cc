@@ -217,15 +217,14 @@ class ServeLoop {
 
   // Device to host, or nowhere without a client: a whole line in one write (a
   // sender acts on lines; a write a byte would wake it a byte), the rest once
-  // nothing more is on the wire. True when a write went out.
-  bool Flush(int master) {
+  // nothing more is on the wire.
+  void Flush(int master) {
     Gather();
-    if (toHost_.empty() || (toHost_.back() != '\n' && sim_.BytesToHost() > 0)) return false;
+    if (toHost_.empty() || (toHost_.back() != '\n' && sim_.BytesToHost() > 0)) return;
     ++stats_.writes;
     if (!WriteAll(master, reinterpret_cast<const uint8_t*>(toHost_.data()), toHost_.size()))
       connected_ = false;
     toHost_.clear();
-    return true;
   }
 
   Simulator& sim_;
