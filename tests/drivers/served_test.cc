@@ -32,6 +32,7 @@
 #include "simulator/simulator.h"
 #include "tests/support/jobs.h"
 #include "tests/support/served.h"
+#include "tests/support/sim_plot.h"
 
 namespace penrelief {
 namespace {
@@ -153,26 +154,17 @@ TEST(Served, GrblAnswersThroughThePty) {
   EXPECT_NE(off.find("|Ov:100,100,100>"), std::string::npos) << off;
 }
 
-// The job plotted in process from start to end, the reference for the served runs.
-bool PlotUninterrupted(sim::Simulator& whole, const std::string& text, const std::string& job,
-                       const machine::MachineProfile& m) {
-  std::unique_ptr<drivers::Transport> link = drivers::OpenSimulator(whole);
-  drivers::PlotOptions opt;
-  opt.machine = m;
-  return drivers::PlotJob(*link, drivers::ParseJob(text, job, m), opt).stream.stop ==
-         drivers::StopKind::Finished;
-}
-
 // What each fault below starts from: the job plotted uninterrupted, and a
 // second plotter served on a pty in this process at --speed 0 (the fault's
 // hook set in `serve.onTurn` runs on the serving thread) until Stop.
 struct ServedFault {
   explicit ServedFault(const std::string& text, sim::Faults faults = {})
-      : m(machine::LoadMachine(machine::DefaultMachinePath())),
+      : m(testing::Servo()),
         job(dir.Write("job.gcode", text)),
         whole(sim::ConfigFromMachine(m)),
         device(WithFaults(sim::ConfigFromMachine(m), faults)) {
-    EXPECT_TRUE(PlotUninterrupted(whole, text, job, m));
+    EXPECT_EQ(testing::PlotOn(whole, drivers::ParseJob(text, job, m), m).stream.stop,
+              drivers::StopKind::Finished);  // the reference: the job plotted in process
     std::string error;
     EXPECT_TRUE(server.Open(&error)) << error;
     serve.speed = 0;
@@ -305,15 +297,14 @@ double PenDownExcessAfterKill(int killAfter) {
     if (const pid_t p = plot.exchange(0); p > 0) kill(p, SIGKILL);
   };
   f.Start();
-  const std::string bin = PENRELIEF_BINARY, job = f.job, port = f.server.DevicePath();
+  const std::string& job = f.job;
+  const std::string port = f.server.DevicePath();
   std::fflush(stdout);  // the child must not print this process's buffer again
   const pid_t child = fork();
   if (child == 0) {
     const int null = open("/dev/null", O_RDWR);
     dup2(null, 0), dup2(null, 1), dup2(null, 2);
-    execl(bin.c_str(), bin.c_str(), "plot", job.c_str(), "--port", port.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
+    test::ExecPenrelief({"plot", job, "--port", port});
   }
   plot = child;
   int status = 0;
