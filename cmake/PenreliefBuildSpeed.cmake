@@ -1,8 +1,8 @@
-# How a clean build stays fast on two cores: the tests' own code at -O1, and
-# precompiled headers for the standard library, GLM and (for the tests)
-# GoogleTest, parsed once per build instead of once per translation unit.
-# penrelief_build_speed(DIR) applies both to every target under DIR, so a new
-# room or test gets them without asking.
+# How a clean build stays fast on two cores: precompiled headers for the
+# standard library, GLM and (for the tests) GoogleTest, parsed once per build
+# instead of once per translation unit; penrelief_build_speed(DIR) gives them
+# to every target under DIR, so a new room or test gets them without asking.
+# (The tests' own code compiles at -O1: tests/CMakeLists.txt.)
 
 # Only GCC's PCH is used: the fuzz build (clang, -fsanitize=fuzzer) compiles without.
 set(penrelief_pch_default OFF)
@@ -27,13 +27,9 @@ if(PENRELIEF_PCH AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
                                                       -Wno-stringop-overread)
 endif()
 
-# The tests' own code compiles at -O1; the rooms they test keep the build
-# type's optimisation. GoogleTest's macros at -O3 took half the build's time.
-add_library(penrelief_test_flags INTERFACE)
-target_compile_options(penrelief_test_flags INTERFACE -O1)
-
 # The PCH target NAME, built with the flags of the targets that reuse it (GCC
-# checks them: a PCH built otherwise is not used).
+# checks them: a PCH built otherwise is not used). The tests' one is made in
+# tests/, whose -O1 it must share.
 function(penrelief_pch_target name)
   file(WRITE ${PROJECT_BINARY_DIR}/pch/${name}.cc "")
   add_library(${name} OBJECT ${PROJECT_BINARY_DIR}/pch/${name}.cc)
@@ -45,34 +41,25 @@ if(PENRELIEF_PCH)
   target_precompile_headers(penrelief_pch PRIVATE ${penrelief_pch_headers})
 endif()
 
-# Every library and executable under DIR, recursively: the tests' targets take
-# -O1 and the tests' PCH, the rest the rooms' PCH; a target built without
-# exceptions (the firmware core) takes none.
+# Every library and executable under DIR, recursively: those under tests/
+# reuse the tests' PCH, the rest the rooms'; a target that disables PCH (the
+# firmware core, built without exceptions) takes none.
 function(penrelief_build_speed dir)
+  if(NOT PENRELIEF_PCH)
+    return()
+  endif()
   get_property(targets DIRECTORY ${dir} PROPERTY BUILDSYSTEM_TARGETS)
   foreach(t IN LISTS targets)
     get_target_property(type ${t} TYPE)
-    get_target_property(options ${t} COMPILE_OPTIONS)
+    get_target_property(off ${t} DISABLE_PRECOMPILE_HEADERS)
     get_target_property(src ${t} SOURCE_DIR)
-    if(t MATCHES "^penrelief_(test_)?pch$" OR NOT type MATCHES "^(STATIC_LIBRARY|EXECUTABLE)$")
+    if(NOT type MATCHES "^(STATIC_LIBRARY|EXECUTABLE)$" OR off)
       continue()
     endif()
-    set(test OFF)
-    if(src MATCHES "^${PROJECT_SOURCE_DIR}/tests(/|$)")
-      set(test ON)
-      target_link_libraries(${t} PRIVATE penrelief_test_flags)
-    endif()
-    if(NOT PENRELIEF_PCH OR "${options}" MATCHES "-fno-exceptions")
-      continue()
-    endif()
-    if(test)
-      if(NOT TARGET penrelief_test_pch)
-        penrelief_pch_target(penrelief_test_pch GTest::gtest penrelief_test_flags)
-        target_precompile_headers(penrelief_test_pch PRIVATE ${penrelief_pch_headers}
-                                  <gtest/gtest.h>)
-      endif()
+    string(FIND "${src}/" "${PROJECT_SOURCE_DIR}/tests/" under)
+    if(under EQUAL 0 AND TARGET penrelief_test_pch)
       target_precompile_headers(${t} REUSE_FROM penrelief_test_pch)
-    else()
+    elseif(NOT under EQUAL 0)
       target_precompile_headers(${t} REUSE_FROM penrelief_pch)
     endif()
   endforeach()

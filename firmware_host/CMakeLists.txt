@@ -3,3 +3,4 @@
 penrelief_add_library(firmware SOURCES estimate.cc executor.cc gcode.cc motion.cc protocol.cc report.cc
   system.cc)
 target_compile_options(penrelief_firmware PRIVATE -fno-exceptions -fno-rtti)
+set_target_properties(penrelief_firmware PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)  # built otherwise

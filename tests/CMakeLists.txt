@@ -1,5 +1,13 @@
 include(GoogleTest)
 
+# The tests' own code compiles at -O1; the rooms they test keep the build
+# type's optimisation. GoogleTest's macros at -O3 took half the build's time.
+add_compile_options(-O1)
+if(PENRELIEF_PCH)
+  penrelief_pch_target(penrelief_test_pch GTest::gtest)
+  target_precompile_headers(penrelief_test_pch PRIVATE ${penrelief_pch_headers} <gtest/gtest.h>)
+endif()
+
 add_subdirectory(support)
 
 add_executable(penrelief_tests
