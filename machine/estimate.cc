@@ -34,8 +34,9 @@ fw::EstimateResult EstimateJob(const std::string& gcode, const MachineProfile& m
                              lineCapacity, m.penChangeSeconds);
 }
 
-double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m) {
-  fw::EstimateResult r = EstimateJob(gcode, m);
+double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m, double* lineDone,
+                           size_t lineCapacity) {
+  fw::EstimateResult r = EstimateJob(gcode, m, lineDone, lineCapacity);
   if (r.stalled)
     ThrowData("the firmware model stalled at line " + std::to_string(r.errorLine) +
               " of the generated G-code");

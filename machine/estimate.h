@@ -22,8 +22,9 @@ fw::Settings FirmwareSettings(const MachineProfile& m);
 fw::EstimateResult EstimateJob(const std::string& gcode, const MachineProfile& m,
                                double* lineDone = nullptr, size_t lineCapacity = 0);
 
-// The plot time of G-code this program generated; a data Error names the line
-// the firmware stalled at or refused.
-double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m);
+// The plot time of G-code this program generated (with `lineDone`, as
+// EstimateJob); a data Error names the line the firmware stalled at or refused.
+double EstimatePlotSeconds(const std::string& gcode, const MachineProfile& m,
+                           double* lineDone = nullptr, size_t lineCapacity = 0);
 
 }  // namespace penrelief::machine

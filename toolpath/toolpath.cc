@@ -76,24 +76,25 @@ void MeasureBaselines(const std::vector<Drawing>& placedByPen,
   st.greedy = Measure(greedy, m, nullptr);
 }
 
-// Each part's share of the plot time: the firmware's clock at the line that
-// starts it (its pen line) to the one that starts the next.
-void PartSeconds(const std::string& gcode, const machine::MachineProfile& m,
-                 std::vector<PenStats>& pens) {
-  if (pens.size() == 1) return;
+// The job's plot time and each part's share of it (the firmware's clock from
+// the line that starts it, its pen line, to the one that starts the next),
+// from one run of the firmware model.
+void PlotSeconds(const std::string& gcode, const machine::MachineProfile& m, ToolpathStats& st) {
+  std::vector<PenStats>& pens = st.pens;
   std::vector<size_t> starts;
   size_t lines = 0;
-  for (size_t pos = 0; pos < gcode.size(); ++lines) {
+  for (size_t pos = 0; pens.size() > 1 && pos < gcode.size(); ++lines) {
     if (gcode.compare(pos, 16, "; penrelief pen ") == 0) starts.push_back(lines);
     pos = gcode.find('\n', pos);
     pos = pos == std::string::npos ? gcode.size() : pos + 1;
   }
-  if (starts.size() != pens.size()) return;
-  std::vector<double> done(lines, 0.0);
-  const fw::EstimateResult r = machine::EstimateJob(gcode, m, done.data(), done.size());
+  std::vector<double> done(pens.size() > 1 && starts.size() == pens.size() ? lines : 0, 0.0);
+  st.final.plotSeconds = machine::EstimatePlotSeconds(gcode, m, done.data(), done.size());
+  pens[0].plotSeconds = st.final.plotSeconds;
+  if (done.empty()) return;
   for (size_t k = 0; k < pens.size(); ++k) {
     const double from = k == 0 ? 0.0 : done[starts[k] - 1];
-    const double to = k + 1 < pens.size() ? done[starts[k + 1] - 1] : r.seconds;
+    const double to = k + 1 < pens.size() ? done[starts[k + 1] - 1] : st.final.plotSeconds;
     pens[k].plotSeconds = to - from;
   }
 }
@@ -175,9 +176,7 @@ void EmitAndEstimate(const machine::MachineProfile& m, ToolpathResult& r, Timer&
   st.penChanges = static_cast<int64_t>(plan.parts.size()) - 1;
   r.gcode = EmitGcode(plan, m);
   st.times.emit = timer.Lap();
-  st.final.plotSeconds = machine::EstimatePlotSeconds(r.gcode, m);
-  st.pens[0].plotSeconds = st.final.plotSeconds;
-  PartSeconds(r.gcode, m, st.pens);
+  PlotSeconds(r.gcode, m, st);
   st.times.estimate = timer.Lap();
   st.gcodeBytes = static_cast<int64_t>(r.gcode.size());
 }
