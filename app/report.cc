@@ -70,6 +70,8 @@ void WriteTerrainReport(JsonWriter& w, const scene::MeshJob& job) {
   w.Key("nx").Int(g.nx);
   w.Key("ny").Int(g.ny);
   w.Key("spacing_m").Number(g.spacing, 3);
+  w.Key("levels").Int(job.terrain.levelsUsed);
+  w.Key("node_px").Number(job.terrain.nodePx, 3);
   w.Key("origin_crs").BeginArray().Number(g.origin.x, 3).Number(g.origin.y, 3).EndArray();
   w.Key("void_nodes_filled").Int(static_cast<int64_t>(job.terrain.voids.voidNodes));
   w.Key("void_fraction_in_view").Number(job.terrain.voidFractionInView, 4);

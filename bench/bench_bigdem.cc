@@ -22,6 +22,7 @@
 #include "core/error.h"
 #include "core/timer.h"
 #include "render/lines/stroke_io.h"
+#include "render/mesh/mesh_metrics.h"
 #include "render/scene/pipeline.h"
 
 namespace penrelief::bench {
@@ -114,14 +115,18 @@ void DeriveDems(const std::string& dir) {
   RunGdal("gdalbuildvrt", {}, tiles, at("n57_5m_16.vrt"));
 }
 
-// The across view's scene over `dem`, as a file (for the `render` process) and a value.
-scene::Scene SceneOver(const std::string& dir, const std::string& name, const std::string& dem) {
+// The across view's scene over `dem` at `spacing` (empty: the scene's 50 m),
+// as a file (for the `render` process) and a value.
+scene::Scene SceneOver(const std::string& dir, const std::string& name, const std::string& dem,
+                       const std::string& spacing) {
   std::ifstream in(std::string(PENRELIEF_SOURCE_DIR) + "/bench/scenes/n57e011_across.toml");
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();
   const std::string from = "\"../../data/N57E011.hgt\"";
   s.replace(s.find(from), from.size(), "\"" + dem + "\"");
+  const std::string grid = "spacing_m = 50.0";
+  if (!spacing.empty()) s.replace(s.find(grid), grid.size(), "spacing_m = " + spacing);
   const std::string path = dir + "/" + name + ".toml";
   std::ofstream(path) << s;
   return scene::LoadScene(path);
@@ -171,43 +176,70 @@ struct Case {
   const char* name;
   const char* file;
   const char* what;
+  const char* spacing;  // grid.spacing_m, or empty for the scene's 50 m
 };
+
+// The grid and mesh of one case: nodes, levels, the spacing at the eye, the seen screen error.
+struct Facts {
+  terrain::ReadReport read;
+  std::string nodes, levels, eyeSpacing, error;
+};
+
+Facts FactsOf(const scene::Scene& scene, const scene::DrawingJob& job) {
+  const terrain::TerrainModel& t = job.mesh.terrain;
+  const terrain::ControlGrid& g = t.grid;
+  Facts f;
+  f.read = t.read;
+  f.nodes = std::to_string(g.nx) + " x " + std::to_string(g.ny);
+  f.levels = std::to_string(t.levelsUsed) + (t.nodePx > 0 ? ", " + Fixed(t.nodePx, 2) + " px" : "");
+  const glm::ivec2 e = g.NearestNode({scene.view.eastingM, scene.view.northingM});
+  const int i = std::min(e.x, g.nx - 2), j = std::min(e.y, g.ny - 2);
+  f.eyeSpacing =
+      Fixed(g.NodeX(i + 1) - g.NodeX(i), 0) + " x " + Fixed(g.NodeY(j + 1) - g.NodeY(j), 0);
+  const mesh::ViewMeasure m =
+      mesh::MeasureMeshInView(job.mesh.mesh, t.surface ? &*t.surface : nullptr, job.mesh.camera);
+  f.error = Fixed(m.seenError.maxPx, 3);
+  return f;
+}
 
 }  // namespace
 
 void BenchBigDem(const Options& opt) {
   const std::string dir = opt.dems;
   InChild([&] { DeriveDems(dir); });
-  Table t({"DEM", "cells", "file MB", "read from", "source cells read", "ingest s (median)",
-           "DEM to SVG s (median)", "render peak RSS MB", "load before / after"});
+  Table t({"DEM", "grid.spacing_m", "cells", "file MB", "read from", "source cells read",
+           "grid nodes", "levels, node px", "spacing at the eye m", "max seen error px",
+           "ingest s (median)", "DEM to SVG s (median)", "render peak RSS MB",
+           "load before / after"});
   const Case cases[] = {
-      {"n57_30m", "n57_30m.tif", "30 m GeoTIFF (gdalwarp)"},
-      {"n57_10m", "n57_10m.tif", "10 m GeoTIFF (gdalwarp)"},
-      {"n57_5m", "n57_5m.tif", "5 m GeoTIFF (gdalwarp)"},
-      {"n57_5m_16", "n57_5m_16.vrt", "5 m, VRT of 16 tiles"},
-      {"n57_5m_tiled", "n57_5m_tiled.tif", "5 m, tiled DEFLATE, no overviews"},
-      {"n57_5m_cog", "n57_5m_cog.tif", "5 m, COG (DEFLATE, overviews)"},
+      {"n57_30m", "n57_30m.tif", "30 m GeoTIFF (gdalwarp)", ""},
+      {"n57_10m", "n57_10m.tif", "10 m GeoTIFF (gdalwarp)", ""},
+      {"n57_5m", "n57_5m.tif", "5 m GeoTIFF (gdalwarp)", ""},
+      {"n57_5m_16", "n57_5m_16.vrt", "5 m, VRT of 16 tiles", ""},
+      {"n57_5m_tiled", "n57_5m_tiled.tif", "5 m, tiled DEFLATE, no overviews", ""},
+      {"n57_5m_cog", "n57_5m_cog.tif", "5 m, COG (DEFLATE, overviews)", ""},
+      {"n57_5m_near", "n57_5m.tif", "5 m GeoTIFF, 5 m nodes near the eye", "5.0"},
   };
   // One render process each first, while the bench holds little memory.
   std::vector<double> peaks;
   for (const Case& c : cases) {
-    SceneOver(dir, c.name, dir + "/" + c.file);
+    SceneOver(dir, c.name, dir + "/" + c.file, c.spacing);
     peaks.push_back(RenderPeakMb(dir + "/" + c.name + ".toml", dir + "/" + c.name + ".svg"));
   }
   for (size_t k = 0; k < std::size(cases); ++k) {
     const Case& c = cases[k];
     const std::string dem = dir + "/" + c.file;
-    scene::Scene scene = SceneOver(dir, c.name, dem);
+    scene::Scene scene = SceneOver(dir, c.name, dem, c.spacing);
     const std::string before = LoadAverage();
     std::vector<double> seconds, ingest;
-    terrain::ReadReport read;
+    Facts facts;
     for (int run = 0; run < opt.runs; ++run) {
       Timer timer;
       scene::DrawingJob job = scene::BuildDrawingJob(scene);
       std::string svg = lines::EncodeSvg(job.drawing.visible, {});
       seconds.push_back(timer.Lap());
       ingest.push_back(job.mesh.times.ingest);
-      read = job.mesh.terrain.read;
+      if (run == 0) facts = FactsOf(scene, job);
     }
     const std::string after = LoadAverage();
     terrain::Dem opened = terrain::Dem::Open(scene.dem);
@@ -218,14 +250,15 @@ void BenchBigDem(const Options& opt) {
           (e.path() == dem || (std::string(c.file).ends_with(".vrt") &&
                                e.path().parent_path().filename() == "n57_5m_tiles")))
         bytes += e.file_size();
-    t.Add({c.what, Fixed(cells / 1e6, 1) + " M", Fixed(bytes / 1e6, 0), read.level,
-           Fixed(read.cellsRead / 1e6, 2) + " M", Fixed(Median(ingest), 3),
+    t.Add({c.what, Fixed(scene.grid.spacingM, 0), Fixed(cells / 1e6, 1) + " M",
+           Fixed(bytes / 1e6, 0), facts.read.level, Fixed(facts.read.cellsRead / 1e6, 2) + " M",
+           facts.nodes, facts.levels, facts.eyeSpacing, facts.error, Fixed(Median(ingest), 3),
            Fixed(Median(seconds), 3), peaks[k] < 0 ? "failed" : Fixed(peaks[k], 0),
            before + " / " + after});
   }
   Emit(opt, "bigdem",
-       "Big DEMs: N57E011 across (bench/scenes/n57e011_across.toml's view, 1600 x 1000, "
-       "grid.spacing_m = 50), DEM to SVG in-process (median of " +
+       "Big DEMs: N57E011 across (bench/scenes/n57e011_across.toml's view, 300 m up, 1600 x "
+       "1000), DEM to SVG in-process (median of " +
            std::to_string(opt.runs) + "), peak RSS of one `penrelief render`",
        t);
 }

@@ -22,6 +22,7 @@ add_executable(penrelief_tests
   data_dir_test.cc
   dem_ingest_test.cc
   dem_levels_test.cc
+  graded_grid_test.cc
   farfield_test.cc
   golden_test.cc
   hachures_test.cc

@@ -12,8 +12,10 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "render/scene/pipeline.h"
 #include "render/terrain/dem.h"
+#include "render/terrain/graded_grid.h"
 #include "render/terrain/terrain.h"
 #include "tests/support/test_util.h"
 
@@ -303,15 +305,34 @@ TEST(DemLevels, AViewOverTheNodeBudgetIsDrawnCoarserWithAWarningNamingTheLevel) 
   terrain::GridParams params;
   params.spacingM = 5.0;
   params.maxNodes = 20'000;
-  terrain::TerrainModel model = terrain::BuildTerrain(dem, camera, params);
-  EXPECT_LE(static_cast<double>(model.grid.nx) * model.grid.ny, params.maxNodes);
-  EXPECT_DOUBLE_EQ(model.grid.spacing, 80.0);  // 5 m x 2^4
-  std::string warning;
-  for (const std::string& w : model.warnings)
-    if (w.find("grid.max_nodes") != std::string::npos) warning = w;
+  auto budgetWarning = [&](const terrain::TerrainModel& model) {
+    EXPECT_LE(static_cast<double>(model.grid.nx) * model.grid.ny, params.maxNodes);
+    for (const std::string& w : model.warnings)
+      if (w.find("grid.max_nodes") != std::string::npos) return w;
+    return std::string();
+  };
+  // One uniform spacing: the smallest power-of-two multiple that fits.
+  params.levels = 1;
+  terrain::TerrainModel uniform = terrain::BuildTerrain(dem, camera, params);
+  EXPECT_DOUBLE_EQ(uniform.grid.spacing, 80.0);  // 5 m x 2^4
+  std::string warning = budgetWarning(uniform);
   EXPECT_NE(warning.find("drawn at 80 m"), std::string::npos) << warning;
   EXPECT_NE(warning.find("overview"), std::string::npos) << warning;
-  ASSERT_TRUE(model.surface);
+  ASSERT_TRUE(uniform.surface);
+  // Graded: larger nodes on screen first (20,000 nodes keep 5 m at the eye),
+  // then, on a tighter budget, a coarser finest spacing, named.
+  params.levels = 6;
+  EXPECT_DOUBLE_EQ(terrain::BuildTerrain(dem, camera, params).grid.spacing, 5.0);
+  params.maxNodes = 1000;
+  terrain::TerrainModel graded = terrain::BuildTerrain(dem, camera, params);
+  EXPECT_GT(graded.grid.spacing, 5.0);
+  EXPECT_GT(graded.nodePx * 1.25, terrain::kMaxNodePx);  // as far as it goes
+  warning = budgetWarning(graded);
+  EXPECT_NE(warning.find("finest spacing of " + FormatNumber(graded.grid.spacing) + " m"),
+            std::string::npos)
+      << warning;
+  EXPECT_NE(warning.find("overview"), std::string::npos) << warning;
+  ASSERT_TRUE(graded.surface);
 }
 
 }  // namespace

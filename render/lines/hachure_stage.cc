@@ -84,12 +84,8 @@ SurfaceExists ExistsIn(const terrain::TerrainModel& model, glm::dvec2 originXY) 
   if (model.outsideNodes == 0) return {};
   return [&model, originXY](const glm::dvec3& p) {
     const terrain::ControlGrid& g = model.grid;
-    glm::dvec2 crs = glm::dvec2(p) + originXY;
-    int i =
-        std::clamp(static_cast<int>(std::lround((crs.x - g.origin.x) / g.spacing)), 0, g.nx - 1);
-    int j =
-        std::clamp(static_cast<int>(std::lround((crs.y - g.origin.y) / g.spacing)), 0, g.ny - 1);
-    return model.outside[static_cast<size_t>(j) * g.nx + i] == 0;
+    const glm::ivec2 n = g.NearestNode(glm::dvec2(p) + originXY);
+    return model.outside[static_cast<size_t>(n.y) * g.nx + n.x] == 0;
   };
 }
 

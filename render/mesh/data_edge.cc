@@ -10,12 +10,8 @@ void CutOutside(SurfaceMesh& mesh, const terrain::TerrainModel& model) {
   if (model.outsideNodes == 0 || mesh.Empty()) return;
   const terrain::ControlGrid& g = model.grid;
   auto outsideAt = [&](glm::dvec3 p) {
-    glm::dvec2 crs = glm::dvec2(p) + mesh.originXY;
-    int i = static_cast<int>(std::lround((crs.x - g.origin.x) / g.spacing));
-    int j = static_cast<int>(std::lround((crs.y - g.origin.y) / g.spacing));
-    i = std::clamp(i, 0, g.nx - 1);
-    j = std::clamp(j, 0, g.ny - 1);
-    return model.outside[static_cast<size_t>(j) * g.nx + i] != 0;
+    const glm::ivec2 n = g.NearestNode(glm::dvec2(p) + mesh.originXY);
+    return model.outside[static_cast<size_t>(n.y) * g.nx + n.x] != 0;
   };
   BigVector<uint8_t> drop(mesh.triangles.size());
   bool any = false;
@@ -37,7 +33,8 @@ void MarkDataEdge(SurfaceMesh& mesh, const terrain::TerrainModel& model) {
   mesh.dataEdge.assign(mesh.positions.size(), 0);
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     glm::dvec2 crs = glm::dvec2(mesh.positions[v]) + mesh.originXY;
-    double fi = (crs.x - g.origin.x) / g.spacing, fj = (crs.y - g.origin.y) / g.spacing;
+    const glm::dvec2 f = g.IndexAt(crs);
+    const double fi = f.x, fj = f.y;
     constexpr double kOnSide = 1e-6;
     bool edge = (side[0] && fi <= kOnSide) || (side[1] && fi >= g.nx - 1 - kOnSide) ||
                 (side[2] && fj <= kOnSide) || (side[3] && fj >= g.ny - 1 - kOnSide);

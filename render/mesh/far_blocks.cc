@@ -53,12 +53,12 @@ struct Gathered {
 
 // Tries blocks top-down: a block wholly inside the frustum is planned from
 // its 3 x 3 samples like a patch, with its curvature at least a bound from the
-// control net (the surface's x and y are linear in u and v away from the
-// clamped ends, so a facet leaves it only in z, by at most the second
-// differences of the control heights, seen at the nearest corner of its
-// control box), its counts rounded to powers of two so cells are whole
-// patches; it is kept when those counts are at most its size, else its four
-// quarters are tried, down to kFarMinLevel.
+// control net (on a uniform net the surface's x and y are linear in u and v
+// away from the clamped ends, so a facet leaves it only in z, by at most the
+// second differences of the control heights, seen at the nearest corner of its
+// control box; CellsWithin holds on any net), its counts rounded to powers of two so cells are
+// whole patches; it is kept when those counts are at most its size, else its four quarters are
+// tried, down to kFarMinLevel.
 class FarPlanner {
  public:
   FarPlanner(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
@@ -99,7 +99,11 @@ class FarPlanner {
     got.far.push_back(fb);
     for (int dv = 0; dv < s; ++dv)
       std::fill_n(inFar_.begin() + static_cast<ptrdiff_t>(pv + dv) * PU + pu, s, 1);
-    if (occluder_) AddOccluderFacets(samples, OccluderDrop(s, h.duu, h.duv, h.dvv), got.occluder);
+    if (occluder_) {
+      const SidewaysBend bend = SidewaysBendOf(surface_.net(), i0, i1, j0, j1);
+      AddOccluderFacets(samples, OccluderDrop(s, h.duu + bend.uu, h.duv, h.dvv + bend.vv),
+                        got.occluder);
+    }
   }
 
  private:
@@ -153,7 +157,7 @@ class FarPlanner {
 }  // namespace
 
 // Away from the clamped ends the surface over a cell is a convex combination
-// of the control points around it with x and y linear, so it lies within d of
+// of the control points around it (x and y too, on a graded net), so it lies within d of
 // any plane that its control points lie within d of; so does every facet with
 // its corners on that stretch of surface, however the cell is split, zipped to
 // finer neighbours or jittered (the stretch reaches `jitter` of a cell

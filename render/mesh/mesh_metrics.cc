@@ -19,6 +19,20 @@ double EdgeAngleDeg(const SurfaceMesh& mesh, const MeshEdge& e) {
   return a;
 }
 
+// The surface point with the TIN point's x and y, by Newton's method from the
+// TIN point's own parameters (x depends on u alone, y on v alone): on a
+// graded net, or at a clamped end, those parameters lie beside it.
+glm::dvec3 SurfaceAbove(const terrain::BSplineSurface& surface, const glm::dvec3& tinPoint,
+                        glm::dvec2 uv) {
+  for (int it = 0; it < 4; ++it) {
+    const terrain::SurfacePoint sp = surface.Evaluate(uv.x, uv.y);
+    const glm::dvec2 step((sp.p.x - tinPoint.x) / sp.du.x, (sp.p.y - tinPoint.y) / sp.dv.y);
+    if (!(std::abs(step.x) + std::abs(step.y) > 1e-12)) return sp.p;
+    uv = glm::clamp(uv - step, glm::dvec2(0.0), glm::dvec2(surface.uMax(), surface.vMax()));
+  }
+  return surface.Position(uv.x, uv.y);
+}
+
 }  // namespace
 
 TessellationError MeasureTessellationError(const SurfaceMesh& mesh,
@@ -35,7 +49,7 @@ TessellationError MeasureTessellationError(const SurfaceMesh& mesh,
   auto sample = [&](const glm::dvec3& tinPoint, const glm::dvec2& uv) {
     terrain::ScreenPoint a = camera.Project(tinPoint);
     if (!InImage(camera, a)) return;
-    terrain::ScreenPoint b = camera.Project(surface.Position(uv.x, uv.y));
+    terrain::ScreenPoint b = camera.Project(SurfaceAbove(surface, tinPoint, uv));
     if (b.depth <= camera.nearM()) return;
     double d = glm::length(a.px - b.px);
     err.maxPx = std::max(err.maxPx, d);

@@ -14,8 +14,10 @@ namespace penrelief::mesh {
 
 // Screen-space deviation between the TIN and the exact surface: at each facet
 // centre and edge midpoint that projects inside the image, the distance in
-// pixels between the projected TIN point and the projected surface point at
-// the interpolated (u, v).
+// pixels between the projected TIN point and the projected surface point
+// with its x and y (found from the interpolated (u, v); the same point where
+// x and y are linear in u and v, and not on a graded net, where a facet on a
+// plane lies on the surface but not at its interpolated parameters).
 struct TessellationError {
   double maxPx = 0.0;
   double meanPx = 0.0;

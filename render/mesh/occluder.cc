@@ -13,6 +13,27 @@ terrain::Camera HalfCamera(const terrain::Camera& camera) {
   return terrain::Camera(half, camera.originXY());
 }
 
+SidewaysBend SidewaysBendOf(const terrain::ControlNet& net, int i0, int i1, int j0, int j1) {
+  double bx = 0.0, by = 0.0, slope = 0.0;
+  for (int i = i0 + 1; i < i1; ++i)
+    bx = std::max(bx, std::abs(net.xs[i - 1] - 2 * net.xs[i] + net.xs[i + 1]));
+  for (int j = j0 + 1; j < j1; ++j)
+    by = std::max(by, std::abs(net.ys[j - 1] - 2 * net.ys[j] + net.ys[j + 1]));
+  if (bx == 0.0 && by == 0.0) return {};
+  const int nx = net.nx();
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
+      const double z = net.z[static_cast<size_t>(j) * nx + i];
+      if (i < i1)
+        slope = std::max(slope, std::abs(net.z[static_cast<size_t>(j) * nx + i + 1] - z) /
+                                    (net.xs[i + 1] - net.xs[i]));
+      if (j < j1)
+        slope = std::max(slope, std::abs(net.z[static_cast<size_t>(j + 1) * nx + i] - z) /
+                                    (net.ys[j + 1] - net.ys[j]));
+    }
+  return {slope * bx, slope * by};
+}
+
 void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,
                        SurfaceMesh& occluder) {
   uint32_t base = static_cast<uint32_t>(occluder.positions.size());

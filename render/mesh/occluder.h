@@ -40,6 +40,15 @@ inline double OccluderDrop(int s, double duu, double duv, double dvv) {
   return kOccluderSafety * s * s * 0.25 * 0.25 / 2.0 * (duu + 2 * duv + dvv);
 }
 
+// On a graded net (x, y not linear in u, v) a facet through surface samples
+// also leaves the surface sideways, by up to the second differences of the
+// control abscissae; seen in z, by at most the steepest control slope times
+// them. Added to duu and dvv (0 on a uniform net).
+struct SidewaysBend {
+  double uu = 0.0, vv = 0.0;
+};
+SidewaysBend SidewaysBendOf(const terrain::ControlNet& net, int i0, int i1, int j0, int j1);
+
 // The occluder's share of one patch: its 3 x 3 sample facets, lowered by
 // `zBelow` so the surface lies above them.
 void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,

@@ -53,7 +53,8 @@ PatchMeasure MeasurePatch(const terrain::BSplineSurface& surface, const terrain:
     for (int c = 0; c < 3; ++c)
       duv = std::max(duv, std::abs(hull[(r + 1) * 4 + c + 1].z - hull[(r + 1) * 4 + c].z -
                                    hull[r * 4 + c + 1].z + hull[r * 4 + c].z));
-  AddOccluderFacets(samples, OccluderDrop(1, duu, duv, dvv), *occluder);
+  const SidewaysBend bend = SidewaysBendOf(surface.net(), pu, pu + 3, pv, pv + 3);
+  AddOccluderFacets(samples, OccluderDrop(1, duu + bend.uu, duv, dvv + bend.vv), *occluder);
   return m;
 }
 

@@ -138,8 +138,8 @@ ControlNet NetFromGrid(const ControlGrid& grid, glm::dvec2 originXY, double vert
   ControlNet net;
   net.xs.resize(grid.nx);
   net.ys.resize(grid.ny);
-  for (int i = 0; i < grid.nx; ++i) net.xs[i] = grid.origin.x + i * grid.spacing - originXY.x;
-  for (int j = 0; j < grid.ny; ++j) net.ys[j] = grid.origin.y + j * grid.spacing - originXY.y;
+  for (int i = 0; i < grid.nx; ++i) net.xs[i] = grid.NodeX(i) - originXY.x;
+  for (int j = 0; j < grid.ny; ++j) net.ys[j] = grid.NodeY(j) - originXY.y;
   net.z.resize(grid.z.size());
   for (size_t k = 0; k < grid.z.size(); ++k) net.z[k] = grid.z[k] * verticalExaggeration;
   return net;

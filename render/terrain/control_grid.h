@@ -13,16 +13,30 @@
 
 namespace penrelief::terrain {
 
+// A uniform grid (xs and ys empty) or a graded one: rectilinear, column i at
+// xs[i] and row j at ys[j], the spacing changing along each axis (see
+// render/terrain/graded_grid.h).
 struct ControlGrid {
-  int nx = 0;              // nodes along x (east)
-  int ny = 0;              // nodes along y (north)
-  double spacing = 0.0;    // node spacing, metres
-  glm::dvec2 origin{0.0};  // CRS coordinates of node (0, 0), the south-west corner
-  BigVector<double> z;     // true elevation in metres (NaN for a void), index j * nx + i
+  int nx = 0;                  // nodes along x (east)
+  int ny = 0;                  // nodes along y (north)
+  double spacing = 0.0;        // node spacing, metres; the finest one of a graded grid
+  glm::dvec2 origin{0.0};      // CRS coordinates of node (0, 0), the south-west corner
+  std::vector<double> xs, ys;  // a graded grid's columns and rows (CRS), increasing
+  BigVector<double> z;         // true elevation in metres (NaN for a void), index j * nx + i
 
   double& at(int i, int j) { return z[static_cast<size_t>(j) * nx + i]; }
   double at(int i, int j) const { return z[static_cast<size_t>(j) * nx + i]; }
-  glm::dvec2 NodeXY(int i, int j) const { return origin + spacing * glm::dvec2(i, j); }
+  bool Graded() const { return !xs.empty(); }
+  double NodeX(int i) const { return xs.empty() ? origin.x + spacing * i : xs[i]; }
+  double NodeY(int j) const { return ys.empty() ? origin.y + spacing * j : ys[j]; }
+  glm::dvec2 NodeXY(int i, int j) const { return {NodeX(i), NodeY(j)}; }
+  // The node indices of a CRS point, fractional and linear between nodes
+  // (extended past the ends with the end spacing).
+  glm::dvec2 IndexAt(glm::dvec2 crs) const;
+  // The nearest node to a CRS point, clamped to the grid.
+  glm::ivec2 NearestNode(glm::dvec2 crs) const;
+  // The ground area a node stands for: half-way to its neighbours on each side.
+  double CellArea(int i, int j) const;
   bool Empty() const { return nx == 0 || ny == 0; }
 };
 

@@ -115,12 +115,12 @@ struct CellScan {
   std::vector<double> colValue, rowValue;
 };
 
-// The rows of one scan: output row r of `rows` into buf, or a failure with GDAL's message.
+// The rows of one scan: output row r of `rows` at `at`, or a failure with GDAL's message.
 struct ScanRows {
   DecimatedRows rows;
-  std::vector<double> buf;
+  const double* at = nullptr;
   std::string why;
-  bool Read(int r) { return rows.Read(r, buf.data(), why); }
+  bool Read(int r) { return (at = rows.Row(r, why)) != nullptr; }
 };
 
 // Pass 1: the thresholds beyond which cells are spikes, from the quartiles of
@@ -138,7 +138,7 @@ bool SpikeThresholds(const Dem::Impl& m, ScanRows& s, CellScan& scan) {
     for (int r = 0; r < h; r += step) {
       if (!s.Read(r)) return false;
       for (int c = 0; c < w; c += step)
-        if (!m.IsVoid(s.buf[static_cast<size_t>(c)])) sample.push_back(m.ToMetres(s.buf[c]));
+        if (!m.IsVoid(s.at[c])) sample.push_back(m.ToMetres(s.at[c]));
     }
   }
   if (sample.empty()) return true;
@@ -166,7 +166,7 @@ bool TallyCells(const Dem::Impl& m, const SourceLevel& level, ScanRows& s, CellS
   for (int row = 0; row < h; ++row) {
     if (!s.Read(row)) return false;
     for (int c = 0; c < w; ++c) {
-      const double raw = s.buf[static_cast<size_t>(c)];
+      const double raw = s.at[c];
       if (m.IsVoid(raw)) {
         scan.colConst[c] = 0;
         scan.rowConst[row] = 0;
@@ -214,7 +214,6 @@ CellScan ScanCells(Dem::Impl& m) {
                                                                 level.height / kSampleScanCells)))
                          : 1;
     ScanRows s{DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step), {}, {}};
-    s.buf.resize(static_cast<size_t>(s.rows.outW()));
     CellScan scan;
     scan.sampled = sampled;
     if (SpikeThresholds(m, s, scan) && TallyCells(m, level, s, scan)) return scan;
@@ -444,6 +443,7 @@ void TraceFootprint(Dem::Impl& m) {
 void InspectCells(Dem::Impl& m, const DemSource& source) {
   DemInfo& info = m.info;
   CellScan scan = ScanCells(m);
+  m.ds->FlushCache(false);
   if (scan.valid == 0)
     ThrowData(info.path + ": has no elevation data: every cell is void (nodata)");
   info.spikeCells = scan.spikes;

@@ -39,7 +39,7 @@ class GdalErrorScope {
 // through GdalErrorScope) and bounds its block cache (kGdalCacheBytes, unless
 // GDAL_CACHEMAX is set), so reading a large raster does not fill memory.
 void EnsureGdalRegistered();
-inline constexpr long long kGdalCacheBytes = 64ll << 20;
+inline constexpr long long kGdalCacheBytes = 16ll << 20;
 
 // A window of source pixels on one level: columns [x0, x0 + w), rows [y0, y0 + h).
 struct PixelWindow {
@@ -98,11 +98,14 @@ struct Dem::Impl {
   std::string LevelName(const SourceLevel& level) const;
 };
 
-// Reads rows of a window of one level, every `step`-th row and column: output
-// pixel c is source pixel x0 + step c + step / 2, whose centre is the output
-// pixel's when it is `step` source pixels wide with its origin offset by
-// Offset(). Each source row is read at full resolution, so GDAL never chooses
-// an overview on its own and a damaged one is read only where it was chosen.
+// Reads a window of one level, every `step`-th row and column: output pixel c
+// is source pixel x0 + step c + step / 2, whose centre is the output pixel's
+// when it is `step` source pixels wide with its origin offset by Offset()
+// (the last partial step is left out). A band without overviews of its own
+// (an overview, or a raster that has none) is decimated by GDAL in chunks of
+// rows; any other is read one source row at a time at full width, so GDAL
+// never chooses an overview on its own and a damaged one is read only where
+// it was chosen.
 class DecimatedRows {
  public:
   DecimatedRows(GDALRasterBand* band, PixelWindow window, int step);
@@ -115,15 +118,21 @@ class DecimatedRows {
   // The source column and row of output column c and row r.
   int SourceCol(int c) const { return win_.x0 + std::min(win_.w - 1, step_ * c + step_ / 2); }
   int SourceRow(int r) const { return win_.y0 + std::min(win_.h - 1, step_ * r + step_ / 2); }
-  // Reads output row r into out[0, outW) (raw values); false, with GDAL's message, on failure.
-  bool Read(int r, double* out, std::string& why);
+  // Output row r (outW raw values), valid until the next call; null, with GDAL's message, on
+  // failure.
+  const double* Row(int r, std::string& why);
+  // Source pixels in the rows read, at full width.
   size_t cellsRead() const { return cellsRead_; }
 
  private:
+  bool ReadChunk(int r0, std::string& why);
+
   GDALRasterBand* band_;
   PixelWindow win_;
   int step_, outW_, outH_;
-  std::vector<double> row_;
+  bool gdalDecimates_;
+  int chunkRows_, chunk0_ = -1;
+  std::vector<double> chunk_, row_;
   size_t cellsRead_ = 0;
 };
 

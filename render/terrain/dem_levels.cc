@@ -21,8 +21,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kApproxErrorPx = 1e-3;
 // Source pixels per node spacing from which nodes take an area average.
 constexpr double kAverageCells = 3.0;
-// Source pixels around the grid's outline read beyond it, for the warp's kernel.
+// Source pixels around the grid's outline read beyond it, for the warp's
+// kernel, besides two node spacings.
 constexpr int kWindowMarginPx = 8;
+// Cells per chunk of decimated rows.
+constexpr int kChunkCells = 1 << 16;
 
 struct GdalDatasetCloser {
   void operator()(GDALDataset* ds) const {
@@ -114,23 +117,45 @@ DecimatedRows::DecimatedRows(GDALRasterBand* band, PixelWindow window, int step)
     : band_(band),
       win_(window),
       step_(std::max(1, step)),
-      outW_(std::max(1, (window.w + step_ - 1) / step_)),
-      outH_(std::max(1, (window.h + step_ - 1) / step_)),
-      row_(step_ > 1 ? static_cast<size_t>(window.w) : 0) {}
+      outW_(std::max(1, window.w / step_)),
+      outH_(std::max(1, window.h / step_)),
+      gdalDecimates_(band->GetOverviewCount() == 0 && window.w >= step_ && window.h >= step_),
+      chunkRows_(std::max(1, kChunkCells / outW_)) {}
 
-bool DecimatedRows::Read(int r, double* out, std::string& why) {
+bool DecimatedRows::ReadChunk(int r0, std::string& why) {
   GdalErrorScope errors;
-  double* dst = row_.empty() ? out : row_.data();
-  CPLErr err =
-      band_->RasterIO(GF_Read, win_.x0, SourceRow(r), win_.w, 1, dst, win_.w, 1, GDT_Float64, 0, 0);
-  cellsRead_ += static_cast<size_t>(win_.w);
+  const int rows = std::min(chunkRows_, outH_ - r0);
+  chunk_.resize(static_cast<size_t>(rows) * outW_);
+  CPLErr err = CE_None;
+  if (gdalDecimates_) {
+    // Nearest pixel centres: GDAL's output pixel c is source x0 + step c + step / 2.
+    err = band_->RasterIO(GF_Read, win_.x0, win_.y0 + step_ * r0, outW_ * step_, rows * step_,
+                          chunk_.data(), outW_, rows, GDT_Float64, 0, 0);
+    cellsRead_ += static_cast<size_t>(rows) * outW_ * step_;
+  } else {
+    row_.resize(static_cast<size_t>(win_.w));
+    for (int r = 0; r < rows && err == CE_None; ++r) {
+      err = band_->RasterIO(GF_Read, win_.x0, SourceRow(r0 + r), win_.w, 1, row_.data(), win_.w, 1,
+                            GDT_Float64, 0, 0);
+      cellsRead_ += static_cast<size_t>(win_.w);
+      for (int c = 0; c < outW_; ++c)
+        chunk_[static_cast<size_t>(r) * outW_ + c] =
+            row_[static_cast<size_t>(SourceCol(c) - win_.x0)];
+    }
+  }
   if (err != CE_None || !errors.Message().empty()) {
     why = errors.Message();
+    chunk0_ = -1;
     return false;
   }
-  if (!row_.empty())
-    for (int c = 0; c < outW_; ++c) out[c] = row_[static_cast<size_t>(SourceCol(c) - win_.x0)];
+  chunk0_ = r0;
   return true;
+}
+
+const double* DecimatedRows::Row(int r, std::string& why) {
+  if (chunk0_ < 0 || r < chunk0_ || r >= chunk0_ + chunkRows_)
+    if (!ReadChunk(r, why)) return nullptr;
+  return chunk_.data() + static_cast<size_t>(r - chunk0_) * outW_;
 }
 
 namespace {
@@ -177,9 +202,9 @@ PixelWindow WindowAround(const Dem::Impl& m, const ControlGrid& grid) {
     px0 = std::min(px0, px), px1 = std::max(px1, px);
     py0 = std::min(py0, py), py1 = std::max(py1, py);
   }
-  // A reprojected outline bends between its samples: a node's spacing more.
-  const double bend = m.info.reprojected ? s / std::max(1e-9, m.info.resolutionM) : 0.0;
-  const double margin = kWindowMarginPx + bend;
+  // Two node spacings (a reprojected outline bends between its samples, and
+  // a decimated read drops its last partial step), and the kernel's pixels.
+  const double margin = kWindowMarginPx + 2.0 * s / std::max(1e-9, m.info.resolutionM);
   const int x0 = static_cast<int>(std::clamp(std::floor(px0 - margin), 0.0, 1.0 * m.info.width));
   const int x1 = static_cast<int>(std::clamp(std::ceil(px1 + margin), 0.0, 1.0 * m.info.width));
   const int y0 = static_cast<int>(std::clamp(std::floor(py0 - margin), 0.0, 1.0 * m.info.height));
@@ -214,13 +239,12 @@ OwnedDataset CopyWindow(const Dem::Impl& m, const SourceLevel& level, const Pixe
   GDALRasterBand* out = copy->GetRasterBand(1);
   std::vector<double> row(static_cast<size_t>(outW));
   for (int r = 0; r < outH; ++r) {
-    if (!rows.Read(r, row.data(), why)) {
+    const double* in = rows.Row(r, why);
+    if (!in) {
       cellsRead += rows.cellsRead();
       return nullptr;
     }
-    if (m.dropSpikes)
-      for (double& v : row)
-        if (m.IsDropped(v)) v = kNaN;
+    for (int c = 0; c < outW; ++c) row[c] = m.dropSpikes && m.IsDropped(in[c]) ? kNaN : in[c];
     if (out->RasterIO(GF_Write, 0, r, outW, 1, row.data(), outW, 1, GDT_Float64, 0, 0) != CE_None)
       ThrowData(m.info.path + ": cannot copy elevations into memory");
   }
@@ -353,6 +377,8 @@ ControlGrid Dem::Resample(glm::dvec2 origin, int nx, int ny, double spacing,
     std::fill(grid.z.begin(), grid.z.end(), kNaN);
   }
 
+  // The blocks read are not needed again: give their memory back.
+  m.ds->FlushCache(false);
   // North-first rows to the grid's south-first ones, raw values to metres.
   for (int row = 0; row < ny / 2; ++row)
     std::swap_ranges(grid.z.begin() + static_cast<long>(row) * nx,

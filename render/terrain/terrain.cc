@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/format.h"
 #include "core/timer.h"
+#include "render/terrain/graded_grid.h"
 
 namespace penrelief::terrain {
 namespace {
@@ -24,8 +25,32 @@ std::string Percent(double f) {
   return buf;
 }
 
+// Distinct spacings among a grid's columns and rows.
+int LevelsUsed(const ControlGrid& g) {
+  if (!g.Graded()) return 1;
+  std::vector<double> steps;
+  for (int i = 1; i < g.nx; ++i) steps.push_back(g.xs[i] - g.xs[i - 1]);
+  for (int j = 1; j < g.ny; ++j) steps.push_back(g.ys[j] - g.ys[j - 1]);
+  int levels = 0;
+  for (double h = g.spacing; h <= *std::max_element(steps.begin(), steps.end()) * 1.0001; h *= 2)
+    levels += std::any_of(steps.begin(), steps.end(),
+                          [&](double s) { return std::abs(s - h) < 1e-6 * h; });
+  return levels;
+}
+
+// Whether a void's nodes cover more ground than `maxFilled` nodes at the
+// grid's finest spacing (for a uniform grid: more than that many nodes).
+bool TooLarge(const ControlGrid& g, const std::vector<size_t>& members, int maxFilled) {
+  if (!g.Graded()) return members.size() > static_cast<size_t>(maxFilled);
+  double area = 0.0;
+  for (size_t k : members)
+    area += g.CellArea(static_cast<int>(k % static_cast<size_t>(g.nx)),
+                       static_cast<int>(k / static_cast<size_t>(g.nx)));
+  return area > maxFilled * g.spacing * g.spacing;
+}
+
 // Classifies void nodes: 4-connected components of voids that touch the
-// grid's edge, or that exceed `maxFilled` nodes, are outside the surface.
+// grid's edge, or that cover more than `maxFilled` nodes, are outside the surface.
 void MarkOutside(TerrainModel& model, int maxFilled) {
   const ControlGrid& g = model.grid;
   const int nx = g.nx, ny = g.ny;
@@ -58,7 +83,7 @@ void MarkOutside(TerrainModel& model, int maxFilled) {
       visit(i, j - 1);
       visit(i, j + 1);
     }
-    if (touchesEdge || members.size() > static_cast<size_t>(maxFilled)) {
+    if (touchesEdge || TooLarge(g, members, maxFilled)) {
       for (size_t k : members) model.outside[k] = 1;
       model.outsideNodes += members.size();
     } else {
@@ -137,8 +162,6 @@ void CheckViewpointOnDem(const Dem& dem, const Camera& camera) {
   const ViewParams& view = camera.params();
   const double ve = view.verticalExaggeration;
   const glm::dvec2 eyeCrs(view.eastingM, view.northingM);
-
-  // A viewpoint off the DEM must be above all of it (an overview from outside).
   if (!PointInPolygon(info.footprint, eyeCrs) && view.elevationM <= info.zMaxM * ve)
     ThrowData(info.path + ": the viewpoint (" + Metres(eyeCrs.x) + " E, " + Metres(eyeCrs.y) +
               " N) is outside the DEM, which covers " + Metres(info.footprintBox.min.x) + " to " +
@@ -187,50 +210,80 @@ std::optional<Box2> ChooseCrop(const Camera& camera, const DemInfo& info, const 
   return RegionCrop(model.region, camera.originXY(), params);
 }
 
+// Reads model.grid over `crop`: one uniform spacing (grid.levels = 1) or graded
+// by distance from the eye (graded_grid.h). Returns the node budget's warning, if any.
+std::string ReadGrid(const Dem& dem, const Camera& camera, const GridParams& params,
+                     const Box2& crop, TerrainModel& model) {
+  const DemInfo& info = dem.info();
+  model.levelReads.clear();
+  std::string budget;
+  if (params.levels <= 1) {
+    GridSpan span = ChooseGridSpan(crop, info.footprintBox, params);
+    model.levelReads.emplace_back();
+    model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.levelReads[0]);
+    model.levelsUsed = 1;
+    model.nodePx = 0.0;
+    if (span.nodesAsked > 0)
+      budget = "the view needs " + Metres(span.nodesAsked) +
+               " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
+               ", more than grid.max_nodes = " + std::to_string(params.maxNodes) + "; drawn at " +
+               FormatNumber(span.spacing) + " m (" + std::to_string(span.nx) + " x " +
+               std::to_string(span.ny) + " nodes) from " + model.levelReads[0].level + " of " +
+               info.path;
+  } else {
+    // Never finer than half the data's resolution: more nodes would only interpolate it.
+    double finest = params.spacingM;
+    while (finest < 0.5 * info.resolutionM) finest *= 2.0;
+    const GradingRule asked = GradingFor(camera, finest, params.levels, params.nodePx,
+                                         info.zMaxM * camera.params().verticalExaggeration);
+    const GradedSpan span = ChooseGradedSpan(crop, info.footprintBox, asked, params.maxNodes);
+    model.grid = ResampleGraded(dem, span, info.footprintBox, model.levelReads);
+    model.levelsUsed = LevelsUsed(model.grid);
+    model.nodePx = span.rule.nodePx;
+    if (span.rule.finestM > finest)
+      budget = "the view needs " + Metres(span.nodesAsked) +
+               " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
+               ", more than grid.max_nodes = " + std::to_string(params.maxNodes) +
+               "; drawn with a finest spacing of " + FormatNumber(span.rule.finestM) + " m (" +
+               std::to_string(model.grid.nx) + " x " + std::to_string(model.grid.ny) +
+               " nodes) from " + model.levelReads[0].level + " of " + info.path;
+  }
+  model.read = model.levelReads.front();
+  return budget;
+}
+
 // Resamples the DEM into model.grid over `cropCrs`. A large raster's elevation range
 // is sampled; when the grid reaches beyond it, the view may need more ground: widen
-// the slab and resample once.
-GridSpan ResampleGrid(const Dem& dem, const Camera& camera, const GridParams& params,
-                      const Box2& cropCrs, TerrainModel& model) {
+// the slab and resample once. Returns the node budget's warning, if any.
+std::string ResampleGrid(const Dem& dem, const Camera& camera, const GridParams& params,
+                         const Box2& cropCrs, TerrainModel& model) {
   const DemInfo& info = dem.info();
-  GridSpan span = ChooseGridSpan(cropCrs, info.footprintBox, params);
-  model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
-  if (!info.zRangeApproximate || params.extentCrs) return span;
+  std::string budget = ReadGrid(dem, camera, params, cropCrs, model);
+  if (!info.zRangeApproximate || params.extentCrs) return budget;
   double lo = info.zMinM, hi = info.zMaxM;
   for (double z : model.grid.z)
     if (std::isfinite(z)) lo = std::min(lo, z), hi = std::max(hi, z);
-  if (lo >= info.zMinM && hi <= info.zMaxM) return span;
+  if (lo >= info.zMinM && hi <= info.zMaxM) return budget;
   model.region = RegionInSlab(camera, info, lo, hi);
-  GridSpan again = ChooseGridSpan(RegionCrop(model.region, camera.originXY(), params),
-                                  info.footprintBox, params);
-  if (again.nx != span.nx || again.ny != span.ny || again.origin != span.origin) {
-    span = again;
-    model.grid = dem.Resample(span.origin, span.nx, span.ny, span.spacing, &model.read);
-  }
-  return span;
+  const Box2 wider = RegionCrop(model.region, camera.originXY(), params);
+  if (wider.min == cropCrs.min && wider.max == cropCrs.max) return budget;
+  return ReadGrid(dem, camera, params, wider, model);
 }
 
-// Passes on the read's warnings, and one when the node budget coarsened the grid.
-void WarnAboutRead(const DemInfo& info, const GridParams& params, const GridSpan& span,
-                   TerrainModel& model) {
-  model.warnings.insert(model.warnings.end(), model.read.warnings.begin(),
-                        model.read.warnings.end());
-  if (span.nodesAsked > 0)
-    model.warnings.push_back("the view needs " + Metres(span.nodesAsked) +
-                             " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
-                             ", more than grid.max_nodes = " + std::to_string(params.maxNodes) +
-                             "; drawn at " + FormatNumber(span.spacing) + " m (" +
-                             std::to_string(span.nx) + " x " + std::to_string(span.ny) +
-                             " nodes) from " + model.read.level + " of " + info.path);
+// Passes on every level read's warnings, and the node budget's.
+void WarnAboutRead(const std::string& budget, TerrainModel& model) {
+  for (const ReadReport& r : model.levelReads)
+    model.warnings.insert(model.warnings.end(), r.warnings.begin(), r.warnings.end());
+  if (!budget.empty()) model.warnings.push_back(budget);
 }
 
 // A side is at the raster's edge when the next node out would leave its footprint box.
 void MarkDataEdges(const Box2& fb, TerrainModel& model) {
   const ControlGrid& g = model.grid;
-  const bool west = (g.origin.x - g.spacing) < fb.min.x;
-  const bool east = (g.origin.x + g.nx * g.spacing) > fb.max.x;
-  const bool south = (g.origin.y - g.spacing) < fb.min.y;
-  const bool north = (g.origin.y + g.ny * g.spacing) > fb.max.y;
+  const bool west = g.NodeX(0) - (g.NodeX(1) - g.NodeX(0)) < fb.min.x;
+  const bool east = g.NodeX(g.nx - 1) + (g.NodeX(g.nx - 1) - g.NodeX(g.nx - 2)) > fb.max.x;
+  const bool south = g.NodeY(0) - (g.NodeY(1) - g.NodeY(0)) < fb.min.y;
+  const bool north = g.NodeY(g.ny - 1) + (g.NodeY(g.ny - 1) - g.NodeY(g.ny - 2)) > fb.max.y;
   model.sideAtDataEdge = {west, east, south, north};
 }
 
@@ -268,17 +321,35 @@ void CheckAndFillVoids(const DemInfo& info, glm::dvec2 origin, const GridParams&
         " of the control grid) by membrane interpolation");
 }
 
+// The largest step from node (i, j) to its neighbours along either axis.
+double LocalStep(const ControlGrid& g, int i, int j) {
+  double s = 0.0;
+  if (i > 0) s = std::max(s, g.NodeX(i) - g.NodeX(i - 1));
+  if (i + 1 < g.nx) s = std::max(s, g.NodeX(i + 1) - g.NodeX(i));
+  if (j > 0) s = std::max(s, g.NodeY(j) - g.NodeY(j - 1));
+  if (j + 1 < g.ny) s = std::max(s, g.NodeY(j + 1) - g.NodeY(j));
+  return s;
+}
+
 // Nodes beyond the raster's outline (the corners of a reprojected raster) are where
-// the data ends, not nodata in the file: warns only about the outside nodes within it.
+// the data ends, not nodata in the file: warns only about the outside nodes within it
+// by more than their own step (a graded node's heights come from a lattice that coarse).
 void WarnAboutNodataOutside(const DemInfo& info, const GridParams& params, TerrainModel& model) {
+  const ControlGrid& g = model.grid;
   size_t nodataOutside = 0;
-  for (int j = 0; j < model.grid.ny && model.outsideNodes > 0; ++j) {
-    const std::vector<double> footprintRow =
-        RowCrossings(info.footprint, model.grid.NodeXY(0, j).y);
-    for (int i = 0; i < model.grid.nx; ++i)
-      if (model.outside[static_cast<size_t>(j) * model.grid.nx + i] &&
-          InsideRow(footprintRow, model.grid.NodeXY(i, j).x))
-        ++nodataOutside;
+  for (int j = 0; j < g.ny && model.outsideNodes > 0; ++j) {
+    const std::vector<double> footprintRow = RowCrossings(info.footprint, g.NodeY(j));
+    for (int i = 0; i < g.nx; ++i) {
+      if (!model.outside[static_cast<size_t>(j) * g.nx + i] || !InsideRow(footprintRow, g.NodeX(i)))
+        continue;
+      const glm::dvec2 p = g.NodeXY(i, j);
+      const double s = LocalStep(g, i, j);
+      bool within = true;
+      for (glm::dvec2 d :
+           {glm::dvec2(s, 0), glm::dvec2(-s, 0), glm::dvec2(0, s), glm::dvec2(0, -s)})
+        within = within && PointInPolygon(info.footprint, p + d);
+      nodataOutside += within;
+    }
   }
   if (nodataOutside > 0)
     model.warnings.push_back(
@@ -321,8 +392,7 @@ TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams
   CheckViewpointOnDem(dem, camera);
   std::optional<Box2> cropCrs = ChooseCrop(camera, info, params, model);
   if (!cropCrs) return model;
-  GridSpan span = ResampleGrid(dem, camera, params, *cropCrs, model);
-  WarnAboutRead(info, params, span, model);
+  WarnAboutRead(ResampleGrid(dem, camera, params, *cropCrs, model), model);
   MarkDataEdges(info.footprintBox, model);
   CheckAndFillVoids(info, camera.originXY(), params, model);
   WarnAboutNodataOutside(info, params, model);

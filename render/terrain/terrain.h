@@ -17,15 +17,25 @@
 namespace penrelief::terrain {
 
 struct GridParams {
-  double spacingM = 50.0;         // control grid spacing (the paper: 50 m)
+  // The control grid's spacing (the paper: 50 m); with levels > 1 the finest
+  // one, raised by powers of two while it is under half the DEM's resolution.
+  double spacingM = 50.0;
+  // grid.levels: spacings spacingM * 2^k for k < levels, graded by distance
+  // from the eye (graded_grid.h); 1 is one uniform spacing.
+  int levels = 6;
+  // grid.node_px: a node spacing spans at most this many pixels where the view
+  // is nearest it (raised when the nodes would exceed maxNodes).
+  double nodePx = 2.0;
   int marginCells = 4;            // grid cells added around what the view sees
   std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
   double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
-  // grid.max_nodes: the node budget. A view that needs more nodes at spacingM
-  // is drawn at the smallest power-of-two multiple of it that fits, with a warning.
+  // grid.max_nodes: the node budget. A graded grid that needs more raises
+  // nodePx, then the finest spacing; a uniform one is drawn at the smallest
+  // power-of-two multiple of spacingM that fits. A coarser finest spacing is warned of.
   int maxNodes = 4'000'000;
-  // Interior voids (nodata enclosed by data) up to this many nodes are filled
-  // and drawn; larger ones, and every void touching the DEM's edge, are not terrain.
+  // Interior voids (nodata enclosed by data) up to the area of this many nodes
+  // at spacingM are filled and drawn; larger ones, and every void touching the
+  // DEM's edge, are not terrain.
   int maxFilledVoidNodes = 10'000;
 };
 
@@ -45,8 +55,11 @@ struct GridSpan {
 GridSpan ChooseGridSpan(const Box2& boxCrs, const Box2& footprintBox, const GridParams& params);
 
 struct TerrainModel {
-  ControlGrid grid;  // void-filled, true metres
-  ReadReport read;   // what the grid was read from
+  ControlGrid grid;                    // void-filled, true metres
+  ReadReport read;                     // what the grid's finest level was read from
+  std::vector<ReadReport> levelReads;  // each level read, finest first
+  int levelsUsed = 1;                  // distinct spacings among the grid's columns and rows
+  double nodePx = 0.0;                 // a graded grid's node size on screen, as used
   VoidFillReport voids;
   // Per node: 1 where the surface does not exist (a void touching the edge of
   // the data, or an interior void above GridParams::maxFilledVoidNodes). The
@@ -66,8 +79,9 @@ struct TerrainModel {
   double surfaceSeconds = 0.0;
 };
 
-// Builds the terrain model for a view. Throws data Errors for a viewpoint
-// outside the DEM or below the surface and for a mostly void view.
+// Builds the terrain model for a view: the grid covers what the view can see
+// (or grid.extent), uniform or graded (GridParams::levels). Throws data Errors
+// for a viewpoint outside the DEM or below the surface and for a mostly void view.
 TerrainModel BuildTerrain(const Dem& dem, const Camera& camera, const GridParams& params);
 
 // Surface parameters (u, v) of the point above a world (x, y), found by
