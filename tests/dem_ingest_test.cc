@@ -414,6 +414,17 @@ TEST(DemIngest, StarterSceneFramesTheDemAndRoundTrips) {
 namespace penrelief {
 namespace {
 
+TEST(DemIngest, TheStarterSceneOfARegionMostlyOutsideItsBorderDraws) {
+  // lux_elev.tif is Luxembourg with nodata outside its border: its starter
+  // view is 51% void, all of it outside the surface. It draws, and the
+  // outline follows the border.
+  const std::string dem = SourcePath("data/lux_elev.tif");
+  scene::DrawingJob job = scene::BuildDrawingJob(scene::StarterScene(dem, std::nullopt));
+  EXPECT_GT(job.mesh.terrain.voidFractionInView, 0.5);
+  EXPECT_GT(job.mesh.terrain.outsideNodes, 1000u);
+  EXPECT_GT(job.drawing.visible.strokes.size(), 50u);
+}
+
 TEST(DemIngest, OneAbsurdElevationDoesNotSwampARender) {
   // Issue 14: one cell of 1e6 m made 2.56M facets for a 64 x 40 px view.
   test::ScratchDir dir;

@@ -180,7 +180,16 @@ std::vector<SceneKey> GridKeys() {
   keys.push_back(Num(
       "grid.spacing_m", Range::Closed(0.01, 1e5),
       [](Scene& s) -> double& { return s.grid.spacingM; },
-      "control grid spacing in metres (the paper resampled a 10 m DEM to 50 m)"));
+      "control grid spacing in metres (the paper resampled a 10 m DEM to 50 m); with "
+      "grid.levels > 1 the finest allowed"));
+  keys.push_back(Int(
+      "grid.levels", Range::Closed(1, 16), [](Scene& s) -> int& { return s.grid.levels; },
+      "spacings grid.spacing_m times 1, 2, 4, ...: coarser with distance from the eye; 1 is "
+      "one uniform spacing"));
+  keys.push_back(Num(
+      "grid.node_px", Range::Closed(0.25, 64), [](Scene& s) -> double& { return s.grid.nodePx; },
+      "with grid.levels > 1, a node spacing spans at most this many pixels where the view is "
+      "nearest it (more when the nodes would exceed grid.max_nodes)"));
   SceneKey extent = Optional("grid.extent", KeyKind::NumberArray,
                              "[xmin, ymin, xmax, ymax] in CRS metres: crop the model to it",
                              "what the view can see", Range::Any(), 4);
@@ -206,7 +215,8 @@ std::vector<SceneKey> GridKeys() {
   keys.push_back(Num(
       "grid.max_void_fraction", Range::Closed(0, 1),
       [](Scene& s) -> double& { return s.grid.maxVoidFraction; },
-      "a view whose visible area is more void than this is refused"));
+      "a view whose visible area is more void than this is refused (a wrong nodata; the area "
+      "outside a region's border counts too)"));
   keys.push_back(Int(
       "grid.max_nodes", Range::Closed(16, 64'000'000),
       [](Scene& s) -> int& { return s.grid.maxNodes; },
@@ -230,7 +240,7 @@ std::vector<SceneKey> ViewKeys() {
       "view.northing_m", Range::Any(), [](Scene& s) -> double& { return s.view.northingM; },
       "the viewpoint's northing in the CRS")));
   keys.push_back(placement(Num(
-      "view.elevation_m", Range::Closed(-1e5, 1e6),
+      "view.elevation_m", Range::Closed(-1e5, 1e7),
       [](Scene& s) -> double& { return s.view.elevationM; },
       "the viewpoint's height in the exaggerated frame, as the paper states it (or "
       "view.height_above_ground_m)")));

@@ -28,7 +28,9 @@ struct GridParams {
   double nodePx = 2.0;
   int marginCells = 4;            // grid cells added around what the view sees
   std::optional<Box2> extentCrs;  // explicit crop in CRS metres; default: the view's need
-  double maxVoidFraction = 0.5;   // refuse views whose visible area is more void than this
+  // Refuse views whose visible area is more void than this: a wrong nodata. A
+  // region's outline counts too (lux_elev.tif's starter view is 51% void).
+  double maxVoidFraction = 0.9;
   // grid.max_nodes: the node budget. A graded grid that needs more raises
   // nodePx, then the finest spacing; a uniform one is drawn at the smallest
   // power-of-two multiple of spacingM that fits. A coarser finest spacing is warned of.
