@@ -103,6 +103,31 @@ TEST(GlMask, HillBehindAHillAgreesWithTheCpuMask) {
   EXPECT_GT(jumps, 100u);
 }
 
+TEST(GlMask, AGradedNetAgreesWithTheCpuMask) {
+  PENRELIEF_REQUIRE_GL();
+  // The multi-resolution net (graded_grid.h): columns and rows 25 m apart
+  // near the south-west corner, then 50 m, then 100 m, each on its lattice.
+  auto axis = [] {
+    std::vector<double> v;
+    for (double x = 0, step = 25; x <= 3000; x += step) {
+      v.push_back(x);
+      step = x >= 1200 ? 100 : (x >= 500 ? 50 : 25);
+    }
+    return v;
+  };
+  terrain::ControlNet net;
+  net.xs = axis();
+  net.ys = axis();
+  for (double y : net.ys)
+    for (double x : net.xs) net.z.push_back(100.0 + test::Gauss(x, y, 1500, 1500, 600, 400));
+  terrain::BSplineSurface s(std::move(net));
+  terrain::ViewParams v = Oblique();
+  v.altitudeDeg = -15;
+  v.elevationM = 900;
+  terrain::Camera cam(v, {0, 0});
+  ExpectAgree(Masks(s, cam, {}, 2), 0.3);
+}
+
 TEST(GlMask, Fig13SmallAgreesWithTheCpuMask) {
   PENRELIEF_REQUIRE_GL();
   scene::Scene scene = test::SmallFig13();
