@@ -181,7 +181,8 @@ struct Case {
 
 // The grid and mesh of one case: nodes, levels, the spacing at the eye, the seen screen error.
 struct Facts {
-  terrain::ReadReport read;
+  terrain::ReadReport read;  // the finest level's
+  size_t cellsRead = 0;      // over every level read
   std::string nodes, levels, eyeSpacing, error;
 };
 
@@ -190,6 +191,7 @@ Facts FactsOf(const scene::Scene& scene, const scene::DrawingJob& job) {
   const terrain::ControlGrid& g = t.grid;
   Facts f;
   f.read = t.read;
+  for (const terrain::ReadReport& r : t.levelReads) f.cellsRead += r.cellsRead;
   f.nodes = std::to_string(g.nx) + " x " + std::to_string(g.ny);
   f.levels = std::to_string(t.levelsUsed) + (t.nodePx > 0 ? ", " + Fixed(t.nodePx, 2) + " px" : "");
   const glm::ivec2 e = g.NearestNode({scene.view.eastingM, scene.view.northingM});
@@ -207,10 +209,10 @@ Facts FactsOf(const scene::Scene& scene, const scene::DrawingJob& job) {
 void BenchBigDem(const Options& opt) {
   const std::string dir = opt.dems;
   InChild([&] { DeriveDems(dir); });
-  Table t({"DEM", "grid.spacing_m", "cells", "file MB", "read from", "source cells read",
-           "grid nodes", "levels, node px", "spacing at the eye m", "max seen error px",
-           "ingest s (median)", "DEM to SVG s (median)", "render peak RSS MB",
-           "load before / after"});
+  Table t({"DEM", "grid.spacing_m", "cells", "file MB", "read from",
+           "source cells read (all levels)", "grid nodes", "levels, node px",
+           "spacing at the eye m", "max seen error px", "ingest s (median)",
+           "DEM to SVG s (median)", "render peak RSS MB", "load before / after"});
   const Case cases[] = {
       {"n57_30m", "n57_30m.tif", "30 m GeoTIFF (gdalwarp)", ""},
       {"n57_10m", "n57_10m.tif", "10 m GeoTIFF (gdalwarp)", ""},
@@ -251,7 +253,7 @@ void BenchBigDem(const Options& opt) {
                                e.path().parent_path().filename() == "n57_5m_tiles")))
         bytes += e.file_size();
     t.Add({c.what, Fixed(scene.grid.spacingM, 0), Fixed(cells / 1e6, 1) + " M",
-           Fixed(bytes / 1e6, 0), facts.read.level, Fixed(facts.read.cellsRead / 1e6, 2) + " M",
+           Fixed(bytes / 1e6, 0), facts.read.level, Fixed(facts.cellsRead / 1e6, 2) + " M",
            facts.nodes, facts.levels, facts.eyeSpacing, facts.error, Fixed(Median(ingest), 3),
            Fixed(Median(seconds), 3), peaks[k] < 0 ? "failed" : Fixed(peaks[k], 0),
            before + " / " + after});
