@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <unordered_map>
 
 #include "core/error.h"
 #include "core/format.h"
@@ -339,15 +340,20 @@ void WarnAboutNodataOutside(const DemInfo& info, const GridParams& params, Terra
   size_t nodataOutside = 0;
   for (int j = 0; j < g.ny && model.outsideNodes > 0; ++j) {
     const std::vector<double> footprintRow = RowCrossings(info.footprint, g.NodeY(j));
+    // The rows one step above and below: a few distinct steps per row.
+    std::unordered_map<double, std::vector<double>> crossingsAt;
     for (int i = 0; i < g.nx; ++i) {
       if (!model.outside[static_cast<size_t>(j) * g.nx + i] || !InsideRow(footprintRow, g.NodeX(i)))
         continue;
       const glm::dvec2 p = g.NodeXY(i, j);
       const double s = LocalStep(g, i, j);
-      bool within = true;
-      for (glm::dvec2 d :
-           {glm::dvec2(s, 0), glm::dvec2(-s, 0), glm::dvec2(0, s), glm::dvec2(0, -s)})
-        within = within && PointInPolygon(info.footprint, p + d);
+      bool within = InsideRow(footprintRow, p.x - s) && InsideRow(footprintRow, p.x + s);
+      for (double y : {p.y - s, p.y + s}) {
+        auto it = crossingsAt.find(y);
+        if (it == crossingsAt.end())
+          it = crossingsAt.emplace(y, RowCrossings(info.footprint, y)).first;
+        within = within && InsideRow(it->second, p.x);
+      }
       nodataOutside += within;
     }
   }
