@@ -74,12 +74,18 @@ double HeightAt(const terrain::BSplineSurface& s, glm::dvec2 xy) {
   return uv ? s.Position(uv->x, uv->y).z : std::nan("");
 }
 
-TEST(GradedGrid, AnAxisIsFinestAtTheEyeAndAtMostDoublesOutwardOnItsLattice) {
+// 5 m to 160 m in six levels, a node spacing at most 2 px at focal length `focalPx`.
+terrain::GradingRule FiveMetresInSixLevels(double focalPx) {
   terrain::GradingRule rule;
   rule.finestM = 5.0;
   rule.levels = 6;
   rule.nodePx = 2.0;
-  rule.focalPx = 250.0;
+  rule.focalPx = focalPx;
+  return rule;
+}
+
+TEST(GradedGrid, AnAxisIsFinestAtTheEyeAndAtMostDoublesOutwardOnItsLattice) {
+  terrain::GradingRule rule = FiveMetresInSixLevels(250.0);
   const std::vector<double> xs =
       terrain::GradeAxis(-30000.0, 40000.0, -31000.0, 41000.0, 1234.0, 300.0, rule);
   ASSERT_GT(xs.size(), 10u);
@@ -112,11 +118,7 @@ TEST(GradedGrid, TheAxisEndsAtTheDataWithTheFarFieldsSpacingNotFinerSteps) {
   // The data ends at 19,990 m, off the 160 m lattice: the last nodes keep the
   // far field's spacing (finer steps there would make the far corners of the
   // grid fine on both axes, and the finest level be read over the whole grid).
-  terrain::GradingRule rule;
-  rule.finestM = 5.0;
-  rule.levels = 6;
-  rule.nodePx = 2.0;
-  rule.focalPx = 250.0;
+  terrain::GradingRule rule = FiveMetresInSixLevels(250.0);
   const std::vector<double> xs =
       terrain::GradeAxis(-100.0, 25000.0, -100.0, 19990.0, 0.0, 300.0, rule);
   ASSERT_GT(xs.size(), 10u);
@@ -237,11 +239,7 @@ TEST(GradedGrid, TheHillsHeightsAreTheSingleLevelSurfacesNearTheEyeAndCloseBeyon
 }
 
 TEST(GradedGrid, TheNodeBudgetRaisesTheNodeSizeBeforeTheFinestSpacing) {
-  terrain::GradingRule rule;
-  rule.finestM = 5.0;
-  rule.levels = 6;
-  rule.nodePx = 2.0;
-  rule.focalPx = 2000.0;
+  terrain::GradingRule rule = FiveMetresInSixLevels(2000.0);
   rule.eyeCrs = {1000.0, 1000.0, 300.0};
   const terrain::Box2 box{{0.0, 0.0}, {60000.0, 100000.0}};
   terrain::GradedSpan roomy = terrain::ChooseGradedSpan(box, box, rule, 64'000'000);
