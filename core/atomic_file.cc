@@ -1,6 +1,7 @@
 #include "core/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -9,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -33,6 +36,34 @@ std::string FolderOf(const std::string& path) {
   return folder.empty() ? "." : folder;
 }
 
+// Whether process `pid` no longer exists (not merely someone else's).
+bool ProcessGone(long pid) {
+  return pid > 0 && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
+}
+
+// Removes `path`'s temporary files (path.tmp.PID.XXXXXX) left by writers that
+// died mid-write (SIGKILL, power loss), once per path and process.
+void RemoveStaleTemporaries(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> swept;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!swept.insert(path).second) return;
+  }
+  const std::string prefix = std::filesystem::path(path).filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(FolderOf(path), ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos || rest.find_first_not_of("0123456789") != dot ||
+        dot > 9)
+      continue;
+    if (ProcessGone(std::stol(rest.substr(0, dot)))) std::filesystem::remove(entry.path(), ec);
+  }
+}
+
 }  // namespace
 
 void CheckOutputPath(const std::string& path, std::string_view what) {
@@ -50,7 +81,9 @@ void CheckOutputPath(const std::string& path, std::string_view what) {
 }
 
 void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability durability) {
-  std::string tmpl = path + ".tmp.XXXXXX";
+  RemoveStaleTemporaries(path);
+  // The writer's pid in the name, so a later writer can tell a dead one's leftovers.
+  std::string tmpl = path + ".tmp." + std::to_string(getpid()) + ".XXXXXX";
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   int fd = mkstemp(name.data());

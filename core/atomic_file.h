@@ -19,7 +19,8 @@ enum class Durability {
 
 // Writes `bytes` to `path` atomically (temporary file, fsync unless
 // ProcessCrash, rename). Throws a data Error naming the path when the write
-// fails; no partial file is left.
+// fails; no partial file is left. The first write to a path in a process
+// removes the temporary files of writers to it that have died (path.tmp.PID.*).
 void WriteFileAtomic(const std::string& path, std::string_view bytes,
                      Durability durability = Durability::PowerLoss);
 

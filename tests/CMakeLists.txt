@@ -19,6 +19,7 @@ add_executable(penrelief_tests
   skeleton_test.cc
   messages_test.cc
   dem_test.cc
+  atomic_file_test.cc
   data_dir_test.cc
   dem_ingest_test.cc
   dem_levels_test.cc

@@ -17,6 +17,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -312,6 +313,10 @@ double PenDownExcessAfterKill(int killAfter) {
   EXPECT_TRUE(WIFSIGNALED(status)) << "plot ended before the kill";
   testing::RunResult rest = RunPenrelief({"plot", job, "--port", port, "--resume"});
   EXPECT_EQ(rest.exitCode, 0) << rest.err;
+  // The killed plot's half-written journal, if the kill came mid-write, is gone too.
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(job).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << "left " << e.path();
   f.Stop();
   const double excess = f.PenDownExcessMm();
   std::printf(
