@@ -53,7 +53,10 @@ bool AskAtPause(const drivers::PauseRequest& q) {
   std::fflush(stderr);
   char buf[256];
   const bool go = std::fgets(buf, sizeof buf, stdin) != nullptr;
-  if (!go) std::fprintf(stderr, "(no answer: stdin is closed)\n");
+  if (!go)
+    std::fprintf(stderr, "(no answer: stdin is closed)\n");
+  else if (!isatty(STDIN_FILENO))
+    std::fputc('\n', stderr);  // a terminal echoed the answer's newline; a pipe does not
   return go;
 }
 

@@ -247,7 +247,7 @@ struct Child {
     return waitpid(pid, &status, WNOHANG) == 0;
   }
   int Wait() {
-    WaitFor("\x01", 0.0);
+    WaitFor("\x01", 120.0);  // no such text: reads stderr to its end
     int status = 0;
     waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -314,6 +314,8 @@ TEST(PenChanges, PlotThroughAPtyWaitsAtThePenChangeUntilTold) {
   ASSERT_EQ(write(plot.in, "\n", 1), 1);
   EXPECT_EQ(plot.Wait(), 0) << plot.errText;
   EXPECT_EQ(server.Wait(), 0) << server.errText;
+  // Answered through a pipe, which echoes nothing, the prompt's line is still ended.
+  EXPECT_NE(plot.errText.find("then press Enter \n"), std::string::npos) << plot.errText;
   // The served plotter drew the orange strokes, then nothing while the plot
   // waited (10 virtual seconds a wall second), then the blue ones.
   const nlohmann::json trace = nlohmann::json::parse(ReadFile(dir.File("trace.json")));
