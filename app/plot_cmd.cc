@@ -191,6 +191,16 @@ void Say(const PlotArgs& a, const std::string& s) {
   if (a.verbose) std::fprintf(stderr, "penrelief: plot: %s\n", s.c_str());
 }
 
+// `s` as one shell word: as it is when plain, else in single quotes.
+std::string ShellQuoted(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                        "0123456789._-/+:") == std::string::npos)
+    return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 // The job, checked and pre-flown as a whole before a byte is sent; with --pen
 // only that pen's part, a job of its own (with its own journal).
 drivers::GcodeJob LoadPlotJob(const PlotArgs& a, const machine::MachineProfile& machine) {
@@ -202,6 +212,7 @@ drivers::GcodeJob LoadPlotJob(const PlotArgs& a, const machine::MachineProfile& 
     job = drivers::ParseJob(drivers::PenPartText(jobText, job, *a.onePen),
                             a.jobPath + " (pen '" + *a.onePen + "')", machine, check);
   }
+  job.plotArgs = ShellQuoted(a.jobPath) + (a.onePen ? " --pen " + ShellQuoted(*a.onePen) : "");
   return job;
 }
 

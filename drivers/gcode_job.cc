@@ -314,21 +314,28 @@ std::string PenPartText(const std::string& text, const GcodeJob& job, const std:
     ThrowUsage(job.path + ": --pen " + Quote(pen) + ": " +
                (job.parts.empty() ? std::string("the job has no pens (it changes none)")
                                   : "the job draws with the pens " + names));
-  auto line = [&](int fileLine) { return raw[static_cast<size_t>(fileLine - 1)] + "\n"; };
-  std::vector<uint8_t> skip(raw.size() + 1, 0);
-  for (const JobLine& l : job.lines)
-    if (l.pause && l.part == static_cast<int>(k)) skip[static_cast<size_t>(l.fileLine)] = 1;
-  std::string out;
-  for (int f = 1; f < job.parts.front().fileLine; ++f) out += line(f);
+  // Every line stays on its own line number (the others blank), so --from-line
+  // and the journal name the file's lines with or without --pen.
+  std::vector<uint8_t> keep(raw.size() + 1, 0);
+  for (int f = 1; f < job.parts.front().fileLine; ++f) keep[static_cast<size_t>(f)] = 1;
   const int end =
       k + 1 < job.parts.size() ? job.parts[k + 1].fileLine : static_cast<int>(raw.size()) + 1;
-  out += machine::PenLine(job.parts[k].pen.pen, 0, 1);  // the part is a job of one pen
-  for (int f = job.parts[k].fileLine + 1; f < end; ++f)
-    if (!skip[static_cast<size_t>(f)]) out += line(f);  // the change before this pen goes
+  for (int f = job.parts[k].fileLine + 1; f < end; ++f) keep[static_cast<size_t>(f)] = 1;
+  for (const JobLine& l : job.lines)
+    if (l.pause && l.part == static_cast<int>(k))
+      keep[static_cast<size_t>(l.fileLine)] = 0;  // the change before this pen goes
   // A part before the last ends parked: home and the end of the job follow, as the job's own.
   if (k + 1 < job.parts.size() && job.lines.size() >= 2)
     for (size_t i = job.lines.size() - 2; i < job.lines.size(); ++i)
-      out += line(job.lines[i].fileLine);
+      keep[static_cast<size_t>(job.lines[i].fileLine)] = 1;
+  std::string out;
+  for (int f = 1; f <= static_cast<int>(raw.size()); ++f) {
+    if (f == job.parts[k].fileLine)
+      out += machine::PenLine(job.parts[k].pen.pen, 0, 1);  // the part is a job of one pen
+    else
+      out +=
+          (keep[static_cast<size_t>(f)] ? raw[static_cast<size_t>(f - 1)] : std::string()) + "\n";
+  }
   return out;
 }
 

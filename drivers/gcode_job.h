@@ -46,7 +46,8 @@ struct JobPart {
 };
 
 struct GcodeJob {
-  std::string path;
+  std::string path;      // for messages
+  std::string plotArgs;  // how `plot` names this job again (FILE, or FILE --pen NAME); "": path
   std::vector<JobLine> lines;
   uint64_t hash = 0;                  // FNV-1a of the file's bytes
   double seconds = 0, penDownMm = 0;  // seconds: fw::EstimateProgram of the whole job
@@ -59,8 +60,8 @@ const machine::JobPen* PenAt(const GcodeJob& job, int64_t index);
 
 // The text of a job with pens that draws one pen's part alone: its lines
 // before the first pen line, that pen's part without its pause, then home
-// and the end of the program. A pen the job lacks is a usage Error naming the
-// job's pens.
+// and the end of the program, each on its own line number (the lines left out
+// are blank). A pen the job lacks is a usage Error naming the job's pens.
 std::string PenPartText(const std::string& text, const GcodeJob& job, const std::string& pen);
 
 // Runs on the parsed job and its text before the job's time is estimated

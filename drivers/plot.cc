@@ -207,8 +207,8 @@ bool AlarmLosesPosition(int code) {
 std::string LostPositionAdvice(const GcodeJob& job, const std::string& device, int fromFileLine) {
   return "its position is lost and this machine has no homing: re-zero the pen (jog it to the "
          "job's origin and send G10 L20 P1 X0 Y0), then `penrelief plot " +
-         job.path + " --port " + device + " --resume --from-line " + std::to_string(fromFileLine) +
-         "` continues";
+         (job.plotArgs.empty() ? job.path : job.plotArgs) + " --port " + device +
+         " --resume --from-line " + std::to_string(fromFileLine) + "` continues";
 }
 
 namespace {

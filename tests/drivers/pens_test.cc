@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -349,6 +350,34 @@ TEST(PenChanges, OnePensPartPlotsAlone) {
   EXPECT_NE(bad.err.find("--pen \"green\": the job draws with the pens 'orange', 'blue'"),
             std::string::npos)
       << bad.err;
+}
+
+TEST(PenChanges, OnePensPartKeepsTheFilesLineNumbers) {
+  // plot --pen's job is the file's lines at their own numbers (the rest
+  // blank), so --from-line and the journal mean the same line either way.
+  Scratch dir;
+  const machine::MachineProfile m = machine::LoadMachine(dir.Write("pens.toml", Profile()));
+  const std::string text = TwoPenJob(m);
+  const drivers::GcodeJob whole = drivers::ParseJob(text, "two.gcode", m, {});
+  std::map<int, std::string> byLine;
+  for (const drivers::JobLine& l : whole.lines) byLine[l.fileLine] = l.text;
+  for (const char* pen : {"orange", "blue"}) {
+    const drivers::GcodeJob part =
+        drivers::ParseJob(drivers::PenPartText(text, whole, pen), "part", m, {});
+    ASSERT_EQ(part.parts.size(), 1u) << pen;
+    EXPECT_EQ(part.parts[0].pen.pen.name, pen);
+    EXPECT_LT(part.lines.size(), whole.lines.size()) << pen;
+    for (const drivers::JobLine& l : part.lines)
+      EXPECT_EQ(l.text, byLine[l.fileLine]) << pen << ", line " << l.fileLine;
+  }
+  // The advice after a lost position names the job as plot was given it.
+  drivers::GcodeJob part =
+      drivers::ParseJob(drivers::PenPartText(text, whole, "blue"), "two.gcode (pen 'blue')", m, {});
+  part.plotArgs = "two.gcode --pen blue";
+  EXPECT_NE(drivers::LostPositionAdvice(part, "/dev/ttyUSB0", 12)
+                .find("`penrelief plot two.gcode --pen blue --port /dev/ttyUSB0 --resume "
+                      "--from-line 12`"),
+            std::string::npos);
 }
 
 TEST(PenChanges, PreflightRefusesAJobWithPensOnAProfileWithoutThemBeforeAByteIsSent) {
