@@ -17,10 +17,6 @@
 namespace penrelief::bench {
 namespace {
 
-std::string Ms(const std::vector<double>& seconds) {
-  return Fixed(1e3 * Median(seconds), 1);
-}
-
 void Agreement(const Options& opt) {
   Table t({"scene", "mask agreement %", "silhouettes GL/CPU length", "form lines GL/CPU length",
            "PNG ink IoU"});

@@ -14,10 +14,6 @@
 namespace penrelief::bench {
 namespace {
 
-std::string Ms(const std::vector<double>& seconds) {
-  return Fixed(1e3 * Median(seconds), 1);
-}
-
 // Page length of candidate strokes whose visibility differs between two masks,
 // sampled every quarter pixel.
 double DifferingLengthMm(const lines::StrokeSet& candidates, const lines::VisibilityMask& a,

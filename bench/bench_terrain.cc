@@ -32,10 +32,6 @@ MeshRun RunMesh(const scene::Scene& scene, int runs) {
   return r;
 }
 
-std::string Ms(const std::vector<double>& seconds) {
-  return Fixed(1e3 * Median(seconds), 1);
-}
-
 }  // namespace
 
 void BenchTessellation(const Options& opt) {

@@ -55,4 +55,8 @@ double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+std::string Ms(const std::vector<double>& seconds) {
+  return Fixed(1e3 * Median(seconds), 1);
+}
+
 }  // namespace penrelief::bench

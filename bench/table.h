@@ -25,4 +25,7 @@ std::string Fixed(double v, int decimals);
 // The median of a sample (the benchmark quotes medians: the machine is shared and noisy).
 double Median(std::vector<double> v);
 
+// The median of times in seconds, as milliseconds to 0.1 for a table cell.
+std::string Ms(const std::vector<double>& seconds);
+
 }  // namespace penrelief::bench
