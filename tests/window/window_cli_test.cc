@@ -146,10 +146,7 @@ testing::RunResult InterruptMidPlot(const std::function<void(Display*, Window)>&
   if (pid == 0) {
     freopen(out.c_str(), "w", stdout);
     freopen(err.c_str(), "w", stderr);
-    const std::string bin = PENRELIEF_BINARY;
-    execl(bin.c_str(), bin.c_str(), "simulate", job.c_str(), "--window", "--speed", "1",
-          static_cast<char*>(nullptr));
-    _exit(127);
+    test::ExecPenrelief({"simulate", job, "--window", "--speed", "1"});
   }
   Display* d = XOpenDisplay(nullptr);
   testing::RunResult r;
@@ -211,11 +208,8 @@ TEST(SimWindow, ThePenChangeWaitsInTheWindowForEnter) {
     freopen(out.c_str(), "w", stdout);
     freopen(err.c_str(), "w", stderr);
     alarm(120);  // a window that never answers must not hang the suite
-    const std::string bin = PENRELIEF_BINARY;
-    execl(bin.c_str(), bin.c_str(), "simulate", job.c_str(), "--machine", profile.c_str(),
-          "--window", "--exit-when-done", "--report", dir.File("r.json").c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
+    test::ExecPenrelief({"simulate", job, "--machine", profile, "--window", "--exit-when-done",
+                         "--report", dir.File("r.json")});
   }
   Display* d = XOpenDisplay(nullptr);
   ASSERT_NE(d, nullptr);
@@ -262,10 +256,7 @@ std::pair<int, std::string> PreviewWithAnswer(const std::string& job, const std:
   int master = -1;
   const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
   if (pid == 0) {
-    const std::string bin = PENRELIEF_BINARY;
-    execl(bin.c_str(), bin.c_str(), "plot", job.c_str(), "--port", device.c_str(), "--preview",
-          "--exit-when-done", static_cast<char*>(nullptr));
-    _exit(127);
+    test::ExecPenrelief({"plot", job, "--port", device, "--preview", "--exit-when-done"});
   }
   std::string seen;
   bool answered = false;
