@@ -286,6 +286,23 @@ TEST(Hachures, ToneImageOfAPlaneIsItsToneWithSkyTransparent) {
   EXPECT_GT(sky, 10000u);
 }
 
+TEST(Hachures, ToneImageOfASheetSeenFromBelowItsEdgeIsNotTerrain) {
+  // A plane falling east, seen from beyond its east edge and below it: the
+  // view sees only the sheet's underside, where no slope faces the eye.
+  auto plane = [](double x, double) { return 1000.0 - 0.4 * x; };
+  terrain::BSplineSurface s = test::SurfaceOf(41, 41, 50.0, plane);
+  terrain::Camera cam(test::PageView({2600, 1000, -300}, 270, 33, 40), {0, 0});
+  lines::StyleParams style;
+  lines::HachureParams h = Pen();
+  mesh::TessellationParams tp;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  Image tone = lines::TargetTone(s, mesh, cam, style, h, {});
+  size_t seen = 0;
+  for (int y = 0; y < tone.height; ++y)
+    for (int x = 0; x < tone.width; ++x) seen += tone.at(x, y)[1] != 0;
+  EXPECT_EQ(seen, 0u);
+}
+
 TEST(Hachures, SceneKeysAreValidated) {
   const std::string base =
       "[dem]\npath = \"x.tif\"\n[view]\neasting_m = 0\nnorthing_m = 0\n"

@@ -556,8 +556,10 @@ Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& c
       std::optional<RayHit> hit = RefineRayHit(surface, camera.RayOrigin(px), dir,
                                                1.0 / inv / glm::dot(dir, camera.forward()));
       if (!hit) continue;  // the surface's edge: no point to grade
-      img.at(x, y)[1] = 255;
       terrain::SurfacePoint sp = surface.Evaluate(hit->uv.x, hit->uv.y);
+      // The sheet's underside, seen past the model's edge: no slope to grade.
+      if (!(glm::dot(sp.normal, camera.ToEye(sp.p)) > 0.0)) continue;
+      img.at(x, y)[1] = 255;
       double t = HachureTone(sp.normal, light, style);
       if (t < params.minTone) continue;
       if (params.method == DrawMethod::Hachures) t = CeiledTone(t, params);

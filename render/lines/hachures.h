@@ -128,10 +128,10 @@ void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera
                    const StyleParams& style, const HachureParams& params, StrokeSet& out,
                    HachureStats* stats = nullptr, const PageCoverage* others = nullptr);
 
-// The target tone per pixel of the view (W / MW on the exact surface at the
-// visible point, for hachures through CeiledTone; 0 below the minimum tone), as gray ink with
-// alpha: gray 255 is paper, 0 solid ink; alpha 0 where the view sees no terrain (or only the
-// surface's very edge, where no ray hit converges).
+// The target tone per pixel of the view (W / MW on the exact surface at the visible point, for
+// hachures through CeiledTone; 0 below the minimum tone), as gray ink with alpha: gray 255 is
+// paper, 0 solid ink; alpha 0 where the view sees no terrain, only the surface's very edge (where
+// no ray hit converges), or its underside past the model's edge (no slope faces the eye there).
 Image ToneImage(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
                 const mesh::DepthRaster& depth, const StyleParams& style,
                 const HachureParams& params);
