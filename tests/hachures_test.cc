@@ -12,6 +12,7 @@
 #include "render/lines/fall_lines.h"
 #include "render/lines/hachure_stage.h"
 #include "render/lines/line_ends.h"
+#include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
 #include "render/scene/scene.h"
 #include "render/terrain/terrain.h"
@@ -362,6 +363,65 @@ lines::StrokeDrawing ConvergingSlope(const lines::HachureParams& h) {
   lines::StyleParams style;
   style.lightAzimuthDeg = 180;
   return Hachures(s, cam, style, h);
+}
+
+TEST(Hachures, TheInkOnAConvergingSlopeFollowsItsToneOverFiveMillimetreSquares) {
+  // The slope's tone is one value; Jobard and Lefer's lines alone stand
+  // between d_sep and 2 d_sep apart where they converge and part, and the
+  // fit to the tone evens the ink out (root-mean-square relative error over
+  // 5 mm squares 0.180 without it, 0.152 with).
+  auto plane = [](double x, double) { return 200.0 + 0.6 * x; };
+  terrain::BSplineSurface s = test::SurfaceOf(61, 61, 50.0, plane);
+  terrain::Camera cam(test::PageView({-1500, 1500, 400}, 90, 12, 50), {0, 0});
+  lines::StyleParams style;
+  style.lightAzimuthDeg = 180;
+  const lines::HachureParams h = Pen();
+  lines::StrokeDrawing d = Hachures(s, cam, style, h);
+  mesh::TessellationParams tp;
+  mesh::SurfaceMesh mesh = mesh::Tessellate(s, cam, tp);
+  const Image tone = lines::TargetTone(s, mesh, cam, style, h, {});
+  const double pxPerMm = 10.0;
+  std::vector<float> ink =
+      lines::InkCover(d.visible, 1u << static_cast<unsigned>(lines::StrokeClass::FormLine),
+                      static_cast<int>(std::ceil(cam.pageWidthMm() * pxPerMm)),
+                      static_cast<int>(std::ceil(cam.pageHeightMm() * pxPerMm)), pxPerMm);
+  const int inkW = static_cast<int>(std::ceil(cam.pageWidthMm() * pxPerMm));
+  const double block = 5.0;  // mm
+  double sum2 = 0.0;
+  int blocks = 0;
+  for (double y0 = 0.0; y0 + block <= cam.pageHeightMm(); y0 += block)
+    for (double x0 = 0.0; x0 + block <= cam.pageWidthMm(); x0 += block) {
+      // Only squares wholly on the slope, a millimetre clear of its edges.
+      bool inside = true;
+      double target = 0.0;
+      int n = 0;
+      for (int y = 0; y < tone.height && inside; ++y)
+        for (int x = 0; x < tone.width; ++x) {
+          const glm::dvec2 p = cam.PageFromScreen({x + 0.5, y + 0.5});
+          if (p.x < x0 - 1 || p.y < y0 - 1 || p.x > x0 + block + 1 || p.y > y0 + block + 1)
+            continue;
+          if (tone.at(x, y)[1] == 0) {
+            inside = false;
+            break;
+          }
+          target += 1.0 - tone.at(x, y)[0] / 255.0;
+          ++n;
+        }
+      if (!inside || n == 0) continue;
+      target /= n;
+      double cover = 0.0;
+      int m = 0;
+      for (int y = static_cast<int>(y0 * pxPerMm); y < static_cast<int>((y0 + block) * pxPerMm);
+           ++y)
+        for (int x = static_cast<int>(x0 * pxPerMm); x < static_cast<int>((x0 + block) * pxPerMm);
+             ++x, ++m)
+          cover += ink[static_cast<size_t>(y) * inkW + x];
+      const double e = (cover / m - target) / target;
+      sum2 += e * e;
+      ++blocks;
+    }
+  ASSERT_GT(blocks, 300);
+  EXPECT_LT(std::sqrt(sum2 / blocks), 0.165);
 }
 
 TEST(Hachures, LineEndsOnAUniformSlopeDoNotLineUpAcrossIt) {

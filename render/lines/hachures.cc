@@ -59,6 +59,9 @@ class PageGrid {
         ny_(std::max(1, static_cast<int>(std::ceil(heightMm / cellMm)))),
         cells_(static_cast<size_t>(nx_) * ny_) {}
 
+  void Clear() {
+    for (std::vector<glm::vec2>& c : cells_) c.clear();
+  }
   void Add(glm::dvec2 q) {
     int cx = std::clamp(static_cast<int>(q.x / cell_), 0, nx_ - 1);
     int cy = std::clamp(static_cast<int>(q.y / cell_), 0, ny_ - 1);
@@ -79,6 +82,24 @@ class PageGrid {
           if (d.x * d.x + d.y * d.y < r2) return true;
         }
     return false;
+  }
+  // The distance from q along unit `dir` to the nearest stored point within
+  // `halfWidth` of that ray, beyond `from` and short of `reach` (HUGE_VAL when none).
+  double Along(glm::dvec2 q, glm::dvec2 dir, double from, double reach, double halfWidth) const {
+    int x0 = std::max(0, static_cast<int>((q.x - reach) / cell_));
+    int x1 = std::min(nx_ - 1, static_cast<int>((q.x + reach) / cell_));
+    int y0 = std::max(0, static_cast<int>((q.y - reach) / cell_));
+    int y1 = std::min(ny_ - 1, static_cast<int>((q.y + reach) / cell_));
+    double best = HUGE_VAL;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x)
+        for (const glm::vec2& p : cells_[static_cast<size_t>(y) * nx_ + x]) {
+          const glm::dvec2 v = glm::dvec2(p) - q;
+          const double along = glm::dot(v, dir);
+          if (along <= from || along >= std::min(reach, best)) continue;
+          if (std::abs(v.x * dir.y - v.y * dir.x) < halfWidth) best = along;
+        }
+    return best;
   }
 
  private:
@@ -131,6 +152,7 @@ class Tracer {
     if (!(n.page.x >= 0 && n.page.y >= 0 && n.page.x <= cam_.pageWidthMm() &&
           n.page.y <= cam_.pageHeightMm()))
       return std::nullopt;
+    if (targetOnly_) return n;
     if (others_) n.tone = ToneLeft(n.tone, others_->At(n.page));
     if (!(n.tone >= prm_.minTone)) return std::nullopt;
     return n;
@@ -175,9 +197,9 @@ class Tracer {
     }
   }
 
-  // Traces the whole fall line through a seed and appends it to the lines;
-  // false when it is shorter than the minimum (then it is dropped).
-  bool TraceLine(const Node& seed) {
+  // Traces the whole fall line through a seed into line_, ending where it
+  // crowds another at a d_test of its own; its page length.
+  double Trace(const Node& seed) {
     up_.clear();
     down_.clear();
     // This line's d_test / d_sep: the scene's ratio +- kEndJitter, at most kEndRatioMax.
@@ -186,28 +208,43 @@ class Tracer {
     endScale_ = ratio / prm_.testRatio;
     TraceHalf(seed, -1, up_);
     TraceHalf(seed, 1, down_);
-    double len = 0.0;
-    for (size_t i = 1; i < up_.size(); ++i) len += glm::distance(up_[i - 1].page, up_[i].page);
-    for (size_t i = 1; i < down_.size(); ++i)
-      len += glm::distance(down_[i - 1].page, down_[i].page);
-    if (!up_.empty()) len += glm::distance(up_[0].page, seed.page);
-    if (!down_.empty()) len += glm::distance(down_[0].page, seed.page);
-    if (len < prm_.minLengthMm) {
+    line_.assign(up_.rbegin(), up_.rend());
+    line_.push_back(seed);
+    line_.insert(line_.end(), down_.begin(), down_.end());
+    return PageLength(line_);
+  }
+
+  // Appends line_ to the lines.
+  void Keep() {
+    nodes_.insert(nodes_.end(), line_.begin(), line_.end());
+    lineStart_.push_back(nodes_.size());
+    stats.lengthMm += PageLength(line_);
+    ++stats.lines;
+    AddToGrid(line_);
+  }
+
+  // Traces the whole fall line through a seed and appends it to the lines;
+  // false when it is shorter than the minimum (then it is dropped).
+  bool TraceLine(const Node& seed) {
+    if (Trace(seed) < prm_.minLengthMm) {
       ++stats.dropped;
       return false;
     }
-    size_t first = nodes_.size();
-    nodes_.insert(nodes_.end(), up_.rbegin(), up_.rend());
-    nodes_.push_back(seed);
-    nodes_.insert(nodes_.end(), down_.begin(), down_.end());
-    lineStart_.push_back(nodes_.size());
-    std::span<const Node> line(nodes_.data() + first, nodes_.size() - first);
-    stats.lengthMm += len;
-    ++stats.lines;
-    // The grid keeps points along the line at most a quarter of the local
-    // d_test apart (half a pen width where that is less), placed between the
-    // integration points where steps are longer: a line then shows within 3%
-    // of d_test, and queries scan few points.
+    Keep();
+    return true;
+  }
+
+  static double PageLength(std::span<const Node> line) {
+    double len = 0.0;
+    for (size_t i = 1; i < line.size(); ++i) len += glm::distance(line[i - 1].page, line[i].page);
+    return len;
+  }
+
+  // The grid keeps points along the line at most a quarter of the local
+  // d_test apart (half a pen width where that is less), placed between the
+  // integration points where steps are longer: a line then shows within 3%
+  // of d_test, and queries scan few points.
+  void AddToGrid(std::span<const Node> line) {
     grid_.Add(line[0].page);
     for (size_t i = 1; i < line.size(); ++i) {
       glm::dvec2 a = line[i - 1].page, b = line[i].page;
@@ -216,7 +253,6 @@ class Tracer {
       int pieces = static_cast<int>(std::ceil(glm::distance(a, b) / keep));
       for (int k = 1; k <= pieces; ++k) grid_.Add(glm::mix(a, b, static_cast<double>(k) / pieces));
     }
-    return true;
   }
 
   // A seed beside line point `p` on side `side`, at the separation for the
@@ -276,7 +312,289 @@ class Tracer {
         }
       }
     }
+    FitTone();
     Emit(out);
+  }
+
+  // Turk and Banks's image-guided placement (G. Turk and D. Banks,
+  // "Image-guided streamline placement", SIGGRAPH 1996) after Jobard and
+  // Lefer's: the error is the page's ink blurred by a Gaussian of kFitBlurMm
+  // (the hachures' and the other strokes') against the target tone blurred
+  // alike over the terrain the view sees, squared and summed over cells of
+  // kFitCellMm. Lines whose ink raises it are dropped, and new lines, traced
+  // as Jobard and Lefer's are, laid where the page is too light when they
+  // lower it. Whole lines only: trimming their ends to the tone lined the
+  // ends up across a converging slope (MeasureEndAlignment 1.42 where
+  // Jobard and Lefer's lines alone give 1.25).
+  static constexpr double kFitBlurMm = 1.0;
+  static constexpr double kFitCellMm = 0.5;
+  // New lines are seeded at least this many d_sep from the lines (Jobard and Lefer's d_test).
+  static constexpr double kInsertTest = 0.5;
+
+  // Cells [x0, x0 + nx) x [y0, y0 + ny) of the fit's raster.
+  struct Window {
+    int x0 = 0, y0 = 0, nx = 0, ny = 0;
+    std::vector<float> v;
+  };
+
+  // The 1D Gaussian of the fit, kFitBlurMm in cells, truncated at 3 sigma.
+  std::vector<float> FitKernel() const {
+    const double sigma = kFitBlurMm / kFitCellMm;
+    const int r = static_cast<int>(std::ceil(3.0 * sigma));
+    std::vector<float> k(static_cast<size_t>(2 * r + 1));
+    double sum = 0.0;
+    for (int i = -r; i <= r; ++i)
+      sum += k[static_cast<size_t>(i + r)] =
+          static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+    for (float& x : k) x = static_cast<float>(x / sum);
+    return k;
+  }
+
+  // Convolves v (w x h, zero outside) with the kernel along rows and columns.
+  void Convolve(std::vector<float>& v, int w, int h) const {
+    const int r = static_cast<int>(kernel_.size() / 2);
+    std::vector<float> tmp(v.size());
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float s = 0.0f;
+        for (int i = std::max(-r, -x); i <= std::min(r, w - 1 - x); ++i)
+          s += kernel_[static_cast<size_t>(i + r)] * v[static_cast<size_t>(y) * w + x + i];
+        tmp[static_cast<size_t>(y) * w + x] = s;
+      }
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float s = 0.0f;
+        for (int i = std::max(-r, -y); i <= std::min(r, h - 1 - y); ++i)
+          s += kernel_[static_cast<size_t>(i + r)] * tmp[static_cast<size_t>(y + i) * w + x];
+        v[static_cast<size_t>(y) * w + x] = s;
+      }
+  }
+
+  // The ink of a polyline spread bilinearly over the window's cells: a line's
+  // width times its length per cell area.
+  void Splat(std::span<const Node> line, Window& win) const {
+    const double inv = 1.0 / kFitCellMm;
+    auto add = [&](glm::dvec2 q, double mass) {
+      const double fx = q.x * inv - 0.5 - win.x0, fy = q.y * inv - 0.5 - win.y0;
+      const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+      const double tx = fx - ix, ty = fy - iy;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int x = ix + dx, y = iy + dy;
+          if (x < 0 || y < 0 || x >= win.nx || y >= win.ny) continue;
+          win.v[static_cast<size_t>(y) * win.nx + x] +=
+              static_cast<float>(mass * (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty));
+        }
+    };
+    for (size_t i = 1; i < line.size(); ++i) {
+      const glm::dvec2 a = line[i - 1].page, b = line[i].page;
+      const double len = glm::distance(a, b);
+      const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * kFitCellMm))));
+      const double w = LayoutForTone(line[i - 1].tone, style_, prm_).widthMm;
+      const double mass = w * len / n * inv * inv;
+      for (int k = 0; k < n; ++k) add(glm::mix(a, b, (k + 0.5) / n), mass);
+    }
+  }
+
+  // The blurred ink of a polyline over a window that holds all of it.
+  Window BlurredInk(std::span<const Node> line) const {
+    const int r = static_cast<int>(kernel_.size() / 2) + 2;
+    glm::dvec2 lo(HUGE_VAL), hi(-HUGE_VAL);
+    for (const Node& n : line) {
+      lo = glm::min(lo, n.page);
+      hi = glm::max(hi, n.page);
+    }
+    Window win;
+    win.x0 = std::max(0, static_cast<int>(std::floor(lo.x / kFitCellMm)) - r);
+    win.y0 = std::max(0, static_cast<int>(std::floor(lo.y / kFitCellMm)) - r);
+    const int x1 = std::min(fitW_, static_cast<int>(std::ceil(hi.x / kFitCellMm)) + r);
+    const int y1 = std::min(fitH_, static_cast<int>(std::ceil(hi.y / kFitCellMm)) + r);
+    win.nx = std::max(0, x1 - win.x0);
+    win.ny = std::max(0, y1 - win.y0);
+    win.v.assign(static_cast<size_t>(win.nx) * win.ny, 0.0f);
+    Splat(line, win);
+    Convolve(win.v, win.nx, win.ny);
+    return win;
+  }
+
+  // The change of the error when the polyline is added (sign 1) or removed (-1).
+  double Delta(std::span<const Node> line, int sign, Window* keep = nullptr) const {
+    Window win = BlurredInk(line);
+    double d = 0.0;
+    for (int y = 0; y < win.ny; ++y)
+      for (int x = 0; x < win.nx; ++x) {
+        const size_t g = static_cast<size_t>(y + win.y0) * fitW_ + x + win.x0;
+        if (!seen_[g]) continue;
+        const double b = win.v[static_cast<size_t>(y) * win.nx + x];
+        d += b * (2.0 * sign * resid_[g] + b);
+      }
+    if (keep) *keep = std::move(win);
+    return d;
+  }
+
+  void Apply(const Window& win, int sign) {
+    for (int y = 0; y < win.ny; ++y)
+      for (int x = 0; x < win.nx; ++x)
+        resid_[static_cast<size_t>(y + win.y0) * fitW_ + x + win.x0] +=
+            static_cast<float>(sign) * win.v[static_cast<size_t>(y) * win.nx + x];
+  }
+
+  // The residual over the terrain blurred again: the error's gradient per unit of ink laid at a
+  // cell.
+  void RefreshGradient() {
+    grad_.assign(resid_.size(), 0.0f);
+    for (size_t i = 0; i < resid_.size(); ++i) grad_[i] = seen_[i] ? resid_[i] : 0.0f;
+    Convolve(grad_, fitW_, fitH_);
+  }
+
+  double GradAt(glm::dvec2 q) const {
+    const int x = std::clamp(static_cast<int>(q.x / kFitCellMm), 0, fitW_ - 1);
+    const int y = std::clamp(static_cast<int>(q.y / kFitCellMm), 0, fitH_ - 1);
+    return grad_[static_cast<size_t>(y) * fitW_ + x];
+  }
+
+  void FitTone() {
+    kernel_ = FitKernel();
+    fitW_ = std::max(1, static_cast<int>(std::ceil(cam_.pageWidthMm() / kFitCellMm)));
+    fitH_ = std::max(1, static_cast<int>(std::ceil(cam_.pageHeightMm() / kFitCellMm)));
+    const size_t cells = static_cast<size_t>(fitW_) * fitH_;
+    // The target: ToneImage's tone (0 below the minimum) where the view sees
+    // a slope facing it; the other strokes' ink, already blurred
+    // (PageCoverage), is part of the ink.
+    std::vector<float> target(cells, 0.0f), weight(cells, 0.0f), others(cells, 0.0f);
+    seen_.assign(cells, 0);
+    const size_t tried = stats.seedsTried;
+    targetOnly_ = true;
+    for (int y = 0; y < fitH_; ++y)
+      for (int x = 0; x < fitW_; ++x) {
+        const glm::dvec2 q((x + 0.5) * kFitCellMm, (y + 0.5) * kFitCellMm);
+        std::optional<Node> n = Lift(q);
+        if (!n) continue;
+        const size_t i = static_cast<size_t>(y) * fitW_ + x;
+        seen_[i] = 1;
+        weight[i] = 1.0f;
+        if (n->tone >= prm_.minTone) target[i] = static_cast<float>(n->tone);
+        if (others_) others[i] = static_cast<float>(others_->At(q));
+      }
+    targetOnly_ = false;
+    stats.seedsTried = tried;
+    Convolve(target, fitW_, fitH_);
+    Convolve(weight, fitW_, fitH_);
+    Window all;
+    all.nx = fitW_;
+    all.ny = fitH_;
+    all.v = std::move(others);
+    for (size_t k = 0; k + 1 < lineStart_.size(); ++k) Splat(Line(k), all);
+    Convolve(all.v, fitW_, fitH_);
+    resid_.resize(cells);
+    for (size_t i = 0; i < cells; ++i)
+      resid_[i] = all.v[i] - (weight[i] > 1e-6f ? target[i] / weight[i] : 0.0f);
+    dropped_.assign(lineStart_.size() - 1, 0);
+    // Two rounds: a third changes the demo's error by under 0.1%.
+    for (int round = 0; round < 2; ++round) {
+      DropLines();
+      RefreshGradient();
+      AddLines();
+    }
+    DropLines();
+    Compact();
+  }
+
+  std::span<const Node> Line(size_t k) const {
+    return std::span<const Node>(nodes_.data() + lineStart_[k], lineStart_[k + 1] - lineStart_[k]);
+  }
+
+  // Lines whose ink raises the error are dropped.
+  void DropLines() {
+    for (size_t k = 0; k < dropped_.size(); ++k) {
+      if (dropped_[k]) continue;
+      Window w;
+      if (!(Delta(Line(k), -1, &w) < 0.0)) continue;
+      Apply(w, -1);
+      dropped_[k] = 1;
+    }
+  }
+
+  // A new line through page point q, kept when it lowers the error: a
+  // Jobard and Lefer line (TraceLine's d_test), seeded kInsertTest d_sep clear of the lines.
+  void TryAdd(glm::dvec2 q, double sep) {
+    if (GradAt(q) >= 0.0 || grid_.Near(q, 0.99 * kInsertTest * sep)) return;
+    std::optional<Node> seed = Lift(q);
+    if (!seed || Trace(*seed) < prm_.minLengthMm) return;
+    Window w;
+    if (!(Delta(line_, 1, &w) < 0.0)) return;
+    Apply(w, 1);
+    Keep();
+    dropped_.push_back(0);
+  }
+
+  // New lines in the gaps between lines, seeded at a gap's middle (or d_sep
+  // beside a line with none near), then at cells a millimetre apart where
+  // the page is too light, lightest first.
+  void AddLines() {
+    grid_.Clear();
+    for (size_t k = 0; k < dropped_.size(); ++k)
+      if (!dropped_[k]) AddToGrid(Line(k));
+    const size_t lines = dropped_.size();
+    for (size_t k = 0; k < lines; ++k) {
+      if (dropped_[k]) continue;
+      const size_t a = lineStart_[k], b = lineStart_[k + 1];
+      double since = HUGE_VAL;
+      for (size_t i = a; i < b; ++i) {
+        const Node p = nodes_[i];
+        const double sep = LayoutForTone(p.tone, style_, prm_).sepMm;
+        if (i > a) since += glm::distance(nodes_[i - 1].page, p.page);
+        if (since < sep) continue;
+        since = 0.0;
+        const glm::dvec2 t = nodes_[std::min(i + 1, b - 1)].page - nodes_[i > a ? i - 1 : a].page;
+        const double tl = glm::length(t);
+        if (!(tl > 0)) continue;
+        const glm::dvec2 normal(-t.y / tl, t.x / tl);
+        for (int side : {1, -1}) {
+          const glm::dvec2 dir = static_cast<double>(side) * normal;
+          const double gap = grid_.Along(p.page, dir, 0.3 * sep, 3.0 * sep, 0.3 * sep);
+          const double d = gap < 3.0 * sep ? 0.5 * gap : sep;
+          if (d >= kInsertTest * sep) TryAdd(p.page + d * dir, sep);
+        }
+      }
+    }
+    struct Cell {
+      float grad;
+      int x, y;
+    };
+    std::vector<Cell> light;
+    for (int y = 0; y < fitH_; y += 2)
+      for (int x = 0; x < fitW_; x += 2) {
+        const size_t i = static_cast<size_t>(y) * fitW_ + x;
+        if (seen_[i] && grad_[i] < 0.0f) light.push_back({grad_[i], x, y});
+      }
+    std::sort(light.begin(), light.end(), [](const Cell& a, const Cell& b) {
+      return a.grad != b.grad ? a.grad < b.grad : a.y != b.y ? a.y < b.y : a.x < b.x;
+    });
+    const double closest = kInsertTest * LayoutForTone(1.0, style_, prm_).sepMm;
+    for (const Cell& c : light) {
+      const glm::dvec2 q((c.x + 0.5) * kFitCellMm, (c.y + 0.5) * kFitCellMm);
+      if (grid_.Near(q, 0.99 * closest)) continue;  // no seed this near a line at any tone
+      if (std::optional<Node> n = Lift(q)) TryAdd(q, LayoutForTone(n->tone, style_, prm_).sepMm);
+    }
+  }
+
+  // The lines kept, one after another again; the stats counted anew.
+  void Compact() {
+    std::vector<Node> nodes;
+    std::vector<size_t> starts = {0};
+    stats.lines = 0;
+    stats.lengthMm = 0.0;
+    for (size_t k = 0; k < dropped_.size(); ++k) {
+      if (dropped_[k]) continue;
+      std::span<const Node> line = Line(k);
+      nodes.insert(nodes.end(), line.begin(), line.end());
+      starts.push_back(nodes.size());
+      ++stats.lines;
+      stats.lengthMm += PageLength(line);
+    }
+    nodes_ = std::move(nodes);
+    lineStart_ = std::move(starts);
   }
 
   static constexpr size_t kNone = SIZE_MAX;
@@ -435,11 +753,17 @@ class Tracer {
   glm::dvec3 light_;
   glm::dvec2 pageOrigin_;
   PageGrid grid_;
-  std::vector<Node> up_, down_;          // scratch of TraceLine
+  std::vector<Node> up_, down_, line_;   // scratch of Trace
   uint64_t traced_ = 0;                  // lines traced so far, kept or dropped
   double endScale_ = 1.0;                // the line being traced: its d_test over the scene's
   std::vector<Node> nodes_;              // every kept line, one after another
   std::vector<size_t> lineStart_ = {0};  // line k is nodes_[lineStart_[k], lineStart_[k + 1])
+  // The tone fit: which lines it dropped; its raster, cells of kFitCellMm.
+  std::vector<uint8_t> dropped_;
+  std::vector<float> kernel_, resid_, grad_;
+  std::vector<uint8_t> seen_;
+  int fitW_ = 0, fitH_ = 0;
+  bool targetOnly_ = false;  // Check gives the target tone, ToneImage's, not what others leave
 };
 
 }  // namespace

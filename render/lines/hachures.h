@@ -12,10 +12,13 @@
 // nearer, ink only overlaps), at flats, where the surface turns away from
 // the eye or is hidden (the mask), below the minimum tone, and at the page
 // edge. Jobard and Lefer's d_test = d_sep / 2 lets converging lines crowd
-// and leaves gaps up to 2 d_sep: on plot_a4 the simulated ink then follows
-// the tone with correlation 0.749 (0.775 with density 1.4); d_test = 0.8
-// d_sep with d_sep shortened by `density` 1.4 gives 0.913
-// (bench/bench_hachures.cc, docs/bench/hachures.md).
+// and leaves gaps up to 2 d_sep; d_test = 0.8 d_sep with d_sep shortened by
+// `density` makes up most of the tone (bench/bench_hachures.cc). The lines
+// are then fitted to the tone as Turk and Banks fit streamlines to an image
+// (G. Turk and D. Banks, "Image-guided streamline placement", SIGGRAPH
+// 1996): stretches lifted and lines added wherever that lowers the squared
+// difference of the page's ink and the target tone, both blurred at 1 mm,
+// the scale the pen bench compares them at (docs/bench/pen.md).
 #pragma once
 
 #include <cstdint>
@@ -56,8 +59,12 @@ struct HachureParams {
   double minLengthMm = 1.0;  // style.hachure_min_length_mm: shorter lines dropped
   // style.hachure_density: Jobard and Lefer's lines stand between d_sep and
   // 2 d_sep apart (a seed needs d_sep from every line), so the ink falls
-  // short of the tone; d_sep = pen / (density tone) makes it up.
-  double density = 1.4;
+  // short of the tone; d_sep = pen / (density tone) makes up most of it and
+  // the fit to the tone the rest. With the fit, 1.2: the demo's tone corr
+  // is 0.908, 0.921, 0.919, 0.916, 0.912 at 1 to 1.4, and from 1.3 the ink
+  // on a converging slope is less even, at 1.4 its line ends in rows
+  // (tests/hachures_test.cc).
+  double density = 1.2;
   double testRatio = 0.8;       // style.hachure_test_ratio: d_test / d_sep (Jobard and Lefer: 0.5)
   double strokeLengthMm = 0.0;  // style.hachure_length_mm: 0 whole lines, else staggered dashes
   // Local error of one integration step and the longest step, in pen widths
@@ -117,12 +124,13 @@ struct HachureStats {
   double seconds = 0.0;
 };
 
-// Evenly spaced fall lines over what the camera sees, appended to `out` as
+// Evenly spaced fall lines over what the camera sees, fitted to the tone, appended to `out` as
 // form lines with world and page coordinates (out must have page
 // coordinates for all its points). `depth` is the surface's depth raster
 // (where page points are lifted onto the surface from); `mask` the
 // visibility test.
-// With `others`, the tone at a point is what their ink leaves (ToneLeft).
+// With `others`, the tone at a point is what their ink leaves (ToneLeft), and the fit counts their
+// ink.
 void TraceHachures(const terrain::BSplineSurface& surface, const terrain::Camera& camera,
                    const mesh::DepthRaster& depth, const VisibilityMask& mask,
                    const StyleParams& style, const HachureParams& params, StrokeSet& out,
