@@ -16,7 +16,7 @@
 // `density` makes up most of the tone (bench/bench_hachures.cc). The lines
 // are then fitted to the tone as Turk and Banks fit streamlines to an image
 // (G. Turk and D. Banks, "Image-guided streamline placement", SIGGRAPH
-// 1996): stretches lifted and lines added wherever that lowers the squared
+// 1996): whole lines dropped and lines added wherever that lowers the squared
 // difference of the page's ink and the target tone, both blurred at 1 mm,
 // the scale the pen bench compares them at (docs/bench/pen.md).
 #pragma once
