@@ -270,6 +270,11 @@ class PreviewApp {
     ui_->NewFrame();
     if (!o_.noUi) Panel();
     kind = ApplyEdits(kind);
+    if (kind == "idle" && dragging_ < 0 && model_->FitDue()) {
+      model_
+          ->FitHachures();  // a frame without edits: the lines fitted to the tone, as render draws
+      kind = "fit";
+    }
     const double inputMs = 1e3 * timer.Seconds();
     Timer drawTimer;
     glfwGetFramebufferSize(ctx_->Window(), &fw, &fh);
@@ -603,6 +608,7 @@ class PreviewApp {
   // against the GPU's mask (what `render --backend gl` of the saved scene writes).
   void Export() {
     if (model_->coarse()) Refresh(model_->scene());
+    if (model_->FitDue()) model_->FitHachures();  // what render draws: the lines fitted to the tone
     SaveScene();
     const std::string scenePath = o_.outStem + ".toml";
     const lines::StrokeSet visible = model_->VisibleStrokes();

@@ -206,15 +206,29 @@ void PreviewModel::Restyle(const lines::StyleParams& style) {
   if (cpuPage_) DrawCoarseStrokesOnCpu();
   if (!hachures_ || coarse_) return;
   Timer timer;
-  std::vector<GlSegment> segments = HachureSegments();
+  std::vector<GlSegment> segments = HachureSegments(false);
   segments_ = segments.size();
   strokes_->Upload(std::move(segments), view_);
+  fitDue_ = true;
   times_.hachures = timer.Lap();
 }
 
-std::vector<GlSegment> PreviewModel::HachureSegments() {
+void PreviewModel::FitHachures() {
+  fitDue_ = false;
+  if (!hachures_ || coarse_) return;
+  Timer timer;
+  std::vector<GlSegment> segments = HachureSegments(true);
+  segments_ = segments.size();
+  strokes_->Upload(std::move(segments), view_);
+  pageCurrent_ = false;
+  times_.hachures = timer.Lap();
+}
+
+std::vector<GlSegment> PreviewModel::HachureSegments(bool fitTone) {
+  lines::HachureParams params = scene_.hachures;
+  params.fitTone = fitTone;
   hachureVisible_ = lines::DrawHachureStrokes(*job_.terrain.surface, mesh_, camera_, scene_.style,
-                                              scene_.hachures, scene_.mask)
+                                              params, scene_.mask)
                         .visible;
   return GlSegmentsOf(hachureVisible_, camera_, view_);
 }
@@ -239,7 +253,8 @@ void PreviewModel::Build(const mesh::TessellationParams& params) {
   adjacency_ = mesh::BuildVertexAdjacency(mesh_);
   std::vector<GlSegment> segments;
   if (hachures_ && !coarse_) {
-    segments = HachureSegments();
+    segments = HachureSegments(true);
+    fitDue_ = false;
     times_.hachures = timer.Lap();
   } else if (!mesh_.Empty()) {
     lines::StrokeSet silhouettes;

@@ -80,6 +80,10 @@ class PreviewModel {
   // A new style: grades the kept drainage edges anew on the GPU; with
   // hachures at full quality, runs the CPU's hachure stage again.
   void Restyle(const lines::StyleParams& style);
+  // A hachure restyle places the lines without the fit to the tone (a
+  // slider frame); FitHachures fits them, on the first frame without input.
+  bool FitDue() const { return fitDue_; }
+  void FitHachures();
   // style.method = "hachures": full-quality pages show DrawHachureStrokes'
   // visible strokes (what render draws); coarse pages the silhouettes only.
   bool hachures() const { return hachures_; }
@@ -162,7 +166,7 @@ class PreviewModel {
   void KeepResolvedView();
   // Whether the page is drawn by candidate lists for `style` (listed now when due).
   bool ListsReady(const GlStyle& style);
-  std::vector<GlSegment> HachureSegments();
+  std::vector<GlSegment> HachureSegments(bool fitTone);
 
   scene::Scene scene_;
   std::unique_ptr<terrain::Dem> dem_;  // opened once, read again by each Refresh
@@ -174,6 +178,7 @@ class PreviewModel {
   bool coarse_ = false;
   bool hachures_ = false;
   bool restyled_ = false;  // since the last Build
+  bool fitDue_ = false;    // the hachures on the page are not fitted to the tone yet
   bool candidateLists_ = true;
   int maskSupersample_ = 1;                       // of mask_ as drawn
   double coarseDensity_ = kCoarseFacetsPerPixel;  // Tessellate's facetsPerPixel for coarse frames

@@ -312,7 +312,7 @@ class Tracer {
         }
       }
     }
-    FitTone();
+    if (prm_.fitTone) FitTone();
     Emit(out);
   }
 

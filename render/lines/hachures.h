@@ -79,6 +79,9 @@ struct HachureParams {
   // The pens of the skeleton and the rivers (0: the hachures' pen): their
   // narrowest lines (render --machine: the pens [pens] maps them to).
   double skeletonPenMm = 0.0, riverPenMm = 0.0;
+  // The fit to the tone (Turk and Banks) after the placement; the preview
+  // leaves it out of its slider frames and fits once the sliders rest.
+  bool fitTone = true;
 };
 
 // The share of the page another pen's ink covers, averaged over a disc

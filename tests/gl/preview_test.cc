@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
@@ -174,6 +175,27 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
   EXPECT_NE(stats.find("\"method\": \"hachures\""), std::string::npos) << stats;
   EXPECT_NE(stats.find("\"restyle\": \"hachures recomputed on the CPU\""), std::string::npos)
       << stats;
+}
+
+// A slider frame places the hachures without the fit to the tone (fast); the
+// first frame without edits fits them, so the page rests on what render draws.
+TEST(Preview, HachuresAreFittedToTheToneOnceTheSlidersRest) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  std::string scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
+  test::RunResult p = Session(dir, scene, "5",
+                              "1 set light_azimuth 160\n"
+                              "2 set light_azimuth 170\n"
+                              "4 key S\n",
+                              {"--screenshot", dir.File("shot.png")});
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  const nlohmann::json stats = nlohmann::json::parse(ReadFile(dir.File("pv.json")));
+  EXPECT_EQ(stats.at("frames").at("restyle").at("count").get<int>(), 2);
+  EXPECT_EQ(stats.at("frames").at("fit").at("count").get<int>(), 1) << "one fit, after both";
+  test::RunResult r =
+      Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_GE(lines::InkIoU(Grey(ReadPng(dir.File("shot.png"))), ReadPng(dir.File("r.png"))), 0.97);
 }
 
 // The facets-per-pixel slider acts on a hachure scene too (its density
