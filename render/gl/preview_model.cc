@@ -205,22 +205,24 @@ void PreviewModel::Restyle(const lines::StyleParams& style) {
   restyled_ = true;
   if (cpuPage_) DrawCoarseStrokesOnCpu();
   if (!hachures_ || coarse_) return;
-  Timer timer;
-  std::vector<GlSegment> segments = HachureSegments(false);
-  segments_ = segments.size();
-  strokes_->Upload(std::move(segments), view_);
-  fitDue_ = true;
-  times_.hachures = timer.Lap();
+  PlaceHachures(false);
 }
 
 void PreviewModel::FitHachures() {
-  fitDue_ = false;
-  if (!hachures_ || coarse_) return;
+  if (!hachures_ || coarse_) {
+    fitDue_ = false;
+    return;
+  }
+  PlaceHachures(true);
+  pageCurrent_ = false;
+}
+
+void PreviewModel::PlaceHachures(bool fitTone) {
   Timer timer;
-  std::vector<GlSegment> segments = HachureSegments(true);
+  std::vector<GlSegment> segments = HachureSegments(fitTone);
   segments_ = segments.size();
   strokes_->Upload(std::move(segments), view_);
-  pageCurrent_ = false;
+  fitDue_ = !fitTone;
   times_.hachures = timer.Lap();
 }
 

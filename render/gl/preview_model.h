@@ -167,6 +167,8 @@ class PreviewModel {
   // Whether the page is drawn by candidate lists for `style` (listed now when due).
   bool ListsReady(const GlStyle& style);
   std::vector<GlSegment> HachureSegments(bool fitTone);
+  // The hachure stage run again and its strokes uploaded; the fit then due unless `fitTone`.
+  void PlaceHachures(bool fitTone);
 
   scene::Scene scene_;
   std::unique_ptr<terrain::Dem> dem_;  // opened once, read again by each Refresh

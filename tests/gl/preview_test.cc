@@ -145,17 +145,22 @@ TEST(Preview, RestyleIntoTheWindowShowsThePageBlitsPixels) {
   EXPECT_EQ(restyle.pixels, idle.pixels);
 }
 
+// A session over Figure 13's hachure scene made small (its path in `scene`),
+// ending in a screenshot shot.png.
+test::RunResult HachureSession(const test::ScratchDir& dir, std::string& scene,
+                               const std::string& frames, const std::string& events) {
+  scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
+  return Session(dir, scene, frames, events, {"--screenshot", dir.File("shot.png")});
+}
+
 // style.method = "hachures": the preview shows the hachure stage's strokes
 // (restyles run it again on the CPU), not drainage lines.
 TEST(Preview, HachureSceneShowsWhatRenderDraws) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
-  std::string scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
+  std::string scene;
   // A restyle, then S and E: the screenshot is of the restyled view.
-  test::RunResult p = Session(dir, scene, "4",
-                              "1 set light_azimuth 160\n"
-                              "2 key E\n",
-                              {"--screenshot", dir.File("shot.png")});
+  test::RunResult p = HachureSession(dir, scene, "4", "1 set light_azimuth 160\n2 key E\n");
   ASSERT_EQ(p.exitCode, 0) << p.err;
   test::RunResult r =
       Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")});
@@ -182,12 +187,9 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
 TEST(Preview, HachuresAreFittedToTheToneOnceTheSlidersRest) {
   ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
   test::ScratchDir dir;
-  std::string scene = SmallScene(dir, "scenes/fig13_hachures.toml", "hachures.toml");
-  test::RunResult p = Session(dir, scene, "5",
-                              "1 set light_azimuth 160\n"
-                              "2 set light_azimuth 170\n"
-                              "4 key S\n",
-                              {"--screenshot", dir.File("shot.png")});
+  std::string scene;
+  test::RunResult p = HachureSession(dir, scene, "5",
+                                     "1 set light_azimuth 160\n2 set light_azimuth 170\n4 key S\n");
   ASSERT_EQ(p.exitCode, 0) << p.err;
   const nlohmann::json stats = nlohmann::json::parse(ReadFile(dir.File("pv.json")));
   EXPECT_EQ(stats.at("frames").at("restyle").at("count").get<int>(), 2);
