@@ -104,6 +104,26 @@ TEST(Tessellate, FacetsAreAboutTheAskedScreenSizeAndDenseNearCoarseFar) {
   EXPECT_GT(farArea / farN, 2.0 * nearArea / nearN);
 }
 
+TEST(Tessellate, AMapStraightDownGetsTheAskedFacetSize) {
+  // Parallel rays: a patch's size and bend on the page do not depend on the
+  // eye's height (perspective from the eye asked zion_map for 44 M facets).
+  terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
+  for (double height : {1000.0, 30000.0}) {
+    terrain::ViewParams v = test::LookFrom({1500, 1500, height}, 0, -90, 40, {400, 250});
+    v.orthographic = true;
+    v.mapScale = 10000;
+    terrain::Camera cam(v, {0, 0});
+    mesh::TessellationStats stats;
+    mesh::SurfaceMesh m = mesh::Tessellate(s, cam, {}, &stats);
+    mesh::DepthRaster r = mesh::RasterizeDepth(m, cam, 1);
+    const double perPixel =
+        static_cast<double>(m.FacetCount()) / static_cast<double>(mesh::CoveredPixels(r));
+    EXPECT_GT(perPixel, 0.8) << height;
+    EXPECT_LT(perPixel, 1.25) << height;
+    EXPECT_EQ(stats.budgetFacets, 0u) << height;
+  }
+}
+
 TEST(Tessellate, SkipsWhatIsBehindOrBesideTheCamera) {
   terrain::BSplineSurface s = test::SurfaceOf(60, 60, 50.0, Hills);
   // In the middle, looking north and down.

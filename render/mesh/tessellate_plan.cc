@@ -255,6 +255,7 @@ void ApplyOccluder(const DepthRaster& occluderDepth, const terrain::BSplineSurfa
 }  // namespace
 
 glm::dvec2 ProjectClamped(const terrain::Camera& cam, const glm::dvec3& p) {
+  if (cam.orthographic()) return cam.Project(p).px;  // parallel rays: no depth to clamp
   glm::dvec3 d = p - cam.eye();
   double z = std::max(glm::dot(d, cam.forward()), cam.nearM());
   return {cam.width() / 2.0 + cam.focalPx() * glm::dot(d, cam.right()) / z,

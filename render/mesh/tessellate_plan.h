@@ -101,7 +101,7 @@ struct PatchPlans {
   OccluderBlocks occluder;   // empty without occlusion culling
 };
 
-// Projection with depth clamped to the near plane, so patches around the eye
+// Projection with depth clamped to the near plane (perspective), so patches around the eye
 // get large (capped) screen sizes instead of infinities.
 glm::dvec2 ProjectClamped(const terrain::Camera& cam, const glm::dvec3& p);
 
