@@ -90,6 +90,10 @@ RenderInput LoadRenderInput(const std::string& scenePath, const RenderOutputs& o
     ThrowUsage(
         "render: --backend gl draws style.method = \"drainage\" only; use --backend cpu "
         "for hachures");
+  if (in.gl && in.scene.view.orthographic)
+    ThrowUsage(
+        "render: --backend gl draws perspective views only; use --backend cpu for "
+        "view.projection = \"orthographic\"");
   return in;
 }
 
@@ -310,7 +314,10 @@ CommandSpec RenderSpec() {
                 kDefaultMachineHelp, "MACHINE.toml")
       .Describe("--plan", "the toolpath's plan as SVG (with --gcode)", "", "OUT.svg")
       .Describe("--tone", "the target tone, W / MW per pixel, as PNG", "", "OUT.png")
-      .Describe("--backend", "where the mask and the PNG are made: cpu or gl", "cpu", "cpu|gl")
+      .Describe("--backend",
+                "where the mask and the PNG are made: cpu, or gl for a perspective view drawn with "
+                "drainage",
+                "cpu", "cpu|gl")
       .Describe("--crs", "with a DEM instead of a scene: the CRS of a raster that has none", "",
                 "CRS");
   return spec;

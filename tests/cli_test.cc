@@ -225,6 +225,20 @@ TEST(CliRender, TwoOutputsOnOnePathAreRefused) {
   EXPECT_FALSE(test::FileExists(dir.File("d.svg")));
 }
 
+TEST(CliRender, TheGlBackendRefusesAMapViewItWouldMask) {
+  // The GL mask projects from the eye in perspective; an orthographic map
+  // drawn through it lost three quarters of its lines. Refused, naming the key.
+  ScratchDir dir;
+  const std::string scene =
+      dir.Write("map.toml", "extends = \"" + SourcePath("scenes/zion_map.toml") +
+                                "\"\n[style]\nmethod = \"drainage\"\n");
+  test::RunResult r = RunPenrelief({"render", scene, "-o", dir.File("m.svg"), "--backend", "gl"});
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("view.projection = \"orthographic\""), std::string::npos) << r.err;
+  EXPECT_FALSE(test::FileExists(dir.File("m.svg")));
+}
+
 TEST(CliDemo, RunsTheWholeChainIntoTheOutputFolder) {
   ScratchDir dir;
   test::RunResult r = RunPenrelief({"demo", "--out", dir.File("new/folder")});
