@@ -41,12 +41,12 @@ void PreviewModel::MoveCoarse(const terrain::ViewParams& view) {
     coarseDensity_ = std::clamp(coarse.facetsPerPixel * kCoarseFacetsPerPixel / perPixel,
                                 0.25 * kCoarseFacetsPerPixel, kCoarseFacetsPerPixel);
   const double mesh = timer.Lap();
-  if (coarseOnCpu_ && !hachures_ && job_.terrain.surface) {
+  if ((coarseOnCpu_ || camera_.orthographic()) && !hachures_ && job_.terrain.surface) {
     times_ = {};
     times_.mesh = mesh;
     cpuPage_ = true;
     pageCurrent_ = false;
-    DrawCoarseStrokesOnCpu();
+    DrawStrokesOnCpu();
     return;
   }
   coarseParams_ = coarse;
@@ -54,10 +54,10 @@ void PreviewModel::MoveCoarse(const terrain::ViewParams& view) {
   times_.mesh = mesh;
 }
 
-void PreviewModel::DrawCoarseStrokesOnCpu() {
+void PreviewModel::DrawStrokesOnCpu() {
   Timer timer;
   lines::MaskParams mask = scene_.mask;
-  mask.supersample = 1;  // as the GL coarse frames' mask
+  if (coarse_) mask.supersample = 1;  // as the GL coarse frames' mask
   cpuVisible_ = lines::DrawStrokes(mesh_, camera_, scene_.style, mask).visible;
   times_.mask = timer.Lap();
   segments_ = 0;
@@ -203,7 +203,7 @@ void PreviewModel::Restyle(const lines::StyleParams& style) {
   scene_.style = style;
   pageCurrent_ = false;
   restyled_ = true;
-  if (cpuPage_) DrawCoarseStrokesOnCpu();
+  if (cpuPage_) DrawStrokesOnCpu();
   if (!hachures_ || coarse_) return;
   PlaceHachures(false);
 }
@@ -292,6 +292,12 @@ void PreviewModel::Build(const mesh::TessellationParams& params) {
   strokes_->SetMask(*mask_);
   glFinish();
   times_.mask = timer.Lap();
+  // The GL mask projects in perspective from the eye: an orthographic view's
+  // drainage page is masked and drawn on the CPU, as render draws it.
+  if (camera_.orthographic() && !hachures_) {
+    cpuPage_ = true;
+    DrawStrokesOnCpu();
+  }
 }
 
 double PreviewModel::DrawPage() {

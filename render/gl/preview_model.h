@@ -157,7 +157,7 @@ class PreviewModel {
 
  private:
   void Build(const mesh::TessellationParams& params);
-  void DrawCoarseStrokesOnCpu();  // cpuVisible_ for the coarse mesh and the style
+  void DrawStrokesOnCpu();  // cpuVisible_ by the CPU mask (coarse frames: one sample a pixel)
   // The shown layers of `visible` inked into page() at `supersample` x its
   // pixels, area-averaged; with pens, each in its pen's colour.
   void DrawPageOnCpu(const lines::StrokeSet& visible, int supersample);
@@ -188,7 +188,7 @@ class PreviewModel {
   bool pageCurrent_ = false;
   bool listsDue_ = false;  // the next idle DrawPage starts the candidate lists
   bool coarseOnCpu_ = false;
-  bool cpuPage_ = false;         // this coarse frame's page is the CPU's (cpuVisible_)
+  bool cpuPage_ = false;  // the page is the CPU's (cpuVisible_): coarse frames, orthographic views
   lines::StrokeSet cpuVisible_;  // its visible strokes
   double penWidthPt_ = 0.0;
   std::vector<lines::SvgPen> pens_;

@@ -182,6 +182,28 @@ TEST(Preview, HachureSceneShowsWhatRenderDraws) {
       << stats;
 }
 
+// An orthographic map drawn with drainage: the GL mask projects in
+// perspective, so its page is masked on the CPU and shows what render draws
+// (through the GL mask it showed a quarter of the ink).
+TEST(Preview, AnOrthographicDrainageMapShowsWhatRenderDraws) {
+  ASSERT_NE(std::getenv("DISPLAY"), nullptr) << "run under xvfb-run -a";
+  test::ScratchDir dir;
+  const std::string scene = dir.Write(
+      "map.toml",
+      "extends = \"" + test::SourcePath("scenes/zion_map.toml") +
+          "\"\n[view]\nwidth_px = 277\nheight_px = 400\n[style]\nmethod = \"drainage\"\n");
+  test::RunResult p = Session(dir, scene, "3", "2 key S\n", {"--screenshot", dir.File("shot.png")});
+  ASSERT_EQ(p.exitCode, 0) << p.err;
+  test::RunResult r =
+      Render({dir.File("view.toml"), "-o", dir.File("r.svg"), "--png", dir.File("r.png")});
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  Image shot = Grey(ReadPng(dir.File("shot.png"))), ref = ReadPng(dir.File("r.png"));
+  ASSERT_EQ(shot.width, ref.width);
+  ASSERT_EQ(shot.height, ref.height);
+  EXPECT_GT(lines::InkedPixels(ref), 1000u);
+  EXPECT_GE(lines::InkIoU(shot, ref), 0.9);
+}
+
 // A slider frame places the hachures without the fit to the tone (fast); the
 // first frame without edits fits them, so the page rests on what render draws.
 TEST(Preview, HachuresAreFittedToTheToneOnceTheSlidersRest) {
