@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 
 #include "core/error.h"
@@ -231,17 +230,18 @@ bool AxesUniform(const GradedSpan& span) {
 // Adds level l's heights to the nodes it serves: a node's own level gives (1 -
 // t) of it, the next level up t; where one of the two is void the other
 // alone, where both are the node is void.
+template <typename ValueAt>
 void Blend(ControlGrid& g, const LevelNodes& at, int l, const std::vector<uint8_t>& level,
-           const std::vector<float>& up, const std::function<double(size_t, glm::dvec2)>& valueAt) {
+           const std::vector<float>& up, const ValueAt& valueAt) {
   for (int j = at.j0; j <= at.j1; ++j)
     for (int i = at.i0; i <= at.i1; ++i) {
       const size_t k = static_cast<size_t>(j) * g.nx + i;
       const double t = up[k];
       if (level[k] == l) {
-        const double v = valueAt(k, g.NodeXY(i, j));
+        const double v = valueAt(g.NodeXY(i, j));
         g.z[k] = t > 0 && !std::isnan(v) ? (1.0 - t) * v : v;
       } else if (level[k] + 1 == l && t > 0) {
-        const double v = valueAt(k, g.NodeXY(i, j));
+        const double v = valueAt(g.NodeXY(i, j));
         if (std::isnan(g.z[k]))
           g.z[k] = v;
         else if (std::isnan(v))
@@ -257,6 +257,12 @@ void Blend(ControlGrid& g, const LevelNodes& at, int l, const std::vector<uint8_
 ControlGrid ResampleGraded(const Dem& dem, const GradedSpan& span, const Box2& footprintBox,
                            std::vector<ReadReport>& reads) {
   const GradingRule& rule = span.rule;
+  // Axes at the finest spacing throughout: the uniform grid itself.
+  if (AxesUniform(span)) {
+    reads.emplace_back();
+    return dem.Resample({span.xs.front(), span.ys.front()}, static_cast<int>(span.xs.size()),
+                        static_cast<int>(span.ys.size()), rule.finestM, &reads.back());
+  }
   ControlGrid g;
   g.nx = static_cast<int>(span.xs.size());
   g.ny = static_cast<int>(span.ys.size());
@@ -268,20 +274,9 @@ ControlGrid ResampleGraded(const Dem& dem, const GradedSpan& span, const Box2& f
   std::vector<uint8_t> level(n);
   std::vector<float> up(n);
   const std::vector<LevelNodes> nodes = AssignLevels(g, rule, level, up);
-  // Axes at the finest spacing throughout: level 0 read over the grid is its heights.
-  const bool inPlace = AxesUniform(span);
-  if (inPlace) {
-    reads.emplace_back();
-    g.z = dem.Resample(g.origin, g.nx, g.ny, g.spacing, &reads.back()).z;
-  } else {
-    g.z.assign(n, kNaN);
-  }
+  g.z.assign(n, kNaN);
   for (int l = 0; l < rule.levels; ++l) {
     if (nodes[l].Empty()) continue;
-    if (l == 0 && inPlace) {
-      Blend(g, nodes[0], 0, level, up, [&](size_t k, glm::dvec2) { return g.z[k]; });
-      continue;
-    }
     // The finest level's nodes are on its lattice; a coarser one's are
     // bracketed by a node more all round.
     const double h = rule.SpacingOf(l);
@@ -289,7 +284,7 @@ ControlGrid ResampleGraded(const Dem& dem, const GradedSpan& span, const Box2& f
     const Box2 grown{nodes[l].crs.min - grow, nodes[l].crs.max + grow};
     reads.emplace_back();
     const ControlGrid lg = ReadLevel(dem, grown, footprintBox, h, reads.back());
-    Blend(g, nodes[l], l, level, up, [&](size_t, glm::dvec2 p) { return Bilinear(lg, p); });
+    Blend(g, nodes[l], l, level, up, [&](glm::dvec2 p) { return Bilinear(lg, p); });
   }
   return g;
 }

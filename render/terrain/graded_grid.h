@@ -71,8 +71,8 @@ GradedSpan ChooseGradedSpan(const Box2& boxCrs, const Box2& footprintBox, Gradin
 inline constexpr double kMaxNodePx = 64.0;
 
 // The heights at the span's nodes: each level read from the DEM at its
-// spacing (Dem::Resample over the nodes that use it; the whole grid at once
-// when both axes are at the finest spacing), and each node taking the level of
+// spacing (Dem::Resample over the nodes that use it; when both axes are at
+// the finest spacing, the uniform grid itself, xs and ys empty), and each node taking the level of
 // the coarser of its column's and row's steps, blended over the three nodes
 // where a step doubles (bilinear within each level's grid). Where one of a
 // node's two levels has no data the other alone; NaN where neither has. One

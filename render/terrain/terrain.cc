@@ -211,6 +211,17 @@ std::optional<Box2> ChooseCrop(const Camera& camera, const DemInfo& info, const 
   return RegionCrop(model.region, camera.originXY(), params);
 }
 
+// The node budget's warning: the nodes the view asked for at grid.spacing_m,
+// and the grid drawn instead (`drawnAt`: "at 100" or "with a finest spacing of 100").
+std::string BudgetWarning(double nodesAsked, const GridParams& params, const std::string& drawnAt,
+                          const TerrainModel& model, const std::string& path) {
+  return "the view needs " + Metres(nodesAsked) +
+         " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
+         ", more than grid.max_nodes = " + std::to_string(params.maxNodes) + "; drawn " + drawnAt +
+         " m (" + std::to_string(model.grid.nx) + " x " + std::to_string(model.grid.ny) +
+         " nodes) from " + model.levelReads[0].level + " of " + path;
+}
+
 // Reads model.grid over `crop`: one uniform spacing (grid.levels = 1) or graded
 // by distance from the eye (graded_grid.h). Returns the node budget's warning, if any.
 std::string ReadGrid(const Dem& dem, const Camera& camera, const GridParams& params,
@@ -225,12 +236,8 @@ std::string ReadGrid(const Dem& dem, const Camera& camera, const GridParams& par
     model.levelsUsed = 1;
     model.nodePx = 0.0;
     if (span.nodesAsked > 0)
-      budget = "the view needs " + Metres(span.nodesAsked) +
-               " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
-               ", more than grid.max_nodes = " + std::to_string(params.maxNodes) + "; drawn at " +
-               FormatNumber(span.spacing) + " m (" + std::to_string(span.nx) + " x " +
-               std::to_string(span.ny) + " nodes) from " + model.levelReads[0].level + " of " +
-               info.path;
+      budget = BudgetWarning(span.nodesAsked, params, "at " + FormatNumber(span.spacing), model,
+                             info.path);
   } else {
     // Never finer than half the data's resolution: more nodes would only interpolate it.
     double finest = params.spacingM;
@@ -242,12 +249,9 @@ std::string ReadGrid(const Dem& dem, const Camera& camera, const GridParams& par
     model.levelsUsed = LevelsUsed(model.grid);
     model.nodePx = span.rule.nodePx;
     if (span.rule.finestM > finest)
-      budget = "the view needs " + Metres(span.nodesAsked) +
-               " control nodes at grid.spacing_m = " + FormatNumber(params.spacingM) +
-               ", more than grid.max_nodes = " + std::to_string(params.maxNodes) +
-               "; drawn with a finest spacing of " + FormatNumber(span.rule.finestM) + " m (" +
-               std::to_string(model.grid.nx) + " x " + std::to_string(model.grid.ny) +
-               " nodes) from " + model.levelReads[0].level + " of " + info.path;
+      budget = BudgetWarning(span.nodesAsked, params,
+                             "with a finest spacing of " + FormatNumber(span.rule.finestM), model,
+                             info.path);
   }
   model.read = model.levelReads.front();
   return budget;
