@@ -126,22 +126,46 @@ class Tracer {
 
   // The visible surface point under a page position, with its tone.
   std::optional<Node> Lift(glm::dvec2 q) {
+    std::optional<glm::dvec2> uv = HitUnder(q, true);
+    return uv ? Check(*uv) : std::nullopt;
+  }
+
+  // The visible surface point under a page position with the target tone
+  // (ToneImage's, before what other strokes leave and the minimum tone).
+  std::optional<Node> TargetAt(glm::dvec2 q) {
+    std::optional<glm::dvec2> uv = HitUnder(q, false);
+    return uv ? Seen(*uv) : std::nullopt;
+  }
+
+  // The surface parameters of the ray through a page position where the
+  // depth raster sees terrain (a seed tried, in the stats, when `seed`).
+  std::optional<glm::dvec2> HitUnder(glm::dvec2 q, bool seed) {
     glm::dvec2 px = (q - pageOrigin_) / cam_.mmPerPx();
     double sx = px.x * depth_.supersample, sy = px.y * depth_.supersample;
     if (!(sx >= 0 && sy >= 0 && sx < depth_.width && sy < depth_.height)) return std::nullopt;
     float inv = depth_.invDepth[depth_.Index(static_cast<int>(sx), static_cast<int>(sy))];
     if (!(inv > 0)) return std::nullopt;
-    ++stats.seedsTried;
+    if (seed) ++stats.seedsTried;
     glm::dvec3 dir = cam_.RayDirection(px);
     std::optional<RayHit> hit =
         RefineRayHit(s_, cam_.RayOrigin(px), dir, 1.0 / inv / glm::dot(dir, cam_.forward()));
     if (!hit) return std::nullopt;
-    return Check(hit->uv);
+    return hit->uv;
   }
 
   // The node at uv when it may be drawn: visible, facing the eye, on the
   // page, dark enough; nullopt otherwise. Not tested against other lines.
   std::optional<Node> Check(glm::dvec2 uv) const {
+    std::optional<Node> n = Seen(uv);
+    if (!n) return std::nullopt;
+    if (others_) n->tone = ToneLeft(n->tone, others_->At(n->page));
+    if (!(n->tone >= prm_.minTone)) return std::nullopt;
+    return n;
+  }
+
+  // The node at uv with its target tone when the view sees it: visible,
+  // facing the eye, on the page.
+  std::optional<Node> Seen(glm::dvec2 uv) const {
     terrain::SurfacePoint sp = s_.Evaluate(uv.x, uv.y);
     terrain::ScreenPoint sc = cam_.Project(sp.p);
     if (!(sc.depth > cam_.nearM())) return std::nullopt;
@@ -152,9 +176,6 @@ class Tracer {
     if (!(n.page.x >= 0 && n.page.y >= 0 && n.page.x <= cam_.pageWidthMm() &&
           n.page.y <= cam_.pageHeightMm()))
       return std::nullopt;
-    if (targetOnly_) return n;
-    if (others_) n.tone = ToneLeft(n.tone, others_->At(n.page));
-    if (!(n.tone >= prm_.minTone)) return std::nullopt;
     return n;
   }
 
@@ -463,12 +484,10 @@ class Tracer {
     // (PageCoverage), is part of the ink.
     std::vector<float> target(cells, 0.0f), weight(cells, 0.0f), others(cells, 0.0f);
     seen_.assign(cells, 0);
-    const size_t tried = stats.seedsTried;
-    targetOnly_ = true;
     for (int y = 0; y < fitH_; ++y)
       for (int x = 0; x < fitW_; ++x) {
         const glm::dvec2 q((x + 0.5) * kFitCellMm, (y + 0.5) * kFitCellMm);
-        std::optional<Node> n = Lift(q);
+        std::optional<Node> n = TargetAt(q);
         if (!n) continue;
         const size_t i = static_cast<size_t>(y) * fitW_ + x;
         seen_[i] = 1;
@@ -476,8 +495,6 @@ class Tracer {
         if (n->tone >= prm_.minTone) target[i] = static_cast<float>(n->tone);
         if (others_) others[i] = static_cast<float>(others_->At(q));
       }
-    targetOnly_ = false;
-    stats.seedsTried = tried;
     Convolve(target, fitW_, fitH_);
     Convolve(weight, fitW_, fitH_);
     Window all;
@@ -763,7 +780,6 @@ class Tracer {
   std::vector<float> kernel_, resid_, grad_;
   std::vector<uint8_t> seen_;
   int fitW_ = 0, fitH_ = 0;
-  bool targetOnly_ = false;  // Check gives the target tone, ToneImage's, not what others leave
 };
 
 }  // namespace
