@@ -63,6 +63,10 @@ void WriteTerrainReport(JsonWriter& w, const scene::MeshJob& job) {
   w.Key("overview_resolutions_m").BeginArray();
   for (double r : d.overviewResolutionsM) w.Number(r, 3);
   w.EndArray();
+  w.Key("mosaic_tiles").Int(d.mosaicTiles);
+  w.Key("missing_files").BeginArray();
+  for (const std::string& f : d.missingFiles) w.String(f);
+  w.EndArray();
   w.EndObject();
 
   const terrain::ControlGrid& g = job.terrain.grid;

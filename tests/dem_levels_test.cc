@@ -204,6 +204,18 @@ TEST(DemLevels, ACloudOptimizedGeoTiffIsReadThroughAVirtualFileSystem) {
   }
 }
 
+// gdalbuildvrt ARGS OUT TILES...
+void BuildVrt(const std::string& out, const std::vector<std::string>& tiles,
+              std::vector<std::string> args) {
+  std::vector<const char*> names;
+  for (const std::string& t : tiles) names.push_back(t.c_str());
+  RunUtility<GDALBuildVRTOptions>(args, GDALBuildVRTOptionsNew, GDALBuildVRTOptionsFree,
+                                  [&](GDALBuildVRTOptions* o, int* err) {
+                                    return GDALBuildVRT(out.c_str(), static_cast<int>(names.size()),
+                                                        nullptr, names.data(), o, err);
+                                  });
+}
+
 // N57E011.hgt cut into 4 x 4 GeoTIFF tiles (gdal_translate -srcwin) and
 // mosaicked back (gdalbuildvrt): the tiles' paths, then the VRT's.
 std::vector<std::string> CutIntoTiles(const ScratchDir& dir) {
@@ -216,15 +228,8 @@ std::vector<std::string> CutIntoTiles(const ScratchDir& dir) {
                 {"-srcwin", std::to_string(300 * i), std::to_string(300 * j),
                  std::to_string(i == 3 ? 301 : 300), std::to_string(j == 3 ? 301 : 300)});
     }
-  std::vector<const char*> names;
-  for (const std::string& t : tiles) names.push_back(t.c_str());
   const std::string vrt = dir.File("mosaic.vrt");
-  std::vector<std::string> args;
-  RunUtility<GDALBuildVRTOptions>(args, GDALBuildVRTOptionsNew, GDALBuildVRTOptionsFree,
-                                  [&](GDALBuildVRTOptions* o, int* err) {
-                                    return GDALBuildVRT(vrt.c_str(), static_cast<int>(names.size()),
-                                                        nullptr, names.data(), o, err);
-                                  });
+  BuildVrt(vrt, tiles, {});
   tiles.push_back(vrt);
   return tiles;
 }
@@ -251,6 +256,76 @@ TEST(DemLevels, AVrtOfSixteenRealTilesIsTheSingleFile) {
   EXPECT_EQ(a.origin, b.origin);
   for (size_t k = 0; k < a.z.size(); ++k) ASSERT_EQ(a.z[k], b.z[k]) << k;
   EXPECT_EQ(one.mesh.FacetCount(), vrt.mesh.FacetCount());
+}
+
+// The nodes of `dem` at `spacing` over the middle of its footprint, read at
+// steps of 2, 3, 5 and 7 source pixels (N57E011 has 68 m cells), across the tiles' seams.
+std::vector<terrain::ControlGrid> GridsOf(const std::string& path) {
+  terrain::Dem dem = terrain::Dem::Open(test::DemAt(path));
+  const terrain::Box2& box = dem.info().footprintBox;
+  std::vector<terrain::ControlGrid> grids;
+  for (double spacing : {300.0, 420.0, 700.0, 1000.0}) {
+    const glm::dvec2 size = box.max - box.min;
+    const glm::dvec2 origin = box.min + 0.1 * size;
+    grids.push_back(dem.Resample(origin, static_cast<int>(0.8 * size.x / spacing),
+                                 static_cast<int>(0.8 * size.y / spacing), spacing));
+  }
+  return grids;
+}
+
+void ExpectSameGrids(const std::vector<terrain::ControlGrid>& a,
+                     const std::vector<terrain::ControlGrid>& b, const std::string& what) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t g = 0; g < a.size(); ++g) {
+    ASSERT_EQ(a[g].z.size(), b[g].z.size()) << what;
+    size_t same = 0;
+    for (size_t k = 0; k < a[g].z.size(); ++k)
+      same += a[g].z[k] == b[g].z[k] || (std::isnan(a[g].z[k]) && std::isnan(b[g].z[k]));
+    EXPECT_EQ(same, a[g].z.size()) << what << ", spacing " << a[g].spacing;
+  }
+}
+
+// A mosaic that only places whole tiles is read from the tiles themselves
+// (mosaic_tiles); it must give what GDAL gives for the VRT, which is its
+// copy as one GeoTIFF (gdal_translate VRT TIF), also where its tiles are of
+// another type than its own or have a NODATA other than its nodata. One
+// whose tiles overlap is left to GDAL.
+TEST(DemLevels, AMosaicIsReadTileByTileExactlyAsGdalReadsTheVrt) {
+  ScratchDir dir;
+  std::vector<std::string> files = CutIntoTiles(dir);
+  const std::string vrt = files.back();
+  files.pop_back();
+  const std::string asFloat = dir.File("float.vrt"), zeroVoid = dir.File("zero.vrt");
+  {  // gdalbuildvrt 3.6 has no -ot: the band's type is set in its XML
+    std::ifstream in(vrt);
+    std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string from = "VRTRasterBand dataType=\"Int16\"";
+    ASSERT_NE(xml.find(from), std::string::npos);
+    xml.replace(xml.find(from), from.size(), "VRTRasterBand dataType=\"Float32\"");
+    std::ofstream(asFloat) << xml;
+  }
+  BuildVrt(zeroVoid, files, {"-srcnodata", "0", "-vrtnodata", "-32768"});
+  for (const std::string& path : {vrt, asFloat, zeroVoid}) {
+    EXPECT_EQ(terrain::Dem::Open(test::DemAt(path)).info().mosaicTiles, 16) << path;
+    const std::string copy = path + ".tif";
+    Translate(path, copy, {});
+    EXPECT_EQ(terrain::Dem::Open(test::DemAt(copy)).info().mosaicTiles, 0);
+    ExpectSameGrids(GridsOf(path), GridsOf(copy), path);
+  }
+  // The single file the tiles were cut from reads the same as their mosaic.
+  ExpectSameGrids(GridsOf(vrt), GridsOf(SourcePath("data/N57E011.hgt")), "N57E011.hgt");
+  // A tile over the others: which shows is the VRT's to say, so GDAL reads it.
+  files.push_back(dir.File("over.tif"));
+  Translate(SourcePath("data/N57E011.hgt"), files.back(), {"-srcwin", "450", "450", "300", "300"});
+  const std::string over = dir.File("over.vrt");
+  BuildVrt(over, files, {});
+  EXPECT_EQ(terrain::Dem::Open(test::DemAt(over)).info().mosaicTiles, 0);
+  const std::vector<terrain::ControlGrid> a = GridsOf(over), b = GridsOf(vrt);
+  for (size_t g = 0; g < a.size(); ++g) {
+    size_t same = 0;
+    for (size_t k = 0; k < a[g].z.size(); ++k) same += a[g].z[k] == b[g].z[k];
+    EXPECT_GT(same, a[g].z.size() * 99 / 100);  // GDAL's decimation differs at some seams
+  }
 }
 
 TEST(DemLevels, AVrtWithAMissingTileDrawsTheRestAndNamesTheFile) {

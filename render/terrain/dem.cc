@@ -213,7 +213,10 @@ CellScan ScanCells(Dem::Impl& m) {
                          ? static_cast<int>(std::ceil(std::sqrt(static_cast<double>(level.width) *
                                                                 level.height / kSampleScanCells)))
                          : 1;
-    ScanRows s{DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step), {}, {}};
+    ScanRows s{DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step,
+                             level.overview < 0 ? m.mosaic.get() : nullptr),
+               {},
+               {}};
     CellScan scan;
     scan.sampled = sampled;
     if (SpikeThresholds(m, s, scan) && TallyCells(m, level, s, scan)) return scan;
@@ -286,6 +289,8 @@ void OpenRaster(Dem::Impl& m) {
   if (m.ds->GetRasterCount() < 1 || m.info.width < 1 || m.info.height < 1)
     ThrowData(path + ": the raster has no pixels");
   m.band = m.ds->GetRasterBand(1);
+  if (m.info.driver == "VRT") m.mosaic = Mosaic::Of(m.ds, path);
+  if (m.mosaic) m.info.mosaicTiles = static_cast<int>(m.mosaic->Tiles());
 }
 
 // Refuses colour images and complex pixels; reads nodata, scale and offset.

@@ -52,6 +52,7 @@ struct DemInfo {
   Box2 footprintBox;
   std::vector<double> overviewResolutionsM;  // the file's overviews, fine to coarse
   std::vector<std::string> missingFiles;     // tiles of a mosaic that are not there
+  int mosaicTiles = 0;  // tiles of a plain VRT mosaic, read directly (0: GDAL reads the raster)
 };
 
 // What one Dem::Resample read, and from which level of the file.

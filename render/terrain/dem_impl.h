@@ -56,6 +56,51 @@ struct SourceLevel {
 
 std::string Num(double v);
 
+// A VRT that only places whole tiles, as gdalbuildvrt writes a mosaic: each
+// source a same-size window of one band of a file, no scaling, no overlaps
+// (a source's NODATA pixels show the mosaic's nodata). Its rows are read from the tiles
+// themselves, so the values are the mosaic's, pixel for pixel: GDAL's VRT
+// reads a source with NODATA pixel by pixel (+29% on 16 tiles of a 5 m DEM),
+// and its own decimation picks other pixels at the seams than one file does.
+class Mosaic {
+ public:
+  // Null when `ds` is not such a mosaic (GDAL then reads it as any raster).
+  static std::unique_ptr<Mosaic> Of(GDALDataset* ds, const std::string& path);
+  Mosaic() = default;
+  Mosaic(const Mosaic&) = delete;
+  Mosaic& operator=(const Mosaic&) = delete;
+  ~Mosaic();
+
+  // Pixels x0 + step k (k < n) of each full-resolution row ys[r] into out[r n + k],
+  // raw values as GDAL gives them for the mosaic (its nodata where no tile
+  // is); false, with GDAL's message, when a tile cannot be read. The tiles are
+  // read on StageThreads() threads, each its own tiles. Adds the pixels read to `cells`.
+  bool ReadRows(const std::vector<int>& ys, int x0, int step, int n, double* out, size_t& cells,
+                std::string& why);
+
+  size_t Tiles() const { return tiles_.size(); }
+
+ private:
+  struct Tile {
+    std::string path;
+    int band = 1;
+    int dstX = 0, dstY = 0, w = 0, h = 0;  // where it lies on the mosaic
+    int srcX = 0, srcY = 0;                // its window's corner in the file
+    std::optional<double> noData;          // the source's NODATA
+    GDALDataset* ds = nullptr;             // opened on first read
+    bool sameType = false;                 // its band's type is the mosaic's
+  };
+  bool Open(Tile& t, std::string& why);
+  // Reads tile t's part of ReadRows' rows through `buf`.
+  bool ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int n, double* out,
+                std::vector<unsigned char>& buf, size_t& cells, std::string& why);
+
+  GDALRasterBand* vrtBand_ = nullptr;  // reads a tile of another type, exactly as the VRT does
+  GDALDataType type_ = GDT_Unknown;
+  double fill_ = 0.0;        // what GDAL gives where no tile lies
+  std::vector<Tile> tiles_;  // by dstY, then dstX
+};
+
 struct Dem::Impl {
   GDALDataset* ds = nullptr;  // the raster (for a mended VRT, the mended copy)
   GDALRasterBand* band = nullptr;
@@ -72,6 +117,8 @@ struct Dem::Impl {
   std::vector<SourceLevel> levels;  // the full band first, then overviews from fine to coarse
   // Overviews found damaged while reading, so later reads skip them.
   mutable std::vector<uint8_t> damaged;
+  // The full-resolution band read tile by tile, for a plain VRT mosaic.
+  std::unique_ptr<Mosaic> mosaic;
 
   ~Impl();
 
@@ -108,7 +155,8 @@ struct Dem::Impl {
 // it was chosen.
 class DecimatedRows {
  public:
-  DecimatedRows(GDALRasterBand* band, PixelWindow window, int step);
+  // With `mosaic` (the full-resolution level of a plain mosaic), rows are read from its tiles.
+  DecimatedRows(GDALRasterBand* band, PixelWindow window, int step, Mosaic* mosaic = nullptr);
   int outW() const { return outW_; }
   int outH() const { return outH_; }
   int step() const { return step_; }
@@ -128,6 +176,7 @@ class DecimatedRows {
   bool ReadChunk(int r0, std::string& why);
 
   GDALRasterBand* band_;
+  Mosaic* mosaic_;
   PixelWindow win_;
   int step_, outW_, outH_;
   bool gdalDecimates_;

@@ -24,8 +24,9 @@ constexpr double kAverageCells = 3.0;
 // Source pixels around the grid's outline read beyond it, for the warp's
 // kernel, besides two node spacings.
 constexpr int kWindowMarginPx = 8;
-// Cells per chunk of decimated rows.
+// Cells per chunk of decimated rows; of a mosaic's rows, whose tiles are read in parallel.
 constexpr int kChunkCells = 1 << 16;
+constexpr int kMosaicChunkCells = 1 << 18;
 
 struct GdalDatasetCloser {
   void operator()(GDALDataset* ds) const {
@@ -113,14 +114,16 @@ bool Dem::Impl::IsDropped(double raw) const {
   return z < keepMinM || z > keepMaxM;
 }
 
-DecimatedRows::DecimatedRows(GDALRasterBand* band, PixelWindow window, int step)
+DecimatedRows::DecimatedRows(GDALRasterBand* band, PixelWindow window, int step, Mosaic* mosaic)
     : band_(band),
+      mosaic_(mosaic),
       win_(window),
       step_(std::max(1, step)),
       outW_(std::max(1, window.w / step_)),
       outH_(std::max(1, window.h / step_)),
-      gdalDecimates_(band->GetOverviewCount() == 0 && window.w >= step_ && window.h >= step_),
-      chunkRows_(std::max(1, kChunkCells / outW_)) {}
+      gdalDecimates_(!mosaic && band->GetOverviewCount() == 0 && window.w >= step_ &&
+                     window.h >= step_),
+      chunkRows_(std::max(1, (mosaic ? kMosaicChunkCells : kChunkCells) / outW_)) {}
 
 bool DecimatedRows::ReadChunk(int r0, std::string& why) {
   GdalErrorScope errors;
@@ -132,6 +135,13 @@ bool DecimatedRows::ReadChunk(int r0, std::string& why) {
     err = band_->RasterIO(GF_Read, win_.x0, win_.y0 + step_ * r0, outW_ * step_, rows * step_,
                           chunk_.data(), outW_, rows, GDT_Float64, 0, 0);
     cellsRead_ += static_cast<size_t>(rows) * outW_ * step_;
+  } else if (mosaic_) {
+    std::vector<int> ys(static_cast<size_t>(rows));
+    for (int r = 0; r < rows; ++r) ys[r] = SourceRow(r0 + r);
+    if (!mosaic_->ReadRows(ys, SourceCol(0), step_, outW_, chunk_.data(), cellsRead_, why)) {
+      chunk0_ = -1;
+      return false;
+    }
   } else {
     row_.resize(static_cast<size_t>(win_.w));
     for (int r = 0; r < rows && err == CE_None; ++r) {
@@ -228,7 +238,7 @@ PixelWindow OnLevel(const PixelWindow& w, const Dem::Impl& m, const SourceLevel&
 // Float64 with NaN for voids and spikes. Null with `why` when GDAL cannot read it.
 OwnedDataset CopyWindow(const Dem::Impl& m, const SourceLevel& level, const PixelWindow& win,
                         int step, WarpSource& source, size_t& cellsRead, std::string& why) {
-  DecimatedRows rows(m.BandOf(level), win, step);
+  DecimatedRows rows(m.BandOf(level), win, step, level.overview < 0 ? m.mosaic.get() : nullptr);
   const int outW = rows.outW(), outH = rows.outH();
   const GDALDataType type = m.dropSpikes ? GDT_Float64 : m.band->GetRasterDataType();
   GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");

@@ -1,7 +1,10 @@
-// A VRT mosaic whose tiles are not all there: GDAL fails every read that
+// VRT mosaics. One whose tiles are not all there: GDAL fails every read that
 // touches a missing one, so the mosaic is reopened from its own XML without
 // those sources (their area becomes nodata) and each missing file is named.
+// One that only places whole tiles is read from its tiles directly (Mosaic).
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include <cpl_conv.h>
@@ -9,6 +12,7 @@
 #include <cpl_vsi.h>
 
 #include "core/error.h"
+#include "core/parallel.h"
 #include "render/terrain/dem_impl.h"
 
 namespace penrelief::terrain {
@@ -115,6 +119,195 @@ GDALDataset* MendVrt(GDALDataset* ds, const std::string& path, std::vector<std::
                      " missing (" + names + "); drawn without " +
                      (missing.size() == 1 ? "it" : "them"));
   return fixed;
+}
+
+namespace {
+
+// Largest mosaic read tile by tile (each tile stays open once read).
+constexpr size_t kMaxMosaicTiles = 1024;
+
+// An attribute or value that is a whole number, else nullopt.
+std::optional<int> WholeNumber(const CPLXMLNode* node, const char* key) {
+  const char* text = CPLGetXMLValue(node, key, nullptr);
+  if (!text || !*text) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (*end != '\0' || v != std::floor(v) || std::abs(v) > 1e9) return std::nullopt;
+  return static_cast<int>(v);
+}
+
+// The one raster band of the mosaic's XML that GDAL reads as band 1.
+const CPLXMLNode* FirstBand(const CPLXMLNode* root) {
+  for (const CPLXMLNode* n = root->psChild; n; n = n->psNext)
+    if (n->eType == CXT_Element && EQUAL(n->pszValue, "VRTRasterBand")) return n;
+  return nullptr;
+}
+
+// Children of a source that change no value: where the file is, and GDAL's notes on it.
+bool PlainSourceChild(const CPLXMLNode* n) {
+  for (const char* ok :
+       {"SourceFilename", "SourceBand", "SourceProperties", "SrcRect", "DstRect", "NODATA"})
+    if (EQUAL(n->pszValue, ok)) return true;
+  return false;
+}
+
+// Children of a band beside its sources that Mosaic::Read need not know:
+// the band's nodata, scale and offset are applied by the reader's caller.
+bool PlainBandChild(const CPLXMLNode* n) {
+  for (const char* ok : {"NoDataValue", "HideNoDataValue", "ColorInterp", "Description", "UnitType",
+                         "Offset", "Scale", "Metadata", "CategoryNames", "Histograms"})
+    if (EQUAL(n->pszValue, ok)) return true;
+  return false;
+}
+
+}  // namespace
+
+std::unique_ptr<Mosaic> Mosaic::Of(GDALDataset* ds, const std::string& path) {
+  char** md = ds->GetMetadata("xml:VRT");
+  if (!md || !md[0]) return nullptr;
+  XmlTree xml{CPLParseXMLString(md[0])};
+  const CPLXMLNode* root = xml.root ? CPLGetXMLNode(xml.root, "=VRTDataset") : nullptr;
+  if (!root || CPLGetXMLValue(root, "subClass", nullptr)) return nullptr;
+  const CPLXMLNode* band = FirstBand(root);
+  if (!band || CPLGetXMLValue(band, "subClass", nullptr) || ds->GetRasterCount() < 1)
+    return nullptr;
+  auto mosaic = std::make_unique<Mosaic>();
+  mosaic->vrtBand_ = ds->GetRasterBand(1);
+  mosaic->type_ = mosaic->vrtBand_->GetRasterDataType();
+  int hasNoData = 0;
+  const double noData = mosaic->vrtBand_->GetNoDataValue(&hasNoData);
+  mosaic->fill_ = hasNoData ? noData : 0.0;
+  const std::string dir = CPLGetPath(path.c_str());
+  const int width = ds->GetRasterXSize(), height = ds->GetRasterYSize();
+  for (const CPLXMLNode* n = band->psChild; n; n = n->psNext) {
+    if (n->eType != CXT_Element || PlainBandChild(n)) continue;
+    const bool complex = EQUAL(n->pszValue, "ComplexSource");
+    if (!complex && !EQUAL(n->pszValue, "SimpleSource")) return nullptr;
+    for (const CPLXMLNode* c = n->psChild; c; c = c->psNext)
+      if (c->eType == CXT_Element && !PlainSourceChild(c)) return nullptr;
+    const CPLXMLNode* file = CPLGetXMLNode(n, "SourceFilename");
+    const char* name = file ? CPLGetXMLValue(file, nullptr, nullptr) : nullptr;
+    const std::optional<int> sband = WholeNumber(n, "SourceBand");
+    const CPLXMLNode* src = CPLGetXMLNode(n, "SrcRect");
+    const CPLXMLNode* dst = CPLGetXMLNode(n, "DstRect");
+    if (!name || !*name || name[0] == '<' || !sband || !src || !dst) return nullptr;
+    Tile t;
+    const bool relative = CPLTestBool(CPLGetXMLValue(file, "relativeToVRT", "0"));
+    t.path = relative ? CPLFormFilename(dir.c_str(), name, nullptr) : name;
+    t.band = *sband;
+    // A source's pixels at its NODATA show what lies under them: the mosaic's nodata.
+    if (const char* nd = CPLGetXMLValue(n, "NODATA", nullptr)) t.noData = CPLAtof(nd);
+    const std::optional<int> sx = WholeNumber(src, "xOff"), sy = WholeNumber(src, "yOff"),
+                             sw = WholeNumber(src, "xSize"), sh = WholeNumber(src, "ySize"),
+                             dx = WholeNumber(dst, "xOff"), dy = WholeNumber(dst, "yOff"),
+                             dw = WholeNumber(dst, "xSize"), dh = WholeNumber(dst, "ySize");
+    if (!sx || !sy || !sw || !sh || !dx || !dy || !dw || !dh) return nullptr;
+    if (*sw != *dw || *sh != *dh || *dw < 1 || *dh < 1 || *sx < 0 || *sy < 0 || *dx < 0 ||
+        *dy < 0 || *dx + *dw > width || *dy + *dh > height)
+      return nullptr;
+    t.dstX = *dx, t.dstY = *dy, t.w = *dw, t.h = *dh, t.srcX = *sx, t.srcY = *sy;
+    mosaic->tiles_.push_back(std::move(t));
+    if (mosaic->tiles_.size() > kMaxMosaicTiles) return nullptr;
+  }
+  std::vector<Tile>& tiles = mosaic->tiles_;
+  if (tiles.empty()) return nullptr;
+  std::sort(tiles.begin(), tiles.end(), [](const Tile& a, const Tile& b) {
+    return a.dstY != b.dstY ? a.dstY < b.dstY : a.dstX < b.dstX;
+  });
+  // Overlapping tiles: which one shows depends on their order and nodata, so GDAL decides.
+  for (size_t i = 0; i < tiles.size(); ++i)
+    for (size_t j = i + 1; j < tiles.size() && tiles[j].dstY < tiles[i].dstY + tiles[i].h; ++j)
+      if (tiles[j].dstX < tiles[i].dstX + tiles[i].w && tiles[i].dstX < tiles[j].dstX + tiles[j].w)
+        return nullptr;
+  return mosaic;
+}
+
+Mosaic::~Mosaic() {
+  GdalErrorScope quiet;
+  for (Tile& t : tiles_)
+    if (t.ds) GDALClose(GDALDataset::ToHandle(t.ds));
+}
+
+bool Mosaic::Open(Tile& t, std::string& why) {
+  GdalErrorScope errors;
+  t.ds = GDALDataset::FromHandle(
+      GDALOpenEx(t.path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+  GDALRasterBand* b = t.ds && t.band >= 1 && t.band <= t.ds->GetRasterCount()
+                          ? t.ds->GetRasterBand(t.band)
+                          : nullptr;
+  if (!b || t.srcX + t.w > b->GetXSize() || t.srcY + t.h > b->GetYSize()) {
+    why = t.path + ": cannot read this tile of the mosaic" +
+          (errors.Message().empty() ? "" : " (" + errors.Message() + ")");
+    if (t.ds) GDALClose(GDALDataset::ToHandle(t.ds));
+    t.ds = nullptr;
+    return false;
+  }
+  t.sameType = b->GetRasterDataType() == type_;
+  return true;
+}
+
+bool Mosaic::ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int n, double* out,
+                      std::vector<unsigned char>& buf, size_t& cells, std::string& why) {
+  // Output columns [ca, cb) fall on this tile.
+  const int ca = std::max(0, (t.dstX - x0 + step - 1) / step);
+  const int cb = std::min(n, (t.dstX + t.w - x0 + step - 1) / step);
+  if (ca >= cb) return true;
+  const int first = x0 + step * ca;  // on the mosaic
+  const int count = step * (cb - 1 - ca) + 1;
+  const int size = GDALGetDataTypeSizeBytes(type_);
+  buf.resize(static_cast<size_t>(count) * size);
+  GdalErrorScope errors;
+  GDALRasterBand* band = t.sameType ? t.ds->GetRasterBand(t.band) : vrtBand_;
+  for (size_t r = 0; r < ys.size(); ++r) {
+    const int y = ys[r];
+    if (y < t.dstY || y >= t.dstY + t.h) continue;
+    // A tile of another type is read through the VRT, which converts it to its own.
+    const CPLErr err =
+        t.sameType ? band->RasterIO(GF_Read, first - t.dstX + t.srcX, y - t.dstY + t.srcY, count, 1,
+                                    buf.data(), count, 1, type_, 0, 0)
+                   : band->RasterIO(GF_Read, first, y, count, 1, buf.data(), count, 1, type_, 0, 0);
+    if (err != CE_None || !errors.Message().empty()) {
+      why = t.path + ": " + (errors.Message().empty() ? "cannot be read" : errors.Message());
+      return false;
+    }
+    double* row = out + r * n;
+    GDALCopyWords64(buf.data(), type_, step * size, row + ca, GDT_Float64, sizeof(double), cb - ca);
+    if (t.noData && t.sameType)
+      for (int c = ca; c < cb; ++c)
+        if (row[c] == *t.noData || (std::isnan(*t.noData) && std::isnan(row[c]))) row[c] = fill_;
+    cells += static_cast<size_t>(count);
+  }
+  return true;
+}
+
+bool Mosaic::ReadRows(const std::vector<int>& ys, int x0, int step, int n, double* out,
+                      size_t& cells, std::string& why) {
+  std::fill(out, out + ys.size() * n, fill_);
+  if (ys.empty()) return true;
+  const auto [yLo, yHi] = std::minmax_element(ys.begin(), ys.end());
+  const int x1 = x0 + step * (n - 1) + 1;  // one past the last pixel wanted
+  std::vector<Tile*> hits;
+  bool serial = false;
+  for (Tile& t : tiles_) {
+    if (t.dstY > *yHi) break;
+    if (*yLo >= t.dstY + t.h || t.dstX >= x1 || t.dstX + t.w <= x0) continue;
+    if (!t.ds && !Open(t, why)) return false;
+    hits.push_back(&t);
+    serial = serial || !t.sameType;  // the VRT's own band is for one thread at a time
+  }
+  const int threads = serial ? 1 : std::min<int>(StageThreads(), static_cast<int>(hits.size()));
+  std::vector<size_t> read(std::max(threads, 1), 0);
+  std::vector<std::string> failed(read.size());
+  ForEachChunk(hits.size(), threads, [&](size_t k, size_t begin, size_t end) {
+    std::vector<unsigned char> buf;
+    for (size_t h = begin; h < end && failed[k].empty(); ++h)
+      ReadTile(*hits[h], ys, x0, step, n, out, buf, read[k], failed[k]);
+  });
+  for (size_t k = 0; k < read.size(); ++k) {
+    cells += read[k];
+    if (!failed[k].empty() && why.empty()) why = failed[k];
+  }
+  return why.empty();
 }
 
 }  // namespace penrelief::terrain
