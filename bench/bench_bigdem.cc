@@ -93,7 +93,6 @@ void DeriveDems(const std::string& dir) {
   if (!fs::exists(at("n57_5m_cog.tif")))
     RunGdal("gdal_translate", {"-of", "COG", "-co", "COMPRESS=DEFLATE"}, {m5},
             at("n57_5m_cog.tif"));
-  if (fs::exists(at("n57_5m_16.vrt"))) return;
   GDALDatasetH ds = GDALOpen(m5.c_str(), GA_ReadOnly);
   if (!ds) ThrowData("penrelief_bench: cannot open " + m5);
   const int w = GDALGetRasterXSize(ds), h = GDALGetRasterYSize(ds);
@@ -112,7 +111,7 @@ void DeriveDems(const std::string& dir) {
                 {m5}, tile);
       tiles.push_back(tile);
     }
-  RunGdal("gdalbuildvrt", {}, tiles, at("n57_5m_16.vrt"));
+  if (!fs::exists(at("n57_5m_16.vrt"))) RunGdal("gdalbuildvrt", {}, tiles, at("n57_5m_16.vrt"));
 }
 
 // The across view's scene over `dem` at `spacing` (empty: the scene's 50 m),
