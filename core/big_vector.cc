@@ -3,33 +3,87 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <map>
 #include <mutex>
 
 namespace penrelief {
 namespace {
 
 constexpr size_t kHuge = size_t{1} << 21;
-constexpr size_t kCacheLimit = size_t{768} << 20;  // bytes kept for reuse at most
+constexpr size_t kArenaBytes = size_t{1} << 36;   // address space reserved, not memory
+constexpr size_t kKeptLimit = size_t{768} << 20;  // freed bytes kept populated at most
 
-struct CachedBlock {
-  void* p;
-  size_t bytes;  // rounded size
-};
-
-struct BlockCache {
+// One reserved range of 2 MiB pages. Blocks are runs of pages, first fit
+// from the bottom; a freed run joins its free neighbours, so a later block
+// of another size reuses the pages (already populated) of several.
+struct Arena {
   std::mutex mutex;
-  std::vector<CachedBlock> blocks;  // free, ready for reuse
-  std::vector<CachedBlock> live;    // handed out, with their real sizes
-  size_t total = 0;                 // bytes in `blocks`
+  char* base = nullptr;  // null where the range could not be reserved
+  size_t pages = 0;
+  size_t top = 0;                 // pages from here up have never been handed out
+  std::map<size_t, size_t> free;  // first page -> run length, below top
+  size_t kept = 0;                // freed pages not given back to the kernel (about)
+
+  Arena() {
+    void* p = mmap(nullptr, kArenaBytes + kHuge, PROT_READ | PROT_WRITE,
+                   MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    if (p == MAP_FAILED) return;
+    const uintptr_t aligned = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) / kHuge * kHuge;
+    base = reinterpret_cast<char*>(aligned);
+    pages = kArenaBytes / kHuge;
+    madvise(base, kArenaBytes, MADV_HUGEPAGE);
+  }
+
+  bool Holds(const void* p) const {
+    const char* c = static_cast<const char*>(p);
+    return base && c >= base && c < base + pages * kHuge;
+  }
+
+  // A run of n pages, or null when the range is full (or was never reserved).
+  void* Take(size_t n) {
+    for (auto it = free.begin(); it != free.end(); ++it) {
+      if (it->second < n) continue;
+      const size_t first = it->first, len = it->second;
+      free.erase(it);
+      if (len > n) free.emplace(first + n, len - n);
+      kept -= std::min(kept, n);
+      return base + first * kHuge;
+    }
+    if (!base || top + n > pages) return nullptr;
+    top += n;
+    return base + (top - n) * kHuge;
+  }
+
+  void Give(void* p, size_t n) {
+    size_t first = static_cast<size_t>(static_cast<char*>(p) - base) / kHuge;
+    if ((kept + n) * kHuge > kKeptLimit)
+      madvise(p, n * kHuge, MADV_DONTNEED);  // the pages go back; the run stays reserved
+    else
+      kept += n;
+    auto next = free.lower_bound(first);
+    if (next != free.end() && next->first == first + n) {
+      n += next->second;
+      next = free.erase(next);
+    }
+    if (next != free.begin()) {
+      auto prev = std::prev(next);
+      if (prev->first + prev->second == first) {
+        prev->second += n;
+        return;
+      }
+    }
+    free.emplace(first, n);
+  }
 };
 
-BlockCache& Cache() {
-  static BlockCache* cache = new BlockCache;  // never destroyed: blocks live to exit
-  return *cache;
+Arena& TheArena() {
+  static Arena* arena = new Arena;  // never destroyed: blocks live to exit
+  return *arena;
 }
 
-size_t Rounded(size_t bytes) {
-  return (bytes + kHuge - 1) / kHuge * kHuge;
+size_t Pages(size_t bytes) {
+  return (bytes + kHuge - 1) / kHuge;
 }
 
 }  // namespace
@@ -40,47 +94,26 @@ void* AllocateBig(size_t bytes) {
     if (!p) throw std::bad_alloc();
     return p;
   }
-  size_t rounded = Rounded(bytes);
-  BlockCache& c = Cache();
-  std::lock_guard<std::mutex> lock(c.mutex);
-  // Best fit among free blocks no more than twice the size asked for.
-  auto best = c.blocks.end();
-  for (auto it = c.blocks.begin(); it != c.blocks.end(); ++it)
-    if (it->bytes >= rounded && it->bytes <= 2 * rounded &&
-        (best == c.blocks.end() || it->bytes < best->bytes))
-      best = it;
-  if (best != c.blocks.end()) {
-    CachedBlock b = *best;
-    c.total -= b.bytes;
-    c.blocks.erase(best);
-    c.live.push_back(b);
-    return b.p;
+  Arena& a = TheArena();
+  {
+    std::lock_guard<std::mutex> lock(a.mutex);
+    if (void* p = a.Take(Pages(bytes))) return p;
   }
-  void* p = std::aligned_alloc(kHuge, rounded);
+  void* p = std::aligned_alloc(kHuge, Pages(bytes) * kHuge);
   if (!p) throw std::bad_alloc();
-  madvise(p, rounded, MADV_HUGEPAGE);
-  c.live.push_back({p, rounded});
+  madvise(p, Pages(bytes) * kHuge, MADV_HUGEPAGE);
   return p;
 }
 
 void FreeBig(void* p, size_t bytes) {
   if (!p) return;
-  if (bytes < kHuge) {
+  Arena& a = TheArena();
+  if (bytes < kHuge || !a.Holds(p)) {
     std::free(p);
     return;
   }
-  BlockCache& c = Cache();
-  std::lock_guard<std::mutex> lock(c.mutex);
-  auto it =
-      std::find_if(c.live.begin(), c.live.end(), [&](const CachedBlock& b) { return b.p == p; });
-  CachedBlock block = it != c.live.end() ? *it : CachedBlock{p, Rounded(bytes)};
-  if (it != c.live.end()) c.live.erase(it);
-  if (c.total + block.bytes > kCacheLimit) {
-    std::free(p);
-    return;
-  }
-  c.blocks.push_back(block);
-  c.total += block.bytes;
+  std::lock_guard<std::mutex> lock(a.mutex);
+  a.Give(p, Pages(bytes));
 }
 
 }  // namespace penrelief

@@ -1,9 +1,10 @@
 // Vectors for large per-vertex and per-sample arrays. Blocks of 2 MiB or more
-// are 2 MiB aligned, advised as transparent huge pages, and recycled through a
-// small cache instead of being returned to the kernel: the stages allocate and
-// free arrays of similar sizes in turn, and first-touch page faults and page
-// zeroing otherwise dominated them (mesh stage: 0.66 s with plain 4 KiB pages,
-// 0.30 s with huge pages).
+// are runs of 2 MiB pages in one reserved range of address space, advised as
+// transparent huge pages; a freed run stays populated (up to a limit) and
+// joins its free neighbours, so the stages, which allocate and free arrays of
+// similar sizes in turn, reuse pages instead of faulting and zeroing new ones
+// (first-touch page faults and zeroing dominated them: mesh stage 0.66 s with
+// plain 4 KiB pages, 0.30 s with huge pages).
 #pragma once
 
 #include <cstddef>

@@ -20,6 +20,7 @@ add_executable(penrelief_tests
   messages_test.cc
   dem_test.cc
   atomic_file_test.cc
+  big_vector_test.cc
   data_dir_test.cc
   dem_ingest_test.cc
   dem_levels_test.cc
