@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <mutex>
 
@@ -18,14 +19,25 @@ constexpr size_t kKeptLimit = size_t{768} << 20;  // freed bytes kept populated 
 // from the bottom; a freed run joins its free neighbours, so a later block
 // of another size reuses the pages (already populated) of several.
 struct Arena {
+  // A free run: its pages, and how many of them are still populated (which
+  // ones is not known; a run cut in two keeps them in its first part).
+  struct Run {
+    size_t pages, kept;
+  };
   std::mutex mutex;
   char* base = nullptr;  // null where the range could not be reserved
   size_t pages = 0;
-  size_t top = 0;                 // pages from here up have never been handed out
-  std::map<size_t, size_t> free;  // first page -> run length, below top
-  size_t kept = 0;                // freed pages not given back to the kernel (about)
+  size_t top = 0;              // pages from here up have never been handed out
+  std::map<size_t, Run> free;  // first page -> run, below top
+  size_t kept = 0;             // the runs' kept pages
 
   Arena() {
+    // Under strict overcommit the reservation would be charged in full: use the C heap.
+    if (std::FILE* f = std::fopen("/proc/sys/vm/overcommit_memory", "r")) {
+      const int mode = std::fgetc(f);
+      std::fclose(f);
+      if (mode == '2') return;
+    }
     void* p = mmap(nullptr, kArenaBytes + kHuge, PROT_READ | PROT_WRITE,
                    MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
     if (p == MAP_FAILED) return;
@@ -43,11 +55,13 @@ struct Arena {
   // A run of n pages, or null when the range is full (or was never reserved).
   void* Take(size_t n) {
     for (auto it = free.begin(); it != free.end(); ++it) {
-      if (it->second < n) continue;
-      const size_t first = it->first, len = it->second;
+      if (it->second.pages < n) continue;
+      const size_t first = it->first;
+      const Run run = it->second;
       free.erase(it);
-      if (len > n) free.emplace(first + n, len - n);
-      kept -= std::min(kept, n);
+      const size_t taken = std::min(run.kept, n);
+      kept -= taken;
+      if (run.pages > n) free.emplace(first + n, Run{run.pages - n, run.kept - taken});
       return base + first * kHuge;
     }
     if (!base || top + n > pages) return nullptr;
@@ -56,24 +70,28 @@ struct Arena {
   }
 
   void Give(void* p, size_t n) {
-    size_t first = static_cast<size_t>(static_cast<char*>(p) - base) / kHuge;
-    if ((kept + n) * kHuge > kKeptLimit)
+    const size_t first = static_cast<size_t>(static_cast<char*>(p) - base) / kHuge;
+    Run run{n, n};
+    if ((kept + n) * kHuge > kKeptLimit) {
       madvise(p, n * kHuge, MADV_DONTNEED);  // the pages go back; the run stays reserved
-    else
-      kept += n;
+      run.kept = 0;
+    }
+    kept += run.kept;
     auto next = free.lower_bound(first);
     if (next != free.end() && next->first == first + n) {
-      n += next->second;
+      run.pages += next->second.pages;
+      run.kept += next->second.kept;
       next = free.erase(next);
     }
     if (next != free.begin()) {
       auto prev = std::prev(next);
-      if (prev->first + prev->second == first) {
-        prev->second += n;
+      if (prev->first + prev->second.pages == first) {
+        prev->second.pages += run.pages;
+        prev->second.kept += run.kept;
         return;
       }
     }
-    free.emplace(first, n);
+    free.emplace(first, run);
   }
 };
 
@@ -114,6 +132,12 @@ void FreeBig(void* p, size_t bytes) {
   }
   std::lock_guard<std::mutex> lock(a.mutex);
   a.Give(p, Pages(bytes));
+}
+
+size_t BigBytesKept() {
+  Arena& a = TheArena();
+  std::lock_guard<std::mutex> lock(a.mutex);
+  return a.kept * kHuge;
 }
 
 }  // namespace penrelief

@@ -18,6 +18,9 @@ namespace penrelief {
 void* AllocateBig(size_t bytes);
 // Returns a block from AllocateBig of the same `bytes`.
 void FreeBig(void* p, size_t bytes);
+// Freed bytes kept populated for reuse: at most 768 MiB, past which freed pages go back to the
+// kernel.
+size_t BigBytesKept();
 
 template <typename T>
 struct HugePageAllocator {

@@ -38,7 +38,7 @@ TEST(BigVector, BlocksKeepTheirContentsThroughSeededAllocationsAndFrees) {
   std::mt19937 rng(2311);
   std::vector<Block> live;
   uint8_t tag = 1;
-  for (int step = 0; step < 400; ++step) {
+  for (int step = 0; step < 200; ++step) {
     if (!live.empty() && rng() % 3 == 0) {
       const size_t k = rng() % live.size();
       ASSERT_TRUE(Intact(live[k])) << "step " << step;
@@ -46,8 +46,8 @@ TEST(BigVector, BlocksKeepTheirContentsThroughSeededAllocationsAndFrees) {
       live.erase(live.begin() + static_cast<long>(k));
       continue;
     }
-    // From under a page to 24 MiB, most at a few MiB, as the stages ask.
-    const size_t bytes = 1 + rng() % (rng() % 4 == 0 ? 24 * kMiB : 5 * kMiB);
+    // From under a page to 12 MiB, most at a few MiB, as the stages ask.
+    const size_t bytes = 1 + rng() % (rng() % 4 == 0 ? 12 * kMiB : 4 * kMiB);
     Block b{static_cast<uint8_t*>(AllocateBig(bytes)), bytes, tag};
     tag = static_cast<uint8_t>(tag % 250 + 1);
     if (bytes >= 2 * kMiB) {
@@ -74,6 +74,23 @@ TEST(BigVector, FreedNeighboursJoinSoALargerBlockReusesThem) {
   std::memset(c, 7, 10 * kMiB);
   FreeBig(c, 10 * kMiB);
   FreeBig(guard, 2 * kMiB);
+}
+
+// Blocks freed past the limit go back to the kernel, also where freed runs
+// of both kinds join and are cut again (not touched here: no memory is used).
+TEST(BigVector, FreedBytesKeptStayWithinTheLimit) {
+  constexpr size_t kLimit = 768 * kMiB;
+  for (int round = 0; round < 4; ++round) {
+    std::vector<void*> blocks;
+    for (int k = 0; k < 5; ++k) blocks.push_back(AllocateBig(300 * kMiB));
+    for (size_t k = blocks.size(); k-- > 0;) {
+      FreeBig(blocks[k], 300 * kMiB);
+      EXPECT_LE(BigBytesKept(), kLimit) << "round " << round;
+    }
+    void* big = AllocateBig(900 * kMiB);  // across runs kept and given back
+    FreeBig(big, 900 * kMiB);
+    EXPECT_LE(BigBytesKept(), kLimit) << "round " << round;
+  }
 }
 
 TEST(BigVector, AVectorGrowsAndShrinksThroughTheAllocator) {

@@ -288,8 +288,9 @@ void ExpectSameGrids(const std::vector<terrain::ControlGrid>& a,
 // A mosaic that only places whole tiles is read from the tiles themselves
 // (mosaic_tiles); it must give what GDAL gives for the VRT, which is its
 // copy as one GeoTIFF (gdal_translate VRT TIF), also where its tiles are of
-// another type than its own or have a NODATA other than its nodata. One
-// whose tiles overlap is left to GDAL.
+// another type than its own, have a NODATA other than its nodata (float ones
+// too), or leave a hole. One whose tiles overlap, or whose nodata is hidden,
+// is left to GDAL.
 TEST(DemLevels, AMosaicIsReadTileByTileExactlyAsGdalReadsTheVrt) {
   ScratchDir dir;
   std::vector<std::string> files = CutIntoTiles(dir);
@@ -305,8 +306,22 @@ TEST(DemLevels, AMosaicIsReadTileByTileExactlyAsGdalReadsTheVrt) {
     std::ofstream(asFloat) << xml;
   }
   BuildVrt(zeroVoid, files, {"-srcnodata", "0", "-vrtnodata", "-32768"});
-  for (const std::string& path : {vrt, asFloat, zeroVoid}) {
-    EXPECT_EQ(terrain::Dem::Open(test::DemAt(path)).info().mosaicTiles, 16) << path;
+  // A hole where a tile is left out reads as the mosaic's nodata.
+  const std::string holed = dir.File("holed.vrt");
+  std::vector<std::string> fifteen = files;
+  fifteen.erase(fifteen.begin() + 6);
+  BuildVrt(holed, fifteen, {});
+  // Float tiles with a float NODATA, which GDAL compares with a tolerance: read through the VRT.
+  std::vector<std::string> floats;
+  for (size_t k = 0; k < 4; ++k) {
+    floats.push_back(dir.File("f_" + std::to_string(k) + ".tif"));
+    Translate(files[k], floats.back(), {"-ot", "Float32", "-a_nodata", "-3.4028235e+38"});
+  }
+  const std::string floatTiles = dir.File("float_tiles.vrt");
+  BuildVrt(floatTiles, floats, {"-srcnodata", "0", "-vrtnodata", "-3.4028235e+38"});
+  for (const auto& [path, tiles] : std::vector<std::pair<std::string, int>>{
+           {vrt, 16}, {asFloat, 16}, {zeroVoid, 16}, {holed, 15}, {floatTiles, 4}}) {
+    EXPECT_EQ(terrain::Dem::Open(test::DemAt(path)).info().mosaicTiles, tiles) << path;
     const std::string copy = path + ".tif";
     Translate(path, copy, {});
     EXPECT_EQ(terrain::Dem::Open(test::DemAt(copy)).info().mosaicTiles, 0);
@@ -314,6 +329,10 @@ TEST(DemLevels, AMosaicIsReadTileByTileExactlyAsGdalReadsTheVrt) {
   }
   // The single file the tiles were cut from reads the same as their mosaic.
   ExpectSameGrids(GridsOf(vrt), GridsOf(SourcePath("data/N57E011.hgt")), "N57E011.hgt");
+  // A hidden nodata value still fills the holes: GDAL reads such a mosaic.
+  const std::string hidden = dir.File("hidden.vrt");
+  BuildVrt(hidden, fifteen, {"-hidenodata"});
+  EXPECT_EQ(terrain::Dem::Open(test::DemAt(hidden)).info().mosaicTiles, 0);
   // A tile over the others: which shows is the VRT's to say, so GDAL reads it.
   files.push_back(dir.File("over.tif"));
   Translate(SourcePath("data/N57E011.hgt"), files.back(), {"-srcwin", "450", "450", "300", "300"});

@@ -123,6 +123,10 @@ void ExtractSilhouettes(const mesh::SurfaceMesh& mesh, const BigVector<uint8_t>&
   };
   std::vector<uint32_t> fwd, back;
   std::vector<glm::dvec3> pts;
+  // A chain of m edges has m + 1 points: room for them all at once, so the
+  // form lines already in `out` are not copied into arrays twice their size.
+  out.world.reserve(out.world.size() + 2 * silEdges.size());
+  out.widthPt.reserve(out.widthPt.size() + 2 * silEdges.size());
   for (uint32_t k = 0; k < silEdges.size(); ++k) {
     if (used[k]) continue;
     const mesh::MeshEdge& me = mesh.edges[silEdges[k]];

@@ -87,10 +87,13 @@ class Mosaic {
     int dstX = 0, dstY = 0, w = 0, h = 0;  // where it lies on the mosaic
     int srcX = 0, srcY = 0;                // its window's corner in the file
     std::optional<double> noData;          // the source's NODATA
-    GDALDataset* ds = nullptr;             // opened on first read
-    bool sameType = false;                 // its band's type is the mosaic's
+    bool opened = false;                   // on first read
+    bool direct = false;                   // read from the file itself, else through the VRT
+    GDALDataset* ds = nullptr;             // when direct
   };
-  bool Open(Tile& t, std::string& why);
+  // Opens a tile; it is read directly only where that gives the VRT's own
+  // values: the same type, a NODATA compared exactly, the window inside the file.
+  void Open(Tile& t);
   // Reads tile t's part of ReadRows' rows through `buf`.
   bool ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int n, double* out,
                 std::vector<unsigned char>& buf, size_t& cells, std::string& why);

@@ -123,8 +123,9 @@ GDALDataset* MendVrt(GDALDataset* ds, const std::string& path, std::vector<std::
 
 namespace {
 
-// Largest mosaic read tile by tile (each tile stays open once read).
-constexpr size_t kMaxMosaicTiles = 1024;
+// Largest mosaic read tile by tile: each tile stays open once read, beside
+// GDAL's own pool of up to 100 files, well within the usual 1024 descriptors.
+constexpr size_t kMaxMosaicTiles = 256;
 
 // An attribute or value that is a whole number, else nullopt.
 std::optional<int> WholeNumber(const CPLXMLNode* node, const char* key) {
@@ -151,11 +152,11 @@ bool PlainSourceChild(const CPLXMLNode* n) {
   return false;
 }
 
-// Children of a band beside its sources that Mosaic::Read need not know:
+// Children of a band beside its sources that Mosaic::ReadRows need not know:
 // the band's nodata, scale and offset are applied by the reader's caller.
 bool PlainBandChild(const CPLXMLNode* n) {
-  for (const char* ok : {"NoDataValue", "HideNoDataValue", "ColorInterp", "Description", "UnitType",
-                         "Offset", "Scale", "Metadata", "CategoryNames", "Histograms"})
+  for (const char* ok : {"NoDataValue", "ColorInterp", "Description", "UnitType", "Offset", "Scale",
+                         "Metadata", "CategoryNames", "Histograms"})
     if (EQUAL(n->pszValue, ok)) return true;
   return false;
 }
@@ -193,10 +194,11 @@ std::unique_ptr<Mosaic> Mosaic::Of(GDALDataset* ds, const std::string& path) {
     if (!name || !*name || name[0] == '<' || !sband || !src || !dst) return nullptr;
     Tile t;
     const bool relative = CPLTestBool(CPLGetXMLValue(file, "relativeToVRT", "0"));
-    t.path = relative ? CPLFormFilename(dir.c_str(), name, nullptr) : name;
+    t.path = relative ? CPLProjectRelativeFilename(dir.c_str(), name) : name;
     t.band = *sband;
-    // A source's pixels at its NODATA show what lies under them: the mosaic's nodata.
-    if (const char* nd = CPLGetXMLValue(n, "NODATA", nullptr)) t.noData = CPLAtof(nd);
+    // A complex source's pixels at its NODATA show what lies under them: the mosaic's nodata.
+    if (const char* nd = complex ? CPLGetXMLValue(n, "NODATA", nullptr) : nullptr)
+      t.noData = CPLAtof(nd);
     const std::optional<int> sx = WholeNumber(src, "xOff"), sy = WholeNumber(src, "yOff"),
                              sw = WholeNumber(src, "xSize"), sh = WholeNumber(src, "ySize"),
                              dx = WholeNumber(dst, "xOff"), dy = WholeNumber(dst, "yOff"),
@@ -228,22 +230,24 @@ Mosaic::~Mosaic() {
     if (t.ds) GDALClose(GDALDataset::ToHandle(t.ds));
 }
 
-bool Mosaic::Open(Tile& t, std::string& why) {
-  GdalErrorScope errors;
+void Mosaic::Open(Tile& t) {
+  t.opened = true;
+  GdalErrorScope quiet;  // a tile that does not open is the VRT's to read, or to fail on
   t.ds = GDALDataset::FromHandle(
       GDALOpenEx(t.path.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
   GDALRasterBand* b = t.ds && t.band >= 1 && t.band <= t.ds->GetRasterCount()
                           ? t.ds->GetRasterBand(t.band)
                           : nullptr;
-  if (!b || t.srcX + t.w > b->GetXSize() || t.srcY + t.h > b->GetYSize()) {
-    why = t.path + ": cannot read this tile of the mosaic" +
-          (errors.Message().empty() ? "" : " (" + errors.Message() + ")");
-    if (t.ds) GDALClose(GDALDataset::ToHandle(t.ds));
+  // GDAL compares a source's NODATA in a float working type, with a
+  // tolerance: only for these types is an exact comparison the same.
+  const bool exactNoData =
+      !t.noData || type_ == GDT_Byte || type_ == GDT_Int16 || type_ == GDT_UInt16;
+  t.direct = b && b->GetRasterDataType() == type_ && exactNoData && t.srcX + t.w <= b->GetXSize() &&
+             t.srcY + t.h <= b->GetYSize();
+  if (!t.direct && t.ds) {
+    GDALClose(GDALDataset::ToHandle(t.ds));
     t.ds = nullptr;
-    return false;
   }
-  t.sameType = b->GetRasterDataType() == type_;
-  return true;
 }
 
 bool Mosaic::ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int n, double* out,
@@ -257,22 +261,22 @@ bool Mosaic::ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int
   const int size = GDALGetDataTypeSizeBytes(type_);
   buf.resize(static_cast<size_t>(count) * size);
   GdalErrorScope errors;
-  GDALRasterBand* band = t.sameType ? t.ds->GetRasterBand(t.band) : vrtBand_;
+  GDALRasterBand* band = t.direct ? t.ds->GetRasterBand(t.band) : vrtBand_;
   for (size_t r = 0; r < ys.size(); ++r) {
     const int y = ys[r];
     if (y < t.dstY || y >= t.dstY + t.h) continue;
-    // A tile of another type is read through the VRT, which converts it to its own.
+    // Any other tile is read through the VRT, which converts it to its own type.
     const CPLErr err =
-        t.sameType ? band->RasterIO(GF_Read, first - t.dstX + t.srcX, y - t.dstY + t.srcY, count, 1,
-                                    buf.data(), count, 1, type_, 0, 0)
-                   : band->RasterIO(GF_Read, first, y, count, 1, buf.data(), count, 1, type_, 0, 0);
+        t.direct ? band->RasterIO(GF_Read, first - t.dstX + t.srcX, y - t.dstY + t.srcY, count, 1,
+                                  buf.data(), count, 1, type_, 0, 0)
+                 : band->RasterIO(GF_Read, first, y, count, 1, buf.data(), count, 1, type_, 0, 0);
     if (err != CE_None || !errors.Message().empty()) {
       why = t.path + ": " + (errors.Message().empty() ? "cannot be read" : errors.Message());
       return false;
     }
     double* row = out + r * n;
     GDALCopyWords64(buf.data(), type_, step * size, row + ca, GDT_Float64, sizeof(double), cb - ca);
-    if (t.noData && t.sameType)
+    if (t.noData && t.direct)
       for (int c = ca; c < cb; ++c)
         if (row[c] == *t.noData || (std::isnan(*t.noData) && std::isnan(row[c]))) row[c] = fill_;
     cells += static_cast<size_t>(count);
@@ -291,9 +295,9 @@ bool Mosaic::ReadRows(const std::vector<int>& ys, int x0, int step, int n, doubl
   for (Tile& t : tiles_) {
     if (t.dstY > *yHi) break;
     if (*yLo >= t.dstY + t.h || t.dstX >= x1 || t.dstX + t.w <= x0) continue;
-    if (!t.ds && !Open(t, why)) return false;
+    if (!t.opened) Open(t);
     hits.push_back(&t);
-    serial = serial || !t.sameType;  // the VRT's own band is for one thread at a time
+    serial = serial || !t.direct;  // the VRT's own band is for one thread at a time
   }
   const int threads = serial ? 1 : std::min<int>(StageThreads(), static_cast<int>(hits.size()));
   std::vector<size_t> read(std::max(threads, 1), 0);
