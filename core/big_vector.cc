@@ -11,6 +11,20 @@
 namespace penrelief {
 namespace {
 
+// Under AddressSanitizer (the fuzz build) big blocks come from the C heap, so their bounds are
+// checked.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
 constexpr size_t kHuge = size_t{1} << 21;
 constexpr size_t kArenaBytes = size_t{1} << 36;   // address space reserved, not memory
 constexpr size_t kKeptLimit = size_t{768} << 20;  // freed bytes kept populated at most
@@ -32,6 +46,7 @@ struct Arena {
   size_t kept = 0;             // the runs' kept pages
 
   Arena() {
+    if (kSanitized) return;
     // Under strict overcommit the reservation would be charged in full: use the C heap.
     if (std::FILE* f = std::fopen("/proc/sys/vm/overcommit_memory", "r")) {
       const int mode = std::fgetc(f);
