@@ -149,6 +149,12 @@ void FreeBig(void* p, size_t bytes) {
   a.Give(p, Pages(bytes));
 }
 
+void AdviseHugePages(void* p, size_t bytes) {
+  const uintptr_t lo = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) / kHuge * kHuge;
+  const uintptr_t hi = (reinterpret_cast<uintptr_t>(p) + bytes) / kHuge * kHuge;
+  if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+}
+
 size_t BigBytesKept() {
   Arena& a = TheArena();
   std::lock_guard<std::mutex> lock(a.mutex);

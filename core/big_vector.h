@@ -18,6 +18,10 @@ namespace penrelief {
 void* AllocateBig(size_t bytes);
 // Returns a block from AllocateBig of the same `bytes`.
 void FreeBig(void* p, size_t bytes);
+// Advises the whole 2 MiB pages inside [p, p + bytes) as transparent huge
+// pages, for a large buffer that is not a BigVector (a drawing's text, say):
+// its first touches then fault 2 MiB at a time.
+void AdviseHugePages(void* p, size_t bytes);
 // Freed bytes kept populated for reuse: at most 768 MiB, past which freed pages go back to the
 // kernel.
 size_t BigBytesKept();

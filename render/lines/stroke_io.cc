@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <optional>
 
+#include "core/big_vector.h"
 #include "core/color.h"
 #include "core/json.h"
 #include "render/terrain/camera.h"
@@ -91,6 +92,7 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   // Room for every point (two coordinates, about 20 bytes) and polyline, so
   // the text is never copied while it grows.
   out.reserve(512 + strokes.page.size() * 22 + strokes.strokes.size() * 96);
+  AdviseHugePages(out.data(), out.capacity());
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<svg xmlns=\"http://www.w3.org/2000/svg\" "

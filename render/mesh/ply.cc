@@ -4,6 +4,7 @@
 #include <cstring>
 #include <sstream>
 
+#include "core/big_vector.h"
 #include "core/error.h"
 
 namespace penrelief::mesh {
@@ -41,6 +42,7 @@ std::string EncodePly(const SurfaceMesh& mesh, const std::vector<std::string>& c
   out += "element face " + std::to_string(mesh.triangles.size()) + "\n";
   out += "property list uchar uint vertex_indices\nend_header\n";
   out.reserve(out.size() + mesh.positions.size() * 52 + mesh.triangles.size() * 13);
+  AdviseHugePages(out.data(), out.capacity());
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     Put(out, mesh.positions[i].x);
     Put(out, mesh.positions[i].y);
