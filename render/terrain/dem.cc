@@ -5,10 +5,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include <cpl_conv.h>
 #include <cpl_vsi.h>
 
+#include "core/big_vector.h"
 #include "core/error.h"
 #include "render/terrain/dem_impl.h"
 
@@ -115,12 +117,27 @@ struct CellScan {
   std::vector<double> colValue, rowValue;
 };
 
-// The rows of one scan: output row r of `rows` at `at`, or a failure with GDAL's message.
+// The rows of one scan: output row r of `rows` at `at`, or a failure with
+// GDAL's message. Both passes read every row, so they are read from the
+// raster once, into `all`.
 struct ScanRows {
+  explicit ScanRows(DecimatedRows r) : rows(std::move(r)) {}
   DecimatedRows rows;
   const double* at = nullptr;
   std::string why;
-  bool Read(int r) { return (at = rows.Row(r, why)) != nullptr; }
+  BigVector<double> all;
+  int held = 0;  // rows in `all`
+
+  bool Read(int r) {
+    const size_t w = static_cast<size_t>(rows.outW());
+    for (; held <= r; ++held) {
+      const double* row = rows.Row(held, why);
+      if (!row) return false;
+      all.insert(all.end(), row, row + w);
+    }
+    at = all.data() + static_cast<size_t>(r) * w;
+    return true;
+  }
 };
 
 // Pass 1: the thresholds beyond which cells are spikes, from the quartiles of
@@ -213,10 +230,9 @@ CellScan ScanCells(Dem::Impl& m) {
                          ? static_cast<int>(std::ceil(std::sqrt(static_cast<double>(level.width) *
                                                                 level.height / kSampleScanCells)))
                          : 1;
-    ScanRows s{DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step,
-                             level.overview < 0 ? m.mosaic.get() : nullptr),
-               {},
-               {}};
+    ScanRows s(DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step,
+                             level.overview < 0 ? m.mosaic.get() : nullptr));
+    s.all.reserve(static_cast<size_t>(s.rows.outW()) * s.rows.outH());
     CellScan scan;
     scan.sampled = sampled;
     if (SpikeThresholds(m, s, scan) && TallyCells(m, level, s, scan)) return scan;
