@@ -5,26 +5,16 @@
 
 namespace penrelief::lines {
 
-StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
-                          const StyleParams& style, const MaskParams& maskParams) {
-  if (mesh.Empty()) return DrawStrokes(mesh, camera, style, VisibilityMask({}, camera, 0.0));
-  Timer timer;
-  VisibilityMask mask(mesh::RasterizeDepth(mesh, camera, maskParams.supersample), camera,
-                      maskParams.depthTolerance);
-  double maskSeconds = timer.Lap();
-  StrokeDrawing d = DrawStrokes(mesh, camera, style, mask);
-  d.times.mask = maskSeconds;
-  return d;
-}
+namespace {
 
-StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
-                          const StyleParams& sceneStyle, const VisibilityMask& mask) {
+// Form lines and silhouettes on the surface (candidates), before any mask.
+StrokeDrawing DrawCandidates(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+                             const StyleParams& sceneStyle) {
   const StyleParams style = LitFor(sceneStyle, camera);
   StrokeDrawing d;
   d.candidates.pageWidthMm = d.visible.pageWidthMm = camera.pageWidthMm();
   d.candidates.pageHeightMm = d.visible.pageHeightMm = camera.pageHeightMm();
   if (mesh.Empty()) return d;
-
   Timer timer;
   BigVector<glm::vec3> normals = FacetNormals(mesh);
   {
@@ -34,9 +24,37 @@ StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& 
   d.times.formLines = timer.Lap();
   ExtractSilhouettes(mesh, FacetFacing(mesh, normals, camera.eye()), style, d.candidates);
   d.times.silhouettes = timer.Lap();
+  return d;
+}
 
+void ClipDrawing(StrokeDrawing& d, const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+                 const VisibilityMask& mask) {
+  if (mesh.Empty()) return;
+  Timer timer;
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   d.times.visibility = timer.Lap();
+}
+
+}  // namespace
+
+StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+                          const StyleParams& style, const MaskParams& maskParams) {
+  if (mesh.Empty()) return DrawStrokes(mesh, camera, style, VisibilityMask({}, camera, 0.0));
+  // The strokes first: their normals, adjacency and drainage are freed
+  // before the depth raster is made, so the two never take memory together.
+  StrokeDrawing d = DrawCandidates(mesh, camera, style);
+  Timer timer;
+  VisibilityMask mask(mesh::RasterizeDepth(mesh, camera, maskParams.supersample), camera,
+                      maskParams.depthTolerance);
+  d.times.mask = timer.Lap();
+  ClipDrawing(d, mesh, camera, mask);
+  return d;
+}
+
+StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
+                          const StyleParams& style, const VisibilityMask& mask) {
+  StrokeDrawing d = DrawCandidates(mesh, camera, style);
+  ClipDrawing(d, mesh, camera, mask);
   return d;
 }
 
