@@ -27,9 +27,7 @@ StrokeDrawing DrawCandidates(const mesh::SurfaceMesh& mesh, const terrain::Camer
   return d;
 }
 
-void ClipDrawing(StrokeDrawing& d, const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
-                 const VisibilityMask& mask) {
-  if (mesh.Empty()) return;
+void ClipDrawing(StrokeDrawing& d, const terrain::Camera& camera, const VisibilityMask& mask) {
   Timer timer;
   d.visible = ClipToVisible(d.candidates, mask, camera, &d.clip);
   d.times.visibility = timer.Lap();
@@ -39,7 +37,7 @@ void ClipDrawing(StrokeDrawing& d, const mesh::SurfaceMesh& mesh, const terrain:
 
 StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
                           const StyleParams& style, const MaskParams& maskParams) {
-  if (mesh.Empty()) return DrawStrokes(mesh, camera, style, VisibilityMask({}, camera, 0.0));
+  if (mesh.Empty()) return DrawCandidates(mesh, camera, style);
   // The strokes first: their normals, adjacency and drainage are freed
   // before the depth raster is made, so the two never take memory together.
   StrokeDrawing d = DrawCandidates(mesh, camera, style);
@@ -47,14 +45,14 @@ StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& 
   VisibilityMask mask(mesh::RasterizeDepth(mesh, camera, maskParams.supersample), camera,
                       maskParams.depthTolerance);
   d.times.mask = timer.Lap();
-  ClipDrawing(d, mesh, camera, mask);
+  ClipDrawing(d, camera, mask);
   return d;
 }
 
 StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
                           const StyleParams& style, const VisibilityMask& mask) {
   StrokeDrawing d = DrawCandidates(mesh, camera, style);
-  ClipDrawing(d, mesh, camera, mask);
+  if (!mesh.Empty()) ClipDrawing(d, camera, mask);
   return d;
 }
 

@@ -121,7 +121,9 @@ struct CellScan {
 // GDAL's message. Both passes read every row, so they are read from the
 // raster once, into `all`.
 struct ScanRows {
-  explicit ScanRows(DecimatedRows r) : rows(std::move(r)) {}
+  explicit ScanRows(DecimatedRows r) : rows(std::move(r)) {
+    all.reserve(static_cast<size_t>(rows.outW()) * rows.outH());
+  }
   DecimatedRows rows;
   const double* at = nullptr;
   std::string why;
@@ -232,7 +234,6 @@ CellScan ScanCells(Dem::Impl& m) {
                          : 1;
     ScanRows s(DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step,
                              level.overview < 0 ? m.mosaic.get() : nullptr));
-    s.all.reserve(static_cast<size_t>(s.rows.outW()) * s.rows.outH());
     CellScan scan;
     scan.sampled = sampled;
     if (SpikeThresholds(m, s, scan) && TallyCells(m, level, s, scan)) return scan;

@@ -41,6 +41,13 @@ std::string NoDataFor(const char* dataType) {
   }
 }
 
+// Where a source's file is: its name, or with relativeToVRT its name against
+// the VRT's folder (an absolute name stays as it is, as GDAL reads it).
+std::string SourcePath(const CPLXMLNode* file, const char* name, const std::string& dir) {
+  const bool relative = CPLTestBool(CPLGetXMLValue(file, "relativeToVRT", "0"));
+  return relative ? CPLProjectRelativeFilename(dir.c_str(), name) : name;
+}
+
 // Walks `parent`'s children: a source whose file is missing is removed (its
 // resolved path appended to `missing`), the others are given absolute paths,
 // so the XML can be opened from memory. Counts the sources seen.
@@ -61,8 +68,7 @@ void DropMissingSources(CPLXMLNode* parent, const std::string& dir,
       continue;
     }
     ++sources;
-    const bool relative = CPLTestBool(CPLGetXMLValue(file, "relativeToVRT", "0"));
-    const std::string resolved = relative ? CPLFormFilename(dir.c_str(), name, nullptr) : name;
+    const std::string resolved = SourcePath(file, name, dir);
     VSIStatBufL st;
     if (VSIStatL(resolved.c_str(), &st) != 0) {
       missing.push_back(resolved);
@@ -193,8 +199,7 @@ std::unique_ptr<Mosaic> Mosaic::Of(GDALDataset* ds, const std::string& path) {
     const CPLXMLNode* dst = CPLGetXMLNode(n, "DstRect");
     if (!name || !*name || name[0] == '<' || !sband || !src || !dst) return nullptr;
     Tile t;
-    const bool relative = CPLTestBool(CPLGetXMLValue(file, "relativeToVRT", "0"));
-    t.path = relative ? CPLProjectRelativeFilename(dir.c_str(), name) : name;
+    t.path = SourcePath(file, name, dir);
     t.band = *sband;
     // A complex source's pixels at its NODATA show what lies under them: the mosaic's nodata.
     if (const char* nd = complex ? CPLGetXMLValue(n, "NODATA", nullptr) : nullptr)
@@ -261,15 +266,14 @@ bool Mosaic::ReadTile(Tile& t, const std::vector<int>& ys, int x0, int step, int
   const int size = GDALGetDataTypeSizeBytes(type_);
   buf.resize(static_cast<size_t>(count) * size);
   GdalErrorScope errors;
+  // Any other tile is read through the VRT, which converts it to its own type.
   GDALRasterBand* band = t.direct ? t.ds->GetRasterBand(t.band) : vrtBand_;
+  const int dx = t.direct ? t.srcX - t.dstX : 0, dy = t.direct ? t.srcY - t.dstY : 0;
   for (size_t r = 0; r < ys.size(); ++r) {
     const int y = ys[r];
     if (y < t.dstY || y >= t.dstY + t.h) continue;
-    // Any other tile is read through the VRT, which converts it to its own type.
     const CPLErr err =
-        t.direct ? band->RasterIO(GF_Read, first - t.dstX + t.srcX, y - t.dstY + t.srcY, count, 1,
-                                  buf.data(), count, 1, type_, 0, 0)
-                 : band->RasterIO(GF_Read, first, y, count, 1, buf.data(), count, 1, type_, 0, 0);
+        band->RasterIO(GF_Read, first + dx, y + dy, count, 1, buf.data(), count, 1, type_, 0, 0);
     if (err != CE_None || !errors.Message().empty()) {
       why = t.path + ": " + (errors.Message().empty() ? "cannot be read" : errors.Message());
       return false;
