@@ -12,6 +12,7 @@
 #include "render/mesh/raster.h"
 #include "render/mesh/tessellate.h"
 #include "render/scene/pipeline.h"
+#include "render/scene/starter_scene.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -106,6 +107,7 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   // unless a block of them can share one.)
   scene::Scene small = SmallScene("zion_whole", 200, 125);
   scene::Scene large = SmallScene("zion_whole", 400, 250);
+  small.grid.levels = large.grid.levels = 1;  // a graded net follows the pixels too
   scene::MeshJob a = scene::BuildMeshJob(small), b = scene::BuildMeshJob(large);
   ASSERT_EQ(a.terrain.grid.z.size(), b.terrain.grid.z.size());
   mesh::ViewMeasure ma = mesh::MeasureMeshInView(a.mesh, nullptr, a.camera);
@@ -115,6 +117,27 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   const double ratio = static_cast<double>(mb.facets) / static_cast<double>(ma.facets);
   EXPECT_GT(ratio, 3.0);
   EXPECT_LT(ratio, 5.0);
+}
+
+TEST(FarField, ADemSeenAtAboutItsResolutionAPixelGetsNodesAboutTwoPixelsApart) {
+  // SainteHelens (30 m) from its starter view at 700 x 437 px: about 27 m a
+  // pixel at its nearest. Node sizes rounded down to a power of two kept the
+  // 30 m data's own nodes, 1.1 px apart, and drew 2.2 facets per covered
+  // pixel; the nearest power of two (60 m) draws 1.06.
+  scene::Scene s = scene::StarterScene(test::SourcePath("data/SainteHelens.dem"), std::nullopt);
+  s.view.widthPx = 700;
+  s.view.heightPx = 437;
+  scene::MeshJob job = scene::BuildMeshJob(s);
+  ASSERT_TRUE(job.terrain.surface);
+  const terrain::ControlGrid& g = job.terrain.grid;
+  double finest = g.NodeX(1) - g.NodeX(0);
+  for (int i = 1; i + 1 < g.nx; ++i) finest = std::min(finest, g.NodeX(i + 1) - g.NodeX(i));
+  for (int j = 0; j + 1 < g.ny; ++j) finest = std::min(finest, g.NodeY(j + 1) - g.NodeY(j));
+  EXPECT_DOUBLE_EQ(finest, 60.0);
+  const mesh::ViewMeasure m = mesh::MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
+  EXPECT_GT(m.coveredPixels, 50'000u);
+  EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);
+  EXPECT_LE(m.seenError.maxPx, 0.5);
 }
 
 // Gentle swells over 30 km seen from 300 m, 2 degrees down (the N57E011

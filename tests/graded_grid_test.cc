@@ -74,7 +74,7 @@ double HeightAt(const terrain::BSplineSurface& s, glm::dvec2 xy) {
   return uv ? s.Position(uv->x, uv->y).z : std::nan("");
 }
 
-// 5 m to 160 m in six levels, a node spacing at most 2 px at focal length `focalPx`.
+// 5 m to 160 m in six levels, a node spacing about 2 px at focal length `focalPx`.
 terrain::GradingRule FiveMetresInSixLevels(double focalPx) {
   terrain::GradingRule rule;
   rule.finestM = 5.0;
@@ -96,7 +96,7 @@ TEST(GradedGrid, AnAxisIsFinestAtTheEyeAndAtMostDoublesOutwardOnItsLattice) {
     if (std::abs(xs[k] - 1234.0) < std::abs(xs[eye] - 1234.0)) eye = k;
   EXPECT_DOUBLE_EQ(xs[eye + 1] - xs[eye], 5.0);
   int levels = 0;
-  double last = 0.0;
+  double last = 0.0, worstOver = 0.0;
   for (size_t k = eye; k + 1 < xs.size(); ++k) {
     const double step = xs[k + 1] - xs[k];
     const double m = step / 5.0;
@@ -106,12 +106,17 @@ TEST(GradedGrid, AnAxisIsFinestAtTheEyeAndAtMostDoublesOutwardOnItsLattice) {
     if (k > eye) {
       EXPECT_LE(step, 2.0 * last) << "at " << xs[k];
     }
-    // At most what the distance asks for at the step's near end.
-    EXPECT_LE(step, rule.WantedAt(std::hypot(xs[k] - 1234.0, 300.0)) + 1e-9) << "at " << xs[k];
+    // The power of two nearest what the distance asks for at the step's near
+    // end, or finer: at most sqrt 2 times it.
+    EXPECT_LE(step, std::sqrt(2.0) * rule.WantedAt(std::hypot(xs[k] - 1234.0, 300.0)) + 1e-9)
+        << "at " << xs[k];
+    worstOver = std::max(worstOver, step / rule.WantedAt(std::hypot(xs[k] - 1234.0, 300.0)));
     if (step != last) ++levels;
     last = step;
   }
   EXPECT_EQ(levels, 6);
+  // Not vacuous: somewhere a step is coarser than asked (rounded up).
+  EXPECT_GT(worstOver, 1.2);
 }
 
 TEST(GradedGrid, TheAxisEndsAtTheDataWithTheFarFieldsSpacingNotFinerSteps) {

@@ -371,7 +371,7 @@ PatchPlan PlanFromMeasure(const PatchMeasure& m, const Budget& budget, bool* cap
     const bool oneQuad = cu <= 1.0 + 1e-9 && cv <= 1.0 + 1e-9;
     return errorAt(cu, cv, oneQuad ? 1.0 : budget.jitterGrowth);
   };
-  const double target = budget.maxErrorPx * kErrorSafety;
+  const double target = budget.maxErrorPx * (m.folds ? kFoldErrorSafety : kErrorSafety);
   const bool errorBound = planError(nu, nv) > target;
   if (errorBound) {
     const double k = std::sqrt(errorAt(nu, nv, budget.jitterGrowth) / target);

@@ -21,7 +21,8 @@
 
 namespace penrelief::terrain {
 
-// How a view grades the net: a node spacing spans at most `nodePx` pixels
+// How a view grades the net: a node spacing spans about `nodePx` pixels (the
+// power-of-two spacing nearest on a log scale, so within a factor of sqrt 2)
 // where the view is nearest it, and is never finer than `finestM`.
 struct GradingRule {
   double finestM = 50.0;  // level 0
@@ -37,7 +38,10 @@ struct GradingRule {
   double WantedAt(double distanceM) const;
   // The same at a CRS point (its nearest ground is at groundTopM).
   double Wanted(glm::dvec2 crs) const;
-  // The level whose spacing is the largest power-of-two multiple of finestM within `wanted`.
+  // The level whose spacing, a power-of-two multiple of finestM, is nearest
+  // `wanted` on a log scale: node sizes are a mean, like facet counts, so they
+  // are rounded both ways alike (rounding down put a 30 m DEM seen at 30 m a
+  // pixel on 1 px nodes, 2.8 facets per covered pixel).
   int LevelOf(double wanted) const;
   double SpacingOf(int level) const;
 };

@@ -23,7 +23,7 @@ struct GridParams {
   // grid.levels: spacings spacingM * 2^k for k < levels, graded by distance
   // from the eye (graded_grid.h); 1 is one uniform spacing.
   int levels = 6;
-  // grid.node_px: a node spacing spans at most this many pixels where the view
+  // grid.node_px: a node spacing spans about this many pixels where the view
   // is nearest it (raised when the nodes would exceed maxNodes).
   double nodePx = 2.0;
   int marginCells = 4;            // grid cells added around what the view sees
