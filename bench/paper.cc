@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "render/lines/hachures.h"
+
 namespace penrelief::bench {
 
 std::vector<float> Blur(const std::vector<float>& v, const std::vector<float>* weight, int w, int h,
@@ -45,10 +47,12 @@ std::vector<float> Darkness(const Image& img) {
 
 PaperFit ComparePaper(const Image& ink, const Image& tone, const terrain::Camera& cam,
                       glm::dvec2 offsetMm, double scale, double inkPxPerMm) {
-  std::vector<float> dark = Blur(Darkness(ink), nullptr, ink.width, ink.height, inkPxPerMm);
+  std::vector<float> dark =
+      Blur(Darkness(ink), nullptr, ink.width, ink.height, lines::kToneBlurMm * inkPxPerMm);
   std::vector<float> t = Darkness(tone), a(t.size());
   for (size_t i = 0; i < t.size(); ++i) a[i] = tone.pixels[2 * i + 1] / 255.0f;
-  std::vector<float> tb = Blur(t, &a, tone.width, tone.height, 1.0 / (cam.mmPerPx() * scale));
+  std::vector<float> tb =
+      Blur(t, &a, tone.width, tone.height, lines::kToneBlurMm / (cam.mmPerPx() * scale));
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sad = 0, n85 = 0, n70 = 0;
   for (int y = 0; y < tone.height; ++y)
     for (int x = 0; x < tone.width; ++x) {

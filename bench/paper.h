@@ -28,7 +28,7 @@ struct PaperFit {
   size_t pixels = 0;                // terrain pixels compared
 };
 
-// The simulated ink (area mm, inkPxPerMm, 0 = ink) blurred at 1 mm against
+// The simulated ink (area mm, inkPxPerMm, 0 = ink) blurred at lines::kToneBlurMm against
 // the target tone image (view pixels, gray + alpha as ToneImage) blurred
 // alike, over the terrain's pixels; the page lies at offsetMm on the area,
 // scaled by `scale`.

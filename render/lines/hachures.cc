@@ -339,7 +339,7 @@ class Tracer {
 
   // Turk and Banks's image-guided placement (G. Turk and D. Banks,
   // "Image-guided streamline placement", SIGGRAPH 1996) after Jobard and
-  // Lefer's: the error is the page's ink blurred by a Gaussian of kFitBlurMm
+  // Lefer's: the error is the page's ink blurred by a Gaussian of kToneBlurMm
   // (the hachures' and the other strokes') against the target tone blurred
   // alike over the terrain the view sees, squared and summed over cells of
   // kFitCellMm. Lines whose ink raises it are dropped, and new lines, traced
@@ -347,7 +347,6 @@ class Tracer {
   // lower it. Whole lines only: trimming their ends to the tone lined the
   // ends up across a converging slope (MeasureEndAlignment 1.42 where
   // Jobard and Lefer's lines alone give 1.25).
-  static constexpr double kFitBlurMm = 1.0;
   static constexpr double kFitCellMm = 0.5;
   // New lines are seeded at least this many d_sep from the lines (Jobard and Lefer's d_test).
   static constexpr double kInsertTest = 0.5;
@@ -358,9 +357,9 @@ class Tracer {
     std::vector<float> v;
   };
 
-  // The 1D Gaussian of the fit, kFitBlurMm in cells, truncated at 3 sigma.
+  // The 1D Gaussian of the fit, kToneBlurMm in cells, truncated at 3 sigma.
   std::vector<float> FitKernel() const {
-    const double sigma = kFitBlurMm / kFitCellMm;
+    const double sigma = kToneBlurMm / kFitCellMm;
     const int r = static_cast<int>(std::ceil(3.0 * sigma));
     std::vector<float> k(static_cast<size_t>(2 * r + 1));
     double sum = 0.0;
@@ -867,7 +866,7 @@ PageCoverage CoverageOf(const StrokeSet& strokes, unsigned classes, double pxPer
   c.width = std::max(1, static_cast<int>(std::ceil(strokes.pageWidthMm * pxPerMm)));
   c.height = std::max(1, static_cast<int>(std::ceil(strokes.pageHeightMm * pxPerMm)));
   c.cover = InkCover(strokes, classes, c.width, c.height, pxPerMm);
-  const int r = std::max(1, static_cast<int>(std::lround(0.5 * PageCoverage::kBlurMm * pxPerMm)));
+  const int r = std::max(1, static_cast<int>(std::lround(0.5 * kToneBlurMm * pxPerMm)));
   for (int pass = 0; pass < 2; ++pass) {
     BoxBlur(c.cover, c.width, c.height, r, true);
     BoxBlur(c.cover, c.width, c.height, r, false);

@@ -84,10 +84,14 @@ struct HachureParams {
   bool fitTone = true;
 };
 
+// About the size the eye merges hachures over into a tone, in page mm: the
+// page coverage, the tone fit and the bench's comparison with the paper's
+// tone blur over it.
+inline constexpr double kToneBlurMm = 1.0;
+
 // The share of the page another pen's ink covers, averaged over a disc
-// about the size the eye merges hachures over (PageCoverage::kBlurMm).
+// about kToneBlurMm across.
 struct PageCoverage {
-  static constexpr double kBlurMm = 1.0;
   int width = 0, height = 0;
   double pxPerMm = 4.0;
   std::vector<float> cover;  // 0 paper .. 1 ink, row 0 at the page's top
@@ -96,7 +100,7 @@ struct PageCoverage {
 };
 
 // The ink of `strokes` (visible, page mm) of the classes in `classes` (bit
-// c for class c), blurred by a box of kBlurMm on a side, run twice.
+// c for class c), blurred by a box of kToneBlurMm on a side, run twice.
 PageCoverage CoverageOf(const StrokeSet& strokes, unsigned classes, double pxPerMm = 4.0);
 
 // The tone the hachures must lay so that, with `cover` of the paper already
