@@ -112,8 +112,8 @@ TEST(FarField, FacetsFollowTheImagesPixelsNotTheDemsSize) {
   ASSERT_EQ(a.terrain.grid.z.size(), b.terrain.grid.z.size());
   mesh::ViewMeasure ma = mesh::MeasureMeshInView(a.mesh, nullptr, a.camera);
   mesh::ViewMeasure mb = mesh::MeasureMeshInView(b.mesh, nullptr, b.camera);
-  EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.3);  // 1.16 measured
-  EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.5);  // 1.39 measured
+  EXPECT_LE(ma.FacetsPerCoveredPixel(), 1.3);  // 1.21 measured
+  EXPECT_LE(mb.FacetsPerCoveredPixel(), 1.5);  // 1.36 measured
   const double ratio = static_cast<double>(mb.facets) / static_cast<double>(ma.facets);
   EXPECT_GT(ratio, 3.0);
   EXPECT_LT(ratio, 5.0);
@@ -129,11 +129,14 @@ TEST(FarField, ADemSeenAtAboutItsResolutionAPixelGetsNodesAboutTwoPixelsApart) {
   s.view.heightPx = 437;
   scene::MeshJob job = scene::BuildMeshJob(s);
   ASSERT_TRUE(job.terrain.surface);
+  // Every step is 60 m or more, but for one 30 m step an axis may take to
+  // reach the 60 m lattice from its first node.
   const terrain::ControlGrid& g = job.terrain.grid;
-  double finest = g.NodeX(1) - g.NodeX(0);
-  for (int i = 1; i + 1 < g.nx; ++i) finest = std::min(finest, g.NodeX(i + 1) - g.NodeX(i));
-  for (int j = 0; j + 1 < g.ny; ++j) finest = std::min(finest, g.NodeY(j + 1) - g.NodeY(j));
-  EXPECT_DOUBLE_EQ(finest, 60.0);
+  int finerX = 0, finerY = 0;
+  for (int i = 0; i + 1 < g.nx; ++i) finerX += g.NodeX(i + 1) - g.NodeX(i) < 60.0 - 1e-6;
+  for (int j = 0; j + 1 < g.ny; ++j) finerY += g.NodeY(j + 1) - g.NodeY(j) < 60.0 - 1e-6;
+  EXPECT_LE(finerX, 1);
+  EXPECT_LE(finerY, 1);
   const mesh::ViewMeasure m = mesh::MeasureMeshInView(job.mesh, &*job.terrain.surface, job.camera);
   EXPECT_GT(m.coveredPixels, 50'000u);
   EXPECT_LE(m.FacetsPerCoveredPixel(), 1.2);

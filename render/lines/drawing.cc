@@ -45,9 +45,10 @@ StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& 
   // Figure 13 0.52-0.55 -> 0.48-0.50 s from the command line (medians of
   // 11), for 28 MB more at the peak than making them one after the other.
   Timer timer;
-  std::future<mesh::DepthRaster> raster = std::async(std::launch::async, [&] {
-    return mesh::RasterizeDepth(mesh, camera, maskParams.supersample);
-  });
+  // Deferred (made at get()) where no thread can be started.
+  std::future<mesh::DepthRaster> raster =
+      std::async(std::launch::async | std::launch::deferred,
+                 [&] { return mesh::RasterizeDepth(mesh, camera, maskParams.supersample); });
   StrokeDrawing d = DrawCandidates(mesh, camera, style);
   VisibilityMask mask(raster.get(), camera, maskParams.depthTolerance);
   d.times.mask = std::max(0.0, timer.Lap() - d.times.formLines - d.times.silhouettes);

@@ -13,7 +13,7 @@
 namespace penrelief::lines {
 
 struct DrawingTimes {
-  double mask = 0.0;         // depth raster of the surface (what it adds beside the strokes)
+  double mask = 0.0;  // depth raster (DrawStrokes: what it adds beside the strokes it runs with)
   double silhouettes = 0.0;  // facing, silhouette edges, chaining
   double formLines = 0.0;    // drainage, widths, chaining
   double visibility = 0.0;   // clipping against the mask

@@ -85,8 +85,8 @@ struct HachureParams {
 };
 
 // About the size the eye merges hachures over into a tone, in page mm: the
-// page coverage, the tone fit and the bench's comparison with the paper's
-// tone blur over it.
+// Gaussian sigma of the tone fit and of the bench's comparison with the
+// paper, and the side of the page coverage's box (run twice).
 inline constexpr double kToneBlurMm = 1.0;
 
 // The share of the page another pen's ink covers, averaged over a disc

@@ -25,8 +25,9 @@ constexpr double kBackFacingEdgeFactor = 4.0;
 constexpr double kThinEdgeFactor = 1.5;
 // The 3 x 3 curvature estimate misses some variation inside a patch; aim lower.
 // The worst seen error stays within 0.97-0.99 of the aim on the wide views
-// (sanfranciscos, SainteHelens, bigtujunga at 0.5 to 0.8). Where a silhouette
-// crosses a patch its line runs along the facets, so it aims lower still.
+// (sanfranciscos, SainteHelens, bigtujunga, at safety factors of 0.5 to 0.8).
+// Where a silhouette crosses a patch its line runs along the facets, so it
+// aims lower still.
 constexpr double kErrorSafety = 0.7;
 constexpr double kFoldErrorSafety = 0.5;
 // Frustum culling first tries blocks of this many patches per side.

@@ -189,8 +189,8 @@ std::vector<SceneKey> GridKeys() {
   keys.push_back(Num(
       "grid.node_px", Range::Closed(0.25, 64), [](Scene& s) -> double& { return s.grid.nodePx; },
       "with grid.levels > 1, a node spacing spans about this many pixels where the view is "
-      "nearest it, within a factor of 1.41 either way (more when the nodes would exceed "
-      "grid.max_nodes)"));
+      "nearest it, within a factor of 1.41 either way where grid.spacing_m and grid.levels "
+      "allow (more when the nodes would exceed grid.max_nodes)"));
   SceneKey extent = Optional("grid.extent", KeyKind::NumberArray,
                              "[xmin, ymin, xmax, ymax] in CRS metres: crop the model to it",
                              "what the view can see", Range::Any(), 4);

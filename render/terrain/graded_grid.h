@@ -23,7 +23,8 @@ namespace penrelief::terrain {
 
 // How a view grades the net: a node spacing spans about `nodePx` pixels (the
 // power-of-two spacing nearest on a log scale, so within a factor of sqrt 2)
-// where the view is nearest it, and is never finer than `finestM`.
+// where the view is nearest it, and is never finer than `finestM` (nor
+// coarser than the top level, nor more than twice the step before it).
 struct GradingRule {
   double finestM = 50.0;  // level 0
   int levels = 1;         // spacings finestM * 2^k, k < levels
