@@ -57,6 +57,9 @@ add_test(NAME docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/chec
   $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR})
 add_test(NAME docs_self_test COMMAND Python3::Interpreter
   ${PROJECT_SOURCE_DIR}/tools/check_docs.py $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR} --self-test)
+# The drawing comparison a change that moves drawings is judged by.
+add_test(NAME compare_drawings_self_test COMMAND Python3::Interpreter
+  ${PROJECT_SOURCE_DIR}/tools/compare_drawings.py --self-test)
 
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)
