@@ -38,7 +38,8 @@ const std::vector<Bench>& Benches() {
   static const std::vector<Bench> benches = {
       {"tessellation", "Tessellation",
        "The Zion scene at 1600 x 1000: facets per pixel against the mesh pipeline's time and "
-       "the screen error from the exact surface.",
+       "the screen error from the exact surface, over the facets the view sees (the worst over "
+       "every facet, hidden ones too, beside it).",
        BenchTessellation},
       {"topology", "Topology",
        "The tessellation's own connectivity against CGAL's Delaunay triangulation, with and "

@@ -38,20 +38,23 @@ void BenchTessellation(const Options& opt) {
   scene::Scene base = scene::LoadScene(opt.scene);
   base.view.widthPx = 1600;
   base.view.heightPx = 1000;
+  // The errors over the facets the view sees, as `mesh --stats` gives them,
+  // and the worst over every facet (hidden ones too) beside them.
   Table t({"facets/px", "vertices", "facets", "facets/covered px", "ingest ms", "surface ms",
-           "tessellation ms", "topology ms", "total ms", "max err px", "mean err px"});
+           "tessellation ms", "topology ms", "total ms", "max seen err px", "mean seen err px",
+           "max err px, all facets"});
   for (double fpp : {0.25, 0.5, 1.0, 2.0, 4.0}) {
     scene::Scene s = base;
     s.tessellation.facetsPerPixel = fpp;
     MeshRun r = RunMesh(s, opt.runs);
     const mesh::SurfaceMesh& m = r.job.mesh;
-    mesh::TessellationError e =
+    const mesh::ViewMeasure v = mesh::MeasureMeshInView(m, &*r.job.terrain.surface, r.job.camera);
+    const mesh::TessellationError all =
         mesh::MeasureTessellationError(m, *r.job.terrain.surface, r.job.camera);
-    size_t covered = mesh::CoveredPixels(mesh::RasterizeDepth(m, r.job.camera, 1));
     t.Add({Fixed(fpp, 2), std::to_string(m.VertexCount()), std::to_string(m.FacetCount()),
-           Fixed(static_cast<double>(m.FacetCount()) / static_cast<double>(covered), 2),
-           Ms(r.ingest), Ms(r.surface), Ms(r.tessellation), Ms(r.topology), Ms(r.total),
-           Fixed(e.maxPx, 3), Fixed(e.meanPx, 4)});
+           Fixed(v.FacetsPerCoveredPixel(), 2), Ms(r.ingest), Ms(r.surface), Ms(r.tessellation),
+           Ms(r.topology), Ms(r.total), Fixed(v.seenError.maxPx, 3), Fixed(v.seenError.meanPx, 4),
+           Fixed(all.maxPx, 3)});
   }
   Emit(opt, "tessellation",
        "Tessellation: facets_per_pixel against time and screen error (" +
