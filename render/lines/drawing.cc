@@ -41,11 +41,10 @@ void ClipDrawing(StrokeDrawing& d, const terrain::Camera& camera, const Visibili
 StrokeDrawing DrawStrokes(const mesh::SurfaceMesh& mesh, const terrain::Camera& camera,
                           const StyleParams& style, const MaskParams& maskParams) {
   if (mesh.Empty()) return DrawCandidates(mesh, camera, style);
-  // The depth raster is made beside the strokes (both only read the mesh):
-  // Figure 13 0.52-0.55 -> 0.48-0.50 s from the command line (medians of
-  // 11), for 28 MB more at the peak than making them one after the other.
+  // The depth raster is made beside the strokes, on its own thread where one
+  // starts (else at get()): both only read the mesh, and their arrays then
+  // share the peak.
   Timer timer;
-  // Deferred (made at get()) where no thread can be started.
   std::future<mesh::DepthRaster> raster =
       std::async(std::launch::async | std::launch::deferred,
                  [&] { return mesh::RasterizeDepth(mesh, camera, maskParams.supersample); });

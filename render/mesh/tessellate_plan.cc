@@ -321,7 +321,7 @@ void MeasureSamples(const std::array<terrain::SurfacePoint, 9>& points, const te
 }
 
 int PowerOfTwoNearest(double x) {
-  return 1 << static_cast<int>(std::lround(std::log2(std::max(x, 1.0))));
+  return 1 << terrain::NearestPowerOfTwoExponent(x);
 }
 
 // Subdivision counts from a measure: enough sub-cells for the projected area

@@ -130,8 +130,8 @@ FrustumSide SideOf(const std::array<glm::dvec3, 8>& corners,
 void MeasureSamples(const std::array<terrain::SurfacePoint, 9>& points, const terrain::Camera& cam,
                     PatchMeasure& m, std::array<glm::dvec3, 9>& samples);
 
-// The power of two nearest x (at least 1), on a log scale: the facet-size
-// target is a mean, so its counts are rounded both ways alike.
+// 2 to terrain::NearestPowerOfTwoExponent(x): the facet-size target is a
+// mean, so its counts are rounded both ways alike.
 int PowerOfTwoNearest(double x);
 
 // Subdivision counts from a measure (see tessellate_plan.cc); `capped` is set

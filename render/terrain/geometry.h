@@ -2,12 +2,19 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 namespace penrelief::terrain {
+
+// The power of two nearest x (at least 1) on a log scale, as its exponent:
+// sizes that are a mean (node spacings, facet counts) round both ways alike.
+inline int NearestPowerOfTwoExponent(double x) {
+  return static_cast<int>(std::lround(std::log2(std::max(x, 1.0))));
+}
 
 // An axis-aligned rectangle; empty when min > max on either axis.
 struct Box2 {

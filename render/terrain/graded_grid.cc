@@ -89,8 +89,7 @@ double GradingRule::Wanted(glm::dvec2 crs) const {
 }
 
 int GradingRule::LevelOf(double wanted) const {
-  const double l = std::floor(std::log2(std::max(1.0, wanted / finestM)) + 0.5 + 1e-9);
-  return std::clamp(static_cast<int>(l), 0, std::max(0, levels - 1));
+  return std::clamp(NearestPowerOfTwoExponent(wanted / finestM), 0, std::max(0, levels - 1));
 }
 
 double GradingRule::SpacingOf(int level) const {

@@ -40,9 +40,8 @@ struct GradingRule {
   // The same at a CRS point (its nearest ground is at groundTopM).
   double Wanted(glm::dvec2 crs) const;
   // The level whose spacing, a power-of-two multiple of finestM, is nearest
-  // `wanted` on a log scale: node sizes are a mean, like facet counts, so they
-  // are rounded both ways alike (rounding down put a 30 m DEM seen at 30 m a
-  // pixel on 1 px nodes, 2.8 facets per covered pixel).
+  // `wanted` on a log scale (NearestPowerOfTwoExponent; rounding down put a
+  // 30 m DEM seen at 30 m a pixel on 1 px nodes, 2.8 facets per covered pixel).
   int LevelOf(double wanted) const;
   double SpacingOf(int level) const;
 };
