@@ -33,7 +33,8 @@ add_executable(penrelief_tests
   strokes_test.cc
   terrain_test.cc
   tessellate_test.cc)
-target_link_libraries(penrelief_tests PRIVATE penrelief_test_util GTest::gtest_main)
+target_link_libraries(penrelief_tests PRIVATE penrelief_test_util penrelief_drawing_compare
+  GTest::gtest_main)
 gtest_discover_tests(penrelief_tests DISCOVERY_MODE PRE_TEST)
 
 # End-to-end: the real penrelief binary on real and damaged inputs.
@@ -57,9 +58,13 @@ add_test(NAME docs COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tools/chec
   $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR})
 add_test(NAME docs_self_test COMMAND Python3::Interpreter
   ${PROJECT_SOURCE_DIR}/tools/check_docs.py $<TARGET_FILE:penrelief> ${PROJECT_SOURCE_DIR} --self-test)
-# The drawing comparison a change that moves drawings is judged by.
-add_test(NAME compare_drawings_self_test COMMAND Python3::Interpreter
-  ${PROJECT_SOURCE_DIR}/tools/compare_drawings.py --self-test)
+# The golden test's comparison for any two drawings (see tests/golden/README.md).
+add_executable(penrelief_compare_drawings compare_drawings_main.cc)
+target_link_libraries(penrelief_compare_drawings PRIVATE penrelief_drawing_compare)
+set_target_properties(penrelief_compare_drawings PROPERTIES DISABLE_PRECOMPILE_HEADERS ON)  # no gtest
+add_test(NAME compare_drawings_golden_with_itself COMMAND penrelief_compare_drawings
+  ${PROJECT_SOURCE_DIR}/tests/golden/fig13_320x200.svg
+  ${PROJECT_SOURCE_DIR}/tests/golden/fig13_320x200.svg)
 
 add_subdirectory(toolpath_svg)
 add_subdirectory(toolpath)

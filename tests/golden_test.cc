@@ -7,69 +7,17 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "core/png_io.h"
 #include "render/lines/stroke_io.h"
 #include "render/scene/pipeline.h"
-#include "tests/support/svg_reader.h"
+#include "tests/support/drawing_compare.h"
 #include "tests/support/test_util.h"
+#include "toolpath/svg_input.h"
 
 namespace penrelief {
 namespace {
-
-constexpr double kSampleMm = 0.1;       // polylines are compared at points this far apart
-constexpr double kNearMm = 0.25;        // a sample matches when the other drawing passes this close
-constexpr double kMatchedShare = 0.98;  // of samples, each way
-constexpr double kLengthTolerance = 0.02;  // relative, per layer
-
-std::vector<glm::dvec2> Samples(const test::SvgDrawing& svg) {
-  std::vector<glm::dvec2> out;
-  for (const auto& line : svg.lines)
-    for (size_t i = 1; i < line.points.size(); ++i) {
-      glm::dvec2 a = line.points[i - 1], b = line.points[i];
-      int n = std::max(1, static_cast<int>(std::ceil(glm::length(b - a) / kSampleMm)));
-      for (int k = 0; k < n; ++k) out.push_back(a + (b - a) * (static_cast<double>(k) / n));
-    }
-  return out;
-}
-
-// Share of `from` within kNearMm of some point of `to` (grid buckets of kNearMm).
-// Ink per layer: length times stroke width, mm^2 (checks the width grading).
-double LayerInk(const test::SvgDrawing& svg, const std::string& layer) {
-  double ink = 0;
-  for (const auto& line : svg.lines)
-    if (line.layer == layer)
-      for (size_t i = 1; i < line.points.size(); ++i)
-        ink += glm::length(line.points[i] - line.points[i - 1]) * line.widthMm;
-  return ink;
-}
-
-double MatchedShare(const std::vector<glm::dvec2>& from, const std::vector<glm::dvec2>& to) {
-  auto cell = [](glm::dvec2 p) {
-    return (static_cast<int64_t>(std::floor(p.x / kNearMm)) << 32) ^
-           static_cast<int64_t>(static_cast<uint32_t>(std::floor(p.y / kNearMm)));
-  };
-  std::unordered_map<int64_t, std::vector<glm::dvec2>> grid;
-  for (glm::dvec2 p : to) grid[cell(p)].push_back(p);
-  size_t matched = 0;
-  for (glm::dvec2 p : from) {
-    bool hit = false;
-    for (int dx = -1; dx <= 1 && !hit; ++dx)
-      for (int dy = -1; dy <= 1 && !hit; ++dy) {
-        auto it = grid.find(cell(p + glm::dvec2(dx, dy) * kNearMm));
-        if (it == grid.end()) continue;
-        for (glm::dvec2 q : it->second)
-          if (glm::length(p - q) <= kNearMm) {
-            hit = true;
-            break;
-          }
-      }
-    matched += hit;
-  }
-  return from.empty() ? 1.0 : static_cast<double>(matched) / static_cast<double>(from.size());
-}
 
 TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
   scene::Scene scene = test::SmallFig13();
@@ -86,21 +34,22 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
   std::string expected = ReadFile(goldenPath);
   if (actual == expected) return;  // same bytes: nothing more to compare
 
-  test::SvgDrawing a = test::ParseSvg(actual), e = test::ParseSvg(expected);
+  const toolpath::Drawing a = toolpath::ParseSvgDrawing(actual, "the drawing"),
+                          e = toolpath::ParseSvgDrawing(expected, goldenPath);
   bool ok = true;
   for (const char* layer : {"form-lines", "silhouettes"}) {
     double la = test::LayerLengthMm(a, layer), le = test::LayerLengthMm(e, layer);
-    EXPECT_NEAR(la, le, kLengthTolerance * le) << layer << " length, mm";
-    ok &= std::abs(la - le) <= kLengthTolerance * le;
-    double ia = LayerInk(a, layer), ie = LayerInk(e, layer);
-    EXPECT_NEAR(ia, ie, kLengthTolerance * ie) << layer << " ink (length x width), mm^2";
-    ok &= std::abs(ia - ie) <= kLengthTolerance * ie;
+    EXPECT_NEAR(la, le, test::kLengthTolerance * le) << layer << " length, mm";
+    ok &= std::abs(la - le) <= test::kLengthTolerance * le;
+    double ia = test::LayerInkMm2(a, layer), ie = test::LayerInkMm2(e, layer);
+    EXPECT_NEAR(ia, ie, test::kLengthTolerance * ie) << layer << " ink (length x width), mm^2";
+    ok &= std::abs(ia - ie) <= test::kLengthTolerance * ie;
   }
-  std::vector<glm::dvec2> sa = Samples(a), se = Samples(e);
-  double ae = MatchedShare(sa, se), ea = MatchedShare(se, sa);
-  EXPECT_GE(ae, kMatchedShare) << "share of the drawing near the golden";
-  EXPECT_GE(ea, kMatchedShare) << "share of the golden near the drawing";
-  ok &= ae >= kMatchedShare && ea >= kMatchedShare;
+  std::vector<glm::dvec2> sa = test::DrawingSamples(a), se = test::DrawingSamples(e);
+  double ae = test::MatchedShare(sa, se), ea = test::MatchedShare(se, sa);
+  EXPECT_GE(ae, test::kMatchedShare) << "share of the drawing near the golden";
+  EXPECT_GE(ea, test::kMatchedShare) << "share of the golden near the drawing";
+  ok &= ae >= test::kMatchedShare && ea >= test::kMatchedShare;
   if (!ok) {
     // Leave the evidence next to the test binary (in the build folder).
     std::string dir =
@@ -111,6 +60,25 @@ TEST(Golden, Figure13SmallMatchesTheGoldenGeometry) {
                     EncodePng(lines::RasterizePreview(job.drawing.visible, job.mesh.camera)));
     ADD_FAILURE() << "report written to " << dir;
   }
+}
+
+TEST(DrawingCompare, ADrawingMatchesItselfAndNotItsCopyMovedAMillimetre) {
+  // Lines 2 mm apart: moved by 1 mm, each lies 1 mm from the nearest other.
+  auto lines = [](double dy) {
+    toolpath::Drawing d;
+    d.layers = {"form-lines"};
+    for (int y = 10; y < 60; y += 2) d.Add(0, {{10.0, y + dy}, {60.0, y + dy + 5.0}}, 0.3f);
+    return d;
+  };
+  const toolpath::Drawing a = lines(0.0), moved = lines(1.0);
+  const std::vector<glm::dvec2> sa = test::DrawingSamples(a), sm = test::DrawingSamples(moved);
+  EXPECT_GT(sa.size(), 25u * 500u);  // 50.25 mm a line at 0.1 mm
+  EXPECT_EQ(test::MatchedShare(sa, sa), 1.0);
+  EXPECT_LT(test::MatchedShare(sa, sm), 0.1);
+  EXPECT_LT(test::MatchedShare(sm, sa), 0.1);
+  EXPECT_NEAR(test::LayerLengthMm(a, "form-lines"), 25 * std::hypot(50.0, 5.0), 1e-9);
+  EXPECT_NEAR(test::LayerInkMm2(a, "form-lines"), double{0.3f} * 25 * std::hypot(50.0, 5.0), 1e-9);
+  EXPECT_EQ(test::LayerLengthMm(a, "silhouettes"), 0.0);
 }
 
 }  // namespace
