@@ -208,7 +208,8 @@ TEST(FarField, FarBlocksKeepTheDepthMaskAndTheErrorBoundOnEveryFacet) {
 }
 
 TEST(FarField, TheMeshIsTheSameOnAnyNumberOfThreads) {
-  // Planning runs in chunks on several threads; their results merge in order.
+  // Planning and connecting run in chunks on several threads; their results
+  // (the edges too) merge in order.
   const GrazingPlain plain = GrazingPlainWith(2.0);
   mesh::TessellationParams p;
   p.threads = 1;
@@ -221,6 +222,13 @@ TEST(FarField, TheMeshIsTheSameOnAnyNumberOfThreads) {
     EXPECT_TRUE(std::equal(many.positions.begin(), many.positions.end(), one.positions.begin()))
         << threads;
     EXPECT_TRUE(std::equal(many.triangles.begin(), many.triangles.end(), one.triangles.begin()))
+        << threads;
+    ASSERT_EQ(many.edges.size(), one.edges.size()) << threads;
+    EXPECT_TRUE(std::equal(many.edges.begin(), many.edges.end(), one.edges.begin(),
+                           [](const mesh::MeshEdge& a, const mesh::MeshEdge& b) {
+                             return a.v[0] == b.v[0] && a.v[1] == b.v[1] && a.f[0] == b.f[0] &&
+                                    a.f[1] == b.f[1];
+                           }))
         << threads;
   }
 }

@@ -50,23 +50,27 @@ void FacetCull::CodeVertices(const SurfaceMesh& mesh, size_t first, size_t end) 
     code_.resize(end);
   }
   const bool occ = !eroded_.empty();
-  ForEachChunk(end - first, threads_, [&](size_t, size_t b, size_t e) {
-    for (size_t v = first + b; v < first + e; ++v) {
-      const glm::dvec3& p = mesh.positions[v];
-      uint8_t code = 0;
-      for (int k = 0; k < 5; ++k)
-        if (planes_[k].Distance(p) < 0.0) code |= static_cast<uint8_t>(1u << k);
-      outcode_[v] = code;
-      if (!occ) continue;
-      const terrain::ScreenPoint sp = halfCam_.Project(p);
-      Code& c = code_[v];
-      c.depth = sp.depth;
-      if (!(sp.depth > camera_.nearM())) continue;
-      // The sample under the point, as OccluderBlocks::BlockOf finds it at one sample a block.
-      c.x = static_cast<int>(std::floor(std::clamp(sp.px.x, -8.0, 1e8)));
-      c.y = static_cast<int>(std::floor(std::clamp(sp.px.y, -8.0, 1e8)));
-    }
-  });
+  // Below this many vertices a thread costs more than it saves.
+  constexpr size_t kPerThread = 1 << 14;
+  ForEachChunk(end - first, end - first >= kPerThread ? threads_ : 1,
+               [&](size_t, size_t b, size_t e) {
+                 for (size_t v = first + b; v < first + e; ++v) {
+                   const glm::dvec3& p = mesh.positions[v];
+                   uint8_t code = 0;
+                   for (int k = 0; k < 5; ++k)
+                     if (planes_[k].Distance(p) < 0.0) code |= static_cast<uint8_t>(1u << k);
+                   outcode_[v] = code;
+                   if (!occ) continue;
+                   const terrain::ScreenPoint sp = halfCam_.Project(p);
+                   Code& c = code_[v];
+                   c.depth = sp.depth;
+                   if (!(sp.depth > camera_.nearM())) continue;
+                   // The sample under the point, as OccluderBlocks::BlockOf finds it at one sample
+                   // a block.
+                   c.x = static_cast<int>(std::floor(std::clamp(sp.px.x, -8.0, 1e8)));
+                   c.y = static_cast<int>(std::floor(std::clamp(sp.px.y, -8.0, 1e8)));
+                 }
+               });
 }
 
 // OccluderBlocks::Hides(box, nearest, wholly) of the facet's screen box at
@@ -92,19 +96,19 @@ bool FacetCull::Hidden(const std::array<uint32_t, 3>& t) const {
   return true;
 }
 
-void FacetCull::From(SurfaceMesh& mesh, size_t first, TessellationStats& stats) const {
+void FacetCull::From(Facets& facets, size_t first, TessellationStats& stats) const {
   size_t kept = first;
-  for (size_t f = first; f < mesh.triangles.size(); ++f) {
-    const std::array<uint32_t, 3> t = mesh.triangles[f];
+  for (size_t f = first; f < facets.size(); ++f) {
+    const std::array<uint32_t, 3> t = facets[f];
     if (outcode_[t[0]] & outcode_[t[1]] & outcode_[t[2]]) {
       ++stats.facetsCulled;
     } else if (Hidden(t)) {
       ++stats.facetsHidden;
     } else {
-      mesh.triangles[kept++] = t;
+      facets[kept++] = t;
     }
   }
-  mesh.triangles.resize(kept);
+  facets.resize(kept);
 }
 
 }  // namespace penrelief::mesh

@@ -19,10 +19,12 @@ class FacetCull {
  public:
   // `occluder`: the occluder at one sample per block; null or empty: no facet is hidden.
   FacetCull(const terrain::Camera& camera, const OccluderBlocks* occluder, int threads);
-  // Codes vertices first..end - 1 of `mesh` (again when they moved).
+  // Codes vertices first..end - 1 of `mesh` (again when they moved), on the
+  // stage's threads where there are many; a few are coded on the caller's.
   void CodeVertices(const SurfaceMesh& mesh, size_t first, size_t end);
-  // Culls mesh.triangles from `first` on, counting what goes into `stats`.
-  void From(SurfaceMesh& mesh, size_t first, TessellationStats& stats) const;
+  // Culls `facets` from `first` on, counting what goes into `stats`; safe on
+  // several threads at once, each with its own facets and stats.
+  void From(Facets& facets, size_t first, TessellationStats& stats) const;
 
  private:
   // A vertex's occluder sample (x, y) and depth; depth <= nearM: it hides nothing.

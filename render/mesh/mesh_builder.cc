@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "core/error.h"
@@ -64,8 +65,8 @@ bool MeshBuilder::TilesOutline(size_t first, std::span<const uint32_t> south,
                                std::span<const uint32_t> east, std::span<const uint32_t> north,
                                std::span<const uint32_t> west) const {
   double facets = 0.0;
-  for (size_t f = first; f < mesh_.triangles.size(); ++f) {
-    const auto& t = mesh_.triangles[f];
+  for (size_t f = first; f < facets_->size(); ++f) {
+    const auto& t = (*facets_)[f];
     facets += std::abs(GroundArea(t[0], t[1], t[2]));
   }
   // Shoelace over the outline, counter-clockwise: south, east, north back, west back.
@@ -84,7 +85,7 @@ bool MeshBuilder::TilesOutline(size_t first, std::span<const uint32_t> south,
 
 void MeshBuilder::Tri(uint32_t a, uint32_t b, uint32_t c) {
   if (GroundArea(a, b, c) < 0) std::swap(b, c);
-  mesh_.triangles.push_back({a, b, c});
+  facets_->push_back({a, b, c});
 }
 
 double MeshBuilder::FoldCosine(uint32_t p0, uint32_t p1, uint32_t p2, uint32_t q0, uint32_t q1,
@@ -310,64 +311,106 @@ std::span<const uint32_t> BlockMesher::SideOf(const BlockVertices& bv, int k) co
   return std::span<const uint32_t>(sides_.data() + bv.side[k], bv.side[k + 1] - bv.side[k]);
 }
 
-void BlockMesher::Connect(FacetCull& cull, EdgeBuilder& edges, TessellationStats& stats) {
-  cull.CodeVertices(mesh_, 0, mesh_.positions.size());
-  edges.Reserve(mesh_.triangles.capacity());
-  size_t settled = 0;  // facets before this one have been culled
-  auto settle = [&] {
-    cull.From(mesh_, settled, stats);
-    edges.AddFacets(mesh_, settled, mesh_.triangles.size());
-    settled = mesh_.triangles.size();
-  };
-  for (size_t bi = 0; bi < layout_.blocks.size(); ++bi) {
-    settle();
-    ConnectBlock(bi, cull, stats);
+// Blocks begin..end - 1 into the share's facets, each block's culled and its
+// edges added before the next is connected.
+void BlockMesher::ConnectBlocks(size_t begin, size_t end, FacetCull& cull, Share& share) {
+  Facets& facets = share.builder.facets();
+  for (size_t bi = begin; bi < end; ++bi) {
+    const size_t settled = facets.size();
+    ConnectBlock(bi, cull, share);
+    cull.From(facets, settled, share.stats);
+    share.edges.AddFacets(facets, settled, facets.size(), mesh_.positions.size());
   }
-  settle();
+}
+
+BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& stats) {
+  cull.CodeVertices(mesh_, 0, mesh_.positions.size());
+  const std::vector<Block>& blocks = layout_.blocks;
+  // Runs of blocks with about equal samples each, one a thread.
+  std::vector<size_t> work(blocks.size() + 1, 0);
+  for (size_t bi = 0; bi < blocks.size(); ++bi)
+    work[bi + 1] =
+        work[bi] + static_cast<size_t>(blocks[bi].plan.nu + 1) * (blocks[bi].plan.nv + 1);
+  const size_t parts =
+      std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks.size(), 1));
+  std::vector<size_t> cut(parts + 1, blocks.size());
+  for (size_t k = 0; k < parts; ++k)
+    cut[k] = static_cast<size_t>(
+        std::lower_bound(work.begin(), work.end(), work.back() * k / parts) - work.begin());
+  cut[0] = 0;
+  // The first run's facets go straight into the mesh, the others' into their own lists.
+  std::vector<Facets> own(parts - 1);
+  std::vector<std::unique_ptr<Share>> shares;
+  for (size_t k = 0; k < parts; ++k) {
+    const size_t samples = work[cut[k + 1]] - work[cut[k]];
+    Facets& facets = k == 0 ? mesh_.triangles : own[k - 1];
+    if (k > 0) facets.reserve(2 * samples + samples / 8);
+    shares.push_back(std::make_unique<Share>(mesh_, facets));
+    shares.back()->edges.Reserve(2 * samples);
+  }
+  ForEachChunk(parts, static_cast<int>(parts), [&](size_t k, size_t, size_t) {
+    ConnectBlocks(cut[k], cut[k + 1], cull, *shares[k]);
+  });
+  EdgeBuilder& edges = shares[0]->edges;
+  for (size_t k = 0; k < parts; ++k) {
+    if (k > 0) {
+      edges.Append(std::move(shares[k]->edges), static_cast<uint32_t>(mesh_.triangles.size()));
+      mesh_.triangles.insert(mesh_.triangles.end(), own[k - 1].begin(), own[k - 1].end());
+      Facets().swap(own[k - 1]);
+    }
+    stats.facetsCulled += shares[k]->stats.facetsCulled;
+    stats.facetsHidden += shares[k]->stats.facetsHidden;
+    stats.patchesUnjittered += shares[k]->stats.patchesUnjittered;
+  }
+  return edges.Take();
 }
 
 // The outline counter-clockwise from the south-west corner, then a fan from the apex.
 void BlockMesher::Fan(const Block& bk, std::span<const uint32_t> south,
                       std::span<const uint32_t> north, std::span<const uint32_t> west,
-                      std::span<const uint32_t> east) {
-  ringPts_.assign(south.begin(), south.end() - 1);
-  ringPts_.insert(ringPts_.end(), east.begin(), east.end() - 1);
-  ringPts_.insert(ringPts_.end(), north.rbegin(), north.rend() - 1);
-  ringPts_.insert(ringPts_.end(), west.rbegin(), west.rend() - 1);
+                      std::span<const uint32_t> east, Share& share) {
+  std::vector<uint32_t>& ring = share.ring;
+  ring.assign(south.begin(), south.end() - 1);
+  ring.insert(ring.end(), east.begin(), east.end() - 1);
+  ring.insert(ring.end(), north.rbegin(), north.rend() - 1);
+  ring.insert(ring.end(), west.rbegin(), west.rend() - 1);
   const uint32_t ends[4] = {south.front(), south.back(), north.back(), north.front()};
-  const size_t k = ringPts_.size();
-  const size_t a = static_cast<size_t>(std::find(ringPts_.begin(), ringPts_.end(), ends[bk.apex]) -
-                                       ringPts_.begin());
+  const size_t k = ring.size();
+  const size_t a =
+      static_cast<size_t>(std::find(ring.begin(), ring.end(), ends[bk.apex]) - ring.begin());
   for (size_t i = 1; i + 1 < k; ++i)
-    builder_.Tri(ringPts_[a], ringPts_[(a + i) % k], ringPts_[(a + i + 1) % k]);
+    share.builder.Tri(ring[a], ring[(a + i) % k], ring[(a + i + 1) % k]);
 }
 
 // A block with interior points: quads between them, and each side zipped to
 // the facing row of interior points.
-void BlockMesher::ConnectInterior(const Block& bk, const BlockVertices& bv) {
+void BlockMesher::ConnectInterior(const Block& bk, const BlockVertices& bv, Share& share) {
+  MeshBuilder& builder = share.builder;
+  std::vector<uint32_t>& row = share.row;
   const int nu = bk.plan.nu, nv = bk.plan.nv, parity = bk.pu + bk.pv;
   auto inner = [&](int k, int l) {
     return bv.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1));
   };
   for (int l = 1; l + 1 < nv; ++l)
     for (int k = 1; k + 1 < nu; ++k)
-      builder_.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
-                    parity + k + l);
-  row_.clear();
-  for (int k = 1; k < nu; ++k) row_.push_back(inner(k, 1));
-  builder_.Zip(SideOf(bv, 0), row_, 0, parity);
-  row_.clear();
-  for (int k = 1; k < nu; ++k) row_.push_back(inner(k, nv - 1));
-  builder_.Zip(SideOf(bv, 1), row_, 0, parity + nv);
-  row_.clear();
-  for (int l = 1; l < nv; ++l) row_.push_back(inner(1, l));
-  builder_.Zip(SideOf(bv, 2), row_, 1, parity);
-  row_.clear();
-  for (int l = 1; l < nv; ++l) row_.push_back(inner(nu - 1, l));
-  builder_.Zip(SideOf(bv, 3), row_, 1, parity + nu);
+      builder.Quad(inner(k, l), inner(k + 1, l), inner(k + 1, l + 1), inner(k, l + 1),
+                   parity + k + l);
+  row.clear();
+  for (int k = 1; k < nu; ++k) row.push_back(inner(k, 1));
+  builder.Zip(SideOf(bv, 0), row, 0, parity);
+  row.clear();
+  for (int k = 1; k < nu; ++k) row.push_back(inner(k, nv - 1));
+  builder.Zip(SideOf(bv, 1), row, 0, parity + nv);
+  row.clear();
+  for (int l = 1; l < nv; ++l) row.push_back(inner(1, l));
+  builder.Zip(SideOf(bv, 2), row, 1, parity);
+  row.clear();
+  for (int l = 1; l < nv; ++l) row.push_back(inner(nu - 1, l));
+  builder.Zip(SideOf(bv, 3), row, 1, parity + nu);
 }
 
-void BlockMesher::ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats) {
+void BlockMesher::ConnectBlock(size_t bi, FacetCull& cull, Share& share) {
+  MeshBuilder& builder = share.builder;
   const Block& bk = layout_.blocks[bi];
   const BlockVertices& bv = vertices_[bi];
   const std::span<const uint32_t> south = SideOf(bv, 0), north = SideOf(bv, 1),
@@ -375,36 +418,36 @@ void BlockMesher::ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& st
   const int parity = bk.pu + bk.pv;
   switch (bk.ring) {
     case Ring::ZipSouthNorth:
-      return builder_.Zip(south, north, 0, parity);
+      return builder.Zip(south, north, 0, parity);
     case Ring::ZipWestEast:
-      return builder_.Zip(west, east, 1, parity);
+      return builder.Zip(west, east, 1, parity);
     case Ring::Fan:
-      return Fan(bk, south, north, west, east);
+      return Fan(bk, south, north, west, east, share);
     case Ring::Grid:
       break;
   }
   if (bk.plan.nu == 1 && bk.plan.nv == 1)
-    return builder_.Quad(south[0], south[1], north[1], north[0], parity);
-  const size_t firstFacet = mesh_.triangles.size();
-  ConnectInterior(bk, bv);
+    return builder.Quad(south[0], south[1], north[1], north[0], parity);
+  const size_t firstFacet = builder.facets().size();
+  ConnectInterior(bk, bv, share);
   // Jitter can, rarely, fold a facet over its neighbour in a long thin
   // strip. The block's facets must tile its outline exactly once; when
   // they do not, its interior goes back to the regular grid, which
   // always tiles (its edges keep their jitter, which only slides along them).
-  if (jitter_ > 0 && !builder_.TilesOutline(firstFacet, south, east, north, west)) {
-    mesh_.triangles.resize(firstFacet);
+  if (jitter_ > 0 && !builder.TilesOutline(firstFacet, south, east, north, west)) {
+    builder.facets().resize(firstFacet);
     const int nu = bk.plan.nu, nv = bk.plan.nv;
     for (int l = 1; l < nv; ++l)
       for (int k = 1; k < nu; ++k) {
         double u = bk.pu + static_cast<double>(bk.size) * k / nu;
         double v = bk.pv + static_cast<double>(bk.size) * l / nv;
-        builder_.Set(bv.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1)),
-                     surface_.Evaluate(u, v), u, v);
+        builder.Set(bv.interiorFirst + static_cast<uint32_t>((l - 1) * (nu - 1) + (k - 1)),
+                    surface_.Evaluate(u, v), u, v);
       }
     cull.CodeVertices(mesh_, bv.interiorFirst,
                       bv.interiorFirst + static_cast<size_t>(nu - 1) * (nv - 1));
-    ConnectInterior(bk, bv);
-    ++stats.patchesUnjittered;
+    ConnectInterior(bk, bv, share);
+    ++share.stats.patchesUnjittered;
   }
 }
 

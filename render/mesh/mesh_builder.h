@@ -17,10 +17,13 @@
 
 namespace penrelief::mesh {
 
-// Appends vertices and facets to a mesh.
+// Appends vertices to a mesh, and facets to its own list or to `facets`.
 class MeshBuilder {
  public:
-  explicit MeshBuilder(SurfaceMesh& mesh) : mesh_(mesh) {}
+  explicit MeshBuilder(SurfaceMesh& mesh) : mesh_(mesh), facets_(&mesh.triangles) {}
+  MeshBuilder(SurfaceMesh& mesh, Facets& facets) : mesh_(mesh), facets_(&facets) {}
+
+  Facets& facets() { return *facets_; }
 
   uint32_t Add(const terrain::SurfacePoint& sp, double u, double v);
   // Moves vertex `id` to a new surface point.
@@ -46,6 +49,7 @@ class MeshBuilder {
                     uint32_t q2) const;
 
   SurfaceMesh& mesh_;
+  Facets* facets_;
 };
 
 // Samples and connects the blocks of a layout into `mesh`.
@@ -57,8 +61,10 @@ class BlockMesher {
   // Step 4: every block's side points and interior samples.
   void Sample();
   // Step 5, block by block, so culled facets never pile up; each block's kept
-  // facets go to `edges` as soon as they are settled.
-  void Connect(FacetCull& cull, EdgeBuilder& edges, TessellationStats& stats);
+  // facets go to the edges as soon as they are settled. Runs of blocks, split
+  // by their samples, are connected on the stage's threads and joined in block
+  // order: the facets and edges are the same on any number of threads.
+  BigVector<MeshEdge> Connect(FacetCull& cull, TessellationStats& stats);
 
  private:
   // A block's sides (south, north, west, east), each from its start in
@@ -77,10 +83,20 @@ class BlockMesher {
   };
   void SampleInterior(const Block& bk, uint32_t first, GridScratch& g);
   std::span<const uint32_t> SideOf(const BlockVertices& bv, int k) const;
-  void ConnectBlock(size_t bi, FacetCull& cull, TessellationStats& stats);
+  // One thread's run of blocks in step 5: its kept facets (numbered from 0 in
+  // its builder's list), their edges and counts, and scratch.
+  struct Share {
+    Share(SurfaceMesh& mesh, Facets& facets) : builder(mesh, facets) {}
+    MeshBuilder builder;
+    EdgeBuilder edges;
+    TessellationStats stats;
+    std::vector<uint32_t> row, ring;
+  };
+  void ConnectBlocks(size_t begin, size_t end, FacetCull& cull, Share& share);
+  void ConnectBlock(size_t bi, FacetCull& cull, Share& share);
   void Fan(const Block& bk, std::span<const uint32_t> south, std::span<const uint32_t> north,
-           std::span<const uint32_t> west, std::span<const uint32_t> east);
-  void ConnectInterior(const Block& bk, const BlockVertices& bv);
+           std::span<const uint32_t> west, std::span<const uint32_t> east, Share& share);
+  void ConnectInterior(const Block& bk, const BlockVertices& bv, Share& share);
 
   const terrain::BSplineSurface& surface_;
   const BlockLayout& layout_;
@@ -91,7 +107,6 @@ class BlockMesher {
   BigVector<uint32_t> nodeId_, uEdgeFirst_, vEdgeFirst_;
   BigVector<uint32_t> sides_;
   std::vector<BlockVertices> vertices_;
-  std::vector<uint32_t> row_, ringPts_;
 };
 
 }  // namespace penrelief::mesh

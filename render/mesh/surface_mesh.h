@@ -16,6 +16,9 @@ namespace penrelief::mesh {
 
 constexpr uint32_t kNoFacet = std::numeric_limits<uint32_t>::max();
 
+// Facets as vertex triples, counter-clockwise seen from above.
+using Facets = BigVector<std::array<uint32_t, 3>>;
+
 // An undirected edge and the facets on either side (f[1] is kNoFacet on the boundary).
 struct MeshEdge {
   uint32_t v[2];
@@ -23,12 +26,12 @@ struct MeshEdge {
 };
 
 struct SurfaceMesh {
-  glm::dvec2 originXY{0.0};                      // CRS position of the local frame origin
-  BigVector<glm::dvec3> positions;               // world (local frame) metres, z exaggerated
-  BigVector<glm::vec3> normals;                  // exact unit surface normals
-  BigVector<glm::dvec2> uvs;                     // surface parameters
-  BigVector<std::array<uint32_t, 3>> triangles;  // counter-clockwise seen from above
-  BigVector<MeshEdge> edges;                     // filled by BuildEdges
+  glm::dvec2 originXY{0.0};         // CRS position of the local frame origin
+  BigVector<glm::dvec3> positions;  // world (local frame) metres, z exaggerated
+  BigVector<glm::vec3> normals;     // exact unit surface normals
+  BigVector<glm::dvec2> uvs;        // surface parameters
+  Facets triangles;                 // counter-clockwise seen from above
+  BigVector<MeshEdge> edges;        // filled by BuildEdges
   // Per vertex: 1 where the surface ends because the data does (MarkDataEdge);
   // boundary edges between two such vertices are drawn as the outline. Empty: none.
   BigVector<uint8_t> dataEdge;

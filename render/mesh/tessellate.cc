@@ -19,8 +19,7 @@ int Threads(const TessellationParams& p) {
 
 // The paper's connectivity: Delaunay on the ground over every sample, which
 // also bridges the gaps left by culled patches; facets wider than a patch go.
-void ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, EdgeBuilder& edges,
-                     TessellationStats& stats) {
+BigVector<MeshEdge> ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, TessellationStats& stats) {
   cull.CodeVertices(mesh, 0, mesh.positions.size());
   BigVector<std::array<uint32_t, 3>> tris = DelaunayTriangulateXY(mesh.positions);
   for (const auto& t : tris) {
@@ -28,8 +27,10 @@ void ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, EdgeBuilder& edges,
     glm::dvec2 hi = glm::max(mesh.uvs[t[0]], glm::max(mesh.uvs[t[1]], mesh.uvs[t[2]]));
     if (hi.x - lo.x <= 1.0 && hi.y - lo.y <= 1.0) mesh.triangles.push_back(t);
   }
-  cull.From(mesh, 0, stats);
-  edges.AddFacets(mesh, 0, mesh.triangles.size());
+  cull.From(mesh.triangles, 0, stats);
+  EdgeBuilder edges;
+  edges.AddFacets(mesh.triangles, 0, mesh.triangles.size(), mesh.positions.size());
+  return edges.Take();
 }
 
 // Vertices that no kept facet uses go, and sampling's reserve for every
@@ -68,12 +69,7 @@ SurfaceMesh Tessellate(const terrain::BSplineSurface& surface, const terrain::Ca
     // 5. Connect, dropping (block by block, so they never pile up) facets
     // wholly outside one frustum plane and facets the occluder hides.
     FacetCull cull(camera, params.dropHiddenFacets ? &pp.occluder : nullptr, Threads(params));
-    EdgeBuilder edges;
-    if (grid)
-      mesher.Connect(cull, edges, stats);
-    else
-      ConnectDelaunay(mesh, cull, edges, stats);
-    mesh.edges = edges.Take();
+    mesh.edges = grid ? mesher.Connect(cull, stats) : ConnectDelaunay(mesh, cull, stats);
   }
   // Planning and sampling are done: free their structures before the edges are built.
   layout = {};
