@@ -26,6 +26,9 @@ constexpr bool kSanitized = false;
 #endif
 
 constexpr size_t kHuge = size_t{1} << 21;
+// Blocks from this size up are whole 2 MiB pages: one fault zeroing a page
+// costs less than the 256 faults of 4 KiB pages that 1 MiB takes.
+constexpr size_t kArenaMin = kHuge / 2;
 constexpr size_t kArenaBytes = size_t{1} << 36;   // address space reserved, not memory
 constexpr size_t kKeptLimit = size_t{768} << 20;  // freed bytes kept populated at most
 
@@ -122,7 +125,7 @@ size_t Pages(size_t bytes) {
 }  // namespace
 
 void* AllocateBig(size_t bytes) {
-  if (bytes < kHuge) {
+  if (bytes < kArenaMin) {
     void* p = std::malloc(bytes ? bytes : 1);
     if (!p) throw std::bad_alloc();
     return p;
@@ -141,7 +144,7 @@ void* AllocateBig(size_t bytes) {
 void FreeBig(void* p, size_t bytes) {
   if (!p) return;
   Arena& a = TheArena();
-  if (bytes < kHuge || !a.Holds(p)) {
+  if (bytes < kArenaMin || !a.Holds(p)) {
     std::free(p);
     return;
   }

@@ -1,4 +1,4 @@
-// Vectors for large per-vertex and per-sample arrays. Blocks of 2 MiB or more
+// Vectors for large per-vertex and per-sample arrays. Blocks of 1 MiB or more
 // are runs of 2 MiB pages in one reserved range of address space, advised as
 // transparent huge pages; a freed run stays populated (up to a limit) and
 // joins its free neighbours, so the stages, which allocate and free arrays of

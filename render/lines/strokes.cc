@@ -84,7 +84,7 @@ BigVector<uint8_t> FacetFacing(const mesh::SurfaceMesh& mesh, const BigVector<gl
 void ExtractSilhouettes(const mesh::SurfaceMesh& mesh, const BigVector<uint8_t>& facing,
                         const StyleParams& style, StrokeSet& out) {
   // Silhouette edges and, per vertex, the silhouette edges that touch it.
-  std::vector<uint32_t> silEdges;
+  BigVector<uint32_t> silEdges;
   for (size_t e = 0; e < mesh.edges.size(); ++e) {
     const mesh::MeshEdge& me = mesh.edges[e];
     const bool silhouette = me.f[1] != mesh::kNoFacet && facing[me.f[0]] != facing[me.f[1]];
@@ -93,18 +93,18 @@ void ExtractSilhouettes(const mesh::SurfaceMesh& mesh, const BigVector<uint8_t>&
     if (silhouette || outline) silEdges.push_back(static_cast<uint32_t>(e));
   }
   if (silEdges.empty()) return;
-  std::vector<uint32_t> start(mesh.VertexCount() + 1, 0);
+  BigVector<uint32_t> start(mesh.VertexCount() + 1, 0);
   for (uint32_t e : silEdges) {
     ++start[mesh.edges[e].v[0] + 1];
     ++start[mesh.edges[e].v[1] + 1];
   }
   for (size_t v = 1; v < start.size(); ++v) start[v] += start[v - 1];
-  std::vector<uint32_t> fill(start.begin(), start.end() - 1), incident(start.back());
+  BigVector<uint32_t> fill(start.begin(), start.end() - 1), incident(start.back());
   for (uint32_t k = 0; k < silEdges.size(); ++k)
     for (uint32_t v : mesh.edges[silEdges[k]].v) incident[fill[v]++] = k;
   auto degree = [&](uint32_t v) { return start[v + 1] - start[v]; };
 
-  std::vector<uint8_t> used(silEdges.size(), 0);
+  BigVector<uint8_t> used(silEdges.size(), 0);
   const float w = static_cast<float>(style.silhouetteWidthPt);
   // Walks from vertex `v` away along edge k while the chain continues through degree-2 vertices.
   auto walk = [&](uint32_t k, uint32_t v, std::vector<uint32_t>& verts) {

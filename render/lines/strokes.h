@@ -47,7 +47,7 @@ struct StrokeSet {
   };
   double pageWidthMm = 0.0;
   double pageHeightMm = 0.0;
-  std::vector<Stroke> strokes;
+  BigVector<Stroke> strokes;
   BigVector<glm::dvec3> world;  // local frame metres
   BigVector<glm::dvec2> page;   // page mm; empty until ClipToVisible fills it
   BigVector<float> widthPt;
