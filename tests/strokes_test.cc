@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <random>
 #include <set>
 
 #include "render/lines/stroke_io.h"
@@ -351,6 +352,47 @@ TEST(Strokes, SvgNumbersAreShortAndRounded) {
   EXPECT_NE(svg.find("viewBox=\"0 0 100 50.25\""), std::string::npos) << svg;
   EXPECT_NE(svg.find("points=\"12.34,100 0,0.001 -1.05,7.124\""), std::string::npos) << svg;
   EXPECT_NE(svg.find("stroke-width=\"0.3528\""), std::string::npos) << svg;
+}
+
+TEST(Strokes, SvgOfAManyPointDrawingHoldsEveryStrokeOnceInOrder) {
+  // Large drawings are encoded in runs of strokes on several threads: every
+  // class's polylines still come in stroke order, one per width run, each
+  // once. Seeded strokes of both classes, interleaved, 160k points.
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<double> U(0, 1);
+  lines::StrokeSet set;
+  set.pageWidthMm = 400;
+  set.pageHeightMm = 300;
+  for (int k = 0; k < 4000; ++k) {
+    const auto cls = U(rng) < 0.2 ? lines::StrokeClass::Silhouette : lines::StrokeClass::FormLine;
+    std::vector<glm::dvec3> world(40, glm::dvec3(0.0));
+    std::vector<float> widths;
+    std::vector<glm::dvec2> page;
+    for (int i = 0; i < 40; ++i) {
+      widths.push_back(i < 20 ? 1.0f : 2.0f);
+      page.push_back({std::round(400000 * U(rng)) / 1000, std::round(300000 * U(rng)) / 1000});
+    }
+    set.Add(cls, world, widths, page);
+  }
+  ASSERT_GT(set.page.size(), size_t{1} << 17);
+  const test::SvgDrawing svg = test::ParseSvg(lines::EncodeSvg(set, {}));
+  for (const auto& [cls, layer] : {std::pair{lines::StrokeClass::FormLine, "form-lines"},
+                                   std::pair{lines::StrokeClass::Silhouette, "silhouettes"}}) {
+    // Each stroke is two width runs: points 0-20 and 20-39.
+    std::vector<glm::dvec2> expected;
+    for (const lines::StrokeSet::Stroke& st : set.strokes)
+      if (st.cls == cls)
+        for (uint32_t i : {0u, 20u, 20u, 39u}) expected.push_back(set.page[st.first + i]);
+    std::vector<glm::dvec2> got;
+    for (const test::SvgPolyline& line : svg.lines)
+      if (line.layer == layer) {
+        got.push_back(line.points.front());
+        got.push_back(line.points.back());
+      }
+    ASSERT_EQ(got.size(), expected.size()) << layer;
+    for (size_t i = 0; i < got.size(); ++i)
+      ASSERT_LT(glm::length(got[i] - expected[i]), 1e-9) << layer << " end " << i;
+  }
 }
 
 TEST(Strokes, SvgIsDeterministicWithLayersViewBoxAndRoundCaps) {

@@ -3,6 +3,7 @@
 #include "core/format.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -10,6 +11,7 @@
 #include "core/big_vector.h"
 #include "core/color.h"
 #include "core/json.h"
+#include "core/parallel.h"
 #include "render/terrain/camera.h"
 
 namespace penrelief::lines {
@@ -48,19 +50,21 @@ void AppendNumber(std::string& out, double v, int decimals) {
 
 namespace {
 
-// The polylines of class `cls`: runs of segments with the same quantized width, one each.
-void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, double step) {
-  if (!strokes.HasPage()) return;
+// The polylines of class `cls` among strokes first..end - 1: runs of
+// segments with the same quantized width, one each.
+void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, double step,
+                 size_t first, size_t end) {
   auto segWidth = [&](uint32_t i) {
     return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
   };
-  for (const StrokeSet::Stroke& s : strokes.strokes) {
+  for (size_t si = first; si < end; ++si) {
+    const StrokeSet::Stroke& s = strokes.strokes[si];
     if (s.cls != cls || s.count < 2) continue;
-    uint32_t i = s.first, end = s.first + s.count - 1;
-    while (i < end) {
+    uint32_t i = s.first, last = s.first + s.count - 1;
+    while (i < last) {
       double w = segWidth(i);
       uint32_t j = i + 1;
-      while (j < end && segWidth(j) == w) ++j;
+      while (j < last && segWidth(j) == w) ++j;
       out += "<polyline stroke-width=\"";
       AppendNumber(out, w * terrain::kMmPerPt, 4);
       out += "\" points=\"";
@@ -76,6 +80,51 @@ void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, do
   }
 }
 
+// Room for the text of `points` points (two coordinates, about 20 bytes) in
+// `strokes` polylines, so it is never copied while it grows.
+void ReserveText(std::string& text, size_t points, size_t strokes) {
+  text.reserve(512 + points * 22 + strokes * 96);
+  AdviseHugePages(text.data(), text.capacity());
+}
+
+// Each class's polylines, in runs of strokes with about equal points
+// encoded on the stage's threads: polylines[run][class], joined in run order
+// they are the text one pass would write.
+using ClassTexts = std::vector<std::array<std::string, kStrokeClassCount>>;
+ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
+  if (!strokes.HasPage()) return {};
+  // Below this many points a thread costs more than it saves.
+  constexpr size_t kPointsPerThread = 1 << 15;
+  const size_t runs = std::clamp<size_t>(strokes.page.size() / kPointsPerThread, 1,
+                                         static_cast<size_t>(StageThreads()));
+  std::vector<size_t> cut(runs + 1, strokes.strokes.size());
+  cut[0] = 0;
+  for (size_t k = 1, si = 0; k < runs; ++k) {
+    const size_t points = strokes.page.size() * k / runs;
+    while (si < strokes.strokes.size() && strokes.strokes[si].first < points) ++si;
+    cut[k] = si;
+  }
+  ClassTexts texts(runs);
+  ForEachChunk(runs, static_cast<int>(runs), [&](size_t k, size_t, size_t) {
+    const size_t first = cut[k], end = cut[k + 1];
+    std::array<size_t, kStrokeClassCount> points{}, count{};
+    for (size_t si = first; si < end; ++si) {
+      points[static_cast<int>(strokes.strokes[si].cls)] += strokes.strokes[si].count;
+      ++count[static_cast<int>(strokes.strokes[si].cls)];
+    }
+    for (int c = 0; c < kStrokeClassCount; ++c) {
+      if (count[c] == 0) continue;
+      ReserveText(texts[k][c], points[c], count[c]);
+      AppendClass(texts[k][c], strokes, static_cast<StrokeClass>(c), step, first, end);
+    }
+  });
+  return texts;
+}
+
+void AppendClass(std::string& out, const ClassTexts& texts, StrokeClass cls) {
+  for (const auto& run : texts) out += run[static_cast<int>(cls)];
+}
+
 bool HasClass(const StrokeSet& strokes, StrokeClass cls) {
   return std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
                      [cls](const auto& s) { return s.cls == cls; });
@@ -88,11 +137,10 @@ constexpr StrokeClass kLayerOrder[] = {StrokeClass::FormLine, StrokeClass::Skele
 }  // namespace
 
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
+  const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
+  const ClassTexts texts = EncodeClasses(strokes, step);
   std::string out;
-  // Room for every point (two coordinates, about 20 bytes) and polyline, so
-  // the text is never copied while it grows.
-  out.reserve(512 + strokes.page.size() * 22 + strokes.strokes.size() * 96);
-  AdviseHugePages(out.data(), out.capacity());
+  ReserveText(out, strokes.page.size(), strokes.strokes.size());
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<svg xmlns=\"http://www.w3.org/2000/svg\" "
@@ -106,7 +154,6 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
   AppendNumber(out, strokes.pageHeightMm, 3);
   out += "\">\n";
   if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
-  const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
   const char* kStyle = "fill=\"none\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
   if (params.pens.empty()) {
     // The skeleton and water layers only where there are such lines.
@@ -117,7 +164,7 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
       out +=
           "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
           "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-      AppendClass(out, strokes, cls, step);
+      AppendClass(out, texts, cls);
       out += "</g>\n";
     }
   } else {
@@ -132,7 +179,7 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
         const std::string name = StrokeClassName(cls);
         out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"" + id + "-" +
                name + "\">\n";
-        AppendClass(out, strokes, cls, step);
+        AppendClass(out, texts, cls);
         out += "</g>\n";
       }
       out += "</g>\n";
