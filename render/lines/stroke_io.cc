@@ -94,16 +94,9 @@ using ClassTexts = std::vector<std::array<std::string, kStrokeClassCount>>;
 ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
   if (!strokes.HasPage()) return {};
   // Below this many points a thread costs more than it saves.
-  constexpr size_t kPointsPerThread = 1 << 15;
-  const size_t runs = std::clamp<size_t>(strokes.page.size() / kPointsPerThread, 1,
-                                         static_cast<size_t>(StageThreads()));
-  std::vector<size_t> cut(runs + 1, strokes.strokes.size());
-  cut[0] = 0;
-  for (size_t k = 1, si = 0; k < runs; ++k) {
-    const size_t points = strokes.page.size() * k / runs;
-    while (si < strokes.strokes.size() && strokes.strokes[si].first < points) ++si;
-    cut[k] = si;
-  }
+  const std::vector<size_t> cut =
+      StrokeRuns(strokes, size_t{1} << 15, static_cast<size_t>(StageThreads()));
+  const size_t runs = cut.size() - 1;
   ClassTexts texts(runs);
   ForEachChunk(runs, static_cast<int>(runs), [&](size_t k, size_t, size_t) {
     const size_t first = cut[k], end = cut[k + 1];

@@ -48,6 +48,19 @@ void StrokeSet::Add(StrokeClass cls, const std::vector<glm::dvec3>& pts,
   page.insert(page.end(), pagePts.begin(), pagePts.end());
 }
 
+std::vector<size_t> StrokeRuns(const StrokeSet& strokes, size_t pointsPerRun, size_t maxRuns) {
+  const size_t points = strokes.world.size();
+  const size_t runs = std::clamp<size_t>(points / std::max<size_t>(pointsPerRun, 1), 1,
+                                         std::max<size_t>(maxRuns, 1));
+  std::vector<size_t> cut(runs + 1, strokes.strokes.size());
+  cut[0] = 0;
+  for (size_t k = 1, si = 0; k < runs; ++k) {
+    while (si < strokes.strokes.size() && strokes.strokes[si].first < points * k / runs) ++si;
+    cut[k] = si;
+  }
+  return cut;
+}
+
 double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StyleParams& style) {
   double slopeRatio = std::acos(std::clamp(n.z, -1.0, 1.0)) / kHalfPi;
   double v = std::clamp(glm::dot(n, light), 0.0, 1.0);

@@ -58,6 +58,11 @@ struct StrokeSet {
            const std::vector<glm::dvec2>& pagePts = {});
 };
 
+// Runs of consecutive strokes with about equal points, one for each of the
+// stage's threads where there are points enough to pay for them (at most
+// `maxRuns`): run k is strokes cut[k]..cut[k + 1] - 1.
+std::vector<size_t> StrokeRuns(const StrokeSet& strokes, size_t pointsPerRun, size_t maxRuns);
+
 // Where the light comes from: the azimuth and altitude as given (the paper's
 // Table 1), or the picture's upper left for whatever way the camera looks.
 enum class LightMode : uint8_t { Fixed, View };

@@ -157,7 +157,9 @@ void Append(StrokeSet& out, const StrokeSet& part) {
 // joined in order, so the pieces are the same on any number.
 StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
                         const terrain::Camera& camera, ClipStats* statsOut) {
-  const int threads = in.world.size() < (1u << 14) ? 1 : StageThreads();
+  // Below this many points a thread costs more than it saves.
+  const std::vector<size_t> cut =
+      StrokeRuns(in, size_t{1} << 14, static_cast<size_t>(StageThreads()));
   StrokeSet out;
   out.pageWidthMm = camera.pageWidthMm();
   out.pageHeightMm = camera.pageHeightMm();
@@ -165,11 +167,22 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
   out.world.reserve(in.world.size() + in.world.size() / 8);
   out.page.reserve(in.world.size() + in.world.size() / 8);
   out.widthPt.reserve(in.world.size() + in.world.size() / 8);
-  // The first chunk clips straight into `out`, the others into parts appended after it.
-  std::vector<StrokeSet> parts(static_cast<size_t>(threads));
+  // The first run clips straight into `out`, the others into parts appended after it.
+  std::vector<StrokeSet> parts(cut.size() - 1);
   std::vector<ClipStats> stats(parts.size());
-  ForEachChunk(in.strokes.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
-    ClipStrokes(in, begin, end, mask, camera, chunk == 0 ? out : parts[chunk], stats[chunk]);
+  ForEachChunk(parts.size(), static_cast<int>(parts.size()), [&](size_t k, size_t, size_t) {
+    StrokeSet& into = k == 0 ? out : parts[k];
+    if (k > 0) {
+      auto firstPoint = [&](size_t si) {
+        return si < in.strokes.size() ? in.strokes[si].first : in.world.size();
+      };
+      const size_t points = firstPoint(cut[k + 1]) - firstPoint(cut[k]);
+      into.world.reserve(points + points / 8);
+      into.page.reserve(points + points / 8);
+      into.widthPt.reserve(points + points / 8);
+      into.strokes.reserve(cut[k + 1] - cut[k]);
+    }
+    ClipStrokes(in, cut[k], cut[k + 1], mask, camera, into, stats[k]);
   });
   ClipStats total;
   for (size_t k = 0; k < parts.size(); ++k) {
