@@ -149,11 +149,12 @@ struct ScanRows {
 // on a read failure; true with no thresholds set when every cell is void.
 bool SpikeThresholds(const Dem::Impl& m, ScanRows& s, CellScan& scan) {
   const int w = s.rows.outW(), h = s.rows.outH();
-  std::vector<double> sample;
+  BigVector<double> sample;
   const int stride = std::max(1, static_cast<int>(std::sqrt(static_cast<double>(w) * h / 2.5e5)));
   for (int pass = 0; pass < 2 && sample.empty(); ++pass) {
     // A sparse raster: the second pass takes every cell for the quartiles.
     const int step = pass == 0 ? stride : 1;
+    sample.reserve(static_cast<size_t>((w + step - 1) / step) * ((h + step - 1) / step));
     for (int r = 0; r < h; r += step) {
       if (!s.Read(r)) return false;
       for (int c = 0; c < w; c += step)
