@@ -10,8 +10,8 @@ namespace penrelief::mesh {
 namespace {
 
 // The 3 x 3 minimum of a raster (clamped at its sides).
-std::vector<float> Eroded(const std::vector<float>& f, int w, int h) {
-  std::vector<float> rows(f.size()), out(f.size());
+BigVector<float> Eroded(const BigVector<float>& f, int w, int h) {
+  BigVector<float> rows(f.size()), out(f.size());
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = static_cast<size_t>(y) * w + x;

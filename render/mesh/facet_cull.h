@@ -40,7 +40,7 @@ class FacetCull {
   const int threads_;
   // The occluder's farthest inverse depth over each sample's 3 x 3
   // neighbourhood (the one sample all round that OccluderBlocks::Hides adds).
-  std::vector<float> eroded_;
+  BigVector<float> eroded_;
   int width_ = 0, height_ = 0;
   BigVector<uint8_t> outcode_;  // per vertex: bit k set when outside frustum plane k
   BigVector<Code> code_;

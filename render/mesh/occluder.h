@@ -62,7 +62,7 @@ void AddOccluderFacets(const std::array<glm::dvec3, 9>& samples, double zBelow,
 struct OccluderBlocks {
   int side = kOccluderBlock / 2;  // half-resolution samples per block side
   int bw = 0, bh = 0;
-  std::vector<float> farthest;
+  BigVector<float> farthest;
 
   int BlockOf(double sample) const;
   // With `wholly`, a box that reaches off the image is never hidden (the

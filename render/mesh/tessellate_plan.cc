@@ -200,6 +200,12 @@ class BandMeasurer {
     const int PU = surface_.patchesU(), PV = surface_.patchesV();
     const int blocksU = (PU + kCullBlock - 1) / kCullBlock;
     SurfaceMesh* bandOcc = occ ? &band.occluder : nullptr;
+    if (occ) {
+      // A part, and the row that passes it: 8 facets over 9 samples a patch.
+      const size_t facets = kOccluderPart + 8 * static_cast<size_t>(PU);
+      band.occluder.triangles.reserve(facets);
+      band.occluder.positions.reserve(facets / 8 * 9);
+    }
     std::vector<uint8_t> blockCulled(blocksU);
     for (int pv = pv0; pv < pv1; ++pv) {
       if (pv % kCullBlock == 0)
