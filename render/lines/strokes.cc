@@ -248,11 +248,13 @@ Drainage DrainageOf(const mesh::SurfaceMesh& mesh, const mesh::VertexAdjacency& 
                     double minSlope) {
   Drainage d{SinkSlots(mesh, adj, minSlope),
              BigVector<uint32_t>(mesh.VertexCount(), mesh::kNoFacet)};
-  for (size_t v = 0; v < d.sink.size(); ++v)
-    if (d.sink[v] != kNoSink) {
-      d.edge[v] = adj.edgeIds[d.sink[v]];
-      d.sink[v] = adj.neighbours[d.sink[v]];
-    }
+  ForEachChunk(d.sink.size(), ThreadsFor(d.sink.size()), [&](size_t, size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v)
+      if (d.sink[v] != kNoSink) {
+        d.edge[v] = adj.edgeIds[d.sink[v]];
+        d.sink[v] = adj.neighbours[d.sink[v]];
+      }
+  });
   return d;
 }
 
@@ -265,16 +267,25 @@ void DrawnWidths(const mesh::SurfaceMesh& mesh, const Drainage& d,
   const size_t nv = d.sink.size();
   width.assign(nv, 0.0f);
   drawn.assign(nv, 0);
-  for (size_t v = 0; v < nv; ++v) {
-    if (d.sink[v] == kNoSink) continue;
-    ++stats.drainageEdges;
-    const uint32_t parent = DrainageParentFacet(mesh.edges[d.edge[v]], facetNormals);
-    double w = FormLineWidth(glm::dvec3(facetNormals[parent]), light, style);
-    if (w >= style.minWidthPt) {
-      width[v] = static_cast<float>(w);
-      drawn[v] = 1;
-      ++stats.drawnEdges;
+  const int threads = ThreadsFor(nv);
+  std::vector<FormLineStats> counts(static_cast<size_t>(threads));
+  ForEachChunk(nv, threads, [&](size_t chunk, size_t begin, size_t end) {
+    FormLineStats& c = counts[chunk];
+    for (size_t v = begin; v < end; ++v) {
+      if (d.sink[v] == kNoSink) continue;
+      ++c.drainageEdges;
+      const uint32_t parent = DrainageParentFacet(mesh.edges[d.edge[v]], facetNormals);
+      double w = FormLineWidth(glm::dvec3(facetNormals[parent]), light, style);
+      if (w >= style.minWidthPt) {
+        width[v] = static_cast<float>(w);
+        drawn[v] = 1;
+        ++c.drawnEdges;
+      }
     }
+  });
+  for (const FormLineStats& c : counts) {
+    stats.drainageEdges += c.drainageEdges;
+    stats.drawnEdges += c.drawnEdges;
   }
 }
 

@@ -1,6 +1,7 @@
 #include "render/mesh/tessellate_plan.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -145,26 +146,42 @@ class BandMeasurer {
         basesV_[pv][b] = terrain::CubicBasis(surface.net().ny(), pv + 0.5 * b);
   }
 
-  // Bands of kCullBlock rows in chunks, each with its own measures and its
-  // own occluder raster; the measures are merged in order and the rasters
+  // Rows of kCullBlock patches are handed out in turn to the threads, each
+  // with its own measures and its own occluder raster (near rows cost more
+  // than far ones); the measures are merged in patch order and the rasters
   // sample by sample (the nearer), so any thread count gives the same.
   void Measure(int threads, DepthRaster* occluderDepth, SparseMeasures& measures,
                TessellationStats& stats) const {
     const size_t blocksV = static_cast<size_t>((surface_.patchesV() + kCullBlock - 1) / kCullBlock);
-    std::vector<Band> bands(static_cast<size_t>(threads));
-    ForEachChunk(blocksV, threads, [&](size_t chunk, size_t begin, size_t end) {
+    const size_t workers =
+        std::clamp<size_t>(static_cast<size_t>(threads), 1, std::max<size_t>(blocksV, 1));
+    std::vector<Band> bands(workers);
+    std::atomic<size_t> nextRow{0};
+    ForEachChunk(workers, static_cast<int>(workers), [&](size_t chunk, size_t, size_t) {
       Band& band = bands[chunk];
       if (occluderDepth) {
         band.depth.width = occluderDepth->width;
         band.depth.height = occluderDepth->height;
         band.depth.invDepth.assign(occluderDepth->invDepth.size(), 0.0f);
       }
-      MeasureRows(band, static_cast<int>(begin) * kCullBlock,
-                  std::min(surface_.patchesV(), static_cast<int>(end) * kCullBlock),
-                  occluderDepth != nullptr);
+      for (size_t b; (b = nextRow.fetch_add(1)) < blocksV;)
+        MeasureRows(band, static_cast<int>(b) * kCullBlock,
+                    std::min(surface_.patchesV(), static_cast<int>(b + 1) * kCullBlock),
+                    occluderDepth != nullptr);
     });
+    // Each band's patches ascend (its rows were handed out in order): merge them.
+    std::vector<size_t> at(bands.size(), 0);
+    for (;;) {
+      size_t best = bands.size();
+      for (size_t k = 0; k < bands.size(); ++k)
+        if (at[k] < bands[k].patch.size() &&
+            (best == bands.size() || bands[k].patch[at[k]] < bands[best].patch[at[best]]))
+          best = k;
+      if (best == bands.size()) break;
+      measures.Add(bands[best].patch[at[best]], bands[best].list[at[best]]);
+      ++at[best];
+    }
     for (Band& band : bands) {
-      for (size_t e = 0; e < band.list.size(); ++e) measures.Add(band.patch[e], band.list[e]);
       stats.patchesMeasured += band.measured;
       if (occluderDepth && !band.depth.invDepth.empty())
         for (size_t i = 0; i < occluderDepth->invDepth.size(); ++i)
