@@ -173,6 +173,29 @@ struct Projected {
 void RasterizeRows(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camera& camera,
                    const BigVector<Projected>& proj, int rowLo, int rowHi);
 
+// The first row of each of `bands` bands and the end, with about equal
+// vertices in front of the eye in each: a view's facets crowd where the
+// terrain is far, so bands of equal height took 55 and 95 ms on Figure 13.
+std::vector<int> BandRows(const BigVector<Projected>& proj, int height, size_t bands) {
+  if (bands <= 1) return {0, height};
+  std::vector<size_t> perRow(static_cast<size_t>(height), 0);
+  size_t total = 0;
+  for (const Projected& v : proj)
+    if (v.w > 0 && v.p.y >= 0 && v.p.y < height) {
+      ++perRow[static_cast<size_t>(v.p.y)];
+      ++total;
+    }
+  std::vector<int> rows(bands + 1, height);
+  rows[0] = 0;
+  size_t seen = 0;
+  for (int y = 0, k = 1; y < height && k < static_cast<int>(bands); ++y) {
+    seen += perRow[static_cast<size_t>(y)];
+    while (k < static_cast<int>(bands) && seen * bands >= total * static_cast<size_t>(k))
+      rows[static_cast<size_t>(k++)] = y + 1;
+  }
+  return rows;
+}
+
 }  // namespace
 
 glm::dvec3 LightVector(double azimuthDeg, double altitudeDeg) {
@@ -212,9 +235,9 @@ void RasterizeDepthInto(DepthRaster& r, const SurfaceMesh& mesh, const terrain::
   });
   // Bands of rows, one a thread: each sample sees the facets in the same order on any number.
   const size_t bands = static_cast<size_t>(std::clamp(threads, 1, std::max(1, r.height)));
-  ForEachChunk(bands, static_cast<int>(bands), [&](size_t, size_t begin, size_t end) {
-    RasterizeRows(r, mesh, camera, proj, static_cast<int>(r.height * begin / bands),
-                  static_cast<int>(r.height * end / bands));
+  const std::vector<int> rows = BandRows(proj, r.height, bands);
+  ForEachChunk(bands, static_cast<int>(bands), [&](size_t k, size_t, size_t) {
+    RasterizeRows(r, mesh, camera, proj, rows[k], rows[k + 1]);
   });
 }
 
