@@ -47,9 +47,9 @@ uint64_t JitterKey(uint64_t kind, uint64_t index, uint64_t k, uint64_t l) {
 
 }  // namespace
 
-uint32_t MeshBuilder::Add(const terrain::SurfacePoint& sp, double u, double v) {
-  mesh_.positions.push_back(sp.p);
-  mesh_.normals.push_back(glm::vec3(sp.normal));
+uint32_t MeshBuilder::AddAt(double u, double v) {
+  mesh_.positions.emplace_back();
+  mesh_.normals.emplace_back();
   mesh_.uvs.push_back({u, v});
   return static_cast<uint32_t>(mesh_.positions.size() - 1);
 }
@@ -179,7 +179,10 @@ BlockMesher::BlockMesher(const terrain::BSplineSurface& surface, const BlockLayo
 
 uint32_t BlockMesher::NodeId(int a, int b) {
   uint32_t& id = nodeId_[layout_.Node(a, b)];
-  if (id == kNone) id = builder_.Add(surface_.Evaluate(a, b), a, b);
+  if (id == kNone) {
+    id = builder_.AddAt(a, b);
+    sidePoints_.push_back(id);
+  }
   return id;
 }
 
@@ -198,7 +201,7 @@ uint32_t BlockMesher::EdgePoints(int axis, int a, int b) {
                      : 0.0;
       double t = (k + j) / n;
       double u = axis == 0 ? a + t : a, v = axis == 0 ? b : b + t;
-      builder_.Add(surface_.Evaluate(u, v), u, v);
+      sidePoints_.push_back(builder_.AddAt(u, v));
     }
   }
   return first;
@@ -298,7 +301,16 @@ void BlockMesher::Sample() {
       mesh_.uvs.resize(n);
     }
   }
-  // The interiors last, each on its own (their vertices' places are fixed), on the stage's threads.
+  // Then the surface under them (the sides' points placed in order, the
+  // interiors each on its own), on the stage's threads.
+  ForEachChunk(sidePoints_.size(), threads_, [&](size_t, size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      const uint32_t id = sidePoints_[k];
+      const glm::dvec2 uv = mesh_.uvs[id];
+      builder_.Set(id, surface_.Evaluate(uv.x, uv.y), uv.x, uv.y);
+    }
+  });
+  BigVector<uint32_t>().swap(sidePoints_);
   ForEachChunk(blocks.size(), threads_, [&](size_t, size_t begin, size_t end) {
     GridScratch g;
     for (size_t bi = begin; bi < end; ++bi)

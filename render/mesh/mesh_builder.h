@@ -25,7 +25,8 @@ class MeshBuilder {
 
   Facets& facets() { return *facets_; }
 
-  uint32_t Add(const terrain::SurfacePoint& sp, double u, double v);
+  // A vertex at (u, v) whose surface point Set gives later.
+  uint32_t AddAt(double u, double v);
   // Moves vertex `id` to a new surface point.
   void Set(uint32_t id, const terrain::SurfacePoint& sp, double u, double v);
   // Emits a facet counter-clockwise seen from above.
@@ -106,6 +107,7 @@ class BlockMesher {
   MeshBuilder builder_;
   BigVector<uint32_t> nodeId_, uEdgeFirst_, vEdgeFirst_;
   BigVector<uint32_t> sides_;
+  BigVector<uint32_t> sidePoints_;  // vertices on block sides, evaluated after all are placed
   std::vector<BlockVertices> vertices_;
 };
 
