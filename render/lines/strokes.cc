@@ -270,7 +270,7 @@ void DrawnWidths(const mesh::SurfaceMesh& mesh, const Drainage& d,
   const int threads = ThreadsFor(nv);
   std::vector<FormLineStats> counts(static_cast<size_t>(threads));
   ForEachChunk(nv, threads, [&](size_t chunk, size_t begin, size_t end) {
-    FormLineStats& c = counts[chunk];
+    FormLineStats c;  // counted here: the threads' counters would share a cache line
     for (size_t v = begin; v < end; ++v) {
       if (d.sink[v] == kNoSink) continue;
       ++c.drainageEdges;
@@ -282,6 +282,7 @@ void DrawnWidths(const mesh::SurfaceMesh& mesh, const Drainage& d,
         ++c.drawnEdges;
       }
     }
+    counts[chunk] = c;
   });
   for (const FormLineStats& c : counts) {
     stats.drainageEdges += c.drainageEdges;

@@ -63,6 +63,8 @@ namespace {
 void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const VisibilityMask& mask,
                  const terrain::Camera& camera, StrokeSet& out, ClipStats& stats) {
   const double ss = mask.supersample();
+  // Counted here, not in `stats`: the threads' counters share a cache line.
+  size_t samples = 0;
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
   std::vector<glm::dvec2> page;
@@ -98,7 +100,7 @@ void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const Visibility
       auto toT = [&](double u) { return inFront ? u * ib / ((1.0 - u) * ia + u * ib) : u; };
       auto at = [&](double u) { return a + (b - a) * toT(u); };
       auto vis = [&](double u) {
-        ++stats.samples;
+        ++samples;
         if (!inFront) return mask.Visible(a + (b - a) * u);
         return mask.VisibleAt(pa.px + (pb.px - pa.px) * u, ia + (ib - ia) * u);
       };
@@ -137,6 +139,7 @@ void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const Visibility
     }
     flush(s.cls);
   }
+  stats.samples += samples;
 }
 
 // `part`'s strokes after `out`'s.
