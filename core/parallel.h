@@ -16,6 +16,14 @@ inline int StageThreads() {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
 }
 
+// One thread's results beside the others' in a vector, on cache lines of its
+// own: threads appending to neighbouring vectors would otherwise bounce the
+// lines that hold their sizes between the cores.
+template <typename T>
+struct alignas(64) PerThread {
+  T value;
+};
+
 // Calls body(chunk, begin, end) for `chunks` contiguous, near-equal chunks of
 // [0, n), each on its own thread (chunk 0 on the caller's). What a chunk
 // throws (std::bad_alloc, say) is rethrown here once all have finished.

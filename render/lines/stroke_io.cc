@@ -90,7 +90,7 @@ void ReserveText(std::string& text, size_t points, size_t strokes) {
 // Each class's polylines, in runs of strokes with about equal points
 // encoded on the stage's threads: polylines[run][class], joined in run order
 // they are the text one pass would write.
-using ClassTexts = std::vector<std::array<std::string, kStrokeClassCount>>;
+using ClassTexts = std::vector<PerThread<std::array<std::string, kStrokeClassCount>>>;
 ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
   if (!strokes.HasPage()) return {};
   // Below this many points a thread costs more than it saves.
@@ -107,15 +107,15 @@ ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
     }
     for (int c = 0; c < kStrokeClassCount; ++c) {
       if (count[c] == 0) continue;
-      ReserveText(texts[k][c], points[c], count[c]);
-      AppendClass(texts[k][c], strokes, static_cast<StrokeClass>(c), step, first, end);
+      ReserveText(texts[k].value[c], points[c], count[c]);
+      AppendClass(texts[k].value[c], strokes, static_cast<StrokeClass>(c), step, first, end);
     }
   });
   return texts;
 }
 
 void AppendClass(std::string& out, const ClassTexts& texts, StrokeClass cls) {
-  for (const auto& run : texts) out += run[static_cast<int>(cls)];
+  for (const auto& run : texts) out += run.value[static_cast<int>(cls)];
 }
 
 bool HasClass(const StrokeSet& strokes, StrokeClass cls) {

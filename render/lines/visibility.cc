@@ -171,10 +171,10 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
   out.page.reserve(in.world.size() + in.world.size() / 8);
   out.widthPt.reserve(in.world.size() + in.world.size() / 8);
   // The first run clips straight into `out`, the others into parts appended after it.
-  std::vector<StrokeSet> parts(cut.size() - 1);
+  std::vector<PerThread<StrokeSet>> parts(cut.size() - 1);
   std::vector<ClipStats> stats(parts.size());
   ForEachChunk(parts.size(), static_cast<int>(parts.size()), [&](size_t k, size_t, size_t) {
-    StrokeSet& into = k == 0 ? out : parts[k];
+    StrokeSet& into = k == 0 ? out : parts[k].value;
     if (k > 0) {
       auto firstPoint = [&](size_t si) {
         return si < in.strokes.size() ? in.strokes[si].first : in.world.size();
@@ -189,8 +189,8 @@ StrokeSet ClipToVisible(const StrokeSet& in, const VisibilityMask& mask,
   });
   ClipStats total;
   for (size_t k = 0; k < parts.size(); ++k) {
-    if (k > 0) Append(out, parts[k]);
-    parts[k] = {};
+    if (k > 0) Append(out, parts[k].value);
+    parts[k].value = {};
     total.samples += stats[k].samples;
   }
   if (statsOut) *statsOut = total;

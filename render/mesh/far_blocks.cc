@@ -216,15 +216,16 @@ std::vector<FarBlock> PlanFarBlocks(const terrain::BSplineSurface& surface,
   const int PU = surface.patchesU(), PV = surface.patchesV();
   const int top = 1 << kMaxBlockLevel, topsU = (PU + top - 1) / top, topsV = (PV + top - 1) / top;
   const size_t tops = static_cast<size_t>(topsU) * topsV;
-  std::vector<Gathered> gathered(static_cast<size_t>(threads));
+  std::vector<PerThread<Gathered>> gathered(static_cast<size_t>(threads));
   // Chunks write disjoint patches of inFar; their blocks are merged in order.
   ForEachChunk(tops, threads, [&](size_t chunk, size_t begin, size_t end) {
     for (size_t t = begin; t < end; ++t)
-      planner.Try(gathered[chunk], static_cast<int>(t % topsU) * top,
+      planner.Try(gathered[chunk].value, static_cast<int>(t % topsU) * top,
                   static_cast<int>(t / topsU) * top, kMaxBlockLevel);
   });
   std::vector<FarBlock> far;
-  for (Gathered& got : gathered) {
+  for (PerThread<Gathered>& g : gathered) {
+    Gathered& got = g.value;
     far.insert(far.end(), got.far.begin(), got.far.end());
     if (occluder) RasterizeDepthInto(*occluder, got.occluder, halfCam);
   }

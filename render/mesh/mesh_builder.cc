@@ -350,14 +350,11 @@ BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& sta
     cut[k] = static_cast<size_t>(
         std::lower_bound(work.begin(), work.end(), work.back() * k / parts) - work.begin());
   cut[0] = 0;
-  // The first run's facets go straight into the mesh, the others' into their own lists.
-  std::vector<Facets> own(parts - 1);
   std::vector<std::unique_ptr<Share>> shares;
   for (size_t k = 0; k < parts; ++k) {
     const size_t samples = work[cut[k + 1]] - work[cut[k]];
-    Facets& facets = k == 0 ? mesh_.triangles : own[k - 1];
-    if (k > 0) facets.reserve(2 * samples + samples / 8);
-    shares.push_back(std::make_unique<Share>(mesh_, facets));
+    shares.push_back(std::make_unique<Share>(mesh_, k == 0));
+    if (k > 0) shares.back()->own.reserve(2 * samples + samples / 8);
     shares.back()->edges.Reserve(2 * samples);
   }
   ForEachChunk(parts, static_cast<int>(parts), [&](size_t k, size_t, size_t) {
@@ -367,8 +364,9 @@ BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& sta
   for (size_t k = 0; k < parts; ++k) {
     if (k > 0) {
       edges.Append(std::move(shares[k]->edges), static_cast<uint32_t>(mesh_.triangles.size()));
-      mesh_.triangles.insert(mesh_.triangles.end(), own[k - 1].begin(), own[k - 1].end());
-      Facets().swap(own[k - 1]);
+      Facets& own = shares[k]->own;
+      mesh_.triangles.insert(mesh_.triangles.end(), own.begin(), own.end());
+      Facets().swap(own);
     }
     stats.facetsCulled += shares[k]->stats.facetsCulled;
     stats.facetsHidden += shares[k]->stats.facetsHidden;

@@ -85,9 +85,12 @@ class BlockMesher {
   void SampleInterior(const Block& bk, uint32_t first, GridScratch& g);
   std::span<const uint32_t> SideOf(const BlockVertices& bv, int k) const;
   // One thread's run of blocks in step 5: its kept facets (numbered from 0 in
-  // its builder's list), their edges and counts, and scratch.
-  struct Share {
-    Share(SurfaceMesh& mesh, Facets& facets) : builder(mesh, facets) {}
+  // its builder's list), their edges and counts, and scratch; on cache lines
+  // of its own (see PerThread).
+  struct alignas(64) Share {
+    // The first run's facets go straight into the mesh, the others' into their own lists.
+    Share(SurfaceMesh& mesh, bool first) : builder(mesh, first ? mesh.triangles : own) {}
+    Facets own;
     MeshBuilder builder;
     EdgeBuilder edges;
     TessellationStats stats;

@@ -155,10 +155,10 @@ class BandMeasurer {
     const size_t blocksV = static_cast<size_t>((surface_.patchesV() + kCullBlock - 1) / kCullBlock);
     const size_t workers =
         std::clamp<size_t>(static_cast<size_t>(threads), 1, std::max<size_t>(blocksV, 1));
-    std::vector<Band> bands(workers);
+    std::vector<PerThread<Band>> bands(workers);
     std::atomic<size_t> nextRow{0};
     ForEachChunk(workers, static_cast<int>(workers), [&](size_t chunk, size_t, size_t) {
-      Band& band = bands[chunk];
+      Band& band = bands[chunk].value;
       if (occluderDepth) {
         band.depth.width = occluderDepth->width;
         band.depth.height = occluderDepth->height;
@@ -174,14 +174,16 @@ class BandMeasurer {
     for (;;) {
       size_t best = bands.size();
       for (size_t k = 0; k < bands.size(); ++k)
-        if (at[k] < bands[k].patch.size() &&
-            (best == bands.size() || bands[k].patch[at[k]] < bands[best].patch[at[best]]))
+        if (at[k] < bands[k].value.patch.size() &&
+            (best == bands.size() ||
+             bands[k].value.patch[at[k]] < bands[best].value.patch[at[best]]))
           best = k;
       if (best == bands.size()) break;
-      measures.Add(bands[best].patch[at[best]], bands[best].list[at[best]]);
+      measures.Add(bands[best].value.patch[at[best]], bands[best].value.list[at[best]]);
       ++at[best];
     }
-    for (Band& band : bands) {
+    for (PerThread<Band>& b : bands) {
+      Band& band = b.value;
       stats.patchesMeasured += band.measured;
       if (occluderDepth && !band.depth.invDepth.empty())
         for (size_t i = 0; i < occluderDepth->invDepth.size(); ++i)
