@@ -109,7 +109,8 @@ scene::DrawingJob DrawWithGl(const scene::Scene& scene, bool withInk,
 // Every output's bytes, encoded before any is written (so a failure, say out
 // of memory, leaves none behind), and the seconds each stage took.
 struct RenderEncoded {
-  std::string svg, png, tone, strokes, planSvg, stats;
+  std::vector<std::string> svg;  // in pieces, written in order
+  std::string png, tone, strokes, planSvg, stats;
   std::optional<toolpath::ToolpathResult> toolpath;
   double svgSeconds = 0, pngSeconds = 0, jsonSeconds = 0, toolpathSeconds = 0;
 };
@@ -124,7 +125,7 @@ void EncodeDrawing(const RenderInput& in, const RenderOutputs& outs, const scene
   svgParams.widthStepPt = in.scene.svgWidthStepPt;
   svgParams.title = "penrelief: " + in.scene.path;
   if (pens) svgParams.pens = scene::PenLayers(in.scene, *in.machine, job.drawing.visible);
-  enc.svg = lines::EncodeSvg(job.drawing.visible, svgParams);
+  enc.svg = lines::EncodeSvgPieces(job.drawing.visible, svgParams);
   enc.svgSeconds = timer.Lap();
   if (outs.png) {
     enc.png = EncodePng(glDrawing && !pens

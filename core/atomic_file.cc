@@ -80,7 +80,10 @@ void CheckOutputPath(const std::string& path, std::string_view what) {
     ThrowUsage(path + ": cannot write " + std::string(what) + ": it is a folder");
 }
 
-void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability durability) {
+namespace {
+
+void WriteViews(const std::string& path, std::span<const std::string_view> pieces,
+                Durability durability) {
   RemoveStaleTemporaries(path);
   // The writer's pid in the name, so a later writer can tell a dead one's leftovers.
   std::string tmpl = path + ".tmp." + std::to_string(getpid()) + ".XXXXXX";
@@ -88,19 +91,21 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability
   name.push_back('\0');
   int fd = mkstemp(name.data());
   if (fd < 0) ThrowData(path + ": cannot create temporary file: " + std::strerror(errno));
-  const char* p = bytes.data();
-  size_t left = bytes.size();
-  while (left > 0) {
-    ssize_t n = write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      int err = errno;
-      close(fd);
-      unlink(name.data());
-      ThrowData(path + ": write failed: " + std::strerror(err));
+  for (std::string_view piece : pieces) {
+    const char* p = piece.data();
+    size_t left = piece.size();
+    while (left > 0) {
+      ssize_t n = write(fd, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        int err = errno;
+        close(fd);
+        unlink(name.data());
+        ThrowData(path + ": write failed: " + std::strerror(err));
+      }
+      p += n;
+      left -= static_cast<size_t>(n);
     }
-    p += n;
-    left -= static_cast<size_t>(n);
   }
   // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
   fchmod(fd, 0666 & ~ProcessUmask());
@@ -115,6 +120,18 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability
     unlink(name.data());
     ThrowData(path + ": cannot rename temporary file into place: " + std::strerror(err));
   }
+}
+
+}  // namespace
+
+void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability durability) {
+  WriteViews(path, std::span<const std::string_view>(&bytes, 1), durability);
+}
+
+void WriteFileAtomic(const std::string& path, std::span<const std::string> pieces,
+                     Durability durability) {
+  const std::vector<std::string_view> views(pieces.begin(), pieces.end());
+  WriteViews(path, views, durability);
 }
 
 std::string ReadFile(const std::string& path) {

@@ -2,6 +2,7 @@
 // destination folder, which is then renamed over the destination.
 #pragma once
 
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -22,6 +23,9 @@ enum class Durability {
 // fails; no partial file is left. The first write to a path in a process
 // removes the temporary files of writers to it that have died (path.tmp.PID.*).
 void WriteFileAtomic(const std::string& path, std::string_view bytes,
+                     Durability durability = Durability::PowerLoss);
+// The same for a file made of `pieces` in order.
+void WriteFileAtomic(const std::string& path, std::span<const std::string> pieces,
                      Durability durability = Durability::PowerLoss);
 
 // Reads a whole file; throws a data Error naming the path when it cannot.

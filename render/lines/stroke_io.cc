@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <string_view>
 
 #include "core/big_vector.h"
 #include "core/color.h"
@@ -114,9 +115,30 @@ ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
   return texts;
 }
 
-void AppendClass(std::string& out, const ClassTexts& texts, StrokeClass cls) {
-  for (const auto& run : texts) out += run.value[static_cast<int>(cls)];
-}
+// The SVG as pieces in order: small text is appended to the last piece, a
+// run's polylines become pieces of their own (moved where a class is used
+// once, as it is unless pens share a class).
+class Pieces {
+ public:
+  Pieces() : parts_(1) {}
+  std::string& tail() { return parts_.back(); }
+  Pieces& operator+=(std::string_view text) {
+    parts_.back() += text;
+    return *this;
+  }
+  void Add(ClassTexts& texts, StrokeClass cls, bool last) {
+    for (auto& run : texts) {
+      std::string& text = run.value[static_cast<int>(cls)];
+      if (text.empty()) continue;
+      parts_.push_back(last ? std::move(text) : text);
+      parts_.emplace_back();
+    }
+  }
+  std::vector<std::string> Take() { return std::move(parts_); }
+
+ private:
+  std::vector<std::string> parts_;
+};
 
 bool HasClass(const StrokeSet& strokes, StrokeClass cls) {
   return std::any_of(strokes.strokes.begin(), strokes.strokes.end(),
@@ -129,22 +151,30 @@ constexpr StrokeClass kLayerOrder[] = {StrokeClass::FormLine, StrokeClass::Skele
 
 }  // namespace
 
-std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
+std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgParams& params) {
   const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
-  const ClassTexts texts = EncodeClasses(strokes, step);
-  std::string out;
-  ReserveText(out, strokes.page.size(), strokes.strokes.size());
+  ClassTexts texts = EncodeClasses(strokes, step);
+  // How many more times each class is written (pens may share one).
+  std::array<int, kStrokeClassCount> uses{};
+  for (const SvgPen& pen : params.pens)
+    for (int c = 0; c < kStrokeClassCount; ++c)
+      uses[c] += static_cast<int>((pen.classes >> c) & 1u);
+  auto add = [&](Pieces& out, StrokeClass cls) {
+    int& left = uses[static_cast<int>(cls)];
+    out.Add(texts, cls, --left <= 0);
+  };
+  Pieces out;
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<svg xmlns=\"http://www.w3.org/2000/svg\" "
       "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"";
-  AppendNumber(out, strokes.pageWidthMm, 3);
+  AppendNumber(out.tail(), strokes.pageWidthMm, 3);
   out += "mm\" height=\"";
-  AppendNumber(out, strokes.pageHeightMm, 3);
+  AppendNumber(out.tail(), strokes.pageHeightMm, 3);
   out += "mm\" viewBox=\"0 0 ";
-  AppendNumber(out, strokes.pageWidthMm, 3);
+  AppendNumber(out.tail(), strokes.pageWidthMm, 3);
   out += " ";
-  AppendNumber(out, strokes.pageHeightMm, 3);
+  AppendNumber(out.tail(), strokes.pageHeightMm, 3);
   out += "\">\n";
   if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
   const char* kStyle = "fill=\"none\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
@@ -157,7 +187,7 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
       out +=
           "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
           "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-      AppendClass(out, texts, cls);
+      add(out, cls);
       out += "</g>\n";
     }
   } else {
@@ -172,13 +202,24 @@ std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
         const std::string name = StrokeClassName(cls);
         out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"" + id + "-" +
                name + "\">\n";
-        AppendClass(out, texts, cls);
+        add(out, cls);
         out += "</g>\n";
       }
       out += "</g>\n";
     }
   }
   out += "</svg>\n";
+  return out.Take();
+}
+
+std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
+  const std::vector<std::string> pieces = EncodeSvgPieces(strokes, params);
+  size_t bytes = 0;
+  for (const std::string& piece : pieces) bytes += piece.size();
+  std::string out;
+  out.reserve(bytes);
+  AdviseHugePages(out.data(), out.capacity());
+  for (const std::string& piece : pieces) out += piece;
   return out;
 }
 

@@ -33,6 +33,9 @@ struct SvgParams {
 // top-level layer per pen in drawing order, labelled and stroked as the pen
 // (vpype and AxiDraw plot it as that pen's layer), its classes as sublayers.
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params);
+// The same SVG as pieces to write in order, not joined into one string
+// (large drawings' polylines are encoded in runs on the stage's threads).
+std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgParams& params);
 
 // {"page_mm": [w, h], "strokes": [{"class": ..., "points": [[x_mm, y_mm, width_pt], ...]}]},
 // each width that of the segment starting at its point.
