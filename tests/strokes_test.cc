@@ -342,6 +342,34 @@ TEST(Strokes, LinesOnAVisibleSurfaceAreNotHiddenByIt) {
   }
 }
 
+TEST(Strokes, TheMaskIsTheThreeByThreeFarthestOfTheRasterInEveryBand) {
+  // The mask's minimum filter runs in bands of rows on several threads: every
+  // sample, band edges included, is the minimum over its 3 x 3 neighbourhood.
+  // Seeded random 1/depth on 1600 x 1400 samples (two bands or more).
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<float> U(0.001f, 0.01f);
+  mesh::DepthRaster r;
+  r.width = 1600;
+  r.height = 1400;
+  r.invDepth.resize(static_cast<size_t>(r.width) * r.height);
+  for (float& v : r.invDepth) v = U(rng);
+  const mesh::DepthRaster copy = r;
+  terrain::Camera cam(test::LookFrom({0, 0, 1000}, 0, -30, 60, {r.width, r.height}), {0, 0});
+  const lines::VisibilityMask mask(std::move(r), cam, 0.0);
+  size_t wrong = 0;
+  for (int y = 0; y < copy.height; ++y)
+    for (int x = 0; x < copy.width; ++x) {
+      float far = copy.invDepth[copy.Index(x, y)];
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (x + dx >= 0 && y + dy >= 0 && x + dx < copy.width && y + dy < copy.height)
+            far = std::min(far, copy.invDepth[copy.Index(x + dx, y + dy)]);
+      const glm::dvec2 px(x + 0.5, y + 0.5);
+      wrong += !mask.VisibleAt(px, far) || mask.VisibleAt(px, std::nextafter(far, 0.0f));
+    }
+  EXPECT_EQ(wrong, 0u);
+}
+
 TEST(Strokes, SvgNumbersAreShortAndRounded) {
   lines::StrokeSet set;
   set.pageWidthMm = 100;

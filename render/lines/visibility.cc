@@ -23,32 +23,48 @@ VisibilityMask::VisibilityMask(mesh::DepthRaster raster, const terrain::Camera& 
       keep_(1.0 - depthTolerance),
       farthestInvDepth(std::move(raster.invDepth)) {
   // Separable 3 x 3 minimum of inverse depth (the farthest surface nearby), in
-  // place; the loops have no branches inside a row, so they vectorize.
+  // place, in bands of rows on the stage's threads; the loops have no branches
+  // inside a row, so they vectorize.
   BigVector<float>& d = farthestInvDepth;
   const size_t w = static_cast<size_t>(width_);
   if (w == 0 || height_ == 0) return;
-  std::vector<float> row(w);
-  for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * w];
-    std::copy(r, r + w, row.begin());
-    if (w == 1) continue;
-    r[0] = std::min(row[0], row[1]);
-    for (size_t x = 1; x + 1 < w; ++x) r[x] = std::min(std::min(row[x - 1], row[x]), row[x + 1]);
-    r[w - 1] = std::min(row[w - 2], row[w - 1]);
+  const size_t h = static_cast<size_t>(height_);
+  const size_t bands = std::clamp<size_t>(d.size() >> 20, 1, static_cast<size_t>(StageThreads()));
+  auto rows = [&](size_t k) { return h * k / bands; };  // band k is rows rows(k)..rows(k + 1) - 1
+  ForEachChunk(bands, static_cast<int>(bands), [&](size_t k, size_t, size_t) {
+    std::vector<float> row(w);
+    for (size_t y = rows(k); y < rows(k + 1); ++y) {
+      float* r = &d[y * w];
+      std::copy(r, r + w, row.begin());
+      if (w == 1) continue;
+      r[0] = std::min(row[0], row[1]);
+      for (size_t x = 1; x + 1 < w; ++x) r[x] = std::min(std::min(row[x - 1], row[x]), row[x + 1]);
+      r[w - 1] = std::min(row[w - 2], row[w - 1]);
+    }
+  });
+  // The rows beside each band's first and last, as they are before any band changes them.
+  std::vector<std::vector<float>> before(bands), after(bands);
+  for (size_t k = 0; k < bands; ++k) {
+    if (rows(k) > 0) before[k].assign(&d[(rows(k) - 1) * w], &d[rows(k) * w]);
+    if (rows(k + 1) < h) after[k].assign(&d[rows(k + 1) * w], &d[(rows(k + 1) + 1) * w]);
   }
-  std::vector<float> above(w), here(w);
-  for (int y = 0; y < height_; ++y) {
-    float* r = &d[static_cast<size_t>(y) * w];
-    std::copy(r, r + w, here.begin());
-    const float* below = y + 1 < height_ ? r + w : nullptr;
-    if (y > 0 && below)
-      for (size_t x = 0; x < w; ++x) r[x] = std::min(std::min(above[x], here[x]), below[x]);
-    else if (y > 0)
-      for (size_t x = 0; x < w; ++x) r[x] = std::min(above[x], here[x]);
-    else if (below)
-      for (size_t x = 0; x < w; ++x) r[x] = std::min(here[x], below[x]);
-    above.swap(here);
-  }
+  ForEachChunk(bands, static_cast<int>(bands), [&](size_t k, size_t, size_t) {
+    std::vector<float> above = before[k], here(w);
+    for (size_t y = rows(k); y < rows(k + 1); ++y) {
+      float* r = &d[y * w];
+      std::copy(r, r + w, here.begin());
+      const float* below =
+          y + 1 == rows(k + 1) ? (after[k].empty() ? nullptr : after[k].data()) : r + w;
+      if (!above.empty() && below)
+        for (size_t x = 0; x < w; ++x) r[x] = std::min(std::min(above[x], here[x]), below[x]);
+      else if (!above.empty())
+        for (size_t x = 0; x < w; ++x) r[x] = std::min(above[x], here[x]);
+      else if (below)
+        for (size_t x = 0; x < w; ++x) r[x] = std::min(here[x], below[x]);
+      above.swap(here);
+      here.resize(w);
+    }
+  });
 }
 
 bool VisibilityMask::Visible(const glm::dvec3& world) const {

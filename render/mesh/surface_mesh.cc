@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/parallel.h"
+
 namespace penrelief::mesh {
 
 void BuildEdges(SurfaceMesh& mesh) {
@@ -68,10 +70,18 @@ void DropUnusedVertices(SurfaceMesh& mesh) {
   mesh.normals.resize(next);
   mesh.uvs.resize(next);
   if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
-  for (auto& t : mesh.triangles)
-    for (uint32_t& v : t) v = remap[v];
-  for (MeshEdge& e : mesh.edges)
-    for (uint32_t& v : e.v) v = remap[v];
+  // The renumbering, each facet and edge on its own, on the stage's threads.
+  auto threads = [](size_t n) { return n < (size_t{1} << 16) ? 1 : StageThreads(); };
+  ForEachChunk(mesh.triangles.size(), threads(mesh.triangles.size()),
+               [&](size_t, size_t begin, size_t end) {
+                 for (size_t f = begin; f < end; ++f)
+                   for (uint32_t& v : mesh.triangles[f]) v = remap[v];
+               });
+  ForEachChunk(mesh.edges.size(), threads(mesh.edges.size()),
+               [&](size_t, size_t begin, size_t end) {
+                 for (size_t e = begin; e < end; ++e)
+                   for (uint32_t& v : mesh.edges[e].v) v = remap[v];
+               });
 }
 
 namespace {

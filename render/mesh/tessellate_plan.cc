@@ -71,36 +71,43 @@ int CountNearest(double x) {
 // seen share. Returns the number of patches marked.
 int MarkOccluded(SparseMeasures& measures, int PU, const terrain::BSplineSurface& surface,
                  const terrain::Camera& cam, const terrain::Camera& halfCam,
-                 const OccluderBlocks& ob) {
-  int marked = 0;
-  for (size_t e = 0; e < measures.list.size(); ++e) {
-    PatchMeasure& m = measures.list[e];
-    const size_t k = measures.patch[e];
-    if (m.culled || m.coarse || m.hidden) continue;
-    const int pu = static_cast<int>(k % static_cast<size_t>(PU));
-    const int pv = static_cast<int>(k / static_cast<size_t>(PU));
-    std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
-    double nearest = std::numeric_limits<double>::infinity();
-    terrain::Box2 box;
-    bool usable = true;
-    for (const glm::dvec3& p : hull) {
-      terrain::ScreenPoint sp = halfCam.Project(p);
-      if (!(sp.depth > cam.nearM())) {
-        usable = false;
-        break;
+                 const OccluderBlocks& ob, int threads) {
+  // Each patch on its own, in chunks on the stage's threads.
+  std::vector<PerThread<int>> marked(static_cast<size_t>(std::max(threads, 1)));
+  ForEachChunk(measures.list.size(), threads, [&](size_t chunk, size_t begin, size_t end) {
+    int count = 0;
+    for (size_t e = begin; e < end; ++e) {
+      PatchMeasure& m = measures.list[e];
+      const size_t k = measures.patch[e];
+      if (m.culled || m.coarse || m.hidden) continue;
+      const int pu = static_cast<int>(k % static_cast<size_t>(PU));
+      const int pv = static_cast<int>(k / static_cast<size_t>(PU));
+      std::array<glm::dvec3, 16> hull = surface.PatchHull(pu, pv);
+      double nearest = std::numeric_limits<double>::infinity();
+      terrain::Box2 box;
+      bool usable = true;
+      for (const glm::dvec3& p : hull) {
+        terrain::ScreenPoint sp = halfCam.Project(p);
+        if (!(sp.depth > cam.nearM())) {
+          usable = false;
+          break;
+        }
+        nearest = std::min(nearest, sp.depth);
+        box.Extend(sp.px);
       }
-      nearest = std::min(nearest, sp.depth);
-      box.Extend(sp.px);
+      if (!usable) continue;
+      if (ob.Hides(box, nearest, false)) {
+        m.hidden = true;
+        ++count;
+      } else if (m.area >= kPartialMinAreaPx) {
+        m.visibleArea = m.area * VisibleShare(ob, surface, pu, pv, cam.nearM(), halfCam);
+      }
     }
-    if (!usable) continue;
-    if (ob.Hides(box, nearest, false)) {
-      m.hidden = true;
-      ++marked;
-    } else if (m.area >= kPartialMinAreaPx) {
-      m.visibleArea = m.area * VisibleShare(ob, surface, pu, pv, cam.nearM(), halfCam);
-    }
-  }
-  return marked;
+    marked[chunk].value = count;
+  });
+  int total = 0;
+  for (const PerThread<int>& m : marked) total += m.value;
+  return total;
 }
 
 Budget BudgetOf(const TessellationParams& params) {
@@ -264,11 +271,11 @@ class BandMeasurer {
 // which facets are tested sample by sample (one sample all round for
 // safety), which lets small facets near an occluder's edge go too.
 void ApplyOccluder(const DepthRaster& occluderDepth, const terrain::BSplineSurface& surface,
-                   const terrain::Camera& camera, const terrain::Camera& halfCam, PatchPlans& out,
-                   TessellationStats& stats) {
+                   const terrain::Camera& camera, const terrain::Camera& halfCam, int threads,
+                   PatchPlans& out, TessellationStats& stats) {
   const OccluderBlocks blocks = BlocksOf(occluderDepth, kOccluderBlock / 2);
   stats.patchesOccluded =
-      MarkOccluded(out.measures, surface.patchesU(), surface, camera, halfCam, blocks);
+      MarkOccluded(out.measures, surface.patchesU(), surface, camera, halfCam, blocks, threads);
   for (FarBlock& fb : out.far)
     if (blocks.Hides(fb.halfBox, fb.nearest, false)) {
       fb.plan = {1, 1};
@@ -446,7 +453,7 @@ PatchPlans MeasureAndPlan(const terrain::BSplineSurface& surface, const terrain:
   }
   BandMeasurer(surface, camera, planes, halfCam, out.inFar)
       .Measure(threads, occ ? &occluderDepth : nullptr, out.measures, stats);
-  if (occ) ApplyOccluder(occluderDepth, surface, camera, halfCam, out, stats);
+  if (occ) ApplyOccluder(occluderDepth, surface, camera, halfCam, threads, out, stats);
   out.plans.assign(patches, {});
   for (size_t e = 0; e < out.measures.list.size(); ++e) {
     bool capped = false;
