@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 
 #include "core/parallel.h"
 #include "render/mesh/raster.h"
@@ -297,12 +296,13 @@ BigVector<uint32_t> MainParents(const BigVector<uint32_t>& sink, const BigVector
   BigVector<uint32_t> inDegree(nv, 0), upLength(nv, 0), mainParent(nv, kNoSink);
   for (size_t v = 0; v < nv; ++v)
     if (drawn[v]) ++inDegree[sink[v]];
-  std::deque<uint32_t> queue;
+  // Each vertex enters the queue once: an array with a read position is the queue.
+  BigVector<uint32_t> queue;
+  queue.reserve(nv);
   for (size_t v = 0; v < nv; ++v)
     if (inDegree[v] == 0) queue.push_back(static_cast<uint32_t>(v));
-  while (!queue.empty()) {
-    uint32_t v = queue.front();
-    queue.pop_front();
+  for (size_t next = 0; next < queue.size(); ++next) {
+    const uint32_t v = queue[next];
     if (!drawn[v]) continue;
     uint32_t s = sink[v];
     uint32_t len = upLength[v] + 1;
