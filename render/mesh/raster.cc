@@ -100,18 +100,31 @@ class Rasterizer {
     for (int y = y0; y <= y1; ++y) {
       int64_t e0 = r0, e1 = r1, e2 = r2;
       double w = wRow;
-      for (int x = 0; x <= x1 - x0; ++x) {
-        if ((e0 | e1 | e2) >= 0) {
-          const float wf = static_cast<float>(w);
-          if (wf > depthRow[x]) {
-            depthRow[x] = wf;
-            if (ids_) r_.facet[r_.Index(x0 + x, y)] = facet;
+      if (ids_) {
+        for (int x = 0; x <= x1 - x0; ++x) {
+          if ((e0 | e1 | e2) >= 0) {
+            const float wf = static_cast<float>(w);
+            if (wf > depthRow[x]) {
+              depthRow[x] = wf;
+              r_.facet[r_.Index(x0 + x, y)] = facet;
+            }
           }
+          e0 += stepX[0];
+          e1 += stepX[1];
+          e2 += stepX[2];
+          w += plane.a;
         }
-        e0 += stepX[0];
-        e1 += stepX[1];
-        e2 += stepX[2];
-        w += plane.a;
+      } else {
+        // Without ids, the same test as a select: a small facet's samples
+        // fall inside and out unpredictably, and branches there mispredict.
+        for (int x = 0; x <= x1 - x0; ++x) {
+          const float cur = depthRow[x], wf = static_cast<float>(w);
+          depthRow[x] = (e0 | e1 | e2) >= 0 ? std::max(cur, wf) : cur;
+          e0 += stepX[0];
+          e1 += stepX[1];
+          e2 += stepX[2];
+          w += plane.a;
+        }
       }
       r0 += stepY[0];
       r1 += stepY[1];
