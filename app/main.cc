@@ -2,6 +2,7 @@
 // (Mower 2010), drawn on pen plotters. One file per subcommand; each is a
 // thin shell over the libraries.
 #include <cstdio>
+#include <cstdlib>
 #include <new>
 #include <string>
 #include <vector>
@@ -27,7 +28,15 @@ int main(int argc, char** argv) {
   args.erase(args.begin());
   try {
     for (const penrelief::app::Command& c : penrelief::app::Commands())
-      if (c.spec().name == command) return c.run(args);
+      if (c.spec().name == command) {
+        const int rc = c.run(args);
+        // A command has closed and renamed its outputs and joined its threads
+        // when it returns; the libraries' teardown at exit (GDAL's drivers,
+        // PROJ's database, sqlite, every static) only frees memory the kernel
+        // takes back anyway, and cost 5-8 ms a render.
+        std::fflush(nullptr);
+        std::_Exit(rc);
+      }
     std::fprintf(stderr, "penrelief: unknown command %s; penrelief --help lists them\n",
                  penrelief::Quote(command).c_str());
     return 2;
