@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <limits>
 #include <utility>
 
@@ -124,6 +125,10 @@ struct ScanRows {
   explicit ScanRows(DecimatedRows r) : rows(std::move(r)) {
     all.reserve(static_cast<size_t>(rows.outW()) * rows.outH());
   }
+  // Every row, read before.
+  ScanRows(DecimatedRows r, BigVector<double>&& cells) : rows(std::move(r)), all(std::move(cells)) {
+    held = rows.outH();
+  }
   DecimatedRows rows;
   const double* at = nullptr;
   std::string why;
@@ -233,8 +238,11 @@ CellScan ScanCells(Dem::Impl& m) {
                          ? static_cast<int>(std::ceil(std::sqrt(static_cast<double>(level.width) *
                                                                 level.height / kSampleScanCells)))
                          : 1;
-    ScanRows s(DecimatedRows(m.BandOf(level), {0, 0, level.width, level.height}, step,
-                             level.overview < 0 ? m.mosaic.get() : nullptr));
+    DecimatedRows rows(m.BandOf(level), {0, 0, level.width, level.height}, step,
+                       level.overview < 0 ? m.mosaic.get() : nullptr);
+    ScanRows s = !sampled && !m.prefetchedCells.empty()
+                     ? ScanRows(std::move(rows), std::move(m.prefetchedCells))
+                     : ScanRows(std::move(rows));
     CellScan scan;
     scan.sampled = sampled;
     if (SpikeThresholds(m, s, scan) && TallyCells(m, level, s, scan)) return scan;
@@ -366,13 +374,16 @@ void ChooseTargetCrs(Dem::Impl& m, const DemSource& source) {
     OGRSpatialReference wgs84;
     wgs84.SetWellKnownGeogCS("WGS84");
     wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    std::unique_ptr<OGRCoordinateTransformation> toLonLat(
-        OGRCreateCoordinateTransformation(&m.sourceSrs, &wgs84));
     glm::dvec2 c = ApplyGeoTransform(m.gt, m.info.width / 2.0, m.info.height / 2.0);
     double x = c.x, y = c.y;
-    if (!toLonLat || !toLonLat->Transform(1, &x, &y))
-      ThrowData(path + ": cannot place the raster's centre on the globe (" + errors.Message() +
-                ")");
+    // A raster in WGS 84 longitude and latitude (SRTM's) is on the globe already.
+    if (!m.sourceSrs.IsSame(&wgs84)) {
+      std::unique_ptr<OGRCoordinateTransformation> toLonLat(
+          OGRCreateCoordinateTransformation(&m.sourceSrs, &wgs84));
+      if (!toLonLat || !toLonLat->Transform(1, &x, &y))
+        ThrowData(path + ": cannot place the raster's centre on the globe (" + errors.Message() +
+                  ")");
+    }
     m.targetSrs.importFromEPSG((y >= 0 ? 32600 : 32700) + UtmZone(x, y));
   }
   m.targetSrs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
@@ -459,6 +470,14 @@ void TraceFootprint(Dem::Impl& m) {
   }
   glm::dvec2 c0(xs[n], ys[n]), cx(xs[n + 1], ys[n + 1]), cy(xs[n + 2], ys[n + 2]);
   info.resolutionM = std::sqrt(glm::length(cx - c0) * glm::length(cy - c0));
+}
+
+// The cells of a plain raster the scan reads whole, read now; a failure is
+// left for the scan to meet, in its turn.
+void PrefetchCells(Dem::Impl& m) {
+  if (m.mosaic || static_cast<double>(m.info.width) * m.info.height > kExactScanCells) return;
+  ScanRows s(DecimatedRows(m.band, {0, 0, m.info.width, m.info.height}, 1));
+  if (s.Read(m.info.height - 1)) m.prefetchedCells = std::move(s.all);
 }
 
 // Elevation range, spikes and border strips; reading the cells also proves
@@ -629,12 +648,22 @@ const DemInfo& Dem::info() const {
 }
 
 Dem Dem::Open(const DemSource& source) {
+  // PROJ's first use in a process (its database opened, about 13 ms on any
+  // thread, once) runs beside the drivers' registration and the cells' reading.
+  std::future<void> proj = std::async(std::launch::async | std::launch::deferred, [] {
+    CPLPushErrorHandler(CPLQuietErrorHandler);  // a broken PROJ is reported where it is used
+    OGRSpatialReference wgs84;
+    wgs84.importFromEPSG(4326);
+    CPLPopErrorHandler();
+  });
   EnsureGdalRegistered();
   Dem dem;
   Dem::Impl& m = *dem.impl_;
   m.info.path = source.path;
   OpenRaster(m);
   ReadElevationBand(m, source);
+  PrefetchCells(m);
+  proj.get();
   PlaceHorizontally(m, source);
   TraceFootprint(m);
   m.SetVerticalUnit(source, m.hasSourceSrs ? &m.sourceSrs : nullptr);

@@ -13,6 +13,8 @@
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
 
+#include "core/big_vector.h"
+
 #include "render/terrain/dem.h"
 
 namespace penrelief::terrain {
@@ -122,6 +124,9 @@ struct Dem::Impl {
   mutable std::vector<uint8_t> damaged;
   // The full-resolution band read tile by tile, for a plain VRT mosaic.
   std::unique_ptr<Mosaic> mosaic;
+  // Every cell of a raster scanned whole, read by Dem::Open while PROJ opens
+  // on its own thread; the scan takes them (empty: it reads them itself).
+  BigVector<double> prefetchedCells;
 
   ~Impl();
 
