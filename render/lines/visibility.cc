@@ -79,8 +79,7 @@ namespace {
 void ClipStrokes(const StrokeSet& in, size_t first, size_t end, const VisibilityMask& mask,
                  const terrain::Camera& camera, StrokeSet& out, ClipStats& stats) {
   const double ss = mask.supersample();
-  // Counted here, not in `stats`: the threads' counters share a cache line.
-  size_t samples = 0;
+  size_t samples = 0;  // not in `stats`: the threads' counters share a cache line
   std::vector<glm::dvec3> pts;
   std::vector<float> ws;
   std::vector<glm::dvec2> page;

@@ -1,6 +1,7 @@
 #include "render/mesh/raster.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -98,39 +99,40 @@ class Rasterizer {
     y0 += skip;
     float* depthRow = &r_.invDepth[r_.Index(x0, y0)];
     for (int y = y0; y <= y1; ++y) {
-      int64_t e0 = r0, e1 = r1, e2 = r2;
-      double w = wRow;
-      if (ids_) {
-        for (int x = 0; x <= x1 - x0; ++x) {
-          if ((e0 | e1 | e2) >= 0) {
-            const float wf = static_cast<float>(w);
-            if (wf > depthRow[x]) {
-              depthRow[x] = wf;
-              r_.facet[r_.Index(x0 + x, y)] = facet;
-            }
-          }
-          e0 += stepX[0];
-          e1 += stepX[1];
-          e2 += stepX[2];
-          w += plane.a;
-        }
-      } else {
-        // Without ids, the same test as a select: a small facet's samples
-        // fall inside and out unpredictably, and branches there mispredict.
-        for (int x = 0; x <= x1 - x0; ++x) {
-          const float cur = depthRow[x], wf = static_cast<float>(w);
-          depthRow[x] = (e0 | e1 | e2) >= 0 ? std::max(cur, wf) : cur;
-          e0 += stepX[0];
-          e1 += stepX[1];
-          e2 += stepX[2];
-          w += plane.a;
-        }
-      }
+      Row(depthRow, x0, y, x1 - x0 + 1, {r0, r1, r2}, stepX, wRow, plane.a, facet);
       r0 += stepY[0];
       r1 += stepY[1];
       r2 += stepY[2];
       wRow += plane.b;
       depthRow += r_.width;
+    }
+  }
+
+  // Samples x0..x0 + n - 1 of row y (`depth` at x0): edge values `e` and 1/depth
+  // `w` at the first, stepping by stepX and `a`.
+  void Row(float* depth, int x0, int y, int n, std::array<int64_t, 3> e, const int64_t* stepX,
+           double w, double a, uint32_t facet) {
+    if (ids_) {
+      for (int x = 0; x < n; ++x) {
+        if ((e[0] | e[1] | e[2]) >= 0) {
+          const float wf = static_cast<float>(w);
+          if (wf > depth[x]) {
+            depth[x] = wf;
+            r_.facet[r_.Index(x0 + x, y)] = facet;
+          }
+        }
+        for (int k = 0; k < 3; ++k) e[k] += stepX[k];
+        w += a;
+      }
+      return;
+    }
+    // Without ids, the same test as a select: a small facet's samples fall
+    // inside and out unpredictably, and branches there mispredict.
+    for (int x = 0; x < n; ++x) {
+      const float cur = depth[x], wf = static_cast<float>(w);
+      depth[x] = (e[0] | e[1] | e[2]) >= 0 ? std::max(cur, wf) : cur;
+      for (int k = 0; k < 3; ++k) e[k] += stepX[k];
+      w += a;
     }
   }
 
