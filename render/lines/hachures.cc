@@ -371,18 +371,32 @@ class Tracer {
   }
 
   // Convolves v (w x h, zero outside) with the kernel along rows and columns.
+  // Only cells within the kernel's reach of a nonzero one are summed: the
+  // others' sums are exactly 0, and a line's window is mostly such cells.
   void Convolve(std::vector<float>& v, int w, int h) const {
     const int r = static_cast<int>(kernel_.size() / 2);
     std::vector<float> tmp(v.size());
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
+    // Per column, the rows whose row pass may be nonzero there.
+    std::vector<int> lo(static_cast<size_t>(w), h), hi(static_cast<size_t>(w), -1);
+    for (int y = 0; y < h; ++y) {
+      const float* row = &v[static_cast<size_t>(y) * w];
+      int first = 0, last = w - 1;
+      while (first < w && row[first] == 0.0f) ++first;
+      if (first == w) continue;
+      while (row[last] == 0.0f) --last;
+      for (int x = std::max(0, first - r); x <= std::min(w - 1, last + r); ++x) {
         float s = 0.0f;
         for (int i = std::max(-r, -x); i <= std::min(r, w - 1 - x); ++i)
-          s += kernel_[static_cast<size_t>(i + r)] * v[static_cast<size_t>(y) * w + x + i];
+          s += kernel_[static_cast<size_t>(i + r)] * row[x + i];
         tmp[static_cast<size_t>(y) * w + x] = s;
+        lo[static_cast<size_t>(x)] = std::min(lo[static_cast<size_t>(x)], y);
+        hi[static_cast<size_t>(x)] = y;
       }
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
+    }
+    std::fill(v.begin(), v.end(), 0.0f);
+    for (int x = 0; x < w; ++x)
+      for (int y = std::max(0, lo[static_cast<size_t>(x)] - r);
+           y <= std::min(h - 1, hi[static_cast<size_t>(x)] + r); ++y) {
         float s = 0.0f;
         for (int i = std::max(-r, -y); i <= std::min(r, h - 1 - y); ++i)
           s += kernel_[static_cast<size_t>(i + r)] * tmp[static_cast<size_t>(y + i) * w + x];
