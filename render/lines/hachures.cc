@@ -5,6 +5,7 @@
 #include <deque>
 #include <span>
 
+#include "core/parallel.h"
 #include "core/timer.h"
 #include "render/lines/fall_lines.h"
 #include "render/lines/stroke_io.h"
@@ -497,17 +498,20 @@ class Tracer {
     // (PageCoverage), is part of the ink.
     std::vector<float> target(cells, 0.0f), weight(cells, 0.0f), others(cells, 0.0f);
     seen_.assign(cells, 0);
-    for (int y = 0; y < fitH_; ++y)
-      for (int x = 0; x < fitW_; ++x) {
-        const glm::dvec2 q((x + 0.5) * kFitCellMm, (y + 0.5) * kFitCellMm);
-        std::optional<Node> n = TargetAt(q);
-        if (!n) continue;
-        const size_t i = static_cast<size_t>(y) * fitW_ + x;
-        seen_[i] = 1;
-        weight[i] = 1.0f;
-        if (n->tone >= prm_.minTone) target[i] = static_cast<float>(n->tone);
-        if (others_) others[i] = static_cast<float>(others_->At(q));
-      }
+    // Each cell on its own, in bands of rows on the stage's threads (TargetAt counts nothing).
+    ForEachChunk(static_cast<size_t>(fitH_), StageThreads(), [&](size_t, size_t y0, size_t y1) {
+      for (int y = static_cast<int>(y0); y < static_cast<int>(y1); ++y)
+        for (int x = 0; x < fitW_; ++x) {
+          const glm::dvec2 q((x + 0.5) * kFitCellMm, (y + 0.5) * kFitCellMm);
+          std::optional<Node> n = TargetAt(q);
+          if (!n) continue;
+          const size_t i = static_cast<size_t>(y) * fitW_ + x;
+          seen_[i] = 1;
+          weight[i] = 1.0f;
+          if (n->tone >= prm_.minTone) target[i] = static_cast<float>(n->tone);
+          if (others_) others[i] = static_cast<float>(others_->At(q));
+        }
+    });
     Convolve(target, fitW_, fitH_);
     Convolve(weight, fitW_, fitH_);
     Window all;
