@@ -16,6 +16,29 @@ inline int StageThreads() {
   return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
 }
 
+// Threads for a pass over n independent elements: the stage's where there are
+// `perThread` or more, else the caller's alone (a thread costs more than it saves).
+inline int ThreadsFor(size_t n, size_t perThread = size_t{1} << 16) {
+  return n < perThread ? 1 : StageThreads();
+}
+
+// The first item of each of `runs` runs of items 0..n - 1 with about equal
+// weight, then n: run k is items cut[k]..cut[k + 1] - 1. weightBefore(i) is
+// the weight of items 0..i - 1, nondecreasing; a run starts at the first item
+// whose weight before reaches its share.
+template <typename WeightBefore>
+std::vector<size_t> EqualRuns(size_t n, size_t runs, WeightBefore weightBefore) {
+  runs = std::max<size_t>(runs, 1);
+  std::vector<size_t> cut(runs + 1, n);
+  cut[0] = 0;
+  const size_t total = weightBefore(n);
+  for (size_t k = 1, i = 0; k < runs; ++k) {
+    while (i < n && weightBefore(i) < total * k / runs) ++i;
+    cut[k] = i;
+  }
+  return cut;
+}
+
 // One thread's results beside the others' in a vector, on cache lines of its
 // own: threads appending to neighbouring vectors would otherwise bounce the
 // lines that hold their sizes between the cores.

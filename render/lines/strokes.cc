@@ -11,12 +11,6 @@ namespace {
 
 constexpr double kHalfPi = 1.57079632679489661923;
 
-// Per-facet and per-vertex passes run on the stage's threads when large enough
-// to pay for them; each element is written alone, so the result is the same.
-int ThreadsFor(size_t n) {
-  return n < (size_t{1} << 16) ? 1 : StageThreads();
-}
-
 }  // namespace
 
 glm::dvec3 ViewLightVector(const terrain::Camera& camera, double altitudeDeg) {
@@ -51,13 +45,9 @@ std::vector<size_t> StrokeRuns(const StrokeSet& strokes, size_t pointsPerRun, si
   const size_t points = strokes.world.size();
   const size_t runs = std::clamp<size_t>(points / std::max<size_t>(pointsPerRun, 1), 1,
                                          std::max<size_t>(maxRuns, 1));
-  std::vector<size_t> cut(runs + 1, strokes.strokes.size());
-  cut[0] = 0;
-  for (size_t k = 1, si = 0; k < runs; ++k) {
-    while (si < strokes.strokes.size() && strokes.strokes[si].first < points * k / runs) ++si;
-    cut[k] = si;
-  }
-  return cut;
+  return EqualRuns(strokes.strokes.size(), runs, [&](size_t si) {
+    return si < strokes.strokes.size() ? size_t{strokes.strokes[si].first} : points;
+  });
 }
 
 double FormLineWidth(const glm::dvec3& n, const glm::dvec3& light, const StyleParams& style) {

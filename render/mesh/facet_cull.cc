@@ -50,9 +50,8 @@ void FacetCull::CodeVertices(const SurfaceMesh& mesh, size_t first, size_t end) 
     code_.resize(end);
   }
   const bool occ = !eroded_.empty();
-  // Below this many vertices a thread costs more than it saves.
-  constexpr size_t kPerThread = 1 << 14;
-  ForEachChunk(end - first, end - first >= kPerThread ? threads_ : 1,
+  // A few vertices (a block's interior redone) are coded on the caller's thread.
+  ForEachChunk(end - first, end - first < (size_t{1} << 14) ? 1 : threads_,
                [&](size_t, size_t b, size_t e) {
                  for (size_t v = first + b; v < first + e; ++v) {
                    const glm::dvec3& p = mesh.positions[v];

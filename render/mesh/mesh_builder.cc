@@ -345,11 +345,8 @@ BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& sta
         work[bi] + static_cast<size_t>(blocks[bi].plan.nu + 1) * (blocks[bi].plan.nv + 1);
   const size_t parts =
       std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks.size(), 1));
-  std::vector<size_t> cut(parts + 1, blocks.size());
-  for (size_t k = 0; k < parts; ++k)
-    cut[k] = static_cast<size_t>(
-        std::lower_bound(work.begin(), work.end(), work.back() * k / parts) - work.begin());
-  cut[0] = 0;
+  const std::vector<size_t> cut =
+      EqualRuns(blocks.size(), parts, [&](size_t bi) { return work[bi]; });
   std::vector<std::unique_ptr<Share>> shares;
   for (size_t k = 0; k < parts; ++k) {
     const size_t samples = work[cut[k + 1]] - work[cut[k]];

@@ -193,22 +193,14 @@ void RasterizeRows(DepthRaster& r, const SurfaceMesh& mesh, const terrain::Camer
 // terrain is far, so bands of equal height took 55 and 95 ms on Figure 13.
 std::vector<int> BandRows(const BigVector<Projected>& proj, int height, size_t bands) {
   if (bands <= 1) return {0, height};
-  std::vector<size_t> perRow(static_cast<size_t>(height), 0);
-  size_t total = 0;
+  // before[y]: the vertices above row y.
+  std::vector<size_t> before(static_cast<size_t>(height) + 1, 0);
   for (const Projected& v : proj)
-    if (v.w > 0 && v.p.y >= 0 && v.p.y < height) {
-      ++perRow[static_cast<size_t>(v.p.y)];
-      ++total;
-    }
-  std::vector<int> rows(bands + 1, height);
-  rows[0] = 0;
-  size_t seen = 0;
-  for (int y = 0, k = 1; y < height && k < static_cast<int>(bands); ++y) {
-    seen += perRow[static_cast<size_t>(y)];
-    while (k < static_cast<int>(bands) && seen * bands >= total * static_cast<size_t>(k))
-      rows[static_cast<size_t>(k++)] = y + 1;
-  }
-  return rows;
+    if (v.w > 0 && v.p.y >= 0 && v.p.y < height) ++before[static_cast<size_t>(v.p.y) + 1];
+  for (size_t y = 1; y < before.size(); ++y) before[y] += before[y - 1];
+  const std::vector<size_t> cut =
+      EqualRuns(static_cast<size_t>(height), bands, [&](size_t y) { return before[y]; });
+  return std::vector<int>(cut.begin(), cut.end());
 }
 
 }  // namespace

@@ -71,13 +71,12 @@ void DropUnusedVertices(SurfaceMesh& mesh) {
   mesh.uvs.resize(next);
   if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
   // The renumbering, each facet and edge on its own, on the stage's threads.
-  auto threads = [](size_t n) { return n < (size_t{1} << 16) ? 1 : StageThreads(); };
-  ForEachChunk(mesh.triangles.size(), threads(mesh.triangles.size()),
+  ForEachChunk(mesh.triangles.size(), ThreadsFor(mesh.triangles.size()),
                [&](size_t, size_t begin, size_t end) {
                  for (size_t f = begin; f < end; ++f)
                    for (uint32_t& v : mesh.triangles[f]) v = remap[v];
                });
-  ForEachChunk(mesh.edges.size(), threads(mesh.edges.size()),
+  ForEachChunk(mesh.edges.size(), ThreadsFor(mesh.edges.size()),
                [&](size_t, size_t begin, size_t end) {
                  for (size_t e = begin; e < end; ++e)
                    for (uint32_t& v : mesh.edges[e].v) v = remap[v];

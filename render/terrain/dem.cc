@@ -1,6 +1,7 @@
 #include "render/terrain/dem.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -650,12 +651,15 @@ const DemInfo& Dem::info() const {
 Dem Dem::Open(const DemSource& source) {
   // PROJ's first use in a process (its database opened, about 13 ms on any
   // thread, once) runs beside the drivers' registration and the cells' reading.
-  std::future<void> proj = std::async(std::launch::async | std::launch::deferred, [] {
-    CPLPushErrorHandler(CPLQuietErrorHandler);  // a broken PROJ is reported where it is used
-    OGRSpatialReference wgs84;
-    wgs84.importFromEPSG(4326);
-    CPLPopErrorHandler();
-  });
+  static std::atomic<bool> projStarted{false};
+  std::future<void> proj;
+  if (!projStarted.exchange(true))
+    proj = std::async(std::launch::async | std::launch::deferred, [] {
+      CPLPushErrorHandler(CPLQuietErrorHandler);  // a broken PROJ is reported where it is used
+      OGRSpatialReference wgs84;
+      wgs84.importFromEPSG(4326);
+      CPLPopErrorHandler();
+    });
   EnsureGdalRegistered();
   Dem dem;
   Dem::Impl& m = *dem.impl_;
@@ -663,7 +667,7 @@ Dem Dem::Open(const DemSource& source) {
   OpenRaster(m);
   ReadElevationBand(m, source);
   PrefetchCells(m);
-  proj.get();
+  if (proj.valid()) proj.get();
   PlaceHorizontally(m, source);
   TraceFootprint(m);
   m.SetVerticalUnit(source, m.hasSourceSrs ? &m.sourceSrs : nullptr);
