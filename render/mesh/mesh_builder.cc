@@ -311,9 +311,18 @@ void BlockMesher::Sample() {
     }
   });
   BigVector<uint32_t>().swap(sidePoints_);
-  ForEachChunk(blocks.size(), threads_, [&](size_t, size_t begin, size_t end) {
+  // Interiors in runs of blocks with about equal points (near blocks are
+  // large): equal counts of blocks took 20 and 11 ms on Figure 13.
+  const auto pointsBefore = [&](size_t bi) {
+    return static_cast<size_t>(bi < blocks.size() ? vertices_[bi].interiorFirst
+                                                  : mesh_.positions.size());
+  };
+  const size_t runs =
+      std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks.size(), 1));
+  const std::vector<size_t> cut = EqualRuns(blocks.size(), runs, pointsBefore);
+  ForEachChunk(runs, static_cast<int>(runs), [&](size_t k, size_t, size_t) {
     GridScratch g;
-    for (size_t bi = begin; bi < end; ++bi)
+    for (size_t bi = cut[k]; bi < cut[k + 1]; ++bi)
       if (blocks[bi].plan.nu >= 2 && blocks[bi].plan.nv >= 2)
         SampleInterior(blocks[bi], vertices_[bi].interiorFirst, g);
   });
