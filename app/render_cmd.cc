@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -106,10 +107,11 @@ scene::DrawingJob DrawWithGl(const scene::Scene& scene, bool withInk,
   return scene::AssembleDrawingJob(scene, std::move(mesh), std::move(glDrawing->drawing));
 }
 
-// Every output's bytes, encoded before any is written (so a failure, say out
-// of memory, leaves none behind), and the seconds each stage took.
+// Every output's bytes, encoded before any is committed (so a failure, say
+// out of memory, leaves none behind): the SVG, the largest, goes to its
+// temporary file as it is encoded. And the seconds each stage took.
 struct RenderEncoded {
-  std::vector<std::string> svg;  // in pieces, written in order
+  std::unique_ptr<AtomicFile> svg;
   std::string png, tone, strokes, planSvg, stats;
   std::optional<toolpath::ToolpathResult> toolpath;
   double svgSeconds = 0, pngSeconds = 0, jsonSeconds = 0, toolpathSeconds = 0;
@@ -125,7 +127,9 @@ void EncodeDrawing(const RenderInput& in, const RenderOutputs& outs, const scene
   svgParams.widthStepPt = in.scene.svgWidthStepPt;
   svgParams.title = "penrelief: " + in.scene.path;
   if (pens) svgParams.pens = scene::PenLayers(in.scene, *in.machine, job.drawing.visible);
-  enc.svg = lines::EncodeSvgPieces(job.drawing.visible, svgParams);
+  enc.svg = std::make_unique<AtomicFile>(outs.svg);
+  lines::WriteSvg(job.drawing.visible, svgParams,
+                  [&](std::string_view piece) { enc.svg->Append(piece); });
   enc.svgSeconds = timer.Lap();
   if (outs.png) {
     enc.png = EncodePng(glDrawing && !pens
@@ -247,8 +251,8 @@ std::string EncodeRenderStats(const RenderInput& in, const RenderOutputs& outs,
 }
 
 // Writes each output that was asked for, each by temporary file and rename.
-void WriteRenderOutputs(const RenderOutputs& outs, const RenderEncoded& enc) {
-  WriteFileAtomic(outs.svg, enc.svg);
+void WriteRenderOutputs(const RenderOutputs& outs, RenderEncoded& enc) {
+  enc.svg->Commit();
   if (outs.png) WriteFileAtomic(*outs.png, enc.png);
   if (outs.strokes) WriteFileAtomic(*outs.strokes, enc.strokes);
   if (outs.stats) WriteFileAtomic(*outs.stats, enc.stats);

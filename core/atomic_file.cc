@@ -13,6 +13,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <system_error>
 #include <vector>
 
 #include "core/error.h"
@@ -80,58 +81,119 @@ void CheckOutputPath(const std::string& path, std::string_view what) {
     ThrowUsage(path + ": cannot write " + std::string(what) + ": it is a folder");
 }
 
-namespace {
-
-void WriteViews(const std::string& path, std::span<const std::string_view> pieces,
-                Durability durability) {
+AtomicFile::AtomicFile(const std::string& path, Durability durability)
+    : path_(path), durability_(durability) {
   RemoveStaleTemporaries(path);
   // The writer's pid in the name, so a later writer can tell a dead one's leftovers.
   std::string tmpl = path + ".tmp." + std::to_string(getpid()) + ".XXXXXX";
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
-  int fd = mkstemp(name.data());
-  if (fd < 0) ThrowData(path + ": cannot create temporary file: " + std::strerror(errno));
-  for (std::string_view piece : pieces) {
-    const char* p = piece.data();
-    size_t left = piece.size();
-    while (left > 0) {
-      ssize_t n = write(fd, p, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        int err = errno;
-        close(fd);
-        unlink(name.data());
-        ThrowData(path + ": write failed: " + std::strerror(err));
-      }
-      p += n;
-      left -= static_cast<size_t>(n);
+  fd_ = mkstemp(name.data());
+  if (fd_ < 0) ThrowData(path + ": cannot create temporary file: " + std::strerror(errno));
+  temporary_ = name.data();
+}
+
+AtomicFile::~AtomicFile() {
+  StopSyncing();
+  if (fd_ >= 0) close(fd_);
+  if (!temporary_.empty()) unlink(temporary_.c_str());
+}
+
+void AtomicFile::Fail(const std::string& what, int err) {
+  StopSyncing();
+  close(fd_);
+  fd_ = -1;
+  unlink(temporary_.c_str());
+  temporary_.clear();
+  ThrowData(path_ + ": " + what + ": " + std::strerror(err));
+}
+
+void AtomicFile::Append(std::string_view bytes) {
+  if (fd_ < 0) ThrowData(path_ + ": written after it was committed or failed");
+  const char* p = bytes.data();
+  size_t left = bytes.size();
+  while (left > 0) {
+    ssize_t n = write(fd_, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      Fail("write failed", errno);
     }
+    p += n;
+    left -= static_cast<size_t>(n);
   }
-  // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
-  fchmod(fd, 0666 & ~ProcessUmask());
-  int synced = durability == Durability::PowerLoss ? fsync(fd) : 0, syncErr = errno;
-  if (close(fd) != 0 && synced == 0) synced = -1, syncErr = errno;
-  if (synced != 0) {
-    unlink(name.data());
-    ThrowData(path + ": write failed: " + std::strerror(syncErr));
+  size_t written;
+  {
+    std::lock_guard<std::mutex> lock(syncMutex_);
+    written = written_ += bytes.size();
   }
-  if (std::rename(name.data(), path.c_str()) != 0) {
-    int err = errno;
-    unlink(name.data());
-    ThrowData(path + ": cannot rename temporary file into place: " + std::strerror(err));
+  if (durability_ == Durability::PowerLoss && written >= kSyncBytes) SyncBehind();
+}
+
+// The disk takes what is written while more is appended: a thread syncs the
+// data written so far, again and again, so Commit's fsync has only the last
+// to wait for (its time grows with the bytes it flushes: 0.7 ms a MB here).
+void AtomicFile::SyncBehind() {
+  if (syncer_.joinable()) {
+    syncWake_.notify_one();
+    return;
+  }
+  try {
+    syncer_ = std::thread([this] {
+      std::unique_lock<std::mutex> lock(syncMutex_);
+      for (;;) {
+        syncWake_.wait(lock, [&] { return syncStop_ || written_ > synced_; });
+        if (syncStop_) return;
+        const size_t upTo = written_;
+        lock.unlock();
+        const int err = fdatasync(fd_) == 0 ? 0 : errno;
+        lock.lock();
+        synced_ = upTo;
+        if (err != 0 && syncError_ == 0) syncError_ = err;
+      }
+    });
+  } catch (const std::system_error&) {
+    // No thread: Commit's fsync takes it all.
   }
 }
 
-}  // namespace
+void AtomicFile::StopSyncing() {
+  if (!syncer_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(syncMutex_);
+    syncStop_ = true;
+  }
+  syncWake_.notify_one();
+  syncer_.join();
+}
+
+void AtomicFile::Commit() {
+  if (fd_ < 0) ThrowData(path_ + ": committed twice or after a failure");
+  // Temporary files from mkstemp are 0600; outputs get the usual umask mode.
+  fchmod(fd_, 0666 & ~ProcessUmask());
+  StopSyncing();
+  if (syncError_ != 0) Fail("write failed", syncError_);
+  if (durability_ == Durability::PowerLoss && fsync(fd_) != 0) Fail("write failed", errno);
+  const int closed = close(fd_);
+  fd_ = -1;
+  if (closed != 0) {
+    const int err = errno;
+    unlink(temporary_.c_str());
+    temporary_.clear();
+    ThrowData(path_ + ": write failed: " + std::strerror(err));
+  }
+  if (std::rename(temporary_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    unlink(temporary_.c_str());
+    temporary_.clear();
+    ThrowData(path_ + ": cannot rename temporary file into place: " + std::strerror(err));
+  }
+  temporary_.clear();
+}
 
 void WriteFileAtomic(const std::string& path, std::string_view bytes, Durability durability) {
-  WriteViews(path, std::span<const std::string_view>(&bytes, 1), durability);
-}
-
-void WriteFileAtomic(const std::string& path, std::span<const std::string> pieces,
-                     Durability durability) {
-  const std::vector<std::string_view> views(pieces.begin(), pieces.end());
-  WriteViews(path, views, durability);
+  AtomicFile file(path, durability);
+  file.Append(bytes);
+  file.Commit();
 }
 
 std::string ReadFile(const std::string& path) {

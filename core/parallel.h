@@ -4,8 +4,12 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
+#include <functional>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -69,5 +73,63 @@ void ForEachChunk(size_t n, int chunks, Body&& body) {
   for (const std::exception_ptr& e : failed)
     if (e) std::rethrow_exception(e);
 }
+
+// Items 0..n - 1 made on `threads` threads of their own, claimed in order,
+// while the caller takes them in order as they come: Wait(i) returns once
+// item i is made (a consumer, say a file being written, works beside the
+// makers). What make(i) throws, Wait(i) rethrows. The destructor stops the
+// claiming and joins the threads.
+class InOrder {
+ public:
+  InOrder(size_t n, int threads, std::function<void(size_t)> make)
+      : make_(std::move(make)), n_(n), state_(std::make_unique<std::atomic<uint8_t>[]>(n)) {
+    for (size_t i = 0; i < n; ++i) state_[i].store(kPending, std::memory_order_relaxed);
+    const size_t t = std::min<size_t>(static_cast<size_t>(std::max(threads, 1)), n);
+    try {
+      for (size_t k = 0; k < t; ++k) workers_.emplace_back([this] { Work(); });
+    } catch (...) {  // a thread that cannot start: the others are joined first
+      stop_.store(true);
+      for (std::thread& w : workers_) w.join();
+      throw;
+    }
+  }
+  InOrder(const InOrder&) = delete;
+  InOrder& operator=(const InOrder&) = delete;
+  ~InOrder() {
+    stop_.store(true);
+    for (std::thread& t : workers_) t.join();
+  }
+
+  void Wait(size_t i) {
+    state_[i].wait(kPending, std::memory_order_acquire);
+    if (state_[i].load(std::memory_order_acquire) == kFailed) std::rethrow_exception(errors_[i]);
+  }
+
+ private:
+  static constexpr uint8_t kPending = 0, kMade = 1, kFailed = 2;
+
+  void Work() {
+    for (size_t i; !stop_.load(std::memory_order_relaxed) && (i = next_.fetch_add(1)) < n_;) {
+      uint8_t state = kMade;
+      try {
+        make_(i);
+      } catch (...) {
+        errors_[i] = std::current_exception();
+        state = kFailed;
+        stop_.store(true);  // later items are not claimed; the caller stops at this one
+      }
+      state_[i].store(state, std::memory_order_release);
+      state_[i].notify_all();
+    }
+  }
+
+  std::function<void(size_t)> make_;
+  size_t n_;
+  std::unique_ptr<std::atomic<uint8_t>[]> state_;
+  std::vector<std::exception_ptr> errors_ = std::vector<std::exception_ptr>(n_);
+  std::atomic<size_t> next_{0};
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> workers_;
+};
 
 }  // namespace penrelief

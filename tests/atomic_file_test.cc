@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/atomic_file.h"
+#include "core/error.h"
 #include "tests/support/test_util.h"
 
 namespace penrelief {
@@ -43,5 +44,48 @@ TEST(AtomicFile, ADeadWritersTemporaryIsRemovedAndALiveOnesKept) {
   EXPECT_EQ(temporaries, 2u) << "the write's own temporary is gone";
 }
 
+TEST(AtomicFile, PiecesAppearWholeOnlyAtCommitAndAnUncommittedFileLeavesNothing) {
+  test::ScratchDir dir;
+  const std::string out = dir.File("drawing.svg");
+  WriteFileAtomic(out, "old\n");
+  // 6 MiB in 64 KiB pieces, so the file is synced behind as it is written.
+  std::string expected;
+  {
+    AtomicFile file(out);
+    for (int k = 0; k < 96; ++k) {
+      const std::string piece(size_t{1} << 16, static_cast<char>('a' + k % 26));
+      file.Append(piece);
+      expected += piece;
+      if (k == 50) {
+        EXPECT_EQ(ReadFile(out), "old\n") << "the old file stays until Commit";
+      }
+    }
+    file.Commit();
+  }
+  EXPECT_EQ(ReadFile(out), expected);
+  {
+    AtomicFile file(out);
+    file.Append(std::string(size_t{3} << 20, 'x'));
+  }  // destroyed uncommitted, say by an exception while the other outputs were encoded
+  EXPECT_EQ(ReadFile(out), expected);
+  size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 1u) << "no temporary is left";
+}
+
+TEST(AtomicFile, AFileThatCannotBeMadeNamesThePath) {
+  test::ScratchDir dir;
+  const std::string out = dir.File("missing/drawing.svg");
+  std::string msg;
+  try {
+    AtomicFile file(out);
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find(out + ": cannot create temporary file"), std::string::npos) << msg;
+}
 }  // namespace
 }  // namespace penrelief

@@ -382,16 +382,49 @@ TEST(Strokes, SvgNumbersAreShortAndRounded) {
   EXPECT_NE(svg.find("stroke-width=\"0.3528\""), std::string::npos) << svg;
 }
 
+TEST(Strokes, SvgNumbersRoundHalfAwayFromZeroOnSeededValues) {
+  // Each coordinate is llround(v * 1000) thousandths, trailing zeros dropped;
+  // seeded values with up to 6 decimals, exact ties among them.
+  std::mt19937 rng(1225);
+  std::uniform_int_distribution<int64_t> micro(-2'000'000'000, 2'000'000'000);
+  std::uniform_int_distribution<int> kind(0, 3);
+  auto expect = [](double v) {
+    const long long q = std::llround(v * 1000.0);
+    const long long a = q < 0 ? -q : q;
+    std::string s = std::to_string(a / 1000);
+    std::string frac = std::to_string(1000 + a % 1000).substr(1);
+    while (!frac.empty() && frac.back() == '0') frac.pop_back();
+    if (!frac.empty()) s += "." + frac;
+    return (q < 0 ? "-" : "") + s;
+  };
+  lines::StrokeSet set;
+  set.pageWidthMm = set.pageHeightMm = 100;
+  std::vector<glm::dvec2> page;
+  for (int i = 0; i < 2000; ++i) {
+    const int64_t m = micro(rng);
+    const double v = kind(rng) == 0 ? (m / 1000) / 1000.0 + (m < 0 ? -0.0005 : 0.0005)
+                                    : static_cast<double>(m) / 1e6;
+    page.push_back({v, -v});
+  }
+  set.Add(lines::StrokeClass::FormLine, std::vector<glm::dvec3>(page.size(), glm::dvec3(0.0)),
+          std::vector<float>(page.size(), 1.0f), page);
+  std::string want;
+  for (const glm::dvec2& p : page)
+    want += (want.empty() ? "" : " ") + expect(p.x) + "," + expect(p.y);
+  const std::string svg = lines::EncodeSvg(set, {});
+  EXPECT_NE(svg.find("points=\"" + want + "\""), std::string::npos);
+}
+
 TEST(Strokes, SvgOfAManyPointDrawingHoldsEveryStrokeOnceInOrder) {
   // Large drawings are encoded in runs of strokes on several threads: every
   // class's polylines still come in stroke order, one per width run, each
-  // once. Seeded strokes of both classes, interleaved, 160k points.
+  // once. Seeded strokes of both classes, interleaved, 320k points.
   std::mt19937 rng(20261225);
   std::uniform_real_distribution<double> U(0, 1);
   lines::StrokeSet set;
   set.pageWidthMm = 400;
   set.pageHeightMm = 300;
-  for (int k = 0; k < 4000; ++k) {
+  for (int k = 0; k < 8000; ++k) {
     const auto cls = U(rng) < 0.2 ? lines::StrokeClass::Silhouette : lines::StrokeClass::FormLine;
     std::vector<glm::dvec3> world(40, glm::dvec3(0.0));
     std::vector<float> widths;
@@ -402,7 +435,7 @@ TEST(Strokes, SvgOfAManyPointDrawingHoldsEveryStrokeOnceInOrder) {
     }
     set.Add(cls, world, widths, page);
   }
-  ASSERT_GT(set.page.size(), size_t{1} << 17);
+  ASSERT_GT(set.page.size(), size_t{1} << 18);
   const test::SvgDrawing svg = test::ParseSvg(lines::EncodeSvg(set, {}));
   for (const auto& [cls, layer] : {std::pair{lines::StrokeClass::FormLine, "form-lines"},
                                    std::pair{lines::StrokeClass::Silhouette, "silhouettes"}}) {

@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <optional>
 #include <string_view>
 
@@ -13,50 +15,78 @@
 #include "core/color.h"
 #include "core/json.h"
 #include "core/parallel.h"
+#include "core/text_buffer.h"
 #include "render/terrain/camera.h"
 
 namespace penrelief::lines {
 namespace {
 
-// Fixed decimals with trailing zeros (and a bare point) removed; "-0" becomes
-// "0". Integer arithmetic into a local buffer: this runs once per coordinate
-// of large drawings (std::to_chars for doubles was 2.4 times slower here).
-void AppendNumber(std::string& out, double v, int decimals) {
-  static constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
-  decimals = std::clamp(decimals, 0, 6);
-  int64_t q = std::llround(v * static_cast<double>(kScale[decimals]));
-  char buf[32];
-  char* p = buf + sizeof buf;  // digits are written backwards from the end
-  bool negative = q < 0;
-  uint64_t u = negative ? static_cast<uint64_t>(-q) : static_cast<uint64_t>(q);
-  int digits = decimals;
-  while (digits > 0 && u % 10 == 0) {  // trailing zeros of the fraction go
-    u /= 10;
-    --digits;
-  }
-  for (int k = 0; k < digits; ++k) {
-    *--p = static_cast<char>('0' + u % 10);
-    u /= 10;
-  }
-  if (digits > 0) *--p = '.';
-  do {
-    *--p = static_cast<char>('0' + u % 10);
-    u /= 10;
-  } while (u > 0);
-  if (negative && !(p[0] == '0' && p + 1 == buf + sizeof buf)) *--p = '-';
-  out.append(p, static_cast<size_t>(buf + sizeof buf - p));
+// The SVG is made in runs of strokes of at least this many points, at most
+// this many runs: small enough that a file takes the first while the rest
+// are made.
+constexpr size_t kSvgRunPoints = size_t{1} << 16;
+constexpr size_t kSvgRunsMax = 64;
+
+// std::llround of `s` (half away from zero) for |s| < 2^63, inline: the
+// library call was a tenth of the SVG's time.
+inline int64_t RoundHalfAway(double s) {
+  const int64_t q = static_cast<int64_t>(s);
+  const double f = s - static_cast<double>(q);  // exact: the fraction of s
+  return q + (f >= 0.5) - (f <= -0.5);
 }
 
-}  // namespace
+constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+constexpr size_t kNumberMax = 24;  // the most bytes WriteFixed writes
 
-namespace {
+// q / 10^decimals in fixed point with trailing zeros (and a bare point)
+// removed, "-0" as "0", written at p; returns the end. Integer arithmetic:
+// this runs once per coordinate of large drawings (std::to_chars for
+// doubles was 2.4 times slower here).
+char* WriteFixed(char* p, int64_t q, int decimals) {
+  const bool negative = q < 0;
+  uint64_t u = negative ? 0 - static_cast<uint64_t>(q) : static_cast<uint64_t>(q);
+  int fraction = decimals;
+  while (fraction > 0 && u % 10 == 0) {
+    u /= 10;
+    --fraction;
+  }
+  if (negative && u != 0) *p++ = '-';
+  int digits = 1;
+  for (uint64_t t = u; t >= 10; t /= 10) ++digits;
+  digits = std::max(digits, fraction + 1);
+  char* const end = p + digits + (fraction > 0 ? 1 : 0);
+  char* w = end;
+  for (int k = 0; k < fraction; ++k) {
+    *--w = static_cast<char>('0' + u % 10);
+    u /= 10;
+  }
+  if (fraction > 0) *--w = '.';
+  while (w > p) {
+    *--w = static_cast<char>('0' + u % 10);
+    u /= 10;
+  }
+  return end;
+}
+
+void AppendNumber(TextBuffer& out, double v, int decimals) {
+  decimals = std::clamp(decimals, 0, 6);
+  out.SetEnd(WriteFixed(out.Room(kNumberMax),
+                        RoundHalfAway(v * static_cast<double>(kScale[decimals])), decimals));
+}
+
+char* Put(char* p, std::string_view text) {
+  std::memcpy(p, text.data(), text.size());
+  return p + text.size();
+}
 
 // The polylines of class `cls` among strokes first..end - 1: runs of
 // segments with the same quantized width, one each.
-void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, double step,
+void AppendClass(TextBuffer& out, const StrokeSet& strokes, StrokeClass cls, double step,
                  size_t first, size_t end) {
+  static constexpr std::string_view kHead = "<polyline stroke-width=\"", kPoints = "\" points=\"",
+                                    kTail = "\"/>\n";
   auto segWidth = [&](uint32_t i) {
-    return std::max(1.0, std::round(strokes.widthPt[i] / step)) * step;
+    return std::max(1.0, static_cast<double>(RoundHalfAway(strokes.widthPt[i] / step))) * step;
   };
   for (size_t si = first; si < end; ++si) {
     const StrokeSet::Stroke& s = strokes.strokes[si];
@@ -66,78 +96,43 @@ void AppendClass(std::string& out, const StrokeSet& strokes, StrokeClass cls, do
       double w = segWidth(i);
       uint32_t j = i + 1;
       while (j < last && segWidth(j) == w) ++j;
-      out += "<polyline stroke-width=\"";
-      AppendNumber(out, w * terrain::kMmPerPt, 4);
-      out += "\" points=\"";
+      char* p = out.Room(kHead.size() + kNumberMax + kPoints.size() +
+                         (j - i + 1) * (2 * kNumberMax + 2) + kTail.size());
+      p = Put(p, kHead);
+      p = WriteFixed(p, RoundHalfAway(w * terrain::kMmPerPt * 10000.0), 4);
+      p = Put(p, kPoints);
       for (uint32_t k = i; k <= j; ++k) {
-        if (k > i) out += ' ';
-        AppendNumber(out, strokes.page[k].x, 3);
-        out += ',';
-        AppendNumber(out, strokes.page[k].y, 3);
+        if (k > i) *p++ = ' ';
+        p = WriteFixed(p, RoundHalfAway(strokes.page[k].x * 1000.0), 3);
+        *p++ = ',';
+        p = WriteFixed(p, RoundHalfAway(strokes.page[k].y * 1000.0), 3);
       }
-      out += "\"/>\n";
+      out.SetEnd(Put(p, kTail));
       i = j;
     }
   }
 }
 
-// Room for the text of `points` points (two coordinates, about 20 bytes) in
-// `strokes` polylines, so it is never copied while it grows.
-void ReserveText(std::string& text, size_t points, size_t strokes) {
-  text.reserve(512 + points * 22 + strokes * 96);
-  AdviseHugePages(text.data(), text.capacity());
-}
+// The SVG's order: the text between the layers, and where each class's
+// polylines go (every run's, in run order).
+struct SvgLayout {
+  struct Item {
+    std::string text;
+    int cls = -1;  // >= 0: the polylines of this class, not text
+  };
+  std::vector<Item> items;
 
-// Each class's polylines, in runs of strokes with about equal points
-// encoded on the stage's threads: polylines[run][class], joined in run order
-// they are the text one pass would write.
-using ClassTexts = std::vector<PerThread<std::array<std::string, kStrokeClassCount>>>;
-ClassTexts EncodeClasses(const StrokeSet& strokes, double step) {
-  if (!strokes.HasPage()) return {};
-  // Below this many points a thread costs more than it saves.
-  const std::vector<size_t> cut =
-      StrokeRuns(strokes, size_t{1} << 15, static_cast<size_t>(StageThreads()));
-  const size_t runs = cut.size() - 1;
-  ClassTexts texts(runs);
-  ForEachChunk(runs, static_cast<int>(runs), [&](size_t k, size_t, size_t) {
-    const size_t first = cut[k], end = cut[k + 1];
-    std::array<size_t, kStrokeClassCount> points{}, count{};
-    for (size_t si = first; si < end; ++si) {
-      points[static_cast<int>(strokes.strokes[si].cls)] += strokes.strokes[si].count;
-      ++count[static_cast<int>(strokes.strokes[si].cls)];
-    }
-    for (int c = 0; c < kStrokeClassCount; ++c) {
-      if (count[c] == 0) continue;
-      ReserveText(texts[k].value[c], points[c], count[c]);
-      AppendClass(texts[k].value[c], strokes, static_cast<StrokeClass>(c), step, first, end);
-    }
-  });
-  return texts;
-}
-
-// The SVG as pieces in order: small text is appended to the last piece, a
-// run's polylines become pieces of their own (moved where a class is used
-// once, as it is unless pens share a class).
-class Pieces {
- public:
-  Pieces() : parts_(1) {}
-  std::string& tail() { return parts_.back(); }
-  Pieces& operator+=(std::string_view text) {
-    parts_.back() += text;
+  SvgLayout& operator+=(std::string_view text) {
+    if (items.empty() || items.back().cls >= 0) items.emplace_back();
+    items.back().text += text;
     return *this;
   }
-  void Add(ClassTexts& texts, StrokeClass cls, bool last) {
-    for (auto& run : texts) {
-      std::string& text = run.value[static_cast<int>(cls)];
-      if (text.empty()) continue;
-      parts_.push_back(last ? std::move(text) : text);
-      parts_.emplace_back();
-    }
+  void Number(double v, int decimals) {
+    TextBuffer number;
+    AppendNumber(number, v, decimals);
+    *this += number.view();
   }
-  std::vector<std::string> Take() { return std::move(parts_); }
-
- private:
-  std::vector<std::string> parts_;
+  void Add(StrokeClass cls) { items.push_back({"", static_cast<int>(cls)}); }
 };
 
 bool HasClass(const StrokeSet& strokes, StrokeClass cls) {
@@ -149,32 +144,19 @@ bool HasClass(const StrokeSet& strokes, StrokeClass cls) {
 constexpr StrokeClass kLayerOrder[] = {StrokeClass::FormLine, StrokeClass::Skeleton,
                                        StrokeClass::Water, StrokeClass::Silhouette};
 
-}  // namespace
-
-std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgParams& params) {
-  const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
-  ClassTexts texts = EncodeClasses(strokes, step);
-  // How many more times each class is written (pens may share one).
-  std::array<int, kStrokeClassCount> uses{};
-  for (const SvgPen& pen : params.pens)
-    for (int c = 0; c < kStrokeClassCount; ++c)
-      uses[c] += static_cast<int>((pen.classes >> c) & 1u);
-  auto add = [&](Pieces& out, StrokeClass cls) {
-    int& left = uses[static_cast<int>(cls)];
-    out.Add(texts, cls, --left <= 0);
-  };
-  Pieces out;
+SvgLayout LayOutSvg(const StrokeSet& strokes, const SvgParams& params) {
+  SvgLayout out;
   out += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   out +=
       "<svg xmlns=\"http://www.w3.org/2000/svg\" "
       "xmlns:inkscape=\"http://www.inkscape.org/namespaces/inkscape\" width=\"";
-  AppendNumber(out.tail(), strokes.pageWidthMm, 3);
+  out.Number(strokes.pageWidthMm, 3);
   out += "mm\" height=\"";
-  AppendNumber(out.tail(), strokes.pageHeightMm, 3);
+  out.Number(strokes.pageHeightMm, 3);
   out += "mm\" viewBox=\"0 0 ";
-  AppendNumber(out.tail(), strokes.pageWidthMm, 3);
+  out.Number(strokes.pageWidthMm, 3);
   out += " ";
-  AppendNumber(out.tail(), strokes.pageHeightMm, 3);
+  out.Number(strokes.pageHeightMm, 3);
   out += "\">\n";
   if (!params.title.empty()) out += "<title>" + XmlEscape(params.title) + "</title>\n";
   const char* kStyle = "fill=\"none\" stroke-linecap=\"round\" stroke-linejoin=\"round\"";
@@ -187,7 +169,7 @@ std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgPara
       out +=
           "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"layer-" + name +
           "\" fill=\"none\" stroke=\"#000\" stroke-linecap=\"round\" stroke-linejoin=\"round\">\n";
-      add(out, cls);
+      out.Add(cls);
       out += "</g>\n";
     }
   } else {
@@ -202,24 +184,59 @@ std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgPara
         const std::string name = StrokeClassName(cls);
         out += "<g inkscape:groupmode=\"layer\" inkscape:label=\"" + name + "\" id=\"" + id + "-" +
                name + "\">\n";
-        add(out, cls);
+        out.Add(cls);
         out += "</g>\n";
       }
       out += "</g>\n";
     }
   }
   out += "</svg>\n";
-  return out.Take();
+  return out;
+}
+
+}  // namespace
+
+void WriteSvg(const StrokeSet& strokes, const SvgParams& params,
+              const std::function<void(std::string_view)>& write) {
+  const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
+  const SvgLayout layout = LayOutSvg(strokes, params);
+  // Runs of strokes with about equal points, each class's polylines of a run
+  // one text, made on the stage's threads in order while the caller writes
+  // those made: texts[run][class], in run order the text one pass would make.
+  const std::vector<size_t> cut =
+      strokes.HasPage() ? StrokeRuns(strokes, kSvgRunPoints, kSvgRunsMax) : std::vector<size_t>{0};
+  const size_t runs = cut.size() - 1;
+  std::vector<PerThread<std::array<TextBuffer, kStrokeClassCount>>> texts(runs);
+  InOrder made(runs, StageThreads(), [&](size_t k) {
+    const size_t first = cut[k], end = cut[k + 1];
+    std::array<size_t, kStrokeClassCount> points{}, count{};
+    for (size_t si = first; si < end; ++si) {
+      points[static_cast<int>(strokes.strokes[si].cls)] += strokes.strokes[si].count;
+      ++count[static_cast<int>(strokes.strokes[si].cls)];
+    }
+    for (int c = 0; c < kStrokeClassCount; ++c) {
+      if (count[c] == 0) continue;
+      // Room for about 20 bytes a point and 64 a polyline: it rarely grows.
+      texts[k].value[c] = TextBuffer(512 + points[c] * 20 + count[c] * 64);
+      AppendClass(texts[k].value[c], strokes, static_cast<StrokeClass>(c), step, first, end);
+    }
+  });
+  for (const SvgLayout::Item& item : layout.items) {
+    if (item.cls < 0) {
+      write(item.text);
+      continue;
+    }
+    for (size_t k = 0; k < runs; ++k) {
+      made.Wait(k);
+      const TextBuffer& text = texts[k].value[static_cast<size_t>(item.cls)];
+      if (!text.empty()) write(text.view());
+    }
+  }
 }
 
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params) {
-  const std::vector<std::string> pieces = EncodeSvgPieces(strokes, params);
-  size_t bytes = 0;
-  for (const std::string& piece : pieces) bytes += piece.size();
   std::string out;
-  out.reserve(bytes);
-  AdviseHugePages(out.data(), out.capacity());
-  for (const std::string& piece : pieces) out += piece;
+  WriteSvg(strokes, params, [&](std::string_view piece) { out += piece; });
   return out;
 }
 

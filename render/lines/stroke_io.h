@@ -3,7 +3,9 @@
 // anti-aliased PNG preview that is the same on every machine.
 #pragma once
 
+#include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/png_io.h"
@@ -33,9 +35,11 @@ struct SvgParams {
 // top-level layer per pen in drawing order, labelled and stroked as the pen
 // (vpype and AxiDraw plot it as that pen's layer), its classes as sublayers.
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params);
-// The same SVG as pieces to write in order, not joined into one string
-// (large drawings' polylines are encoded in runs on the stage's threads).
-std::vector<std::string> EncodeSvgPieces(const StrokeSet& strokes, const SvgParams& params);
+// The same SVG handed to `write` piece by piece in order, on the caller's
+// thread, while the later pieces are still being made on the stage's
+// threads: a file takes the first while the rest are encoded.
+void WriteSvg(const StrokeSet& strokes, const SvgParams& params,
+              const std::function<void(std::string_view)>& write);
 
 // {"page_mm": [w, h], "strokes": [{"class": ..., "points": [[x_mm, y_mm, width_pt], ...]}]},
 // each width that of the segment starting at its point.
