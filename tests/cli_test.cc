@@ -177,7 +177,7 @@ TEST(CliRender, ViewThatSeesNoTerrainWritesAnEmptyDrawingWithAWarning) {
   EXPECT_NE(r.err.find("no terrain"), std::string::npos) << r.err;
   std::string svg = penrelief::ReadFile(dir.File("d.svg"));
   EXPECT_NE(svg.find("inkscape:groupmode=\"layer\""), std::string::npos);
-  EXPECT_EQ(svg.find("<polyline"), std::string::npos);
+  EXPECT_EQ(svg.find("<path"), std::string::npos);
   EXPECT_TRUE(test::FileExists(dir.File("d.png")));
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <random>
@@ -13,6 +14,7 @@
 #include "tests/support/svg_reader.h"
 #include "tests/support/terrain_fixtures.h"
 #include "tests/support/test_util.h"
+#include "toolpath/svg_input.h"
 
 namespace penrelief {
 namespace {
@@ -378,13 +380,33 @@ TEST(Strokes, SvgNumbersAreShortAndRounded) {
           {1.0f, 1.0f, 1.0f}, {{12.34, 100.0}, {-0.0004, 0.0005}, {-1.05, 7.1236}});
   std::string svg = lines::EncodeSvg(set, {});
   EXPECT_NE(svg.find("viewBox=\"0 0 100 50.25\""), std::string::npos) << svg;
-  EXPECT_NE(svg.find("points=\"12.34,100 0,0.001 -1.05,7.124\""), std::string::npos) << svg;
+  // A move, then steps between the rounded points: (12.34, 100), (0, 0.001), (-1.05, 7.124).
+  EXPECT_NE(svg.find("d=\"M12.34 100l-12.34-99.999-1.05 7.123\""), std::string::npos) << svg;
   EXPECT_NE(svg.find("stroke-width=\"0.3528\""), std::string::npos) << svg;
+  // Separators only where SVG's grammar needs them: ".25" after ".5" needs
+  // none, ".5" after "0" does.
+  lines::StrokeSet steps;
+  steps.pageWidthMm = steps.pageHeightMm = 10;
+  steps.Add(lines::StrokeClass::FormLine, std::vector<glm::dvec3>(4, glm::dvec3(0.0)),
+            std::vector<float>(4, 1.0f), {{1, 1}, {1.5, 1.25}, {3.5, 2.25}, {3.5, 2.75}});
+  const std::string stepped = lines::EncodeSvg(steps, {});
+  EXPECT_NE(stepped.find("d=\"M1 1l.5.25 2 1 0 .5\""), std::string::npos) << stepped;
+}
+
+// A read-back coordinate as thousandths, as the reference below writes them.
+std::string Fixed(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  std::string s = buf;
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
 }
 
 TEST(Strokes, SvgNumbersRoundHalfAwayFromZeroOnSeededValues) {
-  // Each coordinate is llround(v * 1000) thousandths, trailing zeros dropped;
-  // seeded values with up to 6 decimals, exact ties among them.
+  // Each point reads back as llround(v * 1000) thousandths: the steps between
+  // points are taken between rounded points, so none accumulates. Seeded
+  // values with up to 6 decimals, exact ties among them.
   std::mt19937 rng(1225);
   std::uniform_int_distribution<int64_t> micro(-2'000'000'000, 2'000'000'000);
   std::uniform_int_distribution<int> kind(0, 3);
@@ -408,11 +430,49 @@ TEST(Strokes, SvgNumbersRoundHalfAwayFromZeroOnSeededValues) {
   }
   set.Add(lines::StrokeClass::FormLine, std::vector<glm::dvec3>(page.size(), glm::dvec3(0.0)),
           std::vector<float>(page.size(), 1.0f), page);
-  std::string want;
-  for (const glm::dvec2& p : page)
-    want += (want.empty() ? "" : " ") + expect(p.x) + "," + expect(p.y);
-  const std::string svg = lines::EncodeSvg(set, {});
-  EXPECT_NE(svg.find("points=\"" + want + "\""), std::string::npos);
+  const test::SvgDrawing svg = test::ParseSvg(lines::EncodeSvg(set, {}));
+  ASSERT_EQ(svg.lines.size(), 1u);
+  ASSERT_EQ(svg.lines[0].points.size(), page.size());
+  for (size_t i = 0; i < page.size(); ++i) {
+    const glm::dvec2 got = svg.lines[0].points[i];
+    ASSERT_EQ(Fixed(got.x), expect(page[i].x)) << i << " " << page[i].x;
+    ASSERT_EQ(Fixed(got.y), expect(page[i].y)) << i << " " << page[i].y;
+  }
+}
+
+// What the renderer writes now (paths: a move, then steps between rounded
+// points) reads back as its strokes' points to the micrometre, its widths
+// quantized, on a seeded drawing of many strokes in two layers.
+TEST(Strokes, SvgReadsBackThroughTheToolpathsReaderToTheMicrometre) {
+  std::mt19937 rng(251226);
+  std::uniform_real_distribution<double> U(0, 1);
+  lines::StrokeSet set;
+  set.pageWidthMm = 420;
+  set.pageHeightMm = 297;
+  for (int k = 0; k < 3000; ++k) {
+    const auto cls = k % 7 == 0 ? lines::StrokeClass::Silhouette : lines::StrokeClass::FormLine;
+    std::vector<glm::dvec2> page{{420 * U(rng), 297 * U(rng)}};
+    for (int i = 1; i < 30; ++i)
+      page.push_back(page.back() +
+                     glm::dvec2(U(rng) - 0.5, U(rng) - 0.5) * (i % 9 == 0 ? 50.0 : 2.0));
+    set.Add(cls, std::vector<glm::dvec3>(page.size(), glm::dvec3(0.0)),
+            std::vector<float>(page.size(), 1.0f), page);
+  }
+  const toolpath::Drawing d = toolpath::ParseSvgDrawing(lines::EncodeSvg(set, {}), "paths.svg");
+  EXPECT_EQ(d.layers, (std::vector<std::string>{"form-lines", "silhouettes"}));
+  ASSERT_EQ(d.pts.size(), set.page.size());
+  // Form lines come first in the file, then silhouettes, each in stroke order.
+  size_t at = 0;
+  for (const auto cls : {lines::StrokeClass::FormLine, lines::StrokeClass::Silhouette})
+    for (const lines::StrokeSet::Stroke& st : set.strokes) {
+      if (st.cls != cls) continue;
+      for (uint32_t i = st.first; i < st.first + st.count; ++i, ++at) {
+        const glm::dvec2 want = glm::round(set.page[i] * 1000.0) / 1000.0;
+        ASSERT_LT(std::abs(d.pts[at].x - want.x), 1e-9) << at;
+        ASSERT_LT(std::abs(d.pts[at].y - want.y), 1e-9) << at;
+        ASSERT_EQ(d.widthMm[at], 0.3528f) << at;
+      }
+    }
 }
 
 TEST(Strokes, SvgOfAManyPointDrawingHoldsEveryStrokeOnceInOrder) {

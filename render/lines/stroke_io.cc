@@ -36,13 +36,15 @@ inline int64_t RoundHalfAway(double s) {
 }
 
 constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
+constexpr uint64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
 constexpr size_t kNumberMax = 24;  // the most bytes WriteFixed writes
 
 // q / 10^decimals in fixed point with trailing zeros (and a bare point)
-// removed, "-0" as "0", written at p; returns the end. Integer arithmetic:
+// removed, "-0" as "0", written at p; returns the end. `bareFraction` drops
+// the 0 before the point (".5", as path data allows). Integer arithmetic:
 // this runs once per coordinate of large drawings (std::to_chars for
 // doubles was 2.4 times slower here).
-char* WriteFixed(char* p, int64_t q, int decimals) {
+char* WriteFixed(char* p, int64_t q, int decimals, bool bareFraction = false) {
   const bool negative = q < 0;
   uint64_t u = negative ? 0 - static_cast<uint64_t>(q) : static_cast<uint64_t>(q);
   int fraction = decimals;
@@ -54,6 +56,7 @@ char* WriteFixed(char* p, int64_t q, int decimals) {
   int digits = 1;
   for (uint64_t t = u; t >= 10; t /= 10) ++digits;
   digits = std::max(digits, fraction + 1);
+  if (bareFraction && fraction > 0 && digits == fraction + 1 && u < kPow10[fraction]) --digits;
   char* const end = p + digits + (fraction > 0 ? 1 : 0);
   char* w = end;
   for (int k = 0; k < fraction; ++k) {
@@ -79,15 +82,41 @@ char* Put(char* p, std::string_view text) {
   return p + text.size();
 }
 
-// The polylines of class `cls` among strokes first..end - 1: runs of
-// segments with the same quantized width, one each.
+// Path data's numbers, page micrometres written as millimetres, with only
+// the separators SVG's grammar needs: none before a minus sign, none before
+// a bare fraction that follows a number with a point (".965" after "1.695").
+class PathNumbers {
+ public:
+  // A command letter; the number after it needs no separator.
+  char* Command(char* p, char c) {
+    *p++ = c;
+    first_ = true;
+    return p;
+  }
+  char* Number(char* p, int64_t um) {
+    const uint64_t a = um < 0 ? 0 - static_cast<uint64_t>(um) : static_cast<uint64_t>(um);
+    const bool bare = a != 0 && a < 1000;
+    if (!first_ && um >= 0 && !(bare && lastHadPoint_)) *p++ = ' ';
+    first_ = false;
+    lastHadPoint_ = a % 1000 != 0;
+    return WriteFixed(p, um, 3, true);
+  }
+
+ private:
+  bool first_ = true, lastHadPoint_ = false;
+};
+
+// The paths of class `cls` among strokes first..end - 1: runs of segments
+// with the same quantized width, one each, as a move and relative lines
+// whose steps are taken between rounded points (so no rounding accumulates).
 void AppendClass(TextBuffer& out, const StrokeSet& strokes, StrokeClass cls, double step,
                  size_t first, size_t end) {
-  static constexpr std::string_view kHead = "<polyline stroke-width=\"", kPoints = "\" points=\"",
+  static constexpr std::string_view kHead = "<path stroke-width=\"", kData = "\" d=\"",
                                     kTail = "\"/>\n";
   auto segWidth = [&](uint32_t i) {
     return std::max(1.0, static_cast<double>(RoundHalfAway(strokes.widthPt[i] / step))) * step;
   };
+  auto um = [](double mm) { return RoundHalfAway(mm * 1000.0); };
   for (size_t si = first; si < end; ++si) {
     const StrokeSet::Stroke& s = strokes.strokes[si];
     if (s.cls != cls || s.count < 2) continue;
@@ -96,16 +125,23 @@ void AppendClass(TextBuffer& out, const StrokeSet& strokes, StrokeClass cls, dou
       double w = segWidth(i);
       uint32_t j = i + 1;
       while (j < last && segWidth(j) == w) ++j;
-      char* p = out.Room(kHead.size() + kNumberMax + kPoints.size() +
-                         (j - i + 1) * (2 * kNumberMax + 2) + kTail.size());
+      char* p = out.Room(kHead.size() + kNumberMax + kData.size() +
+                         (j - i + 1) * (2 * kNumberMax + 2) + 2 + kTail.size());
       p = Put(p, kHead);
       p = WriteFixed(p, RoundHalfAway(w * terrain::kMmPerPt * 10000.0), 4);
-      p = Put(p, kPoints);
-      for (uint32_t k = i; k <= j; ++k) {
-        if (k > i) *p++ = ' ';
-        p = WriteFixed(p, RoundHalfAway(strokes.page[k].x * 1000.0), 3);
-        *p++ = ',';
-        p = WriteFixed(p, RoundHalfAway(strokes.page[k].y * 1000.0), 3);
+      p = Put(p, kData);
+      PathNumbers numbers;
+      int64_t x = um(strokes.page[i].x), y = um(strokes.page[i].y);
+      p = numbers.Command(p, 'M');
+      p = numbers.Number(p, x);
+      p = numbers.Number(p, y);
+      p = numbers.Command(p, 'l');
+      for (uint32_t k = i + 1; k <= j; ++k) {
+        const int64_t nx = um(strokes.page[k].x), ny = um(strokes.page[k].y);
+        p = numbers.Number(p, nx - x);
+        p = numbers.Number(p, ny - y);
+        x = nx;
+        y = ny;
       }
       out.SetEnd(Put(p, kTail));
       i = j;

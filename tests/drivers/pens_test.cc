@@ -415,7 +415,7 @@ TEST(PenChanges, PreflightRefusesAJobWithPensOnAProfileWithoutThemBeforeAByteIsS
 struct Layer {
   std::string label, id, stroke;
   bool inkscapeLayer = false;
-  size_t polylines = 0;
+  size_t paths = 0;
 };
 std::vector<Layer> TopLayers(const std::string& path) {
   pugi::xml_document doc;
@@ -428,7 +428,7 @@ std::vector<Layer> TopLayers(const std::string& path) {
     l.id = g.attribute("id").value();
     l.stroke = g.attribute("stroke").value();
     l.inkscapeLayer = std::string(g.attribute("inkscape:groupmode").value()) == "layer";
-    l.polylines = g.select_nodes(".//polyline").size();
+    l.paths = g.select_nodes(".//path | .//polyline").size();  // the drawing, the plan
     out.push_back(l);
   }
   return out;
@@ -459,7 +459,7 @@ TEST(PenChanges, TheSvgHasOneInkscapeLayerPerPenInItsColour) {
       EXPECT_EQ(layers[k].stroke, want[k].second) << file;
       EXPECT_EQ(layers[k].id, "pen-" + std::to_string(k + 1)) << file;
       EXPECT_EQ(VpypeLayer(layers[k].label), static_cast<int>(k + 1)) << file;  // AxiDraw's too
-      EXPECT_GT(layers[k].polylines, 0u) << file << " " << layers[k].label;
+      EXPECT_GT(layers[k].paths, 0u) << file << " " << layers[k].label;
     }
   }
   // A layer mapped to a pen the profile lacks: one line naming the key and the pens it has.

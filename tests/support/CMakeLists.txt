@@ -2,7 +2,7 @@
 # views, the real binary and a served plotter in child processes, plot jobs,
 # penrelief's SVG read back, and the headless GL context.
 add_library(penrelief_test_util STATIC jobs.cc served.cc svg_reader.cc terrain_fixtures.cc test_util.cc)
-target_link_libraries(penrelief_test_util PUBLIC penrelief::render GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
+target_link_libraries(penrelief_test_util PUBLIC penrelief::render penrelief::toolpath GTest::gtest GDAL::GDAL penrelief_warnings penrelief_sanitizers)
 target_compile_definitions(penrelief_test_util PUBLIC
   PENRELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PENRELIEF_BINARY="$<TARGET_FILE:penrelief>")

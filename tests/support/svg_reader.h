@@ -1,4 +1,5 @@
-// A reader for the SVG that penrelief writes (tests only): layers and polylines.
+// A reader for the SVG that penrelief writes (tests only): layers and its
+// paths, each a polyline.
 #pragma once
 
 #include <string>
@@ -25,7 +26,7 @@ struct SvgDrawing {
 // Parses penrelief's own SVG output; fails the current test on surprises.
 SvgDrawing ParseSvg(const std::string& text);
 
-// Total polyline length per layer label, millimetres.
+// Total path length per layer label, millimetres.
 double LayerLengthMm(const SvgDrawing& svg, const std::string& layer);
 
 }  // namespace penrelief::test
