@@ -13,7 +13,7 @@ packages=(build-essential cmake ninja-build pkg-config
           libgdal-dev libcgal-dev libgmp-dev libmpfr-dev libglm-dev
           libtomlplusplus-dev libpng-dev libgtest-dev
           libserialport-dev libusb-1.0-0-dev
-          libpugixml-dev nlohmann-json3-dev libcli11-dev
+          libpugixml-dev nlohmann-json3-dev libcli11-dev libmimalloc-dev
           libglfw3-dev libepoxy-dev libegl-dev libgl-dev libegl-mesa0 libglx-mesa0 libgl1-mesa-dri libimgui-dev
           xvfb xauth python3 help2man man-db file gnuplot-nox
           clang libclang-rt-14-dev)

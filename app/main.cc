@@ -12,6 +12,22 @@
 #include "core/error.h"
 #include "core/safe_text.h"
 
+#if PENRELIEF_MIMALLOC
+#include <mimalloc.h>
+
+namespace {
+// The heap in 2 MiB pages (transparent huge pages): one fault where 512 small
+// ones were. mimalloc reads this as it starts, before any library's
+// constructor, so it is set from the executable's preinit array, which runs
+// before them all.
+void HeapOnHugePages(int, char**, char**) {
+  mi_option_set_enabled(mi_option_large_os_pages, true);
+}
+__attribute__((section(".preinit_array"),
+               used)) void (*const kHeapOnHugePages)(int, char**, char**) = &HeapOnHugePages;
+}  // namespace
+#endif
+
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
