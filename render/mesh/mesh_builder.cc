@@ -1,6 +1,7 @@
 #include "render/mesh/mesh_builder.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -341,11 +342,16 @@ void BlockMesher::ConnectBlocks(size_t begin, size_t end, FacetCull& cull, Share
     ConnectBlock(bi, cull, share);
     cull.From(facets, settled, share.stats);
     share.edges.AddFacets(facets, settled, facets.size(), mesh_.positions.size());
+    // A vertex on a block side may be marked by two threads: the same byte, the same value.
+    for (size_t f = settled; f < facets.size(); ++f)
+      for (uint32_t v : facets[f])
+        std::atomic_ref<uint8_t>(used_[v]).store(1, std::memory_order_relaxed);
   }
 }
 
 BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& stats) {
   cull.CodeVertices(mesh_, 0, mesh_.positions.size());
+  used_.assign(mesh_.positions.size(), 0);
   const std::vector<Block>& blocks = layout_.blocks;
   // Runs of blocks with about equal samples each, one a thread.
   std::vector<size_t> work(blocks.size() + 1, 0);
@@ -366,14 +372,25 @@ BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& sta
   ForEachChunk(parts, static_cast<int>(parts), [&](size_t k, size_t, size_t) {
     ConnectBlocks(cut[k], cut[k + 1], cull, *shares[k]);
   });
+  // The later runs join in order: their edges on this thread, their facets
+  // copied in after the first run's on another.
+  std::vector<uint32_t> facetsBefore(parts, static_cast<uint32_t>(mesh_.triangles.size()));
+  for (size_t k = 2; k < parts; ++k)
+    facetsBefore[k] = facetsBefore[k - 1] + static_cast<uint32_t>(shares[k - 1]->own.size());
   EdgeBuilder& edges = shares[0]->edges;
+  ForEachChunk(2, parts > 1 ? 2 : 1, [&](size_t, size_t begin, size_t end) {
+    for (size_t part = begin; part < end; ++part)
+      for (size_t k = 1; k < parts; ++k) {
+        if (part == 0) {
+          edges.Append(std::move(shares[k]->edges), facetsBefore[k]);
+        } else {
+          Facets& own = shares[k]->own;
+          mesh_.triangles.insert(mesh_.triangles.end(), own.begin(), own.end());
+          Facets().swap(own);
+        }
+      }
+  });
   for (size_t k = 0; k < parts; ++k) {
-    if (k > 0) {
-      edges.Append(std::move(shares[k]->edges), static_cast<uint32_t>(mesh_.triangles.size()));
-      Facets& own = shares[k]->own;
-      mesh_.triangles.insert(mesh_.triangles.end(), own.begin(), own.end());
-      Facets().swap(own);
-    }
     stats.facetsCulled += shares[k]->stats.facetsCulled;
     stats.facetsHidden += shares[k]->stats.facetsHidden;
     stats.patchesUnjittered += shares[k]->stats.patchesUnjittered;

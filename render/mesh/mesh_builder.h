@@ -66,6 +66,8 @@ class BlockMesher {
   // by their samples, are connected on the stage's threads and joined in block
   // order: the facets and edges are the same on any number of threads.
   BigVector<MeshEdge> Connect(FacetCull& cull, TessellationStats& stats);
+  // After Connect: which vertices its kept facets use (non-zero), for DropUnusedVertices.
+  BigVector<uint8_t> TakeUsed() { return std::move(used_); }
 
  private:
   // A block's sides (south, north, west, east), each from its start in
@@ -111,6 +113,7 @@ class BlockMesher {
   BigVector<uint32_t> nodeId_, uEdgeFirst_, vEdgeFirst_;
   BigVector<uint32_t> sides_;
   BigVector<uint32_t> sidePoints_;  // vertices on block sides, evaluated after all are placed
+  BigVector<uint8_t> used_;         // vertices that kept facets use, marked as blocks settle
   std::vector<BlockVertices> vertices_;
 };
 

@@ -52,24 +52,35 @@ void BuildEdges(SurfaceMesh& mesh) {
   }
 }
 
-void DropUnusedVertices(SurfaceMesh& mesh) {
+void DropUnusedVertices(SurfaceMesh& mesh, const BigVector<uint8_t>* used) {
   constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
-  BigVector<uint32_t> remap(mesh.positions.size(), kUnused);
-  for (const auto& t : mesh.triangles)
-    for (uint32_t v : t) remap[v] = 0;
+  const size_t nv = mesh.positions.size();
+  BigVector<uint32_t> remap(nv, kUnused);
+  if (!used) {
+    for (const auto& t : mesh.triangles)
+      for (uint32_t v : t) remap[v] = 0;
+  }
   uint32_t next = 0;
-  for (size_t v = 0; v < remap.size(); ++v)
-    if (remap[v] == 0) {
-      mesh.positions[next] = mesh.positions[v];
-      mesh.normals[next] = mesh.normals[v];
-      mesh.uvs[next] = mesh.uvs[v];
-      if (!mesh.dataEdge.empty()) mesh.dataEdge[next] = mesh.dataEdge[v];
-      remap[v] = next++;
-    }
-  mesh.positions.resize(next);
-  mesh.normals.resize(next);
-  mesh.uvs.resize(next);
-  if (!mesh.dataEdge.empty()) mesh.dataEdge.resize(next);
+  for (size_t v = 0; v < nv; ++v)
+    if (used ? (*used)[v] != 0 : remap[v] == 0) remap[v] = next++;
+  if (next == nv) return;  // every vertex is used: nothing moves
+  // Each array moved down in order, the positions on one thread, the rest on another.
+  auto compact = [&](auto& array) {
+    if (array.empty()) return;
+    for (size_t v = 0; v < nv; ++v)
+      if (remap[v] != kUnused) array[remap[v]] = array[v];
+    array.resize(next);
+  };
+  ForEachChunk(2, ThreadsFor(nv), [&](size_t, size_t begin, size_t end) {
+    for (size_t part = begin; part < end; ++part)
+      if (part == 0) {
+        compact(mesh.positions);
+      } else {
+        compact(mesh.normals);
+        compact(mesh.uvs);
+        compact(mesh.dataEdge);
+      }
+  });
   // The renumbering, each facet and edge on its own, on the stage's threads.
   ForEachChunk(mesh.triangles.size(), ThreadsFor(mesh.triangles.size()),
                [&](size_t, size_t begin, size_t end) {

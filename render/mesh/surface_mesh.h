@@ -46,8 +46,9 @@ struct SurfaceMesh {
 void BuildEdges(SurfaceMesh& mesh);
 
 // Drops the vertices no facet uses, keeping the others in order, and renumbers
-// the facets and edges.
-void DropUnusedVertices(SurfaceMesh& mesh);
+// the facets and edges. `used`, when given, marks (non-zero) the vertices the
+// facets use, made as they were (Connect's), so they are not found again.
+void DropUnusedVertices(SurfaceMesh& mesh, const BigVector<uint8_t>* used = nullptr);
 
 // Keeps the facets for which keep(triangle) holds and the vertices they use, in
 // order; returns how many facets went. The edges are emptied, for BuildEdges.

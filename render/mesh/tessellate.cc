@@ -33,14 +33,21 @@ BigVector<MeshEdge> ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, Tessella
   return edges.Take();
 }
 
-// Vertices that no kept facet uses go, and sampling's reserve for every
-// facet planned is given back.
-void Finish(SurfaceMesh& mesh) {
-  DropUnusedVertices(mesh);
-  mesh.positions.shrink_to_fit();
-  mesh.normals.shrink_to_fit();
-  mesh.uvs.shrink_to_fit();
-  mesh.triangles.shrink_to_fit();
+// Vertices that no kept facet uses go (`used` marks the others, when known),
+// and sampling's reserve for every facet planned is given back, two arrays
+// on each of two threads.
+void Finish(SurfaceMesh& mesh, const BigVector<uint8_t>* used) {
+  DropUnusedVertices(mesh, used);
+  ForEachChunk(2, ThreadsFor(mesh.positions.size()), [&](size_t, size_t begin, size_t end) {
+    for (size_t part = begin; part < end; ++part)
+      if (part == 0) {
+        mesh.positions.shrink_to_fit();
+        mesh.triangles.shrink_to_fit();
+      } else {
+        mesh.normals.shrink_to_fit();
+        mesh.uvs.shrink_to_fit();
+      }
+  });
 }
 
 }  // namespace
@@ -52,6 +59,7 @@ SurfaceMesh Tessellate(const terrain::BSplineSurface& surface, const terrain::Ca
   SurfaceMesh mesh;
   mesh.originXY = camera.originXY();
   const bool grid = params.topology == Topology::Grid;
+  BigVector<uint8_t> used;  // the vertices kept facets use, marked by Connect
   // 1. Measure each patch, mark what nearer terrain hides, then plan.
   PatchPlans pp = MeasureAndPlan(surface, camera, params, params.farBlocks && grid, stats);
   // 2 and 3. Blocks of patches planned as one, and the shared edges' counts.
@@ -70,11 +78,12 @@ SurfaceMesh Tessellate(const terrain::BSplineSurface& surface, const terrain::Ca
     // wholly outside one frustum plane and facets the occluder hides.
     FacetCull cull(camera, params.dropHiddenFacets ? &pp.occluder : nullptr, Threads(params));
     mesh.edges = grid ? mesher.Connect(cull, stats) : ConnectDelaunay(mesh, cull, stats);
+    if (grid) used = mesher.TakeUsed();
   }
   // Planning and sampling are done: free their structures before the edges are built.
   layout = {};
   pp = {};
-  Finish(mesh);
+  Finish(mesh, grid ? &used : nullptr);
   stats.topologySeconds = timer.Lap();
   if (statsOut) *statsOut = stats;
   return mesh;
