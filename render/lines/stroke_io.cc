@@ -36,15 +36,12 @@ inline int64_t RoundHalfAway(double s) {
 }
 
 constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
-constexpr uint64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
 constexpr size_t kNumberMax = 24;  // the most bytes WriteFixed writes
 
 // q / 10^decimals in fixed point with trailing zeros (and a bare point)
-// removed, "-0" as "0", written at p; returns the end. `bareFraction` drops
-// the 0 before the point (".5", as path data allows). Integer arithmetic:
-// this runs once per coordinate of large drawings (std::to_chars for
-// doubles was 2.4 times slower here).
-char* WriteFixed(char* p, int64_t q, int decimals, bool bareFraction = false) {
+// removed, "-0" as "0", written at p; returns the end. Integer arithmetic
+// (std::to_chars for doubles was 2.4 times slower here).
+char* WriteFixed(char* p, int64_t q, int decimals) {
   const bool negative = q < 0;
   uint64_t u = negative ? 0 - static_cast<uint64_t>(q) : static_cast<uint64_t>(q);
   int fraction = decimals;
@@ -56,7 +53,6 @@ char* WriteFixed(char* p, int64_t q, int decimals, bool bareFraction = false) {
   int digits = 1;
   for (uint64_t t = u; t >= 10; t /= 10) ++digits;
   digits = std::max(digits, fraction + 1);
-  if (bareFraction && fraction > 0 && digits == fraction + 1 && u < kPow10[fraction]) --digits;
   char* const end = p + digits + (fraction > 0 ? 1 : 0);
   char* w = end;
   for (int k = 0; k < fraction; ++k) {
@@ -69,6 +65,22 @@ char* WriteFixed(char* p, int64_t q, int decimals, bool bareFraction = false) {
     u /= 10;
   }
   return end;
+}
+
+// A whole number's digits at p; returns the end.
+char* WriteWhole(char* p, uint64_t v) {
+  if (v < 10) {
+    *p++ = static_cast<char>('0' + v);
+    return p;
+  }
+  int digits = 2;
+  for (uint64_t t = v; t >= 100; t /= 10) ++digits;
+  char* w = p + digits;
+  while (w > p) {
+    *--w = static_cast<char>('0' + v % 10);
+    v /= 10;
+  }
+  return p + digits;
 }
 
 void AppendNumber(TextBuffer& out, double v, int decimals) {
@@ -93,13 +105,25 @@ class PathNumbers {
     first_ = true;
     return p;
   }
+  // WriteFixed(um, 3) with a bare fraction (".5"), one division each for the
+  // millimetres and the fraction: a drawing's numbers are most of the SVG's time.
   char* Number(char* p, int64_t um) {
     const uint64_t a = um < 0 ? 0 - static_cast<uint64_t>(um) : static_cast<uint64_t>(um);
-    const bool bare = a != 0 && a < 1000;
-    if (!first_ && um >= 0 && !(bare && lastHadPoint_)) *p++ = ' ';
+    const uint64_t mm = a / 1000;
+    const unsigned fraction = static_cast<unsigned>(a - mm * 1000);
+    if (!first_ && um >= 0 && !(mm == 0 && fraction != 0 && lastHadPoint_)) *p++ = ' ';
     first_ = false;
-    lastHadPoint_ = a % 1000 != 0;
-    return WriteFixed(p, um, 3, true);
+    lastHadPoint_ = fraction != 0;
+    if (um < 0) *p++ = '-';
+    if (mm != 0 || fraction == 0) p = WriteWhole(p, mm);
+    if (fraction != 0) {
+      const unsigned d1 = fraction / 100, d2 = fraction / 10 % 10, d3 = fraction % 10;
+      *p++ = '.';
+      *p++ = static_cast<char>('0' + d1);
+      if (d2 != 0 || d3 != 0) *p++ = static_cast<char>('0' + d2);
+      if (d3 != 0) *p++ = static_cast<char>('0' + d3);
+    }
+    return p;
   }
 
  private:
