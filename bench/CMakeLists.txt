@@ -1,5 +1,6 @@
 add_executable(penrelief_bench
   bench_bigdem.cc
+  cli_run.cc
   bench_hachures.cc
   bench_farfield.cc
   bench_faults.cc

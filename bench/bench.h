@@ -32,11 +32,22 @@ void Emit(const Options& opt, const std::string& name, const std::string& headin
 // (bench/charts/NAME.gp) and adds it to the page.
 void EmitChart(const Options& opt, const std::string& name, const std::string& caption);
 
+// One `penrelief ARGS...` process as a user runs it (its output to
+// /dev/null): wall seconds from fork to exit and peak RSS in MB (what
+// /usr/bin/time -f %M gives); seconds < 0 when it failed. Linux folds the
+// forking process's resident pages into its child's peak, so this runs while
+// the bench is still small.
+struct CliRun {
+  double seconds = -1.0, peakMb = -1.0;
+};
+CliRun RunPenrelief(const std::vector<std::string>& args);
+
 // Terrain model: facets_per_pixel against stage times and screen error.
 void BenchTessellation(const Options& opt);
 // Topology: the tessellation's own connectivity against CGAL Delaunay (plain and jittered).
 void BenchTopology(const Options& opt);
-// Drawing: Figure 13 stage timings, and mask resolution against visibility.
+// Drawing: Figure 13 from the command line and stage by stage, and mask
+// resolution against visibility.
 void BenchRender(const Options& opt);
 // The paper's Figures 13-17: where each one's line weight goes (and their PNGs).
 void BenchFigures(const Options& opt);

@@ -5,7 +5,6 @@
 // data/SOURCES.md (through GDAL's library, the same arguments), into --dems,
 // once; they are not committed. Per file: DEM to SVG in-process (median of
 // --runs), the ingest stage, and the peak RSS of one `penrelief render` process.
-#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -131,25 +130,6 @@ scene::Scene SceneOver(const std::string& dir, const std::string& name, const st
   return scene::LoadScene(path);
 }
 
-// Peak RSS in MB of one `penrelief render SCENE` process (what /usr/bin/time
-// -f %M gives). Linux folds the forking process's resident pages into its
-// child's peak, so this runs while the bench is still small.
-double RenderPeakMb(const std::string& scenePath, const std::string& svg) {
-  std::fflush(stdout);
-  pid_t pid = fork();
-  if (pid == 0) {
-    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
-    execl(PENRELIEF_BINARY, PENRELIEF_BINARY, "render", scenePath.c_str(), "-o", svg.c_str(),
-          static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  int status = 0;
-  struct rusage ru {};
-  wait4(pid, &status, 0, &ru);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1.0;
-  return ru.ru_maxrss / 1024.0;
-}
-
 // Runs `f` in a child process (so what GDAL allocates does not stay in the bench's own pages).
 void InChild(const std::function<void()>& f) {
   std::fflush(stdout);
@@ -225,7 +205,9 @@ void BenchBigDem(const Options& opt) {
   std::vector<double> peaks;
   for (const Case& c : cases) {
     SceneOver(dir, c.name, dir + "/" + c.file, c.spacing);
-    peaks.push_back(RenderPeakMb(dir + "/" + c.name + ".toml", dir + "/" + c.name + ".svg"));
+    peaks.push_back(
+        RunPenrelief({"render", dir + "/" + c.name + ".toml", "-o", dir + "/" + c.name + ".svg"})
+            .peakMb);
   }
   for (size_t k = 0; k < std::size(cases); ++k) {
     const Case& c = cases[k];

@@ -46,8 +46,9 @@ const std::vector<Bench>& Benches() {
        "without sample jitter: time, error, and how drainage directions snap to the grid.",
        BenchTopology},
       {"render", "Drawing stages",
-       "Figure 13 at 1600 x 1000 from DEM to SVG and PNG, stage by stage, and what the mask's "
-       "resolution does to visibility.",
+       "Figure 13 at 1600 x 1000 from the command line (a process a run, as a user runs it), "
+       "from DEM to SVG and PNG stage by stage, and what the mask's resolution does to "
+       "visibility.",
        BenchRender},
       {"figures", "The paper's figures",
        "Figures 13 to 17 at 800 x 500 px: where the line weight goes, measured over every "

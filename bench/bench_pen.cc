@@ -203,7 +203,8 @@ void BenchPen(const Options& opt) {
   if (const char* before = std::getenv("PENRELIEF_BENCH_BEFORE"))
     builds.push_back({"before: ", {before, std::string(before) + "/build/app/penrelief", false}});
   Table t({"case", "ink > 85%", "ink > 70%", "tone corr", "tone MAE", "mean tone / ink",
-           "end alignment (ends)", "slot gaps per m", "W / MW < 0.1", "W / MW > 0.9", "plot time s", "pen lifts"});
+           "end alignment (ends)", "slot gaps per m", "W / MW < 0.1", "W / MW > 0.9", "plot time s",
+           "pen lifts"});
   for (size_t c = 0; c < cases.size(); ++c)
     for (size_t bi = 0; bi < builds.size(); ++bi) {
       const auto& [label, build] = builds[bi];

@@ -1,10 +1,13 @@
-// Drawing benchmarks: stage timings from DEM to SVG and PNG for Figure 13, and
-// what the mask resolution does to visibility.
+// Drawing benchmarks: Figure 13 from the command line, its stage timings from
+// DEM to SVG and PNG, and what the mask resolution does to visibility.
+#include <algorithm>
 #include <cstdio>
 #include <numbers>
 
 #include "bench/bench.h"
+#include "bench/page.h"
 #include "core/atomic_file.h"
+#include "core/error.h"
 #include "core/png_io.h"
 #include "core/timer.h"
 #include "render/lines/stroke_io.h"
@@ -32,6 +35,31 @@ double DifferingLengthMm(const lines::StrokeSet& candidates, const lines::Visibi
       }
     }
   return differing;
+}
+
+// Figure 13 at 1600 x 1000 as a user runs it, `penrelief render
+// scenes/fig13.toml -o OUT.svg`: a process each time (the dynamic loader,
+// GDAL's and PROJ's start, the file written and synced), after one that warms
+// the page cache. Three times opt.runs processes: one is short and the VM noisy.
+void EmitCommandLine(const Options& opt) {
+  const std::string scenePath = std::string(PENRELIEF_SOURCE_DIR) + "/scenes/fig13.toml";
+  const std::string svg = opt.scratch + "/fig13_cli.svg";
+  RunPenrelief({"render", scenePath, "-o", svg});
+  const std::string before = LoadAverage();
+  std::vector<double> seconds, peaks;
+  for (int k = 0; k < 3 * opt.runs; ++k) {
+    const CliRun run = RunPenrelief({"render", scenePath, "-o", svg});
+    if (run.seconds < 0) ThrowData("penrelief_bench: penrelief render scenes/fig13.toml failed");
+    seconds.push_back(run.seconds);
+    peaks.push_back(run.peakMb);
+  }
+  Table t({"runs", "median s", "fastest s", "slowest s", "peak RSS MB (median)", "load before",
+           "load after"});
+  t.Add({std::to_string(seconds.size()), Fixed(Median(seconds), 3),
+         Fixed(*std::min_element(seconds.begin(), seconds.end()), 3),
+         Fixed(*std::max_element(seconds.begin(), seconds.end()), 3), Fixed(Median(peaks), 0),
+         before, LoadAverage()});
+  Emit(opt, "render_cli", "Figure 13 at 1600 x 1000 from the command line, a process a run", t);
 }
 
 // Stage timings, DEM to SVG and PNG: the "render_stages" table over opt.runs drawings.
@@ -133,6 +161,7 @@ void BenchRender(const Options& opt) {
   scene::Scene scene = scene::LoadScene(scenePath);
   scene.view.widthPx = 1600;
   scene.view.heightPx = 1000;
+  EmitCommandLine(opt);  // first, while this process is small (see RunPenrelief)
   const scene::DrawingJob last = scene::BuildDrawingJob(scene);
   EmitStageTimes(opt, scene);
   EmitMaskResolution(opt, scene, last);

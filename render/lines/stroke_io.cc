@@ -36,7 +36,7 @@ inline int64_t RoundHalfAway(double s) {
 }
 
 constexpr int64_t kScale[] = {1, 10, 100, 1000, 10000, 100000, 1000000};
-constexpr size_t kNumberMax = 24;  // the most bytes WriteFixed writes
+constexpr size_t kNumberMax = 24;  // the most bytes WriteFixed or PathNumbers::Number writes
 
 // q / 10^decimals in fixed point with trailing zeros (and a bare point)
 // removed, "-0" as "0", written at p; returns the end. Integer arithmetic
