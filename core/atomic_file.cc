@@ -121,12 +121,15 @@ void AtomicFile::Append(std::string_view bytes) {
     p += n;
     left -= static_cast<size_t>(n);
   }
-  size_t written;
+  size_t before;
   {
     std::lock_guard<std::mutex> lock(syncMutex_);
-    written = written_ += bytes.size();
+    before = written_;
+    written_ += bytes.size();
   }
-  if (durability_ == Durability::PowerLoss && written >= kSyncBytes) SyncBehind();
+  // More after the first megabyte: a file written in pieces as they are made
+  // (one written whole has nothing to sync beside).
+  if (durability_ == Durability::PowerLoss && before >= kSyncBytes) SyncBehind();
 }
 
 // The disk takes what is written while more is appended: a thread syncs the

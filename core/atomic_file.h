@@ -26,8 +26,9 @@ enum class Durability {
 // Commit; destroyed uncommitted, it leaves nothing. Errors are data Errors
 // naming the path; after one the file is gone. Creating the first in a
 // process for a path removes the temporary files of writers to it that have
-// died. With PowerLoss, a thread syncs what is appended as it comes, so
-// Commit's fsync waits for the last of it only.
+// died. With PowerLoss, once a file written in pieces passes a megabyte, a
+// thread syncs what is appended as it comes, so Commit's fsync waits for the
+// last of it only.
 class AtomicFile {
  public:
   explicit AtomicFile(const std::string& path, Durability durability = Durability::PowerLoss);
@@ -40,7 +41,7 @@ class AtomicFile {
   void Commit();
 
  private:
-  static constexpr size_t kSyncBytes = size_t{1} << 20;  // syncing behind starts here
+  static constexpr size_t kSyncBytes = size_t{1} << 20;  // syncing behind starts past this
   void SyncBehind();
   void StopSyncing();
   [[noreturn]] void Fail(const std::string& what, int err);
