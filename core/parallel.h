@@ -74,6 +74,15 @@ void ForEachChunk(size_t n, int chunks, Body&& body) {
     if (e) std::rethrow_exception(e);
 }
 
+// Calls first() and second(): on two threads when `threads` > 1, else in
+// turn on the caller's. What either throws is rethrown once both are done.
+template <typename First, typename Second>
+void BothOf(int threads, First&& first, Second&& second) {
+  ForEachChunk(2, threads > 1 ? 2 : 1, [&](size_t, size_t begin, size_t end) {
+    for (size_t part = begin; part < end; ++part) part == 0 ? first() : second();
+  });
+}
+
 // Items 0..n - 1 made on `threads` threads of their own, claimed in order,
 // while the caller takes them in order as they come: Wait(i) returns once
 // item i is made (a consumer, say a file being written, works beside the

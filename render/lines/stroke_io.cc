@@ -83,10 +83,13 @@ char* WriteWhole(char* p, uint64_t v) {
   return p + digits;
 }
 
-void AppendNumber(TextBuffer& out, double v, int decimals) {
+// `v` to `decimals` decimals as WriteFixed writes it.
+std::string FixedText(double v, int decimals) {
   decimals = std::clamp(decimals, 0, 6);
-  out.SetEnd(WriteFixed(out.Room(kNumberMax),
-                        RoundHalfAway(v * static_cast<double>(kScale[decimals])), decimals));
+  char buf[kNumberMax];
+  const char* end =
+      WriteFixed(buf, RoundHalfAway(v * static_cast<double>(kScale[decimals])), decimals);
+  return std::string(buf, static_cast<size_t>(end - buf));
 }
 
 char* Put(char* p, std::string_view text) {
@@ -174,11 +177,11 @@ void AppendClass(TextBuffer& out, const StrokeSet& strokes, StrokeClass cls, dou
 }
 
 // The SVG's order: the text between the layers, and where each class's
-// polylines go (every run's, in run order).
+// paths go (every run's, in run order).
 struct SvgLayout {
   struct Item {
     std::string text;
-    int cls = -1;  // >= 0: the polylines of this class, not text
+    int cls = -1;  // >= 0: the paths of this class, not text
   };
   std::vector<Item> items;
 
@@ -187,11 +190,7 @@ struct SvgLayout {
     items.back().text += text;
     return *this;
   }
-  void Number(double v, int decimals) {
-    TextBuffer number;
-    AppendNumber(number, v, decimals);
-    *this += number.view();
-  }
+  void Number(double v, int decimals) { *this += FixedText(v, decimals); }
   void Add(StrokeClass cls) { items.push_back({"", static_cast<int>(cls)}); }
 };
 
@@ -260,7 +259,7 @@ void WriteSvg(const StrokeSet& strokes, const SvgParams& params,
               const std::function<void(std::string_view)>& write) {
   const double step = params.widthStepPt > 0 ? params.widthStepPt : 0.25;
   const SvgLayout layout = LayOutSvg(strokes, params);
-  // Runs of strokes with about equal points, each class's polylines of a run
+  // Runs of strokes with about equal points, each class's paths of a run
   // one text, made on the stage's threads in order while the caller writes
   // those made: texts[run][class], in run order the text one pass would make.
   const std::vector<size_t> cut =
@@ -276,7 +275,7 @@ void WriteSvg(const StrokeSet& strokes, const SvgParams& params,
     }
     for (int c = 0; c < kStrokeClassCount; ++c) {
       if (count[c] == 0) continue;
-      // Room for about 20 bytes a point and 64 a polyline: it rarely grows.
+      // Room for about 20 bytes a point and 64 a path: it rarely grows.
       texts[k].value[c] = TextBuffer(512 + points[c] * 20 + count[c] * 64);
       AppendClass(texts[k].value[c], strokes, static_cast<StrokeClass>(c), step, first, end);
     }

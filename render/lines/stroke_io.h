@@ -22,16 +22,15 @@ struct SvgPen {
 };
 
 struct SvgParams {
-  double widthStepPt =
-      0.25;           // widths are quantized to this step; a polyline is cut where it changes
-  std::string title;  // written as <title>
+  double widthStepPt = 0.25;  // widths are quantized to this step; a path is cut where it changes
+  std::string title;          // written as <title>
   // The pens in drawing order; empty: the drawing is for one black pen.
   std::vector<SvgPen> pens;
 };
 
 // SVG in page millimetres (viewBox), one Inkscape layer per stroke class
 // (form lines below, silhouettes above), round caps and joins, one stroke
-// width per polyline piece. Same strokes, same bytes. With pens, one
+// width per path. Same strokes, same bytes. With pens, one
 // top-level layer per pen in drawing order, labelled and stroked as the pen
 // (vpype and AxiDraw plot it as that pen's layer), its classes as sublayers.
 std::string EncodeSvg(const StrokeSet& strokes, const SvgParams& params);

@@ -314,19 +314,25 @@ void BlockMesher::Sample() {
   BigVector<uint32_t>().swap(sidePoints_);
   // Interiors in runs of blocks with about equal points (near blocks are
   // large): equal counts of blocks took 20 and 11 ms on Figure 13.
-  const auto pointsBefore = [&](size_t bi) {
-    return static_cast<size_t>(bi < blocks.size() ? vertices_[bi].interiorFirst
-                                                  : mesh_.positions.size());
-  };
-  const size_t runs =
-      std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks.size(), 1));
-  const std::vector<size_t> cut = EqualRuns(blocks.size(), runs, pointsBefore);
+  const std::vector<size_t> cut = RunsOfBlocks();
+  const size_t runs = cut.size() - 1;
   ForEachChunk(runs, static_cast<int>(runs), [&](size_t k, size_t, size_t) {
     GridScratch g;
     for (size_t bi = cut[k]; bi < cut[k + 1]; ++bi)
       if (blocks[bi].plan.nu >= 2 && blocks[bi].plan.nv >= 2)
         SampleInterior(blocks[bi], vertices_[bi].interiorFirst, g);
   });
+}
+
+size_t BlockMesher::VerticesBefore(size_t bi) const {
+  return bi < vertices_.size() ? vertices_[bi].interiorFirst : mesh_.positions.size();
+}
+
+std::vector<size_t> BlockMesher::RunsOfBlocks() const {
+  const size_t blocks = layout_.blocks.size();
+  const size_t runs =
+      std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks, 1));
+  return EqualRuns(blocks, runs, [&](size_t bi) { return VerticesBefore(bi); });
 }
 
 std::span<const uint32_t> BlockMesher::SideOf(const BlockVertices& bv, int k) const {
@@ -352,19 +358,12 @@ void BlockMesher::ConnectBlocks(size_t begin, size_t end, FacetCull& cull, Share
 BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& stats) {
   cull.CodeVertices(mesh_, 0, mesh_.positions.size());
   used_.assign(mesh_.positions.size(), 0);
-  const std::vector<Block>& blocks = layout_.blocks;
   // Runs of blocks with about equal samples each, one a thread.
-  std::vector<size_t> work(blocks.size() + 1, 0);
-  for (size_t bi = 0; bi < blocks.size(); ++bi)
-    work[bi + 1] =
-        work[bi] + static_cast<size_t>(blocks[bi].plan.nu + 1) * (blocks[bi].plan.nv + 1);
-  const size_t parts =
-      std::clamp<size_t>(static_cast<size_t>(threads_), 1, std::max<size_t>(blocks.size(), 1));
-  const std::vector<size_t> cut =
-      EqualRuns(blocks.size(), parts, [&](size_t bi) { return work[bi]; });
+  const std::vector<size_t> cut = RunsOfBlocks();
+  const size_t parts = cut.size() - 1;
   std::vector<std::unique_ptr<Share>> shares;
   for (size_t k = 0; k < parts; ++k) {
-    const size_t samples = work[cut[k + 1]] - work[cut[k]];
+    const size_t samples = VerticesBefore(cut[k + 1]) - VerticesBefore(cut[k]);
     shares.push_back(std::make_unique<Share>(mesh_, k == 0));
     if (k > 0) shares.back()->own.reserve(2 * samples + samples / 8);
     shares.back()->edges.Reserve(2 * samples);
@@ -378,18 +377,19 @@ BigVector<MeshEdge> BlockMesher::Connect(FacetCull& cull, TessellationStats& sta
   for (size_t k = 2; k < parts; ++k)
     facetsBefore[k] = facetsBefore[k - 1] + static_cast<uint32_t>(shares[k - 1]->own.size());
   EdgeBuilder& edges = shares[0]->edges;
-  ForEachChunk(2, parts > 1 ? 2 : 1, [&](size_t, size_t begin, size_t end) {
-    for (size_t part = begin; part < end; ++part)
-      for (size_t k = 1; k < parts; ++k) {
-        if (part == 0) {
+  BothOf(
+      static_cast<int>(parts),
+      [&] {
+        for (size_t k = 1; k < parts; ++k)
           edges.Append(std::move(shares[k]->edges), facetsBefore[k]);
-        } else {
+      },
+      [&] {
+        for (size_t k = 1; k < parts; ++k) {
           Facets& own = shares[k]->own;
           mesh_.triangles.insert(mesh_.triangles.end(), own.begin(), own.end());
           Facets().swap(own);
         }
-      }
-  });
+      });
   for (size_t k = 0; k < parts; ++k) {
     stats.facetsCulled += shares[k]->stats.facetsCulled;
     stats.facetsHidden += shares[k]->stats.facetsHidden;

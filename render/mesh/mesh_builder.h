@@ -86,6 +86,11 @@ class BlockMesher {
   };
   void SampleInterior(const Block& bk, uint32_t first, GridScratch& g);
   std::span<const uint32_t> SideOf(const BlockVertices& bv, int k) const;
+  // The vertices sampled before block bi's interior (all of them at the end),
+  // and runs of blocks with about equal vertices, one a thread (cut[k] is
+  // run k's first block, then the end).
+  size_t VerticesBefore(size_t bi) const;
+  std::vector<size_t> RunsOfBlocks() const;
   // One thread's run of blocks in step 5: its kept facets (numbered from 0 in
   // its builder's list), their edges and counts, and scratch; on cache lines
   // of its own (see PerThread).

@@ -71,16 +71,13 @@ void DropUnusedVertices(SurfaceMesh& mesh, const BigVector<uint8_t>* used) {
       if (remap[v] != kUnused) array[remap[v]] = array[v];
     array.resize(next);
   };
-  ForEachChunk(2, ThreadsFor(nv), [&](size_t, size_t begin, size_t end) {
-    for (size_t part = begin; part < end; ++part)
-      if (part == 0) {
-        compact(mesh.positions);
-      } else {
+  BothOf(
+      ThreadsFor(nv), [&] { compact(mesh.positions); },
+      [&] {
         compact(mesh.normals);
         compact(mesh.uvs);
         compact(mesh.dataEdge);
-      }
-  });
+      });
   // The renumbering, each facet and edge on its own, on the stage's threads.
   ForEachChunk(mesh.triangles.size(), ThreadsFor(mesh.triangles.size()),
                [&](size_t, size_t begin, size_t end) {

@@ -38,16 +38,16 @@ BigVector<MeshEdge> ConnectDelaunay(SurfaceMesh& mesh, FacetCull& cull, Tessella
 // on each of two threads.
 void Finish(SurfaceMesh& mesh, const BigVector<uint8_t>* used) {
   DropUnusedVertices(mesh, used);
-  ForEachChunk(2, ThreadsFor(mesh.positions.size()), [&](size_t, size_t begin, size_t end) {
-    for (size_t part = begin; part < end; ++part)
-      if (part == 0) {
+  BothOf(
+      ThreadsFor(mesh.positions.size()),
+      [&] {
         mesh.positions.shrink_to_fit();
         mesh.triangles.shrink_to_fit();
-      } else {
+      },
+      [&] {
         mesh.normals.shrink_to_fit();
         mesh.uvs.shrink_to_fit();
-      }
-  });
+      });
 }
 
 }  // namespace
